@@ -1,0 +1,509 @@
+//! The body file: a TOML description of a base rigid body with internal parts moving in a
+//! prescribed way, or an abstract body given by A(τ), B(τ), C(τ), f(τ) directly; plus the
+//! experiment defaults (ε, |G|, initial point, horizon K).
+//!
+//! Parsing (serde, unknown fields rejected) is split from validation ([`BodySpec::validate`]),
+//! which checks every number and names the offending field; [`load`] does both and attaches
+//! the file path to any error. The format is documented in the README with examples in
+//! `bodies/`.
+//!
+//! Units: any consistent set (e.g. kg, m, s). Slow time τ = εt is dimensionless; every
+//! prescribed motion is a function of τ, so relative velocities are ε·d/dτ.
+
+pub mod profile;
+
+use crate::error::{BodyError, Problem, SpecError};
+pub use profile::{Profile, Sample};
+use serde::Deserialize;
+use std::path::Path;
+
+/// A whole body file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Short name used in output files (defaults to the file stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Free text.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The base rigid body (multibody kind). Exactly one of `base` and `abstract` is given.
+    #[serde(default)]
+    pub base: Option<Base>,
+    /// Point masses moving along prescribed paths in base axes.
+    #[serde(default)]
+    pub point_mass: Vec<PointMass>,
+    /// Axisymmetric rotors spinning at a prescribed angle φ(τ) about a fixed axis.
+    #[serde(default)]
+    pub rotor: Vec<Rotor>,
+    /// The abstract kind: principal moments and f given directly (the paper's own setting).
+    #[serde(default, rename = "abstract")]
+    pub abstract_body: Option<AbstractBody>,
+    /// Experiment defaults.
+    pub experiment: Experiment,
+}
+
+/// The base rigid body: a shape with a density, or explicit mass properties.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Base {
+    /// A parry shape centred at the base origin.
+    #[serde(default)]
+    pub shape: Option<Shape>,
+    /// Density of the shape (mass per unit volume).
+    #[serde(default)]
+    pub density: Option<f64>,
+    /// Explicit mass properties, instead of shape + density.
+    #[serde(default)]
+    pub mass_properties: Option<MassPropertiesSpec>,
+}
+
+/// A base shape (parry's conventions: cylinder and capsule along their `axis`, default +y).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Shape {
+    /// Box with the given half extents along base x, y, z.
+    Cuboid {
+        /// Half extents.
+        half_extents: [f64; 3],
+    },
+    /// Solid ball.
+    Ball {
+        /// Radius.
+        radius: f64,
+    },
+    /// Solid circular cylinder.
+    Cylinder {
+        /// Half of the length along the axis.
+        half_height: f64,
+        /// Radius.
+        radius: f64,
+        /// Axis direction in base axes (normalised), default +y.
+        #[serde(default = "default_axis")]
+        axis: [f64; 3],
+    },
+    /// Capsule: a cylinder of half length `half_height` capped by two half balls.
+    Capsule {
+        /// Half of the length of the cylindrical part.
+        half_height: f64,
+        /// Radius.
+        radius: f64,
+        /// Axis direction in base axes (normalised), default +y.
+        #[serde(default = "default_axis")]
+        axis: [f64; 3],
+    },
+}
+
+fn default_axis() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+/// Explicit mass properties of the base in base axes.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MassPropertiesSpec {
+    /// Mass.
+    pub mass: f64,
+    /// Centre of mass in base axes.
+    #[serde(default)]
+    pub center: [f64; 3],
+    /// Inertia tensor about the centre of mass in base axes, as
+    /// [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (products of inertia with the tensor's sign, i.e.
+    /// Ixy = −Σ m x y).
+    pub inertia: [f64; 6],
+}
+
+/// A point mass: a small solid ball moving (without turning) along a path in base axes.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointMass {
+    /// Name used in outputs.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Mass.
+    pub mass: f64,
+    /// Radius of the ball (its own inertia 2/5 m r² is included; also used for overlap checks).
+    pub radius: f64,
+    /// The prescribed path r(τ).
+    pub path: PathSpec,
+}
+
+/// A prescribed path r(τ) in base axes.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PathSpec {
+    /// Along a line: r(τ) = offset + direction·s(τ), `direction` normalised.
+    Line {
+        /// A point of the line.
+        offset: [f64; 3],
+        /// Direction of the line (normalised on use).
+        direction: [f64; 3],
+        /// Signed distance along the line.
+        s: Profile,
+    },
+    /// A full 3-D path r(τ) = (x(τ), y(τ), z(τ)).
+    Curve {
+        /// x(τ).
+        x: Profile,
+        /// y(τ).
+        y: Profile,
+        /// z(τ).
+        z: Profile,
+    },
+}
+
+/// An axisymmetric rotor (a solid or hollow cylinder) at a fixed place in the base,
+/// spinning about its axis at a prescribed angle φ(τ) (radians).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rotor {
+    /// Name used in outputs.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Mass.
+    pub mass: f64,
+    /// Outer radius.
+    pub radius: f64,
+    /// Inner radius (0 for a solid disc).
+    #[serde(default)]
+    pub inner_radius: f64,
+    /// Half of the length along the axis.
+    pub half_length: f64,
+    /// Spin axis in base axes (normalised on use).
+    pub axis: [f64; 3],
+    /// Centre in base axes.
+    #[serde(default)]
+    pub position: [f64; 3],
+    /// Spin angle φ(τ) in radians; the spin rate in physical time is ε·φ'(τ).
+    pub spin: Profile,
+}
+
+/// The abstract kind: A(τ) > B(τ) > C(τ) and f(τ) (principal axes) given directly.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AbstractBody {
+    /// Major moment A(τ).
+    pub a: Profile,
+    /// Intermediate moment B(τ).
+    pub b: Profile,
+    /// Minor moment C(τ).
+    pub c: Profile,
+    /// f(τ) in principal axes (the paper's f; the equation uses εf).
+    pub f: [Profile; 3],
+}
+
+/// The initial point at τ = 0, in the principal axes of the body at τ = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(untagged, deny_unknown_fields)]
+pub enum InitialPoint {
+    /// Andoyer–Deprit (l, L): l in radians, L = G3 in the units of |G|, |L| < |G|.
+    Deprit {
+        /// Angle l.
+        l: f64,
+        /// L = G3.
+        #[serde(rename = "L")]
+        big_l: f64,
+    },
+    /// A unit vector along G in principal axes (normalised on use).
+    Unit {
+        /// Direction of G.
+        unit: [f64; 3],
+    },
+}
+
+/// Experiment defaults.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Experiment {
+    /// Small parameter ε in (0, 1): the speed of the parts' motion, τ = εt.
+    pub epsilon: f64,
+    /// |G|, the magnitude of the angular momentum (conserved).
+    pub g_norm: f64,
+    /// Horizon K of slow time: runs cover τ ∈ [0, K].
+    pub horizon: f64,
+    /// Initial point.
+    pub initial: InitialPoint,
+}
+
+/// The two kinds of body, after validation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// Base + parts: theory, reduced and rapier models.
+    Multibody,
+    /// A(τ), B(τ), C(τ), f(τ) given directly: theory and reduced model only.
+    Abstract,
+}
+
+fn check_finite(field: &str, value: f64) -> Result<(), SpecError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(SpecError::new(field, value, Problem::NotFinite))
+    }
+}
+
+fn check_positive(field: &str, value: f64) -> Result<(), SpecError> {
+    check_finite(field, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(SpecError::new(field, value, Problem::NotPositive))
+    }
+}
+
+fn check_vector(field: &str, v: &[f64; 3]) -> Result<(), SpecError> {
+    for (i, x) in v.iter().enumerate() {
+        check_finite(&format!("{field}[{i}]"), *x)?;
+    }
+    Ok(())
+}
+
+/// Smallest length accepted for a direction vector before normalising it.
+const MIN_DIRECTION_NORM: f64 = 1e-12;
+
+fn check_direction(field: &str, v: &[f64; 3]) -> Result<(), SpecError> {
+    check_vector(field, v)?;
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if n > MIN_DIRECTION_NORM {
+        Ok(())
+    } else {
+        Err(SpecError::new(field, format!("{v:?}"), Problem::ZeroDirection))
+    }
+}
+
+fn check_profile(field: &str, p: &Profile, horizon: f64) -> Result<(), SpecError> {
+    p.validate(field, horizon).map_err(SpecError::from)
+}
+
+impl BodySpec {
+    /// Parses a body from TOML text (no validation).
+    pub fn from_toml(text: &str) -> Result<Self, toml::de::Error> {
+        toml::from_str(text)
+    }
+
+    /// The kind of body, or an error when neither or both of `base` and `abstract` are given,
+    /// or when an abstract body also lists parts.
+    pub fn kind(&self) -> Result<Kind, SpecError> {
+        match (&self.base, &self.abstract_body) {
+            (Some(_), None) => Ok(Kind::Multibody),
+            (None, Some(_)) => {
+                if !self.point_mass.is_empty() {
+                    Err(SpecError::new("point_mass", "[..]", Problem::PartsOnAbstract))
+                } else if !self.rotor.is_empty() {
+                    Err(SpecError::new("rotor", "[..]", Problem::PartsOnAbstract))
+                } else {
+                    Ok(Kind::Abstract)
+                }
+            }
+            (None, None) => Err(SpecError::new("base", "missing", Problem::NoBody)),
+            (Some(_), Some(_)) => Err(SpecError::new("abstract", "given", Problem::TwoBodies)),
+        }
+    }
+
+    /// Checks every number of the description. Geometric checks over τ (principal moments
+    /// ordered, parts not overlapping) are done by [`crate::geometry`].
+    pub fn validate(&self) -> Result<Kind, SpecError> {
+        let ex = &self.experiment;
+        check_finite("experiment.epsilon", ex.epsilon)?;
+        if !(ex.epsilon > 0.0 && ex.epsilon < 1.0) {
+            return Err(SpecError::new(
+                "experiment.epsilon",
+                ex.epsilon,
+                Problem::OutOfRange("(0, 1)"),
+            ));
+        }
+        check_positive("experiment.g_norm", ex.g_norm)?;
+        check_positive("experiment.horizon", ex.horizon)?;
+        match ex.initial {
+            InitialPoint::Deprit { l, big_l } => {
+                check_finite("experiment.initial.l", l)?;
+                check_finite("experiment.initial.L", big_l)?;
+                if big_l.abs() >= ex.g_norm {
+                    return Err(SpecError::new(
+                        "experiment.initial.L",
+                        big_l,
+                        Problem::OutOfRange("(−g_norm, g_norm)"),
+                    ));
+                }
+            }
+            InitialPoint::Unit { unit } => check_direction("experiment.initial.unit", &unit)?,
+        }
+        let horizon = ex.horizon;
+        let kind = self.kind()?;
+        if let Some(base) = &self.base {
+            validate_base(base)?;
+        }
+        for (i, pm) in self.point_mass.iter().enumerate() {
+            let f = format!("point_mass[{i}]");
+            check_positive(&format!("{f}.mass"), pm.mass)?;
+            check_positive(&format!("{f}.radius"), pm.radius)?;
+            match &pm.path {
+                PathSpec::Line {
+                    offset,
+                    direction,
+                    s,
+                } => {
+                    check_vector(&format!("{f}.path.offset"), offset)?;
+                    check_direction(&format!("{f}.path.direction"), direction)?;
+                    check_profile(&format!("{f}.path.s"), s, horizon)?;
+                }
+                PathSpec::Curve { x, y, z } => {
+                    check_profile(&format!("{f}.path.x"), x, horizon)?;
+                    check_profile(&format!("{f}.path.y"), y, horizon)?;
+                    check_profile(&format!("{f}.path.z"), z, horizon)?;
+                }
+            }
+        }
+        for (i, r) in self.rotor.iter().enumerate() {
+            let f = format!("rotor[{i}]");
+            check_positive(&format!("{f}.mass"), r.mass)?;
+            check_positive(&format!("{f}.radius"), r.radius)?;
+            check_finite(&format!("{f}.inner_radius"), r.inner_radius)?;
+            if !(r.inner_radius >= 0.0 && r.inner_radius < r.radius) {
+                return Err(SpecError::new(
+                    format!("{f}.inner_radius"),
+                    r.inner_radius,
+                    Problem::OutOfRange("[0, radius)"),
+                ));
+            }
+            check_positive(&format!("{f}.half_length"), r.half_length)?;
+            check_direction(&format!("{f}.axis"), &r.axis)?;
+            check_vector(&format!("{f}.position"), &r.position)?;
+            check_profile(&format!("{f}.spin"), &r.spin, horizon)?;
+        }
+        if let Some(ab) = &self.abstract_body {
+            check_profile("abstract.a", &ab.a, horizon)?;
+            check_profile("abstract.b", &ab.b, horizon)?;
+            check_profile("abstract.c", &ab.c, horizon)?;
+            for (i, p) in ab.f.iter().enumerate() {
+                check_profile(&format!("abstract.f[{i}]"), p, horizon)?;
+            }
+        }
+        Ok(kind)
+    }
+}
+
+fn validate_base(base: &Base) -> Result<(), SpecError> {
+    match (&base.shape, base.density, &base.mass_properties) {
+        (Some(shape), Some(density), None) => {
+            check_positive("base.density", density)?;
+            match shape {
+                Shape::Cuboid { half_extents } => {
+                    for (i, h) in half_extents.iter().enumerate() {
+                        check_positive(&format!("base.shape.half_extents[{i}]"), *h)?;
+                    }
+                }
+                Shape::Ball { radius } => check_positive("base.shape.radius", *radius)?,
+                Shape::Cylinder {
+                    half_height,
+                    radius,
+                    axis,
+                }
+                | Shape::Capsule {
+                    half_height,
+                    radius,
+                    axis,
+                } => {
+                    check_positive("base.shape.half_height", *half_height)?;
+                    check_positive("base.shape.radius", *radius)?;
+                    check_direction("base.shape.axis", axis)?;
+                }
+            }
+            Ok(())
+        }
+        (None, None, Some(mp)) => {
+            check_positive("base.mass_properties.mass", mp.mass)?;
+            check_vector("base.mass_properties.center", &mp.center)?;
+            for (i, x) in mp.inertia.iter().enumerate() {
+                check_finite(&format!("base.mass_properties.inertia[{i}]"), *x)?;
+            }
+            // Positive definiteness and the triangle inequalities are checked on the tensor.
+            let t = crate::geometry::inertia_from_six(&mp.inertia);
+            let eig = t.symmetric_eigenvalues();
+            let (mut e0, mut e1, mut e2) = (eig[0], eig[1], eig[2]);
+            if e0 > e1 {
+                std::mem::swap(&mut e0, &mut e1);
+            }
+            if e1 > e2 {
+                std::mem::swap(&mut e1, &mut e2);
+            }
+            if e0 > e1 {
+                std::mem::swap(&mut e0, &mut e1);
+            }
+            // A physical tensor: positive, and each principal moment ≤ the sum of the others
+            // (with a relative slack for round-off in the eigenvalues).
+            let slack = 1e-12 * e2.abs();
+            if !(e0 > 0.0 && e2 <= e0 + e1 + slack) {
+                return Err(SpecError::new(
+                    "base.mass_properties.inertia",
+                    format!("{:?}", mp.inertia),
+                    Problem::NotAnInertia,
+                ));
+            }
+            Ok(())
+        }
+        (None, _, None) => Err(SpecError::new("base.shape", "missing", Problem::NoMass)),
+        (Some(_), None, None) => Err(SpecError::new("base.density", "missing", Problem::NoMass)),
+        (_, _, Some(_)) => Err(SpecError::new(
+            "base.mass_properties",
+            "given with shape/density",
+            Problem::TwoMasses,
+        )),
+    }
+}
+
+/// A validated body file: the spec, its kind, where it came from and a hash of its text.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// The parsed description.
+    pub spec: BodySpec,
+    /// Multibody or abstract.
+    pub kind: Kind,
+    /// Name for outputs (the file's `name` or its stem).
+    pub name: String,
+    /// FNV-1a 64-bit hash of the file's bytes, for provenance.
+    pub hash: u64,
+}
+
+/// FNV-1a 64-bit: a stable, dependency-free fingerprint of the body file's text.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Parses and validates body text; `origin` names it in errors and gives the default name.
+pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
+    let spec = BodySpec::from_toml(text).map_err(|e| BodyError::Syntax {
+        path: origin.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let kind = spec.validate().map_err(|source| BodyError::Invalid {
+        path: origin.to_path_buf(),
+        source,
+    })?;
+    let name = spec.name.clone().unwrap_or_else(|| {
+        origin
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "body".to_owned())
+    });
+    Ok(Body {
+        spec,
+        kind,
+        name,
+        hash: fnv1a64(text.as_bytes()),
+    })
+}
+
+/// Reads, parses and validates a body file.
+pub fn load(path: &Path) -> Result<Body, BodyError> {
+    let text = std::fs::read_to_string(path).map_err(|source| BodyError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse(&text, path)
+}

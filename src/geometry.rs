@@ -1,0 +1,688 @@
+//! Mass geometry over slow time τ: system centre of mass, inertia tensor about it and its
+//! τ-derivative, principal moments A > B > C and axes, internal angular momentum g and the
+//! paper's f = I⁻¹g/ε in principal axes.
+//!
+//! ## Model
+//! The base frame is the frame of the base rigid body. Parts move relative to it: point masses
+//! (solid balls that translate without turning) at r_i(τ), and axisymmetric rotors at fixed
+//! places spinning at φ_j(τ) about fixed axes n_j. With τ = εt every relative velocity is
+//! ε·d/dτ, so the internal angular momentum about the centre of mass c, relative to the base,
+//! is g = ε·h with
+//!
+//! h = Σ_i m_i (r_i − c) × r_i' + Σ_j J_j φ_j' n_j     (′ = d/dτ; Σ m (r − c) = 0 removes c').
+//!
+//! Own inertias come from parry's mass properties (base shape, balls, hollow cylinders).
+//!
+//! The body frame of the theory is the principal frame, I = R Λ Rᵀ with Λ = diag(A, B, C),
+//! A > B > C, the columns of R the principal axes in base axes. If the parts' motion turns the
+//! principal axes relative to the base, R' = R W with W skew and (perturbation theory of a
+//! symmetric matrix with distinct eigenvalues) W_ji = v_jᵀ I' v_i / (λ_i − λ_j). The frame then
+//! turns at ε·w, w = vee(W), relative to the base, and the angular momentum of the parts
+//! relative to the principal frame is ε(Rᵀh − Λ w). Hence, in principal axes,
+//!
+//! f = Λ⁻¹ Rᵀ h − w,
+//!
+//! which is the paper's f = I⁻¹g/ε with g taken relative to the principal frame Cxyz.
+//! Principal moments move as λ_i' = v_iᵀ I' v_i.
+//!
+//! ## Sign of the principal axes
+//! At τ = 0 each axis points so that its largest base component is positive; the third axis
+//! is then v1 × v2 (right-handed). For τ > 0 the axes follow by continuity over a grid of
+//! [`GRID_INTERVALS`] intervals of [0, K], which is also where distinct, ordered moments and
+//! non-overlapping parts are checked.
+//!
+//! ## References
+//! - Bao & Neishtadt, Sect. 1, eqs. (1)–(4).
+//! - E. J. Routh, *Advanced dynamics of a system of rigid bodies*, Ch. 1.
+//! - T. Kato, *Perturbation theory for linear operators*, II §1 (eigenvector derivatives).
+
+use crate::body::{Body, BodySpec, Kind, PathSpec, Shape};
+use crate::error::GeometryError;
+use crate::theory::portrait::Moments;
+use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Vector3};
+use parry3d_f64::mass_properties::MassProperties;
+use parry3d_f64::math::Vector as PVec;
+
+/// Intervals of the grid over [0, K] on which the geometry is validated and the principal axes
+/// followed: fine enough that the axes turn by far less than 60° between nodes for any body
+/// whose moments keep a visible gap.
+pub const GRID_INTERVALS: usize = 2048;
+
+/// Smallest relative gap (λ_i − λ_{i+1})/λ_1 accepted between principal moments: below it the
+/// principal axes computed in f64 carry errors of order ε_mach/gap ≳ 1e-8, and the theory
+/// (which needs distinct moments) is meaningless anyway.
+pub const MIN_RELATIVE_GAP: f64 = 1e-8;
+
+/// Smallest |cos| between an axis and itself at the previous grid node: 0.5 (60°). Below it the
+/// axes were exchanged, i.e. two moments crossed between the nodes.
+const MIN_AXIS_CONTINUITY: f64 = 0.5;
+
+/// Inertia tensor from [Ixx, Iyy, Izz, Ixy, Ixz, Iyz].
+pub fn inertia_from_six(i: &[f64; 6]) -> Matrix3<f64> {
+    Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2])
+}
+
+/// |r|² E − r rᵀ: the inertia of a unit point mass at r about the origin.
+fn point_inertia(r: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::identity() * r.norm_squared() - r * r.transpose()
+}
+
+/// d/dτ of |r|² E − r rᵀ.
+fn point_inertia_rate(r: &Vector3<f64>, dr: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::identity() * (2.0 * r.dot(dr)) - dr * r.transpose() - r * dr.transpose()
+}
+
+fn to_na(v: PVec) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+/// Rotation taking +y to `axis` (normalised).
+fn rotation_from_y(axis: &[f64; 3]) -> Rotation3<f64> {
+    let a = Vector3::from(*axis).normalize();
+    Rotation3::rotation_between(&Vector3::y(), &a).unwrap_or_else(|| {
+        // axis = −y: a half turn about x.
+        Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+    })
+}
+
+/// Mass, centre and inertia about the centre (base axes) of a rigid piece.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidMass {
+    /// Mass.
+    pub mass: f64,
+    /// Centre of mass in base axes.
+    pub center: Vector3<f64>,
+    /// Inertia about the centre of mass, base axes.
+    pub inertia: Matrix3<f64>,
+}
+
+impl RigidMass {
+    fn from_parry_along(mp: &MassProperties, axis: &[f64; 3]) -> Self {
+        let r = rotation_from_y(axis);
+        let pi = to_na(mp.principal_inertia());
+        // parry's cylinder/capsule inertia is diagonal along its own y axis.
+        let local = Matrix3::from_diagonal(&pi);
+        Self {
+            mass: mp.mass(),
+            center: r * to_na(mp.local_com),
+            inertia: r.matrix() * local * r.matrix().transpose(),
+        }
+    }
+}
+
+/// Mass properties of the base from its description.
+pub fn base_mass(spec: &BodySpec) -> Option<RigidMass> {
+    let base = spec.base.as_ref()?;
+    if let Some(mp) = &base.mass_properties {
+        return Some(RigidMass {
+            mass: mp.mass,
+            center: Vector3::from(mp.center),
+            inertia: inertia_from_six(&mp.inertia),
+        });
+    }
+    let density = base.density?;
+    let y = [0.0, 1.0, 0.0];
+    Some(match base.shape.as_ref()? {
+        Shape::Cuboid { half_extents } => RigidMass::from_parry_along(
+            &MassProperties::from_cuboid(density, PVec::from_array(*half_extents)),
+            &y,
+        ),
+        Shape::Ball { radius } => {
+            RigidMass::from_parry_along(&MassProperties::from_ball(density, *radius), &y)
+        }
+        Shape::Cylinder {
+            half_height,
+            radius,
+            axis,
+        } => RigidMass::from_parry_along(
+            &MassProperties::from_cylinder(density, *half_height, *radius),
+            axis,
+        ),
+        Shape::Capsule {
+            half_height,
+            radius,
+            axis,
+        } => RigidMass::from_parry_along(
+            &MassProperties::from_capsule(
+                density,
+                PVec::new(0.0, -*half_height, 0.0),
+                PVec::new(0.0, *half_height, 0.0),
+                *radius,
+            ),
+            axis,
+        ),
+    })
+}
+
+/// Position and its first two τ-derivatives of a point mass at τ, base axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointState {
+    /// r(τ).
+    pub r: Vector3<f64>,
+    /// r'(τ).
+    pub dr: Vector3<f64>,
+    /// r''(τ).
+    pub ddr: Vector3<f64>,
+}
+
+/// Evaluates a path at τ.
+pub fn path_state(path: &PathSpec, tau: f64) -> PointState {
+    match path {
+        PathSpec::Line {
+            offset,
+            direction,
+            s,
+        } => {
+            let d = Vector3::from(*direction).normalize();
+            let p = s.sample(tau);
+            PointState {
+                r: Vector3::from(*offset) + d * p.value,
+                dr: d * p.d1,
+                ddr: d * p.d2,
+            }
+        }
+        PathSpec::Curve { x, y, z } => {
+            let (x, y, z) = (x.sample(tau), y.sample(tau), z.sample(tau));
+            PointState {
+                r: Vector3::new(x.value, y.value, z.value),
+                dr: Vector3::new(x.d1, y.d1, z.d1),
+                ddr: Vector3::new(x.d2, y.d2, z.d2),
+            }
+        }
+    }
+}
+
+/// Own inertia of an axisymmetric rotor: (axial J, transverse J_t) about its centre, from
+/// parry's cylinder mass properties (outer minus inner cylinder).
+pub fn rotor_inertia(mass: f64, radius: f64, inner_radius: f64, half_length: f64) -> (f64, f64) {
+    let volume = std::f64::consts::PI * (radius * radius - inner_radius * inner_radius) * 2.0 * half_length;
+    let density = mass / volume;
+    let outer = to_na(MassProperties::from_cylinder(density, half_length, radius).principal_inertia());
+    let inner = if inner_radius > 0.0 {
+        to_na(MassProperties::from_cylinder(density, half_length, inner_radius).principal_inertia())
+    } else {
+        Vector3::zeros()
+    };
+    // Along parry's cylinder axis (y) and across it (x).
+    (outer.y - inner.y, outer.x - inner.x)
+}
+
+/// Principal frame quantities of a multibody body at τ, in base axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Total mass.
+    pub mass: f64,
+    /// System centre of mass.
+    pub com: Vector3<f64>,
+    /// dc/dτ.
+    pub d_com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass.
+    pub inertia: Matrix3<f64>,
+    /// dI/dτ.
+    pub d_inertia: Matrix3<f64>,
+    /// Principal axes as columns (R: principal → base), right-handed.
+    pub axes: Matrix3<f64>,
+    /// w = vee(RᵀR'): the turning rate of the principal frame relative to the base per unit τ,
+    /// principal axes.
+    pub axes_rate: Vector3<f64>,
+    /// h = g/ε, internal angular momentum about the centre of mass relative to the base, per unit
+    /// ε, base axes.
+    pub h: Vector3<f64>,
+}
+
+/// Everything the reduced model and the theory need at one τ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeometrySample {
+    /// Slow time.
+    pub tau: f64,
+    /// Principal moments A > B > C.
+    pub moments: Moments,
+    /// (A', B', C').
+    pub d_moments: Vector3<f64>,
+    /// The paper's f in principal axes (the equation uses εf).
+    pub f: Vector3<f64>,
+    /// Base-frame details, for a multibody body.
+    pub frame: Option<Frame>,
+}
+
+/// A multibody body's mass geometry: base plus parts, validated over [0, K].
+#[derive(Debug, Clone)]
+pub struct MultibodyGeometry {
+    base: RigidMass,
+    points: Vec<(f64, f64, PathSpec)>,
+    rotors: Vec<RotorPart>,
+    horizon: f64,
+    /// Principal axes at the grid nodes, followed by continuity from τ = 0.
+    grid_axes: Vec<Matrix3<f64>>,
+}
+
+#[derive(Debug, Clone)]
+struct RotorPart {
+    mass: f64,
+    position: Vector3<f64>,
+    axis: Vector3<f64>,
+    inertia: Matrix3<f64>,
+    axial: f64,
+    radius: f64,
+    half_length: f64,
+    spin: crate::body::Profile,
+}
+
+/// The abstract kind: moments and f given directly.
+#[derive(Debug, Clone)]
+pub struct AbstractGeometry {
+    spec: crate::body::AbstractBody,
+    horizon: f64,
+}
+
+/// The mass geometry of either kind of body.
+#[derive(Debug, Clone)]
+pub enum MassModel {
+    /// Base plus parts.
+    Multibody(MultibodyGeometry),
+    /// Given directly.
+    Abstract(AbstractGeometry),
+}
+
+/// Sorted eigen-decomposition of a symmetric 3×3 matrix: values descending, vectors as columns.
+fn sorted_eigen(m: &Matrix3<f64>) -> ([f64; 3], Matrix3<f64>) {
+    let eig = SymmetricEigen::new(*m);
+    let mut idx = [0usize, 1, 2];
+    idx.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let vals = [eig.eigenvalues[idx[0]], eig.eigenvalues[idx[1]], eig.eigenvalues[idx[2]]];
+    let vecs = Matrix3::from_columns(&[
+        eig.eigenvectors.column(idx[0]).into_owned(),
+        eig.eigenvectors.column(idx[1]).into_owned(),
+        eig.eigenvectors.column(idx[2]).into_owned(),
+    ]);
+    (vals, vecs)
+}
+
+/// Canonical signs: largest base component of v1, v2 positive; v3 = v1 × v2.
+fn canonical_axes(v: &Matrix3<f64>) -> Matrix3<f64> {
+    let fix = |c: Vector3<f64>| {
+        let k = c.iamax();
+        if c[k] < 0.0 {
+            -c
+        } else {
+            c
+        }
+    };
+    let v1 = fix(v.column(0).into_owned());
+    let v2 = fix(v.column(1).into_owned());
+    Matrix3::from_columns(&[v1, v2, v1.cross(&v2)])
+}
+
+/// Signs of v1, v2 aligned with `reference`; v3 = v1 × v2. Returns the axes and the smaller
+/// |cos| of v1, v2 with their references.
+fn aligned_axes(v: &Matrix3<f64>, reference: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
+    let mut cols = [v.column(0).into_owned(), v.column(1).into_owned()];
+    let mut worst: f64 = 1.0;
+    for (i, c) in cols.iter_mut().enumerate() {
+        let d = c.dot(&reference.column(i));
+        worst = worst.min(d.abs());
+        if d < 0.0 {
+            *c = -*c;
+        }
+    }
+    (Matrix3::from_columns(&[cols[0], cols[1], cols[0].cross(&cols[1])]), worst)
+}
+
+impl MultibodyGeometry {
+    /// Builds the geometry of a validated multibody body and checks it over [0, K].
+    pub fn new(body: &Body) -> Result<Self, GeometryError> {
+        let spec = &body.spec;
+        let base = base_mass(spec).ok_or(GeometryError::NotFinite {
+            what: "base mass properties".to_owned(),
+            tau: 0.0,
+        })?;
+        let points = spec
+            .point_mass
+            .iter()
+            .map(|p| (p.mass, p.radius, p.path.clone()))
+            .collect();
+        let rotors = spec
+            .rotor
+            .iter()
+            .map(|r| {
+                let axis = Vector3::from(r.axis).normalize();
+                let (axial, transverse) =
+                    rotor_inertia(r.mass, r.radius, r.inner_radius, r.half_length);
+                let inertia = Matrix3::identity() * transverse
+                    + axis * axis.transpose() * (axial - transverse);
+                RotorPart {
+                    mass: r.mass,
+                    position: Vector3::from(r.position),
+                    axis,
+                    inertia,
+                    axial,
+                    radius: r.radius,
+                    half_length: r.half_length,
+                    spin: r.spin.clone(),
+                }
+            })
+            .collect();
+        let mut g = Self {
+            base,
+            points,
+            rotors,
+            horizon: spec.experiment.horizon,
+            grid_axes: Vec::new(),
+        };
+        g.follow_axes()?;
+        Ok(g)
+    }
+
+    /// Slow-time horizon K.
+    pub fn horizon(&self) -> f64 {
+        self.horizon
+    }
+
+    fn grid_tau(&self, n: usize) -> f64 {
+        self.horizon * n as f64 / GRID_INTERVALS as f64
+    }
+
+    /// Walks the grid: checks finite values, distinct moments, no axis exchange, no overlap;
+    /// records the principal axes at every node.
+    fn follow_axes(&mut self) -> Result<(), GeometryError> {
+        let mut axes: Vec<Matrix3<f64>> = Vec::with_capacity(GRID_INTERVALS + 1);
+        for n in 0..=GRID_INTERVALS {
+            let tau = self.grid_tau(n);
+            self.check_overlaps(tau)?;
+            let (com, _, inertia, _, _) = self.inertia_about_com(tau);
+            if !(inertia.iter().all(|x| x.is_finite()) && com.iter().all(|x| x.is_finite())) {
+                return Err(GeometryError::NotFinite {
+                    what: "inertia tensor".to_owned(),
+                    tau,
+                });
+            }
+            let (vals, vecs) = sorted_eigen(&inertia);
+            let gap = ((vals[0] - vals[1]).min(vals[1] - vals[2])) / vals[0];
+            if !(gap >= MIN_RELATIVE_GAP) {
+                return Err(GeometryError::MomentsCoincide {
+                    tau,
+                    a: vals[0],
+                    b: vals[1],
+                    c: vals[2],
+                    gap,
+                    min_gap: MIN_RELATIVE_GAP,
+                });
+            }
+            let r = match axes.last() {
+                None => canonical_axes(&vecs),
+                Some(prev) => {
+                    let (r, worst) = aligned_axes(&vecs, prev);
+                    if worst < MIN_AXIS_CONTINUITY {
+                        return Err(GeometryError::MomentsCross {
+                            tau0: self.grid_tau(n - 1),
+                            tau1: tau,
+                        });
+                    }
+                    r
+                }
+            };
+            axes.push(r);
+        }
+        self.grid_axes = axes;
+        Ok(())
+    }
+
+    fn check_overlaps(&self, tau: f64) -> Result<(), GeometryError> {
+        let states: Vec<Vector3<f64>> = self
+            .points
+            .iter()
+            .map(|(_, _, p)| path_state(p, tau).r)
+            .collect();
+        for (i, ri) in states.iter().enumerate() {
+            if !ri.iter().all(|x| x.is_finite()) {
+                return Err(GeometryError::NotFinite {
+                    what: format!("point_mass[{i}] position"),
+                    tau,
+                });
+            }
+            let rad_i = self.points[i].1;
+            for (j, rj) in states.iter().enumerate().skip(i + 1) {
+                let needed = rad_i + self.points[j].1;
+                let distance = (ri - rj).norm();
+                if distance < needed {
+                    return Err(GeometryError::Overlap {
+                        first: format!("point_mass[{i}]"),
+                        second: format!("point_mass[{j}]"),
+                        tau,
+                        distance,
+                        needed,
+                    });
+                }
+            }
+            for (j, rot) in self.rotors.iter().enumerate() {
+                // Distance from the ball's centre to the rotor's solid cylinder.
+                let d = ri - rot.position;
+                let axial = d.dot(&rot.axis);
+                let radial = (d - rot.axis * axial).norm();
+                let out_r = (radial - rot.radius).max(0.0);
+                let out_a = (axial.abs() - rot.half_length).max(0.0);
+                let distance = (out_r * out_r + out_a * out_a).sqrt();
+                if distance < rad_i {
+                    return Err(GeometryError::Overlap {
+                        first: format!("point_mass[{i}]"),
+                        second: format!("rotor[{j}]"),
+                        tau,
+                        distance,
+                        needed: rad_i,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// (c, c', I about c, I', total mass) at τ, base axes.
+    fn inertia_about_com(
+        &self,
+        tau: f64,
+    ) -> (Vector3<f64>, Vector3<f64>, Matrix3<f64>, Matrix3<f64>, f64) {
+        let b = &self.base;
+        let mut mass = b.mass;
+        let mut first = b.center * b.mass;
+        let mut d_first = Vector3::zeros();
+        let mut states = Vec::with_capacity(self.points.len());
+        for (m, _, path) in &self.points {
+            let s = path_state(path, tau);
+            mass += m;
+            first += s.r * *m;
+            d_first += s.dr * *m;
+            states.push(s);
+        }
+        for r in &self.rotors {
+            mass += r.mass;
+            first += r.position * r.mass;
+        }
+        let com = first / mass;
+        let d_com = d_first / mass;
+        // Inertia about c: own inertias plus m(|d|²E − d dᵀ), d = r − c; derivative with
+        // d' = r' − c'.
+        let mut inertia = b.inertia + point_inertia(&(b.center - com)) * b.mass;
+        let mut d_inertia = point_inertia_rate(&(b.center - com), &(-d_com)) * b.mass;
+        for ((m, radius, _), s) in self.points.iter().zip(&states) {
+            let d = s.r - com;
+            // Own inertia of a solid ball from parry (isotropic; translating without turning).
+            let ball = MassProperties::from_ball(
+                *m / (4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)),
+                *radius,
+            );
+            inertia += Matrix3::identity() * ball.principal_inertia().x + point_inertia(&d) * *m;
+            d_inertia += point_inertia_rate(&d, &(s.dr - d_com)) * *m;
+        }
+        for r in &self.rotors {
+            let d = r.position - com;
+            inertia += r.inertia + point_inertia(&d) * r.mass;
+            d_inertia += point_inertia_rate(&d, &(-d_com)) * r.mass;
+        }
+        (com, d_com, inertia, d_inertia, mass)
+    }
+
+    /// h = g/ε about the centre of mass, relative to the base, base axes.
+    fn internal_momentum(&self, tau: f64, com: &Vector3<f64>) -> Vector3<f64> {
+        let mut h = Vector3::zeros();
+        for (m, _, path) in &self.points {
+            let s = path_state(path, tau);
+            h += (s.r - com).cross(&s.dr) * *m;
+        }
+        for r in &self.rotors {
+            h += r.axis * (r.axial * r.spin.sample(tau).d1);
+        }
+        h
+    }
+
+    /// Positions, velocities and accelerations (per τ) of the point masses at τ.
+    pub fn point_states(&self, tau: f64) -> Vec<PointState> {
+        self.points
+            .iter()
+            .map(|(_, _, p)| path_state(p, tau))
+            .collect()
+    }
+
+    /// The full sample at τ (τ outside [0, K] uses the nearest end's axes as sign reference).
+    pub fn sample(&self, tau: f64) -> Result<GeometrySample, GeometryError> {
+        let (com, d_com, inertia, d_inertia, mass) = self.inertia_about_com(tau);
+        let (vals, vecs) = sorted_eigen(&inertia);
+        let moments = Moments::new(vals[0], vals[1], vals[2]).map_err(|e| {
+            GeometryError::MomentsCoincide {
+                tau,
+                a: e.a,
+                b: e.b,
+                c: e.c,
+                gap: ((vals[0] - vals[1]).min(vals[1] - vals[2])) / vals[0],
+                min_gap: MIN_RELATIVE_GAP,
+            }
+        })?;
+        let node = ((tau / self.horizon) * GRID_INTERVALS as f64)
+            .round()
+            .clamp(0.0, GRID_INTERVALS as f64) as usize;
+        let (axes, _) = aligned_axes(&vecs, &self.grid_axes[node]);
+        let v = |i: usize| axes.column(i).into_owned();
+        let quad = |i: usize, j: usize| v(i).dot(&(d_inertia * v(j)));
+        let d_moments = Vector3::new(quad(0, 0), quad(1, 1), quad(2, 2));
+        // w = vee(RᵀR'), (RᵀR')_{ji} = v_jᵀ I' v_i / (λ_i − λ_j).
+        let axes_rate = Vector3::new(
+            quad(2, 1) / (vals[1] - vals[2]),
+            quad(0, 2) / (vals[2] - vals[0]),
+            quad(1, 0) / (vals[0] - vals[1]),
+        );
+        let h = self.internal_momentum(tau, &com);
+        let h_p = axes.transpose() * h;
+        let f = Vector3::new(h_p.x / vals[0], h_p.y / vals[1], h_p.z / vals[2]) - axes_rate;
+        Ok(GeometrySample {
+            tau,
+            moments,
+            d_moments,
+            f,
+            frame: Some(Frame {
+                mass,
+                com,
+                d_com,
+                inertia,
+                d_inertia,
+                axes,
+                axes_rate,
+                h,
+            }),
+        })
+    }
+}
+
+impl AbstractGeometry {
+    /// Builds and checks (A > B > C > 0, finite f) over the grid on [0, K].
+    pub fn new(body: &Body) -> Result<Self, GeometryError> {
+        let spec = body
+            .spec
+            .abstract_body
+            .clone()
+            .ok_or(GeometryError::NotFinite {
+                what: "abstract section".to_owned(),
+                tau: 0.0,
+            })?;
+        let g = Self {
+            spec,
+            horizon: body.spec.experiment.horizon,
+        };
+        for n in 0..=GRID_INTERVALS {
+            let tau = g.horizon * n as f64 / GRID_INTERVALS as f64;
+            let s = g.sample(tau)?;
+            let m = s.moments;
+            let gap = ((m.a - m.b).min(m.b - m.c)) / m.a;
+            if gap < MIN_RELATIVE_GAP {
+                return Err(GeometryError::MomentsCoincide {
+                    tau,
+                    a: m.a,
+                    b: m.b,
+                    c: m.c,
+                    gap,
+                    min_gap: MIN_RELATIVE_GAP,
+                });
+            }
+        }
+        Ok(g)
+    }
+
+    /// The sample at τ.
+    pub fn sample(&self, tau: f64) -> Result<GeometrySample, GeometryError> {
+        let (a, b, c) = (
+            self.spec.a.sample(tau),
+            self.spec.b.sample(tau),
+            self.spec.c.sample(tau),
+        );
+        let moments = Moments::new(a.value, b.value, c.value).map_err(|_| {
+            GeometryError::AbstractOrder {
+                tau,
+                a: a.value,
+                b: b.value,
+                c: c.value,
+            }
+        })?;
+        let f = Vector3::new(
+            self.spec.f[0].value(tau),
+            self.spec.f[1].value(tau),
+            self.spec.f[2].value(tau),
+        );
+        if !f.iter().all(|x| x.is_finite()) {
+            return Err(GeometryError::NotFinite {
+                what: "abstract.f".to_owned(),
+                tau,
+            });
+        }
+        Ok(GeometrySample {
+            tau,
+            moments,
+            d_moments: Vector3::new(a.d1, b.d1, c.d1),
+            f,
+            frame: None,
+        })
+    }
+}
+
+impl MassModel {
+    /// The mass geometry of a validated body, checked over [0, K].
+    pub fn new(body: &Body) -> Result<Self, GeometryError> {
+        Ok(match body.kind {
+            Kind::Multibody => MassModel::Multibody(MultibodyGeometry::new(body)?),
+            Kind::Abstract => MassModel::Abstract(AbstractGeometry::new(body)?),
+        })
+    }
+
+    /// The sample at τ.
+    pub fn sample(&self, tau: f64) -> Result<GeometrySample, GeometryError> {
+        match self {
+            MassModel::Multibody(g) => g.sample(tau),
+            MassModel::Abstract(g) => g.sample(tau),
+        }
+    }
+
+    /// Slow-time horizon K.
+    pub fn horizon(&self) -> f64 {
+        match self {
+            MassModel::Multibody(g) => g.horizon,
+            MassModel::Abstract(g) => g.horizon,
+        }
+    }
+}

@@ -1,0 +1,212 @@
+//! Adiabatic predictions: areas S(τ), S̃(τ), Θ(τ) = ½ dS/dτ, ρ(τ) = f₂G, the predicted crossing
+//! τ* (root of S(τ) = 2πI₀ closest to 0) and the capture probabilities at τ*.
+//!
+//! Θ comes from the exact τ-derivatives of the principal moments: with p = 1/B − 1/A,
+//! q = 1/C − 1/B, S = 4G arcsin √(p/(p+q)) gives
+//! dS/dτ = 2G (p′q − pq′) / ((p + q)√(pq)), p′ = A′/A² − B′/B², q′ = B′/B² − C′/C²
+//! (the paper's expression for Θ, Sect. 4.2, rewritten in p and q).
+//!
+//! ## References
+//! - Bao & Neishtadt, Sect. 3 (τ*), Sect. 4.2 (Θ, ρ), Sect. 4.3 (probabilities).
+
+use super::action::action_at;
+use super::capture::{capture, Capture};
+use super::portrait::{classify, Domain, Moments};
+use crate::error::{GeometryError, TheoryError};
+use crate::geometry::{GeometrySample, MassModel};
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+/// Intervals of the scan of [0, K] for sign changes of S(τ) − 2πI₀ (roots closer than
+/// K/SCAN_INTERVALS apart can be missed; S is monotone in every shipped body).
+pub const SCAN_INTERVALS: usize = 4096;
+
+/// Bisection stops when the bracket is below this fraction of K: ~4 ulps of K.
+const ROOT_REL_TOL: f64 = 4.0 * f64::EPSILON;
+
+/// Θ = ½ dS/dτ from the moments and their τ-derivatives.
+pub fn theta(m: &Moments, d_moments: &Vector3<f64>, g_norm: f64) -> f64 {
+    let (p, q) = (m.p(), m.q());
+    let (ia2, ib2, ic2) = (1.0 / (m.a * m.a), 1.0 / (m.b * m.b), 1.0 / (m.c * m.c));
+    let dp = d_moments.x * ia2 - d_moments.y * ib2;
+    let dq = d_moments.y * ib2 - d_moments.z * ic2;
+    g_norm * (dp * q - p * dq) / ((p + q) * (p * q).sqrt())
+}
+
+/// ρ = f₂ G.
+pub fn rho(f: &Vector3<f64>, g_norm: f64) -> f64 {
+    f.y * g_norm
+}
+
+/// One row of the slow-parameter table.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SlowRow {
+    /// Slow time τ.
+    pub tau: f64,
+    /// Major moment A.
+    pub a: f64,
+    /// Intermediate moment B.
+    pub b: f64,
+    /// Minor moment C.
+    pub c: f64,
+    /// Area S of D2 (and D3).
+    pub s: f64,
+    /// Area S̃ of D1 (and D4).
+    pub s_tilde: f64,
+    /// Θ = ½ dS/dτ.
+    pub theta: f64,
+    /// ρ = f₂G.
+    pub rho: f64,
+    /// f₁.
+    pub f1: f64,
+    /// f₂.
+    pub f2: f64,
+    /// f₃.
+    pub f3: f64,
+}
+
+impl SlowRow {
+    /// The row for a geometry sample.
+    pub fn new(s: &GeometrySample, g_norm: f64) -> Self {
+        let m = &s.moments;
+        Self {
+            tau: s.tau,
+            a: m.a,
+            b: m.b,
+            c: m.c,
+            s: m.area_s(g_norm),
+            s_tilde: m.area_s_tilde(g_norm),
+            theta: theta(m, &s.d_moments, g_norm),
+            rho: rho(&s.f, g_norm),
+            f1: s.f.x,
+            f2: s.f.y,
+            f3: s.f.z,
+        }
+    }
+}
+
+/// The slow parameters on `n + 1` equally spaced τ in [0, K].
+pub fn slow_table(model: &MassModel, g_norm: f64, n: usize) -> Result<Vec<SlowRow>, GeometryError> {
+    let k = model.horizon();
+    (0..=n)
+        .map(|i| {
+            let tau = k * i as f64 / n as f64;
+            model.sample(tau).map(|s| SlowRow::new(&s, g_norm))
+        })
+        .collect()
+}
+
+/// The predicted separatrix crossing.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Crossing {
+    /// τ*, the root of S(τ) = 2πI₀ closest to 0.
+    pub tau_star: f64,
+    /// Θ* = Θ(τ*).
+    pub theta: f64,
+    /// ρ* = ρ(τ*).
+    pub rho: f64,
+    /// Capture probabilities (starts in D1, D4 with Θ* > 0; `None` otherwise, where the paper
+    /// gives none).
+    pub capture: Option<Capture>,
+}
+
+/// What the adiabatic theory predicts for one initial point.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Prediction {
+    /// |G|.
+    pub g_norm: f64,
+    /// The start domain at τ = 0.
+    pub start: Domain,
+    /// Initial action I₀.
+    pub i0: f64,
+    /// S(0).
+    pub s0: f64,
+    /// Slow-time horizon K.
+    pub horizon: f64,
+    /// The crossing, or `None` when S(τ) = 2πI₀ has no root in [0, K].
+    pub crossing: Option<Crossing>,
+}
+
+/// Predicts τ*, Θ*, ρ* and the capture probabilities for the initial point `g0` (principal axes
+/// at τ = 0).
+pub fn predict(model: &MassModel, g0: &Vector3<f64>) -> Result<Prediction, TheoryError> {
+    let g_norm = g0.norm();
+    let s0 = model.sample(0.0)?;
+    let start = classify(&s0.moments, g0).ok_or(TheoryError::OnSeparatrix {
+        g1: g0.x,
+        g2: g0.y,
+        g3: g0.z,
+    })?;
+    let i0 = action_at(&s0.moments, g0);
+    let target = 2.0 * PI * i0;
+    let k = model.horizon();
+    let gap = |tau: f64| -> Result<f64, GeometryError> {
+        Ok(model.sample(tau)?.moments.area_s(g_norm) - target)
+    };
+    let mut crossing = None;
+    let mut lo = 0.0;
+    let mut g_lo = gap(lo)?;
+    for i in 1..=SCAN_INTERVALS {
+        let hi = k * i as f64 / SCAN_INTERVALS as f64;
+        let g_hi = gap(hi)?;
+        if g_lo == 0.0 || (g_lo < 0.0) != (g_hi < 0.0) {
+            let tau_star = if g_lo == 0.0 {
+                lo
+            } else {
+                bisect(&gap, lo, hi, g_lo)?
+            };
+            let s = model.sample(tau_star)?;
+            let th = theta(&s.moments, &s.d_moments, g_norm);
+            let r = rho(&s.f, g_norm);
+            let cap = if start.above_separatrix() && th > 0.0 {
+                Some(capture(th, r, start)?)
+            } else {
+                None
+            };
+            crossing = Some(Crossing {
+                tau_star,
+                theta: th,
+                rho: r,
+                capture: cap,
+            });
+            break;
+        }
+        lo = hi;
+        g_lo = g_hi;
+    }
+    Ok(Prediction {
+        g_norm,
+        start,
+        i0,
+        s0: s0.moments.area_s(g_norm),
+        horizon: k,
+        crossing,
+    })
+}
+
+/// Bisection on a bracket [lo, hi] with a sign change; `f_lo` = f(lo) ≠ 0.
+fn bisect(
+    f: &dyn Fn(f64) -> Result<f64, GeometryError>,
+    mut lo: f64,
+    mut hi: f64,
+    mut f_lo: f64,
+) -> Result<f64, GeometryError> {
+    let tol = ROOT_REL_TOL * hi.abs().max(1.0);
+    while hi - lo > tol {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        let f_mid = f(mid)?;
+        if f_mid == 0.0 {
+            return Ok(mid);
+        }
+        if (f_mid < 0.0) == (f_lo < 0.0) {
+            lo = mid;
+            f_lo = f_mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
+}
