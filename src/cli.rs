@@ -63,7 +63,10 @@ fn run(cli: &Cli) -> Result<()> {
 
 fn print_summary(name: &str, run: &PredictRun, summary: &Path, slow: &Path) {
     let s = &run.summary;
-    println!("body {name}: ε = {}, |G| = {}, K = {}", s.epsilon, s.g_norm, s.horizon);
+    println!(
+        "body {name}: ε = {}, |G| = {}, K = {}",
+        s.epsilon, s.g_norm, s.horizon
+    );
     println!(
         "start (l, L) = ({:.6}, {:.6}) in {}, I0 = {:.12}, S(0)/2π = {:.12}",
         s.l0,
@@ -87,14 +90,20 @@ fn print_summary(name: &str, run: &PredictRun, summary: &Path, slow: &Path) {
                     "Case {}{}: P(into D2) = {:.6}   P(into D3) = {:.6}",
                     p.case.label(),
                     if p.case.k() > 0 {
-                        format!(" (k = {}, {})", p.case.k(), if p.case.k() % 2 == 1 { "odd" } else { "even" })
+                        format!(
+                            " (k = {}, {})",
+                            p.case.k(),
+                            if p.case.k() % 2 == 1 { "odd" } else { "even" }
+                        )
                     } else {
                         String::new()
                     },
                     p.into_d2,
                     p.into_d3
                 ),
-                None => println!("no capture formula: the paper covers starts in D1/D4 with Θ* > 0"),
+                None => {
+                    println!("no capture formula: the paper covers starts in D1/D4 with Θ* > 0")
+                }
             }
         }
     }

@@ -39,7 +39,9 @@ pub enum Problem {
     #[error("give `shape` + `density` or `mass_properties`, not both")]
     TwoMasses,
     /// An inertia tensor that is not positive definite or breaks the triangle inequality.
-    #[error("is not the inertia tensor of a body (positive definite, each moment ≤ sum of the others)")]
+    #[error(
+        "is not the inertia tensor of a body (positive definite, each moment ≤ sum of the others)"
+    )]
     NotAnInertia,
     /// A profile's own problem.
     #[error("{0}")]
@@ -95,12 +97,12 @@ impl From<ProfileError> for SpecError {
 #[derive(Debug, thiserror::Error)]
 pub enum BodyError {
     /// The file could not be read.
-    #[error("{}: cannot read: {source}", path.display())]
+    #[error("{}: cannot read: {error}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// TOML syntax, a missing or unknown field, or a wrong type (toml's message names the
     /// field and line).
@@ -112,20 +114,20 @@ pub enum BodyError {
         message: String,
     },
     /// A field with a bad value.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Invalid {
         /// The file.
         path: PathBuf,
         /// The field and its problem.
-        source: SpecError,
+        error: Box<SpecError>,
     },
     /// The body's mass geometry over [0, K] is unusable (see [`GeometryError`]).
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Geometry {
         /// The file.
         path: PathBuf,
         /// What fails, and at which τ.
-        source: GeometryError,
+        error: GeometryError,
     },
 }
 
@@ -217,20 +219,20 @@ pub enum TheoryError {
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// I/O on an output file.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// CSV encoding.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Csv {
         /// The file.
         path: PathBuf,
         /// The CSV error.
-        source: csv::Error,
+        error: csv::Error,
     },
 }
 

@@ -195,9 +195,11 @@ pub fn path_state(path: &PathSpec, tau: f64) -> PointState {
 /// Own inertia of an axisymmetric rotor: (axial J, transverse J_t) about its centre, from
 /// parry's cylinder mass properties (outer minus inner cylinder).
 pub fn rotor_inertia(mass: f64, radius: f64, inner_radius: f64, half_length: f64) -> (f64, f64) {
-    let volume = std::f64::consts::PI * (radius * radius - inner_radius * inner_radius) * 2.0 * half_length;
+    let volume =
+        std::f64::consts::PI * (radius * radius - inner_radius * inner_radius) * 2.0 * half_length;
     let density = mass / volume;
-    let outer = to_na(MassProperties::from_cylinder(density, half_length, radius).principal_inertia());
+    let outer =
+        to_na(MassProperties::from_cylinder(density, half_length, radius).principal_inertia());
     let inner = if inner_radius > 0.0 {
         to_na(MassProperties::from_cylinder(density, half_length, inner_radius).principal_inertia())
     } else {
@@ -279,9 +281,9 @@ pub struct AbstractGeometry {
 #[derive(Debug, Clone)]
 pub enum MassModel {
     /// Base plus parts.
-    Multibody(MultibodyGeometry),
+    Multibody(Box<MultibodyGeometry>),
     /// Given directly.
-    Abstract(AbstractGeometry),
+    Abstract(Box<AbstractGeometry>),
 }
 
 /// Sorted eigen-decomposition of a symmetric 3×3 matrix: values descending, vectors as columns.
@@ -289,7 +291,11 @@ fn sorted_eigen(m: &Matrix3<f64>) -> ([f64; 3], Matrix3<f64>) {
     let eig = SymmetricEigen::new(*m);
     let mut idx = [0usize, 1, 2];
     idx.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
-    let vals = [eig.eigenvalues[idx[0]], eig.eigenvalues[idx[1]], eig.eigenvalues[idx[2]]];
+    let vals = [
+        eig.eigenvalues[idx[0]],
+        eig.eigenvalues[idx[1]],
+        eig.eigenvalues[idx[2]],
+    ];
     let vecs = Matrix3::from_columns(&[
         eig.eigenvectors.column(idx[0]).into_owned(),
         eig.eigenvectors.column(idx[1]).into_owned(),
@@ -325,7 +331,10 @@ fn aligned_axes(v: &Matrix3<f64>, reference: &Matrix3<f64>) -> (Matrix3<f64>, f6
             *c = -*c;
         }
     }
-    (Matrix3::from_columns(&[cols[0], cols[1], cols[0].cross(&cols[1])]), worst)
+    (
+        Matrix3::from_columns(&[cols[0], cols[1], cols[0].cross(&cols[1])]),
+        worst,
+    )
 }
 
 impl MultibodyGeometry {
@@ -398,7 +407,7 @@ impl MultibodyGeometry {
             }
             let (vals, vecs) = sorted_eigen(&inertia);
             let gap = ((vals[0] - vals[1]).min(vals[1] - vals[2])) / vals[0];
-            if !(gap >= MIN_RELATIVE_GAP) {
+            if gap.is_nan() || gap < MIN_RELATIVE_GAP {
                 return Err(GeometryError::MomentsCoincide {
                     tau,
                     a: vals[0],
@@ -632,14 +641,13 @@ impl AbstractGeometry {
             self.spec.b.sample(tau),
             self.spec.c.sample(tau),
         );
-        let moments = Moments::new(a.value, b.value, c.value).map_err(|_| {
-            GeometryError::AbstractOrder {
+        let moments =
+            Moments::new(a.value, b.value, c.value).map_err(|_| GeometryError::AbstractOrder {
                 tau,
                 a: a.value,
                 b: b.value,
                 c: c.value,
-            }
-        })?;
+            })?;
         let f = Vector3::new(
             self.spec.f[0].value(tau),
             self.spec.f[1].value(tau),
@@ -665,8 +673,8 @@ impl MassModel {
     /// The mass geometry of a validated body, checked over [0, K].
     pub fn new(body: &Body) -> Result<Self, GeometryError> {
         Ok(match body.kind {
-            Kind::Multibody => MassModel::Multibody(MultibodyGeometry::new(body)?),
-            Kind::Abstract => MassModel::Abstract(AbstractGeometry::new(body)?),
+            Kind::Multibody => MassModel::Multibody(Box::new(MultibodyGeometry::new(body)?)),
+            Kind::Abstract => MassModel::Abstract(Box::new(AbstractGeometry::new(body)?)),
         })
     }
 

@@ -9,9 +9,9 @@ use std::path::{Path, PathBuf};
 
 /// Writes `bytes` to `path` atomically, creating parent directories.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let io = |source| OutputError::Io {
+    let io = |error| OutputError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         fs::create_dir_all(dir).map_err(io)?;
@@ -33,9 +33,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 
 /// Serialises `rows` as CSV with a header row and writes them atomically to `path`.
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), OutputError> {
-    let csv_err = |source| OutputError::Csv {
+    let csv_err = |error| OutputError::Csv {
         path: path.to_path_buf(),
-        source,
+        error,
     };
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
@@ -43,7 +43,7 @@ pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), OutputErro
     }
     let bytes = w.into_inner().map_err(|e| OutputError::Io {
         path: path.to_path_buf(),
-        source: e.into_error(),
+        error: e.into_error(),
     })?;
     write_atomic(path, &bytes)
 }

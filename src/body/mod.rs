@@ -192,16 +192,16 @@ pub struct AbstractBody {
     pub f: [Profile; 3],
 }
 
-/// The initial point at τ = 0, in the principal axes of the body at τ = 0.
+/// The initial point at τ = 0, in the principal axes of the body at τ = 0. In the file:
+/// `initial = { l = .., L = .. }` or `initial = { unit = [.., .., ..] }`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(untagged, deny_unknown_fields)]
+#[serde(try_from = "InitialSpec")]
 pub enum InitialPoint {
     /// Andoyer–Deprit (l, L): l in radians, L = G3 in the units of |G|, |L| < |G|.
     Deprit {
         /// Angle l.
         l: f64,
         /// L = G3.
-        #[serde(rename = "L")]
         big_l: f64,
     },
     /// A unit vector along G in principal axes (normalised on use).
@@ -209,6 +209,27 @@ pub enum InitialPoint {
         /// Direction of G.
         unit: [f64; 3],
     },
+}
+
+/// The file form of [`InitialPoint`]: one of the two forms, with a clear message otherwise.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitialSpec {
+    l: Option<f64>,
+    #[serde(rename = "L")]
+    big_l: Option<f64>,
+    unit: Option<[f64; 3]>,
+}
+
+impl TryFrom<InitialSpec> for InitialPoint {
+    type Error = String;
+    fn try_from(s: InitialSpec) -> Result<Self, String> {
+        match (s.l, s.big_l, s.unit) {
+            (Some(l), Some(big_l), None) => Ok(InitialPoint::Deprit { l, big_l }),
+            (None, None, Some(unit)) => Ok(InitialPoint::Unit { unit }),
+            _ => Err("experiment.initial: give either { l = .., L = .. } (Andoyer–Deprit) or { unit = [x, y, z] } (principal axes)".to_owned()),
+        }
+    }
 }
 
 /// Experiment defaults.
@@ -267,7 +288,11 @@ fn check_direction(field: &str, v: &[f64; 3]) -> Result<(), SpecError> {
     if n > MIN_DIRECTION_NORM {
         Ok(())
     } else {
-        Err(SpecError::new(field, format!("{v:?}"), Problem::ZeroDirection))
+        Err(SpecError::new(
+            field,
+            format!("{v:?}"),
+            Problem::ZeroDirection,
+        ))
     }
 }
 
@@ -288,7 +313,11 @@ impl BodySpec {
             (Some(_), None) => Ok(Kind::Multibody),
             (None, Some(_)) => {
                 if !self.point_mass.is_empty() {
-                    Err(SpecError::new("point_mass", "[..]", Problem::PartsOnAbstract))
+                    Err(SpecError::new(
+                        "point_mass",
+                        "[..]",
+                        Problem::PartsOnAbstract,
+                    ))
                 } else if !self.rotor.is_empty() {
                     Err(SpecError::new("rotor", "[..]", Problem::PartsOnAbstract))
                 } else {
@@ -481,9 +510,9 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
         path: origin.to_path_buf(),
         message: e.to_string(),
     })?;
-    let kind = spec.validate().map_err(|source| BodyError::Invalid {
+    let kind = spec.validate().map_err(|error| BodyError::Invalid {
         path: origin.to_path_buf(),
-        source,
+        error: Box::new(error),
     })?;
     let name = spec.name.clone().unwrap_or_else(|| {
         origin
@@ -501,9 +530,9 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
 
 /// Reads, parses and validates a body file.
 pub fn load(path: &Path) -> Result<Body, BodyError> {
-    let text = std::fs::read_to_string(path).map_err(|source| BodyError::Read {
+    let text = std::fs::read_to_string(path).map_err(|error| BodyError::Read {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     parse(&text, path)
 }

@@ -119,7 +119,10 @@ mod tests {
                     to_centre: if above { m.q() } else { m.p() },
                     above,
                 };
-                assert!((action(&m, g, &tiny) - s).abs() <= 1e-12 * s, "above = {above}");
+                assert!(
+                    (action(&m, g, &tiny) - s).abs() <= 1e-12 * s,
+                    "above = {above}"
+                );
             }
         }
     }

@@ -136,10 +136,16 @@ mod tests {
         assert!((p12(0.5) - 0.75).abs() < PROB_TOL);
         // Case II, k = 1 (odd): x = 2 → P12 = (3 − 2)/2 = 0.5; x = 1.5 → 0.75.
         assert!((p12(1.5) - 0.75).abs() < PROB_TOL);
-        assert_eq!(capture(1.0, 1.0, Domain::D1).unwrap().case, Case::II { k: 1 });
+        assert_eq!(
+            capture(1.0, 1.0, Domain::D1).unwrap().case,
+            Case::II { k: 1 }
+        );
         // Case II, k = 2 (even): x = 3.5 → P12 = (3.5 − 3)/2 = 0.25.
         assert!((p12(3.5) - 0.25).abs() < PROB_TOL);
-        assert_eq!(capture(1.0, 1.75, Domain::D1).unwrap().case, Case::II { k: 2 });
+        assert_eq!(
+            capture(1.0, 1.75, Domain::D1).unwrap().case,
+            Case::II { k: 2 }
+        );
         // k = 3 (odd): x = 5.5 → P12 = (7 − 5.5)/2 = 0.75.
         assert!((p12(5.5) - 0.75).abs() < PROB_TOL);
     }

@@ -293,10 +293,22 @@ mod tests {
     fn domains_of_the_stationary_rotations() {
         let m = Moments::new(3.0, 2.0, 1.0).unwrap();
         let near = 1e-3;
-        assert_eq!(classify(&m, &Vector3::new(near, near, 1.0)), Some(Domain::D1));
-        assert_eq!(classify(&m, &Vector3::new(near, near, -1.0)), Some(Domain::D4));
-        assert_eq!(classify(&m, &Vector3::new(1.0, near, near)), Some(Domain::D2));
-        assert_eq!(classify(&m, &Vector3::new(-1.0, near, near)), Some(Domain::D3));
+        assert_eq!(
+            classify(&m, &Vector3::new(near, near, 1.0)),
+            Some(Domain::D1)
+        );
+        assert_eq!(
+            classify(&m, &Vector3::new(near, near, -1.0)),
+            Some(Domain::D4)
+        );
+        assert_eq!(
+            classify(&m, &Vector3::new(1.0, near, near)),
+            Some(Domain::D2)
+        );
+        assert_eq!(
+            classify(&m, &Vector3::new(-1.0, near, near)),
+            Some(Domain::D3)
+        );
         // The saddle (rotation about y) lies on the separatrix.
         assert_eq!(classify(&m, &Vector3::new(0.0, 1.0, 0.0)), None);
     }
@@ -310,7 +322,10 @@ mod tests {
             let big_l = m.separatrix_l(g_norm, l);
             let g = Deprit { l, big_l }.to_components(g_norm);
             let e = m.energy_offset(&g);
-            assert!(e.abs() <= 1e-15 * m.separatrix_energy(g_norm), "E = {e} at l = {l}");
+            assert!(
+                e.abs() <= 1e-15 * m.separatrix_energy(g_norm),
+                "E = {e} at l = {l}"
+            );
         }
     }
 

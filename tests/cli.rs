@@ -1,0 +1,197 @@
+//! The `overturn` binary: every shipped body runs through `predict` and writes its tables;
+//! malformed bodies give a message naming the file, the field and the value, and a non-zero
+//! exit, never a panic.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_overturn"))
+}
+
+fn bodies() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_shipped_body_predicts_and_writes_its_tables() {
+    let out = tempfile::tempdir().unwrap();
+    for path in bodies() {
+        let o = bin()
+            .arg("predict")
+            .arg(&path)
+            .arg("--out")
+            .arg(out.path())
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            path.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(stdout.contains("τ* = "), "{}: {stdout}", path.display());
+        let body = overturn::body::load(&path).unwrap();
+        let run = overturn::experiment::predict_body(&body).unwrap();
+        // The summary file holds the library's prediction.
+        let summary =
+            std::fs::read_to_string(out.path().join(format!("{}_predict.csv", body.name))).unwrap();
+        let mut rdr = csv::Reader::from_reader(summary.as_bytes());
+        let headers = rdr.headers().unwrap().clone();
+        let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+        assert_eq!(rows.len(), 1);
+        let col = |name: &str| {
+            let i = headers
+                .iter()
+                .position(|h| h == name)
+                .unwrap_or_else(|| panic!("no column {name}"));
+            rows[0][i].to_owned()
+        };
+        let tau_star: f64 = col("tau_star").parse().unwrap();
+        assert_eq!(tau_star, run.prediction.crossing.unwrap().tau_star);
+        for name in [
+            "i0",
+            "theta_star",
+            "rho_star",
+            "case",
+            "k",
+            "p_into_d2",
+            "p_into_d3",
+        ] {
+            assert!(!col(name).is_empty(), "{}: empty {name}", path.display());
+        }
+        // The slow table covers [0, K] with A > B > C on every row.
+        let slow =
+            std::fs::read_to_string(out.path().join(format!("{}_slow.csv", body.name))).unwrap();
+        let mut rdr = csv::Reader::from_reader(slow.as_bytes());
+        let h = rdr.headers().unwrap().clone();
+        assert_eq!(
+            h.iter().collect::<Vec<_>>(),
+            ["tau", "a", "b", "c", "s", "s_tilde", "theta", "rho", "f1", "f2", "f3"]
+        );
+        let recs: Vec<Vec<f64>> = rdr
+            .records()
+            .map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(recs.len(), overturn::experiment::SLOW_TABLE_INTERVALS + 1);
+        assert_eq!(recs[0][0], 0.0);
+        assert_eq!(recs.last().unwrap()[0], body.spec.experiment.horizon);
+        for r in &recs {
+            assert!(
+                r[1] > r[2] && r[2] > r[3],
+                "{}: moments not ordered at τ = {}",
+                path.display(),
+                r[0]
+            );
+        }
+    }
+}
+
+/// A valid body to mutate: base box, one pair of balls, one rotor.
+const GOOD: &str = r#"
+[base]
+shape = { kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }
+density = 1.0
+
+[[point_mass]]
+mass = 0.1
+radius = 0.05
+path = { kind = "line", offset = [0.0, 0.0, 0.0], direction = [0.0, 1.0, 0.0], s = { kind = "linear", value = 0.3, rate = 0.6 } }
+
+[[point_mass]]
+mass = 0.1
+radius = 0.05
+path = { kind = "line", offset = [0.0, 0.0, 0.0], direction = [0.0, -1.0, 0.0], s = { kind = "linear", value = 0.3, rate = 0.6 } }
+
+[[rotor]]
+mass = 0.2
+radius = 0.3
+half_length = 0.03
+axis = [0.0, 1.0, 0.0]
+spin = { kind = "linear", value = 0.0, rate = 15.0 }
+
+[experiment]
+epsilon = 1e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { l = 3.141592653589793, L = 0.2 }
+"#;
+
+/// (what is wrong, body text, fragments the message must contain).
+fn bad_bodies() -> Vec<(&'static str, String, Vec<&'static str>)> {
+    let r = |from: &str, to: &str| {
+        assert!(GOOD.contains(from), "mutation anchor {from:?} missing");
+        GOOD.replacen(from, to, 1)
+    };
+    vec![
+        ("unknown field", r("mass = 0.1", "mass = 0.1\nmasss = 1.0"), vec!["masss"]),
+        ("negative mass", r("mass = 0.1", "mass = -0.1"), vec!["point_mass[0].mass", "-0.1", "positive"]),
+        ("zero radius", r("radius = 0.05", "radius = 0.0"), vec!["point_mass[0].radius", "positive"]),
+        ("epsilon out of range", r("epsilon = 1e-3", "epsilon = 2.0"), vec!["experiment.epsilon", "2", "(0, 1)"]),
+        ("non-positive |G|", r("g_norm = 1.0", "g_norm = 0.0"), vec!["experiment.g_norm", "positive"]),
+        ("L beyond |G|", r("L = 0.2", "L = 1.5"), vec!["experiment.initial.L", "1.5"]),
+        ("missing section", r("[experiment]", "[experimentx]"), vec!["experimentx"]),
+        ("wrong type", r("density = 1.0", "density = \"heavy\""), vec!["density"]),
+        ("bad shape kind", r("kind = \"cuboid\"", "kind = \"torus\""), vec!["torus"]),
+        ("negative half extent", r("[0.5, 0.8, 1.0]", "[0.5, -0.8, 1.0]"), vec!["base.shape.half_extents[1]", "-0.8"]),
+        ("zero direction", r("direction = [0.0, 1.0, 0.0]", "direction = [0.0, 0.0, 0.0]"), vec!["point_mass[0].path.direction"]),
+        ("empty ramp", r("s = { kind = \"linear\", value = 0.3, rate = 0.6 }", "s = { kind = \"smootherstep\", from = 0.3, to = 0.9, start = 1.0, end = 0.5 }"), vec!["point_mass[0].path.s", "end = 0.5"]),
+        ("inner radius ≥ radius", r("half_length = 0.03", "half_length = 0.03\ninner_radius = 0.4"), vec!["rotor[0].inner_radius", "0.4"]),
+        ("no density", r("density = 1.0", ""), vec!["base.density", "missing"]),
+        ("TOML syntax", r("[base]", "[base"), vec!["TOML", "line"]),
+        ("base and abstract", format!("{GOOD}\n[abstract]\na = {{ kind = \"constant\", value = 3.0 }}\nb = {{ kind = \"constant\", value = 2.0 }}\nc = {{ kind = \"constant\", value = 1.0 }}\nf = [{{ kind = \"constant\", value = 0.0 }}, {{ kind = \"constant\", value = 0.0 }}, {{ kind = \"constant\", value = 0.0 }}]\n"), vec!["abstract", "not both"]),
+        ("moments coincide (cube, no parts)", "[base]\nshape = { kind = \"cuboid\", half_extents = [1.0, 1.0, 1.0] }\ndensity = 1.0\n[experiment]\nepsilon = 1e-3\ng_norm = 1.0\nhorizon = 1.0\ninitial = { l = 1.0, L = 0.5 }\n".to_owned(), vec!["not distinct", "τ = 0"]),
+        ("balls overlap", r("direction = [0.0, -1.0, 0.0], s = { kind = \"linear\", value = 0.3", "direction = [0.0, -1.0, 0.0], s = { kind = \"linear\", value = -0.27"), vec!["point_mass[0]", "point_mass[1]", "overlap"]),
+    ]
+}
+
+#[test]
+fn malformed_bodies_give_messages_and_nonzero_exit() {
+    let dir = tempfile::tempdir().unwrap();
+    for (what, text, fragments) in bad_bodies() {
+        let file = dir.path().join(format!("{}.toml", what.replace(' ', "_")));
+        std::fs::write(&file, &text).unwrap();
+        let o = bin()
+            .arg("predict")
+            .arg(&file)
+            .arg("--out")
+            .arg(dir.path().join("out"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{what}: accepted");
+        assert_eq!(o.status.code(), Some(1), "{what}: exit code, stderr: {err}");
+        assert!(!err.contains("panicked"), "{what}: panic: {err}");
+        assert!(
+            err.contains(&file.display().to_string()),
+            "{what}: file not named in {err}"
+        );
+        for f in fragments {
+            assert!(err.contains(f), "{what}: {f:?} not in {err}");
+        }
+        // Nothing written for a failed run.
+        assert!(!dir.path().join("out").exists(), "{what}: output written");
+    }
+}
+
+#[test]
+fn missing_file_is_an_error_not_a_panic() {
+    let o = bin()
+        .args(["predict", "no/such/body.toml"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("no/such/body.toml") && err.contains("cannot read"),
+        "{err}"
+    );
+}

@@ -1,0 +1,161 @@
+//! Adiabatic predictions against independent evaluations: Θ against a finite difference of S
+//! and against the paper's printed formula (Sect. 4.2); τ* against its defining equation
+//! S(τ*) = 2πI₀; the shipped bodies against the regime each was designed for.
+
+use overturn::body::{load, parse};
+use overturn::experiment::{initial_g, predict_body};
+use overturn::geometry::MassModel;
+use overturn::theory::adiabatic::{predict, theta};
+use overturn::theory::capture::Case;
+use overturn::theory::portrait::Domain;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// Step of the central difference of S(τ): balances h² S‴/6 (S‴ = O(1) on the shipped bodies,
+/// so ~2e-9) against round-off ε_mach·S/h (~4e-12).
+const FD_STEP: f64 = 1e-4;
+
+/// Relative tolerance for Θ against the finite difference: 100× the truncation estimate above.
+const FD_REL_TOL: f64 = 1e-6;
+
+/// The paper's formula and ours are algebraically equal; in f64 they differ by round-off of
+/// differences like 1/A − 1/B (a few hundred ulps at worst for the shipped moments).
+const PAPER_FORMULA_REL_TOL: f64 = 1e-12;
+
+/// |S(τ*) − 2πI₀| after bisection to a few ulps of τ: Θ·(few ulps) plus round-off of S.
+const ROOT_REL_TOL: f64 = 1e-13;
+
+fn shipped_bodies() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+    v.sort();
+    assert!(v.len() >= 4, "expected the shipped bodies, found {v:?}");
+    v
+}
+
+/// The paper's expression for Θ (Sect. 4.2), transcribed as printed.
+fn theta_paper(a: f64, b: f64, c: f64, da: f64, db: f64, dc: f64, g: f64) -> f64 {
+    let (ia, ib, ic) = (1.0 / a, 1.0 / b, 1.0 / c);
+    let (ra, rb, rc) = (da / (a * a), db / (b * b), dc / (c * c));
+    let num = (ra - rb) * (ia - ic) - (ia - ib) * (ra - rc);
+    let den = (ia - ic) * ((ib - ic) * (ia - ib)).sqrt();
+    g * num / den
+}
+
+#[test]
+fn val_theta_against_finite_difference_of_s_and_paper_formula() {
+    for path in shipped_bodies() {
+        let body = load(&path).unwrap();
+        let model = MassModel::new(&body).unwrap();
+        let g = body.spec.experiment.g_norm;
+        let k = model.horizon();
+        for i in 1..10 {
+            let tau = k * i as f64 / 10.0;
+            let s = model.sample(tau).unwrap();
+            let th = theta(&s.moments, &s.d_moments, g);
+            let sp = model.sample(tau + FD_STEP).unwrap().moments.area_s(g);
+            let sm = model.sample(tau - FD_STEP).unwrap().moments.area_s(g);
+            let fd = 0.5 * (sp - sm) / (2.0 * FD_STEP);
+            assert!(
+                (th - fd).abs() <= FD_REL_TOL * th.abs(),
+                "{}: τ = {tau}: Θ = {th:e}, finite difference {fd:e}",
+                path.display()
+            );
+            let m = s.moments;
+            let d = s.d_moments;
+            let paper = theta_paper(m.a, m.b, m.c, d.x, d.y, d.z, g);
+            assert!(
+                (th - paper).abs() <= PAPER_FORMULA_REL_TOL * th.abs(),
+                "{}: τ = {tau}: Θ = {th:.17e}, paper's formula {paper:.17e}",
+                path.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn val_tau_star_solves_its_equation() {
+    for path in shipped_bodies() {
+        let body = load(&path).unwrap();
+        let model = MassModel::new(&body).unwrap();
+        let g0 = initial_g(&body);
+        let pred = predict(&model, &g0).unwrap();
+        let c = pred
+            .crossing
+            .unwrap_or_else(|| panic!("{}: shipped bodies cross in [0, K]", path.display()));
+        let s = model.sample(c.tau_star).unwrap().moments.area_s(g0.norm());
+        let target = 2.0 * PI * pred.i0;
+        assert!(
+            (s - target).abs() <= ROOT_REL_TOL * target,
+            "{}: S(τ*) = {s:.17e}, 2πI0 = {target:.17e}",
+            path.display()
+        );
+        // The root closest to 0: S − 2πI0 keeps one sign on [0, τ*).
+        for i in 0..100 {
+            let tau = c.tau_star * i as f64 / 100.0;
+            let si = model.sample(tau).unwrap().moments.area_s(g0.norm());
+            assert!(
+                si < target,
+                "{}: S ≥ 2πI0 already at τ = {tau}",
+                path.display()
+            );
+        }
+        assert!(c.tau_star > 0.0 && c.tau_star < pred.horizon);
+        assert!(c.theta > 0.0, "shipped bodies have dS/dτ > 0");
+    }
+}
+
+/// Shipped bodies: each was designed for one regime; the prediction must land in it.
+#[test]
+fn val_shipped_bodies_land_in_their_design_regime() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies");
+    let expect = [
+        ("symmetric.toml", Case::I),
+        ("rotor_case1.toml", Case::I),
+        ("rotor_case2.toml", Case::II { k: 1 }),
+        ("rotor_case2_even.toml", Case::II { k: 2 }),
+        ("abstract_linear.toml", Case::I),
+    ];
+    for (file, case) in expect {
+        let body = load(&dir.join(file)).unwrap();
+        let run = predict_body(&body).unwrap();
+        let c = run.prediction.crossing.unwrap();
+        let cap = c.capture.unwrap();
+        assert_eq!(run.prediction.start, Domain::D1, "{file}");
+        assert_eq!(cap.case, case, "{file}: 2ρ*/Θ* = {}", 2.0 * c.rho / c.theta);
+        assert!((cap.into_d2 + cap.into_d3 - 1.0).abs() < 1e-15);
+        if file == "symmetric.toml" {
+            // Radial motion through the centre of mass: no internal momentum, ρ = 0 exactly.
+            assert_eq!(c.rho, 0.0);
+            assert_eq!(cap.into_d2, 0.5);
+        } else {
+            assert!(c.rho > 0.0, "{file}: the rotor favours D2");
+        }
+    }
+}
+
+#[test]
+fn val_no_crossing_is_reported_not_invented() {
+    // A start far from the separatrix, close to the rotation about z: S never reaches 2πI0.
+    let text = r#"
+        [abstract]
+        a = { kind = "linear", value = 3.0, rate = 0.2 }
+        b = { kind = "constant", value = 2.0 }
+        c = { kind = "linear", value = 1.0, rate = 0.3 }
+        f = [ { kind = "constant", value = 0.0 }, { kind = "constant", value = 0.0 }, { kind = "constant", value = 0.0 } ]
+        [experiment]
+        epsilon = 1e-3
+        g_norm = 1.0
+        horizon = 1.0
+        initial = { l = 1.0, L = 0.95 }
+    "#;
+    let body = parse(text, Path::new("far.toml")).unwrap();
+    let run = predict_body(&body).unwrap();
+    assert!(run.prediction.crossing.is_none());
+    assert!(run.summary.tau_star.is_none());
+    assert!(run.prediction.i0 > run.slow.last().unwrap().s / (2.0 * PI));
+}
