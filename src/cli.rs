@@ -2,6 +2,7 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use overturn::body::Body;
 use overturn::experiment::{predict_body, PredictRun};
 use overturn::output::write_csv;
 use std::path::{Path, PathBuf};
@@ -54,18 +55,19 @@ fn run(cli: &Cli) -> Result<()> {
             write_csv(&summary_path, std::slice::from_ref(&run.summary))?;
             write_csv(&slow_path, &run.slow)?;
             if !cli.quiet {
-                print_summary(&b.name, &run, &summary_path, &slow_path);
+                print_summary(&b, &run, &summary_path, &slow_path);
             }
             Ok(())
         }
     }
 }
 
-fn print_summary(name: &str, run: &PredictRun, summary: &Path, slow: &Path) {
+fn print_summary(body: &Body, run: &PredictRun, summary: &Path, slow: &Path) {
     let s = &run.summary;
+    let ex = &body.spec.experiment;
     println!(
-        "body {name}: ε = {}, |G| = {}, K = {}",
-        s.epsilon, s.g_norm, s.horizon
+        "body {}: ε = {}, |G| = {}, K = {}",
+        body.name, ex.epsilon, ex.g_norm, ex.horizon
     );
     println!(
         "start (l, L) = ({:.6}, {:.6}) in {}, I0 = {:.12}, S(0)/2π = {:.12}",

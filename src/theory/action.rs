@@ -12,8 +12,9 @@
 //! l ∈ [l₁, π/2] with sin² l₁ = −e/p (D2/D3).
 //!
 //! ## Closed forms (derived here; the printed Sadov formula has other conventions)
-//! With t = sin² l and, for D1/D4, t = 1/(1 + w), for D2/D3, t − t₀ = (1 − t₀)/(1 + w (1−t₀)) … the
-//! integrals reduce to (d = −e, t₀ = d/p, r = 1 − t₀):
+//! With t = sin² l the integrals have the four roots t = 0, 1, −q/p, −e/p. Mapping t = 1/(1 + w)
+//! (D1/D4), or 1/(t − t₀) = 1/(1 − t₀) + w (D2/D3), onto w ∈ [0, ∞) and using the homogeneity of
+//! the Carlson integrals gives (d = −e, t₀ = d/p, r = 1 − t₀):
 //! - D1/D4: J = e·R_F(0, q(e+p), e(q+p)) + (p q e/3)·R_J(0, q(e+p), e(q+p), e q);
 //! - D2/D3: J = (t₀ r/3)·√(p/(q+d))·R_J(0, 1, t₀(1 + r p/(q+d)), t₀).
 //!
