@@ -337,6 +337,64 @@ fn aligned_axes(v: &Matrix3<f64>, reference: &Matrix3<f64>) -> (Matrix3<f64>, f6
     )
 }
 
+/// Bisection steps locating a minimum of a moment gap inside one grid interval: 2⁻⁶⁰ of the
+/// interval, below the resolution of τ in f64.
+const GAP_MINIMUM_BISECTIONS: usize = 60;
+
+/// A principal-moment gap (A − B or B − C) can dip below [`MIN_RELATIVE_GAP`] between two grid
+/// nodes and rise again without the axes exchanging. Wherever the gap's exact τ-derivative
+/// changes sign from − to + inside an interval, the minimum is located by bisection on that
+/// sign and checked by `sample` (which applies the same threshold).
+fn check_gap_minima(
+    sample: impl Fn(f64) -> Result<GeometrySample, GeometryError>,
+    horizon: f64,
+) -> Result<(), GeometryError> {
+    let rates = |s: &GeometrySample| [s.d_moments.x - s.d_moments.y, s.d_moments.y - s.d_moments.z];
+    let tau_at = |n: usize| horizon * n as f64 / GRID_INTERVALS as f64;
+    let mut prev = rates(&sample(0.0)?);
+    for n in 1..=GRID_INTERVALS {
+        let cur = rates(&sample(tau_at(n))?);
+        for k in 0..2 {
+            if prev[k] < 0.0 && cur[k] > 0.0 {
+                let (mut lo, mut hi) = (tau_at(n - 1), tau_at(n));
+                for _ in 0..GAP_MINIMUM_BISECTIONS {
+                    let mid = 0.5 * (lo + hi);
+                    if rates(&sample(mid)?)[k] < 0.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                sample(0.5 * (lo + hi))?;
+            }
+        }
+        prev = cur;
+    }
+    Ok(())
+}
+
+/// Checks the relative gap min(A − B, B − C)/A against [`MIN_RELATIVE_GAP`] (values sorted
+/// descending), and returns the moments.
+fn checked_moments(tau: f64, vals: [f64; 3]) -> Result<Moments, GeometryError> {
+    let gap = ((vals[0] - vals[1]).min(vals[1] - vals[2])) / vals[0];
+    if gap.is_nan() || gap < MIN_RELATIVE_GAP {
+        return Err(GeometryError::MomentsCoincide {
+            tau,
+            a: vals[0],
+            b: vals[1],
+            c: vals[2],
+            gap,
+            min_gap: MIN_RELATIVE_GAP,
+        });
+    }
+    Moments::new(vals[0], vals[1], vals[2]).map_err(|e| GeometryError::AbstractOrder {
+        tau,
+        a: e.a,
+        b: e.b,
+        c: e.c,
+    })
+}
+
 impl MultibodyGeometry {
     /// Builds the geometry of a validated multibody body and checks it over [0, K].
     pub fn new(body: &Body) -> Result<Self, GeometryError> {
@@ -406,17 +464,7 @@ impl MultibodyGeometry {
                 });
             }
             let (vals, vecs) = sorted_eigen(&inertia);
-            let gap = ((vals[0] - vals[1]).min(vals[1] - vals[2])) / vals[0];
-            if gap.is_nan() || gap < MIN_RELATIVE_GAP {
-                return Err(GeometryError::MomentsCoincide {
-                    tau,
-                    a: vals[0],
-                    b: vals[1],
-                    c: vals[2],
-                    gap,
-                    min_gap: MIN_RELATIVE_GAP,
-                });
-            }
+            checked_moments(tau, vals)?;
             let r = match axes.last() {
                 None => canonical_axes(&vecs),
                 Some(prev) => {
@@ -433,7 +481,7 @@ impl MultibodyGeometry {
             axes.push(r);
         }
         self.grid_axes = axes;
-        Ok(())
+        check_gap_minima(|tau| self.sample(tau), self.horizon)
     }
 
     fn check_overlaps(&self, tau: f64) -> Result<(), GeometryError> {
@@ -555,16 +603,7 @@ impl MultibodyGeometry {
     pub fn sample(&self, tau: f64) -> Result<GeometrySample, GeometryError> {
         let (com, d_com, inertia, d_inertia, mass) = self.inertia_about_com(tau);
         let (vals, vecs) = sorted_eigen(&inertia);
-        let moments = Moments::new(vals[0], vals[1], vals[2]).map_err(|e| {
-            GeometryError::MomentsCoincide {
-                tau,
-                a: e.a,
-                b: e.b,
-                c: e.c,
-                gap: ((vals[0] - vals[1]).min(vals[1] - vals[2])) / vals[0],
-                min_gap: MIN_RELATIVE_GAP,
-            }
-        })?;
+        let moments = checked_moments(tau, vals)?;
         let node = ((tau / self.horizon) * GRID_INTERVALS as f64)
             .round()
             .clamp(0.0, GRID_INTERVALS as f64) as usize;
@@ -615,22 +654,12 @@ impl AbstractGeometry {
             spec,
             horizon: body.spec.experiment.horizon,
         };
+        // Order A > B > C is required at every node (a crossing shows there as AbstractOrder);
+        // gaps are checked at the nodes and at their minima in between.
         for n in 0..=GRID_INTERVALS {
-            let tau = g.horizon * n as f64 / GRID_INTERVALS as f64;
-            let s = g.sample(tau)?;
-            let m = s.moments;
-            let gap = ((m.a - m.b).min(m.b - m.c)) / m.a;
-            if gap < MIN_RELATIVE_GAP {
-                return Err(GeometryError::MomentsCoincide {
-                    tau,
-                    a: m.a,
-                    b: m.b,
-                    c: m.c,
-                    gap,
-                    min_gap: MIN_RELATIVE_GAP,
-                });
-            }
+            g.sample(g.horizon * n as f64 / GRID_INTERVALS as f64)?;
         }
+        check_gap_minima(|tau| g.sample(tau), g.horizon)?;
         Ok(g)
     }
 
@@ -648,6 +677,7 @@ impl AbstractGeometry {
                 b: b.value,
                 c: c.value,
             })?;
+        checked_moments(tau, [a.value, b.value, c.value])?;
         let f = Vector3::new(
             self.spec.f[0].value(tau),
             self.spec.f[1].value(tau),
