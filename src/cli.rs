@@ -1,10 +1,11 @@
 //! clap subcommands.
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use overturn::body::Body;
-use overturn::experiment::{predict_body, PredictRun};
+use overturn::experiment::{predict_body, reduced_body, PredictRun};
 use overturn::output::write_csv;
+use overturn::reduced::{Composition, Integrator};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -32,6 +33,43 @@ enum Command {
         #[arg(long, default_value = "results/predict")]
         out: PathBuf,
     },
+    /// Integrate the reduced (Liouville) model from the body's initial point to τ = K.
+    ///
+    /// Writes DIR/<body>_reduced_<integrator>.csv (the trajectory: t, τ, G, |G|, H0, E, action,
+    /// domain, l, L), DIR/<body>_reduced_<integrator>_transitions.csv (every domain transition)
+    /// and DIR/<body>_reduced_<integrator>_summary.csv (start domain, I0, τ* predicted, first
+    /// crossing measured, final domain, conservation and cost figures).
+    Reduced {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// ε (default: the body file's experiment.epsilon).
+        #[arg(long)]
+        eps: Option<f64>,
+        /// Integrator: dop853 (adaptive reference) or fixed (Lie–Poisson splitting).
+        #[arg(long, value_enum, default_value_t = IntegratorKind::Dop853)]
+        integrator: IntegratorKind,
+        /// DOP853 relative tolerance (absolute tolerance: the same times |G|).
+        #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
+        rtol: f64,
+        /// Fixed step in t (default: 5e-3·C/|G|).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Composition of the fixed-step splitting.
+        #[arg(long, value_enum, default_value_t = Composition::Yoshida4)]
+        scheme: Composition,
+        /// Number of output samples over [0, K] (0: none).
+        #[arg(long, default_value_t = overturn::experiment::REDUCED_DEFAULT_SAMPLES)]
+        samples: usize,
+        /// Output directory.
+        #[arg(long, default_value = "results/reduced")]
+        out: PathBuf,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum IntegratorKind {
+    Dop853,
+    Fixed,
 }
 
 pub fn main() -> ExitCode {
@@ -56,6 +94,92 @@ fn run(cli: &Cli) -> Result<()> {
             write_csv(&slow_path, &run.slow)?;
             if !cli.quiet {
                 print_summary(&b, &run, &summary_path, &slow_path);
+            }
+            Ok(())
+        }
+        Command::Reduced {
+            body,
+            eps,
+            integrator,
+            rtol,
+            dt,
+            scheme,
+            samples,
+            out,
+        } => {
+            let b = overturn::body::load(body)?;
+            let eps = eps.unwrap_or(b.spec.experiment.epsilon);
+            if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
+                bail!("--eps {eps}: ε must lie in (0, 1)");
+            }
+            let integ = match integrator {
+                IntegratorKind::Dop853 => Integrator::Dop853 {
+                    rtol: *rtol,
+                    atol: *rtol,
+                },
+                IntegratorKind::Fixed => {
+                    let dt = match dt {
+                        Some(dt) => *dt,
+                        None => {
+                            let model = overturn::geometry::MassModel::new(&b)
+                                .with_context(|| format!("{}", body.display()))?;
+                            let table = overturn::reduced::SlowTable::new(&model)?;
+                            overturn::reduced::default_fixed_dt(&table, b.spec.experiment.g_norm)
+                        }
+                    };
+                    Integrator::Fixed {
+                        dt,
+                        scheme: *scheme,
+                    }
+                }
+            };
+            let r = reduced_body(&b, eps, integ, *samples)
+                .with_context(|| format!("{}", body.display()))?;
+            let stem = format!("{}_reduced_{}", b.name, r.summary.integrator);
+            let traj = out.join(format!("{stem}.csv"));
+            let trans = out.join(format!("{stem}_transitions.csv"));
+            let summ = out.join(format!("{stem}_summary.csv"));
+            write_csv(&traj, &r.run.rows)?;
+            write_csv(&trans, &r.run.transitions)?;
+            write_csv(&summ, std::slice::from_ref(&r.summary))?;
+            if !cli.quiet {
+                let s = &r.summary;
+                println!(
+                    "body {}: ε = {}, {} ({} = {:e}), {} steps in {:.3} s",
+                    s.body,
+                    s.epsilon,
+                    s.integrator,
+                    if s.integrator == "fixed" {
+                        "dt"
+                    } else {
+                        "rtol"
+                    },
+                    s.step_or_rtol,
+                    s.steps,
+                    s.wall_seconds
+                );
+                println!("start in {}, I0 = {:.12}", s.start_domain, s.i0);
+                match (s.tau_star_predicted, s.tau_first_crossing) {
+                    (Some(p), Some(m)) => println!(
+                        "first crossing at τ = {m:.9} into {} (predicted τ* = {p:.9}, difference {:.3e} = {:.2} ε)",
+                        s.first_crossing_into.as_deref().unwrap_or("?"),
+                        m - p,
+                        (m - p) / s.epsilon
+                    ),
+                    (None, Some(m)) => println!("first crossing at τ = {m:.9} (no crossing predicted)"),
+                    (Some(p), None) => println!("no crossing measured (predicted τ* = {p:.9})"),
+                    (None, None) => println!("no crossing predicted or measured"),
+                }
+                println!(
+                    "{} transitions; final domain {} at τ = {}, action {:.9}; max ||G| − |G0||/|G0| = {:.2e}",
+                    s.transitions, s.final_domain, s.tau_final, s.action_final, s.max_g_drift
+                );
+                println!(
+                    "wrote {}, {} and {}",
+                    traj.display(),
+                    trans.display(),
+                    summ.display()
+                );
             }
             Ok(())
         }

@@ -251,4 +251,7 @@ pub enum Error {
     /// Output.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Reduced-model integration.
+    #[error(transparent)]
+    Reduced(#[from] crate::reduced::ReducedError),
 }

@@ -105,3 +105,107 @@ pub fn predict_body(body: &Body) -> Result<PredictRun, Error> {
         slow,
     })
 }
+
+/// Default number of output samples of a reduced run over [0, K].
+pub const REDUCED_DEFAULT_SAMPLES: usize = 2000;
+
+/// The summary of one reduced-model run, against the prediction.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ReducedSummary {
+    /// Body name.
+    pub body: String,
+    /// ε used.
+    pub epsilon: f64,
+    /// "dop853" or "fixed".
+    pub integrator: &'static str,
+    /// Step (fixed) or relative tolerance (dop853).
+    pub step_or_rtol: f64,
+    /// Start domain.
+    pub start_domain: String,
+    /// Initial action.
+    pub i0: f64,
+    /// Predicted τ*.
+    pub tau_star_predicted: Option<f64>,
+    /// Measured τ of the first transition.
+    pub tau_first_crossing: Option<f64>,
+    /// Domain entered at the first transition.
+    pub first_crossing_into: Option<String>,
+    /// Number of transitions over the run.
+    pub transitions: usize,
+    /// Domain at the end of the run.
+    pub final_domain: String,
+    /// τ at the end of the run.
+    pub tau_final: f64,
+    /// Action at the end, in the final domain.
+    pub action_final: f64,
+    /// max ||G| − |G0||/|G0|.
+    pub max_g_drift: f64,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Wall time of the integration in seconds.
+    pub wall_seconds: f64,
+}
+
+/// A reduced run with its prediction and summary.
+#[derive(Debug, Clone)]
+pub struct ReducedRun {
+    /// The integration.
+    pub run: crate::reduced::Run,
+    /// The adiabatic prediction for the same start (at the body's geometry).
+    pub prediction: Prediction,
+    /// Summary row.
+    pub summary: ReducedSummary,
+}
+
+/// Integrates the reduced model of `body` at ε from its initial point to τ = K.
+pub fn reduced_body(
+    body: &Body,
+    eps: f64,
+    integrator: crate::reduced::Integrator,
+    samples: usize,
+) -> Result<ReducedRun, Error> {
+    use crate::reduced::{run, Integrator, Liouville, RunOptions};
+    let model = MassModel::new(body)?;
+    let g0 = initial_g(body);
+    let prediction = predict(&model, &g0)?;
+    let liouville = Liouville::new(&model, eps)?;
+    let t_end = model.horizon() / eps;
+    let opts = RunOptions {
+        t_end,
+        sample_dt: (samples > 0).then(|| t_end / samples as f64),
+        stop_at_first_crossing: false,
+        integrator,
+    };
+    let clock = std::time::Instant::now();
+    let r = run(&liouville, &g0, &opts)?;
+    let wall_seconds = clock.elapsed().as_secs_f64();
+    let (name, step_or_rtol) = match integrator {
+        Integrator::Dop853 { rtol, .. } => ("dop853", rtol),
+        Integrator::Fixed { dt, .. } => ("fixed", dt),
+    };
+    let fr = liouville.frozen(eps * r.t_final);
+    let first = r.first_crossing();
+    let summary = ReducedSummary {
+        body: body.name.clone(),
+        epsilon: eps,
+        integrator: name,
+        step_or_rtol,
+        start_domain: r.start.to_string(),
+        i0: prediction.i0,
+        tau_star_predicted: prediction.crossing.map(|c| c.tau_star),
+        tau_first_crossing: first.map(|t| t.tau),
+        first_crossing_into: first.map(|t| t.to.to_string()),
+        transitions: r.transitions.len(),
+        final_domain: r.end_domain.to_string(),
+        tau_final: eps * r.t_final,
+        action_final: crate::theory::action_at(&fr.moments, &Vector3::from(r.g_final)),
+        max_g_drift: r.max_g_drift,
+        steps: r.steps,
+        wall_seconds,
+    };
+    Ok(ReducedRun {
+        run: r,
+        prediction,
+        summary,
+    })
+}

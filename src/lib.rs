@@ -32,6 +32,7 @@ pub mod error;
 pub mod experiment;
 pub mod geometry;
 pub mod output;
+pub mod reduced;
 pub mod theory;
 
 pub use error::Error;

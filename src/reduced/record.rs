@@ -1,0 +1,213 @@
+//! The trajectory record shared by the models: output samples, domain transitions and
+//! conservation diagnostics, filled as an integrator steps.
+
+use super::table::Frozen;
+use crate::theory::action::action_at;
+use crate::theory::portrait::{classify, Deprit, Domain};
+use nalgebra::Vector3;
+
+/// One output sample of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TrajectoryRow {
+    /// Time t.
+    pub t: f64,
+    /// Slow time τ = εt.
+    pub tau: f64,
+    /// G1 (principal axes).
+    pub g1: f64,
+    /// G2.
+    pub g2: f64,
+    /// G3.
+    pub g3: f64,
+    /// |G|.
+    pub g_norm: f64,
+    /// Kinetic energy H0 = ½ G·I⁻¹G at τ.
+    pub h0: f64,
+    /// E = H0 − G²/2B at τ.
+    pub e: f64,
+    /// The action of the current level in the current domain at τ.
+    pub action: f64,
+    /// Current domain (1..=4), 0 exactly on a separatrix.
+    pub domain: u8,
+    /// Andoyer–Deprit l.
+    pub l: f64,
+    /// Andoyer–Deprit L = G3.
+    #[serde(rename = "L")]
+    pub big_l: f64,
+}
+
+impl TrajectoryRow {
+    /// The row for the state `g` at time `t` with the slow parameters `fr` at τ = εt.
+    pub fn new(t: f64, tau: f64, g: &[f64; 3], fr: &Frozen) -> Self {
+        let v = Vector3::from(*g);
+        let m = &fr.moments;
+        let d = Deprit::from_components(&v);
+        Self {
+            t,
+            tau,
+            g1: g[0],
+            g2: g[1],
+            g3: g[2],
+            g_norm: v.norm(),
+            h0: m.energy(&v),
+            e: m.energy_offset(&v),
+            action: action_at(m, &v),
+            domain: classify(m, &v).map_or(0, Domain::index),
+            l: d.l,
+            big_l: d.big_l,
+        }
+    }
+}
+
+/// A change of domain, located in time.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Transition {
+    /// Time of the separatrix crossing (E = 0).
+    pub t: f64,
+    /// Slow time of the crossing.
+    pub tau: f64,
+    /// Domain before.
+    pub from: Domain,
+    /// Domain after.
+    pub to: Domain,
+}
+
+/// Bisection steps locating E = 0 inside a step from its interpolant: 2⁻⁶⁰ of the step.
+const EVENT_BISECTIONS: usize = 60;
+
+/// Collects samples, transitions and drift figures while an integrator advances.
+#[derive(Debug, Clone)]
+pub struct Recorder {
+    /// ε (τ = εt).
+    pub eps: f64,
+    /// Output sample spacing in t, or `None` for no samples.
+    pub sample_dt: Option<f64>,
+    /// Stop at the first transition.
+    pub stop_at_first_crossing: bool,
+    /// Samples taken.
+    pub rows: Vec<TrajectoryRow>,
+    /// Transitions found.
+    pub transitions: Vec<Transition>,
+    /// Domain at the last accepted step.
+    pub domain: Domain,
+    /// |G| at t = 0.
+    pub g_norm0: f64,
+    /// H0 at t = 0 (meaningful as a conserved quantity when ε = 0).
+    pub h0_initial: f64,
+    /// max |(|G| − |G0|)|/|G0| over accepted steps.
+    pub max_g_drift: f64,
+    /// max |H0 − H0(0)|/H0(0) over accepted steps (energy changes physically when ε > 0).
+    pub max_h0_drift: f64,
+    next_sample: usize,
+}
+
+impl Recorder {
+    /// A recorder for a run starting at `g0` (t = 0) in `start`.
+    pub fn new(
+        eps: f64,
+        g0: &[f64; 3],
+        fr0: &Frozen,
+        start: Domain,
+        sample_dt: Option<f64>,
+        stop_at_first_crossing: bool,
+    ) -> Self {
+        let v = Vector3::from(*g0);
+        let mut r = Self {
+            eps,
+            sample_dt,
+            stop_at_first_crossing,
+            rows: Vec::new(),
+            transitions: Vec::new(),
+            domain: start,
+            g_norm0: v.norm(),
+            h0_initial: fr0.moments.energy(&v),
+            max_g_drift: 0.0,
+            max_h0_drift: 0.0,
+            next_sample: 0,
+        };
+        if sample_dt.is_some() {
+            r.rows.push(TrajectoryRow::new(0.0, 0.0, g0, fr0));
+            r.next_sample = 1;
+        }
+        r
+    }
+
+    /// The times of the samples falling in (t0, t1].
+    pub fn sample_times(&mut self, t0: f64, t1: f64) -> Vec<f64> {
+        let mut out = Vec::new();
+        if let Some(dt) = self.sample_dt {
+            loop {
+                let ts = dt * self.next_sample as f64;
+                if ts > t1 {
+                    break;
+                }
+                if ts > t0 {
+                    out.push(ts);
+                }
+                self.next_sample += 1;
+            }
+        }
+        out
+    }
+
+    /// Records a sample.
+    pub fn push_sample(&mut self, t: f64, g: &[f64; 3], fr: &Frozen) {
+        self.rows.push(TrajectoryRow::new(t, self.eps * t, g, fr));
+    }
+
+    /// Processes the end of an accepted step [t0, t1]: drift figures and, if the domain at t1
+    /// differs from the current one, the transition located by bisection of E on `interp`.
+    /// `frozen(τ)` gives the slow parameters. Returns true when the run should stop.
+    pub fn end_step(
+        &mut self,
+        t0: f64,
+        t1: f64,
+        g1: &[f64; 3],
+        frozen: &dyn Fn(f64) -> Frozen,
+        interp: &mut dyn FnMut(f64) -> [f64; 3],
+    ) -> bool {
+        let v1 = Vector3::from(*g1);
+        let fr1 = frozen(self.eps * t1);
+        let drift = (v1.norm() - self.g_norm0).abs() / self.g_norm0;
+        self.max_g_drift = self.max_g_drift.max(drift);
+        let dh = (fr1.moments.energy(&v1) - self.h0_initial).abs() / self.h0_initial;
+        self.max_h0_drift = self.max_h0_drift.max(dh);
+        let Some(now) = classify(&fr1.moments, &v1) else {
+            return false; // exactly on a separatrix: decide at the next step
+        };
+        if now == self.domain {
+            return false;
+        }
+        // E at the start of the step has the sign of the old domain, at the end the new one's.
+        let e_at = |t: f64, g: &[f64; 3]| {
+            frozen(self.eps * t)
+                .moments
+                .energy_offset(&Vector3::from(*g))
+        };
+        let old_above = self.domain.above_separatrix();
+        let (mut lo, mut hi) = (t0, t1);
+        if old_above != now.above_separatrix() {
+            for _ in 0..EVENT_BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                let e = e_at(mid, &interp(mid));
+                if (e > 0.0) == old_above {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+        }
+        let t = 0.5 * (lo + hi);
+        self.transitions.push(Transition {
+            t,
+            tau: self.eps * t,
+            from: self.domain,
+            to: now,
+        });
+        self.domain = now;
+        self.stop_at_first_crossing
+    }
+}

@@ -1,0 +1,131 @@
+//! A tabulated copy of the slow parameters A(τ), B(τ), C(τ), f(τ) for the integrators: the
+//! mass geometry (an eigen-decomposition per call for a multibody body) is sampled once on a
+//! uniform grid and interpolated by 4-point Lagrange cubics.
+//!
+//! With [`TABLE_INTERVALS`] intervals on [0, K] the interpolation error is
+//! Δτ⁴/24·|∂⁴/∂τ⁴| ≈ 1e-16·|∂⁴| for K = 1: below round-off for the shipped profiles, and checked
+//! against the exact geometry in the tests.
+
+use crate::error::GeometryError;
+use crate::geometry::MassModel;
+use crate::theory::portrait::Moments;
+use nalgebra::Vector3;
+
+/// Intervals of the table over [0, K].
+pub const TABLE_INTERVALS: usize = 4096;
+
+/// The slow parameters frozen at one τ, in the form the integrators use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frozen {
+    /// Principal moments.
+    pub moments: Moments,
+    /// (1/A, 1/B, 1/C).
+    pub inv: [f64; 3],
+    /// The paper's f in principal axes.
+    pub f: [f64; 3],
+}
+
+impl Frozen {
+    /// From moments and f.
+    pub fn new(moments: Moments, f: [f64; 3]) -> Self {
+        Self {
+            moments,
+            inv: [1.0 / moments.a, 1.0 / moments.b, 1.0 / moments.c],
+            f,
+        }
+    }
+
+    /// ω = I⁻¹G − εf, the angular velocity of the principal frame.
+    pub fn omega(&self, g: &[f64; 3], eps: f64) -> [f64; 3] {
+        [
+            g[0] * self.inv[0] - eps * self.f[0],
+            g[1] * self.inv[1] - eps * self.f[1],
+            g[2] * self.inv[2] - eps * self.f[2],
+        ]
+    }
+}
+
+/// A, B, C, f1, f2, f3 on a uniform τ grid.
+#[derive(Debug, Clone)]
+pub struct SlowTable {
+    tau0: f64,
+    step: f64,
+    /// Rows of [A, B, C, f1, f2, f3].
+    rows: Vec<[f64; 6]>,
+}
+
+impl SlowTable {
+    /// Samples the mass geometry on [0, K] (K = the model's horizon).
+    pub fn new(model: &MassModel) -> Result<Self, GeometryError> {
+        let k = model.horizon();
+        let step = k / TABLE_INTERVALS as f64;
+        let rows = (0..=TABLE_INTERVALS)
+            .map(|n| {
+                let s = model.sample(step * n as f64)?;
+                let m = s.moments;
+                Ok([m.a, m.b, m.c, s.f.x, s.f.y, s.f.z])
+            })
+            .collect::<Result<Vec<_>, GeometryError>>()?;
+        Ok(Self {
+            tau0: 0.0,
+            step,
+            rows,
+        })
+    }
+
+    /// A table holding one constant state (a rigid body, or any frozen geometry).
+    pub fn constant(moments: Moments, f: Vector3<f64>) -> Self {
+        let row = [moments.a, moments.b, moments.c, f.x, f.y, f.z];
+        Self {
+            tau0: 0.0,
+            step: 1.0,
+            rows: vec![row; 4],
+        }
+    }
+
+    /// Slow-time span covered by the table's nodes.
+    pub fn span(&self) -> (f64, f64) {
+        (
+            self.tau0,
+            self.tau0 + self.step * (self.rows.len() - 1) as f64,
+        )
+    }
+
+    /// Interpolated [A, B, C, f1, f2, f3] at τ (cubic through the 4 nearest nodes; the end
+    /// cubics extend past the span).
+    pub fn interpolate(&self, tau: f64) -> [f64; 6] {
+        let n = self.rows.len();
+        let x = (tau - self.tau0) / self.step;
+        // First of the 4 nodes: the interval holding x, one node to the left, kept inside.
+        let i = (x.floor() as isize - 1).clamp(0, n as isize - 4) as usize;
+        let u = x - i as f64; // position relative to node i, nodes at 0, 1, 2, 3
+                              // Lagrange weights for nodes 0..3.
+        let (u0, u1, u2, u3) = (u, u - 1.0, u - 2.0, u - 3.0);
+        let w = [
+            -u1 * u2 * u3 / 6.0,
+            u0 * u2 * u3 / 2.0,
+            -u0 * u1 * u3 / 2.0,
+            u0 * u1 * u2 / 6.0,
+        ];
+        let mut out = [0.0; 6];
+        for (k, wk) in w.iter().enumerate() {
+            let r = &self.rows[i + k];
+            for c in 0..6 {
+                out[c] += wk * r[c];
+            }
+        }
+        out
+    }
+
+    /// The frozen parameters at τ. The moments keep their order: the table was built from a
+    /// validated geometry whose gaps exceed the interpolation error by many orders.
+    pub fn frozen(&self, tau: f64) -> Frozen {
+        let v = self.interpolate(tau);
+        let moments = Moments {
+            a: v[0],
+            b: v[1],
+            c: v[2],
+        };
+        Frozen::new(moments, [v[3], v[4], v[5]])
+    }
+}
