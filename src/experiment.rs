@@ -4,7 +4,7 @@ use crate::body::{Body, InitialPoint};
 use crate::error::Error;
 use crate::geometry::MassModel;
 use crate::theory::adiabatic::{predict, slow_table, Prediction, SlowRow};
-use crate::theory::portrait::Deprit;
+use crate::theory::portrait::{Deprit, Domain};
 use nalgebra::Vector3;
 
 /// Rows of the slow-parameter table written by `predict` (τ ∈ [0, K] in this many intervals).
@@ -208,4 +208,100 @@ pub fn reduced_body(
         prediction,
         summary,
     })
+}
+
+/// One start of an overturn-time ensemble.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct OverturnSample {
+    /// Sample index.
+    pub index: u64,
+    /// Initial l.
+    pub l0: f64,
+    /// Initial L.
+    #[serde(rename = "L0")]
+    pub big_l0: f64,
+    /// Predicted τ* for this start.
+    pub tau_star: f64,
+    /// Measured τ of the first transition.
+    pub tau_measured: f64,
+    /// Domain entered.
+    pub into: Domain,
+}
+
+/// Summary of an overturn-time ensemble.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct OverturnStats {
+    /// ε.
+    pub epsilon: f64,
+    /// Samples that crossed (and had a predicted crossing).
+    pub n: usize,
+    /// Mean of τ_measured − τ*.
+    pub mean_offset: f64,
+    /// Standard deviation of τ_measured − τ*.
+    pub sd_offset: f64,
+    /// Standard error of the mean.
+    pub se_offset: f64,
+}
+
+/// Integrates `n` starts uniform in the disc of radius `delta` around the body's initial point
+/// (in the (l, L) plane, seeded by (seed, index)) until their first transition, and compares
+/// the measured τ with each start's predicted τ*. Starts without a predicted or measured
+/// crossing in [0, K] are left out (and counted by the caller from `n`).
+pub fn overturn_times(
+    body: &Body,
+    eps: f64,
+    n: usize,
+    delta: f64,
+    seed: u64,
+    integrator: crate::reduced::Integrator,
+) -> Result<(Vec<OverturnSample>, OverturnStats), Error> {
+    use crate::reduced::{run, Liouville, RunOptions};
+    let model = MassModel::new(body)?;
+    let liouville = Liouville::new(&model, eps)?;
+    let g_norm = body.spec.experiment.g_norm;
+    let m = Deprit::from_components(&initial_g(body));
+    let opts = RunOptions {
+        t_end: model.horizon() / eps,
+        sample_dt: None,
+        stop_at_first_crossing: true,
+        integrator,
+    };
+    let mut out = Vec::with_capacity(n);
+    for index in 0..n as u64 {
+        let (l0, big_l0) = crate::rng::in_disc(seed, index, m.l, m.big_l, delta);
+        let g0 = Deprit {
+            l: l0,
+            big_l: big_l0,
+        }
+        .to_components(g_norm);
+        let Some(c) = predict(&model, &g0)?.crossing else {
+            continue;
+        };
+        let r = run(&liouville, &g0, &opts)?;
+        if let Some(tr) = r.first_crossing() {
+            out.push(OverturnSample {
+                index,
+                l0,
+                big_l0,
+                tau_star: c.tau_star,
+                tau_measured: tr.tau,
+                into: tr.to,
+            });
+        }
+    }
+    let k = out.len() as f64;
+    let mean = out.iter().map(|s| s.tau_measured - s.tau_star).sum::<f64>() / k;
+    let var = out
+        .iter()
+        .map(|s| (s.tau_measured - s.tau_star - mean).powi(2))
+        .sum::<f64>()
+        / (k - 1.0);
+    let stats = OverturnStats {
+        epsilon: eps,
+        n: out.len(),
+        mean_offset: mean,
+        sd_offset: var.sqrt(),
+        se_offset: (var / k).sqrt(),
+    };
+    Ok((out, stats))
 }

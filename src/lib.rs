@@ -33,6 +33,7 @@ pub mod experiment;
 pub mod geometry;
 pub mod output;
 pub mod reduced;
+pub mod rng;
 pub mod theory;
 
 pub use error::Error;

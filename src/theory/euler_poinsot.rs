@@ -398,3 +398,608 @@ impl EulerPoinsot {
         4.0 * self.fns.k / self.nu
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::portrait::classify;
+    use super::*;
+    use nalgebra::Vector3;
+    use std::f64::consts::PI;
+
+    const EPS: f64 = f64::EPSILON;
+
+    /// sn, cn, dn are each accurate to a few ulps·(1 + |u|) (measured ≤ 2.1 against mpmath);
+    /// a sum of squares or a comparison of two evaluations doubles that: 8 ulps·(1 + |u|).
+    const FN_ULPS: f64 = 8.0;
+
+    /// Step in u of the central differences of sn, cn, dn. The truncation error is
+    /// h²/6·|f'''| ≤ 1.5 h² (|sn'''|, |cn'''|, |dn'''| ≤ 1 + 7m ≤ 8).
+    const FN_FD_STEP: f64 = 1e-5;
+
+    /// K(m) against mpmath or the Γ(1/4) closed form: a product of ≤ 15 rounded factors.
+    const K_ULPS: f64 = 8.0;
+
+    /// K(m) against an independent AGM in the test: both a few ulps, K up to ~20 near m = 1.
+    const K_AGM_ULPS: f64 = 16.0;
+
+    /// G(t) is accurate to a few ulps of |G|·(1 + ν|t|) (the phase carries ν's rounding);
+    /// 32 ulps leaves room for the amplitudes' square roots and the Carlson phase.
+    const AT_ULPS: f64 = 32.0;
+
+    /// at(0) = g0 relative to |G|: u0 from R_F and the inversion are a few ulps each.
+    const START_TOL: f64 = 1e-14;
+
+    /// |G| and H0 along at(t), relative: squares of a few-ulp components, summed.
+    const CONSERVATION_TOL: f64 = 1e-14;
+
+    /// Central-difference step δ of the ODE check, as δ·Ω with Ω = |G|/C ≥ |ω|.
+    const FD_STEP_OMEGA: f64 = 3e-4;
+
+    /// ODE check: |d³G/dt³| ≤ 6|G|Ω³ (G' = G × I⁻¹G, |I⁻¹| = 1/C), so the truncation error
+    /// of the central difference is ≤ δ²|G|Ω³, i.e. (δΩ)² relative to |G|Ω.
+    const FD_TRUNCATION: f64 = FD_STEP_OMEGA * FD_STEP_OMEGA;
+
+    /// Classical RK4 step, in units of the elliptic argument: ν h. The global error scales as
+    /// (ν h)⁴ · ν t; 5e-4 over three periods keeps it below 1e-12 |G| (measured).
+    const RK4_DU: f64 = 5e-4;
+
+    /// The comparison over three whole periods is made for |E|/H_B above this; closer to the
+    /// separatrix the problem itself is ill-conditioned (the RK4 error in E shifts the period
+    /// by δE/E): at 1e-6 the two differ by up to 4e-9, at 1e-10 by 5e-8 (measured).
+    const RK4_LONG_MIN_REL_ENERGY: f64 = 1e-3;
+
+    /// RK4 against the exact solution, relative to |G|.
+    const RK4_TOL: f64 = 1e-10;
+
+    /// Relative amplitude a of the small oscillations about x and z. The period differs from
+    /// the linearised one by K(m)/(π/2) − 1 ≈ m/4 and the change of ν, O(a²), with
+    /// m ≤ 2a²(1 + q/p + p/q): the test allows 2a²(1 + q/p + p/q), 1e-9 to 2e-5 here.
+    const SMALL_OSC_AMPLITUDE: f64 = 1e-4;
+
+    /// Closed-form limit formulas (DLMF 22.10) whose remainders are below 1e-19 here.
+    const LIMIT_ULPS: f64 = 8.0;
+
+    /// Parameters from 0 to 1, the ends and both near-ends included.
+    fn parameters() -> Vec<f64> {
+        vec![
+            0.0,
+            1e-300,
+            1e-12,
+            0.1,
+            0.3,
+            0.5,
+            0.7,
+            0.9,
+            0.99,
+            1.0 - 2f64.powi(-20),
+            1.0 - 2f64.powi(-40),
+            1.0 - 2f64.powi(-52),
+            1.0,
+        ]
+    }
+
+    /// Arguments over ±3K (±30 for m = 1), irregularly spaced, with 0 and ±K-multiples near.
+    fn arguments(m: f64) -> Vec<f64> {
+        let span = if m < 1.0 { 3.0 * ellip_k(m) } else { 30.0 };
+        (-50..=50)
+            .map(|i| span * (i as f64 / 50.0 + 0.003 * (i as f64).sin()))
+            .collect()
+    }
+
+    fn ulps(err: f64, u: f64) -> f64 {
+        err / (EPS * (1.0 + u.abs()))
+    }
+
+    #[test]
+    fn jacobi_identities() {
+        let mut worst: f64 = 0.0;
+        for m in parameters() {
+            for u in arguments(m) {
+                let (sn, cn, dn) = jacobi(u, m);
+                let e1 = (sn * sn + cn * cn - 1.0).abs();
+                // dn² + m sn² = 1, written as dn² − cn² − (1 − m) sn² = 0 to keep 1 − m exact.
+                let e2 = (dn * dn - cn * cn - (1.0 - m) * sn * sn).abs();
+                let e3 = (dn * dn + m * sn * sn - 1.0).abs();
+                worst = worst.max(ulps(e1.max(e2).max(e3), u));
+                assert!(ulps(e1.max(e2).max(e3), u) <= FN_ULPS, "m = {m}, u = {u}");
+            }
+        }
+        eprintln!("jacobi identities: worst {worst:.2} ulps·(1+|u|)");
+    }
+
+    #[test]
+    fn jacobi_derivatives_by_central_differences() {
+        let h = FN_FD_STEP;
+        let mut worst: f64 = 0.0;
+        for m in parameters() {
+            for u in arguments(m) {
+                let (sn, cn, dn) = jacobi(u, m);
+                let (s_p, c_p, d_p) = jacobi(u + h, m);
+                let (s_m, c_m, d_m) = jacobi(u - h, m);
+                let fd = [
+                    (s_p - s_m) / (2.0 * h),
+                    (c_p - c_m) / (2.0 * h),
+                    (d_p - d_m) / (2.0 * h),
+                ];
+                let exact = [cn * dn, -sn * dn, -m * sn * cn];
+                let tol = 1.5 * h * h + FN_ULPS * EPS * (1.0 + u.abs() + h) / h;
+                for (f, e) in fd.iter().zip(exact) {
+                    worst = worst.max((f - e).abs() / tol);
+                    assert!((f - e).abs() <= tol, "m = {m}, u = {u}: {f} vs {e}");
+                }
+            }
+        }
+        eprintln!("jacobi derivatives: worst {worst:.3} of tolerance");
+    }
+
+    #[test]
+    fn jacobi_limits_m0_and_m1() {
+        for u in arguments(0.0) {
+            // The exact ends are the elementary functions themselves.
+            assert_eq!(jacobi(u, 0.0), (u.sin(), u.cos(), 1.0));
+            let sech = 1.0 / u.cosh();
+            assert_eq!(jacobi(u, 1.0), (u.tanh(), sech, sech));
+        }
+        // Near the ends: the first-order expansions DLMF 22.10.1–3 (m = 1e-10) and 22.10.4–6
+        // (1 − m = 2⁻⁴⁰), whose remainders (checked with mpmath) are below 1e-19 for |u| ≤ 10, 5.
+        let m = 1e-10;
+        for i in -40..=40 {
+            let u = 0.25 * i as f64 + 0.01;
+            let (s, c) = u.sin_cos();
+            let a = 0.25 * m * (u - s * c);
+            let (sn, cn, dn) = jacobi(u, m);
+            let tol = LIMIT_ULPS * EPS * (1.0 + u.abs());
+            assert!((sn - (s - a * c)).abs() <= tol, "sn, m = {m}, u = {u}");
+            assert!((cn - (c + a * s)).abs() <= tol, "cn, m = {m}, u = {u}");
+            assert!((dn - (1.0 - 0.5 * m * s * s)).abs() <= tol, "dn, m = {m}, u = {u}");
+        }
+        let m1 = 2f64.powi(-40);
+        for i in -20..=20 {
+            let u = 0.25 * i as f64 + 0.01;
+            let (th, sech) = (u.tanh(), 1.0 / u.cosh());
+            let (sh, ch) = (u.sinh(), u.cosh());
+            let (sn, cn, dn) = jacobi(u, 1.0 - m1);
+            let tol = LIMIT_ULPS * EPS * (1.0 + u.abs());
+            let sn_x = th + 0.25 * m1 * (sh * ch - u) * sech * sech;
+            let cn_x = sech - 0.25 * m1 * (sh * ch - u) * th * sech;
+            let dn_x = sech + 0.25 * m1 * (sh * ch + u) * th * sech;
+            assert!((sn - sn_x).abs() <= tol, "sn, 1 − m = {m1}, u = {u}");
+            assert!((cn - cn_x).abs() <= tol, "cn, 1 − m = {m1}, u = {u}");
+            assert!((dn - dn_x).abs() <= tol, "dn, 1 − m = {m1}, u = {u}");
+        }
+    }
+
+    #[test]
+    fn jacobi_quarter_and_half_quarter_period() {
+        for m in parameters().into_iter().filter(|&m| m < 1.0) {
+            let k = ellip_k(m);
+            let kp = (1.0 - m).sqrt();
+            let tol = FN_ULPS * EPS * (1.0 + k);
+            let (sn, cn, dn) = jacobi(k, m);
+            assert!((sn - 1.0).abs() <= tol && cn.abs() <= tol, "m = {m}");
+            assert!((dn - kp).abs() <= tol, "m = {m}");
+            // DLMF 22.5.2: sn(K/2) = 1/√(1 + k'), cn(K/2) = √(k'/(1 + k')), dn(K/2) = √k'.
+            let (sn, cn, dn) = jacobi(0.5 * k, m);
+            assert!((sn - 1.0 / (1.0 + kp).sqrt()).abs() <= tol, "m = {m}");
+            assert!((cn - (kp / (1.0 + kp)).sqrt()).abs() <= tol, "m = {m}");
+            assert!((dn - kp.sqrt()).abs() <= tol, "m = {m}");
+        }
+    }
+
+    #[test]
+    fn jacobi_periodicity() {
+        for m in parameters().into_iter().filter(|&m| m < 1.0) {
+            let k = ellip_k(m);
+            for u in arguments(m) {
+                let (sn, cn, dn) = jacobi(u, m);
+                let (s4, c4, _) = jacobi(u + 4.0 * k, m);
+                let (s2, c2, d2) = jacobi(u + 2.0 * k, m);
+                let tol = FN_ULPS * EPS * (1.0 + u.abs() + 4.0 * k);
+                assert!((s4 - sn).abs() <= tol && (c4 - cn).abs() <= tol, "m = {m}, u = {u}");
+                assert!((s2 + sn).abs() <= tol && (c2 + cn).abs() <= tol, "m = {m}, u = {u}");
+                assert!((d2 - dn).abs() <= tol, "m = {m}, u = {u}");
+            }
+        }
+    }
+
+    /// (u, m, sn, cn, dn) from mpmath 1.3.0 at 60 digits:
+    /// `[mp.ellipfun(f, mp.mpf(u), m=mp.mpf(m)) for f in ('sn', 'cn', 'dn')]`, with u and m the
+    /// exact f64 values below (1 − 2⁻⁴⁰ and 1 − 2⁻⁵² are exact in f64).
+    const JACOBI_REFERENCE: [(f64, f64, f64, f64, f64); 11] = [
+        (0.3, 0.5, 0.29341273316845537748, 0.95598586182778707744, 0.97824050417436120533),
+        (1.7, 0.5, 0.99404770074086052889, 0.10894571424250056254, 0.71129078746030747039),
+        (-2.9, 0.9, -0.99466078320636952955, -0.10319848037297620622, 0.33103615167555699726),
+        (0.8, 0.1, 0.71211542255156127147, 0.70206240816911094639, 0.97431471429739843134),
+        (5.0, 0.99, 0.9855728082896610148, -0.16925200016552565537, 0.19585652188382901571),
+        (-7.1, 0.7, 0.86768049807814134689, 0.49712227193605855425, 0.68774369301245360002),
+        (2.0, 1e-6, 0.90929767426660886423, -0.41614629587842793113, 0.99999958658878433225),
+        (-3.3, 1.0 - 9.094947017729282e-13, -0.99728296009936476567, 0.0736661217619661632, 0.07366612176810575035),
+        (12.5, 1.0 - 9.094947017729282e-13, 0.99999999997245102062, 7.4227999265289956685e-6, 7.4838127616210228399e-6),
+        (20.0, 1.0 - 2.220446049250313e-16, 0.99999999999999995635, -9.3437320223906780259e-9, 1.7588346512144917335e-8),
+        (-31.0, 1.0 - 2.220446049250313e-16, -0.99999967496637708397, -0.00080626741232993039332, 0.00080626741246762941052),
+    ];
+
+    #[test]
+    fn val_jacobi_mpmath() {
+        let mut worst: f64 = 0.0;
+        for (u, m, sn, cn, dn) in JACOBI_REFERENCE {
+            let got = jacobi(u, m);
+            let err = (got.0 - sn).abs().max((got.1 - cn).abs()).max((got.2 - dn).abs());
+            worst = worst.max(ulps(err, u));
+            assert!(ulps(err, u) <= FN_ULPS / 2.0, "u = {u}, m = {m}: {got:?}");
+        }
+        eprintln!("jacobi vs mpmath: worst {worst:.2} ulps·(1+|u|)");
+    }
+
+    /// (m, K(m)) from mpmath 1.3.0 `mp.ellipk(mp.mpf(m))` at 60 digits.
+    const K_REFERENCE: [(f64, f64); 7] = [
+        (0.1, 1.6124413487202194007),
+        (0.5, 1.8540746773013719184),
+        (0.9, 2.5780921133481732927),
+        (0.99, 3.6956373629898742386),
+        (1e-10, 1.5707963268341665274),
+        (1.0 - 9.094947017729282e-13, 15.249237972322036709),
+        (1.0 - 2.220446049250313e-16, 19.408121055678469686),
+    ];
+
+    #[test]
+    fn val_ellip_k() {
+        assert_eq!(ellip_k(0.0), FRAC_PI_2);
+        assert_eq!(ellip_k(1.0), f64::INFINITY);
+        // K(1/2) = Γ(1/4)²/(4√π) (DLMF 19.6.2 with 19.20.2), 1.854074677301371918433850…
+        let k_half = 1.854_074_677_301_371_9;
+        assert!((ellip_k(0.5) - k_half).abs() <= K_ULPS * EPS * k_half);
+        for (m, k) in K_REFERENCE {
+            assert!((ellip_k(m) - k).abs() <= K_ULPS * EPS * k, "m = {m}");
+        }
+        // π/(2 AGM(1, √(1 − m))) by a plain AGM loop, independent of the Landen product.
+        for m in parameters().into_iter().filter(|&m| m < 1.0) {
+            let (mut a, mut b) = (1.0_f64, (1.0 - m).sqrt());
+            while (a - b).abs() > EPS * a {
+                (a, b) = (0.5 * (a + b), (a * b).sqrt());
+            }
+            let k_agm = FRAC_PI_2 / a;
+            assert!((ellip_k(m) - k_agm).abs() <= K_AGM_ULPS * EPS * k_agm, "m = {m}");
+        }
+    }
+
+    #[test]
+    fn jacobi_out_of_domain_is_nan() {
+        for m in [-0.1, 1.1, f64::NAN] {
+            let (s, c, d) = jacobi(0.5, m);
+            assert!(s.is_nan() && c.is_nan() && d.is_nan(), "m = {m}");
+            assert!(ellip_k(m).is_nan(), "m = {m}");
+        }
+        for u in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (s, c, d) = jacobi(u, 0.5);
+            assert!(s.is_nan() && c.is_nan() && d.is_nan(), "u = {u}");
+        }
+        // The smallest positive 1 − m still takes a finite number of Landen levels.
+        let l = Landen::new(1.0, f64::MIN_POSITIVE * EPS);
+        assert!(l.levels < MAX_LEVELS && l.k.is_finite(), "{} levels", l.levels);
+    }
+
+    // ----- Euler–Poinsot -----
+
+    /// Moment sets: generic, close A ≈ B, close B ≈ C, and a flat body.
+    const MOMENTS: [(f64, f64, f64); 5] = [
+        (3.0, 2.0, 1.0),
+        (1.3, 1.0, 0.4),
+        (10.0, 9.9, 1.0),
+        (2.0, 1.01, 1.0),
+        (1.0, 0.5, 0.01),
+    ];
+
+    /// Starting points: first-octant directions (both regimes for every moment set, the
+    /// centres, points with zero components) under all eight sign flips, scaled to |G| = 2.5,
+    /// and points at relative energy ±1e-6 and ±1e-10 from the separatrix.
+    fn cases() -> Vec<((f64, f64, f64), [f64; 3])> {
+        let dirs: [[f64; 3]; 11] = [
+            [1.0, 0.2, 0.1],
+            [0.7, 0.6, 0.3],
+            [0.5, 0.8, 0.4],
+            [0.3, 0.6, 0.8],
+            [0.1, 0.3, 1.0],
+            [0.6, 0.75, 0.5],
+            [1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.6, 0.0, 0.8],
+            [0.0, 0.9, 0.2],
+            [0.2, 0.9, 0.0],
+        ];
+        let mut out = Vec::new();
+        for &(a, b, c) in &MOMENTS {
+            let mom = Moments::new(a, b, c).unwrap();
+            let (p, q) = (mom.p(), mom.q());
+            let mut firsts: Vec<[f64; 3]> = dirs
+                .iter()
+                .map(|d| {
+                    let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                    d.map(|x| 2.5 * x / n)
+                })
+                .collect();
+            for rel in [1e-6, -1e-6, 1e-10, -1e-10] {
+                // n2 = 0.5, and q n3² − p n1² = 2E/G² = rel/B on the unit sphere.
+                let n3s = (rel / b + 0.75 * p) / (p + q);
+                firsts.push([(0.75 - n3s).sqrt(), 0.5, n3s.sqrt()].map(|x| 2.5 * x));
+            }
+            for g in firsts {
+                for flips in 0..8 {
+                    let s = |i: usize| if flips & (1 << i) != 0 { -1.0 } else { 1.0 };
+                    out.push(((a, b, c), [s(0) * g[0], s(1) * g[1], s(2) * g[2]]));
+                }
+            }
+        }
+        out
+    }
+
+    fn v(g: [f64; 3]) -> Vector3<f64> {
+        Vector3::new(g[0], g[1], g[2])
+    }
+
+    /// The right-hand side G × I⁻¹G.
+    fn rhs(mom: &Moments, g: &Vector3<f64>) -> Vector3<f64> {
+        g.cross(&mom.omega(g))
+    }
+
+    /// ν for the phase-error allowance: 4K/period.
+    fn nu(ep: &EulerPoinsot) -> f64 {
+        ep.nu
+    }
+
+    #[test]
+    fn cases_cover_both_regimes_and_all_domains() {
+        let mut seen = [0usize; 4];
+        for ((a, b, c), g0) in cases() {
+            let mom = Moments::new(a, b, c).unwrap();
+            let d = classify(&mom, &v(g0)).expect("no case on a separatrix");
+            seen[d.index() as usize - 1] += 1;
+        }
+        assert!(seen.iter().all(|&n| n >= 40), "{seen:?}");
+    }
+
+    #[test]
+    fn starts_at_g0() {
+        let mut worst: f64 = 0.0;
+        for ((a, b, c), g0) in cases() {
+            let ep = EulerPoinsot::new(a, b, c, g0).unwrap();
+            let err = (v(ep.at(0.0)) - v(g0)).norm() / v(g0).norm();
+            worst = worst.max(err);
+            assert!(err <= START_TOL, "{:?} {g0:?}: at(0) = {:?}", (a, b, c), ep.at(0.0));
+        }
+        eprintln!("at(0) vs g0: worst {worst:.2e} relative");
+    }
+
+    #[test]
+    fn val_ode_by_central_differences() {
+        let mut worst: f64 = 0.0;
+        for ((a, b, c), g0) in cases() {
+            let mom = Moments::new(a, b, c).unwrap();
+            let ep = EulerPoinsot::new(a, b, c, g0).unwrap();
+            let g_norm = v(g0).norm();
+            let omega_max = g_norm / c;
+            let delta = FD_STEP_OMEGA / omega_max;
+            let period = ep.period();
+            for i in 0..=26 {
+                let t = period * i as f64 / 13.0 + 0.1 * delta;
+                let fd = (v(ep.at(t + delta)) - v(ep.at(t - delta))) / (2.0 * delta);
+                let exact = rhs(&mom, &v(ep.at(t)));
+                let rounding = AT_ULPS * EPS * (1.0 + nu(&ep) * (t + delta)) / FD_STEP_OMEGA;
+                let err = (fd - exact).norm() / (g_norm * omega_max);
+                worst = worst.max(err / (FD_TRUNCATION + rounding));
+                assert!(
+                    err <= FD_TRUNCATION + rounding,
+                    "{:?} {g0:?} t = {t}: {err:e}",
+                    (a, b, c)
+                );
+            }
+        }
+        eprintln!("ODE by central differences: worst {worst:.3} of the bound");
+    }
+
+    #[test]
+    fn conserves_norm_and_energy() {
+        let mut worst: f64 = 0.0;
+        for ((a, b, c), g0) in cases() {
+            let mom = Moments::new(a, b, c).unwrap();
+            let ep = EulerPoinsot::new(a, b, c, g0).unwrap();
+            let (g_norm, h0) = (v(g0).norm(), mom.energy(&v(g0)));
+            let period = ep.period();
+            for i in 0..200 {
+                let g = v(ep.at(period * (3.0 * i as f64 / 200.0)));
+                let e_norm = (g.norm() - g_norm).abs() / g_norm;
+                let e_energy = (mom.energy(&g) - h0).abs() / h0;
+                worst = worst.max(e_norm).max(e_energy);
+                assert!(e_norm <= CONSERVATION_TOL, "{:?} {g0:?}: |G| {e_norm:e}", (a, b, c));
+                assert!(e_energy <= CONSERVATION_TOL, "{:?} {g0:?}: H0 {e_energy:e}", (a, b, c));
+            }
+        }
+        eprintln!("conservation: worst {worst:.2e} relative");
+    }
+
+    #[test]
+    fn periodic_with_period() {
+        let mut worst: f64 = 0.0;
+        for ((a, b, c), g0) in cases() {
+            let ep = EulerPoinsot::new(a, b, c, g0).unwrap();
+            let (g_norm, period) = (v(g0).norm(), ep.period());
+            for i in 0..20 {
+                let t = period * (i as f64 / 7.0 - 1.0);
+                for n in [1.0, 2.0, 1000.0] {
+                    let later = t + n * period;
+                    let err = (v(ep.at(later)) - v(ep.at(t))).norm() / g_norm;
+                    let tol = AT_ULPS * EPS * (1.0 + nu(&ep) * later.abs().max(t.abs()));
+                    worst = worst.max(err / tol);
+                    assert!(err <= tol, "{:?} {g0:?} t = {t}, n = {n}: {err:e}", (a, b, c));
+                }
+            }
+        }
+        eprintln!("periodicity: worst {worst:.3} of the tolerance");
+    }
+
+    #[test]
+    fn stays_in_its_domain() {
+        for ((a, b, c), g0) in cases() {
+            let mom = Moments::new(a, b, c).unwrap();
+            let ep = EulerPoinsot::new(a, b, c, g0).unwrap();
+            let d0 = classify(&mom, &v(g0));
+            for i in 0..50 {
+                let g = v(ep.at(ep.period() * i as f64 / 37.0));
+                assert_eq!(classify(&mom, &g), d0, "{:?} {g0:?}", (a, b, c));
+            }
+        }
+    }
+
+    /// Classical RK4 for dG/dt = G × I⁻¹G.
+    fn rk4_step(mom: &Moments, g: &Vector3<f64>, h: f64) -> Vector3<f64> {
+        let k1 = rhs(mom, g);
+        let k2 = rhs(mom, &(g + 0.5 * h * k1));
+        let k3 = rhs(mom, &(g + 0.5 * h * k2));
+        let k4 = rhs(mom, &(g + h * k3));
+        g + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    }
+
+    /// |E|/H_B = 2B|E|/G² of a starting point.
+    fn rel_energy(mom: &Moments, g: &Vector3<f64>) -> f64 {
+        (2.0 * mom.b * mom.energy_offset(g) / g.norm_squared()).abs()
+    }
+
+    #[test]
+    fn val_rk4_over_three_periods() {
+        let mut worst: f64 = 0.0;
+        let mut checked = 0;
+        for ((a, b, c), g0) in cases() {
+            let mom = Moments::new(a, b, c).unwrap();
+            if rel_energy(&mom, &v(g0)) < RK4_LONG_MIN_REL_ENERGY {
+                continue;
+            }
+            checked += 1;
+            let ep = EulerPoinsot::new(a, b, c, g0).unwrap();
+            let g_norm = v(g0).norm();
+            let per_period = (4.0 * ep.fns.k / RK4_DU).ceil() as usize;
+            let h = ep.period() / per_period as f64;
+            let mut g = v(g0);
+            for step in 1..=3 * per_period {
+                g = rk4_step(&mom, &g, h);
+                if step % (per_period / 8).max(1) == 0 {
+                    let err = (g - v(ep.at(step as f64 * h))).norm() / g_norm;
+                    worst = worst.max(err);
+                    assert!(err <= RK4_TOL, "{:?} {g0:?} step {step}: {err:e}", (a, b, c));
+                }
+            }
+        }
+        assert!(checked >= 300, "{checked} cases");
+        eprintln!("RK4 vs exact over three periods: worst {worst:.2e} relative");
+    }
+
+    #[test]
+    fn val_rk4_restarted_each_unit_of_u() {
+        // Near the separatrix G(t) is ill-conditioned (the period varies as ln(1/|E|)), so the
+        // long comparison above cannot hold at 1e-10. Restarting RK4 from the exact solution
+        // after every Δu = 1 (the e-folding time of the saddle) compares the solution with the
+        // ODE at the same tolerance over three whole periods, in every case.
+        let mut worst: f64 = 0.0;
+        for ((a, b, c), g0) in cases() {
+            let mom = Moments::new(a, b, c).unwrap();
+            let ep = EulerPoinsot::new(a, b, c, g0).unwrap();
+            let g_norm = v(g0).norm();
+            let per_unit = (1.0 / RK4_DU).ceil() as usize;
+            let h = 1.0 / (ep.nu * per_unit as f64);
+            let units = (3.0 * ep.period() * ep.nu).ceil() as usize;
+            for unit in 0..units {
+                let t0 = unit as f64 / ep.nu;
+                let mut g = v(ep.at(t0));
+                for _ in 0..per_unit {
+                    g = rk4_step(&mom, &g, h);
+                }
+                let err = (g - v(ep.at(t0 + per_unit as f64 * h))).norm() / g_norm;
+                worst = worst.max(err);
+                assert!(err <= RK4_TOL, "{:?} {g0:?} unit {unit}: {err:e}", (a, b, c));
+            }
+        }
+        eprintln!("RK4 restarted each unit of u: worst {worst:.2e} relative");
+    }
+
+    #[test]
+    fn val_period_small_oscillations() {
+        for &(a, b, c) in &MOMENTS {
+            let g = 1.7;
+            // About x: Ω² = (A−B)(A−C)/(BC) · (G/A)²; about z: Ω² = (A−C)(B−C)/(AB) · (G/C)².
+            let omega_x = g / a * ((a - b) * (a - c) / (b * c)).sqrt();
+            let omega_z = g / c * ((a - c) * (b - c) / (a * b)).sqrt();
+            for (g0, omega) in [
+                ([g, 0.0, 0.0], omega_x),
+                ([-g, 0.0, 0.0], omega_x),
+                ([0.0, 0.0, g], omega_z),
+                ([0.0, 0.0, -g], omega_z),
+            ] {
+                let ep = EulerPoinsot::new(a, b, c, g0).unwrap();
+                let want = 2.0 * PI / omega;
+                assert!((ep.period() - want).abs() <= K_ULPS * EPS * want, "{g0:?}");
+                assert_eq!(ep.at(12.3), g0, "a centre is a fixed point");
+            }
+            let s = SMALL_OSC_AMPLITUDE * g;
+            let near_x = EulerPoinsot::new(a, b, c, [g, s, s]).unwrap();
+            let near_z = EulerPoinsot::new(a, b, c, [s, s, g]).unwrap();
+            let (px, pz) = (2.0 * PI / omega_x, 2.0 * PI / omega_z);
+            let mom = Moments::new(a, b, c).unwrap();
+            let (p, q) = (mom.p(), mom.q());
+            let tol = 2.0 * SMALL_OSC_AMPLITUDE.powi(2) * (1.0 + q / p + p / q);
+            let (ex, ez) = ((near_x.period() - px) / px, (near_z.period() - pz) / pz);
+            eprintln!("small oscillations {:?}: {ex:.2e}, {ez:.2e} (tolerance {tol:.1e})", (a, b, c));
+            assert!(ex.abs() <= tol && ez.abs() <= tol);
+        }
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let g0 = [1.0, 0.5, 0.2];
+        for (a, b, c) in [(2.0, 3.0, 1.0), (3.0, 2.0, 2.0), (3.0, 2.0, 0.0), (f64::NAN, 2.0, 1.0)] {
+            assert!(
+                matches!(
+                    EulerPoinsot::new(a, b, c, g0),
+                    Err(EulerPoinsotError::Moments(_))
+                ),
+                "{:?}",
+                (a, b, c)
+            );
+        }
+        for g in [[0.0; 3], [f64::NAN, 1.0, 0.0], [1.0, f64::INFINITY, 0.0]] {
+            assert!(
+                matches!(
+                    EulerPoinsot::new(3.0, 2.0, 1.0, g),
+                    Err(EulerPoinsotError::BadMomentum { .. })
+                ),
+                "{g:?}"
+            );
+        }
+        // The intermediate axis and a separatrix point (q n3² = p n1² for (3, 2, 1):
+        // n3²/n1² = 1/3), exact up to the rounding of √3.
+        for g in [[0.0, 1.0, 0.0], [0.0, -2.0, 0.0], [3f64.sqrt(), 0.7, 1.0]] {
+            let err = EulerPoinsot::new(3.0, 2.0, 1.0, g).unwrap_err();
+            assert!(
+                matches!(err, EulerPoinsotError::OnSeparatrix { .. }),
+                "{g:?}: {err}"
+            );
+            assert!(err.to_string().contains("separatrix"));
+        }
+        // Just off it (|E|/H_B ≈ 1e-12) the motion is periodic and accepted.
+        let n3s: f64 = (1e-12 / 2.0 + 0.75 / 6.0) / (1.0 / 6.0 + 0.5);
+        assert!(EulerPoinsot::new(3.0, 2.0, 1.0, [(0.75 - n3s).sqrt(), 0.5, n3s.sqrt()]).is_ok());
+    }
+
+    #[test]
+    fn scale_invariance_of_the_magnitude() {
+        // G(t) for λ g0 is λ G(λ t): checks the normalisation, also at extreme magnitudes.
+        let ep = EulerPoinsot::new(3.0, 2.0, 1.0, [0.7, 0.6, 0.3]).unwrap();
+        for lambda in [1e-150, 1e150] {
+            let big = EulerPoinsot::new(3.0, 2.0, 1.0, [0.7 * lambda, 0.6 * lambda, 0.3 * lambda])
+                .unwrap();
+            for t in [0.0, 0.37, 5.1] {
+                let want = v(ep.at(t)) * lambda;
+                let got = v(big.at(t / lambda));
+                assert!((got - want).norm() <= START_TOL * want.norm(), "λ = {lambda}, t = {t}");
+            }
+        }
+    }
+}

@@ -1,0 +1,323 @@
+//! The reduced Liouville model: its two integrators against each other, the slow table
+//! against the exact geometry, base-frame against principal-frame integration, adiabatic
+//! invariance before the crossing, and measured overturn times against the predicted τ*.
+
+use nalgebra::Vector3;
+use overturn::body::{load, parse, Body};
+use overturn::experiment::{initial_g, overturn_times};
+use overturn::geometry::{MassModel, MultibodyGeometry};
+use overturn::reduced::base_frame::principal_g_via_base_frame;
+use overturn::reduced::{
+    default_fixed_dt, run, Composition, Integrator, Liouville, RunOptions, SlowTable,
+};
+use overturn::theory::adiabatic::predict;
+use std::path::Path;
+
+fn shipped(name: &str) -> Body {
+    load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("bodies")
+            .join(name),
+    )
+    .unwrap()
+}
+
+const DOP: Integrator = Integrator::Dop853 {
+    rtol: 1e-12,
+    atol: 1e-12,
+};
+
+/// The table's 4-point cubics have error Δτ⁴/24·|∂⁴| with Δτ = K/4096 ≈ 2.4e-4: ~1e-16 for the
+/// O(1) derivatives of the shipped profiles; the bound leaves room for round-off in the
+/// eigenvalues of the exact geometry (a few ulps of the moments).
+const TABLE_REL_TOL: f64 = 1e-13;
+
+#[test]
+fn val_table_against_exact_geometry() {
+    for name in ["rotor_case1.toml", "abstract_linear.toml"] {
+        let body = shipped(name);
+        let model = MassModel::new(&body).unwrap();
+        let table = SlowTable::new(&model).unwrap();
+        for i in 0..200 {
+            // Off the nodes: irrational fractions of K.
+            let tau = model.horizon() * ((i as f64 * 0.618_034) % 1.0);
+            let exact = model.sample(tau).unwrap();
+            let fr = table.frozen(tau);
+            let scale_f = exact.f.norm().max(1.0);
+            for (got, want, scale) in [
+                (fr.moments.a, exact.moments.a, exact.moments.a),
+                (fr.moments.b, exact.moments.b, exact.moments.a),
+                (fr.moments.c, exact.moments.c, exact.moments.a),
+                (fr.f[0], exact.f.x, scale_f),
+                (fr.f[1], exact.f.y, scale_f),
+                (fr.f[2], exact.f.z, scale_f),
+            ] {
+                assert!(
+                    (got - want).abs() <= TABLE_REL_TOL * scale,
+                    "{name}: τ = {tau}: table {got:e}, exact {want:e}"
+                );
+            }
+        }
+    }
+}
+
+/// Both integrators follow the same trajectory of rotor_case1 at ε = 1e-3 through its crossing:
+/// DOP853 at rtol 1e-12 is the reference; the fourth-order splitting at the default step
+/// (h ≈ 4.9e-3, h⁴ ≈ 6e-10 per unit time scale) accumulates ~1e-6 over 10⁶ steps, and the
+/// separatrix passage amplifies phase errors by ~ln(1/ε), hence 1e-4 of |G|.
+const INTEGRATORS_AGREE_G: f64 = 1e-4;
+
+/// Crossing times agree to the same order, in τ.
+const INTEGRATORS_AGREE_TAU: f64 = 1e-5;
+
+#[test]
+fn cross_dop853_and_splitting_follow_the_same_trajectory() {
+    let body = shipped("rotor_case1.toml");
+    let model = MassModel::new(&body).unwrap();
+    let eps = 1e-3;
+    let lv = Liouville::new(&model, eps).unwrap();
+    let g0 = initial_g(&body);
+    let dt = default_fixed_dt(&lv.table, g0.norm());
+    let opts = |integrator: Integrator| RunOptions {
+        t_end: model.horizon() / eps,
+        sample_dt: Some(5.0),
+        stop_at_first_crossing: false,
+        integrator,
+    };
+    let b = run(
+        &lv,
+        &g0,
+        &opts(Integrator::Fixed {
+            dt,
+            scheme: Composition::Yoshida4,
+        }),
+    )
+    .unwrap();
+    // The fixed-step run samples at whole steps; DOP853 samples at the same times.
+    let a = run(
+        &lv,
+        &g0,
+        &RunOptions {
+            sample_dt: Some(b.rows[1].t),
+            ..opts(DOP)
+        },
+    )
+    .unwrap();
+    // The fixed-step run samples at whole steps: compare at the times both have.
+    let mut worst: f64 = 0.0;
+    let mut compared = 0;
+    for rb in &b.rows {
+        if let Some(ra) = a
+            .rows
+            .iter()
+            .find(|r| (r.t - rb.t).abs() < 1e-9 * r.t.max(1.0))
+        {
+            let d = ((ra.g1 - rb.g1).powi(2) + (ra.g2 - rb.g2).powi(2) + (ra.g3 - rb.g3).powi(2))
+                .sqrt()
+                / ra.g_norm;
+            worst = worst.max(d);
+            compared += 1;
+        }
+    }
+    eprintln!(
+        "dop853 vs splitting: {compared} common samples, max |ΔG|/G = {worst:e}; steps {} vs {}",
+        a.steps, b.steps
+    );
+    assert!(compared > 50, "too few common samples: {compared}");
+    assert!(worst <= INTEGRATORS_AGREE_G, "max |ΔG|/G = {worst:e}");
+    let (ta, tb) = (a.first_crossing().unwrap(), b.first_crossing().unwrap());
+    assert_eq!(ta.to, tb.to);
+    assert!(
+        (ta.tau - tb.tau).abs() <= INTEGRATORS_AGREE_TAU,
+        "{} vs {}",
+        ta.tau,
+        tb.tau
+    );
+    assert_eq!(a.end_domain, b.end_domain);
+    // |G|: the splitting conserves it to round-off — each of its 7 rotations per stage changes
+    // |G| by at most a few ulps, so the bound is (rotations)·ε_mach; DOP853 to its tolerance.
+    let rotations = 7.0 * b.evaluations as f64;
+    assert!(
+        b.max_g_drift < rotations * f64::EPSILON,
+        "splitting |G| drift {:e} over {rotations:e} rotations",
+        b.max_g_drift
+    );
+    assert!(a.max_g_drift < 1e-9, "dop853 |G| drift {:e}", a.max_g_drift);
+}
+
+/// A body whose parts turn the principal axes relative to the base: a ball on a 3-D curve and
+/// a rotor on an oblique axis, on a box base.
+const TURNING: &str = r#"
+[base]
+shape = { kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }
+density = 1.0
+
+[[point_mass]]
+mass = 0.15
+radius = 0.05
+path = { kind = "curve", x = { kind = "linear", value = 0.2, rate = 0.3 }, y = { kind = "sine", mean = 0.3, amplitude = 0.2, period = 1.3 }, z = { kind = "smootherstep", from = -0.2, to = 0.4, start = 0.0, end = 1.0 } }
+
+[[rotor]]
+mass = 0.1
+radius = 0.2
+half_length = 0.02
+axis = [0.3, 1.0, 0.2]
+position = [-0.2, -0.3, 0.1]
+spin = { kind = "linear", value = 0.0, rate = 20.0 }
+
+[experiment]
+epsilon = 5e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { l = 2.0, L = 0.6 }
+"#;
+
+/// Two DOP853 solutions at rtol 1e-12 (one on the exact geometry in base axes, one on the table
+/// in principal axes), compared at dense-output times over ~25 rotation periods. Measured:
+/// 1.9e-8 at rtol 1e-12 and 3e-9 at rtol 1e-14 (the floor of the 7th-order dense output at
+/// DOP853's long steps); the bound allows 5× the first. Dropping the turning-rate term w from f
+/// makes the two differ by 0.50 of |G| (measured by removing it from src/geometry.rs).
+const FRAMES_AGREE_G: f64 = 1e-7;
+
+#[test]
+fn cross_base_frame_and_principal_frame_give_the_same_g() {
+    let body = parse(TURNING, Path::new("turning.toml")).unwrap();
+    let model = MassModel::new(&body).unwrap();
+    let geometry = MultibodyGeometry::new(&body).unwrap();
+    let eps = body.spec.experiment.epsilon;
+    // The principal axes do turn relative to the base in this body.
+    let w_max = (0..=20)
+        .map(|i| {
+            geometry
+                .sample(i as f64 / 20.0)
+                .unwrap()
+                .frame
+                .unwrap()
+                .axes_rate
+                .norm()
+        })
+        .fold(0.0, f64::max);
+    assert!(w_max > 0.05, "axes barely turn: |w| ≤ {w_max}");
+    let lv = Liouville::new(&model, eps).unwrap();
+    let g0 = initial_g(&body);
+    let t_end = model.horizon() / eps;
+    let a = run(
+        &lv,
+        &g0,
+        &RunOptions {
+            t_end,
+            sample_dt: Some(2.0),
+            stop_at_first_crossing: false,
+            integrator: DOP,
+        },
+    )
+    .unwrap();
+    let times: Vec<f64> = a.rows.iter().map(|r| r.t).collect();
+    let b = principal_g_via_base_frame(&geometry, eps, &g0, &times, 1e-12).unwrap();
+    let mut worst: f64 = 0.0;
+    for (ra, gb) in a.rows.iter().zip(&b) {
+        let d = ((ra.g1 - gb[0]).powi(2) + (ra.g2 - gb[1]).powi(2) + (ra.g3 - gb[2]).powi(2))
+            .sqrt()
+            / ra.g_norm;
+        worst = worst.max(d);
+    }
+    eprintln!(
+        "base frame vs principal frame: {} samples, max |ΔG|/G = {worst:e}",
+        b.len()
+    );
+    assert_eq!(a.rows.len(), b.len());
+    assert!(worst <= FRAMES_AGREE_G, "max |ΔG|/G = {worst:e}");
+}
+
+/// Before the crossing the action oscillates and drifts by O(ε): its largest excursion divided by
+/// ε must be the same at ε and ε/2 up to this factor (a first-order quantity; the O(ε²) terms
+/// and sampling of the oscillation's peaks account for the slack).
+const ADIABATIC_RATIO_SLACK: f64 = 1.35;
+
+#[test]
+fn val_action_is_adiabatic_invariant_before_the_crossing() {
+    let body = shipped("rotor_case1.toml");
+    let model = MassModel::new(&body).unwrap();
+    let g0 = initial_g(&body);
+    let pred = predict(&model, &g0).unwrap();
+    let tau_star = pred.crossing.unwrap().tau_star;
+    // Stop well before the separatrix, where the adiabatic theory holds with O(ε) accuracy.
+    let tau_stop = tau_star - 0.15;
+    let mut excursions = Vec::new();
+    for eps in [2e-3, 1e-3] {
+        let lv = Liouville::new(&model, eps).unwrap();
+        let r = run(
+            &lv,
+            &g0,
+            &RunOptions {
+                t_end: tau_stop / eps,
+                sample_dt: Some(0.05),
+                stop_at_first_crossing: false,
+                integrator: DOP,
+            },
+        )
+        .unwrap();
+        assert!(r.transitions.is_empty(), "crossed before τ = {tau_stop}");
+        let dev = r
+            .rows
+            .iter()
+            .map(|row| (row.action - pred.i0).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "ε = {eps:e}: max |I − I0| over τ ∈ [0, {tau_stop:.3}] = {dev:e} = {:.3} ε",
+            dev / eps
+        );
+        excursions.push(dev / eps);
+    }
+    let ratio = excursions[0] / excursions[1];
+    assert!(
+        (1.0 / ADIABATIC_RATIO_SLACK..=ADIABATIC_RATIO_SLACK).contains(&ratio),
+        "max |I − I0|/ε = {excursions:?}: not O(ε)"
+    );
+}
+
+/// The mean of τ_measured − τ* over the disc is O(ε): the log-divergent part of each start's
+/// offset, ε/λ·ln(1/E)·(1 − u) with u uniform on (0, 2) over the last round, averages out;
+/// what remains is a bounded multiple of ε. "A few ε": 3.
+const MEAN_OFFSET_EPS: f64 = 3.0;
+
+/// Allowance for the sampling error of the mean: 3 standard errors.
+const MEAN_OFFSET_SE: f64 = 3.0;
+
+#[test]
+fn val_overturn_time_against_tau_star() {
+    let body = shipped("symmetric.toml");
+    // 400 starts in a disc of radius 0.05 around the body's M; a coarser fixed step than the
+    // default keeps the test short: 4th order at h = 0.02 leaves energy errors ~1e-7 of H0 over
+    // the run, far below the O(εΘ) ≈ 1e-3 energy changes near the separatrix.
+    let integ = Integrator::Fixed {
+        dt: 0.02,
+        scheme: Composition::Yoshida4,
+    };
+    let mut rms = Vec::new();
+    for eps in [4e-3, 2e-3] {
+        let (samples, s) = overturn_times(&body, eps, 400, 0.05, 1, integ).unwrap();
+        let r = (samples
+            .iter()
+            .map(|x| (x.tau_measured - x.tau_star).powi(2))
+            .sum::<f64>()
+            / samples.len() as f64)
+            .sqrt();
+        eprintln!(
+            "ε = {eps:e}: n = {}, mean(τ_meas − τ*) = {:.3} ε ± {:.3} ε (se), sd {:.2} ε, rms {r:.3e}",
+            s.n,
+            s.mean_offset / eps,
+            s.se_offset / eps,
+            s.sd_offset / eps
+        );
+        assert_eq!(s.n, 400, "every start crosses");
+        assert!(
+            s.mean_offset.abs() <= MEAN_OFFSET_EPS * eps + MEAN_OFFSET_SE * s.se_offset,
+            "mean offset {:e} at ε = {eps:e}",
+            s.mean_offset
+        );
+        rms.push(r);
+    }
+    assert!(rms[1] < rms[0], "offsets do not shrink with ε: rms {rms:?}");
+    let _ = Vector3::<f64>::zeros();
+}
