@@ -51,11 +51,11 @@ enum Command {
         /// DOP853 relative tolerance (absolute tolerance: the same times |G|).
         #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
         rtol: f64,
-        /// Fixed step in t (default: 5e-3·C/|G|).
+        /// Fixed step in t (default: 2e-2·C/|G|).
         #[arg(long)]
         dt: Option<f64>,
         /// Composition of the fixed-step splitting.
-        #[arg(long, value_enum, default_value_t = Composition::Yoshida4)]
+        #[arg(long, value_enum, default_value_t = overturn::reduced::FIXED_DEFAULT_SCHEME)]
         scheme: Composition,
         /// Number of output samples over [0, K] (0: none).
         #[arg(long, default_value_t = overturn::experiment::REDUCED_DEFAULT_SAMPLES)]

@@ -9,6 +9,7 @@ use overturn::geometry::{MassModel, MultibodyGeometry};
 use overturn::reduced::base_frame::principal_g_via_base_frame;
 use overturn::reduced::{
     default_fixed_dt, run, Composition, Integrator, Liouville, RunOptions, SlowTable,
+    FIXED_DEFAULT_SCHEME,
 };
 use overturn::theory::adiabatic::predict;
 use std::path::Path;
@@ -62,13 +63,14 @@ fn val_table_against_exact_geometry() {
 }
 
 /// Both integrators follow the same trajectory of rotor_case1 at ε = 1e-3 through its crossing:
-/// DOP853 at rtol 1e-12 is the reference; the fourth-order splitting at the default step
-/// (h ≈ 4.9e-3, h⁴ ≈ 6e-10 per unit time scale) accumulates ~1e-6 over 10⁶ steps, and the
-/// separatrix passage amplifies phase errors by ~ln(1/ε), hence 1e-4 of |G|.
-const INTEGRATORS_AGREE_G: f64 = 1e-4;
+/// DOP853 at rtol 1e-12 is the reference; the default splitting (Suzuki 4th order,
+/// h ≈ 1.9e-2) reaches ~5e-9 of |G| at τ = 1 against DOP853 at rtol 1e-14
+/// (`cargo bench --bench reduced`) and up to ~2e-8 at samples near the crossing, where the
+/// separatrix passage amplifies phase errors; the bound allows a factor 50.
+const INTEGRATORS_AGREE_G: f64 = 1e-6;
 
 /// Crossing times agree to the same order, in τ.
-const INTEGRATORS_AGREE_TAU: f64 = 1e-5;
+const INTEGRATORS_AGREE_TAU: f64 = 1e-6;
 
 #[test]
 fn cross_dop853_and_splitting_follow_the_same_trajectory() {
@@ -89,7 +91,7 @@ fn cross_dop853_and_splitting_follow_the_same_trajectory() {
         &g0,
         &opts(Integrator::Fixed {
             dt,
-            scheme: Composition::Yoshida4,
+            scheme: FIXED_DEFAULT_SCHEME,
         }),
     )
     .unwrap();
@@ -173,11 +175,11 @@ initial = { l = 2.0, L = 0.6 }
 "#;
 
 /// Two DOP853 solutions at rtol 1e-12 (one on the exact geometry in base axes, one on the table
-/// in principal axes), compared at dense-output times over ~25 rotation periods. Measured:
-/// 1.9e-8 at rtol 1e-12 and 3e-9 at rtol 1e-14 (the floor of the 7th-order dense output at
-/// DOP853's long steps); the bound allows 5× the first. Dropping the turning-rate term w from f
-/// makes the two differ by 0.50 of |G| (measured by removing it from src/geometry.rs).
-const FRAMES_AGREE_G: f64 = 1e-7;
+/// in principal axes) over ~25 rotation periods. DOP853 at rtol 1e-12 keeps ~1.5e-9 of |G| per
+/// 1000 time units on a frozen body (`cargo run --example dop_accuracy`), so ~3e-10 here; the
+/// bound allows 3× that (measured: 3.0e-12). Dropping the turning-rate term w from f makes the
+/// two differ by 0.50 of |G| (measured by removing it from src/geometry.rs).
+const FRAMES_AGREE_G: f64 = 1e-9;
 
 #[test]
 fn cross_base_frame_and_principal_frame_give_the_same_g() {

@@ -4,8 +4,9 @@
 //!
 //! in principal axes, with I(τ) and f(τ) from the same body description as the other models
 //! (through a [`SlowTable`]), integrated by
-//! - DOP853 (Dormand–Prince 8(5,3) with its 7th-order dense output, from the
-//!   `differential-equations` crate): the reference for single trajectories;
+//! - DOP853 (Dormand–Prince 8(5,3) with its 7th-order dense output, [`dop853`], on the
+//!   coefficients of the `differential-equations` crate): the reference for single
+//!   trajectories;
 //! - a fixed-step Lie–Poisson splitting ([`splitting`]) that conserves |G| to round-off, for
 //!   ensembles.
 //!
@@ -18,6 +19,7 @@
 //!   Springer 1993, §II.5 (DOP853) and §II.6 (dense output).
 
 pub mod base_frame;
+pub mod dop853;
 pub mod record;
 pub mod splitting;
 pub mod table;
@@ -29,11 +31,6 @@ pub use record::{Recorder, TrajectoryRow, Transition};
 pub use splitting::Composition;
 pub use table::{Frozen, SlowTable};
 
-use differential_equations::interpolate::Interpolation;
-use differential_equations::methods::ExplicitRungeKutta;
-use differential_equations::ode::{solve_ode, ODE};
-use differential_equations::prelude::{ControlFlag, Solout};
-use differential_equations::solution::Solution;
 use nalgebra::Vector3;
 
 /// The Liouville equation for one body at one ε.
@@ -70,12 +67,6 @@ impl Liouville {
     }
 }
 
-impl ODE<f64, [f64; 3]> for Liouville {
-    fn diff(&self, t: f64, y: &[f64; 3], dydt: &mut [f64; 3]) {
-        *dydt = self.rhs(t, y);
-    }
-}
-
 /// Which integrator, with its accuracy settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Integrator {
@@ -100,8 +91,12 @@ pub const DOP853_DEFAULT_RTOL: f64 = 1e-12;
 /// Default DOP853 absolute tolerance (|G| = O(1) in the shipped bodies; scaled by |G| on use).
 pub const DOP853_DEFAULT_ATOL: f64 = 1e-12;
 /// Default step of the fixed-step integrator in units of the shortest rotation time scale
-/// min(A, B, C)/|G| (see [`default_fixed_dt`]).
-pub const FIXED_DEFAULT_DT_FRACTION: f64 = 5e-3;
+/// min C/|G| (see [`default_fixed_dt`]): with the default Suzuki composition this reaches
+/// ~1e-9 of |G| over 10³ time units on the shipped bodies (`cargo bench --bench reduced`).
+pub const FIXED_DEFAULT_DT_FRACTION: f64 = 2e-2;
+
+/// Default composition of the fixed-step integrator.
+pub const FIXED_DEFAULT_SCHEME: Composition = Composition::Suzuki4;
 
 /// The default fixed step for a body: a fraction of C/|G|, the time scale of the fastest
 /// rotation (about the minor axis).
@@ -300,9 +295,14 @@ fn run_fixed(
                 rec.push_sample(t, &g, &model.frozen(model.eps * t));
             }
         }
-        let (d0, d1) = (model.rhs(t_prev, &g_prev), model.rhs(t, &g));
+        // The interpolant's end derivatives are needed only to locate a transition.
         let g_end = g;
-        let mut interp = |ts: f64| hermite(t_prev, t, &g_prev, &g_end, &d0, &d1, ts);
+        let mut ders: Option<([f64; 3], [f64; 3])> = None;
+        let mut interp = |ts: f64| {
+            let (d0, d1) =
+                *ders.get_or_insert_with(|| (model.rhs(t_prev, &g_prev), model.rhs(t, &g_end)));
+            hermite(t_prev, t, &g_prev, &g_end, &d0, &d1, ts)
+        };
         if rec.end_step(t_prev, t, &g, &frozen, &mut interp) {
             return Ok((t, g, n, n * weights.len()));
         }
@@ -310,65 +310,19 @@ fn run_fixed(
     Ok((t, g, n_steps, n_steps * weights.len()))
 }
 
-/// The solout hook: hands every accepted DOP853 step to the recorder.
-struct RecorderSolout<'a> {
-    model: &'a Liouville,
-    rec: &'a mut Recorder,
-    failure: Option<ReducedError>,
-    /// The last accepted (t, G).
-    last: (f64, [f64; 3]),
-}
-
-impl Solout<f64, [f64; 3]> for RecorderSolout<'_> {
-    fn solout<I>(
-        &mut self,
-        t_curr: f64,
-        t_prev: f64,
-        y_curr: &[f64; 3],
-        _y_prev: &[f64; 3],
-        interpolator: &mut I,
-        _solution: &mut Solution<f64, [f64; 3]>,
-    ) -> ControlFlag<f64, [f64; 3]>
-    where
-        I: Interpolation<f64, [f64; 3]> + ?Sized,
-    {
-        if t_curr <= t_prev {
-            return ControlFlag::Continue; // the initial call
-        }
-        if !y_curr.iter().all(|x| x.is_finite()) {
-            self.failure = Some(ReducedError::NotFinite { t: t_curr });
-            return ControlFlag::Terminate;
-        }
-        self.last = (t_curr, *y_curr);
-        let model = self.model;
-        let mut interp = |t: f64| interpolator.interpolate(t).unwrap_or([f64::NAN; 3]);
-        for ts in self.rec.sample_times(t_prev, t_curr) {
-            let g = if ts == t_curr { *y_curr } else { interp(ts) };
-            self.rec.push_sample(ts, &g, &model.frozen(model.eps * ts));
-        }
-        let frozen = |tau: f64| model.frozen(tau);
-        if self
-            .rec
-            .end_step(t_prev, t_curr, y_curr, &frozen, &mut interp)
-        {
-            ControlFlag::Terminate
-        } else {
-            ControlFlag::Continue
-        }
+/// The solver's failure as ours.
+pub(crate) fn dop853_error(e: dop853::Failure) -> ReducedError {
+    match e {
+        dop853::Failure::NotFinite { t } => ReducedError::NotFinite { t },
+        dop853::Failure::StepSizeUnderflow { t } => ReducedError::Dop853 {
+            t,
+            message: "step size underflow".to_owned(),
+        },
+        dop853::Failure::TooManySteps { t } => ReducedError::Dop853 {
+            t,
+            message: "step budget exhausted".to_owned(),
+        },
     }
-}
-
-/// The solver's error as ours, with the time where it happened.
-pub(crate) fn dop853_error(e: differential_equations::error::Error<f64, [f64; 3]>) -> ReducedError {
-    use differential_equations::error::Error as E;
-    let (t, message) = match e {
-        E::MaxSteps { t, .. } => (t, "step budget exhausted".to_owned()),
-        E::StepSize { t, .. } => (t, "step size underflow".to_owned()),
-        E::Stiffness { t, .. } => (t, "stiffness detected".to_owned()),
-        E::BadInput { msg } => (f64::NAN, msg),
-        other => (f64::NAN, format!("{other:?}")),
-    };
-    ReducedError::Dop853 { t, message }
 }
 
 /// Step budget of DOP853: far above what any run of the shipped bodies needs (about 60 steps
@@ -383,27 +337,27 @@ fn run_dop853(
     atol: f64,
     rec: &mut Recorder,
 ) -> Result<Outcome, ReducedError> {
-    let max_steps = (DOP853_STEPS_PER_TIME_UNIT * opts.t_end).max(1e5) as usize;
-    let mut method = ExplicitRungeKutta::dop853()
-        .rtol(rtol)
-        .atol(atol)
-        .max_steps(max_steps);
-    let mut solout = RecorderSolout {
-        model,
-        rec,
-        failure: None,
-        last: (0.0, g),
+    let solver = dop853::Dop853 {
+        rtol,
+        atol,
+        h_max: f64::INFINITY,
+        max_steps: (DOP853_STEPS_PER_TIME_UNIT * opts.t_end).max(1e5) as usize,
     };
-    let solution =
-        solve_ode(&mut method, model, 0.0, opts.t_end, &g, &mut solout).map_err(dop853_error)?;
-    if let Some(f) = solout.failure {
-        return Err(f);
-    }
-    let (t_final, g_final) = solout.last;
-    Ok((
-        t_final,
-        g_final,
-        solution.steps.accepted,
-        solution.evals.function,
-    ))
+    let rhs = |t: f64, y: &[f64; 3]| model.rhs(t, y);
+    let frozen = |tau: f64| model.frozen(tau);
+    let mut last = (0.0, g);
+    let mut on_step = |st: &dop853::Step| {
+        last = (st.t1, st.y1);
+        for ts in rec.sample_times(st.t0, st.t1) {
+            let y = if ts == st.t1 { st.y1 } else { st.dense(ts) };
+            rec.push_sample(ts, &y, &model.frozen(model.eps * ts));
+        }
+        let mut interp = |t: f64| st.dense(t);
+        rec.end_step(st.t0, st.t1, &st.y1, &frozen, &mut interp)
+    };
+    let stats = solver
+        .integrate(&rhs, 0.0, g, opts.t_end, &mut on_step)
+        .map_err(dop853_error)?;
+    let (t_final, g_final) = last;
+    Ok((t_final, g_final, stats.accepted, stats.evaluations))
 }

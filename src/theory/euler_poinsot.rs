@@ -4,77 +4,85 @@
 //! ## Model
 //! dG/dt = G × ω, ω = I⁻¹G = (G1/A, G2/B, G3/C), A > B > C > 0 (x major, y intermediate,
 //! z minor), as in `physics.md`. With p = 1/B − 1/A, q = 1/C − 1/B and r = p + q = 1/C − 1/A
-//! (each formed from differences of the moments, [`Moments::p`], [`Moments::q`]) the
-//! components read
+//! (formed from differences of the moments: [`Moments::p`], [`Moments::q`]) the components read
 //!
 //! dG1/dt = q G2 G3, dG2/dt = −r G1 G3, dG3/dt = p G1 G2.
 //!
 //! G² and H0 = ½(G1²/A + G2²/B + G3²/C) are conserved; E = H0 − G²/2B.
 //!
 //! ## Solution
-//! The two small, cancellation-free quantities of the level (per unit G², n = G/|G|) are
-//! P = p(n2² + n3²) + q n3² = p + 2E/G² and Q = q(n1² + n2²) + p n1² = q − 2E/G², both ≥ 0,
-//! with e = 2E/G² = q n3² − p n1². With u = ν t + u0 and (sn, cn, dn) = (sn, cn, dn)(u | m):
+//! Let n = G/|G| and e = 2E/G² = q n3² − p n1². The level is described by two non-negative
+//! quantities computed from the components without cancellation,
+//! P = p(n2² + n3²) + q n3² = p + e and Q = q(n1² + n2²) + p n1² = q − e.
+//! With u = ν t + u0 and (sn, cn, dn) = (sn, cn, dn)(u | m):
 //!
-//! - Rotation about the major axis x (E < 0, D2 if G1 > 0, D3 if G1 < 0), σ = sign G1:
+//! - rotation about the major axis x (E < 0; D2 if G1 > 0, D3 if G1 < 0), σ = sign G1:
 //!   G1 = σ G √(Q/r) dn, G2 = −σ G √(P/p) sn, G3 = G √(P/r) cn,
-//!   m = qP/(pQ), 1 − m = −e r/(pQ), ν = G √(pQ).
-//! - Rotation about the minor axis z (E > 0, D1 if G3 > 0, D4 if G3 < 0), σ = sign G3:
+//!   m = qP/(pQ), 1 − m = −e r/(pQ), ν = G √(pQ);
+//! - rotation about the minor axis z (E > 0; D1 if G3 > 0, D4 if G3 < 0), σ = sign G3:
 //!   G1 = G √(Q/r) cn, G2 = −σ G √(Q/q) sn, G3 = σ G √(P/r) dn,
-//!   m = pQ/(qP), 1 − m = e r/(qP), ν = G √(qP).
+//!   m = pQ/(qP), 1 − m = e r/(qP), ν = G √(qP)
 //!
-//! In the classical variables (P G² = 2H0 − G²/A, Q G² = G²/C − 2H0) these are the formulas
-//! of Landau & Lifshitz §37 (37.10) with their I1 < I2 < I3 mapped to our C < B < A
-//! (I1 = C on z, I2 = B on y, I3 = A on x): for 2H0 < G²/B,
+//! (the second is the first with x ↔ z, p ↔ q, P ↔ Q). Both m and 1 − m are formed directly,
+//! so 1 − m keeps its relative accuracy next to the separatrix, where it vanishes like |E|.
+//!
+//! With P G² = 2H0 − G²/A and Q G² = G²/C − 2H0 these are the formulas of Landau & Lifshitz
+//! §37 with their I1 < I2 < I3 mapped to our C < B < A (I1 = C on z, I2 = B on y, I3 = A on x):
+//! for 2H0 < G²/B,
 //! ν = √((A−B)(G² − 2H0C)/(ABC)), m = (B−C)(2H0A − G²)/((A−B)(G² − 2H0C)),
-//! |G_x| = √(A(G² − 2H0C)/(A−C)) dn, |G_y| = √(B(2H0A − G²)/(A−B)) |sn|,
-//! |G_z| = √(C(2H0A − G²)/(A−C)) |cn|; for 2H0 > G²/B
-//! exchange x and z (A and C). Their index order (z, y, x) is a left-handed relabelling of
-//! (x, y, z): this is why one of our signs is negative (G2 = −σ … sn). The signs were fixed
-//! from the equations above, not from the book, and are checked by the tests (finite
-//! differences of the solution against the ODE, and an independent RK4 integration).
+//! G_x = ±√(A(G² − 2H0C)/(A−C)) dn, G_y ∝ √(B(2H0A − G²)/(A−B)) sn,
+//! G_z ∝ √(C(2H0A − G²)/(A−C)) cn, and for 2H0 > G²/B the same with x and z (A and C)
+//! exchanged. Their index order (z, y, x) is a left-handed relabelling of (x, y, z), which is
+//! why one sign is negative here (G2 = −σ … sn). The signs were derived from the component
+//! equations above, not taken from the book, and are checked by the tests: finite differences
+//! of the solution against the ODE, and an independent RK4 integration.
 //!
-//! The initial phase u0 comes from g0 through the amplitude φ0: sn u0 = sin φ0 = −σ G2/|G2|max,
-//! cn u0 = cos φ0 = (G3 or G1)/max, normalised together (an atan2-style choice over the whole
-//! circle), and u0 = F(φ0 | m) with F(φ | m) = sin φ · R_F(cos²φ, cos²φ + (1 − m) sin²φ, 1)
-//! for |φ| ≤ π/2 and F(φ) = ±2K − F(π − φ) beyond. G(t) has period 4K(m)/ν in body axes
-//! (sn and cn have period 4K, dn 2K).
+//! The initial phase: sn u0 = sin φ0 = −σ G2/|G2|max and cn u0 = cos φ0 = G3/|G3|max (about x)
+//! or G1/|G1|max (about z) are normalised together, which fixes the amplitude φ0 ∈ (−π, π] as an
+//! atan2 would; then u0 = F(φ0 | m), with F(φ | m) = sin φ · R_F(cos²φ, cos²φ + (1 − m) sin²φ, 1)
+//! for |φ| ≤ π/2 (DLMF 19.25.5) and F(φ) = ±2K − F(π − φ) beyond. G(t) has the period
+//! 4K(m)/ν in body axes (sn and cn have the period 4K, dn 2K).
 //!
 //! The motion is periodic only off the separatrix E = 0: [`EulerPoinsot::new`] refuses
-//! |E| ≤ 1e-14 · G²/2B, where the sign of E is not determined by the data. At the centres
-//! (G along x or z exactly) the solution is the constant rotation, m = 0 and the period is
-//! that of the small oscillations, 2π/ν.
+//! |E| ≤ [`SEPARATRIX_REL_TOL`] · G²/2B. At the centres (G exactly along ±x or ±z) the solution
+//! is the steady rotation, m = 0, and [`EulerPoinsot::period`] is that of the small
+//! oscillations, 2π/ν.
 //!
 //! ## Jacobi elliptic functions
-//! [`jacobi`] iterates the descending Landen (Gauss) transformation, DLMF 22.7.1–22.7.3,
-//! k_{n+1} = (1 − k'_n)/(1 + k'_n), k'_{n+1} = 2√k'_n/(1 + k'_n), until k_N ≤ 1e-9, where
-//! sn = sin, cn = cos, dn = 1 − ½ m_N sin² to f64 accuracy (DLMF 22.20(iii)); the same sequence
-//! gives K(m) = (π/2) ∏ (1 + k_n) (DLMF 19.8.12), equal to π/(2·AGM(1, k')) (A&S 17.6,
-//! DLMF 19.8.5). Two choices keep every step cancellation-free for all m ∈ [0, 1]:
-//! - the argument is first reduced to |r| ≤ K/2 by the quarter-period shifts
-//!   sn(r + K) = cn/dn, cn(r + K) = −k' sn/dn, dn(r + K) = k'/dn (DLMF 22.4.3), so that the
-//!   base level has |v| ≤ π/4;
-//! - the functions are carried up the levels as w = sn/cn and dn, with
-//!   w_n = (1 + k) w/d and d_n = (1 + (1 − k) w²)/(1 + (1 + k) w²), k = k_{n+1} and
-//!   1 − k = 2k'_n/(1 + k'_n): sums and products of positive numbers. (The textbook form in
-//!   sn, cn, dn, or the arcsine recursion of A&S 16.4 / DLMF 22.20(ii), doubles the relative
-//!   error per level as m → 1 and lost 10⁻⁹ absolute at 1 − m = 10⁻³⁰ in our measurements.)
+//! [`jacobi`] iterates the descending Landen transformation (DLMF §22.7(i), A&S 16.12)
+//! k_{n+1} = (1 − k'_n)/(1 + k'_n), k'_{n+1} = 2√k'_n/(1 + k'_n) until k_N ≤ 1e-9, where
+//! sn = sin, cn = cos, dn = 1 − ½ m_N sin² to f64 accuracy (DLMF §22.20(iii)). The same sequence
+//! gives K(m) = (π/2) ∏ (1 + k_n) (DLMF §19.8(ii)), which equals π/(2·AGM(1, k')) (DLMF 19.8.5,
+//! A&S 17.6; a test compares the two). Two choices keep every step free of cancellation for all
+//! m ∈ [0, 1]:
+//! - u is first reduced to |r| ≤ K/2 by the quarter-period shifts sn(r + K) = cn/dn,
+//!   cn(r + K) = −k' sn/dn, dn(r + K) = k'/dn (DLMF Table 22.4.3), so |v| ≤ π/4 at the base;
+//! - the functions are carried up the levels as w = sn/cn and dn:
+//!   w_n = (1 + k) w/d, d_n = (1 + (1 − k) w²)/(1 + (1 + k) w²), with k = k_{n+1} and
+//!   1 − k = 2k'_n/(1 + k'_n) — sums and products of positive numbers.
 //!
-//! The error is a few ulps times (1 + |u|) (the reduction of u by multiples of K), measured
-//! against mpmath for 1 − m from 1 down to 10⁻³⁰⁰ (worst 2.1 ulps·(1 + |u|), 4.8 ulps for
-//! |u| < 5). Internally the parameter is carried as the pair (m, 1 − m), so that 1 − m near the
-//! separatrix keeps its relative accuracy.
+//! The textbook forms lose accuracy as m → 1 (measured at 1 − m = 1e-30 while writing this):
+//! the arcsine recursion of A&S 16.4 / DLMF §22.20(ii) by 1e-9 absolute, the Landen formulas
+//! written in sn, cn, dn (the relative error of dn doubles per level) by 2e-14.
+//! The error of [`jacobi`] is a few ulps times (1 + |u|), the factor coming from the reduction
+//! of u by multiples of K: against mpmath, at 960 points with 1 − m from 1 down to 1e-300 and
+//! |u| up to 1000, the worst was 2.1 ulps·(1 + |u|) (4.8 ulps for |u| < 5).
 //!
 //! ## Accuracy of [`EulerPoinsot::at`]
 //! The absolute error of G(t) is a few ulps of |G| times (1 + ν|t|): the phase ν t carries the
-//! relative error of ν. The tests measure it at ≤ 1e-14 relative at t = 0 and over a few periods.
+//! rounding of ν. Measured (tests below): at(0) = g0 to 1.6e-15 |G|; |G| and H0 conserved to
+//! 1.8e-15; agreement with RK4 to 2e-12 |G| over three periods. Close to the separatrix the
+//! problem itself is ill-conditioned — the period grows like ln(1/|E|), so a relative change
+//! δE/E moves the phase — and a numerical integration there departs from this solution by its
+//! own energy error divided by |E|, however exact the reference.
 //!
 //! ## References
-//! - L. D. Landau, E. M. Lifshitz, *Mechanics*, 3rd ed., §37 (eqs. 37.7–37.10).
-//! - M. Abramowitz, I. A. Stegun, *Handbook of Mathematical Functions*, §16.4 (AGM method),
-//!   §16.12–16.14 (Landen transformations), §17.6.
-//! - DLMF §22.4 (periods and quarter-period shifts), §22.7 (Landen transformations), §22.20
-//!   (computation), §19.8.12 (Landen for K), §19.25.5 (F through R_F).
+//! - L. D. Landau, E. M. Lifshitz, *Mechanics*, 3rd ed., §37.
+//! - M. Abramowitz, I. A. Stegun, *Handbook of Mathematical Functions*, 16.4 (AGM method),
+//!   16.12 (descending Landen transformation), 17.6 (AGM for K).
+//! - DLMF §22.4 (periods, quarter-period shifts), §22.5 (special values), §22.7 (Landen
+//!   transformations), §22.10 (limiting forms), §22.20 (computation), §19.8 (AGM and Landen
+//!   for K), §19.25 (F through R_F).
 //! - B. C. Carlson, "Numerical computation of real or complex elliptic integrals",
 //!   Numer. Algorithms 10 (1995) 13–26 (R_F, computed by the `ellip` crate).
 
@@ -159,8 +167,9 @@ impl Landen {
         let mut scale = 1.0;
         while k > K_BASE && out.levels < MAX_LEVELS {
             let s = 1.0 + kp;
-            // (1 − k')/(1 + k') is exact-ish while k' < 1/2; beyond, 1 − k' cancels and
-            // k²/(1 + k')² is used (its relative error doubles, but k is small by then).
+            // (1 − k')/(1 + k') is accurate while k' < 1/2; beyond, 1 − k' cancels and
+            // k²/(1 + k')² is used instead (it doubles the relative error of k, which by then
+            // is small and enters only through 1 + k).
             k = if kp < 0.5 {
                 (1.0 - kp) / s
             } else {
@@ -228,7 +237,11 @@ impl Landen {
             s * rf
         } else {
             // φ beyond ±π/2: F(φ) = ±2K − F(π − φ), and π − φ has the same sine, cosine −c.
-            let half = if s >= 0.0 { 2.0 * self.k } else { -2.0 * self.k };
+            let half = if s >= 0.0 {
+                2.0 * self.k
+            } else {
+                -2.0 * self.k
+            };
             half - s * rf
         }
     }
@@ -284,9 +297,11 @@ pub struct EulerPoinsot {
     fns: Landen,
     /// Which component carries dn.
     axis: Axis,
-    /// Signed amplitudes of the dn, sn and cn components (units of G).
+    /// Signed amplitude of the component carrying dn (G1 about x, G3 about z).
     amp_dn: f64,
+    /// Signed amplitude of G2, which carries sn.
     amp_sn: f64,
+    /// Amplitude of the component carrying cn (G3 about x, G1 about z).
     amp_cn: f64,
     /// ν: du/dt.
     nu: f64,
@@ -333,32 +348,30 @@ impl EulerPoinsot {
             });
         }
 
-        let (axis, sigma, a_dn, a_sn, a_cn, m, m1, nu_unit, n_cn) = if e < 0.0 {
-            let sigma = n[0].signum();
-            (
-                Axis::Major,
-                sigma,
+        // σ, and the component that carries cn.
+        let (axis, sigma, n_cn) = if e < 0.0 {
+            (Axis::Major, n[0].signum(), n[2])
+        } else {
+            (Axis::Minor, n[2].signum(), n[0])
+        };
+        // Amplitudes of the dn, sn and cn components per unit |G|, m, 1 − m and ν/|G|.
+        let (a_dn, a_sn, a_cn, m, m1, nu_unit) = match axis {
+            Axis::Major => (
                 (big_q / r).sqrt(),
                 (big_p / p).sqrt(),
                 (big_p / r).sqrt(),
                 q * big_p / (p * big_q),
                 -e * r / (p * big_q),
                 (p * big_q).sqrt(),
-                n[2],
-            )
-        } else {
-            let sigma = n[2].signum();
-            (
-                Axis::Minor,
-                sigma,
+            ),
+            Axis::Minor => (
                 (big_p / r).sqrt(),
                 (big_q / q).sqrt(),
                 (big_q / r).sqrt(),
                 p * big_q / (q * big_p),
                 e * r / (q * big_p),
                 (q * big_p).sqrt(),
-                n[0],
-            )
+            ),
         };
         let fns = Landen::new(m, m1);
 
@@ -551,7 +564,10 @@ mod tests {
             let tol = LIMIT_ULPS * EPS * (1.0 + u.abs());
             assert!((sn - (s - a * c)).abs() <= tol, "sn, m = {m}, u = {u}");
             assert!((cn - (c + a * s)).abs() <= tol, "cn, m = {m}, u = {u}");
-            assert!((dn - (1.0 - 0.5 * m * s * s)).abs() <= tol, "dn, m = {m}, u = {u}");
+            assert!(
+                (dn - (1.0 - 0.5 * m * s * s)).abs() <= tol,
+                "dn, m = {m}, u = {u}"
+            );
         }
         let m1 = 2f64.powi(-40);
         for i in -20..=20 {
@@ -595,28 +611,100 @@ mod tests {
                 let (s4, c4, _) = jacobi(u + 4.0 * k, m);
                 let (s2, c2, d2) = jacobi(u + 2.0 * k, m);
                 let tol = FN_ULPS * EPS * (1.0 + u.abs() + 4.0 * k);
-                assert!((s4 - sn).abs() <= tol && (c4 - cn).abs() <= tol, "m = {m}, u = {u}");
-                assert!((s2 + sn).abs() <= tol && (c2 + cn).abs() <= tol, "m = {m}, u = {u}");
+                assert!(
+                    (s4 - sn).abs() <= tol && (c4 - cn).abs() <= tol,
+                    "m = {m}, u = {u}"
+                );
+                assert!(
+                    (s2 + sn).abs() <= tol && (c2 + cn).abs() <= tol,
+                    "m = {m}, u = {u}"
+                );
                 assert!((d2 - dn).abs() <= tol, "m = {m}, u = {u}");
             }
         }
     }
 
-    /// (u, m, sn, cn, dn) from mpmath 1.3.0 at 60 digits:
+    /// (u, m, sn, cn, dn) from mpmath 1.3.0 at 60 digits, rounded to the nearest f64:
     /// `[mp.ellipfun(f, mp.mpf(u), m=mp.mpf(m)) for f in ('sn', 'cn', 'dn')]`, with u and m the
     /// exact f64 values below (1 − 2⁻⁴⁰ and 1 − 2⁻⁵² are exact in f64).
     const JACOBI_REFERENCE: [(f64, f64, f64, f64, f64); 11] = [
-        (0.3, 0.5, 0.29341273316845537748, 0.95598586182778707744, 0.97824050417436120533),
-        (1.7, 0.5, 0.99404770074086052889, 0.10894571424250056254, 0.71129078746030747039),
-        (-2.9, 0.9, -0.99466078320636952955, -0.10319848037297620622, 0.33103615167555699726),
-        (0.8, 0.1, 0.71211542255156127147, 0.70206240816911094639, 0.97431471429739843134),
-        (5.0, 0.99, 0.9855728082896610148, -0.16925200016552565537, 0.19585652188382901571),
-        (-7.1, 0.7, 0.86768049807814134689, 0.49712227193605855425, 0.68774369301245360002),
-        (2.0, 1e-6, 0.90929767426660886423, -0.41614629587842793113, 0.99999958658878433225),
-        (-3.3, 1.0 - 9.094947017729282e-13, -0.99728296009936476567, 0.0736661217619661632, 0.07366612176810575035),
-        (12.5, 1.0 - 9.094947017729282e-13, 0.99999999997245102062, 7.4227999265289956685e-6, 7.4838127616210228399e-6),
-        (20.0, 1.0 - 2.220446049250313e-16, 0.99999999999999995635, -9.3437320223906780259e-9, 1.7588346512144917335e-8),
-        (-31.0, 1.0 - 2.220446049250313e-16, -0.99999967496637708397, -0.00080626741232993039332, 0.00080626741246762941052),
+        (
+            0.3,
+            0.5,
+            0.2934127331684554,
+            0.9559858618277871,
+            0.9782405041743613,
+        ),
+        (
+            1.7,
+            0.5,
+            0.9940477007408606,
+            0.10894571424250056,
+            0.7112907874603075,
+        ),
+        (
+            -2.9,
+            0.9,
+            -0.9946607832063695,
+            -0.1031984803729762,
+            0.331036151675557,
+        ),
+        (
+            0.8,
+            0.1,
+            0.7121154225515612,
+            0.7020624081691109,
+            0.9743147142973985,
+        ),
+        (
+            5.0,
+            0.99,
+            0.985572808289661,
+            -0.16925200016552566,
+            0.19585652188382902,
+        ),
+        (
+            -7.1,
+            0.7,
+            0.8676804980781413,
+            0.49712227193605857,
+            0.6877436930124536,
+        ),
+        (
+            2.0,
+            1e-06,
+            0.9092976742666089,
+            -0.41614629587842794,
+            0.9999995865887843,
+        ),
+        (
+            -3.3,
+            1.0 - 9.094947017729282e-13,
+            -0.9972829600993648,
+            0.07366612176196616,
+            0.07366612176810575,
+        ),
+        (
+            12.5,
+            1.0 - 9.094947017729282e-13,
+            0.999999999972451,
+            7.422799926528996e-06,
+            7.483812761621023e-06,
+        ),
+        (
+            20.0,
+            1.0 - 2.220446049250313e-16,
+            1.0,
+            -9.343732022390679e-09,
+            1.758834651214492e-08,
+        ),
+        (
+            -31.0,
+            1.0 - 2.220446049250313e-16,
+            -0.9999996749663771,
+            -0.0008062674123299303,
+            0.0008062674124676294,
+        ),
     ];
 
     #[test]
@@ -624,22 +712,25 @@ mod tests {
         let mut worst: f64 = 0.0;
         for (u, m, sn, cn, dn) in JACOBI_REFERENCE {
             let got = jacobi(u, m);
-            let err = (got.0 - sn).abs().max((got.1 - cn).abs()).max((got.2 - dn).abs());
+            let err = (got.0 - sn)
+                .abs()
+                .max((got.1 - cn).abs())
+                .max((got.2 - dn).abs());
             worst = worst.max(ulps(err, u));
             assert!(ulps(err, u) <= FN_ULPS / 2.0, "u = {u}, m = {m}: {got:?}");
         }
         eprintln!("jacobi vs mpmath: worst {worst:.2} ulps·(1+|u|)");
     }
 
-    /// (m, K(m)) from mpmath 1.3.0 `mp.ellipk(mp.mpf(m))` at 60 digits.
+    /// (m, K(m)) from mpmath 1.3.0 `mp.ellipk(mp.mpf(m))` at 60 digits, rounded to f64.
     const K_REFERENCE: [(f64, f64); 7] = [
-        (0.1, 1.6124413487202194007),
-        (0.5, 1.8540746773013719184),
-        (0.9, 2.5780921133481732927),
-        (0.99, 3.6956373629898742386),
-        (1e-10, 1.5707963268341665274),
-        (1.0 - 9.094947017729282e-13, 15.249237972322036709),
-        (1.0 - 2.220446049250313e-16, 19.408121055678469686),
+        (0.1, 1.6124413487202194),
+        (0.5, 1.8540746773013719),
+        (0.9, 2.5780921133481733),
+        (0.99, 3.695637362989874),
+        (1e-10, 1.5707963268341665),
+        (1.0 - 9.094947017729282e-13, 15.249237972322037),
+        (1.0 - 2.220446049250313e-16, 19.40812105567847),
     ];
 
     #[test]
@@ -647,7 +738,7 @@ mod tests {
         assert_eq!(ellip_k(0.0), FRAC_PI_2);
         assert_eq!(ellip_k(1.0), f64::INFINITY);
         // K(1/2) = Γ(1/4)²/(4√π) (DLMF 19.6.2 with 19.20.2), 1.854074677301371918433850…
-        let k_half = 1.854_074_677_301_371_9;
+        let k_half = 1.854_074_677_301_372;
         assert!((ellip_k(0.5) - k_half).abs() <= K_ULPS * EPS * k_half);
         for (m, k) in K_REFERENCE {
             assert!((ellip_k(m) - k).abs() <= K_ULPS * EPS * k, "m = {m}");
@@ -659,7 +750,10 @@ mod tests {
                 (a, b) = (0.5 * (a + b), (a * b).sqrt());
             }
             let k_agm = FRAC_PI_2 / a;
-            assert!((ellip_k(m) - k_agm).abs() <= K_AGM_ULPS * EPS * k_agm, "m = {m}");
+            assert!(
+                (ellip_k(m) - k_agm).abs() <= K_AGM_ULPS * EPS * k_agm,
+                "m = {m}"
+            );
         }
     }
 
@@ -676,7 +770,11 @@ mod tests {
         }
         // The smallest positive 1 − m still takes a finite number of Landen levels.
         let l = Landen::new(1.0, f64::MIN_POSITIVE * EPS);
-        assert!(l.levels < MAX_LEVELS && l.k.is_finite(), "{} levels", l.levels);
+        assert!(
+            l.levels < MAX_LEVELS && l.k.is_finite(),
+            "{} levels",
+            l.levels
+        );
     }
 
     // ----- Euler–Poinsot -----
@@ -742,11 +840,6 @@ mod tests {
         g.cross(&mom.omega(g))
     }
 
-    /// ν for the phase-error allowance: 4K/period.
-    fn nu(ep: &EulerPoinsot) -> f64 {
-        ep.nu
-    }
-
     #[test]
     fn cases_cover_both_regimes_and_all_domains() {
         let mut seen = [0usize; 4];
@@ -765,7 +858,12 @@ mod tests {
             let ep = EulerPoinsot::new(a, b, c, g0).unwrap();
             let err = (v(ep.at(0.0)) - v(g0)).norm() / v(g0).norm();
             worst = worst.max(err);
-            assert!(err <= START_TOL, "{:?} {g0:?}: at(0) = {:?}", (a, b, c), ep.at(0.0));
+            assert!(
+                err <= START_TOL,
+                "{:?} {g0:?}: at(0) = {:?}",
+                (a, b, c),
+                ep.at(0.0)
+            );
         }
         eprintln!("at(0) vs g0: worst {worst:.2e} relative");
     }
@@ -784,7 +882,7 @@ mod tests {
                 let t = period * i as f64 / 13.0 + 0.1 * delta;
                 let fd = (v(ep.at(t + delta)) - v(ep.at(t - delta))) / (2.0 * delta);
                 let exact = rhs(&mom, &v(ep.at(t)));
-                let rounding = AT_ULPS * EPS * (1.0 + nu(&ep) * (t + delta)) / FD_STEP_OMEGA;
+                let rounding = AT_ULPS * EPS * (1.0 + ep.nu * (t + delta)) / FD_STEP_OMEGA;
                 let err = (fd - exact).norm() / (g_norm * omega_max);
                 worst = worst.max(err / (FD_TRUNCATION + rounding));
                 assert!(
@@ -810,8 +908,16 @@ mod tests {
                 let e_norm = (g.norm() - g_norm).abs() / g_norm;
                 let e_energy = (mom.energy(&g) - h0).abs() / h0;
                 worst = worst.max(e_norm).max(e_energy);
-                assert!(e_norm <= CONSERVATION_TOL, "{:?} {g0:?}: |G| {e_norm:e}", (a, b, c));
-                assert!(e_energy <= CONSERVATION_TOL, "{:?} {g0:?}: H0 {e_energy:e}", (a, b, c));
+                assert!(
+                    e_norm <= CONSERVATION_TOL,
+                    "{:?} {g0:?}: |G| {e_norm:e}",
+                    (a, b, c)
+                );
+                assert!(
+                    e_energy <= CONSERVATION_TOL,
+                    "{:?} {g0:?}: H0 {e_energy:e}",
+                    (a, b, c)
+                );
             }
         }
         eprintln!("conservation: worst {worst:.2e} relative");
@@ -828,9 +934,13 @@ mod tests {
                 for n in [1.0, 2.0, 1000.0] {
                     let later = t + n * period;
                     let err = (v(ep.at(later)) - v(ep.at(t))).norm() / g_norm;
-                    let tol = AT_ULPS * EPS * (1.0 + nu(&ep) * later.abs().max(t.abs()));
+                    let tol = AT_ULPS * EPS * (1.0 + ep.nu * later.abs().max(t.abs()));
                     worst = worst.max(err / tol);
-                    assert!(err <= tol, "{:?} {g0:?} t = {t}, n = {n}: {err:e}", (a, b, c));
+                    assert!(
+                        err <= tol,
+                        "{:?} {g0:?} t = {t}, n = {n}: {err:e}",
+                        (a, b, c)
+                    );
                 }
             }
         }
@@ -884,7 +994,11 @@ mod tests {
                 if step % (per_period / 8).max(1) == 0 {
                     let err = (g - v(ep.at(step as f64 * h))).norm() / g_norm;
                     worst = worst.max(err);
-                    assert!(err <= RK4_TOL, "{:?} {g0:?} step {step}: {err:e}", (a, b, c));
+                    assert!(
+                        err <= RK4_TOL,
+                        "{:?} {g0:?} step {step}: {err:e}",
+                        (a, b, c)
+                    );
                 }
             }
         }
@@ -914,7 +1028,11 @@ mod tests {
                 }
                 let err = (g - v(ep.at(t0 + per_unit as f64 * h))).norm() / g_norm;
                 worst = worst.max(err);
-                assert!(err <= RK4_TOL, "{:?} {g0:?} unit {unit}: {err:e}", (a, b, c));
+                assert!(
+                    err <= RK4_TOL,
+                    "{:?} {g0:?} unit {unit}: {err:e}",
+                    (a, b, c)
+                );
             }
         }
         eprintln!("RK4 restarted each unit of u: worst {worst:.2e} relative");
@@ -946,7 +1064,10 @@ mod tests {
             let (p, q) = (mom.p(), mom.q());
             let tol = 2.0 * SMALL_OSC_AMPLITUDE.powi(2) * (1.0 + q / p + p / q);
             let (ex, ez) = ((near_x.period() - px) / px, (near_z.period() - pz) / pz);
-            eprintln!("small oscillations {:?}: {ex:.2e}, {ez:.2e} (tolerance {tol:.1e})", (a, b, c));
+            eprintln!(
+                "small oscillations {:?}: {ex:.2e}, {ez:.2e} (tolerance {tol:.1e})",
+                (a, b, c)
+            );
             assert!(ex.abs() <= tol && ez.abs() <= tol);
         }
     }
@@ -954,7 +1075,12 @@ mod tests {
     #[test]
     fn rejects_bad_input() {
         let g0 = [1.0, 0.5, 0.2];
-        for (a, b, c) in [(2.0, 3.0, 1.0), (3.0, 2.0, 2.0), (3.0, 2.0, 0.0), (f64::NAN, 2.0, 1.0)] {
+        for (a, b, c) in [
+            (2.0, 3.0, 1.0),
+            (3.0, 2.0, 2.0),
+            (3.0, 2.0, 0.0),
+            (f64::NAN, 2.0, 1.0),
+        ] {
             assert!(
                 matches!(
                     EulerPoinsot::new(a, b, c, g0),
@@ -998,7 +1124,10 @@ mod tests {
             for t in [0.0, 0.37, 5.1] {
                 let want = v(ep.at(t)) * lambda;
                 let got = v(big.at(t / lambda));
-                assert!((got - want).norm() <= START_TOL * want.norm(), "λ = {lambda}, t = {t}");
+                assert!(
+                    (got - want).norm() <= START_TOL * want.norm(),
+                    "λ = {lambda}, t = {t}"
+                );
             }
         }
     }
