@@ -282,7 +282,7 @@ fn reduced_rejects_bad_flags() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml");
     for (args, fragment) in [
         (vec!["--eps", "2"], "--eps 2"),
-        (vec!["--eps", "-1e-3"], "--eps -0.001"),
+        (vec!["--eps=-1e-3"], "--eps -0.001"),
         (vec!["--integrator", "fixed", "--dt", "0"], "dt = 0"),
         (
             vec!["--integrator", "dop853", "--rtol", "nan"],

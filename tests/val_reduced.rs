@@ -323,3 +323,88 @@ fn val_overturn_time_against_tau_star() {
     assert!(rms[1] < rms[0], "offsets do not shrink with ε: rms {rms:?}");
     let _ = Vector3::<f64>::zeros();
 }
+
+/// ε = 0 over 10⁴ time units (340–420 rotation periods): DOP853 at rtol 1e-12 loses ~1.5e-9 of
+/// phase per 1000 time units (`cargo run --example dop_accuracy`), ~2e-8 here (measured 3.0e-8
+/// in D1, 7.0e-9 in D2); bound 1e-7.
+const FROZEN_DOP853_G: f64 = 1e-7;
+
+/// The default splitting (Suzuki 4th order at h = 2e-2·C/|G|): its phase error grows linearly,
+/// faster for the quicker rotation about the minor axis (measured 3.0e-7 in D1, 2.3e-9 in D2);
+/// bound 1e-6, i.e. 1e-10 per time unit.
+const FROZEN_SPLITTING_G: f64 = 1e-6;
+
+/// H0 is not conserved exactly by either scheme: DOP853's error control keeps it at the
+/// tolerance per step, drifting linearly; the Poisson splitting keeps a bounded O(h⁴) error.
+/// Bound for both over 10⁴ time units.
+const FROZEN_H0_DRIFT: f64 = 1e-8;
+
+#[test]
+fn val_frozen_body_against_exact_euler_poinsot() {
+    use overturn::theory::euler_poinsot::EulerPoinsot;
+    use overturn::theory::portrait::{classify, Deprit, Domain, Moments};
+    let (a, b, c) = (1.82, 1.3335, 1.02);
+    let m = Moments::new(a, b, c).unwrap();
+    let lv = Liouville {
+        eps: 0.0,
+        table: SlowTable::constant(m, Vector3::zeros()),
+    };
+    let starts = [
+        (Domain::D1, Deprit { l: 2.9, big_l: 0.6 }.to_components(1.0)),
+        (Domain::D2, Vector3::new(0.9, 0.3, 0.3).normalize()),
+    ];
+    let t_end = 1e4;
+    let dt = default_fixed_dt(&lv.table, 1.0);
+    for (dom, g0) in starts {
+        assert_eq!(classify(&m, &g0), Some(dom));
+        let exact = EulerPoinsot::new(a, b, c, [g0.x, g0.y, g0.z]).unwrap();
+        for (name, integ, tol) in [
+            ("dop853", DOP, FROZEN_DOP853_G),
+            (
+                "splitting",
+                Integrator::Fixed {
+                    dt,
+                    scheme: FIXED_DEFAULT_SCHEME,
+                },
+                FROZEN_SPLITTING_G,
+            ),
+        ] {
+            let r = run(
+                &lv,
+                &g0,
+                &RunOptions {
+                    t_end,
+                    sample_dt: Some(10.0),
+                    stop_at_first_crossing: false,
+                    integrator: integ,
+                },
+            )
+            .unwrap();
+            let worst = r
+                .rows
+                .iter()
+                .map(|row| {
+                    let e = exact.at(row.t);
+                    ((row.g1 - e[0]).powi(2) + (row.g2 - e[1]).powi(2) + (row.g3 - e[2]).powi(2))
+                        .sqrt()
+                })
+                .fold(0.0, f64::max);
+            eprintln!(
+                "{dom} {name}: {} samples over t = {t_end:e} ({:.0} periods): max |G − G_exact| = {worst:.2e}, |G| drift {:.2e}, H0 drift {:.2e}, {} steps",
+                r.rows.len(),
+                t_end / exact.period(),
+                r.max_g_drift,
+                r.max_h0_drift,
+                r.steps
+            );
+            assert!(r.rows.len() > 900);
+            assert!(worst <= tol, "{dom} {name}: max error {worst:e}");
+            assert!(
+                r.max_h0_drift <= FROZEN_H0_DRIFT,
+                "{dom} {name}: H0 drift {:e}",
+                r.max_h0_drift
+            );
+            assert!(r.transitions.is_empty(), "{dom} {name}: left its domain");
+        }
+    }
+}

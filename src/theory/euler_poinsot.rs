@@ -97,7 +97,7 @@ pub const SEPARATRIX_REL_TOL: f64 = 1e-14;
 /// trigonometric base values are exact to far below an ulp.
 const K_BASE: f64 = 1e-9;
 
-/// Bound on the number of Landen levels: 1 − m = 5e-324 (the smallest f64) takes 15.
+/// Bound on the number of Landen levels: 1 − m = 5e-324 (the smallest f64) takes 12.
 const MAX_LEVELS: usize = 24;
 
 /// The elliptic functions sn, cn, dn(u | m) for a parameter m = k² ∈ [0, 1].
@@ -396,7 +396,9 @@ impl EulerPoinsot {
         })
     }
 
-    /// G(t) in principal axes, G(0) = g0.
+    /// G(t) in principal axes, G(0) = g0, for any real t (negative t runs the motion
+    /// backwards). The absolute error is a few ulps of |G| times (1 + ν|t|) with ν = 4K/period;
+    /// NaN for a non-finite t.
     pub fn at(&self, t: f64) -> [f64; 3] {
         let (sn, cn, dn) = self.fns.eval(self.nu.mul_add(t, self.u0));
         let (along_dn, g2, along_cn) = (self.amp_dn * dn, self.amp_sn * sn, self.amp_cn * cn);
@@ -406,7 +408,8 @@ impl EulerPoinsot {
         }
     }
 
-    /// The period 4K(m)/ν of G(t) in body axes.
+    /// The period 4K(m)/ν of G(t) in body axes (at a centre, where G is constant, the period of
+    /// the small oscillations about it).
     pub fn period(&self) -> f64 {
         4.0 * self.fns.k / self.nu
     }
@@ -775,6 +778,7 @@ mod tests {
             "{} levels",
             l.levels
         );
+        eprintln!("Landen levels at 1 − m = 5e-324: {}, K = {}", l.levels, l.k);
     }
 
     // ----- Euler–Poinsot -----

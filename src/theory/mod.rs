@@ -1,7 +1,8 @@
 //! The adiabatic theory of Bao & Neishtadt: the Euler–Poinsot phase portrait in
-//! Andoyer–Deprit variables ([`portrait`]), the action in every domain ([`action`]),
+//! Andoyer–Deprit variables ([`portrait`]), the action in every domain ([`mod@action`]),
 //! the slow parameters S, Θ, ρ and the predicted crossing τ* ([`adiabatic`]), and the capture
-//! probabilities ([`capture`]).
+//! probabilities ([`capture`]); the exact solution of the frozen problem ([`euler_poinsot`]), a
+//! reference for the integrators.
 //!
 //! ## References
 //! - J. Bao, A. Neishtadt, "Separatrix crossing in rotation of a body with changing geometry of
@@ -13,6 +14,7 @@
 pub mod action;
 pub mod adiabatic;
 pub mod capture;
+pub mod euler_poinsot;
 pub mod portrait;
 
 pub use action::{action, action_at};
