@@ -64,6 +64,33 @@ enum Command {
         #[arg(long, default_value = "results/reduced")]
         out: PathBuf,
     },
+    /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
+    /// (reduced model) to its first transition, against each start's predicted τ*.
+    ///
+    /// Writes DIR/<body>_overturn_samples.csv (one row per start and ε) and
+    /// DIR/<body>_overturn_summary.csv (per ε: n, mean and spread of τ_measured − τ*).
+    OverturnTimes {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// Values of ε (default: the body file's).
+        #[arg(long, num_args = 1.., value_delimiter = ',')]
+        eps: Vec<f64>,
+        /// Number of starts.
+        #[arg(long, default_value_t = 400)]
+        samples: usize,
+        /// Radius δ of the disc in the (l, L) plane.
+        #[arg(long, default_value_t = 0.05)]
+        radius: f64,
+        /// Seed of the starts (sample i uses (seed, i), whatever the order of the runs).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Fixed step in t of the splitting used (default: 2e-2·C/|G|).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Output directory.
+        #[arg(long, default_value = "results/overturn")]
+        out: PathBuf,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -183,7 +210,86 @@ fn run(cli: &Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::OverturnTimes {
+            body,
+            eps,
+            samples,
+            radius,
+            seed,
+            dt,
+            out,
+        } => overturn_times_cmd(cli, body, eps, *samples, *radius, *seed, *dt, out),
     }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn overturn_times_cmd(
+    cli: &Cli,
+    body: &Path,
+    eps: &[f64],
+    samples: usize,
+    radius: f64,
+    seed: u64,
+    dt: Option<f64>,
+    out: &Path,
+) -> Result<()> {
+    let b = overturn::body::load(body)?;
+    let eps_list = if eps.is_empty() {
+        vec![b.spec.experiment.epsilon]
+    } else {
+        eps.to_vec()
+    };
+    for e in &eps_list {
+        if !(e.is_finite() && *e > 0.0 && *e < 1.0) {
+            bail!("--eps {e}: ε must lie in (0, 1)");
+        }
+    }
+    if samples < 2 {
+        bail!("--samples {samples}: need at least 2 starts");
+    }
+    if !(radius.is_finite() && radius > 0.0) {
+        bail!("--radius {radius}: must be finite and positive");
+    }
+    let model =
+        overturn::geometry::MassModel::new(&b).with_context(|| format!("{}", body.display()))?;
+    let dt = match dt {
+        Some(dt) => dt,
+        None => overturn::reduced::default_fixed_dt(
+            &overturn::reduced::SlowTable::new(&model)?,
+            b.spec.experiment.g_norm,
+        ),
+    };
+    let integ = Integrator::Fixed {
+        dt,
+        scheme: overturn::reduced::FIXED_DEFAULT_SCHEME,
+    };
+    let mut rows = Vec::new();
+    let mut stats = Vec::new();
+    for e in &eps_list {
+        let clock = std::time::Instant::now();
+        let (s, st) = overturn::experiment::overturn_times(&b, *e, samples, radius, seed, integ)
+            .with_context(|| format!("{}", body.display()))?;
+        if !cli.quiet {
+            println!(
+                "ε = {e:e}: {} of {samples} crossed; mean(τ_meas − τ*) = {:.3} ε ± {:.3} ε (se), sd {:.2} ε; {:.1} s",
+                st.n,
+                st.mean_offset / e,
+                st.se_offset / e,
+                st.sd_offset / e,
+                clock.elapsed().as_secs_f64()
+            );
+        }
+        rows.extend(s);
+        stats.push(st);
+    }
+    let p1 = out.join(format!("{}_overturn_samples.csv", b.name));
+    let p2 = out.join(format!("{}_overturn_summary.csv", b.name));
+    write_csv(&p1, &rows)?;
+    write_csv(&p2, &stats)?;
+    if !cli.quiet {
+        println!("wrote {} and {}", p1.display(), p2.display());
+    }
+    Ok(())
 }
 
 fn print_summary(body: &Body, run: &PredictRun, summary: &Path, slow: &Path) {

@@ -213,6 +213,8 @@ pub fn reduced_body(
 /// One start of an overturn-time ensemble.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct OverturnSample {
+    /// ε of the run.
+    pub epsilon: f64,
     /// Sample index.
     pub index: u64,
     /// Initial l.
@@ -280,6 +282,7 @@ pub fn overturn_times(
         let r = run(&liouville, &g0, &opts)?;
         if let Some(tr) = r.first_crossing() {
             out.push(OverturnSample {
+                epsilon: eps,
                 index,
                 l0,
                 big_l0,

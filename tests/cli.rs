@@ -305,3 +305,56 @@ fn reduced_rejects_bad_flags() {
         );
     }
 }
+
+#[test]
+fn overturn_times_writes_samples_and_summary() {
+    let out = tempfile::tempdir().unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml");
+    let o = bin()
+        .args([
+            "overturn-times",
+            "--eps",
+            "4e-3",
+            "--samples",
+            "20",
+            "--seed",
+            "3",
+            "-q",
+        ])
+        .arg(&path)
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.stdout.is_empty(), "--quiet printed output");
+    let samples =
+        std::fs::read_to_string(out.path().join("symmetric_overturn_samples.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(samples.as_bytes());
+    assert_eq!(
+        rdr.headers().unwrap().iter().collect::<Vec<_>>(),
+        [
+            "epsilon",
+            "index",
+            "l0",
+            "L0",
+            "tau_star",
+            "tau_measured",
+            "into"
+        ]
+    );
+    let recs: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    assert_eq!(recs.len(), 20);
+    for r in &recs {
+        // Each start lies within the disc of radius 0.05 around M = (π, 0.2) and ends in D2/D3.
+        let (l0, big_l0): (f64, f64) = (r[2].parse().unwrap(), r[3].parse().unwrap());
+        assert!(((l0 - std::f64::consts::PI).powi(2) + (big_l0 - 0.2).powi(2)).sqrt() <= 0.05);
+        assert!(&r[6] == "D2" || &r[6] == "D3");
+    }
+    let summary =
+        std::fs::read_to_string(out.path().join("symmetric_overturn_summary.csv")).unwrap();
+    assert!(
+        summary.starts_with("epsilon,n,mean_offset,sd_offset,se_offset\n0.004,20,"),
+        "{summary}"
+    );
+}
