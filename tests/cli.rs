@@ -2,28 +2,19 @@
 //! malformed bodies give a message naming the file, the field and the value, and a non-zero
 //! exit, never a panic.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+mod common;
 use std::process::Command;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_overturn"))
 }
 
-fn bodies() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies"))
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-            .collect();
-    v.sort();
-    v
-}
-
 #[test]
 fn every_shipped_body_predicts_and_writes_its_tables() {
     let out = tempfile::tempdir().unwrap();
-    for path in bodies() {
+    for path in common::shipped_bodies() {
         let o = bin()
             .arg("predict")
             .arg(&path)

@@ -3,7 +3,7 @@
 //! invariance before the crossing, and measured overturn times against the predicted τ*.
 
 use nalgebra::Vector3;
-use overturn::body::{load, parse, Body};
+use overturn::body::parse;
 use overturn::experiment::{initial_g, overturn_times};
 use overturn::geometry::{MassModel, MultibodyGeometry};
 use overturn::reduced::base_frame::principal_g_via_base_frame;
@@ -14,14 +14,8 @@ use overturn::reduced::{
 use overturn::theory::adiabatic::predict;
 use std::path::Path;
 
-fn shipped(name: &str) -> Body {
-    load(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("bodies")
-            .join(name),
-    )
-    .unwrap()
-}
+mod common;
+use common::shipped;
 
 const DOP: Integrator = Integrator::Dop853 {
     rtol: 1e-12,

@@ -9,7 +9,10 @@ use overturn::theory::adiabatic::{predict, theta};
 use overturn::theory::capture::Case;
 use overturn::theory::portrait::Domain;
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+mod common;
+use common::shipped_bodies;
 
 /// Step of the central difference of S(τ): balances h² S‴/6 (S‴ = O(1) on the shipped bodies,
 /// so ~2e-9) against round-off ε_mach·S/h (~4e-12).
@@ -24,18 +27,6 @@ const PAPER_FORMULA_REL_TOL: f64 = 1e-12;
 
 /// |S(τ*) − 2πI₀| after bisection to a few ulps of τ: Θ·(few ulps) plus round-off of S.
 const ROOT_REL_TOL: f64 = 1e-13;
-
-fn shipped_bodies() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies"))
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-            .collect();
-    v.sort();
-    assert!(v.len() >= 4, "expected the shipped bodies, found {v:?}");
-    v
-}
 
 /// The paper's expression for Θ (Sect. 4.2), transcribed as printed.
 fn theta_paper(a: f64, b: f64, c: f64, da: f64, db: f64, dc: f64, g: f64) -> f64 {
