@@ -43,6 +43,17 @@ pub enum Problem {
         "is not the inertia tensor of a body (positive definite, each moment ≤ sum of the others)"
     )]
     NotAnInertia,
+    /// A profile faster than the mass-geometry grid resolves.
+    #[error("is faster than the slowest accepted motion: the profile's time scale must be at least {min} in τ (4 intervals of the geometry grid over [0, K])")]
+    TooFast {
+        /// The smallest time scale accepted.
+        min: f64,
+    },
+    /// A name unusable in file names.
+    #[error(
+        "must be letters, digits, '_', '-' or '.', not starting with '.' (it names output files)"
+    )]
+    BadName,
     /// A profile's own problem.
     #[error("{0}")]
     Profile(ProfileError),
@@ -206,6 +217,14 @@ pub enum TheoryError {
         g2: f64,
         /// G3.
         g3: f64,
+    },
+    /// A theory quantity that is not finite.
+    #[error("{what} = {value} is not finite")]
+    NotFinite {
+        /// The quantity.
+        what: &'static str,
+        /// Its value.
+        value: f64,
     },
     /// Mass geometry failure while evaluating the theory.
     #[error(transparent)]

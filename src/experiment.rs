@@ -15,7 +15,10 @@ pub fn initial_g(body: &Body) -> Vector3<f64> {
     let ex = &body.spec.experiment;
     match ex.initial {
         InitialPoint::Deprit { l, big_l } => Deprit { l, big_l }.to_components(ex.g_norm),
-        InitialPoint::Unit { unit } => Vector3::from(unit).normalize() * ex.g_norm,
+        // Validated: a finite, non-zero direction.
+        InitialPoint::Unit { unit } => {
+            crate::body::unit_vector(&unit).unwrap_or_else(Vector3::z) * ex.g_norm
+        }
     }
 }
 

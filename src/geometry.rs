@@ -78,7 +78,8 @@ fn to_na(v: PVec) -> Vector3<f64> {
 
 /// Rotation taking +y to `axis` (normalised).
 fn rotation_from_y(axis: &[f64; 3]) -> Rotation3<f64> {
-    let a = Vector3::from(*axis).normalize();
+    // Validated: a finite, non-zero direction.
+    let a = crate::body::unit_vector(axis).unwrap_or_else(Vector3::y);
     Rotation3::rotation_between(&Vector3::y(), &a).unwrap_or_else(|| {
         // axis = −y: a half turn about x.
         Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
@@ -173,7 +174,7 @@ pub fn path_state(path: &PathSpec, tau: f64) -> PointState {
             direction,
             s,
         } => {
-            let d = Vector3::from(*direction).normalize();
+            let d = crate::body::unit_vector(direction).unwrap_or_else(Vector3::x);
             let p = s.sample(tau);
             PointState {
                 r: Vector3::from(*offset) + d * p.value,
@@ -304,10 +305,18 @@ fn sorted_eigen(m: &Matrix3<f64>) -> ([f64; 3], Matrix3<f64>) {
     (vals, vecs)
 }
 
-/// Canonical signs: largest base component of v1, v2 positive; v3 = v1 × v2.
+/// Components within this relative distance of the largest count as tied for the sign rule
+/// (round-off of the eigenvectors is ~1e-15; a description rotated by exactly 45° ties).
+const AXIS_SIGN_TIE: f64 = 1e-9;
+
+/// Canonical signs: the largest base component of v1, v2 positive (among components tied
+/// within [`AXIS_SIGN_TIE`], the first of x, y, z); v3 = v1 × v2.
 fn canonical_axes(v: &Matrix3<f64>) -> Matrix3<f64> {
     let fix = |c: Vector3<f64>| {
-        let k = c.iamax();
+        let big = c.amax();
+        let k = (0..3)
+            .find(|&k| c[k].abs() >= big * (1.0 - AXIS_SIGN_TIE))
+            .unwrap_or(0);
         if c[k] < 0.0 {
             -c
         } else {
@@ -403,6 +412,15 @@ impl MultibodyGeometry {
             what: "base mass properties".to_owned(),
             tau: 0.0,
         })?;
+        // density × volume and the inertia must be representable (parry stores an infinite mass
+        // as a zero inverse mass, which would silently remove the base).
+        if !(base.mass.is_finite() && base.mass > 0.0 && base.inertia.iter().all(|x| x.is_finite()))
+        {
+            return Err(GeometryError::NotFinite {
+                what: format!("base mass ({}) or inertia (density × volume)", base.mass),
+                tau: 0.0,
+            });
+        }
         let points = spec
             .point_mass
             .iter()
@@ -412,7 +430,7 @@ impl MultibodyGeometry {
             .rotor
             .iter()
             .map(|r| {
-                let axis = Vector3::from(r.axis).normalize();
+                let axis = crate::body::unit_vector(&r.axis).unwrap_or_else(Vector3::y);
                 let (axial, transverse) =
                     rotor_inertia(r.mass, r.radius, r.inner_radius, r.half_length);
                 let inertia = Matrix3::identity() * transverse
@@ -485,18 +503,30 @@ impl MultibodyGeometry {
     }
 
     fn check_overlaps(&self, tau: f64) -> Result<(), GeometryError> {
-        let states: Vec<Vector3<f64>> = self
+        let full: Vec<PointState> = self
             .points
             .iter()
-            .map(|(_, _, p)| path_state(p, tau).r)
+            .map(|(_, _, p)| path_state(p, tau))
             .collect();
-        for (i, ri) in states.iter().enumerate() {
-            if !ri.iter().all(|x| x.is_finite()) {
+        for (i, s) in full.iter().enumerate() {
+            if !(s.r.iter().chain(s.dr.iter()).chain(s.ddr.iter())).all(|x| x.is_finite()) {
                 return Err(GeometryError::NotFinite {
-                    what: format!("point_mass[{i}] position"),
+                    what: format!("point_mass[{i}].path (position or its τ-derivatives)"),
                     tau,
                 });
             }
+        }
+        for (j, r) in self.rotors.iter().enumerate() {
+            let p = r.spin.sample(tau);
+            if !(p.value.is_finite() && p.d1.is_finite() && p.d2.is_finite()) {
+                return Err(GeometryError::NotFinite {
+                    what: format!("rotor[{j}].spin (angle or its τ-derivatives)"),
+                    tau,
+                });
+            }
+        }
+        let states: Vec<Vector3<f64>> = full.iter().map(|s| s.r).collect();
+        for (i, ri) in states.iter().enumerate() {
             let rad_i = self.points[i].1;
             for (j, rj) in states.iter().enumerate().skip(i + 1) {
                 let needed = rad_i + self.points[j].1;
@@ -618,6 +648,12 @@ impl MultibodyGeometry {
             quad(1, 0) / (vals[0] - vals[1]),
         );
         let h = self.internal_momentum(tau, &com);
+        if !(h.iter().chain(d_inertia.iter()).all(|x| x.is_finite())) {
+            return Err(GeometryError::NotFinite {
+                what: "internal momentum g/ε or dI/dτ".to_owned(),
+                tau,
+            });
+        }
         let h_p = axes.transpose() * h;
         let f = Vector3::new(h_p.x / vals[0], h_p.y / vals[1], h_p.z / vals[2]) - axes_rate;
         Ok(GeometrySample {

@@ -284,8 +284,7 @@ const MIN_DIRECTION_NORM: f64 = 1e-12;
 
 fn check_direction(field: &str, v: &[f64; 3]) -> Result<(), SpecError> {
     check_vector(field, v)?;
-    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    if n > MIN_DIRECTION_NORM {
+    if unit_vector(v).is_some() {
         Ok(())
     } else {
         Err(SpecError::new(
@@ -296,8 +295,50 @@ fn check_direction(field: &str, v: &[f64; 3]) -> Result<(), SpecError> {
     }
 }
 
+/// The unit vector along `v`, scaled first by its largest component so that neither tiny nor
+/// huge components under- or overflow; `None` for a (near) zero or non-finite vector.
+pub fn unit_vector(v: &[f64; 3]) -> Option<nalgebra::Vector3<f64>> {
+    let scale = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(scale.is_finite() && scale > 0.0) {
+        return None;
+    }
+    let w = nalgebra::Vector3::new(v[0] / scale, v[1] / scale, v[2] / scale);
+    let n = w.norm();
+    (n > MIN_DIRECTION_NORM).then(|| w / n)
+}
+
+/// Shortest time scale accepted in a profile, as a fraction of the horizon K: four intervals of
+/// the grid on which the mass geometry is checked, so that the grid resolves every motion (a
+/// faster one is not slow in the sense of the theory either).
+pub const MIN_PROFILE_TIME_SCALE: f64 = 4.0 / crate::geometry::GRID_INTERVALS as f64;
+
+/// Accepted range of |G|: its square must neither overflow nor underflow in f64.
+pub const G_NORM_RANGE: (f64, f64) = (1e-100, 1e100);
+
 fn check_profile(field: &str, p: &Profile, horizon: f64) -> Result<(), SpecError> {
-    p.validate(field, horizon).map_err(SpecError::from)
+    p.validate(field, horizon).map_err(SpecError::from)?;
+    if let Some(scale) = p.time_scale() {
+        if !(scale >= MIN_PROFILE_TIME_SCALE * horizon) {
+            return Err(SpecError::new(
+                field,
+                format!("time scale {scale}"),
+                Problem::TooFast {
+                    min: MIN_PROFILE_TIME_SCALE * horizon,
+                },
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Names become parts of output file names: letters, digits, `_`, `-`, `.`, not starting
+/// with `.`.
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
 }
 
 impl BodySpec {
@@ -332,6 +373,15 @@ impl BodySpec {
     /// Checks every number of the description. Geometric checks over τ (principal moments
     /// ordered, parts not overlapping) are done by [`crate::geometry`].
     pub fn validate(&self) -> Result<Kind, SpecError> {
+        if let Some(name) = &self.name {
+            if !valid_name(name) {
+                return Err(SpecError::new(
+                    "name",
+                    format!("{name:?}"),
+                    Problem::BadName,
+                ));
+            }
+        }
         let ex = &self.experiment;
         check_finite("experiment.epsilon", ex.epsilon)?;
         if !(ex.epsilon > 0.0 && ex.epsilon < 1.0) {
@@ -342,6 +392,13 @@ impl BodySpec {
             ));
         }
         check_positive("experiment.g_norm", ex.g_norm)?;
+        if !(G_NORM_RANGE.0..=G_NORM_RANGE.1).contains(&ex.g_norm) {
+            return Err(SpecError::new(
+                "experiment.g_norm",
+                ex.g_norm,
+                Problem::OutOfRange("[1e-100, 1e100]"),
+            ));
+        }
         check_positive("experiment.horizon", ex.horizon)?;
         match ex.initial {
             InitialPoint::Deprit { l, big_l } => {
@@ -515,10 +572,18 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
         error: Box::new(error),
     })?;
     let name = spec.name.clone().unwrap_or_else(|| {
-        origin
+        let stem: String = origin
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "body".to_owned())
+            .unwrap_or_default()
+            .chars()
+            .map(|c| if valid_name(&c.to_string()) { c } else { '_' })
+            .collect();
+        if valid_name(&stem) {
+            stem
+        } else {
+            "body".to_owned()
+        }
     });
     Ok(Body {
         spec,

@@ -387,6 +387,20 @@ impl Profile {
         }
     }
 
+    /// The shortest time scale of the profile in τ (ramp duration, tanh width, sine period,
+    /// smallest spline knot spacing), or `None` for constant and linear profiles.
+    pub fn time_scale(&self) -> Option<f64> {
+        match self {
+            Profile::Constant { .. } | Profile::Linear { .. } => None,
+            Profile::Smoothstep { start, end, .. }
+            | Profile::Smootherstep { start, end, .. }
+            | Profile::CosineRamp { start, end, .. } => Some(end - start),
+            Profile::Sine { period, .. } => Some(*period),
+            Profile::Tanh { width, .. } => Some(*width),
+            Profile::Spline(spline) => spline.tau.windows(2).map(|w| w[1] - w[0]).reduce(f64::min),
+        }
+    }
+
     /// The τ ∈ \[0, `horizon`\] (closed) where the profile switches formula, sorted
     /// ascending, without duplicates.
     ///

@@ -138,6 +138,12 @@ pub fn predict(model: &MassModel, g0: &Vector3<f64>) -> Result<Prediction, Theor
         g3: g0.z,
     })?;
     let i0 = action_at(&s0.moments, g0);
+    if !i0.is_finite() {
+        return Err(TheoryError::NotFinite {
+            what: "initial action I0",
+            value: i0,
+        });
+    }
     let target = 2.0 * PI * i0;
     let k = model.horizon();
     let gap = |tau: f64| -> Result<f64, GeometryError> {

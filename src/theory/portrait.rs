@@ -95,9 +95,10 @@ impl Moments {
         0.5 * (self.q() * g.z * g.z - self.p() * g.x * g.x)
     }
 
-    /// Area S = 4G arcsin k of each of D2, D3 on the Deprit cylinder (eq. 8).
+    /// Area S = 4G arcsin k of each of D2, D3 on the Deprit cylinder (eq. 8), evaluated as
+    /// 4G atan(√(p/q)) (the same angle, well conditioned also as k → 1).
     pub fn area_s(&self, g_norm: f64) -> f64 {
-        4.0 * g_norm * self.k2().sqrt().asin()
+        4.0 * g_norm * self.p().sqrt().atan2(self.q().sqrt())
     }
 
     /// Area S̃ = 2πG − S of each of D1, D4 (eq. 9).
@@ -151,9 +152,15 @@ impl fmt::Display for Domain {
     }
 }
 
-/// Domain of the point G, or `None` exactly on a separatrix (E = 0 to the last bit).
+/// Domain of the point G, or `None` exactly on a separatrix (E = 0 to the last bit). The sign
+/// of E is taken on G/|G|, so that no |G| under- or overflows.
 pub fn classify(m: &Moments, g: &Vector3<f64>) -> Option<Domain> {
-    let e = m.energy_offset(g);
+    let n = g.norm();
+    let e = if n > 0.0 && n.is_finite() {
+        m.energy_offset(&(g / n))
+    } else {
+        m.energy_offset(g)
+    };
     if e > 0.0 {
         // E > 0 forces G3 ≠ 0.
         Some(if g.z > 0.0 { Domain::D1 } else { Domain::D4 })
@@ -208,7 +215,9 @@ pub struct Level {
 impl Level {
     /// The level through the point G, computed from its components.
     pub fn from_components(m: &Moments, g: &Vector3<f64>) -> Self {
-        let g2 = g.norm_squared();
+        // On the unit vector: the level is homogeneous in |G|.
+        let g = &(g / g.norm());
+        let g2 = 1.0;
         let (p, q) = (m.p(), m.q());
         let e2 = q * g.z * g.z - p * g.x * g.x; // 2E
         if e2 > 0.0 {
