@@ -759,4 +759,33 @@ impl MassModel {
             MassModel::Abstract(g) => g.horizon,
         }
     }
+
+    /// Every τ in (0, K) where a profile of the body changes formula (ramp ends, spline knots),
+    /// sorted and without duplicates: the slow parameters are smooth between these points only.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let k = self.horizon();
+        let profiles: Vec<&crate::body::Profile> = match self {
+            MassModel::Multibody(g) => g
+                .points
+                .iter()
+                .flat_map(|(_, _, p)| match p {
+                    PathSpec::Line { s, .. } => vec![s],
+                    PathSpec::Curve { x, y, z } => vec![x, y, z],
+                })
+                .chain(g.rotors.iter().map(|r| &r.spin))
+                .collect(),
+            MassModel::Abstract(g) => {
+                let a = &g.spec;
+                [&a.a, &a.b, &a.c].into_iter().chain(a.f.iter()).collect()
+            }
+        };
+        let mut v: Vec<f64> = profiles
+            .iter()
+            .flat_map(|p| p.breakpoints(k))
+            .filter(|t| *t > 0.0 && *t < k)
+            .collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    }
 }

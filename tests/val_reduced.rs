@@ -27,15 +27,54 @@ const DOP: Integrator = Integrator::Dop853 {
 /// eigenvalues of the exact geometry (a few ulps of the moments).
 const TABLE_REL_TOL: f64 = 1e-13;
 
+/// A body whose profiles change formula inside [0, K]: C¹ ramps (smoothstep, cosine ramp) whose
+/// second derivative jumps at τ = 0.3 and 0.7, and a spline spin with interior knots.
+const RAMPED: &str = r#"
+name = "ramped"
+[base]
+shape = { kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }
+density = 1.0
+[[point_mass]]
+mass = 0.1
+radius = 0.05
+path = { kind = "line", offset = [0.05, 0.0, 0.0], direction = [0.0, 1.0, 0.0], s = { kind = "smoothstep", from = 0.3, to = 0.9, start = 0.3, end = 0.7 } }
+[[point_mass]]
+mass = 0.1
+radius = 0.05
+path = { kind = "line", offset = [0.0, 0.0, 0.0], direction = [0.0, -1.0, 0.0], s = { kind = "cosine_ramp", from = 0.3, to = 0.8, start = 0.3, end = 0.7 } }
+[[rotor]]
+mass = 0.2
+radius = 0.3
+half_length = 0.03
+axis = [0.0, 1.0, 0.0]
+spin = { kind = "spline", tau = [0.0, 0.25, 0.5, 0.8, 1.0], value = [0.0, 3.0, 8.0, 12.0, 20.0] }
+[experiment]
+epsilon = 1e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { l = 3.141592653589793, L = 0.2 }
+"#;
+
 #[test]
 fn val_table_against_exact_geometry() {
-    for name in ["rotor_case1.toml", "abstract_linear.toml"] {
-        let body = shipped(name);
+    let ramped = parse(RAMPED, Path::new("ramped.toml")).unwrap();
+    for (name, body) in [
+        ("rotor_case1.toml", shipped("rotor_case1.toml")),
+        ("abstract_linear.toml", shipped("abstract_linear.toml")),
+        ("ramped", ramped),
+    ] {
         let model = MassModel::new(&body).unwrap();
         let table = SlowTable::new(&model).unwrap();
-        for i in 0..200 {
-            // Off the nodes: irrational fractions of K.
-            let tau = model.horizon() * ((i as f64 * 0.618_034) % 1.0);
+        // Off the nodes (irrational fractions of K), and hugging the breakpoints.
+        let mut taus: Vec<f64> = (0..200)
+            .map(|i| model.horizon() * ((i as f64 * 0.618_034) % 1.0))
+            .collect();
+        for b in model.breakpoints() {
+            for d in [1e-9, 1e-6, 1e-4, 3e-3] {
+                taus.extend([b - d, b + d]);
+            }
+        }
+        for tau in taus {
             let exact = model.sample(tau).unwrap();
             let fr = table.frozen(tau);
             let scale_f = exact.f.norm().max(1.0);
