@@ -33,7 +33,7 @@ fn main() {
             &g0,
             &RunOptions {
                 t_end: t,
-                sample_dt: None,
+                samples: None,
                 stop_at_first_crossing: false,
                 integrator,
             },

@@ -175,7 +175,7 @@ pub fn reduced_body(
     let t_end = model.horizon() / eps;
     let opts = RunOptions {
         t_end,
-        sample_dt: (samples > 0).then(|| t_end / samples as f64),
+        samples: (samples > 0).then_some(samples),
         stop_at_first_crossing: false,
         integrator,
     };
@@ -267,7 +267,7 @@ pub fn overturn_times(
     let m = Deprit::from_components(&initial_g(body));
     let opts = RunOptions {
         t_end: model.horizon() / eps,
-        sample_dt: None,
+        samples: None,
         stop_at_first_crossing: true,
         integrator,
     };

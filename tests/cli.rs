@@ -227,12 +227,9 @@ fn reduced_writes_trajectory_transitions_and_summary() {
             .records()
             .map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect())
             .collect();
-        // 500 samples over [0, K] plus t = 0 (the fixed step rounds the spacing to whole steps).
-        assert!(
-            (480..=520).contains(&rows.len()),
-            "{body} {integrator}: {} rows",
-            rows.len()
-        );
+        // 500 intervals of [0, K]: 501 rows, the last at τ = K exactly.
+        assert_eq!(rows.len(), 501, "{body} {integrator}");
+        assert_eq!(rows.last().unwrap()[1], 1.0, "{body} {integrator}: last τ");
         // The run starts in D1 and is in D2 or D3 at the end; |G| is conserved along it.
         assert_eq!(rows[0][9], 1.0);
         assert!(
@@ -280,6 +277,10 @@ fn reduced_rejects_bad_flags() {
             "rtol = NaN",
         ),
         (vec!["--integrator", "euler"], "euler"),
+        (vec!["--integrator", "fixed", "--dt", "1e-300"], "dt is too small"),
+        (vec!["--integrator", "fixed", "--dt", "1e6"], "exceeds"),
+        (vec!["--rtol", "1e-20"], "rtol = 1e-20 must lie in"),
+        (vec!["--samples", "100000000"], "samples = 100000000"),
     ] {
         let o = bin()
             .arg("reduced")

@@ -115,7 +115,7 @@ fn cross_dop853_and_splitting_follow_the_same_trajectory() {
     let dt = default_fixed_dt(&lv.table, g0.norm());
     let opts = |integrator: Integrator| RunOptions {
         t_end: model.horizon() / eps,
-        sample_dt: Some(5.0),
+        samples: Some(200),
         stop_at_first_crossing: false,
         integrator,
     };
@@ -128,16 +128,7 @@ fn cross_dop853_and_splitting_follow_the_same_trajectory() {
         }),
     )
     .unwrap();
-    // The fixed-step run samples at whole steps; DOP853 samples at the same times.
-    let a = run(
-        &lv,
-        &g0,
-        &RunOptions {
-            sample_dt: Some(b.rows[1].t),
-            ..opts(DOP)
-        },
-    )
-    .unwrap();
+    let a = run(&lv, &g0, &opts(DOP)).unwrap();
     // The fixed-step run samples at whole steps: compare at the times both have.
     let mut worst: f64 = 0.0;
     let mut compared = 0;
@@ -241,7 +232,7 @@ fn cross_base_frame_and_principal_frame_give_the_same_g() {
         &g0,
         &RunOptions {
             t_end,
-            sample_dt: Some(2.0),
+            samples: Some(100),
             stop_at_first_crossing: false,
             integrator: DOP,
         },
@@ -286,7 +277,7 @@ fn val_action_is_adiabatic_invariant_before_the_crossing() {
             &g0,
             &RunOptions {
                 t_end: tau_stop / eps,
-                sample_dt: Some(0.05),
+                samples: Some((tau_stop / eps / 0.05) as usize),
                 stop_at_first_crossing: false,
                 integrator: DOP,
             },
@@ -407,7 +398,7 @@ fn val_frozen_body_against_exact_euler_poinsot() {
                 &g0,
                 &RunOptions {
                     t_end,
-                    sample_dt: Some(10.0),
+                    samples: Some(1000),
                     stop_at_first_crossing: false,
                     integrator: integ,
                 },

@@ -98,24 +98,45 @@ pub const FIXED_DEFAULT_DT_FRACTION: f64 = 2e-2;
 /// Default composition of the fixed-step integrator.
 pub const FIXED_DEFAULT_SCHEME: Composition = Composition::Suzuki4;
 
-/// The default fixed step for a body: a fraction of C/|G|, the time scale of the fastest
-/// rotation (about the minor axis).
-pub fn default_fixed_dt(table: &SlowTable, g_norm: f64) -> f64 {
+/// min C/|G| over the table's span: the time scale of the fastest rotation (about the minor
+/// axis), on 17 points of the span.
+fn rotation_time(table: &SlowTable, g_norm: f64) -> f64 {
     let (t0, t1) = table.span();
     let c_min = (0..=16)
         .map(|i| table.frozen(t0 + (t1 - t0) * i as f64 / 16.0).moments.c)
         .fold(f64::INFINITY, f64::min);
-    FIXED_DEFAULT_DT_FRACTION * c_min / g_norm
+    c_min / g_norm
 }
+
+/// The default fixed step for a body: a fraction of C/|G|.
+pub fn default_fixed_dt(table: &SlowTable, g_norm: f64) -> f64 {
+    FIXED_DEFAULT_DT_FRACTION * rotation_time(table, g_norm)
+}
+
+/// Largest fixed step accepted, in units of C/|G|: beyond it a Cayley rotation turns G by more
+/// than ~0.5 rad per step and the splitting no longer approximates the motion.
+pub const MAX_DT_FRACTION: f64 = 0.5;
+
+/// Largest number of fixed steps of one run (10¹¹ steps take days): a guard against a step
+/// so small that the count would overflow.
+pub const MAX_FIXED_STEPS: f64 = 1e11;
+
+/// Accepted DOP853 relative tolerances: from 10 ulps (below, the error control chases
+/// round-off) to 1e-2 (above, the steps are too coarse for event location).
+pub const RTOL_RANGE: (f64, f64) = (10.0 * f64::EPSILON, 1e-2);
+
+/// Largest number of output samples of one run (rows are kept in memory).
+pub const MAX_SAMPLES: usize = 10_000_000;
 
 /// What to integrate and what to keep.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunOptions {
     /// End time t (τ = εt_end at the end).
     pub t_end: f64,
-    /// Output sample spacing in t (`None`: no samples). The fixed-step integrator samples at
-    /// step ends: the spacing is rounded to a whole number of steps.
-    pub sample_dt: Option<f64>,
+    /// Output samples: n intervals of [0, t_end], i.e. n + 1 rows at t_end·i/n (`None`: none).
+    /// The fixed-step integrator takes a whole number of steps per interval (its step is
+    /// shortened to fit), so that every sample is a step end.
+    pub samples: Option<usize>,
     /// Stop at the first domain transition.
     pub stop_at_first_crossing: bool,
     /// Integrator.
@@ -131,13 +152,53 @@ pub enum ReducedError {
         /// The point.
         g: [f64; 3],
     },
-    /// The adaptive integrator failed (step size underflow, too many steps, ...).
-    #[error("DOP853 failed at t = {t}: {message}")]
-    Dop853 {
-        /// Time of the failure.
+    /// DOP853's step size fell below the round-off of t.
+    #[error("DOP853: step size underflow at t = {t}")]
+    StepSizeUnderflow {
+        /// Time reached.
         t: f64,
-        /// The solver's message.
-        message: String,
+    },
+    /// DOP853 exhausted its step budget.
+    #[error("DOP853: step budget exhausted at t = {t}")]
+    StepBudget {
+        /// Time reached.
+        t: f64,
+    },
+    /// A fixed step too large for the body's rotation.
+    #[error("dt = {dt} exceeds {max} (0.5·C/|G|, the time scale of the fastest rotation)")]
+    StepTooLarge {
+        /// The step asked for.
+        dt: f64,
+        /// The largest accepted.
+        max: f64,
+    },
+    /// A fixed step so small that the run would never end.
+    #[error("{steps:e} fixed steps exceed the limit {max:e}: dt is too small for t_end")]
+    TooManySteps {
+        /// Steps needed.
+        steps: f64,
+        /// The limit.
+        max: f64,
+    },
+    /// An option outside its range.
+    #[error("{what} = {value:e} must lie in {range}")]
+    OutOfRange {
+        /// Option name.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// The range.
+        range: &'static str,
+    },
+    /// A count outside its range.
+    #[error("{what} = {value} must lie in [1, {max}]")]
+    BadCount {
+        /// Option name.
+        what: &'static str,
+        /// Its value.
+        value: usize,
+        /// The largest accepted.
+        max: usize,
     },
     /// The state stopped being finite.
     #[error("state not finite at t = {t}")]
@@ -158,7 +219,7 @@ pub enum ReducedError {
 /// The result of one integration.
 #[derive(Debug, Clone)]
 pub struct Run {
-    /// Samples (empty without `sample_dt`).
+    /// Samples (empty without `samples`).
     pub rows: Vec<TrajectoryRow>,
     /// Domain transitions in order.
     pub transitions: Vec<Transition>,
@@ -198,8 +259,14 @@ fn check_positive(what: &'static str, value: f64) -> Result<(), ReducedError> {
 /// Integrates the Liouville equation from `g0` (principal axes, t = 0).
 pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Run, ReducedError> {
     check_positive("t_end", opts.t_end)?;
-    if let Some(dt) = opts.sample_dt {
-        check_positive("sample_dt", dt)?;
+    if let Some(n) = opts.samples {
+        if n == 0 || n > MAX_SAMPLES {
+            return Err(ReducedError::BadCount {
+                what: "samples",
+                value: n,
+                max: MAX_SAMPLES,
+            });
+        }
     }
     let g = [g0.x, g0.y, g0.z];
     let fr0 = model.frozen(0.0);
@@ -209,16 +276,26 @@ pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Ru
         &g,
         &fr0,
         start,
-        opts.sample_dt,
+        opts.samples.map(|n| (opts.t_end, n)),
         opts.stop_at_first_crossing,
     );
     let (t_final, g_final, steps, evaluations) = match opts.integrator {
         Integrator::Fixed { dt, scheme } => {
             check_positive("dt", dt)?;
+            let max = MAX_DT_FRACTION * rotation_time(&model.table, g0.norm());
+            if dt > max {
+                return Err(ReducedError::StepTooLarge { dt, max });
+            }
             run_fixed(model, g, opts, dt, scheme, &mut rec)?
         }
         Integrator::Dop853 { rtol, atol } => {
-            check_positive("rtol", rtol)?;
+            if !(RTOL_RANGE.0..=RTOL_RANGE.1).contains(&rtol) {
+                return Err(ReducedError::OutOfRange {
+                    what: "rtol",
+                    value: rtol,
+                    range: "[2.2e-15, 1e-2]",
+                });
+            }
             check_positive("atol", atol)?;
             run_dop853(model, g, opts, rtol, atol * g0.norm(), &mut rec)?
         }
@@ -273,26 +350,34 @@ fn run_fixed(
     rec: &mut Recorder,
 ) -> Result<Outcome, ReducedError> {
     let weights = scheme.weights();
-    let n_steps = (opts.t_end / dt).ceil() as usize;
-    let h = opts.t_end / n_steps as f64;
-    // Samples at whole steps.
-    let every = opts.sample_dt.map(|s| ((s / h).round() as usize).max(1));
-    if let Some(k) = every {
-        rec.sample_dt = Some(k as f64 * h);
+    // A whole number of steps per sample interval; the step shortened to fit.
+    let per_interval = opts.samples.unwrap_or(1);
+    let steps_per = (opts.t_end / (per_interval as f64 * dt)).ceil().max(1.0);
+    if steps_per * per_interval as f64 > MAX_FIXED_STEPS {
+        return Err(ReducedError::TooManySteps {
+            steps: steps_per * per_interval as f64,
+            max: MAX_FIXED_STEPS,
+        });
     }
+    let steps_per = steps_per as usize;
+    let n_steps = steps_per * per_interval;
+    let h = opts.t_end / n_steps as f64;
     let frozen = |tau: f64| model.frozen(tau);
     let mut t = 0.0;
     for n in 1..=n_steps {
         let g_prev = g;
         let t_prev = t;
         splitting::step(&mut g, t_prev, h, model.eps, &weights, &frozen);
-        t = h * n as f64;
+        // Exact at the sample times and at the end.
+        t = opts.t_end * n as f64 / n_steps as f64;
         if !g.iter().all(|x| x.is_finite()) {
             return Err(ReducedError::NotFinite { t });
         }
-        if let Some(k) = every {
-            if n % k == 0 {
-                rec.push_sample(t, &g, &model.frozen(model.eps * t));
+        if let Some(n_samples) = opts.samples {
+            if n % steps_per == 0 {
+                // The same sample times as DOP853's, t_end·i/n (equal to t up to an ulp).
+                let ts = opts.t_end * (n / steps_per) as f64 / n_samples as f64;
+                rec.push_sample(ts, &g, &model.frozen(model.eps * ts));
             }
         }
         // The interpolant's end derivatives are needed only to locate a transition.
@@ -314,14 +399,8 @@ fn run_fixed(
 pub(crate) fn dop853_error(e: dop853::Failure) -> ReducedError {
     match e {
         dop853::Failure::NotFinite { t } => ReducedError::NotFinite { t },
-        dop853::Failure::StepSizeUnderflow { t } => ReducedError::Dop853 {
-            t,
-            message: "step size underflow".to_owned(),
-        },
-        dop853::Failure::TooManySteps { t } => ReducedError::Dop853 {
-            t,
-            message: "step budget exhausted".to_owned(),
-        },
+        dop853::Failure::StepSizeUnderflow { t } => ReducedError::StepSizeUnderflow { t },
+        dop853::Failure::TooManySteps { t } => ReducedError::StepBudget { t },
     }
 }
 

@@ -80,8 +80,8 @@ const EVENT_BISECTIONS: usize = 60;
 pub struct Recorder {
     /// ε (τ = εt).
     pub eps: f64,
-    /// Output sample spacing in t, or `None` for no samples.
-    pub sample_dt: Option<f64>,
+    /// Output samples: `(t_end, n)` for the n + 1 times t_end·i/n, i = 0..=n, or `None`.
+    pub samples: Option<(f64, usize)>,
     /// Stop at the first transition.
     pub stop_at_first_crossing: bool,
     /// Samples taken.
@@ -108,13 +108,13 @@ impl Recorder {
         g0: &[f64; 3],
         fr0: &Frozen,
         start: Domain,
-        sample_dt: Option<f64>,
+        samples: Option<(f64, usize)>,
         stop_at_first_crossing: bool,
     ) -> Self {
         let v = Vector3::from(*g0);
         let mut r = Self {
             eps,
-            sample_dt,
+            samples,
             stop_at_first_crossing,
             rows: Vec::new(),
             transitions: Vec::new(),
@@ -125,19 +125,19 @@ impl Recorder {
             max_h0_drift: 0.0,
             next_sample: 0,
         };
-        if sample_dt.is_some() {
+        if samples.is_some() {
             r.rows.push(TrajectoryRow::new(0.0, 0.0, g0, fr0));
             r.next_sample = 1;
         }
         r
     }
 
-    /// The times of the samples falling in (t0, t1].
+    /// The times of the samples falling in (t0, t1]: t_end·i/n, exact at i = n.
     pub fn sample_times(&mut self, t0: f64, t1: f64) -> Vec<f64> {
         let mut out = Vec::new();
-        if let Some(dt) = self.sample_dt {
-            loop {
-                let ts = dt * self.next_sample as f64;
+        if let Some((t_end, n)) = self.samples {
+            while self.next_sample <= n {
+                let ts = t_end * self.next_sample as f64 / n as f64;
                 if ts > t1 {
                     break;
                 }
