@@ -270,6 +270,9 @@ pub enum Error {
     /// Output.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Ensemble set-up.
+    #[error(transparent)]
+    Experiment(#[from] crate::experiment::ExperimentError),
     /// Reduced-model integration.
     #[error(transparent)]
     Reduced(#[from] crate::reduced::ReducedError),

@@ -213,6 +213,43 @@ pub fn reduced_body(
     })
 }
 
+/// Ensembles that cannot be run as asked.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExperimentError {
+    /// A start of the disc lies beyond the poles L = ±|G|.
+    #[error("start {index} of the disc has |L| = {big_l} ≥ |G| = {g_norm}: the disc radius is too large")]
+    DiscOutsideSphere {
+        /// Sample index.
+        index: u64,
+        /// Its L.
+        big_l: f64,
+        /// |G|.
+        g_norm: f64,
+    },
+    /// A start of the disc lies in another domain than its centre M.
+    #[error("start {index} of the disc, (l, L) = ({l}, {big_l}), lies in {domain}, not in {start} with M: the disc must lie inside the start domain (reduce the radius)")]
+    DiscLeavesDomain {
+        /// Sample index.
+        index: u64,
+        /// Its l.
+        l: f64,
+        /// Its L.
+        big_l: f64,
+        /// Its domain.
+        domain: Domain,
+        /// The domain of M.
+        start: Domain,
+    },
+    /// Fewer than two starts crossed: no statistics.
+    #[error("only {crossed} of {n} starts crossed a separatrix in [0, K]: no statistics")]
+    TooFewCrossings {
+        /// Starts that crossed.
+        crossed: usize,
+        /// Starts run.
+        n: usize,
+    },
+}
+
 /// One start of an overturn-time ensemble.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct OverturnSample {
@@ -264,7 +301,9 @@ pub fn overturn_times(
     let model = MassModel::new(body)?;
     let liouville = Liouville::new(&model, eps)?;
     let g_norm = body.spec.experiment.g_norm;
-    let m = Deprit::from_components(&initial_g(body));
+    let g_m = initial_g(body);
+    let m = Deprit::from_components(&g_m);
+    let start = predict(&model, &g_m)?.start;
     let opts = RunOptions {
         t_end: model.horizon() / eps,
         samples: None,
@@ -274,12 +313,29 @@ pub fn overturn_times(
     let mut out = Vec::with_capacity(n);
     for index in 0..n as u64 {
         let (l0, big_l0) = crate::rng::in_disc(seed, index, m.l, m.big_l, delta);
+        if big_l0.abs() >= g_norm {
+            return Err(Error::Experiment(ExperimentError::DiscOutsideSphere {
+                index,
+                big_l: big_l0,
+                g_norm,
+            }));
+        }
         let g0 = Deprit {
             l: l0,
             big_l: big_l0,
         }
         .to_components(g_norm);
-        let Some(c) = predict(&model, &g0)?.crossing else {
+        let pred = predict(&model, &g0)?;
+        if pred.start != start {
+            return Err(Error::Experiment(ExperimentError::DiscLeavesDomain {
+                index,
+                l: l0,
+                big_l: big_l0,
+                domain: pred.start,
+                start,
+            }));
+        }
+        let Some(c) = pred.crossing else {
             continue;
         };
         let r = run(&liouville, &g0, &opts)?;
@@ -294,6 +350,12 @@ pub fn overturn_times(
                 into: tr.to,
             });
         }
+    }
+    if out.len() < 2 {
+        return Err(Error::Experiment(ExperimentError::TooFewCrossings {
+            crossed: out.len(),
+            n,
+        }));
     }
     let k = out.len() as f64;
     let mean = out.iter().map(|s| s.tau_measured - s.tau_star).sum::<f64>() / k;

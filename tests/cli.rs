@@ -187,6 +187,10 @@ fn missing_file_is_an_error_not_a_panic() {
     );
 }
 
+/// |G| along a CSV trajectory: DOP853 at rtol 1e-12 and the splitting keep it to ~1e-11 over
+/// the run (README bench table); the bound allows 100×.
+const CSV_G_DRIFT: f64 = 1e-9;
+
 #[test]
 fn reduced_writes_trajectory_transitions_and_summary() {
     let out = tempfile::tempdir().unwrap();
@@ -239,7 +243,7 @@ fn reduced_writes_trajectory_transitions_and_summary() {
         let g0 = rows[0][5];
         for r in &rows {
             assert!(
-                (r[5] - g0).abs() < 1e-9 * g0,
+                (r[5] - g0).abs() < CSV_G_DRIFT * g0,
                 "{body} {integrator}: |G| drifts"
             );
         }
@@ -277,7 +281,10 @@ fn reduced_rejects_bad_flags() {
             "rtol = NaN",
         ),
         (vec!["--integrator", "euler"], "euler"),
-        (vec!["--integrator", "fixed", "--dt", "1e-300"], "dt is too small"),
+        (
+            vec!["--integrator", "fixed", "--dt", "1e-300"],
+            "dt is too small",
+        ),
         (vec!["--integrator", "fixed", "--dt", "1e6"], "exceeds"),
         (vec!["--rtol", "1e-20"], "rtol = 1e-20 must lie in"),
         (vec!["--samples", "100000000"], "samples = 100000000"),

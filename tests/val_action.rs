@@ -18,6 +18,9 @@ const ACTION_REL_TOL: f64 = 1e-12;
 /// Target of the adaptive quadrature itself: two orders below what it is used to check.
 const QUAD_REL_TOL: f64 = 1e-14;
 
+/// Newton on the Legendre nodes stops when the step is below this: below the ulp of |x| ≤ 1.
+const NEWTON_STEP_TOL: f64 = 1e-16;
+
 /// Gauss–Legendre nodes and weights on [−1, 1] (Newton on the three-term recurrence).
 fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
     (0..n)
@@ -34,7 +37,7 @@ fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
                 dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
                 let dx = p1 / dp;
                 x -= dx;
-                if dx.abs() < 1e-16 {
+                if dx.abs() < NEWTON_STEP_TOL {
                     break;
                 }
             }

@@ -102,6 +102,12 @@ fn val_table_against_exact_geometry() {
 /// separatrix passage amplifies phase errors; the bound allows a factor 50.
 const INTEGRATORS_AGREE_G: f64 = 1e-6;
 
+/// Sample times of the two runs are both t_end·i/n, computed alike: equal up to a few ulps.
+const SAME_TIME: f64 = 1e-14;
+
+/// DOP853 at rtol 1e-12 keeps |G| to ~4e-12 over 10³ time units (README bench table); 250×.
+const DOP853_G_DRIFT: f64 = 1e-9;
+
 /// Crossing times agree to the same order, in τ.
 const INTEGRATORS_AGREE_TAU: f64 = 1e-6;
 
@@ -136,7 +142,7 @@ fn cross_dop853_and_splitting_follow_the_same_trajectory() {
         if let Some(ra) = a
             .rows
             .iter()
-            .find(|r| (r.t - rb.t).abs() < 1e-9 * r.t.max(1.0))
+            .find(|r| (r.t - rb.t).abs() <= SAME_TIME * r.t.max(1.0))
         {
             let d = ((ra.g1 - rb.g1).powi(2) + (ra.g2 - rb.g2).powi(2) + (ra.g3 - rb.g3).powi(2))
                 .sqrt()
@@ -168,7 +174,11 @@ fn cross_dop853_and_splitting_follow_the_same_trajectory() {
         "splitting |G| drift {:e} over {rotations:e} rotations",
         b.max_g_drift
     );
-    assert!(a.max_g_drift < 1e-9, "dop853 |G| drift {:e}", a.max_g_drift);
+    assert!(
+        a.max_g_drift < DOP853_G_DRIFT,
+        "dop853 |G| drift {:e}",
+        a.max_g_drift
+    );
 }
 
 /// A body whose parts turn the principal axes relative to the base: a ball on a 3-D curve and
@@ -345,7 +355,6 @@ fn val_overturn_time_against_tau_star() {
         rms.push(r);
     }
     assert!(rms[1] < rms[0], "offsets do not shrink with ε: rms {rms:?}");
-    let _ = Vector3::<f64>::zeros();
 }
 
 /// ε = 0 over 10⁴ time units (340–420 rotation periods): DOP853 at rtol 1e-12 loses ~1.5e-9 of

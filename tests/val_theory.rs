@@ -25,6 +25,9 @@ const FD_REL_TOL: f64 = 1e-6;
 /// differences like 1/A − 1/B (a few hundred ulps at worst for the shipped moments).
 const PAPER_FORMULA_REL_TOL: f64 = 1e-12;
 
+/// P₂ + P₃ = 1 up to the rounding of one subtraction.
+const PROB_SUM_TOL: f64 = 2.0 * f64::EPSILON;
+
 /// |S(τ*) − 2πI₀| after bisection to a few ulps of τ: Θ·(few ulps) plus round-off of S.
 const ROOT_REL_TOL: f64 = 1e-13;
 
@@ -118,7 +121,7 @@ fn val_shipped_bodies_land_in_their_design_regime() {
         let cap = c.capture.unwrap();
         assert_eq!(run.prediction.start, Domain::D1, "{file}");
         assert_eq!(cap.case, case, "{file}: 2ρ*/Θ* = {}", 2.0 * c.rho / c.theta);
-        assert!((cap.into_d2 + cap.into_d3 - 1.0).abs() < 1e-15);
+        assert!((cap.into_d2 + cap.into_d3 - 1.0).abs() <= PROB_SUM_TOL);
         if file == "symmetric.toml" {
             // Radial motion through the centre of mass: no internal momentum, ρ = 0 exactly.
             assert_eq!(c.rho, 0.0);

@@ -318,7 +318,7 @@ pub const G_NORM_RANGE: (f64, f64) = (1e-100, 1e100);
 fn check_profile(field: &str, p: &Profile, horizon: f64) -> Result<(), SpecError> {
     p.validate(field, horizon).map_err(SpecError::from)?;
     if let Some(scale) = p.time_scale() {
-        if !(scale >= MIN_PROFILE_TIME_SCALE * horizon) {
+        if scale.is_nan() || scale < MIN_PROFILE_TIME_SCALE * horizon {
             return Err(SpecError::new(
                 field,
                 format!("time scale {scale}"),

@@ -887,6 +887,21 @@ impl ProfileError {
 
 #[cfg(test)]
 mod tests {
+    /// One closed-form evaluation: a few ulps.
+    const EXACT_REL: f64 = 1e-15;
+    /// A few evaluations combined (sums of terms, products): ten ulps or so.
+    const FEW_ULPS: f64 = 1e-14;
+    /// tanh tails (exponentials of large arguments) and spline solves: ~1000 ulps.
+    const TAIL_REL: f64 = 1e-13;
+    /// A cubic reproduced by a spline through a tridiagonal solve: round-off amplified ~10⁴.
+    const SOLVE_REL: f64 = 1e-12;
+    /// Smootherstep d2 just inside its end: d2 ~ 60x(1−x)(1−2x)/L², x within 1e-9 of 1.
+    const END_D2_REL: f64 = 1e-9;
+    /// Values 1e-10 or 1e-9 off a breakpoint: first-order changes of d·1e-10 with |d| ≤ 10³.
+    const OFFSET_TOL: f64 = 1e-7;
+    /// Continuity of value and d1 across a breakpoint at 1e-10 offset (|d1|, |d2| ≤ 10²).
+    const CONTINUITY_TOL: f64 = 1e-8;
+
     use super::*;
     use approx::assert_relative_eq;
 
@@ -1117,10 +1132,10 @@ mod tests {
             assert_relative_eq!(
                 p.value(0.5 * (start + end)),
                 0.5 * (from + to),
-                max_relative = 1e-15
+                max_relative = EXACT_REL
             );
             let mid = p.sample(0.5 * (start + end));
-            assert!(mid.d2.abs() < 1e-14, "{p:?}: d2 at midpoint {}", mid.d2);
+            assert!(mid.d2.abs() < FEW_ULPS, "{p:?}: d2 at midpoint {}", mid.d2);
             // Slopes vanish at both ends (C¹ at least).
             assert_eq!(p.sample(start).d1, 0.0);
             assert_eq!(p.sample(end).d1, 0.0);
@@ -1139,7 +1154,7 @@ mod tests {
             assert_relative_eq!(
                 p.sample(0.5 * (start + end)).d1,
                 factor * delta / length,
-                max_relative = 1e-14
+                max_relative = FEW_ULPS
             );
         }
     }
@@ -1160,7 +1175,7 @@ mod tests {
         assert_relative_eq!(
             smooth.sample(end - 1e-12).d2,
             -6.0 * delta / l2,
-            max_relative = 1e-9
+            max_relative = END_D2_REL
         );
         let cosine = Profile::CosineRamp {
             from,
@@ -1171,7 +1186,7 @@ mod tests {
         assert_relative_eq!(
             cosine.sample(start).d2,
             0.5 * PI * PI * delta / l2,
-            max_relative = 1e-15
+            max_relative = EXACT_REL
         );
         assert_eq!(cosine.sample(end).d2, 0.0);
         let smoother = Profile::Smootherstep {
@@ -1182,7 +1197,7 @@ mod tests {
         };
         assert_eq!(smoother.sample(start).d2, 0.0);
         assert_eq!(smoother.sample(end).d2, 0.0);
-        assert!(smoother.sample(end - 1e-9).d2.abs() < 1e-7);
+        assert!(smoother.sample(end - 1e-9).d2.abs() < OFFSET_TOL);
     }
 
     #[test]
@@ -1195,14 +1210,14 @@ mod tests {
         };
         let s0 = p.sample(0.0);
         assert_eq!(s0.value, 0.5);
-        assert_relative_eq!(s0.d1, 2.0 * TAU / 4.0, max_relative = 1e-15);
+        assert_relative_eq!(s0.d1, 2.0 * TAU / 4.0, max_relative = EXACT_REL);
         assert_eq!(s0.d2, 0.0);
         let s1 = p.sample(1.0); // quarter period: peak
-        assert_relative_eq!(s1.value, 2.5, max_relative = 1e-15);
+        assert_relative_eq!(s1.value, 2.5, max_relative = EXACT_REL);
         assert_relative_eq!(
             s1.d2,
             -2.0 * (TAU / 4.0) * (TAU / 4.0),
-            max_relative = 1e-15
+            max_relative = EXACT_REL
         );
         let shifted = Profile::Sine {
             mean: 0.0,
@@ -1210,7 +1225,7 @@ mod tests {
             period: 4.0,
             phase: 0.5 * PI,
         };
-        assert_relative_eq!(shifted.value(0.0), 1.0, max_relative = 1e-15);
+        assert_relative_eq!(shifted.value(0.0), 1.0, max_relative = EXACT_REL);
     }
 
     #[test]
@@ -1240,11 +1255,11 @@ mod tests {
         let u: f64 = 25.0;
         let far = p.sample(1.2 + u * 0.3);
         let sech2 = 4.0 * (-2.0 * u).exp(); // (1 + e)² = 1 to double precision
-        assert_relative_eq!(far.d1, 3.0 * sech2 / 0.6, max_relative = 1e-13);
+        assert_relative_eq!(far.d1, 3.0 * sech2 / 0.6, max_relative = TAIL_REL);
         assert!(1.0 - u.tanh().powi(2) == 0.0 && far.d1 > 0.0);
         let far_left = p.sample(1.2 - u * 0.3);
-        assert_relative_eq!(far_left.d1, far.d1, max_relative = 1e-13);
-        assert_relative_eq!(far_left.d2, -far.d2, max_relative = 1e-13);
+        assert_relative_eq!(far_left.d1, far.d1, max_relative = TAIL_REL);
+        assert_relative_eq!(far_left.d2, -far.d2, max_relative = TAIL_REL);
         assert!(far.d2 < 0.0);
     }
 
@@ -1255,7 +1270,7 @@ mod tests {
             for (&t, &y) in s.tau().iter().zip(s.values()) {
                 let v = p.value(t);
                 assert!(
-                    (v - y).abs() <= 1e-14 * y.abs().max(1e-300),
+                    (v - y).abs() <= FEW_ULPS * y.abs().max(f64::MIN_POSITIVE),
                     "{name}: p({t}) = {v}, knot value {y}"
                 );
             }
@@ -1268,9 +1283,12 @@ mod tests {
             let Profile::Spline(s) = &p else { continue };
             for &t in &s.tau()[1..s.tau().len() - 1] {
                 let (left, right) = (p.sample(t - 1e-10), p.sample(t));
-                assert_relative_eq!(left.value, right.value, epsilon = 1e-8);
-                assert_relative_eq!(left.d1, right.d1, epsilon = 1e-8);
-                assert!((left.d2 - right.d2).abs() < 1e-7, "{name} d2 jump at {t}");
+                assert_relative_eq!(left.value, right.value, epsilon = CONTINUITY_TOL);
+                assert_relative_eq!(left.d1, right.d1, epsilon = CONTINUITY_TOL);
+                assert!(
+                    (left.d2 - right.d2).abs() < OFFSET_TOL,
+                    "{name} d2 jump at {t}"
+                );
             }
         }
     }
@@ -1294,9 +1312,9 @@ mod tests {
         for k in 0..=100 {
             let t = -1.0 + 5.0 * k as f64 / 100.0;
             let s = p.sample(t);
-            assert_relative_eq!(s.value, f(t), epsilon = 1e-12, max_relative = 1e-12);
-            assert_relative_eq!(s.d1, df(t), epsilon = 1e-12, max_relative = 1e-12);
-            assert_relative_eq!(s.d2, d2f(t), epsilon = 1e-12, max_relative = 1e-12);
+            assert_relative_eq!(s.value, f(t), epsilon = SOLVE_REL, max_relative = SOLVE_REL);
+            assert_relative_eq!(s.d1, df(t), epsilon = SOLVE_REL, max_relative = SOLVE_REL);
+            assert_relative_eq!(s.d2, d2f(t), epsilon = SOLVE_REL, max_relative = SOLVE_REL);
         }
     }
 
@@ -1308,9 +1326,9 @@ mod tests {
         for k in 0..=100 {
             let t = -1.0 + 5.5 * k as f64 / 100.0;
             let s = p.sample(t);
-            assert_relative_eq!(s.value, 0.25 - 1.5 * t, epsilon = 1e-13);
-            assert_relative_eq!(s.d1, -1.5, epsilon = 1e-13);
-            assert!(s.d2.abs() <= 1e-12, "d2 = {} at {t}", s.d2);
+            assert_relative_eq!(s.value, 0.25 - 1.5 * t, epsilon = TAIL_REL);
+            assert_relative_eq!(s.d1, -1.5, epsilon = TAIL_REL);
+            assert!(s.d2.abs() <= SOLVE_REL, "d2 = {} at {t}", s.d2);
         }
         let (_, curved) = all_kinds().swap_remove(7);
         let Profile::Spline(s) = &curved else {
@@ -1348,9 +1366,9 @@ mod tests {
         };
         for t in [0.1, 0.37, 0.5, 0.9] {
             let (a, b) = (clamped.sample(t), step.sample(t));
-            assert_relative_eq!(a.value, b.value, max_relative = 1e-14);
-            assert_relative_eq!(a.d1, b.d1, max_relative = 1e-14);
-            assert_relative_eq!(a.d2, b.d2, epsilon = 1e-14, max_relative = 1e-14);
+            assert_relative_eq!(a.value, b.value, max_relative = FEW_ULPS);
+            assert_relative_eq!(a.d1, b.d1, max_relative = FEW_ULPS);
+            assert_relative_eq!(a.d2, b.d2, epsilon = FEW_ULPS, max_relative = FEW_ULPS);
         }
     }
 

@@ -38,7 +38,7 @@ pub fn principal_g_via_base_frame(
     g0_principal: &Vector3<f64>,
     times: &[f64],
     rtol: f64,
-) -> Result<Vec<[f64; 3]>, String> {
+) -> Result<Vec<[f64; 3]>, crate::Error> {
     let to_principal = |t: f64, g_b: &[f64; 3]| -> [f64; 3] {
         match geometry.sample(eps * t).ok().and_then(|s| s.frame) {
             Some(f) => {
@@ -48,14 +48,15 @@ pub fn principal_g_via_base_frame(
             None => [f64::NAN; 3],
         }
     };
-    let axes = geometry
-        .sample(0.0)
-        .map_err(|e| e.to_string())?
+    let s0 = geometry.sample(0.0)?;
+    // A multibody sample always carries its frame.
+    let axes = s0
         .frame
-        .ok_or("no frame")?
-        .axes;
+        .map_or_else(nalgebra::Matrix3::identity, |f| f.axes);
     let gb = axes * g0_principal;
-    let t_end = *times.last().ok_or("no times")?;
+    let Some(&t_end) = times.last() else {
+        return Ok(Vec::new());
+    };
     let solver = Dop853 {
         rtol,
         atol: rtol * g0_principal.norm(),
@@ -79,6 +80,6 @@ pub fn principal_g_via_base_frame(
             }
             false
         })
-        .map_err(|e| super::dop853_error(e).to_string())?;
+        .map_err(super::dop853_error)?;
     Ok(out)
 }

@@ -24,6 +24,11 @@ const S: usize = 12;
 /// Stages including the three extra ones of the dense output.
 const I: usize = 16;
 
+/// Hairer's `hinit`: norms below this count as zero (use the fallback step 1e-6).
+const HINIT_TINY: f64 = 1e-10;
+/// Hairer's `hinit`: a derivative estimate below this counts as flat.
+const HINIT_FLAT: f64 = 1e-15;
+
 /// Safety factor of the step-size control.
 const SAFE: f64 = 0.9;
 /// Smallest factor hnew/h (Hairer's FAC1 = 0.333).
@@ -135,6 +140,8 @@ impl Dop853 {
         stats.evaluations += 1;
         let mut h = self.initial_step(f, t, &y, &k[0], t_end, &mut stats);
         let mut last = false;
+        // After a rejected step the next accepted one may not grow the step (Hairer's REJECT).
+        let mut rejected = false;
         loop {
             if stats.accepted + stats.rejected >= self.max_steps {
                 return Err(Failure::TooManySteps { t });
@@ -181,6 +188,7 @@ impl Dop853 {
                 }
                 h *= FAC_MIN;
                 last = false;
+                rejected = true;
                 stats.rejected += 1;
                 continue;
             }
@@ -224,10 +232,16 @@ impl Dop853 {
                     return Ok(stats);
                 }
                 let fac = (fac11 / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-                h = (h / fac).min(self.h_max);
+                let mut h_new = (h / fac).min(self.h_max);
+                if rejected {
+                    h_new = h_new.min(h);
+                }
+                rejected = false;
+                h = h_new;
             } else {
                 h /= (fac11 / SAFE).min(1.0 / FAC_MIN);
                 last = false;
+                rejected = true;
                 stats.rejected += 1;
             }
         }
@@ -248,7 +262,7 @@ impl Dop853 {
             (v.iter().zip(&sk).map(|(x, s)| (x / s).powi(2)).sum::<f64>() / N as f64).sqrt()
         };
         let (dnf, dny) = (norm(f0), norm(y));
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+        let mut h = if dnf <= HINIT_TINY || dny <= HINIT_TINY {
             1e-6
         } else {
             0.01 * dny / dnf
@@ -264,7 +278,7 @@ impl Dop853 {
         }
         let der2 = norm(&d) / h;
         let der12 = der2.max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 {
+        let h1 = if der12 <= HINIT_FLAT {
             (h * 1e-3).max(1e-6)
         } else {
             (0.01 / der12).powf(0.125)

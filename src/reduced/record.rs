@@ -75,6 +75,10 @@ pub struct Transition {
 /// Bisection steps locating E = 0 inside a step from its interpolant: 2⁻⁶⁰ of the step.
 const EVENT_BISECTIONS: usize = 60;
 
+/// Sub-intervals in which a step whose end lies in a new domain is searched for its
+/// transitions (several transitions in one step need steps near a rotation period long).
+const EVENT_SCAN_POINTS: usize = 8;
+
 /// Collects samples, transitions and drift figures while an integrator advances.
 #[derive(Debug, Clone)]
 pub struct Recorder {
@@ -178,36 +182,60 @@ impl Recorder {
         if now == self.domain {
             return false;
         }
-        // E at the start of the step has the sign of the old domain, at the end the new one's.
-        let e_at = |t: f64, g: &[f64; 3]| {
-            frozen(self.eps * t)
-                .moments
-                .energy_offset(&Vector3::from(*g))
-        };
-        let old_above = self.domain.above_separatrix();
-        let (mut lo, mut hi) = (t0, t1);
-        if old_above != now.above_separatrix() {
-            for _ in 0..EVENT_BISECTIONS {
-                let mid = 0.5 * (lo + hi);
-                if mid <= lo || mid >= hi {
-                    break;
-                }
-                let e = e_at(mid, &interp(mid));
-                if (e > 0.0) == old_above {
-                    lo = mid;
-                } else {
-                    hi = mid;
+        // The step holds one transition or more: walk it in sub-intervals of the interpolant;
+        // each whose end lies in another domain holds a transition, located by bisection of E.
+        let eps = self.eps;
+        let e_at = |t: f64, g: &[f64; 3]| frozen(eps * t).moments.energy_offset(&Vector3::from(*g));
+        let mut cur = self.domain;
+        let mut a = t0;
+        for k in 1..=EVENT_SCAN_POINTS {
+            let b = if k == EVENT_SCAN_POINTS {
+                t1
+            } else {
+                t0 + (t1 - t0) * k as f64 / EVENT_SCAN_POINTS as f64
+            };
+            let gb = if k == EVENT_SCAN_POINTS {
+                *g1
+            } else {
+                interp(b)
+            };
+            let Some(db) = classify(&frozen(eps * b).moments, &Vector3::from(gb)) else {
+                continue;
+            };
+            if db == cur {
+                a = b;
+                continue;
+            }
+            let old_above = cur.above_separatrix();
+            let (mut lo, mut hi) = (a, b);
+            // A change of side is an E sign change; two domains on the same side (D1 and D4, or
+            // D2 and D3) cannot border each other, so such a sub-interval held two crossings
+            // (not resolved: recorded as one, at the sub-interval's midpoint).
+            if old_above != db.above_separatrix() {
+                for _ in 0..EVENT_BISECTIONS {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    let e = e_at(mid, &interp(mid));
+                    if (e > 0.0) == old_above {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
                 }
             }
+            let t = 0.5 * (lo + hi);
+            self.transitions.push(Transition {
+                t,
+                tau: eps * t,
+                from: cur,
+                to: db,
+            });
+            cur = db;
+            a = b;
         }
-        let t = 0.5 * (lo + hi);
-        self.transitions.push(Transition {
-            t,
-            tau: self.eps * t,
-            from: self.domain,
-            to: now,
-        });
-        self.domain = now;
+        self.domain = cur;
         self.stop_at_first_crossing
     }
 }

@@ -105,8 +105,8 @@ impl SlowTable {
         let mut segments = Vec::with_capacity(cuts.len() - 1);
         for w in cuts.windows(2) {
             let (a, b) = (w[0], w[1]);
-            let n = ((TABLE_INTERVALS as f64 * (b - a) / k).ceil() as usize)
-                .max(MIN_SEGMENT_INTERVALS);
+            let n =
+                ((TABLE_INTERVALS as f64 * (b - a) / k).ceil() as usize).max(MIN_SEGMENT_INTERVALS);
             let step = (b - a) / n as f64;
             let rows = (0..=n)
                 .map(|i| {

@@ -93,6 +93,10 @@ mod tests {
     /// The limits are single evaluations of R_F/R_J (a few ulps each) scaled by O(1) factors.
     const LIMIT_TOL: f64 = 1e-14;
 
+    /// A hair (1e-15, 1e-300) from a limit the action differs from it by O(distance·log): far
+    /// below this; the bound is the accuracy target.
+    const NEAR_LIMIT_TOL: f64 = 1e-12;
+
     #[test]
     fn limits_at_the_centres_and_the_separatrix() {
         for (a, b, c) in [(3.0, 2.0, 1.0), (4.0, 1.5, 1.25), (2.0, 1.875, 0.5)] {
@@ -111,7 +115,7 @@ mod tests {
                 to_centre: m.q() * 1e-15,
                 above: true,
             };
-            assert!((action(&m, g, &near_top) - g).abs() <= 1e-12 * g);
+            assert!((action(&m, g, &near_top) - g).abs() <= NEAR_LIMIT_TOL * g);
             // Separatrix: S/2π.
             let s = m.area_s(g) / (2.0 * PI);
             for above in [true, false] {
@@ -121,7 +125,7 @@ mod tests {
                     above,
                 };
                 assert!(
-                    (action(&m, g, &tiny) - s).abs() <= 1e-12 * s,
+                    (action(&m, g, &tiny) - s).abs() <= NEAR_LIMIT_TOL * s,
                     "above = {above}"
                 );
             }

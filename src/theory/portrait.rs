@@ -272,6 +272,13 @@ mod tests {
     /// Round trip (l, L) → G → (l, L) loses a few ulps of G: the tolerance allows 8.
     const ROUND_TRIP_TOL: f64 = 8.0 * f64::EPSILON;
 
+    /// The direct difference H0 − H_B cancels: its error is a few ulps of H0 (~1e-16·H0); the
+    /// component form agrees with it to that.
+    const ENERGY_OFFSET_TOL: f64 = 1e-14;
+
+    /// On the separatrix branch E vanishes up to the rounding of L(l) and of the components.
+    const SEPARATRIX_E_TOL: f64 = 1e-15;
+
     #[test]
     fn deprit_round_trip_and_energy_formula() {
         let m = Moments::new(3.0, 2.0, 1.0).unwrap();
@@ -293,7 +300,7 @@ mod tests {
                     + d.big_l.powi(2) / (2.0 * m.c);
                 assert!((m.energy(&g) - h_dep).abs() <= ROUND_TRIP_TOL * h_dep * 4.0);
                 let e_direct = m.energy(&g) - m.separatrix_energy(g_norm);
-                assert!((m.energy_offset(&g) - e_direct).abs() <= 1e-14 * h_dep);
+                assert!((m.energy_offset(&g) - e_direct).abs() <= ENERGY_OFFSET_TOL * h_dep);
             }
         }
     }
@@ -332,7 +339,7 @@ mod tests {
             let g = Deprit { l, big_l }.to_components(g_norm);
             let e = m.energy_offset(&g);
             assert!(
-                e.abs() <= 1e-15 * m.separatrix_energy(g_norm),
+                e.abs() <= SEPARATRIX_E_TOL * m.separatrix_energy(g_norm),
                 "E = {e} at l = {l}"
             );
         }
