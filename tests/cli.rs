@@ -140,6 +140,10 @@ fn bad_bodies() -> Vec<(&'static str, String, Vec<&'static str>)> {
         ("TOML syntax", r("[base]", "[base"), vec!["TOML", "line"]),
         ("base and abstract", format!("{GOOD}\n[abstract]\na = {{ kind = \"constant\", value = 3.0 }}\nb = {{ kind = \"constant\", value = 2.0 }}\nc = {{ kind = \"constant\", value = 1.0 }}\nf = [{{ kind = \"constant\", value = 0.0 }}, {{ kind = \"constant\", value = 0.0 }}, {{ kind = \"constant\", value = 0.0 }}]\n"), vec!["abstract", "not both"]),
         ("moments coincide (cube, no parts)", "[base]\nshape = { kind = \"cuboid\", half_extents = [1.0, 1.0, 1.0] }\ndensity = 1.0\n[experiment]\nepsilon = 1e-3\ng_norm = 1.0\nhorizon = 1.0\ninitial = { l = 1.0, L = 0.5 }\n".to_owned(), vec!["not distinct", "τ = 0"]),
+        ("bad name", r("[base]", "name = \"../../escape\"\n[base]"), vec!["name", "letters"]),
+        ("too-fast ramp", r("s = { kind = \"linear\", value = 0.3, rate = 0.6 }", "s = { kind = \"smoothstep\", from = 0.3, to = 0.9, start = 0.5, end = 0.5000000000001 }"), vec!["point_mass[0].path.s", "time scale"]),
+        ("huge |G|", r("g_norm = 1.0", "g_norm = 1e300"), vec!["experiment.g_norm", "1e100"]),
+        ("infinite base mass", r("density = 1.0", "density = 1e308"), vec!["base mass", "density"]),
         ("balls overlap", r("direction = [0.0, -1.0, 0.0], s = { kind = \"linear\", value = 0.3", "direction = [0.0, -1.0, 0.0], s = { kind = \"linear\", value = -0.27"), vec!["point_mass[0]", "point_mass[1]", "overlap"]),
     ]
 }
@@ -170,6 +174,46 @@ fn malformed_bodies_give_messages_and_nonzero_exit() {
         }
         // Nothing written for a failed run.
         assert!(!dir.path().join("out").exists(), "{what}: output written");
+    }
+}
+
+#[test]
+fn huge_direction_components_are_scaled_not_overflowed() {
+    // unit = [1e308, 1e308, 0] is the direction (1, 1, 0)/√2: same prediction as [1, 1, 0].
+    let dir = tempfile::tempdir().unwrap();
+    let text = |unit: &str| {
+        GOOD.replace(
+            "initial = { l = 3.141592653589793, L = 0.2 }",
+            &format!("initial = {{ unit = {unit} }}"),
+        )
+    };
+    let a = dir.path().join("a.toml");
+    let b = dir.path().join("b.toml");
+    std::fs::write(&a, text("[1e308, 1e308, 0.0]")).unwrap();
+    std::fs::write(&b, text("[1.0, 1.0, 0.0]")).unwrap();
+    let pa = overturn::experiment::predict_body(&overturn::body::load(&a).unwrap()).unwrap();
+    let pb = overturn::experiment::predict_body(&overturn::body::load(&b).unwrap()).unwrap();
+    assert_eq!(pa.prediction.start, pb.prediction.start);
+    assert!((pa.prediction.i0 - pb.prediction.i0).abs() <= 4.0 * f64::EPSILON * pb.prediction.i0);
+}
+
+#[test]
+fn overturn_times_rejects_a_disc_leaving_the_domain() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml");
+    for (radius, fragment) in [
+        ("10", "|L| = "),
+        ("0.3", "must lie inside the start domain"),
+    ] {
+        let o = bin()
+            .args(["overturn-times", "--samples", "50", "--radius", radius])
+            .arg(&path)
+            .arg("--out")
+            .arg(tempfile::tempdir().unwrap().path())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "radius {radius}: {err}");
+        assert!(err.contains(fragment), "radius {radius}: {err}");
     }
 }
 

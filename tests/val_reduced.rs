@@ -367,6 +367,10 @@ const FROZEN_DOP853_G: f64 = 1e-7;
 /// bound 1e-6, i.e. 1e-10 per time unit.
 const FROZEN_SPLITTING_G: f64 = 1e-6;
 
+/// |G| over 10⁴ time units: DOP853 keeps it to its tolerance per step (measured 8e-11), the
+/// splitting to round-off (measured 7e-12 over 5·10⁵ steps); bound 1e-9 for both.
+const FROZEN_G_DRIFT: f64 = 1e-9;
+
 /// H0 is not conserved exactly by either scheme: DOP853's error control keeps it at the
 /// tolerance per step, drifting linearly; the Poisson splitting keeps a bounded O(h⁴) error.
 /// Bound for both over 10⁴ time units.
@@ -436,6 +440,11 @@ fn val_frozen_body_against_exact_euler_poinsot() {
                 r.max_h0_drift <= FROZEN_H0_DRIFT,
                 "{dom} {name}: H0 drift {:e}",
                 r.max_h0_drift
+            );
+            assert!(
+                r.max_g_drift <= FROZEN_G_DRIFT,
+                "{dom} {name}: |G| drift {:e}",
+                r.max_g_drift
             );
             assert!(r.transitions.is_empty(), "{dom} {name}: left its domain");
         }
