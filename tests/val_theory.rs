@@ -132,6 +132,19 @@ fn val_shipped_bodies_land_in_their_design_regime() {
     }
 }
 
+/// The shipped bodies are designed with dS/dτ > 0 on all of [0, K] (the paper's assumption).
+#[test]
+fn shipped_bodies_have_growing_s_throughout() {
+    for path in shipped_bodies() {
+        let body = load(&path).unwrap();
+        let model = MassModel::new(&body).unwrap();
+        let g = body.spec.experiment.g_norm;
+        let rows = overturn::theory::adiabatic::slow_table(&model, g, 1000).unwrap();
+        let min = rows.iter().map(|r| r.theta).fold(f64::INFINITY, f64::min);
+        assert!(min > 0.0, "{}: Θ ≥ {min} on [0, K]", path.display());
+    }
+}
+
 #[test]
 fn val_no_crossing_is_reported_not_invented() {
     // A start far from the separatrix, close to the rotation about z: S never reaches 2πI0.
