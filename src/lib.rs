@@ -30,6 +30,7 @@
 pub mod body;
 pub mod error;
 pub mod experiment;
+pub mod full;
 pub mod geometry;
 pub mod output;
 pub mod reduced;

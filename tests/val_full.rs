@@ -1,0 +1,158 @@
+//! The rapier model against independent references: a single rigid body against the exact
+//! Euler–Poinsot solution (and the first-order convergence of rapier's step), and a short run of
+//! the symmetric body against the reduced model from the same state.
+
+use overturn::body::parse;
+use overturn::experiment::initial_g;
+use overturn::full::{FullModel, FullOptions};
+use overturn::geometry::MassModel;
+use overturn::reduced::{run, Integrator, Liouville, RunOptions};
+use overturn::theory::euler_poinsot::EulerPoinsot;
+use std::path::Path;
+
+mod common;
+
+const RIGID: &str = r#"
+[base]
+mass_properties = { mass = 3.2, inertia = [1.82, 1.3335, 1.02, 0.0, 0.0, 0.0] }
+[experiment]
+epsilon = 1e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { unit = [0.2, -0.95, 0.24] }
+"#;
+
+fn rigid_error(dt: f64, t_end: f64) -> (f64, f64) {
+    let body = parse(RIGID, Path::new("rigid.toml")).unwrap();
+    let g0 = initial_g(&body);
+    let exact = EulerPoinsot::new(1.82, 1.3335, 1.02, [g0.x, g0.y, g0.z]).unwrap();
+    let opts = FullOptions {
+        dt,
+        ..FullOptions::default()
+    };
+    let mut m = FullModel::new(&body, body.spec.experiment.epsilon, &g0, opts).unwrap();
+    let r = m.run(t_end, 100).unwrap();
+    let worst = r
+        .rows
+        .iter()
+        .map(|row| {
+            let e = exact.at(row.t);
+            ((row.g1 - e[0]).powi(2) + (row.g2 - e[1]).powi(2) + (row.g3 - e[2]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    (worst, r.max_lw_drift)
+}
+
+/// Measured |G − G_exact| at dt = 1e-3 over T = 20: 2.2e-5 (rapier's explicit gyroscopic
+/// update, first order in the substep); the bound allows a factor 3.
+const RIGID_G_ERR: f64 = 7e-5;
+
+/// Halving dt halves the error of a first-order scheme: the ratio lies within 10% of 2.
+const FIRST_ORDER_RATIO: (f64, f64) = (1.8, 2.2);
+
+#[test]
+fn val_rigid_body_in_rapier_against_exact_euler_poinsot() {
+    let (e1, d1) = rigid_error(2e-3, 20.0);
+    let (e2, d2) = rigid_error(1e-3, 20.0);
+    eprintln!(
+        "rigid body, T = 20: dt 2e-3: |G − G_exact| ≤ {e1:.3e}, world drift {d1:.2e}; dt 1e-3: {e2:.3e}, drift {d2:.2e}; ratio {:.3}",
+        e1 / e2
+    );
+    assert!(e2 <= RIGID_G_ERR, "error {e2:e} at dt = 1e-3");
+    let ratio = e1 / e2;
+    assert!(
+        (FIRST_ORDER_RATIO.0..=FIRST_ORDER_RATIO.1).contains(&ratio),
+        "error ratio {ratio} for dt halved"
+    );
+}
+
+/// A body with a ball on a 3-D curve and a rotor on an oblique axis: the principal axes turn
+/// relative to the base.
+const TURNING: &str = r#"
+[base]
+shape = { kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }
+density = 1.0
+[[point_mass]]
+mass = 0.15
+radius = 0.05
+path = { kind = "curve", x = { kind = "linear", value = 0.2, rate = 0.3 }, y = { kind = "sine", mean = 0.3, amplitude = 0.2, period = 1.3 }, z = { kind = "smootherstep", from = -0.2, to = 0.4, start = 0.0, end = 1.0 } }
+[[rotor]]
+mass = 0.1
+radius = 0.2
+half_length = 0.02
+axis = [0.3, 1.0, 0.2]
+position = [-0.2, -0.3, 0.1]
+spin = { kind = "linear", value = 0.0, rate = 20.0 }
+[experiment]
+epsilon = 5e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { l = 2.0, L = 0.6 }
+"#;
+
+/// Full vs reduced over T = 20 (≈ 3 rotation periods) at the default dt = 1e-3: rapier's
+/// first-order error (2.2e-5 on the rigid body above) plus the motors' lag. Measured 1.7e-5
+/// (symmetric), 2.3e-5 (rotor_case1), 4.2e-4 (turning: ε = 5e-3 and a ball on a 3-D curve;
+/// 9.7e-5 at dt = 5e-4 and 3.8e-5 at 2.5e-4, i.e. it converges); the bound allows 2.4× the
+/// largest.
+const FULL_VS_REDUCED_G: f64 = 1e-3;
+
+#[test]
+fn cross_full_and_reduced_from_the_same_state() {
+    let turning = parse(TURNING, Path::new("turning.toml")).unwrap();
+    for (name, body) in [
+        ("symmetric", common::shipped("symmetric.toml")),
+        ("rotor_case1", common::shipped("rotor_case1.toml")),
+        ("turning", turning),
+    ] {
+        let eps = body.spec.experiment.epsilon;
+        let g0 = initial_g(&body);
+        let mut m = FullModel::new(&body, eps, &g0, FullOptions::default()).unwrap();
+        let t_end = 20.0;
+        let f = m.run(t_end, 200).unwrap();
+        let model = MassModel::new(&body).unwrap();
+        let lv = Liouville::new(&model, eps).unwrap();
+        let r = run(
+            &lv,
+            &g0,
+            &RunOptions {
+                t_end,
+                samples: Some(200),
+                stop_at_first_crossing: false,
+                integrator: Integrator::Dop853 {
+                    rtol: 1e-12,
+                    atol: 1e-12,
+                },
+            },
+        )
+        .unwrap();
+        assert_eq!(f.rows.len(), r.rows.len());
+        let worst = f
+            .rows
+            .iter()
+            .zip(&r.rows)
+            .map(|(a, b)| {
+                assert!(
+                    (a.t - b.t).abs() <= 1e-9 * t_end,
+                    "{name}: sample times differ"
+                );
+                ((a.g1 - b.g1).powi(2) + (a.g2 - b.g2).powi(2) + (a.g3 - b.g3).powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{name}, T = 20: full vs reduced max |ΔG| = {worst:.3e}; world L drift {:.2e}; position tracking {:.2e}; spin tracking {:.2e}; {} steps",
+            f.max_lw_drift, f.max_track_position, f.max_track_spin, f.steps
+        );
+        assert!(worst <= FULL_VS_REDUCED_G, "{name}: max |ΔG| = {worst:e}");
+    }
+}
+
+#[test]
+fn the_full_model_refuses_the_abstract_kind() {
+    let body = common::shipped("abstract_linear.toml");
+    let g0 = initial_g(&body);
+    let err = FullModel::new(&body, 1e-3, &g0, FullOptions::default())
+        .err()
+        .unwrap();
+    assert!(err.to_string().contains("abstract body"), "{err}");
+}
