@@ -64,6 +64,33 @@ enum Command {
         #[arg(long, default_value = "results/reduced")]
         out: PathBuf,
     },
+    /// Run the full rapier model (impulse joints with motors) from the body's initial point.
+    ///
+    /// Writes DIR/<body>_full.csv (t, τ, G in principal axes, |G|, E, action, domain, world
+    /// angular momentum, its drift, kinetic energy, tracking errors), DIR/<body>_full_transitions.csv
+    /// and DIR/<body>_full_summary.csv.
+    Full {
+        /// Body file (TOML; not the abstract kind).
+        body: PathBuf,
+        /// ε (default: the body file's).
+        #[arg(long)]
+        eps: Option<f64>,
+        /// Time step.
+        #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
+        dt: f64,
+        /// rapier substeps per step.
+        #[arg(long, default_value_t = overturn::full::DEFAULT_SUBSTEPS)]
+        substeps: usize,
+        /// End time (default: K/ε, the whole horizon).
+        #[arg(long)]
+        t_end: Option<f64>,
+        /// Number of output samples.
+        #[arg(long, default_value_t = 2000)]
+        samples: usize,
+        /// Output directory.
+        #[arg(long, default_value = "results/full")]
+        out: PathBuf,
+    },
     /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
     /// (reduced model) to its first transition, against each start's predicted τ*.
     ///
@@ -206,6 +233,66 @@ fn run(cli: &Cli) -> Result<()> {
                     traj.display(),
                     trans.display(),
                     summ.display()
+                );
+            }
+            Ok(())
+        }
+        Command::Full {
+            body,
+            eps,
+            dt,
+            substeps,
+            t_end,
+            samples,
+            out,
+        } => {
+            let b = overturn::body::load(body)?;
+            let eps = eps.unwrap_or(b.spec.experiment.epsilon);
+            if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
+                bail!("--eps {eps}: ε must lie in (0, 1)");
+            }
+            if *samples == 0 || *samples > overturn::reduced::MAX_SAMPLES {
+                bail!(
+                    "--samples {samples}: must lie in [1, {}]",
+                    overturn::reduced::MAX_SAMPLES
+                );
+            }
+            let opts = overturn::full::FullOptions {
+                dt: *dt,
+                substeps: *substeps,
+                ..overturn::full::FullOptions::default()
+            };
+            let r = overturn::experiment::full_body(&b, eps, opts, *t_end, *samples)
+                .with_context(|| format!("{}", body.display()))?;
+            let p1 = out.join(format!("{}_full.csv", b.name));
+            let p2 = out.join(format!("{}_full_transitions.csv", b.name));
+            let p3 = out.join(format!("{}_full_summary.csv", b.name));
+            write_csv(&p1, &r.run.rows)?;
+            write_csv(&p2, &r.run.transitions)?;
+            write_csv(&p3, std::slice::from_ref(&r.summary))?;
+            if !cli.quiet {
+                let s = &r.summary;
+                println!(
+                    "body {}: ε = {}, rapier dt = {} ({} substeps), t ∈ [0, {}]: {} steps in {:.1} s",
+                    s.body, s.epsilon, s.dt, s.substeps, s.t_end, s.steps, s.wall_seconds
+                );
+                match (s.tau_star_predicted, s.tau_first_crossing) {
+                    (Some(p), Some(m)) => println!(
+                        "start in {}; first crossing at τ = {m:.6} into {} (predicted τ* = {p:.6})",
+                        s.start_domain,
+                        s.first_crossing_into.as_deref().unwrap_or("?")
+                    ),
+                    _ => println!("start in {}; no crossing in the run", s.start_domain),
+                }
+                println!(
+                    "final domain {}; max world L drift {:.2e}; tracking: position {:.2e}, spin rate {:.2e} (relative)",
+                    s.final_domain, s.max_lw_drift, s.max_track_position, s.max_track_spin
+                );
+                println!(
+                    "wrote {}, {} and {}",
+                    p1.display(),
+                    p2.display(),
+                    p3.display()
                 );
             }
             Ok(())

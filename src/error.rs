@@ -273,6 +273,9 @@ pub enum Error {
     /// Ensemble set-up.
     #[error(transparent)]
     Experiment(#[from] crate::experiment::ExperimentError),
+    /// Full (rapier) model.
+    #[error(transparent)]
+    Full(#[from] crate::full::FullError),
     /// Reduced-model integration.
     #[error(transparent)]
     Reduced(#[from] crate::reduced::ReducedError),

@@ -373,3 +373,86 @@ pub fn overturn_times(
     };
     Ok((out, stats))
 }
+
+/// The summary of one rapier run.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FullSummary {
+    /// Body name.
+    pub body: String,
+    /// ε.
+    pub epsilon: f64,
+    /// Time step.
+    pub dt: f64,
+    /// rapier substeps per step.
+    pub substeps: usize,
+    /// Final time.
+    pub t_end: f64,
+    /// Start domain.
+    pub start_domain: String,
+    /// Predicted τ*.
+    pub tau_star_predicted: Option<f64>,
+    /// Measured τ of the first transition.
+    pub tau_first_crossing: Option<f64>,
+    /// Domain entered at the first transition.
+    pub first_crossing_into: Option<String>,
+    /// Number of transitions.
+    pub transitions: usize,
+    /// Domain at the end.
+    pub final_domain: String,
+    /// max |L_world − L_world(0)|/|L_world(0)|.
+    pub max_lw_drift: f64,
+    /// Largest position tracking error of the point masses.
+    pub max_track_position: f64,
+    /// Largest relative spin-rate error of the rotors.
+    pub max_track_spin: f64,
+    /// Steps.
+    pub steps: usize,
+    /// Wall time in seconds.
+    pub wall_seconds: f64,
+}
+
+/// A rapier run with its summary.
+#[derive(Debug, Clone)]
+pub struct FullBodyRun {
+    /// The run.
+    pub run: crate::full::FullRun,
+    /// Its summary.
+    pub summary: FullSummary,
+}
+
+/// Runs the rapier model of `body` at ε from its initial point for `t_end` (default K/ε).
+pub fn full_body(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: Option<f64>,
+    samples: usize,
+) -> Result<FullBodyRun, Error> {
+    let model = MassModel::new(body)?;
+    let g0 = initial_g(body);
+    let prediction = predict(&model, &g0)?;
+    let t_end = t_end.unwrap_or(model.horizon() / eps);
+    let clock = std::time::Instant::now();
+    let mut full = crate::full::FullModel::new(body, eps, &g0, opts)?;
+    let run = full.run(t_end, samples)?;
+    let first = run.transitions.first();
+    let summary = FullSummary {
+        body: body.name.clone(),
+        epsilon: eps,
+        dt: opts.dt,
+        substeps: opts.substeps,
+        t_end,
+        start_domain: run.start.to_string(),
+        tau_star_predicted: prediction.crossing.map(|c| c.tau_star),
+        tau_first_crossing: first.map(|t| t.tau),
+        first_crossing_into: first.map(|t| t.to.to_string()),
+        transitions: run.transitions.len(),
+        final_domain: run.end_domain.to_string(),
+        max_lw_drift: run.max_lw_drift,
+        max_track_position: run.max_track_position,
+        max_track_spin: run.max_track_spin,
+        steps: run.steps,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+    };
+    Ok(FullBodyRun { run, summary })
+}

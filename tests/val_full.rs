@@ -156,3 +156,67 @@ fn the_full_model_refuses_the_abstract_kind() {
         .unwrap();
     assert!(err.to_string().contains("abstract body"), "{err}");
 }
+
+/// The issue's figures for the symmetric body at the default dt over 1000 time units: world
+/// angular momentum drift ≤ 1e-4 of |L|.
+const LONG_WORLD_DRIFT: f64 = 1e-4;
+
+/// ...and G in principal axes of rapier and of the reduced model within 2e-3 of |G| before the
+/// crossing (up to τ* − 0.05).
+const LONG_G_AGREEMENT: f64 = 2e-3;
+
+/// Long run (~20 s): `cargo test --test val_full -- --ignored`. The world drift holds (6.1e-5);
+/// the G agreement does not yet: rapier's first-order gyroscopic step accumulates a phase error
+/// of 0.16 of |G| by τ* − 0.05 at dt = 1e-3, 16 substeps (issue 4 is open on this).
+#[test]
+#[ignore = "long: 10⁶ rapier steps; the G agreement fails today (issue 4 open)"]
+fn long_full_vs_reduced_on_the_symmetric_body_over_1000_time_units() {
+    let body = common::shipped("symmetric.toml");
+    let eps = body.spec.experiment.epsilon;
+    let g0 = initial_g(&body);
+    let t_end = 1000.0;
+    let mut m = FullModel::new(&body, eps, &g0, FullOptions::default()).unwrap();
+    let f = m.run(t_end, 2000).unwrap();
+    let model = MassModel::new(&body).unwrap();
+    let tau_star = overturn::theory::adiabatic::predict(&model, &g0)
+        .unwrap()
+        .crossing
+        .unwrap()
+        .tau_star;
+    let lv = Liouville::new(&model, eps).unwrap();
+    let r = run(
+        &lv,
+        &g0,
+        &RunOptions {
+            t_end,
+            samples: Some(2000),
+            stop_at_first_crossing: false,
+            integrator: Integrator::Dop853 {
+                rtol: 1e-12,
+                atol: 1e-12,
+            },
+        },
+    )
+    .unwrap();
+    let before = |tau: f64| tau < tau_star - 0.05;
+    let worst = f
+        .rows
+        .iter()
+        .zip(&r.rows)
+        .filter(|(a, _)| before(a.tau))
+        .map(|(a, b)| {
+            ((a.g1 - b.g1).powi(2) + (a.g2 - b.g2).powi(2) + (a.g3 - b.g3).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    let (tf, tr) = (f.transitions.first().unwrap(), r.first_crossing().unwrap());
+    eprintln!(
+        "symmetric, T = 1000, dt = 1e-3: world L drift {:.2e}; max |ΔG| before τ* − 0.05 = {worst:.2e}; first crossing τ: full {:.6} → {}, reduced {:.6} → {}; τ* = {tau_star:.6}; final domains {} / {}",
+        f.max_lw_drift, tf.tau, tf.to, tr.tau, tr.to, f.end_domain, r.end_domain
+    );
+    assert!(
+        f.max_lw_drift <= LONG_WORLD_DRIFT,
+        "world drift {:e}",
+        f.max_lw_drift
+    );
+    assert!(worst <= LONG_G_AGREEMENT, "max |ΔG| = {worst:e}");
+}
