@@ -401,3 +401,60 @@ fn overturn_times_writes_samples_and_summary() {
         "{summary}"
     );
 }
+
+#[test]
+fn full_runs_a_short_horizon_and_refuses_the_abstract_kind() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies");
+    let o = bin()
+        .args(["full", "--t-end", "2", "--samples", "20", "-q"])
+        .arg(dir.join("rotor_case1.toml"))
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.path().join("rotor_case1_full.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(text.as_bytes());
+    let h = rdr.headers().unwrap().clone();
+    assert_eq!(
+        h.iter().collect::<Vec<_>>(),
+        [
+            "t",
+            "tau",
+            "g1",
+            "g2",
+            "g3",
+            "g_norm",
+            "e",
+            "action",
+            "domain",
+            "lw1",
+            "lw2",
+            "lw3",
+            "lw_drift",
+            "kinetic",
+            "track_position",
+            "track_spin"
+        ]
+    );
+    let rows: Vec<Vec<f64>> = rdr
+        .records()
+        .map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 21);
+    // The first row is the prescribed initial state: G = the body's initial point, |G| = 1.
+    assert!((rows[0][5] - 1.0).abs() < CSV_G_DRIFT);
+    assert_eq!(rows.last().unwrap()[0], 2.0);
+    let o = bin()
+        .args(["full"])
+        .arg(dir.join("abstract_linear.toml"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("abstract body") && err.contains("abstract_linear.toml"),
+        "{err}"
+    );
+}
