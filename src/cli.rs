@@ -162,10 +162,7 @@ fn run(cli: &Cli) -> Result<()> {
             out,
         } => {
             let b = overturn::body::load(body)?;
-            let eps = eps.unwrap_or(b.spec.experiment.epsilon);
-            if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
-                bail!("--eps {eps}: ε must lie in (0, 1)");
-            }
+            let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
             let integ = match integrator {
                 IntegratorKind::Dop853 => Integrator::Dop853 {
                     rtol: *rtol,
@@ -247,10 +244,7 @@ fn run(cli: &Cli) -> Result<()> {
             out,
         } => {
             let b = overturn::body::load(body)?;
-            let eps = eps.unwrap_or(b.spec.experiment.epsilon);
-            if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
-                bail!("--eps {eps}: ε must lie in (0, 1)");
-            }
+            let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
             if *samples == 0 || *samples > overturn::reduced::MAX_SAMPLES {
                 bail!(
                     "--samples {samples}: must lie in [1, {}]",
@@ -327,9 +321,7 @@ fn overturn_times_cmd(
         eps.to_vec()
     };
     for e in &eps_list {
-        if !(e.is_finite() && *e > 0.0 && *e < 1.0) {
-            bail!("--eps {e}: ε must lie in (0, 1)");
-        }
+        checked_eps(*e)?;
     }
     if samples < 2 {
         bail!("--samples {samples}: need at least 2 starts");
@@ -377,6 +369,15 @@ fn overturn_times_cmd(
         println!("wrote {} and {}", p1.display(), p2.display());
     }
     Ok(())
+}
+
+/// ε from the command line: in (0, 1).
+fn checked_eps(eps: f64) -> Result<f64> {
+    if eps.is_finite() && eps > 0.0 && eps < 1.0 {
+        Ok(eps)
+    } else {
+        bail!("--eps {eps}: ε must lie in (0, 1)")
+    }
 }
 
 fn print_summary(body: &Body, run: &PredictRun, summary: &Path, slow: &Path) {

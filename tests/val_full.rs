@@ -66,30 +66,6 @@ fn val_rigid_body_in_rapier_against_exact_euler_poinsot() {
     );
 }
 
-/// A body with a ball on a 3-D curve and a rotor on an oblique axis: the principal axes turn
-/// relative to the base.
-const TURNING: &str = r#"
-[base]
-shape = { kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }
-density = 1.0
-[[point_mass]]
-mass = 0.15
-radius = 0.05
-path = { kind = "curve", x = { kind = "linear", value = 0.2, rate = 0.3 }, y = { kind = "sine", mean = 0.3, amplitude = 0.2, period = 1.3 }, z = { kind = "smootherstep", from = -0.2, to = 0.4, start = 0.0, end = 1.0 } }
-[[rotor]]
-mass = 0.1
-radius = 0.2
-half_length = 0.02
-axis = [0.3, 1.0, 0.2]
-position = [-0.2, -0.3, 0.1]
-spin = { kind = "linear", value = 0.0, rate = 20.0 }
-[experiment]
-epsilon = 5e-3
-g_norm = 1.0
-horizon = 1.0
-initial = { l = 2.0, L = 0.6 }
-"#;
-
 /// Full vs reduced over T = 20 (≈ 3 rotation periods) at the default dt = 1e-3: rapier's
 /// first-order error (2.2e-5 on the rigid body above) plus the motors' lag. Measured 1.7e-5
 /// (symmetric), 2.3e-5 (rotor_case1), 4.2e-4 (turning: ε = 5e-3 and a ball on a 3-D curve;
@@ -99,7 +75,7 @@ const FULL_VS_REDUCED_G: f64 = 1e-3;
 
 #[test]
 fn cross_full_and_reduced_from_the_same_state() {
-    let turning = parse(TURNING, Path::new("turning.toml")).unwrap();
+    let turning = parse(common::TURNING, Path::new("turning.toml")).unwrap();
     for (name, body) in [
         ("symmetric", common::shipped("symmetric.toml")),
         ("rotor_case1", common::shipped("rotor_case1.toml")),

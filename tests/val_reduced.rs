@@ -181,33 +181,6 @@ fn cross_dop853_and_splitting_follow_the_same_trajectory() {
     );
 }
 
-/// A body whose parts turn the principal axes relative to the base: a ball on a 3-D curve and
-/// a rotor on an oblique axis, on a box base.
-const TURNING: &str = r#"
-[base]
-shape = { kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }
-density = 1.0
-
-[[point_mass]]
-mass = 0.15
-radius = 0.05
-path = { kind = "curve", x = { kind = "linear", value = 0.2, rate = 0.3 }, y = { kind = "sine", mean = 0.3, amplitude = 0.2, period = 1.3 }, z = { kind = "smootherstep", from = -0.2, to = 0.4, start = 0.0, end = 1.0 } }
-
-[[rotor]]
-mass = 0.1
-radius = 0.2
-half_length = 0.02
-axis = [0.3, 1.0, 0.2]
-position = [-0.2, -0.3, 0.1]
-spin = { kind = "linear", value = 0.0, rate = 20.0 }
-
-[experiment]
-epsilon = 5e-3
-g_norm = 1.0
-horizon = 1.0
-initial = { l = 2.0, L = 0.6 }
-"#;
-
 /// Two DOP853 solutions at rtol 1e-12 (one on the exact geometry in base axes, one on the table
 /// in principal axes) over ~25 rotation periods. DOP853 at rtol 1e-12 keeps ~1.5e-9 of |G| per
 /// 1000 time units on a frozen body (`cargo bench --bench dop_accuracy`), so ~3e-10 here; the
@@ -217,7 +190,7 @@ const FRAMES_AGREE_G: f64 = 1e-9;
 
 #[test]
 fn cross_base_frame_and_principal_frame_give_the_same_g() {
-    let body = parse(TURNING, Path::new("turning.toml")).unwrap();
+    let body = parse(common::TURNING, Path::new("turning.toml")).unwrap();
     let model = MassModel::new(&body).unwrap();
     let geometry = MultibodyGeometry::new(&body).unwrap();
     let eps = body.spec.experiment.epsilon;

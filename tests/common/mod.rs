@@ -25,3 +25,30 @@ pub fn shipped_bodies() -> Vec<PathBuf> {
 pub fn shipped(name: &str) -> Body {
     load(&bodies_dir().join(name)).unwrap()
 }
+
+/// A body whose parts turn the principal axes relative to the base: a ball on a 3-D curve and
+/// a rotor on an oblique axis, on a box base.
+pub const TURNING: &str = r#"
+[base]
+shape = { kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }
+density = 1.0
+
+[[point_mass]]
+mass = 0.15
+radius = 0.05
+path = { kind = "curve", x = { kind = "linear", value = 0.2, rate = 0.3 }, y = { kind = "sine", mean = 0.3, amplitude = 0.2, period = 1.3 }, z = { kind = "smootherstep", from = -0.2, to = 0.4, start = 0.0, end = 1.0 } }
+
+[[rotor]]
+mass = 0.1
+radius = 0.2
+half_length = 0.02
+axis = [0.3, 1.0, 0.2]
+position = [-0.2, -0.3, 0.1]
+spin = { kind = "linear", value = 0.0, rate = 20.0 }
+
+[experiment]
+epsilon = 5e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { l = 2.0, L = 0.6 }
+"#;
