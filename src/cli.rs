@@ -267,8 +267,8 @@ fn run(cli: &Cli) -> Result<()> {
             if !cli.quiet {
                 let s = &r.summary;
                 println!(
-                    "body {}: ε = {}, rapier dt = {} ({} substeps), t ∈ [0, {}]: {} steps in {:.1} s",
-                    s.body, s.epsilon, s.dt, s.substeps, s.t_end, s.steps, s.wall_seconds
+                    "body {}: ε = {}, rapier dt = {} ({} substeps), t ∈ [0, {}]: {} steps in {:.1} s ({:.1} s in rapier's step)",
+                    s.body, s.epsilon, s.dt, s.substeps, s.t_end, s.steps, s.wall_seconds, s.rapier_seconds
                 );
                 match (s.tau_star_predicted, s.tau_first_crossing) {
                     (Some(p), Some(m)) => println!(

@@ -409,6 +409,8 @@ pub struct FullSummary {
     pub steps: usize,
     /// Wall time in seconds.
     pub wall_seconds: f64,
+    /// Of which inside rapier's step.
+    pub rapier_seconds: f64,
 }
 
 /// A rapier run with its summary.
@@ -453,6 +455,7 @@ pub fn full_body(
         max_track_spin: run.max_track_spin,
         steps: run.steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
+        rapier_seconds: full.rapier_seconds(),
     };
     Ok(FullBodyRun { run, summary })
 }

@@ -219,6 +219,8 @@ pub struct FullModel {
     points: Vec<PointPart>,
     rotors: Vec<RotorPart>,
     t: f64,
+    /// Wall time spent inside rapier's `PhysicsPipeline::step`, seconds.
+    rapier_seconds: f64,
 }
 
 /// Mass properties from an inertia tensor about the centre `center` (body frame), with the
@@ -425,6 +427,7 @@ impl FullModel {
             points,
             rotors,
             t: 0.0,
+            rapier_seconds: 0.0,
         };
         // rapier folds `additional_mass_properties` in at the first step: a step of zero length.
         model.params.dt = 0.0;
@@ -434,6 +437,7 @@ impl FullModel {
     }
 
     fn step_pipeline(&mut self) {
+        let clock = std::time::Instant::now();
         self.pipeline.step(
             Vector::ZERO,
             &self.params,
@@ -449,6 +453,13 @@ impl FullModel {
             &(),
             &(),
         );
+        self.rapier_seconds += clock.elapsed().as_secs_f64();
+    }
+
+    /// Wall time spent inside rapier's step so far, seconds (the rest of a run's time is our
+    /// driving and observation).
+    pub fn rapier_seconds(&self) -> f64 {
+        self.rapier_seconds
     }
 
     /// Sets every motor's target for the step ending at t1.
