@@ -23,6 +23,26 @@
 //! principal axes in base axes), the kinetic energy, the tracking error of every joint and the
 //! drift of the world angular momentum.
 //!
+//! ## Traps measured on rapier3d-f64 0.36.1 (prototype, this project's first session)
+//! - `num_solver_iterations` is the number of substeps h = dt/n; every error below scales with h.
+//! - The gyroscopic update is an explicit Euler step of the body-frame L renormalised to |L|
+//!   (`gyroscopic_corrected_angvel`): |L| is kept, but a free body's energy drifts linearly, by
+//!   h²·½|u|²[û·I⁻¹û − L̂·I⁻¹L̂] per substep with u = L × ω, always towards the separatrix, and G
+//!   drifts in phase (first order in h). This limits rapier-vs-reduced agreement over long runs.
+//! - `num_internal_stabilization_iterations` (default 1) leaks angular momentum through impulse
+//!   joints: 0 cut the leak 13–240×.
+//! - Mass properties given with `additional_mass_properties` are folded in only at the first
+//!   step: step once with dt = 0 before observing.
+//! - parry's `MassProperties::with_inertia_matrix` takes glam eigenvectors that are not
+//!   orthonormal for an axisymmetric tensor and builds a wrong principal rotation: compute the
+//!   principal frame elsewhere ([`mass_props`]).
+//! - Multibody joints: a default damping of 0.1 on free DOFs, re-applied by every insert (zero
+//!   it after all inserts); their gyroscopic terms are always semi-implicit (dissipative);
+//!   kinematic links do not push back on the root (apply the reaction by hand); link body
+//!   velocities lag one substep (read Jacobian × q̇).
+//! - Angular speed is capped at (π/4)/dt per step without `allow_fast_rotation`; linear speed at
+//!   `normalized_max_linear_velocity`.
+//!
 //! ## References
 //! - rapier 0.36 source: `dynamics/rigid_body.rs` (`gyroscopic_corrected_angvel`),
 //!   `dynamics/integration_parameters.rs`; `shared/physics.md` (measured traps).
