@@ -35,7 +35,7 @@
 //!   step: step once with dt = 0 before observing.
 //! - parry's `MassProperties::with_inertia_matrix` takes glam eigenvectors that are not
 //!   orthonormal for an axisymmetric tensor and builds a wrong principal rotation: compute the
-//!   principal frame elsewhere ([`mass_props`]).
+//!   principal frame elsewhere (here: `mass_props`, with nalgebra).
 //! - Multibody joints: a default damping of 0.1 on free DOFs, re-applied by every insert (zero
 //!   it after all inserts); their gyroscopic terms are always semi-implicit (dissipative);
 //!   kinematic links do not push back on the root (apply the reaction by hand); link body
