@@ -81,6 +81,9 @@ enum Command {
         /// rapier substeps per step.
         #[arg(long, default_value_t = overturn::full::DEFAULT_SUBSTEPS)]
         substeps: usize,
+        /// Gyroscopic term: rapier's own (first order) or a symmetric splitting around each step.
+        #[arg(long, value_enum, default_value_t = overturn::full::Gyro::Rapier)]
+        gyro: overturn::full::Gyro,
         /// End time (default: K/ε, the whole horizon).
         #[arg(long)]
         t_end: Option<f64>,
@@ -239,6 +242,7 @@ fn run(cli: &Cli) -> Result<()> {
             eps,
             dt,
             substeps,
+            gyro,
             t_end,
             samples,
             out,
@@ -254,6 +258,7 @@ fn run(cli: &Cli) -> Result<()> {
             let opts = overturn::full::FullOptions {
                 dt: *dt,
                 substeps: *substeps,
+                gyro: *gyro,
                 ..overturn::full::FullOptions::default()
             };
             let r = overturn::experiment::full_body(&b, eps, opts, *t_end, *samples)

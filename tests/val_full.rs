@@ -4,7 +4,7 @@
 
 use overturn::body::parse;
 use overturn::experiment::initial_g;
-use overturn::full::{FullModel, FullOptions};
+use overturn::full::{FullModel, FullOptions, Gyro};
 use overturn::geometry::MassModel;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions};
 use overturn::theory::euler_poinsot::EulerPoinsot;
@@ -22,12 +22,13 @@ horizon = 1.0
 initial = { unit = [0.2, -0.95, 0.24] }
 "#;
 
-fn rigid_error(dt: f64, t_end: f64) -> (f64, f64) {
+fn rigid_error(dt: f64, t_end: f64, gyro: Gyro) -> (f64, f64) {
     let body = parse(RIGID, Path::new("rigid.toml")).unwrap();
     let g0 = initial_g(&body);
     let exact = EulerPoinsot::new(1.82, 1.3335, 1.02, [g0.x, g0.y, g0.z]).unwrap();
     let opts = FullOptions {
         dt,
+        gyro,
         ..FullOptions::default()
     };
     let mut m = FullModel::new(&body, body.spec.experiment.epsilon, &g0, opts).unwrap();
@@ -52,8 +53,8 @@ const FIRST_ORDER_RATIO: (f64, f64) = (1.8, 2.2);
 
 #[test]
 fn val_rigid_body_in_rapier_against_exact_euler_poinsot() {
-    let (e1, d1) = rigid_error(2e-3, 20.0);
-    let (e2, d2) = rigid_error(1e-3, 20.0);
+    let (e1, d1) = rigid_error(2e-3, 20.0, Gyro::Rapier);
+    let (e2, d2) = rigid_error(1e-3, 20.0, Gyro::Rapier);
     eprintln!(
         "rigid body, T = 20: dt 2e-3: |G − G_exact| ≤ {e1:.3e}, world drift {d1:.2e}; dt 1e-3: {e2:.3e}, drift {d2:.2e}; ratio {:.3}",
         e1 / e2
@@ -64,6 +65,20 @@ fn val_rigid_body_in_rapier_against_exact_euler_poinsot() {
         (FIRST_ORDER_RATIO.0..=FIRST_ORDER_RATIO.1).contains(&ratio),
         "error ratio {ratio} for dt halved"
     );
+}
+
+/// With the gyroscopic term split symmetrically around rapier's step (rapier only rotates at
+/// constant ω), a free body follows the exact solution to the accuracy of our 4th-order kick:
+/// measured 2.7e-12 of |G| over T = 20 at dt = 1e-3 (rapier's own term: 2.2e-5).
+const RIGID_STRANG_G_ERR: f64 = 1e-10;
+
+#[test]
+fn val_rigid_body_with_split_gyroscopic_term() {
+    let (e, drift) = rigid_error(1e-3, 20.0, Gyro::Strang);
+    eprintln!(
+        "rigid body, split gyroscopic term, dt = 1e-3, T = 20: |G − G_exact| ≤ {e:.3e}, world drift {drift:.2e}"
+    );
+    assert!(e <= RIGID_STRANG_G_ERR, "error {e:e}");
 }
 
 /// Full vs reduced over T = 20 (≈ 3 rotation periods) at the default dt = 1e-3: rapier's

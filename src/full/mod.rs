@@ -98,6 +98,26 @@ pub struct FullOptions {
     pub motor_damping: f64,
     /// Gain of the rotors' velocity motors.
     pub rotor_gain: f64,
+    /// How the gyroscopic term is integrated.
+    pub gyro: Gyro,
+}
+
+/// Treatment of the gyroscopic term ω × Iω of every body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+pub enum Gyro {
+    /// rapier's own: an explicit Euler step of the body-frame L per substep, renormalised to |L|
+    /// (first order; the energy drifts towards the separatrix).
+    Rapier,
+    /// A symmetric splitting around each rapier step (rapier's gyroscopic forces off): the
+    /// rotation with constant ω and the joint impulses are rapier's step; half a step before
+    /// and after it, each body's body-frame L evolves by its own Euler equations
+    /// dL/dt = L × I⁻¹L with the attitude frozen (the two vector fields sum to the exact one),
+    /// integrated by the 4th-order Lie–Poisson splitting of the reduced model. On a single
+    /// rigid body it removes rapier's gyroscopic error (2.7e-12 of |G| over T = 20 against
+    /// 2.2e-5); with joints the first-order coupling of rapier's step dominates, and at the
+    /// default 16 substeps it is no better than `rapier` (measured 1.6e-2 vs 1.1e-2 of |G| over
+    /// T = 200 on the symmetric body; 4.8e-4 vs 3.6e-3 at 1 substep of 6.25e-5).
+    Strang,
 }
 
 /// Default time step.
@@ -114,6 +134,7 @@ impl Default for FullOptions {
             motor_stiffness: 1e6,
             motor_damping: 1e3,
             rotor_gain: 1e3,
+            gyro: Gyro::Rapier,
         }
     }
 }
@@ -259,14 +280,20 @@ fn mass_props(center: &Vector3<f64>, mass: f64, inertia: &Matrix3<f64>) -> MassP
 }
 
 /// A dynamic body with no collider, explicit mass properties and every silent default off.
-fn free_body(mp: MassProperties, pose: Pose, linvel: Vector, angvel: Vector) -> RigidBody {
+fn free_body(
+    mp: MassProperties,
+    pose: Pose,
+    linvel: Vector,
+    angvel: Vector,
+    rapier_gyro: bool,
+) -> RigidBody {
     RigidBodyBuilder::dynamic()
         .pose(pose)
         .additional_mass_properties(mp)
         .can_sleep(false)
         .linear_damping(0.0)
         .angular_damping(0.0)
-        .gyroscopic_forces_enabled(true)
+        .gyroscopic_forces_enabled(rapier_gyro)
         .allow_fast_rotation(true)
         .linvel(linvel)
         .angvel(angvel)
@@ -332,11 +359,13 @@ impl FullModel {
 
         let bm = crate::geometry::base_mass(&body.spec).ok_or(FullError::AbstractBody)?;
         let base_com_world = x_base + q * bm.center;
+        let rapier_gyro = opts.gyro == Gyro::Rapier;
         let base = bodies.insert(free_body(
             mass_props(&bm.center, bm.mass, &bm.inertia),
             Pose::from_parts(g(&x_base), rot),
             g(&field(&base_com_world)),
             g(&omega),
+            rapier_gyro,
         ));
         let mut points = Vec::new();
         for p in &body.spec.point_mass {
@@ -349,6 +378,7 @@ impl FullModel {
                 Pose::from_parts(g(&x), rot),
                 g(&v),
                 g(&omega),
+                rapier_gyro,
             ));
             let (joint, kind) = match &p.path {
                 PathSpec::Line {
@@ -413,6 +443,7 @@ impl FullModel {
                 Pose::from_parts(g(&x), rot),
                 g(&field(&x)),
                 g(&(omega + q * axis * rate)),
+                rapier_gyro,
             ));
             let j = RevoluteJointBuilder::new(g(&axis))
                 .local_anchor1(g(&pos))
@@ -480,6 +511,39 @@ impl FullModel {
     /// driving and observation).
     pub fn rapier_seconds(&self) -> f64 {
         self.rapier_seconds
+    }
+
+    /// Advances every body's gyroscopic flow with the attitude frozen for a time `s`: the
+    /// body-frame L (principal axes of the body) follows dL/dt = L × I⁻¹L, one step of the
+    /// 4th-order Lie–Poisson splitting (error O((sω)⁵), ~1e-16 per step at dt = 1e-3).
+    fn gyro_kick(&mut self, s: f64) {
+        let weights = crate::reduced::Composition::Suzuki4.weights();
+        for rb in self.bodies.iter_mut().map(|(_, rb)| rb) {
+            let mp = rb.mass_properties().local_mprops;
+            let pi = n(mp.principal_inertia());
+            if (pi.x - pi.y).abs() <= f64::EPSILON * pi.x
+                && (pi.y - pi.z).abs() <= f64::EPSILON * pi.y
+            {
+                continue; // isotropic: no gyroscopic term
+            }
+            let r = nm(&Matrix::from_quat(
+                *rb.rotation() * mp.principal_inertia_local_frame,
+            ));
+            let w = r.transpose() * n(rb.angvel());
+            let mut l = [pi.x * w.x, pi.y * w.y, pi.z * w.z];
+            let fr = Frozen {
+                moments: crate::theory::portrait::Moments {
+                    a: pi.x,
+                    b: pi.y,
+                    c: pi.z,
+                },
+                inv: [1.0 / pi.x, 1.0 / pi.y, 1.0 / pi.z],
+                f: [0.0; 3],
+            };
+            crate::reduced::splitting::step(&mut l, 0.0, s, 0.0, &weights, &|_| fr);
+            let w_new = r * Vector3::new(l[0] / pi.x, l[1] / pi.y, l[2] / pi.z);
+            rb.set_angvel(g(&w_new), true);
+        }
     }
 
     /// Sets every motor's target for the step ending at t1.
@@ -655,9 +719,16 @@ impl FullModel {
         for step in 1..=n_steps {
             let t_prev = self.t;
             let t1 = t_end * step as f64 / n_steps as f64;
-            self.params.dt = t1 - t_prev;
+            let h = t1 - t_prev;
+            self.params.dt = h;
             self.drive(t1);
+            if self.opts.gyro == Gyro::Strang {
+                self.gyro_kick(0.5 * h);
+            }
             self.step_pipeline();
+            if self.opts.gyro == Gyro::Strang {
+                self.gyro_kick(0.5 * h);
+            }
             self.t = t1;
             let (lw, e, qb) = self.totals();
             if !(lw.iter().all(|x| x.is_finite()) && e.is_finite()) {
