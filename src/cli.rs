@@ -94,6 +94,31 @@ enum Command {
         #[arg(long, default_value = "results/full")]
         out: PathBuf,
     },
+    /// Run the rapier and the reduced model from the same state and compare them: writes
+    /// DIR/<body>_compare.csv (both G(t) in principal axes, their difference, both domains) and
+    /// DIR/<body>_compare_summary.csv (both crossings, both final domains, a verdict).
+    Compare {
+        /// Body file (TOML; not the abstract kind).
+        body: PathBuf,
+        /// ε (default: the body file's).
+        #[arg(long)]
+        eps: Option<f64>,
+        /// rapier time step.
+        #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
+        dt: f64,
+        /// rapier substeps per step.
+        #[arg(long, default_value_t = overturn::full::DEFAULT_SUBSTEPS)]
+        substeps: usize,
+        /// End time (default: K/ε).
+        #[arg(long)]
+        t_end: Option<f64>,
+        /// Number of output samples.
+        #[arg(long, default_value_t = 2000)]
+        samples: usize,
+        /// Output directory.
+        #[arg(long, default_value = "results/compare")]
+        out: PathBuf,
+    },
     /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
     /// (reduced model) to its first transition, against each start's predicted τ*.
     ///
@@ -293,6 +318,41 @@ fn run(cli: &Cli) -> Result<()> {
                     p2.display(),
                     p3.display()
                 );
+            }
+            Ok(())
+        }
+        Command::Compare {
+            body,
+            eps,
+            dt,
+            substeps,
+            t_end,
+            samples,
+            out,
+        } => {
+            let b = overturn::body::load(body)?;
+            let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
+            if *samples == 0 || *samples > overturn::reduced::MAX_SAMPLES {
+                bail!(
+                    "--samples {samples}: must lie in [1, {}]",
+                    overturn::reduced::MAX_SAMPLES
+                );
+            }
+            let opts = overturn::full::FullOptions {
+                dt: *dt,
+                substeps: *substeps,
+                ..overturn::full::FullOptions::default()
+            };
+            let (rows, summary) =
+                overturn::experiment::compare_body(&b, eps, opts, *t_end, *samples)
+                    .with_context(|| format!("{}", body.display()))?;
+            let p1 = out.join(format!("{}_compare.csv", b.name));
+            let p2 = out.join(format!("{}_compare_summary.csv", b.name));
+            write_csv(&p1, &rows)?;
+            write_csv(&p2, std::slice::from_ref(&summary))?;
+            if !cli.quiet {
+                println!("{}", summary.verdict);
+                println!("wrote {} and {}", p1.display(), p2.display());
             }
             Ok(())
         }

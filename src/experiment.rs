@@ -459,3 +459,159 @@ pub fn full_body(
     };
     Ok(FullBodyRun { run, summary })
 }
+
+/// One row of a full-vs-reduced comparison.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct CompareRow {
+    /// Time.
+    pub t: f64,
+    /// Slow time.
+    pub tau: f64,
+    /// rapier G1 (principal axes).
+    pub full_g1: f64,
+    /// rapier G2.
+    pub full_g2: f64,
+    /// rapier G3.
+    pub full_g3: f64,
+    /// reduced G1.
+    pub reduced_g1: f64,
+    /// reduced G2.
+    pub reduced_g2: f64,
+    /// reduced G3.
+    pub reduced_g3: f64,
+    /// |G_full − G_reduced|/|G|.
+    pub diff: f64,
+    /// rapier domain.
+    pub full_domain: u8,
+    /// reduced domain.
+    pub reduced_domain: u8,
+}
+
+/// Summary of a comparison.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CompareSummary {
+    /// Body name.
+    pub body: String,
+    /// ε.
+    pub epsilon: f64,
+    /// rapier dt.
+    pub dt: f64,
+    /// End time.
+    pub t_end: f64,
+    /// Predicted τ*.
+    pub tau_star_predicted: Option<f64>,
+    /// rapier: τ of the first transition.
+    pub full_tau_first_crossing: Option<f64>,
+    /// rapier: domain entered.
+    pub full_first_into: Option<String>,
+    /// reduced: τ of the first transition.
+    pub reduced_tau_first_crossing: Option<f64>,
+    /// reduced: domain entered.
+    pub reduced_first_into: Option<String>,
+    /// rapier final domain.
+    pub full_final_domain: String,
+    /// reduced final domain.
+    pub reduced_final_domain: String,
+    /// max |ΔG|/|G| over the samples before the earlier first crossing.
+    pub max_diff_before_crossing: f64,
+    /// max |ΔG|/|G| over all samples.
+    pub max_diff: f64,
+    /// rapier: max world angular momentum drift.
+    pub full_max_lw_drift: f64,
+    /// One-line verdict.
+    pub verdict: String,
+}
+
+/// Runs the rapier and the reduced (DOP853 at rtol 1e-12) models from the same state for
+/// `t_end` (default K/ε) and compares them sample by sample.
+pub fn compare_body(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: Option<f64>,
+    samples: usize,
+) -> Result<(Vec<CompareRow>, CompareSummary), Error> {
+    use crate::reduced::{run, Integrator, Liouville, RunOptions};
+    let full = full_body(body, eps, opts, t_end, samples)?;
+    let model = MassModel::new(body)?;
+    let t_end = full.summary.t_end;
+    let liouville = Liouville::new(&model, eps)?;
+    let red = run(
+        &liouville,
+        &initial_g(body),
+        &RunOptions {
+            t_end,
+            samples: Some(samples),
+            stop_at_first_crossing: false,
+            integrator: Integrator::Dop853 {
+                rtol: crate::reduced::DOP853_DEFAULT_RTOL,
+                atol: crate::reduced::DOP853_DEFAULT_ATOL,
+            },
+        },
+    )?;
+    let rows: Vec<CompareRow> = full
+        .run
+        .rows
+        .iter()
+        .zip(&red.rows)
+        .map(|(a, b)| {
+            let d = ((a.g1 - b.g1).powi(2) + (a.g2 - b.g2).powi(2) + (a.g3 - b.g3).powi(2)).sqrt();
+            CompareRow {
+                t: b.t,
+                tau: b.tau,
+                full_g1: a.g1,
+                full_g2: a.g2,
+                full_g3: a.g3,
+                reduced_g1: b.g1,
+                reduced_g2: b.g2,
+                reduced_g3: b.g3,
+                diff: d / b.g_norm,
+                full_domain: a.domain,
+                reduced_domain: b.domain,
+            }
+        })
+        .collect();
+    let (ff, rf) = (full.run.transitions.first(), red.first_crossing());
+    let t_cross = [ff.map(|x| x.t), rf.map(|x| x.t)]
+        .into_iter()
+        .flatten()
+        .fold(f64::INFINITY, f64::min);
+    let max_before = rows
+        .iter()
+        .filter(|r| r.t < t_cross)
+        .map(|r| r.diff)
+        .fold(0.0, f64::max);
+    let max_diff = rows.iter().map(|r| r.diff).fold(0.0, f64::max);
+    let same_first = ff.map(|x| x.to) == rf.map(|x| x.to);
+    let same_final = full.run.end_domain == red.end_domain;
+    let verdict = format!(
+        "{}: first crossing {} ({} / {}), final domain {} ({} / {}), max |ΔG|/|G| before the crossing {:.2e}, world drift {:.2e}",
+        if same_first && same_final { "AGREE" } else { "DISAGREE" },
+        if same_first { "same" } else { "differs" },
+        ff.map_or("none".to_owned(), |x| format!("τ = {:.6} → {}", x.tau, x.to)),
+        rf.map_or("none".to_owned(), |x| format!("τ = {:.6} → {}", x.tau, x.to)),
+        if same_final { "same" } else { "differs" },
+        full.run.end_domain,
+        red.end_domain,
+        max_before,
+        full.summary.max_lw_drift
+    );
+    let summary = CompareSummary {
+        body: body.name.clone(),
+        epsilon: eps,
+        dt: opts.dt,
+        t_end,
+        tau_star_predicted: full.summary.tau_star_predicted,
+        full_tau_first_crossing: ff.map(|x| x.tau),
+        full_first_into: ff.map(|x| x.to.to_string()),
+        reduced_tau_first_crossing: rf.map(|x| x.tau),
+        reduced_first_into: rf.map(|x| x.to.to_string()),
+        full_final_domain: full.run.end_domain.to_string(),
+        reduced_final_domain: red.end_domain.to_string(),
+        max_diff_before_crossing: max_before,
+        max_diff,
+        full_max_lw_drift: full.summary.max_lw_drift,
+        verdict,
+    };
+    Ok((rows, summary))
+}

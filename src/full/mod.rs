@@ -664,7 +664,7 @@ impl FullModel {
     }
 
     /// Runs to t_end, observing every step and keeping `samples` + 1 rows at t_end·i/samples
-    /// (rounded to whole steps).
+    /// (the step is shortened so that every sample time is a step end).
     pub fn run(&mut self, t_end: f64, samples: usize) -> Result<FullRun, FullError> {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(FullError::BadOption {
@@ -672,8 +672,11 @@ impl FullModel {
                 value: t_end,
             });
         }
-        let n_steps = (t_end / self.opts.dt).round().max(1.0) as usize;
-        let every = (n_steps / samples.max(1)).max(1);
+        // A whole number of steps per sample interval (the step shortened to fit), so that the
+        // rows fall at t_end·i/samples like the reduced model's.
+        let samples = samples.max(1);
+        let every = (t_end / (samples as f64 * self.opts.dt)).ceil().max(1.0) as usize;
+        let n_steps = every * samples;
         let (lw0, e0, qb0) = self.totals();
         let g0 = self.principal_g(&lw0, &qb0)?;
         let fr0 = self.frozen(0.0)?;
@@ -760,7 +763,7 @@ impl FullModel {
             };
             rec.end_step(t_prev, t1, &ga, &frozen, &mut interp);
             g_prev = ga;
-            if step % every == 0 || step == n_steps {
+            if step % every == 0 {
                 let fr = self.frozen(self.eps * t1)?;
                 rows.push(row(self, &lw, e, &gp, &fr));
             }
