@@ -84,6 +84,11 @@ enum Command {
         /// Gyroscopic term: rapier's own (first order) or a symmetric splitting around each step.
         #[arg(long, value_enum, default_value_t = overturn::full::Gyro::Rapier)]
         gyro: overturn::full::Gyro,
+        /// Instead of one run: runs at dt, dt/2, dt/4 and writes DIR/<body>_dt_study.csv with the
+        /// observed orders and Richardson-extrapolated values (world L drift, kinetic energy,
+        /// action and G at t_end).
+        #[arg(long)]
+        dt_study: bool,
         /// End time (default: K/ε, the whole horizon).
         #[arg(long)]
         t_end: Option<f64>,
@@ -268,6 +273,7 @@ fn run(cli: &Cli) -> Result<()> {
             dt,
             substeps,
             gyro,
+            dt_study,
             t_end,
             samples,
             out,
@@ -286,6 +292,27 @@ fn run(cli: &Cli) -> Result<()> {
                 gyro: *gyro,
                 ..overturn::full::FullOptions::default()
             };
+            if *dt_study {
+                let t = t_end.unwrap_or(b.spec.experiment.horizon / eps);
+                let rows = overturn::experiment::dt_study(&b, eps, opts, t)
+                    .with_context(|| format!("{}", body.display()))?;
+                let p = out.join(format!("{}_dt_study.csv", b.name));
+                write_csv(&p, &rows)?;
+                if !cli.quiet {
+                    println!(
+                        "dt study of {} at dt = {dt}, {dt}/2, {dt}/4 over t ∈ [0, {t}]:",
+                        b.name
+                    );
+                    for r in &rows {
+                        println!(
+                            "  {:<24} {:>14.7e} {:>14.7e} {:>14.7e}   order {:>5.2}   Richardson {:.9e}",
+                            r.quantity, r.at_dt, r.at_dt_2, r.at_dt_4, r.observed_order, r.richardson
+                        );
+                    }
+                    println!("wrote {}", p.display());
+                }
+                return Ok(());
+            }
             let r = overturn::experiment::full_body(&b, eps, opts, *t_end, *samples)
                 .with_context(|| format!("{}", body.display()))?;
             let p1 = out.join(format!("{}_full.csv", b.name));

@@ -615,3 +615,77 @@ pub fn compare_body(
     };
     Ok((rows, summary))
 }
+
+/// One quantity of a dt study.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DtStudyRow {
+    /// The quantity.
+    pub quantity: &'static str,
+    /// At dt.
+    pub at_dt: f64,
+    /// At dt/2.
+    pub at_dt_2: f64,
+    /// At dt/4.
+    pub at_dt_4: f64,
+    /// Observed order p = log₂((q₁ − q₂)/(q₂ − q₃)) for a converging value, or log₂(q₁/q₂)
+    /// for a drift (which tends to 0).
+    pub observed_order: f64,
+    /// Richardson-extrapolated value q₃ + (q₃ − q₂)/(2ᵖ − 1) (0 for a drift, by definition).
+    pub richardson: f64,
+}
+
+/// Runs the rapier model at dt, dt/2, dt/4 for `t_end` and reports, for the world angular
+/// momentum drift, the kinetic energy, the action and G at t_end, the observed order and the
+/// Richardson-extrapolated value.
+pub fn dt_study(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: f64,
+) -> Result<Vec<DtStudyRow>, Error> {
+    let mut finals = Vec::with_capacity(3);
+    for k in 0..3 {
+        let o = crate::full::FullOptions {
+            dt: opts.dt / f64::from(1u32 << k),
+            ..opts
+        };
+        let r = full_body(body, eps, o, Some(t_end), 1)?;
+        let last = *r
+            .run
+            .rows
+            .last()
+            .ok_or(Error::Full(crate::full::FullError::NotFinite { t: t_end }))?;
+        finals.push((r.run.max_lw_drift, last));
+    }
+    let converging = |q: &'static str, v: [f64; 3]| {
+        let p = ((v[0] - v[1]) / (v[1] - v[2])).abs().log2();
+        let rich = v[2] + (v[2] - v[1]) / (2f64.powf(p) - 1.0);
+        DtStudyRow {
+            quantity: q,
+            at_dt: v[0],
+            at_dt_2: v[1],
+            at_dt_4: v[2],
+            observed_order: p,
+            richardson: rich,
+        }
+    };
+    let pick = |f: &dyn Fn(&crate::full::FullRow) -> f64| {
+        [f(&finals[0].1), f(&finals[1].1), f(&finals[2].1)]
+    };
+    let d = [finals[0].0, finals[1].0, finals[2].0];
+    Ok(vec![
+        DtStudyRow {
+            quantity: "max_world_L_drift",
+            at_dt: d[0],
+            at_dt_2: d[1],
+            at_dt_4: d[2],
+            observed_order: (d[1] / d[2]).log2(),
+            richardson: 0.0,
+        },
+        converging("kinetic_energy_at_t_end", pick(&|r| r.kinetic)),
+        converging("action_at_t_end", pick(&|r| r.action)),
+        converging("g1_at_t_end", pick(&|r| r.g1)),
+        converging("g2_at_t_end", pick(&|r| r.g2)),
+        converging("g3_at_t_end", pick(&|r| r.g3)),
+    ])
+}

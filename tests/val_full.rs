@@ -83,9 +83,9 @@ fn val_rigid_body_with_split_gyroscopic_term() {
 
 /// Full vs reduced over T = 20 (≈ 3 rotation periods) at the default dt = 1e-3: rapier's
 /// first-order error (2.2e-5 on the rigid body above) plus the motors' lag. Measured 1.7e-5
-/// (symmetric), 2.3e-5 (rotor_case1), 4.2e-4 (turning: ε = 5e-3 and a ball on a 3-D curve;
-/// 9.7e-5 at dt = 5e-4 and 3.8e-5 at 2.5e-4, i.e. it converges); the bound allows 2.4× the
-/// largest.
+/// (symmetric), 6.4e-6 (rotor_case1), 4.5e-4 (turning: ε = 5e-3 and a ball on a 3-D curve;
+/// it shrinks with dt: 9.7e-5 at 5e-4 and 3.8e-5 at 2.5e-4 with the earlier rotor gain); the
+/// bound allows 2.2× the largest.
 const FULL_VS_REDUCED_G: f64 = 1e-3;
 
 #[test]
@@ -210,4 +210,59 @@ fn long_full_vs_reduced_on_the_symmetric_body_over_1000_time_units() {
         f.max_lw_drift
     );
     assert!(worst <= LONG_G_AGREEMENT, "max |ΔG| = {worst:e}");
+}
+
+/// Richardson extrapolation of the dt study (dt, dt/2, dt/4) removes rapier's first-order
+/// error: on the symmetric body over T = 20 the extrapolated G matches the reduced model's
+/// (DOP853, rtol 1e-12) far better than any single run (measured over T = 50: 1e-7 against
+/// 1e-4 at dt = 1e-3); the bound is 1e-5 of |G|.
+const RICHARDSON_G: f64 = 1e-5;
+
+/// The observed order of rapier's world-L drift is 1 (measured 1.00): within 0.2.
+const ORDER_TOL: f64 = 0.2;
+
+#[test]
+fn cross_richardson_extrapolated_rapier_matches_the_reduced_model() {
+    let body = common::shipped("symmetric.toml");
+    let eps = body.spec.experiment.epsilon;
+    let t_end = 20.0;
+    let rows = overturn::experiment::dt_study(&body, eps, FullOptions::default(), t_end).unwrap();
+    let get = |q: &str| rows.iter().find(|r| r.quantity == q).unwrap().clone();
+    let drift = get("max_world_L_drift");
+    assert!(
+        (drift.observed_order - 1.0).abs() <= ORDER_TOL,
+        "order {}",
+        drift.observed_order
+    );
+    let model = MassModel::new(&body).unwrap();
+    let lv = Liouville::new(&model, eps).unwrap();
+    let r = run(
+        &lv,
+        &initial_g(&body),
+        &RunOptions {
+            t_end,
+            samples: Some(1),
+            stop_at_first_crossing: false,
+            integrator: Integrator::Dop853 {
+                rtol: 1e-12,
+                atol: 1e-12,
+            },
+        },
+    )
+    .unwrap();
+    let end = r.rows.last().unwrap();
+    let (g1, g2, g3) = (get("g1_at_t_end"), get("g2_at_t_end"), get("g3_at_t_end"));
+    let rich = ((g1.richardson - end.g1).powi(2)
+        + (g2.richardson - end.g2).powi(2)
+        + (g3.richardson - end.g3).powi(2))
+    .sqrt();
+    let single =
+        ((g1.at_dt - end.g1).powi(2) + (g2.at_dt - end.g2).powi(2) + (g3.at_dt - end.g3).powi(2))
+            .sqrt();
+    eprintln!("T = 20: |G_rapier(dt) − G_reduced| = {single:.2e}, Richardson {rich:.2e}; drift order {:.3}", drift.observed_order);
+    assert!(rich <= RICHARDSON_G, "Richardson G off by {rich:e}");
+    assert!(
+        rich < 0.1 * single,
+        "extrapolation does not help: {rich:e} vs {single:e}"
+    );
 }

@@ -96,7 +96,9 @@ pub struct FullOptions {
     pub motor_stiffness: f64,
     /// Damping of the linear position motors.
     pub motor_damping: f64,
-    /// Gain of the rotors' velocity motors.
+    /// Gain of the rotors' velocity motors: at 1e3 the spin rate lagged its target by 1.1%
+    /// (rotor_case1), which made G differ from the reduced model by 3e-4 over 50 time units; 1e5
+    /// gave 1.1e-4 and 1e7 1.3e-6 of the rate.
     pub rotor_gain: f64,
     /// How the gyroscopic term is integrated.
     pub gyro: Gyro,
@@ -133,7 +135,7 @@ impl Default for FullOptions {
             substeps: DEFAULT_SUBSTEPS,
             motor_stiffness: 1e6,
             motor_damping: 1e3,
-            rotor_gain: 1e3,
+            rotor_gain: 1e6,
             gyro: Gyro::Rapier,
         }
     }
