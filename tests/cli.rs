@@ -460,6 +460,26 @@ fn full_runs_a_short_horizon_and_refuses_the_abstract_kind() {
 }
 
 #[test]
+fn full_rejects_bad_flags() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml");
+    for (args, fragment) in [
+        (vec!["--dt", "1e-300"], "steps (t_end/dt)"),
+        (vec!["--dt", "1"], "dt = 1e0 exceeds"),
+        (vec!["--substeps", "100000"], "substeps = 1e5 exceeds"),
+        (vec!["--t-end=-1"], "t_end = -1"),
+        (vec!["--eps", "3"], "--eps 3"),
+    ] {
+        let o = bin().arg("full").arg(&path).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(fragment),
+            "{args:?}: {fragment:?} not in {err}"
+        );
+    }
+}
+
+#[test]
 fn compare_writes_both_trajectories_and_a_verdict() {
     let out = tempfile::tempdir().unwrap();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case1.toml");

@@ -73,6 +73,16 @@ pub enum FullError {
         /// Its value.
         value: f64,
     },
+    /// An option above its limit.
+    #[error("{what} = {value:e} exceeds its limit {max:e}")]
+    OutOfRange {
+        /// Option name.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// The limit.
+        max: f64,
+    },
     /// The start lies on a separatrix.
     #[error("initial point lies on a separatrix")]
     OnSeparatrix,
@@ -124,6 +134,16 @@ pub enum Gyro {
 
 /// Default time step.
 pub const DEFAULT_DT: f64 = 1e-3;
+
+/// Largest number of rapier substeps per step accepted.
+pub const MAX_SUBSTEPS: usize = 1024;
+
+/// Largest number of steps of one run (10¹⁰ steps take days): a guard against a step so small
+/// that the count would overflow.
+pub const MAX_STEPS: f64 = 1e10;
+
+/// Largest time step accepted, in units of the fastest rotation time C/|G|.
+pub const MAX_DT_FRACTION: f64 = 0.05;
 /// Default substeps: the prototype measured a tenfold lower energy error at 16 than at 4 for
 /// impulse joints, at 25% lower speed.
 pub const DEFAULT_SUBSTEPS: usize = 16;
@@ -324,14 +344,23 @@ impl FullModel {
                 return Err(FullError::BadOption { what, value });
             }
         }
-        if opts.substeps == 0 {
-            return Err(FullError::BadOption {
+        if opts.substeps == 0 || opts.substeps > MAX_SUBSTEPS {
+            return Err(FullError::OutOfRange {
                 what: "substeps",
-                value: 0.0,
+                value: opts.substeps as f64,
+                max: MAX_SUBSTEPS as f64,
             });
         }
         let geometry = MultibodyGeometry::new(body)?;
         let s0 = geometry.sample(0.0)?;
+        let max_dt = MAX_DT_FRACTION * s0.moments.c / g0.norm();
+        if opts.dt > max_dt {
+            return Err(FullError::OutOfRange {
+                what: "dt",
+                value: opts.dt,
+                max: max_dt,
+            });
+        }
         let fr = s0.frame.ok_or(FullError::AbstractBody)?;
         // World = principal frame at t = 0: base attitude Q = Rᵀ; system COM at the origin.
         let q = fr.axes.transpose();
@@ -677,7 +706,15 @@ impl FullModel {
         // A whole number of steps per sample interval (the step shortened to fit), so that the
         // rows fall at t_end·i/samples like the reduced model's.
         let samples = samples.max(1);
-        let every = (t_end / (samples as f64 * self.opts.dt)).ceil().max(1.0) as usize;
+        let every = (t_end / (samples as f64 * self.opts.dt)).ceil().max(1.0);
+        if every * samples as f64 > MAX_STEPS {
+            return Err(FullError::OutOfRange {
+                what: "steps (t_end/dt)",
+                value: every * samples as f64,
+                max: MAX_STEPS,
+            });
+        }
+        let every = every as usize;
         let n_steps = every * samples;
         let (lw0, e0, qb0) = self.totals();
         let g0 = self.principal_g(&lw0, &qb0)?;
