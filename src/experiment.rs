@@ -435,13 +435,13 @@ pub fn full_body(
     let prediction = predict(&model, &g0)?;
     let t_end = t_end.unwrap_or(model.horizon() / eps);
     let clock = std::time::Instant::now();
-    let mut full = crate::full::FullModel::new(body, eps, &g0, opts)?;
+    let full = crate::full::FullModel::new(body, eps, &g0, opts)?;
     let run = full.run(t_end, samples)?;
     let first = run.transitions.first();
     let summary = FullSummary {
         body: body.name.clone(),
         epsilon: eps,
-        dt: opts.dt,
+        dt: run.dt_used,
         substeps: opts.substeps,
         t_end,
         start_domain: run.start.to_string(),
@@ -455,7 +455,7 @@ pub fn full_body(
         max_track_spin: run.max_track_spin,
         steps: run.steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
-        rapier_seconds: full.rapier_seconds(),
+        rapier_seconds: run.rapier_seconds,
     };
     Ok(FullBodyRun { run, summary })
 }
@@ -586,7 +586,7 @@ pub fn compare_body(
     let same_final = full.run.end_domain == red.end_domain;
     let verdict = format!(
         "{}: first crossing {} ({} / {}), final domain {} ({} / {}), max |ΔG|/|G| before the crossing {:.2e}, world drift {:.2e}",
-        if same_first && same_final { "AGREE" } else { "DISAGREE" },
+        if same_first && same_final { "SAME OUTCOME" } else { "DIFFERENT OUTCOME" },
         if same_first { "same" } else { "differs" },
         ff.map_or("none".to_owned(), |x| format!("τ = {:.6} → {}", x.tau, x.to)),
         rf.map_or("none".to_owned(), |x| format!("τ = {:.6} → {}", x.tau, x.to)),
@@ -599,7 +599,7 @@ pub fn compare_body(
     let summary = CompareSummary {
         body: body.name.clone(),
         epsilon: eps,
-        dt: opts.dt,
+        dt: full.summary.dt,
         t_end,
         tau_star_predicted: full.summary.tau_star_predicted,
         full_tau_first_crossing: ff.map(|x| x.tau),
@@ -627,7 +627,7 @@ pub struct DtStudyRow {
     pub at_dt_2: f64,
     /// At dt/4.
     pub at_dt_4: f64,
-    /// Observed order p = log₂((q₁ − q₂)/(q₂ − q₃)) for a converging value, or log₂(q₁/q₂)
+    /// Observed order p = log₂((q₁ − q₂)/(q₂ − q₃)) for a converging value, or log₂(q₂/q₃)
     /// for a drift (which tends to 0).
     pub observed_order: f64,
     /// Richardson-extrapolated value q₃ + (q₃ − q₂)/(2ᵖ − 1) (0 for a drift, by definition).

@@ -463,7 +463,9 @@ fn full_runs_a_short_horizon_and_refuses_the_abstract_kind() {
 fn full_rejects_bad_flags() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml");
     for (args, fragment) in [
-        (vec!["--dt", "1e-300"], "steps (t_end/dt)"),
+        (vec!["--dt", "1e-300"], "rapier substeps"),
+        (vec!["--t-end", "2000"], "t_end = 2e3 exceeds"),
+        (vec!["--substeps", "0"], "substeps = 0 must be"),
         (vec!["--dt", "1"], "dt = 1e0 exceeds"),
         (vec!["--substeps", "100000"], "substeps = 1e5 exceeds"),
         (vec!["--t-end=-1"], "t_end = -1"),
@@ -493,7 +495,7 @@ fn compare_writes_both_trajectories_and_a_verdict() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // Over 5 time units both models stay in D1 and agree closely.
-    assert!(stdout.starts_with("AGREE"), "{stdout}");
+    assert!(stdout.starts_with("SAME OUTCOME"), "{stdout}");
     let text = std::fs::read_to_string(out.path().join("rotor_case1_compare.csv")).unwrap();
     let mut rdr = csv::Reader::from_reader(text.as_bytes());
     let h = rdr.headers().unwrap().clone();

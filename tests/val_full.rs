@@ -31,7 +31,7 @@ fn rigid_error(dt: f64, t_end: f64, gyro: Gyro) -> (f64, f64) {
         gyro,
         ..FullOptions::default()
     };
-    let mut m = FullModel::new(&body, body.spec.experiment.epsilon, &g0, opts).unwrap();
+    let m = FullModel::new(&body, body.spec.experiment.epsilon, &g0, opts).unwrap();
     let r = m.run(t_end, 100).unwrap();
     let worst = r
         .rows
@@ -98,7 +98,7 @@ fn cross_full_and_reduced_from_the_same_state() {
     ] {
         let eps = body.spec.experiment.epsilon;
         let g0 = initial_g(&body);
-        let mut m = FullModel::new(&body, eps, &g0, FullOptions::default()).unwrap();
+        let m = FullModel::new(&body, eps, &g0, FullOptions::default()).unwrap();
         let t_end = 20.0;
         let f = m.run(t_end, 200).unwrap();
         let model = MassModel::new(&body).unwrap();
@@ -166,7 +166,7 @@ fn long_full_vs_reduced_on_the_symmetric_body_over_1000_time_units() {
     let eps = body.spec.experiment.epsilon;
     let g0 = initial_g(&body);
     let t_end = 1000.0;
-    let mut m = FullModel::new(&body, eps, &g0, FullOptions::default()).unwrap();
+    let m = FullModel::new(&body, eps, &g0, FullOptions::default()).unwrap();
     let f = m.run(t_end, 2000).unwrap();
     let model = MassModel::new(&body).unwrap();
     let tau_star = overturn::theory::adiabatic::predict(&model, &g0)

@@ -138,9 +138,9 @@ pub const DEFAULT_DT: f64 = 1e-3;
 /// Largest number of rapier substeps per step accepted.
 pub const MAX_SUBSTEPS: usize = 1024;
 
-/// Largest number of steps of one run (10¹⁰ steps take days): a guard against a step so small
-/// that the count would overflow.
-pub const MAX_STEPS: f64 = 1e10;
+/// Largest number of rapier substeps of one run (steps × substeps; 10¹⁰ take ~3 hours here): a
+/// guard against a run that would not end.
+pub const MAX_SUBSTEP_COUNT: f64 = 1e10;
 
 /// Largest time step accepted, in units of the fastest rotation time C/|G|.
 pub const MAX_DT_FRACTION: f64 = 0.05;
@@ -200,6 +200,8 @@ struct RotorPart {
     joint: ImpulseJointHandle,
     axis: Vector3<f64>,
     spin: crate::body::Profile,
+    /// max |ε φ′| over [0, K] (1 if the rotor never spins): the scale of its tracking error.
+    rate_scale: f64,
 }
 
 /// One observation of the rapier system.
@@ -235,7 +237,7 @@ pub struct FullRow {
     pub kinetic: f64,
     /// Largest tracking error of the point masses' positions (length units).
     pub track_position: f64,
-    /// Largest relative error of the rotors' spin rates.
+    /// Largest error of the rotors' spin rates relative to their largest rate over [0, K].
     pub track_spin: f64,
 }
 
@@ -260,6 +262,10 @@ pub struct FullRun {
     pub max_track_spin: f64,
     /// Steps taken.
     pub steps: usize,
+    /// The step actually used: t_end/steps (≤ the dt asked for, so that samples fall on steps).
+    pub dt_used: f64,
+    /// Wall time spent inside rapier's step, seconds.
+    pub rapier_seconds: f64,
 }
 
 /// The rapier world of one body.
@@ -344,7 +350,13 @@ impl FullModel {
                 return Err(FullError::BadOption { what, value });
             }
         }
-        if opts.substeps == 0 || opts.substeps > MAX_SUBSTEPS {
+        if opts.substeps == 0 {
+            return Err(FullError::BadOption {
+                what: "substeps",
+                value: 0.0,
+            });
+        }
+        if opts.substeps > MAX_SUBSTEPS {
             return Err(FullError::OutOfRange {
                 what: "substeps",
                 value: opts.substeps as f64,
@@ -483,11 +495,16 @@ impl FullModel {
                 .motor_velocity(rate, opts.rotor_gain)
                 .build();
             let jh = impulse_joints.insert(base, h, j, true);
+            let k = body.spec.experiment.horizon;
+            let rate_scale = (0..=256)
+                .map(|i| (r.spin.sample(k * i as f64 / 256.0).d1 * eps).abs())
+                .fold(0.0, f64::max);
             rotors.push(RotorPart {
                 body: h,
                 joint: jh,
                 axis,
                 spin: r.spin.clone(),
+                rate_scale: if rate_scale > 0.0 { rate_scale } else { 1.0 },
             });
         }
         let mut model = Self {
@@ -674,8 +691,7 @@ impl FullModel {
             .map(|r| {
                 let want = r.spin.sample(tau).d1 * self.eps;
                 let got = (n(self.bodies[r.body].angvel()) - wb).dot(&(qb * r.axis));
-                let scale = want.abs().max(f64::MIN_POSITIVE);
-                (got - want).abs() / scale
+                (got - want).abs() / r.rate_scale
             })
             .fold(0.0, f64::max);
         (pos, spin)
@@ -696,7 +712,7 @@ impl FullModel {
 
     /// Runs to t_end, observing every step and keeping `samples` + 1 rows at t_end·i/samples
     /// (the step is shortened so that every sample time is a step end).
-    pub fn run(&mut self, t_end: f64, samples: usize) -> Result<FullRun, FullError> {
+    pub fn run(mut self, t_end: f64, samples: usize) -> Result<FullRun, FullError> {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(FullError::BadOption {
                 what: "t_end",
@@ -707,11 +723,21 @@ impl FullModel {
         // rows fall at t_end·i/samples like the reduced model's.
         let samples = samples.max(1);
         let every = (t_end / (samples as f64 * self.opts.dt)).ceil().max(1.0);
-        if every * samples as f64 > MAX_STEPS {
+        let substeps = every * samples as f64 * self.opts.substeps as f64;
+        if substeps > MAX_SUBSTEP_COUNT {
             return Err(FullError::OutOfRange {
-                what: "steps (t_end/dt)",
-                value: every * samples as f64,
-                max: MAX_STEPS,
+                what: "rapier substeps (t_end/dt × substeps)",
+                value: substeps,
+                max: MAX_SUBSTEP_COUNT,
+            });
+        }
+        // The geometry is validated on [0, K] only.
+        let t_max = self.geometry.horizon() / self.eps;
+        if t_end > t_max * (1.0 + 1e-12) {
+            return Err(FullError::OutOfRange {
+                what: "t_end",
+                value: t_end,
+                max: t_max,
             });
         }
         let every = every as usize;
@@ -733,6 +759,8 @@ impl FullModel {
             max_track_position: 0.0,
             max_track_spin: 0.0,
             steps: 0,
+            dt_used: t_end / n_steps as f64,
+            rapier_seconds: 0.0,
         };
         let row = |model: &Self, lw: &Vector3<f64>, e: f64, gp: &Vector3<f64>, fr: &Frozen| {
             let tr = TrajectoryRow::new(model.t, model.eps * model.t, &[gp.x, gp.y, gp.z], fr);
@@ -756,7 +784,7 @@ impl FullModel {
                 track_spin: ts,
             }
         };
-        rows.push(row(self, &lw0, e0, &g0, &fr0));
+        rows.push(row(&self, &lw0, e0, &g0, &fr0));
         let mut g_prev = g0a;
         for step in 1..=n_steps {
             let t_prev = self.t;
@@ -804,13 +832,14 @@ impl FullModel {
             g_prev = ga;
             if step % every == 0 {
                 let fr = self.frozen(self.eps * t1)?;
-                rows.push(row(self, &lw, e, &gp, &fr));
+                rows.push(row(&self, &lw, e, &gp, &fr));
             }
             run.steps = step;
         }
         run.rows = rows;
         run.transitions = rec.transitions;
         run.end_domain = rec.domain;
+        run.rapier_seconds = self.rapier_seconds;
         Ok(run)
     }
 }
