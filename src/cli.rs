@@ -72,29 +72,13 @@ enum Command {
     Full {
         /// Body file (TOML; not the abstract kind).
         body: PathBuf,
-        /// ε (default: the body file's).
-        #[arg(long)]
-        eps: Option<f64>,
-        /// Time step.
-        #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
-        dt: f64,
-        /// rapier substeps per step.
-        #[arg(long, default_value_t = overturn::full::DEFAULT_SUBSTEPS)]
-        substeps: usize,
-        /// Gyroscopic term: rapier's own (first order) or a symmetric splitting around each step.
-        #[arg(long, value_enum, default_value_t = overturn::full::Gyro::Rapier)]
-        gyro: overturn::full::Gyro,
+        #[command(flatten)]
+        rapier: RapierArgs,
         /// Instead of one run: runs at dt, dt/2, dt/4 and writes DIR/<body>_dt_study.csv with the
         /// observed orders and Richardson-extrapolated values (world L drift, kinetic energy,
         /// action and G at t_end).
         #[arg(long)]
         dt_study: bool,
-        /// End time (default: K/ε, the whole horizon).
-        #[arg(long)]
-        t_end: Option<f64>,
-        /// Number of output samples.
-        #[arg(long, default_value_t = 2000)]
-        samples: usize,
         /// Output directory.
         #[arg(long, default_value = "results/full")]
         out: PathBuf,
@@ -105,21 +89,8 @@ enum Command {
     Compare {
         /// Body file (TOML; not the abstract kind).
         body: PathBuf,
-        /// ε (default: the body file's).
-        #[arg(long)]
-        eps: Option<f64>,
-        /// rapier time step.
-        #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
-        dt: f64,
-        /// rapier substeps per step.
-        #[arg(long, default_value_t = overturn::full::DEFAULT_SUBSTEPS)]
-        substeps: usize,
-        /// End time (default: K/ε).
-        #[arg(long)]
-        t_end: Option<f64>,
-        /// Number of output samples.
-        #[arg(long, default_value_t = 2000)]
-        samples: usize,
+        #[command(flatten)]
+        rapier: RapierArgs,
         /// Output directory.
         #[arg(long, default_value = "results/compare")]
         out: PathBuf,
@@ -151,6 +122,54 @@ enum Command {
         #[arg(long, default_value = "results/overturn")]
         out: PathBuf,
     },
+}
+
+/// Options shared by the commands that run the rapier model.
+#[derive(Debug, clap::Args)]
+struct RapierArgs {
+    /// ε (default: the body file's).
+    #[arg(long)]
+    eps: Option<f64>,
+    /// rapier time step.
+    #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
+    dt: f64,
+    /// rapier substeps per step.
+    #[arg(long, default_value_t = overturn::full::DEFAULT_SUBSTEPS)]
+    substeps: usize,
+    /// Gyroscopic term: rapier's own (first order) or a symmetric splitting around each step.
+    #[arg(long, value_enum, default_value_t = overturn::full::Gyro::Rapier)]
+    gyro: overturn::full::Gyro,
+    /// End time (default: K/ε, the whole horizon).
+    #[arg(long)]
+    t_end: Option<f64>,
+    /// Number of output samples.
+    #[arg(long, default_value_t = 2000)]
+    samples: usize,
+}
+
+impl RapierArgs {
+    /// The body, ε and the rapier options, checked.
+    fn resolve(
+        &self,
+        body: &Path,
+    ) -> Result<(overturn::body::Body, f64, overturn::full::FullOptions)> {
+        let b = overturn::body::load(body)?;
+        let eps = checked_eps(self.eps.unwrap_or(b.spec.experiment.epsilon))?;
+        if self.samples == 0 || self.samples > overturn::reduced::MAX_SAMPLES {
+            bail!(
+                "--samples {}: must lie in [1, {}]",
+                self.samples,
+                overturn::reduced::MAX_SAMPLES
+            );
+        }
+        let opts = overturn::full::FullOptions {
+            dt: self.dt,
+            substeps: self.substeps,
+            gyro: self.gyro,
+            ..overturn::full::FullOptions::default()
+        };
+        Ok((b, eps, opts))
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -269,29 +288,12 @@ fn run(cli: &Cli) -> Result<()> {
         }
         Command::Full {
             body,
-            eps,
-            dt,
-            substeps,
-            gyro,
+            rapier,
             dt_study,
-            t_end,
-            samples,
             out,
         } => {
-            let b = overturn::body::load(body)?;
-            let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
-            if *samples == 0 || *samples > overturn::reduced::MAX_SAMPLES {
-                bail!(
-                    "--samples {samples}: must lie in [1, {}]",
-                    overturn::reduced::MAX_SAMPLES
-                );
-            }
-            let opts = overturn::full::FullOptions {
-                dt: *dt,
-                substeps: *substeps,
-                gyro: *gyro,
-                ..overturn::full::FullOptions::default()
-            };
+            let (b, eps, opts) = rapier.resolve(body)?;
+            let (t_end, samples, dt) = (&rapier.t_end, &rapier.samples, &rapier.dt);
             if *dt_study {
                 let t = t_end.unwrap_or(b.spec.experiment.horizon / eps);
                 let rows = overturn::experiment::dt_study(&b, eps, opts, t)
@@ -348,28 +350,9 @@ fn run(cli: &Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Compare {
-            body,
-            eps,
-            dt,
-            substeps,
-            t_end,
-            samples,
-            out,
-        } => {
-            let b = overturn::body::load(body)?;
-            let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
-            if *samples == 0 || *samples > overturn::reduced::MAX_SAMPLES {
-                bail!(
-                    "--samples {samples}: must lie in [1, {}]",
-                    overturn::reduced::MAX_SAMPLES
-                );
-            }
-            let opts = overturn::full::FullOptions {
-                dt: *dt,
-                substeps: *substeps,
-                ..overturn::full::FullOptions::default()
-            };
+        Command::Compare { body, rapier, out } => {
+            let (b, eps, opts) = rapier.resolve(body)?;
+            let (t_end, samples) = (&rapier.t_end, &rapier.samples);
             let (rows, summary) =
                 overturn::experiment::compare_body(&b, eps, opts, *t_end, *samples)
                     .with_context(|| format!("{}", body.display()))?;
