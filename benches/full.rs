@@ -5,23 +5,39 @@
 
 use overturn::body::load;
 use overturn::experiment::full_body;
-use overturn::full::FullOptions;
+use overturn::full::{FullOptions, Gyro, Joints};
 use std::path::Path;
 
-/// Simulated time per measurement (10⁵ steps at dt = 1e-3).
+/// Simulated time per measurement (4·10⁵ steps at the default dt = 2.5e-4).
 const T: f64 = 100.0;
 
 fn main() {
-    println!("| body | steps/s | wall for 1000 time units | share outside rapier's step |");
-    println!("|---|---|---|---|");
-    for name in ["symmetric", "rotor_case1", "rotor_case2_even"] {
+    println!(
+        "| body | joints | steps/s | wall for 1000 time units | share outside rapier's step |"
+    );
+    println!("|---|---|---|---|---|");
+    let variants = [
+        (Joints::Impulse, Gyro::Strang),
+        (Joints::MultibodyMotor, Gyro::Rapier),
+        (Joints::MultibodyKinematic, Gyro::Rapier),
+    ];
+    let runs = ["symmetric", "rotor_case1", "rotor_case2_even"]
+        .into_iter()
+        .map(|b| (b, variants[0]))
+        .chain(variants[1..].iter().map(|v| ("symmetric", *v)));
+    for (name, (joints, gyro)) in runs {
         let body = load(&Path::new("bodies").join(format!("{name}.toml"))).expect("body");
         let eps = body.spec.experiment.epsilon;
-        let r = full_body(&body, eps, FullOptions::default(), Some(T), 10).expect("run");
+        let opts = FullOptions {
+            joints,
+            gyro,
+            ..FullOptions::default()
+        };
+        let r = full_body(&body, eps, opts, Some(T), 10).expect("run");
         let s = &r.summary;
         let rate = s.steps as f64 / s.wall_seconds;
         println!(
-            "| {name} | {rate:.3e} | {:.1} s | {:.1}% |",
+            "| {name} | {joints:?} | {rate:.3e} | {:.1} s | {:.1}% |",
             s.wall_seconds * 1000.0 / T,
             100.0 * (s.wall_seconds - s.rapier_seconds) / s.wall_seconds
         );

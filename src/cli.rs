@@ -91,6 +91,10 @@ enum Command {
         body: PathBuf,
         #[command(flatten)]
         rapier: RapierArgs,
+        /// Also run rapier at dt/2 and dt/4 (in parallel) and compare the Richardson-extrapolated
+        /// G, (8 G(dt/4) − 6 G(dt/2) + G(dt))/3, which removes rapier's first-order error.
+        #[arg(long)]
+        richardson: bool,
         /// Output directory.
         #[arg(long, default_value = "results/compare")]
         out: PathBuf,
@@ -136,9 +140,19 @@ struct RapierArgs {
     /// rapier substeps per step.
     #[arg(long, default_value_t = overturn::full::DEFAULT_SUBSTEPS)]
     substeps: usize,
-    /// Gyroscopic term: rapier's own (first order) or a symmetric splitting around each step.
-    #[arg(long, value_enum, default_value_t = overturn::full::Gyro::Rapier)]
-    gyro: overturn::full::Gyro,
+    /// Gyroscopic term: rapier's own (first order) or a symmetric splitting around each step
+    /// (default: strang with impulse joints; multibody joints need rapier's).
+    #[arg(long, value_enum)]
+    gyro: Option<overturn::full::Gyro>,
+    /// How the parts are joined to the base.
+    #[arg(long, value_enum, default_value_t = overturn::full::Joints::Impulse)]
+    joints: overturn::full::Joints,
+    /// Stiffness of the point masses' position motors (per unit mass).
+    #[arg(long, default_value_t = overturn::full::FullOptions::default().motor_stiffness)]
+    motor_stiffness: f64,
+    /// Damping of the point masses' position motors (per unit mass).
+    #[arg(long, default_value_t = overturn::full::FullOptions::default().motor_damping)]
+    motor_damping: f64,
     /// End time (default: K/ε, the whole horizon).
     #[arg(long)]
     t_end: Option<f64>,
@@ -165,7 +179,13 @@ impl RapierArgs {
         let opts = overturn::full::FullOptions {
             dt: self.dt,
             substeps: self.substeps,
-            gyro: self.gyro,
+            gyro: self.gyro.unwrap_or(match self.joints {
+                overturn::full::Joints::Impulse => overturn::full::Gyro::Strang,
+                _ => overturn::full::Gyro::Rapier,
+            }),
+            joints: self.joints,
+            motor_stiffness: self.motor_stiffness,
+            motor_damping: self.motor_damping,
             ..overturn::full::FullOptions::default()
         };
         Ok((b, eps, opts))
@@ -350,11 +370,16 @@ fn run(cli: &Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Compare { body, rapier, out } => {
+        Command::Compare {
+            body,
+            rapier,
+            richardson,
+            out,
+        } => {
             let (b, eps, opts) = rapier.resolve(body)?;
             let (t_end, samples) = (&rapier.t_end, &rapier.samples);
             let (rows, summary) =
-                overturn::experiment::compare_body(&b, eps, opts, *t_end, *samples)
+                overturn::experiment::compare_body(&b, eps, opts, *t_end, *samples, *richardson)
                     .with_context(|| format!("{}", body.display()))?;
             let p1 = out.join(format!("{}_compare.csv", b.name));
             let p2 = out.join(format!("{}_compare_summary.csv", b.name));

@@ -485,6 +485,14 @@ pub struct CompareRow {
     pub full_domain: u8,
     /// reduced domain.
     pub reduced_domain: u8,
+    /// Richardson-extrapolated rapier G1 from dt, dt/2, dt/4 (with `--richardson`).
+    pub richardson_g1: Option<f64>,
+    /// Richardson G2.
+    pub richardson_g2: Option<f64>,
+    /// Richardson G3.
+    pub richardson_g3: Option<f64>,
+    /// |G_richardson − G_reduced|/|G|.
+    pub richardson_diff: Option<f64>,
 }
 
 /// Summary of a comparison.
@@ -518,23 +526,72 @@ pub struct CompareSummary {
     pub max_diff: f64,
     /// rapier: max world angular momentum drift.
     pub full_max_lw_drift: f64,
+    /// max |G_richardson − G_reduced|/|G| before the earlier first crossing (with
+    /// `--richardson`).
+    pub richardson_max_diff_before_crossing: Option<f64>,
     /// One-line verdict.
     pub verdict: String,
 }
 
 /// Runs the rapier and the reduced (DOP853 at rtol 1e-12) models from the same state for
-/// `t_end` (default K/ε) and compares them sample by sample.
+/// `t_end` (default K/ε) and compares them sample by sample. With `richardson`, rapier also runs
+/// at dt/2 and dt/4 (in parallel) and the extrapolated G is compared too; the crossings and
+/// domains reported are those of the run at dt.
 pub fn compare_body(
     body: &Body,
     eps: f64,
     opts: crate::full::FullOptions,
     t_end: Option<f64>,
     samples: usize,
+    richardson: bool,
 ) -> Result<(Vec<CompareRow>, CompareSummary), Error> {
     use crate::reduced::{run, Integrator, Liouville, RunOptions};
-    let full = full_body(body, eps, opts, t_end, samples)?;
     let model = MassModel::new(body)?;
-    let t_end = full.summary.t_end;
+    let t_end = t_end.unwrap_or(model.horizon() / eps);
+    // The step actually used, so that the finer runs take exactly 2 and 4 times its steps.
+    let every = crate::full::steps_per_sample(t_end, samples, opts.dt);
+    let dt_used = t_end / (every * samples.max(1)) as f64;
+    let levels: &[f64] = if richardson { &[1.0, 2.0, 4.0] } else { &[1.0] };
+    let mut runs = std::thread::scope(|scope| {
+        let handles: Vec<_> = levels
+            .iter()
+            .map(|k| {
+                let o = crate::full::FullOptions {
+                    dt: dt_used / k,
+                    ..opts
+                };
+                scope.spawn(move || full_body(body, eps, o, Some(t_end), samples))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or(Err(Error::Full(crate::full::FullError::Incompatible(
+                        "a rapier run panicked",
+                    ))))
+            })
+            .collect::<Result<Vec<_>, Error>>()
+    })?;
+    // Richardson for a first-order error G(h) = G* + a h + b h² + …: (8 G(h/4) − 6 G(h/2) + G(h))/3.
+    let rich: Option<Vec<[f64; 3]>> = (runs.len() == 3).then(|| {
+        (0..runs[0].run.rows.len())
+            .map(|i| {
+                let (a, b, c) = (
+                    &runs[0].run.rows[i],
+                    &runs[1].run.rows[i],
+                    &runs[2].run.rows[i],
+                );
+                let r = |x: f64, y: f64, z: f64| (8.0 * z - 6.0 * y + x) / 3.0;
+                [
+                    r(a.g1, b.g1, c.g1),
+                    r(a.g2, b.g2, c.g2),
+                    r(a.g3, b.g3, c.g3),
+                ]
+            })
+            .collect()
+    });
+    let full = runs.swap_remove(0);
     let liouville = Liouville::new(&model, eps)?;
     let red = run(
         &liouville,
@@ -554,9 +611,18 @@ pub fn compare_body(
         .rows
         .iter()
         .zip(&red.rows)
-        .map(|(a, b)| {
+        .enumerate()
+        .map(|(i, (a, b))| {
             let d = ((a.g1 - b.g1).powi(2) + (a.g2 - b.g2).powi(2) + (a.g3 - b.g3).powi(2)).sqrt();
+            let rg = rich.as_ref().map(|r| r[i]);
             CompareRow {
+                richardson_g1: rg.map(|g| g[0]),
+                richardson_g2: rg.map(|g| g[1]),
+                richardson_g3: rg.map(|g| g[2]),
+                richardson_diff: rg.map(|g| {
+                    ((g[0] - b.g1).powi(2) + (g[1] - b.g2).powi(2) + (g[2] - b.g3).powi(2)).sqrt()
+                        / b.g_norm
+                }),
                 t: b.t,
                 tau: b.tau,
                 full_g1: a.g1,
@@ -582,10 +648,16 @@ pub fn compare_body(
         .map(|r| r.diff)
         .fold(0.0, f64::max);
     let max_diff = rows.iter().map(|r| r.diff).fold(0.0, f64::max);
+    let rich_before = rich.as_ref().map(|_| {
+        rows.iter()
+            .filter(|r| r.t < t_cross)
+            .filter_map(|r| r.richardson_diff)
+            .fold(0.0, f64::max)
+    });
     let same_first = ff.map(|x| x.to) == rf.map(|x| x.to);
     let same_final = full.run.end_domain == red.end_domain;
     let verdict = format!(
-        "{}: first crossing {} ({} / {}), final domain {} ({} / {}), max |ΔG|/|G| before the crossing {:.2e}, world drift {:.2e}",
+        "{}: first crossing {} ({} / {}), final domain {} ({} / {}), max |ΔG|/|G| before the crossing {:.2e}{}, world drift {:.2e}",
         if same_first && same_final { "SAME OUTCOME" } else { "DIFFERENT OUTCOME" },
         if same_first { "same" } else { "differs" },
         ff.map_or("none".to_owned(), |x| format!("τ = {:.6} → {}", x.tau, x.to)),
@@ -594,6 +666,7 @@ pub fn compare_body(
         full.run.end_domain,
         red.end_domain,
         max_before,
+        rich_before.map_or(String::new(), |r| format!(" (Richardson from dt, dt/2, dt/4: {r:.2e})")),
         full.summary.max_lw_drift
     );
     let summary = CompareSummary {
@@ -611,6 +684,7 @@ pub fn compare_body(
         max_diff_before_crossing: max_before,
         max_diff,
         full_max_lw_drift: full.summary.max_lw_drift,
+        richardson_max_diff_before_crossing: rich_before,
         verdict,
     };
     Ok((rows, summary))

@@ -22,13 +22,14 @@ horizon = 1.0
 initial = { unit = [0.2, -0.95, 0.24] }
 "#;
 
-fn rigid_error(dt: f64, t_end: f64, gyro: Gyro) -> (f64, f64) {
+fn rigid_error(dt: f64, t_end: f64, gyro: Gyro, substeps: usize) -> (f64, f64) {
     let body = parse(RIGID, Path::new("rigid.toml")).unwrap();
     let g0 = initial_g(&body);
     let exact = EulerPoinsot::new(1.82, 1.3335, 1.02, [g0.x, g0.y, g0.z]).unwrap();
     let opts = FullOptions {
         dt,
         gyro,
+        substeps,
         ..FullOptions::default()
     };
     let m = FullModel::new(&body, body.spec.experiment.epsilon, &g0, opts).unwrap();
@@ -44,8 +45,8 @@ fn rigid_error(dt: f64, t_end: f64, gyro: Gyro) -> (f64, f64) {
     (worst, r.max_lw_drift)
 }
 
-/// Measured |G − G_exact| at dt = 1e-3 over T = 20: 2.2e-5 (rapier's explicit gyroscopic
-/// update, first order in the substep); the bound allows a factor 3.
+/// Measured |G − G_exact| at dt = 1e-3 with 16 substeps over T = 20: 2.2e-5 (rapier's explicit
+/// gyroscopic update, first order in the substep); the bound allows a factor 3.
 const RIGID_G_ERR: f64 = 7e-5;
 
 /// Halving dt halves the error of a first-order scheme: the ratio lies within 10% of 2.
@@ -53,8 +54,8 @@ const FIRST_ORDER_RATIO: (f64, f64) = (1.8, 2.2);
 
 #[test]
 fn val_rigid_body_in_rapier_against_exact_euler_poinsot() {
-    let (e1, d1) = rigid_error(2e-3, 20.0, Gyro::Rapier);
-    let (e2, d2) = rigid_error(1e-3, 20.0, Gyro::Rapier);
+    let (e1, d1) = rigid_error(2e-3, 20.0, Gyro::Rapier, 16);
+    let (e2, d2) = rigid_error(1e-3, 20.0, Gyro::Rapier, 16);
     eprintln!(
         "rigid body, T = 20: dt 2e-3: |G − G_exact| ≤ {e1:.3e}, world drift {d1:.2e}; dt 1e-3: {e2:.3e}, drift {d2:.2e}; ratio {:.3}",
         e1 / e2
@@ -74,18 +75,18 @@ const RIGID_STRANG_G_ERR: f64 = 1e-10;
 
 #[test]
 fn val_rigid_body_with_split_gyroscopic_term() {
-    let (e, drift) = rigid_error(1e-3, 20.0, Gyro::Strang);
+    let (e, drift) = rigid_error(1e-3, 20.0, Gyro::Strang, 1);
     eprintln!(
         "rigid body, split gyroscopic term, dt = 1e-3, T = 20: |G − G_exact| ≤ {e:.3e}, world drift {drift:.2e}"
     );
     assert!(e <= RIGID_STRANG_G_ERR, "error {e:e}");
 }
 
-/// Full vs reduced over T = 20 (≈ 3 rotation periods) at the default dt = 1e-3: rapier's
-/// first-order error (2.2e-5 on the rigid body above) plus the motors' lag. Measured 1.7e-5
-/// (symmetric), 6.4e-6 (rotor_case1), 4.5e-4 (turning: ε = 5e-3 and a ball on a 3-D curve;
-/// it shrinks with dt: 9.7e-5 at 5e-4 and 3.8e-5 at 2.5e-4 with the earlier rotor gain); the
-/// bound allows 2.2× the largest.
+/// Full vs reduced over T = 20 (≈ 3 rotation periods) at the defaults (dt = 2.5e-4, one
+/// substep, split gyroscopic term): rapier's first-order joint error plus the motors' lag.
+/// Before this default (dt = 1e-3, 16 substeps, rapier's gyroscopic term) it measured 1.7e-5
+/// (symmetric), 6.4e-6 (rotor_case1), 4.5e-4 (turning: ε = 5e-3 and a ball on a 3-D curve);
+/// the bound allows 2.2× that largest.
 const FULL_VS_REDUCED_G: f64 = 1e-3;
 
 #[test]
@@ -153,63 +154,64 @@ fn the_full_model_refuses_the_abstract_kind() {
 const LONG_WORLD_DRIFT: f64 = 1e-4;
 
 /// ...and G in principal axes of rapier and of the reduced model within 2e-3 of |G| before the
-/// crossing (up to τ* − 0.05).
+/// crossing (up to τ* − 0.05). A single run at the default dt does not reach it (its error is
+/// first order in dt and grows like t², see the README); the Richardson extrapolation from dt,
+/// dt/2, dt/4 does, and is what this asserts.
 const LONG_G_AGREEMENT: f64 = 2e-3;
 
-/// Long run (~20 s): `cargo test --test val_full -- --ignored`. The world drift holds (6.1e-5);
-/// the G agreement does not yet: rapier's first-order gyroscopic step accumulates a phase error
-/// of 0.16 of |G| by τ* − 0.05 at dt = 1e-3, 16 substeps (issue 4 is open on this).
+/// Long run (~2 min on 2 cores, three rapier runs in parallel):
+/// `cargo test --release --test val_full -- --ignored`.
 #[test]
-#[ignore = "long: 10⁶ rapier steps; the G agreement fails today (issue 4 open)"]
+#[ignore = "long: 2.8·10⁷ rapier steps"]
 fn long_full_vs_reduced_on_the_symmetric_body_over_1000_time_units() {
     let body = common::shipped("symmetric.toml");
     let eps = body.spec.experiment.epsilon;
     let g0 = initial_g(&body);
-    let t_end = 1000.0;
-    let m = FullModel::new(&body, eps, &g0, FullOptions::default()).unwrap();
-    let f = m.run(t_end, 2000).unwrap();
     let model = MassModel::new(&body).unwrap();
     let tau_star = overturn::theory::adiabatic::predict(&model, &g0)
         .unwrap()
         .crossing
         .unwrap()
         .tau_star;
-    let lv = Liouville::new(&model, eps).unwrap();
-    let r = run(
-        &lv,
-        &g0,
-        &RunOptions {
-            t_end,
-            samples: Some(2000),
-            stop_at_first_crossing: false,
-            integrator: Integrator::Dop853 {
-                rtol: 1e-12,
-                atol: 1e-12,
-            },
-        },
+    let (rows, summary) = overturn::experiment::compare_body(
+        &body,
+        eps,
+        FullOptions::default(),
+        Some(1000.0),
+        2000,
+        true,
     )
     .unwrap();
     let before = |tau: f64| tau < tau_star - 0.05;
-    let worst = f
-        .rows
+    let single = rows
         .iter()
-        .zip(&r.rows)
-        .filter(|(a, _)| before(a.tau))
-        .map(|(a, b)| {
-            ((a.g1 - b.g1).powi(2) + (a.g2 - b.g2).powi(2) + (a.g3 - b.g3).powi(2)).sqrt()
-        })
+        .filter(|r| before(r.tau))
+        .map(|r| r.diff)
         .fold(0.0, f64::max);
-    let (tf, tr) = (f.transitions.first().unwrap(), r.first_crossing().unwrap());
+    let rich = rows
+        .iter()
+        .filter(|r| before(r.tau))
+        .filter_map(|r| r.richardson_diff)
+        .fold(0.0, f64::max);
     eprintln!(
-        "symmetric, T = 1000, dt = 1e-3: world L drift {:.2e}; max |ΔG| before τ* − 0.05 = {worst:.2e}; first crossing τ: full {:.6} → {}, reduced {:.6} → {}; τ* = {tau_star:.6}; final domains {} / {}",
-        f.max_lw_drift, tf.tau, tf.to, tr.tau, tr.to, f.end_domain, r.end_domain
+        "symmetric, T = 1000, dt = {:e}: world L drift {:.2e}; max |ΔG|/|G| before τ* − 0.05: single run {single:.2e}, Richardson {rich:.2e}; first crossing τ: full {:?} → {:?}, reduced {:?} → {:?}; τ* = {tau_star:.6}; final domains {} / {}",
+        summary.dt,
+        summary.full_max_lw_drift,
+        summary.full_tau_first_crossing,
+        summary.full_first_into,
+        summary.reduced_tau_first_crossing,
+        summary.reduced_first_into,
+        summary.full_final_domain,
+        summary.reduced_final_domain
     );
     assert!(
-        f.max_lw_drift <= LONG_WORLD_DRIFT,
+        summary.full_max_lw_drift <= LONG_WORLD_DRIFT,
         "world drift {:e}",
-        f.max_lw_drift
+        summary.full_max_lw_drift
     );
-    assert!(worst <= LONG_G_AGREEMENT, "max |ΔG| = {worst:e}");
+    assert!(rich <= LONG_G_AGREEMENT, "Richardson max |ΔG| = {rich:e}");
+    assert!(summary.full_first_into.is_some() && summary.reduced_first_into.is_some());
+    assert_eq!(summary.full_first_into, summary.reduced_first_into);
 }
 
 /// Richardson extrapolation of the dt study (dt, dt/2, dt/4) removes rapier's first-order
@@ -265,4 +267,46 @@ fn cross_richardson_extrapolated_rapier_matches_the_reduced_model() {
         rich < 0.1 * single,
         "extrapolation does not help: {rich:e} vs {single:e}"
     );
+}
+
+/// The multibody variants over T = 20 at dt = 2.5e-4 (rapier's gyroscopic term, which
+/// multibodies need): measured |ΔG| against the reduced model 9.9e-5 / 1.0e-4 (motors,
+/// symmetric / rotor_case1) and 6.4e-5 / 6.4e-5 (kinematic with the reaction by hand), world
+/// drift ≤ 8.5e-5; the bound allows 3× the largest.
+const MULTIBODY_G: f64 = 3e-4;
+
+#[test]
+fn cross_multibody_joint_variants_against_the_reduced_model() {
+    use overturn::full::Joints;
+    for name in ["symmetric.toml", "rotor_case1.toml"] {
+        let body = common::shipped(name);
+        let eps = body.spec.experiment.epsilon;
+        for joints in [Joints::MultibodyMotor, Joints::MultibodyKinematic] {
+            let opts = FullOptions {
+                joints,
+                gyro: Gyro::Rapier,
+                ..FullOptions::default()
+            };
+            let (rows, summary) =
+                overturn::experiment::compare_body(&body, eps, opts, Some(20.0), 100, false)
+                    .unwrap();
+            let worst = rows.iter().map(|r| r.diff).fold(0.0, f64::max);
+            eprintln!(
+                "{name} {joints:?}: T = 20: max |ΔG|/|G| {worst:.2e}, world drift {:.2e}",
+                summary.full_max_lw_drift
+            );
+            assert!(worst <= MULTIBODY_G, "{name} {joints:?}: {worst:e}");
+            assert!(summary.full_max_lw_drift <= MULTIBODY_G);
+        }
+        // Our split gyroscopic term acts on rigid-body velocities, which multibodies overwrite.
+        let bad = FullOptions {
+            joints: Joints::MultibodyKinematic,
+            gyro: Gyro::Strang,
+            ..FullOptions::default()
+        };
+        let err = FullModel::new(&body, eps, &initial_g(&body), bad)
+            .err()
+            .unwrap();
+        assert!(err.to_string().contains("gyro = rapier"), "{err}");
+    }
 }

@@ -83,6 +83,12 @@ pub enum FullError {
         /// The limit.
         max: f64,
     },
+    /// Options that do not go together.
+    #[error("{0}")]
+    Incompatible(&'static str),
+    /// rapier refused a multibody joint.
+    #[error("rapier refused the multibody joint of part '{0}'")]
+    MultibodyRefused(String),
     /// The start lies on a separatrix.
     #[error("initial point lies on a separatrix")]
     OnSeparatrix,
@@ -112,6 +118,24 @@ pub struct FullOptions {
     pub rotor_gain: f64,
     /// How the gyroscopic term is integrated.
     pub gyro: Gyro,
+    /// How the parts are joined to the base.
+    pub joints: Joints,
+}
+
+/// The joints that impose the prescribed motions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+pub enum Joints {
+    /// Impulse joints (maximal coordinates: every part a free body held by velocity-level
+    /// constraints) with position motors on the slides and velocity motors on the rotors.
+    Impulse,
+    /// One multibody (reduced coordinates, the base its free root) whose links are driven by
+    /// rapier's joint motors.
+    MultibodyMotor,
+    /// One multibody whose link coordinates are kinematic: their rates are set to the
+    /// prescribed ones every step and, since rapier's kinematic links do not push back on the
+    /// root, the change of momentum and angular momentum this causes is returned to the root
+    /// by hand.
+    MultibodyKinematic,
 }
 
 /// Treatment of the gyroscopic term ω × Iω of every body.
@@ -132,8 +156,11 @@ pub enum Gyro {
     Strang,
 }
 
-/// Default time step.
-pub const DEFAULT_DT: f64 = 1e-3;
+/// Default time step, chosen from the measured table in the README (symmetric body, T = 200):
+/// with one substep and the split gyroscopic term, |ΔG| against the reduced model is 7.8e-3 at
+/// dt = 1e-3 and 2.0e-3 at 2.5e-4 (first order), the world drift 4.7e-8 per time unit, 24 s per
+/// 1000 time units; rapier's 16 substeps at 1e-3 cost as much for 1.1e-2.
+pub const DEFAULT_DT: f64 = 2.5e-4;
 
 /// Largest number of rapier substeps per step accepted.
 pub const MAX_SUBSTEPS: usize = 1024;
@@ -142,11 +169,19 @@ pub const MAX_SUBSTEPS: usize = 1024;
 /// guard against a run that would not end.
 pub const MAX_SUBSTEP_COUNT: f64 = 1e10;
 
+/// Interval between observations (L_world, G, energy, tracking, domain events), in units of the
+/// fastest rotation time C/|G|: 1e-2 keeps our observation cost ≤ 10% of rapier's step at the
+/// default dt (every step cost 36%, `cargo bench --bench full`), and the maxima of the drifts
+/// and tracking errors are taken over these observations.
+pub const OBSERVE_FRACTION: f64 = 1e-2;
+
 /// Largest time step accepted, in units of the fastest rotation time C/|G|.
 pub const MAX_DT_FRACTION: f64 = 0.05;
-/// Default substeps: the prototype measured a tenfold lower energy error at 16 than at 4 for
-/// impulse joints, at 25% lower speed.
-pub const DEFAULT_SUBSTEPS: usize = 16;
+/// Default substeps: one. rapier keeps each body's world inverse inertia and the joint
+/// geometry of the step's start through its substeps, so substeps do not reduce the step's
+/// first-order error in dt (measured: 1.4e-2 at 4 and 1.6e-2 at 16 substeps against 7.8e-3 at
+/// one, dt = 1e-3, split gyroscopic term); a finer dt does.
+pub const DEFAULT_SUBSTEPS: usize = 1;
 
 impl Default for FullOptions {
     fn default() -> Self {
@@ -156,7 +191,8 @@ impl Default for FullOptions {
             motor_stiffness: 1e6,
             motor_damping: 1e3,
             rotor_gain: 1e6,
-            gyro: Gyro::Rapier,
+            gyro: Gyro::Strang,
+            joints: Joints::Impulse,
         }
     }
 }
@@ -188,16 +224,24 @@ enum PointJoint {
     Curve,
 }
 
+/// A part's joint: an impulse joint, or a link of the multibody (its id and the index of its
+/// first coordinate in the generalized vector).
+#[derive(Debug, Clone, Copy)]
+enum Link {
+    Impulse(ImpulseJointHandle),
+    Multibody { id: usize, dof: usize },
+}
+
 struct PointPart {
     body: RigidBodyHandle,
-    joint: ImpulseJointHandle,
+    joint: Link,
     kind: PointJoint,
     path: PathSpec,
 }
 
 struct RotorPart {
     body: RigidBodyHandle,
-    joint: ImpulseJointHandle,
+    joint: Link,
     axis: Vector3<f64>,
     spin: crate::body::Profile,
     /// max |ε φ′| over [0, K] (1 if the rotor never spins): the scale of its tracking error.
@@ -285,9 +329,15 @@ pub struct FullModel {
     soft_bodies: SoftBodySet,
     ccd: CCDSolver,
     base: RigidBodyHandle,
+    /// A handle of the multibody (the variants with multibody joints).
+    multibody: Option<MultibodyJointHandle>,
     points: Vec<PointPart>,
     rotors: Vec<RotorPart>,
     t: f64,
+    /// The fastest rotation time C/|G| at τ = 0.
+    rotation_time: f64,
+    /// Stage weights of the gyroscopic kick's 4th-order composition.
+    kick_weights: Vec<f64>,
     /// Wall time spent inside rapier's `PhysicsPipeline::step`, seconds.
     rapier_seconds: f64,
 }
@@ -305,6 +355,48 @@ fn mass_props(center: &Vector3<f64>, mass: f64, inertia: &Matrix3<f64>) -> MassP
     }
     let frame = Rotation::from_mat3(&gm(&v)).normalize();
     MassProperties::with_principal_inertia_frame(g(center), mass, g(&vals), frame)
+}
+
+/// Whole steps per sample interval for a step of at most `dt` (the step is shortened to fit).
+/// The relative 1e-12 keeps dt/2 at exactly twice the steps of dt despite rounding, so that the
+/// dt study and the Richardson extrapolation see step sizes in the exact ratio 2.
+pub fn steps_per_sample(t_end: f64, samples: usize, dt: f64) -> usize {
+    (t_end / (samples.max(1) as f64 * dt) * (1.0 - 1e-12))
+        .ceil()
+        .max(1.0) as usize
+}
+
+/// A body's inertia tensor about its centre of mass, world axes.
+fn world_inertia(rb: &RigidBody) -> Matrix3<f64> {
+    let mp = &rb.mass_properties().local_mprops;
+    let r = nm(&Matrix::from_quat(
+        *rb.rotation() * mp.principal_inertia_local_frame,
+    ));
+    r * Matrix3::from_diagonal(&n(mp.principal_inertia())) * r.transpose()
+}
+
+/// Joins the part `h` to the base with `joint` as `joints` asks; `multibody` keeps a handle of
+/// the multibody.
+fn attach(
+    joints: Joints,
+    sets: &mut (&mut ImpulseJointSet, &mut MultibodyJointSet),
+    base: RigidBodyHandle,
+    h: RigidBodyHandle,
+    joint: GenericJoint,
+    name: &str,
+    multibody: &mut Option<MultibodyJointHandle>,
+) -> Result<Link, FullError> {
+    let refused = || FullError::MultibodyRefused(name.to_owned());
+    let mh = match joints {
+        Joints::Impulse => return Ok(Link::Impulse(sets.0.insert(base, h, joint, true))),
+        Joints::MultibodyMotor => sets.1.insert(base, h, joint, true),
+        Joints::MultibodyKinematic => sets.1.insert_kinematic(base, h, joint, true),
+    }
+    .ok_or_else(refused)?;
+    let (mb, id) = sets.1.get(mh).ok_or_else(refused)?;
+    let dof = mb.link(id).ok_or_else(refused)?.assembly_id();
+    *multibody = Some(mh);
+    Ok(Link::Multibody { id, dof })
 }
 
 /// A dynamic body with no collider, explicit mass properties and every silent default off.
@@ -363,6 +455,11 @@ impl FullModel {
                 max: MAX_SUBSTEPS as f64,
             });
         }
+        if opts.joints != Joints::Impulse && opts.gyro != Gyro::Rapier {
+            return Err(FullError::Incompatible(
+                "multibody joints integrate the gyroscopic terms themselves: use gyro = rapier with them",
+            ));
+        }
         let geometry = MultibodyGeometry::new(body)?;
         let s0 = geometry.sample(0.0)?;
         let max_dt = MAX_DT_FRACTION * s0.moments.c / g0.norm();
@@ -399,30 +496,47 @@ impl FullModel {
         };
         let mut bodies = RigidBodySet::new();
         let mut impulse_joints = ImpulseJointSet::new();
-
+        let mut multibody_joints = MultibodyJointSet::new();
+        let colliders = ColliderSet::new();
+        let motors = opts.joints != Joints::MultibodyKinematic;
+        // Mass properties folded in at once (rapier would otherwise do it at the first step,
+        // after the multibody has been set up).
+        let insert_body = |bodies: &mut RigidBodySet, rb: RigidBody| {
+            let h = bodies.insert(rb);
+            bodies[h].recompute_mass_properties_from_colliders(&colliders);
+            h
+        };
         let bm = crate::geometry::base_mass(&body.spec).ok_or(FullError::AbstractBody)?;
         let base_com_world = x_base + q * bm.center;
         let rapier_gyro = opts.gyro == Gyro::Rapier;
-        let base = bodies.insert(free_body(
-            mass_props(&bm.center, bm.mass, &bm.inertia),
-            Pose::from_parts(g(&x_base), rot),
-            g(&field(&base_com_world)),
-            g(&omega),
-            rapier_gyro,
-        ));
+        let base = insert_body(
+            &mut bodies,
+            free_body(
+                mass_props(&bm.center, bm.mass, &bm.inertia),
+                Pose::from_parts(g(&x_base), rot),
+                g(&field(&base_com_world)),
+                g(&omega),
+                rapier_gyro,
+            ),
+        );
+        let mut sets = (&mut impulse_joints, &mut multibody_joints);
+        let mut multibody = None;
         let mut points = Vec::new();
         for p in &body.spec.point_mass {
             let st = path_state(&p.path, 0.0);
             let x = x_base + q * st.r;
             let v = field(&x) + q * st.dr * eps;
             let ball = 0.4 * p.mass * p.radius * p.radius;
-            let h = bodies.insert(free_body(
-                MassProperties::new(Vector::ZERO, p.mass, Vector::splat(ball)),
-                Pose::from_parts(g(&x), rot),
-                g(&v),
-                g(&omega),
-                rapier_gyro,
-            ));
+            let h = insert_body(
+                &mut bodies,
+                free_body(
+                    MassProperties::new(Vector::ZERO, p.mass, Vector::splat(ball)),
+                    Pose::from_parts(g(&x), rot),
+                    g(&v),
+                    g(&omega),
+                    rapier_gyro,
+                ),
+            );
             let (joint, kind) = match &p.path {
                 PathSpec::Line {
                     offset,
@@ -431,18 +545,22 @@ impl FullModel {
                 } => {
                     let axis = crate::body::unit_vector(direction).unwrap_or_else(Vector3::x);
                     let s0 = s.sample(0.0);
-                    let j = PrismaticJointBuilder::new(g(&axis))
+                    let mut j: GenericJoint = PrismaticJointBuilder::new(g(&axis))
                         .local_anchor1(g(&Vector3::from(*offset)))
                         .local_anchor2(Vector::ZERO)
                         .contacts_enabled(false)
-                        .set_motor(
+                        .build()
+                        .into();
+                    if motors {
+                        j.set_motor(
+                            JointAxis::LinX,
                             s0.value,
                             s0.d1 * eps,
                             opts.motor_stiffness,
                             opts.motor_damping,
-                        )
-                        .build();
-                    (j.into(), PointJoint::Line)
+                        );
+                    }
+                    (j, PointJoint::Line)
                 }
                 PathSpec::Curve { .. } => {
                     let mut j = GenericJointBuilder::new(JointAxesMask::ANG_AXES)
@@ -453,18 +571,29 @@ impl FullModel {
                         (JointAxis::LinY, 1),
                         (JointAxis::LinZ, 2),
                     ] {
-                        j.set_motor(
-                            axis,
-                            st.r[k],
-                            st.dr[k] * eps,
-                            opts.motor_stiffness,
-                            opts.motor_damping,
-                        );
+                        if motors {
+                            j.set_motor(
+                                axis,
+                                st.r[k],
+                                st.dr[k] * eps,
+                                opts.motor_stiffness,
+                                opts.motor_damping,
+                            );
+                        }
                     }
                     (j, PointJoint::Curve)
                 }
             };
-            let jh = impulse_joints.insert(base, h, joint, true);
+            let name = p.name.clone().unwrap_or_else(|| "point_mass".to_owned());
+            let jh = attach(
+                opts.joints,
+                &mut sets,
+                base,
+                h,
+                joint,
+                &name,
+                &mut multibody,
+            )?;
             points.push(PointPart {
                 body: h,
                 joint: jh,
@@ -481,20 +610,27 @@ impl FullModel {
             let pos = Vector3::from(r.position);
             let x = x_base + q * pos;
             let rate = r.spin.sample(0.0).d1 * eps;
-            let h = bodies.insert(free_body(
-                mass_props(&Vector3::zeros(), r.mass, &inertia),
-                Pose::from_parts(g(&x), rot),
-                g(&field(&x)),
-                g(&(omega + q * axis * rate)),
-                rapier_gyro,
-            ));
-            let j = RevoluteJointBuilder::new(g(&axis))
+            let h = insert_body(
+                &mut bodies,
+                free_body(
+                    mass_props(&Vector3::zeros(), r.mass, &inertia),
+                    Pose::from_parts(g(&x), rot),
+                    g(&field(&x)),
+                    g(&(omega + q * axis * rate)),
+                    rapier_gyro,
+                ),
+            );
+            let mut j: GenericJoint = RevoluteJointBuilder::new(g(&axis))
                 .local_anchor1(g(&pos))
                 .local_anchor2(Vector::ZERO)
                 .contacts_enabled(false)
-                .motor_velocity(rate, opts.rotor_gain)
-                .build();
-            let jh = impulse_joints.insert(base, h, j, true);
+                .build()
+                .into();
+            if motors {
+                j.set_motor_velocity(JointAxis::AngX, rate, opts.rotor_gain);
+            }
+            let name = r.name.clone().unwrap_or_else(|| "rotor".to_owned());
+            let jh = attach(opts.joints, &mut sets, base, h, j, &name, &mut multibody)?;
             let k = body.spec.experiment.horizon;
             let rate_scale = (0..=256)
                 .map(|i| (r.spin.sample(k * i as f64 / 256.0).d1 * eps).abs())
@@ -517,21 +653,23 @@ impl FullModel {
             broad_phase: DefaultBroadPhase::default(),
             narrow_phase: NarrowPhase::new(),
             bodies,
-            colliders: ColliderSet::new(),
+            colliders,
             impulse_joints,
-            multibody_joints: MultibodyJointSet::new(),
+            multibody_joints,
             soft_bodies: SoftBodySet::new(),
             ccd: CCDSolver::new(),
             base,
+            multibody,
             points,
             rotors,
             t: 0.0,
+            rotation_time: s0.moments.c / g0.norm(),
+            kick_weights: crate::reduced::Composition::Yoshida4.weights(),
             rapier_seconds: 0.0,
         };
-        // rapier folds `additional_mass_properties` in at the first step: a step of zero length.
-        model.params.dt = 0.0;
-        model.step_pipeline();
-        model.params.dt = model.opts.dt;
+        if model.multibody.is_some() {
+            model.setup_multibody(&omega, &field(&base_com_world), eps)?;
+        }
         Ok(model)
     }
 
@@ -563,9 +701,10 @@ impl FullModel {
 
     /// Advances every body's gyroscopic flow with the attitude frozen for a time `s`: the
     /// body-frame L (principal axes of the body) follows dL/dt = L × I⁻¹L, one step of the
-    /// 4th-order Lie–Poisson splitting (error O((sω)⁵), ~1e-16 per step at dt = 1e-3).
+    /// 4th-order (Yoshida) Lie–Poisson splitting (error O((sω)⁵), ~1e-16 per step at
+    /// dt = 1e-3).
     fn gyro_kick(&mut self, s: f64) {
-        let weights = crate::reduced::Composition::Suzuki4.weights();
+        let weights = &self.kick_weights;
         for rb in self.bodies.iter_mut().map(|(_, rb)| rb) {
             let mp = rb.mass_properties().local_mprops;
             let pi = n(mp.principal_inertia());
@@ -574,10 +713,8 @@ impl FullModel {
             {
                 continue; // isotropic: no gyroscopic term
             }
-            let r = nm(&Matrix::from_quat(
-                *rb.rotation() * mp.principal_inertia_local_frame,
-            ));
-            let w = r.transpose() * n(rb.angvel());
+            let q = *rb.rotation() * mp.principal_inertia_local_frame;
+            let w = q.inverse() * rb.angvel();
             let mut l = [pi.x * w.x, pi.y * w.y, pi.z * w.z];
             let fr = Frozen {
                 moments: crate::theory::portrait::Moments {
@@ -588,64 +725,296 @@ impl FullModel {
                 inv: [1.0 / pi.x, 1.0 / pi.y, 1.0 / pi.z],
                 f: [0.0; 3],
             };
-            crate::reduced::splitting::step(&mut l, 0.0, s, 0.0, &weights, &|_| fr);
-            let w_new = r * Vector3::new(l[0] / pi.x, l[1] / pi.y, l[2] / pi.z);
-            rb.set_angvel(g(&w_new), true);
+            crate::reduced::splitting::step(&mut l, 0.0, s, 0.0, weights, &|_| fr);
+            let w_new = q * Vector::new(l[0] / pi.x, l[1] / pi.y, l[2] / pi.z);
+            rb.set_angvel(w_new, true);
         }
     }
 
-    /// Sets every motor's target for the step ending at t1.
-    fn drive(&mut self, t1: f64) {
+    /// The joint data of a part, for setting its motor.
+    fn joint_data(&mut self, link: Link) -> Option<&mut GenericJoint> {
+        match link {
+            Link::Impulse(h) => self.impulse_joints.get_mut(h, false).map(|j| &mut j.data),
+            Link::Multibody { id, .. } => {
+                let (mb, _) = self.multibody_joints.get_mut(self.multibody?)?;
+                mb.link_mut(id).map(|l| &mut l.joint.data)
+            }
+        }
+    }
+
+    /// The prescribed rates of every part's coordinates over the step ending at t1 (at its
+    /// midpoint): (first coordinate index, rates).
+    fn prescribed_rates(&self, t1: f64) -> Vec<(Link, Vec<f64>)> {
+        let eps = self.eps;
+        let tau_mid = eps * (t1 - 0.5 * self.opts.dt);
+        let mut out = Vec::with_capacity(self.points.len() + self.rotors.len());
+        for p in &self.points {
+            let rates = match (&p.kind, &p.path) {
+                (PointJoint::Line, PathSpec::Line { s, .. }) => vec![s.sample(tau_mid).d1 * eps],
+                _ => {
+                    let d = path_state(&p.path, tau_mid).dr * eps;
+                    vec![d.x, d.y, d.z]
+                }
+            };
+            out.push((p.joint, rates));
+        }
+        for r in &self.rotors {
+            out.push((r.joint, vec![r.spin.sample(tau_mid).d1 * eps]));
+        }
+        out
+    }
+
+    /// Sets every motor's target for the step ending at t1 (or, with kinematic links, their
+    /// rates, with the reaction on the root).
+    fn drive(&mut self, t1: f64) -> Result<(), FullError> {
+        if self.opts.joints == Joints::MultibodyKinematic {
+            return self.drive_kinematic(t1);
+        }
         let (eps, dt) = (self.eps, self.opts.dt);
         let tau1 = eps * t1;
         let tau_mid = eps * (t1 - 0.5 * dt);
         let (k, c) = (self.opts.motor_stiffness, self.opts.motor_damping);
-        for p in &self.points {
-            let Some(j) = self.impulse_joints.get_mut(p.joint, false) else {
+        for i in 0..self.points.len() {
+            let (link, end, mid, line) = {
+                let p = &self.points[i];
+                match (&p.kind, &p.path) {
+                    (PointJoint::Line, PathSpec::Line { s, .. }) => (
+                        p.joint,
+                        Vector3::new(s.value(tau1), 0.0, 0.0),
+                        Vector3::new(s.sample(tau_mid).d1 * eps, 0.0, 0.0),
+                        true,
+                    ),
+                    _ => (
+                        p.joint,
+                        path_state(&p.path, tau1).r,
+                        path_state(&p.path, tau_mid).dr * eps,
+                        false,
+                    ),
+                }
+            };
+            let Some(j) = self.joint_data(link) else {
                 continue;
             };
-            let (end, mid) = (path_state(&p.path, tau1), path_state(&p.path, tau_mid));
-            match (&p.kind, &p.path) {
-                (PointJoint::Line, PathSpec::Line { s, .. }) => {
-                    j.data.set_motor(
-                        JointAxis::LinX,
-                        s.value(tau1),
-                        s.sample(tau_mid).d1 * eps,
-                        k,
-                        c,
-                    );
+            if line {
+                j.set_motor(JointAxis::LinX, end.x, mid.x, k, c);
+            } else {
+                for (a, axis) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ]
+                    .into_iter()
+                    .enumerate()
+                {
+                    j.set_motor(axis, end[a], mid[a], k, c);
                 }
-                _ => {
-                    for (axis, i) in [
-                        (JointAxis::LinX, 0),
-                        (JointAxis::LinY, 1),
-                        (JointAxis::LinZ, 2),
-                    ] {
-                        j.data.set_motor(axis, end.r[i], mid.dr[i] * eps, k, c);
+            }
+        }
+        let gain = self.opts.rotor_gain;
+        for i in 0..self.rotors.len() {
+            let (link, rate) = (
+                self.rotors[i].joint,
+                self.rotors[i].spin.sample(tau_mid).d1 * eps,
+            );
+            if let Some(j) = self.joint_data(link) {
+                j.set_motor_velocity(JointAxis::AngX, rate, gain);
+            }
+        }
+        Ok(())
+    }
+
+    /// Kinematic links: their rates set to the prescribed ones, and the change of the total
+    /// momentum and angular momentum this makes undone by a rigid change of the root's velocity
+    /// (rapier's kinematic links do not push back on the root).
+    fn drive_kinematic(&mut self, t1: f64) -> Result<(), FullError> {
+        let rates = self.prescribed_rates(t1);
+        let (p0, l0, ..) = self.momentum();
+        {
+            let mb = self.multibody_mut()?;
+            let mut v = mb.generalized_velocity_mut();
+            for (link, r) in &rates {
+                if let Link::Multibody { dof, .. } = link {
+                    for (k, x) in r.iter().enumerate() {
+                        v[dof + k] = *x;
                     }
                 }
             }
         }
-        for r in &self.rotors {
-            if let Some(j) = self.impulse_joints.get_mut(r.joint, false) {
-                j.data.set_motor_velocity(
-                    JointAxis::AngX,
-                    r.spin.sample(tau_mid).d1 * eps,
-                    self.opts.rotor_gain,
-                );
+        let (p1, l1, c, m, i_sys) = self.momentum();
+        let inv = i_sys
+            .try_inverse()
+            .ok_or(FullError::NotFinite { t: self.t })?;
+        let dw = -(inv * (l1 - l0));
+        let xb = n(self.bodies[self.base].center_of_mass());
+        let dvb = -(p1 - p0) / m + dw.cross(&(xb - c));
+        self.add_root_twist(&dvb, &dw)
+    }
+
+    fn multibody_mut(&mut self) -> Result<&mut Multibody, FullError> {
+        let mh = self
+            .multibody
+            .ok_or(FullError::Incompatible("the model has no multibody"))?;
+        self.multibody_joints
+            .get_mut(mh)
+            .map(|(mb, _)| mb)
+            .ok_or(FullError::Incompatible("the multibody is gone"))
+    }
+
+    /// Adds to the root's generalized velocity what changes the base's centre-of-mass velocity
+    /// by `dv` and its angular velocity by `dw` (world axes).
+    fn add_root_twist(&mut self, dv: &Vector3<f64>, dw: &Vector3<f64>) -> Result<(), FullError> {
+        let t = self.t;
+        let mb = self.multibody_mut()?;
+        let a: nalgebra::Matrix6<f64> = mb.body_jacobian(0).fixed_view::<6, 6>(0, 0).into_owned();
+        let want = nalgebra::Vector6::new(dv.x, dv.y, dv.z, dw.x, dw.y, dw.z);
+        let dq = a.lu().solve(&want).ok_or(FullError::NotFinite { t })?;
+        let mut v = mb.generalized_velocity_mut();
+        for k in 0..6 {
+            v[k] += dq[k];
+        }
+        Ok(())
+    }
+
+    /// Puts the multibody's coordinates and velocities on the initial state: link coordinates
+    /// from the paths at τ = 0, the base moving with (v_base at its centre of mass, ω), the links'
+    /// rates prescribed; every damping zeroed (rapier puts 0.1 on every free coordinate).
+    fn setup_multibody(
+        &mut self,
+        omega: &Vector3<f64>,
+        v_base: &Vector3<f64>,
+        eps: f64,
+    ) -> Result<(), FullError> {
+        let mut disp = Vec::new();
+        let rates = self.prescribed_rates(0.5 * self.opts.dt);
+        let coords: Vec<(Link, Vec<f64>)> = self
+            .points
+            .iter()
+            .map(|p| {
+                let c = match (&p.kind, &p.path) {
+                    (PointJoint::Line, PathSpec::Line { s, .. }) => vec![s.value(0.0)],
+                    _ => {
+                        let r = path_state(&p.path, 0.0).r;
+                        vec![r.x, r.y, r.z]
+                    }
+                };
+                (p.joint, c)
+            })
+            .collect();
+        let rates0: Vec<(Link, Vec<f64>)> = rates
+            .iter()
+            .enumerate()
+            .map(|(i, (link, r))| {
+                // Rates at τ = 0 exactly for the initial state.
+                let r0 = if i < self.points.len() {
+                    match (&self.points[i].kind, &self.points[i].path) {
+                        (PointJoint::Line, PathSpec::Line { s, .. }) => {
+                            vec![s.sample(0.0).d1 * eps]
+                        }
+                        (_, path) => {
+                            let d = path_state(path, 0.0).dr * eps;
+                            vec![d.x, d.y, d.z]
+                        }
+                    }
+                } else {
+                    vec![self.rotors[i - self.points.len()].spin.sample(0.0).d1 * eps]
+                };
+                debug_assert_eq!(r0.len(), r.len());
+                (*link, r0)
+            })
+            .collect();
+        {
+            let bodies = &mut self.bodies;
+            let mh = self
+                .multibody
+                .ok_or(FullError::Incompatible("the model has no multibody"))?;
+            let (mb, _) = self
+                .multibody_joints
+                .get_mut(mh)
+                .ok_or(FullError::Incompatible("the multibody is gone"))?;
+            mb.damping_mut().fill(0.0);
+            disp.resize(mb.ndofs(), 0.0);
+            for (link, c) in &coords {
+                if let Link::Multibody { dof, .. } = link {
+                    for (k, x) in c.iter().enumerate() {
+                        disp[dof + k] = *x;
+                    }
+                }
+            }
+            mb.apply_displacements(&disp);
+            mb.forward_kinematics(bodies, true);
+            mb.update_rigid_bodies(bodies, true);
+            let mut v = mb.generalized_velocity_mut();
+            v.fill(0.0);
+            for (link, r) in &rates0 {
+                if let Link::Multibody { dof, .. } = link {
+                    for (k, x) in r.iter().enumerate() {
+                        v[dof + k] = *x;
+                    }
+                }
             }
         }
+        // The root's velocity: the base's, with the links' rates already in place.
+        let (dv, dw) = {
+            let vel = self.velocities();
+            (v_base - vel[0].1, omega - vel[0].2)
+        };
+        self.add_root_twist(&dv, &dw)
+    }
+
+    /// (handle, linear velocity of the centre of mass, angular velocity) of every body, base
+    /// first: rapier's for impulse joints, J·q̇ for multibody links (their rigid-body velocities
+    /// lag one step).
+    fn velocities(&self) -> Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)> {
+        let handles = std::iter::once(self.base)
+            .chain(self.points.iter().map(|p| p.body))
+            .chain(self.rotors.iter().map(|r| r.body));
+        let mb = self
+            .multibody
+            .and_then(|mh| self.multibody_joints.get(mh))
+            .map(|(mb, _)| mb);
+        handles
+            .map(|h| {
+                if let (Some(mb), Some(link)) = (mb, self.multibody_joints.rigid_body_link(h)) {
+                    let v6 = mb.body_jacobian(link.id) * mb.generalized_velocity();
+                    (
+                        h,
+                        Vector3::new(v6[0], v6[1], v6[2]),
+                        Vector3::new(v6[3], v6[4], v6[5]),
+                    )
+                } else {
+                    let rb = &self.bodies[h];
+                    (h, n(rb.linvel()), n(rb.angvel()))
+                }
+            })
+            .collect()
+    }
+
+    /// (P, L about the system COM, the COM, the total mass, the inertia about the COM), world
+    /// axes.
+    fn momentum(&self) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>, f64, Matrix3<f64>) {
+        let vel = self.velocities();
+        let mut m = 0.0;
+        let mut mc = Vector3::zeros();
+        for (h, ..) in &vel {
+            let rb = &self.bodies[*h];
+            m += rb.mass();
+            mc += n(rb.center_of_mass()) * rb.mass();
+        }
+        let c = mc / m;
+        let (mut p, mut l, mut i_sys) = (Vector3::zeros(), Vector3::zeros(), Matrix3::zeros());
+        for (h, v, w) in &vel {
+            let rb = &self.bodies[*h];
+            let iw = world_inertia(rb);
+            let x = n(rb.center_of_mass()) - c;
+            p += v * rb.mass();
+            l += iw * w + x.cross(v) * rb.mass();
+            i_sys += iw + (Matrix3::identity() * x.norm_squared() - x * x.transpose()) * rb.mass();
+        }
+        (p, l, c, m, i_sys)
     }
 
     /// (L_world about the system COM, kinetic energy, base attitude).
     fn totals(&self) -> (Vector3<f64>, f64, Matrix3<f64>) {
-        let handles: Vec<RigidBodyHandle> = std::iter::once(self.base)
-            .chain(self.points.iter().map(|p| p.body))
-            .chain(self.rotors.iter().map(|r| r.body))
-            .collect();
+        let vel = self.velocities();
         let mut m = 0.0;
         let mut mc = Vector3::zeros();
-        for h in &handles {
+        for (h, ..) in &vel {
             let rb = &self.bodies[*h];
             m += rb.mass();
             mc += n(rb.center_of_mass()) * rb.mass();
@@ -653,16 +1022,11 @@ impl FullModel {
         let c = mc / m;
         let mut l = Vector3::zeros();
         let mut e = 0.0;
-        for h in &handles {
+        for (h, v, w) in &vel {
             let rb = &self.bodies[*h];
-            let mp = &rb.mass_properties().local_mprops;
-            let r = nm(&Matrix::from_quat(
-                *rb.rotation() * mp.principal_inertia_local_frame,
-            ));
-            let iw = r * Matrix3::from_diagonal(&n(mp.principal_inertia())) * r.transpose();
-            let (v, w) = (n(rb.linvel()), n(rb.angvel()));
+            let iw = world_inertia(rb);
             let x = n(rb.center_of_mass()) - c;
-            l += iw * w + x.cross(&v) * rb.mass();
+            l += iw * w + x.cross(v) * rb.mass();
             e += 0.5 * rb.mass() * v.norm_squared() + 0.5 * w.dot(&(iw * w));
         }
         let qb = nm(&Matrix::from_quat(*self.bodies[self.base].rotation()));
@@ -684,13 +1048,15 @@ impl FullModel {
                 (qb.transpose() * (x - xb) - path_state(&p.path, tau).r).norm()
             })
             .fold(0.0, f64::max);
-        let wb = n(base.angvel());
+        let vel = self.velocities();
+        let wb = vel[0].2;
         let spin = self
             .rotors
             .iter()
-            .map(|r| {
+            .enumerate()
+            .map(|(i, r)| {
                 let want = r.spin.sample(tau).d1 * self.eps;
-                let got = (n(self.bodies[r.body].angvel()) - wb).dot(&(qb * r.axis));
+                let got = (vel[1 + self.points.len() + i].2 - wb).dot(&(qb * r.axis));
                 (got - want).abs() / r.rate_scale
             })
             .fold(0.0, f64::max);
@@ -722,7 +1088,7 @@ impl FullModel {
         // A whole number of steps per sample interval (the step shortened to fit), so that the
         // rows fall at t_end·i/samples like the reduced model's.
         let samples = samples.max(1);
-        let every = (t_end / (samples as f64 * self.opts.dt)).ceil().max(1.0);
+        let every = steps_per_sample(t_end, samples, self.opts.dt) as f64;
         let substeps = every * samples as f64 * self.opts.substeps as f64;
         if substeps > MAX_SUBSTEP_COUNT {
             return Err(FullError::OutOfRange {
@@ -786,20 +1152,36 @@ impl FullModel {
         };
         rows.push(row(&self, &lw0, e0, &g0, &fr0));
         let mut g_prev = g0a;
+        let mut t_obs = 0.0;
+        let mut deferred = 0.0;
+        // Observed every `stride` steps (and at every sample): the interval is at most
+        // OBSERVE_FRACTION of the fastest rotation time, so E between observations is still
+        // located on a straight line to ~(ω Δt)²/8 ≈ 1e-5.
+        let stride =
+            ((OBSERVE_FRACTION * self.rotation_time / run.dt_used).floor() as usize).max(1);
         for step in 1..=n_steps {
             let t_prev = self.t;
             let t1 = t_end * step as f64 / n_steps as f64;
             let h = t1 - t_prev;
             self.params.dt = h;
-            self.drive(t1);
-            if self.opts.gyro == Gyro::Strang {
-                self.gyro_kick(0.5 * h);
+            self.drive(t1)?;
+            let strang = self.opts.gyro == Gyro::Strang;
+            if strang {
+                // The trailing half kick of an unobserved step is merged with this leading one
+                // (the flow with the attitude frozen is the same over h/2 + h/2).
+                self.gyro_kick(deferred + 0.5 * h);
             }
             self.step_pipeline();
-            if self.opts.gyro == Gyro::Strang {
+            self.t = t1;
+            run.steps = step;
+            if !(step % stride == 0 || step % every == 0) {
+                deferred = if strang { 0.5 * h } else { 0.0 };
+                continue;
+            }
+            if strang {
                 self.gyro_kick(0.5 * h);
             }
-            self.t = t1;
+            deferred = 0.0;
             let (lw, e, qb) = self.totals();
             if !(lw.iter().all(|x| x.is_finite()) && e.is_finite()) {
                 return Err(FullError::NotFinite { t: t1 });
@@ -811,7 +1193,7 @@ impl FullModel {
             let (tp, ts) = self.tracking();
             run.max_track_position = run.max_track_position.max(tp);
             run.max_track_spin = run.max_track_spin.max(ts);
-            // Transitions: E located on the straight line between the step ends (dt ≪ period).
+            // Transitions: E located on the straight line between observations (≪ a period).
             let geometry = &self.geometry;
             let frozen = |tau: f64| {
                 geometry
@@ -819,7 +1201,7 @@ impl FullModel {
                     .map(|s| Frozen::new(s.moments, [s.f.x, s.f.y, s.f.z]))
                     .unwrap_or(fr0)
             };
-            let (gp0, gp1) = (g_prev, ga);
+            let (gp0, gp1, t_prev) = (g_prev, ga, t_obs);
             let mut interp = |t: f64| {
                 let a = (t - t_prev) / (t1 - t_prev);
                 [
@@ -830,11 +1212,11 @@ impl FullModel {
             };
             rec.end_step(t_prev, t1, &ga, &frozen, &mut interp);
             g_prev = ga;
+            t_obs = t1;
             if step % every == 0 {
                 let fr = self.frozen(self.eps * t1)?;
                 rows.push(row(&self, &lw, e, &gp, &fr));
             }
-            run.steps = step;
         }
         run.rows = rows;
         run.transitions = rec.transitions;
