@@ -24,7 +24,15 @@
 //! drift of the world angular momentum.
 //!
 //! ## Traps measured on rapier3d-f64 0.36.1 (prototype, this project's first session)
-//! - `num_solver_iterations` is the number of substeps h = dt/n; every error below scales with h.
+//! - `num_solver_iterations` is the number of substeps h = dt/n. rapier keeps every body's
+//!   world inverse inertia (and the SIMD joint builders their mass properties) from the start of
+//!   the step through its substeps, so with joints the error is first order in dt whatever the
+//!   substeps: one substep is the default.
+//! - With joints, rapier's step loses kinetic energy and |L| at a rate ∝ dt (measured on the
+//!   symmetric body with its parts frozen: 1.8e-7 of the energy per time unit at dt = 1e-3,
+//!   one substep); the frequency error this makes grows the phase error of G like dt·t². Neither
+//!   more Gauss–Seidel sweeps, nor the motor gains, nor a half-step stagger of the start (the
+//!   conjugation that makes symplectic Euler second order) changed it.
 //! - The gyroscopic update is an explicit Euler step of the body-frame L renormalised to |L|
 //!   (`gyroscopic_corrected_angvel`): |L| is kept, but a free body's energy drifts linearly, by
 //!   h²·½|u|²[û·I⁻¹û − L̂·I⁻¹L̂] per substep with u = L × ω, always towards the separatrix, and G
@@ -148,11 +156,11 @@ pub enum Gyro {
     /// rotation with constant ω and the joint impulses are rapier's step; half a step before
     /// and after it, each body's body-frame L evolves by its own Euler equations
     /// dL/dt = L × I⁻¹L with the attitude frozen (the two vector fields sum to the exact one),
-    /// integrated by the 4th-order Lie–Poisson splitting of the reduced model. On a single
-    /// rigid body it removes rapier's gyroscopic error (2.7e-12 of |G| over T = 20 against
-    /// 2.2e-5); with joints the first-order coupling of rapier's step dominates, and at the
-    /// default 16 substeps it is no better than `rapier` (measured 1.6e-2 vs 1.1e-2 of |G| over
-    /// T = 200 on the symmetric body; 4.8e-4 vs 3.6e-3 at 1 substep of 6.25e-5).
+    /// integrated by a 4th-order Lie–Poisson splitting. On a single rigid body it removes
+    /// rapier's gyroscopic error (2.0e-12 of |G| over T = 20 against 2.2e-5); with joints what
+    /// is left is the first-order error of rapier's joint step, 7.5× smaller than with
+    /// rapier's term at one substep (symmetric body, T = 200, dt = 2.5e-4: 2.0e-3 against
+    /// 1.5e-2). The default.
     Strang,
 }
 
