@@ -147,6 +147,10 @@ struct RapierArgs {
     /// How the parts are joined to the base.
     #[arg(long, value_enum, default_value_t = overturn::full::Joints::Impulse)]
     joints: overturn::full::Joints,
+    /// rapier's unbiased joint passes after the position update (0 keeps the world angular
+    /// momentum best, 1 follows G better).
+    #[arg(long, default_value_t = 0)]
+    stabilization: usize,
     /// Stiffness of the point masses' position motors (per unit mass).
     #[arg(long, default_value_t = overturn::full::FullOptions::default().motor_stiffness)]
     motor_stiffness: f64,
@@ -185,6 +189,7 @@ impl RapierArgs {
             }),
             joints: self.joints,
             motor_stiffness: self.motor_stiffness,
+            stabilization: self.stabilization,
             motor_damping: self.motor_damping,
             ..overturn::full::FullOptions::default()
         };

@@ -128,6 +128,12 @@ pub struct FullOptions {
     pub gyro: Gyro,
     /// How the parts are joined to the base.
     pub joints: Joints,
+    /// rapier's unbiased joint passes after the position update
+    /// (`num_internal_stabilization_iterations`, rapier's default 1). 0 (default) keeps the
+    /// world angular momentum 5.5× better; 1 removes the position-correction velocity and
+    /// follows G 3.4× better (symmetric body, T = 200, dt = 2.5e-4: drift 9.3e-6 against
+    /// 5.1e-5, |ΔG| 2.0e-3 against 5.7e-4).
+    pub stabilization: usize,
 }
 
 /// The joints that impose the prescribed motions.
@@ -170,6 +176,9 @@ pub enum Gyro {
 /// 1000 time units; rapier's 16 substeps at 1e-3 cost as much for 1.1e-2.
 pub const DEFAULT_DT: f64 = 2.5e-4;
 
+/// Largest number of rapier stabilization passes accepted (2 measured no better than 1).
+pub const MAX_STABILIZATION: usize = 16;
+
 /// Largest number of rapier substeps per step accepted.
 pub const MAX_SUBSTEPS: usize = 1024;
 
@@ -201,6 +210,7 @@ impl Default for FullOptions {
             rotor_gain: 1e6,
             gyro: Gyro::Strang,
             joints: Joints::Impulse,
+            stabilization: 0,
         }
     }
 }
@@ -365,6 +375,18 @@ fn mass_props(center: &Vector3<f64>, mass: f64, inertia: &Matrix3<f64>) -> MassP
     MassProperties::with_principal_inertia_frame(g(center), mass, g(&vals), frame)
 }
 
+/// The exact flow of dL/dt = L × I⁻¹L over a time `s` for moments `m` with m[k+1] = m[k+2]
+/// (indices mod 3): I⁻¹L = L/m_t + (1/m_k − 1/m_t) L_k e_k, so L turns about e_k at the
+/// constant rate (1/m_k − 1/m_t) L_k.
+fn axisymmetric_flow(l: &mut [f64; 3], m: [f64; 3], k: usize, s: f64) {
+    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+    let c = (1.0 / m[k] - 1.0 / m[i]) * l[k] * s;
+    let (sn, cs) = c.sin_cos();
+    let (li, lj) = (l[i], l[j]);
+    l[i] = li * cs + lj * sn;
+    l[j] = -li * sn + lj * cs;
+}
+
 /// Whole steps per sample interval for a step of at most `dt` (the step is shortened to fit).
 /// The relative 1e-12 keeps dt/2 at exactly twice the steps of dt despite rounding, so that the
 /// dt study and the Richardson extrapolation see step sizes in the exact ratio 2.
@@ -463,6 +485,13 @@ impl FullModel {
                 max: MAX_SUBSTEPS as f64,
             });
         }
+        if opts.stabilization > MAX_STABILIZATION {
+            return Err(FullError::OutOfRange {
+                what: "stabilization",
+                value: opts.stabilization as f64,
+                max: MAX_STABILIZATION as f64,
+            });
+        }
         if opts.joints != Joints::Impulse && opts.gyro != Gyro::Rapier {
             return Err(FullError::Incompatible(
                 "multibody joints integrate the gyroscopic terms themselves: use gyro = rapier with them",
@@ -499,7 +528,7 @@ impl FullModel {
         let params = IntegrationParameters {
             dt: opts.dt,
             num_solver_iterations: opts.substeps,
-            num_internal_stabilization_iterations: 0,
+            num_internal_stabilization_iterations: opts.stabilization,
             ..IntegrationParameters::default()
         };
         let mut bodies = RigidBodySet::new();
@@ -724,6 +753,17 @@ impl FullModel {
             let q = *rb.rotation() * mp.principal_inertia_local_frame;
             let w = q.inverse() * rb.angvel();
             let mut l = [pi.x * w.x, pi.y * w.y, pi.z * w.z];
+            let m = [pi.x, pi.y, pi.z];
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-14 * a.max(b);
+            // An axisymmetric body (a rotor): L turns about the symmetry axis e_k at the constant
+            // rate (1/I_k − 1/I_t) L_k, exactly.
+            let axis = (0..3).find(|&k| close(m[(k + 1) % 3], m[(k + 2) % 3]));
+            if let Some(k) = axis {
+                axisymmetric_flow(&mut l, m, k, s);
+                let w_new = q * Vector::new(l[0] / m[0], l[1] / m[1], l[2] / m[2]);
+                rb.set_angvel(w_new, true);
+                continue;
+            }
             let fr = Frozen {
                 moments: crate::theory::portrait::Moments {
                     a: pi.x,
@@ -1231,5 +1271,53 @@ impl FullModel {
         run.end_domain = rec.domain;
         run.rapier_seconds = self.rapier_seconds;
         Ok(run)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed-form axisymmetric flow against the 4th-order Lie–Poisson splitting in 10⁴
+    /// steps (truncation ~ (hω)⁴ ≈ 1e-16 per step; the rounding of 10⁴ steps measured 3e-12):
+    /// a wrong sign or rate would give O(1).
+    const FLOW_TOL: f64 = 1e-10;
+
+    #[test]
+    fn axisymmetric_flow_matches_the_splitting_integrator() {
+        let weights = crate::reduced::Composition::Suzuki4.weights();
+        for k in 0..3 {
+            let mut m = [0.9, 0.9, 0.9];
+            m[k] = 0.35;
+            let l0 = [0.3, -0.7, 0.5];
+            let mut exact = l0;
+            axisymmetric_flow(&mut exact, m, k, 2.0);
+            let fr = Frozen {
+                moments: crate::theory::portrait::Moments {
+                    a: m[0],
+                    b: m[1],
+                    c: m[2],
+                },
+                inv: [1.0 / m[0], 1.0 / m[1], 1.0 / m[2]],
+                f: [0.0; 3],
+            };
+            let mut num = l0;
+            let n = 10_000;
+            for i in 0..n {
+                let t = 2.0 * i as f64 / n as f64;
+                crate::reduced::splitting::step(
+                    &mut num,
+                    t,
+                    2.0 / n as f64,
+                    0.0,
+                    &weights,
+                    &|_| fr,
+                );
+            }
+            let err = (0..3)
+                .map(|a| (exact[a] - num[a]).abs())
+                .fold(0.0, f64::max);
+            assert!(err <= FLOW_TOL, "axis {k}: {err:e}");
+        }
     }
 }
