@@ -70,7 +70,7 @@ fn val_rigid_body_in_rapier_against_exact_euler_poinsot() {
 
 /// With the gyroscopic term split symmetrically around rapier's step (rapier only rotates at
 /// constant ω), a free body follows the exact solution to the accuracy of our 4th-order kick:
-/// measured 2.7e-12 of |G| over T = 20 at dt = 1e-3 (rapier's own term: 2.2e-5).
+/// measured 9.7e-13 of |G| over T = 20 at dt = 1e-3 (rapier's own term: 2.2e-5).
 const RIGID_STRANG_G_ERR: f64 = 1e-10;
 
 #[test]

@@ -162,8 +162,8 @@ pub enum Gyro {
     /// rotation with constant ω and the joint impulses are rapier's step; half a step before
     /// and after it, each body's body-frame L evolves by its own Euler equations
     /// dL/dt = L × I⁻¹L with the attitude frozen (the two vector fields sum to the exact one),
-    /// integrated by a 4th-order Lie–Poisson splitting. On a single rigid body it removes
-    /// rapier's gyroscopic error (2.0e-12 of |G| over T = 20 against 2.2e-5); with joints what
+    /// integrated exactly (axisymmetric bodies) or by RK4. On a single rigid body it removes
+    /// rapier's gyroscopic error (9.7e-13 of |G| over T = 20 against 2.2e-5); with joints what
     /// is left is the first-order error of rapier's joint step, 7.5× smaller than with
     /// rapier's term at one substep (symmetric body, T = 200, dt = 2.5e-4: 2.0e-3 against
     /// 1.5e-2). The default.
@@ -354,8 +354,6 @@ pub struct FullModel {
     t: f64,
     /// The fastest rotation time C/|G| at τ = 0.
     rotation_time: f64,
-    /// Stage weights of the gyroscopic kick's 4th-order composition.
-    kick_weights: Vec<f64>,
     /// Wall time spent inside rapier's `PhysicsPipeline::step`, seconds.
     rapier_seconds: f64,
 }
@@ -385,6 +383,29 @@ fn axisymmetric_flow(l: &mut [f64; 3], m: [f64; 3], k: usize, s: f64) {
     let (li, lj) = (l[i], l[j]);
     l[i] = li * cs + lj * sn;
     l[j] = -li * sn + lj * cs;
+}
+
+/// One classical Runge–Kutta step of dL/dt = L × I⁻¹L over `s` (`inv` = 1/I): 4th order, and at
+/// the kick's sω ≤ 1e-3 its local error ~ (sω)⁵/120 is below rounding; it costs a tenth of a
+/// Lie–Poisson composition, which matters at one call per rapier step.
+fn euler_rk4(l: &mut [f64; 3], inv: [f64; 3], s: f64) {
+    let f = |l: [f64; 3]| {
+        let w = [l[0] * inv[0], l[1] * inv[1], l[2] * inv[2]];
+        [
+            l[1] * w[2] - l[2] * w[1],
+            l[2] * w[0] - l[0] * w[2],
+            l[0] * w[1] - l[1] * w[0],
+        ]
+    };
+    let add =
+        |a: [f64; 3], b: [f64; 3], c: f64| [a[0] + c * b[0], a[1] + c * b[1], a[2] + c * b[2]];
+    let k1 = f(*l);
+    let k2 = f(add(*l, k1, 0.5 * s));
+    let k3 = f(add(*l, k2, 0.5 * s));
+    let k4 = f(add(*l, k3, s));
+    for i in 0..3 {
+        l[i] += s / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
 }
 
 /// Whole steps per sample interval for a step of at most `dt` (the step is shortened to fit).
@@ -701,7 +722,6 @@ impl FullModel {
             rotors,
             t: 0.0,
             rotation_time: s0.moments.c / g0.norm(),
-            kick_weights: crate::reduced::Composition::Yoshida4.weights(),
             rapier_seconds: 0.0,
         };
         if model.multibody.is_some() {
@@ -737,11 +757,10 @@ impl FullModel {
     }
 
     /// Advances every body's gyroscopic flow with the attitude frozen for a time `s`: the
-    /// body-frame L (principal axes of the body) follows dL/dt = L × I⁻¹L, one step of the
-    /// 4th-order (Yoshida) Lie–Poisson splitting (error O((sω)⁵), ~1e-16 per step at
-    /// dt = 1e-3).
+    /// body-frame L (principal axes of the body) follows dL/dt = L × I⁻¹L: exactly for an
+    /// axisymmetric body, by one classical RK4 step otherwise (error O((sω)⁵), below rounding at
+    /// the default dt).
     fn gyro_kick(&mut self, s: f64) {
-        let weights = &self.kick_weights;
         for rb in self.bodies.iter_mut().map(|(_, rb)| rb) {
             let mp = rb.mass_properties().local_mprops;
             let pi = n(mp.principal_inertia());
@@ -764,16 +783,7 @@ impl FullModel {
                 rb.set_angvel(w_new, true);
                 continue;
             }
-            let fr = Frozen {
-                moments: crate::theory::portrait::Moments {
-                    a: pi.x,
-                    b: pi.y,
-                    c: pi.z,
-                },
-                inv: [1.0 / pi.x, 1.0 / pi.y, 1.0 / pi.z],
-                f: [0.0; 3],
-            };
-            crate::reduced::splitting::step(&mut l, 0.0, s, 0.0, weights, &|_| fr);
+            euler_rk4(&mut l, [1.0 / m[0], 1.0 / m[1], 1.0 / m[2]], s);
             let w_new = q * Vector::new(l[0] / pi.x, l[1] / pi.y, l[2] / pi.z);
             rb.set_angvel(w_new, true);
         }
