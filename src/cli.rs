@@ -99,6 +99,56 @@ enum Command {
         #[arg(long, default_value = "results/compare")]
         out: PathBuf,
     },
+    /// Capture statistics: N starts uniform in a disc around the body's initial point, each
+    /// integrated to τ = K; the fractions ending in D2 and D3 (95% Wilson intervals) against
+    /// the predicted P₁,₂ and P₁,₃ at the disc's centre.
+    ///
+    /// Writes DIR/<body>_capture_samples.csv (one row per start and sweep point) and
+    /// DIR/<body>_capture.csv (per point: ε, spin scale, ρ*, Θ*, 2ρ*/Θ*, case, k, N, predicted
+    /// and measured fractions, intervals, z-scores, overturn-time mean and spread).
+    Capture {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// Number of starts N.
+        #[arg(long, default_value_t = 1000)]
+        samples: usize,
+        /// Seed (start i uses (seed, i), whatever the thread count).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Radius δ of the disc in the (l, L) plane.
+        #[arg(long, default_value_t = overturn::capture::DEFAULT_DELTA)]
+        delta: f64,
+        /// Model: reduced (Liouville) or full (rapier).
+        #[arg(long, value_enum, default_value_t = overturn::capture::Engine::Reduced)]
+        engine: overturn::capture::Engine,
+        /// ε (default: the body file's); with --sweep eps, the list of ε.
+        #[arg(long)]
+        eps: Option<f64>,
+        /// Sweep: eps (over --values as ε) or rho (over --values as scales of the rotor spin).
+        #[arg(long, value_enum)]
+        sweep: Option<SweepKind>,
+        /// Values of the sweep.
+        #[arg(long, num_args = 1.., value_delimiter = ',')]
+        values: Vec<f64>,
+        /// Reduced model: dop853 or fixed (Lie–Poisson splitting).
+        #[arg(long, value_enum, default_value_t = IntegratorKind::Dop853)]
+        integrator: IntegratorKind,
+        /// DOP853 relative tolerance.
+        #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
+        rtol: f64,
+        /// Fixed step of the splitting (default: 2e-2·C/|G|).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// rapier time step (engine full).
+        #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
+        full_dt: f64,
+        /// Worker threads (default: all cores); the results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output directory.
+        #[arg(long, default_value = "results/capture")]
+        out: PathBuf,
+    },
     /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
     /// (reduced model) to its first transition, against each start's predicted τ*.
     ///
@@ -195,6 +245,12 @@ impl RapierArgs {
         };
         Ok((b, eps, opts))
     }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SweepKind {
+    Eps,
+    Rho,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -396,6 +452,38 @@ fn run(cli: &Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Capture {
+            body,
+            samples,
+            seed,
+            delta,
+            engine,
+            eps,
+            sweep,
+            values,
+            integrator,
+            rtol,
+            dt,
+            full_dt,
+            threads,
+            out,
+        } => {
+            let args = CaptureArgs {
+                samples: *samples,
+                seed: *seed,
+                delta: *delta,
+                engine: *engine,
+                eps: *eps,
+                sweep: *sweep,
+                values: values.clone(),
+                integrator: *integrator,
+                rtol: *rtol,
+                dt: *dt,
+                full_dt: *full_dt,
+                threads: *threads,
+            };
+            capture_cmd(cli, body, &args, out)
+        }
         Command::OverturnTimes {
             body,
             eps,
@@ -475,6 +563,160 @@ fn overturn_times_cmd(
     }
     Ok(())
 }
+
+struct CaptureArgs {
+    samples: usize,
+    seed: u64,
+    delta: f64,
+    engine: overturn::capture::Engine,
+    eps: Option<f64>,
+    sweep: Option<SweepKind>,
+    values: Vec<f64>,
+    integrator: IntegratorKind,
+    rtol: f64,
+    dt: Option<f64>,
+    full_dt: f64,
+    threads: Option<usize>,
+}
+
+fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()> {
+    use overturn::capture::{ensemble, EnsembleOptions};
+    let b = overturn::body::load(body)?;
+    if a.samples == 0 || a.samples > MAX_CAPTURE_SAMPLES {
+        bail!(
+            "--samples {}: must lie in [1, {MAX_CAPTURE_SAMPLES}]",
+            a.samples
+        );
+    }
+    if !(a.delta.is_finite() && a.delta > 0.0) {
+        bail!("--delta {}: must be finite and positive", a.delta);
+    }
+    if !(a.rtol.is_finite() && a.rtol > 0.0) {
+        bail!("--rtol {}: must be finite and positive", a.rtol);
+    }
+    if a.threads == Some(0) {
+        bail!("--threads 0: need at least one thread");
+    }
+    let eps0 = checked_eps(a.eps.unwrap_or(b.spec.experiment.epsilon))?;
+    // (ε, spin scale) of every point.
+    let points: Vec<(f64, f64)> = match a.sweep {
+        None => {
+            if !a.values.is_empty() {
+                bail!("--values needs --sweep eps or --sweep rho");
+            }
+            vec![(eps0, 1.0)]
+        }
+        Some(_) if a.values.is_empty() => bail!("--sweep needs --values"),
+        Some(SweepKind::Eps) => a
+            .values
+            .iter()
+            .map(|e| checked_eps(*e).map(|e| (e, 1.0)))
+            .collect::<Result<_>>()?,
+        Some(SweepKind::Rho) => {
+            if b.spec.rotor.is_empty() && b.spec.abstract_body.is_none() {
+                bail!(
+                    "--sweep rho scales the rotors' spin, and {} has no rotor",
+                    body.display()
+                );
+            }
+            for k in &a.values {
+                if !k.is_finite() {
+                    bail!("--values {k}: spin scales must be finite");
+                }
+            }
+            a.values.iter().map(|k| (eps0, *k)).collect()
+        }
+    };
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = a.threads {
+        pool = pool.num_threads(t);
+    }
+    let pool = pool.build().context("thread pool")?;
+    let mut all = Vec::new();
+    let mut table = Vec::new();
+    for (eps, scale) in points {
+        let bk = if scale == 1.0 {
+            b.clone()
+        } else {
+            b.with_spin_scale(scale)
+        };
+        let model = overturn::geometry::MassModel::new(&bk)
+            .with_context(|| format!("{} (spin scale {scale})", body.display()))?;
+        let reduced = match a.integrator {
+            IntegratorKind::Dop853 => Integrator::Dop853 {
+                rtol: a.rtol,
+                atol: a.rtol,
+            },
+            IntegratorKind::Fixed => Integrator::Fixed {
+                dt: match a.dt {
+                    Some(dt) => dt,
+                    None => overturn::reduced::default_fixed_dt(
+                        &overturn::reduced::SlowTable::new(&model)?,
+                        bk.spec.experiment.g_norm,
+                    ),
+                },
+                scheme: overturn::reduced::FIXED_DEFAULT_SCHEME,
+            },
+        };
+        let opts = EnsembleOptions {
+            samples: a.samples,
+            seed: a.seed,
+            delta: a.delta,
+            engine: a.engine,
+            reduced,
+            full: overturn::full::FullOptions {
+                dt: a.full_dt,
+                ..overturn::full::FullOptions::default()
+            },
+        };
+        let clock = std::time::Instant::now();
+        let quiet = cli.quiet;
+        let n = a.samples;
+        let step = (n / 10).max(1);
+        let progress = move |done: usize| {
+            if !quiet && (done.is_multiple_of(step) || done == n) {
+                eprintln!("  {done}/{n} samples");
+            }
+        };
+        let (samples, summary) = pool
+            .install(|| ensemble(&bk, eps, scale, &opts, &progress))
+            .with_context(|| format!("{} (ε = {eps}, spin scale {scale})", body.display()))?;
+        if !cli.quiet {
+            println!(
+                "ε = {eps:e}, spin ×{scale}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
+                summary.two_rho_over_theta,
+                summary.case,
+                if summary.k > 0 { format!(", k = {}", summary.k) } else { String::new() },
+                summary.n,
+                summary.p12_measured,
+                summary.p12_lo,
+                summary.p12_hi,
+                summary.p12_predicted,
+                summary.p12_z,
+                summary.p13_measured,
+                summary.p13_lo,
+                summary.p13_hi,
+                summary.p13_predicted,
+                summary.p13_z,
+                clock.elapsed().as_secs_f64()
+            );
+        }
+        all.extend(samples);
+        table.push(summary);
+    }
+    let p1 = out.join(format!("{}_capture_samples.csv", b.name));
+    let p2 = out.join(format!("{}_capture.csv", b.name));
+    write_csv(&p1, &all)?;
+    write_csv(&p2, &table)?;
+    if !cli.quiet {
+        println!("wrote {} and {}", p1.display(), p2.display());
+    }
+    Ok(())
+}
+
+/// Largest ensemble accepted by `capture` (a guard against a typo; 10⁷ DOP853 trajectories take
+/// about 3 hours here).
+const MAX_CAPTURE_SAMPLES: usize = 10_000_000;
 
 /// ε from the command line: in (0, 1).
 fn checked_eps(eps: f64) -> Result<f64> {

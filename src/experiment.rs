@@ -240,6 +240,24 @@ pub enum ExperimentError {
         /// The domain of M.
         start: Domain,
     },
+    /// The centre of the disc has no predicted crossing in [0, K].
+    #[error("the body's initial point has no predicted separatrix crossing in [0, K]: no capture statistics (move the initial point or lengthen the horizon)")]
+    NoPredictedCrossing,
+    /// The paper gives no capture probabilities for this start.
+    #[error("the paper gives capture probabilities for starts in D1 or D4 with Θ* > 0; this start is in {start}")]
+    NoCaptureFormula {
+        /// The start domain.
+        start: Domain,
+    },
+    /// A start of the disc lies on a separatrix.
+    #[error("start {index} of the disc lies on a separatrix")]
+    DiscOnSeparatrix {
+        /// Sample index.
+        index: u64,
+    },
+    /// No samples asked.
+    #[error("an ensemble needs at least one sample")]
+    NoSamples,
     /// Fewer than two starts crossed: no statistics.
     #[error("only {crossed} of {n} starts crossed a separatrix in [0, K]: no statistics")]
     TooFewCrossings {

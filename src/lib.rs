@@ -28,6 +28,7 @@
 #![warn(missing_docs)]
 
 pub mod body;
+pub mod capture;
 pub mod error;
 pub mod experiment;
 pub mod full;

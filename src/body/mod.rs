@@ -551,6 +551,24 @@ pub struct Body {
     pub hash: u64,
 }
 
+impl Body {
+    /// The body with every rotor's spin angle φ(τ) multiplied by `k` (so its rate, and ρ, scale
+    /// by `k`); for the abstract kind, f(τ) is multiplied instead. The name gains `_spin<k>`.
+    pub fn with_spin_scale(&self, k: f64) -> Body {
+        let mut b = self.clone();
+        for r in &mut b.spec.rotor {
+            r.spin = r.spin.scaled(k);
+        }
+        if let Some(a) = &mut b.spec.abstract_body {
+            for f in &mut a.f {
+                *f = f.scaled(k);
+            }
+        }
+        b.name = format!("{}_spin{}", self.name, k);
+        b
+    }
+}
+
 /// FNV-1a 64-bit: a stable, dependency-free fingerprint of the body file's text.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

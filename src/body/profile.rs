@@ -164,6 +164,73 @@ impl Profile {
     /// Smoothness class of analytic profiles (same as the module-level [`C_INF`]).
     pub const C_INF: u8 = C_INF;
 
+    /// The profile multiplied by `k` (every profile kind is linear in its values).
+    pub fn scaled(&self, k: f64) -> Profile {
+        match self {
+            Profile::Constant { value } => Profile::Constant { value: k * value },
+            Profile::Linear { value, rate } => Profile::Linear {
+                value: k * value,
+                rate: k * rate,
+            },
+            Profile::Smoothstep {
+                from,
+                to,
+                start,
+                end,
+            } => Profile::Smoothstep {
+                from: k * from,
+                to: k * to,
+                start: *start,
+                end: *end,
+            },
+            Profile::Smootherstep {
+                from,
+                to,
+                start,
+                end,
+            } => Profile::Smootherstep {
+                from: k * from,
+                to: k * to,
+                start: *start,
+                end: *end,
+            },
+            Profile::CosineRamp {
+                from,
+                to,
+                start,
+                end,
+            } => Profile::CosineRamp {
+                from: k * from,
+                to: k * to,
+                start: *start,
+                end: *end,
+            },
+            Profile::Sine {
+                mean,
+                amplitude,
+                period,
+                phase,
+            } => Profile::Sine {
+                mean: k * mean,
+                amplitude: k * amplitude,
+                period: *period,
+                phase: *phase,
+            },
+            Profile::Tanh {
+                from,
+                to,
+                center,
+                width,
+            } => Profile::Tanh {
+                from: k * from,
+                to: k * to,
+                center: *center,
+                width: *width,
+            },
+            Profile::Spline(sp) => Profile::Spline(sp.scaled(k)),
+        }
+    }
+
     /// Value and exact first and second τ-derivatives at `tau`.
     ///
     /// Never panics. At a breakpoint the derivatives are the one-sided limits from the
@@ -595,6 +662,26 @@ impl From<Spline> for SplineSpec {
 }
 
 impl Spline {
+    /// The spline through the same knots with every value (and clamped slope) times `k`: the
+    /// spline is linear in its data, so its moments scale too.
+    pub fn scaled(&self, k: f64) -> Spline {
+        Spline {
+            tau: self.tau.clone(),
+            value: self.value.iter().map(|v| k * v).collect(),
+            boundary: match self.boundary {
+                SplineBoundary::Natural => SplineBoundary::Natural,
+                SplineBoundary::Clamped {
+                    start_slope,
+                    end_slope,
+                } => SplineBoundary::Clamped {
+                    start_slope: k * start_slope,
+                    end_slope: k * end_slope,
+                },
+            },
+            moments: self.moments.iter().map(|m| k * m).collect(),
+        }
+    }
+
     /// Builds the spline through (`tau[i]`, `value[i]`) and solves for its moments.
     ///
     /// Errors if there are fewer than 2 knots, the lengths differ, an entry (or a clamped
@@ -881,6 +968,83 @@ impl ProfileError {
             | ProfileError::SplineNotCovering { field, .. }
             | ProfileError::Spline { field, .. }
             | ProfileError::InvalidHorizon { field, .. } => field,
+        }
+    }
+}
+
+#[cfg(test)]
+mod scaled_tests {
+    use super::*;
+
+    /// Scaling changes only the roundings: the spline's second derivative sums terms ~100× its
+    /// value (its moments), so a few roundings of those: 1e-13 relative.
+    const SCALE_TOL: f64 = 1e-13;
+
+    #[test]
+    fn scaled_profiles_are_k_times_the_profile_with_derivatives() {
+        let spline = Spline::new(
+            vec![0.0, 0.3, 0.7, 1.0],
+            vec![1.0, -0.5, 2.0, 0.25],
+            SplineBoundary::Clamped {
+                start_slope: 0.5,
+                end_slope: -1.0,
+            },
+        )
+        .unwrap();
+        let profiles = [
+            Profile::Constant { value: 1.5 },
+            Profile::Linear {
+                value: 0.3,
+                rate: -2.0,
+            },
+            Profile::Smoothstep {
+                from: 1.0,
+                to: 3.0,
+                start: 0.2,
+                end: 0.8,
+            },
+            Profile::Smootherstep {
+                from: 1.0,
+                to: -3.0,
+                start: 0.2,
+                end: 0.8,
+            },
+            Profile::CosineRamp {
+                from: 2.0,
+                to: 3.0,
+                start: 0.1,
+                end: 0.9,
+            },
+            Profile::Sine {
+                mean: 0.5,
+                amplitude: 1.5,
+                period: 0.7,
+                phase: 0.3,
+            },
+            Profile::Tanh {
+                from: -1.0,
+                to: 2.0,
+                center: 0.5,
+                width: 0.1,
+            },
+            Profile::Spline(spline),
+        ];
+        for p in &profiles {
+            for k in [0.0, -1.0, 2.5] {
+                let q = p.scaled(k);
+                for i in 0..=50 {
+                    let tau = i as f64 / 50.0;
+                    let (a, b) = (p.sample(tau), q.sample(tau));
+                    for (x, y) in [(a.value, b.value), (a.d1, b.d1), (a.d2, b.d2)] {
+                        let tol = SCALE_TOL * (1.0 + (k * x).abs());
+                        assert!(
+                            (k * x - y).abs() <= tol,
+                            "{p:?} × {k} at τ = {tau}: {} vs {y}",
+                            k * x
+                        );
+                    }
+                }
+            }
         }
     }
 }

@@ -1,0 +1,370 @@
+//! Capture statistics: Monte Carlo ensembles against the paper's probabilities P₁,₂, P₁,₃.
+//!
+//! An ensemble follows the paper's definition (Sect. 4.3): N initial points uniform in a disc of
+//! radius δ around the body's initial point M in the (l, L) plane, each integrated to τ = K; the
+//! outcome of a sample is its domain at τ = K, and every transition on the way is counted. The
+//! randomness of sample i is a pure function of (seed, i) ([`crate::rng`]) and the samples are
+//! collected in index order, so the results are the same whatever the number of threads.
+//!
+//! The prediction is the one at M: Θ*, ρ* at M's predicted τ*, and P₁,₂, P₁,₃ of Case I or II
+//! (eqs. (12)–(14)). The measured fractions carry 95% Wilson score intervals, and the z-score
+//! (p̂ − P)/√(P(1 − P)/N) says how many binomial standard errors separate them.
+
+use crate::body::Body;
+use crate::error::Error;
+use crate::experiment::{initial_g, ExperimentError};
+use crate::geometry::MassModel;
+use crate::theory::adiabatic::predict;
+use crate::theory::portrait::{Deprit, Domain};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// z of a two-sided 95% interval.
+pub const Z95: f64 = 1.959_963_984_540_054;
+
+/// Default disc radius δ in the (l, L) plane (as for the overturn-time ensembles).
+pub const DEFAULT_DELTA: f64 = 0.05;
+
+/// Which model integrates the samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+pub enum Engine {
+    /// The reduced Liouville model.
+    Reduced,
+    /// The rapier model.
+    Full,
+}
+
+impl std::fmt::Display for Engine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Engine::Reduced => "reduced",
+            Engine::Full => "full",
+        })
+    }
+}
+
+/// How an ensemble is run.
+#[derive(Debug, Clone, Copy)]
+pub struct EnsembleOptions {
+    /// Number of samples N.
+    pub samples: usize,
+    /// Seed of the disc draws.
+    pub seed: u64,
+    /// Disc radius δ.
+    pub delta: f64,
+    /// Which model.
+    pub engine: Engine,
+    /// Integrator of the reduced model.
+    pub reduced: crate::reduced::Integrator,
+    /// Settings of the rapier model.
+    pub full: crate::full::FullOptions,
+}
+
+/// The outcome of one sample.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct CaptureSample {
+    /// ε.
+    pub epsilon: f64,
+    /// Rotor spin scale of the body.
+    pub spin_scale: f64,
+    /// Engine.
+    pub engine: Engine,
+    /// Sample index.
+    pub index: u64,
+    /// Initial l.
+    pub l0: f64,
+    /// Initial L.
+    #[serde(rename = "L0")]
+    pub big_l0: f64,
+    /// τ of the first transition (none if the sample never left its start domain).
+    pub tau_first: Option<f64>,
+    /// Domain entered at the first transition.
+    pub first_into: Option<Domain>,
+    /// Number of transitions in [0, K].
+    pub transitions: usize,
+    /// Domain at τ = K.
+    pub final_domain: Domain,
+}
+
+/// A fraction with its 95% Wilson interval.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Fraction {
+    /// Successes.
+    pub count: usize,
+    /// Trials.
+    pub n: usize,
+    /// count/n.
+    pub p: f64,
+    /// Lower end of the 95% Wilson interval.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+/// The 95% Wilson score interval of `count` successes in `n` trials (Wilson 1927): unlike the
+/// normal approximation it stays inside [0, 1] and covers near 0 and 1.
+pub fn wilson(count: usize, n: usize) -> Fraction {
+    if n == 0 {
+        return Fraction {
+            count,
+            n,
+            p: f64::NAN,
+            lo: 0.0,
+            hi: 1.0,
+        };
+    }
+    let (k, nf, z2) = (count as f64, n as f64, Z95 * Z95);
+    let p = k / nf;
+    let denom = 1.0 + z2 / nf;
+    let center = (p + z2 / (2.0 * nf)) / denom;
+    let half = Z95 * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt() / denom;
+    Fraction {
+        count,
+        n,
+        p,
+        lo: (center - half).max(0.0),
+        hi: (center + half).min(1.0),
+    }
+}
+
+/// One row of the summary table: an ensemble against the prediction at M.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CaptureSummary {
+    /// Body name.
+    pub body: String,
+    /// Engine.
+    pub engine: Engine,
+    /// ε.
+    pub epsilon: f64,
+    /// Rotor spin scale.
+    pub spin_scale: f64,
+    /// Disc radius.
+    pub delta: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Samples.
+    pub n: usize,
+    /// Predicted τ* at M.
+    pub tau_star: f64,
+    /// Θ* at M.
+    pub theta_star: f64,
+    /// ρ* at M.
+    pub rho_star: f64,
+    /// 2ρ*/Θ*.
+    pub two_rho_over_theta: f64,
+    /// "I" or "II".
+    pub case: &'static str,
+    /// k (0 in Case I).
+    pub k: u32,
+    /// Predicted P₁,₂.
+    pub p12_predicted: f64,
+    /// Measured fraction ending in D2.
+    pub p12_measured: f64,
+    /// 95% Wilson interval, lower end.
+    pub p12_lo: f64,
+    /// Upper end.
+    pub p12_hi: f64,
+    /// (p̂ − P)/√(P(1 − P)/N).
+    pub p12_z: f64,
+    /// Predicted P₁,₃.
+    pub p13_predicted: f64,
+    /// Measured fraction ending in D3.
+    pub p13_measured: f64,
+    /// Lower end.
+    pub p13_lo: f64,
+    /// Upper end.
+    pub p13_hi: f64,
+    /// z-score.
+    pub p13_z: f64,
+    /// Samples ending in neither D2 nor D3.
+    pub n_other: usize,
+    /// Samples with more than one transition.
+    pub n_multiple: usize,
+    /// Mean of the measured first-transition τ.
+    pub tau_first_mean: f64,
+    /// Its standard deviation.
+    pub tau_first_sd: f64,
+}
+
+/// The binomial z-score of a measured fraction `p` of `n` against a probability `pred`
+/// (0 when the prediction is 0 or 1 and the measurement agrees exactly).
+pub fn z_score(p: f64, pred: f64, n: usize) -> f64 {
+    let se = (pred * (1.0 - pred) / n as f64).sqrt();
+    if se > 0.0 {
+        (p - pred) / se
+    } else if p == pred {
+        0.0
+    } else {
+        f64::INFINITY.copysign(p - pred)
+    }
+}
+
+/// Runs one ensemble on `body` at ε (spin scale `spin_scale` is only recorded; scale the body
+/// with [`Body::with_spin_scale`]). `progress` is called with the number of samples done.
+pub fn ensemble(
+    body: &Body,
+    eps: f64,
+    spin_scale: f64,
+    opts: &EnsembleOptions,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<(Vec<CaptureSample>, CaptureSummary), Error> {
+    use crate::reduced::{run, Liouville, RunOptions};
+    if opts.samples == 0 {
+        return Err(Error::Experiment(ExperimentError::NoSamples));
+    }
+    let model = MassModel::new(body)?;
+    let liouville = Liouville::new(&model, eps)?;
+    let g_norm = body.spec.experiment.g_norm;
+    let g_m = initial_g(body);
+    let m = Deprit::from_components(&g_m);
+    let pred = predict(&model, &g_m)?;
+    let crossing = pred
+        .crossing
+        .ok_or(Error::Experiment(ExperimentError::NoPredictedCrossing))?;
+    let capture = crossing
+        .capture
+        .ok_or(Error::Experiment(ExperimentError::NoCaptureFormula {
+            start: pred.start,
+        }))?;
+    let t_end = model.horizon() / eps;
+    let done = AtomicUsize::new(0);
+    let one = |index: u64| -> Result<CaptureSample, Error> {
+        let (l0, big_l0) = crate::rng::in_disc(opts.seed, index, m.l, m.big_l, opts.delta);
+        if big_l0.abs() >= g_norm {
+            return Err(Error::Experiment(ExperimentError::DiscOutsideSphere {
+                index,
+                big_l: big_l0,
+                g_norm,
+            }));
+        }
+        let g0 = Deprit {
+            l: l0,
+            big_l: big_l0,
+        }
+        .to_components(g_norm);
+        let start = crate::theory::portrait::classify(&model.sample(0.0)?.moments, &g0).ok_or(
+            Error::Experiment(ExperimentError::DiscOnSeparatrix { index }),
+        )?;
+        if start != pred.start {
+            return Err(Error::Experiment(ExperimentError::DiscLeavesDomain {
+                index,
+                l: l0,
+                big_l: big_l0,
+                domain: start,
+                start: pred.start,
+            }));
+        }
+        let (transitions, end) = match opts.engine {
+            Engine::Reduced => {
+                let r = run(
+                    &liouville,
+                    &g0,
+                    &RunOptions {
+                        t_end,
+                        samples: None,
+                        stop_at_first_crossing: false,
+                        integrator: opts.reduced,
+                    },
+                )?;
+                (r.transitions, r.end_domain)
+            }
+            Engine::Full => {
+                let f = crate::full::FullModel::new(body, eps, &g0, opts.full)?.run(t_end, 1)?;
+                (f.transitions, f.end_domain)
+            }
+        };
+        let first = transitions.first();
+        let sample = CaptureSample {
+            epsilon: eps,
+            spin_scale,
+            engine: opts.engine,
+            index,
+            l0,
+            big_l0,
+            tau_first: first.map(|t| t.tau),
+            first_into: first.map(|t| t.to),
+            transitions: transitions.len(),
+            final_domain: end,
+        };
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+        Ok(sample)
+    };
+    let samples: Vec<CaptureSample> = (0..opts.samples as u64)
+        .into_par_iter()
+        .map(one)
+        .collect::<Result<_, _>>()?;
+    let summary = summarize(body, eps, spin_scale, opts, &samples, &crossing, &capture);
+    Ok((samples, summary))
+}
+
+fn summarize(
+    body: &Body,
+    eps: f64,
+    spin_scale: f64,
+    opts: &EnsembleOptions,
+    samples: &[CaptureSample],
+    crossing: &crate::theory::adiabatic::Crossing,
+    capture: &crate::theory::capture::Capture,
+) -> CaptureSummary {
+    let n = samples.len();
+    let count = |d: Domain| samples.iter().filter(|s| s.final_domain == d).count();
+    let (f2, f3) = (wilson(count(Domain::D2), n), wilson(count(Domain::D3), n));
+    let taus: Vec<f64> = samples.iter().filter_map(|s| s.tau_first).collect();
+    let k = taus.len() as f64;
+    let mean = taus.iter().sum::<f64>() / k;
+    let sd = if taus.len() > 1 {
+        (taus.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt()
+    } else {
+        f64::NAN
+    };
+    CaptureSummary {
+        body: body.name.clone(),
+        engine: opts.engine,
+        epsilon: eps,
+        spin_scale,
+        delta: opts.delta,
+        seed: opts.seed,
+        n,
+        tau_star: crossing.tau_star,
+        theta_star: crossing.theta,
+        rho_star: crossing.rho,
+        two_rho_over_theta: 2.0 * crossing.rho / crossing.theta,
+        case: capture.case.label(),
+        k: capture.case.k(),
+        p12_predicted: capture.into_d2,
+        p12_measured: f2.p,
+        p12_lo: f2.lo,
+        p12_hi: f2.hi,
+        p12_z: z_score(f2.p, capture.into_d2, n),
+        p13_predicted: capture.into_d3,
+        p13_measured: f3.p,
+        p13_lo: f3.lo,
+        p13_hi: f3.hi,
+        p13_z: z_score(f3.p, capture.into_d3, n),
+        n_other: n - f2.count - f3.count,
+        n_multiple: samples.iter().filter(|s| s.transitions > 1).count(),
+        tau_first_mean: mean,
+        tau_first_sd: sd,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Wilson's interval against its closed form evaluated separately (Python, z = 1.959964):
+    /// 30 of 100 → [0.218949, 0.395849] (the textbook [0.219, 0.396]); 0 of 20 → [0, 0.161125];
+    /// the tolerance is the digits kept.
+    const WILSON_TOL: f64 = 5e-6;
+
+    #[test]
+    fn wilson_interval_matches_hand_values() {
+        let a = wilson(30, 100);
+        assert!(
+            (a.lo - 0.218949).abs() < WILSON_TOL && (a.hi - 0.395849).abs() < WILSON_TOL,
+            "{a:?}"
+        );
+        let b = wilson(0, 20);
+        assert!(b.lo == 0.0 && (b.hi - 0.161125).abs() < WILSON_TOL, "{b:?}");
+    }
+}

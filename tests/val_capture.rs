@@ -1,0 +1,91 @@
+//! Capture statistics against the paper's probabilities: a fast Monte Carlo version of the
+//! issue's table (the full tables come from `overturn capture`, see README), the independence of
+//! the results from the thread count, and the spin scaling used by the ρ sweep.
+
+use overturn::capture::{ensemble, Engine, EnsembleOptions, DEFAULT_DELTA};
+use overturn::full::FullOptions;
+use overturn::geometry::MassModel;
+use overturn::reduced::{Integrator, DOP853_DEFAULT_ATOL, DOP853_DEFAULT_RTOL};
+
+mod common;
+
+fn options(samples: usize, seed: u64) -> EnsembleOptions {
+    EnsembleOptions {
+        samples,
+        seed,
+        delta: DEFAULT_DELTA,
+        engine: Engine::Reduced,
+        reduced: Integrator::Dop853 {
+            rtol: DOP853_DEFAULT_RTOL,
+            atol: DOP853_DEFAULT_ATOL,
+        },
+        full: FullOptions::default(),
+    }
+}
+
+/// The measured fraction may differ from the formula by its binomial noise, √(P(1 − P)/N), and
+/// by the finite-ε correction of the theory. At N = 400, 4 standard errors (a false failure at
+/// 6e-5 for an unbiased estimate) are 0.087 (Case I) to 0.1 (ρ = 0); the finite-ε bias at
+/// ε = 2e-3 measured with N = 4000 is −0.018 (ρ = 0) and +0.001 (Case I), well inside.
+const Z_MAX: f64 = 4.0;
+
+#[test]
+fn val_capture_fractions_against_the_formula_fast() {
+    for (name, expect_case) in [("symmetric.toml", "I"), ("rotor_case1.toml", "I")] {
+        let body = common::shipped(name);
+        let (samples, s) = ensemble(&body, 2e-3, 1.0, &options(400, 7), &|_| {}).unwrap();
+        eprintln!(
+            "{name}, ε = 2e-3, N = 400: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ {:.4} (z = {:+.2}); D3 {:.4} vs {:.4}",
+            s.p12_measured, s.p12_lo, s.p12_hi, s.p12_predicted, s.p12_z, s.p13_measured, s.p13_predicted
+        );
+        assert_eq!(s.case, expect_case);
+        assert_eq!(samples.len(), 400);
+        assert!(s.p12_z.abs() <= Z_MAX, "{name}: z = {}", s.p12_z);
+        // Every start crossed and ended in D2 or D3: the two fractions are complementary.
+        assert_eq!(s.n_other, 0, "{name}");
+        assert!((s.p12_measured + s.p13_measured - 1.0).abs() < 1e-12);
+        // The interval holds the estimate.
+        assert!(s.p12_lo <= s.p12_measured && s.p12_measured <= s.p12_hi);
+    }
+}
+
+#[test]
+fn capture_samples_do_not_depend_on_the_thread_count() {
+    let body = common::shipped("rotor_case2.toml");
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| ensemble(&body, 4e-3, 1.0, &options(48, 3), &|_| {}).unwrap())
+    };
+    let (a, sa) = run(1);
+    let (b, sb) = run(2);
+    assert_eq!(a, b, "samples differ between 1 and 2 threads");
+    assert_eq!(sa.p12_measured.to_bits(), sb.p12_measured.to_bits());
+}
+
+/// f = Λ⁻¹Rᵀh − w with h linear in the rotors' spin rates and w (the turning of the principal
+/// frame) independent of them: f at spin scales 0, 1, 2 lies on a line, to rounding of |f|.
+const LINEARITY_TOL: f64 = 1e-12;
+
+#[test]
+fn spin_scale_acts_linearly_on_f() {
+    let body = common::shipped("rotor_case1.toml");
+    let f_at = |k: f64| {
+        let m = MassModel::new(&body.with_spin_scale(k)).unwrap();
+        (0..=10)
+            .map(|i| m.sample(0.1 * i as f64).unwrap().f)
+            .collect::<Vec<_>>()
+    };
+    let (f0, f1, f2) = (f_at(0.0), f_at(1.0), f_at(2.0));
+    for i in 0..f0.len() {
+        let second = f2[i] - 2.0 * f1[i] + f0[i];
+        assert!(
+            second.norm() <= LINEARITY_TOL * (1.0 + f2[i].norm()),
+            "τ index {i}: {second:?}"
+        );
+    }
+    // And the spin does enter: ρ* grows with it.
+    assert!((f1[5] - f0[5]).norm() > 1e-3);
+}
