@@ -27,6 +27,7 @@ pub const DEFAULT_DELTA: f64 = 0.05;
 
 /// Which model integrates the samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
 pub enum Engine {
     /// The reduced Liouville model.
     Reduced,

@@ -508,3 +508,94 @@ fn compare_writes_both_trajectories_and_a_verdict() {
     // rapier's first-order error over 5 time units at dt = 1e-3: ~1e-5 (val_full); bound 1e-4.
     assert!(diffs.iter().all(|d| *d < 1e-4), "{diffs:?}");
 }
+
+#[test]
+fn capture_rejects_bad_arguments() {
+    let body = |name: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("bodies")
+            .join(name)
+    };
+    for (args, file, fragment) in [
+        (
+            vec!["--values", "1,2"],
+            "rotor_case1.toml",
+            "--values needs --sweep",
+        ),
+        (
+            vec!["--sweep", "eps"],
+            "rotor_case1.toml",
+            "--sweep needs --values",
+        ),
+        (vec!["--threads", "0"], "rotor_case1.toml", "--threads 0"),
+        (vec!["--samples", "0"], "rotor_case1.toml", "--samples 0"),
+        (
+            vec!["--sweep", "eps", "--values", "0.5,2"],
+            "rotor_case1.toml",
+            "--eps 2",
+        ),
+        (
+            vec!["--sweep", "rho", "--values", "2"],
+            "symmetric.toml",
+            "has no rotor",
+        ),
+        (
+            vec!["--delta", "0.5"],
+            "rotor_case1.toml",
+            "must lie inside the start domain",
+        ),
+    ] {
+        let o = bin()
+            .arg("capture")
+            .arg(body(file))
+            .args(&args)
+            .arg("--out")
+            .arg(tempfile::tempdir().unwrap().path())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(fragment), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn capture_writes_samples_and_the_summary_table() {
+    let out = tempfile::tempdir().unwrap();
+    let body = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case1.toml");
+    let o = bin()
+        .args(["capture", "-q", "--samples", "20", "--eps", "4e-3"])
+        .arg(&body)
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = std::fs::read_to_string(out.path().join("rotor_case1_capture.csv")).unwrap();
+    let header = table.lines().next().unwrap();
+    for col in [
+        "epsilon",
+        "rho_star",
+        "theta_star",
+        "two_rho_over_theta",
+        "case",
+        "k",
+        "n",
+        "p12_predicted",
+        "p12_measured",
+        "p12_lo",
+        "p12_hi",
+        "p13_predicted",
+        "p13_measured",
+        "p13_lo",
+        "p13_hi",
+    ] {
+        assert!(
+            header.split(',').any(|h| h == col),
+            "{col} missing in {header}"
+        );
+    }
+    let samples =
+        std::fs::read_to_string(out.path().join("rotor_case1_capture_samples.csv")).unwrap();
+    assert_eq!(samples.lines().count(), 21);
+}
