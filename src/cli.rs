@@ -145,6 +145,10 @@ enum Command {
         /// Worker threads (default: all cores); the results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// With --engine full: also run the reduced model on the same starts and write their
+        /// sample-by-sample agreement to DIR/<body>_capture_paired.csv.
+        #[arg(long)]
+        paired: bool,
         /// Output directory.
         #[arg(long, default_value = "results/capture")]
         out: PathBuf,
@@ -466,9 +470,11 @@ fn run(cli: &Cli) -> Result<()> {
             dt,
             full_dt,
             threads,
+            paired,
             out,
         } => {
             let args = CaptureArgs {
+                paired: *paired,
                 samples: *samples,
                 seed: *seed,
                 delta: *delta,
@@ -565,6 +571,7 @@ fn overturn_times_cmd(
 }
 
 struct CaptureArgs {
+    paired: bool,
     samples: usize,
     seed: u64,
     delta: f64,
@@ -596,6 +603,9 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
     }
     if a.threads == Some(0) {
         bail!("--threads 0: need at least one thread");
+    }
+    if a.paired && a.engine != overturn::capture::Engine::Full {
+        bail!("--paired compares the rapier model with the reduced one: use it with --engine full");
     }
     let eps0 = checked_eps(a.eps.unwrap_or(b.spec.experiment.epsilon))?;
     // (ε, spin scale) of every point.
@@ -634,6 +644,7 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
     let pool = pool.build().context("thread pool")?;
     let mut all = Vec::new();
     let mut table = Vec::new();
+    let mut paired_rows = Vec::new();
     for (eps, scale) in points {
         let bk = if scale == 1.0 {
             b.clone()
@@ -701,8 +712,44 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
                 clock.elapsed().as_secs_f64()
             );
         }
+        if a.paired {
+            let red_opts = EnsembleOptions {
+                engine: overturn::capture::Engine::Reduced,
+                ..opts
+            };
+            let (red, red_summary) = pool
+                .install(|| ensemble(&bk, eps, scale, &red_opts, &|_| {}))
+                .with_context(|| format!("{} (reduced, paired)", body.display()))?;
+            let ag = overturn::capture::agreement(&bk.name, &red, &samples)?;
+            if !cli.quiet {
+                println!(
+                    "paired with the reduced model: same final domain {}/{} ({:.4} [{:.4}, {:.4}]), same first transition {}/{}; D2 fraction reduced {:.4} [{:.4}, {:.4}], full {:.4}; mean |Δτ| of the first transitions {:.2e}",
+                    ag.same_final,
+                    ag.n,
+                    ag.same_final_fraction,
+                    ag.same_final_lo,
+                    ag.same_final_hi,
+                    ag.same_first,
+                    ag.n,
+                    ag.p12_first,
+                    red_summary.p12_lo,
+                    red_summary.p12_hi,
+                    ag.p12_second,
+                    ag.mean_abs_dtau_first
+                );
+            }
+            paired_rows.push(ag);
+            table.push(red_summary);
+        }
         all.extend(samples);
         table.push(summary);
+    }
+    if a.paired {
+        let p3 = out.join(format!("{}_capture_paired.csv", b.name));
+        write_csv(&p3, &paired_rows)?;
+        if !cli.quiet {
+            println!("wrote {}", p3.display());
+        }
     }
     let p1 = out.join(format!("{}_capture_samples.csv", b.name));
     let p2 = out.join(format!("{}_capture.csv", b.name));

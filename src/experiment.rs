@@ -255,6 +255,9 @@ pub enum ExperimentError {
         /// Sample index.
         index: u64,
     },
+    /// Two ensembles compared sample by sample do not share their starts.
+    #[error("the two ensembles do not have the same starts (same seed, disc and N needed)")]
+    NotPaired,
     /// No samples asked.
     #[error("an ensemble needs at least one sample")]
     NoSamples,
