@@ -85,6 +85,12 @@ pub struct CaptureSample {
     pub transitions: usize,
     /// Domain at τ = K.
     pub final_domain: Domain,
+    /// This start's own predicted τ* (none without a predicted crossing).
+    pub tau_star: Option<f64>,
+    /// This start's own 2ρ*/Θ*.
+    pub two_rho_over_theta: Option<f64>,
+    /// This start's own predicted P₁,₂.
+    pub p12_predicted: Option<f64>,
 }
 
 /// A fraction with its 95% Wilson interval.
@@ -167,6 +173,13 @@ pub struct CaptureSummary {
     pub p12_hi: f64,
     /// (p̂ − P)/√(P(1 − P)/N).
     pub p12_z: f64,
+    /// The mean of every start's own predicted P₁,₂: the theory's value for the disc (ε → 0 at
+    /// fixed δ), which differs from the value at M near the kinks x = 2k ± 1 of the sawtooth.
+    pub p12_predicted_disc: f64,
+    /// (p̂ − P̄)/√(P̄(1 − P̄)/N) against the disc's prediction.
+    pub p12_z_disc: f64,
+    /// Spread (sd) of 2ρ*/Θ* over the starts.
+    pub two_rho_over_theta_sd: f64,
     /// Predicted P₁,₃.
     pub p13_predicted: f64,
     /// Measured fraction ending in D3.
@@ -255,6 +268,8 @@ pub fn ensemble(
                 start: pred.start,
             }));
         }
+        // The start's own prediction: across a disc of radius δ, τ* and with it Θ*, ρ* vary.
+        let own = predict(&model, &g0)?.crossing;
         let (transitions, end) = match opts.engine {
             Engine::Reduced => {
                 let r = run(
@@ -286,6 +301,9 @@ pub fn ensemble(
             first_into: first.map(|t| t.to),
             transitions: transitions.len(),
             final_domain: end,
+            tau_star: own.map(|c| c.tau_star),
+            two_rho_over_theta: own.map(|c| 2.0 * c.rho / c.theta),
+            p12_predicted: own.and_then(|c| c.capture).map(|c| c.into_d2),
         };
         progress(done.fetch_add(1, Ordering::Relaxed) + 1);
         Ok(sample)
@@ -318,7 +336,22 @@ fn summarize(
     } else {
         f64::NAN
     };
+    let own: Vec<f64> = samples.iter().filter_map(|s| s.p12_predicted).collect();
+    let p_disc = own.iter().sum::<f64>() / own.len().max(1) as f64;
+    let xs: Vec<f64> = samples
+        .iter()
+        .filter_map(|s| s.two_rho_over_theta)
+        .collect();
+    let xm = xs.iter().sum::<f64>() / xs.len().max(1) as f64;
+    let x_sd = if xs.len() > 1 {
+        (xs.iter().map(|x| (x - xm).powi(2)).sum::<f64>() / (xs.len() - 1) as f64).sqrt()
+    } else {
+        f64::NAN
+    };
     CaptureSummary {
+        p12_predicted_disc: p_disc,
+        p12_z_disc: z_score(f2.p, p_disc, n),
+        two_rho_over_theta_sd: x_sd,
         body: body.name.clone(),
         engine: opts.engine,
         epsilon: eps,
@@ -442,6 +475,9 @@ mod tests {
             first_into: Some(d),
             transitions: 1,
             final_domain: d,
+            tau_star: None,
+            two_rho_over_theta: None,
+            p12_predicted: None,
         };
         let a = vec![
             sample(0, Domain::D2, 0.5),

@@ -694,7 +694,7 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
             .with_context(|| format!("{} (ε = {eps}, spin scale {scale})", body.display()))?;
         if !cli.quiet {
             println!(
-                "ε = {eps:e}, spin ×{scale}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
+                "ε = {eps:e}, spin ×{scale}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
                 summary.two_rho_over_theta,
                 summary.case,
                 if summary.k > 0 { format!(", k = {}", summary.k) } else { String::new() },
@@ -704,6 +704,8 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
                 summary.p12_hi,
                 summary.p12_predicted,
                 summary.p12_z,
+                summary.p12_predicted_disc,
+                summary.p12_z_disc,
                 summary.p13_measured,
                 summary.p13_lo,
                 summary.p13_hi,

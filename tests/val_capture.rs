@@ -23,6 +23,27 @@ fn options(samples: usize, seed: u64) -> EnsembleOptions {
     }
 }
 
+/// Near a kink of the sawtooth (2ρ*/Θ* = 3 here at spin ×6) the disc's starts have their own
+/// τ*, Θ*, ρ* on both sides of the kink: the fraction follows the mean of their own predictions
+/// (measured with N = 2000 at ε = 5e-4: 0.112 against 0.113 over the disc and 0.027 at M). At
+/// N = 400, ε = 2e-3 the disc prediction must hold within Z_MAX while the value at M is off by
+/// many standard errors.
+#[test]
+fn val_capture_near_a_kink_follows_the_disc_prediction() {
+    let body = common::shipped("rotor_case1.toml").with_spin_scale(6.0);
+    let (_, s) = ensemble(&body, 2e-3, 6.0, &options(400, 11), &|_| {}).unwrap();
+    eprintln!(
+        "rotor_case1 spin ×6, ε = 2e-3, N = 400: D2 {:.4} vs {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); sd of 2ρ*/Θ* {:.3}",
+        s.p12_measured, s.p12_predicted, s.p12_z, s.p12_predicted_disc, s.p12_z_disc, s.two_rho_over_theta_sd
+    );
+    assert!(
+        s.p12_z_disc.abs() <= Z_MAX,
+        "z over the disc = {}",
+        s.p12_z_disc
+    );
+    assert!(s.p12_z.abs() > Z_MAX, "z at M = {}", s.p12_z);
+}
+
 /// The measured fraction may differ from the formula by its binomial noise, √(P(1 − P)/N), and
 /// by the finite-ε correction of the theory. At N = 400, 4 standard errors (a false failure at
 /// 6e-5 for an unbiased estimate) are 0.087 (Case I) to 0.1 (ρ = 0); the finite-ε bias at
@@ -41,6 +62,11 @@ fn val_capture_fractions_against_the_formula_fast() {
         assert_eq!(s.case, expect_case);
         assert_eq!(samples.len(), 400);
         assert!(s.p12_z.abs() <= Z_MAX, "{name}: z = {}", s.p12_z);
+        assert!(
+            s.p12_z_disc.abs() <= Z_MAX,
+            "{name}: z over the disc = {}",
+            s.p12_z_disc
+        );
         // Every start crossed and ended in D2 or D3: the two fractions are complementary.
         assert_eq!(s.n_other, 0, "{name}");
         assert!((s.p12_measured + s.p13_measured - 1.0).abs() < 1e-12);
