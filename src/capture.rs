@@ -33,6 +33,9 @@ pub enum Engine {
     Reduced,
     /// The rapier model.
     Full,
+    /// The reduced model, many trajectories in lock step with classical RK4
+    /// ([`crate::batch`]).
+    Batch,
 }
 
 impl std::fmt::Display for Engine {
@@ -40,6 +43,7 @@ impl std::fmt::Display for Engine {
         f.write_str(match self {
             Engine::Reduced => "reduced",
             Engine::Full => "full",
+            Engine::Batch => "batch",
         })
     }
 }
@@ -59,6 +63,17 @@ pub struct EnsembleOptions {
     pub reduced: crate::reduced::Integrator,
     /// Settings of the rapier model.
     pub full: crate::full::FullOptions,
+    /// Step of the batched RK4 (default: 2e-2·C/|G|).
+    pub batch_dt: Option<f64>,
+}
+
+/// A start of the disc.
+struct Start {
+    index: u64,
+    l0: f64,
+    big_l0: f64,
+    g0: nalgebra::Vector3<f64>,
+    own: Option<crate::theory::adiabatic::Crossing>,
 }
 
 /// The outcome of one sample.
@@ -242,7 +257,10 @@ pub fn ensemble(
         }))?;
     let t_end = model.horizon() / eps;
     let done = AtomicUsize::new(0);
-    let one = |index: u64| -> Result<CaptureSample, Error> {
+    // A start: its (l, L), G and its own prediction (across a disc of radius δ, τ* and with it
+    // Θ*, ρ* vary).
+    let moments0 = model.sample(0.0)?.moments;
+    let start_of = |index: u64| -> Result<Start, Error> {
         let (l0, big_l0) = crate::rng::in_disc(opts.seed, index, m.l, m.big_l, opts.delta);
         if big_l0.abs() >= g_norm {
             return Err(Error::Experiment(ExperimentError::DiscOutsideSphere {
@@ -256,9 +274,9 @@ pub fn ensemble(
             big_l: big_l0,
         }
         .to_components(g_norm);
-        let start = crate::theory::portrait::classify(&model.sample(0.0)?.moments, &g0).ok_or(
-            Error::Experiment(ExperimentError::DiscOnSeparatrix { index }),
-        )?;
+        let start = crate::theory::portrait::classify(&moments0, &g0).ok_or(Error::Experiment(
+            ExperimentError::DiscOnSeparatrix { index },
+        ))?;
         if start != pred.start {
             return Err(Error::Experiment(ExperimentError::DiscLeavesDomain {
                 index,
@@ -268,13 +286,37 @@ pub fn ensemble(
                 start: pred.start,
             }));
         }
-        // The start's own prediction: across a disc of radius δ, τ* and with it Θ*, ρ* vary.
-        let own = predict(&model, &g0)?.crossing;
+        Ok(Start {
+            index,
+            l0,
+            big_l0,
+            g0,
+            own: predict(&model, &g0)?.crossing,
+        })
+    };
+    let sample_of =
+        |st: &Start, first: Option<(f64, Domain)>, transitions: usize, end: Domain| CaptureSample {
+            epsilon: eps,
+            spin_scale,
+            engine: opts.engine,
+            index: st.index,
+            l0: st.l0,
+            big_l0: st.big_l0,
+            tau_first: first.map(|f| f.0),
+            first_into: first.map(|f| f.1),
+            transitions,
+            final_domain: end,
+            tau_star: st.own.map(|c| c.tau_star),
+            two_rho_over_theta: st.own.map(|c| 2.0 * c.rho / c.theta),
+            p12_predicted: st.own.and_then(|c| c.capture).map(|c| c.into_d2),
+        };
+    let one = |index: u64| -> Result<CaptureSample, Error> {
+        let st = start_of(index)?;
         let (transitions, end) = match opts.engine {
-            Engine::Reduced => {
+            Engine::Reduced | Engine::Batch => {
                 let r = run(
                     &liouville,
-                    &g0,
+                    &st.g0,
                     &RunOptions {
                         t_end,
                         samples: None,
@@ -285,33 +327,52 @@ pub fn ensemble(
                 (r.transitions, r.end_domain)
             }
             Engine::Full => {
-                let f = crate::full::FullModel::new(body, eps, &g0, opts.full)?.run(t_end, 1)?;
+                let f = crate::full::FullModel::new(body, eps, &st.g0, opts.full)?.run(t_end, 1)?;
                 (f.transitions, f.end_domain)
             }
         };
-        let first = transitions.first();
-        let sample = CaptureSample {
-            epsilon: eps,
-            spin_scale,
-            engine: opts.engine,
-            index,
-            l0,
-            big_l0,
-            tau_first: first.map(|t| t.tau),
-            first_into: first.map(|t| t.to),
-            transitions: transitions.len(),
-            final_domain: end,
-            tau_star: own.map(|c| c.tau_star),
-            two_rho_over_theta: own.map(|c| 2.0 * c.rho / c.theta),
-            p12_predicted: own.and_then(|c| c.capture).map(|c| c.into_d2),
-        };
+        let first = transitions.first().map(|t| (t.tau, t.to));
         progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-        Ok(sample)
+        Ok(sample_of(&st, first, transitions.len(), end))
     };
-    let samples: Vec<CaptureSample> = (0..opts.samples as u64)
-        .into_par_iter()
-        .map(one)
-        .collect::<Result<_, _>>()?;
+    let samples: Vec<CaptureSample> =
+        if opts.engine == Engine::Batch {
+            let starts: Vec<Start> = (0..opts.samples as u64)
+                .into_par_iter()
+                .map(start_of)
+                .collect::<Result<_, _>>()?;
+            let g0s: Vec<[f64; 3]> = starts.iter().map(|s| [s.g0.x, s.g0.y, s.g0.z]).collect();
+            let dt = opts
+                .batch_dt
+                .unwrap_or_else(|| crate::reduced::default_fixed_dt(&liouville.table, g_norm));
+            let outcomes: Vec<crate::batch::Outcome> = g0s
+                .par_chunks(crate::batch::BATCH)
+                .map(|c| {
+                    let o = crate::batch::integrate(&liouville, c, t_end, dt);
+                    progress(done.fetch_add(c.len(), Ordering::Relaxed) + c.len());
+                    o
+                })
+                .collect::<Result<Vec<_>, _>>()?
+                .into_iter()
+                .flatten()
+                .collect();
+            starts
+                .iter()
+                .zip(&outcomes)
+                .map(|(st, o)| {
+                    let end = o.final_domain.ok_or(Error::Experiment(
+                        ExperimentError::DiscOnSeparatrix { index: st.index },
+                    ))?;
+                    let first = o.first_t.zip(o.first_into).map(|(t, d)| (eps * t, d));
+                    Ok(sample_of(st, first, o.transitions as usize, end))
+                })
+                .collect::<Result<_, Error>>()?
+        } else {
+            (0..opts.samples as u64)
+                .into_par_iter()
+                .map(one)
+                .collect::<Result<_, _>>()?
+        };
     let summary = summarize(body, eps, spin_scale, opts, &samples, &crossing, &capture);
     Ok((samples, summary))
 }

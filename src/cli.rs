@@ -118,7 +118,8 @@ enum Command {
         /// Radius δ of the disc in the (l, L) plane.
         #[arg(long, default_value_t = overturn::capture::DEFAULT_DELTA)]
         delta: f64,
-        /// Model: reduced (Liouville) or full (rapier).
+        /// Model: reduced (Liouville, one trajectory at a time), batch (the reduced model,
+        /// many trajectories in lock step with RK4: the fast one) or full (rapier).
         #[arg(long, value_enum, default_value_t = overturn::capture::Engine::Reduced)]
         engine: overturn::capture::Engine,
         /// ε (default: the body file's); with --sweep eps, the list of ε.
@@ -136,7 +137,7 @@ enum Command {
         /// DOP853 relative tolerance.
         #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
         rtol: f64,
-        /// Fixed step of the splitting (default: 2e-2·C/|G|).
+        /// Fixed step of the splitting, or of RK4 with --engine batch (default: 2e-2·C/|G|).
         #[arg(long)]
         dt: Option<f64>,
         /// rapier time step (engine full).
@@ -679,6 +680,7 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
                 dt: a.full_dt,
                 ..overturn::full::FullOptions::default()
             },
+            batch_dt: a.dt,
         };
         let clock = std::time::Instant::now();
         let quiet = cli.quiet;

@@ -27,6 +27,7 @@
 //! - A. Deprit, Am. J. Phys. 35 (1967) 424; B. C. Carlson, Numer. Algorithms 10 (1995) 13.
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod body;
 pub mod capture;
 pub mod error;

@@ -20,6 +20,7 @@ fn options(samples: usize, seed: u64) -> EnsembleOptions {
             atol: DOP853_DEFAULT_ATOL,
         },
         full: FullOptions::default(),
+        batch_dt: None,
     }
 }
 

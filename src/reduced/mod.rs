@@ -100,7 +100,7 @@ pub const FIXED_DEFAULT_SCHEME: Composition = Composition::Suzuki4;
 
 /// min C/|G| over the table's span: the time scale of the fastest rotation (about the minor
 /// axis), on 17 points of the span.
-fn rotation_time(table: &SlowTable, g_norm: f64) -> f64 {
+pub fn rotation_time(table: &SlowTable, g_norm: f64) -> f64 {
     let (t0, t1) = table.span();
     let c_min = (0..=16)
         .map(|i| table.frozen(t0 + (t1 - t0) * i as f64 / 16.0).moments.c)

@@ -1,0 +1,349 @@
+//! Lock-step batched integration of many reduced-model trajectories.
+//!
+//! All trajectories of an ensemble share the equation and the time grid, only their initial G
+//! differs. So a batch of them advances in lock step: the slow parameters I⁻¹(τ) and εf(τ) are
+//! evaluated once per step for the whole batch (at t, t + h/2 and t + h: the classical RK4
+//! stages), and the arithmetic runs over structure-of-arrays lanes (G1, G2, G3 of [`LANES`]
+//! trajectories side by side), which the compiler turns into vector instructions. Outcomes are
+//! classified on the fly every [`CHECK_EVERY`] steps (the domain from the sign of E and of G1 or
+//! G3, a transition's time from E interpolated linearly between checks); nothing is allocated
+//! per step and no trajectory is stored.
+//!
+//! The scheme is the classical RK4 on dG/dt = G × (I⁻¹G − εf): fourth order, not
+//! Lie–Poisson (|G| drifts by O(h⁴) per unit time). Its accuracy is shown where it is used: the
+//! capture estimate does not change when the step halves (see the README).
+//!
+//! Arithmetic is plain IEEE (no fused multiply-add: Rust does not contract a·b + c), so the
+//! vector path and the scalar fallback give the same bits, and so do any batch size and thread
+//! count: lanes never interact.
+
+use crate::reduced::{Liouville, ReducedError};
+use crate::theory::portrait::Domain;
+
+/// Trajectories per vector block.
+pub const LANES: usize = 8;
+
+/// Trajectories per batch: the slow parameters are evaluated once per step for this many
+/// (their cost, ~60 ns per step, then falls below 0.3 ns per trajectory-step), and the batch's
+/// state (3 × 8 bytes each) stays in the L1 cache.
+pub const BATCH: usize = 256;
+
+/// Steps between two classifications of the domains. At the default step (2e-2·C/|G|) eight
+/// steps are 1/40 of the fastest rotation time, far below the time between two transitions.
+pub const CHECK_EVERY: usize = 8;
+
+/// The outcome of one trajectory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// Domain at the end (`None`: exactly on a separatrix).
+    pub final_domain: Option<Domain>,
+    /// Time of the first transition (E interpolated linearly between checks).
+    pub first_t: Option<f64>,
+    /// Domain entered at the first transition.
+    pub first_into: Option<Domain>,
+    /// Transitions seen.
+    pub transitions: u32,
+}
+
+/// The stage parameters of one RK4 step: (1/A, 1/B, 1/C) and εf at t, t + h/2, t + h.
+#[derive(Debug, Clone, Copy)]
+struct Stage {
+    inv: [f64; 3],
+    ef: [f64; 3],
+}
+
+fn stage(lv: &Liouville, t: f64) -> Stage {
+    let fr = lv.frozen(lv.eps * t);
+    Stage {
+        inv: fr.inv,
+        ef: [lv.eps * fr.f[0], lv.eps * fr.f[1], lv.eps * fr.f[2]],
+    }
+}
+
+/// dG/dt = G × ω with ω = I⁻¹G − εf, over a block of lanes.
+#[inline(always)]
+fn rhs(g: &[[f64; LANES]; 3], s: &Stage) -> [[f64; LANES]; 3] {
+    let mut out = [[0.0; LANES]; 3];
+    for i in 0..LANES {
+        let w0 = g[0][i] * s.inv[0] - s.ef[0];
+        let w1 = g[1][i] * s.inv[1] - s.ef[1];
+        let w2 = g[2][i] * s.inv[2] - s.ef[2];
+        out[0][i] = g[1][i] * w2 - g[2][i] * w1;
+        out[1][i] = g[2][i] * w0 - g[0][i] * w2;
+        out[2][i] = g[0][i] * w1 - g[1][i] * w0;
+    }
+    out
+}
+
+#[inline(always)]
+fn axpy(g: &[[f64; LANES]; 3], k: &[[f64; LANES]; 3], c: f64) -> [[f64; LANES]; 3] {
+    let mut out = [[0.0; LANES]; 3];
+    for a in 0..3 {
+        for i in 0..LANES {
+            out[a][i] = g[a][i] + c * k[a][i];
+        }
+    }
+    out
+}
+
+/// One RK4 step of every block of the batch.
+#[inline(always)]
+fn step_blocks(blocks: &mut [[[f64; LANES]; 3]], h: f64, s0: &Stage, sm: &Stage, s1: &Stage) {
+    let (h2, h6) = (0.5 * h, h / 6.0);
+    for g in blocks.iter_mut() {
+        let k1 = rhs(g, s0);
+        let k2 = rhs(&axpy(g, &k1, h2), sm);
+        let k3 = rhs(&axpy(g, &k2, h2), sm);
+        let k4 = rhs(&axpy(g, &k3, h), s1);
+        for a in 0..3 {
+            for i in 0..LANES {
+                g[a][i] += h6 * (k1[a][i] + 2.0 * (k2[a][i] + k3[a][i]) + k4[a][i]);
+            }
+        }
+    }
+}
+
+/// The same, compiled for AVX2 (wider vectors; the same operations, so the same bits).
+///
+/// # Safety
+/// The CPU must support AVX2 (checked by the caller).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn step_blocks_avx2(
+    blocks: &mut [[[f64; LANES]; 3]],
+    h: f64,
+    s0: &Stage,
+    sm: &Stage,
+    s1: &Stage,
+) {
+    step_blocks(blocks, h, s0, sm, s1)
+}
+
+fn step_dispatch(blocks: &mut [[[f64; LANES]; 3]], h: f64, s0: &Stage, sm: &Stage, s1: &Stage) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 was detected at run time.
+            unsafe { step_blocks_avx2(blocks, h, s0, sm, s1) };
+            return;
+        }
+    }
+    step_blocks(blocks, h, s0, sm, s1)
+}
+
+/// 2E = G1²(1/A − 1/B) + G3²(1/C − 1/B) and the domain it gives with the signs of G1, G3.
+#[inline]
+fn classify(g1: f64, g3: f64, s: &Stage) -> (f64, Option<Domain>) {
+    let e = g1 * g1 * (s.inv[0] - s.inv[1]) + g3 * g3 * (s.inv[2] - s.inv[1]);
+    let d = if e > 0.0 {
+        Some(if g3 > 0.0 { Domain::D1 } else { Domain::D4 })
+    } else if e < 0.0 {
+        Some(if g1 > 0.0 { Domain::D2 } else { Domain::D3 })
+    } else {
+        None
+    };
+    (e, d)
+}
+
+/// Largest number of steps of one run accepted (a guard against a step that would not end).
+pub const MAX_STEPS: f64 = 1e10;
+
+/// Integrates every initial G of `g0` (principal axes at t = 0) from t = 0 to `t_end` with
+/// classical RK4 at a step of at most `dt`, in lock-step batches of [`BATCH`], and returns one
+/// outcome per trajectory, in order.
+pub fn integrate(
+    lv: &Liouville,
+    g0: &[[f64; 3]],
+    t_end: f64,
+    dt: f64,
+) -> Result<Vec<Outcome>, ReducedError> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(ReducedError::OutOfRange {
+            what: "dt",
+            value: dt,
+            range: "(0, 0.5·C/|G|]",
+        });
+    }
+    if !(t_end.is_finite() && t_end > 0.0) {
+        return Err(ReducedError::OutOfRange {
+            what: "t_end",
+            value: t_end,
+            range: "(0, ∞)",
+        });
+    }
+    let g_max = g0
+        .iter()
+        .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+        .fold(0.0, f64::max);
+    if g_max > 0.0 {
+        let max = crate::reduced::MAX_DT_FRACTION * crate::reduced::rotation_time(&lv.table, g_max);
+        if dt > max {
+            return Err(ReducedError::StepTooLarge { dt, max });
+        }
+    }
+    let n_steps = (t_end / dt).ceil().max(1.0);
+    if n_steps > MAX_STEPS {
+        return Err(ReducedError::TooManySteps {
+            steps: n_steps,
+            max: MAX_STEPS,
+        });
+    }
+    let mut out = Vec::with_capacity(g0.len());
+    let mut blocks = Vec::with_capacity(BATCH / LANES);
+    for chunk in g0.chunks(BATCH) {
+        out.extend(integrate_batch(
+            lv,
+            chunk,
+            t_end,
+            n_steps as usize,
+            &mut blocks,
+        ));
+    }
+    Ok(out)
+}
+
+/// As [`integrate`], but returns the final G of every trajectory (for tests and benchmarks).
+pub fn integrate_states(
+    lv: &Liouville,
+    g0: &[[f64; 3]],
+    t_end: f64,
+    dt: f64,
+) -> Result<Vec<[f64; 3]>, ReducedError> {
+    // The same checks as `integrate`, on the first trajectory.
+    integrate(lv, &g0[..g0.len().min(1)], t_end.min(dt), dt)?;
+    let n_steps = (t_end / dt).ceil().max(1.0) as usize;
+    let mut out = Vec::with_capacity(g0.len());
+    let mut blocks = Vec::with_capacity(BATCH / LANES);
+    for chunk in g0.chunks(BATCH) {
+        integrate_batch(lv, chunk, t_end, n_steps, &mut blocks);
+        for j in 0..chunk.len() {
+            let b = &blocks[j / LANES];
+            out.push([b[0][j % LANES], b[1][j % LANES], b[2][j % LANES]]);
+        }
+    }
+    Ok(out)
+}
+
+/// One batch (≤ [`BATCH`] trajectories); `blocks` is reused storage.
+fn integrate_batch(
+    lv: &Liouville,
+    g0: &[[f64; 3]],
+    t_end: f64,
+    n_steps: usize,
+    blocks: &mut Vec<[[f64; LANES]; 3]>,
+) -> Vec<Outcome> {
+    let n = g0.len();
+    let nb = n.div_ceil(LANES);
+    blocks.clear();
+    for b in 0..nb {
+        let mut blk = [[0.0; LANES]; 3];
+        for i in 0..LANES {
+            // Padding lanes repeat the last trajectory; their results are dropped.
+            let g = g0[(b * LANES + i).min(n - 1)];
+            for a in 0..3 {
+                blk[a][i] = g[a];
+            }
+        }
+        blocks.push(blk);
+    }
+    let h = t_end / n_steps as f64;
+    let mut s0 = stage(lv, 0.0);
+    let mut e_prev = vec![0.0; n];
+    let mut t_prev = 0.0;
+    let mut outcomes: Vec<Outcome> = (0..n)
+        .map(|j| {
+            let (e, d) = classify(g0[j][0], g0[j][2], &s0);
+            e_prev[j] = e;
+            Outcome {
+                final_domain: d,
+                first_t: None,
+                first_into: None,
+                transitions: 0,
+            }
+        })
+        .collect();
+    for k in 0..n_steps {
+        let t0 = h * k as f64;
+        let t1 = if k + 1 == n_steps {
+            t_end
+        } else {
+            h * (k + 1) as f64
+        };
+        let sm = stage(lv, t0 + 0.5 * h);
+        let s1 = stage(lv, t1);
+        step_dispatch(blocks, t1 - t0, &s0, &sm, &s1);
+        s0 = s1;
+        if (k + 1) % CHECK_EVERY == 0 || k + 1 == n_steps {
+            for (j, o) in outcomes.iter_mut().enumerate() {
+                let blk = &blocks[j / LANES];
+                let (e, d) = classify(blk[0][j % LANES], blk[2][j % LANES], &s1);
+                if d != o.final_domain && d.is_some() {
+                    if o.transitions == 0 {
+                        let (ea, eb) = (e_prev[j], e);
+                        let frac = if ea != eb { ea / (ea - eb) } else { 1.0 };
+                        o.first_t = Some(t_prev + frac.clamp(0.0, 1.0) * (t1 - t_prev));
+                        o.first_into = d;
+                    }
+                    o.transitions += 1;
+                    o.final_domain = d;
+                }
+                e_prev[j] = e;
+            }
+            t_prev = t1;
+        }
+    }
+    outcomes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reduced::SlowTable;
+    use crate::theory::portrait::Moments;
+
+    fn rigid() -> Liouville {
+        Liouville {
+            eps: 1e-3,
+            table: SlowTable::constant(
+                Moments {
+                    a: 1.82,
+                    b: 1.3335,
+                    c: 1.02,
+                },
+                nalgebra::Vector3::zeros(),
+            ),
+        }
+    }
+
+    /// Lanes never interact: one trajectory gives the same bits alone, in a batch of others, at
+    /// any position, and through the scalar path.
+    #[test]
+    fn batched_lanes_are_independent_and_match_the_scalar_path() {
+        let lv = rigid();
+        let g0: Vec<[f64; 3]> = (0..37)
+            .map(|i| {
+                let a = 0.1 * i as f64;
+                let v = [a.cos() * 0.3, -0.9, a.sin() * 0.3 + 0.1];
+                let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                [v[0] / n, v[1] / n, v[2] / n]
+            })
+            .collect();
+        let all = integrate(&lv, &g0, 50.0, 0.02).unwrap();
+        for j in [0, 5, 36] {
+            let one = integrate(&lv, &g0[j..j + 1], 50.0, 0.02).unwrap();
+            assert_eq!(one[0], all[j]);
+        }
+        // Scalar path: the generic kernel on one block.
+        let mut blk = [[[0.0; LANES]; 3]];
+        for i in 0..LANES {
+            for a in 0..3 {
+                blk[0][a][i] = g0[i][a];
+            }
+        }
+        let mut vec_blk = blk;
+        let (s0, sm, s1) = (stage(&lv, 0.0), stage(&lv, 0.01), stage(&lv, 0.02));
+        step_blocks(&mut blk, 0.02, &s0, &sm, &s1);
+        step_dispatch(&mut vec_blk, 0.02, &s0, &sm, &s1);
+        assert_eq!(blk, vec_blk);
+    }
+}
