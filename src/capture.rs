@@ -260,6 +260,7 @@ pub fn ensemble(
     // A start: its (l, L), G and its own prediction (across a disc of radius δ, τ* and with it
     // Θ*, ρ* vary).
     let moments0 = model.sample(0.0)?.moments;
+    let predictor = crate::theory::adiabatic::Predictor::new(&model, g_norm)?;
     let start_of = |index: u64| -> Result<Start, Error> {
         let (l0, big_l0) = crate::rng::in_disc(opts.seed, index, m.l, m.big_l, opts.delta);
         if big_l0.abs() >= g_norm {
@@ -291,7 +292,7 @@ pub fn ensemble(
             l0,
             big_l0,
             g0,
-            own: predict(&model, &g0)?.crossing,
+            own: predictor.predict(&g0)?.crossing,
         })
     };
     let sample_of =

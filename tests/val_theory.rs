@@ -166,3 +166,38 @@ fn val_no_crossing_is_reported_not_invented() {
     assert!(run.summary.tau_star.is_none());
     assert!(run.prediction.i0 > run.slow.last().unwrap().s / (2.0 * PI));
 }
+
+/// The ensemble predictor (S tabulated once, Illinois refinement) against `predict` (bisection)
+/// for starts across a disc: the same domain, and τ* within 1e-12 (both stop at the rounding of
+/// S; measured ≤ 2e-15), Θ*, ρ* and P₁,₂ accordingly.
+const PREDICTOR_TOL: f64 = 1e-12;
+
+#[test]
+fn cross_ensemble_predictor_matches_predict() {
+    use overturn::theory::adiabatic::{predict, Predictor};
+    for name in [
+        "rotor_case1.toml",
+        "rotor_case2_even.toml",
+        "symmetric.toml",
+    ] {
+        let body = common::shipped(name);
+        let model = overturn::geometry::MassModel::new(&body).unwrap();
+        let g_m = overturn::experiment::initial_g(&body);
+        let m = overturn::theory::portrait::Deprit::from_components(&g_m);
+        let p = Predictor::new(&model, g_m.norm()).unwrap();
+        let mut worst = 0.0f64;
+        for i in 0..20 {
+            let (l, big_l) = overturn::rng::in_disc(3, i, m.l, m.big_l, 0.05);
+            let g0 = overturn::theory::portrait::Deprit { l, big_l }.to_components(g_m.norm());
+            let (a, b) = (predict(&model, &g0).unwrap(), p.predict(&g0).unwrap());
+            assert_eq!(a.start, b.start);
+            let (ca, cb) = (a.crossing.unwrap(), b.crossing.unwrap());
+            worst = worst.max((ca.tau_star - cb.tau_star).abs());
+            let pa = ca.capture.unwrap().into_d2;
+            let pb = cb.capture.unwrap().into_d2;
+            assert!((pa - pb).abs() <= 1e-9, "{name}: P {pa} vs {pb}");
+        }
+        eprintln!("{name}: max |Δτ*| predictor vs predict = {worst:.2e}");
+        assert!(worst <= PREDICTOR_TOL, "{name}: {worst:e}");
+    }
+}

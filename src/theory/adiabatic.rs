@@ -190,6 +190,146 @@ pub fn predict(model: &MassModel, g0: &Vector3<f64>) -> Result<Prediction, Theor
     })
 }
 
+/// The prediction for many starts of the same |G| on one body: S(τ) on the scan grid is the
+/// same for all of them, so it is computed once, and each start costs its action, a scan of the
+/// stored values and a root refinement by the Illinois method (a few evaluations instead of the
+/// ~50 of bisection). Gives [`predict`]'s τ* to its root tolerance.
+pub struct Predictor<'a> {
+    model: &'a MassModel,
+    g_norm: f64,
+    s_nodes: Vec<f64>,
+    moments0: crate::theory::portrait::Moments,
+}
+
+impl<'a> Predictor<'a> {
+    /// Tabulates S(τ) on the scan grid for |G| = `g_norm`.
+    pub fn new(model: &'a MassModel, g_norm: f64) -> Result<Self, TheoryError> {
+        let k = model.horizon();
+        let s_nodes = (0..=SCAN_INTERVALS)
+            .map(|i| {
+                Ok(model
+                    .sample(k * i as f64 / SCAN_INTERVALS as f64)?
+                    .moments
+                    .area_s(g_norm))
+            })
+            .collect::<Result<Vec<f64>, GeometryError>>()?;
+        Ok(Self {
+            model,
+            g_norm,
+            s_nodes,
+            moments0: model.sample(0.0)?.moments,
+        })
+    }
+
+    /// The prediction for `g0` (|g0| must be the table's |G|, to rounding).
+    pub fn predict(&self, g0: &Vector3<f64>) -> Result<Prediction, TheoryError> {
+        let g_norm = self.g_norm;
+        let start = classify(&self.moments0, g0).ok_or(TheoryError::OnSeparatrix {
+            g1: g0.x,
+            g2: g0.y,
+            g3: g0.z,
+        })?;
+        let i0 = action_at(&self.moments0, g0);
+        if !i0.is_finite() {
+            return Err(TheoryError::NotFinite {
+                what: "initial action I0",
+                value: i0,
+            });
+        }
+        let target = 2.0 * PI * i0;
+        let k = self.model.horizon();
+        let model = self.model;
+        let gap = |tau: f64| -> Result<f64, GeometryError> {
+            Ok(model.sample(tau)?.moments.area_s(g_norm) - target)
+        };
+        let mut crossing = None;
+        for i in 1..=SCAN_INTERVALS {
+            let (g_lo, g_hi) = (self.s_nodes[i - 1] - target, self.s_nodes[i] - target);
+            if g_lo == 0.0 || (g_lo < 0.0) != (g_hi < 0.0) {
+                let (lo, hi) = (
+                    k * (i - 1) as f64 / SCAN_INTERVALS as f64,
+                    k * i as f64 / SCAN_INTERVALS as f64,
+                );
+                let tau_star = if g_lo == 0.0 {
+                    lo
+                } else {
+                    illinois(&gap, lo, hi, g_lo, g_hi, 2.0 * f64::EPSILON * target.abs())?
+                };
+                let s = model.sample(tau_star)?;
+                let th = theta(&s.moments, &s.d_moments, g_norm);
+                let r = rho(&s.f, g_norm);
+                let cap = if start.above_separatrix() && th > 0.0 {
+                    Some(capture(th, r, start)?)
+                } else {
+                    None
+                };
+                crossing = Some(Crossing {
+                    tau_star,
+                    theta: th,
+                    rho: r,
+                    capture: cap,
+                });
+                break;
+            }
+        }
+        Ok(Prediction {
+            g_norm,
+            start,
+            i0,
+            s0: self.s_nodes[0],
+            horizon: k,
+            crossing,
+        })
+    }
+}
+
+/// The Illinois variant of regula falsi on a bracket with f(lo)·f(hi) < 0: superlinear, and it
+/// never leaves the bracket; stops at the same width as [`bisect`], or once |f| ≤ `f_tol` (the
+/// rounding of f's evaluation: no point can do better).
+fn illinois(
+    f: &dyn Fn(f64) -> Result<f64, GeometryError>,
+    mut lo: f64,
+    mut hi: f64,
+    mut f_lo: f64,
+    mut f_hi: f64,
+    f_tol: f64,
+) -> Result<f64, GeometryError> {
+    let tol = ROOT_REL_TOL * hi.abs().max(1.0);
+    let mut side = 0i8;
+    for _ in 0..200 {
+        if hi - lo <= tol {
+            break;
+        }
+        let mut x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        if !(x > lo && x < hi) {
+            x = 0.5 * (lo + hi);
+        }
+        let fx = f(x)?;
+        if fx == 0.0 {
+            return Ok(x);
+        }
+        if (fx < 0.0) == (f_lo < 0.0) {
+            lo = x;
+            f_lo = fx;
+            if side == -1 {
+                f_hi *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = x;
+            f_hi = fx;
+            if side == 1 {
+                f_lo *= 0.5;
+            }
+            side = 1;
+        }
+        if fx.abs() <= f_tol {
+            return Ok(x);
+        }
+    }
+    Ok(if f_lo.abs() < f_hi.abs() { lo } else { hi })
+}
+
 /// Bisection on a bracket [lo, hi] with a sign change; `f_lo` = f(lo) ≠ 0.
 fn bisect(
     f: &dyn Fn(f64) -> Result<f64, GeometryError>,

@@ -1,0 +1,126 @@
+//! Ensemble throughput (a plain timing harness, `cargo bench --bench ensemble`): the batched
+//! lock-step RK4 in trajectory-steps per second on one core, the 10⁴-sample capture estimate at
+//! ε = 1e-3 (τ ∈ [0, 1]) on all cores with its step-halving check, and the one-trajectory paths
+//! (DOP853, fixed-step splitting) for comparison. The Python baselines are run by
+//! `benches/baselines/run.sh`, which prints the ratios against the figures printed here.
+
+use overturn::batch::{integrate, BATCH};
+use overturn::body::load;
+use overturn::capture::{ensemble, Engine, EnsembleOptions};
+use overturn::experiment::initial_g;
+use overturn::geometry::MassModel;
+use overturn::reduced::{default_fixed_dt, run, Integrator, Liouville, RunOptions};
+use std::path::Path;
+use std::time::Instant;
+
+fn starts(n: usize, body: &overturn::body::Body) -> Vec<[f64; 3]> {
+    let g_m = initial_g(body);
+    let m = overturn::theory::portrait::Deprit::from_components(&g_m);
+    (0..n as u64)
+        .map(|i| {
+            let (l, big_l) = overturn::rng::in_disc(1, i, m.l, m.big_l, 0.05);
+            let g = overturn::theory::portrait::Deprit { l, big_l }.to_components(1.0);
+            [g.x, g.y, g.z]
+        })
+        .collect()
+}
+
+fn main() {
+    let body = load(Path::new("bodies/rotor_case1.toml")).expect("body");
+    let eps = 1e-3;
+    let model = MassModel::new(&body).expect("model");
+    let lv = Liouville::new(&model, eps).expect("table");
+    let dt = default_fixed_dt(&lv.table, 1.0);
+    let t_end = 1.0 / eps;
+    let steps = (t_end / dt).ceil();
+
+    // One core: 4 batches in sequence.
+    let g0 = starts(4 * BATCH, &body);
+    let clock = Instant::now();
+    let out = integrate(&lv, &g0, t_end, dt).expect("batch");
+    let wall = clock.elapsed().as_secs_f64();
+    let rate = steps * g0.len() as f64 / wall;
+    let d2 = out
+        .iter()
+        .filter(|o| o.final_domain == Some(overturn::theory::portrait::Domain::D2))
+        .count();
+    println!(
+        "batched RK4, one core: {} trajectories × {steps} steps (dt = {dt:.5}) in {wall:.3} s: {:.3e} trajectory-steps/s ({d2} in D2)",
+        g0.len(),
+        rate
+    );
+
+    // The 10⁴-sample capture estimate on all cores, and at dt/2.
+    for (label, batch_dt) in [("dt", None), ("dt/2", Some(0.5 * dt))] {
+        let opts = EnsembleOptions {
+            samples: 10_000,
+            seed: 1,
+            delta: overturn::capture::DEFAULT_DELTA,
+            engine: Engine::Batch,
+            reduced: Integrator::Dop853 {
+                rtol: 1e-12,
+                atol: 1e-12,
+            },
+            full: overturn::full::FullOptions::default(),
+            batch_dt,
+        };
+        let clock = Instant::now();
+        let (_, s) = ensemble(&body, eps, 1.0, &opts, &|_| {}).expect("ensemble");
+        println!(
+            "capture estimate, 10⁴ samples, ε = 1e-3, {label}, {} threads: {:.3} s wall; P₁,₂ measured {:.4} [{:.4}, {:.4}] (se {:.4}), predicted {:.4}",
+            rayon::current_num_threads(),
+            clock.elapsed().as_secs_f64(),
+            s.p12_measured,
+            s.p12_lo,
+            s.p12_hi,
+            (s.p12_measured * (1.0 - s.p12_measured) / s.n as f64).sqrt(),
+            s.p12_predicted
+        );
+    }
+
+    // One trajectory at a time, for scale.
+    let g = nalgebra::Vector3::from(g0[0]);
+    for (label, integ) in [
+        (
+            "DOP853 rtol 1e-12",
+            Integrator::Dop853 {
+                rtol: 1e-12,
+                atol: 1e-12,
+            },
+        ),
+        (
+            "DOP853 rtol 1e-10",
+            Integrator::Dop853 {
+                rtol: 1e-10,
+                atol: 1e-10,
+            },
+        ),
+        (
+            "splitting (Suzuki4) at dt",
+            Integrator::Fixed {
+                dt,
+                scheme: overturn::reduced::Composition::Suzuki4,
+            },
+        ),
+    ] {
+        let reps = 20;
+        let clock = Instant::now();
+        for _ in 0..reps {
+            run(
+                &lv,
+                &g,
+                &RunOptions {
+                    t_end,
+                    samples: None,
+                    stop_at_first_crossing: false,
+                    integrator: integ,
+                },
+            )
+            .expect("run");
+        }
+        println!(
+            "{label}: {:.3} ms per trajectory",
+            1e3 * clock.elapsed().as_secs_f64() / reps as f64
+        );
+    }
+}
