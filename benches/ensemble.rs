@@ -49,6 +49,39 @@ fn main() {
         g0.len(),
         rate
     );
+    println!("rust_traj_steps_per_s {rate:.4e}");
+    println!(
+        "rust_ms_per_trajectory_one_core {:.4}",
+        1e3 * wall / g0.len() as f64
+    );
+    // Accuracy: final G against DOP853 at rtol 1e-12, 4 trajectories, at dt and coarser.
+    for k in [1.0, 2.0, 3.0] {
+        let finals =
+            overturn::batch::integrate_states(&lv, &g0[..4], t_end, k * dt).expect("states");
+        let err = g0[..4]
+            .iter()
+            .zip(&finals)
+            .map(|(g, f)| {
+                let r = run(
+                    &lv,
+                    &nalgebra::Vector3::from(*g),
+                    &RunOptions {
+                        t_end,
+                        samples: Some(1),
+                        stop_at_first_crossing: false,
+                        integrator: Integrator::Dop853 {
+                            rtol: 1e-12,
+                            atol: 1e-12,
+                        },
+                    },
+                )
+                .expect("reference");
+                let e = r.rows.last().expect("row");
+                ((f[0] - e.g1).powi(2) + (f[1] - e.g2).powi(2) + (f[2] - e.g3).powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        println!("rust_rk4_final_g_error_at_{k}dt {err:.3e}");
+    }
 
     // The 10⁴-sample capture estimate on all cores, and at dt/2.
     for (label, batch_dt) in [("dt", None), ("dt/2", Some(0.5 * dt))] {
@@ -66,10 +99,15 @@ fn main() {
         };
         let clock = Instant::now();
         let (_, s) = ensemble(&body, eps, 1.0, &opts, &|_| {}).expect("ensemble");
+        let wall = clock.elapsed().as_secs_f64();
+        if batch_dt.is_none() {
+            println!("rust_capture_1e4_wall_s {wall:.4}");
+            println!("rust_ms_per_trajectory_all_cores {:.4}", 1e3 * wall / 1e4);
+        }
         println!(
             "capture estimate, 10⁴ samples, ε = 1e-3, {label}, {} threads: {:.3} s wall; P₁,₂ measured {:.4} [{:.4}, {:.4}] (se {:.4}), predicted {:.4}",
             rayon::current_num_threads(),
-            clock.elapsed().as_secs_f64(),
+            wall,
             s.p12_measured,
             s.p12_lo,
             s.p12_hi,

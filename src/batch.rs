@@ -13,9 +13,9 @@
 //! Lie–Poisson (|G| drifts by O(h⁴) per unit time). Its accuracy is shown where it is used: the
 //! capture estimate does not change when the step halves (see the README).
 //!
-//! Arithmetic is plain IEEE (no fused multiply-add: Rust does not contract a·b + c), so the
-//! vector path and the scalar fallback give the same bits, and so do any batch size and thread
-//! count: lanes never interact.
+//! Arithmetic uses explicit fused multiply-adds (`f64::mul_add`, correctly rounded whether the
+//! CPU has FMA or not), so the vector path and the portable fallback give the same bits, and so
+//! do any batch size and thread count: lanes never interact.
 
 use crate::reduced::{Liouville, ReducedError};
 use crate::theory::portrait::Domain;
@@ -65,12 +65,12 @@ fn stage(lv: &Liouville, t: f64) -> Stage {
 fn rhs(g: &[[f64; LANES]; 3], s: &Stage) -> [[f64; LANES]; 3] {
     let mut out = [[0.0; LANES]; 3];
     for i in 0..LANES {
-        let w0 = g[0][i] * s.inv[0] - s.ef[0];
-        let w1 = g[1][i] * s.inv[1] - s.ef[1];
-        let w2 = g[2][i] * s.inv[2] - s.ef[2];
-        out[0][i] = g[1][i] * w2 - g[2][i] * w1;
-        out[1][i] = g[2][i] * w0 - g[0][i] * w2;
-        out[2][i] = g[0][i] * w1 - g[1][i] * w0;
+        let w0 = g[0][i].mul_add(s.inv[0], -s.ef[0]);
+        let w1 = g[1][i].mul_add(s.inv[1], -s.ef[1]);
+        let w2 = g[2][i].mul_add(s.inv[2], -s.ef[2]);
+        out[0][i] = g[1][i].mul_add(w2, -(g[2][i] * w1));
+        out[1][i] = g[2][i].mul_add(w0, -(g[0][i] * w2));
+        out[2][i] = g[0][i].mul_add(w1, -(g[1][i] * w0));
     }
     out
 }
@@ -80,7 +80,7 @@ fn axpy(g: &[[f64; LANES]; 3], k: &[[f64; LANES]; 3], c: f64) -> [[f64; LANES]; 
     let mut out = [[0.0; LANES]; 3];
     for a in 0..3 {
         for i in 0..LANES {
-            out[a][i] = g[a][i] + c * k[a][i];
+            out[a][i] = c.mul_add(k[a][i], g[a][i]);
         }
     }
     out
@@ -97,18 +97,23 @@ fn step_blocks(blocks: &mut [[[f64; LANES]; 3]], h: f64, s0: &Stage, sm: &Stage,
         let k4 = rhs(&axpy(g, &k3, h), s1);
         for a in 0..3 {
             for i in 0..LANES {
-                g[a][i] += h6 * (k1[a][i] + 2.0 * (k2[a][i] + k3[a][i]) + k4[a][i]);
+                g[a][i] = h6.mul_add(
+                    2.0f64.mul_add(k2[a][i] + k3[a][i], k1[a][i]) + k4[a][i],
+                    g[a][i],
+                );
             }
         }
     }
 }
 
-/// The same, compiled for AVX2 (wider vectors; the same operations, so the same bits).
+/// The same, compiled for AVX2 and FMA (wider vectors and hardware fused multiply-adds; the
+/// same operations, so the same bits as the portable path, whose `mul_add` is the correctly
+/// rounded libm fma). An AVX-512 build of the same code measured 20% slower here.
 ///
 /// # Safety
-/// The CPU must support AVX2 (checked by the caller).
+/// The CPU must support AVX2 and FMA (checked by the caller).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn step_blocks_avx2(
     blocks: &mut [[[f64; LANES]; 3]],
     h: f64,
@@ -122,8 +127,9 @@ unsafe fn step_blocks_avx2(
 fn step_dispatch(blocks: &mut [[[f64; LANES]; 3]], h: f64, s0: &Stage, sm: &Stage, s1: &Stage) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: AVX2 was detected at run time.
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: AVX2 and FMA were detected at run time.
             unsafe { step_blocks_avx2(blocks, h, s0, sm, s1) };
             return;
         }

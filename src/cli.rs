@@ -154,6 +154,29 @@ enum Command {
         #[arg(long, default_value = "results/capture")]
         out: PathBuf,
     },
+    /// Write the reduced model's slow table (the nodes of A, B, C, f1, f2, f3 over τ ∈ [0, K])
+    /// and an ensemble's initial points, for running the same ensemble elsewhere (the Python
+    /// baselines of benches/baselines).
+    ///
+    /// Writes DIR/<body>_table.csv (segment, τ, A, B, C, f1, f2, f3: within a segment the nodes
+    /// are uniform and the table is the 4-point Lagrange cubic through them) and
+    /// DIR/<body>_starts.csv (index, G1, G2, G3 of N starts of the capture disc).
+    ExportTable {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// Number of starts.
+        #[arg(long, default_value_t = 10_000)]
+        samples: usize,
+        /// Seed of the starts.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Radius δ of the disc.
+        #[arg(long, default_value_t = overturn::capture::DEFAULT_DELTA)]
+        delta: f64,
+        /// Output directory.
+        #[arg(long, default_value = "target/baselines")]
+        out: PathBuf,
+    },
     /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
     /// (reduced model) to its first transition, against each start's predicted τ*.
     ///
@@ -490,6 +513,76 @@ fn run(cli: &Cli) -> Result<()> {
                 threads: *threads,
             };
             capture_cmd(cli, body, &args, out)
+        }
+        Command::ExportTable {
+            body,
+            samples,
+            seed,
+            delta,
+            out,
+        } => {
+            #[derive(serde::Serialize)]
+            struct Node {
+                segment: usize,
+                tau: f64,
+                a: f64,
+                b: f64,
+                c: f64,
+                f1: f64,
+                f2: f64,
+                f3: f64,
+            }
+            #[derive(serde::Serialize)]
+            struct StartRow {
+                index: u64,
+                g1: f64,
+                g2: f64,
+                g3: f64,
+            }
+            let b = overturn::body::load(body)?;
+            if !(delta.is_finite() && *delta > 0.0) {
+                bail!("--delta {delta}: must be finite and positive");
+            }
+            let model = overturn::geometry::MassModel::new(&b)
+                .with_context(|| format!("{}", body.display()))?;
+            let table = overturn::reduced::SlowTable::new(&model)?;
+            let nodes: Vec<Node> = table
+                .nodes()
+                .into_iter()
+                .map(|(segment, tau, r)| Node {
+                    segment,
+                    tau,
+                    a: r[0],
+                    b: r[1],
+                    c: r[2],
+                    f1: r[3],
+                    f2: r[4],
+                    f3: r[5],
+                })
+                .collect();
+            let g_m = overturn::experiment::initial_g(&b);
+            let m = overturn::theory::portrait::Deprit::from_components(&g_m);
+            let starts: Vec<StartRow> = (0..*samples as u64)
+                .map(|i| {
+                    let (l, big_l) = overturn::rng::in_disc(*seed, i, m.l, m.big_l, *delta);
+                    let g =
+                        overturn::theory::portrait::Deprit { l, big_l }.to_components(g_m.norm());
+                    StartRow {
+                        index: i,
+                        g1: g.x,
+                        g2: g.y,
+                        g3: g.z,
+                    }
+                })
+                .collect();
+            let p1 = out.join(format!("{}_table.csv", b.name));
+            let p2 = out.join(format!("{}_starts.csv", b.name));
+            write_csv(&p1, &nodes)?;
+            write_csv(&p2, &starts)?;
+            if !cli.quiet {
+                println!("wrote {} and {}", p1.display(), p2.display());
+            }
+            Ok(())
         }
         Command::OverturnTimes {
             body,

@@ -1134,6 +1134,26 @@ impl FullModel {
         Ok(Frozen::new(s.moments, [s.f.x, s.f.y, s.f.z]))
     }
 
+    /// Advances `n` steps of dt with the motors driven and the gyroscopic kicks applied, without
+    /// observing (for benchmarks of the step itself).
+    pub fn advance(&mut self, n: usize) -> Result<(), FullError> {
+        let h = self.opts.dt;
+        self.params.dt = h;
+        for _ in 0..n {
+            let t1 = self.t + h;
+            self.drive(t1)?;
+            if self.opts.gyro == Gyro::Strang {
+                self.gyro_kick(0.5 * h);
+            }
+            self.step_pipeline();
+            if self.opts.gyro == Gyro::Strang {
+                self.gyro_kick(0.5 * h);
+            }
+            self.t = t1;
+        }
+        Ok(())
+    }
+
     /// Runs to t_end, observing every step and keeping `samples` + 1 rows at t_end·i/samples
     /// (the step is shortened so that every sample time is a step end).
     pub fn run(mut self, t_end: f64, samples: usize) -> Result<FullRun, FullError> {

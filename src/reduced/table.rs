@@ -139,6 +139,21 @@ impl SlowTable {
         }
     }
 
+    /// Every node: (segment index, τ, [A, B, C, f1, f2, f3]). Within a segment the nodes are
+    /// uniform and the table is the 4-point Lagrange cubic through them (see `interpolate`).
+    pub fn nodes(&self) -> Vec<(usize, f64, [f64; 6])> {
+        self.segments
+            .iter()
+            .enumerate()
+            .flat_map(|(k, s)| {
+                s.rows
+                    .iter()
+                    .enumerate()
+                    .map(move |(i, r)| (k, s.tau0 + s.step * i as f64, *r))
+            })
+            .collect()
+    }
+
     /// Slow-time span covered by the table's nodes.
     pub fn span(&self) -> (f64, f64) {
         let first = &self.segments[0];
