@@ -237,6 +237,26 @@ pub fn ensemble(
     opts: &EnsembleOptions,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<(Vec<CaptureSample>, CaptureSummary), Error> {
+    let mut all = Vec::with_capacity(opts.samples);
+    let summary = ensemble_streaming(body, eps, spin_scale, opts, progress, &mut |chunk| {
+        all.extend_from_slice(chunk)
+    })?;
+    Ok((all, summary))
+}
+
+/// Samples per chunk of a streamed ensemble: memory holds one chunk (~1 MB), whatever N.
+pub const CHUNK: usize = 16 * crate::batch::BATCH;
+
+/// As [`ensemble`], but the samples are handed to `sink` chunk by chunk (in index order) and
+/// not kept: memory is O(chunk), not O(N). The summary is the same, bit for bit.
+pub fn ensemble_streaming(
+    body: &Body,
+    eps: f64,
+    spin_scale: f64,
+    opts: &EnsembleOptions,
+    progress: &(dyn Fn(usize) + Sync),
+    sink: &mut dyn FnMut(&[CaptureSample]),
+) -> Result<CaptureSummary, Error> {
     use crate::reduced::{run, Liouville, RunOptions};
     if opts.samples == 0 {
         return Err(Error::Experiment(ExperimentError::NoSamples));
@@ -336,9 +356,13 @@ pub fn ensemble(
         progress(done.fetch_add(1, Ordering::Relaxed) + 1);
         Ok(sample_of(&st, first, transitions.len(), end))
     };
-    let samples: Vec<CaptureSample> =
-        if opts.engine == Engine::Batch {
-            let starts: Vec<Start> = (0..opts.samples as u64)
+    let mut tally = Tally::default();
+    let n_total = opts.samples as u64;
+    for c0 in (0..n_total).step_by(CHUNK) {
+        let range = c0..(c0 + CHUNK as u64).min(n_total);
+        let samples: Vec<CaptureSample> = if opts.engine == Engine::Batch {
+            let starts: Vec<Start> = range
+                .clone()
                 .into_par_iter()
                 .map(start_of)
                 .collect::<Result<_, _>>()?;
@@ -369,13 +393,83 @@ pub fn ensemble(
                 })
                 .collect::<Result<_, Error>>()?
         } else {
-            (0..opts.samples as u64)
-                .into_par_iter()
-                .map(one)
-                .collect::<Result<_, _>>()?
+            range.into_par_iter().map(one).collect::<Result<_, _>>()?
         };
-    let summary = summarize(body, eps, spin_scale, opts, &samples, &crossing, &capture);
-    Ok((samples, summary))
+        for s in &samples {
+            tally.push(s);
+        }
+        sink(&samples);
+    }
+    Ok(summarize(
+        body, eps, spin_scale, opts, &tally, &crossing, &capture,
+    ))
+}
+
+/// Welford's running mean and variance (folded in sample order, so any chunking gives the same
+/// bits).
+#[derive(Debug, Clone, Copy, Default)]
+struct Running {
+    n: usize,
+    mean: f64,
+    m2: f64,
+}
+
+impl Running {
+    fn push(&mut self, x: f64) {
+        self.n += 1;
+        let d = x - self.mean;
+        self.mean += d / self.n as f64;
+        self.m2 += d * (x - self.mean);
+    }
+    fn mean(&self) -> f64 {
+        if self.n > 0 {
+            self.mean
+        } else {
+            f64::NAN
+        }
+    }
+    fn sd(&self) -> f64 {
+        if self.n > 1 {
+            (self.m2 / (self.n - 1) as f64).sqrt()
+        } else {
+            f64::NAN
+        }
+    }
+}
+
+/// What the summary needs of the samples, folded one sample at a time.
+#[derive(Debug, Clone, Copy, Default)]
+struct Tally {
+    n: usize,
+    d2: usize,
+    d3: usize,
+    multiple: usize,
+    tau_first: Running,
+    own_p12: Running,
+    own_x: Running,
+}
+
+impl Tally {
+    fn push(&mut self, s: &CaptureSample) {
+        self.n += 1;
+        match s.final_domain {
+            Domain::D2 => self.d2 += 1,
+            Domain::D3 => self.d3 += 1,
+            _ => {}
+        }
+        if s.transitions > 1 {
+            self.multiple += 1;
+        }
+        if let Some(t) = s.tau_first {
+            self.tau_first.push(t);
+        }
+        if let Some(p) = s.p12_predicted {
+            self.own_p12.push(p);
+        }
+        if let Some(x) = s.two_rho_over_theta {
+            self.own_x.push(x);
+        }
+    }
 }
 
 fn summarize(
@@ -383,37 +477,17 @@ fn summarize(
     eps: f64,
     spin_scale: f64,
     opts: &EnsembleOptions,
-    samples: &[CaptureSample],
+    tally: &Tally,
     crossing: &crate::theory::adiabatic::Crossing,
     capture: &crate::theory::capture::Capture,
 ) -> CaptureSummary {
-    let n = samples.len();
-    let count = |d: Domain| samples.iter().filter(|s| s.final_domain == d).count();
-    let (f2, f3) = (wilson(count(Domain::D2), n), wilson(count(Domain::D3), n));
-    let taus: Vec<f64> = samples.iter().filter_map(|s| s.tau_first).collect();
-    let k = taus.len() as f64;
-    let mean = taus.iter().sum::<f64>() / k;
-    let sd = if taus.len() > 1 {
-        (taus.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt()
-    } else {
-        f64::NAN
-    };
-    let own: Vec<f64> = samples.iter().filter_map(|s| s.p12_predicted).collect();
-    let p_disc = own.iter().sum::<f64>() / own.len().max(1) as f64;
-    let xs: Vec<f64> = samples
-        .iter()
-        .filter_map(|s| s.two_rho_over_theta)
-        .collect();
-    let xm = xs.iter().sum::<f64>() / xs.len().max(1) as f64;
-    let x_sd = if xs.len() > 1 {
-        (xs.iter().map(|x| (x - xm).powi(2)).sum::<f64>() / (xs.len() - 1) as f64).sqrt()
-    } else {
-        f64::NAN
-    };
+    let n = tally.n;
+    let (f2, f3) = (wilson(tally.d2, n), wilson(tally.d3, n));
+    let p_disc = tally.own_p12.mean();
     CaptureSummary {
         p12_predicted_disc: p_disc,
         p12_z_disc: z_score(f2.p, p_disc, n),
-        two_rho_over_theta_sd: x_sd,
+        two_rho_over_theta_sd: tally.own_x.sd(),
         body: body.name.clone(),
         engine: opts.engine,
         epsilon: eps,
@@ -438,9 +512,9 @@ fn summarize(
         p13_hi: f3.hi,
         p13_z: z_score(f3.p, capture.into_d3, n),
         n_other: n - f2.count - f3.count,
-        n_multiple: samples.iter().filter(|s| s.transitions > 1).count(),
-        tau_first_mean: mean,
-        tau_first_sd: sd,
+        n_multiple: tally.multiple,
+        tau_first_mean: tally.tau_first.mean(),
+        tau_first_sd: tally.tau_first.sd(),
     }
 }
 

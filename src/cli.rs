@@ -146,6 +146,9 @@ enum Command {
         /// Worker threads (default: all cores); the results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Keep no per-sample rows (memory O(chunk) instead of O(N); no samples CSV).
+        #[arg(long)]
+        no_samples: bool,
         /// With --engine full: also run the reduced model on the same starts and write their
         /// sample-by-sample agreement to DIR/<body>_capture_paired.csv.
         #[arg(long)]
@@ -495,9 +498,11 @@ fn run(cli: &Cli) -> Result<()> {
             full_dt,
             threads,
             paired,
+            no_samples,
             out,
         } => {
             let args = CaptureArgs {
+                no_samples: *no_samples,
                 paired: *paired,
                 samples: *samples,
                 seed: *seed,
@@ -665,6 +670,7 @@ fn overturn_times_cmd(
 }
 
 struct CaptureArgs {
+    no_samples: bool,
     paired: bool,
     samples: usize,
     seed: u64,
@@ -697,6 +703,9 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
     }
     if a.threads == Some(0) {
         bail!("--threads 0: need at least one thread");
+    }
+    if a.paired && a.no_samples {
+        bail!("--paired compares samples: it cannot go with --no-samples");
     }
     if a.paired && a.engine != overturn::capture::Engine::Full {
         bail!("--paired compares the rapier model with the reduced one: use it with --engine full");
@@ -784,9 +793,24 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
                 eprintln!("  {done}/{n} samples");
             }
         };
-        let (samples, summary) = pool
-            .install(|| ensemble(&bk, eps, scale, &opts, &progress))
-            .with_context(|| format!("{} (ε = {eps}, spin scale {scale})", body.display()))?;
+        let (samples, summary) = if a.no_samples {
+            let s = pool
+                .install(|| {
+                    overturn::capture::ensemble_streaming(
+                        &bk,
+                        eps,
+                        scale,
+                        &opts,
+                        &progress,
+                        &mut |_| {},
+                    )
+                })
+                .with_context(|| format!("{} (ε = {eps}, spin scale {scale})", body.display()))?;
+            (Vec::new(), s)
+        } else {
+            pool.install(|| ensemble(&bk, eps, scale, &opts, &progress))
+                .with_context(|| format!("{} (ε = {eps}, spin scale {scale})", body.display()))?
+        };
         if !cli.quiet {
             println!(
                 "ε = {eps:e}, spin ×{scale}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
@@ -850,10 +874,16 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
     }
     let p1 = out.join(format!("{}_capture_samples.csv", b.name));
     let p2 = out.join(format!("{}_capture.csv", b.name));
-    write_csv(&p1, &all)?;
+    if !a.no_samples {
+        write_csv(&p1, &all)?;
+    }
     write_csv(&p2, &table)?;
     if !cli.quiet {
-        println!("wrote {} and {}", p1.display(), p2.display());
+        if a.no_samples {
+            println!("wrote {}", p2.display());
+        } else {
+            println!("wrote {} and {}", p1.display(), p2.display());
+        }
     }
     Ok(())
 }

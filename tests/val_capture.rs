@@ -116,3 +116,27 @@ fn spin_scale_acts_linearly_on_f() {
     // And the spin does enter: ρ* grows with it.
     assert!((f1[5] - f0[5]).norm() > 1e-3);
 }
+
+/// The streamed ensemble (no samples kept) gives the same summary, bit for bit, across chunk
+/// boundaries (N > CHUNK), and the batched engine the same outcomes as the one-at-a-time one on
+/// the first starts.
+#[test]
+fn streamed_and_batched_ensembles_agree() {
+    use overturn::capture::{ensemble_streaming, CHUNK};
+    let body = common::shipped("rotor_case1.toml");
+    let mut opts = options(CHUNK + 100, 5);
+    opts.engine = Engine::Batch;
+    let (samples, kept) = ensemble(&body, 4e-3, 1.0, &opts, &|_| {}).unwrap();
+    let mut chunks = 0;
+    let streamed =
+        ensemble_streaming(&body, 4e-3, 1.0, &opts, &|_| {}, &mut |_| chunks += 1).unwrap();
+    assert_eq!(chunks, 2);
+    assert_eq!(format!("{kept:?}"), format!("{streamed:?}"));
+    let mut one = options(64, 5);
+    one.engine = Engine::Reduced;
+    let (reduced, _) = ensemble(&body, 4e-3, 1.0, &one, &|_| {}).unwrap();
+    for (a, b) in reduced.iter().zip(&samples) {
+        assert_eq!(a.final_domain, b.final_domain, "start {}", a.index);
+        assert_eq!(a.transitions, b.transitions, "start {}", a.index);
+    }
+}
