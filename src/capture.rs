@@ -166,6 +166,10 @@ pub struct CaptureSummary {
     pub seed: u64,
     /// Samples.
     pub n: usize,
+    /// The integrator and its step or tolerance.
+    pub integrator: String,
+    /// Its step (fixed-step integrators; the rapier dt), empty for DOP853.
+    pub step: Option<f64>,
     /// Predicted τ* at M.
     pub tau_star: f64,
     /// Θ* at M.
@@ -400,8 +404,32 @@ pub fn ensemble_streaming(
         }
         sink(&samples);
     }
+    let integrator = match opts.engine {
+        Engine::Batch => {
+            let dt = opts
+                .batch_dt
+                .unwrap_or_else(|| crate::reduced::default_fixed_dt(&liouville.table, g_norm));
+            (format!("batched RK4, dt = {dt:e}"), Some(dt))
+        }
+        Engine::Full => (
+            format!(
+                "rapier, dt = {:e}, {} substep(s), gyro {:?}, joints {:?}",
+                opts.full.dt, opts.full.substeps, opts.full.gyro, opts.full.joints
+            ),
+            Some(opts.full.dt),
+        ),
+        Engine::Reduced => match opts.reduced {
+            crate::reduced::Integrator::Dop853 { rtol, atol } => (
+                format!("DOP853, rtol = {rtol:e}, atol = {atol:e}·|G|"),
+                None,
+            ),
+            crate::reduced::Integrator::Fixed { dt, scheme } => {
+                (format!("splitting {scheme:?}, dt = {dt:e}"), Some(dt))
+            }
+        },
+    };
     Ok(summarize(
-        body, eps, spin_scale, opts, &tally, &crossing, &capture,
+        body, eps, spin_scale, opts, integrator, &tally, &crossing, &capture,
     ))
 }
 
@@ -472,11 +500,13 @@ impl Tally {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn summarize(
     body: &Body,
     eps: f64,
     spin_scale: f64,
     opts: &EnsembleOptions,
+    integrator: (String, Option<f64>),
     tally: &Tally,
     crossing: &crate::theory::adiabatic::Crossing,
     capture: &crate::theory::capture::Capture,
@@ -495,6 +525,8 @@ fn summarize(
         delta: opts.delta,
         seed: opts.seed,
         n,
+        integrator: integrator.0,
+        step: integrator.1,
         tau_star: crossing.tau_star,
         theta_star: crossing.theta,
         rho_star: crossing.rho,
