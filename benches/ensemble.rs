@@ -50,6 +50,13 @@ fn main() {
         rate
     );
     println!("rust_traj_steps_per_s {rate:.4e}");
+    // At 3·dt (whose final-G error, printed below, matches scipy's DOP853 at rtol 1e-10).
+    let clock = Instant::now();
+    integrate(&lv, &g0, t_end, 3.0 * dt).expect("batch");
+    println!(
+        "rust_ms_per_trajectory_one_core_at_3dt {:.4}",
+        1e3 * clock.elapsed().as_secs_f64() / g0.len() as f64
+    );
     println!(
         "rust_ms_per_trajectory_one_core {:.4}",
         1e3 * wall / g0.len() as f64

@@ -32,6 +32,8 @@ print(f"ratio per trajectory, scipy DOP853 rtol 1e-10 / batched RK4 on one core:
       f"{kv['scipy_ms_per_trajectory'] / kv['rust_ms_per_trajectory_one_core']:.0f}x")
 print(f"ratio per trajectory, scipy DOP853 rtol 1e-10 / the 10^4 capture on all cores: "
       f"{kv['scipy_ms_per_trajectory'] / kv['rust_ms_per_trajectory_all_cores']:.0f}x")
+print(f"ratio per trajectory at matched accuracy, scipy DOP853 rtol 1e-10 / batched RK4 at 3 dt on one core: "
+      f"{kv['scipy_ms_per_trajectory'] / kv['rust_ms_per_trajectory_one_core_at_3dt']:.0f}x")
 print(f"accuracy (final G vs DOP853 rtol 1e-13/1e-12): scipy {kv['scipy_final_g_error']:.2e}, "
       f"numpy RK4 {kv['numpy_rk4_final_g_error']:.2e}, batched RK4 {kv['rust_rk4_final_g_error_at_1dt']:.2e} "
       f"(at 2dt {kv['rust_rk4_final_g_error_at_2dt']:.2e}, 3dt {kv['rust_rk4_final_g_error_at_3dt']:.2e})")
