@@ -599,3 +599,60 @@ fn capture_writes_samples_and_the_summary_table() {
         std::fs::read_to_string(out.path().join("rotor_case1_capture_samples.csv")).unwrap();
     assert_eq!(samples.lines().count(), 21);
 }
+
+/// Same body and seed: byte-identical CSVs with 1 and 2 threads and across repeated runs, for
+/// the one-at-a-time and the batched engines.
+#[test]
+fn capture_csvs_are_identical_with_1_and_2_threads() {
+    let body = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case2.toml");
+    for engine in ["reduced", "batch"] {
+        let run = |threads: &str| {
+            let out = tempfile::tempdir().unwrap();
+            let o = bin()
+                .args([
+                    "capture",
+                    "-q",
+                    "--samples",
+                    "40",
+                    "--eps",
+                    "4e-3",
+                    "--seed",
+                    "9",
+                ])
+                .args(["--engine", engine, "--threads", threads])
+                .arg(&body)
+                .arg("--out")
+                .arg(out.path())
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let read = |f: &str| std::fs::read(out.path().join(f)).unwrap();
+            (
+                read("rotor_case2_capture_samples.csv"),
+                read("rotor_case2_capture.csv"),
+            )
+        };
+        let (a, b, c) = (run("1"), run("2"), run("2"));
+        assert!(a == b, "{engine}: 1 vs 2 threads differ");
+        assert!(b == c, "{engine}: repeated runs differ");
+    }
+}
+
+/// rapier runs are deterministic: two runs of the same body give byte-identical CSVs.
+#[test]
+fn full_csvs_are_identical_across_runs() {
+    let body = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case1.toml");
+    let run = || {
+        let out = tempfile::tempdir().unwrap();
+        let o = bin()
+            .args(["full", "-q", "--t-end", "2", "--samples", "10"])
+            .arg(&body)
+            .arg("--out")
+            .arg(out.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(out.path().join("rotor_case1_full.csv")).unwrap()
+    };
+    assert!(run() == run(), "rapier runs differ");
+}
