@@ -43,7 +43,16 @@ pub struct Outcome {
     pub first_into: Option<Domain>,
     /// Transitions seen.
     pub transitions: u32,
+    /// Why the trajectory was stopped: a non-finite state, or |G| drifting beyond
+    /// [`NORM_DRIFT_MAX`] (checked with the domains); its other fields are then those of the
+    /// last good check.
+    pub failure: Option<&'static str>,
 }
+
+/// A trajectory whose |G| drifts by more than this (relative) is stopped: RK4 at the default
+/// step drifts by ~1e-9 over 10³ time units (measured), so 1e-6 means the step is far too large
+/// or the state went wrong.
+pub const NORM_DRIFT_MAX: f64 = 1e-6;
 
 /// The stage parameters of one RK4 step: (1/A, 1/B, 1/C) and εf at t, t + h/2, t + h.
 #[derive(Debug, Clone, Copy)]
@@ -256,6 +265,10 @@ fn integrate_batch(
     let mut s0 = stage(lv, 0.0);
     let mut e_prev = vec![0.0; n];
     let mut t_prev = 0.0;
+    let norm0: Vec<f64> = g0
+        .iter()
+        .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+        .collect();
     let mut outcomes: Vec<Outcome> = (0..n)
         .map(|j| {
             let (e, d) = classify(g0[j][0], g0[j][2], &s0);
@@ -265,6 +278,7 @@ fn integrate_batch(
                 first_t: None,
                 first_into: None,
                 transitions: 0,
+                failure: None,
             }
         })
         .collect();
@@ -281,8 +295,21 @@ fn integrate_batch(
         s0 = s1;
         if (k + 1) % CHECK_EVERY == 0 || k + 1 == n_steps {
             for (j, o) in outcomes.iter_mut().enumerate() {
+                if o.failure.is_some() {
+                    continue;
+                }
                 let blk = &blocks[j / LANES];
-                let (e, d) = classify(blk[0][j % LANES], blk[2][j % LANES], &s1);
+                let (g1, g2, g3) = (blk[0][j % LANES], blk[1][j % LANES], blk[2][j % LANES]);
+                let norm = (g1 * g1 + g2 * g2 + g3 * g3).sqrt();
+                if !norm.is_finite() {
+                    o.failure = Some("non-finite state");
+                    continue;
+                }
+                if (norm - norm0[j]).abs() > NORM_DRIFT_MAX * norm0[j] {
+                    o.failure = Some("|G| drifted beyond NORM_DRIFT_MAX");
+                    continue;
+                }
+                let (e, d) = classify(g1, g3, &s1);
                 if d != o.final_domain && d.is_some() {
                     if o.transitions == 0 {
                         let (ea, eb) = (e_prev[j], e);

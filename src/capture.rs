@@ -19,6 +19,15 @@ use crate::theory::portrait::{Deprit, Domain};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// Guard on the reduced models: a sample whose |G| drifts by more than this (relative) is
+/// stopped. DOP853 at rtol 1e-12 drifts by ~1e-10 over 10⁴ time units and the batched RK4 by
+/// ~1e-9 over 10³ (measured), so 1e-6 means the integration went wrong.
+pub const REDUCED_NORM_DRIFT_MAX: f64 = crate::batch::NORM_DRIFT_MAX;
+
+/// Guard on the rapier model: world angular momentum drift beyond this stops the sample
+/// (measured 9e-5 over 1000 time units at the default dt).
+pub const FULL_LW_DRIFT_MAX: f64 = 1e-3;
+
 /// z of a two-sided 95% interval.
 pub const Z95: f64 = 1.959_963_984_540_054;
 
@@ -77,7 +86,7 @@ struct Start {
 }
 
 /// The outcome of one sample.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CaptureSample {
     /// ε.
     pub epsilon: f64,
@@ -98,8 +107,11 @@ pub struct CaptureSample {
     pub first_into: Option<Domain>,
     /// Number of transitions in [0, K].
     pub transitions: usize,
-    /// Domain at τ = K.
-    pub final_domain: Domain,
+    /// Domain at τ = K (none when the sample failed).
+    pub final_domain: Option<Domain>,
+    /// Why the sample was stopped (a failed integration step, a non-finite state, or a
+    /// conservation drift beyond its guard); such samples are left out of the fractions.
+    pub failure: Option<String>,
     /// This start's own predicted τ* (none without a predicted crossing).
     pub tau_star: Option<f64>,
     /// This start's own 2ρ*/Θ*.
@@ -164,7 +176,7 @@ pub struct CaptureSummary {
     pub delta: f64,
     /// Seed.
     pub seed: u64,
-    /// Samples.
+    /// Samples counted (those that did not fail).
     pub n: usize,
     /// The integrator and its step or tolerance.
     pub integrator: String,
@@ -211,6 +223,8 @@ pub struct CaptureSummary {
     pub p13_z: f64,
     /// Samples ending in neither D2 nor D3.
     pub n_other: usize,
+    /// Samples stopped by a guard (left out of n and of the fractions).
+    pub n_failed: usize,
     /// Samples with more than one transition.
     pub n_multiple: usize,
     /// Mean of the measured first-transition τ.
@@ -319,8 +333,15 @@ pub fn ensemble_streaming(
             own: predictor.predict(&g0)?.crossing,
         })
     };
-    let sample_of =
-        |st: &Start, first: Option<(f64, Domain)>, transitions: usize, end: Domain| CaptureSample {
+    let sample_of = |st: &Start,
+                     first: Option<(f64, Domain)>,
+                     transitions: usize,
+                     end: Result<Domain, String>| {
+        let (final_domain, failure) = match end {
+            Ok(d) => (Some(d), None),
+            Err(why) => (None, Some(why)),
+        };
+        CaptureSample {
             epsilon: eps,
             spin_scale,
             engine: opts.engine,
@@ -330,37 +351,62 @@ pub fn ensemble_streaming(
             tau_first: first.map(|f| f.0),
             first_into: first.map(|f| f.1),
             transitions,
-            final_domain: end,
+            final_domain,
+            failure,
             tau_star: st.own.map(|c| c.tau_star),
             two_rho_over_theta: st.own.map(|c| 2.0 * c.rho / c.theta),
             p12_predicted: st.own.and_then(|c| c.capture).map(|c| c.into_d2),
-        };
+        }
+    };
     let one = |index: u64| -> Result<CaptureSample, Error> {
         let st = start_of(index)?;
-        let (transitions, end) = match opts.engine {
-            Engine::Reduced | Engine::Batch => {
-                let r = run(
-                    &liouville,
-                    &st.g0,
-                    &RunOptions {
-                        t_end,
-                        samples: None,
-                        stop_at_first_crossing: false,
-                        integrator: opts.reduced,
-                    },
-                )?;
-                (r.transitions, r.end_domain)
-            }
-            Engine::Full => {
-                let f = crate::full::FullModel::new(body, eps, &st.g0, opts.full)?.run(t_end, 1)?;
-                (f.transitions, f.end_domain)
-            }
+        let result: Result<(Vec<crate::reduced::Transition>, Domain), String> = match opts.engine
+        {
+            Engine::Reduced | Engine::Batch => run(
+                &liouville,
+                &st.g0,
+                &RunOptions {
+                    t_end,
+                    samples: None,
+                    stop_at_first_crossing: false,
+                    integrator: opts.reduced,
+                },
+            )
+            .map_err(|e| e.to_string())
+            .and_then(|r| {
+                if r.max_g_drift.is_finite() && r.max_g_drift <= REDUCED_NORM_DRIFT_MAX {
+                    Ok((r.transitions, r.end_domain))
+                } else {
+                    Err(format!(
+                        "|G| drifted by {:.3e} (guard {REDUCED_NORM_DRIFT_MAX:e})",
+                        r.max_g_drift
+                    ))
+                }
+            }),
+            Engine::Full => crate::full::FullModel::new(body, eps, &st.g0, opts.full)
+                .and_then(|m| m.run(t_end, 1))
+                .map_err(|e| e.to_string())
+                .and_then(|f| {
+                    if f.max_lw_drift <= FULL_LW_DRIFT_MAX {
+                        Ok((f.transitions, f.end_domain))
+                    } else {
+                        Err(format!(
+                            "world angular momentum drifted by {:.3e} (guard {FULL_LW_DRIFT_MAX:e})",
+                            f.max_lw_drift
+                        ))
+                    }
+                }),
+        };
+        let (transitions, end) = match result {
+            Ok((tr, d)) => (tr, Ok(d)),
+            Err(why) => (Vec::new(), Err(why)),
         };
         let first = transitions.first().map(|t| (t.tau, t.to));
         progress(done.fetch_add(1, Ordering::Relaxed) + 1);
         Ok(sample_of(&st, first, transitions.len(), end))
     };
     let mut tally = Tally::default();
+    let mut first_failure: Option<String> = None;
     let n_total = opts.samples as u64;
     for c0 in (0..n_total).step_by(CHUNK) {
         let range = c0..(c0 + CHUNK as u64).min(n_total);
@@ -389,9 +435,11 @@ pub fn ensemble_streaming(
                 .iter()
                 .zip(&outcomes)
                 .map(|(st, o)| {
-                    let end = o.final_domain.ok_or(Error::Experiment(
-                        ExperimentError::DiscOnSeparatrix { index: st.index },
-                    ))?;
+                    let end = match (o.failure, o.final_domain) {
+                        (Some(why), _) => Err(why.to_string()),
+                        (None, Some(d)) => Ok(d),
+                        (None, None) => Err("ended exactly on a separatrix".to_owned()),
+                    };
                     let first = o.first_t.zip(o.first_into).map(|(t, d)| (eps * t, d));
                     Ok(sample_of(st, first, o.transitions as usize, end))
                 })
@@ -400,9 +448,18 @@ pub fn ensemble_streaming(
             range.into_par_iter().map(one).collect::<Result<_, _>>()?
         };
         for s in &samples {
+            if first_failure.is_none() {
+                first_failure = s.failure.clone();
+            }
             tally.push(s);
         }
         sink(&samples);
+    }
+    if tally.n == 0 {
+        return Err(Error::Experiment(ExperimentError::AllSamplesFailed {
+            n: tally.failed,
+            first: first_failure.unwrap_or_default(),
+        }));
     }
     let integrator = match opts.engine {
         Engine::Batch => {
@@ -469,6 +526,7 @@ impl Running {
 #[derive(Debug, Clone, Copy, Default)]
 struct Tally {
     n: usize,
+    failed: usize,
     d2: usize,
     d3: usize,
     multiple: usize,
@@ -479,10 +537,14 @@ struct Tally {
 
 impl Tally {
     fn push(&mut self, s: &CaptureSample) {
+        if s.failure.is_some() || s.final_domain.is_none() {
+            self.failed += 1;
+            return;
+        }
         self.n += 1;
         match s.final_domain {
-            Domain::D2 => self.d2 += 1,
-            Domain::D3 => self.d3 += 1,
+            Some(Domain::D2) => self.d2 += 1,
+            Some(Domain::D3) => self.d3 += 1,
             _ => {}
         }
         if s.transitions > 1 {
@@ -544,6 +606,7 @@ fn summarize(
         p13_hi: f3.hi,
         p13_z: z_score(f3.p, capture.into_d3, n),
         n_other: n - f2.count - f3.count,
+        n_failed: tally.failed,
         n_multiple: tally.multiple,
         tau_first_mean: tally.tau_first.mean(),
         tau_first_sd: tally.tau_first.sd(),
@@ -598,7 +661,10 @@ pub fn agreement(body: &str, a: &[CaptureSample], b: &[CaptureSample]) -> Result
         .filter(|(x, y)| x.first_into == y.first_into)
         .count();
     let d2 = |s: &[CaptureSample]| {
-        s.iter().filter(|x| x.final_domain == Domain::D2).count() as f64 / n.max(1) as f64
+        s.iter()
+            .filter(|x| x.final_domain == Some(Domain::D2))
+            .count() as f64
+            / n.max(1) as f64
     };
     let dts: Vec<f64> = a
         .iter()
@@ -642,7 +708,8 @@ mod tests {
             tau_first: Some(tau),
             first_into: Some(d),
             transitions: 1,
-            final_domain: d,
+            final_domain: Some(d),
+            failure: None,
             tau_star: None,
             two_rho_over_theta: None,
             p12_predicted: None,

@@ -258,6 +258,14 @@ pub enum ExperimentError {
     /// Two ensembles compared sample by sample do not share their starts.
     #[error("the two ensembles do not have the same starts (same seed, disc and N needed)")]
     NotPaired,
+    /// Every sample of an ensemble was stopped by a guard.
+    #[error("all {n} samples failed; the first: {first}")]
+    AllSamplesFailed {
+        /// Samples.
+        n: usize,
+        /// The first reason.
+        first: String,
+    },
     /// No samples asked.
     #[error("an ensemble needs at least one sample")]
     NoSamples,

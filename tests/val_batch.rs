@@ -114,3 +114,22 @@ fn cross_batched_rk4_outcomes_match_dop853() {
     eprintln!("batched RK4 vs DOP853, 64 starts, ε = 4e-3: max |Δτ_first| = {worst:.2e}");
     assert!(worst <= TAU_FIRST_TOL, "{worst:e}");
 }
+
+/// The guard: at a step near the accepted limit (0.45·C/|G|) RK4 drifts |G| far beyond
+/// NORM_DRIFT_MAX over T = 1000, and every trajectory is stopped with its reason instead of
+/// giving a silent outcome; at the default step none is.
+#[test]
+fn batched_rk4_stops_trajectories_that_drift() {
+    let lv = Liouville {
+        eps: 1e-3,
+        table: SlowTable::constant(M, nalgebra::Vector3::zeros()),
+    };
+    let g0 = [[0.2, -0.95, 0.24], [0.9, 0.3, -0.2]].map(|v: [f64; 3]| {
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        [v[0] / n, v[1] / n, v[2] / n]
+    });
+    let bad = integrate(&lv, &g0, 1000.0, 0.45 * M.c).unwrap();
+    assert!(bad.iter().all(|o| o.failure.is_some()), "{bad:?}");
+    let good = integrate(&lv, &g0, 1000.0, 2e-2 * M.c).unwrap();
+    assert!(good.iter().all(|o| o.failure.is_none()), "{good:?}");
+}
