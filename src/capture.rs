@@ -35,7 +35,9 @@ pub const Z95: f64 = 1.959_963_984_540_054;
 pub const DEFAULT_DELTA: f64 = 0.05;
 
 /// Which model integrates the samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Engine {
     /// The reduced Liouville model.
@@ -86,7 +88,7 @@ struct Start {
 }
 
 /// The outcome of one sample.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CaptureSample {
     /// ε.
     pub epsilon: f64,
@@ -256,7 +258,7 @@ pub fn ensemble(
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<(Vec<CaptureSample>, CaptureSummary), Error> {
     let mut all = Vec::with_capacity(opts.samples);
-    let summary = ensemble_streaming(body, eps, spin_scale, opts, progress, &mut |chunk| {
+    let summary = ensemble_streaming(body, eps, spin_scale, opts, &[], progress, &mut |chunk| {
         all.extend_from_slice(chunk)
     })?;
     Ok((all, summary))
@@ -267,14 +269,34 @@ pub const CHUNK: usize = 16 * crate::batch::BATCH;
 
 /// As [`ensemble`], but the samples are handed to `sink` chunk by chunk (in index order) and
 /// not kept: memory is O(chunk), not O(N). The summary is the same, bit for bit.
+///
+/// `done` are samples of this same ensemble computed before (an interrupted run): they must be
+/// its first samples, in order, a whole number of chunks (or all N); they are folded into the
+/// summary as they are and the run continues after them, so the result is that of an
+/// uninterrupted run.
 pub fn ensemble_streaming(
     body: &Body,
     eps: f64,
     spin_scale: f64,
     opts: &EnsembleOptions,
+    done_before: &[CaptureSample],
     progress: &(dyn Fn(usize) + Sync),
     sink: &mut dyn FnMut(&[CaptureSample]),
 ) -> Result<CaptureSummary, Error> {
+    let resumable = done_before.len() == opts.samples || done_before.len().is_multiple_of(CHUNK);
+    let in_order = done_before.iter().enumerate().all(|(i, s)| {
+        s.index == i as u64
+            && s.epsilon == eps
+            && s.spin_scale == spin_scale
+            && s.engine == opts.engine
+    });
+    if !(resumable && in_order && done_before.len() <= opts.samples) {
+        return Err(Error::Experiment(ExperimentError::BadResume(format!(
+            "{} earlier samples of ε = {eps}, spin scale {spin_scale} are not the first whole chunks of {CHUNK} of this ensemble of {}",
+            done_before.len(),
+            opts.samples
+        ))));
+    }
     use crate::reduced::{run, Liouville, RunOptions};
     if opts.samples == 0 {
         return Err(Error::Experiment(ExperimentError::NoSamples));
@@ -407,8 +429,16 @@ pub fn ensemble_streaming(
     };
     let mut tally = Tally::default();
     let mut first_failure: Option<String> = None;
+    for s in done_before {
+        if first_failure.is_none() {
+            first_failure = s.failure.clone();
+        }
+        tally.push(s);
+    }
+    progress(done_before.len());
+    done.fetch_add(done_before.len(), Ordering::Relaxed);
     let n_total = opts.samples as u64;
-    for c0 in (0..n_total).step_by(CHUNK) {
+    for c0 in (done_before.len() as u64..n_total).step_by(CHUNK) {
         let range = c0..(c0 + CHUNK as u64).min(n_total);
         let samples: Vec<CaptureSample> = if opts.engine == Engine::Batch {
             let starts: Vec<Start> = range

@@ -146,9 +146,14 @@ enum Command {
         /// Worker threads (default: all cores); the results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Keep no per-sample rows (memory O(chunk) instead of O(N); no samples CSV).
+        /// Keep no per-sample rows (memory O(chunk) instead of O(N); no samples CSV; such a run
+        /// cannot be resumed).
         #[arg(long)]
         no_samples: bool,
+        /// Continue an interrupted run from DIR/<body>_capture_samples.csv.partial (the same
+        /// arguments are required); the result is that of an uninterrupted run.
+        #[arg(long)]
+        resume: bool,
         /// With --engine full: also run the reduced model on the same starts and write their
         /// sample-by-sample agreement to DIR/<body>_capture_paired.csv.
         #[arg(long)]
@@ -499,9 +504,11 @@ fn run(cli: &Cli) -> Result<()> {
             threads,
             paired,
             no_samples,
+            resume,
             out,
         } => {
             let args = CaptureArgs {
+                resume: *resume,
                 no_samples: *no_samples,
                 paired: *paired,
                 samples: *samples,
@@ -670,6 +677,7 @@ fn overturn_times_cmd(
 }
 
 struct CaptureArgs {
+    resume: bool,
     no_samples: bool,
     paired: bool,
     samples: usize,
@@ -703,6 +711,11 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
     }
     if a.threads == Some(0) {
         bail!("--threads 0: need at least one thread");
+    }
+    if a.resume && (a.no_samples || a.paired) {
+        bail!(
+            "--resume continues a run's samples file: it cannot go with --no-samples or --paired"
+        );
     }
     if a.paired && a.no_samples {
         bail!("--paired compares samples: it cannot go with --no-samples");
@@ -745,10 +758,63 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
         pool = pool.num_threads(t);
     }
     let pool = pool.build().context("thread pool")?;
+    let p1 = out.join(format!("{}_capture_samples.csv", b.name));
+    let p2 = out.join(format!("{}_capture.csv", b.name));
+    let run_file = out.join(format!("{}_capture.run", b.name));
+    // What identifies the run, for --resume.
+    let identity = format!(
+        "overturn {}\nbody {} fnv1a64 {:016x}\nsamples {} seed {} delta {:e} engine {} integrator {:?} rtol {:e} dt {:?} full_dt {:e}\npoints {:?}\n",
+        env!("CARGO_PKG_VERSION"),
+        b.name,
+        b.hash,
+        a.samples,
+        a.seed,
+        a.delta,
+        a.engine,
+        a.integrator,
+        a.rtol,
+        a.dt,
+        a.full_dt,
+        points
+    );
+    let mut partial = Partial {
+        path: {
+            let mut p = p1.clone().into_os_string();
+            p.push(".partial");
+            PathBuf::from(p)
+        },
+        header: false,
+    };
+    let mut earlier = Vec::new();
+    if !a.no_samples {
+        if a.resume {
+            let id = std::fs::read_to_string(&run_file).with_context(|| {
+                format!(
+                    "--resume: no interrupted run here ({} missing)",
+                    run_file.display()
+                )
+            })?;
+            if id != identity {
+                bail!(
+                    "--resume: {} was started with other arguments:\n{id}now:\n{identity}",
+                    run_file.display()
+                );
+            }
+            earlier = partial.read_complete(a.samples, &points)?;
+        } else if partial.path.exists() {
+            bail!(
+                "{} holds an interrupted run: continue it with --resume, or remove it",
+                partial.path.display()
+            );
+        } else {
+            overturn::output::write_atomic(&run_file, identity.as_bytes())?;
+            partial.rewrite(&[])?;
+        }
+    }
     let mut all = Vec::new();
     let mut table = Vec::new();
     let mut paired_rows = Vec::new();
-    for (eps, scale) in points {
+    for (eps, scale) in points.iter().copied() {
         let bk = if scale == 1.0 {
             b.clone()
         } else {
@@ -801,6 +867,7 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
                         eps,
                         scale,
                         &opts,
+                        &[],
                         &progress,
                         &mut |_| {},
                     )
@@ -808,8 +875,44 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
                 .with_context(|| format!("{} (ε = {eps}, spin scale {scale})", body.display()))?;
             (Vec::new(), s)
         } else {
-            pool.install(|| ensemble(&bk, eps, scale, &opts, &progress))
-                .with_context(|| format!("{} (ε = {eps}, spin scale {scale})", body.display()))?
+            // Durable: every finished chunk is appended to the partial file at once.
+            let before: Vec<overturn::capture::CaptureSample> = earlier
+                .iter()
+                .filter(|s| s.epsilon == eps && s.spin_scale == scale)
+                .cloned()
+                .collect();
+            let mut write_err: Option<anyhow::Error> = None;
+            let mut kept = before.clone();
+            let s = pool
+                .install(|| {
+                    overturn::capture::ensemble_streaming(
+                        &bk,
+                        eps,
+                        scale,
+                        &opts,
+                        &before,
+                        &progress,
+                        &mut |chunk| {
+                            if write_err.is_none() {
+                                if let Err(e) = partial.append(chunk) {
+                                    write_err = Some(e);
+                                }
+                            }
+                            kept.extend_from_slice(chunk);
+                        },
+                    )
+                })
+                .with_context(|| {
+                    format!(
+                        "{} (ε = {eps}, spin scale {scale}); the finished chunks are in {}: run again with --resume",
+                        body.display(),
+                        partial.path.display()
+                    )
+                })?;
+            if let Some(e) = write_err {
+                return Err(e);
+            }
+            (kept, s)
         };
         if !cli.quiet {
             println!(
@@ -832,6 +935,12 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
                 summary.p13_z,
                 clock.elapsed().as_secs_f64()
             );
+            if summary.n_failed > 0 {
+                println!(
+                    "  {} samples stopped by a guard (see the failure column)",
+                    summary.n_failed
+                );
+            }
         }
         if a.paired {
             let red_opts = EnsembleOptions {
@@ -872,12 +981,13 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
             println!("wrote {}", p3.display());
         }
     }
-    let p1 = out.join(format!("{}_capture_samples.csv", b.name));
-    let p2 = out.join(format!("{}_capture.csv", b.name));
-    if !a.no_samples {
-        write_csv(&p1, &all)?;
-    }
     write_csv(&p2, &table)?;
+    if !a.no_samples {
+        // The samples file appears, complete, only after the summary.
+        std::fs::rename(&partial.path, &p1)
+            .with_context(|| format!("renaming {} to {}", partial.path.display(), p1.display()))?;
+        let _ = std::fs::remove_file(&run_file);
+    }
     if !cli.quiet {
         if a.no_samples {
             println!("wrote {}", p2.display());
@@ -886,6 +996,87 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
         }
     }
     Ok(())
+}
+
+/// The samples file of a durable capture run, appended chunk by chunk.
+struct Partial {
+    path: PathBuf,
+    header: bool,
+}
+
+impl Partial {
+    /// Appends rows (with the header first if the file has none yet), flushed and synced.
+    fn append(&mut self, rows: &[overturn::capture::CaptureSample]) -> Result<()> {
+        use std::io::Write;
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(!self.header)
+            .from_writer(Vec::new());
+        for r in rows {
+            w.serialize(r)?;
+        }
+        let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .create(true)
+            .open(&self.path)
+            .with_context(|| format!("{}", self.path.display()))?;
+        f.write_all(&bytes)?;
+        f.sync_data()?;
+        self.header = self.header || !rows.is_empty();
+        Ok(())
+    }
+
+    /// Replaces the file by `rows` (atomically).
+    fn rewrite(&mut self, rows: &[overturn::capture::CaptureSample]) -> Result<()> {
+        let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
+        for r in rows {
+            w.serialize(r)?;
+        }
+        let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
+        overturn::output::write_atomic(&self.path, &bytes)?;
+        self.header = !rows.is_empty();
+        Ok(())
+    }
+
+    /// The rows of whole chunks of every point (a chunk cut by the interruption is dropped),
+    /// with the file rewritten to hold exactly those.
+    fn read_complete(
+        &mut self,
+        n: usize,
+        points: &[(f64, f64)],
+    ) -> Result<Vec<overturn::capture::CaptureSample>> {
+        let mut rows = Vec::new();
+        if self.path.exists() {
+            let mut r = csv::Reader::from_path(&self.path)
+                .with_context(|| format!("{}", self.path.display()))?;
+            for rec in r.deserialize::<overturn::capture::CaptureSample>() {
+                match rec {
+                    Ok(s) => rows.push(s),
+                    Err(_) => break, // a row cut by the interruption
+                }
+            }
+        }
+        let mut keep = Vec::new();
+        for (eps, scale) in points {
+            let mine: Vec<_> = rows
+                .iter()
+                .filter(|s| s.epsilon == *eps && s.spin_scale == *scale)
+                .cloned()
+                .collect();
+            let whole = if mine.len() >= n {
+                n
+            } else {
+                mine.len() - mine.len() % overturn::capture::CHUNK
+            };
+            let done_here = whole == n;
+            keep.extend(mine.into_iter().take(whole));
+            if !done_here {
+                break; // later points had not started
+            }
+        }
+        self.rewrite(&keep)?;
+        Ok(keep)
+    }
 }
 
 /// Largest ensemble accepted by `capture` (a guard against a typo; 10⁷ DOP853 trajectories take

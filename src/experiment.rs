@@ -266,6 +266,9 @@ pub enum ExperimentError {
         /// The first reason.
         first: String,
     },
+    /// The samples of an interrupted run do not fit the ensemble asked for.
+    #[error("cannot resume: {0}")]
+    BadResume(String),
     /// No samples asked.
     #[error("an ensemble needs at least one sample")]
     NoSamples,

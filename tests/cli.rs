@@ -656,3 +656,70 @@ fn full_csvs_are_identical_across_runs() {
     };
     assert!(run() == run(), "rapier runs differ");
 }
+
+/// A killed ensemble loses at most the chunk in flight: `--resume` finishes it, and the final
+/// tables are byte-identical to those of an uninterrupted run with the same seed (even with a
+/// row cut in half at the end of the partial file).
+#[test]
+fn capture_killed_mid_run_resumes_to_the_same_tables() {
+    let body = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case1.toml");
+    let n = (4 * overturn::capture::CHUNK + 100).to_string();
+    let args = |out: &Path| {
+        let mut c = bin();
+        c.args([
+            "capture", "-q", "--engine", "batch", "--eps", "4e-3", "--seed", "4",
+        ])
+        .args(["--samples", &n])
+        .arg(&body)
+        .arg("--out")
+        .arg(out);
+        c
+    };
+    let whole = tempfile::tempdir().unwrap();
+    assert!(args(whole.path()).status().unwrap().success());
+
+    let cut = tempfile::tempdir().unwrap();
+    let partial = cut.path().join("rotor_case1_capture_samples.csv.partial");
+    let mut child = args(cut.path()).spawn().unwrap();
+    // Kill once at least one chunk is on disk.
+    let start = std::time::Instant::now();
+    loop {
+        let lines = std::fs::read_to_string(&partial).map_or(0, |s| s.lines().count());
+        if lines > overturn::capture::CHUNK {
+            break;
+        }
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "no chunk written in 2 minutes"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !cut.path().join("rotor_case1_capture.csv").exists(),
+        "a summary appeared for a killed run"
+    );
+    // A row cut by the kill.
+    use std::io::Write;
+    std::fs::OpenOptions::new()
+        .append(true)
+        .open(&partial)
+        .unwrap()
+        .write_all(b"0.004,1.0,batch,99")
+        .unwrap();
+    // Without --resume the tool refuses to overwrite the interrupted run.
+    let o = args(cut.path()).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    let o = args(cut.path()).arg("--resume").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["rotor_case1_capture_samples.csv", "rotor_case1_capture.csv"] {
+        let (a, b) = (
+            std::fs::read(whole.path().join(f)).unwrap(),
+            std::fs::read(cut.path().join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs after resuming");
+    }
+    assert!(!partial.exists() && !cut.path().join("rotor_case1_capture.run").exists());
+}

@@ -117,7 +117,9 @@ impl Moments {
 }
 
 /// The four domains of the Euler–Poinsot phase portrait bounded by the separatrices.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub enum Domain {
     /// E > 0, G3 > 0: rotation about the +z (minor) axis.
     D1,
