@@ -129,9 +129,34 @@ fn streamed_and_batched_ensembles_agree() {
     let (samples, kept) = ensemble(&body, 4e-3, 1.0, &opts, &|_| {}).unwrap();
     let mut chunks = 0;
     let streamed =
-        ensemble_streaming(&body, 4e-3, 1.0, &opts, &|_| {}, &mut |_| chunks += 1).unwrap();
+        ensemble_streaming(&body, 4e-3, 1.0, &opts, &[], &|_| {}, &mut |_| chunks += 1).unwrap();
     assert_eq!(chunks, 2);
     assert_eq!(format!("{kept:?}"), format!("{streamed:?}"));
+    // Resumed after the first chunk: the same summary, and only the rest recomputed.
+    let mut rest = Vec::new();
+    let resumed = ensemble_streaming(
+        &body,
+        4e-3,
+        1.0,
+        &opts,
+        &samples[..CHUNK],
+        &|_| {},
+        &mut |c| rest.extend_from_slice(c),
+    )
+    .unwrap();
+    assert_eq!(format!("{kept:?}"), format!("{resumed:?}"));
+    assert_eq!(rest, samples[CHUNK..].to_vec());
+    // Earlier samples that are not whole chunks are refused.
+    assert!(ensemble_streaming(
+        &body,
+        4e-3,
+        1.0,
+        &opts,
+        &samples[..10],
+        &|_| {},
+        &mut |_| {}
+    )
+    .is_err());
     let mut one = options(64, 5);
     one.engine = Engine::Reduced;
     let (reduced, _) = ensemble(&body, 4e-3, 1.0, &one, &|_| {}).unwrap();
