@@ -883,32 +883,42 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
                 .collect();
             let mut write_err: Option<anyhow::Error> = None;
             let mut kept = before.clone();
-            let s = pool
-                .install(|| {
-                    overturn::capture::ensemble_streaming(
-                        &bk,
-                        eps,
-                        scale,
-                        &opts,
-                        &before,
-                        &progress,
-                        &mut |chunk| {
-                            if write_err.is_none() {
-                                if let Err(e) = partial.append(chunk) {
-                                    write_err = Some(e);
-                                }
+            let result = pool.install(|| {
+                overturn::capture::ensemble_streaming(
+                    &bk,
+                    eps,
+                    scale,
+                    &opts,
+                    &before,
+                    &progress,
+                    &mut |chunk| {
+                        if write_err.is_none() {
+                            if let Err(e) = partial.append(chunk) {
+                                write_err = Some(e);
                             }
-                            kept.extend_from_slice(chunk);
-                        },
-                    )
-                })
-                .with_context(|| {
-                    format!(
+                        }
+                        kept.extend_from_slice(chunk);
+                    },
+                )
+            });
+            let s = match result {
+                Ok(s) => s,
+                // Samples on disk: keep them for --resume.
+                Err(e) if partial.header => {
+                    return Err(anyhow::Error::new(e).context(format!(
                         "{} (ε = {eps}, spin scale {scale}); the finished chunks are in {}: run again with --resume",
                         body.display(),
                         partial.path.display()
-                    )
-                })?;
+                    )))
+                }
+                // Nothing computed yet (a set-up error): leave nothing behind.
+                Err(e) => {
+                    let _ = std::fs::remove_file(&partial.path);
+                    let _ = std::fs::remove_file(&run_file);
+                    return Err(anyhow::Error::new(e)
+                        .context(format!("{} (ε = {eps}, spin scale {scale})", body.display())));
+                }
+            };
             if let Some(e) = write_err {
                 return Err(e);
             }

@@ -280,3 +280,61 @@ pub enum Error {
     #[error(transparent)]
     Reduced(#[from] crate::reduced::ReducedError),
 }
+
+/// `CamelCase` of a `Debug` rendering's leading variant name, as `snake_case`.
+fn variant_kind(debug: &str) -> String {
+    let name: String = debug
+        .chars()
+        .take_while(|c| c.is_ascii_alphanumeric())
+        .collect();
+    let mut out = String::new();
+    for (i, c) in name.chars().enumerate() {
+        if c.is_ascii_uppercase() {
+            if i > 0 {
+                out.push('_');
+            }
+            out.push(c.to_ascii_lowercase());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+impl Problem {
+    /// A stable identifier of the problem, e.g. `not_positive`.
+    pub fn kind(&self) -> String {
+        variant_kind(&format!("{self:?}"))
+    }
+}
+
+impl GeometryError {
+    /// A stable identifier, e.g. `geometry.moments_cross`.
+    pub fn kind(&self) -> String {
+        format!("geometry.{}", variant_kind(&format!("{self:?}")))
+    }
+}
+
+impl Error {
+    /// A stable identifier of the kind of error, for scripts and tests: `body.read`,
+    /// `body.syntax` (TOML syntax, unknown or missing fields, wrong types),
+    /// `body.invalid.<problem>` (with the field in the message), `geometry.<what>`,
+    /// `theory.<what>`, `experiment.<what>`, `full.<what>`, `reduced.<what>`, `output.<what>`.
+    pub fn kind(&self) -> String {
+        match self {
+            Error::Body(BodyError::Read { .. }) => "body.read".to_owned(),
+            Error::Body(BodyError::Syntax { .. }) => "body.syntax".to_owned(),
+            Error::Body(BodyError::Invalid { error, .. }) => {
+                format!("body.invalid.{}", error.problem.kind())
+            }
+            Error::Body(BodyError::Geometry { error, .. }) | Error::Geometry(error) => error.kind(),
+            Error::Theory(TheoryError::Geometry(g)) => g.kind(),
+            Error::Theory(t) => format!("theory.{}", variant_kind(&format!("{t:?}"))),
+            Error::Output(o) => format!("output.{}", variant_kind(&format!("{o:?}"))),
+            Error::Experiment(e) => format!("experiment.{}", variant_kind(&format!("{e:?}"))),
+            Error::Full(crate::full::FullError::Geometry(g)) => g.kind(),
+            Error::Full(f) => format!("full.{}", variant_kind(&format!("{f:?}"))),
+            Error::Reduced(r) => format!("reduced.{}", variant_kind(&format!("{r:?}"))),
+        }
+    }
+}
