@@ -9,12 +9,15 @@
 
 use overturn::body::parse;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, FileFailurePersistence, TestRunner};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 mod common;
+
+/// Where failing cases are kept (and replayed first by every run).
+const REGRESSIONS: &str = "tests/fuzz_body.proptest-regressions";
 
 /// A case (parse, geometry over its 2048-interval grid, prediction with its 4096-point scan)
 /// takes milliseconds; 10 s means it hangs.
@@ -131,6 +134,7 @@ fn strategy() -> impl Strategy<Value = String> {
 fn fuzz_body_parser_and_validator_short() {
     let mut runner = TestRunner::new(Config {
         cases: 300,
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(REGRESSIONS))),
         ..Config::default()
     });
     runner.run(&strategy(), |t| exercise(&t)).unwrap();
@@ -155,6 +159,7 @@ fn fuzz_body_parser_and_validator_long() {
         let mut runner = TestRunner::new(Config {
             cases: 1000,
             rng_seed: proptest::test_runner::RngSeed::Fixed(round),
+            failure_persistence: Some(Box::new(FileFailurePersistence::Direct(REGRESSIONS))),
             ..Config::default()
         });
         runner.run(&strategy(), |t| exercise(&t)).unwrap();
