@@ -854,8 +854,23 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
         let quiet = cli.quiet;
         let n = a.samples;
         let step = (n / 10).max(1);
-        let progress = move |done: usize| {
-            if !quiet && (done.is_multiple_of(step) || done == n) {
+        // A bar with rate and ETA on a terminal; plain lines every 10% otherwise; nothing with -q.
+        let bar = if quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            indicatif::ProgressBar::new(n as u64)
+        };
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} {per_sec:1} ETA {eta}",
+            )
+            .context("progress bar template")?,
+        );
+        bar.set_message(format!("ε = {eps:e}, spin ×{scale}"));
+        let plain = !quiet && bar.is_hidden();
+        let progress = |done: usize| {
+            bar.set_position(done as u64);
+            if plain && (done.is_multiple_of(step) || done == n) {
                 eprintln!("  {done}/{n} samples");
             }
         };
@@ -924,6 +939,7 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
             }
             (kept, s)
         };
+        bar.finish_and_clear();
         if !cli.quiet {
             println!(
                 "ε = {eps:e}, spin ×{scale}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
