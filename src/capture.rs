@@ -78,6 +78,12 @@ pub struct EnsembleOptions {
     pub batch_dt: Option<f64>,
 }
 
+/// The values in order, or the error of the lowest index (rayon's `collect` into a `Result`
+/// keeps whichever error a thread met first, so messages would vary between runs).
+fn first_error_in_order<T>(results: Vec<Result<T, Error>>) -> Result<Vec<T>, Error> {
+    results.into_iter().collect()
+}
+
 /// A start of the disc.
 struct Start {
     index: u64,
@@ -441,11 +447,8 @@ pub fn ensemble_streaming(
     for c0 in (done_before.len() as u64..n_total).step_by(CHUNK) {
         let range = c0..(c0 + CHUNK as u64).min(n_total);
         let samples: Vec<CaptureSample> = if opts.engine == Engine::Batch {
-            let starts: Vec<Start> = range
-                .clone()
-                .into_par_iter()
-                .map(start_of)
-                .collect::<Result<_, _>>()?;
+            let starts: Vec<Start> =
+                first_error_in_order(range.clone().into_par_iter().map(start_of).collect())?;
             let g0s: Vec<[f64; 3]> = starts.iter().map(|s| [s.g0.x, s.g0.y, s.g0.z]).collect();
             let dt = opts
                 .batch_dt
@@ -457,6 +460,8 @@ pub fn ensemble_streaming(
                     progress(done.fetch_add(c.len(), Ordering::Relaxed) + c.len());
                     o
                 })
+                .collect::<Vec<_>>()
+                .into_iter()
                 .collect::<Result<Vec<_>, _>>()?
                 .into_iter()
                 .flatten()
@@ -475,7 +480,7 @@ pub fn ensemble_streaming(
                 })
                 .collect::<Result<_, Error>>()?
         } else {
-            range.into_par_iter().map(one).collect::<Result<_, _>>()?
+            first_error_in_order(range.into_par_iter().map(one).collect())?
         };
         for s in &samples {
             if first_failure.is_none() {
