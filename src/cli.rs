@@ -4,7 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use overturn::body::Body;
 use overturn::experiment::{predict_body, reduced_body, PredictRun};
-use overturn::output::write_csv;
+use overturn::output::write_csv as write_csv_plain;
 use overturn::reduced::{Composition, Integrator};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -257,7 +257,7 @@ impl RapierArgs {
         &self,
         body: &Path,
     ) -> Result<(overturn::body::Body, f64, overturn::full::FullOptions)> {
-        let b = overturn::body::load(body)?;
+        let b = load_body(body)?;
         let eps = checked_eps(self.eps.unwrap_or(b.spec.experiment.epsilon))?;
         if self.samples == 0 || self.samples > overturn::reduced::MAX_SAMPLES {
             bail!(
@@ -307,9 +307,10 @@ pub fn main() -> ExitCode {
 }
 
 fn run(cli: &Cli) -> Result<()> {
+    provenance().settings = format!("{:?}", cli.command);
     match &cli.command {
         Command::Predict { body, out } => {
-            let b = overturn::body::load(body)?;
+            let b = load_body(body)?;
             let run = predict_body(&b).with_context(|| format!("{}", body.display()))?;
             let summary_path = out.join(format!("{}_predict.csv", b.name));
             let slow_path = out.join(format!("{}_slow.csv", b.name));
@@ -330,7 +331,7 @@ fn run(cli: &Cli) -> Result<()> {
             samples,
             out,
         } => {
-            let b = overturn::body::load(body)?;
+            let b = load_body(body)?;
             let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
             let integ = match integrator {
                 IntegratorKind::Dop853 => Integrator::Dop853 {
@@ -551,7 +552,7 @@ fn run(cli: &Cli) -> Result<()> {
                 g2: f64,
                 g3: f64,
             }
-            let b = overturn::body::load(body)?;
+            let b = load_body(body)?;
             if !(delta.is_finite() && *delta > 0.0) {
                 bail!("--delta {delta}: must be finite and positive");
             }
@@ -619,7 +620,7 @@ fn overturn_times_cmd(
     dt: Option<f64>,
     out: &Path,
 ) -> Result<()> {
-    let b = overturn::body::load(body)?;
+    let b = load_body(body)?;
     let eps_list = if eps.is_empty() {
         vec![b.spec.experiment.epsilon]
     } else {
@@ -696,7 +697,7 @@ struct CaptureArgs {
 
 fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()> {
     use overturn::capture::{ensemble, EnsembleOptions};
-    let b = overturn::body::load(body)?;
+    let b = load_body(body)?;
     if a.samples == 0 || a.samples > MAX_CAPTURE_SAMPLES {
         bail!(
             "--samples {}: must lie in [1, {MAX_CAPTURE_SAMPLES}]",
@@ -1012,6 +1013,7 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
         // The samples file appears, complete, only after the summary.
         std::fs::rename(&partial.path, &p1)
             .with_context(|| format!("renaming {} to {}", partial.path.display(), p1.display()))?;
+        write_sidecar(&p1, all.len())?;
         let _ = std::fs::remove_file(&run_file);
     }
     if !cli.quiet {
@@ -1022,6 +1024,107 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
         }
     }
     Ok(())
+}
+
+/// What made the files of this run, written next to each table as `<file>.provenance.toml`.
+#[derive(Debug, Default)]
+struct Provenance {
+    settings: String,
+    bodies: Vec<(String, String, u64)>,
+}
+
+fn provenance() -> std::sync::MutexGuard<'static, Provenance> {
+    static P: std::sync::OnceLock<std::sync::Mutex<Provenance>> = std::sync::OnceLock::new();
+    P.get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+}
+
+/// Loads a body file and records it for the provenance sidecars.
+fn load_body(path: &Path) -> Result<Body> {
+    let b = overturn::body::load(path)?;
+    provenance()
+        .bodies
+        .push((path.display().to_string(), b.name.clone(), b.hash));
+    Ok(b)
+}
+
+/// The git commit of the working directory's repository (with `-dirty` for local changes), or
+/// "unknown" where git or the repository is missing.
+fn git_commit() -> String {
+    let run = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+    };
+    match run(&["rev-parse", "HEAD"]) {
+        Some(c) if !c.is_empty() => {
+            let dirty = run(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|s| !s.is_empty());
+            if dirty {
+                format!("{c}-dirty")
+            } else {
+                c
+            }
+        }
+        _ => "unknown".to_owned(),
+    }
+}
+
+fn toml_str(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04X}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// The provenance sidecar of `path` (no time stamp: the same run gives the same sidecar).
+fn write_sidecar(path: &Path, rows: usize) -> Result<()> {
+    static COMMIT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    let commit = COMMIT.get_or_init(git_commit);
+    let p = provenance();
+    let mut t = String::new();
+    let file = path
+        .file_name()
+        .map_or(String::new(), |f| f.to_string_lossy().into_owned());
+    t.push_str(&format!("file = {}\n", toml_str(&file)));
+    t.push_str(&format!("rows = {rows}\n"));
+    t.push_str(&format!(
+        "crate = {}\n",
+        toml_str(concat!("overturn ", env!("CARGO_PKG_VERSION")))
+    ));
+    t.push_str(&format!("git_commit = {}\n", toml_str(commit)));
+    let args: Vec<String> = std::env::args().collect();
+    t.push_str(&format!("command_line = {}\n", toml_str(&args.join(" "))));
+    t.push_str(&format!("settings = {}\n", toml_str(&p.settings)));
+    for (file, name, hash) in &p.bodies {
+        t.push_str(&format!(
+            "[[body]]\nfile = {}\nname = {}\nfnv1a64 = \"{hash:016x}\"\n",
+            toml_str(file),
+            toml_str(name)
+        ));
+    }
+    let mut side = path.as_os_str().to_owned();
+    side.push(".provenance.toml");
+    overturn::output::write_atomic(Path::new(&side), t.as_bytes())?;
+    Ok(())
+}
+
+/// A table and its provenance sidecar.
+fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<()> {
+    write_csv_plain(path, rows)?;
+    write_sidecar(path, rows.len())
 }
 
 /// The samples file of a durable capture run, appended chunk by chunk.

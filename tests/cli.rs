@@ -598,6 +598,27 @@ fn capture_writes_samples_and_the_summary_table() {
     let samples =
         std::fs::read_to_string(out.path().join("rotor_case1_capture_samples.csv")).unwrap();
     assert_eq!(samples.lines().count(), 21);
+    // Every table has its provenance sidecar.
+    for f in ["rotor_case1_capture.csv", "rotor_case1_capture_samples.csv"] {
+        let side =
+            std::fs::read_to_string(out.path().join(format!("{f}.provenance.toml"))).unwrap();
+        let v: toml::Table = side.parse().unwrap();
+        for key in [
+            "file",
+            "rows",
+            "crate",
+            "git_commit",
+            "command_line",
+            "settings",
+            "body",
+        ] {
+            assert!(v.contains_key(key), "{f}: {key} missing in {side}");
+        }
+        let body = &v["body"].as_array().unwrap()[0];
+        assert_eq!(body["name"].as_str(), Some("rotor_case1"));
+        assert_eq!(body["fnv1a64"].as_str().map(str::len), Some(16));
+        assert!(v["settings"].as_str().unwrap().contains("seed: 1"));
+    }
 }
 
 /// Same body and seed: byte-identical CSVs with 1 and 2 threads and across repeated runs, for
