@@ -161,20 +161,7 @@ pub fn predict(model: &MassModel, g0: &Vector3<f64>) -> Result<Prediction, Theor
             } else {
                 bisect(&gap, lo, hi, g_lo)?
             };
-            let s = model.sample(tau_star)?;
-            let th = theta(&s.moments, &s.d_moments, g_norm);
-            let r = rho(&s.f, g_norm);
-            let cap = if start.above_separatrix() && th > 0.0 {
-                Some(capture(th, r, start)?)
-            } else {
-                None
-            };
-            crossing = Some(Crossing {
-                tau_star,
-                theta: th,
-                rho: r,
-                capture: cap,
-            });
+            crossing = Some(crossing_at(model, tau_star, start, g_norm)?);
             break;
         }
         lo = hi;
@@ -255,20 +242,7 @@ impl<'a> Predictor<'a> {
                 } else {
                     illinois(&gap, lo, hi, g_lo, g_hi, 2.0 * f64::EPSILON * target.abs())?
                 };
-                let s = model.sample(tau_star)?;
-                let th = theta(&s.moments, &s.d_moments, g_norm);
-                let r = rho(&s.f, g_norm);
-                let cap = if start.above_separatrix() && th > 0.0 {
-                    Some(capture(th, r, start)?)
-                } else {
-                    None
-                };
-                crossing = Some(Crossing {
-                    tau_star,
-                    theta: th,
-                    rho: r,
-                    capture: cap,
-                });
+                crossing = Some(crossing_at(model, tau_star, start, g_norm)?);
                 break;
             }
         }
@@ -328,6 +302,29 @@ fn illinois(
         }
     }
     Ok(if f_lo.abs() < f_hi.abs() { lo } else { hi })
+}
+
+/// Θ*, ρ* and the capture probabilities (for starts above the separatrix with Θ* > 0) at τ*.
+fn crossing_at(
+    model: &MassModel,
+    tau_star: f64,
+    start: Domain,
+    g_norm: f64,
+) -> Result<Crossing, TheoryError> {
+    let s = model.sample(tau_star)?;
+    let th = theta(&s.moments, &s.d_moments, g_norm);
+    let r = rho(&s.f, g_norm);
+    let cap = if start.above_separatrix() && th > 0.0 {
+        Some(capture(th, r, start)?)
+    } else {
+        None
+    };
+    Ok(Crossing {
+        tau_star,
+        theta: th,
+        rho: r,
+        capture: cap,
+    })
 }
 
 /// Bisection on a bracket [lo, hi] with a sign change; `f_lo` = f(lo) ≠ 0.
