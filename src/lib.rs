@@ -32,6 +32,7 @@ pub mod body;
 pub mod capture;
 pub mod error;
 pub mod experiment;
+pub mod figures;
 pub mod full;
 pub mod geometry;
 pub mod output;
