@@ -417,6 +417,22 @@ pub fn steps_per_sample(t_end: f64, samples: usize, dt: f64) -> usize {
         .max(1.0) as usize
 }
 
+/// Momentum, angular momentum and kinetic energy of all bodies, world axes.
+struct Sums {
+    /// Linear momentum.
+    p: Vector3<f64>,
+    /// Angular momentum about the system centre of mass.
+    l: Vector3<f64>,
+    /// The system centre of mass.
+    c: Vector3<f64>,
+    /// Total mass.
+    m: f64,
+    /// Inertia tensor about the centre of mass.
+    i_sys: Matrix3<f64>,
+    /// Kinetic energy.
+    e: f64,
+}
+
 /// A body's inertia tensor about its centre of mass, world axes.
 fn world_inertia(rb: &RigidBody) -> Matrix3<f64> {
     let mp = &rb.mass_properties().local_mprops;
@@ -882,7 +898,7 @@ impl FullModel {
     /// (rapier's kinematic links do not push back on the root).
     fn drive_kinematic(&mut self, t1: f64) -> Result<(), FullError> {
         let rates = self.prescribed_rates(t1);
-        let (p0, l0, ..) = self.momentum();
+        let Sums { p: p0, l: l0, .. } = self.sums();
         {
             let mb = self.multibody_mut()?;
             let mut v = mb.generalized_velocity_mut();
@@ -894,7 +910,14 @@ impl FullModel {
                 }
             }
         }
-        let (p1, l1, c, m, i_sys) = self.momentum();
+        let Sums {
+            p: p1,
+            l: l1,
+            c,
+            m,
+            i_sys,
+            ..
+        } = self.sums();
         let inv = i_sys
             .try_inverse()
             .ok_or(FullError::NotFinite { t: self.t })?;
@@ -1043,9 +1066,8 @@ impl FullModel {
             .collect()
     }
 
-    /// (P, L about the system COM, the COM, the total mass, the inertia about the COM), world
-    /// axes.
-    fn momentum(&self) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>, f64, Matrix3<f64>) {
+    /// Totals of every body, world axes, about the system centre of mass.
+    fn sums(&self) -> Sums {
         let vel = self.velocities();
         let mut m = 0.0;
         let mut mc = Vector3::zeros();
@@ -1055,40 +1077,32 @@ impl FullModel {
             mc += n(rb.center_of_mass()) * rb.mass();
         }
         let c = mc / m;
-        let (mut p, mut l, mut i_sys) = (Vector3::zeros(), Vector3::zeros(), Matrix3::zeros());
+        let mut t = Sums {
+            p: Vector3::zeros(),
+            l: Vector3::zeros(),
+            c,
+            m,
+            i_sys: Matrix3::zeros(),
+            e: 0.0,
+        };
         for (h, v, w) in &vel {
             let rb = &self.bodies[*h];
             let iw = world_inertia(rb);
             let x = n(rb.center_of_mass()) - c;
-            p += v * rb.mass();
-            l += iw * w + x.cross(v) * rb.mass();
-            i_sys += iw + (Matrix3::identity() * x.norm_squared() - x * x.transpose()) * rb.mass();
+            t.p += v * rb.mass();
+            t.l += iw * w + x.cross(v) * rb.mass();
+            t.i_sys +=
+                iw + (Matrix3::identity() * x.norm_squared() - x * x.transpose()) * rb.mass();
+            t.e += 0.5 * rb.mass() * v.norm_squared() + 0.5 * w.dot(&(iw * w));
         }
-        (p, l, c, m, i_sys)
+        t
     }
 
     /// (L_world about the system COM, kinetic energy, base attitude).
     fn totals(&self) -> (Vector3<f64>, f64, Matrix3<f64>) {
-        let vel = self.velocities();
-        let mut m = 0.0;
-        let mut mc = Vector3::zeros();
-        for (h, ..) in &vel {
-            let rb = &self.bodies[*h];
-            m += rb.mass();
-            mc += n(rb.center_of_mass()) * rb.mass();
-        }
-        let c = mc / m;
-        let mut l = Vector3::zeros();
-        let mut e = 0.0;
-        for (h, v, w) in &vel {
-            let rb = &self.bodies[*h];
-            let iw = world_inertia(rb);
-            let x = n(rb.center_of_mass()) - c;
-            l += iw * w + x.cross(v) * rb.mass();
-            e += 0.5 * rb.mass() * v.norm_squared() + 0.5 * w.dot(&(iw * w));
-        }
+        let t = self.sums();
         let qb = nm(&Matrix::from_quat(*self.bodies[self.base].rotation()));
-        (l, e, qb)
+        (t.l, t.e, qb)
     }
 
     /// Tracking errors now: (largest position error of the balls, largest relative spin-rate
