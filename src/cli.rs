@@ -185,6 +185,36 @@ enum Command {
         #[arg(long, default_value = "target/baselines")]
         out: PathBuf,
     },
+    /// Regenerate every table and figure of results/ from the shipped bodies, and
+    /// results/README.md listing each file, what it shows and the command that made it.
+    ///
+    /// The full run takes about 25 minutes on 2 cores; --quick runs the same steps with small
+    /// ensembles and short rapier runs in under a minute, into target/paper-quick.
+    Paper {
+        /// Small ensembles and short runs (a check of the pipeline, not results for a paper).
+        #[arg(long)]
+        quick: bool,
+        /// Output directory (default: results, or target/paper-quick with --quick).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Directory of the shipped bodies.
+        #[arg(long, default_value = "bodies")]
+        bodies: PathBuf,
+    },
+    /// Draw the figures (PNG and SVG) from the tables of a results directory into DIR/figures:
+    /// the phase portrait at two τ, the trajectory on the sphere, the action against τ, the
+    /// capture sawtooth, rapier against the reduced model, and the drift against dt.
+    Figures {
+        /// The results directory (as written by `overturn paper`).
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Directory of the shipped bodies (for the moments of inertia at each τ).
+        #[arg(long, default_value = "bodies")]
+        bodies: PathBuf,
+        /// The two ε of the spin sweeps shown in the sawtooth (DIR/capture/rho_<ε>).
+        #[arg(long, value_delimiter = ',', default_value = "1e-3,5e-4")]
+        rho_eps: Vec<String>,
+    },
     /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
     /// (reduced model) to its first transition, against each start's predicted τ*.
     ///
@@ -296,7 +326,16 @@ enum IntegratorKind {
 }
 
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let args: Vec<String> = std::env::args().collect();
+    let (cli, settings) = match parse(&args) {
+        Ok(x) => x,
+        Err(e) => e.exit(),
+    };
+    {
+        let mut p = provenance();
+        p.command_line = args.join(" ");
+        p.settings = settings;
+    }
     match run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -306,8 +345,42 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// Parses a command line, and lists every argument of its subcommand with its value (given or
+/// default) for the provenance sidecars.
+fn parse(args: &[String]) -> std::result::Result<(Cli, Vec<(String, String)>), clap::Error> {
+    use clap::{CommandFactory, FromArgMatches};
+    let m = Cli::command().try_get_matches_from(args)?;
+    let cli = Cli::from_arg_matches(&m)?;
+    let mut settings = Vec::new();
+    if let Some((name, sub)) = m.subcommand() {
+        settings.push(("command".to_owned(), name.to_owned()));
+        for id in sub.ids() {
+            // Groups (flattened argument structs) have ids too, but no values.
+            if let Ok(Some(v)) = sub.try_get_raw(id.as_str()) {
+                let v: Vec<String> = v.map(|x| x.to_string_lossy().into_owned()).collect();
+                settings.push((id.to_string(), v.join(",")));
+            }
+        }
+    }
+    Ok((cli, settings))
+}
+
+/// Runs one command line inside this process (the steps of `overturn paper`), with its own
+/// provenance: the sidecars name this command line, so each file can be remade alone.
+pub(crate) fn run_line(args: &[String]) -> Result<()> {
+    let (cli, settings) = parse(args).map_err(|e| anyhow::anyhow!("{}: {e}", args.join(" ")))?;
+    {
+        let mut p = provenance();
+        *p = Provenance {
+            command_line: args.join(" "),
+            settings,
+            bodies: Vec::new(),
+        };
+    }
+    run(&cli)
+}
+
 fn run(cli: &Cli) -> Result<()> {
-    provenance().settings = format!("{:?}", cli.command);
     match &cli.command {
         Command::Predict { body, out } => {
             let b = load_body(body)?;
@@ -414,8 +487,18 @@ fn run(cli: &Cli) -> Result<()> {
             let (t_end, samples, dt) = (&rapier.t_end, &rapier.samples, &rapier.dt);
             if *dt_study {
                 let t = t_end.unwrap_or(b.spec.experiment.horizon / eps);
-                let rows = overturn::experiment::dt_study(&b, eps, opts, t)
-                    .with_context(|| format!("{}", body.display()))?;
+                let bar = Progress::new(
+                    0,
+                    cli.quiet,
+                    "rapier steps",
+                    &format!("{} dt study", b.name),
+                );
+                let rows = overturn::experiment::dt_study_observed(&b, eps, opts, t, &|k, n| {
+                    bar.add(k, n)
+                })
+                .with_context(|| format!("{}", body.display()));
+                bar.finish();
+                let rows = rows?;
                 let p = out.join(format!("{}_dt_study.csv", b.name));
                 write_csv(&p, &rows)?;
                 if !cli.quiet {
@@ -433,8 +516,18 @@ fn run(cli: &Cli) -> Result<()> {
                 }
                 return Ok(());
             }
-            let r = overturn::experiment::full_body(&b, eps, opts, *t_end, *samples)
-                .with_context(|| format!("{}", body.display()))?;
+            let bar = Progress::new(0, cli.quiet, "rapier steps", &format!("{} rapier", b.name));
+            let r = overturn::experiment::full_body_observed(
+                &b,
+                eps,
+                opts,
+                *t_end,
+                *samples,
+                &|k, n| bar.add(k, n),
+            )
+            .with_context(|| format!("{}", body.display()));
+            bar.finish();
+            let r = r?;
             let p1 = out.join(format!("{}_full.csv", b.name));
             let p2 = out.join(format!("{}_full_transitions.csv", b.name));
             let p3 = out.join(format!("{}_full_summary.csv", b.name));
@@ -476,9 +569,24 @@ fn run(cli: &Cli) -> Result<()> {
         } => {
             let (b, eps, opts) = rapier.resolve(body)?;
             let (t_end, samples) = (&rapier.t_end, &rapier.samples);
-            let (rows, summary) =
-                overturn::experiment::compare_body(&b, eps, opts, *t_end, *samples, *richardson)
-                    .with_context(|| format!("{}", body.display()))?;
+            let bar = Progress::new(
+                0,
+                cli.quiet,
+                "rapier steps",
+                &format!("{} rapier{}", b.name, if *richardson { " ×3" } else { "" }),
+            );
+            let result = overturn::experiment::compare_body_observed(
+                &b,
+                eps,
+                opts,
+                *t_end,
+                *samples,
+                *richardson,
+                &|k, n| bar.add(k, n),
+            )
+            .with_context(|| format!("{}", body.display()));
+            bar.finish();
+            let (rows, summary) = result?;
             let p1 = out.join(format!("{}_compare.csv", b.name));
             let p2 = out.join(format!("{}_compare_summary.csv", b.name));
             write_csv(&p1, &rows)?;
@@ -596,6 +704,26 @@ fn run(cli: &Cli) -> Result<()> {
                 println!("wrote {} and {}", p1.display(), p2.display());
             }
             Ok(())
+        }
+        Command::Paper { quick, out, bodies } => {
+            let out = out.clone().unwrap_or_else(|| {
+                PathBuf::from(if *quick {
+                    "target/paper-quick"
+                } else {
+                    "results"
+                })
+            });
+            crate::paper::paper(&out, bodies, *quick, cli.quiet)
+        }
+        Command::Figures {
+            results,
+            bodies,
+            rho_eps,
+        } => {
+            if rho_eps.len() != 2 {
+                bail!("--rho-eps {}: give two values of ε", rho_eps.join(","));
+            }
+            crate::paper::figures(results, bodies, rho_eps, cli.quiet)
         }
         Command::OverturnTimes {
             body,
@@ -854,27 +982,13 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
         let clock = std::time::Instant::now();
         let quiet = cli.quiet;
         let n = a.samples;
-        let step = (n / 10).max(1);
-        // A bar with rate and ETA on a terminal; plain lines every 10% otherwise; nothing with -q.
-        let bar = if quiet {
-            indicatif::ProgressBar::hidden()
-        } else {
-            indicatif::ProgressBar::new(n as u64)
-        };
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} {per_sec:1} ETA {eta}",
-            )
-            .context("progress bar template")?,
+        let bar = Progress::new(
+            n as u64,
+            quiet,
+            "samples",
+            &format!("ε = {eps:e}, spin ×{scale}"),
         );
-        bar.set_message(format!("ε = {eps:e}, spin ×{scale}"));
-        let plain = !quiet && bar.is_hidden();
-        let progress = |done: usize| {
-            bar.set_position(done as u64);
-            if plain && (done.is_multiple_of(step) || done == n) {
-                eprintln!("  {done}/{n} samples");
-            }
-        };
+        let progress = |done: usize| bar.set(done as u64);
         let (samples, summary) = if a.no_samples {
             let s = pool
                 .install(|| {
@@ -940,7 +1054,7 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
             }
             (kept, s)
         };
-        bar.finish_and_clear();
+        bar.finish();
         if !cli.quiet {
             println!(
                 "ε = {eps:e}, spin ×{scale}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
@@ -1026,10 +1140,107 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
     Ok(())
 }
 
+/// Progress of a long run: a bar with rate and ETA when stderr is a terminal, a plain line at
+/// every tenth when it is not (logs, CI), nothing with `--quiet`. Usable from several threads.
+pub(crate) struct Progress {
+    bar: indicatif::ProgressBar,
+    plain: bool,
+    /// Plain lines at every tenth (off where the caller logs its own lines).
+    tenths: bool,
+    unit: &'static str,
+    /// The last tenth printed as a plain line.
+    tenth: std::sync::atomic::AtomicU64,
+}
+
+impl Progress {
+    pub(crate) fn new(n: u64, quiet: bool, unit: &'static str, message: &str) -> Self {
+        let bar = if quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            indicatif::ProgressBar::new(n)
+        };
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{msg} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} {per_sec:1} ETA {eta}",
+        ) {
+            bar.set_style(style);
+        }
+        bar.set_message(message.to_owned());
+        Progress {
+            plain: !quiet && bar.is_hidden(),
+            tenths: true,
+            bar,
+            unit,
+            tenth: std::sync::atomic::AtomicU64::new(0),
+        }
+    }
+
+    /// Sets the number done.
+    pub(crate) fn set(&self, done: u64) {
+        self.bar.set_position(done);
+        self.plain_line(done);
+    }
+
+    /// Adds `k` done and `more` to the total (see [`overturn::full::StepProgress`]).
+    pub(crate) fn add(&self, k: u64, more: u64) {
+        if more > 0 {
+            self.bar.inc_length(more);
+        }
+        if k > 0 {
+            self.bar.inc(k);
+            self.plain_line(self.bar.position());
+        }
+    }
+
+    fn plain_line(&self, done: u64) {
+        let n = self.bar.length().unwrap_or(0);
+        if !(self.plain && self.tenths) || n == 0 {
+            return;
+        }
+        let tenth = (done.min(n) * 10) / n;
+        let before = self
+            .tenth
+            .fetch_max(tenth, std::sync::atomic::Ordering::Relaxed);
+        if tenth > before {
+            let secs = self.bar.elapsed().as_secs_f64();
+            let rate = done as f64 / secs.max(1e-9);
+            eprintln!(
+                "  {}: {done}/{n} {} in {secs:.0} s ({rate:.3e}/s, ETA {:.0} s)",
+                self.bar.message(),
+                self.unit,
+                (n - done.min(n)) as f64 / rate.max(1e-300)
+            );
+        }
+    }
+
+    /// A log line that does not break the bar.
+    pub(crate) fn log(&self, line: &str) {
+        if self.plain {
+            eprintln!("{line}");
+        } else if !self.bar.is_hidden() {
+            self.bar.suspend(|| eprintln!("{line}"));
+        }
+    }
+
+    /// No plain lines at tenths: the caller logs a line per unit of work.
+    pub(crate) fn without_tenths(mut self) -> Self {
+        self.tenths = false;
+        self
+    }
+
+    pub(crate) fn message(&self, m: String) {
+        self.bar.set_message(m);
+    }
+
+    pub(crate) fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
 /// What made the files of this run, written next to each table as `<file>.provenance.toml`.
 #[derive(Debug, Default)]
 struct Provenance {
-    settings: String,
+    command_line: String,
+    settings: Vec<(String, String)>,
     bodies: Vec<(String, String, u64)>,
 }
 
@@ -1038,6 +1249,11 @@ fn provenance() -> std::sync::MutexGuard<'static, Provenance> {
     P.get_or_init(Default::default)
         .lock()
         .unwrap_or_else(|e| e.into_inner())
+}
+
+/// Loads a body file (not recorded for provenance: for figures).
+pub(crate) fn load_body_plain(path: &Path) -> Result<Body> {
+    Ok(overturn::body::load(path)?)
 }
 
 /// Loads a body file and records it for the provenance sidecars.
@@ -1089,7 +1305,9 @@ fn toml_str(s: &str) -> String {
     out
 }
 
-/// The provenance sidecar of `path` (no time stamp: the same run gives the same sidecar).
+/// The provenance sidecar of `path` (no time stamp: the same run gives the same sidecar): the
+/// crate, the git commit, the command line, every setting of the command (given or default),
+/// the body files with their hashes, and the unit of every column of the table.
 fn write_sidecar(path: &Path, rows: usize) -> Result<()> {
     static COMMIT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     let commit = COMMIT.get_or_init(git_commit);
@@ -1105,9 +1323,22 @@ fn write_sidecar(path: &Path, rows: usize) -> Result<()> {
         toml_str(concat!("overturn ", env!("CARGO_PKG_VERSION")))
     ));
     t.push_str(&format!("git_commit = {}\n", toml_str(commit)));
-    let args: Vec<String> = std::env::args().collect();
-    t.push_str(&format!("command_line = {}\n", toml_str(&args.join(" "))));
-    t.push_str(&format!("settings = {}\n", toml_str(&p.settings)));
+    t.push_str(&format!("command_line = {}\n", toml_str(&p.command_line)));
+    t.push_str("[settings]\n");
+    for (k, v) in &p.settings {
+        t.push_str(&format!("{} = {}\n", toml_str(k), toml_str(v)));
+    }
+    // The header of the table (none for a table without rows).
+    let header: Vec<String> = csv::Reader::from_path(path)
+        .ok()
+        .and_then(|mut r| r.headers().ok().cloned())
+        .map(|h| h.iter().map(str::to_owned).collect())
+        .unwrap_or_default();
+    t.push_str("[units]\n");
+    for col in &header {
+        let unit = overturn::output::column_unit(col).unwrap_or("unknown");
+        t.push_str(&format!("{} = {}\n", toml_str(col), toml_str(unit)));
+    }
     for (file, name, hash) in &p.bodies {
         t.push_str(&format!(
             "[[body]]\nfile = {}\nname = {}\nfnv1a64 = \"{hash:016x}\"\n",

@@ -462,13 +462,25 @@ pub fn full_body(
     t_end: Option<f64>,
     samples: usize,
 ) -> Result<FullBodyRun, Error> {
+    full_body_observed(body, eps, opts, t_end, samples, &|_, _| {})
+}
+
+/// [`full_body`] reporting its progress (see [`crate::full::StepProgress`]).
+pub fn full_body_observed(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: Option<f64>,
+    samples: usize,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<FullBodyRun, Error> {
     let model = MassModel::new(body)?;
     let g0 = initial_g(body);
     let prediction = predict(&model, &g0)?;
     let t_end = t_end.unwrap_or(model.horizon() / eps);
     let clock = std::time::Instant::now();
     let full = crate::full::FullModel::new(body, eps, &g0, opts)?;
-    let run = full.run(t_end, samples)?;
+    let run = full.run_observed(t_end, samples, progress)?;
     let first = run.transitions.first();
     let summary = FullSummary {
         body: body.name.clone(),
@@ -577,6 +589,19 @@ pub fn compare_body(
     samples: usize,
     richardson: bool,
 ) -> Result<(Vec<CompareRow>, CompareSummary), Error> {
+    compare_body_observed(body, eps, opts, t_end, samples, richardson, &|_, _| {})
+}
+
+/// [`compare_body`] reporting the progress of its rapier runs together.
+pub fn compare_body_observed(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: Option<f64>,
+    samples: usize,
+    richardson: bool,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<(Vec<CompareRow>, CompareSummary), Error> {
     use crate::reduced::{run, Integrator, Liouville, RunOptions};
     let model = MassModel::new(body)?;
     let t_end = t_end.unwrap_or(model.horizon() / eps);
@@ -592,7 +617,8 @@ pub fn compare_body(
                     dt: dt_used / k,
                     ..opts
                 };
-                scope.spawn(move || full_body(body, eps, o, Some(t_end), samples))
+                scope
+                    .spawn(move || full_body_observed(body, eps, o, Some(t_end), samples, progress))
             })
             .collect();
         handles
@@ -727,6 +753,10 @@ pub fn compare_body(
 pub struct DtStudyRow {
     /// The quantity.
     pub quantity: &'static str,
+    /// The base step dt (the columns are at dt, dt/2, dt/4).
+    pub dt: f64,
+    /// The runs' end time.
+    pub t_end: f64,
     /// At dt.
     pub at_dt: f64,
     /// At dt/2.
@@ -749,13 +779,24 @@ pub fn dt_study(
     opts: crate::full::FullOptions,
     t_end: f64,
 ) -> Result<Vec<DtStudyRow>, Error> {
+    dt_study_observed(body, eps, opts, t_end, &|_, _| {})
+}
+
+/// [`dt_study`] reporting the progress of its three runs together.
+pub fn dt_study_observed(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: f64,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<Vec<DtStudyRow>, Error> {
     let mut finals = Vec::with_capacity(3);
     for k in 0..3 {
         let o = crate::full::FullOptions {
             dt: opts.dt / f64::from(1u32 << k),
             ..opts
         };
-        let r = full_body(body, eps, o, Some(t_end), 1)?;
+        let r = full_body_observed(body, eps, o, Some(t_end), 1, progress)?;
         let last = *r
             .run
             .rows
@@ -768,6 +809,8 @@ pub fn dt_study(
         let rich = v[2] + (v[2] - v[1]) / (2f64.powf(p) - 1.0);
         DtStudyRow {
             quantity: q,
+            dt: opts.dt,
+            t_end,
             at_dt: v[0],
             at_dt_2: v[1],
             at_dt_4: v[2],
@@ -782,6 +825,8 @@ pub fn dt_study(
     Ok(vec![
         DtStudyRow {
             quantity: "max_world_L_drift",
+            dt: opts.dt,
+            t_end,
             at_dt: d[0],
             at_dt_2: d[1],
             at_dt_4: d[2],

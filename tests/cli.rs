@@ -617,7 +617,14 @@ fn capture_writes_samples_and_the_summary_table() {
         let body = &v["body"].as_array().unwrap()[0];
         assert_eq!(body["name"].as_str(), Some("rotor_case1"));
         assert_eq!(body["fnv1a64"].as_str().map(str::len), Some(16));
-        assert!(v["settings"].as_str().unwrap().contains("seed: 1"));
+        assert_eq!(v["settings"]["seed"].as_str(), Some("1"));
+        assert_eq!(v["settings"]["command"].as_str(), Some("capture"));
+        let unit = if f.ends_with("_samples.csv") {
+            ("l0", "rad")
+        } else {
+            ("p12_measured", "dimensionless (probability)")
+        };
+        assert_eq!(v["units"][unit.0].as_str(), Some(unit.1));
     }
 }
 
@@ -743,4 +750,159 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
         assert!(a == b, "{f} differs after resuming");
     }
     assert!(!partial.exists() && !cut.path().join("rotor_case1_capture.run").exists());
+}
+
+/// FNV-1a 64 of bytes (the hash the sidecars give for body files).
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+fn files_under(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            files_under(&p, out);
+        } else {
+            out.push(p);
+        }
+    }
+}
+
+/// Pixel size of each figure `overturn figures` draws.
+fn figure_size(stem: &str) -> (u32, u32) {
+    match stem.split('_').next().unwrap() {
+        "portrait" => (1500, 600),
+        "sphere" => (800, 800),
+        "action" | "sawtooth" => (1000, 600),
+        "compare" => (1100, 800),
+        "drift" => (900, 600),
+        other => panic!("unexpected figure {other}"),
+    }
+}
+
+/// A figure is not blank: the grey level varies (at least 1% of the largest variance) and some
+/// pixels are coloured (the data: axes, text and curves of the portrait are black or grey), as
+/// in tests/val_figures.rs.
+const MIN_VARIANCE: f64 = 0.01 * 127.5 * 127.5;
+const MIN_COLOURED: f64 = 0.002;
+
+/// `overturn paper --quick`: exactly the files its README lists, each table with a complete
+/// sidecar (its row count, every setting, the body files with their hashes, a unit for every
+/// column), each figure a PNG of its size with data drawn and a whole SVG.
+#[test]
+fn paper_quick_writes_every_listed_file_with_sidecars_and_figures() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = tempfile::tempdir().unwrap();
+    let o = bin()
+        .current_dir(root)
+        .args(["paper", "--quick", "-q", "--out"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let readme = std::fs::read_to_string(out.path().join("README.md")).unwrap();
+    let mut listed: Vec<String> = readme
+        .lines()
+        .filter_map(|l| l.strip_prefix("| `"))
+        .map(|l| l.split('`').next().unwrap().to_owned())
+        .collect();
+    listed.sort();
+    let mut all = Vec::new();
+    files_under(out.path(), &mut all);
+    let mut written: Vec<String> = all
+        .iter()
+        .map(|p| {
+            p.strip_prefix(out.path())
+                .unwrap()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .filter(|p| p != "README.md" && !p.ends_with(".provenance.toml"))
+        .collect();
+    written.sort();
+    assert_eq!(listed, written, "README.md and the files written differ");
+    assert!(listed.len() >= 50, "{} files", listed.len());
+    for f in &listed {
+        let path = out.path().join(f);
+        if f.ends_with(".csv") {
+            let mut r = csv::Reader::from_path(&path).unwrap();
+            let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
+            let rows = r.records().count();
+            let side = std::fs::read_to_string(format!("{}.provenance.toml", path.display()))
+                .unwrap_or_else(|e| panic!("{f}: no sidecar: {e}"));
+            let v: toml::Table = side.parse().unwrap();
+            assert_eq!(
+                v["file"].as_str(),
+                path.file_name().unwrap().to_str(),
+                "{f}"
+            );
+            assert_eq!(v["rows"].as_integer(), Some(rows as i64), "{f}");
+            assert!(v["crate"].as_str().unwrap().starts_with("overturn "), "{f}");
+            assert!(!v["git_commit"].as_str().unwrap().is_empty(), "{f}");
+            let line = v["command_line"].as_str().unwrap();
+            assert!(
+                line.starts_with("overturn ") && !line.contains("paper"),
+                "{f}: {line}"
+            );
+            let settings = v["settings"].as_table().unwrap();
+            assert!(
+                settings.contains_key("command") && settings.contains_key("out"),
+                "{f}"
+            );
+            let units = v["units"].as_table().unwrap();
+            for col in &header {
+                let u = units
+                    .get(col)
+                    .and_then(|u| u.as_str())
+                    .unwrap_or_else(|| panic!("{f}: no unit for {col}"));
+                assert_ne!(u, "unknown", "{f}: column {col} has no unit");
+            }
+            let bodies = v["body"].as_array().unwrap();
+            assert!(!bodies.is_empty(), "{f}: no body");
+            for b in bodies {
+                let file = root.join(b["file"].as_str().unwrap());
+                let want = format!("{:016x}", fnv1a64(&std::fs::read(&file).unwrap()));
+                assert_eq!(b["fnv1a64"].as_str(), Some(want.as_str()), "{f}");
+            }
+        } else if f.ends_with(".png") {
+            let stem = path.file_stem().unwrap().to_str().unwrap();
+            let decoder = png::Decoder::new(std::fs::File::open(&path).unwrap());
+            let mut reader = decoder.read_info().unwrap();
+            let mut buf = vec![0; reader.output_buffer_size()];
+            let info = reader.next_frame(&mut buf).unwrap();
+            assert_eq!((info.width, info.height), figure_size(stem), "{f}");
+            let ch = info.color_type.samples();
+            let px: Vec<&[u8]> = buf[..info.buffer_size()].chunks(ch).collect();
+            let n = px.len() as f64;
+            let grey: Vec<f64> = px
+                .iter()
+                .map(|p| p[..3].iter().map(|&c| f64::from(c)).sum::<f64>() / 3.0)
+                .collect();
+            let mean = grey.iter().sum::<f64>() / n;
+            let var = grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / n;
+            let coloured = px
+                .iter()
+                .filter(|p| {
+                    let (lo, hi) = (p[..3].iter().min().unwrap(), p[..3].iter().max().unwrap());
+                    hi - lo > 60
+                })
+                .count() as f64
+                / n;
+            assert!(var >= MIN_VARIANCE, "{f}: variance {var}");
+            assert!(coloured >= MIN_COLOURED, "{f}: coloured {coloured}");
+        } else if f.ends_with(".svg") {
+            let s = std::fs::read_to_string(&path).unwrap();
+            let (w, _) = figure_size(path.file_stem().unwrap().to_str().unwrap());
+            assert!(
+                s.starts_with("<svg")
+                    && s.trim_end().ends_with("</svg>")
+                    && s.contains(&format!("width=\"{w}\"")),
+                "{f}"
+            );
+        } else {
+            panic!("unexpected file {f}");
+        }
+    }
 }

@@ -1,9 +1,14 @@
-//! Figures: each renders from a small run to valid PNG and SVG files of the asked size, and is
-//! not blank.
+//! Figures: each renders from a small run to valid PNG and SVG files of its size, and is not
+//! blank. (The files `overturn paper --quick` writes are checked in `tests/cli.rs`.)
 
+use nalgebra::Vector3;
 use overturn::experiment::initial_g;
+use overturn::figures::{
+    pixels, render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, Figure,
+    PortraitPanel, Portraits, Sawtooth, Sphere,
+};
 use overturn::geometry::MassModel;
-use overturn::reduced::{run, Integrator, Liouville, RunOptions};
+use overturn::reduced::{run, Integrator, Liouville, Run, RunOptions};
 use overturn::theory::portrait::Deprit;
 use std::path::Path;
 
@@ -18,21 +23,86 @@ fn png_size(bytes: &[u8]) -> (u32, u32) {
 }
 
 /// A blank (single-colour) image has variance 0; curves, labels and text on white give far more.
-/// The bound: at least 2% of the pixels differ from white.
+/// The bounds: at least 2% of the pixels differ from white, and the grey-level variance is at
+/// least 1% of the largest possible (127.5²) (the figures here: 3–9%).
 const MIN_INK: f64 = 0.02;
+const MIN_VARIANCE: f64 = 0.01 * 127.5 * 127.5;
+/// Axes, text, level curves and separatrices are black or grey; the data (trajectories, points,
+/// series) are coloured. At least 0.2% of the pixels must be coloured (channel spread > 60), so
+/// that axes without their data fail (measured: 0 for the empty figure below).
+const MIN_COLOURED: f64 = 0.002;
 
-#[test]
-fn phase_portrait_renders_png_and_svg_with_a_trajectory() {
+/// The fraction of pixels whose channels differ by more than 60 (not white, black or grey).
+fn coloured(px: &[u8]) -> f64 {
+    let n = px.len() / 3;
+    px.chunks(3)
+        .filter(|p| {
+            let (lo, hi) = (p.iter().min().unwrap(), p.iter().max().unwrap());
+            hi - lo > 60
+        })
+        .count() as f64
+        / n as f64
+}
+
+/// Renders `fig` to files and to memory, checks both, and keeps the files with
+/// KEEP_FIGURES=dir (to look at them).
+fn check<F: Figure>(name: &str, fig: &F, must_contain: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let (png, svg) = (
+        dir.path().join(format!("{name}.png")),
+        dir.path().join(format!("{name}.svg")),
+    );
+    render(fig, &png, &svg).unwrap();
+    assert_eq!(
+        png_size(&std::fs::read(&png).unwrap()),
+        fig.size(),
+        "{name}"
+    );
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        svg_text.starts_with("<svg")
+            && svg_text.trim_end().ends_with("</svg>")
+            && svg_text.contains(&format!("width=\"{}\"", fig.size().0))
+            && svg_text.contains(must_contain),
+        "{name}: SVG incomplete or without {must_contain:?}"
+    );
+    if let Ok(keep) = std::env::var("KEEP_FIGURES") {
+        std::fs::create_dir_all(&keep).unwrap();
+        std::fs::copy(&png, Path::new(&keep).join(format!("{name}.png"))).unwrap();
+        std::fs::copy(&svg, Path::new(&keep).join(format!("{name}.svg"))).unwrap();
+    }
+    let px = pixels(fig).unwrap();
+    let n = px.len() / 3;
+    let ink = px.chunks(3).filter(|p| p != &[255, 255, 255]).count() as f64 / n as f64;
+    let grey: Vec<f64> = px
+        .chunks(3)
+        .map(|p| (f64::from(p[0]) + f64::from(p[1]) + f64::from(p[2])) / 3.0)
+        .collect();
+    let mean = grey.iter().sum::<f64>() / n as f64;
+    let var = grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / n as f64;
+    let c = coloured(&px);
+    eprintln!(
+        "{name}: {:.1}% of the pixels inked, grey variance {:.1}% of the largest, {:.2}% coloured",
+        100.0 * ink,
+        100.0 * var / (127.5 * 127.5),
+        100.0 * c
+    );
+    assert!(ink >= MIN_INK, "{name}: ink {ink}");
+    assert!(c >= MIN_COLOURED, "{name}: coloured {c}");
+    assert!(var >= MIN_VARIANCE, "{name}: variance {var}");
+}
+
+/// rotor_case1's reduced trajectory at ε = 4e-3 over the whole horizon (it crosses into D2).
+fn trajectory() -> (MassModel, Run) {
     let body = common::shipped("rotor_case1.toml");
     let model = MassModel::new(&body).unwrap();
     let lv = Liouville::new(&model, 4e-3).unwrap();
-    let g0 = initial_g(&body);
     let r = run(
         &lv,
-        &g0,
+        &initial_g(&body),
         &RunOptions {
-            t_end: 50.0,
-            samples: Some(400),
+            t_end: 250.0,
+            samples: Some(1000),
             stop_at_first_crossing: false,
             integrator: Integrator::Dop853 {
                 rtol: 1e-10,
@@ -41,39 +111,160 @@ fn phase_portrait_renders_png_and_svg_with_a_trajectory() {
         },
     )
     .unwrap();
-    let traj: Vec<(f64, f64)> = r
+    assert!(!r.transitions.is_empty(), "the test trajectory must cross");
+    (model, r)
+}
+
+#[test]
+fn phase_portraits_at_two_tau_with_the_trajectory() {
+    let (model, r) = trajectory();
+    let tc = r.transitions[0].tau;
+    let pts: Vec<DepritPoint> = r
         .rows
         .iter()
         .map(|row| {
-            let d = Deprit::from_components(&nalgebra::Vector3::new(row.g1, row.g2, row.g3));
-            (d.l, d.big_l)
+            let d = Deprit::from_components(&Vector3::new(row.g1, row.g2, row.g3));
+            DepritPoint {
+                tau: row.tau,
+                l: d.l,
+                big_l: d.big_l,
+            }
         })
         .collect();
-    let m = model.sample(0.0).unwrap().moments;
-    let dir = tempfile::tempdir().unwrap();
-    let (png, svg) = (
-        dir.path().join("portrait.png"),
-        dir.path().join("portrait.svg"),
-    );
-    overturn::figures::phase_portrait(&m, 1.0, "rotor_case1, τ = 0", &traj, &png, &svg, (800, 500))
-        .unwrap();
-    assert_eq!(png_size(&std::fs::read(&png).unwrap()), (800, 500));
-    // To look at it: KEEP_FIGURES=dir cargo test --test val_figures.
-    if let Ok(keep) = std::env::var("KEEP_FIGURES") {
-        std::fs::create_dir_all(&keep).unwrap();
-        std::fs::copy(&png, Path::new(&keep).join("portrait.png")).unwrap();
-        std::fs::copy(&svg, Path::new(&keep).join("portrait.svg")).unwrap();
-    }
-    let svg_text = std::fs::read_to_string(&svg).unwrap();
-    assert!(
-        svg_text.starts_with("<svg")
-            && svg_text.contains("width=\"800\"")
-            && svg_text.contains("D2")
-    );
-    let px =
-        overturn::figures::phase_portrait_pixels(&m, 1.0, "rotor_case1, τ = 0", &traj, (800, 500))
-            .unwrap();
-    let ink = px.chunks(3).filter(|p| p != &[255, 255, 255]).count() as f64 / (800.0 * 500.0);
-    eprintln!("phase portrait: {:.1}% of the pixels inked", 100.0 * ink);
-    assert!(ink >= MIN_INK, "ink {ink}");
+    let fig = Portraits {
+        title: "rotor_case1".into(),
+        g: 1.0,
+        panels: vec![
+            PortraitPanel {
+                moments: model.sample(0.0).unwrap().moments,
+                caption: "τ = 0".into(),
+                bold: (0.0, 0.1),
+            },
+            PortraitPanel {
+                moments: model.sample(tc).unwrap().moments,
+                caption: "at the crossing".into(),
+                bold: (tc - 0.05, tc + 0.05),
+            },
+        ],
+        trajectory: pts,
+        tau_cross: Some(tc),
+        size: (1200, 500),
+    };
+    check("portrait", &fig, "D2");
+}
+
+#[test]
+fn sphere_action_and_their_inputs() {
+    let (model, r) = trajectory();
+    let tc = r.transitions[0].tau;
+    let fig = Sphere {
+        title: "rotor_case1 on the sphere".into(),
+        trajectory: r
+            .rows
+            .iter()
+            .map(|row| (row.tau, Vector3::new(row.g1, row.g2, row.g3).normalize()))
+            .collect(),
+        tau_cross: Some(tc),
+        separatrices: vec![
+            (model.sample(0.0).unwrap().moments, "τ = 0".into(), false),
+            (model.sample(tc).unwrap().moments, "crossing".into(), true),
+        ],
+        view: ((-30f64).to_radians(), 25f64.to_radians()),
+        size: (700, 700),
+    };
+    check("sphere", &fig, "G3 (C)");
+    let s: Vec<(f64, f64)> = (0..=50)
+        .map(|k| {
+            let tau = f64::from(k) / 50.0;
+            let m = model.sample(tau).unwrap().moments;
+            (tau, m.area_s(1.0) / (2.0 * std::f64::consts::PI))
+        })
+        .collect();
+    let fig = ActionFigure {
+        title: "action".into(),
+        action: r.rows.iter().map(|row| (row.tau, row.action)).collect(),
+        separatrix: s,
+        i0: r.rows[0].action,
+        tau_star: Some(0.5079),
+        tau_cross: Some(tc),
+        size: (900, 550),
+    };
+    check("action", &fig, "predicted τ*");
+}
+
+#[test]
+fn sawtooth_compare_and_drift() {
+    let pts = |shift: f64| -> Vec<CapturePoint> {
+        (0..9)
+            .map(|k| {
+                let x = 0.5 * f64::from(k);
+                let p =
+                    overturn::theory::capture::capture(1.0, x / 2.0, overturn::theory::Domain::D1)
+                        .unwrap()
+                        .into_d2
+                        + shift;
+                CapturePoint {
+                    x,
+                    p,
+                    lo: (p - 0.04).max(0.0),
+                    hi: (p + 0.04).min(1.0),
+                }
+            })
+            .collect()
+    };
+    let fig = Sawtooth {
+        title: "sawtooth".into(),
+        series: vec![
+            ("ε = 1e-3".into(), pts(0.01)),
+            ("ε = 5e-4".into(), pts(-0.01)),
+        ],
+        disc: pts(0.0).iter().map(|q| (q.x, q.p)).collect(),
+        offset: 0.04,
+        size: (900, 550),
+    };
+    check("sawtooth", &fig, "Case I");
+    let t: Vec<f64> = (0..=400).map(|k| f64::from(k) * 0.5).collect();
+    let g = |t: f64, d: f64| [(t * 0.1 + d).sin(), (t * 0.1 + d).cos(), 0.2];
+    let fig = CompareFigure {
+        title: "compare".into(),
+        t: t.clone(),
+        full: t.iter().map(|&t| g(t, 1e-3 * t / 200.0)).collect(),
+        reduced: t.iter().map(|&t| g(t, 0.0)).collect(),
+        diff: t.iter().map(|&t| 1e-3 * t / 200.0 + 1e-9).collect(),
+        richardson_diff: Some(t.iter().map(|&t| 1e-6 * t / 200.0 + 1e-10).collect()),
+        t_cross: Some(120.0),
+        window: (60.0, 180.0),
+        size: (1000, 750),
+    };
+    check("compare", &fig, "Richardson");
+    let fig = DriftFigure {
+        title: "drift".into(),
+        series: vec![
+            (
+                "drift".into(),
+                vec![(1e-3, 4e-6), (5e-4, 2e-6), (2.5e-4, 1e-6)],
+            ),
+            (
+                "action".into(),
+                vec![(1e-3, 8e-7), (5e-4, 4e-7), (2.5e-4, 2e-7)],
+            ),
+        ],
+        size: (800, 550),
+    };
+    check("drift", &fig, "slope 1");
+}
+
+/// The bounds catch a figure without its data: the drift figure with no series (only axes,
+/// labels and the reference line) has no coloured pixel.
+#[test]
+fn a_figure_without_data_fails_the_ink_bounds() {
+    let fig = DriftFigure {
+        title: String::new(),
+        series: Vec::new(),
+        size: (800, 550),
+    };
+    let px = pixels(&fig).unwrap();
+    let c = coloured(&px);
+    eprintln!("empty drift figure: {:.3}% coloured", 100.0 * c);
+    assert!(c < MIN_COLOURED, "coloured {c}");
 }

@@ -266,6 +266,10 @@ struct RotorPart {
     rate_scale: f64,
 }
 
+/// A progress report of rapier runs: (steps just taken, steps announced). Each run announces its
+/// total once with (0, n), then reports (k, 0) as it goes; several runs may share one.
+pub type StepProgress<'a> = &'a (dyn Fn(u64, u64) + Sync);
+
 /// One observation of the rapier system.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct FullRow {
@@ -1170,7 +1174,18 @@ impl FullModel {
 
     /// Runs to t_end, observing every step and keeping `samples` + 1 rows at t_end·i/samples
     /// (the step is shortened so that every sample time is a step end).
-    pub fn run(mut self, t_end: f64, samples: usize) -> Result<FullRun, FullError> {
+    pub fn run(self, t_end: f64, samples: usize) -> Result<FullRun, FullError> {
+        self.run_observed(t_end, samples, &|_, _| {})
+    }
+
+    /// [`run`](Self::run), reporting its progress: `progress(0, n)` once with the number of
+    /// steps n, then `progress(k, 0)` about a thousand times with the k steps just taken.
+    pub fn run_observed(
+        mut self,
+        t_end: f64,
+        samples: usize,
+        progress: StepProgress<'_>,
+    ) -> Result<FullRun, FullError> {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(FullError::BadOption {
                 what: "t_end",
@@ -1200,6 +1215,9 @@ impl FullModel {
         }
         let every = every as usize;
         let n_steps = every * samples;
+        progress(0, n_steps as u64);
+        // Reported in about a thousand parts, whatever the number of samples.
+        let report = (n_steps / 1000).max(1);
         let (lw0, e0, qb0) = self.totals();
         let g0 = self.principal_g(&lw0, &qb0)?;
         let fr0 = self.frozen(0.0)?;
@@ -1266,6 +1284,9 @@ impl FullModel {
             self.step_pipeline();
             self.t = t1;
             run.steps = step;
+            if step % report == 0 {
+                progress(report as u64, 0);
+            }
             if !(step % stride == 0 || step % every == 0) {
                 deferred = if strang { 0.5 * h } else { 0.0 };
                 continue;
@@ -1310,6 +1331,7 @@ impl FullModel {
                 rows.push(row(&self, &lw, e, &gp, &fr));
             }
         }
+        progress((n_steps % report) as u64, 0);
         run.rows = rows;
         run.transitions = rec.transitions;
         run.end_domain = rec.domain;
