@@ -354,8 +354,16 @@ fn parse(args: &[String]) -> std::result::Result<(Cli, Vec<(String, String)>), c
     let mut settings = Vec::new();
     if let Some((name, sub)) = m.subcommand() {
         settings.push(("command".to_owned(), name.to_owned()));
+        let cmd = Cli::command();
+        let args: Vec<String> = cmd
+            .find_subcommand(name)
+            .map(|c| c.get_arguments().map(|a| a.get_id().to_string()).collect())
+            .unwrap_or_default();
         for id in sub.ids() {
-            // Groups (flattened argument structs) have ids too, but no values.
+            // Argument groups (the derived structs) have ids too: only arguments are settings.
+            if !args.iter().any(|a| a == id.as_str()) {
+                continue;
+            }
             if let Ok(Some(v)) = sub.try_get_raw(id.as_str()) {
                 let v: Vec<String> = v.map(|x| x.to_string_lossy().into_owned()).collect();
                 settings.push((id.to_string(), v.join(",")));

@@ -844,8 +844,10 @@ pub struct CompareFigure {
     pub title: String,
     /// Times t.
     pub t: Vec<f64>,
-    /// rapier's G in principal axes.
+    /// rapier's G in principal axes (the top panel's solid lines).
     pub full: Vec<[f64; 3]>,
+    /// What `full` is, for the legend ("rapier", "rapier, Richardson").
+    pub full_label: String,
     /// The reduced model's G.
     pub reduced: Vec<[f64; 3]>,
     /// |ΔG|/|G| of the single run.
@@ -882,6 +884,13 @@ impl Figure for CompareFigure {
                 .flat_map(|&i| self.full[i].iter().chain(&self.reduced[i]).copied()),
         );
         let mut chart = ChartBuilder::on(&top)
+            .caption(
+                format!(
+                    "t ∈ [{w0:.0}, {w1:.0}]: G in principal axes (solid: {}; dashed: reduced; grey: the reduced model's crossing)",
+                    self.full_label
+                ),
+                ("sans-serif", 15),
+            )
             .margin(10)
             .x_label_area_size(35)
             .y_label_area_size(60)
@@ -889,6 +898,7 @@ impl Figure for CompareFigure {
         chart
             .configure_mesh()
             .x_desc("t")
+            .x_label_formatter(&|x| format!("{x:.0}"))
             .y_desc("G in principal axes")
             .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
             .light_line_style(WHITE.mix(0.0))
@@ -940,6 +950,7 @@ impl Figure for CompareFigure {
         );
         let (t0, t1) = bounds(self.t.iter().copied());
         let mut chart = ChartBuilder::on(&bottom)
+            .caption("the whole run: |ΔG|/|G|", ("sans-serif", 15))
             .margin(10)
             .x_label_area_size(35)
             .y_label_area_size(60)
@@ -950,6 +961,7 @@ impl Figure for CompareFigure {
         chart
             .configure_mesh()
             .x_desc("t")
+            .x_label_formatter(&|x| format!("{x:.0}"))
             .y_desc("|ΔG|/|G|")
             .y_label_formatter(&|y| format!("{y:.0e}"))
             .light_line_style(WHITE.mix(0.0))

@@ -125,8 +125,8 @@ pub fn column_unit(name: &str) -> Option<&'static str> {
         | "two_rho_over_theta"
         | "two_rho_over_theta_sd"
         | "observed_order" => "dimensionless",
-        "n" | "n_failed" | "n_multiple" | "n_other" | "steps" | "transitions" | "index"
-        | "seed" | "k" | "same_final" | "same_first" | "substeps" | "segment" => COUNT,
+        "n" | "n_failed" | "n_multiple" | "n_other" | "steps" | "transitions" | "index" | "k"
+        | "same_final" | "same_first" | "substeps" | "segment" => COUNT,
         "body"
         | "engine"
         | "integrator"
@@ -148,6 +148,7 @@ pub fn column_unit(name: &str) -> Option<&'static str> {
         | "full_domain"
         | "reduced_domain"
         | "quantity" => LABEL,
+        "seed" => "label (the random seed)",
         "at_dt" | "at_dt_2" | "at_dt_4" | "richardson" => "the unit of the row's quantity",
         "wall_seconds" | "rapier_seconds" => "s (wall clock)",
         _ => return None,

@@ -627,6 +627,9 @@ pub(crate) fn figures(
             Ok((0..a.len()).map(|i| [a[i], b[i], c[i]]).collect())
         };
         let rich = t.col("richardson_diff")?;
+        // The top panel shows the extrapolated G where there is one (the converged answer of
+        // the rapier model); the bottom panel shows both differences.
+        let has_rich = rich.iter().any(|x| x.is_finite());
         let t_cross = sm.first("reduced_tau_first_crossing")?.map(|x| x / eps);
         let t_last = tt.iter().copied().fold(0.0, f64::max);
         let window = match t_cross {
@@ -635,14 +638,22 @@ pub(crate) fn figures(
         };
         let fig = CompareFigure {
             title: format!(
-                "{b}, ε = {eps}: rapier (dt = {dt}) and the reduced model from the same state; top: t ∈ [{:.0}, {:.0}]",
-                window.0, window.1
+                "{b}, ε = {eps}: rapier (dt = {dt}) against the reduced model from the same state"
             ),
             t: tt.clone(),
-            full: cols("full")?,
+            full: if has_rich {
+                cols("richardson")?
+            } else {
+                cols("full")?
+            },
+            full_label: if has_rich {
+                "rapier extrapolated from dt, dt/2, dt/4".to_owned()
+            } else {
+                "rapier".to_owned()
+            },
             reduced: cols("reduced")?,
             diff: t.col("diff")?,
-            richardson_diff: rich.iter().any(|x| x.is_finite()).then_some(rich),
+            richardson_diff: has_rich.then_some(rich),
             t_cross,
             window,
             size: (1100, 800),

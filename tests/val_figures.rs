@@ -229,6 +229,7 @@ fn sawtooth_compare_and_drift() {
         title: "compare".into(),
         t: t.clone(),
         full: t.iter().map(|&t| g(t, 1e-3 * t / 200.0)).collect(),
+        full_label: "rapier".into(),
         reduced: t.iter().map(|&t| g(t, 0.0)).collect(),
         diff: t.iter().map(|&t| 1e-3 * t / 200.0 + 1e-9).collect(),
         richardson_diff: Some(t.iter().map(|&t| 1e-6 * t / 200.0 + 1e-10).collect()),
