@@ -289,6 +289,11 @@ impl RapierArgs {
     ) -> Result<(overturn::body::Body, f64, overturn::full::FullOptions)> {
         let b = load_body(body)?;
         let eps = checked_eps(self.eps.unwrap_or(b.spec.experiment.epsilon))?;
+        resolved("epsilon", eps);
+        resolved(
+            "t_end",
+            self.t_end.unwrap_or(b.spec.experiment.horizon / eps),
+        );
         if self.samples == 0 || self.samples > overturn::reduced::MAX_SAMPLES {
             bail!(
                 "--samples {}: must lie in [1, {}]",
@@ -309,6 +314,7 @@ impl RapierArgs {
             motor_damping: self.motor_damping,
             ..overturn::full::FullOptions::default()
         };
+        resolved("gyro", format!("{:?}", opts.gyro).to_lowercase());
         Ok((b, eps, opts))
     }
 }
@@ -382,6 +388,7 @@ pub(crate) fn run_line(args: &[String]) -> Result<()> {
         *p = Provenance {
             command_line: args.join(" "),
             settings,
+            resolved: Vec::new(),
             bodies: Vec::new(),
         };
     }
@@ -392,6 +399,7 @@ fn run(cli: &Cli) -> Result<()> {
     match &cli.command {
         Command::Predict { body, out } => {
             let b = load_body(body)?;
+            resolved("epsilon", b.spec.experiment.epsilon);
             let run = predict_body(&b).with_context(|| format!("{}", body.display()))?;
             let summary_path = out.join(format!("{}_predict.csv", b.name));
             let slow_path = out.join(format!("{}_slow.csv", b.name));
@@ -414,6 +422,7 @@ fn run(cli: &Cli) -> Result<()> {
         } => {
             let b = load_body(body)?;
             let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
+            resolved("epsilon", eps);
             let integ = match integrator {
                 IntegratorKind::Dop853 => Integrator::Dop853 {
                     rtol: *rtol,
@@ -429,6 +438,7 @@ fn run(cli: &Cli) -> Result<()> {
                             overturn::reduced::default_fixed_dt(&table, b.spec.experiment.g_norm)
                         }
                     };
+                    resolved("dt", dt);
                     Integrator::Fixed {
                         dt,
                         scheme: *scheme,
@@ -780,6 +790,15 @@ fn overturn_times_cmd(
             b.spec.experiment.g_norm,
         ),
     };
+    resolved(
+        "epsilon",
+        eps_list
+            .iter()
+            .map(|e| format!("{e:e}"))
+            .collect::<Vec<_>>()
+            .join(","),
+    );
+    resolved("dt", dt);
     let integ = Integrator::Fixed {
         dt,
         scheme: overturn::reduced::FIXED_DEFAULT_SCHEME,
@@ -890,6 +909,10 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
             a.values.iter().map(|k| (eps0, *k)).collect()
         }
     };
+    let eps_used: Vec<String> = points.iter().map(|(e, _)| format!("{e:e}")).collect();
+    let scales: Vec<String> = points.iter().map(|(_, k)| format!("{k}")).collect();
+    resolved("epsilon", eps_used.join(","));
+    resolved("spin_scale", scales.join(","));
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = a.threads {
         pool = pool.num_threads(t);
@@ -1191,7 +1214,13 @@ impl Progress {
     /// Adds `k` done and `more` to the total (see [`overturn::full::StepProgress`]).
     pub(crate) fn add(&self, k: u64, more: u64) {
         if more > 0 {
+            // A later run announcing its steps: count tenths of the new total from here.
             self.bar.inc_length(more);
+            let n = self.bar.length().unwrap_or(0).max(1);
+            self.tenth.store(
+                self.bar.position() * 10 / n,
+                std::sync::atomic::Ordering::Relaxed,
+            );
         }
         if k > 0 {
             self.bar.inc(k);
@@ -1249,6 +1278,8 @@ impl Progress {
 struct Provenance {
     command_line: String,
     settings: Vec<(String, String)>,
+    /// Values the command worked out itself (ε from the body file, default steps, the end time).
+    resolved: Vec<(String, String)>,
     bodies: Vec<(String, String, u64)>,
 }
 
@@ -1257,6 +1288,16 @@ fn provenance() -> std::sync::MutexGuard<'static, Provenance> {
     P.get_or_init(Default::default)
         .lock()
         .unwrap_or_else(|e| e.into_inner())
+}
+
+/// Records a value the command worked out itself, for the `[resolved]` table of the sidecars.
+fn resolved(key: &str, value: impl std::fmt::Display) {
+    let mut p = provenance();
+    let value = value.to_string();
+    match p.resolved.iter_mut().find(|(k, _)| k == key) {
+        Some(kv) => kv.1 = value,
+        None => p.resolved.push((key.to_owned(), value)),
+    }
 }
 
 /// Loads a body file (not recorded for provenance: for figures).
@@ -1334,6 +1375,10 @@ fn write_sidecar(path: &Path, rows: usize) -> Result<()> {
     t.push_str(&format!("command_line = {}\n", toml_str(&p.command_line)));
     t.push_str("[settings]\n");
     for (k, v) in &p.settings {
+        t.push_str(&format!("{} = {}\n", toml_str(k), toml_str(v)));
+    }
+    t.push_str("[resolved]\n");
+    for (k, v) in &p.resolved {
         t.push_str(&format!("{} = {}\n", toml_str(k), toml_str(v)));
     }
     // The header of the table (none for a table without rows).

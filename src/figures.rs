@@ -233,6 +233,22 @@ pub fn pixels<F: Figure>(fig: &F) -> Result<Vec<u8>, FigureError> {
     Ok(buf)
 }
 
+/// A level of 2E/G² this close to 0 is the separatrix, drawn bold separately (the levels are
+/// O(0.1) apart, so only the one meant to be 0 can fall below this).
+const LEVEL_IS_SEPARATRIX: f64 = 1e-9;
+/// Differences below this are not drawn on the log axis (the first rows are exactly 0, and
+/// 1e-12 is below any difference the runs resolve: their rounding is ~1e-13 of |G|).
+const LOG_FLOOR: f64 = 1e-12;
+/// Colours of series that are not before/after the crossing (ε values, dt and Richardson).
+const SERIES: [RGBColor; 2] = [RGBColor(148, 103, 189), RGBColor(44, 160, 44)];
+
+/// Keeps the points whose coordinates are finite (a NaN would be drawn at the edge).
+fn finite_points(pts: impl IntoIterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    pts.into_iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect()
+}
+
 /// Before the crossing (blue) and after it (orange), as everywhere in these figures.
 const BEFORE: RGBColor = RGBColor(31, 119, 180);
 const AFTER: RGBColor = RGBColor(230, 110, 0);
@@ -342,7 +358,7 @@ where
     let grid = (360, 180);
     for k in 1..10 {
         let level = lo + (hi - lo) * k as f64 / 10.0;
-        if level.abs() < 1e-9 {
+        if level.abs() < LEVEL_IS_SEPARATRIX {
             continue;
         }
         for line in polylines(contour(&f, (0.0, 2.0), (-g, g), grid, level), g) {
@@ -356,7 +372,12 @@ where
         )))?;
     }
     let cross = fig.tau_cross;
-    chart.draw_series(fig.trajectory.iter().map(|p| {
+    let traj: Vec<&DepritPoint> = fig
+        .trajectory
+        .iter()
+        .filter(|p| p.tau.is_finite() && p.l.is_finite() && p.big_l.is_finite())
+        .collect();
+    chart.draw_series(traj.iter().map(|p| {
         Circle::new(
             (p.l / PI, p.big_l),
             1,
@@ -364,14 +385,12 @@ where
         )
     }))?;
     chart.draw_series(
-        fig.trajectory
-            .iter()
+        traj.iter()
             .filter(|p| p.tau >= panel.bold.0 && p.tau <= panel.bold.1)
             .map(|p| Circle::new((p.l / PI, p.big_l), 2, phase_colour(p.tau, cross).filled())),
     )?;
     if let Some(c) = cross {
-        if let Some(p) = fig
-            .trajectory
+        if let Some(p) = traj
             .iter()
             .min_by(|a, b| (a.tau - c).abs().total_cmp(&(b.tau - c).abs()))
         {
@@ -416,15 +435,33 @@ pub struct Sphere {
     pub size: (u32, u32),
 }
 
-impl Sphere {
-    /// Screen basis (right, up) and the direction to the eye.
-    fn basis(&self) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-        let (az, el) = self.view;
-        let d = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
-        let r = Vector3::z().cross(&d).normalize();
-        let u = d.cross(&r);
-        (r, u, d)
-    }
+/// The orthographic view from azimuth `az` and elevation `el` (rad): the screen's right and up
+/// directions and the direction to the eye, a right-handed orthonormal triple (r × u = d) with
+/// +G3 pointing up the screen (u·e3 > 0) for |el| < π/2. Looking straight down or up (|el| = π/2,
+/// where "up" is undefined) the screen's up is taken along the azimuth's direction instead.
+pub fn view_basis(az: f64, el: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let d = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+    let reference = if Vector3::z().cross(&d).norm() > 1e-9 {
+        Vector3::z()
+    } else {
+        Vector3::new(-az.cos(), -az.sin(), 0.0) * el.signum()
+    };
+    let r = reference.cross(&d).normalize();
+    let u = d.cross(&r);
+    (r, u, d)
+}
+
+/// `n` + 1 points around one separatrix of the moments `m` on the unit sphere: the great circle
+/// in the plane √q G3 = `sign`·√p G1, through ±G2 (E = ½(q G3² − p G1²) = 0 on it).
+pub fn separatrix_circle(m: &Moments, sign: f64, n: usize) -> Vec<Vector3<f64>> {
+    let e1 = Vector3::new(m.q().sqrt(), 0.0, sign * m.p().sqrt()).normalize();
+    let e2 = Vector3::y();
+    (0..=n)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / n.max(1) as f64;
+            e1 * a.cos() + e2 * a.sin()
+        })
+        .collect()
 }
 
 impl Figure for Sphere {
@@ -437,16 +474,18 @@ impl Figure for Sphere {
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE)?;
-        let (r, u, d) = self.basis();
+        let (r, u, d) = view_basis(self.view.0, self.view.1);
         let proj = |p: &Vector3<f64>| (p.dot(&r), p.dot(&u));
-        let (w, h) = self.size;
-        // Equal scales on both axes: the plotting box is square in pixels.
-        let aspect = f64::from(w) / f64::from(h.saturating_sub(40).max(1));
+        // Equal scales on both axes: the chart is drawn on a square area (no label areas, equal
+        // margins), so the sphere's outline is a circle.
+        let below = root.titled(&self.title, ("sans-serif", 20))?;
+        let (w, h) = below.dim_in_pixel();
+        let side = w.min(h);
+        let square = below.shrink(((w - side) / 2, (h - side) / 2), (side, side));
         let span = 1.3;
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 20))
+        let mut chart = ChartBuilder::on(&square)
             .margin(10)
-            .build_cartesian_2d(-span * aspect..span * aspect, -span..span)?;
+            .build_cartesian_2d(-span..span, -span..span)?;
         // The outline.
         let outline: Vec<(f64, f64)> = (0..=360)
             .map(|k| {
@@ -501,16 +540,7 @@ impl Figure for Sphere {
             let colour = if *bold { BLACK } else { GREY };
             let mut first = true;
             for sign in [1.0, -1.0] {
-                // The plane √q G3 = ±√p G1 contains e2 = (0, 1, 0) and e1 below.
-                let e1 = Vector3::new(m.q().sqrt(), 0.0, sign * m.p().sqrt()).normalize();
-                let e2 = Vector3::y();
-                let pts: Vec<Vector3<f64>> = (0..=720)
-                    .map(|k| {
-                        let a = f64::from(k).to_radians() / 2.0;
-                        e1 * a.cos() + e2 * a.sin()
-                    })
-                    .collect();
-                for (front, line) in sides(&pts) {
+                for (front, line) in sides(&separatrix_circle(m, sign, 720)) {
                     let style = if front {
                         colour.stroke_width(2)
                     } else {
@@ -528,15 +558,19 @@ impl Figure for Sphere {
         }
         // The trajectory, before and after the crossing.
         let cross = self.tau_cross;
+        let finite =
+            |(t, p): &&(f64, Vector3<f64>)| t.is_finite() && p.iter().all(|x| x.is_finite());
         let before: Vec<Vector3<f64>> = self
             .trajectory
             .iter()
+            .filter(finite)
             .filter(|(t, _)| cross.is_none_or(|c| *t < c))
             .map(|(_, p)| *p)
             .collect();
         let after: Vec<Vector3<f64>> = self
             .trajectory
             .iter()
+            .filter(finite)
             .filter(|(t, _)| cross.is_some_and(|c| *t >= c))
             .map(|(_, p)| *p)
             .collect();
@@ -619,7 +653,7 @@ impl Figure for ActionFigure {
         chart
             .configure_mesh()
             .x_desc("τ = εt")
-            .y_desc("action I (units of |G|)")
+            .y_desc("action I (M·L²/T, as |G|)")
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
         let cross = self.tau_cross;
@@ -627,12 +661,12 @@ impl Figure for ActionFigure {
             (BEFORE, "action I(τ) before the crossing", false),
             (AFTER, "action I(τ) after the crossing", true),
         ] {
-            let pts: Vec<(f64, f64)> = self
-                .action
-                .iter()
-                .copied()
-                .filter(|(t, _)| cross.is_some_and(|c| *t >= c) == after)
-                .collect();
+            let pts: Vec<(f64, f64)> = finite_points(
+                self.action
+                    .iter()
+                    .copied()
+                    .filter(|(t, _)| cross.is_some_and(|c| *t >= c) == after),
+            );
             if pts.is_empty() {
                 continue;
             }
@@ -645,7 +679,7 @@ impl Figure for ActionFigure {
         }
         chart
             .draw_series(DashedLineSeries::new(
-                self.separatrix.clone(),
+                finite_points(self.separatrix.iter().copied()),
                 8,
                 5,
                 BLACK.stroke_width(1),
@@ -801,7 +835,7 @@ impl Figure for Sawtooth {
         if !self.disc.is_empty() {
             chart
                 .draw_series(DashedLineSeries::new(
-                    self.disc.clone(),
+                    finite_points(self.disc.iter().copied()),
                     4,
                     3,
                     GREY.stroke_width(2),
@@ -811,7 +845,11 @@ impl Figure for Sawtooth {
         }
         let n = self.series.len() as f64;
         for (k, (label, pts)) in self.series.iter().enumerate() {
-            let colour = if k == 0 { BEFORE } else { AFTER };
+            let colour = SERIES[k % SERIES.len()];
+            let pts: Vec<&CapturePoint> = pts
+                .iter()
+                .filter(|q| [q.x, q.p, q.lo, q.hi].iter().all(|v| v.is_finite()))
+                .collect();
             let dx = self.offset * (k as f64 - 0.5 * (n - 1.0));
             chart.draw_series(pts.iter().map(|q| {
                 ErrorBar::new_vertical(q.x + dx, q.lo, q.p, q.hi, colour.stroke_width(1), 6)
@@ -871,12 +909,38 @@ impl Figure for CompareFigure {
     where
         DB::ErrorType: 'static,
     {
+        let n = self.t.len();
+        let rich_len = self.richardson_diff.as_ref().map_or(n, Vec::len);
+        if [
+            self.full.len(),
+            self.reduced.len(),
+            self.diff.len(),
+            rich_len,
+        ]
+        .iter()
+        .any(|&k| k != n)
+        {
+            return Err(format!(
+                "the comparison's columns differ in length: t {n}, rapier {}, reduced {}, difference {}, Richardson {rich_len}",
+                self.full.len(),
+                self.reduced.len(),
+                self.diff.len()
+            )
+            .into());
+        }
         root.fill(&WHITE)?;
         let root = root.titled(&self.title, ("sans-serif", 20))?;
         let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 * 55 / 100);
         let (w0, w1) = self.window;
         let in_window: Vec<usize> = (0..self.t.len())
-            .filter(|&i| self.t[i] >= w0 && self.t[i] <= w1)
+            .filter(|&i| {
+                self.t[i] >= w0
+                    && self.t[i] <= w1
+                    && self.full[i]
+                        .iter()
+                        .chain(&self.reduced[i])
+                        .all(|x| x.is_finite())
+            })
             .collect();
         let (glo, ghi) = bounds(
             in_window
@@ -903,6 +967,11 @@ impl Figure for CompareFigure {
             .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
+        let short = if self.full_label.contains("extrapolated") {
+            "rapier, extrapolated"
+        } else {
+            "rapier"
+        };
         for (k, name) in ["G1", "G2", "G3"].iter().enumerate() {
             let colour = COMPONENT[k];
             chart
@@ -910,7 +979,7 @@ impl Figure for CompareFigure {
                     in_window.iter().map(|&i| (self.t[i], self.full[i][k])),
                     colour.stroke_width(2),
                 ))?
-                .label(format!("{name} rapier"))
+                .label(format!("{name} {short}"))
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
@@ -938,7 +1007,7 @@ impl Figure for CompareFigure {
             .label_font(("sans-serif", 12))
             .draw()?;
         // The difference, log scale.
-        let floor = 1e-12;
+        let floor = LOG_FLOOR;
         let rich = self.richardson_diff.as_deref().unwrap_or(&[]);
         let (dlo, dhi) = bounds(
             self.diff
@@ -970,20 +1039,25 @@ impl Figure for CompareFigure {
             self.t
                 .iter()
                 .zip(d)
-                .filter(|(_, d)| **d > floor)
+                .filter(|(t, d)| t.is_finite() && **d > floor)
                 .map(|(t, d)| (*t, *d))
                 .collect()
         };
         chart
-            .draw_series(LineSeries::new(series(&self.diff), BEFORE.stroke_width(1)))?
+            .draw_series(LineSeries::new(
+                series(&self.diff),
+                SERIES[0].stroke_width(1),
+            ))?
             .label("rapier at dt against reduced")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BEFORE.stroke_width(2)));
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], SERIES[0].stroke_width(2))
+            });
         if !rich.is_empty() {
             chart
-                .draw_series(LineSeries::new(series(rich), AFTER.stroke_width(1)))?
+                .draw_series(LineSeries::new(series(rich), SERIES[1].stroke_width(1)))?
                 .label("Richardson (dt, dt/2, dt/4) against reduced")
                 .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], AFTER.stroke_width(2))
+                    PathElement::new(vec![(x, y), (x + 20, y)], SERIES[1].stroke_width(2))
                 });
         }
         if let Some(tc) = self.t_cross {
@@ -1042,12 +1116,19 @@ impl Figure for DriftFigure {
         chart
             .configure_mesh()
             .x_desc("rapier time step dt")
-            .y_desc("relative drift, or relative error against the extrapolation")
+            .y_desc("relative drift, or relative change when dt is halved")
             .x_label_formatter(&|v| format!("{v:.1e}"))
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
-        let palette = [BEFORE, AFTER, COMPONENT[1], COMPONENT[2], BLACK, GREY];
+        let palette = [
+            COMPONENT[0],
+            SERIES[0],
+            COMPONENT[1],
+            COMPONENT[2],
+            BLACK,
+            GREY,
+        ];
         for (k, (label, p)) in self.series.iter().enumerate() {
             let colour = palette[k % palette.len()];
             let p: Vec<(f64, f64)> = p.iter().copied().filter(|q| q.1 > 0.0).collect();
@@ -1083,6 +1164,55 @@ impl Figure for DriftFigure {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// Orthonormality and handedness are exact up to rounding: a few ulps.
+    const BASIS_TOL: f64 = 1e-12;
+
+    /// The view: right-handed and orthonormal, the eye along (az, el), +G3 up the screen; also
+    /// straight from above and below, where the default reference axis fails.
+    #[test]
+    fn view_basis_is_right_handed_with_g3_up() {
+        for (az, el) in [
+            (-0.5, 0.4),
+            (1.0, -0.3),
+            (3.0, 1.2),
+            (0.2, FRAC_PI_2),
+            (0.2, -FRAC_PI_2),
+        ] {
+            let (r, u, d) = view_basis(az, el);
+            for v in [r, u, d] {
+                assert!((v.norm() - 1.0).abs() < BASIS_TOL);
+            }
+            assert!(r.dot(&u).abs() < BASIS_TOL && r.dot(&d).abs() < BASIS_TOL);
+            assert!(
+                (r.cross(&u) - d).norm() < BASIS_TOL,
+                "left-handed at {az}, {el}"
+            );
+            let eye = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+            assert!((d - eye).norm() < BASIS_TOL);
+            if el.abs() < 1.5 {
+                assert!(u.z > 0.0, "+G3 not up at {az}, {el}");
+            }
+        }
+    }
+
+    /// Each separatrix circle lies on the unit sphere at E = 0, in its plane, through ±G2, and
+    /// the two are different circles (exchanging p and q would fail the plane test).
+    #[test]
+    fn separatrix_circles_are_the_zero_energy_great_circles() {
+        let m = Moments::new(1.772, 1.3425, 0.972).unwrap();
+        for sign in [1.0, -1.0] {
+            let pts = separatrix_circle(&m, sign, 360);
+            for g in &pts {
+                assert!((g.norm() - 1.0).abs() < BASIS_TOL);
+                assert!(m.energy_offset(g).abs() < BASIS_TOL);
+                assert!((m.q().sqrt() * g.z - sign * m.p().sqrt() * g.x).abs() < BASIS_TOL);
+            }
+            assert!((pts[90] - Vector3::y()).norm() < BASIS_TOL);
+            assert!((pts[270] + Vector3::y()).norm() < BASIS_TOL);
+        }
+    }
 
     /// Marching squares on a circle x² + y² = r²: every vertex lies on it to the grid's
     /// interpolation error (h²/r for a grid step h: 1e-3 here). Radius √0.2 passes exactly

@@ -31,7 +31,7 @@ struct Plan {
     overturn_n: usize,
     overturn_eps: &'static str,
     full_n: usize,
-    full_dt: &'static str,
+    full_dt: f64,
     compare_t_end: Option<&'static str>,
     dt_study_t_end: &'static str,
 }
@@ -52,7 +52,7 @@ impl Plan {
                 overturn_n: 40,
                 overturn_eps: "4e-3,2e-3",
                 full_n: 4,
-                full_dt: "1e-3",
+                full_dt: 1e-3,
                 compare_t_end: Some("20"),
                 dt_study_t_end: "20",
             }
@@ -70,7 +70,7 @@ impl Plan {
                 overturn_n: 400,
                 overturn_eps: "4e-3,2e-3,1e-3,5e-4",
                 full_n: 200,
-                full_dt: "2.5e-4",
+                full_dt: overturn::full::DEFAULT_DT,
                 compare_t_end: None,
                 dt_study_t_end: "200",
             }
@@ -96,11 +96,28 @@ const RAPIER_BODIES: [&str; 2] = ["symmetric", "rotor_case1"];
 /// The body whose trajectory the portrait, sphere and action figures show.
 const FIGURE_BODY: &str = "rotor_case1";
 
+/// The seed of every ensemble.
+const SEED: u64 = 1;
+/// The radius of the start disc of every ensemble.
+const DELTA: f64 = overturn::capture::DEFAULT_DELTA;
+/// The rapier step of the comparisons and dt studies.
+const DT: f64 = overturn::full::DEFAULT_DT;
+
 fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     let p = Plan::new(quick);
-    let o = |sub: &str| out.join(sub).display().to_string();
-    let body = |b: &str| bodies.join(format!("{b}.toml")).display().to_string();
-    let line = |s: String| -> Vec<String> { s.split_whitespace().map(str::to_owned).collect() };
+    // The command lines are written with placeholders for the two directories and split at
+    // spaces before the placeholders are filled in, so paths with spaces stay one argument.
+    const OUT: &str = "\u{1}OUT";
+    const BODIES: &str = "\u{1}BODIES";
+    let o = |sub: &str| format!("{OUT}/{sub}");
+    let body = |b: &str| format!("{BODIES}/{b}.toml");
+    let (out_s, bodies_s) = (out.display().to_string(), bodies.display().to_string());
+    let line = |s: String| -> Vec<String> {
+        s.split(' ')
+            .filter(|a| !a.is_empty())
+            .map(|a| a.replace(OUT, &out_s).replace(BODIES, &bodies_s))
+            .collect()
+    };
     let f = |path: String, what: String| (path, what);
     let mut v = Vec::new();
     for b in PREDICT_BODIES {
@@ -139,7 +156,7 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     }
     v.push(Step {
         args: line(format!(
-            "overturn overturn-times {} --eps {} --samples {} --out {}",
+            "overturn overturn-times {} --eps {} --samples {} --radius {DELTA} --seed {SEED} --out {}",
             body("symmetric"),
             p.overturn_eps,
             p.overturn_n,
@@ -148,7 +165,7 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
         files: vec![
             f(
                 "overturn/symmetric_overturn_samples.csv".into(),
-                format!("{} starts in the disc of radius 0.05 around the initial point, seed 1, at ε = {}: each start's τ* and measured first crossing, the domain entered", p.overturn_n, p.overturn_eps),
+                format!("{} starts in the disc of radius {DELTA} around the initial point, seed {SEED}, at ε = {}: each start's τ* and measured first crossing, the domain entered", p.overturn_n, p.overturn_eps),
             ),
             f(
                 "overturn/symmetric_overturn_summary.csv".into(),
@@ -159,7 +176,7 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     for (b, what) in CAPTURE_BODIES {
         v.push(Step {
             args: line(format!(
-                "overturn capture {} --samples {} --sweep eps --values {} --engine {} --out {}",
+                "overturn capture {} --samples {} --sweep eps --values {} --engine {} --delta {DELTA} --seed {SEED} --out {}",
                 body(b),
                 p.capture_n,
                 p.capture_eps,
@@ -169,7 +186,7 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
             files: vec![
                 f(
                     format!("capture/{b}_capture.csv"),
-                    format!("capture statistics, {what}: per ε ∈ {{{}}}, N = {} starts in the disc of radius 0.05, seed 1: P₁,₂ and P₁,₃ predicted (at the centre and averaged over the disc) and measured with 95% Wilson intervals and z-scores, overturn-time mean and spread", p.capture_eps, p.capture_n),
+                    format!("capture statistics, {what}: per ε ∈ {{{}}}, N = {} starts in the disc of radius {DELTA}, seed {SEED}: P₁,₂ and P₁,₃ predicted (at the centre and averaged over the disc) and measured with 95% Wilson intervals and z-scores, overturn-time mean and spread", p.capture_eps, p.capture_n),
                 ),
                 f(
                     format!("capture/{b}_capture_samples.csv"),
@@ -182,7 +199,7 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     for e in p.rho_eps {
         v.push(Step {
             args: line(format!(
-                "overturn capture {} --samples {} --eps {e} --sweep rho --values {} --engine {} --no-samples --out {}",
+                "overturn capture {} --samples {} --eps {e} --sweep rho --values {} --engine {} --delta {DELTA} --seed {SEED} --no-samples --out {}",
                 body("rotor_case1"),
                 p.rho_n,
                 values.join(","),
@@ -198,7 +215,7 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     for e in &p.large_eps {
         v.push(Step {
             args: line(format!(
-                "overturn capture {} --engine batch --samples {} --eps {e} --no-samples --out {}",
+                "overturn capture {} --engine batch --samples {} --eps {e} --delta {DELTA} --seed {SEED} --no-samples --out {}",
                 body("rotor_case1"),
                 p.large_n,
                 o(&format!("capture/large_{e}"))
@@ -211,7 +228,7 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     }
     v.push(Step {
         args: line(format!(
-            "overturn capture {} --samples {} --eps 4e-3 --engine full --full-dt {} --paired --out {}",
+            "overturn capture {} --samples {} --eps 4e-3 --engine full --full-dt {} --delta {DELTA} --seed {SEED} --paired --out {}",
             body("rotor_case1"),
             p.full_n,
             p.full_dt,
@@ -238,14 +255,14 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     for b in RAPIER_BODIES {
         v.push(Step {
             args: line(format!(
-                "overturn compare {} --richardson{t_end} --out {}",
+                "overturn compare {} --dt {DT} --richardson{t_end} --out {}",
                 body(b),
                 o("compare")
             )),
             files: vec![
                 f(
                     format!("compare/{b}_compare.csv"),
-                    format!("rapier (dt 2.5e-4, impulse joints) and the reduced model from the same state over {}: both G(t), |ΔG|/|G|, both domains, and the Richardson extrapolation from dt, dt/2, dt/4", p.compare_t_end.map_or("the whole horizon t ∈ [0, K/ε]".to_owned(), |t| format!("t ∈ [0, {t}]"))),
+                    format!("rapier (dt {DT}, impulse joints) and the reduced model from the same state over {}: both G(t), |ΔG|/|G|, both domains, and the Richardson extrapolation from dt, dt/2, dt/4", p.compare_t_end.map_or("the whole horizon t ∈ [0, K/ε]".to_owned(), |t| format!("t ∈ [0, {t}]"))),
                 ),
                 f(
                     format!("compare/{b}_compare_summary.csv"),
@@ -257,14 +274,14 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     for b in RAPIER_BODIES {
         v.push(Step {
             args: line(format!(
-                "overturn full {} --dt-study --t-end {} --out {}",
+                "overturn full {} --dt {DT} --dt-study --t-end {} --out {}",
                 body(b),
                 p.dt_study_t_end,
                 o("full")
             )),
             files: vec![f(
                 format!("full/{b}_dt_study.csv"),
-                format!("rapier at dt = 2.5e-4, dt/2, dt/4 over t ∈ [0, {}]: world angular momentum drift, kinetic energy, action and G at t_end, observed orders, Richardson values", p.dt_study_t_end),
+                format!("rapier at dt = {DT}, dt/2, dt/4 over t ∈ [0, {}]: world angular momentum drift, kinetic energy, action and G at t_end, observed orders, Richardson values", p.dt_study_t_end),
             )],
         });
     }
@@ -286,11 +303,8 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     }
     v.push(Step {
         args: line(format!(
-            "overturn figures --results {} --bodies {} --rho-eps {},{}",
-            out.display(),
-            bodies.display(),
-            rho[0],
-            rho[1]
+            "overturn figures --results {OUT} --bodies {BODIES} --rho-eps {},{}",
+            rho[0], rho[1]
         )),
         files,
     });
@@ -313,6 +327,17 @@ pub(crate) fn paper(out: &Path, bodies: &Path, quick: bool, quiet: bool) -> Resu
         let shown = s.args.join(" ");
         bar.message(format!("step {}/{}", i + 1, steps.len()));
         let t = std::time::Instant::now();
+        // Files of an earlier run must not pass for this step's output.
+        for (file, _) in &s.files {
+            for p in [out.join(file), out.join(format!("{file}.provenance.toml"))] {
+                match std::fs::remove_file(&p) {
+                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                        return Err(e).with_context(|| format!("removing {}", p.display()));
+                    }
+                    _ => {}
+                }
+            }
+        }
         let mut args = s.args.clone();
         args.insert(2, "-q".to_owned());
         crate::cli::run_line(&args).with_context(|| format!("step {}: {shown}", i + 1))?;
@@ -353,12 +378,59 @@ fn write_readme(out: &Path, steps: &[Step], quick: bool) -> Result<()> {
     t.push_str("Every table `X.csv` has a sidecar `X.csv.provenance.toml`: the crate version, the git commit, the command line, every setting of the command (given or default: seed, engine, ε, dt, tolerances, sizes), the body files with their FNV-1a hashes, and the unit of every column (`[units]`; M, L, T are the body file's units of mass, length and time, and the slow time τ = εt is in T). Figures are drawn from the tables, so `overturn figures --results results` redraws them without recomputing.\n\n");
     t.push_str("| file | what it shows | command |\n|---|---|---|\n");
     for s in steps {
+        let line: Vec<String> = s
+            .args
+            .iter()
+            .map(|a| {
+                if a.contains(' ') {
+                    format!("'{a}'")
+                } else {
+                    a.clone()
+                }
+            })
+            .collect();
         for (file, what) in &s.files {
-            let _ = writeln!(t, "| `{file}` | {what} | `{}` |", s.args.join(" "));
+            let _ = writeln!(
+                t,
+                "| `{file}` | {} | `{}` |",
+                what.replace('|', "\\|"),
+                line.join(" ")
+            );
         }
     }
     overturn::output::write_atomic(&out.join("README.md"), t.as_bytes())?;
     Ok(())
+}
+
+/// The figures take the moments from the body file: it must be the one the table was made
+/// from (its hash in the table's provenance sidecar).
+fn same_body(table: &Path, body: &overturn::body::Body) -> Result<()> {
+    let side = PathBuf::from(format!("{}.provenance.toml", table.display()));
+    let text = std::fs::read_to_string(&side)
+        .with_context(|| format!("{}: cannot read the provenance sidecar", side.display()))?;
+    let v: toml::Table = text
+        .parse()
+        .with_context(|| format!("{}: not valid TOML", side.display()))?;
+    let want = format!("{:016x}", body.hash);
+    let found: Vec<&str> = v
+        .get("body")
+        .and_then(|b| b.as_array())
+        .map(|a| {
+            a.iter()
+                .filter_map(|b| b.get("fnv1a64").and_then(|h| h.as_str()))
+                .collect()
+        })
+        .unwrap_or_default();
+    if found.contains(&want.as_str()) {
+        Ok(())
+    } else {
+        bail!(
+            "{}: made from a body with hash {} but {} has hash {want}: regenerate the table or give the body it was made from",
+            table.display(),
+            found.join(", "),
+            body.name
+        )
+    }
 }
 
 /// A table read back: its header and rows, with columns looked up by name.
@@ -442,6 +514,13 @@ impl Table {
     }
 }
 
+/// Horizontal distance between the two ε series of the sawtooth, in units of 2ρ*/Θ*: enough
+/// for their intervals (6 px caps) not to overlap, small against the 0.25 spacing of the sweep.
+const SAWTOOTH_OFFSET: f64 = 0.04;
+/// Half width (in t) of the window around the crossing in the top panel of the comparison:
+/// about three turns of G near the separatrix (the l-circulation takes ~100 time units there).
+const COMPARE_HALF_WINDOW: f64 = 150.0;
+
 /// Draws every figure from the tables under `results` into `results/figures`.
 pub(crate) fn figures(
     results: &Path,
@@ -479,7 +558,9 @@ pub(crate) fn figures(
             .moments)
     };
     let g = body.spec.experiment.g_norm;
-    let traj = Table::read(&results.join(format!("reduced/{b}_reduced_dop853.csv")))?;
+    let traj_path = results.join(format!("reduced/{b}_reduced_dop853.csv"));
+    same_body(&traj_path, &body)?;
+    let traj = Table::read(&traj_path)?;
     let summary = Table::read(&results.join(format!("reduced/{b}_reduced_dop853_summary.csv")))?;
     let slow = Table::read(&results.join(format!("predict/{b}_slow.csv")))?;
     let (tau, l, big_l) = (traj.col("tau")?, traj.col("l")?, traj.col("L")?);
@@ -556,7 +637,7 @@ pub(crate) fn figures(
 
     let (stau, s_area) = (slow.col("tau")?, slow.col("s")?);
     let fig = ActionFigure {
-        title: format!("{b}, ε = {eps}: the action, conserved on both sides of the crossing"),
+        title: format!("{b}, ε = {eps}: the action (adiabatic invariant) against τ"),
         action: tau.iter().copied().zip(action.iter().copied()).collect(),
         separatrix: stau
             .iter()
@@ -598,15 +679,27 @@ pub(crate) fn figures(
                 .map(|i| (x[i], d[i]))
                 .collect();
         }
-        series.push((format!("ε = {e}, N = {} per point, 95% Wilson", n[0]), pts));
+        let (nlo, nhi) = n
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        let per_point = if nlo == nhi {
+            format!("{nlo}")
+        } else {
+            format!("{nlo}–{nhi}")
+        };
+        series.push((
+            format!("ε = {e}, N = {per_point} per point, 95% Wilson"),
+            pts,
+        ));
     }
     let fig = Sawtooth {
-        title:
-            "rotor_case1 with its rotor spin scaled: P₁,₂ against 2ρ*/Θ* (points offset ±0.02 in x)"
-                .to_owned(),
+        title: format!(
+            "rotor_case1 with its rotor spin scaled: P₁,₂ against 2ρ*/Θ* (points offset ±{} in x)",
+            SAWTOOTH_OFFSET / 2.0
+        ),
         series,
         disc,
-        offset: 0.04,
+        offset: SAWTOOTH_OFFSET,
         size: (1000, 600),
     };
     put("sawtooth", &|p, s| render(&fig, p, s))?;
@@ -633,7 +726,10 @@ pub(crate) fn figures(
         let t_cross = sm.first("reduced_tau_first_crossing")?.map(|x| x / eps);
         let t_last = tt.iter().copied().fold(0.0, f64::max);
         let window = match t_cross {
-            Some(c) => ((c - 150.0).max(0.0), (c + 150.0).min(t_last)),
+            Some(c) => (
+                (c - COMPARE_HALF_WINDOW).max(0.0),
+                (c + COMPARE_HALF_WINDOW).min(t_last),
+            ),
             None => (0.0, t_last),
         };
         let fig = CompareFigure {
@@ -662,12 +758,11 @@ pub(crate) fn figures(
 
         let d = Table::read(&results.join(format!("full/{b}_dt_study.csv")))?;
         let q = d.text("quantity")?;
-        let (dt0, v1, v2, v4, rich) = (
+        let (dt0, v1, v2, v4) = (
             d.col("dt")?,
             d.col("at_dt")?,
             d.col("at_dt_2")?,
             d.col("at_dt_4")?,
-            d.col("richardson")?,
         );
         let steps = |i: usize| [dt0[i], dt0[i] / 2.0, dt0[i] / 4.0];
         let find = |name: &str| -> Result<usize> {
@@ -681,17 +776,22 @@ pub(crate) fn figures(
             "world angular momentum drift, max |ΔL|/|L|".to_owned(),
             steps(i).into_iter().zip([v1[i], v2[i], v4[i]]).collect(),
         ));
+        // The converging quantities: the change when dt is halved, |q(h) − q(h/2)| at h = dt
+        // and dt/2, relative to q(dt/4). (Errors against the Richardson value would lie on a
+        // line of the observed order by construction, since that value is made from the same
+        // three runs.)
         for (name, label) in [
             ("kinetic_energy_at_t_end", "kinetic energy at t_end"),
             ("action_at_t_end", "action at t_end"),
         ] {
             let i = find(name)?;
+            let rel = |x: f64, y: f64| ((x - y) / v4[i]).abs();
             series.push((
-                format!("{label}, relative error"),
-                steps(i)
-                    .into_iter()
-                    .zip([v1[i], v2[i], v4[i]].map(|v| ((v - rich[i]) / rich[i]).abs()))
-                    .collect(),
+                format!("{label}: change when dt is halved"),
+                vec![
+                    (dt0[i], rel(v1[i], v2[i])),
+                    (dt0[i] / 2.0, rel(v2[i], v4[i])),
+                ],
             ));
         }
         let gi = [
@@ -699,20 +799,20 @@ pub(crate) fn figures(
             find("g2_at_t_end")?,
             find("g3_at_t_end")?,
         ];
-        let g_star = gi.iter().map(|&i| rich[i].powi(2)).sum::<f64>().sqrt();
-        let gerr = |vals: &[f64]| {
+        let norm = |v: &[f64]| gi.iter().map(|&i| v[i].powi(2)).sum::<f64>().sqrt();
+        let change = |x: &[f64], y: &[f64]| {
             gi.iter()
-                .map(|&i| (vals[i] - rich[i]).powi(2))
+                .map(|&i| (x[i] - y[i]).powi(2))
                 .sum::<f64>()
                 .sqrt()
-                / g_star
+                / norm(&v4)
         };
         series.push((
-            "G(t_end) in principal axes, |ΔG|/|G|".to_owned(),
-            steps(gi[0])
-                .into_iter()
-                .zip([gerr(&v1), gerr(&v2), gerr(&v4)])
-                .collect(),
+            "G(t_end) in principal axes: |ΔG|/|G| when dt is halved".to_owned(),
+            vec![
+                (dt0[gi[0]], change(&v1, &v2)),
+                (dt0[gi[0]] / 2.0, change(&v2, &v4)),
+            ],
         ));
         let t_end = d.col("t_end")?[0];
         let fig = DriftFigure {

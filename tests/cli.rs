@@ -851,6 +851,15 @@ fn paper_quick_writes_every_listed_file_with_sidecars_and_figures() {
                 settings.contains_key("command") && settings.contains_key("out"),
                 "{f}"
             );
+            // ε is resolved from the body file when not given: the sidecar says which was used.
+            let eps = v["resolved"]["epsilon"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{f}: no ε"));
+            assert!(
+                eps.split(',')
+                    .all(|e| e.parse::<f64>().is_ok_and(|e| e > 0.0 && e < 1.0)),
+                "{f}: ε {eps}"
+            );
             let units = v["units"].as_table().unwrap();
             for col in &header {
                 let u = units

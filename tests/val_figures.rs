@@ -28,8 +28,9 @@ fn png_size(bytes: &[u8]) -> (u32, u32) {
 const MIN_INK: f64 = 0.02;
 const MIN_VARIANCE: f64 = 0.01 * 127.5 * 127.5;
 /// Axes, text, level curves and separatrices are black or grey; the data (trajectories, points,
-/// series) are coloured. At least 0.2% of the pixels must be coloured (channel spread > 60), so
-/// that axes without their data fail (measured: 0 for the empty figure below).
+/// series) are coloured. The data must add at least 0.2% of the pixels in colour (channel
+/// spread > 60) to the same figure with its data removed, which keeps its labels and marker
+/// lines (measured: 0.3–1.3% added here).
 const MIN_COLOURED: f64 = 0.002;
 
 /// The fraction of pixels whose channels differ by more than 60 (not white, black or grey).
@@ -44,9 +45,9 @@ fn coloured(px: &[u8]) -> f64 {
         / n as f64
 }
 
-/// Renders `fig` to files and to memory, checks both, and keeps the files with
-/// KEEP_FIGURES=dir (to look at them).
-fn check<F: Figure>(name: &str, fig: &F, must_contain: &str) {
+/// Renders `fig` to files and to memory, checks both against `empty` (the same figure without
+/// its data), and keeps the files with KEEP_FIGURES=dir (to look at them).
+fn check<F: Figure>(name: &str, fig: &F, empty: &F, must_contain: &str) {
     let dir = tempfile::tempdir().unwrap();
     let (png, svg) = (
         dir.path().join(format!("{name}.png")),
@@ -80,9 +81,9 @@ fn check<F: Figure>(name: &str, fig: &F, must_contain: &str) {
         .collect();
     let mean = grey.iter().sum::<f64>() / n as f64;
     let var = grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / n as f64;
-    let c = coloured(&px);
+    let c = coloured(&px) - coloured(&pixels(empty).unwrap());
     eprintln!(
-        "{name}: {:.1}% of the pixels inked, grey variance {:.1}% of the largest, {:.2}% coloured",
+        "{name}: {:.1}% of the pixels inked, grey variance {:.1}% of the largest, {:.2}% coloured by the data",
         100.0 * ink,
         100.0 * var / (127.5 * 127.5),
         100.0 * c
@@ -150,7 +151,12 @@ fn phase_portraits_at_two_tau_with_the_trajectory() {
         tau_cross: Some(tc),
         size: (1200, 500),
     };
-    check("portrait", &fig, "D2");
+    let empty = Portraits {
+        trajectory: Vec::new(),
+        tau_cross: None,
+        ..fig.clone()
+    };
+    check("portrait", &fig, &empty, "D2");
 }
 
 #[test]
@@ -172,7 +178,11 @@ fn sphere_action_and_their_inputs() {
         view: ((-30f64).to_radians(), 25f64.to_radians()),
         size: (700, 700),
     };
-    check("sphere", &fig, "G3 (C)");
+    let empty = Sphere {
+        trajectory: Vec::new(),
+        ..fig.clone()
+    };
+    check("sphere", &fig, &empty, "G3 (C)");
     let s: Vec<(f64, f64)> = (0..=50)
         .map(|k| {
             let tau = f64::from(k) / 50.0;
@@ -189,7 +199,11 @@ fn sphere_action_and_their_inputs() {
         tau_cross: Some(tc),
         size: (900, 550),
     };
-    check("action", &fig, "predicted τ*");
+    let empty = ActionFigure {
+        action: Vec::new(),
+        ..fig.clone()
+    };
+    check("action", &fig, &empty, "predicted τ*");
 }
 
 #[test]
@@ -222,7 +236,12 @@ fn sawtooth_compare_and_drift() {
         offset: 0.04,
         size: (900, 550),
     };
-    check("sawtooth", &fig, "Case I");
+    let empty = Sawtooth {
+        series: Vec::new(),
+        disc: Vec::new(),
+        ..fig.clone()
+    };
+    check("sawtooth", &fig, &empty, "Case I");
     let t: Vec<f64> = (0..=400).map(|k| f64::from(k) * 0.5).collect();
     let g = |t: f64, d: f64| [(t * 0.1 + d).sin(), (t * 0.1 + d).cos(), 0.2];
     let fig = CompareFigure {
@@ -237,7 +256,15 @@ fn sawtooth_compare_and_drift() {
         window: (60.0, 180.0),
         size: (1000, 750),
     };
-    check("compare", &fig, "Richardson");
+    let empty = CompareFigure {
+        t: Vec::new(),
+        full: Vec::new(),
+        reduced: Vec::new(),
+        diff: Vec::new(),
+        richardson_diff: None,
+        ..fig.clone()
+    };
+    check("compare", &fig, &empty, "Richardson");
     let fig = DriftFigure {
         title: "drift".into(),
         series: vec![
@@ -252,20 +279,28 @@ fn sawtooth_compare_and_drift() {
         ],
         size: (800, 550),
     };
-    check("drift", &fig, "slope 1");
+    let empty = DriftFigure {
+        series: Vec::new(),
+        ..fig.clone()
+    };
+    check("drift", &fig, &empty, "slope 1");
 }
 
-/// The bounds catch a figure without its data: the drift figure with no series (only axes,
-/// labels and the reference line) has no coloured pixel.
+/// Columns of different lengths are an error, not a panic.
 #[test]
-fn a_figure_without_data_fails_the_ink_bounds() {
-    let fig = DriftFigure {
-        title: String::new(),
-        series: Vec::new(),
-        size: (800, 550),
+fn a_comparison_with_columns_of_different_lengths_is_an_error() {
+    let fig = CompareFigure {
+        title: "bad".into(),
+        t: vec![0.0, 1.0, 2.0],
+        full: vec![[1.0, 0.0, 0.0]; 2],
+        full_label: "rapier".into(),
+        reduced: vec![[1.0, 0.0, 0.0]; 3],
+        diff: vec![0.0; 3],
+        richardson_diff: None,
+        t_cross: None,
+        window: (0.0, 2.0),
+        size: (400, 300),
     };
-    let px = pixels(&fig).unwrap();
-    let c = coloured(&px);
-    eprintln!("empty drift figure: {:.3}% coloured", 100.0 * c);
-    assert!(c < MIN_COLOURED, "coloured {c}");
+    let e = pixels(&fig).unwrap_err().to_string();
+    assert!(e.contains("differ in length"), "{e}");
 }
