@@ -1042,6 +1042,9 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
                 .filter(|s| s.epsilon == eps && s.spin_scale == scale)
                 .cloned()
                 .collect();
+            if !before.is_empty() {
+                bar.resume_from(before.len() as u64);
+            }
             let mut write_err: Option<anyhow::Error> = None;
             let mut kept = before.clone();
             let result = pool.install(|| {
@@ -1181,6 +1184,8 @@ pub(crate) struct Progress {
     unit: &'static str,
     /// The last tenth printed as a plain line.
     tenth: std::sync::atomic::AtomicU64,
+    /// Done before this process started (a resumed run): not counted in the rate.
+    start: std::sync::atomic::AtomicU64,
 }
 
 impl Progress {
@@ -1202,7 +1207,20 @@ impl Progress {
             bar,
             unit,
             tenth: std::sync::atomic::AtomicU64::new(0),
+            start: std::sync::atomic::AtomicU64::new(0),
         }
+    }
+
+    /// Starts from `done` units finished by an earlier run: shown as done, but not counted in
+    /// the rate and the ETA.
+    pub(crate) fn resume_from(&self, done: u64) {
+        self.bar.set_position(done);
+        self.bar.reset_elapsed();
+        self.bar.reset_eta();
+        self.start.store(done, std::sync::atomic::Ordering::Relaxed);
+        let n = self.bar.length().unwrap_or(0).max(1);
+        self.tenth
+            .store(done * 10 / n, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// Sets the number done.
@@ -1239,7 +1257,8 @@ impl Progress {
             .fetch_max(tenth, std::sync::atomic::Ordering::Relaxed);
         if tenth > before {
             let secs = self.bar.elapsed().as_secs_f64();
-            let rate = done as f64 / secs.max(1e-9);
+            let start = self.start.load(std::sync::atomic::Ordering::Relaxed);
+            let rate = done.saturating_sub(start) as f64 / secs.max(1e-9);
             eprintln!(
                 "  {}: {done}/{n} {} in {secs:.0} s ({rate:.3e}/s, ETA {:.0} s)",
                 self.bar.message(),

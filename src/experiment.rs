@@ -791,12 +791,18 @@ pub fn dt_study_observed(
     progress: crate::full::StepProgress<'_>,
 ) -> Result<Vec<DtStudyRow>, Error> {
     let mut finals = Vec::with_capacity(3);
+    // All three runs' steps announced up front, so that the progress is of the whole study.
+    let total: usize = (0..3)
+        .map(|k| crate::full::steps_per_sample(t_end, 1, opts.dt / f64::from(1u32 << k)))
+        .sum();
+    progress(0, total as u64);
+    let steps_only = |k: u64, _: u64| progress(k, 0);
     for k in 0..3 {
         let o = crate::full::FullOptions {
             dt: opts.dt / f64::from(1u32 << k),
             ..opts
         };
-        let r = full_body_observed(body, eps, o, Some(t_end), 1, progress)?;
+        let r = full_body_observed(body, eps, o, Some(t_end), 1, &steps_only)?;
         let last = *r
             .run
             .rows
