@@ -242,6 +242,33 @@ const LOG_FLOOR: f64 = 1e-12;
 /// Colours of series that are not before/after the crossing (ε values, dt and Richardson).
 const SERIES: [RGBColor; 2] = [RGBColor(148, 103, 189), RGBColor(44, 160, 44)];
 
+/// The legend of a chart, in a framed box at `pos` with labels of `size` px.
+fn legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    pos: SeriesLabelPosition,
+    size: u32,
+) -> DrawResult
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(pos)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", size))
+        .draw()?;
+    Ok(())
+}
+
+/// A legend key: a short line in `style`.
+fn key<S: Into<ShapeStyle>>(style: S) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    let style: ShapeStyle = style.into();
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
+}
+
 /// Keeps the points whose coordinates are finite (a NaN would be drawn at the edge).
 fn finite_points(pts: impl IntoIterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
     pts.into_iter()
@@ -548,9 +575,7 @@ impl Figure for Sphere {
                     };
                     let s = chart.draw_series(std::iter::once(PathElement::new(line, style)))?;
                     if first && front {
-                        s.label(label.clone()).legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                        });
+                        s.label(label.clone()).legend(key(colour.stroke_width(2)));
                         first = false;
                     }
                 }
@@ -587,20 +612,12 @@ impl Figure for Sphere {
                 };
                 let s = chart.draw_series(std::iter::once(PathElement::new(line, style)))?;
                 if first && front {
-                    s.label(label).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                    });
+                    s.label(label).legend(key(colour.stroke_width(2)));
                     first = false;
                 }
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::LowerLeft, 14)?;
         Ok(())
     }
 }
@@ -673,9 +690,7 @@ impl Figure for ActionFigure {
             chart
                 .draw_series(LineSeries::new(pts, colour.stroke_width(2)))?
                 .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+                .legend(key(colour.stroke_width(2)));
         }
         chart
             .draw_series(DashedLineSeries::new(
@@ -685,7 +700,7 @@ impl Figure for ActionFigure {
                 BLACK.stroke_width(1),
             ))?
             .label("S(τ)/2π (the separatrix)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+            .legend(key(BLACK));
         chart
             .draw_series(DashedLineSeries::new(
                 vec![(t0, self.i0), (t1, self.i0)],
@@ -694,7 +709,7 @@ impl Figure for ActionFigure {
                 GREY.stroke_width(1),
             ))?
             .label(format!("I0 = {:.5}", self.i0))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREY));
+            .legend(key(GREY));
         let vline = |t: f64| vec![(t, lo - pad), (t, hi + pad)];
         if let Some(t) = self.tau_star {
             chart
@@ -703,23 +718,15 @@ impl Figure for ActionFigure {
                     RED.stroke_width(2),
                 )))?
                 .label(format!("predicted τ* = {t:.4}"))
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+                .legend(key(RED.stroke_width(2)));
         }
         if let Some(t) = self.tau_cross {
             chart
                 .draw_series(DashedLineSeries::new(vline(t), 6, 4, BLACK.stroke_width(2)))?
                 .label(format!("measured crossing τ = {t:.4}"))
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2))
-                });
+                .legend(key(BLACK.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 14)?;
         Ok(())
     }
 }
@@ -831,7 +838,7 @@ impl Figure for Sawtooth {
         chart
             .draw_series(LineSeries::new(theory, BLACK.stroke_width(2)))?
             .label("theory at the disc's centre (eqs. 12–14)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+            .legend(key(BLACK.stroke_width(2)));
         if !self.disc.is_empty() {
             chart
                 .draw_series(DashedLineSeries::new(
@@ -841,7 +848,7 @@ impl Figure for Sawtooth {
                     GREY.stroke_width(2),
                 ))?
                 .label("theory averaged over the disc's starts (at the sweep points)")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREY.stroke_width(2)));
+                .legend(key(GREY.stroke_width(2)));
         }
         let n = self.series.len() as f64;
         for (k, (label, pts)) in self.series.iter().enumerate() {
@@ -862,13 +869,7 @@ impl Figure for Sawtooth {
                 .label(label.clone())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 14)?;
         Ok(())
     }
 }
@@ -980,9 +981,7 @@ impl Figure for CompareFigure {
                     colour.stroke_width(2),
                 ))?
                 .label(format!("{name} {short}"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+                .legend(key(colour.stroke_width(2)));
             chart
                 .draw_series(DashedLineSeries::new(
                     in_window.iter().map(|&i| (self.t[i], self.reduced[i][k])),
@@ -991,7 +990,7 @@ impl Figure for CompareFigure {
                     BLACK.stroke_width(1),
                 ))?
                 .label(format!("{name} reduced"))
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+                .legend(key(BLACK));
         }
         if let Some(tc) = self.t_cross.filter(|t| *t >= w0 && *t <= w1) {
             chart.draw_series(std::iter::once(PathElement::new(
@@ -999,13 +998,7 @@ impl Figure for CompareFigure {
                 GREY.stroke_width(2),
             )))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 12)?;
         // The difference, log scale.
         let floor = LOG_FLOOR;
         let rich = self.richardson_diff.as_deref().unwrap_or(&[]);
@@ -1049,16 +1042,12 @@ impl Figure for CompareFigure {
                 SERIES[0].stroke_width(1),
             ))?
             .label("rapier at dt against reduced")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], SERIES[0].stroke_width(2))
-            });
+            .legend(key(SERIES[0].stroke_width(2)));
         if !rich.is_empty() {
             chart
                 .draw_series(LineSeries::new(series(rich), SERIES[1].stroke_width(1)))?
                 .label("Richardson (dt, dt/2, dt/4) against reduced")
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], SERIES[1].stroke_width(2))
-                });
+                .legend(key(SERIES[1].stroke_width(2)));
         }
         if let Some(tc) = self.t_cross {
             chart
@@ -1067,15 +1056,9 @@ impl Figure for CompareFigure {
                     GREY.stroke_width(2),
                 )))?
                 .label("the reduced model's crossing")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREY.stroke_width(2)));
+                .legend(key(GREY.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 12)?;
         Ok(())
     }
 }
@@ -1149,14 +1132,8 @@ impl Figure for DriftFigure {
                 GREY.stroke_width(1),
             ))?
             .label("slope 1 (first order)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREY));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()?;
+            .legend(key(GREY));
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 14)?;
         Ok(())
     }
 }
