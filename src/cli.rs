@@ -505,18 +505,10 @@ fn run(cli: &Cli) -> Result<()> {
             let (t_end, samples, dt) = (&rapier.t_end, &rapier.samples, &rapier.dt);
             if *dt_study {
                 let t = t_end.unwrap_or(b.spec.experiment.horizon / eps);
-                let bar = Progress::new(
-                    0,
-                    cli.quiet,
-                    "rapier steps",
-                    &format!("{} dt study", b.name),
-                );
-                let rows = overturn::experiment::dt_study_observed(&b, eps, opts, t, &|k, n| {
-                    bar.add(k, n)
+                let rows = with_rapier_progress(cli.quiet, &format!("{} dt study", b.name), |p| {
+                    overturn::experiment::dt_study_observed(&b, eps, opts, t, p)
                 })
-                .with_context(|| format!("{}", body.display()));
-                bar.finish();
-                let rows = rows?;
+                .with_context(|| format!("{}", body.display()))?;
                 let p = out.join(format!("{}_dt_study.csv", b.name));
                 write_csv(&p, &rows)?;
                 if !cli.quiet {
@@ -534,18 +526,10 @@ fn run(cli: &Cli) -> Result<()> {
                 }
                 return Ok(());
             }
-            let bar = Progress::new(0, cli.quiet, "rapier steps", &format!("{} rapier", b.name));
-            let r = overturn::experiment::full_body_observed(
-                &b,
-                eps,
-                opts,
-                *t_end,
-                *samples,
-                &|k, n| bar.add(k, n),
-            )
-            .with_context(|| format!("{}", body.display()));
-            bar.finish();
-            let r = r?;
+            let r = with_rapier_progress(cli.quiet, &format!("{} rapier", b.name), |p| {
+                overturn::experiment::full_body_observed(&b, eps, opts, *t_end, *samples, p)
+            })
+            .with_context(|| format!("{}", body.display()))?;
             let p1 = out.join(format!("{}_full.csv", b.name));
             let p2 = out.join(format!("{}_full_transitions.csv", b.name));
             let p3 = out.join(format!("{}_full_summary.csv", b.name));
@@ -587,24 +571,19 @@ fn run(cli: &Cli) -> Result<()> {
         } => {
             let (b, eps, opts) = rapier.resolve(body)?;
             let (t_end, samples) = (&rapier.t_end, &rapier.samples);
-            let bar = Progress::new(
-                0,
-                cli.quiet,
-                "rapier steps",
-                &format!("{} rapier{}", b.name, if *richardson { " ×3" } else { "" }),
-            );
-            let result = overturn::experiment::compare_body_observed(
-                &b,
-                eps,
-                opts,
-                *t_end,
-                *samples,
-                *richardson,
-                &|k, n| bar.add(k, n),
-            )
-            .with_context(|| format!("{}", body.display()));
-            bar.finish();
-            let (rows, summary) = result?;
+            let message = format!("{} rapier{}", b.name, if *richardson { " ×3" } else { "" });
+            let (rows, summary) = with_rapier_progress(cli.quiet, &message, |p| {
+                overturn::experiment::compare_body_observed(
+                    &b,
+                    eps,
+                    opts,
+                    *t_end,
+                    *samples,
+                    *richardson,
+                    p,
+                )
+            })
+            .with_context(|| format!("{}", body.display()))?;
             let p1 = out.join(format!("{}_compare.csv", b.name));
             let p2 = out.join(format!("{}_compare_summary.csv", b.name));
             write_csv(&p1, &rows)?;
@@ -1292,6 +1271,18 @@ impl Progress {
     }
 }
 
+/// Runs `f` (one or more rapier runs) with a progress display of their steps.
+fn with_rapier_progress<T>(
+    quiet: bool,
+    message: &str,
+    f: impl FnOnce(overturn::full::StepProgress<'_>) -> T,
+) -> T {
+    let bar = Progress::new(0, quiet, "rapier steps", message);
+    let out = f(&|k, n| bar.add(k, n));
+    bar.finish();
+    out
+}
+
 /// What made the files of this run, written next to each table as `<file>.provenance.toml`.
 #[derive(Debug, Default)]
 struct Provenance {
@@ -1317,11 +1308,6 @@ fn resolved(key: &str, value: impl std::fmt::Display) {
         Some(kv) => kv.1 = value,
         None => p.resolved.push((key.to_owned(), value)),
     }
-}
-
-/// Loads a body file (not recorded for provenance: for figures).
-pub(crate) fn load_body_plain(path: &Path) -> Result<Body> {
-    Ok(overturn::body::load(path)?)
 }
 
 /// Loads a body file and records it for the provenance sidecars.

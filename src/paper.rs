@@ -548,7 +548,7 @@ pub(crate) fn figures(
 
     // The trajectory figures.
     let b = FIGURE_BODY;
-    let body = crate::cli::load_body_plain(&bodies.join(format!("{b}.toml")))?;
+    let body = overturn::body::load(&bodies.join(format!("{b}.toml")))?;
     let model = overturn::geometry::MassModel::new(&body)
         .with_context(|| format!("{}", bodies.join(format!("{b}.toml")).display()))?;
     let moments = |tau: f64| -> Result<overturn::theory::Moments> {
