@@ -1,7 +1,7 @@
 //! DOP853 dense output accuracy, |G| at interpolated samples vs at step ends: `cargo bench --bench dense_check`.
 use nalgebra::Vector3;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions, SlowTable};
-use overturn::theory::portrait::{Deprit, Moments};
+use overturn::rigid::{Deprit, Moments};
 fn main() {
     let m = Moments::new(1.82, 1.3335, 1.02).unwrap();
     let lv = Liouville {

@@ -18,7 +18,7 @@
 //! do any batch size and thread count: lanes never interact.
 
 use crate::reduced::{Liouville, ReducedError};
-use crate::theory::portrait::Domain;
+use crate::rigid::Domain;
 
 /// Trajectories per vector block.
 pub const LANES: usize = 8;
@@ -332,7 +332,7 @@ fn integrate_batch(
 mod tests {
     use super::*;
     use crate::reduced::SlowTable;
-    use crate::theory::portrait::Moments;
+    use crate::rigid::Moments;
 
     fn rigid() -> Liouville {
         Liouville {

@@ -14,8 +14,8 @@ use crate::body::Body;
 use crate::error::Error;
 use crate::experiment::{initial_g, ExperimentError};
 use crate::geometry::MassModel;
+use crate::rigid::{Deprit, Domain};
 use crate::theory::adiabatic::predict;
-use crate::theory::portrait::{Deprit, Domain};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -341,7 +341,7 @@ pub fn ensemble_streaming(
             big_l: big_l0,
         }
         .to_components(g_norm);
-        let start = crate::theory::portrait::classify(&moments0, &g0).ok_or(Error::Experiment(
+        let start = crate::rigid::classify(&moments0, &g0).ok_or(Error::Experiment(
             ExperimentError::DiscOnSeparatrix { index },
         ))?;
         if start != pred.start {

@@ -679,12 +679,11 @@ fn run(cli: &Cli) -> Result<()> {
                 })
                 .collect();
             let g_m = overturn::experiment::initial_g(&b);
-            let m = overturn::theory::portrait::Deprit::from_components(&g_m);
+            let m = overturn::rigid::Deprit::from_components(&g_m);
             let starts: Vec<StartRow> = (0..*samples as u64)
                 .map(|i| {
                     let (l, big_l) = overturn::rng::in_disc(*seed, i, m.l, m.big_l, *delta);
-                    let g =
-                        overturn::theory::portrait::Deprit { l, big_l }.to_components(g_m.norm());
+                    let g = overturn::rigid::Deprit { l, big_l }.to_components(g_m.norm());
                     StartRow {
                         index: i,
                         g1: g.x,

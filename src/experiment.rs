@@ -3,8 +3,8 @@
 use crate::body::{Body, InitialPoint};
 use crate::error::Error;
 use crate::geometry::MassModel;
+use crate::rigid::{Deprit, Domain};
 use crate::theory::adiabatic::{predict, slow_table, Prediction, SlowRow};
-use crate::theory::portrait::{Deprit, Domain};
 use nalgebra::Vector3;
 
 /// Rows of the slow-parameter table written by `predict` (τ ∈ [0, K] in this many intervals).
@@ -280,6 +280,24 @@ pub enum ExperimentError {
         /// Starts run.
         n: usize,
     },
+}
+
+impl ExperimentError {
+    /// A stable identifier, e.g. `experiment.disc_leaves_domain`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ExperimentError::DiscOutsideSphere { .. } => "experiment.disc_outside_sphere",
+            ExperimentError::DiscLeavesDomain { .. } => "experiment.disc_leaves_domain",
+            ExperimentError::NoPredictedCrossing => "experiment.no_predicted_crossing",
+            ExperimentError::NoCaptureFormula { .. } => "experiment.no_capture_formula",
+            ExperimentError::DiscOnSeparatrix { .. } => "experiment.disc_on_separatrix",
+            ExperimentError::NotPaired => "experiment.not_paired",
+            ExperimentError::AllSamplesFailed { .. } => "experiment.all_samples_failed",
+            ExperimentError::BadResume(_) => "experiment.bad_resume",
+            ExperimentError::NoSamples => "experiment.no_samples",
+            ExperimentError::TooFewCrossings { .. } => "experiment.too_few_crossings",
+        }
+    }
 }
 
 /// One start of an overturn-time ensemble.

@@ -36,17 +36,11 @@
 //! - E. J. Routh, *Advanced dynamics of a system of rigid bodies*, Ch. 1.
 //! - T. Kato, *Perturbation theory for linear operators*, II §1 (eigenvector derivatives).
 
-use crate::body::{Body, BodySpec, Kind, PathSpec, Shape};
-use crate::error::GeometryError;
-use crate::theory::portrait::Moments;
+use crate::body::{Body, BodySpec, Kind, PathSpec, Shape, GRID_INTERVALS};
+use crate::rigid::{inertia_from_six, Moments};
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Vector3};
 use parry3d_f64::mass_properties::MassProperties;
 use parry3d_f64::math::Vector as PVec;
-
-/// Intervals of the grid over [0, K] on which the geometry is validated and the principal axes
-/// followed: fine enough that the axes turn by far less than 60° between nodes for any body
-/// whose moments keep a visible gap.
-pub const GRID_INTERVALS: usize = 2048;
 
 /// Smallest relative gap (λ_i − λ_{i+1})/λ_1 accepted between principal moments: below it the
 /// principal axes computed in f64 carry errors of order ε_mach/gap ≳ 1e-8, and the theory
@@ -57,9 +51,80 @@ pub const MIN_RELATIVE_GAP: f64 = 1e-8;
 /// axes were exchanged, i.e. two moments crossed between the nodes.
 const MIN_AXIS_CONTINUITY: f64 = 0.5;
 
-/// Inertia tensor from [Ixx, Iyy, Izz, Ixy, Ixz, Iyz].
-pub fn inertia_from_six(i: &[f64; 6]) -> Matrix3<f64> {
-    Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2])
+/// The mass geometry at some τ violates the theory's assumptions.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GeometryError {
+    /// Principal moments coincide (closer than the named relative gap) at τ.
+    #[error("principal moments (A, B, C) = ({a}, {b}, {c}) at τ = {tau} are not distinct (relative gap {gap:e} < {min_gap:e}); the theory needs A > B > C throughout [0, K]")]
+    MomentsCoincide {
+        /// Slow time.
+        tau: f64,
+        /// A.
+        a: f64,
+        /// B.
+        b: f64,
+        /// C.
+        c: f64,
+        /// The smallest relative gap found.
+        gap: f64,
+        /// The threshold.
+        min_gap: f64,
+    },
+    /// Principal axes exchange their order between two grid points (the moments crossed).
+    #[error("principal axes change order between τ = {tau0} and τ = {tau1} (moments cross); the theory needs A > B > C throughout [0, K]")]
+    MomentsCross {
+        /// Last good τ.
+        tau0: f64,
+        /// First τ with the axes exchanged.
+        tau1: f64,
+    },
+    /// Abstract moments not ordered A > B > C > 0.
+    #[error("abstract moments (A, B, C) = ({a}, {b}, {c}) at τ = {tau} must be positive and ordered A > B > C")]
+    AbstractOrder {
+        /// Slow time.
+        tau: f64,
+        /// A.
+        a: f64,
+        /// B.
+        b: f64,
+        /// C.
+        c: f64,
+    },
+    /// A value that is not finite.
+    #[error("{what} is not finite at τ = {tau}")]
+    NotFinite {
+        /// The quantity.
+        what: String,
+        /// Slow time.
+        tau: f64,
+    },
+    /// Two parts overlap.
+    #[error("{first} and {second} overlap at τ = {tau} (distance {distance} < {needed})")]
+    Overlap {
+        /// Field of the first part.
+        first: String,
+        /// Field of the second part.
+        second: String,
+        /// Slow time.
+        tau: f64,
+        /// Distance found (between centres, or ball centre to rotor surface).
+        distance: f64,
+        /// Distance needed.
+        needed: f64,
+    },
+}
+
+impl GeometryError {
+    /// A stable identifier, e.g. `geometry.moments_cross`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            GeometryError::MomentsCoincide { .. } => "geometry.moments_coincide",
+            GeometryError::MomentsCross { .. } => "geometry.moments_cross",
+            GeometryError::AbstractOrder { .. } => "geometry.abstract_order",
+            GeometryError::NotFinite { .. } => "geometry.not_finite",
+            GeometryError::Overlap { .. } => "geometry.overlap",
+        }
+    }
 }
 
 /// |r|² E − r rᵀ: the inertia of a unit point mass at r about the origin.

@@ -37,6 +37,7 @@ pub mod full;
 pub mod geometry;
 pub mod output;
 pub mod reduced;
+pub mod rigid;
 pub mod rng;
 pub mod theory;
 

@@ -1,11 +1,41 @@
 //! Output files: CSV tables written atomically (a temporary file in the same directory, then a
 //! rename), so that a failed run never leaves a half-written table that looks complete.
 
-use crate::error::OutputError;
 use serde::Serialize;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// Writing outputs.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// I/O on an output file.
+    #[error("{}: {error}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        error: std::io::Error,
+    },
+    /// CSV encoding.
+    #[error("{}: {error}", path.display())]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// The CSV error.
+        error: csv::Error,
+    },
+}
+
+impl OutputError {
+    /// A stable identifier: `output.io` or `output.csv`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            OutputError::Io { .. } => "output.io",
+            OutputError::Csv { .. } => "output.csv",
+        }
+    }
+}
 
 /// Writes `bytes` to `path` atomically, creating parent directories.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {

@@ -551,7 +551,7 @@ pub(crate) fn figures(
     let body = overturn::body::load(&bodies.join(format!("{b}.toml")))?;
     let model = overturn::geometry::MassModel::new(&body)
         .with_context(|| format!("{}", bodies.join(format!("{b}.toml")).display()))?;
-    let moments = |tau: f64| -> Result<overturn::theory::Moments> {
+    let moments = |tau: f64| -> Result<overturn::rigid::Moments> {
         Ok(model
             .sample(tau)
             .with_context(|| format!("{b}: the mass geometry at τ = {tau}"))?

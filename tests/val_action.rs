@@ -8,8 +8,8 @@
 //! - the limit S/2π at the separatrix, and S against the quadrature of the separatrix branch.
 
 use nalgebra::Vector3;
+use overturn::rigid::{classify, Deprit, Domain, Level, Moments};
 use overturn::theory::action::action;
-use overturn::theory::portrait::{classify, Deprit, Domain, Level, Moments};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The acceptance threshold of the issue for the closed form against quadrature and reference.

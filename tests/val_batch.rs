@@ -6,8 +6,8 @@ use overturn::batch::integrate;
 use overturn::experiment::initial_g;
 use overturn::geometry::MassModel;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions, SlowTable};
+use overturn::rigid::Moments;
 use overturn::theory::euler_poinsot::EulerPoinsot;
-use overturn::theory::portrait::Moments;
 
 mod common;
 
@@ -78,11 +78,11 @@ fn cross_batched_rk4_outcomes_match_dop853() {
     let model = MassModel::new(&body).unwrap();
     let lv = Liouville::new(&model, eps).unwrap();
     let g_m = initial_g(&body);
-    let m = overturn::theory::portrait::Deprit::from_components(&g_m);
+    let m = overturn::rigid::Deprit::from_components(&g_m);
     let starts: Vec<[f64; 3]> = (0..64)
         .map(|i| {
             let (l, big_l) = overturn::rng::in_disc(5, i, m.l, m.big_l, 0.05);
-            let g = overturn::theory::portrait::Deprit { l, big_l }.to_components(1.0);
+            let g = overturn::rigid::Deprit { l, big_l }.to_components(1.0);
             [g.x, g.y, g.z]
         })
         .collect();

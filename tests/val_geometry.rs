@@ -13,10 +13,9 @@
 //! - the errors for coinciding and crossing moments and for overlapping parts.
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
-use overturn::body::parse;
-use overturn::error::GeometryError;
+use overturn::body::{parse, GRID_INTERVALS};
 use overturn::geometry::{
-    Frame, GeometrySample, MassModel, MultibodyGeometry, GRID_INTERVALS, MIN_RELATIVE_GAP,
+    Frame, GeometryError, GeometrySample, MassModel, MultibodyGeometry, MIN_RELATIVE_GAP,
 };
 use overturn::theory::adiabatic::{rho, theta};
 use std::path::Path;

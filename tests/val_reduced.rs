@@ -351,8 +351,8 @@ const FROZEN_H0_DRIFT: f64 = 1e-8;
 
 #[test]
 fn val_frozen_body_against_exact_euler_poinsot() {
+    use overturn::rigid::{classify, Deprit, Domain, Moments};
     use overturn::theory::euler_poinsot::EulerPoinsot;
-    use overturn::theory::portrait::{classify, Deprit, Domain, Moments};
     let (a, b, c) = (1.82, 1.3335, 1.02);
     let m = Moments::new(a, b, c).unwrap();
     let lv = Liouville {

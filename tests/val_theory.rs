@@ -5,9 +5,9 @@
 use overturn::body::{load, parse};
 use overturn::experiment::{initial_g, predict_body};
 use overturn::geometry::MassModel;
+use overturn::rigid::Domain;
 use overturn::theory::adiabatic::{predict, theta};
 use overturn::theory::capture::Case;
-use overturn::theory::portrait::Domain;
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -183,12 +183,12 @@ fn cross_ensemble_predictor_matches_predict() {
         let body = common::shipped(name);
         let model = overturn::geometry::MassModel::new(&body).unwrap();
         let g_m = overturn::experiment::initial_g(&body);
-        let m = overturn::theory::portrait::Deprit::from_components(&g_m);
+        let m = overturn::rigid::Deprit::from_components(&g_m);
         let p = Predictor::new(&model, g_m.norm()).unwrap();
         let mut worst = 0.0f64;
         for i in 0..20 {
             let (l, big_l) = overturn::rng::in_disc(3, i, m.l, m.big_l, 0.05);
-            let g0 = overturn::theory::portrait::Deprit { l, big_l }.to_components(g_m.norm());
+            let g0 = overturn::rigid::Deprit { l, big_l }.to_components(g_m.norm());
             let (a, b) = (predict(&model, &g0).unwrap(), p.predict(&g0).unwrap());
             assert_eq!(a.start, b.start);
             let (ca, cb) = (a.crossing.unwrap(), b.crossing.unwrap());

@@ -10,9 +10,10 @@
 //! Units: any consistent set (e.g. kg, m, s). Slow time τ = εt is dimensionless; every
 //! prescribed motion is a function of τ, so relative velocities are ε·d/dτ.
 
+mod error;
 pub mod profile;
 
-use crate::error::{BodyError, Problem, SpecError};
+pub use error::{BodyError, Problem, SpecError};
 pub use profile::{Profile, Sample};
 use serde::Deserialize;
 use std::path::Path;
@@ -310,7 +311,13 @@ pub fn unit_vector(v: &[f64; 3]) -> Option<nalgebra::Vector3<f64>> {
 /// Shortest time scale accepted in a profile, as a fraction of the horizon K: four intervals of
 /// the grid on which the mass geometry is checked, so that the grid resolves every motion (a
 /// faster one is not slow in the sense of the theory either).
-pub const MIN_PROFILE_TIME_SCALE: f64 = 4.0 / crate::geometry::GRID_INTERVALS as f64;
+pub const MIN_PROFILE_TIME_SCALE: f64 = 4.0 / GRID_INTERVALS as f64;
+
+/// Intervals of the grid over [0, K] on which the mass geometry is validated and the principal
+/// axes followed ([`crate::geometry`]): fine enough that the axes turn by far less than 60°
+/// between nodes for any body whose moments keep a visible gap. Profiles must be slower than
+/// [`MIN_PROFILE_TIME_SCALE`] so that this grid resolves them.
+pub const GRID_INTERVALS: usize = 2048;
 
 /// Accepted range of |G|: its square must neither overflow nor underflow in f64.
 pub const G_NORM_RANGE: (f64, f64) = (1e-100, 1e100);
@@ -504,7 +511,7 @@ fn validate_base(base: &Base) -> Result<(), SpecError> {
                 check_finite(&format!("base.mass_properties.inertia[{i}]"), *x)?;
             }
             // Positive definiteness and the triangle inequalities are checked on the tensor.
-            let t = crate::geometry::inertia_from_six(&mp.inertia);
+            let t = crate::rigid::inertia_from_six(&mp.inertia);
             let eig = t.symmetric_eigenvalues();
             let (mut e0, mut e1, mut e2) = (eig[0], eig[1], eig[2]);
             if e0 > e1 {

@@ -56,7 +56,7 @@
 //!   `dynamics/integration_parameters.rs`; `shared/physics.md` (measured traps).
 
 use crate::body::{Body, Kind, PathSpec};
-use crate::error::GeometryError;
+use crate::geometry::GeometryError;
 use crate::geometry::{path_state, rotor_inertia, MultibodyGeometry};
 use crate::reduced::{Frozen, Recorder, TrajectoryRow, Transition};
 use crate::theory::portrait::{classify, Domain};

@@ -24,9 +24,9 @@ pub mod record;
 pub mod splitting;
 pub mod table;
 
-use crate::error::GeometryError;
+use crate::geometry::GeometryError;
 use crate::geometry::MassModel;
-use crate::theory::portrait::{classify, Domain};
+use crate::rigid::{classify, Domain};
 pub use record::{Recorder, TrajectoryRow, Transition};
 pub use splitting::Composition;
 pub use table::{Frozen, SlowTable};
@@ -214,6 +214,23 @@ pub enum ReducedError {
         /// Its value.
         value: f64,
     },
+}
+
+impl ReducedError {
+    /// A stable identifier, e.g. `reduced.step_too_large`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ReducedError::OnSeparatrix { .. } => "reduced.on_separatrix",
+            ReducedError::StepSizeUnderflow { .. } => "reduced.step_size_underflow",
+            ReducedError::StepBudget { .. } => "reduced.step_budget",
+            ReducedError::StepTooLarge { .. } => "reduced.step_too_large",
+            ReducedError::TooManySteps { .. } => "reduced.too_many_steps",
+            ReducedError::OutOfRange { .. } => "reduced.out_of_range",
+            ReducedError::BadCount { .. } => "reduced.bad_count",
+            ReducedError::NotFinite { .. } => "reduced.not_finite",
+            ReducedError::BadOption { .. } => "reduced.bad_option",
+        }
+    }
 }
 
 /// The result of one integration.

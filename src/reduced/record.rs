@@ -2,8 +2,8 @@
 //! conservation diagnostics, filled as an integrator steps.
 
 use super::table::Frozen;
+use crate::rigid::{classify, Deprit, Domain};
 use crate::theory::action::action_at;
-use crate::theory::portrait::{classify, Deprit, Domain};
 use nalgebra::Vector3;
 
 /// One output sample of a trajectory.

@@ -11,9 +11,9 @@
 
 use super::action::action_at;
 use super::capture::{capture, Capture};
-use super::portrait::{classify, Domain, Moments};
-use crate::error::{GeometryError, TheoryError};
-use crate::geometry::{GeometrySample, MassModel};
+use super::TheoryError;
+use crate::geometry::{GeometryError, GeometrySample, MassModel};
+use crate::rigid::{classify, Domain, Moments};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -185,7 +185,7 @@ pub struct Predictor<'a> {
     model: &'a MassModel,
     g_norm: f64,
     s_nodes: Vec<f64>,
-    moments0: crate::theory::portrait::Moments,
+    moments0: crate::rigid::Moments,
 }
 
 impl<'a> Predictor<'a> {

@@ -86,7 +86,7 @@
 //! - B. C. Carlson, "Numerical computation of real or complex elliptic integrals",
 //!   Numer. Algorithms 10 (1995) 13–26 (R_F, computed by the `ellip` crate).
 
-use super::portrait::{BadMoments, Moments};
+use crate::rigid::{BadMoments, Moments};
 use std::f64::consts::FRAC_PI_2;
 
 /// Relative distance |E|/H_B below which a starting point counts as on the separatrix: E is a
@@ -417,8 +417,8 @@ impl EulerPoinsot {
 
 #[cfg(test)]
 mod tests {
-    use super::super::portrait::classify;
     use super::*;
+    use crate::rigid::classify;
     use nalgebra::Vector3;
     use std::f64::consts::PI;
 

@@ -1,12 +1,12 @@
 //! The adiabatic theory of Bao & Neishtadt: the Euler–Poinsot phase portrait in
-//! Andoyer–Deprit variables ([`portrait`]), the action in every domain ([`mod@action`]),
+//! Andoyer–Deprit variables (on [`crate::rigid`]), the action in every domain ([`mod@action`]),
 //! the slow parameters S, Θ, ρ and the predicted crossing τ* ([`adiabatic`]), and the capture
 //! probabilities ([`capture`]); the exact solution of the frozen problem ([`euler_poinsot`]), a
 //! reference for the integrators.
 //!
 //! ## References
 //! - J. Bao, A. Neishtadt, "Separatrix crossing in rotation of a body with changing geometry of
-//!   masses" (`shared/paper/`).
+//!   masses".
 //! - A. I. Neishtadt, "Change of an adiabatic invariant at a separatrix", Sov. J. Plasma Phys.
 //!   12 (1986); "Passage through a separatrix in a resonance problem with a slowly-varying
 //!   parameter", J. Appl. Math. Mech. 39 (1975).
@@ -15,9 +15,55 @@ pub mod action;
 pub mod adiabatic;
 pub mod capture;
 pub mod euler_poinsot;
-pub mod portrait;
 
 pub use action::{action, action_at};
 pub use adiabatic::{predict, Crossing, Prediction, SlowRow};
 pub use capture::{Capture, Case};
-pub use portrait::{classify, Deprit, Domain, Level, Moments};
+
+/// The rigid-body vocabulary, moved to [`crate::rigid`]; this path stays until every user
+/// names the new one.
+pub mod portrait {
+    pub use crate::rigid::*;
+}
+pub use crate::rigid::Domain;
+
+/// Theory predictions that cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TheoryError {
+    /// The initial point lies on a separatrix.
+    #[error("initial point G = ({g1}, {g2}, {g3}) lies on a separatrix")]
+    OnSeparatrix {
+        /// G1.
+        g1: f64,
+        /// G2.
+        g2: f64,
+        /// G3.
+        g3: f64,
+    },
+    /// A theory quantity that is not finite.
+    #[error("{what} = {value} is not finite")]
+    NotFinite {
+        /// The quantity.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// Mass geometry failure while evaluating the theory.
+    #[error(transparent)]
+    Geometry(#[from] crate::geometry::GeometryError),
+    /// The capture formulas do not apply.
+    #[error(transparent)]
+    Capture(#[from] crate::theory::capture::CaptureError),
+}
+
+impl TheoryError {
+    /// A stable identifier: `theory.<what>`, or the geometry's own kind.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            TheoryError::OnSeparatrix { .. } => "theory.on_separatrix",
+            TheoryError::NotFinite { .. } => "theory.not_finite",
+            TheoryError::Geometry(g) => g.kind(),
+            TheoryError::Capture(_) => "theory.capture",
+        }
+    }
+}

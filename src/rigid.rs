@@ -1,7 +1,7 @@
-//! The Euler–Poinsot phase portrait: principal moments, Andoyer–Deprit variables, energy,
-//! separatrices and the domains D1–D4.
+//! The rigid-body vocabulary every stage shares: principal moments, the Andoyer–Deprit
+//! variables, the energy levels and the domains D1–D4 of the Euler–Poinsot phase portrait.
 //!
-//! Conventions (`physics.md`): principal axes ordered A > B > C (x major, y intermediate,
+//! Conventions (`docs/physics.md`): principal axes ordered A > B > C (x major, y intermediate,
 //! z minor); G = |G|; G1 = √(G²−L²) sin l, G2 = √(G²−L²) cos l, G3 = L;
 //! H0 = ½(G1²/A + G2²/B + G3²/C); separatrix energy H_B = G²/2B; E = H0 − H_B.
 //!
@@ -20,9 +20,14 @@
 //! - A. Deprit, "Free rotation of a rigid body studied in the phase plane", Am. J. Phys. 35
 //!   (1967) 424–428.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 use std::fmt;
+
+/// Inertia tensor from [Ixx, Iyy, Izz, Ixy, Ixz, Iyz].
+pub fn inertia_from_six(i: &[f64; 6]) -> Matrix3<f64> {
+    Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2])
+}
 
 /// Principal moments of inertia A > B > C > 0 (kg·m² in SI, or any consistent unit).
 #[derive(Debug, Clone, Copy, PartialEq)]
