@@ -722,6 +722,85 @@ pub fn agreement(body: &str, a: &[CaptureSample], b: &[CaptureSample]) -> Result
     })
 }
 
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::*;
+    use crate::output::units::*;
+
+    impl crate::output::Row for CaptureSample {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("epsilon", DIMENSIONLESS),
+            ("spin_scale", DIMENSIONLESS),
+            ("engine", LABEL),
+            ("index", COUNT),
+            ("l0", ANGLE),
+            ("L0", ANGULAR_MOMENTUM),
+            ("tau_first", SLOW_TIME),
+            ("first_into", LABEL),
+            ("transitions", COUNT),
+            ("final_domain", LABEL),
+            ("failure", LABEL),
+            ("tau_star", SLOW_TIME),
+            ("two_rho_over_theta", DIMENSIONLESS),
+            ("p12_predicted", PROBABILITY),
+        ];
+    }
+
+    impl crate::output::Row for CaptureSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("engine", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("spin_scale", DIMENSIONLESS),
+            ("delta", DISC_RADIUS),
+            ("seed", SEED),
+            ("n", COUNT),
+            ("integrator", LABEL),
+            ("step", STEP_OR_TOLERANCE),
+            ("tau_star", SLOW_TIME),
+            ("theta_star", THETA_RHO),
+            ("rho_star", THETA_RHO),
+            ("two_rho_over_theta", DIMENSIONLESS),
+            ("case", LABEL),
+            ("k", COUNT),
+            ("p12_predicted", PROBABILITY),
+            ("p12_measured", PROBABILITY),
+            ("p12_lo", PROBABILITY),
+            ("p12_hi", PROBABILITY),
+            ("p12_z", STANDARD_ERRORS),
+            ("p12_predicted_disc", PROBABILITY),
+            ("p12_z_disc", STANDARD_ERRORS),
+            ("two_rho_over_theta_sd", DIMENSIONLESS),
+            ("p13_predicted", PROBABILITY),
+            ("p13_measured", PROBABILITY),
+            ("p13_lo", PROBABILITY),
+            ("p13_hi", PROBABILITY),
+            ("p13_z", STANDARD_ERRORS),
+            ("n_other", COUNT),
+            ("n_failed", COUNT),
+            ("n_multiple", COUNT),
+            ("tau_first_mean", SLOW_TIME),
+            ("tau_first_sd", SLOW_TIME),
+        ];
+    }
+
+    impl crate::output::Row for Agreement {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("n", COUNT),
+            ("same_final", COUNT),
+            ("same_first", COUNT),
+            ("same_final_fraction", PROBABILITY),
+            ("same_final_lo", PROBABILITY),
+            ("same_final_hi", PROBABILITY),
+            ("p12_first", PROBABILITY),
+            ("p12_second", PROBABILITY),
+            ("mean_abs_dtau_first", SLOW_TIME),
+        ];
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

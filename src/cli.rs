@@ -4,7 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use overturn::body::Body;
 use overturn::experiment::{predict_body, reduced_body, PredictRun};
-use overturn::output::write_csv as write_csv_plain;
+use overturn::output::{Entries, Provenance};
 use overturn::reduced::{Composition, Integrator};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -286,11 +286,12 @@ impl RapierArgs {
     fn resolve(
         &self,
         body: &Path,
+        prov: &mut Provenance,
     ) -> Result<(overturn::body::Body, f64, overturn::full::FullOptions)> {
-        let b = load_body(body)?;
+        let b = load_body(body, prov)?;
         let eps = checked_eps(self.eps.unwrap_or(b.spec.experiment.epsilon))?;
-        resolved("epsilon", eps);
-        resolved(
+        prov.resolve("epsilon", eps);
+        prov.resolve(
             "t_end",
             self.t_end.unwrap_or(b.spec.experiment.horizon / eps),
         );
@@ -314,7 +315,7 @@ impl RapierArgs {
             motor_damping: self.motor_damping,
             ..overturn::full::FullOptions::default()
         };
-        resolved("gyro", format!("{:?}", opts.gyro).to_lowercase());
+        prov.resolve("gyro", format!("{:?}", opts.gyro).to_lowercase());
         Ok((b, eps, opts))
     }
 }
@@ -337,12 +338,8 @@ pub fn main() -> ExitCode {
         Ok(x) => x,
         Err(e) => e.exit(),
     };
-    {
-        let mut p = provenance();
-        p.command_line = args.join(" ");
-        p.settings = settings;
-    }
-    match run(&cli) {
+    let mut prov = Provenance::new(args.join(" "), settings);
+    match run(&cli, &mut prov) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -353,7 +350,7 @@ pub fn main() -> ExitCode {
 
 /// Parses a command line, and lists every argument of its subcommand with its value (given or
 /// default) for the provenance sidecars.
-fn parse(args: &[String]) -> std::result::Result<(Cli, Vec<(String, String)>), clap::Error> {
+fn parse(args: &[String]) -> std::result::Result<(Cli, Entries), clap::Error> {
     use clap::{CommandFactory, FromArgMatches};
     let m = Cli::command().try_get_matches_from(args)?;
     let cli = Cli::from_arg_matches(&m)?;
@@ -376,35 +373,27 @@ fn parse(args: &[String]) -> std::result::Result<(Cli, Vec<(String, String)>), c
             }
         }
     }
-    Ok((cli, settings))
+    Ok((cli, Entries(settings)))
 }
 
 /// Runs one command line inside this process (the steps of `overturn paper`), with its own
 /// provenance: the sidecars name this command line, so each file can be remade alone.
 pub(crate) fn run_line(args: &[String]) -> Result<()> {
     let (cli, settings) = parse(args).map_err(|e| anyhow::anyhow!("{}: {e}", args.join(" ")))?;
-    {
-        let mut p = provenance();
-        *p = Provenance {
-            command_line: args.join(" "),
-            settings,
-            resolved: Vec::new(),
-            bodies: Vec::new(),
-        };
-    }
-    run(&cli)
+    let mut prov = Provenance::new(args.join(" "), settings);
+    run(&cli, &mut prov)
 }
 
-fn run(cli: &Cli) -> Result<()> {
+fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
     match &cli.command {
         Command::Predict { body, out } => {
-            let b = load_body(body)?;
-            resolved("epsilon", b.spec.experiment.epsilon);
+            let b = load_body(body, prov)?;
+            prov.resolve("epsilon", b.spec.experiment.epsilon);
             let run = predict_body(&b).with_context(|| format!("{}", body.display()))?;
             let summary_path = out.join(format!("{}_predict.csv", b.name));
             let slow_path = out.join(format!("{}_slow.csv", b.name));
-            write_csv(&summary_path, std::slice::from_ref(&run.summary))?;
-            write_csv(&slow_path, &run.slow)?;
+            prov.write_table(&summary_path, std::slice::from_ref(&run.summary))?;
+            prov.write_table(&slow_path, &run.slow)?;
             if !cli.quiet {
                 print_summary(&b, &run, &summary_path, &slow_path);
             }
@@ -420,9 +409,9 @@ fn run(cli: &Cli) -> Result<()> {
             samples,
             out,
         } => {
-            let b = load_body(body)?;
+            let b = load_body(body, prov)?;
             let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
-            resolved("epsilon", eps);
+            prov.resolve("epsilon", eps);
             let integ = match integrator {
                 IntegratorKind::Dop853 => Integrator::Dop853 {
                     rtol: *rtol,
@@ -438,7 +427,7 @@ fn run(cli: &Cli) -> Result<()> {
                             overturn::reduced::default_fixed_dt(&table, b.spec.experiment.g_norm)
                         }
                     };
-                    resolved("dt", dt);
+                    prov.resolve("dt", dt);
                     Integrator::Fixed {
                         dt,
                         scheme: *scheme,
@@ -451,9 +440,9 @@ fn run(cli: &Cli) -> Result<()> {
             let traj = out.join(format!("{stem}.csv"));
             let trans = out.join(format!("{stem}_transitions.csv"));
             let summ = out.join(format!("{stem}_summary.csv"));
-            write_csv(&traj, &r.run.rows)?;
-            write_csv(&trans, &r.run.transitions)?;
-            write_csv(&summ, std::slice::from_ref(&r.summary))?;
+            prov.write_table(&traj, &r.run.rows)?;
+            prov.write_table(&trans, &r.run.transitions)?;
+            prov.write_table(&summ, std::slice::from_ref(&r.summary))?;
             if !cli.quiet {
                 let s = &r.summary;
                 println!(
@@ -501,7 +490,7 @@ fn run(cli: &Cli) -> Result<()> {
             dt_study,
             out,
         } => {
-            let (b, eps, opts) = rapier.resolve(body)?;
+            let (b, eps, opts) = rapier.resolve(body, prov)?;
             let (t_end, samples, dt) = (&rapier.t_end, &rapier.samples, &rapier.dt);
             if *dt_study {
                 let t = t_end.unwrap_or(b.spec.experiment.horizon / eps);
@@ -510,7 +499,7 @@ fn run(cli: &Cli) -> Result<()> {
                 })
                 .with_context(|| format!("{}", body.display()))?;
                 let p = out.join(format!("{}_dt_study.csv", b.name));
-                write_csv(&p, &rows)?;
+                prov.write_table(&p, &rows)?;
                 if !cli.quiet {
                     println!(
                         "dt study of {} at dt = {dt}, {dt}/2, {dt}/4 over t ∈ [0, {t}]:",
@@ -533,9 +522,9 @@ fn run(cli: &Cli) -> Result<()> {
             let p1 = out.join(format!("{}_full.csv", b.name));
             let p2 = out.join(format!("{}_full_transitions.csv", b.name));
             let p3 = out.join(format!("{}_full_summary.csv", b.name));
-            write_csv(&p1, &r.run.rows)?;
-            write_csv(&p2, &r.run.transitions)?;
-            write_csv(&p3, std::slice::from_ref(&r.summary))?;
+            prov.write_table(&p1, &r.run.rows)?;
+            prov.write_table(&p2, &r.run.transitions)?;
+            prov.write_table(&p3, std::slice::from_ref(&r.summary))?;
             if !cli.quiet {
                 let s = &r.summary;
                 println!(
@@ -569,7 +558,7 @@ fn run(cli: &Cli) -> Result<()> {
             richardson,
             out,
         } => {
-            let (b, eps, opts) = rapier.resolve(body)?;
+            let (b, eps, opts) = rapier.resolve(body, prov)?;
             let (t_end, samples) = (&rapier.t_end, &rapier.samples);
             let message = format!("{} rapier{}", b.name, if *richardson { " ×3" } else { "" });
             let (rows, summary) = with_rapier_progress(cli.quiet, &message, |p| {
@@ -586,8 +575,8 @@ fn run(cli: &Cli) -> Result<()> {
             .with_context(|| format!("{}", body.display()))?;
             let p1 = out.join(format!("{}_compare.csv", b.name));
             let p2 = out.join(format!("{}_compare_summary.csv", b.name));
-            write_csv(&p1, &rows)?;
-            write_csv(&p2, std::slice::from_ref(&summary))?;
+            prov.write_table(&p1, &rows)?;
+            prov.write_table(&p2, std::slice::from_ref(&summary))?;
             if !cli.quiet {
                 println!("{}", summary.verdict);
                 println!("wrote {} and {}", p1.display(), p2.display());
@@ -630,7 +619,7 @@ fn run(cli: &Cli) -> Result<()> {
                 full_dt: *full_dt,
                 threads: *threads,
             };
-            capture_cmd(cli, body, &args, out)
+            capture_cmd(cli, prov, body, &args, out)
         }
         Command::ExportTable {
             body,
@@ -657,7 +646,28 @@ fn run(cli: &Cli) -> Result<()> {
                 g2: f64,
                 g3: f64,
             }
-            let b = load_body(body)?;
+            impl overturn::output::Row for Node {
+                const UNITS: &'static [(&'static str, &'static str)] = &[
+                    ("segment", overturn::output::units::COUNT),
+                    ("tau", overturn::output::units::SLOW_TIME),
+                    ("a", overturn::output::units::MOMENT_OF_INERTIA),
+                    ("b", overturn::output::units::MOMENT_OF_INERTIA),
+                    ("c", overturn::output::units::MOMENT_OF_INERTIA),
+                    ("f1", overturn::output::units::RATE),
+                    ("f2", overturn::output::units::RATE),
+                    ("f3", overturn::output::units::RATE),
+                ];
+            }
+            impl overturn::output::Row for StartRow {
+                const UNITS: &'static [(&'static str, &'static str)] = &[
+                    ("index", overturn::output::units::COUNT),
+                    ("g1", overturn::output::units::ANGULAR_MOMENTUM),
+                    ("g2", overturn::output::units::ANGULAR_MOMENTUM),
+                    ("g3", overturn::output::units::ANGULAR_MOMENTUM),
+                ];
+            }
+
+            let b = load_body(body, prov)?;
             if !(delta.is_finite() && *delta > 0.0) {
                 bail!("--delta {delta}: must be finite and positive");
             }
@@ -694,8 +704,8 @@ fn run(cli: &Cli) -> Result<()> {
                 .collect();
             let p1 = out.join(format!("{}_table.csv", b.name));
             let p2 = out.join(format!("{}_starts.csv", b.name));
-            write_csv(&p1, &nodes)?;
-            write_csv(&p2, &starts)?;
+            prov.write_table(&p1, &nodes)?;
+            prov.write_table(&p2, &starts)?;
             if !cli.quiet {
                 println!("wrote {} and {}", p1.display(), p2.display());
             }
@@ -729,13 +739,14 @@ fn run(cli: &Cli) -> Result<()> {
             seed,
             dt,
             out,
-        } => overturn_times_cmd(cli, body, eps, *samples, *radius, *seed, *dt, out),
+        } => overturn_times_cmd(cli, prov, body, eps, *samples, *radius, *seed, *dt, out),
     }
 }
 
 #[allow(clippy::too_many_arguments)]
 fn overturn_times_cmd(
     cli: &Cli,
+    prov: &mut Provenance,
     body: &Path,
     eps: &[f64],
     samples: usize,
@@ -744,7 +755,7 @@ fn overturn_times_cmd(
     dt: Option<f64>,
     out: &Path,
 ) -> Result<()> {
-    let b = load_body(body)?;
+    let b = load_body(body, prov)?;
     let eps_list = if eps.is_empty() {
         vec![b.spec.experiment.epsilon]
     } else {
@@ -768,7 +779,7 @@ fn overturn_times_cmd(
             b.spec.experiment.g_norm,
         ),
     };
-    resolved(
+    prov.resolve(
         "epsilon",
         eps_list
             .iter()
@@ -776,7 +787,7 @@ fn overturn_times_cmd(
             .collect::<Vec<_>>()
             .join(","),
     );
-    resolved("dt", dt);
+    prov.resolve("dt", dt);
     let integ = Integrator::Fixed {
         dt,
         scheme: overturn::reduced::FIXED_DEFAULT_SCHEME,
@@ -802,8 +813,8 @@ fn overturn_times_cmd(
     }
     let p1 = out.join(format!("{}_overturn_samples.csv", b.name));
     let p2 = out.join(format!("{}_overturn_summary.csv", b.name));
-    write_csv(&p1, &rows)?;
-    write_csv(&p2, &stats)?;
+    prov.write_table(&p1, &rows)?;
+    prov.write_table(&p2, &stats)?;
     if !cli.quiet {
         println!("wrote {} and {}", p1.display(), p2.display());
     }
@@ -828,9 +839,15 @@ struct CaptureArgs {
     threads: Option<usize>,
 }
 
-fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()> {
+fn capture_cmd(
+    cli: &Cli,
+    prov: &mut Provenance,
+    body: &Path,
+    a: &CaptureArgs,
+    out: &Path,
+) -> Result<()> {
     use overturn::capture::{ensemble, EnsembleOptions};
-    let b = load_body(body)?;
+    let b = load_body(body, prov)?;
     if a.samples == 0 || a.samples > MAX_CAPTURE_SAMPLES {
         bail!(
             "--samples {}: must lie in [1, {MAX_CAPTURE_SAMPLES}]",
@@ -889,8 +906,8 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
     };
     let eps_used: Vec<String> = points.iter().map(|(e, _)| format!("{e:e}")).collect();
     let scales: Vec<String> = points.iter().map(|(_, k)| format!("{k}")).collect();
-    resolved("epsilon", eps_used.join(","));
-    resolved("spin_scale", scales.join(","));
+    prov.resolve("epsilon", eps_used.join(","));
+    prov.resolve("spin_scale", scales.join(","));
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = a.threads {
         pool = pool.num_threads(t);
@@ -1129,17 +1146,17 @@ fn capture_cmd(cli: &Cli, body: &Path, a: &CaptureArgs, out: &Path) -> Result<()
     }
     if a.paired {
         let p3 = out.join(format!("{}_capture_paired.csv", b.name));
-        write_csv(&p3, &paired_rows)?;
+        prov.write_table(&p3, &paired_rows)?;
         if !cli.quiet {
             println!("wrote {}", p3.display());
         }
     }
-    write_csv(&p2, &table)?;
+    prov.write_table(&p2, &table)?;
     if !a.no_samples {
         // The samples file appears, complete, only after the summary.
         std::fs::rename(&partial.path, &p1)
             .with_context(|| format!("renaming {} to {}", partial.path.display(), p1.display()))?;
-        write_sidecar(&p1, all.len())?;
+        prov.write_sidecar::<overturn::capture::CaptureSample>(&p1, all.len())?;
         let _ = std::fs::remove_file(&run_file);
     }
     if !cli.quiet {
@@ -1282,137 +1299,11 @@ fn with_rapier_progress<T>(
     out
 }
 
-/// What made the files of this run, written next to each table as `<file>.provenance.toml`.
-#[derive(Debug, Default)]
-struct Provenance {
-    command_line: String,
-    settings: Vec<(String, String)>,
-    /// Values the command worked out itself (ε from the body file, default steps, the end time).
-    resolved: Vec<(String, String)>,
-    bodies: Vec<(String, String, u64)>,
-}
-
-fn provenance() -> std::sync::MutexGuard<'static, Provenance> {
-    static P: std::sync::OnceLock<std::sync::Mutex<Provenance>> = std::sync::OnceLock::new();
-    P.get_or_init(Default::default)
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-}
-
-/// Records a value the command worked out itself, for the `[resolved]` table of the sidecars.
-fn resolved(key: &str, value: impl std::fmt::Display) {
-    let mut p = provenance();
-    let value = value.to_string();
-    match p.resolved.iter_mut().find(|(k, _)| k == key) {
-        Some(kv) => kv.1 = value,
-        None => p.resolved.push((key.to_owned(), value)),
-    }
-}
-
 /// Loads a body file and records it for the provenance sidecars.
-fn load_body(path: &Path) -> Result<Body> {
+fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body> {
     let b = overturn::body::load(path)?;
-    provenance()
-        .bodies
-        .push((path.display().to_string(), b.name.clone(), b.hash));
+    prov.record_body(path, &b.name, b.hash);
     Ok(b)
-}
-
-/// The git commit of the working directory's repository (with `-dirty` for local changes), or
-/// "unknown" where git or the repository is missing.
-fn git_commit() -> String {
-    let run = |args: &[&str]| {
-        std::process::Command::new("git")
-            .args(args)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-    };
-    match run(&["rev-parse", "HEAD"]) {
-        Some(c) if !c.is_empty() => {
-            let dirty = run(&["status", "--porcelain", "--untracked-files=no"])
-                .is_some_and(|s| !s.is_empty());
-            if dirty {
-                format!("{c}-dirty")
-            } else {
-                c
-            }
-        }
-        _ => "unknown".to_owned(),
-    }
-}
-
-fn toml_str(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            c if c.is_control() => out.push_str(&format!("\\u{:04X}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
-
-/// The provenance sidecar of `path` (no time stamp: the same run gives the same sidecar): the
-/// crate, the git commit, the command line, every setting of the command (given or default),
-/// the body files with their hashes, and the unit of every column of the table.
-fn write_sidecar(path: &Path, rows: usize) -> Result<()> {
-    static COMMIT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    let commit = COMMIT.get_or_init(git_commit);
-    let p = provenance();
-    let mut t = String::new();
-    let file = path
-        .file_name()
-        .map_or(String::new(), |f| f.to_string_lossy().into_owned());
-    t.push_str(&format!("file = {}\n", toml_str(&file)));
-    t.push_str(&format!("rows = {rows}\n"));
-    t.push_str(&format!(
-        "crate = {}\n",
-        toml_str(concat!("overturn ", env!("CARGO_PKG_VERSION")))
-    ));
-    t.push_str(&format!("git_commit = {}\n", toml_str(commit)));
-    t.push_str(&format!("command_line = {}\n", toml_str(&p.command_line)));
-    t.push_str("[settings]\n");
-    for (k, v) in &p.settings {
-        t.push_str(&format!("{} = {}\n", toml_str(k), toml_str(v)));
-    }
-    t.push_str("[resolved]\n");
-    for (k, v) in &p.resolved {
-        t.push_str(&format!("{} = {}\n", toml_str(k), toml_str(v)));
-    }
-    // The header of the table (none for a table without rows).
-    let header: Vec<String> = csv::Reader::from_path(path)
-        .ok()
-        .and_then(|mut r| r.headers().ok().cloned())
-        .map(|h| h.iter().map(str::to_owned).collect())
-        .unwrap_or_default();
-    t.push_str("[units]\n");
-    for col in &header {
-        let unit = overturn::output::column_unit(col).unwrap_or("unknown");
-        t.push_str(&format!("{} = {}\n", toml_str(col), toml_str(unit)));
-    }
-    for (file, name, hash) in &p.bodies {
-        t.push_str(&format!(
-            "[[body]]\nfile = {}\nname = {}\nfnv1a64 = \"{hash:016x}\"\n",
-            toml_str(file),
-            toml_str(name)
-        ));
-    }
-    let mut side = path.as_os_str().to_owned();
-    side.push(".provenance.toml");
-    overturn::output::write_atomic(Path::new(&side), t.as_bytes())?;
-    Ok(())
-}
-
-/// A table and its provenance sidecar.
-fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    write_csv_plain(path, rows)?;
-    write_sidecar(path, rows.len())
 }
 
 /// The samples file of a durable capture run, appended chunk by chunk.

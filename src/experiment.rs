@@ -864,3 +864,171 @@ pub fn dt_study_observed(
         converging("g3_at_t_end", pick(&|r| r.g3)),
     ])
 }
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::*;
+    use crate::output::units::*;
+
+    impl crate::output::Row for PredictSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("g_norm", ANGULAR_MOMENTUM),
+            ("horizon", SLOW_TIME),
+            ("l0", ANGLE),
+            ("L0", ANGULAR_MOMENTUM),
+            ("start_domain", LABEL),
+            ("i0", ANGULAR_MOMENTUM),
+            ("s0", ANGULAR_MOMENTUM),
+            ("tau_star", SLOW_TIME),
+            ("theta_star", THETA_RHO),
+            ("rho_star", THETA_RHO),
+            ("two_rho_over_theta", DIMENSIONLESS),
+            ("case", LABEL),
+            ("k", COUNT),
+            ("p_into_d2", PROBABILITY),
+            ("p_into_d3", PROBABILITY),
+        ];
+    }
+
+    impl crate::output::Row for ReducedSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("integrator", LABEL),
+            ("step_or_rtol", STEP_OR_TOLERANCE),
+            ("start_domain", LABEL),
+            ("i0", ANGULAR_MOMENTUM),
+            ("tau_star_predicted", SLOW_TIME),
+            ("tau_first_crossing", SLOW_TIME),
+            ("first_crossing_into", LABEL),
+            ("transitions", COUNT),
+            ("final_domain", LABEL),
+            ("tau_final", SLOW_TIME),
+            ("action_final", ANGULAR_MOMENTUM),
+            ("max_g_drift", RELATIVE),
+            ("steps", COUNT),
+            ("wall_seconds", WALL_CLOCK),
+        ];
+    }
+
+    impl crate::output::Row for OverturnSample {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("epsilon", DIMENSIONLESS),
+            ("index", COUNT),
+            ("l0", ANGLE),
+            ("L0", ANGULAR_MOMENTUM),
+            ("tau_star", SLOW_TIME),
+            ("tau_measured", SLOW_TIME),
+            ("into", LABEL),
+        ];
+    }
+
+    impl crate::output::Row for OverturnStats {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("epsilon", DIMENSIONLESS),
+            ("n", COUNT),
+            ("mean_offset", SLOW_TIME),
+            ("sd_offset", SLOW_TIME),
+            ("se_offset", SLOW_TIME),
+        ];
+    }
+
+    impl crate::output::Row for FullSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("dt", TIME),
+            ("substeps", COUNT),
+            ("t_end", TIME),
+            ("start_domain", LABEL),
+            ("tau_star_predicted", SLOW_TIME),
+            ("tau_first_crossing", SLOW_TIME),
+            ("first_crossing_into", LABEL),
+            ("transitions", COUNT),
+            ("final_domain", LABEL),
+            ("max_lw_drift", RELATIVE),
+            ("max_track_position", LENGTH),
+            ("max_track_spin", RELATIVE),
+            ("steps", COUNT),
+            ("wall_seconds", WALL_CLOCK),
+            ("rapier_seconds", WALL_CLOCK),
+        ];
+    }
+
+    impl crate::output::Row for CompareRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("t", TIME),
+            ("tau", SLOW_TIME),
+            ("full_g1", ANGULAR_MOMENTUM),
+            ("full_g2", ANGULAR_MOMENTUM),
+            ("full_g3", ANGULAR_MOMENTUM),
+            ("reduced_g1", ANGULAR_MOMENTUM),
+            ("reduced_g2", ANGULAR_MOMENTUM),
+            ("reduced_g3", ANGULAR_MOMENTUM),
+            ("diff", RELATIVE),
+            ("full_domain", LABEL),
+            ("reduced_domain", LABEL),
+            ("richardson_g1", ANGULAR_MOMENTUM),
+            ("richardson_g2", ANGULAR_MOMENTUM),
+            ("richardson_g3", ANGULAR_MOMENTUM),
+            ("richardson_diff", RELATIVE),
+        ];
+    }
+
+    impl crate::output::Row for CompareSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("dt", TIME),
+            ("t_end", TIME),
+            ("tau_star_predicted", SLOW_TIME),
+            ("full_tau_first_crossing", SLOW_TIME),
+            ("full_first_into", LABEL),
+            ("reduced_tau_first_crossing", SLOW_TIME),
+            ("reduced_first_into", LABEL),
+            ("full_final_domain", LABEL),
+            ("reduced_final_domain", LABEL),
+            ("max_diff_before_crossing", RELATIVE),
+            ("max_diff", RELATIVE),
+            ("full_max_lw_drift", RELATIVE),
+            ("richardson_max_diff_before_crossing", RELATIVE),
+            ("verdict", LABEL),
+        ];
+    }
+
+    impl crate::output::Row for DtStudyRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("quantity", LABEL),
+            ("dt", TIME),
+            ("t_end", TIME),
+            ("at_dt", OF_THE_QUANTITY),
+            ("at_dt_2", OF_THE_QUANTITY),
+            ("at_dt_4", OF_THE_QUANTITY),
+            ("observed_order", DIMENSIONLESS),
+            ("richardson", OF_THE_QUANTITY),
+        ];
+    }
+
+    impl crate::output::Row for crate::full::FullRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("t", TIME),
+            ("tau", SLOW_TIME),
+            ("g1", ANGULAR_MOMENTUM),
+            ("g2", ANGULAR_MOMENTUM),
+            ("g3", ANGULAR_MOMENTUM),
+            ("g_norm", ANGULAR_MOMENTUM),
+            ("e", ENERGY),
+            ("action", ANGULAR_MOMENTUM),
+            ("domain", LABEL),
+            ("lw1", ANGULAR_MOMENTUM),
+            ("lw2", ANGULAR_MOMENTUM),
+            ("lw3", ANGULAR_MOMENTUM),
+            ("lw_drift", RELATIVE),
+            ("kinetic", ENERGY),
+            ("track_position", LENGTH),
+            ("track_spin", RELATIVE),
+        ];
+    }
+}

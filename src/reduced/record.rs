@@ -239,3 +239,35 @@ impl Recorder {
         self.stop_at_first_crossing
     }
 }
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::*;
+    use crate::output::units::*;
+
+    impl crate::output::Row for TrajectoryRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("t", TIME),
+            ("tau", SLOW_TIME),
+            ("g1", ANGULAR_MOMENTUM),
+            ("g2", ANGULAR_MOMENTUM),
+            ("g3", ANGULAR_MOMENTUM),
+            ("g_norm", ANGULAR_MOMENTUM),
+            ("h0", ENERGY),
+            ("e", ENERGY),
+            ("action", ANGULAR_MOMENTUM),
+            ("domain", LABEL),
+            ("l", ANGLE),
+            ("L", ANGULAR_MOMENTUM),
+        ];
+    }
+
+    impl crate::output::Row for Transition {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("t", TIME),
+            ("tau", SLOW_TIME),
+            ("from", LABEL),
+            ("to", LABEL),
+        ];
+    }
+}

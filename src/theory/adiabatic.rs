@@ -353,3 +353,25 @@ fn bisect(
     }
     Ok(0.5 * (lo + hi))
 }
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::*;
+    use crate::output::units::*;
+
+    impl crate::output::Row for SlowRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("tau", SLOW_TIME),
+            ("a", MOMENT_OF_INERTIA),
+            ("b", MOMENT_OF_INERTIA),
+            ("c", MOMENT_OF_INERTIA),
+            ("s", ANGULAR_MOMENTUM),
+            ("s_tilde", ANGULAR_MOMENTUM),
+            ("theta", THETA_RHO),
+            ("rho", THETA_RHO),
+            ("f1", RATE),
+            ("f2", RATE),
+            ("f3", RATE),
+        ];
+    }
+}
