@@ -32,11 +32,11 @@ pub mod body;
 pub mod capture;
 pub mod error;
 pub mod experiment;
-pub mod figures;
 pub mod full;
 pub mod geometry;
 pub mod output;
 pub mod reduced;
+pub mod report;
 pub mod rng;
 pub mod theory;
 

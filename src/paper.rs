@@ -528,15 +528,13 @@ pub(crate) fn figures(
     rho_eps: &[String],
     quiet: bool,
 ) -> Result<()> {
-    use overturn::figures::{
-        render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, PortraitPanel,
-        Portraits, Sawtooth, Sphere,
+    use overturn::report::figures::{
+        render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, FigureError,
+        PortraitPanel, Portraits, Sawtooth, Sphere,
     };
     let dir = results.join("figures");
     let mut written = Vec::new();
-    let mut put = |stem: &str,
-                   f: &dyn Fn(&Path, &Path) -> Result<(), overturn::figures::FigureError>|
-     -> Result<()> {
+    let mut put = |stem: &str, f: &dyn Fn(&Path, &Path) -> Result<(), FigureError>| -> Result<()> {
         let (png, svg) = (
             dir.join(format!("{stem}.png")),
             dir.join(format!("{stem}.svg")),

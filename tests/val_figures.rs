@@ -3,12 +3,12 @@
 
 use nalgebra::Vector3;
 use overturn::experiment::initial_g;
-use overturn::figures::{
+use overturn::geometry::MassModel;
+use overturn::reduced::{run, Integrator, Liouville, Run, RunOptions};
+use overturn::report::figures::{
     pixels, render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, Figure,
     PortraitPanel, Portraits, Sawtooth, Sphere,
 };
-use overturn::geometry::MassModel;
-use overturn::reduced::{run, Integrator, Liouville, Run, RunOptions};
 use overturn::theory::portrait::Deprit;
 use std::path::Path;
 

@@ -1,0 +1,194 @@
+//! Figures rendered headless to PNG and SVG with plotters and a bundled font (DejaVu Sans from
+//! the `dejavu` crate, Bitstream Vera licence): no system fonts are read.
+//!
+//! Each figure is a plain struct of data implementing [`Figure`]; [`render`] writes it as PNG and
+//! SVG, [`pixels`] draws it into memory for checks. The data come from the tables the commands
+//! write (see `overturn paper`), so every figure can be redrawn from `results/`.
+//!
+//! - [`Portraits`]: the Euler–Poinsot phase portrait on the Deprit cylinder at several τ, with a
+//!   trajectory across its crossing;
+//! - [`Sphere`]: the trajectory of G on the angular-momentum sphere with the separatrices;
+//! - [`ActionFigure`]: the action against τ with τ* marked;
+//! - [`Sawtooth`]: P₁,₂ against 2ρ*/Θ* with Monte Carlo points and intervals;
+//! - [`CompareFigure`]: rapier against the reduced model;
+//! - [`DriftFigure`]: conservation and convergence against the rapier step.
+//!
+//! One file per figure; this module holds what they share: [`Figure`], [`render`], [`pixels`],
+//! the font, the legend and its keys, and the colours.
+
+mod action;
+mod compare;
+mod drift;
+mod portrait;
+mod sawtooth;
+mod sphere;
+
+pub use action::ActionFigure;
+pub use compare::CompareFigure;
+pub use drift::DriftFigure;
+pub use portrait::{DepritPoint, PortraitPanel, Portraits};
+pub use sawtooth::{CapturePoint, Sawtooth};
+pub use sphere::{separatrix_circle, view_basis, Sphere};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Failures of rendering.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    /// The plotting backend failed (a file that cannot be written, a bad size).
+    #[error("{path}: cannot render the figure: {message}")]
+    Render {
+        /// The output file.
+        path: String,
+        /// The backend's message.
+        message: String,
+    },
+}
+
+/// Registers the bundled font once, under the family the default labels use.
+fn font() -> Result<(), FigureError> {
+    static DONE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    DONE.get_or_init(|| {
+        plotters::style::register_font(
+            "sans-serif",
+            plotters::style::FontStyle::Normal,
+            dejavu::sans::regular(),
+        )
+        .map_err(|_| "the bundled font is not a valid font".to_owned())
+    })
+    .clone()
+    .map_err(|message| FigureError::Render {
+        path: "(font)".to_owned(),
+        message,
+    })
+}
+
+/// What drawing returns: the backend's errors, boxed.
+pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
+
+/// A figure: its size in pixels and how to draw it on any plotters backend.
+pub trait Figure {
+    /// Width and height in pixels (the SVG's user units).
+    fn size(&self) -> (u32, u32);
+    /// Draws the whole figure on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Renders `fig` to `png` and `svg`.
+pub fn render<F: Figure>(fig: &F, png: &Path, svg: &Path) -> Result<(), FigureError> {
+    font()?;
+    let err = |path: &Path| {
+        let path = path.display().to_string();
+        move |e: Box<dyn std::error::Error>| FigureError::Render {
+            path: path.clone(),
+            message: e.to_string(),
+        }
+    };
+    for p in [png, svg] {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| FigureError::Render {
+                path: dir.display().to_string(),
+                message: e.to_string(),
+            })?;
+        }
+    }
+    let size = fig.size();
+    {
+        let root = BitMapBackend::new(png, size).into_drawing_area();
+        fig.draw(&root)
+            .and_then(|()| root.present().map_err(Into::into))
+            .map_err(err(png))?;
+    }
+    {
+        let root = SVGBackend::new(svg, size).into_drawing_area();
+        fig.draw(&root)
+            .and_then(|()| root.present().map_err(Into::into))
+            .map_err(err(svg))?;
+    }
+    Ok(())
+}
+
+/// The same figure as RGB pixels (3 bytes each, row by row), for checks.
+pub fn pixels<F: Figure>(fig: &F) -> Result<Vec<u8>, FigureError> {
+    font()?;
+    let size = fig.size();
+    let mut buf = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        fig.draw(&root)
+            .and_then(|()| root.present().map_err(Into::into))
+            .map_err(|e| FigureError::Render {
+                path: "(buffer)".to_owned(),
+                message: e.to_string(),
+            })?;
+    }
+    Ok(buf)
+}
+
+/// Colours of series that are not before/after the crossing (ε values, dt and Richardson).
+const SERIES: [RGBColor; 2] = [RGBColor(148, 103, 189), RGBColor(44, 160, 44)];
+
+/// The legend of a chart, in a framed box at `pos` with labels of `size` px.
+fn legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    pos: SeriesLabelPosition,
+    size: u32,
+) -> DrawResult
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(pos)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", size))
+        .draw()?;
+    Ok(())
+}
+
+/// A legend key: a short line in `style`.
+fn key<S: Into<ShapeStyle>>(style: S) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    let style: ShapeStyle = style.into();
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
+}
+
+/// Keeps the points whose coordinates are finite (a NaN would be drawn at the edge).
+fn finite_points(pts: impl IntoIterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    pts.into_iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect()
+}
+
+/// Before the crossing (blue) and after it (orange), as everywhere in these figures.
+const BEFORE: RGBColor = RGBColor(31, 119, 180);
+const AFTER: RGBColor = RGBColor(230, 110, 0);
+const GREY: RGBColor = RGBColor(150, 150, 150);
+/// The three components G1, G2, G3.
+const COMPONENT: [RGBColor; 3] = [
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+];
+
+/// (min, max) of finite values; (0, 1) if there are none.
+fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else if lo.is_finite() {
+        (lo - 0.5, lo + 0.5)
+    } else {
+        (0.0, 1.0)
+    }
+}
