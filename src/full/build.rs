@@ -1,0 +1,498 @@
+//! Building the rapier world of a body: the model's state, its start (the base turning with
+//! the body's angular momentum, every part on its path), the bodies and the joints.
+
+use super::convert::{mass_props, to_rapier_matrix, to_rapier_vector};
+use super::{FullError, FullOptions, Gyro, Joints};
+use crate::body::{Body, Kind, PathSpec, PointMass, Profile, Rotor};
+use crate::error::GeometryError;
+use crate::geometry::{base_mass, path_state, rotor_inertia, Frame, MultibodyGeometry, PointState};
+use nalgebra::{Matrix3, Vector3};
+use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::prelude::*;
+
+/// How a point mass is held: a prismatic joint (line path) or a generic joint with its
+/// rotations locked (3-D path).
+pub(super) enum PointJoint {
+    Line,
+    Curve,
+}
+
+/// A part's joint: an impulse joint, or a link of the multibody (its id and the index of its
+/// first coordinate in the generalized vector).
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Link {
+    Impulse(ImpulseJointHandle),
+    Multibody { id: usize, dof: usize },
+}
+
+/// A point mass: its rapier body, its joint and the path it follows in base axes.
+pub(super) struct PointPart {
+    pub(super) body: RigidBodyHandle,
+    pub(super) joint: Link,
+    pub(super) kind: PointJoint,
+    pub(super) path: PathSpec,
+}
+
+/// A rotor: its rapier body, its joint, its axis in base axes and its spin angle φ(τ).
+pub(super) struct RotorPart {
+    pub(super) body: RigidBodyHandle,
+    pub(super) joint: Link,
+    pub(super) axis: Vector3<f64>,
+    pub(super) spin: Profile,
+    /// max |ε φ′| over [0, K] (1 if the rotor never spins): the scale of its tracking error.
+    pub(super) rate_scale: f64,
+}
+
+/// The rapier world of one body.
+pub struct FullModel {
+    pub(super) geometry: MultibodyGeometry,
+    pub(super) eps: f64,
+    pub(super) opts: FullOptions,
+    pub(super) pipeline: PhysicsPipeline,
+    pub(super) params: IntegrationParameters,
+    pub(super) islands: IslandManager,
+    pub(super) broad_phase: DefaultBroadPhase,
+    pub(super) narrow_phase: NarrowPhase,
+    pub(super) bodies: RigidBodySet,
+    pub(super) colliders: ColliderSet,
+    pub(super) impulse_joints: ImpulseJointSet,
+    pub(super) multibody_joints: MultibodyJointSet,
+    pub(super) soft_bodies: SoftBodySet,
+    pub(super) ccd: CCDSolver,
+    pub(super) base: RigidBodyHandle,
+    /// A handle of the multibody (the variants with multibody joints).
+    pub(super) multibody: Option<MultibodyJointHandle>,
+    pub(super) points: Vec<PointPart>,
+    pub(super) rotors: Vec<RotorPart>,
+    pub(super) t: f64,
+    /// The fastest rotation time C/|G| at τ = 0.
+    pub(super) rotation_time: f64,
+    /// Wall time spent inside rapier's `PhysicsPipeline::step`, seconds.
+    pub(super) rapier_seconds: f64,
+}
+
+/// The state at t = 0 in world axes. World = principal frame at t = 0 and the system centre of
+/// mass at the origin at rest: the base turns at ω = I⁻¹(G − εh) and every point moves with the
+/// base's velocity field plus its prescribed relative velocity.
+struct Start {
+    /// Base attitude Q = Rᵀ (base → world).
+    q: Matrix3<f64>,
+    /// Q as rapier's rotation.
+    rot: Rotation,
+    /// Position of the base's origin.
+    x_base: Vector3<f64>,
+    /// Angular velocity of the base.
+    omega: Vector3<f64>,
+    /// Velocity of the base's origin.
+    v_origin: Vector3<f64>,
+}
+
+impl Start {
+    /// The start of a body whose principal frame at τ = 0 is `fr`, with G = `g0` in principal
+    /// axes, at ε.
+    fn new(fr: &Frame, g0: &Vector3<f64>, eps: f64) -> Result<Self, FullError> {
+        let q = fr.axes.transpose();
+        let rot = Rotation::from_mat3(&to_rapier_matrix(&q)).normalize();
+        let x_base = -(q * fr.com);
+        let g_base = fr.axes * g0;
+        let inv =
+            fr.inertia
+                .try_inverse()
+                .ok_or(FullError::Geometry(GeometryError::NotFinite {
+                    what: "inverse inertia".to_owned(),
+                    tau: 0.0,
+                }))?;
+        let omega = q * (inv * (g_base - fr.h * eps));
+        // Base-origin velocity with zero total momentum: v_o = ω × (x_o − c) − ε Q c'.
+        let v_origin = omega.cross(&x_base) - q * fr.d_com * eps;
+        Ok(Self {
+            q,
+            rot,
+            x_base,
+            omega,
+            v_origin,
+        })
+    }
+
+    /// The base's velocity field at the world point `x`.
+    fn velocity(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        self.v_origin + self.omega.cross(&(x - self.x_base))
+    }
+}
+
+/// rapier's settings for the options: zero gravity is the step's argument, every other silent
+/// default (damping, sleeping, fast-rotation cap) is set per body by [`free_body`].
+fn integration_parameters(opts: &FullOptions) -> IntegrationParameters {
+    IntegrationParameters {
+        dt: opts.dt,
+        num_solver_iterations: opts.substeps,
+        num_internal_stabilization_iterations: opts.stabilization,
+        ..IntegrationParameters::default()
+    }
+}
+
+/// A dynamic body with no collider, explicit mass properties and every silent default off.
+fn free_body(
+    mp: MassProperties,
+    pose: Pose,
+    linvel: Vector,
+    angvel: Vector,
+    rapier_gyro: bool,
+) -> RigidBody {
+    RigidBodyBuilder::dynamic()
+        .pose(pose)
+        .additional_mass_properties(mp)
+        .can_sleep(false)
+        .linear_damping(0.0)
+        .angular_damping(0.0)
+        .gyroscopic_forces_enabled(rapier_gyro)
+        .allow_fast_rotation(true)
+        .linvel(linvel)
+        .angvel(angvel)
+        .build()
+}
+
+/// The rapier sets being filled: bodies, (empty) colliders and both kinds of joints, with the
+/// multibody once a part has joined it.
+#[derive(Default)]
+struct World {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    multibody: Option<MultibodyJointHandle>,
+}
+
+impl World {
+    /// Inserts `rb` with its mass properties folded in at once (rapier would otherwise do it at
+    /// the first step, after the multibody has been set up).
+    fn insert(&mut self, rb: RigidBody) -> RigidBodyHandle {
+        let h = self.bodies.insert(rb);
+        self.bodies[h].recompute_mass_properties_from_colliders(&self.colliders);
+        h
+    }
+
+    /// Joins the part `h` (named `name`) to the base with `joint` as `joints` asks, keeping a
+    /// handle of the multibody.
+    fn attach(
+        &mut self,
+        joints: Joints,
+        base: RigidBodyHandle,
+        h: RigidBodyHandle,
+        joint: GenericJoint,
+        name: &str,
+    ) -> Result<Link, FullError> {
+        let refused = || FullError::MultibodyRefused(name.to_owned());
+        let mh = match joints {
+            Joints::Impulse => {
+                return Ok(Link::Impulse(
+                    self.impulse_joints.insert(base, h, joint, true),
+                ))
+            }
+            Joints::MultibodyMotor => self.multibody_joints.insert(base, h, joint, true),
+            Joints::MultibodyKinematic => {
+                self.multibody_joints.insert_kinematic(base, h, joint, true)
+            }
+        }
+        .ok_or_else(refused)?;
+        let (mb, id) = self.multibody_joints.get(mh).ok_or_else(refused)?;
+        let dof = mb.link(id).ok_or_else(refused)?.assembly_id();
+        self.multibody = Some(mh);
+        Ok(Link::Multibody { id, dof })
+    }
+
+    /// Adds the point mass `p` on its path at τ = 0, joined to `base`.
+    fn add_point(
+        &mut self,
+        p: &PointMass,
+        base: RigidBodyHandle,
+        start: &Start,
+        eps: f64,
+        opts: &FullOptions,
+    ) -> Result<PointPart, FullError> {
+        let st = path_state(&p.path, 0.0);
+        let x = start.x_base + start.q * st.r;
+        let v = start.velocity(&x) + start.q * st.dr * eps;
+        let ball = 0.4 * p.mass * p.radius * p.radius;
+        let h = self.insert(free_body(
+            MassProperties::new(Vector::ZERO, p.mass, Vector::splat(ball)),
+            Pose::from_parts(to_rapier_vector(&x), start.rot),
+            to_rapier_vector(&v),
+            to_rapier_vector(&start.omega),
+            opts.gyro == Gyro::Rapier,
+        ));
+        let (joint, kind) = point_joint(&p.path, &st, eps, opts);
+        let name = p.name.clone().unwrap_or_else(|| "point_mass".to_owned());
+        let jh = self.attach(opts.joints, base, h, joint, &name)?;
+        Ok(PointPart {
+            body: h,
+            joint: jh,
+            kind,
+            path: p.path.clone(),
+        })
+    }
+
+    /// Adds the rotor `r` at its spin rate at τ = 0, joined to `base`; `horizon` is K.
+    fn add_rotor(
+        &mut self,
+        r: &Rotor,
+        base: RigidBodyHandle,
+        start: &Start,
+        eps: f64,
+        opts: &FullOptions,
+        horizon: f64,
+    ) -> Result<RotorPart, FullError> {
+        let axis = crate::body::unit_vector(&r.axis).unwrap_or_else(Vector3::y);
+        let (ja, jt) = rotor_inertia(r.mass, r.radius, r.inner_radius, r.half_length);
+        // Local frame of the rotor body = base frame: inertia axisymmetric about `axis`.
+        let inertia = Matrix3::identity() * jt + axis * axis.transpose() * (ja - jt);
+        let pos = Vector3::from(r.position);
+        let x = start.x_base + start.q * pos;
+        let rate = r.spin.sample(0.0).d1 * eps;
+        let h = self.insert(free_body(
+            mass_props(&Vector3::zeros(), r.mass, &inertia),
+            Pose::from_parts(to_rapier_vector(&x), start.rot),
+            to_rapier_vector(&start.velocity(&x)),
+            to_rapier_vector(&(start.omega + start.q * axis * rate)),
+            opts.gyro == Gyro::Rapier,
+        ));
+        let mut j: GenericJoint = RevoluteJointBuilder::new(to_rapier_vector(&axis))
+            .local_anchor1(to_rapier_vector(&pos))
+            .local_anchor2(Vector::ZERO)
+            .contacts_enabled(false)
+            .build()
+            .into();
+        if opts.joints != Joints::MultibodyKinematic {
+            j.set_motor_velocity(JointAxis::AngX, rate, opts.rotor_gain);
+        }
+        let name = r.name.clone().unwrap_or_else(|| "rotor".to_owned());
+        let jh = self.attach(opts.joints, base, h, j, &name)?;
+        let rate_scale = (0..=256)
+            .map(|i| (r.spin.sample(horizon * i as f64 / 256.0).d1 * eps).abs())
+            .fold(0.0, f64::max);
+        Ok(RotorPart {
+            body: h,
+            joint: jh,
+            axis,
+            spin: r.spin.clone(),
+            rate_scale: if rate_scale > 0.0 { rate_scale } else { 1.0 },
+        })
+    }
+}
+
+/// The joint of a point mass on `path` (`st` its state at τ = 0), with its motors (unless the
+/// links are kinematic) on the path's position and rate at τ = 0.
+fn point_joint(
+    path: &PathSpec,
+    st: &PointState,
+    eps: f64,
+    opts: &FullOptions,
+) -> (GenericJoint, PointJoint) {
+    let motors = opts.joints != Joints::MultibodyKinematic;
+    match path {
+        PathSpec::Line {
+            offset,
+            direction,
+            s,
+        } => {
+            let axis = crate::body::unit_vector(direction).unwrap_or_else(Vector3::x);
+            let s0 = s.sample(0.0);
+            let mut j: GenericJoint = PrismaticJointBuilder::new(to_rapier_vector(&axis))
+                .local_anchor1(to_rapier_vector(&Vector3::from(*offset)))
+                .local_anchor2(Vector::ZERO)
+                .contacts_enabled(false)
+                .build()
+                .into();
+            if motors {
+                j.set_motor(
+                    JointAxis::LinX,
+                    s0.value,
+                    s0.d1 * eps,
+                    opts.motor_stiffness,
+                    opts.motor_damping,
+                );
+            }
+            (j, PointJoint::Line)
+        }
+        PathSpec::Curve { .. } => {
+            let mut j = GenericJointBuilder::new(JointAxesMask::ANG_AXES)
+                .contacts_enabled(false)
+                .build();
+            for (axis, k) in [
+                (JointAxis::LinX, 0),
+                (JointAxis::LinY, 1),
+                (JointAxis::LinZ, 2),
+            ] {
+                if motors {
+                    j.set_motor(
+                        axis,
+                        st.r[k],
+                        st.dr[k] * eps,
+                        opts.motor_stiffness,
+                        opts.motor_damping,
+                    );
+                }
+            }
+            (j, PointJoint::Curve)
+        }
+    }
+}
+
+impl FullModel {
+    /// Builds the rapier model of `body` at ε, starting from `g0` (principal axes at τ = 0).
+    pub fn new(
+        body: &Body,
+        eps: f64,
+        g0: &Vector3<f64>,
+        opts: FullOptions,
+    ) -> Result<Self, FullError> {
+        if body.kind == Kind::Abstract {
+            return Err(FullError::AbstractBody);
+        }
+        // The options' own errors are reported before the geometry's, the limit on dt (which
+        // needs the geometry) after them.
+        let geometry = MultibodyGeometry::new(body).and_then(|g| Ok((g.sample(0.0)?, g)));
+        let rotation = geometry
+            .as_ref()
+            .ok()
+            .map(|(s0, _)| (s0.moments.c, g0.norm()));
+        opts.validate(eps, rotation)?;
+        let (s0, geometry) = geometry?;
+        let fr = s0.frame.ok_or(FullError::AbstractBody)?;
+        let start = Start::new(&fr, g0, eps)?;
+        let params = integration_parameters(&opts);
+        let mut world = World::default();
+        let bm = base_mass(&body.spec).ok_or(FullError::AbstractBody)?;
+        let base_com_world = start.x_base + start.q * bm.center;
+        let base_velocity = start.velocity(&base_com_world);
+        let base = world.insert(free_body(
+            mass_props(&bm.center, bm.mass, &bm.inertia),
+            Pose::from_parts(to_rapier_vector(&start.x_base), start.rot),
+            to_rapier_vector(&base_velocity),
+            to_rapier_vector(&start.omega),
+            opts.gyro == Gyro::Rapier,
+        ));
+        let mut points = Vec::new();
+        for p in &body.spec.point_mass {
+            points.push(world.add_point(p, base, &start, eps, &opts)?);
+        }
+        let mut rotors = Vec::new();
+        let horizon = body.spec.experiment.horizon;
+        for r in &body.spec.rotor {
+            rotors.push(world.add_rotor(r, base, &start, eps, &opts, horizon)?);
+        }
+        let mut model = Self {
+            geometry,
+            eps,
+            opts,
+            pipeline: PhysicsPipeline::new(),
+            params,
+            islands: IslandManager::new(),
+            broad_phase: DefaultBroadPhase::default(),
+            narrow_phase: NarrowPhase::new(),
+            bodies: world.bodies,
+            colliders: world.colliders,
+            impulse_joints: world.impulse_joints,
+            multibody_joints: world.multibody_joints,
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+            base,
+            multibody: world.multibody,
+            points,
+            rotors,
+            t: 0.0,
+            rotation_time: s0.moments.c / g0.norm(),
+            rapier_seconds: 0.0,
+        };
+        if model.multibody.is_some() {
+            model.setup_multibody(&start.omega, &base_velocity, eps)?;
+        }
+        Ok(model)
+    }
+
+    /// Puts the multibody's coordinates and velocities on the initial state: link coordinates
+    /// from the paths at τ = 0, the base moving with (v_base at its centre of mass, ω), the links'
+    /// rates prescribed; every damping zeroed (rapier puts 0.1 on every free coordinate).
+    fn setup_multibody(
+        &mut self,
+        omega: &Vector3<f64>,
+        v_base: &Vector3<f64>,
+        eps: f64,
+    ) -> Result<(), FullError> {
+        let mut disp = Vec::new();
+        let rates = self.prescribed_rates(0.5 * self.opts.dt);
+        let coords: Vec<(Link, Vec<f64>)> = self
+            .points
+            .iter()
+            .map(|p| {
+                let c = match (&p.kind, &p.path) {
+                    (PointJoint::Line, PathSpec::Line { s, .. }) => vec![s.value(0.0)],
+                    _ => {
+                        let r = path_state(&p.path, 0.0).r;
+                        vec![r.x, r.y, r.z]
+                    }
+                };
+                (p.joint, c)
+            })
+            .collect();
+        let rates0: Vec<(Link, Vec<f64>)> = rates
+            .iter()
+            .enumerate()
+            .map(|(i, (link, r))| {
+                // Rates at τ = 0 exactly for the initial state.
+                let r0 = if i < self.points.len() {
+                    match (&self.points[i].kind, &self.points[i].path) {
+                        (PointJoint::Line, PathSpec::Line { s, .. }) => {
+                            vec![s.sample(0.0).d1 * eps]
+                        }
+                        (_, path) => {
+                            let d = path_state(path, 0.0).dr * eps;
+                            vec![d.x, d.y, d.z]
+                        }
+                    }
+                } else {
+                    vec![self.rotors[i - self.points.len()].spin.sample(0.0).d1 * eps]
+                };
+                debug_assert_eq!(r0.len(), r.len());
+                (*link, r0)
+            })
+            .collect();
+        {
+            let bodies = &mut self.bodies;
+            let mh = self
+                .multibody
+                .ok_or(FullError::Incompatible("the model has no multibody"))?;
+            let (mb, _) = self
+                .multibody_joints
+                .get_mut(mh)
+                .ok_or(FullError::Incompatible("the multibody is gone"))?;
+            mb.damping_mut().fill(0.0);
+            disp.resize(mb.ndofs(), 0.0);
+            for (link, c) in &coords {
+                if let Link::Multibody { dof, .. } = link {
+                    for (k, x) in c.iter().enumerate() {
+                        disp[dof + k] = *x;
+                    }
+                }
+            }
+            mb.apply_displacements(&disp);
+            mb.forward_kinematics(bodies, true);
+            mb.update_rigid_bodies(bodies, true);
+            let mut v = mb.generalized_velocity_mut();
+            v.fill(0.0);
+            for (link, r) in &rates0 {
+                if let Link::Multibody { dof, .. } = link {
+                    for (k, x) in r.iter().enumerate() {
+                        v[dof + k] = *x;
+                    }
+                }
+            }
+        }
+        // The root's velocity: the base's, with the links' rates already in place.
+        let (dv, dw) = {
+            let vel = self.velocities();
+            (v_base - vel[0].1, omega - vel[0].2)
+        };
+        self.add_root_twist(&dv, &dw)
+    }
+}

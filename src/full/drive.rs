@@ -1,0 +1,165 @@
+//! Driving the joints: each step's motor targets or, with kinematic links, the prescribed link
+//! rates with their reaction on the root, and access to the multibody.
+
+use super::build::{Link, PointJoint};
+use super::convert::from_rapier_vector;
+use super::observe::Sums;
+use super::{FullError, FullModel, Joints};
+use crate::body::PathSpec;
+use crate::geometry::path_state;
+use nalgebra::Vector3;
+use rapier3d_f64::prelude::*;
+
+impl FullModel {
+    /// The joint data of a part, for setting its motor.
+    fn joint_data(&mut self, link: Link) -> Option<&mut GenericJoint> {
+        match link {
+            Link::Impulse(h) => self.impulse_joints.get_mut(h, false).map(|j| &mut j.data),
+            Link::Multibody { id, .. } => {
+                let (mb, _) = self.multibody_joints.get_mut(self.multibody?)?;
+                mb.link_mut(id).map(|l| &mut l.joint.data)
+            }
+        }
+    }
+
+    /// The prescribed rates of every part's coordinates over the step ending at t1 (at its
+    /// midpoint): (first coordinate index, rates).
+    pub(super) fn prescribed_rates(&self, t1: f64) -> Vec<(Link, Vec<f64>)> {
+        let eps = self.eps;
+        let tau_mid = eps * (t1 - 0.5 * self.opts.dt);
+        let mut out = Vec::with_capacity(self.points.len() + self.rotors.len());
+        for p in &self.points {
+            let rates = match (&p.kind, &p.path) {
+                (PointJoint::Line, PathSpec::Line { s, .. }) => vec![s.sample(tau_mid).d1 * eps],
+                _ => {
+                    let d = path_state(&p.path, tau_mid).dr * eps;
+                    vec![d.x, d.y, d.z]
+                }
+            };
+            out.push((p.joint, rates));
+        }
+        for r in &self.rotors {
+            out.push((r.joint, vec![r.spin.sample(tau_mid).d1 * eps]));
+        }
+        out
+    }
+
+    /// Sets every motor's target for the step ending at t1 (or, with kinematic links, their
+    /// rates, with the reaction on the root).
+    pub(super) fn drive(&mut self, t1: f64) -> Result<(), FullError> {
+        if self.opts.joints == Joints::MultibodyKinematic {
+            return self.drive_kinematic(t1);
+        }
+        let (eps, dt) = (self.eps, self.opts.dt);
+        let tau1 = eps * t1;
+        let tau_mid = eps * (t1 - 0.5 * dt);
+        let (k, c) = (self.opts.motor_stiffness, self.opts.motor_damping);
+        for i in 0..self.points.len() {
+            let (link, end, mid, line) = {
+                let p = &self.points[i];
+                match (&p.kind, &p.path) {
+                    (PointJoint::Line, PathSpec::Line { s, .. }) => (
+                        p.joint,
+                        Vector3::new(s.value(tau1), 0.0, 0.0),
+                        Vector3::new(s.sample(tau_mid).d1 * eps, 0.0, 0.0),
+                        true,
+                    ),
+                    _ => (
+                        p.joint,
+                        path_state(&p.path, tau1).r,
+                        path_state(&p.path, tau_mid).dr * eps,
+                        false,
+                    ),
+                }
+            };
+            let Some(j) = self.joint_data(link) else {
+                continue;
+            };
+            if line {
+                j.set_motor(JointAxis::LinX, end.x, mid.x, k, c);
+            } else {
+                for (a, axis) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ]
+                    .into_iter()
+                    .enumerate()
+                {
+                    j.set_motor(axis, end[a], mid[a], k, c);
+                }
+            }
+        }
+        let gain = self.opts.rotor_gain;
+        for i in 0..self.rotors.len() {
+            let (link, rate) = (
+                self.rotors[i].joint,
+                self.rotors[i].spin.sample(tau_mid).d1 * eps,
+            );
+            if let Some(j) = self.joint_data(link) {
+                j.set_motor_velocity(JointAxis::AngX, rate, gain);
+            }
+        }
+        Ok(())
+    }
+
+    /// Kinematic links: their rates set to the prescribed ones, and the change of the total
+    /// momentum and angular momentum this makes undone by a rigid change of the root's velocity
+    /// (rapier's kinematic links do not push back on the root).
+    fn drive_kinematic(&mut self, t1: f64) -> Result<(), FullError> {
+        let rates = self.prescribed_rates(t1);
+        let Sums { p: p0, l: l0, .. } = self.sums();
+        {
+            let mb = self.multibody_mut()?;
+            let mut v = mb.generalized_velocity_mut();
+            for (link, r) in &rates {
+                if let Link::Multibody { dof, .. } = link {
+                    for (k, x) in r.iter().enumerate() {
+                        v[dof + k] = *x;
+                    }
+                }
+            }
+        }
+        let Sums {
+            p: p1,
+            l: l1,
+            c,
+            m,
+            i_sys,
+            ..
+        } = self.sums();
+        let inv = i_sys
+            .try_inverse()
+            .ok_or(FullError::NotFinite { t: self.t })?;
+        let dw = -(inv * (l1 - l0));
+        let xb = from_rapier_vector(self.bodies[self.base].center_of_mass());
+        let dvb = -(p1 - p0) / m + dw.cross(&(xb - c));
+        self.add_root_twist(&dvb, &dw)
+    }
+
+    /// The multibody, mutably (an error if the model has none).
+    pub(super) fn multibody_mut(&mut self) -> Result<&mut Multibody, FullError> {
+        let mh = self
+            .multibody
+            .ok_or(FullError::Incompatible("the model has no multibody"))?;
+        self.multibody_joints
+            .get_mut(mh)
+            .map(|(mb, _)| mb)
+            .ok_or(FullError::Incompatible("the multibody is gone"))
+    }
+
+    /// Adds to the root's generalized velocity what changes the base's centre-of-mass velocity
+    /// by `dv` and its angular velocity by `dw` (world axes).
+    pub(super) fn add_root_twist(
+        &mut self,
+        dv: &Vector3<f64>,
+        dw: &Vector3<f64>,
+    ) -> Result<(), FullError> {
+        let t = self.t;
+        let mb = self.multibody_mut()?;
+        let a: nalgebra::Matrix6<f64> = mb.body_jacobian(0).fixed_view::<6, 6>(0, 0).into_owned();
+        let want = nalgebra::Vector6::new(dv.x, dv.y, dv.z, dw.x, dw.y, dw.z);
+        let dq = a.lu().solve(&want).ok_or(FullError::NotFinite { t })?;
+        let mut v = mb.generalized_velocity_mut();
+        for k in 0..6 {
+            v[k] += dq[k];
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,252 @@
+//! Observation of the rapier system: velocities, momentum, angular momentum and energy of all
+//! bodies, G in principal axes, the joints' tracking errors, and the rows and result of a run.
+
+use super::convert::{from_rapier_matrix, from_rapier_vector};
+use super::{FullError, FullModel};
+use crate::geometry::path_state;
+use crate::reduced::{Frozen, TrajectoryRow, Transition};
+use crate::theory::portrait::Domain;
+use nalgebra::{Matrix3, Vector3};
+use rapier3d_f64::math::Matrix;
+use rapier3d_f64::prelude::*;
+
+/// One observation of the rapier system.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FullRow {
+    /// Time.
+    pub t: f64,
+    /// Slow time.
+    pub tau: f64,
+    /// G in body principal axes.
+    pub g1: f64,
+    /// G2.
+    pub g2: f64,
+    /// G3.
+    pub g3: f64,
+    /// |G|.
+    pub g_norm: f64,
+    /// E = H0 − G²/2B with the geometry at τ.
+    pub e: f64,
+    /// Action of the current level.
+    pub action: f64,
+    /// Domain (1..=4, 0 on a separatrix).
+    pub domain: u8,
+    /// World angular momentum about the system centre of mass, x.
+    pub lw1: f64,
+    /// World y.
+    pub lw2: f64,
+    /// World z.
+    pub lw3: f64,
+    /// |L_world − L_world(0)|/|L_world(0)|.
+    pub lw_drift: f64,
+    /// Total kinetic energy.
+    pub kinetic: f64,
+    /// Largest tracking error of the point masses' positions (length units).
+    pub track_position: f64,
+    /// Largest error of the rotors' spin rates relative to their largest rate over [0, K].
+    pub track_spin: f64,
+}
+
+/// The result of a rapier run.
+#[derive(Debug, Clone)]
+pub struct FullRun {
+    /// Observations at the sample times.
+    pub rows: Vec<FullRow>,
+    /// Domain transitions of G in principal axes.
+    pub transitions: Vec<Transition>,
+    /// Start domain.
+    pub start: Domain,
+    /// Domain at the end.
+    pub end_domain: Domain,
+    /// max |L_world − L_world(0)|/|L_world(0)| over all steps.
+    pub max_lw_drift: f64,
+    /// max |ΔE|/E of the kinetic energy over all steps (it changes physically when parts move).
+    pub max_kinetic_drift: f64,
+    /// Largest position tracking error over all steps.
+    pub max_track_position: f64,
+    /// Largest relative spin-rate tracking error over all steps.
+    pub max_track_spin: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// The step actually used: t_end/steps (≤ the dt asked for, so that samples fall on steps).
+    pub dt_used: f64,
+    /// Wall time spent inside rapier's step, seconds.
+    pub rapier_seconds: f64,
+}
+
+/// Momentum, angular momentum and kinetic energy of all bodies, world axes.
+pub(super) struct Sums {
+    /// Linear momentum.
+    pub(super) p: Vector3<f64>,
+    /// Angular momentum about the system centre of mass.
+    pub(super) l: Vector3<f64>,
+    /// The system centre of mass.
+    pub(super) c: Vector3<f64>,
+    /// Total mass.
+    pub(super) m: f64,
+    /// Inertia tensor about the centre of mass.
+    pub(super) i_sys: Matrix3<f64>,
+    /// Kinetic energy.
+    pub(super) e: f64,
+}
+
+/// A body's inertia tensor about its centre of mass, world axes.
+fn world_inertia(rb: &RigidBody) -> Matrix3<f64> {
+    let mp = &rb.mass_properties().local_mprops;
+    let r = from_rapier_matrix(&Matrix::from_quat(
+        *rb.rotation() * mp.principal_inertia_local_frame,
+    ));
+    r * Matrix3::from_diagonal(&from_rapier_vector(mp.principal_inertia())) * r.transpose()
+}
+
+impl FullModel {
+    /// (handle, linear velocity of the centre of mass, angular velocity) of every body, base
+    /// first: rapier's for impulse joints, J·q̇ for multibody links (their rigid-body velocities
+    /// lag one step).
+    pub(super) fn velocities(&self) -> Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)> {
+        let handles = std::iter::once(self.base)
+            .chain(self.points.iter().map(|p| p.body))
+            .chain(self.rotors.iter().map(|r| r.body));
+        let mb = self
+            .multibody
+            .and_then(|mh| self.multibody_joints.get(mh))
+            .map(|(mb, _)| mb);
+        handles
+            .map(|h| {
+                if let (Some(mb), Some(link)) = (mb, self.multibody_joints.rigid_body_link(h)) {
+                    let v6 = mb.body_jacobian(link.id) * mb.generalized_velocity();
+                    (
+                        h,
+                        Vector3::new(v6[0], v6[1], v6[2]),
+                        Vector3::new(v6[3], v6[4], v6[5]),
+                    )
+                } else {
+                    let rb = &self.bodies[h];
+                    (
+                        h,
+                        from_rapier_vector(rb.linvel()),
+                        from_rapier_vector(rb.angvel()),
+                    )
+                }
+            })
+            .collect()
+    }
+
+    /// Totals of every body, world axes, about the system centre of mass.
+    pub(super) fn sums(&self) -> Sums {
+        let vel = self.velocities();
+        let mut m = 0.0;
+        let mut mc = Vector3::zeros();
+        for (h, ..) in &vel {
+            let rb = &self.bodies[*h];
+            m += rb.mass();
+            mc += from_rapier_vector(rb.center_of_mass()) * rb.mass();
+        }
+        let c = mc / m;
+        let mut t = Sums {
+            p: Vector3::zeros(),
+            l: Vector3::zeros(),
+            c,
+            m,
+            i_sys: Matrix3::zeros(),
+            e: 0.0,
+        };
+        for (h, v, w) in &vel {
+            let rb = &self.bodies[*h];
+            let iw = world_inertia(rb);
+            let x = from_rapier_vector(rb.center_of_mass()) - c;
+            t.p += v * rb.mass();
+            t.l += iw * w + x.cross(v) * rb.mass();
+            t.i_sys +=
+                iw + (Matrix3::identity() * x.norm_squared() - x * x.transpose()) * rb.mass();
+            t.e += 0.5 * rb.mass() * v.norm_squared() + 0.5 * w.dot(&(iw * w));
+        }
+        t
+    }
+
+    /// (L_world about the system COM, kinetic energy, base attitude).
+    pub(super) fn totals(&self) -> (Vector3<f64>, f64, Matrix3<f64>) {
+        let t = self.sums();
+        let qb = from_rapier_matrix(&Matrix::from_quat(*self.bodies[self.base].rotation()));
+        (t.l, t.e, qb)
+    }
+
+    /// Tracking errors now: (largest position error of the balls, largest relative spin-rate
+    /// error of the rotors).
+    pub(super) fn tracking(&self) -> (f64, f64) {
+        let base = &self.bodies[self.base];
+        let qb = from_rapier_matrix(&Matrix::from_quat(*base.rotation()));
+        let xb = from_rapier_vector(base.translation());
+        let tau = self.eps * self.t;
+        let pos = self
+            .points
+            .iter()
+            .map(|p| {
+                let x = from_rapier_vector(self.bodies[p.body].translation());
+                (qb.transpose() * (x - xb) - path_state(&p.path, tau).r).norm()
+            })
+            .fold(0.0, f64::max);
+        let vel = self.velocities();
+        let wb = vel[0].2;
+        let spin = self
+            .rotors
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let want = r.spin.sample(tau).d1 * self.eps;
+                let got = (vel[1 + self.points.len() + i].2 - wb).dot(&(qb * r.axis));
+                (got - want).abs() / r.rate_scale
+            })
+            .fold(0.0, f64::max);
+        (pos, spin)
+    }
+
+    /// G in principal axes at the current τ, from L_world and the base attitude.
+    pub(super) fn principal_g(
+        &self,
+        lw: &Vector3<f64>,
+        qb: &Matrix3<f64>,
+    ) -> Result<Vector3<f64>, FullError> {
+        let s = self.geometry.sample(self.eps * self.t)?;
+        let axes = s.frame.map_or_else(Matrix3::identity, |f| f.axes);
+        Ok((qb * axes).transpose() * lw)
+    }
+
+    /// The slow parameters at τ, as the reduced model's recorder wants them.
+    pub(super) fn frozen(&self, tau: f64) -> Result<Frozen, FullError> {
+        let s = self.geometry.sample(tau)?;
+        Ok(Frozen::new(s.moments, [s.f.x, s.f.y, s.f.z]))
+    }
+
+    /// The row of an observation now: L_world `lw` (`lw0` at t = 0), kinetic energy `e`, G in
+    /// principal axes `gp` and the slow parameters `fr` at the current τ.
+    pub(super) fn row(
+        &self,
+        lw: &Vector3<f64>,
+        lw0: &Vector3<f64>,
+        e: f64,
+        gp: &Vector3<f64>,
+        fr: &Frozen,
+    ) -> FullRow {
+        let tr = TrajectoryRow::new(self.t, self.eps * self.t, &[gp.x, gp.y, gp.z], fr);
+        let (tp, ts) = self.tracking();
+        FullRow {
+            t: tr.t,
+            tau: tr.tau,
+            g1: tr.g1,
+            g2: tr.g2,
+            g3: tr.g3,
+            g_norm: tr.g_norm,
+            e: tr.e,
+            action: tr.action,
+            domain: tr.domain,
+            lw1: lw.x,
+            lw2: lw.y,
+            lw3: lw.z,
+            lw_drift: (lw - lw0).norm() / lw0.norm(),
+            kinetic: e,
+            track_position: tp,
+            track_spin: ts,
+        }
+    }
+}

@@ -1,0 +1,346 @@
+//! The settings of the rapier model: [`FullOptions`], its joint and gyroscopic choices, their
+//! defaults and limits, and their checks ([`FullOptions::validate`] and the `with_*` setters).
+
+use super::FullError;
+
+/// Settings of the rapier model.
+///
+/// The fields are public (struct-literal syntax with `..FullOptions::default()` works); the
+/// `with_*` setters check each value as it is set, and [`FullModel::new`](super::FullModel::new)
+/// checks them all, with the body, through [`validate`](Self::validate).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FullOptions {
+    /// Time step.
+    pub dt: f64,
+    /// rapier substeps per step (`num_solver_iterations`).
+    pub substeps: usize,
+    /// Stiffness of the linear position motors (per unit mass: rapier's motors are
+    /// acceleration-based by default).
+    pub motor_stiffness: f64,
+    /// Damping of the linear position motors.
+    pub motor_damping: f64,
+    /// Gain of the rotors' velocity motors: at 1e3 the spin rate lagged its target by 1.1%
+    /// (rotor_case1), which made G differ from the reduced model by 3e-4 over 50 time units; 1e5
+    /// gave 1.1e-4 and 1e7 1.3e-6 of the rate.
+    pub rotor_gain: f64,
+    /// How the gyroscopic term is integrated.
+    pub gyro: Gyro,
+    /// How the parts are joined to the base.
+    pub joints: Joints,
+    /// rapier's unbiased joint passes after the position update
+    /// (`num_internal_stabilization_iterations`, rapier's default 1). 0 (default) keeps the
+    /// world angular momentum 5.5× better; 1 removes the position-correction velocity and
+    /// follows G 3.4× better (symmetric body, T = 200, dt = 2.5e-4: drift 9.3e-6 against
+    /// 5.1e-5, |ΔG| 2.0e-3 against 5.7e-4).
+    pub stabilization: usize,
+}
+
+/// The joints that impose the prescribed motions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+pub enum Joints {
+    /// Impulse joints (maximal coordinates: every part a free body held by velocity-level
+    /// constraints) with position motors on the slides and velocity motors on the rotors.
+    Impulse,
+    /// One multibody (reduced coordinates, the base its free root) whose links are driven by
+    /// rapier's joint motors.
+    MultibodyMotor,
+    /// One multibody whose link coordinates are kinematic: their rates are set to the
+    /// prescribed ones every step and, since rapier's kinematic links do not push back on the
+    /// root, the change of momentum and angular momentum this causes is returned to the root
+    /// by hand.
+    MultibodyKinematic,
+}
+
+/// Treatment of the gyroscopic term ω × Iω of every body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+pub enum Gyro {
+    /// rapier's own: an explicit Euler step of the body-frame L per substep, renormalised to |L|
+    /// (first order; the energy drifts towards the separatrix).
+    Rapier,
+    /// A symmetric splitting around each rapier step (rapier's gyroscopic forces off): the
+    /// rotation with constant ω and the joint impulses are rapier's step; half a step before
+    /// and after it, each body's body-frame L evolves by its own Euler equations
+    /// dL/dt = L × I⁻¹L with the attitude frozen (the two vector fields sum to the exact one),
+    /// integrated exactly (axisymmetric bodies) or by RK4. On a single rigid body it removes
+    /// rapier's gyroscopic error (9.7e-13 of |G| over T = 20 against 2.2e-5); with joints what
+    /// is left is the first-order error of rapier's joint step, 7.5× smaller than with
+    /// rapier's term at one substep (symmetric body, T = 200, dt = 2.5e-4: 2.0e-3 against
+    /// 1.5e-2). The default.
+    Strang,
+}
+
+/// Default time step, chosen from the measured table in the README (symmetric body, T = 200):
+/// with one substep and the split gyroscopic term, |ΔG| against the reduced model is 7.8e-3 at
+/// dt = 1e-3 and 2.0e-3 at 2.5e-4 (first order), the world drift 4.7e-8 per time unit, 24 s per
+/// 1000 time units; rapier's 16 substeps at 1e-3 cost as much for 1.1e-2.
+pub const DEFAULT_DT: f64 = 2.5e-4;
+
+/// Largest number of rapier stabilization passes accepted (2 measured no better than 1).
+pub const MAX_STABILIZATION: usize = 16;
+
+/// Largest number of rapier substeps per step accepted.
+pub const MAX_SUBSTEPS: usize = 1024;
+
+/// Largest time step accepted, in units of the fastest rotation time C/|G|.
+pub const MAX_DT_FRACTION: f64 = 0.05;
+/// Default substeps: one. rapier keeps each body's world inverse inertia and the joint
+/// geometry of the step's start through its substeps, so substeps do not reduce the step's
+/// first-order error in dt (measured: 1.4e-2 at 4 and 1.6e-2 at 16 substeps against 7.8e-3 at
+/// one, dt = 1e-3, split gyroscopic term); a finer dt does.
+pub const DEFAULT_SUBSTEPS: usize = 1;
+
+impl Default for FullOptions {
+    fn default() -> Self {
+        Self {
+            dt: DEFAULT_DT,
+            substeps: DEFAULT_SUBSTEPS,
+            motor_stiffness: 1e6,
+            motor_damping: 1e3,
+            rotor_gain: 1e6,
+            gyro: Gyro::Strang,
+            joints: Joints::Impulse,
+            stabilization: 0,
+        }
+    }
+}
+
+/// `value` (named `what`) must be finite and positive.
+fn positive(what: &'static str, value: f64) -> Result<(), FullError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(FullError::BadOption { what, value })
+    }
+}
+
+/// At least one substep and at most [`MAX_SUBSTEPS`].
+fn check_substeps(substeps: usize) -> Result<(), FullError> {
+    if substeps == 0 {
+        return Err(FullError::BadOption {
+            what: "substeps",
+            value: 0.0,
+        });
+    }
+    if substeps > MAX_SUBSTEPS {
+        return Err(FullError::OutOfRange {
+            what: "substeps",
+            value: substeps as f64,
+            max: MAX_SUBSTEPS as f64,
+        });
+    }
+    Ok(())
+}
+
+/// At most [`MAX_STABILIZATION`] stabilization passes.
+fn check_stabilization(stabilization: usize) -> Result<(), FullError> {
+    if stabilization > MAX_STABILIZATION {
+        return Err(FullError::OutOfRange {
+            what: "stabilization",
+            value: stabilization as f64,
+            max: MAX_STABILIZATION as f64,
+        });
+    }
+    Ok(())
+}
+
+/// Multibody joints integrate the gyroscopic terms themselves: only rapier's term goes with
+/// them.
+fn check_pair(joints: Joints, gyro: Gyro) -> Result<(), FullError> {
+    if joints != Joints::Impulse && gyro != Gyro::Rapier {
+        return Err(FullError::Incompatible(
+            "multibody joints integrate the gyroscopic terms themselves: use gyro = rapier with them",
+        ));
+    }
+    Ok(())
+}
+
+impl FullOptions {
+    /// Checks every option for a run at `eps`, in this order: dt, the motor gains and ε finite
+    /// and positive, the substeps in 1..=[`MAX_SUBSTEPS`], the stabilization passes at most
+    /// [`MAX_STABILIZATION`], the joints and the gyroscopic treatment compatible, and, when
+    /// `rotation` = (C, |G|) is given (the body's smallest principal moment at τ = 0 and its
+    /// angular momentum, C/|G| its fastest rotation time), dt at most
+    /// [`MAX_DT_FRACTION`]·C/|G|.
+    pub fn validate(&self, eps: f64, rotation: Option<(f64, f64)>) -> Result<(), FullError> {
+        for (what, value) in [
+            ("dt", self.dt),
+            ("motor_stiffness", self.motor_stiffness),
+            ("motor_damping", self.motor_damping),
+            ("rotor_gain", self.rotor_gain),
+            ("eps", eps),
+        ] {
+            positive(what, value)?;
+        }
+        check_substeps(self.substeps)?;
+        check_stabilization(self.stabilization)?;
+        check_pair(self.joints, self.gyro)?;
+        if let Some((c, g_norm)) = rotation {
+            let max_dt = MAX_DT_FRACTION * c / g_norm;
+            if self.dt > max_dt {
+                return Err(FullError::OutOfRange {
+                    what: "dt",
+                    value: self.dt,
+                    max: max_dt,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// With the time step `dt` (finite and positive; its limit, a fraction of the body's
+    /// fastest rotation time, is checked by [`validate`](Self::validate)).
+    pub fn with_dt(self, dt: f64) -> Result<Self, FullError> {
+        positive("dt", dt)?;
+        Ok(Self { dt, ..self })
+    }
+
+    /// With `substeps` rapier substeps per step (1..=[`MAX_SUBSTEPS`]).
+    pub fn with_substeps(self, substeps: usize) -> Result<Self, FullError> {
+        check_substeps(substeps)?;
+        Ok(Self { substeps, ..self })
+    }
+
+    /// With the gyroscopic treatment `gyro`, which must suit the joints already chosen
+    /// (multibody joints take [`Gyro::Rapier`] only: choose the gyroscopic treatment first).
+    pub fn with_gyro(self, gyro: Gyro) -> Result<Self, FullError> {
+        check_pair(self.joints, gyro)?;
+        Ok(Self { gyro, ..self })
+    }
+
+    /// With the joints `joints`, which must suit the gyroscopic treatment already chosen
+    /// (multibody joints take [`Gyro::Rapier`] only: set it with [`with_gyro`](Self::with_gyro)
+    /// first).
+    pub fn with_joints(self, joints: Joints) -> Result<Self, FullError> {
+        check_pair(joints, self.gyro)?;
+        Ok(Self { joints, ..self })
+    }
+
+    /// With the stiffness of the linear position motors (finite and positive).
+    pub fn with_motor_stiffness(self, motor_stiffness: f64) -> Result<Self, FullError> {
+        positive("motor_stiffness", motor_stiffness)?;
+        Ok(Self {
+            motor_stiffness,
+            ..self
+        })
+    }
+
+    /// With the damping of the linear position motors (finite and positive).
+    pub fn with_motor_damping(self, motor_damping: f64) -> Result<Self, FullError> {
+        positive("motor_damping", motor_damping)?;
+        Ok(Self {
+            motor_damping,
+            ..self
+        })
+    }
+
+    /// With the gain of the rotors' velocity motors (finite and positive).
+    pub fn with_rotor_gain(self, rotor_gain: f64) -> Result<Self, FullError> {
+        positive("rotor_gain", rotor_gain)?;
+        Ok(Self { rotor_gain, ..self })
+    }
+
+    /// With `stabilization` rapier stabilization passes (at most [`MAX_STABILIZATION`]).
+    pub fn with_stabilization(self, stabilization: usize) -> Result<Self, FullError> {
+        check_stabilization(stabilization)?;
+        Ok(Self {
+            stabilization,
+            ..self
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_validate_and_the_setters_keep_what_they_set() {
+        let d = FullOptions::default();
+        assert_eq!(d.validate(1e-3, Some((0.5, 1.0))), Ok(()));
+        let o = d
+            .with_dt(1e-3)
+            .and_then(|o| o.with_substeps(4))
+            .and_then(|o| o.with_gyro(Gyro::Rapier))
+            .and_then(|o| o.with_joints(Joints::MultibodyKinematic))
+            .and_then(|o| o.with_motor_stiffness(2e6))
+            .and_then(|o| o.with_motor_damping(2e3))
+            .and_then(|o| o.with_rotor_gain(3e6))
+            .and_then(|o| o.with_stabilization(1));
+        let want = FullOptions {
+            dt: 1e-3,
+            substeps: 4,
+            motor_stiffness: 2e6,
+            motor_damping: 2e3,
+            rotor_gain: 3e6,
+            gyro: Gyro::Rapier,
+            joints: Joints::MultibodyKinematic,
+            stabilization: 1,
+        };
+        assert_eq!(o, Ok(want));
+    }
+
+    #[test]
+    fn the_setters_refuse_what_validate_refuses() {
+        let d = FullOptions::default();
+        let bad = FullError::BadOption {
+            what: "dt",
+            value: -1.0,
+        };
+        assert_eq!(d.with_dt(-1.0), Err(bad.clone()));
+        assert_eq!(FullOptions { dt: -1.0, ..d }.validate(1e-3, None), Err(bad));
+        assert!(matches!(
+            d.with_motor_damping(f64::NAN),
+            Err(FullError::BadOption {
+                what: "motor_damping",
+                ..
+            })
+        ));
+        assert!(matches!(
+            d.with_substeps(0),
+            Err(FullError::BadOption {
+                what: "substeps",
+                ..
+            })
+        ));
+        let too_many = d.with_substeps(MAX_SUBSTEPS + 1).unwrap_err();
+        assert_eq!(
+            too_many.to_string(),
+            "substeps = 1.025e3 exceeds its limit 1.024e3"
+        );
+        assert!(d.with_stabilization(MAX_STABILIZATION + 1).is_err());
+        // Multibody joints need rapier's gyroscopic term, whichever is set first.
+        assert!(matches!(
+            d.with_joints(Joints::MultibodyMotor),
+            Err(FullError::Incompatible(_))
+        ));
+        let mb = FullOptions {
+            gyro: Gyro::Rapier,
+            joints: Joints::MultibodyMotor,
+            ..d
+        };
+        assert!(matches!(
+            mb.with_gyro(Gyro::Strang),
+            Err(FullError::Incompatible(_))
+        ));
+    }
+
+    #[test]
+    fn validate_checks_eps_and_the_step_against_the_rotation_time() {
+        let d = FullOptions::default();
+        assert!(matches!(
+            d.validate(0.0, None),
+            Err(FullError::BadOption { what: "eps", .. })
+        ));
+        // C/|G| = 1e-3: the largest step is 5e-5 < the default 2.5e-4.
+        assert_eq!(
+            d.validate(1e-3, Some((1e-3, 1.0))),
+            Err(FullError::OutOfRange {
+                what: "dt",
+                value: DEFAULT_DT,
+                max: MAX_DT_FRACTION * 1e-3 / 1.0,
+            })
+        );
+        // Without the body the limit is not checked.
+        assert_eq!(d.validate(1e-3, None), Ok(()));
+    }
+}
