@@ -54,19 +54,3 @@ impl Error {
         }
     }
 }
-
-impl FullError {
-    /// A stable identifier, e.g. `full.bad_option`, or the geometry's own kind.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            FullError::AbstractBody => "full.abstract_body",
-            FullError::Geometry(g) => g.kind(),
-            FullError::BadOption { .. } => "full.bad_option",
-            FullError::OutOfRange { .. } => "full.out_of_range",
-            FullError::Incompatible(_) => "full.incompatible",
-            FullError::MultibodyRefused(_) => "full.multibody_refused",
-            FullError::OnSeparatrix => "full.on_separatrix",
-            FullError::NotFinite { .. } => "full.not_finite",
-        }
-    }
-}

@@ -1010,25 +1010,4 @@ mod columns {
             ("richardson", OF_THE_QUANTITY),
         ];
     }
-
-    impl crate::output::Row for crate::full::FullRow {
-        const UNITS: &'static [(&'static str, &'static str)] = &[
-            ("t", TIME),
-            ("tau", SLOW_TIME),
-            ("g1", ANGULAR_MOMENTUM),
-            ("g2", ANGULAR_MOMENTUM),
-            ("g3", ANGULAR_MOMENTUM),
-            ("g_norm", ANGULAR_MOMENTUM),
-            ("e", ENERGY),
-            ("action", ANGULAR_MOMENTUM),
-            ("domain", LABEL),
-            ("lw1", ANGULAR_MOMENTUM),
-            ("lw2", ANGULAR_MOMENTUM),
-            ("lw3", ANGULAR_MOMENTUM),
-            ("lw_drift", RELATIVE),
-            ("kinetic", ENERGY),
-            ("track_position", LENGTH),
-            ("track_spin", RELATIVE),
-        ];
-    }
 }
