@@ -15,7 +15,7 @@ fn main() {
             &g0,
             &RunOptions {
                 t_end: 100.0,
-                samples: Some(7299),
+                rows: Some(7299),
                 stop_at_first_crossing: false,
                 integrator: Integrator::Dop853 { rtol, atol: rtol },
             },

@@ -16,7 +16,7 @@ fn main() {
             &g0,
             &RunOptions {
                 t_end: 1000.0,
-                samples: None,
+                rows: None,
                 stop_at_first_crossing: false,
                 integrator: Integrator::Dop853 { rtol, atol: rtol },
             },

@@ -4,21 +4,20 @@
 //! (DOP853, fixed-step splitting) for comparison. The Python baselines are run by
 //! `benches/baselines/run.sh`, which prints the ratios against the figures printed here.
 
-use overturn::batch::{integrate, BATCH};
 use overturn::body::load;
-use overturn::capture::{ensemble, Engine, EnsembleOptions};
-use overturn::experiment::initial_g;
+use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
 use overturn::geometry::MassModel;
+use overturn::reduced::batch::{integrate, BATCH};
 use overturn::reduced::{default_fixed_dt, run, Integrator, Liouville, RunOptions};
 use std::path::Path;
 use std::time::Instant;
 
 fn starts(n: usize, body: &overturn::body::Body) -> Vec<[f64; 3]> {
-    let g_m = initial_g(body);
+    let g_m = body.initial_g();
     let m = overturn::rigid::Deprit::from_components(&g_m);
     (0..n as u64)
         .map(|i| {
-            let (l, big_l) = overturn::rng::in_disc(1, i, m.l, m.big_l, 0.05);
+            let (l, big_l) = overturn::ensemble::starts::in_disc(1, i, m.l, m.big_l, 0.05);
             let g = overturn::rigid::Deprit { l, big_l }.to_components(1.0);
             [g.x, g.y, g.z]
         })
@@ -63,8 +62,8 @@ fn main() {
     );
     // Accuracy: final G against DOP853 at rtol 1e-12, 4 trajectories, at dt and coarser.
     for k in [1.0, 2.0, 3.0] {
-        let finals =
-            overturn::batch::integrate_states(&lv, &g0[..4], t_end, k * dt).expect("states");
+        let finals = overturn::reduced::batch::integrate_states(&lv, &g0[..4], t_end, k * dt)
+            .expect("states");
         let err = g0[..4]
             .iter()
             .zip(&finals)
@@ -74,7 +73,7 @@ fn main() {
                     &nalgebra::Vector3::from(*g),
                     &RunOptions {
                         t_end,
-                        samples: Some(1),
+                        rows: Some(1),
                         stop_at_first_crossing: false,
                         integrator: Integrator::Dop853 {
                             rtol: 1e-12,
@@ -94,18 +93,20 @@ fn main() {
     for (label, batch_dt) in [("dt", None), ("dt/2", Some(0.5 * dt))] {
         let opts = EnsembleOptions {
             samples: 10_000,
-            seed: 1,
-            delta: overturn::capture::DEFAULT_DELTA,
             engine: Engine::Batch,
-            reduced: Integrator::Dop853 {
-                rtol: 1e-12,
-                atol: 1e-12,
-            },
-            full: overturn::full::FullOptions::default(),
             batch_dt,
+            ..EnsembleOptions::default()
         };
         let clock = Instant::now();
-        let (_, s) = ensemble(&body, eps, 1.0, &opts, &|_| {}).expect("ensemble");
+        let (_, s) = ensemble(
+            &body,
+            &EnsembleOptions {
+                eps: Some(eps),
+                ..opts
+            },
+            &|_| {},
+        )
+        .expect("ensemble");
         let wall = clock.elapsed().as_secs_f64();
         if batch_dt.is_none() {
             println!("rust_capture_1e4_wall_s {wall:.4}");
@@ -156,7 +157,7 @@ fn main() {
                 &g,
                 &RunOptions {
                     t_end,
-                    samples: None,
+                    rows: None,
                     stop_at_first_crossing: false,
                     integrator: integ,
                 },

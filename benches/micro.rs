@@ -6,10 +6,9 @@
 use divan::counter::ItemsCount;
 use divan::{black_box, Bencher};
 use overturn::body::{load, Body};
-use overturn::capture::{ensemble, Engine, EnsembleOptions};
-use overturn::experiment::initial_g;
+use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
 use overturn::geometry::MassModel;
-use overturn::reduced::{Integrator, Liouville};
+use overturn::reduced::Liouville;
 use std::path::Path;
 
 fn main() {
@@ -58,7 +57,7 @@ fn step_scalar_rk4_one_trajectory(bencher: Bencher) {
 #[divan::bench]
 fn step_batched_per_trajectory(bencher: Bencher) {
     let lv = liouville();
-    let g0: Vec<[f64; 3]> = (0..overturn::batch::BATCH)
+    let g0: Vec<[f64; 3]> = (0..overturn::reduced::batch::BATCH)
         .map(|i| {
             let a = 0.01 * i as f64;
             [0.3 * a.cos(), -0.9, 0.3 * a.sin() + 0.1]
@@ -66,7 +65,7 @@ fn step_batched_per_trajectory(bencher: Bencher) {
         .collect();
     bencher
         .counter(ItemsCount::new(100 * g0.len()))
-        .bench_local(|| overturn::batch::integrate_states(&lv, black_box(&g0), 2.0, 0.02));
+        .bench_local(|| overturn::reduced::batch::integrate_states(&lv, black_box(&g0), 2.0, 0.02));
 }
 
 #[divan::bench(sample_count = 3, sample_size = 1)]
@@ -74,24 +73,28 @@ fn capture_estimate_1e4_samples_eps_1e3(bencher: Bencher) {
     let b = body("rotor_case1");
     let opts = EnsembleOptions {
         samples: 10_000,
-        seed: 1,
-        delta: overturn::capture::DEFAULT_DELTA,
         engine: Engine::Batch,
-        reduced: Integrator::Dop853 {
-            rtol: 1e-12,
-            atol: 1e-12,
-        },
-        full: overturn::full::FullOptions::default(),
         batch_dt: None,
+        ..EnsembleOptions::default()
     };
-    bencher.bench_local(|| ensemble(&b, 1e-3, 1.0, &opts, &|_| {}).expect("ensemble"));
+    bencher.bench_local(|| {
+        ensemble(
+            &b,
+            &EnsembleOptions {
+                eps: Some(1e-3),
+                ..opts
+            },
+            &|_| {},
+        )
+        .expect("ensemble")
+    });
 }
 
 /// One rapier step (default options, drive and gyroscopic kicks included): 1000 per sample.
 #[divan::bench(args = ["symmetric", "rotor_case1", "rotor_case2_even"], sample_count = 10, sample_size = 1)]
 fn rapier_step(bencher: Bencher, name: &str) {
     let b = body(name);
-    let g0 = initial_g(&b);
+    let g0 = b.initial_g();
     bencher
         .counter(ItemsCount::new(1000usize))
         .with_inputs(|| {

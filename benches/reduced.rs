@@ -6,7 +6,6 @@
 //! separatrix passage amplifies earlier errors), and the error of the first-crossing τ.
 
 use overturn::body::load;
-use overturn::experiment::initial_g;
 use overturn::geometry::MassModel;
 use overturn::reduced::{default_fixed_dt, run, Composition, Integrator, Liouville, RunOptions};
 use std::path::Path;
@@ -24,7 +23,7 @@ fn main() {
     let model = MassModel::new(&body).expect("geometry");
     let eps = 1e-3;
     let lv = Liouville::new(&model, eps).expect("table");
-    let g0 = initial_g(&body);
+    let g0 = body.initial_g();
     let t_end = 1.0 / eps;
     let t_probe = 0.4 / eps;
     let probe = |integrator: Integrator, t: f64| {
@@ -33,7 +32,7 @@ fn main() {
             &g0,
             &RunOptions {
                 t_end: t,
-                samples: None,
+                rows: None,
                 stop_at_first_crossing: false,
                 integrator,
             },

@@ -25,9 +25,12 @@ pub enum Error {
     /// Output.
     #[error(transparent)]
     Output(#[from] OutputError),
-    /// Ensemble set-up.
+    /// Single runs.
     #[error(transparent)]
     Experiment(#[from] crate::experiment::ExperimentError),
+    /// Ensembles.
+    #[error(transparent)]
+    Ensemble(#[from] crate::ensemble::EnsembleError),
     /// Full (rapier) model.
     #[error(transparent)]
     Full(#[from] FullError),
@@ -40,7 +43,7 @@ impl Error {
     /// A stable identifier of the kind of error, for scripts and tests: `body.read`,
     /// `body.syntax` (TOML syntax, unknown or missing fields, wrong types),
     /// `body.invalid.<problem>` (with the field in the message), `geometry.<what>`,
-    /// `theory.<what>`, `experiment.<what>`, `full.<what>`, `reduced.<what>`, `output.<what>`.
+    /// `theory.<what>`, `experiment.<what>`, `ensemble.<what>`, `full.<what>`, `reduced.<what>`, `output.<what>`.
     /// An error that wraps a mass-geometry failure has the geometry's kind.
     pub fn kind(&self) -> String {
         match self {
@@ -49,6 +52,7 @@ impl Error {
             Error::Theory(e) => e.kind().to_owned(),
             Error::Output(e) => e.kind().to_owned(),
             Error::Experiment(e) => e.kind().to_owned(),
+            Error::Ensemble(e) => e.kind().to_owned(),
             Error::Full(e) => e.kind().to_owned(),
             Error::Reduced(e) => e.kind().to_owned(),
         }

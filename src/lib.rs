@@ -27,9 +27,8 @@
 //! - A. Deprit, Am. J. Phys. 35 (1967) 424; B. C. Carlson, Numer. Algorithms 10 (1995) 13.
 #![warn(missing_docs)]
 
-pub mod batch;
 pub mod body;
-pub mod capture;
+pub mod ensemble;
 pub mod error;
 pub mod experiment;
 pub mod full;
@@ -38,7 +37,6 @@ pub mod output;
 pub mod reduced;
 pub mod report;
 pub mod rigid;
-pub mod rng;
 pub mod theory;
 
 pub use error::Error;

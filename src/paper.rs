@@ -99,7 +99,7 @@ const FIGURE_BODY: &str = "rotor_case1";
 /// The seed of every ensemble.
 const SEED: u64 = 1;
 /// The radius of the start disc of every ensemble.
-const DELTA: f64 = overturn::capture::DEFAULT_DELTA;
+const DELTA: f64 = overturn::ensemble::DEFAULT_DELTA;
 /// The rapier step of the comparisons and dt studies.
 const DT: f64 = overturn::full::DEFAULT_DT;
 
@@ -156,7 +156,7 @@ fn steps(out: &Path, bodies: &Path, quick: bool) -> Vec<Step> {
     }
     v.push(Step {
         args: line(format!(
-            "overturn overturn-times {} --eps {} --samples {} --radius {DELTA} --seed {SEED} --out {}",
+            "overturn overturn-times {} --eps {} --samples {} --delta {DELTA} --seed {SEED} --out {}",
             body("symmetric"),
             p.overturn_eps,
             p.overturn_n,

@@ -3,7 +3,7 @@
 //! panic.
 
 use overturn::body::parse;
-use overturn::capture::{ensemble, Engine, EnsembleOptions};
+use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
 use std::path::Path;
 use std::process::Command;
 
@@ -37,7 +37,7 @@ fn library_kind(text: &str, stage: &Stage) -> Option<String> {
         Ok(m) => m,
         Err(e) => return Some(overturn::Error::from(e).kind()),
     };
-    let g0 = overturn::experiment::initial_g(&body);
+    let g0 = body.initial_g();
     if let Err(e) = overturn::theory::adiabatic::predict(&model, &g0) {
         return Some(overturn::Error::from(e).kind());
     }
@@ -46,20 +46,14 @@ fn library_kind(text: &str, stage: &Stage) -> Option<String> {
             .iter()
             .position(|a| *a == "--delta")
             .map_or(0.05, |i| args[i + 1].parse().unwrap());
-        let opts = EnsembleOptions {
-            samples: 8,
-            seed: 1,
-            delta,
-            engine: Engine::Batch,
-            reduced: overturn::reduced::Integrator::Dop853 {
-                rtol: 1e-12,
-                atol: 1e-12,
-            },
-            full: overturn::full::FullOptions::default(),
-            batch_dt: None,
-        };
-        if let Err(e) = ensemble(&body, body.spec.experiment.epsilon, 1.0, &opts, &|_| {}) {
-            return Some(e.kind());
+        let opts = EnsembleOptions::default()
+            .with_samples(8)
+            .unwrap()
+            .with_delta(delta)
+            .unwrap()
+            .with_engine(Engine::Batch);
+        if let Err(e) = ensemble(&body, &opts, &|_| {}) {
+            return Some(overturn::Error::from(e).kind());
         }
     }
     None
@@ -95,9 +89,9 @@ fn bad_inputs_give_their_typed_errors_and_a_nonzero_exit() {
         ("initial L beyond |G|", with(s, "L = 0.2", "L = 1.5"), Stage::Predict, &["body.invalid.out_of_range"]),
         ("initial point on a separatrix", with(s, "initial = { l = 3.141592653589793, L = 0.2 }", "initial = { unit = [0.0, 1.0, 0.0] }"),
             Stage::Predict, &["theory.on_separatrix"]),
-        ("disc leaving the start domain", body_text(s), Stage::Capture(&["--delta", "0.5"]), &["experiment.disc_leaves_domain"]),
+        ("disc leaving the start domain", body_text(s), Stage::Capture(&["--delta", "0.5"]), &["ensemble.disc_leaves_domain"]),
         ("horizon with no predicted crossing", with(s, "horizon = 1.0", "horizon = 0.2"),
-            Stage::Capture(&[]), &["experiment.no_predicted_crossing"]),
+            Stage::Capture(&[]), &["ensemble.no_predicted_crossing"]),
     ];
     let dir = tempfile::tempdir().unwrap();
     for (what, text, stage, kinds) in &table {

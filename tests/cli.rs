@@ -205,7 +205,7 @@ fn overturn_times_rejects_a_disc_leaving_the_domain() {
         ("0.3", "must lie inside the start domain"),
     ] {
         let o = bin()
-            .args(["overturn-times", "--samples", "50", "--radius", radius])
+            .args(["overturn-times", "--samples", "50", "--delta", radius])
             .arg(&path)
             .arg("--out")
             .arg(tempfile::tempdir().unwrap().path())
@@ -249,7 +249,7 @@ fn reduced_writes_trajectory_transitions_and_summary() {
                 "reduced",
                 "--eps",
                 "4e-3",
-                "--samples",
+                "--rows",
                 "500",
                 "--integrator",
                 integrator,
@@ -331,7 +331,7 @@ fn reduced_rejects_bad_flags() {
         ),
         (vec!["--integrator", "fixed", "--dt", "1e6"], "exceeds"),
         (vec!["--rtol", "1e-20"], "rtol = 1e-20 must lie in"),
-        (vec!["--samples", "100000000"], "samples = 100000000"),
+        (vec!["--rows", "100000000"], "rows = 100000000"),
     ] {
         let o = bin()
             .arg("reduced")
@@ -407,7 +407,7 @@ fn full_runs_a_short_horizon_and_refuses_the_abstract_kind() {
     let out = tempfile::tempdir().unwrap();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies");
     let o = bin()
-        .args(["full", "--t-end", "2", "--samples", "20", "-q"])
+        .args(["full", "--t-end", "2", "--rows", "20", "-q"])
         .arg(dir.join("rotor_case1.toml"))
         .arg("--out")
         .arg(out.path())
@@ -486,7 +486,7 @@ fn compare_writes_both_trajectories_and_a_verdict() {
     let out = tempfile::tempdir().unwrap();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case1.toml");
     let o = bin()
-        .args(["compare", "--t-end", "5", "--samples", "50"])
+        .args(["compare", "--t-end", "5", "--rows", "50"])
         .arg(&path)
         .arg("--out")
         .arg(out.path())
@@ -673,7 +673,7 @@ fn full_csvs_are_identical_across_runs() {
     let run = || {
         let out = tempfile::tempdir().unwrap();
         let o = bin()
-            .args(["full", "-q", "--t-end", "2", "--samples", "10"])
+            .args(["full", "-q", "--t-end", "2", "--rows", "10"])
             .arg(&body)
             .arg("--out")
             .arg(out.path())
@@ -691,7 +691,7 @@ fn full_csvs_are_identical_across_runs() {
 #[test]
 fn capture_killed_mid_run_resumes_to_the_same_tables() {
     let body = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case1.toml");
-    let n = (4 * overturn::capture::CHUNK + 100).to_string();
+    let n = (4 * overturn::ensemble::CHUNK + 100).to_string();
     let args = |out: &Path| {
         let mut c = bin();
         c.args([
@@ -713,7 +713,7 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
     let start = std::time::Instant::now();
     loop {
         let lines = std::fs::read_to_string(&partial).map_or(0, |s| s.lines().count());
-        if lines > overturn::capture::CHUNK {
+        if lines > overturn::ensemble::CHUNK {
             break;
         }
         assert!(

@@ -32,7 +32,7 @@ fn exercise(text: &str) -> Result<(), TestCaseError> {
         PARSED.fetch_add(1, Ordering::Relaxed);
         if let Ok(model) = overturn::geometry::MassModel::new(&body) {
             MODELLED.fetch_add(1, Ordering::Relaxed);
-            let g0 = overturn::experiment::initial_g(&body);
+            let g0 = body.initial_g();
             let _ = overturn::theory::adiabatic::predict(&model, &g0);
         }
     }

@@ -2,9 +2,8 @@
 //! of a frozen body (accuracy and order), and DOP853 on a changing body (outcomes and
 //! transition times, start by start).
 
-use overturn::batch::integrate;
-use overturn::experiment::initial_g;
 use overturn::geometry::MassModel;
+use overturn::reduced::batch::integrate;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions, SlowTable};
 use overturn::rigid::Moments;
 use overturn::theory::euler_poinsot::EulerPoinsot;
@@ -28,7 +27,7 @@ fn frozen_error(dt: f64, t_end: f64) -> f64 {
         let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         [v[0] / n, v[1] / n, v[2] / n]
     });
-    let finals = overturn::batch::integrate_states(&lv, &starts, t_end, dt).unwrap();
+    let finals = overturn::reduced::batch::integrate_states(&lv, &starts, t_end, dt).unwrap();
     starts
         .iter()
         .zip(&finals)
@@ -77,11 +76,11 @@ fn cross_batched_rk4_outcomes_match_dop853() {
     let eps = 4e-3;
     let model = MassModel::new(&body).unwrap();
     let lv = Liouville::new(&model, eps).unwrap();
-    let g_m = initial_g(&body);
+    let g_m = body.initial_g();
     let m = overturn::rigid::Deprit::from_components(&g_m);
     let starts: Vec<[f64; 3]> = (0..64)
         .map(|i| {
-            let (l, big_l) = overturn::rng::in_disc(5, i, m.l, m.big_l, 0.05);
+            let (l, big_l) = overturn::ensemble::starts::in_disc(5, i, m.l, m.big_l, 0.05);
             let g = overturn::rigid::Deprit { l, big_l }.to_components(1.0);
             [g.x, g.y, g.z]
         })
@@ -96,7 +95,7 @@ fn cross_batched_rk4_outcomes_match_dop853() {
             &nalgebra::Vector3::from(*g0),
             &RunOptions {
                 t_end,
-                samples: None,
+                rows: None,
                 stop_at_first_crossing: false,
                 integrator: Integrator::Dop853 {
                     rtol: 1e-12,

@@ -2,26 +2,16 @@
 //! issue's table (the full tables come from `overturn capture`, see README), the independence of
 //! the results from the thread count, and the spin scaling used by the ρ sweep.
 
-use overturn::capture::{ensemble, Engine, EnsembleOptions, DEFAULT_DELTA};
-use overturn::full::FullOptions;
+use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
 use overturn::geometry::MassModel;
-use overturn::reduced::{Integrator, DOP853_DEFAULT_ATOL, DOP853_DEFAULT_RTOL};
 
 mod common;
 
 fn options(samples: usize, seed: u64) -> EnsembleOptions {
-    EnsembleOptions {
-        samples,
-        seed,
-        delta: DEFAULT_DELTA,
-        engine: Engine::Reduced,
-        reduced: Integrator::Dop853 {
-            rtol: DOP853_DEFAULT_RTOL,
-            atol: DOP853_DEFAULT_ATOL,
-        },
-        full: FullOptions::default(),
-        batch_dt: None,
-    }
+    EnsembleOptions::default()
+        .with_samples(samples)
+        .unwrap()
+        .with_seed(seed)
 }
 
 /// Near a kink of the sawtooth (2ρ*/Θ* = 3 here at spin ×6) the disc's starts have their own
@@ -32,7 +22,7 @@ fn options(samples: usize, seed: u64) -> EnsembleOptions {
 #[test]
 fn val_capture_near_a_kink_follows_the_disc_prediction() {
     let body = common::shipped("rotor_case1.toml").with_spin_scale(6.0);
-    let (_, s) = ensemble(&body, 2e-3, 6.0, &options(400, 11), &|_| {}).unwrap();
+    let (_, s) = ensemble(&body, &options(400, 11).with_eps(2e-3).unwrap(), &|_| {}).unwrap();
     eprintln!(
         "rotor_case1 spin ×6, ε = 2e-3, N = 400: D2 {:.4} vs {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); sd of 2ρ*/Θ* {:.3}",
         s.p12_measured, s.p12_predicted, s.p12_z, s.p12_predicted_disc, s.p12_z_disc, s.two_rho_over_theta_sd
@@ -55,7 +45,8 @@ const Z_MAX: f64 = 4.0;
 fn val_capture_fractions_against_the_formula_fast() {
     for (name, expect_case) in [("symmetric.toml", "I"), ("rotor_case1.toml", "I")] {
         let body = common::shipped(name);
-        let (samples, s) = ensemble(&body, 2e-3, 1.0, &options(400, 7), &|_| {}).unwrap();
+        let (samples, s) =
+            ensemble(&body, &options(400, 7).with_eps(2e-3).unwrap(), &|_| {}).unwrap();
         eprintln!(
             "{name}, ε = 2e-3, N = 400: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ {:.4} (z = {:+.2}); D3 {:.4} vs {:.4}",
             s.p12_measured, s.p12_lo, s.p12_hi, s.p12_predicted, s.p12_z, s.p13_measured, s.p13_predicted
@@ -84,7 +75,7 @@ fn capture_samples_do_not_depend_on_the_thread_count() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| ensemble(&body, 4e-3, 1.0, &options(48, 3), &|_| {}).unwrap())
+            .install(|| ensemble(&body, &options(48, 3).with_eps(4e-3).unwrap(), &|_| {}).unwrap())
     };
     let (a, sa) = run(1);
     let (b, sb) = run(2);
@@ -122,23 +113,27 @@ fn spin_scale_acts_linearly_on_f() {
 /// the first starts.
 #[test]
 fn streamed_and_batched_ensembles_agree() {
-    use overturn::capture::{ensemble_streaming, CHUNK};
+    use overturn::ensemble::{ensemble_streaming, CHUNK};
     let body = common::shipped("rotor_case1.toml");
     let mut opts = options(CHUNK + 100, 5);
     opts.engine = Engine::Batch;
-    let (samples, kept) = ensemble(&body, 4e-3, 1.0, &opts, &|_| {}).unwrap();
+    let (samples, kept) = ensemble(&body, &opts.with_eps(4e-3).unwrap(), &|_| {}).unwrap();
     let mut chunks = 0;
-    let streamed =
-        ensemble_streaming(&body, 4e-3, 1.0, &opts, &[], &|_| {}, &mut |_| chunks += 1).unwrap();
+    let streamed = ensemble_streaming(
+        &body,
+        &opts.with_eps(4e-3).unwrap(),
+        &[],
+        &|_| {},
+        &mut |_| chunks += 1,
+    )
+    .unwrap();
     assert_eq!(chunks, 2);
     assert_eq!(format!("{kept:?}"), format!("{streamed:?}"));
     // Resumed after the first chunk: the same summary, and only the rest recomputed.
     let mut rest = Vec::new();
     let resumed = ensemble_streaming(
         &body,
-        4e-3,
-        1.0,
-        &opts,
+        &opts.with_eps(4e-3).unwrap(),
         &samples[..CHUNK],
         &|_| {},
         &mut |c| rest.extend_from_slice(c),
@@ -149,9 +144,7 @@ fn streamed_and_batched_ensembles_agree() {
     // Earlier samples that are not whole chunks are refused.
     assert!(ensemble_streaming(
         &body,
-        4e-3,
-        1.0,
-        &opts,
+        &opts.with_eps(4e-3).unwrap(),
         &samples[..10],
         &|_| {},
         &mut |_| {}
@@ -159,7 +152,7 @@ fn streamed_and_batched_ensembles_agree() {
     .is_err());
     let mut one = options(64, 5);
     one.engine = Engine::Reduced;
-    let (reduced, _) = ensemble(&body, 4e-3, 1.0, &one, &|_| {}).unwrap();
+    let (reduced, _) = ensemble(&body, &one.with_eps(4e-3).unwrap(), &|_| {}).unwrap();
     for (a, b) in reduced.iter().zip(&samples) {
         assert_eq!(a.final_domain, b.final_domain, "start {}", a.index);
         assert_eq!(a.transitions, b.transitions, "start {}", a.index);

@@ -2,7 +2,6 @@
 //! blank. (The files `overturn paper --quick` writes are checked in `tests/cli.rs`.)
 
 use nalgebra::Vector3;
-use overturn::experiment::initial_g;
 use overturn::geometry::MassModel;
 use overturn::reduced::{run, Integrator, Liouville, Run, RunOptions};
 use overturn::report::figures::{
@@ -100,10 +99,10 @@ fn trajectory() -> (MassModel, Run) {
     let lv = Liouville::new(&model, 4e-3).unwrap();
     let r = run(
         &lv,
-        &initial_g(&body),
+        &body.initial_g(),
         &RunOptions {
             t_end: 250.0,
-            samples: Some(1000),
+            rows: Some(1000),
             stop_at_first_crossing: false,
             integrator: Integrator::Dop853 {
                 rtol: 1e-10,

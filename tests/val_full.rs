@@ -3,7 +3,6 @@
 //! the symmetric body against the reduced model from the same state.
 
 use overturn::body::parse;
-use overturn::experiment::initial_g;
 use overturn::full::{FullModel, FullOptions, Gyro};
 use overturn::geometry::MassModel;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions};
@@ -24,7 +23,7 @@ initial = { unit = [0.2, -0.95, 0.24] }
 
 fn rigid_error(dt: f64, t_end: f64, gyro: Gyro, substeps: usize) -> (f64, f64) {
     let body = parse(RIGID, Path::new("rigid.toml")).unwrap();
-    let g0 = initial_g(&body);
+    let g0 = body.initial_g();
     let exact = EulerPoinsot::new(1.82, 1.3335, 1.02, [g0.x, g0.y, g0.z]).unwrap();
     let opts = FullOptions {
         dt,
@@ -98,7 +97,7 @@ fn cross_full_and_reduced_from_the_same_state() {
         ("turning", turning),
     ] {
         let eps = body.spec.experiment.epsilon;
-        let g0 = initial_g(&body);
+        let g0 = body.initial_g();
         let m = FullModel::new(&body, eps, &g0, FullOptions::default()).unwrap();
         let t_end = 20.0;
         let f = m.run(t_end, 200).unwrap();
@@ -109,7 +108,7 @@ fn cross_full_and_reduced_from_the_same_state() {
             &g0,
             &RunOptions {
                 t_end,
-                samples: Some(200),
+                rows: Some(200),
                 stop_at_first_crossing: false,
                 integrator: Integrator::Dop853 {
                     rtol: 1e-12,
@@ -142,7 +141,7 @@ fn cross_full_and_reduced_from_the_same_state() {
 #[test]
 fn the_full_model_refuses_the_abstract_kind() {
     let body = common::shipped("abstract_linear.toml");
-    let g0 = initial_g(&body);
+    let g0 = body.initial_g();
     let err = FullModel::new(&body, 1e-3, &g0, FullOptions::default())
         .err()
         .unwrap();
@@ -166,7 +165,7 @@ const LONG_G_AGREEMENT: f64 = 2e-3;
 fn long_full_vs_reduced_on_the_symmetric_body_over_1000_time_units() {
     let body = common::shipped("symmetric.toml");
     let eps = body.spec.experiment.epsilon;
-    let g0 = initial_g(&body);
+    let g0 = body.initial_g();
     let model = MassModel::new(&body).unwrap();
     let tau_star = overturn::theory::adiabatic::predict(&model, &g0)
         .unwrap()
@@ -240,10 +239,10 @@ fn cross_richardson_extrapolated_rapier_matches_the_reduced_model() {
     let lv = Liouville::new(&model, eps).unwrap();
     let r = run(
         &lv,
-        &initial_g(&body),
+        &body.initial_g(),
         &RunOptions {
             t_end,
-            samples: Some(1),
+            rows: Some(1),
             stop_at_first_crossing: false,
             integrator: Integrator::Dop853 {
                 rtol: 1e-12,
@@ -304,7 +303,7 @@ fn cross_multibody_joint_variants_against_the_reduced_model() {
             gyro: Gyro::Strang,
             ..FullOptions::default()
         };
-        let err = FullModel::new(&body, eps, &initial_g(&body), bad)
+        let err = FullModel::new(&body, eps, &body.initial_g(), bad)
             .err()
             .unwrap();
         assert!(err.to_string().contains("gyro = rapier"), "{err}");

@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 use overturn::body::parse;
-use overturn::experiment::{initial_g, overturn_times};
+use overturn::ensemble::overturn_times;
 use overturn::geometry::{MassModel, MultibodyGeometry};
 use overturn::reduced::base_frame::principal_g_via_base_frame;
 use overturn::reduced::{
@@ -117,11 +117,11 @@ fn cross_dop853_and_splitting_follow_the_same_trajectory() {
     let model = MassModel::new(&body).unwrap();
     let eps = 1e-3;
     let lv = Liouville::new(&model, eps).unwrap();
-    let g0 = initial_g(&body);
+    let g0 = body.initial_g();
     let dt = default_fixed_dt(&lv.table, g0.norm());
     let opts = |integrator: Integrator| RunOptions {
         t_end: model.horizon() / eps,
-        samples: Some(200),
+        rows: Some(200),
         stop_at_first_crossing: false,
         integrator,
     };
@@ -208,14 +208,14 @@ fn cross_base_frame_and_principal_frame_give_the_same_g() {
         .fold(0.0, f64::max);
     assert!(w_max > 0.05, "axes barely turn: |w| ≤ {w_max}");
     let lv = Liouville::new(&model, eps).unwrap();
-    let g0 = initial_g(&body);
+    let g0 = body.initial_g();
     let t_end = model.horizon() / eps;
     let a = run(
         &lv,
         &g0,
         &RunOptions {
             t_end,
-            samples: Some(100),
+            rows: Some(100),
             stop_at_first_crossing: false,
             integrator: DOP,
         },
@@ -247,7 +247,7 @@ const ADIABATIC_RATIO_SLACK: f64 = 1.35;
 fn val_action_is_adiabatic_invariant_before_the_crossing() {
     let body = shipped("rotor_case1.toml");
     let model = MassModel::new(&body).unwrap();
-    let g0 = initial_g(&body);
+    let g0 = body.initial_g();
     let pred = predict(&model, &g0).unwrap();
     let tau_star = pred.crossing.unwrap().tau_star;
     // Stop well before the separatrix, where the adiabatic theory holds with O(ε) accuracy.
@@ -260,7 +260,7 @@ fn val_action_is_adiabatic_invariant_before_the_crossing() {
             &g0,
             &RunOptions {
                 t_end: tau_stop / eps,
-                samples: Some((tau_stop / eps / 0.05) as usize),
+                rows: Some((tau_stop / eps / 0.05) as usize),
                 stop_at_first_crossing: false,
                 integrator: DOP,
             },
@@ -384,7 +384,7 @@ fn val_frozen_body_against_exact_euler_poinsot() {
                 &g0,
                 &RunOptions {
                     t_end,
-                    samples: Some(1000),
+                    rows: Some(1000),
                     stop_at_first_crossing: false,
                     integrator: integ,
                 },

@@ -3,7 +3,7 @@
 //! S(τ*) = 2πI₀; the shipped bodies against the regime each was designed for.
 
 use overturn::body::{load, parse};
-use overturn::experiment::{initial_g, predict_body};
+use overturn::experiment::predict_body;
 use overturn::geometry::MassModel;
 use overturn::rigid::Domain;
 use overturn::theory::adiabatic::{predict, theta};
@@ -76,7 +76,7 @@ fn val_tau_star_solves_its_equation() {
     for path in shipped_bodies() {
         let body = load(&path).unwrap();
         let model = MassModel::new(&body).unwrap();
-        let g0 = initial_g(&body);
+        let g0 = body.initial_g();
         let pred = predict(&model, &g0).unwrap();
         let c = pred
             .crossing
@@ -182,12 +182,12 @@ fn cross_ensemble_predictor_matches_predict() {
     ] {
         let body = common::shipped(name);
         let model = overturn::geometry::MassModel::new(&body).unwrap();
-        let g_m = overturn::experiment::initial_g(&body);
+        let g_m = body.initial_g();
         let m = overturn::rigid::Deprit::from_components(&g_m);
         let p = Predictor::new(&model, g_m.norm()).unwrap();
         let mut worst = 0.0f64;
         for i in 0..20 {
-            let (l, big_l) = overturn::rng::in_disc(3, i, m.l, m.big_l, 0.05);
+            let (l, big_l) = overturn::ensemble::starts::in_disc(3, i, m.l, m.big_l, 0.05);
             let g0 = overturn::rigid::Deprit { l, big_l }.to_components(g_m.norm());
             let (a, b) = (predict(&model, &g0).unwrap(), p.predict(&g0).unwrap());
             assert_eq!(a.start, b.start);

@@ -556,6 +556,9 @@ pub struct Body {
     pub name: String,
     /// FNV-1a 64-bit hash of the file's bytes, for provenance.
     pub hash: u64,
+    /// The factor applied to every rotor's spin (or to f of the abstract kind) by
+    /// [`Body::with_spin_scale`]; 1 for the body as its file gives it.
+    pub spin_scale: f64,
 }
 
 impl Body {
@@ -572,7 +575,22 @@ impl Body {
             }
         }
         b.name = format!("{}_spin{}", self.name, k);
+        b.spin_scale = self.spin_scale * k;
         b
+    }
+
+    /// The initial G at τ = 0 in principal axes, from the experiment section.
+    pub fn initial_g(&self) -> nalgebra::Vector3<f64> {
+        let ex = &self.spec.experiment;
+        match ex.initial {
+            InitialPoint::Deprit { l, big_l } => {
+                crate::rigid::Deprit { l, big_l }.to_components(ex.g_norm)
+            }
+            // Validated: a finite, non-zero direction.
+            InitialPoint::Unit { unit } => {
+                unit_vector(&unit).unwrap_or_else(nalgebra::Vector3::z) * ex.g_norm
+            }
+        }
     }
 }
 
@@ -615,6 +633,7 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
         kind,
         name,
         hash: fnv1a64(text.as_bytes()),
+        spin_scale: 1.0,
     })
 }
 

@@ -36,7 +36,7 @@ pub struct FullOptions {
 }
 
 /// The joints that impose the prescribed motions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Joints {
     /// Impulse joints (maximal coordinates: every part a free body held by velocity-level
     /// constraints) with position motors on the slides and velocity motors on the rotors.
@@ -52,7 +52,7 @@ pub enum Joints {
 }
 
 /// Treatment of the gyroscopic term ω × Iω of every body.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Gyro {
     /// rapier's own: an explicit Euler step of the body-frame L per substep, renormalised to |L|
     /// (first order; the energy drifts towards the separatrix).

@@ -19,6 +19,7 @@
 //!   Springer 1993, §II.5 (DOP853) and §II.6 (dense output).
 
 pub mod base_frame;
+pub mod batch;
 pub mod dop853;
 pub mod record;
 pub mod splitting;
@@ -126,7 +127,7 @@ pub const MAX_FIXED_STEPS: f64 = 1e11;
 pub const RTOL_RANGE: (f64, f64) = (10.0 * f64::EPSILON, 1e-2);
 
 /// Largest number of output samples of one run (rows are kept in memory).
-pub const MAX_SAMPLES: usize = 10_000_000;
+pub const MAX_ROWS: usize = 10_000_000;
 
 /// What to integrate and what to keep.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,7 +137,7 @@ pub struct RunOptions {
     /// Output samples: n intervals of [0, t_end], i.e. n + 1 rows at t_end·i/n (`None`: none).
     /// The fixed-step integrator takes a whole number of steps per interval (its step is
     /// shortened to fit), so that every sample is a step end.
-    pub samples: Option<usize>,
+    pub rows: Option<usize>,
     /// Stop at the first domain transition.
     pub stop_at_first_crossing: bool,
     /// Integrator.
@@ -276,12 +277,12 @@ fn check_positive(what: &'static str, value: f64) -> Result<(), ReducedError> {
 /// Integrates the Liouville equation from `g0` (principal axes, t = 0).
 pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Run, ReducedError> {
     check_positive("t_end", opts.t_end)?;
-    if let Some(n) = opts.samples {
-        if n == 0 || n > MAX_SAMPLES {
+    if let Some(n) = opts.rows {
+        if n == 0 || n > MAX_ROWS {
             return Err(ReducedError::BadCount {
-                what: "samples",
+                what: "rows",
                 value: n,
-                max: MAX_SAMPLES,
+                max: MAX_ROWS,
             });
         }
     }
@@ -293,7 +294,7 @@ pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Ru
         &g,
         &fr0,
         start,
-        opts.samples.map(|n| (opts.t_end, n)),
+        opts.rows.map(|n| (opts.t_end, n)),
         opts.stop_at_first_crossing,
     );
     let (t_final, g_final, steps, evaluations) = match opts.integrator {
@@ -368,7 +369,7 @@ fn run_fixed(
 ) -> Result<Outcome, ReducedError> {
     let weights = scheme.weights();
     // A whole number of steps per sample interval; the step shortened to fit.
-    let per_interval = opts.samples.unwrap_or(1);
+    let per_interval = opts.rows.unwrap_or(1);
     let steps_per = (opts.t_end / (per_interval as f64 * dt)).ceil().max(1.0);
     if steps_per * per_interval as f64 > MAX_FIXED_STEPS {
         return Err(ReducedError::TooManySteps {
@@ -390,7 +391,7 @@ fn run_fixed(
         if !g.iter().all(|x| x.is_finite()) {
             return Err(ReducedError::NotFinite { t });
         }
-        if let Some(n_samples) = opts.samples {
+        if let Some(n_samples) = opts.rows {
             if n % steps_per == 0 {
                 // The same sample times as DOP853's, t_end·i/n (equal to t up to an ulp).
                 let ts = opts.t_end * (n / steps_per) as f64 / n_samples as f64;

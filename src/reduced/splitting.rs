@@ -24,7 +24,7 @@
 use super::table::Frozen;
 
 /// A symmetric composition of the Strang step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Composition {
     /// The Strang step itself: order 2, one stage.
     Strang,

@@ -1,9 +1,15 @@
-//! Counter-based random numbers: every draw is a pure function of (seed, sample index, draw
-//! number), so an ensemble gives the same numbers whatever the thread count or order.
+//! The starts of an ensemble: points uniform in a disc of radius δ around the body's initial
+//! point M in the (l, L) plane, start i a pure function of (seed, i) whatever the thread count.
 //!
-//! The generator is SplitMix64's finaliser applied to a combination of the three counters
+//! The randomness is counter-based: every draw is a pure function of (seed, sample index, draw
+//! number). The generator is SplitMix64's finaliser applied to a combination of the three counters
 //! (Steele, Lea & Flood, "Fast splittable pseudorandom number generators", OOPSLA 2014), and
 //! a double in [0, 1) from its top 53 bits.
+
+use super::EnsembleError;
+use crate::body::Body;
+use crate::rigid::{classify, Deprit, Domain, Moments};
+use nalgebra::Vector3;
 
 /// SplitMix64 finaliser: a bijective mixing of 64 bits.
 fn mix(mut z: u64) -> u64 {
@@ -30,6 +36,86 @@ pub fn in_disc(seed: u64, index: u64, x0: f64, y0: f64, radius: f64) -> (f64, f6
     let r = radius * uniform(seed, index, 0).sqrt();
     let phi = 2.0 * std::f64::consts::PI * uniform(seed, index, 1);
     (x0 + r * phi.cos(), y0 + r * phi.sin())
+}
+
+/// One start of the disc: its index, (l, L) and G in principal axes at τ = 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start {
+    /// Sample index.
+    pub index: u64,
+    /// Initial l.
+    pub l0: f64,
+    /// Initial L.
+    pub big_l0: f64,
+    /// Initial G in principal axes.
+    pub g0: Vector3<f64>,
+}
+
+/// The starts of an ensemble: the disc of radius `delta` around the body's initial point, which
+/// must lie inside the start domain of that point.
+#[derive(Debug, Clone, Copy)]
+pub struct DiscStarts {
+    seed: u64,
+    delta: f64,
+    centre: Deprit,
+    g_norm: f64,
+    moments0: Moments,
+    domain: Domain,
+}
+
+impl DiscStarts {
+    /// The disc around the initial point of `body`, whose principal moments at τ = 0 are
+    /// `moments0` and whose start domain is `domain`.
+    pub fn new(body: &Body, moments0: Moments, domain: Domain, seed: u64, delta: f64) -> Self {
+        DiscStarts {
+            seed,
+            delta,
+            centre: Deprit::from_components(&body.initial_g()),
+            g_norm: body.spec.experiment.g_norm,
+            moments0,
+            domain,
+        }
+    }
+
+    /// Start `index`, checked: inside the sphere |L| < |G| and in the start domain.
+    pub fn start(&self, index: u64) -> Result<Start, EnsembleError> {
+        let (l0, big_l0) = in_disc(
+            self.seed,
+            index,
+            self.centre.l,
+            self.centre.big_l,
+            self.delta,
+        );
+        if big_l0.abs() >= self.g_norm {
+            return Err(EnsembleError::DiscOutsideSphere {
+                index,
+                big_l: big_l0,
+                g_norm: self.g_norm,
+            });
+        }
+        let g0 = Deprit {
+            l: l0,
+            big_l: big_l0,
+        }
+        .to_components(self.g_norm);
+        let domain =
+            classify(&self.moments0, &g0).ok_or(EnsembleError::DiscOnSeparatrix { index })?;
+        if domain != self.domain {
+            return Err(EnsembleError::DiscLeavesDomain {
+                index,
+                l: l0,
+                big_l: big_l0,
+                domain,
+                start: self.domain,
+            });
+        }
+        Ok(Start {
+            index,
+            l0,
+            big_l0,
+            g0,
+        })
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,396 @@
+//! The command line: clap's description of every subcommand and its options, and the enums
+//! of the command line mapped onto the library's.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Free rotation of a body with slowly moving parts, against the Bao–Neishtadt theory.
+#[derive(Debug, Parser)]
+#[command(name = "overturn", version, about)]
+pub(crate) struct Cli {
+    #[command(subcommand)]
+    pub(crate) command: Command,
+    /// Print nothing but errors.
+    #[arg(long, short, global = true)]
+    pub(crate) quiet: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub(crate) enum Command {
+    /// Adiabatic prediction for the body's initial point: I0, τ*, Θ*, ρ*, case, k, P₁,₂, P₁,₃.
+    ///
+    /// Writes DIR/<body>_predict.csv (one summary row) and DIR/<body>_slow.csv (A, B, C, S, S̃,
+    /// Θ, ρ, f over τ ∈ [0, K]).
+    Predict {
+        /// Body file (TOML), e.g. bodies/symmetric.toml.
+        body: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "results/predict")]
+        out: PathBuf,
+    },
+    /// Integrate the reduced (Liouville) model from the body's initial point to τ = K.
+    ///
+    /// Writes DIR/<body>_reduced_<integrator>.csv (the trajectory: t, τ, G, |G|, H0, E, action,
+    /// domain, l, L), DIR/<body>_reduced_<integrator>_transitions.csv (every domain transition)
+    /// and DIR/<body>_reduced_<integrator>_summary.csv (start domain, I0, τ* predicted, first
+    /// crossing measured, final domain, conservation and cost figures).
+    Reduced {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// ε (default: the body file's experiment.epsilon).
+        #[arg(long)]
+        eps: Option<f64>,
+        /// Integrator: dop853 (adaptive reference) or fixed (Lie–Poisson splitting).
+        #[arg(long, value_enum, default_value_t = IntegratorKind::Dop853)]
+        integrator: IntegratorKind,
+        /// DOP853 relative tolerance (absolute tolerance: the same times |G|).
+        #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
+        rtol: f64,
+        /// Fixed step in t (default: 2e-2·C/|G|).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Composition of the fixed-step splitting.
+        #[arg(long, value_enum, default_value_t = SchemeArg::from(overturn::reduced::FIXED_DEFAULT_SCHEME))]
+        scheme: SchemeArg,
+        /// Number of output rows of the trajectory over [0, K] (0: none).
+        #[arg(long, default_value_t = overturn::experiment::REDUCED_DEFAULT_SAMPLES)]
+        rows: usize,
+        /// Output directory.
+        #[arg(long, default_value = "results/reduced")]
+        out: PathBuf,
+    },
+    /// Run the full rapier model (impulse joints with motors) from the body's initial point.
+    ///
+    /// Writes DIR/<body>_full.csv (t, τ, G in principal axes, |G|, E, action, domain, world
+    /// angular momentum, its drift, kinetic energy, tracking errors), DIR/<body>_full_transitions.csv
+    /// and DIR/<body>_full_summary.csv.
+    Full {
+        /// Body file (TOML; not the abstract kind).
+        body: PathBuf,
+        #[command(flatten)]
+        rapier: RapierArgs,
+        /// Instead of one run: runs at dt, dt/2, dt/4 and writes DIR/<body>_dt_study.csv with the
+        /// observed orders and Richardson-extrapolated values (world L drift, kinetic energy,
+        /// action and G at t_end).
+        #[arg(long)]
+        dt_study: bool,
+        /// Output directory.
+        #[arg(long, default_value = "results/full")]
+        out: PathBuf,
+    },
+    /// Run the rapier and the reduced model from the same state and compare them: writes
+    /// DIR/<body>_compare.csv (both G(t) in principal axes, their difference, both domains) and
+    /// DIR/<body>_compare_summary.csv (both crossings, both final domains, a verdict).
+    Compare {
+        /// Body file (TOML; not the abstract kind).
+        body: PathBuf,
+        #[command(flatten)]
+        rapier: RapierArgs,
+        /// Also run rapier at dt/2 and dt/4 (in parallel) and compare the Richardson-extrapolated
+        /// G, (8 G(dt/4) − 6 G(dt/2) + G(dt))/3, which removes rapier's first-order error.
+        #[arg(long)]
+        richardson: bool,
+        /// Output directory.
+        #[arg(long, default_value = "results/compare")]
+        out: PathBuf,
+    },
+    /// Capture statistics: N starts uniform in a disc around the body's initial point, each
+    /// integrated to τ = K; the fractions ending in D2 and D3 (95% Wilson intervals) against
+    /// the predicted P₁,₂ and P₁,₃ at the disc's centre.
+    ///
+    /// Writes DIR/<body>_capture_samples.csv (one row per start and sweep point) and
+    /// DIR/<body>_capture.csv (per point: ε, spin scale, ρ*, Θ*, 2ρ*/Θ*, case, k, N, predicted
+    /// and measured fractions, intervals, z-scores, overturn-time mean and spread).
+    Capture {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// Number of starts N.
+        #[arg(long, default_value_t = 1000)]
+        samples: usize,
+        /// Seed (start i uses (seed, i), whatever the thread count).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Radius δ of the disc in the (l, L) plane.
+        #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
+        delta: f64,
+        /// Model: reduced (Liouville, one trajectory at a time), batch (the reduced model,
+        /// many trajectories in lock step with RK4: the fast one) or full (rapier).
+        #[arg(long, value_enum, default_value_t = EngineArg::Reduced)]
+        engine: EngineArg,
+        /// ε (default: the body file's); with --sweep eps, the list of ε.
+        #[arg(long)]
+        eps: Option<f64>,
+        /// Sweep: eps (over --values as ε) or rho (over --values as scales of the rotor spin).
+        #[arg(long, value_enum)]
+        sweep: Option<SweepKind>,
+        /// Values of the sweep.
+        #[arg(long, num_args = 1.., value_delimiter = ',')]
+        values: Vec<f64>,
+        /// Reduced model: dop853 or fixed (Lie–Poisson splitting).
+        #[arg(long, value_enum, default_value_t = IntegratorKind::Dop853)]
+        integrator: IntegratorKind,
+        /// DOP853 relative tolerance.
+        #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
+        rtol: f64,
+        /// Fixed step of the splitting, or of RK4 with --engine batch (default: 2e-2·C/|G|).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// rapier time step (engine full).
+        #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
+        full_dt: f64,
+        /// Worker threads (default: all cores); the results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Keep no per-sample rows (memory O(chunk) instead of O(N); no samples CSV; such a run
+        /// cannot be resumed).
+        #[arg(long)]
+        no_samples: bool,
+        /// Continue an interrupted run from DIR/<body>_capture_samples.csv.partial (the same
+        /// arguments are required); the result is that of an uninterrupted run.
+        #[arg(long)]
+        resume: bool,
+        /// With --engine full: also run the reduced model on the same starts and write their
+        /// sample-by-sample agreement to DIR/<body>_capture_paired.csv.
+        #[arg(long)]
+        paired: bool,
+        /// Output directory.
+        #[arg(long, default_value = "results/capture")]
+        out: PathBuf,
+    },
+    /// Write the reduced model's slow table (the nodes of A, B, C, f1, f2, f3 over τ ∈ [0, K])
+    /// and an ensemble's initial points, for running the same ensemble elsewhere (the Python
+    /// baselines of benches/baselines).
+    ///
+    /// Writes DIR/<body>_table.csv (segment, τ, A, B, C, f1, f2, f3: within a segment the nodes
+    /// are uniform and the table is the 4-point Lagrange cubic through them) and
+    /// DIR/<body>_starts.csv (index, G1, G2, G3 of N starts of the capture disc).
+    ExportTable {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// Number of starts.
+        #[arg(long, default_value_t = 10_000)]
+        samples: usize,
+        /// Seed of the starts.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Radius δ of the disc.
+        #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
+        delta: f64,
+        /// Output directory.
+        #[arg(long, default_value = "target/baselines")]
+        out: PathBuf,
+    },
+    /// Regenerate every table and figure of results/ from the shipped bodies, and
+    /// results/README.md listing each file, what it shows and the command that made it.
+    ///
+    /// --quick runs the same steps with small ensembles and short rapier runs, into
+    /// target/paper-quick (docs/results.md gives the sizes and times).
+    Paper {
+        /// Small ensembles and short runs (a check of the pipeline, not results for a paper).
+        #[arg(long)]
+        quick: bool,
+        /// Output directory (default: results, or target/paper-quick with --quick).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Directory of the shipped bodies.
+        #[arg(long, default_value = "bodies")]
+        bodies: PathBuf,
+    },
+    /// Draw the figures (PNG and SVG) from the tables of a results directory into DIR/figures:
+    /// the phase portrait at two τ, the trajectory on the sphere, the action against τ, the
+    /// capture sawtooth, rapier against the reduced model, and the drift against dt.
+    Figures {
+        /// The results directory (as written by `overturn paper`).
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Directory of the shipped bodies (for the moments of inertia at each τ).
+        #[arg(long, default_value = "bodies")]
+        bodies: PathBuf,
+        /// The two ε of the spin sweeps shown in the sawtooth (DIR/capture/rho_<ε>).
+        #[arg(long, value_delimiter = ',', default_value = "1e-3,5e-4")]
+        rho_eps: Vec<String>,
+    },
+    /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
+    /// (reduced model) to its first transition, against each start's predicted τ*.
+    ///
+    /// Writes DIR/<body>_overturn_samples.csv (one row per start and ε) and
+    /// DIR/<body>_overturn_summary.csv (per ε: n, mean and spread of τ_measured − τ*).
+    OverturnTimes {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// Values of ε (default: the body file's).
+        #[arg(long, num_args = 1.., value_delimiter = ',')]
+        eps: Vec<f64>,
+        /// Number of starts.
+        #[arg(long, default_value_t = 400)]
+        samples: usize,
+        /// Radius δ of the disc in the (l, L) plane.
+        #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
+        delta: f64,
+        /// Seed of the starts (sample i uses (seed, i), whatever the order of the runs).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Fixed step in t of the splitting used (default: 2e-2·C/|G|).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Output directory.
+        #[arg(long, default_value = "results/overturn")]
+        out: PathBuf,
+    },
+}
+
+/// Options shared by the commands that run the rapier model.
+#[derive(Debug, clap::Args)]
+pub(crate) struct RapierArgs {
+    /// ε (default: the body file's).
+    #[arg(long)]
+    pub(crate) eps: Option<f64>,
+    /// rapier time step.
+    #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
+    pub(crate) dt: f64,
+    /// rapier substeps per step.
+    #[arg(long, default_value_t = overturn::full::DEFAULT_SUBSTEPS)]
+    pub(crate) substeps: usize,
+    /// Gyroscopic term: rapier's own (first order) or a symmetric splitting around each step
+    /// (default: strang with impulse joints; multibody joints need rapier's).
+    #[arg(long, value_enum)]
+    pub(crate) gyro: Option<GyroArg>,
+    /// How the parts are joined to the base.
+    #[arg(long, value_enum, default_value_t = JointsArg::from(overturn::full::FullOptions::default().joints))]
+    pub(crate) joints: JointsArg,
+    /// rapier's unbiased joint passes after the position update (0 keeps the world angular
+    /// momentum best, 1 follows G better).
+    #[arg(long, default_value_t = 0)]
+    pub(crate) stabilization: usize,
+    /// Stiffness of the point masses' position motors (per unit mass).
+    #[arg(long, default_value_t = overturn::full::FullOptions::default().motor_stiffness)]
+    pub(crate) motor_stiffness: f64,
+    /// Damping of the point masses' position motors (per unit mass).
+    #[arg(long, default_value_t = overturn::full::FullOptions::default().motor_damping)]
+    pub(crate) motor_damping: f64,
+    /// End time (default: K/ε, the whole horizon).
+    #[arg(long)]
+    pub(crate) t_end: Option<f64>,
+    /// Number of output rows of the trajectory.
+    #[arg(long, default_value_t = 2000)]
+    pub(crate) rows: usize,
+}
+
+/// What a sweep of `capture` varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum SweepKind {
+    /// ε, over --values.
+    Eps,
+    /// The rotors' spin scale, over --values.
+    Rho,
+}
+
+/// The reduced model's integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum IntegratorKind {
+    /// DOP853, adaptive.
+    Dop853,
+    /// The fixed-step Lie–Poisson splitting.
+    Fixed,
+}
+
+/// Which model integrates the samples ([`overturn::ensemble::Engine`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum EngineArg {
+    /// The reduced Liouville model, one trajectory at a time.
+    Reduced,
+    /// The rapier model.
+    Full,
+    /// The reduced model, many trajectories in lock step with RK4 (the fast one).
+    Batch,
+}
+
+impl From<EngineArg> for overturn::ensemble::Engine {
+    fn from(e: EngineArg) -> Self {
+        match e {
+            EngineArg::Reduced => Self::Reduced,
+            EngineArg::Full => Self::Full,
+            EngineArg::Batch => Self::Batch,
+        }
+    }
+}
+
+/// How the parts are joined to the base ([`overturn::full::Joints`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum JointsArg {
+    /// Impulse joints with motors.
+    Impulse,
+    /// One multibody driven by joint motors.
+    MultibodyMotor,
+    /// One multibody with kinematic links and the reaction returned by hand.
+    MultibodyKinematic,
+}
+
+impl From<JointsArg> for overturn::full::Joints {
+    fn from(j: JointsArg) -> Self {
+        match j {
+            JointsArg::Impulse => Self::Impulse,
+            JointsArg::MultibodyMotor => Self::MultibodyMotor,
+            JointsArg::MultibodyKinematic => Self::MultibodyKinematic,
+        }
+    }
+}
+
+impl From<overturn::full::Joints> for JointsArg {
+    fn from(j: overturn::full::Joints) -> Self {
+        match j {
+            overturn::full::Joints::Impulse => Self::Impulse,
+            overturn::full::Joints::MultibodyMotor => Self::MultibodyMotor,
+            overturn::full::Joints::MultibodyKinematic => Self::MultibodyKinematic,
+        }
+    }
+}
+
+/// The gyroscopic term ([`overturn::full::Gyro`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum GyroArg {
+    /// rapier's own (first order).
+    Rapier,
+    /// A symmetric splitting around each rapier step.
+    Strang,
+}
+
+impl From<GyroArg> for overturn::full::Gyro {
+    fn from(g: GyroArg) -> Self {
+        match g {
+            GyroArg::Rapier => Self::Rapier,
+            GyroArg::Strang => Self::Strang,
+        }
+    }
+}
+
+/// The composition of the fixed-step splitting ([`overturn::reduced::Composition`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum SchemeArg {
+    /// The Strang step (order 2).
+    Strang,
+    /// Yoshida's triple jump (order 4).
+    Yoshida4,
+    /// Suzuki's fractal composition (order 4).
+    Suzuki4,
+}
+
+impl From<SchemeArg> for overturn::reduced::Composition {
+    fn from(s: SchemeArg) -> Self {
+        match s {
+            SchemeArg::Strang => Self::Strang,
+            SchemeArg::Yoshida4 => Self::Yoshida4,
+            SchemeArg::Suzuki4 => Self::Suzuki4,
+        }
+    }
+}
+
+impl From<overturn::reduced::Composition> for SchemeArg {
+    fn from(s: overturn::reduced::Composition) -> Self {
+        match s {
+            overturn::reduced::Composition::Strang => Self::Strang,
+            overturn::reduced::Composition::Yoshida4 => Self::Yoshida4,
+            overturn::reduced::Composition::Suzuki4 => Self::Suzuki4,
+        }
+    }
+}

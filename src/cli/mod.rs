@@ -1,0 +1,621 @@
+//! The command-line tool: argument parsing ([`args`]), dispatch of each subcommand to the
+//! library, and the display of progress and results ([`progress`]).
+
+mod args;
+mod progress;
+
+use anyhow::{bail, Context, Result};
+use args::{Cli, Command, IntegratorKind, RapierArgs, SweepKind};
+use overturn::body::Body;
+use overturn::ensemble::sweep::{run_sweep, Point, ReducedChoice, SweepOptions};
+use overturn::ensemble::EnsembleOptions;
+use overturn::experiment::{predict_body, reduced_body, PredictRun};
+use overturn::output::{Entries, Provenance};
+use overturn::reduced::Integrator;
+use progress::{with_rapier_progress, CaptureDisplay};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+pub(crate) use progress::Progress;
+
+/// Runs the command line of this process.
+pub fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().collect();
+    let (cli, settings) = match parse(&args) {
+        Ok(x) => x,
+        Err(e) => e.exit(),
+    };
+    let mut prov = Provenance::new(args.join(" "), settings);
+    match run(&cli, &mut prov) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Parses a command line, and lists every argument of its subcommand with its value (given or
+/// default) for the provenance sidecars.
+fn parse(args: &[String]) -> std::result::Result<(Cli, Entries), clap::Error> {
+    use clap::{CommandFactory, FromArgMatches};
+    let m = Cli::command().try_get_matches_from(args)?;
+    let cli = Cli::from_arg_matches(&m)?;
+    let mut settings = Vec::new();
+    if let Some((name, sub)) = m.subcommand() {
+        settings.push(("command".to_owned(), name.to_owned()));
+        let cmd = Cli::command();
+        let args: Vec<String> = cmd
+            .find_subcommand(name)
+            .map(|c| c.get_arguments().map(|a| a.get_id().to_string()).collect())
+            .unwrap_or_default();
+        for id in sub.ids() {
+            // Argument groups (the derived structs) have ids too: only arguments are settings.
+            if !args.iter().any(|a| a == id.as_str()) {
+                continue;
+            }
+            if let Ok(Some(v)) = sub.try_get_raw(id.as_str()) {
+                let v: Vec<String> = v.map(|x| x.to_string_lossy().into_owned()).collect();
+                settings.push((id.to_string(), v.join(",")));
+            }
+        }
+    }
+    Ok((cli, Entries(settings)))
+}
+
+/// Runs one command line inside this process (the steps of `overturn paper`), with its own
+/// provenance: the sidecars name this command line, so each file can be remade alone.
+pub(crate) fn run_line(args: &[String]) -> Result<()> {
+    let (cli, settings) = parse(args).map_err(|e| anyhow::anyhow!("{}: {e}", args.join(" ")))?;
+    let mut prov = Provenance::new(args.join(" "), settings);
+    run(&cli, &mut prov)
+}
+
+fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+    match &cli.command {
+        Command::Predict { body, out } => {
+            let b = load_body(body, prov)?;
+            prov.resolve("epsilon", b.spec.experiment.epsilon);
+            let run = predict_body(&b).with_context(|| format!("{}", body.display()))?;
+            let files = run.write_tables(out, prov)?;
+            if !cli.quiet {
+                print_summary(&b, &run, &files[0], &files[1]);
+            }
+            Ok(())
+        }
+        Command::Reduced {
+            body,
+            eps,
+            integrator,
+            rtol,
+            dt,
+            scheme,
+            rows,
+            out,
+        } => {
+            let b = load_body(body, prov)?;
+            let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
+            prov.resolve("epsilon", eps);
+            let integ = match integrator {
+                IntegratorKind::Dop853 => Integrator::Dop853 {
+                    rtol: *rtol,
+                    atol: *rtol,
+                },
+                IntegratorKind::Fixed => {
+                    let dt = match dt {
+                        Some(dt) => *dt,
+                        None => default_fixed_dt(&b, body)?,
+                    };
+                    prov.resolve("dt", dt);
+                    Integrator::Fixed {
+                        dt,
+                        scheme: (*scheme).into(),
+                    }
+                }
+            };
+            let r = reduced_body(&b, eps, integ, *rows)
+                .with_context(|| format!("{}", body.display()))?;
+            let files = r.write_tables(out, prov)?;
+            if !cli.quiet {
+                let s = &r.summary;
+                println!(
+                    "body {}: ε = {}, {} ({} = {:e}), {} steps in {:.3} s",
+                    s.body,
+                    s.epsilon,
+                    s.integrator,
+                    if s.integrator == "fixed" {
+                        "dt"
+                    } else {
+                        "rtol"
+                    },
+                    s.step_or_rtol,
+                    s.steps,
+                    s.wall_seconds
+                );
+                println!("start in {}, I0 = {:.12}", s.start_domain, s.i0);
+                match (s.tau_star_predicted, s.tau_first_crossing) {
+            (Some(p), Some(m)) => println!(
+                "first crossing at τ = {m:.9} into {} (predicted τ* = {p:.9}, difference {:.3e} = {:.2} ε)",
+                s.first_crossing_into.as_deref().unwrap_or("?"),
+                m - p,
+                (m - p) / s.epsilon
+            ),
+            (None, Some(m)) => println!("first crossing at τ = {m:.9} (no crossing predicted)"),
+            (Some(p), None) => println!("no crossing measured (predicted τ* = {p:.9})"),
+            (None, None) => println!("no crossing predicted or measured"),
+        }
+                println!(
+            "{} transitions; final domain {} at τ = {}, action {:.9}; max ||G| − |G0||/|G0| = {:.2e}",
+            s.transitions, s.final_domain, s.tau_final, s.action_final, s.max_g_drift
+        );
+                println!(
+                    "wrote {}, {} and {}",
+                    files[0].display(),
+                    files[1].display(),
+                    files[2].display()
+                );
+            }
+            Ok(())
+        }
+        Command::Full {
+            body,
+            rapier,
+            dt_study,
+            out,
+        } => {
+            let (b, eps, opts) = rapier.resolve(body, prov)?;
+            let (t_end, rows, dt) = (&rapier.t_end, &rapier.rows, &rapier.dt);
+            if *dt_study {
+                let t = t_end.unwrap_or(b.spec.experiment.horizon / eps);
+                let rows = with_rapier_progress(cli.quiet, &format!("{} dt study", b.name), |p| {
+                    overturn::experiment::dt_study_observed(&b, eps, opts, t, p)
+                })
+                .with_context(|| format!("{}", body.display()))?;
+                let p = overturn::experiment::dt_study::write_table(&b.name, &rows, out, prov)?;
+                if !cli.quiet {
+                    println!(
+                        "dt study of {} at dt = {dt}, {dt}/2, {dt}/4 over t ∈ [0, {t}]:",
+                        b.name
+                    );
+                    for r in &rows {
+                        println!(
+                "  {:<24} {:>14.7e} {:>14.7e} {:>14.7e}   order {:>5.2}   Richardson {:.9e}",
+                r.quantity, r.at_dt, r.at_dt_2, r.at_dt_4, r.observed_order, r.richardson
+            );
+                    }
+                    println!("wrote {}", p.display());
+                }
+                return Ok(());
+            }
+            let r = with_rapier_progress(cli.quiet, &format!("{} rapier", b.name), |p| {
+                overturn::experiment::full_body_observed(&b, eps, opts, *t_end, *rows, p)
+            })
+            .with_context(|| format!("{}", body.display()))?;
+            let files = r.write_tables(out, prov)?;
+            if !cli.quiet {
+                let s = &r.summary;
+                println!(
+            "body {}: ε = {}, rapier dt = {} ({} substeps), t ∈ [0, {}]: {} steps in {:.1} s ({:.1} s in rapier's step)",
+            s.body, s.epsilon, s.dt, s.substeps, s.t_end, s.steps, s.wall_seconds, s.rapier_seconds
+        );
+                match (s.tau_star_predicted, s.tau_first_crossing) {
+                    (Some(p), Some(m)) => println!(
+                        "start in {}; first crossing at τ = {m:.6} into {} (predicted τ* = {p:.6})",
+                        s.start_domain,
+                        s.first_crossing_into.as_deref().unwrap_or("?")
+                    ),
+                    _ => println!("start in {}; no crossing in the run", s.start_domain),
+                }
+                println!(
+            "final domain {}; max world L drift {:.2e}; tracking: position {:.2e}, spin rate {:.2e} (relative)",
+            s.final_domain, s.max_lw_drift, s.max_track_position, s.max_track_spin
+        );
+                println!(
+                    "wrote {}, {} and {}",
+                    files[0].display(),
+                    files[1].display(),
+                    files[2].display()
+                );
+            }
+            Ok(())
+        }
+        Command::Compare {
+            body,
+            rapier,
+            richardson,
+            out,
+        } => {
+            let (b, eps, opts) = rapier.resolve(body, prov)?;
+            let (t_end, rows) = (&rapier.t_end, &rapier.rows);
+            let message = format!("{} rapier{}", b.name, if *richardson { " ×3" } else { "" });
+            let (rows, summary) = with_rapier_progress(cli.quiet, &message, |p| {
+                overturn::experiment::compare_body_observed(
+                    &b,
+                    eps,
+                    opts,
+                    *t_end,
+                    *rows,
+                    *richardson,
+                    p,
+                )
+            })
+            .with_context(|| format!("{}", body.display()))?;
+            let files = overturn::experiment::compare::write_tables(&rows, &summary, out, prov)?;
+            if !cli.quiet {
+                println!("{}", summary.verdict);
+                println!("wrote {} and {}", files[0].display(), files[1].display());
+            }
+            Ok(())
+        }
+        Command::Capture { .. } => capture(cli, prov),
+        Command::ExportTable {
+            body,
+            samples,
+            seed,
+            delta,
+            out,
+        } => {
+            let b = load_body(body, prov)?;
+            if !(delta.is_finite() && *delta > 0.0) {
+                bail!("--delta {delta}: must be finite and positive");
+            }
+            let files = overturn::ensemble::export::export(&b, *samples, *seed, *delta, out, prov)
+                .with_context(|| format!("{}", body.display()))?;
+            if !cli.quiet {
+                println!("wrote {} and {}", files[0].display(), files[1].display());
+            }
+            Ok(())
+        }
+        Command::Paper { quick, out, bodies } => {
+            let out = out.clone().unwrap_or_else(|| {
+                PathBuf::from(if *quick {
+                    "target/paper-quick"
+                } else {
+                    "results"
+                })
+            });
+            crate::paper::paper(&out, bodies, *quick, cli.quiet)
+        }
+        Command::Figures {
+            results,
+            bodies,
+            rho_eps,
+        } => {
+            if rho_eps.len() != 2 {
+                bail!("--rho-eps {}: give two values of ε", rho_eps.join(","));
+            }
+            crate::paper::figures(results, bodies, rho_eps, cli.quiet)
+        }
+        Command::OverturnTimes { .. } => overturn_times(cli, prov),
+    }
+}
+
+impl RapierArgs {
+    /// The body, ε and the rapier options, checked.
+    fn resolve(
+        &self,
+        body: &Path,
+        prov: &mut Provenance,
+    ) -> Result<(Body, f64, overturn::full::FullOptions)> {
+        let b = load_body(body, prov)?;
+        let eps = checked_eps(self.eps.unwrap_or(b.spec.experiment.epsilon))?;
+        prov.resolve("epsilon", eps);
+        prov.resolve(
+            "t_end",
+            self.t_end.unwrap_or(b.spec.experiment.horizon / eps),
+        );
+        if self.rows == 0 || self.rows > overturn::reduced::MAX_ROWS {
+            bail!(
+                "--rows {}: must lie in [1, {}]",
+                self.rows,
+                overturn::reduced::MAX_ROWS
+            );
+        }
+        let joints = overturn::full::Joints::from(self.joints);
+        let opts = overturn::full::FullOptions {
+            dt: self.dt,
+            substeps: self.substeps,
+            gyro: self.gyro.map_or(
+                match joints {
+                    overturn::full::Joints::Impulse => overturn::full::Gyro::Strang,
+                    _ => overturn::full::Gyro::Rapier,
+                },
+                Into::into,
+            ),
+            joints,
+            motor_stiffness: self.motor_stiffness,
+            stabilization: self.stabilization,
+            motor_damping: self.motor_damping,
+            ..overturn::full::FullOptions::default()
+        };
+        prov.resolve("gyro", format!("{:?}", opts.gyro).to_lowercase());
+        Ok((b, eps, opts))
+    }
+}
+
+/// The default step of the fixed-step reduced integrators for `b` (loaded from `path`).
+fn default_fixed_dt(b: &Body, path: &Path) -> Result<f64> {
+    let model =
+        overturn::geometry::MassModel::new(b).with_context(|| format!("{}", path.display()))?;
+    let table = overturn::reduced::SlowTable::new(&model)?;
+    Ok(overturn::reduced::default_fixed_dt(
+        &table,
+        b.spec.experiment.g_norm,
+    ))
+}
+
+fn overturn_times(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+    let Command::OverturnTimes {
+        body,
+        eps,
+        samples,
+        delta,
+        seed,
+        dt,
+        out,
+    } = &cli.command
+    else {
+        unreachable!("dispatched on the variant")
+    };
+    let b = load_body(body, prov)?;
+    let eps_list = if eps.is_empty() {
+        vec![b.spec.experiment.epsilon]
+    } else {
+        eps.clone()
+    };
+    for e in &eps_list {
+        checked_eps(*e)?;
+    }
+    if *samples < 2 {
+        bail!("--samples {samples}: need at least 2 starts");
+    }
+    if !(delta.is_finite() && *delta > 0.0) {
+        bail!("--delta {delta}: must be finite and positive");
+    }
+    let dt = match dt {
+        Some(dt) => *dt,
+        None => default_fixed_dt(&b, body)?,
+    };
+    prov.resolve(
+        "epsilon",
+        eps_list
+            .iter()
+            .map(|e| format!("{e:e}"))
+            .collect::<Vec<_>>()
+            .join(","),
+    );
+    prov.resolve("dt", dt);
+    let integ = Integrator::Fixed {
+        dt,
+        scheme: overturn::reduced::FIXED_DEFAULT_SCHEME,
+    };
+    let mut rows = Vec::new();
+    let mut stats = Vec::new();
+    for e in &eps_list {
+        let clock = std::time::Instant::now();
+        let (s, st) = overturn::ensemble::overturn_times(&b, *e, *samples, *delta, *seed, integ)
+            .with_context(|| format!("{}", body.display()))?;
+        if !cli.quiet {
+            println!(
+                "ε = {e:e}: {} of {samples} crossed; mean(τ_meas − τ*) = {:.3} ε ± {:.3} ε (se), sd {:.2} ε; {:.1} s",
+                st.n,
+                st.mean_offset / e,
+                st.se_offset / e,
+                st.sd_offset / e,
+                clock.elapsed().as_secs_f64()
+            );
+        }
+        rows.extend(s);
+        stats.push(st);
+    }
+    let files = overturn::ensemble::overturn::write_tables(&b.name, &rows, &stats, out, prov)?;
+    if !cli.quiet {
+        println!("wrote {} and {}", files[0].display(), files[1].display());
+    }
+    Ok(())
+}
+
+fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+    let Command::Capture {
+        body,
+        samples,
+        seed,
+        delta,
+        engine,
+        eps,
+        sweep,
+        values,
+        integrator,
+        rtol,
+        dt,
+        full_dt,
+        threads,
+        no_samples,
+        resume,
+        paired,
+        out,
+    } = &cli.command
+    else {
+        unreachable!("dispatched on the variant")
+    };
+    let b = load_body(body, prov)?;
+    let engine = overturn::ensemble::Engine::from(*engine);
+    if *threads == Some(0) {
+        bail!("--threads 0: need at least one thread");
+    }
+    if *resume && (*no_samples || *paired) {
+        bail!(
+            "--resume continues a run's samples file: it cannot go with --no-samples or --paired"
+        );
+    }
+    if *paired && *no_samples {
+        bail!("--paired compares samples: it cannot go with --no-samples");
+    }
+    if *paired && engine != overturn::ensemble::Engine::Full {
+        bail!("--paired compares the rapier model with the reduced one: use it with --engine full");
+    }
+    if *samples == 0 || *samples > overturn::ensemble::MAX_SAMPLES {
+        bail!(
+            "--samples {samples}: must lie in [1, {}]",
+            overturn::ensemble::MAX_SAMPLES
+        );
+    }
+    if !(delta.is_finite() && *delta > 0.0) {
+        bail!("--delta {delta}: must be finite and positive");
+    }
+    let mut ensemble = EnsembleOptions::default()
+        .with_samples(*samples)?
+        .with_delta(*delta)?
+        .with_seed(*seed)
+        .with_engine(engine)
+        .with_full(overturn::full::FullOptions {
+            dt: *full_dt,
+            ..overturn::full::FullOptions::default()
+        });
+    ensemble.batch_dt = *dt;
+    if !(rtol.is_finite() && *rtol > 0.0) {
+        bail!("--rtol {rtol}: must be finite and positive");
+    }
+    let eps0 = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
+    let points: Vec<Point> = match sweep {
+        None => {
+            if !values.is_empty() {
+                bail!("--values needs --sweep eps or --sweep rho");
+            }
+            vec![Point {
+                eps: eps0,
+                spin_scale: 1.0,
+            }]
+        }
+        Some(_) if values.is_empty() => bail!("--sweep needs --values"),
+        Some(SweepKind::Eps) => values
+            .iter()
+            .map(|e| {
+                checked_eps(*e).map(|eps| Point {
+                    eps,
+                    spin_scale: 1.0,
+                })
+            })
+            .collect::<Result<_>>()?,
+        Some(SweepKind::Rho) => {
+            if b.spec.rotor.is_empty() && b.spec.abstract_body.is_none() {
+                bail!(
+                    "--sweep rho scales the rotors' spin, and {} has no rotor",
+                    body.display()
+                );
+            }
+            for k in values {
+                if !k.is_finite() {
+                    bail!("--values {k}: spin scales must be finite");
+                }
+            }
+            values
+                .iter()
+                .map(|k| Point {
+                    eps: eps0,
+                    spin_scale: *k,
+                })
+                .collect()
+        }
+    };
+    let eps_used: Vec<String> = points.iter().map(|p| format!("{:e}", p.eps)).collect();
+    let scales: Vec<String> = points.iter().map(|p| format!("{}", p.spin_scale)).collect();
+    prov.resolve("epsilon", eps_used.join(","));
+    prov.resolve("spin_scale", scales.join(","));
+    let opts = SweepOptions {
+        ensemble,
+        reduced: match integrator {
+            IntegratorKind::Dop853 => ReducedChoice::Dop853 { rtol: *rtol },
+            IntegratorKind::Fixed => ReducedChoice::Fixed { dt: *dt },
+        },
+        points,
+        keep_samples: !*no_samples,
+        resume: *resume,
+        paired: *paired,
+    };
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        pool = pool.num_threads(*t);
+    }
+    let pool = pool.build().context("thread pool")?;
+    let display = CaptureDisplay::new(cli.quiet);
+    let files = pool
+        .install(|| run_sweep(&b, &opts, out, prov, &display))
+        .with_context(|| format!("{}", body.display()))?;
+    if !cli.quiet {
+        if let Some(p) = &files.paired {
+            println!("wrote {}", p.display());
+        }
+        match &files.samples {
+            Some(p) => println!("wrote {} and {}", p.display(), files.summary.display()),
+            None => println!("wrote {}", files.summary.display()),
+        }
+    }
+    Ok(())
+}
+
+/// Loads a body file and records it for the provenance sidecars.
+fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body> {
+    let b = overturn::body::load(path)?;
+    prov.record_body(path, &b.name, b.hash);
+    Ok(b)
+}
+
+/// ε from the command line: in (0, 1).
+fn checked_eps(eps: f64) -> Result<f64> {
+    if eps.is_finite() && eps > 0.0 && eps < 1.0 {
+        Ok(eps)
+    } else {
+        bail!("--eps {eps}: ε must lie in (0, 1)")
+    }
+}
+
+fn print_summary(body: &Body, run: &PredictRun, summary: &Path, slow: &Path) {
+    let s = &run.summary;
+    let ex = &body.spec.experiment;
+    println!(
+        "body {}: ε = {}, |G| = {}, K = {}",
+        body.name, ex.epsilon, ex.g_norm, ex.horizon
+    );
+    println!(
+        "start (l, L) = ({:.6}, {:.6}) in {}, I0 = {:.12}, S(0)/2π = {:.12}",
+        s.l0,
+        s.big_l0,
+        s.start_domain,
+        s.i0,
+        s.s0 / (2.0 * std::f64::consts::PI)
+    );
+    match run.prediction.crossing {
+        None => println!("no crossing in [0, K]: S(τ) = 2πI0 has no root there"),
+        Some(c) => {
+            println!(
+                "τ* = {:.12}   Θ* = {:.9}   ρ* = {:.9}   2ρ*/Θ* = {:.6}",
+                c.tau_star,
+                c.theta,
+                c.rho,
+                2.0 * c.rho / c.theta
+            );
+            match c.capture {
+                Some(p) => println!(
+                    "Case {}{}: P(into D2) = {:.6}   P(into D3) = {:.6}",
+                    p.case.label(),
+                    if p.case.k() > 0 {
+                        format!(
+                            " (k = {}, {})",
+                            p.case.k(),
+                            if p.case.k() % 2 == 1 { "odd" } else { "even" }
+                        )
+                    } else {
+                        String::new()
+                    },
+                    p.into_d2,
+                    p.into_d3
+                ),
+                None => {
+                    println!("no capture formula: the paper covers starts in D1/D4 with Θ* > 0")
+                }
+            }
+        }
+    }
+    println!("wrote {} and {}", summary.display(), slow.display());
+}

@@ -1,0 +1,241 @@
+//! Progress of long runs on stderr: a bar with rate and ETA on a terminal, plain lines at
+//! every tenth otherwise, nothing with `--quiet`; and the display of a capture run as it goes.
+
+use overturn::ensemble::sweep::{Point, SweepObserver};
+use overturn::ensemble::{Agreement, CaptureSummary};
+
+/// Progress of a long run: a bar with rate and ETA when stderr is a terminal, a plain line at
+/// every tenth when it is not (logs, CI), nothing with `--quiet`. Usable from several threads.
+pub(crate) struct Progress {
+    bar: indicatif::ProgressBar,
+    plain: bool,
+    /// Plain lines at every tenth (off where the caller logs its own lines).
+    tenths: bool,
+    unit: &'static str,
+    /// The last tenth printed as a plain line.
+    tenth: std::sync::atomic::AtomicU64,
+    /// Done before this process started (a resumed run): not counted in the rate.
+    start: std::sync::atomic::AtomicU64,
+}
+
+impl Progress {
+    pub(crate) fn new(n: u64, quiet: bool, unit: &'static str, message: &str) -> Self {
+        let bar = if quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            indicatif::ProgressBar::new(n)
+        };
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{msg} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} {per_sec:1} ETA {eta}",
+        ) {
+            bar.set_style(style);
+        }
+        bar.set_message(message.to_owned());
+        Progress {
+            plain: !quiet && bar.is_hidden(),
+            tenths: true,
+            bar,
+            unit,
+            tenth: std::sync::atomic::AtomicU64::new(0),
+            start: std::sync::atomic::AtomicU64::new(0),
+        }
+    }
+
+    /// Starts from `done` units finished by an earlier run: shown as done, but not counted in
+    /// the rate and the ETA.
+    pub(crate) fn resume_from(&self, done: u64) {
+        self.bar.set_position(done);
+        self.bar.reset_elapsed();
+        self.bar.reset_eta();
+        self.start.store(done, std::sync::atomic::Ordering::Relaxed);
+        let n = self.bar.length().unwrap_or(0).max(1);
+        self.tenth
+            .store(done * 10 / n, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Sets the number done.
+    pub(crate) fn set(&self, done: u64) {
+        self.bar.set_position(done);
+        self.plain_line(done);
+    }
+
+    /// Adds `k` done and `more` to the total (see [`overturn::full::StepProgress`]).
+    pub(crate) fn add(&self, k: u64, more: u64) {
+        if more > 0 {
+            // A later run announcing its steps: count tenths of the new total from here.
+            self.bar.inc_length(more);
+            let n = self.bar.length().unwrap_or(0).max(1);
+            self.tenth.store(
+                self.bar.position() * 10 / n,
+                std::sync::atomic::Ordering::Relaxed,
+            );
+        }
+        if k > 0 {
+            self.bar.inc(k);
+            self.plain_line(self.bar.position());
+        }
+    }
+
+    fn plain_line(&self, done: u64) {
+        let n = self.bar.length().unwrap_or(0);
+        if !(self.plain && self.tenths) || n == 0 {
+            return;
+        }
+        let tenth = (done.min(n) * 10) / n;
+        let before = self
+            .tenth
+            .fetch_max(tenth, std::sync::atomic::Ordering::Relaxed);
+        if tenth > before {
+            let secs = self.bar.elapsed().as_secs_f64();
+            let start = self.start.load(std::sync::atomic::Ordering::Relaxed);
+            let rate = done.saturating_sub(start) as f64 / secs.max(1e-9);
+            eprintln!(
+                "  {}: {done}/{n} {} in {secs:.0} s ({rate:.3e}/s, ETA {:.0} s)",
+                self.bar.message(),
+                self.unit,
+                (n - done.min(n)) as f64 / rate.max(1e-300)
+            );
+        }
+    }
+
+    /// A log line that does not break the bar.
+    pub(crate) fn log(&self, line: &str) {
+        if self.plain {
+            eprintln!("{line}");
+        } else if !self.bar.is_hidden() {
+            self.bar.suspend(|| eprintln!("{line}"));
+        }
+    }
+
+    /// No plain lines at tenths: the caller logs a line per unit of work.
+    pub(crate) fn without_tenths(mut self) -> Self {
+        self.tenths = false;
+        self
+    }
+
+    pub(crate) fn message(&self, m: String) {
+        self.bar.set_message(m);
+    }
+
+    pub(crate) fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// Runs `f` (one or more rapier runs) with a progress display of their steps.
+pub(crate) fn with_rapier_progress<T>(
+    quiet: bool,
+    message: &str,
+    f: impl FnOnce(overturn::full::StepProgress<'_>) -> T,
+) -> T {
+    let bar = Progress::new(0, quiet, "rapier steps", message);
+    let out = f(&|k, n| bar.add(k, n));
+    bar.finish();
+    out
+}
+
+/// The display of a capture run: a bar per point, its summary line when it ends, and the
+/// paired comparison.
+pub(crate) struct CaptureDisplay {
+    quiet: bool,
+    bar: std::sync::Mutex<Option<(Progress, std::time::Instant)>>,
+}
+
+impl CaptureDisplay {
+    pub(crate) fn new(quiet: bool) -> Self {
+        CaptureDisplay {
+            quiet,
+            bar: std::sync::Mutex::new(None),
+        }
+    }
+
+    fn with_bar(&self, f: impl FnOnce(&mut Option<(Progress, std::time::Instant)>)) {
+        let mut g = self.bar.lock().unwrap_or_else(|e| e.into_inner());
+        f(&mut g)
+    }
+}
+
+impl SweepObserver for CaptureDisplay {
+    fn point_started(&self, point: Point, n: usize, done_before: usize) {
+        let bar = Progress::new(
+            n as u64,
+            self.quiet,
+            "samples",
+            &format!("ε = {:e}, spin ×{}", point.eps, point.spin_scale),
+        );
+        if done_before > 0 {
+            bar.resume_from(done_before as u64);
+        }
+        self.with_bar(|b| *b = Some((bar, std::time::Instant::now())));
+    }
+
+    fn samples_done(&self, done: usize) {
+        self.with_bar(|b| {
+            if let Some((bar, _)) = b {
+                bar.set(done as u64)
+            }
+        });
+    }
+
+    fn point_finished(&self, point: Point, summary: &CaptureSummary) {
+        let mut secs = 0.0;
+        self.with_bar(|b| {
+            if let Some((bar, clock)) = b.take() {
+                bar.finish();
+                secs = clock.elapsed().as_secs_f64();
+            }
+        });
+        if self.quiet {
+            return;
+        }
+        println!(
+            "ε = {:e}, spin ×{}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
+            point.eps,
+            point.spin_scale,
+            summary.two_rho_over_theta,
+            summary.case,
+            if summary.k > 0 { format!(", k = {}", summary.k) } else { String::new() },
+            summary.n,
+            summary.p12_measured,
+            summary.p12_lo,
+            summary.p12_hi,
+            summary.p12_predicted,
+            summary.p12_z,
+            summary.p12_predicted_disc,
+            summary.p12_z_disc,
+            summary.p13_measured,
+            summary.p13_lo,
+            summary.p13_hi,
+            summary.p13_predicted,
+            summary.p13_z,
+            secs
+        );
+        if summary.n_failed > 0 {
+            println!(
+                "  {} samples stopped by a guard (see the failure column)",
+                summary.n_failed
+            );
+        }
+    }
+
+    fn paired(&self, ag: &Agreement, red: &CaptureSummary) {
+        if self.quiet {
+            return;
+        }
+        println!(
+            "paired with the reduced model: same final domain {}/{} ({:.4} [{:.4}, {:.4}]), same first transition {}/{}; D2 fraction reduced {:.4} [{:.4}, {:.4}], full {:.4}; mean |Δτ| of the first transitions {:.2e}",
+            ag.same_final,
+            ag.n,
+            ag.same_final_fraction,
+            ag.same_final_lo,
+            ag.same_final_hi,
+            ag.same_first,
+            ag.n,
+            ag.p12_first,
+            red.p12_lo,
+            red.p12_hi,
+            ag.p12_second,
+            ag.mean_abs_dtau_first
+        );
+    }
+}

@@ -1,0 +1,334 @@
+//! Ensembles: many starts of the same body integrated by one engine, with their statistics
+//! against the theory, durable and resumable on disk.
+//!
+//! An ensemble follows the paper's definition (Sect. 4.3): N initial points uniform in a disc
+//! of radius δ around the body's initial point M in the (l, L) plane ([`starts`]), each
+//! integrated to τ = K by the reduced, the batched or the rapier model ([`run`]); the outcome
+//! of a sample is its domain at τ = K. The summary ([`CaptureSummary`]) sets the fractions
+//! ending in D2 and D3, with 95% Wilson intervals and z-scores ([`stats`]), against the
+//! probabilities P₁,₂, P₁,₃ predicted at M (eqs. (12)–(14)) and averaged over the disc.
+//! [`sweep`] runs one ensemble per point of an ε or spin sweep and writes their tables, with
+//! the durable samples file of [`resume`]; [`agreement`] compares two ensembles on the same
+//! starts; [`overturn`] measures the overturn times against each start's τ*.
+//!
+//! Sample i is a pure function of (seed, i) and the samples are collected in index order, so
+//! the results do not depend on the number of threads.
+//!
+//! ## References
+//! - J. Bao, A. Neishtadt, "Separatrix crossing in rotation of a body with changing geometry of
+//!   masses", Sect. 4.3.
+//! - V. I. Arnold, "Small denominators and problems of stability of motion in classical and
+//!   celestial mechanics", Russ. Math. Surveys 18 (1963) (the measure definition of the
+//!   probability).
+
+pub mod agreement;
+pub mod export;
+pub mod overturn;
+pub mod resume;
+pub mod run;
+pub mod starts;
+pub mod stats;
+pub mod sweep;
+
+pub use agreement::{agreement, Agreement};
+pub use overturn::{overturn_times, OverturnSample, OverturnStats};
+pub use run::{ensemble, ensemble_streaming, CaptureSample, CaptureSummary, CHUNK};
+pub use starts::{DiscStarts, Start};
+pub use stats::{wilson, z_score, Fraction, MeanSpread, Z95};
+
+use crate::full::{FullError, FullOptions};
+use crate::geometry::GeometryError;
+use crate::output::OutputError;
+use crate::reduced::{Integrator, ReducedError, DOP853_DEFAULT_ATOL, DOP853_DEFAULT_RTOL};
+use crate::rigid::Domain;
+use crate::theory::TheoryError;
+
+/// Guard on the reduced models: a sample whose |G| drifts by more than this (relative) is
+/// stopped. DOP853 at rtol 1e-12 drifts by ~1e-10 over 10⁴ time units and the batched RK4 by
+/// ~1e-9 over 10³ (measured), so 1e-6 means the integration went wrong.
+pub const REDUCED_NORM_DRIFT_MAX: f64 = crate::reduced::batch::NORM_DRIFT_MAX;
+
+/// Guard on the rapier model: world angular momentum drift beyond this stops the sample
+/// (measured 9e-5 over 1000 time units at the default dt).
+pub const FULL_LW_DRIFT_MAX: f64 = 1e-3;
+
+/// Default disc radius δ in the (l, L) plane.
+pub const DEFAULT_DELTA: f64 = 0.05;
+
+/// Default number of samples N.
+pub const DEFAULT_SAMPLES: usize = 1000;
+
+/// Largest ensemble accepted (a guard against a typo; 10⁷ DOP853 trajectories take about 3
+/// hours on 2 cores).
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+/// Which model integrates the samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Engine {
+    /// The reduced Liouville model, one trajectory at a time.
+    Reduced,
+    /// The rapier model.
+    Full,
+    /// The reduced model, many trajectories in lock step with classical RK4
+    /// ([`crate::reduced::batch`]).
+    Batch,
+}
+
+impl std::fmt::Display for Engine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Engine::Reduced => "reduced",
+            Engine::Full => "full",
+            Engine::Batch => "batch",
+        })
+    }
+}
+
+/// How an ensemble is run: [`Default`] gives the paper's set-up (N = 1000, seed 1, δ = 0.05,
+/// the reduced model with DOP853 at rtol = atol = 1e-12, the body file's ε); the `with_*`
+/// setters check their value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnsembleOptions {
+    /// Number of samples N.
+    pub samples: usize,
+    /// Seed of the disc draws.
+    pub seed: u64,
+    /// Disc radius δ.
+    pub delta: f64,
+    /// ε (none: the body file's).
+    pub eps: Option<f64>,
+    /// Which model.
+    pub engine: Engine,
+    /// Integrator of the reduced model.
+    pub reduced: Integrator,
+    /// Settings of the rapier model.
+    pub full: FullOptions,
+    /// Step of the batched RK4 (none: 2e-2·C/|G|).
+    pub batch_dt: Option<f64>,
+}
+
+impl Default for EnsembleOptions {
+    fn default() -> Self {
+        EnsembleOptions {
+            samples: DEFAULT_SAMPLES,
+            seed: 1,
+            delta: DEFAULT_DELTA,
+            eps: None,
+            engine: Engine::Reduced,
+            reduced: Integrator::Dop853 {
+                rtol: DOP853_DEFAULT_RTOL,
+                atol: DOP853_DEFAULT_ATOL,
+            },
+            full: FullOptions::default(),
+            batch_dt: None,
+        }
+    }
+}
+
+/// A positive, finite value, or the error naming the option.
+fn positive(what: &'static str, value: f64) -> Result<f64, EnsembleError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(EnsembleError::BadOption {
+            what,
+            value: value.to_string(),
+        })
+    }
+}
+
+impl EnsembleOptions {
+    /// N samples, in [1, [`MAX_SAMPLES`]].
+    pub fn with_samples(mut self, n: usize) -> Result<Self, EnsembleError> {
+        if n == 0 || n > MAX_SAMPLES {
+            return Err(EnsembleError::BadOption {
+                what: "samples",
+                value: n.to_string(),
+            });
+        }
+        self.samples = n;
+        Ok(self)
+    }
+
+    /// The seed of the disc draws.
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// The disc radius δ (finite, positive; the disc must lie in the start domain, which the
+    /// run checks start by start).
+    pub fn with_delta(mut self, delta: f64) -> Result<Self, EnsembleError> {
+        self.delta = positive("delta", delta)?;
+        Ok(self)
+    }
+
+    /// ε, in (0, 1).
+    pub fn with_eps(mut self, eps: f64) -> Result<Self, EnsembleError> {
+        if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
+            return Err(EnsembleError::BadOption {
+                what: "eps",
+                value: eps.to_string(),
+            });
+        }
+        self.eps = Some(eps);
+        Ok(self)
+    }
+
+    /// The engine.
+    pub fn with_engine(mut self, engine: Engine) -> Self {
+        self.engine = engine;
+        self
+    }
+
+    /// DOP853 for the reduced model at relative tolerance `rtol` (absolute: `rtol`·|G|).
+    pub fn with_dop853(mut self, rtol: f64) -> Result<Self, EnsembleError> {
+        let rtol = positive("rtol", rtol)?;
+        self.reduced = Integrator::Dop853 { rtol, atol: rtol };
+        Ok(self)
+    }
+
+    /// Any integrator of the reduced model (its values are checked by the run).
+    pub fn with_reduced(mut self, integrator: Integrator) -> Self {
+        self.reduced = integrator;
+        self
+    }
+
+    /// The rapier model's settings (checked by [`FullOptions`]'s own setters).
+    pub fn with_full(mut self, full: FullOptions) -> Self {
+        self.full = full;
+        self
+    }
+
+    /// The step of the batched RK4 (finite, positive).
+    pub fn with_batch_dt(mut self, dt: f64) -> Result<Self, EnsembleError> {
+        self.batch_dt = Some(positive("batch_dt", dt)?);
+        Ok(self)
+    }
+}
+
+/// Ensembles that cannot be run as asked.
+#[derive(Debug, thiserror::Error)]
+pub enum EnsembleError {
+    /// A start of the disc lies beyond the poles L = ±|G|.
+    #[error("start {index} of the disc has |L| = {big_l} ≥ |G| = {g_norm}: the disc radius is too large")]
+    DiscOutsideSphere {
+        /// Sample index.
+        index: u64,
+        /// Its L.
+        big_l: f64,
+        /// |G|.
+        g_norm: f64,
+    },
+    /// A start of the disc lies in another domain than its centre M.
+    #[error("start {index} of the disc, (l, L) = ({l}, {big_l}), lies in {domain}, not in {start} with M: the disc must lie inside the start domain (reduce the radius)")]
+    DiscLeavesDomain {
+        /// Sample index.
+        index: u64,
+        /// Its l.
+        l: f64,
+        /// Its L.
+        big_l: f64,
+        /// Its domain.
+        domain: Domain,
+        /// The domain of M.
+        start: Domain,
+    },
+    /// A start of the disc lies on a separatrix.
+    #[error("start {index} of the disc lies on a separatrix")]
+    DiscOnSeparatrix {
+        /// Sample index.
+        index: u64,
+    },
+    /// The centre of the disc has no predicted crossing in [0, K].
+    #[error("the body's initial point has no predicted separatrix crossing in [0, K]: no capture statistics (move the initial point or lengthen the horizon)")]
+    NoPredictedCrossing,
+    /// The paper gives no capture probabilities for this start.
+    #[error("the paper gives capture probabilities for starts in D1 or D4 with Θ* > 0; this start is in {start}")]
+    NoCaptureFormula {
+        /// The start domain.
+        start: Domain,
+    },
+    /// Two ensembles compared sample by sample do not share their starts.
+    #[error("the two ensembles do not have the same starts (same seed, disc and N needed)")]
+    NotPaired,
+    /// Every sample of an ensemble was stopped by a guard.
+    #[error("all {n} samples failed; the first: {first}")]
+    AllSamplesFailed {
+        /// Samples.
+        n: usize,
+        /// The first reason.
+        first: String,
+    },
+    /// The samples of an interrupted run do not fit the ensemble asked for.
+    #[error("cannot resume: {0}")]
+    BadResume(String),
+    /// Fewer than two starts crossed: no statistics.
+    #[error("only {crossed} of {n} starts crossed a separatrix in [0, K]: no statistics")]
+    TooFewCrossings {
+        /// Starts that crossed.
+        crossed: usize,
+        /// Starts run.
+        n: usize,
+    },
+    /// An option out of its range.
+    #[error("{what} = {value}: out of range")]
+    BadOption {
+        /// The option.
+        what: &'static str,
+        /// Its value.
+        value: String,
+    },
+    /// Options that do not go together.
+    #[error("{0}")]
+    Incompatible(&'static str),
+    /// A run that failed after some of its samples were written: they stay for `resume`.
+    #[error("{source}; the finished chunks are in {}: run again with --resume", partial.display())]
+    Interrupted {
+        /// Why the run stopped.
+        source: Box<EnsembleError>,
+        /// The partial samples file.
+        partial: std::path::PathBuf,
+    },
+    /// Mass geometry.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// Theory.
+    #[error(transparent)]
+    Theory(#[from] TheoryError),
+    /// Reduced model.
+    #[error(transparent)]
+    Reduced(#[from] ReducedError),
+    /// Rapier model.
+    #[error(transparent)]
+    Full(#[from] FullError),
+    /// Files of the run.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+impl EnsembleError {
+    /// A stable identifier, e.g. `ensemble.disc_leaves_domain`; a wrapped error keeps its own.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            EnsembleError::DiscOutsideSphere { .. } => "ensemble.disc_outside_sphere",
+            EnsembleError::DiscLeavesDomain { .. } => "ensemble.disc_leaves_domain",
+            EnsembleError::DiscOnSeparatrix { .. } => "ensemble.disc_on_separatrix",
+            EnsembleError::NoPredictedCrossing => "ensemble.no_predicted_crossing",
+            EnsembleError::NoCaptureFormula { .. } => "ensemble.no_capture_formula",
+            EnsembleError::NotPaired => "ensemble.not_paired",
+            EnsembleError::AllSamplesFailed { .. } => "ensemble.all_samples_failed",
+            EnsembleError::BadResume(_) => "ensemble.bad_resume",
+            EnsembleError::TooFewCrossings { .. } => "ensemble.too_few_crossings",
+            EnsembleError::BadOption { .. } => "ensemble.bad_option",
+            EnsembleError::Incompatible(_) => "ensemble.incompatible",
+            EnsembleError::Interrupted { source, .. } => source.kind(),
+            EnsembleError::Geometry(e) => e.kind(),
+            EnsembleError::Theory(e) => e.kind(),
+            EnsembleError::Reduced(e) => e.kind(),
+            EnsembleError::Full(e) => e.kind(),
+            EnsembleError::Output(e) => e.kind(),
+        }
+    }
+}

@@ -1,0 +1,197 @@
+//! The durable samples file of a capture run: every finished chunk appended and synced to
+//! `<samples>.partial`, the run's identity in `<body>_capture.run` beside it, and on resume the
+//! rows of the whole chunks read back (a chunk cut by the interruption is dropped).
+//!
+//! The samples file appears under its own name, complete, only when the run has finished.
+
+use super::{CaptureSample, EnsembleError, CHUNK};
+use crate::output::{write_atomic, OutputError};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The samples file of a durable run, appended chunk by chunk.
+#[derive(Debug)]
+pub struct SamplesFile {
+    path: PathBuf,
+    header: bool,
+}
+
+impl SamplesFile {
+    /// The partial file of the samples table `samples`.
+    pub fn partial_of(samples: &Path) -> PathBuf {
+        let mut p = samples.as_os_str().to_owned();
+        p.push(".partial");
+        PathBuf::from(p)
+    }
+
+    /// The partial file of `samples`, not read or written yet.
+    pub fn at(samples: &Path) -> Self {
+        SamplesFile {
+            path: Self::partial_of(samples),
+            header: false,
+        }
+    }
+
+    /// Its path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Whether any row has been written (a header is written with the first rows).
+    pub fn has_rows(&self) -> bool {
+        self.header
+    }
+
+    /// Appends rows (with the header first if the file has none yet), flushed and synced.
+    pub fn append(&mut self, rows: &[CaptureSample]) -> Result<(), OutputError> {
+        let bytes = encode(&self.path, rows, !self.header)?;
+        let io = |error| OutputError::Io {
+            path: self.path.clone(),
+            error,
+        };
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .create(true)
+            .open(&self.path)
+            .map_err(io)?;
+        f.write_all(&bytes).map_err(io)?;
+        f.sync_data().map_err(io)?;
+        self.header = self.header || !rows.is_empty();
+        Ok(())
+    }
+
+    /// Replaces the file by `rows` (atomically).
+    pub fn rewrite(&mut self, rows: &[CaptureSample]) -> Result<(), OutputError> {
+        let bytes = encode(&self.path, rows, true)?;
+        write_atomic(&self.path, &bytes)?;
+        self.header = !rows.is_empty();
+        Ok(())
+    }
+
+    /// The rows of whole chunks of every point `(ε, spin scale)` of an ensemble of `n` samples
+    /// per point (a chunk cut by the interruption is dropped, and later points had not
+    /// started), with the file rewritten to hold exactly those.
+    pub fn read_complete(
+        &mut self,
+        n: usize,
+        points: &[(f64, f64)],
+    ) -> Result<Vec<CaptureSample>, OutputError> {
+        let mut rows = Vec::new();
+        if self.path.exists() {
+            let mut r = csv::Reader::from_path(&self.path).map_err(|error| OutputError::Csv {
+                path: self.path.clone(),
+                error,
+            })?;
+            for rec in r.deserialize::<CaptureSample>() {
+                match rec {
+                    Ok(s) => rows.push(s),
+                    Err(_) => break, // a row cut by the interruption
+                }
+            }
+        }
+        let mut keep = Vec::new();
+        for (eps, scale) in points {
+            let mine: Vec<_> = rows
+                .iter()
+                .filter(|s| s.epsilon == *eps && s.spin_scale == *scale)
+                .cloned()
+                .collect();
+            let whole = if mine.len() >= n {
+                n
+            } else {
+                mine.len() - mine.len() % CHUNK
+            };
+            let done_here = whole == n;
+            keep.extend(mine.into_iter().take(whole));
+            if !done_here {
+                break; // later points had not started
+            }
+        }
+        self.rewrite(&keep)?;
+        Ok(keep)
+    }
+
+    /// Moves the finished file into place as `samples`.
+    pub fn finish(self, samples: &Path) -> Result<(), OutputError> {
+        std::fs::rename(&self.path, samples).map_err(|error| OutputError::Io {
+            path: samples.to_path_buf(),
+            error,
+        })
+    }
+
+    /// Removes the file (a run that failed before computing anything).
+    pub fn discard(self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// CSV bytes of `rows`, with or without the header.
+fn encode(path: &Path, rows: &[CaptureSample], header: bool) -> Result<Vec<u8>, OutputError> {
+    let csv_err = |error| OutputError::Csv {
+        path: path.to_path_buf(),
+        error,
+    };
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(header)
+        .from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).map_err(csv_err)?;
+    }
+    w.into_inner().map_err(|e| OutputError::Io {
+        path: path.to_path_buf(),
+        error: e.into_error(),
+    })
+}
+
+/// What identifies a run, written beside its partial samples file: `--resume` continues only
+/// the run it identifies.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunIdentity {
+    path: PathBuf,
+    text: String,
+}
+
+impl RunIdentity {
+    /// The identity `text` of the run whose file is `path`.
+    pub fn new(path: PathBuf, text: String) -> Self {
+        RunIdentity { path, text }
+    }
+
+    /// Starts a new run: refuses when an interrupted one is there, else writes the identity
+    /// and an empty samples file.
+    pub fn start(&self, samples: &mut SamplesFile) -> Result<(), EnsembleError> {
+        if samples.path().exists() {
+            return Err(EnsembleError::BadResume(format!(
+                "{} holds an interrupted run: continue it with --resume, or remove it",
+                samples.path().display()
+            )));
+        }
+        write_atomic(&self.path, self.text.as_bytes())?;
+        samples.rewrite(&[])?;
+        Ok(())
+    }
+
+    /// Checks that the interrupted run here is this one.
+    pub fn check(&self) -> Result<(), EnsembleError> {
+        let found = std::fs::read_to_string(&self.path).map_err(|_| {
+            EnsembleError::BadResume(format!(
+                "--resume: no interrupted run here ({} missing)",
+                self.path.display()
+            ))
+        })?;
+        if found == self.text {
+            Ok(())
+        } else {
+            Err(EnsembleError::BadResume(format!(
+                "--resume: {} was started with other arguments:\n{found}now:\n{}",
+                self.path.display(),
+                self.text
+            )))
+        }
+    }
+
+    /// Removes the identity file (the run is finished, or failed before computing anything).
+    pub fn remove(&self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}

@@ -1,0 +1,617 @@
+//! Running an ensemble: every start integrated by the chosen engine, chunk by chunk, folded
+//! into the summary in index order.
+//!
+//! The prediction is the one at M: Θ*, ρ* at M's predicted τ*, and P₁,₂, P₁,₃ of Case I or II
+//! (eqs. (12)–(14)). The measured fractions carry 95% Wilson score intervals, and the z-score
+//! (p̂ − P)/√(P(1 − P)/N) says how many binomial standard errors separate them.
+
+use super::starts::{DiscStarts, Start};
+use super::stats::{wilson, z_score, MeanSpread};
+use super::{Engine, EnsembleError, EnsembleOptions, FULL_LW_DRIFT_MAX, REDUCED_NORM_DRIFT_MAX};
+use crate::body::Body;
+use crate::geometry::MassModel;
+use crate::reduced::{batch, Integrator, Liouville, RunOptions};
+use crate::rigid::Domain;
+use crate::theory::adiabatic::{predict, Crossing, Predictor};
+use crate::theory::capture::Capture;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Samples per chunk of a streamed ensemble: memory holds one chunk (~1 MB), whatever N.
+pub const CHUNK: usize = 16 * batch::BATCH;
+
+/// The outcome of one sample.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CaptureSample {
+    /// ε.
+    pub epsilon: f64,
+    /// Rotor spin scale of the body.
+    pub spin_scale: f64,
+    /// Engine.
+    pub engine: Engine,
+    /// Sample index.
+    pub index: u64,
+    /// Initial l.
+    pub l0: f64,
+    /// Initial L.
+    #[serde(rename = "L0")]
+    pub big_l0: f64,
+    /// τ of the first transition (none if the sample never left its start domain).
+    pub tau_first: Option<f64>,
+    /// Domain entered at the first transition.
+    pub first_into: Option<Domain>,
+    /// Number of transitions in [0, K].
+    pub transitions: usize,
+    /// Domain at τ = K (none when the sample failed).
+    pub final_domain: Option<Domain>,
+    /// Why the sample was stopped (a failed integration step, a non-finite state, or a
+    /// conservation drift beyond its guard); such samples are left out of the fractions.
+    pub failure: Option<String>,
+    /// This start's own predicted τ* (none without a predicted crossing).
+    pub tau_star: Option<f64>,
+    /// This start's own 2ρ*/Θ*.
+    pub two_rho_over_theta: Option<f64>,
+    /// This start's own predicted P₁,₂.
+    pub p12_predicted: Option<f64>,
+}
+
+/// One row of the summary table: an ensemble against the prediction at M.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CaptureSummary {
+    /// Body name.
+    pub body: String,
+    /// Engine.
+    pub engine: Engine,
+    /// ε.
+    pub epsilon: f64,
+    /// Rotor spin scale.
+    pub spin_scale: f64,
+    /// Disc radius.
+    pub delta: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Samples counted (those that did not fail).
+    pub n: usize,
+    /// The integrator and its step or tolerance.
+    pub integrator: String,
+    /// Its step (fixed-step integrators; the rapier dt), empty for DOP853.
+    pub step: Option<f64>,
+    /// Predicted τ* at M.
+    pub tau_star: f64,
+    /// Θ* at M.
+    pub theta_star: f64,
+    /// ρ* at M.
+    pub rho_star: f64,
+    /// 2ρ*/Θ*.
+    pub two_rho_over_theta: f64,
+    /// "I" or "II".
+    pub case: &'static str,
+    /// k (0 in Case I).
+    pub k: u32,
+    /// Predicted P₁,₂.
+    pub p12_predicted: f64,
+    /// Measured fraction ending in D2.
+    pub p12_measured: f64,
+    /// 95% Wilson interval, lower end.
+    pub p12_lo: f64,
+    /// Upper end.
+    pub p12_hi: f64,
+    /// (p̂ − P)/√(P(1 − P)/N).
+    pub p12_z: f64,
+    /// The mean of every start's own predicted P₁,₂: the theory's value for the disc (ε → 0 at
+    /// fixed δ), which differs from the value at M near the kinks x = 2k ± 1 of the sawtooth.
+    pub p12_predicted_disc: f64,
+    /// (p̂ − P̄)/√(P̄(1 − P̄)/N) against the disc's prediction.
+    pub p12_z_disc: f64,
+    /// Spread (sd) of 2ρ*/Θ* over the starts.
+    pub two_rho_over_theta_sd: f64,
+    /// Predicted P₁,₃.
+    pub p13_predicted: f64,
+    /// Measured fraction ending in D3.
+    pub p13_measured: f64,
+    /// Lower end.
+    pub p13_lo: f64,
+    /// Upper end.
+    pub p13_hi: f64,
+    /// z-score.
+    pub p13_z: f64,
+    /// Samples ending in neither D2 nor D3.
+    pub n_other: usize,
+    /// Samples stopped by a guard (left out of n and of the fractions).
+    pub n_failed: usize,
+    /// Samples with more than one transition.
+    pub n_multiple: usize,
+    /// Mean of the measured first-transition τ.
+    pub tau_first_mean: f64,
+    /// Its standard deviation.
+    pub tau_first_sd: f64,
+}
+
+/// Runs one ensemble of `opts.samples` starts on `body` (at `opts.eps`, or the body file's ε),
+/// keeping every sample. `progress` is called with the number of samples done.
+pub fn ensemble(
+    body: &Body,
+    opts: &EnsembleOptions,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<(Vec<CaptureSample>, CaptureSummary), EnsembleError> {
+    let mut all = Vec::with_capacity(opts.samples);
+    let summary = ensemble_streaming(body, opts, &[], progress, &mut |chunk| {
+        all.extend_from_slice(chunk)
+    })?;
+    Ok((all, summary))
+}
+
+/// As [`ensemble`], but the samples are handed to `sink` chunk by chunk (in index order) and
+/// not kept: memory is O(chunk), not O(N). The summary is the same, bit for bit.
+///
+/// `done_before` are samples of this same ensemble computed before (an interrupted run): they
+/// must be its first samples, in order, a whole number of chunks (or all N); they are folded
+/// into the summary as they are and the run continues after them, so the result is that of an
+/// uninterrupted run.
+pub fn ensemble_streaming(
+    body: &Body,
+    opts: &EnsembleOptions,
+    done_before: &[CaptureSample],
+    progress: &(dyn Fn(usize) + Sync),
+    sink: &mut dyn FnMut(&[CaptureSample]),
+) -> Result<CaptureSummary, EnsembleError> {
+    let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
+    check_resumable(body, eps, opts, done_before)?;
+    if opts.samples == 0 {
+        return Err(EnsembleError::BadOption {
+            what: "samples",
+            value: "0".to_owned(),
+        });
+    }
+    let model = MassModel::new(body)?;
+    let setup = Setup::new(body, &model, eps, opts)?;
+    let done = AtomicUsize::new(0);
+    let mut tally = Tally::default();
+    for s in done_before {
+        tally.push(s);
+    }
+    progress(done_before.len());
+    done.fetch_add(done_before.len(), Ordering::Relaxed);
+    let n_total = opts.samples as u64;
+    for c0 in (done_before.len() as u64..n_total).step_by(CHUNK) {
+        let range = c0..(c0 + CHUNK as u64).min(n_total);
+        let samples = if opts.engine == Engine::Batch {
+            setup.batch_chunk(range, setup.batch_dt(opts), &|k| {
+                progress(done.fetch_add(k, Ordering::Relaxed) + k);
+            })?
+        } else {
+            first_error_in_order(
+                range
+                    .into_par_iter()
+                    .map(|index| {
+                        let s = setup.one(index, opts);
+                        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                        s
+                    })
+                    .collect(),
+            )?
+        };
+        for s in &samples {
+            tally.push(s);
+        }
+        sink(&samples);
+    }
+    if tally.n == 0 {
+        return Err(EnsembleError::AllSamplesFailed {
+            n: tally.failed,
+            first: tally.first_failure.unwrap_or_default(),
+        });
+    }
+    Ok(summarize(&setup, opts, &tally))
+}
+
+/// Checks that `done_before` are the first whole chunks of this ensemble.
+fn check_resumable(
+    body: &Body,
+    eps: f64,
+    opts: &EnsembleOptions,
+    done_before: &[CaptureSample],
+) -> Result<(), EnsembleError> {
+    let spin_scale = body.spin_scale;
+    let resumable = done_before.len() == opts.samples || done_before.len().is_multiple_of(CHUNK);
+    let in_order = done_before.iter().enumerate().all(|(i, s)| {
+        s.index == i as u64
+            && s.epsilon == eps
+            && s.spin_scale == spin_scale
+            && s.engine == opts.engine
+    });
+    if resumable && in_order && done_before.len() <= opts.samples {
+        Ok(())
+    } else {
+        Err(EnsembleError::BadResume(format!(
+            "{} earlier samples of ε = {eps}, spin scale {spin_scale} are not the first whole chunks of {CHUNK} of this ensemble of {}",
+            done_before.len(),
+            opts.samples
+        )))
+    }
+}
+
+/// The values in order, or the error of the lowest index (rayon's `collect` into a `Result`
+/// keeps whichever error a thread met first, so messages would vary between runs).
+fn first_error_in_order<T>(
+    results: Vec<Result<T, EnsembleError>>,
+) -> Result<Vec<T>, EnsembleError> {
+    results.into_iter().collect()
+}
+
+/// What every sample of an ensemble shares: the body, the models, the prediction at M, the
+/// disc and the per-start predictor.
+struct Setup<'a> {
+    body: &'a Body,
+    body_name: String,
+    eps: f64,
+    spin_scale: f64,
+    liouville: Liouville,
+    g_norm: f64,
+    t_end: f64,
+    crossing: Crossing,
+    capture: Capture,
+    starts: DiscStarts,
+    predictor: Predictor<'a>,
+}
+
+impl<'a> Setup<'a> {
+    fn new(
+        body: &'a Body,
+        model: &'a MassModel,
+        eps: f64,
+        opts: &EnsembleOptions,
+    ) -> Result<Self, EnsembleError> {
+        let liouville = Liouville::new(model, eps)?;
+        let g_norm = body.spec.experiment.g_norm;
+        let pred = predict(model, &body.initial_g())?;
+        let crossing = pred.crossing.ok_or(EnsembleError::NoPredictedCrossing)?;
+        let capture = crossing
+            .capture
+            .ok_or(EnsembleError::NoCaptureFormula { start: pred.start })?;
+        let moments0 = model.sample(0.0)?.moments;
+        Ok(Setup {
+            body,
+            body_name: body.name.clone(),
+            eps,
+            spin_scale: body.spin_scale,
+            t_end: model.horizon() / eps,
+            liouville,
+            g_norm,
+            crossing,
+            capture,
+            starts: DiscStarts::new(body, moments0, pred.start, opts.seed, opts.delta),
+            predictor: Predictor::new(model, g_norm)?,
+        })
+    }
+
+    /// The step of the batched RK4.
+    fn batch_dt(&self, opts: &EnsembleOptions) -> f64 {
+        opts.batch_dt
+            .unwrap_or_else(|| crate::reduced::default_fixed_dt(&self.liouville.table, self.g_norm))
+    }
+
+    /// The integrator's description and its step, for the summary.
+    fn integrator(&self, opts: &EnsembleOptions) -> (String, Option<f64>) {
+        match opts.engine {
+            Engine::Batch => {
+                let dt = self.batch_dt(opts);
+                (format!("batched RK4, dt = {dt:e}"), Some(dt))
+            }
+            Engine::Full => (
+                format!(
+                    "rapier, dt = {:e}, {} substep(s), gyro {:?}, joints {:?}",
+                    opts.full.dt, opts.full.substeps, opts.full.gyro, opts.full.joints
+                ),
+                Some(opts.full.dt),
+            ),
+            Engine::Reduced => match opts.reduced {
+                Integrator::Dop853 { rtol, atol } => (
+                    format!("DOP853, rtol = {rtol:e}, atol = {atol:e}·|G|"),
+                    None,
+                ),
+                Integrator::Fixed { dt, scheme } => {
+                    (format!("splitting {scheme:?}, dt = {dt:e}"), Some(dt))
+                }
+            },
+        }
+    }
+
+    /// A start with its own prediction (across a disc of radius δ, τ* and with it Θ*, ρ*
+    /// vary).
+    fn start(&self, index: u64) -> Result<(Start, Option<Crossing>), EnsembleError> {
+        let st = self.starts.start(index)?;
+        let own = self.predictor.predict(&st.g0)?.crossing;
+        Ok((st, own))
+    }
+
+    /// The row of a sample from its start and outcome.
+    fn sample(
+        &self,
+        engine: Engine,
+        (st, own): &(Start, Option<Crossing>),
+        first: Option<(f64, Domain)>,
+        transitions: usize,
+        end: Result<Domain, String>,
+    ) -> CaptureSample {
+        let (final_domain, failure) = match end {
+            Ok(d) => (Some(d), None),
+            Err(why) => (None, Some(why)),
+        };
+        CaptureSample {
+            epsilon: self.eps,
+            spin_scale: self.spin_scale,
+            engine,
+            index: st.index,
+            l0: st.l0,
+            big_l0: st.big_l0,
+            tau_first: first.map(|f| f.0),
+            first_into: first.map(|f| f.1),
+            transitions,
+            final_domain,
+            failure,
+            tau_star: own.map(|c| c.tau_star),
+            two_rho_over_theta: own.map(|c| 2.0 * c.rho / c.theta),
+            p12_predicted: own.and_then(|c| c.capture).map(|c| c.into_d2),
+        }
+    }
+
+    /// One sample by the reduced or the rapier model.
+    fn one(&self, index: u64, opts: &EnsembleOptions) -> Result<CaptureSample, EnsembleError> {
+        let start = self.start(index)?;
+        let g0 = &start.0.g0;
+        let result = match opts.engine {
+            Engine::Reduced | Engine::Batch => self.reduced(g0, opts.reduced),
+            Engine::Full => self.full(g0, opts),
+        };
+        let (transitions, end) = match result {
+            Ok((tr, d)) => (tr, Ok(d)),
+            Err(why) => (Vec::new(), Err(why)),
+        };
+        let first = transitions.first().map(|t| (t.tau, t.to));
+        Ok(self.sample(opts.engine, &start, first, transitions.len(), end))
+    }
+
+    /// The transitions and the final domain of the reduced model from `g0`, or why the sample
+    /// was stopped.
+    fn reduced(
+        &self,
+        g0: &nalgebra::Vector3<f64>,
+        integrator: Integrator,
+    ) -> Result<(Vec<crate::reduced::Transition>, Domain), String> {
+        crate::reduced::run(
+            &self.liouville,
+            g0,
+            &RunOptions {
+                t_end: self.t_end,
+                rows: None,
+                stop_at_first_crossing: false,
+                integrator,
+            },
+        )
+        .map_err(|e| e.to_string())
+        .and_then(|r| {
+            if r.max_g_drift.is_finite() && r.max_g_drift <= REDUCED_NORM_DRIFT_MAX {
+                Ok((r.transitions, r.end_domain))
+            } else {
+                Err(format!(
+                    "|G| drifted by {:.3e} (guard {REDUCED_NORM_DRIFT_MAX:e})",
+                    r.max_g_drift
+                ))
+            }
+        })
+    }
+
+    /// The same by the rapier model.
+    fn full(
+        &self,
+        g0: &nalgebra::Vector3<f64>,
+        opts: &EnsembleOptions,
+    ) -> Result<(Vec<crate::reduced::Transition>, Domain), String> {
+        crate::full::FullModel::new(self.body, self.eps, g0, opts.full)
+            .and_then(|m| m.run(self.t_end, 1))
+            .map_err(|e| e.to_string())
+            .and_then(|f| {
+                if f.max_lw_drift <= FULL_LW_DRIFT_MAX {
+                    Ok((f.transitions, f.end_domain))
+                } else {
+                    Err(format!(
+                        "world angular momentum drifted by {:.3e} (guard {FULL_LW_DRIFT_MAX:e})",
+                        f.max_lw_drift
+                    ))
+                }
+            })
+    }
+
+    /// A chunk of samples by the batched RK4 (lock step, [`batch::BATCH`] at a time).
+    fn batch_chunk(
+        &self,
+        range: std::ops::Range<u64>,
+        dt: f64,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<CaptureSample>, EnsembleError> {
+        let starts: Vec<(Start, Option<Crossing>)> =
+            first_error_in_order(range.into_par_iter().map(|i| self.start(i)).collect())?;
+        let g0s: Vec<[f64; 3]> = starts
+            .iter()
+            .map(|(s, _)| [s.g0.x, s.g0.y, s.g0.z])
+            .collect();
+        let outcomes: Vec<batch::Outcome> = g0s
+            .par_chunks(batch::BATCH)
+            .map(|c| {
+                let o = batch::integrate(&self.liouville, c, self.t_end, dt);
+                progress(c.len());
+                o
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .flatten()
+            .collect();
+        Ok(starts
+            .iter()
+            .zip(&outcomes)
+            .map(|(st, o)| {
+                let end = match (o.failure, o.final_domain) {
+                    (Some(why), _) => Err(why.to_string()),
+                    (None, Some(d)) => Ok(d),
+                    (None, None) => Err("ended exactly on a separatrix".to_owned()),
+                };
+                let first = o.first_t.zip(o.first_into).map(|(t, d)| (self.eps * t, d));
+                self.sample(Engine::Batch, st, first, o.transitions as usize, end)
+            })
+            .collect())
+    }
+}
+
+/// What the summary needs of the samples, folded one sample at a time.
+#[derive(Debug, Clone, Default)]
+struct Tally {
+    n: usize,
+    failed: usize,
+    d2: usize,
+    d3: usize,
+    multiple: usize,
+    first_failure: Option<String>,
+    tau_first: MeanSpread,
+    own_p12: MeanSpread,
+    own_x: MeanSpread,
+}
+
+impl Tally {
+    fn push(&mut self, s: &CaptureSample) {
+        if self.first_failure.is_none() {
+            self.first_failure = s.failure.clone();
+        }
+        if s.failure.is_some() || s.final_domain.is_none() {
+            self.failed += 1;
+            return;
+        }
+        self.n += 1;
+        match s.final_domain {
+            Some(Domain::D2) => self.d2 += 1,
+            Some(Domain::D3) => self.d3 += 1,
+            _ => {}
+        }
+        if s.transitions > 1 {
+            self.multiple += 1;
+        }
+        if let Some(t) = s.tau_first {
+            self.tau_first.push(t);
+        }
+        if let Some(p) = s.p12_predicted {
+            self.own_p12.push(p);
+        }
+        if let Some(x) = s.two_rho_over_theta {
+            self.own_x.push(x);
+        }
+    }
+}
+
+/// The summary row of an ensemble from its tally, against the prediction at M.
+fn summarize(setup: &Setup, opts: &EnsembleOptions, tally: &Tally) -> CaptureSummary {
+    let (crossing, capture) = (&setup.crossing, &setup.capture);
+    let integrator = setup.integrator(opts);
+    let n = tally.n;
+    let (f2, f3) = (wilson(tally.d2, n), wilson(tally.d3, n));
+    let p_disc = tally.own_p12.mean();
+    CaptureSummary {
+        p12_predicted_disc: p_disc,
+        p12_z_disc: z_score(f2.p, p_disc, n),
+        two_rho_over_theta_sd: tally.own_x.sd(),
+        body: setup.body_name.clone(),
+        engine: opts.engine,
+        epsilon: setup.eps,
+        spin_scale: setup.spin_scale,
+        delta: opts.delta,
+        seed: opts.seed,
+        n,
+        integrator: integrator.0,
+        step: integrator.1,
+        tau_star: crossing.tau_star,
+        theta_star: crossing.theta,
+        rho_star: crossing.rho,
+        two_rho_over_theta: 2.0 * crossing.rho / crossing.theta,
+        case: capture.case.label(),
+        k: capture.case.k(),
+        p12_predicted: capture.into_d2,
+        p12_measured: f2.p,
+        p12_lo: f2.lo,
+        p12_hi: f2.hi,
+        p12_z: z_score(f2.p, capture.into_d2, n),
+        p13_predicted: capture.into_d3,
+        p13_measured: f3.p,
+        p13_lo: f3.lo,
+        p13_hi: f3.hi,
+        p13_z: z_score(f3.p, capture.into_d3, n),
+        n_other: n - f2.count - f3.count,
+        n_failed: tally.failed,
+        n_multiple: tally.multiple,
+        tau_first_mean: tally.tau_first.mean(),
+        tau_first_sd: tally.tau_first.sd(),
+    }
+}
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::*;
+    use crate::output::units::*;
+
+    impl crate::output::Row for CaptureSample {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("epsilon", DIMENSIONLESS),
+            ("spin_scale", DIMENSIONLESS),
+            ("engine", LABEL),
+            ("index", COUNT),
+            ("l0", ANGLE),
+            ("L0", ANGULAR_MOMENTUM),
+            ("tau_first", SLOW_TIME),
+            ("first_into", LABEL),
+            ("transitions", COUNT),
+            ("final_domain", LABEL),
+            ("failure", LABEL),
+            ("tau_star", SLOW_TIME),
+            ("two_rho_over_theta", DIMENSIONLESS),
+            ("p12_predicted", PROBABILITY),
+        ];
+    }
+
+    impl crate::output::Row for CaptureSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("engine", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("spin_scale", DIMENSIONLESS),
+            ("delta", DISC_RADIUS),
+            ("seed", SEED),
+            ("n", COUNT),
+            ("integrator", LABEL),
+            ("step", STEP_OR_TOLERANCE),
+            ("tau_star", SLOW_TIME),
+            ("theta_star", THETA_RHO),
+            ("rho_star", THETA_RHO),
+            ("two_rho_over_theta", DIMENSIONLESS),
+            ("case", LABEL),
+            ("k", COUNT),
+            ("p12_predicted", PROBABILITY),
+            ("p12_measured", PROBABILITY),
+            ("p12_lo", PROBABILITY),
+            ("p12_hi", PROBABILITY),
+            ("p12_z", STANDARD_ERRORS),
+            ("p12_predicted_disc", PROBABILITY),
+            ("p12_z_disc", STANDARD_ERRORS),
+            ("two_rho_over_theta_sd", DIMENSIONLESS),
+            ("p13_predicted", PROBABILITY),
+            ("p13_measured", PROBABILITY),
+            ("p13_lo", PROBABILITY),
+            ("p13_hi", PROBABILITY),
+            ("p13_z", STANDARD_ERRORS),
+            ("n_other", COUNT),
+            ("n_failed", COUNT),
+            ("n_multiple", COUNT),
+            ("tau_first_mean", SLOW_TIME),
+            ("tau_first_sd", SLOW_TIME),
+        ];
+    }
+}

@@ -1,0 +1,250 @@
+//! A capture run: one ensemble per point of an ε or spin sweep, written as tables with their
+//! provenance. The samples stream to a durable file ([`super::resume`]) so an interrupted run
+//! continues with `resume`; with `paired`, the reduced model runs on the same starts too and
+//! the sample-by-sample agreement is written.
+//!
+//! Files in the output directory: `<body>_capture.csv` (one summary row per point, and with
+//! `paired` the reduced model's row before each), `<body>_capture_samples.csv` (every sample,
+//! unless `keep_samples` is off), `<body>_capture_paired.csv` (with `paired`).
+
+use super::resume::{RunIdentity, SamplesFile};
+use super::{
+    agreement, ensemble, ensemble_streaming, Agreement, CaptureSample, CaptureSummary, Engine,
+    EnsembleError, EnsembleOptions,
+};
+use crate::body::Body;
+use crate::geometry::MassModel;
+use crate::output::Provenance;
+use crate::reduced::{Integrator, SlowTable, FIXED_DEFAULT_SCHEME};
+use std::path::{Path, PathBuf};
+
+/// One point of a sweep: ε and the scale of the rotors' spin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    /// ε.
+    pub eps: f64,
+    /// Spin scale (1: the body as its file gives it).
+    pub spin_scale: f64,
+}
+
+/// The reduced model's integrator, resolved for each point's body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReducedChoice {
+    /// DOP853 at relative tolerance `rtol` (absolute: `rtol`·|G|).
+    Dop853 {
+        /// Relative tolerance.
+        rtol: f64,
+    },
+    /// The fixed-step splitting at `dt` (none: 2e-2·C/|G| of the point's body).
+    Fixed {
+        /// The step.
+        dt: Option<f64>,
+    },
+}
+
+/// How a capture run is made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOptions {
+    /// The ensemble of every point (its `eps` and `reduced` are set per point).
+    pub ensemble: EnsembleOptions,
+    /// The reduced model's integrator.
+    pub reduced: ReducedChoice,
+    /// The points.
+    pub points: Vec<Point>,
+    /// Write every sample (and make the run durable and resumable); off: summaries only, with
+    /// memory O(chunk).
+    pub keep_samples: bool,
+    /// Continue the interrupted run in the output directory.
+    pub resume: bool,
+    /// Also run the reduced model on the same starts and write the agreement (rapier engine).
+    pub paired: bool,
+}
+
+/// What a capture run reports while it goes; every method has a default that does nothing.
+pub trait SweepObserver: Sync {
+    /// A point starts: `n` samples, of which `done_before` were finished by an earlier run.
+    fn point_started(&self, _point: Point, _n: usize, _done_before: usize) {}
+    /// Samples finished so far at this point (called from worker threads).
+    fn samples_done(&self, _done: usize) {}
+    /// A point's ensemble is finished.
+    fn point_finished(&self, _point: Point, _summary: &CaptureSummary) {}
+    /// The reduced model on the same starts, and the agreement.
+    fn paired(&self, _agreement: &Agreement, _reduced: &CaptureSummary) {}
+}
+
+/// An observer that reports nothing.
+pub struct Silent;
+impl SweepObserver for Silent {}
+
+/// The files a capture run wrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SweepFiles {
+    /// The summary table.
+    pub summary: PathBuf,
+    /// The samples table (with `keep_samples`).
+    pub samples: Option<PathBuf>,
+    /// The agreement table (with `paired`).
+    pub paired: Option<PathBuf>,
+}
+
+impl SweepOptions {
+    /// The text that identifies the run for `resume`.
+    fn identity(&self, body: &Body) -> String {
+        let e = &self.ensemble;
+        format!(
+            "overturn {}\nbody {} fnv1a64 {:016x}\nsamples {} seed {} delta {:e} engine {} reduced {:?} batch_dt {:?} full {:?}\npoints {:?}\n",
+            env!("CARGO_PKG_VERSION"),
+            body.name,
+            body.hash,
+            e.samples,
+            e.seed,
+            e.delta,
+            e.engine,
+            self.reduced,
+            e.batch_dt,
+            e.full,
+            self.points
+        )
+    }
+
+    /// The ensemble options of one point's body.
+    fn at(&self, point: Point, body: &Body) -> Result<EnsembleOptions, EnsembleError> {
+        let reduced = match self.reduced {
+            ReducedChoice::Dop853 { rtol } => Integrator::Dop853 { rtol, atol: rtol },
+            ReducedChoice::Fixed { dt } => Integrator::Fixed {
+                dt: match dt {
+                    Some(dt) => dt,
+                    None => crate::reduced::default_fixed_dt(
+                        &SlowTable::new(&MassModel::new(body)?)?,
+                        body.spec.experiment.g_norm,
+                    ),
+                },
+                scheme: FIXED_DEFAULT_SCHEME,
+            },
+        };
+        Ok(EnsembleOptions {
+            eps: Some(point.eps),
+            reduced,
+            ..self.ensemble
+        })
+    }
+}
+
+/// Runs every point of `opts` on `body` and writes the tables into `out` with provenance
+/// `prov`. Samples computed before a failure stay in the partial file for `resume`.
+pub fn run_sweep(
+    body: &Body,
+    opts: &SweepOptions,
+    out: &Path,
+    prov: &Provenance,
+    observer: &dyn SweepObserver,
+) -> Result<SweepFiles, EnsembleError> {
+    let samples_path = out.join(format!("{}_capture_samples.csv", body.name));
+    let summary_path = out.join(format!("{}_capture.csv", body.name));
+    let identity = RunIdentity::new(
+        out.join(format!("{}_capture.run", body.name)),
+        opts.identity(body),
+    );
+    let mut partial = SamplesFile::at(&samples_path);
+    let mut earlier = Vec::new();
+    if opts.keep_samples {
+        if opts.resume {
+            identity.check()?;
+            let points: Vec<(f64, f64)> =
+                opts.points.iter().map(|p| (p.eps, p.spin_scale)).collect();
+            earlier = partial.read_complete(opts.ensemble.samples, &points)?;
+        } else {
+            identity.start(&mut partial)?;
+        }
+    }
+    let mut all = Vec::new();
+    let mut table = Vec::new();
+    let mut paired_rows = Vec::new();
+    for &point in &opts.points {
+        let bk = if point.spin_scale == 1.0 {
+            body.clone()
+        } else {
+            body.with_spin_scale(point.spin_scale)
+        };
+        let eo = opts.at(point, &bk)?;
+        let before: Vec<CaptureSample> = earlier
+            .iter()
+            .filter(|s| s.epsilon == point.eps && s.spin_scale == point.spin_scale)
+            .cloned()
+            .collect();
+        observer.point_started(point, eo.samples, before.len());
+        let progress = |done: usize| observer.samples_done(done);
+        let (samples, summary) = if opts.keep_samples {
+            let mut write_err: Option<EnsembleError> = None;
+            let mut kept = before.clone();
+            let result = ensemble_streaming(&bk, &eo, &before, &progress, &mut |chunk| {
+                if write_err.is_none() {
+                    if let Err(e) = partial.append(chunk) {
+                        write_err = Some(e.into());
+                    }
+                }
+                kept.extend_from_slice(chunk);
+            });
+            match result {
+                Ok(s) => {
+                    if let Some(e) = write_err {
+                        return Err(e);
+                    }
+                    (kept, s)
+                }
+                // Samples on disk: keep them for resume.
+                Err(e) if partial.has_rows() => {
+                    return Err(EnsembleError::Interrupted {
+                        source: Box::new(e),
+                        partial: partial.path().to_path_buf(),
+                    })
+                }
+                // Nothing computed yet (a set-up error): leave nothing behind.
+                Err(e) => {
+                    partial.discard();
+                    identity.remove();
+                    return Err(e);
+                }
+            }
+        } else {
+            let s = ensemble_streaming(&bk, &eo, &[], &progress, &mut |_| {})?;
+            (Vec::new(), s)
+        };
+        observer.point_finished(point, &summary);
+        if opts.paired {
+            let red_opts = EnsembleOptions {
+                engine: Engine::Reduced,
+                ..eo
+            };
+            let (red, red_summary) = ensemble(&bk, &red_opts, &|_| {})?;
+            let ag = agreement(&bk.name, &red, &samples)?;
+            observer.paired(&ag, &red_summary);
+            paired_rows.push(ag);
+            table.push(red_summary);
+        }
+        all.extend(samples);
+        table.push(summary);
+    }
+    let paired = if opts.paired {
+        let p = out.join(format!("{}_capture_paired.csv", body.name));
+        prov.write_table(&p, &paired_rows)?;
+        Some(p)
+    } else {
+        None
+    };
+    prov.write_table(&summary_path, &table)?;
+    let samples = if opts.keep_samples {
+        // The samples file appears, complete, only after the summary.
+        partial.finish(&samples_path)?;
+        prov.write_sidecar::<CaptureSample>(&samples_path, all.len())?;
+        identity.remove();
+        Some(samples_path)
+    } else {
+        None
+    };
+    Ok(SweepFiles {
+        summary: summary_path,
+        samples,
+        paired,
+    })
+}

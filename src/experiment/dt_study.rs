@@ -1,0 +1,136 @@
+//! The rapier model at dt, dt/2, dt/4: the world angular momentum drift, and the observed
+//! order and Richardson value of the energy, the action and G at the end.
+
+use super::full::full_body_observed;
+use super::richardson::{observed_order, richardson, Orders};
+use super::ExperimentError;
+use crate::body::Body;
+use crate::full::FullError;
+use crate::output::{OutputError, Provenance};
+use std::path::{Path, PathBuf};
+
+/// One quantity of a dt study.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DtStudyRow {
+    /// The quantity.
+    pub quantity: &'static str,
+    /// The base step dt (the columns are at dt, dt/2, dt/4).
+    pub dt: f64,
+    /// The runs' end time.
+    pub t_end: f64,
+    /// At dt.
+    pub at_dt: f64,
+    /// At dt/2.
+    pub at_dt_2: f64,
+    /// At dt/4.
+    pub at_dt_4: f64,
+    /// Observed order p = log₂((q₁ − q₂)/(q₂ − q₃)) for a converging value, or log₂(q₂/q₃)
+    /// for a drift (which tends to 0).
+    pub observed_order: f64,
+    /// Richardson-extrapolated value q₃ + (q₃ − q₂)/(2ᵖ − 1) (0 for a drift, by definition).
+    pub richardson: f64,
+}
+
+/// Runs the rapier model at dt, dt/2, dt/4 for `t_end` and reports, for the world angular
+/// momentum drift, the kinetic energy, the action and G at t_end, the observed order and the
+/// Richardson-extrapolated value.
+pub fn dt_study(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: f64,
+) -> Result<Vec<DtStudyRow>, ExperimentError> {
+    dt_study_observed(body, eps, opts, t_end, &|_, _| {})
+}
+
+/// [`dt_study`] reporting the progress of its three runs together.
+pub fn dt_study_observed(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: f64,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<Vec<DtStudyRow>, ExperimentError> {
+    let mut finals = Vec::with_capacity(3);
+    // All three runs' steps announced up front, so that the progress is of the whole study.
+    let total: usize = (0..3)
+        .map(|k| crate::full::steps_per_sample(t_end, 1, opts.dt / f64::from(1u32 << k)))
+        .sum();
+    progress(0, total as u64);
+    let steps_only = |k: u64, _: u64| progress(k, 0);
+    for k in 0..3 {
+        let o = crate::full::FullOptions {
+            dt: opts.dt / f64::from(1u32 << k),
+            ..opts
+        };
+        let r = full_body_observed(body, eps, o, Some(t_end), 1, &steps_only)?;
+        let last = *r
+            .run
+            .rows
+            .last()
+            .ok_or(ExperimentError::Full(FullError::NotFinite { t: t_end }))?;
+        finals.push((r.run.max_lw_drift, last));
+    }
+    let converging = |q: &'static str, v: [f64; 3]| DtStudyRow {
+        quantity: q,
+        dt: opts.dt,
+        t_end,
+        at_dt: v[0],
+        at_dt_2: v[1],
+        at_dt_4: v[2],
+        observed_order: observed_order(v),
+        richardson: richardson(v, Orders::Observed),
+    };
+    let pick = |f: &dyn Fn(&crate::full::FullRow) -> f64| {
+        [f(&finals[0].1), f(&finals[1].1), f(&finals[2].1)]
+    };
+    let d = [finals[0].0, finals[1].0, finals[2].0];
+    Ok(vec![
+        DtStudyRow {
+            quantity: "max_world_L_drift",
+            dt: opts.dt,
+            t_end,
+            at_dt: d[0],
+            at_dt_2: d[1],
+            at_dt_4: d[2],
+            observed_order: (d[1] / d[2]).log2(),
+            richardson: 0.0,
+        },
+        converging("kinetic_energy_at_t_end", pick(&|r| r.kinetic)),
+        converging("action_at_t_end", pick(&|r| r.action)),
+        converging("g1_at_t_end", pick(&|r| r.g1)),
+        converging("g2_at_t_end", pick(&|r| r.g2)),
+        converging("g3_at_t_end", pick(&|r| r.g3)),
+    ])
+}
+
+/// Writes the rows of the dt study of `body` as `<body>_dt_study.csv` into `out`.
+pub fn write_table(
+    body: &str,
+    rows: &[DtStudyRow],
+    out: &Path,
+    prov: &Provenance,
+) -> Result<PathBuf, OutputError> {
+    let p = out.join(format!("{body}_dt_study.csv"));
+    prov.write_table(&p, rows)?;
+    Ok(p)
+}
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::DtStudyRow;
+    use crate::output::units::*;
+
+    impl crate::output::Row for DtStudyRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("quantity", LABEL),
+            ("dt", TIME),
+            ("t_end", TIME),
+            ("at_dt", OF_THE_QUANTITY),
+            ("at_dt_2", OF_THE_QUANTITY),
+            ("at_dt_4", OF_THE_QUANTITY),
+            ("observed_order", DIMENSIONLESS),
+            ("richardson", OF_THE_QUANTITY),
+        ];
+    }
+}

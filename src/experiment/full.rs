@@ -1,0 +1,149 @@
+//! One run of the rapier model from the body's initial point, with its summary.
+
+use super::ExperimentError;
+use crate::body::Body;
+use crate::geometry::MassModel;
+use crate::output::{OutputError, Provenance};
+use crate::theory::adiabatic::predict;
+use std::path::{Path, PathBuf};
+
+/// The summary of one rapier run.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FullSummary {
+    /// Body name.
+    pub body: String,
+    /// ε.
+    pub epsilon: f64,
+    /// Time step.
+    pub dt: f64,
+    /// rapier substeps per step.
+    pub substeps: usize,
+    /// Final time.
+    pub t_end: f64,
+    /// Start domain.
+    pub start_domain: String,
+    /// Predicted τ*.
+    pub tau_star_predicted: Option<f64>,
+    /// Measured τ of the first transition.
+    pub tau_first_crossing: Option<f64>,
+    /// Domain entered at the first transition.
+    pub first_crossing_into: Option<String>,
+    /// Number of transitions.
+    pub transitions: usize,
+    /// Domain at the end.
+    pub final_domain: String,
+    /// max |L_world − L_world(0)|/|L_world(0)|.
+    pub max_lw_drift: f64,
+    /// Largest position tracking error of the point masses.
+    pub max_track_position: f64,
+    /// Largest relative spin-rate error of the rotors.
+    pub max_track_spin: f64,
+    /// Steps.
+    pub steps: usize,
+    /// Wall time in seconds.
+    pub wall_seconds: f64,
+    /// Of which inside rapier's step.
+    pub rapier_seconds: f64,
+}
+
+/// A rapier run with its summary.
+#[derive(Debug, Clone)]
+pub struct FullBodyRun {
+    /// The run.
+    pub run: crate::full::FullRun,
+    /// Its summary.
+    pub summary: FullSummary,
+}
+
+/// Runs the rapier model of `body` at ε from its initial point for `t_end` (default K/ε).
+pub fn full_body(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: Option<f64>,
+    samples: usize,
+) -> Result<FullBodyRun, ExperimentError> {
+    full_body_observed(body, eps, opts, t_end, samples, &|_, _| {})
+}
+
+/// [`full_body`] reporting its progress (see [`crate::full::StepProgress`]).
+pub fn full_body_observed(
+    body: &Body,
+    eps: f64,
+    opts: crate::full::FullOptions,
+    t_end: Option<f64>,
+    samples: usize,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<FullBodyRun, ExperimentError> {
+    let model = MassModel::new(body)?;
+    let g0 = body.initial_g();
+    let prediction = predict(&model, &g0)?;
+    let t_end = t_end.unwrap_or(model.horizon() / eps);
+    let clock = std::time::Instant::now();
+    let full = crate::full::FullModel::new(body, eps, &g0, opts)?;
+    let run = full.run_observed(t_end, samples, progress)?;
+    let first = run.transitions.first();
+    let summary = FullSummary {
+        body: body.name.clone(),
+        epsilon: eps,
+        dt: run.dt_used,
+        substeps: opts.substeps,
+        t_end,
+        start_domain: run.start.to_string(),
+        tau_star_predicted: prediction.crossing.map(|c| c.tau_star),
+        tau_first_crossing: first.map(|t| t.tau),
+        first_crossing_into: first.map(|t| t.to.to_string()),
+        transitions: run.transitions.len(),
+        final_domain: run.end_domain.to_string(),
+        max_lw_drift: run.max_lw_drift,
+        max_track_position: run.max_track_position,
+        max_track_spin: run.max_track_spin,
+        steps: run.steps,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        rapier_seconds: run.rapier_seconds,
+    };
+    Ok(FullBodyRun { run, summary })
+}
+
+impl FullBodyRun {
+    /// Writes `<body>_full.csv` (the trajectory), `<body>_full_transitions.csv` and
+    /// `<body>_full_summary.csv` into `out`.
+    pub fn write_tables(&self, out: &Path, prov: &Provenance) -> Result<[PathBuf; 3], OutputError> {
+        let name = &self.summary.body;
+        let p1 = out.join(format!("{name}_full.csv"));
+        let p2 = out.join(format!("{name}_full_transitions.csv"));
+        let p3 = out.join(format!("{name}_full_summary.csv"));
+        prov.write_table(&p1, &self.run.rows)?;
+        prov.write_table(&p2, &self.run.transitions)?;
+        prov.write_table(&p3, std::slice::from_ref(&self.summary))?;
+        Ok([p1, p2, p3])
+    }
+}
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::FullSummary;
+    use crate::output::units::*;
+
+    impl crate::output::Row for FullSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("dt", TIME),
+            ("substeps", COUNT),
+            ("t_end", TIME),
+            ("start_domain", LABEL),
+            ("tau_star_predicted", SLOW_TIME),
+            ("tau_first_crossing", SLOW_TIME),
+            ("first_crossing_into", LABEL),
+            ("transitions", COUNT),
+            ("final_domain", LABEL),
+            ("max_lw_drift", RELATIVE),
+            ("max_track_position", LENGTH),
+            ("max_track_spin", RELATIVE),
+            ("steps", COUNT),
+            ("wall_seconds", WALL_CLOCK),
+            ("rapier_seconds", WALL_CLOCK),
+        ];
+    }
+}

@@ -1,0 +1,139 @@
+//! The adiabatic prediction of a body's initial point, with the table of its slow parameters
+//! over [0, K].
+
+use super::ExperimentError;
+use crate::body::Body;
+use crate::geometry::MassModel;
+use crate::output::{OutputError, Provenance};
+use crate::rigid::Deprit;
+use crate::theory::adiabatic::{predict, slow_table, Prediction, SlowRow};
+use std::path::{Path, PathBuf};
+
+/// Rows of the slow-parameter table written by `predict` (τ ∈ [0, K] in this many intervals).
+pub const SLOW_TABLE_INTERVALS: usize = 200;
+
+/// One-row summary of a prediction (empty fields where there is no crossing or no formula).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct PredictSummary {
+    /// Body name.
+    pub body: String,
+    /// ε.
+    pub epsilon: f64,
+    /// |G|.
+    pub g_norm: f64,
+    /// Horizon K.
+    pub horizon: f64,
+    /// Initial l.
+    pub l0: f64,
+    /// Initial L.
+    #[serde(rename = "L0")]
+    pub big_l0: f64,
+    /// Start domain.
+    pub start_domain: String,
+    /// Initial action I₀.
+    pub i0: f64,
+    /// S(0).
+    pub s0: f64,
+    /// τ*.
+    pub tau_star: Option<f64>,
+    /// Θ*.
+    pub theta_star: Option<f64>,
+    /// ρ*.
+    pub rho_star: Option<f64>,
+    /// 2ρ*/Θ*.
+    pub two_rho_over_theta: Option<f64>,
+    /// "I" or "II".
+    pub case: Option<&'static str>,
+    /// k (0 in Case I).
+    pub k: Option<u32>,
+    /// Probability of capture into D2.
+    pub p_into_d2: Option<f64>,
+    /// Probability of capture into D3.
+    pub p_into_d3: Option<f64>,
+}
+
+/// A prediction with its tables.
+#[derive(Debug, Clone)]
+pub struct PredictRun {
+    /// The prediction.
+    pub prediction: Prediction,
+    /// Its one-row summary.
+    pub summary: PredictSummary,
+    /// The slow parameters over [0, K].
+    pub slow: Vec<SlowRow>,
+}
+
+/// Builds the mass geometry of `body`, predicts the crossing from its initial point and
+/// tabulates the slow parameters.
+pub fn predict_body(body: &Body) -> Result<PredictRun, ExperimentError> {
+    let model = MassModel::new(body)?;
+    let g0 = body.initial_g();
+    let prediction = predict(&model, &g0)?;
+    let slow = slow_table(&model, g0.norm(), SLOW_TABLE_INTERVALS)?;
+    let d = Deprit::from_components(&g0);
+    let c = prediction.crossing;
+    let cap = c.and_then(|c| c.capture);
+    let summary = PredictSummary {
+        body: body.name.clone(),
+        epsilon: body.spec.experiment.epsilon,
+        g_norm: prediction.g_norm,
+        horizon: prediction.horizon,
+        l0: d.l,
+        big_l0: d.big_l,
+        start_domain: prediction.start.to_string(),
+        i0: prediction.i0,
+        s0: prediction.s0,
+        tau_star: c.map(|c| c.tau_star),
+        theta_star: c.map(|c| c.theta),
+        rho_star: c.map(|c| c.rho),
+        two_rho_over_theta: c.map(|c| 2.0 * c.rho / c.theta),
+        case: cap.map(|p| p.case.label()),
+        k: cap.map(|p| p.case.k()),
+        p_into_d2: cap.map(|p| p.into_d2),
+        p_into_d3: cap.map(|p| p.into_d3),
+    };
+    Ok(PredictRun {
+        prediction,
+        summary,
+        slow,
+    })
+}
+
+impl PredictRun {
+    /// Writes `<body>_predict.csv` (the summary row) and `<body>_slow.csv` into `out`.
+    pub fn write_tables(&self, out: &Path, prov: &Provenance) -> Result<[PathBuf; 2], OutputError> {
+        let summary = out.join(format!("{}_predict.csv", self.summary.body));
+        let slow = out.join(format!("{}_slow.csv", self.summary.body));
+        prov.write_table(&summary, std::slice::from_ref(&self.summary))?;
+        prov.write_table(&slow, &self.slow)?;
+        Ok([summary, slow])
+    }
+}
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::PredictSummary;
+    use crate::output::units::*;
+
+    impl crate::output::Row for PredictSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("g_norm", ANGULAR_MOMENTUM),
+            ("horizon", SLOW_TIME),
+            ("l0", ANGLE),
+            ("L0", ANGULAR_MOMENTUM),
+            ("start_domain", LABEL),
+            ("i0", ANGULAR_MOMENTUM),
+            ("s0", ANGULAR_MOMENTUM),
+            ("tau_star", SLOW_TIME),
+            ("theta_star", THETA_RHO),
+            ("rho_star", THETA_RHO),
+            ("two_rho_over_theta", DIMENSIONLESS),
+            ("case", LABEL),
+            ("k", COUNT),
+            ("p_into_d2", PROBABILITY),
+            ("p_into_d3", PROBABILITY),
+        ];
+    }
+}
