@@ -1,11 +1,13 @@
-//! Capture statistics against the paper's probabilities: a fast Monte Carlo version of the
-//! issue's table (the full tables come from `overturn capture`, see README), the independence of
-//! the results from the thread count, and the spin scaling used by the ρ sweep.
+//! Capture statistics against the paper's probabilities: Case I, Case II with k odd and k even
+//! (Sect. 4.3) on fast batched ensembles, at ε where the measured finite-ε departure from the
+//! formula is known; a start near a kink; the independence of the results from the thread
+//! count; the spin scaling used by the ρ sweep; streamed, resumed and batched ensembles.
 
-use overturn::capture::{ensemble, Engine, EnsembleOptions, DEFAULT_DELTA};
+use overturn::capture::{ensemble, CaptureSummary, Engine, EnsembleOptions, DEFAULT_DELTA};
 use overturn::full::FullOptions;
 use overturn::geometry::MassModel;
 use overturn::reduced::{Integrator, DOP853_DEFAULT_ATOL, DOP853_DEFAULT_RTOL};
+use overturn::theory::portrait::Domain;
 
 mod common;
 
@@ -22,6 +24,181 @@ fn options(samples: usize, seed: u64) -> EnsembleOptions {
         full: FullOptions::default(),
         batch_dt: None,
     }
+}
+
+// The measured fraction ending in D2 differs from the theory by its binomial noise and by the
+// finite-ε departure of the fraction from its ε → 0 limit. That limit at fixed δ is the mean of
+// every start's own P₁,₂ over the disc P̄ (`p12_predicted_disc`, the paper's measure of the disc
+// before δ → 0), not the value P at its centre M. Measured with
+// `overturn capture bodies/B.toml --engine batch --samples N --eps E --delta 0.05 --seed 1
+// --no-samples`, N = 2×10⁵ (se 0.0010), 10⁵ at 5e-4 (se 0.0014), 5×10⁴ at 2.5e-4 (se 0.0020;
+// 2×10⁵ for Case II k = 2): p̂ − P̄, and in the last column the limit P̄ − P of p̂ − P:
+//
+// | body                         | ε = 4e-3 |    2e-3 |    1e-3 |    5e-4 |  2.5e-4 |   P̄ − P |
+// | rotor_case1 (I)              |  −0.0315 | −0.0059 | −0.0038 | −0.0011 | −0.0009 | +0.0026 |
+// | rotor_case2 (II, k = 1)      |  −0.0096 | +0.0389 | +0.0146 | +0.0068 | +0.0026 | −0.0079 |
+// | rotor_case2_even (II, k = 2) |  −0.0998 | −0.1268 | −0.0696 | −0.0354 | −0.0176 | +0.0186 |
+//
+// Against the disc the departure shrinks in proportion to ε below 2e-3 (k = 2: −70ε within 2%),
+// so it goes to 0; against M it tends to P̄ − P ≠ 0 (k = 2 at 2.5e-4: p̂ − P = +0.0010 only
+// because −70ε and P̄ − P nearly cancel there). The tests compare with P̄. The departure is the
+// model's, not the integrator's: halving the RK4 step (--dt 9.72e-3) leaves Case II k = 2 at
+// 1e-3 on the same fraction, 0.20040 of 5×10⁴.
+
+/// Seed of the test ensembles: not the measurements' seed 1, so the test's starts are an
+/// independent draw from the same disc.
+const THEORY_SEED: u64 = 7;
+
+/// Binomial noise allowed on top of the departure, in standard errors σ = √(P̄(1 − P̄)/N): a
+/// false failure at 6e-5 per check for an estimate whose departure is within its bound.
+const Z_THEORY: f64 = 4.0;
+
+/// Closed forms of eqs. (12)–(14) recomputed from the summary's Θ*, ρ* agree with its
+/// probabilities to rounding.
+const FORMULA_TOL: f64 = 1e-12;
+
+/// Case I at ε = 2e-3: departure −0.0059 ± 0.0010 (table above), bound |d| + 4 se rounded up.
+const CASE1_DEPARTURE: f64 = 0.010;
+/// Case II k = 1 at ε = 1e-3: departure +0.0146 ± 0.0010 (table above), bound |d| + 5 se.
+const CASE2_ODD_DEPARTURE: f64 = 0.020;
+/// Case II k = 2 at ε = 2.5e-4: departure −0.0176 ± 0.0010 (N = 2×10⁵, table above), bound
+/// |d| + 4 se rounded up.
+const CASE2_EVEN_DEPARTURE: f64 = 0.022;
+
+/// The number of transitions the paper's scenario gives a start with 2ρ*/Θ* = `x` ending in
+/// `end`: one in Case I; in Case II with (2k − 1) < x < (2k + 1) the k rounds near the
+/// separatrices end after 2k − 1 transitions in D2 (k odd) or D3 (k even), where the start is
+/// either captured or crosses twice more into the other domain.
+fn scenario_transitions(x: f64, end: Domain) -> usize {
+    if x < 1.0 {
+        return 1;
+    }
+    let k = ((x + 1.0) / 2.0).floor() as usize;
+    let early = if k % 2 == 1 { Domain::D2 } else { Domain::D3 };
+    if end == early {
+        2 * k - 1
+    } else {
+        2 * k + 1
+    }
+}
+
+/// Starts within this distance of a kink 2ρ*/Θ* = 2j + 1 may take the neighbouring k's path at
+/// finite ε; farther ones take the paper's. Measured (samples CSV of the commands above with
+/// N = 4×10⁴): off the path are 14 starts, all within 0.033 of x = 3, for Case II k = 2 at
+/// ε = 2.5e-4 (97 within 0.133 at 1e-3); none of 10⁵ in Case I at 2e-3 or of 5×10⁴ in Case II
+/// k = 1 at 1e-3, whose discs (x in [0.42, 0.59] and [1.27, 1.82]) stay 0.27 from any kink.
+const KINK_MARGIN: f64 = 0.1;
+
+/// Runs `body` at ε with N batched starts and checks the case, the formulas, the outcomes and
+/// the fractions against the disc's prediction within `departure` + Z_THEORY·σ.
+fn check_against_theory(name: &str, eps: f64, samples: usize, departure: f64, case: &str, k: u32) {
+    let body = common::shipped(name);
+    let mut opts = options(samples, THEORY_SEED);
+    opts.engine = Engine::Batch;
+    let (all, s) = ensemble(&body, eps, 1.0, &opts, &|_| {}).unwrap();
+    let sigma = (s.p12_predicted_disc * (1.0 - s.p12_predicted_disc) / s.n as f64).sqrt();
+    let band = departure + Z_THEORY * sigma;
+    eprintln!(
+        "{name}, ε = {eps:e}, N = {}: D2 {:.4} vs P₁,₂ {:.4} over the disc (Δ {:+.4}, band {:.4}), {:.4} at M; D3 {:.4} vs P₁,₃ {:.4} at M; 2ρ*/Θ* = {:.3}; other {}, multiple {}",
+        s.n, s.p12_measured, s.p12_predicted_disc, s.p12_measured - s.p12_predicted_disc, band,
+        s.p12_predicted, s.p13_measured, s.p13_predicted, s.two_rho_over_theta, s.n_other, s.n_multiple
+    );
+    // The case and k follow from 2ρ*/Θ* at M, and the probabilities are the paper's.
+    assert_eq!((s.case, s.k), (case, k), "{name}");
+    let (theta, two_rho) = (s.theta_star, 2.0 * s.rho_star);
+    let x = two_rho / theta;
+    let (p12, p13) = match k {
+        0 => {
+            assert!(x > 0.0 && x < 1.0, "{name}: 2ρ*/Θ* = {x}");
+            (
+                (theta + two_rho) / (2.0 * theta),
+                (theta - two_rho) / (2.0 * theta),
+            )
+        }
+        k => {
+            let kf = f64::from(k);
+            assert!(
+                (2.0 * kf - 1.0) < x && x < (2.0 * kf + 1.0),
+                "{name}: 2ρ*/Θ* = {x}, k = {k}"
+            );
+            let odd = ((2.0 * kf + 1.0) * theta - two_rho) / (2.0 * theta);
+            let even = (-(2.0 * kf - 1.0) * theta + two_rho) / (2.0 * theta);
+            if k % 2 == 1 {
+                (odd, even)
+            } else {
+                (even, odd)
+            }
+        }
+    };
+    assert!(
+        (s.p12_predicted - p12).abs() <= FORMULA_TOL,
+        "{name}: {} vs {p12}",
+        s.p12_predicted
+    );
+    assert!(
+        (s.p13_predicted - p13).abs() <= FORMULA_TOL,
+        "{name}: {} vs {p13}",
+        s.p13_predicted
+    );
+    assert!((s.p12_predicted + s.p13_predicted - 1.0).abs() <= FORMULA_TOL);
+    // Every start was counted and captured into D2 or D3 by τ = K (measured: none left in D1
+    // or D4 of 2×10⁵ at ε ≤ 2e-3; 2 and 53 of the Case II bodies at 4e-3), so the D3 fraction
+    // is the complement and P₁,₃ is checked with P₁,₂.
+    assert_eq!((s.n, s.n_failed, s.n_other), (samples, 0, 0), "{name}");
+    let d2 = all
+        .iter()
+        .filter(|a| a.final_domain == Some(Domain::D2))
+        .count();
+    assert_eq!(s.p12_measured, d2 as f64 / samples as f64);
+    assert_eq!(s.p13_measured, (samples - d2) as f64 / samples as f64);
+    assert!(
+        (s.p12_measured - s.p12_predicted_disc).abs() <= band,
+        "{name}: D2 {} vs {} over the disc, band {band}",
+        s.p12_measured,
+        s.p12_predicted_disc
+    );
+    assert!(
+        (s.p13_measured - (1.0 - s.p12_predicted_disc)).abs() <= band,
+        "{name}: D3 {} vs {} over the disc, band {band}",
+        s.p13_measured,
+        1.0 - s.p12_predicted_disc
+    );
+    // Away from the kinks every start takes the paper's path, with its own 2ρ*/Θ*.
+    for a in &all {
+        let x = a.two_rho_over_theta.unwrap();
+        let kink = (x - 2.0 * ((x - 1.0) / 2.0).round() - 1.0).abs();
+        if kink > KINK_MARGIN {
+            let end = a.final_domain.unwrap();
+            assert_eq!(
+                a.transitions,
+                scenario_transitions(x, end),
+                "{name}: start {} (2ρ*/Θ* = {x}) ending in {end:?}",
+                a.index
+            );
+        }
+    }
+}
+
+#[test]
+fn val_capture_case1_against_the_formula() {
+    check_against_theory("rotor_case1.toml", 2e-3, 16384, CASE1_DEPARTURE, "I", 0);
+}
+
+#[test]
+fn val_capture_case2_odd_against_the_formula() {
+    check_against_theory("rotor_case2.toml", 1e-3, 8192, CASE2_ODD_DEPARTURE, "II", 1);
+}
+
+#[test]
+fn val_capture_case2_even_against_the_formula() {
+    check_against_theory(
+        "rotor_case2_even.toml",
+        2.5e-4,
+        2048,
+        CASE2_EVEN_DEPARTURE,
+        "II",
+        2,
+    );
 }
 
 /// Near a kink of the sawtooth (2ρ*/Θ* = 3 here at spin ×6) the disc's starts have their own
@@ -45,34 +222,103 @@ fn val_capture_near_a_kink_follows_the_disc_prediction() {
     assert!(s.p12_z.abs() > Z_MAX, "z at M = {}", s.p12_z);
 }
 
-/// The measured fraction may differ from the formula by its binomial noise, √(P(1 − P)/N), and
-/// by the finite-ε correction of the theory. At N = 400, 4 standard errors (a false failure at
-/// 6e-5 for an unbiased estimate) are 0.087 (Case I) to 0.1 (ρ = 0); the finite-ε bias at
-/// ε = 2e-3 measured with N = 4000 is −0.018 (ρ = 0) and +0.001 (Case I), well inside.
+/// z allowed by the near-kink test: a false failure at 6e-5 for an unbiased estimate; at N = 400
+/// the value at M is many standard errors off.
 const Z_MAX: f64 = 4.0;
 
-#[test]
-fn val_capture_fractions_against_the_formula_fast() {
-    for (name, expect_case) in [("symmetric.toml", "I"), ("rotor_case1.toml", "I")] {
-        let body = common::shipped(name);
-        let (samples, s) = ensemble(&body, 2e-3, 1.0, &options(400, 7), &|_| {}).unwrap();
-        eprintln!(
-            "{name}, ε = 2e-3, N = 400: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ {:.4} (z = {:+.2}); D3 {:.4} vs {:.4}",
-            s.p12_measured, s.p12_lo, s.p12_hi, s.p12_predicted, s.p12_z, s.p13_measured, s.p13_predicted
-        );
-        assert_eq!(s.case, expect_case);
-        assert_eq!(samples.len(), 400);
-        assert!(s.p12_z.abs() <= Z_MAX, "{name}: z = {}", s.p12_z);
-        assert!(
-            s.p12_z_disc.abs() <= Z_MAX,
-            "{name}: z over the disc = {}",
-            s.p12_z_disc
-        );
-        // Every start crossed and ended in D2 or D3: the two fractions are complementary.
-        assert_eq!(s.n_other, 0, "{name}");
-        assert!((s.p12_measured + s.p13_measured - 1.0).abs() < 1e-12);
-        // The interval holds the estimate.
-        assert!(s.p12_lo <= s.p12_measured && s.p12_measured <= s.p12_hi);
+/// Two summaries are the same field by field, floats bit for bit (`CaptureSummary` has no
+/// `PartialEq`; the destructuring without `..` makes a new field a compile error here).
+fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
+    let CaptureSummary {
+        body,
+        engine,
+        epsilon,
+        spin_scale,
+        delta,
+        seed,
+        n,
+        integrator,
+        step,
+        tau_star,
+        theta_star,
+        rho_star,
+        two_rho_over_theta,
+        case,
+        k,
+        p12_predicted,
+        p12_measured,
+        p12_lo,
+        p12_hi,
+        p12_z,
+        p12_predicted_disc,
+        p12_z_disc,
+        two_rho_over_theta_sd,
+        p13_predicted,
+        p13_measured,
+        p13_lo,
+        p13_hi,
+        p13_z,
+        n_other,
+        n_failed,
+        n_multiple,
+        tau_first_mean,
+        tau_first_sd,
+    } = a;
+    assert_eq!(
+        (body, engine, seed, n, integrator, case, k),
+        (
+            &b.body,
+            &b.engine,
+            &b.seed,
+            &b.n,
+            &b.integrator,
+            &b.case,
+            &b.k
+        )
+    );
+    assert_eq!(
+        (n_other, n_failed, n_multiple),
+        (&b.n_other, &b.n_failed, &b.n_multiple)
+    );
+    assert_eq!(step.map(f64::to_bits), b.step.map(f64::to_bits), "step");
+    let floats = [
+        ("epsilon", epsilon, b.epsilon),
+        ("spin_scale", spin_scale, b.spin_scale),
+        ("delta", delta, b.delta),
+        ("tau_star", tau_star, b.tau_star),
+        ("theta_star", theta_star, b.theta_star),
+        ("rho_star", rho_star, b.rho_star),
+        (
+            "two_rho_over_theta",
+            two_rho_over_theta,
+            b.two_rho_over_theta,
+        ),
+        ("p12_predicted", p12_predicted, b.p12_predicted),
+        ("p12_measured", p12_measured, b.p12_measured),
+        ("p12_lo", p12_lo, b.p12_lo),
+        ("p12_hi", p12_hi, b.p12_hi),
+        ("p12_z", p12_z, b.p12_z),
+        (
+            "p12_predicted_disc",
+            p12_predicted_disc,
+            b.p12_predicted_disc,
+        ),
+        ("p12_z_disc", p12_z_disc, b.p12_z_disc),
+        (
+            "two_rho_over_theta_sd",
+            two_rho_over_theta_sd,
+            b.two_rho_over_theta_sd,
+        ),
+        ("p13_predicted", p13_predicted, b.p13_predicted),
+        ("p13_measured", p13_measured, b.p13_measured),
+        ("p13_lo", p13_lo, b.p13_lo),
+        ("p13_hi", p13_hi, b.p13_hi),
+        ("p13_z", p13_z, b.p13_z),
+        ("tau_first_mean", tau_first_mean, b.tau_first_mean),
+        ("tau_first_sd", tau_first_sd, b.tau_first_sd),
+    ];
+    for (field, x, y) in floats {
+        assert_eq!(x.to_bits(), y.to_bits(), "{field}: {x} vs {y}");
     }
 }
 
@@ -90,6 +336,7 @@ fn capture_samples_do_not_depend_on_the_thread_count() {
     let (b, sb) = run(2);
     assert_eq!(a, b, "samples differ between 1 and 2 threads");
     assert_eq!(sa.p12_measured.to_bits(), sb.p12_measured.to_bits());
+    assert_same_summary(&sa, &sb);
 }
 
 /// f = Λ⁻¹Rᵀh − w with h linear in the rotors' spin rates and w (the turning of the principal
@@ -131,7 +378,7 @@ fn streamed_and_batched_ensembles_agree() {
     let streamed =
         ensemble_streaming(&body, 4e-3, 1.0, &opts, &[], &|_| {}, &mut |_| chunks += 1).unwrap();
     assert_eq!(chunks, 2);
-    assert_eq!(format!("{kept:?}"), format!("{streamed:?}"));
+    assert_same_summary(&kept, &streamed);
     // Resumed after the first chunk: the same summary, and only the rest recomputed.
     let mut rest = Vec::new();
     let resumed = ensemble_streaming(
@@ -144,7 +391,7 @@ fn streamed_and_batched_ensembles_agree() {
         &mut |c| rest.extend_from_slice(c),
     )
     .unwrap();
-    assert_eq!(format!("{kept:?}"), format!("{resumed:?}"));
+    assert_same_summary(&kept, &resumed);
     assert_eq!(rest, samples[CHUNK..].to_vec());
     // Earlier samples that are not whole chunks are refused.
     assert!(ensemble_streaming(
