@@ -31,6 +31,9 @@ pub enum Error {
     /// Ensembles.
     #[error(transparent)]
     Ensemble(#[from] crate::ensemble::EnsembleError),
+    /// Tables and figures for papers.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
     /// Full (rapier) model.
     #[error(transparent)]
     Full(#[from] FullError),
@@ -53,6 +56,7 @@ impl Error {
             Error::Output(e) => e.kind().to_owned(),
             Error::Experiment(e) => e.kind().to_owned(),
             Error::Ensemble(e) => e.kind().to_owned(),
+            Error::Report(e) => e.kind(),
             Error::Full(e) => e.kind().to_owned(),
             Error::Reduced(e) => e.kind().to_owned(),
         }

@@ -1,7 +1,6 @@
 //! `overturn`: the command-line tool. Each subcommand is a thin call into the library.
 
 mod cli;
-mod paper;
 
 fn main() -> std::process::ExitCode {
     cli::main()

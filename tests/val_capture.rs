@@ -94,7 +94,7 @@ fn check_against_theory(name: &str, eps: f64, samples: usize, departure: f64, ca
         s.p12_predicted, s.p13_measured, s.p13_predicted, s.two_rho_over_theta, s.n_other, s.n_multiple
     );
     // The case and k follow from 2ρ*/Θ* at M, and the probabilities are the paper's.
-    assert_eq!((s.case, s.k), (case, k), "{name}");
+    assert_eq!((s.case.as_str(), s.k), (case, k), "{name}");
     let (theta, two_rho) = (s.theta_star, 2.0 * s.rho_star);
     let x = two_rho / theta;
     let (p12, p13) = match k {

@@ -65,7 +65,7 @@ fn parse(args: &[String]) -> std::result::Result<(Cli, Entries), clap::Error> {
 
 /// Runs one command line inside this process (the steps of `overturn paper`), with its own
 /// provenance: the sidecars name this command line, so each file can be remade alone.
-pub(crate) fn run_line(args: &[String]) -> Result<()> {
+fn run_line(args: &[String]) -> Result<()> {
     let (cli, settings) = parse(args).map_err(|e| anyhow::anyhow!("{}: {e}", args.join(" ")))?;
     let mut prov = Provenance::new(args.join(" "), settings);
     run(&cli, &mut prov)
@@ -274,7 +274,7 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
                     "results"
                 })
             });
-            crate::paper::paper(&out, bodies, *quick, cli.quiet)
+            paper(&out, bodies, *quick, cli.quiet)
         }
         Command::Figures {
             results,
@@ -284,7 +284,13 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             if rho_eps.len() != 2 {
                 bail!("--rho-eps {}: give two values of ε", rho_eps.join(","));
             }
-            crate::paper::figures(results, bodies, rho_eps, cli.quiet)
+            let written = overturn::report::draw::draw_all(results, bodies, rho_eps)?;
+            if !cli.quiet {
+                for p in &written {
+                    println!("wrote {} (and .svg)", p.display());
+                }
+            }
+            Ok(())
         }
         Command::OverturnTimes { .. } => overturn_times(cli, prov),
     }
@@ -550,6 +556,24 @@ fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             Some(p) => println!("wrote {} and {}", p.display(), files.summary.display()),
             None => println!("wrote {}", files.summary.display()),
         }
+    }
+    Ok(())
+}
+
+/// Runs every step of the paper pipeline in this process, then writes `OUT/README.md`.
+fn paper(out: &Path, bodies: &Path, quick: bool, quiet: bool) -> Result<()> {
+    let n = overturn::report::paper::steps(quick).len();
+    let bar = Progress::new(n as u64, quiet, "steps", "paper").without_tenths();
+    let clock = std::time::Instant::now();
+    let steps = overturn::report::paper::run(out, bodies, quick, &mut run_line, &bar)?;
+    bar.finish();
+    if !quiet {
+        println!(
+            "wrote {} steps' files and {} in {:.1} s",
+            steps.len(),
+            out.join("README.md").display(),
+            clock.elapsed().as_secs_f64()
+        );
     }
     Ok(())
 }

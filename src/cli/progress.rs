@@ -239,3 +239,14 @@ impl SweepObserver for CaptureDisplay {
         );
     }
 }
+
+impl overturn::report::paper::PaperObserver for Progress {
+    fn step_started(&self, i: usize, n: usize, _line: &str) {
+        self.message(format!("step {}/{}", i + 1, n));
+    }
+
+    fn step_finished(&self, i: usize, n: usize, line: &str, seconds: f64) {
+        self.set(i as u64 + 1);
+        self.log(&format!("[{}/{n}] {seconds:.1} s  {line}", i + 1));
+    }
+}

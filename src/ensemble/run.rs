@@ -56,7 +56,7 @@ pub struct CaptureSample {
 }
 
 /// One row of the summary table: an ensemble against the prediction at M.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CaptureSummary {
     /// Body name.
     pub body: String,
@@ -85,7 +85,7 @@ pub struct CaptureSummary {
     /// 2ρ*/Θ*.
     pub two_rho_over_theta: f64,
     /// "I" or "II".
-    pub case: &'static str,
+    pub case: String,
     /// k (0 in Case I).
     pub k: u32,
     /// Predicted P₁,₂.
@@ -533,7 +533,7 @@ fn summarize(setup: &Setup, opts: &EnsembleOptions, tally: &Tally) -> CaptureSum
         theta_star: crossing.theta,
         rho_star: crossing.rho,
         two_rho_over_theta: 2.0 * crossing.rho / crossing.theta,
-        case: capture.case.label(),
+        case: capture.case.label().to_owned(),
         k: capture.case.k(),
         p12_predicted: capture.into_d2,
         p12_measured: f2.p,

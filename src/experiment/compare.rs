@@ -10,7 +10,7 @@ use crate::output::{OutputError, Provenance};
 use std::path::{Path, PathBuf};
 
 /// One row of a full-vs-reduced comparison.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CompareRow {
     /// Time.
     pub t: f64,
@@ -45,7 +45,7 @@ pub struct CompareRow {
 }
 
 /// Summary of a comparison.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CompareSummary {
     /// Body name.
     pub body: String,

@@ -10,10 +10,10 @@ use crate::output::{OutputError, Provenance};
 use std::path::{Path, PathBuf};
 
 /// One quantity of a dt study.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DtStudyRow {
     /// The quantity.
-    pub quantity: &'static str,
+    pub quantity: String,
     /// The base step dt (the columns are at dt, dt/2, dt/4).
     pub dt: f64,
     /// The runs' end time.
@@ -72,7 +72,7 @@ pub fn dt_study_observed(
         finals.push((r.run.max_lw_drift, last));
     }
     let converging = |q: &'static str, v: [f64; 3]| DtStudyRow {
-        quantity: q,
+        quantity: q.to_owned(),
         dt: opts.dt,
         t_end,
         at_dt: v[0],
@@ -87,7 +87,7 @@ pub fn dt_study_observed(
     let d = [finals[0].0, finals[1].0, finals[2].0];
     Ok(vec![
         DtStudyRow {
-            quantity: "max_world_L_drift",
+            quantity: "max_world_L_drift".to_owned(),
             dt: opts.dt,
             t_end,
             at_dt: d[0],

@@ -13,14 +13,14 @@ use std::path::{Path, PathBuf};
 pub const REDUCED_DEFAULT_SAMPLES: usize = 2000;
 
 /// The summary of one reduced-model run, against the prediction.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ReducedSummary {
     /// Body name.
     pub body: String,
     /// ε used.
     pub epsilon: f64,
     /// "dop853" or "fixed".
-    pub integrator: &'static str,
+    pub integrator: String,
     /// Step (fixed) or relative tolerance (dop853).
     pub step_or_rtol: f64,
     /// Start domain.
@@ -91,7 +91,7 @@ pub fn reduced_body(
     let summary = ReducedSummary {
         body: body.name.clone(),
         epsilon: eps,
-        integrator: name,
+        integrator: name.to_owned(),
         step_or_rtol,
         start_domain: r.start.to_string(),
         i0: prediction.i0,

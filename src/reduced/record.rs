@@ -7,7 +7,7 @@ use crate::theory::action::action_at;
 use nalgebra::Vector3;
 
 /// One output sample of a trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrajectoryRow {
     /// Time t.
     pub t: f64,

@@ -39,7 +39,7 @@ pub fn rho(f: &Vector3<f64>, g_norm: f64) -> f64 {
 }
 
 /// One row of the slow-parameter table.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SlowRow {
     /// Slow time τ.
     pub tau: f64,

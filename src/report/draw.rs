@@ -1,0 +1,368 @@
+//! The figures of `results/` drawn from its tables, read back into their own row types: the
+//! phase portrait, the sphere and the action of one reduced trajectory, the capture sawtooth,
+//! and rapier against the reduced model with its drift against dt.
+
+use super::figures::{
+    render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, FigureError,
+    PortraitPanel, Portraits, Sawtooth, Sphere,
+};
+use super::paper::{FIGURE_BODY, RAPIER_BODIES};
+use super::ReportError;
+use crate::body::Body;
+use crate::ensemble::CaptureSummary;
+use crate::experiment::{CompareRow, CompareSummary, DtStudyRow, ReducedSummary};
+use crate::geometry::MassModel;
+use crate::output::{read_csv, Sidecar};
+use crate::reduced::TrajectoryRow;
+use crate::rigid::Moments;
+use crate::theory::SlowRow;
+use serde::de::DeserializeOwned;
+use std::path::{Path, PathBuf};
+
+/// Horizontal distance between the two ε series of the sawtooth, in units of 2ρ*/Θ*: enough
+/// for their intervals (6 px caps) not to overlap, small against the 0.25 spacing of the sweep.
+const SAWTOOTH_OFFSET: f64 = 0.04;
+/// Half width (in t) of the window around the crossing in the top panel of the comparison:
+/// about three turns of G near the separatrix (the l-circulation takes ~100 time units there).
+const COMPARE_HALF_WINDOW: f64 = 150.0;
+
+/// A table of `results`, read into its rows; an error if it is missing or empty.
+fn table<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, ReportError> {
+    let rows: Vec<T> = read_csv(path).map_err(|e| ReportError::Table {
+        path: path.to_path_buf(),
+        message: format!("{e} (run the step that writes it first)"),
+    })?;
+    if rows.is_empty() {
+        return Err(ReportError::Table {
+            path: path.to_path_buf(),
+            message: "the table has no rows".to_owned(),
+        });
+    }
+    Ok(rows)
+}
+
+/// The figures take the moments from the body file: it must be the one the table was made
+/// from (its hash in the table's provenance sidecar).
+fn same_body(table: &Path, body: &Body) -> Result<(), ReportError> {
+    let side = Sidecar::read(table)?;
+    let want = format!("{:016x}", body.hash);
+    if side.bodies.iter().any(|b| b.fnv1a64 == want) {
+        Ok(())
+    } else {
+        Err(ReportError::BodyChanged {
+            table: table.to_path_buf(),
+            found: side
+                .bodies
+                .iter()
+                .map(|b| b.fnv1a64.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            body: body.name.clone(),
+            want,
+        })
+    }
+}
+
+/// `x` if finite.
+fn finite(x: f64) -> Option<f64> {
+    Some(x).filter(|x| x.is_finite())
+}
+
+/// Draws every figure from the tables under `results` into `results/figures` and returns the
+/// PNG files written (each with its SVG beside it). `rho_eps` are the two ε of the sawtooth
+/// (`results/capture/rho_<ε>`).
+pub fn draw_all(
+    results: &Path,
+    bodies: &Path,
+    rho_eps: &[String],
+) -> Result<Vec<PathBuf>, ReportError> {
+    let dir = results.join("figures");
+    let mut written = Vec::new();
+    let mut put = |stem: &str,
+                   f: &dyn Fn(&Path, &Path) -> Result<(), FigureError>|
+     -> Result<(), ReportError> {
+        let (png, svg) = (
+            dir.join(format!("{stem}.png")),
+            dir.join(format!("{stem}.svg")),
+        );
+        f(&png, &svg)?;
+        written.push(png);
+        Ok(())
+    };
+
+    // The trajectory figures.
+    let b = FIGURE_BODY;
+    let body = crate::body::load(&bodies.join(format!("{b}.toml")))?;
+    let model = MassModel::new(&body)?;
+    let moments = |tau: f64| -> Result<Moments, ReportError> { Ok(model.sample(tau)?.moments) };
+    let g = body.spec.experiment.g_norm;
+    let traj_path = results.join(format!("reduced/{b}_reduced_dop853.csv"));
+    same_body(&traj_path, &body)?;
+    let traj: Vec<TrajectoryRow> = table(&traj_path)?;
+    let summary: Vec<ReducedSummary> =
+        table(&results.join(format!("reduced/{b}_reduced_dop853_summary.csv")))?;
+    let summary = &summary[0];
+    let slow: Vec<SlowRow> = table(&results.join(format!("predict/{b}_slow.csv")))?;
+    let tau_cross = summary.tau_first_crossing.and_then(finite);
+    let tau_star = summary.tau_star_predicted.and_then(finite);
+    let i0 = finite(summary.i0).unwrap_or(traj[0].action);
+    let eps = finite(summary.epsilon).unwrap_or(body.spec.experiment.epsilon);
+    let into = summary.first_crossing_into.clone().unwrap_or_default();
+    let points: Vec<DepritPoint> = traj
+        .iter()
+        .map(|r| DepritPoint {
+            tau: r.tau,
+            l: r.l,
+            big_l: r.big_l,
+        })
+        .collect();
+    let tau_end = traj.iter().map(|r| r.tau).fold(0.0, f64::max);
+    let mut panels = vec![PortraitPanel {
+        moments: moments(0.0)?,
+        caption: "τ = 0 (bold: τ ≤ 0.1, the first turns)".to_owned(),
+        bold: (0.0, 0.1),
+    }];
+    if let Some(c) = tau_cross {
+        panels.push(PortraitPanel {
+            moments: moments(c)?,
+            caption: format!("τ = {c:.4}, the crossing into {into} (bold: τ within ±0.05)"),
+            bold: (c - 0.05, c + 0.05),
+        });
+    } else {
+        panels.push(PortraitPanel {
+            moments: moments(tau_end)?,
+            caption: format!("τ = {tau_end:.3}, the end (no crossing)"),
+            bold: (tau_end - 0.1, tau_end),
+        });
+    }
+    let title = format!(
+        "{b}, ε = {eps}: the phase portrait, with the trajectory (blue before the crossing, orange after, × the crossing)"
+    );
+    let fig = Portraits {
+        title,
+        g,
+        panels,
+        trajectory: points,
+        tau_cross,
+        size: (1500, 600),
+    };
+    put(&format!("portrait_{b}"), &|p, s| render(&fig, p, s))?;
+
+    let mut separatrices = vec![(moments(0.0)?, "separatrices at τ = 0".to_owned(), false)];
+    if let Some(c) = tau_cross {
+        separatrices.push((
+            moments(c)?,
+            format!("separatrices at the crossing, τ = {c:.4}"),
+            true,
+        ));
+    }
+    let fig = Sphere {
+        title: format!("{b}, ε = {eps}: G/|G| on the unit sphere, principal axes"),
+        trajectory: traj
+            .iter()
+            .map(|r| {
+                let v = nalgebra::Vector3::new(r.g1, r.g2, r.g3);
+                (r.tau, v / v.norm())
+            })
+            .collect(),
+        tau_cross,
+        separatrices,
+        view: ((-30f64).to_radians(), 25f64.to_radians()),
+        size: (800, 800),
+    };
+    put(&format!("sphere_{b}"), &|p, s| render(&fig, p, s))?;
+
+    let fig = ActionFigure {
+        title: format!("{b}, ε = {eps}: the action (adiabatic invariant) against τ"),
+        action: traj.iter().map(|r| (r.tau, r.action)).collect(),
+        separatrix: slow
+            .iter()
+            .map(|r| (r.tau, r.s / (2.0 * std::f64::consts::PI)))
+            .collect(),
+        i0,
+        tau_star,
+        tau_cross,
+        size: (1000, 600),
+    };
+    put(&format!("action_{b}"), &|p, s| render(&fig, p, s))?;
+
+    // The sawtooth.
+    let mut series = Vec::new();
+    let mut disc = Vec::new();
+    for e in rho_eps {
+        let t: Vec<CaptureSummary> =
+            table(&results.join(format!("capture/rho_{e}/rotor_case1_capture.csv")))?;
+        let pts: Vec<CapturePoint> = t
+            .iter()
+            .filter(|r| r.two_rho_over_theta.is_finite() && r.p12_measured.is_finite())
+            .map(|r| CapturePoint {
+                x: r.two_rho_over_theta,
+                p: r.p12_measured,
+                lo: r.p12_lo,
+                hi: r.p12_hi,
+            })
+            .collect();
+        if disc.is_empty() {
+            disc = t
+                .iter()
+                .filter(|r| r.two_rho_over_theta.is_finite() && r.p12_predicted_disc.is_finite())
+                .map(|r| (r.two_rho_over_theta, r.p12_predicted_disc))
+                .collect();
+        }
+        let (nlo, nhi) = t.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| {
+            (a.min(r.n as f64), b.max(r.n as f64))
+        });
+        let per_point = if nlo == nhi {
+            format!("{nlo}")
+        } else {
+            format!("{nlo}–{nhi}")
+        };
+        series.push((
+            format!("ε = {e}, N = {per_point} per point, 95% Wilson"),
+            pts,
+        ));
+    }
+    let fig = Sawtooth {
+        title: format!(
+            "rotor_case1 with its rotor spin scaled: P₁,₂ against 2ρ*/Θ* (points offset ±{} in x)",
+            SAWTOOTH_OFFSET / 2.0
+        ),
+        series,
+        disc,
+        offset: SAWTOOTH_OFFSET,
+        size: (1000, 600),
+    };
+    put("sawtooth", &|p, s| render(&fig, p, s))?;
+
+    // rapier against the reduced model, and the drift against dt.
+    for b in RAPIER_BODIES {
+        let rows: Vec<CompareRow> = table(&results.join(format!("compare/{b}_compare.csv")))?;
+        let sm: Vec<CompareSummary> =
+            table(&results.join(format!("compare/{b}_compare_summary.csv")))?;
+        let sm = &sm[0];
+        let eps = finite(sm.epsilon).unwrap_or(f64::NAN);
+        let dt = finite(sm.dt).unwrap_or(f64::NAN);
+        let tt: Vec<f64> = rows.iter().map(|r| r.t).collect();
+        let rich: Vec<f64> = rows
+            .iter()
+            .map(|r| r.richardson_diff.unwrap_or(f64::NAN))
+            .collect();
+        // The top panel shows the extrapolated G where there is one (the converged answer of
+        // the rapier model); the bottom panel shows both differences.
+        let has_rich = rich.iter().any(|x| x.is_finite());
+        let t_cross = sm
+            .reduced_tau_first_crossing
+            .and_then(finite)
+            .map(|x| x / eps);
+        let t_last = tt.iter().copied().fold(0.0, f64::max);
+        let window = match t_cross {
+            Some(c) => (
+                (c - COMPARE_HALF_WINDOW).max(0.0),
+                (c + COMPARE_HALF_WINDOW).min(t_last),
+            ),
+            None => (0.0, t_last),
+        };
+        let nan = f64::NAN;
+        let fig = CompareFigure {
+            title: format!(
+                "{b}, ε = {eps}: rapier (dt = {dt}) against the reduced model from the same state"
+            ),
+            t: tt,
+            full: if has_rich {
+                rows.iter()
+                    .map(|r| {
+                        [
+                            r.richardson_g1.unwrap_or(nan),
+                            r.richardson_g2.unwrap_or(nan),
+                            r.richardson_g3.unwrap_or(nan),
+                        ]
+                    })
+                    .collect()
+            } else {
+                rows.iter()
+                    .map(|r| [r.full_g1, r.full_g2, r.full_g3])
+                    .collect()
+            },
+            full_label: if has_rich {
+                "rapier extrapolated from dt, dt/2, dt/4".to_owned()
+            } else {
+                "rapier".to_owned()
+            },
+            reduced: rows
+                .iter()
+                .map(|r| [r.reduced_g1, r.reduced_g2, r.reduced_g3])
+                .collect(),
+            diff: rows.iter().map(|r| r.diff).collect(),
+            richardson_diff: has_rich.then_some(rich),
+            t_cross,
+            window,
+            size: (1100, 800),
+        };
+        put(&format!("compare_{b}"), &|p, s| render(&fig, p, s))?;
+
+        let path = results.join(format!("full/{b}_dt_study.csv"));
+        let d: Vec<DtStudyRow> = table(&path)?;
+        let find = |name: &str| -> Result<&DtStudyRow, ReportError> {
+            d.iter()
+                .find(|r| r.quantity == name)
+                .ok_or_else(|| ReportError::Table {
+                    path: path.clone(),
+                    message: format!("no row {name:?}"),
+                })
+        };
+        let steps = |r: &DtStudyRow| [r.dt, r.dt / 2.0, r.dt / 4.0];
+        let mut series = Vec::new();
+        let r = find("max_world_L_drift")?;
+        series.push((
+            "world angular momentum drift, max |ΔL|/|L|".to_owned(),
+            steps(r)
+                .into_iter()
+                .zip([r.at_dt, r.at_dt_2, r.at_dt_4])
+                .collect(),
+        ));
+        // The converging quantities: the change when dt is halved, |q(h) − q(h/2)| at h = dt
+        // and dt/2, relative to q(dt/4). (Errors against the Richardson value would lie on a
+        // line of the observed order by construction, since that value is made from the same
+        // three runs.)
+        for (name, label) in [
+            ("kinetic_energy_at_t_end", "kinetic energy at t_end"),
+            ("action_at_t_end", "action at t_end"),
+        ] {
+            let r = find(name)?;
+            let rel = |x: f64, y: f64| ((x - y) / r.at_dt_4).abs();
+            series.push((
+                format!("{label}: change when dt is halved"),
+                vec![
+                    (r.dt, rel(r.at_dt, r.at_dt_2)),
+                    (r.dt / 2.0, rel(r.at_dt_2, r.at_dt_4)),
+                ],
+            ));
+        }
+        let gi = [
+            find("g1_at_t_end")?,
+            find("g2_at_t_end")?,
+            find("g3_at_t_end")?,
+        ];
+        // The three columns of a row, as functions.
+        type Column = fn(&DtStudyRow) -> f64;
+        let (v1, v2, v4): (Column, Column, Column) = (|r| r.at_dt, |r| r.at_dt_2, |r| r.at_dt_4);
+        let norm = |v: Column| gi.iter().map(|r| v(r).powi(2)).sum::<f64>().sqrt();
+        let change = |x: Column, y: Column| {
+            gi.iter().map(|r| (x(r) - y(r)).powi(2)).sum::<f64>().sqrt() / norm(v4)
+        };
+        series.push((
+            "G(t_end) in principal axes: |ΔG|/|G| when dt is halved".to_owned(),
+            vec![(gi[0].dt, change(v1, v2)), (gi[0].dt / 2.0, change(v2, v4))],
+        ));
+        let t_end = d[0].t_end;
+        let fig = DriftFigure {
+            title: format!(
+                "{b}: rapier conservation and convergence against dt over t ∈ [0, {t_end}]"
+            ),
+            series,
+            size: (900, 600),
+        };
+        put(&format!("drift_{b}"), &|p, s| render(&fig, p, s))?;
+    }
+    Ok(written)
+}
