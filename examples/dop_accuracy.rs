@@ -1,4 +1,4 @@
-//! DOP853 self-convergence on a frozen rigid body: `cargo bench --bench dop_accuracy`.
+//! DOP853 self-convergence on a frozen rigid body: `cargo run --example dop_accuracy`.
 use nalgebra::Vector3;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions, SlowTable};
 use overturn::rigid::{Deprit, Moments};

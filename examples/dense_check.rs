@@ -1,4 +1,4 @@
-//! DOP853 dense output accuracy, |G| at interpolated samples vs at step ends: `cargo bench --bench dense_check`.
+//! DOP853 dense output accuracy, |G| at interpolated samples vs at step ends: `cargo run --example dense_check`.
 use nalgebra::Vector3;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions, SlowTable};
 use overturn::rigid::{Deprit, Moments};
