@@ -9,9 +9,11 @@ between them; the same starts. Two baselines:
 - scipy: solve_ivp(method="DOP853", rtol=1e-10, atol=1e-10) one trajectory at a time, on a
   subset, with its accuracy against DOP853 at rtol 1e-13.
 
-Prints one `key value` line per figure, read by run.sh.
+Prints one `key value` line per figure, read by run.sh, and writes the first 8 numpy final G
+to numpy_final.txt next to the input tables.
 """
 import csv
+import os
 import sys
 import time
 
@@ -121,7 +123,8 @@ def main():
     print(f"numpy_wall_s {wall:.4f}")
     print(f"numpy_traj_steps_per_s {n_numpy * n_steps / wall:.4e}")
     print(f"numpy_p12 {np.mean(dom == 2):.6f}")
-    np.savetxt("numpy_final.txt", final[:8])
+    # Next to the input tables (run.sh's output folder), whatever the current directory.
+    np.savetxt(os.path.join(os.path.dirname(table_path), "numpy_final.txt"), final[:8])
 
     c0 = time.perf_counter()
     finals = []
