@@ -1,25 +1,71 @@
 //! # overturn
 //!
-//! Free rotation of a body whose parts move slowly relative to each other, checked against the
-//! theory of Bao & Neishtadt, "Separatrix crossing in rotation of a body with changing geometry
-//! of masses".
+//! Free rotation of a body whose parts move slowly relative to each other (point masses sliding
+//! on paths, rotors spinning up), simulated two ways and checked against the adiabatic theory of
+//! separatrix crossing of Bao & Neishtadt, "Separatrix crossing in rotation of a body with
+//! changing geometry of masses":
+//! - the *full* model: the body as rapier rigid bodies held by joints that impose the prescribed
+//!   motions;
+//! - the *reduced* model: the Liouville equation dG/dt = G × (I⁻¹(τ)G − εf(τ)), τ = εt, for the
+//!   angular momentum G in principal axes;
+//! - the *theory*: the action as an adiabatic invariant, the predicted crossing τ* of the
+//!   separatrix, and the probabilities of capture into the domains D2 and D3 after it.
+//!
+//! The `overturn` binary runs each of these from a TOML body file and writes tidy CSV tables
+//! with their provenance; the library is what it calls.
 //!
 //! ## The pipeline
-//! Stages hand plain data to each other:
-//! 1. [`body`]: a TOML body file → a validated [`body::Body`] (base + point masses on paths +
-//!    rotors, or the abstract kind A(τ), B(τ), C(τ), f(τ)), with the experiment defaults.
-//! 2. [`geometry`]: the mass geometry over slow time τ = εt: centre of mass, inertia tensor and
-//!    its derivative, principal moments A > B > C and axes, f = I⁻¹g/ε in principal axes.
-//! 3. [`theory`]: the Euler–Poinsot phase portrait in Andoyer–Deprit variables, the action in
-//!    the domains D1–D4, S, Θ, ρ, the predicted crossing τ* and the capture probabilities.
-//! 4. [`experiment`]: runs built from these stages (today: the prediction of `overturn predict`)
-//!    and [`output`]: their CSV tables, written atomically.
+//! Stages hand plain data to each other; each module uses only those above it in this list.
+//! - [`rigid`]: the shared rigid-body vocabulary: [`rigid::Moments`], the Andoyer–Deprit
+//!   variables [`rigid::Deprit`], energy levels and the domains D1–D4 ([`rigid::classify`]).
+//! - [`output`]: CSV tables written atomically ([`output::write_csv`]), their provenance
+//!   sidecars ([`output::Provenance`]) and the unit of every column ([`output::Row`]).
+//! - [`body`]: a TOML body file → a validated [`body::Body`] with the experiment's defaults
+//!   ([`body::load`]).
+//! - [`geometry`]: the mass geometry over slow time τ: principal moments A > B > C and axes,
+//!   f = I⁻¹g/ε in principal axes ([`geometry::MassModel::new`]).
+//! - [`theory`]: the action, S, Θ, ρ, the predicted crossing τ* and the capture probabilities
+//!   ([`theory::adiabatic::predict`]); the exact frozen solution the integrators are tested on.
+//! - [`reduced`]: the Liouville equation ([`reduced::Liouville::new`]) integrated by DOP853 or a
+//!   Lie–Poisson splitting ([`reduced::run`]), or in lock step for ensembles ([`reduced::batch`]).
+//! - [`full`]: the rapier model ([`full::FullModel::new`] with [`full::FullOptions::default`]).
+//! - [`experiment`]: single runs from the body's initial point with their tables: the prediction
+//!   ([`experiment::predict_body`]), reduced and rapier runs, their comparison, the dt study.
+//! - [`ensemble`]: starts in a disc around the initial point against the theory
+//!   ([`ensemble::ensemble`] with [`ensemble::EnsembleOptions::default`]); capture sweeps
+//!   written durably and resumable ([`ensemble::sweep`]).
+//! - [`report`]: the figures drawn from the tables ([`report::figures`]).
+//! - `cli` (in the binary, `src/main.rs`): the command line, each subcommand a thin call into
+//!   the modules above.
+//!
+//! [`output`] sits this low because the row types of every stage declare their columns' units:
+//! each implements [`output::Row`] next to its definition, so the trait lives below them all.
+//!
+//! Every stage's error converts into the crate's [`Error`], whose [`Error::kind`] is a stable
+//! identifier; errors from input name the file, the field and the value.
+//!
+//! ## Example
+//! Predict the crossing of a shipped body and measure its capture fraction on a small
+//! ensemble (the batched engine):
+//! ```no_run
+//! use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
+//!
+//! let body = overturn::body::load("bodies/rotor_case1.toml".as_ref())?;
+//! let run = overturn::experiment::predict_body(&body)?;
+//! println!("τ* = {:?}", run.summary.tau_star);
+//! let opts = EnsembleOptions::default().with_samples(1000)?.with_engine(Engine::Batch);
+//! let (_samples, summary) = ensemble(&body, &opts, &|_done| {})?;
+//! println!("into D2: {:.4} [{:.4}, {:.4}], predicted {:.4}", summary.p12_measured,
+//!          summary.p12_lo, summary.p12_hi, summary.p12_predicted);
+//! # Ok::<(), overturn::Error>(())
+//! ```
 //!
 //! ## Conventions
 //! Body frame = principal axes of the whole system about its centre of mass, A > B > C
 //! (x major, z minor). G1 = √(G²−L²) sin l, G2 = √(G²−L²) cos l, G3 = L;
 //! H0 = ½(G1²/A + G2²/B + G3²/C), E = H0 − G²/2B. D1: E > 0, G3 > 0; D4: E > 0, G3 < 0;
-//! D2: E < 0, G1 > 0; D3: E < 0, G1 < 0.
+//! D2: E < 0, G1 > 0; D3: E < 0, G1 < 0. Slow time τ = εt, ε a pure number. The full
+//! statement, with the validation of each stage, is `docs/physics.md`.
 //!
 //! ## References
 //! - J. Bao, A. Neishtadt, "Separatrix crossing in rotation of a body with changing geometry of

@@ -1,9 +1,10 @@
 //! The rigid-body vocabulary every stage shares: principal moments, the Andoyer–Deprit
 //! variables, the energy levels and the domains D1–D4 of the Euler–Poinsot phase portrait.
 //!
-//! Conventions (`docs/physics.md`): principal axes ordered A > B > C (x major, y intermediate,
-//! z minor); G = |G|; G1 = √(G²−L²) sin l, G2 = √(G²−L²) cos l, G3 = L;
-//! H0 = ½(G1²/A + G2²/B + G3²/C); separatrix energy H_B = G²/2B; E = H0 − H_B.
+//! Conventions (`docs/physics.md`, § Conventions and § Domains): principal axes ordered
+//! A > B > C (x major, y intermediate, z minor); G = |G|; G1 = √(G²−L²) sin l,
+//! G2 = √(G²−L²) cos l, G3 = L; H0 = ½(G1²/A + G2²/B + G3²/C); separatrix energy H_B = G²/2B;
+//! E = H0 − H_B.
 //!
 //! Domains (the mapping implied by the paper's formulas, its Fig. 4 being missing):
 //! - D1: E > 0, G3 > 0 (rotation about +z, the minor axis); D4: E > 0, G3 < 0;

@@ -232,7 +232,7 @@ fn missing_file_is_an_error_not_a_panic() {
 }
 
 /// |G| along a CSV trajectory: DOP853 at rtol 1e-12 and the splitting keep it to ~1e-11 over
-/// the run (README bench table); the bound allows 100×.
+/// the run (`docs/reduced-model.md`, § Cost and accuracy per trajectory); the bound allows 100×.
 const CSV_G_DRIFT: f64 = 1e-9;
 
 #[test]
@@ -788,9 +788,10 @@ fn figure_size(stem: &str) -> (u32, u32) {
 const MIN_VARIANCE: f64 = 0.01 * 127.5 * 127.5;
 const MIN_COLOURED: f64 = 0.002;
 
-/// `overturn paper --quick`: exactly the files its README lists, each table with a complete
-/// sidecar (its row count, every setting, the body files with their hashes, a unit for every
-/// column), each figure a PNG of its size with data drawn and a whole SVG.
+/// `overturn paper --quick`: exactly the files its own `README.md` (in the output directory)
+/// lists, each table with a complete sidecar (its row count, every setting, the body files with
+/// their hashes, a unit for every column), each figure a PNG of its size with data drawn and a
+/// whole SVG.
 #[test]
 fn paper_quick_writes_every_listed_file_with_sidecars_and_figures() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));

@@ -12,7 +12,8 @@ use overturn::rigid::{classify, Deprit, Domain, Level, Moments};
 use overturn::theory::action::action;
 use std::f64::consts::{FRAC_PI_2, PI};
 
-/// The acceptance threshold of the issue for the closed form against quadrature and reference.
+/// The accuracy target for the closed form against quadrature and reference
+/// (`docs/physics.md`, § The action).
 const ACTION_REL_TOL: f64 = 1e-12;
 
 /// Target of the adaptive quadrature itself: two orders below what it is used to check.

@@ -148,14 +148,15 @@ fn the_full_model_refuses_the_abstract_kind() {
     assert!(err.to_string().contains("abstract body"), "{err}");
 }
 
-/// The figures for the symmetric body at the default dt over 1000 time units: world
-/// angular momentum drift ≤ 1e-4 of |L|.
+/// The targets for the symmetric body at the default dt over 1000 time units: world angular
+/// momentum drift ≤ 1e-4 of |L| (measured 9.0e-5, `docs/full-model.md`, § Over 1000 time
+/// units, and how far from MuJoCo).
 const LONG_WORLD_DRIFT: f64 = 1e-4;
 
 /// ...and G in principal axes of rapier and of the reduced model within 2e-3 of |G| before the
 /// crossing (up to τ* − 0.05). A single run at the default dt does not reach it (its error is
-/// first order in dt and grows like t², see the README); the Richardson extrapolation from dt,
-/// dt/2, dt/4 does, and is what this asserts.
+/// first order in dt and grows like t², same section); the Richardson extrapolation from dt,
+/// dt/2, dt/4 does (measured 2.1e-4), and is what this asserts.
 const LONG_G_AGREEMENT: f64 = 2e-3;
 
 /// Long run (~2 min on 2 cores, three rapier runs in parallel):

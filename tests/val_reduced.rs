@@ -105,7 +105,8 @@ const INTEGRATORS_AGREE_G: f64 = 1e-6;
 /// Sample times of the two runs are both t_end·i/n, computed alike: equal up to a few ulps.
 const SAME_TIME: f64 = 1e-14;
 
-/// DOP853 at rtol 1e-12 keeps |G| to ~4e-12 over 10³ time units (README bench table); 250×.
+/// DOP853 at rtol 1e-12 keeps |G| to ~4e-12 over 10³ time units (`docs/reduced-model.md`,
+/// § Cost and accuracy per trajectory); 250×.
 const DOP853_G_DRIFT: f64 = 1e-9;
 
 /// Crossing times agree to the same order, in τ.

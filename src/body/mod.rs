@@ -4,11 +4,12 @@
 //!
 //! Parsing (serde, unknown fields rejected) is split from validation ([`BodySpec::validate`]),
 //! which checks every number and names the offending field; [`load`] does both and attaches
-//! the file path to any error. The format is documented in the README with examples in
-//! `bodies/`.
+//! the file path to any error. The format is documented in `docs/body-files.md`, with
+//! examples in `bodies/`.
 //!
-//! Units: any consistent set (e.g. kg, m, s). Slow time τ = εt is dimensionless; every
-//! prescribed motion is a function of τ, so relative velocities are ε·d/dτ.
+//! Units: any consistent set (e.g. kg, m, s). ε is a pure number, so slow time τ = εt is in
+//! the time unit, like t ([`crate::output::units`]); every prescribed motion is a function of
+//! τ, so relative velocities are ε·d/dτ.
 
 mod error;
 pub mod profile;

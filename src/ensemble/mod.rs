@@ -8,7 +8,7 @@
 //! ending in D2 and D3, with 95% Wilson intervals and z-scores ([`stats`]), against the
 //! probabilities P₁,₂, P₁,₃ predicted at M (eqs. (12)–(14)) and averaged over the disc.
 //! [`sweep`] runs one ensemble per point of an ε or spin sweep and writes their tables, with
-//! the durable samples file of [`resume`]; [`agreement`] compares two ensembles on the same
+//! the durable samples file of [`resume`]; [`mod@agreement`] compares two ensembles on the same
 //! starts; [`overturn`] measures the overturn times against each start's τ*.
 //!
 //! Sample i is a pure function of (seed, i) and the samples are collected in index order, so

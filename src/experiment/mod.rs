@@ -1,6 +1,6 @@
 //! Single runs assembled from the stages: the adiabatic prediction ([`predict`]), a
 //! reduced-model run ([`reduced`]), a rapier run ([`full`]), rapier against the reduced model
-//! ([`compare`]), the rapier dt study ([`dt_study`]), and their Richardson extrapolation
+//! ([`compare`]), the rapier dt study ([`mod@dt_study`]), and their Richardson extrapolation
 //! ([`richardson`]).
 
 pub mod compare;

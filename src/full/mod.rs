@@ -11,7 +11,7 @@
 //! - Zero gravity, no colliders (no contacts), sleeping off, every damping zero, gyroscopic
 //!   forces on, fast rotation allowed; rapier's joint "stabilization" pass is off
 //!   (`num_internal_stabilization_iterations = 0`), which measured 13–240× smaller angular
-//!   momentum leaks with impulse joints (see the README).
+//!   momentum leaks with impulse joints (`docs/physics.md`, § Traps measured on rapier).
 //! - The world frame is the principal frame at t = 0 and the system centre of mass sits at the
 //!   world origin at rest: the base turns at ω = I⁻¹(G − εh) (base axes) and every part moves
 //!   with the base's velocity field plus its prescribed relative velocity, so the full and the
@@ -23,7 +23,7 @@
 //! principal axes in base axes), the kinetic energy, the tracking error of every joint and the
 //! drift of the world angular momentum.
 //!
-//! ## Traps measured on rapier3d-f64 0.36.1 (prototype, this project's first session)
+//! ## Traps measured on rapier3d-f64 0.36.1 (while building this model)
 //! - `num_solver_iterations` is the number of substeps h = dt/n. rapier keeps every body's
 //!   world inverse inertia (and the SIMD joint builders their mass properties) from the start of
 //!   the step through its substeps, so with joints the error is first order in dt whatever the
@@ -53,7 +53,9 @@
 //!
 //! ## References
 //! - rapier 0.36 source: `dynamics/rigid_body.rs` (`gyroscopic_corrected_angvel`),
-//!   `dynamics/integration_parameters.rs`; `docs/physics.md` (measured traps).
+//!   `dynamics/integration_parameters.rs`.
+//! - `docs/physics.md`, § Traps measured on rapier (these traps with their measurements);
+//!   `docs/full-model.md` (the measured choice of joints, gyroscopic term and step).
 
 mod build;
 mod convert;

@@ -69,7 +69,8 @@ pub enum Gyro {
     Strang,
 }
 
-/// Default time step, chosen from the measured table in the README (symmetric body, T = 200):
+/// Default time step, chosen from the measured table of `docs/full-model.md`, § Which joints,
+/// gyroscopic term and step: measured (symmetric body, T = 200):
 /// with one substep and the split gyroscopic term, |ΔG| against the reduced model is 7.8e-3 at
 /// dt = 1e-3 and 2.0e-3 at 2.5e-4 (first order), the world drift 4.7e-8 per time unit, 24 s per
 /// 1000 time units; rapier's 16 substeps at 1e-3 cost as much for 1.1e-2.

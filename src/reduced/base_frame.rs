@@ -1,12 +1,14 @@
-//! The Liouville equation in base axes, for checking the principal-frame model: with the full
-//! inertia tensor I_b(τ) about the centre of mass and the parts' momentum h = g/ε relative to
-//! the base, both in base axes,
+//! The Liouville equation in base axes, integrated by DOP853 on the exact geometry (no table):
+//! an independent check of the principal-frame model ([`principal_g_via_base_frame`]).
+//!
+//! With the full inertia tensor I_b(τ) about the centre of mass and the parts' momentum
+//! h = g/ε relative to the base, both in base axes, the equation
 //!
 //! dG_b/dt = G_b × ω_b,   ω_b = I_b⁻¹(G_b − εh),
 //!
 //! needs no principal axes at all; G in principal axes is then Rᵀ(τ)G_b. Agreement with the
 //! principal-frame equation (whose f carries the turning rate of the principal axes) checks
-//! that term. Integrated by DOP853 on the exact geometry (no table).
+//! that term.
 
 use super::dop853::{Dop853, Step};
 use crate::geometry::MultibodyGeometry;

@@ -11,7 +11,8 @@
 //!
 //! The scheme is the classical RK4 on dG/dt = G × (I⁻¹G − εf): fourth order, not
 //! Lie–Poisson (|G| drifts by O(h⁴) per unit time). Its accuracy is shown where it is used: the
-//! capture estimate does not change when the step halves (see the README).
+//! capture estimate does not change when the step halves (`docs/capture.md`, § Fast
+//! ensembles: the batched engine and its benchmarks).
 //!
 //! Arithmetic uses explicit fused multiply-adds (`f64::mul_add`, correctly rounded whether the
 //! CPU has FMA or not), so the vector path and the portable fallback give the same bits, and so

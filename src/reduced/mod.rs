@@ -1,9 +1,12 @@
-//! The reduced model: the Liouville equation
+//! The reduced model: the Liouville equation in principal axes ([`Liouville`]), its integrators
+//! and their settings ([`Integrator`], [`RunOptions`]), and one run of it ([`run`] → [`Run`]).
+//!
+//! The equation
 //!
 //! dG/dt = G × (I⁻¹(τ)G − εf(τ)),   τ = εt,
 //!
-//! in principal axes, with I(τ) and f(τ) from the same body description as the other models
-//! (through a [`SlowTable`]), integrated by
+//! is written in principal axes, with I(τ) and f(τ) from the same body description as the
+//! other models (through a [`SlowTable`]), and integrated by
 //! - DOP853 (Dormand–Prince 8(5,3) with its 7th-order dense output, [`dop853`], on the
 //!   coefficients of the `differential-equations` crate): the reference for single
 //!   trajectories;
@@ -11,7 +14,9 @@
 //!   ensembles.
 //!
 //! Both feed a [`Recorder`] that samples the trajectory, locates every domain transition
-//! (E = 0, bisected on the step's interpolant) and keeps conservation figures.
+//! (E = 0, bisected on the step's interpolant) and keeps conservation figures. Ensembles use
+//! the lock-step RK4 of [`batch`]; [`base_frame`] integrates the same equation in base axes as
+//! a check of the principal-frame model.
 //!
 //! ## References
 //! - Bao & Neishtadt, eq. (4).

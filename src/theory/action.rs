@@ -94,7 +94,7 @@ mod tests {
     const LIMIT_TOL: f64 = 1e-14;
 
     /// A hair (1e-15, 1e-300) from a limit the action differs from it by O(distance·log): far
-    /// below this; the bound is the accuracy target.
+    /// below this; the bound is the accuracy target of `docs/physics.md`, § The action.
     const NEAR_LIMIT_TOL: f64 = 1e-12;
 
     #[test]

@@ -3,8 +3,9 @@
 //!
 //! ## Model
 //! dG/dt = G × ω, ω = I⁻¹G = (G1/A, G2/B, G3/C), A > B > C > 0 (x major, y intermediate,
-//! z minor), as in `physics.md`. With p = 1/B − 1/A, q = 1/C − 1/B and r = p + q = 1/C − 1/A
-//! (formed from differences of the moments: [`Moments::p`], [`Moments::q`]) the components read
+//! z minor), as in `docs/physics.md`, § Conventions. With p = 1/B − 1/A, q = 1/C − 1/B and
+//! r = p + q = 1/C − 1/A (formed from differences of the moments: [`Moments::p`],
+//! [`Moments::q`]) the components read
 //!
 //! dG1/dt = q G2 G3, dG2/dt = −r G1 G3, dG3/dt = p G1 G2.
 //!

@@ -9,7 +9,8 @@ pub fn bodies_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies")
 }
 
-/// Every shipped body file, sorted; at least the five the README lists.
+/// Every shipped body file, sorted; at least the five `docs/commands.md` lists (§ `overturn
+/// predict`).
 pub fn shipped_bodies() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(bodies_dir())
         .unwrap()

@@ -3,8 +3,8 @@
 //! # Model
 //!
 //! A moving part of the body (a point mass sliding along a path, a rotor spinning up, …)
-//! follows a *prescribed* scalar coordinate p(τ). The argument τ = εt is the dimensionless
-//! **slow time** (t the fast time, ε ≪ 1 the slowness parameter), so a profile changes by
+//! follows a *prescribed* scalar coordinate p(τ). The argument τ = εt is the **slow time**
+//! (t the fast time, ε ≪ 1 the slowness parameter, a pure number), so a profile changes by
 //! O(1) over τ = O(1). The value carries whatever unit the owning coordinate has; the
 //! derivatives [`Sample::d1`] = dp/dτ and [`Sample::d2`] = d²p/dτ² are taken **with respect
 //! to τ** (not t): a caller wanting dp/dt multiplies by ε, and d²p/dt² by ε².
