@@ -8,7 +8,7 @@ use overturn::report::figures::{
     pixels, render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, Figure,
     PortraitPanel, Portraits, Sawtooth, Sphere,
 };
-use overturn::theory::portrait::Deprit;
+use overturn::rigid::Deprit;
 use std::path::Path;
 
 mod common;
@@ -212,7 +212,7 @@ fn sawtooth_compare_and_drift() {
             .map(|k| {
                 let x = 0.5 * f64::from(k);
                 let p =
-                    overturn::theory::capture::capture(1.0, x / 2.0, overturn::theory::Domain::D1)
+                    overturn::theory::capture::capture(1.0, x / 2.0, overturn::rigid::Domain::D1)
                         .unwrap()
                         .into_d2
                         + shift;

@@ -148,12 +148,7 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             "{} transitions; final domain {} at τ = {}, action {:.9}; max ||G| − |G0||/|G0| = {:.2e}",
             s.transitions, s.final_domain, s.tau_final, s.action_final, s.max_g_drift
         );
-                println!(
-                    "wrote {}, {} and {}",
-                    files[0].display(),
-                    files[1].display(),
-                    files[2].display()
-                );
+                println!("{}", wrote(&files));
             }
             Ok(())
         }
@@ -210,12 +205,7 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             "final domain {}; max world L drift {:.2e}; tracking: position {:.2e}, spin rate {:.2e} (relative)",
             s.final_domain, s.max_lw_drift, s.max_track_position, s.max_track_spin
         );
-                println!(
-                    "wrote {}, {} and {}",
-                    files[0].display(),
-                    files[1].display(),
-                    files[2].display()
-                );
+                println!("{}", wrote(&files));
             }
             Ok(())
         }
@@ -243,7 +233,7 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             let files = overturn::experiment::compare::write_tables(&rows, &summary, out, prov)?;
             if !cli.quiet {
                 println!("{}", summary.verdict);
-                println!("wrote {} and {}", files[0].display(), files[1].display());
+                println!("{}", wrote(&files));
             }
             Ok(())
         }
@@ -262,7 +252,7 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             let files = overturn::ensemble::export::export(&b, *samples, *seed, *delta, out, prov)
                 .with_context(|| format!("{}", body.display()))?;
             if !cli.quiet {
-                println!("wrote {} and {}", files[0].display(), files[1].display());
+                println!("{}", wrote(&files));
             }
             Ok(())
         }
@@ -416,7 +406,7 @@ fn overturn_times(cli: &Cli, prov: &mut Provenance) -> Result<()> {
     }
     let files = overturn::ensemble::overturn::write_tables(&b.name, &rows, &stats, out, prov)?;
     if !cli.quiet {
-        println!("wrote {} and {}", files[0].display(), files[1].display());
+        println!("{}", wrote(&files));
     }
     Ok(())
 }
@@ -583,6 +573,16 @@ fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body> {
     let b = overturn::body::load(path)?;
     prov.record_body(path, &b.name, b.hash);
     Ok(b)
+}
+
+/// "wrote A", "wrote A and B", "wrote A, B and C".
+fn wrote(files: &[PathBuf]) -> String {
+    let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+    match names.split_last() {
+        None => "wrote nothing".to_owned(),
+        Some((last, [])) => format!("wrote {last}"),
+        Some((last, rest)) => format!("wrote {} and {last}", rest.join(", ")),
+    }
 }
 
 /// ε from the command line: in (0, 1).

@@ -40,7 +40,7 @@ pub fn principal_g_via_base_frame(
     g0_principal: &Vector3<f64>,
     times: &[f64],
     rtol: f64,
-) -> Result<Vec<[f64; 3]>, crate::Error> {
+) -> Result<Vec<[f64; 3]>, super::ReducedError> {
     let to_principal = |t: f64, g_b: &[f64; 3]| -> [f64; 3] {
         match geometry.sample(eps * t).ok().and_then(|s| s.frame) {
             Some(f) => {

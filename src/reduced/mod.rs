@@ -220,6 +220,9 @@ pub enum ReducedError {
         /// Its value.
         value: f64,
     },
+    /// The mass geometry at some τ of the run.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
 }
 
 impl ReducedError {
@@ -235,6 +238,7 @@ impl ReducedError {
             ReducedError::BadCount { .. } => "reduced.bad_count",
             ReducedError::NotFinite { .. } => "reduced.not_finite",
             ReducedError::BadOption { .. } => "reduced.bad_option",
+            ReducedError::Geometry(e) => e.kind(),
         }
     }
 }

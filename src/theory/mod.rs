@@ -20,13 +20,6 @@ pub use action::{action, action_at};
 pub use adiabatic::{predict, Crossing, Prediction, SlowRow};
 pub use capture::{Capture, Case};
 
-/// The rigid-body vocabulary, moved to [`crate::rigid`]; this path stays until every user
-/// names the new one.
-pub mod portrait {
-    pub use crate::rigid::*;
-}
-pub use crate::rigid::Domain;
-
 /// Theory predictions that cannot be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TheoryError {

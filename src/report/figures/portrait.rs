@@ -3,7 +3,7 @@
 
 use super::{DrawResult, Figure, AFTER, BEFORE, GREY};
 use crate::report::contour::{contour, polylines};
-use crate::theory::portrait::Moments;
+use crate::rigid::Moments;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

@@ -2,7 +2,7 @@
 //! and separatrix geometry it is drawn with ([`view_basis`], [`separatrix_circle`]).
 
 use super::{key, legend, DrawResult, Figure, AFTER, BEFORE, GREY};
-use crate::theory::portrait::Moments;
+use crate::rigid::Moments;
 use nalgebra::Vector3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
