@@ -915,4 +915,65 @@ fn paper_quick_writes_every_listed_file_with_sidecars_and_figures() {
             panic!("unexpected file {f}");
         }
     }
+    regress_paper_quick(out.path(), &listed);
+}
+
+/// The reference of [`regress_paper_quick`]: one line per table and figure of
+/// `overturn paper --quick`, its path and the FNV-1a 64 hash of its content.
+const PAPER_QUICK_REFERENCE: &str = "tests/data/regress_paper_quick.txt";
+
+/// Columns that hold wall-clock times: left out of the hashes (they differ between runs).
+const WALL_CLOCK_COLUMNS: [&str; 2] = ["wall_seconds", "rapier_seconds"];
+
+/// Regression test against our own earlier output, on purpose: a restructuring of the code
+/// must not change one number of one table nor one pixel of one figure, and this names the
+/// file that changed. The reference was written by this test with `OVERTURN_BLESS=1` after the
+/// restructuring into one module per concept, whose tables and figures were compared file by
+/// file with those of the code before it: all identical but the overturn summary's mean and
+/// spread, which changed in their last digit when its two-pass formula gave way to the shared
+/// Welford routine. When a change of a result is meant, bless again and say why in the commit.
+/// Tables are
+/// hashed without their wall-clock columns; sidecars (paths, commit) and the README are
+/// checked by the test above instead.
+fn regress_paper_quick(out: &Path, listed: &[String]) {
+    let mut lines = Vec::new();
+    for f in listed {
+        let path = out.join(f);
+        let bytes = if f.ends_with(".csv") {
+            let mut r = csv::Reader::from_path(&path).unwrap();
+            let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
+            let keep: Vec<usize> = (0..header.len())
+                .filter(|&i| !WALL_CLOCK_COLUMNS.contains(&header[i].as_str()))
+                .collect();
+            let mut text = keep
+                .iter()
+                .map(|&i| header[i].as_str())
+                .collect::<Vec<_>>()
+                .join(",");
+            for rec in r.records() {
+                let rec = rec.unwrap();
+                text.push('\n');
+                text.push_str(&keep.iter().map(|&i| &rec[i]).collect::<Vec<_>>().join(","));
+            }
+            text.into_bytes()
+        } else {
+            std::fs::read(&path).unwrap()
+        };
+        lines.push(format!("{f} {:016x}", fnv1a64(&bytes)));
+    }
+    let got = lines.join("\n") + "\n";
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join(PAPER_QUICK_REFERENCE);
+    if std::env::var_os("OVERTURN_BLESS").is_some() {
+        std::fs::write(&reference, &got).unwrap();
+        return;
+    }
+    let want = std::fs::read_to_string(&reference).unwrap();
+    let changed: Vec<&str> = got
+        .lines()
+        .filter(|l| !want.lines().any(|w| w == *l))
+        .collect();
+    assert!(
+        changed.is_empty() && got == want,
+        "paper --quick output differs from {PAPER_QUICK_REFERENCE} in: {changed:?}"
+    );
 }
