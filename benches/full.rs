@@ -4,7 +4,7 @@
 //! rapier's `PhysicsPipeline::step`).
 
 use overturn::body::load;
-use overturn::experiment::full_body;
+use overturn::experiment::{full_body, RapierRun};
 use overturn::full::{FullOptions, Gyro, Joints};
 use std::path::Path;
 
@@ -27,13 +27,17 @@ fn main() {
         .chain(variants[1..].iter().map(|v| ("symmetric", *v)));
     for (name, (joints, gyro)) in runs {
         let body = load(&Path::new("bodies").join(format!("{name}.toml"))).expect("body");
-        let eps = body.spec.experiment.epsilon;
-        let opts = FullOptions {
-            joints,
-            gyro,
-            ..FullOptions::default()
+        let run = RapierRun {
+            t_end: Some(T),
+            rows: 10,
+            full: FullOptions {
+                joints,
+                gyro,
+                ..FullOptions::default()
+            },
+            ..RapierRun::default()
         };
-        let r = full_body(&body, eps, opts, Some(T), 10).expect("run");
+        let r = full_body(&body, &run).expect("run");
         let s = &r.summary;
         let rate = s.steps as f64 / s.wall_seconds;
         println!(

@@ -4,8 +4,7 @@
 //!
 //! Run from the repository root (the body path is relative to it):
 //! `cargo run --example rapier_vs_reduced`
-use overturn::experiment::compare_body;
-use overturn::full::FullOptions;
+use overturn::experiment::{compare_body, RapierRun};
 use std::path::Path;
 
 /// End time of both runs: 2% of the body's horizon K/ε = 1000 (0.3 s here; the whole horizon
@@ -17,9 +16,8 @@ const SAMPLES: usize = 200;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let body = overturn::body::load(Path::new("bodies/symmetric.toml"))?;
-    let eps = body.spec.experiment.epsilon;
-    let opts = FullOptions::default();
-    let (rows, s) = compare_body(&body, eps, opts, Some(T_END), SAMPLES, false)?;
+    let run = RapierRun::default().with_t_end(T_END)?.with_rows(SAMPLES)?;
+    let (rows, s) = compare_body(&body, &run, false)?;
     println!(
         "body {}, ε = {}, rapier dt = {:e}, t_end = {}, {} samples",
         s.body,

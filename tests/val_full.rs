@@ -3,6 +3,7 @@
 //! the symmetric body against the reduced model from the same state.
 
 use overturn::body::parse;
+use overturn::experiment::RapierRun;
 use overturn::full::{FullModel, FullOptions, Gyro};
 use overturn::geometry::MassModel;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions};
@@ -165,7 +166,6 @@ const LONG_G_AGREEMENT: f64 = 2e-3;
 #[ignore = "long: 2.8·10⁷ rapier steps"]
 fn long_full_vs_reduced_on_the_symmetric_body_over_1000_time_units() {
     let body = common::shipped("symmetric.toml");
-    let eps = body.spec.experiment.epsilon;
     let g0 = body.initial_g();
     let model = MassModel::new(&body).unwrap();
     let tau_star = overturn::theory::adiabatic::predict(&model, &g0)
@@ -173,15 +173,8 @@ fn long_full_vs_reduced_on_the_symmetric_body_over_1000_time_units() {
         .crossing
         .unwrap()
         .tau_star;
-    let (rows, summary) = overturn::experiment::compare_body(
-        &body,
-        eps,
-        FullOptions::default(),
-        Some(1000.0),
-        2000,
-        true,
-    )
-    .unwrap();
+    let run = RapierRun::default().with_t_end(1000.0).unwrap();
+    let (rows, summary) = overturn::experiment::compare_body(&body, &run, true).unwrap();
     let before = |tau: f64| tau < tau_star - 0.05;
     let single = rows
         .iter()
@@ -228,7 +221,8 @@ fn cross_richardson_extrapolated_rapier_matches_the_reduced_model() {
     let body = common::shipped("symmetric.toml");
     let eps = body.spec.experiment.epsilon;
     let t_end = 20.0;
-    let rows = overturn::experiment::dt_study(&body, eps, FullOptions::default(), t_end).unwrap();
+    let study = RapierRun::default().with_t_end(t_end).unwrap();
+    let rows = overturn::experiment::dt_study(&body, &study).unwrap();
     let get = |q: &str| rows.iter().find(|r| r.quantity == q).unwrap().clone();
     let drift = get("max_world_L_drift");
     assert!(
@@ -287,9 +281,13 @@ fn cross_multibody_joint_variants_against_the_reduced_model() {
                 gyro: Gyro::Rapier,
                 ..FullOptions::default()
             };
-            let (rows, summary) =
-                overturn::experiment::compare_body(&body, eps, opts, Some(20.0), 100, false)
-                    .unwrap();
+            let run = RapierRun {
+                t_end: Some(20.0),
+                rows: 100,
+                full: opts,
+                ..RapierRun::default()
+            };
+            let (rows, summary) = overturn::experiment::compare_body(&body, &run, false).unwrap();
             let worst = rows.iter().map(|r| r.diff).fold(0.0, f64::max);
             eprintln!(
                 "{name} {joints:?}: T = 20: max |ΔG|/|G| {worst:.2e}, world drift {:.2e}",

@@ -158,12 +158,12 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             dt_study,
             out,
         } => {
-            let (b, eps, opts) = rapier.resolve(body, prov)?;
-            let (t_end, rows, dt) = (&rapier.t_end, &rapier.rows, &rapier.dt);
+            let (b, run) = rapier.resolve(body, prov)?;
+            let (t_end, dt, eps) = (&rapier.t_end, &rapier.dt, run.eps_for(&b));
             if *dt_study {
                 let t = t_end.unwrap_or(b.spec.experiment.horizon / eps);
                 let rows = with_rapier_progress(cli.quiet, &format!("{} dt study", b.name), |p| {
-                    overturn::experiment::dt_study_observed(&b, eps, opts, t, p)
+                    overturn::experiment::dt_study_observed(&b, &run.with_t_end(t)?, p)
                 })
                 .with_context(|| format!("{}", body.display()))?;
                 let p = overturn::experiment::dt_study::write_table(&b.name, &rows, out, prov)?;
@@ -183,7 +183,7 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
                 return Ok(());
             }
             let r = with_rapier_progress(cli.quiet, &format!("{} rapier", b.name), |p| {
-                overturn::experiment::full_body_observed(&b, eps, opts, *t_end, *rows, p)
+                overturn::experiment::full_body_observed(&b, &run, p)
             })
             .with_context(|| format!("{}", body.display()))?;
             let files = r.write_tables(out, prov)?;
@@ -215,19 +215,10 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             richardson,
             out,
         } => {
-            let (b, eps, opts) = rapier.resolve(body, prov)?;
-            let (t_end, rows) = (&rapier.t_end, &rapier.rows);
+            let (b, run) = rapier.resolve(body, prov)?;
             let message = format!("{} rapier{}", b.name, if *richardson { " ×3" } else { "" });
             let (rows, summary) = with_rapier_progress(cli.quiet, &message, |p| {
-                overturn::experiment::compare_body_observed(
-                    &b,
-                    eps,
-                    opts,
-                    *t_end,
-                    *rows,
-                    *richardson,
-                    p,
-                )
+                overturn::experiment::compare_body_observed(&b, &run, *richardson, p)
             })
             .with_context(|| format!("{}", body.display()))?;
             let files = overturn::experiment::compare::write_tables(&rows, &summary, out, prov)?;
@@ -292,7 +283,7 @@ impl RapierArgs {
         &self,
         body: &Path,
         prov: &mut Provenance,
-    ) -> Result<(Body, f64, overturn::full::FullOptions)> {
+    ) -> Result<(Body, overturn::experiment::RapierRun)> {
         let b = load_body(body, prov)?;
         let eps = checked_eps(self.eps.unwrap_or(b.spec.experiment.epsilon))?;
         prov.resolve("epsilon", eps);
@@ -325,7 +316,13 @@ impl RapierArgs {
             ..overturn::full::FullOptions::default()
         };
         prov.resolve("gyro", format!("{:?}", opts.gyro).to_lowercase());
-        Ok((b, eps, opts))
+        let run = overturn::experiment::RapierRun {
+            eps: Some(eps),
+            t_end: self.t_end,
+            rows: self.rows,
+            full: opts,
+        };
+        Ok((b, run))
     }
 }
 

@@ -1,9 +1,9 @@
 //! The rapier and the reduced model from the same state, compared sample by sample (and,
 //! with Richardson extrapolation over dt, dt/2, dt/4, without rapier's first-order error).
 
-use super::full::full_body_observed;
+use super::full::full_run;
 use super::richardson::Orders;
-use super::ExperimentError;
+use super::{ExperimentError, RapierRun};
 use crate::body::Body;
 use crate::geometry::MassModel;
 use crate::output::{OutputError, Provenance};
@@ -88,17 +88,27 @@ pub struct CompareSummary {
 /// domains reported are those of the run at dt.
 pub fn compare_body(
     body: &Body,
-    eps: f64,
-    opts: crate::full::FullOptions,
-    t_end: Option<f64>,
-    samples: usize,
+    run: &RapierRun,
     richardson: bool,
 ) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
-    compare_body_observed(body, eps, opts, t_end, samples, richardson, &|_, _| {})
+    compare_body_observed(body, run, richardson, &|_, _| {})
 }
 
 /// [`compare_body`] reporting the progress of its rapier runs together.
 pub fn compare_body_observed(
+    body: &Body,
+    run: &RapierRun,
+    richardson: bool,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
+    let eps = run.eps_for(body);
+    compare(
+        body, eps, run.full, run.t_end, run.rows, richardson, progress,
+    )
+}
+
+/// The comparison at ε.
+fn compare(
     body: &Body,
     eps: f64,
     opts: crate::full::FullOptions,
@@ -122,8 +132,7 @@ pub fn compare_body_observed(
                     dt: dt_used / k,
                     ..opts
                 };
-                scope
-                    .spawn(move || full_body_observed(body, eps, o, Some(t_end), samples, progress))
+                scope.spawn(move || full_run(body, eps, o, Some(t_end), samples, progress))
             })
             .collect();
         handles

@@ -1,9 +1,9 @@
 //! The rapier model at dt, dt/2, dt/4: the world angular momentum drift, and the observed
 //! order and Richardson value of the energy, the action and G at the end.
 
-use super::full::full_body_observed;
+use super::full::full_run;
 use super::richardson::{observed_order, richardson, Orders};
-use super::ExperimentError;
+use super::{ExperimentError, RapierRun};
 use crate::body::Body;
 use crate::full::FullError;
 use crate::output::{OutputError, Provenance};
@@ -31,20 +31,26 @@ pub struct DtStudyRow {
     pub richardson: f64,
 }
 
-/// Runs the rapier model at dt, dt/2, dt/4 for `t_end` and reports, for the world angular
+/// Runs the rapier model at dt, dt/2, dt/4 (`run.full.dt`) over `run.t_end` (default K/ε) and reports, for the world angular
 /// momentum drift, the kinetic energy, the action and G at t_end, the observed order and the
 /// Richardson-extrapolated value.
-pub fn dt_study(
-    body: &Body,
-    eps: f64,
-    opts: crate::full::FullOptions,
-    t_end: f64,
-) -> Result<Vec<DtStudyRow>, ExperimentError> {
-    dt_study_observed(body, eps, opts, t_end, &|_, _| {})
+pub fn dt_study(body: &Body, run: &RapierRun) -> Result<Vec<DtStudyRow>, ExperimentError> {
+    dt_study_observed(body, run, &|_, _| {})
 }
 
 /// [`dt_study`] reporting the progress of its three runs together.
 pub fn dt_study_observed(
+    body: &Body,
+    run: &RapierRun,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<Vec<DtStudyRow>, ExperimentError> {
+    let eps = run.eps_for(body);
+    let t_end = run.t_end.unwrap_or(body.spec.experiment.horizon / eps);
+    study(body, eps, run.full, t_end, progress)
+}
+
+/// The dt study at ε over [0, t_end].
+fn study(
     body: &Body,
     eps: f64,
     opts: crate::full::FullOptions,
@@ -63,7 +69,7 @@ pub fn dt_study_observed(
             dt: opts.dt / f64::from(1u32 << k),
             ..opts
         };
-        let r = full_body_observed(body, eps, o, Some(t_end), 1, &steps_only)?;
+        let r = full_run(body, eps, o, Some(t_end), 1, &steps_only)?;
         let last = *r
             .run
             .rows

@@ -1,6 +1,6 @@
 //! One run of the rapier model from the body's initial point, with its summary.
 
-use super::ExperimentError;
+use super::{ExperimentError, RapierRun};
 use crate::body::Body;
 use crate::geometry::MassModel;
 use crate::output::{OutputError, Provenance};
@@ -55,19 +55,24 @@ pub struct FullBodyRun {
     pub summary: FullSummary,
 }
 
-/// Runs the rapier model of `body` at ε from its initial point for `t_end` (default K/ε).
-pub fn full_body(
-    body: &Body,
-    eps: f64,
-    opts: crate::full::FullOptions,
-    t_end: Option<f64>,
-    samples: usize,
-) -> Result<FullBodyRun, ExperimentError> {
-    full_body_observed(body, eps, opts, t_end, samples, &|_, _| {})
+/// Runs the rapier model of `body` from its initial point as `run` says (by default at the body
+/// file's ε over the whole horizon K/ε).
+pub fn full_body(body: &Body, run: &RapierRun) -> Result<FullBodyRun, ExperimentError> {
+    full_body_observed(body, run, &|_, _| {})
 }
 
 /// [`full_body`] reporting its progress (see [`crate::full::StepProgress`]).
 pub fn full_body_observed(
+    body: &Body,
+    run: &RapierRun,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<FullBodyRun, ExperimentError> {
+    let eps = run.eps_for(body);
+    full_run(body, eps, run.full, run.t_end, run.rows, progress)
+}
+
+/// One rapier run at ε with `opts` for `t_end` (default K/ε), `samples` rows.
+pub(super) fn full_run(
     body: &Body,
     eps: f64,
     opts: crate::full::FullOptions,

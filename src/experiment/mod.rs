@@ -16,10 +16,91 @@ pub use full::{full_body, full_body_observed, FullBodyRun, FullSummary};
 pub use predict::{predict_body, PredictRun, PredictSummary, SLOW_TABLE_INTERVALS};
 pub use reduced::{reduced_body, ReducedRun, ReducedSummary, REDUCED_DEFAULT_SAMPLES};
 
+use crate::body::Body;
+use crate::full::FullOptions;
+
 use crate::full::FullError;
 use crate::geometry::GeometryError;
 use crate::reduced::ReducedError;
 use crate::theory::TheoryError;
+
+/// Default number of rows of a rapier run's trajectory table.
+pub const RAPIER_DEFAULT_ROWS: usize = 2000;
+
+/// How a rapier run ([`full_body`], [`compare_body`], [`dt_study`]) is made. [`Default`]: the
+/// body file's ε, the whole horizon K/ε, [`RAPIER_DEFAULT_ROWS`] rows, the rapier model's
+/// defaults; the `with_*` setters check their value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RapierRun {
+    /// ε (none: the body file's).
+    pub eps: Option<f64>,
+    /// End time (none: K/ε).
+    pub t_end: Option<f64>,
+    /// Rows of the trajectory table.
+    pub rows: usize,
+    /// The rapier model's settings.
+    pub full: FullOptions,
+}
+
+impl Default for RapierRun {
+    fn default() -> Self {
+        RapierRun {
+            eps: None,
+            t_end: None,
+            rows: RAPIER_DEFAULT_ROWS,
+            full: FullOptions::default(),
+        }
+    }
+}
+
+impl RapierRun {
+    /// ε, in (0, 1).
+    pub fn with_eps(mut self, eps: f64) -> Result<Self, ExperimentError> {
+        if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
+            return Err(ExperimentError::BadOption {
+                what: "eps",
+                value: eps.to_string(),
+            });
+        }
+        self.eps = Some(eps);
+        Ok(self)
+    }
+
+    /// The end time (finite, positive).
+    pub fn with_t_end(mut self, t_end: f64) -> Result<Self, ExperimentError> {
+        if !(t_end.is_finite() && t_end > 0.0) {
+            return Err(ExperimentError::BadOption {
+                what: "t_end",
+                value: t_end.to_string(),
+            });
+        }
+        self.t_end = Some(t_end);
+        Ok(self)
+    }
+
+    /// Rows of the trajectory table, in [1, [`crate::reduced::MAX_ROWS`]].
+    pub fn with_rows(mut self, rows: usize) -> Result<Self, ExperimentError> {
+        if rows == 0 || rows > crate::reduced::MAX_ROWS {
+            return Err(ExperimentError::BadOption {
+                what: "rows",
+                value: rows.to_string(),
+            });
+        }
+        self.rows = rows;
+        Ok(self)
+    }
+
+    /// The rapier model's settings (checked by [`FullOptions`]'s own setters).
+    pub fn with_full(mut self, full: FullOptions) -> Self {
+        self.full = full;
+        self
+    }
+
+    /// ε for `body`: the one set, or the body file's.
+    pub fn eps_for(&self, body: &Body) -> f64 {
+        self.eps.unwrap_or(body.spec.experiment.epsilon)
+    }
+}
 
 /// Runs that cannot be made.
 #[derive(Debug, thiserror::Error)]
@@ -39,6 +120,14 @@ pub enum ExperimentError {
     /// One of several parallel rapier runs panicked.
     #[error("a rapier run panicked")]
     RunPanicked,
+    /// An option out of its range.
+    #[error("{what} = {value}: out of range")]
+    BadOption {
+        /// The option.
+        what: &'static str,
+        /// Its value.
+        value: String,
+    },
 }
 
 impl ExperimentError {
@@ -50,6 +139,7 @@ impl ExperimentError {
             ExperimentError::Reduced(e) => e.kind(),
             ExperimentError::Full(e) => e.kind(),
             ExperimentError::RunPanicked => "experiment.run_panicked",
+            ExperimentError::BadOption { .. } => "experiment.bad_option",
         }
     }
 }
