@@ -280,9 +280,6 @@ pub enum EnsembleError {
         /// Its value.
         value: String,
     },
-    /// Options that do not go together.
-    #[error("{0}")]
-    Incompatible(&'static str),
     /// A run that failed after some of its samples were written: they stay for `resume`.
     #[error("{source}; the finished chunks are in {}: run again with --resume", partial.display())]
     Interrupted {
@@ -322,7 +319,6 @@ impl EnsembleError {
             EnsembleError::BadResume(_) => "ensemble.bad_resume",
             EnsembleError::TooFewCrossings { .. } => "ensemble.too_few_crossings",
             EnsembleError::BadOption { .. } => "ensemble.bad_option",
-            EnsembleError::Incompatible(_) => "ensemble.incompatible",
             EnsembleError::Interrupted { source, .. } => source.kind(),
             EnsembleError::Geometry(e) => e.kind(),
             EnsembleError::Theory(e) => e.kind(),
