@@ -15,7 +15,8 @@
 //! with their provenance; the library is what it calls.
 //!
 //! ## The pipeline
-//! Stages hand plain data to each other; each module uses only those above it in this list.
+//! Stages hand plain data to each other; each module uses only those above it in this list
+//! (the crate's [`Error`] wraps every stage's error and is used by none of them).
 //! - [`rigid`]: the shared rigid-body vocabulary: [`rigid::Moments`], the Andoyer–Deprit
 //!   variables [`rigid::Deprit`], energy levels and the domains D1–D4 ([`rigid::classify`]).
 //! - [`output`]: CSV tables written atomically ([`output::write_csv`]), their provenance
@@ -30,11 +31,15 @@
 //!   Lie–Poisson splitting ([`reduced::run`]), or in lock step for ensembles ([`reduced::batch`]).
 //! - [`full`]: the rapier model ([`full::FullModel::new`] with [`full::FullOptions::default`]).
 //! - [`experiment`]: single runs from the body's initial point with their tables: the prediction
-//!   ([`experiment::predict_body`]), reduced and rapier runs, their comparison, the dt study.
+//!   ([`experiment::predict_body`]), a reduced run ([`experiment::reduced_body`]), rapier runs
+//!   with [`experiment::RapierRun::default`] ([`experiment::full_body`],
+//!   [`experiment::compare_body`], [`experiment::dt_study()`]) and their Richardson extrapolation.
 //! - [`ensemble`]: starts in a disc around the initial point against the theory
 //!   ([`ensemble::ensemble`] with [`ensemble::EnsembleOptions::default`]); capture sweeps
-//!   written durably and resumable ([`ensemble::sweep`]).
-//! - [`report`]: the figures drawn from the tables ([`report::figures`]).
+//!   written durably and resumable ([`ensemble::sweep`]); overturn times
+//!   ([`ensemble::overturn_times`]).
+//! - [`report`]: the paper pipeline as typed steps ([`report::paper::steps`]) and the figures
+//!   drawn from the tables read back typed ([`report::draw::draw_all`], [`report::figures`]).
 //! - `cli` (in the binary, `src/main.rs`): the command line, each subcommand a thin call into
 //!   the modules above.
 //!
