@@ -71,7 +71,7 @@ pub use options::{
     FullOptions, Gyro, Joints, DEFAULT_DT, DEFAULT_SUBSTEPS, MAX_DT_FRACTION, MAX_STABILIZATION,
     MAX_SUBSTEPS,
 };
-pub use run::{steps_per_sample, StepProgress, MAX_SUBSTEP_COUNT, OBSERVE_FRACTION};
+pub use run::{steps_per_sample, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
 
 use crate::geometry::GeometryError;
 

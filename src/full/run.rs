@@ -12,7 +12,7 @@ pub type StepProgress<'a> = &'a (dyn Fn(u64, u64) + Sync);
 
 /// Largest number of rapier substeps of one run (steps × substeps; 10¹⁰ take ~3 hours here): a
 /// guard against a run that would not end.
-pub const MAX_SUBSTEP_COUNT: f64 = 1e10;
+pub const MAX_STEPS: f64 = 1e10;
 
 /// Interval between observations (L_world, G, energy, tracking, domain events), in units of the
 /// fastest rotation time C/|G|: 1e-2 keeps our observation cost ≤ 10% of rapier's step at the
@@ -86,7 +86,7 @@ impl FullModel {
 
     /// The steps per sample interval of a run to `t_end` with `samples` intervals, after
     /// checking `t_end` (finite, positive, within the geometry's horizon K/ε) and the run's
-    /// total of rapier substeps (at most [`MAX_SUBSTEP_COUNT`]).
+    /// total of rapier substeps (at most [`MAX_STEPS`]).
     fn steps_per_sample_checked(&self, t_end: f64, samples: usize) -> Result<usize, FullError> {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(FullError::BadOption {
@@ -96,11 +96,11 @@ impl FullModel {
         }
         let every = steps_per_sample(t_end, samples, self.opts.dt) as f64;
         let substeps = every * samples as f64 * self.opts.substeps as f64;
-        if substeps > MAX_SUBSTEP_COUNT {
+        if substeps > MAX_STEPS {
             return Err(FullError::OutOfRange {
                 what: "rapier substeps (t_end/dt × substeps)",
                 value: substeps,
-                max: MAX_SUBSTEP_COUNT,
+                max: MAX_STEPS,
             });
         }
         // The geometry is validated on [0, K] only.

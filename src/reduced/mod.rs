@@ -125,7 +125,7 @@ pub const MAX_DT_FRACTION: f64 = 0.5;
 
 /// Largest number of fixed steps of one run (10¹¹ steps take days): a guard against a step
 /// so small that the count would overflow.
-pub const MAX_FIXED_STEPS: f64 = 1e11;
+pub const MAX_STEPS: f64 = 1e11;
 
 /// Accepted DOP853 relative tolerances: from 10 ulps (below, the error control chases
 /// round-off) to 1e-2 (above, the steps are too coarse for event location).
@@ -380,10 +380,10 @@ fn run_fixed(
     // A whole number of steps per sample interval; the step shortened to fit.
     let per_interval = opts.rows.unwrap_or(1);
     let steps_per = (opts.t_end / (per_interval as f64 * dt)).ceil().max(1.0);
-    if steps_per * per_interval as f64 > MAX_FIXED_STEPS {
+    if steps_per * per_interval as f64 > MAX_STEPS {
         return Err(ReducedError::TooManySteps {
             steps: steps_per * per_interval as f64,
-            max: MAX_FIXED_STEPS,
+            max: MAX_STEPS,
         });
     }
     let steps_per = steps_per as usize;
