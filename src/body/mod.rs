@@ -320,6 +320,12 @@ pub const MIN_PROFILE_TIME_SCALE: f64 = 4.0 / GRID_INTERVALS as f64;
 /// [`MIN_PROFILE_TIME_SCALE`] so that this grid resolves them.
 pub const GRID_INTERVALS: usize = 2048;
 
+/// Whether ε lies in (0, 1), the range of the slow-motion parameter everywhere (body files,
+/// run options, the command line).
+pub fn valid_epsilon(eps: f64) -> bool {
+    eps.is_finite() && eps > 0.0 && eps < 1.0
+}
+
 /// Accepted range of |G|: its square must neither overflow nor underflow in f64.
 pub const G_NORM_RANGE: (f64, f64) = (1e-100, 1e100);
 
@@ -392,7 +398,7 @@ impl BodySpec {
         }
         let ex = &self.experiment;
         check_finite("experiment.epsilon", ex.epsilon)?;
-        if !(ex.epsilon > 0.0 && ex.epsilon < 1.0) {
+        if !valid_epsilon(ex.epsilon) {
             return Err(SpecError::new(
                 "experiment.epsilon",
                 ex.epsilon,

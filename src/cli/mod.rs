@@ -584,7 +584,7 @@ fn wrote(files: &[PathBuf]) -> String {
 
 /// ε from the command line: in (0, 1).
 fn checked_eps(eps: f64) -> Result<f64> {
-    if eps.is_finite() && eps > 0.0 && eps < 1.0 {
+    if overturn::body::valid_epsilon(eps) {
         Ok(eps)
     } else {
         bail!("--eps {eps}: ε must lie in (0, 1)")

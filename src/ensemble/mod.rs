@@ -166,7 +166,7 @@ impl EnsembleOptions {
 
     /// ε, in (0, 1).
     pub fn with_eps(mut self, eps: f64) -> Result<Self, EnsembleError> {
-        if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
+        if !crate::body::valid_epsilon(eps) {
             return Err(EnsembleError::BadOption {
                 what: "eps",
                 value: eps.to_string(),

@@ -56,7 +56,7 @@ impl Default for RapierRun {
 impl RapierRun {
     /// ε, in (0, 1).
     pub fn with_eps(mut self, eps: f64) -> Result<Self, ExperimentError> {
-        if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
+        if !crate::body::valid_epsilon(eps) {
             return Err(ExperimentError::BadOption {
                 what: "eps",
                 value: eps.to_string(),
