@@ -281,13 +281,32 @@ pub enum EnsembleError {
         value: String,
     },
     /// A run that failed after some of its samples were written: they stay for `resume`.
-    #[error("{source}; the finished chunks are in {}: run again with --resume", partial.display())]
+    #[error("{cause}; the finished chunks are in {}: run again with --resume", partial.display())]
     Interrupted {
         /// Why the run stopped.
-        source: Box<EnsembleError>,
+        cause: Box<EnsembleError>,
         /// The partial samples file.
         partial: std::path::PathBuf,
     },
+    /// A failure at one point of a sweep.
+    #[error("ε = {eps}, spin scale {spin_scale}: {cause}")]
+    AtPoint {
+        /// ε of the point.
+        eps: f64,
+        /// Its spin scale.
+        spin_scale: f64,
+        /// The failure.
+        cause: Box<EnsembleError>,
+    },
+    /// An interrupted run is in the output directory.
+    #[error("{} holds an interrupted run: continue it with --resume, or remove it", partial.display())]
+    RunInProgress {
+        /// Its partial samples file.
+        partial: std::path::PathBuf,
+    },
+    /// Options that do not go together.
+    #[error("{0}")]
+    Incompatible(&'static str),
     /// Mass geometry.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
@@ -319,7 +338,11 @@ impl EnsembleError {
             EnsembleError::BadResume(_) => "ensemble.bad_resume",
             EnsembleError::TooFewCrossings { .. } => "ensemble.too_few_crossings",
             EnsembleError::BadOption { .. } => "ensemble.bad_option",
-            EnsembleError::Interrupted { source, .. } => source.kind(),
+            EnsembleError::Interrupted { cause, .. } | EnsembleError::AtPoint { cause, .. } => {
+                cause.kind()
+            }
+            EnsembleError::RunInProgress { .. } => "ensemble.run_in_progress",
+            EnsembleError::Incompatible(_) => "ensemble.incompatible",
             EnsembleError::Geometry(e) => e.kind(),
             EnsembleError::Theory(e) => e.kind(),
             EnsembleError::Reduced(e) => e.kind(),

@@ -18,7 +18,7 @@ pub struct SamplesFile {
 
 impl SamplesFile {
     /// The partial file of the samples table `samples`.
-    pub fn partial_of(samples: &Path) -> PathBuf {
+    fn partial_of(samples: &Path) -> PathBuf {
         let mut p = samples.as_os_str().to_owned();
         p.push(".partial");
         PathBuf::from(p)
@@ -62,8 +62,7 @@ impl SamplesFile {
 
     /// Replaces the file by `rows` (atomically).
     pub fn rewrite(&mut self, rows: &[CaptureSample]) -> Result<(), OutputError> {
-        let bytes = encode(&self.path, rows, true)?;
-        write_atomic(&self.path, &bytes)?;
+        crate::output::write_csv(&self.path, rows)?;
         self.header = !rows.is_empty();
         Ok(())
     }
@@ -161,10 +160,9 @@ impl RunIdentity {
     /// and an empty samples file.
     pub fn start(&self, samples: &mut SamplesFile) -> Result<(), EnsembleError> {
         if samples.path().exists() {
-            return Err(EnsembleError::BadResume(format!(
-                "{} holds an interrupted run: continue it with --resume, or remove it",
-                samples.path().display()
-            )));
+            return Err(EnsembleError::RunInProgress {
+                partial: samples.path().to_path_buf(),
+            });
         }
         write_atomic(&self.path, self.text.as_bytes())?;
         samples.rewrite(&[])?;
@@ -175,7 +173,7 @@ impl RunIdentity {
     pub fn check(&self) -> Result<(), EnsembleError> {
         let found = std::fs::read_to_string(&self.path).map_err(|_| {
             EnsembleError::BadResume(format!(
-                "--resume: no interrupted run here ({} missing)",
+                "no interrupted run here ({} missing)",
                 self.path.display()
             ))
         })?;
@@ -183,7 +181,7 @@ impl RunIdentity {
             Ok(())
         } else {
             Err(EnsembleError::BadResume(format!(
-                "--resume: {} was started with other arguments:\n{found}now:\n{}",
+                "{} was started with other arguments:\n{found}now:\n{}",
                 self.path.display(),
                 self.text
             )))

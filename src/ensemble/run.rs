@@ -134,7 +134,7 @@ pub fn ensemble(
     opts: &EnsembleOptions,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<(Vec<CaptureSample>, CaptureSummary), EnsembleError> {
-    let mut all = Vec::with_capacity(opts.samples);
+    let mut all = Vec::with_capacity(opts.samples.min(super::MAX_SAMPLES));
     let summary = ensemble_streaming(body, opts, &[], progress, &mut |chunk| {
         all.extend_from_slice(chunk)
     })?;
@@ -157,10 +157,10 @@ pub fn ensemble_streaming(
 ) -> Result<CaptureSummary, EnsembleError> {
     let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
     check_resumable(body, eps, opts, done_before)?;
-    if opts.samples == 0 {
+    if opts.samples == 0 || opts.samples > super::MAX_SAMPLES {
         return Err(EnsembleError::BadOption {
             what: "samples",
-            value: "0".to_owned(),
+            value: opts.samples.to_string(),
         });
     }
     let model = MassModel::new(body)?;

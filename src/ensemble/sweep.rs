@@ -72,10 +72,6 @@ pub trait SweepObserver: Sync {
     fn paired(&self, _agreement: &Agreement, _reduced: &CaptureSummary) {}
 }
 
-/// An observer that reports nothing.
-pub struct Silent;
-impl SweepObserver for Silent {}
-
 /// The files a capture run wrote.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SweepFiles {
@@ -105,6 +101,33 @@ impl SweepOptions {
             e.full,
             self.points
         )
+    }
+
+    /// Options that do not go together, and points given twice.
+    fn check(&self) -> Result<(), EnsembleError> {
+        if self.resume && !self.keep_samples {
+            return Err(EnsembleError::Incompatible(
+                "resume continues a run's samples file: it needs keep_samples",
+            ));
+        }
+        if self.paired && (!self.keep_samples || self.ensemble.engine != Engine::Full) {
+            return Err(EnsembleError::Incompatible(
+                "paired compares the rapier model's samples with the reduced model's: it needs keep_samples and the full engine",
+            ));
+        }
+        if self.resume && self.paired {
+            return Err(EnsembleError::Incompatible(
+                "a paired run is not resumable: run it again without resume",
+            ));
+        }
+        for (i, p) in self.points.iter().enumerate() {
+            if self.points[..i].contains(p) {
+                return Err(EnsembleError::Incompatible(
+                    "a point (ε, spin scale) is given twice",
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The ensemble options of one point's body.
@@ -145,6 +168,22 @@ pub fn run_sweep(
         out.join(format!("{}_capture.run", body.name)),
         opts.identity(body),
     );
+    opts.check()?;
+    // Every point's body and options before any file is written: a set-up error leaves
+    // nothing behind.
+    let points = opts
+        .points
+        .iter()
+        .map(|&point| {
+            let bk = if point.spin_scale == 1.0 {
+                body.clone()
+            } else {
+                body.with_spin_scale(point.spin_scale)
+            };
+            let eo = opts.at(point, &bk)?;
+            Ok((point, bk, eo))
+        })
+        .collect::<Result<Vec<_>, EnsembleError>>()?;
     let mut partial = SamplesFile::at(&samples_path);
     let mut earlier = Vec::new();
     if opts.keep_samples {
@@ -157,16 +196,15 @@ pub fn run_sweep(
             identity.start(&mut partial)?;
         }
     }
-    let mut all = Vec::new();
+    let mut rows_written = 0;
     let mut table = Vec::new();
     let mut paired_rows = Vec::new();
-    for &point in &opts.points {
-        let bk = if point.spin_scale == 1.0 {
-            body.clone()
-        } else {
-            body.with_spin_scale(point.spin_scale)
+    for (point, bk, eo) in points {
+        let at_point = |e: EnsembleError| EnsembleError::AtPoint {
+            eps: point.eps,
+            spin_scale: point.spin_scale,
+            cause: Box::new(e),
         };
-        let eo = opts.at(point, &bk)?;
         let before: Vec<CaptureSample> = earlier
             .iter()
             .filter(|s| s.epsilon == point.eps && s.spin_scale == point.spin_scale)
@@ -195,7 +233,7 @@ pub fn run_sweep(
                 // Samples on disk: keep them for resume.
                 Err(e) if partial.has_rows() => {
                     return Err(EnsembleError::Interrupted {
-                        source: Box::new(e),
+                        cause: Box::new(at_point(e)),
                         partial: partial.path().to_path_buf(),
                     })
                 }
@@ -203,11 +241,11 @@ pub fn run_sweep(
                 Err(e) => {
                     partial.discard();
                     identity.remove();
-                    return Err(e);
+                    return Err(at_point(e));
                 }
             }
         } else {
-            let s = ensemble_streaming(&bk, &eo, &[], &progress, &mut |_| {})?;
+            let s = ensemble_streaming(&bk, &eo, &[], &progress, &mut |_| {}).map_err(at_point)?;
             (Vec::new(), s)
         };
         observer.point_finished(point, &summary);
@@ -216,13 +254,13 @@ pub fn run_sweep(
                 engine: Engine::Reduced,
                 ..eo
             };
-            let (red, red_summary) = ensemble(&bk, &red_opts, &|_| {})?;
+            let (red, red_summary) = ensemble(&bk, &red_opts, &|_| {}).map_err(at_point)?;
             let ag = agreement(&bk.name, &red, &samples)?;
             observer.paired(&ag, &red_summary);
             paired_rows.push(ag);
             table.push(red_summary);
         }
-        all.extend(samples);
+        rows_written += samples.len();
         table.push(summary);
     }
     let paired = if opts.paired {
@@ -236,7 +274,7 @@ pub fn run_sweep(
     let samples = if opts.keep_samples {
         // The samples file appears, complete, only after the summary.
         partial.finish(&samples_path)?;
-        prov.write_sidecar::<CaptureSample>(&samples_path, all.len())?;
+        prov.write_sidecar::<CaptureSample>(&samples_path, rows_written)?;
         identity.remove();
         Some(samples_path)
     } else {

@@ -22,14 +22,6 @@ impl Entries {
             None => self.0.push((key.to_owned(), value)),
         }
     }
-
-    /// The value of `key`.
-    pub fn get(&self, key: &str) -> Option<&str> {
-        self.0
-            .iter()
-            .find(|(k, _)| k == key)
-            .map(|(_, v)| v.as_str())
-    }
 }
 
 impl Serialize for Entries {

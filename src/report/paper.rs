@@ -540,7 +540,7 @@ pub fn run<E: std::fmt::Display>(
         execute(&quiet).map_err(|e| ReportError::Step {
             index: i + 1,
             line: shown.clone(),
-            message: e.to_string(),
+            message: format!("{e:#}"),
         })?;
         for (file, _) in &s.files {
             if !out.join(file).is_file() {
