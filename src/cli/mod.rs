@@ -461,11 +461,16 @@ fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         .with_delta(*delta)?
         .with_seed(*seed)
         .with_engine(engine)
-        .with_full(overturn::full::FullOptions {
-            dt: *full_dt,
-            ..overturn::full::FullOptions::default()
-        });
-    ensemble.batch_dt = *dt;
+        .with_full(
+            overturn::full::FullOptions::default()
+                .with_dt(*full_dt)
+                .map_err(|e| anyhow::anyhow!("--full-dt: {e}"))?,
+        );
+    if let Some(dt) = dt {
+        ensemble = ensemble
+            .with_batch_dt(*dt)
+            .map_err(|e| anyhow::anyhow!("--dt: {e}"))?;
+    }
     if !(rtol.is_finite() && *rtol > 0.0) {
         bail!("--rtol {rtol}: must be finite and positive");
     }
