@@ -328,13 +328,7 @@ impl RapierArgs {
 
 /// The default step of the fixed-step reduced integrators for `b` (loaded from `path`).
 fn default_fixed_dt(b: &Body, path: &Path) -> Result<f64> {
-    let model =
-        overturn::geometry::MassModel::new(b).with_context(|| format!("{}", path.display()))?;
-    let table = overturn::reduced::SlowTable::new(&model)?;
-    Ok(overturn::reduced::default_fixed_dt(
-        &table,
-        b.spec.experiment.g_norm,
-    ))
+    overturn::reduced::default_fixed_dt_of(b).with_context(|| format!("{}", path.display()))
 }
 
 fn overturn_times(cli: &Cli, prov: &mut Provenance) -> Result<()> {

@@ -243,9 +243,7 @@ fn first_error_in_order<T>(
 /// disc and the per-start predictor.
 struct Setup<'a> {
     body: &'a Body,
-    body_name: String,
     eps: f64,
-    spin_scale: f64,
     liouville: Liouville,
     g_norm: f64,
     t_end: f64,
@@ -272,9 +270,7 @@ impl<'a> Setup<'a> {
         let moments0 = model.sample(0.0)?.moments;
         Ok(Setup {
             body,
-            body_name: body.name.clone(),
             eps,
-            spin_scale: body.spin_scale,
             t_end: model.horizon() / eps,
             liouville,
             g_norm,
@@ -340,7 +336,7 @@ impl<'a> Setup<'a> {
         };
         CaptureSample {
             epsilon: self.eps,
-            spin_scale: self.spin_scale,
+            spin_scale: self.body.spin_scale,
             engine,
             index: st.index,
             l0: st.l0,
@@ -520,10 +516,10 @@ fn summarize(setup: &Setup, opts: &EnsembleOptions, tally: &Tally) -> CaptureSum
         p12_predicted_disc: p_disc,
         p12_z_disc: z_score(f2.p, p_disc, n),
         two_rho_over_theta_sd: tally.own_x.sd(),
-        body: setup.body_name.clone(),
+        body: setup.body.name.clone(),
         engine: opts.engine,
         epsilon: setup.eps,
-        spin_scale: setup.spin_scale,
+        spin_scale: setup.body.spin_scale,
         delta: opts.delta,
         seed: opts.seed,
         n,

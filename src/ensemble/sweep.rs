@@ -13,9 +13,8 @@ use super::{
     EnsembleError, EnsembleOptions,
 };
 use crate::body::Body;
-use crate::geometry::MassModel;
 use crate::output::Provenance;
-use crate::reduced::{Integrator, SlowTable, FIXED_DEFAULT_SCHEME};
+use crate::reduced::{Integrator, FIXED_DEFAULT_SCHEME};
 use std::path::{Path, PathBuf};
 
 /// One point of a sweep: ε and the scale of the rotors' spin.
@@ -137,10 +136,7 @@ impl SweepOptions {
             ReducedChoice::Fixed { dt } => Integrator::Fixed {
                 dt: match dt {
                     Some(dt) => dt,
-                    None => crate::reduced::default_fixed_dt(
-                        &SlowTable::new(&MassModel::new(body)?)?,
-                        body.spec.experiment.g_norm,
-                    ),
+                    None => crate::reduced::default_fixed_dt_of(body)?,
                 },
                 scheme: FIXED_DEFAULT_SCHEME,
             },

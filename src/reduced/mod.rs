@@ -119,6 +119,12 @@ pub fn default_fixed_dt(table: &SlowTable, g_norm: f64) -> f64 {
     FIXED_DEFAULT_DT_FRACTION * rotation_time(table, g_norm)
 }
 
+/// [`default_fixed_dt`] for `body` at its |G|, building its mass geometry and slow table.
+pub fn default_fixed_dt_of(body: &crate::body::Body) -> Result<f64, GeometryError> {
+    let table = SlowTable::new(&MassModel::new(body)?)?;
+    Ok(default_fixed_dt(&table, body.spec.experiment.g_norm))
+}
+
 /// Largest fixed step accepted, in units of C/|G|: beyond it a Cayley rotation turns G by more
 /// than ~0.5 rad per step and the splitting no longer approximates the motion.
 pub const MAX_DT_FRACTION: f64 = 0.5;
