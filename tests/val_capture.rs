@@ -226,6 +226,9 @@ fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
         spin_scale,
         delta,
         seed,
+        sampling,
+        replicas,
+        interval,
         n,
         integrator,
         step,
@@ -239,6 +242,7 @@ fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
         p12_measured,
         p12_lo,
         p12_hi,
+        p12_se,
         p12_z,
         p12_predicted_disc,
         p12_z_disc,
@@ -247,6 +251,7 @@ fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
         p13_measured,
         p13_lo,
         p13_hi,
+        p13_se,
         p13_z,
         n_other,
         n_failed,
@@ -270,6 +275,10 @@ fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
         (n_other, n_failed, n_multiple),
         (&b.n_other, &b.n_failed, &b.n_multiple)
     );
+    assert_eq!(
+        (sampling, replicas, interval),
+        (&b.sampling, &b.replicas, &b.interval)
+    );
     assert_eq!(step.map(f64::to_bits), b.step.map(f64::to_bits), "step");
     let floats = [
         ("epsilon", epsilon, b.epsilon),
@@ -287,6 +296,7 @@ fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
         ("p12_measured", p12_measured, b.p12_measured),
         ("p12_lo", p12_lo, b.p12_lo),
         ("p12_hi", p12_hi, b.p12_hi),
+        ("p12_se", p12_se, b.p12_se),
         ("p12_z", p12_z, b.p12_z),
         (
             "p12_predicted_disc",
@@ -303,6 +313,7 @@ fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
         ("p13_measured", p13_measured, b.p13_measured),
         ("p13_lo", p13_lo, b.p13_lo),
         ("p13_hi", p13_hi, b.p13_hi),
+        ("p13_se", p13_se, b.p13_se),
         ("p13_z", p13_z, b.p13_z),
         ("tau_first_mean", tau_first_mean, b.tau_first_mean),
         ("tau_first_sd", tau_first_sd, b.tau_first_sd),

@@ -117,6 +117,14 @@ pub(crate) enum Command {
         /// many trajectories in lock step with RK4: the fast one) or full (rapier).
         #[arg(long, value_enum, default_value_t = EngineArg::Reduced)]
         engine: EngineArg,
+        /// How the starts fill the disc: random (plain Monte Carlo, Wilson intervals) or sobol
+        /// (R scrambled Sobol replicas, replicate mean with a Student-t interval).
+        #[arg(long, value_enum, default_value_t = SamplingArg::Random)]
+        sampling: SamplingArg,
+        /// With --sampling sobol: the number of replicas R (N must be a multiple of R, with at
+        /// most 65536 points per replica).
+        #[arg(long)]
+        replicas: Option<u32>,
         /// ε (default: the body file's); with --sweep eps, the list of ε.
         #[arg(long)]
         eps: Option<f64>,
@@ -155,6 +163,47 @@ pub(crate) enum Command {
         paired: bool,
         /// Output directory.
         #[arg(long, default_value = "results/capture")]
+        out: PathBuf,
+    },
+    /// The measured gain of Sobol starts: for each body and ε, the variance of the fraction
+    /// P₁,₂ over replicas of random and of scrambled-Sobol starts at n = 2^m points per replica
+    /// (batched reduced model), their ratio, and a log–log figure.
+    ///
+    /// Writes DIR/sampling_study.csv (one row per body, ε and n; rewritten after each body and
+    /// ε, so --resume keeps the finished ones) and DIR/sampling_gain.png, .svg.
+    SamplingStudy {
+        /// Body files (TOML).
+        #[arg(required = true)]
+        bodies: Vec<PathBuf>,
+        /// The ε of the study.
+        #[arg(long, num_args = 1.., value_delimiter = ',', default_values_t = [2e-3, 1e-3, 5e-4])]
+        eps: Vec<f64>,
+        /// Smallest m of n = 2^m points per replica.
+        #[arg(long, default_value_t = 8)]
+        min_log2: u32,
+        /// Largest m (at most 16).
+        #[arg(long, default_value_t = 16)]
+        max_log2: u32,
+        /// Sobol replicas.
+        #[arg(long, default_value_t = overturn::ensemble::starts::DEFAULT_REPLICAS)]
+        replicas: u32,
+        /// Random replicas (the measured check of the binomial variance).
+        #[arg(long, default_value_t = 8)]
+        random_replicas: u32,
+        /// Seed of both samplings.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Radius δ of the disc.
+        #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
+        delta: f64,
+        /// Worker threads (default: all cores); the results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Keep the (body, ε) cells already in DIR/sampling_study.csv with these settings.
+        #[arg(long)]
+        resume: bool,
+        /// Output directory.
+        #[arg(long, default_value = "results/sampling")]
         out: PathBuf,
     },
     /// Write the reduced model's slow table (the nodes of A, B, C, f1, f2, f3 over τ ∈ [0, K])
@@ -311,6 +360,35 @@ impl From<EngineArg> for overturn::ensemble::Engine {
             EngineArg::Reduced => Self::Reduced,
             EngineArg::Full => Self::Full,
             EngineArg::Batch => Self::Batch,
+        }
+    }
+}
+
+/// How the starts fill the disc ([`overturn::ensemble::Sampling`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum SamplingArg {
+    /// Plain Monte Carlo: independent uniform starts.
+    Random,
+    /// Randomised quasi-Monte Carlo: scrambled Sobol replicas.
+    Sobol,
+}
+
+impl SamplingArg {
+    /// The library's sampling, with `replicas` (given only with sobol; default
+    /// [`overturn::ensemble::starts::DEFAULT_REPLICAS`]).
+    pub(crate) fn sampling(
+        self,
+        replicas: Option<u32>,
+    ) -> anyhow::Result<overturn::ensemble::Sampling> {
+        match (self, replicas) {
+            (SamplingArg::Random, None) => Ok(overturn::ensemble::Sampling::Random),
+            (SamplingArg::Random, Some(_)) => {
+                anyhow::bail!("--replicas counts Sobol replicas: it needs --sampling sobol")
+            }
+            (SamplingArg::Sobol, r) => overturn::ensemble::Sampling::sobol(
+                r.unwrap_or(overturn::ensemble::starts::DEFAULT_REPLICAS),
+            )
+            .map_err(|e| anyhow::anyhow!("--replicas: {e}")),
         }
     }
 }

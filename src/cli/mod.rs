@@ -229,6 +229,7 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             Ok(())
         }
         Command::Capture { .. } => capture(cli, prov),
+        Command::SamplingStudy { .. } => sampling_study(cli, prov),
         Command::ExportTable {
             body,
             samples,
@@ -409,6 +410,8 @@ fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         seed,
         delta,
         engine,
+        sampling,
+        replicas,
         eps,
         sweep,
         values,
@@ -455,6 +458,7 @@ fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         .with_delta(*delta)?
         .with_seed(*seed)
         .with_engine(engine)
+        .with_sampling(sampling.sampling(*replicas)?)
         .with_full(
             overturn::full::FullOptions::default()
                 .with_dt(*full_dt)
@@ -542,6 +546,72 @@ fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             Some(p) => println!("wrote {} and {}", p.display(), files.summary.display()),
             None => println!("wrote {}", files.summary.display()),
         }
+    }
+    Ok(())
+}
+
+fn sampling_study(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+    let Command::SamplingStudy {
+        bodies,
+        eps,
+        min_log2,
+        max_log2,
+        replicas,
+        random_replicas,
+        seed,
+        delta,
+        threads,
+        resume,
+        out,
+    } = &cli.command
+    else {
+        unreachable!("dispatched on the variant")
+    };
+    if *threads == Some(0) {
+        bail!("--threads 0: need at least one thread");
+    }
+    let loaded = bodies
+        .iter()
+        .map(|p| load_body(p, prov))
+        .collect::<Result<Vec<Body>>>()?;
+    let opts = overturn::ensemble::sampling_study::StudyOptions {
+        eps: eps.iter().map(|e| checked_eps(*e)).collect::<Result<_>>()?,
+        log2_n: (*min_log2, *max_log2),
+        sobol_replicas: *replicas,
+        random_replicas: *random_replicas,
+        seed: *seed,
+        delta: *delta,
+        resume: *resume,
+    };
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        pool = pool.num_threads(*t);
+    }
+    let pool = pool.build().context("thread pool")?;
+    let display = progress::StudyDisplay::new(cli.quiet);
+    let (table, rows) = pool.install(|| {
+        overturn::ensemble::sampling_study::sampling_study(&loaded, &opts, out, prov, &display)
+    })?;
+    display.finish();
+    let figure = overturn::report::draw::draw_sampling_gain(&rows, out)?;
+    if !cli.quiet {
+        for r in rows.iter().filter(|r| r.n == 4096) {
+            println!(
+                "{} (Case {}{}), ε = {:e}, n = 4096: var random {:.3e} (binomial {:.3e}), sobol {:.3e}: gain {:.1} [{:.1}, {:.1}]",
+                r.body,
+                r.case,
+                if r.k > 0 { format!(", k = {}", r.k) } else { String::new() },
+                r.epsilon,
+                r.var_random,
+                r.var_binomial,
+                r.var_sobol,
+                r.gain,
+                r.gain_lo,
+                r.gain_hi
+            );
+        }
+        println!("wrote {} and {}", table.display(), figure.display());
     }
     Ok(())
 }

@@ -250,3 +250,50 @@ impl overturn::report::paper::PaperObserver for Progress {
         self.log(&format!("[{}/{n}] {seconds:.1} s  {line}", i + 1));
     }
 }
+
+/// The progress of `overturn sampling-study`: one bar per ensemble of a cell.
+pub(crate) struct StudyDisplay {
+    quiet: bool,
+    bar: std::sync::Mutex<Option<Progress>>,
+}
+
+impl StudyDisplay {
+    pub(crate) fn new(quiet: bool) -> Self {
+        StudyDisplay {
+            quiet,
+            bar: std::sync::Mutex::new(None),
+        }
+    }
+
+    /// Ends the last bar.
+    pub(crate) fn finish(&self) {
+        if let Some(b) = self.bar.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            b.finish();
+        }
+    }
+}
+
+impl overturn::ensemble::sampling_study::StudyObserver for StudyDisplay {
+    fn start(&self, body: &str, eps: f64, sampling: overturn::ensemble::Sampling, samples: usize) {
+        self.finish();
+        let bar = Progress::new(
+            samples as u64,
+            self.quiet,
+            "samples",
+            &format!("{body}, ε = {eps:e}, {}", sampling.label()),
+        );
+        *self.bar.lock().unwrap_or_else(|e| e.into_inner()) = Some(bar);
+    }
+
+    fn progress(&self, done: usize) {
+        if let Some(b) = &*self.bar.lock().unwrap_or_else(|e| e.into_inner()) {
+            b.set(done as u64);
+        }
+    }
+
+    fn kept(&self, body: &str, eps: f64) {
+        if !self.quiet {
+            println!("{body}, ε = {eps:e}: kept from the table");
+        }
+    }
+}

@@ -1,7 +1,7 @@
 //! An ensemble exported for running elsewhere (the Python baselines of `benches/baselines`):
 //! the reduced model's slow table and the starts of the disc.
 
-use super::starts::DiscStarts;
+use super::starts::{DiscStarts, Sampling};
 use super::EnsembleError;
 use crate::body::Body;
 use crate::geometry::MassModel;
@@ -72,7 +72,14 @@ pub fn export(
         })
         .collect();
     let start = predict(&model, &body.initial_g())?.start;
-    let disc = DiscStarts::new(body, model.sample(0.0)?.moments, start, seed, delta);
+    let disc = DiscStarts::new(
+        body,
+        model.sample(0.0)?.moments,
+        start,
+        seed,
+        delta,
+        Sampling::Random,
+    );
     let starts = (0..samples as u64)
         .map(|i| {
             disc.start(i).map(|s| StartRow {

@@ -26,6 +26,7 @@ pub mod export;
 pub mod overturn;
 pub mod resume;
 pub mod run;
+pub mod sampling_study;
 pub mod starts;
 pub mod stats;
 pub mod sweep;
@@ -33,8 +34,8 @@ pub mod sweep;
 pub use agreement::{agreement, Agreement};
 pub use overturn::{overturn_times, OverturnSample, OverturnStats};
 pub use run::{ensemble, ensemble_streaming, CaptureSample, CaptureSummary, CHUNK};
-pub use starts::{DiscStarts, Start};
-pub use stats::{wilson, z_score, Fraction, MeanSpread, Z95};
+pub use starts::{DiscStarts, Sampling, Start};
+pub use stats::{replicated, wilson, z_score, Fraction, MeanSpread, Replicated, Z95};
 
 use crate::full::{FullError, FullOptions};
 use crate::geometry::GeometryError;
@@ -106,6 +107,8 @@ pub struct EnsembleOptions {
     pub full: FullOptions,
     /// Step of the batched RK4 (none: 2e-2·C/|G|).
     pub batch_dt: Option<f64>,
+    /// How the starts fill the disc.
+    pub sampling: Sampling,
 }
 
 impl Default for EnsembleOptions {
@@ -122,6 +125,7 @@ impl Default for EnsembleOptions {
             },
             full: FullOptions::default(),
             batch_dt: None,
+            sampling: Sampling::Random,
         }
     }
 }
@@ -198,6 +202,12 @@ impl EnsembleOptions {
     /// The rapier model's settings (checked by [`FullOptions`]'s own setters).
     pub fn with_full(mut self, full: FullOptions) -> Self {
         self.full = full;
+        self
+    }
+
+    /// How the starts fill the disc (N is checked against it by the run).
+    pub fn with_sampling(mut self, sampling: Sampling) -> Self {
+        self.sampling = sampling;
         self
     }
 
@@ -307,6 +317,9 @@ pub enum EnsembleError {
     /// Options that do not go together.
     #[error("{0}")]
     Incompatible(&'static str),
+    /// N does not fit the Sobol replicas.
+    #[error("{0}")]
+    SamplingMismatch(String),
     /// Mass geometry.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
@@ -343,6 +356,7 @@ impl EnsembleError {
             }
             EnsembleError::RunInProgress { .. } => "ensemble.run_in_progress",
             EnsembleError::Incompatible(_) => "ensemble.incompatible",
+            EnsembleError::SamplingMismatch(_) => "ensemble.sampling_mismatch",
             EnsembleError::Geometry(e) => e.kind(),
             EnsembleError::Theory(e) => e.kind(),
             EnsembleError::Reduced(e) => e.kind(),

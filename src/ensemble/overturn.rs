@@ -1,7 +1,7 @@
 //! Overturn times: starts of the disc integrated by the reduced model until their first
 //! separatrix crossing, the measured τ against each start's own predicted τ*.
 
-use super::starts::DiscStarts;
+use super::starts::{DiscStarts, Sampling};
 use super::stats::MeanSpread;
 use super::EnsembleError;
 use crate::body::Body;
@@ -62,7 +62,14 @@ pub fn overturn_times(
     let model = MassModel::new(body)?;
     let liouville = Liouville::new(&model, eps)?;
     let start = predict(&model, &body.initial_g())?.start;
-    let starts = DiscStarts::new(body, model.sample(0.0)?.moments, start, seed, delta);
+    let starts = DiscStarts::new(
+        body,
+        model.sample(0.0)?.moments,
+        start,
+        seed,
+        delta,
+        Sampling::Random,
+    );
     let opts = RunOptions {
         t_end: model.horizon() / eps,
         rows: None,

@@ -5,8 +5,8 @@
 //! (eqs. (12)–(14)). The measured fractions carry 95% Wilson score intervals, and the z-score
 //! (p̂ − P)/√(P(1 − P)/N) says how many binomial standard errors separate them.
 
-use super::starts::{DiscStarts, Start};
-use super::stats::{wilson, z_score, MeanSpread};
+use super::starts::{DiscStarts, Sampling, Start};
+use super::stats::{binomial_se, replicated, wilson, z_score, MeanSpread};
 use super::{Engine, EnsembleError, EnsembleOptions, FULL_LW_DRIFT_MAX, REDUCED_NORM_DRIFT_MAX};
 use crate::body::Body;
 use crate::geometry::MassModel;
@@ -70,6 +70,14 @@ pub struct CaptureSummary {
     pub delta: f64,
     /// Seed.
     pub seed: u64,
+    /// How the starts filled the disc: `random` (plain Monte Carlo) or `sobol` (randomised
+    /// quasi-Monte Carlo).
+    pub sampling: String,
+    /// R, the number of Sobol replicas (empty for random sampling).
+    pub replicas: Option<u32>,
+    /// The fractions' interval: `wilson` (binomial count, random sampling) or `student-t`
+    /// (over the replicas, R − 1 degrees of freedom).
+    pub interval: String,
     /// Samples counted (those that did not fail).
     pub n: usize,
     /// The integrator and its step or tolerance.
@@ -90,18 +98,22 @@ pub struct CaptureSummary {
     pub k: u32,
     /// Predicted P₁,₂.
     pub p12_predicted: f64,
-    /// Measured fraction ending in D2.
+    /// Measured fraction ending in D2 (random: the count over n; sobol: the replicate mean).
     pub p12_measured: f64,
-    /// 95% Wilson interval, lower end.
+    /// 95% interval (see `interval`), lower end.
     pub p12_lo: f64,
     /// Upper end.
     pub p12_hi: f64,
-    /// (p̂ − P)/√(P(1 − P)/N).
+    /// Its standard error: √(p̂(1 − p̂)/n) for random sampling, sd/√R over the replicas for
+    /// Sobol.
+    pub p12_se: f64,
+    /// Standard errors from the prediction: (p̂ − P)/√(P(1 − P)/n) for random sampling,
+    /// (p̂ − P)/se for Sobol.
     pub p12_z: f64,
     /// The mean of every start's own predicted P₁,₂: the theory's value for the disc (ε → 0 at
     /// fixed δ), which differs from the value at M near the kinks x = 2k ± 1 of the sawtooth.
     pub p12_predicted_disc: f64,
-    /// (p̂ − P̄)/√(P̄(1 − P̄)/N) against the disc's prediction.
+    /// The same against the disc's prediction P̄.
     pub p12_z_disc: f64,
     /// Spread (sd) of 2ρ*/Θ* over the starts.
     pub two_rho_over_theta_sd: f64,
@@ -113,6 +125,8 @@ pub struct CaptureSummary {
     pub p13_lo: f64,
     /// Upper end.
     pub p13_hi: f64,
+    /// Its standard error.
+    pub p13_se: f64,
     /// z-score.
     pub p13_z: f64,
     /// Samples ending in neither D2 nor D3.
@@ -163,10 +177,11 @@ pub fn ensemble_streaming(
             value: opts.samples.to_string(),
         });
     }
+    opts.sampling.check(opts.samples)?;
     let model = MassModel::new(body)?;
     let setup = Setup::new(body, &model, eps, opts)?;
     let done = AtomicUsize::new(0);
-    let mut tally = Tally::default();
+    let mut tally = Tally::new(opts.sampling);
     for s in done_before {
         tally.push(s);
     }
@@ -276,7 +291,14 @@ impl<'a> Setup<'a> {
             g_norm,
             crossing,
             capture,
-            starts: DiscStarts::new(body, moments0, pred.start, opts.seed, opts.delta),
+            starts: DiscStarts::new(
+                body,
+                moments0,
+                pred.start,
+                opts.seed,
+                opts.delta,
+                opts.sampling,
+            ),
             predictor: Predictor::new(model, g_norm)?,
         })
     }
@@ -462,12 +484,15 @@ impl<'a> Setup<'a> {
 }
 
 /// What the summary needs of the samples, folded one sample at a time.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 struct Tally {
+    sampling: Sampling,
     n: usize,
     failed: usize,
     d2: usize,
     d3: usize,
+    /// Per replica (one group for random sampling): samples counted, ending in D2, in D3.
+    groups: Vec<[usize; 3]>,
     multiple: usize,
     first_failure: Option<String>,
     tau_first: MeanSpread,
@@ -476,6 +501,22 @@ struct Tally {
 }
 
 impl Tally {
+    fn new(sampling: Sampling) -> Self {
+        Tally {
+            sampling,
+            n: 0,
+            failed: 0,
+            d2: 0,
+            d3: 0,
+            groups: vec![[0; 3]; sampling.groups()],
+            multiple: 0,
+            first_failure: None,
+            tau_first: MeanSpread::default(),
+            own_p12: MeanSpread::default(),
+            own_x: MeanSpread::default(),
+        }
+    }
+
     fn push(&mut self, s: &CaptureSample) {
         if self.first_failure.is_none() {
             self.first_failure = s.failure.clone();
@@ -485,9 +526,17 @@ impl Tally {
             return;
         }
         self.n += 1;
+        let group = &mut self.groups[self.sampling.group_of(s.index)];
+        group[0] += 1;
         match s.final_domain {
-            Some(Domain::D2) => self.d2 += 1,
-            Some(Domain::D3) => self.d3 += 1,
+            Some(Domain::D2) => {
+                self.d2 += 1;
+                group[1] += 1;
+            }
+            Some(Domain::D3) => {
+                self.d3 += 1;
+                group[2] += 1;
+            }
             _ => {}
         }
         if s.transitions > 1 {
@@ -505,16 +554,87 @@ impl Tally {
     }
 }
 
+/// A measured fraction: its estimate, the standard error its z-scores use, and its 95%
+/// interval.
+#[derive(Debug, Clone, Copy)]
+struct Measured {
+    p: f64,
+    se: f64,
+    lo: f64,
+    hi: f64,
+    /// Whether `se` is the binomial one at the prediction (random sampling) or the replicas'.
+    binomial: bool,
+    n: usize,
+}
+
+impl Measured {
+    /// `count` of `tally.n` for random sampling (Wilson interval), or the replicate mean of
+    /// the replicas' column `col` (Student-t interval).
+    fn of(tally: &Tally, count: usize, col: usize) -> Self {
+        match tally.sampling {
+            Sampling::Random => {
+                let w = wilson(count, tally.n);
+                Measured {
+                    p: w.p,
+                    se: binomial_se(w.p, tally.n),
+                    lo: w.lo,
+                    hi: w.hi,
+                    binomial: true,
+                    n: tally.n,
+                }
+            }
+            Sampling::Sobol { .. } => {
+                let fractions: Vec<f64> = tally
+                    .groups
+                    .iter()
+                    .map(|g| g[col] as f64 / g[0] as f64)
+                    .collect();
+                let r = replicated(&fractions);
+                Measured {
+                    p: r.p,
+                    se: r.se,
+                    lo: r.lo,
+                    hi: r.hi,
+                    binomial: false,
+                    n: tally.n,
+                }
+            }
+        }
+    }
+
+    /// Standard errors between the measurement and `pred`: binomial ones at `pred` for random
+    /// sampling, the replicate standard error for Sobol.
+    fn z(&self, pred: f64) -> f64 {
+        if self.binomial {
+            z_score(self.p, pred, self.n)
+        } else if self.se > 0.0 {
+            (self.p - pred) / self.se
+        } else if self.p == pred {
+            0.0
+        } else {
+            f64::INFINITY.copysign(self.p - pred)
+        }
+    }
+}
+
 /// The summary row of an ensemble from its tally, against the prediction at M.
 fn summarize(setup: &Setup, opts: &EnsembleOptions, tally: &Tally) -> CaptureSummary {
     let (crossing, capture) = (&setup.crossing, &setup.capture);
     let integrator = setup.integrator(opts);
     let n = tally.n;
-    let (f2, f3) = (wilson(tally.d2, n), wilson(tally.d3, n));
+    let (f2, f3) = (
+        Measured::of(tally, tally.d2, 1),
+        Measured::of(tally, tally.d3, 2),
+    );
     let p_disc = tally.own_p12.mean();
     CaptureSummary {
+        sampling: opts.sampling.label().to_owned(),
+        replicas: opts.sampling.replicas(),
+        interval: if f2.binomial { "wilson" } else { "student-t" }.to_owned(),
+        p12_se: f2.se,
+        p13_se: f3.se,
         p12_predicted_disc: p_disc,
-        p12_z_disc: z_score(f2.p, p_disc, n),
+        p12_z_disc: f2.z(p_disc),
         two_rho_over_theta_sd: tally.own_x.sd(),
         body: setup.body.name.clone(),
         engine: opts.engine,
@@ -535,13 +655,13 @@ fn summarize(setup: &Setup, opts: &EnsembleOptions, tally: &Tally) -> CaptureSum
         p12_measured: f2.p,
         p12_lo: f2.lo,
         p12_hi: f2.hi,
-        p12_z: z_score(f2.p, capture.into_d2, n),
+        p12_z: f2.z(capture.into_d2),
         p13_predicted: capture.into_d3,
         p13_measured: f3.p,
         p13_lo: f3.lo,
         p13_hi: f3.hi,
-        p13_z: z_score(f3.p, capture.into_d3, n),
-        n_other: n - f2.count - f3.count,
+        p13_z: f3.z(capture.into_d3),
+        n_other: n - tally.d2 - tally.d3,
         n_failed: tally.failed,
         n_multiple: tally.multiple,
         tau_first_mean: tally.tau_first.mean(),
@@ -581,6 +701,9 @@ mod columns {
             ("spin_scale", DIMENSIONLESS),
             ("delta", DISC_RADIUS),
             ("seed", SEED),
+            ("sampling", LABEL),
+            ("replicas", COUNT),
+            ("interval", LABEL),
             ("n", COUNT),
             ("integrator", LABEL),
             ("step", STEP_OR_TOLERANCE),
@@ -594,6 +717,7 @@ mod columns {
             ("p12_measured", PROBABILITY),
             ("p12_lo", PROBABILITY),
             ("p12_hi", PROBABILITY),
+            ("p12_se", PROBABILITY),
             ("p12_z", STANDARD_ERRORS),
             ("p12_predicted_disc", PROBABILITY),
             ("p12_z_disc", STANDARD_ERRORS),
@@ -602,6 +726,7 @@ mod columns {
             ("p13_measured", PROBABILITY),
             ("p13_lo", PROBABILITY),
             ("p13_hi", PROBABILITY),
+            ("p13_se", PROBABILITY),
             ("p13_z", STANDARD_ERRORS),
             ("n_other", COUNT),
             ("n_failed", COUNT),

@@ -1,10 +1,28 @@
 //! The starts of an ensemble: points uniform in a disc of radius δ around the body's initial
 //! point M in the (l, L) plane, start i a pure function of (seed, i) whatever the thread count.
 //!
-//! The randomness is counter-based: every draw is a pure function of (seed, sample index, draw
-//! number). The generator is SplitMix64's finaliser applied to a combination of the three counters
-//! (Steele, Lea & Flood, "Fast splittable pseudorandom number generators", OOPSLA 2014), and
-//! a double in [0, 1) from its top 53 bits.
+//! Two samplings of the disc ([`Sampling`]), both a point (u, v) of the unit square mapped to
+//! the disc by the area-preserving polar map r = δ√u, φ = 2πv:
+//! - **random** (plain Monte Carlo): u, v independent uniforms. The randomness is
+//!   counter-based: every draw is a pure function of (seed, sample index, draw number). The
+//!   generator is SplitMix64's finaliser applied to a combination of the three counters
+//!   (Steele, Lea & Flood, "Fast splittable pseudorandom number generators", OOPSLA 2014), and
+//!   a double in [0, 1) from its top 53 bits.
+//! - **sobol** (randomised quasi-Monte Carlo): R independent replicas, each the first N/R
+//!   points of the two-dimensional Sobol sequence under its own Owen scrambling and index
+//!   shuffle (Burley 2020, crate `sobol_burley`), seeded from (seed, replica). Sample i belongs
+//!   to replica r = i mod R as its point j = i div R, so a contiguous range of samples holds
+//!   every replica in equal parts. The crate gives 23 bits per coordinate; the bits below are
+//!   filled from the counter-based uniforms, which keeps the point uniform inside its cell of
+//!   2⁻²³ and with it every stratum of the net.
+//!
+//! ## References
+//! - A. B. Owen, "Randomly permuted (t, m, s)-nets and (t, s)-sequences", in Monte Carlo and
+//!   Quasi-Monte Carlo Methods in Scientific Computing, Springer (1995) 299–317.
+//! - B. Burley, "Practical hash-based Owen scrambling", J. Computer Graphics Techniques 9 (4)
+//!   (2020) 1–20.
+//! - P. L'Ecuyer, C. Lemieux, "Recent advances in randomized quasi-Monte Carlo methods", in
+//!   Modeling Uncertainty, Springer (2002) 419–474 (replicate intervals).
 
 use super::EnsembleError;
 use crate::body::Body;
@@ -33,9 +51,138 @@ pub fn uniform(seed: u64, index: u64, draw: u64) -> f64 {
 
 /// A point uniform in the disc of radius `radius` around (x0, y0), for sample `index`.
 pub fn in_disc(seed: u64, index: u64, x0: f64, y0: f64, radius: f64) -> (f64, f64) {
-    let r = radius * uniform(seed, index, 0).sqrt();
-    let phi = 2.0 * std::f64::consts::PI * uniform(seed, index, 1);
+    polar(
+        (uniform(seed, index, 0), uniform(seed, index, 1)),
+        x0,
+        y0,
+        radius,
+    )
+}
+
+/// The area-preserving map of the unit square onto the disc of radius `radius` around
+/// (x0, y0): r = radius·√u, φ = 2πv.
+fn polar((u, v): (f64, f64), x0: f64, y0: f64, radius: f64) -> (f64, f64) {
+    let r = radius * u.sqrt();
+    let phi = 2.0 * std::f64::consts::PI * v;
     (x0 + r * phi.cos(), y0 + r * phi.sin())
+}
+
+/// Most points a Sobol replica may hold: `sobol_burley` shuffles and scrambles 2¹⁶ indices.
+pub const SOBOL_MAX_POINTS: usize = 1 << 16;
+
+/// Default number of Sobol replicas R: the Student-t interval on R − 1 = 15 degrees of freedom
+/// is 8% wider than the normal one (t = 2.131), and the relative error of the replicate
+/// standard error, ≈ 1/√(2(R − 1)) = 18%, is small enough for the z-scores.
+pub const DEFAULT_REPLICAS: u32 = 16;
+
+/// Most replicas of a Sobol sampling (a guard against a typo: the replicate interval needs a
+/// handful, and each replica should hold many points).
+pub const MAX_REPLICAS: u32 = 4096;
+
+/// How the starts fill the disc.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sampling {
+    /// Plain Monte Carlo: independent uniform starts; fractions with Wilson intervals.
+    Random,
+    /// Randomised quasi-Monte Carlo: `replicas` independently scrambled Sobol nets; fractions
+    /// as the replicate mean with a Student-t interval over the replicas.
+    Sobol {
+        /// Number of replicas R (at least 2).
+        replicas: u32,
+    },
+}
+
+impl Sampling {
+    /// `random` or `sobol`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Sampling::Random => "random",
+            Sampling::Sobol { .. } => "sobol",
+        }
+    }
+
+    /// R for a Sobol sampling.
+    pub fn replicas(&self) -> Option<u32> {
+        match self {
+            Sampling::Random => None,
+            Sampling::Sobol { replicas } => Some(*replicas),
+        }
+    }
+
+    /// The groups the summary's interval is computed over: R replicas, or 1 for random.
+    pub fn groups(&self) -> usize {
+        self.replicas().map_or(1, |r| r as usize)
+    }
+
+    /// The group of sample `index` (its replica; 0 for random).
+    pub fn group_of(&self, index: u64) -> usize {
+        match self {
+            Sampling::Random => 0,
+            Sampling::Sobol { replicas } => (index % u64::from(*replicas)) as usize,
+        }
+    }
+
+    /// A Sobol sampling of `replicas` replicas, 2 ≤ R ≤ [`MAX_REPLICAS`].
+    pub fn sobol(replicas: u32) -> Result<Self, EnsembleError> {
+        if (2..=MAX_REPLICAS).contains(&replicas) {
+            Ok(Sampling::Sobol { replicas })
+        } else {
+            Err(EnsembleError::BadOption {
+                what: "replicas",
+                value: replicas.to_string(),
+            })
+        }
+    }
+
+    /// Checks that an ensemble of `samples` starts fits this sampling: a whole number of
+    /// points per replica, at most [`SOBOL_MAX_POINTS`] each.
+    pub fn check(&self, samples: usize) -> Result<(), EnsembleError> {
+        match self {
+            Sampling::Random => Ok(()),
+            Sampling::Sobol { replicas } => {
+                let r = *replicas as usize;
+                if !samples.is_multiple_of(r) {
+                    Err(EnsembleError::SamplingMismatch(format!(
+                        "{samples} samples are not a whole number of points for each of the {r} Sobol replicas: give a multiple of {r}"
+                    )))
+                } else if samples / r > SOBOL_MAX_POINTS {
+                    Err(EnsembleError::SamplingMismatch(format!(
+                        "{samples} samples in {r} Sobol replicas are {} points per replica, more than the {SOBOL_MAX_POINTS} a scrambled Sobol replica holds: use more replicas",
+                        samples / r
+                    )))
+                } else {
+                    Ok(())
+                }
+            }
+        }
+    }
+
+    /// The point of the unit square of sample `index` under `seed`.
+    ///
+    /// For Sobol, `index` must have passed [`Sampling::check`] (point j = index div R below
+    /// [`SOBOL_MAX_POINTS`]); a larger one is refused rather than wrapped.
+    pub fn unit_square(&self, seed: u64, index: u64) -> Result<(f64, f64), EnsembleError> {
+        match self {
+            Sampling::Random => Ok((uniform(seed, index, 0), uniform(seed, index, 1))),
+            Sampling::Sobol { replicas } => {
+                let r = index % u64::from(*replicas);
+                let j = index / u64::from(*replicas);
+                if j >= SOBOL_MAX_POINTS as u64 {
+                    return Err(EnsembleError::SamplingMismatch(format!(
+                        "sample {index} is point {j} of Sobol replica {r}, beyond the {SOBOL_MAX_POINTS} a replica holds"
+                    )));
+                }
+                let scramble = (mix(seed ^ mix(r.wrapping_add(0x5bd1_e995))) >> 32) as u32;
+                // The crate's coordinates are multiples of 2⁻²³; the draws fill the cell.
+                const CELL: f64 = 1.0 / (1u64 << 23) as f64;
+                let coordinate = |dim: u32| {
+                    f64::from(sobol_burley::sample(j as u32, dim, scramble))
+                        + CELL * uniform(seed, index, 2 + u64::from(dim))
+                };
+                Ok((coordinate(0), coordinate(1)))
+            }
+        }
+    }
 }
 
 /// One start of the disc: its index, (l, L) and G in principal axes at τ = 0.
@@ -57,6 +204,7 @@ pub struct Start {
 pub struct DiscStarts {
     seed: u64,
     delta: f64,
+    sampling: Sampling,
     centre: Deprit,
     g_norm: f64,
     moments0: Moments,
@@ -65,11 +213,19 @@ pub struct DiscStarts {
 
 impl DiscStarts {
     /// The disc around the initial point of `body`, whose principal moments at τ = 0 are
-    /// `moments0` and whose start domain is `domain`.
-    pub fn new(body: &Body, moments0: Moments, domain: Domain, seed: u64, delta: f64) -> Self {
+    /// `moments0` and whose start domain is `domain`, filled by `sampling`.
+    pub fn new(
+        body: &Body,
+        moments0: Moments,
+        domain: Domain,
+        seed: u64,
+        delta: f64,
+        sampling: Sampling,
+    ) -> Self {
         DiscStarts {
             seed,
             delta,
+            sampling,
             centre: Deprit::from_components(&body.initial_g()),
             g_norm: body.spec.experiment.g_norm,
             moments0,
@@ -79,9 +235,8 @@ impl DiscStarts {
 
     /// Start `index`, checked: inside the sphere |L| < |G| and in the start domain.
     pub fn start(&self, index: u64) -> Result<Start, EnsembleError> {
-        let (l0, big_l0) = in_disc(
-            self.seed,
-            index,
+        let (l0, big_l0) = polar(
+            self.sampling.unit_square(self.seed, index)?,
             self.centre.l,
             self.centre.big_l,
             self.delta,

@@ -87,13 +87,14 @@ impl SweepOptions {
     fn identity(&self, body: &Body) -> String {
         let e = &self.ensemble;
         format!(
-            "overturn {}\nbody {} fnv1a64 {:016x}\nsamples {} seed {} delta {:e} engine {} reduced {:?} batch_dt {:?} full {:?}\npoints {:?}\n",
+            "overturn {}\nbody {} fnv1a64 {:016x}\nsamples {} seed {} delta {:e} sampling {:?} engine {} reduced {:?} batch_dt {:?} full {:?}\npoints {:?}\n",
             env!("CARGO_PKG_VERSION"),
             body.name,
             body.hash,
             e.samples,
             e.seed,
             e.delta,
+            e.sampling,
             e.engine,
             self.reduced,
             e.batch_dt,
@@ -119,6 +120,7 @@ impl SweepOptions {
                 "a paired run is not resumable: run it again without resume",
             ));
         }
+        self.ensemble.sampling.check(self.ensemble.samples)?;
         for (i, p) in self.points.iter().enumerate() {
             if self.points[..i].contains(p) {
                 return Err(EnsembleError::Incompatible(

@@ -4,7 +4,7 @@
 
 use super::figures::{
     render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, FigureError,
-    PortraitPanel, Portraits, Sawtooth, Sphere,
+    GainSeries, PortraitPanel, Portraits, SamplingGain, Sawtooth, Sphere,
 };
 use super::paper::{FIGURE_BODY, RAPIER_BODIES};
 use super::ReportError;
@@ -365,4 +365,56 @@ pub fn draw_all(
         put(&format!("drift_{b}"), &|p, s| render(&fig, p, s))?;
     }
     Ok(written)
+}
+
+/// Draws the figure of `overturn sampling-study` from its rows into `out/sampling_gain.png`
+/// (and `.svg`), one series per (body, ε) in the rows' order; returns the PNG's path.
+pub fn draw_sampling_gain(
+    rows: &[crate::ensemble::sampling_study::StudyRow],
+    out: &Path,
+) -> Result<PathBuf, ReportError> {
+    let mut series: Vec<GainSeries> = Vec::new();
+    for r in rows {
+        let label = format!(
+            "{} (Case {}{}), ε = {:e}",
+            r.body,
+            r.case,
+            if r.k > 0 {
+                format!(", k = {}", r.k)
+            } else {
+                String::new()
+            },
+            r.epsilon
+        );
+        if series.last().is_none_or(|s| s.label != label) {
+            series.push(GainSeries {
+                label,
+                eps: r.epsilon,
+                points: Vec::new(),
+            });
+        }
+        if let Some(s) = series.last_mut() {
+            s.points.push((
+                r.n as f64,
+                r.var_sobol,
+                r.var_sobol_lo,
+                r.var_sobol_hi,
+                r.var_binomial,
+                r.var_random,
+            ));
+        }
+    }
+    let (rs, rr) = rows
+        .first()
+        .map_or((0, 0), |r| (r.sobol_replicas, r.random_replicas));
+    let fig = SamplingGain {
+        title: format!(
+            "Capture fraction P₁,₂: variance over {rs} scrambled-Sobol replicas (dots, 95% χ² bars) against random starts ({rr} replicas and the binomial p(1 − p)/n)"
+        ),
+        series,
+        size: (1400, 640),
+    };
+    let (png, svg) = (out.join("sampling_gain.png"), out.join("sampling_gain.svg"));
+    render(&fig, &png, &svg)?;
+    Ok(png)
 }

@@ -11,7 +11,8 @@
 //! - [`ActionFigure`]: the action against τ with τ* marked;
 //! - [`Sawtooth`]: P₁,₂ against 2ρ*/Θ* with Monte Carlo points and intervals;
 //! - [`CompareFigure`]: rapier against the reduced model;
-//! - [`DriftFigure`]: conservation and convergence against the rapier step.
+//! - [`DriftFigure`]: conservation and convergence against the rapier step;
+//! - [`SamplingGain`]: the variance of capture fractions for random and Sobol starts.
 //!
 //! One file per figure; this module holds what they share: [`Figure`], [`render`], [`pixels`],
 //! the font, the legend and its keys, and the colours.
@@ -20,6 +21,7 @@ mod action;
 mod compare;
 mod drift;
 mod portrait;
+mod sampling;
 mod sawtooth;
 mod sphere;
 
@@ -27,6 +29,7 @@ pub use action::ActionFigure;
 pub use compare::CompareFigure;
 pub use drift::DriftFigure;
 pub use portrait::{DepritPoint, PortraitPanel, Portraits};
+pub use sampling::{GainSeries, SamplingGain};
 pub use sawtooth::{CapturePoint, Sawtooth};
 pub use sphere::{separatrix_circle, view_basis, Sphere};
 

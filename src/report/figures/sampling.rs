@@ -1,0 +1,188 @@
+//! The measured gain of Sobol starts ([`SamplingGain`]): on log–log axes, the variance of the
+//! capture fraction against the points per replica n for random and Sobol starts (left), and
+//! their ratio against n·ε (right).
+
+use super::{bounds, key, legend, DrawResult, Figure, GREY};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// One cell (body, ε) of the study.
+#[derive(Debug, Clone)]
+pub struct GainSeries {
+    /// Legend label, e.g. "Case I, ε = 2e-3".
+    pub label: String,
+    /// ε.
+    pub eps: f64,
+    /// Per n: (n, var_sobol, its 95% interval lo, hi, var_binomial, var_random).
+    pub points: Vec<(f64, f64, f64, f64, f64, f64)>,
+}
+
+/// Variance against n (left) and the gain var_binomial/var_sobol against n·ε (right).
+#[derive(Debug, Clone)]
+pub struct SamplingGain {
+    /// Figure title.
+    pub title: String,
+    /// One series per cell.
+    pub series: Vec<GainSeries>,
+    /// Size in pixels.
+    pub size: (u32, u32),
+}
+
+/// Six distinguishable colours, one per cell.
+const CELLS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(230, 110, 0),
+    RGBColor(23, 190, 207),
+];
+
+impl Figure for SamplingGain {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let (top, body) = root.split_vertically(40);
+        top.draw(&Text::new(
+            self.title.clone(),
+            (12, 10),
+            ("sans-serif", 20).into_font().color(&BLACK),
+        ))?;
+        let (left, right) = body.split_horizontally(self.size.0 / 2);
+        let all = || self.series.iter().flat_map(|s| s.points.iter());
+
+        // Left: variance against n.
+        let (nlo, nhi) = bounds(all().map(|p| p.0.log2()));
+        let (vlo, vhi) = bounds(
+            all()
+                .flat_map(|p| [p.2, p.3, p.4, p.5])
+                .filter(|v| *v > 0.0)
+                .map(f64::log10),
+        );
+        let mut chart = ChartBuilder::on(&left)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(65)
+            .build_cartesian_2d(
+                (2f64.powf(nlo - 0.3)..2f64.powf(nhi + 0.3)).log_scale(),
+                (10f64.powf(vlo.floor())..10f64.powf(vhi.ceil())).log_scale(),
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc("points per replica n")
+            .y_desc("variance of the fraction ending in D2")
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()?;
+        for (k, s) in self.series.iter().enumerate() {
+            let c = CELLS[k % CELLS.len()];
+            let bin: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0, p.4)).collect();
+            chart.draw_series(DashedLineSeries::new(bin, 5, 4, c.stroke_width(1)))?;
+            chart.draw_series(
+                s.points
+                    .iter()
+                    .filter(|p| p.5 > 0.0)
+                    .map(|p| Cross::new((p.0, p.5), 4, c.stroke_width(1))),
+            )?;
+            let sob: Vec<&(f64, f64, f64, f64, f64, f64)> =
+                s.points.iter().filter(|p| p.1 > 0.0).collect();
+            chart.draw_series(LineSeries::new(
+                sob.iter().map(|p| (p.0, p.1)),
+                c.stroke_width(2),
+            ))?;
+            chart.draw_series(sob.iter().map(|p| {
+                ErrorBar::new_vertical(p.0, p.2.max(1e-300), p.1, p.3, c.stroke_width(1), 5)
+            }))?;
+            chart
+                .draw_series(sob.iter().map(|p| Circle::new((p.0, p.1), 3, c.filled())))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
+        }
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
+            .label("dashed: random, p(1 − p)/n; ×: measured")
+            .legend(key(GREY.stroke_width(1)));
+        legend(&mut chart, SeriesLabelPosition::LowerLeft, 13)?;
+
+        // Right: the gain against n·ε.
+        let (xlo, xhi) = bounds(
+            all()
+                .zip(
+                    self.series
+                        .iter()
+                        .flat_map(|s| s.points.iter().map(move |_| s.eps)),
+                )
+                .map(|(p, e)| (p.0 * e).log10()),
+        );
+        let gains = || {
+            self.series.iter().flat_map(|s| {
+                s.points
+                    .iter()
+                    .filter(|p| p.1 > 0.0)
+                    .map(move |p| (p.0 * s.eps, p.4 / p.1, p.4 / p.3, p.4 / p.2.max(1e-300)))
+            })
+        };
+        let (glo, ghi) = bounds(
+            gains()
+                .flat_map(|g| [g.1, g.2, g.3.min(1e6)])
+                .filter(|g| *g > 0.0)
+                .map(f64::log10),
+        );
+        let mut chart = ChartBuilder::on(&right)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(
+                (10f64.powf(xlo - 0.1)..10f64.powf(xhi + 0.1)).log_scale(),
+                (10f64.powf(glo.min(0.0).floor())..10f64.powf(ghi.ceil())).log_scale(),
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc("n·ε")
+            .y_desc("gain: binomial variance / Sobol variance")
+            .x_label_formatter(&|v| format!("{v:.2}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()?;
+        let (x0, x1) = (10f64.powf(xlo - 0.1), 10f64.powf(xhi + 0.1));
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(x0, 1.0), (x1, 1.0)],
+                6,
+                4,
+                GREY.stroke_width(1),
+            ))?
+            .label("no gain")
+            .legend(key(GREY));
+        for (k, s) in self.series.iter().enumerate() {
+            let c = CELLS[k % CELLS.len()];
+            let g: Vec<(f64, f64, f64, f64)> = s
+                .points
+                .iter()
+                .filter(|p| p.1 > 0.0)
+                .map(|p| (p.0 * s.eps, p.4 / p.1, p.4 / p.3, p.4 / p.2.max(1e-300)))
+                .collect();
+            chart.draw_series(LineSeries::new(
+                g.iter().map(|q| (q.0, q.1)),
+                c.stroke_width(2),
+            ))?;
+            chart.draw_series(
+                g.iter()
+                    .map(|q| ErrorBar::new_vertical(q.0, q.2, q.1, q.3, c.stroke_width(1), 5)),
+            )?;
+            chart
+                .draw_series(g.iter().map(|q| Circle::new((q.0, q.1), 3, c.filled())))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
+        Ok(())
+    }
+}
