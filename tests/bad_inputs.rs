@@ -46,12 +46,20 @@ fn library_kind(text: &str, stage: &Stage) -> Option<String> {
             .iter()
             .position(|a| *a == "--delta")
             .map_or(0.05, |i| args[i + 1].parse().unwrap());
-        let opts = EnsembleOptions::default()
-            .with_samples(8)
+        let value = |flag: &str| args.iter().position(|a| *a == flag).map(|i| args[i + 1]);
+        let samples = value("--samples").map_or(8, |n| n.parse().unwrap());
+        let mut opts = EnsembleOptions::default()
+            .with_samples(samples)
             .unwrap()
             .with_delta(delta)
             .unwrap()
             .with_engine(Engine::Batch);
+        if let Some(r) = value("--replicas") {
+            match overturn::ensemble::Sampling::sobol(r.parse().unwrap()) {
+                Ok(s) => opts = opts.with_sampling(s),
+                Err(e) => return Some(overturn::Error::from(e).kind()),
+            }
+        }
         if let Err(e) = ensemble(&body, &opts, &|_| {}) {
             return Some(overturn::Error::from(e).kind());
         }
@@ -92,6 +100,10 @@ fn bad_inputs_give_their_typed_errors_and_a_nonzero_exit() {
         ("disc leaving the start domain", body_text(s), Stage::Capture(&["--delta", "0.5"]), &["ensemble.disc_leaves_domain"]),
         ("horizon with no predicted crossing", with(s, "horizon = 1.0", "horizon = 0.2"),
             Stage::Capture(&[]), &["ensemble.no_predicted_crossing"]),
+        ("Sobol replicas too long (2 of 70 000 starts)", body_text(s),
+            Stage::Capture(&["--samples", "140000", "--sampling", "sobol", "--replicas", "2"]), &["ensemble.sampling_mismatch"]),
+        ("a single Sobol replica (no interval)", body_text(s),
+            Stage::Capture(&["--sampling", "sobol", "--replicas", "1"]), &["ensemble.sampling_mismatch"]),
     ];
     let dir = tempfile::tempdir().unwrap();
     for (what, text, stage, kinds) in &table {
@@ -106,6 +118,7 @@ fn bad_inputs_give_their_typed_errors_and_a_nonzero_exit() {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_overturn"));
         match stage {
             Stage::Predict => cmd.arg("predict"),
+            Stage::Capture(args) if args.contains(&"--samples") => cmd.arg("capture").args(*args),
             Stage::Capture(args) => cmd.args(["capture", "--samples", "8"]).args(*args),
         };
         let o = cmd

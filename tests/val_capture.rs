@@ -415,3 +415,62 @@ fn streamed_and_batched_ensembles_agree() {
         assert_eq!(a.transitions, b.transitions, "start {}", a.index);
     }
 }
+
+/// Seeds of the coverage check on a real body: 100 independent intervals, whose coverage
+/// count at rate 0.95 has binomial standard deviation 2.2.
+const COVERAGE_SEEDS: u64 = 100;
+
+/// The Sobol replicate interval on a real capture fraction covers it at the nominal rate:
+/// rotor_case1 at ε = 2e-3 (Case I), 100 seeds of 16 replicas × 256 starts against a plain
+/// estimate from 2²⁰ random starts (its standard error 4.3e-4 is a seventh of a replicate
+/// interval's standard error, ~3e-3, so it moves the coverage by a few tenths of a percent).
+/// About 5 minutes on 2 cores: run with --ignored.
+#[test]
+#[ignore]
+fn val_sobol_interval_covers_a_plain_reference_on_a_body() {
+    use overturn::ensemble::{ensemble_streaming, Sampling};
+    let body = common::shipped("rotor_case1.toml");
+    let base = EnsembleOptions::default()
+        .with_engine(Engine::Batch)
+        .with_eps(2e-3)
+        .unwrap();
+    let reference = ensemble_streaming(
+        &body,
+        &base.with_samples(1 << 20).unwrap().with_seed(424_242),
+        &[],
+        &|_| {},
+        &mut |_| {},
+    )
+    .unwrap();
+    let truth = reference.p12_measured;
+    let mut covered = 0;
+    let mut z = overturn::ensemble::MeanSpread::default();
+    for seed in 0..COVERAGE_SEEDS {
+        let s = ensemble_streaming(
+            &body,
+            &base
+                .with_samples(4096)
+                .unwrap()
+                .with_seed(seed)
+                .with_sampling(Sampling::sobol(16).unwrap()),
+            &[],
+            &|_| {},
+            &mut |_| {},
+        )
+        .unwrap();
+        assert_eq!((s.sampling.as_str(), s.replicas), ("sobol", Some(16)));
+        covered += usize::from(s.p12_lo <= truth && truth <= s.p12_hi);
+        z.push((s.p12_measured - truth) / s.p12_se);
+    }
+    eprintln!(
+        "rotor_case1, ε = 2e-3: plain reference {truth:.5} ± {:.5} (N = 2^20); {covered} of {COVERAGE_SEEDS} Sobol intervals cover it; (p̂ − ref)/se has mean {:+.3} and sd {:.3}",
+        reference.p12_se,
+        z.mean(),
+        z.sd()
+    );
+    let sd = (COVERAGE_SEEDS as f64 * 0.95 * 0.05).sqrt();
+    assert!(
+        (covered as f64 - 0.95 * COVERAGE_SEEDS as f64).abs() <= 4.0 * sd,
+        "{covered} of {COVERAGE_SEEDS}"
+    );
+}

@@ -95,7 +95,8 @@ pub(crate) enum Command {
         out: PathBuf,
     },
     /// Capture statistics: N starts uniform in a disc around the body's initial point, each
-    /// integrated to τ = K; the fractions ending in D2 and D3 (95% Wilson intervals) against
+    /// integrated to τ = K; the fractions ending in D2 and D3 (95% intervals: Wilson for random
+    /// starts, Student-t over the replicas for --sampling sobol) against
     /// the predicted P₁,₂ and P₁,₃ at the disc's centre.
     ///
     /// Writes DIR/<body>_capture_samples.csv (one row per start and sweep point) and
@@ -121,8 +122,8 @@ pub(crate) enum Command {
         /// (R scrambled Sobol replicas, replicate mean with a Student-t interval).
         #[arg(long, value_enum, default_value_t = SamplingArg::Random)]
         sampling: SamplingArg,
-        /// With --sampling sobol: the number of replicas R (N must be a multiple of R, with at
-        /// most 65536 points per replica).
+        /// With --sampling sobol: the number of replicas R, 2 … 4096 (default 16; at most
+        /// 65536 points per replica).
         #[arg(long)]
         replicas: Option<u32>,
         /// ε (default: the body file's); with --sweep eps, the list of ε.

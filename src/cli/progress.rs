@@ -189,13 +189,17 @@ impl SweepObserver for CaptureDisplay {
             return;
         }
         println!(
-            "ε = {:e}, spin ×{}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
+            "ε = {:e}, spin ×{}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}{}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
             point.eps,
             point.spin_scale,
             summary.two_rho_over_theta,
             summary.case,
             if summary.k > 0 { format!(", k = {}", summary.k) } else { String::new() },
             summary.n,
+            match summary.replicas {
+                Some(r) => format!(" (Sobol, {r} replicas, t intervals)"),
+                None => String::new(),
+            },
             summary.p12_measured,
             summary.p12_lo,
             summary.p12_hi,

@@ -5,14 +5,16 @@
 //! of radius δ around the body's initial point M in the (l, L) plane ([`starts`]), each
 //! integrated to τ = K by the reduced, the batched or the rapier model ([`run`]); the outcome
 //! of a sample is its domain at τ = K. The summary ([`CaptureSummary`]) sets the fractions
-//! ending in D2 and D3, with 95% Wilson intervals and z-scores ([`stats`]), against the
+//! ending in D2 and D3, with 95% intervals (Wilson for random starts, Student-t over the
+//! replicas for Sobol starts) and z-scores ([`stats`]), against the
 //! probabilities P₁,₂, P₁,₃ predicted at M (eqs. (12)–(14)) and averaged over the disc.
 //! [`sweep`] runs one ensemble per point of an ε or spin sweep and writes their tables, with
 //! the durable samples file of [`resume`]; [`mod@agreement`] compares two ensembles on the same
 //! starts; [`overturn`] measures the overturn times against each start's τ*.
 //!
-//! Sample i is a pure function of (seed, i) and the samples are collected in index order, so
-//! the results do not depend on the number of threads.
+//! Sample i is a pure function of (seed, i) (and of the replica i mod R for Sobol starts) and
+//! the samples are collected in index order, so the results do not depend on the number of
+//! threads. [`sampling_study`] measures what Sobol starts gain over random ones.
 //!
 //! ## References
 //! - J. Bao, A. Neishtadt, "Separatrix crossing in rotation of a body with changing geometry of

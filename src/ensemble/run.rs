@@ -2,8 +2,12 @@
 //! into the summary in index order.
 //!
 //! The prediction is the one at M: Θ*, ρ* at M's predicted τ*, and P₁,₂, P₁,₃ of Case I or II
-//! (eqs. (12)–(14)). The measured fractions carry 95% Wilson score intervals, and the z-score
-//! (p̂ − P)/√(P(1 − P)/N) says how many binomial standard errors separate them.
+//! (eqs. (12)–(14)). With random starts the measured fractions are counts over n with 95%
+//! Wilson score intervals, and the z-score (p̂ − P)/√(P(1 − P)/n) says how many binomial
+//! standard errors separate them. With Sobol starts a fraction is the mean of the R
+//! replicas' fractions, its interval Student's t on R − 1 degrees of freedom, and the z-score
+//! (p̂ − P)/se with the replicas' standard error: a binomial interval would be too wide for
+//! them, since the points of a net are not independent.
 
 use super::starts::{DiscStarts, Sampling, Start};
 use super::stats::{binomial_se, replicated, wilson, z_score, MeanSpread};

@@ -11,10 +11,10 @@
 //! - **sobol** (randomised quasi-Monte Carlo): R independent replicas, each the first N/R
 //!   points of the two-dimensional Sobol sequence under its own Owen scrambling and index
 //!   shuffle (Burley 2020, crate `sobol_burley`), seeded from (seed, replica). Sample i belongs
-//!   to replica r = i mod R as its point j = i div R, so a contiguous range of samples holds
-//!   every replica in equal parts. The crate gives 23 bits per coordinate; the bits below are
-//!   filled from the counter-based uniforms, which keeps the point uniform inside its cell of
-//!   2⁻²³ and with it every stratum of the net.
+//!   to replica r = i mod R as its point j = i div R, so any prefix of the samples holds every
+//!   replica in equal parts (to one point). The crate gives 23 bits per coordinate; the bits
+//!   below are filled from the counter-based uniforms, which keeps the point uniform inside its
+//!   cell of 2⁻²³ and with it every stratum of the net.
 //!
 //! ## References
 //! - A. B. Owen, "Randomly permuted (t, m, s)-nets and (t, s)-sequences", in Monte Carlo and
@@ -127,34 +127,45 @@ impl Sampling {
         if (2..=MAX_REPLICAS).contains(&replicas) {
             Ok(Sampling::Sobol { replicas })
         } else {
-            Err(EnsembleError::BadOption {
-                what: "replicas",
-                value: replicas.to_string(),
-            })
+            Err(EnsembleError::SamplingMismatch(format!(
+                "{replicas} Sobol replicas: the replicate interval needs 2 to {MAX_REPLICAS}"
+            )))
         }
     }
 
-    /// Checks that an ensemble of `samples` starts fits this sampling: a whole number of
-    /// points per replica, at most [`SOBOL_MAX_POINTS`] each.
+    /// Checks that an ensemble of `samples` starts fits this sampling: at most
+    /// [`SOBOL_MAX_POINTS`] points per replica. N need not be a multiple of R: the first
+    /// N mod R replicas then hold one point more (every replica's fraction is unbiased
+    /// whatever its size, so their mean is too).
     pub fn check(&self, samples: usize) -> Result<(), EnsembleError> {
         match self {
             Sampling::Random => Ok(()),
             Sampling::Sobol { replicas } => {
                 let r = *replicas as usize;
-                if !samples.is_multiple_of(r) {
+                let most = samples.div_ceil(r);
+                if most > SOBOL_MAX_POINTS {
                     Err(EnsembleError::SamplingMismatch(format!(
-                        "{samples} samples are not a whole number of points for each of the {r} Sobol replicas: give a multiple of {r}"
-                    )))
-                } else if samples / r > SOBOL_MAX_POINTS {
-                    Err(EnsembleError::SamplingMismatch(format!(
-                        "{samples} samples in {r} Sobol replicas are {} points per replica, more than the {SOBOL_MAX_POINTS} a scrambled Sobol replica holds: use more replicas",
-                        samples / r
+                        "{samples} samples in {r} Sobol replicas are up to {most} points per replica, more than the {SOBOL_MAX_POINTS} a scrambled Sobol replica holds: use at least {} replicas",
+                        samples.div_ceil(SOBOL_MAX_POINTS)
                     )))
                 } else {
                     Ok(())
                 }
             }
         }
+    }
+
+    /// The point of sample `index` under `seed` in the disc of radius `radius` around
+    /// (x0, y0).
+    pub fn in_disc(
+        &self,
+        seed: u64,
+        index: u64,
+        x0: f64,
+        y0: f64,
+        radius: f64,
+    ) -> Result<(f64, f64), EnsembleError> {
+        Ok(polar(self.unit_square(seed, index)?, x0, y0, radius))
     }
 
     /// The point of the unit square of sample `index` under `seed`.

@@ -63,6 +63,16 @@ fn same_body(table: &Path, body: &Body) -> Result<(), ReportError> {
     }
 }
 
+/// What a capture table's intervals are, for a legend: "95% Wilson" or "95% Student-t over
+/// R Sobol replicas".
+fn interval_label(s: &CaptureSummary) -> String {
+    match (s.interval.as_str(), s.replicas) {
+        ("student-t", Some(r)) => format!("95% Student-t over {r} Sobol replicas"),
+        ("wilson", _) => "95% Wilson".to_owned(),
+        (other, _) => format!("95% {other}"),
+    }
+}
+
 /// `x` if finite.
 fn finite(x: f64) -> Option<f64> {
     Some(x).filter(|x| x.is_finite())
@@ -218,7 +228,10 @@ pub fn draw_all(
             format!("{nlo}–{nhi}")
         };
         series.push((
-            format!("ε = {e}, N = {per_point} per point, 95% Wilson"),
+            format!(
+                "ε = {e}, N = {per_point} per point, {}",
+                interval_label(&t[0])
+            ),
             pts,
         ));
     }

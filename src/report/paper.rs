@@ -40,12 +40,15 @@ pub enum Command {
         out: String,
     },
     /// `overturn capture BODY --samples N [--eps E] [--sweep K --values V] --engine ENG
-    /// [--full-dt DT] --delta D --seed S [--no-samples] [--paired] --out OUT`.
+    /// [--full-dt DT] [--sampling sobol --replicas R] --delta D --seed S [--no-samples]
+    /// [--paired] --out OUT`.
     Capture {
         /// Body name.
         body: &'static str,
         /// Starts per point.
         samples: usize,
+        /// Sobol starts in this many replicas (none: random starts).
+        replicas: Option<u32>,
         /// ε (none: the body file's, or the values of an ε sweep).
         eps: Option<&'static str>,
         /// A sweep: `eps` or `rho`, and its values.
@@ -122,6 +125,7 @@ impl Command {
             Command::Capture {
                 body: b,
                 samples,
+                replicas,
                 eps,
                 sweep,
                 engine,
@@ -140,6 +144,9 @@ impl Command {
                 push(&["--engine", engine]);
                 if let Some(dt) = full_dt {
                     push(&["--full-dt", &dt.to_string()]);
+                }
+                if let Some(r) = replicas {
+                    push(&["--sampling", "sobol", "--replicas", &r.to_string()]);
                 }
                 push(&["--delta", &DELTA.to_string(), "--seed", &SEED.to_string()]);
                 if *no_samples {
@@ -202,6 +209,10 @@ pub struct Step {
 
 /// Sizes of the two variants of the run.
 struct Plan {
+    /// Sobol replicas of the reduced-model capture ensembles (ε and ρ sweeps, large runs).
+    replicas: u32,
+    /// Sobol replicas of the rapier ensemble (fewer: it has few starts).
+    full_replicas: u32,
     capture_n: usize,
     capture_eps: &'static str,
     capture_engine: &'static str,
@@ -223,6 +234,8 @@ impl Plan {
     fn new(quick: bool) -> Self {
         if quick {
             Plan {
+                replicas: crate::ensemble::starts::DEFAULT_REPLICAS,
+                full_replicas: 2,
                 capture_n: 200,
                 capture_eps: "4e-3,2e-3",
                 capture_engine: "batch",
@@ -241,6 +254,8 @@ impl Plan {
             }
         } else {
             Plan {
+                replicas: crate::ensemble::starts::DEFAULT_REPLICAS,
+                full_replicas: 8,
                 capture_n: 4000,
                 capture_eps: "4e-3,2e-3,1e-3,5e-4",
                 capture_engine: "reduced",
@@ -354,6 +369,7 @@ pub fn steps(quick: bool) -> Vec<Step> {
             command: Command::Capture {
                 body: b,
                 samples: p.capture_n,
+                replicas: Some(p.replicas),
                 eps: None,
                 sweep: Some(("eps", p.capture_eps.to_owned())),
                 engine: p.capture_engine,
@@ -365,7 +381,7 @@ pub fn steps(quick: bool) -> Vec<Step> {
             files: vec![
                 f(
                     format!("capture/{b}_capture.csv"),
-                    format!("capture statistics, {what}: per ε ∈ {{{}}}, N = {} starts in the disc of radius {DELTA}, seed {SEED}: P₁,₂ and P₁,₃ predicted (at the centre and averaged over the disc) and measured with 95% Wilson intervals and z-scores, overturn-time mean and spread", p.capture_eps, p.capture_n),
+                    format!("capture statistics, {what}: per ε ∈ {{{}}}, N = {} starts in the disc of radius {DELTA}, seed {SEED}: P₁,₂ and P₁,₃ predicted (at the centre and averaged over the disc) and measured (Sobol starts in {} replicas: replicate means with 95% Student-t intervals) and z-scores, overturn-time mean and spread", p.capture_eps, p.capture_n, p.replicas),
                 ),
                 f(
                     format!("capture/{b}_capture_samples.csv"),
@@ -380,6 +396,7 @@ pub fn steps(quick: bool) -> Vec<Step> {
             command: Command::Capture {
                 body: "rotor_case1",
                 samples: p.rho_n,
+                replicas: Some(p.replicas),
                 eps: Some(e),
                 sweep: Some(("rho", values.join(","))),
                 engine: p.rho_engine,
@@ -390,7 +407,7 @@ pub fn steps(quick: bool) -> Vec<Step> {
             },
             files: vec![f(
                 format!("capture/rho_{e}/rotor_case1_capture.csv"),
-                format!("the sawtooth at ε = {e}: rotor_case1 with its rotor spin scaled by {} … {} ({} values: Case I, Case II k = 1 and 2), N = {} each", values[0], values[values.len() - 1], values.len(), p.rho_n),
+                format!("the sawtooth at ε = {e}: rotor_case1 with its rotor spin scaled by {} … {} ({} values: Case I, Case II k = 1 and 2), N = {} each (Sobol starts in {} replicas)", values[0], values[values.len() - 1], values.len(), p.rho_n, p.replicas),
             )],
         });
     }
@@ -399,6 +416,7 @@ pub fn steps(quick: bool) -> Vec<Step> {
             command: Command::Capture {
                 body: "rotor_case1",
                 samples: p.large_n,
+                replicas: Some(p.replicas),
                 eps: Some(e),
                 sweep: None,
                 engine: "batch",
@@ -409,7 +427,7 @@ pub fn steps(quick: bool) -> Vec<Step> {
             },
             files: vec![f(
                 format!("capture/large_{e}/rotor_case1_capture.csv"),
-                format!("N = {} starts at ε = {e} (batched RK4, summary only): the fraction against the prediction at the centre and over the disc", p.large_n),
+                format!("N = {} starts at ε = {e} (batched RK4, Sobol starts in {} replicas, summary only): the fraction against the prediction at the centre and over the disc", p.large_n, p.replicas),
             )],
         });
     }
@@ -417,6 +435,7 @@ pub fn steps(quick: bool) -> Vec<Step> {
         command: Command::Capture {
             body: "rotor_case1",
             samples: p.full_n,
+            replicas: Some(p.full_replicas),
             eps: Some("4e-3"),
             sweep: None,
             engine: "full",
@@ -428,7 +447,7 @@ pub fn steps(quick: bool) -> Vec<Step> {
         files: vec![
             f(
                 "capture/full/rotor_case1_capture.csv".into(),
-                format!("the rapier model (dt {}) and the reduced model on the same {} starts at ε = 4e-3 (one row each)", p.full_dt, p.full_n),
+                format!("the rapier model (dt {}) and the reduced model on the same {} starts at ε = 4e-3 (Sobol starts in {} replicas; one row each)", p.full_dt, p.full_n, p.full_replicas),
             ),
             f(
                 "capture/full/rotor_case1_capture_paired.csv".into(),
