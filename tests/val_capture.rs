@@ -9,11 +9,13 @@ use overturn::rigid::Domain;
 
 mod common;
 
+/// Random starts: the departures below were measured with them, and the bands are binomial.
 fn options(samples: usize, seed: u64) -> EnsembleOptions {
     EnsembleOptions::default()
         .with_samples(samples)
         .unwrap()
         .with_seed(seed)
+        .with_sampling(overturn::ensemble::Sampling::Random)
 }
 
 // The measured fraction ending in D2 differs from the theory by its binomial noise and by the
@@ -323,21 +325,35 @@ fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
     }
 }
 
+/// Both samplings of the starts.
+fn samplings() -> [overturn::ensemble::Sampling; 2] {
+    [
+        overturn::ensemble::Sampling::Random,
+        overturn::ensemble::Sampling::sobol(4).unwrap(),
+    ]
+}
+
 #[test]
 fn capture_samples_do_not_depend_on_the_thread_count() {
     let body = common::shipped("rotor_case2.toml");
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| ensemble(&body, &options(48, 3).with_eps(4e-3).unwrap(), &|_| {}).unwrap())
-    };
-    let (a, sa) = run(1);
-    let (b, sb) = run(2);
-    assert_eq!(a, b, "samples differ between 1 and 2 threads");
-    assert_eq!(sa.p12_measured.to_bits(), sb.p12_measured.to_bits());
-    assert_same_summary(&sa, &sb);
+    for sampling in samplings() {
+        let run = |threads: usize| {
+            let opts = options(48, 3)
+                .with_sampling(sampling)
+                .with_eps(4e-3)
+                .unwrap();
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| ensemble(&body, &opts, &|_| {}).unwrap())
+        };
+        let (a, sa) = run(1);
+        let (b, sb) = run(2);
+        assert_eq!(a, b, "{sampling:?}: samples differ between 1 and 2 threads");
+        assert_eq!(sa.p12_measured.to_bits(), sb.p12_measured.to_bits());
+        assert_same_summary(&sa, &sb);
+    }
 }
 
 /// f = Λ⁻¹Rᵀh − w with h linear in the rotors' spin rates and w (the turning of the principal
@@ -372,41 +388,48 @@ fn spin_scale_acts_linearly_on_f() {
 fn streamed_and_batched_ensembles_agree() {
     use overturn::ensemble::{ensemble_streaming, CHUNK};
     let body = common::shipped("rotor_case1.toml");
-    let mut opts = options(CHUNK + 100, 5);
-    opts.engine = Engine::Batch;
-    let (samples, kept) = ensemble(&body, &opts.with_eps(4e-3).unwrap(), &|_| {}).unwrap();
-    let mut chunks = 0;
-    let streamed = ensemble_streaming(
-        &body,
-        &opts.with_eps(4e-3).unwrap(),
-        &[],
-        &|_| {},
-        &mut |_| chunks += 1,
-    )
-    .unwrap();
-    assert_eq!(chunks, 2);
-    assert_same_summary(&kept, &streamed);
-    // Resumed after the first chunk: the same summary, and only the rest recomputed.
-    let mut rest = Vec::new();
-    let resumed = ensemble_streaming(
-        &body,
-        &opts.with_eps(4e-3).unwrap(),
-        &samples[..CHUNK],
-        &|_| {},
-        &mut |c| rest.extend_from_slice(c),
-    )
-    .unwrap();
-    assert_same_summary(&kept, &resumed);
-    assert_eq!(rest, samples[CHUNK..].to_vec());
-    // Earlier samples that are not whole chunks are refused.
-    assert!(ensemble_streaming(
-        &body,
-        &opts.with_eps(4e-3).unwrap(),
-        &samples[..10],
-        &|_| {},
-        &mut |_| {}
-    )
-    .is_err());
+    let mut first_samples = Vec::new();
+    for sampling in samplings() {
+        let mut opts = options(CHUNK + 100, 5).with_sampling(sampling);
+        opts.engine = Engine::Batch;
+        let (samples, kept) = ensemble(&body, &opts.with_eps(4e-3).unwrap(), &|_| {}).unwrap();
+        let mut chunks = 0;
+        let streamed = ensemble_streaming(
+            &body,
+            &opts.with_eps(4e-3).unwrap(),
+            &[],
+            &|_| {},
+            &mut |_| chunks += 1,
+        )
+        .unwrap();
+        assert_eq!(chunks, 2);
+        assert_same_summary(&kept, &streamed);
+        // Resumed after the first chunk: the same summary, and only the rest recomputed.
+        let mut rest = Vec::new();
+        let resumed = ensemble_streaming(
+            &body,
+            &opts.with_eps(4e-3).unwrap(),
+            &samples[..CHUNK],
+            &|_| {},
+            &mut |c| rest.extend_from_slice(c),
+        )
+        .unwrap();
+        assert_same_summary(&kept, &resumed);
+        assert_eq!(rest, samples[CHUNK..].to_vec());
+        // Earlier samples that are not whole chunks are refused.
+        assert!(ensemble_streaming(
+            &body,
+            &opts.with_eps(4e-3).unwrap(),
+            &samples[..10],
+            &|_| {},
+            &mut |_| {}
+        )
+        .is_err());
+        if sampling == overturn::ensemble::Sampling::Random {
+            first_samples = samples;
+        }
+    }
+    let samples = first_samples;
     let mut one = options(64, 5);
     one.engine = Engine::Reduced;
     let (reduced, _) = ensemble(&body, &one.with_eps(4e-3).unwrap(), &|_| {}).unwrap();
@@ -436,7 +459,11 @@ fn val_sobol_interval_covers_a_plain_reference_on_a_body() {
         .unwrap();
     let reference = ensemble_streaming(
         &body,
-        &base.with_samples(1 << 20).unwrap().with_seed(424_242),
+        &base
+            .with_samples(1 << 20)
+            .unwrap()
+            .with_seed(424_242)
+            .with_sampling(Sampling::Random),
         &[],
         &|_| {},
         &mut |_| {},

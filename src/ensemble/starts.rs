@@ -122,6 +122,18 @@ impl Sampling {
         }
     }
 
+    /// The default sampling for an ensemble of `samples` starts: Sobol in
+    /// [`DEFAULT_REPLICAS`] replicas, or in as many more as keep each replica within
+    /// [`SOBOL_MAX_POINTS`] (N > 16·2¹⁶).
+    pub fn default_for(samples: usize) -> Self {
+        let needed = samples
+            .div_ceil(SOBOL_MAX_POINTS)
+            .min(MAX_REPLICAS as usize) as u32;
+        Sampling::Sobol {
+            replicas: needed.max(DEFAULT_REPLICAS),
+        }
+    }
+
     /// A Sobol sampling of `replicas` replicas, 2 ≤ R ≤ [`MAX_REPLICAS`].
     pub fn sobol(replicas: u32) -> Result<Self, EnsembleError> {
         if (2..=MAX_REPLICAS).contains(&replicas) {
