@@ -1,5 +1,9 @@
 //! Sample-by-sample agreement of two ensembles run on the same starts (same seed, δ and N),
 //! e.g. the rapier and the reduced model.
+//!
+//! The agreement's interval is Wilson's whatever the sampling of the starts: disagreements are
+//! rare events, which the strata of a Sobol net do not resolve, and the replicate interval of
+//! fractions that are all 1 would have zero width.
 
 use super::stats::wilson;
 use super::{CaptureSample, EnsembleError};

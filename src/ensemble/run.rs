@@ -80,7 +80,9 @@ pub struct CaptureSummary {
     /// R, the number of Sobol replicas (empty for random sampling).
     pub replicas: Option<u32>,
     /// The fractions' interval: `wilson` (binomial count, random sampling) or `student-t`
-    /// (over the replicas, R − 1 degrees of freedom).
+    /// (over the replicas, R − 1 degrees of freedom; when every replica gives the same
+    /// fraction, e.g. all 0, the Wilson interval of the pooled count instead of a zero-width
+    /// one).
     pub interval: String,
     /// Samples counted (those that did not fail).
     pub n: usize,
@@ -594,11 +596,20 @@ impl Measured {
                     .map(|g| g[col] as f64 / g[0] as f64)
                     .collect();
                 let r = replicated(&fractions);
+                // Replicas that all give the same fraction (all 0 or all 1, typically) would
+                // make a zero-width interval: the pooled count's Wilson interval says instead
+                // how far a fraction never contradicted in n samples may lie.
+                let (lo, hi) = if r.se > 0.0 {
+                    (r.lo, r.hi)
+                } else {
+                    let w = wilson(count, tally.n);
+                    (w.lo, w.hi)
+                };
                 Measured {
                     p: r.p,
                     se: r.se,
-                    lo: r.lo,
-                    hi: r.hi,
+                    lo,
+                    hi,
                     binomial: false,
                     n: tally.n,
                 }
@@ -738,5 +749,45 @@ mod columns {
             ("tau_first_mean", SLOW_TIME),
             ("tau_first_sd", SLOW_TIME),
         ];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tally of `groups` replicas whose counts (n, D2, D3) are given.
+    fn tally(groups: Vec<[usize; 3]>) -> Tally {
+        let mut t = Tally::new(Sampling::sobol(groups.len() as u32).unwrap());
+        t.n = groups.iter().map(|g| g[0]).sum();
+        t.d2 = groups.iter().map(|g| g[1]).sum();
+        t.d3 = groups.iter().map(|g| g[2]).sum();
+        t.groups = groups;
+        t
+    }
+
+    #[test]
+    fn sobol_fractions_are_replicate_means_with_t_intervals() {
+        // Replica fractions 0.2, 0.3, 0.4, 0.5 of 10 each: mean 0.35, se √(1/60)/2.
+        let t = tally(vec![[10, 2, 8], [10, 3, 7], [10, 4, 6], [10, 5, 5]]);
+        let m = Measured::of(&t, t.d2, 1);
+        let se = (1.0f64 / 60.0).sqrt() / 2.0;
+        assert!((m.p - 0.35).abs() < 1e-15 && (m.se - se).abs() < 1e-15);
+        assert!((m.hi - m.p - 3.182446 * se).abs() < 1e-6, "{m:?}");
+        assert!(((m.z(0.30) - 0.05 / se).abs()) < 1e-12);
+    }
+
+    #[test]
+    fn identical_replicas_fall_back_to_the_pooled_wilson_interval() {
+        // Every replica all in D2: the t interval would be [1, 1].
+        let t = tally(vec![[25, 25, 0]; 8]);
+        let m = Measured::of(&t, t.d2, 1);
+        let w = wilson(200, 200);
+        assert_eq!((m.p, m.se), (1.0, 0.0));
+        assert_eq!((m.lo, m.hi), (w.lo, w.hi));
+        assert!(m.lo < 0.99);
+        let none = Measured::of(&t, t.d3, 2);
+        assert_eq!((none.p, none.lo), (0.0, 0.0));
+        assert!(none.hi > 0.01);
     }
 }

@@ -50,12 +50,21 @@ pub fn wilson(count: usize, n: usize) -> Fraction {
     let denom = 1.0 + z2 / nf;
     let center = (p + z2 / (2.0 * nf)) / denom;
     let half = Z95 * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt() / denom;
+    // At 0 and n the ends are exactly 0 and 1 (center ∓ half would leave a rounding residue).
     Fraction {
         count,
         n,
         p,
-        lo: (center - half).max(0.0),
-        hi: (center + half).min(1.0),
+        lo: if count == 0 {
+            0.0
+        } else {
+            (center - half).max(0.0)
+        },
+        hi: if count == n {
+            1.0
+        } else {
+            (center + half).min(1.0)
+        },
     }
 }
 
