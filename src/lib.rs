@@ -35,9 +35,10 @@
 //!   with [`experiment::RapierRun::default`] ([`experiment::full_body`],
 //!   [`experiment::compare_body`], [`experiment::dt_study()`]) and their Richardson extrapolation.
 //! - [`ensemble`]: starts in a disc around the initial point against the theory
-//!   ([`ensemble::ensemble`] with [`ensemble::EnsembleOptions::default`]); capture sweeps
-//!   written durably and resumable ([`ensemble::sweep`]); overturn times
-//!   ([`ensemble::overturn_times`]).
+//!   ([`ensemble::ensemble`] with [`ensemble::EnsembleOptions::default`]), random or
+//!   scrambled-Sobol starts ([`ensemble::Sampling`]); capture sweeps written durably and
+//!   resumable ([`ensemble::sweep`]); overturn times ([`ensemble::overturn_times`]); the
+//!   measured gain of Sobol starts ([`ensemble::sampling_study`]).
 //! - [`report`]: the paper pipeline as typed steps ([`report::paper::steps`]) and the figures
 //!   drawn from the tables read back typed ([`report::draw::draw_all`], [`report::figures`]).
 //! - `cli` (in the binary, `src/main.rs`): the command line, each subcommand a thin call into

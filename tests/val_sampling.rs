@@ -222,3 +222,87 @@ fn val_sobol_points_are_pure_functions_of_seed_replica_and_index() {
     assert!(s.check(65536 * R as usize).is_ok());
     assert!(s.check(65536 * R as usize + 1).is_err());
 }
+
+mod common;
+
+/// Counts what the study reports.
+#[derive(Default)]
+struct Counting {
+    started: std::sync::atomic::AtomicUsize,
+    kept: std::sync::atomic::AtomicUsize,
+}
+
+impl overturn::ensemble::sampling_study::StudyObserver for Counting {
+    fn start(&self, _: &str, _: f64, _: Sampling, _: usize) {
+        self.started
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+    fn progress(&self, _: usize) {}
+    fn kept(&self, _: &str, _: f64) {
+        self.kept.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+#[test]
+fn sampling_study_reads_every_n_off_the_runs_that_capture_makes() {
+    use overturn::ensemble::sampling_study::{sampling_study, StudyOptions};
+    use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
+    let body = common::shipped("rotor_case1.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let opts = StudyOptions {
+        eps: vec![4e-3],
+        log2_n: (4, 6),
+        sobol_replicas: 4,
+        random_replicas: 3,
+        seed: 5,
+        delta: 0.05,
+        resume: false,
+    };
+    let prov = overturn::output::Provenance::new("test".into(), Default::default());
+    let seen = Counting::default();
+    let (path, rows) =
+        sampling_study(std::slice::from_ref(&body), &opts, dir.path(), &prov, &seen).unwrap();
+    assert_eq!(rows.len(), 3);
+    assert_eq!(seen.started.load(std::sync::atomic::Ordering::Relaxed), 2);
+    for r in &rows {
+        // The binomial variance at the pooled fraction, and the gains as its ratios.
+        let pooled = (r.p12_sobol * 4.0 + r.p12_random * 3.0) / 7.0;
+        assert!((r.var_binomial - pooled * (1.0 - pooled) / r.n as f64).abs() < 1e-15);
+        assert!((r.gain - r.var_binomial / r.var_sobol).abs() <= 1e-12 * r.gain);
+        assert!(r.var_sobol_lo < r.var_sobol && r.var_sobol < r.var_sobol_hi);
+        assert_eq!(r.failed, 0);
+    }
+    // The first n points of each replica are the capture ensemble of N = R·n Sobol starts.
+    for r in &rows {
+        let e = EnsembleOptions::default()
+            .with_samples(4 * r.n)
+            .unwrap()
+            .with_seed(5)
+            .with_eps(4e-3)
+            .unwrap()
+            .with_engine(Engine::Batch)
+            .with_sampling(Sampling::sobol(4).unwrap());
+        let (_, s) = ensemble(&body, &e, &|_| {}).unwrap();
+        assert_eq!(s.p12_measured, r.p12_sobol, "n = {}", r.n);
+        assert!((s.p12_se.powi(2) * 4.0 - r.var_sobol).abs() <= 1e-12 * r.var_sobol);
+    }
+    // Resumed: the cell is kept, nothing runs again, the rows are the same.
+    let again = Counting::default();
+    let (_, kept) = sampling_study(
+        std::slice::from_ref(&body),
+        &StudyOptions {
+            resume: true,
+            ..opts.clone()
+        },
+        dir.path(),
+        &prov,
+        &again,
+    )
+    .unwrap();
+    assert_eq!(kept, rows);
+    assert_eq!(again.kept.load(std::sync::atomic::Ordering::Relaxed), 1);
+    assert_eq!(again.started.load(std::sync::atomic::Ordering::Relaxed), 0);
+    let read: Vec<overturn::ensemble::sampling_study::StudyRow> =
+        overturn::output::read_csv(&path).unwrap();
+    assert_eq!(read, rows);
+}

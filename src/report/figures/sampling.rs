@@ -28,6 +28,12 @@ pub struct SamplingGain {
     pub size: (u32, u32),
 }
 
+/// `x` to two significant digits, e.g. 0.63, 1.6, 25.
+fn two_digits(x: f64) -> String {
+    let decimals = (1 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
 /// Six distinguishable colours, one per cell.
 const CELLS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
@@ -65,43 +71,48 @@ impl Figure for SamplingGain {
                 .filter(|v| *v > 0.0)
                 .map(f64::log10),
         );
+        // x is log₂ n on a linear axis, labelled with n itself (a log axis labels only 10^k).
         let mut chart = ChartBuilder::on(&left)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(65)
             .build_cartesian_2d(
-                (2f64.powf(nlo - 0.3)..2f64.powf(nhi + 0.3)).log_scale(),
+                (nlo - 0.3)..(nhi + 0.3),
                 (10f64.powf(vlo.floor())..10f64.powf(vhi.ceil())).log_scale(),
             )?;
         chart
             .configure_mesh()
             .x_desc("points per replica n")
             .y_desc("variance of the fraction ending in D2")
-            .x_label_formatter(&|v| format!("{v:.0}"))
+            .x_labels(((nhi - nlo) as usize + 1).max(2))
+            .x_label_formatter(&|m| format!("{:.0}", 2f64.powf(m.round())))
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
         for (k, s) in self.series.iter().enumerate() {
             let c = CELLS[k % CELLS.len()];
-            let bin: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0, p.4)).collect();
+            let bin: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0.log2(), p.4)).collect();
             chart.draw_series(DashedLineSeries::new(bin, 5, 4, c.stroke_width(1)))?;
             chart.draw_series(
                 s.points
                     .iter()
                     .filter(|p| p.5 > 0.0)
-                    .map(|p| Cross::new((p.0, p.5), 4, c.stroke_width(1))),
+                    .map(|p| Cross::new((p.0.log2(), p.5), 4, c.stroke_width(1))),
             )?;
             let sob: Vec<&(f64, f64, f64, f64, f64, f64)> =
                 s.points.iter().filter(|p| p.1 > 0.0).collect();
             chart.draw_series(LineSeries::new(
-                sob.iter().map(|p| (p.0, p.1)),
+                sob.iter().map(|p| (p.0.log2(), p.1)),
                 c.stroke_width(2),
             ))?;
             chart.draw_series(sob.iter().map(|p| {
-                ErrorBar::new_vertical(p.0, p.2.max(1e-300), p.1, p.3, c.stroke_width(1), 5)
+                ErrorBar::new_vertical(p.0.log2(), p.2.max(1e-300), p.1, p.3, c.stroke_width(1), 5)
             }))?;
             chart
-                .draw_series(sob.iter().map(|p| Circle::new((p.0, p.1), 3, c.filled())))?
+                .draw_series(
+                    sob.iter()
+                        .map(|p| Circle::new((p.0.log2(), p.1), 3, c.filled())),
+                )?
                 .label(s.label.clone())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
         }
@@ -135,23 +146,24 @@ impl Figure for SamplingGain {
                 .filter(|g| *g > 0.0)
                 .map(f64::log10),
         );
+        // x is log₁₀(n·ε) on a linear axis, labelled with n·ε.
         let mut chart = ChartBuilder::on(&right)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(55)
             .build_cartesian_2d(
-                (10f64.powf(xlo - 0.1)..10f64.powf(xhi + 0.1)).log_scale(),
+                (xlo - 0.1)..(xhi + 0.1),
                 (10f64.powf(glo.min(0.0).floor())..10f64.powf(ghi.ceil())).log_scale(),
             )?;
         chart
             .configure_mesh()
-            .x_desc("n·ε")
+            .x_desc("n·ε (points per replica × ε)")
             .y_desc("gain: binomial variance / Sobol variance")
-            .x_label_formatter(&|v| format!("{v:.2}"))
+            .x_label_formatter(&|v| two_digits(10f64.powf(*v)))
             .y_label_formatter(&|v| format!("{v:.0}"))
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
-        let (x0, x1) = (10f64.powf(xlo - 0.1), 10f64.powf(xhi + 0.1));
+        let (x0, x1) = (xlo - 0.1, xhi + 0.1);
         chart
             .draw_series(DashedLineSeries::new(
                 vec![(x0, 1.0), (x1, 1.0)],
@@ -167,7 +179,14 @@ impl Figure for SamplingGain {
                 .points
                 .iter()
                 .filter(|p| p.1 > 0.0)
-                .map(|p| (p.0 * s.eps, p.4 / p.1, p.4 / p.3, p.4 / p.2.max(1e-300)))
+                .map(|p| {
+                    (
+                        (p.0 * s.eps).log10(),
+                        p.4 / p.1,
+                        p.4 / p.3,
+                        p.4 / p.2.max(1e-300),
+                    )
+                })
                 .collect();
             chart.draw_series(LineSeries::new(
                 g.iter().map(|q| (q.0, q.1)),
@@ -182,7 +201,7 @@ impl Figure for SamplingGain {
                 .label(s.label.clone())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
         }
-        legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
         Ok(())
     }
 }
