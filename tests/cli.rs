@@ -728,6 +728,9 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
         !cut.path().join("rotor_case1_capture.csv").exists(),
         "a summary appeared for a killed run"
     );
+    // The killed process's lock file stays, its lock does not.
+    let lock = cut.path().join("rotor_case1_capture.lock");
+    assert!(lock.exists(), "the lock file of the killed run");
     // A row cut by the kill.
     use std::io::Write;
     std::fs::OpenOptions::new()
@@ -750,6 +753,52 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
         assert!(a == b, "{f} differs after resuming");
     }
     assert!(!partial.exists() && !cut.path().join("rotor_case1_capture.run").exists());
+    assert!(!lock.exists(), "the lock file outlives the finished run");
+}
+
+/// One writer per run: a second `capture --resume` started while the first runs is refused at
+/// once, naming the holder; the first finishes with the tables of a clean run.
+#[test]
+fn a_second_writer_of_a_running_capture_is_refused() {
+    let body = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case1.toml");
+    let n = (4 * overturn::ensemble::CHUNK).to_string();
+    let args = |out: &Path| {
+        let mut c = bin();
+        c.args([
+            "capture", "-q", "--engine", "batch", "--eps", "2e-3", "--seed", "6",
+        ])
+        .args(["--samples", &n])
+        .arg(&body)
+        .arg("--out")
+        .arg(out);
+        c
+    };
+    let clean = tempfile::tempdir().unwrap();
+    assert!(args(clean.path()).status().unwrap().success());
+    let dir = tempfile::tempdir().unwrap();
+    let lock = dir.path().join("rotor_case1_capture.lock");
+    let mut first = args(dir.path()).spawn().unwrap();
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(&lock).map_or(true, |s| s.is_empty()) {
+        assert!(start.elapsed().as_secs() < 60, "no lock taken in a minute");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let second = args(dir.path()).arg("--resume").output().unwrap();
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("held by another run") && err.contains(&format!("pid {}", first.id())),
+        "{err}"
+    );
+    assert!(first.wait().unwrap().success(), "the first writer failed");
+    for f in ["rotor_case1_capture_samples.csv", "rotor_case1_capture.csv"] {
+        let (a, b) = (
+            std::fs::read(clean.path().join(f)).unwrap(),
+            std::fs::read(dir.path().join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs from a clean run's");
+    }
+    assert!(!lock.exists());
 }
 
 /// FNV-1a 64 of bytes (the hash the sidecars give for body files).

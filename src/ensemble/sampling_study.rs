@@ -155,6 +155,8 @@ pub fn sampling_study(
     observer: &dyn StudyObserver,
 ) -> Result<(PathBuf, Vec<StudyRow>), EnsembleError> {
     opts.check()?;
+    let _lock =
+        crate::output::WriterLock::acquire(&out.join("sampling_study.lock"), "sampling-study")?;
     let path = out.join("sampling_study.csv");
     let rows: Vec<StudyRow> = if opts.resume && path.exists() {
         crate::output::read_csv(&path)?

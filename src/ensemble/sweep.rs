@@ -5,7 +5,8 @@
 //!
 //! Files in the output directory: `<body>_capture.csv` (one summary row per point, and with
 //! `paired` the reduced model's row before each), `<body>_capture_samples.csv` (every sample,
-//! unless `keep_samples` is off), `<body>_capture_paired.csv` (with `paired`).
+//! unless `keep_samples` is off), `<body>_capture_paired.csv` (with `paired`); while the run
+//! lives, `<body>_capture.lock` ([`WriterLock`]: a second writer of the same run is refused).
 
 use super::resume::{RunIdentity, SamplesFile};
 use super::{
@@ -13,7 +14,7 @@ use super::{
     EnsembleError, EnsembleOptions,
 };
 use crate::body::Body;
-use crate::output::Provenance;
+use crate::output::{Provenance, WriterLock};
 use crate::reduced::{Integrator, FIXED_DEFAULT_SCHEME};
 use std::path::{Path, PathBuf};
 
@@ -182,6 +183,12 @@ pub fn run_sweep(
             Ok((point, bk, eo))
         })
         .collect::<Result<Vec<_>, EnsembleError>>()?;
+    // One writer for the run's whole life: a second process (another terminal, a requeued
+    // job) is refused before it reads or writes anything.
+    let _lock = WriterLock::acquire(
+        &out.join(format!("{}_capture.lock", body.name)),
+        &format!("capture {}", body.name),
+    )?;
     let mut partial = SamplesFile::at(&samples_path);
     let mut earlier = Vec::new();
     if opts.keep_samples {

@@ -4,10 +4,12 @@
 //! This module is below every stage that writes rows: the row types implement [`Row`] next to
 //! their definitions, so a column's unit lives with its field.
 
+mod lock;
 mod provenance;
 mod table;
 pub mod units;
 
+pub use lock::WriterLock;
 pub use provenance::{BodyRecord, Entries, Provenance, Sidecar};
 pub use table::{read_csv, write_atomic, write_csv};
 pub use units::Row;
@@ -33,6 +35,14 @@ pub enum OutputError {
         /// The CSV error.
         error: csv::Error,
     },
+    /// Another process is writing the same run.
+    #[error("{} is held by another run ({holder}): one writer per run; wait for it, or stop it and continue with --resume", path.display())]
+    Locked {
+        /// The lock file.
+        path: PathBuf,
+        /// Who holds it, as the holder wrote it.
+        holder: String,
+    },
     /// A provenance sidecar that cannot be written or read.
     #[error("{}: {message}", path.display())]
     Sidecar {
@@ -44,11 +54,12 @@ pub enum OutputError {
 }
 
 impl OutputError {
-    /// A stable identifier: `output.io`, `output.csv` or `output.sidecar`.
+    /// A stable identifier: `output.io`, `output.csv`, `output.locked` or `output.sidecar`.
     pub fn kind(&self) -> &'static str {
         match self {
             OutputError::Io { .. } => "output.io",
             OutputError::Csv { .. } => "output.csv",
+            OutputError::Locked { .. } => "output.locked",
             OutputError::Sidecar { .. } => "output.sidecar",
         }
     }
