@@ -501,3 +501,40 @@ fn val_sobol_interval_covers_a_plain_reference_on_a_body() {
         "{covered} of {COVERAGE_SEEDS}"
     );
 }
+
+/// Ranges of a run computed apart (shards) give the samples of the whole run, bit for bit,
+/// whatever the cuts: 1, 2, 3 and 7 ranges with boundaries off the chunk and batch sizes, on
+/// the batched engine with both samplings, and on the rapier engine at a large ε (short runs).
+#[test]
+fn ranges_computed_apart_are_the_whole_run() {
+    use overturn::ensemble::{ensemble_range, CHUNK};
+    let check = |body: &overturn::body::Body, opts: &EnsembleOptions, cuts: &[u64]| {
+        let (whole, _) = ensemble(body, opts, &|_| {}).unwrap();
+        let n = opts.samples as u64;
+        for &parts in cuts {
+            let mut got = Vec::new();
+            for i in 0..parts {
+                let range = (i * n / parts)..((i + 1) * n / parts);
+                ensemble_range(body, opts, range, &|_| {}, &mut |c| {
+                    got.extend_from_slice(c)
+                })
+                .unwrap();
+            }
+            assert_eq!(got, whole, "{parts} ranges, {:?}", opts.engine);
+        }
+    };
+    let body = common::shipped("rotor_case1.toml");
+    for sampling in samplings() {
+        let mut opts = options(CHUNK + 301, 8).with_sampling(sampling);
+        opts.engine = Engine::Batch;
+        check(&body, &opts.with_eps(4e-3).unwrap(), &[1, 2, 3, 7]);
+    }
+    // rapier: 5 samples of 10 time units (ε = 0.1), cut in 2 and 3.
+    let mut opts = options(5, 8);
+    opts.engine = Engine::Full;
+    check(
+        &common::shipped("symmetric.toml"),
+        &opts.with_eps(0.1).unwrap(),
+        &[2, 3],
+    );
+}

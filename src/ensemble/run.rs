@@ -193,30 +193,18 @@ pub fn ensemble_streaming(
     }
     progress(done_before.len());
     done.fetch_add(done_before.len(), Ordering::Relaxed);
-    let n_total = opts.samples as u64;
-    for c0 in (done_before.len() as u64..n_total).step_by(CHUNK) {
-        let range = c0..(c0 + CHUNK as u64).min(n_total);
-        let samples = if opts.engine == Engine::Batch {
-            setup.batch_chunk(range, setup.batch_dt(opts), &|k| {
-                progress(done.fetch_add(k, Ordering::Relaxed) + k);
-            })?
-        } else {
-            first_error_in_order(
-                range
-                    .into_par_iter()
-                    .map(|index| {
-                        let s = setup.one(index, opts);
-                        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                        s
-                    })
-                    .collect(),
-            )?
-        };
-        for s in &samples {
-            tally.push(s);
-        }
-        sink(&samples);
-    }
+    setup.compute(
+        opts,
+        done_before.len() as u64..opts.samples as u64,
+        &done,
+        progress,
+        &mut |samples| {
+            for s in samples {
+                tally.push(s);
+            }
+            sink(samples);
+        },
+    )?;
     if tally.n == 0 {
         return Err(EnsembleError::AllSamplesFailed {
             n: tally.failed,
@@ -224,6 +212,36 @@ pub fn ensemble_streaming(
         });
     }
     Ok(summarize(&setup, opts, &tally))
+}
+
+/// The samples of the indices `range` of the ensemble `opts` on `body`, handed to `sink` in
+/// index order in chunks that end on multiples of [`CHUNK`], without a summary: a shard of a
+/// run split across processes. Each sample is the one a whole run computes, bit for bit (a
+/// sample depends on its index alone). `progress` is called with the samples done in `range`.
+pub fn ensemble_range(
+    body: &Body,
+    opts: &EnsembleOptions,
+    range: std::ops::Range<u64>,
+    progress: &(dyn Fn(usize) + Sync),
+    sink: &mut dyn FnMut(&[CaptureSample]),
+) -> Result<(), EnsembleError> {
+    let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
+    if opts.samples == 0 || opts.samples > super::MAX_SAMPLES {
+        return Err(EnsembleError::BadOption {
+            what: "samples",
+            value: opts.samples.to_string(),
+        });
+    }
+    if range.start > range.end || range.end > opts.samples as u64 {
+        return Err(EnsembleError::BadOption {
+            what: "range",
+            value: format!("{range:?} of {} samples", opts.samples),
+        });
+    }
+    opts.sampling.check(opts.samples)?;
+    let model = MassModel::new(body)?;
+    let setup = Setup::new(body, &model, eps, opts)?;
+    setup.compute(opts, range, &AtomicUsize::new(0), progress, sink)
 }
 
 /// Checks that `done_before` are the first whole chunks of this ensemble.
@@ -307,6 +325,41 @@ impl<'a> Setup<'a> {
             ),
             predictor: Predictor::new(model, g_norm)?,
         })
+    }
+
+    /// The samples of `range`, chunk by chunk (chunks end on multiples of [`CHUNK`]), to
+    /// `sink`; `done` counts the samples finished for `progress`.
+    fn compute(
+        &self,
+        opts: &EnsembleOptions,
+        range: std::ops::Range<u64>,
+        done: &AtomicUsize,
+        progress: &(dyn Fn(usize) + Sync),
+        sink: &mut dyn FnMut(&[CaptureSample]),
+    ) -> Result<(), EnsembleError> {
+        let mut c0 = range.start;
+        while c0 < range.end {
+            let c1 = ((c0 / CHUNK as u64 + 1) * CHUNK as u64).min(range.end);
+            let samples = if opts.engine == Engine::Batch {
+                self.batch_chunk(c0..c1, self.batch_dt(opts), &|k| {
+                    progress(done.fetch_add(k, Ordering::Relaxed) + k);
+                })?
+            } else {
+                first_error_in_order(
+                    (c0..c1)
+                        .into_par_iter()
+                        .map(|index| {
+                            let s = self.one(index, opts);
+                            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                            s
+                        })
+                        .collect(),
+                )?
+            };
+            sink(&samples);
+            c0 = c1;
+        }
+        Ok(())
     }
 
     /// The step of the batched RK4.
