@@ -162,9 +162,28 @@ pub(crate) enum Command {
         /// sample-by-sample agreement to DIR/<body>_capture_paired.csv.
         #[arg(long)]
         paired: bool,
+        /// Run one shard of the run: `I/N` (shard I of N, from 0), `slurm` (from
+        /// SLURM_ARRAY_TASK_ID, _MIN and _COUNT) or `k8s/N` (from JOB_COMPLETION_INDEX). It
+        /// computes samples ⌊I·n/N⌋ … ⌊(I+1)·n/N⌋ − 1 of every point into
+        /// DIR/<body>_capture.shard-I-of-N.csv; `overturn merge` makes the tables.
+        #[arg(long)]
+        shard: Option<String>,
         /// Output directory.
         #[arg(long, default_value = "results/capture")]
         out: PathBuf,
+    },
+    /// Merge the shards of a capture run (`capture … --shard I/N`) into its tables, the same
+    /// bytes as the run on one machine: refuses shards of another run, duplicates and an
+    /// incomplete set (naming the missing sample ranges).
+    ///
+    /// Writes the files `capture` writes, into --out (default: the run's own --out).
+    Merge {
+        /// Shard files, or directories holding them.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output directory (default: the --out of the shards' command line).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// The measured gain of Sobol starts: for each body and ε, the variance of the fraction
     /// P₁,₂ over replicas of random and of scrambled-Sobol starts at n = 2^m points per replica

@@ -26,7 +26,7 @@ pub fn main() -> ExitCode {
         Err(e) => e.exit(),
     };
     let mut prov = Provenance::new(args.join(" "), settings);
-    match run(&cli, &mut prov) {
+    match run(&cli, &args, &mut prov) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -68,10 +68,10 @@ fn parse(args: &[String]) -> std::result::Result<(Cli, Entries), clap::Error> {
 fn run_line(args: &[String]) -> Result<()> {
     let (cli, settings) = parse(args).map_err(|e| anyhow::anyhow!("{}: {e}", args.join(" ")))?;
     let mut prov = Provenance::new(args.join(" "), settings);
-    run(&cli, &mut prov)
+    run(&cli, args, &mut prov)
 }
 
-fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
     match &cli.command {
         Command::Predict { body, out } => {
             let b = load_body(body, prov)?;
@@ -228,7 +228,8 @@ fn run(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             }
             Ok(())
         }
-        Command::Capture { .. } => capture(cli, prov),
+        Command::Capture { .. } => capture(cli, args, prov),
+        Command::Merge { .. } => merge(cli, prov),
         Command::SamplingStudy { .. } => sampling_study(cli, prov),
         Command::ExportTable {
             body,
@@ -403,7 +404,18 @@ fn overturn_times(cli: &Cli, prov: &mut Provenance) -> Result<()> {
     Ok(())
 }
 
-fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+/// A capture run set up from its command line: the body, the options, the output directory,
+/// the threads and the shard asked for.
+struct CapturePlan {
+    body: Body,
+    body_path: PathBuf,
+    opts: SweepOptions,
+    out: PathBuf,
+    threads: Option<usize>,
+    shard: Option<String>,
+}
+
+fn capture_plan(cli: &Cli, prov: &mut Provenance) -> Result<CapturePlan> {
     let Command::Capture {
         body,
         samples,
@@ -423,6 +435,7 @@ fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         no_samples,
         resume,
         paired,
+        shard,
         out,
     } = &cli.command
     else {
@@ -529,15 +542,91 @@ fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         resume: *resume,
         paired: *paired,
     };
+    if shard.is_some() && *paired {
+        bail!(
+            "--paired runs are not sharded: run the rapier and the reduced ensembles as two runs"
+        );
+    }
+    if shard.is_some() && *resume {
+        bail!("a shard continues its own partial file when started again: it takes no --resume");
+    }
+    Ok(CapturePlan {
+        body: b,
+        body_path: body.clone(),
+        opts,
+        out: out.clone(),
+        threads: *threads,
+        shard: shard.clone(),
+    })
+}
+
+/// A thread pool of `threads` (all cores if none).
+fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
-        pool = pool.num_threads(*t);
+        pool = pool.num_threads(t);
     }
-    let pool = pool.build().context("thread pool")?;
+    pool.build().context("thread pool")
+}
+
+/// The command line of a shard as the merge will run it again: without `--shard` and
+/// `--resume`.
+fn without_shard(args: &[String]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut skip = false;
+    for a in args {
+        if skip {
+            skip = false;
+        } else if a == "--shard" {
+            skip = true;
+        } else if !(a.starts_with("--shard=") || a == "--resume") {
+            out.push(a.clone());
+        }
+    }
+    out
+}
+
+fn capture(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
+    let plan = capture_plan(cli, prov)?;
     let display = CaptureDisplay::new(cli.quiet);
+    let pool = pool(plan.threads)?;
+    if let Some(spec) = &plan.shard {
+        let shard = overturn::ensemble::shard::Shard::parse(spec, &|v| std::env::var(v).ok())?;
+        let body_file = std::fs::canonicalize(&plan.body_path)
+            .with_context(|| format!("{}", plan.body_path.display()))?;
+        let file = pool
+            .install(|| {
+                overturn::ensemble::shard::run_shard(
+                    &plan.body,
+                    &plan.opts,
+                    shard,
+                    without_shard(args),
+                    &body_file,
+                    &plan.out,
+                    &display,
+                )
+            })
+            .with_context(|| format!("{}", plan.body_path.display()))?;
+        if !cli.quiet {
+            println!(
+                "wrote {} (shard {} of {}: samples {:?} of every point)",
+                file.display(),
+                shard.index,
+                shard.count,
+                shard.range(plan.opts.ensemble.samples)
+            );
+        }
+        return Ok(());
+    }
     let files = pool
-        .install(|| run_sweep(&b, &opts, out, prov, &display))
-        .with_context(|| format!("{}", body.display()))?;
+        .install(|| run_sweep(&plan.body, &plan.opts, &plan.out, prov, &display))
+        .with_context(|| format!("{}", plan.body_path.display()))?;
+    print_capture_files(cli, &files);
+    Ok(())
+}
+
+/// "wrote …" for the files of a capture run.
+fn print_capture_files(cli: &Cli, files: &overturn::ensemble::sweep::SweepFiles) {
     if !cli.quiet {
         if let Some(p) = &files.paired {
             println!("wrote {}", p.display());
@@ -547,6 +636,38 @@ fn capture(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             None => println!("wrote {}", files.summary.display()),
         }
     }
+}
+
+/// `overturn merge`: the shards' command line parsed again sets the run up, as `capture` did.
+fn merge(cli: &Cli, _prov: &mut Provenance) -> Result<()> {
+    let Command::Merge { shards, out } = &cli.command else {
+        unreachable!("dispatched on the variant")
+    };
+    let files = overturn::ensemble::shard::shard_files(shards)?;
+    let header = overturn::ensemble::shard::ShardHeader::read(&files[0])?;
+    let (run_cli, settings) = parse(&header.command).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: its command line does not parse: {e}",
+            files[0].display()
+        )
+    })?;
+    if !matches!(run_cli.command, Command::Capture { .. }) {
+        bail!("{}: not a shard of a capture run", files[0].display());
+    }
+    let mut prov = Provenance::new(header.command.join(" "), settings);
+    let plan = capture_plan(&run_cli, &mut prov).with_context(|| {
+        format!(
+            "setting up the run of {} again (run the merge where the shards ran: the body file was {})",
+            files[0].display(),
+            header.body_file
+        )
+    })?;
+    let out = out.clone().unwrap_or(plan.out.clone());
+    let display = CaptureDisplay::new(cli.quiet);
+    let written = pool(plan.threads)?.install(|| {
+        overturn::ensemble::shard::merge(&plan.body, &plan.opts, &files, &out, &prov, &display)
+    })?;
+    print_capture_files(cli, &written);
     Ok(())
 }
 

@@ -29,6 +29,7 @@ pub mod overturn;
 pub mod resume;
 pub mod run;
 pub mod sampling_study;
+pub mod shard;
 pub mod starts;
 pub mod stats;
 pub mod sweep;
@@ -319,6 +320,45 @@ pub enum EnsembleError {
     /// Options that do not go together.
     #[error("{0}")]
     Incompatible(&'static str),
+    /// A shard specification that cannot be used.
+    #[error("{0}")]
+    BadShard(String),
+    /// A shard file that cannot be read or does not hold its rows.
+    #[error("{}: {why}", path.display())]
+    CorruptShard {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// A shard file of another run.
+    #[error("{}: {why}", path.display())]
+    ForeignShard {
+        /// The file.
+        path: std::path::PathBuf,
+        /// How it differs.
+        why: String,
+    },
+    /// The same shard twice.
+    #[error("shard {index} is given twice: {} and {}", first.display(), second.display())]
+    DuplicateShard {
+        /// I.
+        index: usize,
+        /// One file.
+        first: std::path::PathBuf,
+        /// The other.
+        second: std::path::PathBuf,
+    },
+    /// Shards missing from a merge.
+    #[error("{} of {count} shards are missing (shards {missing:?}): sample indices {ranges} of every point; nothing was written", missing.len())]
+    MissingShards {
+        /// N.
+        count: usize,
+        /// The missing I.
+        missing: Vec<usize>,
+        /// Their index ranges.
+        ranges: String,
+    },
     /// N does not fit the Sobol replicas.
     #[error("{0}")]
     SamplingMismatch(String),
@@ -359,6 +399,11 @@ impl EnsembleError {
             EnsembleError::RunInProgress { .. } => "ensemble.run_in_progress",
             EnsembleError::Incompatible(_) => "ensemble.incompatible",
             EnsembleError::SamplingMismatch(_) => "ensemble.sampling_mismatch",
+            EnsembleError::BadShard(_) => "ensemble.bad_shard",
+            EnsembleError::CorruptShard { .. } => "ensemble.corrupt_shard",
+            EnsembleError::ForeignShard { .. } => "ensemble.foreign_shard",
+            EnsembleError::DuplicateShard { .. } => "ensemble.duplicate_shard",
+            EnsembleError::MissingShards { .. } => "ensemble.missing_shards",
             EnsembleError::Geometry(e) => e.kind(),
             EnsembleError::Theory(e) => e.kind(),
             EnsembleError::Reduced(e) => e.kind(),

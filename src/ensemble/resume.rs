@@ -75,19 +75,11 @@ impl SamplesFile {
         n: usize,
         points: &[(f64, f64)],
     ) -> Result<Vec<CaptureSample>, OutputError> {
-        let mut rows = Vec::new();
-        if self.path.exists() {
-            let mut r = csv::Reader::from_path(&self.path).map_err(|error| OutputError::Csv {
-                path: self.path.clone(),
-                error,
-            })?;
-            for rec in r.deserialize::<CaptureSample>() {
-                match rec {
-                    Ok(s) => rows.push(s),
-                    Err(_) => break, // a row cut by the interruption
-                }
-            }
-        }
+        let rows = if self.path.exists() {
+            read_whole_rows(&self.path)?
+        } else {
+            Vec::new()
+        };
         let mut keep = Vec::new();
         for (eps, scale) in points {
             let mine: Vec<_> = rows
@@ -124,8 +116,36 @@ impl SamplesFile {
     }
 }
 
+/// The rows of a file appended row by row, up to the first that is not whole: the bytes after
+/// the last newline are dropped first (a row cut by an interruption has lost its newline, and
+/// a row cut inside its last field would otherwise still parse), then rows are read until one
+/// does not parse. Lines starting with `#` are comments.
+pub(super) fn read_whole_rows(path: &Path) -> Result<Vec<CaptureSample>, OutputError> {
+    let mut bytes = std::fs::read(path).map_err(|error| OutputError::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    bytes.truncate(whole);
+    let mut r = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .from_reader(bytes.as_slice());
+    let mut rows = Vec::new();
+    for rec in r.deserialize::<CaptureSample>() {
+        match rec {
+            Ok(s) => rows.push(s),
+            Err(_) => break,
+        }
+    }
+    Ok(rows)
+}
+
 /// CSV bytes of `rows`, with or without the header.
-fn encode(path: &Path, rows: &[CaptureSample], header: bool) -> Result<Vec<u8>, OutputError> {
+pub(super) fn encode(
+    path: &Path,
+    rows: &[CaptureSample],
+    header: bool,
+) -> Result<Vec<u8>, OutputError> {
     let csv_err = |error| OutputError::Csv {
         path: path.to_path_buf(),
         error,

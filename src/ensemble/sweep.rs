@@ -84,8 +84,8 @@ pub struct SweepFiles {
 }
 
 impl SweepOptions {
-    /// The text that identifies the run for `resume`.
-    fn identity(&self, body: &Body) -> String {
+    /// The text that identifies the run for `resume` and for the shards of one run.
+    pub(super) fn identity(&self, body: &Body) -> String {
         let e = &self.ensemble;
         format!(
             "overturn {}\nbody {} fnv1a64 {:016x}\nsamples {} seed {} delta {:e} sampling {:?} engine {} reduced {:?} batch_dt {:?} full {:?}\npoints {:?}\n",
@@ -104,8 +104,27 @@ impl SweepOptions {
         )
     }
 
+    /// Every point with its body and its ensemble options, checked before any file is written.
+    pub(super) fn resolved_points(
+        &self,
+        body: &Body,
+    ) -> Result<Vec<(Point, Body, EnsembleOptions)>, EnsembleError> {
+        self.points
+            .iter()
+            .map(|&point| {
+                let bk = if point.spin_scale == 1.0 {
+                    body.clone()
+                } else {
+                    body.with_spin_scale(point.spin_scale)
+                };
+                let eo = self.at(point, &bk)?;
+                Ok((point, bk, eo))
+            })
+            .collect()
+    }
+
     /// Options that do not go together, and points given twice.
-    fn check(&self) -> Result<(), EnsembleError> {
+    pub(super) fn check(&self) -> Result<(), EnsembleError> {
         if self.resume && !self.keep_samples {
             return Err(EnsembleError::Incompatible(
                 "resume continues a run's samples file: it needs keep_samples",
@@ -161,6 +180,19 @@ pub fn run_sweep(
     prov: &Provenance,
     observer: &dyn SweepObserver,
 ) -> Result<SweepFiles, EnsembleError> {
+    write_sweep(body, opts, out, prov, observer, None)
+}
+
+/// The tables of a capture run: its samples computed here (`given` none), or all given per
+/// point by the shards of a merged run (which computes nothing and writes the same bytes).
+pub(super) fn write_sweep(
+    body: &Body,
+    opts: &SweepOptions,
+    out: &Path,
+    prov: &Provenance,
+    observer: &dyn SweepObserver,
+    given: Option<Vec<Vec<CaptureSample>>>,
+) -> Result<SweepFiles, EnsembleError> {
     let samples_path = out.join(format!("{}_capture_samples.csv", body.name));
     let summary_path = out.join(format!("{}_capture.csv", body.name));
     let identity = RunIdentity::new(
@@ -170,19 +202,7 @@ pub fn run_sweep(
     opts.check()?;
     // Every point's body and options before any file is written: a set-up error leaves
     // nothing behind.
-    let points = opts
-        .points
-        .iter()
-        .map(|&point| {
-            let bk = if point.spin_scale == 1.0 {
-                body.clone()
-            } else {
-                body.with_spin_scale(point.spin_scale)
-            };
-            let eo = opts.at(point, &bk)?;
-            Ok((point, bk, eo))
-        })
-        .collect::<Result<Vec<_>, EnsembleError>>()?;
+    let points = opts.resolved_points(body)?;
     // One writer for the run's whole life: a second process (another terminal, a requeued
     // job) is refused before it reads or writes anything.
     let _lock = WriterLock::acquire(
@@ -191,7 +211,13 @@ pub fn run_sweep(
     )?;
     let mut partial = SamplesFile::at(&samples_path);
     let mut earlier = Vec::new();
-    if opts.keep_samples {
+    if let Some(given) = given {
+        earlier = given.into_iter().flatten().collect();
+        if opts.keep_samples {
+            identity.start(&mut partial)?;
+            partial.rewrite(&earlier)?;
+        }
+    } else if opts.keep_samples {
         if opts.resume {
             identity.check()?;
             let points: Vec<(f64, f64)> =

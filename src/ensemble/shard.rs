@@ -1,0 +1,525 @@
+//! A capture run split across processes: shards that each compute a contiguous range of sample
+//! indices, and the merge that checks they make one whole run and writes its tables through the
+//! same code as a run on one machine, so the tables are the same bytes.
+//!
+//! Shard I of N computes the indices [⌊I·n/N⌋, ⌊(I+1)·n/N⌋) of every point of the sweep (n
+//! samples per point) and writes `<body>_capture.shard-I-of-N.csv`: a `#` comment header (the
+//! TOML of [`ShardHeader`]: the run's identity — crate version, body hash, every setting, the
+//! points — the shard's place and range, and the command line that made it without its
+//! `--shard`), then the samples as in the samples table, keyed by their index. The file grows
+//! as `….csv.partial`, chunk by chunk, and gets its name when the shard is complete; a shard
+//! started again (a requeued job) continues its partial file from its last whole row, and a
+//! complete one is left as it is.
+//!
+//! [`merge`] reads the shards, refuses those of another run, duplicated shards and an
+//! incomplete set (naming every missing index range), and checks that each shard holds exactly
+//! its rows; only then does it write the tables.
+
+use super::resume::{encode, read_whole_rows};
+use super::sweep::{write_sweep, SweepFiles, SweepObserver, SweepOptions};
+use super::{ensemble_range, CaptureSample, EnsembleError};
+use crate::body::Body;
+use crate::output::{OutputError, Provenance, WriterLock};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The first line of a shard file, and the format its header follows.
+pub const SHARD_FORMAT: &str = "overturn capture shard v1";
+
+/// Shard `index` of `count` (0 ≤ index < count).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// I, from 0.
+    pub index: usize,
+    /// N.
+    pub count: usize,
+}
+
+impl Shard {
+    /// Shard `index` of `count`, checked.
+    pub fn new(index: usize, count: usize) -> Result<Self, EnsembleError> {
+        if count == 0 || index >= count {
+            return Err(EnsembleError::BadShard(format!(
+                "shard {index} of {count}: need 0 ≤ I < N"
+            )));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The shard a job names: `I/N`; `slurm` (I = `SLURM_ARRAY_TASK_ID` −
+    /// `SLURM_ARRAY_TASK_MIN`, N = `SLURM_ARRAY_TASK_COUNT`, so `--array=0-7` and `1-8` both
+    /// work); or `k8s/N` (I = `JOB_COMPLETION_INDEX` of a Kubernetes Indexed Job). `env` looks a
+    /// variable up.
+    pub fn parse(spec: &str, env: &dyn Fn(&str) -> Option<String>) -> Result<Self, EnsembleError> {
+        let var = |name: &str| -> Result<usize, EnsembleError> {
+            let v = env(name).ok_or_else(|| {
+                EnsembleError::BadShard(format!("--shard {spec}: {name} is not set"))
+            })?;
+            v.trim().parse().map_err(|_| {
+                EnsembleError::BadShard(format!("--shard {spec}: {name} = {v:?} is not a count"))
+            })
+        };
+        let number = |s: &str| -> Result<usize, EnsembleError> {
+            s.trim().parse().map_err(|_| {
+                EnsembleError::BadShard(format!(
+                    "--shard {spec}: {s:?} is not a count (give I/N, slurm or k8s/N)"
+                ))
+            })
+        };
+        match spec.split_once('/') {
+            _ if spec == "slurm" => {
+                let (id, min, count) = (
+                    var("SLURM_ARRAY_TASK_ID")?,
+                    var("SLURM_ARRAY_TASK_MIN").unwrap_or(0),
+                    var("SLURM_ARRAY_TASK_COUNT")?,
+                );
+                if id < min {
+                    return Err(EnsembleError::BadShard(format!(
+                        "--shard slurm: SLURM_ARRAY_TASK_ID {id} below SLURM_ARRAY_TASK_MIN {min}"
+                    )));
+                }
+                Shard::new(id - min, count)
+            }
+            Some(("k8s", n)) => Shard::new(var("JOB_COMPLETION_INDEX")?, number(n)?),
+            Some((i, n)) => Shard::new(number(i)?, number(n)?),
+            None => Err(EnsembleError::BadShard(format!(
+                "--shard {spec}: give I/N, slurm or k8s/N"
+            ))),
+        }
+    }
+
+    /// The sample indices of this shard in a run of `samples` per point.
+    pub fn range(&self, samples: usize) -> std::ops::Range<u64> {
+        let (i, n, s) = (self.index as u128, self.count as u128, samples as u128);
+        ((i * s / n) as u64)..(((i + 1) * s / n) as u64)
+    }
+
+    /// The shard file of `body_name` in `out`.
+    pub fn file(&self, out: &Path, body_name: &str) -> PathBuf {
+        out.join(format!(
+            "{body_name}_capture.shard-{}-of-{}.csv",
+            self.index, self.count
+        ))
+    }
+}
+
+/// What identifies a shard: written as the `#` header of its file.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ShardHeader {
+    /// [`SHARD_FORMAT`].
+    pub format: String,
+    /// The run's identity (crate version, body name and hash, every setting, the points): the
+    /// same text for every shard of one run.
+    pub identity: String,
+    /// I.
+    pub shard: usize,
+    /// N.
+    pub shards: usize,
+    /// Samples per point of the whole run.
+    pub samples: usize,
+    /// First index of the shard.
+    pub first: u64,
+    /// One past its last index.
+    pub end: u64,
+    /// The points (ε, spin scale), in the order of the run.
+    pub points: Vec<[f64; 2]>,
+    /// The command line that made the shard, without its `--shard` and `--resume`: the merge
+    /// runs it again to set the run up, and its tables record it.
+    pub command: Vec<String>,
+    /// The body file, as an absolute path.
+    pub body_file: String,
+}
+
+impl ShardHeader {
+    /// The header as `#` comment lines.
+    fn to_comment(&self) -> Result<String, String> {
+        let toml = toml::to_string(self).map_err(|e| e.to_string())?;
+        let mut s = format!("# {SHARD_FORMAT}\n");
+        for line in toml.lines() {
+            s.push_str("# ");
+            s.push_str(line);
+            s.push('\n');
+        }
+        Ok(s)
+    }
+
+    /// The header of the shard file `path`.
+    pub fn read(path: &Path) -> Result<Self, EnsembleError> {
+        let corrupt = |why: String| EnsembleError::CorruptShard {
+            path: path.to_path_buf(),
+            why,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| corrupt(e.to_string()))?;
+        let mut lines = text.lines();
+        if lines.next() != Some(&format!("# {SHARD_FORMAT}")) {
+            return Err(corrupt(format!(
+                "not a shard file (its first line is not \"# {SHARD_FORMAT}\")"
+            )));
+        }
+        let toml: String = lines
+            .map_while(|l| l.strip_prefix("# "))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        toml::from_str(&toml).map_err(|e| corrupt(format!("its header: {e}")))
+    }
+}
+
+/// The partial file of the shard file `path`.
+fn partial_of(path: &Path) -> PathBuf {
+    let mut p = path.as_os_str().to_owned();
+    p.push(".partial");
+    PathBuf::from(p)
+}
+
+/// Appends `bytes` to `path`, flushed and synced.
+fn append(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let io = |error| OutputError::Io {
+        path: path.to_path_buf(),
+        error,
+    };
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(io)?;
+    f.write_all(bytes).map_err(io)?;
+    f.sync_data().map_err(io)
+}
+
+/// Runs shard `shard` of the capture run `opts` on `body` and writes its file into `out`;
+/// `command` is the command line of the run without its `--shard` (recorded for the merge),
+/// `body_file` the body file's absolute path. Returns the shard file. A complete shard file of
+/// the same run is left as it is; a partial one is continued.
+pub fn run_shard(
+    body: &Body,
+    opts: &SweepOptions,
+    shard: Shard,
+    command: Vec<String>,
+    body_file: &Path,
+    out: &Path,
+    observer: &dyn SweepObserver,
+) -> Result<PathBuf, EnsembleError> {
+    opts.check()?;
+    if opts.paired {
+        return Err(EnsembleError::Incompatible(
+            "paired runs are not sharded: run the rapier and the reduced shards as two runs",
+        ));
+    }
+    let points = opts.resolved_points(body)?;
+    let path = shard.file(out, &body.name);
+    let _lock = WriterLock::acquire(
+        &path.with_extension("lock"),
+        &format!(
+            "capture {} shard {} of {}",
+            body.name, shard.index, shard.count
+        ),
+    )?;
+    let range = shard.range(opts.ensemble.samples);
+    let header = ShardHeader {
+        format: SHARD_FORMAT.to_owned(),
+        identity: opts.identity(body),
+        shard: shard.index,
+        shards: shard.count,
+        samples: opts.ensemble.samples,
+        first: range.start,
+        end: range.end,
+        points: opts.points.iter().map(|p| [p.eps, p.spin_scale]).collect(),
+        command,
+        body_file: body_file.display().to_string(),
+    };
+    let foreign = |found: &Path| EnsembleError::ForeignShard {
+        path: found.to_path_buf(),
+        why: "it belongs to another run (other settings, body or shard count)".to_owned(),
+    };
+    if path.exists() {
+        if ShardHeader::read(&path)? == header {
+            return Ok(path); // already complete
+        }
+        return Err(foreign(&path));
+    }
+    let partial = partial_of(&path);
+    let mut done: Vec<CaptureSample> = Vec::new();
+    if partial.exists() {
+        if ShardHeader::read(&partial).ok().as_ref() != Some(&header) {
+            return Err(foreign(&partial));
+        }
+        done = read_whole_rows(&partial)?;
+    }
+    // The rows on disk that continue the shard in order; the file is cut back to them.
+    let expected = expected_keys(&points, &range);
+    let kept = done
+        .iter()
+        .zip(&expected)
+        .take_while(|(s, k)| key(s) == **k)
+        .count();
+    done.truncate(kept);
+    // The partial file rewritten with the header and those rows.
+    let mut header_written = !done.is_empty();
+    {
+        let mut bytes = header
+            .to_comment()
+            .map_err(|why| EnsembleError::CorruptShard {
+                path: partial.clone(),
+                why,
+            })?;
+        if !done.is_empty() {
+            bytes.push_str(&String::from_utf8_lossy(&encode(&partial, &done, true)?));
+        }
+        crate::output::write_atomic(&partial, bytes.as_bytes())?;
+    }
+    for (p, (point, bk, eo)) in points.iter().enumerate() {
+        let len = (range.end - range.start) as usize;
+        let before = kept.saturating_sub(p * len).min(len);
+        observer.point_started(*point, len, before);
+        if before == len {
+            continue;
+        }
+        let mut write_err: Option<EnsembleError> = None;
+        let progress = |k: usize| observer.samples_done(before + k);
+        ensemble_range(
+            bk,
+            eo,
+            (range.start + before as u64)..range.end,
+            &progress,
+            &mut |chunk| {
+                if write_err.is_some() {
+                    return;
+                }
+                let r = encode(&partial, chunk, !header_written).and_then(|b| append(&partial, &b));
+                match r {
+                    Ok(()) => header_written = true,
+                    Err(e) => write_err = Some(e.into()),
+                }
+            },
+        )
+        .map_err(|e| EnsembleError::Interrupted {
+            cause: Box::new(EnsembleError::AtPoint {
+                eps: point.eps,
+                spin_scale: point.spin_scale,
+                cause: Box::new(e),
+            }),
+            partial: partial.clone(),
+        })?;
+        if let Some(e) = write_err {
+            return Err(e);
+        }
+    }
+    std::fs::rename(&partial, &path).map_err(|error| OutputError::Io {
+        path: path.clone(),
+        error,
+    })?;
+    Ok(path)
+}
+
+/// (ε, spin scale, index) of a sample, as bits.
+fn key(s: &CaptureSample) -> (u64, u64, u64) {
+    (s.epsilon.to_bits(), s.spin_scale.to_bits(), s.index)
+}
+
+/// The keys of a shard's rows in order: every point, every index of the range.
+fn expected_keys(
+    points: &[(super::sweep::Point, Body, super::EnsembleOptions)],
+    range: &std::ops::Range<u64>,
+) -> Vec<(u64, u64, u64)> {
+    points
+        .iter()
+        .flat_map(|(p, _, _)| {
+            range
+                .clone()
+                .map(move |i| (p.eps.to_bits(), p.spin_scale.to_bits(), i))
+        })
+        .collect()
+}
+
+/// The shard files among `paths`: files as given, and in directories every
+/// `*_capture.shard-*.csv`.
+pub fn shard_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>, EnsembleError> {
+    let mut files = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            let rd = std::fs::read_dir(p).map_err(|error| OutputError::Io {
+                path: p.clone(),
+                error,
+            })?;
+            let mut here: Vec<PathBuf> = rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| {
+                    f.file_name()
+                        .and_then(|n| n.to_str())
+                        .is_some_and(|n| n.contains("_capture.shard-") && n.ends_with(".csv"))
+                })
+                .collect();
+            here.sort();
+            files.extend(here);
+        } else {
+            files.push(p.clone());
+        }
+    }
+    if files.is_empty() {
+        return Err(EnsembleError::BadShard(format!(
+            "no shard files in {}",
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    Ok(files)
+}
+
+/// Merges the shard files `shards` of the capture run `opts` on `body` and writes its tables
+/// into `out` through the code of a run on one machine (the same bytes); `prov` is the run's
+/// provenance (the merge records how the run was split in it).
+pub fn merge(
+    body: &Body,
+    opts: &SweepOptions,
+    shards: &[PathBuf],
+    out: &Path,
+    prov: &Provenance,
+    observer: &dyn SweepObserver,
+) -> Result<SweepFiles, EnsembleError> {
+    opts.check()?;
+    let identity = opts.identity(body);
+    let mut headers: Vec<(PathBuf, ShardHeader)> = Vec::new();
+    for p in shards {
+        let h = ShardHeader::read(p)?;
+        if h.identity != identity {
+            return Err(EnsembleError::ForeignShard {
+                path: p.clone(),
+                why: format!(
+                    "it belongs to another run:\n{}\nthe run merged:\n{identity}",
+                    h.identity
+                ),
+            });
+        }
+        headers.push((p.clone(), h));
+    }
+    let count = headers[0].1.shards;
+    if let Some((p, h)) = headers.iter().find(|(_, h)| h.shards != count) {
+        return Err(EnsembleError::ForeignShard {
+            path: p.clone(),
+            why: format!("it is a shard of {} , the others of {count}", h.shards),
+        });
+    }
+    let mut by_index: Vec<Option<&(PathBuf, ShardHeader)>> = vec![None; count];
+    for entry in &headers {
+        let i = entry.1.shard;
+        if let Some(first) = by_index[i] {
+            return Err(EnsembleError::DuplicateShard {
+                index: i,
+                first: first.0.clone(),
+                second: entry.0.clone(),
+            });
+        }
+        by_index[i] = Some(entry);
+    }
+    let n = opts.ensemble.samples;
+    let missing: Vec<usize> = (0..count).filter(|&i| by_index[i].is_none()).collect();
+    if !missing.is_empty() {
+        return Err(EnsembleError::MissingShards {
+            count,
+            ranges: missing_ranges(&missing, count, n),
+            missing,
+        });
+    }
+    let points = opts.resolved_points(body)?;
+    let mut per_point: Vec<Vec<CaptureSample>> = vec![Vec::with_capacity(n); points.len()];
+    for entry in by_index.iter().flatten() {
+        let (path, h) = entry;
+        let shard = Shard::new(h.shard, count)?;
+        let range = shard.range(n);
+        let rows = read_whole_rows(path)?;
+        let expected = expected_keys(&points, &range);
+        if rows.len() != expected.len() || rows.iter().zip(&expected).any(|(s, k)| key(s) != *k) {
+            let got = rows
+                .iter()
+                .zip(&expected)
+                .take_while(|(s, k)| key(s) == **k)
+                .count();
+            return Err(EnsembleError::CorruptShard {
+                path: path.clone(),
+                why: format!(
+                    "it holds {} rows, of which the first {got} are in order, where shard {} of {count} must hold {} ({} points × indices {}..{})",
+                    rows.len(),
+                    h.shard,
+                    expected.len(),
+                    points.len(),
+                    range.start,
+                    range.end
+                ),
+            });
+        }
+        let len = range.end - range.start;
+        for (p, chunk) in rows
+            .chunks(len.max(1) as usize)
+            .enumerate()
+            .take(points.len())
+        {
+            per_point[p].extend_from_slice(chunk);
+        }
+    }
+    let mut prov = prov.clone();
+    prov.resolve("split", format!("merged from {count} shards"));
+    write_sweep(body, opts, out, &prov, observer, Some(per_point))
+}
+
+/// The index ranges of the missing shards, merged where they touch, as "a..b" (indices of
+/// every point).
+fn missing_ranges(missing: &[usize], count: usize, samples: usize) -> String {
+    let mut ranges: Vec<(u64, u64)> = Vec::new();
+    for &i in missing {
+        let r = Shard { index: i, count }.range(samples);
+        match ranges.last_mut() {
+            Some(last) if last.1 == r.start => last.1 = r.end,
+            _ => ranges.push((r.start, r.end)),
+        }
+    }
+    ranges
+        .iter()
+        .map(|(a, b)| format!("{a}..{b}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_cover_the_indices_once_and_parse_from_the_schedulers() {
+        for (n, k) in [(10usize, 3usize), (7, 7), (5, 8), (100_003, 64)] {
+            let mut next = 0;
+            for i in 0..k {
+                let r = Shard::new(i, k).unwrap().range(n);
+                assert_eq!(r.start, next);
+                next = r.end;
+            }
+            assert_eq!(next, n as u64);
+        }
+        let none = |_: &str| None;
+        assert_eq!(
+            Shard::parse("2/7", &none).unwrap(),
+            Shard::new(2, 7).unwrap()
+        );
+        assert!(Shard::parse("7/7", &none).is_err());
+        assert!(Shard::parse("x/7", &none).is_err());
+        assert!(Shard::parse("slurm", &none).is_err());
+        let slurm = |v: &str| match v {
+            "SLURM_ARRAY_TASK_ID" => Some("5".to_owned()),
+            "SLURM_ARRAY_TASK_MIN" => Some("1".to_owned()),
+            "SLURM_ARRAY_TASK_COUNT" => Some("8".to_owned()),
+            _ => None,
+        };
+        assert_eq!(
+            Shard::parse("slurm", &slurm).unwrap(),
+            Shard::new(4, 8).unwrap()
+        );
+        let k8s = |v: &str| (v == "JOB_COMPLETION_INDEX").then(|| "3".to_owned());
+        assert_eq!(
+            Shard::parse("k8s/4", &k8s).unwrap(),
+            Shard::new(3, 4).unwrap()
+        );
+        assert_eq!(missing_ranges(&[0, 1, 3], 4, 100), "0..50, 75..100");
+    }
+}

@@ -1,0 +1,339 @@
+//! A capture run split into shards and merged: the same bytes as the run on one machine for any
+//! number of shards and any order of the files, on the batched and the rapier engines; missing,
+//! duplicated, foreign and corrupt shards refused with nothing written; a shard started again
+//! continues its partial file; the shard taken from the scheduler's variables.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_overturn"))
+}
+
+fn body(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("bodies")
+        .join(name)
+}
+
+/// `overturn capture BODY ARGS… --out OUT [EXTRA…]`, asserted to succeed.
+fn capture(body: &Path, args: &[&str], out: &Path, extra: &[&str]) {
+    let o = bin()
+        .arg("capture")
+        .arg(body)
+        .args(["-q"])
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "capture {args:?} {extra:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// `overturn merge PATHS… --out OUT`: (exit code, stderr).
+fn merge(paths: &[PathBuf], out: &Path) -> (Option<i32>, String) {
+    let o = bin()
+        .arg("merge")
+        .arg("-q")
+        .args(paths)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+const TABLES: [&str; 2] = ["_capture.csv", "_capture_samples.csv"];
+
+fn assert_same_tables(name: &str, a: &Path, b: &Path, what: &str) {
+    for t in TABLES {
+        let f = format!("{name}{t}");
+        let (x, y) = (
+            std::fs::read(a.join(&f)).unwrap(),
+            std::fs::read(b.join(&f)).unwrap(),
+        );
+        assert!(x == y, "{what}: {f} differs from the run on one machine");
+    }
+}
+
+/// The shard files of `count` shards in `dir`, in a scrambled order.
+fn shard_files(dir: &Path, name: &str, count: usize) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = (0..count)
+        .map(|i| dir.join(format!("{name}_capture.shard-{i}-of-{count}.csv")))
+        .collect();
+    v.reverse();
+    if v.len() > 2 {
+        v.swap(0, 1);
+    }
+    v
+}
+
+#[test]
+fn merged_shards_are_the_run_on_one_machine() {
+    let b = body("rotor_case1.toml");
+    // Two points, Sobol starts, N not a multiple of the chunk, the batch or the shard count.
+    let args = [
+        "--engine",
+        "batch",
+        "--samples",
+        "4500",
+        "--sweep",
+        "eps",
+        "--values",
+        "4e-3,2e-3",
+        "--sampling",
+        "sobol",
+        "--seed",
+        "3",
+    ];
+    let serial = tempfile::tempdir().unwrap();
+    capture(&b, &args, serial.path(), &[]);
+    for count in [1usize, 2, 3, 7] {
+        let dir = tempfile::tempdir().unwrap();
+        // Shards in reverse order of their index.
+        for i in (0..count).rev() {
+            capture(&b, &args, dir.path(), &["--shard", &format!("{i}/{count}")]);
+        }
+        let out = tempfile::tempdir().unwrap();
+        let (code, err) = merge(&shard_files(dir.path(), "rotor_case1", count), out.path());
+        assert_eq!(code, Some(0), "{count} shards: {err}");
+        assert_same_tables(
+            "rotor_case1",
+            serial.path(),
+            out.path(),
+            &format!("{count} shards"),
+        );
+        // The provenance differs in the output directory of the command line and in the
+        // record of the split only.
+        let side = |d: &Path| {
+            std::fs::read_to_string(d.join("rotor_case1_capture.csv.provenance.toml"))
+                .unwrap()
+                .lines()
+                .filter(|l| !l.starts_with("command_line") && !l.starts_with("out ="))
+                .map(str::to_owned)
+                .collect::<Vec<_>>()
+        };
+        let (a, m) = (side(serial.path()), side(out.path()));
+        let extra: Vec<&String> = m.iter().filter(|l| !a.contains(l)).collect();
+        assert_eq!(extra, [&format!("split = \"merged from {count} shards\"")]);
+        assert!(a.iter().all(|l| m.contains(l)), "{a:?}\n{m:?}");
+    }
+}
+
+#[test]
+fn merged_rapier_shards_are_the_run_on_one_machine() {
+    let b = body("symmetric.toml");
+    // rapier at ε = 0.1: runs of 10 time units.
+    let args = [
+        "--engine",
+        "full",
+        "--samples",
+        "5",
+        "--eps",
+        "0.1",
+        "--seed",
+        "2",
+    ];
+    let serial = tempfile::tempdir().unwrap();
+    capture(&b, &args, serial.path(), &[]);
+    let dir = tempfile::tempdir().unwrap();
+    for i in [2, 0, 1] {
+        capture(&b, &args, dir.path(), &["--shard", &format!("{i}/3")]);
+    }
+    let (code, err) = merge(&[dir.path().to_path_buf()], dir.path());
+    assert_eq!(code, Some(0), "{err}");
+    assert_same_tables("symmetric", serial.path(), dir.path(), "rapier, 3 shards");
+}
+
+#[test]
+fn incomplete_duplicated_foreign_and_corrupt_shards_are_refused() {
+    let b = body("rotor_case1.toml");
+    let args = ["--engine", "batch", "--samples", "1000", "--eps", "4e-3"];
+    let dir = tempfile::tempdir().unwrap();
+    for i in [0, 2, 3] {
+        capture(&b, &args, dir.path(), &["--shard", &format!("{i}/5")]);
+    }
+    let out = tempfile::tempdir().unwrap();
+    let nothing_written = |out: &Path| {
+        assert!(
+            std::fs::read_dir(out).unwrap().next().is_none(),
+            "files written"
+        );
+    };
+    // Missing 1 and 4: their ranges named.
+    let (code, err) = merge(&[dir.path().to_path_buf()], out.path());
+    assert_eq!(code, Some(1));
+    assert!(
+        err.contains("2 of 5 shards are missing") && err.contains("200..400, 800..1000"),
+        "{err}"
+    );
+    nothing_written(out.path());
+    capture(&b, &args, dir.path(), &["--shard", "1/5"]);
+    capture(&b, &args, dir.path(), &["--shard", "4/5"]);
+    // The same shard twice.
+    let copy = dir.path().join("copy_capture.shard-2-of-5.csv");
+    std::fs::copy(
+        dir.path().join("rotor_case1_capture.shard-2-of-5.csv"),
+        &copy,
+    )
+    .unwrap();
+    let (code, err) = merge(&[dir.path().to_path_buf()], out.path());
+    assert_eq!(code, Some(1));
+    assert!(err.contains("shard 2 is given twice"), "{err}");
+    nothing_written(out.path());
+    std::fs::remove_file(&copy).unwrap();
+    // A shard of another run (another seed).
+    let other = tempfile::tempdir().unwrap();
+    capture(&b, &args, other.path(), &["--shard", "3/5", "--seed", "9"]);
+    let mut files = shard_files(dir.path(), "rotor_case1", 5);
+    files.retain(|f| !f.ends_with("rotor_case1_capture.shard-3-of-5.csv"));
+    files.push(other.path().join("rotor_case1_capture.shard-3-of-5.csv"));
+    let (code, err) = merge(&files, out.path());
+    assert_eq!(code, Some(1));
+    assert!(err.contains("belongs to another run"), "{err}");
+    nothing_written(out.path());
+    // A shard that lost rows.
+    let f = dir.path().join("rotor_case1_capture.shard-1-of-5.csv");
+    let text = std::fs::read_to_string(&f).unwrap();
+    let cut: String = text
+        .lines()
+        .take(text.lines().count() - 7)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&f, cut).unwrap();
+    let (code, err) = merge(&[dir.path().to_path_buf()], out.path());
+    assert_eq!(code, Some(1));
+    assert!(
+        err.contains("holds 193 rows") && err.contains("must hold 200"),
+        "{err}"
+    );
+    nothing_written(out.path());
+    // Not a shard at all.
+    std::fs::write(&f, "epsilon,index\n0.004,1\n").unwrap();
+    let (code, err) = merge(std::slice::from_ref(&f), out.path());
+    assert_eq!(code, Some(1));
+    assert!(err.contains("not a shard file"), "{err}");
+}
+
+#[test]
+fn a_shard_started_again_continues_its_partial_file() {
+    let b = body("rotor_case1.toml");
+    let args = ["--engine", "batch", "--samples", "9000", "--eps", "4e-3"];
+    let dir = tempfile::tempdir().unwrap();
+    capture(&b, &args, dir.path(), &["--shard", "1/2"]);
+    let f = dir.path().join("rotor_case1_capture.shard-1-of-2.csv");
+    let whole = std::fs::read(&f).unwrap();
+    // As if killed: the file still partial, its last rows gone and one cut in half.
+    let text = String::from_utf8(whole.clone()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let mut cut: String = lines[..lines.len() - 3000]
+        .iter()
+        .map(|l| format!("{l}\n"))
+        .collect();
+    cut.push_str(&lines[lines.len() - 3000][..20]);
+    std::fs::remove_file(&f).unwrap();
+    std::fs::write(
+        dir.path()
+            .join("rotor_case1_capture.shard-1-of-2.csv.partial"),
+        cut,
+    )
+    .unwrap();
+    capture(&b, &args, dir.path(), &["--shard", "1/2"]);
+    assert!(
+        std::fs::read(&f).unwrap() == whole,
+        "the continued shard differs"
+    );
+    // Started once more when complete: left as it is.
+    capture(&b, &args, dir.path(), &["--shard", "1/2"]);
+    assert!(std::fs::read(&f).unwrap() == whole);
+    // A partial file of another run is not continued.
+    std::fs::rename(
+        &f,
+        dir.path()
+            .join("rotor_case1_capture.shard-1-of-2.csv.partial"),
+    )
+    .unwrap();
+    let o = bin()
+        .arg("capture")
+        .arg(&b)
+        .args(args)
+        .args(["--seed", "5", "--shard", "1/2", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("belongs to another run"));
+}
+
+#[test]
+fn shards_come_from_the_schedulers_variables() {
+    let b = body("rotor_case1.toml");
+    let args = ["--engine", "batch", "--samples", "600", "--eps", "4e-3"];
+    let by_hand = tempfile::tempdir().unwrap();
+    let from_env = tempfile::tempdir().unwrap();
+    for i in 0..3 {
+        capture(&b, &args, by_hand.path(), &["--shard", &format!("{i}/3")]);
+        // A Slurm array 1-3.
+        let o = bin()
+            .arg("capture")
+            .arg(&b)
+            .arg("-q")
+            .args(args)
+            .args(["--shard", "slurm", "--out"])
+            .arg(from_env.path())
+            .env("SLURM_ARRAY_TASK_ID", (i + 1).to_string())
+            .env("SLURM_ARRAY_TASK_MIN", "1")
+            .env("SLURM_ARRAY_TASK_COUNT", "3")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // The same shard: the same rows and header but for the output directory.
+        let f = format!("rotor_case1_capture.shard-{i}-of-3.csv");
+        let lines = |d: &Path| -> Vec<String> {
+            std::fs::read_to_string(d.join(&f))
+                .unwrap()
+                .replace(&d.display().to_string(), "DIR")
+                .lines()
+                .map(str::to_owned)
+                .collect()
+        };
+        assert_eq!(lines(by_hand.path()), lines(from_env.path()), "{f}");
+    }
+    // A Kubernetes Indexed Job.
+    let k8s = tempfile::tempdir().unwrap();
+    let o = bin()
+        .arg("capture")
+        .arg(&b)
+        .arg("-q")
+        .args(args)
+        .args(["--shard", "k8s/3", "--out"])
+        .arg(k8s.path())
+        .env("JOB_COMPLETION_INDEX", "2")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(k8s
+        .path()
+        .join("rotor_case1_capture.shard-2-of-3.csv")
+        .exists());
+    // Without the variables: an error naming the one missing.
+    let o = bin()
+        .arg("capture")
+        .arg(&b)
+        .args(args)
+        .args(["--shard", "slurm", "--out"])
+        .arg(k8s.path())
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("SLURM_ARRAY_TASK_ID is not set"));
+}
