@@ -102,7 +102,7 @@ pub struct StudyRow {
     pub delta: f64,
     /// Points per replica n.
     pub n: usize,
-    /// n·ε: the gain is expected to fade once the points resolve the O(ε) stripes.
+    /// n·ε (the gain grows once the points resolve the O(ε) stripes: √n·ε/δ ≳ 1).
     pub n_eps: f64,
     /// Sobol replicas R_s.
     pub sobol_replicas: u32,

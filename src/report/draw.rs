@@ -402,7 +402,7 @@ pub fn draw_sampling_gain(
         if series.last().is_none_or(|s| s.label != label) {
             series.push(GainSeries {
                 label,
-                eps: r.epsilon,
+                eps_over_delta: r.epsilon / r.delta,
                 points: Vec::new(),
             });
         }

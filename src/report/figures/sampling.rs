@@ -1,6 +1,7 @@
 //! The measured gain of Sobol starts ([`SamplingGain`]): on log–log axes, the variance of the
 //! capture fraction against the points per replica n for random and Sobol starts (left), and
-//! their ratio against n·ε (right).
+//! their ratio against ε√n/δ (right): the capture stripes' width O(ε) over the points' spacing
+//! δ/√n in the disc.
 
 use super::{bounds, key, legend, DrawResult, Figure, GREY};
 use plotters::coord::Shift;
@@ -11,13 +12,13 @@ use plotters::prelude::*;
 pub struct GainSeries {
     /// Legend label, e.g. "Case I, ε = 2e-3".
     pub label: String,
-    /// ε.
-    pub eps: f64,
+    /// ε/δ: the stripes' width in units of the disc's radius.
+    pub eps_over_delta: f64,
     /// Per n: (n, var_sobol, its 95% interval lo, hi, var_binomial, var_random).
     pub points: Vec<(f64, f64, f64, f64, f64, f64)>,
 }
 
-/// Variance against n (left) and the gain var_binomial/var_sobol against n·ε (right).
+/// Variance against n (left) and the gain var_binomial/var_sobol against ε√n/δ (right).
 #[derive(Debug, Clone)]
 pub struct SamplingGain {
     /// Figure title.
@@ -122,22 +123,26 @@ impl Figure for SamplingGain {
             .legend(key(GREY.stroke_width(1)));
         legend(&mut chart, SeriesLabelPosition::LowerLeft, 13)?;
 
-        // Right: the gain against n·ε.
+        // Right: the gain against ε√n/δ.
         let (xlo, xhi) = bounds(
             all()
                 .zip(
                     self.series
                         .iter()
-                        .flat_map(|s| s.points.iter().map(move |_| s.eps)),
+                        .flat_map(|s| s.points.iter().map(move |_| s.eps_over_delta)),
                 )
-                .map(|(p, e)| (p.0 * e).log10()),
+                .map(|(p, e)| (p.0.sqrt() * e).log10()),
         );
         let gains = || {
             self.series.iter().flat_map(|s| {
-                s.points
-                    .iter()
-                    .filter(|p| p.1 > 0.0)
-                    .map(move |p| (p.0 * s.eps, p.4 / p.1, p.4 / p.3, p.4 / p.2.max(1e-300)))
+                s.points.iter().filter(|p| p.1 > 0.0).map(move |p| {
+                    (
+                        p.0.sqrt() * s.eps_over_delta,
+                        p.4 / p.1,
+                        p.4 / p.3,
+                        p.4 / p.2.max(1e-300),
+                    )
+                })
             })
         };
         let (glo, ghi) = bounds(
@@ -146,7 +151,7 @@ impl Figure for SamplingGain {
                 .filter(|g| *g > 0.0)
                 .map(f64::log10),
         );
-        // x is log₁₀(n·ε) on a linear axis, labelled with n·ε.
+        // x is log₁₀(ε√n/δ) on a linear axis, labelled with ε√n/δ.
         let mut chart = ChartBuilder::on(&right)
             .margin(12)
             .x_label_area_size(40)
@@ -157,7 +162,7 @@ impl Figure for SamplingGain {
             )?;
         chart
             .configure_mesh()
-            .x_desc("n·ε (points per replica × ε)")
+            .x_desc("ε√n/δ: stripe width ε over the points' spacing δ/√n")
             .y_desc("gain: binomial variance / Sobol variance")
             .x_label_formatter(&|v| two_digits(10f64.powf(*v)))
             .y_label_formatter(&|v| format!("{v:.0}"))
@@ -181,7 +186,7 @@ impl Figure for SamplingGain {
                 .filter(|p| p.1 > 0.0)
                 .map(|p| {
                     (
-                        (p.0 * s.eps).log10(),
+                        (p.0.sqrt() * s.eps_over_delta).log10(),
                         p.4 / p.1,
                         p.4 / p.3,
                         p.4 / p.2.max(1e-300),
