@@ -118,12 +118,12 @@ pub(crate) enum Command {
         /// many trajectories in lock step with RK4: the fast one) or full (rapier).
         #[arg(long, value_enum, default_value_t = EngineArg::Reduced)]
         engine: EngineArg,
-        /// How the starts fill the disc: random (plain Monte Carlo, Wilson intervals) or sobol
-        /// (R scrambled Sobol replicas, replicate mean with a Student-t interval).
-        #[arg(long, value_enum, default_value_t = SamplingArg::Random)]
+        /// How the starts fill the disc: sobol (R scrambled Sobol replicas, replicate mean with
+        /// a Student-t interval) or random (plain Monte Carlo, Wilson intervals).
+        #[arg(long, value_enum, default_value_t = SamplingArg::Sobol)]
         sampling: SamplingArg,
-        /// With --sampling sobol: the number of replicas R, 2 … 4096 (default 16; at most
-        /// 65536 points per replica).
+        /// With --sampling sobol: the number of replicas R, 2 … 4096 (default 16, or more when
+        /// N > 16·65536: a replica holds at most 65536 points).
         #[arg(long)]
         replicas: Option<u32>,
         /// ε (default: the body file's); with --sweep eps, the list of ε.
@@ -394,21 +394,21 @@ pub(crate) enum SamplingArg {
 }
 
 impl SamplingArg {
-    /// The library's sampling, with `replicas` (given only with sobol; default
-    /// [`overturn::ensemble::starts::DEFAULT_REPLICAS`]).
+    /// The library's sampling of `samples` starts, with `replicas` (given only with sobol;
+    /// default [`overturn::ensemble::Sampling::default_for`]).
     pub(crate) fn sampling(
         self,
         replicas: Option<u32>,
+        samples: usize,
     ) -> anyhow::Result<overturn::ensemble::Sampling> {
         match (self, replicas) {
             (SamplingArg::Random, None) => Ok(overturn::ensemble::Sampling::Random),
             (SamplingArg::Random, Some(_)) => {
                 anyhow::bail!("--replicas counts Sobol replicas: it needs --sampling sobol")
             }
-            (SamplingArg::Sobol, r) => overturn::ensemble::Sampling::sobol(
-                r.unwrap_or(overturn::ensemble::starts::DEFAULT_REPLICAS),
-            )
-            .map_err(|e| anyhow::anyhow!("--replicas: {e}")),
+            (SamplingArg::Sobol, None) => Ok(overturn::ensemble::Sampling::default_for(samples)),
+            (SamplingArg::Sobol, Some(r)) => overturn::ensemble::Sampling::sobol(r)
+                .map_err(|e| anyhow::anyhow!("--replicas: {e}")),
         }
     }
 }

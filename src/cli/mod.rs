@@ -471,7 +471,7 @@ fn capture_plan(cli: &Cli, prov: &mut Provenance) -> Result<CapturePlan> {
         .with_delta(*delta)?
         .with_seed(*seed)
         .with_engine(engine)
-        .with_sampling(sampling.sampling(*replicas)?)
+        .with_sampling(sampling.sampling(*replicas, *samples)?)
         .with_full(
             overturn::full::FullOptions::default()
                 .with_dt(*full_dt)

@@ -90,8 +90,9 @@ impl std::fmt::Display for Engine {
 }
 
 /// How an ensemble is run: [`Default`] gives the paper's set-up (N = 1000, seed 1, δ = 0.05,
-/// the reduced model with DOP853 at rtol = atol = 1e-12, the body file's ε); the `with_*`
-/// setters check their value.
+/// the reduced model with DOP853 at rtol = atol = 1e-12, the body file's ε) on Sobol starts in
+/// 16 replicas (for the same standard error they need fewer samples than random ones: see
+/// [`sampling_study`]); the `with_*` setters check their value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnsembleOptions {
     /// Number of samples N.
@@ -128,7 +129,7 @@ impl Default for EnsembleOptions {
             },
             full: FullOptions::default(),
             batch_dt: None,
-            sampling: Sampling::Random,
+            sampling: Sampling::default_for(DEFAULT_SAMPLES),
         }
     }
 }

@@ -79,10 +79,11 @@ pub struct CaptureSummary {
     pub sampling: String,
     /// R, the number of Sobol replicas (empty for random sampling).
     pub replicas: Option<u32>,
-    /// The fractions' interval: `wilson` (binomial count, random sampling) or `student-t`
-    /// (over the replicas, R − 1 degrees of freedom; when every replica gives the same
-    /// fraction, e.g. all 0, the Wilson interval of the pooled count instead of a zero-width
-    /// one).
+    /// The fractions' interval: `wilson` (binomial count: random sampling) or `student-t`
+    /// (over the replicas, R − 1 degrees of freedom). Sobol fractions fall back to `wilson` on
+    /// the pooled count when fewer than two replicas have samples or all replicas give the same
+    /// fraction (e.g. all 0: a zero-width interval); when only one fraction falls back this
+    /// says so, e.g. `p12 student-t, p13 wilson`.
     pub interval: String,
     /// Samples counted (those that did not fail).
     pub n: usize,
@@ -627,46 +628,57 @@ struct Measured {
 }
 
 impl Measured {
-    /// `count` of `tally.n` for random sampling (Wilson interval), or the replicate mean of
-    /// the replicas' column `col` (Student-t interval).
+    /// `count` of `tally.n` with its Wilson interval (random sampling), or the replicate mean
+    /// of the replicas' column `col` with its Student-t interval (Sobol). Replicas without a
+    /// counted sample (N < R, or every sample failed) are left out; when fewer than two remain,
+    /// or all give the same fraction (all 0 or all 1, typically: a zero-width interval), the
+    /// pooled count's Wilson interval is used instead, which says how far a fraction never
+    /// contradicted in n samples may lie.
     fn of(tally: &Tally, count: usize, col: usize) -> Self {
-        match tally.sampling {
-            Sampling::Random => {
-                let w = wilson(count, tally.n);
-                Measured {
-                    p: w.p,
-                    se: binomial_se(w.p, tally.n),
-                    lo: w.lo,
-                    hi: w.hi,
-                    binomial: true,
-                    n: tally.n,
-                }
+        let pooled = || {
+            let w = wilson(count, tally.n);
+            Measured {
+                p: w.p,
+                se: binomial_se(w.p, tally.n),
+                lo: w.lo,
+                hi: w.hi,
+                binomial: true,
+                n: tally.n,
             }
-            Sampling::Sobol { .. } => {
-                let fractions: Vec<f64> = tally
-                    .groups
-                    .iter()
-                    .map(|g| g[col] as f64 / g[0] as f64)
-                    .collect();
-                let r = replicated(&fractions);
-                // Replicas that all give the same fraction (all 0 or all 1, typically) would
-                // make a zero-width interval: the pooled count's Wilson interval says instead
-                // how far a fraction never contradicted in n samples may lie.
-                let (lo, hi) = if r.se > 0.0 {
-                    (r.lo, r.hi)
-                } else {
-                    let w = wilson(count, tally.n);
-                    (w.lo, w.hi)
-                };
-                Measured {
-                    p: r.p,
-                    se: r.se,
-                    lo,
-                    hi,
-                    binomial: false,
-                    n: tally.n,
-                }
+        };
+        if tally.sampling == Sampling::Random {
+            return pooled();
+        }
+        let fractions: Vec<f64> = tally
+            .groups
+            .iter()
+            .filter(|g| g[0] > 0)
+            .map(|g| g[col] as f64 / g[0] as f64)
+            .collect();
+        if fractions.len() < 2 {
+            return pooled();
+        }
+        let r = replicated(&fractions);
+        if r.se > 0.0 {
+            Measured {
+                p: r.p,
+                se: r.se,
+                lo: r.lo,
+                hi: r.hi,
+                binomial: false,
+                n: tally.n,
             }
+        } else {
+            pooled()
+        }
+    }
+
+    /// The interval's name in the summary.
+    fn interval(&self) -> &'static str {
+        if self.binomial {
+            "wilson"
+        } else {
+            "student-t"
         }
     }
 
@@ -698,7 +710,11 @@ fn summarize(setup: &Setup, opts: &EnsembleOptions, tally: &Tally) -> CaptureSum
     CaptureSummary {
         sampling: opts.sampling.label().to_owned(),
         replicas: opts.sampling.replicas(),
-        interval: if f2.binomial { "wilson" } else { "student-t" }.to_owned(),
+        interval: if f2.interval() == f3.interval() {
+            f2.interval().to_owned()
+        } else {
+            format!("p12 {}, p13 {}", f2.interval(), f3.interval())
+        },
         p12_se: f2.se,
         p13_se: f3.se,
         p12_predicted_disc: p_disc,
@@ -831,16 +847,25 @@ mod tests {
     }
 
     #[test]
-    fn identical_replicas_fall_back_to_the_pooled_wilson_interval() {
+    fn identical_or_too_few_replicas_fall_back_to_the_pooled_wilson_interval() {
         // Every replica all in D2: the t interval would be [1, 1].
         let t = tally(vec![[25, 25, 0]; 8]);
         let m = Measured::of(&t, t.d2, 1);
         let w = wilson(200, 200);
-        assert_eq!((m.p, m.se), (1.0, 0.0));
-        assert_eq!((m.lo, m.hi), (w.lo, w.hi));
+        assert_eq!((m.p, m.lo, m.hi, m.interval()), (1.0, w.lo, w.hi, "wilson"));
         assert!(m.lo < 0.99);
         let none = Measured::of(&t, t.d3, 2);
         assert_eq!((none.p, none.lo), (0.0, 0.0));
         assert!(none.hi > 0.01);
+        // 3 samples in 4 replicas: the empty one is left out.
+        let t = tally(vec![[1, 1, 0], [1, 0, 1], [1, 1, 0], [0, 0, 0]]);
+        let m = Measured::of(&t, t.d2, 1);
+        assert!(
+            (m.p - 2.0 / 3.0).abs() < 1e-15 && m.interval() == "student-t",
+            "{m:?}"
+        );
+        // One sample: no replicate interval.
+        let t = tally(vec![[1, 1, 0], [0, 0, 0], [0, 0, 0]]);
+        assert_eq!(Measured::of(&t, t.d2, 1).interval(), "wilson");
     }
 }
