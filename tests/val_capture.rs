@@ -416,11 +416,22 @@ fn streamed_and_batched_ensembles_agree() {
         .unwrap();
         assert_same_summary(&kept, &resumed);
         assert_eq!(rest, samples[CHUNK..].to_vec());
-        // Earlier samples that are not whole chunks are refused.
-        assert!(ensemble_streaming(
+        // Resumed after any prefix (10 samples): the same; samples out of order are refused.
+        let mut rest = Vec::new();
+        let resumed = ensemble_streaming(
             &body,
             &opts.with_eps(4e-3).unwrap(),
             &samples[..10],
+            &|_| {},
+            &mut |c| rest.extend_from_slice(c),
+        )
+        .unwrap();
+        assert_same_summary(&kept, &resumed);
+        assert_eq!(rest, samples[10..].to_vec());
+        assert!(ensemble_streaming(
+            &body,
+            &opts.with_eps(4e-3).unwrap(),
+            &samples[1..10],
             &|_| {},
             &mut |_| {}
         )

@@ -1,10 +1,10 @@
 //! The durable samples file of a capture run: every finished chunk appended and synced to
 //! `<samples>.partial`, the run's identity in `<body>_capture.run` beside it, and on resume the
-//! rows of the whole chunks read back (a chunk cut by the interruption is dropped).
+//! whole rows read back (a row cut by the interruption is dropped).
 //!
 //! The samples file appears under its own name, complete, only when the run has finished.
 
-use super::{CaptureSample, EnsembleError, CHUNK};
+use super::{CaptureSample, EnsembleError};
 use crate::output::{write_atomic, OutputError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -67,8 +67,8 @@ impl SamplesFile {
         Ok(())
     }
 
-    /// The rows of whole chunks of every point `(ε, spin scale)` of an ensemble of `n` samples
-    /// per point (a chunk cut by the interruption is dropped, and later points had not
+    /// The whole rows, in index order, of every point `(ε, spin scale)` of an ensemble of `n`
+    /// samples per point (a row cut by the interruption is dropped, and later points had not
     /// started), with the file rewritten to hold exactly those.
     pub fn read_complete(
         &mut self,
@@ -87,11 +87,13 @@ impl SamplesFile {
                 .filter(|s| s.epsilon == *eps && s.spin_scale == *scale)
                 .cloned()
                 .collect();
-            let whole = if mine.len() >= n {
-                n
-            } else {
-                mine.len() - mine.len() % CHUNK
-            };
+            // Whole rows in index order: a row is written whole or cut (and dropped above).
+            let whole = mine
+                .iter()
+                .enumerate()
+                .take(n)
+                .take_while(|(i, s)| s.index == *i as u64)
+                .count();
             let done_here = whole == n;
             keep.extend(mine.into_iter().take(whole));
             if !done_here {

@@ -166,9 +166,8 @@ pub fn ensemble(
 /// not kept: memory is O(chunk), not O(N). The summary is the same, bit for bit.
 ///
 /// `done_before` are samples of this same ensemble computed before (an interrupted run): they
-/// must be its first samples, in order, a whole number of chunks (or all N); they are folded
-/// into the summary as they are and the run continues after them, so the result is that of an
-/// uninterrupted run.
+/// must be its first samples, in order; they are folded into the summary as they are and the
+/// run continues after them, so the result is that of an uninterrupted run.
 pub fn ensemble_streaming(
     body: &Body,
     opts: &EnsembleOptions,
@@ -245,7 +244,7 @@ pub fn ensemble_range(
     setup.compute(opts, range, &AtomicUsize::new(0), progress, sink)
 }
 
-/// Checks that `done_before` are the first whole chunks of this ensemble.
+/// Checks that `done_before` are the first samples of this ensemble, in order.
 fn check_resumable(
     body: &Body,
     eps: f64,
@@ -253,18 +252,17 @@ fn check_resumable(
     done_before: &[CaptureSample],
 ) -> Result<(), EnsembleError> {
     let spin_scale = body.spin_scale;
-    let resumable = done_before.len() == opts.samples || done_before.len().is_multiple_of(CHUNK);
     let in_order = done_before.iter().enumerate().all(|(i, s)| {
         s.index == i as u64
             && s.epsilon == eps
             && s.spin_scale == spin_scale
             && s.engine == opts.engine
     });
-    if resumable && in_order && done_before.len() <= opts.samples {
+    if in_order && done_before.len() <= opts.samples {
         Ok(())
     } else {
         Err(EnsembleError::BadResume(format!(
-            "{} earlier samples of ε = {eps}, spin scale {spin_scale} are not the first whole chunks of {CHUNK} of this ensemble of {}",
+            "{} earlier samples of ε = {eps}, spin scale {spin_scale} are not the first samples of this ensemble of {}, in order",
             done_before.len(),
             opts.samples
         )))

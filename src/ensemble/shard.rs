@@ -16,7 +16,7 @@
 //! its rows; only then does it write the tables.
 
 use super::resume::{encode, read_whole_rows};
-use super::sweep::{write_sweep, SweepFiles, SweepObserver, SweepOptions};
+use super::sweep::{write_sweep, Source, SweepFiles, SweepObserver, SweepOptions};
 use super::{ensemble_range, CaptureSample, EnsembleError};
 use crate::body::Body;
 use crate::output::{OutputError, Provenance, WriterLock};
@@ -461,7 +461,7 @@ pub fn merge(
     }
     let mut prov = prov.clone();
     prov.resolve("split", format!("merged from {count} shards"));
-    write_sweep(body, opts, out, &prov, observer, Some(per_point))
+    write_sweep(body, opts, out, &prov, observer, Source::Given(per_point))
 }
 
 /// The index ranges of the missing shards, merged where they touch, as "a..b" (indices of

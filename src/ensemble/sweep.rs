@@ -180,18 +180,39 @@ pub fn run_sweep(
     prov: &Provenance,
     observer: &dyn SweepObserver,
 ) -> Result<SweepFiles, EnsembleError> {
-    write_sweep(body, opts, out, prov, observer, None)
+    write_sweep(body, opts, out, prov, observer, Source::Here)
 }
 
-/// The tables of a capture run: its samples computed here (`given` none), or all given per
-/// point by the shards of a merged run (which computes nothing and writes the same bytes).
-pub(super) fn write_sweep(
+/// The computation of a point's samples elsewhere (other processes): called with the point's
+/// place in the sweep, its body and options and the index range still to do, it hands the
+/// rows to the sink in index order.
+pub type Remote<'a> = dyn FnMut(
+        usize,
+        &Body,
+        &EnsembleOptions,
+        std::ops::Range<u64>,
+        &mut dyn FnMut(&[CaptureSample]),
+    ) -> Result<(), EnsembleError>
+    + 'a;
+
+/// Where the samples of a capture run come from.
+pub enum Source<'a> {
+    /// Computed by this process.
+    Here,
+    /// All given, per point (the shards of a merged run): nothing is computed.
+    Given(Vec<Vec<CaptureSample>>),
+    /// Computed elsewhere (MPI ranks), streamed in index order.
+    Elsewhere(&'a mut Remote<'a>),
+}
+
+/// The tables of a capture run, its samples from `source`: every source writes the same bytes.
+pub fn write_sweep(
     body: &Body,
     opts: &SweepOptions,
     out: &Path,
     prov: &Provenance,
     observer: &dyn SweepObserver,
-    given: Option<Vec<Vec<CaptureSample>>>,
+    mut source: Source<'_>,
 ) -> Result<SweepFiles, EnsembleError> {
     let samples_path = out.join(format!("{}_capture_samples.csv", body.name));
     let summary_path = out.join(format!("{}_capture.csv", body.name));
@@ -211,8 +232,8 @@ pub(super) fn write_sweep(
     )?;
     let mut partial = SamplesFile::at(&samples_path);
     let mut earlier = Vec::new();
-    if let Some(given) = given {
-        earlier = given.into_iter().flatten().collect();
+    if let Source::Given(given) = &mut source {
+        earlier = std::mem::take(given).into_iter().flatten().collect();
         if opts.keep_samples {
             identity.start(&mut partial)?;
             partial.rewrite(&earlier)?;
@@ -230,7 +251,7 @@ pub(super) fn write_sweep(
     let mut rows_written = 0;
     let mut table = Vec::new();
     let mut paired_rows = Vec::new();
-    for (point, bk, eo) in points {
+    for (p, (point, bk, eo)) in points.into_iter().enumerate() {
         let at_point = |e: EnsembleError| EnsembleError::AtPoint {
             eps: point.eps,
             spin_scale: point.spin_scale,
@@ -243,7 +264,38 @@ pub(super) fn write_sweep(
             .collect();
         observer.point_started(point, eo.samples, before.len());
         let progress = |done: usize| observer.samples_done(done);
-        let (samples, summary) = if opts.keep_samples {
+        let (samples, summary) = if let Source::Elsewhere(remote) = &mut source {
+            // Rows from elsewhere, kept in order (and appended to the durable file), then the
+            // summary folded from them as from rows of an earlier run.
+            let mut write_err: Option<EnsembleError> = None;
+            let mut kept = before.clone();
+            let n = eo.samples as u64;
+            let result = remote(p, &bk, &eo, before.len() as u64..n, &mut |chunk| {
+                if opts.keep_samples && write_err.is_none() {
+                    if let Err(e) = partial.append(chunk) {
+                        write_err = Some(e.into());
+                    }
+                }
+                kept.extend_from_slice(chunk);
+                progress(kept.len());
+            })
+            .and_then(|()| ensemble_streaming(&bk, &eo, &kept, &|_| {}, &mut |_| {}));
+            match result {
+                Ok(s) => {
+                    if let Some(e) = write_err {
+                        return Err(e);
+                    }
+                    (if opts.keep_samples { kept } else { Vec::new() }, s)
+                }
+                Err(e) if opts.keep_samples && partial.has_rows() => {
+                    return Err(EnsembleError::Interrupted {
+                        cause: Box::new(at_point(e)),
+                        partial: partial.path().to_path_buf(),
+                    })
+                }
+                Err(e) => return Err(at_point(e)),
+            }
+        } else if opts.keep_samples {
             let mut write_err: Option<EnsembleError> = None;
             let mut kept = before.clone();
             let result = ensemble_streaming(&bk, &eo, &before, &progress, &mut |chunk| {
