@@ -168,6 +168,15 @@ pub(crate) enum Command {
         /// DIR/<body>_capture.shard-I-of-N.csv; `overturn merge` makes the tables.
         #[arg(long)]
         shard: Option<String>,
+        /// Run across MPI ranks (`mpirun -n R overturn capture … --mpi`; needs a build with
+        /// `--features mpi`): rank 0 hands out chunks of samples and writes the tables, the
+        /// same bytes for every R. --threads is per rank.
+        #[arg(long)]
+        mpi: bool,
+        /// With --mpi: samples per chunk handed to a rank (default: about 16 chunks per rank
+        /// and point, at most 4096).
+        #[arg(long)]
+        mpi_chunk: Option<usize>,
         /// Output directory.
         #[arg(long, default_value = "results/capture")]
         out: PathBuf,

@@ -436,6 +436,8 @@ fn capture_plan(cli: &Cli, prov: &mut Provenance) -> Result<CapturePlan> {
         resume,
         paired,
         shard,
+        mpi,
+        mpi_chunk,
         out,
     } = &cli.command
     else {
@@ -550,6 +552,12 @@ fn capture_plan(cli: &Cli, prov: &mut Provenance) -> Result<CapturePlan> {
     if shard.is_some() && *resume {
         bail!("a shard continues its own partial file when started again: it takes no --resume");
     }
+    if *mpi && shard.is_some() {
+        bail!("--mpi and --shard split a run in two ways: give one");
+    }
+    if mpi_chunk.is_some() && !*mpi {
+        bail!("--mpi-chunk sets the chunks of an MPI run: it needs --mpi");
+    }
     Ok(CapturePlan {
         body: b,
         body_path: body.clone(),
@@ -587,6 +595,14 @@ fn without_shard(args: &[String]) -> Vec<String> {
 }
 
 fn capture(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
+    if let Command::Capture {
+        mpi: true,
+        mpi_chunk,
+        ..
+    } = &cli.command
+    {
+        return capture_mpi(cli, prov, *mpi_chunk);
+    }
     let plan = capture_plan(cli, prov)?;
     let display = CaptureDisplay::new(cli.quiet);
     let pool = pool(plan.threads)?;
@@ -623,6 +639,61 @@ fn capture(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
         .with_context(|| format!("{}", plan.body_path.display()))?;
     print_capture_files(cli, &files);
     Ok(())
+}
+
+/// `capture … --mpi`: every rank sets the run up; rank 0 writes the tables.
+#[cfg(feature = "mpi")]
+fn capture_mpi(cli: &Cli, prov: &mut Provenance, chunk: Option<usize>) -> Result<()> {
+    use mpi::topology::Communicator;
+    use overturn::ensemble::distributed::{default_chunk, give_up, run_sweep_mpi};
+    let universe = mpi::initialize().context("MPI is already initialised")?;
+    let world = universe.world();
+    let size = world.size() as usize;
+    // A binary built against one MPI and launched by another's mpirun sees "rank 0 of 1".
+    for var in ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"] {
+        if let Some(n) = std::env::var(var)
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok())
+        {
+            if n != size {
+                bail!("{var} = {n} but MPI sees {size} rank(s): the launcher is not the MPI this overturn was built against");
+            }
+        }
+    }
+    let plan = match capture_plan(cli, prov) {
+        Ok(p) => p,
+        Err(e) => {
+            give_up(&world, &format!("{e:#}"));
+            return Err(e);
+        }
+    };
+    let chunk = chunk.unwrap_or_else(|| default_chunk(plan.opts.ensemble.samples, size));
+    prov.resolve(
+        "split",
+        format!("MPI, {size} ranks, chunks of {chunk} samples"),
+    );
+    let quiet = cli.quiet || world.rank() != 0;
+    let display = CaptureDisplay::new(quiet);
+    let files = run_sweep_mpi(
+        &world,
+        &plan.body,
+        &plan.opts,
+        &plan.out,
+        prov,
+        &display,
+        chunk,
+        plan.threads,
+    )
+    .with_context(|| format!("{}", plan.body_path.display()))?;
+    if let Some(files) = files {
+        print_capture_files(cli, &files);
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "mpi"))]
+fn capture_mpi(_: &Cli, _: &mut Provenance, _: Option<usize>) -> Result<()> {
+    bail!("--mpi: this overturn was built without MPI; build it with `cargo build --release --features mpi` (Open MPI or MPICH and libclang needed)")
 }
 
 /// "wrote …" for the files of a capture run.

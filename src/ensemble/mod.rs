@@ -24,6 +24,8 @@
 //!   probability).
 
 pub mod agreement;
+#[cfg(feature = "mpi")]
+pub mod distributed;
 pub mod export;
 pub mod overturn;
 pub mod resume;
@@ -321,6 +323,9 @@ pub enum EnsembleError {
     /// Options that do not go together.
     #[error("{0}")]
     Incompatible(&'static str),
+    /// An MPI rank failed (its message names it).
+    #[error("{0}")]
+    RankFailed(String),
     /// A shard specification that cannot be used.
     #[error("{0}")]
     BadShard(String),
@@ -400,6 +405,7 @@ impl EnsembleError {
             EnsembleError::RunInProgress { .. } => "ensemble.run_in_progress",
             EnsembleError::Incompatible(_) => "ensemble.incompatible",
             EnsembleError::SamplingMismatch(_) => "ensemble.sampling_mismatch",
+            EnsembleError::RankFailed(_) => "ensemble.rank_failed",
             EnsembleError::BadShard(_) => "ensemble.bad_shard",
             EnsembleError::CorruptShard { .. } => "ensemble.corrupt_shard",
             EnsembleError::ForeignShard { .. } => "ensemble.foreign_shard",

@@ -1,0 +1,182 @@
+//! Runs across MPI ranks (feature `mpi`; needs `mpirun` from the MPI the binary was built
+//! against): at R = 2 and 3 the tables are the bytes of the run on one machine, on the batched
+//! and the rapier engines; a run whose rank is killed leaves its rows for `--resume`, which
+//! finishes it to the same bytes.
+#![cfg(feature = "mpi")]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_overturn")
+}
+
+fn body(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("bodies")
+        .join(name)
+}
+
+/// `mpirun -n ranks overturn capture BODY ARGS --mpi --threads 1 --out OUT`.
+fn mpirun(ranks: usize, body: &Path, args: &[&str], out: &Path) -> Command {
+    let mut c = Command::new("mpirun");
+    c.args([
+        "--allow-run-as-root",
+        "--oversubscribe",
+        "-n",
+        &ranks.to_string(),
+    ])
+    .arg(bin())
+    .arg("capture")
+    .arg(body)
+    .args(["-q", "--mpi", "--threads", "1"])
+    .args(args)
+    .arg("--out")
+    .arg(out);
+    c
+}
+
+fn serial(body: &Path, args: &[&str], out: &Path) {
+    let o = Command::new(bin())
+        .arg("capture")
+        .arg(body)
+        .arg("-q")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn assert_same(name: &str, a: &Path, b: &Path, what: &str) {
+    for t in ["_capture.csv", "_capture_samples.csv"] {
+        let f = format!("{name}{t}");
+        assert!(
+            std::fs::read(a.join(&f)).unwrap() == std::fs::read(b.join(&f)).unwrap(),
+            "{what}: {f} differs from the run on one machine"
+        );
+    }
+}
+
+#[test]
+fn mpi_runs_at_2_and_3_ranks_are_the_run_on_one_machine() {
+    let b = body("rotor_case1.toml");
+    let args = [
+        "--engine",
+        "batch",
+        "--samples",
+        "5000",
+        "--sweep",
+        "eps",
+        "--values",
+        "4e-3,2e-3",
+        "--seed",
+        "7",
+    ];
+    let one = tempfile::tempdir().unwrap();
+    serial(&b, &args, one.path());
+    for ranks in [2, 3] {
+        let dir = tempfile::tempdir().unwrap();
+        // Small chunks, so every rank computes many.
+        let mut a = args.to_vec();
+        a.extend(["--mpi-chunk", "97"]);
+        let o = mpirun(ranks, &b, &a, dir.path()).output().unwrap();
+        assert!(
+            o.status.success(),
+            "R = {ranks}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_same(
+            "rotor_case1",
+            one.path(),
+            dir.path(),
+            &format!("R = {ranks}"),
+        );
+    }
+    // rapier, at ε = 0.1 (runs of 10 time units), one sample per chunk.
+    let s = body("symmetric.toml");
+    let args = [
+        "--engine",
+        "full",
+        "--samples",
+        "6",
+        "--eps",
+        "0.1",
+        "--seed",
+        "2",
+    ];
+    let one = tempfile::tempdir().unwrap();
+    serial(&s, &args, one.path());
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = args.to_vec();
+    a.extend(["--mpi-chunk", "1"]);
+    let o = mpirun(3, &s, &a, dir.path()).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_same("symmetric", one.path(), dir.path(), "rapier, R = 3");
+}
+
+#[test]
+fn an_mpi_run_killed_mid_way_resumes_to_the_same_tables() {
+    let b = body("rotor_case1.toml");
+    let args = [
+        "--engine",
+        "batch",
+        "--samples",
+        "40000",
+        "--eps",
+        "1e-3",
+        "--seed",
+        "3",
+    ];
+    let one = tempfile::tempdir().unwrap();
+    serial(&b, &args, one.path());
+    let dir = tempfile::tempdir().unwrap();
+    let partial = dir.path().join("rotor_case1_capture_samples.csv.partial");
+    let mut a = args.to_vec();
+    a.extend(["--mpi-chunk", "500"]);
+    let mut child = mpirun(2, &b, &a, dir.path()).spawn().unwrap();
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(&partial).map_or(0, |s| s.lines().count()) < 2000 {
+        assert!(start.elapsed().as_secs() < 120, "no rows in 2 minutes");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    // The whole job goes down (mpirun kills its ranks with it).
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let _ = Command::new("pkill")
+        .args(["-9", "-f", "capture.*--mpi-chunk 500"])
+        .status();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert!(!dir.path().join("rotor_case1_capture.csv").exists());
+    let mut a = a.clone();
+    a.push("--resume");
+    let o = mpirun(2, &b, &a, dir.path()).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_same(
+        "rotor_case1",
+        one.path(),
+        dir.path(),
+        "killed and resumed, R = 2",
+    );
+}
+
+#[test]
+fn a_bad_chunk_is_refused_with_every_rank_stopped() {
+    let b = body("rotor_case1.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let o = mpirun(
+        2,
+        &b,
+        &["--engine", "batch", "--samples", "100", "--mpi-chunk", "0"],
+        dir.path(),
+    )
+    .output()
+    .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("mpi_chunk = 0"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
