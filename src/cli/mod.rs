@@ -20,7 +20,19 @@ pub(crate) use progress::Progress;
 
 /// Runs the command line of this process.
 pub fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().collect();
+    // The program by its name, not its path: the provenance names no directory of this machine.
+    let args: Vec<String> = std::env::args()
+        .enumerate()
+        .map(|(i, a)| {
+            if i == 0 {
+                Path::new(&a)
+                    .file_name()
+                    .map_or(a.clone(), |n| n.to_string_lossy().into_owned())
+            } else {
+                a
+            }
+        })
+        .collect();
     let (cli, settings) = match parse(&args) {
         Ok(x) => x,
         Err(e) => e.exit(),
