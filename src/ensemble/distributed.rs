@@ -16,10 +16,11 @@
 //! end: stop); the worker computes and sends ROWS (16 bytes: point and start, little-endian,
 //! then the CSV) or FAILED (the error's text), and asks again.
 
-use super::run::ensemble_range;
+use super::run::Ranges;
 use super::sweep::{write_sweep, Source, SweepFiles, SweepObserver, SweepOptions};
 use super::{CaptureSample, EnsembleError, EnsembleOptions};
 use crate::body::Body;
+use crate::geometry::MassModel;
 use crate::output::Provenance;
 use mpi::point_to_point::{Destination, MatchedReceiveVec, Source as _};
 use mpi::topology::{Communicator, SimpleCommunicator};
@@ -67,17 +68,26 @@ pub fn run_sweep_mpi(
                 "paired runs are not run across MPI ranks: run the two ensembles as two runs",
             ));
         }
-        Ok((pool(threads)?, opts.resolved_points(body)?))
+        let points = opts.resolved_points(body)?;
+        let models = models(&points)?;
+        Ok((pool(threads)?, points, models))
     };
-    let (pool, points) = match setup() {
+    let (pool, points, models) = match setup() {
         Ok(x) => x,
         Err(e) => {
             give_up(world, &e.to_string());
             return Err(e);
         }
     };
+    let runners = match runners(&points, &models) {
+        Ok(r) => r,
+        Err(e) => {
+            give_up(world, &e.to_string());
+            return Err(e);
+        }
+    };
     if world.rank() != 0 {
-        work(world, &pool, &points);
+        work(world, &pool, &runners);
         return Ok(None);
     }
     if world.size() == 1 {
@@ -88,12 +98,11 @@ pub fn run_sweep_mpi(
     std::thread::scope(|scope| {
         let (to_local, local_rx) = std::sync::mpsc::channel::<(usize, u64, u64)>();
         let (local_tx, from_local) = std::sync::mpsc::channel::<Reply>();
-        let pts = &points;
+        let run = &runners;
         let local = scope.spawn(move || {
             pool.install(|| {
                 for (p, start, end) in local_rx {
-                    let (_, bk, eo) = &pts[p];
-                    let reply = compute(bk, eo, start..end)
+                    let reply = compute(run, p, start..end)
                         .map(|rows| (p, start, rows))
                         .map_err(|e| format!("rank 0: {e}"));
                     if local_tx.send(reply).is_err() {
@@ -181,16 +190,36 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, EnsembleError> {
     })
 }
 
-/// The rows of `range`, or the error.
+/// The mass model of every point, built once per rank.
+fn models(
+    points: &[(super::sweep::Point, Body, EnsembleOptions)],
+) -> Result<Vec<MassModel>, EnsembleError> {
+    points
+        .iter()
+        .map(|(_, bk, _)| MassModel::new(bk).map_err(Into::into))
+        .collect()
+}
+
+/// Every point's set-up, made once per rank: a chunk then costs its samples only.
+fn runners<'a>(
+    points: &'a [(super::sweep::Point, Body, EnsembleOptions)],
+    models: &'a [MassModel],
+) -> Result<Vec<Ranges<'a>>, EnsembleError> {
+    points
+        .iter()
+        .zip(models)
+        .map(|((_, bk, eo), m)| Ranges::new(bk, m, eo))
+        .collect()
+}
+
+/// The rows of `range` of point `p`, or the error.
 fn compute(
-    body: &Body,
-    opts: &EnsembleOptions,
+    runners: &[Ranges<'_>],
+    p: usize,
     range: std::ops::Range<u64>,
 ) -> Result<Vec<CaptureSample>, EnsembleError> {
     let mut rows = Vec::with_capacity((range.end - range.start) as usize);
-    ensemble_range(body, opts, range, &|_| {}, &mut |c| {
-        rows.extend_from_slice(c)
-    })?;
+    runners[p].compute(range, &|_| {}, &mut |c| rows.extend_from_slice(c))?;
     Ok(rows)
 }
 
@@ -198,11 +227,7 @@ fn compute(
 type Reply = Result<(usize, u64, Vec<CaptureSample>), String>;
 
 /// A worker rank: asks for chunks until told to stop.
-fn work(
-    world: &SimpleCommunicator,
-    pool: &rayon::ThreadPool,
-    points: &[(super::sweep::Point, Body, EnsembleOptions)],
-) {
+fn work(world: &SimpleCommunicator, pool: &rayon::ThreadPool, runners: &[Ranges<'_>]) {
     let root = world.process_at_rank(0);
     loop {
         root.send_with_tag(&[0u8; 0][..], TAG_REQUEST);
@@ -211,9 +236,8 @@ fn work(
         if start == end {
             return;
         }
-        let (_, bk, eo) = &points[p];
         match pool
-            .install(|| compute(bk, eo, start..end))
+            .install(|| compute(runners, p, start..end))
             .and_then(|rows| encode(p, start, &rows))
         {
             Ok(bytes) => root.send_with_tag(&bytes[..], TAG_ROWS),

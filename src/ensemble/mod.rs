@@ -38,7 +38,9 @@ pub mod sweep;
 
 pub use agreement::{agreement, Agreement};
 pub use overturn::{overturn_times, OverturnSample, OverturnStats};
-pub use run::{ensemble, ensemble_range, ensemble_streaming, CaptureSample, CaptureSummary, CHUNK};
+pub use run::{
+    ensemble, ensemble_range, ensemble_streaming, CaptureSample, CaptureSummary, Ranges, CHUNK,
+};
 pub use starts::{DiscStarts, Sampling, Start};
 pub use stats::{replicated, wilson, z_score, Fraction, MeanSpread, Replicated, Z95};
 

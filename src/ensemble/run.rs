@@ -225,7 +225,6 @@ pub fn ensemble_range(
     progress: &(dyn Fn(usize) + Sync),
     sink: &mut dyn FnMut(&[CaptureSample]),
 ) -> Result<(), EnsembleError> {
-    let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
     if opts.samples == 0 || opts.samples > super::MAX_SAMPLES {
         return Err(EnsembleError::BadOption {
             what: "samples",
@@ -240,8 +239,48 @@ pub fn ensemble_range(
     }
     opts.sampling.check(opts.samples)?;
     let model = MassModel::new(body)?;
-    let setup = Setup::new(body, &model, eps, opts)?;
-    setup.compute(opts, range, &AtomicUsize::new(0), progress, sink)
+    Ranges::new(body, &model, opts)?.compute(range, progress, sink)
+}
+
+/// Ranges of one ensemble computed one after another with its set-up made once (the mass
+/// model, the slow table, the prediction at M): what an MPI rank does with its chunks. Build
+/// the [`MassModel`] of `body` first; [`ensemble_range`] is one range of it.
+pub struct Ranges<'a> {
+    setup: Setup<'a>,
+    opts: EnsembleOptions,
+}
+
+impl<'a> Ranges<'a> {
+    /// The set-up of the ensemble `opts` on `body`, whose mass model is `model`.
+    pub fn new(
+        body: &'a Body,
+        model: &'a MassModel,
+        opts: &EnsembleOptions,
+    ) -> Result<Self, EnsembleError> {
+        let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
+        opts.sampling.check(opts.samples)?;
+        Ok(Ranges {
+            setup: Setup::new(body, model, eps, opts)?,
+            opts: *opts,
+        })
+    }
+
+    /// The samples of `range` (within the ensemble's N), to `sink` in index order.
+    pub fn compute(
+        &self,
+        range: std::ops::Range<u64>,
+        progress: &(dyn Fn(usize) + Sync),
+        sink: &mut dyn FnMut(&[CaptureSample]),
+    ) -> Result<(), EnsembleError> {
+        if range.start > range.end || range.end > self.opts.samples as u64 {
+            return Err(EnsembleError::BadOption {
+                what: "range",
+                value: format!("{range:?} of {} samples", self.opts.samples),
+            });
+        }
+        self.setup
+            .compute(&self.opts, range, &AtomicUsize::new(0), progress, sink)
+    }
 }
 
 /// Checks that `done_before` are the first samples of this ensemble, in order.
