@@ -95,6 +95,8 @@ fn main() {
             samples: 10_000,
             engine: Engine::Batch,
             batch_dt,
+            // Random starts, as the baselines draw them (and the figures quoted were made).
+            sampling: overturn::ensemble::Sampling::Random,
             ..EnsembleOptions::default()
         };
         let clock = Instant::now();

@@ -75,6 +75,8 @@ fn capture_estimate_1e4_samples_eps_1e3(bencher: Bencher) {
         samples: 10_000,
         engine: Engine::Batch,
         batch_dt: None,
+        // Random starts, as the baselines draw them (and the figures quoted were made).
+        sampling: overturn::ensemble::Sampling::Random,
         ..EnsembleOptions::default()
     };
     bencher.bench_local(|| {
