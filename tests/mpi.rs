@@ -180,3 +180,65 @@ fn a_bad_chunk_is_refused_with_every_rank_stopped() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+/// A rank that cannot set the run up (its body file missing on its node), or that would run
+/// another body, ends the run at once with the rank named, and leaves nothing behind: the
+/// ranks run in two directories (mpirun's MPMD form with -wdir).
+#[test]
+fn a_rank_that_cannot_join_ends_the_run_naming_it() {
+    let root = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        root.path().join("a"),
+        root.path().join("b"),
+        root.path().join("c"),
+    );
+    for d in [&a, &b, &c] {
+        std::fs::create_dir_all(d).unwrap();
+    }
+    std::fs::copy(body("rotor_case1.toml"), a.join("body.toml")).unwrap();
+    std::fs::copy(body("rotor_case2.toml"), c.join("body.toml")).unwrap();
+    let out = root.path().join("out");
+    for (other, expect) in [(&b, "cannot read"), (&c, "its run differs from rank 0's")] {
+        let args = |dir: &Path| -> Vec<String> {
+            [
+                "-n",
+                "1",
+                "-wdir",
+                &dir.display().to_string(),
+                bin(),
+                "capture",
+                "body.toml",
+                "--engine",
+                "batch",
+                "--samples",
+                "500",
+                "--eps",
+                "4e-3",
+                "--mpi",
+                "-q",
+                "--out",
+                &out.display().to_string(),
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+        };
+        let mut cmd = Command::new("mpirun");
+        cmd.args(["--allow-run-as-root", "--oversubscribe"])
+            .args(args(&a))
+            .arg(":")
+            .args(args(other));
+        let o = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{expect}: the run succeeded");
+        assert!(
+            err.contains("rank 1: ") && err.contains(expect),
+            "{expect}: {err}"
+        );
+        let left: Vec<_> = std::fs::read_dir(&out).map_or(Vec::new(), |d| d.collect());
+        assert!(
+            left.is_empty(),
+            "{expect}: files left in the output directory"
+        );
+    }
+}

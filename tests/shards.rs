@@ -251,8 +251,8 @@ fn a_shard_started_again_continues_its_partial_file() {
         std::fs::read(&f).unwrap() == whole,
         "the continued shard differs"
     );
-    // Started once more when complete: left as it is.
-    capture(&b, &args, dir.path(), &["--shard", "1/2"]);
+    // Started once more when complete, spelt differently (--threads): left as it is.
+    capture(&b, &args, dir.path(), &["--shard", "1/2", "--threads", "1"]);
     assert!(std::fs::read(&f).unwrap() == whole);
     // A partial file of another run is not continued.
     std::fs::rename(
@@ -336,4 +336,57 @@ fn shards_come_from_the_schedulers_variables() {
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("SLURM_ARRAY_TASK_ID is not set"));
+}
+
+/// Shards of a summaries-only run keep their rows, and the merge folds those rows (it computes
+/// nothing): the same summary as the run on one machine, and a row changed in a shard changes
+/// it.
+#[test]
+fn a_summaries_only_merge_folds_the_shards_rows() {
+    let b = body("rotor_case1.toml");
+    let args = [
+        "--engine",
+        "batch",
+        "--samples",
+        "3000",
+        "--eps",
+        "4e-3",
+        "--no-samples",
+    ];
+    let serial = tempfile::tempdir().unwrap();
+    capture(&b, &args, serial.path(), &[]);
+    let dir = tempfile::tempdir().unwrap();
+    for i in 0..2 {
+        capture(&b, &args, dir.path(), &["--shard", &format!("{i}/2")]);
+    }
+    let out = tempfile::tempdir().unwrap();
+    let (code, err) = merge(&[dir.path().to_path_buf()], out.path());
+    assert_eq!(code, Some(0), "{err}");
+    let summary = |d: &Path| std::fs::read(d.join("rotor_case1_capture.csv")).unwrap();
+    assert!(summary(serial.path()) == summary(out.path()));
+    assert!(!out.path().join("rotor_case1_capture_samples.csv").exists());
+    // One row's final domain turned from D2 into D3.
+    let f = dir.path().join("rotor_case1_capture.shard-1-of-2.csv");
+    let text = std::fs::read_to_string(&f).unwrap();
+    let mut done = false;
+    let changed: String = text
+        .lines()
+        .map(|l| {
+            let mut cols: Vec<&str> = l.split(',').collect();
+            if !done && !l.starts_with('#') && cols.len() > 9 && cols[9] == "D2" {
+                cols[9] = "D3";
+                done = true;
+            }
+            format!("{}\n", cols.join(","))
+        })
+        .collect();
+    assert!(done);
+    std::fs::write(&f, changed).unwrap();
+    let out2 = tempfile::tempdir().unwrap();
+    let (code, err) = merge(&[dir.path().to_path_buf()], out2.path());
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        summary(serial.path()) != summary(out2.path()),
+        "the merge did not use the rows"
+    );
 }

@@ -658,7 +658,13 @@ fn capture(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
 fn capture_mpi(cli: &Cli, prov: &mut Provenance, chunk: Option<usize>) -> Result<()> {
     use mpi::topology::Communicator;
     use overturn::ensemble::distributed::{default_chunk, give_up, run_sweep_mpi};
-    let universe = mpi::initialize().context("MPI is already initialised")?;
+    // Only the main thread calls MPI (rank 0 computes on a thread of its own, and every rank
+    // on rayon's): the standard's level for that is FUNNELED.
+    let (universe, level) = mpi::initialize_with_threading(mpi::Threading::Funneled)
+        .context("MPI is already initialised")?;
+    if level < mpi::Threading::Funneled {
+        bail!("this MPI gives thread level {level:?}; overturn needs Funneled");
+    }
     let world = universe.world();
     let size = world.size() as usize;
     // A binary built against one MPI and launched by another's mpirun sees "rank 0 of 1".

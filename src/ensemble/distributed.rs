@@ -22,6 +22,7 @@ use super::{CaptureSample, EnsembleError, EnsembleOptions};
 use crate::body::Body;
 use crate::geometry::MassModel;
 use crate::output::Provenance;
+use mpi::collective::Root;
 use mpi::point_to_point::{Destination, MatchedReceiveVec, Source as _};
 use mpi::topology::{Communicator, SimpleCommunicator};
 use std::collections::{BTreeMap, VecDeque};
@@ -56,6 +57,25 @@ pub fn run_sweep_mpi(
     chunk: usize,
     threads: Option<usize>,
 ) -> Result<Option<SweepFiles>, EnsembleError> {
+    // Every rank runs the same thing: the run's identity (crate version, body hash, every
+    // setting, the points) hashed and compared with rank 0's before anything is computed.
+    let mine = fnv1a64(opts.identity(body).as_bytes());
+    let mut root_id = mine;
+    world.process_at_rank(0).broadcast_into(&mut root_id);
+    if root_id == GAVE_UP {
+        return Err(EnsembleError::RankFailed(
+            "rank 0 could not set the run up (its error is in its output)".to_owned(),
+        ));
+    }
+    if root_id != mine {
+        let why =
+            "its run differs from rank 0's (another binary, body file or command line on its node)";
+        stop_after_failure(world, why);
+        return Err(EnsembleError::RankFailed(format!(
+            "rank {}: {why}",
+            world.rank()
+        )));
+    }
     let setup = || -> Result<_, EnsembleError> {
         if chunk == 0 {
             return Err(EnsembleError::BadOption {
@@ -75,14 +95,14 @@ pub fn run_sweep_mpi(
     let (pool, points, models) = match setup() {
         Ok(x) => x,
         Err(e) => {
-            give_up(world, &e.to_string());
+            stop_after_failure(world, &e.to_string());
             return Err(e);
         }
     };
     let runners = match runners(&points, &models) {
         Ok(r) => r,
         Err(e) => {
-            give_up(world, &e.to_string());
+            stop_after_failure(world, &e.to_string());
             return Err(e);
         }
     };
@@ -140,10 +160,28 @@ pub fn run_sweep_mpi(
     })
 }
 
-/// A rank that cannot take part in the run (its set-up failed: a body file unreadable on its
-/// node, …) says why and waits to be stopped, so that no rank waits for it; rank 0 stops the
-/// others. Call it on every rank whose set-up failed before [`run_sweep_mpi`].
+/// What rank 0 broadcasts instead of the run's identity when it could not set the run up.
+const GAVE_UP: u64 = u64::MAX;
+
+/// A rank that cannot take part in the run (its set-up failed before [`run_sweep_mpi`]: a body
+/// file unreadable on its node, a bad option, …): it joins the opening broadcast, then says why
+/// and waits to be stopped, so that no rank waits for it. On rank 0 it tells every rank not to
+/// start.
 pub fn give_up(world: &SimpleCommunicator, why: &str) {
+    if world.size() == 1 {
+        return;
+    }
+    let mut root_id = GAVE_UP;
+    world.process_at_rank(0).broadcast_into(&mut root_id);
+    if world.rank() == 0 || root_id == GAVE_UP {
+        return;
+    }
+    stop_after_failure(world, why);
+}
+
+/// After the opening broadcast, a failed set-up: rank 0 stops every worker; a worker sends
+/// its error and waits to be stopped.
+fn stop_after_failure(world: &SimpleCommunicator, why: &str) {
     if world.size() == 1 {
         return;
     }
@@ -176,6 +214,13 @@ pub fn give_up(world: &SimpleCommunicator, why: &str) {
             TAG_FAILED,
         );
     }
+}
+
+/// FNV-1a 64 of bytes.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 /// A thread pool of `threads` (all cores if none).
@@ -305,7 +350,7 @@ impl Coordinator<'_> {
     ) -> Result<(), EnsembleError> {
         let mut queue: VecDeque<(u64, u64)> = (range.start..range.end)
             .step_by(self.chunk as usize)
-            .map(|s| (s, (s + self.chunk).min(range.end)))
+            .map(|s| (s, s.saturating_add(self.chunk).min(range.end)))
             .collect();
         let mut done: BTreeMap<u64, Vec<CaptureSample>> = BTreeMap::new();
         let mut next = range.start;
@@ -338,6 +383,11 @@ impl Coordinator<'_> {
                 Ok(Err(why)) => {
                     self.local_busy = false;
                     return Err(failed(why));
+                }
+                Err(std::sync::mpsc::TryRecvError::Disconnected) if self.local_busy => {
+                    return Err(failed(
+                        "rank 0: its computing thread stopped (a panic in the model)".to_owned(),
+                    ));
                 }
                 Err(_) => {}
             }

@@ -112,7 +112,7 @@ pub struct CaptureSummary {
     /// Upper end.
     pub p12_hi: f64,
     /// Its standard error: √(p̂(1 − p̂)/n) for random sampling, sd/√R over the replicas for
-    /// Sobol.
+    /// Sobol (the binomial one again where `interval` says wilson, 0 when p̂ is 0 or 1).
     pub p12_se: f64,
     /// Standard errors from the prediction: (p̂ − P)/√(P(1 − P)/n) for random sampling,
     /// (p̂ − P)/se for Sobol.

@@ -131,6 +131,31 @@ pub struct ShardHeader {
 }
 
 impl ShardHeader {
+    /// Whether `other` describes the same shard of the same run: all but the command line and
+    /// the body's path, which a resubmitted job may spell differently (`--threads`, `-q`, a
+    /// relative path) without changing a row.
+    pub fn same_shard(&self, other: &ShardHeader) -> bool {
+        (
+            &self.format,
+            &self.identity,
+            self.shard,
+            self.shards,
+            self.samples,
+            self.first,
+            self.end,
+            &self.points,
+        ) == (
+            &other.format,
+            &other.identity,
+            other.shard,
+            other.shards,
+            other.samples,
+            other.first,
+            other.end,
+            &other.points,
+        )
+    }
+
     /// The header as `#` comment lines.
     fn to_comment(&self) -> Result<String, String> {
         let toml = toml::to_string(self).map_err(|e| e.to_string())?;
@@ -149,7 +174,10 @@ impl ShardHeader {
             path: path.to_path_buf(),
             why,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| corrupt(e.to_string()))?;
+        // Only the leading comment lines are the header; the rows after them may end in a
+        // character cut by an interruption.
+        let bytes = std::fs::read(path).map_err(|e| corrupt(e.to_string()))?;
+        let text = String::from_utf8_lossy(&bytes);
         let mut lines = text.lines();
         if lines.next() != Some(&format!("# {SHARD_FORMAT}")) {
             return Err(corrupt(format!(
@@ -232,7 +260,7 @@ pub fn run_shard(
         why: "it belongs to another run (other settings, body or shard count)".to_owned(),
     };
     if path.exists() {
-        if ShardHeader::read(&path)? == header {
+        if ShardHeader::read(&path)?.same_shard(&header) {
             return Ok(path); // already complete
         }
         return Err(foreign(&path));
@@ -240,7 +268,7 @@ pub fn run_shard(
     let partial = partial_of(&path);
     let mut done: Vec<CaptureSample> = Vec::new();
     if partial.exists() {
-        if ShardHeader::read(&partial).ok().as_ref() != Some(&header) {
+        if !ShardHeader::read(&partial).is_ok_and(|h| h.same_shard(&header)) {
             return Err(foreign(&partial));
         }
         done = read_whole_rows(&partial)?;
@@ -381,9 +409,18 @@ pub fn merge(
 ) -> Result<SweepFiles, EnsembleError> {
     opts.check()?;
     let identity = opts.identity(body);
+    if shards.is_empty() {
+        return Err(EnsembleError::BadShard(
+            "no shard files to merge".to_owned(),
+        ));
+    }
     let mut headers: Vec<(PathBuf, ShardHeader)> = Vec::new();
     for p in shards {
         let h = ShardHeader::read(p)?;
+        Shard::new(h.shard, h.shards).map_err(|e| EnsembleError::CorruptShard {
+            path: p.clone(),
+            why: format!("its header: {e}"),
+        })?;
         if h.identity != identity {
             return Err(EnsembleError::ForeignShard {
                 path: p.clone(),

@@ -3,9 +3,10 @@
 //! z-scores, and one streaming mean and spread (folded in sample order, so any chunking of the
 //! samples gives the same bits).
 //!
-//! The t and χ² distributions are evaluated for integer degrees of freedom by their finite
-//! closed forms (Abramowitz & Stegun 26.7.3–4 for t; 26.4.4 and the series of the regularised
-//! incomplete gamma function, 6.5.29, for χ²) and inverted by bisection.
+//! The t and χ² distributions are evaluated for integer degrees of freedom: t by its finite
+//! closed forms (Abramowitz & Stegun 26.7.3–4), χ² by the series of the regularised incomplete
+//! gamma function (6.5.29; the closed form 26.4.4 for even ν checks it in the tests); both are
+//! inverted by bisection.
 //!
 //! ## References
 //! - M. Abramowitz, I. A. Stegun, "Handbook of Mathematical Functions", Dover (1965),
@@ -183,6 +184,10 @@ pub fn chi_square_cdf(x: f64, df: u32) -> f64 {
     }
     let a = 0.5 * f64::from(df);
     let y = 0.5 * x;
+    // Far in the upper tail P = 1 to double precision (and the series would overflow).
+    if y > a + 40.0 * a.sqrt() + 40.0 {
+        return 1.0;
+    }
     // ln Γ(a + 1) for a = ν/2: Γ(1) = 1, Γ(3/2) = √π/2, and Γ(z + 1) = zΓ(z).
     let mut ln_gamma = if df.is_multiple_of(2) {
         0.0
@@ -387,6 +392,8 @@ mod tests {
                 "ν = {df}, p = {p}: {q} against {x}"
             );
         }
+        // Far in the upper tail: 1, not an overflow.
+        assert_eq!(chi_square_cdf(5000.0, 3), 1.0);
         // ν even: 1 − e^(−x/2) Σ_{k<ν/2} (x/2)^k/k! (A&S 26.4.4), independent of the series.
         for df in [2u32, 4, 10, 16] {
             for x in [0.5, 3.0, 12.0, 40.0] {

@@ -52,7 +52,8 @@ pub struct SweepOptions {
     /// The points.
     pub points: Vec<Point>,
     /// Write every sample (and make the run durable and resumable); off: summaries only, with
-    /// memory O(chunk).
+    /// memory O(chunk) for a run computed here (a merge or an MPI run holds the rows of a
+    /// point on rank 0: O(N)).
     pub keep_samples: bool,
     /// Continue the interrupted run in the output directory.
     pub resume: bool,
@@ -293,7 +294,14 @@ pub fn write_sweep(
                         partial: partial.path().to_path_buf(),
                     })
                 }
-                Err(e) => return Err(at_point(e)),
+                // Nothing computed yet: leave nothing behind.
+                Err(e) => {
+                    if opts.keep_samples {
+                        partial.discard();
+                        identity.remove();
+                    }
+                    return Err(at_point(e));
+                }
             }
         } else if opts.keep_samples {
             let mut write_err: Option<EnsembleError> = None;
@@ -328,7 +336,10 @@ pub fn write_sweep(
                 }
             }
         } else {
-            let s = ensemble_streaming(&bk, &eo, &[], &progress, &mut |_| {}).map_err(at_point)?;
+            // Summaries only: the rows of a merge are folded as they are (`before` holds them
+            // all); a run here computes them, memory O(chunk).
+            let s =
+                ensemble_streaming(&bk, &eo, &before, &progress, &mut |_| {}).map_err(at_point)?;
             (Vec::new(), s)
         };
         observer.point_finished(point, &summary);
