@@ -1026,3 +1026,38 @@ fn regress_paper_quick(out: &Path, listed: &[String]) {
         "paper --quick output differs from {PAPER_QUICK_REFERENCE} in: {changed:?}"
     );
 }
+
+/// overturn-times holds its run's lock too: while another process holds it, the command is
+/// refused at once, naming the holder, and writes nothing.
+#[test]
+fn overturn_times_refuses_a_second_writer() {
+    let dir = tempfile::tempdir().unwrap();
+    let lock = dir.path().join("symmetric_overturn.lock");
+    let held = overturn::output::WriterLock::acquire(&lock, "overturn-times symmetric").unwrap();
+    let o = bin()
+        .arg("overturn-times")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml"))
+        .args(["--samples", "4", "--eps", "4e-3"])
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("held by another run") && err.contains(&format!("pid {}", std::process::id())),
+        "{err}"
+    );
+    assert!(!dir.path().join("symmetric_overturn_summary.csv").exists());
+    drop(held);
+    let o = bin()
+        .arg("overturn-times")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml"))
+        .args(["-q", "--samples", "4", "--eps", "4e-3"])
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!lock.exists());
+}

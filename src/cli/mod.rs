@@ -390,6 +390,11 @@ fn overturn_times(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         dt,
         scheme: overturn::reduced::FIXED_DEFAULT_SCHEME,
     };
+    // One writer for the run's whole life, as for capture.
+    let _lock = overturn::output::WriterLock::acquire(
+        &out.join(format!("{}_overturn.lock", b.name)),
+        &format!("overturn-times {}", b.name),
+    )?;
     let mut rows = Vec::new();
     let mut stats = Vec::new();
     for e in &eps_list {
