@@ -182,8 +182,9 @@ fn a_bad_chunk_is_refused_with_every_rank_stopped() {
 }
 
 /// A rank that cannot set the run up (its body file missing on its node), or that would run
-/// another body, ends the run at once with the rank named, and leaves nothing behind: the
-/// ranks run in two directories (mpirun's MPMD form with -wdir).
+/// another body, ends the run at once with the rank named, and leaves no table and no lock
+/// (only rows rank 0 may have computed meanwhile, for --resume): the ranks run in two
+/// directories (mpirun's MPMD form with -wdir).
 #[test]
 fn a_rank_that_cannot_join_ends_the_run_naming_it() {
     let root = tempfile::tempdir().unwrap();
@@ -235,10 +236,18 @@ fn a_rank_that_cannot_join_ends_the_run_naming_it() {
             err.contains("rank 1: ") && err.contains(expect),
             "{expect}: {err}"
         );
-        let left: Vec<_> = std::fs::read_dir(&out).map_or(Vec::new(), |d| d.collect());
+        // Nothing that looks complete, and no lock left; rows rank 0 computed before the
+        // error arrived may stay in the partial file, for --resume.
+        let left: Vec<String> = std::fs::read_dir(&out).map_or(Vec::new(), |d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        });
         assert!(
-            left.is_empty(),
-            "{expect}: files left in the output directory"
+            left.iter()
+                .all(|f| f.ends_with(".partial") || f.ends_with(".run")),
+            "{expect}: {left:?} left in the output directory"
         );
+        let _ = std::fs::remove_dir_all(&out);
     }
 }
