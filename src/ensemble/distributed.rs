@@ -59,7 +59,7 @@ pub fn run_sweep_mpi(
 ) -> Result<Option<SweepFiles>, EnsembleError> {
     // Every rank runs the same thing: the run's identity (crate version, body hash, every
     // setting, the points) hashed and compared with rank 0's before anything is computed.
-    let mine = fnv1a64(opts.identity(body).as_bytes());
+    let mine = crate::body::fnv1a64(opts.identity(body).as_bytes());
     let mut root_id = mine;
     world.process_at_rank(0).broadcast_into(&mut root_id);
     if root_id == GAVE_UP {
@@ -214,13 +214,6 @@ fn stop_after_failure(world: &SimpleCommunicator, why: &str) {
             TAG_FAILED,
         );
     }
-}
-
-/// FNV-1a 64 of bytes.
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
 }
 
 /// A thread pool of `threads` (all cores if none).

@@ -32,6 +32,15 @@ impl SamplesFile {
         }
     }
 
+    /// The partial file of `samples` that already holds what came before it (a shard's
+    /// header, and rows if `has_rows`): appending goes on from there.
+    pub fn continuing(samples: &Path, has_rows: bool) -> Self {
+        SamplesFile {
+            path: Self::partial_of(samples),
+            header: has_rows,
+        }
+    }
+
     /// Its path.
     pub fn path(&self) -> &Path {
         &self.path

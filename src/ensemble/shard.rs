@@ -15,12 +15,11 @@
 //! incomplete set (naming every missing index range), and checks that each shard holds exactly
 //! its rows; only then does it write the tables.
 
-use super::resume::{encode, read_whole_rows};
+use super::resume::{encode, read_whole_rows, SamplesFile};
 use super::sweep::{write_sweep, Source, SweepFiles, SweepObserver, SweepOptions};
 use super::{ensemble_range, CaptureSample, EnsembleError};
 use crate::body::Body;
 use crate::output::{OutputError, Provenance, WriterLock};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The first line of a shard file, and the format its header follows.
@@ -192,28 +191,6 @@ impl ShardHeader {
     }
 }
 
-/// The partial file of the shard file `path`.
-fn partial_of(path: &Path) -> PathBuf {
-    let mut p = path.as_os_str().to_owned();
-    p.push(".partial");
-    PathBuf::from(p)
-}
-
-/// Appends `bytes` to `path`, flushed and synced.
-fn append(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let io = |error| OutputError::Io {
-        path: path.to_path_buf(),
-        error,
-    };
-    let mut f = std::fs::OpenOptions::new()
-        .append(true)
-        .create(true)
-        .open(path)
-        .map_err(io)?;
-    f.write_all(bytes).map_err(io)?;
-    f.sync_data().map_err(io)
-}
-
 /// Runs shard `shard` of the capture run `opts` on `body` and writes its file into `out`;
 /// `command` is the command line of the run without its `--shard` (recorded for the merge),
 /// `body_file` the body file's absolute path. Returns the shard file. A complete shard file of
@@ -265,7 +242,7 @@ pub fn run_shard(
         }
         return Err(foreign(&path));
     }
-    let partial = partial_of(&path);
+    let partial = SamplesFile::at(&path).path().to_path_buf();
     let mut done: Vec<CaptureSample> = Vec::new();
     if partial.exists() {
         if !ShardHeader::read(&partial).is_ok_and(|h| h.same_shard(&header)) {
@@ -282,7 +259,6 @@ pub fn run_shard(
         .count();
     done.truncate(kept);
     // The partial file rewritten with the header and those rows.
-    let mut header_written = !done.is_empty();
     {
         let mut bytes = header
             .to_comment()
@@ -295,6 +271,7 @@ pub fn run_shard(
         }
         crate::output::write_atomic(&partial, bytes.as_bytes())?;
     }
+    let mut file = SamplesFile::continuing(&path, !done.is_empty());
     for (p, (point, bk, eo)) in points.iter().enumerate() {
         let len = (range.end - range.start) as usize;
         let before = kept.saturating_sub(p * len).min(len);
@@ -310,13 +287,10 @@ pub fn run_shard(
             (range.start + before as u64)..range.end,
             &progress,
             &mut |chunk| {
-                if write_err.is_some() {
-                    return;
-                }
-                let r = encode(&partial, chunk, !header_written).and_then(|b| append(&partial, &b));
-                match r {
-                    Ok(()) => header_written = true,
-                    Err(e) => write_err = Some(e.into()),
+                if write_err.is_none() {
+                    if let Err(e) = file.append(chunk) {
+                        write_err = Some(e.into());
+                    }
                 }
             },
         )
@@ -332,10 +306,7 @@ pub fn run_shard(
             return Err(e);
         }
     }
-    std::fs::rename(&partial, &path).map_err(|error| OutputError::Io {
-        path: path.clone(),
-        error,
-    })?;
+    file.finish(&path)?;
     Ok(path)
 }
 
