@@ -1,7 +1,8 @@
-//! A capture run split into shards and merged: the same bytes as the run on one machine for any
-//! number of shards and any order of the files, on the batched and the rapier engines; missing,
-//! duplicated, foreign and corrupt shards refused with nothing written; a shard started again
-//! continues its partial file; the shard taken from the scheduler's variables.
+//! A run split into shards and merged: the same bytes as the run on one machine for any
+//! number of shards and any order of the files, on the batched and the rapier engines and for
+//! overturn times; missing, duplicated, foreign and corrupt shards refused with nothing written;
+//! a shard started again continues its partial file; the shard taken from the scheduler's
+//! variables.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -389,4 +390,110 @@ fn a_summaries_only_merge_folds_the_shards_rows() {
         summary(serial.path()) != summary(out2.path()),
         "the merge did not use the rows"
     );
+}
+
+/// `overturn overturn-times BODY ARGS… --out OUT [EXTRA…]`, asserted to succeed.
+fn overturn_times(body: &Path, args: &[&str], out: &Path, extra: &[&str]) {
+    let o = bin()
+        .arg("overturn-times")
+        .arg(body)
+        .arg("-q")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "overturn-times {args:?} {extra:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Overturn-time runs shard and merge as capture runs do: 1, 2 and 3 shards merged in a
+/// scrambled order give the tables of the run on one machine byte for byte (the offsets'
+/// mean and spread are summed in index order after the merge), a shard started again continues
+/// its partial file, and a capture shard among them is refused.
+#[test]
+fn merged_overturn_time_shards_are_the_run_on_one_machine() {
+    let b = body("rotor_case1.toml");
+    // Two ε, N not a multiple of the parallel chunk or of the shard count.
+    let args = ["--eps", "4e-3,2e-3", "--samples", "301", "--seed", "4"];
+    let serial = tempfile::tempdir().unwrap();
+    overturn_times(&b, &args, serial.path(), &["--threads", "1"]);
+    let tables = ["_overturn_samples.csv", "_overturn_summary.csv"];
+    let files = |dir: &Path, count: usize| -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = (0..count)
+            .map(|i| dir.join(format!("rotor_case1_overturn.shard-{i}-of-{count}.csv")))
+            .collect();
+        v.reverse();
+        v
+    };
+    for count in [1usize, 2, 3] {
+        let dir = tempfile::tempdir().unwrap();
+        for i in (0..count).rev() {
+            overturn_times(&b, &args, dir.path(), &["--shard", &format!("{i}/{count}")]);
+        }
+        let out = tempfile::tempdir().unwrap();
+        let (code, err) = merge(&files(dir.path(), count), out.path());
+        assert_eq!(code, Some(0), "{count} shards: {err}");
+        for t in tables {
+            let f = format!("rotor_case1{t}");
+            assert!(
+                std::fs::read(serial.path().join(&f)).unwrap()
+                    == std::fs::read(out.path().join(&f)).unwrap(),
+                "{count} shards: {f} differs from the run on one machine"
+            );
+        }
+        let side = |d: &Path| -> Vec<String> {
+            std::fs::read_to_string(d.join("rotor_case1_overturn_summary.csv.provenance.toml"))
+                .unwrap()
+                .lines()
+                .filter(|l| {
+                    !l.starts_with("command_line")
+                        && !l.starts_with("out =")
+                        && !l.starts_with("threads =")
+                })
+                .map(str::to_owned)
+                .collect()
+        };
+        let (a, m) = (side(serial.path()), side(out.path()));
+        let extra: Vec<&String> = m.iter().filter(|l| !a.contains(l)).collect();
+        assert_eq!(extra, [&format!("split = \"merged from {count} shards\"")]);
+        assert!(a.iter().all(|l| m.contains(l)), "{a:?}\n{m:?}");
+        if count == 3 {
+            // Shard 1 as if killed: partial, its last rows gone and one cut in half.
+            let f = dir.path().join("rotor_case1_overturn.shard-1-of-3.csv");
+            let whole = std::fs::read_to_string(&f).unwrap();
+            let lines: Vec<&str> = whole.lines().collect();
+            let mut cut: String = lines[..lines.len() - 150]
+                .iter()
+                .map(|l| format!("{l}\n"))
+                .collect();
+            cut.push_str(&lines[lines.len() - 150][..15]);
+            std::fs::remove_file(&f).unwrap();
+            std::fs::write(
+                dir.path()
+                    .join("rotor_case1_overturn.shard-1-of-3.csv.partial"),
+                cut,
+            )
+            .unwrap();
+            overturn_times(&b, &args, dir.path(), &["--shard", "1/3"]);
+            assert!(
+                std::fs::read_to_string(&f).unwrap() == whole,
+                "the continued shard differs"
+            );
+            // A capture shard among them: refused, nothing written.
+            let cap = ["--engine", "batch", "--samples", "301", "--eps", "4e-3"];
+            capture(&b, &cap, dir.path(), &["--shard", "0/3"]);
+            let out = tempfile::tempdir().unwrap();
+            let mut mixed = files(dir.path(), 3);
+            mixed.push(dir.path().join("rotor_case1_capture.shard-0-of-3.csv"));
+            let (code, err) = merge(&mixed, out.path());
+            assert_eq!(code, Some(1));
+            assert!(err.contains("shard of another command"), "{err}");
+            assert!(std::fs::read_dir(out.path()).unwrap().next().is_none());
+        }
+    }
 }

@@ -181,11 +181,12 @@ pub(crate) enum Command {
         #[arg(long, default_value = "results/capture")]
         out: PathBuf,
     },
-    /// Merge the shards of a capture run (`capture … --shard I/N`) into its tables, the same
-    /// bytes as the run on one machine: refuses shards of another run, duplicates and an
-    /// incomplete set (naming the missing sample ranges).
+    /// Merge the shards of a capture run (`capture … --shard I/N`) or of an overturn-time run
+    /// (`overturn-times … --shard I/N`) into its tables, the same bytes as the run on one
+    /// machine: refuses shards of another run, duplicates and an incomplete set (naming the
+    /// missing sample ranges).
     ///
-    /// Writes the files `capture` writes, into --out (default: the run's own --out).
+    /// Writes the files the run writes, into --out (default: the run's own --out).
     Merge {
         /// Shard files, or directories holding them.
         #[arg(required = true)]
@@ -292,7 +293,8 @@ pub(crate) enum Command {
     /// (reduced model) to its first transition, against each start's predicted τ*.
     ///
     /// Writes DIR/<body>_overturn_samples.csv (one row per start and ε) and
-    /// DIR/<body>_overturn_summary.csv (per ε: n, mean and spread of τ_measured − τ*).
+    /// DIR/<body>_overturn_summary.csv (per ε: n, mean and spread of τ_measured − τ*); with
+    /// --shard, a shard file that `overturn merge` makes the tables from.
     OverturnTimes {
         /// Body file (TOML).
         body: PathBuf,
@@ -311,6 +313,14 @@ pub(crate) enum Command {
         /// Fixed step in t of the splitting used (default: 2e-2·C/|G|).
         #[arg(long)]
         dt: Option<f64>,
+        /// Worker threads (default: all cores); the results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Run one shard of the run: `I/N`, `slurm` or `k8s/N` as for `capture --shard`;
+        /// computes starts ⌊I·n/N⌋ … ⌊(I+1)·n/N⌋ − 1 of every ε (crossed or not) into
+        /// DIR/<body>_overturn.shard-I-of-N.csv; `overturn merge` makes the tables.
+        #[arg(long)]
+        shard: Option<String>,
         /// Output directory.
         #[arg(long, default_value = "results/overturn")]
         out: PathBuf,

@@ -287,7 +287,7 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
             }
             Ok(())
         }
-        Command::OverturnTimes { .. } => overturn_times(cli, prov),
+        Command::OverturnTimes { .. } => overturn_times(cli, args, prov),
     }
 }
 
@@ -345,7 +345,17 @@ fn default_fixed_dt(b: &Body, path: &Path) -> Result<f64> {
     overturn::reduced::default_fixed_dt_of(b).with_context(|| format!("{}", path.display()))
 }
 
-fn overturn_times(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+/// An overturn-time run set up from its command line.
+struct OverturnPlan {
+    body: Body,
+    body_path: PathBuf,
+    opts: overturn::ensemble::overturn::OverturnOptions,
+    out: PathBuf,
+    threads: Option<usize>,
+    shard: Option<String>,
+}
+
+fn overturn_plan(cli: &Cli, prov: &mut Provenance) -> Result<OverturnPlan> {
     let Command::OverturnTimes {
         body,
         eps,
@@ -353,6 +363,8 @@ fn overturn_times(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         delta,
         seed,
         dt,
+        threads,
+        shard,
         out,
     } = &cli.command
     else {
@@ -364,14 +376,23 @@ fn overturn_times(cli: &Cli, prov: &mut Provenance) -> Result<()> {
     } else {
         eps.clone()
     };
-    for e in &eps_list {
+    for (k, e) in eps_list.iter().enumerate() {
         checked_eps(*e)?;
+        if eps_list[..k].contains(e) {
+            bail!("--eps {e} is given twice");
+        }
     }
-    if *samples < 2 {
-        bail!("--samples {samples}: need at least 2 starts");
+    if *samples < 2 || *samples > overturn::ensemble::MAX_SAMPLES {
+        bail!(
+            "--samples {samples}: must lie in [2, {}]",
+            overturn::ensemble::MAX_SAMPLES
+        );
     }
     if !(delta.is_finite() && *delta > 0.0) {
         bail!("--delta {delta}: must be finite and positive");
+    }
+    if *threads == Some(0) {
+        bail!("--threads 0: need at least one thread");
     }
     let dt = match dt {
         Some(dt) => *dt,
@@ -386,39 +407,120 @@ fn overturn_times(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             .join(","),
     );
     prov.resolve("dt", dt);
-    let integ = Integrator::Fixed {
-        dt,
-        scheme: overturn::reduced::FIXED_DEFAULT_SCHEME,
+    let opts = overturn::ensemble::overturn::OverturnOptions {
+        eps: eps_list,
+        samples: *samples,
+        delta: *delta,
+        seed: *seed,
+        integrator: Integrator::Fixed {
+            dt,
+            scheme: overturn::reduced::FIXED_DEFAULT_SCHEME,
+        },
     };
-    // One writer for the run's whole life, as for capture.
-    let _lock = overturn::output::WriterLock::acquire(
-        &out.join(format!("{}_overturn.lock", b.name)),
-        &format!("overturn-times {}", b.name),
-    )?;
-    let mut rows = Vec::new();
-    let mut stats = Vec::new();
-    for e in &eps_list {
-        let clock = std::time::Instant::now();
-        let (s, st) = overturn::ensemble::overturn_times(&b, *e, *samples, *delta, *seed, integ)
-            .with_context(|| format!("{}", body.display()))?;
+    Ok(OverturnPlan {
+        body: b,
+        body_path: body.clone(),
+        opts,
+        out: out.clone(),
+        threads: *threads,
+        shard: shard.clone(),
+    })
+}
+
+fn overturn_times(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
+    let plan = overturn_plan(cli, prov)?;
+    let (b, opts) = (&plan.body, &plan.opts);
+    let pool = pool(plan.threads)?;
+    if let Some(spec) = &plan.shard {
+        let shard = overturn::ensemble::shard::Shard::parse(spec, &|v| std::env::var(v).ok())?;
+        let body_file = std::fs::canonicalize(&plan.body_path)
+            .with_context(|| format!("{}", plan.body_path.display()))?;
+        let display = CaptureDisplay::overturn(cli.quiet);
+        let file = pool
+            .install(|| {
+                overturn::ensemble::shard::run_overturn_shard(
+                    b,
+                    opts,
+                    shard,
+                    without_shard(args),
+                    &body_file,
+                    &plan.out,
+                    &display,
+                )
+            })
+            .with_context(|| format!("{}", plan.body_path.display()))?;
         if !cli.quiet {
             println!(
-                "ε = {e:e}: {} of {samples} crossed; mean(τ_meas − τ*) = {:.3} ε ± {:.3} ε (se), sd {:.2} ε; {:.1} s",
-                st.n,
-                st.mean_offset / e,
-                st.se_offset / e,
-                st.sd_offset / e,
-                clock.elapsed().as_secs_f64()
+                "wrote {} (shard {} of {}: starts {:?} of every ε)",
+                file.display(),
+                shard.index,
+                shard.count,
+                shard.range(opts.samples)
             );
         }
-        rows.extend(s);
-        stats.push(st);
+        return Ok(());
     }
-    let files = overturn::ensemble::overturn::write_tables(&b.name, &rows, &stats, out, prov)?;
+    // One writer for the run's whole life, as for capture.
+    let _lock = overturn::output::WriterLock::acquire(
+        &plan.out.join(format!("{}_overturn.lock", b.name)),
+        &format!("overturn-times {}", b.name),
+    )?;
+    let setups = opts
+        .setups(b)
+        .with_context(|| format!("{}", plan.body_path.display()))?;
+    let display = CaptureDisplay::overturn(cli.quiet);
+    let mut rows = Vec::new();
+    let mut stats = Vec::new();
+    for (e, setup) in opts.eps.iter().zip(&setups) {
+        use overturn::ensemble::sweep::{Point, SweepObserver};
+        let point = Point {
+            eps: *e,
+            spin_scale: 1.0,
+        };
+        display.point_started(point, opts.samples, 0);
+        let mut outcomes = Vec::with_capacity(opts.samples);
+        pool.install(|| {
+            setup.outcomes(
+                0..opts.samples as u64,
+                &|k| display.samples_done(k),
+                &mut |r| outcomes.extend_from_slice(r),
+            )
+        })
+        .and_then(|()| overturn::ensemble::overturn::fold(*e, opts.samples, &outcomes))
+        .map(|(s, st)| {
+            let secs = display.end_bar();
+            print_overturn_stats(cli, &st, opts.samples, Some(secs));
+            rows.extend(s);
+            stats.push(st);
+        })
+        .with_context(|| format!("{}", plan.body_path.display()))?;
+    }
+    let files =
+        overturn::ensemble::overturn::write_tables(&b.name, &rows, &stats, &plan.out, prov)?;
     if !cli.quiet {
         println!("{}", wrote(&files));
     }
     Ok(())
+}
+
+/// The line of one ε of an overturn-time run.
+fn print_overturn_stats(
+    cli: &Cli,
+    st: &overturn::ensemble::OverturnStats,
+    samples: usize,
+    seconds: Option<f64>,
+) {
+    if !cli.quiet {
+        let e = st.epsilon;
+        println!(
+            "ε = {e:e}: {} of {samples} crossed; mean(τ_meas − τ*) = {:.3} ε ± {:.3} ε (se), sd {:.2} ε{}",
+            st.n,
+            st.mean_offset / e,
+            st.se_offset / e,
+            st.sd_offset / e,
+            seconds.map_or(String::new(), |s| format!("; {s:.1} s"))
+        );
+    }
 }
 
 /// A capture run set up from its command line: the body, the options, the output directory,
@@ -732,8 +834,10 @@ fn print_capture_files(cli: &Cli, files: &overturn::ensemble::sweep::SweepFiles)
     }
 }
 
-/// `overturn merge`: the shards' command line parsed again sets the run up, as `capture` did.
+/// `overturn merge`: the shards' command line parsed again sets the run up, as `capture` (or
+/// `overturn-times`) did.
 fn merge(cli: &Cli, _prov: &mut Provenance) -> Result<()> {
+    use overturn::ensemble::shard::ShardKind;
     let Command::Merge { shards, out } = &cli.command else {
         unreachable!("dispatched on the variant")
     };
@@ -745,17 +849,45 @@ fn merge(cli: &Cli, _prov: &mut Provenance) -> Result<()> {
             files[0].display()
         )
     })?;
-    if !matches!(run_cli.command, Command::Capture { .. }) {
-        bail!("{}: not a shard of a capture run", files[0].display());
+    let kind = header.kind();
+    let matching = matches!(
+        (&run_cli.command, kind),
+        (Command::Capture { .. }, Some(ShardKind::Capture))
+            | (
+                Command::OverturnTimes { .. },
+                Some(ShardKind::OverturnTimes)
+            )
+    );
+    if !matching {
+        bail!(
+            "{}: its command line is not that of a {:?} shard",
+            files[0].display(),
+            header.format
+        );
     }
     let mut prov = Provenance::new(header.command.join(" "), settings);
-    let plan = capture_plan(&run_cli, &mut prov).with_context(|| {
+    let again = || {
         format!(
             "setting up the run of {} again (run the merge where the shards ran: the body file was {})",
             files[0].display(),
             header.body_file
         )
-    })?;
+    };
+    if kind == Some(ShardKind::OverturnTimes) {
+        let plan = overturn_plan(&run_cli, &mut prov).with_context(again)?;
+        let out = out.clone().unwrap_or(plan.out.clone());
+        let (written, stats) = pool(plan.threads)?.install(|| {
+            overturn::ensemble::shard::merge_overturn(&plan.body, &plan.opts, &files, &out, &prov)
+        })?;
+        for st in &stats {
+            print_overturn_stats(cli, st, plan.opts.samples, None);
+        }
+        if !cli.quiet {
+            println!("{}", wrote(&written));
+        }
+        return Ok(());
+    }
+    let plan = capture_plan(&run_cli, &mut prov).with_context(again)?;
     let out = out.clone().unwrap_or(plan.out.clone());
     let display = CaptureDisplay::new(cli.quiet);
     let written = pool(plan.threads)?.install(|| {

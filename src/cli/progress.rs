@@ -138,6 +138,8 @@ pub(crate) fn with_rapier_progress<T>(
 /// paired comparison.
 pub(crate) struct CaptureDisplay {
     quiet: bool,
+    /// The run's points are values of ε alone (an overturn-time run): no spin in the bar.
+    eps_only: bool,
     bar: std::sync::Mutex<Option<(Progress, std::time::Instant)>>,
 }
 
@@ -145,8 +147,29 @@ impl CaptureDisplay {
     pub(crate) fn new(quiet: bool) -> Self {
         CaptureDisplay {
             quiet,
+            eps_only: false,
             bar: std::sync::Mutex::new(None),
         }
+    }
+
+    /// The display of an overturn-time run: a bar of starts per ε.
+    pub(crate) fn overturn(quiet: bool) -> Self {
+        CaptureDisplay {
+            eps_only: true,
+            ..CaptureDisplay::new(quiet)
+        }
+    }
+
+    /// Ends the current bar; the seconds since it started.
+    pub(crate) fn end_bar(&self) -> f64 {
+        let mut secs = 0.0;
+        self.with_bar(|b| {
+            if let Some((bar, clock)) = b.take() {
+                bar.finish();
+                secs = clock.elapsed().as_secs_f64();
+            }
+        });
+        secs
     }
 
     fn with_bar(&self, f: impl FnOnce(&mut Option<(Progress, std::time::Instant)>)) {
@@ -157,12 +180,21 @@ impl CaptureDisplay {
 
 impl SweepObserver for CaptureDisplay {
     fn point_started(&self, point: Point, n: usize, done_before: usize) {
-        let bar = Progress::new(
-            n as u64,
-            self.quiet,
-            "samples",
-            &format!("ε = {:e}, spin ×{}", point.eps, point.spin_scale),
-        );
+        let bar = if self.eps_only {
+            Progress::new(
+                n as u64,
+                self.quiet,
+                "starts",
+                &format!("ε = {:e}", point.eps),
+            )
+        } else {
+            Progress::new(
+                n as u64,
+                self.quiet,
+                "samples",
+                &format!("ε = {:e}, spin ×{}", point.eps, point.spin_scale),
+            )
+        };
         if done_before > 0 {
             bar.resume_from(done_before as u64);
         }
@@ -178,13 +210,7 @@ impl SweepObserver for CaptureDisplay {
     }
 
     fn point_finished(&self, point: Point, summary: &CaptureSummary) {
-        let mut secs = 0.0;
-        self.with_bar(|b| {
-            if let Some((bar, clock)) = b.take() {
-                bar.finish();
-                secs = clock.elapsed().as_secs_f64();
-            }
-        });
+        let secs = self.end_bar();
         if self.quiet {
             return;
         }

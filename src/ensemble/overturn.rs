@@ -47,61 +47,167 @@ pub struct OverturnStats {
     pub se_offset: f64,
 }
 
-/// The overturn times of `n` starts of the disc of radius `delta` around the body's initial
-/// point (in the (l, L) plane, seeded by (seed, index)), each integrated by `integrator` until
-/// its first transition, against each start's predicted τ*. Starts without a predicted or
-/// measured crossing in [0, K] are left out (and counted by the caller from `n`).
-pub fn overturn_times(
-    body: &Body,
-    eps: f64,
-    n: usize,
-    delta: f64,
-    seed: u64,
-    integrator: Integrator,
-) -> Result<(Vec<OverturnSample>, OverturnStats), EnsembleError> {
-    let model = MassModel::new(body)?;
-    let liouville = Liouville::new(&model, eps)?;
-    let start = predict(&model, &body.initial_g())?.start;
-    let starts = DiscStarts::new(
-        body,
-        model.sample(0.0)?.moments,
-        start,
-        seed,
-        delta,
-        Sampling::Random,
-    );
-    let opts = RunOptions {
-        t_end: model.horizon() / eps,
-        rows: None,
-        stop_at_first_crossing: true,
-        integrator,
-    };
-    let mut out = Vec::with_capacity(n);
-    let mut offset = MeanSpread::default();
-    for index in 0..n as u64 {
-        let st = starts.start(index)?;
-        let Some(c) = predict(&model, &st.g0)?.crossing else {
-            continue;
-        };
-        let r = run(&liouville, &st.g0, &opts)?;
-        if let Some(tr) = r.first_crossing() {
-            offset.push(tr.tau - c.tau_star);
-            out.push(OverturnSample {
-                epsilon: eps,
-                index,
-                l0: st.l0,
-                big_l0: st.big_l0,
-                tau_star: c.tau_star,
-                tau_measured: tr.tau,
-                into: tr.to,
-            });
+/// What one start of an overturn-time ensemble gave, whether or not it crossed: the rows of
+/// an overturn-time shard, which hold every index so that a merge can check them.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OverturnOutcome {
+    /// ε of the run.
+    pub epsilon: f64,
+    /// Sample index.
+    pub index: u64,
+    /// Initial l.
+    pub l0: f64,
+    /// Initial L.
+    #[serde(rename = "L0")]
+    pub big_l0: f64,
+    /// Predicted τ* for this start (empty: no predicted crossing in [0, K]).
+    pub tau_star: Option<f64>,
+    /// Measured τ of the first transition (empty: none, or not run for want of a prediction).
+    pub tau_measured: Option<f64>,
+    /// Domain entered (empty: no transition).
+    pub into: Option<Domain>,
+}
+
+impl OverturnOutcome {
+    /// The row of the samples table, if the start crossed and had a predicted crossing.
+    pub fn sample(&self) -> Option<OverturnSample> {
+        match (self.tau_star, self.tau_measured, self.into) {
+            (Some(tau_star), Some(tau_measured), Some(into)) => Some(OverturnSample {
+                epsilon: self.epsilon,
+                index: self.index,
+                l0: self.l0,
+                big_l0: self.big_l0,
+                tau_star,
+                tau_measured,
+                into,
+            }),
+            _ => None,
         }
     }
+}
+
+/// What every start of an overturn-time ensemble at one ε shares: the models, the disc, the
+/// run's options.
+pub struct OverturnSetup {
+    eps: f64,
+    model: MassModel,
+    liouville: Liouville,
+    starts: DiscStarts,
+    opts: RunOptions,
+}
+
+/// Starts per parallel task: enough to hide rayon's scheduling, few enough to balance.
+const CHUNK: usize = 16;
+
+impl OverturnSetup {
+    /// The ensemble of starts of the disc of radius `delta` around the body's initial point (in
+    /// the (l, L) plane, seeded by (seed, index), random), each integrated by `integrator` at
+    /// `eps` until its first transition.
+    pub fn new(
+        body: &Body,
+        eps: f64,
+        delta: f64,
+        seed: u64,
+        integrator: Integrator,
+    ) -> Result<Self, EnsembleError> {
+        let model = MassModel::new(body)?;
+        let liouville = Liouville::new(&model, eps)?;
+        let start = predict(&model, &body.initial_g())?.start;
+        let starts = DiscStarts::new(
+            body,
+            model.sample(0.0)?.moments,
+            start,
+            seed,
+            delta,
+            Sampling::Random,
+        );
+        let opts = RunOptions {
+            t_end: model.horizon() / eps,
+            rows: None,
+            stop_at_first_crossing: true,
+            integrator,
+        };
+        Ok(OverturnSetup {
+            eps,
+            model,
+            liouville,
+            starts,
+            opts,
+        })
+    }
+
+    /// Start `index`: its predicted τ* and, if there is one, its measured first transition.
+    pub fn outcome(&self, index: u64) -> Result<OverturnOutcome, EnsembleError> {
+        let st = self.starts.start(index)?;
+        let mut o = OverturnOutcome {
+            epsilon: self.eps,
+            index,
+            l0: st.l0,
+            big_l0: st.big_l0,
+            tau_star: None,
+            tau_measured: None,
+            into: None,
+        };
+        if let Some(c) = predict(&self.model, &st.g0)?.crossing {
+            o.tau_star = Some(c.tau_star);
+            if let Some(tr) = run(&self.liouville, &st.g0, &self.opts)?.first_crossing() {
+                o.tau_measured = Some(tr.tau);
+                o.into = Some(tr.to);
+            }
+        }
+        Ok(o)
+    }
+
+    /// The outcomes of `range`, in index order, computed on the current rayon pool in chunks
+    /// handed to `sink` in order as they finish (`progress` gets the count done); the error of
+    /// the lowest failing index, if any. Each outcome depends only on (seed, index).
+    pub fn outcomes(
+        &self,
+        range: std::ops::Range<u64>,
+        progress: &(dyn Fn(usize) + Sync),
+        sink: &mut dyn FnMut(&[OverturnOutcome]),
+    ) -> Result<(), EnsembleError> {
+        use rayon::prelude::*;
+        // Blocks of many chunks: each block in parallel, then handed on in order.
+        let block = (CHUNK * rayon::current_num_threads() * 4) as u64;
+        let mut done = 0;
+        let mut first = range.start;
+        while first < range.end {
+            let end = (first + block).min(range.end);
+            let rows = (0..(end - first) as usize)
+                .into_par_iter()
+                .with_min_len(CHUNK)
+                .map(|k| self.outcome(first + k as u64))
+                .collect::<Vec<_>>()
+                .into_iter()
+                .collect::<Result<Vec<_>, _>>()?; // the lowest index's error
+            sink(&rows);
+            done += rows.len();
+            progress(done);
+            first = end;
+        }
+        Ok(())
+    }
+}
+
+/// The samples table and the statistics of an ensemble of `n` starts at `eps` from its
+/// outcomes in index order (the statistics are summed in that order, so the same outcomes
+/// give the same bits however they were computed).
+pub fn fold(
+    eps: f64,
+    n: usize,
+    outcomes: &[OverturnOutcome],
+) -> Result<(Vec<OverturnSample>, OverturnStats), EnsembleError> {
+    let out: Vec<OverturnSample> = outcomes.iter().filter_map(|o| o.sample()).collect();
     if out.len() < 2 {
         return Err(EnsembleError::TooFewCrossings {
             crossed: out.len(),
             n,
         });
+    }
+    let mut offset = MeanSpread::default();
+    for s in &out {
+        offset.push(s.tau_measured - s.tau_star);
     }
     let stats = OverturnStats {
         epsilon: eps,
@@ -111,6 +217,87 @@ pub fn overturn_times(
         se_offset: offset.se(),
     };
     Ok((out, stats))
+}
+
+/// An overturn-time run: its values of ε, `samples` starts of each (random, seeded by (seed,
+/// index)) in the disc of radius `delta`, integrated by `integrator`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OverturnOptions {
+    /// The values of ε, in the order of the tables.
+    pub eps: Vec<f64>,
+    /// Starts per ε.
+    pub samples: usize,
+    /// Radius δ of the disc in the (l, L) plane.
+    pub delta: f64,
+    /// Seed of the starts.
+    pub seed: u64,
+    /// The reduced integrator.
+    pub integrator: Integrator,
+}
+
+impl OverturnOptions {
+    /// The text that identifies the run for the shards of one run.
+    pub(super) fn identity(&self, body: &Body) -> String {
+        format!(
+            "overturn {}\nbody {} fnv1a64 {:016x}\noverturn-times samples {} seed {} delta {:e} integrator {:?}\neps {:?}\n",
+            env!("CARGO_PKG_VERSION"),
+            body.name,
+            body.hash,
+            self.samples,
+            self.seed,
+            self.delta,
+            self.integrator,
+            self.eps
+        )
+    }
+
+    /// The set-up of every ε, checked (values of ε in (0, 1), none twice; at least two
+    /// starts; δ finite and positive) before anything runs.
+    pub fn setups(&self, body: &Body) -> Result<Vec<OverturnSetup>, EnsembleError> {
+        let bad = |what: &'static str, value: String| EnsembleError::BadOption { what, value };
+        if self.samples < 2 || self.samples > super::MAX_SAMPLES {
+            return Err(bad("samples", self.samples.to_string()));
+        }
+        if !(self.delta.is_finite() && self.delta > 0.0) {
+            return Err(bad("delta", self.delta.to_string()));
+        }
+        if self.eps.is_empty() {
+            return Err(bad("epsilon", "no value".to_owned()));
+        }
+        for (k, e) in self.eps.iter().enumerate() {
+            if !crate::body::valid_epsilon(*e) {
+                return Err(bad("epsilon", e.to_string()));
+            }
+            if self.eps[..k].contains(e) {
+                return Err(bad("epsilon", format!("{e} given twice")));
+            }
+        }
+        self.eps
+            .iter()
+            .map(|e| OverturnSetup::new(body, *e, self.delta, self.seed, self.integrator))
+            .collect()
+    }
+}
+
+/// The overturn times of `n` starts of the disc of radius `delta` around the body's initial
+/// point (in the (l, L) plane, seeded by (seed, index)), each integrated by `integrator` until
+/// its first transition, against each start's predicted τ*, on the current rayon pool (the
+/// same numbers for any number of threads). Starts without a predicted or measured crossing in
+/// [0, K] are left out (and counted by the caller from `n`).
+pub fn overturn_times(
+    body: &Body,
+    eps: f64,
+    n: usize,
+    delta: f64,
+    seed: u64,
+    integrator: Integrator,
+) -> Result<(Vec<OverturnSample>, OverturnStats), EnsembleError> {
+    let setup = OverturnSetup::new(body, eps, delta, seed, integrator)?;
+    let mut all = Vec::with_capacity(n);
+    setup.outcomes(0..n as u64, &|_| {}, &mut |rows| {
+        all.extend_from_slice(rows)
+    })?;
+    fold(eps, n, &all)
 }
 
 /// Writes `<body>_overturn_samples.csv` and `<body>_overturn_summary.csv` into `out`.
@@ -145,6 +332,18 @@ mod columns {
         ];
     }
 
+    impl crate::output::Row for super::OverturnOutcome {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("epsilon", DIMENSIONLESS),
+            ("index", COUNT),
+            ("l0", ANGLE),
+            ("L0", ANGULAR_MOMENTUM),
+            ("tau_star", SLOW_TIME),
+            ("tau_measured", SLOW_TIME),
+            ("into", LABEL),
+        ];
+    }
+
     impl crate::output::Row for OverturnStats {
         const UNITS: &'static [(&'static str, &'static str)] = &[
             ("epsilon", DIMENSIONLESS),
@@ -153,5 +352,56 @@ mod columns {
             ("sd_offset", SLOW_TIME),
             ("se_offset", SLOW_TIME),
         ];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A shard's rows hold starts that did not cross (empty fields): they read back as they
+    /// were written, and the fold leaves them out of the table and the statistics.
+    #[test]
+    fn outcomes_without_a_crossing_read_back_and_are_left_out() {
+        let missed = OverturnOutcome {
+            epsilon: 1e-3,
+            index: 7,
+            l0: 1.0,
+            big_l0: 0.5,
+            tau_star: Some(0.4),
+            tau_measured: None,
+            into: None,
+        };
+        let unpredicted = OverturnOutcome {
+            index: 8,
+            tau_star: None,
+            ..missed
+        };
+        let crossed = |index, tau| OverturnOutcome {
+            index,
+            tau_measured: Some(tau),
+            into: Some(Domain::D3),
+            ..missed
+        };
+        let rows = [missed, crossed(9, 0.5), unpredicted, crossed(11, 0.2)];
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("rows.csv");
+        let bytes = super::super::resume::encode(&path, &rows, true).unwrap();
+        std::fs::write(&path, bytes).unwrap();
+        let back: Vec<OverturnOutcome> = super::super::resume::read_whole_rows(&path).unwrap();
+        assert_eq!(back, rows);
+        let (table, stats) = fold(1e-3, 4, &back).unwrap();
+        assert_eq!(
+            table.iter().map(|s| s.index).collect::<Vec<_>>(),
+            [9, 11],
+            "only the crossed starts"
+        );
+        // Offsets 0.1 and −0.2: mean −0.05, sd 0.3/√2.
+        assert!((stats.mean_offset + 0.05).abs() < 1e-15);
+        assert!((stats.sd_offset - 0.3 / 2f64.sqrt()).abs() < 1e-15);
+        assert!(matches!(
+            fold(1e-3, 4, &rows[..3]),
+            Err(EnsembleError::TooFewCrossings { crossed: 1, n: 4 })
+        ));
     }
 }

@@ -1,4 +1,4 @@
-//! The durable samples file of a capture run: every finished chunk appended and synced to
+//! The durable samples file of a capture run (and of a shard of any sharded run): every finished chunk appended and synced to
 //! `<samples>.partial`, the run's identity in `<body>_capture.run` beside it, and on resume the
 //! whole rows read back (a row cut by the interruption is dropped).
 //!
@@ -52,7 +52,7 @@ impl SamplesFile {
     }
 
     /// Appends rows (with the header first if the file has none yet), flushed and synced.
-    pub fn append(&mut self, rows: &[CaptureSample]) -> Result<(), OutputError> {
+    pub fn append<T: serde::Serialize>(&mut self, rows: &[T]) -> Result<(), OutputError> {
         let bytes = encode(&self.path, rows, !self.header)?;
         let io = |error| OutputError::Io {
             path: self.path.clone(),
@@ -84,7 +84,7 @@ impl SamplesFile {
         n: usize,
         points: &[(f64, f64)],
     ) -> Result<Vec<CaptureSample>, OutputError> {
-        let rows = if self.path.exists() {
+        let rows: Vec<CaptureSample> = if self.path.exists() {
             read_whole_rows(&self.path)?
         } else {
             Vec::new()
@@ -131,7 +131,9 @@ impl SamplesFile {
 /// the last newline are dropped first (a row cut by an interruption has lost its newline, and
 /// a row cut inside its last field would otherwise still parse), then rows are read until one
 /// does not parse. Lines starting with `#` are comments.
-pub(super) fn read_whole_rows(path: &Path) -> Result<Vec<CaptureSample>, OutputError> {
+pub(super) fn read_whole_rows<T: serde::de::DeserializeOwned>(
+    path: &Path,
+) -> Result<Vec<T>, OutputError> {
     let mut bytes = std::fs::read(path).map_err(|error| OutputError::Io {
         path: path.to_path_buf(),
         error,
@@ -142,7 +144,7 @@ pub(super) fn read_whole_rows(path: &Path) -> Result<Vec<CaptureSample>, OutputE
         .comment(Some(b'#'))
         .from_reader(bytes.as_slice());
     let mut rows = Vec::new();
-    for rec in r.deserialize::<CaptureSample>() {
+    for rec in r.deserialize::<T>() {
         match rec {
             Ok(s) => rows.push(s),
             Err(_) => break,
@@ -152,9 +154,9 @@ pub(super) fn read_whole_rows(path: &Path) -> Result<Vec<CaptureSample>, OutputE
 }
 
 /// CSV bytes of `rows`, with or without the header.
-pub(super) fn encode(
+pub(super) fn encode<T: serde::Serialize>(
     path: &Path,
-    rows: &[CaptureSample],
+    rows: &[T],
     header: bool,
 ) -> Result<Vec<u8>, OutputError> {
     let csv_err = |error| OutputError::Csv {

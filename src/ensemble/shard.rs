@@ -1,12 +1,15 @@
-//! A capture run split across processes: shards that each compute a contiguous range of sample
-//! indices, and the merge that checks they make one whole run and writes its tables through the
-//! same code as a run on one machine, so the tables are the same bytes.
+//! A run split across processes — a capture run or an overturn-time run: shards that each
+//! compute a contiguous range of sample indices, and the merge that checks they make one whole
+//! run and writes its tables through the same code as a run on one machine, so the tables are
+//! the same bytes.
 //!
-//! Shard I of N computes the indices [⌊I·n/N⌋, ⌊(I+1)·n/N⌋) of every point of the sweep (n
-//! samples per point) and writes `<body>_capture.shard-I-of-N.csv`: a `#` comment header (the
+//! Shard I of N computes the indices [⌊I·n/N⌋, ⌊(I+1)·n/N⌋) of every point of the run (n
+//! samples per point: the (ε, spin scale) of a capture sweep, the ε of an overturn-time run)
+//! and writes `<body>_capture.shard-I-of-N.csv` (`<body>_overturn.shard-I-of-N.csv`, whose rows
+//! are every start's [`OverturnOutcome`], crossed or not): a `#` comment header (the
 //! TOML of [`ShardHeader`]: the run's identity — crate version, body hash, every setting, the
 //! points — the shard's place and range, and the command line that made it without its
-//! `--shard`), then the samples as in the samples table, keyed by their index. The file grows
+//! `--shard`), then the samples as in the samples table, keyed by their point and index. The file grows
 //! as `….csv.partial`, chunk by chunk, and gets its name when the shard is complete; a shard
 //! started again (a requeued job) continues its partial file from its last whole row, and a
 //! complete one is left as it is.
@@ -15,15 +18,62 @@
 //! incomplete set (naming every missing index range), and checks that each shard holds exactly
 //! its rows; only then does it write the tables.
 
+use super::overturn::{fold, write_tables, OverturnOptions, OverturnOutcome, OverturnSetup};
 use super::resume::{encode, read_whole_rows, SamplesFile};
-use super::sweep::{write_sweep, Source, SweepFiles, SweepObserver, SweepOptions};
-use super::{ensemble_range, CaptureSample, EnsembleError};
+use super::sweep::{write_sweep, Point, Source, SweepFiles, SweepObserver, SweepOptions};
+use super::{ensemble_range, CaptureSample, EnsembleError, EnsembleOptions};
 use crate::body::Body;
 use crate::output::{OutputError, Provenance, WriterLock};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-/// The first line of a shard file, and the format its header follows.
+/// The first line of a capture shard file, and the format its header follows.
 pub const SHARD_FORMAT: &str = "overturn capture shard v1";
+
+/// The first line of an overturn-time shard file.
+pub const OVERTURN_SHARD_FORMAT: &str = "overturn overturn-times shard v1";
+
+/// The run a shard belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShardKind {
+    /// `overturn capture`.
+    Capture,
+    /// `overturn overturn-times`.
+    OverturnTimes,
+}
+
+impl ShardKind {
+    /// The first line of its files (the header's `format`).
+    pub fn format(self) -> &'static str {
+        match self {
+            ShardKind::Capture => SHARD_FORMAT,
+            ShardKind::OverturnTimes => OVERTURN_SHARD_FORMAT,
+        }
+    }
+
+    /// The kind whose files begin with `format`.
+    pub fn of_format(format: &str) -> Option<Self> {
+        [ShardKind::Capture, ShardKind::OverturnTimes]
+            .into_iter()
+            .find(|k| k.format() == format)
+    }
+
+    /// The part of its file names after the body's name.
+    fn stem(self) -> &'static str {
+        match self {
+            ShardKind::Capture => "capture",
+            ShardKind::OverturnTimes => "overturn",
+        }
+    }
+
+    /// The command that makes its shards.
+    fn command(self) -> &'static str {
+        match self {
+            ShardKind::Capture => "capture",
+            ShardKind::OverturnTimes => "overturn-times",
+        }
+    }
+}
 
 /// Shard `index` of `count` (0 ≤ index < count).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -93,11 +143,13 @@ impl Shard {
         ((i * s / n) as u64)..(((i + 1) * s / n) as u64)
     }
 
-    /// The shard file of `body_name` in `out`.
-    pub fn file(&self, out: &Path, body_name: &str) -> PathBuf {
+    /// The shard file of a `kind` run of `body_name` in `out`.
+    pub fn file(&self, out: &Path, body_name: &str, kind: ShardKind) -> PathBuf {
         out.join(format!(
-            "{body_name}_capture.shard-{}-of-{}.csv",
-            self.index, self.count
+            "{body_name}_{}.shard-{}-of-{}.csv",
+            kind.stem(),
+            self.index,
+            self.count
         ))
     }
 }
@@ -105,7 +157,7 @@ impl Shard {
 /// What identifies a shard: written as the `#` header of its file.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShardHeader {
-    /// [`SHARD_FORMAT`].
+    /// [`SHARD_FORMAT`] or [`OVERTURN_SHARD_FORMAT`].
     pub format: String,
     /// The run's identity (crate version, body name and hash, every setting, the points): the
     /// same text for every shard of one run.
@@ -120,8 +172,9 @@ pub struct ShardHeader {
     pub first: u64,
     /// One past its last index.
     pub end: u64,
-    /// The points (ε, spin scale), in the order of the run.
-    pub points: Vec<[f64; 2]>,
+    /// The points, in the order of the run: (ε, spin scale) of a capture run, (ε) of an
+    /// overturn-time run.
+    pub points: Vec<Vec<f64>>,
     /// The command line that made the shard, without its `--shard` and `--resume`: the merge
     /// runs it again to set the run up, and its tables record it.
     pub command: Vec<String>,
@@ -155,10 +208,15 @@ impl ShardHeader {
         )
     }
 
+    /// The kind of run it belongs to (checked when it was read).
+    pub fn kind(&self) -> Option<ShardKind> {
+        ShardKind::of_format(&self.format)
+    }
+
     /// The header as `#` comment lines.
     fn to_comment(&self) -> Result<String, String> {
         let toml = toml::to_string(self).map_err(|e| e.to_string())?;
-        let mut s = format!("# {SHARD_FORMAT}\n");
+        let mut s = format!("# {}\n", self.format);
         for line in toml.lines() {
             s.push_str("# ");
             s.push_str(line);
@@ -178,57 +236,104 @@ impl ShardHeader {
         let bytes = std::fs::read(path).map_err(|e| corrupt(e.to_string()))?;
         let text = String::from_utf8_lossy(&bytes);
         let mut lines = text.lines();
-        if lines.next() != Some(&format!("# {SHARD_FORMAT}")) {
+        let Some(kind) = lines
+            .next()
+            .and_then(|l| l.strip_prefix("# "))
+            .and_then(ShardKind::of_format)
+        else {
             return Err(corrupt(format!(
-                "not a shard file (its first line is not \"# {SHARD_FORMAT}\")"
+                "not a shard file (its first line is not \"# {SHARD_FORMAT}\" or \"# {OVERTURN_SHARD_FORMAT}\")"
             )));
-        }
+        };
         let toml: String = lines
             .map_while(|l| l.strip_prefix("# "))
             .map(|l| format!("{l}\n"))
             .collect();
-        toml::from_str(&toml).map_err(|e| corrupt(format!("its header: {e}")))
+        let h: ShardHeader =
+            toml::from_str(&toml).map_err(|e| corrupt(format!("its header: {e}")))?;
+        if h.kind() != Some(kind) {
+            return Err(corrupt(format!(
+                "its first line says \"{}\" and its header format = {:?}",
+                kind.format(),
+                h.format
+            )));
+        }
+        Ok(h)
     }
 }
 
-/// Runs shard `shard` of the capture run `opts` on `body` and writes its file into `out`;
-/// `command` is the command line of the run without its `--shard` (recorded for the merge),
-/// `body_file` the body file's absolute path. Returns the shard file. A complete shard file of
-/// the same run is left as it is; a partial one is continued.
-pub fn run_shard(
-    body: &Body,
-    opts: &SweepOptions,
+/// A run that can be split into shards: its points, the rows of each, and how to compute a
+/// range of them.
+trait ShardJob {
+    /// A row of its shard files.
+    type Row: serde::Serialize + serde::de::DeserializeOwned + Clone;
+    /// Its kind.
+    const KIND: ShardKind;
+    /// The body's name.
+    fn body_name(&self) -> &str;
+    /// The text that identifies the run (the same for every shard).
+    fn identity(&self) -> String;
+    /// Samples per point.
+    fn samples(&self) -> usize;
+    /// The points, each as the values its rows carry.
+    fn points(&self) -> Vec<Vec<f64>>;
+    /// The point values (as bits) and the index of a row.
+    fn key(row: &Self::Row) -> (Vec<u64>, u64);
+    /// Computes point `p` on `range`, the part of the shard's `len` indices not done yet
+    /// (`before` of them were), handing rows to `sink` in index order.
+    fn compute(
+        &self,
+        p: usize,
+        range: Range<u64>,
+        len: usize,
+        before: usize,
+        sink: &mut dyn FnMut(&[Self::Row]),
+    ) -> Result<(), EnsembleError>;
+}
+
+/// The keys of a shard's rows in order: every point, every index of the range.
+fn expected_keys(points: &[Vec<f64>], range: &Range<u64>) -> Vec<(Vec<u64>, u64)> {
+    points
+        .iter()
+        .flat_map(|p| {
+            let bits: Vec<u64> = p.iter().map(|v| v.to_bits()).collect();
+            range.clone().map(move |i| (bits.clone(), i))
+        })
+        .collect()
+}
+
+/// Runs shard `shard` of `job` and writes its file into `out`; `command` is the command line of
+/// the run without its `--shard` (recorded for the merge), `body_file` the body file's absolute
+/// path. A complete shard file of the same run is left as it is; a partial one is continued.
+fn run_job<J: ShardJob>(
+    job: &J,
     shard: Shard,
     command: Vec<String>,
     body_file: &Path,
     out: &Path,
-    observer: &dyn SweepObserver,
 ) -> Result<PathBuf, EnsembleError> {
-    opts.check()?;
-    if opts.paired {
-        return Err(EnsembleError::Incompatible(
-            "paired runs are not sharded: run the rapier and the reduced shards as two runs",
-        ));
-    }
-    let points = opts.resolved_points(body)?;
-    let path = shard.file(out, &body.name);
+    let points = job.points();
+    let path = shard.file(out, job.body_name(), J::KIND);
     let _lock = WriterLock::acquire(
         &path.with_extension("lock"),
         &format!(
-            "capture {} shard {} of {}",
-            body.name, shard.index, shard.count
+            "{} {} shard {} of {}",
+            J::KIND.command(),
+            job.body_name(),
+            shard.index,
+            shard.count
         ),
     )?;
-    let range = shard.range(opts.ensemble.samples);
+    let range = shard.range(job.samples());
     let header = ShardHeader {
-        format: SHARD_FORMAT.to_owned(),
-        identity: opts.identity(body),
+        format: J::KIND.format().to_owned(),
+        identity: job.identity(),
         shard: shard.index,
         shards: shard.count,
-        samples: opts.ensemble.samples,
+        samples: job.samples(),
         first: range.start,
         end: range.end,
-        points: opts.points.iter().map(|p| [p.eps, p.spin_scale]).collect(),
+        points: points.clone(),
         command,
         body_file: body_file.display().to_string(),
     };
@@ -243,7 +348,7 @@ pub fn run_shard(
         return Err(foreign(&path));
     }
     let partial = SamplesFile::at(&path).path().to_path_buf();
-    let mut done: Vec<CaptureSample> = Vec::new();
+    let mut done: Vec<J::Row> = Vec::new();
     if partial.exists() {
         if !ShardHeader::read(&partial).is_ok_and(|h| h.same_shard(&header)) {
             return Err(foreign(&partial));
@@ -255,7 +360,7 @@ pub fn run_shard(
     let kept = done
         .iter()
         .zip(&expected)
-        .take_while(|(s, k)| key(s) == **k)
+        .take_while(|(s, k)| J::key(s) == **k)
         .count();
     done.truncate(kept);
     // The partial file rewritten with the header and those rows.
@@ -272,20 +377,15 @@ pub fn run_shard(
         crate::output::write_atomic(&partial, bytes.as_bytes())?;
     }
     let mut file = SamplesFile::continuing(&path, !done.is_empty());
-    for (p, (point, bk, eo)) in points.iter().enumerate() {
-        let len = (range.end - range.start) as usize;
+    let len = (range.end - range.start) as usize;
+    for p in 0..points.len() {
         let before = kept.saturating_sub(p * len).min(len);
-        observer.point_started(*point, len, before);
-        if before == len {
-            continue;
-        }
         let mut write_err: Option<EnsembleError> = None;
-        let progress = |k: usize| observer.samples_done(before + k);
-        ensemble_range(
-            bk,
-            eo,
+        job.compute(
+            p,
             (range.start + before as u64)..range.end,
-            &progress,
+            len,
+            before,
             &mut |chunk| {
                 if write_err.is_none() {
                     if let Err(e) = file.append(chunk) {
@@ -295,11 +395,7 @@ pub fn run_shard(
             },
         )
         .map_err(|e| EnsembleError::Interrupted {
-            cause: Box::new(EnsembleError::AtPoint {
-                eps: point.eps,
-                spin_scale: point.spin_scale,
-                cause: Box::new(e),
-            }),
+            cause: Box::new(e),
             partial: partial.clone(),
         })?;
         if let Some(e) = write_err {
@@ -310,28 +406,193 @@ pub fn run_shard(
     Ok(path)
 }
 
-/// (ε, spin scale, index) of a sample, as bits.
-fn key(s: &CaptureSample) -> (u64, u64, u64) {
-    (s.epsilon.to_bits(), s.spin_scale.to_bits(), s.index)
+/// A capture run as a sharded job.
+struct CaptureJob<'a> {
+    body: &'a Body,
+    opts: &'a SweepOptions,
+    points: Vec<(Point, Body, EnsembleOptions)>,
+    observer: &'a dyn SweepObserver,
 }
 
-/// The keys of a shard's rows in order: every point, every index of the range.
-fn expected_keys(
-    points: &[(super::sweep::Point, Body, super::EnsembleOptions)],
-    range: &std::ops::Range<u64>,
-) -> Vec<(u64, u64, u64)> {
-    points
-        .iter()
-        .flat_map(|(p, _, _)| {
-            range
-                .clone()
-                .map(move |i| (p.eps.to_bits(), p.spin_scale.to_bits(), i))
+impl<'a> CaptureJob<'a> {
+    fn new(
+        body: &'a Body,
+        opts: &'a SweepOptions,
+        observer: &'a dyn SweepObserver,
+    ) -> Result<Self, EnsembleError> {
+        opts.check()?;
+        if opts.paired {
+            return Err(EnsembleError::Incompatible(
+                "paired runs are not sharded: run the rapier and the reduced shards as two runs",
+            ));
+        }
+        Ok(CaptureJob {
+            body,
+            opts,
+            points: opts.resolved_points(body)?,
+            observer,
         })
-        .collect()
+    }
+}
+
+impl ShardJob for CaptureJob<'_> {
+    type Row = CaptureSample;
+    const KIND: ShardKind = ShardKind::Capture;
+
+    fn body_name(&self) -> &str {
+        &self.body.name
+    }
+
+    fn identity(&self) -> String {
+        self.opts.identity(self.body)
+    }
+
+    fn samples(&self) -> usize {
+        self.opts.ensemble.samples
+    }
+
+    fn points(&self) -> Vec<Vec<f64>> {
+        self.opts
+            .points
+            .iter()
+            .map(|p| vec![p.eps, p.spin_scale])
+            .collect()
+    }
+
+    fn key(s: &CaptureSample) -> (Vec<u64>, u64) {
+        (vec![s.epsilon.to_bits(), s.spin_scale.to_bits()], s.index)
+    }
+
+    fn compute(
+        &self,
+        p: usize,
+        range: Range<u64>,
+        len: usize,
+        before: usize,
+        sink: &mut dyn FnMut(&[CaptureSample]),
+    ) -> Result<(), EnsembleError> {
+        let (point, bk, eo) = &self.points[p];
+        self.observer.point_started(*point, len, before);
+        if range.is_empty() {
+            return Ok(());
+        }
+        let progress = |k: usize| self.observer.samples_done(before + k);
+        ensemble_range(bk, eo, range, &progress, sink).map_err(|e| EnsembleError::AtPoint {
+            eps: point.eps,
+            spin_scale: point.spin_scale,
+            cause: Box::new(e),
+        })
+    }
+}
+
+/// Runs shard `shard` of the capture run `opts` on `body` and writes its file into `out`;
+/// `command` is the command line of the run without its `--shard` (recorded for the merge),
+/// `body_file` the body file's absolute path. Returns the shard file. A complete shard file of
+/// the same run is left as it is; a partial one is continued.
+pub fn run_shard(
+    body: &Body,
+    opts: &SweepOptions,
+    shard: Shard,
+    command: Vec<String>,
+    body_file: &Path,
+    out: &Path,
+    observer: &dyn SweepObserver,
+) -> Result<PathBuf, EnsembleError> {
+    let job = CaptureJob::new(body, opts, observer)?;
+    run_job(&job, shard, command, body_file, out)
+}
+
+/// An overturn-time run as a sharded job.
+struct OverturnJob<'a> {
+    body: &'a Body,
+    opts: &'a OverturnOptions,
+    setups: Vec<OverturnSetup>,
+    observer: &'a dyn SweepObserver,
+}
+
+impl<'a> OverturnJob<'a> {
+    fn new(
+        body: &'a Body,
+        opts: &'a OverturnOptions,
+        observer: &'a dyn SweepObserver,
+    ) -> Result<Self, EnsembleError> {
+        Ok(OverturnJob {
+            body,
+            opts,
+            setups: opts.setups(body)?,
+            observer,
+        })
+    }
+}
+
+impl ShardJob for OverturnJob<'_> {
+    type Row = OverturnOutcome;
+    const KIND: ShardKind = ShardKind::OverturnTimes;
+
+    fn body_name(&self) -> &str {
+        &self.body.name
+    }
+
+    fn identity(&self) -> String {
+        self.opts.identity(self.body)
+    }
+
+    fn samples(&self) -> usize {
+        self.opts.samples
+    }
+
+    fn points(&self) -> Vec<Vec<f64>> {
+        self.opts.eps.iter().map(|e| vec![*e]).collect()
+    }
+
+    fn key(o: &OverturnOutcome) -> (Vec<u64>, u64) {
+        (vec![o.epsilon.to_bits()], o.index)
+    }
+
+    fn compute(
+        &self,
+        p: usize,
+        range: Range<u64>,
+        len: usize,
+        before: usize,
+        sink: &mut dyn FnMut(&[OverturnOutcome]),
+    ) -> Result<(), EnsembleError> {
+        let point = Point {
+            eps: self.opts.eps[p],
+            spin_scale: 1.0,
+        };
+        self.observer.point_started(point, len, before);
+        if range.is_empty() {
+            return Ok(());
+        }
+        let progress = |k: usize| self.observer.samples_done(before + k);
+        self.setups[p]
+            .outcomes(range, &progress, sink)
+            .map_err(|e| EnsembleError::AtPoint {
+                eps: point.eps,
+                spin_scale: 1.0,
+                cause: Box::new(e),
+            })
+    }
+}
+
+/// Runs shard `shard` of the overturn-time run `opts` on `body` and writes its file into
+/// `out`, as [`run_shard`] does for a capture run.
+pub fn run_overturn_shard(
+    body: &Body,
+    opts: &OverturnOptions,
+    shard: Shard,
+    command: Vec<String>,
+    body_file: &Path,
+    out: &Path,
+    observer: &dyn SweepObserver,
+) -> Result<PathBuf, EnsembleError> {
+    let job = OverturnJob::new(body, opts, observer)?;
+    run_job(&job, shard, command, body_file, out)
 }
 
 /// The shard files among `paths`: files as given, and in directories every
-/// `*_capture.shard-*.csv`.
+/// `*_capture.shard-*.csv` and `*_overturn.shard-*.csv`.
 pub fn shard_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>, EnsembleError> {
     let mut files = Vec::new();
     for p in paths {
@@ -343,9 +604,10 @@ pub fn shard_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>, EnsembleError> {
             let mut here: Vec<PathBuf> = rd
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| {
-                    f.file_name()
-                        .and_then(|n| n.to_str())
-                        .is_some_and(|n| n.contains("_capture.shard-") && n.ends_with(".csv"))
+                    f.file_name().and_then(|n| n.to_str()).is_some_and(|n| {
+                        (n.contains("_capture.shard-") || n.contains("_overturn.shard-"))
+                            && n.ends_with(".csv")
+                    })
                 })
                 .collect();
             here.sort();
@@ -367,19 +629,16 @@ pub fn shard_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>, EnsembleError> {
     Ok(files)
 }
 
-/// Merges the shard files `shards` of the capture run `opts` on `body` and writes its tables
-/// into `out` through the code of a run on one machine (the same bytes); `prov` is the run's
-/// provenance (the merge records how the run was split in it).
-pub fn merge(
-    body: &Body,
-    opts: &SweepOptions,
+/// Rows of a run by point, each point's in index order.
+type PerPoint<R> = Vec<Vec<R>>;
+
+/// The rows of every point of `job` from its shard files `shards`, checked to make one whole
+/// run, and the number of shards.
+fn read_shards<J: ShardJob>(
+    job: &J,
     shards: &[PathBuf],
-    out: &Path,
-    prov: &Provenance,
-    observer: &dyn SweepObserver,
-) -> Result<SweepFiles, EnsembleError> {
-    opts.check()?;
-    let identity = opts.identity(body);
+) -> Result<(usize, PerPoint<J::Row>), EnsembleError> {
+    let identity = job.identity();
     if shards.is_empty() {
         return Err(EnsembleError::BadShard(
             "no shard files to merge".to_owned(),
@@ -392,6 +651,16 @@ pub fn merge(
             path: p.clone(),
             why: format!("its header: {e}"),
         })?;
+        if h.kind() != Some(J::KIND) {
+            return Err(EnsembleError::ForeignShard {
+                path: p.clone(),
+                why: format!(
+                    "it is a shard of another command ({:?}), the run merged is `{}`",
+                    h.format,
+                    J::KIND.command()
+                ),
+            });
+        }
         if h.identity != identity {
             return Err(EnsembleError::ForeignShard {
                 path: p.clone(),
@@ -422,7 +691,7 @@ pub fn merge(
         }
         by_index[i] = Some(entry);
     }
-    let n = opts.ensemble.samples;
+    let n = job.samples();
     let missing: Vec<usize> = (0..count).filter(|&i| by_index[i].is_none()).collect();
     if !missing.is_empty() {
         return Err(EnsembleError::MissingShards {
@@ -431,19 +700,20 @@ pub fn merge(
             missing,
         });
     }
-    let points = opts.resolved_points(body)?;
-    let mut per_point: Vec<Vec<CaptureSample>> = vec![Vec::with_capacity(n); points.len()];
+    let points = job.points();
+    let mut per_point: Vec<Vec<J::Row>> = vec![Vec::with_capacity(n); points.len()];
     for entry in by_index.iter().flatten() {
         let (path, h) = entry;
         let shard = Shard::new(h.shard, count)?;
         let range = shard.range(n);
-        let rows = read_whole_rows(path)?;
+        let rows: Vec<J::Row> = read_whole_rows(path)?;
         let expected = expected_keys(&points, &range);
-        if rows.len() != expected.len() || rows.iter().zip(&expected).any(|(s, k)| key(s) != *k) {
+        if rows.len() != expected.len() || rows.iter().zip(&expected).any(|(s, k)| J::key(s) != *k)
+        {
             let got = rows
                 .iter()
                 .zip(&expected)
-                .take_while(|(s, k)| key(s) == **k)
+                .take_while(|(s, k)| J::key(s) == **k)
                 .count();
             return Err(EnsembleError::CorruptShard {
                 path: path.clone(),
@@ -467,9 +737,55 @@ pub fn merge(
             per_point[p].extend_from_slice(chunk);
         }
     }
+    Ok((count, per_point))
+}
+
+/// Merges the shard files `shards` of the capture run `opts` on `body` and writes its tables
+/// into `out` through the code of a run on one machine (the same bytes); `prov` is the run's
+/// provenance (the merge records how the run was split in it).
+pub fn merge(
+    body: &Body,
+    opts: &SweepOptions,
+    shards: &[PathBuf],
+    out: &Path,
+    prov: &Provenance,
+    observer: &dyn SweepObserver,
+) -> Result<SweepFiles, EnsembleError> {
+    let job = CaptureJob::new(body, opts, observer)?;
+    let (count, per_point) = read_shards(&job, shards)?;
     let mut prov = prov.clone();
     prov.resolve("split", format!("merged from {count} shards"));
     write_sweep(body, opts, out, &prov, observer, Source::Given(per_point))
+}
+
+/// Merges the shard files `shards` of the overturn-time run `opts` on `body` and writes its
+/// tables into `out` as the run on one machine does; returns the files and the statistics of
+/// every ε.
+pub fn merge_overturn(
+    body: &Body,
+    opts: &OverturnOptions,
+    shards: &[PathBuf],
+    out: &Path,
+    prov: &Provenance,
+) -> Result<([PathBuf; 2], Vec<super::OverturnStats>), EnsembleError> {
+    struct Silent;
+    impl SweepObserver for Silent {}
+    let job = OverturnJob::new(body, opts, &Silent)?;
+    let (count, per_point) = read_shards(&job, shards)?;
+    let mut rows = Vec::new();
+    let mut stats = Vec::new();
+    for (eps, outcomes) in opts.eps.iter().zip(&per_point) {
+        let (s, st) = fold(*eps, opts.samples, outcomes)?;
+        rows.extend(s);
+        stats.push(st);
+    }
+    let _lock = WriterLock::acquire(
+        &out.join(format!("{}_overturn.lock", body.name)),
+        &format!("overturn-times {} (merge)", body.name),
+    )?;
+    let mut prov = prov.clone();
+    prov.resolve("split", format!("merged from {count} shards"));
+    Ok((write_tables(&body.name, &rows, &stats, out, &prov)?, stats))
 }
 
 /// The index ranges of the missing shards, merged where they touch, as "a..b" (indices of
