@@ -980,7 +980,11 @@ const WALL_CLOCK_COLUMNS: [&str; 2] = ["wall_seconds", "rapier_seconds"];
 /// restructuring into one module per concept, whose tables and figures were compared file by
 /// file with those of the code before it: all identical but the overturn summary's mean and
 /// spread, which changed in their last digit when its two-pass formula gave way to the shared
-/// Welford routine. When a change of a result is meant, bless again and say why in the commit.
+/// Welford routine. Blessed again when the capture samples gained the rapier accuracy columns
+/// (lw_drift, track_position, track_spin; empty for the reduced engines): the same five tables
+/// with those columns dropped were compared with the code before, identical, the rapier
+/// ensemble's now run as copies in one world. When a change of a result is meant, bless again
+/// and say why in the commit.
 /// Tables are
 /// hashed without their wall-clock columns; sidecars (paths, commit) and the README are
 /// checked by the test above instead.

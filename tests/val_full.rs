@@ -308,3 +308,71 @@ fn cross_multibody_joint_variants_against_the_reduced_model() {
         assert!(err.to_string().contains("gyro = rapier"), "{err}");
     }
 }
+
+/// Copies of a body side by side in one world move as each would alone, bit for bit: without
+/// colliders each copy is an island of bodies joined by joints, which rapier solves on its own,
+/// and our kicks and observations touch one copy at a time. The starts differ in direction and
+/// one in |G| (so its observation stride and the merging of its half kicks differ too).
+#[test]
+fn copies_in_one_world_run_as_each_would_alone() {
+    let body = overturn::body::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case1.toml"),
+    )
+    .unwrap();
+    // ε = 0.05: the whole horizon K in t = 20, through the crossing.
+    let eps = 0.05;
+    let t_end = body.spec.experiment.horizon / eps;
+    let g = body.initial_g();
+    let turn = |a: f64, b: f64, scale: f64| {
+        let r = nalgebra::Rotation3::from_euler_angles(a, b, 0.0);
+        r * g * scale
+    };
+    let g0s = [
+        g,
+        turn(0.03, -0.02, 1.0),
+        turn(-0.05, 0.01, 1.0),
+        turn(0.02, 0.04, 1.3),
+    ];
+    let opts = FullOptions::default();
+    let alone: Vec<_> = g0s
+        .iter()
+        .map(|g0| {
+            FullModel::new(&body, eps, g0, opts)
+                .unwrap()
+                .run(t_end, 20)
+                .unwrap()
+        })
+        .collect();
+    let together = FullModel::batch(&body, eps, &g0s, opts)
+        .unwrap()
+        .run_batch(t_end, 20, &|_, _| {})
+        .unwrap();
+    assert_eq!(together.len(), g0s.len());
+    for (k, (a, b)) in alone.iter().zip(together).enumerate() {
+        let b = b.unwrap();
+        assert!(a.rows == b.rows, "copy {k}: rows differ");
+        assert!(
+            a.transitions == b.transitions,
+            "copy {k}: transitions differ"
+        );
+        assert_eq!(
+            (
+                a.max_lw_drift,
+                a.max_track_position,
+                a.max_track_spin,
+                a.end_domain
+            ),
+            (
+                b.max_lw_drift,
+                b.max_track_position,
+                b.max_track_spin,
+                b.end_domain
+            ),
+            "copy {k}"
+        );
+    }
+    assert!(
+        alone.iter().any(|r| !r.transitions.is_empty()),
+        "no copy crossed: the test would not see the transitions"
+    );
+}

@@ -131,6 +131,9 @@ mod tests {
             tau_star: None,
             two_rho_over_theta: None,
             p12_predicted: None,
+            lw_drift: None,
+            track_position: None,
+            track_spin: None,
         };
         let a = vec![
             sample(0, Domain::D2, 0.5),

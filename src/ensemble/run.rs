@@ -57,7 +57,21 @@ pub struct CaptureSample {
     pub two_rho_over_theta: Option<f64>,
     /// This start's own predicted P₁,₂.
     pub p12_predicted: Option<f64>,
+    /// The rapier model's accuracy on this sample: max |L_world − L_world(0)|/|L_world(0)|
+    /// over the run (empty for the reduced engines).
+    #[serde(default)]
+    pub lw_drift: Option<f64>,
+    /// Largest position tracking error of its point masses (rapier; length units).
+    #[serde(default)]
+    pub track_position: Option<f64>,
+    /// Largest relative spin-rate tracking error of its rotors (rapier).
+    #[serde(default)]
+    pub track_spin: Option<f64>,
 }
+
+/// The rapier model's accuracy figures of one sample: (world-L drift, position tracking, spin
+/// tracking).
+type Accuracy = Option<(f64, f64, f64)>;
 
 /// One row of the summary table: an ensemble against the prediction at M.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -308,6 +322,17 @@ fn check_resumable(
     }
 }
 
+/// Most rapier samples in one world: `cargo bench --bench full` measured the cost per sample
+/// fall from 1 to 16 copies by most of what 64 give (see README); more delay the progress
+/// and unbalance the threads' tails.
+pub const FULL_BATCH: usize = 16;
+
+/// The copies per world for `n` rapier samples on `threads` threads: at most [`FULL_BATCH`],
+/// and small enough that every thread has two worlds. Any size gives the same bits.
+fn full_group_size(n: usize, threads: usize) -> usize {
+    n.div_ceil(2 * threads.max(1)).clamp(1, FULL_BATCH)
+}
+
 /// The values in order, or the error of the lowest index (rayon's `collect` into a `Result`
 /// keeps whichever error a thread met first, so messages would vary between runs).
 fn first_error_in_order<T>(
@@ -382,6 +407,22 @@ impl<'a> Setup<'a> {
                 self.batch_chunk(c0..c1, self.batch_dt(opts), &|k| {
                     progress(done.fetch_add(k, Ordering::Relaxed) + k);
                 })?
+            } else if opts.engine == Engine::Full {
+                let starts: Vec<(Start, Option<Crossing>)> = first_error_in_order(
+                    (c0..c1).into_par_iter().map(|i| self.start(i)).collect(),
+                )?;
+                let group = full_group_size(starts.len(), rayon::current_num_threads());
+                starts
+                    .par_chunks(group)
+                    .map(|g| {
+                        let s = self.full_group(g, opts);
+                        progress(done.fetch_add(g.len(), Ordering::Relaxed) + g.len());
+                        s
+                    })
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .flatten()
+                    .collect()
             } else {
                 first_error_in_order(
                     (c0..c1)
@@ -448,6 +489,7 @@ impl<'a> Setup<'a> {
         first: Option<(f64, Domain)>,
         transitions: usize,
         end: Result<Domain, String>,
+        accuracy: Accuracy,
     ) -> CaptureSample {
         let (final_domain, failure) = match end {
             Ok(d) => (Some(d), None),
@@ -468,23 +510,64 @@ impl<'a> Setup<'a> {
             tau_star: own.map(|c| c.tau_star),
             two_rho_over_theta: own.map(|c| 2.0 * c.rho / c.theta),
             p12_predicted: own.and_then(|c| c.capture).map(|c| c.into_d2),
+            lw_drift: accuracy.map(|a| a.0),
+            track_position: accuracy.map(|a| a.1),
+            track_spin: accuracy.map(|a| a.2),
         }
     }
 
-    /// One sample by the reduced or the rapier model.
+    /// One sample by the reduced model.
     fn one(&self, index: u64, opts: &EnsembleOptions) -> Result<CaptureSample, EnsembleError> {
         let start = self.start(index)?;
-        let g0 = &start.0.g0;
-        let result = match opts.engine {
-            Engine::Reduced | Engine::Batch => self.reduced(g0, opts.reduced),
-            Engine::Full => self.full(g0, opts),
-        };
+        let result = self.reduced(&start.0.g0, opts.reduced);
         let (transitions, end) = match result {
             Ok((tr, d)) => (tr, Ok(d)),
             Err(why) => (Vec::new(), Err(why)),
         };
         let first = transitions.first().map(|t| (t.tau, t.to));
-        Ok(self.sample(opts.engine, &start, first, transitions.len(), end))
+        Ok(self.sample(opts.engine, &start, first, transitions.len(), end, None))
+    }
+
+    /// The samples of `starts` by the rapier model, every copy of the body in one world (each
+    /// copy's outcome the same bits as alone).
+    fn full_group(
+        &self,
+        starts: &[(Start, Option<Crossing>)],
+        opts: &EnsembleOptions,
+    ) -> Vec<CaptureSample> {
+        let g0s: Vec<nalgebra::Vector3<f64>> = starts.iter().map(|(s, _)| s.g0).collect();
+        let runs = crate::full::FullModel::batch(self.body, self.eps, &g0s, opts.full)
+            .and_then(|m| m.run_batch(self.t_end, 1, &|_, _| {}));
+        starts
+            .iter()
+            .enumerate()
+            .map(|(k, start)| {
+                let run = match &runs {
+                    Ok(runs) => runs[k].as_ref().map_err(|e| e.to_string()),
+                    Err(e) => Err(e.to_string()),
+                };
+                let accuracy = run
+                    .as_ref()
+                    .ok()
+                    .map(|f| (f.max_lw_drift, f.max_track_position, f.max_track_spin));
+                let end = run.and_then(|f| {
+                    if f.max_lw_drift <= FULL_LW_DRIFT_MAX {
+                        Ok((f.transitions.clone(), f.end_domain))
+                    } else {
+                        Err(format!(
+                            "world angular momentum drifted by {:.3e} (guard {FULL_LW_DRIFT_MAX:e})",
+                            f.max_lw_drift
+                        ))
+                    }
+                });
+                let (transitions, end) = match end {
+                    Ok((tr, d)) => (tr, Ok(d)),
+                    Err(why) => (Vec::new(), Err(why)),
+                };
+                let first = transitions.first().map(|t| (t.tau, t.to));
+                self.sample(Engine::Full, start, first, transitions.len(), end, accuracy)
+            })
+            .collect()
     }
 
     /// The transitions and the final domain of the reduced model from `g0`, or why the sample
@@ -515,27 +598,6 @@ impl<'a> Setup<'a> {
                 ))
             }
         })
-    }
-
-    /// The same by the rapier model.
-    fn full(
-        &self,
-        g0: &nalgebra::Vector3<f64>,
-        opts: &EnsembleOptions,
-    ) -> Result<(Vec<crate::reduced::Transition>, Domain), String> {
-        crate::full::FullModel::new(self.body, self.eps, g0, opts.full)
-            .and_then(|m| m.run(self.t_end, 1))
-            .map_err(|e| e.to_string())
-            .and_then(|f| {
-                if f.max_lw_drift <= FULL_LW_DRIFT_MAX {
-                    Ok((f.transitions, f.end_domain))
-                } else {
-                    Err(format!(
-                        "world angular momentum drifted by {:.3e} (guard {FULL_LW_DRIFT_MAX:e})",
-                        f.max_lw_drift
-                    ))
-                }
-            })
     }
 
     /// A chunk of samples by the batched RK4 (lock step, [`batch::BATCH`] at a time).
@@ -574,7 +636,7 @@ impl<'a> Setup<'a> {
                     (None, None) => Err("ended exactly on a separatrix".to_owned()),
                 };
                 let first = o.first_t.zip(o.first_into).map(|(t, d)| (self.eps * t, d));
-                self.sample(Engine::Batch, st, first, o.transitions as usize, end)
+                self.sample(Engine::Batch, st, first, o.transitions as usize, end, None)
             })
             .collect())
     }
@@ -811,6 +873,9 @@ mod columns {
             ("tau_star", SLOW_TIME),
             ("two_rho_over_theta", DIMENSIONLESS),
             ("p12_predicted", PROBABILITY),
+            ("lw_drift", RELATIVE),
+            ("track_position", LENGTH),
+            ("track_spin", RELATIVE),
         ];
     }
 

@@ -43,7 +43,28 @@ pub(super) struct RotorPart {
     pub(super) rate_scale: f64,
 }
 
-/// The rapier world of one body.
+/// One copy of the body in the world: its base and parts, started from its own G.
+pub(super) struct System {
+    pub(super) base: RigidBodyHandle,
+    pub(super) points: Vec<PointPart>,
+    pub(super) rotors: Vec<RotorPart>,
+    /// The fastest rotation time C/|G| at τ = 0.
+    pub(super) rotation_time: f64,
+}
+
+impl System {
+    /// Its bodies, base first, then the points and the rotors.
+    pub(super) fn handles(&self) -> impl Iterator<Item = RigidBodyHandle> + '_ {
+        std::iter::once(self.base)
+            .chain(self.points.iter().map(|p| p.body))
+            .chain(self.rotors.iter().map(|r| r.body))
+    }
+}
+
+/// The rapier world of a body: one copy of it ([`FullModel::new`]) or several started from
+/// different G, side by side in one world ([`FullModel::batch`]): no colliders, so each copy is
+/// an island of its own that rapier solves as if it were alone (bit for bit, `tests/val_full.rs`),
+/// while the world's fixed cost per step is shared.
 pub struct FullModel {
     pub(super) geometry: MultibodyGeometry,
     pub(super) eps: f64,
@@ -59,14 +80,11 @@ pub struct FullModel {
     pub(super) multibody_joints: MultibodyJointSet,
     pub(super) soft_bodies: SoftBodySet,
     pub(super) ccd: CCDSolver,
-    pub(super) base: RigidBodyHandle,
-    /// A handle of the multibody (the variants with multibody joints).
+    /// The copies of the body (one unless batched).
+    pub(super) systems: Vec<System>,
+    /// A handle of the multibody (the variants with multibody joints; one system only).
     pub(super) multibody: Option<MultibodyJointHandle>,
-    pub(super) points: Vec<PointPart>,
-    pub(super) rotors: Vec<RotorPart>,
     pub(super) t: f64,
-    /// The fastest rotation time C/|G| at τ = 0.
-    pub(super) rotation_time: f64,
     /// Wall time spent inside rapier's `PhysicsPipeline::step`, seconds.
     pub(super) rapier_seconds: f64,
 }
@@ -338,6 +356,10 @@ fn point_joint(
     }
 }
 
+/// Largest number of copies of a body in one world: a guard on memory and on the step's
+/// length (64 copies measured 1.6× cheaper per copy-step than one; more gain nothing).
+pub const MAX_BATCH: usize = 1024;
+
 impl FullModel {
     /// Builds the rapier model of `body` at ε, starting from `g0` (principal axes at τ = 0).
     pub fn new(
@@ -346,40 +368,77 @@ impl FullModel {
         g0: &Vector3<f64>,
         opts: FullOptions,
     ) -> Result<Self, FullError> {
+        Self::batch(body, eps, std::slice::from_ref(g0), opts)
+    }
+
+    /// Builds one world holding a copy of `body` at ε for every start in `g0s` (principal axes
+    /// at τ = 0): each copy moves as it would alone ([`FullModel::new`]), bit for bit. Impulse
+    /// joints only when there is more than one copy (a multibody is one per world here).
+    pub fn batch(
+        body: &Body,
+        eps: f64,
+        g0s: &[Vector3<f64>],
+        opts: FullOptions,
+    ) -> Result<Self, FullError> {
         if body.kind == Kind::Abstract {
             return Err(FullError::AbstractBody);
+        }
+        if g0s.is_empty() || g0s.len() > MAX_BATCH {
+            return Err(FullError::OutOfRange {
+                what: "copies of the body in one world",
+                value: g0s.len() as f64,
+                max: MAX_BATCH as f64,
+            });
+        }
+        if g0s.len() > 1 && opts.joints != Joints::Impulse {
+            return Err(FullError::Incompatible(
+                "several copies of a body in one world need impulse joints",
+            ));
         }
         // The options' own errors are reported before the geometry's, the limit on dt (which
         // needs the geometry) after them.
         let geometry = MultibodyGeometry::new(body).and_then(|g| Ok((g.sample(0.0)?, g)));
-        let rotation = geometry
-            .as_ref()
-            .ok()
-            .map(|(s0, _)| (s0.moments.c, g0.norm()));
-        opts.validate(eps, rotation)?;
+        for g0 in g0s {
+            let rotation = geometry
+                .as_ref()
+                .ok()
+                .map(|(s0, _)| (s0.moments.c, g0.norm()));
+            opts.validate(eps, rotation)?;
+        }
         let (s0, geometry) = geometry?;
         let fr = s0.frame.ok_or(FullError::AbstractBody)?;
-        let start = Start::new(&fr, g0, eps)?;
         let params = integration_parameters(&opts);
         let mut world = World::default();
         let bm = base_mass(&body.spec).ok_or(FullError::AbstractBody)?;
-        let base_com_world = start.x_base + start.q * bm.center;
-        let base_velocity = start.velocity(&base_com_world);
-        let base = world.insert(free_body(
-            mass_props(&bm.center, bm.mass, &bm.inertia),
-            Pose::from_parts(to_rapier_vector(&start.x_base), start.rot),
-            to_rapier_vector(&base_velocity),
-            to_rapier_vector(&start.omega),
-            opts.gyro == Gyro::Rapier,
-        ));
-        let mut points = Vec::new();
-        for p in &body.spec.point_mass {
-            points.push(world.add_point(p, base, &start, eps, &opts)?);
-        }
-        let mut rotors = Vec::new();
         let horizon = body.spec.experiment.horizon;
-        for r in &body.spec.rotor {
-            rotors.push(world.add_rotor(r, base, &start, eps, &opts, horizon)?);
+        let mut systems = Vec::with_capacity(g0s.len());
+        let mut first_start = None;
+        for g0 in g0s {
+            let start = Start::new(&fr, g0, eps)?;
+            let base_com_world = start.x_base + start.q * bm.center;
+            let base_velocity = start.velocity(&base_com_world);
+            let base = world.insert(free_body(
+                mass_props(&bm.center, bm.mass, &bm.inertia),
+                Pose::from_parts(to_rapier_vector(&start.x_base), start.rot),
+                to_rapier_vector(&base_velocity),
+                to_rapier_vector(&start.omega),
+                opts.gyro == Gyro::Rapier,
+            ));
+            let mut points = Vec::new();
+            for p in &body.spec.point_mass {
+                points.push(world.add_point(p, base, &start, eps, &opts)?);
+            }
+            let mut rotors = Vec::new();
+            for r in &body.spec.rotor {
+                rotors.push(world.add_rotor(r, base, &start, eps, &opts, horizon)?);
+            }
+            systems.push(System {
+                base,
+                points,
+                rotors,
+                rotation_time: s0.moments.c / g0.norm(),
+            });
+            first_start.get_or_insert((start.omega, base_velocity));
         }
         let mut model = Self {
             geometry,
@@ -396,18 +455,20 @@ impl FullModel {
             multibody_joints: world.multibody_joints,
             soft_bodies: SoftBodySet::new(),
             ccd: CCDSolver::new(),
-            base,
+            systems,
             multibody: world.multibody,
-            points,
-            rotors,
             t: 0.0,
-            rotation_time: s0.moments.c / g0.norm(),
             rapier_seconds: 0.0,
         };
-        if model.multibody.is_some() {
-            model.setup_multibody(&start.omega, &base_velocity, eps)?;
+        if let (Some(_), Some((omega, v_base))) = (model.multibody, first_start) {
+            model.setup_multibody(&omega, &v_base, eps)?;
         }
         Ok(model)
+    }
+
+    /// The number of copies of the body in the world.
+    pub fn copies(&self) -> usize {
+        self.systems.len()
     }
 
     /// Puts the multibody's coordinates and velocities on the initial state: link coordinates
@@ -421,7 +482,8 @@ impl FullModel {
     ) -> Result<(), FullError> {
         let mut disp = Vec::new();
         let rates = self.prescribed_rates(0.5 * self.opts.dt);
-        let coords: Vec<(Link, Vec<f64>)> = self
+        let sys = &self.systems[0];
+        let coords: Vec<(Link, Vec<f64>)> = sys
             .points
             .iter()
             .map(|p| {
@@ -440,8 +502,8 @@ impl FullModel {
             .enumerate()
             .map(|(i, (link, r))| {
                 // Rates at τ = 0 exactly for the initial state.
-                let r0 = if i < self.points.len() {
-                    match (&self.points[i].kind, &self.points[i].path) {
+                let r0 = if i < sys.points.len() {
+                    match (&sys.points[i].kind, &sys.points[i].path) {
                         (PointJoint::Line, PathSpec::Line { s, .. }) => {
                             vec![s.sample(0.0).d1 * eps]
                         }
@@ -451,7 +513,7 @@ impl FullModel {
                         }
                     }
                 } else {
-                    vec![self.rotors[i - self.points.len()].spin.sample(0.0).d1 * eps]
+                    vec![sys.rotors[i - sys.points.len()].spin.sample(0.0).d1 * eps]
                 };
                 debug_assert_eq!(r0.len(), r.len());
                 (*link, r0)
@@ -490,7 +552,7 @@ impl FullModel {
         }
         // The root's velocity: the base's, with the links' rates already in place.
         let (dv, dw) = {
-            let vel = self.velocities();
+            let vel = self.velocities(0);
             (v_base - vel[0].1, omega - vel[0].2)
         };
         self.add_root_twist(&dv, &dw)

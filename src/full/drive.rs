@@ -23,12 +23,13 @@ impl FullModel {
     }
 
     /// The prescribed rates of every part's coordinates over the step ending at t1 (at its
-    /// midpoint): (first coordinate index, rates).
+    /// midpoint): (first coordinate index, rates), of the first system (the multibody's).
     pub(super) fn prescribed_rates(&self, t1: f64) -> Vec<(Link, Vec<f64>)> {
         let eps = self.eps;
         let tau_mid = eps * (t1 - 0.5 * self.opts.dt);
-        let mut out = Vec::with_capacity(self.points.len() + self.rotors.len());
-        for p in &self.points {
+        let sys = &self.systems[0];
+        let mut out = Vec::with_capacity(sys.points.len() + sys.rotors.len());
+        for p in &sys.points {
             let rates = match (&p.kind, &p.path) {
                 (PointJoint::Line, PathSpec::Line { s, .. }) => vec![s.sample(tau_mid).d1 * eps],
                 _ => {
@@ -38,14 +39,14 @@ impl FullModel {
             };
             out.push((p.joint, rates));
         }
-        for r in &self.rotors {
+        for r in &sys.rotors {
             out.push((r.joint, vec![r.spin.sample(tau_mid).d1 * eps]));
         }
         out
     }
 
     /// Sets every motor's target for the step ending at t1 (or, with kinematic links, their
-    /// rates, with the reaction on the root).
+    /// rates, with the reaction on the root), the same targets for every copy of the body.
     pub(super) fn drive(&mut self, t1: f64) -> Result<(), FullError> {
         if self.opts.joints == Joints::MultibodyKinematic {
             return self.drive_kinematic(t1);
@@ -54,46 +55,51 @@ impl FullModel {
         let tau1 = eps * t1;
         let tau_mid = eps * (t1 - 0.5 * dt);
         let (k, c) = (self.opts.motor_stiffness, self.opts.motor_damping);
-        for i in 0..self.points.len() {
-            let (link, end, mid, line) = {
-                let p = &self.points[i];
-                match (&p.kind, &p.path) {
-                    (PointJoint::Line, PathSpec::Line { s, .. }) => (
-                        p.joint,
-                        Vector3::new(s.value(tau1), 0.0, 0.0),
-                        Vector3::new(s.sample(tau_mid).d1 * eps, 0.0, 0.0),
-                        true,
-                    ),
-                    _ => (
-                        p.joint,
-                        path_state(&p.path, tau1).r,
-                        path_state(&p.path, tau_mid).dr * eps,
-                        false,
-                    ),
-                }
-            };
-            let Some(j) = self.joint_data(link) else {
-                continue;
-            };
-            if line {
-                j.set_motor(JointAxis::LinX, end.x, mid.x, k, c);
-            } else {
-                for (a, axis) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ]
-                    .into_iter()
-                    .enumerate()
-                {
-                    j.set_motor(axis, end[a], mid[a], k, c);
+        // The targets of the parts (the paths are those of every copy).
+        let points: Vec<(Vector3<f64>, Vector3<f64>, bool)> = self.systems[0]
+            .points
+            .iter()
+            .map(|p| match (&p.kind, &p.path) {
+                (PointJoint::Line, PathSpec::Line { s, .. }) => (
+                    Vector3::new(s.value(tau1), 0.0, 0.0),
+                    Vector3::new(s.sample(tau_mid).d1 * eps, 0.0, 0.0),
+                    true,
+                ),
+                _ => (
+                    path_state(&p.path, tau1).r,
+                    path_state(&p.path, tau_mid).dr * eps,
+                    false,
+                ),
+            })
+            .collect();
+        let rates: Vec<f64> = self.systems[0]
+            .rotors
+            .iter()
+            .map(|r| r.spin.sample(tau_mid).d1 * eps)
+            .collect();
+        let gain = self.opts.rotor_gain;
+        for s in 0..self.systems.len() {
+            for (i, (end, mid, line)) in points.iter().enumerate() {
+                let link = self.systems[s].points[i].joint;
+                let Some(j) = self.joint_data(link) else {
+                    continue;
+                };
+                if *line {
+                    j.set_motor(JointAxis::LinX, end.x, mid.x, k, c);
+                } else {
+                    for (a, axis) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ]
+                        .into_iter()
+                        .enumerate()
+                    {
+                        j.set_motor(axis, end[a], mid[a], k, c);
+                    }
                 }
             }
-        }
-        let gain = self.opts.rotor_gain;
-        for i in 0..self.rotors.len() {
-            let (link, rate) = (
-                self.rotors[i].joint,
-                self.rotors[i].spin.sample(tau_mid).d1 * eps,
-            );
-            if let Some(j) = self.joint_data(link) {
-                j.set_motor_velocity(JointAxis::AngX, rate, gain);
+            for (i, rate) in rates.iter().enumerate() {
+                let link = self.systems[s].rotors[i].joint;
+                if let Some(j) = self.joint_data(link) {
+                    j.set_motor_velocity(JointAxis::AngX, *rate, gain);
+                }
             }
         }
         Ok(())
@@ -104,7 +110,7 @@ impl FullModel {
     /// (rapier's kinematic links do not push back on the root).
     fn drive_kinematic(&mut self, t1: f64) -> Result<(), FullError> {
         let rates = self.prescribed_rates(t1);
-        let Sums { p: p0, l: l0, .. } = self.sums();
+        let Sums { p: p0, l: l0, .. } = self.sums(0);
         {
             let mb = self.multibody_mut()?;
             let mut v = mb.generalized_velocity_mut();
@@ -123,12 +129,12 @@ impl FullModel {
             m,
             i_sys,
             ..
-        } = self.sums();
+        } = self.sums(0);
         let inv = i_sys
             .try_inverse()
             .ok_or(FullError::NotFinite { t: self.t })?;
         let dw = -(inv * (l1 - l0));
-        let xb = from_rapier_vector(self.bodies[self.base].center_of_mass());
+        let xb = from_rapier_vector(self.bodies[self.systems[0].base].center_of_mass());
         let dvb = -(p1 - p0) / m + dw.cross(&(xb - c));
         self.add_root_twist(&dvb, &dw)
     }

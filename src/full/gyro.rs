@@ -6,12 +6,14 @@ use super::FullModel;
 use rapier3d_f64::math::Vector;
 
 impl FullModel {
-    /// Advances every body's gyroscopic flow with the attitude frozen for a time `s`: the
-    /// body-frame L (principal axes of the body) follows dL/dt = L × I⁻¹L: exactly for an
-    /// axisymmetric body, by one classical RK4 step otherwise (error O((sω)⁵), below rounding at
-    /// the default dt).
-    pub(super) fn gyro_kick(&mut self, s: f64) {
-        for rb in self.bodies.iter_mut().map(|(_, rb)| rb) {
+    /// Advances the gyroscopic flow of every body of system `sys` with the attitude frozen for
+    /// a time `s`: the body-frame L (principal axes of the body) follows dL/dt = L × I⁻¹L:
+    /// exactly for an axisymmetric body, by one classical RK4 step otherwise (error O((sω)⁵),
+    /// below rounding at the default dt).
+    pub(super) fn gyro_kick(&mut self, sys: usize, s: f64) {
+        let handles: Vec<_> = self.systems[sys].handles().collect();
+        for h in handles {
+            let rb = &mut self.bodies[h];
             let mp = rb.mass_properties().local_mprops;
             let pi = from_rapier_vector(mp.principal_inertia());
             if (pi.x - pi.y).abs() <= f64::EPSILON * pi.x

@@ -100,13 +100,14 @@ fn world_inertia(rb: &RigidBody) -> Matrix3<f64> {
 }
 
 impl FullModel {
-    /// (handle, linear velocity of the centre of mass, angular velocity) of every body, base
-    /// first: rapier's for impulse joints, J·q̇ for multibody links (their rigid-body velocities
-    /// lag one step).
-    pub(super) fn velocities(&self) -> Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)> {
-        let handles = std::iter::once(self.base)
-            .chain(self.points.iter().map(|p| p.body))
-            .chain(self.rotors.iter().map(|r| r.body));
+    /// (handle, linear velocity of the centre of mass, angular velocity) of every body of
+    /// system `sys`, base first: rapier's for impulse joints, J·q̇ for multibody links (their
+    /// rigid-body velocities lag one step).
+    pub(super) fn velocities(
+        &self,
+        sys: usize,
+    ) -> Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)> {
+        let handles = self.systems[sys].handles();
         let mb = self
             .multibody
             .and_then(|mh| self.multibody_joints.get(mh))
@@ -132,9 +133,9 @@ impl FullModel {
             .collect()
     }
 
-    /// Totals of every body, world axes, about the system centre of mass.
-    pub(super) fn sums(&self) -> Sums {
-        let vel = self.velocities();
+    /// Totals of every body of system `sys`, world axes, about its centre of mass.
+    pub(super) fn sums(&self, sys: usize) -> Sums {
+        let vel = self.velocities(sys);
         let mut m = 0.0;
         let mut mc = Vector3::zeros();
         for (h, ..) in &vel {
@@ -164,21 +165,24 @@ impl FullModel {
         t
     }
 
-    /// (L_world about the system COM, kinetic energy, base attitude).
-    pub(super) fn totals(&self) -> (Vector3<f64>, f64, Matrix3<f64>) {
-        let t = self.sums();
-        let qb = from_rapier_matrix(&Matrix::from_quat(*self.bodies[self.base].rotation()));
+    /// (L_world about the system COM, kinetic energy, base attitude) of system `sys`.
+    pub(super) fn totals(&self, sys: usize) -> (Vector3<f64>, f64, Matrix3<f64>) {
+        let t = self.sums(sys);
+        let qb = from_rapier_matrix(&Matrix::from_quat(
+            *self.bodies[self.systems[sys].base].rotation(),
+        ));
         (t.l, t.e, qb)
     }
 
-    /// Tracking errors now: (largest position error of the balls, largest relative spin-rate
-    /// error of the rotors).
-    pub(super) fn tracking(&self) -> (f64, f64) {
-        let base = &self.bodies[self.base];
+    /// Tracking errors of system `sys` now: (largest position error of the balls, largest
+    /// relative spin-rate error of the rotors).
+    pub(super) fn tracking(&self, sys: usize) -> (f64, f64) {
+        let system = &self.systems[sys];
+        let base = &self.bodies[system.base];
         let qb = from_rapier_matrix(&Matrix::from_quat(*base.rotation()));
         let xb = from_rapier_vector(base.translation());
         let tau = self.eps * self.t;
-        let pos = self
+        let pos = system
             .points
             .iter()
             .map(|p| {
@@ -186,15 +190,15 @@ impl FullModel {
                 (qb.transpose() * (x - xb) - path_state(&p.path, tau).r).norm()
             })
             .fold(0.0, f64::max);
-        let vel = self.velocities();
+        let vel = self.velocities(sys);
         let wb = vel[0].2;
-        let spin = self
+        let spin = system
             .rotors
             .iter()
             .enumerate()
             .map(|(i, r)| {
                 let want = r.spin.sample(tau).d1 * self.eps;
-                let got = (vel[1 + self.points.len() + i].2 - wb).dot(&(qb * r.axis));
+                let got = (vel[1 + system.points.len() + i].2 - wb).dot(&(qb * r.axis));
                 (got - want).abs() / r.rate_scale
             })
             .fold(0.0, f64::max);
@@ -218,10 +222,11 @@ impl FullModel {
         Ok(Frozen::new(s.moments, [s.f.x, s.f.y, s.f.z]))
     }
 
-    /// The row of an observation now: L_world `lw` (`lw0` at t = 0), kinetic energy `e`, G in
-    /// principal axes `gp` and the slow parameters `fr` at the current τ.
+    /// The row of an observation of system `sys` now: L_world `lw` (`lw0` at t = 0), kinetic
+    /// energy `e`, G in principal axes `gp` and the slow parameters `fr` at the current τ.
     pub(super) fn row(
         &self,
+        sys: usize,
         lw: &Vector3<f64>,
         lw0: &Vector3<f64>,
         e: f64,
@@ -229,7 +234,7 @@ impl FullModel {
         fr: &Frozen,
     ) -> FullRow {
         let tr = TrajectoryRow::new(self.t, self.eps * self.t, &[gp.x, gp.y, gp.z], fr);
-        let (tp, ts) = self.tracking();
+        let (tp, ts) = self.tracking(sys);
         FullRow {
             t: tr.t,
             tau: tr.tau,

@@ -62,15 +62,20 @@ impl FullModel {
     pub fn advance(&mut self, n: usize) -> Result<(), FullError> {
         let h = self.opts.dt;
         self.params.dt = h;
+        let strang = self.opts.gyro == Gyro::Strang;
         for _ in 0..n {
             let t1 = self.t + h;
             self.drive(t1)?;
-            if self.opts.gyro == Gyro::Strang {
-                self.gyro_kick(0.5 * h);
+            for sys in 0..self.systems.len() {
+                if strang {
+                    self.gyro_kick(sys, 0.5 * h);
+                }
             }
             self.step_pipeline();
-            if self.opts.gyro == Gyro::Strang {
-                self.gyro_kick(0.5 * h);
+            for sys in 0..self.systems.len() {
+                if strang {
+                    self.gyro_kick(sys, 0.5 * h);
+                }
             }
             self.t = t1;
         }
@@ -118,11 +123,32 @@ impl FullModel {
     /// [`run`](Self::run), reporting its progress: `progress(0, n)` once with the number of
     /// steps n, then `progress(k, 0)` about a thousand times with the k steps just taken.
     pub fn run_observed(
-        mut self,
+        self,
         t_end: f64,
         samples: usize,
         progress: StepProgress<'_>,
     ) -> Result<FullRun, FullError> {
+        if self.systems.len() != 1 {
+            return Err(FullError::Incompatible(
+                "a world of several copies runs with run_batch",
+            ));
+        }
+        self.run_batch(t_end, samples, progress)?
+            .pop()
+            .unwrap_or(Err(FullError::Incompatible("the world has no copy")))
+    }
+
+    /// Runs every copy of the body to t_end as [`run_observed`](Self::run_observed) runs one:
+    /// the run of each copy, in the order of the starts, each the same bits as alone. A copy
+    /// that fails (not finite, on a separatrix) has its error and is no longer kicked or
+    /// observed; the others go on. The error of the whole call is one of the world (options,
+    /// the geometry's horizon). Each run's `rapier_seconds` is its share of the world's.
+    pub fn run_batch(
+        mut self,
+        t_end: f64,
+        samples: usize,
+        progress: StepProgress<'_>,
+    ) -> Result<Vec<Result<FullRun, FullError>>, FullError> {
         // A whole number of steps per sample interval (the step shortened to fit), so that the
         // rows fall at t_end·i/samples like the reduced model's.
         let samples = samples.max(1);
@@ -131,102 +157,163 @@ impl FullModel {
         progress(0, n_steps as u64);
         // Reported in about a thousand parts, whatever the number of samples.
         let report = (n_steps / 1000).max(1);
-        let (lw0, e0, qb0) = self.totals();
-        let g0 = self.principal_g(&lw0, &qb0)?;
-        let fr0 = self.frozen(0.0)?;
-        let start = classify(&fr0.moments, &g0).ok_or(FullError::OnSeparatrix)?;
-        let g0a = [g0.x, g0.y, g0.z];
-        let mut rec = Recorder::new(self.eps, &g0a, &fr0, start, None, false);
-        let mut rows = Vec::new();
-        let mut run = FullRun {
-            rows: Vec::new(),
-            transitions: Vec::new(),
-            start,
-            end_domain: start,
-            max_lw_drift: 0.0,
-            max_kinetic_drift: 0.0,
-            max_track_position: 0.0,
-            max_track_spin: 0.0,
-            steps: 0,
-            dt_used: t_end / n_steps as f64,
-            rapier_seconds: 0.0,
-        };
-        rows.push(self.row(&lw0, &lw0, e0, &g0, &fr0));
-        let mut g_prev = g0a;
-        let mut t_obs = 0.0;
-        let mut deferred = 0.0;
-        // Observed every `stride` steps (and at every sample): the interval is at most
-        // OBSERVE_FRACTION of the fastest rotation time, so E between observations is still
-        // located on a straight line to ~(ω Δt)²/8 ≈ 1e-5.
-        let stride =
-            ((OBSERVE_FRACTION * self.rotation_time / run.dt_used).floor() as usize).max(1);
+        let dt_used = t_end / n_steps as f64;
+        let mut obs: Vec<Result<Observer, FullError>> = (0..self.systems.len())
+            .map(|sys| Observer::new(&self, sys, dt_used))
+            .collect();
+        let strang = self.opts.gyro == Gyro::Strang;
         for step in 1..=n_steps {
             let t_prev = self.t;
             let t1 = t_end * step as f64 / n_steps as f64;
             let h = t1 - t_prev;
             self.params.dt = h;
             self.drive(t1)?;
-            let strang = self.opts.gyro == Gyro::Strang;
             if strang {
-                // The trailing half kick of an unobserved step is merged with this leading one
-                // (the flow with the attitude frozen is the same over h/2 + h/2).
-                self.gyro_kick(deferred + 0.5 * h);
+                for (sys, o) in obs.iter().enumerate() {
+                    if let Ok(o) = o {
+                        // The trailing half kick of an unobserved step is merged with this
+                        // leading one (the flow with the attitude frozen is the same over
+                        // h/2 + h/2).
+                        self.gyro_kick(sys, o.deferred + 0.5 * h);
+                    }
+                }
             }
             self.step_pipeline();
             self.t = t1;
-            run.steps = step;
             if step % report == 0 {
                 progress(report as u64, 0);
             }
-            if !(step % stride == 0 || step % every == 0) {
-                deferred = if strang { 0.5 * h } else { 0.0 };
-                continue;
-            }
-            if strang {
-                self.gyro_kick(0.5 * h);
-            }
-            deferred = 0.0;
-            let (lw, e, qb) = self.totals();
-            if !(lw.iter().all(|x| x.is_finite()) && e.is_finite()) {
-                return Err(FullError::NotFinite { t: t1 });
-            }
-            let gp = self.principal_g(&lw, &qb)?;
-            let ga = [gp.x, gp.y, gp.z];
-            run.max_lw_drift = run.max_lw_drift.max((lw - lw0).norm() / lw0.norm());
-            run.max_kinetic_drift = run.max_kinetic_drift.max((e - e0).abs() / e0);
-            let (tp, ts) = self.tracking();
-            run.max_track_position = run.max_track_position.max(tp);
-            run.max_track_spin = run.max_track_spin.max(ts);
-            // Transitions: E located on the straight line between observations (≪ a period).
-            let geometry = &self.geometry;
-            let frozen = |tau: f64| {
-                geometry
-                    .sample(tau)
-                    .map(|s| Frozen::new(s.moments, [s.f.x, s.f.y, s.f.z]))
-                    .unwrap_or(fr0)
-            };
-            let (gp0, gp1, t_prev) = (g_prev, ga, t_obs);
-            let mut interp = |t: f64| {
-                let a = (t - t_prev) / (t1 - t_prev);
-                [
-                    gp0[0] + a * (gp1[0] - gp0[0]),
-                    gp0[1] + a * (gp1[1] - gp0[1]),
-                    gp0[2] + a * (gp1[2] - gp0[2]),
-                ]
-            };
-            rec.end_step(t_prev, t1, &ga, &frozen, &mut interp);
-            g_prev = ga;
-            t_obs = t1;
-            if step % every == 0 {
-                let fr = self.frozen(self.eps * t1)?;
-                rows.push(self.row(&lw, &lw0, e, &gp, &fr));
+            for (sys, slot) in obs.iter_mut().enumerate() {
+                let Ok(o) = slot else { continue };
+                o.run.steps = step;
+                if !(step % o.stride == 0 || step % every == 0) {
+                    o.deferred = if strang { 0.5 * h } else { 0.0 };
+                    continue;
+                }
+                if strang {
+                    self.gyro_kick(sys, 0.5 * h);
+                }
+                o.deferred = 0.0;
+                if let Err(e) = o.observe(&self, sys, step % every == 0) {
+                    *slot = Err(e);
+                }
             }
         }
         progress((n_steps % report) as u64, 0);
-        run.rows = rows;
-        run.transitions = rec.transitions;
-        run.end_domain = rec.domain;
-        run.rapier_seconds = self.rapier_seconds;
-        Ok(run)
+        let share = self.rapier_seconds / self.systems.len() as f64;
+        Ok(obs
+            .into_iter()
+            .map(|o| {
+                o.map(|o| {
+                    let mut run = o.run;
+                    run.rows = o.rows;
+                    run.transitions = o.rec.transitions;
+                    run.end_domain = o.rec.domain;
+                    run.rapier_seconds = share;
+                    run
+                })
+            })
+            .collect())
+    }
+}
+
+/// What a run keeps of one copy of the body between its observations.
+struct Observer {
+    rec: Recorder,
+    rows: Vec<super::FullRow>,
+    run: FullRun,
+    lw0: nalgebra::Vector3<f64>,
+    e0: f64,
+    fr0: crate::reduced::Frozen,
+    g_prev: [f64; 3],
+    t_obs: f64,
+    /// The half kick left over from the last step (unobserved steps merge it with the next).
+    deferred: f64,
+    /// Observed every `stride` steps (and at every sample): the interval is at most
+    /// OBSERVE_FRACTION of the fastest rotation time, so E between observations is still
+    /// located on a straight line to ~(ω Δt)²/8 ≈ 1e-5.
+    stride: usize,
+}
+
+impl Observer {
+    /// The observer of copy `sys` at t = 0, with its first row.
+    fn new(m: &FullModel, sys: usize, dt_used: f64) -> Result<Self, FullError> {
+        let (lw0, e0, qb0) = m.totals(sys);
+        let g0 = m.principal_g(&lw0, &qb0)?;
+        let fr0 = m.frozen(0.0)?;
+        let start = classify(&fr0.moments, &g0).ok_or(FullError::OnSeparatrix)?;
+        let g0a = [g0.x, g0.y, g0.z];
+        let rec = Recorder::new(m.eps, &g0a, &fr0, start, None, false);
+        let rows = vec![m.row(sys, &lw0, &lw0, e0, &g0, &fr0)];
+        Ok(Observer {
+            rec,
+            rows,
+            run: FullRun {
+                rows: Vec::new(),
+                transitions: Vec::new(),
+                start,
+                end_domain: start,
+                max_lw_drift: 0.0,
+                max_kinetic_drift: 0.0,
+                max_track_position: 0.0,
+                max_track_spin: 0.0,
+                steps: 0,
+                dt_used,
+                rapier_seconds: 0.0,
+            },
+            lw0,
+            e0,
+            fr0,
+            g_prev: g0a,
+            t_obs: 0.0,
+            deferred: 0.0,
+            stride: ((OBSERVE_FRACTION * m.systems[sys].rotation_time / dt_used).floor() as usize)
+                .max(1),
+        })
+    }
+
+    /// Observes copy `sys` of `m` now (its kicks done), with a row if `sample`.
+    fn observe(&mut self, m: &FullModel, sys: usize, sample: bool) -> Result<(), FullError> {
+        let t1 = m.t;
+        let (lw, e, qb) = m.totals(sys);
+        if !(lw.iter().all(|x| x.is_finite()) && e.is_finite()) {
+            return Err(FullError::NotFinite { t: t1 });
+        }
+        let gp = m.principal_g(&lw, &qb)?;
+        let ga = [gp.x, gp.y, gp.z];
+        let run = &mut self.run;
+        run.max_lw_drift = run
+            .max_lw_drift
+            .max((lw - self.lw0).norm() / self.lw0.norm());
+        run.max_kinetic_drift = run.max_kinetic_drift.max((e - self.e0).abs() / self.e0);
+        let (tp, ts) = m.tracking(sys);
+        run.max_track_position = run.max_track_position.max(tp);
+        run.max_track_spin = run.max_track_spin.max(ts);
+        // Transitions: E located on the straight line between observations (≪ a period).
+        let geometry = &m.geometry;
+        let fr0 = self.fr0;
+        let frozen = |tau: f64| {
+            geometry
+                .sample(tau)
+                .map(|s| Frozen::new(s.moments, [s.f.x, s.f.y, s.f.z]))
+                .unwrap_or(fr0)
+        };
+        let (gp0, gp1, t_prev) = (self.g_prev, ga, self.t_obs);
+        let mut interp = |t: f64| {
+            let a = (t - t_prev) / (t1 - t_prev);
+            [
+                gp0[0] + a * (gp1[0] - gp0[0]),
+                gp0[1] + a * (gp1[1] - gp0[1]),
+                gp0[2] + a * (gp1[2] - gp0[2]),
+            ]
+        };
+        self.rec.end_step(t_prev, t1, &ga, &frozen, &mut interp);
+        self.g_prev = ga;
+        self.t_obs = t1;
+        if sample {
+            let fr = m.frozen(m.eps * t1)?;
+            self.rows.push(m.row(sys, &lw, &self.lw0, e, &gp, &fr));
+        }
+        Ok(())
     }
 }
