@@ -1065,3 +1065,88 @@ fn overturn_times_refuses_a_second_writer() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!lock.exists());
 }
+
+/// `overturn evidence --quick`: the table's paired counts and McNemar p-value are those of the
+/// two samples tables counted here, its fractions those of the two summaries; started again it
+/// skips both finished runs (their tables are not rewritten).
+#[test]
+fn evidence_pairs_the_rapier_and_reduced_runs_and_skips_finished_ones() {
+    let out = tempfile::tempdir().unwrap();
+    let bodies = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies");
+    let run = || {
+        bin()
+            .args(["evidence", "--quick", "--out"])
+            .arg(out.path())
+            .arg("--bodies")
+            .arg(&bodies)
+            .output()
+            .unwrap()
+    };
+    let o = run();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = |p: &Path| -> Vec<csv::StringRecord> {
+        csv::Reader::from_path(p)
+            .unwrap()
+            .records()
+            .map(|r| r.unwrap())
+            .collect()
+    };
+    let header = |p: &Path| {
+        csv::Reader::from_path(p)
+            .unwrap()
+            .headers()
+            .unwrap()
+            .clone()
+    };
+    let col = |p: &Path, name: &str| header(p).iter().position(|h| h == name).unwrap();
+    let ev = out.path().join("evidence.csv");
+    let table = &rows(&ev)[0];
+    let get = |name: &str| table[col(&ev, name)].to_owned();
+    let rapier = out
+        .path()
+        .join("rapier/eps_2e-2/symmetric_capture_samples.csv");
+    let reduced = out
+        .path()
+        .join("reduced/eps_2e-2/symmetric_capture_samples.csv");
+    let fd = |p: &Path| -> Vec<String> {
+        let c = col(p, "final_domain");
+        rows(p).iter().map(|r| r[c].to_owned()).collect()
+    };
+    let (a, b) = (fd(&rapier), fd(&reduced));
+    assert_eq!(a.len(), 32);
+    let same = a.iter().zip(&b).filter(|(x, y)| x == y).count();
+    let only_a = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| *x == "D2" && *y != "D2")
+        .count();
+    let only_b = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| *x != "D2" && *y == "D2")
+        .count();
+    assert_eq!(get("same_final"), same.to_string());
+    assert_eq!(get("only_rapier_d2"), only_a.to_string());
+    assert_eq!(get("only_reduced_d2"), only_b.to_string());
+    let p: f64 = get("mcnemar_p").parse().unwrap();
+    assert_eq!(p, overturn::ensemble::stats::mcnemar_exact(only_a, only_b));
+    let summary = out.path().join("rapier/eps_2e-2/symmetric_capture.csv");
+    assert_eq!(
+        get("p12_rapier"),
+        rows(&summary)[0][col(&summary, "p12_measured")].to_owned()
+    );
+    // Again: both runs are skipped, their tables untouched.
+    let stamp = |p: &Path| std::fs::metadata(p).unwrap().modified().unwrap();
+    let before = (stamp(&rapier), stamp(&reduced));
+    let o = run();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(before, (stamp(&rapier), stamp(&reduced)));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr)
+            .matches("] done: ")
+            .count(),
+        2,
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

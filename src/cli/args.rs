@@ -275,6 +275,33 @@ pub(crate) enum Command {
         #[arg(long, default_value = "bodies")]
         bodies: PathBuf,
     },
+    /// The rapier model's evidence for the capture statistics: for each body and ε of the plan
+    /// (the four capture bodies at ε = 1e-3, rotor_case1 also at 5e-4), a rapier ensemble and a
+    /// reduced one on the same Sobol starts, then DIR/evidence.csv (fractions against the
+    /// formula, McNemar's paired test, agreement, overturn-time offsets, accuracy) and
+    /// DIR/evidence.png. Hours: started again it skips the finished runs and resumes an
+    /// interrupted one; `--commands` prints the capture lines to shard on a cluster (merge their
+    /// shards into the folders named by --out).
+    Evidence {
+        /// One short ensemble (a check of the pipeline, not evidence).
+        #[arg(long)]
+        quick: bool,
+        /// The rapier step of the ensembles.
+        #[arg(long, default_value_t = overturn::full::ENSEMBLE_DT)]
+        full_dt: f64,
+        /// Worker threads per run (default: all cores); the results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print the capture command lines and their state, and run nothing.
+        #[arg(long)]
+        commands: bool,
+        /// Output directory.
+        #[arg(long, default_value = "results/evidence")]
+        out: PathBuf,
+        /// Directory of the shipped bodies.
+        #[arg(long, default_value = "bodies")]
+        bodies: PathBuf,
+    },
     /// Draw the figures (PNG and SVG) from the tables of a results directory into DIR/figures:
     /// the phase portrait at two τ, the trajectory on the sphere, the action against τ, the
     /// capture sawtooth, rapier against the reduced model, and the drift against dt.

@@ -261,6 +261,7 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
             }
             Ok(())
         }
+        Command::Evidence { .. } => evidence(cli, prov),
         Command::Paper { quick, out, bodies } => {
             let out = out.clone().unwrap_or_else(|| {
                 PathBuf::from(if *quick {
@@ -956,6 +957,110 @@ fn sampling_study(cli: &Cli, prov: &mut Provenance) -> Result<()> {
                 r.gain,
                 r.gain_lo,
                 r.gain_hi
+            );
+        }
+        println!("wrote {} and {}", table.display(), figure.display());
+    }
+    Ok(())
+}
+
+/// `overturn evidence`: the capture runs of the plan (skipping the finished, resuming the
+/// interrupted), then the evidence table and figure.
+fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+    use overturn::report::evidence::{self as ev, State};
+    let Command::Evidence {
+        quick,
+        full_dt,
+        threads,
+        commands,
+        out,
+        bodies,
+    } = &cli.command
+    else {
+        unreachable!("dispatched on the variant")
+    };
+    overturn::full::FullOptions::default()
+        .with_dt(*full_dt)
+        .map_err(|e| anyhow::anyhow!("--full-dt: {e}"))?;
+    if *threads == Some(0) {
+        bail!("--threads 0: need at least one thread");
+    }
+    let label = |st: State| match st {
+        State::Done => "done",
+        State::Interrupted => "interrupted: continues with --resume",
+        State::Fresh => "to run",
+    };
+    if *commands {
+        for e in ev::plan(*quick) {
+            for engine in ev::ENGINES {
+                let args = ev::capture_args(&e, engine, out, bodies, *full_dt, *threads);
+                let st = ev::state(&args, &ev::run_dir(out, engine, &e), e.body);
+                println!("# {}\n{}", label(st), args.join(" "));
+            }
+        }
+        return Ok(());
+    }
+    struct Steps {
+        quiet: bool,
+        clock: std::time::Instant,
+    }
+    impl ev::EvidenceObserver for Steps {
+        fn step(&self, i: usize, n: usize, line: &str, st: State) {
+            if !self.quiet {
+                eprintln!(
+                    "[{}/{n}, {:.0} s] {}: {line}",
+                    i + 1,
+                    self.clock.elapsed().as_secs_f64(),
+                    match st {
+                        State::Done => "done",
+                        State::Interrupted => "resuming",
+                        State::Fresh => "running",
+                    }
+                );
+            }
+        }
+    }
+    let steps = Steps {
+        quiet: cli.quiet,
+        clock: std::time::Instant::now(),
+    };
+    let rows = ev::run(
+        out,
+        bodies,
+        *quick,
+        *full_dt,
+        *threads,
+        &mut run_line,
+        &steps,
+    )?;
+    let table = overturn::ensemble::evidence::write_table(&rows, out, prov)?;
+    let figure = overturn::report::draw::draw_evidence(&rows, out)?;
+    if !cli.quiet {
+        for r in &rows {
+            println!(
+                "{} (Case {}{}), ε = {:e}, N = {}: rapier {:.4} [{:.4}, {:.4}], reduced {:.4} [{:.4}, {:.4}], formula {:.4} (disc {:.4}); same final domain {}/{}, McNemar p = {:.3} ({} vs {}); τ offset rapier {:+.2} ± {:.2} ε, reduced {:+.2} ± {:.2} ε",
+                r.body,
+                r.case,
+                if r.k > 0 { format!(", k = {}", r.k) } else { String::new() },
+                r.epsilon,
+                r.n,
+                r.p12_rapier,
+                r.p12_rapier_lo,
+                r.p12_rapier_hi,
+                r.p12_reduced,
+                r.p12_reduced_lo,
+                r.p12_reduced_hi,
+                r.p12_theory,
+                r.p12_theory_disc,
+                r.same_final,
+                r.pairs,
+                r.mcnemar_p,
+                r.only_rapier_d2,
+                r.only_reduced_d2,
+                r.offset_rapier,
+                r.offset_rapier_se,
+                r.offset_reduced,
+                r.offset_reduced_se
             );
         }
         println!("wrote {} and {}", table.display(), figure.display());

@@ -26,6 +26,7 @@
 pub mod agreement;
 #[cfg(feature = "mpi")]
 pub mod distributed;
+pub mod evidence;
 pub mod export;
 pub mod overturn;
 pub mod resume;

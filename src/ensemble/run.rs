@@ -229,7 +229,7 @@ pub fn ensemble_streaming(
 }
 
 /// The samples of the indices `range` of the ensemble `opts` on `body`, handed to `sink` in
-/// index order in chunks that end on multiples of [`CHUNK`], without a summary: a shard of a
+/// index order in chunks that end on multiples of [`chunk_of`] the engine, without a summary: a shard of a
 /// run split across processes. Each sample is the one a whole run computes, bit for bit (a
 /// sample depends on its index alone). `progress` is called with the samples done in `range`.
 pub fn ensemble_range(
@@ -322,6 +322,20 @@ fn check_resumable(
     }
 }
 
+/// Samples per chunk of a rapier ensemble, the unit of its durable file and of its progress:
+/// 64 samples of 1000 time units are about a minute on two cores, and four worlds of
+/// [`FULL_BATCH`] on them.
+pub const FULL_CHUNK: usize = 64;
+
+/// Samples per chunk of an ensemble on `engine`: [`FULL_CHUNK`] for rapier, [`CHUNK`] for the
+/// reduced engines. The samples do not depend on it.
+pub fn chunk_of(engine: Engine) -> usize {
+    match engine {
+        Engine::Full => FULL_CHUNK,
+        _ => CHUNK,
+    }
+}
+
 /// Most rapier samples in one world: `cargo bench --bench full` measured the cost per sample
 /// fall from 1 to 16 copies by most of what 64 give (see README); more delay the progress
 /// and unbalance the threads' tails.
@@ -390,7 +404,7 @@ impl<'a> Setup<'a> {
         })
     }
 
-    /// The samples of `range`, chunk by chunk (chunks end on multiples of [`CHUNK`]), to
+    /// The samples of `range`, chunk by chunk (chunks end on multiples of [`chunk_of`]), to
     /// `sink`; `done` counts the samples finished for `progress`.
     fn compute(
         &self,
@@ -402,7 +416,8 @@ impl<'a> Setup<'a> {
     ) -> Result<(), EnsembleError> {
         let mut c0 = range.start;
         while c0 < range.end {
-            let c1 = ((c0 / CHUNK as u64 + 1) * CHUNK as u64).min(range.end);
+            let chunk = chunk_of(opts.engine) as u64;
+            let c1 = ((c0 / chunk + 1) * chunk).min(range.end);
             let samples = if opts.engine == Engine::Batch {
                 self.batch_chunk(c0..c1, self.batch_dt(opts), &|k| {
                     progress(done.fetch_add(k, Ordering::Relaxed) + k);

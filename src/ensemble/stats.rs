@@ -281,6 +281,26 @@ impl MeanSpread {
     }
 }
 
+/// McNemar's exact test of paired binary outcomes: `b` pairs changed one way, `c` the other
+/// (the concordant pairs do not enter). Under the hypothesis that both models give each
+/// outcome with the same probability, b | b + c ~ Binomial(b + c, ½); the two-sided p-value
+/// is min(1, 2·P(X ≤ min(b, c))), summed exactly in logarithms (1 when b + c = 0).
+pub fn mcnemar_exact(b: usize, c: usize) -> f64 {
+    let n = b + c;
+    if n == 0 {
+        return 1.0;
+    }
+    let k = b.min(c);
+    // ln C(n, i) − n ln 2, by the recurrence C(n, i) = C(n, i − 1)·(n − i + 1)/i.
+    let mut ln_term = -(n as f64) * std::f64::consts::LN_2;
+    let mut tail = ln_term.exp();
+    for i in 1..=k {
+        ln_term += ((n - i + 1) as f64).ln() - (i as f64).ln();
+        tail += ln_term.exp();
+    }
+    (2.0 * tail).min(1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -294,6 +314,22 @@ mod tests {
     /// and variance are known: 1e8 + {0, 1, …, 9} has mean 1e8 + 4.5 and variance 55/6; the
     /// tolerance is a few ulps of 1e8 (a naive sum of squares would lose every digit here).
     const MEAN_SPREAD_TOL: f64 = 1e-7;
+
+    /// McNemar's exact p-values against sums done by hand: b = 9, c = 1: 2·(1 + 10)/2¹⁰ =
+    /// 0.021484375; b = c: 1; b = 0, c = 5: 2/32 = 0.0625; symmetric in b and c; and for
+    /// b + c = 200, 80 against 120, twice the binomial tail: 0.0056852 (Python's exact integer
+    /// sum, 5 digits kept).
+    const MCNEMAR_TOL: f64 = 1e-12;
+
+    #[test]
+    fn mcnemar_matches_exact_binomial_sums() {
+        assert!((mcnemar_exact(9, 1) - 0.021484375).abs() < MCNEMAR_TOL);
+        assert!((mcnemar_exact(1, 9) - 0.021484375).abs() < MCNEMAR_TOL);
+        assert!((mcnemar_exact(0, 5) - 0.0625).abs() < MCNEMAR_TOL);
+        assert_eq!(mcnemar_exact(7, 7), 1.0);
+        assert_eq!(mcnemar_exact(0, 0), 1.0);
+        assert!((mcnemar_exact(80, 120) - 0.0056852).abs() < 5e-7);
+    }
 
     #[test]
     fn wilson_interval_matches_hand_values() {

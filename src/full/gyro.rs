@@ -11,9 +11,9 @@ impl FullModel {
     /// exactly for an axisymmetric body, by one classical RK4 step otherwise (error O((sω)⁵),
     /// below rounding at the default dt).
     pub(super) fn gyro_kick(&mut self, sys: usize, s: f64) {
-        let handles: Vec<_> = self.systems[sys].handles().collect();
-        for h in handles {
-            let rb = &mut self.bodies[h];
+        let (systems, bodies) = (&self.systems, &mut self.bodies);
+        for h in systems[sys].handles() {
+            let rb = &mut bodies[h];
             let mp = rb.mass_properties().local_mprops;
             let pi = from_rapier_vector(mp.principal_inertia());
             if (pi.x - pi.y).abs() <= f64::EPSILON * pi.x

@@ -68,8 +68,8 @@ mod run;
 pub use build::FullModel;
 pub use observe::{FullRow, FullRun};
 pub use options::{
-    FullOptions, Gyro, Joints, DEFAULT_DT, DEFAULT_SUBSTEPS, MAX_DT_FRACTION, MAX_STABILIZATION,
-    MAX_SUBSTEPS,
+    FullOptions, Gyro, Joints, DEFAULT_DT, DEFAULT_SUBSTEPS, ENSEMBLE_DT, MAX_DT_FRACTION,
+    MAX_STABILIZATION, MAX_SUBSTEPS,
 };
 pub use run::{steps_per_sample, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
 

@@ -76,6 +76,11 @@ pub enum Gyro {
 /// 1000 time units; rapier's 16 substeps at 1e-3 cost as much for 1.1e-2.
 pub const DEFAULT_DT: f64 = 2.5e-4;
 
+/// The rapier step of capture ensembles (`capture --engine full`, `overturn evidence`): the
+/// statistics need less than a single trajectory does; chosen from the paired dt study of
+/// docs/full-model.md (§ The step the capture statistics need).
+pub const ENSEMBLE_DT: f64 = 1e-3;
+
 /// Largest number of rapier stabilization passes accepted (2 measured no better than 1).
 pub const MAX_STABILIZATION: usize = 16;
 

@@ -24,6 +24,8 @@ pub trait Row: Serialize {
 pub const TIME: &str = "T";
 /// Slow time τ = εt.
 pub const SLOW_TIME: &str = "T (slow time τ = εt)";
+/// A slow time in units of ε (an offset of the overturn time τ, divided by ε).
+pub const SLOW_TIME_IN_EPS: &str = "T (a slow-time offset Δτ over ε, i.e. in fast time)";
 /// Angular momentum, the action and the areas S, S̃ of the phase portrait.
 pub const ANGULAR_MOMENTUM: &str = "M·L²/T";
 /// Energy.

@@ -431,3 +431,47 @@ pub fn draw_sampling_gain(
     render(&fig, &png, &svg)?;
     Ok(png)
 }
+
+/// Draws `out/evidence.png` (and `.svg`) from the rows of the evidence table.
+pub fn draw_evidence(
+    rows: &[crate::ensemble::evidence::EvidenceRow],
+    out: &Path,
+) -> Result<PathBuf, ReportError> {
+    use super::figures::{EvidenceEntry, EvidenceFigure, Interval};
+    let entries = rows
+        .iter()
+        .map(|r| EvidenceEntry {
+            label: format!(
+                "{} (Case {}{}), ε = {:e}",
+                r.body,
+                r.case,
+                if r.k > 0 {
+                    format!(", k = {}", r.k)
+                } else {
+                    String::new()
+                },
+                r.epsilon
+            ),
+            theory: r.p12_theory,
+            theory_disc: r.p12_theory_disc,
+            rapier: Interval {
+                p: r.p12_rapier,
+                lo: r.p12_rapier_lo,
+                hi: r.p12_rapier_hi,
+            },
+            reduced: Interval {
+                p: r.p12_reduced,
+                lo: r.p12_reduced_lo,
+                hi: r.p12_reduced_hi,
+            },
+        })
+        .collect();
+    let fig = EvidenceFigure {
+        title: "Capture into D2: the rapier model and the reduced model on the same starts, against the formula".to_owned(),
+        entries,
+        size: (1400, 640),
+    };
+    let (png, svg) = (out.join("evidence.png"), out.join("evidence.svg"));
+    render(&fig, &png, &svg)?;
+    Ok(png)
+}

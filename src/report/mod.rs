@@ -5,6 +5,7 @@
 
 pub mod contour;
 pub mod draw;
+pub mod evidence;
 pub mod figures;
 pub mod paper;
 

@@ -12,7 +12,8 @@
 //! - [`Sawtooth`]: P₁,₂ against 2ρ*/Θ* with Monte Carlo points and intervals;
 //! - [`CompareFigure`]: rapier against the reduced model;
 //! - [`DriftFigure`]: conservation and convergence against the rapier step;
-//! - [`SamplingGain`]: the variance of capture fractions for random and Sobol starts.
+//! - [`SamplingGain`]: the variance of capture fractions for random and Sobol starts;
+//! - [`EvidenceFigure`]: P₁,₂ by rapier, by the reduced model and by the formula per body.
 //!
 //! One file per figure; this module holds what they share: [`Figure`], [`render`], [`pixels`],
 //! the font, the legend and its keys, and the colours.
@@ -20,6 +21,7 @@
 mod action;
 mod compare;
 mod drift;
+mod evidence;
 mod portrait;
 mod sampling;
 mod sawtooth;
@@ -28,6 +30,7 @@ mod sphere;
 pub use action::ActionFigure;
 pub use compare::CompareFigure;
 pub use drift::DriftFigure;
+pub use evidence::{EvidenceEntry, EvidenceFigure, Interval};
 pub use portrait::{DepritPoint, PortraitPanel, Portraits};
 pub use sampling::{GainSeries, SamplingGain};
 pub use sawtooth::{CapturePoint, Sawtooth};

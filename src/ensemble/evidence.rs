@@ -1,0 +1,264 @@
+//! The rapier model's evidence for the capture statistics: a rapier ensemble and a reduced one
+//! on the same starts, each against the formula, against each other sample by sample
+//! (McNemar's exact test on the outcome "ends in D2"), and the overturn times of both.
+//!
+//! The two ensembles are ordinary `capture` runs (resumable, shardable); [`evidence_row`]
+//! reads their tables back, so a table made on a cluster and merged is used as it is.
+
+use super::stats::{mcnemar_exact, wilson, MeanSpread};
+use super::{CaptureSample, CaptureSummary, EnsembleError};
+use crate::output::{read_csv, OutputError, Provenance};
+use crate::rigid::Domain;
+use std::path::{Path, PathBuf};
+
+/// One body and ε: the rapier ensemble against the reduced one on the same starts and both
+/// against the formula.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EvidenceRow {
+    /// Body name.
+    pub body: String,
+    /// ε.
+    pub epsilon: f64,
+    /// The paper's case at the disc's centre.
+    pub case: String,
+    /// k of Case II (0 in Case I).
+    pub k: u32,
+    /// The rapier step.
+    pub full_dt: f64,
+    /// Starts (both ensembles).
+    pub n: usize,
+    /// How the starts were drawn, and the interval of the fractions.
+    pub interval: String,
+    /// P₁,₂ of the formula at the disc's centre.
+    pub p12_theory: f64,
+    /// P₁,₂ of the formula averaged over the starts.
+    pub p12_theory_disc: f64,
+    /// Fraction of the rapier samples ending in D2.
+    pub p12_rapier: f64,
+    /// Its 95% interval, lower end.
+    pub p12_rapier_lo: f64,
+    /// Upper end.
+    pub p12_rapier_hi: f64,
+    /// (rapier − formula at the centre)/se.
+    pub z_rapier: f64,
+    /// (rapier − formula averaged over the disc)/se.
+    pub z_rapier_disc: f64,
+    /// Fraction of the reduced samples ending in D2.
+    pub p12_reduced: f64,
+    /// Its 95% interval, lower end.
+    pub p12_reduced_lo: f64,
+    /// Upper end.
+    pub p12_reduced_hi: f64,
+    /// (reduced − formula at the centre)/se.
+    pub z_reduced: f64,
+    /// Pairs where both samples have a final domain.
+    pub pairs: usize,
+    /// Pairs with the same final domain.
+    pub same_final: usize,
+    /// same_final/pairs.
+    pub agreement: f64,
+    /// Its 95% Wilson interval, lower end.
+    pub agreement_lo: f64,
+    /// Upper end.
+    pub agreement_hi: f64,
+    /// Pairs that end in D2 by rapier and elsewhere by the reduced model.
+    pub only_rapier_d2: usize,
+    /// Pairs that end in D2 by the reduced model and elsewhere by rapier.
+    pub only_reduced_d2: usize,
+    /// McNemar's exact two-sided p-value on those two counts.
+    pub mcnemar_p: f64,
+    /// Mean of (τ_first − τ*)/ε over the rapier samples with both (τ* the start's own).
+    pub offset_rapier: f64,
+    /// Its standard error.
+    pub offset_rapier_se: f64,
+    /// The spread (standard deviation) of (τ_first − τ*)/ε.
+    pub offset_rapier_sd: f64,
+    /// The same for the reduced samples: mean.
+    pub offset_reduced: f64,
+    /// Standard error.
+    pub offset_reduced_se: f64,
+    /// Spread.
+    pub offset_reduced_sd: f64,
+    /// Mean of the paired difference (τ_first,rapier − τ_first,reduced)/ε.
+    pub dtau: f64,
+    /// Its standard error.
+    pub dtau_se: f64,
+    /// Largest world angular-momentum drift of a rapier sample.
+    pub lw_drift_max: f64,
+    /// Largest position tracking error of a rapier sample.
+    pub track_position_max: f64,
+    /// Largest relative spin-rate tracking error of a rapier sample.
+    pub track_spin_max: f64,
+    /// Rapier samples stopped by a guard.
+    pub rapier_failed: usize,
+}
+
+/// The one summary row of a capture run of one point in `dir`.
+fn summary(dir: &Path, body: &str) -> Result<(PathBuf, CaptureSummary), EnsembleError> {
+    let path = dir.join(format!("{body}_capture.csv"));
+    let mut rows: Vec<CaptureSummary> = read_csv(&path)?;
+    if rows.len() != 1 {
+        return Err(EnsembleError::BadOption {
+            what: "evidence summary",
+            value: format!(
+                "{}: {} rows, where a run of one ε has one",
+                path.display(),
+                rows.len()
+            ),
+        });
+    }
+    Ok((path, rows.remove(0)))
+}
+
+/// The evidence of `body` from the capture runs in `rapier_dir` (engine full) and
+/// `reduced_dir` (engine reduced or batch) on the same starts.
+pub fn evidence_row(
+    body: &str,
+    rapier_dir: &Path,
+    reduced_dir: &Path,
+) -> Result<EvidenceRow, EnsembleError> {
+    let (_, full) = summary(rapier_dir, body)?;
+    let (_, red) = summary(reduced_dir, body)?;
+    let samples = |dir: &Path| -> Result<Vec<CaptureSample>, OutputError> {
+        read_csv(&dir.join(format!("{body}_capture_samples.csv")))
+    };
+    let (a, b) = (samples(rapier_dir)?, samples(reduced_dir)?);
+    let same_starts = a.len() == b.len()
+        && a.iter()
+            .zip(&b)
+            .all(|(x, y)| x.index == y.index && x.l0 == y.l0 && x.big_l0 == y.big_l0);
+    if !same_starts || full.epsilon != red.epsilon || full.seed != red.seed {
+        return Err(EnsembleError::NotPaired);
+    }
+    let eps = full.epsilon;
+    let (mut pairs, mut same, mut only_rapier, mut only_reduced) = (0, 0, 0, 0);
+    let (mut off_a, mut off_b, mut dtau) = (
+        MeanSpread::default(),
+        MeanSpread::default(),
+        MeanSpread::default(),
+    );
+    let (mut lw, mut tp, mut ts) = (0.0f64, 0.0f64, 0.0f64);
+    for (x, y) in a.iter().zip(&b) {
+        lw = lw.max(x.lw_drift.unwrap_or(0.0));
+        tp = tp.max(x.track_position.unwrap_or(0.0));
+        ts = ts.max(x.track_spin.unwrap_or(0.0));
+        if let (Some(fx), Some(fy)) = (x.final_domain, y.final_domain) {
+            pairs += 1;
+            same += usize::from(fx == fy);
+            let (dx, dy) = (fx == Domain::D2, fy == Domain::D2);
+            only_rapier += usize::from(dx && !dy);
+            only_reduced += usize::from(dy && !dx);
+        }
+        let offset = |s: &CaptureSample| Some((s.tau_first? - s.tau_star?) / eps);
+        if let Some(o) = offset(x) {
+            off_a.push(o);
+        }
+        if let Some(o) = offset(y) {
+            off_b.push(o);
+        }
+        if let (Some(tx), Some(ty)) = (x.tau_first, y.tau_first) {
+            dtau.push((tx - ty) / eps);
+        }
+    }
+    let w = wilson(same, pairs);
+    Ok(EvidenceRow {
+        body: body.to_owned(),
+        epsilon: eps,
+        case: full.case.clone(),
+        k: full.k,
+        full_dt: full.step.unwrap_or(f64::NAN),
+        n: full.n,
+        interval: full.interval.clone(),
+        p12_theory: full.p12_predicted,
+        p12_theory_disc: full.p12_predicted_disc,
+        p12_rapier: full.p12_measured,
+        p12_rapier_lo: full.p12_lo,
+        p12_rapier_hi: full.p12_hi,
+        z_rapier: full.p12_z,
+        z_rapier_disc: full.p12_z_disc,
+        p12_reduced: red.p12_measured,
+        p12_reduced_lo: red.p12_lo,
+        p12_reduced_hi: red.p12_hi,
+        z_reduced: red.p12_z,
+        pairs,
+        same_final: same,
+        agreement: w.p,
+        agreement_lo: w.lo,
+        agreement_hi: w.hi,
+        only_rapier_d2: only_rapier,
+        only_reduced_d2: only_reduced,
+        mcnemar_p: mcnemar_exact(only_rapier, only_reduced),
+        offset_rapier: off_a.mean(),
+        offset_rapier_se: off_a.se(),
+        offset_rapier_sd: off_a.sd(),
+        offset_reduced: off_b.mean(),
+        offset_reduced_se: off_b.se(),
+        offset_reduced_sd: off_b.sd(),
+        dtau: dtau.mean(),
+        dtau_se: dtau.se(),
+        lw_drift_max: lw,
+        track_position_max: tp,
+        track_spin_max: ts,
+        rapier_failed: full.n_failed,
+    })
+}
+
+/// Writes `out/evidence.csv`.
+pub fn write_table(
+    rows: &[EvidenceRow],
+    out: &Path,
+    prov: &Provenance,
+) -> Result<PathBuf, OutputError> {
+    let path = out.join("evidence.csv");
+    prov.write_table(&path, rows)?;
+    Ok(path)
+}
+
+/// The unit of every column.
+mod columns {
+    use super::EvidenceRow;
+    use crate::output::units::*;
+
+    impl crate::output::Row for EvidenceRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("case", LABEL),
+            ("k", COUNT),
+            ("full_dt", TIME),
+            ("n", COUNT),
+            ("interval", LABEL),
+            ("p12_theory", PROBABILITY),
+            ("p12_theory_disc", PROBABILITY),
+            ("p12_rapier", PROBABILITY),
+            ("p12_rapier_lo", PROBABILITY),
+            ("p12_rapier_hi", PROBABILITY),
+            ("z_rapier", STANDARD_ERRORS),
+            ("z_rapier_disc", STANDARD_ERRORS),
+            ("p12_reduced", PROBABILITY),
+            ("p12_reduced_lo", PROBABILITY),
+            ("p12_reduced_hi", PROBABILITY),
+            ("z_reduced", STANDARD_ERRORS),
+            ("pairs", COUNT),
+            ("same_final", COUNT),
+            ("agreement", PROBABILITY),
+            ("agreement_lo", PROBABILITY),
+            ("agreement_hi", PROBABILITY),
+            ("only_rapier_d2", COUNT),
+            ("only_reduced_d2", COUNT),
+            ("mcnemar_p", PROBABILITY),
+            ("offset_rapier", SLOW_TIME_IN_EPS),
+            ("offset_rapier_se", SLOW_TIME_IN_EPS),
+            ("offset_rapier_sd", SLOW_TIME_IN_EPS),
+            ("offset_reduced", SLOW_TIME_IN_EPS),
+            ("offset_reduced_se", SLOW_TIME_IN_EPS),
+            ("offset_reduced_sd", SLOW_TIME_IN_EPS),
+            ("dtau", SLOW_TIME_IN_EPS),
+            ("dtau_se", SLOW_TIME_IN_EPS),
+            ("lw_drift_max", RELATIVE),
+            ("track_position_max", LENGTH),
+            ("track_spin_max", RELATIVE),
+            ("rapier_failed", COUNT),
+        ];
+    }
+}
