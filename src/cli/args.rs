@@ -295,6 +295,16 @@ pub(crate) enum Command {
         /// Print the capture command lines and their state, and run nothing.
         #[arg(long)]
         commands: bool,
+        /// Run these instead of the plan: BODY@EPS (a body of --bodies and ε as written),
+        /// comma-separated or repeated.
+        #[arg(long = "entry", value_delimiter = ',')]
+        entries: Vec<String>,
+        /// Starts of every entry (default: the plan's, or 2048 for --entry).
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Sobol replicas of every entry (default: the plan's, 32).
+        #[arg(long)]
+        replicas: Option<u32>,
         /// Output directory.
         #[arg(long, default_value = "results/evidence")]
         out: PathBuf,

@@ -973,6 +973,9 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         full_dt,
         threads,
         commands,
+        entries,
+        samples,
+        replicas,
         out,
         bodies,
     } = &cli.command
@@ -985,16 +988,46 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
     if *threads == Some(0) {
         bail!("--threads 0: need at least one thread");
     }
+    let mut plan = if entries.is_empty() {
+        ev::plan(*quick)
+    } else {
+        entries
+            .iter()
+            .map(|spec| {
+                let (body, eps) = spec
+                    .split_once('@')
+                    .ok_or_else(|| anyhow::anyhow!("--entry {spec}: give BODY@EPS"))?;
+                let e: f64 = eps
+                    .parse()
+                    .map_err(|_| anyhow::anyhow!("--entry {spec}: {eps:?} is not a number"))?;
+                checked_eps(e)?;
+                Ok(ev::Entry {
+                    body: body.to_owned(),
+                    eps: eps.to_owned(),
+                    samples: 2048,
+                    replicas: ev::REPLICAS,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?
+    };
+    for e in &mut plan {
+        if let Some(n) = samples {
+            e.samples = *n;
+        }
+        if let Some(r) = replicas {
+            e.replicas = *r;
+        }
+    }
     let label = |st: State| match st {
         State::Done => "done",
         State::Interrupted => "interrupted: continues with --resume",
         State::Fresh => "to run",
     };
     if *commands {
-        for e in ev::plan(*quick) {
+        for e in &plan {
             for engine in ev::ENGINES {
-                let args = ev::capture_args(&e, engine, out, bodies, *full_dt, *threads);
-                let st = ev::state(&args, &ev::run_dir(out, engine, &e), e.body);
+                let args = ev::capture_args(e, engine, out, bodies, *full_dt, *threads);
+                let st = ev::state(&args, &ev::run_dir(out, engine, e), &e.body);
                 println!("# {}\n{}", label(st), args.join(" "));
             }
         }
@@ -1025,9 +1058,9 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         clock: std::time::Instant::now(),
     };
     let rows = ev::run(
+        &plan,
         out,
         bodies,
-        *quick,
         *full_dt,
         *threads,
         &mut run_line,

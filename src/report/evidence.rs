@@ -12,12 +12,12 @@ use crate::output::Sidecar;
 use std::path::{Path, PathBuf};
 
 /// One body and ε of the evidence.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Entry {
     /// Body name (a file of the bodies directory).
-    pub body: &'static str,
+    pub body: String,
     /// ε, as written on the command line (the folders are named by it).
-    pub eps: &'static str,
+    pub eps: String,
     /// Starts.
     pub samples: usize,
     /// Sobol replicas.
@@ -35,9 +35,9 @@ pub const REPLICAS: u32 = 32;
 /// t₃₁·√(p(1 − p)/N): N = 2624 at p = 0.5, 2048 at p ≈ 0.75). `quick`: one short ensemble,
 /// for tests.
 pub fn plan(quick: bool) -> Vec<Entry> {
-    let e = |body, eps, samples| Entry {
-        body,
-        eps,
+    let e = |body: &str, eps: &str, samples| Entry {
+        body: body.to_owned(),
+        eps: eps.to_owned(),
         samples,
         replicas: if quick { 4 } else { REPLICAS },
     };
@@ -85,7 +85,7 @@ pub fn capture_args(
         "--engine",
         engine,
         "--eps",
-        entry.eps,
+        &entry.eps,
         "--samples",
         &entry.samples.to_string(),
         "--sampling",
@@ -167,20 +167,19 @@ pub trait EvidenceObserver {
     fn step(&self, _i: usize, _n: usize, _line: &str, _state: State) {}
 }
 
-/// Every capture run of the plan into `out` with the bodies of `bodies`, each line handed to
+/// Every capture run of `entries` into `out` with the bodies of `bodies`, each line handed to
 /// `execute` (with `-q`, and `--resume` for an interrupted run; finished runs are skipped),
 /// then the evidence rows of every entry.
 pub fn run<E: std::fmt::Display>(
+    entries: &[Entry],
     out: &Path,
     bodies: &Path,
-    quick: bool,
     full_dt: f64,
     threads: Option<usize>,
     execute: &mut dyn FnMut(&[String]) -> Result<(), E>,
     observer: &dyn EvidenceObserver,
 ) -> Result<Vec<EvidenceRow>, ReportError> {
-    let entries = plan(quick);
-    for e in &entries {
+    for e in entries {
         if !bodies.join(format!("{}.toml", e.body)).is_file() {
             return Err(ReportError::NoBodies {
                 dir: bodies.to_path_buf(),
@@ -189,11 +188,11 @@ pub fn run<E: std::fmt::Display>(
     }
     let n = entries.len() * ENGINES.len();
     let mut i = 0;
-    for e in &entries {
+    for e in entries {
         for engine in ENGINES {
             let args = capture_args(e, engine, out, bodies, full_dt, threads);
             let line = args.join(" ");
-            let st = state(&args, &run_dir(out, engine, e), e.body);
+            let st = state(&args, &run_dir(out, engine, e), &e.body);
             observer.step(i, n, &line, st);
             i += 1;
             if st == State::Done {
@@ -215,7 +214,7 @@ pub fn run<E: std::fmt::Display>(
         .iter()
         .map(|e| {
             evidence_row(
-                e.body,
+                &e.body,
                 &run_dir(out, "full", e),
                 &run_dir(out, "reduced", e),
             )
