@@ -286,7 +286,7 @@ pub(crate) enum Command {
         /// One short ensemble (a check of the pipeline, not evidence).
         #[arg(long)]
         quick: bool,
-        /// The rapier step of the ensembles.
+        /// The rapier step at ε = 1e-3; an entry at ε runs at this·ε/1e-3 (dt/ε fixed).
         #[arg(long, default_value_t = overturn::full::ENSEMBLE_DT)]
         full_dt: f64,
         /// Worker threads per run (default: all cores); the results do not depend on it.

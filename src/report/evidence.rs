@@ -66,6 +66,18 @@ pub fn run_dir(out: &Path, engine: &str, entry: &Entry) -> PathBuf {
     .join(format!("eps_{}", entry.eps))
 }
 
+/// The ε at which the pipeline's rapier step is given: an entry at ε runs at
+/// `full_dt`·ε/[`DT_AT_EPS`], so that dt/ε is the same for all. The bias of rapier's capture
+/// fractions comes from the energy its first-order joint step loses per loop of the
+/// separatrix (∝ dt) against the energy the geometry changes per loop (∝ ε): it depends on dt/ε.
+pub const DT_AT_EPS: f64 = 1e-3;
+
+/// The rapier step of `entry` for the step `full_dt` at ε = [`DT_AT_EPS`].
+pub fn entry_dt(entry: &Entry, full_dt: f64) -> f64 {
+    let eps: f64 = entry.eps.parse().unwrap_or(DT_AT_EPS);
+    full_dt * eps / DT_AT_EPS
+}
+
 /// The capture command line of an entry's `engine` run (`--full-dt` for rapier).
 pub fn capture_args(
     entry: &Entry,
@@ -99,7 +111,10 @@ pub fn capture_args(
     .map(|s| (*s).to_owned())
     .collect();
     if engine == "full" {
-        a.extend(["--full-dt".to_owned(), format!("{full_dt:e}")]);
+        a.extend([
+            "--full-dt".to_owned(),
+            format!("{:e}", entry_dt(entry, full_dt)),
+        ]);
     }
     if let Some(t) = threads {
         a.extend(["--threads".to_owned(), t.to_string()]);
