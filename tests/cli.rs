@@ -1067,8 +1067,9 @@ fn overturn_times_refuses_a_second_writer() {
 }
 
 /// `overturn evidence --quick`: the table's paired counts and McNemar p-value are those of the
-/// two samples tables counted here, its fractions those of the two summaries; started again it
-/// skips both finished runs (their tables are not rewritten).
+/// two samples tables counted here, its fractions those of the summaries, the control variate
+/// the large run's fraction plus the paired difference; started again it skips the three
+/// finished runs (their tables are not rewritten).
 #[test]
 fn evidence_pairs_the_rapier_and_reduced_runs_and_skips_finished_ones() {
     let out = tempfile::tempdir().unwrap();
@@ -1135,17 +1136,28 @@ fn evidence_pairs_the_rapier_and_reduced_runs_and_skips_finished_ones() {
         get("p12_rapier"),
         rows(&summary)[0][col(&summary, "p12_measured")].to_owned()
     );
-    // Again: both runs are skipped, their tables untouched.
+    // The control variate: the large reduced run's fraction plus the mean paired difference,
+    // which with equal replicas is (only rapier − only reduced)/pairs.
+    let large = out
+        .path()
+        .join("reduced_large/eps_2e-2/symmetric_capture.csv");
+    let f = |x: String| x.parse::<f64>().unwrap();
+    let d = f(get("d_mean"));
+    assert!((d - (only_a as f64 - only_b as f64) / a.len() as f64).abs() < 1e-12);
+    let p_large = f(rows(&large)[0][col(&large, "p12_measured")].to_owned());
+    assert_eq!(f(get("p12_rapier_cv")), p_large + d);
+    assert_eq!(get("n_large"), "256");
+    // Again: the three runs are skipped, their tables untouched.
     let stamp = |p: &Path| std::fs::metadata(p).unwrap().modified().unwrap();
-    let before = (stamp(&rapier), stamp(&reduced));
+    let before = (stamp(&rapier), stamp(&reduced), stamp(&large));
     let o = run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(before, (stamp(&rapier), stamp(&reduced)));
+    assert_eq!(before, (stamp(&rapier), stamp(&reduced), stamp(&large)));
     assert_eq!(
         String::from_utf8_lossy(&o.stderr)
             .matches("] done: ")
             .count(),
-        2,
+        3,
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );

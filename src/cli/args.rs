@@ -276,9 +276,10 @@ pub(crate) enum Command {
         bodies: PathBuf,
     },
     /// The rapier model's evidence for the capture statistics: for each body and ε of the plan
-    /// (the four capture bodies at ε = 1e-3, rotor_case1 also at 5e-4), a rapier ensemble and a
-    /// reduced one on the same Sobol starts, then DIR/evidence.csv (fractions against the
-    /// formula, McNemar's paired test, agreement, overturn-time offsets, accuracy) and
+    /// (the four capture bodies at ε = 1e-3, rotor_case1 also at 5e-4), a rapier ensemble, the
+    /// reduced model (batched) on the same Sobol starts and on many more, then DIR/evidence.csv
+    /// (fractions against the formula, the rapier fraction with the reduced model as control
+    /// variate, McNemar's paired test, agreement, overturn-time offsets, accuracy) and
     /// DIR/evidence.png. Hours: started again it skips the finished runs and resumes an
     /// interrupted one; `--commands` prints the capture lines to shard on a cluster (merge their
     /// shards into the folders named by --out).
@@ -299,10 +300,14 @@ pub(crate) enum Command {
         /// comma-separated or repeated.
         #[arg(long = "entry", value_delimiter = ',')]
         entries: Vec<String>,
-        /// Starts of every entry (default: the plan's, or 2048 for --entry).
+        /// Rapier starts of every entry (default: the plan's, or 512 for --entry).
         #[arg(long)]
         samples: Option<usize>,
-        /// Sobol replicas of every entry (default: the plan's, 32).
+        /// Starts of the large reduced run of every entry, the control variate (default: the
+        /// plan's, 65536).
+        #[arg(long)]
+        large: Option<usize>,
+        /// Sobol replicas of every entry (default: the plan's, 16).
         #[arg(long)]
         replicas: Option<u32>,
         /// Output directory.

@@ -975,6 +975,7 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         commands,
         entries,
         samples,
+        large,
         replicas,
         out,
         bodies,
@@ -1004,7 +1005,8 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
                 Ok(ev::Entry {
                     body: body.to_owned(),
                     eps: eps.to_owned(),
-                    samples: 2048,
+                    samples: 512,
+                    large: ev::LARGE,
                     replicas: ev::REPLICAS,
                 })
             })
@@ -1013,6 +1015,18 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
     for e in &mut plan {
         if let Some(n) = samples {
             e.samples = *n;
+        }
+        if let Some(n) = large {
+            e.large = *n;
+        }
+        if e.large < e.samples {
+            bail!(
+                "{}@{}: the large reduced run ({}) must hold the {} paired starts",
+                e.body,
+                e.eps,
+                e.large,
+                e.samples
+            );
         }
         if let Some(r) = replicas {
             e.replicas = *r;
@@ -1025,9 +1039,14 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
     };
     if *commands {
         for e in &plan {
-            for engine in ev::ENGINES {
-                let args = ev::capture_args(e, engine, out, bodies, *full_dt, *threads);
-                let st = ev::state(&args, &ev::run_dir(out, engine, e), &e.body);
+            for run in ev::Run::ALL {
+                let args = ev::capture_args(e, run, out, bodies, *full_dt, *threads);
+                let st = ev::state(
+                    &args,
+                    &ev::run_dir(out, run, e),
+                    &e.body,
+                    run.keeps_samples(),
+                );
                 println!("# {}\n{}", label(st), args.join(" "));
             }
         }
@@ -1071,7 +1090,7 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
     if !cli.quiet {
         for r in &rows {
             println!(
-                "{} (Case {}{}), ε = {:e}, N = {}: rapier {:.4} [{:.4}, {:.4}], reduced {:.4} [{:.4}, {:.4}], formula {:.4} (disc {:.4}); same final domain {}/{}, McNemar p = {:.3} ({} vs {}); τ offset rapier {:+.2} ± {:.2} ε, reduced {:+.2} ± {:.2} ε",
+                "{} (Case {}{}), ε = {:e}, N = {}: rapier {:.4} [{:.4}, {:.4}] (control variate {:.4} [{:.4}, {:.4}]), reduced {:.4} [{:.4}, {:.4}] (N = {}), formula {:.4} (disc {:.4}); same final domain {}/{}, McNemar p = {:.3} ({} vs {}); τ offset rapier {:+.2} ± {:.2} ε, reduced {:+.2} ± {:.2} ε",
                 r.body,
                 r.case,
                 if r.k > 0 { format!(", k = {}", r.k) } else { String::new() },
@@ -1080,9 +1099,13 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
                 r.p12_rapier,
                 r.p12_rapier_lo,
                 r.p12_rapier_hi,
-                r.p12_reduced,
-                r.p12_reduced_lo,
-                r.p12_reduced_hi,
+                r.p12_rapier_cv,
+                r.p12_rapier_cv_lo,
+                r.p12_rapier_cv_hi,
+                r.p12_reduced_large,
+                r.p12_reduced_large_lo,
+                r.p12_reduced_large_hi,
+                r.n_large,
                 r.p12_theory,
                 r.p12_theory_disc,
                 r.same_final,

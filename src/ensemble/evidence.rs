@@ -2,10 +2,20 @@
 //! on the same starts, each against the formula, against each other sample by sample
 //! (McNemar's exact test on the outcome "ends in D2"), and the overturn times of both.
 //!
-//! The two ensembles are ordinary `capture` runs (resumable, shardable); [`evidence_row`]
-//! reads their tables back, so a table made on a cluster and merged is used as it is.
+//! A rapier sample costs 10⁴ times a reduced one, and the two agree on most starts. So the
+//! rapier fraction is also estimated with the reduced model as a control variate (two-phase
+//! sampling): P̂ = P̂_reduced(n_large) + mean(D) over the n paired starts, where
+//! D = 1[rapier ends in D2] − 1[reduced ends in D2] is zero on most starts. Its variance is
+//! se²_large + Var(D)/n, Var(D) ≤ q the discordance rate (the covariance of the two terms, at most √(Var X·Var D)/n_large, is
+//! left out: below 1e-6 of it here), and Var(D) is about the discordance rate, a tenth of
+//! p(1 − p): the same interval as plain Monte Carlo for a tenth of the rapier samples. The
+//! starts of the paired runs are the first n of the large run (a start is a function of its
+//! index, seed and replicas alone).
+//!
+//! The ensembles are ordinary `capture` runs (resumable, shardable); [`evidence_row`] reads
+//! their tables back, so a table made on a cluster and merged is used as it is.
 
-use super::stats::{mcnemar_exact, wilson, MeanSpread};
+use super::stats::{mcnemar_exact, replicated, student_t_quantile, wilson, MeanSpread};
 use super::{CaptureSample, CaptureSummary, EnsembleError};
 use crate::output::{read_csv, OutputError, Provenance};
 use crate::rigid::Domain;
@@ -51,6 +61,29 @@ pub struct EvidenceRow {
     pub p12_reduced_hi: f64,
     /// (reduced − formula at the centre)/se.
     pub z_reduced: f64,
+    /// Starts of the large reduced run.
+    pub n_large: usize,
+    /// Its fraction ending in D2.
+    pub p12_reduced_large: f64,
+    /// Its 95% interval, lower end.
+    pub p12_reduced_large_lo: f64,
+    /// Upper end.
+    pub p12_reduced_large_hi: f64,
+    /// The mean of D = 1[rapier in D2] − 1[reduced in D2] over the pairs (the replicate mean).
+    pub d_mean: f64,
+    /// Its standard error: over the replicas, and at least √(q̃/pairs) with q̃ the discordance
+    /// rate with two pseudo-discordances added (a few discordances can give zero variance).
+    pub d_se: f64,
+    /// The rapier fraction by the control variate: p12_reduced_large + d_mean.
+    pub p12_rapier_cv: f64,
+    /// Its 95% interval (Student-t on the replicas), lower end.
+    pub p12_rapier_cv_lo: f64,
+    /// Upper end.
+    pub p12_rapier_cv_hi: f64,
+    /// (p12_rapier_cv − formula at the centre)/se.
+    pub z_rapier_cv: f64,
+    /// (p12_rapier_cv − formula averaged over the disc)/se.
+    pub z_rapier_cv_disc: f64,
     /// Pairs where both samples have a final domain.
     pub pairs: usize,
     /// Pairs with the same final domain.
@@ -110,15 +143,26 @@ fn summary(dir: &Path, body: &str) -> Result<(PathBuf, CaptureSummary), Ensemble
     Ok((path, rows.remove(0)))
 }
 
-/// The evidence of `body` from the capture runs in `rapier_dir` (engine full) and
-/// `reduced_dir` (engine reduced or batch) on the same starts.
+/// The evidence of `body` from the capture runs in `rapier_dir` (engine full), `reduced_dir`
+/// (a reduced engine) on the same starts, and `large_dir` (the same reduced engine on more
+/// starts, whose first ones are those: the control variate's).
 pub fn evidence_row(
     body: &str,
     rapier_dir: &Path,
     reduced_dir: &Path,
+    large_dir: &Path,
 ) -> Result<EvidenceRow, EnsembleError> {
     let (_, full) = summary(rapier_dir, body)?;
     let (_, red) = summary(reduced_dir, body)?;
+    let (_, large) = summary(large_dir, body)?;
+    if large.engine != red.engine
+        || large.seed != red.seed
+        || large.epsilon != red.epsilon
+        || large.replicas != red.replicas
+        || large.n < red.n
+    {
+        return Err(EnsembleError::NotPaired);
+    }
     let samples = |dir: &Path| -> Result<Vec<CaptureSample>, OutputError> {
         read_csv(&dir.join(format!("{body}_capture_samples.csv")))
     };
@@ -138,6 +182,10 @@ pub fn evidence_row(
         MeanSpread::default(),
     );
     let (mut lw, mut tp, mut ts) = (0.0f64, 0.0f64, 0.0f64);
+    // D per replica of the starts (sample i is in replica i mod R; one group for random
+    // starts): (sum, count).
+    let groups = full.replicas.unwrap_or(1).max(1) as usize;
+    let mut d_groups = vec![(0i64, 0usize); groups];
     for (x, y) in a.iter().zip(&b) {
         lw = lw.max(x.lw_drift.unwrap_or(0.0));
         tp = tp.max(x.track_position.unwrap_or(0.0));
@@ -148,6 +196,9 @@ pub fn evidence_row(
             let (dx, dy) = (fx == Domain::D2, fy == Domain::D2);
             only_rapier += usize::from(dx && !dy);
             only_reduced += usize::from(dy && !dx);
+            let g = &mut d_groups[(x.index % groups as u64) as usize];
+            g.0 += i64::from(dx) - i64::from(dy);
+            g.1 += 1;
         }
         let offset = |s: &CaptureSample| Some((s.tau_first? - s.tau_star?) / eps);
         if let Some(o) = offset(x) {
@@ -161,6 +212,34 @@ pub fn evidence_row(
         }
     }
     let w = wilson(same, pairs);
+    // The replicate mean of D and its standard error (i.i.d. pairs for random starts).
+    let (d_mean, d_se, df) = if groups > 1 {
+        let means: Vec<f64> = d_groups
+            .iter()
+            .filter(|g| g.1 > 0)
+            .map(|g| g.0 as f64 / g.1 as f64)
+            .collect();
+        let r = replicated(&means);
+        (r.p, r.se, (means.len().max(2) - 1) as u32)
+    } else {
+        let mut m = MeanSpread::default();
+        for (x, y) in a.iter().zip(&b) {
+            if let (Some(fx), Some(fy)) = (x.final_domain, y.final_domain) {
+                m.push(
+                    f64::from(u8::from(fx == Domain::D2)) - f64::from(u8::from(fy == Domain::D2)),
+                );
+            }
+        }
+        (m.mean(), m.se(), (pairs.max(2) - 1) as u32)
+    };
+    // A replicate variance from a few discordances can be zero: the standard error of D is at
+    // least √(q̃/pairs), Var(D) ≤ q (the discordance rate) with q̃ = (b + c + 2)/(pairs + 4)
+    // (two pseudo-discordances, as in the Agresti–Coull interval).
+    let q = (only_rapier + only_reduced + 2) as f64 / (pairs + 4) as f64;
+    let d_se = d_se.max((q / pairs.max(1) as f64).sqrt());
+    let cv = large.p12_measured + d_mean;
+    let cv_se = (large.p12_se.powi(2) + d_se.powi(2)).sqrt();
+    let t = student_t_quantile(0.975, df);
     Ok(EvidenceRow {
         body: body.to_owned(),
         epsilon: eps,
@@ -180,6 +259,17 @@ pub fn evidence_row(
         p12_reduced_lo: red.p12_lo,
         p12_reduced_hi: red.p12_hi,
         z_reduced: red.p12_z,
+        n_large: large.n,
+        p12_reduced_large: large.p12_measured,
+        p12_reduced_large_lo: large.p12_lo,
+        p12_reduced_large_hi: large.p12_hi,
+        d_mean,
+        d_se,
+        p12_rapier_cv: cv,
+        p12_rapier_cv_lo: cv - t * cv_se,
+        p12_rapier_cv_hi: cv + t * cv_se,
+        z_rapier_cv: (cv - full.p12_predicted) / cv_se,
+        z_rapier_cv_disc: (cv - large.p12_predicted_disc) / cv_se,
         pairs,
         same_final: same,
         agreement: w.p,
@@ -239,6 +329,17 @@ mod columns {
             ("p12_reduced_lo", PROBABILITY),
             ("p12_reduced_hi", PROBABILITY),
             ("z_reduced", STANDARD_ERRORS),
+            ("n_large", COUNT),
+            ("p12_reduced_large", PROBABILITY),
+            ("p12_reduced_large_lo", PROBABILITY),
+            ("p12_reduced_large_hi", PROBABILITY),
+            ("d_mean", DIMENSIONLESS),
+            ("d_se", DIMENSIONLESS),
+            ("p12_rapier_cv", PROBABILITY),
+            ("p12_rapier_cv_lo", PROBABILITY),
+            ("p12_rapier_cv_hi", PROBABILITY),
+            ("z_rapier_cv", STANDARD_ERRORS),
+            ("z_rapier_cv_disc", STANDARD_ERRORS),
             ("pairs", COUNT),
             ("same_final", COUNT),
             ("agreement", PROBABILITY),

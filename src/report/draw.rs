@@ -459,10 +459,15 @@ pub fn draw_evidence(
                 lo: r.p12_rapier_lo,
                 hi: r.p12_rapier_hi,
             },
+            rapier_cv: Interval {
+                p: r.p12_rapier_cv,
+                lo: r.p12_rapier_cv_lo,
+                hi: r.p12_rapier_cv_hi,
+            },
             reduced: Interval {
-                p: r.p12_reduced,
-                lo: r.p12_reduced_lo,
-                hi: r.p12_reduced_hi,
+                p: r.p12_reduced_large,
+                lo: r.p12_reduced_large_lo,
+                hi: r.p12_reduced_large_hi,
             },
         })
         .collect();

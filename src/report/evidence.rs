@@ -18,52 +18,79 @@ pub struct Entry {
     pub body: String,
     /// ε, as written on the command line (the folders are named by it).
     pub eps: String,
-    /// Starts.
+    /// Rapier starts (and reduced ones paired with them).
     pub samples: usize,
-    /// Sobol replicas.
+    /// Starts of the large reduced run, the control variate (at least `samples`).
+    pub large: usize,
+    /// Sobol replicas of all three runs.
     pub replicas: u32,
 }
 
-/// Sobol replicas of the evidence ensembles: at ε√n/δ ≈ 0.2 (n = N/R points per replica)
-/// the measured gain of Sobol starts is about 1 (docs/capture.md), so the replicas are only
-/// the interval's degrees of freedom: 32 make the Student-t quantile 2.04, 4% above the
-/// normal one.
-pub const REPLICAS: u32 = 32;
+/// Sobol replicas of the evidence ensembles: the degrees of freedom of the replicate
+/// intervals (the measured gain of Sobol starts is about 1 at ε√n/δ ≈ 0.2, docs/capture.md).
+pub const REPLICAS: u32 = 16;
 
-/// The plan: the four capture bodies at ε = 1e-3 and Case I also at 5e-4, each N such that
-/// the 95% interval of P₁,₂ is at most ±0.02 at the formula's value (half-width
-/// t₃₁·√(p(1 − p)/N): N = 2624 at p = 0.5, 2048 at p ≈ 0.75). `quick`: one short ensemble,
-/// for tests.
+/// Starts of the large reduced runs: the control variate's error, ±0.003 at p = 0.75, is
+/// small beside the pairs' (they run in about a minute).
+pub const LARGE: usize = 1 << 16;
+
+/// The plan: the four capture bodies at ε = 1e-3 with 512 rapier starts, and Case I also at
+/// 5e-4 with 256 (its samples cost four times as much at the same dt/ε). With the control
+/// variate the rapier fraction's interval is about ±1.96·√(r/n), r the rate at which the
+/// models disagree (3% in the dt study: ±0.015 at n = 512). `quick`: one short run, for tests.
 pub fn plan(quick: bool) -> Vec<Entry> {
-    let e = |body: &str, eps: &str, samples| Entry {
+    let e = |body: &str, eps: &str, samples, large| Entry {
         body: body.to_owned(),
         eps: eps.to_owned(),
         samples,
+        large,
         replicas: if quick { 4 } else { REPLICAS },
     };
     if quick {
-        return vec![e("symmetric", "2e-2", 32)];
+        return vec![e("symmetric", "2e-2", 32, 256)];
     }
     vec![
-        e("symmetric", "1e-3", 2624),
-        e("rotor_case1", "1e-3", 2048),
-        e("rotor_case2", "1e-3", 2048),
-        e("rotor_case2_even", "1e-3", 2048),
-        e("rotor_case1", "5e-4", 2048),
+        e("symmetric", "1e-3", 512, LARGE),
+        e("rotor_case1", "1e-3", 512, LARGE),
+        e("rotor_case2", "1e-3", 512, LARGE),
+        e("rotor_case2_even", "1e-3", 512, LARGE),
+        e("rotor_case1", "5e-4", 256, LARGE),
     ]
 }
 
-/// The engines of each entry, in the order they run (the cheap one first).
-pub const ENGINES: [&str; 2] = ["reduced", "full"];
+/// The three capture runs of an entry, in the order they run (the cheap ones first).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Run {
+    /// The reduced model (batched engine) on the rapier starts, with its samples.
+    Reduced,
+    /// The reduced model on the large run's starts, summary only.
+    Large,
+    /// The rapier model.
+    Rapier,
+}
 
-/// The output folder of an entry's `engine` run in `out`.
-pub fn run_dir(out: &Path, engine: &str, entry: &Entry) -> PathBuf {
-    out.join(if engine == "full" {
-        "rapier"
-    } else {
-        "reduced"
-    })
-    .join(format!("eps_{}", entry.eps))
+impl Run {
+    /// All three, in order.
+    pub const ALL: [Run; 3] = [Run::Reduced, Run::Large, Run::Rapier];
+
+    /// Its folder under the pipeline's output.
+    fn folder(self) -> &'static str {
+        match self {
+            Run::Reduced => "reduced",
+            Run::Large => "reduced_large",
+            Run::Rapier => "rapier",
+        }
+    }
+
+    /// Whether it keeps its samples table.
+    pub fn keeps_samples(self) -> bool {
+        self != Run::Large
+    }
+}
+
+/// The output folder of an entry's `run` in `out`.
+pub fn run_dir(out: &Path, run: Run, entry: &Entry) -> PathBuf {
+    out.join(run.folder()).join(format!("eps_{}", entry.eps))
 }
 
 /// The ε at which the pipeline's rapier step is given: an entry at ε runs at
@@ -78,15 +105,20 @@ pub fn entry_dt(entry: &Entry, full_dt: f64) -> f64 {
     full_dt * eps / DT_AT_EPS
 }
 
-/// The capture command line of an entry's `engine` run (`--full-dt` for rapier).
+/// The capture command line of an entry's `run`.
 pub fn capture_args(
     entry: &Entry,
-    engine: &str,
+    run: Run,
     out: &Path,
     bodies: &Path,
     full_dt: f64,
     threads: Option<usize>,
 ) -> Vec<String> {
+    let samples = if run == Run::Large {
+        entry.large
+    } else {
+        entry.samples
+    };
     let mut a: Vec<String> = [
         "overturn",
         "capture",
@@ -95,11 +127,11 @@ pub fn capture_args(
             .display()
             .to_string(),
         "--engine",
-        engine,
+        if run == Run::Rapier { "full" } else { "batch" },
         "--eps",
         &entry.eps,
         "--samples",
-        &entry.samples.to_string(),
+        &samples.to_string(),
         "--sampling",
         "sobol",
         "--replicas",
@@ -110,18 +142,20 @@ pub fn capture_args(
     .iter()
     .map(|s| (*s).to_owned())
     .collect();
-    if engine == "full" {
-        a.extend([
+    match run {
+        Run::Rapier => a.extend([
             "--full-dt".to_owned(),
             format!("{:e}", entry_dt(entry, full_dt)),
-        ]);
+        ]),
+        Run::Large => a.push("--no-samples".to_owned()),
+        Run::Reduced => {}
     }
     if let Some(t) = threads {
         a.extend(["--threads".to_owned(), t.to_string()]);
     }
     a.extend([
         "--out".to_owned(),
-        run_dir(out, engine, entry).display().to_string(),
+        run_dir(out, run, entry).display().to_string(),
     ]);
     a
 }
@@ -156,15 +190,16 @@ pub enum State {
     Fresh,
 }
 
-/// The state of the run `args` (a capture command line writing `body`'s tables into `dir`).
-pub fn state(args: &[String], dir: &Path, body: &str) -> State {
+/// The state of the run `args` (a capture command line writing `body`'s tables into `dir`,
+/// its samples table too if `samples_kept`).
+pub fn state(args: &[String], dir: &Path, body: &str, samples_kept: bool) -> State {
     let summary = dir.join(format!("{body}_capture.csv"));
     let samples = dir.join(format!("{body}_capture_samples.csv"));
     let line = args.join(" ");
     let made_by_it = |table: &Path| {
         Sidecar::read(table).is_ok_and(|p| deciding(&p.command_line) == deciding(&line))
     };
-    if summary.is_file() && samples.is_file() && made_by_it(&summary) {
+    if summary.is_file() && (!samples_kept || samples.is_file()) && made_by_it(&summary) {
         return State::Done;
     }
     let mut partial = samples.into_os_string();
@@ -201,24 +236,24 @@ pub fn run<E: std::fmt::Display>(
             });
         }
     }
-    let n = entries.len() * ENGINES.len();
+    let n = entries.len() * Run::ALL.len();
     let mut i = 0;
     for e in entries {
-        for engine in ENGINES {
-            let args = capture_args(e, engine, out, bodies, full_dt, threads);
+        for run in Run::ALL {
+            let args = capture_args(e, run, out, bodies, full_dt, threads);
             let line = args.join(" ");
-            let st = state(&args, &run_dir(out, engine, e), &e.body);
+            let st = state(&args, &run_dir(out, run, e), &e.body, run.keeps_samples());
             observer.step(i, n, &line, st);
             i += 1;
             if st == State::Done {
                 continue;
             }
-            let mut run = args.clone();
-            run.insert(2, "-q".to_owned());
+            let mut line_run = args.clone();
+            line_run.insert(2, "-q".to_owned());
             if st == State::Interrupted {
-                run.push("--resume".to_owned());
+                line_run.push("--resume".to_owned());
             }
-            execute(&run).map_err(|err| ReportError::Step {
+            execute(&line_run).map_err(|err| ReportError::Step {
                 index: i,
                 line: line.clone(),
                 message: format!("{err:#}"),
@@ -230,11 +265,12 @@ pub fn run<E: std::fmt::Display>(
         .map(|e| {
             evidence_row(
                 &e.body,
-                &run_dir(out, "full", e),
-                &run_dir(out, "reduced", e),
+                &run_dir(out, Run::Rapier, e),
+                &run_dir(out, Run::Reduced, e),
+                &run_dir(out, Run::Large, e),
             )
             .map_err(|err| ReportError::Table {
-                path: run_dir(out, "full", e),
+                path: run_dir(out, Run::Rapier, e),
                 message: err.to_string(),
             })
         })
@@ -261,9 +297,9 @@ mod tests {
         .iter()
         .map(|s| (*s).to_owned())
         .collect();
-        assert_eq!(state(&args, d, "b"), State::Fresh);
+        assert_eq!(state(&args, d, "b", true), State::Fresh);
         std::fs::write(d.join("b_capture_samples.csv.partial"), "epsilon\n").unwrap();
-        assert_eq!(state(&args, d, "b"), State::Interrupted);
+        assert_eq!(state(&args, d, "b", true), State::Interrupted);
         std::fs::remove_file(d.join("b_capture_samples.csv.partial")).unwrap();
         let sidecar = |line: &str| {
             format!("file = \"x\"\nrows = 1\ncrate = \"c\"\ngit_commit = \"g\"\ncommand_line = \"{line}\"\n[settings]\n[resolved]\n[units]\n")
@@ -276,14 +312,14 @@ mod tests {
             sidecar("overturn capture -q b.toml --samples 5 --out D --threads 1"),
         )
         .unwrap();
-        assert_eq!(state(&args, d, "b"), State::Done);
+        assert_eq!(state(&args, d, "b", true), State::Done);
         // Tables of another run (another N) are not this run's.
         std::fs::write(
             d.join("b_capture.csv.provenance.toml"),
             sidecar("overturn capture b.toml --samples 6 --out D"),
         )
         .unwrap();
-        assert_eq!(state(&args, d, "b"), State::Fresh);
+        assert_eq!(state(&args, d, "b", true), State::Fresh);
     }
 
     #[test]

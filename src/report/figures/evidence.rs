@@ -26,9 +26,11 @@ pub struct EvidenceEntry {
     pub theory: f64,
     /// The formula averaged over the starts.
     pub theory_disc: f64,
-    /// The rapier ensemble.
+    /// The rapier ensemble, plain.
     pub rapier: Interval,
-    /// The reduced model on the same starts.
+    /// The rapier fraction with the reduced model as control variate.
+    pub rapier_cv: Interval,
+    /// The reduced model (its large run, whose first starts are rapier's).
     pub reduced: Interval,
 }
 
@@ -59,6 +61,8 @@ impl Figure for EvidenceFigure {
                 e.theory_disc,
                 e.rapier.lo,
                 e.rapier.hi,
+                e.rapier_cv.lo,
+                e.rapier_cv.hi,
                 e.reduced.lo,
                 e.reduced.hi,
             ]
