@@ -144,8 +144,9 @@ pub(crate) enum Command {
         /// Fixed step of the splitting, or of RK4 with --engine batch (default: 2e-2·C/|G|).
         #[arg(long)]
         dt: Option<f64>,
-        /// rapier time step (engine full).
-        #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
+        /// rapier time step (engine full): the ensemble step, measured to be enough for the
+        /// capture statistics at ε = 1e-3 (docs/full-model.md); scale it with ε below.
+        #[arg(long, default_value_t = overturn::full::ENSEMBLE_DT)]
         full_dt: f64,
         /// Worker threads (default: all cores); the results do not depend on it.
         #[arg(long)]

@@ -1087,6 +1087,7 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
     )?;
     let table = overturn::ensemble::evidence::write_table(&rows, out, prov)?;
     let figure = overturn::report::draw::draw_evidence(&rows, out)?;
+    ev::write_readme(&plan, out, bodies, *full_dt, &prov.command_line)?;
     if !cli.quiet {
         for r in &rows {
             println!(

@@ -112,7 +112,8 @@ pub struct EnsembleOptions {
     pub engine: Engine,
     /// Integrator of the reduced model.
     pub reduced: Integrator,
-    /// Settings of the rapier model.
+    /// Settings of the rapier model (default: [`FullOptions::default`] at the ensemble step
+    /// [`crate::full::ENSEMBLE_DT`]).
     pub full: FullOptions,
     /// Step of the batched RK4 (none: 2e-2·C/|G|).
     pub batch_dt: Option<f64>,
@@ -132,7 +133,10 @@ impl Default for EnsembleOptions {
                 rtol: DOP853_DEFAULT_RTOL,
                 atol: DOP853_DEFAULT_ATOL,
             },
-            full: FullOptions::default(),
+            full: FullOptions {
+                dt: crate::full::ENSEMBLE_DT,
+                ..FullOptions::default()
+            },
             batch_dt: None,
             sampling: Sampling::default_for(DEFAULT_SAMPLES),
         }

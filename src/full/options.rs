@@ -76,10 +76,12 @@ pub enum Gyro {
 /// 1000 time units; rapier's 16 substeps at 1e-3 cost as much for 1.1e-2.
 pub const DEFAULT_DT: f64 = 2.5e-4;
 
-/// The rapier step of capture ensembles (`capture --engine full`, `overturn evidence`): the
-/// statistics need less than a single trajectory does; chosen from the paired dt study of
-/// docs/full-model.md (§ The step the capture statistics need).
-pub const ENSEMBLE_DT: f64 = 1e-3;
+/// The rapier step of capture ensembles (`capture --engine full`, and `overturn evidence` at
+/// ε = 1e-3): chosen from the paired dt study of docs/full-model.md (§ The step the capture
+/// statistics need): on rotor_case1 at ε = 1e-3 the final domains at 5e-4 are those at 2.5e-4
+/// on every one of 160 starts, while 1e-3 ends 7 more of them (one-sided, McNemar p = 0.02)
+/// elsewhere than the reduced model, and 2e-3 stops 28 on the world-L guard.
+pub const ENSEMBLE_DT: f64 = 5e-4;
 
 /// Largest number of rapier stabilization passes accepted (2 measured no better than 1).
 pub const MAX_STABILIZATION: usize = 16;

@@ -277,6 +277,45 @@ pub fn run<E: std::fmt::Display>(
         .collect()
 }
 
+/// Writes `out/README.md`: the files of the pipeline and the command line of every run.
+pub fn write_readme(
+    entries: &[Entry],
+    out: &Path,
+    bodies: &Path,
+    full_dt: f64,
+    command: &str,
+) -> Result<PathBuf, ReportError> {
+    use std::fmt::Write as _;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "# {}\n\nWritten by `{command}` (this file too). `evidence.csv` (with its provenance sidecar) has one row per body and ε: the rapier fraction ending in D2 (plain, and with the reduced model as control variate), the reduced model's on the same starts and on the large run, the formula at the disc's centre and averaged over it, the paired agreement and McNemar's exact test, the overturn-time offsets in units of ε and the rapier accuracy figures; `evidence.png` (and `.svg`) draws the fractions. The columns and the method are in docs/commands.md (`overturn evidence`) and docs/full-model.md.\n\nEach row comes from three ordinary capture runs, remade alone by their command lines (from the repository root):\n\n| folder | run | command |\n|---|---|---|",
+        out.display()
+    );
+    for e in entries {
+        for run in Run::ALL {
+            let what = match run {
+                Run::Reduced => "reduced model (batched) on the rapier starts",
+                Run::Large => "reduced model on the large run (summary only)",
+                Run::Rapier => "rapier",
+            };
+            let dir = run_dir(out, run, e);
+            let _ = writeln!(
+                t,
+                "| `{}` | {} {} ε = {} | `{}` |",
+                dir.strip_prefix(out).unwrap_or(&dir).display(),
+                e.body,
+                what,
+                e.eps,
+                capture_args(e, run, out, bodies, full_dt, None).join(" ")
+            );
+        }
+    }
+    let path = out.join("README.md");
+    crate::output::write_atomic(&path, t.as_bytes())?;
+    Ok(path)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
