@@ -95,8 +95,9 @@ pub fn run_dir(out: &Path, run: Run, entry: &Entry) -> PathBuf {
 
 /// The ε at which the pipeline's rapier step is given: an entry at ε runs at
 /// `full_dt`·ε/[`DT_AT_EPS`], so that dt/ε is the same for all. The bias of rapier's capture
-/// fractions comes from the energy its first-order joint step loses per loop of the
-/// separatrix (∝ dt) against the energy the geometry changes per loop (∝ ε): it depends on dt/ε.
+/// fractions (docs/full-model.md, the dt study) reads as the energy its first-order joint step
+/// loses per loop of the separatrix (∝ dt) against the energy the geometry changes per loop
+/// (∝ ε), a function of dt/ε.
 pub const DT_AT_EPS: f64 = 1e-3;
 
 /// The rapier step of `entry` for the step `full_dt` at ε = [`DT_AT_EPS`].
