@@ -442,7 +442,7 @@ pub fn draw_evidence(
         .iter()
         .map(|r| EvidenceEntry {
             label: format!(
-                "{} (Case {}{}), ε = {:e}",
+                "{} (Case {}{}), ε = {:e}, rapier dt = {:e}",
                 r.body,
                 r.case,
                 if r.k > 0 {
@@ -450,7 +450,8 @@ pub fn draw_evidence(
                 } else {
                     String::new()
                 },
-                r.epsilon
+                r.epsilon,
+                r.full_dt
             ),
             theory: r.p12_theory,
             theory_disc: r.p12_theory_disc,

@@ -114,14 +114,23 @@ impl Figure for EvidenceFigure {
             .legend(key(GREY.stroke_width(2)));
         for (name, dx, colour, pick) in [
             (
-                "reduced model, same starts (95% interval)",
-                -0.12,
+                "reduced model, the large run (95% interval)",
+                -0.15,
                 BEFORE,
                 (|e: &EvidenceEntry| e.reduced) as fn(&EvidenceEntry) -> Interval,
             ),
-            ("rapier (95% interval)", 0.12, AFTER, |e: &EvidenceEntry| {
-                e.rapier
-            }),
+            (
+                "rapier, plain fraction (95% interval)",
+                0.0,
+                GREY,
+                |e: &EvidenceEntry| e.rapier,
+            ),
+            (
+                "rapier, reduced model as control variate (95% interval)",
+                0.15,
+                AFTER,
+                |e: &EvidenceEntry| e.rapier_cv,
+            ),
         ] {
             chart.draw_series(self.entries.iter().enumerate().map(|(i, e)| {
                 let q = pick(e);
