@@ -1001,7 +1001,11 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
                 let e: f64 = eps
                     .parse()
                     .map_err(|_| anyhow::anyhow!("--entry {spec}: {eps:?} is not a number"))?;
-                checked_eps(e)?;
+                checked_eps(e).with_context(|| format!("--entry {spec}"))?;
+                let file = bodies.join(format!("{body}.toml"));
+                if !file.is_file() {
+                    bail!("--entry {spec}: no body file {}", file.display());
+                }
                 Ok(ev::Entry {
                     body: body.to_owned(),
                     eps: eps.to_owned(),
