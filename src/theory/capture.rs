@@ -68,6 +68,22 @@ pub enum CaptureError {
         /// Θ* as given.
         theta: f64,
     },
+    /// A crossing needs the areas to change.
+    #[error(
+        "Θ* = {theta} must be finite and non-zero (at a crossing the areas of the domains change)"
+    )]
+    ThetaZero {
+        /// Θ* as given.
+        theta: f64,
+    },
+    /// The passage map did not settle (2ρ*/Θ* too large for its bound on the passes).
+    #[error("the separatrix passage at Θ* = {theta}, ρ* = {rho} did not settle")]
+    NotSettled {
+        /// Θ*.
+        theta: f64,
+        /// ρ*.
+        rho: f64,
+    },
     /// ρ* not finite.
     #[error("ρ* = {rho} is not finite")]
     RhoNotFinite {

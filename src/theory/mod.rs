@@ -1,7 +1,8 @@
 //! The adiabatic theory of Bao & Neishtadt: the Euler–Poinsot phase portrait in
 //! Andoyer–Deprit variables (on [`crate::rigid`]), the action in every domain ([`mod@action`]),
-//! the slow parameters S, Θ, ρ and the predicted crossing τ* ([`adiabatic`]), and the capture
-//! probabilities ([`capture`]); the exact solution of the frozen problem ([`euler_poinsot`]), a
+//! the slow parameters S, Θ, ρ and the predicted crossing τ* ([`adiabatic`]), the capture
+//! probabilities ([`capture`]) and the separatrix-passage map that gives them for every start
+//! domain and crossing direction ([`passage`], docs/crossings.md); the exact solution of the frozen problem ([`euler_poinsot`]), a
 //! reference for the integrators.
 //!
 //! ## References
@@ -15,6 +16,7 @@ pub mod action;
 pub mod adiabatic;
 pub mod capture;
 pub mod euler_poinsot;
+pub mod passage;
 
 pub use action::{action, action_at};
 pub use adiabatic::{predict, Crossing, Prediction, SlowRow};
