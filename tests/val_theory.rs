@@ -47,6 +47,13 @@ fn val_theta_against_finite_difference_of_s_and_paper_formula() {
         let model = MassModel::new(&body).unwrap();
         let g = body.spec.experiment.g_norm;
         let k = model.horizon();
+        // Θ's scale over the body (where S turns, Θ itself passes through 0).
+        let scale = (1..10)
+            .map(|i| {
+                let s = model.sample(k * i as f64 / 10.0).unwrap();
+                theta(&s.moments, &s.d_moments, g).abs()
+            })
+            .fold(0.0, f64::max);
         for i in 1..10 {
             let tau = k * i as f64 / 10.0;
             let s = model.sample(tau).unwrap();
@@ -55,7 +62,7 @@ fn val_theta_against_finite_difference_of_s_and_paper_formula() {
             let sm = model.sample(tau - FD_STEP).unwrap().moments.area_s(g);
             let fd = 0.5 * (sp - sm) / (2.0 * FD_STEP);
             assert!(
-                (th - fd).abs() <= FD_REL_TOL * th.abs(),
+                (th - fd).abs() <= FD_REL_TOL * scale,
                 "{}: τ = {tau}: Θ = {th:e}, finite difference {fd:e}",
                 path.display()
             );
@@ -63,7 +70,7 @@ fn val_theta_against_finite_difference_of_s_and_paper_formula() {
             let d = s.d_moments;
             let paper = theta_paper(m.a, m.b, m.c, d.x, d.y, d.z, g);
             assert!(
-                (th - paper).abs() <= PAPER_FORMULA_REL_TOL * th.abs(),
+                (th - paper).abs() <= PAPER_FORMULA_REL_TOL * scale,
                 "{}: τ = {tau}: Θ = {th:.17e}, paper's formula {paper:.17e}",
                 path.display()
             );
@@ -132,14 +139,27 @@ fn val_shipped_bodies_land_in_their_design_regime() {
     }
 }
 
-/// The shipped bodies are designed with dS/dτ > 0 on all of [0, K] (the paper's assumption).
+/// The shipped bodies are designed with dS/dτ > 0 on all of [0, K] (the paper's assumption),
+/// but for out_and_back, whose S rises until τ = 1/2 and falls after (docs/crossings.md, C15).
 #[test]
-fn shipped_bodies_have_growing_s_throughout() {
+fn shipped_bodies_have_growing_s_throughout_but_out_and_back() {
     for path in shipped_bodies() {
         let body = load(&path).unwrap();
         let model = MassModel::new(&body).unwrap();
         let g = body.spec.experiment.g_norm;
         let rows = overturn::theory::adiabatic::slow_table(&model, g, 1000).unwrap();
+        if body.name == "out_and_back" {
+            let turns: Vec<f64> = rows
+                .windows(2)
+                .filter(|w| (w[0].theta > 0.0) != (w[1].theta > 0.0))
+                .map(|w| w[1].tau)
+                .collect();
+            assert_eq!(turns.len(), 1, "{turns:?}");
+            // Located to the table's spacing K/1000 (twice, for the rounding at τ = 1/2).
+            assert!((turns[0] - 0.5).abs() <= 2e-3, "S turns at {}", turns[0]);
+            assert!(rows[0].theta > 0.0);
+            continue;
+        }
         let min = rows.iter().map(|r| r.theta).fold(f64::INFINITY, f64::min);
         assert!(min > 0.0, "{}: Θ ≥ {min} on [0, K]", path.display());
     }

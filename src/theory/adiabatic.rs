@@ -328,7 +328,7 @@ fn crossing_at(
 }
 
 /// Bisection on a bracket [lo, hi] with a sign change; `f_lo` = f(lo) ≠ 0.
-fn bisect(
+pub(super) fn bisect(
     f: &dyn Fn(f64) -> Result<f64, GeometryError>,
     mut lo: f64,
     mut hi: f64,

@@ -16,6 +16,7 @@ pub mod action;
 pub mod adiabatic;
 pub mod capture;
 pub mod euler_poinsot;
+pub mod itinerary;
 pub mod passage;
 
 pub use action::{action, action_at};

@@ -1,0 +1,245 @@
+//! Itineraries of several crossings (docs/crossings.md, C15): when S(τ) is not monotone on
+//! [0, K] a point crosses at every root of S(τ) = 2πI₀, its action staying I₀ between them, and
+//! each crossing branches by the separatrix-passage map ([`super::passage`]) with Θ and ρ at
+//! that root. The tree of branches gives the distribution of the final domain and of the
+//! number of crossings and of domain changes.
+//!
+//! ## References
+//! - Bao & Neishtadt, Sect. 3 and 4.1 (I = I₀ across a crossing).
+//! - docs/crossings.md, (C6), (C7), (C9), (C14), (C15).
+
+use super::action::action_at;
+use super::adiabatic::{bisect, rho, theta, SCAN_INTERVALS};
+use super::passage::{must_leave, passage};
+use super::TheoryError;
+use crate::geometry::{GeometryError, MassModel};
+use crate::rigid::{classify, Domain};
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+/// One root of S(τ) = 2πI₀ in [0, K]: a crossing of every branch (C15).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Root {
+    /// τ of the root.
+    pub tau: f64,
+    /// Θ there (its sign is the crossing's direction).
+    pub theta: f64,
+    /// ρ there.
+    pub rho: f64,
+}
+
+/// One leaf of the itinerary tree: the domain after each crossing, the domain changes, and the
+/// probability.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Branch {
+    /// The domain after each crossing, in order (empty if the point never crosses).
+    pub domains: Vec<Domain>,
+    /// Domain changes along the way (the intermediate ones of Case II included, C14).
+    pub transitions: u32,
+    /// Its probability.
+    pub probability: f64,
+}
+
+impl Branch {
+    /// The domain at τ = K.
+    pub fn final_domain(&self, start: Domain) -> Domain {
+        self.domains.last().copied().unwrap_or(start)
+    }
+}
+
+/// The itinerary of a start: its roots and the tree's leaves.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Itinerary {
+    /// The start domain.
+    pub start: Domain,
+    /// I₀.
+    pub i0: f64,
+    /// The roots of S(τ) = 2πI₀ in [0, K], in order.
+    pub roots: Vec<Root>,
+    /// The leaves, merged where they agree, most probable first.
+    pub branches: Vec<Branch>,
+}
+
+impl Itinerary {
+    /// The probability of ending in `d` at τ = K.
+    pub fn final_probability(&self, d: Domain) -> f64 {
+        self.branches
+            .iter()
+            .filter(|b| b.final_domain(self.start) == d)
+            .map(|b| b.probability)
+            .sum()
+    }
+
+    /// The probability of `n` domain changes in [0, K].
+    pub fn transitions_probability(&self, n: u32) -> f64 {
+        self.branches
+            .iter()
+            .filter(|b| b.transitions == n)
+            .map(|b| b.probability)
+            .sum()
+    }
+}
+
+/// The roots of S(τ) = 2πI₀ in [0, K] (sign changes on the scan grid of [`SCAN_INTERVALS`],
+/// refined by bisection; roots closer than K/SCAN_INTERVALS can be missed).
+pub fn roots(model: &MassModel, g_norm: f64, i0: f64) -> Result<Vec<Root>, TheoryError> {
+    let target = 2.0 * PI * i0;
+    let k = model.horizon();
+    let gap = |tau: f64| -> Result<f64, GeometryError> {
+        Ok(model.sample(tau)?.moments.area_s(g_norm) - target)
+    };
+    let mut out = Vec::new();
+    let mut lo = 0.0;
+    let mut g_lo = gap(lo)?;
+    for i in 1..=SCAN_INTERVALS {
+        let hi = k * i as f64 / SCAN_INTERVALS as f64;
+        let g_hi = gap(hi)?;
+        if g_lo != 0.0 && g_hi != 0.0 && (g_lo < 0.0) != (g_hi < 0.0) {
+            let tau = bisect(&gap, lo, hi, g_lo)?;
+            let s = model.sample(tau)?;
+            out.push(Root {
+                tau,
+                theta: theta(&s.moments, &s.d_moments, g_norm),
+                rho: rho(&s.f, g_norm),
+            });
+        } else if g_hi == 0.0 && i < SCAN_INTERVALS {
+            // A root on a node: a crossing if the sign changes across it.
+            let next = gap(k * (i + 1) as f64 / SCAN_INTERVALS as f64)?;
+            if (g_lo < 0.0) != (next < 0.0) {
+                let s = model.sample(hi)?;
+                out.push(Root {
+                    tau: hi,
+                    theta: theta(&s.moments, &s.d_moments, g_norm),
+                    rho: rho(&s.f, g_norm),
+                });
+            }
+        }
+        if g_hi != 0.0 {
+            g_lo = g_hi;
+        }
+        lo = hi;
+    }
+    Ok(out)
+}
+
+/// The itinerary of the start `g0` (principal axes at τ = 0) over [0, K].
+pub fn itinerary(model: &MassModel, g0: &Vector3<f64>) -> Result<Itinerary, TheoryError> {
+    let g_norm = g0.norm();
+    let s0 = model.sample(0.0)?;
+    let start = classify(&s0.moments, g0).ok_or(TheoryError::OnSeparatrix {
+        g1: g0.x,
+        g2: g0.y,
+        g3: g0.z,
+    })?;
+    let i0 = action_at(&s0.moments, g0);
+    if !i0.is_finite() {
+        return Err(TheoryError::NotFinite {
+            what: "initial action I0",
+            value: i0,
+        });
+    }
+    let roots = roots(model, g_norm, i0)?;
+    let mut live = vec![Branch {
+        domains: Vec::new(),
+        transitions: 0,
+        probability: 1.0,
+    }];
+    for r in &roots {
+        let mut next: Vec<Branch> = Vec::new();
+        for b in live {
+            let d = b.final_domain(start);
+            // (C15): at every root the branch's domain is the one that must leave; a tangency
+            // or a missed root would break that, and the branch then stays where it is.
+            let outcomes = if must_leave(d, r.theta) {
+                passage(d, r.theta, r.rho)?
+            } else {
+                None
+            };
+            match outcomes {
+                None => next.push(b),
+                Some(os) => {
+                    for o in os.into_iter().filter(|o| o.probability > 0.0) {
+                        let mut domains = b.domains.clone();
+                        domains.push(o.into);
+                        next.push(Branch {
+                            domains,
+                            transitions: b.transitions + o.transitions,
+                            probability: b.probability * o.probability,
+                        });
+                    }
+                }
+            }
+        }
+        // Branches that agree on every domain and the number of changes are one.
+        let mut merged: Vec<Branch> = Vec::new();
+        for b in next {
+            match merged
+                .iter_mut()
+                .find(|m| m.domains == b.domains && m.transitions == b.transitions)
+            {
+                Some(m) => m.probability += b.probability,
+                None => merged.push(b),
+            }
+        }
+        live = merged;
+    }
+    live.sort_by(|a, b| b.probability.total_cmp(&a.probability));
+    Ok(Itinerary {
+        start,
+        i0,
+        roots,
+        branches: live,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::theory::adiabatic::predict;
+    use crate::theory::capture::capture;
+
+    /// Products and sums of O(1) probabilities: a few ulps.
+    const PROB_TOL: f64 = 1e-12;
+
+    fn body(name: &str) -> (MassModel, Vector3<f64>) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("bodies")
+            .join(format!("{name}.toml"));
+        let b = crate::body::load(&path).unwrap();
+        (MassModel::new(&b).unwrap(), b.initial_g())
+    }
+
+    #[test]
+    fn one_root_gives_the_papers_crossing() {
+        let (m, g0) = body("rotor_case1");
+        let it = itinerary(&m, &g0).unwrap();
+        let p = predict(&m, &g0).unwrap();
+        let c = p.crossing.unwrap();
+        assert_eq!(it.roots.len(), 1);
+        assert_eq!(it.roots[0].tau, c.tau_star);
+        let cap = c.capture.unwrap();
+        assert!((it.final_probability(Domain::D2) - cap.into_d2).abs() < PROB_TOL);
+        assert!((it.final_probability(Domain::D3) - cap.into_d3).abs() < PROB_TOL);
+        assert!((it.transitions_probability(1) - 1.0).abs() < PROB_TOL);
+    }
+
+    #[test]
+    fn out_and_back_crosses_twice_and_composes_the_branches() {
+        let (m, g0) = body("out_and_back");
+        let it = itinerary(&m, &g0).unwrap();
+        assert_eq!(it.start, Domain::D1);
+        assert_eq!(it.roots.len(), 2, "{:?}", it.roots);
+        let (r1, r2) = (it.roots[0], it.roots[1]);
+        assert!(r1.theta > 0.0 && r2.theta < 0.0);
+        // (C9) at each root: f at the first (D1 → D2), f̄ at the second (D2 → D4, D3 → D1).
+        let f1 = capture(r1.theta, r1.rho, Domain::D1).unwrap().into_d2;
+        let f2 = capture(-r2.theta, r2.rho, Domain::D1).unwrap().into_d2;
+        let d1 = f1 * (1.0 - f2) + (1.0 - f1) * f2;
+        let d4 = f1 * f2 + (1.0 - f1) * (1.0 - f2);
+        assert!((it.final_probability(Domain::D1) - d1).abs() < PROB_TOL);
+        assert!((it.final_probability(Domain::D4) - d4).abs() < PROB_TOL);
+        assert_eq!(it.final_probability(Domain::D2), 0.0);
+        assert!((it.transitions_probability(2) - 1.0).abs() < PROB_TOL);
+        assert_eq!(it.branches.len(), 4);
+    }
+}
