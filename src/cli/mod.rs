@@ -1147,6 +1147,50 @@ fn paper(out: &Path, bodies: &Path, quick: bool, quiet: bool) -> Result<()> {
     Ok(())
 }
 
+/// The itinerary (docs/crossings.md, C9 and C15), when it says more than the paper's single
+/// crossing: several crossings, or a crossing in a direction the paper does not treat.
+fn print_itinerary(it: &overturn::theory::itinerary::Itinerary, paper_covers: bool) {
+    use overturn::rigid::Domain;
+    if it.roots.is_empty() || (it.roots.len() == 1 && paper_covers) {
+        return;
+    }
+    for (i, r) in it.roots.iter().enumerate() {
+        println!(
+            "crossing {} of {} at τ = {:.9}: Θ = {:.9} ({}), ρ = {:.9}, 2ρ/|Θ| = {:.6}",
+            i + 1,
+            it.roots.len(),
+            r.tau,
+            r.theta,
+            if r.theta > 0.0 {
+                "D2, D3 grow: D1, D4 leave"
+            } else {
+                "D2, D3 shrink: D2, D3 leave"
+            },
+            r.rho,
+            2.0 * r.rho / r.theta.abs()
+        );
+    }
+    let finals: Vec<String> = [Domain::D1, Domain::D2, Domain::D3, Domain::D4]
+        .into_iter()
+        .map(|d| (d, it.final_probability(d)))
+        .filter(|(_, p)| *p > 0.0)
+        .map(|(d, p)| format!("{d} {p:.6}"))
+        .collect();
+    let mut counts: Vec<u32> = it.branches.iter().map(|b| b.transitions).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    let transitions: Vec<String> = counts
+        .iter()
+        .map(|n| format!("{n}: {:.6}", it.transitions_probability(*n)))
+        .collect();
+    println!(
+        "itinerary from {}: final domain {}; domain changes {}",
+        it.start,
+        finals.join(", "),
+        transitions.join(", ")
+    );
+}
+
 /// Loads a body file and records it for the provenance sidecars.
 fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body> {
     let b = overturn::body::load(path)?;
@@ -1215,10 +1259,14 @@ fn print_summary(body: &Body, run: &PredictRun, summary: &Path, slow: &Path) {
                     p.into_d3
                 ),
                 None => {
-                    println!("no capture formula: the paper covers starts in D1/D4 with Θ* > 0")
+                    println!("no capture formula of the paper (it covers starts in D1/D4 with Θ* > 0): see the itinerary")
                 }
             }
         }
     }
+    print_itinerary(
+        &run.itinerary,
+        run.prediction.crossing.and_then(|c| c.capture).is_some(),
+    );
     println!("wrote {} and {}", summary.display(), slow.display());
 }

@@ -61,6 +61,8 @@ pub struct PredictRun {
     pub summary: PredictSummary,
     /// The slow parameters over [0, K].
     pub slow: Vec<SlowRow>,
+    /// Every crossing in [0, K] and its branches (docs/crossings.md, C15).
+    pub itinerary: crate::theory::itinerary::Itinerary,
 }
 
 /// Builds the mass geometry of `body`, predicts the crossing from its initial point and
@@ -69,6 +71,7 @@ pub fn predict_body(body: &Body) -> Result<PredictRun, ExperimentError> {
     let model = MassModel::new(body)?;
     let g0 = body.initial_g();
     let prediction = predict(&model, &g0)?;
+    let itinerary = crate::theory::itinerary::itinerary(&model, &g0)?;
     let slow = slow_table(&model, g0.norm(), SLOW_TABLE_INTERVALS)?;
     let d = Deprit::from_components(&g0);
     let c = prediction.crossing;
@@ -96,6 +99,7 @@ pub fn predict_body(body: &Body) -> Result<PredictRun, ExperimentError> {
         prediction,
         summary,
         slow,
+        itinerary,
     })
 }
 
