@@ -132,41 +132,19 @@ pub struct Prediction {
 pub fn predict(model: &MassModel, g0: &Vector3<f64>) -> Result<Prediction, TheoryError> {
     let g_norm = g0.norm();
     let s0 = model.sample(0.0)?;
-    let start = classify(&s0.moments, g0).ok_or(TheoryError::OnSeparatrix {
-        g1: g0.x,
-        g2: g0.y,
-        g3: g0.z,
-    })?;
-    let i0 = action_at(&s0.moments, g0);
-    if !i0.is_finite() {
-        return Err(TheoryError::NotFinite {
-            what: "initial action I0",
-            value: i0,
-        });
-    }
-    let target = 2.0 * PI * i0;
+    let (start, i0) = start_and_action(&s0.moments, g0)?;
     let k = model.horizon();
-    let gap = |tau: f64| -> Result<f64, GeometryError> {
-        Ok(model.sample(tau)?.moments.area_s(g_norm) - target)
+    let gap = gap_fn(model, g_norm, i0);
+    let roots = scan_roots(
+        k,
+        &|i| gap(node(k, i)),
+        &|lo, hi, g_lo, _| bisect(&gap, lo, hi, g_lo),
+        true,
+    )?;
+    let crossing = match roots.first() {
+        Some(&tau_star) => Some(crossing_at(model, tau_star, start, g_norm)?),
+        None => None,
     };
-    let mut crossing = None;
-    let mut lo = 0.0;
-    let mut g_lo = gap(lo)?;
-    for i in 1..=SCAN_INTERVALS {
-        let hi = k * i as f64 / SCAN_INTERVALS as f64;
-        let g_hi = gap(hi)?;
-        if g_lo == 0.0 || (g_lo < 0.0) != (g_hi < 0.0) {
-            let tau_star = if g_lo == 0.0 {
-                lo
-            } else {
-                bisect(&gap, lo, hi, g_lo)?
-            };
-            crossing = Some(crossing_at(model, tau_star, start, g_norm)?);
-            break;
-        }
-        lo = hi;
-        g_lo = g_hi;
-    }
     Ok(Prediction {
         g_norm,
         start,
@@ -175,6 +153,74 @@ pub fn predict(model: &MassModel, g0: &Vector3<f64>) -> Result<Prediction, Theor
         horizon: k,
         crossing,
     })
+}
+
+/// The start domain of `g0` and its action I₀ in the portrait of `moments0` (τ = 0).
+pub(super) fn start_and_action(
+    moments0: &Moments,
+    g0: &Vector3<f64>,
+) -> Result<(Domain, f64), TheoryError> {
+    let start = classify(moments0, g0).ok_or(TheoryError::OnSeparatrix {
+        g1: g0.x,
+        g2: g0.y,
+        g3: g0.z,
+    })?;
+    let i0 = action_at(moments0, g0);
+    if !i0.is_finite() {
+        return Err(TheoryError::NotFinite {
+            what: "initial action I0",
+            value: i0,
+        });
+    }
+    Ok((start, i0))
+}
+
+/// τ of node `i` of the scan grid of [0, K].
+pub(super) fn node(k: f64, i: usize) -> f64 {
+    k * i as f64 / SCAN_INTERVALS as f64
+}
+
+/// The gap S(τ) − 2πI₀ whose roots are the crossings.
+pub(super) fn gap_fn(
+    model: &MassModel,
+    g_norm: f64,
+    i0: f64,
+) -> impl Fn(f64) -> Result<f64, GeometryError> + '_ {
+    let target = 2.0 * PI * i0;
+    move |tau| Ok(model.sample(tau)?.moments.area_s(g_norm) - target)
+}
+
+/// The roots of the gap S(τ) − 2πI₀ in [0, K], in order: every interval of the scan grid whose
+/// end values (`gap_at(i)` at node i) differ in sign is refined by `refine(lo, hi, g_lo,
+/// g_hi)`; a gap of exactly 0 at a node counts as positive, so a root on a node is found once
+/// (at the refinement of the interval it closes). Roots closer than K/[`SCAN_INTERVALS`] can
+/// be missed. With `first_only`, the scan stops at the first.
+pub(super) fn scan_roots(
+    k: f64,
+    gap_at: &dyn Fn(usize) -> Result<f64, GeometryError>,
+    refine: &dyn Fn(f64, f64, f64, f64) -> Result<f64, GeometryError>,
+    first_only: bool,
+) -> Result<Vec<f64>, GeometryError> {
+    let mut out = Vec::new();
+    let mut g_lo = gap_at(0)?;
+    for i in 1..=SCAN_INTERVALS {
+        let g_hi = gap_at(i)?;
+        if (g_lo < 0.0) != (g_hi < 0.0) {
+            let (lo, hi) = (node(k, i - 1), node(k, i));
+            out.push(if g_hi == 0.0 {
+                hi
+            } else if g_lo == 0.0 {
+                lo
+            } else {
+                refine(lo, hi, g_lo, g_hi)?
+            });
+            if first_only {
+                break;
+            }
+        }
+        g_lo = g_hi;
+    }
+    Ok(out)
 }
 
 /// The prediction for many starts of the same |G| on one body: S(τ) on the scan grid is the
@@ -210,50 +256,49 @@ impl<'a> Predictor<'a> {
 
     /// The prediction for `g0` (|g0| must be the table's |G|, to rounding).
     pub fn predict(&self, g0: &Vector3<f64>) -> Result<Prediction, TheoryError> {
-        let g_norm = self.g_norm;
-        let start = classify(&self.moments0, g0).ok_or(TheoryError::OnSeparatrix {
-            g1: g0.x,
-            g2: g0.y,
-            g3: g0.z,
-        })?;
-        let i0 = action_at(&self.moments0, g0);
-        if !i0.is_finite() {
-            return Err(TheoryError::NotFinite {
-                what: "initial action I0",
-                value: i0,
-            });
-        }
-        let target = 2.0 * PI * i0;
-        let k = self.model.horizon();
-        let model = self.model;
-        let gap = |tau: f64| -> Result<f64, GeometryError> {
-            Ok(model.sample(tau)?.moments.area_s(g_norm) - target)
+        let (start, i0) = start_and_action(&self.moments0, g0)?;
+        let crossing = match self.roots_of(i0, true)?.first() {
+            Some(&tau_star) => Some(crossing_at(self.model, tau_star, start, self.g_norm)?),
+            None => None,
         };
-        let mut crossing = None;
-        for i in 1..=SCAN_INTERVALS {
-            let (g_lo, g_hi) = (self.s_nodes[i - 1] - target, self.s_nodes[i] - target);
-            if g_lo == 0.0 || (g_lo < 0.0) != (g_hi < 0.0) {
-                let (lo, hi) = (
-                    k * (i - 1) as f64 / SCAN_INTERVALS as f64,
-                    k * i as f64 / SCAN_INTERVALS as f64,
-                );
-                let tau_star = if g_lo == 0.0 {
-                    lo
-                } else {
-                    illinois(&gap, lo, hi, g_lo, g_hi, 2.0 * f64::EPSILON * target.abs())?
-                };
-                crossing = Some(crossing_at(model, tau_star, start, g_norm)?);
-                break;
-            }
-        }
         Ok(Prediction {
-            g_norm,
+            g_norm: self.g_norm,
             start,
             i0,
             s0: self.s_nodes[0],
-            horizon: k,
+            horizon: self.model.horizon(),
             crossing,
         })
+    }
+
+    /// The start domain of `g0` and its action I₀.
+    pub fn start_and_action(&self, g0: &Vector3<f64>) -> Result<(Domain, f64), TheoryError> {
+        start_and_action(&self.moments0, g0)
+    }
+
+    /// The roots of S(τ) = 2πI₀ in [0, K] from the table (refined by the Illinois method), or
+    /// the first only.
+    pub fn roots_of(&self, i0: f64, first_only: bool) -> Result<Vec<f64>, TheoryError> {
+        let target = 2.0 * PI * i0;
+        let k = self.model.horizon();
+        let gap = gap_fn(self.model, self.g_norm, i0);
+        let f_tol = 2.0 * f64::EPSILON * target.abs();
+        Ok(scan_roots(
+            k,
+            &|i| Ok(self.s_nodes[i] - target),
+            &|lo, hi, g_lo, g_hi| illinois(&gap, lo, hi, g_lo, g_hi, f_tol),
+            first_only,
+        )?)
+    }
+
+    /// The mass model of the table.
+    pub fn model(&self) -> &MassModel {
+        self.model
+    }
+
+    /// |G| of the table.
+    pub fn g_norm(&self) -> f64 {
+        self.g_norm
     }
 }
 

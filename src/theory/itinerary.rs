@@ -8,14 +8,12 @@
 //! - Bao & Neishtadt, Sect. 3 and 4.1 (I = I₀ across a crossing).
 //! - docs/crossings.md, (C6), (C7), (C9), (C14), (C15).
 
-use super::action::action_at;
-use super::adiabatic::{bisect, rho, theta, SCAN_INTERVALS};
+use super::adiabatic::{bisect, gap_fn, node, rho, scan_roots, start_and_action, theta, Predictor};
 use super::passage::{must_leave, passage};
 use super::TheoryError;
-use crate::geometry::{GeometryError, MassModel};
-use crate::rigid::{classify, Domain};
+use crate::geometry::MassModel;
+use crate::rigid::Domain;
 use nalgebra::Vector3;
-use std::f64::consts::PI;
 
 /// One root of S(τ) = 2πI₀ in [0, K]: a crossing of every branch (C15).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -80,65 +78,53 @@ impl Itinerary {
     }
 }
 
-/// The roots of S(τ) = 2πI₀ in [0, K] (sign changes on the scan grid of [`SCAN_INTERVALS`],
-/// refined by bisection; roots closer than K/SCAN_INTERVALS can be missed).
+/// Θ and ρ at the root `tau`.
+fn root_at(model: &MassModel, tau: f64, g_norm: f64) -> Result<Root, TheoryError> {
+    let s = model.sample(tau)?;
+    Ok(Root {
+        tau,
+        theta: theta(&s.moments, &s.d_moments, g_norm),
+        rho: rho(&s.f, g_norm),
+    })
+}
+
+/// The roots of S(τ) = 2πI₀ in [0, K], by the scan of [`predict`](super::adiabatic::predict)
+/// (its first root is predict's τ*, bit for bit); roots closer than K/SCAN_INTERVALS can be
+/// missed.
 pub fn roots(model: &MassModel, g_norm: f64, i0: f64) -> Result<Vec<Root>, TheoryError> {
-    let target = 2.0 * PI * i0;
     let k = model.horizon();
-    let gap = |tau: f64| -> Result<f64, GeometryError> {
-        Ok(model.sample(tau)?.moments.area_s(g_norm) - target)
-    };
-    let mut out = Vec::new();
-    let mut lo = 0.0;
-    let mut g_lo = gap(lo)?;
-    for i in 1..=SCAN_INTERVALS {
-        let hi = k * i as f64 / SCAN_INTERVALS as f64;
-        let g_hi = gap(hi)?;
-        if g_lo != 0.0 && g_hi != 0.0 && (g_lo < 0.0) != (g_hi < 0.0) {
-            let tau = bisect(&gap, lo, hi, g_lo)?;
-            let s = model.sample(tau)?;
-            out.push(Root {
-                tau,
-                theta: theta(&s.moments, &s.d_moments, g_norm),
-                rho: rho(&s.f, g_norm),
-            });
-        } else if g_hi == 0.0 && i < SCAN_INTERVALS {
-            // A root on a node: a crossing if the sign changes across it.
-            let next = gap(k * (i + 1) as f64 / SCAN_INTERVALS as f64)?;
-            if (g_lo < 0.0) != (next < 0.0) {
-                let s = model.sample(hi)?;
-                out.push(Root {
-                    tau: hi,
-                    theta: theta(&s.moments, &s.d_moments, g_norm),
-                    rho: rho(&s.f, g_norm),
-                });
-            }
-        }
-        if g_hi != 0.0 {
-            g_lo = g_hi;
-        }
-        lo = hi;
-    }
-    Ok(out)
+    let gap = gap_fn(model, g_norm, i0);
+    scan_roots(
+        k,
+        &|i| gap(node(k, i)),
+        &|lo, hi, g_lo, _| bisect(&gap, lo, hi, g_lo),
+        false,
+    )?
+    .into_iter()
+    .map(|tau| root_at(model, tau, g_norm))
+    .collect()
 }
 
 /// The itinerary of the start `g0` (principal axes at τ = 0) over [0, K].
 pub fn itinerary(model: &MassModel, g0: &Vector3<f64>) -> Result<Itinerary, TheoryError> {
-    let g_norm = g0.norm();
-    let s0 = model.sample(0.0)?;
-    let start = classify(&s0.moments, g0).ok_or(TheoryError::OnSeparatrix {
-        g1: g0.x,
-        g2: g0.y,
-        g3: g0.z,
-    })?;
-    let i0 = action_at(&s0.moments, g0);
-    if !i0.is_finite() {
-        return Err(TheoryError::NotFinite {
-            what: "initial action I0",
-            value: i0,
-        });
-    }
-    let roots = roots(model, g_norm, i0)?;
+    let (start, i0) = start_and_action(&model.sample(0.0)?.moments, g0)?;
+    tree(start, i0, roots(model, g0.norm(), i0)?)
+}
+
+/// [`itinerary`] for one of many starts of the same |G|, from the predictor's table (its roots
+/// refined by the Illinois method: [`itinerary`]'s to the root tolerance).
+pub fn itinerary_with(p: &Predictor, g0: &Vector3<f64>) -> Result<Itinerary, TheoryError> {
+    let (start, i0) = p.start_and_action(g0)?;
+    let roots = p
+        .roots_of(i0, false)?
+        .into_iter()
+        .map(|tau| root_at(p.model(), tau, p.g_norm()))
+        .collect::<Result<Vec<_>, _>>()?;
+    tree(start, i0, roots)
+}
+
+/// The tree of branches of a start in `start` with action `i0` through `roots`.
+fn tree(start: Domain, i0: f64, roots: Vec<Root>) -> Result<Itinerary, TheoryError> {
     let mut live = vec![Branch {
         domains: Vec::new(),
         transitions: 0,
@@ -241,5 +227,23 @@ mod tests {
         assert_eq!(it.final_probability(Domain::D2), 0.0);
         assert!((it.transitions_probability(2) - 1.0).abs() < PROB_TOL);
         assert_eq!(it.branches.len(), 4);
+    }
+
+    #[test]
+    fn the_predictors_itinerary_is_the_scans_to_the_root_tolerance() {
+        // Illinois and bisection stop at a bracket of ~4 ulps of K; Θ and ρ are smooth there.
+        const ROOT_TOL: f64 = 1e-12;
+        let (m, g0) = body("out_and_back");
+        let exact = itinerary(&m, &g0).unwrap();
+        let p = Predictor::new(&m, g0.norm()).unwrap();
+        let fast = itinerary_with(&p, &g0).unwrap();
+        assert_eq!(exact.roots.len(), fast.roots.len());
+        for (a, b) in exact.roots.iter().zip(&fast.roots) {
+            assert!((a.tau - b.tau).abs() < ROOT_TOL, "{a:?} {b:?}");
+        }
+        for d in [Domain::D1, Domain::D2, Domain::D3, Domain::D4] {
+            let (a, b) = (exact.final_probability(d), fast.final_probability(d));
+            assert!((a - b).abs() < ROOT_TOL, "{d}: {a} {b}");
+        }
     }
 }
