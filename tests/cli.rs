@@ -48,16 +48,52 @@ fn every_shipped_body_predicts_and_writes_its_tables() {
         };
         let tau_star: f64 = col("tau_star").parse().unwrap();
         assert_eq!(tau_star, run.prediction.crossing.unwrap().tau_star);
-        for name in [
-            "i0",
-            "theta_star",
-            "rho_star",
-            "case",
-            "k",
-            "p_into_d2",
-            "p_into_d3",
-        ] {
+        for name in ["i0", "theta_star", "rho_star"] {
             assert!(!col(name).is_empty(), "{}: empty {name}", path.display());
+        }
+        // The paper's columns are filled where its formula covers the start (D1 or D4, S
+        // growing at τ*) and empty elsewhere (inward: a start in D2 that must leave).
+        let paper = run.prediction.crossing.unwrap().capture.is_some();
+        for name in ["case", "k", "p_into_d2", "p_into_d3"] {
+            assert_eq!(
+                col(name).is_empty(),
+                !paper,
+                "{}: column {name}",
+                path.display()
+            );
+        }
+        // The itinerary table: the final domains' probabilities sum to 1 and are the
+        // library's (written with round-trip precision).
+        let it = std::fs::read_to_string(
+            out.path()
+                .join(format!("{}_predict_itinerary.csv", body.name)),
+        )
+        .unwrap();
+        let mut rdr = csv::Reader::from_reader(it.as_bytes());
+        let finals: Vec<(String, f64)> = rdr
+            .records()
+            .map(|r| r.unwrap())
+            .filter(|r| &r[1] == "final")
+            .map(|r| (r[3].to_owned(), r[8].parse().unwrap()))
+            .collect();
+        let total: f64 = finals.iter().map(|f| f.1).sum();
+        assert!(
+            (total - 1.0).abs() < 1e-12,
+            "{}: {finals:?}",
+            path.display()
+        );
+        for (d, p) in &finals {
+            let lib = [
+                overturn::rigid::Domain::D1,
+                overturn::rigid::Domain::D2,
+                overturn::rigid::Domain::D3,
+                overturn::rigid::Domain::D4,
+            ]
+            .into_iter()
+            .find(|x| x.to_string() == *d)
+            .map(|x| run.itinerary.final_probability(x))
+            .unwrap();
+            assert_eq!(*p, lib, "{}: final {d}", path.display());
         }
         // The slow table covers [0, K] with A > B > C on every row.
         let slow =
@@ -983,7 +1019,10 @@ const WALL_CLOCK_COLUMNS: [&str; 2] = ["wall_seconds", "rapier_seconds"];
 /// Welford routine. Blessed again when the capture samples gained the rapier accuracy columns
 /// (lw_drift, track_position, track_spin; empty for the reduced engines): the same five tables
 /// with those columns dropped were compared with the code before, identical, the rapier
-/// ensemble's now run as copies in one world. When a change of a result is meant, bless again
+/// ensemble's now run as copies in one world. Blessed again when the samples gained `tau_last`
+/// (the last transition's τ, for itineraries) and the predictions their itinerary table and
+/// the two itinerary bodies: every earlier table, that column dropped, was compared with the
+/// code before, identical. When a change of a result is meant, bless again
 /// and say why in the commit.
 /// Tables are
 /// hashed without their wall-clock columns; sidecars (paths, commit) and the README are

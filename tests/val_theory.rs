@@ -95,18 +95,28 @@ fn val_tau_star_solves_its_equation() {
             "{}: S(τ*) = {s:.17e}, 2πI0 = {target:.17e}",
             path.display()
         );
-        // The root closest to 0: S − 2πI0 keeps one sign on [0, τ*).
+        // The root closest to 0: S − 2πI0 keeps its sign at τ = 0 on [0, τ*) (negative for a
+        // start above the separatrix, positive for one in D2 or D3).
+        let below = pred.start.above_separatrix();
         for i in 0..100 {
             let tau = c.tau_star * i as f64 / 100.0;
             let si = model.sample(tau).unwrap().moments.area_s(g0.norm());
-            assert!(
+            assert_eq!(
                 si < target,
-                "{}: S ≥ 2πI0 already at τ = {tau}",
+                below,
+                "{}: S − 2πI0 changes sign before τ* at τ = {tau}",
                 path.display()
             );
         }
         assert!(c.tau_star > 0.0 && c.tau_star < pred.horizon);
-        assert!(c.theta > 0.0, "shipped bodies have dS/dτ > 0");
+        // The start's domain is the one that shrinks onto it (docs/crossings.md, C6).
+        assert!(
+            overturn::theory::passage::must_leave(pred.start, c.theta),
+            "{}: Θ* = {} from {}",
+            path.display(),
+            c.theta,
+            pred.start
+        );
     }
 }
 
@@ -140,9 +150,10 @@ fn val_shipped_bodies_land_in_their_design_regime() {
 }
 
 /// The shipped bodies are designed with dS/dτ > 0 on all of [0, K] (the paper's assumption),
-/// but for out_and_back, whose S rises until τ = 1/2 and falls after (docs/crossings.md, C15).
+/// but for out_and_back, whose S rises until τ = 1/2 and falls after (docs/crossings.md, C15),
+/// and inward, whose S falls throughout (its balls move in).
 #[test]
-fn shipped_bodies_have_growing_s_throughout_but_out_and_back() {
+fn shipped_bodies_have_growing_s_throughout_but_out_and_back_and_inward() {
     for path in shipped_bodies() {
         let body = load(&path).unwrap();
         let model = MassModel::new(&body).unwrap();
@@ -158,6 +169,14 @@ fn shipped_bodies_have_growing_s_throughout_but_out_and_back() {
             // Located to the table's spacing K/1000 (twice, for the rounding at τ = 1/2).
             assert!((turns[0] - 0.5).abs() <= 2e-3, "S turns at {}", turns[0]);
             assert!(rows[0].theta > 0.0);
+            continue;
+        }
+        if body.name == "inward" {
+            let max = rows
+                .iter()
+                .map(|r| r.theta)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(max < 0.0, "inward: Θ ≤ {max} on [0, K]");
             continue;
         }
         let min = rows.iter().map(|r| r.theta).fold(f64::INFINITY, f64::min);

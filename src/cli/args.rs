@@ -332,6 +332,53 @@ pub(crate) enum Command {
         #[arg(long, value_delimiter = ',', default_value = "1e-3,5e-4")]
         rho_eps: Vec<String>,
     },
+    /// Itineraries: starts of the disc integrated over [0, K] for any start domain and any
+    /// S(τ) (a start in D2 or D3 that must leave, several crossings), their final domains,
+    /// domain changes and crossing times against the predicted itinerary (docs/crossings.md),
+    /// at M and averaged over the starts' own itineraries.
+    ///
+    /// Writes DIR/<body>_itinerary.csv (per ε, quantity and outcome: predicted, measured, 95%
+    /// interval, z), DIR/<body>_itinerary_offsets.csv (per ε: the crossing times against each
+    /// start's roots, in units of ε) and DIR/<body>_itinerary_samples.csv (every sample, the
+    /// capture run's columns). The tables are written again after each ε, so an interrupted
+    /// run keeps the finished ones; an ε is minutes on the batched engine.
+    Itinerary {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// Values of ε (default: the body file's).
+        #[arg(long, num_args = 1.., value_delimiter = ',')]
+        eps: Vec<f64>,
+        /// Number of starts N per ε.
+        #[arg(long, default_value_t = 4096)]
+        samples: usize,
+        /// Seed (start i uses (seed, i), whatever the thread count).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Radius δ of the disc in the (l, L) plane.
+        #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
+        delta: f64,
+        /// Model: batch (the fast one), reduced (DOP853) or full (rapier).
+        #[arg(long, value_enum, default_value_t = EngineArg::Batch)]
+        engine: EngineArg,
+        /// How the starts fill the disc (as for capture).
+        #[arg(long, value_enum, default_value_t = SamplingArg::Sobol)]
+        sampling: SamplingArg,
+        /// With --sampling sobol: the number of replicas R (default 16).
+        #[arg(long)]
+        replicas: Option<u32>,
+        /// Fixed step of RK4 with --engine batch (default: 2e-2·C/|G|).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// rapier time step (engine full).
+        #[arg(long, default_value_t = overturn::full::ENSEMBLE_DT)]
+        full_dt: f64,
+        /// Worker threads (default: all cores); the results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output directory.
+        #[arg(long, default_value = "results/itinerary")]
+        out: PathBuf,
+    },
     /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
     /// (reduced model) to its first transition, against each start's predicted τ*.
     ///

@@ -91,7 +91,7 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
             let run = predict_body(&b).with_context(|| format!("{}", body.display()))?;
             let files = run.write_tables(out, prov)?;
             if !cli.quiet {
-                print_summary(&b, &run, &files[0], &files[1]);
+                print_summary(&b, &run, &files);
             }
             Ok(())
         }
@@ -289,6 +289,7 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
             Ok(())
         }
         Command::OverturnTimes { .. } => overturn_times(cli, args, prov),
+        Command::Itinerary { .. } => itinerary(cli, prov),
     }
 }
 
@@ -502,6 +503,139 @@ fn overturn_times(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<(
         println!("{}", wrote(&files));
     }
     Ok(())
+}
+
+fn itinerary(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+    let Command::Itinerary {
+        body,
+        eps,
+        samples,
+        seed,
+        delta,
+        engine,
+        sampling,
+        replicas,
+        dt,
+        full_dt,
+        threads,
+        out,
+    } = &cli.command
+    else {
+        unreachable!("dispatched on the variant")
+    };
+    let b = load_body(body, prov)?;
+    let eps_list = if eps.is_empty() {
+        vec![b.spec.experiment.epsilon]
+    } else {
+        eps.clone()
+    };
+    for (k, e) in eps_list.iter().enumerate() {
+        checked_eps(*e)?;
+        if eps_list[..k].contains(e) {
+            bail!("--eps {e} is given twice");
+        }
+    }
+    if *samples == 0 || *samples > overturn::ensemble::MAX_SAMPLES {
+        bail!(
+            "--samples {samples}: must lie in [1, {}]",
+            overturn::ensemble::MAX_SAMPLES
+        );
+    }
+    if !(delta.is_finite() && *delta > 0.0) {
+        bail!("--delta {delta}: must be finite and positive");
+    }
+    if *threads == Some(0) {
+        bail!("--threads 0: need at least one thread");
+    }
+    let mut ensemble = EnsembleOptions::default()
+        .with_samples(*samples)?
+        .with_delta(*delta)?
+        .with_seed(*seed)
+        .with_engine((*engine).into())
+        .with_sampling(sampling.sampling(*replicas, *samples)?)
+        .with_full(
+            overturn::full::FullOptions::default()
+                .with_dt(*full_dt)
+                .map_err(|e| anyhow::anyhow!("--full-dt: {e}"))?,
+        );
+    if let Some(dt) = dt {
+        ensemble = ensemble
+            .with_batch_dt(*dt)
+            .map_err(|e| anyhow::anyhow!("--dt: {e}"))?;
+    }
+    prov.resolve(
+        "epsilon",
+        eps_list
+            .iter()
+            .map(|e| format!("{e:e}"))
+            .collect::<Vec<_>>()
+            .join(","),
+    );
+    let pool = pool(*threads)?;
+    let _lock = overturn::output::WriterLock::acquire(
+        &out.join(format!("{}_itinerary.lock", b.name)),
+        &format!("itinerary {}", b.name),
+    )?;
+    let display = CaptureDisplay::overturn(cli.quiet);
+    let (mut all, mut rows, mut offsets) = (Vec::new(), Vec::new(), Vec::new());
+    for e in &eps_list {
+        use overturn::ensemble::sweep::{Point, SweepObserver};
+        display.point_started(
+            Point {
+                eps: *e,
+                spin_scale: 1.0,
+            },
+            *samples,
+            0,
+        );
+        let opts = EnsembleOptions {
+            eps: Some(*e),
+            ..ensemble
+        };
+        let run = pool
+            .install(|| {
+                overturn::ensemble::itinerary::itinerary_ensemble(&b, &opts, &|k| {
+                    display.samples_done(k)
+                })
+            })
+            .with_context(|| format!("{}: ε = {e:e}", body.display()))?;
+        let secs = display.end_bar();
+        if !cli.quiet {
+            print_itinerary_rows(*e, &run.rows, &run.offsets, secs);
+        }
+        all.extend(run.samples);
+        rows.extend(run.rows);
+        offsets.extend(run.offsets);
+        let files =
+            overturn::ensemble::itinerary::write_tables(&b.name, &all, &rows, &offsets, out, prov)?;
+        if !cli.quiet && Some(e) == eps_list.last() {
+            println!("{}", wrote(&files));
+        }
+    }
+    Ok(())
+}
+
+/// The lines of one ε of an itinerary run.
+fn print_itinerary_rows(
+    eps: f64,
+    rows: &[overturn::ensemble::itinerary::ItineraryRow],
+    offsets: &[overturn::ensemble::itinerary::OffsetRow],
+    seconds: f64,
+) {
+    let n = rows.first().map_or(0, |r| r.n);
+    println!("ε = {eps:e}: {n} starts counted; {seconds:.1} s");
+    for r in rows {
+        println!(
+            "  {:<11} {:<6} measured {:.4} [{:.4}, {:.4}]   predicted at M {:.4} (z {:+.2}), over the disc {:.4} (z {:+.2})",
+            r.quantity, r.outcome, r.measured, r.lo, r.hi, r.predicted, r.z, r.predicted_disc, r.z_disc
+        );
+    }
+    for o in offsets {
+        println!(
+            "  {} crossing: τ at M {:.6}; mean offset {:+.3} ε ± {:.3} ε (se), sd {:.2} ε, {} starts",
+            o.crossing, o.tau_predicted, o.mean_offset, o.se, o.sd, o.n
+        );
+    }
 }
 
 /// The line of one ε of an overturn-time run.
@@ -1217,7 +1351,7 @@ fn checked_eps(eps: f64) -> Result<f64> {
     }
 }
 
-fn print_summary(body: &Body, run: &PredictRun, summary: &Path, slow: &Path) {
+fn print_summary(body: &Body, run: &PredictRun, files: &[PathBuf]) {
     let s = &run.summary;
     let ex = &body.spec.experiment;
     println!(
@@ -1268,5 +1402,5 @@ fn print_summary(body: &Body, run: &PredictRun, summary: &Path, slow: &Path) {
         &run.itinerary,
         run.prediction.crossing.and_then(|c| c.capture).is_some(),
     );
-    println!("wrote {} and {}", summary.display(), slow.display());
+    println!("{}", wrote(files));
 }

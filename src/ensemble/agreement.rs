@@ -126,6 +126,7 @@ mod tests {
             tau_first: Some(tau),
             first_into: Some(d),
             transitions: 1,
+            tau_last: Some(tau),
             final_domain: Some(d),
             failure: None,
             tau_star: None,

@@ -10,7 +10,8 @@
 //! probabilities P₁,₂, P₁,₃ predicted at M (eqs. (12)–(14)) and averaged over the disc.
 //! [`sweep`] runs one ensemble per point of an ε or spin sweep and writes their tables, with
 //! the durable samples file of [`resume`]; [`mod@agreement`] compares two ensembles on the same
-//! starts; [`overturn`] measures the overturn times against each start's τ*.
+//! starts; [`overturn`] measures the overturn times against each start's τ*; [`itinerary`]
+//! runs any start (any crossing direction, several crossings) against its predicted itinerary.
 //!
 //! Sample i is a pure function of (seed, i) (and of the replica i mod R for Sobol starts) and
 //! the samples are collected in index order, so the results do not depend on the number of
@@ -28,6 +29,7 @@ pub mod agreement;
 pub mod distributed;
 pub mod evidence;
 pub mod export;
+pub mod itinerary;
 pub mod overturn;
 pub mod resume;
 pub mod run;

@@ -46,6 +46,10 @@ pub struct CaptureSample {
     pub first_into: Option<Domain>,
     /// Number of transitions in [0, K].
     pub transitions: usize,
+    /// τ of the last transition (the first's when there is one; none without a transition).
+    /// With several crossings of Case I, the last crossing's τ.
+    #[serde(default)]
+    pub tau_last: Option<f64>,
     /// Domain at τ = K (none when the sample failed).
     pub final_domain: Option<Domain>,
     /// Why the sample was stopped (a failed integration step, a non-finite state, or a
@@ -200,6 +204,7 @@ pub fn ensemble_streaming(
     opts.sampling.check(opts.samples)?;
     let model = MassModel::new(body)?;
     let setup = Setup::new(body, &model, eps, opts)?;
+    let capture = setup.paper_capture()?;
     let done = AtomicUsize::new(0);
     let mut tally = Tally::new(opts.sampling);
     for s in done_before {
@@ -225,7 +230,7 @@ pub fn ensemble_streaming(
             first: tally.first_failure.unwrap_or_default(),
         });
     }
-    Ok(summarize(&setup, opts, &tally))
+    Ok(summarize(&setup, &capture, opts, &tally))
 }
 
 /// The samples of the indices `range` of the ensemble `opts` on `body`, handed to `sink` in
@@ -273,10 +278,9 @@ impl<'a> Ranges<'a> {
     ) -> Result<Self, EnsembleError> {
         let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
         opts.sampling.check(opts.samples)?;
-        Ok(Ranges {
-            setup: Setup::new(body, model, eps, opts)?,
-            opts: *opts,
-        })
+        let setup = Setup::new(body, model, eps, opts)?;
+        setup.paper_capture()?;
+        Ok(Ranges { setup, opts: *opts })
     }
 
     /// The samples of `range` (within the ensemble's N), to `sink` in index order.
@@ -357,20 +361,22 @@ fn first_error_in_order<T>(
 
 /// What every sample of an ensemble shares: the body, the models, the prediction at M, the
 /// disc and the per-start predictor.
-struct Setup<'a> {
-    body: &'a Body,
-    eps: f64,
+pub(super) struct Setup<'a> {
+    pub(super) body: &'a Body,
+    pub(super) eps: f64,
     liouville: Liouville,
     g_norm: f64,
     t_end: f64,
-    crossing: Crossing,
-    capture: Capture,
-    starts: DiscStarts,
-    predictor: Predictor<'a>,
+    pub(super) crossing: Crossing,
+    /// The paper's probabilities at M (none for a start it does not cover: an itinerary run).
+    capture: Option<Capture>,
+    pub(super) start_domain: Domain,
+    pub(super) starts: DiscStarts,
+    pub(super) predictor: Predictor<'a>,
 }
 
 impl<'a> Setup<'a> {
-    fn new(
+    pub(super) fn new(
         body: &'a Body,
         model: &'a MassModel,
         eps: f64,
@@ -380,9 +386,7 @@ impl<'a> Setup<'a> {
         let g_norm = body.spec.experiment.g_norm;
         let pred = predict(model, &body.initial_g())?;
         let crossing = pred.crossing.ok_or(EnsembleError::NoPredictedCrossing)?;
-        let capture = crossing
-            .capture
-            .ok_or(EnsembleError::NoCaptureFormula { start: pred.start })?;
+        let capture = crossing.capture;
         let moments0 = model.sample(0.0)?.moments;
         Ok(Setup {
             body,
@@ -392,6 +396,7 @@ impl<'a> Setup<'a> {
             g_norm,
             crossing,
             capture,
+            start_domain: pred.start,
             starts: DiscStarts::new(
                 body,
                 moments0,
@@ -404,9 +409,16 @@ impl<'a> Setup<'a> {
         })
     }
 
+    /// The paper's probabilities at M, which a capture run compares with.
+    fn paper_capture(&self) -> Result<Capture, EnsembleError> {
+        self.capture.ok_or(EnsembleError::NoCaptureFormula {
+            start: self.start_domain,
+        })
+    }
+
     /// The samples of `range`, chunk by chunk (chunks end on multiples of [`chunk_of`]), to
     /// `sink`; `done` counts the samples finished for `progress`.
-    fn compute(
+    pub(super) fn compute(
         &self,
         opts: &EnsembleOptions,
         range: std::ops::Range<u64>,
@@ -463,7 +475,7 @@ impl<'a> Setup<'a> {
     }
 
     /// The integrator's description and its step, for the summary.
-    fn integrator(&self, opts: &EnsembleOptions) -> (String, Option<f64>) {
+    pub(super) fn integrator(&self, opts: &EnsembleOptions) -> (String, Option<f64>) {
         match opts.engine {
             Engine::Batch => {
                 let dt = self.batch_dt(opts);
@@ -490,7 +502,7 @@ impl<'a> Setup<'a> {
 
     /// A start with its own prediction (across a disc of radius δ, τ* and with it Θ*, ρ*
     /// vary).
-    fn start(&self, index: u64) -> Result<(Start, Option<Crossing>), EnsembleError> {
+    pub(super) fn start(&self, index: u64) -> Result<(Start, Option<Crossing>), EnsembleError> {
         let st = self.starts.start(index)?;
         let own = self.predictor.predict(&st.g0)?.crossing;
         Ok((st, own))
@@ -501,11 +513,15 @@ impl<'a> Setup<'a> {
         &self,
         engine: Engine,
         (st, own): &(Start, Option<Crossing>),
-        first: Option<(f64, Domain)>,
-        transitions: usize,
+        passes: Passes,
         end: Result<Domain, String>,
         accuracy: Accuracy,
     ) -> CaptureSample {
+        let Passes {
+            first,
+            tau_last,
+            count: transitions,
+        } = passes;
         let (final_domain, failure) = match end {
             Ok(d) => (Some(d), None),
             Err(why) => (None, Some(why)),
@@ -520,6 +536,7 @@ impl<'a> Setup<'a> {
             tau_first: first.map(|f| f.0),
             first_into: first.map(|f| f.1),
             transitions,
+            tau_last,
             final_domain,
             failure,
             tau_star: own.map(|c| c.tau_star),
@@ -539,8 +556,7 @@ impl<'a> Setup<'a> {
             Ok((tr, d)) => (tr, Ok(d)),
             Err(why) => (Vec::new(), Err(why)),
         };
-        let first = transitions.first().map(|t| (t.tau, t.to));
-        Ok(self.sample(opts.engine, &start, first, transitions.len(), end, None))
+        Ok(self.sample(opts.engine, &start, Passes::of(&transitions), end, None))
     }
 
     /// The samples of `starts` by the rapier model, every copy of the body in one world (each
@@ -579,8 +595,7 @@ impl<'a> Setup<'a> {
                     Ok((tr, d)) => (tr, Ok(d)),
                     Err(why) => (Vec::new(), Err(why)),
                 };
-                let first = transitions.first().map(|t| (t.tau, t.to));
-                self.sample(Engine::Full, start, first, transitions.len(), end, accuracy)
+                self.sample(Engine::Full, start, Passes::of(&transitions), end, accuracy)
             })
             .collect()
     }
@@ -650,10 +665,32 @@ impl<'a> Setup<'a> {
                     (None, Some(d)) => Ok(d),
                     (None, None) => Err("ended exactly on a separatrix".to_owned()),
                 };
-                let first = o.first_t.zip(o.first_into).map(|(t, d)| (self.eps * t, d));
-                self.sample(Engine::Batch, st, first, o.transitions as usize, end, None)
+                let passes = Passes {
+                    first: o.first_t.zip(o.first_into).map(|(t, d)| (self.eps * t, d)),
+                    tau_last: o.last_t.map(|t| self.eps * t),
+                    count: o.transitions as usize,
+                };
+                self.sample(Engine::Batch, st, passes, end, None)
             })
             .collect())
+    }
+}
+
+/// A sample's domain changes: the first (τ, domain entered), the last τ, how many.
+#[derive(Debug, Clone, Copy)]
+struct Passes {
+    first: Option<(f64, Domain)>,
+    tau_last: Option<f64>,
+    count: usize,
+}
+
+impl Passes {
+    fn of(transitions: &[crate::reduced::Transition]) -> Self {
+        Passes {
+            first: transitions.first().map(|t| (t.tau, t.to)),
+            tau_last: transitions.last().map(|t| t.tau),
+            count: transitions.len(),
+        }
     }
 }
 
@@ -731,11 +768,11 @@ impl Tally {
 /// A measured fraction: its estimate, the standard error its z-scores use, and its 95%
 /// interval.
 #[derive(Debug, Clone, Copy)]
-struct Measured {
-    p: f64,
-    se: f64,
-    lo: f64,
-    hi: f64,
+pub(super) struct Measured {
+    pub(super) p: f64,
+    pub(super) se: f64,
+    pub(super) lo: f64,
+    pub(super) hi: f64,
     /// Whether `se` is the binomial one at the prediction (random sampling) or the replicas'.
     binomial: bool,
     n: usize,
@@ -749,25 +786,35 @@ impl Measured {
     /// pooled count's Wilson interval is used instead, which says how far a fraction never
     /// contradicted in n samples may lie.
     fn of(tally: &Tally, count: usize, col: usize) -> Self {
+        let groups: Vec<(usize, usize)> = tally.groups.iter().map(|g| (g[0], g[col])).collect();
+        Self::from_counts(tally.sampling, tally.n, count, &groups)
+    }
+
+    /// As [`Measured::of`], from `count` of `n` and the replicas' (samples, count).
+    pub(super) fn from_counts(
+        sampling: Sampling,
+        n: usize,
+        count: usize,
+        groups: &[(usize, usize)],
+    ) -> Self {
         let pooled = || {
-            let w = wilson(count, tally.n);
+            let w = wilson(count, n);
             Measured {
                 p: w.p,
-                se: binomial_se(w.p, tally.n),
+                se: binomial_se(w.p, n),
                 lo: w.lo,
                 hi: w.hi,
                 binomial: true,
-                n: tally.n,
+                n,
             }
         };
-        if tally.sampling == Sampling::Random {
+        if sampling == Sampling::Random {
             return pooled();
         }
-        let fractions: Vec<f64> = tally
-            .groups
+        let fractions: Vec<f64> = groups
             .iter()
-            .filter(|g| g[0] > 0)
-            .map(|g| g[col] as f64 / g[0] as f64)
+            .filter(|g| g.0 > 0)
+            .map(|g| g.1 as f64 / g.0 as f64)
             .collect();
         if fractions.len() < 2 {
             return pooled();
@@ -780,7 +827,7 @@ impl Measured {
                 lo: r.lo,
                 hi: r.hi,
                 binomial: false,
-                n: tally.n,
+                n,
             }
         } else {
             pooled()
@@ -788,7 +835,7 @@ impl Measured {
     }
 
     /// The interval's name in the summary.
-    fn interval(&self) -> &'static str {
+    pub(super) fn interval(&self) -> &'static str {
         if self.binomial {
             "wilson"
         } else {
@@ -798,7 +845,7 @@ impl Measured {
 
     /// Standard errors between the measurement and `pred`: binomial ones at `pred` for random
     /// sampling, the replicate standard error for Sobol.
-    fn z(&self, pred: f64) -> f64 {
+    pub(super) fn z(&self, pred: f64) -> f64 {
         if self.binomial {
             z_score(self.p, pred, self.n)
         } else if self.se > 0.0 {
@@ -812,8 +859,13 @@ impl Measured {
 }
 
 /// The summary row of an ensemble from its tally, against the prediction at M.
-fn summarize(setup: &Setup, opts: &EnsembleOptions, tally: &Tally) -> CaptureSummary {
-    let (crossing, capture) = (&setup.crossing, &setup.capture);
+fn summarize(
+    setup: &Setup,
+    capture: &Capture,
+    opts: &EnsembleOptions,
+    tally: &Tally,
+) -> CaptureSummary {
+    let crossing = &setup.crossing;
     let integrator = setup.integrator(opts);
     let n = tally.n;
     let (f2, f3) = (
@@ -883,6 +935,7 @@ mod columns {
             ("tau_first", SLOW_TIME),
             ("first_into", LABEL),
             ("transitions", COUNT),
+            ("tau_last", SLOW_TIME),
             ("final_domain", LABEL),
             ("failure", LABEL),
             ("tau_star", SLOW_TIME),

@@ -52,6 +52,103 @@ pub struct PredictSummary {
     pub p_into_d3: Option<f64>,
 }
 
+/// One row of the itinerary table of a prediction (docs/crossings.md, C9, C14, C15): a root of
+/// S(τ) = 2πI₀, a leaf of the tree, or the probability of a final domain or of a number of
+/// domain changes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ItineraryEntry {
+    /// Body name.
+    pub body: String,
+    /// `root`, `branch`, `final` or `transitions`.
+    pub quantity: &'static str,
+    /// The root's number (from 1), or the branch's rank (most probable first).
+    pub index: Option<usize>,
+    /// The domain left at a root, the domains after each crossing of a branch (`D2>D4`), the
+    /// final domain, or the number of domain changes.
+    pub outcome: String,
+    /// τ of the root.
+    pub tau: Option<f64>,
+    /// Θ at the root (its sign: S grows or falls).
+    pub theta: Option<f64>,
+    /// ρ at the root.
+    pub rho: Option<f64>,
+    /// 2ρ/|Θ| at the root (the argument of (C9)).
+    pub two_rho_over_abs_theta: Option<f64>,
+    /// Probability (of reaching the root in that domain, of the branch, of the final domain,
+    /// of the number of changes).
+    pub probability: f64,
+}
+
+/// The itinerary table of a prediction: its roots, with the probability that a point meets
+/// each in each domain; its branches; its final domains; its numbers of domain changes.
+pub fn itinerary_table(
+    body: &str,
+    it: &crate::theory::itinerary::Itinerary,
+) -> Vec<ItineraryEntry> {
+    use crate::rigid::Domain;
+    let row = |quantity, index, outcome: String, probability| ItineraryEntry {
+        body: body.to_owned(),
+        quantity,
+        index,
+        outcome,
+        tau: None,
+        theta: None,
+        rho: None,
+        two_rho_over_abs_theta: None,
+        probability,
+    };
+    let mut out = Vec::new();
+    for (j, r) in it.roots.iter().enumerate() {
+        // The domain each branch is in when it reaches root j.
+        for d in [Domain::D1, Domain::D2, Domain::D3, Domain::D4] {
+            let p: f64 = it
+                .branches
+                .iter()
+                .filter(|b| {
+                    let at = if j == 0 {
+                        it.start
+                    } else {
+                        b.domains.get(j - 1).copied().unwrap_or(it.start)
+                    };
+                    at == d
+                })
+                .map(|b| b.probability)
+                .sum();
+            if p > 0.0 {
+                out.push(ItineraryEntry {
+                    tau: Some(r.tau),
+                    theta: Some(r.theta),
+                    rho: Some(r.rho),
+                    two_rho_over_abs_theta: Some(2.0 * r.rho / r.theta.abs()),
+                    ..row("root", Some(j + 1), d.to_string(), p)
+                });
+            }
+        }
+    }
+    for (j, b) in it.branches.iter().enumerate() {
+        let path: Vec<String> = b.domains.iter().map(|d| d.to_string()).collect();
+        out.push(row("branch", Some(j + 1), path.join(">"), b.probability));
+    }
+    for d in [Domain::D1, Domain::D2, Domain::D3, Domain::D4] {
+        let p = it.final_probability(d);
+        if p > 0.0 {
+            out.push(row("final", None, d.to_string(), p));
+        }
+    }
+    let mut counts: Vec<u32> = it.branches.iter().map(|b| b.transitions).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    for n in counts {
+        out.push(row(
+            "transitions",
+            None,
+            n.to_string(),
+            it.transitions_probability(n),
+        ));
+    }
+    out
+}
+
 /// A prediction with its tables.
 #[derive(Debug, Clone)]
 pub struct PredictRun {
@@ -104,20 +201,38 @@ pub fn predict_body(body: &Body) -> Result<PredictRun, ExperimentError> {
 }
 
 impl PredictRun {
-    /// Writes `<body>_predict.csv` (the summary row) and `<body>_slow.csv` into `out`.
-    pub fn write_tables(&self, out: &Path, prov: &Provenance) -> Result<[PathBuf; 2], OutputError> {
-        let summary = out.join(format!("{}_predict.csv", self.summary.body));
-        let slow = out.join(format!("{}_slow.csv", self.summary.body));
+    /// Writes `<body>_predict.csv` (the summary row), `<body>_slow.csv` and
+    /// `<body>_predict_itinerary.csv` ([`itinerary_table`]) into `out`.
+    pub fn write_tables(&self, out: &Path, prov: &Provenance) -> Result<[PathBuf; 3], OutputError> {
+        let body = &self.summary.body;
+        let summary = out.join(format!("{body}_predict.csv"));
+        let slow = out.join(format!("{body}_slow.csv"));
+        let itinerary = out.join(format!("{body}_predict_itinerary.csv"));
         prov.write_table(&summary, std::slice::from_ref(&self.summary))?;
         prov.write_table(&slow, &self.slow)?;
-        Ok([summary, slow])
+        prov.write_table(&itinerary, &itinerary_table(body, &self.itinerary))?;
+        Ok([summary, slow, itinerary])
     }
 }
 
 /// The unit of every column of this module's tables.
 mod columns {
-    use super::PredictSummary;
+    use super::{ItineraryEntry, PredictSummary};
     use crate::output::units::*;
+
+    impl crate::output::Row for ItineraryEntry {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("quantity", LABEL),
+            ("index", COUNT),
+            ("outcome", LABEL),
+            ("tau", SLOW_TIME),
+            ("theta", THETA_RHO),
+            ("rho", THETA_RHO),
+            ("two_rho_over_abs_theta", DIMENSIONLESS),
+            ("probability", PROBABILITY),
+        ];
+    }
 
     impl crate::output::Row for PredictSummary {
         const UNITS: &'static [(&'static str, &'static str)] = &[

@@ -42,6 +42,8 @@ pub struct Outcome {
     pub first_t: Option<f64>,
     /// Domain entered at the first transition.
     pub first_into: Option<Domain>,
+    /// Time of the last transition (the first's if there is one).
+    pub last_t: Option<f64>,
     /// Transitions seen.
     pub transitions: u32,
     /// Why the trajectory was stopped: a non-finite state, or |G| drifting beyond
@@ -278,6 +280,7 @@ fn integrate_batch(
                 final_domain: d,
                 first_t: None,
                 first_into: None,
+                last_t: None,
                 transitions: 0,
                 failure: None,
             }
@@ -312,10 +315,11 @@ fn integrate_batch(
                 }
                 let (e, d) = classify(g1, g3, &s1);
                 if d != o.final_domain && d.is_some() {
+                    let (ea, eb) = (e_prev[j], e);
+                    let frac = if ea != eb { ea / (ea - eb) } else { 1.0 };
+                    o.last_t = Some(t_prev + frac.clamp(0.0, 1.0) * (t1 - t_prev));
                     if o.transitions == 0 {
-                        let (ea, eb) = (e_prev[j], e);
-                        let frac = if ea != eb { ea / (ea - eb) } else { 1.0 };
-                        o.first_t = Some(t_prev + frac.clamp(0.0, 1.0) * (t1 - t_prev));
+                        o.first_t = o.last_t;
                         o.first_into = d;
                     }
                     o.transitions += 1;

@@ -277,12 +277,14 @@ impl Plan {
 }
 
 /// Bodies of each kind of step.
-pub(crate) const PREDICT_BODIES: [&str; 5] = [
+pub(crate) const PREDICT_BODIES: [&str; 7] = [
     "abstract_linear",
     "symmetric",
     "rotor_case1",
     "rotor_case2",
     "rotor_case2_even",
+    "out_and_back",
+    "inward",
 ];
 pub(crate) const CAPTURE_BODIES: [(&str, &str); 4] = [
     ("symmetric", "ρ = 0"),
@@ -320,6 +322,10 @@ pub fn steps(quick: bool) -> Vec<Step> {
                 f(
                     format!("predict/{b}_slow.csv"),
                     "slow parameters over τ ∈ [0, K]: principal moments A, B, C, areas S and S̃, Θ = ½ dS/dτ, ρ = f₂G, f in principal axes".into(),
+                ),
+                f(
+                    format!("predict/{b}_predict_itinerary.csv"),
+                    "the itinerary of the initial point (docs/crossings.md): every root of S(τ) = 2πI0 with Θ, ρ and the probability of meeting it in each domain, the branches, the final domains and the numbers of domain changes".into(),
                 ),
             ],
         });
