@@ -1,0 +1,138 @@
+//! Itineraries beyond the paper against Monte Carlo (docs/crossings.md): the single reverse
+//! crossing of a start in D2 that must leave (inward, (C9)), the number of domain changes and
+//! the crossing times of two crossings (out_and_back, (C15)), and the tables' independence
+//! from the thread count.
+//!
+//! Measured with `overturn itinerary bodies/B.toml --eps E --samples 16384` (Sobol starts in
+//! 16 replicas, δ = 0.05, seed 1; results/itinerary, README there): the departure of the
+//! measured fraction from the disc's prediction, and of the mean crossing time from τ*.
+//!
+//! | body, quantity                     | ε = 2e-3           | 1e-3               | 5e-4               | 2.5e-4             |
+//! | inward, final D4 (pred. 0.6184)    | −0.0086 ± 0.0023   | −0.0029 ± 0.0030   | +0.0050 ± 0.0032   | +0.0056 ± 0.0038   |
+//! | inward, τ offset / ε               | −0.11 ± 0.04       | −0.09 ± 0.08       | −0.05 ± 0.11       | −0.03 ± 0.08       |
+//!
+//! The single reverse crossing has converged at 1e-3 to within its noise (z = −1.0, +1.6,
+//! +1.5 at 1e-3, 5e-4, 2.5e-4). The two crossings of out_and_back have not converged to the
+//! product of (C9) at any ε reached (docs/crossings.md, § Correlated crossings): only their
+//! marginals and their structure are tested here.
+
+use overturn::ensemble::itinerary::{find, itinerary_ensemble, ItineraryRun};
+use overturn::ensemble::{Engine, EnsembleOptions, Sampling};
+
+mod common;
+
+/// 95% two-sided normal quantile times 1.5: a band that a correct prediction leaves with
+/// probability ≈ 3e-3 per check (the checks here are a handful).
+const Z: f64 = 2.94;
+
+/// The inward body's measured departure at ε = 1e-3 bounded by its value plus one standard
+/// error: |−0.0029| + 0.0030 (table above).
+const INWARD_DEPARTURE_1E3: f64 = 0.006;
+
+/// The bound on the inward body's mean crossing-time offset at 1e-3, in units of ε: the
+/// measured |−0.09| plus two of its standard errors (0.08).
+const INWARD_OFFSET_1E3: f64 = 0.25;
+
+/// The first crossing of out_and_back into D2 at δ = 0.05: measured 0.6368 ± 0.0016 against
+/// the disc's 0.6204 at ε = 1e-3 (N = 16384; −0.010 at 5e-4, −0.001 at 2.5e-4: the finite-ε
+/// departure of a Case I crossing); bounded by that plus two standard errors.
+const OUT_AND_BACK_FIRST_DEPARTURE_1E3: f64 = 0.020;
+
+fn run(body: &str, eps: f64, samples: usize, seed: u64) -> ItineraryRun {
+    let b = common::shipped(&format!("{body}.toml"));
+    let opts = EnsembleOptions::default()
+        .with_samples(samples)
+        .unwrap()
+        .with_seed(seed)
+        .with_engine(Engine::Batch)
+        .with_sampling(Sampling::sobol(16).unwrap());
+    let opts = EnsembleOptions {
+        eps: Some(eps),
+        ..opts
+    };
+    itinerary_ensemble(&b, &opts, &|_| {}).unwrap()
+}
+
+#[test]
+fn a_start_in_d2_that_must_leave_goes_to_d4_and_d1_as_c9_says() {
+    // Seed 7, not the measurement's seed 1: other starts of the same disc.
+    let r = run("inward", 1e-3, 4096, 7);
+    assert_eq!(r.at_m.roots.len(), 1);
+    assert!(r.at_m.roots[0].theta < 0.0, "S falls at the crossing");
+    let d4 = find(&r.rows, "final", "D4").unwrap();
+    assert!(d4.n_failed == 0 && d4.n == 4096);
+    // (C9): D4 with f(2ρ*/|Θ*|), f the paper's P₁,₂; at M 0.6084.
+    let f = overturn::theory::capture::capture(
+        -r.at_m.roots[0].theta,
+        r.at_m.roots[0].rho,
+        overturn::rigid::Domain::D1,
+    )
+    .unwrap()
+    .into_d2;
+    assert!((d4.predicted - f).abs() < 1e-12);
+    let tol = Z * d4.se + INWARD_DEPARTURE_1E3;
+    assert!(
+        (d4.measured - d4.predicted_disc).abs() <= tol,
+        "final D4 {} ± {} against the disc's {} (tolerance {tol})",
+        d4.measured,
+        d4.se,
+        d4.predicted_disc
+    );
+    // Every start changes domain once, and only into D1 or D4.
+    assert_eq!(find(&r.rows, "transitions", "1").unwrap().measured, 1.0);
+    let d1 = find(&r.rows, "final", "D1").unwrap();
+    assert!((d1.measured + d4.measured - 1.0).abs() < 1e-12);
+    // The crossing at each start's own τ*, to O(ε).
+    let o = &r.offsets[0];
+    assert_eq!(o.crossing, "first");
+    assert!(
+        o.mean_offset.abs() <= Z * o.se + INWARD_OFFSET_1E3,
+        "mean offset {} ε ± {} ε",
+        o.mean_offset,
+        o.se
+    );
+}
+
+#[test]
+fn out_and_back_crosses_twice_at_both_roots() {
+    let r = run("out_and_back", 1e-3, 2048, 7);
+    assert_eq!(r.at_m.roots.len(), 2);
+    // Two domain changes for every start (C15: one per root, both of Case I).
+    let two = find(&r.rows, "transitions", "2").unwrap();
+    assert_eq!((two.measured, two.predicted), (1.0, 1.0));
+    // The first crossing's marginal: the paper's P₁,₂ over the disc.
+    let first = find(&r.rows, "first", "D2").unwrap();
+    assert!(
+        (first.measured - first.predicted_disc).abs()
+            <= Z * first.se + OUT_AND_BACK_FIRST_DEPARTURE_1E3,
+        "first into D2: {} ± {} against {}",
+        first.measured,
+        first.se,
+        first.predicted_disc
+    );
+    // Both crossings at the starts' own roots: the mean offsets are a few ε (measured +2.7 ε
+    // and −3.1 ε at 1e-3), against roots 0.58 apart in τ, i.e. 580 ε.
+    assert_eq!(r.offsets.len(), 2);
+    for o in &r.offsets {
+        assert!(o.mean_offset.abs() < 10.0, "{o:?}");
+        assert!(o.sd < 30.0, "{o:?}");
+    }
+    // No start ends in D2 or D3: both roots were crossed.
+    for d in ["D2", "D3"] {
+        assert!(find(&r.rows, "final", d).is_none_or(|x| x.measured == 0.0));
+    }
+}
+
+#[test]
+fn itinerary_tables_do_not_depend_on_the_thread_count() {
+    let go = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| run("out_and_back", 2e-3, 300, 3))
+    };
+    let (a, b) = (go(1), go(2));
+    assert_eq!(a.rows, b.rows);
+    assert_eq!(a.offsets, b.offsets);
+}
