@@ -129,6 +129,7 @@ fn val_shipped_bodies_land_in_their_design_regime() {
         ("rotor_case1.toml", Case::I),
         ("rotor_case2.toml", Case::II { k: 1 }),
         ("rotor_case2_even.toml", Case::II { k: 2 }),
+        ("rotor_case2_k3.toml", Case::II { k: 3 }),
         ("abstract_linear.toml", Case::I),
     ];
     for (file, case) in expect {
