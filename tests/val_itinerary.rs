@@ -136,3 +136,37 @@ fn itinerary_tables_do_not_depend_on_the_thread_count() {
     assert_eq!(a.rows, b.rows);
     assert_eq!(a.offsets, b.offsets);
 }
+
+/// The product rule of (C15) for two crossings holds for the ε-average, not at each ε: the
+/// phase at the second crossing is, for the whole disc, a function of the phase at the first
+/// and of ε (docs/crossings.md, § Correlated crossings), so the final fractions swing with ε
+/// (measured sd 0.15 over 21 values of ε in [8e-4, 1.2e-3], N = 1024 each, against a binomial
+/// 0.016) about the product, which their mean meets (0.4727 ± 0.033 against 0.4710).
+#[test]
+fn two_crossings_compose_by_the_product_rule_on_average_over_eps() {
+    const VALUES: i32 = 21;
+    let mut finals = overturn::ensemble::MeanSpread::default();
+    let mut predicted = 0.0;
+    let mut binomial_sd = 0.0;
+    for i in 0..VALUES {
+        let eps = 8e-4 * 1.5f64.powf(f64::from(i) / f64::from(VALUES - 1));
+        let r = run("out_and_back", eps, 256, 11);
+        let d1 = find(&r.rows, "final", "D1").unwrap();
+        finals.push(d1.measured);
+        predicted = d1.predicted_disc;
+        binomial_sd = (d1.measured * (1.0 - d1.measured) / d1.n as f64).sqrt();
+    }
+    // The swing: far beyond the sampling noise of one ensemble.
+    assert!(
+        finals.sd() > 3.0 * binomial_sd,
+        "sd over ε {} against a binomial {binomial_sd}",
+        finals.sd()
+    );
+    // The mean over ε: the product of (C9) at the two roots, averaged over the disc.
+    assert!(
+        (finals.mean() - predicted).abs() <= Z * finals.se(),
+        "mean final D1 over ε {} ± {} against {predicted}",
+        finals.mean(),
+        finals.se()
+    );
+}

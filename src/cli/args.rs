@@ -375,6 +375,9 @@ pub(crate) enum Command {
         /// Worker threads (default: all cores); the results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Write no samples table (it is 170 bytes per start and ε).
+        #[arg(long)]
+        no_samples: bool,
         /// Output directory.
         #[arg(long, default_value = "results/itinerary")]
         out: PathBuf,

@@ -518,6 +518,7 @@ fn itinerary(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         dt,
         full_dt,
         threads,
+        no_samples,
         out,
     } = &cli.command
     else {
@@ -603,11 +604,19 @@ fn itinerary(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         if !cli.quiet {
             print_itinerary_rows(*e, &run.rows, &run.offsets, secs);
         }
-        all.extend(run.samples);
+        if !*no_samples {
+            all.extend(run.samples);
+        }
         rows.extend(run.rows);
         offsets.extend(run.offsets);
-        let files =
-            overturn::ensemble::itinerary::write_tables(&b.name, &all, &rows, &offsets, out, prov)?;
+        let files = overturn::ensemble::itinerary::write_tables(
+            &b.name,
+            (!*no_samples).then_some(&all[..]),
+            &rows,
+            &offsets,
+            out,
+            prov,
+        )?;
         if !cli.quiet && Some(e) == eps_list.last() {
             println!("{}", wrote(&files));
         }

@@ -378,23 +378,27 @@ pub fn find<'a>(
         .find(|r| r.quantity == quantity && r.outcome == outcome)
 }
 
-/// Writes `<body>_itinerary.csv`, `<body>_itinerary_offsets.csv` and
-/// `<body>_itinerary_samples.csv` into `out`.
+/// Writes `<body>_itinerary.csv`, `<body>_itinerary_offsets.csv` and, given samples,
+/// `<body>_itinerary_samples.csv` into `out`; returns the paths written.
 pub fn write_tables(
     body: &str,
-    samples: &[CaptureSample],
+    samples: Option<&[CaptureSample]>,
     rows: &[ItineraryRow],
     offsets: &[OffsetRow],
     out: &Path,
     prov: &Provenance,
-) -> Result<[PathBuf; 3], OutputError> {
+) -> Result<Vec<PathBuf>, OutputError> {
     let p1 = out.join(format!("{body}_itinerary.csv"));
     let p2 = out.join(format!("{body}_itinerary_offsets.csv"));
-    let p3 = out.join(format!("{body}_itinerary_samples.csv"));
     prov.write_table(&p1, rows)?;
     prov.write_table(&p2, offsets)?;
-    prov.write_table(&p3, samples)?;
-    Ok([p1, p2, p3])
+    let mut files = vec![p1, p2];
+    if let Some(samples) = samples {
+        let p3 = out.join(format!("{body}_itinerary_samples.csv"));
+        prov.write_table(&p3, samples)?;
+        files.push(p3);
+    }
+    Ok(files)
 }
 
 /// The unit of every column of this module's tables.
