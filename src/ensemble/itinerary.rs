@@ -49,8 +49,8 @@ pub struct ItineraryRow {
     pub n_failed: usize,
     /// What is counted: `final` (the domain at τ = K), `transitions` (domain changes in
     /// [0, K]), `first` (the domain entered at the first change) and `path` (first, then final
-    /// domain); the last two only when every crossing at M is of Case I, where the first
-    /// domain entered is the capturing one.
+    /// domain); the last two only with several roots at M, every crossing of Case I (where the
+    /// first domain entered is the capturing one).
     pub quantity: String,
     /// The value counted: a domain, a number of changes, or `D2>D4` for a path.
     pub outcome: String,
@@ -248,7 +248,8 @@ fn fold(
 ) -> Result<(Vec<ItineraryRow>, Vec<OffsetRow>), EnsembleError> {
     let sampling = opts.sampling;
     let groups = sampling.groups();
-    let with_paths = all_case_i(at_m);
+    // First domains and paths say more than the final domain only with several crossings.
+    let with_paths = at_m.roots.len() >= 2 && all_case_i(at_m);
     let mut counts: BTreeMap<(String, String), Count> = BTreeMap::new();
     let blank = || Count {
         groups: vec![0; groups],
