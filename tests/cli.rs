@@ -1022,7 +1022,9 @@ const WALL_CLOCK_COLUMNS: [&str; 2] = ["wall_seconds", "rapier_seconds"];
 /// ensemble's now run as copies in one world. Blessed again when the samples gained `tau_last`
 /// (the last transition's τ, for itineraries) and the predictions their itinerary table and
 /// the two itinerary bodies: every earlier table, that column dropped, was compared with the
-/// code before, identical. When a change of a result is meant, bless again
+/// code before, identical. Blessed again when the capture summaries gained the overturn-time
+/// offset (tau_offset_mean, _se, _sd): the tables with those columns dropped were compared with
+/// the code before, identical. When a change of a result is meant, bless again
 /// and say why in the commit.
 /// Tables are
 /// hashed without their wall-clock columns; sidecars (paths, commit) and the README are
@@ -1258,4 +1260,54 @@ fn itinerary_writes_its_three_tables_and_rejects_bad_arguments() {
         assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
         assert!(err.contains(fragment), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn convergence_quick_writes_its_tables_and_skips_finished_runs() {
+    let out = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let go = || {
+        let o = bin()
+            .current_dir(root)
+            .args(["convergence", "--quick", "--out"])
+            .arg(out.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let first = go();
+    assert_eq!(first.matches("running:").count(), 3, "{first}");
+    let table = std::fs::read_to_string(out.path().join("convergence.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .from_reader(table.as_bytes())
+        .records()
+        .map(|r| r.unwrap())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    // departure_disc = measured − disc, as written.
+    for r in &rows {
+        let (m, disc, d): (f64, f64, f64) = (
+            r[8].parse().unwrap(),
+            r[7].parse().unwrap(),
+            r[10].parse().unwrap(),
+        );
+        assert_eq!(d, m - disc);
+    }
+    for f in [
+        "convergence_fit.csv",
+        "convergence.png",
+        "convergence.svg",
+        "README.md",
+    ] {
+        assert!(out.path().join(f).is_file(), "{f}");
+    }
+    // Started again: every run is done, and the table is the same.
+    let second = go();
+    assert_eq!(second.matches("done:").count(), 3, "{second}");
+    assert_eq!(
+        std::fs::read_to_string(out.path().join("convergence.csv")).unwrap(),
+        table
+    );
 }

@@ -318,6 +318,33 @@ pub(crate) enum Command {
         #[arg(long, default_value = "bodies")]
         bodies: PathBuf,
     },
+    /// The finite-ε law of the capture probability: for Case I and Case II with k = 1, 2, 3,
+    /// two disc radii and ε from 4e-3 down to 1.25e-4, a capture run each (batched engine,
+    /// Sobol starts, summary only), then DIR/convergence.csv (the departures from the formula),
+    /// DIR/convergence_fit.csv (their power of ε with 95% intervals, and of the overturn-time
+    /// offset) and DIR/convergence.png. Hours: the tables are written again after every run,
+    /// and started again it skips the finished runs; `--commands` prints the capture lines to
+    /// shard on a cluster.
+    Convergence {
+        /// Three short runs (a check of the pipeline, not the law).
+        #[arg(long)]
+        quick: bool,
+        /// Worker threads per run (default: all cores); the results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print the capture command lines and their state, and run nothing.
+        #[arg(long)]
+        commands: bool,
+        /// Write the tables and the figure from the runs finished so far, and run nothing.
+        #[arg(long)]
+        tables_only: bool,
+        /// Output directory.
+        #[arg(long, default_value = "results/convergence")]
+        out: PathBuf,
+        /// Directory of the shipped bodies.
+        #[arg(long, default_value = "bodies")]
+        bodies: PathBuf,
+    },
     /// Draw the figures (PNG and SVG) from the tables of a results directory into DIR/figures:
     /// the phase portrait at two τ, the trajectory on the sphere, the action against τ, the
     /// capture sawtooth, rapier against the reduced model, and the drift against dt.

@@ -262,6 +262,7 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
             Ok(())
         }
         Command::Evidence { .. } => evidence(cli, prov),
+        Command::Convergence { .. } => convergence(cli, prov),
         Command::Paper { quick, out, bodies } => {
             let out = out.clone().unwrap_or_else(|| {
                 PathBuf::from(if *quick {
@@ -1268,6 +1269,106 @@ fn evidence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
             );
         }
         println!("wrote {} and {}", table.display(), figure.display());
+    }
+    Ok(())
+}
+
+fn convergence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
+    use overturn::report::convergence as cv;
+    use overturn::report::evidence::State;
+    let Command::Convergence {
+        quick,
+        threads,
+        commands,
+        tables_only,
+        out,
+        bodies,
+    } = &cli.command
+    else {
+        unreachable!("dispatched on the variant")
+    };
+    if *threads == Some(0) {
+        bail!("--threads 0: need at least one thread");
+    }
+    let plan = cv::plan(*quick);
+    if *commands {
+        for p in &plan {
+            let args = cv::capture_args(p, out, bodies, *threads);
+            let st = overturn::report::evidence::state(&args, &cv::run_dir(out, p), &p.body, false);
+            let label = match st {
+                State::Done => "done",
+                State::Interrupted | State::Fresh => "to run",
+            };
+            println!("# {label}\n{}", args.join(" "));
+        }
+        return Ok(());
+    }
+    let write = |t: &cv::Tables| cv::write(t, &plan, out, bodies, prov).map(|_| ());
+    let t = if *tables_only {
+        let t = cv::tables(&plan, out, bodies)?;
+        write(&t)?;
+        t
+    } else {
+        struct Steps {
+            quiet: bool,
+            clock: std::time::Instant,
+        }
+        impl cv::ConvergenceObserver for Steps {
+            fn step(&self, i: usize, n: usize, line: &str, st: State) {
+                if !self.quiet {
+                    eprintln!(
+                        "[{}/{n}, {:.0} s] {}: {line}",
+                        i + 1,
+                        self.clock.elapsed().as_secs_f64(),
+                        if st == State::Done { "done" } else { "running" }
+                    );
+                }
+            }
+        }
+        let steps = Steps {
+            quiet: cli.quiet,
+            clock: std::time::Instant::now(),
+        };
+        cv::run(
+            &plan,
+            out,
+            bodies,
+            *threads,
+            &mut run_line,
+            &mut |t: &cv::Tables| write(t),
+            &steps,
+        )?
+    };
+    if !cli.quiet {
+        for f in &t.fits {
+            let opt = |x: Option<f64>| x.map_or("-".to_owned(), |v| format!("{v:.3}"));
+            println!(
+                "{} (Case {}{}), δ = {}, {}: {} of {} points fitted, exponent {} [{}, {}], χ²/ν {}; ε·ln(1/ε) law χ²/ν {}; |d| = 0.01 at ε = {}, 0.001 at {}{}",
+                f.body,
+                f.case,
+                if f.k > 0 { format!(", k = {}", f.k) } else { String::new() },
+                f.delta,
+                f.quantity,
+                f.fitted,
+                f.measured,
+                opt(f.exponent),
+                opt(f.exponent_lo),
+                opt(f.exponent_hi),
+                opt(f.chi2_dof),
+                opt(f.log_law_chi2_dof),
+                f.eps_at_1e2.map_or("-".to_owned(), |v| format!("{v:.2e}")),
+                f.eps_at_1e3.map_or("-".to_owned(), |v| format!("{v:.2e}")),
+                f.bound.map_or(String::new(), |b| format!(
+                    "; unresolved below: |d| < {b:.2e} at ε = {:e}",
+                    f.bound_eps.unwrap_or(f64::NAN)
+                ))
+            );
+        }
+        println!(
+            "wrote {} rows to {}",
+            t.rows.len(),
+            out.join("convergence.csv").display()
+        );
     }
     Ok(())
 }

@@ -25,6 +25,7 @@
 //!   probability).
 
 pub mod agreement;
+pub mod convergence;
 #[cfg(feature = "mpi")]
 pub mod distributed;
 pub mod evidence;

@@ -164,6 +164,21 @@ pub struct CaptureSummary {
     pub tau_first_mean: f64,
     /// Its standard deviation.
     pub tau_first_sd: f64,
+    /// Mean of every counted sample's first-transition τ minus its own predicted τ* (the
+    /// overturn-time offset; NaN in tables written before it existed).
+    #[serde(default = "nan")]
+    pub tau_offset_mean: f64,
+    /// Its standard error over the samples.
+    #[serde(default = "nan")]
+    pub tau_offset_se: f64,
+    /// The offsets' standard deviation.
+    #[serde(default = "nan")]
+    pub tau_offset_sd: f64,
+}
+
+/// The value of a column missing from an older table.
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// Runs one ensemble of `opts.samples` starts on `body` (at `opts.eps`, or the body file's ε),
@@ -707,6 +722,7 @@ struct Tally {
     multiple: usize,
     first_failure: Option<String>,
     tau_first: MeanSpread,
+    offset: MeanSpread,
     own_p12: MeanSpread,
     own_x: MeanSpread,
 }
@@ -723,6 +739,7 @@ impl Tally {
             multiple: 0,
             first_failure: None,
             tau_first: MeanSpread::default(),
+            offset: MeanSpread::default(),
             own_p12: MeanSpread::default(),
             own_x: MeanSpread::default(),
         }
@@ -755,6 +772,9 @@ impl Tally {
         }
         if let Some(t) = s.tau_first {
             self.tau_first.push(t);
+            if let Some(star) = s.tau_star {
+                self.offset.push(t - star);
+            }
         }
         if let Some(p) = s.p12_predicted {
             self.own_p12.push(p);
@@ -916,6 +936,9 @@ fn summarize(
         n_multiple: tally.multiple,
         tau_first_mean: tally.tau_first.mean(),
         tau_first_sd: tally.tau_first.sd(),
+        tau_offset_mean: tally.offset.mean(),
+        tau_offset_se: tally.offset.se(),
+        tau_offset_sd: tally.offset.sd(),
     }
 }
 
@@ -987,6 +1010,9 @@ mod columns {
             ("n_multiple", COUNT),
             ("tau_first_mean", SLOW_TIME),
             ("tau_first_sd", SLOW_TIME),
+            ("tau_offset_mean", SLOW_TIME),
+            ("tau_offset_se", SLOW_TIME),
+            ("tau_offset_sd", SLOW_TIME),
         ];
     }
 }

@@ -481,3 +481,87 @@ pub fn draw_evidence(
     render(&fig, &png, &svg)?;
     Ok(png)
 }
+
+/// Draws the finite-ε law ([`super::figures::ConvergenceFigure`]) into `out/convergence.png`
+/// (and `.svg`).
+pub fn draw_convergence(
+    rows: &[crate::ensemble::convergence::ConvergenceRow],
+    fits: &[crate::ensemble::convergence::FitRow],
+    out: &Path,
+) -> Result<PathBuf, ReportError> {
+    use super::figures::{ConvergenceFigure, ConvergenceSeries};
+    use crate::ensemble::convergence::RESOLVED_Z;
+    let mut groups: Vec<(String, f64)> = Vec::new();
+    for r in rows {
+        if !groups.contains(&(r.body.clone(), r.delta)) {
+            groups.push((r.body.clone(), r.delta));
+        }
+    }
+    let mut bodies: Vec<String> = Vec::new();
+    let deltas: Vec<f64> = {
+        let mut d: Vec<f64> = groups.iter().map(|g| g.1).collect();
+        d.sort_by(f64::total_cmp);
+        d.dedup();
+        d
+    };
+    let series = groups
+        .iter()
+        .map(|(body, delta)| {
+            if !bodies.contains(body) {
+                bodies.push(body.clone());
+            }
+            let mine: Vec<_> = rows
+                .iter()
+                .filter(|r| &r.body == body && r.delta == *delta)
+                .collect();
+            let pt = |d: f64, se: f64, eps: f64| {
+                (eps, d.abs(), se, se > 0.0 && d.abs() >= RESOLVED_Z * se)
+            };
+            let fit = |q: &str| {
+                fits.iter()
+                    .find(|f| &f.body == body && f.delta == *delta && f.quantity == q)
+                    .and_then(|f| Some((f.coefficient?, f.exponent?, f.eps_min?, f.eps_max?)))
+            };
+            let first = mine.first();
+            ConvergenceSeries {
+                label: format!(
+                    "{} (Case {}{}), δ = {delta}",
+                    body,
+                    first.map_or("?", |r| r.case.as_str()),
+                    first.map_or(String::new(), |r| if r.k > 0 {
+                        format!(", k = {}", r.k)
+                    } else {
+                        String::new()
+                    })
+                ),
+                small_delta: deltas.len() > 1 && *delta == deltas[0],
+                colour: bodies.iter().position(|b| b == body).unwrap_or(0),
+                capture: mine
+                    .iter()
+                    .map(|r| pt(r.departure_disc, r.p12_se, r.epsilon))
+                    .collect(),
+                capture_fit: fit("p12_disc"),
+                offset: mine
+                    .iter()
+                    .filter(|r| r.tau_offset_eps.is_finite())
+                    .map(|r| {
+                        pt(
+                            r.tau_offset_eps * r.epsilon,
+                            r.tau_offset_se_eps * r.epsilon,
+                            r.epsilon,
+                        )
+                    })
+                    .collect(),
+                offset_fit: fit("tau_offset"),
+            }
+        })
+        .collect();
+    let fig = ConvergenceFigure {
+        title: "The finite-ε law: batched reduced model against the formula (circles δ = 0.05, triangles the smaller δ; open: not resolved, at |d| + 2σ)".to_owned(),
+        series,
+        size: (1500, 700),
+    };
+    let (png, svg) = (out.join("convergence.png"), out.join("convergence.svg"));
+    render(&fig, &png, &svg)?;
+    Ok(png)
+}

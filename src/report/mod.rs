@@ -4,6 +4,7 @@
 //! [`figures`] holds one file per figure and [`contour`] the level curves they draw.
 
 pub mod contour;
+pub mod convergence;
 pub mod draw;
 pub mod evidence;
 pub mod figures;

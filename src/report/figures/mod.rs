@@ -13,13 +13,15 @@
 //! - [`CompareFigure`]: rapier against the reduced model;
 //! - [`DriftFigure`]: conservation and convergence against the rapier step;
 //! - [`SamplingGain`]: the variance of capture fractions for random and Sobol starts;
-//! - [`EvidenceFigure`]: P₁,₂ by rapier, by the reduced model and by the formula per body.
+//! - [`EvidenceFigure`]: P₁,₂ by rapier, by the reduced model and by the formula per body;
+//! - [`ConvergenceFigure`]: the finite-ε departures from the formula on log–log axes.
 //!
 //! One file per figure; this module holds what they share: [`Figure`], [`render`], [`pixels`],
 //! the font, the legend and its keys, and the colours.
 
 mod action;
 mod compare;
+mod convergence;
 mod drift;
 mod evidence;
 mod portrait;
@@ -29,6 +31,7 @@ mod sphere;
 
 pub use action::ActionFigure;
 pub use compare::CompareFigure;
+pub use convergence::{ConvergenceFigure, ConvergenceSeries};
 pub use drift::DriftFigure;
 pub use evidence::{EvidenceEntry, EvidenceFigure, Interval};
 pub use portrait::{DepritPoint, PortraitPanel, Portraits};

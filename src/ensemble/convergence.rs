@@ -1,0 +1,497 @@
+//! The finite-ε law of the capture probability: how the measured fraction ending in D2
+//! approaches the paper's P₁,₂ as ε → 0, per body and disc radius δ, with the departure's power
+//! of ε fitted with an interval; the same for the mean overturn-time offset.
+//!
+//! The departure is measured against the disc's prediction P̄ (the mean of every start's own
+//! P₁,₂: the ε → 0 limit at fixed δ) and against the value P at the disc's centre; the second
+//! tends to P̄ − P ≠ 0 (a property of δ, not of ε), so only the first has a power law, and the
+//! second is reported as measured with that limit beside it.
+//!
+//! A fit uses the resolved points (|d| ≥ [`RESOLVED_Z`] standard errors) of the same sign as
+//! the smallest resolved ε, contiguous from it upwards (a departure that changes sign at large ε
+//! is not yet in its asymptotic regime there): weighted least squares of ln|d| on ln ε, the
+//! weights from se/|d|, the slope's standard error scaled by the Birge ratio √(χ²/ν) when that
+//! exceeds 1, and a Student-t interval on ν = m − 2 degrees of freedom. The one-parameter law
+//! |d| = a·ε·ln(1/ε) is fitted beside it and its χ² reported, so that the two can be compared.
+
+use super::stats::student_t_quantile;
+use super::CaptureSummary;
+
+/// A departure is resolved when it lies this many standard errors from 0.
+pub const RESOLVED_Z: f64 = 3.0;
+
+/// One measured point: ε, the departure d and its standard error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Departure {
+    /// ε.
+    pub eps: f64,
+    /// The departure.
+    pub d: f64,
+    /// Its standard error.
+    pub se: f64,
+}
+
+impl Departure {
+    /// Whether it is resolved.
+    pub fn resolved(&self) -> bool {
+        self.se > 0.0 && self.d.abs() >= RESOLVED_Z * self.se
+    }
+}
+
+/// A power law |d| = c·ε^b fitted to the asymptotic points, and the ε·ln(1/ε) law beside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerFit {
+    /// Points used.
+    pub points: usize,
+    /// Their largest ε.
+    pub eps_max: f64,
+    /// Their smallest ε.
+    pub eps_min: f64,
+    /// The sign of the departure on them.
+    pub sign: f64,
+    /// The exponent b.
+    pub exponent: f64,
+    /// Its standard error (NaN with two points: an exact fit).
+    pub exponent_se: f64,
+    /// 95% interval of b, lower end (NaN with two points).
+    pub exponent_lo: f64,
+    /// Upper end.
+    pub exponent_hi: f64,
+    /// The coefficient c.
+    pub coefficient: f64,
+    /// χ² per degree of freedom of the power law (NaN with two points).
+    pub chi2_dof: f64,
+    /// The coefficient a of |d| = a·ε·ln(1/ε).
+    pub log_law_coefficient: f64,
+    /// χ² per degree of freedom of that law (m − 1 of them; NaN with one point).
+    pub log_law_chi2_dof: f64,
+}
+
+impl PowerFit {
+    /// The ε at which the fitted power law gives |d| = `tol` (extrapolated); NaN unless the
+    /// exponent is positive beyond its interval (with two points, positive).
+    pub fn eps_at(&self, tol: f64) -> f64 {
+        let positive = if self.points > 2 {
+            self.exponent_lo > 0.0
+        } else {
+            self.exponent > 0.0
+        };
+        if positive {
+            (tol / self.coefficient).powf(1.0 / self.exponent)
+        } else {
+            f64::NAN
+        }
+    }
+}
+
+/// The asymptotic points of `points` (any order): the resolved ones of the sign of the smallest
+/// resolved ε, contiguous from it upwards, in increasing ε.
+pub fn asymptotic(points: &[Departure]) -> Vec<Departure> {
+    let mut p: Vec<Departure> = points
+        .iter()
+        .copied()
+        .filter(|x| x.eps > 0.0 && x.d.is_finite() && x.se.is_finite())
+        .collect();
+    p.sort_by(|a, b| a.eps.total_cmp(&b.eps));
+    // Unresolved points below the first resolved one are bounds, not part of the law.
+    let Some(first) = p.iter().position(Departure::resolved) else {
+        return Vec::new();
+    };
+    let sign = p[first].d.signum();
+    p[first..]
+        .iter()
+        .take_while(|x| x.resolved() && x.d.signum() == sign)
+        .copied()
+        .collect()
+}
+
+/// The fit of `points` (see the module), or `None` with fewer than two asymptotic points.
+pub fn fit_power(points: &[Departure]) -> Option<PowerFit> {
+    let p = asymptotic(points);
+    let m = p.len();
+    if m < 2 {
+        return None;
+    }
+    // ln|d| = ln c + b ln ε, σ(ln|d|) = se/|d|.
+    let (mut sw, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for q in &p {
+        let (x, y) = (q.eps.ln(), q.d.abs().ln());
+        let w = (q.d / q.se).powi(2);
+        sw += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
+    }
+    let det = sw * sxx - sx * sx;
+    let b = (sw * sxy - sx * sy) / det;
+    let ln_c = (sy - b * sx) / sw;
+    let (exponent_se, lo, hi, chi2_dof) = if m > 2 {
+        let chi2: f64 = p
+            .iter()
+            .map(|q| {
+                let r = q.d.abs().ln() - ln_c - b * q.eps.ln();
+                r * r * (q.d / q.se).powi(2)
+            })
+            .sum();
+        let dof = (m - 2) as u32;
+        let birge = (chi2 / f64::from(dof)).sqrt().max(1.0);
+        let se = (sw / det).sqrt() * birge;
+        let t = student_t_quantile(0.975, dof);
+        (se, b - t * se, b + t * se, chi2 / f64::from(dof))
+    } else {
+        (f64::NAN, f64::NAN, f64::NAN, f64::NAN)
+    };
+    // |d| = a·g(ε), g = ε ln(1/ε): weighted least squares in d itself.
+    let g = |e: f64| e * (1.0 / e).ln();
+    let (mut sgg, mut sgd) = (0.0, 0.0);
+    for q in &p {
+        let w = 1.0 / (q.se * q.se);
+        sgg += w * g(q.eps) * g(q.eps);
+        sgd += w * g(q.eps) * q.d.abs();
+    }
+    let a = sgd / sgg;
+    let log_chi2: f64 = p
+        .iter()
+        .map(|q| ((q.d.abs() - a * g(q.eps)) / q.se).powi(2))
+        .sum();
+    Some(PowerFit {
+        points: m,
+        eps_max: p[m - 1].eps,
+        eps_min: p[0].eps,
+        sign: p[0].d.signum(),
+        exponent: b,
+        exponent_se,
+        exponent_lo: lo,
+        exponent_hi: hi,
+        coefficient: ln_c.exp(),
+        chi2_dof,
+        log_law_coefficient: a,
+        log_law_chi2_dof: log_chi2 / (m - 1) as f64,
+    })
+}
+
+/// One point of the study: a capture ensemble's fraction against the formula.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ConvergenceRow {
+    /// Body name.
+    pub body: String,
+    /// "I" or "II".
+    pub case: String,
+    /// k (0 in Case I).
+    pub k: u32,
+    /// Disc radius δ.
+    pub delta: f64,
+    /// ε.
+    pub epsilon: f64,
+    /// Starts counted.
+    pub n: usize,
+    /// The formula at the disc's centre M.
+    pub p12_m: f64,
+    /// The formula averaged over the disc.
+    pub p12_disc: f64,
+    /// The measured fraction ending in D2.
+    pub p12_measured: f64,
+    /// Its standard error.
+    pub p12_se: f64,
+    /// Measured − disc.
+    pub departure_disc: f64,
+    /// Measured − M.
+    pub departure_m: f64,
+    /// The limit of `departure_m` as ε → 0 at this δ: disc − M.
+    pub departure_m_limit: f64,
+    /// Mean overturn-time offset (first transition − own τ*), in units of ε.
+    pub tau_offset_eps: f64,
+    /// Its standard error, in units of ε.
+    pub tau_offset_se_eps: f64,
+}
+
+impl ConvergenceRow {
+    /// The row of a capture summary at disc radius `delta`.
+    pub fn of(s: &CaptureSummary) -> Self {
+        ConvergenceRow {
+            body: s.body.clone(),
+            case: s.case.clone(),
+            k: s.k,
+            delta: s.delta,
+            epsilon: s.epsilon,
+            n: s.n,
+            p12_m: s.p12_predicted,
+            p12_disc: s.p12_predicted_disc,
+            p12_measured: s.p12_measured,
+            p12_se: s.p12_se,
+            departure_disc: s.p12_measured - s.p12_predicted_disc,
+            departure_m: s.p12_measured - s.p12_predicted,
+            departure_m_limit: s.p12_predicted_disc - s.p12_predicted,
+            tau_offset_eps: s.tau_offset_mean / s.epsilon,
+            tau_offset_se_eps: s.tau_offset_se / s.epsilon,
+        }
+    }
+}
+
+/// The fits of one body and δ: the capture departure against the disc, and the overturn-time
+/// offset (in slow time: a law b = 1 is an offset proportional to ε).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FitRow {
+    /// Body name.
+    pub body: String,
+    /// "I" or "II".
+    pub case: String,
+    /// k.
+    pub k: u32,
+    /// δ.
+    pub delta: f64,
+    /// `p12_disc` (the capture fraction against the disc's formula) or `tau_offset` (the mean
+    /// overturn-time offset, τ − τ*).
+    pub quantity: String,
+    /// Points measured.
+    pub measured: usize,
+    /// Points in the fit (resolved, asymptotic); 0 or 1: no fit, see `bound`.
+    pub fitted: usize,
+    /// Their range of ε, smallest.
+    pub eps_min: Option<f64>,
+    /// Largest.
+    pub eps_max: Option<f64>,
+    /// The sign of the departure.
+    pub sign: Option<f64>,
+    /// The fitted power of ε.
+    pub exponent: Option<f64>,
+    /// Its standard error.
+    pub exponent_se: Option<f64>,
+    /// Its 95% interval, lower end.
+    pub exponent_lo: Option<f64>,
+    /// Upper end.
+    pub exponent_hi: Option<f64>,
+    /// The coefficient c of |d| = c·ε^b.
+    pub coefficient: Option<f64>,
+    /// χ²/ν of the power law.
+    pub chi2_dof: Option<f64>,
+    /// The coefficient a of |d| = a·ε·ln(1/ε).
+    pub log_law_coefficient: Option<f64>,
+    /// χ²/ν of that law.
+    pub log_law_chi2_dof: Option<f64>,
+    /// The ε below which the power law puts |d| under 0.01 (extrapolated beyond the points).
+    pub eps_at_1e2: Option<f64>,
+    /// The same for 0.001.
+    pub eps_at_1e3: Option<f64>,
+    /// The departures not resolved: the largest |d| + 2·se among them (a 2σ bound on |d|
+    /// there), at the smallest such ε.
+    pub bound: Option<f64>,
+    /// The ε of that bound.
+    pub bound_eps: Option<f64>,
+}
+
+/// The fits of `rows` (one body and δ, any order).
+pub fn fits(rows: &[ConvergenceRow]) -> Vec<FitRow> {
+    let Some(first) = rows.first() else {
+        return Vec::new();
+    };
+    let quantities: [(&str, fn(&ConvergenceRow) -> Departure); 2] = [
+        ("p12_disc", |r| Departure {
+            eps: r.epsilon,
+            d: r.departure_disc,
+            se: r.p12_se,
+        }),
+        ("tau_offset", |r| Departure {
+            eps: r.epsilon,
+            d: r.tau_offset_eps * r.epsilon,
+            se: r.tau_offset_se_eps * r.epsilon,
+        }),
+    ];
+    quantities
+        .iter()
+        .map(|(name, of)| {
+            let pts: Vec<Departure> = rows.iter().map(of).collect();
+            let fit = fit_power(&pts);
+            // The unresolved points below the fit: a bound at the smallest ε.
+            let below = fit.map_or(f64::INFINITY, |f| f.eps_min);
+            let unresolved = pts
+                .iter()
+                .filter(|p| !p.resolved() && p.eps < below && p.d.is_finite())
+                .min_by(|a, b| a.eps.total_cmp(&b.eps));
+            FitRow {
+                body: first.body.clone(),
+                case: first.case.clone(),
+                k: first.k,
+                delta: first.delta,
+                quantity: (*name).to_owned(),
+                measured: pts.len(),
+                fitted: fit.map_or(0, |f| f.points),
+                eps_min: fit.map(|f| f.eps_min),
+                eps_max: fit.map(|f| f.eps_max),
+                sign: fit.map(|f| f.sign),
+                exponent: fit.map(|f| f.exponent),
+                exponent_se: fit.map(|f| f.exponent_se),
+                exponent_lo: fit.map(|f| f.exponent_lo),
+                exponent_hi: fit.map(|f| f.exponent_hi),
+                coefficient: fit.map(|f| f.coefficient),
+                chi2_dof: fit.map(|f| f.chi2_dof),
+                log_law_coefficient: fit.map(|f| f.log_law_coefficient),
+                log_law_chi2_dof: fit.map(|f| f.log_law_chi2_dof),
+                eps_at_1e2: fit.map(|f| f.eps_at(1e-2)).filter(|e| e.is_finite()),
+                eps_at_1e3: fit.map(|f| f.eps_at(1e-3)).filter(|e| e.is_finite()),
+                bound: unresolved.map(|p| p.d.abs() + 2.0 * p.se),
+                bound_eps: unresolved.map(|p| p.eps),
+            }
+        })
+        .collect()
+}
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::{ConvergenceRow, FitRow};
+    use crate::output::units::*;
+
+    impl crate::output::Row for ConvergenceRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("case", LABEL),
+            ("k", COUNT),
+            ("delta", DISC_RADIUS),
+            ("epsilon", DIMENSIONLESS),
+            ("n", COUNT),
+            ("p12_m", PROBABILITY),
+            ("p12_disc", PROBABILITY),
+            ("p12_measured", PROBABILITY),
+            ("p12_se", PROBABILITY),
+            ("departure_disc", PROBABILITY),
+            ("departure_m", PROBABILITY),
+            ("departure_m_limit", PROBABILITY),
+            ("tau_offset_eps", SLOW_TIME_IN_EPS),
+            ("tau_offset_se_eps", SLOW_TIME_IN_EPS),
+        ];
+    }
+
+    impl crate::output::Row for FitRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("case", LABEL),
+            ("k", COUNT),
+            ("delta", DISC_RADIUS),
+            ("quantity", LABEL),
+            ("measured", COUNT),
+            ("fitted", COUNT),
+            ("eps_min", DIMENSIONLESS),
+            ("eps_max", DIMENSIONLESS),
+            ("sign", DIMENSIONLESS),
+            ("exponent", DIMENSIONLESS),
+            ("exponent_se", DIMENSIONLESS),
+            ("exponent_lo", DIMENSIONLESS),
+            ("exponent_hi", DIMENSIONLESS),
+            (
+                "coefficient",
+                "as the quantity (probability, or slow time) per ε^exponent",
+            ),
+            ("chi2_dof", DIMENSIONLESS),
+            ("log_law_coefficient", "as the quantity per ε·ln(1/ε)"),
+            ("log_law_chi2_dof", DIMENSIONLESS),
+            ("eps_at_1e2", DIMENSIONLESS),
+            ("eps_at_1e3", DIMENSIONLESS),
+            ("bound", "as the quantity"),
+            ("bound_eps", DIMENSIONLESS),
+        ];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Exact data of a power law: the fit recovers it to rounding.
+    #[test]
+    fn an_exact_power_law_is_recovered() {
+        let pts: Vec<Departure> = [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4]
+            .iter()
+            .map(|&e: &f64| Departure {
+                eps: e,
+                d: -70.0 * e,
+                se: 1e-5,
+            })
+            .collect();
+        let f = fit_power(&pts).unwrap();
+        assert_eq!(f.points, 5);
+        assert!((f.exponent - 1.0).abs() < 1e-12, "{f:?}");
+        assert!((f.coefficient - 70.0).abs() < 1e-9, "{f:?}");
+        assert_eq!(f.sign, -1.0);
+        assert!(f.chi2_dof < 1e-9, "{f:?}");
+        assert!((f.eps_at(1e-2) - 1e-2 / 70.0).abs() < 1e-15);
+    }
+
+    /// Noisy data: the 95% interval of the exponent covers the true one about 95% of the time
+    /// (counted over 400 seeded draws; binomial sd of the coverage 0.011, so 0.90 is 4.5 sd).
+    #[test]
+    fn the_exponents_interval_covers_the_truth() {
+        let mut covered = 0;
+        let draws = 400;
+        for seed in 0..draws {
+            let pts: Vec<Departure> = [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4]
+                .iter()
+                .enumerate()
+                .map(|(i, &e): (usize, &f64)| {
+                    let se = 0.1 * 3.0 * e.powf(1.5);
+                    // A normal deviate from two seeded uniforms (Box–Muller).
+                    let u1 = crate::ensemble::starts::uniform(seed, i as u64, 0).max(1e-300);
+                    let u2 = crate::ensemble::starts::uniform(seed, i as u64, 1);
+                    let z = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+                    Departure {
+                        eps: e,
+                        d: 3.0 * e.powf(1.5) + z * se,
+                        se,
+                    }
+                })
+                .collect();
+            let f = fit_power(&pts).unwrap();
+            if f.exponent_lo <= 1.5 && 1.5 <= f.exponent_hi {
+                covered += 1;
+            }
+        }
+        let c = f64::from(covered) / f64::from(draws as u32);
+        assert!(c > 0.90 && c <= 1.0, "coverage {c}");
+    }
+
+    #[test]
+    fn only_the_asymptotic_run_of_resolved_points_is_fitted() {
+        let d = |eps, d, se| Departure { eps, d, se };
+        // rotor_case2's shape: a sign change at the largest ε, an unresolved smallest one.
+        let pts = [
+            d(4e-3, -0.0096, 0.001),
+            d(2e-3, 0.0389, 0.001),
+            d(1e-3, 0.0146, 0.001),
+            d(5e-4, 0.0068, 0.0014),
+            d(2.5e-4, 0.0026, 0.002),
+        ];
+        let a = asymptotic(&pts);
+        assert_eq!(
+            a.iter().map(|p| p.eps).collect::<Vec<_>>(),
+            [5e-4, 1e-3, 2e-3]
+        );
+        let rows: Vec<ConvergenceRow> = pts
+            .iter()
+            .map(|p| ConvergenceRow {
+                body: "b".into(),
+                case: "II".into(),
+                k: 1,
+                delta: 0.05,
+                epsilon: p.eps,
+                n: 1000,
+                p12_m: 0.7,
+                p12_disc: 0.7,
+                p12_measured: 0.7 + p.d,
+                p12_se: p.se,
+                departure_disc: p.d,
+                departure_m: p.d,
+                departure_m_limit: 0.0,
+                tau_offset_eps: f64::NAN,
+                tau_offset_se_eps: f64::NAN,
+            })
+            .collect();
+        let f = &fits(&rows)[0];
+        assert_eq!(f.fitted, 3);
+        // The unresolved 2.5e-4: |d| + 2 se = 0.0066 there.
+        assert_eq!(f.bound_eps, Some(2.5e-4));
+        assert!((f.bound.unwrap() - 0.0066).abs() < 1e-12);
+        // No offsets: no fit and no bound.
+        assert_eq!((fits(&rows)[1].fitted, fits(&rows)[1].bound), (0, None));
+        assert!(fit_power(&pts[..1]).is_none());
+    }
+}

@@ -1,0 +1,256 @@
+//! The finite-ε law pipeline (`overturn convergence`): for every body, disc radius δ and ε of
+//! the plan an ordinary capture run (batched engine, Sobol starts, summary only), then
+//! `convergence.csv` (the departures from the formula), `convergence_fit.csv` (their power of
+//! ε with an interval, per body and δ, [`crate::ensemble::convergence`]) and a log–log figure.
+//!
+//! Hours of work: the runs go cheapest first (largest ε), the tables and the figure are written
+//! again after every run from the runs finished so far, and the pipeline started again skips
+//! the runs whose tables are there (made by the same command line, here or merged from shards).
+
+use super::evidence::{state, State};
+use super::ReportError;
+use crate::ensemble::convergence::{fits, ConvergenceRow, FitRow};
+use crate::ensemble::CaptureSummary;
+use crate::output::Provenance;
+use std::path::{Path, PathBuf};
+
+/// One capture run of the study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// Body name (a file of the bodies directory).
+    pub body: String,
+    /// δ, as written on the command line.
+    pub delta: String,
+    /// ε, as written on the command line.
+    pub eps: String,
+    /// Starts.
+    pub samples: usize,
+}
+
+/// The bodies of the study: Case I and Case II with k = 1, 2, 3.
+pub const BODIES: [&str; 4] = [
+    "rotor_case1",
+    "rotor_case2",
+    "rotor_case2_even",
+    "rotor_case2_k3",
+];
+
+/// The disc radii: the shipped one and half of it (the departure from the value at M tends to
+/// P̄ − P, which shrinks with δ).
+pub const DELTAS: [&str; 2] = ["0.05", "0.025"];
+
+/// The values of ε, a factor 2 apart, from 4e-3 down to 1.25e-4.
+pub const EPS: [&str; 6] = ["4e-3", "2e-3", "1e-3", "5e-4", "2.5e-4", "1.25e-4"];
+
+/// Starts per run: 2¹⁸ (se ≈ 0.0008 at P = 0.75; the Sobol gain is ≈ 1 at these n,
+/// docs/capture.md) down to ε = 5e-4, 2¹⁷ below, where a start costs 4–8 times as much; a run
+/// is at most ~8 minutes on 2 cores, the whole plan about 5 core-hours.
+pub fn samples_at(eps: &str) -> usize {
+    let e: f64 = eps.parse().unwrap_or(1.0);
+    if e >= 5e-4 {
+        1 << 18
+    } else {
+        1 << 17
+    }
+}
+
+/// The plan, cheapest runs first: ε from the largest, then the bodies, then δ. `quick`: one
+/// body, δ and three large ε with 2048 starts, for tests.
+pub fn plan(quick: bool) -> Vec<Point> {
+    let p = |body: &str, delta: &str, eps: &str, samples| Point {
+        body: body.to_owned(),
+        delta: delta.to_owned(),
+        eps: eps.to_owned(),
+        samples,
+    };
+    if quick {
+        return ["8e-3", "4e-3", "2e-3"]
+            .iter()
+            .map(|e| p("rotor_case2_even", "0.05", e, 2048))
+            .collect();
+    }
+    let mut v = Vec::new();
+    for eps in EPS {
+        for body in BODIES {
+            for delta in DELTAS {
+                v.push(p(body, delta, eps, samples_at(eps)));
+            }
+        }
+    }
+    v
+}
+
+/// The output folder of a point.
+pub fn run_dir(out: &Path, p: &Point) -> PathBuf {
+    out.join(&p.body)
+        .join(format!("delta_{}", p.delta))
+        .join(format!("eps_{}", p.eps))
+}
+
+/// The capture command line of a point.
+pub fn capture_args(p: &Point, out: &Path, bodies: &Path, threads: Option<usize>) -> Vec<String> {
+    let mut a: Vec<String> = [
+        "overturn",
+        "capture",
+        &bodies
+            .join(format!("{}.toml", p.body))
+            .display()
+            .to_string(),
+        "--engine",
+        "batch",
+        "--eps",
+        &p.eps,
+        "--delta",
+        &p.delta,
+        "--samples",
+        &p.samples.to_string(),
+        "--sampling",
+        "sobol",
+        "--replicas",
+        "16",
+        "--seed",
+        "1",
+        "--no-samples",
+    ]
+    .iter()
+    .map(|s| (*s).to_owned())
+    .collect();
+    if let Some(t) = threads {
+        a.extend(["--threads".to_owned(), t.to_string()]);
+    }
+    a.extend(["--out".to_owned(), run_dir(out, p).display().to_string()]);
+    a
+}
+
+/// Follows the pipeline.
+pub trait ConvergenceObserver {
+    /// Run `i` of `n` starts (or is skipped when `state` is [`State::Done`]).
+    fn step(&self, _i: usize, _n: usize, _line: &str, _state: State) {}
+}
+
+/// The tables of the study so far.
+#[derive(Debug, Clone, Default)]
+pub struct Tables {
+    /// One row per finished run, in the plan's order of bodies, δ and ε.
+    pub rows: Vec<ConvergenceRow>,
+    /// The fits per body and δ.
+    pub fits: Vec<FitRow>,
+}
+
+/// The rows and fits of the finished runs of `plan` in `out`.
+pub fn tables(plan: &[Point], out: &Path, bodies: &Path) -> Result<Tables, ReportError> {
+    let mut t = Tables::default();
+    let mut groups: Vec<(String, String)> = Vec::new();
+    for p in plan {
+        if !groups.contains(&(p.body.clone(), p.delta.clone())) {
+            groups.push((p.body.clone(), p.delta.clone()));
+        }
+    }
+    for (body, delta) in groups {
+        let mut rows = Vec::new();
+        for p in plan.iter().filter(|p| p.body == body && p.delta == delta) {
+            let dir = run_dir(out, p);
+            if state(&capture_args(p, out, bodies, None), &dir, &p.body, false) != State::Done {
+                continue;
+            }
+            let path = dir.join(format!("{}_capture.csv", p.body));
+            let s: Vec<CaptureSummary> =
+                crate::output::read_csv(&path).map_err(|e| ReportError::Table {
+                    path: path.clone(),
+                    message: e.to_string(),
+                })?;
+            rows.extend(s.iter().map(ConvergenceRow::of));
+        }
+        rows.sort_by(|a, b| b.epsilon.total_cmp(&a.epsilon));
+        t.fits.extend(fits(&rows));
+        t.rows.extend(rows);
+    }
+    Ok(t)
+}
+
+/// Every run of `plan` into `out` with the bodies of `bodies`, each line handed to `execute`
+/// (with `-q`; finished runs are skipped), and after each the tables of the runs finished so
+/// far handed to `written`.
+pub fn run<E: std::fmt::Display>(
+    plan: &[Point],
+    out: &Path,
+    bodies: &Path,
+    threads: Option<usize>,
+    execute: &mut dyn FnMut(&[String]) -> Result<(), E>,
+    written: &mut dyn FnMut(&Tables) -> Result<(), ReportError>,
+    observer: &dyn ConvergenceObserver,
+) -> Result<Tables, ReportError> {
+    for p in plan {
+        if !bodies.join(format!("{}.toml", p.body)).is_file() {
+            return Err(ReportError::NoBodies {
+                dir: bodies.to_path_buf(),
+            });
+        }
+    }
+    for (i, p) in plan.iter().enumerate() {
+        let args = capture_args(p, out, bodies, threads);
+        let line = args.join(" ");
+        let st = state(&args, &run_dir(out, p), &p.body, false);
+        observer.step(i, plan.len(), &line, st);
+        if st == State::Done {
+            continue;
+        }
+        let mut line_run = args.clone();
+        line_run.insert(2, "-q".to_owned());
+        execute(&line_run).map_err(|err| ReportError::Step {
+            index: i + 1,
+            line: line.clone(),
+            message: format!("{err:#}"),
+        })?;
+        written(&tables(plan, out, bodies)?)?;
+    }
+    let t = tables(plan, out, bodies)?;
+    written(&t)?;
+    Ok(t)
+}
+
+/// Writes `out/convergence.csv`, `out/convergence_fit.csv`, the figure and `out/README.md`.
+pub fn write(
+    t: &Tables,
+    plan: &[Point],
+    out: &Path,
+    bodies: &Path,
+    prov: &Provenance,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let (a, b) = (out.join("convergence.csv"), out.join("convergence_fit.csv"));
+    prov.write_table(&a, &t.rows)?;
+    prov.write_table(&b, &t.fits)?;
+    let fig = super::draw::draw_convergence(&t.rows, &t.fits, out)?;
+    let readme = write_readme(plan, out, bodies, &prov.command_line, t.rows.len())?;
+    Ok(vec![a, b, fig, readme])
+}
+
+/// Writes `out/README.md`: the files and the command line of every run.
+fn write_readme(
+    plan: &[Point],
+    out: &Path,
+    bodies: &Path,
+    command: &str,
+    done: usize,
+) -> Result<PathBuf, ReportError> {
+    use std::fmt::Write as _;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "# {}\n\nWritten by `{command}` (this file too), from {done} of the plan's {} runs finished. `convergence.csv`: per body, δ and ε, the measured fraction ending in D2 against the formula at the disc's centre and over the disc, and the mean overturn-time offset in units of ε. `convergence_fit.csv`: per body and δ, the fitted power of ε of the departure from the disc's formula and of the offset, with 95% intervals, the ε·ln(1/ε) law beside it, and the ε at which the fit reaches 0.01 and 0.001. `convergence.png` (and `.svg`): the departures on log–log axes. The method: docs/capture.md (§ The finite-ε law).\n\nEach row is one ordinary capture run, remade alone by its command line (from the repository root):\n\n| folder | command |\n|---|---|",
+        out.display(),
+        plan.len()
+    );
+    for p in plan {
+        let dir = run_dir(out, p);
+        let _ = writeln!(
+            t,
+            "| `{}` | `{}` |",
+            dir.strip_prefix(out).unwrap_or(&dir).display(),
+            capture_args(p, out, bodies, None).join(" ")
+        );
+    }
+    let path = out.join("README.md");
+    crate::output::write_atomic(&path, t.as_bytes())?;
+    Ok(path)
+}

@@ -1,0 +1,166 @@
+//! The finite-ε law ([`ConvergenceFigure`]): on log–log axes, |measured − formula over the
+//! disc| of the capture fraction against ε (left) and |mean overturn-time offset| against ε
+//! (right), per body and δ, with 2σ error bars, open markers where the departure is not
+//! resolved (drawn at |d| + 2σ, a bound), and the fitted power laws as lines.
+
+use super::{bounds, legend, DrawResult, Figure};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// One body and δ.
+#[derive(Debug, Clone)]
+pub struct ConvergenceSeries {
+    /// Legend label.
+    pub label: String,
+    /// Whether this is the smaller δ (dashed fit, triangles).
+    pub small_delta: bool,
+    /// The colour index (one per body).
+    pub colour: usize,
+    /// Capture departures: (ε, |d|, se, resolved).
+    pub capture: Vec<(f64, f64, f64, bool)>,
+    /// The capture fit: (c, b, ε range).
+    pub capture_fit: Option<(f64, f64, f64, f64)>,
+    /// Offsets (slow time): (ε, |d|, se, resolved).
+    pub offset: Vec<(f64, f64, f64, bool)>,
+    /// The offset fit.
+    pub offset_fit: Option<(f64, f64, f64, f64)>,
+}
+
+/// The two panels.
+#[derive(Debug, Clone)]
+pub struct ConvergenceFigure {
+    /// Figure title.
+    pub title: String,
+    /// The series.
+    pub series: Vec<ConvergenceSeries>,
+    /// Size in pixels.
+    pub size: (u32, u32),
+}
+
+/// One colour per body.
+const BODY: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
+
+type Points = [(f64, f64, f64, bool)];
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    series: &[ConvergenceSeries],
+    pick: &dyn Fn(&ConvergenceSeries) -> (&Points, Option<(f64, f64, f64, f64)>),
+    y_desc: &str,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let all = || series.iter().flat_map(|s| pick(s).0.iter());
+    let (xlo, xhi) = bounds(all().map(|p| p.0.log10()));
+    let (ylo, yhi) = bounds(
+        all()
+            .flat_map(|p| [p.1, p.1 + 2.0 * p.2, (p.1 - 2.0 * p.2).max(p.1 / 10.0)])
+            .filter(|v| *v > 0.0)
+            .map(f64::log10),
+    );
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(65)
+        .build_cartesian_2d(
+            (xlo - 0.1)..(xhi + 0.1),
+            (10f64.powf(ylo.floor())..10f64.powf(yhi.ceil())).log_scale(),
+        )?;
+    // x is log₁₀ ε on a linear axis, labelled with ε (a log axis labels only 10^k).
+    chart
+        .configure_mesh()
+        .x_desc("ε")
+        .y_desc(y_desc)
+        .x_labels(8)
+        .x_label_formatter(&|v| format!("{:.2e}", 10f64.powf(*v)))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    for s in series {
+        let c = BODY[s.colour % BODY.len()];
+        let (pts, fit) = pick(s);
+        if let Some((coef, b, e0, e1)) = fit {
+            let line: Vec<(f64, f64)> = (0..=20)
+                .map(|i| {
+                    let e = e0 * (e1 / e0).powf(f64::from(i) / 20.0);
+                    (e.log10(), coef * e.powf(b))
+                })
+                .collect();
+            if s.small_delta {
+                chart.draw_series(DashedLineSeries::new(line, 6, 4, c.stroke_width(2)))?;
+            } else {
+                chart.draw_series(LineSeries::new(line, c.stroke_width(2)))?;
+            }
+        }
+        chart.draw_series(pts.iter().filter(|p| p.3).map(|p| {
+            ErrorBar::new_vertical(
+                p.0.log10(),
+                (p.1 - 2.0 * p.2).max(p.1 / 10.0),
+                p.1,
+                p.1 + 2.0 * p.2,
+                c.stroke_width(1),
+                5,
+            )
+        }))?;
+        let filled = pts.iter().filter(|p| p.3).map(|p| (p.0.log10(), p.1));
+        let open = pts
+            .iter()
+            .filter(|p| !p.3 && p.1 + 2.0 * p.2 > 0.0)
+            .map(|p| (p.0.log10(), p.1 + 2.0 * p.2));
+        let label = s.label.clone();
+        if s.small_delta {
+            chart.draw_series(open.map(|q| TriangleMarker::new(q, 5, c.stroke_width(1))))?;
+            chart
+                .draw_series(filled.map(|q| TriangleMarker::new(q, 5, c.filled())))?
+                .label(label)
+                .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 5, c.filled()));
+        } else {
+            chart.draw_series(open.map(|q| Circle::new(q, 4, c.stroke_width(1))))?;
+            chart
+                .draw_series(filled.map(|q| Circle::new(q, 4, c.filled())))?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+        }
+    }
+    legend(&mut chart, SeriesLabelPosition::LowerRight, 12)?;
+    Ok(())
+}
+
+impl Figure for ConvergenceFigure {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let (top, body) = root.split_vertically(40);
+        top.draw(&Text::new(
+            self.title.clone(),
+            (12, 10),
+            ("sans-serif", 20).into_font().color(&BLACK),
+        ))?;
+        let (left, right) = body.split_horizontally(self.size.0 / 2);
+        panel(
+            &left,
+            &self.series,
+            &|s| (&s.capture[..], s.capture_fit),
+            "|fraction in D2 − formula over the disc|",
+        )?;
+        panel(
+            &right,
+            &self.series,
+            &|s| (&s.offset[..], s.offset_fit),
+            "|mean τ − τ*| (slow time)",
+        )?;
+        Ok(())
+    }
+}
