@@ -281,12 +281,15 @@ pub struct FitRow {
     pub bound_eps: Option<f64>,
 }
 
+/// How a row gives one quantity's departure.
+type DepartureOf = fn(&ConvergenceRow) -> Departure;
+
 /// The fits of `rows` (one body and δ, any order).
 pub fn fits(rows: &[ConvergenceRow]) -> Vec<FitRow> {
     let Some(first) = rows.first() else {
         return Vec::new();
     };
-    let quantities: [(&str, fn(&ConvergenceRow) -> Departure); 2] = [
+    let quantities: [(&str, DepartureOf); 2] = [
         ("p12_disc", |r| Departure {
             eps: r.epsilon,
             d: r.departure_disc,

@@ -47,10 +47,13 @@ const BODY: [RGBColor; 4] = [
 
 type Points = [(f64, f64, f64, bool)];
 
+/// A fitted law to draw: (c, b, smallest ε, largest ε) of c·ε^b.
+type Law = Option<(f64, f64, f64, f64)>;
+
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     series: &[ConvergenceSeries],
-    pick: &dyn Fn(&ConvergenceSeries) -> (&Points, Option<(f64, f64, f64, f64)>),
+    pick: &dyn Fn(&ConvergenceSeries) -> (&Points, Law),
     y_desc: &str,
 ) -> DrawResult
 where
