@@ -155,6 +155,19 @@ fn check_against_theory(name: &str, eps: f64, samples: usize, departure: f64, ca
         s.p13_measured,
         1.0 - s.p12_predicted_disc
     );
+    // The overturn-time offset is the samples' mean of τ_first − τ*, summed in index order
+    // (two-pass here, Welford there: rounding apart).
+    let offsets: Vec<f64> = all
+        .iter()
+        .filter_map(|a| Some(a.tau_first? - a.tau_star?))
+        .collect();
+    let mean = offsets.iter().sum::<f64>() / offsets.len() as f64;
+    assert_eq!(offsets.len(), samples);
+    assert!(
+        (s.tau_offset_mean - mean).abs() <= 1e-12,
+        "{name}: {} vs {mean}",
+        s.tau_offset_mean
+    );
     // Away from the kinks every start takes the paper's path, with its own 2ρ*/Θ*.
     for a in &all {
         let x = a.two_rho_over_theta.unwrap();
@@ -260,6 +273,9 @@ fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
         n_multiple,
         tau_first_mean,
         tau_first_sd,
+        tau_offset_mean,
+        tau_offset_se,
+        tau_offset_sd,
     } = a;
     assert_eq!(
         (body, engine, seed, n, integrator, case, k),
@@ -319,6 +335,9 @@ fn assert_same_summary(a: &CaptureSummary, b: &CaptureSummary) {
         ("p13_z", p13_z, b.p13_z),
         ("tau_first_mean", tau_first_mean, b.tau_first_mean),
         ("tau_first_sd", tau_first_sd, b.tau_first_sd),
+        ("tau_offset_mean", tau_offset_mean, b.tau_offset_mean),
+        ("tau_offset_se", tau_offset_se, b.tau_offset_se),
+        ("tau_offset_sd", tau_offset_sd, b.tau_offset_sd),
     ];
     for (field, x, y) in floats {
         assert_eq!(x.to_bits(), y.to_bits(), "{field}: {x} vs {y}");
