@@ -1,5 +1,6 @@
 //! Itineraries beyond the paper against Monte Carlo (docs/crossings.md): the single reverse
-//! crossing of a start in D2 that must leave (inward, (C9)), the number of domain changes and
+//! crossing of a start in D2 that must leave (inward, (C9)), and of one in D3; a start in D4
+//! (the paper's closing remark); the number of domain changes and
 //! the crossing times of two crossings (out_and_back, (C15)), and the tables' independence
 //! from the thread count.
 //!
@@ -169,4 +170,69 @@ fn two_crossings_compose_by_the_product_rule_on_average_over_eps() {
         finals.mean(),
         finals.se()
     );
+}
+
+/// The shipped body `name` with its initial point moved to `initial` (a TOML inline table).
+fn moved(name: &str, initial: &str) -> overturn::body::Body {
+    let path = common::bodies_dir().join(format!("{name}.toml"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("initial = "))
+        .unwrap()
+        .to_owned();
+    overturn::body::parse(&text.replace(&line, &format!("initial = {initial}")), &path).unwrap()
+}
+
+/// The two other starts of (C9), D3 with S falling (inward's start turned by π in l: into D1
+/// with f) and D4 with S growing (rotor_case1's start with L → −L: into D3 with f, the paper's
+/// closing remark). Measured at ε = 1e-3 with N = 16384: D3 → D1 0.6210 ± 0.0029 against the
+/// disc's 0.6184, D4 → D3 0.7466 ± 0.0018 against 0.7479: within the bound of the D2 start.
+#[test]
+fn starts_in_d3_and_d4_go_where_c9_sends_them() {
+    for (body, initial, from, into) in [
+        (
+            "inward",
+            "{ l = 4.71238898038469, L = 0.83 }",
+            overturn::rigid::Domain::D3,
+            "D1",
+        ),
+        (
+            "rotor_case1",
+            "{ l = 3.141592653589793, L = -0.2 }",
+            overturn::rigid::Domain::D4,
+            "D3",
+        ),
+    ] {
+        let b = moved(body, initial);
+        let opts = EnsembleOptions {
+            eps: Some(1e-3),
+            ..EnsembleOptions::default()
+                .with_samples(4096)
+                .unwrap()
+                .with_seed(7)
+                .with_engine(Engine::Batch)
+                .with_sampling(Sampling::sobol(16).unwrap())
+        };
+        let r = itinerary_ensemble(&b, &opts, &|_| {}).unwrap();
+        assert_eq!(r.at_m.start, from, "{body}");
+        let root = r.at_m.roots[0];
+        let f = overturn::theory::capture::capture(
+            root.theta.abs(),
+            root.rho,
+            overturn::rigid::Domain::D1,
+        )
+        .unwrap()
+        .into_d2;
+        let row = find(&r.rows, "final", into).unwrap();
+        assert!((row.predicted - f).abs() < 1e-12, "{body}: {row:?}");
+        let tol = Z * row.se + INWARD_DEPARTURE_1E3;
+        assert!(
+            (row.measured - row.predicted_disc).abs() <= tol,
+            "{body} from {from}: into {into} {} ± {} against {} (tolerance {tol})",
+            row.measured,
+            row.se,
+            row.predicted_disc
+        );
+    }
 }
