@@ -1023,7 +1023,8 @@ const WALL_CLOCK_COLUMNS: [&str; 2] = ["wall_seconds", "rapier_seconds"];
 /// (the last transition's τ, for itineraries) and the predictions their itinerary table and
 /// the two itinerary bodies: every earlier table, that column dropped, was compared with the
 /// code before, identical. Blessed again when the capture summaries gained the overturn-time
-/// offset (tau_offset_mean, _se, _sd): the tables with those columns dropped were compared with
+/// offset (tau_offset_mean, _se, _sd; replicate mean and error for Sobol starts): the tables
+/// with those columns dropped were compared with
 /// the code before, identical. When a change of a result is meant, bless again
 /// and say why in the commit.
 /// Tables are

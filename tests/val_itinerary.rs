@@ -22,9 +22,13 @@ use overturn::ensemble::{Engine, EnsembleOptions, Sampling};
 
 mod common;
 
-/// 95% two-sided normal quantile times 1.5: a band that a correct prediction leaves with
-/// probability ≈ 3e-3 per check (the checks here are a handful).
+/// 1.5 times the 95% two-sided normal quantile. The z-scores of Sobol fractions follow
+/// Student's t on 15 degrees of freedom (16 replicas), which leaves this band with probability
+/// ≈ 1e-2 per check for a correct prediction; the checks here are a handful.
 const Z: f64 = 2.94;
+
+/// Sums and products of O(1) probabilities: a few ulps.
+const PROB_TOL: f64 = 1e-12;
 
 /// The inward body's measured departure at ε = 1e-3 bounded by its value plus one standard
 /// error: |−0.0029| + 0.0030 (table above).
@@ -100,7 +104,8 @@ fn out_and_back_crosses_twice_at_both_roots() {
     assert_eq!(r.at_m.roots.len(), 2);
     // Two domain changes for every start (C15: one per root, both of Case I).
     let two = find(&r.rows, "transitions", "2").unwrap();
-    assert_eq!((two.measured, two.predicted), (1.0, 1.0));
+    assert_eq!(two.measured, 1.0);
+    assert!((two.predicted - 1.0).abs() < PROB_TOL, "{two:?}");
     // The first crossing's marginal: the paper's P₁,₂ over the disc.
     let first = find(&r.rows, "first", "D2").unwrap();
     assert!(
@@ -141,21 +146,28 @@ fn itinerary_tables_do_not_depend_on_the_thread_count() {
 /// The product rule of (C15) for two crossings holds for the ε-average, not at each ε: the
 /// phase at the second crossing is, for the whole disc, a function of the phase at the first
 /// and of ε (docs/crossings.md, § Correlated crossings), so the final fractions swing with ε
-/// (measured sd 0.15 over 21 values of ε in [8e-4, 1.2e-3], N = 1024 each, against a binomial
-/// 0.016) about the product, which their mean meets (0.4727 ± 0.033 against 0.4710).
+/// about the product (measured sd 0.15 over 21 values of ε in [8e-4, 1.2e-3], N = 1024 each,
+/// against a binomial 0.016), which their mean meets (0.4727 ± 0.033 against 0.4710).
+///
+/// A check of the two properties, not a precise measurement (that is
+/// results/itinerary/out_and_back_eps_scan: 0.478 ± 0.021). The 21 values are not independent
+/// draws: they sample the phase N̄/ε mod 1, whose period in ε (about 0.5% here) is shorter than
+/// their spacing of 2%, so they fall at pseudo-random phases, and their spread over √21 stands
+/// for the error of the mean; the band is then about ±0.1.
 #[test]
 fn two_crossings_compose_by_the_product_rule_on_average_over_eps() {
     const VALUES: i32 = 21;
     let mut finals = overturn::ensemble::MeanSpread::default();
     let mut predicted = 0.0;
-    let mut binomial_sd = 0.0;
+    let mut binomial_sd: f64 = 0.0;
     for i in 0..VALUES {
         let eps = 8e-4 * 1.5f64.powf(f64::from(i) / f64::from(VALUES - 1));
         let r = run("out_and_back", eps, 256, 11);
         let d1 = find(&r.rows, "final", "D1").unwrap();
         finals.push(d1.measured);
         predicted = d1.predicted_disc;
-        binomial_sd = (d1.measured * (1.0 - d1.measured) / d1.n as f64).sqrt();
+        // The largest binomial sd of one ensemble (random starts' noise: Sobol's is smaller).
+        binomial_sd = binomial_sd.max((d1.measured * (1.0 - d1.measured) / d1.n as f64).sqrt());
     }
     // The swing: far beyond the sampling noise of one ensemble.
     assert!(

@@ -152,7 +152,7 @@ fn val_shipped_bodies_land_in_their_design_regime() {
 
 /// The shipped bodies are designed with dS/dτ > 0 on all of [0, K] (the paper's assumption),
 /// but for out_and_back, whose S rises until τ = 1/2 and falls after (docs/crossings.md, C15),
-/// and inward, whose S falls throughout (its balls move in).
+/// its lopsided variant (the same, turning earlier), and inward, whose S falls throughout.
 #[test]
 fn shipped_bodies_have_growing_s_throughout_but_out_and_back_and_inward() {
     for path in shipped_bodies() {
@@ -160,16 +160,18 @@ fn shipped_bodies_have_growing_s_throughout_but_out_and_back_and_inward() {
         let model = MassModel::new(&body).unwrap();
         let g = body.spec.experiment.g_norm;
         let rows = overturn::theory::adiabatic::slow_table(&model, g, 1000).unwrap();
-        if body.name == "out_and_back" {
+        if body.name.starts_with("out_and_back") {
             let turns: Vec<f64> = rows
                 .windows(2)
                 .filter(|w| (w[0].theta > 0.0) != (w[1].theta > 0.0))
                 .map(|w| w[1].tau)
                 .collect();
-            assert_eq!(turns.len(), 1, "{turns:?}");
-            // Located to the table's spacing K/1000 (twice, for the rounding at τ = 1/2).
-            assert!((turns[0] - 0.5).abs() <= 2e-3, "S turns at {}", turns[0]);
+            assert_eq!(turns.len(), 1, "{}: {turns:?}", body.name);
             assert!(rows[0].theta > 0.0);
+            if body.name == "out_and_back" {
+                // Located to the table's spacing K/1000 (twice, for the rounding at τ = 1/2).
+                assert!((turns[0] - 0.5).abs() <= 2e-3, "S turns at {}", turns[0]);
+            }
             continue;
         }
         if body.name == "inward" {

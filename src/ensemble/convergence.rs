@@ -10,15 +10,24 @@
 //! A fit uses the resolved points (|d| ≥ [`RESOLVED_Z`] standard errors) of the same sign as
 //! the smallest resolved ε, contiguous from it upwards (a departure that changes sign at large ε
 //! is not yet in its asymptotic regime there): weighted least squares of ln|d| on ln ε, the
-//! weights from se/|d|, the slope's standard error scaled by the Birge ratio √(χ²/ν) when that
-//! exceeds 1, and a Student-t interval on ν = m − 2 degrees of freedom. The one-parameter law
-//! |d| = a·ε·ln(1/ε) is fitted beside it and its χ² reported, so that the two can be compared.
+//! weights from se over the fitted |d| (iterated), the slope's standard error scaled by the
+//! Birge ratio √(χ²/ν) when that exceeds 1 (ν = m − 2), and a normal 95% interval. The
+//! one-parameter law |d| = a·ε·ln(1/ε) is fitted beside it and its χ² reported, so that the two
+//! can be compared.
+//!
+//! The selection biases the fit a little: the smallest-ε point enters only when it is measured
+//! at least 3 se from 0, so an entering point is more likely measured high than low, which
+//! flattens the slope. The bound at the first unresolved ε says how far below the law it may
+//! lie.
 
-use super::stats::student_t_quantile;
-use super::CaptureSummary;
+use super::{CaptureSummary, Z95};
 
 /// A departure is resolved when it lies this many standard errors from 0.
 pub const RESOLVED_Z: f64 = 3.0;
+
+/// Passes of the fit with weights from the previous pass's fitted values: the slope settles to
+/// ~1e-10 after three on the test's data.
+const REWEIGHT_PASSES: usize = 4;
 
 /// One measured point: ε, the departure d and its standard error.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,33 +121,48 @@ pub fn fit_power(points: &[Departure]) -> Option<PowerFit> {
     if m < 2 {
         return None;
     }
-    // ln|d| = ln c + b ln ε, σ(ln|d|) = se/|d|.
-    let (mut sw, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for q in &p {
-        let (x, y) = (q.eps.ln(), q.d.abs().ln());
-        let w = (q.d / q.se).powi(2);
-        sw += w;
-        sx += w * x;
-        sy += w * y;
-        sxx += w * x * x;
-        sxy += w * x * y;
+    // ln|d| = ln c + b ln ε, σ(ln|d|) = se/|d|, with |d| the fitted value rather than the
+    // measured one (weights from the measured |d| favour the points measured high); a few
+    // passes of the fit and its weights settle to rounding.
+    let (mut b, mut ln_c) = (0.0, 0.0);
+    let (mut sw, mut det) = (0.0, 0.0);
+    for pass in 0..REWEIGHT_PASSES {
+        let (mut w_sum, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for q in &p {
+            let (x, y) = (q.eps.ln(), q.d.abs().ln());
+            let size = if pass == 0 {
+                q.d.abs()
+            } else {
+                (ln_c + b * x).exp()
+            };
+            let w = (size / q.se).powi(2);
+            w_sum += w;
+            sx += w * x;
+            sy += w * y;
+            sxx += w * x * x;
+            sxy += w * x * y;
+        }
+        det = w_sum * sxx - sx * sx;
+        b = (w_sum * sxy - sx * sy) / det;
+        ln_c = (sy - b * sx) / w_sum;
+        sw = w_sum;
     }
-    let det = sw * sxx - sx * sx;
-    let b = (sw * sxy - sx * sy) / det;
-    let ln_c = (sy - b * sx) / sw;
+    // The slope's error from the weights, scaled by the Birge ratio √(χ²/ν) when the points
+    // scatter more than their errors say (the convention of the Particle Data Group), with the
+    // normal quantile: the errors are known, not estimated from the scatter.
     let (exponent_se, lo, hi, chi2_dof) = if m > 2 {
         let chi2: f64 = p
             .iter()
             .map(|q| {
-                let r = q.d.abs().ln() - ln_c - b * q.eps.ln();
-                r * r * (q.d / q.se).powi(2)
+                let fitted = ln_c + b * q.eps.ln();
+                let r = q.d.abs().ln() - fitted;
+                r * r * (fitted.exp() / q.se).powi(2)
             })
             .sum();
-        let dof = (m - 2) as u32;
-        let birge = (chi2 / f64::from(dof)).sqrt().max(1.0);
+        let dof = (m - 2) as f64;
+        let birge = (chi2 / dof).sqrt().max(1.0);
         let se = (sw / det).sqrt() * birge;
-        let t = student_t_quantile(0.975, dof);
-        (se, b - t * se, b + t * se, chi2 / f64::from(dof))
+        (se, b - Z95 * se, b + Z95 * se, chi2 / dof)
     } else {
         (f64::NAN, f64::NAN, f64::NAN, f64::NAN)
     };
@@ -246,7 +270,7 @@ pub struct FitRow {
     pub quantity: String,
     /// Points measured.
     pub measured: usize,
-    /// Points in the fit (resolved, asymptotic); 0 or 1: no fit, see `bound`.
+    /// Points in the fit (resolved, asymptotic); 0: fewer than two, no fit (see `bound`).
     pub fitted: usize,
     /// Their range of ε, smallest.
     pub eps_min: Option<f64>,
@@ -274,8 +298,8 @@ pub struct FitRow {
     pub eps_at_1e2: Option<f64>,
     /// The same for 0.001.
     pub eps_at_1e3: Option<f64>,
-    /// The departures not resolved: the largest |d| + 2·se among them (a 2σ bound on |d|
-    /// there), at the smallest such ε.
+    /// At the smallest ε below the fit's whose departure is not resolved (below every point
+    /// when there is no fit): |d| + 2·se there, a 2σ bound on |d|.
     pub bound: Option<f64>,
     /// The ε of that bound.
     pub bound_eps: Option<f64>,
@@ -421,7 +445,9 @@ mod tests {
     }
 
     /// Noisy data: the 95% interval of the exponent covers the true one about 95% of the time
-    /// (counted over 400 seeded draws; binomial sd of the coverage 0.011, so 0.90 is 4.5 sd).
+    /// (counted over 400 seeded draws; the binomial sd of the coverage is 0.011, so the band
+    /// 0.91–0.99 is 3.6 sd on either side; the Birge ratio's clamp at 1 widens the intervals a
+    /// little, so the coverage sits slightly above 0.95).
     #[test]
     fn the_exponents_interval_covers_the_truth() {
         let mut covered = 0;
@@ -449,7 +475,7 @@ mod tests {
             }
         }
         let c = f64::from(covered) / f64::from(draws as u32);
-        assert!(c > 0.90 && c <= 1.0, "coverage {c}");
+        assert!(c > 0.91 && c < 0.99, "coverage {c}");
     }
 
     #[test]

@@ -13,8 +13,8 @@
 //!   (C15) (the itinerary tree).
 
 use super::run::{CaptureSample, Measured, Setup};
-use super::stats::{student_t_quantile, MeanSpread};
-use super::{Engine, EnsembleError, EnsembleOptions, Sampling};
+use super::stats::{replicate_mean, MeanSpread};
+use super::{Engine, EnsembleError, EnsembleOptions};
 use crate::body::Body;
 use crate::geometry::MassModel;
 use crate::output::{OutputError, Provenance};
@@ -167,27 +167,6 @@ fn all_case_i(it: &Itinerary) -> bool {
         .all(|b| b.transitions as usize == b.domains.len())
 }
 
-/// A mean of offsets with its 95% interval: over the replicas' means (Student-t, R − 1
-/// degrees of freedom) for Sobol starts with at least two non-empty replicas, over the starts
-/// (normal) otherwise.
-fn offset_stats(all: &MeanSpread, groups: &[MeanSpread], sampling: Sampling) -> (f64, f64, f64) {
-    let means: Vec<f64> = groups
-        .iter()
-        .filter(|g| g.count() > 0)
-        .map(MeanSpread::mean)
-        .collect();
-    if sampling != Sampling::Random && means.len() >= 2 {
-        let mut m = MeanSpread::default();
-        for x in &means {
-            m.push(*x);
-        }
-        let q = student_t_quantile(0.975, (means.len() - 1) as u32);
-        (m.mean(), m.se(), q)
-    } else {
-        (all.mean(), all.se(), super::Z95)
-    }
-}
-
 /// The itinerary ensemble of `opts` on `body`: its samples (index order) and its tables. The
 /// paper's probabilities are not needed, only a predicted crossing at M. `progress` gets the
 /// number of samples done.
@@ -285,7 +264,8 @@ fn fold(
             first.1[g].push(x);
         }
         if let (Some(t), Some(r)) = (s.tau_last, it.roots.last()) {
-            if it.roots.len() >= 2 {
+            // The last change is the last crossing only when there were several.
+            if it.roots.len() >= 2 && s.transitions >= 2 {
                 let x = (t - r.tau) / eps;
                 last.0.push(x);
                 last.1[g].push(x);
@@ -342,7 +322,7 @@ fn fold(
         if all.count() == 0 {
             return;
         }
-        let (mean, se, q) = offset_stats(all, groups, sampling);
+        let (mean, se, q) = replicate_mean(all, groups, sampling);
         offsets.push(OffsetRow {
             body: body.clone(),
             engine: opts.engine,

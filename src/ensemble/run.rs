@@ -46,7 +46,7 @@ pub struct CaptureSample {
     pub first_into: Option<Domain>,
     /// Number of transitions in [0, K].
     pub transitions: usize,
-    /// τ of the last transition (the first's when there is one; none without a transition).
+    /// τ of the last transition (the first's when there is only one; none without a transition).
     /// With several crossings of Case I, the last crossing's τ.
     #[serde(default)]
     pub tau_last: Option<f64>,
@@ -165,10 +165,11 @@ pub struct CaptureSummary {
     /// Its standard deviation.
     pub tau_first_sd: f64,
     /// Mean of every counted sample's first-transition τ minus its own predicted τ* (the
-    /// overturn-time offset; NaN in tables written before it existed).
+    /// overturn-time offset; NaN in tables written before it existed): the replicate mean for
+    /// Sobol starts.
     #[serde(default = "nan")]
     pub tau_offset_mean: f64,
-    /// Its standard error over the samples.
+    /// Its standard error (over the replicas for Sobol starts).
     #[serde(default = "nan")]
     pub tau_offset_se: f64,
     /// The offsets' standard deviation.
@@ -723,6 +724,8 @@ struct Tally {
     first_failure: Option<String>,
     tau_first: MeanSpread,
     offset: MeanSpread,
+    /// The offsets per replica (one group for random sampling).
+    offset_groups: Vec<MeanSpread>,
     own_p12: MeanSpread,
     own_x: MeanSpread,
 }
@@ -740,6 +743,7 @@ impl Tally {
             first_failure: None,
             tau_first: MeanSpread::default(),
             offset: MeanSpread::default(),
+            offset_groups: vec![MeanSpread::default(); sampling.groups()],
             own_p12: MeanSpread::default(),
             own_x: MeanSpread::default(),
         }
@@ -774,6 +778,7 @@ impl Tally {
             self.tau_first.push(t);
             if let Some(star) = s.tau_star {
                 self.offset.push(t - star);
+                self.offset_groups[self.sampling.group_of(s.index)].push(t - star);
             }
         }
         if let Some(p) = s.p12_predicted {
@@ -893,6 +898,8 @@ fn summarize(
         Measured::of(tally, tally.d3, 2),
     );
     let p_disc = tally.own_p12.mean();
+    let (offset_mean, offset_se, _) =
+        super::stats::replicate_mean(&tally.offset, &tally.offset_groups, tally.sampling);
     CaptureSummary {
         sampling: opts.sampling.label().to_owned(),
         replicas: opts.sampling.replicas(),
@@ -936,8 +943,8 @@ fn summarize(
         n_multiple: tally.multiple,
         tau_first_mean: tally.tau_first.mean(),
         tau_first_sd: tally.tau_first.sd(),
-        tau_offset_mean: tally.offset.mean(),
-        tau_offset_se: tally.offset.se(),
+        tau_offset_mean: offset_mean,
+        tau_offset_se: offset_se,
         tau_offset_sd: tally.offset.sd(),
     }
 }

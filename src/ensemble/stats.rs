@@ -281,6 +281,32 @@ impl MeanSpread {
     }
 }
 
+/// A mean with its standard error and the 95% quantile to multiply it by: over the replicas'
+/// means (Student-t, R − 1 degrees of freedom) for Sobol starts with at least two non-empty
+/// replicas, over the values (normal) otherwise. `all` holds every value, `groups` the same
+/// per replica.
+pub fn replicate_mean(
+    all: &MeanSpread,
+    groups: &[MeanSpread],
+    sampling: super::Sampling,
+) -> (f64, f64, f64) {
+    let means: Vec<f64> = groups
+        .iter()
+        .filter(|g| g.count() > 0)
+        .map(MeanSpread::mean)
+        .collect();
+    if sampling != super::Sampling::Random && means.len() >= 2 {
+        let mut m = MeanSpread::default();
+        for x in &means {
+            m.push(*x);
+        }
+        let q = student_t_quantile(0.975, (means.len() - 1) as u32);
+        (m.mean(), m.se(), q)
+    } else {
+        (all.mean(), all.se(), super::Z95)
+    }
+}
+
 /// McNemar's exact test of paired binary outcomes: `b` pairs changed one way, `c` the other
 /// (the concordant pairs do not enter). Under the hypothesis that both models give each
 /// outcome with the same probability, b | b + c ~ Binomial(b + c, ½); the two-sided p-value

@@ -42,7 +42,7 @@ pub struct Outcome {
     pub first_t: Option<f64>,
     /// Domain entered at the first transition.
     pub first_into: Option<Domain>,
-    /// Time of the last transition (the first's if there is one).
+    /// Time of the last transition (the first's if there is only one).
     pub last_t: Option<f64>,
     /// Transitions seen.
     pub transitions: u32,

@@ -490,7 +490,7 @@ pub fn draw_convergence(
     out: &Path,
 ) -> Result<PathBuf, ReportError> {
     use super::figures::{ConvergenceFigure, ConvergenceSeries};
-    use crate::ensemble::convergence::RESOLVED_Z;
+    use crate::ensemble::convergence::Departure;
     let mut groups: Vec<(String, f64)> = Vec::new();
     for r in rows {
         if !groups.contains(&(r.body.clone(), r.delta)) {
@@ -515,7 +515,8 @@ pub fn draw_convergence(
                 .filter(|r| &r.body == body && r.delta == *delta)
                 .collect();
             let pt = |d: f64, se: f64, eps: f64| {
-                (eps, d.abs(), se, se > 0.0 && d.abs() >= RESOLVED_Z * se)
+                let resolved = Departure { eps, d, se }.resolved();
+                (eps, d.abs(), se, resolved)
             };
             let fit = |q: &str| {
                 fits.iter()

@@ -192,9 +192,9 @@ pub(super) fn gap_fn(
 
 /// The roots of the gap S(τ) − 2πI₀ in [0, K], in order: every interval of the scan grid whose
 /// end values (`gap_at(i)` at node i) differ in sign is refined by `refine(lo, hi, g_lo,
-/// g_hi)`; a gap of exactly 0 at a node counts as positive, so a root on a node is found once
-/// (at the refinement of the interval it closes). Roots closer than K/[`SCAN_INTERVALS`] can
-/// be missed. With `first_only`, the scan stops at the first.
+/// g_hi)`; a gap of exactly 0 at a node counts as positive, so a crossing on a node is found
+/// once, and a touch of 0 from below (a tangency: no crossing) not at all. Roots closer than
+/// K/[`SCAN_INTERVALS`] can be missed. With `first_only`, the scan stops at the first.
 pub(super) fn scan_roots(
     k: f64,
     gap_at: &dyn Fn(usize) -> Result<f64, GeometryError>,
@@ -207,13 +207,21 @@ pub(super) fn scan_roots(
         let g_hi = gap_at(i)?;
         if (g_lo < 0.0) != (g_hi < 0.0) {
             let (lo, hi) = (node(k, i - 1), node(k, i));
-            out.push(if g_hi == 0.0 {
+            let root = if g_hi == 0.0 {
                 hi
             } else if g_lo == 0.0 {
                 lo
             } else {
                 refine(lo, hi, g_lo, g_hi)?
-            });
+            };
+            // A gap that touches 0 on a node from below (−, 0, −) closes one interval and
+            // opens the next at the same node: one root, a tangency, not two.
+            if out.last() == Some(&root) {
+                out.pop();
+                g_lo = g_hi;
+                continue;
+            }
+            out.push(root);
             if first_only {
                 break;
             }
@@ -239,12 +247,7 @@ impl<'a> Predictor<'a> {
     pub fn new(model: &'a MassModel, g_norm: f64) -> Result<Self, TheoryError> {
         let k = model.horizon();
         let s_nodes = (0..=SCAN_INTERVALS)
-            .map(|i| {
-                Ok(model
-                    .sample(k * i as f64 / SCAN_INTERVALS as f64)?
-                    .moments
-                    .area_s(g_norm))
-            })
+            .map(|i| Ok(model.sample(node(k, i))?.moments.area_s(g_norm)))
             .collect::<Result<Vec<f64>, GeometryError>>()?;
         Ok(Self {
             model,

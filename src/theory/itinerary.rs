@@ -30,7 +30,8 @@ pub struct Root {
 /// probability.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Branch {
-    /// The domain after each crossing, in order (empty if the point never crosses).
+    /// The domain after each root, in order (the same domain again at a root where the
+    /// branch does not cross: a tangency or a missed root; empty without roots).
     pub domains: Vec<Domain>,
     /// Domain changes along the way (the intermediate ones of Case II included, C14).
     pub transitions: u32,
@@ -142,7 +143,11 @@ fn tree(start: Domain, i0: f64, roots: Vec<Root>) -> Result<Itinerary, TheoryErr
                 None
             };
             match outcomes {
-                None => next.push(b),
+                None => {
+                    let mut b = b;
+                    b.domains.push(d);
+                    next.push(b);
+                }
                 Some(os) => {
                     for o in os.into_iter().filter(|o| o.probability > 0.0) {
                         let mut domains = b.domains.clone();
