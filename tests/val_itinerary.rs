@@ -248,3 +248,28 @@ fn starts_in_d3_and_d4_go_where_c9_sends_them() {
         );
     }
 }
+
+/// A reverse crossing in Case II (inward_case2: 2ρ*/|Θ*| = 1.50 at M): one domain change into D4
+/// or three into D1 (C12–C14), with the disc's spread of 2ρ/|Θ| (the starts' own τ*) taking a
+/// few starts past 3, to five changes. Measured at ε = 1e-3, N = 16384: one change 0.6840 ±
+/// 0.0029 against the disc's 0.6818, three 0.3102 ± 0.0029 against 0.3135, five 0.0058 against
+/// 0.0047; the bound of the D2 start holds.
+#[test]
+fn a_reverse_crossing_in_case_ii_changes_domain_one_or_three_times() {
+    let r = run("inward_case2", 1e-3, 4096, 7);
+    assert_eq!(r.at_m.start, overturn::rigid::Domain::D2);
+    for (n, into) in [("1", "D4"), ("3", "D1")] {
+        let row = find(&r.rows, "transitions", n).unwrap();
+        let tol = Z * row.se + INWARD_DEPARTURE_1E3;
+        assert!(
+            (row.measured - row.predicted_disc).abs() <= tol,
+            "{n} changes: {} ± {} against {} (tolerance {tol})",
+            row.measured,
+            row.se,
+            row.predicted_disc
+        );
+        // At M: (C9) with f((2k + 1) − x̄)/2 for k = 1 into D4, the rest into D1.
+        let fin = find(&r.rows, "final", into).unwrap();
+        assert!((fin.predicted - row.predicted).abs() < PROB_TOL, "{n}: {row:?}");
+    }
+}

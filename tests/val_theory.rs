@@ -152,7 +152,8 @@ fn val_shipped_bodies_land_in_their_design_regime() {
 
 /// The shipped bodies are designed with dS/dτ > 0 on all of [0, K] (the paper's assumption),
 /// but for out_and_back, whose S rises until τ = 1/2 and falls after (docs/crossings.md, C15),
-/// its lopsided variant (the same, turning earlier), and inward, whose S falls throughout.
+/// its lopsided variant (the same, turning earlier), and inward and inward_case2, whose S falls
+/// throughout.
 #[test]
 fn shipped_bodies_have_growing_s_throughout_but_out_and_back_and_inward() {
     for path in shipped_bodies() {
