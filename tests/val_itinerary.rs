@@ -270,6 +270,9 @@ fn a_reverse_crossing_in_case_ii_changes_domain_one_or_three_times() {
         );
         // At M: (C9) with f((2k + 1) − x̄)/2 for k = 1 into D4, the rest into D1.
         let fin = find(&r.rows, "final", into).unwrap();
-        assert!((fin.predicted - row.predicted).abs() < PROB_TOL, "{n}: {row:?}");
+        assert!(
+            (fin.predicted - row.predicted).abs() < PROB_TOL,
+            "{n}: {row:?}"
+        );
     }
 }

@@ -175,12 +175,12 @@ fn shipped_bodies_have_growing_s_throughout_but_out_and_back_and_inward() {
             }
             continue;
         }
-        if body.name == "inward" {
+        if body.name.starts_with("inward") {
             let max = rows
                 .iter()
                 .map(|r| r.theta)
                 .fold(f64::NEG_INFINITY, f64::max);
-            assert!(max < 0.0, "inward: Θ ≤ {max} on [0, K]");
+            assert!(max < 0.0, "{}: Θ ≤ {max} on [0, K]", body.name);
             continue;
         }
         let min = rows.iter().map(|r| r.theta).fold(f64::INFINITY, f64::min);
