@@ -369,13 +369,18 @@ fn a_summaries_only_merge_folds_the_shards_rows() {
     // One row's final domain turned from D2 into D3.
     let f = dir.path().join("rotor_case1_capture.shard-1-of-2.csv");
     let text = std::fs::read_to_string(&f).unwrap();
+    let col = text
+        .lines()
+        .find(|l| !l.starts_with('#'))
+        .and_then(|h| h.split(',').position(|c| c == "final_domain"))
+        .unwrap();
     let mut done = false;
     let changed: String = text
         .lines()
         .map(|l| {
             let mut cols: Vec<&str> = l.split(',').collect();
-            if !done && !l.starts_with('#') && cols.len() > 9 && cols[9] == "D2" {
-                cols[9] = "D3";
+            if !done && !l.starts_with('#') && cols.len() > col && cols[col] == "D2" {
+                cols[col] = "D3";
                 done = true;
             }
             format!("{}\n", cols.join(","))
