@@ -442,11 +442,11 @@ pub fn draw_evidence(
         .iter()
         .map(|r| EvidenceEntry {
             label: format!(
-                "{} (Case {}{}), ε = {:e}, rapier dt = {:e}",
+                "{} (Case {}{}) ε = {:e}, dt = {:e}",
                 r.body,
                 r.case,
                 if r.k > 0 {
-                    format!(", k = {}", r.k)
+                    format!(", k={}", r.k)
                 } else {
                     String::new()
                 },
@@ -473,7 +473,8 @@ pub fn draw_evidence(
         })
         .collect();
     let fig = EvidenceFigure {
-        title: "Capture into D2: the rapier model and the reduced model on the same starts, against the formula".to_owned(),
+        title: "Capture into D2: the rapier model (dt its step), the reduced model and the formula"
+            .to_owned(),
         entries,
         size: (1400, 640),
     };

@@ -74,7 +74,7 @@ impl Figure for EvidenceFigure {
             .margin(12)
             .x_label_area_size(50)
             .y_label_area_size(60)
-            .build_cartesian_2d(-0.5..n - 0.5, (lo - pad).max(0.0)..(hi + pad).min(1.0))?;
+            .build_cartesian_2d(-0.5..n - 0.5, (lo - pad).max(0.0)..1.0)?;
         let labels: Vec<String> = self.entries.iter().map(|e| e.label.clone()).collect();
         chart
             .configure_mesh()
@@ -146,7 +146,8 @@ impl Figure for EvidenceFigure {
                 .label(name)
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
         }
-        legend(&mut chart, SeriesLabelPosition::LowerRight, 14)?;
+        // The axis runs up to 1 so that the legend has the room above the data.
+        legend(&mut chart, SeriesLabelPosition::UpperMiddle, 14)?;
         Ok(())
     }
 }
