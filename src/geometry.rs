@@ -298,6 +298,50 @@ pub struct Frame {
     pub h: Vector3<f64>,
 }
 
+/// The state of a body at t = 0 in world axes, as the full-dynamics engines start it. World =
+/// principal frame at t = 0 and the system centre of mass at the origin at rest: the base turns
+/// at ω = I⁻¹(G − εh) and every point moves with the base's velocity field plus its prescribed
+/// relative velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldStart {
+    /// Base attitude Q = Rᵀ (base → world).
+    pub q: Matrix3<f64>,
+    /// Position of the base's origin.
+    pub x_base: Vector3<f64>,
+    /// Angular velocity of the base, world axes.
+    pub omega: Vector3<f64>,
+    /// Velocity of the base's origin.
+    pub v_origin: Vector3<f64>,
+}
+
+impl WorldStart {
+    /// The start of a body whose principal frame at τ = 0 is `fr`, with G = `g0` in principal
+    /// axes, at ε.
+    pub fn new(fr: &Frame, g0: &Vector3<f64>, eps: f64) -> Result<Self, GeometryError> {
+        let q = fr.axes.transpose();
+        let x_base = -(q * fr.com);
+        let g_base = fr.axes * g0;
+        let inv = fr.inertia.try_inverse().ok_or(GeometryError::NotFinite {
+            what: "inverse inertia".to_owned(),
+            tau: 0.0,
+        })?;
+        let omega = q * (inv * (g_base - fr.h * eps));
+        // Base-origin velocity with zero total momentum: v_o = ω × (x_o − c) − ε Q c'.
+        let v_origin = omega.cross(&x_base) - q * fr.d_com * eps;
+        Ok(Self {
+            q,
+            x_base,
+            omega,
+            v_origin,
+        })
+    }
+
+    /// The base's velocity field at the world point `x`.
+    pub fn velocity(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        self.v_origin + self.omega.cross(&(x - self.x_base))
+    }
+}
+
 /// Everything the reduced model and the theory need at one τ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GeometrySample {

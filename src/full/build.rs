@@ -4,8 +4,9 @@
 use super::convert::{mass_props, to_rapier_matrix, to_rapier_vector};
 use super::{FullError, FullOptions, Gyro, Joints};
 use crate::body::{Body, Kind, PathSpec, PointMass, Profile, Rotor};
-use crate::geometry::GeometryError;
-use crate::geometry::{base_mass, path_state, rotor_inertia, Frame, MultibodyGeometry, PointState};
+use crate::geometry::{
+    base_mass, path_state, rotor_inertia, Frame, MultibodyGeometry, PointState, WorldStart,
+};
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::*;
@@ -89,52 +90,27 @@ pub struct FullModel {
     pub(super) rapier_seconds: f64,
 }
 
-/// The state at t = 0 in world axes. World = principal frame at t = 0 and the system centre of
-/// mass at the origin at rest: the base turns at ω = I⁻¹(G − εh) and every point moves with the
-/// base's velocity field plus its prescribed relative velocity.
+/// The start ([`WorldStart`]) with its attitude as rapier's rotation.
 struct Start {
-    /// Base attitude Q = Rᵀ (base → world).
-    q: Matrix3<f64>,
+    world: WorldStart,
     /// Q as rapier's rotation.
     rot: Rotation,
-    /// Position of the base's origin.
-    x_base: Vector3<f64>,
-    /// Angular velocity of the base.
-    omega: Vector3<f64>,
-    /// Velocity of the base's origin.
-    v_origin: Vector3<f64>,
+}
+
+impl std::ops::Deref for Start {
+    type Target = WorldStart;
+    fn deref(&self) -> &WorldStart {
+        &self.world
+    }
 }
 
 impl Start {
     /// The start of a body whose principal frame at τ = 0 is `fr`, with G = `g0` in principal
     /// axes, at ε.
     fn new(fr: &Frame, g0: &Vector3<f64>, eps: f64) -> Result<Self, FullError> {
-        let q = fr.axes.transpose();
-        let rot = Rotation::from_mat3(&to_rapier_matrix(&q)).normalize();
-        let x_base = -(q * fr.com);
-        let g_base = fr.axes * g0;
-        let inv =
-            fr.inertia
-                .try_inverse()
-                .ok_or(FullError::Geometry(GeometryError::NotFinite {
-                    what: "inverse inertia".to_owned(),
-                    tau: 0.0,
-                }))?;
-        let omega = q * (inv * (g_base - fr.h * eps));
-        // Base-origin velocity with zero total momentum: v_o = ω × (x_o − c) − ε Q c'.
-        let v_origin = omega.cross(&x_base) - q * fr.d_com * eps;
-        Ok(Self {
-            q,
-            rot,
-            x_base,
-            omega,
-            v_origin,
-        })
-    }
-
-    /// The base's velocity field at the world point `x`.
-    fn velocity(&self, x: &Vector3<f64>) -> Vector3<f64> {
-        self.v_origin + self.omega.cross(&(x - self.x_base))
+        let world = WorldStart::new(fr, g0, eps)?;
+        let rot = Rotation::from_mat3(&to_rapier_matrix(&world.q)).normalize();
+        Ok(Self { world, rot })
     }
 }
 
