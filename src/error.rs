@@ -40,6 +40,9 @@ pub enum Error {
     /// Reduced-model integration.
     #[error(transparent)]
     Reduced(#[from] ReducedError),
+    /// MuJoCo: the MJCF export and the engine.
+    #[error(transparent)]
+    Mujoco(#[from] crate::mujoco::MujocoError),
 }
 
 impl Error {
@@ -58,6 +61,7 @@ impl Error {
             Error::Ensemble(e) => e.kind().to_owned(),
             Error::Report(e) => e.kind(),
             Error::Full(e) => e.kind().to_owned(),
+            Error::Mujoco(e) => e.kind().to_owned(),
             Error::Reduced(e) => e.kind().to_owned(),
         }
     }

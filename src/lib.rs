@@ -85,6 +85,7 @@ pub mod error;
 pub mod experiment;
 pub mod full;
 pub mod geometry;
+pub mod mujoco;
 pub mod output;
 pub mod reduced;
 pub mod report;

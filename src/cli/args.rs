@@ -237,6 +237,13 @@ pub(crate) enum Command {
         #[arg(long, default_value = "results/sampling")]
         out: PathBuf,
     },
+    /// Write the body for another tool: `export mjcf BODY` (MuJoCo XML and the prescribed joint
+    /// trajectories).
+    Export {
+        /// What to write.
+        #[command(subcommand)]
+        what: ExportWhat,
+    },
     /// Write the reduced model's slow table (the nodes of A, B, C, f1, f2, f3 over τ ∈ [0, K])
     /// and an ensemble's initial points, for running the same ensemble elsewhere (the Python
     /// baselines of benches/baselines).
@@ -630,4 +637,33 @@ impl From<overturn::reduced::Composition> for SchemeArg {
             overturn::reduced::Composition::Suzuki4 => Self::Suzuki4,
         }
     }
+}
+
+/// What `overturn export` writes.
+#[derive(Debug, Subcommand)]
+pub enum ExportWhat {
+    /// The body as MuJoCo XML (MJCF): the base a free body with its mass properties, point
+    /// masses on slide joints (one along a line path, three along the base axes for a curve),
+    /// rotors on hinges, a motor on every part joint; no gravity, no contacts, RK4; the keyframe
+    /// `start` is the body's initial G, world = principal frame at t = 0.
+    ///
+    /// Writes DIR/<body>.xml and DIR/<body>_trajectory.csv (t, τ, joint, kind, qpos index, q,
+    /// dq/dt, d²q/dt²: the prescribed coordinates of every part joint at --rows times over
+    /// [0, K/ε]). The method: docs/mujoco.md.
+    Mjcf {
+        /// Body file (TOML).
+        body: PathBuf,
+        /// ε (default: the body file's).
+        #[arg(long)]
+        eps: Option<f64>,
+        /// RK4 step written into the file.
+        #[arg(long, default_value_t = overturn::mujoco::mjcf::DEFAULT_TIMESTEP)]
+        dt: f64,
+        /// Times in the trajectory table, evenly spread over [0, K/ε].
+        #[arg(long, default_value_t = 1001)]
+        rows: usize,
+        /// Output directory.
+        #[arg(long, default_value = "results/mjcf")]
+        out: PathBuf,
+    },
 }

@@ -5,7 +5,7 @@ mod args;
 mod progress;
 
 use anyhow::{bail, Context, Result};
-use args::{Cli, Command, IntegratorKind, RapierArgs, SweepKind};
+use args::{Cli, Command, ExportWhat, IntegratorKind, RapierArgs, SweepKind};
 use overturn::body::Body;
 use overturn::ensemble::sweep::{run_sweep, Point, ReducedChoice, SweepOptions};
 use overturn::ensemble::EnsembleOptions;
@@ -54,11 +54,18 @@ fn parse(args: &[String]) -> std::result::Result<(Cli, Entries), clap::Error> {
     let m = Cli::command().try_get_matches_from(args)?;
     let cli = Cli::from_arg_matches(&m)?;
     let mut settings = Vec::new();
-    if let Some((name, sub)) = m.subcommand() {
-        settings.push(("command".to_owned(), name.to_owned()));
-        let cmd = Cli::command();
+    if let Some((name, mut sub)) = m.subcommand() {
+        // A command with subcommands of its own (`export mjcf`): its name is the path of names,
+        // its settings the innermost one's arguments.
+        let mut cmd = Cli::command().find_subcommand(name).cloned();
+        let mut path = name.to_owned();
+        while let Some((inner, inner_m)) = sub.subcommand() {
+            path = format!("{path} {inner}");
+            cmd = cmd.and_then(|c| c.find_subcommand(inner).cloned());
+            sub = inner_m;
+        }
+        settings.push(("command".to_owned(), path));
         let args: Vec<String> = cmd
-            .find_subcommand(name)
             .map(|c| c.get_arguments().map(|a| a.get_id().to_string()).collect())
             .unwrap_or_default();
         for id in sub.ids() {
@@ -261,6 +268,32 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
             }
             Ok(())
         }
+        Command::Export { what } => match what {
+            ExportWhat::Mjcf {
+                body,
+                eps,
+                dt,
+                rows,
+                out,
+            } => {
+                let b = load_body(body, prov)?;
+                let eps = checked_eps(eps.unwrap_or(b.spec.experiment.epsilon))?;
+                prov.resolve("epsilon", eps);
+                let m = overturn::mujoco::mjcf::Mjcf::new(&b, eps, &b.initial_g(), *dt)
+                    .with_context(|| format!("{}", body.display()))?;
+                let files = overturn::mujoco::mjcf::write(&m, &b.name, *rows, out, prov)?;
+                if !cli.quiet {
+                    println!(
+                        "{}: {} part joints, RK4 at dt = {dt}, t ∈ [0, {}]",
+                        b.name,
+                        m.joints.len(),
+                        m.horizon / eps
+                    );
+                    println!("{}", wrote(&files));
+                }
+                Ok(())
+            }
+        },
         Command::Evidence { .. } => evidence(cli, prov),
         Command::Convergence { .. } => convergence(cli, prov),
         Command::Paper { quick, out, bodies } => {

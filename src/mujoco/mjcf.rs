@@ -1,0 +1,565 @@
+//! A body as MuJoCo XML (MJCF): the bodies, joints, motors and the start keyframe of the model
+//! described in [`super`], and the prescribed joint trajectories that go with it.
+//!
+//! Numbers are written with Rust's shortest round-trip formatting, so MuJoCo's parser reads
+//! back the same doubles (`tests/val_mujoco.rs` compiles the file and compares its masses,
+//! centres and inertias with ours).
+
+use super::MujocoError;
+use crate::body::{Body, Kind, PathSpec, Profile};
+use crate::geometry::{base_mass, rotor_inertia, MultibodyGeometry, WorldStart};
+use crate::output::units::{Row, SLOW_TIME, TIME};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use serde::Serialize;
+use std::fmt::Write;
+
+/// The default integration step written into the file (MuJoCo's RK4 at this step keeps the
+/// world angular momentum of the shipped bodies to about 1e-11 over 1000 time units).
+pub const DEFAULT_TIMESTEP: f64 = 1e-3;
+
+/// The kind of a part joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointKind {
+    /// A slide joint: its coordinate is a length.
+    Slide,
+    /// A hinge: its coordinate is an angle in radians.
+    Hinge,
+}
+
+/// Which prescribed coordinate a part joint carries.
+#[derive(Debug, Clone, PartialEq)]
+enum Drive {
+    /// s(τ) of a line path.
+    Line(Profile),
+    /// One coordinate of a 3-D curve.
+    Curve(Profile),
+    /// The spin angle φ(τ) of a rotor.
+    Spin(Profile),
+}
+
+impl Drive {
+    fn profile(&self) -> &Profile {
+        match self {
+            Drive::Line(p) | Drive::Curve(p) | Drive::Spin(p) => p,
+        }
+    }
+}
+
+/// A part joint of the model, in MuJoCo's order of its coordinates (qpos index 7 + its index).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MjcfJoint {
+    /// Its name in the file (also its motor's).
+    pub name: String,
+    /// Slide or hinge.
+    pub kind: JointKind,
+    drive: Drive,
+}
+
+/// The prescribed state of one joint at one time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointState {
+    /// Coordinate q.
+    pub q: f64,
+    /// dq/dt.
+    pub qdot: f64,
+    /// d²q/dt².
+    pub qddot: f64,
+}
+
+impl MjcfJoint {
+    /// The prescribed coordinate and its time derivatives at t = τ/ε.
+    pub fn state(&self, tau: f64, eps: f64) -> JointState {
+        let s = self.drive.profile().sample(tau);
+        JointState {
+            q: s.value,
+            qdot: eps * s.d1,
+            qddot: eps * eps * s.d2,
+        }
+    }
+}
+
+/// One row of the trajectory table: a joint's prescribed coordinate at one time.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrajectoryRow {
+    /// Time t.
+    pub t: f64,
+    /// Slow time τ = εt.
+    pub tau: f64,
+    /// The joint's name in the MJCF file.
+    pub joint: String,
+    /// Slide or hinge.
+    pub kind: JointKind,
+    /// Its qpos index in MuJoCo (7 + its place among the part joints).
+    pub qpos_index: usize,
+    /// q.
+    pub q: f64,
+    /// dq/dt.
+    pub qdot: f64,
+    /// d²q/dt².
+    pub qddot: f64,
+}
+
+impl Row for TrajectoryRow {
+    const UNITS: &'static [(&'static str, &'static str)] = &[
+        ("t", TIME),
+        ("tau", SLOW_TIME),
+        ("joint", "-"),
+        ("kind", "-"),
+        ("qpos_index", "-"),
+        ("q", "L for a slide, rad for a hinge"),
+        ("qdot", "L/T for a slide, rad/T for a hinge"),
+        ("qddot", "L/T² for a slide, rad/T² for a hinge"),
+    ];
+}
+
+/// A body as MJCF: the XML text and what an engine needs to drive it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mjcf {
+    /// The MuJoCo XML.
+    pub xml: String,
+    /// The part joints, in the order of their coordinates after the free joint's seven.
+    pub joints: Vec<MjcfJoint>,
+    /// The start: qpos (free joint's seven, then the part joints').
+    pub qpos0: Vec<f64>,
+    /// The start: qvel (free joint's six, then the part joints').
+    pub qvel0: Vec<f64>,
+    /// ε the start was made for.
+    pub eps: f64,
+    /// Slow-time horizon K.
+    pub horizon: f64,
+}
+
+/// A double as MuJoCo reads it back exactly (shortest round-trip digits).
+fn num(x: f64) -> String {
+    // `{:?}` is the shortest representation that parses back to the same double, in exponent
+    // form for very small and very large magnitudes; -0 is written as 0.
+    if x == 0.0 {
+        "0".to_owned()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+fn vec3(v: &Vector3<f64>) -> String {
+    format!("{} {} {}", num(v.x), num(v.y), num(v.z))
+}
+
+/// The base's `inertial` element: `diaginertia` for a diagonal tensor; otherwise its principal
+/// moments and the quaternion of its principal frame, decomposed here at full precision
+/// (MuJoCo's own decomposition of `fullinertia` leaves off-diagonal residues of 2e-10 of the
+/// tensor, measured on the probe body of `tests/val_mujoco.rs`).
+fn base_inertial(center: &Vector3<f64>, mass: f64, i: &Matrix3<f64>) -> String {
+    let off = [i[(0, 1)], i[(0, 2)], i[(1, 2)]];
+    if off.iter().all(|x| *x == 0.0) {
+        return format!(
+            r#"<inertial pos="{}" mass="{}" diaginertia="{} {} {}"/>"#,
+            vec3(center),
+            num(mass),
+            num(i[(0, 0)]),
+            num(i[(1, 1)]),
+            num(i[(2, 2)])
+        );
+    }
+    let e = nalgebra::SymmetricEigen::new(*i);
+    let mut axes = e.eigenvectors;
+    if axes.determinant() < 0.0 {
+        axes.set_column(2, &(-axes.column(2)));
+    }
+    let q = UnitQuaternion::from_matrix(&axes);
+    let q = q.quaternion();
+    format!(
+        r#"<inertial pos="{}" mass="{}" quat="{} {} {} {}" diaginertia="{} {} {}"/>"#,
+        vec3(center),
+        num(mass),
+        num(q.w),
+        num(q.i),
+        num(q.j),
+        num(q.k),
+        num(e.eigenvalues.x),
+        num(e.eigenvalues.y),
+        num(e.eigenvalues.z)
+    )
+}
+
+/// XML attribute text with the five special characters escaped.
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&apos;")
+}
+
+/// A geom that only shows the part: no contact, no mass (inertias come from `inertial`).
+const VISUAL: &str = r#"contype="0" conaffinity="0""#;
+
+impl Mjcf {
+    /// The MJCF of `body` at ε, started from `g0` (G in principal axes at τ = 0), with the RK4
+    /// step `timestep`.
+    pub fn new(
+        body: &Body,
+        eps: f64,
+        g0: &Vector3<f64>,
+        timestep: f64,
+    ) -> Result<Self, MujocoError> {
+        if body.kind == Kind::Abstract {
+            return Err(MujocoError::AbstractBody);
+        }
+        if !(timestep.is_finite() && timestep > 0.0) {
+            return Err(MujocoError::OutOfRange {
+                what: "timestep",
+                value: timestep,
+                expected: "a positive step",
+            });
+        }
+        if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
+            return Err(MujocoError::OutOfRange {
+                what: "epsilon",
+                value: eps,
+                expected: "in (0, 1)",
+            });
+        }
+        let spec = &body.spec;
+        let geometry = MultibodyGeometry::new(body)?;
+        let fr = geometry
+            .sample(0.0)?
+            .frame
+            .ok_or(MujocoError::AbstractBody)?;
+        let start = WorldStart::new(&fr, g0, eps)?;
+        let bm = base_mass(spec).ok_or(MujocoError::AbstractBody)?;
+        let quat = UnitQuaternion::from_matrix(&start.q);
+        let q = quat.quaternion();
+
+        let mut joints = Vec::new();
+        let mut x = String::new();
+        let name = escape(&body.name);
+        // Writing to a String cannot fail.
+        let _ = writeln!(x, r#"<mujoco model="{name}">"#);
+        let _ = writeln!(
+            x,
+            "  <!-- Written by overturn from the body `{}` at epsilon = {}: world = principal frame at t = 0, system centre of mass at rest at the origin; keyframe `start` is G = ({}) in principal axes. The part joints' prescribed coordinates are in the trajectory table written beside this file. -->",
+            escape(&body.name).replace("--", "- -"),
+            num(eps),
+            vec3(g0)
+        );
+        let _ = writeln!(x, r#"  <compiler angle="radian" inertiafromgeom="false"/>"#);
+        let _ = writeln!(
+            x,
+            r#"  <option timestep="{}" integrator="RK4" gravity="0 0 0" density="0" viscosity="0">"#,
+            num(timestep)
+        );
+        let _ = writeln!(
+            x,
+            r#"    <flag contact="disable" gravity="disable" frictionloss="disable" limit="disable"/>"#
+        );
+        let _ = writeln!(x, "  </option>");
+        let _ = writeln!(x, "  <worldbody>");
+        let _ = writeln!(
+            x,
+            r#"    <body name="base" pos="{}" quat="{} {} {} {}">"#,
+            vec3(&start.x_base),
+            num(q.w),
+            num(q.i),
+            num(q.j),
+            num(q.k)
+        );
+        let _ = writeln!(x, r#"      <freejoint name="base"/>"#);
+        let _ = writeln!(
+            x,
+            "      {}",
+            base_inertial(&bm.center, bm.mass, &bm.inertia)
+        );
+        if let Some(shape) = spec.base.as_ref().and_then(|b| b.shape.as_ref()) {
+            let _ = writeln!(x, "      {}", shape_geom(shape));
+        }
+        let mut qpos = vec![
+            start.x_base.x,
+            start.x_base.y,
+            start.x_base.z,
+            q.w,
+            q.i,
+            q.j,
+            q.k,
+        ];
+        let omega_local = start.q.transpose() * start.omega;
+        let mut qvel = vec![
+            start.v_origin.x,
+            start.v_origin.y,
+            start.v_origin.z,
+            omega_local.x,
+            omega_local.y,
+            omega_local.z,
+        ];
+        let mut taken = std::collections::BTreeSet::new();
+        for (i, p) in spec.point_mass.iter().enumerate() {
+            let part = unique(&mut taken, "p", p.name.as_deref(), i);
+            let own = 0.4 * p.mass * p.radius * p.radius;
+            let inertial = format!(
+                r#"<inertial pos="0 0 0" mass="{}" diaginertia="{} {} {}"/>"#,
+                num(p.mass),
+                num(own),
+                num(own),
+                num(own)
+            );
+            let geom = format!(r#"<geom type="sphere" size="{}" {VISUAL}/>"#, num(p.radius));
+            match &p.path {
+                PathSpec::Line {
+                    offset,
+                    direction,
+                    s,
+                } => {
+                    let d = crate::body::unit_vector(direction).unwrap_or_else(Vector3::x);
+                    let _ = writeln!(
+                        x,
+                        r#"      <body name="{part}" pos="{}">"#,
+                        vec3(&Vector3::from(*offset))
+                    );
+                    let _ = writeln!(
+                        x,
+                        r#"        <joint name="{part}" type="slide" axis="{}"/>"#,
+                        vec3(&d)
+                    );
+                    joints.push(MjcfJoint {
+                        name: part.clone(),
+                        kind: JointKind::Slide,
+                        drive: Drive::Line(s.clone()),
+                    });
+                }
+                PathSpec::Curve {
+                    x: px,
+                    y: py,
+                    z: pz,
+                } => {
+                    let _ = writeln!(x, r#"      <body name="{part}" pos="0 0 0">"#);
+                    for (c, axis, prof) in
+                        [("x", "1 0 0", px), ("y", "0 1 0", py), ("z", "0 0 1", pz)]
+                    {
+                        let _ = writeln!(
+                            x,
+                            r#"        <joint name="{part}_{c}" type="slide" axis="{axis}"/>"#
+                        );
+                        joints.push(MjcfJoint {
+                            name: format!("{part}_{c}"),
+                            kind: JointKind::Slide,
+                            drive: Drive::Curve(prof.clone()),
+                        });
+                    }
+                }
+            }
+            let _ = writeln!(x, "        {inertial}");
+            let _ = writeln!(x, "        {geom}");
+            let _ = writeln!(x, "      </body>");
+        }
+        for (i, r) in spec.rotor.iter().enumerate() {
+            let part = unique(&mut taken, "r", r.name.as_deref(), i);
+            let axis = crate::body::unit_vector(&r.axis).unwrap_or_else(Vector3::y);
+            let (axial, transverse) =
+                rotor_inertia(r.mass, r.radius, r.inner_radius, r.half_length);
+            let _ = writeln!(
+                x,
+                r#"      <body name="{part}" pos="{}" zaxis="{}">"#,
+                vec3(&Vector3::from(r.position)),
+                vec3(&axis)
+            );
+            let _ = writeln!(
+                x,
+                r#"        <joint name="{part}" type="hinge" axis="0 0 1"/>"#
+            );
+            let _ = writeln!(
+                x,
+                r#"        <inertial pos="0 0 0" mass="{}" diaginertia="{} {} {}"/>"#,
+                num(r.mass),
+                num(transverse),
+                num(transverse),
+                num(axial)
+            );
+            let _ = writeln!(
+                x,
+                r#"        <geom type="cylinder" size="{} {}" {VISUAL}/>"#,
+                num(r.radius),
+                num(r.half_length)
+            );
+            let _ = writeln!(x, "      </body>");
+            joints.push(MjcfJoint {
+                name: part,
+                kind: JointKind::Hinge,
+                drive: Drive::Spin(r.spin.clone()),
+            });
+        }
+        let _ = writeln!(x, "    </body>");
+        let _ = writeln!(x, "  </worldbody>");
+        let _ = writeln!(x, "  <actuator>");
+        for j in &joints {
+            let _ = writeln!(
+                x,
+                r#"    <motor name="{}" joint="{}" gear="1"/>"#,
+                j.name, j.name
+            );
+            let s = j.state(0.0, eps);
+            qpos.push(s.q);
+            qvel.push(s.qdot);
+        }
+        let _ = writeln!(x, "  </actuator>");
+        let list = |v: &[f64]| v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(" ");
+        let _ = writeln!(x, "  <keyframe>");
+        let _ = writeln!(
+            x,
+            r#"    <key name="start" time="0" qpos="{}" qvel="{}"/>"#,
+            list(&qpos),
+            list(&qvel)
+        );
+        let _ = writeln!(x, "  </keyframe>");
+        let _ = writeln!(x, "</mujoco>");
+        Ok(Self {
+            xml: x,
+            joints,
+            qpos0: qpos,
+            qvel0: qvel,
+            eps,
+            horizon: spec.experiment.horizon,
+        })
+    }
+
+    /// The prescribed joint coordinates at `rows` times evenly spread over [0, K/ε] (at least
+    /// two), one row per joint and time.
+    pub fn trajectory(&self, rows: usize) -> Result<Vec<TrajectoryRow>, MujocoError> {
+        if rows < 2 {
+            return Err(MujocoError::OutOfRange {
+                what: "rows",
+                value: rows as f64,
+                expected: "at least 2 (the start and the end)",
+            });
+        }
+        let t_end = self.horizon / self.eps;
+        let mut out = Vec::with_capacity(rows * self.joints.len());
+        for n in 0..rows {
+            let t = t_end * n as f64 / (rows - 1) as f64;
+            let tau = self.eps * t;
+            for (i, j) in self.joints.iter().enumerate() {
+                let s = j.state(tau, self.eps);
+                out.push(TrajectoryRow {
+                    t,
+                    tau,
+                    joint: j.name.clone(),
+                    kind: j.kind,
+                    qpos_index: 7 + i,
+                    q: s.q,
+                    qdot: s.qdot,
+                    qddot: s.qddot,
+                });
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Writes `out/<name>.xml` and `out/<name>_trajectory.csv` (with its provenance sidecar; the
+/// table at `rows` times), atomically; returns the paths.
+pub fn write(
+    m: &Mjcf,
+    name: &str,
+    rows: usize,
+    out: &std::path::Path,
+    prov: &crate::output::Provenance,
+) -> Result<Vec<std::path::PathBuf>, MujocoError> {
+    let table = m.trajectory(rows)?;
+    let xml = out.join(format!("{name}.xml"));
+    crate::output::write_atomic(&xml, m.xml.as_bytes())?;
+    let csv = out.join(format!("{name}_trajectory.csv"));
+    prov.write_table(&csv, &table)?;
+    Ok(vec![xml, csv])
+}
+
+/// The MJCF geom of a base shape (MuJoCo's cylinders and capsules lie along their local z).
+fn shape_geom(shape: &crate::body::Shape) -> String {
+    use crate::body::Shape;
+    match shape {
+        Shape::Cuboid { half_extents: h } => format!(
+            r#"<geom type="box" size="{}" {VISUAL}/>"#,
+            vec3(&Vector3::from(*h))
+        ),
+        Shape::Ball { radius } => {
+            format!(r#"<geom type="sphere" size="{}" {VISUAL}/>"#, num(*radius))
+        }
+        Shape::Cylinder {
+            half_height,
+            radius,
+            axis,
+        } => format!(
+            r#"<geom type="cylinder" size="{} {}" zaxis="{}" {VISUAL}/>"#,
+            num(*radius),
+            num(*half_height),
+            vec3(&crate::body::unit_vector(axis).unwrap_or_else(Vector3::y))
+        ),
+        Shape::Capsule {
+            half_height,
+            radius,
+            axis,
+        } => format!(
+            r#"<geom type="capsule" size="{} {}" zaxis="{}" {VISUAL}/>"#,
+            num(*radius),
+            num(*half_height),
+            vec3(&crate::body::unit_vector(axis).unwrap_or_else(Vector3::y))
+        ),
+    }
+}
+
+/// A name for part `i` of a kind (`p` points, `r` rotors): `<kind>_<name>` with the name's
+/// characters outside [A-Za-z0-9_-] replaced by `_`, or `<kind><i>`; made unique by a suffix.
+fn unique(
+    taken: &mut std::collections::BTreeSet<String>,
+    kind: &str,
+    name: Option<&str>,
+    i: usize,
+) -> String {
+    let base = match name {
+        Some(n) if !n.is_empty() => format!(
+            "{kind}_{}",
+            n.chars()
+                .map(|c| if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                })
+                .collect::<String>()
+        ),
+        _ => format!("{kind}{i}"),
+    };
+    let mut name = base.clone();
+    let mut k = 2;
+    while !taken.insert(name.clone()) || name == "base" {
+        name = format!("{base}_{k}");
+        k += 1;
+    }
+    name
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_read_back_as_the_same_doubles() {
+        for x in [
+            0.1,
+            1.0 / 3.0,
+            -2.5e-17,
+            6.02214076e23,
+            std::f64::consts::PI,
+            -0.0,
+        ] {
+            let back: f64 = num(x).parse().expect("a number");
+            assert_eq!(back, x, "{x} written as {}", num(x));
+        }
+    }
+
+    #[test]
+    fn names_are_unique_and_plain() {
+        let mut taken = std::collections::BTreeSet::new();
+        assert_eq!(unique(&mut taken, "p", Some("a b"), 0), "p_a_b");
+        assert_eq!(unique(&mut taken, "p", Some("a&b"), 1), "p_a_b_2");
+        assert_eq!(unique(&mut taken, "r", None, 0), "r0");
+        assert_eq!(escape(r#"<"a'&>"#), "&lt;&quot;a&apos;&amp;&gt;");
+    }
+}
