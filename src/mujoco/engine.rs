@@ -1,0 +1,393 @@
+//! MuJoCo through its C library (feature `mujoco`): a compiled model and its state, behind the
+//! C shim `src/mujoco/shim.c` (plain C arguments only, so nothing here depends on the layout
+//! of MuJoCo's structs). MuJoCo's fatal errors come back as [`MujocoError::Engine`] instead of
+//! ending the process; its warnings are counted ([`warnings`]).
+
+use super::MujocoError;
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use std::ffi::{c_char, c_int, CStr, CString};
+use std::ptr::NonNull;
+
+mod ffi {
+    use std::ffi::{c_char, c_int};
+
+    /// MuJoCo's `mjModel`, opaque.
+    #[repr(C)]
+    pub struct MjModel {
+        _private: [u8; 0],
+    }
+
+    /// MuJoCo's `mjData`, opaque.
+    #[repr(C)]
+    pub struct MjData {
+        _private: [u8; 0],
+    }
+
+    extern "C" {
+        pub fn ot_version() -> c_int;
+        pub fn ot_last_error() -> *const c_char;
+        pub fn ot_warning_count() -> c_int;
+        pub fn ot_load_xml(xml: *const c_char, error: *mut c_char, error_sz: c_int)
+            -> *mut MjModel;
+        pub fn ot_delete_model(m: *mut MjModel);
+        pub fn ot_make_data(m: *const MjModel) -> *mut MjData;
+        pub fn ot_delete_data(d: *mut MjData);
+        pub fn ot_nbody(m: *const MjModel) -> c_int;
+        pub fn ot_nq(m: *const MjModel) -> c_int;
+        pub fn ot_nv(m: *const MjModel) -> c_int;
+        pub fn ot_nu(m: *const MjModel) -> c_int;
+        pub fn ot_nkey(m: *const MjModel) -> c_int;
+        pub fn ot_timestep(m: *const MjModel) -> f64;
+        pub fn ot_integrator(m: *const MjModel) -> c_int;
+        pub fn ot_body_name(m: *const MjModel, i: c_int) -> *const c_char;
+        pub fn ot_body_parent(m: *const MjModel, i: c_int) -> c_int;
+        pub fn ot_body_mass(m: *const MjModel, i: c_int) -> f64;
+        pub fn ot_body_inertial(
+            m: *const MjModel,
+            i: c_int,
+            ipos: *mut f64,
+            inertia: *mut f64,
+            iquat: *mut f64,
+        );
+        pub fn ot_reset_key(m: *const MjModel, d: *mut MjData, key: c_int) -> c_int;
+        pub fn ot_qpos(d: *mut MjData) -> *mut f64;
+        pub fn ot_qvel(d: *mut MjData) -> *mut f64;
+        pub fn ot_time(d: *const MjData) -> f64;
+        pub fn ot_subtree(
+            m: *const MjModel,
+            d: *mut MjData,
+            i: c_int,
+            com: *mut f64,
+            linvel: *mut f64,
+            angmom: *mut f64,
+        ) -> c_int;
+        pub fn ot_step(m: *const MjModel, d: *mut MjData, n: c_int) -> c_int;
+        pub fn ot_system_inertia(
+            m: *const MjModel,
+            d: *mut MjData,
+            tensor: *mut f64,
+            com: *mut f64,
+            mass: *mut f64,
+        ) -> c_int;
+    }
+}
+
+/// MuJoCo's version number as the library reports it (e.g. 222 for 2.2.2).
+pub fn version() -> i32 {
+    // SAFETY: a plain call with no arguments.
+    unsafe { ffi::ot_version() }
+}
+
+/// MuJoCo's warnings on this thread so far.
+pub fn warnings() -> i32 {
+    // SAFETY: reads a thread-local counter of the shim.
+    unsafe { ffi::ot_warning_count() }
+}
+
+fn last_error() -> String {
+    // SAFETY: the shim's message buffer is a NUL-terminated thread-local array.
+    unsafe { CStr::from_ptr(ffi::ot_last_error()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// A body's mass properties as MuJoCo compiled them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertial {
+    /// Mass.
+    pub mass: f64,
+    /// Centre of mass in the body frame.
+    pub center: Vector3<f64>,
+    /// Inertia tensor about the centre of mass in the body frame (from MuJoCo's principal
+    /// moments and their frame).
+    pub inertia: Matrix3<f64>,
+}
+
+/// The subtree of a body at the current state (world axes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Subtree {
+    /// Its centre of mass.
+    pub com: Vector3<f64>,
+    /// The velocity of that centre.
+    pub com_velocity: Vector3<f64>,
+    /// Its angular momentum about that centre.
+    pub angular_momentum: Vector3<f64>,
+}
+
+/// A compiled MuJoCo model.
+pub struct Model {
+    ptr: NonNull<ffi::MjModel>,
+}
+
+impl Drop for Model {
+    fn drop(&mut self) {
+        // SAFETY: the pointer came from ot_load_xml and is dropped once.
+        unsafe { ffi::ot_delete_model(self.ptr.as_ptr()) }
+    }
+}
+
+fn count(n: c_int) -> usize {
+    usize::try_from(n).unwrap_or(0)
+}
+
+impl Model {
+    /// Compiles MJCF text.
+    pub fn from_xml(xml: &str) -> Result<Self, MujocoError> {
+        let text = CString::new(xml).map_err(|_| MujocoError::Engine {
+            call: "load",
+            message: "the MJCF text holds a NUL byte".to_owned(),
+        })?;
+        let mut error = vec![0 as c_char; 1024];
+        // SAFETY: NUL-terminated input, an error buffer of the size passed.
+        let ptr = unsafe { ffi::ot_load_xml(text.as_ptr(), error.as_mut_ptr(), 1024) };
+        NonNull::new(ptr).map(|ptr| Self { ptr }).ok_or_else(|| {
+            // SAFETY: MuJoCo writes a NUL-terminated message into the buffer.
+            let message = unsafe { CStr::from_ptr(error.as_ptr()) }
+                .to_string_lossy()
+                .into_owned();
+            MujocoError::Engine {
+                call: "load",
+                message,
+            }
+        })
+    }
+
+    fn raw(&self) -> *const ffi::MjModel {
+        self.ptr.as_ptr()
+    }
+
+    /// Bodies, the world body 0 included.
+    pub fn nbody(&self) -> usize {
+        // SAFETY: a live model.
+        count(unsafe { ffi::ot_nbody(self.raw()) })
+    }
+
+    /// Position coordinates.
+    pub fn nq(&self) -> usize {
+        // SAFETY: a live model.
+        count(unsafe { ffi::ot_nq(self.raw()) })
+    }
+
+    /// Degrees of freedom.
+    pub fn nv(&self) -> usize {
+        // SAFETY: a live model.
+        count(unsafe { ffi::ot_nv(self.raw()) })
+    }
+
+    /// Actuators.
+    pub fn nu(&self) -> usize {
+        // SAFETY: a live model.
+        count(unsafe { ffi::ot_nu(self.raw()) })
+    }
+
+    /// Keyframes.
+    pub fn nkey(&self) -> usize {
+        // SAFETY: a live model.
+        count(unsafe { ffi::ot_nkey(self.raw()) })
+    }
+
+    /// The integration step.
+    pub fn timestep(&self) -> f64 {
+        // SAFETY: a live model.
+        unsafe { ffi::ot_timestep(self.raw()) }
+    }
+
+    /// The integrator is RK4 (`mjINT_RK4` = 1 in MuJoCo 2.x).
+    pub fn is_rk4(&self) -> bool {
+        // SAFETY: a live model.
+        unsafe { ffi::ot_integrator(self.raw()) == 1 }
+    }
+
+    fn check_body(&self, i: usize) -> Result<c_int, MujocoError> {
+        if i < self.nbody() {
+            Ok(i as c_int)
+        } else {
+            Err(MujocoError::OutOfRange {
+                what: "body index",
+                value: i as f64,
+                expected: "below the model's number of bodies",
+            })
+        }
+    }
+
+    /// The name of body `i` (empty if it has none).
+    pub fn body_name(&self, i: usize) -> Result<String, MujocoError> {
+        let i = self.check_body(i)?;
+        // SAFETY: a valid body index; MuJoCo returns NULL or a NUL-terminated name it owns.
+        let p = unsafe { ffi::ot_body_name(self.raw(), i) };
+        Ok(if p.is_null() {
+            String::new()
+        } else {
+            // SAFETY: non-null, NUL-terminated, alive as long as the model.
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+        })
+    }
+
+    /// The parent of body `i` (0 for the children of the world; the world is its own).
+    pub fn body_parent(&self, i: usize) -> Result<usize, MujocoError> {
+        let i = self.check_body(i)?;
+        // SAFETY: a valid body index.
+        Ok(count(unsafe { ffi::ot_body_parent(self.raw(), i) }))
+    }
+
+    /// Body `i`'s mass properties as compiled.
+    pub fn inertial(&self, i: usize) -> Result<Inertial, MujocoError> {
+        let i = self.check_body(i)?;
+        let (mut ipos, mut inertia, mut iquat) = ([0.0; 3], [0.0; 3], [0.0; 4]);
+        // SAFETY: a valid body index and arrays of the sizes the shim writes.
+        let mass = unsafe {
+            ffi::ot_body_inertial(
+                self.raw(),
+                i,
+                ipos.as_mut_ptr(),
+                inertia.as_mut_ptr(),
+                iquat.as_mut_ptr(),
+            );
+            ffi::ot_body_mass(self.raw(), i)
+        };
+        let r = UnitQuaternion::from_quaternion(Quaternion::new(
+            iquat[0], iquat[1], iquat[2], iquat[3],
+        ))
+        .to_rotation_matrix();
+        let tensor =
+            r.matrix() * Matrix3::from_diagonal(&Vector3::from(inertia)) * r.matrix().transpose();
+        Ok(Inertial {
+            mass,
+            center: Vector3::from(ipos),
+            inertia: tensor,
+        })
+    }
+}
+
+/// A state of a model (MuJoCo's `mjData`).
+pub struct Data<'m> {
+    model: &'m Model,
+    ptr: NonNull<ffi::MjData>,
+}
+
+impl Drop for Data<'_> {
+    fn drop(&mut self) {
+        // SAFETY: the pointer came from ot_make_data and is dropped once.
+        unsafe { ffi::ot_delete_data(self.ptr.as_ptr()) }
+    }
+}
+
+impl<'m> Data<'m> {
+    /// A fresh state of `model` (at its qpos0, at rest).
+    pub fn new(model: &'m Model) -> Result<Self, MujocoError> {
+        // SAFETY: a live model.
+        let ptr = unsafe { ffi::ot_make_data(model.raw()) };
+        NonNull::new(ptr)
+            .map(|ptr| Self { model, ptr })
+            .ok_or_else(|| MujocoError::Engine {
+                call: "make data",
+                message: last_error(),
+            })
+    }
+
+    /// Sets the state to keyframe `key`.
+    pub fn reset_to_key(&mut self, key: usize) -> Result<(), MujocoError> {
+        if key >= self.model.nkey() {
+            return Err(MujocoError::OutOfRange {
+                what: "keyframe",
+                value: key as f64,
+                expected: "below the model's number of keyframes",
+            });
+        }
+        // SAFETY: live model and data of that model, a valid key.
+        unsafe { ffi::ot_reset_key(self.model.raw(), self.ptr.as_ptr(), key as c_int) };
+        Ok(())
+    }
+
+    /// The position coordinates.
+    pub fn qpos(&mut self) -> &mut [f64] {
+        let n = self.model.nq();
+        // SAFETY: mjData's qpos has nq doubles for as long as the data lives; borrowed mutably.
+        unsafe { std::slice::from_raw_parts_mut(ffi::ot_qpos(self.ptr.as_ptr()), n) }
+    }
+
+    /// The velocity coordinates.
+    pub fn qvel(&mut self) -> &mut [f64] {
+        let n = self.model.nv();
+        // SAFETY: mjData's qvel has nv doubles for as long as the data lives; borrowed mutably.
+        unsafe { std::slice::from_raw_parts_mut(ffi::ot_qvel(self.ptr.as_ptr()), n) }
+    }
+
+    /// Simulation time.
+    pub fn time(&self) -> f64 {
+        // SAFETY: live data.
+        unsafe { ffi::ot_time(self.ptr.as_ptr()) }
+    }
+
+    /// Body `i`'s subtree at the current state (runs MuJoCo's forward pass first).
+    pub fn subtree(&mut self, i: usize) -> Result<Subtree, MujocoError> {
+        let i = self.model.check_body(i)?;
+        let (mut com, mut v, mut l) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+        // SAFETY: live model and data, a valid body, arrays of three doubles.
+        let rc = unsafe {
+            ffi::ot_subtree(
+                self.model.raw(),
+                self.ptr.as_ptr(),
+                i,
+                com.as_mut_ptr(),
+                v.as_mut_ptr(),
+                l.as_mut_ptr(),
+            )
+        };
+        if rc != 0 {
+            return Err(MujocoError::Engine {
+                call: "forward",
+                message: last_error(),
+            });
+        }
+        Ok(Subtree {
+            com: Vector3::from(com),
+            com_velocity: Vector3::from(v),
+            angular_momentum: Vector3::from(l),
+        })
+    }
+
+    /// All bodies together at the current state (runs MuJoCo's forward pass first): their mass,
+    /// common centre of mass and inertia tensor about it, world axes.
+    pub fn system_inertial(&mut self) -> Result<Inertial, MujocoError> {
+        let (mut t, mut c, mut mass) = ([0.0; 9], [0.0; 3], 0.0);
+        // SAFETY: live model and data, arrays of the sizes the shim writes.
+        let rc = unsafe {
+            ffi::ot_system_inertia(
+                self.model.raw(),
+                self.ptr.as_ptr(),
+                t.as_mut_ptr(),
+                c.as_mut_ptr(),
+                &mut mass,
+            )
+        };
+        if rc != 0 {
+            return Err(MujocoError::Engine {
+                call: "forward",
+                message: last_error(),
+            });
+        }
+        Ok(Inertial {
+            mass,
+            center: Vector3::from(c),
+            inertia: Matrix3::from_row_slice(&t),
+        })
+    }
+
+    /// `n` steps of the model's integrator.
+    pub fn step(&mut self, n: usize) -> Result<(), MujocoError> {
+        let n = c_int::try_from(n).map_err(|_| MujocoError::OutOfRange {
+            what: "steps in one call",
+            value: n as f64,
+            expected: "at most 2^31 − 1",
+        })?;
+        // SAFETY: live model and data of that model.
+        if unsafe { ffi::ot_step(self.model.raw(), self.ptr.as_ptr(), n) } != 0 {
+            return Err(MujocoError::Engine {
+                call: "step",
+                message: last_error(),
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,177 @@
+//! The MJCF export against MuJoCo itself (feature `mujoco`): MuJoCo compiles the file of every
+//! shipped multibody body, and of a probe body with products of inertia, a 3-D curve and a
+//! tilted hollow rotor off the centre, into the masses, centres and inertias we wrote, the
+//! system's inertia about its centre of mass equal to our principal moments at τ = 0, and the
+//! keyframe's momentum equal to our start (zero linear momentum, angular momentum G₀).
+#![cfg(feature = "mujoco")]
+
+use nalgebra::{Matrix3, Vector3};
+use overturn::body::{parse, Body, Kind};
+use overturn::geometry::{base_mass, rotor_inertia, MassModel};
+use overturn::mujoco::engine::{Data, Model};
+use overturn::mujoco::mjcf::{Mjcf, DEFAULT_TIMESTEP};
+use std::path::Path;
+
+mod common;
+
+/// Relative agreement of MuJoCo's compiled quantities with ours: the file carries every double
+/// exactly (shortest round-trip digits), so what remains is MuJoCo's eigen-decomposition of
+/// each inertia and its pose arithmetic, a few rounding errors each (1e-12 leaves 10⁴ ulps).
+const COMPILED_TOL: f64 = 1e-12;
+
+const PROBE: &str = r#"
+name = "mjcf_probe"
+[base]
+mass_properties = { mass = 3.0, center = [0.01, -0.02, 0.03], inertia = [1.8, 1.3, 1.0, 0.05, -0.03, 0.02] }
+
+[[point_mass]]
+name = "curve ball"
+mass = 0.1
+radius = 0.05
+path = { kind = "curve", x = { kind = "linear", value = 0.2, rate = 0.1 }, y = { kind = "linear", value = 0.3, rate = 0.2 }, z = { kind = "constant", value = -0.1 } }
+
+[[point_mass]]
+mass = 0.05
+radius = 0.04
+path = { kind = "line", offset = [0.1, 0.0, 0.2], direction = [1.0, 1.0, 0.0], s = { kind = "linear", value = -0.3, rate = 0.1 } }
+
+[[rotor]]
+name = "tilted"
+mass = 0.2
+radius = 0.25
+inner_radius = 0.1
+half_length = 0.04
+axis = [0.3, 1.0, 0.2]
+position = [0.05, -0.1, 0.4]
+spin = { kind = "linear", value = 0.5, rate = 12.0 }
+
+[experiment]
+epsilon = 1e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { l = 2.0, L = 0.3 }
+"#;
+
+fn rel(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+    (a - b).norm() / b.norm()
+}
+
+fn bodies() -> Vec<Body> {
+    let mut out: Vec<Body> = common::shipped_bodies()
+        .iter()
+        .map(|p| overturn::body::load(p).expect("a shipped body"))
+        .filter(|b| b.kind == Kind::Multibody)
+        .collect();
+    out.push(parse(PROBE, Path::new("mjcf_probe.toml")).expect("the probe body"));
+    out
+}
+
+#[test]
+fn mujoco_compiles_our_masses_centres_and_inertias() {
+    for body in bodies() {
+        let eps = body.spec.experiment.epsilon;
+        let m = Mjcf::new(&body, eps, &body.initial_g(), DEFAULT_TIMESTEP).unwrap();
+        let model = Model::from_xml(&m.xml).unwrap_or_else(|e| panic!("{}: {e}", body.name));
+        let spec = &body.spec;
+        let joints = m.joints.len();
+        assert_eq!(
+            model.nbody(),
+            2 + spec.point_mass.len() + spec.rotor.len(),
+            "{}",
+            body.name
+        );
+        assert_eq!(
+            (model.nq(), model.nv(), model.nu()),
+            (7 + joints, 6 + joints, joints)
+        );
+        assert!(model.is_rk4() && model.timestep() == DEFAULT_TIMESTEP);
+        // Body 1 is the base, then the points, then the rotors, in the file's order.
+        let bm = base_mass(spec).unwrap();
+        let base = model.inertial(1).unwrap();
+        assert_eq!(model.body_name(1).unwrap(), "base");
+        assert!((base.mass - bm.mass).abs() <= COMPILED_TOL * bm.mass);
+        assert!((base.center - bm.center).norm() <= COMPILED_TOL * (1.0 + bm.center.norm()));
+        assert!(
+            rel(&base.inertia, &bm.inertia) <= COMPILED_TOL,
+            "{}: base",
+            body.name
+        );
+        for (i, p) in spec.point_mass.iter().enumerate() {
+            let got = model.inertial(2 + i).unwrap();
+            let own = 0.4 * p.mass * p.radius * p.radius;
+            assert_eq!(model.body_parent(2 + i).unwrap(), 1);
+            assert!((got.mass - p.mass).abs() <= COMPILED_TOL * p.mass);
+            assert!(got.center.norm() <= COMPILED_TOL);
+            assert!(rel(&got.inertia, &(Matrix3::identity() * own)) <= COMPILED_TOL);
+        }
+        for (i, r) in spec.rotor.iter().enumerate() {
+            let k = 2 + spec.point_mass.len() + i;
+            let got = model.inertial(k).unwrap();
+            let (axial, transverse) =
+                rotor_inertia(r.mass, r.radius, r.inner_radius, r.half_length);
+            let want = Matrix3::from_diagonal(&Vector3::new(transverse, transverse, axial));
+            assert!((got.mass - r.mass).abs() <= COMPILED_TOL * r.mass);
+            assert!(
+                rel(&got.inertia, &want) <= COMPILED_TOL,
+                "{}: rotor",
+                body.name
+            );
+        }
+    }
+}
+
+#[test]
+fn the_keyframe_is_our_start_whole_body_inertia_and_momentum() {
+    for body in bodies() {
+        let eps = body.spec.experiment.epsilon;
+        let g0 = body.initial_g();
+        let m = Mjcf::new(&body, eps, &g0, DEFAULT_TIMESTEP).unwrap();
+        let model = Model::from_xml(&m.xml).unwrap();
+        let mut d = Data::new(&model).unwrap();
+        d.reset_to_key(0).unwrap();
+        assert_eq!(d.qpos().to_vec(), m.qpos0);
+        assert_eq!(d.qvel().to_vec(), m.qvel0);
+        // World = principal frame at τ = 0: the inertia about the centre of mass is diag(A, B, C)
+        // and the centre is at the origin.
+        let s0 = MassModel::new(&body).unwrap().sample(0.0).unwrap();
+        let (a, b, c) = (s0.moments.a, s0.moments.b, s0.moments.c);
+        let want = Matrix3::from_diagonal(&Vector3::new(a, b, c));
+        let sys = d.system_inertial().unwrap();
+        assert!(
+            rel(&sys.inertia, &want) <= COMPILED_TOL,
+            "{}: {}",
+            body.name,
+            sys.inertia
+        );
+        assert!(
+            sys.center.norm() <= COMPILED_TOL,
+            "{}: {}",
+            body.name,
+            sys.center
+        );
+        // The whole body (the world body's subtree): at rest, angular momentum G₀.
+        let all = d.subtree(0).unwrap();
+        assert!(
+            all.com_velocity.norm() <= COMPILED_TOL * g0.norm() / c,
+            "{}",
+            body.name
+        );
+        assert!(
+            (all.angular_momentum - g0).norm() <= COMPILED_TOL * g0.norm(),
+            "{}: L = {} against G0 = {}",
+            body.name,
+            all.angular_momentum,
+            g0
+        );
+    }
+}
+
+#[test]
+fn bad_mjcf_is_a_typed_error_not_an_exit() {
+    let e = Model::from_xml(
+        "<mujoco><worldbody><body><joint type=\"nonsense\"/></body></worldbody></mujoco>",
+    )
+    .err()
+    .expect("MuJoCo rejects the joint type");
+    assert_eq!(overturn::Error::from(e).kind(), "mujoco.engine");
+}
