@@ -1368,3 +1368,17 @@ fn export_mjcf_writes_the_model_and_its_trajectories_and_refuses_bad_input() {
         assert!(err.contains(fragment), "{fragment:?} not in {err}");
     }
 }
+
+/// Without the `mujoco` feature, `--engine mujoco` says how to get it.
+#[cfg(not(feature = "mujoco"))]
+#[test]
+fn full_with_mujoco_in_a_build_without_it_says_how_to_get_it() {
+    let o = bin()
+        .args(["full", "--engine", "mujoco"])
+        .arg(common::bodies_dir().join("symmetric.toml"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("--features mujoco"), "{err}");
+}

@@ -175,3 +175,97 @@ fn bad_mjcf_is_a_typed_error_not_an_exit() {
     .expect("MuJoCo rejects the joint type");
     assert_eq!(overturn::Error::from(e).kind(), "mujoco.engine");
 }
+
+/// MuJoCo against the reduced model over [`AGAINST_REDUCED_T`] time units on `symmetric` and
+/// `rotor_case1`: the largest |ΔG|/|G| over 300 rows. Measured 1.8–2.5e-10 at dt = 2e-3, 1e-3
+/// and 5e-4 alike (docs/mujoco.md): it does not fall with dt, so it is the reference's own
+/// floor (the reduced model's slow table and DOP853) and MuJoCo's error is below it; 1e-8
+/// leaves a factor 40 for rounding on other machines, and is 10³ below the aim of 1e-5.
+const AGAINST_REDUCED_G: f64 = 1e-8;
+/// The comparison's length.
+const AGAINST_REDUCED_T: f64 = 300.0;
+
+#[test]
+fn mujoco_follows_the_reduced_model_over_300_time_units() {
+    use overturn::mujoco::run::MujocoModel;
+    use overturn::reduced::{run, Integrator, Liouville, RunOptions};
+    for name in ["symmetric.toml", "rotor_case1.toml"] {
+        let body = common::shipped(name);
+        let eps = body.spec.experiment.epsilon;
+        let g0 = body.initial_g();
+        let m = MujocoModel::new(&body, eps, &g0, DEFAULT_TIMESTEP).unwrap();
+        let f = m.run(AGAINST_REDUCED_T, 300, &|_, _| {}).unwrap();
+        let lv = Liouville::new(&MassModel::new(&body).unwrap(), eps).unwrap();
+        let r = run(
+            &lv,
+            &g0,
+            &RunOptions {
+                t_end: AGAINST_REDUCED_T,
+                rows: Some(300),
+                stop_at_first_crossing: false,
+                integrator: Integrator::Dop853 {
+                    rtol: 1e-12,
+                    atol: 1e-12,
+                },
+            },
+        )
+        .unwrap();
+        assert_eq!(f.rows.len(), r.rows.len());
+        let worst = f
+            .rows
+            .iter()
+            .zip(&r.rows)
+            .map(|(a, b)| {
+                assert!((a.t - b.t).abs() <= 1e-9 * AGAINST_REDUCED_T);
+                ((a.g1 - b.g1).powi(2) + (a.g2 - b.g2).powi(2) + (a.g3 - b.g3).powi(2)).sqrt()
+                    / g0.norm()
+            })
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{name}, T = {AGAINST_REDUCED_T}: MuJoCo vs reduced max |ΔG|/|G| = {worst:.3e}; world L drift {:.2e}; tracking: position {:.2e}, spin {:.2e}; {} steps in {:.2} s",
+            f.max_lw_drift, f.max_track_position, f.max_track_spin, f.steps, f.rapier_seconds
+        );
+        assert!(worst <= AGAINST_REDUCED_G, "{name}: {worst:e}");
+    }
+}
+
+/// The first crossing's time in MuJoCo and in the reduced model on rotor_case1's whole run.
+/// Measured 6.6e-7 time units apart (t ≈ 516.57): the rapier model's observer locates it
+/// between observations 1/100 of the rotation time apart, linear in G there (~1e-5 of a time
+/// unit at these rates, `full::OBSERVE_FRACTION`); 1e-4 leaves a factor 10 on that.
+const CROSSING_T: f64 = 1e-4;
+
+#[test]
+fn mujoco_crosses_when_and_where_the_reduced_model_does_over_the_whole_run() {
+    use overturn::mujoco::run::MujocoModel;
+    use overturn::reduced::{run, Integrator, Liouville, RunOptions};
+    let body = common::shipped("rotor_case1.toml");
+    let eps = body.spec.experiment.epsilon;
+    let g0 = body.initial_g();
+    let t_end = body.spec.experiment.horizon / eps;
+    let f = MujocoModel::new(&body, eps, &g0, DEFAULT_TIMESTEP)
+        .unwrap()
+        .run(t_end, 10, &|_, _| {})
+        .unwrap();
+    let lv = Liouville::new(&MassModel::new(&body).unwrap(), eps).unwrap();
+    let r = run(
+        &lv,
+        &g0,
+        &RunOptions {
+            t_end,
+            rows: Some(10),
+            stop_at_first_crossing: false,
+            integrator: Integrator::Dop853 {
+                rtol: 1e-12,
+                atol: 1e-12,
+            },
+        },
+    )
+    .unwrap();
+    assert_eq!(f.transitions.len(), r.transitions.len());
+    for (a, b) in f.transitions.iter().zip(&r.transitions) {
+        assert_eq!((a.from, a.to), (b.from, b.to));
+        assert!((a.t - b.t).abs() <= CROSSING_T, "{} against {}", a.t, b.t);
+    }
+    assert_eq!(f.end_domain, r.end_domain);
+}

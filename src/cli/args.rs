@@ -74,6 +74,13 @@ pub(crate) enum Command {
         /// action and G at t_end).
         #[arg(long)]
         dt_study: bool,
+        /// The engine: rapier, or MuJoCo (a build with `--features mujoco`; RK4 at --mujoco-dt,
+        /// the part joints driven by feed-forward; writes DIR/<body>_mujoco*.csv instead).
+        #[arg(long, value_enum, default_value_t = FullEngine::Rapier)]
+        engine: FullEngine,
+        /// MuJoCo's RK4 step (with --engine mujoco).
+        #[arg(long, default_value_t = overturn::mujoco::mjcf::DEFAULT_TIMESTEP)]
+        mujoco_dt: f64,
         /// Output directory.
         #[arg(long, default_value = "results/full")]
         out: PathBuf,
@@ -489,6 +496,15 @@ pub(crate) struct RapierArgs {
     /// Number of output rows of the trajectory.
     #[arg(long, default_value_t = 2000)]
     pub(crate) rows: usize,
+}
+
+/// The engine of `full`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum FullEngine {
+    /// The rapier model.
+    Rapier,
+    /// The MuJoCo model (feature `mujoco`).
+    Mujoco,
 }
 
 /// What a sweep of `capture` varies.

@@ -5,7 +5,7 @@ mod args;
 mod progress;
 
 use anyhow::{bail, Context, Result};
-use args::{Cli, Command, ExportWhat, IntegratorKind, RapierArgs, SweepKind};
+use args::{Cli, Command, ExportWhat, FullEngine, IntegratorKind, RapierArgs, SweepKind};
 use overturn::body::Body;
 use overturn::ensemble::sweep::{run_sweep, Point, ReducedChoice, SweepOptions};
 use overturn::ensemble::EnsembleOptions;
@@ -175,11 +175,19 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
             body,
             rapier,
             dt_study,
+            engine,
+            mujoco_dt,
             out,
         } => {
             let (b, run) = rapier.resolve(body, prov)?;
             let (t_end, dt, eps) = (&rapier.t_end, &rapier.dt, run.eps_for(&b));
-            if *dt_study {
+            if *engine == FullEngine::Mujoco && *dt_study {
+                bail!("--dt-study studies rapier's first-order step: use it with --engine rapier");
+            }
+            let r = if *engine == FullEngine::Mujoco {
+                mujoco_full(cli.quiet, &b, eps, *mujoco_dt, *t_end, rapier.rows)
+                    .with_context(|| format!("{}", body.display()))?
+            } else if *dt_study {
                 let t = t_end.unwrap_or(b.spec.experiment.horizon / eps);
                 let rows = with_rapier_progress(cli.quiet, &format!("{} dt study", b.name), |p| {
                     overturn::experiment::dt_study_observed(&b, &run.with_t_end(t)?, p)
@@ -200,16 +208,22 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
                     println!("wrote {}", p.display());
                 }
                 return Ok(());
-            }
-            let r = with_rapier_progress(cli.quiet, &format!("{} rapier", b.name), |p| {
-                overturn::experiment::full_body_observed(&b, &run, p)
-            })
-            .with_context(|| format!("{}", body.display()))?;
+            } else {
+                with_rapier_progress(cli.quiet, &format!("{} rapier", b.name), |p| {
+                    overturn::experiment::full_body_observed(&b, &run, p)
+                })
+                .with_context(|| format!("{}", body.display()))?
+            };
             let files = r.write_tables(out, prov)?;
             if !cli.quiet {
                 let s = &r.summary;
+                let engine = if r.stem == "mujoco" {
+                    "MuJoCo"
+                } else {
+                    "rapier"
+                };
                 println!(
-            "body {}: ε = {}, rapier dt = {} ({} substeps), t ∈ [0, {}]: {} steps in {:.1} s ({:.1} s in rapier's step)",
+            "body {}: ε = {}, {engine} dt = {} ({} substeps), t ∈ [0, {}]: {} steps in {:.1} s ({:.1} s in {engine}'s step)",
             s.body, s.epsilon, s.dt, s.substeps, s.t_end, s.steps, s.wall_seconds, s.rapier_seconds
         );
                 match (s.tau_star_predicted, s.tau_first_crossing) {
@@ -325,6 +339,37 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
         Command::OverturnTimes { .. } => overturn_times(cli, args, prov),
         Command::Itinerary { .. } => itinerary(cli, prov),
     }
+}
+
+/// `full --engine mujoco`: the MuJoCo run of the body (feature `mujoco`).
+#[cfg(feature = "mujoco")]
+fn mujoco_full(
+    quiet: bool,
+    b: &Body,
+    eps: f64,
+    dt: f64,
+    t_end: Option<f64>,
+    rows: usize,
+) -> Result<overturn::experiment::full::FullBodyRun> {
+    Ok(progress::with_steps_progress(
+        quiet,
+        "MuJoCo steps",
+        &b.name,
+        |p| overturn::experiment::full::mujoco_body_observed(b, Some(eps), dt, t_end, rows, p),
+    )?)
+}
+
+/// `full --engine mujoco` in a build without the feature: says how to get it.
+#[cfg(not(feature = "mujoco"))]
+fn mujoco_full(
+    _quiet: bool,
+    _b: &Body,
+    _eps: f64,
+    _dt: f64,
+    _t_end: Option<f64>,
+    _rows: usize,
+) -> Result<overturn::experiment::full::FullBodyRun> {
+    bail!("--engine mujoco: this build has no MuJoCo; build with `--features mujoco` (needs Debian's libmujoco-dev)")
 }
 
 impl RapierArgs {

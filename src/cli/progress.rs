@@ -128,7 +128,17 @@ pub(crate) fn with_rapier_progress<T>(
     message: &str,
     f: impl FnOnce(overturn::full::StepProgress<'_>) -> T,
 ) -> T {
-    let bar = Progress::new(0, quiet, "rapier steps", message);
+    with_steps_progress(quiet, "rapier steps", message, f)
+}
+
+/// A bar of an engine's steps (`unit`, e.g. "MuJoCo steps") while `f` runs.
+pub(crate) fn with_steps_progress<T>(
+    quiet: bool,
+    unit: &'static str,
+    message: &str,
+    f: impl FnOnce(overturn::full::StepProgress<'_>) -> T,
+) -> T {
+    let bar = Progress::new(0, quiet, unit, message);
     let out = f(&|k, n| bar.add(k, n));
     bar.finish();
     out

@@ -46,13 +46,15 @@ pub struct FullSummary {
     pub rapier_seconds: f64,
 }
 
-/// A rapier run with its summary.
+/// A full-model run (rapier, or MuJoCo with the feature) with its summary.
 #[derive(Debug, Clone)]
 pub struct FullBodyRun {
     /// The run.
     pub run: crate::full::FullRun,
     /// Its summary.
     pub summary: FullSummary,
+    /// The engine's word in the file names: `full` (rapier) or `mujoco`.
+    pub stem: &'static str,
 }
 
 /// Runs the rapier model of `body` from its initial point as `run` says (by default at the body
@@ -87,12 +89,58 @@ pub(super) fn full_run(
     let clock = std::time::Instant::now();
     let full = crate::full::FullModel::new(body, eps, &g0, opts)?;
     let run = full.run_observed(t_end, samples, progress)?;
+    let summary = summarize(body, eps, opts.substeps, t_end, &prediction, &run, clock);
+    Ok(FullBodyRun {
+        run,
+        summary,
+        stem: "full",
+    })
+}
+
+/// The MuJoCo model of `body` (feature `mujoco`, [`crate::mujoco::run`]) from its initial point
+/// at ε (default: the file's), RK4 at `dt`, to `t_end` (default K/ε), `samples` rows. Its
+/// summary has the rapier run's columns: one substep, `rapier_seconds` the time inside MuJoCo.
+#[cfg(feature = "mujoco")]
+pub fn mujoco_body_observed(
+    body: &Body,
+    eps: Option<f64>,
+    dt: f64,
+    t_end: Option<f64>,
+    samples: usize,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<FullBodyRun, ExperimentError> {
+    let eps = eps.unwrap_or(body.spec.experiment.epsilon);
+    let model = MassModel::new(body)?;
+    let g0 = body.initial_g();
+    let prediction = predict(&model, &g0)?;
+    let t_end = t_end.unwrap_or(model.horizon() / eps);
+    let clock = std::time::Instant::now();
+    let m = crate::mujoco::run::MujocoModel::new(body, eps, &g0, dt)?;
+    let run = m.run(t_end, samples, progress)?;
+    let summary = summarize(body, eps, 1, t_end, &prediction, &run, clock);
+    Ok(FullBodyRun {
+        run,
+        summary,
+        stem: "mujoco",
+    })
+}
+
+/// The summary of a full-model run started at `clock`.
+fn summarize(
+    body: &Body,
+    eps: f64,
+    substeps: usize,
+    t_end: f64,
+    prediction: &crate::theory::adiabatic::Prediction,
+    run: &crate::full::FullRun,
+    clock: std::time::Instant,
+) -> FullSummary {
     let first = run.transitions.first();
-    let summary = FullSummary {
+    FullSummary {
         body: body.name.clone(),
         epsilon: eps,
         dt: run.dt_used,
-        substeps: opts.substeps,
+        substeps,
         t_end,
         start_domain: run.start.to_string(),
         tau_star_predicted: prediction.crossing.map(|c| c.tau_star),
@@ -106,18 +154,17 @@ pub(super) fn full_run(
         steps: run.steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
         rapier_seconds: run.rapier_seconds,
-    };
-    Ok(FullBodyRun { run, summary })
+    }
 }
 
 impl FullBodyRun {
-    /// Writes `<body>_full.csv` (the trajectory), `<body>_full_transitions.csv` and
-    /// `<body>_full_summary.csv` into `out`.
+    /// Writes `<body>_<stem>.csv` (the trajectory), `<body>_<stem>_transitions.csv` and
+    /// `<body>_<stem>_summary.csv` into `out` (stem `full` for rapier, `mujoco`).
     pub fn write_tables(&self, out: &Path, prov: &Provenance) -> Result<[PathBuf; 3], OutputError> {
-        let name = &self.summary.body;
-        let p1 = out.join(format!("{name}_full.csv"));
-        let p2 = out.join(format!("{name}_full_transitions.csv"));
-        let p3 = out.join(format!("{name}_full_summary.csv"));
+        let (name, stem) = (&self.summary.body, self.stem);
+        let p1 = out.join(format!("{name}_{stem}.csv"));
+        let p2 = out.join(format!("{name}_{stem}_transitions.csv"));
+        let p3 = out.join(format!("{name}_{stem}_summary.csv"));
         prov.write_table(&p1, &self.run.rows)?;
         prov.write_table(&p2, &self.run.transitions)?;
         prov.write_table(&p3, std::slice::from_ref(&self.summary))?;

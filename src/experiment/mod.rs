@@ -117,6 +117,9 @@ pub enum ExperimentError {
     /// Rapier model.
     #[error(transparent)]
     Full(#[from] FullError),
+    /// MuJoCo model.
+    #[error(transparent)]
+    Mujoco(#[from] crate::mujoco::MujocoError),
     /// One of several parallel rapier runs panicked.
     #[error("a rapier run panicked")]
     RunPanicked,
@@ -138,6 +141,7 @@ impl ExperimentError {
             ExperimentError::Theory(e) => e.kind(),
             ExperimentError::Reduced(e) => e.kind(),
             ExperimentError::Full(e) => e.kind(),
+            ExperimentError::Mujoco(e) => e.kind(),
             ExperimentError::RunPanicked => "experiment.run_panicked",
             ExperimentError::BadOption { .. } => "experiment.bad_option",
         }

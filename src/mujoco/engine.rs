@@ -9,7 +9,7 @@ use std::ffi::{c_char, c_int, CStr, CString};
 use std::ptr::NonNull;
 
 mod ffi {
-    use std::ffi::{c_char, c_int};
+    use std::ffi::{c_char, c_int, c_void};
 
     /// MuJoCo's `mjModel`, opaque.
     #[repr(C)]
@@ -62,6 +62,16 @@ mod ffi {
             angmom: *mut f64,
         ) -> c_int;
         pub fn ot_step(m: *const MjModel, d: *mut MjData, n: c_int) -> c_int;
+        pub fn ot_step_driven(
+            m: *const MjModel,
+            d: *mut MjData,
+            n: c_int,
+            f: extern "C" fn(*mut c_void, *const MjModel, *mut MjData),
+            user: *mut c_void,
+        ) -> c_int;
+        pub fn ot_full_mass(m: *const MjModel, d: *const MjData, dst: *mut f64);
+        pub fn ot_qfrc_bias(d: *const MjData) -> *const f64;
+        pub fn ot_ctrl(d: *mut MjData) -> *mut f64;
         pub fn ot_system_inertia(
             m: *const MjModel,
             d: *mut MjData,
@@ -112,6 +122,63 @@ pub struct Subtree {
     pub com_velocity: Vector3<f64>,
     /// Its angular momentum about that centre.
     pub angular_momentum: Vector3<f64>,
+}
+
+/// What a control callback sees at one evaluation of the dynamics (each RK4 stage): the
+/// stage's time and state, MuJoCo's mass matrix and bias forces for it, and the controls to set.
+pub struct Stage<'a> {
+    /// The stage's time.
+    pub time: f64,
+    /// The mass matrix M(q), nv × nv, row-major.
+    pub mass: &'a [f64],
+    /// The bias forces c(q, q̇) (Coriolis, centrifugal): M q̈ + c = the applied forces.
+    pub bias: &'a [f64],
+    /// The actuator controls (here: generalised forces on the part joints, gear 1).
+    pub ctrl: &'a mut [f64],
+}
+
+/// The closure of a driven step and what its trampoline reports back.
+struct Driven<'f, F> {
+    f: &'f mut F,
+    nv: usize,
+    nu: usize,
+    mass: Vec<f64>,
+    panicked: bool,
+}
+
+extern "C" fn trampoline<F: FnMut(Stage<'_>)>(
+    user: *mut std::ffi::c_void,
+    m: *const ffi::MjModel,
+    d: *mut ffi::MjData,
+) {
+    // SAFETY: `user` is the `Driven` that `step_driven` passed for this call, alive and not
+    // otherwise borrowed while MuJoCo steps.
+    let drv = unsafe { &mut *user.cast::<Driven<'_, F>>() };
+    if drv.panicked {
+        return;
+    }
+    let (nv, nu) = (drv.nv, drv.nu);
+    // SAFETY: MuJoCo's live model and data of this stage; the mass buffer holds nv² doubles,
+    // qfrc_bias nv and ctrl nu.
+    let (time, bias, ctrl) = unsafe {
+        ffi::ot_full_mass(m, d, drv.mass.as_mut_ptr());
+        (
+            ffi::ot_time(d),
+            std::slice::from_raw_parts(ffi::ot_qfrc_bias(d), nv),
+            std::slice::from_raw_parts_mut(ffi::ot_ctrl(d), nu),
+        )
+    };
+    let stage = Stage {
+        time,
+        mass: &drv.mass,
+        bias,
+        ctrl,
+    };
+    let f = &mut *drv.f;
+    // A panic must not unwind into MuJoCo's C frames: it is reported after the step.
+    if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(stage))).is_err() {
+        drv.panicked = true;
+    }
 }
 
 /// A compiled MuJoCo model.
@@ -347,6 +414,19 @@ impl<'m> Data<'m> {
         })
     }
 
+    /// The dense mass matrix M(q) (nv × nv, row-major) of the last forward pass ([`subtree`]
+    /// and [`system_inertial`] run one).
+    ///
+    /// [`subtree`]: Self::subtree
+    /// [`system_inertial`]: Self::system_inertial
+    pub fn mass_matrix(&self) -> Vec<f64> {
+        let nv = self.model.nv();
+        let mut m = vec![0.0; nv * nv];
+        // SAFETY: live model and data, a buffer of nv² doubles.
+        unsafe { ffi::ot_full_mass(self.model.raw(), self.ptr.as_ptr(), m.as_mut_ptr()) };
+        m
+    }
+
     /// All bodies together at the current state (runs MuJoCo's forward pass first): their mass,
     /// common centre of mass and inertia tensor about it, world axes.
     pub fn system_inertial(&mut self) -> Result<Inertial, MujocoError> {
@@ -372,6 +452,51 @@ impl<'m> Data<'m> {
             center: Vector3::from(c),
             inertia: Matrix3::from_row_slice(&t),
         })
+    }
+
+    /// `n` steps of the model's integrator with `f` as the control callback, called at every
+    /// evaluation of the dynamics (four per RK4 step) with that stage's [`Stage`].
+    pub fn step_driven<F: FnMut(Stage<'_>)>(
+        &mut self,
+        n: usize,
+        f: &mut F,
+    ) -> Result<(), MujocoError> {
+        let n = c_int::try_from(n).map_err(|_| MujocoError::OutOfRange {
+            what: "steps in one call",
+            value: n as f64,
+            expected: "at most 2^31 − 1",
+        })?;
+        let nv = self.model.nv();
+        let mut drv = Driven {
+            f,
+            nv,
+            nu: self.model.nu(),
+            mass: vec![0.0; nv * nv],
+            panicked: false,
+        };
+        // SAFETY: live model and data; the trampoline gets `drv` back, which outlives the call.
+        let rc = unsafe {
+            ffi::ot_step_driven(
+                self.model.raw(),
+                self.ptr.as_ptr(),
+                n,
+                trampoline::<F>,
+                (&mut drv as *mut Driven<'_, F>).cast(),
+            )
+        };
+        if drv.panicked {
+            return Err(MujocoError::Engine {
+                call: "control callback",
+                message: "the callback panicked; the step went on without it".to_owned(),
+            });
+        }
+        if rc != 0 {
+            return Err(MujocoError::Engine {
+                call: "step",
+                message: last_error(),
+            });
+        }
+        Ok(())
     }
 
     /// `n` steps of the model's integrator.

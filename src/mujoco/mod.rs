@@ -19,6 +19,8 @@
 #[cfg(feature = "mujoco")]
 pub mod engine;
 pub mod mjcf;
+#[cfg(feature = "mujoco")]
+pub mod run;
 
 use crate::geometry::GeometryError;
 
@@ -42,6 +44,15 @@ pub enum MujocoError {
         /// MuJoCo's message.
         message: String,
     },
+    /// The start lies on a separatrix (its domain is undefined).
+    #[error("the start lies on a separatrix")]
+    OnSeparatrix,
+    /// The state stopped being finite.
+    #[error("the MuJoCo state is not finite at t = {t}")]
+    NotFinite {
+        /// Time.
+        t: f64,
+    },
     /// An argument out of its range.
     #[error("{what} = {value}: {expected}")]
     OutOfRange {
@@ -63,6 +74,8 @@ impl MujocoError {
             MujocoError::Output(o) => o.kind(),
             MujocoError::OutOfRange { .. } => "mujoco.out_of_range",
             MujocoError::Engine { .. } => "mujoco.engine",
+            MujocoError::OnSeparatrix => "mujoco.on_separatrix",
+            MujocoError::NotFinite { .. } => "mujoco.not_finite",
         }
     }
 }

@@ -190,3 +190,40 @@ int ot_system_inertia(const mjModel *m, mjData *d, double *tensor, double *com, 
   ot_jump = outer;
   return rc;
 }
+
+// The prescribed motions: a control function called at every evaluation of the dynamics (each
+// RK4 stage), after MuJoCo has the mass matrix and the bias forces of that stage's state and
+// before it applies the actuators. It is kept per thread, so runs on several threads each call
+// their own.
+typedef void (*ot_control_fn)(void *user, const mjModel *m, mjData *d);
+static _Thread_local ot_control_fn ot_fn = NULL;
+static _Thread_local void *ot_user = NULL;
+
+static void ot_control(const mjModel *m, mjData *d) {
+  if (ot_fn) ot_fn(ot_user, m, d);
+}
+
+// `n` steps with `fn(user, m, d)` as the control callback. 0, or 1 with ot_last_error().
+int ot_step_driven(const mjModel *m, mjData *d, int n, ot_control_fn fn, void *user) {
+  ot_install();
+  mjcb_control = ot_control;
+  jmp_buf here;
+  jmp_buf *outer = ot_jump;
+  volatile int rc = 0;
+  ot_fn = fn;
+  ot_user = user;
+  if (setjmp(here) == 0) {
+    ot_jump = &here;
+    for (int k = 0; k < n; k++) mj_step(m, d);
+  } else {
+    rc = 1;
+  }
+  ot_fn = NULL;
+  ot_user = NULL;
+  ot_jump = outer;
+  return rc;
+}
+
+// The dense mass matrix (nv × nv, row-major) of the state's last forward pass.
+void ot_full_mass(const mjModel *m, const mjData *d, double *dst) { mj_fullM(m, dst, d->qM); }
+const double *ot_qfrc_bias(const mjData *d) { return d->qfrc_bias; }
