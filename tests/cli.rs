@@ -1382,3 +1382,15 @@ fn full_with_mujoco_in_a_build_without_it_says_how_to_get_it() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("--features mujoco"), "{err}");
 }
+
+#[test]
+fn compare_engines_takes_rapier_and_mujoco_only() {
+    let o = bin()
+        .args(["compare", "--engines", "rapier,bullet"])
+        .arg(common::bodies_dir().join("symmetric.toml"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("--engines rapier,bullet"), "{err}");
+}

@@ -251,6 +251,7 @@ fn sawtooth_compare_and_drift() {
         reduced: t.iter().map(|&t| g(t, 0.0)).collect(),
         diff: t.iter().map(|&t| 1e-3 * t / 200.0 + 1e-9).collect(),
         richardson_diff: Some(t.iter().map(|&t| 1e-6 * t / 200.0 + 1e-10).collect()),
+        more_diffs: Vec::new(),
         t_cross: Some(120.0),
         window: (60.0, 180.0),
         size: (1000, 750),
@@ -261,6 +262,7 @@ fn sawtooth_compare_and_drift() {
         reduced: Vec::new(),
         diff: Vec::new(),
         richardson_diff: None,
+        more_diffs: Vec::new(),
         ..fig.clone()
     };
     check("compare", &fig, &empty, "Richardson");
@@ -296,6 +298,7 @@ fn a_comparison_with_columns_of_different_lengths_is_an_error() {
         reduced: vec![[1.0, 0.0, 0.0]; 3],
         diff: vec![0.0; 3],
         richardson_diff: None,
+        more_diffs: Vec::new(),
         t_cross: None,
         window: (0.0, 2.0),
         size: (400, 300),

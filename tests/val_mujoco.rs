@@ -269,3 +269,70 @@ fn mujoco_crosses_when_and_where_the_reduced_model_does_over_the_whole_run() {
     }
     assert_eq!(f.end_domain, r.end_domain);
 }
+
+#[test]
+fn the_three_way_comparison_puts_each_engine_against_the_reduced_model() {
+    use overturn::experiment::engines::compare_engines;
+    use overturn::experiment::RapierRun;
+    let body = common::shipped("rotor_case1.toml");
+    let run = RapierRun {
+        t_end: Some(20.0),
+        rows: 40,
+        ..RapierRun::default()
+    };
+    let (rows, summary) = compare_engines(&body, &run, DEFAULT_TIMESTEP, true, &|_, _| {}).unwrap();
+    assert_eq!(rows.len(), 41);
+    let engines: Vec<&str> = summary.iter().map(|s| s.engine.as_str()).collect();
+    assert_eq!(
+        engines,
+        ["reduced", "rapier", "rapier Richardson", "mujoco"]
+    );
+    let line = |e: &str| summary.iter().find(|s| s.engine == e).unwrap();
+    // MuJoCo within the bound of the 300-time-unit test; rapier's single run first order and
+    // far above it; its extrapolation in between (docs/full-model.md: 3.4e-6 and 2.2e-8 at T = 20).
+    assert!(line("mujoco").max_diff <= AGAINST_REDUCED_G);
+    assert!(line("rapier").max_diff > 100.0 * line("mujoco").max_diff);
+    assert!(line("rapier Richardson").max_diff < 0.1 * line("rapier").max_diff);
+    for r in &rows {
+        let own = r.mujoco_diff.max(r.rapier_diff);
+        assert!(r.rapier_mujoco_diff <= 2.0 * own + 1e-15);
+        assert_eq!(r.mujoco_domain, r.reduced_domain);
+    }
+}
+
+/// A MuJoCo capture ensemble ends every start where the reduced model (DOP853) ends it: at
+/// ε = 2e-2 (50 time units) on 16 Sobol starts of rotor_case1's disc, sample by sample, with
+/// first crossings within [`CROSSING_T`]·ε of slow time.
+#[test]
+fn a_mujoco_ensemble_ends_every_start_where_the_reduced_model_does() {
+    use overturn::ensemble::{ensemble, Engine, EnsembleOptions, Sampling};
+    let body = common::shipped("rotor_case1.toml");
+    let opts = EnsembleOptions {
+        eps: Some(2e-2),
+        ..EnsembleOptions::default()
+            .with_samples(16)
+            .unwrap()
+            .with_sampling(Sampling::sobol(16).unwrap())
+    };
+    let (mj, summary) = ensemble(&body, &opts.with_engine(Engine::Mujoco), &|_| {}).unwrap();
+    let (red, _) = ensemble(&body, &opts.with_engine(Engine::Reduced), &|_| {}).unwrap();
+    assert!(
+        summary.integrator.contains("MuJoCo"),
+        "{}",
+        summary.integrator
+    );
+    assert_eq!(mj.len(), 16);
+    for (a, b) in mj.iter().zip(&red) {
+        assert_eq!(a.index, b.index);
+        assert_eq!(a.final_domain, b.final_domain, "sample {}", a.index);
+        assert_eq!(a.transitions, b.transitions, "sample {}", a.index);
+        if let (Some(x), Some(y)) = (a.tau_first, b.tau_first) {
+            assert!(
+                (x - y).abs() <= CROSSING_T * 2e-2,
+                "sample {}: {x} vs {y}",
+                a.index
+            );
+        }
+        assert!(a.lw_drift.is_some_and(|d| d < 1e-6));
+    }
+}

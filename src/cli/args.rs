@@ -97,6 +97,16 @@ pub(crate) enum Command {
         /// G, (8 G(dt/4) − 6 G(dt/2) + G(dt))/3, which removes rapier's first-order error.
         #[arg(long)]
         richardson: bool,
+        /// `rapier,mujoco`: the three-way comparison (a build with `--features mujoco`):
+        /// rapier, MuJoCo (RK4 at --mujoco-dt) and the reduced model, against each other; writes
+        /// DIR/<body>_engines.csv, DIR/<body>_engines_summary.csv (a line per engine: crossing,
+        /// final domain, |ΔG| against the reduced model, drift, tracking, cost) and
+        /// DIR/<body>_engines.png instead.
+        #[arg(long, value_delimiter = ',')]
+        engines: Option<Vec<String>>,
+        /// MuJoCo's RK4 step (with --engines).
+        #[arg(long, default_value_t = overturn::mujoco::mjcf::DEFAULT_TIMESTEP)]
+        mujoco_dt: f64,
         /// Output directory.
         #[arg(long, default_value = "results/compare")]
         out: PathBuf,
@@ -155,6 +165,9 @@ pub(crate) enum Command {
         /// capture statistics at ε = 1e-3 (docs/full-model.md); scale it with ε below.
         #[arg(long, default_value_t = overturn::full::ENSEMBLE_DT)]
         full_dt: f64,
+        /// MuJoCo's RK4 step (engine mujoco; default 1e-3).
+        #[arg(long)]
+        mujoco_dt: Option<f64>,
         /// Worker threads (default: all cores); the results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
@@ -534,6 +547,8 @@ pub(crate) enum EngineArg {
     Full,
     /// The reduced model, many trajectories in lock step with RK4 (the fast one).
     Batch,
+    /// The MuJoCo model (a build with `--features mujoco`).
+    Mujoco,
 }
 
 impl From<EngineArg> for overturn::ensemble::Engine {
@@ -542,6 +557,7 @@ impl From<EngineArg> for overturn::ensemble::Engine {
             EngineArg::Reduced => Self::Reduced,
             EngineArg::Full => Self::Full,
             EngineArg::Batch => Self::Batch,
+            EngineArg::Mujoco => Self::Mujoco,
         }
     }
 }

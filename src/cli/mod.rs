@@ -246,9 +246,21 @@ fn run(cli: &Cli, args: &[String], prov: &mut Provenance) -> Result<()> {
             body,
             rapier,
             richardson,
+            engines,
+            mujoco_dt,
             out,
         } => {
             let (b, run) = rapier.resolve(body, prov)?;
+            if let Some(engines) = engines {
+                overturn::experiment::engines::check_engines(engines).map_err(|_| {
+                    anyhow::anyhow!(
+                        "--engines {}: the three-way comparison takes rapier,mujoco",
+                        engines.join(",")
+                    )
+                })?;
+                return compare_engines(cli.quiet, &b, &run, *mujoco_dt, *richardson, out, prov)
+                    .with_context(|| format!("{}", body.display()));
+            }
             let message = format!("{} rapier{}", b.name, if *richardson { " ×3" } else { "" });
             let (rows, summary) = with_rapier_progress(cli.quiet, &message, |p| {
                 overturn::experiment::compare_body_observed(&b, &run, *richardson, p)
@@ -357,6 +369,63 @@ fn mujoco_full(
         &b.name,
         |p| overturn::experiment::full::mujoco_body_observed(b, Some(eps), dt, t_end, rows, p),
     )?)
+}
+
+/// `compare --engines rapier,mujoco`: the three-way comparison, its tables and figure.
+#[cfg(feature = "mujoco")]
+fn compare_engines(
+    quiet: bool,
+    b: &Body,
+    run: &overturn::experiment::RapierRun,
+    mujoco_dt: f64,
+    richardson: bool,
+    out: &Path,
+    prov: &Provenance,
+) -> Result<()> {
+    let message = format!(
+        "{} rapier{} and MuJoCo",
+        b.name,
+        if richardson { " ×3" } else { "" }
+    );
+    let (rows, summary) = with_rapier_progress(quiet, &message, |p| {
+        overturn::experiment::engines::compare_engines(b, run, mujoco_dt, richardson, p)
+    })?;
+    let mut files =
+        overturn::experiment::engines::write_tables(&b.name, &rows, &summary, out, prov)?.to_vec();
+    files.push(overturn::report::draw::draw_engines(
+        &b.name, &rows, &summary, out,
+    )?);
+    if !quiet {
+        for s in &summary {
+            println!(
+                "{:<18} dt {:<8} first crossing {:<22} final {:<3} max |ΔG|/|G| against reduced: before the crossing {:.2e}, all {:.2e}; world L drift {}; {:.1} s per 1000 time units",
+                s.engine,
+                s.dt.map_or("adaptive".to_owned(), |d| format!("{d:e}")),
+                s.first_crossing_tau.map_or("-".to_owned(), |t| format!("τ = {t:.6} → {}", s.first_into.as_deref().unwrap_or("?"))),
+                s.final_domain.as_deref().unwrap_or("-"),
+                s.max_diff_before_crossing,
+                s.max_diff,
+                s.max_lw_drift.map_or("-".to_owned(), |d| format!("{d:.2e}")),
+                s.seconds_per_1000
+            );
+        }
+        println!("{}", wrote(&files));
+    }
+    Ok(())
+}
+
+/// `compare --engines` in a build without the feature: says how to get it.
+#[cfg(not(feature = "mujoco"))]
+fn compare_engines(
+    _quiet: bool,
+    _b: &Body,
+    _run: &overturn::experiment::RapierRun,
+    _mujoco_dt: f64,
+    _richardson: bool,
+    _out: &Path,
+    _prov: &Provenance,
+) -> Result<()> {
+    bail!("--engines rapier,mujoco: this build has no MuJoCo; build with `--features mujoco` (needs Debian's libmujoco-dev)")
 }
 
 /// `full --engine mujoco` in a build without the feature: says how to get it.
@@ -773,6 +842,7 @@ fn capture_plan(cli: &Cli, prov: &mut Provenance) -> Result<CapturePlan> {
         rtol,
         dt,
         full_dt,
+        mujoco_dt,
         threads,
         no_samples,
         resume,
@@ -787,6 +857,9 @@ fn capture_plan(cli: &Cli, prov: &mut Provenance) -> Result<CapturePlan> {
     };
     let b = load_body(body, prov)?;
     let engine = overturn::ensemble::Engine::from(*engine);
+    if engine == overturn::ensemble::Engine::Mujoco && !cfg!(feature = "mujoco") {
+        bail!("--engine mujoco: this build has no MuJoCo; build with `--features mujoco` (needs Debian's libmujoco-dev)");
+    }
     if *threads == Some(0) {
         bail!("--threads 0: need at least one thread");
     }
@@ -825,6 +898,11 @@ fn capture_plan(cli: &Cli, prov: &mut Provenance) -> Result<CapturePlan> {
         ensemble = ensemble
             .with_batch_dt(*dt)
             .map_err(|e| anyhow::anyhow!("--dt: {e}"))?;
+    }
+    if let Some(dt) = mujoco_dt {
+        ensemble = ensemble
+            .with_mujoco_dt(*dt)
+            .map_err(|e| anyhow::anyhow!("--mujoco-dt: {e}"))?;
     }
     if !(rtol.is_finite() && *rtol > 0.0) {
         bail!("--rtol {rtol}: must be finite and positive");

@@ -85,6 +85,8 @@ pub enum Engine {
     /// The reduced model, many trajectories in lock step with classical RK4
     /// ([`crate::reduced::batch`]).
     Batch,
+    /// The MuJoCo model ([`crate::mujoco::run`]; a build with the feature `mujoco`).
+    Mujoco,
 }
 
 impl std::fmt::Display for Engine {
@@ -93,6 +95,7 @@ impl std::fmt::Display for Engine {
             Engine::Reduced => "reduced",
             Engine::Full => "full",
             Engine::Batch => "batch",
+            Engine::Mujoco => "mujoco",
         })
     }
 }
@@ -120,6 +123,8 @@ pub struct EnsembleOptions {
     pub full: FullOptions,
     /// Step of the batched RK4 (none: 2e-2·C/|G|).
     pub batch_dt: Option<f64>,
+    /// MuJoCo's RK4 step (engine mujoco).
+    pub mujoco_dt: f64,
     /// How the starts fill the disc.
     pub sampling: Sampling,
 }
@@ -141,6 +146,7 @@ impl Default for EnsembleOptions {
                 ..FullOptions::default()
             },
             batch_dt: None,
+            mujoco_dt: crate::mujoco::mjcf::DEFAULT_TIMESTEP,
             sampling: Sampling::default_for(DEFAULT_SAMPLES),
         }
     }
@@ -221,6 +227,12 @@ impl EnsembleOptions {
         self
     }
 
+    /// MuJoCo's RK4 step (engine mujoco).
+    pub fn with_mujoco_dt(mut self, dt: f64) -> Result<Self, EnsembleError> {
+        self.mujoco_dt = positive("mujoco_dt", dt)?;
+        Ok(self)
+    }
+
     /// How the starts fill the disc (N is checked against it by the run).
     pub fn with_sampling(mut self, sampling: Sampling) -> Self {
         self.sampling = sampling;
@@ -267,6 +279,9 @@ pub enum EnsembleError {
         /// Sample index.
         index: u64,
     },
+    /// The engine is not in this build.
+    #[error("the {0} engine is not in this build: build with `--features {0}`")]
+    EngineNotBuilt(&'static str),
     /// The centre of the disc has no predicted crossing in [0, K].
     #[error("the body's initial point has no predicted separatrix crossing in [0, K]: no capture statistics (move the initial point or lengthen the horizon)")]
     NoPredictedCrossing,
@@ -403,6 +418,7 @@ impl EnsembleError {
             EnsembleError::DiscLeavesDomain { .. } => "ensemble.disc_leaves_domain",
             EnsembleError::DiscOnSeparatrix { .. } => "ensemble.disc_on_separatrix",
             EnsembleError::NoPredictedCrossing => "ensemble.no_predicted_crossing",
+            EnsembleError::EngineNotBuilt(_) => "ensemble.engine_not_built",
             EnsembleError::NoCaptureFormula { .. } => "ensemble.no_capture_formula",
             EnsembleError::NotPaired => "ensemble.not_paired",
             EnsembleError::AllSamplesFailed { .. } => "ensemble.all_samples_failed",

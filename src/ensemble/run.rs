@@ -351,7 +351,7 @@ pub const FULL_CHUNK: usize = 64;
 /// reduced engines. The samples do not depend on it.
 pub fn chunk_of(engine: Engine) -> usize {
     match engine {
-        Engine::Full => FULL_CHUNK,
+        Engine::Full | Engine::Mujoco => FULL_CHUNK,
         _ => CHUNK,
     }
 }
@@ -466,6 +466,17 @@ impl<'a> Setup<'a> {
                     .into_iter()
                     .flatten()
                     .collect()
+            } else if opts.engine == Engine::Mujoco {
+                first_error_in_order(
+                    (c0..c1)
+                        .into_par_iter()
+                        .map(|index| {
+                            let s = self.mujoco_one(index, opts);
+                            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                            s
+                        })
+                        .collect(),
+                )?
             } else {
                 first_error_in_order(
                     (c0..c1)
@@ -503,6 +514,13 @@ impl<'a> Setup<'a> {
                     opts.full.dt, opts.full.substeps, opts.full.gyro, opts.full.joints
                 ),
                 Some(opts.full.dt),
+            ),
+            Engine::Mujoco => (
+                format!(
+                    "MuJoCo RK4, dt = {:e}, feed-forward of the prescribed motions",
+                    opts.mujoco_dt
+                ),
+                Some(opts.mujoco_dt),
             ),
             Engine::Reduced => match opts.reduced {
                 Integrator::Dop853 { rtol, atol } => (
@@ -614,6 +632,55 @@ impl<'a> Setup<'a> {
                 self.sample(Engine::Full, start, Passes::of(&transitions), end, accuracy)
             })
             .collect()
+    }
+
+    /// One sample by the MuJoCo model (its world angular momentum guarded as rapier's).
+    #[cfg(feature = "mujoco")]
+    fn mujoco_one(
+        &self,
+        index: u64,
+        opts: &EnsembleOptions,
+    ) -> Result<CaptureSample, EnsembleError> {
+        let start = self.start(index)?;
+        let run =
+            crate::mujoco::run::MujocoModel::new(self.body, self.eps, &start.0.g0, opts.mujoco_dt)
+                .and_then(|m| m.run(self.t_end, 1, &|_, _| {}))
+                .map_err(|e| e.to_string());
+        let accuracy = run
+            .as_ref()
+            .ok()
+            .map(|f| (f.max_lw_drift, f.max_track_position, f.max_track_spin));
+        let end = run.and_then(|f| {
+            if f.max_lw_drift <= FULL_LW_DRIFT_MAX {
+                Ok((f.transitions, f.end_domain))
+            } else {
+                Err(format!(
+                    "world angular momentum drifted by {:.3e} (guard {FULL_LW_DRIFT_MAX:e})",
+                    f.max_lw_drift
+                ))
+            }
+        });
+        let (transitions, end) = match end {
+            Ok((tr, d)) => (tr, Ok(d)),
+            Err(why) => (Vec::new(), Err(why)),
+        };
+        Ok(self.sample(
+            Engine::Mujoco,
+            &start,
+            Passes::of(&transitions),
+            end,
+            accuracy,
+        ))
+    }
+
+    /// The MuJoCo engine in a build without it.
+    #[cfg(not(feature = "mujoco"))]
+    fn mujoco_one(
+        &self,
+        _index: u64,
+        _opts: &EnsembleOptions,
+    ) -> Result<CaptureSample, EnsembleError> {
+        Err(EnsembleError::EngineNotBuilt("mujoco"))
     }
 
     /// The transitions and the final domain of the reduced model from `g0`, or why the sample

@@ -5,6 +5,7 @@
 
 pub mod compare;
 pub mod dt_study;
+pub mod engines;
 pub mod full;
 pub mod predict;
 pub mod reduced;

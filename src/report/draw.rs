@@ -307,6 +307,7 @@ pub fn draw_all(
                 .collect(),
             diff: rows.iter().map(|r| r.diff).collect(),
             richardson_diff: has_rich.then_some(rich),
+            more_diffs: Vec::new(),
             t_cross,
             window,
             size: (1100, 800),
@@ -428,6 +429,68 @@ pub fn draw_sampling_gain(
         size: (1400, 640),
     };
     let (png, svg) = (out.join("sampling_gain.png"), out.join("sampling_gain.svg"));
+    render(&fig, &png, &svg)?;
+    Ok(png)
+}
+
+/// Draws `out/<body>_engines.png` (and `.svg`): the three-way comparison as a
+/// [`CompareFigure`] (rapier's G against the reduced model's around the crossing; every
+/// engine's |ΔG|/|G| against the reduced model over the run).
+pub fn draw_engines(
+    body: &str,
+    rows: &[crate::experiment::engines::EnginesRow],
+    summary: &[crate::experiment::engines::EngineSummary],
+    out: &Path,
+) -> Result<PathBuf, ReportError> {
+    let line = |engine: &str| summary.iter().find(|s| s.engine == engine);
+    let eps = line("reduced").map_or(f64::NAN, |s| s.epsilon);
+    let dt = |engine: &str| line(engine).and_then(|s| s.dt).unwrap_or(f64::NAN);
+    let t_cross = line("reduced")
+        .and_then(|s| s.first_crossing_tau)
+        .map(|x| x / eps);
+    let t_last = rows.iter().map(|r| r.t).fold(0.0, f64::max);
+    let window = match t_cross {
+        Some(c) => (
+            (c - COMPARE_HALF_WINDOW).max(0.0),
+            (c + COMPARE_HALF_WINDOW).min(t_last),
+        ),
+        None => (0.0, t_last),
+    };
+    let rich: Vec<f64> = rows
+        .iter()
+        .map(|r| r.richardson_diff.unwrap_or(f64::NAN))
+        .collect();
+    let has_rich = rich.iter().any(|x| x.is_finite());
+    let fig = CompareFigure {
+        title: format!(
+            "{body}, ε = {eps}: rapier (dt = {}) and MuJoCo (RK4, dt = {}) against the reduced model",
+            dt("rapier"),
+            dt("mujoco")
+        ),
+        t: rows.iter().map(|r| r.t).collect(),
+        full: rows
+            .iter()
+            .map(|r| [r.rapier_g1, r.rapier_g2, r.rapier_g3])
+            .collect(),
+        full_label: "rapier".to_owned(),
+        reduced: rows
+            .iter()
+            .map(|r| [r.reduced_g1, r.reduced_g2, r.reduced_g3])
+            .collect(),
+        diff: rows.iter().map(|r| r.rapier_diff).collect(),
+        richardson_diff: has_rich.then_some(rich),
+        more_diffs: vec![(
+            "MuJoCo (RK4) against reduced".to_owned(),
+            rows.iter().map(|r| r.mujoco_diff).collect(),
+        )],
+        t_cross,
+        window,
+        size: (1100, 800),
+    };
+    let (png, svg) = (
+        out.join(format!("{body}_engines.png")),
+        out.join(format!("{body}_engines.svg")),
+    );
     render(&fig, &png, &svg)?;
     Ok(png)
 }

@@ -28,6 +28,9 @@ pub struct CompareFigure {
     pub diff: Vec<f64>,
     /// |ΔG|/|G| of the Richardson extrapolation.
     pub richardson_diff: Option<Vec<f64>>,
+    /// Further differences for the bottom panel, each with its legend (MuJoCo against the
+    /// reduced model in the three-way comparison).
+    pub more_diffs: Vec<(String, Vec<f64>)>,
     /// t of the reduced model's first crossing.
     pub t_cross: Option<f64>,
     /// The window of the top panel.
@@ -54,6 +57,13 @@ impl Figure for CompareFigure {
             rich_len,
         ]
         .iter()
+        .chain(
+            self.more_diffs
+                .iter()
+                .map(|(_, d)| d.len())
+                .collect::<Vec<_>>()
+                .iter(),
+        )
         .any(|&k| k != n)
         {
             return Err(format!(
@@ -141,6 +151,7 @@ impl Figure for CompareFigure {
             self.diff
                 .iter()
                 .chain(rich)
+                .chain(self.more_diffs.iter().flat_map(|(_, d)| d.iter()))
                 .copied()
                 .filter(|d| *d > floor)
                 .map(f64::log10),
@@ -183,6 +194,13 @@ impl Figure for CompareFigure {
                 .draw_series(LineSeries::new(series(rich), SERIES[1].stroke_width(1)))?
                 .label("Richardson (dt, dt/2, dt/4) against reduced")
                 .legend(key(SERIES[1].stroke_width(2)));
+        }
+        for (k, (label, d)) in self.more_diffs.iter().enumerate() {
+            let colour = SERIES[(2 + k) % SERIES.len()];
+            chart
+                .draw_series(LineSeries::new(series(d), colour.stroke_width(1)))?
+                .label(label.clone())
+                .legend(key(colour.stroke_width(2)));
         }
         if let Some(tc) = self.t_cross {
             chart

@@ -139,7 +139,11 @@ pub fn pixels<F: Figure>(fig: &F) -> Result<Vec<u8>, FigureError> {
 }
 
 /// Colours of series that are not before/after the crossing (ε values, dt and Richardson).
-const SERIES: [RGBColor; 2] = [RGBColor(148, 103, 189), RGBColor(44, 160, 44)];
+const SERIES: [RGBColor; 3] = [
+    RGBColor(148, 103, 189),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+];
 
 /// The legend of a chart, in a framed box at `pos` with labels of `size` px.
 fn legend<'a, DB, CT>(

@@ -1,0 +1,312 @@
+//! rapier, MuJoCo and the reduced model from the same state, against each other sample by
+//! sample (`overturn compare BODY --engines rapier,mujoco`; MuJoCo needs the feature `mujoco`):
+//! G in principal axes, the first crossings and final domains, the drifts and the cost of each
+//! engine, and rapier's Richardson extrapolation with `--richardson`.
+
+use super::ExperimentError;
+use crate::output::{OutputError, Provenance};
+use std::path::{Path, PathBuf};
+
+/// One sample of the three-way comparison.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnginesRow {
+    /// Time.
+    pub t: f64,
+    /// Slow time.
+    pub tau: f64,
+    /// The reduced model's G1 (principal axes).
+    pub reduced_g1: f64,
+    /// Reduced G2.
+    pub reduced_g2: f64,
+    /// Reduced G3.
+    pub reduced_g3: f64,
+    /// rapier's G1.
+    pub rapier_g1: f64,
+    /// rapier G2.
+    pub rapier_g2: f64,
+    /// rapier G3.
+    pub rapier_g3: f64,
+    /// MuJoCo's G1.
+    pub mujoco_g1: f64,
+    /// MuJoCo G2.
+    pub mujoco_g2: f64,
+    /// MuJoCo G3.
+    pub mujoco_g3: f64,
+    /// |G_rapier − G_reduced|/|G|.
+    pub rapier_diff: f64,
+    /// |G_Richardson − G_reduced|/|G| (with `--richardson`).
+    pub richardson_diff: Option<f64>,
+    /// |G_MuJoCo − G_reduced|/|G|.
+    pub mujoco_diff: f64,
+    /// |G_rapier − G_MuJoCo|/|G|.
+    pub rapier_mujoco_diff: f64,
+    /// The reduced model's domain.
+    pub reduced_domain: u8,
+    /// rapier's domain.
+    pub rapier_domain: u8,
+    /// MuJoCo's domain.
+    pub mujoco_domain: u8,
+}
+
+/// One engine's line of the three-way comparison.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EngineSummary {
+    /// Body name.
+    pub body: String,
+    /// `reduced`, `rapier`, `rapier Richardson` or `mujoco`.
+    pub engine: String,
+    /// ε.
+    pub epsilon: f64,
+    /// The engine's step (the reduced model's DOP853 is adaptive: none); for Richardson the
+    /// coarsest of dt, dt/2, dt/4.
+    pub dt: Option<f64>,
+    /// End time.
+    pub t_end: f64,
+    /// τ of the first transition (none for Richardson, which extrapolates G only).
+    pub first_crossing_tau: Option<f64>,
+    /// Domain entered at the first transition.
+    pub first_into: Option<String>,
+    /// Domain at the end.
+    pub final_domain: Option<String>,
+    /// max |ΔG|/|G| against the reduced model before the reduced model's first crossing.
+    pub max_diff_before_crossing: f64,
+    /// max |ΔG|/|G| against the reduced model over all samples.
+    pub max_diff: f64,
+    /// max |L_world − L_world(0)|/|L_world(0)| (full engines).
+    pub max_lw_drift: Option<f64>,
+    /// Largest position tracking error of the point masses (full engines).
+    pub max_track_position: Option<f64>,
+    /// Largest relative spin-rate error of the rotors (full engines).
+    pub max_track_spin: Option<f64>,
+    /// Wall seconds of the engine's run(s) (Richardson: the three runs' sum, core-seconds).
+    pub seconds: f64,
+    /// `seconds` per 1000 time units.
+    pub seconds_per_1000: f64,
+}
+
+/// Runs the reduced model, rapier (and its Richardson extrapolation with `richardson`) and
+/// MuJoCo at `mujoco_dt` from the body's initial point over `run`'s t_end (default K/ε) and
+/// compares them sample by sample.
+#[cfg(feature = "mujoco")]
+pub fn compare_engines(
+    body: &crate::body::Body,
+    run: &super::RapierRun,
+    mujoco_dt: f64,
+    richardson: bool,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<(Vec<EnginesRow>, Vec<EngineSummary>), ExperimentError> {
+    use crate::geometry::MassModel;
+    use crate::reduced::{Integrator, Liouville, RunOptions};
+    let eps = run.eps_for(body);
+    let model = MassModel::new(body)?;
+    let t_end = run.t_end.unwrap_or(model.horizon() / eps);
+    let samples = run.rows.max(1);
+    let rapier =
+        super::compare::rapier_runs(body, eps, run.full, t_end, samples, richardson, progress)?;
+    let rich = super::compare::richardson_g(&rapier);
+    let mujoco = super::full::mujoco_body_observed(
+        body,
+        Some(eps),
+        mujoco_dt,
+        Some(t_end),
+        samples,
+        progress,
+    )?;
+    let clock = std::time::Instant::now();
+    let red = crate::reduced::run(
+        &Liouville::new(&model, eps)?,
+        &body.initial_g(),
+        &RunOptions {
+            t_end,
+            rows: Some(samples),
+            stop_at_first_crossing: false,
+            integrator: Integrator::Dop853 {
+                rtol: crate::reduced::DOP853_DEFAULT_RTOL,
+                atol: crate::reduced::DOP853_DEFAULT_ATOL,
+            },
+        },
+    )?;
+    let reduced_seconds = clock.elapsed().as_secs_f64();
+    let ra = &rapier[0];
+    let diff = |a: [f64; 3], b: [f64; 3], n: f64| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt() / n
+    };
+    let rows: Vec<EnginesRow> = red
+        .rows
+        .iter()
+        .zip(&ra.run.rows)
+        .zip(&mujoco.run.rows)
+        .enumerate()
+        .map(|(i, ((r, a), m))| {
+            let (gr, ga, gm) = ([r.g1, r.g2, r.g3], [a.g1, a.g2, a.g3], [m.g1, m.g2, m.g3]);
+            EnginesRow {
+                t: r.t,
+                tau: r.tau,
+                reduced_g1: r.g1,
+                reduced_g2: r.g2,
+                reduced_g3: r.g3,
+                rapier_g1: a.g1,
+                rapier_g2: a.g2,
+                rapier_g3: a.g3,
+                mujoco_g1: m.g1,
+                mujoco_g2: m.g2,
+                mujoco_g3: m.g3,
+                rapier_diff: diff(ga, gr, r.g_norm),
+                richardson_diff: rich.as_ref().map(|x| diff(x[i], gr, r.g_norm)),
+                mujoco_diff: diff(gm, gr, r.g_norm),
+                rapier_mujoco_diff: diff(ga, gm, r.g_norm),
+                reduced_domain: r.domain,
+                rapier_domain: a.domain,
+                mujoco_domain: m.domain,
+            }
+        })
+        .collect();
+    let t_cross = red.first_crossing().map_or(f64::INFINITY, |x| x.t);
+    let maxima = |f: &dyn Fn(&EnginesRow) -> Option<f64>| {
+        let before = rows
+            .iter()
+            .filter(|r| r.t < t_cross)
+            .filter_map(f)
+            .fold(0.0, f64::max);
+        (before, rows.iter().filter_map(f).fold(0.0, f64::max))
+    };
+    let per_1000 = |s: f64| s * 1000.0 / t_end;
+    let mut out = vec![EngineSummary {
+        body: body.name.clone(),
+        engine: "reduced".to_owned(),
+        epsilon: eps,
+        dt: None,
+        t_end,
+        first_crossing_tau: red.first_crossing().map(|x| x.tau),
+        first_into: red.first_crossing().map(|x| x.to.to_string()),
+        final_domain: Some(red.end_domain.to_string()),
+        max_diff_before_crossing: 0.0,
+        max_diff: 0.0,
+        max_lw_drift: None,
+        max_track_position: None,
+        max_track_spin: None,
+        seconds: reduced_seconds,
+        seconds_per_1000: per_1000(reduced_seconds),
+    }];
+    let full_line =
+        |engine: &str, r: &super::full::FullBodyRun, (before, all): (f64, f64)| EngineSummary {
+            body: body.name.clone(),
+            engine: engine.to_owned(),
+            epsilon: eps,
+            dt: Some(r.summary.dt),
+            t_end,
+            first_crossing_tau: r.summary.tau_first_crossing,
+            first_into: r.summary.first_crossing_into.clone(),
+            final_domain: Some(r.summary.final_domain.clone()),
+            max_diff_before_crossing: before,
+            max_diff: all,
+            max_lw_drift: Some(r.summary.max_lw_drift),
+            max_track_position: Some(r.summary.max_track_position),
+            max_track_spin: Some(r.summary.max_track_spin),
+            seconds: r.summary.wall_seconds,
+            seconds_per_1000: per_1000(r.summary.wall_seconds),
+        };
+    out.push(full_line("rapier", ra, maxima(&|r| Some(r.rapier_diff))));
+    if rich.is_some() {
+        let seconds: f64 = rapier.iter().map(|r| r.summary.wall_seconds).sum();
+        let (before, all) = maxima(&|r| r.richardson_diff);
+        out.push(EngineSummary {
+            engine: "rapier Richardson".to_owned(),
+            first_crossing_tau: None,
+            first_into: None,
+            final_domain: None,
+            max_diff_before_crossing: before,
+            max_diff: all,
+            max_lw_drift: None,
+            max_track_position: None,
+            max_track_spin: None,
+            seconds,
+            seconds_per_1000: per_1000(seconds),
+            ..full_line("rapier", ra, (0.0, 0.0))
+        });
+    }
+    out.push(full_line(
+        "mujoco",
+        &mujoco,
+        maxima(&|r| Some(r.mujoco_diff)),
+    ));
+    Ok((rows, out))
+}
+
+/// Writes `<body>_engines.csv` (the rows) and `<body>_engines_summary.csv` (a line per
+/// engine) into `out`.
+pub fn write_tables(
+    body: &str,
+    rows: &[EnginesRow],
+    summary: &[EngineSummary],
+    out: &Path,
+    prov: &Provenance,
+) -> Result<[PathBuf; 2], OutputError> {
+    let p1 = out.join(format!("{body}_engines.csv"));
+    let p2 = out.join(format!("{body}_engines_summary.csv"));
+    prov.write_table(&p1, rows)?;
+    prov.write_table(&p2, summary)?;
+    Ok([p1, p2])
+}
+
+/// Why `compare --engines` may fail before it runs.
+pub fn check_engines(engines: &[String]) -> Result<(), ExperimentError> {
+    let mut sorted: Vec<&str> = engines.iter().map(String::as_str).collect();
+    sorted.sort_unstable();
+    if sorted != ["mujoco", "rapier"] {
+        return Err(ExperimentError::BadOption {
+            what: "--engines",
+            value: engines.join(","),
+        });
+    }
+    Ok(())
+}
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::{EngineSummary, EnginesRow};
+    use crate::output::units::*;
+
+    impl crate::output::Row for EnginesRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("t", TIME),
+            ("tau", SLOW_TIME),
+            ("reduced_g1", ANGULAR_MOMENTUM),
+            ("reduced_g2", ANGULAR_MOMENTUM),
+            ("reduced_g3", ANGULAR_MOMENTUM),
+            ("rapier_g1", ANGULAR_MOMENTUM),
+            ("rapier_g2", ANGULAR_MOMENTUM),
+            ("rapier_g3", ANGULAR_MOMENTUM),
+            ("mujoco_g1", ANGULAR_MOMENTUM),
+            ("mujoco_g2", ANGULAR_MOMENTUM),
+            ("mujoco_g3", ANGULAR_MOMENTUM),
+            ("rapier_diff", RELATIVE),
+            ("richardson_diff", RELATIVE),
+            ("mujoco_diff", RELATIVE),
+            ("rapier_mujoco_diff", RELATIVE),
+            ("reduced_domain", LABEL),
+            ("rapier_domain", LABEL),
+            ("mujoco_domain", LABEL),
+        ];
+    }
+
+    impl crate::output::Row for EngineSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("engine", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("dt", TIME),
+            ("t_end", TIME),
+            ("first_crossing_tau", SLOW_TIME),
+            ("first_into", LABEL),
+            ("final_domain", LABEL),
+            ("max_diff_before_crossing", RELATIVE),
+            ("max_diff", RELATIVE),
+            ("max_lw_drift", RELATIVE),
+            ("max_track_position", LENGTH),
+            ("max_track_spin", RELATIVE),
+            ("seconds", "s (wall)"),
+            ("seconds_per_1000", "s (wall) per 1000 T"),
+        ];
+    }
+}
