@@ -1499,7 +1499,7 @@ fn convergence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
         for f in &t.fits {
             let opt = |x: Option<f64>| x.map_or("-".to_owned(), |v| format!("{v:.3}"));
             println!(
-                "{} (Case {}{}), δ = {}, {}: {} of {} points fitted, exponent {} [{}, {}], χ²/ν {}; ε·ln(1/ε) law χ²/ν {}; |d| = 0.01 at ε = {}, 0.001 at {}{}",
+                "{} (Case {}{}), δ = {}, {}: {} of {} points fitted, exponent {} [{}, {}], χ²/ν {}; ε·(a + b ln(1/ε)) law: b = {} [{}, {}], χ²/ν {}; |d| = 0.01 at ε = {}, 0.001 at {}{}",
                 f.body,
                 f.case,
                 if f.k > 0 { format!(", k = {}", f.k) } else { String::new() },
@@ -1511,6 +1511,9 @@ fn convergence(cli: &Cli, prov: &mut Provenance) -> Result<()> {
                 opt(f.exponent_lo),
                 opt(f.exponent_hi),
                 opt(f.chi2_dof),
+                opt(f.log_law_b),
+                opt(f.log_law_b_lo),
+                opt(f.log_law_b_hi),
                 opt(f.log_law_chi2_dof),
                 f.eps_at_1e2.map_or("-".to_owned(), |v| format!("{v:.2e}")),
                 f.eps_at_1e3.map_or("-".to_owned(), |v| format!("{v:.2e}")),

@@ -8,11 +8,12 @@
 //! second is reported as measured with that limit beside it.
 //!
 //! A fit uses the resolved points (|d| ≥ [`RESOLVED_Z`] standard errors) of the same sign as
-//! the smallest resolved ε, contiguous from it upwards (a departure that changes sign at large ε
-//! is not yet in its asymptotic regime there): weighted least squares of ln|d| on ln ε, the
+//! the smallest resolved ε, contiguous from it upwards while |d| does not fall (a departure that
+//! changes sign, or shrinks again, at large ε is not yet in its asymptotic regime there): weighted least squares of ln|d| on ln ε, the
 //! weights from se over the fitted |d| (iterated), the slope's standard error scaled by the
-//! Birge ratio √(χ²/ν) when that exceeds 1 (ν = m − 2), and a normal 95% interval. The
-//! one-parameter law |d| = a·ε·ln(1/ε) is fitted beside it and its χ² reported, so that the two
+//! Birge ratio √(χ²/ν) when that exceeds 1 (ν = m − 2), and a normal 95% interval. The law
+//! |d| = ε·(a + b·ln(1/ε)) (the ε·ln ε terms of separatrix crossing; b = 0 is a plain O(ε)
+//! law) is fitted beside it, linear in a and b, with b's interval and its χ², so that the two
 //! can be compared.
 //!
 //! The selection biases the fit a little: the smallest-ε point enters only when it is measured
@@ -70,9 +71,15 @@ pub struct PowerFit {
     pub coefficient: f64,
     /// χ² per degree of freedom of the power law (NaN with two points).
     pub chi2_dof: f64,
-    /// The coefficient a of |d| = a·ε·ln(1/ε).
-    pub log_law_coefficient: f64,
-    /// χ² per degree of freedom of that law (m − 1 of them; NaN with one point).
+    /// a of the law |d| = ε·(a + b·ln(1/ε)).
+    pub log_law_a: f64,
+    /// b of that law.
+    pub log_law_b: f64,
+    /// 95% interval of b, lower end (Birge-scaled as the exponent's; NaN with two points).
+    pub log_law_b_lo: f64,
+    /// Upper end.
+    pub log_law_b_hi: f64,
+    /// χ² per degree of freedom of that law (m − 2 of them; NaN with two points).
     pub log_law_chi2_dof: f64,
 }
 
@@ -107,12 +114,25 @@ pub fn asymptotic(points: &[Departure]) -> Vec<Departure> {
         return Vec::new();
     };
     let sign = p[first].d.signum();
-    p[first..]
-        .iter()
-        .take_while(|x| x.resolved() && x.d.signum() == sign)
-        .copied()
-        .collect()
+    let mut run: Vec<Departure> = Vec::new();
+    for x in &p[first..] {
+        // A power law with a positive exponent grows with ε: a magnitude that falls by more than
+        // [`FALL_Z`] combined standard errors is past the asymptotic regime (rotor_case2_even's
+        // 4e-3 below its 2e-3, for instance).
+        let falls = run.last().is_some_and(|prev| {
+            prev.d.abs() - x.d.abs() > FALL_Z * (prev.se.powi(2) + x.se.powi(2)).sqrt()
+        });
+        if !(x.resolved() && x.d.signum() == sign) || falls {
+            break;
+        }
+        run.push(*x);
+    }
+    run
 }
+
+/// How many combined standard errors a departure's magnitude may fall, from one ε to the next
+/// larger one, and still count as the same asymptotic run (2: a 95% two-sided allowance).
+const FALL_Z: f64 = 2.0;
 
 /// The fit of `points` (see the module), or `None` with fewer than two asymptotic points.
 pub fn fit_power(points: &[Departure]) -> Option<PowerFit> {
@@ -166,19 +186,38 @@ pub fn fit_power(points: &[Departure]) -> Option<PowerFit> {
     } else {
         (f64::NAN, f64::NAN, f64::NAN, f64::NAN)
     };
-    // |d| = a·g(ε), g = ε ln(1/ε): weighted least squares in d itself.
-    let g = |e: f64| e * (1.0 / e).ln();
-    let (mut sgg, mut sgd) = (0.0, 0.0);
+    // |d| = ε·(a + b·ln(1/ε)): weighted least squares of |d|/ε on ln(1/ε) (σ = se/ε); b = 0 is
+    // a plain O(ε) law, a = 0 the pure ε·ln(1/ε) one.
+    let (mut w_sum, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for q in &p {
-        let w = 1.0 / (q.se * q.se);
-        sgg += w * g(q.eps) * g(q.eps);
-        sgd += w * g(q.eps) * q.d.abs();
+        let (x, y, w) = (
+            (1.0 / q.eps).ln(),
+            q.d.abs() / q.eps,
+            (q.eps / q.se).powi(2),
+        );
+        w_sum += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
     }
-    let a = sgd / sgg;
-    let log_chi2: f64 = p
-        .iter()
-        .map(|q| ((q.d.abs() - a * g(q.eps)) / q.se).powi(2))
-        .sum();
+    let log_det = w_sum * sxx - sx * sx;
+    let lb = (w_sum * sxy - sx * sy) / log_det;
+    let la = (sy - lb * sx) / w_sum;
+    let (log_b_lo, log_b_hi, log_chi2_dof) = if m > 2 {
+        let chi2: f64 = p
+            .iter()
+            .map(|q| {
+                let fitted = q.eps * (la + lb * (1.0 / q.eps).ln());
+                ((q.d.abs() - fitted) / q.se).powi(2)
+            })
+            .sum();
+        let dof = (m - 2) as f64;
+        let se = (w_sum / log_det).sqrt() * (chi2 / dof).sqrt().max(1.0);
+        (lb - Z95 * se, lb + Z95 * se, chi2 / dof)
+    } else {
+        (f64::NAN, f64::NAN, f64::NAN)
+    };
     Some(PowerFit {
         points: m,
         eps_max: p[m - 1].eps,
@@ -190,8 +229,11 @@ pub fn fit_power(points: &[Departure]) -> Option<PowerFit> {
         exponent_hi: hi,
         coefficient: ln_c.exp(),
         chi2_dof,
-        log_law_coefficient: a,
-        log_law_chi2_dof: log_chi2 / (m - 1) as f64,
+        log_law_a: la,
+        log_law_b: lb,
+        log_law_b_lo: log_b_lo,
+        log_law_b_hi: log_b_hi,
+        log_law_chi2_dof: log_chi2_dof,
     })
 }
 
@@ -290,9 +332,15 @@ pub struct FitRow {
     pub coefficient: Option<f64>,
     /// χ²/ν of the power law.
     pub chi2_dof: Option<f64>,
-    /// The coefficient a of |d| = a·ε·ln(1/ε).
-    pub log_law_coefficient: Option<f64>,
-    /// χ²/ν of that law.
+    /// a of the law |d| = ε·(a + b·ln(1/ε)) fitted to the same points.
+    pub log_law_a: Option<f64>,
+    /// b of that law (0: a plain O(ε) law).
+    pub log_law_b: Option<f64>,
+    /// 95% interval of b, lower end.
+    pub log_law_b_lo: Option<f64>,
+    /// Upper end.
+    pub log_law_b_hi: Option<f64>,
+    /// χ² per degree of freedom of that law.
     pub log_law_chi2_dof: Option<f64>,
     /// The ε below which the power law puts |d| under 0.01 (extrapolated beyond the points).
     pub eps_at_1e2: Option<f64>,
@@ -353,7 +401,10 @@ pub fn fits(rows: &[ConvergenceRow]) -> Vec<FitRow> {
                 exponent_hi: fit.map(|f| f.exponent_hi),
                 coefficient: fit.map(|f| f.coefficient),
                 chi2_dof: fit.map(|f| f.chi2_dof),
-                log_law_coefficient: fit.map(|f| f.log_law_coefficient),
+                log_law_a: fit.map(|f| f.log_law_a),
+                log_law_b: fit.map(|f| f.log_law_b),
+                log_law_b_lo: fit.map(|f| f.log_law_b_lo),
+                log_law_b_hi: fit.map(|f| f.log_law_b_hi),
                 log_law_chi2_dof: fit.map(|f| f.log_law_chi2_dof),
                 eps_at_1e2: fit.map(|f| f.eps_at(1e-2)).filter(|e| e.is_finite()),
                 eps_at_1e3: fit.map(|f| f.eps_at(1e-3)).filter(|e| e.is_finite()),
@@ -410,7 +461,10 @@ mod columns {
                 "as the quantity (probability, or slow time) per ε^exponent",
             ),
             ("chi2_dof", DIMENSIONLESS),
-            ("log_law_coefficient", "as the quantity per ε·ln(1/ε)"),
+            ("log_law_a", "as the quantity per ε"),
+            ("log_law_b", "as the quantity per ε·ln(1/ε)"),
+            ("log_law_b_lo", "as the quantity per ε·ln(1/ε)"),
+            ("log_law_b_hi", "as the quantity per ε·ln(1/ε)"),
             ("log_law_chi2_dof", DIMENSIONLESS),
             ("eps_at_1e2", DIMENSIONLESS),
             ("eps_at_1e3", DIMENSIONLESS),
@@ -522,5 +576,45 @@ mod tests {
         // No offsets: no fit and no bound.
         assert_eq!((fits(&rows)[1].fitted, fits(&rows)[1].bound), (0, None));
         assert!(fit_power(&pts[..1]).is_none());
+    }
+
+    #[test]
+    fn an_exact_log_law_is_recovered() {
+        // Δτ = ε·(53 − 9.5·ln(1/ε)), the shape of rotor_case2_k3's offsets (negative).
+        let pts: Vec<Departure> = [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4]
+            .iter()
+            .map(|&e: &f64| Departure {
+                eps: e,
+                d: -e * (53.0 - 9.5 * (1.0 / e).ln()),
+                se: 1e-9,
+            })
+            .collect();
+        let f = fit_power(&pts).unwrap();
+        let (a, b) = (f.log_law_a, f.log_law_b);
+        // The sign changes near 4e-3 and |d| stops growing at 2e-3: the run is 2.5e-4 … 1e-3,
+        // where |d| = ε·(9.5·ln(1/ε) − 53) exactly.
+        assert_eq!(f.points, 3);
+        assert!((a + 53.0).abs() < 1e-6 && (b - 9.5).abs() < 1e-6, "{a} {b}");
+        assert!(f.log_law_chi2_dof < 1e-6);
+    }
+
+    #[test]
+    fn a_departure_that_shrinks_again_at_large_eps_ends_the_run() {
+        let d = |eps, d, se| Departure { eps, d, se };
+        // rotor_case2_even's shape (δ = 0.05): |d| ∝ ε up to 2e-3, smaller again at 4e-3.
+        let pts = [
+            d(4e-3, -0.0996, 0.00014),
+            d(2e-3, -0.128, 0.00014),
+            d(1e-3, -0.0694, 0.00019),
+            d(5e-4, -0.0356, 0.0003),
+        ];
+        let a = asymptotic(&pts);
+        assert_eq!(
+            a.iter().map(|p| p.eps).collect::<Vec<_>>(),
+            [5e-4, 1e-3, 2e-3]
+        );
+        // Within its noise a magnitude may dip: the run goes on.
+        let noisy = [d(1e-3, 0.0100, 0.001), d(2e-3, 0.0095, 0.001)];
+        assert_eq!(asymptotic(&noisy).len(), 2);
     }
 }

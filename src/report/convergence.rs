@@ -237,7 +237,7 @@ fn write_readme(
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "# {}\n\nWritten by `{command}` (this file too), from {done} of the plan's {} runs finished. `convergence.csv`: per body, δ and ε, the measured fraction ending in D2 against the formula at the disc's centre and over the disc, and the mean overturn-time offset in units of ε. `convergence_fit.csv`: per body and δ, the fitted power of ε of the departure from the disc's formula and of the offset, with 95% intervals, the ε·ln(1/ε) law beside it, and the ε at which the fit reaches 0.01 and 0.001. `convergence.png` (and `.svg`): the departures on log–log axes. The method: docs/capture.md (§ The finite-ε law).\n\nEach row is one ordinary capture run, remade alone by its command line (from the repository root):\n\n| folder | command |\n|---|---|",
+        "# {}\n\nWritten by `{command}` (this file too), from {done} of the plan's {} runs finished. `convergence.csv`: per body, δ and ε, the measured fraction ending in D2 against the formula at the disc's centre and over the disc, and the mean overturn-time offset in units of ε. `convergence_fit.csv`: per body and δ, the fitted power of ε of the departure from the disc's formula and of the offset, with 95% intervals, the law ε·(a + b·ln(1/ε)) beside it (b with its interval), and the ε at which the fit reaches 0.01 and 0.001. `convergence.png` (and `.svg`): the departures on log–log axes. The method: docs/capture.md (§ The finite-ε law).\n\nEach row is one ordinary capture run, remade alone by its command line (from the repository root):\n\n| folder | command |\n|---|---|",
         out.display(),
         plan.len()
     );
