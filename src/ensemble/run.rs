@@ -611,27 +611,39 @@ impl<'a> Setup<'a> {
                     Ok(runs) => runs[k].as_ref().map_err(|e| e.to_string()),
                     Err(e) => Err(e.to_string()),
                 };
-                let accuracy = run
-                    .as_ref()
-                    .ok()
-                    .map(|f| (f.max_lw_drift, f.max_track_position, f.max_track_spin));
-                let end = run.and_then(|f| {
-                    if f.max_lw_drift <= FULL_LW_DRIFT_MAX {
-                        Ok((f.transitions.clone(), f.end_domain))
-                    } else {
-                        Err(format!(
-                            "world angular momentum drifted by {:.3e} (guard {FULL_LW_DRIFT_MAX:e})",
-                            f.max_lw_drift
-                        ))
-                    }
-                });
-                let (transitions, end) = match end {
-                    Ok((tr, d)) => (tr, Ok(d)),
-                    Err(why) => (Vec::new(), Err(why)),
-                };
-                self.sample(Engine::Full, start, Passes::of(&transitions), end, accuracy)
+                self.full_sample(Engine::Full, start, run)
             })
             .collect()
+    }
+
+    /// The row of a full-dynamics sample (rapier or MuJoCo) from its run, or why the run
+    /// failed: a run whose world angular momentum drifted beyond [`FULL_LW_DRIFT_MAX`] keeps
+    /// its accuracy figures but no outcome.
+    fn full_sample(
+        &self,
+        engine: Engine,
+        start: &(Start, Option<Crossing>),
+        run: Result<&crate::full::FullRun, String>,
+    ) -> CaptureSample {
+        let accuracy = run
+            .as_ref()
+            .ok()
+            .map(|f| (f.max_lw_drift, f.max_track_position, f.max_track_spin));
+        let end = run.and_then(|f| {
+            if f.max_lw_drift <= FULL_LW_DRIFT_MAX {
+                Ok((f.transitions.as_slice(), f.end_domain))
+            } else {
+                Err(format!(
+                    "world angular momentum drifted by {:.3e} (guard {FULL_LW_DRIFT_MAX:e})",
+                    f.max_lw_drift
+                ))
+            }
+        });
+        let (transitions, end) = match end {
+            Ok((tr, d)) => (tr, Ok(d)),
+            Err(why) => (&[][..], Err(why)),
+        };
+        self.sample(engine, start, Passes::of(transitions), end, accuracy)
     }
 
     /// One sample by the MuJoCo model (its world angular momentum guarded as rapier's).
@@ -646,31 +658,7 @@ impl<'a> Setup<'a> {
             crate::mujoco::run::MujocoModel::new(self.body, self.eps, &start.0.g0, opts.mujoco_dt)
                 .and_then(|m| m.run(self.t_end, 1, &|_, _| {}))
                 .map_err(|e| e.to_string());
-        let accuracy = run
-            .as_ref()
-            .ok()
-            .map(|f| (f.max_lw_drift, f.max_track_position, f.max_track_spin));
-        let end = run.and_then(|f| {
-            if f.max_lw_drift <= FULL_LW_DRIFT_MAX {
-                Ok((f.transitions, f.end_domain))
-            } else {
-                Err(format!(
-                    "world angular momentum drifted by {:.3e} (guard {FULL_LW_DRIFT_MAX:e})",
-                    f.max_lw_drift
-                ))
-            }
-        });
-        let (transitions, end) = match end {
-            Ok((tr, d)) => (tr, Ok(d)),
-            Err(why) => (Vec::new(), Err(why)),
-        };
-        Ok(self.sample(
-            Engine::Mujoco,
-            &start,
-            Passes::of(&transitions),
-            end,
-            accuracy,
-        ))
+        Ok(self.full_sample(Engine::Mujoco, &start, run.as_ref().map_err(String::clone)))
     }
 
     /// The MuJoCo engine in a build without it.

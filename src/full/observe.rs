@@ -47,6 +47,39 @@ pub struct FullRow {
     pub track_spin: f64,
 }
 
+impl FullRow {
+    /// The row of a full-dynamics observation (rapier's or MuJoCo's): the reduced model's
+    /// quantities of G at this time `tr`, the world angular momentum `lw` (`lw0` at t = 0),
+    /// the kinetic energy and the tracking errors.
+    pub fn observed(
+        tr: &TrajectoryRow,
+        lw: &Vector3<f64>,
+        lw0: &Vector3<f64>,
+        kinetic: f64,
+        track_position: f64,
+        track_spin: f64,
+    ) -> Self {
+        FullRow {
+            t: tr.t,
+            tau: tr.tau,
+            g1: tr.g1,
+            g2: tr.g2,
+            g3: tr.g3,
+            g_norm: tr.g_norm,
+            e: tr.e,
+            action: tr.action,
+            domain: tr.domain,
+            lw1: lw.x,
+            lw2: lw.y,
+            lw3: lw.z,
+            lw_drift: (lw - lw0).norm() / lw0.norm(),
+            kinetic,
+            track_position,
+            track_spin,
+        }
+    }
+}
+
 /// The result of a rapier run.
 #[derive(Debug, Clone)]
 pub struct FullRun {
@@ -235,24 +268,7 @@ impl FullModel {
     ) -> FullRow {
         let tr = TrajectoryRow::new(self.t, self.eps * self.t, &[gp.x, gp.y, gp.z], fr);
         let (tp, ts) = self.tracking(sys);
-        FullRow {
-            t: tr.t,
-            tau: tr.tau,
-            g1: tr.g1,
-            g2: tr.g2,
-            g3: tr.g3,
-            g_norm: tr.g_norm,
-            e: tr.e,
-            action: tr.action,
-            domain: tr.domain,
-            lw1: lw.x,
-            lw2: lw.y,
-            lw3: lw.z,
-            lw_drift: (lw - lw0).norm() / lw0.norm(),
-            kinetic: e,
-            track_position: tp,
-            track_spin: ts,
-        }
+        FullRow::observed(&tr, lw, lw0, e, tp, ts)
     }
 }
 

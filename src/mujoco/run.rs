@@ -244,24 +244,14 @@ impl MujocoModel {
 
     fn row(&self, o: &Observation, o0: &Observation, fr: &Frozen) -> FullRow {
         let tr = TrajectoryRow::new(o.t, self.eps * o.t, &[o.g.x, o.g.y, o.g.z], fr);
-        FullRow {
-            t: tr.t,
-            tau: tr.tau,
-            g1: tr.g1,
-            g2: tr.g2,
-            g3: tr.g3,
-            g_norm: tr.g_norm,
-            e: tr.e,
-            action: tr.action,
-            domain: tr.domain,
-            lw1: o.lw.x,
-            lw2: o.lw.y,
-            lw3: o.lw.z,
-            lw_drift: (o.lw - o0.lw).norm() / o0.lw.norm(),
-            kinetic: o.kinetic,
-            track_position: o.track_position,
-            track_spin: o.track_spin,
-        }
+        FullRow::observed(
+            &tr,
+            &o.lw,
+            &o0.lw,
+            o.kinetic,
+            o.track_position,
+            o.track_spin,
+        )
     }
 }
 
