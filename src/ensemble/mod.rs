@@ -40,7 +40,7 @@ pub mod starts;
 pub mod stats;
 pub mod sweep;
 
-pub use agreement::{agreement, Agreement};
+pub use agreement::{agreement, Agreement, PairedOutcomes, Pairs};
 pub use overturn::{overturn_times, OverturnSample, OverturnStats};
 pub use run::{
     ensemble, ensemble_range, ensemble_streaming, CaptureSample, CaptureSummary, Ranges, CHUNK,
