@@ -15,10 +15,10 @@
 //! The ensembles are ordinary `capture` runs (resumable, shardable); [`evidence_row`] reads
 //! their tables back, so a table made on a cluster and merged is used as it is.
 
-use super::stats::{mcnemar_exact, replicated, student_t_quantile, wilson, MeanSpread};
+use super::agreement::Pairs;
+use super::stats::{mcnemar_exact, replicated, student_t_quantile, MeanSpread};
 use super::{CaptureSample, CaptureSummary, EnsembleError};
 use crate::output::{read_csv, OutputError, Provenance};
-use crate::rigid::Domain;
 use std::path::{Path, PathBuf};
 
 /// One body and ε: the rapier ensemble against the reduced one on the same starts and both
@@ -84,9 +84,11 @@ pub struct EvidenceRow {
     pub z_rapier_cv: f64,
     /// (p12_rapier_cv − formula averaged over the disc)/se.
     pub z_rapier_cv_disc: f64,
-    /// Pairs where both samples have a final domain.
+    /// Pairs compared: the starts where both runs ended in a domain. Those with a failed run
+    /// (n + rapier_failed − pairs of them) are left out of the paired columns, which count
+    /// as the paired table does ([`Pairs`](super::agreement::Pairs)).
     pub pairs: usize,
-    /// Pairs with the same final domain.
+    /// Compared pairs with the same final domain.
     pub same_final: usize,
     /// same_final/pairs.
     pub agreement: f64,
@@ -94,9 +96,9 @@ pub struct EvidenceRow {
     pub agreement_lo: f64,
     /// Upper end.
     pub agreement_hi: f64,
-    /// Pairs that end in D2 by rapier and elsewhere by the reduced model.
+    /// Compared pairs that end in D2 by rapier and elsewhere by the reduced model.
     pub only_rapier_d2: usize,
-    /// Pairs that end in D2 by the reduced model and elsewhere by rapier.
+    /// Compared pairs that end in D2 by the reduced model and elsewhere by rapier.
     pub only_reduced_d2: usize,
     /// McNemar's exact two-sided p-value on those two counts.
     pub mcnemar_p: f64,
@@ -167,39 +169,25 @@ pub fn evidence_row(
         read_csv(&dir.join(format!("{body}_capture_samples.csv")))
     };
     let (a, b) = (samples(rapier_dir)?, samples(reduced_dir)?);
-    let same_starts = a.len() == b.len()
-        && a.iter()
-            .zip(&b)
-            .all(|(x, y)| x.index == y.index && x.l0 == y.l0 && x.big_l0 == y.big_l0);
-    if !same_starts || full.epsilon != red.epsilon || full.seed != red.seed {
+    let pairs = Pairs::new(&a, &b)?;
+    if full.epsilon != red.epsilon || full.seed != red.seed {
         return Err(EnsembleError::NotPaired);
     }
     let eps = full.epsilon;
-    let (mut pairs, mut same, mut only_rapier, mut only_reduced) = (0, 0, 0, 0);
+    // Which pairs are compared and what they count: the paired table's definition.
+    let outcomes = pairs.outcomes();
+    let (pairs_compared, only_rapier, only_reduced) =
+        (outcomes.compared, outcomes.only_a_d2, outcomes.only_b_d2);
     let (mut off_a, mut off_b, mut dtau) = (
         MeanSpread::default(),
         MeanSpread::default(),
         MeanSpread::default(),
     );
     let (mut lw, mut tp, mut ts) = (0.0f64, 0.0f64, 0.0f64);
-    // D per replica of the starts (sample i is in replica i mod R; one group for random
-    // starts): (sum, count).
-    let groups = full.replicas.unwrap_or(1).max(1) as usize;
-    let mut d_groups = vec![(0i64, 0usize); groups];
-    for (x, y) in a.iter().zip(&b) {
+    for (x, y) in pairs.all() {
         lw = lw.max(x.lw_drift.unwrap_or(0.0));
         tp = tp.max(x.track_position.unwrap_or(0.0));
         ts = ts.max(x.track_spin.unwrap_or(0.0));
-        if let (Some(fx), Some(fy)) = (x.final_domain, y.final_domain) {
-            pairs += 1;
-            same += usize::from(fx == fy);
-            let (dx, dy) = (fx == Domain::D2, fy == Domain::D2);
-            only_rapier += usize::from(dx && !dy);
-            only_reduced += usize::from(dy && !dx);
-            let g = &mut d_groups[(x.index % groups as u64) as usize];
-            g.0 += i64::from(dx) - i64::from(dy);
-            g.1 += 1;
-        }
         let offset = |s: &CaptureSample| Some((s.tau_first? - s.tau_star?) / eps);
         if let Some(o) = offset(x) {
             off_a.push(o);
@@ -211,9 +199,18 @@ pub fn evidence_row(
             dtau.push((tx - ty) / eps);
         }
     }
-    let w = wilson(same, pairs);
-    // The replicate mean of D and its standard error (i.i.d. pairs for random starts).
+    let w = outcomes.same_final_fraction();
+    // The replicate mean of D over the compared pairs and its standard error (sample i is in
+    // replica i mod R; i.i.d. pairs for random starts).
+    let groups = full.replicas.unwrap_or(1).max(1) as usize;
     let (d_mean, d_se, df) = if groups > 1 {
+        // Per replica: (sum of D, pairs).
+        let mut d_groups = vec![(0i64, 0usize); groups];
+        for p in pairs.compared() {
+            let g = &mut d_groups[(p.a.index % groups as u64) as usize];
+            g.0 += i64::from(p.d());
+            g.1 += 1;
+        }
         let means: Vec<f64> = d_groups
             .iter()
             .filter(|g| g.1 > 0)
@@ -223,20 +220,16 @@ pub fn evidence_row(
         (r.p, r.se, (means.len().max(2) - 1) as u32)
     } else {
         let mut m = MeanSpread::default();
-        for (x, y) in a.iter().zip(&b) {
-            if let (Some(fx), Some(fy)) = (x.final_domain, y.final_domain) {
-                m.push(
-                    f64::from(u8::from(fx == Domain::D2)) - f64::from(u8::from(fy == Domain::D2)),
-                );
-            }
+        for p in pairs.compared() {
+            m.push(f64::from(p.d()));
         }
-        (m.mean(), m.se(), (pairs.max(2) - 1) as u32)
+        (m.mean(), m.se(), (pairs_compared.max(2) - 1) as u32)
     };
     // A replicate variance from a few discordances can be zero: the standard error of D is at
     // least √(q̃/pairs), Var(D) ≤ q (the discordance rate) with q̃ = (b + c + 2)/(pairs + 4)
     // (two pseudo-discordances, as in the Agresti–Coull interval).
-    let q = (only_rapier + only_reduced + 2) as f64 / (pairs + 4) as f64;
-    let d_se = d_se.max((q / pairs.max(1) as f64).sqrt());
+    let q = (only_rapier + only_reduced + 2) as f64 / (pairs_compared + 4) as f64;
+    let d_se = d_se.max((q / pairs_compared.max(1) as f64).sqrt());
     let cv = large.p12_measured + d_mean;
     let cv_se = (large.p12_se.powi(2) + d_se.powi(2)).sqrt();
     let t = student_t_quantile(0.975, df);
@@ -270,8 +263,8 @@ pub fn evidence_row(
         p12_rapier_cv_hi: cv + t * cv_se,
         z_rapier_cv: (cv - full.p12_predicted) / cv_se,
         z_rapier_cv_disc: (cv - large.p12_predicted_disc) / cv_se,
-        pairs,
-        same_final: same,
+        pairs: pairs_compared,
+        same_final: outcomes.same_final,
         agreement: w.p,
         agreement_lo: w.lo,
         agreement_hi: w.hi,
@@ -361,5 +354,91 @@ mod columns {
             ("track_spin_max", RELATIVE),
             ("rapier_failed", COUNT),
         ];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ensemble::agreement::agreement;
+    use crate::ensemble::{ensemble, Engine, EnsembleOptions, Sampling};
+    use crate::output::write_csv;
+    use crate::rigid::Domain;
+
+    /// The evidence row's paired columns and the paired table's agreement are the same numbers
+    /// for the same samples, failed runs included: 16 batched starts of the symmetric body as
+    /// the reduced run, the same with the engine set to rapier as the rapier run, and in them
+    /// a start where both runs failed, one where only rapier failed, one where only the
+    /// reduced model failed and one that rapier ends elsewhere.
+    #[test]
+    fn the_evidence_and_the_paired_table_count_the_same_pairs() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml");
+        let body = crate::body::load(&path).unwrap();
+        let opts = EnsembleOptions::default()
+            .with_samples(16)
+            .unwrap()
+            .with_eps(2e-2)
+            .unwrap()
+            .with_engine(Engine::Batch)
+            .with_sampling(Sampling::sobol(4).unwrap());
+        let (mut reduced, summary) = ensemble(&body, &opts, &|_| {}).unwrap();
+        assert!(reduced.iter().all(|s| s.final_domain.is_some()));
+        let mut rapier = reduced.clone();
+        for s in &mut rapier {
+            s.engine = Engine::Full;
+        }
+        let fail = |s: &mut CaptureSample| {
+            s.final_domain = None;
+            s.failure = Some("world-L drift beyond the guard".into());
+        };
+        fail(&mut rapier[0]);
+        fail(&mut reduced[0]);
+        fail(&mut rapier[1]);
+        fail(&mut reduced[2]);
+        rapier[3].final_domain = Some(match rapier[3].final_domain {
+            Some(Domain::D2) => Domain::D3,
+            _ => Domain::D2,
+        });
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, summary: &CaptureSummary, samples: &[CaptureSample]| {
+            let d = dir.path().join(name);
+            std::fs::create_dir(&d).unwrap();
+            write_csv(
+                &d.join("symmetric_capture.csv"),
+                std::slice::from_ref(summary),
+            )
+            .unwrap();
+            write_csv(&d.join("symmetric_capture_samples.csv"), samples).unwrap();
+            d
+        };
+        let rapier_summary = CaptureSummary {
+            engine: Engine::Full,
+            n: 14,
+            n_failed: 2,
+            ..summary.clone()
+        };
+        let rapier_dir = write("rapier", &rapier_summary, &rapier);
+        let reduced_dir = write("reduced", &summary, &reduced);
+        let large_dir = write("large", &summary, &reduced);
+        let ev = evidence_row("symmetric", &rapier_dir, &reduced_dir, &large_dir).unwrap();
+        let ag = agreement("symmetric", &rapier, &reduced).unwrap();
+        assert_eq!((ev.pairs, ag.n, ag.left_out), (13, 13, 3));
+        assert_eq!(ev.n + ev.rapier_failed - ev.pairs, ag.left_out);
+        assert_eq!((ev.same_final, ag.same_final), (12, 12));
+        assert_eq!(
+            (ev.agreement, ev.agreement_lo, ev.agreement_hi),
+            (ag.same_final_fraction, ag.same_final_lo, ag.same_final_hi)
+        );
+        let o = Pairs::new(&rapier, &reduced).unwrap().outcomes();
+        assert_eq!(
+            (ev.only_rapier_d2, ev.only_reduced_d2),
+            (o.only_a_d2, o.only_b_d2)
+        );
+        assert_eq!(o.only_a_d2 + o.only_b_d2, 1);
+        assert_eq!(ev.mcnemar_p, mcnemar_exact(o.only_a_d2, o.only_b_d2));
+        // The paired table's D2 fractions are over the same pairs: their difference is the
+        // discordance balance.
+        let balance = (o.only_a_d2 as f64 - o.only_b_d2 as f64) / ag.n as f64;
+        assert!((ag.p12_first - ag.p12_second - balance).abs() < 1e-15);
     }
 }
