@@ -86,7 +86,7 @@ pub struct EvidenceRow {
     pub z_rapier_cv_disc: f64,
     /// Pairs compared: the starts where both runs ended in a domain. Those with a failed run
     /// (n + rapier_failed − pairs of them) are left out of the paired columns, which count
-    /// as the paired table does ([`Pairs`](super::agreement::Pairs)).
+    /// as the paired table does ([`Pairs`]).
     pub pairs: usize,
     /// Compared pairs with the same final domain.
     pub same_final: usize,
