@@ -3,6 +3,12 @@
 
 use overturn::body::{load, Body};
 use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The `overturn` binary of this build, for the `cli_*` and regression tests.
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_overturn"))
+}
 
 /// The `bodies/` folder of the repository.
 pub fn bodies_dir() -> PathBuf {
@@ -53,3 +59,27 @@ g_norm = 1.0
 horizon = 1.0
 initial = { l = 2.0, L = 0.6 }
 "#;
+
+/// |G| along a CSV trajectory: DOP853 at rtol 1e-12 and the splitting keep it to ~1e-11 over
+/// the run (`docs/reduced-model.md`, § Cost and accuracy per trajectory); the bound allows 100×.
+pub const CSV_G_DRIFT: f64 = 1e-9;
+
+/// FNV-1a 64 of bytes (the hash the sidecars give for body files); kept apart from
+/// `overturn::body::fnv1a64`, so the sidecars' hashes are checked against a second implementation.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Every file under `dir`, recursively, appended to `out`.
+pub fn files_under(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            files_under(&p, out);
+        } else {
+            out.push(p);
+        }
+    }
+}
