@@ -1,5 +1,7 @@
 //! Figures: each renders from a small run to valid PNG and SVG files of its size, and is not
-//! blank. (The files `overturn paper --quick` writes are checked in `tests/cli.rs`.)
+//! blank (ink, grey-level variance and coloured data above named bounds); columns of different
+//! lengths are an error. A rendering check, not a validation against independent values. (The
+//! files `overturn paper --quick` writes are checked in `tests/regress_paper_quick.rs`.)
 
 use nalgebra::Vector3;
 use overturn::geometry::MassModel;
