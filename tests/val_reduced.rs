@@ -184,7 +184,7 @@ fn cross_dop853_and_splitting_follow_the_same_trajectory() {
 
 /// Two DOP853 solutions at rtol 1e-12 (one on the exact geometry in base axes, one on the table
 /// in principal axes) over ~25 rotation periods. DOP853 at rtol 1e-12 keeps ~1.5e-9 of |G| per
-/// 1000 time units on a frozen body (`cargo run --example dop_accuracy`), so ~3e-10 here; the
+/// 1000 time units on a frozen body (`tests/study_accuracy.rs`), so ~3e-10 here; the
 /// bound allows 3× that (measured: 3.0e-12). Dropping the turning-rate term w from f makes the
 /// two differ by 0.50 of |G| (measured by removing it from src/geometry.rs).
 const FRAMES_AGREE_G: f64 = 1e-9;
@@ -332,7 +332,7 @@ fn val_overturn_time_against_tau_star() {
 }
 
 /// ε = 0 over 10⁴ time units (340–420 rotation periods): DOP853 at rtol 1e-12 loses ~1.5e-9 of
-/// phase per 1000 time units (`cargo run --example dop_accuracy`), ~2e-8 here (measured 3.0e-8
+/// phase per 1000 time units (`tests/study_accuracy.rs`), ~2e-8 here (measured 3.0e-8
 /// in D1, 7.0e-9 in D2); bound 1e-7.
 const FROZEN_DOP853_G: f64 = 1e-7;
 
