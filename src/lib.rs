@@ -90,6 +90,8 @@ pub mod output;
 pub mod reduced;
 pub mod report;
 pub mod rigid;
+pub mod runs;
+pub mod studies;
 pub mod theory;
 
 pub use error::Error;

@@ -561,7 +561,7 @@ fn ranges_computed_apart_are_the_whole_run() {
     }
     // rapier: 5 samples of 10 time units (ε = 0.1), cut in 2 and 3.
     let mut opts = options(5, 8);
-    opts.engine = Engine::Full;
+    opts.engine = Engine::Rapier;
     check(
         &common::shipped("symmetric.toml"),
         &opts.with_eps(0.1).unwrap(),

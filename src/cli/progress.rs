@@ -122,51 +122,31 @@ impl Progress {
     }
 }
 
-/// Runs `f` (one or more rapier runs) with a progress display of their steps.
-pub(crate) fn with_rapier_progress<T>(
+/// What a run shows while it goes: a bar of an engine's steps; for an ensemble a bar per
+/// point, its summary line when it ends, and the paired comparison.
+pub(crate) struct Display {
     quiet: bool,
-    message: &str,
-    f: impl FnOnce(overturn::full::StepProgress<'_>) -> T,
-) -> T {
-    with_steps_progress(quiet, "rapier steps", message, f)
-}
-
-/// A bar of an engine's steps (`unit`, e.g. "MuJoCo steps") while `f` runs.
-pub(crate) fn with_steps_progress<T>(
-    quiet: bool,
-    unit: &'static str,
-    message: &str,
-    f: impl FnOnce(overturn::full::StepProgress<'_>) -> T,
-) -> T {
-    let bar = Progress::new(0, quiet, unit, message);
-    let out = f(&|k, n| bar.add(k, n));
-    bar.finish();
-    out
-}
-
-/// The display of a capture run: a bar per point, its summary line when it ends, and the
-/// paired comparison.
-pub(crate) struct CaptureDisplay {
-    quiet: bool,
-    /// The run's points are values of ε alone (an overturn-time run): no spin in the bar.
+    /// The run's points are values of ε alone (an overturn-time or itinerary run): no spin in
+    /// the bar.
     eps_only: bool,
     bar: std::sync::Mutex<Option<(Progress, std::time::Instant)>>,
 }
 
-impl CaptureDisplay {
+impl Display {
+    /// The display of a run (silent with `quiet`).
     pub(crate) fn new(quiet: bool) -> Self {
-        CaptureDisplay {
+        Display {
             quiet,
             eps_only: false,
             bar: std::sync::Mutex::new(None),
         }
     }
 
-    /// The display of an overturn-time run: a bar of starts per ε.
+    /// The display of an overturn-time or itinerary run: a bar of starts per ε.
     pub(crate) fn overturn(quiet: bool) -> Self {
-        CaptureDisplay {
+        Display {
             eps_only: true,
-            ..CaptureDisplay::new(quiet)
+            ..Display::new(quiet)
         }
     }
 
@@ -188,7 +168,7 @@ impl CaptureDisplay {
     }
 }
 
-impl SweepObserver for CaptureDisplay {
+impl SweepObserver for Display {
     fn point_started(&self, point: Point, n: usize, done_before: usize) {
         let bar = if self.eps_only {
             Progress::new(
@@ -224,32 +204,8 @@ impl SweepObserver for CaptureDisplay {
         if self.quiet {
             return;
         }
-        println!(
-            "ε = {:e}, spin ×{}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}{}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2}); {:.1} s",
-            point.eps,
-            point.spin_scale,
-            summary.two_rho_over_theta,
-            summary.case,
-            if summary.k > 0 { format!(", k = {}", summary.k) } else { String::new() },
-            summary.n,
-            match summary.replicas {
-                Some(r) => format!(" (Sobol, {r} replicas, t intervals)"),
-                None => String::new(),
-            },
-            summary.p12_measured,
-            summary.p12_lo,
-            summary.p12_hi,
-            summary.p12_predicted,
-            summary.p12_z,
-            summary.p12_predicted_disc,
-            summary.p12_z_disc,
-            summary.p13_measured,
-            summary.p13_lo,
-            summary.p13_hi,
-            summary.p13_predicted,
-            summary.p13_z,
-            secs
-        );
+        let _ = point;
+        println!("{summary}; {secs:.1} s");
         if summary.n_failed > 0 {
             println!(
                 "  {} samples stopped by a guard (see the failure column)",
@@ -278,9 +234,55 @@ impl SweepObserver for CaptureDisplay {
             ag.mean_abs_dtau_first
         );
     }
+
+    fn overturn_finished(&self, stats: &overturn::ensemble::OverturnStats, samples: usize) {
+        let secs = self.end_bar();
+        if !self.quiet {
+            println!("{}; {secs:.1} s", stats.describe(samples));
+        }
+    }
+
+    fn itinerary_finished(
+        &self,
+        eps: f64,
+        rows: &[overturn::ensemble::itinerary::ItineraryRow],
+        offsets: &[overturn::ensemble::itinerary::OffsetRow],
+    ) {
+        let secs = self.end_bar();
+        if self.quiet {
+            return;
+        }
+        let n = rows.first().map_or(0, |r| r.n);
+        println!("ε = {eps:e}: {n} starts counted; {secs:.1} s");
+        for r in rows {
+            println!("{r}");
+        }
+        for o in offsets {
+            println!("{o}");
+        }
+    }
 }
 
-impl overturn::report::paper::PaperObserver for Progress {
+impl overturn::runs::Observer for Display {
+    fn steps_started(&self, unit: &'static str, message: &str) {
+        let bar = Progress::new(0, self.quiet, unit, message);
+        self.with_bar(|b| *b = Some((bar, std::time::Instant::now())));
+    }
+
+    fn steps(&self, k: u64, n: u64) {
+        self.with_bar(|b| {
+            if let Some((bar, _)) = b {
+                bar.add(k, n)
+            }
+        });
+    }
+
+    fn steps_finished(&self) {
+        self.end_bar();
+    }
+}
+
+impl overturn::studies::paper::PaperObserver for Progress {
     fn step_started(&self, i: usize, n: usize, _line: &str) {
         self.message(format!("step {}/{}", i + 1, n));
     }
@@ -313,7 +315,7 @@ impl StudyDisplay {
     }
 }
 
-impl overturn::ensemble::sampling_study::StudyObserver for StudyDisplay {
+impl overturn::studies::sampling::StudyObserver for StudyDisplay {
     fn start(&self, body: &str, eps: f64, sampling: overturn::ensemble::Sampling, samples: usize) {
         self.finish();
         let bar = Progress::new(

@@ -474,6 +474,39 @@ mod columns {
     }
 }
 
+/// The fit as the command line prints it.
+impl std::fmt::Display for FitRow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let opt = |x: Option<f64>| x.map_or("-".to_owned(), |v| format!("{v:.3}"));
+        let s = self;
+        write!(
+            f,
+            "{} (Case {}{}), δ = {}, {}: {} of {} points fitted, exponent {} [{}, {}], χ²/ν {}; ε·(a + b ln(1/ε)) law: b = {} [{}, {}], χ²/ν {}; |d| = 0.01 at ε = {}, 0.001 at {}{}",
+            s.body,
+            s.case,
+            if s.k > 0 { format!(", k = {}", s.k) } else { String::new() },
+            s.delta,
+            s.quantity,
+            s.fitted,
+            s.measured,
+            opt(s.exponent),
+            opt(s.exponent_lo),
+            opt(s.exponent_hi),
+            opt(s.chi2_dof),
+            opt(s.log_law_b),
+            opt(s.log_law_b_lo),
+            opt(s.log_law_b_hi),
+            opt(s.log_law_chi2_dof),
+            s.eps_at_1e2.map_or("-".to_owned(), |v| format!("{v:.2e}")),
+            s.eps_at_1e3.map_or("-".to_owned(), |v| format!("{v:.2e}")),
+            s.bound.map_or(String::new(), |b| format!(
+                "; unresolved below: |d| < {b:.2e} at ε = {:e}",
+                s.bound_eps.unwrap_or(f64::NAN)
+            ))
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -357,6 +357,43 @@ mod columns {
     }
 }
 
+/// The row as the command line prints it.
+impl std::fmt::Display for EvidenceRow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = self;
+        write!(
+            f,
+            "{} (Case {}{}), ε = {:e}, N = {}: rapier {:.4} [{:.4}, {:.4}] (control variate {:.4} [{:.4}, {:.4}]), reduced {:.4} [{:.4}, {:.4}] (N = {}), formula {:.4} (disc {:.4}); same final domain {}/{}, McNemar p = {:.3} ({} vs {}); τ offset rapier {:+.2} ± {:.2} ε, reduced {:+.2} ± {:.2} ε",
+            r.body,
+            r.case,
+            if r.k > 0 { format!(", k = {}", r.k) } else { String::new() },
+            r.epsilon,
+            r.n,
+            r.p12_rapier,
+            r.p12_rapier_lo,
+            r.p12_rapier_hi,
+            r.p12_rapier_cv,
+            r.p12_rapier_cv_lo,
+            r.p12_rapier_cv_hi,
+            r.p12_reduced_large,
+            r.p12_reduced_large_lo,
+            r.p12_reduced_large_hi,
+            r.n_large,
+            r.p12_theory,
+            r.p12_theory_disc,
+            r.same_final,
+            r.pairs,
+            r.mcnemar_p,
+            r.only_rapier_d2,
+            r.only_reduced_d2,
+            r.offset_rapier,
+            r.offset_rapier_se,
+            r.offset_reduced,
+            r.offset_reduced_se
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -385,7 +422,7 @@ mod tests {
         assert!(reduced.iter().all(|s| s.final_domain.is_some()));
         let mut rapier = reduced.clone();
         for s in &mut rapier {
-            s.engine = Engine::Full;
+            s.engine = Engine::Rapier;
         }
         let fail = |s: &mut CaptureSample| {
             s.final_domain = None;
@@ -412,7 +449,7 @@ mod tests {
             d
         };
         let rapier_summary = CaptureSummary {
-            engine: Engine::Full,
+            engine: Engine::Rapier,
             n: 14,
             n_failed: 2,
             ..summary.clone()

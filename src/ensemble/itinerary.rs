@@ -429,3 +429,27 @@ mod columns {
         ];
     }
 }
+
+/// The row as the command line prints it.
+impl std::fmt::Display for ItineraryRow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = self;
+        write!(
+            f,
+            "  {:<11} {:<6} measured {:.4} [{:.4}, {:.4}]   predicted at M {:.4} (z {:+.2}), over the disc {:.4} (z {:+.2})",
+            r.quantity, r.outcome, r.measured, r.lo, r.hi, r.predicted, r.z, r.predicted_disc, r.z_disc
+        )
+    }
+}
+
+/// The row as the command line prints it.
+impl std::fmt::Display for OffsetRow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let o = self;
+        write!(
+            f,
+            "  {} crossing: τ at M {:.6}; mean offset {:+.3} ε ± {:.3} ε (se), sd {:.2} ε, {} starts",
+            o.crossing, o.tau_predicted, o.mean_offset, o.se, o.sd, o.n
+        )
+    }
+}

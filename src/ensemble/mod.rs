@@ -34,7 +34,9 @@ pub mod itinerary;
 pub mod overturn;
 pub mod resume;
 pub mod run;
-pub mod sampling_study;
+/// The sampling study moved to [`crate::studies::sampling`]; this name stays for the figures
+/// that read its rows.
+pub use crate::studies::sampling as sampling_study;
 pub mod shard;
 pub mod starts;
 pub mod stats;
@@ -80,8 +82,9 @@ pub const MAX_SAMPLES: usize = 10_000_000;
 pub enum Engine {
     /// The reduced Liouville model, one trajectory at a time.
     Reduced,
-    /// The rapier model.
-    Full,
+    /// The rapier model (written `full` in tables and on older command lines).
+    #[serde(rename = "full")]
+    Rapier,
     /// The reduced model, many trajectories in lock step with classical RK4
     /// ([`crate::reduced::batch`]).
     Batch,
@@ -93,7 +96,7 @@ impl std::fmt::Display for Engine {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             Engine::Reduced => "reduced",
-            Engine::Full => "full",
+            Engine::Rapier => "full",
             Engine::Batch => "batch",
             Engine::Mujoco => "mujoco",
         })
@@ -280,7 +283,7 @@ pub enum EnsembleError {
         index: u64,
     },
     /// The engine is not in this build.
-    #[error("the {0} engine is not in this build: build with `--features {0}`")]
+    #[error("the {0} engine is not in this build: build with the cargo feature `{0}`")]
     EngineNotBuilt(&'static str),
     /// The centre of the disc has no predicted crossing in [0, K].
     #[error("the body's initial point has no predicted separatrix crossing in [0, K]: no capture statistics (move the initial point or lengthen the horizon)")]
@@ -322,7 +325,7 @@ pub enum EnsembleError {
         value: String,
     },
     /// A run that failed after some of its samples were written: they stay for `resume`.
-    #[error("{cause}; the finished chunks are in {}: run again with --resume", partial.display())]
+    #[error("{cause}; the finished chunks are in {}", partial.display())]
     Interrupted {
         /// Why the run stopped.
         cause: Box<EnsembleError>,
@@ -340,7 +343,7 @@ pub enum EnsembleError {
         cause: Box<EnsembleError>,
     },
     /// An interrupted run is in the output directory.
-    #[error("{} holds an interrupted run: continue it with --resume, or remove it", partial.display())]
+    #[error("{} holds an interrupted run", partial.display())]
     RunInProgress {
         /// Its partial samples file.
         partial: std::path::PathBuf,

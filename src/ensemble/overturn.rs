@@ -355,6 +355,59 @@ mod columns {
     }
 }
 
+/// Runs the overturn-time ensemble `opts` on `body` on the current rayon pool and writes its
+/// tables into `out`, holding the run's writer lock for its whole life; `observer` sees each
+/// ε start, its progress and its statistics. Returns the files and the statistics of every ε.
+pub fn run_overturn_times(
+    body: &Body,
+    opts: &OverturnOptions,
+    out: &Path,
+    prov: &Provenance,
+    observer: &dyn super::sweep::SweepObserver,
+) -> Result<([PathBuf; 2], Vec<OverturnStats>), EnsembleError> {
+    use super::sweep::Point;
+    let _lock = crate::output::WriterLock::acquire(
+        &out.join(format!("{}_overturn.lock", body.name)),
+        &format!("overturn-times {}", body.name),
+    )?;
+    let setups = opts.setups(body)?;
+    let mut rows = Vec::new();
+    let mut stats = Vec::new();
+    for (e, setup) in opts.eps.iter().zip(&setups) {
+        let point = Point {
+            eps: *e,
+            spin_scale: 1.0,
+        };
+        observer.point_started(point, opts.samples, 0);
+        let mut outcomes = Vec::with_capacity(opts.samples);
+        setup.outcomes(
+            0..opts.samples as u64,
+            &|k| observer.samples_done(k),
+            &mut |r| outcomes.extend_from_slice(r),
+        )?;
+        let (s, st) = fold(*e, opts.samples, &outcomes)?;
+        observer.overturn_finished(&st, opts.samples);
+        rows.extend(s);
+        stats.push(st);
+    }
+    Ok((write_tables(&body.name, &rows, &stats, out, prov)?, stats))
+}
+
+impl OverturnStats {
+    /// The statistics of one ε of `samples` starts as the command line prints them (in units
+    /// of ε).
+    pub fn describe(&self, samples: usize) -> String {
+        let e = self.epsilon;
+        format!(
+            "ε = {e:e}: {} of {samples} crossed; mean(τ_meas − τ*) = {:.3} ε ± {:.3} ε (se), sd {:.2} ε",
+            self.n,
+            self.mean_offset / e,
+            self.se_offset / e,
+            self.sd_offset / e,
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

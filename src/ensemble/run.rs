@@ -351,7 +351,7 @@ pub const FULL_CHUNK: usize = 64;
 /// reduced engines. The samples do not depend on it.
 pub fn chunk_of(engine: Engine) -> usize {
     match engine {
-        Engine::Full | Engine::Mujoco => FULL_CHUNK,
+        Engine::Rapier | Engine::Mujoco => FULL_CHUNK,
         _ => CHUNK,
     }
 }
@@ -450,7 +450,7 @@ impl<'a> Setup<'a> {
                 self.batch_chunk(c0..c1, self.batch_dt(opts), &|k| {
                     progress(done.fetch_add(k, Ordering::Relaxed) + k);
                 })?
-            } else if opts.engine == Engine::Full {
+            } else if opts.engine == Engine::Rapier {
                 let starts: Vec<(Start, Option<Crossing>)> = first_error_in_order(
                     (c0..c1).into_par_iter().map(|i| self.start(i)).collect(),
                 )?;
@@ -508,7 +508,7 @@ impl<'a> Setup<'a> {
                 let dt = self.batch_dt(opts);
                 (format!("batched RK4, dt = {dt:e}"), Some(dt))
             }
-            Engine::Full => (
+            Engine::Rapier => (
                 format!(
                     "rapier, dt = {:e}, {} substep(s), gyro {:?}, joints {:?}",
                     opts.full.dt, opts.full.substeps, opts.full.gyro, opts.full.joints
@@ -611,7 +611,7 @@ impl<'a> Setup<'a> {
                     Ok(runs) => runs[k].as_ref().map_err(|e| e.to_string()),
                     Err(e) => Err(e.to_string()),
                 };
-                self.full_sample(Engine::Full, start, run)
+                self.full_sample(Engine::Rapier, start, run)
             })
             .collect()
     }
@@ -1076,6 +1076,40 @@ mod columns {
             ("tau_offset_se", SLOW_TIME),
             ("tau_offset_sd", SLOW_TIME),
         ];
+    }
+}
+
+/// The point's line as the command line prints it (without its wall time): 2ρ*/Θ*, the case,
+/// N, both fractions with their intervals against the formula and their z-scores.
+impl std::fmt::Display for CaptureSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = self;
+        write!(
+            f,
+            "ε = {:e}, spin ×{}: 2ρ*/Θ* = {:.4} (Case {}{}), N = {}{}: D2 {:.4} [{:.4}, {:.4}] vs P₁,₂ = {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); D3 {:.4} [{:.4}, {:.4}] vs P₁,₃ = {:.4} (z = {:+.2})",
+            s.epsilon,
+            s.spin_scale,
+            s.two_rho_over_theta,
+            s.case,
+            if s.k > 0 { format!(", k = {}", s.k) } else { String::new() },
+            s.n,
+            match s.replicas {
+                Some(r) => format!(" (Sobol, {r} replicas, t intervals)"),
+                None => String::new(),
+            },
+            s.p12_measured,
+            s.p12_lo,
+            s.p12_hi,
+            s.p12_predicted,
+            s.p12_z,
+            s.p12_predicted_disc,
+            s.p12_z_disc,
+            s.p13_measured,
+            s.p13_lo,
+            s.p13_hi,
+            s.p13_predicted,
+            s.p13_z,
+        )
     }
 }
 

@@ -101,18 +101,15 @@ impl Shard {
     /// variable up.
     pub fn parse(spec: &str, env: &dyn Fn(&str) -> Option<String>) -> Result<Self, EnsembleError> {
         let var = |name: &str| -> Result<usize, EnsembleError> {
-            let v = env(name).ok_or_else(|| {
-                EnsembleError::BadShard(format!("--shard {spec}: {name} is not set"))
-            })?;
-            v.trim().parse().map_err(|_| {
-                EnsembleError::BadShard(format!("--shard {spec}: {name} = {v:?} is not a count"))
-            })
+            let v =
+                env(name).ok_or_else(|| EnsembleError::BadShard(format!("{name} is not set")))?;
+            v.trim()
+                .parse()
+                .map_err(|_| EnsembleError::BadShard(format!("{name} = {v:?} is not a count")))
         };
         let number = |s: &str| -> Result<usize, EnsembleError> {
             s.trim().parse().map_err(|_| {
-                EnsembleError::BadShard(format!(
-                    "--shard {spec}: {s:?} is not a count (give I/N, slurm or k8s/N)"
-                ))
+                EnsembleError::BadShard(format!("{s:?} is not a count (give I/N, slurm or k8s/N)"))
             })
         };
         match spec.split_once('/') {
@@ -124,7 +121,7 @@ impl Shard {
                 );
                 if id < min {
                     return Err(EnsembleError::BadShard(format!(
-                        "--shard slurm: SLURM_ARRAY_TASK_ID {id} below SLURM_ARRAY_TASK_MIN {min}"
+                        "SLURM_ARRAY_TASK_ID {id} below SLURM_ARRAY_TASK_MIN {min}"
                     )));
                 }
                 Shard::new(id - min, count)
@@ -132,7 +129,7 @@ impl Shard {
             Some(("k8s", n)) => Shard::new(var("JOB_COMPLETION_INDEX")?, number(n)?),
             Some((i, n)) => Shard::new(number(i)?, number(n)?),
             None => Err(EnsembleError::BadShard(format!(
-                "--shard {spec}: give I/N, slurm or k8s/N"
+                "{spec:?}: give I/N, slurm or k8s/N"
             ))),
         }
     }

@@ -71,6 +71,16 @@ pub trait SweepObserver: Sync {
     fn point_finished(&self, _point: Point, _summary: &CaptureSummary) {}
     /// The reduced model on the same starts, and the agreement.
     fn paired(&self, _agreement: &Agreement, _reduced: &CaptureSummary) {}
+    /// One ε of an overturn-time run is done (`samples` starts).
+    fn overturn_finished(&self, _stats: &super::OverturnStats, _samples: usize) {}
+    /// One ε of an itinerary run is done.
+    fn itinerary_finished(
+        &self,
+        _eps: f64,
+        _rows: &[super::itinerary::ItineraryRow],
+        _offsets: &[super::itinerary::OffsetRow],
+    ) {
+    }
 }
 
 /// The files a capture run wrote.
@@ -131,7 +141,7 @@ impl SweepOptions {
                 "resume continues a run's samples file: it needs keep_samples",
             ));
         }
-        if self.paired && (!self.keep_samples || self.ensemble.engine != Engine::Full) {
+        if self.paired && (!self.keep_samples || self.ensemble.engine != Engine::Rapier) {
             return Err(EnsembleError::Incompatible(
                 "paired compares the rapier model's samples with the reduced model's: it needs keep_samples and the full engine",
             ));

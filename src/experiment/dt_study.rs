@@ -140,3 +140,19 @@ mod columns {
         ];
     }
 }
+
+/// One quantity of the study as the command line prints it.
+impl std::fmt::Display for DtStudyRow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "  {:<24} {:>14.7e} {:>14.7e} {:>14.7e}   order {:>5.2}   Richardson {:.9e}",
+            self.quantity,
+            self.at_dt,
+            self.at_dt_2,
+            self.at_dt_4,
+            self.observed_order,
+            self.richardson
+        )
+    }
+}

@@ -255,7 +255,7 @@ pub fn check_engines(engines: &[String]) -> Result<(), ExperimentError> {
     sorted.sort_unstable();
     if sorted != ["mujoco", "rapier"] {
         return Err(ExperimentError::BadOption {
-            what: "--engines",
+            what: "engines",
             value: engines.join(","),
         });
     }
@@ -308,5 +308,24 @@ mod columns {
             ("seconds", "s (wall)"),
             ("seconds_per_1000", "s (wall) per 1000 T"),
         ];
+    }
+}
+
+/// The engine's line as the command line prints it.
+impl std::fmt::Display for EngineSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = self;
+        write!(
+            f,
+            "{:<18} dt {:<8} first crossing {:<22} final {:<3} max |ΔG|/|G| against reduced: before the crossing {:.2e}, all {:.2e}; world L drift {}; {:.1} s per 1000 time units",
+            s.engine,
+            s.dt.map_or("adaptive".to_owned(), |d| format!("{d:e}")),
+            s.first_crossing_tau.map_or("-".to_owned(), |t| format!("τ = {t:.6} → {}", s.first_into.as_deref().unwrap_or("?"))),
+            s.final_domain.as_deref().unwrap_or("-"),
+            s.max_diff_before_crossing,
+            s.max_diff,
+            s.max_lw_drift.map_or("-".to_owned(), |d| format!("{d:.2e}")),
+            s.seconds_per_1000
+        )
     }
 }

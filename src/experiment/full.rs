@@ -199,3 +199,35 @@ mod columns {
         ];
     }
 }
+
+/// The run as the command line prints it: the engine and its cost, the crossing against τ*,
+/// the end, the world-L drift and the tracking errors.
+impl std::fmt::Display for FullBodyRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = &self.summary;
+        let engine = if self.stem == "mujoco" {
+            "MuJoCo"
+        } else {
+            "rapier"
+        };
+        writeln!(
+            f,
+            "body {}: ε = {}, {engine} dt = {} ({} substeps), t ∈ [0, {}]: {} steps in {:.1} s ({:.1} s in {engine}'s step)",
+            s.body, s.epsilon, s.dt, s.substeps, s.t_end, s.steps, s.wall_seconds, s.rapier_seconds
+        )?;
+        match (s.tau_star_predicted, s.tau_first_crossing) {
+            (Some(p), Some(m)) => writeln!(
+                f,
+                "start in {}; first crossing at τ = {m:.6} into {} (predicted τ* = {p:.6})",
+                s.start_domain,
+                s.first_crossing_into.as_deref().unwrap_or("?")
+            )?,
+            _ => writeln!(f, "start in {}; no crossing in the run", s.start_domain)?,
+        }
+        writeln!(
+            f,
+            "final domain {}; max world L drift {:.2e}; tracking: position {:.2e}, spin rate {:.2e} (relative)",
+            s.final_domain, s.max_lw_drift, s.max_track_position, s.max_track_spin
+        )
+    }
+}

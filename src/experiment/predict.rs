@@ -256,3 +256,109 @@ mod columns {
         ];
     }
 }
+
+/// The prediction as the command line prints it: the body, the start, τ* with Θ*, ρ* and the
+/// capture probabilities, and the itinerary where it says more than the paper's one crossing.
+impl std::fmt::Display for PredictRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = &self.summary;
+        writeln!(
+            f,
+            "body {}: ε = {}, |G| = {}, K = {}",
+            s.body, s.epsilon, s.g_norm, s.horizon
+        )?;
+        writeln!(
+            f,
+            "start (l, L) = ({:.6}, {:.6}) in {}, I0 = {:.12}, S(0)/2π = {:.12}",
+            s.l0,
+            s.big_l0,
+            s.start_domain,
+            s.i0,
+            s.s0 / (2.0 * std::f64::consts::PI)
+        )?;
+        match self.prediction.crossing {
+            None => writeln!(f, "no crossing in [0, K]: S(τ) = 2πI0 has no root there")?,
+            Some(c) => {
+                writeln!(
+                    f,
+                    "τ* = {:.12}   Θ* = {:.9}   ρ* = {:.9}   2ρ*/Θ* = {:.6}",
+                    c.tau_star,
+                    c.theta,
+                    c.rho,
+                    2.0 * c.rho / c.theta
+                )?;
+                match c.capture {
+                    Some(p) => writeln!(
+                        f,
+                        "Case {}{}: P(into D2) = {:.6}   P(into D3) = {:.6}",
+                        p.case.label(),
+                        if p.case.k() > 0 {
+                            format!(
+                                " (k = {}, {})",
+                                p.case.k(),
+                                if p.case.k() % 2 == 1 { "odd" } else { "even" }
+                            )
+                        } else {
+                            String::new()
+                        },
+                        p.into_d2,
+                        p.into_d3
+                    )?,
+                    None => writeln!(f, "no capture formula of the paper (it covers starts in D1/D4 with Θ* > 0): see the itinerary")?,
+                }
+            }
+        }
+        let paper_covers = self.prediction.crossing.and_then(|c| c.capture).is_some();
+        write_itinerary(f, &self.itinerary, paper_covers)
+    }
+}
+
+/// The itinerary (docs/crossings.md, C9 and C15), when it says more than the paper's single
+/// crossing: several crossings, or a crossing in a direction the paper does not treat.
+fn write_itinerary(
+    f: &mut std::fmt::Formatter<'_>,
+    it: &crate::theory::itinerary::Itinerary,
+    paper_covers: bool,
+) -> std::fmt::Result {
+    use crate::rigid::Domain;
+    if it.roots.is_empty() || (it.roots.len() == 1 && paper_covers) {
+        return Ok(());
+    }
+    for (i, r) in it.roots.iter().enumerate() {
+        writeln!(
+            f,
+            "crossing {} of {} at τ = {:.9}: Θ = {:.9} ({}), ρ = {:.9}, 2ρ/|Θ| = {:.6}",
+            i + 1,
+            it.roots.len(),
+            r.tau,
+            r.theta,
+            if r.theta > 0.0 {
+                "D2, D3 grow: D1, D4 leave"
+            } else {
+                "D2, D3 shrink: D2, D3 leave"
+            },
+            r.rho,
+            2.0 * r.rho / r.theta.abs()
+        )?;
+    }
+    let finals: Vec<String> = [Domain::D1, Domain::D2, Domain::D3, Domain::D4]
+        .into_iter()
+        .map(|d| (d, it.final_probability(d)))
+        .filter(|(_, p)| *p > 0.0)
+        .map(|(d, p)| format!("{d} {p:.6}"))
+        .collect();
+    let mut counts: Vec<u32> = it.branches.iter().map(|b| b.transitions).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    let transitions: Vec<String> = counts
+        .iter()
+        .map(|n| format!("{n}: {:.6}", it.transitions_probability(*n)))
+        .collect();
+    writeln!(
+        f,
+        "itinerary from {}: final domain {}; domain changes {}",
+        it.start,
+        finals.join(", "),
+        transitions.join(", ")
+    )
+}

@@ -154,3 +154,44 @@ mod columns {
         ];
     }
 }
+
+/// The run as the command line prints it: the integrator and its cost, the start, the first
+/// crossing against τ*, the transitions, the end and the drift of |G|.
+impl std::fmt::Display for ReducedSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = self;
+        writeln!(
+            f,
+            "body {}: ε = {}, {} ({} = {:e}), {} steps in {:.3} s",
+            s.body,
+            s.epsilon,
+            s.integrator,
+            if s.integrator == "fixed" {
+                "dt"
+            } else {
+                "rtol"
+            },
+            s.step_or_rtol,
+            s.steps,
+            s.wall_seconds
+        )?;
+        writeln!(f, "start in {}, I0 = {:.12}", s.start_domain, s.i0)?;
+        match (s.tau_star_predicted, s.tau_first_crossing) {
+            (Some(p), Some(m)) => writeln!(
+                f,
+                "first crossing at τ = {m:.9} into {} (predicted τ* = {p:.9}, difference {:.3e} = {:.2} ε)",
+                s.first_crossing_into.as_deref().unwrap_or("?"),
+                m - p,
+                (m - p) / s.epsilon
+            )?,
+            (None, Some(m)) => writeln!(f, "first crossing at τ = {m:.9} (no crossing predicted)")?,
+            (Some(p), None) => writeln!(f, "no crossing measured (predicted τ* = {p:.9})")?,
+            (None, None) => writeln!(f, "no crossing predicted or measured")?,
+        }
+        writeln!(
+            f,
+            "{} transitions; final domain {} at τ = {}, action {:.9}; max ||G| − |G0||/|G0| = {:.2e}",
+            s.transitions, s.final_domain, s.tau_final, s.action_final, s.max_g_drift
+        )
+    }
+}

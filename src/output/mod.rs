@@ -36,7 +36,7 @@ pub enum OutputError {
         error: csv::Error,
     },
     /// Another process is writing the same run.
-    #[error("{} is held by another run ({holder}): one writer per run; wait for it, or stop it and continue with --resume", path.display())]
+    #[error("{} is held by another run ({holder}): one writer per run", path.display())]
     Locked {
         /// The lock file.
         path: PathBuf,

@@ -6,8 +6,8 @@ use super::figures::{
     render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, FigureError,
     GainSeries, PortraitPanel, Portraits, SamplingGain, Sawtooth, Sphere,
 };
-use super::paper::{FIGURE_BODY, RAPIER_BODIES};
 use super::ReportError;
+use super::{FIGURE_BODY, RAPIER_BODIES};
 use crate::body::Body;
 use crate::ensemble::CaptureSummary;
 use crate::experiment::{CompareRow, CompareSummary, DtStudyRow, ReducedSummary};

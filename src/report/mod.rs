@@ -1,22 +1,24 @@
-//! The report: the tables and figures for papers. [`paper`] is the pipeline that makes all of
-//! `results/` as typed steps; [`draw`] draws the figures from the tables read back typed.
+//! The report: the figures for papers. [`draw`] draws them from the tables read back typed
+//! (the pipelines that make the tables are [`crate::studies`]).
 //!
 //! [`figures`] holds one file per figure and [`contour`] the level curves they draw.
 
 pub mod contour;
-pub mod convergence;
 pub mod draw;
-pub mod evidence;
 pub mod figures;
-pub mod paper;
 
 use std::path::PathBuf;
+
+/// The bodies run by rapier in the paper's comparisons and dt studies (their figures).
+pub const RAPIER_BODIES: [&str; 2] = ["symmetric", "rotor_case1"];
+/// The body whose trajectory the portrait, sphere and action figures show.
+pub const FIGURE_BODY: &str = "rotor_case1";
 
 /// A report that cannot be made.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     /// The bodies directory holds no shipped bodies.
-    #[error("{}: no shipped bodies here (run from the repository root, or give --bodies)", dir.display())]
+    #[error("{}: no shipped bodies here", dir.display())]
     NoBodies {
         /// The directory.
         dir: PathBuf,

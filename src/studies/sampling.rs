@@ -4,7 +4,7 @@
 //!
 //! One cell (body, ε) runs two ensembles with the batched reduced model: R_s Sobol replicas
 //! and R_r random replicas of n_max points each (sample i belongs to replica i mod R as its
-//! point i div R, [`super::starts`]). Because the first n points of a scrambled Sobol replica
+//! point i div R, [`crate::ensemble::starts`]). Because the first n points of a scrambled Sobol replica
 //! are themselves a scrambled net for n = 2^m, and the first n random points an independent
 //! sample, every smaller n is read off the same runs: the fractions of the replicas' first n
 //! points.
@@ -18,11 +18,11 @@
 //! The table is rewritten after each cell; with `resume` the cells already in it (same seed,
 //! disc, replicas and n range) are kept and not run again.
 
-use super::run::{ensemble_streaming, CaptureSample};
-use super::starts::Sampling;
-use super::stats::{chi_square_quantile, MeanSpread};
-use super::{Engine, EnsembleError, EnsembleOptions};
 use crate::body::Body;
+use crate::ensemble::run::{ensemble_streaming, CaptureSample};
+use crate::ensemble::starts::Sampling;
+use crate::ensemble::stats::{chi_square_quantile, MeanSpread};
+use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};
 use crate::output::Provenance;
 use crate::rigid::Domain;
 use std::path::{Path, PathBuf};
@@ -53,10 +53,10 @@ impl Default for StudyOptions {
         StudyOptions {
             eps: vec![2e-3, 1e-3, 5e-4],
             log2_n: (8, 16),
-            sobol_replicas: super::starts::DEFAULT_REPLICAS,
+            sobol_replicas: crate::ensemble::starts::DEFAULT_REPLICAS,
             random_replicas: 8,
             seed: 1,
-            delta: super::DEFAULT_DELTA,
+            delta: crate::ensemble::DEFAULT_DELTA,
             resume: false,
         }
     }
@@ -188,6 +188,57 @@ pub fn sampling_study(
         }
     }
     Ok((path, done))
+}
+
+/// The study as the command line runs it: the body files `bodies` loaded (and recorded in
+/// `prov`), the cells on `threads` threads (none: all cores), the table, and the figure of the
+/// gain; returns the table's and the figure's paths and the rows.
+pub fn run(
+    bodies: &[PathBuf],
+    opts: &StudyOptions,
+    threads: Option<usize>,
+    out: &Path,
+    prov: &mut Provenance,
+    observer: &dyn StudyObserver,
+) -> Result<(PathBuf, PathBuf, Vec<StudyRow>), crate::Error> {
+    crate::runs::checked_threads(threads)?;
+    for e in &opts.eps {
+        crate::runs::checked_eps("eps", *e)?;
+    }
+    let loaded = bodies
+        .iter()
+        .map(|p| crate::runs::load_body(p, prov))
+        .collect::<Result<Vec<Body>, _>>()?;
+    std::fs::create_dir_all(out).map_err(|error| crate::output::OutputError::Io {
+        path: out.to_path_buf(),
+        error,
+    })?;
+    let pool = crate::runs::pool(threads)?;
+    let (table, rows) = pool.install(|| sampling_study(&loaded, opts, out, prov, observer))?;
+    let figure = crate::report::draw::draw_sampling_gain(&rows, out)?;
+    Ok((table, figure, rows))
+}
+
+/// The row as the command line prints it.
+impl std::fmt::Display for StudyRow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = self;
+        write!(
+            f,
+            "{} (Case {}{}), ε = {:e}, n = {}: var random {:.3e} (binomial {:.3e}), sobol {:.3e}: gain {:.1} [{:.1}, {:.1}]",
+            r.body,
+            r.case,
+            if r.k > 0 { format!(", k = {}", r.k) } else { String::new() },
+            r.epsilon,
+            r.n,
+            r.var_random,
+            r.var_binomial,
+            r.var_sobol,
+            r.gain,
+            r.gain_lo,
+            r.gain_hi
+        )
+    }
 }
 
 /// Whether a row was made with these settings.

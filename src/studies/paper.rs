@@ -1,199 +1,60 @@
 //! The paper pipeline: every table and figure of `results/` from the shipped bodies, as typed
-//! steps, and `results/README.md` listing each file, what it shows and the command that made it.
+//! runs, and `results/README.md` listing each file, what it shows and the command that made it.
 //!
-//! Each step is an ordinary command of the tool ([`Command`], rendered as its command line by
-//! [`Command::args`]); [`run`] hands each line to the caller's executor (the command-line
-//! tool runs it in its own process), so every table's sidecar names a command that remakes that
-//! file alone. `quick` runs the same steps with small ensembles and short rapier runs.
+//! Each step is an ordinary run of the tool ([`Run`]), executed here directly; its provenance
+//! and the README name it by its command line (rendered by the [`CommandLine`] given), so
+//! every table's sidecar names a command that remakes that file alone. `quick` runs the same
+//! steps with small ensembles and short rapier runs.
 
-use super::ReportError;
+use super::{shell_words, StudyError};
+use crate::ensemble::Engine;
+use crate::report::{FIGURE_BODY, RAPIER_BODIES};
+use crate::runs::capture::StartsChoice;
+use crate::runs::{
+    Capture, CommandLine, Compare, Context, Figures, Full, FullEngine, OverturnTimes, Predict,
+    RapierSettings, Reduced, ReducedIntegrator, Run, Silent, Sweep,
+};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// A command of the tool, typed: what one step runs. Values are kept as they are written on
-/// the command line (ε as "4e-3"), since the output folders are named by them.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Command {
-    /// `overturn predict BODY --out OUT`.
-    Predict {
-        /// Body name (a file of the bodies directory).
-        body: &'static str,
-        /// Output subdirectory.
-        out: String,
-    },
-    /// `overturn reduced BODY --out OUT` (DOP853, the body's ε).
-    Reduced {
-        /// Body name.
-        body: &'static str,
-        /// Output subdirectory.
-        out: String,
-    },
-    /// `overturn overturn-times BODY --eps E --samples N --delta D --seed S --out OUT`.
-    OverturnTimes {
-        /// Body name.
-        body: &'static str,
-        /// The list of ε.
-        eps: &'static str,
-        /// Starts.
-        samples: usize,
-        /// Output subdirectory.
-        out: String,
-    },
-    /// `overturn capture BODY --samples N [--eps E] [--sweep K --values V] --engine ENG
-    /// [--full-dt DT] [--sampling sobol --replicas R] --delta D --seed S [--no-samples]
-    /// [--paired] --out OUT`.
-    Capture {
-        /// Body name.
-        body: &'static str,
-        /// Starts per point.
-        samples: usize,
-        /// Sobol starts in this many replicas (none: random starts).
-        replicas: Option<u32>,
-        /// ε (none: the body file's, or the values of an ε sweep).
-        eps: Option<&'static str>,
-        /// A sweep: `eps` or `rho`, and its values.
-        sweep: Option<(&'static str, String)>,
-        /// The engine.
-        engine: &'static str,
-        /// The rapier step (engine full).
-        full_dt: Option<f64>,
-        /// Summaries only.
-        no_samples: bool,
-        /// The reduced model on the same starts too.
-        paired: bool,
-        /// Output subdirectory.
-        out: String,
-    },
-    /// `overturn compare BODY --dt DT --richardson [--t-end T] --out OUT`.
-    Compare {
-        /// Body name.
-        body: &'static str,
-        /// End time (none: the whole horizon).
-        t_end: Option<&'static str>,
-        /// Output subdirectory.
-        out: String,
-    },
-    /// `overturn full BODY --dt DT --dt-study --t-end T --out OUT`.
-    DtStudy {
-        /// Body name.
-        body: &'static str,
-        /// End time.
-        t_end: &'static str,
-        /// Output subdirectory.
-        out: String,
-    },
-    /// `overturn figures --results OUT --bodies BODIES --rho-eps A,B`.
-    Figures {
-        /// The two ε of the sawtooth.
-        rho_eps: [&'static str; 2],
-    },
+/// A value of the plan, written as its folder names write it ("4e-3").
+fn num(text: &str) -> f64 {
+    // The plan's values are literals of this file: a typo would give NaN, which the run's own
+    // check then refuses with its setting named.
+    text.parse().unwrap_or(f64::NAN)
 }
 
-impl Command {
-    /// The command line, with the output directory `out` and the bodies directory `bodies`.
-    pub fn args(&self, out: &Path, bodies: &Path) -> Vec<String> {
-        let o = |sub: &str| out.join(sub).display().to_string();
-        let body = |b: &str| bodies.join(format!("{b}.toml")).display().to_string();
-        let mut a: Vec<String> = vec!["overturn".into()];
-        let mut push = |xs: &[&str]| a.extend(xs.iter().map(|x| (*x).to_owned()));
-        match self {
-            Command::Predict { body: b, out } => {
-                push(&["predict", &body(b), "--out", &o(out)]);
-            }
-            Command::Reduced { body: b, out } => {
-                push(&["reduced", &body(b), "--out", &o(out)]);
-            }
-            Command::OverturnTimes {
-                body: b,
-                eps,
-                samples,
-                out,
-            } => push(&[
-                "overturn-times",
-                &body(b),
-                "--eps",
-                eps,
-                "--samples",
-                &samples.to_string(),
-                "--delta",
-                &DELTA.to_string(),
-                "--seed",
-                &SEED.to_string(),
-                "--out",
-                &o(out),
-            ]),
-            Command::Capture {
-                body: b,
-                samples,
-                replicas,
-                eps,
-                sweep,
-                engine,
-                full_dt,
-                no_samples,
-                paired,
-                out,
-            } => {
-                push(&["capture", &body(b), "--samples", &samples.to_string()]);
-                if let Some(e) = eps {
-                    push(&["--eps", e]);
-                }
-                if let Some((kind, values)) = sweep {
-                    push(&["--sweep", kind, "--values", values]);
-                }
-                push(&["--engine", engine]);
-                if let Some(dt) = full_dt {
-                    push(&["--full-dt", &dt.to_string()]);
-                }
-                if let Some(r) = replicas {
-                    push(&["--sampling", "sobol", "--replicas", &r.to_string()]);
-                }
-                push(&["--delta", &DELTA.to_string(), "--seed", &SEED.to_string()]);
-                if *no_samples {
-                    push(&["--no-samples"]);
-                }
-                if *paired {
-                    push(&["--paired"]);
-                }
-                push(&["--out", &o(out)]);
-            }
-            Command::Compare {
-                body: b,
-                t_end,
-                out,
-            } => {
-                push(&["compare", &body(b), "--dt", &DT.to_string(), "--richardson"]);
-                if let Some(t) = t_end {
-                    push(&["--t-end", t]);
-                }
-                push(&["--out", &o(out)]);
-            }
-            Command::DtStudy {
-                body: b,
-                t_end,
-                out,
-            } => push(&[
-                "full",
-                &body(b),
-                "--dt",
-                &DT.to_string(),
-                "--dt-study",
-                "--t-end",
-                t_end,
-                "--out",
-                &o(out),
-            ]),
-            Command::Figures { rho_eps } => push(&[
-                "figures",
-                "--results",
-                &out.display().to_string(),
-                "--bodies",
-                &bodies.display().to_string(),
-                "--rho-eps",
-                &format!("{},{}", rho_eps[0], rho_eps[1]),
-            ]),
-        }
-        a
+/// A list of the plan's values ("4e-3,2e-3").
+fn nums(text: &str) -> Vec<f64> {
+    text.split(',').map(num).collect()
+}
+
+/// A capture run of the plan: Sobol starts in `replicas` replicas, the study's seed and δ.
+fn capture(
+    body: PathBuf,
+    samples: usize,
+    replicas: u32,
+    engine: crate::ensemble::Engine,
+    out: PathBuf,
+) -> Capture {
+    Capture {
+        body,
+        samples,
+        seed: SEED,
+        delta: DELTA,
+        engine,
+        starts: StartsChoice::Sobol(Some(replicas)),
+        out,
+        ..Capture::default()
+    }
+}
+
+/// The rapier settings of the comparisons and dt studies: the step [`DT`], to `t_end`.
+fn rapier(t_end: Option<&str>) -> RapierSettings {
+    RapierSettings {
+        dt: DT,
+        t_end: t_end.map(num),
+        ..RapierSettings::default()
     }
 }
 
@@ -201,8 +62,8 @@ impl Command {
 /// what it shows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Step {
-    /// The command.
-    pub command: Command,
+    /// The run.
+    pub run: Run,
     /// `(file, what it shows)`.
     pub files: Vec<(String, String)>,
 }
@@ -215,11 +76,11 @@ struct Plan {
     full_replicas: u32,
     capture_n: usize,
     capture_eps: &'static str,
-    capture_engine: &'static str,
+    capture_engine: Engine,
     rho_n: usize,
     rho_eps: [&'static str; 2],
     rho_values: Vec<f64>,
-    rho_engine: &'static str,
+    rho_engine: Engine,
     large_n: usize,
     large_eps: Vec<&'static str>,
     overturn_n: usize,
@@ -238,11 +99,11 @@ impl Plan {
                 full_replicas: 2,
                 capture_n: 200,
                 capture_eps: "4e-3,2e-3",
-                capture_engine: "batch",
+                capture_engine: Engine::Batch,
                 rho_n: 200,
                 rho_eps: ["4e-3", "2e-3"],
                 rho_values: (0..=8).map(f64::from).collect(),
-                rho_engine: "batch",
+                rho_engine: Engine::Batch,
                 large_n: 20_000,
                 large_eps: vec!["4e-3"],
                 overturn_n: 40,
@@ -258,11 +119,11 @@ impl Plan {
                 full_replicas: 8,
                 capture_n: 4000,
                 capture_eps: "4e-3,2e-3,1e-3,5e-4",
-                capture_engine: "reduced",
+                capture_engine: Engine::Reduced,
                 rho_n: 2000,
                 rho_eps: ["1e-3", "5e-4"],
                 rho_values: (0..=32).map(|k| f64::from(k) * 0.25).collect(),
-                rho_engine: "reduced",
+                rho_engine: Engine::Reduced,
                 large_n: 1_000_000,
                 large_eps: vec!["2e-3", "1e-3", "5e-4"],
                 overturn_n: 400,
@@ -292,9 +153,6 @@ pub(crate) const CAPTURE_BODIES: [(&str, &str); 4] = [
     ("rotor_case2", "Case II, k = 1 (odd)"),
     ("rotor_case2_even", "Case II, k = 2 (even)"),
 ];
-pub(crate) const RAPIER_BODIES: [&str; 2] = ["symmetric", "rotor_case1"];
-/// The body whose trajectory the portrait, sphere and action figures show.
-pub(crate) const FIGURE_BODY: &str = "rotor_case1";
 
 /// The seed of every ensemble.
 const SEED: u64 = 1;
@@ -303,17 +161,19 @@ const DELTA: f64 = crate::ensemble::DEFAULT_DELTA;
 /// The rapier step of the comparisons and dt studies.
 const DT: f64 = crate::full::DEFAULT_DT;
 
-/// Every step of the pipeline, in order.
-pub fn steps(quick: bool) -> Vec<Step> {
+/// Every step of the pipeline writing into `out` with the bodies of `bodies`, in order.
+pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
     let p = Plan::new(quick);
     let f = |path: String, what: String| (path, what);
+    let body = |b: &str| bodies.join(format!("{b}.toml"));
+    let o = |sub: &str| out.join(sub);
     let mut v = Vec::new();
     for b in PREDICT_BODIES {
         v.push(Step {
-            command: Command::Predict {
-                body: b,
-                out: "predict".into(),
-            },
+            run: Run::Predict(Predict {
+                body: body(b),
+                out: o("predict"),
+            }),
             files: vec![
                 f(
                     format!("predict/{b}_predict.csv"),
@@ -332,10 +192,15 @@ pub fn steps(quick: bool) -> Vec<Step> {
     }
     for b in RAPIER_BODIES {
         v.push(Step {
-            command: Command::Reduced {
-                body: b,
-                out: "reduced".into(),
-            },
+            run: Run::Reduced(Reduced {
+                body: body(b),
+                eps: None,
+                integrator: ReducedIntegrator::Dop853 {
+                    rtol: crate::reduced::DOP853_DEFAULT_RTOL,
+                },
+                rows: crate::experiment::REDUCED_DEFAULT_SAMPLES,
+                out: o("reduced"),
+            }),
             files: vec![
                 f(
                     format!("reduced/{b}_reduced_dop853.csv"),
@@ -353,12 +218,17 @@ pub fn steps(quick: bool) -> Vec<Step> {
         });
     }
     v.push(Step {
-        command: Command::OverturnTimes {
-            body: "symmetric",
-            eps: p.overturn_eps,
+        run: Run::OverturnTimes(OverturnTimes {
+            body: body("symmetric"),
+            eps: nums(p.overturn_eps),
             samples: p.overturn_n,
-            out: "overturn".into(),
-        },
+            delta: DELTA,
+            seed: SEED,
+            dt: None,
+            threads: None,
+            shard: None,
+            out: o("overturn"),
+        }),
         files: vec![
             f(
                 "overturn/symmetric_overturn_samples.csv".into(),
@@ -372,18 +242,10 @@ pub fn steps(quick: bool) -> Vec<Step> {
     });
     for (b, what) in CAPTURE_BODIES {
         v.push(Step {
-            command: Command::Capture {
-                body: b,
-                samples: p.capture_n,
-                replicas: Some(p.replicas),
-                eps: None,
-                sweep: Some(("eps", p.capture_eps.to_owned())),
-                engine: p.capture_engine,
-                full_dt: None,
-                no_samples: false,
-                paired: false,
-                out: "capture".into(),
-            },
+            run: Run::Capture(Capture {
+                sweep: Some(Sweep::Eps(nums(p.capture_eps))),
+                ..capture(body(b), p.capture_n, p.replicas, p.capture_engine, o("capture"))
+            }),
             files: vec![
                 f(
                     format!("capture/{b}_capture.csv"),
@@ -399,18 +261,18 @@ pub fn steps(quick: bool) -> Vec<Step> {
     let values: Vec<String> = p.rho_values.iter().map(|x| format!("{x}")).collect();
     for e in p.rho_eps {
         v.push(Step {
-            command: Command::Capture {
-                body: "rotor_case1",
-                samples: p.rho_n,
-                replicas: Some(p.replicas),
-                eps: Some(e),
-                sweep: Some(("rho", values.join(","))),
-                engine: p.rho_engine,
-                full_dt: None,
-                no_samples: true,
-                paired: false,
-                out: format!("capture/rho_{e}"),
-            },
+            run: Run::Capture(Capture {
+                eps: Some(num(e)),
+                sweep: Some(Sweep::Rho(p.rho_values.clone())),
+                keep_samples: false,
+                ..capture(
+                    body("rotor_case1"),
+                    p.rho_n,
+                    p.replicas,
+                    p.rho_engine,
+                    o(&format!("capture/rho_{e}")),
+                )
+            }),
             files: vec![f(
                 format!("capture/rho_{e}/rotor_case1_capture.csv"),
                 format!("the sawtooth at ε = {e}: rotor_case1 with its rotor spin scaled by {} … {} ({} values: Case I, Case II k = 1 and 2), N = {} each (Sobol starts in {} replicas)", values[0], values[values.len() - 1], values.len(), p.rho_n, p.replicas),
@@ -419,18 +281,17 @@ pub fn steps(quick: bool) -> Vec<Step> {
     }
     for e in p.large_eps.iter().copied() {
         v.push(Step {
-            command: Command::Capture {
-                body: "rotor_case1",
-                samples: p.large_n,
-                replicas: Some(p.replicas),
-                eps: Some(e),
-                sweep: None,
-                engine: "batch",
-                full_dt: None,
-                no_samples: true,
-                paired: false,
-                out: format!("capture/large_{e}"),
-            },
+            run: Run::Capture(Capture {
+                eps: Some(num(e)),
+                keep_samples: false,
+                ..capture(
+                    body("rotor_case1"),
+                    p.large_n,
+                    p.replicas,
+                    Engine::Batch,
+                    o(&format!("capture/large_{e}")),
+                )
+            }),
             files: vec![f(
                 format!("capture/large_{e}/rotor_case1_capture.csv"),
                 format!("N = {} starts at ε = {e} (batched RK4, Sobol starts in {} replicas, summary only): the fraction against the prediction at the centre and over the disc", p.large_n, p.replicas),
@@ -438,18 +299,18 @@ pub fn steps(quick: bool) -> Vec<Step> {
         });
     }
     v.push(Step {
-        command: Command::Capture {
-            body: "rotor_case1",
-            samples: p.full_n,
-            replicas: Some(p.full_replicas),
-            eps: Some("4e-3"),
-            sweep: None,
-            engine: "full",
-            full_dt: Some(p.full_dt),
-            no_samples: false,
+        run: Run::Capture(Capture {
+            eps: Some(4e-3),
+            full_dt: p.full_dt,
             paired: true,
-            out: "capture/full".into(),
-        },
+            ..capture(
+                body("rotor_case1"),
+                p.full_n,
+                p.full_replicas,
+                Engine::Rapier,
+                o("capture/full"),
+            )
+        }),
         files: vec![
             f(
                 "capture/full/rotor_case1_capture.csv".into(),
@@ -467,11 +328,14 @@ pub fn steps(quick: bool) -> Vec<Step> {
     });
     for b in RAPIER_BODIES {
         v.push(Step {
-            command: Command::Compare {
-                body: b,
-                t_end: p.compare_t_end,
-                out: "compare".into(),
-            },
+            run: Run::Compare(Compare {
+                body: body(b),
+                rapier: rapier(p.compare_t_end),
+                richardson: true,
+                engines: None,
+                mujoco_dt: crate::mujoco::mjcf::DEFAULT_TIMESTEP,
+                out: o("compare"),
+            }),
             files: vec![
                 f(
                     format!("compare/{b}_compare.csv"),
@@ -486,11 +350,14 @@ pub fn steps(quick: bool) -> Vec<Step> {
     }
     for b in RAPIER_BODIES {
         v.push(Step {
-            command: Command::DtStudy {
-                body: b,
-                t_end: p.dt_study_t_end,
-                out: "full".into(),
-            },
+            run: Run::Full(Full {
+                body: body(b),
+                rapier: rapier(Some(p.dt_study_t_end)),
+                dt_study: true,
+                engine: FullEngine::Rapier,
+                mujoco_dt: crate::mujoco::mjcf::DEFAULT_TIMESTEP,
+                out: o("full"),
+            }),
             files: vec![f(
                 format!("full/{b}_dt_study.csv"),
                 format!("rapier at dt = {DT}, dt/2, dt/4 over t ∈ [0, {}]: world angular momentum drift, kinetic energy, action and G at t_end, observed orders, Richardson values", p.dt_study_t_end),
@@ -514,7 +381,11 @@ pub fn steps(quick: bool) -> Vec<Step> {
         files.push((format!("{stem}.svg"), "the same, as SVG".to_owned()));
     }
     v.push(Step {
-        command: Command::Figures { rho_eps: rho },
+        run: Run::Figures(Figures {
+            results: out.to_path_buf(),
+            bodies: bodies.to_path_buf(),
+            rho_eps: rho.iter().map(|e| (*e).to_owned()).collect(),
+        }),
         files,
     });
     v
@@ -528,48 +399,43 @@ pub trait PaperObserver {
     fn step_finished(&self, _i: usize, _n: usize, _line: &str, _seconds: f64) {}
 }
 
-/// Runs every step into `out` with the bodies of `bodies`, each command line handed to
-/// `execute` (with `-q` after the subcommand), then writes `out/README.md`. Files of an earlier
-/// run are removed before each step, so that they cannot pass for its output.
-pub fn run<E: std::fmt::Display>(
+/// Runs every step into `out` with the bodies of `bodies`, each run executed here with the
+/// provenance `lines` gives it, then writes `out/README.md`. Files of an earlier run are
+/// removed before each step, so that they cannot pass for its output.
+pub fn run(
     out: &Path,
     bodies: &Path,
     quick: bool,
-    execute: &mut dyn FnMut(&[String]) -> Result<(), E>,
+    lines: &dyn CommandLine,
     observer: &dyn PaperObserver,
-) -> Result<Vec<Step>, ReportError> {
+) -> Result<Vec<Step>, StudyError> {
     if !bodies.join(format!("{FIGURE_BODY}.toml")).is_file() {
-        return Err(ReportError::NoBodies {
+        return Err(StudyError::NoBodies {
             dir: bodies.to_path_buf(),
         });
     }
-    let steps = steps(quick);
+    let steps = steps(quick, out, bodies);
     let n = steps.len();
+    let cx = Context {
+        lines,
+        observer: &Silent,
+    };
     for (i, s) in steps.iter().enumerate() {
-        let args = s.command.args(out, bodies);
-        let shown = args.join(" ");
+        let shown = shell_words(&lines.render(&s.run));
         observer.step_started(i, n, &shown);
         let t = std::time::Instant::now();
-        for (file, _) in &s.files {
-            for p in [out.join(file), out.join(format!("{file}.provenance.toml"))] {
-                match std::fs::remove_file(&p) {
-                    Err(error) if error.kind() != std::io::ErrorKind::NotFound => {
-                        return Err(ReportError::Io { path: p, error });
-                    }
-                    _ => {}
-                }
-            }
-        }
-        let mut quiet = args.clone();
-        quiet.insert(2, "-q".to_owned());
-        execute(&quiet).map_err(|e| ReportError::Step {
-            index: i + 1,
-            line: shown.clone(),
-            message: format!("{e:#}"),
-        })?;
+        remove_earlier(out, &s.files)?;
+        let mut prov = lines.provenance(&s.run);
+        s.run
+            .execute(&mut prov, &cx)
+            .map_err(|e| StudyError::Step {
+                index: i + 1,
+                line: shown.clone(),
+                source: Box::new(e),
+            })?;
         for (file, _) in &s.files {
             if !out.join(file).is_file() {
-                return Err(ReportError::StepDidNotWrite {
+                return Err(StudyError::StepDidNotWrite {
                     index: i + 1,
                     line: shown,
                     file: file.clone(),
@@ -578,17 +444,32 @@ pub fn run<E: std::fmt::Display>(
         }
         observer.step_finished(i, n, &shown, t.elapsed().as_secs_f64());
     }
-    write_readme(out, bodies, &steps, quick)?;
+    write_readme(out, &steps, quick, lines)?;
     Ok(steps)
+}
+
+/// Removes the files of a step (and their sidecars) that an earlier run left in `out`.
+fn remove_earlier(out: &Path, files: &[(String, String)]) -> Result<(), StudyError> {
+    for (file, _) in files {
+        for p in [out.join(file), out.join(format!("{file}.provenance.toml"))] {
+            match std::fs::remove_file(&p) {
+                Err(error) if error.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(StudyError::Io { path: p, error });
+                }
+                _ => {}
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Writes `out/README.md`: every file of every step, what it shows, and its command.
 fn write_readme(
     out: &Path,
-    bodies: &Path,
     steps: &[Step],
     quick: bool,
-) -> Result<PathBuf, ReportError> {
+    lines: &dyn CommandLine,
+) -> Result<PathBuf, StudyError> {
     let mut t = String::new();
     t.push_str("# results/\n\n");
     let _ = writeln!(
@@ -599,25 +480,9 @@ fn write_readme(
     t.push_str("Every table `X.csv` has a sidecar `X.csv.provenance.toml`: the crate version, the git commit, the command line, every setting of the command (given or default: seed, engine, ε, dt, tolerances, sizes), the body files with their FNV-1a hashes, and the unit of every column (`[units]`; M, L, T are the body file's units of mass, length and time, and the slow time τ = εt is in T). Figures are drawn from the tables, so `overturn figures --results results` redraws them without recomputing.\n\n");
     t.push_str("| file | what it shows | command |\n|---|---|---|\n");
     for s in steps {
-        let line: Vec<String> = s
-            .command
-            .args(out, bodies)
-            .iter()
-            .map(|a| {
-                if a.contains(' ') {
-                    format!("'{a}'")
-                } else {
-                    a.clone()
-                }
-            })
-            .collect();
+        let line = shell_words(&lines.render(&s.run));
         for (file, what) in &s.files {
-            let _ = writeln!(
-                t,
-                "| `{file}` | {} | `{}` |",
-                what.replace('|', "\\|"),
-                line.join(" ")
-            );
+            let _ = writeln!(t, "| `{file}` | {} | `{line}` |", what.replace('|', "\\|"));
         }
     }
     let path = out.join("README.md");

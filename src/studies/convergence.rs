@@ -5,13 +5,14 @@
 //!
 //! Hours of work: the runs go cheapest first (largest ε), the tables and the figure are written
 //! again after every run from the runs finished so far, and the pipeline started again skips
-//! the runs whose tables are there (made by the same command line, here or merged from shards).
+//! the runs whose tables are there (made by the same run, here or merged from shards).
 
-use super::evidence::{state, State};
-use super::ReportError;
+use super::{check_bodies, shell_words, state, State, StudyError};
 use crate::ensemble::convergence::{fits, ConvergenceRow, FitRow};
-use crate::ensemble::CaptureSummary;
+use crate::ensemble::{CaptureSummary, Engine};
 use crate::output::Provenance;
+use crate::runs::capture::StartsChoice;
+use crate::runs::{Capture, CommandLine, Context, Run, Silent};
 use std::path::{Path, PathBuf};
 
 /// One capture run of the study.
@@ -87,39 +88,27 @@ pub fn run_dir(out: &Path, p: &Point) -> PathBuf {
         .join(format!("eps_{}", p.eps))
 }
 
-/// The capture command line of a point.
-pub fn capture_args(p: &Point, out: &Path, bodies: &Path, threads: Option<usize>) -> Vec<String> {
-    let mut a: Vec<String> = [
-        "overturn",
-        "capture",
-        &bodies
-            .join(format!("{}.toml", p.body))
-            .display()
-            .to_string(),
-        "--engine",
-        "batch",
-        "--eps",
-        &p.eps,
-        "--delta",
-        &p.delta,
-        "--samples",
-        &p.samples.to_string(),
-        "--sampling",
-        "sobol",
-        "--replicas",
-        "16",
-        "--seed",
-        "1",
-        "--no-samples",
-    ]
-    .iter()
-    .map(|s| (*s).to_owned())
-    .collect();
-    if let Some(t) = threads {
-        a.extend(["--threads".to_owned(), t.to_string()]);
+/// The capture run of a point (with `threads` threads).
+pub fn capture(p: &Point, out: &Path, bodies: &Path, threads: Option<usize>) -> Capture {
+    Capture {
+        body: bodies.join(format!("{}.toml", p.body)),
+        engine: Engine::Batch,
+        eps: Some(p.eps.parse().unwrap_or(f64::NAN)),
+        delta: p.delta.parse().unwrap_or(f64::NAN),
+        samples: p.samples,
+        starts: StartsChoice::Sobol(Some(16)),
+        seed: 1,
+        keep_samples: false,
+        threads,
+        out: run_dir(out, p),
+        ..Capture::default()
     }
-    a.extend(["--out".to_owned(), run_dir(out, p).display().to_string()]);
-    a
+}
+
+/// The state of a point's run in `out`.
+pub fn point_state(p: &Point, out: &Path, bodies: &Path, lines: &dyn CommandLine) -> State {
+    let run = Run::Capture(capture(p, out, bodies, None));
+    state(&run, lines, &run_dir(out, p), &p.body, false)
 }
 
 /// Follows the pipeline.
@@ -138,7 +127,12 @@ pub struct Tables {
 }
 
 /// The rows and fits of the finished runs of `plan` in `out`.
-pub fn tables(plan: &[Point], out: &Path, bodies: &Path) -> Result<Tables, ReportError> {
+pub fn tables(
+    plan: &[Point],
+    out: &Path,
+    bodies: &Path,
+    lines: &dyn CommandLine,
+) -> Result<Tables, StudyError> {
     let mut t = Tables::default();
     let mut groups: Vec<(String, String)> = Vec::new();
     for p in plan {
@@ -150,12 +144,12 @@ pub fn tables(plan: &[Point], out: &Path, bodies: &Path) -> Result<Tables, Repor
         let mut rows = Vec::new();
         for p in plan.iter().filter(|p| p.body == body && p.delta == delta) {
             let dir = run_dir(out, p);
-            if state(&capture_args(p, out, bodies, None), &dir, &p.body, false) != State::Done {
+            if point_state(p, out, bodies, lines) != State::Done {
                 continue;
             }
             let path = dir.join(format!("{}_capture.csv", p.body));
             let s: Vec<CaptureSummary> =
-                crate::output::read_csv(&path).map_err(|e| ReportError::Table {
+                crate::output::read_csv(&path).map_err(|e| StudyError::Table {
                     path: path.clone(),
                     message: e.to_string(),
                 })?;
@@ -168,43 +162,40 @@ pub fn tables(plan: &[Point], out: &Path, bodies: &Path) -> Result<Tables, Repor
     Ok(t)
 }
 
-/// Every run of `plan` into `out` with the bodies of `bodies`, each line handed to `execute`
-/// (with `-q`; finished runs are skipped), and after each the tables of the runs finished so
-/// far handed to `written`.
-pub fn run<E: std::fmt::Display>(
+/// Every run of `plan` into `out` with the bodies of `bodies`, executed here (finished runs
+/// are skipped), and after each the tables of the runs finished so far handed to `written`.
+pub fn run(
     plan: &[Point],
     out: &Path,
     bodies: &Path,
     threads: Option<usize>,
-    execute: &mut dyn FnMut(&[String]) -> Result<(), E>,
-    written: &mut dyn FnMut(&Tables) -> Result<(), ReportError>,
+    lines: &dyn CommandLine,
+    written: &mut dyn FnMut(&Tables) -> Result<(), StudyError>,
     observer: &dyn ConvergenceObserver,
-) -> Result<Tables, ReportError> {
-    for p in plan {
-        if !bodies.join(format!("{}.toml", p.body)).is_file() {
-            return Err(ReportError::NoBodies {
-                dir: bodies.to_path_buf(),
-            });
-        }
-    }
+) -> Result<Tables, StudyError> {
+    check_bodies(bodies, plan.iter().map(|p| p.body.as_str()))?;
+    let cx = Context {
+        lines,
+        observer: &Silent,
+    };
     for (i, p) in plan.iter().enumerate() {
-        let args = capture_args(p, out, bodies, threads);
-        let line = args.join(" ");
-        let st = state(&args, &run_dir(out, p), &p.body, false);
+        let run = Run::Capture(capture(p, out, bodies, threads));
+        let line = shell_words(&lines.render(&run));
+        let st = point_state(p, out, bodies, lines);
         observer.step(i, plan.len(), &line, st);
         if st == State::Done {
             continue;
         }
-        let mut line_run = args.clone();
-        line_run.insert(2, "-q".to_owned());
-        execute(&line_run).map_err(|err| ReportError::Step {
-            index: i + 1,
-            line: line.clone(),
-            message: format!("{err:#}"),
-        })?;
-        written(&tables(plan, out, bodies)?)?;
+        let mut prov = lines.provenance(&run);
+        run.execute(&mut prov, &cx)
+            .map_err(|err| StudyError::Step {
+                index: i + 1,
+                line: line.clone(),
+                source: Box::new(err),
+            })?;
+        written(&tables(plan, out, bodies, lines)?)?;
     }
-    let t = tables(plan, out, bodies)?;
+    let t = tables(plan, out, bodies, lines)?;
     written(&t)?;
     Ok(t)
 }
@@ -216,12 +207,13 @@ pub fn write(
     out: &Path,
     bodies: &Path,
     prov: &Provenance,
-) -> Result<Vec<PathBuf>, ReportError> {
+    lines: &dyn CommandLine,
+) -> Result<Vec<PathBuf>, StudyError> {
     let (a, b) = (out.join("convergence.csv"), out.join("convergence_fit.csv"));
     prov.write_table(&a, &t.rows)?;
     prov.write_table(&b, &t.fits)?;
-    let fig = super::draw::draw_convergence(&t.rows, &t.fits, out)?;
-    let readme = write_readme(plan, out, bodies, &prov.command_line, t.rows.len())?;
+    let fig = crate::report::draw::draw_convergence(&t.rows, &t.fits, out)?;
+    let readme = write_readme(plan, out, bodies, &prov.command_line, t.rows.len(), lines)?;
     Ok(vec![a, b, fig, readme])
 }
 
@@ -232,7 +224,8 @@ fn write_readme(
     bodies: &Path,
     command: &str,
     done: usize,
-) -> Result<PathBuf, ReportError> {
+    lines: &dyn CommandLine,
+) -> Result<PathBuf, StudyError> {
     use std::fmt::Write as _;
     let mut t = String::new();
     let _ = writeln!(
@@ -247,7 +240,7 @@ fn write_readme(
             t,
             "| `{}` | `{}` |",
             dir.strip_prefix(out).unwrap_or(&dir).display(),
-            capture_args(p, out, bodies, None).join(" ")
+            shell_words(&lines.render(&Run::Capture(capture(p, out, bodies, None))))
         );
     }
     let path = out.join("README.md");

@@ -1,0 +1,54 @@
+//! `overturn compare`.
+
+use crate::cli::args::RapierArgs;
+use overturn::output::Provenance;
+use overturn::runs::Compare;
+use overturn::Error;
+use std::path::PathBuf;
+
+/// Run the rapier and the reduced model from the same state and compare them: writes
+/// DIR/<body>_compare.csv (both G(t) in principal axes, their difference, both domains) and
+/// DIR/<body>_compare_summary.csv (both crossings, both final domains, a verdict).
+#[derive(Debug, clap::Args)]
+pub(crate) struct Args {
+    /// Body file (TOML; not the abstract kind).
+    pub(crate) body: PathBuf,
+    #[command(flatten)]
+    pub(crate) rapier: RapierArgs,
+    /// Also run rapier at dt/2 and dt/4 (in parallel) and compare the Richardson-extrapolated
+    /// G, (8 G(dt/4) − 6 G(dt/2) + G(dt))/3, which removes rapier's first-order error.
+    #[arg(long)]
+    pub(crate) richardson: bool,
+    /// `rapier,mujoco`: the three-way comparison (a build with `--features mujoco`):
+    /// rapier, MuJoCo (RK4 at --mujoco-dt) and the reduced model, against each other; writes
+    /// DIR/<body>_engines.csv, DIR/<body>_engines_summary.csv (a line per engine: crossing,
+    /// final domain, |ΔG| against the reduced model, drift, tracking, cost) and
+    /// DIR/<body>_engines.png instead.
+    #[arg(long, value_delimiter = ',')]
+    pub(crate) engines: Option<Vec<String>>,
+    /// MuJoCo's RK4 step (with --engines).
+    #[arg(long, default_value_t = overturn::mujoco::mjcf::DEFAULT_TIMESTEP)]
+    pub(crate) mujoco_dt: f64,
+    /// Output directory.
+    #[arg(long, default_value = "results/compare")]
+    pub(crate) out: PathBuf,
+}
+
+impl Args {
+    /// The library's run.
+    pub(crate) fn run(&self) -> Compare {
+        Compare {
+            body: self.body.clone(),
+            rapier: self.rapier.settings(),
+            richardson: self.richardson,
+            engines: self.engines.clone(),
+            mujoco_dt: self.mujoco_dt,
+            out: self.out.clone(),
+        }
+    }
+}
+
+/// Compares and prints the verdict (or a line per engine).
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+    super::with_context(quiet, |cx| a.run().execute(prov, cx.observer))
+}

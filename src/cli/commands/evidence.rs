@@ -1,0 +1,133 @@
+//! `overturn evidence`.
+
+use overturn::output::Provenance;
+use overturn::runs::CommandLine;
+use overturn::studies::evidence::{self as ev, Sizes};
+use overturn::studies::{shell_words, State};
+use overturn::Error;
+use std::path::PathBuf;
+
+use crate::cli::render::Lines;
+
+/// The rapier model's evidence for the capture statistics: for each body and ε of the plan
+/// (the four capture bodies at ε = 1e-3, rotor_case1 also at 5e-4), a rapier ensemble, the
+/// reduced model (batched) on the same Sobol starts and on many more, then DIR/evidence.csv
+/// (fractions against the formula, the rapier fraction with the reduced model as control
+/// variate, McNemar's paired test, agreement, overturn-time offsets, accuracy) and
+/// DIR/evidence.png. Hours: started again it skips the finished runs and resumes an
+/// interrupted one; `--commands` prints the capture lines to shard on a cluster (merge their
+/// shards into the folders named by --out).
+#[derive(Debug, clap::Args)]
+pub(crate) struct Args {
+    /// One short ensemble (a check of the pipeline, not evidence).
+    #[arg(long)]
+    pub(crate) quick: bool,
+    /// The rapier step at ε = 1e-3; an entry at ε runs at this·ε/1e-3 (dt/ε fixed).
+    #[arg(long, default_value_t = overturn::full::ENSEMBLE_DT)]
+    pub(crate) full_dt: f64,
+    /// Worker threads per run (default: all cores); the results do not depend on it.
+    #[arg(long)]
+    pub(crate) threads: Option<usize>,
+    /// Print the capture command lines and their state, and run nothing.
+    #[arg(long)]
+    pub(crate) commands: bool,
+    /// Run these instead of the plan: BODY@EPS (a body of --bodies and ε as written),
+    /// comma-separated or repeated.
+    #[arg(long = "entry", value_delimiter = ',', value_parser = body_at_eps)]
+    pub(crate) entries: Vec<(String, String)>,
+    /// Rapier starts of every entry (default: the plan's, or 512 for --entry).
+    #[arg(long)]
+    pub(crate) samples: Option<usize>,
+    /// Starts of the large reduced run of every entry, the control variate (default: the
+    /// plan's, 65536).
+    #[arg(long)]
+    pub(crate) large: Option<usize>,
+    /// Sobol replicas of every entry (default: the plan's, 16).
+    #[arg(long)]
+    pub(crate) replicas: Option<u32>,
+    /// Output directory.
+    #[arg(long, default_value = "results/evidence")]
+    pub(crate) out: PathBuf,
+    /// Directory of the shipped bodies.
+    #[arg(long, default_value = "bodies")]
+    pub(crate) bodies: PathBuf,
+}
+
+/// `BODY@EPS`.
+fn body_at_eps(spec: &str) -> Result<(String, String), String> {
+    spec.split_once('@')
+        .map(|(b, e)| (b.to_owned(), e.to_owned()))
+        .ok_or_else(|| format!("{spec}: give BODY@EPS"))
+}
+
+/// A step's line on standard error: its number, the time so far, its state.
+struct Steps {
+    quiet: bool,
+    clock: std::time::Instant,
+}
+
+impl ev::EvidenceObserver for Steps {
+    fn step(&self, i: usize, n: usize, line: &str, st: State) {
+        if !self.quiet {
+            eprintln!(
+                "[{}/{n}, {:.0} s] {}: {line}",
+                i + 1,
+                self.clock.elapsed().as_secs_f64(),
+                match st {
+                    State::Done => "done",
+                    State::Interrupted => "resuming",
+                    State::Fresh => "running",
+                }
+            );
+        }
+    }
+}
+
+/// Runs (or lists) the plan's capture runs, then writes and prints the evidence.
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+    overturn::full::FullOptions::default()
+        .with_dt(a.full_dt)
+        .map_err(|e| overturn::runs::bad("full_dt", a.full_dt, &e.to_string()))?;
+    overturn::runs::checked_threads(a.threads)?;
+    let sizes = Sizes {
+        samples: a.samples,
+        large: a.large,
+        replicas: a.replicas,
+    };
+    let plan = ev::entries(a.quick, &a.entries, &a.bodies, sizes)?;
+    if a.commands {
+        for (run, st) in ev::runs(&plan, &a.out, &a.bodies, a.full_dt, a.threads, &Lines) {
+            let label = match st {
+                State::Done => "done".to_owned(),
+                State::Interrupted => "interrupted: continues with --resume".to_owned(),
+                State::Fresh => "to run".to_owned(),
+            };
+            println!("# {label}\n{}", shell_words(&Lines.render(&run)));
+        }
+        return Ok(());
+    }
+    let steps = Steps {
+        quiet,
+        clock: std::time::Instant::now(),
+    };
+    let rows = ev::run(
+        &plan, &a.out, &a.bodies, a.full_dt, a.threads, &Lines, &steps,
+    )?;
+    let table = overturn::ensemble::evidence::write_table(&rows, &a.out, prov)?;
+    let figure = overturn::report::draw::draw_evidence(&rows, &a.out)?;
+    ev::write_readme(
+        &plan,
+        &a.out,
+        &a.bodies,
+        a.full_dt,
+        &prov.command_line,
+        &Lines,
+    )?;
+    if !quiet {
+        for r in &rows {
+            println!("{r}");
+        }
+        println!("wrote {} and {}", table.display(), figure.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,57 @@
+//! `overturn full`.
+
+use crate::cli::args::{FullEngineArg, RapierArgs};
+use overturn::output::Provenance;
+use overturn::runs::{Full, FullEngine};
+use overturn::Error;
+use std::path::PathBuf;
+
+/// Run the full rapier model (impulse joints with motors) from the body's initial point.
+///
+/// Writes DIR/<body>_full.csv (t, τ, G in principal axes, |G|, E, action, domain, world
+/// angular momentum, its drift, kinetic energy, tracking errors), DIR/<body>_full_transitions.csv
+/// and DIR/<body>_full_summary.csv.
+#[derive(Debug, clap::Args)]
+pub(crate) struct Args {
+    /// Body file (TOML; not the abstract kind).
+    pub(crate) body: PathBuf,
+    #[command(flatten)]
+    pub(crate) rapier: RapierArgs,
+    /// Instead of one run: runs at dt, dt/2, dt/4 and writes DIR/<body>_dt_study.csv with the
+    /// observed orders and Richardson-extrapolated values (world L drift, kinetic energy,
+    /// action and G at t_end).
+    #[arg(long)]
+    pub(crate) dt_study: bool,
+    /// The engine: rapier, or MuJoCo (a build with `--features mujoco`; RK4 at --mujoco-dt,
+    /// the part joints driven by feed-forward; writes DIR/<body>_mujoco*.csv instead).
+    #[arg(long, value_enum, default_value_t = FullEngineArg::Rapier)]
+    pub(crate) engine: FullEngineArg,
+    /// MuJoCo's RK4 step (with --engine mujoco).
+    #[arg(long, default_value_t = overturn::mujoco::mjcf::DEFAULT_TIMESTEP)]
+    pub(crate) mujoco_dt: f64,
+    /// Output directory.
+    #[arg(long, default_value = "results/full")]
+    pub(crate) out: PathBuf,
+}
+
+impl Args {
+    /// The library's run.
+    pub(crate) fn run(&self) -> Full {
+        Full {
+            body: self.body.clone(),
+            rapier: self.rapier.settings(),
+            dt_study: self.dt_study,
+            engine: match self.engine {
+                FullEngineArg::Rapier => FullEngine::Rapier,
+                FullEngineArg::Mujoco => FullEngine::Mujoco,
+            },
+            mujoco_dt: self.mujoco_dt,
+            out: self.out.clone(),
+        }
+    }
+}
+
+/// Runs and prints the summary.
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+    super::with_context(quiet, |cx| a.run().execute(prov, cx.observer))
+}

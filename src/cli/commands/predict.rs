@@ -1,0 +1,36 @@
+//! `overturn predict`.
+
+use overturn::output::Provenance;
+use overturn::runs::Predict;
+use overturn::Error;
+use std::path::PathBuf;
+
+/// Adiabatic prediction for the body's initial point: I0, τ*, Θ*, ρ*, case, k, P₁,₂, P₁,₃.
+///
+/// Writes DIR/<body>_predict.csv (one summary row) and DIR/<body>_slow.csv (A, B, C, S, S̃,
+/// Θ, ρ, f over τ ∈ [0, K]).
+#[derive(Debug, clap::Args)]
+pub(crate) struct Args {
+    /// Body file (TOML), e.g. bodies/symmetric.toml.
+    pub(crate) body: PathBuf,
+    /// Output directory.
+    #[arg(long, default_value = "results/predict")]
+    pub(crate) out: PathBuf,
+}
+
+impl Args {
+    /// The library's run.
+    pub(crate) fn run(&self) -> Predict {
+        Predict {
+            body: self.body.clone(),
+            out: self.out.clone(),
+        }
+    }
+}
+
+/// Predicts and prints the summary.
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+    let outcome = a.run().execute(prov)?;
+    super::show(quiet, &outcome);
+    Ok(())
+}

@@ -1,0 +1,66 @@
+//! `overturn reduced`.
+
+use crate::cli::args::{IntegratorKind, SchemeArg};
+use overturn::output::Provenance;
+use overturn::runs::{Reduced, ReducedIntegrator};
+use overturn::Error;
+use std::path::PathBuf;
+
+/// Integrate the reduced (Liouville) model from the body's initial point to τ = K.
+///
+/// Writes DIR/<body>_reduced_<integrator>.csv (the trajectory: t, τ, G, |G|, H0, E, action,
+/// domain, l, L), DIR/<body>_reduced_<integrator>_transitions.csv (every domain transition)
+/// and DIR/<body>_reduced_<integrator>_summary.csv (start domain, I0, τ* predicted, first
+/// crossing measured, final domain, conservation and cost figures).
+#[derive(Debug, clap::Args)]
+pub(crate) struct Args {
+    /// Body file (TOML).
+    pub(crate) body: PathBuf,
+    /// ε (default: the body file's experiment.epsilon).
+    #[arg(long)]
+    pub(crate) eps: Option<f64>,
+    /// Integrator: dop853 (adaptive reference) or fixed (Lie–Poisson splitting).
+    #[arg(long, value_enum, default_value_t = IntegratorKind::Dop853)]
+    pub(crate) integrator: IntegratorKind,
+    /// DOP853 relative tolerance (absolute tolerance: the same times |G|).
+    #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
+    pub(crate) rtol: f64,
+    /// Fixed step in t (default: 2e-2·C/|G|).
+    #[arg(long)]
+    pub(crate) dt: Option<f64>,
+    /// Composition of the fixed-step splitting.
+    #[arg(long, value_enum, default_value_t = SchemeArg::from(overturn::reduced::FIXED_DEFAULT_SCHEME))]
+    pub(crate) scheme: SchemeArg,
+    /// Number of output rows of the trajectory over [0, K] (0: none).
+    #[arg(long, default_value_t = overturn::experiment::REDUCED_DEFAULT_SAMPLES)]
+    pub(crate) rows: usize,
+    /// Output directory.
+    #[arg(long, default_value = "results/reduced")]
+    pub(crate) out: PathBuf,
+}
+
+impl Args {
+    /// The library's run.
+    pub(crate) fn run(&self) -> Reduced {
+        Reduced {
+            body: self.body.clone(),
+            eps: self.eps,
+            integrator: match self.integrator {
+                IntegratorKind::Dop853 => ReducedIntegrator::Dop853 { rtol: self.rtol },
+                IntegratorKind::Fixed => ReducedIntegrator::Fixed {
+                    dt: self.dt,
+                    scheme: self.scheme.into(),
+                },
+            },
+            rows: self.rows,
+            out: self.out.clone(),
+        }
+    }
+}
+
+/// Integrates and prints the summary.
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+    let outcome = a.run().execute(prov)?;
+    super::show(quiet, &outcome);
+    Ok(())
+}

@@ -1,0 +1,145 @@
+//! Errors in the command line's words: the library names a run's settings by their field
+//! names and says what went wrong; here they become flags, and where the user can do something
+//! about it, a hint with the flag that does it.
+
+use super::Cli;
+use clap::CommandFactory;
+use overturn::ensemble::EnsembleError;
+use overturn::output::OutputError;
+use overturn::runs::RunError;
+use overturn::studies::StudyError;
+use overturn::Error;
+
+/// The message of `e`, with its hint.
+pub(crate) fn message(e: &Error) -> String {
+    let text = text(e);
+    match hint(e) {
+        Some(h) => format!("{text}; {h}"),
+        None => text,
+    }
+}
+
+/// The message of `e` with the settings named as flags.
+fn text(e: &Error) -> String {
+    match e {
+        Error::Run(r) => run_text(r),
+        Error::Study(StudyError::Step {
+            index,
+            line,
+            source,
+        }) => format!("step {index}: {line}: {}", text(source)),
+        _ => e.to_string(),
+    }
+}
+
+/// The message of a run's error with its settings named as flags.
+fn run_text(r: &RunError) -> String {
+    match r {
+        RunError::Setting {
+            setting,
+            value,
+            why,
+        } => format!("{} {value}: {why}", flag(setting)),
+        RunError::Needs {
+            setting,
+            needs,
+            values,
+        } => format!(
+            "{} needs {}{}",
+            flag(setting),
+            flag(needs),
+            values.map_or(String::new(), |v| format!(" {v}"))
+        ),
+        RunError::Excludes {
+            setting,
+            other,
+            why,
+        } => format!("{} cannot go with {}: {why}", flag(setting), flag(other)),
+        RunError::NotBuilt {
+            setting,
+            value,
+            what,
+            feature,
+            needs,
+        } => format!(
+            "{}: this build has no {what}; build with `--features {feature}` (needs {needs})",
+            if *value == "on" {
+                flag(setting)
+            } else {
+                format!("{} {value}", flag(setting))
+            }
+        ),
+        RunError::At { path, source } => format!("{}: {}", path.display(), text(source)),
+        RunError::SetUpAgain {
+            shard,
+            body_file,
+            source,
+        } => format!(
+            "{}: setting up its run again (run the merge where the shards ran: the body file was {body_file}): {}",
+            shard.display(),
+            text(source)
+        ),
+        _ => r.to_string(),
+    }
+}
+
+/// What the user can do about `e`, in flags.
+fn hint(e: &Error) -> Option<&'static str> {
+    match e {
+        Error::Ensemble(x) => ensemble_hint(x),
+        Error::Output(OutputError::Locked { .. }) => Some(LOCKED),
+        Error::Run(RunError::At { source, .. } | RunError::SetUpAgain { source, .. }) => {
+            hint(source)
+        }
+        Error::Study(StudyError::Step { source, .. }) => hint(source),
+        Error::Study(StudyError::NoBodies { .. })
+        | Error::Report(overturn::report::ReportError::NoBodies { .. }) => {
+            Some("run from the repository root, or give --bodies")
+        }
+        _ => None,
+    }
+}
+
+/// The hint of a run that another process holds.
+const LOCKED: &str = "wait for it, or stop it and continue with --resume";
+
+/// What the user can do about an ensemble's error.
+fn ensemble_hint(e: &EnsembleError) -> Option<&'static str> {
+    match e {
+        EnsembleError::Interrupted { .. } => Some("run again with --resume"),
+        EnsembleError::RunInProgress { .. } => Some("continue it with --resume, or remove it"),
+        EnsembleError::Output(OutputError::Locked { .. }) => Some(LOCKED),
+        EnsembleError::AtPoint { cause, .. } => ensemble_hint(cause),
+        _ => None,
+    }
+}
+
+/// The flag of the setting `id` (a field of a run, the id of a command's argument): its long
+/// name as some subcommand defines it, else the id with dashes.
+pub(crate) fn flag(id: &str) -> String {
+    fn find(cmd: &clap::Command, id: &str) -> Option<String> {
+        cmd.get_arguments()
+            .find(|a| a.get_id() == id)
+            .and_then(|a| a.get_long().map(|l| format!("--{l}")))
+            .or_else(|| cmd.get_subcommands().find_map(|c| find(c, id)))
+    }
+    find(&Cli::command(), id).unwrap_or_else(|| format!("--{}", id.replace('_', "-")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_are_named_by_the_flags_that_set_them() {
+        assert_eq!(flag("full_dt"), "--full-dt");
+        assert_eq!(flag("entries"), "--entry");
+        assert_eq!(flag("no_samples"), "--no-samples");
+        let e = Error::Run(RunError::Needs {
+            setting: "values",
+            needs: "sweep",
+            values: Some("eps or rho"),
+        });
+        assert_eq!(message(&e), "--values needs --sweep eps or rho");
+    }
+}

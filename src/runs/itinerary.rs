@@ -1,0 +1,143 @@
+//! `itinerary`: starts of the disc integrated over [0, K] for any start domain and any S(τ),
+//! against the predicted itinerary; the tables are written again after each ε.
+
+use super::capture::StartsChoice;
+use super::{
+    checked_samples, checked_threads, eps_list, eps_text, load_body, positive, wrote, Context,
+    RunError,
+};
+use crate::ensemble::sweep::Point;
+use crate::ensemble::{Engine, EnsembleOptions};
+use crate::full::FullOptions;
+use crate::output::Provenance;
+use crate::Error;
+use std::path::PathBuf;
+
+/// An itinerary run on a body file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Itinerary {
+    /// The body file.
+    pub body: PathBuf,
+    /// The values of ε (empty: the body file's).
+    pub eps: Vec<f64>,
+    /// Starts per ε.
+    pub samples: usize,
+    /// Seed of the starts.
+    pub seed: u64,
+    /// Radius δ of the disc.
+    pub delta: f64,
+    /// The engine.
+    pub engine: Engine,
+    /// How the starts fill the disc.
+    pub starts: StartsChoice,
+    /// The batched RK4's step (none: 2e-2·C/|G|).
+    pub dt: Option<f64>,
+    /// rapier's step.
+    pub full_dt: f64,
+    /// Worker threads (none: all cores).
+    pub threads: Option<usize>,
+    /// Write the samples table.
+    pub keep_samples: bool,
+    /// The output folder.
+    pub out: PathBuf,
+}
+
+/// The files an itinerary run wrote.
+#[derive(Debug)]
+pub struct ItineraryOutcome {
+    /// The files.
+    pub files: Vec<PathBuf>,
+}
+
+impl Itinerary {
+    /// The ensemble options of every ε, checked.
+    fn ensemble(&self) -> Result<EnsembleOptions, Error> {
+        checked_samples(self.samples, 1)?;
+        positive("delta", self.delta)?;
+        checked_threads(self.threads)?;
+        let mut ensemble = EnsembleOptions::default()
+            .with_samples(self.samples)?
+            .with_delta(self.delta)?
+            .with_seed(self.seed)
+            .with_engine(self.engine)
+            .with_sampling(self.starts.sampling(self.samples)?)
+            .with_full(
+                FullOptions::default()
+                    .with_dt(self.full_dt)
+                    .map_err(|e| super::bad("full_dt", self.full_dt, &e.to_string()))?,
+            );
+        if let Some(dt) = self.dt {
+            ensemble = ensemble
+                .with_batch_dt(dt)
+                .map_err(|e| super::bad("dt", dt, &e.to_string()))?;
+        }
+        Ok(ensemble)
+    }
+
+    /// Runs every ε, writing the tables after each.
+    pub fn execute(
+        &self,
+        prov: &mut Provenance,
+        cx: &Context<'_>,
+    ) -> Result<ItineraryOutcome, Error> {
+        let b = load_body(&self.body, prov)?;
+        let eps = eps_list(&self.eps, &b)?;
+        let ensemble = self.ensemble()?;
+        prov.resolve("epsilon", eps_text(&eps));
+        let pool = super::pool(self.threads)?;
+        let _lock = crate::output::WriterLock::acquire(
+            &self.out.join(format!("{}_itinerary.lock", b.name)),
+            &format!("itinerary {}", b.name),
+        )?;
+        let (mut all, mut rows, mut offsets, mut files) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for e in &eps {
+            let point = Point {
+                eps: *e,
+                spin_scale: 1.0,
+            };
+            cx.observer.point_started(point, self.samples, 0);
+            let opts = EnsembleOptions {
+                eps: Some(*e),
+                ..ensemble
+            };
+            let run = pool
+                .install(|| {
+                    crate::ensemble::itinerary::itinerary_ensemble(&b, &opts, &|k| {
+                        cx.observer.samples_done(k)
+                    })
+                })
+                .map_err(|err| {
+                    RunError::at(
+                        &self.body,
+                        crate::ensemble::EnsembleError::AtPoint {
+                            eps: *e,
+                            spin_scale: 1.0,
+                            cause: Box::new(err),
+                        },
+                    )
+                })?;
+            cx.observer.itinerary_finished(*e, &run.rows, &run.offsets);
+            if self.keep_samples {
+                all.extend(run.samples);
+            }
+            rows.extend(run.rows);
+            offsets.extend(run.offsets);
+            files = crate::ensemble::itinerary::write_tables(
+                &b.name,
+                self.keep_samples.then_some(&all[..]),
+                &rows,
+                &offsets,
+                &self.out,
+                prov,
+            )?;
+        }
+        Ok(ItineraryOutcome { files })
+    }
+}
+
+impl std::fmt::Display for ItineraryOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "{}", wrote(&self.files))
+    }
+}

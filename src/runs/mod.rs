@@ -1,0 +1,384 @@
+//! Runs: every command of the tool as a typed value that the library checks and executes.
+//!
+//! A run holds what its user gives (the body file, sizes, steps, the output folder) with the
+//! defaults already filled in; [`Run::execute`] checks every setting once, with one message,
+//! does the work and returns an [`Outcome`] that prints itself (`Display`), so the command
+//! line, the examples and the pipelines print the same. The studies (the paper, evidence and
+//! convergence pipelines) make their steps as such values and execute them directly.
+//!
+//! The library never spells a command-line flag. Where a run must be written as a command
+//! line (the provenance sidecars, the READMEs of the studies, the header of a shard that
+//! `merge` reads back), it asks the [`CommandLine`] it is given: the binary's rendering, the
+//! one place that knows the flags. Errors name the run's settings by their field names
+//! ([`RunError::Setting`]), which the binary shows as its flags.
+
+pub mod capture;
+pub mod compare;
+pub mod export;
+pub mod figures;
+pub mod full;
+pub mod itinerary;
+pub mod merge;
+pub mod overturn_times;
+pub mod predict;
+pub mod reduced;
+
+pub use capture::{Capture, CaptureOutcome, Split, Sweep};
+pub use compare::{Compare, CompareOutcome};
+pub use export::{ExportMjcf, ExportTable};
+pub use figures::Figures;
+pub use full::{Full, FullEngine, FullOutcome, RapierSettings};
+pub use itinerary::Itinerary;
+pub use merge::Merge;
+pub use overturn_times::OverturnTimes;
+pub use predict::Predict;
+pub use reduced::{Reduced, ReducedIntegrator};
+
+use crate::body::Body;
+use crate::ensemble::sweep::SweepObserver;
+use crate::output::Provenance;
+use crate::Error;
+use std::path::{Path, PathBuf};
+
+/// A run the studies make: one of the commands whose tables a study reads.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Run {
+    /// The adiabatic prediction.
+    Predict(Predict),
+    /// One reduced-model trajectory.
+    Reduced(Reduced),
+    /// One full-dynamics trajectory, or rapier's dt study.
+    Full(Full),
+    /// rapier against the reduced model.
+    Compare(Compare),
+    /// A capture ensemble or sweep.
+    Capture(Capture),
+    /// Overturn times of an ensemble.
+    OverturnTimes(OverturnTimes),
+    /// The figures of a results folder.
+    Figures(Figures),
+}
+
+impl Run {
+    /// Checks and executes the run, writing its tables with the provenance `prov`.
+    pub fn execute(&self, prov: &mut Provenance, cx: &Context<'_>) -> Result<Outcome, Error> {
+        Ok(match self {
+            Run::Predict(r) => Outcome::Predict(r.execute(prov)?),
+            Run::Reduced(r) => Outcome::Reduced(r.execute(prov)?),
+            Run::Full(r) => Outcome::Full(r.execute(prov, cx.observer)?),
+            Run::Compare(r) => Outcome::Compare(r.execute(prov, cx.observer)?),
+            Run::Capture(r) => Outcome::Capture(r.execute(prov, cx)?),
+            Run::OverturnTimes(r) => Outcome::OverturnTimes(r.execute(prov, cx)?),
+            Run::Figures(r) => Outcome::Figures(r.execute()?),
+        })
+    }
+
+    /// Whether `self` and `other` write the same tables: equal but for the settings that
+    /// change no row (threads, resuming).
+    pub fn same_tables(&self, other: &Run) -> bool {
+        match (self, other) {
+            (Run::Capture(a), Run::Capture(b)) => a.same_tables(b),
+            (Run::OverturnTimes(a), Run::OverturnTimes(b)) => a.same_tables(b),
+            _ => self == other,
+        }
+    }
+}
+
+/// What a run made: its tables and what it prints of them.
+#[derive(Debug)]
+pub enum Outcome {
+    /// Of a [`Predict`].
+    Predict(predict::PredictOutcome),
+    /// Of a [`Reduced`].
+    Reduced(reduced::ReducedOutcome),
+    /// Of a [`Full`].
+    Full(FullOutcome),
+    /// Of a [`Compare`].
+    Compare(CompareOutcome),
+    /// Of a [`Capture`].
+    Capture(CaptureOutcome),
+    /// Of an [`OverturnTimes`].
+    OverturnTimes(overturn_times::OverturnOutcome),
+    /// Of a [`Figures`].
+    Figures(figures::FiguresOutcome),
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Outcome::Predict(o) => o.fmt(f),
+            Outcome::Reduced(o) => o.fmt(f),
+            Outcome::Full(o) => o.fmt(f),
+            Outcome::Compare(o) => o.fmt(f),
+            Outcome::Capture(o) => o.fmt(f),
+            Outcome::OverturnTimes(o) => o.fmt(f),
+            Outcome::Figures(o) => o.fmt(f),
+        }
+    }
+}
+
+/// How runs are written as command lines: the binary's business, handed to the library where a
+/// run must be recorded (provenance sidecars, shard headers, the READMEs of the studies).
+pub trait CommandLine: Sync {
+    /// The command line of `run`, the program's name first.
+    fn render(&self, run: &Run) -> Vec<String>;
+    /// A command line read back into its run (none: it is not the line of a [`Run`]).
+    fn read(&self, line: &[String]) -> Option<Run>;
+    /// The provenance of `run`: its command line and every setting with its value.
+    fn provenance(&self, run: &Run) -> Provenance;
+}
+
+/// What a run needs beside its settings: how runs are written as command lines, and what to
+/// show while it goes.
+#[derive(Clone, Copy)]
+pub struct Context<'a> {
+    /// The rendering of runs as command lines.
+    pub lines: &'a dyn CommandLine,
+    /// What to show while the run goes.
+    pub observer: &'a dyn Observer,
+}
+
+/// What runs report while they go (the ensembles' reports are [`SweepObserver`]'s); every
+/// method has a default that does nothing, and [`Silent`] uses them all.
+pub trait Observer: SweepObserver {
+    /// An engine's steps start being counted (`unit`: "rapier steps", "MuJoCo steps").
+    fn steps_started(&self, _unit: &'static str, _message: &str) {}
+    /// `k` more steps of `n` in all.
+    fn steps(&self, _k: u64, _n: u64) {}
+    /// The steps are done.
+    fn steps_finished(&self) {}
+}
+
+/// An observer that shows nothing: the runs of a study.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Silent;
+
+impl SweepObserver for Silent {}
+impl Observer for Silent {}
+
+/// `f` run with `observer` counting an engine's steps.
+pub(crate) fn counting_steps<T>(
+    observer: &dyn Observer,
+    unit: &'static str,
+    message: &str,
+    f: impl FnOnce(crate::full::StepProgress<'_>) -> T,
+) -> T {
+    observer.steps_started(unit, message);
+    let out = f(&|k, n| observer.steps(k, n));
+    observer.steps_finished();
+    out
+}
+
+/// A run's settings that cannot be used, named by the run's field (the binary shows them as
+/// its flags).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// A setting's value out of its range.
+    #[error("{setting} = {value}: {why}")]
+    Setting {
+        /// The setting (the run's field).
+        setting: &'static str,
+        /// Its value, as given.
+        value: String,
+        /// What it must be.
+        why: String,
+    },
+    /// A setting given without one it needs.
+    #[error("{setting} needs {needs}{}", values.map_or(String::new(), |v| format!(" ({v})")))]
+    Needs {
+        /// The setting given.
+        setting: &'static str,
+        /// The setting it needs.
+        needs: &'static str,
+        /// The values of `needs` that would do.
+        values: Option<&'static str>,
+    },
+    /// Two settings that do not go together.
+    #[error("{setting} cannot go with {other}: {why}")]
+    Excludes {
+        /// The one.
+        setting: &'static str,
+        /// The other.
+        other: &'static str,
+        /// Why.
+        why: &'static str,
+    },
+    /// A setting whose value needs a cargo feature this build does not have.
+    #[error("{setting} = {value}: this build has no {what}; build with the feature `{feature}` ({needs})")]
+    NotBuilt {
+        /// The setting.
+        setting: &'static str,
+        /// Its value.
+        value: &'static str,
+        /// What is missing.
+        what: &'static str,
+        /// The feature.
+        feature: &'static str,
+        /// What the feature needs on the machine.
+        needs: &'static str,
+    },
+    /// A failure while running from the body file `path` (or reading it).
+    #[error("{}: {source}", path.display())]
+    At {
+        /// The body file.
+        path: PathBuf,
+        /// The failure.
+        source: Box<Error>,
+    },
+    /// The thread pool could not be made.
+    #[error("thread pool: {0}")]
+    Pool(String),
+    /// MPI could not start as the run needs it.
+    #[error("MPI: {0}")]
+    Mpi(String),
+    /// The run of a shard could not be set up again for its merge.
+    #[error("{}: setting up its run again (run the merge where the shards ran: the body file was {body_file}): {source}", shard.display())]
+    SetUpAgain {
+        /// The shard file.
+        shard: PathBuf,
+        /// The body file its header names.
+        body_file: String,
+        /// The failure.
+        source: Box<Error>,
+    },
+    /// A shard file whose command line is not a run that can be merged.
+    #[error("{}: its command line is not that of a {format} run: {line}", path.display())]
+    NotMergeable {
+        /// The shard file.
+        path: PathBuf,
+        /// The format its header names.
+        format: String,
+        /// Its command line.
+        line: String,
+    },
+}
+
+impl RunError {
+    /// A stable identifier of the kind of error: `run.<what>`.
+    pub fn kind(&self) -> String {
+        match self {
+            RunError::Setting { .. } => "run.setting".into(),
+            RunError::Needs { .. } => "run.needs".into(),
+            RunError::Excludes { .. } => "run.excludes".into(),
+            RunError::NotBuilt { .. } => "run.not_built".into(),
+            RunError::At { source, .. } | RunError::SetUpAgain { source, .. } => source.kind(),
+            RunError::Pool(_) => "run.pool".into(),
+            RunError::Mpi(_) => "run.mpi".into(),
+            RunError::NotMergeable { .. } => "run.not_mergeable".into(),
+        }
+    }
+
+    /// `e` as the failure of the run from the body file `path`.
+    pub fn at(path: &Path, e: impl Into<Error>) -> Error {
+        Error::Run(RunError::At {
+            path: path.to_path_buf(),
+            source: Box::new(e.into()),
+        })
+    }
+}
+
+/// A setting's value out of range, as the crate's error.
+pub fn bad(setting: &'static str, value: impl std::fmt::Display, why: &str) -> Error {
+    Error::Run(RunError::Setting {
+        setting,
+        value: value.to_string(),
+        why: why.to_owned(),
+    })
+}
+
+/// Two settings that do not go together, as the crate's error.
+pub(crate) fn excludes(setting: &'static str, other: &'static str, why: &'static str) -> Error {
+    Error::Run(RunError::Excludes {
+        setting,
+        other,
+        why,
+    })
+}
+
+/// Loads a body file and records it for the provenance sidecars.
+pub fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body, Error> {
+    let b = crate::body::load(path)?;
+    prov.record_body(path, &b.name, b.hash);
+    Ok(b)
+}
+
+/// ε given as the setting `setting`: in (0, 1).
+pub fn checked_eps(setting: &'static str, eps: f64) -> Result<f64, Error> {
+    if crate::body::valid_epsilon(eps) {
+        Ok(eps)
+    } else {
+        Err(bad(setting, eps, "ε must lie in (0, 1)"))
+    }
+}
+
+/// A list of ε (empty: the body file's), each in (0, 1) and none twice.
+pub(crate) fn eps_list(given: &[f64], body: &Body) -> Result<Vec<f64>, Error> {
+    if given.is_empty() {
+        return Ok(vec![body.spec.experiment.epsilon]);
+    }
+    for (k, e) in given.iter().enumerate() {
+        checked_eps("eps", *e)?;
+        if given[..k].contains(e) {
+            return Err(bad("eps", e, "given twice"));
+        }
+    }
+    Ok(given.to_vec())
+}
+
+/// A list of ε as the provenance records it.
+pub(crate) fn eps_text(eps: &[f64]) -> String {
+    eps.iter()
+        .map(|e| format!("{e:e}"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Worker threads: none (all cores) or at least one.
+pub fn checked_threads(threads: Option<usize>) -> Result<Option<usize>, Error> {
+    match threads {
+        Some(0) => Err(bad("threads", 0, "need at least one thread")),
+        t => Ok(t),
+    }
+}
+
+/// A count of starts in [`min`, [`crate::ensemble::MAX_SAMPLES`]].
+pub(crate) fn checked_samples(samples: usize, min: usize) -> Result<usize, Error> {
+    if samples < min || samples > crate::ensemble::MAX_SAMPLES {
+        Err(bad(
+            "samples",
+            samples,
+            &format!("must lie in [{min}, {}]", crate::ensemble::MAX_SAMPLES),
+        ))
+    } else {
+        Ok(samples)
+    }
+}
+
+/// A positive, finite value of the setting `setting`.
+pub(crate) fn positive(setting: &'static str, value: f64) -> Result<f64, Error> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(bad(setting, value, "must be finite and positive"))
+    }
+}
+
+/// A thread pool of `threads` (all cores if none).
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = checked_threads(threads)? {
+        pool = pool.num_threads(t);
+    }
+    pool.build()
+        .map_err(|e| Error::Run(RunError::Pool(e.to_string())))
+}
+
+/// "wrote A", "wrote A and B", "wrote A, B and C".
+pub fn wrote(files: &[PathBuf]) -> String {
+    let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+    match names.split_last() {
+        None => "wrote nothing".to_owned(),
+        Some((last, [])) => format!("wrote {last}"),
+        Some((last, rest)) => format!("wrote {} and {last}", rest.join(", ")),
+    }
+}

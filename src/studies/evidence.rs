@@ -1,0 +1,337 @@
+//! The rapier evidence pipeline (`overturn evidence`): for every body and ε of the plan, a
+//! rapier capture ensemble and a reduced one on the same starts (ordinary `capture` runs),
+//! then `evidence.csv` and `evidence.png` from their tables ([`crate::ensemble::evidence`]).
+//!
+//! Hours of work: every capture run is durable, so the pipeline started again skips the runs
+//! whose tables are there (made by the same run, here or merged from shards on a cluster: the
+//! command lines can be printed to shard them) and continues an interrupted one, resuming it.
+
+use super::{check_bodies, shell_words, state, State, StudyError};
+use crate::ensemble::evidence::{evidence_row, EvidenceRow};
+use crate::ensemble::Engine;
+use crate::runs::capture::StartsChoice;
+use crate::runs::{Capture, CommandLine, Context, Run, Silent};
+use std::path::{Path, PathBuf};
+
+/// One body and ε of the evidence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Entry {
+    /// Body name (a file of the bodies directory).
+    pub body: String,
+    /// ε, as written on the command line (the folders are named by it).
+    pub eps: String,
+    /// Rapier starts (and reduced ones paired with them).
+    pub samples: usize,
+    /// Starts of the large reduced run, the control variate (at least `samples`).
+    pub large: usize,
+    /// Sobol replicas of all three runs.
+    pub replicas: u32,
+}
+
+/// Sobol replicas of the evidence ensembles: the degrees of freedom of the replicate
+/// intervals (the measured gain of Sobol starts is about 1 at ε√n/δ ≈ 0.2, docs/capture.md).
+pub const REPLICAS: u32 = 16;
+
+/// Starts of the large reduced runs: the control variate's error, ±0.003 at p = 0.75, is
+/// small beside the pairs' (they run in about a minute).
+pub const LARGE: usize = 1 << 16;
+
+/// The plan: the four capture bodies at ε = 1e-3 with 512 rapier starts, and Case I also at
+/// 5e-4 with 256 (its samples cost four times as much at the same dt/ε). With the control
+/// variate the rapier fraction's interval is about ±1.96·√(r/n), r the rate at which the
+/// models disagree (3% in the dt study: ±0.015 at n = 512). `quick`: one short run, for tests.
+pub fn plan(quick: bool) -> Vec<Entry> {
+    let e = |body: &str, eps: &str, samples, large| Entry {
+        body: body.to_owned(),
+        eps: eps.to_owned(),
+        samples,
+        large,
+        replicas: if quick { 4 } else { REPLICAS },
+    };
+    if quick {
+        return vec![e("symmetric", "2e-2", 32, 256)];
+    }
+    vec![
+        e("symmetric", "1e-3", 512, LARGE),
+        e("rotor_case1", "1e-3", 512, LARGE),
+        e("rotor_case2", "1e-3", 512, LARGE),
+        e("rotor_case2_even", "1e-3", 512, LARGE),
+        e("rotor_case1", "5e-4", 256, LARGE),
+    ]
+}
+
+/// Sizes that replace the plan's in every entry (none: the plan's).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Sizes {
+    /// Rapier starts (and reduced ones paired with them).
+    pub samples: Option<usize>,
+    /// Starts of the large reduced run.
+    pub large: Option<usize>,
+    /// Sobol replicas.
+    pub replicas: Option<u32>,
+}
+
+/// The entries to run: the plan ([`plan`]), or the `(body, ε)` given (512 rapier starts each),
+/// with `sizes` applied; checked (ε in (0, 1), a body file of `bodies`, the large run holding
+/// the paired starts).
+pub fn entries(
+    quick: bool,
+    given: &[(String, String)],
+    bodies: &Path,
+    sizes: Sizes,
+) -> Result<Vec<Entry>, crate::Error> {
+    let mut plan = if given.is_empty() {
+        plan(quick)
+    } else {
+        given
+            .iter()
+            .map(|(body, eps)| {
+                let spec = format!("{body}@{eps}");
+                let e: f64 = eps
+                    .parse()
+                    .map_err(|_| crate::runs::bad("entries", &spec, "its ε is not a number"))?;
+                if !crate::body::valid_epsilon(e) {
+                    return Err(crate::runs::bad("entries", &spec, "ε must lie in (0, 1)"));
+                }
+                let file = bodies.join(format!("{body}.toml"));
+                if !file.is_file() {
+                    return Err(crate::runs::bad(
+                        "entries",
+                        &spec,
+                        &format!("no body file {}", file.display()),
+                    ));
+                }
+                Ok(Entry {
+                    body: body.clone(),
+                    eps: eps.clone(),
+                    samples: 512,
+                    large: LARGE,
+                    replicas: REPLICAS,
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    for e in &mut plan {
+        e.samples = sizes.samples.unwrap_or(e.samples);
+        e.large = sizes.large.unwrap_or(e.large);
+        e.replicas = sizes.replicas.unwrap_or(e.replicas);
+        if e.large < e.samples {
+            return Err(crate::runs::bad(
+                "large",
+                e.large,
+                &format!(
+                    "{}@{}: the large reduced run must hold the {} paired starts",
+                    e.body, e.eps, e.samples
+                ),
+            ));
+        }
+    }
+    Ok(plan)
+}
+
+/// The three capture runs of an entry, in the order they run (the cheap ones first).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EntryRun {
+    /// The reduced model (batched engine) on the rapier starts, with its samples.
+    Reduced,
+    /// The reduced model on the large run's starts, summary only.
+    Large,
+    /// The rapier model.
+    Rapier,
+}
+
+impl EntryRun {
+    /// All three, in order.
+    pub const ALL: [EntryRun; 3] = [EntryRun::Reduced, EntryRun::Large, EntryRun::Rapier];
+
+    /// Its folder under the pipeline's output.
+    fn folder(self) -> &'static str {
+        match self {
+            EntryRun::Reduced => "reduced",
+            EntryRun::Large => "reduced_large",
+            EntryRun::Rapier => "rapier",
+        }
+    }
+
+    /// Whether it keeps its samples table.
+    pub fn keeps_samples(self) -> bool {
+        self != EntryRun::Large
+    }
+}
+
+/// The output folder of an entry's `run` in `out`.
+pub fn run_dir(out: &Path, run: EntryRun, entry: &Entry) -> PathBuf {
+    out.join(run.folder()).join(format!("eps_{}", entry.eps))
+}
+
+/// The ε at which the pipeline's rapier step is given: an entry at ε runs at
+/// `full_dt`·ε/[`DT_AT_EPS`], so that dt/ε is the same for all. The bias of rapier's capture
+/// fractions (docs/full-model.md, the dt study) reads as the energy its first-order joint step
+/// loses per loop of the separatrix (∝ dt) against the energy the geometry changes per loop
+/// (∝ ε), a function of dt/ε.
+pub const DT_AT_EPS: f64 = 1e-3;
+
+/// The rapier step of `entry` for the step `full_dt` at ε = [`DT_AT_EPS`].
+pub fn entry_dt(entry: &Entry, full_dt: f64) -> f64 {
+    let eps: f64 = entry.eps.parse().unwrap_or(DT_AT_EPS);
+    full_dt * eps / DT_AT_EPS
+}
+
+/// The capture run of an entry's `run` (with `threads` threads).
+pub fn capture(
+    entry: &Entry,
+    run: EntryRun,
+    out: &Path,
+    bodies: &Path,
+    full_dt: f64,
+    threads: Option<usize>,
+) -> Capture {
+    Capture {
+        body: bodies.join(format!("{}.toml", entry.body)),
+        engine: if run == EntryRun::Rapier {
+            Engine::Rapier
+        } else {
+            Engine::Batch
+        },
+        eps: Some(entry.eps.parse().unwrap_or(f64::NAN)),
+        samples: if run == EntryRun::Large {
+            entry.large
+        } else {
+            entry.samples
+        },
+        starts: StartsChoice::Sobol(Some(entry.replicas)),
+        seed: 1,
+        full_dt: if run == EntryRun::Rapier {
+            entry_dt(entry, full_dt)
+        } else {
+            crate::full::ENSEMBLE_DT
+        },
+        keep_samples: run.keeps_samples(),
+        threads,
+        out: run_dir(out, run, entry),
+        ..Capture::default()
+    }
+}
+
+/// Every run of the plan with its state, in the order they run.
+pub fn runs(
+    entries: &[Entry],
+    out: &Path,
+    bodies: &Path,
+    full_dt: f64,
+    threads: Option<usize>,
+    lines: &dyn CommandLine,
+) -> Vec<(Run, State)> {
+    let mut v = Vec::new();
+    for e in entries {
+        for r in EntryRun::ALL {
+            let c = Run::Capture(capture(e, r, out, bodies, full_dt, threads));
+            let st = state(&c, lines, &run_dir(out, r, e), &e.body, r.keeps_samples());
+            v.push((c, st));
+        }
+    }
+    v
+}
+
+/// Follows the evidence pipeline.
+pub trait EvidenceObserver {
+    /// Run `i` of `n` starts (or is skipped when `state` is [`State::Done`]).
+    fn step(&self, _i: usize, _n: usize, _line: &str, _state: State) {}
+}
+
+/// Every capture run of `entries` into `out` with the bodies of `bodies`, executed here
+/// (resuming an interrupted one; finished runs are skipped), then the evidence rows of every
+/// entry.
+pub fn run(
+    entries: &[Entry],
+    out: &Path,
+    bodies: &Path,
+    full_dt: f64,
+    threads: Option<usize>,
+    lines: &dyn CommandLine,
+    observer: &dyn EvidenceObserver,
+) -> Result<Vec<EvidenceRow>, StudyError> {
+    check_bodies(bodies, entries.iter().map(|e| e.body.as_str()))?;
+    let all = runs(entries, out, bodies, full_dt, threads, lines);
+    let n = all.len();
+    let cx = Context {
+        lines,
+        observer: &Silent,
+    };
+    for (i, (r, st)) in all.iter().enumerate() {
+        let line = shell_words(&lines.render(r));
+        observer.step(i, n, &line, *st);
+        if *st == State::Done {
+            continue;
+        }
+        let r = match r {
+            Run::Capture(c) => Run::Capture(Capture {
+                resume: *st == State::Interrupted,
+                ..c.clone()
+            }),
+            other => other.clone(),
+        };
+        let mut prov = lines.provenance(&r);
+        r.execute(&mut prov, &cx).map_err(|err| StudyError::Step {
+            index: i + 1,
+            line: line.clone(),
+            source: Box::new(err),
+        })?;
+    }
+    entries
+        .iter()
+        .map(|e| {
+            evidence_row(
+                &e.body,
+                &run_dir(out, EntryRun::Rapier, e),
+                &run_dir(out, EntryRun::Reduced, e),
+                &run_dir(out, EntryRun::Large, e),
+            )
+            .map_err(|err| StudyError::Table {
+                path: run_dir(out, EntryRun::Rapier, e),
+                message: err.to_string(),
+            })
+        })
+        .collect()
+}
+
+/// Writes `out/README.md`: the files of the pipeline and the command line of every run.
+pub fn write_readme(
+    entries: &[Entry],
+    out: &Path,
+    bodies: &Path,
+    full_dt: f64,
+    command: &str,
+    lines: &dyn CommandLine,
+) -> Result<PathBuf, StudyError> {
+    use std::fmt::Write as _;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "# {}\n\nWritten by `{command}` (this file too). `evidence.csv` (with its provenance sidecar) has one row per body and ε: the rapier fraction ending in D2 (plain, and with the reduced model as control variate), the reduced model's on the same starts and on the large run, the formula at the disc's centre and averaged over it, the paired agreement and McNemar's exact test, the overturn-time offsets in units of ε and the rapier accuracy figures; `evidence.png` (and `.svg`) draws the fractions. The columns and the method are in docs/commands.md (`overturn evidence`) and docs/full-model.md.\n\nEach row comes from three ordinary capture runs, remade alone by their command lines (from the repository root):\n\n| folder | run | command |\n|---|---|---|",
+        out.display()
+    );
+    for e in entries {
+        for run in EntryRun::ALL {
+            let what = match run {
+                EntryRun::Reduced => "reduced model (batched) on the rapier starts",
+                EntryRun::Large => "reduced model on the large run (summary only)",
+                EntryRun::Rapier => "rapier",
+            };
+            let dir = run_dir(out, run, e);
+            let line = lines.render(&Run::Capture(capture(e, run, out, bodies, full_dt, None)));
+            let _ = writeln!(
+                t,
+                "| `{}` | {} {} ε = {} | `{}` |",
+                dir.strip_prefix(out).unwrap_or(&dir).display(),
+                e.body,
+                what,
+                e.eps,
+                shell_words(&line)
+            );
+        }
+    }
+    let path = out.join("README.md");
+    crate::output::write_atomic(&path, t.as_bytes())?;
+    Ok(path)
+}

@@ -1,0 +1,164 @@
+//! Studies: the pipelines that make many runs and read their tables back. Each study keeps its
+//! plan, its rows and its README in one place:
+//! - [`paper`]: every table and figure of `results/` from the shipped bodies;
+//! - [`evidence`]: the rapier model's evidence for the capture statistics (paired rapier and
+//!   reduced ensembles, the control variate, McNemar's test);
+//! - [`convergence`]: the finite-ε law of the capture probability;
+//! - [`sampling`]: the measured gain of Sobol starts over random ones.
+//!
+//! A study's steps are typed runs ([`crate::runs::Run`]) executed directly; a study started
+//! again skips the runs whose tables are there, made by the same run (read back from their
+//! provenance sidecars by the [`crate::runs::CommandLine`] given).
+
+pub mod convergence;
+pub mod evidence;
+pub mod paper;
+pub mod sampling;
+
+use crate::output::Sidecar;
+use crate::runs::{CommandLine, Run};
+use std::path::{Path, PathBuf};
+
+/// A study that cannot be made.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// The bodies directory holds no shipped bodies.
+    #[error("{}: no shipped bodies here", dir.display())]
+    NoBodies {
+        /// The directory.
+        dir: PathBuf,
+    },
+    /// A step's run failed.
+    #[error("step {index}: {line}: {source}")]
+    Step {
+        /// The step, from 1.
+        index: usize,
+        /// Its command line.
+        line: String,
+        /// The run's error.
+        source: Box<crate::Error>,
+    },
+    /// A step did not write one of its files.
+    #[error("step {index}: {line} did not write {file}")]
+    StepDidNotWrite {
+        /// The step, from 1.
+        index: usize,
+        /// Its command line.
+        line: String,
+        /// The missing file.
+        file: String,
+    },
+    /// A file of an earlier run that cannot be removed.
+    #[error("removing {}: {error}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        error: std::io::Error,
+    },
+    /// Writing a table, a figure or a README.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
+    /// Drawing a figure.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
+    /// A table of a finished run that cannot be read.
+    #[error("{}: {message}", path.display())]
+    Table {
+        /// The table.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl StudyError {
+    /// A stable identifier, e.g. `study.step`; a failed step keeps its run's.
+    pub fn kind(&self) -> String {
+        match self {
+            StudyError::NoBodies { .. } => "study.no_bodies".to_owned(),
+            StudyError::Step { source, .. } => source.kind(),
+            StudyError::StepDidNotWrite { .. } => "study.step_did_not_write".to_owned(),
+            StudyError::Io { .. } => "study.io".to_owned(),
+            StudyError::Table { .. } => "study.table".to_owned(),
+            StudyError::Output(e) => e.kind().to_owned(),
+            StudyError::Report(e) => e.kind(),
+        }
+    }
+}
+
+/// What a run's folder holds: its tables made by the same run, an interrupted run of it, or
+/// nothing of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum State {
+    /// The summary is there, made by the same run.
+    Done,
+    /// A partial samples file is there: the run continues, resuming it.
+    Interrupted,
+    /// Start it.
+    Fresh,
+}
+
+/// The state of the capture run `run` writing `body`'s tables into `dir` (its samples table
+/// too if `samples_kept`): done when its summary's sidecar records a run that writes the same
+/// tables ([`Run::same_tables`]), read back by `lines`.
+pub fn state(
+    run: &Run,
+    lines: &dyn CommandLine,
+    dir: &Path,
+    body: &str,
+    samples_kept: bool,
+) -> State {
+    let summary = dir.join(format!("{body}_capture.csv"));
+    let samples = dir.join(format!("{body}_capture_samples.csv"));
+    let made_by_it = |table: &Path| {
+        Sidecar::read(table).is_ok_and(|p| {
+            let words: Vec<String> = p
+                .command_line
+                .split_whitespace()
+                .map(str::to_owned)
+                .collect();
+            lines.read(&words).is_some_and(|r| r.same_tables(run))
+        })
+    };
+    if summary.is_file() && (!samples_kept || samples.is_file()) && made_by_it(&summary) {
+        return State::Done;
+    }
+    let mut partial = samples.into_os_string();
+    partial.push(".partial");
+    if Path::new(&partial).is_file() {
+        State::Interrupted
+    } else {
+        State::Fresh
+    }
+}
+
+/// Checks that `bodies` holds the body files `names`.
+pub(crate) fn check_bodies<'a>(
+    bodies: &Path,
+    names: impl IntoIterator<Item = &'a str>,
+) -> Result<(), StudyError> {
+    for b in names {
+        if !bodies.join(format!("{b}.toml")).is_file() {
+            return Err(StudyError::NoBodies {
+                dir: bodies.to_path_buf(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A command line as a shell takes it, each word quoted if it holds a space: for the READMEs
+/// and the lines shown.
+pub fn shell_words(line: &[String]) -> String {
+    line.iter()
+        .map(|a| {
+            if a.contains(' ') {
+                format!("'{a}'")
+            } else {
+                a.clone()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
