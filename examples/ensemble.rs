@@ -1,7 +1,8 @@
 //! A capture ensemble: 2000 starts in the disc of radius δ = 0.05 around the body's initial
-//! point, integrated by the batched RK4 engine at the body file's ε, and the fraction captured
-//! into D2 with its 95% Wilson interval against the theory's P₁,₂ (at the initial point, and
-//! averaged over the disc's starts).
+//! point (scrambled Sobol points in 16 replicas, the library's default), integrated by the
+//! batched RK4 engine at the body file's ε, and the fractions captured into D2 and D3 with
+//! their 95% intervals (Student-t over the replicas) against the theory's P₁,₂ and P₁,₃ at the
+//! initial point and averaged over the disc's starts, printed as `overturn capture` prints them.
 //!
 //! Run from the repository root (the body path is relative to it):
 //! `cargo run --example ensemble`
@@ -15,20 +16,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .with_engine(Engine::Batch);
     let (_samples, s) = ensemble(&body, &opts, &|_done| {})?;
     println!(
-        "body {}, engine {}, ε = {}, N = {} ({} failed), Case {} (2ρ*/Θ* = {:.4})",
-        s.body, s.engine, s.epsilon, s.n, s.n_failed, s.case, s.two_rho_over_theta
+        "body {}, engine {}, {} failed",
+        s.body, s.engine, s.n_failed
     );
-    println!(
-        "P12 measured {:.4} [{:.4}, {:.4}] (95% Wilson)",
-        s.p12_measured, s.p12_lo, s.p12_hi
-    );
-    println!(
-        "P12 predicted at M {:.4} (z = {:+.2}), over the disc {:.4} (z = {:+.2})",
-        s.p12_predicted, s.p12_z, s.p12_predicted_disc, s.p12_z_disc
-    );
-    println!(
-        "P13 measured {:.4} [{:.4}, {:.4}], predicted {:.4}",
-        s.p13_measured, s.p13_lo, s.p13_hi, s.p13_predicted
-    );
+    println!("{s}");
+    println!("interval: {} over {} starts", s.interval, s.n);
     Ok(())
 }

@@ -92,8 +92,7 @@ fn hint(e: &Error) -> Option<&'static str> {
             hint(source)
         }
         Error::Study(StudyError::Step { source, .. }) => hint(source),
-        Error::Study(StudyError::NoBodies { .. })
-        | Error::Report(overturn::report::ReportError::NoBodies { .. }) => {
+        Error::Study(StudyError::NoBodies { .. }) => {
             Some("run from the repository root, or give --bodies")
         }
         _ => None,

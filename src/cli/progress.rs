@@ -339,3 +339,38 @@ impl overturn::studies::sampling::StudyObserver for StudyDisplay {
         }
     }
 }
+
+/// The steps of a study, a line each on standard error: its number, the time so far, its
+/// state and its command line.
+pub(crate) struct StepLines {
+    quiet: bool,
+    clock: std::time::Instant,
+}
+
+impl StepLines {
+    /// The lines (none with `quiet`).
+    pub(crate) fn new(quiet: bool) -> Self {
+        StepLines {
+            quiet,
+            clock: std::time::Instant::now(),
+        }
+    }
+}
+
+impl overturn::studies::StepObserver for StepLines {
+    fn step(&self, i: usize, n: usize, line: &str, st: overturn::studies::State) {
+        use overturn::studies::State;
+        if !self.quiet {
+            eprintln!(
+                "[{}/{n}, {:.0} s] {}: {line}",
+                i + 1,
+                self.clock.elapsed().as_secs_f64(),
+                match st {
+                    State::Done => "done",
+                    State::Interrupted => "resuming",
+                    State::Fresh => "running",
+                }
+            );
+        }
+    }
+}

@@ -17,40 +17,6 @@ pub const FIGURE_BODY: &str = "rotor_case1";
 /// A report that cannot be made.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
-    /// The bodies directory holds no shipped bodies.
-    #[error("{}: no shipped bodies here", dir.display())]
-    NoBodies {
-        /// The directory.
-        dir: PathBuf,
-    },
-    /// A step's command failed.
-    #[error("step {index}: {line}: {message}")]
-    Step {
-        /// The step, from 1.
-        index: usize,
-        /// Its command line.
-        line: String,
-        /// The command's error.
-        message: String,
-    },
-    /// A step did not write one of its files.
-    #[error("step {index}: {line} did not write {file}")]
-    StepDidNotWrite {
-        /// The step, from 1.
-        index: usize,
-        /// Its command line.
-        line: String,
-        /// The missing file.
-        file: String,
-    },
-    /// A file of an earlier run that cannot be removed.
-    #[error("removing {}: {error}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        error: std::io::Error,
-    },
     /// A table that is missing, unreadable or lacks what a figure needs.
     #[error("{}: {message}", path.display())]
     Table {
@@ -89,10 +55,6 @@ impl ReportError {
     /// A stable identifier, e.g. `report.body_changed`; a wrapped error keeps its own.
     pub fn kind(&self) -> String {
         match self {
-            ReportError::NoBodies { .. } => "report.no_bodies".to_owned(),
-            ReportError::Step { .. } => "report.step".to_owned(),
-            ReportError::StepDidNotWrite { .. } => "report.step_did_not_write".to_owned(),
-            ReportError::Io { .. } => "report.io".to_owned(),
             ReportError::Table { .. } => "report.table".to_owned(),
             ReportError::BodyChanged { .. } => "report.body_changed".to_owned(),
             ReportError::Body(e) => e.kind(),

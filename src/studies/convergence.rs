@@ -7,12 +7,12 @@
 //! again after every run from the runs finished so far, and the pipeline started again skips
 //! the runs whose tables are there (made by the same run, here or merged from shards).
 
-use super::{check_bodies, shell_words, state, State, StudyError};
+use super::{check_bodies, execute_all, shell_words, state, State, StepObserver, StudyError};
 use crate::ensemble::convergence::{fits, ConvergenceRow, FitRow};
 use crate::ensemble::{CaptureSummary, Engine};
 use crate::output::Provenance;
 use crate::runs::capture::StartsChoice;
-use crate::runs::{Capture, CommandLine, Context, Run, Silent};
+use crate::runs::{Capture, CommandLine, Run};
 use std::path::{Path, PathBuf};
 
 /// One capture run of the study.
@@ -111,12 +111,6 @@ pub fn point_state(p: &Point, out: &Path, bodies: &Path, lines: &dyn CommandLine
     state(&run, lines, &run_dir(out, p), &p.body, false)
 }
 
-/// Follows the pipeline.
-pub trait ConvergenceObserver {
-    /// Run `i` of `n` starts (or is skipped when `state` is [`State::Done`]).
-    fn step(&self, _i: usize, _n: usize, _line: &str, _state: State) {}
-}
-
 /// The tables of the study so far.
 #[derive(Debug, Clone, Default)]
 pub struct Tables {
@@ -164,6 +158,7 @@ pub fn tables(
 
 /// Every run of `plan` into `out` with the bodies of `bodies`, executed here (finished runs
 /// are skipped), and after each the tables of the runs finished so far handed to `written`.
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     plan: &[Point],
     out: &Path,
@@ -171,30 +166,19 @@ pub fn run(
     threads: Option<usize>,
     lines: &dyn CommandLine,
     written: &mut dyn FnMut(&Tables) -> Result<(), StudyError>,
-    observer: &dyn ConvergenceObserver,
+    observer: &dyn StepObserver,
 ) -> Result<Tables, StudyError> {
     check_bodies(bodies, plan.iter().map(|p| p.body.as_str()))?;
-    let cx = Context {
-        lines,
-        observer: &Silent,
-    };
-    for (i, p) in plan.iter().enumerate() {
-        let run = Run::Capture(capture(p, out, bodies, threads));
-        let line = shell_words(&lines.render(&run));
-        let st = point_state(p, out, bodies, lines);
-        observer.step(i, plan.len(), &line, st);
-        if st == State::Done {
-            continue;
-        }
-        let mut prov = lines.provenance(&run);
-        run.execute(&mut prov, &cx)
-            .map_err(|err| StudyError::Step {
-                index: i + 1,
-                line: line.clone(),
-                source: Box::new(err),
-            })?;
-        written(&tables(plan, out, bodies, lines)?)?;
-    }
+    let runs: Vec<(Run, State)> = plan
+        .iter()
+        .map(|p| {
+            let run = Run::Capture(capture(p, out, bodies, threads));
+            (run, point_state(p, out, bodies, lines))
+        })
+        .collect();
+    execute_all(&runs, lines, observer, &mut || {
+        written(&tables(plan, out, bodies, lines)?)
+    })?;
     let t = tables(plan, out, bodies, lines)?;
     written(&t)?;
     Ok(t)

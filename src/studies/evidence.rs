@@ -6,11 +6,11 @@
 //! whose tables are there (made by the same run, here or merged from shards on a cluster: the
 //! command lines can be printed to shard them) and continues an interrupted one, resuming it.
 
-use super::{check_bodies, shell_words, state, State, StudyError};
+use super::{check_bodies, execute_all, shell_words, state, State, StepObserver, StudyError};
 use crate::ensemble::evidence::{evidence_row, EvidenceRow};
 use crate::ensemble::Engine;
 use crate::runs::capture::StartsChoice;
-use crate::runs::{Capture, CommandLine, Context, Run, Silent};
+use crate::runs::{Capture, CommandLine, Run};
 use std::path::{Path, PathBuf};
 
 /// One body and ε of the evidence.
@@ -233,12 +233,6 @@ pub fn runs(
     v
 }
 
-/// Follows the evidence pipeline.
-pub trait EvidenceObserver {
-    /// Run `i` of `n` starts (or is skipped when `state` is [`State::Done`]).
-    fn step(&self, _i: usize, _n: usize, _line: &str, _state: State) {}
-}
-
 /// Every capture run of `entries` into `out` with the bodies of `bodies`, executed here
 /// (resuming an interrupted one; finished runs are skipped), then the evidence rows of every
 /// entry.
@@ -249,35 +243,11 @@ pub fn run(
     full_dt: f64,
     threads: Option<usize>,
     lines: &dyn CommandLine,
-    observer: &dyn EvidenceObserver,
+    observer: &dyn StepObserver,
 ) -> Result<Vec<EvidenceRow>, StudyError> {
     check_bodies(bodies, entries.iter().map(|e| e.body.as_str()))?;
     let all = runs(entries, out, bodies, full_dt, threads, lines);
-    let n = all.len();
-    let cx = Context {
-        lines,
-        observer: &Silent,
-    };
-    for (i, (r, st)) in all.iter().enumerate() {
-        let line = shell_words(&lines.render(r));
-        observer.step(i, n, &line, *st);
-        if *st == State::Done {
-            continue;
-        }
-        let r = match r {
-            Run::Capture(c) => Run::Capture(Capture {
-                resume: *st == State::Interrupted,
-                ..c.clone()
-            }),
-            other => other.clone(),
-        };
-        let mut prov = lines.provenance(&r);
-        r.execute(&mut prov, &cx).map_err(|err| StudyError::Step {
-            index: i + 1,
-            line: line.clone(),
-            source: Box::new(err),
-        })?;
-    }
+    execute_all(&all, lines, observer, &mut || Ok(()))?;
     entries
         .iter()
         .map(|e| {

@@ -133,6 +133,49 @@ pub fn state(
     }
 }
 
+/// Follows a study's runs.
+pub trait StepObserver {
+    /// Run `i` of `n` starts (or is skipped when `state` is [`State::Done`]).
+    fn step(&self, _i: usize, _n: usize, _line: &str, _state: State) {}
+}
+
+/// Executes the runs of a study in order with the provenance `lines` gives each: a finished
+/// run is skipped, an interrupted one resumed; `after` is called after each run executed.
+pub(crate) fn execute_all(
+    runs: &[(Run, State)],
+    lines: &dyn CommandLine,
+    observer: &dyn StepObserver,
+    after: &mut dyn FnMut() -> Result<(), StudyError>,
+) -> Result<(), StudyError> {
+    let cx = crate::runs::Context {
+        lines,
+        observer: &crate::runs::Silent,
+    };
+    for (i, (run, st)) in runs.iter().enumerate() {
+        let line = shell_words(&lines.render(run));
+        observer.step(i, runs.len(), &line, *st);
+        if *st == State::Done {
+            continue;
+        }
+        let run = match run {
+            Run::Capture(c) => Run::Capture(crate::runs::Capture {
+                resume: *st == State::Interrupted,
+                ..c.clone()
+            }),
+            other => other.clone(),
+        };
+        let mut prov = lines.provenance(&run);
+        run.execute(&mut prov, &cx)
+            .map_err(|err| StudyError::Step {
+                index: i + 1,
+                line,
+                source: Box::new(err),
+            })?;
+        after()?;
+    }
+    Ok(())
+}
+
 /// Checks that `bodies` holds the body files `names`.
 pub(crate) fn check_bodies<'a>(
     bodies: &Path,

@@ -400,12 +400,14 @@ pub trait PaperObserver {
 }
 
 /// Runs every step into `out` with the bodies of `bodies`, each run executed here with the
-/// provenance `lines` gives it, then writes `out/README.md`. Files of an earlier run are
+/// provenance `lines` gives it, then writes `out/README.md` naming `command`, the command line
+/// of the whole pipeline. Files of an earlier run are
 /// removed before each step, so that they cannot pass for its output.
 pub fn run(
     out: &Path,
     bodies: &Path,
     quick: bool,
+    command: &str,
     lines: &dyn CommandLine,
     observer: &dyn PaperObserver,
 ) -> Result<Vec<Step>, StudyError> {
@@ -444,7 +446,7 @@ pub fn run(
         }
         observer.step_finished(i, n, &shown, t.elapsed().as_secs_f64());
     }
-    write_readme(out, &steps, quick, lines)?;
+    write_readme(out, &steps, command, lines)?;
     Ok(steps)
 }
 
@@ -467,17 +469,20 @@ fn remove_earlier(out: &Path, files: &[(String, String)]) -> Result<(), StudyErr
 fn write_readme(
     out: &Path,
     steps: &[Step],
-    quick: bool,
+    command: &str,
     lines: &dyn CommandLine,
 ) -> Result<PathBuf, StudyError> {
+    let figures = steps
+        .iter()
+        .find(|s| matches!(s.run, Run::Figures(_)))
+        .map_or_else(String::new, |s| shell_words(&lines.render(&s.run)));
     let mut t = String::new();
     t.push_str("# results/\n\n");
     let _ = writeln!(
         t,
-        "Written by `overturn paper{}` (this file too): every table and figure below, regenerated from the shipped bodies with the command given (from the repository root). Each step is an ordinary command of the tool, so any file can be remade alone.\n",
-        if quick { " --quick" } else { "" }
+        "Written by `{command}` (this file too): every table and figure below, regenerated from the shipped bodies with the command given (from the repository root). Each step is an ordinary command of the tool, so any file can be remade alone.\n"
     );
-    t.push_str("Every table `X.csv` has a sidecar `X.csv.provenance.toml`: the crate version, the git commit, the command line, every setting of the command (given or default: seed, engine, ε, dt, tolerances, sizes), the body files with their FNV-1a hashes, and the unit of every column (`[units]`; M, L, T are the body file's units of mass, length and time, and the slow time τ = εt is in T). Figures are drawn from the tables, so `overturn figures --results results` redraws them without recomputing.\n\n");
+    let _ = write!(t, "Every table `X.csv` has a sidecar `X.csv.provenance.toml`: the crate version, the git commit, the command line, every setting of the command (given or default: seed, engine, ε, dt, tolerances, sizes), the body files with their FNV-1a hashes, and the unit of every column (`[units]`; M, L, T are the body file's units of mass, length and time, and the slow time τ = εt is in T). Figures are drawn from the tables, so `{figures}` redraws them without recomputing.\n\n");
     t.push_str("| file | what it shows | command |\n|---|---|---|\n");
     for s in steps {
         let line = shell_words(&lines.render(&s.run));

@@ -37,25 +37,6 @@ pub(crate) struct Args {
     pub(crate) bodies: PathBuf,
 }
 
-/// A run's line on standard error: its number, the time so far, its state.
-struct Steps {
-    quiet: bool,
-    clock: std::time::Instant,
-}
-
-impl cv::ConvergenceObserver for Steps {
-    fn step(&self, i: usize, n: usize, line: &str, st: State) {
-        if !self.quiet {
-            eprintln!(
-                "[{}/{n}, {:.0} s] {}: {line}",
-                i + 1,
-                self.clock.elapsed().as_secs_f64(),
-                if st == State::Done { "done" } else { "running" }
-            );
-        }
-    }
-}
-
 /// Runs (or lists) the plan's capture runs, writing the tables after each; prints the fits.
 pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
     overturn::runs::checked_threads(a.threads)?;
@@ -80,10 +61,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), E
         write(&t)?;
         t
     } else {
-        let steps = Steps {
-            quiet,
-            clock: std::time::Instant::now(),
-        };
+        let steps = crate::cli::progress::StepLines::new(quiet);
         cv::run(
             &plan,
             out,

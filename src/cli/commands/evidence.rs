@@ -60,29 +60,6 @@ fn body_at_eps(spec: &str) -> Result<(String, String), String> {
         .ok_or_else(|| format!("{spec}: give BODY@EPS"))
 }
 
-/// A step's line on standard error: its number, the time so far, its state.
-struct Steps {
-    quiet: bool,
-    clock: std::time::Instant,
-}
-
-impl ev::EvidenceObserver for Steps {
-    fn step(&self, i: usize, n: usize, line: &str, st: State) {
-        if !self.quiet {
-            eprintln!(
-                "[{}/{n}, {:.0} s] {}: {line}",
-                i + 1,
-                self.clock.elapsed().as_secs_f64(),
-                match st {
-                    State::Done => "done",
-                    State::Interrupted => "resuming",
-                    State::Fresh => "running",
-                }
-            );
-        }
-    }
-}
-
 /// Runs (or lists) the plan's capture runs, then writes and prints the evidence.
 pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
     overturn::full::FullOptions::default()
@@ -106,10 +83,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), E
         }
         return Ok(());
     }
-    let steps = Steps {
-        quiet,
-        clock: std::time::Instant::now(),
-    };
+    let steps = crate::cli::progress::StepLines::new(quiet);
     let rows = ev::run(
         &plan, &a.out, &a.bodies, a.full_dt, a.threads, &Lines, &steps,
     )?;

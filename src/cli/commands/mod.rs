@@ -57,7 +57,7 @@ pub(crate) fn exec(cli: &Cli, prov: &mut Provenance) -> Result<(), Error> {
         Command::SamplingStudy(a) => sampling_study::exec(a, quiet, prov),
         Command::Export(a) => export::exec(a, quiet, prov),
         Command::ExportTable(a) => export_table::exec(a, quiet, prov),
-        Command::Paper(a) => paper::exec(a, quiet),
+        Command::Paper(a) => paper::exec(a, quiet, prov),
         Command::Evidence(a) => evidence::exec(a, quiet, prov),
         Command::Convergence(a) => convergence::exec(a, quiet, prov),
         Command::Figures(a) => figures::exec(a, quiet),

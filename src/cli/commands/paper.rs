@@ -2,6 +2,7 @@
 
 use crate::cli::render::Lines;
 use crate::cli::Progress;
+use overturn::output::Provenance;
 use overturn::Error;
 use std::path::PathBuf;
 
@@ -24,7 +25,7 @@ pub(crate) struct Args {
 }
 
 /// Runs every step of the paper pipeline in this process, then writes `OUT/README.md`.
-pub(crate) fn exec(a: &Args, quiet: bool) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &Provenance) -> Result<(), Error> {
     let out = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(if a.quick {
             "target/paper-quick"
@@ -35,7 +36,8 @@ pub(crate) fn exec(a: &Args, quiet: bool) -> Result<(), Error> {
     let n = overturn::studies::paper::steps(a.quick, &out, &a.bodies).len();
     let bar = Progress::new(n as u64, quiet, "steps", "paper").without_tenths();
     let clock = std::time::Instant::now();
-    let steps = overturn::studies::paper::run(&out, &a.bodies, a.quick, &Lines, &bar)?;
+    let steps =
+        overturn::studies::paper::run(&out, &a.bodies, a.quick, &prov.command_line, &Lines, &bar)?;
     bar.finish();
     if !quiet {
         println!(
