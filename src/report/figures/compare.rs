@@ -39,15 +39,14 @@ pub struct CompareFigure {
     pub size: (u32, u32),
 }
 
-impl Figure for CompareFigure {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
+/// The grey vertical line of the reduced model's crossing at `tc`, from `y0` to `y1`.
+fn crossing_line(tc: f64, y0: f64, y1: f64) -> PathElement<(f64, f64)> {
+    PathElement::new(vec![(tc, y0), (tc, y1)], GREY.stroke_width(2))
+}
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static,
-    {
+impl CompareFigure {
+    /// An error unless every column has one value per time.
+    fn check_lengths(&self) -> DrawResult {
         let n = self.t.len();
         let rich_len = self.richardson_diff.as_ref().map_or(n, Vec::len);
         if [
@@ -74,11 +73,13 @@ impl Figure for CompareFigure {
             )
             .into());
         }
-        root.fill(&WHITE)?;
-        let root = root.titled(&self.title, ("sans-serif", 20))?;
-        let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 * 55 / 100);
+        Ok(())
+    }
+
+    /// The rows inside the window of the top panel whose G components are all finite.
+    fn in_window(&self) -> Vec<usize> {
         let (w0, w1) = self.window;
-        let in_window: Vec<usize> = (0..self.t.len())
+        (0..self.t.len())
             .filter(|&i| {
                 self.t[i] >= w0
                     && self.t[i] <= w1
@@ -87,13 +88,22 @@ impl Figure for CompareFigure {
                         .chain(&self.reduced[i])
                         .all(|x| x.is_finite())
             })
-            .collect();
+            .collect()
+    }
+
+    /// The top panel: the G components of both models in the window around the crossing.
+    fn draw_window<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let (w0, w1) = self.window;
+        let in_window = self.in_window();
         let (glo, ghi) = bounds(
             in_window
                 .iter()
                 .flat_map(|&i| self.full[i].iter().chain(&self.reduced[i]).copied()),
         );
-        let mut chart = ChartBuilder::on(&top)
+        let mut chart = ChartBuilder::on(area)
             .caption(
                 format!(
                     "t ∈ [{w0:.0}, {w1:.0}]: G in principal axes (solid: {}; dashed: reduced; grey: the reduced model's crossing)",
@@ -138,13 +148,27 @@ impl Figure for CompareFigure {
                 .legend(key(BLACK));
         }
         if let Some(tc) = self.t_cross.filter(|t| *t >= w0 && *t <= w1) {
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(tc, glo - 0.05), (tc, ghi + 0.05)],
-                GREY.stroke_width(2),
-            )))?;
+            chart.draw_series(std::iter::once(crossing_line(tc, glo - 0.05, ghi + 0.05)))?;
         }
         legend(&mut chart, SeriesLabelPosition::UpperLeft, 12)?;
-        // The difference, log scale.
+        Ok(())
+    }
+
+    /// The points (t, d) of a difference column above [`LOG_FLOOR`] (the log axis's bottom).
+    fn above_floor(&self, d: &[f64]) -> Vec<(f64, f64)> {
+        self.t
+            .iter()
+            .zip(d)
+            .filter(|(t, d)| t.is_finite() && **d > LOG_FLOOR)
+            .map(|(t, d)| (*t, *d))
+            .collect()
+    }
+
+    /// The bottom panel: every |ΔG|/|G| over the whole run on a log scale.
+    fn draw_differences<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
         let floor = LOG_FLOOR;
         let rich = self.richardson_diff.as_deref().unwrap_or(&[]);
         let (dlo, dhi) = bounds(
@@ -157,7 +181,7 @@ impl Figure for CompareFigure {
                 .map(f64::log10),
         );
         let (t0, t1) = bounds(self.t.iter().copied());
-        let mut chart = ChartBuilder::on(&bottom)
+        let mut chart = ChartBuilder::on(area)
             .caption("the whole run: |ΔG|/|G|", ("sans-serif", 15))
             .margin(10)
             .x_label_area_size(35)
@@ -174,44 +198,60 @@ impl Figure for CompareFigure {
             .y_label_formatter(&|y| format!("{y:.0e}"))
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
-        let series = |d: &[f64]| -> Vec<(f64, f64)> {
-            self.t
-                .iter()
-                .zip(d)
-                .filter(|(t, d)| t.is_finite() && **d > floor)
-                .map(|(t, d)| (*t, *d))
-                .collect()
-        };
         chart
             .draw_series(LineSeries::new(
-                series(&self.diff),
+                self.above_floor(&self.diff),
                 SERIES[0].stroke_width(1),
             ))?
             .label("rapier at dt against reduced")
             .legend(key(SERIES[0].stroke_width(2)));
         if !rich.is_empty() {
             chart
-                .draw_series(LineSeries::new(series(rich), SERIES[1].stroke_width(1)))?
+                .draw_series(LineSeries::new(
+                    self.above_floor(rich),
+                    SERIES[1].stroke_width(1),
+                ))?
                 .label("Richardson (dt, dt/2, dt/4) against reduced")
                 .legend(key(SERIES[1].stroke_width(2)));
         }
         for (k, (label, d)) in self.more_diffs.iter().enumerate() {
             let colour = SERIES[(2 + k) % SERIES.len()];
             chart
-                .draw_series(LineSeries::new(series(d), colour.stroke_width(1)))?
+                .draw_series(LineSeries::new(self.above_floor(d), colour.stroke_width(1)))?
                 .label(label.clone())
                 .legend(key(colour.stroke_width(2)));
         }
         if let Some(tc) = self.t_cross {
             chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(tc, 10f64.powf(dlo.floor())), (tc, 10f64.powf(dhi.ceil()))],
-                    GREY.stroke_width(2),
+                .draw_series(std::iter::once(crossing_line(
+                    tc,
+                    10f64.powf(dlo.floor()),
+                    10f64.powf(dhi.ceil()),
                 )))?
                 .label("the reduced model's crossing")
                 .legend(key(GREY.stroke_width(2)));
         }
         legend(&mut chart, SeriesLabelPosition::UpperLeft, 12)?;
+        Ok(())
+    }
+}
+
+impl Figure for CompareFigure {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        self.check_lengths()?;
+        root.fill(&WHITE)?;
+        let root = root.titled(&self.title, ("sans-serif", 20))?;
+        let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 * 55 / 100);
+        self.draw_window(&top)?;
+        // The difference, log scale.
+        self.draw_differences(&bottom)?;
         Ok(())
     }
 }
