@@ -3,7 +3,7 @@
 //! (right), per body and δ, with 2σ error bars, open markers where the departure is not
 //! resolved (drawn at |d| + 2σ, a bound), and the fitted power laws as lines.
 
-use super::{bounds, legend, DrawResult, Figure};
+use super::{bounds, legend, titled_halves, DrawResult, Figure};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -45,11 +45,14 @@ const BODY: [RGBColor; 4] = [
     RGBColor(148, 103, 189),
 ];
 
+/// The departures of one series: (ε, |d|, se, resolved) each.
 type Points = [(f64, f64, f64, bool)];
 
 /// A fitted law to draw: (c, b, smallest ε, largest ε) of c·ε^b.
 type Law = Option<(f64, f64, f64, f64)>;
 
+/// One panel: the departures that `pick` takes from every series against ε on log–log axes,
+/// with their 2σ bars and fitted laws; `y_desc` names the y axis.
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     series: &[ConvergenceSeries],
@@ -144,14 +147,7 @@ impl Figure for ConvergenceFigure {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE)?;
-        let (top, body) = root.split_vertically(40);
-        top.draw(&Text::new(
-            self.title.clone(),
-            (12, 10),
-            ("sans-serif", 20).into_font().color(&BLACK),
-        ))?;
-        let (left, right) = body.split_horizontally(self.size.0 / 2);
+        let (left, right) = titled_halves(root, &self.title, self.size.0)?;
         panel(
             &left,
             &self.series,

@@ -138,6 +138,29 @@ pub fn pixels<F: Figure>(fig: &F) -> Result<Vec<u8>, FigureError> {
     Ok(buf)
 }
 
+/// The two panels of a figure side by side, left and right.
+type Halves<DB> = (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>);
+
+/// The left and right halves of a two-panel figure `width` px wide, below its `title`: fills
+/// `root` white and writes the title in a 40 px band along the top.
+fn titled_halves<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    width: u32,
+) -> Result<Halves<DB>, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let (top, body) = root.split_vertically(40);
+    top.draw(&Text::new(
+        title.to_owned(),
+        (12, 10),
+        ("sans-serif", 20).into_font().color(&BLACK),
+    ))?;
+    Ok(body.split_horizontally(width / 2))
+}
+
 /// Colours of series that are not before/after the crossing (ε values, dt and Richardson).
 const SERIES: [RGBColor; 3] = [
     RGBColor(148, 103, 189),

@@ -3,7 +3,7 @@
 //! their ratio against ε√n/δ (right): the capture stripes' width O(ε) over the points' spacing
 //! δ/√n in the disc.
 
-use super::{bounds, key, legend, DrawResult, Figure, GREY};
+use super::{bounds, key, legend, titled_halves, DrawResult, Figure, GREY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -45,35 +45,43 @@ const CELLS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-impl Figure for SamplingGain {
-    fn size(&self) -> (u32, u32) {
-        self.size
+/// One measured point of a cell, as in [`GainSeries::points`]: (n, var_sobol, its 95%
+/// interval lo, hi, var_binomial, var_random).
+type GainPoint = (f64, f64, f64, f64, f64, f64);
+
+/// The gain of every point of `s` with a positive Sobol variance: (ε√n/δ, var_binomial over
+/// var_sobol, and over the upper and the lower end of var_sobol's interval).
+fn gains(s: &GainSeries) -> impl Iterator<Item = (f64, f64, f64, f64)> + '_ {
+    s.points.iter().filter(|p| p.1 > 0.0).map(move |p| {
+        (
+            p.0.sqrt() * s.eps_over_delta,
+            p.4 / p.1,
+            p.4 / p.3,
+            p.4 / p.2.max(1e-300),
+        )
+    })
+}
+
+impl SamplingGain {
+    /// Every point of every cell.
+    fn all(&self) -> impl Iterator<Item = &GainPoint> {
+        self.series.iter().flat_map(|s| s.points.iter())
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    /// The left panel: the variances against n, one colour per cell.
+    fn draw_variances<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE)?;
-        let (top, body) = root.split_vertically(40);
-        top.draw(&Text::new(
-            self.title.clone(),
-            (12, 10),
-            ("sans-serif", 20).into_font().color(&BLACK),
-        ))?;
-        let (left, right) = body.split_horizontally(self.size.0 / 2);
-        let all = || self.series.iter().flat_map(|s| s.points.iter());
-
-        // Left: variance against n.
-        let (nlo, nhi) = bounds(all().map(|p| p.0.log2()));
+        let (nlo, nhi) = bounds(self.all().map(|p| p.0.log2()));
         let (vlo, vhi) = bounds(
-            all()
+            self.all()
                 .flat_map(|p| [p.2, p.3, p.4, p.5])
                 .filter(|v| *v > 0.0)
                 .map(f64::log10),
         );
         // x is log₂ n on a linear axis, labelled with n itself (a log axis labels only 10^k).
-        let mut chart = ChartBuilder::on(&left)
+        let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(65)
@@ -100,8 +108,7 @@ impl Figure for SamplingGain {
                     .filter(|p| p.5 > 0.0)
                     .map(|p| Cross::new((p.0.log2(), p.5), 4, c.stroke_width(1))),
             )?;
-            let sob: Vec<&(f64, f64, f64, f64, f64, f64)> =
-                s.points.iter().filter(|p| p.1 > 0.0).collect();
+            let sob: Vec<&GainPoint> = s.points.iter().filter(|p| p.1 > 0.0).collect();
             chart.draw_series(LineSeries::new(
                 sob.iter().map(|p| (p.0.log2(), p.1)),
                 c.stroke_width(2),
@@ -122,10 +129,16 @@ impl Figure for SamplingGain {
             .label("dashed: random, p(1 − p)/n; ×: measured")
             .legend(key(GREY.stroke_width(1)));
         legend(&mut chart, SeriesLabelPosition::LowerLeft, 13)?;
+        Ok(())
+    }
 
-        // Right: the gain against ε√n/δ.
+    /// The right panel: the gain against ε√n/δ, one colour per cell.
+    fn draw_gains<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
         let (xlo, xhi) = bounds(
-            all()
+            self.all()
                 .zip(
                     self.series
                         .iter()
@@ -133,26 +146,16 @@ impl Figure for SamplingGain {
                 )
                 .map(|(p, e)| (p.0.sqrt() * e).log10()),
         );
-        let gains = || {
-            self.series.iter().flat_map(|s| {
-                s.points.iter().filter(|p| p.1 > 0.0).map(move |p| {
-                    (
-                        p.0.sqrt() * s.eps_over_delta,
-                        p.4 / p.1,
-                        p.4 / p.3,
-                        p.4 / p.2.max(1e-300),
-                    )
-                })
-            })
-        };
         let (glo, ghi) = bounds(
-            gains()
+            self.series
+                .iter()
+                .flat_map(gains)
                 .flat_map(|g| [g.1, g.2, g.3.min(1e6)])
                 .filter(|g| *g > 0.0)
                 .map(f64::log10),
         );
         // x is log₁₀(ε√n/δ) on a linear axis, labelled with ε√n/δ.
-        let mut chart = ChartBuilder::on(&right)
+        let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(55)
@@ -180,19 +183,8 @@ impl Figure for SamplingGain {
             .legend(key(GREY));
         for (k, s) in self.series.iter().enumerate() {
             let c = CELLS[k % CELLS.len()];
-            let g: Vec<(f64, f64, f64, f64)> = s
-                .points
-                .iter()
-                .filter(|p| p.1 > 0.0)
-                .map(|p| {
-                    (
-                        (p.0.sqrt() * s.eps_over_delta).log10(),
-                        p.4 / p.1,
-                        p.4 / p.3,
-                        p.4 / p.2.max(1e-300),
-                    )
-                })
-                .collect();
+            let g: Vec<(f64, f64, f64, f64)> =
+                gains(s).map(|q| (q.0.log10(), q.1, q.2, q.3)).collect();
             chart.draw_series(LineSeries::new(
                 g.iter().map(|q| (q.0, q.1)),
                 c.stroke_width(2),
@@ -207,6 +199,24 @@ impl Figure for SamplingGain {
                 .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
         }
         legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
+        Ok(())
+    }
+}
+
+impl Figure for SamplingGain {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let (left, right) = titled_halves(root, &self.title, self.size.0)?;
+        // Left: variance against n.
+        self.draw_variances(&left)?;
+        // Right: the gain against ε√n/δ.
+        self.draw_gains(&right)?;
         Ok(())
     }
 }
