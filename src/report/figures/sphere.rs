@@ -4,6 +4,7 @@
 use super::{key, legend, DrawResult, Figure, AFTER, BEFORE, GREY};
 use crate::rigid::Moments;
 use nalgebra::Vector3;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -55,6 +56,177 @@ pub fn separatrix_circle(m: &Moments, sign: f64, n: usize) -> Vec<Vector3<f64>> 
         .collect()
 }
 
+/// The chart of the sphere: the screen's right and up coordinates of the projection.
+type SphereChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// An orthographic view of the unit sphere ([`view_basis`]).
+struct View {
+    /// The screen's right direction.
+    right: Vector3<f64>,
+    /// The screen's up direction.
+    up: Vector3<f64>,
+    /// The direction to the eye.
+    eye: Vector3<f64>,
+}
+
+impl View {
+    /// The point's place on the screen.
+    fn project(&self, p: &Vector3<f64>) -> (f64, f64) {
+        (p.dot(&self.right), p.dot(&self.up))
+    }
+
+    /// Whether the point is on the near side of the sphere.
+    fn in_front(&self, p: &Vector3<f64>) -> bool {
+        p.dot(&self.eye) >= 0.0
+    }
+
+    /// A polyline on the sphere, projected and split where it passes behind the sphere: its
+    /// pieces in order, each with whether it is on the near side (a piece starts at the last
+    /// point of the one before, so the line stays joined).
+    fn sides(&self, pts: &[Vector3<f64>]) -> Vec<(bool, Vec<(f64, f64)>)> {
+        let mut out: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
+        for p in pts {
+            let front = self.in_front(p);
+            match out.last_mut() {
+                Some((f, line)) if *f == front => line.push(self.project(p)),
+                _ => {
+                    let mut line = Vec::new();
+                    if let Some((_, prev)) = out.last() {
+                        line.push(*prev.last().unwrap_or(&self.project(p)));
+                    }
+                    line.push(self.project(p));
+                    out.push((front, line));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Draws the pieces of a polyline from [`View::sides`], the near ones in `near` and the far
+/// ones in `far`. The first near piece carries the legend entry `label` (keyed in `colour`)
+/// unless `labelled` says an earlier line already did; it is set once one has.
+fn draw_sides<DB: DrawingBackend>(
+    chart: &mut SphereChart<'_, DB>,
+    pieces: Vec<(bool, Vec<(f64, f64)>)>,
+    near: ShapeStyle,
+    far: ShapeStyle,
+    label: &str,
+    colour: RGBColor,
+    labelled: &mut bool,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    for (front, line) in pieces {
+        let style = if front { near } else { far };
+        let s = chart.draw_series(std::iter::once(PathElement::new(line, style)))?;
+        if !*labelled && front {
+            s.label(label).legend(key(colour.stroke_width(2)));
+            *labelled = true;
+        }
+    }
+    Ok(())
+}
+
+impl Sphere {
+    /// The poles ±G1, ±G2, ±G3 with their names: filled on the near side, hollow and grey on
+    /// the far side.
+    fn draw_poles<DB: DrawingBackend>(chart: &mut SphereChart<'_, DB>, view: &View) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        for (k, name) in ["G1 (A)", "G2 (B)", "G3 (C)"].iter().enumerate() {
+            for sign in [1.0, -1.0] {
+                let mut e = Vector3::zeros();
+                e[k] = sign;
+                let front = view.in_front(&e);
+                let colour = if front { BLACK } else { GREY };
+                let style = if front {
+                    colour.filled()
+                } else {
+                    colour.stroke_width(1)
+                };
+                chart.draw_series(std::iter::once(Circle::new(view.project(&e), 4, style)))?;
+                let (x, y) = view.project(&e);
+                let label = format!("{}{name}", if sign > 0.0 { "+" } else { "−" });
+                chart.draw_series(std::iter::once(Text::new(
+                    label,
+                    (x + 0.03, y + 0.03),
+                    ("sans-serif", 15).into_font().color(&colour),
+                )))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Both separatrices of every moments given, bold ones black and light ones grey.
+    fn draw_separatrices<DB: DrawingBackend>(
+        &self,
+        chart: &mut SphereChart<'_, DB>,
+        view: &View,
+    ) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        for (m, label, bold) in &self.separatrices {
+            let colour = if *bold { BLACK } else { GREY };
+            let mut labelled = false;
+            for sign in [1.0, -1.0] {
+                draw_sides(
+                    chart,
+                    view.sides(&separatrix_circle(m, sign, 720)),
+                    colour.stroke_width(2),
+                    colour.mix(0.35).stroke_width(1),
+                    label,
+                    colour,
+                    &mut labelled,
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The trajectory's finite points with τ in `keep`.
+    fn trajectory_where(&self, keep: impl Fn(f64) -> bool) -> Vec<Vector3<f64>> {
+        self.trajectory
+            .iter()
+            .filter(|(t, p)| t.is_finite() && p.iter().all(|x| x.is_finite()))
+            .filter(|(t, _)| keep(*t))
+            .map(|(_, p)| *p)
+            .collect()
+    }
+
+    /// The trajectory, blue before the crossing and orange after it.
+    fn draw_trajectory<DB: DrawingBackend>(
+        &self,
+        chart: &mut SphereChart<'_, DB>,
+        view: &View,
+    ) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let cross = self.tau_cross;
+        let before = self.trajectory_where(|t| cross.is_none_or(|c| t < c));
+        let after = self.trajectory_where(|t| cross.is_some_and(|c| t >= c));
+        for (pts, colour, label) in [
+            (&before, BEFORE, "G/|G| before the crossing"),
+            (&after, AFTER, "G/|G| after the crossing"),
+        ] {
+            draw_sides(
+                chart,
+                view.sides(pts),
+                colour.stroke_width(1),
+                colour.mix(0.25).stroke_width(1),
+                label,
+                colour,
+                &mut false,
+            )?;
+        }
+        Ok(())
+    }
+}
+
 impl Figure for Sphere {
     fn size(&self) -> (u32, u32) {
         self.size
@@ -65,8 +237,8 @@ impl Figure for Sphere {
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE)?;
-        let (r, u, d) = view_basis(self.view.0, self.view.1);
-        let proj = |p: &Vector3<f64>| (p.dot(&r), p.dot(&u));
+        let (right, up, eye) = view_basis(self.view.0, self.view.1);
+        let view = View { right, up, eye };
         // Equal scales on both axes: the chart is drawn on a square area (no label areas, equal
         // margins), so the sphere's outline is a circle.
         let below = root.titled(&self.title, ("sans-serif", 20))?;
@@ -85,102 +257,9 @@ impl Figure for Sphere {
             })
             .collect();
         chart.draw_series(std::iter::once(PathElement::new(outline, BLACK)))?;
-        // Polylines split where they pass behind the sphere.
-        let sides = |pts: &[Vector3<f64>]| -> Vec<(bool, Vec<(f64, f64)>)> {
-            let mut out: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
-            for p in pts {
-                let front = p.dot(&d) >= 0.0;
-                match out.last_mut() {
-                    Some((f, line)) if *f == front => line.push(proj(p)),
-                    _ => {
-                        let mut line = Vec::new();
-                        if let Some((_, prev)) = out.last() {
-                            line.push(*prev.last().unwrap_or(&proj(p)));
-                        }
-                        line.push(proj(p));
-                        out.push((front, line));
-                    }
-                }
-            }
-            out
-        };
-        // The poles ±G1, ±G2, ±G3: filled on the near side, hollow and grey on the far side.
-        for (k, name) in ["G1 (A)", "G2 (B)", "G3 (C)"].iter().enumerate() {
-            for sign in [1.0, -1.0] {
-                let mut e = Vector3::zeros();
-                e[k] = sign;
-                let front = e.dot(&d) >= 0.0;
-                let colour = if front { BLACK } else { GREY };
-                let style = if front {
-                    colour.filled()
-                } else {
-                    colour.stroke_width(1)
-                };
-                chart.draw_series(std::iter::once(Circle::new(proj(&e), 4, style)))?;
-                let (x, y) = proj(&e);
-                let label = format!("{}{name}", if sign > 0.0 { "+" } else { "−" });
-                chart.draw_series(std::iter::once(Text::new(
-                    label,
-                    (x + 0.03, y + 0.03),
-                    ("sans-serif", 15).into_font().color(&colour),
-                )))?;
-            }
-        }
-        // Separatrices.
-        for (m, label, bold) in &self.separatrices {
-            let colour = if *bold { BLACK } else { GREY };
-            let mut first = true;
-            for sign in [1.0, -1.0] {
-                for (front, line) in sides(&separatrix_circle(m, sign, 720)) {
-                    let style = if front {
-                        colour.stroke_width(2)
-                    } else {
-                        colour.mix(0.35).stroke_width(1)
-                    };
-                    let s = chart.draw_series(std::iter::once(PathElement::new(line, style)))?;
-                    if first && front {
-                        s.label(label.clone()).legend(key(colour.stroke_width(2)));
-                        first = false;
-                    }
-                }
-            }
-        }
-        // The trajectory, before and after the crossing.
-        let cross = self.tau_cross;
-        let finite =
-            |(t, p): &&(f64, Vector3<f64>)| t.is_finite() && p.iter().all(|x| x.is_finite());
-        let before: Vec<Vector3<f64>> = self
-            .trajectory
-            .iter()
-            .filter(finite)
-            .filter(|(t, _)| cross.is_none_or(|c| *t < c))
-            .map(|(_, p)| *p)
-            .collect();
-        let after: Vec<Vector3<f64>> = self
-            .trajectory
-            .iter()
-            .filter(finite)
-            .filter(|(t, _)| cross.is_some_and(|c| *t >= c))
-            .map(|(_, p)| *p)
-            .collect();
-        for (pts, colour, label) in [
-            (&before, BEFORE, "G/|G| before the crossing"),
-            (&after, AFTER, "G/|G| after the crossing"),
-        ] {
-            let mut first = true;
-            for (front, line) in sides(pts) {
-                let style = if front {
-                    colour.stroke_width(1)
-                } else {
-                    colour.mix(0.25).stroke_width(1)
-                };
-                let s = chart.draw_series(std::iter::once(PathElement::new(line, style)))?;
-                if first && front {
-                    s.label(label).legend(key(colour.stroke_width(2)));
-                    first = false;
-                }
-            }
-        }
+        Self::draw_poles(&mut chart, &view)?;
+        self.draw_separatrices(&mut chart, &view)?;
+        self.draw_trajectory(&mut chart, &view)?;
         legend(&mut chart, SeriesLabelPosition::LowerLeft, 14)?;
         Ok(())
     }
