@@ -3,7 +3,7 @@
 //! and rapier against the reduced model with its drift against dt.
 
 use super::figures::{
-    render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, FigureError,
+    render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, Figure,
     GainSeries, PortraitPanel, Portraits, SamplingGain, Sawtooth, Sphere,
 };
 use super::paper::{FIGURE_BODY, RAPIER_BODIES};
@@ -78,6 +78,45 @@ fn finite(x: f64) -> Option<f64> {
     Some(x).filter(|x| x.is_finite())
 }
 
+/// The PNG files drawn so far into one directory, each with its SVG beside it.
+struct FigureFiles {
+    /// The directory the figures go to.
+    dir: PathBuf,
+    /// The PNG files written, in the order they were drawn.
+    written: Vec<PathBuf>,
+}
+
+impl FigureFiles {
+    /// Renders `fig` as `<stem>.png` and `<stem>.svg` in the directory and records the PNG.
+    fn put<F: Figure>(&mut self, stem: &str, fig: &F) -> Result<(), ReportError> {
+        let png = render_into(fig, &self.dir, stem)?;
+        self.written.push(png);
+        Ok(())
+    }
+}
+
+/// Renders `fig` as `dir/<stem>.png` and `dir/<stem>.svg`; returns the PNG's path.
+fn render_into<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result<PathBuf, ReportError> {
+    let (png, svg) = (
+        dir.join(format!("{stem}.png")),
+        dir.join(format!("{stem}.svg")),
+    );
+    render(fig, &png, &svg)?;
+    Ok(png)
+}
+
+/// The window of the top panel of a comparison: [`COMPARE_HALF_WINDOW`] either side of the
+/// crossing at `t_cross` within [0, `t_last`], or the whole run without a crossing.
+fn compare_window(t_cross: Option<f64>, t_last: f64) -> (f64, f64) {
+    match t_cross {
+        Some(c) => (
+            (c - COMPARE_HALF_WINDOW).max(0.0),
+            (c + COMPARE_HALF_WINDOW).min(t_last),
+        ),
+        None => (0.0, t_last),
+    }
+}
+
 /// Draws every figure from the tables under `results` into `results/figures` and returns the
 /// PNG files written (each with its SVG beside it). `rho_eps` are the two ε of the sawtooth
 /// (`results/capture/rho_<ε>`).
@@ -86,117 +125,177 @@ pub fn draw_all(
     bodies: &Path,
     rho_eps: &[String],
 ) -> Result<Vec<PathBuf>, ReportError> {
-    let dir = results.join("figures");
-    let mut written = Vec::new();
-    let mut put = |stem: &str,
-                   f: &dyn Fn(&Path, &Path) -> Result<(), FigureError>|
-     -> Result<(), ReportError> {
-        let (png, svg) = (
-            dir.join(format!("{stem}.png")),
-            dir.join(format!("{stem}.svg")),
-        );
-        f(&png, &svg)?;
-        written.push(png);
-        Ok(())
+    let mut files = FigureFiles {
+        dir: results.join("figures"),
+        written: Vec::new(),
     };
-
-    // The trajectory figures.
     let b = FIGURE_BODY;
-    let body = crate::body::load(&bodies.join(format!("{b}.toml")))?;
-    let model = MassModel::new(&body)?;
-    let moments = |tau: f64| -> Result<Moments, ReportError> { Ok(model.sample(tau)?.moments) };
-    let g = body.spec.experiment.g_norm;
-    let traj_path = results.join(format!("reduced/{b}_reduced_dop853.csv"));
-    same_body(&traj_path, &body)?;
-    let traj: Vec<TrajectoryRow> = table(&traj_path)?;
-    let summary: Vec<ReducedSummary> =
-        table(&results.join(format!("reduced/{b}_reduced_dop853_summary.csv")))?;
-    let summary = &summary[0];
-    let slow: Vec<SlowRow> = table(&results.join(format!("predict/{b}_slow.csv")))?;
-    let tau_cross = summary.tau_first_crossing.and_then(finite);
-    let tau_star = summary.tau_star_predicted.and_then(finite);
-    let i0 = finite(summary.i0).unwrap_or(traj[0].action);
-    let eps = finite(summary.epsilon).unwrap_or(body.spec.experiment.epsilon);
-    let into = summary.first_crossing_into.clone().unwrap_or_default();
-    let points: Vec<DepritPoint> = traj
-        .iter()
-        .map(|r| DepritPoint {
-            tau: r.tau,
-            l: r.l,
-            big_l: r.big_l,
+    let trajectory = FigureTrajectory::read(results, bodies)?;
+    files.put(&format!("portrait_{b}"), &trajectory.portraits()?)?;
+    files.put(&format!("sphere_{b}"), &trajectory.sphere()?)?;
+    files.put(&format!("action_{b}"), &trajectory.action())?;
+    files.put("sawtooth", &sawtooth_figure(results, rho_eps)?)?;
+    // rapier against the reduced model, and the drift against dt.
+    for b in RAPIER_BODIES {
+        files.put(&format!("compare_{b}"), &compare_figure(results, b)?)?;
+        files.put(&format!("drift_{b}"), &drift_figure(results, b)?)?;
+    }
+    Ok(files.written)
+}
+
+/// The reduced trajectory of [`FIGURE_BODY`] that the portrait, sphere and action figures
+/// show, read from its tables with what the figures take from its summary.
+struct FigureTrajectory {
+    /// The body's mass geometry, for the moments at any τ.
+    model: MassModel,
+    /// |G| of the body's experiment.
+    g: f64,
+    /// The trajectory's rows.
+    traj: Vec<TrajectoryRow>,
+    /// The slow quantities of the prediction (for the separatrix's action).
+    slow: Vec<SlowRow>,
+    /// τ of the first crossing, if finite.
+    tau_cross: Option<f64>,
+    /// The predicted τ*, if finite.
+    tau_star: Option<f64>,
+    /// The initial action (the first row's if the summary has none).
+    i0: f64,
+    /// ε of the run (the body's default if the summary has none).
+    eps: f64,
+    /// The domain entered at the first crossing (empty without one).
+    into: String,
+}
+
+impl FigureTrajectory {
+    /// Reads the trajectory of [`FIGURE_BODY`], its summary and its slow quantities from
+    /// `results`, checking that the body file under `bodies` is the one they were made from.
+    fn read(results: &Path, bodies: &Path) -> Result<Self, ReportError> {
+        let b = FIGURE_BODY;
+        let body = crate::body::load(&bodies.join(format!("{b}.toml")))?;
+        let model = MassModel::new(&body)?;
+        let traj_path = results.join(format!("reduced/{b}_reduced_dop853.csv"));
+        same_body(&traj_path, &body)?;
+        let traj: Vec<TrajectoryRow> = table(&traj_path)?;
+        let summary: Vec<ReducedSummary> =
+            table(&results.join(format!("reduced/{b}_reduced_dop853_summary.csv")))?;
+        let summary = &summary[0];
+        let slow: Vec<SlowRow> = table(&results.join(format!("predict/{b}_slow.csv")))?;
+        Ok(Self {
+            model,
+            g: body.spec.experiment.g_norm,
+            tau_cross: summary.tau_first_crossing.and_then(finite),
+            tau_star: summary.tau_star_predicted.and_then(finite),
+            i0: finite(summary.i0).unwrap_or(traj[0].action),
+            eps: finite(summary.epsilon).unwrap_or(body.spec.experiment.epsilon),
+            into: summary.first_crossing_into.clone().unwrap_or_default(),
+            traj,
+            slow,
         })
-        .collect();
-    let tau_end = traj.iter().map(|r| r.tau).fold(0.0, f64::max);
-    let mut panels = vec![PortraitPanel {
-        moments: moments(0.0)?,
-        caption: "τ = 0 (bold: τ ≤ 0.1, the first turns)".to_owned(),
-        bold: (0.0, 0.1),
-    }];
-    if let Some(c) = tau_cross {
-        panels.push(PortraitPanel {
-            moments: moments(c)?,
-            caption: format!("τ = {c:.4}, the crossing into {into} (bold: τ within ±0.05)"),
-            bold: (c - 0.05, c + 0.05),
-        });
-    } else {
-        panels.push(PortraitPanel {
-            moments: moments(tau_end)?,
-            caption: format!("τ = {tau_end:.3}, the end (no crossing)"),
-            bold: (tau_end - 0.1, tau_end),
-        });
     }
-    let title = format!(
-        "{b}, ε = {eps}: the phase portrait, with the trajectory (blue before the crossing, orange after, × the crossing)"
-    );
-    let fig = Portraits {
-        title,
-        g,
-        panels,
-        trajectory: points,
-        tau_cross,
-        size: (1500, 600),
-    };
-    put(&format!("portrait_{b}"), &|p, s| render(&fig, p, s))?;
 
-    let mut separatrices = vec![(moments(0.0)?, "separatrices at τ = 0".to_owned(), false)];
-    if let Some(c) = tau_cross {
-        separatrices.push((
-            moments(c)?,
-            format!("separatrices at the crossing, τ = {c:.4}"),
-            true,
-        ));
+    /// The principal moments at `tau`.
+    fn moments(&self, tau: f64) -> Result<Moments, ReportError> {
+        Ok(self.model.sample(tau)?.moments)
     }
-    let fig = Sphere {
-        title: format!("{b}, ε = {eps}: G/|G| on the unit sphere, principal axes"),
-        trajectory: traj
+
+    /// The phase portrait at τ = 0 and at the crossing (or at the end without one).
+    fn portraits(&self) -> Result<Portraits, ReportError> {
+        let (b, eps, into) = (FIGURE_BODY, self.eps, &self.into);
+        let points: Vec<DepritPoint> = self
+            .traj
             .iter()
-            .map(|r| {
-                let v = nalgebra::Vector3::new(r.g1, r.g2, r.g3);
-                (r.tau, v / v.norm())
+            .map(|r| DepritPoint {
+                tau: r.tau,
+                l: r.l,
+                big_l: r.big_l,
             })
-            .collect(),
-        tau_cross,
-        separatrices,
-        view: ((-30f64).to_radians(), 25f64.to_radians()),
-        size: (800, 800),
-    };
-    put(&format!("sphere_{b}"), &|p, s| render(&fig, p, s))?;
+            .collect();
+        let tau_end = self.traj.iter().map(|r| r.tau).fold(0.0, f64::max);
+        let mut panels = vec![PortraitPanel {
+            moments: self.moments(0.0)?,
+            caption: "τ = 0 (bold: τ ≤ 0.1, the first turns)".to_owned(),
+            bold: (0.0, 0.1),
+        }];
+        if let Some(c) = self.tau_cross {
+            panels.push(PortraitPanel {
+                moments: self.moments(c)?,
+                caption: format!("τ = {c:.4}, the crossing into {into} (bold: τ within ±0.05)"),
+                bold: (c - 0.05, c + 0.05),
+            });
+        } else {
+            panels.push(PortraitPanel {
+                moments: self.moments(tau_end)?,
+                caption: format!("τ = {tau_end:.3}, the end (no crossing)"),
+                bold: (tau_end - 0.1, tau_end),
+            });
+        }
+        let title = format!(
+            "{b}, ε = {eps}: the phase portrait, with the trajectory (blue before the crossing, orange after, × the crossing)"
+        );
+        Ok(Portraits {
+            title,
+            g: self.g,
+            panels,
+            trajectory: points,
+            tau_cross: self.tau_cross,
+            size: (1500, 600),
+        })
+    }
 
-    let fig = ActionFigure {
-        title: format!("{b}, ε = {eps}: the action (adiabatic invariant) against τ"),
-        action: traj.iter().map(|r| (r.tau, r.action)).collect(),
-        separatrix: slow
-            .iter()
-            .map(|r| (r.tau, r.s / (2.0 * std::f64::consts::PI)))
-            .collect(),
-        i0,
-        tau_star,
-        tau_cross,
-        size: (1000, 600),
-    };
-    put(&format!("action_{b}"), &|p, s| render(&fig, p, s))?;
+    /// G/|G| on the unit sphere with the separatrices at τ = 0 and at the crossing.
+    fn sphere(&self) -> Result<Sphere, ReportError> {
+        let (b, eps) = (FIGURE_BODY, self.eps);
+        let mut separatrices = vec![(
+            self.moments(0.0)?,
+            "separatrices at τ = 0".to_owned(),
+            false,
+        )];
+        if let Some(c) = self.tau_cross {
+            separatrices.push((
+                self.moments(c)?,
+                format!("separatrices at the crossing, τ = {c:.4}"),
+                true,
+            ));
+        }
+        Ok(Sphere {
+            title: format!("{b}, ε = {eps}: G/|G| on the unit sphere, principal axes"),
+            trajectory: self
+                .traj
+                .iter()
+                .map(|r| {
+                    let v = nalgebra::Vector3::new(r.g1, r.g2, r.g3);
+                    (r.tau, v / v.norm())
+                })
+                .collect(),
+            tau_cross: self.tau_cross,
+            separatrices,
+            view: ((-30f64).to_radians(), 25f64.to_radians()),
+            size: (800, 800),
+        })
+    }
 
-    // The sawtooth.
+    /// The action against τ with the separatrix's S/2π.
+    fn action(&self) -> ActionFigure {
+        let (b, eps) = (FIGURE_BODY, self.eps);
+        ActionFigure {
+            title: format!("{b}, ε = {eps}: the action (adiabatic invariant) against τ"),
+            action: self.traj.iter().map(|r| (r.tau, r.action)).collect(),
+            separatrix: self
+                .slow
+                .iter()
+                .map(|r| (r.tau, r.s / (2.0 * std::f64::consts::PI)))
+                .collect(),
+            i0: self.i0,
+            tau_star: self.tau_star,
+            tau_cross: self.tau_cross,
+            size: (1000, 600),
+        }
+    }
+}
+
+/// The capture sawtooth: one series per ε of `rho_eps` from `results/capture/rho_<ε>`, with
+/// the formula over the disc of the first.
+fn sawtooth_figure(results: &Path, rho_eps: &[String]) -> Result<Sawtooth, ReportError> {
     let mut series = Vec::new();
     let mut disc = Vec::new();
     for e in rho_eps {
@@ -219,23 +318,9 @@ pub fn draw_all(
                 .map(|r| (r.two_rho_over_theta, r.p12_predicted_disc))
                 .collect();
         }
-        let (nlo, nhi) = t.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| {
-            (a.min(r.n as f64), b.max(r.n as f64))
-        });
-        let per_point = if nlo == nhi {
-            format!("{nlo}")
-        } else {
-            format!("{nlo}–{nhi}")
-        };
-        series.push((
-            format!(
-                "ε = {e}, N = {per_point} per point, {}",
-                interval_label(&t[0])
-            ),
-            pts,
-        ));
+        series.push((sawtooth_label(e, &t), pts));
     }
-    let fig = Sawtooth {
+    Ok(Sawtooth {
         title: format!(
             "rotor_case1 with its rotor spin scaled: P₁,₂ against 2ρ*/Θ* (points offset ±{} in x)",
             SAWTOOTH_OFFSET / 2.0
@@ -244,141 +329,172 @@ pub fn draw_all(
         disc,
         offset: SAWTOOTH_OFFSET,
         size: (1000, 600),
+    })
+}
+
+/// The legend of one ε's series of the sawtooth: ε, the samples per point and the intervals.
+fn sawtooth_label(e: &str, t: &[CaptureSummary]) -> String {
+    let (nlo, nhi) = t.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| {
+        (a.min(r.n as f64), b.max(r.n as f64))
+    });
+    let per_point = if nlo == nhi {
+        format!("{nlo}")
+    } else {
+        format!("{nlo}–{nhi}")
     };
-    put("sawtooth", &|p, s| render(&fig, p, s))?;
+    format!(
+        "ε = {e}, N = {per_point} per point, {}",
+        interval_label(&t[0])
+    )
+}
 
-    // rapier against the reduced model, and the drift against dt.
-    for b in RAPIER_BODIES {
-        let rows: Vec<CompareRow> = table(&results.join(format!("compare/{b}_compare.csv")))?;
-        let sm: Vec<CompareSummary> =
-            table(&results.join(format!("compare/{b}_compare_summary.csv")))?;
-        let sm = &sm[0];
-        let eps = finite(sm.epsilon).unwrap_or(f64::NAN);
-        let dt = finite(sm.dt).unwrap_or(f64::NAN);
-        let tt: Vec<f64> = rows.iter().map(|r| r.t).collect();
-        let rich: Vec<f64> = rows
+/// rapier against the reduced model for body `b`, from `results/compare/<b>_compare*.csv`.
+fn compare_figure(results: &Path, b: &str) -> Result<CompareFigure, ReportError> {
+    let rows: Vec<CompareRow> = table(&results.join(format!("compare/{b}_compare.csv")))?;
+    let sm: Vec<CompareSummary> = table(&results.join(format!("compare/{b}_compare_summary.csv")))?;
+    let sm = &sm[0];
+    let eps = finite(sm.epsilon).unwrap_or(f64::NAN);
+    let dt = finite(sm.dt).unwrap_or(f64::NAN);
+    let tt: Vec<f64> = rows.iter().map(|r| r.t).collect();
+    let rich: Vec<f64> = rows
+        .iter()
+        .map(|r| r.richardson_diff.unwrap_or(f64::NAN))
+        .collect();
+    // The top panel shows the extrapolated G where there is one (the converged answer of
+    // the rapier model); the bottom panel shows both differences.
+    let has_rich = rich.iter().any(|x| x.is_finite());
+    let t_cross = sm
+        .reduced_tau_first_crossing
+        .and_then(finite)
+        .map(|x| x / eps);
+    let t_last = tt.iter().copied().fold(0.0, f64::max);
+    Ok(CompareFigure {
+        title: format!(
+            "{b}, ε = {eps}: rapier (dt = {dt}) against the reduced model from the same state"
+        ),
+        t: tt,
+        full: rapier_g(&rows, has_rich),
+        full_label: if has_rich {
+            "rapier extrapolated from dt, dt/2, dt/4".to_owned()
+        } else {
+            "rapier".to_owned()
+        },
+        reduced: rows
             .iter()
-            .map(|r| r.richardson_diff.unwrap_or(f64::NAN))
-            .collect();
-        // The top panel shows the extrapolated G where there is one (the converged answer of
-        // the rapier model); the bottom panel shows both differences.
-        let has_rich = rich.iter().any(|x| x.is_finite());
-        let t_cross = sm
-            .reduced_tau_first_crossing
-            .and_then(finite)
-            .map(|x| x / eps);
-        let t_last = tt.iter().copied().fold(0.0, f64::max);
-        let window = match t_cross {
-            Some(c) => (
-                (c - COMPARE_HALF_WINDOW).max(0.0),
-                (c + COMPARE_HALF_WINDOW).min(t_last),
-            ),
-            None => (0.0, t_last),
-        };
-        let nan = f64::NAN;
-        let fig = CompareFigure {
-            title: format!(
-                "{b}, ε = {eps}: rapier (dt = {dt}) against the reduced model from the same state"
-            ),
-            t: tt,
-            full: if has_rich {
-                rows.iter()
-                    .map(|r| {
-                        [
-                            r.richardson_g1.unwrap_or(nan),
-                            r.richardson_g2.unwrap_or(nan),
-                            r.richardson_g3.unwrap_or(nan),
-                        ]
-                    })
-                    .collect()
-            } else {
-                rows.iter()
-                    .map(|r| [r.full_g1, r.full_g2, r.full_g3])
-                    .collect()
-            },
-            full_label: if has_rich {
-                "rapier extrapolated from dt, dt/2, dt/4".to_owned()
-            } else {
-                "rapier".to_owned()
-            },
-            reduced: rows
-                .iter()
-                .map(|r| [r.reduced_g1, r.reduced_g2, r.reduced_g3])
-                .collect(),
-            diff: rows.iter().map(|r| r.diff).collect(),
-            richardson_diff: has_rich.then_some(rich),
-            more_diffs: Vec::new(),
-            t_cross,
-            window,
-            size: (1100, 800),
-        };
-        put(&format!("compare_{b}"), &|p, s| render(&fig, p, s))?;
+            .map(|r| [r.reduced_g1, r.reduced_g2, r.reduced_g3])
+            .collect(),
+        diff: rows.iter().map(|r| r.diff).collect(),
+        richardson_diff: has_rich.then_some(rich),
+        more_diffs: Vec::new(),
+        t_cross,
+        window: compare_window(t_cross, t_last),
+        size: (1100, 800),
+    })
+}
 
-        let path = results.join(format!("full/{b}_dt_study.csv"));
-        let d: Vec<DtStudyRow> = table(&path)?;
-        let find = |name: &str| -> Result<&DtStudyRow, ReportError> {
-            d.iter()
-                .find(|r| r.quantity == name)
-                .ok_or_else(|| ReportError::Table {
-                    path: path.clone(),
-                    message: format!("no row {name:?}"),
-                })
-        };
-        let steps = |r: &DtStudyRow| [r.dt, r.dt / 2.0, r.dt / 4.0];
-        let mut series = Vec::new();
-        let r = find("max_world_L_drift")?;
-        series.push((
-            "world angular momentum drift, max |ΔL|/|L|".to_owned(),
-            steps(r)
-                .into_iter()
-                .zip([r.at_dt, r.at_dt_2, r.at_dt_4])
-                .collect(),
-        ));
-        // The converging quantities: the change when dt is halved, |q(h) − q(h/2)| at h = dt
-        // and dt/2, relative to q(dt/4). (Errors against the Richardson value would lie on a
-        // line of the observed order by construction, since that value is made from the same
-        // three runs.)
-        for (name, label) in [
-            ("kinetic_energy_at_t_end", "kinetic energy at t_end"),
-            ("action_at_t_end", "action at t_end"),
-        ] {
-            let r = find(name)?;
-            let rel = |x: f64, y: f64| ((x - y) / r.at_dt_4).abs();
-            series.push((
-                format!("{label}: change when dt is halved"),
-                vec![
-                    (r.dt, rel(r.at_dt, r.at_dt_2)),
-                    (r.dt / 2.0, rel(r.at_dt_2, r.at_dt_4)),
-                ],
-            ));
-        }
-        let gi = [
-            find("g1_at_t_end")?,
-            find("g2_at_t_end")?,
-            find("g3_at_t_end")?,
-        ];
-        // The three columns of a row, as functions.
-        type Column = fn(&DtStudyRow) -> f64;
-        let (v1, v2, v4): (Column, Column, Column) = (|r| r.at_dt, |r| r.at_dt_2, |r| r.at_dt_4);
-        let norm = |v: Column| gi.iter().map(|r| v(r).powi(2)).sum::<f64>().sqrt();
-        let change = |x: Column, y: Column| {
-            gi.iter().map(|r| (x(r) - y(r)).powi(2)).sum::<f64>().sqrt() / norm(v4)
-        };
-        series.push((
-            "G(t_end) in principal axes: |ΔG|/|G| when dt is halved".to_owned(),
-            vec![(gi[0].dt, change(v1, v2)), (gi[0].dt / 2.0, change(v2, v4))],
-        ));
-        let t_end = d[0].t_end;
-        let fig = DriftFigure {
-            title: format!(
-                "{b}: rapier conservation and convergence against dt over t ∈ [0, {t_end}]"
-            ),
-            series,
-            size: (900, 600),
-        };
-        put(&format!("drift_{b}"), &|p, s| render(&fig, p, s))?;
+/// rapier's G of every row of a comparison: the Richardson-extrapolated G with `extrapolated`
+/// (NaN where a row has none), else the single run's.
+fn rapier_g(rows: &[CompareRow], extrapolated: bool) -> Vec<[f64; 3]> {
+    let nan = f64::NAN;
+    if extrapolated {
+        rows.iter()
+            .map(|r| {
+                [
+                    r.richardson_g1.unwrap_or(nan),
+                    r.richardson_g2.unwrap_or(nan),
+                    r.richardson_g3.unwrap_or(nan),
+                ]
+            })
+            .collect()
+    } else {
+        rows.iter()
+            .map(|r| [r.full_g1, r.full_g2, r.full_g3])
+            .collect()
     }
-    Ok(written)
+}
+
+/// One series of the drift figure: its legend and its (dt, value) points.
+type DriftSeries = (String, Vec<(f64, f64)>);
+
+/// rapier's conservation and convergence against dt for body `b`, from
+/// `results/full/<b>_dt_study.csv`.
+fn drift_figure(results: &Path, b: &str) -> Result<DriftFigure, ReportError> {
+    let path = results.join(format!("full/{b}_dt_study.csv"));
+    let d: Vec<DtStudyRow> = table(&path)?;
+    let find = |name: &str| dt_study_row(&d, &path, name);
+    let steps = |r: &DtStudyRow| [r.dt, r.dt / 2.0, r.dt / 4.0];
+    let mut series = Vec::new();
+    let r = find("max_world_L_drift")?;
+    series.push((
+        "world angular momentum drift, max |ΔL|/|L|".to_owned(),
+        steps(r)
+            .into_iter()
+            .zip([r.at_dt, r.at_dt_2, r.at_dt_4])
+            .collect(),
+    ));
+    // The converging quantities: the change when dt is halved, |q(h) − q(h/2)| at h = dt
+    // and dt/2, relative to q(dt/4). (Errors against the Richardson value would lie on a
+    // line of the observed order by construction, since that value is made from the same
+    // three runs.)
+    for (name, label) in [
+        ("kinetic_energy_at_t_end", "kinetic energy at t_end"),
+        ("action_at_t_end", "action at t_end"),
+    ] {
+        series.push(halving_series(find(name)?, label));
+    }
+    series.push(g_halving_series([
+        find("g1_at_t_end")?,
+        find("g2_at_t_end")?,
+        find("g3_at_t_end")?,
+    ]));
+    let t_end = d[0].t_end;
+    Ok(DriftFigure {
+        title: format!("{b}: rapier conservation and convergence against dt over t ∈ [0, {t_end}]"),
+        series,
+        size: (900, 600),
+    })
+}
+
+/// The row of quantity `name` of the dt study `d` (read from `path`).
+fn dt_study_row<'a>(
+    d: &'a [DtStudyRow],
+    path: &Path,
+    name: &str,
+) -> Result<&'a DtStudyRow, ReportError> {
+    d.iter()
+        .find(|r| r.quantity == name)
+        .ok_or_else(|| ReportError::Table {
+            path: path.to_path_buf(),
+            message: format!("no row {name:?}"),
+        })
+}
+
+/// The change of one quantity when dt is halved, at dt and dt/2, relative to its value at
+/// dt/4.
+fn halving_series(r: &DtStudyRow, label: &str) -> DriftSeries {
+    let rel = |x: f64, y: f64| ((x - y) / r.at_dt_4).abs();
+    (
+        format!("{label}: change when dt is halved"),
+        vec![
+            (r.dt, rel(r.at_dt, r.at_dt_2)),
+            (r.dt / 2.0, rel(r.at_dt_2, r.at_dt_4)),
+        ],
+    )
+}
+
+/// The change of G(t_end) (its three rows `gi`) when dt is halved, relative to |G| at dt/4.
+fn g_halving_series(gi: [&DtStudyRow; 3]) -> DriftSeries {
+    // The three columns of a row, as functions.
+    type Column = fn(&DtStudyRow) -> f64;
+    let (v1, v2, v4): (Column, Column, Column) = (|r| r.at_dt, |r| r.at_dt_2, |r| r.at_dt_4);
+    let norm = |v: Column| gi.iter().map(|r| v(r).powi(2)).sum::<f64>().sqrt();
+    let change = |x: Column, y: Column| {
+        gi.iter().map(|r| (x(r) - y(r)).powi(2)).sum::<f64>().sqrt() / norm(v4)
+    };
+    (
+        "G(t_end) in principal axes: |ΔG|/|G| when dt is halved".to_owned(),
+        vec![(gi[0].dt, change(v1, v2)), (gi[0].dt / 2.0, change(v2, v4))],
+    )
 }
 
 /// Draws the figure of `overturn sampling-study` from its rows into `out/sampling_gain.png`
@@ -428,9 +544,7 @@ pub fn draw_sampling_gain(
         series,
         size: (1400, 640),
     };
-    let (png, svg) = (out.join("sampling_gain.png"), out.join("sampling_gain.svg"));
-    render(&fig, &png, &svg)?;
-    Ok(png)
+    render_into(&fig, out, "sampling_gain")
 }
 
 /// Draws `out/<body>_engines.png` (and `.svg`): the three-way comparison as a
@@ -449,13 +563,6 @@ pub fn draw_engines(
         .and_then(|s| s.first_crossing_tau)
         .map(|x| x / eps);
     let t_last = rows.iter().map(|r| r.t).fold(0.0, f64::max);
-    let window = match t_cross {
-        Some(c) => (
-            (c - COMPARE_HALF_WINDOW).max(0.0),
-            (c + COMPARE_HALF_WINDOW).min(t_last),
-        ),
-        None => (0.0, t_last),
-    };
     let rich: Vec<f64> = rows
         .iter()
         .map(|r| r.richardson_diff.unwrap_or(f64::NAN))
@@ -484,15 +591,10 @@ pub fn draw_engines(
             rows.iter().map(|r| r.mujoco_diff).collect(),
         )],
         t_cross,
-        window,
+        window: compare_window(t_cross, t_last),
         size: (1100, 800),
     };
-    let (png, svg) = (
-        out.join(format!("{body}_engines.png")),
-        out.join(format!("{body}_engines.svg")),
-    );
-    render(&fig, &png, &svg)?;
-    Ok(png)
+    render_into(&fig, out, &format!("{body}_engines"))
 }
 
 /// Draws `out/evidence.png` (and `.svg`) from the rows of the evidence table.
@@ -541,9 +643,7 @@ pub fn draw_evidence(
         entries,
         size: (1400, 640),
     };
-    let (png, svg) = (out.join("evidence.png"), out.join("evidence.svg"));
-    render(&fig, &png, &svg)?;
-    Ok(png)
+    render_into(&fig, out, "evidence")
 }
 
 /// Draws the finite-ε law ([`super::figures::ConvergenceFigure`]) into `out/convergence.png`
@@ -626,7 +726,5 @@ pub fn draw_convergence(
         series,
         size: (1500, 700),
     };
-    let (png, svg) = (out.join("convergence.png"), out.join("convergence.svg"));
-    render(&fig, &png, &svg)?;
-    Ok(png)
+    render_into(&fig, out, "convergence")
 }
