@@ -39,6 +39,7 @@ enum Drive {
 }
 
 impl Drive {
+    /// The profile of the prescribed coordinate.
     fn profile(&self) -> &Profile {
         match self {
             Drive::Line(p) | Drive::Curve(p) | Drive::Spin(p) => p,
@@ -141,6 +142,7 @@ fn num(x: f64) -> String {
     }
 }
 
+/// A vector as MJCF's three numbers, each read back exactly ([`num`]).
 fn vec3(v: &Vector3<f64>) -> String {
     format!("{} {} {}", num(v.x), num(v.y), num(v.z))
 }
@@ -194,47 +196,41 @@ fn escape(s: &str) -> String {
 /// A geom that only shows the part: no contact, no mass (inertias come from `inertial`).
 const VISUAL: &str = r#"contype="0" conaffinity="0""#;
 
-impl Mjcf {
-    /// The MJCF of `body` at ε, started from `g0` (G in principal axes at τ = 0), with the RK4
-    /// step `timestep`.
-    pub fn new(
-        body: &Body,
-        eps: f64,
-        g0: &Vector3<f64>,
-        timestep: f64,
-    ) -> Result<Self, MujocoError> {
-        if body.kind == Kind::Abstract {
-            return Err(MujocoError::AbstractBody);
-        }
-        if !(timestep.is_finite() && timestep > 0.0) {
-            return Err(MujocoError::OutOfRange {
-                what: "timestep",
-                value: timestep,
-                expected: "a positive step",
-            });
-        }
-        if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
-            return Err(MujocoError::OutOfRange {
-                what: "epsilon",
-                value: eps,
-                expected: "in (0, 1)",
-            });
-        }
-        let spec = &body.spec;
-        let geometry = MultibodyGeometry::new(body)?;
-        let fr = geometry
-            .sample(0.0)?
-            .frame
-            .ok_or(MujocoError::AbstractBody)?;
-        let start = WorldStart::new(&fr, g0, eps)?;
-        let bm = base_mass(spec).ok_or(MujocoError::AbstractBody)?;
-        let quat = UnitQuaternion::from_matrix(&start.q);
-        let q = quat.quaternion();
+/// An error unless `timestep` is a positive step and `eps` lies in (0, 1).
+fn check_step_and_eps(eps: f64, timestep: f64) -> Result<(), MujocoError> {
+    if !(timestep.is_finite() && timestep > 0.0) {
+        return Err(MujocoError::OutOfRange {
+            what: "timestep",
+            value: timestep,
+            expected: "a positive step",
+        });
+    }
+    if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
+        return Err(MujocoError::OutOfRange {
+            what: "epsilon",
+            value: eps,
+            expected: "in (0, 1)",
+        });
+    }
+    Ok(())
+}
 
-        let mut joints = Vec::new();
+/// The MJCF text of a model as it is written, and its part joints in the order of their
+/// coordinates.
+struct MjcfWriter {
+    /// The XML so far.
+    x: String,
+    /// The part joints written so far.
+    joints: Vec<MjcfJoint>,
+}
+
+// Writing to a String cannot fail: the `writeln!` results below are ignored.
+impl MjcfWriter {
+    /// The opening of the file: the model, the comment saying where it comes from, the
+    /// compiler and the options (RK4 at `timestep`, no gravity, contacts or limits).
+    fn header(body: &Body, eps: f64, g0: &Vector3<f64>, timestep: f64) -> Self {
         let mut x = String::new();
         let name = escape(&body.name);
-        // Writing to a String cannot fail.
         let _ = writeln!(x, r#"<mujoco model="{name}">"#);
         let _ = writeln!(
             x,
@@ -254,6 +250,22 @@ impl Mjcf {
             r#"    <flag contact="disable" gravity="disable" frictionloss="disable" limit="disable"/>"#
         );
         let _ = writeln!(x, "  </option>");
+        Self {
+            x,
+            joints: Vec::new(),
+        }
+    }
+
+    /// Opens the world and the base body at its start pose `start` (orientation `q`): its
+    /// free joint, its mass properties `bm` and its shape if the body file gives one.
+    fn open_base(
+        &mut self,
+        spec: &crate::body::BodySpec,
+        start: &WorldStart,
+        q: &nalgebra::Quaternion<f64>,
+        bm: &crate::geometry::RigidMass,
+    ) {
+        let x = &mut self.x;
         let _ = writeln!(x, "  <worldbody>");
         let _ = writeln!(
             x,
@@ -273,124 +285,115 @@ impl Mjcf {
         if let Some(shape) = spec.base.as_ref().and_then(|b| b.shape.as_ref()) {
             let _ = writeln!(x, "      {}", shape_geom(shape));
         }
-        let mut qpos = vec![
-            start.x_base.x,
-            start.x_base.y,
-            start.x_base.z,
-            q.w,
-            q.i,
-            q.j,
-            q.k,
-        ];
-        let omega_local = start.q.transpose() * start.omega;
-        let mut qvel = vec![
-            start.v_origin.x,
-            start.v_origin.y,
-            start.v_origin.z,
-            omega_local.x,
-            omega_local.y,
-            omega_local.z,
-        ];
-        let mut taken = std::collections::BTreeSet::new();
-        for (i, p) in spec.point_mass.iter().enumerate() {
-            let part = unique(&mut taken, "p", p.name.as_deref(), i);
-            let own = 0.4 * p.mass * p.radius * p.radius;
-            let inertial = format!(
-                r#"<inertial pos="0 0 0" mass="{}" diaginertia="{} {} {}"/>"#,
-                num(p.mass),
-                num(own),
-                num(own),
-                num(own)
-            );
-            let geom = format!(r#"<geom type="sphere" size="{}" {VISUAL}/>"#, num(p.radius));
-            match &p.path {
-                PathSpec::Line {
-                    offset,
-                    direction,
-                    s,
-                } => {
-                    let d = crate::body::unit_vector(direction).unwrap_or_else(Vector3::x);
+    }
+
+    /// A point mass as the body `part`: one slide joint along a line path, three along the
+    /// base axes for a 3-D curve; a small sphere of its radius shows it.
+    fn point_mass(&mut self, part: &str, p: &crate::body::PointMass) {
+        let own = 0.4 * p.mass * p.radius * p.radius;
+        let inertial = format!(
+            r#"<inertial pos="0 0 0" mass="{}" diaginertia="{} {} {}"/>"#,
+            num(p.mass),
+            num(own),
+            num(own),
+            num(own)
+        );
+        let geom = format!(r#"<geom type="sphere" size="{}" {VISUAL}/>"#, num(p.radius));
+        let x = &mut self.x;
+        match &p.path {
+            PathSpec::Line {
+                offset,
+                direction,
+                s,
+            } => {
+                let d = crate::body::unit_vector(direction).unwrap_or_else(Vector3::x);
+                let _ = writeln!(
+                    x,
+                    r#"      <body name="{part}" pos="{}">"#,
+                    vec3(&Vector3::from(*offset))
+                );
+                let _ = writeln!(
+                    x,
+                    r#"        <joint name="{part}" type="slide" axis="{}"/>"#,
+                    vec3(&d)
+                );
+                self.joints.push(MjcfJoint {
+                    name: part.to_owned(),
+                    kind: JointKind::Slide,
+                    drive: Drive::Line(s.clone()),
+                });
+            }
+            PathSpec::Curve {
+                x: px,
+                y: py,
+                z: pz,
+            } => {
+                let _ = writeln!(x, r#"      <body name="{part}" pos="0 0 0">"#);
+                for (c, axis, prof) in [("x", "1 0 0", px), ("y", "0 1 0", py), ("z", "0 0 1", pz)]
+                {
                     let _ = writeln!(
                         x,
-                        r#"      <body name="{part}" pos="{}">"#,
-                        vec3(&Vector3::from(*offset))
+                        r#"        <joint name="{part}_{c}" type="slide" axis="{axis}"/>"#
                     );
-                    let _ = writeln!(
-                        x,
-                        r#"        <joint name="{part}" type="slide" axis="{}"/>"#,
-                        vec3(&d)
-                    );
-                    joints.push(MjcfJoint {
-                        name: part.clone(),
+                    self.joints.push(MjcfJoint {
+                        name: format!("{part}_{c}"),
                         kind: JointKind::Slide,
-                        drive: Drive::Line(s.clone()),
+                        drive: Drive::Curve(prof.clone()),
                     });
                 }
-                PathSpec::Curve {
-                    x: px,
-                    y: py,
-                    z: pz,
-                } => {
-                    let _ = writeln!(x, r#"      <body name="{part}" pos="0 0 0">"#);
-                    for (c, axis, prof) in
-                        [("x", "1 0 0", px), ("y", "0 1 0", py), ("z", "0 0 1", pz)]
-                    {
-                        let _ = writeln!(
-                            x,
-                            r#"        <joint name="{part}_{c}" type="slide" axis="{axis}"/>"#
-                        );
-                        joints.push(MjcfJoint {
-                            name: format!("{part}_{c}"),
-                            kind: JointKind::Slide,
-                            drive: Drive::Curve(prof.clone()),
-                        });
-                    }
-                }
             }
-            let _ = writeln!(x, "        {inertial}");
-            let _ = writeln!(x, "        {geom}");
-            let _ = writeln!(x, "      </body>");
         }
-        for (i, r) in spec.rotor.iter().enumerate() {
-            let part = unique(&mut taken, "r", r.name.as_deref(), i);
-            let axis = crate::body::unit_vector(&r.axis).unwrap_or_else(Vector3::y);
-            let (axial, transverse) =
-                rotor_inertia(r.mass, r.radius, r.inner_radius, r.half_length);
-            let _ = writeln!(
-                x,
-                r#"      <body name="{part}" pos="{}" zaxis="{}">"#,
-                vec3(&Vector3::from(r.position)),
-                vec3(&axis)
-            );
-            let _ = writeln!(
-                x,
-                r#"        <joint name="{part}" type="hinge" axis="0 0 1"/>"#
-            );
-            let _ = writeln!(
-                x,
-                r#"        <inertial pos="0 0 0" mass="{}" diaginertia="{} {} {}"/>"#,
-                num(r.mass),
-                num(transverse),
-                num(transverse),
-                num(axial)
-            );
-            let _ = writeln!(
-                x,
-                r#"        <geom type="cylinder" size="{} {}" {VISUAL}/>"#,
-                num(r.radius),
-                num(r.half_length)
-            );
-            let _ = writeln!(x, "      </body>");
-            joints.push(MjcfJoint {
-                name: part,
-                kind: JointKind::Hinge,
-                drive: Drive::Spin(r.spin.clone()),
-            });
-        }
+        let _ = writeln!(x, "        {inertial}");
+        let _ = writeln!(x, "        {geom}");
+        let _ = writeln!(x, "      </body>");
+    }
+
+    /// A rotor as the body `part`: its local z along the rotor's axis, one hinge about it, and
+    /// a cylinder of its size.
+    fn rotor(&mut self, part: String, r: &crate::body::Rotor) {
+        let x = &mut self.x;
+        let axis = crate::body::unit_vector(&r.axis).unwrap_or_else(Vector3::y);
+        let (axial, transverse) = rotor_inertia(r.mass, r.radius, r.inner_radius, r.half_length);
+        let _ = writeln!(
+            x,
+            r#"      <body name="{part}" pos="{}" zaxis="{}">"#,
+            vec3(&Vector3::from(r.position)),
+            vec3(&axis)
+        );
+        let _ = writeln!(
+            x,
+            r#"        <joint name="{part}" type="hinge" axis="0 0 1"/>"#
+        );
+        let _ = writeln!(
+            x,
+            r#"        <inertial pos="0 0 0" mass="{}" diaginertia="{} {} {}"/>"#,
+            num(r.mass),
+            num(transverse),
+            num(transverse),
+            num(axial)
+        );
+        let _ = writeln!(
+            x,
+            r#"        <geom type="cylinder" size="{} {}" {VISUAL}/>"#,
+            num(r.radius),
+            num(r.half_length)
+        );
+        let _ = writeln!(x, "      </body>");
+        self.joints.push(MjcfJoint {
+            name: part,
+            kind: JointKind::Hinge,
+            drive: Drive::Spin(r.spin.clone()),
+        });
+    }
+
+    /// Closes the base and the world, writes a motor for every part joint and appends each
+    /// joint's prescribed coordinate and rate at t = 0 to the start `qpos` and `qvel`.
+    fn close_base_and_motors(&mut self, eps: f64, qpos: &mut Vec<f64>, qvel: &mut Vec<f64>) {
+        let x = &mut self.x;
         let _ = writeln!(x, "    </body>");
         let _ = writeln!(x, "  </worldbody>");
         let _ = writeln!(x, "  <actuator>");
-        for j in &joints {
+        for j in &self.joints {
             let _ = writeln!(
                 x,
                 r#"    <motor name="{}" joint="{}" gear="1"/>"#,
@@ -401,19 +404,90 @@ impl Mjcf {
             qvel.push(s.qdot);
         }
         let _ = writeln!(x, "  </actuator>");
+    }
+
+    /// The keyframe `start` (`qpos`, `qvel`) and the end of the file.
+    fn keyframe_and_end(&mut self, qpos: &[f64], qvel: &[f64]) {
+        let x = &mut self.x;
         let list = |v: &[f64]| v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(" ");
         let _ = writeln!(x, "  <keyframe>");
         let _ = writeln!(
             x,
             r#"    <key name="start" time="0" qpos="{}" qvel="{}"/>"#,
-            list(&qpos),
-            list(&qvel)
+            list(qpos),
+            list(qvel)
         );
         let _ = writeln!(x, "  </keyframe>");
         let _ = writeln!(x, "</mujoco>");
+    }
+}
+
+/// The free joint's start: qpos (the base's position, then its orientation `q` as w, x, y,
+/// z) and qvel (the velocity of the base's origin in world axes, then its angular velocity in
+/// base axes).
+fn free_joint_start(start: &WorldStart, q: &nalgebra::Quaternion<f64>) -> (Vec<f64>, Vec<f64>) {
+    let qpos = vec![
+        start.x_base.x,
+        start.x_base.y,
+        start.x_base.z,
+        q.w,
+        q.i,
+        q.j,
+        q.k,
+    ];
+    let omega_local = start.q.transpose() * start.omega;
+    let qvel = vec![
+        start.v_origin.x,
+        start.v_origin.y,
+        start.v_origin.z,
+        omega_local.x,
+        omega_local.y,
+        omega_local.z,
+    ];
+    (qpos, qvel)
+}
+
+impl Mjcf {
+    /// The MJCF of `body` at ε, started from `g0` (G in principal axes at τ = 0), with the RK4
+    /// step `timestep`.
+    pub fn new(
+        body: &Body,
+        eps: f64,
+        g0: &Vector3<f64>,
+        timestep: f64,
+    ) -> Result<Self, MujocoError> {
+        if body.kind == Kind::Abstract {
+            return Err(MujocoError::AbstractBody);
+        }
+        check_step_and_eps(eps, timestep)?;
+        let spec = &body.spec;
+        let geometry = MultibodyGeometry::new(body)?;
+        let fr = geometry
+            .sample(0.0)?
+            .frame
+            .ok_or(MujocoError::AbstractBody)?;
+        let start = WorldStart::new(&fr, g0, eps)?;
+        let bm = base_mass(spec).ok_or(MujocoError::AbstractBody)?;
+        let quat = UnitQuaternion::from_matrix(&start.q);
+        let q = quat.quaternion();
+
+        let mut w = MjcfWriter::header(body, eps, g0, timestep);
+        w.open_base(spec, &start, q, &bm);
+        let (mut qpos, mut qvel) = free_joint_start(&start, q);
+        let mut taken = std::collections::BTreeSet::new();
+        for (i, p) in spec.point_mass.iter().enumerate() {
+            let part = unique(&mut taken, "p", p.name.as_deref(), i);
+            w.point_mass(&part, p);
+        }
+        for (i, r) in spec.rotor.iter().enumerate() {
+            let part = unique(&mut taken, "r", r.name.as_deref(), i);
+            w.rotor(part, r);
+        }
+        w.close_base_and_motors(eps, &mut qpos, &mut qvel);
+        w.keyframe_and_end(&qpos, &qvel);
         Ok(Self {
-            xml: x,
-            joints,
+            xml: w.x,
+            joints: w.joints,
             qpos0: qpos,
             qvel0: qvel,
             eps,
