@@ -232,143 +232,48 @@ pub fn write_sweep(
         &format!("capture {}", body.name),
     )?;
     let mut partial = SamplesFile::at(&samples_path);
-    let mut earlier = Vec::new();
-    if let Source::Given(given) = &mut source {
-        earlier = std::mem::take(given).into_iter().flatten().collect();
-        if opts.keep_samples {
-            identity.start(&mut partial)?;
-            partial.rewrite(&earlier)?;
-        }
-    } else if opts.keep_samples {
-        if opts.resume {
-            identity.check()?;
-            let points: Vec<(f64, f64)> =
-                opts.points.iter().map(|p| (p.eps, p.spin_scale)).collect();
-            earlier = partial.read_complete(opts.ensemble.samples, &points)?;
-        } else {
-            identity.start(&mut partial)?;
-        }
-    }
-    let mut rows_written = 0;
-    let mut table = Vec::new();
-    let mut paired_rows = Vec::new();
-    for (p, (point, bk, eo)) in points.into_iter().enumerate() {
-        let at_point = |e: EnsembleError| EnsembleError::AtPoint {
-            eps: point.eps,
-            spin_scale: point.spin_scale,
-            cause: Box::new(e),
-        };
-        let before: Vec<CaptureSample> = earlier
-            .iter()
-            .filter(|s| s.epsilon == point.eps && s.spin_scale == point.spin_scale)
-            .cloned()
-            .collect();
+    let earlier = earlier_samples(opts, &mut source, &identity, &mut partial)?;
+    let mut tables = SweepTables::default();
+    for (place, (point, bk, eo)) in points.into_iter().enumerate() {
+        let before = samples_at(&earlier, point);
         observer.point_started(point, eo.samples, before.len());
+        let run = PointRun {
+            place,
+            point,
+            body: &bk,
+            opts: &eo,
+            before,
+        };
         let progress = |done: usize| observer.samples_done(done);
-        let (samples, summary) = if let Source::Elsewhere(remote) = &mut source {
-            // Rows from elsewhere, kept in order (and appended to the durable file), then the
-            // summary folded from them as from rows of an earlier run.
-            let mut write_err: Option<EnsembleError> = None;
-            let mut kept = before.clone();
-            let n = eo.samples as u64;
-            let result = remote(p, &bk, &eo, before.len() as u64..n, &mut |chunk| {
-                if opts.keep_samples && write_err.is_none() {
-                    if let Err(e) = partial.append(chunk) {
-                        write_err = Some(e.into());
-                    }
-                }
-                kept.extend_from_slice(chunk);
-                progress(kept.len());
-            })
-            .and_then(|()| ensemble_streaming(&bk, &eo, &kept, &|_| {}, &mut |_| {}));
-            match result {
-                Ok(s) => {
-                    if let Some(e) = write_err {
-                        return Err(e);
-                    }
-                    (if opts.keep_samples { kept } else { Vec::new() }, s)
-                }
-                Err(e) if opts.keep_samples && partial.has_rows() => {
-                    return Err(EnsembleError::Interrupted {
-                        cause: Box::new(at_point(e)),
-                        partial: partial.path().to_path_buf(),
-                    })
-                }
-                // Nothing computed yet: leave nothing behind.
-                Err(e) => {
-                    if opts.keep_samples {
-                        partial.discard();
-                        identity.remove();
-                    }
-                    return Err(at_point(e));
-                }
+        let (samples, summary) = match run.samples(opts, &mut source, &mut partial, &progress) {
+            Ok(done) => done,
+            Err(PointFailure::Keep(e)) => return Err(e),
+            // Nothing computed yet: leave nothing behind.
+            Err(PointFailure::Discard(e)) => {
+                partial.discard();
+                identity.remove();
+                return Err(e);
             }
-        } else if opts.keep_samples {
-            let mut write_err: Option<EnsembleError> = None;
-            let mut kept = before.clone();
-            let result = ensemble_streaming(&bk, &eo, &before, &progress, &mut |chunk| {
-                if write_err.is_none() {
-                    if let Err(e) = partial.append(chunk) {
-                        write_err = Some(e.into());
-                    }
-                }
-                kept.extend_from_slice(chunk);
-            });
-            match result {
-                Ok(s) => {
-                    if let Some(e) = write_err {
-                        return Err(e);
-                    }
-                    (kept, s)
-                }
-                // Samples on disk: keep them for resume.
-                Err(e) if partial.has_rows() => {
-                    return Err(EnsembleError::Interrupted {
-                        cause: Box::new(at_point(e)),
-                        partial: partial.path().to_path_buf(),
-                    })
-                }
-                // Nothing computed yet (a set-up error): leave nothing behind.
-                Err(e) => {
-                    partial.discard();
-                    identity.remove();
-                    return Err(at_point(e));
-                }
-            }
-        } else {
-            // Summaries only: the rows of a merge are folded as they are (`before` holds them
-            // all); a run here computes them, memory O(chunk).
-            let s =
-                ensemble_streaming(&bk, &eo, &before, &progress, &mut |_| {}).map_err(at_point)?;
-            (Vec::new(), s)
         };
         observer.point_finished(point, &summary);
         if opts.paired {
-            let red_opts = EnsembleOptions {
-                engine: Engine::Reduced,
-                ..eo
-            };
-            let (red, red_summary) = ensemble(&bk, &red_opts, &|_| {}).map_err(at_point)?;
-            let ag = agreement(&bk.name, &red, &samples)?;
-            observer.paired(&ag, &red_summary);
-            paired_rows.push(ag);
-            table.push(red_summary);
+            tables.pair(&run, &samples, observer)?;
         }
-        rows_written += samples.len();
-        table.push(summary);
+        tables.rows_written += samples.len();
+        tables.summaries.push(summary);
     }
     let paired = if opts.paired {
         let p = out.join(format!("{}_capture_paired.csv", body.name));
-        prov.write_table(&p, &paired_rows)?;
+        prov.write_table(&p, &tables.paired)?;
         Some(p)
     } else {
         None
     };
-    prov.write_table(&summary_path, &table)?;
+    prov.write_table(&summary_path, &tables.summaries)?;
     let samples = if opts.keep_samples {
         // The samples file appears, complete, only after the summary.
         partial.finish(&samples_path)?;
-        prov.write_sidecar::<CaptureSample>(&samples_path, rows_written)?;
+        prov.write_sidecar::<CaptureSample>(&samples_path, tables.rows_written)?;
         identity.remove();
         Some(samples_path)
     } else {
@@ -379,4 +284,224 @@ pub fn write_sweep(
         samples,
         paired,
     })
+}
+
+/// The samples finished before this run: all those given (then also written to the durable
+/// file), or with `resume` the whole rows of the interrupted run's file; none for a new run,
+/// whose durable file is started here (with `keep_samples`).
+fn earlier_samples(
+    opts: &SweepOptions,
+    source: &mut Source<'_>,
+    identity: &RunIdentity,
+    partial: &mut SamplesFile,
+) -> Result<Vec<CaptureSample>, EnsembleError> {
+    let mut earlier = Vec::new();
+    if let Source::Given(given) = source {
+        earlier = std::mem::take(given).into_iter().flatten().collect();
+        if opts.keep_samples {
+            identity.start(partial)?;
+            partial.rewrite(&earlier)?;
+        }
+    } else if opts.keep_samples {
+        if opts.resume {
+            identity.check()?;
+            let points: Vec<(f64, f64)> =
+                opts.points.iter().map(|p| (p.eps, p.spin_scale)).collect();
+            earlier = partial.read_complete(opts.ensemble.samples, &points)?;
+        } else {
+            identity.start(partial)?;
+        }
+    }
+    Ok(earlier)
+}
+
+/// The samples of `earlier` at `point`.
+fn samples_at(earlier: &[CaptureSample], point: Point) -> Vec<CaptureSample> {
+    earlier
+        .iter()
+        .filter(|s| s.epsilon == point.eps && s.spin_scale == point.spin_scale)
+        .cloned()
+        .collect()
+}
+
+/// The tables of a capture run, gathered point by point.
+#[derive(Default)]
+struct SweepTables {
+    /// The summary rows (with `paired`, the reduced model's row before each point's).
+    summaries: Vec<CaptureSummary>,
+    /// The agreement rows (with `paired`).
+    paired: Vec<Agreement>,
+    /// The samples kept for the samples table.
+    rows_written: usize,
+}
+
+impl SweepTables {
+    /// Runs the reduced model on the starts of `run` and adds its summary and its agreement
+    /// with the point's `samples`.
+    fn pair(
+        &mut self,
+        run: &PointRun<'_>,
+        samples: &[CaptureSample],
+        observer: &dyn SweepObserver,
+    ) -> Result<(), EnsembleError> {
+        let red_opts = EnsembleOptions {
+            engine: Engine::Reduced,
+            ..*run.opts
+        };
+        let (red, red_summary) =
+            ensemble(run.body, &red_opts, &|_| {}).map_err(|e| run.at_point(e))?;
+        let ag = agreement(&run.body.name, &red, samples)?;
+        observer.paired(&ag, &red_summary);
+        self.paired.push(ag);
+        self.summaries.push(red_summary);
+        Ok(())
+    }
+}
+
+/// How a point's samples failed: whether the durable file stays for `resume`.
+enum PointFailure {
+    /// The run stops with this error; what is on disk stays.
+    Keep(EnsembleError),
+    /// Nothing was computed yet: the durable file and the run's identity are removed.
+    Discard(EnsembleError),
+}
+
+/// What streaming a point's samples gave: the summary (or why it failed), the first error
+/// of appending to the durable file, and the samples kept (the earlier ones first).
+struct Streamed {
+    /// The summary folded from the samples, or the failure.
+    result: Result<CaptureSummary, EnsembleError>,
+    /// The first failure to append a chunk to the durable file.
+    write_err: Option<EnsembleError>,
+    /// Every sample of the point so far, in index order.
+    kept: Vec<CaptureSample>,
+}
+
+/// One point of a capture run being computed.
+struct PointRun<'a> {
+    /// Its place in the sweep.
+    place: usize,
+    /// ε and the spin scale.
+    point: Point,
+    /// The body at this point's spin scale.
+    body: &'a Body,
+    /// The ensemble options at this point.
+    opts: &'a EnsembleOptions,
+    /// The samples finished by an earlier run.
+    before: Vec<CaptureSample>,
+}
+
+impl PointRun<'_> {
+    /// `e` as a failure at this point.
+    fn at_point(&self, e: EnsembleError) -> EnsembleError {
+        EnsembleError::AtPoint {
+            eps: self.point.eps,
+            spin_scale: self.point.spin_scale,
+            cause: Box::new(e),
+        }
+    }
+
+    /// The point's samples (none without `keep_samples`) and summary, from `source`; with
+    /// `keep_samples` the new samples are appended to `partial` as they come.
+    fn samples(
+        &self,
+        sweep: &SweepOptions,
+        source: &mut Source<'_>,
+        partial: &mut SamplesFile,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<(Vec<CaptureSample>, CaptureSummary), PointFailure> {
+        let keep = sweep.keep_samples;
+        let streamed = if let Source::Elsewhere(remote) = source {
+            self.stream_remote(&mut **remote, keep, partial, progress)
+        } else if keep {
+            self.stream_here(partial, progress)
+        } else {
+            // Summaries only: the rows of a merge are folded as they are (`before` holds them
+            // all); a run here computes them, memory O(chunk).
+            let s = ensemble_streaming(self.body, self.opts, &self.before, progress, &mut |_| {})
+                .map_err(|e| PointFailure::Keep(self.at_point(e)))?;
+            return Ok((Vec::new(), s));
+        };
+        self.settle(streamed, keep, partial)
+    }
+
+    /// Rows from elsewhere, kept in order (and appended to the durable file with `keep`),
+    /// then the summary folded from them as from rows of an earlier run.
+    fn stream_remote(
+        &self,
+        remote: &mut Remote<'_>,
+        keep: bool,
+        partial: &mut SamplesFile,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Streamed {
+        let mut write_err: Option<EnsembleError> = None;
+        let mut kept = self.before.clone();
+        let n = self.opts.samples as u64;
+        let before = self.before.len() as u64;
+        let result = remote(self.place, self.body, self.opts, before..n, &mut |chunk| {
+            if keep && write_err.is_none() {
+                if let Err(e) = partial.append(chunk) {
+                    write_err = Some(e.into());
+                }
+            }
+            kept.extend_from_slice(chunk);
+            progress(kept.len());
+        })
+        .and_then(|()| ensemble_streaming(self.body, self.opts, &kept, &|_| {}, &mut |_| {}));
+        Streamed {
+            result,
+            write_err,
+            kept,
+        }
+    }
+
+    /// The point's samples computed here, each chunk appended to the durable file.
+    fn stream_here(
+        &self,
+        partial: &mut SamplesFile,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Streamed {
+        let mut write_err: Option<EnsembleError> = None;
+        let mut kept = self.before.clone();
+        let result =
+            ensemble_streaming(self.body, self.opts, &self.before, progress, &mut |chunk| {
+                if write_err.is_none() {
+                    if let Err(e) = partial.append(chunk) {
+                        write_err = Some(e.into());
+                    }
+                }
+                kept.extend_from_slice(chunk);
+            });
+        Streamed {
+            result,
+            write_err,
+            kept,
+        }
+    }
+
+    /// The samples (with `keep`) and summary of a finished stream, or how it failed: samples
+    /// on disk are kept for `resume`; a failure before any was written leaves nothing behind.
+    fn settle(
+        &self,
+        streamed: Streamed,
+        keep: bool,
+        partial: &SamplesFile,
+    ) -> Result<(Vec<CaptureSample>, CaptureSummary), PointFailure> {
+        match streamed.result {
+            Ok(s) => {
+                if let Some(e) = streamed.write_err {
+                    return Err(PointFailure::Keep(e));
+                }
+                Ok((if keep { streamed.kept } else { Vec::new() }, s))
+            }
+            Err(e) if keep && partial.has_rows() => {
+                Err(PointFailure::Keep(EnsembleError::Interrupted {
+                    cause: Box::new(self.at_point(e)),
+                    partial: partial.path().to_path_buf(),
+                }))
+            }
+            Err(e) if keep => Err(PointFailure::Discard(self.at_point(e))),
+            Err(e) => Err(PointFailure::Keep(self.at_point(e))),
+        }
+    }
 }
