@@ -108,9 +108,99 @@ pub struct Stats {
     pub evaluations: usize,
 }
 
+/// y += a·x.
 fn axpy(y: &mut [f64; N], a: f64, x: &[f64; N]) {
     for i in 0..N {
         y[i] += a * x[i];
+    }
+}
+
+/// The right-hand side f(t, y).
+type Rhs<'a> = &'a dyn Fn(f64, &[f64; N]) -> [f64; N];
+
+/// The coefficients of DOP853 (the missing ones of the tableau as zeros).
+struct Coefficients {
+    /// The stages' weights.
+    a: [[f64; I]; I],
+    /// The 8th-order solution's weights.
+    b: [f64; S],
+    /// The stages' nodes.
+    c: [f64; I],
+    /// The 3rd-order embedded solution's weights.
+    bh: [f64; S],
+    /// The 5th-order error estimator's weights.
+    er: [f64; S],
+    /// The dense output's weights.
+    bi: [[f64; I]; I],
+}
+
+impl Coefficients {
+    /// The tableau of the `differential-equations` crate.
+    fn dop853() -> Self {
+        let tab = ButcherTableau::<f64, S, I>::dop853();
+        Self {
+            a: tab.a,
+            b: tab.b,
+            c: tab.c,
+            bh: tab.bh.unwrap_or([0.0; S]),
+            er: tab.er.unwrap_or([0.0; S]),
+            bi: tab.bi.unwrap_or([[0.0; I]; I]),
+        }
+    }
+
+    /// Evaluates the stages `stages` of a step of size `h` from (t, y) into `k` (the stages
+    /// before them already there).
+    fn stages(
+        &self,
+        f: Rhs<'_>,
+        t: f64,
+        y: &[f64; N],
+        h: f64,
+        k: &mut [[f64; N]; I],
+        stages: std::ops::Range<usize>,
+    ) {
+        for i in stages {
+            let mut ys = *y;
+            for (j, kj) in k.iter().enumerate().take(i) {
+                axpy(&mut ys, h * self.a[i][j], kj);
+            }
+            k[i] = f(t + self.c[i] * h, &ys);
+        }
+    }
+
+    /// The 8th-order increment Σ b_j k_j (per unit step).
+    fn increment(&self, k: &[[f64; N]; I]) -> [f64; N] {
+        let mut incr = [0.0; N];
+        for (j, kj) in k.iter().enumerate().take(S) {
+            axpy(&mut incr, self.b[j], kj);
+        }
+        incr
+    }
+
+    /// The dense output's coefficients of an accepted step of size `h` from `y` to `yn`
+    /// (Hairer's `cont`), with `k` holding every stage including the extra three and `fnew`
+    /// the derivative at the new point.
+    fn dense(
+        &self,
+        y: &[f64; N],
+        yn: &[f64; N],
+        h: f64,
+        k: &[[f64; N]; I],
+        fnew: &[f64; N],
+    ) -> [[f64; N]; 8] {
+        let mut cont = [[0.0; N]; 8];
+        for i in 0..N {
+            let ydiff = yn[i] - y[i];
+            let bspl = h * k[0][i] - ydiff;
+            cont[0][i] = y[i];
+            cont[1][i] = ydiff;
+            cont[2][i] = bspl;
+            cont[3][i] = ydiff - h * fnew[i] - bspl;
+            for (m, row) in self.bi.iter().enumerate().take(8).skip(4) {
+                cont[m][i] = h * (0..I).map(|j| row[j] * k[j][i]).sum::<f64>();
+            }
+        }
+        cont
     }
 }
 
@@ -125,15 +215,8 @@ impl Dop853 {
         t_end: f64,
         on_step: &mut dyn FnMut(&Step) -> bool,
     ) -> Result<Stats, Failure> {
-        let tab = ButcherTableau::<f64, S, I>::dop853();
-        let (a, b, c) = (tab.a, tab.b, tab.c);
-        let bh = tab.bh.unwrap_or([0.0; S]);
-        let er = tab.er.unwrap_or([0.0; S]);
-        let bi = tab.bi.unwrap_or([[0.0; I]; I]);
+        let co = Coefficients::dop853();
         let mut stats = Stats::default();
-        let sk = |y: &[f64; N], yn: &[f64; N], i: usize| {
-            self.atol + self.rtol * y[i].abs().max(yn[i].abs())
-        };
         let (mut t, mut y) = (t0, y0);
         let mut k = [[0.0; N]; I];
         k[0] = f(t, &y);
@@ -154,34 +237,12 @@ impl Dop853 {
                 last = true;
             }
             // Stages 2..12.
-            for i in 1..S {
-                let mut ys = y;
-                for (j, kj) in k.iter().enumerate().take(i) {
-                    axpy(&mut ys, h * a[i][j], kj);
-                }
-                k[i] = f(t + c[i] * h, &ys);
-            }
+            co.stages(f, t, &y, h, &mut k, 1..S);
             stats.evaluations += S - 1;
-            let mut incr = [0.0; N];
-            for (j, kj) in k.iter().enumerate().take(S) {
-                axpy(&mut incr, b[j], kj);
-            }
+            let incr = co.increment(&k);
             let mut yn = y;
             axpy(&mut yn, h, &incr);
-            // Error estimates of orders 5 (er) and 3 (b − bh), Hairer's combination.
-            let (mut err, mut err2) = (0.0, 0.0);
-            for i in 0..N {
-                let s = sk(&y, &yn, i);
-                let e5: f64 = (0..S).map(|j| er[j] * k[j][i]).sum();
-                let e3: f64 = incr[i] - (0..S).map(|j| bh[j] * k[j][i]).sum::<f64>();
-                err += (e5 / s).powi(2);
-                err2 += (e3 / s).powi(2);
-            }
-            let mut deno = err + 0.01 * err2;
-            if deno <= 0.0 {
-                deno = 1.0;
-            }
-            let err = h.abs() * err * (1.0 / (N as f64 * deno)).sqrt();
+            let err = self.error(&co, &y, &yn, &incr, &k, h);
             if !err.is_finite() || !yn.iter().all(|x| x.is_finite()) {
                 if h.abs() <= f64::EPSILON * t.abs().max(1.0) {
                     return Err(Failure::NotFinite { t });
@@ -193,58 +254,66 @@ impl Dop853 {
                 continue;
             }
             let fac11 = err.powf(0.125);
-            if err <= 1.0 {
-                let fnew = f(t + h, &yn);
-                stats.evaluations += 1;
-                // Dense output: the derivative at the new point and three extra stages.
-                k[S] = fnew;
-                for i in S + 1..I {
-                    let mut ys = y;
-                    for (j, kj) in k.iter().enumerate().take(i) {
-                        axpy(&mut ys, h * a[i][j], kj);
-                    }
-                    k[i] = f(t + c[i] * h, &ys);
-                }
-                stats.evaluations += I - S - 1;
-                let mut cont = [[0.0; N]; 8];
-                for i in 0..N {
-                    let ydiff = yn[i] - y[i];
-                    let bspl = h * k[0][i] - ydiff;
-                    cont[0][i] = y[i];
-                    cont[1][i] = ydiff;
-                    cont[2][i] = bspl;
-                    cont[3][i] = ydiff - h * fnew[i] - bspl;
-                    for (m, row) in bi.iter().enumerate().take(8).skip(4) {
-                        cont[m][i] = h * (0..I).map(|j| row[j] * k[j][i]).sum::<f64>();
-                    }
-                }
-                let step = Step {
-                    t0: t,
-                    t1: if last { t_end } else { t + h },
-                    y1: yn,
-                    cont,
-                };
-                stats.accepted += 1;
-                t = step.t1;
-                y = yn;
-                k[0] = fnew;
-                if on_step(&step) || last {
-                    return Ok(stats);
-                }
-                let fac = (fac11 / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-                let mut h_new = (h / fac).min(self.h_max);
-                if rejected {
-                    h_new = h_new.min(h);
-                }
-                rejected = false;
-                h = h_new;
-            } else {
+            if err > 1.0 {
                 h /= (fac11 / SAFE).min(1.0 / FAC_MIN);
                 last = false;
                 rejected = true;
                 stats.rejected += 1;
+                continue;
             }
+            let fnew = f(t + h, &yn);
+            stats.evaluations += 1;
+            // Dense output: the derivative at the new point and three extra stages.
+            k[S] = fnew;
+            co.stages(f, t, &y, h, &mut k, S + 1..I);
+            stats.evaluations += I - S - 1;
+            let step = Step {
+                t0: t,
+                t1: if last { t_end } else { t + h },
+                y1: yn,
+                cont: co.dense(&y, &yn, h, &k, &fnew),
+            };
+            stats.accepted += 1;
+            t = step.t1;
+            y = yn;
+            k[0] = fnew;
+            if on_step(&step) || last {
+                return Ok(stats);
+            }
+            let fac = (fac11 / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let mut h_new = (h / fac).min(self.h_max);
+            if rejected {
+                h_new = h_new.min(h);
+            }
+            rejected = false;
+            h = h_new;
         }
+    }
+
+    /// The scaled local error of a step of size `h` from `y` to `yn` (increment `incr`,
+    /// stages `k`): Hairer's combination of the estimates of orders 5 (er) and 3 (b − bh).
+    fn error(
+        &self,
+        co: &Coefficients,
+        y: &[f64; N],
+        yn: &[f64; N],
+        incr: &[f64; N],
+        k: &[[f64; N]; I],
+        h: f64,
+    ) -> f64 {
+        let (mut err, mut err2) = (0.0, 0.0);
+        for i in 0..N {
+            let s = self.atol + self.rtol * y[i].abs().max(yn[i].abs());
+            let e5: f64 = (0..S).map(|j| co.er[j] * k[j][i]).sum();
+            let e3: f64 = incr[i] - (0..S).map(|j| co.bh[j] * k[j][i]).sum::<f64>();
+            err += (e5 / s).powi(2);
+            err2 += (e3 / s).powi(2);
+        }
+        let mut deno = err + 0.01 * err2;
+        if deno <= 0.0 {
+            deno = 1.0;
+        }
+        h.abs() * err * (1.0 / (N as f64 * deno)).sqrt()
     }
 
     /// Hairer's `hinit`: a step with an explicit Euler estimate of the local error.
