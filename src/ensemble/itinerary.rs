@@ -216,6 +216,87 @@ pub fn itinerary_ensemble(
     })
 }
 
+/// The crossing-time offsets (τ measured − the start's own root)/ε of one crossing, pooled
+/// and per replica.
+type Offsets = (MeanSpread, Vec<MeanSpread>);
+
+/// What the samples of an itinerary ensemble add up to, summed in index order.
+struct Tally {
+    /// The counts of every (quantity, outcome), measured and predicted.
+    counts: BTreeMap<(String, String), Count>,
+    /// Samples counted.
+    n: usize,
+    /// Samples stopped by a guard.
+    failed: usize,
+    /// Samples counted per replica.
+    group_n: Vec<usize>,
+    /// The offsets of the first change from the first root.
+    first: Offsets,
+    /// The offsets of the last change from the last root (with several of each).
+    last: Offsets,
+}
+
+impl Tally {
+    /// Nothing counted yet, with a zero count of every outcome the itinerary at M predicts.
+    fn new(groups: usize, at_m: &Itinerary, with_paths: bool) -> Self {
+        let mut counts = BTreeMap::new();
+        for key in predicted(at_m, with_paths).into_keys() {
+            counts.insert(key, Self::blank(groups));
+        }
+        Self {
+            counts,
+            n: 0,
+            failed: 0,
+            group_n: vec![0usize; groups],
+            first: (MeanSpread::default(), vec![MeanSpread::default(); groups]),
+            last: (MeanSpread::default(), vec![MeanSpread::default(); groups]),
+        }
+    }
+
+    /// A zero count over `groups` replicas.
+    fn blank(groups: usize) -> Count {
+        Count {
+            groups: vec![0; groups],
+            ..Count::default()
+        }
+    }
+
+    /// Counts the sample `s` of replica `g`, whose start's own itinerary is `it`: its
+    /// outcomes, the outcomes its itinerary predicts, and its crossing times at ε.
+    fn add(&mut self, s: &CaptureSample, it: &Itinerary, g: usize, eps: f64, with_paths: bool) {
+        let groups = self.group_n.len();
+        self.n += 1;
+        self.group_n[g] += 1;
+        for key in measured_keys(s, with_paths) {
+            let c = self
+                .counts
+                .entry(key)
+                .or_insert_with(|| Self::blank(groups));
+            c.total += 1;
+            c.groups[g] += 1;
+        }
+        for (key, p) in predicted(it, with_paths) {
+            self.counts
+                .entry(key)
+                .or_insert_with(|| Self::blank(groups))
+                .predicted_sum += p;
+        }
+        if let (Some(t), Some(r)) = (s.tau_first, it.roots.first()) {
+            let x = (t - r.tau) / eps;
+            self.first.0.push(x);
+            self.first.1[g].push(x);
+        }
+        if let (Some(t), Some(r)) = (s.tau_last, it.roots.last()) {
+            // The last change is the last crossing only when there were several.
+            if it.roots.len() >= 2 && s.transitions >= 2 {
+                let x = (t - r.tau) / eps;
+                self.last.0.push(x);
+                self.last.1[g].push(x);
+            }
+        }
+    }
+}
+
 /// The tables of the samples (index order) and their starts' own itineraries (none for a
 /// failed sample), summed in index order.
 fn fold(
@@ -226,64 +307,43 @@ fn fold(
     own: &[Option<Itinerary>],
 ) -> Result<(Vec<ItineraryRow>, Vec<OffsetRow>), EnsembleError> {
     let sampling = opts.sampling;
-    let groups = sampling.groups();
     // First domains and paths say more than the final domain only with several crossings.
     let with_paths = at_m.roots.len() >= 2 && all_case_i(at_m);
-    let mut counts: BTreeMap<(String, String), Count> = BTreeMap::new();
-    let blank = || Count {
-        groups: vec![0; groups],
-        ..Count::default()
-    };
-    for key in predicted(at_m, with_paths).into_keys() {
-        counts.insert(key, blank());
-    }
-    let (mut n, mut failed) = (0usize, 0usize);
-    let mut group_n = vec![0usize; groups];
-    let mut first = (MeanSpread::default(), vec![MeanSpread::default(); groups]);
-    let mut last = (MeanSpread::default(), vec![MeanSpread::default(); groups]);
+    let mut tally = Tally::new(sampling.groups(), at_m, with_paths);
     for (s, it) in samples.iter().zip(own) {
         let Some(it) = it else {
-            failed += 1;
+            tally.failed += 1;
             continue;
         };
-        n += 1;
-        let g = sampling.group_of(s.index);
-        group_n[g] += 1;
-        for key in measured_keys(s, with_paths) {
-            let c = counts.entry(key).or_insert_with(blank);
-            c.total += 1;
-            c.groups[g] += 1;
-        }
-        for (key, p) in predicted(it, with_paths) {
-            counts.entry(key).or_insert_with(blank).predicted_sum += p;
-        }
-        let eps = setup.eps;
-        if let (Some(t), Some(r)) = (s.tau_first, it.roots.first()) {
-            let x = (t - r.tau) / eps;
-            first.0.push(x);
-            first.1[g].push(x);
-        }
-        if let (Some(t), Some(r)) = (s.tau_last, it.roots.last()) {
-            // The last change is the last crossing only when there were several.
-            if it.roots.len() >= 2 && s.transitions >= 2 {
-                let x = (t - r.tau) / eps;
-                last.0.push(x);
-                last.1[g].push(x);
-            }
-        }
+        tally.add(s, it, sampling.group_of(s.index), setup.eps, with_paths);
     }
-    if n == 0 {
+    if tally.n == 0 {
         return Err(EnsembleError::AllSamplesFailed {
-            n: failed,
+            n: tally.failed,
             first: samples
                 .iter()
                 .find_map(|s| s.failure.clone())
                 .unwrap_or_default(),
         });
     }
-    let at_m_p = predicted(at_m, with_paths);
-    let body = &setup.body.name;
-    let rows = counts
+    let offsets = offset_rows(setup, opts, at_m, &tally.first, &tally.last);
+    let rows = probability_rows(setup, opts, &predicted(at_m, with_paths), tally);
+    Ok((rows, offsets))
+}
+
+/// One row per counted (quantity, outcome) of `tally`: measured, predicted at M (`at_m_p`)
+/// and predicted over the disc.
+fn probability_rows(
+    setup: &Setup,
+    opts: &EnsembleOptions,
+    at_m_p: &BTreeMap<(String, String), f64>,
+    tally: Tally,
+) -> Vec<ItineraryRow> {
+    let sampling = opts.sampling;
+    let (n, failed) = (tally.n, tally.failed);
+    let group_n = &tally.group_n;
+    tally
+        .counts
         .into_iter()
         .map(|((quantity, outcome), c)| {
             let per: Vec<(usize, usize)> = group_n.iter().copied().zip(c.groups).collect();
@@ -294,7 +354,7 @@ fn fold(
                 .unwrap_or(0.0);
             let p_disc = c.predicted_sum / n as f64;
             ItineraryRow {
-                body: body.clone(),
+                body: setup.body.name.clone(),
                 engine: opts.engine,
                 epsilon: setup.eps,
                 delta: opts.delta,
@@ -316,15 +376,26 @@ fn fold(
                 z_disc: m.z(p_disc),
             }
         })
-        .collect();
+        .collect()
+}
+
+/// The offset rows: the first crossing against the first root at M, and with several roots
+/// the last against the last; none for a crossing no start made.
+fn offset_rows(
+    setup: &Setup,
+    opts: &EnsembleOptions,
+    at_m: &Itinerary,
+    first: &Offsets,
+    last: &Offsets,
+) -> Vec<OffsetRow> {
     let mut offsets = Vec::new();
-    let mut offset_row = |name: &str, tau: f64, (all, groups): &(MeanSpread, Vec<MeanSpread>)| {
+    let mut offset_row = |name: &str, tau: f64, (all, groups): &Offsets| {
         if all.count() == 0 {
             return;
         }
-        let (mean, se, q) = replicate_mean(all, groups, sampling);
+        let (mean, se, q) = replicate_mean(all, groups, opts.sampling);
         offsets.push(OffsetRow {
-            body: body.clone(),
+            body: setup.body.name.clone(),
             engine: opts.engine,
             epsilon: setup.eps,
             delta: opts.delta,
@@ -339,14 +410,14 @@ fn fold(
         });
     };
     if let Some(r) = at_m.roots.first() {
-        offset_row("first", r.tau, &first);
+        offset_row("first", r.tau, first);
     }
     if at_m.roots.len() >= 2 {
         if let Some(r) = at_m.roots.last() {
-            offset_row("last", r.tau, &last);
+            offset_row("last", r.tau, last);
         }
     }
-    Ok((rows, offsets))
+    offsets
 }
 
 /// The row of (quantity, outcome) in `rows`, if it has one.
