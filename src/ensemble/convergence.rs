@@ -35,9 +35,9 @@ const REWEIGHT_PASSES: usize = 4;
 pub struct Departure {
     /// ε.
     pub eps: f64,
-    /// The departure.
+    /// The departure d of the measured value from the formula.
     pub d: f64,
-    /// Its standard error.
+    /// The standard error of d.
     pub se: f64,
 }
 
@@ -65,7 +65,7 @@ pub struct PowerFit {
     pub exponent_se: f64,
     /// 95% interval of b, lower end (NaN with two points).
     pub exponent_lo: f64,
-    /// Upper end.
+    /// 95% interval of b, upper end (NaN with two points).
     pub exponent_hi: f64,
     /// The coefficient c.
     pub coefficient: f64,
@@ -77,7 +77,7 @@ pub struct PowerFit {
     pub log_law_b: f64,
     /// 95% interval of b, lower end (Birge-scaled as the exponent's; NaN with two points).
     pub log_law_b_lo: f64,
-    /// Upper end.
+    /// 95% interval of b, upper end (Birge-scaled as the exponent's; NaN with two points).
     pub log_law_b_hi: f64,
     /// χ² per degree of freedom of that law (m − 2 of them; NaN with two points).
     pub log_law_chi2_dof: f64,
@@ -258,7 +258,7 @@ pub struct ConvergenceRow {
     pub p12_disc: f64,
     /// The measured fraction ending in D2.
     pub p12_measured: f64,
-    /// Its standard error.
+    /// The standard error of the measured fraction.
     pub p12_se: f64,
     /// Measured − disc.
     pub departure_disc: f64,
@@ -316,17 +316,17 @@ pub struct FitRow {
     pub fitted: usize,
     /// Their range of ε, smallest.
     pub eps_min: Option<f64>,
-    /// Largest.
+    /// Their range of ε, largest.
     pub eps_max: Option<f64>,
     /// The sign of the departure.
     pub sign: Option<f64>,
     /// The fitted power of ε.
     pub exponent: Option<f64>,
-    /// Its standard error.
+    /// The standard error of the fitted power.
     pub exponent_se: Option<f64>,
     /// Its 95% interval, lower end.
     pub exponent_lo: Option<f64>,
-    /// Upper end.
+    /// The fitted power's 95% interval, upper end.
     pub exponent_hi: Option<f64>,
     /// The coefficient c of |d| = c·ε^b.
     pub coefficient: Option<f64>,
@@ -338,7 +338,7 @@ pub struct FitRow {
     pub log_law_b: Option<f64>,
     /// 95% interval of b, lower end.
     pub log_law_b_lo: Option<f64>,
-    /// Upper end.
+    /// 95% interval of b, upper end.
     pub log_law_b_hi: Option<f64>,
     /// χ² per degree of freedom of that law.
     pub log_law_chi2_dof: Option<f64>,

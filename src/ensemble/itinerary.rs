@@ -60,11 +60,11 @@ pub struct ItineraryRow {
     pub predicted_disc: f64,
     /// The measured fraction (random: count/n; sobol: the replicate mean).
     pub measured: f64,
-    /// Its standard error.
+    /// The standard error of the measured fraction.
     pub se: f64,
     /// Its 95% interval, lower end.
     pub lo: f64,
-    /// Upper end.
+    /// The measured fraction's 95% interval, upper end.
     pub hi: f64,
     /// Standard errors from `predicted`.
     pub z: f64,
@@ -96,7 +96,7 @@ pub struct OffsetRow {
     pub se: f64,
     /// 95% interval of the mean, lower end.
     pub lo: f64,
-    /// Upper end.
+    /// 95% interval of the mean, upper end.
     pub hi: f64,
     /// Standard deviation of the offsets over the starts.
     pub sd: f64,

@@ -127,7 +127,7 @@ pub struct CaptureSummary {
     pub p12_measured: f64,
     /// 95% interval (see `interval`), lower end.
     pub p12_lo: f64,
-    /// Upper end.
+    /// 95% interval of P₁,₂ (see `interval`), upper end.
     pub p12_hi: f64,
     /// Its standard error: √(p̂(1 − p̂)/n) for random sampling, sd/√R over the replicas for
     /// Sobol (the binomial one again where `interval` says wilson, 0 when p̂ is 0 or 1).
@@ -146,11 +146,11 @@ pub struct CaptureSummary {
     pub p13_predicted: f64,
     /// Measured fraction ending in D3.
     pub p13_measured: f64,
-    /// Lower end.
+    /// 95% interval of P₁,₃ (see `interval`), lower end.
     pub p13_lo: f64,
-    /// Upper end.
+    /// 95% interval of P₁,₃ (see `interval`), upper end.
     pub p13_hi: f64,
-    /// Its standard error.
+    /// The standard error of the measured fraction ending in D3.
     pub p13_se: f64,
     /// z-score.
     pub p13_z: f64,
@@ -162,7 +162,7 @@ pub struct CaptureSummary {
     pub n_multiple: usize,
     /// Mean of the measured first-transition τ.
     pub tau_first_mean: f64,
-    /// Its standard deviation.
+    /// Standard deviation of the measured first-transition τ.
     pub tau_first_sd: f64,
     /// Mean of every counted sample's first-transition τ minus its own predicted τ* (the
     /// overturn-time offset; NaN in tables written before it existed): the replicate mean for

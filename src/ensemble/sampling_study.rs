@@ -116,7 +116,7 @@ pub struct StudyRow {
     pub var_sobol: f64,
     /// Its 95% χ² interval, lower end.
     pub var_sobol_lo: f64,
-    /// Upper end.
+    /// The 95% χ² interval of var_sobol, upper end.
     pub var_sobol_hi: f64,
     /// Variance of the fraction over the random replicas.
     pub var_random: f64,
@@ -127,7 +127,7 @@ pub struct StudyRow {
     pub gain: f64,
     /// Its 95% interval from the χ² interval of var_sobol, lower end.
     pub gain_lo: f64,
-    /// Upper end.
+    /// The gain's 95% interval from the χ² interval of var_sobol, upper end.
     pub gain_hi: f64,
     /// var_random/var_sobol: the same measured against the random replicas (noisier).
     pub gain_measured: f64,

@@ -78,9 +78,9 @@ impl ShardKind {
 /// Shard `index` of `count` (0 ≤ index < count).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
-    /// I, from 0.
+    /// The shard's index I, from 0.
     pub index: usize,
-    /// N.
+    /// The number of shards N of the run.
     pub count: usize,
 }
 
@@ -162,9 +162,9 @@ pub struct ShardHeader {
     /// The run's identity (crate version, body name and hash, every setting, the points): the
     /// same text for every shard of one run.
     pub identity: String,
-    /// I.
+    /// The shard's index I, from 0.
     pub shard: usize,
-    /// N.
+    /// The number of shards N of the run.
     pub shards: usize,
     /// Samples per point of the whole run.
     pub samples: usize,

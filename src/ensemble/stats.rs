@@ -30,7 +30,7 @@ pub struct Fraction {
     pub p: f64,
     /// Lower end of the 95% Wilson interval.
     pub lo: f64,
-    /// Upper end.
+    /// Upper end of the 95% Wilson interval.
     pub hi: f64,
 }
 
@@ -97,7 +97,7 @@ pub struct Replicated {
     pub se: f64,
     /// Lower end of the 95% interval.
     pub lo: f64,
-    /// Upper end.
+    /// Upper end of the 95% interval.
     pub hi: f64,
     /// R.
     pub replicas: usize,

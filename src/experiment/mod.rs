@@ -129,7 +129,7 @@ pub enum ExperimentError {
     BadOption {
         /// The option.
         what: &'static str,
-        /// Its value.
+        /// The option's value, as given.
         value: String,
     },
 }

@@ -89,7 +89,7 @@ pub enum FullError {
     BadOption {
         /// Option name.
         what: &'static str,
-        /// Its value.
+        /// The option's value.
         value: f64,
     },
     /// An option above its limit.
@@ -97,7 +97,7 @@ pub enum FullError {
     OutOfRange {
         /// Option name.
         what: &'static str,
-        /// Its value.
+        /// The option's value.
         value: f64,
         /// The limit.
         max: f64,

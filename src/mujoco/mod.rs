@@ -58,7 +58,7 @@ pub enum MujocoError {
     OutOfRange {
         /// The argument.
         what: &'static str,
-        /// Its value.
+        /// The argument's value.
         value: f64,
         /// What it must be.
         expected: &'static str,

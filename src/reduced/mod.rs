@@ -197,7 +197,7 @@ pub enum ReducedError {
     OutOfRange {
         /// Option name.
         what: &'static str,
-        /// Its value.
+        /// The option's value.
         value: f64,
         /// The range.
         range: &'static str,
@@ -207,7 +207,7 @@ pub enum ReducedError {
     BadCount {
         /// Option name.
         what: &'static str,
-        /// Its value.
+        /// The option's value (a count).
         value: usize,
         /// The largest accepted.
         max: usize,
@@ -223,7 +223,7 @@ pub enum ReducedError {
     BadOption {
         /// Option name.
         what: &'static str,
-        /// Its value.
+        /// The option's value.
         value: f64,
     },
     /// The mass geometry at some τ of the run.

@@ -26,7 +26,7 @@ pub enum ReportError {
     Step {
         /// The step, from 1.
         index: usize,
-        /// Its command line.
+        /// The step's command line.
         line: String,
         /// The command's error.
         message: String,
@@ -36,7 +36,7 @@ pub enum ReportError {
     StepDidNotWrite {
         /// The step, from 1.
         index: usize,
-        /// Its command line.
+        /// The step's command line.
         line: String,
         /// The missing file.
         file: String,
@@ -72,7 +72,7 @@ pub enum ReportError {
     /// The body file.
     #[error(transparent)]
     Body(#[from] crate::body::BodyError),
-    /// Its mass geometry.
+    /// The body's mass geometry failed.
     #[error(transparent)]
     Geometry(#[from] crate::geometry::GeometryError),
     /// Writing a file or reading a sidecar.

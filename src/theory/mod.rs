@@ -41,7 +41,7 @@ pub enum TheoryError {
     NotFinite {
         /// The quantity.
         what: &'static str,
-        /// Its value.
+        /// The quantity's value.
         value: f64,
     },
     /// Mass geometry failure while evaluating the theory.

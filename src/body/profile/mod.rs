@@ -505,7 +505,7 @@ pub enum ProfileError {
         field: String,
         /// Parameter name.
         what: &'static str,
-        /// Its value.
+        /// The parameter's value.
         value: f64,
     },
     /// A ramp with `end <= start`.
@@ -525,7 +525,7 @@ pub enum ProfileError {
         field: String,
         /// Parameter name (`"period"` or `"width"`).
         what: &'static str,
-        /// Its value.
+        /// The parameter's value.
         value: f64,
     },
     /// Spline knots that do not contain \[0, horizon\].

@@ -11,9 +11,9 @@ use plotters::prelude::*;
 pub struct Interval {
     /// The fraction.
     pub p: f64,
-    /// Lower end.
+    /// Lower end of the fraction's interval.
     pub lo: f64,
-    /// Upper end.
+    /// Upper end of the fraction's interval.
     pub hi: f64,
 }
 

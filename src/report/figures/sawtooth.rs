@@ -15,7 +15,7 @@ pub struct CapturePoint {
     pub p: f64,
     /// Lower end of its interval.
     pub lo: f64,
-    /// Upper end.
+    /// Upper end of its interval.
     pub hi: f64,
 }
 
