@@ -40,7 +40,7 @@ pub enum ReportError {
     /// The body file.
     #[error(transparent)]
     Body(#[from] crate::body::BodyError),
-    /// Its mass geometry.
+    /// The body's mass geometry failed.
     #[error(transparent)]
     Geometry(#[from] crate::geometry::GeometryError),
     /// Writing a file or reading a sidecar.
