@@ -2,15 +2,11 @@
 //! one point or over an ε or spin sweep; whole, as one shard of a cluster run, or across MPI
 //! ranks.
 
-use super::{
-    checked_eps, checked_samples, checked_threads, excludes, load_body, positive, Context, Run,
-    RunError,
-};
+use super::{checked_eps, checked_threads, excludes, load_body, positive, Context, Run, RunError};
 use crate::body::Body;
 use crate::ensemble::shard::Shard;
 use crate::ensemble::sweep::{run_sweep, Point, ReducedChoice, SweepFiles, SweepOptions};
-use crate::ensemble::{Engine, EnsembleOptions, Sampling};
-use crate::full::FullOptions;
+use crate::ensemble::{Engine, Sampling};
 use crate::output::Provenance;
 use crate::Error;
 use std::path::PathBuf;
@@ -183,24 +179,15 @@ impl Capture {
         }
         checked_threads(self.threads)?;
         self.check_combinations()?;
-        checked_samples(self.samples, 1)?;
-        positive("delta", self.delta)?;
-        let mut ensemble = EnsembleOptions::default()
-            .with_samples(self.samples)?
-            .with_delta(self.delta)?
-            .with_seed(self.seed)
-            .with_engine(self.engine)
-            .with_sampling(self.starts.sampling(self.samples)?)
-            .with_full(
-                FullOptions::default()
-                    .with_dt(self.full_dt)
-                    .map_err(|e| super::bad("full_dt", self.full_dt, &e.to_string()))?,
-            );
-        if let Some(dt) = self.dt {
-            ensemble = ensemble
-                .with_batch_dt(dt)
-                .map_err(|e| super::bad("dt", dt, &e.to_string()))?;
-        }
+        let mut ensemble = super::ensemble_options(
+            self.samples,
+            self.delta,
+            self.seed,
+            self.engine,
+            self.starts,
+            self.full_dt,
+            self.dt,
+        )?;
         if let Some(dt) = self.mujoco_dt {
             ensemble = ensemble
                 .with_mujoco_dt(dt)
@@ -327,12 +314,7 @@ impl Capture {
         let pool = super::pool(self.threads)?;
         if let Split::Shard(spec) = &self.split {
             let shard = parse_shard(spec)?;
-            let body_file = std::fs::canonicalize(&self.body).map_err(|error| {
-                crate::output::OutputError::Io {
-                    path: self.body.clone(),
-                    error,
-                }
-            })?;
+            let body_file = super::absolute(&self.body)?;
             let whole = Run::Capture(Capture {
                 split: Split::Whole,
                 resume: false,

@@ -2,13 +2,9 @@
 //! against the predicted itinerary; the tables are written again after each ε.
 
 use super::capture::StartsChoice;
-use super::{
-    checked_samples, checked_threads, eps_list, eps_text, load_body, positive, wrote, Context,
-    RunError,
-};
+use super::{checked_threads, eps_list, eps_text, load_body, wrote, Context, RunError};
 use crate::ensemble::sweep::Point;
 use crate::ensemble::{Engine, EnsembleOptions};
-use crate::full::FullOptions;
 use crate::output::Provenance;
 use crate::Error;
 use std::path::PathBuf;
@@ -50,30 +46,6 @@ pub struct ItineraryOutcome {
 }
 
 impl Itinerary {
-    /// The ensemble options of every ε, checked.
-    fn ensemble(&self) -> Result<EnsembleOptions, Error> {
-        checked_samples(self.samples, 1)?;
-        positive("delta", self.delta)?;
-        checked_threads(self.threads)?;
-        let mut ensemble = EnsembleOptions::default()
-            .with_samples(self.samples)?
-            .with_delta(self.delta)?
-            .with_seed(self.seed)
-            .with_engine(self.engine)
-            .with_sampling(self.starts.sampling(self.samples)?)
-            .with_full(
-                FullOptions::default()
-                    .with_dt(self.full_dt)
-                    .map_err(|e| super::bad("full_dt", self.full_dt, &e.to_string()))?,
-            );
-        if let Some(dt) = self.dt {
-            ensemble = ensemble
-                .with_batch_dt(dt)
-                .map_err(|e| super::bad("dt", dt, &e.to_string()))?;
-        }
-        Ok(ensemble)
-    }
-
     /// Runs every ε, writing the tables after each.
     pub fn execute(
         &self,
@@ -82,7 +54,16 @@ impl Itinerary {
     ) -> Result<ItineraryOutcome, Error> {
         let b = load_body(&self.body, prov)?;
         let eps = eps_list(&self.eps, &b)?;
-        let ensemble = self.ensemble()?;
+        checked_threads(self.threads)?;
+        let ensemble = super::ensemble_options(
+            self.samples,
+            self.delta,
+            self.seed,
+            self.engine,
+            self.starts,
+            self.full_dt,
+            self.dt,
+        )?;
         prov.resolve("epsilon", eps_text(&eps));
         let pool = super::pool(self.threads)?;
         let _lock = crate::output::WriterLock::acquire(

@@ -363,6 +363,49 @@ pub(crate) fn positive(setting: &'static str, value: f64) -> Result<f64, Error> 
     }
 }
 
+/// The ensemble options every ensemble run shares, checked: `samples` starts of the disc of
+/// radius `delta` seeded by `seed`, filled as `starts` says, on `engine`, rapier at `full_dt`
+/// and the batched RK4 at `dt` (none: its default).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn ensemble_options(
+    samples: usize,
+    delta: f64,
+    seed: u64,
+    engine: crate::ensemble::Engine,
+    starts: capture::StartsChoice,
+    full_dt: f64,
+    dt: Option<f64>,
+) -> Result<crate::ensemble::EnsembleOptions, Error> {
+    checked_samples(samples, 1)?;
+    positive("delta", delta)?;
+    let full = crate::full::FullOptions::default()
+        .with_dt(full_dt)
+        .map_err(|e| bad("full_dt", full_dt, &e.to_string()))?;
+    let mut ensemble = crate::ensemble::EnsembleOptions::default()
+        .with_samples(samples)?
+        .with_delta(delta)?
+        .with_seed(seed)
+        .with_engine(engine)
+        .with_sampling(starts.sampling(samples)?)
+        .with_full(full);
+    if let Some(dt) = dt {
+        ensemble = ensemble
+            .with_batch_dt(dt)
+            .map_err(|e| bad("dt", dt, &e.to_string()))?;
+    }
+    Ok(ensemble)
+}
+
+/// The body file `path` made absolute, as a shard's header records it.
+pub(crate) fn absolute(path: &Path) -> Result<PathBuf, Error> {
+    std::fs::canonicalize(path).map_err(|error| {
+        Error::Output(crate::output::OutputError::Io {
+            path: path.to_path_buf(),
+            error,
+        })
+    })
+}
+
 /// A thread pool of `threads` (all cores if none).
 pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
     let mut pool = rayon::ThreadPoolBuilder::new();

@@ -111,12 +111,7 @@ impl OverturnTimes {
         let at = |e: crate::ensemble::EnsembleError| RunError::at(&self.body, e);
         if let Some(spec) = &self.shard {
             let shard = parse_shard(spec)?;
-            let body_file = std::fs::canonicalize(&self.body).map_err(|error| {
-                crate::output::OutputError::Io {
-                    path: self.body.clone(),
-                    error,
-                }
-            })?;
+            let body_file = super::absolute(&self.body)?;
             let whole = Run::OverturnTimes(OverturnTimes {
                 shard: None,
                 ..self.clone()

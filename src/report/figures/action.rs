@@ -26,9 +26,7 @@ pub struct ActionFigure {
 }
 
 impl Figure for ActionFigure {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where

@@ -237,9 +237,7 @@ impl CompareFigure {
 }
 
 impl Figure for CompareFigure {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where

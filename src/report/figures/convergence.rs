@@ -139,9 +139,7 @@ where
 }
 
 impl Figure for ConvergenceFigure {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where

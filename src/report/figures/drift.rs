@@ -18,9 +18,7 @@ pub struct DriftFigure {
 }
 
 impl Figure for DriftFigure {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where

@@ -46,9 +46,7 @@ pub struct EvidenceFigure {
 }
 
 impl Figure for EvidenceFigure {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where

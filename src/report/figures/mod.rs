@@ -77,6 +77,16 @@ fn font() -> Result<(), FigureError> {
 /// What drawing returns: the backend's errors, boxed.
 pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
+/// `Figure::size` of a figure that keeps its size in its field `size`.
+macro_rules! size_in_field {
+    () => {
+        fn size(&self) -> (u32, u32) {
+            self.size
+        }
+    };
+}
+pub(crate) use size_in_field;
+
 /// A figure: its size in pixels and how to draw it on any plotters backend.
 pub trait Figure {
     /// Width and height in pixels (the SVG's user units).

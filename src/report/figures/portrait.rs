@@ -69,9 +69,7 @@ pub struct Portraits {
 }
 
 impl Figure for Portraits {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where

@@ -204,9 +204,7 @@ impl SamplingGain {
 }
 
 impl Figure for SamplingGain {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where

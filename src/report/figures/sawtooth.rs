@@ -38,9 +38,7 @@ pub struct Sawtooth {
 }
 
 impl Figure for Sawtooth {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
