@@ -5,7 +5,7 @@
 //! `benches/baselines/run.sh`, which prints the ratios against the figures printed here.
 
 use overturn::body::load;
-use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
+use overturn::ensemble::{measure, Engine, EnsembleOptions};
 use overturn::geometry::MassModel;
 use overturn::reduced::batch::{integrate, BATCH};
 use overturn::reduced::{default_fixed_dt, run, Integrator, Liouville, RunOptions};
@@ -100,7 +100,7 @@ fn main() {
             ..EnsembleOptions::default()
         };
         let clock = Instant::now();
-        let (_, s) = ensemble(
+        let (_, s) = measure(
             &body,
             &EnsembleOptions {
                 eps: Some(eps),

@@ -6,7 +6,7 @@
 use divan::counter::ItemsCount;
 use divan::{black_box, Bencher};
 use overturn::body::{load, Body};
-use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
+use overturn::ensemble::{measure, Engine, EnsembleOptions};
 use overturn::geometry::MassModel;
 use overturn::reduced::Liouville;
 use std::path::Path;
@@ -80,7 +80,7 @@ fn capture_estimate_1e4_samples_eps_1e3(bencher: Bencher) {
         ..EnsembleOptions::default()
     };
     bencher.bench_local(|| {
-        ensemble(
+        measure(
             &b,
             &EnsembleOptions {
                 eps: Some(1e-3),

@@ -6,7 +6,7 @@
 //!
 //! Run from the repository root (the body path is relative to it):
 //! `cargo run --example ensemble`
-use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
+use overturn::ensemble::{measure, Engine, EnsembleOptions};
 use std::path::Path;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -14,7 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let opts = EnsembleOptions::default()
         .with_samples(2000)?
         .with_engine(Engine::Batch);
-    let (_samples, s) = ensemble(&body, &opts, &|_done| {})?;
+    let (_samples, s) = measure(&body, &opts, &|_done| {})?;
     println!(
         "body {}, engine {}, {} failed",
         s.body, s.engine, s.n_failed

@@ -35,7 +35,7 @@
 //!   with [`experiment::RapierRun::default`] ([`experiment::full_body`],
 //!   [`experiment::compare_body`], [`experiment::dt_study()`]) and their Richardson extrapolation.
 //! - [`ensemble`]: starts in a disc around the initial point against the theory
-//!   ([`ensemble::ensemble`] with [`ensemble::EnsembleOptions::default`]), random or
+//!   ([`ensemble::measure`] with [`ensemble::EnsembleOptions::default`]), random or
 //!   scrambled-Sobol starts ([`ensemble::Sampling`]); capture sweeps written durably and
 //!   resumable ([`ensemble::sweep`]); overturn times ([`ensemble::overturn_times`]); the
 //!   measured gain of Sobol starts ([`ensemble::sampling_study`]).
@@ -54,13 +54,13 @@
 //! Predict the crossing of a shipped body and measure its capture fraction on a small
 //! ensemble (the batched engine):
 //! ```no_run
-//! use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
+//! use overturn::ensemble::{measure, Engine, EnsembleOptions};
 //!
 //! let body = overturn::body::load("bodies/rotor_case1.toml".as_ref())?;
 //! let run = overturn::experiment::predict_body(&body)?;
 //! println!("τ* = {:?}", run.summary.tau_star);
 //! let opts = EnsembleOptions::default().with_samples(1000)?.with_engine(Engine::Batch);
-//! let (_samples, summary) = ensemble(&body, &opts, &|_done| {})?;
+//! let (_samples, summary) = measure(&body, &opts, &|_done| {})?;
 //! println!("into D2: {:.4} [{:.4}, {:.4}], predicted {:.4}", summary.p12_measured,
 //!          summary.p12_lo, summary.p12_hi, summary.p12_predicted);
 //! # Ok::<(), overturn::Error>(())

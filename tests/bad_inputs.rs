@@ -3,7 +3,7 @@
 //! panic.
 
 use overturn::body::parse;
-use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
+use overturn::ensemble::{measure, Engine, EnsembleOptions};
 use std::path::Path;
 use std::process::Command;
 
@@ -60,7 +60,7 @@ fn library_kind(text: &str, stage: &Stage) -> Option<String> {
                 Err(e) => return Some(overturn::Error::from(e).kind()),
             }
         }
-        if let Err(e) = ensemble(&body, &opts, &|_| {}) {
+        if let Err(e) = measure(&body, &opts, &|_| {}) {
             return Some(overturn::Error::from(e).kind());
         }
     }

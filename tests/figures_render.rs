@@ -213,11 +213,14 @@ fn sawtooth_compare_and_drift() {
         (0..9)
             .map(|k| {
                 let x = 0.5 * f64::from(k);
-                let p =
-                    overturn::theory::capture::capture(1.0, x / 2.0, overturn::rigid::Domain::D1)
-                        .unwrap()
-                        .into_d2
-                        + shift;
+                let p = overturn::theory::capture::probabilities(
+                    1.0,
+                    x / 2.0,
+                    overturn::rigid::Domain::D1,
+                )
+                .unwrap()
+                .into_d2
+                    + shift;
                 CapturePoint {
                     x,
                     p,

@@ -3,7 +3,7 @@
 //! formula is known; a start near a kink; the independence of the results from the thread
 //! count; the spin scaling used by the ρ sweep; streamed, resumed and batched ensembles.
 
-use overturn::ensemble::{ensemble, CaptureSummary, Engine, EnsembleOptions};
+use overturn::ensemble::{measure, CaptureSummary, Engine, EnsembleOptions};
 use overturn::geometry::MassModel;
 use overturn::rigid::Domain;
 
@@ -87,7 +87,7 @@ fn check_against_theory(name: &str, eps: f64, samples: usize, departure: f64, ca
     let body = common::shipped(name);
     let mut opts = options(samples, THEORY_SEED);
     opts.engine = Engine::Batch;
-    let (all, s) = ensemble(&body, &opts.with_eps(eps).unwrap(), &|_| {}).unwrap();
+    let (all, s) = measure(&body, &opts.with_eps(eps).unwrap(), &|_| {}).unwrap();
     let sigma = (s.p12_predicted_disc * (1.0 - s.p12_predicted_disc) / s.n as f64).sqrt();
     let band = departure + Z_THEORY * sigma;
     eprintln!(
@@ -214,7 +214,7 @@ fn val_capture_case2_even_against_the_formula() {
 #[test]
 fn val_capture_near_a_kink_follows_the_disc_prediction() {
     let body = common::shipped("rotor_case1.toml").with_spin_scale(6.0);
-    let (_, s) = ensemble(&body, &options(400, 11).with_eps(2e-3).unwrap(), &|_| {}).unwrap();
+    let (_, s) = measure(&body, &options(400, 11).with_eps(2e-3).unwrap(), &|_| {}).unwrap();
     eprintln!(
         "rotor_case1 spin ×6, ε = 2e-3, N = 400: D2 {:.4} vs {:.4} at M (z = {:+.2}), {:.4} over the disc (z = {:+.2}); sd of 2ρ*/Θ* {:.3}",
         s.p12_measured, s.p12_predicted, s.p12_z, s.p12_predicted_disc, s.p12_z_disc, s.two_rho_over_theta_sd
@@ -365,7 +365,7 @@ fn capture_samples_do_not_depend_on_the_thread_count() {
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| ensemble(&body, &opts, &|_| {}).unwrap())
+                .install(|| measure(&body, &opts, &|_| {}).unwrap())
         };
         let (a, sa) = run(1);
         let (b, sb) = run(2);
@@ -405,15 +405,15 @@ fn spin_scale_acts_linearly_on_f() {
 /// the first starts.
 #[test]
 fn streamed_and_batched_ensembles_agree() {
-    use overturn::ensemble::{ensemble_streaming, CHUNK};
+    use overturn::ensemble::{measure_streaming, CHUNK};
     let body = common::shipped("rotor_case1.toml");
     let mut first_samples = Vec::new();
     for sampling in samplings() {
         let mut opts = options(CHUNK + 100, 5).with_sampling(sampling);
         opts.engine = Engine::Batch;
-        let (samples, kept) = ensemble(&body, &opts.with_eps(4e-3).unwrap(), &|_| {}).unwrap();
+        let (samples, kept) = measure(&body, &opts.with_eps(4e-3).unwrap(), &|_| {}).unwrap();
         let mut chunks = 0;
-        let streamed = ensemble_streaming(
+        let streamed = measure_streaming(
             &body,
             &opts.with_eps(4e-3).unwrap(),
             &[],
@@ -425,7 +425,7 @@ fn streamed_and_batched_ensembles_agree() {
         assert_same_summary(&kept, &streamed);
         // Resumed after the first chunk: the same summary, and only the rest recomputed.
         let mut rest = Vec::new();
-        let resumed = ensemble_streaming(
+        let resumed = measure_streaming(
             &body,
             &opts.with_eps(4e-3).unwrap(),
             &samples[..CHUNK],
@@ -437,7 +437,7 @@ fn streamed_and_batched_ensembles_agree() {
         assert_eq!(rest, samples[CHUNK..].to_vec());
         // Resumed after any prefix (10 samples): the same; samples out of order are refused.
         let mut rest = Vec::new();
-        let resumed = ensemble_streaming(
+        let resumed = measure_streaming(
             &body,
             &opts.with_eps(4e-3).unwrap(),
             &samples[..10],
@@ -447,7 +447,7 @@ fn streamed_and_batched_ensembles_agree() {
         .unwrap();
         assert_same_summary(&kept, &resumed);
         assert_eq!(rest, samples[10..].to_vec());
-        assert!(ensemble_streaming(
+        assert!(measure_streaming(
             &body,
             &opts.with_eps(4e-3).unwrap(),
             &samples[1..10],
@@ -462,7 +462,7 @@ fn streamed_and_batched_ensembles_agree() {
     let samples = first_samples;
     let mut one = options(64, 5);
     one.engine = Engine::Reduced;
-    let (reduced, _) = ensemble(&body, &one.with_eps(4e-3).unwrap(), &|_| {}).unwrap();
+    let (reduced, _) = measure(&body, &one.with_eps(4e-3).unwrap(), &|_| {}).unwrap();
     for (a, b) in reduced.iter().zip(&samples) {
         assert_eq!(a.final_domain, b.final_domain, "start {}", a.index);
         assert_eq!(a.transitions, b.transitions, "start {}", a.index);
@@ -481,13 +481,13 @@ const COVERAGE_SEEDS: u64 = 100;
 #[test]
 #[ignore]
 fn val_sobol_interval_covers_a_plain_reference_on_a_body() {
-    use overturn::ensemble::{ensemble_streaming, Sampling};
+    use overturn::ensemble::{measure_streaming, Sampling};
     let body = common::shipped("rotor_case1.toml");
     let base = EnsembleOptions::default()
         .with_engine(Engine::Batch)
         .with_eps(2e-3)
         .unwrap();
-    let reference = ensemble_streaming(
+    let reference = measure_streaming(
         &body,
         &base
             .with_samples(1 << 20)
@@ -503,7 +503,7 @@ fn val_sobol_interval_covers_a_plain_reference_on_a_body() {
     let mut covered = 0;
     let mut z = overturn::ensemble::MeanSpread::default();
     for seed in 0..COVERAGE_SEEDS {
-        let s = ensemble_streaming(
+        let s = measure_streaming(
             &body,
             &base
                 .with_samples(4096)
@@ -537,15 +537,15 @@ fn val_sobol_interval_covers_a_plain_reference_on_a_body() {
 /// the batched engine with both samplings, and on the rapier engine at a large ε (short runs).
 #[test]
 fn ranges_computed_apart_are_the_whole_run() {
-    use overturn::ensemble::{ensemble_range, CHUNK};
+    use overturn::ensemble::{measure_range, CHUNK};
     let check = |body: &overturn::body::Body, opts: &EnsembleOptions, cuts: &[u64]| {
-        let (whole, _) = ensemble(body, opts, &|_| {}).unwrap();
+        let (whole, _) = measure(body, opts, &|_| {}).unwrap();
         let n = opts.samples as u64;
         for &parts in cuts {
             let mut got = Vec::new();
             for i in 0..parts {
                 let range = (i * n / parts)..((i + 1) * n / parts);
-                ensemble_range(body, opts, range, &|_| {}, &mut |c| {
+                measure_range(body, opts, range, &|_| {}, &mut |c| {
                     got.extend_from_slice(c)
                 })
                 .unwrap();

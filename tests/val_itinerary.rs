@@ -67,7 +67,7 @@ fn a_start_in_d2_that_must_leave_goes_to_d4_and_d1_as_c9_says() {
     let d4 = find(&r.rows, "final", "D4").unwrap();
     assert!(d4.n_failed == 0 && d4.n == 4096);
     // (C9): D4 with f(2ρ*/|Θ*|), f the paper's P₁,₂; at M 0.6084.
-    let f = overturn::theory::capture::capture(
+    let f = overturn::theory::capture::probabilities(
         -r.at_m.roots[0].theta,
         r.at_m.roots[0].rho,
         overturn::rigid::Domain::D1,
@@ -229,7 +229,7 @@ fn starts_in_d3_and_d4_go_where_c9_sends_them() {
         let r = itinerary_ensemble(&b, &opts, &|_| {}).unwrap();
         assert_eq!(r.at_m.start, from, "{body}");
         let root = r.at_m.roots[0];
-        let f = overturn::theory::capture::capture(
+        let f = overturn::theory::capture::probabilities(
             root.theta.abs(),
             root.rho,
             overturn::rigid::Domain::D1,

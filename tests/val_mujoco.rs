@@ -305,7 +305,7 @@ fn the_three_way_comparison_puts_each_engine_against_the_reduced_model() {
 /// first crossings within [`CROSSING_T`]·ε of slow time.
 #[test]
 fn a_mujoco_ensemble_ends_every_start_where_the_reduced_model_does() {
-    use overturn::ensemble::{ensemble, Engine, EnsembleOptions, Sampling};
+    use overturn::ensemble::{measure, Engine, EnsembleOptions, Sampling};
     let body = common::shipped("rotor_case1.toml");
     let opts = EnsembleOptions {
         eps: Some(2e-2),
@@ -314,8 +314,8 @@ fn a_mujoco_ensemble_ends_every_start_where_the_reduced_model_does() {
             .unwrap()
             .with_sampling(Sampling::sobol(16).unwrap())
     };
-    let (mj, summary) = ensemble(&body, &opts.with_engine(Engine::Mujoco), &|_| {}).unwrap();
-    let (red, _) = ensemble(&body, &opts.with_engine(Engine::Reduced), &|_| {}).unwrap();
+    let (mj, summary) = measure(&body, &opts.with_engine(Engine::Mujoco), &|_| {}).unwrap();
+    let (red, _) = measure(&body, &opts.with_engine(Engine::Reduced), &|_| {}).unwrap();
     assert!(
         summary.integrator.contains("MuJoCo"),
         "{}",

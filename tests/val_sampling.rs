@@ -232,7 +232,7 @@ struct Counting {
     kept: std::sync::atomic::AtomicUsize,
 }
 
-impl overturn::ensemble::sampling_study::StudyObserver for Counting {
+impl overturn::studies::sampling::StudyObserver for Counting {
     fn start(&self, _: &str, _: f64, _: Sampling, _: usize) {
         self.started
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -245,8 +245,8 @@ impl overturn::ensemble::sampling_study::StudyObserver for Counting {
 
 #[test]
 fn sampling_study_reads_every_n_off_the_runs_that_capture_makes() {
-    use overturn::ensemble::sampling_study::{sampling_study, StudyOptions};
-    use overturn::ensemble::{ensemble, Engine, EnsembleOptions};
+    use overturn::ensemble::{measure, Engine, EnsembleOptions};
+    use overturn::studies::sampling::{measure_gain, StudyOptions};
     let body = common::shipped("rotor_case1.toml");
     let dir = tempfile::tempdir().unwrap();
     let opts = StudyOptions {
@@ -261,7 +261,7 @@ fn sampling_study_reads_every_n_off_the_runs_that_capture_makes() {
     let prov = overturn::output::Provenance::new("test".into(), Default::default());
     let seen = Counting::default();
     let (path, rows) =
-        sampling_study(std::slice::from_ref(&body), &opts, dir.path(), &prov, &seen).unwrap();
+        measure_gain(std::slice::from_ref(&body), &opts, dir.path(), &prov, &seen).unwrap();
     assert_eq!(rows.len(), 3);
     assert_eq!(seen.started.load(std::sync::atomic::Ordering::Relaxed), 2);
     for r in &rows {
@@ -282,13 +282,13 @@ fn sampling_study_reads_every_n_off_the_runs_that_capture_makes() {
             .unwrap()
             .with_engine(Engine::Batch)
             .with_sampling(Sampling::sobol(4).unwrap());
-        let (_, s) = ensemble(&body, &e, &|_| {}).unwrap();
+        let (_, s) = measure(&body, &e, &|_| {}).unwrap();
         assert_eq!(s.p12_measured, r.p12_sobol, "n = {}", r.n);
         assert!((s.p12_se.powi(2) * 4.0 - r.var_sobol).abs() <= 1e-12 * r.var_sobol);
     }
     // Resumed: the cell is kept, nothing runs again, the rows are the same.
     let again = Counting::default();
-    let (_, kept) = sampling_study(
+    let (_, kept) = measure_gain(
         std::slice::from_ref(&body),
         &StudyOptions {
             resume: true,
@@ -302,7 +302,7 @@ fn sampling_study_reads_every_n_off_the_runs_that_capture_makes() {
     assert_eq!(kept, rows);
     assert_eq!(again.kept.load(std::sync::atomic::Ordering::Relaxed), 1);
     assert_eq!(again.started.load(std::sync::atomic::Ordering::Relaxed), 0);
-    let read: Vec<overturn::ensemble::sampling_study::StudyRow> =
+    let read: Vec<overturn::studies::sampling::StudyRow> =
         overturn::output::read_csv(&path).unwrap();
     assert_eq!(read, rows);
 }

@@ -175,7 +175,7 @@ pub struct Agreement {
 }
 
 /// Compares two ensembles run on the same starts, sample by sample (the pairs of [`Pairs`]).
-pub fn agreement(
+pub fn paired(
     body: &str,
     a: &[CaptureSample],
     b: &[CaptureSample],
@@ -272,17 +272,14 @@ mod tests {
         let mut b = a.clone();
         b[1] = sample(1, Domain::D2, 0.6);
         b[2].tau_first = Some(0.7);
-        let ag = agreement("x", &a, &b).unwrap();
+        let ag = paired("x", &a, &b).unwrap();
         assert_eq!((ag.n, ag.same_final, ag.same_first), (3, 2, 2));
         assert!((ag.p12_first - 2.0 / 3.0).abs() < 1e-15 && (ag.p12_second - 1.0).abs() < 1e-15);
         assert!((ag.mean_abs_dtau_first - 0.1).abs() < 1e-12);
         b[0].l0 = 9.0;
+        assert!(matches!(paired("x", &a, &b), Err(EnsembleError::NotPaired)));
         assert!(matches!(
-            agreement("x", &a, &b),
-            Err(EnsembleError::NotPaired)
-        ));
-        assert!(matches!(
-            agreement("x", &a, &b[..2]),
+            paired("x", &a, &b[..2]),
             Err(EnsembleError::NotPaired)
         ));
         assert!(matches!(Pairs::new(&a, &b), Err(EnsembleError::NotPaired)));
@@ -315,7 +312,7 @@ mod tests {
                 only_b_d2: 1,
             }
         );
-        let ag = agreement("x", &a, &b).unwrap();
+        let ag = paired("x", &a, &b).unwrap();
         assert_eq!(
             (ag.n, ag.left_out, ag.same_final, ag.same_first),
             (2, 2, 1, 1)
@@ -329,7 +326,7 @@ mod tests {
             .iter()
             .map(|s| (failed(s.clone()), failed(s.clone())))
             .unzip();
-        let ag = agreement("x", &fa, &fb).unwrap();
+        let ag = paired("x", &fa, &fb).unwrap();
         assert_eq!(
             (ag.n, ag.left_out, ag.same_final, ag.same_first),
             (0, 4, 0, 0)
@@ -356,7 +353,7 @@ mod tests {
         assert_eq!((o.only_a_d2, o.only_b_d2), (0, 0));
         let compared: Vec<u64> = pairs.compared().map(|p| p.a.index).collect();
         assert_eq!(compared, [0]);
-        let ag = agreement("x", &a, &b).unwrap();
+        let ag = paired("x", &a, &b).unwrap();
         assert_eq!((ag.n, ag.left_out, ag.same_final_fraction), (1, 2, 1.0));
         assert_eq!((ag.p12_first, ag.p12_second), (1.0, 1.0));
     }
@@ -379,7 +376,7 @@ mod tests {
         assert_eq!((o.compared, o.left_out), (3, 0));
         assert_eq!((o.same_final, o.same_first), (2, 2));
         assert_eq!((o.d2_a, o.d2_b, o.only_a_d2, o.only_b_d2), (1, 1, 0, 0));
-        let ag = agreement("x", &a, &b).unwrap();
+        let ag = paired("x", &a, &b).unwrap();
         assert_eq!((ag.n, ag.same_final, ag.same_first), (3, 2, 2));
         // Only start 2 has a first transition in both runs.
         assert_eq!(ag.mean_abs_dtau_first, 0.0);

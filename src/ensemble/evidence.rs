@@ -397,8 +397,8 @@ impl std::fmt::Display for EvidenceRow {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ensemble::agreement::agreement;
-    use crate::ensemble::{ensemble, Engine, EnsembleOptions, Sampling};
+    use crate::ensemble::agreement::paired;
+    use crate::ensemble::{measure, Engine, EnsembleOptions, Sampling};
     use crate::output::write_csv;
     use crate::rigid::Domain;
 
@@ -418,7 +418,7 @@ mod tests {
             .unwrap()
             .with_engine(Engine::Batch)
             .with_sampling(Sampling::sobol(4).unwrap());
-        let (mut reduced, summary) = ensemble(&body, &opts, &|_| {}).unwrap();
+        let (mut reduced, summary) = measure(&body, &opts, &|_| {}).unwrap();
         assert!(reduced.iter().all(|s| s.final_domain.is_some()));
         let mut rapier = reduced.clone();
         for s in &mut rapier {
@@ -458,7 +458,7 @@ mod tests {
         let reduced_dir = write("reduced", &summary, &reduced);
         let large_dir = write("large", &summary, &reduced);
         let ev = evidence_row("symmetric", &rapier_dir, &reduced_dir, &large_dir).unwrap();
-        let ag = agreement("symmetric", &rapier, &reduced).unwrap();
+        let ag = paired("symmetric", &rapier, &reduced).unwrap();
         assert_eq!((ev.pairs, ag.n, ag.left_out), (13, 13, 3));
         assert_eq!(ev.n + ev.rapier_failed - ev.pairs, ag.left_out);
         assert_eq!((ev.same_final, ag.same_final), (12, 12));

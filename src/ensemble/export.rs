@@ -47,7 +47,7 @@ pub struct StartRow {
 
 /// Writes `<body>_table.csv` (the slow table's nodes) and `<body>_starts.csv` (the first
 /// `samples` starts of the disc of radius `delta` under `seed`) into `out`.
-pub fn export(
+pub fn write_tables(
     body: &Body,
     samples: usize,
     seed: u64,

@@ -18,7 +18,7 @@ use super::{Engine, EnsembleError, EnsembleOptions};
 use crate::body::Body;
 use crate::geometry::MassModel;
 use crate::output::{OutputError, Provenance};
-use crate::theory::itinerary::{itinerary, itinerary_with, Itinerary};
+use crate::theory::itinerary::{itinerary_with, Itinerary};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -193,7 +193,7 @@ pub fn itinerary_ensemble(
         progress,
         &mut |chunk| samples.extend_from_slice(chunk),
     )?;
-    let at_m = itinerary(&model, &body.initial_g())?;
+    let at_m = crate::theory::itinerary::predict(&model, &body.initial_g())?;
     // Every counted start's own itinerary, in index order.
     let own: Vec<Option<Itinerary>> = samples
         .par_iter()

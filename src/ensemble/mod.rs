@@ -42,10 +42,10 @@ pub mod starts;
 pub mod stats;
 pub mod sweep;
 
-pub use agreement::{agreement, Agreement, PairedOutcomes, Pairs};
+pub use agreement::{paired, Agreement, PairedOutcomes, Pairs};
 pub use overturn::{overturn_times, OverturnSample, OverturnStats};
 pub use run::{
-    ensemble, ensemble_range, ensemble_streaming, CaptureSample, CaptureSummary, Ranges, CHUNK,
+    measure, measure_range, measure_streaming, CaptureSample, CaptureSummary, Ranges, CHUNK,
 };
 pub use starts::{DiscStarts, Sampling, Start};
 pub use stats::{replicated, wilson, z_score, Fraction, MeanSpread, Replicated, Z95};

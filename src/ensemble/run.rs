@@ -184,13 +184,13 @@ fn nan() -> f64 {
 
 /// Runs one ensemble of `opts.samples` starts on `body` (at `opts.eps`, or the body file's ε),
 /// keeping every sample. `progress` is called with the number of samples done.
-pub fn ensemble(
+pub fn measure(
     body: &Body,
     opts: &EnsembleOptions,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<(Vec<CaptureSample>, CaptureSummary), EnsembleError> {
     let mut all = Vec::with_capacity(opts.samples.min(super::MAX_SAMPLES));
-    let summary = ensemble_streaming(body, opts, &[], progress, &mut |chunk| {
+    let summary = measure_streaming(body, opts, &[], progress, &mut |chunk| {
         all.extend_from_slice(chunk)
     })?;
     Ok((all, summary))
@@ -202,7 +202,7 @@ pub fn ensemble(
 /// `done_before` are samples of this same ensemble computed before (an interrupted run): they
 /// must be its first samples, in order; they are folded into the summary as they are and the
 /// run continues after them, so the result is that of an uninterrupted run.
-pub fn ensemble_streaming(
+pub fn measure_streaming(
     body: &Body,
     opts: &EnsembleOptions,
     done_before: &[CaptureSample],
@@ -253,7 +253,7 @@ pub fn ensemble_streaming(
 /// index order in chunks that end on multiples of [`chunk_of`] the engine, without a summary: a shard of a
 /// run split across processes. Each sample is the one a whole run computes, bit for bit (a
 /// sample depends on its index alone). `progress` is called with the samples done in `range`.
-pub fn ensemble_range(
+pub fn measure_range(
     body: &Body,
     opts: &EnsembleOptions,
     range: std::ops::Range<u64>,
@@ -279,7 +279,7 @@ pub fn ensemble_range(
 
 /// Ranges of one ensemble computed one after another with its set-up made once (the mass
 /// model, the slow table, the prediction at M): what an MPI rank does with its chunks. Build
-/// the [`MassModel`] of `body` first; [`ensemble_range`] is one range of it.
+/// the [`MassModel`] of `body` first; [`measure_range`] is one range of it.
 pub struct Ranges<'a> {
     setup: Setup<'a>,
     opts: EnsembleOptions,

@@ -21,7 +21,7 @@
 use super::overturn::{fold, write_tables, OverturnOptions, OverturnOutcome, OverturnSetup};
 use super::resume::{encode, read_whole_rows, SamplesFile};
 use super::sweep::{write_sweep, Point, Source, SweepFiles, SweepObserver, SweepOptions};
-use super::{ensemble_range, CaptureSample, EnsembleError, EnsembleOptions};
+use super::{measure_range, CaptureSample, EnsembleError, EnsembleOptions};
 use crate::body::Body;
 use crate::output::{OutputError, Provenance, WriterLock};
 use std::ops::Range;
@@ -474,7 +474,7 @@ impl ShardJob for CaptureJob<'_> {
             return Ok(());
         }
         let progress = |k: usize| self.observer.samples_done(before + k);
-        ensemble_range(bk, eo, range, &progress, sink).map_err(|e| EnsembleError::AtPoint {
+        measure_range(bk, eo, range, &progress, sink).map_err(|e| EnsembleError::AtPoint {
             eps: point.eps,
             spin_scale: point.spin_scale,
             cause: Box::new(e),

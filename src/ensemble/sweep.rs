@@ -10,7 +10,7 @@
 
 use super::resume::{RunIdentity, SamplesFile};
 use super::{
-    agreement, ensemble, ensemble_streaming, Agreement, CaptureSample, CaptureSummary, Engine,
+    measure, measure_streaming, paired, Agreement, CaptureSample, CaptureSummary, Engine,
     EnsembleError, EnsembleOptions,
 };
 use crate::body::Body;
@@ -359,8 +359,8 @@ impl SweepTables {
             ..*run.opts
         };
         let (red, red_summary) =
-            ensemble(run.body, &red_opts, &|_| {}).map_err(|e| run.at_point(e))?;
-        let ag = agreement(&run.body.name, &red, samples)?;
+            measure(run.body, &red_opts, &|_| {}).map_err(|e| run.at_point(e))?;
+        let ag = paired(&run.body.name, &red, samples)?;
         observer.paired(&ag, &red_summary);
         self.paired.push(ag);
         self.summaries.push(red_summary);
@@ -428,7 +428,7 @@ impl PointRun<'_> {
         } else {
             // Summaries only: the rows of a merge are folded as they are (`before` holds them
             // all); a run here computes them, memory O(chunk).
-            let s = ensemble_streaming(self.body, self.opts, &self.before, progress, &mut |_| {})
+            let s = measure_streaming(self.body, self.opts, &self.before, progress, &mut |_| {})
                 .map_err(|e| PointFailure::Keep(self.at_point(e)))?;
             return Ok((Vec::new(), s));
         };
@@ -457,7 +457,7 @@ impl PointRun<'_> {
             kept.extend_from_slice(chunk);
             progress(kept.len());
         })
-        .and_then(|()| ensemble_streaming(self.body, self.opts, &kept, &|_| {}, &mut |_| {}));
+        .and_then(|()| measure_streaming(self.body, self.opts, &kept, &|_| {}, &mut |_| {}));
         Streamed {
             result,
             write_err,
@@ -474,7 +474,7 @@ impl PointRun<'_> {
         let mut write_err: Option<EnsembleError> = None;
         let mut kept = self.before.clone();
         let result =
-            ensemble_streaming(self.body, self.opts, &self.before, progress, &mut |chunk| {
+            measure_streaming(self.body, self.opts, &self.before, progress, &mut |chunk| {
                 if write_err.is_none() {
                     if let Err(e) = partial.append(chunk) {
                         write_err = Some(e.into());

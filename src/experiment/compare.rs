@@ -266,7 +266,7 @@ pub(super) fn richardson_g(runs: &[super::full::FullBodyRun]) -> Option<Vec<[f64
                     &runs[2].run.rows[i],
                 );
                 let r = |x: f64, y: f64, z: f64| {
-                    super::richardson::richardson([x, y, z], Orders::FirstAndSecond)
+                    super::richardson::extrapolate([x, y, z], Orders::FirstAndSecond)
                 };
                 [
                     r(a.g1, b.g1, c.g1),

@@ -2,7 +2,7 @@
 //! order and Richardson value of the energy, the action and G at the end.
 
 use super::full::full_run;
-use super::richardson::{observed_order, richardson, Orders};
+use super::richardson::{extrapolate, observed_order, Orders};
 use super::{ExperimentError, RapierRun};
 use crate::body::Body;
 use crate::full::FullError;
@@ -85,7 +85,7 @@ fn study(
         at_dt_2: v[1],
         at_dt_4: v[2],
         observed_order: observed_order(v),
-        richardson: richardson(v, Orders::Observed),
+        richardson: extrapolate(v, Orders::Observed),
     };
     let pick = |f: &dyn Fn(&crate::full::FullRow) -> f64| {
         [f(&finals[0].1), f(&finals[1].1), f(&finals[2].1)]

@@ -168,7 +168,7 @@ pub fn predict_body(body: &Body) -> Result<PredictRun, ExperimentError> {
     let model = MassModel::new(body)?;
     let g0 = body.initial_g();
     let prediction = predict(&model, &g0)?;
-    let itinerary = crate::theory::itinerary::itinerary(&model, &g0)?;
+    let itinerary = crate::theory::itinerary::predict(&model, &g0)?;
     let slow = slow_table(&model, g0.norm(), SLOW_TABLE_INTERVALS)?;
     let d = Deprit::from_components(&g0);
     let c = prediction.crossing;

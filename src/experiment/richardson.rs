@@ -22,7 +22,7 @@ pub fn observed_order(q: [f64; 3]) -> f64 {
 }
 
 /// The extrapolated value of `q` = [q(h), q(h/2), q(h/4)] under `orders`.
-pub fn richardson(q: [f64; 3], orders: Orders) -> f64 {
+pub fn extrapolate(q: [f64; 3], orders: Orders) -> f64 {
     match orders {
         Orders::FirstAndSecond => (8.0 * q[2] - 6.0 * q[1] + q[0]) / 3.0,
         Orders::Observed => {
@@ -44,13 +44,13 @@ mod tests {
         // q(h) = 2 + 3h − 5h² is extrapolated exactly by FirstAndSecond.
         let q = |h: f64| 2.0 + 3.0 * h - 5.0 * h * h;
         let (h, v) = (0.1, |h: f64| [q(h), q(h / 2.0), q(h / 4.0)]);
-        assert!((richardson(v(h), Orders::FirstAndSecond) - 2.0).abs() < TOL);
+        assert!((extrapolate(v(h), Orders::FirstAndSecond) - 2.0).abs() < TOL);
         // q(h) = 1 + 0.7 h^1.5 has observed order 1.5 and is extrapolated exactly by Observed,
         // while FirstAndSecond leaves an error.
         let r = |h: f64| 1.0 + 0.7 * h.powf(1.5);
         let w = [r(h), r(h / 2.0), r(h / 4.0)];
         assert!((observed_order(w) - 1.5).abs() < 1e-12);
-        assert!((richardson(w, Orders::Observed) - 1.0).abs() < TOL);
-        assert!((richardson(w, Orders::FirstAndSecond) - 1.0).abs() > 1e-4);
+        assert!((extrapolate(w, Orders::Observed) - 1.0).abs() < TOL);
+        assert!((extrapolate(w, Orders::FirstAndSecond) - 1.0).abs() > 1e-4);
     }
 }

@@ -5,7 +5,7 @@
 ///
 /// `f` is sampled on the `n.0` × `n.1` cells of the rectangle `x` × `y`; each cell crossed by
 /// the level gives one segment (two at a saddle). An empty grid gives no segments.
-pub fn contour(
+pub fn trace(
     f: &dyn Fn(f64, f64) -> f64,
     x: (f64, f64),
     y: (f64, f64),
@@ -129,7 +129,7 @@ mod tests {
     #[test]
     fn contour_of_a_circle_lies_on_the_circle() {
         let f = |x: f64, y: f64| x * x + y * y;
-        let segs = contour(&f, (-1.0, 1.0), (-1.0, 1.0), (200, 200), 0.2);
+        let segs = trace(&f, (-1.0, 1.0), (-1.0, 1.0), (200, 200), 0.2);
         assert!(segs.len() > 100);
         for s in &segs {
             for (x, y) in s {

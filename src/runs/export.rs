@@ -86,8 +86,15 @@ impl ExportTable {
     pub fn execute(&self, prov: &mut Provenance) -> Result<Vec<PathBuf>, Error> {
         let b = load_body(&self.body, prov)?;
         positive("delta", self.delta)?;
-        crate::ensemble::export::export(&b, self.samples, self.seed, self.delta, &self.out, prov)
-            .map(|f| f.to_vec())
-            .map_err(|e| RunError::at(&self.body, e))
+        crate::ensemble::export::write_tables(
+            &b,
+            self.samples,
+            self.seed,
+            self.delta,
+            &self.out,
+            prov,
+        )
+        .map(|f| f.to_vec())
+        .map_err(|e| RunError::at(&self.body, e))
     }
 }

@@ -19,7 +19,7 @@
 //! disc, replicas and n range) are kept and not run again.
 
 use crate::body::Body;
-use crate::ensemble::run::{ensemble_streaming, CaptureSample};
+use crate::ensemble::run::{measure_streaming, CaptureSample};
 use crate::ensemble::starts::Sampling;
 use crate::ensemble::stats::{chi_square_quantile, MeanSpread};
 use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};
@@ -147,7 +147,7 @@ pub trait StudyObserver: Sync {
 
 /// Runs the study on `bodies` and writes `out/sampling_study.csv` after each cell; returns
 /// its path and rows.
-pub fn sampling_study(
+pub fn measure_gain(
     bodies: &[Body],
     opts: &StudyOptions,
     out: &Path,
@@ -214,7 +214,7 @@ pub fn run(
         error,
     })?;
     let pool = crate::runs::pool(threads)?;
-    let (table, rows) = pool.install(|| sampling_study(&loaded, opts, out, prov, observer))?;
+    let (table, rows) = pool.install(|| measure_gain(&loaded, opts, out, prov, observer))?;
     let figure = crate::report::draw::draw_sampling_gain(&rows, out)?;
     Ok((table, figure, rows))
 }
@@ -269,7 +269,7 @@ fn outcomes(
         .with_sampling(sampling);
     observer.start(&body.name, eps, sampling, samples);
     let mut out = Vec::with_capacity(samples);
-    ensemble_streaming(body, &ens, &[], &|k| observer.progress(k), &mut |chunk| {
+    measure_streaming(body, &ens, &[], &|k| observer.progress(k), &mut |chunk| {
         out.extend(chunk.iter().map(ended_in_d2))
     })?;
     Ok(out)

@@ -10,7 +10,7 @@
 //! - Bao & Neishtadt, Sect. 3 (τ*), Sect. 4.2 (Θ, ρ), Sect. 4.3 (probabilities).
 
 use super::action::action_at;
-use super::capture::{capture, Capture};
+use super::capture::{probabilities, Capture};
 use super::TheoryError;
 use crate::geometry::{GeometryError, GeometrySample, MassModel};
 use crate::rigid::{classify, Domain, Moments};
@@ -363,7 +363,7 @@ fn crossing_at(
     let th = theta(&s.moments, &s.d_moments, g_norm);
     let r = rho(&s.f, g_norm);
     let cap = if start.above_separatrix() && th > 0.0 {
-        Some(capture(th, r, start)?)
+        Some(probabilities(th, r, start)?)
     } else {
         None
     };

@@ -99,7 +99,7 @@ pub enum CaptureError {
 }
 
 /// Capture probabilities for a start in `from` (D1 or D4) crossing at Θ*, ρ*.
-pub fn capture(theta: f64, rho: f64, from: Domain) -> Result<Capture, CaptureError> {
+pub fn probabilities(theta: f64, rho: f64, from: Domain) -> Result<Capture, CaptureError> {
     if !(theta.is_finite() && theta > 0.0) {
         return Err(CaptureError::ThetaNotPositive { theta });
     }
@@ -143,7 +143,7 @@ mod tests {
     const PROB_TOL: f64 = 1e-14;
 
     fn p12(x: f64) -> f64 {
-        capture(1.0, x / 2.0, Domain::D1).unwrap().into_d2
+        probabilities(1.0, x / 2.0, Domain::D1).unwrap().into_d2
     }
 
     #[test]
@@ -153,13 +153,13 @@ mod tests {
         // Case II, k = 1 (odd): x = 2 → P12 = (3 − 2)/2 = 0.5; x = 1.5 → 0.75.
         assert!((p12(1.5) - 0.75).abs() < PROB_TOL);
         assert_eq!(
-            capture(1.0, 1.0, Domain::D1).unwrap().case,
+            probabilities(1.0, 1.0, Domain::D1).unwrap().case,
             Case::II { k: 1 }
         );
         // Case II, k = 2 (even): x = 3.5 → P12 = (3.5 − 3)/2 = 0.25.
         assert!((p12(3.5) - 0.25).abs() < PROB_TOL);
         assert_eq!(
-            capture(1.0, 1.75, Domain::D1).unwrap().case,
+            probabilities(1.0, 1.75, Domain::D1).unwrap().case,
             Case::II { k: 2 }
         );
         // k = 3 (odd): x = 5.5 → P12 = (7 − 5.5)/2 = 0.75.
@@ -171,16 +171,16 @@ mod tests {
         for i in -400..=400 {
             let x = i as f64 * 0.0217;
             for from in [Domain::D1, Domain::D4] {
-                let c = capture(0.8, 0.4 * x, from).unwrap();
+                let c = probabilities(0.8, 0.4 * x, from).unwrap();
                 assert!((c.into_d2 + c.into_d3 - 1.0).abs() < PROB_TOL);
                 assert!((0.0..=1.0).contains(&c.into_d2));
                 // ρ → −ρ exchanges D2 and D3.
-                let m = capture(0.8, -0.4 * x, from).unwrap();
+                let m = probabilities(0.8, -0.4 * x, from).unwrap();
                 assert!((m.into_d2 - c.into_d3).abs() < PROB_TOL);
             }
             // D4 is D1 with D2, D3 exchanged.
-            let c1 = capture(0.8, 0.4 * x, Domain::D1).unwrap();
-            let c4 = capture(0.8, 0.4 * x, Domain::D4).unwrap();
+            let c1 = probabilities(0.8, 0.4 * x, Domain::D1).unwrap();
+            let c4 = probabilities(0.8, 0.4 * x, Domain::D4).unwrap();
             assert!((c1.into_d2 - c4.into_d3).abs() < PROB_TOL);
         }
     }
@@ -201,15 +201,15 @@ mod tests {
     #[test]
     fn rejects_what_the_theory_does_not_cover() {
         assert!(matches!(
-            capture(-1.0, 0.1, Domain::D1),
+            probabilities(-1.0, 0.1, Domain::D1),
             Err(CaptureError::ThetaNotPositive { .. })
         ));
         assert!(matches!(
-            capture(1.0, f64::NAN, Domain::D1),
+            probabilities(1.0, f64::NAN, Domain::D1),
             Err(CaptureError::RhoNotFinite { .. })
         ));
         assert!(matches!(
-            capture(1.0, 0.1, Domain::D2),
+            probabilities(1.0, 0.1, Domain::D2),
             Err(CaptureError::StartBelowSeparatrix { .. })
         ));
     }

@@ -9,7 +9,7 @@
 //! - docs/crossings.md, (C6), (C7), (C9), (C14), (C15).
 
 use super::adiabatic::{bisect, gap_fn, node, rho, scan_roots, start_and_action, theta, Predictor};
-use super::passage::{must_leave, passage};
+use super::passage::{must_leave, outcomes};
 use super::TheoryError;
 use crate::geometry::MassModel;
 use crate::rigid::Domain;
@@ -107,7 +107,7 @@ pub fn roots(model: &MassModel, g_norm: f64, i0: f64) -> Result<Vec<Root>, Theor
 }
 
 /// The itinerary of the start `g0` (principal axes at τ = 0) over [0, K].
-pub fn itinerary(model: &MassModel, g0: &Vector3<f64>) -> Result<Itinerary, TheoryError> {
+pub fn predict(model: &MassModel, g0: &Vector3<f64>) -> Result<Itinerary, TheoryError> {
     let (start, i0) = start_and_action(&model.sample(0.0)?.moments, g0)?;
     tree(start, i0, roots(model, g0.norm(), i0)?)
 }
@@ -138,7 +138,7 @@ fn tree(start: Domain, i0: f64, roots: Vec<Root>) -> Result<Itinerary, TheoryErr
             // (C15): at every root the branch's domain is the one that must leave; a tangency
             // or a missed root would break that, and the branch then stays where it is.
             let outcomes = if must_leave(d, r.theta) {
-                passage(d, r.theta, r.rho)?
+                outcomes(d, r.theta, r.rho)?
             } else {
                 None
             };
@@ -187,7 +187,7 @@ fn tree(start: Domain, i0: f64, roots: Vec<Root>) -> Result<Itinerary, TheoryErr
 mod tests {
     use super::*;
     use crate::theory::adiabatic::predict;
-    use crate::theory::capture::capture;
+    use crate::theory::capture::probabilities;
 
     /// Products and sums of O(1) probabilities: a few ulps.
     const PROB_TOL: f64 = 1e-12;
@@ -203,7 +203,7 @@ mod tests {
     #[test]
     fn one_root_gives_the_papers_crossing() {
         let (m, g0) = body("rotor_case1");
-        let it = itinerary(&m, &g0).unwrap();
+        let it = super::predict(&m, &g0).unwrap();
         let p = predict(&m, &g0).unwrap();
         let c = p.crossing.unwrap();
         assert_eq!(it.roots.len(), 1);
@@ -217,14 +217,16 @@ mod tests {
     #[test]
     fn out_and_back_crosses_twice_and_composes_the_branches() {
         let (m, g0) = body("out_and_back");
-        let it = itinerary(&m, &g0).unwrap();
+        let it = super::predict(&m, &g0).unwrap();
         assert_eq!(it.start, Domain::D1);
         assert_eq!(it.roots.len(), 2, "{:?}", it.roots);
         let (r1, r2) = (it.roots[0], it.roots[1]);
         assert!(r1.theta > 0.0 && r2.theta < 0.0);
         // (C9) at each root: f at the first (D1 → D2), f̄ at the second (D2 → D4, D3 → D1).
-        let f1 = capture(r1.theta, r1.rho, Domain::D1).unwrap().into_d2;
-        let f2 = capture(-r2.theta, r2.rho, Domain::D1).unwrap().into_d2;
+        let f1 = probabilities(r1.theta, r1.rho, Domain::D1).unwrap().into_d2;
+        let f2 = probabilities(-r2.theta, r2.rho, Domain::D1)
+            .unwrap()
+            .into_d2;
         let d1 = f1 * (1.0 - f2) + (1.0 - f1) * f2;
         let d4 = f1 * f2 + (1.0 - f1) * (1.0 - f2);
         assert!((it.final_probability(Domain::D1) - d1).abs() < PROB_TOL);
@@ -239,7 +241,7 @@ mod tests {
         // Illinois and bisection stop at a bracket of ~4 ulps of K; Θ and ρ are smooth there.
         const ROOT_TOL: f64 = 1e-12;
         let (m, g0) = body("out_and_back");
-        let exact = itinerary(&m, &g0).unwrap();
+        let exact = super::predict(&m, &g0).unwrap();
         let p = Predictor::new(&m, g0.norm()).unwrap();
         let fast = itinerary_with(&p, &g0).unwrap();
         assert_eq!(exact.roots.len(), fast.roots.len());

@@ -97,7 +97,7 @@ pub struct Outcome {
 /// The outcomes of the crossing of a start in `from` at Θ*, ρ*, by the map (C5), in order of
 /// their transitions (probabilities summing to 1); `None` when the start does not cross in
 /// this direction (C6).
-pub fn passage(from: Domain, theta: f64, rho: f64) -> Result<Option<Vec<Outcome>>, CaptureError> {
+pub fn outcomes(from: Domain, theta: f64, rho: f64) -> Result<Option<Vec<Outcome>>, CaptureError> {
     if !(theta.is_finite() && theta != 0.0) {
         return Err(CaptureError::ThetaZero { theta });
     }
@@ -178,7 +178,7 @@ pub fn passage(from: Domain, theta: f64, rho: f64) -> Result<Option<Vec<Outcome>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::theory::capture::capture;
+    use crate::theory::capture::probabilities;
 
     /// The map moves interval ends by sums of O(1) numbers over O(10) passes: a few ulps.
     const MAP_TOL: f64 = 1e-12;
@@ -198,8 +198,8 @@ mod tests {
             let x = 0.1037 * f64::from(i); // 2ρ*/Θ* from −6.2 to 6.2, off the kinks
             let (theta, rho) = (0.8, 0.4 * x);
             for from in [Domain::D1, Domain::D4] {
-                let paper = capture(theta, rho, from).unwrap();
-                let map = passage(from, theta, rho).unwrap().unwrap();
+                let paper = probabilities(theta, rho, from).unwrap();
+                let map = outcomes(from, theta, rho).unwrap().unwrap();
                 assert!(
                     (p(&map, Domain::D2) - paper.into_d2).abs() < MAP_TOL,
                     "x = {x}"
@@ -219,11 +219,11 @@ mod tests {
         for i in -60..=60 {
             let x = 0.1037 * f64::from(i);
             let (theta, rho) = (-0.8, 0.4 * x);
-            let f = capture(0.8, rho, Domain::D1).unwrap().into_d2;
-            let d2 = passage(Domain::D2, theta, rho).unwrap().unwrap();
+            let f = probabilities(0.8, rho, Domain::D1).unwrap().into_d2;
+            let d2 = outcomes(Domain::D2, theta, rho).unwrap().unwrap();
             assert!((p(&d2, Domain::D4) - f).abs() < MAP_TOL, "x = {x}");
             assert!((p(&d2, Domain::D1) - (1.0 - f)).abs() < MAP_TOL, "x = {x}");
-            let d3 = passage(Domain::D3, theta, rho).unwrap().unwrap();
+            let d3 = outcomes(Domain::D3, theta, rho).unwrap().unwrap();
             assert!((p(&d3, Domain::D1) - f).abs() < MAP_TOL, "x = {x}");
             assert!((p(&d3, Domain::D4) - (1.0 - f)).abs() < MAP_TOL, "x = {x}");
         }
@@ -233,7 +233,7 @@ mod tests {
     fn transitions_are_one_in_case_i_and_2k_plus_minus_1_in_case_ii() {
         // (C14) at x = 0.4, 1.5 (k = 1) and 4.4 (k = 2), from D1 with Θ* > 0.
         let t = |x: f64| -> Vec<(Domain, u32)> {
-            passage(Domain::D1, 1.0, x / 2.0)
+            outcomes(Domain::D1, 1.0, x / 2.0)
                 .unwrap()
                 .unwrap()
                 .iter()
@@ -243,18 +243,18 @@ mod tests {
         assert_eq!(t(0.4), [(Domain::D2, 1), (Domain::D3, 1)]);
         assert_eq!(t(1.5), [(Domain::D2, 1), (Domain::D3, 3)]);
         assert_eq!(t(4.4), [(Domain::D3, 3), (Domain::D2, 5)]);
-        let o = passage(Domain::D1, 1.0, 2.2).unwrap().unwrap();
+        let o = outcomes(Domain::D1, 1.0, 2.2).unwrap().unwrap();
         assert!((o[1].probability - (4.4 - 3.0) / 2.0).abs() < MAP_TOL);
     }
 
     #[test]
     fn starts_that_move_away_from_the_separatrix_do_not_cross() {
-        assert_eq!(passage(Domain::D2, 1.0, 0.1).unwrap(), None);
-        assert_eq!(passage(Domain::D1, -1.0, 0.1).unwrap(), None);
+        assert_eq!(outcomes(Domain::D2, 1.0, 0.1).unwrap(), None);
+        assert_eq!(outcomes(Domain::D1, -1.0, 0.1).unwrap(), None);
         assert!(matches!(
-            passage(Domain::D1, 0.0, 0.1),
+            outcomes(Domain::D1, 0.0, 0.1),
             Err(CaptureError::ThetaZero { .. })
         ));
-        assert!(passage(Domain::D1, 1.0, f64::NAN).is_err());
+        assert!(outcomes(Domain::D1, 1.0, f64::NAN).is_err());
     }
 }

@@ -2,7 +2,7 @@
 //! separatrices, the domains D1–D4 and one trajectory across its crossing.
 
 use super::{DrawResult, Figure, AFTER, BEFORE, GREY};
-use crate::report::contour::{contour, polylines};
+use crate::report::contour::{polylines, trace};
 use crate::rigid::Moments;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -118,11 +118,11 @@ where
         if level.abs() < LEVEL_IS_SEPARATRIX {
             continue;
         }
-        for line in polylines(contour(&f, (0.0, 2.0), (-g, g), grid, level), g) {
+        for line in polylines(trace(&f, (0.0, 2.0), (-g, g), grid, level), g) {
             chart.draw_series(std::iter::once(PathElement::new(line, GREY)))?;
         }
     }
-    for line in polylines(contour(&f, (0.0, 2.0), (-g, g), grid, 0.0), g) {
+    for line in polylines(trace(&f, (0.0, 2.0), (-g, g), grid, 0.0), g) {
         chart.draw_series(std::iter::once(PathElement::new(
             line,
             BLACK.stroke_width(2),
