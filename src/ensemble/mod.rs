@@ -25,18 +25,13 @@
 //!   probability).
 
 pub mod agreement;
-pub mod convergence;
 #[cfg(feature = "mpi")]
 pub mod distributed;
-pub mod evidence;
 pub mod export;
 pub mod itinerary;
 pub mod overturn;
 pub mod resume;
 pub mod run;
-/// The sampling study moved to [`crate::studies::sampling`]; this name stays for the figures
-/// that read its rows.
-pub use crate::studies::sampling as sampling_study;
 pub mod shard;
 pub mod starts;
 pub mod stats;

@@ -4,7 +4,7 @@
 
 use super::figures::{
     render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, Figure,
-    GainSeries, PortraitPanel, Portraits, SamplingGain, Sawtooth, Sphere,
+    PortraitPanel, Portraits, Sawtooth, Sphere,
 };
 use super::ReportError;
 use super::{FIGURE_BODY, RAPIER_BODIES};
@@ -96,7 +96,11 @@ impl FigureFiles {
 }
 
 /// Renders `fig` as `dir/<stem>.png` and `dir/<stem>.svg`; returns the PNG's path.
-fn render_into<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result<PathBuf, ReportError> {
+pub(crate) fn render_into<F: Figure>(
+    fig: &F,
+    dir: &Path,
+    stem: &str,
+) -> Result<PathBuf, ReportError> {
     let (png, svg) = (
         dir.join(format!("{stem}.png")),
         dir.join(format!("{stem}.svg")),
@@ -497,56 +501,6 @@ fn g_halving_series(gi: [&DtStudyRow; 3]) -> DriftSeries {
     )
 }
 
-/// Draws the figure of `overturn sampling-study` from its rows into `out/sampling_gain.png`
-/// (and `.svg`), one series per (body, ε) in the rows' order; returns the PNG's path.
-pub fn draw_sampling_gain(
-    rows: &[crate::ensemble::sampling_study::StudyRow],
-    out: &Path,
-) -> Result<PathBuf, ReportError> {
-    let mut series: Vec<GainSeries> = Vec::new();
-    for r in rows {
-        let label = format!(
-            "{} (Case {}{}), ε = {:e}",
-            r.body,
-            r.case,
-            if r.k > 0 {
-                format!(", k = {}", r.k)
-            } else {
-                String::new()
-            },
-            r.epsilon
-        );
-        if series.last().is_none_or(|s| s.label != label) {
-            series.push(GainSeries {
-                label,
-                eps_over_delta: r.epsilon / r.delta,
-                points: Vec::new(),
-            });
-        }
-        if let Some(s) = series.last_mut() {
-            s.points.push((
-                r.n as f64,
-                r.var_sobol,
-                r.var_sobol_lo,
-                r.var_sobol_hi,
-                r.var_binomial,
-                r.var_random,
-            ));
-        }
-    }
-    let (rs, rr) = rows
-        .first()
-        .map_or((0, 0), |r| (r.sobol_replicas, r.random_replicas));
-    let fig = SamplingGain {
-        title: format!(
-            "Capture fraction P₁,₂: variance over {rs} scrambled-Sobol replicas (dots, 95% χ² bars) against random starts ({rr} replicas and the binomial p(1 − p)/n)"
-        ),
-        series,
-        size: (1400, 640),
-    };
-    render_into(&fig, out, "sampling_gain")
-}
-
 /// Draws `out/<body>_engines.png` (and `.svg`): the three-way comparison as a
 /// [`CompareFigure`] (rapier's G against the reduced model's around the crossing; every
 /// engine's |ΔG|/|G| against the reduced model over the run).
@@ -595,136 +549,4 @@ pub fn draw_engines(
         size: (1100, 800),
     };
     render_into(&fig, out, &format!("{body}_engines"))
-}
-
-/// Draws `out/evidence.png` (and `.svg`) from the rows of the evidence table.
-pub fn draw_evidence(
-    rows: &[crate::ensemble::evidence::EvidenceRow],
-    out: &Path,
-) -> Result<PathBuf, ReportError> {
-    use super::figures::{EvidenceEntry, EvidenceFigure, Interval};
-    let entries = rows
-        .iter()
-        .map(|r| EvidenceEntry {
-            label: format!(
-                "{} (Case {}{}) ε = {:e}, dt = {:e}",
-                r.body,
-                r.case,
-                if r.k > 0 {
-                    format!(", k={}", r.k)
-                } else {
-                    String::new()
-                },
-                r.epsilon,
-                r.full_dt
-            ),
-            theory: r.p12_theory,
-            theory_disc: r.p12_theory_disc,
-            rapier: Interval {
-                p: r.p12_rapier,
-                lo: r.p12_rapier_lo,
-                hi: r.p12_rapier_hi,
-            },
-            rapier_cv: Interval {
-                p: r.p12_rapier_cv,
-                lo: r.p12_rapier_cv_lo,
-                hi: r.p12_rapier_cv_hi,
-            },
-            reduced: Interval {
-                p: r.p12_reduced_large,
-                lo: r.p12_reduced_large_lo,
-                hi: r.p12_reduced_large_hi,
-            },
-        })
-        .collect();
-    let fig = EvidenceFigure {
-        title: "Capture into D2: the rapier model (dt its step), the reduced model and the formula"
-            .to_owned(),
-        entries,
-        size: (1400, 640),
-    };
-    render_into(&fig, out, "evidence")
-}
-
-/// Draws the finite-ε law ([`super::figures::ConvergenceFigure`]) into `out/convergence.png`
-/// (and `.svg`).
-pub fn draw_convergence(
-    rows: &[crate::ensemble::convergence::ConvergenceRow],
-    fits: &[crate::ensemble::convergence::FitRow],
-    out: &Path,
-) -> Result<PathBuf, ReportError> {
-    use super::figures::{ConvergenceFigure, ConvergenceSeries};
-    use crate::ensemble::convergence::Departure;
-    let mut groups: Vec<(String, f64)> = Vec::new();
-    for r in rows {
-        if !groups.contains(&(r.body.clone(), r.delta)) {
-            groups.push((r.body.clone(), r.delta));
-        }
-    }
-    let mut bodies: Vec<String> = Vec::new();
-    let deltas: Vec<f64> = {
-        let mut d: Vec<f64> = groups.iter().map(|g| g.1).collect();
-        d.sort_by(f64::total_cmp);
-        d.dedup();
-        d
-    };
-    let series = groups
-        .iter()
-        .map(|(body, delta)| {
-            if !bodies.contains(body) {
-                bodies.push(body.clone());
-            }
-            let mine: Vec<_> = rows
-                .iter()
-                .filter(|r| &r.body == body && r.delta == *delta)
-                .collect();
-            let pt = |d: f64, se: f64, eps: f64| {
-                let resolved = Departure { eps, d, se }.resolved();
-                (eps, d.abs(), se, resolved)
-            };
-            let fit = |q: &str| {
-                fits.iter()
-                    .find(|f| &f.body == body && f.delta == *delta && f.quantity == q)
-                    .and_then(|f| Some((f.coefficient?, f.exponent?, f.eps_min?, f.eps_max?)))
-            };
-            let first = mine.first();
-            ConvergenceSeries {
-                label: format!(
-                    "{} (Case {}{}), δ = {delta}",
-                    body,
-                    first.map_or("?", |r| r.case.as_str()),
-                    first.map_or(String::new(), |r| if r.k > 0 {
-                        format!(", k = {}", r.k)
-                    } else {
-                        String::new()
-                    })
-                ),
-                small_delta: deltas.len() > 1 && *delta == deltas[0],
-                colour: bodies.iter().position(|b| b == body).unwrap_or(0),
-                capture: mine
-                    .iter()
-                    .map(|r| pt(r.departure_disc, r.p12_se, r.epsilon))
-                    .collect(),
-                capture_fit: fit("p12_disc"),
-                offset: mine
-                    .iter()
-                    .filter(|r| r.tau_offset_eps.is_finite())
-                    .map(|r| {
-                        pt(
-                            r.tau_offset_eps * r.epsilon,
-                            r.tau_offset_se_eps * r.epsilon,
-                            r.epsilon,
-                        )
-                    })
-                    .collect(),
-                offset_fit: fit("tau_offset"),
-            }
-        })
-        .collect();
-    let fig = ConvergenceFigure {
-        title: "The finite-ε law: batched reduced model against the formula (circles δ = 0.05, triangles the smaller δ; open: not resolved, at |d| + 2σ)".to_owned(),
-        series,
-        size: (1500, 700),
-    };
-    render_into(&fig, out, "convergence")
 }

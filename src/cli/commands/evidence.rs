@@ -87,8 +87,8 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), E
     let rows = ev::run(
         &plan, &a.out, &a.bodies, a.full_dt, a.threads, &Lines, &steps,
     )?;
-    let table = overturn::ensemble::evidence::write_table(&rows, &a.out, prov)?;
-    let figure = overturn::report::draw::draw_evidence(&rows, &a.out)?;
+    let table = overturn::studies::evidence::rows::write_table(&rows, &a.out, prov)?;
+    let figure = overturn::studies::evidence::figure::draw_evidence(&rows, &a.out)?;
     ev::write_readme(
         &plan,
         &a.out,

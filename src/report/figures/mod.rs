@@ -21,21 +21,15 @@
 
 mod action;
 mod compare;
-mod convergence;
 mod drift;
-mod evidence;
 mod portrait;
-mod sampling;
 mod sawtooth;
 mod sphere;
 
 pub use action::ActionFigure;
 pub use compare::CompareFigure;
-pub use convergence::{ConvergenceFigure, ConvergenceSeries};
 pub use drift::DriftFigure;
-pub use evidence::{EvidenceEntry, EvidenceFigure, Interval};
 pub use portrait::{DepritPoint, PortraitPanel, Portraits};
-pub use sampling::{GainSeries, SamplingGain};
 pub use sawtooth::{CapturePoint, Sawtooth};
 pub use sphere::{separatrix_circle, view_basis, Sphere};
 
@@ -153,7 +147,7 @@ type Halves<DB> = (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>);
 
 /// The left and right halves of a two-panel figure `width` px wide, below its `title`: fills
 /// `root` white and writes the title in a 40 px band along the top.
-fn titled_halves<DB: DrawingBackend>(
+pub(crate) fn titled_halves<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     width: u32,
@@ -179,7 +173,7 @@ const SERIES: [RGBColor; 3] = [
 ];
 
 /// The legend of a chart, in a framed box at `pos` with labels of `size` px.
-fn legend<'a, DB, CT>(
+pub(crate) fn legend<'a, DB, CT>(
     chart: &mut ChartContext<'a, DB, CT>,
     pos: SeriesLabelPosition,
     size: u32,
@@ -200,22 +194,22 @@ where
 }
 
 /// A legend key: a short line in `style`.
-fn key<S: Into<ShapeStyle>>(style: S) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+pub(crate) fn key<S: Into<ShapeStyle>>(style: S) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     let style: ShapeStyle = style.into();
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
 }
 
 /// Keeps the points whose coordinates are finite (a NaN would be drawn at the edge).
-fn finite_points(pts: impl IntoIterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+pub(crate) fn finite_points(pts: impl IntoIterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
     pts.into_iter()
         .filter(|p| p.0.is_finite() && p.1.is_finite())
         .collect()
 }
 
 /// Before the crossing (blue) and after it (orange), as everywhere in these figures.
-const BEFORE: RGBColor = RGBColor(31, 119, 180);
-const AFTER: RGBColor = RGBColor(230, 110, 0);
-const GREY: RGBColor = RGBColor(150, 150, 150);
+pub(crate) const BEFORE: RGBColor = RGBColor(31, 119, 180);
+pub(crate) const AFTER: RGBColor = RGBColor(230, 110, 0);
+pub(crate) const GREY: RGBColor = RGBColor(150, 150, 150);
 /// The three components G1, G2, G3.
 const COMPONENT: [RGBColor; 3] = [
     RGBColor(31, 119, 180),
@@ -224,7 +218,7 @@ const COMPONENT: [RGBColor; 3] = [
 ];
 
 /// (min, max) of finite values; (0, 1) if there are none.
-fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = v
         .filter(|x| x.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {

@@ -1,18 +1,21 @@
 //! The finite-ε law pipeline (`overturn convergence`): for every body, disc radius δ and ε of
 //! the plan an ordinary capture run (batched engine, Sobol starts, summary only), then
 //! `convergence.csv` (the departures from the formula), `convergence_fit.csv` (their power of
-//! ε with an interval, per body and δ, [`crate::ensemble::convergence`]) and a log–log figure.
+//! ε with an interval, per body and δ, [`fit`]) and a log–log figure.
 //!
 //! Hours of work: the runs go cheapest first (largest ε), the tables and the figure are written
 //! again after every run from the runs finished so far, and the pipeline started again skips
 //! the runs whose tables are there (made by the same run, here or merged from shards).
 
+pub mod figure;
+pub mod fit;
+
 use super::{check_bodies, execute_all, shell_words, state, State, StepObserver, StudyError};
-use crate::ensemble::convergence::{fits, ConvergenceRow, FitRow};
 use crate::ensemble::{CaptureSummary, Engine};
 use crate::output::Provenance;
 use crate::runs::capture::StartsChoice;
 use crate::runs::{Capture, CommandLine, Run};
+use crate::studies::convergence::fit::{fits, ConvergenceRow, FitRow};
 use std::path::{Path, PathBuf};
 
 /// One capture run of the study.
@@ -196,7 +199,7 @@ pub fn write(
     let (a, b) = (out.join("convergence.csv"), out.join("convergence_fit.csv"));
     prov.write_table(&a, &t.rows)?;
     prov.write_table(&b, &t.fits)?;
-    let fig = crate::report::draw::draw_convergence(&t.rows, &t.fits, out)?;
+    let fig = figure::draw_convergence(&t.rows, &t.fits, out)?;
     let readme = write_readme(plan, out, bodies, &prov.command_line, t.rows.len(), lines)?;
     Ok(vec![a, b, fig, readme])
 }

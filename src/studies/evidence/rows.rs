@@ -15,9 +15,9 @@
 //! The ensembles are ordinary `capture` runs (resumable, shardable); [`evidence_row`] reads
 //! their tables back, so a table made on a cluster and merged is used as it is.
 
-use super::agreement::Pairs;
-use super::stats::{mcnemar_exact, replicated, student_t_quantile, MeanSpread};
-use super::{CaptureSample, CaptureSummary, EnsembleError};
+use crate::ensemble::agreement::Pairs;
+use crate::ensemble::stats::{mcnemar_exact, replicated, student_t_quantile, MeanSpread};
+use crate::ensemble::{CaptureSample, CaptureSummary, EnsembleError};
 use crate::output::{read_csv, OutputError, Provenance};
 use std::path::{Path, PathBuf};
 

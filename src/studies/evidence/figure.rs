@@ -2,9 +2,10 @@
 //! the rapier ensemble and of the reduced model on the same starts, with their intervals, beside
 //! the formula at the disc's centre and averaged over the disc.
 
-use super::{bounds, key, legend, DrawResult, Figure, AFTER, BEFORE, GREY};
+use crate::report::figures::{bounds, key, legend, DrawResult, Figure, AFTER, BEFORE, GREY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use std::path::{Path, PathBuf};
 
 /// A fraction with its 95% interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,7 +47,7 @@ pub struct EvidenceFigure {
 }
 
 impl Figure for EvidenceFigure {
-    super::size_in_field!();
+    crate::report::figures::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
@@ -148,4 +149,52 @@ impl Figure for EvidenceFigure {
         legend(&mut chart, SeriesLabelPosition::UpperMiddle, 14)?;
         Ok(())
     }
+}
+
+/// Draws `out/evidence.png` (and `.svg`) from the rows of the evidence table.
+pub fn draw_evidence(
+    rows: &[crate::studies::evidence::rows::EvidenceRow],
+    out: &Path,
+) -> Result<PathBuf, crate::report::ReportError> {
+    let entries = rows
+        .iter()
+        .map(|r| EvidenceEntry {
+            label: format!(
+                "{} (Case {}{}) ε = {:e}, dt = {:e}",
+                r.body,
+                r.case,
+                if r.k > 0 {
+                    format!(", k={}", r.k)
+                } else {
+                    String::new()
+                },
+                r.epsilon,
+                r.full_dt
+            ),
+            theory: r.p12_theory,
+            theory_disc: r.p12_theory_disc,
+            rapier: Interval {
+                p: r.p12_rapier,
+                lo: r.p12_rapier_lo,
+                hi: r.p12_rapier_hi,
+            },
+            rapier_cv: Interval {
+                p: r.p12_rapier_cv,
+                lo: r.p12_rapier_cv_lo,
+                hi: r.p12_rapier_cv_hi,
+            },
+            reduced: Interval {
+                p: r.p12_reduced_large,
+                lo: r.p12_reduced_large_lo,
+                hi: r.p12_reduced_large_hi,
+            },
+        })
+        .collect();
+    let fig = EvidenceFigure {
+        title: "Capture into D2: the rapier model (dt its step), the reduced model and the formula"
+            .to_owned(),
+        entries,
+        size: (1400, 640),
+    };
+    crate::report::draw::render_into(&fig, out, "evidence")
 }

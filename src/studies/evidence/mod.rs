@@ -1,16 +1,19 @@
 //! The rapier evidence pipeline (`overturn evidence`): for every body and ε of the plan, a
 //! rapier capture ensemble and a reduced one on the same starts (ordinary `capture` runs),
-//! then `evidence.csv` and `evidence.png` from their tables ([`crate::ensemble::evidence`]).
+//! then `evidence.csv` and `evidence.png` from their tables ([`rows`]).
 //!
 //! Hours of work: every capture run is durable, so the pipeline started again skips the runs
 //! whose tables are there (made by the same run, here or merged from shards on a cluster: the
 //! command lines can be printed to shard them) and continues an interrupted one, resuming it.
 
+pub mod figure;
+pub mod rows;
+
 use super::{check_bodies, execute_all, shell_words, state, State, StepObserver, StudyError};
-use crate::ensemble::evidence::{evidence_row, EvidenceRow};
 use crate::ensemble::Engine;
 use crate::runs::capture::StartsChoice;
 use crate::runs::{Capture, CommandLine, Run};
+use rows::{evidence_row, EvidenceRow};
 use std::path::{Path, PathBuf};
 
 /// One body and ε of the evidence.

@@ -21,7 +21,7 @@
 //! flattens the slope. The bound at the first unresolved ε says how far below the law it may
 //! lie.
 
-use super::{CaptureSummary, Z95};
+use crate::ensemble::{CaptureSummary, Z95};
 
 /// A departure is resolved when it lies this many standard errors from 0.
 pub const RESOLVED_Z: f64 = 3.0;

@@ -18,6 +18,8 @@
 //! The table is rewritten after each cell; with `resume` the cells already in it (same seed,
 //! disc, replicas and n range) are kept and not run again.
 
+pub mod figure;
+
 use crate::body::Body;
 use crate::ensemble::run::{measure_streaming, CaptureSample};
 use crate::ensemble::starts::Sampling;
@@ -215,7 +217,7 @@ pub fn run(
     })?;
     let pool = crate::runs::pool(threads)?;
     let (table, rows) = pool.install(|| measure_gain(&loaded, opts, out, prov, observer))?;
-    let figure = crate::report::draw::draw_sampling_gain(&rows, out)?;
+    let figure = figure::draw_sampling_gain(&rows, out)?;
     Ok((table, figure, rows))
 }
 
