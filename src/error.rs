@@ -40,12 +40,6 @@ pub enum Error {
     /// Reduced-model integration.
     #[error(transparent)]
     Reduced(#[from] ReducedError),
-    /// A run's settings.
-    #[error(transparent)]
-    Run(#[from] crate::runs::RunError),
-    /// The studies.
-    #[error(transparent)]
-    Study(#[from] crate::studies::StudyError),
     /// MuJoCo: the MJCF export and the engine.
     #[error(transparent)]
     Mujoco(#[from] crate::mujoco::MujocoError),
@@ -69,8 +63,6 @@ impl Error {
             Error::Full(e) => e.kind().to_owned(),
             Error::Mujoco(e) => e.kind().to_owned(),
             Error::Reduced(e) => e.kind().to_owned(),
-            Error::Run(e) => e.kind(),
-            Error::Study(e) => e.kind(),
         }
     }
 }

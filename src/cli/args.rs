@@ -1,9 +1,9 @@
 //! The argument groups and value enums that several commands share, each defined once with
 //! its doc and mapped onto the library's types.
 
+use crate::cli::Failure;
 use overturn::runs::capture::StartsChoice;
 use overturn::runs::{RapierSettings, RunError};
-use overturn::Error;
 
 /// Options shared by the commands that run the rapier model.
 #[derive(Debug, clap::Args)]
@@ -123,10 +123,10 @@ pub(crate) enum SamplingArg {
 
 impl SamplingArg {
     /// The starts asked for (`replicas` only with sobol).
-    pub(crate) fn starts(self, replicas: Option<u32>) -> Result<StartsChoice, Error> {
+    pub(crate) fn starts(self, replicas: Option<u32>) -> Result<StartsChoice, Failure> {
         match (self, replicas) {
             (SamplingArg::Random, None) => Ok(StartsChoice::Random),
-            (SamplingArg::Random, Some(_)) => Err(Error::Run(RunError::Needs {
+            (SamplingArg::Random, Some(_)) => Err(Failure::from(RunError::Needs {
                 setting: "replicas",
                 needs: "sampling",
                 values: Some("sobol"),

@@ -10,24 +10,26 @@ use overturn::runs::RunError;
 use overturn::studies::StudyError;
 use overturn::Error;
 
+use super::Failure;
+
 /// The message of `e`, with its hint.
-pub(crate) fn message(e: &Error) -> String {
+pub(crate) fn message(e: &Failure) -> String {
     let text = text(e);
-    match hint(e) {
+    match study_hint(e) {
         Some(h) => format!("{text}; {h}"),
         None => text,
     }
 }
 
 /// The message of `e` with the settings named as flags.
-fn text(e: &Error) -> String {
+fn text(e: &Failure) -> String {
     match e {
-        Error::Run(r) => run_text(r),
-        Error::Study(StudyError::Step {
+        StudyError::Run(r) => run_text(r),
+        StudyError::Step {
             index,
             line,
             source,
-        }) => format!("step {index}: {line}: {}", text(source)),
+        } => format!("step {index}: {line}: {}", run_text(source)),
         _ => e.to_string(),
     }
 }
@@ -69,7 +71,7 @@ fn run_text(r: &RunError) -> String {
                 format!("{} {value}", flag(setting))
             }
         ),
-        RunError::At { path, source } => format!("{}: {}", path.display(), text(source)),
+        RunError::At { path, source } => format!("{}: {}", path.display(), run_text(source)),
         RunError::SetUpAgain {
             shard,
             body_file,
@@ -77,24 +79,37 @@ fn run_text(r: &RunError) -> String {
         } => format!(
             "{}: setting up its run again (run the merge where the shards ran: the body file was {body_file}): {}",
             shard.display(),
-            text(source)
+            run_text(source)
         ),
         _ => r.to_string(),
     }
 }
 
 /// What the user can do about `e`, in flags.
-fn hint(e: &Error) -> Option<&'static str> {
+fn study_hint(e: &Failure) -> Option<&'static str> {
+    match e {
+        StudyError::Run(r) => run_hint(r),
+        StudyError::Step { source, .. } => run_hint(source),
+        StudyError::Output(OutputError::Locked { .. }) => Some(LOCKED),
+        StudyError::NoBodies { .. } => Some("run from the repository root, or give --bodies"),
+        _ => None,
+    }
+}
+
+/// What the user can do about a run's error.
+fn run_hint(e: &RunError) -> Option<&'static str> {
+    match e {
+        RunError::At { source, .. } | RunError::SetUpAgain { source, .. } => run_hint(source),
+        RunError::Stage(s) => stage_hint(s),
+        _ => None,
+    }
+}
+
+/// What the user can do about a stage's error.
+fn stage_hint(e: &Error) -> Option<&'static str> {
     match e {
         Error::Ensemble(x) => ensemble_hint(x),
         Error::Output(OutputError::Locked { .. }) => Some(LOCKED),
-        Error::Run(RunError::At { source, .. } | RunError::SetUpAgain { source, .. }) => {
-            hint(source)
-        }
-        Error::Study(StudyError::Step { source, .. }) => hint(source),
-        Error::Study(StudyError::NoBodies { .. }) => {
-            Some("run from the repository root, or give --bodies")
-        }
         _ => None,
     }
 }
@@ -134,7 +149,7 @@ mod tests {
         assert_eq!(flag("full_dt"), "--full-dt");
         assert_eq!(flag("entries"), "--entry");
         assert_eq!(flag("no_samples"), "--no-samples");
-        let e = Error::Run(RunError::Needs {
+        let e = Failure::from(RunError::Needs {
             setting: "values",
             needs: "sweep",
             values: Some("eps or rho"),

@@ -17,6 +17,9 @@ use std::process::ExitCode;
 
 pub(crate) use progress::Progress;
 
+/// What a command can fail with: a study's error, which holds a run's and a stage's.
+pub(crate) type Failure = overturn::studies::StudyError;
+
 /// Free rotation of a body with slowly moving parts, against the Bao–Neishtadt theory.
 #[derive(Debug, Parser)]
 #[command(name = "overturn", version, about)]

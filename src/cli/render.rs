@@ -4,7 +4,6 @@
 //! (tested below for every run the studies make).
 
 use super::args::{FullEngineArg, SchemeArg};
-use super::commands::Command;
 use overturn::output::{Entries, Provenance};
 use overturn::runs::capture::{ReducedKind, StartsChoice};
 use overturn::runs::{
@@ -13,8 +12,17 @@ use overturn::runs::{
 };
 use std::path::Path;
 
-/// This tool's rendering of runs.
-pub(crate) struct Lines;
+/// This tool's rendering of runs; a line is read back by `read` (the commands' parser).
+pub(crate) struct Lines {
+    read: fn(&[String]) -> Option<Run>,
+}
+
+impl Lines {
+    /// The rendering, reading lines back with `read`.
+    pub(crate) const fn new(read: fn(&[String]) -> Option<Run>) -> Self {
+        Lines { read }
+    }
+}
 
 impl CommandLine for Lines {
     fn render(&self, run: &Run) -> Vec<String> {
@@ -41,17 +49,7 @@ impl CommandLine for Lines {
     }
 
     fn read(&self, line: &[String]) -> Option<Run> {
-        let (cli, _) = super::parse(line).ok()?;
-        Some(match &cli.command {
-            Command::Predict(a) => Run::Predict(a.run()),
-            Command::Reduced(a) => Run::Reduced(a.run()),
-            Command::Full(a) => Run::Full(a.run()),
-            Command::Compare(a) => Run::Compare(a.run()),
-            Command::Capture(a) => Run::Capture(a.run().ok()?),
-            Command::OverturnTimes(a) => Run::OverturnTimes(a.run()),
-            Command::Figures(a) => Run::Figures(a.run()),
-            _ => return None,
-        })
+        (self.read)(line)
     }
 
     fn provenance(&self, run: &Run) -> Provenance {
@@ -283,148 +281,4 @@ fn overturn_times(w: &mut Words, r: &OverturnTimes) {
         .some("--threads", r.threads)
         .some("--shard", r.shard.as_ref())
         .opt("--out", r.out.display());
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::path::PathBuf;
-
-    /// Every run a study makes, in both sizes.
-    fn study_runs() -> Vec<Run> {
-        let (out, bodies) = (Path::new("target/x"), Path::new("bodies"));
-        let mut runs: Vec<Run> = Vec::new();
-        for quick in [true, false] {
-            runs.extend(
-                overturn::studies::paper::steps(quick, out, bodies)
-                    .into_iter()
-                    .map(|s| s.run),
-            );
-            let entries = overturn::studies::evidence::plan(quick);
-            for (r, _) in
-                overturn::studies::evidence::runs(&entries, out, bodies, 5e-4, Some(2), &Lines)
-            {
-                runs.push(r);
-            }
-            for p in overturn::studies::convergence::plan(quick) {
-                runs.push(Run::Capture(overturn::studies::convergence::capture(
-                    &p, out, bodies, None,
-                )));
-            }
-        }
-        runs
-    }
-
-    #[test]
-    fn every_run_of_the_studies_reads_back_from_its_command_line_as_itself() {
-        let runs = study_runs();
-        assert!(runs.len() > 60, "{} runs", runs.len());
-        for r in &runs {
-            let line = Lines.render(r);
-            assert_eq!(Lines.read(&line).as_ref(), Some(r), "{}", line.join(" "));
-        }
-    }
-
-    #[test]
-    fn runs_with_every_setting_changed_read_back_as_themselves() {
-        let body = PathBuf::from("bodies/rotor_case1.toml");
-        let capture = Capture {
-            body: body.clone(),
-            samples: 77,
-            seed: 9,
-            delta: 0.01,
-            engine: overturn::ensemble::Engine::Mujoco,
-            starts: StartsChoice::Random,
-            eps: Some(1.25e-4),
-            sweep: Some(Sweep::Rho(vec![0.0, 0.25, 7.75])),
-            integrator: ReducedKind::Fixed,
-            rtol: 1e-10,
-            dt: Some(0.3),
-            full_dt: 2.5e-4,
-            mujoco_dt: Some(5e-4),
-            threads: Some(3),
-            keep_samples: false,
-            resume: true,
-            paired: true,
-            split: Split::Mpi(Some(64)),
-            out: PathBuf::from("o"),
-        };
-        let rapier = RapierSettings {
-            eps: Some(2e-3),
-            dt: 1e-3,
-            substeps: 2,
-            gyro: Some(overturn::full::Gyro::Rapier),
-            joints: overturn::full::Joints::MultibodyMotor,
-            stabilization: 1,
-            motor_stiffness: 3.0,
-            motor_damping: 0.5,
-            t_end: Some(12.5),
-            rows: 17,
-        };
-        let runs = [
-            Run::Capture(capture.clone()),
-            Run::Capture(Capture {
-                split: Split::Shard("slurm".into()),
-                sweep: Some(Sweep::Eps(vec![4e-3, 1e-3])),
-                starts: StartsChoice::Sobol(Some(8)),
-                ..capture
-            }),
-            Run::Full(Full {
-                body: body.clone(),
-                rapier,
-                dt_study: false,
-                engine: FullEngine::Mujoco,
-                mujoco_dt: 2e-3,
-                out: PathBuf::from("o"),
-            }),
-            Run::Compare(Compare {
-                body: body.clone(),
-                rapier,
-                richardson: true,
-                engines: Some(vec!["rapier".into(), "mujoco".into()]),
-                mujoco_dt: 2e-3,
-                out: PathBuf::from("o"),
-            }),
-            Run::Reduced(Reduced {
-                body: body.clone(),
-                eps: Some(3e-3),
-                integrator: ReducedIntegrator::Fixed {
-                    dt: Some(0.01),
-                    scheme: overturn::reduced::Composition::Yoshida4,
-                },
-                rows: 5,
-                out: PathBuf::from("o"),
-            }),
-            Run::OverturnTimes(OverturnTimes {
-                body,
-                eps: vec![4e-3, 2e-3],
-                samples: 5,
-                delta: 0.02,
-                seed: 4,
-                dt: Some(0.1),
-                threads: Some(1),
-                shard: Some("1/3".into()),
-                out: PathBuf::from("o"),
-            }),
-        ];
-        for r in &runs {
-            let line = Lines.render(r);
-            assert_eq!(Lines.read(&line).as_ref(), Some(r), "{}", line.join(" "));
-        }
-    }
-
-    #[test]
-    fn old_spellings_read_as_the_current_run() {
-        // `--engine full` is the rapier engine's old name: lines of earlier sidecars still
-        // read as the run that writes the same tables.
-        let words = |s: &str| s.split_whitespace().map(str::to_owned).collect::<Vec<_>>();
-        let old = Lines.read(&words(
-            "overturn capture -q bodies/symmetric.toml --engine full --eps 1e-3 --samples 512 --sampling sobol --replicas 16 --seed 1 --full-dt 5e-4 --threads 2 --out o",
-        ));
-        let new = Lines.read(&words(
-            "overturn capture bodies/symmetric.toml --samples 512 --eps 1e-3 --engine rapier --full-dt 5e-4 --replicas 16 --out o",
-        ));
-        assert!(old.is_some() && new.is_some());
-        assert!(old.unwrap().same_tables(&new.unwrap()));
-    }
 }

@@ -8,7 +8,6 @@ use crate::ensemble::shard::Shard;
 use crate::ensemble::sweep::{run_sweep, Point, ReducedChoice, SweepFiles, SweepOptions};
 use crate::ensemble::{Engine, Sampling};
 use crate::output::Provenance;
-use crate::Error;
 use std::path::PathBuf;
 
 /// A sweep of a capture run.
@@ -147,7 +146,7 @@ pub enum CaptureOutcome {
 
 impl StartsChoice {
     /// The library's sampling of `samples` starts.
-    pub fn sampling(self, samples: usize) -> Result<Sampling, Error> {
+    pub fn sampling(self, samples: usize) -> Result<Sampling, RunError> {
         match self {
             StartsChoice::Random => Ok(Sampling::Random),
             StartsChoice::Sobol(None) => Ok(Sampling::default_for(samples)),
@@ -172,7 +171,7 @@ impl Capture {
     }
 
     /// Checks every setting and resolves the points (the ensemble of each with its ε).
-    pub fn plan(&self, prov: &mut Provenance) -> Result<CapturePlan, Error> {
+    pub fn plan(&self, prov: &mut Provenance) -> Result<CapturePlan, RunError> {
         let b = load_body(&self.body, prov)?;
         if self.engine == Engine::Mujoco && !cfg!(feature = "mujoco") {
             return Err(super::full::mujoco_not_built("engine"));
@@ -215,7 +214,7 @@ impl Capture {
     }
 
     /// The settings that do not go together.
-    fn check_combinations(&self) -> Result<(), Error> {
+    fn check_combinations(&self) -> Result<(), RunError> {
         let sharded = matches!(self.split, Split::Shard(_));
         if self.resume && !self.keep_samples {
             return Err(excludes(
@@ -263,17 +262,17 @@ impl Capture {
     }
 
     /// The points of the run.
-    fn points(&self, b: &Body) -> Result<Vec<Point>, Error> {
+    fn points(&self, b: &Body) -> Result<Vec<Point>, RunError> {
         let eps0 = checked_eps("eps", self.eps.unwrap_or(b.spec.experiment.epsilon))?;
         let at = |eps, spin_scale| Point { eps, spin_scale };
         Ok(match &self.sweep {
             None => vec![at(eps0, 1.0)],
             Some(Sweep::Eps(v)) | Some(Sweep::Rho(v)) if v.is_empty() => {
-                return Err(Error::Run(RunError::Needs {
+                return Err(RunError::Needs {
                     setting: "sweep",
                     needs: "values",
                     values: None,
-                }))
+                })
             }
             Some(Sweep::Eps(values)) => values
                 .iter()
@@ -305,7 +304,7 @@ impl Capture {
         &self,
         prov: &mut Provenance,
         cx: &Context<'_>,
-    ) -> Result<CaptureOutcome, Error> {
+    ) -> Result<CaptureOutcome, RunError> {
         if let Split::Mpi(chunk) = self.split {
             return self.execute_mpi(prov, cx, chunk);
         }
@@ -352,10 +351,10 @@ impl Capture {
         prov: &mut Provenance,
         cx: &Context<'_>,
         chunk: Option<usize>,
-    ) -> Result<CaptureOutcome, Error> {
+    ) -> Result<CaptureOutcome, RunError> {
         use crate::ensemble::distributed::{default_chunk, give_up, run_sweep_mpi};
         use mpi::topology::Communicator;
-        let mpi_error = |m: String| Error::Run(RunError::Mpi(m));
+        let mpi_error = |m: String| RunError::Mpi(m);
         // Only the main thread calls MPI (rank 0 computes on a thread of its own, and every
         // rank on rayon's): the standard's level for that is FUNNELED.
         let (universe, level) = mpi::initialize_with_threading(mpi::Threading::Funneled)
@@ -417,14 +416,14 @@ impl Capture {
         _: &mut Provenance,
         _: &Context<'_>,
         _: Option<usize>,
-    ) -> Result<CaptureOutcome, Error> {
-        Err(Error::Run(RunError::NotBuilt {
+    ) -> Result<CaptureOutcome, RunError> {
+        Err(RunError::NotBuilt {
             setting: "mpi",
             value: "on",
             what: "MPI",
             feature: "mpi",
             needs: "Open MPI or MPICH and libclang",
-        }))
+        })
     }
 }
 
@@ -461,7 +460,7 @@ pub(crate) fn write_files(f: &mut std::fmt::Formatter<'_>, files: &SweepFiles) -
 }
 
 /// The shard a job names ([`Shard::parse`], from this process's environment).
-pub(crate) fn parse_shard(spec: &str) -> Result<Shard, Error> {
+pub(crate) fn parse_shard(spec: &str) -> Result<Shard, RunError> {
     Shard::parse(spec, &|v| std::env::var(v).ok()).map_err(|e| match e {
         crate::ensemble::EnsembleError::BadShard(why) => super::bad("shard", spec, &why),
         e => e.into(),

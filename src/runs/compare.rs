@@ -6,7 +6,6 @@ use crate::body::Body;
 use crate::experiment::engines::EngineSummary;
 use crate::experiment::RapierRun;
 use crate::output::Provenance;
-use crate::Error;
 use std::path::{Path, PathBuf};
 
 /// rapier against the reduced model on a body file.
@@ -51,7 +50,7 @@ impl Compare {
         &self,
         prov: &mut Provenance,
         observer: &dyn Observer,
-    ) -> Result<CompareOutcome, Error> {
+    ) -> Result<CompareOutcome, RunError> {
         let (b, run) = self.rapier.resolve(&self.body, prov)?;
         if let Some(engines) = &self.engines {
             crate::experiment::engines::check_engines(engines).map_err(|_| {
@@ -89,7 +88,7 @@ impl Compare {
         run: &RapierRun,
         prov: &Provenance,
         observer: &dyn Observer,
-    ) -> Result<CompareOutcome, Error> {
+    ) -> Result<CompareOutcome, RunError> {
         let message = format!(
             "{} rapier{} and MuJoCo",
             b.name,
@@ -115,7 +114,7 @@ impl Compare {
         _: &RapierRun,
         _: &Provenance,
         _: &dyn Observer,
-    ) -> Result<CompareOutcome, Error> {
+    ) -> Result<CompareOutcome, RunError> {
         let _: &Path = &self.out;
         Err(super::full::mujoco_not_built("engines"))
     }

@@ -3,7 +3,6 @@
 
 use super::{checked_eps, load_body, positive, wrote, RunError};
 use crate::output::Provenance;
-use crate::Error;
 use std::path::PathBuf;
 
 /// The body as MuJoCo XML.
@@ -38,7 +37,7 @@ pub struct MjcfOutcome {
 
 impl ExportMjcf {
     /// Writes `<body>.xml` and `<body>_trajectory.csv`.
-    pub fn execute(&self, prov: &mut Provenance) -> Result<MjcfOutcome, Error> {
+    pub fn execute(&self, prov: &mut Provenance) -> Result<MjcfOutcome, RunError> {
         let b = load_body(&self.body, prov)?;
         let eps = checked_eps("eps", self.eps.unwrap_or(b.spec.experiment.epsilon))?;
         prov.resolve("epsilon", eps);
@@ -83,7 +82,7 @@ pub struct ExportTable {
 
 impl ExportTable {
     /// Writes `<body>_table.csv` and `<body>_starts.csv`; the files written.
-    pub fn execute(&self, prov: &mut Provenance) -> Result<Vec<PathBuf>, Error> {
+    pub fn execute(&self, prov: &mut Provenance) -> Result<Vec<PathBuf>, RunError> {
         let b = load_body(&self.body, prov)?;
         positive("delta", self.delta)?;
         crate::ensemble::export::write_tables(

@@ -1,6 +1,6 @@
 //! `figures`: every figure of a results folder, drawn from its tables.
 
-use crate::Error;
+use super::RunError;
 use std::path::PathBuf;
 
 /// The figures of a results folder.
@@ -23,7 +23,7 @@ pub struct FiguresOutcome {
 
 impl Figures {
     /// Draws every figure into `results/figures`.
-    pub fn execute(&self) -> Result<FiguresOutcome, Error> {
+    pub fn execute(&self) -> Result<FiguresOutcome, RunError> {
         if self.rho_eps.len() != 2 {
             return Err(super::bad(
                 "rho_eps",

@@ -6,7 +6,6 @@ use crate::body::Body;
 use crate::experiment::{DtStudyRow, FullBodyRun, RapierRun};
 use crate::full::{FullOptions, Gyro, Joints};
 use crate::output::Provenance;
-use crate::Error;
 use std::path::{Path, PathBuf};
 
 /// The rapier model's settings of a single run, as its user gives them.
@@ -58,7 +57,7 @@ impl RapierSettings {
         &self,
         path: &Path,
         prov: &mut Provenance,
-    ) -> Result<(Body, RapierRun), Error> {
+    ) -> Result<(Body, RapierRun), RunError> {
         let b = load_body(path, prov)?;
         let eps = checked_eps("eps", self.eps.unwrap_or(b.spec.experiment.epsilon))?;
         prov.resolve("epsilon", eps);
@@ -155,7 +154,7 @@ impl Full {
         &self,
         prov: &mut Provenance,
         observer: &dyn Observer,
-    ) -> Result<FullOutcome, Error> {
+    ) -> Result<FullOutcome, RunError> {
         if self.engine == FullEngine::Mujoco && self.dt_study {
             return Err(super::excludes(
                 "dt_study",
@@ -164,7 +163,7 @@ impl Full {
             ));
         }
         let (b, run) = self.rapier.resolve(&self.body, prov)?;
-        let at = |e: Error| RunError::at(&self.body, e);
+        let at = |e: RunError| RunError::at(&self.body, e);
         let eps = run.eps_for(&b);
         let r = match (self.engine, self.dt_study) {
             (FullEngine::Mujoco, _) => mujoco_run(
@@ -219,7 +218,7 @@ fn mujoco_run(
     t_end: Option<f64>,
     rows: usize,
     observer: &dyn Observer,
-) -> Result<FullBodyRun, Error> {
+) -> Result<FullBodyRun, RunError> {
     Ok(counting_steps(observer, "MuJoCo steps", &b.name, |p| {
         crate::experiment::full::mujoco_body_observed(b, Some(eps), dt, t_end, rows, p)
     })?)
@@ -234,19 +233,19 @@ fn mujoco_run(
     _: Option<f64>,
     _: usize,
     _: &dyn Observer,
-) -> Result<FullBodyRun, Error> {
+) -> Result<FullBodyRun, RunError> {
     Err(mujoco_not_built("engine"))
 }
 
 /// The error of a setting that needs MuJoCo in a build without it.
-pub(crate) fn mujoco_not_built(setting: &'static str) -> Error {
-    Error::Run(RunError::NotBuilt {
+pub(crate) fn mujoco_not_built(setting: &'static str) -> RunError {
+    RunError::NotBuilt {
         setting,
         value: "mujoco",
         what: "MuJoCo",
         feature: "mujoco",
         needs: "Debian's libmujoco-dev",
-    })
+    }
 }
 
 impl std::fmt::Display for FullOutcome {

@@ -6,7 +6,6 @@ use super::{checked_threads, eps_list, eps_text, load_body, wrote, Context, RunE
 use crate::ensemble::sweep::Point;
 use crate::ensemble::{Engine, EnsembleOptions};
 use crate::output::Provenance;
-use crate::Error;
 use std::path::PathBuf;
 
 /// An itinerary run on a body file.
@@ -51,7 +50,7 @@ impl Itinerary {
         &self,
         prov: &mut Provenance,
         cx: &Context<'_>,
-    ) -> Result<ItineraryOutcome, Error> {
+    ) -> Result<ItineraryOutcome, RunError> {
         let b = load_body(&self.body, prov)?;
         let eps = eps_list(&self.eps, &b)?;
         checked_threads(self.threads)?;

@@ -7,7 +7,6 @@ use super::{wrote, Context, Run, RunError};
 use crate::ensemble::shard::{ShardHeader, ShardKind};
 use crate::ensemble::sweep::SweepFiles;
 use crate::ensemble::OverturnStats;
-use crate::Error;
 use std::path::PathBuf;
 
 /// A merge of shard files.
@@ -37,24 +36,20 @@ pub enum MergeOutcome {
 
 impl Merge {
     /// Reads the shards' run from their header, sets it up as the run did, and merges.
-    pub fn execute(&self, cx: &Context<'_>) -> Result<MergeOutcome, Error> {
+    pub fn execute(&self, cx: &Context<'_>) -> Result<MergeOutcome, RunError> {
         let files = crate::ensemble::shard::shard_files(&self.shards)?;
         let header = ShardHeader::read(&files[0])?;
-        let not_mergeable = || {
-            Error::Run(RunError::NotMergeable {
-                path: files[0].clone(),
-                format: header.format.clone(),
-                line: header.command.join(" "),
-            })
+        let not_mergeable = || RunError::NotMergeable {
+            path: files[0].clone(),
+            format: header.format.clone(),
+            line: header.command.join(" "),
         };
         let run = cx.lines.read(&header.command).ok_or_else(not_mergeable)?;
         let mut prov = cx.lines.provenance(&run);
-        let again = |e: Error| {
-            Error::Run(RunError::SetUpAgain {
-                shard: files[0].clone(),
-                body_file: header.body_file.clone(),
-                source: Box::new(e),
-            })
+        let again = |e: RunError| RunError::SetUpAgain {
+            shard: files[0].clone(),
+            body_file: header.body_file.clone(),
+            source: Box::new(e),
         };
         match (run, header.kind()) {
             (Run::OverturnTimes(r), Some(ShardKind::OverturnTimes)) => {

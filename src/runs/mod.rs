@@ -37,7 +37,6 @@ pub use reduced::{Reduced, ReducedIntegrator};
 use crate::body::Body;
 use crate::ensemble::sweep::SweepObserver;
 use crate::output::Provenance;
-use crate::Error;
 use std::path::{Path, PathBuf};
 
 /// A run the studies make: one of the commands whose tables a study reads.
@@ -61,7 +60,7 @@ pub enum Run {
 
 impl Run {
     /// Checks and executes the run, writing its tables with the provenance `prov`.
-    pub fn execute(&self, prov: &mut Provenance, cx: &Context<'_>) -> Result<Outcome, Error> {
+    pub fn execute(&self, prov: &mut Provenance, cx: &Context<'_>) -> Result<Outcome, RunError> {
         Ok(match self {
             Run::Predict(r) => Outcome::Predict(r.execute(prov)?),
             Run::Reduced(r) => Outcome::Reduced(r.execute(prov)?),
@@ -223,8 +222,11 @@ pub enum RunError {
         /// The body file.
         path: PathBuf,
         /// The failure.
-        source: Box<Error>,
+        source: Box<RunError>,
     },
+    /// A stage of the library failed (the body file, the geometry, an engine, a table…).
+    #[error(transparent)]
+    Stage(#[from] crate::Error),
     /// The thread pool could not be made.
     #[error("thread pool: {0}")]
     Pool(String),
@@ -239,7 +241,7 @@ pub enum RunError {
         /// The body file its header names.
         body_file: String,
         /// The failure.
-        source: Box<Error>,
+        source: Box<RunError>,
     },
     /// A shard file whose command line is not a run that can be merged.
     #[error("{}: its command line is not that of a {format} run: {line}", path.display())]
@@ -262,6 +264,7 @@ impl RunError {
             RunError::Excludes { .. } => "run.excludes".into(),
             RunError::NotBuilt { .. } => "run.not_built".into(),
             RunError::At { source, .. } | RunError::SetUpAgain { source, .. } => source.kind(),
+            RunError::Stage(e) => e.kind(),
             RunError::Pool(_) => "run.pool".into(),
             RunError::Mpi(_) => "run.mpi".into(),
             RunError::NotMergeable { .. } => "run.not_mergeable".into(),
@@ -269,41 +272,64 @@ impl RunError {
     }
 
     /// `e` as the failure of the run from the body file `path`.
-    pub fn at(path: &Path, e: impl Into<Error>) -> Error {
-        Error::Run(RunError::At {
+    pub fn at(path: &Path, e: impl Into<RunError>) -> RunError {
+        RunError::At {
             path: path.to_path_buf(),
             source: Box::new(e.into()),
-        })
+        }
     }
 }
 
-/// A setting's value out of range, as the crate's error.
-pub fn bad(setting: &'static str, value: impl std::fmt::Display, why: &str) -> Error {
-    Error::Run(RunError::Setting {
+/// The errors of the stages a run calls, as the run's error.
+macro_rules! from_stage {
+    ($($t:ty),*) => {
+        $(impl From<$t> for RunError {
+            fn from(e: $t) -> Self {
+                RunError::Stage(e.into())
+            }
+        })*
+    };
+}
+from_stage!(
+    crate::body::BodyError,
+    crate::geometry::GeometryError,
+    crate::theory::TheoryError,
+    crate::output::OutputError,
+    crate::experiment::ExperimentError,
+    crate::ensemble::EnsembleError,
+    crate::report::ReportError,
+    crate::full::FullError,
+    crate::reduced::ReducedError,
+    crate::mujoco::MujocoError
+);
+
+/// A setting's value out of range, as the run's error.
+pub fn bad(setting: &'static str, value: impl std::fmt::Display, why: &str) -> RunError {
+    RunError::Setting {
         setting,
         value: value.to_string(),
         why: why.to_owned(),
-    })
+    }
 }
 
-/// Two settings that do not go together, as the crate's error.
-pub(crate) fn excludes(setting: &'static str, other: &'static str, why: &'static str) -> Error {
-    Error::Run(RunError::Excludes {
+/// Two settings that do not go together, as the run's error.
+pub(crate) fn excludes(setting: &'static str, other: &'static str, why: &'static str) -> RunError {
+    RunError::Excludes {
         setting,
         other,
         why,
-    })
+    }
 }
 
 /// Loads a body file and records it for the provenance sidecars.
-pub fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body, Error> {
+pub fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body, RunError> {
     let b = crate::body::load(path)?;
     prov.record_body(path, &b.name, b.hash);
     Ok(b)
 }
 
 /// ε given as the setting `setting`: in (0, 1).
-pub fn checked_eps(setting: &'static str, eps: f64) -> Result<f64, Error> {
+pub fn checked_eps(setting: &'static str, eps: f64) -> Result<f64, RunError> {
     if crate::body::valid_epsilon(eps) {
         Ok(eps)
     } else {
@@ -312,7 +338,7 @@ pub fn checked_eps(setting: &'static str, eps: f64) -> Result<f64, Error> {
 }
 
 /// A list of ε (empty: the body file's), each in (0, 1) and none twice.
-pub(crate) fn eps_list(given: &[f64], body: &Body) -> Result<Vec<f64>, Error> {
+pub(crate) fn eps_list(given: &[f64], body: &Body) -> Result<Vec<f64>, RunError> {
     if given.is_empty() {
         return Ok(vec![body.spec.experiment.epsilon]);
     }
@@ -334,7 +360,7 @@ pub(crate) fn eps_text(eps: &[f64]) -> String {
 }
 
 /// Worker threads: none (all cores) or at least one.
-pub fn checked_threads(threads: Option<usize>) -> Result<Option<usize>, Error> {
+pub fn checked_threads(threads: Option<usize>) -> Result<Option<usize>, RunError> {
     match threads {
         Some(0) => Err(bad("threads", 0, "need at least one thread")),
         t => Ok(t),
@@ -342,7 +368,7 @@ pub fn checked_threads(threads: Option<usize>) -> Result<Option<usize>, Error> {
 }
 
 /// A count of starts in [`min`, [`crate::ensemble::MAX_SAMPLES`]].
-pub(crate) fn checked_samples(samples: usize, min: usize) -> Result<usize, Error> {
+pub(crate) fn checked_samples(samples: usize, min: usize) -> Result<usize, RunError> {
     if samples < min || samples > crate::ensemble::MAX_SAMPLES {
         Err(bad(
             "samples",
@@ -355,7 +381,7 @@ pub(crate) fn checked_samples(samples: usize, min: usize) -> Result<usize, Error
 }
 
 /// A positive, finite value of the setting `setting`.
-pub(crate) fn positive(setting: &'static str, value: f64) -> Result<f64, Error> {
+pub(crate) fn positive(setting: &'static str, value: f64) -> Result<f64, RunError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -375,7 +401,7 @@ pub(crate) fn ensemble_options(
     starts: capture::StartsChoice,
     full_dt: f64,
     dt: Option<f64>,
-) -> Result<crate::ensemble::EnsembleOptions, Error> {
+) -> Result<crate::ensemble::EnsembleOptions, RunError> {
     checked_samples(samples, 1)?;
     positive("delta", delta)?;
     let full = crate::full::FullOptions::default()
@@ -397,9 +423,9 @@ pub(crate) fn ensemble_options(
 }
 
 /// The body file `path` made absolute, as a shard's header records it.
-pub(crate) fn absolute(path: &Path) -> Result<PathBuf, Error> {
+pub(crate) fn absolute(path: &Path) -> Result<PathBuf, RunError> {
     std::fs::canonicalize(path).map_err(|error| {
-        Error::Output(crate::output::OutputError::Io {
+        RunError::from(crate::output::OutputError::Io {
             path: path.to_path_buf(),
             error,
         })
@@ -407,13 +433,12 @@ pub(crate) fn absolute(path: &Path) -> Result<PathBuf, Error> {
 }
 
 /// A thread pool of `threads` (all cores if none).
-pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = checked_threads(threads)? {
         pool = pool.num_threads(t);
     }
-    pool.build()
-        .map_err(|e| Error::Run(RunError::Pool(e.to_string())))
+    pool.build().map_err(|e| RunError::Pool(e.to_string()))
 }
 
 /// "wrote A", "wrote A and B", "wrote A, B and C".

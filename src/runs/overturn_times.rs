@@ -12,7 +12,6 @@ use crate::ensemble::shard::Shard;
 use crate::ensemble::OverturnStats;
 use crate::output::Provenance;
 use crate::reduced::Integrator;
-use crate::Error;
 use std::path::PathBuf;
 
 /// An overturn-time run on a body file.
@@ -73,7 +72,7 @@ impl OverturnTimes {
     }
 
     /// Checks every setting: the body and the ensemble's options.
-    pub fn plan(&self, prov: &mut Provenance) -> Result<(Body, OverturnOptions), Error> {
+    pub fn plan(&self, prov: &mut Provenance) -> Result<(Body, OverturnOptions), RunError> {
         let b = load_body(&self.body, prov)?;
         let eps = eps_list(&self.eps, &b)?;
         checked_samples(self.samples, 2)?;
@@ -105,7 +104,7 @@ impl OverturnTimes {
         &self,
         prov: &mut Provenance,
         cx: &Context<'_>,
-    ) -> Result<OverturnOutcome, Error> {
+    ) -> Result<OverturnOutcome, RunError> {
         let (b, opts) = self.plan(prov)?;
         let pool = super::pool(self.threads)?;
         let at = |e: crate::ensemble::EnsembleError| RunError::at(&self.body, e);

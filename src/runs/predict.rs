@@ -3,7 +3,6 @@
 use super::{load_body, wrote, RunError};
 use crate::experiment::{predict_body, PredictRun};
 use crate::output::Provenance;
-use crate::Error;
 use std::path::PathBuf;
 
 /// The prediction of a body file, written into `out`.
@@ -27,7 +26,7 @@ pub struct PredictOutcome {
 impl Predict {
     /// Predicts and writes `<body>_predict.csv`, `<body>_slow.csv` and
     /// `<body>_predict_itinerary.csv`.
-    pub fn execute(&self, prov: &mut Provenance) -> Result<PredictOutcome, Error> {
+    pub fn execute(&self, prov: &mut Provenance) -> Result<PredictOutcome, RunError> {
         let b = load_body(&self.body, prov)?;
         prov.resolve("epsilon", b.spec.experiment.epsilon);
         let run = predict_body(&b).map_err(|e| RunError::at(&self.body, e))?;

@@ -4,7 +4,6 @@ use super::{checked_eps, load_body, wrote, RunError};
 use crate::experiment::{reduced_body, ReducedRun};
 use crate::output::Provenance;
 use crate::reduced::{Composition, Integrator};
-use crate::Error;
 use std::path::PathBuf;
 
 /// The integrator of a reduced run, as its user chooses it.
@@ -50,7 +49,7 @@ pub struct ReducedOutcome {
 
 impl Reduced {
     /// Integrates and writes the trajectory, its transitions and its summary.
-    pub fn execute(&self, prov: &mut Provenance) -> Result<ReducedOutcome, Error> {
+    pub fn execute(&self, prov: &mut Provenance) -> Result<ReducedOutcome, RunError> {
         let b = load_body(&self.body, prov)?;
         let eps = checked_eps("eps", self.eps.unwrap_or(b.spec.experiment.epsilon))?;
         prov.resolve("epsilon", eps);

@@ -36,7 +36,7 @@ pub enum StudyError {
         /// Its command line.
         line: String,
         /// The run's error.
-        source: Box<crate::Error>,
+        source: Box<crate::runs::RunError>,
     },
     /// A step did not write one of its files.
     #[error("step {index}: {line} did not write {file}")]
@@ -56,6 +56,9 @@ pub enum StudyError {
         /// The I/O error.
         error: std::io::Error,
     },
+    /// A setting of the study, or a stage it calls.
+    #[error(transparent)]
+    Run(#[from] crate::runs::RunError),
     /// Writing a table, a figure or a README.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
@@ -82,6 +85,7 @@ impl StudyError {
             StudyError::Io { .. } => "study.io".to_owned(),
             StudyError::Table { .. } => "study.table".to_owned(),
             StudyError::Output(e) => e.kind().to_owned(),
+            StudyError::Run(e) => e.kind(),
             StudyError::Report(e) => e.kind(),
         }
     }

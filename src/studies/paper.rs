@@ -164,26 +164,56 @@ const DT: f64 = crate::full::DEFAULT_DT;
 /// Every step of the pipeline writing into `out` with the bodies of `bodies`, in order.
 pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
     let p = Plan::new(quick);
-    let f = |path: String, what: String| (path, what);
-    let body = |b: &str| bodies.join(format!("{b}.toml"));
-    let o = |sub: &str| out.join(sub);
+    let d = Dirs { out, bodies };
+    let mut v = single_steps(&p, &d);
+    v.extend(capture_steps(&p, &d));
+    v.extend(rapier_steps(&p, &d));
+    v.extend(figures_step(&p, &d));
+    v
+}
+
+/// The folders of a pipeline run: the output and the bodies.
+struct Dirs<'a> {
+    out: &'a Path,
+    bodies: &'a Path,
+}
+
+impl Dirs<'_> {
+    /// The file of the body `b`.
+    fn body(&self, b: &str) -> PathBuf {
+        self.bodies.join(format!("{b}.toml"))
+    }
+
+    /// The output subfolder `sub`.
+    fn o(&self, sub: &str) -> PathBuf {
+        self.out.join(sub)
+    }
+}
+
+/// A file of a step and what it shows.
+fn file(path: String, what: String) -> (String, String) {
+    (path, what)
+}
+
+/// The predictions, the reduced runs and the overturn times.
+fn single_steps(p: &Plan, d: &Dirs<'_>) -> Vec<Step> {
     let mut v = Vec::new();
     for b in PREDICT_BODIES {
         v.push(Step {
             run: Run::Predict(Predict {
-                body: body(b),
-                out: o("predict"),
+                body: d.body(b),
+                out: d.o("predict"),
             }),
             files: vec![
-                f(
+                file(
                     format!("predict/{b}_predict.csv"),
                     "adiabatic prediction for the body's initial point: I0, τ*, Θ*, ρ*, 2ρ*/Θ*, case, k, P₁,₂, P₁,₃".into(),
                 ),
-                f(
+                file(
                     format!("predict/{b}_slow.csv"),
                     "slow parameters over τ ∈ [0, K]: principal moments A, B, C, areas S and S̃, Θ = ½ dS/dτ, ρ = f₂G, f in principal axes".into(),
                 ),
-                f(
+                file(
                     format!("predict/{b}_predict_itinerary.csv"),
                     "the itinerary of the initial point (docs/crossings.md): every root of S(τ) = 2πI0 with Θ, ρ and the probability of meeting it in each domain, the branches, the final domains and the numbers of domain changes".into(),
                 ),
@@ -193,24 +223,24 @@ pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
     for b in RAPIER_BODIES {
         v.push(Step {
             run: Run::Reduced(Reduced {
-                body: body(b),
+                body: d.body(b),
                 eps: None,
                 integrator: ReducedIntegrator::Dop853 {
                     rtol: crate::reduced::DOP853_DEFAULT_RTOL,
                 },
                 rows: crate::experiment::REDUCED_DEFAULT_SAMPLES,
-                out: o("reduced"),
+                out: d.o("reduced"),
             }),
             files: vec![
-                f(
+                file(
                     format!("reduced/{b}_reduced_dop853.csv"),
                     "reduced-model trajectory from the body's initial point to τ = K at its ε (DOP853, rtol 1e-12): t, τ, G, |G|, H0, E, action, domain, l, L".into(),
                 ),
-                f(
+                file(
                     format!("reduced/{b}_reduced_dop853_transitions.csv"),
                     "every domain transition of that run".into(),
                 ),
-                f(
+                file(
                     format!("reduced/{b}_reduced_dop853_summary.csv"),
                     "start domain, I0, τ* predicted, first crossing measured, final domain, |G| drift, steps".into(),
                 ),
@@ -219,7 +249,7 @@ pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
     }
     v.push(Step {
         run: Run::OverturnTimes(OverturnTimes {
-            body: body("symmetric"),
+            body: d.body("symmetric"),
             eps: nums(p.overturn_eps),
             samples: p.overturn_n,
             delta: DELTA,
@@ -227,31 +257,37 @@ pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
             dt: None,
             threads: None,
             shard: None,
-            out: o("overturn"),
+            out: d.o("overturn"),
         }),
         files: vec![
-            f(
+            file(
                 "overturn/symmetric_overturn_samples.csv".into(),
                 format!("{} starts in the disc of radius {DELTA} around the initial point, seed {SEED}, at ε = {}: each start's τ* and measured first crossing, the domain entered", p.overturn_n, p.overturn_eps),
             ),
-            f(
+            file(
                 "overturn/symmetric_overturn_summary.csv".into(),
                 "per ε: n, mean, standard deviation and standard error of τ_measured − τ*".into(),
             ),
         ],
     });
+    v
+}
+
+/// The capture ensembles: the ε sweeps, the spin sweeps, the large runs and rapier's.
+fn capture_steps(p: &Plan, d: &Dirs<'_>) -> Vec<Step> {
+    let mut v = Vec::new();
     for (b, what) in CAPTURE_BODIES {
         v.push(Step {
             run: Run::Capture(Capture {
                 sweep: Some(Sweep::Eps(nums(p.capture_eps))),
-                ..capture(body(b), p.capture_n, p.replicas, p.capture_engine, o("capture"))
+                ..capture(d.body(b), p.capture_n, p.replicas, p.capture_engine, d.o("capture"))
             }),
             files: vec![
-                f(
+                file(
                     format!("capture/{b}_capture.csv"),
                     format!("capture statistics, {what}: per ε ∈ {{{}}}, N = {} starts in the disc of radius {DELTA}, seed {SEED}: P₁,₂ and P₁,₃ predicted (at the centre and averaged over the disc) and measured (Sobol starts in {} replicas: replicate means with 95% Student-t intervals) and z-scores, overturn-time mean and spread", p.capture_eps, p.capture_n, p.replicas),
                 ),
-                f(
+                file(
                     format!("capture/{b}_capture_samples.csv"),
                     "one row per start and ε: l0, L0, first transition, transitions, final domain, the start's own τ*, 2ρ*/Θ*, P₁,₂".into(),
                 ),
@@ -266,14 +302,14 @@ pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
                 sweep: Some(Sweep::Rho(p.rho_values.clone())),
                 keep_samples: false,
                 ..capture(
-                    body("rotor_case1"),
+                    d.body("rotor_case1"),
                     p.rho_n,
                     p.replicas,
                     p.rho_engine,
-                    o(&format!("capture/rho_{e}")),
+                    d.o(&format!("capture/rho_{e}")),
                 )
             }),
-            files: vec![f(
+            files: vec![file(
                 format!("capture/rho_{e}/rotor_case1_capture.csv"),
                 format!("the sawtooth at ε = {e}: rotor_case1 with its rotor spin scaled by {} … {} ({} values: Case I, Case II k = 1 and 2), N = {} each (Sobol starts in {} replicas)", values[0], values[values.len() - 1], values.len(), p.rho_n, p.replicas),
             )],
@@ -285,14 +321,14 @@ pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
                 eps: Some(num(e)),
                 keep_samples: false,
                 ..capture(
-                    body("rotor_case1"),
+                    d.body("rotor_case1"),
                     p.large_n,
                     p.replicas,
                     Engine::Batch,
-                    o(&format!("capture/large_{e}")),
+                    d.o(&format!("capture/large_{e}")),
                 )
             }),
-            files: vec![f(
+            files: vec![file(
                 format!("capture/large_{e}/rotor_case1_capture.csv"),
                 format!("N = {} starts at ε = {e} (batched RK4, Sobol starts in {} replicas, summary only): the fraction against the prediction at the centre and over the disc", p.large_n, p.replicas),
             )],
@@ -304,44 +340,50 @@ pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
             full_dt: p.full_dt,
             paired: true,
             ..capture(
-                body("rotor_case1"),
+                d.body("rotor_case1"),
                 p.full_n,
                 p.full_replicas,
                 Engine::Rapier,
-                o("capture/full"),
+                d.o("capture/full"),
             )
         }),
         files: vec![
-            f(
+            file(
                 "capture/full/rotor_case1_capture.csv".into(),
                 format!("the rapier model (dt {}) and the reduced model on the same {} starts at ε = 4e-3 (Sobol starts in {} replicas; one row each)", p.full_dt, p.full_n, p.full_replicas),
             ),
-            f(
+            file(
                 "capture/full/rotor_case1_capture_paired.csv".into(),
                 "their sample-by-sample agreement: same final domain, same first transition, both D2 fractions, mean |Δτ| of the first transitions".into(),
             ),
-            f(
+            file(
                 "capture/full/rotor_case1_capture_samples.csv".into(),
                 "the rapier model's samples".into(),
             ),
         ],
     });
+    v
+}
+
+/// rapier against the reduced model, and rapier's dt studies.
+fn rapier_steps(p: &Plan, d: &Dirs<'_>) -> Vec<Step> {
+    let mut v = Vec::new();
     for b in RAPIER_BODIES {
         v.push(Step {
             run: Run::Compare(Compare {
-                body: body(b),
+                body: d.body(b),
                 rapier: rapier(p.compare_t_end),
                 richardson: true,
                 engines: None,
                 mujoco_dt: crate::mujoco::mjcf::DEFAULT_TIMESTEP,
-                out: o("compare"),
+                out: d.o("compare"),
             }),
             files: vec![
-                f(
+                file(
                     format!("compare/{b}_compare.csv"),
                     format!("rapier (dt {DT}, impulse joints) and the reduced model from the same state over {}: both G(t), |ΔG|/|G|, both domains, and the Richardson extrapolation from dt, dt/2, dt/4", p.compare_t_end.map_or("the whole horizon t ∈ [0, K/ε]".to_owned(), |t| format!("t ∈ [0, {t}]"))),
                 ),
-                f(
+                file(
                     format!("compare/{b}_compare_summary.csv"),
                     "both crossings, both final domains, the largest differences, the world angular momentum drift, the verdict".into(),
                 ),
@@ -351,19 +393,25 @@ pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
     for b in RAPIER_BODIES {
         v.push(Step {
             run: Run::Full(Full {
-                body: body(b),
+                body: d.body(b),
                 rapier: rapier(Some(p.dt_study_t_end)),
                 dt_study: true,
                 engine: FullEngine::Rapier,
                 mujoco_dt: crate::mujoco::mjcf::DEFAULT_TIMESTEP,
-                out: o("full"),
+                out: d.o("full"),
             }),
-            files: vec![f(
+            files: vec![file(
                 format!("full/{b}_dt_study.csv"),
                 format!("rapier at dt = {DT}, dt/2, dt/4 over t ∈ [0, {}]: world angular momentum drift, kinetic energy, action and G at t_end, observed orders, Richardson values", p.dt_study_t_end),
             )],
         });
     }
+    v
+}
+
+/// The figures, drawn from the tables of the steps before.
+fn figures_step(p: &Plan, d: &Dirs<'_>) -> Vec<Step> {
+    let mut v = Vec::new();
     let rho = p.rho_eps;
     let mut figs = vec![
         (format!("figures/portrait_{FIGURE_BODY}"), format!("phase portrait on the Deprit cylinder at τ = 0 and at the crossing, with {FIGURE_BODY}'s reduced trajectory (from `reduced/{FIGURE_BODY}_reduced_dop853.csv`)")),
@@ -382,8 +430,8 @@ pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {
     }
     v.push(Step {
         run: Run::Figures(Figures {
-            results: out.to_path_buf(),
-            bodies: bodies.to_path_buf(),
+            results: d.out.to_path_buf(),
+            bodies: d.bodies.to_path_buf(),
             rho_eps: rho.iter().map(|e| (*e).to_owned()).collect(),
         }),
         files,

@@ -1,10 +1,10 @@
 //! `overturn capture`.
 
 use crate::cli::args::{EngineArg, IntegratorKind, SamplingArg, SweepKind};
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::capture::ReducedKind;
 use overturn::runs::{Capture, RunError, Split, Sweep};
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Capture statistics: N starts uniform in a disc around the body's initial point, each
@@ -103,9 +103,9 @@ pub(crate) struct Args {
 
 impl Args {
     /// The library's run: the flags that only make sense together are checked here.
-    pub(crate) fn run(&self) -> Result<Capture, Error> {
+    pub(crate) fn run(&self) -> Result<Capture, Failure> {
         let needs = |setting, needs, values| {
-            Error::Run(RunError::Needs {
+            Failure::from(RunError::Needs {
                 setting,
                 needs,
                 values,
@@ -121,7 +121,7 @@ impl Args {
         };
         let split = match (&self.shard, self.mpi, self.mpi_chunk) {
             (Some(_), true, _) => {
-                return Err(Error::Run(RunError::Excludes {
+                return Err(Failure::from(RunError::Excludes {
                     setting: "mpi",
                     other: "shard",
                     why: "they split a run in two ways: give one",
@@ -160,7 +160,7 @@ impl Args {
 }
 
 /// Runs the capture and prints each point's line and the files.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     let run = a.run()?;
     super::with_context(quiet, |cx| run.execute(prov, cx))
 }

@@ -1,9 +1,9 @@
 //! `overturn compare`.
 
 use crate::cli::args::RapierArgs;
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::Compare;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Run the rapier and the reduced model from the same state and compare them: writes
@@ -49,6 +49,6 @@ impl Args {
 }
 
 /// Compares and prints the verdict (or a line per engine).
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     super::with_context(quiet, |cx| a.run().execute(prov, cx.observer))
 }

@@ -1,11 +1,10 @@
 //! `overturn convergence`.
 
-use crate::cli::render::Lines;
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::{CommandLine, Run};
 use overturn::studies::convergence as cv;
 use overturn::studies::{shell_words, State, StudyError};
-use overturn::Error;
 use std::path::PathBuf;
 
 /// The finite-ε law of the capture probability: for Case I and Case II with k = 1, 2, 3,
@@ -38,26 +37,26 @@ pub(crate) struct Args {
 }
 
 /// Runs (or lists) the plan's capture runs, writing the tables after each; prints the fits.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     overturn::runs::checked_threads(a.threads)?;
     let plan = cv::plan(a.quick);
     let (out, bodies) = (&a.out, &a.bodies);
     if a.commands {
         for p in &plan {
             let run = Run::Capture(cv::capture(p, out, bodies, a.threads));
-            let label = match cv::point_state(p, out, bodies, &Lines) {
+            let label = match cv::point_state(p, out, bodies, &super::LINES) {
                 State::Done => "done",
                 State::Interrupted | State::Fresh => "to run",
             };
-            println!("# {label}\n{}", shell_words(&Lines.render(&run)));
+            println!("# {label}\n{}", shell_words(&super::LINES.render(&run)));
         }
         return Ok(());
     }
     let write = |t: &cv::Tables| -> Result<(), StudyError> {
-        cv::write(t, &plan, out, bodies, prov, &Lines).map(|_| ())
+        cv::write(t, &plan, out, bodies, prov, &super::LINES).map(|_| ())
     };
     let t = if a.tables_only {
-        let t = cv::tables(&plan, out, bodies, &Lines)?;
+        let t = cv::tables(&plan, out, bodies, &super::LINES)?;
         write(&t)?;
         t
     } else {
@@ -67,7 +66,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), E
             out,
             bodies,
             a.threads,
-            &Lines,
+            &super::LINES,
             &mut |t| write(t),
             &steps,
         )?

@@ -1,13 +1,11 @@
 //! `overturn evidence`.
 
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::CommandLine;
 use overturn::studies::evidence::{self as ev, Sizes};
 use overturn::studies::{shell_words, State};
-use overturn::Error;
 use std::path::PathBuf;
-
-use crate::cli::render::Lines;
 
 /// The rapier model's evidence for the capture statistics: for each body and ε of the plan
 /// (the four capture bodies at ε = 1e-3, rotor_case1 also at 5e-4), a rapier ensemble, the
@@ -61,7 +59,7 @@ fn body_at_eps(spec: &str) -> Result<(String, String), String> {
 }
 
 /// Runs (or lists) the plan's capture runs, then writes and prints the evidence.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     overturn::full::FullOptions::default()
         .with_dt(a.full_dt)
         .map_err(|e| overturn::runs::bad("full_dt", a.full_dt, &e.to_string()))?;
@@ -73,19 +71,32 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), E
     };
     let plan = ev::entries(a.quick, &a.entries, &a.bodies, sizes)?;
     if a.commands {
-        for (run, st) in ev::runs(&plan, &a.out, &a.bodies, a.full_dt, a.threads, &Lines) {
+        for (run, st) in ev::runs(
+            &plan,
+            &a.out,
+            &a.bodies,
+            a.full_dt,
+            a.threads,
+            &super::LINES,
+        ) {
             let label = match st {
                 State::Done => "done".to_owned(),
                 State::Interrupted => "interrupted: continues with --resume".to_owned(),
                 State::Fresh => "to run".to_owned(),
             };
-            println!("# {label}\n{}", shell_words(&Lines.render(&run)));
+            println!("# {label}\n{}", shell_words(&super::LINES.render(&run)));
         }
         return Ok(());
     }
     let steps = crate::cli::progress::StepLines::new(quiet);
     let rows = ev::run(
-        &plan, &a.out, &a.bodies, a.full_dt, a.threads, &Lines, &steps,
+        &plan,
+        &a.out,
+        &a.bodies,
+        a.full_dt,
+        a.threads,
+        &super::LINES,
+        &steps,
     )?;
     let table = overturn::studies::evidence::rows::write_table(&rows, &a.out, prov)?;
     let figure = overturn::studies::evidence::figure::draw_evidence(&rows, &a.out)?;
@@ -95,7 +106,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), E
         &a.bodies,
         a.full_dt,
         &prov.command_line,
-        &Lines,
+        &super::LINES,
     )?;
     if !quiet {
         for r in &rows {

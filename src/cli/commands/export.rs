@@ -1,8 +1,8 @@
 //! `overturn export mjcf`.
 
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::ExportMjcf;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Write the body for another tool: `export mjcf BODY` (MuJoCo XML and the prescribed joint
@@ -44,7 +44,7 @@ pub(crate) enum What {
 }
 
 /// Writes the model and prints what it holds.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     let What::Mjcf {
         body,
         eps,

@@ -1,8 +1,8 @@
 //! `overturn export-table`.
 
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::ExportTable;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Write the reduced model's slow table (the nodes of A, B, C, f1, f2, f3 over τ ∈ [0, K])
@@ -31,7 +31,7 @@ pub(crate) struct Args {
 }
 
 /// Writes the two tables.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     let run = ExportTable {
         body: a.body.clone(),
         samples: a.samples,

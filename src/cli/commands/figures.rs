@@ -1,7 +1,7 @@
 //! `overturn figures`.
 
+use crate::cli::Failure;
 use overturn::runs::Figures;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Draw the figures (PNG and SVG) from the tables of a results directory into DIR/figures:
@@ -32,7 +32,7 @@ impl Args {
 }
 
 /// Draws and prints the files.
-pub(crate) fn exec(a: &Args, quiet: bool) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool) -> Result<(), Failure> {
     let outcome = a.run().execute()?;
     super::show(quiet, &outcome);
     Ok(())

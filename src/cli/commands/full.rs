@@ -1,9 +1,9 @@
 //! `overturn full`.
 
 use crate::cli::args::{FullEngineArg, RapierArgs};
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::{Full, FullEngine};
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Run the full rapier model (impulse joints with motors) from the body's initial point.
@@ -52,6 +52,6 @@ impl Args {
 }
 
 /// Runs and prints the summary.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     super::with_context(quiet, |cx| a.run().execute(prov, cx.observer))
 }

@@ -1,9 +1,9 @@
 //! `overturn itinerary`.
 
 use crate::cli::args::{EngineArg, SamplingArg};
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::Itinerary;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Itineraries: starts of the disc integrated over [0, K] for any start domain and any
@@ -59,7 +59,7 @@ pub(crate) struct Args {
 }
 
 /// Runs every ε, printing its rows, and the files.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     let run = Itinerary {
         body: a.body.clone(),
         eps: a.eps.clone(),

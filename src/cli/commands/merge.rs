@@ -1,7 +1,7 @@
 //! `overturn merge`.
 
+use crate::cli::Failure;
 use overturn::runs::Merge;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Merge the shards of a capture run (`capture … --shard I/N`) or of an overturn-time run
@@ -21,7 +21,7 @@ pub(crate) struct Args {
 }
 
 /// Merges and prints the files (and an overturn-time run's statistics).
-pub(crate) fn exec(a: &Args, quiet: bool) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool) -> Result<(), Failure> {
     let merge = Merge {
         shards: a.shards.clone(),
         out: a.out.clone(),

@@ -1,8 +1,8 @@
 //! `overturn overturn-times`.
 
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::OverturnTimes;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
@@ -61,7 +61,7 @@ impl Args {
 }
 
 /// Runs, printing each ε's line, and the files.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     super::with_display(
         &crate::cli::progress::Display::overturn(quiet),
         quiet,

@@ -1,9 +1,8 @@
 //! `overturn paper`.
 
-use crate::cli::render::Lines;
+use crate::cli::Failure;
 use crate::cli::Progress;
 use overturn::output::Provenance;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Regenerate every table and figure of results/ from the shipped bodies, and
@@ -25,7 +24,7 @@ pub(crate) struct Args {
 }
 
 /// Runs every step of the paper pipeline in this process, then writes `OUT/README.md`.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &Provenance) -> Result<(), Failure> {
     let out = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(if a.quick {
             "target/paper-quick"
@@ -36,8 +35,14 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &Provenance) -> Result<(), Error
     let n = overturn::studies::paper::steps(a.quick, &out, &a.bodies).len();
     let bar = Progress::new(n as u64, quiet, "steps", "paper").without_tenths();
     let clock = std::time::Instant::now();
-    let steps =
-        overturn::studies::paper::run(&out, &a.bodies, a.quick, &prov.command_line, &Lines, &bar)?;
+    let steps = overturn::studies::paper::run(
+        &out,
+        &a.bodies,
+        a.quick,
+        &prov.command_line,
+        &super::LINES,
+        &bar,
+    )?;
     bar.finish();
     if !quiet {
         println!(

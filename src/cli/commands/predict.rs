@@ -1,8 +1,8 @@
 //! `overturn predict`.
 
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::Predict;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Adiabatic prediction for the body's initial point: I0, τ*, Θ*, ρ*, case, k, P₁,₂, P₁,₃.
@@ -29,7 +29,7 @@ impl Args {
 }
 
 /// Predicts and prints the summary.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     let outcome = a.run().execute(prov)?;
     super::show(quiet, &outcome);
     Ok(())

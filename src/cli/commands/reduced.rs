@@ -1,9 +1,9 @@
 //! `overturn reduced`.
 
 use crate::cli::args::{IntegratorKind, SchemeArg};
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::{Reduced, ReducedIntegrator};
-use overturn::Error;
 use std::path::PathBuf;
 
 /// Integrate the reduced (Liouville) model from the body's initial point to τ = K.
@@ -59,7 +59,7 @@ impl Args {
 }
 
 /// Integrates and prints the summary.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     let outcome = a.run().execute(prov)?;
     super::show(quiet, &outcome);
     Ok(())

@@ -1,9 +1,9 @@
 //! `overturn sampling-study`.
 
 use crate::cli::progress::StudyDisplay;
+use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::studies::sampling::StudyOptions;
-use overturn::Error;
 use std::path::PathBuf;
 
 /// The measured gain of Sobol starts: for each body and ε, the variance of the fraction
@@ -50,7 +50,7 @@ pub(crate) struct Args {
 }
 
 /// Runs the study and prints the gain of every cell at n = 4096.
-pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Error> {
+pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     let opts = StudyOptions {
         eps: a.eps.clone(),
         log2_n: (a.min_log2, a.max_log2),

@@ -82,7 +82,7 @@ pub fn entries(
     given: &[(String, String)],
     bodies: &Path,
     sizes: Sizes,
-) -> Result<Vec<Entry>, crate::Error> {
+) -> Result<Vec<Entry>, StudyError> {
     let mut plan = if given.is_empty() {
         plan(quick)
     } else {
@@ -94,15 +94,19 @@ pub fn entries(
                     .parse()
                     .map_err(|_| crate::runs::bad("entries", &spec, "its ε is not a number"))?;
                 if !crate::body::valid_epsilon(e) {
-                    return Err(crate::runs::bad("entries", &spec, "ε must lie in (0, 1)"));
+                    return Err(StudyError::from(crate::runs::bad(
+                        "entries",
+                        &spec,
+                        "ε must lie in (0, 1)",
+                    )));
                 }
                 let file = bodies.join(format!("{body}.toml"));
                 if !file.is_file() {
-                    return Err(crate::runs::bad(
+                    return Err(StudyError::from(crate::runs::bad(
                         "entries",
                         &spec,
                         &format!("no body file {}", file.display()),
-                    ));
+                    )));
                 }
                 Ok(Entry {
                     body: body.clone(),
@@ -119,14 +123,14 @@ pub fn entries(
         e.large = sizes.large.unwrap_or(e.large);
         e.replicas = sizes.replicas.unwrap_or(e.replicas);
         if e.large < e.samples {
-            return Err(crate::runs::bad(
+            return Err(StudyError::from(crate::runs::bad(
                 "large",
                 e.large,
                 &format!(
                     "{}@{}: the large reduced run must hold the {} paired starts",
                     e.body, e.eps, e.samples
                 ),
-            ));
+            )));
         }
     }
     Ok(plan)

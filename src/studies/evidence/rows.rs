@@ -178,58 +178,9 @@ pub fn evidence_row(
     let outcomes = pairs.outcomes();
     let (pairs_compared, only_rapier, only_reduced) =
         (outcomes.compared, outcomes.only_a_d2, outcomes.only_b_d2);
-    let (mut off_a, mut off_b, mut dtau) = (
-        MeanSpread::default(),
-        MeanSpread::default(),
-        MeanSpread::default(),
-    );
-    let (mut lw, mut tp, mut ts) = (0.0f64, 0.0f64, 0.0f64);
-    for (x, y) in pairs.all() {
-        lw = lw.max(x.lw_drift.unwrap_or(0.0));
-        tp = tp.max(x.track_position.unwrap_or(0.0));
-        ts = ts.max(x.track_spin.unwrap_or(0.0));
-        let offset = |s: &CaptureSample| Some((s.tau_first? - s.tau_star?) / eps);
-        if let Some(o) = offset(x) {
-            off_a.push(o);
-        }
-        if let Some(o) = offset(y) {
-            off_b.push(o);
-        }
-        if let (Some(tx), Some(ty)) = (x.tau_first, y.tau_first) {
-            dtau.push((tx - ty) / eps);
-        }
-    }
+    let o = Offsets::of(&pairs, eps);
     let w = outcomes.same_final_fraction();
-    // The replicate mean of D over the compared pairs and its standard error (sample i is in
-    // replica i mod R; i.i.d. pairs for random starts).
-    let groups = full.replicas.unwrap_or(1).max(1) as usize;
-    let (d_mean, d_se, df) = if groups > 1 {
-        // Per replica: (sum of D, pairs).
-        let mut d_groups = vec![(0i64, 0usize); groups];
-        for p in pairs.compared() {
-            let g = &mut d_groups[(p.a.index % groups as u64) as usize];
-            g.0 += i64::from(p.d());
-            g.1 += 1;
-        }
-        let means: Vec<f64> = d_groups
-            .iter()
-            .filter(|g| g.1 > 0)
-            .map(|g| g.0 as f64 / g.1 as f64)
-            .collect();
-        let r = replicated(&means);
-        (r.p, r.se, (means.len().max(2) - 1) as u32)
-    } else {
-        let mut m = MeanSpread::default();
-        for p in pairs.compared() {
-            m.push(f64::from(p.d()));
-        }
-        (m.mean(), m.se(), (pairs_compared.max(2) - 1) as u32)
-    };
-    // A replicate variance from a few discordances can be zero: the standard error of D is at
-    // least √(q̃/pairs), Var(D) ≤ q (the discordance rate) with q̃ = (b + c + 2)/(pairs + 4)
-    // (two pseudo-discordances, as in the Agresti–Coull interval).
-    let q = (only_rapier + only_reduced + 2) as f64 / (pairs_compared + 4) as f64;
-    let d_se = d_se.max((q / pairs_compared.max(1) as f64).sqrt());
+    let (d_mean, d_se, df) = paired_difference(&pairs, full.replicas, &outcomes);
     let cv = large.p12_measured + d_mean;
     let cv_se = (large.p12_se.powi(2) + d_se.powi(2)).sqrt();
     let t = student_t_quantile(0.975, df);
@@ -271,19 +222,109 @@ pub fn evidence_row(
         only_rapier_d2: only_rapier,
         only_reduced_d2: only_reduced,
         mcnemar_p: mcnemar_exact(only_rapier, only_reduced),
-        offset_rapier: off_a.mean(),
-        offset_rapier_se: off_a.se(),
-        offset_rapier_sd: off_a.sd(),
-        offset_reduced: off_b.mean(),
-        offset_reduced_se: off_b.se(),
-        offset_reduced_sd: off_b.sd(),
-        dtau: dtau.mean(),
-        dtau_se: dtau.se(),
-        lw_drift_max: lw,
-        track_position_max: tp,
-        track_spin_max: ts,
+        offset_rapier: o.off_a.mean(),
+        offset_rapier_se: o.off_a.se(),
+        offset_rapier_sd: o.off_a.sd(),
+        offset_reduced: o.off_b.mean(),
+        offset_reduced_se: o.off_b.se(),
+        offset_reduced_sd: o.off_b.sd(),
+        dtau: o.dtau.mean(),
+        dtau_se: o.dtau.se(),
+        lw_drift_max: o.lw,
+        track_position_max: o.tp,
+        track_spin_max: o.ts,
         rapier_failed: full.n_failed,
     })
+}
+
+/// The overturn-time offsets (in units of ε) of both runs, their first-transition
+/// differences, and the rapier run's largest drift and tracking errors, over every pair.
+struct Offsets {
+    off_a: MeanSpread,
+    off_b: MeanSpread,
+    dtau: MeanSpread,
+    lw: f64,
+    tp: f64,
+    ts: f64,
+}
+
+impl Offsets {
+    /// Of the pairs `pairs` at ε = `eps`.
+    fn of(pairs: &Pairs<'_>, eps: f64) -> Self {
+        let (mut off_a, mut off_b, mut dtau) = (
+            MeanSpread::default(),
+            MeanSpread::default(),
+            MeanSpread::default(),
+        );
+        let (mut lw, mut tp, mut ts) = (0.0f64, 0.0f64, 0.0f64);
+        for (x, y) in pairs.all() {
+            lw = lw.max(x.lw_drift.unwrap_or(0.0));
+            tp = tp.max(x.track_position.unwrap_or(0.0));
+            ts = ts.max(x.track_spin.unwrap_or(0.0));
+            let offset = |s: &CaptureSample| Some((s.tau_first? - s.tau_star?) / eps);
+            if let Some(o) = offset(x) {
+                off_a.push(o);
+            }
+            if let Some(o) = offset(y) {
+                off_b.push(o);
+            }
+            if let (Some(tx), Some(ty)) = (x.tau_first, y.tau_first) {
+                dtau.push((tx - ty) / eps);
+            }
+        }
+        Offsets {
+            off_a,
+            off_b,
+            dtau,
+            lw,
+            tp,
+            ts,
+        }
+    }
+}
+
+/// The mean of D = 1[rapier in D2] − 1[reduced in D2] over the compared pairs, its standard
+/// error and degrees of freedom: the replicate mean over the `replicas` of the starts (sample i
+/// is in replica i mod R; i.i.d. pairs for random starts), the error at least √(q̃/pairs).
+fn paired_difference(
+    pairs: &Pairs<'_>,
+    replicas: Option<u32>,
+    outcomes: &crate::ensemble::PairedOutcomes,
+) -> (f64, f64, u32) {
+    let (pairs_compared, only_rapier, only_reduced) =
+        (outcomes.compared, outcomes.only_a_d2, outcomes.only_b_d2);
+    let groups = replicas.unwrap_or(1).max(1) as usize;
+    let (d_mean, d_se, df) = if groups > 1 {
+        // Per replica: (sum of D, pairs).
+        let mut d_groups = vec![(0i64, 0usize); groups];
+        for p in pairs.compared() {
+            let g = &mut d_groups[(p.a.index % groups as u64) as usize];
+            g.0 += i64::from(p.d());
+            g.1 += 1;
+        }
+        let means: Vec<f64> = d_groups
+            .iter()
+            .filter(|g| g.1 > 0)
+            .map(|g| g.0 as f64 / g.1 as f64)
+            .collect();
+        let r = replicated(&means);
+        (r.p, r.se, (means.len().max(2) - 1) as u32)
+    } else {
+        let mut m = MeanSpread::default();
+        for p in pairs.compared() {
+            m.push(f64::from(p.d()));
+        }
+        (m.mean(), m.se(), (pairs_compared.max(2) - 1) as u32)
+    };
+    // A replicate variance from a few discordances can be zero: the standard error of D is at
+    // least √(q̃/pairs), Var(D) ≤ q (the discordance rate) with q̃ = (b + c + 2)/(pairs + 4)
+    // (two pseudo-discordances, as in the Agresti–Coull interval).
+    let q = (only_rapier + only_reduced + 2) as f64 / (pairs_compared + 4) as f64;
+    (
+        d_mean,
+        d_se.max((q / pairs_compared.max(1) as f64).sqrt()),
+        df,
+    )
 }
 
 /// Writes `out/evidence.csv`.

@@ -20,6 +20,7 @@
 
 pub mod figure;
 
+use super::StudyError;
 use crate::body::Body;
 use crate::ensemble::run::{measure_streaming, CaptureSample};
 use crate::ensemble::starts::Sampling;
@@ -202,7 +203,7 @@ pub fn run(
     out: &Path,
     prov: &mut Provenance,
     observer: &dyn StudyObserver,
-) -> Result<(PathBuf, PathBuf, Vec<StudyRow>), crate::Error> {
+) -> Result<(PathBuf, PathBuf, Vec<StudyRow>), StudyError> {
     crate::runs::checked_threads(threads)?;
     for e in &opts.eps {
         crate::runs::checked_eps("eps", *e)?;
@@ -216,7 +217,9 @@ pub fn run(
         error,
     })?;
     let pool = crate::runs::pool(threads)?;
-    let (table, rows) = pool.install(|| measure_gain(&loaded, opts, out, prov, observer))?;
+    let (table, rows) = pool
+        .install(|| measure_gain(&loaded, opts, out, prov, observer))
+        .map_err(crate::runs::RunError::from)?;
     let figure = figure::draw_sampling_gain(&rows, out)?;
     Ok((table, figure, rows))
 }
