@@ -25,23 +25,24 @@
 //!   probability).
 
 pub mod agreement;
-#[cfg(feature = "mpi")]
-pub mod distributed;
-pub mod export;
-pub mod itinerary;
-pub mod overturn;
-pub mod resume;
-pub mod run;
-pub mod shard;
+pub mod distribute;
+pub mod durable;
+pub mod engines;
+pub mod kinds;
 pub mod starts;
 pub mod stats;
-pub mod sweep;
+
+#[cfg(feature = "mpi")]
+pub use distribute::mpi;
+pub use distribute::shard;
+pub use durable::{resume, sweep};
+pub use kinds::{export, itinerary, overturn};
 
 pub use agreement::{paired, Agreement, PairedOutcomes, Pairs};
-pub use overturn::{overturn_times, OverturnSample, OverturnStats};
-pub use run::{
+pub use engines::{
     measure, measure_range, measure_streaming, CaptureSample, CaptureSummary, Ranges, CHUNK,
 };
+pub use overturn::{overturn_times, OverturnSample, OverturnStats};
 pub use starts::{DiscStarts, Sampling, Start};
 pub use stats::{replicated, wilson, z_score, Fraction, MeanSpread, Replicated, Z95};
 

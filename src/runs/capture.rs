@@ -352,7 +352,7 @@ impl Capture {
         cx: &Context<'_>,
         chunk: Option<usize>,
     ) -> Result<CaptureOutcome, RunError> {
-        use crate::ensemble::distributed::{default_chunk, give_up, run_sweep_mpi};
+        use crate::ensemble::mpi::{default_chunk, give_up, run_sweep_mpi};
         use mpi::topology::Communicator;
         let mpi_error = |m: String| RunError::Mpi(m);
         // Only the main thread calls MPI (rank 0 computes on a thread of its own, and every

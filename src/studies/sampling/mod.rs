@@ -22,7 +22,7 @@ pub mod figure;
 
 use super::StudyError;
 use crate::body::Body;
-use crate::ensemble::run::{measure_streaming, CaptureSample};
+use crate::ensemble::engines::{measure_streaming, CaptureSample};
 use crate::ensemble::starts::Sampling;
 use crate::ensemble::stats::{chi_square_quantile, MeanSpread};
 use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};

@@ -3,7 +3,7 @@
 //! domains, domain changes and crossing times against the itinerary the theory predicts
 //! (docs/crossings.md, (C9), (C14), (C15)): at M and averaged over the starts' own itineraries.
 //!
-//! Where the paper's capture run ([`super::run`]) covers one crossing out of D1 or D4, this
+//! Where the paper's capture run ([`crate::ensemble::run`]) covers one crossing out of D1 or D4, this
 //! covers every start: a start in D2 or D3 that must leave, several crossings when S(τ) is not
 //! monotone. The samples are the capture run's rows ([`CaptureSample`], the same code), so a
 //! sample is a pure function of (seed, index) and the tables do not depend on the threads.
@@ -12,10 +12,10 @@
 //! - docs/crossings.md, (C9) (the next domains of any crossing), (C14) (domain changes),
 //!   (C15) (the itinerary tree).
 
-use super::run::{CaptureSample, Measured, Setup};
-use super::stats::{replicate_mean, MeanSpread};
-use super::{Engine, EnsembleError, EnsembleOptions};
 use crate::body::Body;
+use crate::ensemble::engines::{CaptureSample, Measured, Setup};
+use crate::ensemble::stats::{replicate_mean, MeanSpread};
+use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};
 use crate::geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::theory::itinerary::{itinerary_with, Itinerary};
@@ -176,7 +176,7 @@ pub fn itinerary_ensemble(
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<ItineraryRun, EnsembleError> {
     let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
-    if opts.samples == 0 || opts.samples > super::MAX_SAMPLES {
+    if opts.samples == 0 || opts.samples > crate::ensemble::MAX_SAMPLES {
         return Err(EnsembleError::BadOption {
             what: "samples",
             value: opts.samples.to_string(),

@@ -1,9 +1,9 @@
 //! An ensemble exported for running elsewhere (the Python baselines of `benches/baselines`):
 //! the reduced model's slow table and the starts of the disc.
 
-use super::starts::{DiscStarts, Sampling};
-use super::EnsembleError;
 use crate::body::Body;
+use crate::ensemble::starts::{DiscStarts, Sampling};
+use crate::ensemble::EnsembleError;
 use crate::geometry::MassModel;
 use crate::output::Provenance;
 use crate::reduced::SlowTable;

@@ -18,11 +18,13 @@
 //! incomplete set (naming every missing index range), and checks that each shard holds exactly
 //! its rows; only then does it write the tables.
 
-use super::overturn::{fold, write_tables, OverturnOptions, OverturnOutcome, OverturnSetup};
-use super::resume::{encode, read_whole_rows, SamplesFile};
-use super::sweep::{write_sweep, Point, Source, SweepFiles, SweepObserver, SweepOptions};
-use super::{measure_range, CaptureSample, EnsembleError, EnsembleOptions};
 use crate::body::Body;
+use crate::ensemble::overturn::{
+    fold, write_tables, OverturnOptions, OverturnOutcome, OverturnSetup,
+};
+use crate::ensemble::resume::{encode, read_whole_rows, SamplesFile};
+use crate::ensemble::sweep::{write_sweep, Point, Source, SweepFiles, SweepObserver, SweepOptions};
+use crate::ensemble::{measure_range, CaptureSample, EnsembleError, EnsembleOptions};
 use crate::output::{OutputError, Provenance, WriterLock};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -764,7 +766,7 @@ pub fn merge_overturn(
     shards: &[PathBuf],
     out: &Path,
     prov: &Provenance,
-) -> Result<([PathBuf; 2], Vec<super::OverturnStats>), EnsembleError> {
+) -> Result<([PathBuf; 2], Vec<crate::ensemble::OverturnStats>), EnsembleError> {
     struct Silent;
     impl SweepObserver for Silent {}
     let job = OverturnJob::new(body, opts, &Silent)?;

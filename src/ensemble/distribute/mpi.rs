@@ -16,10 +16,10 @@
 //! end: stop); the worker computes and sends ROWS (16 bytes: point and start, little-endian,
 //! then the CSV) or FAILED (the error's text), and asks again.
 
-use super::run::Ranges;
-use super::sweep::{write_sweep, Source, SweepFiles, SweepObserver, SweepOptions};
-use super::{CaptureSample, EnsembleError, EnsembleOptions};
 use crate::body::Body;
+use crate::ensemble::engines::Ranges;
+use crate::ensemble::sweep::{write_sweep, Source, SweepFiles, SweepObserver, SweepOptions};
+use crate::ensemble::{CaptureSample, EnsembleError, EnsembleOptions};
 use crate::geometry::MassModel;
 use crate::output::Provenance;
 use mpi::collective::Root;
@@ -38,9 +38,9 @@ const TAG_FAILED: i32 = 4;
 const POLL: std::time::Duration = std::time::Duration::from_micros(200);
 
 /// The default chunk for `samples` per point over `ranks`: about 16 chunks per rank per point,
-/// at most [`super::CHUNK`], at least 1.
+/// at most [`crate::ensemble::CHUNK`], at least 1.
 pub fn default_chunk(samples: usize, ranks: usize) -> usize {
-    (samples / (16 * ranks.max(1))).clamp(1, super::CHUNK)
+    (samples / (16 * ranks.max(1))).clamp(1, crate::ensemble::CHUNK)
 }
 
 /// Runs the capture run `opts` on `body` across the ranks of `world`, each computing with
@@ -112,7 +112,7 @@ pub fn run_sweep_mpi(
     }
     if world.size() == 1 {
         return pool
-            .install(|| super::sweep::run_sweep(body, opts, out, prov, observer))
+            .install(|| crate::ensemble::sweep::run_sweep(body, opts, out, prov, observer))
             .map(Some);
     }
     std::thread::scope(|scope| {
@@ -230,7 +230,7 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, EnsembleError> {
 
 /// The mass model of every point, built once per rank.
 fn models(
-    points: &[(super::sweep::Point, Body, EnsembleOptions)],
+    points: &[(crate::ensemble::sweep::Point, Body, EnsembleOptions)],
 ) -> Result<Vec<MassModel>, EnsembleError> {
     points
         .iter()
@@ -240,7 +240,7 @@ fn models(
 
 /// Every point's set-up, made once per rank: a chunk then costs its samples only.
 fn runners<'a>(
-    points: &'a [(super::sweep::Point, Body, EnsembleOptions)],
+    points: &'a [(crate::ensemble::sweep::Point, Body, EnsembleOptions)],
     models: &'a [MassModel],
 ) -> Result<Vec<Ranges<'a>>, EnsembleError> {
     points
@@ -291,7 +291,7 @@ fn encode(p: usize, start: u64, rows: &[CaptureSample]) -> Result<Vec<u8>, Ensem
     let mut bytes = Vec::with_capacity(16 + 200 * rows.len());
     bytes.extend_from_slice(&(p as u64).to_le_bytes());
     bytes.extend_from_slice(&start.to_le_bytes());
-    bytes.extend(super::resume::encode(
+    bytes.extend(crate::ensemble::resume::encode(
         Path::new("(MPI message)"),
         rows,
         true,
@@ -447,6 +447,6 @@ mod tests {
     fn chunks_scale_with_the_ranks_within_bounds() {
         assert_eq!(default_chunk(1000, 2), 31);
         assert_eq!(default_chunk(10, 64), 1);
-        assert_eq!(default_chunk(10_000_000, 2), super::super::CHUNK);
+        assert_eq!(default_chunk(10_000_000, 2), crate::ensemble::CHUNK);
     }
 }

@@ -377,22 +377,22 @@ fn first_error_in_order<T>(
 
 /// What every sample of an ensemble shares: the body, the models, the prediction at M, the
 /// disc and the per-start predictor.
-pub(super) struct Setup<'a> {
-    pub(super) body: &'a Body,
-    pub(super) eps: f64,
+pub(crate) struct Setup<'a> {
+    pub(crate) body: &'a Body,
+    pub(crate) eps: f64,
     liouville: Liouville,
     g_norm: f64,
     t_end: f64,
-    pub(super) crossing: Crossing,
+    pub(crate) crossing: Crossing,
     /// The paper's probabilities at M (none for a start it does not cover: an itinerary run).
     capture: Option<Capture>,
-    pub(super) start_domain: Domain,
-    pub(super) starts: DiscStarts,
-    pub(super) predictor: Predictor<'a>,
+    pub(crate) start_domain: Domain,
+    pub(crate) starts: DiscStarts,
+    pub(crate) predictor: Predictor<'a>,
 }
 
 impl<'a> Setup<'a> {
-    pub(super) fn new(
+    pub(crate) fn new(
         body: &'a Body,
         model: &'a MassModel,
         eps: f64,
@@ -434,7 +434,7 @@ impl<'a> Setup<'a> {
 
     /// The samples of `range`, chunk by chunk (chunks end on multiples of [`chunk_of`]), to
     /// `sink`; `done` counts the samples finished for `progress`.
-    pub(super) fn compute(
+    pub(crate) fn compute(
         &self,
         opts: &EnsembleOptions,
         range: std::ops::Range<u64>,
@@ -502,7 +502,7 @@ impl<'a> Setup<'a> {
     }
 
     /// The integrator's description and its step, for the summary.
-    pub(super) fn integrator(&self, opts: &EnsembleOptions) -> (String, Option<f64>) {
+    pub(crate) fn integrator(&self, opts: &EnsembleOptions) -> (String, Option<f64>) {
         match opts.engine {
             Engine::Batch => {
                 let dt = self.batch_dt(opts);
@@ -536,7 +536,7 @@ impl<'a> Setup<'a> {
 
     /// A start with its own prediction (across a disc of radius δ, τ* and with it Θ*, ρ*
     /// vary).
-    pub(super) fn start(&self, index: u64) -> Result<(Start, Option<Crossing>), EnsembleError> {
+    pub(crate) fn start(&self, index: u64) -> Result<(Start, Option<Crossing>), EnsembleError> {
         let st = self.starts.start(index)?;
         let own = self.predictor.predict(&st.g0)?.crossing;
         Ok((st, own))
@@ -848,11 +848,11 @@ impl Tally {
 /// A measured fraction: its estimate, the standard error its z-scores use, and its 95%
 /// interval.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Measured {
-    pub(super) p: f64,
-    pub(super) se: f64,
-    pub(super) lo: f64,
-    pub(super) hi: f64,
+pub(crate) struct Measured {
+    pub(crate) p: f64,
+    pub(crate) se: f64,
+    pub(crate) lo: f64,
+    pub(crate) hi: f64,
     /// Whether `se` is the binomial one at the prediction (random sampling) or the replicas'.
     binomial: bool,
     n: usize,
@@ -871,7 +871,7 @@ impl Measured {
     }
 
     /// As [`Measured::of`], from `count` of `n` and the replicas' (samples, count).
-    pub(super) fn from_counts(
+    pub(crate) fn from_counts(
         sampling: Sampling,
         n: usize,
         count: usize,
@@ -915,7 +915,7 @@ impl Measured {
     }
 
     /// The interval's name in the summary.
-    pub(super) fn interval(&self) -> &'static str {
+    pub(crate) fn interval(&self) -> &'static str {
         if self.binomial {
             "wilson"
         } else {
@@ -925,7 +925,7 @@ impl Measured {
 
     /// Standard errors between the measurement and `pred`: binomial ones at `pred` for random
     /// sampling, the replicate standard error for Sobol.
-    pub(super) fn z(&self, pred: f64) -> f64 {
+    pub(crate) fn z(&self, pred: f64) -> f64 {
         if self.binomial {
             z_score(self.p, pred, self.n)
         } else if self.se > 0.0 {

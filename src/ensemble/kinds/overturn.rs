@@ -1,10 +1,10 @@
 //! Overturn times: starts of the disc integrated by the reduced model until their first
 //! separatrix crossing, the measured τ against each start's own predicted τ*.
 
-use super::starts::{DiscStarts, Sampling};
-use super::stats::MeanSpread;
-use super::EnsembleError;
 use crate::body::Body;
+use crate::ensemble::starts::{DiscStarts, Sampling};
+use crate::ensemble::stats::MeanSpread;
+use crate::ensemble::EnsembleError;
 use crate::geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::reduced::{run, Integrator, Liouville, RunOptions};
@@ -237,7 +237,7 @@ pub struct OverturnOptions {
 
 impl OverturnOptions {
     /// The text that identifies the run for the shards of one run.
-    pub(super) fn identity(&self, body: &Body) -> String {
+    pub(crate) fn identity(&self, body: &Body) -> String {
         format!(
             "overturn {}\nbody {} fnv1a64 {:016x}\noverturn-times samples {} seed {} delta {:e} integrator {:?}\neps {:?}\n",
             env!("CARGO_PKG_VERSION"),
@@ -255,7 +255,7 @@ impl OverturnOptions {
     /// starts; δ finite and positive) before anything runs.
     pub fn setups(&self, body: &Body) -> Result<Vec<OverturnSetup>, EnsembleError> {
         let bad = |what: &'static str, value: String| EnsembleError::BadOption { what, value };
-        if self.samples < 2 || self.samples > super::MAX_SAMPLES {
+        if self.samples < 2 || self.samples > crate::ensemble::MAX_SAMPLES {
             return Err(bad("samples", self.samples.to_string()));
         }
         if !(self.delta.is_finite() && self.delta > 0.0) {
@@ -363,9 +363,9 @@ pub fn run_overturn_times(
     opts: &OverturnOptions,
     out: &Path,
     prov: &Provenance,
-    observer: &dyn super::sweep::SweepObserver,
+    observer: &dyn crate::ensemble::sweep::SweepObserver,
 ) -> Result<([PathBuf; 2], Vec<OverturnStats>), EnsembleError> {
-    use super::sweep::Point;
+    use crate::ensemble::sweep::Point;
     let _lock = crate::output::WriterLock::acquire(
         &out.join(format!("{}_overturn.lock", body.name)),
         &format!("overturn-times {}", body.name),
@@ -439,9 +439,9 @@ mod tests {
         let rows = [missed, crossed(9, 0.5), unpredicted, crossed(11, 0.2)];
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("rows.csv");
-        let bytes = super::super::resume::encode(&path, &rows, true).unwrap();
+        let bytes = crate::ensemble::resume::encode(&path, &rows, true).unwrap();
         std::fs::write(&path, bytes).unwrap();
-        let back: Vec<OverturnOutcome> = super::super::resume::read_whole_rows(&path).unwrap();
+        let back: Vec<OverturnOutcome> = crate::ensemble::resume::read_whole_rows(&path).unwrap();
         assert_eq!(back, rows);
         let (table, stats) = fold(1e-3, 4, &back).unwrap();
         assert_eq!(

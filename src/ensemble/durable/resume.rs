@@ -4,7 +4,7 @@
 //!
 //! The samples file appears under its own name, complete, only when the run has finished.
 
-use super::{CaptureSample, EnsembleError};
+use crate::ensemble::{CaptureSample, EnsembleError};
 use crate::output::{write_atomic, OutputError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -131,7 +131,7 @@ impl SamplesFile {
 /// the last newline are dropped first (a row cut by an interruption has lost its newline, and
 /// a row cut inside its last field would otherwise still parse), then rows are read until one
 /// does not parse. Lines starting with `#` are comments.
-pub(super) fn read_whole_rows<T: serde::de::DeserializeOwned>(
+pub(crate) fn read_whole_rows<T: serde::de::DeserializeOwned>(
     path: &Path,
 ) -> Result<Vec<T>, OutputError> {
     let mut bytes = std::fs::read(path).map_err(|error| OutputError::Io {
@@ -154,7 +154,7 @@ pub(super) fn read_whole_rows<T: serde::de::DeserializeOwned>(
 }
 
 /// CSV bytes of `rows`, with or without the header.
-pub(super) fn encode<T: serde::Serialize>(
+pub(crate) fn encode<T: serde::Serialize>(
     path: &Path,
     rows: &[T],
     header: bool,

@@ -1,5 +1,5 @@
 //! A capture run: one ensemble per point of an ε or spin sweep, written as tables with their
-//! provenance. The samples stream to a durable file ([`super::resume`]) so an interrupted run
+//! provenance. The samples stream to a durable file ([`crate::ensemble::resume`]) so an interrupted run
 //! continues with `resume`; with `paired`, the reduced model runs on the same starts too and
 //! the sample-by-sample agreement is written.
 //!
@@ -8,12 +8,12 @@
 //! unless `keep_samples` is off), `<body>_capture_paired.csv` (with `paired`); while the run
 //! lives, `<body>_capture.lock` ([`WriterLock`]: a second writer of the same run is refused).
 
-use super::resume::{RunIdentity, SamplesFile};
-use super::{
+use crate::body::Body;
+use crate::ensemble::resume::{RunIdentity, SamplesFile};
+use crate::ensemble::{
     measure, measure_streaming, paired, Agreement, CaptureSample, CaptureSummary, Engine,
     EnsembleError, EnsembleOptions,
 };
-use crate::body::Body;
 use crate::output::{Provenance, WriterLock};
 use crate::reduced::{Integrator, FIXED_DEFAULT_SCHEME};
 use std::path::{Path, PathBuf};
@@ -72,13 +72,13 @@ pub trait SweepObserver: Sync {
     /// The reduced model on the same starts, and the agreement.
     fn paired(&self, _agreement: &Agreement, _reduced: &CaptureSummary) {}
     /// One ε of an overturn-time run is done (`samples` starts).
-    fn overturn_finished(&self, _stats: &super::OverturnStats, _samples: usize) {}
+    fn overturn_finished(&self, _stats: &crate::ensemble::OverturnStats, _samples: usize) {}
     /// One ε of an itinerary run is done.
     fn itinerary_finished(
         &self,
         _eps: f64,
-        _rows: &[super::itinerary::ItineraryRow],
-        _offsets: &[super::itinerary::OffsetRow],
+        _rows: &[crate::ensemble::itinerary::ItineraryRow],
+        _offsets: &[crate::ensemble::itinerary::OffsetRow],
     ) {
     }
 }
@@ -96,7 +96,7 @@ pub struct SweepFiles {
 
 impl SweepOptions {
     /// The text that identifies the run for `resume` and for the shards of one run.
-    pub(super) fn identity(&self, body: &Body) -> String {
+    pub(crate) fn identity(&self, body: &Body) -> String {
         let e = &self.ensemble;
         format!(
             "overturn {}\nbody {} fnv1a64 {:016x}\nsamples {} seed {} delta {:e} sampling {:?} engine {} reduced {:?} batch_dt {:?} full {:?}\npoints {:?}\n",
@@ -116,7 +116,7 @@ impl SweepOptions {
     }
 
     /// Every point with its body and its ensemble options, checked before any file is written.
-    pub(super) fn resolved_points(
+    pub(crate) fn resolved_points(
         &self,
         body: &Body,
     ) -> Result<Vec<(Point, Body, EnsembleOptions)>, EnsembleError> {
@@ -135,7 +135,7 @@ impl SweepOptions {
     }
 
     /// Options that do not go together, and points given twice.
-    pub(super) fn check(&self) -> Result<(), EnsembleError> {
+    pub(crate) fn check(&self) -> Result<(), EnsembleError> {
         if self.resume && !self.keep_samples {
             return Err(EnsembleError::Incompatible(
                 "resume continues a run's samples file: it needs keep_samples",
