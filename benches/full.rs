@@ -7,7 +7,7 @@
 
 use overturn::body::load;
 use overturn::experiment::{full_body, RapierRun};
-use overturn::full::{FullModel, FullOptions, Gyro, Joints};
+use overturn::rapier::{Gyro, Joints, RapierModel, RapierOptions};
 use std::path::Path;
 
 /// Simulated time per measurement (4·10⁵ steps at the default dt = 2.5e-4).
@@ -57,13 +57,13 @@ fn samples_per_core_second() {
             (1, 1e-3),
             (16, 1e-3),
         ] {
-            let opts = FullOptions {
+            let opts = RapierOptions {
                 dt,
-                ..FullOptions::default()
+                ..RapierOptions::default()
             };
             let clock = std::time::Instant::now();
             for group in g0s.chunks(copies) {
-                let runs = FullModel::batch(&body, 1e-3, group, opts)
+                let runs = RapierModel::batch(&body, 1e-3, group, opts)
                     .expect("model")
                     .run_batch(T_SAMPLE, 1, &|_, _| {})
                     .expect("run");
@@ -103,10 +103,10 @@ fn steps_per_second() {
         let run = RapierRun {
             t_end: Some(T),
             rows: 10,
-            full: FullOptions {
+            full: RapierOptions {
                 joints,
                 gyro,
-                ..FullOptions::default()
+                ..RapierOptions::default()
             },
             ..RapierRun::default()
         };

@@ -100,8 +100,13 @@ fn rapier_step(bencher: Bencher, name: &str) {
     bencher
         .counter(ItemsCount::new(1000usize))
         .with_inputs(|| {
-            overturn::full::FullModel::new(&b, 1e-3, &g0, overturn::full::FullOptions::default())
-                .expect("model")
+            overturn::rapier::RapierModel::new(
+                &b,
+                1e-3,
+                &g0,
+                overturn::rapier::RapierOptions::default(),
+            )
+            .expect("model")
         })
         .bench_local_values(|mut m| m.advance(1000).expect("advance"));
 }

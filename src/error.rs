@@ -4,9 +4,9 @@
 //! and the value found there. [`Error::kind`] gives a stable identifier for scripts and tests.
 
 use crate::body::BodyError;
-use crate::full::FullError;
 use crate::geometry::GeometryError;
 use crate::output::OutputError;
+use crate::rapier::RapierError;
 use crate::reduced::ReducedError;
 use crate::theory::TheoryError;
 
@@ -36,7 +36,7 @@ pub enum Error {
     Report(#[from] crate::report::ReportError),
     /// Full (rapier) model.
     #[error(transparent)]
-    Full(#[from] FullError),
+    Rapier(#[from] RapierError),
     /// Reduced-model integration.
     #[error(transparent)]
     Reduced(#[from] ReducedError),
@@ -60,7 +60,7 @@ impl Error {
             Error::Experiment(e) => e.kind().to_owned(),
             Error::Ensemble(e) => e.kind().to_owned(),
             Error::Report(e) => e.kind(),
-            Error::Full(e) => e.kind().to_owned(),
+            Error::Rapier(e) => e.kind().to_owned(),
             Error::Mujoco(e) => e.kind().to_owned(),
             Error::Reduced(e) => e.kind().to_owned(),
         }

@@ -16,7 +16,7 @@
 //!
 //! ## The pipeline
 //! Stages hand plain data to each other; each module uses only those above it in this list
-//! (the crate's [`Error`] wraps every stage's error and is used by none of them).
+//! (the crate's [`Error`] wraps every stage's error; a run's error wraps it, a study's a run's).
 //! - [`rigid`]: the shared rigid-body vocabulary: [`rigid::Moments`], the Andoyer–Deprit
 //!   variables [`rigid::Deprit`], energy levels and the domains D1–D4 ([`rigid::classify`]).
 //! - [`output`]: CSV tables written atomically ([`output::write_csv`]), their provenance
@@ -29,20 +29,29 @@
 //!   ([`theory::adiabatic::predict`]); the exact frozen solution the integrators are tested on.
 //! - [`reduced`]: the Liouville equation ([`reduced::Liouville::new`]) integrated by DOP853 or a
 //!   Lie–Poisson splitting ([`reduced::run`]), or in lock step for ensembles ([`reduced::batch`]).
-//! - [`full`]: the rapier model ([`full::FullModel::new`] with [`full::FullOptions::default`]).
+//! - [`rapier`]: the rapier model ([`rapier::RapierModel::new`] with [`rapier::RapierOptions::default`]).
 //! - [`experiment`]: single runs from the body's initial point with their tables: the prediction
 //!   ([`experiment::predict_body`]), a reduced run ([`experiment::reduced_body`]), rapier runs
 //!   with [`experiment::RapierRun::default`] ([`experiment::full_body`],
 //!   [`experiment::compare_body`], [`experiment::dt_study()`]) and their Richardson extrapolation.
 //! - [`ensemble`]: starts in a disc around the initial point against the theory
 //!   ([`ensemble::measure`] with [`ensemble::EnsembleOptions::default`]), random or
-//!   scrambled-Sobol starts ([`ensemble::Sampling`]); capture sweeps written durably and
-//!   resumable ([`ensemble::sweep`]); overturn times ([`ensemble::overturn_times`]); the
-//!   measured gain of Sobol starts ([`ensemble::sampling_study`]).
-//! - [`report`]: the paper pipeline as typed steps ([`report::paper::steps`]) and the figures
-//!   drawn from the tables read back typed ([`report::draw::draw_all`], [`report::figures`]).
-//! - `cli` (in the binary, `src/main.rs`): the command line, each subcommand a thin call into
-//!   the modules above.
+//!   scrambled-Sobol starts ([`ensemble::Sampling`]) on any engine ([`ensemble::engines`]);
+//!   capture runs written durably and resumable ([`ensemble::durable`]), split into shards or
+//!   run across MPI ranks ([`ensemble::distribute`]); overturn times, itineraries and exports
+//!   ([`ensemble::kinds`]); paired runs compared by one definition ([`ensemble::agreement`]).
+//! - [`report`]: the figures drawn from the tables read back typed ([`report::draw::draw_all`],
+//!   [`report::figures`]).
+//! - [`Error`]: every stage's error, wrapped.
+//! - [`runs`]: every command of the tool as a typed run that checks its settings and executes
+//!   ([`runs::Run`], [`runs::Capture`], …); its error names settings by field
+//!   ([`runs::RunError`]), and it never spells a flag: runs are written as command lines by the
+//!   [`runs::CommandLine`] the caller gives.
+//! - [`studies`]: the pipelines of runs, each with its plan, rows and figure: the paper
+//!   ([`studies::paper::steps`]), the rapier evidence, the finite-ε law, the gain of Sobol
+//!   starts.
+//! - `cli` (in the binary, `src/main.rs`): the command line, each subcommand a file whose exec
+//!   calls one run or study and prints what it made.
 //!
 //! [`output`] sits this low because the row types of every stage declare their columns' units:
 //! each implements [`output::Row`] next to its definition, so the trait lives below them all.
@@ -83,10 +92,10 @@ pub mod body;
 pub mod ensemble;
 pub mod error;
 pub mod experiment;
-pub mod full;
 pub mod geometry;
 pub mod mujoco;
 pub mod output;
+pub mod rapier;
 pub mod reduced;
 pub mod report;
 pub mod rigid;

@@ -4,8 +4,8 @@
 
 use overturn::body::parse;
 use overturn::experiment::RapierRun;
-use overturn::full::{FullModel, FullOptions, Gyro};
 use overturn::geometry::MassModel;
+use overturn::rapier::{Gyro, RapierModel, RapierOptions};
 use overturn::reduced::{run, Integrator, Liouville, RunOptions};
 use overturn::theory::euler_poinsot::EulerPoinsot;
 use std::path::Path;
@@ -26,13 +26,13 @@ fn rigid_error(dt: f64, t_end: f64, gyro: Gyro, substeps: usize) -> (f64, f64) {
     let body = parse(RIGID, Path::new("rigid.toml")).unwrap();
     let g0 = body.initial_g();
     let exact = EulerPoinsot::new(1.82, 1.3335, 1.02, [g0.x, g0.y, g0.z]).unwrap();
-    let opts = FullOptions {
+    let opts = RapierOptions {
         dt,
         gyro,
         substeps,
-        ..FullOptions::default()
+        ..RapierOptions::default()
     };
-    let m = FullModel::new(&body, body.spec.experiment.epsilon, &g0, opts).unwrap();
+    let m = RapierModel::new(&body, body.spec.experiment.epsilon, &g0, opts).unwrap();
     let r = m.run(t_end, 100).unwrap();
     let worst = r
         .rows
@@ -99,7 +99,7 @@ fn cross_full_and_reduced_from_the_same_state() {
     ] {
         let eps = body.spec.experiment.epsilon;
         let g0 = body.initial_g();
-        let m = FullModel::new(&body, eps, &g0, FullOptions::default()).unwrap();
+        let m = RapierModel::new(&body, eps, &g0, RapierOptions::default()).unwrap();
         let t_end = 20.0;
         let f = m.run(t_end, 200).unwrap();
         let model = MassModel::new(&body).unwrap();
@@ -143,7 +143,7 @@ fn cross_full_and_reduced_from_the_same_state() {
 fn the_full_model_refuses_the_abstract_kind() {
     let body = common::shipped("abstract_linear.toml");
     let g0 = body.initial_g();
-    let err = FullModel::new(&body, 1e-3, &g0, FullOptions::default())
+    let err = RapierModel::new(&body, 1e-3, &g0, RapierOptions::default())
         .err()
         .unwrap();
     assert!(err.to_string().contains("abstract body"), "{err}");
@@ -271,15 +271,15 @@ const MULTIBODY_G: f64 = 3e-4;
 
 #[test]
 fn cross_multibody_joint_variants_against_the_reduced_model() {
-    use overturn::full::Joints;
+    use overturn::rapier::Joints;
     for name in ["symmetric.toml", "rotor_case1.toml"] {
         let body = common::shipped(name);
         let eps = body.spec.experiment.epsilon;
         for joints in [Joints::MultibodyMotor, Joints::MultibodyKinematic] {
-            let opts = FullOptions {
+            let opts = RapierOptions {
                 joints,
                 gyro: Gyro::Rapier,
-                ..FullOptions::default()
+                ..RapierOptions::default()
             };
             let run = RapierRun {
                 t_end: Some(20.0),
@@ -297,12 +297,12 @@ fn cross_multibody_joint_variants_against_the_reduced_model() {
             assert!(summary.full_max_lw_drift <= MULTIBODY_G);
         }
         // Our split gyroscopic term acts on rigid-body velocities, which multibodies overwrite.
-        let bad = FullOptions {
+        let bad = RapierOptions {
             joints: Joints::MultibodyKinematic,
             gyro: Gyro::Strang,
-            ..FullOptions::default()
+            ..RapierOptions::default()
         };
-        let err = FullModel::new(&body, eps, &body.initial_g(), bad)
+        let err = RapierModel::new(&body, eps, &body.initial_g(), bad)
             .err()
             .unwrap();
         assert!(err.to_string().contains("gyro = rapier"), "{err}");
@@ -333,17 +333,17 @@ fn copies_in_one_world_run_as_each_would_alone() {
         turn(-0.05, 0.01, 1.0),
         turn(0.02, 0.04, 1.3),
     ];
-    let opts = FullOptions::default();
+    let opts = RapierOptions::default();
     let alone: Vec<_> = g0s
         .iter()
         .map(|g0| {
-            FullModel::new(&body, eps, g0, opts)
+            RapierModel::new(&body, eps, g0, opts)
                 .unwrap()
                 .run(t_end, 20)
                 .unwrap()
         })
         .collect();
-    let together = FullModel::batch(&body, eps, &g0s, opts)
+    let together = RapierModel::batch(&body, eps, &g0s, opts)
         .unwrap()
         .run_batch(t_end, 20, &|_, _| {})
         .unwrap();

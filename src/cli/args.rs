@@ -12,27 +12,27 @@ pub(crate) struct RapierArgs {
     #[arg(long)]
     pub(crate) eps: Option<f64>,
     /// rapier time step.
-    #[arg(long, default_value_t = overturn::full::DEFAULT_DT)]
+    #[arg(long, default_value_t = overturn::rapier::DEFAULT_DT)]
     pub(crate) dt: f64,
     /// rapier substeps per step.
-    #[arg(long, default_value_t = overturn::full::DEFAULT_SUBSTEPS)]
+    #[arg(long, default_value_t = overturn::rapier::DEFAULT_SUBSTEPS)]
     pub(crate) substeps: usize,
     /// Gyroscopic term: rapier's own (first order) or a symmetric splitting around each step
     /// (default: strang with impulse joints; multibody joints need rapier's).
     #[arg(long, value_enum)]
     pub(crate) gyro: Option<GyroArg>,
     /// How the parts are joined to the base.
-    #[arg(long, value_enum, default_value_t = JointsArg::from(overturn::full::FullOptions::default().joints))]
+    #[arg(long, value_enum, default_value_t = JointsArg::from(overturn::rapier::RapierOptions::default().joints))]
     pub(crate) joints: JointsArg,
     /// rapier's unbiased joint passes after the position update (0 keeps the world angular
     /// momentum best, 1 follows G better).
     #[arg(long, default_value_t = 0)]
     pub(crate) stabilization: usize,
     /// Stiffness of the point masses' position motors (per unit mass).
-    #[arg(long, default_value_t = overturn::full::FullOptions::default().motor_stiffness)]
+    #[arg(long, default_value_t = overturn::rapier::RapierOptions::default().motor_stiffness)]
     pub(crate) motor_stiffness: f64,
     /// Damping of the point masses' position motors (per unit mass).
-    #[arg(long, default_value_t = overturn::full::FullOptions::default().motor_damping)]
+    #[arg(long, default_value_t = overturn::rapier::RapierOptions::default().motor_damping)]
     pub(crate) motor_damping: f64,
     /// End time (default: K/ε, the whole horizon).
     #[arg(long)]
@@ -136,7 +136,7 @@ impl SamplingArg {
     }
 }
 
-/// How the parts are joined to the base ([`overturn::full::Joints`]).
+/// How the parts are joined to the base ([`overturn::rapier::Joints`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum JointsArg {
     /// Impulse joints with motors.
@@ -147,7 +147,7 @@ pub(crate) enum JointsArg {
     MultibodyKinematic,
 }
 
-impl From<JointsArg> for overturn::full::Joints {
+impl From<JointsArg> for overturn::rapier::Joints {
     fn from(j: JointsArg) -> Self {
         match j {
             JointsArg::Impulse => Self::Impulse,
@@ -157,17 +157,17 @@ impl From<JointsArg> for overturn::full::Joints {
     }
 }
 
-impl From<overturn::full::Joints> for JointsArg {
-    fn from(j: overturn::full::Joints) -> Self {
+impl From<overturn::rapier::Joints> for JointsArg {
+    fn from(j: overturn::rapier::Joints) -> Self {
         match j {
-            overturn::full::Joints::Impulse => Self::Impulse,
-            overturn::full::Joints::MultibodyMotor => Self::MultibodyMotor,
-            overturn::full::Joints::MultibodyKinematic => Self::MultibodyKinematic,
+            overturn::rapier::Joints::Impulse => Self::Impulse,
+            overturn::rapier::Joints::MultibodyMotor => Self::MultibodyMotor,
+            overturn::rapier::Joints::MultibodyKinematic => Self::MultibodyKinematic,
         }
     }
 }
 
-/// The gyroscopic term ([`overturn::full::Gyro`]).
+/// The gyroscopic term ([`overturn::rapier::Gyro`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum GyroArg {
     /// rapier's own (first order).
@@ -176,7 +176,7 @@ pub(crate) enum GyroArg {
     Strang,
 }
 
-impl From<GyroArg> for overturn::full::Gyro {
+impl From<GyroArg> for overturn::rapier::Gyro {
     fn from(g: GyroArg) -> Self {
         match g {
             GyroArg::Rapier => Self::Rapier,
@@ -216,11 +216,11 @@ impl From<overturn::reduced::Composition> for SchemeArg {
     }
 }
 
-impl From<overturn::full::Gyro> for GyroArg {
-    fn from(g: overturn::full::Gyro) -> Self {
+impl From<overturn::rapier::Gyro> for GyroArg {
+    fn from(g: overturn::rapier::Gyro) -> Self {
         match g {
-            overturn::full::Gyro::Rapier => Self::Rapier,
-            overturn::full::Gyro::Strang => Self::Strang,
+            overturn::rapier::Gyro::Rapier => Self::Rapier,
+            overturn::rapier::Gyro::Strang => Self::Strang,
         }
     }
 }

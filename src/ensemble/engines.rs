@@ -196,7 +196,7 @@ pub fn measure(
     Ok((all, summary))
 }
 
-/// As [`ensemble`], but the samples are handed to `sink` chunk by chunk (in index order) and
+/// As [`measure`], but the samples are handed to `sink` chunk by chunk (in index order) and
 /// not kept: memory is O(chunk), not O(N). The summary is the same, bit for bit.
 ///
 /// `done_before` are samples of this same ensemble computed before (an interrupted run): they
@@ -601,7 +601,7 @@ impl<'a> Setup<'a> {
         opts: &EnsembleOptions,
     ) -> Vec<CaptureSample> {
         let g0s: Vec<nalgebra::Vector3<f64>> = starts.iter().map(|(s, _)| s.g0).collect();
-        let runs = crate::full::FullModel::batch(self.body, self.eps, &g0s, opts.full)
+        let runs = crate::rapier::RapierModel::batch(self.body, self.eps, &g0s, opts.full)
             .and_then(|m| m.run_batch(self.t_end, 1, &|_, _| {}));
         starts
             .iter()
@@ -623,7 +623,7 @@ impl<'a> Setup<'a> {
         &self,
         engine: Engine,
         start: &(Start, Option<Crossing>),
-        run: Result<&crate::full::FullRun, String>,
+        run: Result<&crate::rapier::FullRun, String>,
     ) -> CaptureSample {
         let accuracy = run
             .as_ref()

@@ -3,7 +3,7 @@
 //!
 //! An ensemble follows the paper's definition (Sect. 4.3): N initial points uniform in a disc
 //! of radius δ around the body's initial point M in the (l, L) plane ([`starts`]), each
-//! integrated to τ = K by the reduced, the batched or the rapier model ([`run`]); the outcome
+//! integrated to τ = K by the reduced, the batched or the rapier model ([`engines`]); the outcome
 //! of a sample is its domain at τ = K. The summary ([`CaptureSummary`]) sets the fractions
 //! ending in D2 and D3, with 95% intervals (Wilson for random starts, Student-t over the
 //! replicas for Sobol starts) and z-scores ([`stats`]), against the
@@ -15,7 +15,7 @@
 //!
 //! Sample i is a pure function of (seed, i) (and of the replica i mod R for Sobol starts) and
 //! the samples are collected in index order, so the results do not depend on the number of
-//! threads. [`sampling_study`] measures what Sobol starts gain over random ones.
+//! threads. [`crate::studies::sampling`] measures what Sobol starts gain over random ones.
 //!
 //! ## References
 //! - J. Bao, A. Neishtadt, "Separatrix crossing in rotation of a body with changing geometry of
@@ -46,9 +46,9 @@ pub use overturn::{overturn_times, OverturnSample, OverturnStats};
 pub use starts::{DiscStarts, Sampling, Start};
 pub use stats::{replicated, wilson, z_score, Fraction, MeanSpread, Replicated, Z95};
 
-use crate::full::{FullError, FullOptions};
 use crate::geometry::GeometryError;
 use crate::output::OutputError;
+use crate::rapier::{RapierError, RapierOptions};
 use crate::reduced::{Integrator, ReducedError, DOP853_DEFAULT_ATOL, DOP853_DEFAULT_RTOL};
 use crate::rigid::Domain;
 use crate::theory::TheoryError;
@@ -84,7 +84,7 @@ pub enum Engine {
     /// The reduced model, many trajectories in lock step with classical RK4
     /// ([`crate::reduced::batch`]).
     Batch,
-    /// The MuJoCo model ([`crate::mujoco::run`]; a build with the feature `mujoco`).
+    /// The MuJoCo model (`crate::mujoco::run`; a build with the feature `mujoco`).
     Mujoco,
 }
 
@@ -102,7 +102,7 @@ impl std::fmt::Display for Engine {
 /// How an ensemble is run: [`Default`] gives the paper's set-up (N = 1000, seed 1, δ = 0.05,
 /// the reduced model with DOP853 at rtol = atol = 1e-12, the body file's ε) on Sobol starts in
 /// 16 replicas (for the same standard error they need fewer samples than random ones: see
-/// [`sampling_study`]); the `with_*` setters check their value.
+/// [`crate::studies::sampling`]); the `with_*` setters check their value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnsembleOptions {
     /// Number of samples N.
@@ -117,9 +117,9 @@ pub struct EnsembleOptions {
     pub engine: Engine,
     /// Integrator of the reduced model.
     pub reduced: Integrator,
-    /// Settings of the rapier model (default: [`FullOptions::default`] at the ensemble step
-    /// [`crate::full::ENSEMBLE_DT`]).
-    pub full: FullOptions,
+    /// Settings of the rapier model (default: [`RapierOptions::default`] at the ensemble step
+    /// [`crate::rapier::ENSEMBLE_DT`]).
+    pub full: RapierOptions,
     /// Step of the batched RK4 (none: 2e-2·C/|G|).
     pub batch_dt: Option<f64>,
     /// MuJoCo's RK4 step (engine mujoco).
@@ -140,9 +140,9 @@ impl Default for EnsembleOptions {
                 rtol: DOP853_DEFAULT_RTOL,
                 atol: DOP853_DEFAULT_ATOL,
             },
-            full: FullOptions {
-                dt: crate::full::ENSEMBLE_DT,
-                ..FullOptions::default()
+            full: RapierOptions {
+                dt: crate::rapier::ENSEMBLE_DT,
+                ..RapierOptions::default()
             },
             batch_dt: None,
             mujoco_dt: crate::mujoco::mjcf::DEFAULT_TIMESTEP,
@@ -220,8 +220,8 @@ impl EnsembleOptions {
         self
     }
 
-    /// The rapier model's settings (checked by [`FullOptions`]'s own setters).
-    pub fn with_full(mut self, full: FullOptions) -> Self {
+    /// The rapier model's settings (checked by [`RapierOptions`]'s own setters).
+    pub fn with_full(mut self, full: RapierOptions) -> Self {
         self.full = full;
         self
     }
@@ -403,7 +403,7 @@ pub enum EnsembleError {
     Reduced(#[from] ReducedError),
     /// Rapier model.
     #[error(transparent)]
-    Full(#[from] FullError),
+    Rapier(#[from] RapierError),
     /// Files of the run.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -439,7 +439,7 @@ impl EnsembleError {
             EnsembleError::Geometry(e) => e.kind(),
             EnsembleError::Theory(e) => e.kind(),
             EnsembleError::Reduced(e) => e.kind(),
-            EnsembleError::Full(e) => e.kind(),
+            EnsembleError::Rapier(e) => e.kind(),
             EnsembleError::Output(e) => e.kind(),
         }
     }

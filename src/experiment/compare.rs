@@ -99,7 +99,7 @@ pub fn compare_body_observed(
     body: &Body,
     run: &RapierRun,
     richardson: bool,
-    progress: crate::full::StepProgress<'_>,
+    progress: crate::rapier::StepProgress<'_>,
 ) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
     let eps = run.eps_for(body);
     compare(
@@ -111,11 +111,11 @@ pub fn compare_body_observed(
 fn compare(
     body: &Body,
     eps: f64,
-    opts: crate::full::FullOptions,
+    opts: crate::rapier::RapierOptions,
     t_end: Option<f64>,
     samples: usize,
     richardson: bool,
-    progress: crate::full::StepProgress<'_>,
+    progress: crate::rapier::StepProgress<'_>,
 ) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
     use crate::reduced::{run, Integrator, Liouville, RunOptions};
     let model = MassModel::new(body)?;
@@ -226,21 +226,21 @@ fn compare(
 pub(super) fn rapier_runs(
     body: &Body,
     eps: f64,
-    opts: crate::full::FullOptions,
+    opts: crate::rapier::RapierOptions,
     t_end: f64,
     samples: usize,
     richardson: bool,
-    progress: crate::full::StepProgress<'_>,
+    progress: crate::rapier::StepProgress<'_>,
 ) -> Result<Vec<super::full::FullBodyRun>, ExperimentError> {
     // The step actually used, so that the finer runs take exactly 2 and 4 times its steps.
-    let every = crate::full::steps_per_sample(t_end, samples, opts.dt);
+    let every = crate::rapier::steps_per_sample(t_end, samples, opts.dt);
     let dt_used = t_end / (every * samples.max(1)) as f64;
     let levels: &[f64] = if richardson { &[1.0, 2.0, 4.0] } else { &[1.0] };
     std::thread::scope(|scope| {
         let handles: Vec<_> = levels
             .iter()
             .map(|k| {
-                let o = crate::full::FullOptions {
+                let o = crate::rapier::RapierOptions {
                     dt: dt_used / k,
                     ..opts
                 };

@@ -5,8 +5,8 @@ use super::full::full_run;
 use super::richardson::{extrapolate, observed_order, Orders};
 use super::{ExperimentError, RapierRun};
 use crate::body::Body;
-use crate::full::FullError;
 use crate::output::{OutputError, Provenance};
+use crate::rapier::RapierError;
 use std::path::{Path, PathBuf};
 
 /// One quantity of a dt study.
@@ -42,7 +42,7 @@ pub fn dt_study(body: &Body, run: &RapierRun) -> Result<Vec<DtStudyRow>, Experim
 pub fn dt_study_observed(
     body: &Body,
     run: &RapierRun,
-    progress: crate::full::StepProgress<'_>,
+    progress: crate::rapier::StepProgress<'_>,
 ) -> Result<Vec<DtStudyRow>, ExperimentError> {
     let eps = run.eps_for(body);
     let t_end = run.t_end.unwrap_or(body.spec.experiment.horizon / eps);
@@ -53,19 +53,19 @@ pub fn dt_study_observed(
 fn study(
     body: &Body,
     eps: f64,
-    opts: crate::full::FullOptions,
+    opts: crate::rapier::RapierOptions,
     t_end: f64,
-    progress: crate::full::StepProgress<'_>,
+    progress: crate::rapier::StepProgress<'_>,
 ) -> Result<Vec<DtStudyRow>, ExperimentError> {
     let mut finals = Vec::with_capacity(3);
     // All three runs' steps announced up front, so that the progress is of the whole study.
     let total: usize = (0..3)
-        .map(|k| crate::full::steps_per_sample(t_end, 1, opts.dt / f64::from(1u32 << k)))
+        .map(|k| crate::rapier::steps_per_sample(t_end, 1, opts.dt / f64::from(1u32 << k)))
         .sum();
     progress(0, total as u64);
     let steps_only = |k: u64, _: u64| progress(k, 0);
     for k in 0..3 {
-        let o = crate::full::FullOptions {
+        let o = crate::rapier::RapierOptions {
             dt: opts.dt / f64::from(1u32 << k),
             ..opts
         };
@@ -74,7 +74,7 @@ fn study(
             .run
             .rows
             .last()
-            .ok_or(ExperimentError::Full(FullError::NotFinite { t: t_end }))?;
+            .ok_or(ExperimentError::Rapier(RapierError::NotFinite { t: t_end }))?;
         finals.push((r.run.max_lw_drift, last));
     }
     let converging = |q: &'static str, v: [f64; 3]| DtStudyRow {
@@ -87,7 +87,7 @@ fn study(
         observed_order: observed_order(v),
         richardson: extrapolate(v, Orders::Observed),
     };
-    let pick = |f: &dyn Fn(&crate::full::FullRow) -> f64| {
+    let pick = |f: &dyn Fn(&crate::rapier::FullRow) -> f64| {
         [f(&finals[0].1), f(&finals[1].1), f(&finals[2].1)]
     };
     let d = [finals[0].0, finals[1].0, finals[2].0];

@@ -50,7 +50,7 @@ pub struct FullSummary {
 #[derive(Debug, Clone)]
 pub struct FullBodyRun {
     /// The run.
-    pub run: crate::full::FullRun,
+    pub run: crate::rapier::FullRun,
     /// Its summary.
     pub summary: FullSummary,
     /// The engine's word in the file names: `full` (rapier) or `mujoco`.
@@ -63,11 +63,11 @@ pub fn full_body(body: &Body, run: &RapierRun) -> Result<FullBodyRun, Experiment
     full_body_observed(body, run, &|_, _| {})
 }
 
-/// [`full_body`] reporting its progress (see [`crate::full::StepProgress`]).
+/// [`full_body`] reporting its progress (see [`crate::rapier::StepProgress`]).
 pub fn full_body_observed(
     body: &Body,
     run: &RapierRun,
-    progress: crate::full::StepProgress<'_>,
+    progress: crate::rapier::StepProgress<'_>,
 ) -> Result<FullBodyRun, ExperimentError> {
     let eps = run.eps_for(body);
     full_run(body, eps, run.full, run.t_end, run.rows, progress)
@@ -77,17 +77,17 @@ pub fn full_body_observed(
 pub(super) fn full_run(
     body: &Body,
     eps: f64,
-    opts: crate::full::FullOptions,
+    opts: crate::rapier::RapierOptions,
     t_end: Option<f64>,
     samples: usize,
-    progress: crate::full::StepProgress<'_>,
+    progress: crate::rapier::StepProgress<'_>,
 ) -> Result<FullBodyRun, ExperimentError> {
     let model = MassModel::new(body)?;
     let g0 = body.initial_g();
     let prediction = predict(&model, &g0)?;
     let t_end = t_end.unwrap_or(model.horizon() / eps);
     let clock = std::time::Instant::now();
-    let full = crate::full::FullModel::new(body, eps, &g0, opts)?;
+    let full = crate::rapier::RapierModel::new(body, eps, &g0, opts)?;
     let run = full.run_observed(t_end, samples, progress)?;
     let summary = summarize(body, eps, opts.substeps, t_end, &prediction, &run, clock);
     Ok(FullBodyRun {
@@ -107,7 +107,7 @@ pub fn mujoco_body_observed(
     dt: f64,
     t_end: Option<f64>,
     samples: usize,
-    progress: crate::full::StepProgress<'_>,
+    progress: crate::rapier::StepProgress<'_>,
 ) -> Result<FullBodyRun, ExperimentError> {
     let eps = eps.unwrap_or(body.spec.experiment.epsilon);
     let model = MassModel::new(body)?;
@@ -132,7 +132,7 @@ fn summarize(
     substeps: usize,
     t_end: f64,
     prediction: &crate::theory::adiabatic::Prediction,
-    run: &crate::full::FullRun,
+    run: &crate::rapier::FullRun,
     clock: std::time::Instant,
 ) -> FullSummary {
     let first = run.transitions.first();

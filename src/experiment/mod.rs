@@ -18,10 +18,10 @@ pub use predict::{predict_body, PredictRun, PredictSummary, SLOW_TABLE_INTERVALS
 pub use reduced::{reduced_body, ReducedRun, ReducedSummary, REDUCED_DEFAULT_SAMPLES};
 
 use crate::body::Body;
-use crate::full::FullOptions;
+use crate::rapier::RapierOptions;
 
-use crate::full::FullError;
 use crate::geometry::GeometryError;
+use crate::rapier::RapierError;
 use crate::reduced::ReducedError;
 use crate::theory::TheoryError;
 
@@ -40,7 +40,7 @@ pub struct RapierRun {
     /// Rows of the trajectory table.
     pub rows: usize,
     /// The rapier model's settings.
-    pub full: FullOptions,
+    pub full: RapierOptions,
 }
 
 impl Default for RapierRun {
@@ -49,7 +49,7 @@ impl Default for RapierRun {
             eps: None,
             t_end: None,
             rows: RAPIER_DEFAULT_ROWS,
-            full: FullOptions::default(),
+            full: RapierOptions::default(),
         }
     }
 }
@@ -91,8 +91,8 @@ impl RapierRun {
         Ok(self)
     }
 
-    /// The rapier model's settings (checked by [`FullOptions`]'s own setters).
-    pub fn with_full(mut self, full: FullOptions) -> Self {
+    /// The rapier model's settings (checked by [`RapierOptions`]'s own setters).
+    pub fn with_full(mut self, full: RapierOptions) -> Self {
         self.full = full;
         self
     }
@@ -117,7 +117,7 @@ pub enum ExperimentError {
     Reduced(#[from] ReducedError),
     /// Rapier model.
     #[error(transparent)]
-    Full(#[from] FullError),
+    Rapier(#[from] RapierError),
     /// MuJoCo model.
     #[error(transparent)]
     Mujoco(#[from] crate::mujoco::MujocoError),
@@ -141,7 +141,7 @@ impl ExperimentError {
             ExperimentError::Geometry(e) => e.kind(),
             ExperimentError::Theory(e) => e.kind(),
             ExperimentError::Reduced(e) => e.kind(),
-            ExperimentError::Full(e) => e.kind(),
+            ExperimentError::Rapier(e) => e.kind(),
             ExperimentError::Mujoco(e) => e.kind(),
             ExperimentError::RunPanicked => "experiment.run_panicked",
             ExperimentError::BadOption { .. } => "experiment.bad_option",

@@ -1,5 +1,5 @@
 //! Level curves of a function of two variables on a rectangular grid: marching squares gives
-//! the segments ([`contour`]), [`polylines`] joins them into paths (the phase portraits' curves).
+//! the segments ([`trace`]), [`polylines`] joins them into paths (the phase portraits' curves).
 
 /// Line segments of the level set {f = level} on a grid (marching squares).
 ///

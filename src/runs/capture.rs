@@ -105,7 +105,7 @@ impl Default for Capture {
             integrator: ReducedKind::Dop853,
             rtol: crate::reduced::DOP853_DEFAULT_RTOL,
             dt: None,
-            full_dt: crate::full::ENSEMBLE_DT,
+            full_dt: crate::rapier::ENSEMBLE_DT,
             mujoco_dt: None,
             threads: None,
             keep_samples: true,

@@ -4,8 +4,8 @@
 use super::{checked_eps, counting_steps, load_body, wrote, Observer, RunError};
 use crate::body::Body;
 use crate::experiment::{DtStudyRow, FullBodyRun, RapierRun};
-use crate::full::{FullOptions, Gyro, Joints};
 use crate::output::Provenance;
+use crate::rapier::{Gyro, Joints, RapierOptions};
 use std::path::{Path, PathBuf};
 
 /// The rapier model's settings of a single run, as its user gives them.
@@ -35,11 +35,11 @@ pub struct RapierSettings {
 
 impl Default for RapierSettings {
     fn default() -> Self {
-        let o = FullOptions::default();
+        let o = RapierOptions::default();
         RapierSettings {
             eps: None,
-            dt: crate::full::DEFAULT_DT,
-            substeps: crate::full::DEFAULT_SUBSTEPS,
+            dt: crate::rapier::DEFAULT_DT,
+            substeps: crate::rapier::DEFAULT_SUBSTEPS,
             gyro: None,
             joints: o.joints,
             stabilization: 0,
@@ -72,7 +72,7 @@ impl RapierSettings {
                 &format!("must lie in [1, {}]", crate::reduced::MAX_ROWS),
             ));
         }
-        let opts = FullOptions {
+        let opts = RapierOptions {
             dt: self.dt,
             substeps: self.substeps,
             gyro: self.gyro.unwrap_or(match self.joints {
@@ -83,7 +83,7 @@ impl RapierSettings {
             motor_stiffness: self.motor_stiffness,
             stabilization: self.stabilization,
             motor_damping: self.motor_damping,
-            ..FullOptions::default()
+            ..RapierOptions::default()
         };
         prov.resolve("gyro", format!("{:?}", opts.gyro).to_lowercase());
         let run = RapierRun {

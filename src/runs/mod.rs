@@ -160,7 +160,7 @@ pub(crate) fn counting_steps<T>(
     observer: &dyn Observer,
     unit: &'static str,
     message: &str,
-    f: impl FnOnce(crate::full::StepProgress<'_>) -> T,
+    f: impl FnOnce(crate::rapier::StepProgress<'_>) -> T,
 ) -> T {
     observer.steps_started(unit, message);
     let out = f(&|k, n| observer.steps(k, n));
@@ -298,7 +298,7 @@ from_stage!(
     crate::experiment::ExperimentError,
     crate::ensemble::EnsembleError,
     crate::report::ReportError,
-    crate::full::FullError,
+    crate::rapier::RapierError,
     crate::reduced::ReducedError,
     crate::mujoco::MujocoError
 );
@@ -404,7 +404,7 @@ pub(crate) fn ensemble_options(
 ) -> Result<crate::ensemble::EnsembleOptions, RunError> {
     checked_samples(samples, 1)?;
     positive("delta", delta)?;
-    let full = crate::full::FullOptions::default()
+    let full = crate::rapier::RapierOptions::default()
         .with_dt(full_dt)
         .map_err(|e| bad("full_dt", full_dt, &e.to_string()))?;
     let mut ensemble = crate::ensemble::EnsembleOptions::default()

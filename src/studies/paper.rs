@@ -129,7 +129,7 @@ impl Plan {
                 overturn_n: 400,
                 overturn_eps: "4e-3,2e-3,1e-3,5e-4",
                 full_n: 200,
-                full_dt: crate::full::DEFAULT_DT,
+                full_dt: crate::rapier::DEFAULT_DT,
                 compare_t_end: None,
                 dt_study_t_end: "200",
             }
@@ -159,7 +159,7 @@ const SEED: u64 = 1;
 /// The radius of the start disc of every ensemble.
 const DELTA: f64 = crate::ensemble::DEFAULT_DELTA;
 /// The rapier step of the comparisons and dt studies.
-const DT: f64 = crate::full::DEFAULT_DT;
+const DT: f64 = crate::rapier::DEFAULT_DT;
 
 /// Every step of the pipeline writing into `out` with the bodies of `bodies`, in order.
 pub fn steps(quick: bool, out: &Path, bodies: &Path) -> Vec<Step> {

@@ -112,8 +112,8 @@ pub fn predict(model: &MassModel, g0: &Vector3<f64>) -> Result<Itinerary, Theory
     tree(start, i0, roots(model, g0.norm(), i0)?)
 }
 
-/// [`itinerary`] for one of many starts of the same |G|, from the predictor's table (its roots
-/// refined by the Illinois method: [`itinerary`]'s to the root tolerance).
+/// [`predict`] for one of many starts of the same |G|, from the predictor's table (its roots
+/// refined by the Illinois method: [`predict`]'s to the root tolerance).
 pub fn itinerary_with(p: &Predictor, g0: &Vector3<f64>) -> Result<Itinerary, TheoryError> {
     let (start, i0) = p.start_and_action(g0)?;
     let roots = p

@@ -61,7 +61,7 @@ pub(crate) struct Args {
     pub(crate) dt: Option<f64>,
     /// rapier time step (engine rapier): the ensemble step, measured to be enough for the
     /// capture statistics at ε = 1e-3 (docs/full-model.md); scale it with ε below.
-    #[arg(long, default_value_t = overturn::full::ENSEMBLE_DT)]
+    #[arg(long, default_value_t = overturn::rapier::ENSEMBLE_DT)]
     pub(crate) full_dt: f64,
     /// MuJoCo's RK4 step (engine mujoco; default 1e-3).
     #[arg(long)]

@@ -21,7 +21,7 @@ pub(crate) struct Args {
     #[arg(long)]
     pub(crate) quick: bool,
     /// The rapier step at ε = 1e-3; an entry at ε runs at this·ε/1e-3 (dt/ε fixed).
-    #[arg(long, default_value_t = overturn::full::ENSEMBLE_DT)]
+    #[arg(long, default_value_t = overturn::rapier::ENSEMBLE_DT)]
     pub(crate) full_dt: f64,
     /// Worker threads per run (default: all cores); the results do not depend on it.
     #[arg(long)]
@@ -60,7 +60,7 @@ fn body_at_eps(spec: &str) -> Result<(String, String), String> {
 
 /// Runs (or lists) the plan's capture runs, then writes and prints the evidence.
 pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
-    overturn::full::FullOptions::default()
+    overturn::rapier::RapierOptions::default()
         .with_dt(a.full_dt)
         .map_err(|e| overturn::runs::bad("full_dt", a.full_dt, &e.to_string()))?;
     overturn::runs::checked_threads(a.threads)?;

@@ -45,7 +45,7 @@ pub(crate) struct Args {
     #[arg(long)]
     pub(crate) dt: Option<f64>,
     /// rapier time step (engine rapier).
-    #[arg(long, default_value_t = overturn::full::ENSEMBLE_DT)]
+    #[arg(long, default_value_t = overturn::rapier::ENSEMBLE_DT)]
     pub(crate) full_dt: f64,
     /// Worker threads (default: all cores); the results do not depend on it.
     #[arg(long)]

@@ -3,7 +3,7 @@
 //! domains, domain changes and crossing times against the itinerary the theory predicts
 //! (docs/crossings.md, (C9), (C14), (C15)): at M and averaged over the starts' own itineraries.
 //!
-//! Where the paper's capture run ([`crate::ensemble::run`]) covers one crossing out of D1 or D4, this
+//! Where the paper's capture run ([`crate::ensemble::engines`]) covers one crossing out of D1 or D4, this
 //! covers every start: a start in D2 or D3 that must leave, several crossings when S(τ) is not
 //! monotone. The samples are the capture run's rows ([`CaptureSample`], the same code), so a
 //! sample is a pure function of (seed, index) and the tables do not depend on the threads.

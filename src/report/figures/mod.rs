@@ -12,9 +12,8 @@
 //! - [`Sawtooth`]: P₁,₂ against 2ρ*/Θ* with Monte Carlo points and intervals;
 //! - [`CompareFigure`]: rapier against the reduced model;
 //! - [`DriftFigure`]: conservation and convergence against the rapier step;
-//! - [`SamplingGain`]: the variance of capture fractions for random and Sobol starts;
-//! - [`EvidenceFigure`]: P₁,₂ by rapier, by the reduced model and by the formula per body;
-//! - [`ConvergenceFigure`]: the finite-ε departures from the formula on log–log axes.
+//! - the studies' own figures (the gain of Sobol starts, the rapier evidence, the finite-ε
+//!   law) live with their studies ([`crate::studies`]).
 //!
 //! One file per figure; this module holds what they share: [`Figure`], [`render`], [`pixels`],
 //! the font, the legend and its keys, and the colours.

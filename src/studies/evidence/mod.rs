@@ -211,7 +211,7 @@ pub fn capture(
         full_dt: if run == EntryRun::Rapier {
             entry_dt(entry, full_dt)
         } else {
-            crate::full::ENSEMBLE_DT
+            crate::rapier::ENSEMBLE_DT
         },
         keep_samples: run.keeps_samples(),
         threads,

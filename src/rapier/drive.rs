@@ -4,13 +4,13 @@
 use super::build::{Link, PointJoint};
 use super::convert::from_rapier_vector;
 use super::observe::Sums;
-use super::{FullError, FullModel, Joints};
+use super::{Joints, RapierError, RapierModel};
 use crate::body::PathSpec;
 use crate::geometry::path_state;
 use nalgebra::Vector3;
 use rapier3d_f64::prelude::*;
 
-impl FullModel {
+impl RapierModel {
     /// The joint data of a part, for setting its motor.
     fn joint_data(&mut self, link: Link) -> Option<&mut GenericJoint> {
         match link {
@@ -47,7 +47,7 @@ impl FullModel {
 
     /// Sets every motor's target for the step ending at t1 (or, with kinematic links, their
     /// rates, with the reaction on the root), the same targets for every copy of the body.
-    pub(super) fn drive(&mut self, t1: f64) -> Result<(), FullError> {
+    pub(super) fn drive(&mut self, t1: f64) -> Result<(), RapierError> {
         if self.opts.joints == Joints::MultibodyKinematic {
             return self.drive_kinematic(t1);
         }
@@ -108,7 +108,7 @@ impl FullModel {
     /// Kinematic links: their rates set to the prescribed ones, and the change of the total
     /// momentum and angular momentum this makes undone by a rigid change of the root's velocity
     /// (rapier's kinematic links do not push back on the root).
-    fn drive_kinematic(&mut self, t1: f64) -> Result<(), FullError> {
+    fn drive_kinematic(&mut self, t1: f64) -> Result<(), RapierError> {
         let rates = self.prescribed_rates(t1);
         let Sums { p: p0, l: l0, .. } = self.sums(0);
         {
@@ -132,7 +132,7 @@ impl FullModel {
         } = self.sums(0);
         let inv = i_sys
             .try_inverse()
-            .ok_or(FullError::NotFinite { t: self.t })?;
+            .ok_or(RapierError::NotFinite { t: self.t })?;
         let dw = -(inv * (l1 - l0));
         let xb = from_rapier_vector(self.bodies[self.systems[0].base].center_of_mass());
         let dvb = -(p1 - p0) / m + dw.cross(&(xb - c));
@@ -140,14 +140,14 @@ impl FullModel {
     }
 
     /// The multibody, mutably (an error if the model has none).
-    pub(super) fn multibody_mut(&mut self) -> Result<&mut Multibody, FullError> {
+    pub(super) fn multibody_mut(&mut self) -> Result<&mut Multibody, RapierError> {
         let mh = self
             .multibody
-            .ok_or(FullError::Incompatible("the model has no multibody"))?;
+            .ok_or(RapierError::Incompatible("the model has no multibody"))?;
         self.multibody_joints
             .get_mut(mh)
             .map(|(mb, _)| mb)
-            .ok_or(FullError::Incompatible("the multibody is gone"))
+            .ok_or(RapierError::Incompatible("the multibody is gone"))
     }
 
     /// Adds to the root's generalized velocity what changes the base's centre-of-mass velocity
@@ -156,12 +156,12 @@ impl FullModel {
         &mut self,
         dv: &Vector3<f64>,
         dw: &Vector3<f64>,
-    ) -> Result<(), FullError> {
+    ) -> Result<(), RapierError> {
         let t = self.t;
         let mb = self.multibody_mut()?;
         let a: nalgebra::Matrix6<f64> = mb.body_jacobian(0).fixed_view::<6, 6>(0, 0).into_owned();
         let want = nalgebra::Vector6::new(dv.x, dv.y, dv.z, dw.x, dw.y, dw.z);
-        let dq = a.lu().solve(&want).ok_or(FullError::NotFinite { t })?;
+        let dq = a.lu().solve(&want).ok_or(RapierError::NotFinite { t })?;
         let mut v = mb.generalized_velocity_mut();
         for k in 0..6 {
             v[k] += dq[k];

@@ -2,7 +2,7 @@
 //! bodies, G in principal axes, the joints' tracking errors, and the rows and result of a run.
 
 use super::convert::{from_rapier_matrix, from_rapier_vector};
-use super::{FullError, FullModel};
+use super::{RapierError, RapierModel};
 use crate::geometry::path_state;
 use crate::reduced::{Frozen, TrajectoryRow, Transition};
 use crate::rigid::Domain;
@@ -132,7 +132,7 @@ fn world_inertia(rb: &RigidBody) -> Matrix3<f64> {
     r * Matrix3::from_diagonal(&from_rapier_vector(mp.principal_inertia())) * r.transpose()
 }
 
-impl FullModel {
+impl RapierModel {
     /// (handle, linear velocity of the centre of mass, angular velocity) of every body of
     /// system `sys`, base first: rapier's for impulse joints, J·q̇ for multibody links (their
     /// rigid-body velocities lag one step).
@@ -243,14 +243,14 @@ impl FullModel {
         &self,
         lw: &Vector3<f64>,
         qb: &Matrix3<f64>,
-    ) -> Result<Vector3<f64>, FullError> {
+    ) -> Result<Vector3<f64>, RapierError> {
         let s = self.geometry.sample(self.eps * self.t)?;
         let axes = s.frame.map_or_else(Matrix3::identity, |f| f.axes);
         Ok((qb * axes).transpose() * lw)
     }
 
     /// The slow parameters at τ, as the reduced model's recorder wants them.
-    pub(super) fn frozen(&self, tau: f64) -> Result<Frozen, FullError> {
+    pub(super) fn frozen(&self, tau: f64) -> Result<Frozen, RapierError> {
         let s = self.geometry.sample(tau)?;
         Ok(Frozen::new(s.moments, [s.f.x, s.f.y, s.f.z]))
     }

@@ -1,15 +1,15 @@
-//! The settings of the rapier model: [`FullOptions`], its joint and gyroscopic choices, their
-//! defaults and limits, and their checks ([`FullOptions::validate`] and the `with_*` setters).
+//! The settings of the rapier model: [`RapierOptions`], its joint and gyroscopic choices, their
+//! defaults and limits, and their checks ([`RapierOptions::validate`] and the `with_*` setters).
 
-use super::FullError;
+use super::RapierError;
 
 /// Settings of the rapier model.
 ///
-/// The fields are public (struct-literal syntax with `..FullOptions::default()` works); the
-/// `with_*` setters check each value as it is set, and [`FullModel::new`](super::FullModel::new)
+/// The fields are public (struct-literal syntax with `..RapierOptions::default()` works); the
+/// `with_*` setters check each value as it is set, and [`RapierModel::new`](super::RapierModel::new)
 /// checks them all, with the body, through [`validate`](Self::validate).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FullOptions {
+pub struct RapierOptions {
     /// Time step.
     pub dt: f64,
     /// rapier substeps per step (`num_solver_iterations`).
@@ -97,7 +97,7 @@ pub const MAX_DT_FRACTION: f64 = 0.05;
 /// one, dt = 1e-3, split gyroscopic term); a finer dt does.
 pub const DEFAULT_SUBSTEPS: usize = 1;
 
-impl Default for FullOptions {
+impl Default for RapierOptions {
     fn default() -> Self {
         Self {
             dt: DEFAULT_DT,
@@ -113,24 +113,24 @@ impl Default for FullOptions {
 }
 
 /// `value` (named `what`) must be finite and positive.
-fn positive(what: &'static str, value: f64) -> Result<(), FullError> {
+fn positive(what: &'static str, value: f64) -> Result<(), RapierError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(FullError::BadOption { what, value })
+        Err(RapierError::BadOption { what, value })
     }
 }
 
 /// At least one substep and at most [`MAX_SUBSTEPS`].
-fn check_substeps(substeps: usize) -> Result<(), FullError> {
+fn check_substeps(substeps: usize) -> Result<(), RapierError> {
     if substeps == 0 {
-        return Err(FullError::BadOption {
+        return Err(RapierError::BadOption {
             what: "substeps",
             value: 0.0,
         });
     }
     if substeps > MAX_SUBSTEPS {
-        return Err(FullError::OutOfRange {
+        return Err(RapierError::OutOfRange {
             what: "substeps",
             value: substeps as f64,
             max: MAX_SUBSTEPS as f64,
@@ -140,9 +140,9 @@ fn check_substeps(substeps: usize) -> Result<(), FullError> {
 }
 
 /// At most [`MAX_STABILIZATION`] stabilization passes.
-fn check_stabilization(stabilization: usize) -> Result<(), FullError> {
+fn check_stabilization(stabilization: usize) -> Result<(), RapierError> {
     if stabilization > MAX_STABILIZATION {
-        return Err(FullError::OutOfRange {
+        return Err(RapierError::OutOfRange {
             what: "stabilization",
             value: stabilization as f64,
             max: MAX_STABILIZATION as f64,
@@ -153,23 +153,23 @@ fn check_stabilization(stabilization: usize) -> Result<(), FullError> {
 
 /// Multibody joints integrate the gyroscopic terms themselves: only rapier's term goes with
 /// them.
-fn check_pair(joints: Joints, gyro: Gyro) -> Result<(), FullError> {
+fn check_pair(joints: Joints, gyro: Gyro) -> Result<(), RapierError> {
     if joints != Joints::Impulse && gyro != Gyro::Rapier {
-        return Err(FullError::Incompatible(
+        return Err(RapierError::Incompatible(
             "multibody joints integrate the gyroscopic terms themselves: use gyro = rapier with them",
         ));
     }
     Ok(())
 }
 
-impl FullOptions {
+impl RapierOptions {
     /// Checks every option for a run at `eps`, in this order: dt, the motor gains and ε finite
     /// and positive, the substeps in 1..=[`MAX_SUBSTEPS`], the stabilization passes at most
     /// [`MAX_STABILIZATION`], the joints and the gyroscopic treatment compatible, and, when
     /// `rotation` = (C, |G|) is given (the body's smallest principal moment at τ = 0 and its
     /// angular momentum, C/|G| its fastest rotation time), dt at most
     /// [`MAX_DT_FRACTION`]·C/|G|.
-    pub fn validate(&self, eps: f64, rotation: Option<(f64, f64)>) -> Result<(), FullError> {
+    pub fn validate(&self, eps: f64, rotation: Option<(f64, f64)>) -> Result<(), RapierError> {
         for (what, value) in [
             ("dt", self.dt),
             ("motor_stiffness", self.motor_stiffness),
@@ -185,7 +185,7 @@ impl FullOptions {
         if let Some((c, g_norm)) = rotation {
             let max_dt = MAX_DT_FRACTION * c / g_norm;
             if self.dt > max_dt {
-                return Err(FullError::OutOfRange {
+                return Err(RapierError::OutOfRange {
                     what: "dt",
                     value: self.dt,
                     max: max_dt,
@@ -197,20 +197,20 @@ impl FullOptions {
 
     /// With the time step `dt` (finite and positive; its limit, a fraction of the body's
     /// fastest rotation time, is checked by [`validate`](Self::validate)).
-    pub fn with_dt(self, dt: f64) -> Result<Self, FullError> {
+    pub fn with_dt(self, dt: f64) -> Result<Self, RapierError> {
         positive("dt", dt)?;
         Ok(Self { dt, ..self })
     }
 
     /// With `substeps` rapier substeps per step (1..=[`MAX_SUBSTEPS`]).
-    pub fn with_substeps(self, substeps: usize) -> Result<Self, FullError> {
+    pub fn with_substeps(self, substeps: usize) -> Result<Self, RapierError> {
         check_substeps(substeps)?;
         Ok(Self { substeps, ..self })
     }
 
     /// With the gyroscopic treatment `gyro`, which must suit the joints already chosen
     /// (multibody joints take [`Gyro::Rapier`] only: choose the gyroscopic treatment first).
-    pub fn with_gyro(self, gyro: Gyro) -> Result<Self, FullError> {
+    pub fn with_gyro(self, gyro: Gyro) -> Result<Self, RapierError> {
         check_pair(self.joints, gyro)?;
         Ok(Self { gyro, ..self })
     }
@@ -218,13 +218,13 @@ impl FullOptions {
     /// With the joints `joints`, which must suit the gyroscopic treatment already chosen
     /// (multibody joints take [`Gyro::Rapier`] only: set it with [`with_gyro`](Self::with_gyro)
     /// first).
-    pub fn with_joints(self, joints: Joints) -> Result<Self, FullError> {
+    pub fn with_joints(self, joints: Joints) -> Result<Self, RapierError> {
         check_pair(joints, self.gyro)?;
         Ok(Self { joints, ..self })
     }
 
     /// With the stiffness of the linear position motors (finite and positive).
-    pub fn with_motor_stiffness(self, motor_stiffness: f64) -> Result<Self, FullError> {
+    pub fn with_motor_stiffness(self, motor_stiffness: f64) -> Result<Self, RapierError> {
         positive("motor_stiffness", motor_stiffness)?;
         Ok(Self {
             motor_stiffness,
@@ -233,7 +233,7 @@ impl FullOptions {
     }
 
     /// With the damping of the linear position motors (finite and positive).
-    pub fn with_motor_damping(self, motor_damping: f64) -> Result<Self, FullError> {
+    pub fn with_motor_damping(self, motor_damping: f64) -> Result<Self, RapierError> {
         positive("motor_damping", motor_damping)?;
         Ok(Self {
             motor_damping,
@@ -242,13 +242,13 @@ impl FullOptions {
     }
 
     /// With the gain of the rotors' velocity motors (finite and positive).
-    pub fn with_rotor_gain(self, rotor_gain: f64) -> Result<Self, FullError> {
+    pub fn with_rotor_gain(self, rotor_gain: f64) -> Result<Self, RapierError> {
         positive("rotor_gain", rotor_gain)?;
         Ok(Self { rotor_gain, ..self })
     }
 
     /// With `stabilization` rapier stabilization passes (at most [`MAX_STABILIZATION`]).
-    pub fn with_stabilization(self, stabilization: usize) -> Result<Self, FullError> {
+    pub fn with_stabilization(self, stabilization: usize) -> Result<Self, RapierError> {
         check_stabilization(stabilization)?;
         Ok(Self {
             stabilization,
@@ -263,7 +263,7 @@ mod tests {
 
     #[test]
     fn the_defaults_validate_and_the_setters_keep_what_they_set() {
-        let d = FullOptions::default();
+        let d = RapierOptions::default();
         assert_eq!(d.validate(1e-3, Some((0.5, 1.0))), Ok(()));
         let o = d
             .with_dt(1e-3)
@@ -274,7 +274,7 @@ mod tests {
             .and_then(|o| o.with_motor_damping(2e3))
             .and_then(|o| o.with_rotor_gain(3e6))
             .and_then(|o| o.with_stabilization(1));
-        let want = FullOptions {
+        let want = RapierOptions {
             dt: 1e-3,
             substeps: 4,
             motor_stiffness: 2e6,
@@ -289,23 +289,26 @@ mod tests {
 
     #[test]
     fn the_setters_refuse_what_validate_refuses() {
-        let d = FullOptions::default();
-        let bad = FullError::BadOption {
+        let d = RapierOptions::default();
+        let bad = RapierError::BadOption {
             what: "dt",
             value: -1.0,
         };
         assert_eq!(d.with_dt(-1.0), Err(bad.clone()));
-        assert_eq!(FullOptions { dt: -1.0, ..d }.validate(1e-3, None), Err(bad));
+        assert_eq!(
+            RapierOptions { dt: -1.0, ..d }.validate(1e-3, None),
+            Err(bad)
+        );
         assert!(matches!(
             d.with_motor_damping(f64::NAN),
-            Err(FullError::BadOption {
+            Err(RapierError::BadOption {
                 what: "motor_damping",
                 ..
             })
         ));
         assert!(matches!(
             d.with_substeps(0),
-            Err(FullError::BadOption {
+            Err(RapierError::BadOption {
                 what: "substeps",
                 ..
             })
@@ -319,30 +322,30 @@ mod tests {
         // Multibody joints need rapier's gyroscopic term, whichever is set first.
         assert!(matches!(
             d.with_joints(Joints::MultibodyMotor),
-            Err(FullError::Incompatible(_))
+            Err(RapierError::Incompatible(_))
         ));
-        let mb = FullOptions {
+        let mb = RapierOptions {
             gyro: Gyro::Rapier,
             joints: Joints::MultibodyMotor,
             ..d
         };
         assert!(matches!(
             mb.with_gyro(Gyro::Strang),
-            Err(FullError::Incompatible(_))
+            Err(RapierError::Incompatible(_))
         ));
     }
 
     #[test]
     fn validate_checks_eps_and_the_step_against_the_rotation_time() {
-        let d = FullOptions::default();
+        let d = RapierOptions::default();
         assert!(matches!(
             d.validate(0.0, None),
-            Err(FullError::BadOption { what: "eps", .. })
+            Err(RapierError::BadOption { what: "eps", .. })
         ));
         // C/|G| = 1e-3: the largest step is 5e-5 < the default 2.5e-4.
         assert_eq!(
             d.validate(1e-3, Some((1e-3, 1.0))),
-            Err(FullError::OutOfRange {
+            Err(RapierError::OutOfRange {
                 what: "dt",
                 value: DEFAULT_DT,
                 max: MAX_DT_FRACTION * 1e-3 / 1.0,

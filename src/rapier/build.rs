@@ -2,7 +2,7 @@
 //! the body's angular momentum, every part on its path), the bodies and the joints.
 
 use super::convert::{mass_props, to_rapier_matrix, to_rapier_vector};
-use super::{FullError, FullOptions, Gyro, Joints};
+use super::{Gyro, Joints, RapierError, RapierOptions};
 use crate::body::{Body, Kind, PathSpec, PointMass, Profile, Rotor};
 use crate::geometry::{
     base_mass, path_state, rotor_inertia, Frame, MultibodyGeometry, PointState, WorldStart,
@@ -62,14 +62,14 @@ impl System {
     }
 }
 
-/// The rapier world of a body: one copy of it ([`FullModel::new`]) or several started from
-/// different G, side by side in one world ([`FullModel::batch`]): no colliders, so each copy is
+/// The rapier world of a body: one copy of it ([`RapierModel::new`]) or several started from
+/// different G, side by side in one world ([`RapierModel::batch`]): no colliders, so each copy is
 /// an island of its own that rapier solves as if it were alone (bit for bit, `tests/val_full.rs`),
 /// while the world's fixed cost per step is shared.
-pub struct FullModel {
+pub struct RapierModel {
     pub(super) geometry: MultibodyGeometry,
     pub(super) eps: f64,
-    pub(super) opts: FullOptions,
+    pub(super) opts: RapierOptions,
     pub(super) pipeline: PhysicsPipeline,
     pub(super) params: IntegrationParameters,
     pub(super) islands: IslandManager,
@@ -107,7 +107,7 @@ impl std::ops::Deref for Start {
 impl Start {
     /// The start of a body whose principal frame at τ = 0 is `fr`, with G = `g0` in principal
     /// axes, at ε.
-    fn new(fr: &Frame, g0: &Vector3<f64>, eps: f64) -> Result<Self, FullError> {
+    fn new(fr: &Frame, g0: &Vector3<f64>, eps: f64) -> Result<Self, RapierError> {
         let world = WorldStart::new(fr, g0, eps)?;
         let rot = Rotation::from_mat3(&to_rapier_matrix(&world.q)).normalize();
         Ok(Self { world, rot })
@@ -116,7 +116,7 @@ impl Start {
 
 /// rapier's settings for the options: zero gravity is the step's argument, every other silent
 /// default (damping, sleeping, fast-rotation cap) is set per body by [`free_body`].
-fn integration_parameters(opts: &FullOptions) -> IntegrationParameters {
+fn integration_parameters(opts: &RapierOptions) -> IntegrationParameters {
     IntegrationParameters {
         dt: opts.dt,
         num_solver_iterations: opts.substeps,
@@ -175,8 +175,8 @@ impl World {
         h: RigidBodyHandle,
         joint: GenericJoint,
         name: &str,
-    ) -> Result<Link, FullError> {
-        let refused = || FullError::MultibodyRefused(name.to_owned());
+    ) -> Result<Link, RapierError> {
+        let refused = || RapierError::MultibodyRefused(name.to_owned());
         let mh = match joints {
             Joints::Impulse => {
                 return Ok(Link::Impulse(
@@ -202,8 +202,8 @@ impl World {
         base: RigidBodyHandle,
         start: &Start,
         eps: f64,
-        opts: &FullOptions,
-    ) -> Result<PointPart, FullError> {
+        opts: &RapierOptions,
+    ) -> Result<PointPart, RapierError> {
         let st = path_state(&p.path, 0.0);
         let x = start.x_base + start.q * st.r;
         let v = start.velocity(&x) + start.q * st.dr * eps;
@@ -233,9 +233,9 @@ impl World {
         base: RigidBodyHandle,
         start: &Start,
         eps: f64,
-        opts: &FullOptions,
+        opts: &RapierOptions,
         horizon: f64,
-    ) -> Result<RotorPart, FullError> {
+    ) -> Result<RotorPart, RapierError> {
         let axis = crate::body::unit_vector(&r.axis).unwrap_or_else(Vector3::y);
         let (ja, jt) = rotor_inertia(r.mass, r.radius, r.inner_radius, r.half_length);
         // Local frame of the rotor body = base frame: inertia axisymmetric about `axis`.
@@ -280,7 +280,7 @@ fn point_joint(
     path: &PathSpec,
     st: &PointState,
     eps: f64,
-    opts: &FullOptions,
+    opts: &RapierOptions,
 ) -> (GenericJoint, PointJoint) {
     let motors = opts.joints != Joints::MultibodyKinematic;
     match path {
@@ -336,38 +336,38 @@ fn point_joint(
 /// length (64 copies measured 1.6× cheaper per copy-step than one; more gain nothing).
 pub const MAX_BATCH: usize = 1024;
 
-impl FullModel {
+impl RapierModel {
     /// Builds the rapier model of `body` at ε, starting from `g0` (principal axes at τ = 0).
     pub fn new(
         body: &Body,
         eps: f64,
         g0: &Vector3<f64>,
-        opts: FullOptions,
-    ) -> Result<Self, FullError> {
+        opts: RapierOptions,
+    ) -> Result<Self, RapierError> {
         Self::batch(body, eps, std::slice::from_ref(g0), opts)
     }
 
     /// Builds one world holding a copy of `body` at ε for every start in `g0s` (principal axes
-    /// at τ = 0): each copy moves as it would alone ([`FullModel::new`]), bit for bit. Impulse
+    /// at τ = 0): each copy moves as it would alone ([`RapierModel::new`]), bit for bit. Impulse
     /// joints only when there is more than one copy (a multibody is one per world here).
     pub fn batch(
         body: &Body,
         eps: f64,
         g0s: &[Vector3<f64>],
-        opts: FullOptions,
-    ) -> Result<Self, FullError> {
+        opts: RapierOptions,
+    ) -> Result<Self, RapierError> {
         if body.kind == Kind::Abstract {
-            return Err(FullError::AbstractBody);
+            return Err(RapierError::AbstractBody);
         }
         if g0s.is_empty() || g0s.len() > MAX_BATCH {
-            return Err(FullError::OutOfRange {
+            return Err(RapierError::OutOfRange {
                 what: "copies of the body in one world",
                 value: g0s.len() as f64,
                 max: MAX_BATCH as f64,
             });
         }
         if g0s.len() > 1 && opts.joints != Joints::Impulse {
-            return Err(FullError::Incompatible(
+            return Err(RapierError::Incompatible(
                 "several copies of a body in one world need impulse joints",
             ));
         }
@@ -382,10 +382,10 @@ impl FullModel {
             opts.validate(eps, rotation)?;
         }
         let (s0, geometry) = geometry?;
-        let fr = s0.frame.ok_or(FullError::AbstractBody)?;
+        let fr = s0.frame.ok_or(RapierError::AbstractBody)?;
         let params = integration_parameters(&opts);
         let mut world = World::default();
-        let bm = base_mass(&body.spec).ok_or(FullError::AbstractBody)?;
+        let bm = base_mass(&body.spec).ok_or(RapierError::AbstractBody)?;
         let horizon = body.spec.experiment.horizon;
         let mut systems = Vec::with_capacity(g0s.len());
         let mut first_start = None;
@@ -455,7 +455,7 @@ impl FullModel {
         omega: &Vector3<f64>,
         v_base: &Vector3<f64>,
         eps: f64,
-    ) -> Result<(), FullError> {
+    ) -> Result<(), RapierError> {
         let mut disp = Vec::new();
         let rates = self.prescribed_rates(0.5 * self.opts.dt);
         let sys = &self.systems[0];
@@ -499,11 +499,11 @@ impl FullModel {
             let bodies = &mut self.bodies;
             let mh = self
                 .multibody
-                .ok_or(FullError::Incompatible("the model has no multibody"))?;
+                .ok_or(RapierError::Incompatible("the model has no multibody"))?;
             let (mb, _) = self
                 .multibody_joints
                 .get_mut(mh)
-                .ok_or(FullError::Incompatible("the multibody is gone"))?;
+                .ok_or(RapierError::Incompatible("the multibody is gone"))?;
             mb.damping_mut().fill(0.0);
             disp.resize(mb.ndofs(), 0.0);
             for (link, c) in &coords {

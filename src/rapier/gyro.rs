@@ -2,10 +2,10 @@
 //! body's Euler equations with the attitude frozen, around rapier's step.
 
 use super::convert::from_rapier_vector;
-use super::FullModel;
+use super::RapierModel;
 use rapier3d_f64::math::Vector;
 
-impl FullModel {
+impl RapierModel {
     /// Advances the gyroscopic flow of every body of system `sys` with the attitude frozen for
     /// a time `s`: the body-frame L (principal axes of the body) follows dL/dt = L × I⁻¹L:
     /// exactly for an axisymmetric body, by one classical RK4 step otherwise (error O((sω)⁵),

@@ -1,7 +1,7 @@
 //! The run loop of the rapier model: rapier's step with the joints driven and the gyroscopic
 //! kicks around it, observed at a fixed fraction of the fastest rotation time.
 
-use super::{FullError, FullModel, FullRun, Gyro};
+use super::{FullRun, Gyro, RapierError, RapierModel};
 use crate::reduced::{Frozen, Recorder};
 use crate::rigid::classify;
 use rapier3d_f64::math::Vector;
@@ -29,7 +29,7 @@ pub fn steps_per_sample(t_end: f64, samples: usize, dt: f64) -> usize {
         .max(1.0) as usize
 }
 
-impl FullModel {
+impl RapierModel {
     /// One rapier step of `params.dt`, its wall time added to `rapier_seconds`.
     fn step_pipeline(&mut self) {
         let clock = std::time::Instant::now();
@@ -59,7 +59,7 @@ impl FullModel {
 
     /// Advances `n` steps of dt with the motors driven and the gyroscopic kicks applied, without
     /// observing (for benchmarks of the step itself).
-    pub fn advance(&mut self, n: usize) -> Result<(), FullError> {
+    pub fn advance(&mut self, n: usize) -> Result<(), RapierError> {
         let h = self.opts.dt;
         self.params.dt = h;
         let strang = self.opts.gyro == Gyro::Strang;
@@ -85,16 +85,16 @@ impl FullModel {
     /// Runs to t_end, observing at least every [`OBSERVE_FRACTION`] of the fastest rotation time
     /// and keeping `samples` + 1 rows at t_end·i/samples (the step is shortened so that every
     /// sample time is a step end).
-    pub fn run(self, t_end: f64, samples: usize) -> Result<FullRun, FullError> {
+    pub fn run(self, t_end: f64, samples: usize) -> Result<FullRun, RapierError> {
         self.run_observed(t_end, samples, &|_, _| {})
     }
 
     /// The steps per sample interval of a run to `t_end` with `samples` intervals, after
     /// checking `t_end` (finite, positive, within the geometry's horizon K/ε) and the run's
     /// total of rapier substeps (at most [`MAX_STEPS`]).
-    fn steps_per_sample_checked(&self, t_end: f64, samples: usize) -> Result<usize, FullError> {
+    fn steps_per_sample_checked(&self, t_end: f64, samples: usize) -> Result<usize, RapierError> {
         if !(t_end.is_finite() && t_end > 0.0) {
-            return Err(FullError::BadOption {
+            return Err(RapierError::BadOption {
                 what: "t_end",
                 value: t_end,
             });
@@ -102,7 +102,7 @@ impl FullModel {
         let every = steps_per_sample(t_end, samples, self.opts.dt) as f64;
         let substeps = every * samples as f64 * self.opts.substeps as f64;
         if substeps > MAX_STEPS {
-            return Err(FullError::OutOfRange {
+            return Err(RapierError::OutOfRange {
                 what: "rapier substeps (t_end/dt × substeps)",
                 value: substeps,
                 max: MAX_STEPS,
@@ -111,7 +111,7 @@ impl FullModel {
         // The geometry is validated on [0, K] only.
         let t_max = self.geometry.horizon() / self.eps;
         if t_end > t_max * (1.0 + 1e-12) {
-            return Err(FullError::OutOfRange {
+            return Err(RapierError::OutOfRange {
                 what: "t_end",
                 value: t_end,
                 max: t_max,
@@ -127,15 +127,15 @@ impl FullModel {
         t_end: f64,
         samples: usize,
         progress: StepProgress<'_>,
-    ) -> Result<FullRun, FullError> {
+    ) -> Result<FullRun, RapierError> {
         if self.systems.len() != 1 {
-            return Err(FullError::Incompatible(
+            return Err(RapierError::Incompatible(
                 "a world of several copies runs with run_batch",
             ));
         }
         self.run_batch(t_end, samples, progress)?
             .pop()
-            .unwrap_or(Err(FullError::Incompatible("the world has no copy")))
+            .unwrap_or(Err(RapierError::Incompatible("the world has no copy")))
     }
 
     /// Runs every copy of the body to t_end as [`run_observed`](Self::run_observed) runs one:
@@ -148,7 +148,7 @@ impl FullModel {
         t_end: f64,
         samples: usize,
         progress: StepProgress<'_>,
-    ) -> Result<Vec<Result<FullRun, FullError>>, FullError> {
+    ) -> Result<Vec<Result<FullRun, RapierError>>, RapierError> {
         // A whole number of steps per sample interval (the step shortened to fit), so that the
         // rows fall at t_end·i/samples like the reduced model's.
         let samples = samples.max(1);
@@ -158,7 +158,7 @@ impl FullModel {
         // Reported in about a thousand parts, whatever the number of samples.
         let report = (n_steps / 1000).max(1);
         let dt_used = t_end / n_steps as f64;
-        let mut obs: Vec<Result<Observer, FullError>> = (0..self.systems.len())
+        let mut obs: Vec<Result<Observer, RapierError>> = (0..self.systems.len())
             .map(|sys| Observer::new(&self, sys, dt_used))
             .collect();
         let strang = self.opts.gyro == Gyro::Strang;
@@ -237,11 +237,11 @@ struct Observer {
 
 impl Observer {
     /// The observer of copy `sys` at t = 0, with its first row.
-    fn new(m: &FullModel, sys: usize, dt_used: f64) -> Result<Self, FullError> {
+    fn new(m: &RapierModel, sys: usize, dt_used: f64) -> Result<Self, RapierError> {
         let (lw0, e0, qb0) = m.totals(sys);
         let g0 = m.principal_g(&lw0, &qb0)?;
         let fr0 = m.frozen(0.0)?;
-        let start = classify(&fr0.moments, &g0).ok_or(FullError::OnSeparatrix)?;
+        let start = classify(&fr0.moments, &g0).ok_or(RapierError::OnSeparatrix)?;
         let g0a = [g0.x, g0.y, g0.z];
         let rec = Recorder::new(m.eps, &g0a, &fr0, start, None, false);
         let rows = vec![m.row(sys, &lw0, &lw0, e0, &g0, &fr0)];
@@ -273,11 +273,11 @@ impl Observer {
     }
 
     /// Observes copy `sys` of `m` now (its kicks done), with a row if `sample`.
-    fn observe(&mut self, m: &FullModel, sys: usize, sample: bool) -> Result<(), FullError> {
+    fn observe(&mut self, m: &RapierModel, sys: usize, sample: bool) -> Result<(), RapierError> {
         let t1 = m.t;
         let (lw, e, qb) = m.totals(sys);
         if !(lw.iter().all(|x| x.is_finite()) && e.is_finite()) {
-            return Err(FullError::NotFinite { t: t1 });
+            return Err(RapierError::NotFinite { t: t1 });
         }
         let gp = m.principal_g(&lw, &qb)?;
         let ga = [gp.x, gp.y, gp.z];

@@ -65,10 +65,10 @@ mod observe;
 mod options;
 mod run;
 
-pub use build::FullModel;
+pub use build::RapierModel;
 pub use observe::{FullRow, FullRun};
 pub use options::{
-    FullOptions, Gyro, Joints, DEFAULT_DT, DEFAULT_SUBSTEPS, ENSEMBLE_DT, MAX_DT_FRACTION,
+    Gyro, Joints, RapierOptions, DEFAULT_DT, DEFAULT_SUBSTEPS, ENSEMBLE_DT, MAX_DT_FRACTION,
     MAX_STABILIZATION, MAX_SUBSTEPS,
 };
 pub use run::{steps_per_sample, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
@@ -77,7 +77,7 @@ use crate::geometry::GeometryError;
 
 /// Failures of the full model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum FullError {
+pub enum RapierError {
     /// The abstract kind has no parts to simulate.
     #[error("the full (rapier) model needs a base and parts: an abstract body gives A(τ), B(τ), C(τ), f(τ) only (use the reduced model)")]
     AbstractBody,
@@ -119,18 +119,19 @@ pub enum FullError {
     },
 }
 
-impl FullError {
-    /// A stable identifier, e.g. `full.bad_option`, or the geometry's own kind.
+impl RapierError {
+    /// A stable identifier, e.g. `full.bad_option`, or the geometry's own kind (the prefix
+    /// stays `full.` from before the module was named for rapier, so that scripts keep matching).
     pub fn kind(&self) -> &'static str {
         match self {
-            FullError::AbstractBody => "full.abstract_body",
-            FullError::Geometry(g) => g.kind(),
-            FullError::BadOption { .. } => "full.bad_option",
-            FullError::OutOfRange { .. } => "full.out_of_range",
-            FullError::Incompatible(_) => "full.incompatible",
-            FullError::MultibodyRefused(_) => "full.multibody_refused",
-            FullError::OnSeparatrix => "full.on_separatrix",
-            FullError::NotFinite { .. } => "full.not_finite",
+            RapierError::AbstractBody => "full.abstract_body",
+            RapierError::Geometry(g) => g.kind(),
+            RapierError::BadOption { .. } => "full.bad_option",
+            RapierError::OutOfRange { .. } => "full.out_of_range",
+            RapierError::Incompatible(_) => "full.incompatible",
+            RapierError::MultibodyRefused(_) => "full.multibody_refused",
+            RapierError::OnSeparatrix => "full.on_separatrix",
+            RapierError::NotFinite { .. } => "full.not_finite",
         }
     }
 }
