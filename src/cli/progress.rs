@@ -218,21 +218,7 @@ impl SweepObserver for Display {
         if self.quiet {
             return;
         }
-        println!(
-            "paired with the reduced model: same final domain {}/{} ({:.4} [{:.4}, {:.4}]), same first transition {}/{}; D2 fraction reduced {:.4} [{:.4}, {:.4}], full {:.4}; mean |Δτ| of the first transitions {:.2e}",
-            ag.same_final,
-            ag.n,
-            ag.same_final_fraction,
-            ag.same_final_lo,
-            ag.same_final_hi,
-            ag.same_first,
-            ag.n,
-            ag.p12_first,
-            red.p12_lo,
-            red.p12_hi,
-            ag.p12_second,
-            ag.mean_abs_dtau_first
-        );
+        println!("{}", ag.describe(red));
     }
 
     fn overturn_finished(&self, stats: &overturn::ensemble::OverturnStats, samples: usize) {

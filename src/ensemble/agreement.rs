@@ -226,6 +226,35 @@ mod columns {
     }
 }
 
+/// The agreement as the command line prints it, beside `reduced`, the reduced model's summary
+/// on the same starts (the first ensemble's).
+impl Agreement {
+    /// The line: same final domain and first transition over the compared pairs, both D2
+    /// fractions, the mean |Δτ|, and the pairs left out.
+    pub fn describe(&self, reduced: &crate::ensemble::CaptureSummary) -> String {
+        format!(
+            "paired with the reduced model: same final domain {}/{} ({:.4} [{:.4}, {:.4}]), same first transition {}/{}; D2 fraction reduced {:.4} [{:.4}, {:.4}], full {:.4}; mean |Δτ| of the first transitions {:.2e}{}",
+            self.same_final,
+            self.n,
+            self.same_final_fraction,
+            self.same_final_lo,
+            self.same_final_hi,
+            self.same_first,
+            self.n,
+            self.p12_first,
+            reduced.p12_lo,
+            reduced.p12_hi,
+            self.p12_second,
+            self.mean_abs_dtau_first,
+            if self.left_out > 0 {
+                format!("; {} pairs left out (a run ended in no domain)", self.left_out)
+            } else {
+                String::new()
+            }
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -29,8 +29,10 @@ pub mod distribute;
 pub mod durable;
 pub mod engines;
 pub mod kinds;
+pub mod rows;
 pub mod starts;
 pub mod stats;
+pub mod tally;
 
 #[cfg(feature = "mpi")]
 pub use distribute::mpi;
