@@ -69,16 +69,15 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         large: a.large,
         replicas: a.replicas,
     };
-    let plan = ev::entries(a.quick, &a.entries, &a.bodies, sizes)?;
+    let evidence = ev::Evidence {
+        entries: ev::entries(a.quick, &a.entries, &a.bodies, sizes)?,
+        out: &a.out,
+        bodies: &a.bodies,
+        full_dt: a.full_dt,
+        threads: a.threads,
+    };
     if a.commands {
-        for (run, st) in ev::runs(
-            &plan,
-            &a.out,
-            &a.bodies,
-            a.full_dt,
-            a.threads,
-            &super::LINES,
-        ) {
+        for (run, st) in evidence.runs(&super::LINES) {
             let label = match st {
                 State::Done => "done".to_owned(),
                 State::Interrupted => "interrupted: continues with --resume".to_owned(),
@@ -89,25 +88,10 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         return Ok(());
     }
     let steps = crate::cli::progress::StepLines::new(quiet);
-    let rows = ev::run(
-        &plan,
-        &a.out,
-        &a.bodies,
-        a.full_dt,
-        a.threads,
-        &super::LINES,
-        &steps,
-    )?;
+    let rows = evidence.run(&super::LINES, &steps)?;
     let table = overturn::studies::evidence::rows::write_table(&rows, &a.out, prov)?;
     let figure = overturn::studies::evidence::figure::draw_evidence(&rows, &a.out)?;
-    ev::write_readme(
-        &plan,
-        &a.out,
-        &a.bodies,
-        a.full_dt,
-        &prov.command_line,
-        &super::LINES,
-    )?;
+    ev::write_readme(&evidence, &prov.command_line, &super::LINES)?;
     if !quiet {
         for r in &rows {
             println!("{r}");

@@ -143,12 +143,14 @@ mod tests {
                     .into_iter()
                     .map(|s| s.run),
             );
-            let entries = overturn::studies::evidence::plan(quick);
-            for (r, _) in
-                overturn::studies::evidence::runs(&entries, out, bodies, 5e-4, Some(2), &LINES)
-            {
-                runs.push(r);
-            }
+            let evidence = overturn::studies::evidence::Evidence {
+                entries: overturn::studies::evidence::plan(quick),
+                out,
+                bodies,
+                full_dt: 5e-4,
+                threads: Some(2),
+            };
+            runs.extend(evidence.runs(&LINES).into_iter().map(|(r, _)| r));
             for p in overturn::studies::convergence::plan(quick) {
                 runs.push(Run::Capture(overturn::studies::convergence::capture(
                     &p, out, bodies, None,

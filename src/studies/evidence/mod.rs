@@ -220,8 +220,63 @@ pub fn capture(
     }
 }
 
+/// The evidence to make: the entries, the output and bodies folders, the rapier step at
+/// ε = [`DT_AT_EPS`] and the threads of every run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evidence<'a> {
+    /// The entries.
+    pub entries: Vec<Entry>,
+    /// The output folder.
+    pub out: &'a Path,
+    /// The bodies folder.
+    pub bodies: &'a Path,
+    /// The rapier step at ε = [`DT_AT_EPS`].
+    pub full_dt: f64,
+    /// Worker threads of every run (none: all cores).
+    pub threads: Option<usize>,
+}
+
+impl Evidence<'_> {
+    /// Every run with its state, in the order they run.
+    pub fn runs(&self, lines: &dyn CommandLine) -> Vec<(Run, State)> {
+        runs(
+            &self.entries,
+            self.out,
+            self.bodies,
+            self.full_dt,
+            self.threads,
+            lines,
+        )
+    }
+
+    /// Executes the runs not yet done, then the evidence rows ([`Evidence::run`]).
+    pub fn run(
+        &self,
+        lines: &dyn CommandLine,
+        observer: &dyn StepObserver,
+    ) -> Result<Vec<EvidenceRow>, StudyError> {
+        check_bodies(self.bodies, self.entries.iter().map(|e| e.body.as_str()))?;
+        execute_all(&self.runs(lines), lines, observer, &mut || Ok(()))?;
+        self.entries
+            .iter()
+            .map(|e| {
+                evidence_row(
+                    &e.body,
+                    &run_dir(self.out, EntryRun::Rapier, e),
+                    &run_dir(self.out, EntryRun::Reduced, e),
+                    &run_dir(self.out, EntryRun::Large, e),
+                )
+                .map_err(|err| StudyError::Table {
+                    path: run_dir(self.out, EntryRun::Rapier, e),
+                    message: err.to_string(),
+                })
+            })
+            .collect()
+    }
+}
+
 /// Every run of the plan with its state, in the order they run.
-pub fn runs(
+fn runs(
     entries: &[Entry],
     out: &Path,
     bodies: &Path,
@@ -240,47 +295,13 @@ pub fn runs(
     v
 }
 
-/// Every capture run of `entries` into `out` with the bodies of `bodies`, executed here
-/// (resuming an interrupted one; finished runs are skipped), then the evidence rows of every
-/// entry.
-pub fn run(
-    entries: &[Entry],
-    out: &Path,
-    bodies: &Path,
-    full_dt: f64,
-    threads: Option<usize>,
-    lines: &dyn CommandLine,
-    observer: &dyn StepObserver,
-) -> Result<Vec<EvidenceRow>, StudyError> {
-    check_bodies(bodies, entries.iter().map(|e| e.body.as_str()))?;
-    let all = runs(entries, out, bodies, full_dt, threads, lines);
-    execute_all(&all, lines, observer, &mut || Ok(()))?;
-    entries
-        .iter()
-        .map(|e| {
-            evidence_row(
-                &e.body,
-                &run_dir(out, EntryRun::Rapier, e),
-                &run_dir(out, EntryRun::Reduced, e),
-                &run_dir(out, EntryRun::Large, e),
-            )
-            .map_err(|err| StudyError::Table {
-                path: run_dir(out, EntryRun::Rapier, e),
-                message: err.to_string(),
-            })
-        })
-        .collect()
-}
-
 /// Writes `out/README.md`: the files of the pipeline and the command line of every run.
 pub fn write_readme(
-    entries: &[Entry],
-    out: &Path,
-    bodies: &Path,
-    full_dt: f64,
+    ev: &Evidence<'_>,
     command: &str,
     lines: &dyn CommandLine,
 ) -> Result<PathBuf, StudyError> {
+    let (entries, out, bodies, full_dt) = (&ev.entries, ev.out, ev.bodies, ev.full_dt);
     use std::fmt::Write as _;
     let mut t = String::new();
     let _ = writeln!(
