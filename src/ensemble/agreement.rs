@@ -3,7 +3,7 @@
 //!
 //! [`Pairs`] is the one definition of which pairs of samples are compared and how their
 //! outcomes are counted ([`PairedOutcomes`]); the paired table ([`paired`]) and the evidence
-//! table ([`crate::studies::evidence::rows::evidence_row`]) both count with it.
+//! table (`studies::evidence::rows::evidence_row`) both count with it.
 //!
 //! The agreement's interval is Wilson's whatever the sampling of the starts: disagreements are
 //! rare events, which the strata of a Sobol net do not resolve, and the replicate interval of

@@ -26,7 +26,7 @@ pub const CHUNK: usize = 16 * batch::BATCH;
 use super::rows::Accuracy;
 pub use super::rows::{CaptureSample, CaptureSummary};
 pub(crate) use super::tally::Measured;
-use super::tally::{summarize, Passes, Tally};
+use super::tally::{Passes, Tally};
 
 /// Runs one ensemble of `opts.samples` starts on `body` (at `opts.eps`, or the body file's ε),
 /// keeping every sample. `progress` is called with the number of samples done.
@@ -590,6 +590,72 @@ impl<'a> Setup<'a> {
                 self.sample(Engine::Batch, st, passes, end, None)
             })
             .collect())
+    }
+}
+
+/// The summary row of an ensemble from its tally, against the prediction at M.
+fn summarize(
+    setup: &Setup,
+    capture: &Capture,
+    opts: &EnsembleOptions,
+    tally: &Tally,
+) -> CaptureSummary {
+    let crossing = &setup.crossing;
+    let integrator = setup.integrator(opts);
+    let n = tally.n;
+    let (f2, f3) = (
+        Measured::of(tally, tally.d2, 1),
+        Measured::of(tally, tally.d3, 2),
+    );
+    let p_disc = tally.own_p12.mean();
+    let (offset_mean, offset_se, _) =
+        super::stats::replicate_mean(&tally.offset, &tally.offset_groups, tally.sampling);
+    CaptureSummary {
+        sampling: opts.sampling.label().to_owned(),
+        replicas: opts.sampling.replicas(),
+        interval: if f2.interval() == f3.interval() {
+            f2.interval().to_owned()
+        } else {
+            format!("p12 {}, p13 {}", f2.interval(), f3.interval())
+        },
+        p12_se: f2.se,
+        p13_se: f3.se,
+        p12_predicted_disc: p_disc,
+        p12_z_disc: f2.z(p_disc),
+        two_rho_over_theta_sd: tally.own_x.sd(),
+        body: setup.body.name.clone(),
+        engine: opts.engine,
+        epsilon: setup.eps,
+        spin_scale: setup.body.spin_scale,
+        delta: opts.delta,
+        seed: opts.seed,
+        n,
+        integrator: integrator.0,
+        step: integrator.1,
+        tau_star: crossing.tau_star,
+        theta_star: crossing.theta,
+        rho_star: crossing.rho,
+        two_rho_over_theta: 2.0 * crossing.rho / crossing.theta,
+        case: capture.case.label().to_owned(),
+        k: capture.case.k(),
+        p12_predicted: capture.into_d2,
+        p12_measured: f2.p,
+        p12_lo: f2.lo,
+        p12_hi: f2.hi,
+        p12_z: f2.z(capture.into_d2),
+        p13_predicted: capture.into_d3,
+        p13_measured: f3.p,
+        p13_lo: f3.lo,
+        p13_hi: f3.hi,
+        p13_z: f3.z(capture.into_d3),
+        n_other: n - tally.d2 - tally.d3,
+        n_failed: tally.failed,
+        n_multiple: tally.multiple,
+        tau_first_mean: tally.tau_first.mean(),
+        tau_first_sd: tally.tau_first.sd(),
+        tau_offset_mean: offset_mean,
+        tau_offset_se: offset_se,
+        tau_offset_sd: tally.offset.sd(),
     }
 }
 

@@ -15,7 +15,7 @@
 //!
 //! Sample i is a pure function of (seed, i) (and of the replica i mod R for Sobol starts) and
 //! the samples are collected in index order, so the results do not depend on the number of
-//! threads. [`crate::studies::sampling`] measures what Sobol starts gain over random ones.
+//! threads. the sampling study (`studies::sampling`) measures what Sobol starts gain over random ones.
 //!
 //! ## References
 //! - J. Bao, A. Neishtadt, "Separatrix crossing in rotation of a body with changing geometry of
@@ -104,7 +104,7 @@ impl std::fmt::Display for Engine {
 /// How an ensemble is run: [`Default`] gives the paper's set-up (N = 1000, seed 1, δ = 0.05,
 /// the reduced model with DOP853 at rtol = atol = 1e-12, the body file's ε) on Sobol starts in
 /// 16 replicas (for the same standard error they need fewer samples than random ones: see
-/// [`crate::studies::sampling`]); the `with_*` setters check their value.
+/// the sampling study (`studies::sampling`)); the `with_*` setters check their value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnsembleOptions {
     /// Number of samples N.

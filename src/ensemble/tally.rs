@@ -2,13 +2,10 @@
 //! domain changes of a sample ([`Passes`]), the counts and sums ([`Tally`]), the measured
 //! fractions with their intervals ([`Measured`]) and the summary row against the prediction.
 
-use super::engines::Setup;
-use super::rows::{CaptureSample, CaptureSummary};
+use super::rows::CaptureSample;
 use super::starts::Sampling;
 use super::stats::{binomial_se, replicated, wilson, z_score, MeanSpread};
-use super::EnsembleOptions;
 use crate::rigid::Domain;
-use crate::theory::capture::Capture;
 
 /// A sample's domain changes: the first (τ, domain entered), the last τ, how many.
 #[derive(Debug, Clone, Copy)]
@@ -198,71 +195,5 @@ impl Measured {
         } else {
             f64::INFINITY.copysign(self.p - pred)
         }
-    }
-}
-
-/// The summary row of an ensemble from its tally, against the prediction at M.
-pub(crate) fn summarize(
-    setup: &Setup,
-    capture: &Capture,
-    opts: &EnsembleOptions,
-    tally: &Tally,
-) -> CaptureSummary {
-    let crossing = &setup.crossing;
-    let integrator = setup.integrator(opts);
-    let n = tally.n;
-    let (f2, f3) = (
-        Measured::of(tally, tally.d2, 1),
-        Measured::of(tally, tally.d3, 2),
-    );
-    let p_disc = tally.own_p12.mean();
-    let (offset_mean, offset_se, _) =
-        super::stats::replicate_mean(&tally.offset, &tally.offset_groups, tally.sampling);
-    CaptureSummary {
-        sampling: opts.sampling.label().to_owned(),
-        replicas: opts.sampling.replicas(),
-        interval: if f2.interval() == f3.interval() {
-            f2.interval().to_owned()
-        } else {
-            format!("p12 {}, p13 {}", f2.interval(), f3.interval())
-        },
-        p12_se: f2.se,
-        p13_se: f3.se,
-        p12_predicted_disc: p_disc,
-        p12_z_disc: f2.z(p_disc),
-        two_rho_over_theta_sd: tally.own_x.sd(),
-        body: setup.body.name.clone(),
-        engine: opts.engine,
-        epsilon: setup.eps,
-        spin_scale: setup.body.spin_scale,
-        delta: opts.delta,
-        seed: opts.seed,
-        n,
-        integrator: integrator.0,
-        step: integrator.1,
-        tau_star: crossing.tau_star,
-        theta_star: crossing.theta,
-        rho_star: crossing.rho,
-        two_rho_over_theta: 2.0 * crossing.rho / crossing.theta,
-        case: capture.case.label().to_owned(),
-        k: capture.case.k(),
-        p12_predicted: capture.into_d2,
-        p12_measured: f2.p,
-        p12_lo: f2.lo,
-        p12_hi: f2.hi,
-        p12_z: f2.z(capture.into_d2),
-        p13_predicted: capture.into_d3,
-        p13_measured: f3.p,
-        p13_lo: f3.lo,
-        p13_hi: f3.hi,
-        p13_z: f3.z(capture.into_d3),
-        n_other: n - tally.d2 - tally.d3,
-        n_failed: tally.failed,
-        n_multiple: tally.multiple,
-        tau_first_mean: tally.tau_first.mean(),
-        tau_first_sd: tally.tau_first.sd(),
-        tau_offset_mean: offset_mean,
-        tau_offset_se: offset_se,
-        tau_offset_sd: tally.offset.sd(),
     }
 }

@@ -1,5 +1,5 @@
 //! The report: the figures for papers. [`draw`] draws them from the tables read back typed
-//! (the pipelines that make the tables are [`crate::studies`]).
+//! (the pipelines that make the tables are the `studies`).
 //!
 //! [`figures`] holds one file per figure and [`contour`] the level curves they draw.
 

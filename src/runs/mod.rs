@@ -226,7 +226,7 @@ pub enum RunError {
     },
     /// A stage of the library failed (the body file, the geometry, an engine, a table…).
     #[error(transparent)]
-    Stage(#[from] crate::Error),
+    Stage(#[from] crate::error::Error),
     /// The thread pool could not be made.
     #[error("thread pool: {0}")]
     Pool(String),

@@ -13,7 +13,7 @@
 //! - [`CompareFigure`]: rapier against the reduced model;
 //! - [`DriftFigure`]: conservation and convergence against the rapier step;
 //! - the studies' own figures (the gain of Sobol starts, the rapier evidence, the finite-ε
-//!   law) live with their studies ([`crate::studies`]).
+//!   law) live with their studies (`studies`).
 //!
 //! One file per figure; this module holds what they share: [`Figure`], [`render`], [`pixels`],
 //! the font, the legend and its keys, and the colours.
