@@ -9,7 +9,7 @@
 
 use nalgebra::Vector3;
 use overturn::rigid::{classify, Deprit, Domain, Level, Moments};
-use overturn::theory::action::action;
+use overturn::theory::action::of_level;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The accuracy target for the closed form against quadrature and reference
@@ -192,7 +192,7 @@ fn val_action_against_quadrature_in_every_domain() {
                 };
                 let pt = point_in(&m, g, e, dom);
                 assert_eq!(classify(&m, &pt), Some(dom), "test point not in {dom}");
-                let closed = action(&m, g, &level);
+                let closed = of_level(&m, g, &level);
                 let quad = action_by_quadrature(&m, g, e, level.to_centre, dom);
                 let rel = (closed - quad).abs() / quad;
                 worst = worst.max(rel);
@@ -244,7 +244,7 @@ fn val_action_near_separatrix_against_mpmath() {
     let mut worst: f64 = 0.0;
     for r in &rows {
         let e = r.delta * r.m.separatrix_energy(r.g);
-        let ours = action(&r.m, r.g, &Level::from_energy_offset(&r.m, r.g, e));
+        let ours = of_level(&r.m, r.g, &Level::from_energy_offset(&r.m, r.g, e));
         let rel = (ours - r.action).abs() / r.action;
         worst = worst.max(rel);
         assert!(
@@ -281,7 +281,7 @@ fn val_action_tends_to_s_over_2pi_from_both_sides() {
         for k in 1..=12 {
             let delta = 10f64.powi(-k) * if above { 1.0 } else { -1.0 };
             let e = delta * m.separatrix_energy(g);
-            let i = action(&m, g, &Level::from_energy_offset(&m, g, e));
+            let i = of_level(&m, g, &Level::from_energy_offset(&m, g, e));
             let dist = i - s;
             // D1/D4 lie above S/2π (the curve encloses more than the separatrix), D2/D3 below.
             assert_eq!(dist > 0.0, above, "side of the limit at δ = {delta:e}");

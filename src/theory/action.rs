@@ -76,13 +76,13 @@ pub fn reduced_action(m: &Moments, lv: &Level) -> f64 {
 }
 
 /// The action I = (2G/π)·J of the level `lv` on the sphere of radius `g_norm`.
-pub fn action(m: &Moments, g_norm: f64, lv: &Level) -> f64 {
+pub fn of_level(m: &Moments, g_norm: f64, lv: &Level) -> f64 {
     2.0 * g_norm / std::f64::consts::PI * reduced_action(m, lv)
 }
 
 /// The action of the level through the point G (principal axes).
 pub fn action_at(m: &Moments, g: &Vector3<f64>) -> f64 {
-    action(m, g.norm(), &Level::from_components(m, g))
+    of_level(m, g.norm(), &Level::from_components(m, g))
 }
 
 #[cfg(test)]
@@ -108,14 +108,14 @@ mod tests {
                 to_centre: 0.0,
                 above: true,
             };
-            assert!((action(&m, g, &top) - g).abs() <= LIMIT_TOL * g);
+            assert!((of_level(&m, g, &top) - g).abs() <= LIMIT_TOL * g);
             // Same, through the general branch a hair below the top.
             let near_top = Level {
                 to_separatrix: m.q() * (1.0 - 1e-15),
                 to_centre: m.q() * 1e-15,
                 above: true,
             };
-            assert!((action(&m, g, &near_top) - g).abs() <= NEAR_LIMIT_TOL * g);
+            assert!((of_level(&m, g, &near_top) - g).abs() <= NEAR_LIMIT_TOL * g);
             // Separatrix: S/2π.
             let s = m.area_s(g) / (2.0 * PI);
             for above in [true, false] {
@@ -125,7 +125,7 @@ mod tests {
                     above,
                 };
                 assert!(
-                    (action(&m, g, &tiny) - s).abs() <= NEAR_LIMIT_TOL * s,
+                    (of_level(&m, g, &tiny) - s).abs() <= NEAR_LIMIT_TOL * s,
                     "above = {above}"
                 );
             }

@@ -19,7 +19,7 @@ pub mod euler_poinsot;
 pub mod itinerary;
 pub mod passage;
 
-pub use action::{action, action_at};
+pub use action::{action_at, of_level as action_of_level};
 pub use adiabatic::{predict, Crossing, Prediction, SlowRow};
 pub use capture::{Capture, Case};
 
