@@ -1,6 +1,6 @@
 //! Folding an ensemble's samples into its summary, one sample at a time in index order: the
-//! domain changes of a sample ([`Passes`]), the counts and sums ([`Tally`]), the measured
-//! fractions with their intervals ([`Measured`]) and the summary row against the prediction.
+//! domain changes of a sample (`Passes`), the counts and sums (`Tally`), the measured
+//! fractions with their intervals (`Measured`); the summary row itself is made with the engines' set-up.
 
 use super::rows::CaptureSample;
 use super::starts::Sampling;
