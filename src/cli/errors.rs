@@ -65,10 +65,9 @@ fn run_text(r: &RunError) -> String {
             needs,
         } => format!(
             "{}: this build has no {what}; build with `--features {feature}` (needs {needs})",
-            if *value == "on" {
-                flag(setting)
-            } else {
-                format!("{} {value}", flag(setting))
+            match value {
+                Some(v) => format!("{} {v}", flag(setting)),
+                None => flag(setting),
             }
         ),
         RunError::At { path, source } => format!("{}: {}", path.display(), run_text(source)),

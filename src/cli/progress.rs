@@ -199,12 +199,11 @@ impl SweepObserver for Display {
         });
     }
 
-    fn point_finished(&self, point: Point, summary: &CaptureSummary) {
+    fn point_finished(&self, _point: Point, summary: &CaptureSummary) {
         let secs = self.end_bar();
         if self.quiet {
             return;
         }
-        let _ = point;
         println!("{summary}; {secs:.1} s");
         if summary.n_failed > 0 {
             println!(

@@ -419,7 +419,7 @@ impl Capture {
     ) -> Result<CaptureOutcome, RunError> {
         Err(RunError::NotBuilt {
             setting: "mpi",
-            value: "on",
+            value: None,
             what: "MPI",
             feature: "mpi",
             needs: "Open MPI or MPICH and libclang",

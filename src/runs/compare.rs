@@ -6,7 +6,7 @@ use crate::body::Body;
 use crate::experiment::engines::EngineSummary;
 use crate::experiment::RapierRun;
 use crate::output::Provenance;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// rapier against the reduced model on a body file.
 #[derive(Debug, Clone, PartialEq)]
@@ -97,7 +97,7 @@ impl Compare {
         let (rows, summary) = counting_steps(observer, "rapier steps", &message, |p| {
             crate::experiment::engines::compare_engines(b, run, self.mujoco_dt, self.richardson, p)
         })?;
-        let out: &Path = &self.out;
+        let out = &self.out;
         let mut files =
             crate::experiment::engines::write_tables(&b.name, &rows, &summary, out, prov)?.to_vec();
         files.push(crate::report::draw::draw_engines(
@@ -115,7 +115,6 @@ impl Compare {
         _: &Provenance,
         _: &dyn Observer,
     ) -> Result<CompareOutcome, RunError> {
-        let _: &Path = &self.out;
         Err(super::full::mujoco_not_built("engines"))
     }
 }

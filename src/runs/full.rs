@@ -241,7 +241,7 @@ fn mujoco_run(
 pub(crate) fn mujoco_not_built(setting: &'static str) -> RunError {
     RunError::NotBuilt {
         setting,
-        value: "mujoco",
+        value: Some("mujoco"),
         what: "MuJoCo",
         feature: "mujoco",
         needs: "Debian's libmujoco-dev",

@@ -203,12 +203,12 @@ pub enum RunError {
         why: &'static str,
     },
     /// A setting whose value needs a cargo feature this build does not have.
-    #[error("{setting} = {value}: this build has no {what}; build with the feature `{feature}` ({needs})")]
+    #[error("{setting}{}: this build has no {what}; build with the feature `{feature}` ({needs})", value.map_or(String::new(), |v| format!(" = {v}")))]
     NotBuilt {
         /// The setting.
         setting: &'static str,
-        /// Its value.
-        value: &'static str,
+        /// Its value (none: a switch).
+        value: Option<&'static str>,
         /// What is missing.
         what: &'static str,
         /// The feature.

@@ -130,9 +130,9 @@ impl Shard {
             }
             Some(("k8s", n)) => Shard::new(var("JOB_COMPLETION_INDEX")?, number(n)?),
             Some((i, n)) => Shard::new(number(i)?, number(n)?),
-            None => Err(EnsembleError::BadShard(format!(
-                "{spec:?}: give I/N, slurm or k8s/N"
-            ))),
+            None => Err(EnsembleError::BadShard(
+                "give I/N, slurm or k8s/N".to_owned(),
+            )),
         }
     }
 
