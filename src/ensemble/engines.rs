@@ -363,7 +363,8 @@ impl<'a> Setup<'a> {
             ),
             Engine::Mujoco => (
                 format!(
-                    "MuJoCo RK4, dt = {:e}, feed-forward of the prescribed motions",
+                    "MuJoCo {} RK4, dt = {:e}, feed-forward of the prescribed motions",
+                    crate::mujoco::version().unwrap_or_default(),
                     opts.mujoco_dt
                 ),
                 Some(opts.mujoco_dt),

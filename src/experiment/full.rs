@@ -205,14 +205,15 @@ mod columns {
 impl std::fmt::Display for FullBodyRun {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let s = &self.summary;
-        let engine = if self.stem == "mujoco" {
-            "MuJoCo"
+        let (engine, named) = if self.stem == "mujoco" {
+            let v = crate::mujoco::version().unwrap_or_default();
+            ("MuJoCo", format!("MuJoCo {v} RK4"))
         } else {
-            "rapier"
+            ("rapier", "rapier".to_owned())
         };
         writeln!(
             f,
-            "body {}: ε = {}, {engine} dt = {} ({} substeps), t ∈ [0, {}]: {} steps in {:.1} s ({:.1} s in {engine}'s step)",
+            "body {}: ε = {}, {named} dt = {} ({} substeps), t ∈ [0, {}]: {} steps in {:.1} s ({:.1} s in {engine}'s step)",
             s.body, s.epsilon, s.dt, s.substeps, s.t_end, s.steps, s.wall_seconds, s.rapier_seconds
         )?;
         match (s.tau_star_predicted, s.tau_first_crossing) {

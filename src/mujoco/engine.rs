@@ -25,6 +25,8 @@ mod ffi {
 
     extern "C" {
         pub fn ot_version() -> c_int;
+        pub fn ot_version_string() -> *const c_char;
+        pub fn ot_header_version() -> c_int;
         pub fn ot_last_error() -> *const c_char;
         pub fn ot_warning_count() -> c_int;
         pub fn ot_load_xml(xml: *const c_char, error: *mut c_char, error_sz: c_int)
@@ -82,10 +84,33 @@ mod ffi {
     }
 }
 
-/// MuJoCo's version number as the library reports it (e.g. 222 for 2.2.2).
-pub fn version() -> i32 {
-    // SAFETY: a plain call with no arguments.
-    unsafe { ffi::ot_version() }
+/// The version of the MuJoCo library this process runs, as MuJoCo writes it (`4.2.0`).
+pub fn version() -> String {
+    // SAFETY: MuJoCo returns a NUL-terminated static string.
+    unsafe { CStr::from_ptr(ffi::ot_version_string()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// The library this process loaded is the one whose headers the shim was compiled against
+/// (the run path points at it; `LD_LIBRARY_PATH` or `LD_PRELOAD` could load another, whose
+/// structs may differ).
+fn check_version() -> Result<(), MujocoError> {
+    // SAFETY: plain calls with no arguments.
+    let (library, header) = unsafe { (ffi::ot_version(), ffi::ot_header_version()) };
+    if library == header {
+        Ok(())
+    } else {
+        Err(MujocoError::Engine {
+            call: "load",
+            message: format!(
+                "the MuJoCo library loaded is {} (version number {library}), but overturn was \
+                 built against the headers of version number {header}: rebuild, or unset \
+                 LD_LIBRARY_PATH",
+                version()
+            ),
+        })
+    }
 }
 
 /// MuJoCo's warnings on this thread so far.
@@ -200,6 +225,7 @@ fn count(n: c_int) -> usize {
 impl Model {
     /// Compiles MJCF text.
     pub fn from_xml(xml: &str) -> Result<Self, MujocoError> {
+        check_version()?;
         let text = CString::new(xml).map_err(|_| MujocoError::Engine {
             call: "load",
             message: "the MJCF text holds a NUL byte".to_owned(),
@@ -259,7 +285,7 @@ impl Model {
         unsafe { ffi::ot_timestep(self.raw()) }
     }
 
-    /// The integrator is RK4 (`mjINT_RK4` = 1 in MuJoCo 2.x).
+    /// The integrator is RK4 (`mjINT_RK4` = 1).
     pub fn is_rk4(&self) -> bool {
         // SAFETY: a live model.
         unsafe { ffi::ot_integrator(self.raw()) == 1 }

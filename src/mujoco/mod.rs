@@ -10,7 +10,7 @@
 //! prescribed motion is the engine's business, the file carries the prescribed joint
 //! trajectories beside it ([`mjcf::Mjcf::trajectory`]).
 //!
-//! MuJoCo's conventions used here (MJCF reference, MuJoCo 2.2): `quat` is (w, x, y, z);
+//! MuJoCo's conventions used here (MJCF reference, MuJoCo 4.2): `quat` is (w, x, y, z);
 //! `fullinertia` is (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) of the tensor about the body's centre of mass
 //! in body axes; a free joint's qpos is (position, quaternion) of the body frame in world axes
 //! and its qvel (linear velocity of the body origin in world axes, angular velocity in body
@@ -23,6 +23,15 @@ pub mod mjcf;
 pub mod run;
 
 use crate::geometry::GeometryError;
+
+/// The version of the MuJoCo library this build runs (`4.2.0`), none in a build without the
+/// feature `mujoco`: what provenance records of a run by the MuJoCo engine.
+pub fn version() -> Option<String> {
+    #[cfg(feature = "mujoco")]
+    return Some(engine::version());
+    #[cfg(not(feature = "mujoco"))]
+    None
+}
 
 /// Errors of the MuJoCo export and engine.
 #[derive(Debug, thiserror::Error)]

@@ -1,6 +1,7 @@
 // The few MuJoCo calls the `mujoco` feature needs, behind functions whose arguments are plain
-// C types: the Rust side never depends on the layout of mjModel or mjData (MuJoCo 2.2.2 from
-// Debian's libmujoco-dev; any 2.x with the same functions works).
+// C types: the Rust side never depends on the layout of mjModel or mjData. Written against
+// MuJoCo 4.x (the build script refuses older headers): 3.x replaced the VFS's file table by
+// mj_addBufferVFS and gave mj_fullM the data instead of its qM.
 //
 // MuJoCo reports a fatal error through mju_user_error and exits the process if the handler
 // returns; here the handler jumps back to the shim's entry point, which returns the message.
@@ -38,37 +39,32 @@ const char *ot_last_error(void) { return ot_message; }
 int ot_warning_count(void) { return ot_warnings; }
 const char *ot_last_warning(void) { return ot_warning; }
 int ot_version(void) { return mj_version(); }
+const char *ot_version_string(void) { return mj_versionString(); }
+int ot_header_version(void) { return mjVERSION_HEADER; }
 
 // Compiles `xml` (MJCF text) from a virtual file; NULL and the message in `error` on failure.
 mjModel *ot_load_xml(const char *xml, char *error, int error_sz) {
   ot_install();
   const char *name = "overturn_model.xml";
-  mjVFS *vfs = (mjVFS *)malloc(sizeof(mjVFS));
-  if (!vfs) {
-    snprintf(error, error_sz, "out of memory for MuJoCo's virtual file system");
-    return NULL;
-  }
-  mj_defaultVFS(vfs);
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
   int n = (int)strlen(xml);
   mjModel *volatile m = NULL;
   jmp_buf here;
   jmp_buf *outer = ot_jump;
   if (setjmp(here) == 0) {
     ot_jump = &here;
-    if (mj_makeEmptyFileVFS(vfs, name, n) != 0) {
+    if (mj_addBufferVFS(&vfs, name, xml, n) != 0) {
       snprintf(error, error_sz, "MuJoCo's virtual file system refused the model file");
     } else {
-      int i = mj_findFileVFS(vfs, name);
-      memcpy(vfs->filedata[i], xml, (size_t)n);
-      m = mj_loadXML(name, vfs, error, error_sz);
+      m = mj_loadXML(name, &vfs, error, error_sz);
     }
   } else {
     snprintf(error, error_sz, "%s", ot_message);
     m = NULL;
   }
   ot_jump = outer;
-  mj_deleteVFS(vfs);
-  free(vfs);
+  mj_deleteVFS(&vfs);
   return m;
 }
 
@@ -225,5 +221,5 @@ int ot_step_driven(const mjModel *m, mjData *d, int n, ot_control_fn fn, void *u
 }
 
 // The dense mass matrix (nv × nv, row-major) of the state's last forward pass.
-void ot_full_mass(const mjModel *m, const mjData *d, double *dst) { mj_fullM(m, dst, d->qM); }
+void ot_full_mass(const mjModel *m, const mjData *d, double *dst) { mj_fullM(m, d, dst); }
 const double *ot_qfrc_bias(const mjData *d) { return d->qfrc_bias; }

@@ -198,6 +198,9 @@ impl Capture {
         let scales: Vec<String> = points.iter().map(|p| format!("{}", p.spin_scale)).collect();
         prov.resolve("epsilon", eps_used.join(","));
         prov.resolve("spin_scale", scales.join(","));
+        if self.engine == Engine::Mujoco {
+            super::record_mujoco(prov);
+        }
         let reduced = match self.integrator {
             ReducedKind::Dop853 => ReducedChoice::Dop853 { rtol: self.rtol },
             ReducedKind::Fixed => ReducedChoice::Fixed { dt: self.dt },
@@ -237,11 +240,11 @@ impl Capture {
                 "a paired run compares samples",
             ));
         }
-        if self.paired && self.engine != Engine::Rapier {
+        if self.paired && !matches!(self.engine, Engine::Rapier | Engine::Mujoco) {
             return Err(super::bad(
                 "engine",
                 self.engine,
-                "a paired run compares the rapier model with the reduced one: use the rapier engine",
+                "a paired run compares a full engine (rapier or mujoco) with the reduced model",
             ));
         }
         if sharded && self.paired {

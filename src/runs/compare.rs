@@ -86,9 +86,10 @@ impl Compare {
         &self,
         b: &Body,
         run: &RapierRun,
-        prov: &Provenance,
+        prov: &mut Provenance,
         observer: &dyn Observer,
     ) -> Result<CompareOutcome, RunError> {
+        super::record_mujoco(prov);
         let message = format!(
             "{} rapier{} and MuJoCo",
             b.name,
@@ -112,7 +113,7 @@ impl Compare {
         &self,
         _: &Body,
         _: &RapierRun,
-        _: &Provenance,
+        _: &mut Provenance,
         _: &dyn Observer,
     ) -> Result<CompareOutcome, RunError> {
         Err(super::full::mujoco_not_built("engines"))

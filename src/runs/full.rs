@@ -165,6 +165,9 @@ impl Full {
         let (b, run) = self.rapier.resolve(&self.body, prov)?;
         let at = |e: RunError| RunError::at(&self.body, e);
         let eps = run.eps_for(&b);
+        if self.engine == FullEngine::Mujoco {
+            super::record_mujoco(prov);
+        }
         let r = match (self.engine, self.dt_study) {
             (FullEngine::Mujoco, _) => mujoco_run(
                 &b,
@@ -244,7 +247,7 @@ pub(crate) fn mujoco_not_built(setting: &'static str) -> RunError {
         value: Some("mujoco"),
         what: "MuJoCo",
         feature: "mujoco",
-        needs: "Debian's libmujoco-dev",
+        needs: "MuJoCo 4.x: its Python package mujoco-core, docs/mujoco.md",
     }
 }
 

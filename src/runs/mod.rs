@@ -359,6 +359,14 @@ pub(crate) fn eps_text(eps: &[f64]) -> String {
         .join(",")
 }
 
+/// Records the MuJoCo library a run used (`resolved.mujoco` of its sidecars: `4.2.0`), in a
+/// build with the engine.
+pub(crate) fn record_mujoco(prov: &mut Provenance) {
+    if let Some(v) = crate::mujoco::version() {
+        prov.resolve("mujoco", v);
+    }
+}
+
 /// Worker threads: none (all cores) or at least one.
 pub fn checked_threads(threads: Option<usize>) -> Result<Option<usize>, RunError> {
     match threads {

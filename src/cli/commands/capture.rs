@@ -77,7 +77,7 @@ pub(crate) struct Args {
     /// arguments are required); the result is that of an uninterrupted run.
     #[arg(long)]
     pub(crate) resume: bool,
-    /// With --engine rapier: also run the reduced model on the same starts and write their
+    /// With --engine rapier or mujoco: also run the reduced model on the same starts and write their
     /// sample-by-sample agreement to DIR/<body>_capture_paired.csv.
     #[arg(long)]
     pub(crate) paired: bool,

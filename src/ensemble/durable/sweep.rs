@@ -141,9 +141,12 @@ impl SweepOptions {
                 "resume continues a run's samples file: it needs keep_samples",
             ));
         }
-        if self.paired && (!self.keep_samples || self.ensemble.engine != Engine::Rapier) {
+        if self.paired
+            && (!self.keep_samples
+                || !matches!(self.ensemble.engine, Engine::Rapier | Engine::Mujoco))
+        {
             return Err(EnsembleError::Incompatible(
-                "paired compares the rapier model's samples with the reduced model's: it needs keep_samples and the full engine",
+                "paired compares a full engine's samples with the reduced model's: it needs keep_samples and a full engine (rapier or mujoco)",
             ));
         }
         if self.resume && self.paired {
