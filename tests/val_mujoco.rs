@@ -193,7 +193,7 @@ fn mujoco_follows_the_reduced_model_over_300_time_units() {
         let body = common::shipped(name);
         let eps = body.spec.experiment.epsilon;
         let g0 = body.initial_g();
-        let m = MujocoModel::new(&body, eps, &g0, DEFAULT_TIMESTEP).unwrap();
+        let mut m = MujocoModel::new(&body, eps, &g0, DEFAULT_TIMESTEP).unwrap();
         let f = m.run(AGAINST_REDUCED_T, 300, &|_, _| {}).unwrap();
         let lv = Liouville::new(&MassModel::new(&body).unwrap(), eps).unwrap();
         let r = run(
@@ -227,6 +227,78 @@ fn mujoco_follows_the_reduced_model_over_300_time_units() {
         );
         assert!(worst <= AGAINST_REDUCED_G, "{name}: {worst:e}");
     }
+}
+
+/// The steps of the attitude-order test: halvings from 0.03, where the world-L drift over
+/// [`AGAINST_REDUCED_T`] is far above rounding (6.6e-10, 4.1e-11, 2.6e-12 measured on
+/// `symmetric`; rounding gives ~2e-13 at any step from 2e-3 down, docs/mujoco.md).
+const ORDER_STEPS: [f64; 3] = [0.03, 0.015, 0.0075];
+/// The observed order of the drift from each halving: MuJoCo ≥ 4.0's RK4 is fourth order on
+/// the free joint's orientation (measured 4.00 and 4.00 on both bodies); 2.x's was second
+/// order (ratio 4 per halving). ±0.4 leaves the rounding in the smallest drift (≤ 10%).
+const ATTITUDE_ORDER: (f64, f64) = (3.6, 4.4);
+/// The drift at the default step 1e-3 over the same time: rounding only (2.2e-13 and 2.4e-13
+/// measured); MuJoCo 2.2.2 drifted 1.8e-8 here. 1e-11 is 40 times the measured value.
+const DRIFT_AT_DEFAULT: f64 = 1e-11;
+
+#[test]
+fn the_world_angular_momentum_drift_is_fourth_order_in_the_step() {
+    use overturn::mujoco::run::MujocoModel;
+    for name in ["symmetric.toml", "rotor_case1.toml"] {
+        let body = common::shipped(name);
+        let eps = body.spec.experiment.epsilon;
+        let g0 = body.initial_g();
+        let drift = |dt: f64| {
+            let mut m = MujocoModel::new(&body, eps, &g0, dt).unwrap();
+            let f = m.run(AGAINST_REDUCED_T, 20, &|_, _| {}).unwrap();
+            assert!(
+                (f.dt_used - dt).abs() <= 1e-12 * dt,
+                "{name}: step {dt} ran at {}",
+                f.dt_used
+            );
+            f.max_lw_drift
+        };
+        let d: Vec<f64> = ORDER_STEPS.iter().map(|&dt| drift(dt)).collect();
+        for (w, pair) in d.windows(2).enumerate() {
+            let order = (pair[0] / pair[1]).log2();
+            eprintln!(
+                "{name}: world L drift {:.3e} at dt = {}, {:.3e} at {}: order {order:.2}",
+                pair[0],
+                ORDER_STEPS[w],
+                pair[1],
+                ORDER_STEPS[w + 1]
+            );
+            assert!(
+                (ATTITUDE_ORDER.0..=ATTITUDE_ORDER.1).contains(&order),
+                "{name}: order {order} between dt = {} and {}",
+                ORDER_STEPS[w],
+                ORDER_STEPS[w + 1]
+            );
+        }
+        let at_default = drift(DEFAULT_TIMESTEP);
+        eprintln!("{name}: world L drift {at_default:.3e} at dt = {DEFAULT_TIMESTEP}");
+        assert!(at_default <= DRIFT_AT_DEFAULT, "{name}: {at_default:e}");
+    }
+}
+
+/// A step that does not divide the rows' interval is shortened, and MuJoCo steps at the
+/// shortened step: the run ends at its end time (a regression: MuJoCo once kept the step of
+/// the file, and a run at dt = 8e-3 over 300 time units ended at t = 304).
+#[test]
+fn a_shortened_step_is_the_step_mujoco_takes() {
+    use overturn::mujoco::run::MujocoModel;
+    let body = common::shipped("symmetric.toml");
+    let g0 = body.initial_g();
+    let mut m = MujocoModel::new(&body, body.spec.experiment.epsilon, &g0, 7e-3).unwrap();
+    let f = m.run(30.0, 2, &|_, _| {}).unwrap();
+    assert!(f.dt_used < 7e-3);
+    let last = f.rows.last().unwrap();
+    assert!(
+        (last.t - 30.0).abs() <= 1e-9,
+        "the run ended at t = {}",
+        last.t
+    );
+    assert!((f.steps as f64 * f.dt_used - 30.0).abs() <= 1e-9);
 }
 
 /// The first crossing's time in MuJoCo and in the reduced model on rotor_case1's whole run.

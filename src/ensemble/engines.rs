@@ -503,7 +503,7 @@ impl<'a> Setup<'a> {
         let start = self.start(index)?;
         let run =
             crate::mujoco::run::MujocoModel::new(self.body, self.eps, &start.0.g0, opts.mujoco_dt)
-                .and_then(|m| m.run(self.t_end, 1, &|_, _| {}))
+                .and_then(|mut m| m.run(self.t_end, 1, &|_, _| {}))
                 .map_err(|e| e.to_string());
         Ok(self.full_sample(Engine::Mujoco, &start, run.as_ref().map_err(String::clone)))
     }

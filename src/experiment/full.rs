@@ -115,7 +115,7 @@ pub fn mujoco_body_observed(
     let prediction = predict(&model, &g0)?;
     let t_end = t_end.unwrap_or(model.horizon() / eps);
     let clock = std::time::Instant::now();
-    let m = crate::mujoco::run::MujocoModel::new(body, eps, &g0, dt)?;
+    let mut m = crate::mujoco::run::MujocoModel::new(body, eps, &g0, dt)?;
     let run = m.run(t_end, samples, progress)?;
     let summary = summarize(body, eps, 1, t_end, &prediction, &run, clock);
     Ok(FullBodyRun {

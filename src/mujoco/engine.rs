@@ -40,6 +40,7 @@ mod ffi {
         pub fn ot_nu(m: *const MjModel) -> c_int;
         pub fn ot_nkey(m: *const MjModel) -> c_int;
         pub fn ot_timestep(m: *const MjModel) -> f64;
+        pub fn ot_set_timestep(m: *mut MjModel, dt: f64);
         pub fn ot_integrator(m: *const MjModel) -> c_int;
         pub fn ot_body_name(m: *const MjModel, i: c_int) -> *const c_char;
         pub fn ot_body_parent(m: *const MjModel, i: c_int) -> c_int;
@@ -283,6 +284,13 @@ impl Model {
     pub fn timestep(&self) -> f64 {
         // SAFETY: a live model.
         unsafe { ffi::ot_timestep(self.raw()) }
+    }
+
+    /// Sets the integration step (MuJoCo's `opt.timestep`; no check: the caller's).
+    pub fn set_timestep(&mut self, dt: f64) {
+        // SAFETY: a live model, borrowed mutably; no Data steps it meanwhile (a Data borrows
+        // the model).
+        unsafe { ffi::ot_set_timestep(self.ptr.as_ptr(), dt) }
     }
 
     /// The integrator is RK4 (`mjINT_RK4` = 1).

@@ -80,11 +80,11 @@ impl MujocoModel {
     }
 
     /// Runs to `t_end` with `samples` + 1 rows at t_end·i/samples (the step shortened to fit a
-    /// whole number of steps per interval), observing every [`OBSERVE_FRACTION`] of the fastest
+    /// whole number of steps per interval, and MuJoCo's timestep set to it), observing every [`OBSERVE_FRACTION`] of the fastest
     /// rotation time for the transitions and the maxima; `progress` as the rapier model's.
     /// `FullRun::rapier_seconds` holds the wall time inside MuJoCo's steps.
     pub fn run(
-        &self,
+        &mut self,
         t_end: f64,
         samples: usize,
         progress: StepProgress<'_>,
@@ -108,6 +108,7 @@ impl MujocoModel {
             });
         }
         let dt_used = t_end / n_steps as f64;
+        self.model.set_timestep(dt_used);
         let stride =
             ((OBSERVE_FRACTION * self.rotation_time / dt_used).floor() as usize).clamp(1, every);
         // Observations at every multiple of `stride` and at every sample.

@@ -79,6 +79,7 @@ int ot_nu(const mjModel *m) { return m->nu; }
 int ot_nkey(const mjModel *m) { return m->nkey; }
 int ot_njnt(const mjModel *m) { return m->njnt; }
 double ot_timestep(const mjModel *m) { return m->opt.timestep; }
+void ot_set_timestep(mjModel *m, double dt) { m->opt.timestep = dt; }
 int ot_integrator(const mjModel *m) { return m->opt.integrator; }
 const char *ot_body_name(const mjModel *m, int i) { return mj_id2name(m, mjOBJ_BODY, i); }
 const char *ot_joint_name(const mjModel *m, int i) { return mj_id2name(m, mjOBJ_JOINT, i); }
