@@ -2,8 +2,10 @@
 //! second at the default dt and substeps on the shipped multibody bodies, the wall time that
 //! 1000 time units take, and the share of our driving and observation code (everything outside
 //! rapier's `PhysicsPipeline::step`); then the rapier samples of a capture ensemble per
-//! core-second, with each factor on its own: copies of the body per world, and the step.
-//! `cargo bench --bench full -- samples` runs the second table only.
+//! core-second, with each factor on its own: copies of the body per world, and the step;
+//! with `--features mujoco`, the MuJoCo samples per core-second beside them, at its ensemble
+//! step and at the steps around it. `cargo bench --bench full -- samples` runs the second
+//! table only.
 
 use overturn::body::load;
 use overturn::experiment::{full_body, RapierRun};
@@ -16,10 +18,61 @@ const T: f64 = 100.0;
 fn main() {
     if std::env::args().any(|a| a == "samples") {
         samples_per_core_second();
+        #[cfg(feature = "mujoco")]
+        mujoco_samples_per_core_second();
         return;
     }
     steps_per_second();
     samples_per_core_second();
+    #[cfg(feature = "mujoco")]
+    mujoco_samples_per_core_second();
+}
+
+/// The starts of the samples tables: `N_SAMPLES` rotations of the initial G by up to 0.02 rad.
+fn starts(g: nalgebra::Vector3<f64>) -> Vec<nalgebra::Vector3<f64>> {
+    (0..N_SAMPLES)
+        .map(|i| {
+            let a = 0.02 * (i as f64 * 0.618).sin();
+            let b = 0.02 * (i as f64 * 1.303).cos();
+            nalgebra::Rotation3::from_euler_angles(a, b, 0.0) * g
+        })
+        .collect()
+}
+
+/// MuJoCo samples per core-second on one thread, as the rapier table: `N_SAMPLES` starts, each
+/// a whole capture sample (1000 time units at ε = 1e-3, the MuJoCo model from its MJCF to the
+/// end, observation included), at the steps of the MuJoCo dt study (docs/mujoco.md).
+#[cfg(feature = "mujoco")]
+fn mujoco_samples_per_core_second() {
+    use overturn::mujoco::run::MujocoModel;
+    println!();
+    println!(
+        "MuJoCo {}: | body | dt | µs per step | samples per core-second (1000 time units) |",
+        overturn::mujoco::version().unwrap_or_default()
+    );
+    println!("|---|---|---|---|");
+    for name in ["symmetric", "rotor_case1"] {
+        let body = load(&Path::new("bodies").join(format!("{name}.toml"))).expect("body");
+        let g0s = starts(body.initial_g());
+        for dt in [1e-3, 1e-2, 5e-2, 1e-1, 2e-1] {
+            // The smallest step on a few starts only: 10⁶ steps each.
+            let n = if dt < 1e-2 { 4 } else { N_SAMPLES };
+            let clock = std::time::Instant::now();
+            let mut steps = 0;
+            for g0 in &g0s[..n] {
+                let run = MujocoModel::new(&body, 1e-3, g0, dt)
+                    .and_then(|mut m| m.run(1000.0, 1, &|_, _| {}))
+                    .expect("MuJoCo run");
+                steps += run.steps;
+            }
+            let wall = clock.elapsed().as_secs_f64();
+            println!(
+                "| {name} | {dt:e} | {:.2} | {:.4} |",
+                wall / steps as f64 * 1e6,
+                n as f64 / wall
+            );
+        }
+    }
 }
 
 /// Simulated time per sample of the second table (a capture sample at ε = 1e-3 runs 1000; the
@@ -38,14 +91,7 @@ fn samples_per_core_second() {
     println!("|---|---|---|---|---|---|");
     for name in ["symmetric", "rotor_case1"] {
         let body = load(&Path::new("bodies").join(format!("{name}.toml"))).expect("body");
-        let g = body.initial_g();
-        let g0s: Vec<_> = (0..N_SAMPLES)
-            .map(|i| {
-                let a = 0.02 * (i as f64 * 0.618).sin();
-                let b = 0.02 * (i as f64 * 1.303).cos();
-                nalgebra::Rotation3::from_euler_angles(a, b, 0.0) * g
-            })
-            .collect();
+        let g0s = starts(body.initial_g());
         let mut today = None;
         for (copies, dt) in [
             (1, 2.5e-4),

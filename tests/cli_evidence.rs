@@ -68,13 +68,13 @@ fn evidence_pairs_the_rapier_and_reduced_runs_and_skips_finished_ones() {
         .filter(|(x, y)| *x != "D2" && *y == "D2")
         .count();
     assert_eq!(get("same_final"), same.to_string());
-    assert_eq!(get("only_rapier_d2"), only_a.to_string());
+    assert_eq!(get("only_full_d2"), only_a.to_string());
     assert_eq!(get("only_reduced_d2"), only_b.to_string());
     let p: f64 = get("mcnemar_p").parse().unwrap();
     assert_eq!(p, overturn::ensemble::stats::mcnemar_exact(only_a, only_b));
     let summary = out.path().join("rapier/eps_2e-2/symmetric_capture.csv");
     assert_eq!(
-        get("p12_rapier"),
+        get("p12_full"),
         rows(&summary)[0][col(&summary, "p12_measured")].to_owned()
     );
     // The control variate: the large reduced run's fraction plus the mean paired difference,
@@ -86,7 +86,7 @@ fn evidence_pairs_the_rapier_and_reduced_runs_and_skips_finished_ones() {
     let d = f(get("d_mean"));
     assert!((d - (only_a as f64 - only_b as f64) / a.len() as f64).abs() < 1e-12);
     let p_large = f(rows(&large)[0][col(&large, "p12_measured")].to_owned());
-    assert_eq!(f(get("p12_rapier_cv")), p_large + d);
+    assert_eq!(f(get("p12_full_cv")), p_large + d);
     assert_eq!(get("n_large"), "256");
     // Again: the three runs are skipped, their tables untouched.
     let stamp = |p: &Path| std::fs::metadata(p).unwrap().modified().unwrap();

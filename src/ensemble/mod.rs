@@ -147,7 +147,7 @@ impl Default for EnsembleOptions {
                 ..RapierOptions::default()
             },
             batch_dt: None,
-            mujoco_dt: crate::mujoco::mjcf::DEFAULT_TIMESTEP,
+            mujoco_dt: crate::mujoco::mjcf::ENSEMBLE_DT,
             sampling: Sampling::default_for(DEFAULT_SAMPLES),
         }
     }

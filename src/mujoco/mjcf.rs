@@ -17,6 +17,15 @@ use std::fmt::Write;
 /// world angular momentum of the shipped bodies to about 1e-11 over 1000 time units).
 pub const DEFAULT_TIMESTEP: f64 = 1e-3;
 
+/// The RK4 step of MuJoCo capture ensembles (`capture --engine mujoco`, `evidence
+/// --full-engine mujoco` at ε = 1e-3): the outcomes need less than a trajectory. On 160 paired
+/// Sobol starts of rotor_case1 at ε = 1e-3 every step from 5e-3 to 0.5 ends every start where
+/// the reduced model (DOP853) does, the world-L drift fourth order in the step (2.0e-7 at 0.1,
+/// 1.3e-4 at 0.5); at 1, 122 of 160 starts exceed the drift guard (docs/mujoco.md, the dt
+/// study, results/mujoco_dt/). 0.1 is five times below the largest step that kept every
+/// outcome.
+pub const ENSEMBLE_DT: f64 = 0.1;
+
 /// The kind of a part joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]

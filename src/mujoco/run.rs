@@ -135,6 +135,7 @@ impl MujocoModel {
         };
         progress(0, n_steps as u64);
         let (mut g_prev, mut t_prev) = (g0a, 0.0);
+        let mut dg_prev = g_rate(&fr0, &g0a, self.eps);
         let mut step = 0;
         let geometry = &self.geometry;
         let frozen = |tau: f64| {
@@ -168,18 +169,30 @@ impl MujocoModel {
             run.max_track_position = run.max_track_position.max(o.track_position);
             run.max_track_spin = run.max_track_spin.max(o.track_spin);
             let ga = [o.g.x, o.g.y, o.g.z];
-            let (gp0, gp1) = (g_prev, ga);
+            let dg = g_rate(&frozen(self.eps * t1), &ga, self.eps);
+            let (gp0, gp1, dg0, dg1) = (g_prev, ga, dg_prev, dg);
             let t0 = t_prev;
+            // G between the observations: the cubic Hermite interpolant with the rates of the
+            // Liouville equation at both ends (an error ∝ h⁴ between observations h apart: at
+            // the ensemble step MuJoCo observes every step, and a linear interpolant put the
+            // crossings 1.6e-4 time units off at dt = 0.1).
             let mut interp = |t: f64| {
-                let a = (t - t0) / (t1 - t0);
-                [
-                    gp0[0] + a * (gp1[0] - gp0[0]),
-                    gp0[1] + a * (gp1[1] - gp0[1]),
-                    gp0[2] + a * (gp1[2] - gp0[2]),
-                ]
+                let h = t1 - t0;
+                let a = (t - t0) / h;
+                let (a2, a3) = (a * a, a * a * a);
+                let (h00, h10, h01, h11) = (
+                    2.0 * a3 - 3.0 * a2 + 1.0,
+                    a3 - 2.0 * a2 + a,
+                    -2.0 * a3 + 3.0 * a2,
+                    a3 - a2,
+                );
+                std::array::from_fn(|k| {
+                    h00 * gp0[k] + h10 * h * dg0[k] + h01 * gp1[k] + h11 * h * dg1[k]
+                })
             };
             rec.end_step(t0, t1, &ga, &frozen, &mut interp);
             g_prev = ga;
+            dg_prev = dg;
             t_prev = t1;
             if step % every == 0 {
                 let fr = self.frozen(self.eps * t1)?;
@@ -313,4 +326,14 @@ impl<'a> Feedforward<'a> {
         let u = m_jb * acc_b + m_jj * &a + c.rows(6, nj);
         s.ctrl.copy_from_slice(u.as_slice());
     }
+}
+
+/// dG/dt of the Liouville equation, G × ω with ω = I⁻¹G − εf, at the slow parameters `fr`.
+fn g_rate(fr: &Frozen, g: &[f64; 3], eps: f64) -> [f64; 3] {
+    let w = fr.omega(g, eps);
+    [
+        g[1] * w[2] - g[2] * w[1],
+        g[2] * w[0] - g[0] * w[2],
+        g[0] * w[1] - g[1] * w[0],
+    ]
 }

@@ -158,13 +158,15 @@ impl StartsChoice {
 }
 
 impl Capture {
-    /// Whether `self` and `other` write the same tables: equal but for threads, resuming and
-    /// how the run is split.
+    /// Whether `self` and `other` write the same tables: equal but for threads, resuming, how
+    /// the run is split and the output folder (tables written elsewhere and moved are the
+    /// tables of the folder they are read in).
     pub fn same_tables(&self, other: &Capture) -> bool {
         let norm = |c: &Capture| Capture {
             threads: None,
             resume: false,
             split: Split::Whole,
+            out: PathBuf::new(),
             ..c.clone()
         };
         norm(self) == norm(other)

@@ -63,7 +63,7 @@ pub(crate) struct Args {
     /// capture statistics at ε = 1e-3 (docs/full-model.md); scale it with ε below.
     #[arg(long, default_value_t = overturn::rapier::ENSEMBLE_DT)]
     pub(crate) full_dt: f64,
-    /// MuJoCo's RK4 step (engine mujoco; default 1e-3).
+    /// MuJoCo's RK4 step (engine mujoco; default: the ensemble step 0.1, docs/mujoco.md).
     #[arg(long)]
     pub(crate) mujoco_dt: Option<f64>,
     /// Worker threads (default: all cores); the results do not depend on it.

@@ -1,14 +1,16 @@
 //! `overturn evidence`.
 
+use crate::cli::args::FullEngineArg;
 use crate::cli::Failure;
 use overturn::output::Provenance;
+use overturn::runs::full::FullEngine;
 use overturn::runs::CommandLine;
 use overturn::studies::evidence::{self as ev, Sizes};
 use overturn::studies::{shell_words, State};
 use std::path::PathBuf;
 
-/// The rapier model's evidence for the capture statistics: for each body and ε of the plan
-/// (the four capture bodies at ε = 1e-3, rotor_case1 also at 5e-4), a rapier ensemble, the
+/// A full engine's evidence for the capture statistics: for each body and ε of the plan
+/// (the four capture bodies at ε = 1e-3, rotor_case1 also at 5e-4), a rapier (or MuJoCo) ensemble, the
 /// reduced model (batched) on the same Sobol starts and on many more, then DIR/evidence.csv
 /// (fractions against the formula, the rapier fraction with the reduced model as control
 /// variate, McNemar's paired test, agreement, overturn-time offsets, accuracy) and
@@ -20,9 +22,13 @@ pub(crate) struct Args {
     /// One short ensemble (a check of the pipeline, not evidence).
     #[arg(long)]
     pub(crate) quick: bool,
-    /// The rapier step at ε = 1e-3; an entry at ε runs at this·ε/1e-3 (dt/ε fixed).
-    #[arg(long, default_value_t = overturn::rapier::ENSEMBLE_DT)]
-    pub(crate) full_dt: f64,
+    /// The full engine: rapier, or MuJoCo (a build with `--features mujoco`).
+    #[arg(long, value_enum, default_value_t = FullEngineArg::Rapier)]
+    pub(crate) full_engine: FullEngineArg,
+    /// The full engine's step at ε = 1e-3; an entry at ε runs at this·ε/1e-3 (dt/ε fixed).
+    /// Default: the engine's ensemble step (rapier 5e-4, MuJoCo's RK4 0.1).
+    #[arg(long)]
+    pub(crate) full_dt: Option<f64>,
     /// Worker threads per run (default: all cores); the results do not depend on it.
     #[arg(long)]
     pub(crate) threads: Option<usize>,
@@ -60,9 +66,11 @@ fn body_at_eps(spec: &str) -> Result<(String, String), String> {
 
 /// Runs (or lists) the plan's capture runs, then writes and prints the evidence.
 pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
-    overturn::rapier::RapierOptions::default()
-        .with_dt(a.full_dt)
-        .map_err(|e| overturn::runs::bad("full_dt", a.full_dt, &e.to_string()))?;
+    let engine = match a.full_engine {
+        FullEngineArg::Rapier => FullEngine::Rapier,
+        FullEngineArg::Mujoco => FullEngine::Mujoco,
+    };
+    let full_dt = ev::checked_full_dt(engine, a.full_dt)?;
     overturn::runs::checked_threads(a.threads)?;
     let sizes = Sizes {
         samples: a.samples,
@@ -73,7 +81,8 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         entries: ev::entries(a.quick, &a.entries, &a.bodies, sizes)?,
         out: &a.out,
         bodies: &a.bodies,
-        full_dt: a.full_dt,
+        engine,
+        full_dt,
         threads: a.threads,
     };
     if a.commands {

@@ -147,8 +147,15 @@ mod tests {
                 entries: overturn::studies::evidence::plan(quick),
                 out,
                 bodies,
+                engine: overturn::runs::full::FullEngine::Rapier,
                 full_dt: 5e-4,
                 threads: Some(2),
+            };
+            runs.extend(evidence.runs(&LINES).into_iter().map(|(r, _)| r));
+            let evidence = overturn::studies::evidence::Evidence {
+                engine: overturn::runs::full::FullEngine::Mujoco,
+                full_dt: 0.1,
+                ..evidence
             };
             runs.extend(evidence.runs(&LINES).into_iter().map(|(r, _)| r));
             for p in overturn::studies::convergence::plan(quick) {

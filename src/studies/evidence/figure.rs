@@ -1,5 +1,5 @@
-//! The rapier evidence ([`EvidenceFigure`]): for each body and ε, the capture fraction P₁,₂ of
-//! the rapier ensemble and of the reduced model on the same starts, with their intervals, beside
+//! A full engine's evidence ([`EvidenceFigure`]): for each body and ε, the capture fraction P₁,₂
+//! of the full ensemble (rapier or MuJoCo) and of the reduced model on the same starts, with their intervals, beside
 //! the formula at the disc's centre and averaged over the disc.
 
 use crate::report::figures::{bounds, key, legend, DrawResult, Figure, AFTER, BEFORE, GREY};
@@ -27,19 +27,21 @@ pub struct EvidenceEntry {
     pub theory: f64,
     /// The formula averaged over the starts.
     pub theory_disc: f64,
-    /// The rapier ensemble, plain.
-    pub rapier: Interval,
-    /// The rapier fraction with the reduced model as control variate.
-    pub rapier_cv: Interval,
-    /// The reduced model (its large run, whose first starts are rapier's).
+    /// The full engine's ensemble, plain.
+    pub full: Interval,
+    /// The full fraction with the reduced model as control variate.
+    pub full_cv: Interval,
+    /// The reduced model (its large run, whose first starts are the full engine's).
     pub reduced: Interval,
 }
 
-/// P₁,₂ by rapier, by the reduced model and by the formula, side by side per body and ε.
+/// P₁,₂ by a full engine, by the reduced model and by the formula, side by side per body and ε.
 #[derive(Debug, Clone)]
 pub struct EvidenceFigure {
     /// Figure title.
     pub title: String,
+    /// The full engine's name in the legend (`rapier`, `MuJoCo`).
+    pub engine: String,
     /// The entries, left to right.
     pub entries: Vec<EvidenceEntry>,
     /// Size in pixels.
@@ -58,10 +60,10 @@ impl Figure for EvidenceFigure {
             [
                 e.theory,
                 e.theory_disc,
-                e.rapier.lo,
-                e.rapier.hi,
-                e.rapier_cv.lo,
-                e.rapier_cv.hi,
+                e.full.lo,
+                e.full.hi,
+                e.full_cv.lo,
+                e.full_cv.hi,
                 e.reduced.lo,
                 e.reduced.hi,
             ]
@@ -113,22 +115,25 @@ impl Figure for EvidenceFigure {
             .legend(key(GREY.stroke_width(2)));
         for (name, dx, colour, pick) in [
             (
-                "reduced model, the large run (95% interval)",
+                "reduced model, the large run (95% interval)".to_owned(),
                 -0.15,
                 BEFORE,
                 (|e: &EvidenceEntry| e.reduced) as fn(&EvidenceEntry) -> Interval,
             ),
             (
-                "rapier, plain fraction (95% interval)",
+                format!("{}, plain fraction (95% interval)", self.engine),
                 0.0,
                 GREY,
-                |e: &EvidenceEntry| e.rapier,
+                |e: &EvidenceEntry| e.full,
             ),
             (
-                "rapier, reduced model as control variate (95% interval)",
+                format!(
+                    "{}, reduced model as control variate (95% interval)",
+                    self.engine
+                ),
                 0.15,
                 AFTER,
-                |e: &EvidenceEntry| e.rapier_cv,
+                |e: &EvidenceEntry| e.full_cv,
             ),
         ] {
             chart.draw_series(self.entries.iter().enumerate().map(|(i, e)| {
@@ -173,15 +178,15 @@ pub fn draw_evidence(
             ),
             theory: r.p12_theory,
             theory_disc: r.p12_theory_disc,
-            rapier: Interval {
-                p: r.p12_rapier,
-                lo: r.p12_rapier_lo,
-                hi: r.p12_rapier_hi,
+            full: Interval {
+                p: r.p12_full,
+                lo: r.p12_full_lo,
+                hi: r.p12_full_hi,
             },
-            rapier_cv: Interval {
-                p: r.p12_rapier_cv,
-                lo: r.p12_rapier_cv_lo,
-                hi: r.p12_rapier_cv_hi,
+            full_cv: Interval {
+                p: r.p12_full_cv,
+                lo: r.p12_full_cv_lo,
+                hi: r.p12_full_cv_hi,
             },
             reduced: Interval {
                 p: r.p12_reduced_large,
@@ -190,9 +195,21 @@ pub fn draw_evidence(
             },
         })
         .collect();
+    let engine = match rows.first().map(|r| r.engine.as_str()) {
+        Some(e) if rows.iter().all(|r| r.engine == e) => {
+            if e == "mujoco" {
+                "MuJoCo".to_owned()
+            } else {
+                e.to_owned()
+            }
+        }
+        _ => "full engines".to_owned(),
+    };
     let fig = EvidenceFigure {
-        title: "Capture into D2: the rapier model (dt its step), the reduced model and the formula"
-            .to_owned(),
+        title: format!(
+            "Capture into D2: the {engine} model (dt its step), the reduced model and the formula"
+        ),
+        engine,
         entries,
         size: (1400, 640),
     };

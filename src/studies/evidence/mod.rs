@@ -1,6 +1,7 @@
-//! The rapier evidence pipeline (`overturn evidence`): for every body and ε of the plan, a
-//! rapier capture ensemble and a reduced one on the same starts (ordinary `capture` runs),
-//! then `evidence.csv` and `evidence.png` from their tables ([`rows`]).
+//! The evidence pipeline (`overturn evidence`): for every body and ε of the plan, a capture
+//! ensemble of a full engine (rapier, or MuJoCo) and a reduced one on the same starts
+//! (ordinary `capture` runs), then `evidence.csv` and `evidence.png` from their tables
+//! ([`rows`]).
 //!
 //! Hours of work: every capture run is durable, so the pipeline started again skips the runs
 //! whose tables are there (made by the same run, here or merged from shards on a cluster: the
@@ -12,6 +13,7 @@ pub mod rows;
 use super::{check_bodies, execute_all, shell_words, state, State, StepObserver, StudyError};
 use crate::ensemble::Engine;
 use crate::runs::capture::StartsChoice;
+use crate::runs::full::FullEngine;
 use crate::runs::{Capture, CommandLine, Run};
 use rows::{evidence_row, EvidenceRow};
 use std::path::{Path, PathBuf};
@@ -23,7 +25,7 @@ pub struct Entry {
     pub body: String,
     /// ε, as written on the command line (the folders are named by it).
     pub eps: String,
-    /// Rapier starts (and reduced ones paired with them).
+    /// Full-engine starts (and reduced ones paired with them).
     pub samples: usize,
     /// Starts of the large reduced run, the control variate (at least `samples`).
     pub large: usize,
@@ -139,24 +141,27 @@ pub fn entries(
 /// The three capture runs of an entry, in the order they run (the cheap ones first).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EntryRun {
-    /// The reduced model (batched engine) on the rapier starts, with its samples.
+    /// The reduced model (batched engine) on the full engine's starts, with its samples.
     Reduced,
     /// The reduced model on the large run's starts, summary only.
     Large,
-    /// The rapier model.
-    Rapier,
+    /// The full engine.
+    Full(FullEngine),
 }
 
 impl EntryRun {
-    /// All three, in order.
-    pub const ALL: [EntryRun; 3] = [EntryRun::Reduced, EntryRun::Large, EntryRun::Rapier];
+    /// All three with the full engine `engine`, in order.
+    pub fn all(engine: FullEngine) -> [EntryRun; 3] {
+        [EntryRun::Reduced, EntryRun::Large, EntryRun::Full(engine)]
+    }
 
-    /// Its folder under the pipeline's output.
+    /// Its folder under the pipeline's output (the full engine's is its name).
     fn folder(self) -> &'static str {
         match self {
             EntryRun::Reduced => "reduced",
             EntryRun::Large => "reduced_large",
-            EntryRun::Rapier => "rapier",
+            EntryRun::Full(FullEngine::Rapier) => "rapier",
+            EntryRun::Full(FullEngine::Mujoco) => "mujoco",
         }
     }
 
@@ -171,17 +176,44 @@ pub fn run_dir(out: &Path, run: EntryRun, entry: &Entry) -> PathBuf {
     out.join(run.folder()).join(format!("eps_{}", entry.eps))
 }
 
-/// The ε at which the pipeline's rapier step is given: an entry at ε runs at
+/// The ε at which the pipeline's full-engine step is given: an entry at ε runs at
 /// `full_dt`·ε/[`DT_AT_EPS`], so that dt/ε is the same for all. The bias of rapier's capture
 /// fractions (docs/full-model.md, the dt study) reads as the energy its first-order joint step
 /// loses per loop of the separatrix (∝ dt) against the energy the geometry changes per loop
-/// (∝ ε), a function of dt/ε.
+/// (∝ ε), a function of dt/ε. MuJoCo's RK4 is fourth order and its step is bounded by the
+/// rotation, not by ε: its step shrinks with ε below [`DT_AT_EPS`] (on the safe side) and
+/// stays at `full_dt` above.
 pub const DT_AT_EPS: f64 = 1e-3;
 
-/// The rapier step of `entry` for the step `full_dt` at ε = [`DT_AT_EPS`].
-pub fn entry_dt(entry: &Entry, full_dt: f64) -> f64 {
+/// The full engine's step at ε = [`DT_AT_EPS`]: `given`, or the engine's ensemble step
+/// (rapier's [`crate::rapier::ENSEMBLE_DT`], MuJoCo's [`crate::mujoco::mjcf::ENSEMBLE_DT`]);
+/// checked as the engine checks it, and MuJoCo refused in a build without it.
+pub fn checked_full_dt(engine: FullEngine, given: Option<f64>) -> Result<f64, StudyError> {
+    match engine {
+        FullEngine::Rapier => {
+            let dt = given.unwrap_or(crate::rapier::ENSEMBLE_DT);
+            crate::rapier::RapierOptions::default()
+                .with_dt(dt)
+                .map_err(|e| crate::runs::bad("full_dt", dt, &e.to_string()))?;
+            Ok(dt)
+        }
+        FullEngine::Mujoco => {
+            if crate::mujoco::version().is_none() {
+                return Err(crate::runs::full::mujoco_not_built("full_engine").into());
+            }
+            let dt = given.unwrap_or(crate::mujoco::mjcf::ENSEMBLE_DT);
+            Ok(crate::runs::positive("full_dt", dt)?)
+        }
+    }
+}
+
+/// The step of `engine` at `entry`'s ε for the step `full_dt` at ε = [`DT_AT_EPS`].
+pub fn entry_dt(entry: &Entry, engine: FullEngine, full_dt: f64) -> f64 {
     let eps: f64 = entry.eps.parse().unwrap_or(DT_AT_EPS);
-    full_dt * eps / DT_AT_EPS
+    match engine {
+        FullEngine::Rapier => full_dt * eps / DT_AT_EPS,
+        FullEngine::Mujoco => full_dt * (eps / DT_AT_EPS).min(1.0),
+    }
 }
 
 /// The capture run of an entry's `run` (with `threads` threads).
@@ -195,10 +227,10 @@ pub fn capture(
 ) -> Capture {
     Capture {
         body: bodies.join(format!("{}.toml", entry.body)),
-        engine: if run == EntryRun::Rapier {
-            Engine::Rapier
-        } else {
-            Engine::Batch
+        engine: match run {
+            EntryRun::Full(FullEngine::Rapier) => Engine::Rapier,
+            EntryRun::Full(FullEngine::Mujoco) => Engine::Mujoco,
+            EntryRun::Reduced | EntryRun::Large => Engine::Batch,
         },
         eps: Some(entry.eps.parse().unwrap_or(f64::NAN)),
         samples: if run == EntryRun::Large {
@@ -208,11 +240,13 @@ pub fn capture(
         },
         starts: StartsChoice::Sobol(Some(entry.replicas)),
         seed: 1,
-        full_dt: if run == EntryRun::Rapier {
-            entry_dt(entry, full_dt)
+        full_dt: if run == EntryRun::Full(FullEngine::Rapier) {
+            entry_dt(entry, FullEngine::Rapier, full_dt)
         } else {
             crate::rapier::ENSEMBLE_DT
         },
+        mujoco_dt: (run == EntryRun::Full(FullEngine::Mujoco))
+            .then(|| entry_dt(entry, FullEngine::Mujoco, full_dt)),
         keep_samples: run.keeps_samples(),
         threads,
         out: run_dir(out, run, entry),
@@ -220,8 +254,8 @@ pub fn capture(
     }
 }
 
-/// The evidence to make: the entries, the output and bodies folders, the rapier step at
-/// ε = [`DT_AT_EPS`] and the threads of every run.
+/// The evidence to make: the entries, the output and bodies folders, the full engine and its
+/// step at ε = [`DT_AT_EPS`], and the threads of every run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evidence<'a> {
     /// The entries.
@@ -230,7 +264,9 @@ pub struct Evidence<'a> {
     pub out: &'a Path,
     /// The bodies folder.
     pub bodies: &'a Path,
-    /// The rapier step at ε = [`DT_AT_EPS`].
+    /// The full engine.
+    pub engine: FullEngine,
+    /// Its step at ε = [`DT_AT_EPS`].
     pub full_dt: f64,
     /// Worker threads of every run (none: all cores).
     pub threads: Option<usize>,
@@ -243,6 +279,7 @@ impl Evidence<'_> {
             &self.entries,
             self.out,
             self.bodies,
+            self.engine,
             self.full_dt,
             self.threads,
             lines,
@@ -262,12 +299,12 @@ impl Evidence<'_> {
             .map(|e| {
                 evidence_row(
                     &e.body,
-                    &run_dir(self.out, EntryRun::Rapier, e),
+                    &run_dir(self.out, EntryRun::Full(self.engine), e),
                     &run_dir(self.out, EntryRun::Reduced, e),
                     &run_dir(self.out, EntryRun::Large, e),
                 )
                 .map_err(|err| StudyError::Table {
-                    path: run_dir(self.out, EntryRun::Rapier, e),
+                    path: run_dir(self.out, EntryRun::Full(self.engine), e),
                     message: err.to_string(),
                 })
             })
@@ -280,13 +317,14 @@ fn runs(
     entries: &[Entry],
     out: &Path,
     bodies: &Path,
+    engine: FullEngine,
     full_dt: f64,
     threads: Option<usize>,
     lines: &dyn CommandLine,
 ) -> Vec<(Run, State)> {
     let mut v = Vec::new();
     for e in entries {
-        for r in EntryRun::ALL {
+        for r in EntryRun::all(engine) {
             let c = Run::Capture(capture(e, r, out, bodies, full_dt, threads));
             let st = state(&c, lines, &run_dir(out, r, e), &e.body, r.keeps_samples());
             v.push((c, st));
@@ -302,19 +340,23 @@ pub fn write_readme(
     lines: &dyn CommandLine,
 ) -> Result<PathBuf, StudyError> {
     let (entries, out, bodies, full_dt) = (&ev.entries, ev.out, ev.bodies, ev.full_dt);
+    let engine = match ev.engine {
+        FullEngine::Rapier => "rapier",
+        FullEngine::Mujoco => "MuJoCo",
+    };
     use std::fmt::Write as _;
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "# {}\n\nWritten by `{command}` (this file too). `evidence.csv` (with its provenance sidecar) has one row per body and ε: the rapier fraction ending in D2 (plain, and with the reduced model as control variate), the reduced model's on the same starts and on the large run, the formula at the disc's centre and averaged over it, the paired agreement and McNemar's exact test, the overturn-time offsets in units of ε and the rapier accuracy figures; `evidence.png` (and `.svg`) draws the fractions. The columns and the method are in docs/commands.md (`overturn evidence`) and docs/full-model.md.\n\nEach row comes from three ordinary capture runs, remade alone by their command lines (from the repository root):\n\n| folder | run | command |\n|---|---|---|",
+        "# {}\n\nWritten by `{command}` (this file too). `evidence.csv` (with its provenance sidecar) has one row per body and ε: the {engine} fraction ending in D2 (plain, and with the reduced model as control variate), the reduced model's on the same starts and on the large run, the formula at the disc's centre and averaged over it, the paired agreement and McNemar's exact test, the overturn-time offsets in units of ε and the {engine} accuracy figures (its columns are named `full`); `evidence.png` (and `.svg`) draws the fractions. The columns and the method are in docs/commands.md (`overturn evidence`) and docs/full-model.md.\n\nEach row comes from three ordinary capture runs, remade alone by their command lines (from the repository root):\n\n| folder | run | command |\n|---|---|---|",
         out.display()
     );
     for e in entries {
-        for run in EntryRun::ALL {
+        for run in EntryRun::all(ev.engine) {
             let what = match run {
-                EntryRun::Reduced => "reduced model (batched) on the rapier starts",
-                EntryRun::Large => "reduced model on the large run (summary only)",
-                EntryRun::Rapier => "rapier",
+                EntryRun::Reduced => format!("reduced model (batched) on the {engine} starts"),
+                EntryRun::Large => "reduced model on the large run (summary only)".to_owned(),
+                EntryRun::Full(_) => engine.to_owned(),
             };
             let dir = run_dir(out, run, e);
             let line = lines.render(&Run::Capture(capture(e, run, out, bodies, full_dt, None)));

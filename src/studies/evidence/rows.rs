@@ -1,14 +1,15 @@
-//! The rapier model's evidence for the capture statistics: a rapier ensemble and a reduced one
-//! on the same starts, each against the formula, against each other sample by sample
-//! (McNemar's exact test on the outcome "ends in D2"), and the overturn times of both.
+//! A full engine's evidence for the capture statistics (rapier or MuJoCo, the `engine`
+//! column): a full-dynamics ensemble and a reduced one on the same starts, each against the
+//! formula, against each other sample by sample (McNemar's exact test on the outcome "ends in
+//! D2"), and the overturn times of both. The columns name the full engine's figures `full`.
 //!
-//! A rapier sample costs 10⁴ times a reduced one, and the two agree on most starts. So the
-//! rapier fraction is also estimated with the reduced model as a control variate (two-phase
+//! A full sample costs 10³–10⁴ times a reduced one, and the two agree on most starts. So the
+//! full fraction is also estimated with the reduced model as a control variate (two-phase
 //! sampling): P̂ = P̂_reduced(n_large) + mean(D) over the n paired starts, where
-//! D = 1[rapier ends in D2] − 1[reduced ends in D2] is zero on most starts. Its variance is
+//! D = 1[full ends in D2] − 1[reduced ends in D2] is zero on most starts. Its variance is
 //! se²_large + Var(D)/n, Var(D) ≤ q the discordance rate (the covariance of the two terms, at most √(Var X·Var D)/n_large, is
 //! left out: below 1e-6 of it here), and Var(D) is about the discordance rate, a tenth of
-//! p(1 − p): the same interval as plain Monte Carlo for a tenth of the rapier samples. The
+//! p(1 − p): the same interval as plain Monte Carlo for a tenth of the full samples. The
 //! starts of the paired runs are the first n of the large run (a start is a function of its
 //! index, seed and replicas alone).
 //!
@@ -21,19 +22,23 @@ use crate::ensemble::{CaptureSample, CaptureSummary, EnsembleError};
 use crate::output::{read_csv, OutputError, Provenance};
 use std::path::{Path, PathBuf};
 
-/// One body and ε: the rapier ensemble against the reduced one on the same starts and both
-/// against the formula.
+/// One body and ε: the full engine's ensemble against the reduced one on the same starts and
+/// both against the formula. Tables written before the MuJoCo engine named the full columns
+/// `rapier` (`p12_rapier`, …): they read as these, with the engine rapier.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EvidenceRow {
     /// Body name.
     pub body: String,
     /// ε.
     pub epsilon: f64,
+    /// The full engine: `rapier` or `mujoco`.
+    #[serde(default = "rapier")]
+    pub engine: String,
     /// The paper's case at the disc's centre.
     pub case: String,
     /// k of Case II (0 in Case I).
     pub k: u32,
-    /// The rapier step.
+    /// The full engine's step.
     pub full_dt: f64,
     /// Starts (both ensembles).
     pub n: usize,
@@ -43,16 +48,21 @@ pub struct EvidenceRow {
     pub p12_theory: f64,
     /// P₁,₂ of the formula averaged over the starts.
     pub p12_theory_disc: f64,
-    /// Fraction of the rapier samples ending in D2.
-    pub p12_rapier: f64,
+    /// Fraction of the full engine's samples ending in D2.
+    #[serde(alias = "p12_rapier")]
+    pub p12_full: f64,
     /// Its 95% interval, lower end.
-    pub p12_rapier_lo: f64,
+    #[serde(alias = "p12_rapier_lo")]
+    pub p12_full_lo: f64,
     /// Upper end.
-    pub p12_rapier_hi: f64,
-    /// (rapier − formula at the centre)/se.
-    pub z_rapier: f64,
-    /// (rapier − formula averaged over the disc)/se.
-    pub z_rapier_disc: f64,
+    #[serde(alias = "p12_rapier_hi")]
+    pub p12_full_hi: f64,
+    /// (full − formula at the centre)/se.
+    #[serde(alias = "z_rapier")]
+    pub z_full: f64,
+    /// (full − formula averaged over the disc)/se.
+    #[serde(alias = "z_rapier_disc")]
+    pub z_full_disc: f64,
     /// Fraction of the reduced samples ending in D2.
     pub p12_reduced: f64,
     /// Its 95% interval, lower end.
@@ -69,23 +79,28 @@ pub struct EvidenceRow {
     pub p12_reduced_large_lo: f64,
     /// Upper end.
     pub p12_reduced_large_hi: f64,
-    /// The mean of D = 1[rapier in D2] − 1[reduced in D2] over the pairs (the replicate mean).
+    /// The mean of D = 1[full in D2] − 1[reduced in D2] over the pairs (the replicate mean).
     pub d_mean: f64,
     /// Its standard error: over the replicas, and at least √(q̃/pairs) with q̃ the discordance
     /// rate with two pseudo-discordances added (a few discordances can give zero variance).
     pub d_se: f64,
-    /// The rapier fraction by the control variate: p12_reduced_large + d_mean.
-    pub p12_rapier_cv: f64,
+    /// The full fraction by the control variate: p12_reduced_large + d_mean.
+    #[serde(alias = "p12_rapier_cv")]
+    pub p12_full_cv: f64,
     /// Its 95% interval (Student-t on the replicas), lower end.
-    pub p12_rapier_cv_lo: f64,
+    #[serde(alias = "p12_rapier_cv_lo")]
+    pub p12_full_cv_lo: f64,
     /// Upper end.
-    pub p12_rapier_cv_hi: f64,
-    /// (p12_rapier_cv − formula at the centre)/se.
-    pub z_rapier_cv: f64,
-    /// (p12_rapier_cv − formula averaged over the disc)/se.
-    pub z_rapier_cv_disc: f64,
+    #[serde(alias = "p12_rapier_cv_hi")]
+    pub p12_full_cv_hi: f64,
+    /// (p12_full_cv − formula at the centre)/se.
+    #[serde(alias = "z_rapier_cv")]
+    pub z_full_cv: f64,
+    /// (p12_full_cv − formula averaged over the disc)/se.
+    #[serde(alias = "z_rapier_cv_disc")]
+    pub z_full_cv_disc: f64,
     /// Pairs compared: the starts where both runs ended in a domain. Those with a failed run
-    /// (n + rapier_failed − pairs of them) are left out of the paired columns, which count
+    /// (n + full_failed − pairs of them) are left out of the paired columns, which count
     /// as the paired table does ([`Pairs`]).
     pub pairs: usize,
     /// Compared pairs with the same final domain.
@@ -96,36 +111,46 @@ pub struct EvidenceRow {
     pub agreement_lo: f64,
     /// Upper end.
     pub agreement_hi: f64,
-    /// Compared pairs that end in D2 by rapier and elsewhere by the reduced model.
-    pub only_rapier_d2: usize,
-    /// Compared pairs that end in D2 by the reduced model and elsewhere by rapier.
+    /// Compared pairs that end in D2 by the full engine and elsewhere by the reduced model.
+    #[serde(alias = "only_rapier_d2")]
+    pub only_full_d2: usize,
+    /// Compared pairs that end in D2 by the reduced model and elsewhere by the full engine.
     pub only_reduced_d2: usize,
     /// McNemar's exact two-sided p-value on those two counts.
     pub mcnemar_p: f64,
-    /// Mean of (τ_first − τ*)/ε over the rapier samples with both (τ* the start's own).
-    pub offset_rapier: f64,
+    /// Mean of (τ_first − τ*)/ε over the full samples with both (τ* the start's own).
+    #[serde(alias = "offset_rapier")]
+    pub offset_full: f64,
     /// Its standard error.
-    pub offset_rapier_se: f64,
+    #[serde(alias = "offset_rapier_se")]
+    pub offset_full_se: f64,
     /// The spread (standard deviation) of (τ_first − τ*)/ε.
-    pub offset_rapier_sd: f64,
+    #[serde(alias = "offset_rapier_sd")]
+    pub offset_full_sd: f64,
     /// The same for the reduced samples: mean.
     pub offset_reduced: f64,
     /// Standard error.
     pub offset_reduced_se: f64,
     /// Spread.
     pub offset_reduced_sd: f64,
-    /// Mean of the paired difference (τ_first,rapier − τ_first,reduced)/ε.
+    /// Mean of the paired difference (τ_first,full − τ_first,reduced)/ε.
     pub dtau: f64,
     /// Its standard error.
     pub dtau_se: f64,
-    /// Largest world angular-momentum drift of a rapier sample.
+    /// Largest world angular-momentum drift of a full sample.
     pub lw_drift_max: f64,
-    /// Largest position tracking error of a rapier sample.
+    /// Largest position tracking error of a full sample.
     pub track_position_max: f64,
-    /// Largest relative spin-rate tracking error of a rapier sample.
+    /// Largest relative spin-rate tracking error of a full sample.
     pub track_spin_max: f64,
-    /// Rapier samples stopped by a guard.
-    pub rapier_failed: usize,
+    /// Full samples stopped by a guard.
+    #[serde(alias = "rapier_failed")]
+    pub full_failed: usize,
+}
+
+/// The engine of tables written before the column: rapier, the only full engine then.
+fn rapier() -> String {
+    "rapier".to_owned()
 }
 
 /// The one summary row of a capture run of one point in `dir`.
@@ -145,16 +170,16 @@ fn summary(dir: &Path, body: &str) -> Result<(PathBuf, CaptureSummary), Ensemble
     Ok((path, rows.remove(0)))
 }
 
-/// The evidence of `body` from the capture runs in `rapier_dir` (engine full), `reduced_dir`
+/// The evidence of `body` from the capture runs in `full_dir` (rapier or MuJoCo), `reduced_dir`
 /// (a reduced engine) on the same starts, and `large_dir` (the same reduced engine on more
 /// starts, whose first ones are those: the control variate's).
 pub fn evidence_row(
     body: &str,
-    rapier_dir: &Path,
+    full_dir: &Path,
     reduced_dir: &Path,
     large_dir: &Path,
 ) -> Result<EvidenceRow, EnsembleError> {
-    let (_, full) = summary(rapier_dir, body)?;
+    let (_, full) = summary(full_dir, body)?;
     let (_, red) = summary(reduced_dir, body)?;
     let (_, large) = summary(large_dir, body)?;
     if large.engine != red.engine
@@ -168,7 +193,7 @@ pub fn evidence_row(
     let samples = |dir: &Path| -> Result<Vec<CaptureSample>, OutputError> {
         read_csv(&dir.join(format!("{body}_capture_samples.csv")))
     };
-    let (a, b) = (samples(rapier_dir)?, samples(reduced_dir)?);
+    let (a, b) = (samples(full_dir)?, samples(reduced_dir)?);
     let pairs = Pairs::new(&a, &b)?;
     if full.epsilon != red.epsilon || full.seed != red.seed {
         return Err(EnsembleError::NotPaired);
@@ -176,7 +201,7 @@ pub fn evidence_row(
     let eps = full.epsilon;
     // Which pairs are compared and what they count: the paired table's definition.
     let outcomes = pairs.outcomes();
-    let (pairs_compared, only_rapier, only_reduced) =
+    let (pairs_compared, only_full, only_reduced) =
         (outcomes.compared, outcomes.only_a_d2, outcomes.only_b_d2);
     let o = Offsets::of(&pairs, eps);
     let w = outcomes.same_final_fraction();
@@ -187,6 +212,10 @@ pub fn evidence_row(
     Ok(EvidenceRow {
         body: body.to_owned(),
         epsilon: eps,
+        engine: match full.engine {
+            crate::ensemble::Engine::Rapier => "rapier".to_owned(),
+            e => e.to_string(),
+        },
         case: full.case.clone(),
         k: full.k,
         full_dt: full.step.unwrap_or(f64::NAN),
@@ -194,11 +223,11 @@ pub fn evidence_row(
         interval: full.interval.clone(),
         p12_theory: full.p12_predicted,
         p12_theory_disc: full.p12_predicted_disc,
-        p12_rapier: full.p12_measured,
-        p12_rapier_lo: full.p12_lo,
-        p12_rapier_hi: full.p12_hi,
-        z_rapier: full.p12_z,
-        z_rapier_disc: full.p12_z_disc,
+        p12_full: full.p12_measured,
+        p12_full_lo: full.p12_lo,
+        p12_full_hi: full.p12_hi,
+        z_full: full.p12_z,
+        z_full_disc: full.p12_z_disc,
         p12_reduced: red.p12_measured,
         p12_reduced_lo: red.p12_lo,
         p12_reduced_hi: red.p12_hi,
@@ -209,22 +238,22 @@ pub fn evidence_row(
         p12_reduced_large_hi: large.p12_hi,
         d_mean,
         d_se,
-        p12_rapier_cv: cv,
-        p12_rapier_cv_lo: cv - t * cv_se,
-        p12_rapier_cv_hi: cv + t * cv_se,
-        z_rapier_cv: (cv - full.p12_predicted) / cv_se,
-        z_rapier_cv_disc: (cv - large.p12_predicted_disc) / cv_se,
+        p12_full_cv: cv,
+        p12_full_cv_lo: cv - t * cv_se,
+        p12_full_cv_hi: cv + t * cv_se,
+        z_full_cv: (cv - full.p12_predicted) / cv_se,
+        z_full_cv_disc: (cv - large.p12_predicted_disc) / cv_se,
         pairs: pairs_compared,
         same_final: outcomes.same_final,
         agreement: w.p,
         agreement_lo: w.lo,
         agreement_hi: w.hi,
-        only_rapier_d2: only_rapier,
+        only_full_d2: only_full,
         only_reduced_d2: only_reduced,
-        mcnemar_p: mcnemar_exact(only_rapier, only_reduced),
-        offset_rapier: o.off_a.mean(),
-        offset_rapier_se: o.off_a.se(),
-        offset_rapier_sd: o.off_a.sd(),
+        mcnemar_p: mcnemar_exact(only_full, only_reduced),
+        offset_full: o.off_a.mean(),
+        offset_full_se: o.off_a.se(),
+        offset_full_sd: o.off_a.sd(),
         offset_reduced: o.off_b.mean(),
         offset_reduced_se: o.off_b.se(),
         offset_reduced_sd: o.off_b.sd(),
@@ -233,12 +262,12 @@ pub fn evidence_row(
         lw_drift_max: o.lw,
         track_position_max: o.tp,
         track_spin_max: o.ts,
-        rapier_failed: full.n_failed,
+        full_failed: full.n_failed,
     })
 }
 
 /// The overturn-time offsets (in units of ε) of both runs, their first-transition
-/// differences, and the rapier run's largest drift and tracking errors, over every pair.
+/// differences, and the full run's largest drift and tracking errors, over every pair.
 struct Offsets {
     off_a: MeanSpread,
     off_b: MeanSpread,
@@ -283,7 +312,7 @@ impl Offsets {
     }
 }
 
-/// The mean of D = 1[rapier in D2] − 1[reduced in D2] over the compared pairs, its standard
+/// The mean of D = 1[full in D2] − 1[reduced in D2] over the compared pairs, its standard
 /// error and degrees of freedom: the replicate mean over the `replicas` of the starts (sample i
 /// is in replica i mod R; i.i.d. pairs for random starts), the error at least √(q̃/pairs).
 fn paired_difference(
@@ -291,7 +320,7 @@ fn paired_difference(
     replicas: Option<u32>,
     outcomes: &crate::ensemble::PairedOutcomes,
 ) -> (f64, f64, u32) {
-    let (pairs_compared, only_rapier, only_reduced) =
+    let (pairs_compared, only_full, only_reduced) =
         (outcomes.compared, outcomes.only_a_d2, outcomes.only_b_d2);
     let groups = replicas.unwrap_or(1).max(1) as usize;
     let (d_mean, d_se, df) = if groups > 1 {
@@ -319,7 +348,7 @@ fn paired_difference(
     // A replicate variance from a few discordances can be zero: the standard error of D is at
     // least √(q̃/pairs), Var(D) ≤ q (the discordance rate) with q̃ = (b + c + 2)/(pairs + 4)
     // (two pseudo-discordances, as in the Agresti–Coull interval).
-    let q = (only_rapier + only_reduced + 2) as f64 / (pairs_compared + 4) as f64;
+    let q = (only_full + only_reduced + 2) as f64 / (pairs_compared + 4) as f64;
     (
         d_mean,
         d_se.max((q / pairs_compared.max(1) as f64).sqrt()),
@@ -347,6 +376,7 @@ mod columns {
         const UNITS: &'static [(&'static str, &'static str)] = &[
             ("body", LABEL),
             ("epsilon", DIMENSIONLESS),
+            ("engine", LABEL),
             ("case", LABEL),
             ("k", COUNT),
             ("full_dt", TIME),
@@ -354,11 +384,11 @@ mod columns {
             ("interval", LABEL),
             ("p12_theory", PROBABILITY),
             ("p12_theory_disc", PROBABILITY),
-            ("p12_rapier", PROBABILITY),
-            ("p12_rapier_lo", PROBABILITY),
-            ("p12_rapier_hi", PROBABILITY),
-            ("z_rapier", STANDARD_ERRORS),
-            ("z_rapier_disc", STANDARD_ERRORS),
+            ("p12_full", PROBABILITY),
+            ("p12_full_lo", PROBABILITY),
+            ("p12_full_hi", PROBABILITY),
+            ("z_full", STANDARD_ERRORS),
+            ("z_full_disc", STANDARD_ERRORS),
             ("p12_reduced", PROBABILITY),
             ("p12_reduced_lo", PROBABILITY),
             ("p12_reduced_hi", PROBABILITY),
@@ -369,22 +399,22 @@ mod columns {
             ("p12_reduced_large_hi", PROBABILITY),
             ("d_mean", DIMENSIONLESS),
             ("d_se", DIMENSIONLESS),
-            ("p12_rapier_cv", PROBABILITY),
-            ("p12_rapier_cv_lo", PROBABILITY),
-            ("p12_rapier_cv_hi", PROBABILITY),
-            ("z_rapier_cv", STANDARD_ERRORS),
-            ("z_rapier_cv_disc", STANDARD_ERRORS),
+            ("p12_full_cv", PROBABILITY),
+            ("p12_full_cv_lo", PROBABILITY),
+            ("p12_full_cv_hi", PROBABILITY),
+            ("z_full_cv", STANDARD_ERRORS),
+            ("z_full_cv_disc", STANDARD_ERRORS),
             ("pairs", COUNT),
             ("same_final", COUNT),
             ("agreement", PROBABILITY),
             ("agreement_lo", PROBABILITY),
             ("agreement_hi", PROBABILITY),
-            ("only_rapier_d2", COUNT),
+            ("only_full_d2", COUNT),
             ("only_reduced_d2", COUNT),
             ("mcnemar_p", PROBABILITY),
-            ("offset_rapier", SLOW_TIME_IN_EPS),
-            ("offset_rapier_se", SLOW_TIME_IN_EPS),
-            ("offset_rapier_sd", SLOW_TIME_IN_EPS),
+            ("offset_full", SLOW_TIME_IN_EPS),
+            ("offset_full_se", SLOW_TIME_IN_EPS),
+            ("offset_full_sd", SLOW_TIME_IN_EPS),
             ("offset_reduced", SLOW_TIME_IN_EPS),
             ("offset_reduced_se", SLOW_TIME_IN_EPS),
             ("offset_reduced_sd", SLOW_TIME_IN_EPS),
@@ -393,7 +423,7 @@ mod columns {
             ("lw_drift_max", RELATIVE),
             ("track_position_max", LENGTH),
             ("track_spin_max", RELATIVE),
-            ("rapier_failed", COUNT),
+            ("full_failed", COUNT),
         ];
     }
 }
@@ -404,18 +434,19 @@ impl std::fmt::Display for EvidenceRow {
         let r = self;
         write!(
             f,
-            "{} (Case {}{}), ε = {:e}, N = {}: rapier {:.4} [{:.4}, {:.4}] (control variate {:.4} [{:.4}, {:.4}]), reduced {:.4} [{:.4}, {:.4}] (N = {}), formula {:.4} (disc {:.4}); same final domain {}/{}, McNemar p = {:.3} ({} vs {}); τ offset rapier {:+.2} ± {:.2} ε, reduced {:+.2} ± {:.2} ε",
+            "{} (Case {}{}), ε = {:e}, N = {}: {} {:.4} [{:.4}, {:.4}] (control variate {:.4} [{:.4}, {:.4}]), reduced {:.4} [{:.4}, {:.4}] (N = {}), formula {:.4} (disc {:.4}); same final domain {}/{}, McNemar p = {:.3} ({} vs {}); τ offset {} {:+.2} ± {:.2} ε, reduced {:+.2} ± {:.2} ε",
             r.body,
             r.case,
             if r.k > 0 { format!(", k = {}", r.k) } else { String::new() },
             r.epsilon,
             r.n,
-            r.p12_rapier,
-            r.p12_rapier_lo,
-            r.p12_rapier_hi,
-            r.p12_rapier_cv,
-            r.p12_rapier_cv_lo,
-            r.p12_rapier_cv_hi,
+            r.engine,
+            r.p12_full,
+            r.p12_full_lo,
+            r.p12_full_hi,
+            r.p12_full_cv,
+            r.p12_full_cv_lo,
+            r.p12_full_cv_hi,
             r.p12_reduced_large,
             r.p12_reduced_large_lo,
             r.p12_reduced_large_hi,
@@ -425,10 +456,11 @@ impl std::fmt::Display for EvidenceRow {
             r.same_final,
             r.pairs,
             r.mcnemar_p,
-            r.only_rapier_d2,
+            r.only_full_d2,
             r.only_reduced_d2,
-            r.offset_rapier,
-            r.offset_rapier_se,
+            r.engine,
+            r.offset_full,
+            r.offset_full_se,
             r.offset_reduced,
             r.offset_reduced_se
         )
@@ -501,7 +533,7 @@ mod tests {
         let ev = evidence_row("symmetric", &rapier_dir, &reduced_dir, &large_dir).unwrap();
         let ag = paired("symmetric", &rapier, &reduced).unwrap();
         assert_eq!((ev.pairs, ag.n, ag.left_out), (13, 13, 3));
-        assert_eq!(ev.n + ev.rapier_failed - ev.pairs, ag.left_out);
+        assert_eq!(ev.n + ev.full_failed - ev.pairs, ag.left_out);
         assert_eq!((ev.same_final, ag.same_final), (12, 12));
         assert_eq!(
             (ev.agreement, ev.agreement_lo, ev.agreement_hi),
@@ -509,7 +541,7 @@ mod tests {
         );
         let o = Pairs::new(&rapier, &reduced).unwrap().outcomes();
         assert_eq!(
-            (ev.only_rapier_d2, ev.only_reduced_d2),
+            (ev.only_full_d2, ev.only_reduced_d2),
             (o.only_a_d2, o.only_b_d2)
         );
         assert_eq!(o.only_a_d2 + o.only_b_d2, 1);
