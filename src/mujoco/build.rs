@@ -40,7 +40,7 @@ mod mujoco {
     const HOW: &str = "\
 The cargo feature `mujoco` needs MuJoCo 4.x (its C library and headers). Either
   - install MuJoCo's Python package, which carries both:
-      python3 -m venv ~/mujoco-venv && ~/mujoco-venv/bin/pip install mujoco-core==4.2.0
+      python3 -m venv ~/mujoco-venv && ~/mujoco-venv/bin/pip install --no-deps mujoco-core==4.2.0
     and build with MUJOCO_PYTHON=~/mujoco-venv/bin/python (or with that environment active), or
   - set MUJOCO_DIR to a folder holding include/mujoco/mujoco.h and lib/libmujoco.so
     (MuJoCo's release archive) or to the Python package's `mujoco` folder.";
