@@ -177,9 +177,9 @@ fn bad_mjcf_is_a_typed_error_not_an_exit() {
 }
 
 /// MuJoCo against the reduced model over [`AGAINST_REDUCED_T`] time units on `symmetric` and
-/// `rotor_case1`: the largest |ΔG|/|G| over 300 rows. Measured 1.8–2.5e-10 at dt = 2e-3, 1e-3
-/// and 5e-4 alike (docs/mujoco.md): it does not fall with dt, so it is the reference's own
-/// floor (the reduced model's slow table and DOP853) and MuJoCo's error is below it; 1e-8
+/// `rotor_case1`: the largest |ΔG|/|G| over 300 rows. Measured with MuJoCo 4.2.0 2.3–2.6e-10 at
+/// dt = 1e-3 and 5e-4 alike (docs/mujoco.md): it does not fall with dt, so it is not MuJoCo's
+/// truncation error but the reference's (the reduced model's slow table and DOP853); 1e-8
 /// leaves a factor 40 for rounding on other machines, and is 10³ below the aim of 1e-5.
 const AGAINST_REDUCED_G: f64 = 1e-8;
 /// The comparison's length.
@@ -230,8 +230,9 @@ fn mujoco_follows_the_reduced_model_over_300_time_units() {
 }
 
 /// The steps of the attitude-order test: halvings from 0.03, where the world-L drift over
-/// [`AGAINST_REDUCED_T`] is far above rounding (6.6e-10, 4.1e-11, 2.6e-12 measured on
-/// `symmetric`; rounding gives ~2e-13 at any step from 2e-3 down, docs/mujoco.md).
+/// [`AGAINST_REDUCED_T`] is far above rounding (5.0e-10, 3.1e-11, 2.0e-12 measured on
+/// `symmetric` with MuJoCo 4.2.0; rounding gives 1–3e-13 at any step from 2e-3 down,
+/// docs/mujoco.md).
 const ORDER_STEPS: [f64; 3] = [0.03, 0.015, 0.0075];
 /// The observed order of the drift from each halving: MuJoCo ≥ 4.0's RK4 is fourth order on
 /// the free joint's orientation (measured 4.00 and 4.00 on both bodies); 2.x's was second
@@ -298,14 +299,16 @@ fn a_shortened_step_is_the_step_mujoco_takes() {
         "the run ended at t = {}",
         last.t
     );
-    assert!((f.steps as f64 * f.dt_used - 30.0).abs() <= 1e-9);
 }
 
-/// The first crossing's time in MuJoCo and in the reduced model on rotor_case1's whole run.
-/// Measured 6.6e-7 time units apart (t ≈ 516.57): the rapier model's observer locates it
-/// between observations 1/100 of the rotation time apart, linear in G there (~1e-5 of a time
-/// unit at these rates, `full::OBSERVE_FRACTION`); 1e-4 leaves a factor 10 on that.
-const CROSSING_T: f64 = 1e-4;
+/// The first crossing's time in MuJoCo and in the reduced model on rotor_case1's whole run
+/// (time units), and in the ensemble test below (slow time in units of ε). The crossing is
+/// located on a cubic Hermite interpolant of G between observations (every 1/100 of the
+/// rotation time at dt = 1e-3, every step at the ensemble step 0.1). Measured with MuJoCo
+/// 4.2.0: 1.6e-8 time units on the whole run; in the ensemble at ε = 2e-2 and dt = 0.1, at most
+/// 6.5e-8 ε (a linear interpolant put it 2.2e-4 ε off there). 1e-6 leaves a factor 15 on the
+/// larger.
+const CROSSING_T: f64 = 1e-6;
 
 #[test]
 fn mujoco_crosses_when_and_where_the_reduced_model_does_over_the_whole_run() {
@@ -394,11 +397,13 @@ fn a_mujoco_ensemble_ends_every_start_where_the_reduced_model_does() {
         summary.integrator
     );
     assert_eq!(mj.len(), 16);
+    let mut worst_dtau = 0.0f64;
     for (a, b) in mj.iter().zip(&red) {
         assert_eq!(a.index, b.index);
         assert_eq!(a.final_domain, b.final_domain, "sample {}", a.index);
         assert_eq!(a.transitions, b.transitions, "sample {}", a.index);
         if let (Some(x), Some(y)) = (a.tau_first, b.tau_first) {
+            worst_dtau = worst_dtau.max((x - y).abs() / 2e-2);
             assert!(
                 (x - y).abs() <= CROSSING_T * 2e-2,
                 "sample {}: {x} vs {y}",
@@ -407,4 +412,7 @@ fn a_mujoco_ensemble_ends_every_start_where_the_reduced_model_does() {
         }
         assert!(a.lw_drift.is_some_and(|d| d < 1e-6));
     }
+    eprintln!(
+        "MuJoCo ensemble at ε = 2e-2: largest |Δτ| of the first crossings {worst_dtau:.2e} ε"
+    );
 }

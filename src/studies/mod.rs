@@ -105,7 +105,8 @@ pub enum State {
 
 /// The state of the capture run `run` writing `body`'s tables into `dir` (its samples table
 /// too if `samples_kept`): done when its summary's sidecar records a run that writes the same
-/// tables ([`Run::same_tables`]), read back by `lines`.
+/// tables ([`Run::same_tables`]), read back by `lines`, and, for a MuJoCo run, the MuJoCo
+/// version of this build.
 pub fn state(
     run: &Run,
     lines: &dyn CommandLine,
@@ -122,7 +123,14 @@ pub fn state(
                 .split_whitespace()
                 .map(str::to_owned)
                 .collect();
-            lines.read(&words).is_some_and(|r| r.same_tables(run))
+            // Tables of another MuJoCo than this build's are not this run's.
+            let same_mujoco = p
+                .resolved
+                .0
+                .iter()
+                .find(|(k, _)| k == "mujoco")
+                .is_none_or(|(_, v)| crate::mujoco::version().as_deref() == Some(v.as_str()));
+            same_mujoco && lines.read(&words).is_some_and(|r| r.same_tables(run))
         })
     };
     if summary.is_file() && (!samples_kept || samples.is_file()) && made_by_it(&summary) {

@@ -12,9 +12,9 @@ use std::path::PathBuf;
 /// A full engine's evidence for the capture statistics: for each body and ε of the plan
 /// (the four capture bodies at ε = 1e-3, rotor_case1 also at 5e-4), a rapier (or MuJoCo) ensemble, the
 /// reduced model (batched) on the same Sobol starts and on many more, then DIR/evidence.csv
-/// (fractions against the formula, the rapier fraction with the reduced model as control
-/// variate, McNemar's paired test, agreement, overturn-time offsets, accuracy) and
-/// DIR/evidence.png. Hours: started again it skips the finished runs and resumes an
+/// (fractions against the formula, the full engine's fraction with the reduced model as
+/// control variate, McNemar's paired test, agreement, overturn-time offsets, accuracy) and
+/// DIR/evidence.png. Hours with rapier: started again it skips the finished runs and resumes an
 /// interrupted one; `--commands` prints the capture lines to shard on a cluster (merge their
 /// shards into the folders named by --out).
 #[derive(Debug, clap::Args)]
@@ -49,9 +49,9 @@ pub(crate) struct Args {
     /// Sobol replicas of every entry (default: the plan's, 16).
     #[arg(long)]
     pub(crate) replicas: Option<u32>,
-    /// Output directory.
-    #[arg(long, default_value = "results/evidence")]
-    pub(crate) out: PathBuf,
+    /// Output directory (default: results/evidence, with MuJoCo results/evidence_mujoco).
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
     /// Directory of the shipped bodies.
     #[arg(long, default_value = "bodies")]
     pub(crate) bodies: PathBuf,
@@ -71,6 +71,12 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         FullEngineArg::Mujoco => FullEngine::Mujoco,
     };
     let full_dt = ev::checked_full_dt(engine, a.full_dt)?;
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(match engine {
+            FullEngine::Rapier => "results/evidence",
+            FullEngine::Mujoco => "results/evidence_mujoco",
+        })
+    });
     overturn::runs::checked_threads(a.threads)?;
     let sizes = Sizes {
         samples: a.samples,
@@ -79,7 +85,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
     };
     let evidence = ev::Evidence {
         entries: ev::entries(a.quick, &a.entries, &a.bodies, sizes)?,
-        out: &a.out,
+        out: &out,
         bodies: &a.bodies,
         engine,
         full_dt,
@@ -98,8 +104,8 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
     }
     let steps = crate::cli::progress::StepLines::new(quiet);
     let rows = evidence.run(&super::LINES, &steps)?;
-    let table = overturn::studies::evidence::rows::write_table(&rows, &a.out, prov)?;
-    let figure = overturn::studies::evidence::figure::draw_evidence(&rows, &a.out)?;
+    let table = overturn::studies::evidence::rows::write_table(&rows, &out, prov)?;
+    let figure = overturn::studies::evidence::figure::draw_evidence(&rows, &out)?;
     ev::write_readme(&evidence, &prov.command_line, &super::LINES)?;
     if !quiet {
         for r in &rows {

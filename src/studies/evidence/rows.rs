@@ -550,5 +550,44 @@ mod tests {
         // discordance balance.
         let balance = (o.only_a_d2 as f64 - o.only_b_d2 as f64) / ag.n as f64;
         assert!((ag.p12_first - ag.p12_second - balance).abs() < 1e-15);
+        reads_as_a_table_of_before_the_engine_column(&ev);
+    }
+
+    /// `row` written as a table of before the MuJoCo engine (the full columns named `rapier`,
+    /// no `engine` column) reads back as itself with the engine rapier.
+    fn reads_as_a_table_of_before_the_engine_column(row: &EvidenceRow) {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.serialize(row).unwrap();
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let header = r.headers().unwrap().clone();
+        let record = r.records().next().unwrap().unwrap();
+        let engine = header.iter().position(|h| h == "engine").unwrap();
+        let old_name = |h: &str| h.replace("full", "rapier").replace("rapier_dt", "full_dt");
+        let mut old = csv::Writer::from_writer(Vec::new());
+        let keep = |rec: &csv::StringRecord| -> Vec<String> {
+            rec.iter()
+                .enumerate()
+                .filter(|(i, _)| *i != engine)
+                .map(|(_, v)| v.to_owned())
+                .collect()
+        };
+        let names: Vec<String> = keep(&header).iter().map(|h| old_name(h)).collect();
+        assert!(names.iter().any(|h| h == "p12_rapier_cv") && names.iter().any(|h| h == "full_dt"));
+        old.write_record(&names).unwrap();
+        old.write_record(keep(&record)).unwrap();
+        let old_text = old.into_inner().unwrap();
+        let back: EvidenceRow = csv::Reader::from_reader(old_text.as_slice())
+            .deserialize()
+            .next()
+            .unwrap()
+            .unwrap();
+        assert_eq!(back.engine, "rapier");
+        let with_engine = EvidenceRow {
+            engine: row.engine.clone(),
+            ..back
+        };
+        // NaN columns (none here: every figure of the pairs is defined) would not compare equal.
+        assert_eq!(&with_engine, row);
     }
 }
