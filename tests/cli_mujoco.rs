@@ -32,18 +32,23 @@ fn compare_engines_takes_rapier_and_mujoco_only() {
     assert!(err.contains("--engines rapier,bullet"), "{err}");
 }
 
+/// `overturn evidence --quick --full-engine mujoco --out OUT` on the shipped bodies.
+fn quick_mujoco_evidence(out: &std::path::Path) -> std::process::Output {
+    bin()
+        .args(["evidence", "--quick", "--full-engine", "mujoco", "--out"])
+        .arg(out)
+        .arg("--bodies")
+        .arg(common::bodies_dir())
+        .output()
+        .unwrap()
+}
+
 /// Without the `mujoco` feature, `evidence --full-engine mujoco` says how to get it.
 #[cfg(not(feature = "mujoco"))]
 #[test]
 fn evidence_with_mujoco_in_a_build_without_it_says_how_to_get_it() {
     let out = tempfile::tempdir().unwrap();
-    let o = bin()
-        .args(["evidence", "--quick", "--full-engine", "mujoco", "--out"])
-        .arg(out.path())
-        .arg("--bodies")
-        .arg(common::bodies_dir())
-        .output()
-        .unwrap();
+    let o = quick_mujoco_evidence(out.path());
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("--full-engine mujoco"), "{err}");
@@ -74,13 +79,7 @@ fn cell<'a>(t: &'a (csv::StringRecord, Vec<csv::StringRecord>), row: usize, name
 #[test]
 fn evidence_takes_mujoco_as_its_full_engine() {
     let out = tempfile::tempdir().unwrap();
-    let o = bin()
-        .args(["evidence", "--quick", "--full-engine", "mujoco", "--out"])
-        .arg(out.path())
-        .arg("--bodies")
-        .arg(common::bodies_dir())
-        .output()
-        .unwrap();
+    let o = quick_mujoco_evidence(out.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let ev = table(&out.path().join("evidence.csv"));
     assert_eq!(cell(&ev, 0, "engine"), "mujoco");
