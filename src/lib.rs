@@ -93,6 +93,7 @@ pub mod ensemble;
 pub mod error;
 pub mod experiment;
 pub mod geometry;
+pub mod kinematics;
 pub mod mujoco;
 pub mod output;
 pub mod rapier;
