@@ -186,9 +186,13 @@ pub fn base_mass(spec: &BodySpec) -> Option<RigidMass> {
             inertia: inertia_from_six(&mp.inertia),
         });
     }
-    let density = base.density?;
+    Some(shape_mass(base.shape.as_ref()?, base.density?))
+}
+
+/// Mass, centre and inertia of a parry shape of `density` centred at the origin.
+fn shape_mass(shape: &Shape, density: f64) -> RigidMass {
     let y = [0.0, 1.0, 0.0];
-    Some(match base.shape.as_ref()? {
+    match shape {
         Shape::Cuboid { half_extents } => RigidMass::from_parry_along(
             &MassProperties::from_cuboid(density, PVec::from_array(*half_extents)),
             &y,
@@ -217,7 +221,7 @@ pub fn base_mass(spec: &BodySpec) -> Option<RigidMass> {
             ),
             axis,
         ),
-    })
+    }
 }
 
 /// Position and its first two τ-derivatives of a point mass at τ, base axes.
@@ -363,6 +367,8 @@ pub struct MultibodyGeometry {
     base: RigidMass,
     points: Vec<(f64, f64, PathSpec)>,
     rotors: Vec<RotorPart>,
+    /// The links in tree order (a parent before its children), with their file index.
+    links: Vec<crate::kinematics::Link>,
     horizon: f64,
     /// Principal axes at the grid nodes, followed by continuity from τ = 0.
     grid_axes: Vec<Matrix3<f64>>,
@@ -513,6 +519,80 @@ fn checked_moments(tau: f64, vals: [f64; 3]) -> Result<Moments, GeometryError> {
     })
 }
 
+/// The body's links as the kinematics' tree, a parent before its children, with the mass of
+/// each (a shape with a density at its offset, or explicit mass properties) in its frame.
+fn tree_links(spec: &BodySpec) -> Result<Vec<crate::kinematics::Link>, GeometryError> {
+    use crate::body::{JointSpec, LinkSpec};
+    use crate::kinematics::{Link, Motion};
+    let order = crate::body::link_order(&spec.link);
+    let axis = |a: &[f64; 3]| crate::body::unit_vector(a).unwrap_or_else(Vector3::z);
+    order
+        .iter()
+        .map(|&(i, parent)| {
+            let l: &LinkSpec = &spec.link[i];
+            let m = link_mass(l).ok_or_else(|| GeometryError::NotFinite {
+                what: format!("link[{i}] mass properties"),
+                tau: 0.0,
+            })?;
+            let (anchor, motion) = match &l.joint {
+                JointSpec::Revolute {
+                    anchor,
+                    axis: a,
+                    angle,
+                } => (
+                    anchor,
+                    Motion::Revolute {
+                        axis: axis(a),
+                        angle: angle.clone(),
+                    },
+                ),
+                JointSpec::Prismatic {
+                    anchor,
+                    axis: a,
+                    displacement,
+                } => (
+                    anchor,
+                    Motion::Prismatic {
+                        axis: axis(a),
+                        displacement: displacement.clone(),
+                    },
+                ),
+                JointSpec::Spherical { anchor, rotation } => (
+                    anchor,
+                    Motion::Spherical {
+                        rotation: rotation.clone(),
+                    },
+                ),
+                JointSpec::Fixed { anchor } => (anchor, Motion::Fixed),
+            };
+            Ok(Link {
+                parent,
+                anchor: Vector3::from(*anchor),
+                motion,
+                mass: m.mass,
+                center: m.center,
+                inertia: m.inertia,
+            })
+        })
+        .collect()
+}
+
+/// A link's mass, centre and inertia about the centre in its own frame.
+fn link_mass(l: &crate::body::LinkSpec) -> Option<RigidMass> {
+    if let Some(mp) = &l.mass_properties {
+        return Some(RigidMass {
+            mass: mp.mass,
+            center: Vector3::from(mp.center),
+            inertia: inertia_from_six(&mp.inertia),
+        });
+    }
+    let m = shape_mass(l.shape.as_ref()?, l.density?);
+    Some(RigidMass {
+        center: m.center + Vector3::from(l.offset),
+        ..m
+    })
+}
+
 impl MultibodyGeometry {
     /// Builds the geometry of a validated multibody body and checks it over [0, K].
     pub fn new(body: &Body) -> Result<Self, GeometryError> {
@@ -556,10 +636,12 @@ impl MultibodyGeometry {
                 }
             })
             .collect();
+        let links = tree_links(spec)?;
         let mut g = Self {
             base,
             points,
             rotors,
+            links,
             horizon: spec.experiment.horizon,
             grid_axes: Vec::new(),
         };
@@ -693,6 +775,11 @@ impl MultibodyGeometry {
             mass += r.mass;
             first += r.position * r.mass;
         }
+        let link_states = crate::kinematics::states(&self.links, tau);
+        let (lm, lx, ldx) = crate::kinematics::first_moments(&self.links, &link_states);
+        mass += lm;
+        first += lx;
+        d_first += ldx;
         let com = first / mass;
         let d_com = d_first / mass;
         // Inertia about c: own inertias plus m(|d|²E − d dᵀ), d = r − c; derivative with
@@ -714,6 +801,9 @@ impl MultibodyGeometry {
             inertia += r.inertia + point_inertia(&d) * r.mass;
             d_inertia += point_inertia_rate(&d, &(-d_com)) * r.mass;
         }
+        let t = crate::kinematics::tree_mass(&self.links, &link_states, &com, &d_com);
+        inertia += t.inertia;
+        d_inertia += t.d_inertia;
         (com, d_com, inertia, d_inertia, mass)
     }
 
@@ -726,6 +816,12 @@ impl MultibodyGeometry {
         }
         for r in &self.rotors {
             h += r.axis * (r.axial * r.spin.sample(tau).d1);
+        }
+        if !self.links.is_empty() {
+            // About the centre of mass; its motion drops out of Σ m (x − c) × x′ with the
+            // points' and the base's (Σ m (x − c) = 0 over the whole body).
+            let st = crate::kinematics::states(&self.links, tau);
+            h += crate::kinematics::tree_mass(&self.links, &st, com, &Vector3::zeros()).h;
         }
         h
     }

@@ -30,7 +30,7 @@ pub enum Problem {
     #[error("an abstract body has no parts: remove them or give a [base]")]
     PartsOnAbstract,
     /// The base has no mass description.
-    #[error("the base needs `shape` and `density`, or `mass_properties`")]
+    #[error("needs `shape` and `density`, or `mass_properties`")]
     NoMass,
     /// The base has two mass descriptions.
     #[error("give `shape` + `density` or `mass_properties`, not both")]
@@ -51,6 +51,21 @@ pub enum Problem {
         "must be letters, digits, '_', '-' or '.', not starting with '.' (it names output files)"
     )]
     BadName,
+    /// Two links with one name, or a link named as the base.
+    #[error("is the name of another link or of the base: link names are unique and not `base`")]
+    DuplicateName,
+    /// A parent that is neither the base nor a link.
+    #[error("names no link (known: {known})")]
+    UnknownParent {
+        /// `base` and the links' names.
+        known: String,
+    },
+    /// Links whose parents lead back to themselves.
+    #[error("closes a loop of parents ({cycle}): the links must form a tree on the base")]
+    Cycle {
+        /// The loop, `a → b → a`.
+        cycle: String,
+    },
     /// A profile's own problem.
     #[error("{0}")]
     Profile(ProfileError),
@@ -147,6 +162,9 @@ impl Problem {
             Problem::NotAnInertia => "not_an_inertia",
             Problem::TooFast { .. } => "too_fast",
             Problem::BadName => "bad_name",
+            Problem::DuplicateName => "duplicate_name",
+            Problem::UnknownParent { .. } => "unknown_parent",
+            Problem::Cycle { .. } => "cycle",
             Problem::Profile(_) => "profile",
         }
     }

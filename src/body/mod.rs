@@ -38,6 +38,10 @@ pub struct BodySpec {
     /// Axisymmetric rotors spinning at a prescribed angle φ(τ) about a fixed axis.
     #[serde(default)]
     pub rotor: Vec<Rotor>,
+    /// Rigid links hanging from the base or from each other by joints with prescribed
+    /// coordinates (a tree).
+    #[serde(default)]
+    pub link: Vec<LinkSpec>,
     /// The abstract kind: principal moments and f given directly (the paper's own setting).
     #[serde(default, rename = "abstract")]
     pub abstract_body: Option<AbstractBody>,
@@ -178,6 +182,81 @@ pub struct Rotor {
     pub position: [f64; 3],
     /// Spin angle φ(τ) in radians; the spin rate in physical time is ε·φ'(τ).
     pub spin: Profile,
+}
+
+/// A rigid link: its mass (a shape with a density centred at `offset`, or explicit mass
+/// properties, both in the link frame), its parent (`base` or another link's name) and the
+/// joint to it. At zero joint coordinates the link frame is the joint frame: origin at the
+/// joint's `anchor` in the parent frame, axes the parent's.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    /// Its name (unique, not `base`): how children name it as parent, and in outputs.
+    pub name: String,
+    /// `base` or a link's name.
+    #[serde(default = "base_name")]
+    pub parent: String,
+    /// The joint to the parent.
+    pub joint: JointSpec,
+    /// A parry shape (cylinder and capsule along their `axis`, default +y, link frame).
+    #[serde(default)]
+    pub shape: Option<Shape>,
+    /// The shape's centre in the link frame.
+    #[serde(default)]
+    pub offset: [f64; 3],
+    /// Density of the shape.
+    #[serde(default)]
+    pub density: Option<f64>,
+    /// Explicit mass properties in the link frame, instead of shape + density.
+    #[serde(default)]
+    pub mass_properties: Option<MassPropertiesSpec>,
+}
+
+/// The name of the base as a parent.
+pub const BASE_NAME: &str = "base";
+
+fn base_name() -> String {
+    BASE_NAME.to_owned()
+}
+
+/// A joint with its prescribed coordinates, in the parent's frame.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum JointSpec {
+    /// A hinge: the link turns by `angle`(τ) (radians) about `axis` through `anchor`.
+    Revolute {
+        /// The joint frame's origin.
+        #[serde(default)]
+        anchor: [f64; 3],
+        /// The hinge axis (normalised on use).
+        axis: [f64; 3],
+        /// The angle.
+        angle: Profile,
+    },
+    /// A slide: the link moves by `displacement`(τ) along `axis`.
+    Prismatic {
+        /// The joint frame's origin.
+        #[serde(default)]
+        anchor: [f64; 3],
+        /// The slide's direction (normalised on use).
+        axis: [f64; 3],
+        /// The displacement.
+        displacement: Profile,
+    },
+    /// A ball joint: the link turns by exp([θ]×), θ(τ) = `rotation` the rotation vector.
+    Spherical {
+        /// The joint frame's origin (the ball's centre).
+        #[serde(default)]
+        anchor: [f64; 3],
+        /// θx, θy, θz (radians), parent axes.
+        rotation: [Profile; 3],
+    },
+    /// Rigidly attached.
+    Fixed {
+        /// The link frame's origin.
+        #[serde(default)]
+        anchor: [f64; 3],
+    },
 }
 
 /// The abstract kind: A(τ) > B(τ) > C(τ) and f(τ) (principal axes) given directly.
@@ -375,6 +454,8 @@ impl BodySpec {
                     ))
                 } else if !self.rotor.is_empty() {
                     Err(SpecError::new("rotor", "[..]", Problem::PartsOnAbstract))
+                } else if !self.link.is_empty() {
+                    Err(SpecError::new("link", "[..]", Problem::PartsOnAbstract))
                 } else {
                     Ok(Kind::Abstract)
                 }
@@ -471,6 +552,7 @@ impl BodySpec {
             check_vector(&format!("{f}.position"), &r.position)?;
             check_profile(&format!("{f}.spin"), &r.spin, horizon)?;
         }
+        validate_links(&self.link, horizon)?;
         if let Some(ab) = &self.abstract_body {
             check_profile("abstract.a", &ab.a, horizon)?;
             check_profile("abstract.b", &ab.b, horizon)?;
@@ -483,17 +565,146 @@ impl BodySpec {
     }
 }
 
+/// Every link's fields, unique names, parents that exist and no loop of parents.
+fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
+    for (i, l) in links.iter().enumerate() {
+        let f = format!("link[{i}]");
+        if !valid_name(&l.name) {
+            return Err(SpecError::new(
+                format!("{f}.name"),
+                format!("{:?}", l.name),
+                Problem::BadName,
+            ));
+        }
+        if l.name == BASE_NAME || links[..i].iter().any(|o| o.name == l.name) {
+            return Err(SpecError::new(
+                format!("{f}.name"),
+                format!("{:?}", l.name),
+                Problem::DuplicateName,
+            ));
+        }
+        validate_mass(&f, &l.shape, l.density, &l.mass_properties)?;
+        check_vector(&format!("{f}.offset"), &l.offset)?;
+        let j = format!("{f}.joint");
+        match &l.joint {
+            JointSpec::Revolute {
+                anchor,
+                axis,
+                angle,
+            } => {
+                check_vector(&format!("{j}.anchor"), anchor)?;
+                check_direction(&format!("{j}.axis"), axis)?;
+                check_profile(&format!("{j}.angle"), angle, horizon)?;
+            }
+            JointSpec::Prismatic {
+                anchor,
+                axis,
+                displacement,
+            } => {
+                check_vector(&format!("{j}.anchor"), anchor)?;
+                check_direction(&format!("{j}.axis"), axis)?;
+                check_profile(&format!("{j}.displacement"), displacement, horizon)?;
+            }
+            JointSpec::Spherical { anchor, rotation } => {
+                check_vector(&format!("{j}.anchor"), anchor)?;
+                for (k, p) in rotation.iter().enumerate() {
+                    check_profile(&format!("{j}.rotation[{k}]"), p, horizon)?;
+                }
+            }
+            JointSpec::Fixed { anchor } => check_vector(&format!("{j}.anchor"), anchor)?,
+        }
+    }
+    let index = |name: &str| links.iter().position(|l| l.name == name);
+    for (i, l) in links.iter().enumerate() {
+        if l.parent != BASE_NAME && index(&l.parent).is_none() {
+            let known: Vec<&str> = std::iter::once(BASE_NAME)
+                .chain(links.iter().map(|l| l.name.as_str()))
+                .collect();
+            return Err(SpecError::new(
+                format!("link[{i}].parent"),
+                format!("{:?}", l.parent),
+                Problem::UnknownParent {
+                    known: known.join(", "),
+                },
+            ));
+        }
+    }
+    for (i, l) in links.iter().enumerate() {
+        // Walk up the parents: a tree reaches the base in at most links.len() steps.
+        let mut path = vec![l.name.as_str()];
+        let mut at = l;
+        while at.parent != BASE_NAME {
+            let p = &links[index(&at.parent).unwrap_or(0)];
+            path.push(p.name.as_str());
+            if p.name == l.name || path.len() > links.len() + 1 {
+                return Err(SpecError::new(
+                    format!("link[{i}].parent"),
+                    format!("{:?}", l.parent),
+                    Problem::Cycle {
+                        cycle: path.join(" → "),
+                    },
+                ));
+            }
+            at = p;
+        }
+    }
+    Ok(())
+}
+
+/// The links in an order with every parent before its children (the file's order where it
+/// already is), as indices into `links`; `None` for a link whose parent is the base. Valid
+/// links only ([`BodySpec::validate`]).
+pub fn link_order(links: &[LinkSpec]) -> Vec<(usize, Option<usize>)> {
+    let mut placed: Vec<Option<usize>> = vec![None; links.len()];
+    let mut order: Vec<(usize, Option<usize>)> = Vec::with_capacity(links.len());
+    while order.len() < links.len() {
+        let before = order.len();
+        for (i, l) in links.iter().enumerate() {
+            if placed[i].is_some() {
+                continue;
+            }
+            let parent = if l.parent == BASE_NAME {
+                Some(None)
+            } else {
+                links
+                    .iter()
+                    .position(|o| o.name == l.parent)
+                    .and_then(|p| placed[p].map(Some))
+            };
+            if let Some(parent) = parent {
+                placed[i] = Some(order.len());
+                order.push((i, parent));
+            }
+        }
+        if order.len() == before {
+            break; // a loop: refused by validation
+        }
+    }
+    order
+}
+
 fn validate_base(base: &Base) -> Result<(), SpecError> {
-    match (&base.shape, base.density, &base.mass_properties) {
+    validate_mass("base", &base.shape, base.density, &base.mass_properties)
+}
+
+/// The mass description at `at` (`base`, `link[i]`): a shape with a density, or explicit mass
+/// properties.
+fn validate_mass(
+    at: &str,
+    shape: &Option<Shape>,
+    density: Option<f64>,
+    mass_properties: &Option<MassPropertiesSpec>,
+) -> Result<(), SpecError> {
+    match (shape, density, mass_properties) {
         (Some(shape), Some(density), None) => {
-            check_positive("base.density", density)?;
+            check_positive(&format!("{at}.density"), density)?;
             match shape {
                 Shape::Cuboid { half_extents } => {
                     for (i, h) in half_extents.iter().enumerate() {
-                        check_positive(&format!("base.shape.half_extents[{i}]"), *h)?;
+                        check_positive(&format!("{at}.shape.half_extents[{i}]"), *h)?;
                     }
                 }
-                Shape::Ball { radius } => check_positive("base.shape.radius", *radius)?,
+                Shape::Ball { radius } => check_positive(&format!("{at}.shape.radius"), *radius)?,
                 Shape::Cylinder {
                     half_height,
                     radius,
@@ -504,18 +715,18 @@ fn validate_base(base: &Base) -> Result<(), SpecError> {
                     radius,
                     axis,
                 } => {
-                    check_positive("base.shape.half_height", *half_height)?;
-                    check_positive("base.shape.radius", *radius)?;
-                    check_direction("base.shape.axis", axis)?;
+                    check_positive(&format!("{at}.shape.half_height"), *half_height)?;
+                    check_positive(&format!("{at}.shape.radius"), *radius)?;
+                    check_direction(&format!("{at}.shape.axis"), axis)?;
                 }
             }
             Ok(())
         }
         (None, None, Some(mp)) => {
-            check_positive("base.mass_properties.mass", mp.mass)?;
-            check_vector("base.mass_properties.center", &mp.center)?;
+            check_positive(&format!("{at}.mass_properties.mass"), mp.mass)?;
+            check_vector(&format!("{at}.mass_properties.center"), &mp.center)?;
             for (i, x) in mp.inertia.iter().enumerate() {
-                check_finite(&format!("base.mass_properties.inertia[{i}]"), *x)?;
+                check_finite(&format!("{at}.mass_properties.inertia[{i}]"), *x)?;
             }
             // Positive definiteness and the triangle inequalities are checked on the tensor.
             let t = crate::rigid::inertia_from_six(&mp.inertia);
@@ -535,17 +746,25 @@ fn validate_base(base: &Base) -> Result<(), SpecError> {
             let slack = 1e-12 * e2.abs();
             if !(e0 > 0.0 && e2 <= e0 + e1 + slack) {
                 return Err(SpecError::new(
-                    "base.mass_properties.inertia",
+                    format!("{at}.mass_properties.inertia"),
                     format!("{:?}", mp.inertia),
                     Problem::NotAnInertia,
                 ));
             }
             Ok(())
         }
-        (None, _, None) => Err(SpecError::new("base.shape", "missing", Problem::NoMass)),
-        (Some(_), None, None) => Err(SpecError::new("base.density", "missing", Problem::NoMass)),
+        (None, _, None) => Err(SpecError::new(
+            format!("{at}.shape"),
+            "missing",
+            Problem::NoMass,
+        )),
+        (Some(_), None, None) => Err(SpecError::new(
+            format!("{at}.density"),
+            "missing",
+            Problem::NoMass,
+        )),
         (_, _, Some(_)) => Err(SpecError::new(
-            "base.mass_properties",
+            format!("{at}.mass_properties"),
             "given with shape/density",
             Problem::TwoMasses,
         )),

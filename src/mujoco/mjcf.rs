@@ -468,6 +468,9 @@ impl Mjcf {
         if body.kind == Kind::Abstract {
             return Err(MujocoError::AbstractBody);
         }
+        if !body.spec.link.is_empty() {
+            return Err(MujocoError::Links(body.spec.link.len()));
+        }
         check_step_and_eps(eps, timestep)?;
         let spec = &body.spec;
         let geometry = MultibodyGeometry::new(body)?;

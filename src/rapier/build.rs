@@ -359,6 +359,9 @@ impl RapierModel {
         if body.kind == Kind::Abstract {
             return Err(RapierError::AbstractBody);
         }
+        if !body.spec.link.is_empty() {
+            return Err(RapierError::Links(body.spec.link.len()));
+        }
         if g0s.is_empty() || g0s.len() > MAX_BATCH {
             return Err(RapierError::OutOfRange {
                 what: "copies of the body in one world",

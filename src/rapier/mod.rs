@@ -81,6 +81,9 @@ pub enum RapierError {
     /// The abstract kind has no parts to simulate.
     #[error("the full (rapier) model needs a base and parts: an abstract body gives A(τ), B(τ), C(τ), f(τ) only (use the reduced model)")]
     AbstractBody,
+    /// Links on joints: in the mass geometry (theory, reduced model), not yet in this model.
+    #[error("the body has {0} link(s) on joints: the rapier model does not build links yet (predict, reduced and the batched or DOP853 capture take them)")]
+    Links(usize),
     /// Mass geometry.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
@@ -125,6 +128,7 @@ impl RapierError {
     pub fn kind(&self) -> &'static str {
         match self {
             RapierError::AbstractBody => "full.abstract_body",
+            RapierError::Links(_) => "full.links",
             RapierError::Geometry(g) => g.kind(),
             RapierError::BadOption { .. } => "full.bad_option",
             RapierError::OutOfRange { .. } => "full.out_of_range",

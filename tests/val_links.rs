@@ -1,0 +1,130 @@
+//! Links on joints in the mass geometry: a body whose balls ride prismatic joints and whose
+//! wheel turns on a revolute joint is the same mass geometry as the same body written with
+//! point masses and a rotor; the link checks name the file's field.
+
+use overturn::body::parse;
+use overturn::geometry::MassModel;
+use std::path::Path;
+
+/// rotor_case1 with its parts as links: the balls (mass 0.1, radius 0.05) on prismatic joints
+/// along ±y, the wheel (mass 0.2, radius 0.3, half length 0.03) a solid cylinder turning on a
+/// revolute joint about y. Densities are the parts' masses over their volumes.
+fn as_links() -> String {
+    let pi = std::f64::consts::PI;
+    let ball = 0.1 / (4.0 / 3.0 * pi * 0.05f64.powi(3));
+    let wheel = 0.2 / (pi * 0.3 * 0.3 * 0.06);
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/rotor_case1.toml"),
+    )
+    .unwrap();
+    let experiment = &text[text.find("[experiment]").unwrap()..];
+    format!(
+        r#"name = "rotor_case1_links"
+[base]
+shape = {{ kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }}
+density = 1.0
+
+[[link]]
+name = "upper"
+shape = {{ kind = "ball", radius = 0.05 }}
+density = {ball:?}
+joint = {{ kind = "prismatic", axis = [0.0, 1.0, 0.0], displacement = {{ kind = "linear", value = 0.3, rate = 0.6 }} }}
+
+[[link]]
+name = "lower"
+shape = {{ kind = "ball", radius = 0.05 }}
+density = {ball:?}
+joint = {{ kind = "prismatic", axis = [0.0, -1.0, 0.0], displacement = {{ kind = "linear", value = 0.3, rate = 0.6 }} }}
+
+[[link]]
+name = "wheel"
+shape = {{ kind = "cylinder", half_height = 0.03, radius = 0.3 }}
+density = {wheel:?}
+joint = {{ kind = "revolute", axis = [0.0, 1.0, 0.0], angle = {{ kind = "linear", value = 0.0, rate = 15.0 }} }}
+
+{experiment}"#
+    )
+}
+
+/// Agreement of the two descriptions: the same parry mass properties through different
+/// sums (a few roundings each): 1e-12 relative.
+const SAME_GEOMETRY: f64 = 1e-12;
+
+#[test]
+fn links_on_joints_are_the_parts_they_replace() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies");
+    let parts = overturn::body::load(&dir.join("rotor_case1.toml")).unwrap();
+    let links = parse(&as_links(), Path::new("rotor_case1_links.toml")).unwrap();
+    let (a, b) = (
+        MassModel::new(&parts).unwrap(),
+        MassModel::new(&links).unwrap(),
+    );
+    for tau in [0.0, 0.2, 0.5, 0.83, 1.0] {
+        let (x, y) = (a.sample(tau).unwrap(), b.sample(tau).unwrap());
+        let scale = x.moments.a;
+        for (p, q) in [
+            (x.moments.a, y.moments.a),
+            (x.moments.b, y.moments.b),
+            (x.moments.c, y.moments.c),
+        ] {
+            assert!(
+                (p - q).abs() <= SAME_GEOMETRY * scale,
+                "moments at τ = {tau}: {p} vs {q}"
+            );
+        }
+        assert!(
+            (x.d_moments - y.d_moments).amax() <= SAME_GEOMETRY * scale,
+            "τ = {tau}"
+        );
+        assert!(
+            (x.f - y.f).amax() <= SAME_GEOMETRY * (1.0 + x.f.amax()),
+            "f at τ = {tau}: {} vs {}",
+            x.f,
+            y.f
+        );
+    }
+}
+
+/// A link file with one line changed: the message names the field.
+fn refused(change: (&str, &str)) -> String {
+    let text = as_links().replacen(change.0, change.1, 1);
+    let e = parse(&text, Path::new("x.toml")).unwrap_err();
+    e.to_string()
+}
+
+#[test]
+fn link_errors_name_the_field() {
+    let e = refused(("name = \"lower\"", "name = \"upper\""));
+    assert!(e.contains("link[1].name") && e.contains("unique"), "{e}");
+    let e = refused(("name = \"wheel\"\n", "name = \"wheel\"\nparent = \"arm\"\n"));
+    assert!(
+        e.contains("link[2].parent") && e.contains("known: base, upper, lower, wheel"),
+        "{e}"
+    );
+    // A chain (upper hanging from lower) is a tree, accepted.
+    let upper_on_lower = (
+        "name = \"upper\"\n",
+        "name = \"upper\"\nparent = \"lower\"\n",
+    );
+    let chain = as_links().replacen(upper_on_lower.0, upper_on_lower.1, 1);
+    assert!(parse(&chain, Path::new("x.toml")).is_ok());
+    // Each hanging from the other is a loop.
+    let looped = chain.replacen(
+        "name = \"lower\"\n",
+        "name = \"lower\"\nparent = \"upper\"\n",
+        1,
+    );
+    let e = parse(&looped, Path::new("x.toml")).unwrap_err().to_string();
+    assert!(
+        e.contains("link[0].parent") && e.contains("upper → lower → upper"),
+        "{e}"
+    );
+    let e = refused((
+        "axis = [0.0, 1.0, 0.0], angle",
+        "axis = [0.0, 0.0, 0.0], angle",
+    ));
+    assert!(
+        e.contains("link[2].joint.axis") && e.contains("zero length"),
+        "{e}"
+    );
+}
