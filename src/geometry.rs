@@ -40,7 +40,8 @@ use crate::body::{Body, BodySpec, Kind, PathSpec, Shape, GRID_INTERVALS};
 use crate::rigid::{inertia_from_six, Moments};
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Vector3};
 use parry3d_f64::mass_properties::MassProperties;
-use parry3d_f64::math::Vector as PVec;
+use parry3d_f64::math::{Pose, Vector as PVec};
+use parry3d_f64::shape::SharedShape;
 
 /// Smallest relative gap (λ_i − λ_{i+1})/λ_1 accepted between principal moments: below it the
 /// principal axes computed in f64 carry errors of order ε_mach/gap ≳ 1e-8, and the theory
@@ -98,6 +99,16 @@ pub enum GeometryError {
         /// Slow time.
         tau: f64,
     },
+    /// Two shapes of the links (or a link's and the base's) intersect.
+    #[error("{first} and {second} intersect at τ = {tau} (their shapes, checked by parry; a link and its parent may touch)")]
+    ShapesIntersect {
+        /// The first link (or `base`).
+        first: String,
+        /// The second.
+        second: String,
+        /// Slow time.
+        tau: f64,
+    },
     /// Two parts overlap.
     #[error("{first} and {second} overlap at τ = {tau} (distance {distance} < {needed})")]
     Overlap {
@@ -123,6 +134,7 @@ impl GeometryError {
             GeometryError::AbstractOrder { .. } => "geometry.abstract_order",
             GeometryError::NotFinite { .. } => "geometry.not_finite",
             GeometryError::Overlap { .. } => "geometry.overlap",
+            GeometryError::ShapesIntersect { .. } => "geometry.shapes_intersect",
         }
     }
 }
@@ -367,8 +379,13 @@ pub struct MultibodyGeometry {
     base: RigidMass,
     points: Vec<(f64, f64, PathSpec)>,
     rotors: Vec<RotorPart>,
-    /// The links in tree order (a parent before its children), with their file index.
+    /// The links in tree order (a parent before its children).
     links: Vec<crate::kinematics::Link>,
+    /// Per link (tree order): its field (`link[i] 'name'`) and its shape with the shape's pose
+    /// in the link frame, if it has one (explicit mass properties have none).
+    link_shapes: Vec<(String, Option<(SharedShape, Pose)>)>,
+    /// The base's shape, if it has one.
+    base_shape: Option<SharedShape>,
     horizon: f64,
     /// Principal axes at the grid nodes, followed by continuity from τ = 0.
     grid_axes: Vec<Matrix3<f64>>,
@@ -577,6 +594,46 @@ fn tree_links(spec: &BodySpec) -> Result<Vec<crate::kinematics::Link>, GeometryE
         .collect()
 }
 
+/// A body shape as parry's, with the rotation of its own frame (cylinder and capsule along
+/// parry's y, turned to their `axis`).
+fn parry_shape(shape: &Shape) -> (SharedShape, Matrix3<f64>) {
+    match shape {
+        Shape::Cuboid { half_extents: h } => {
+            (SharedShape::cuboid(h[0], h[1], h[2]), Matrix3::identity())
+        }
+        Shape::Ball { radius } => (SharedShape::ball(*radius), Matrix3::identity()),
+        Shape::Cylinder {
+            half_height,
+            radius,
+            axis,
+        } => (
+            SharedShape::cylinder(*half_height, *radius),
+            *rotation_from_y(axis).matrix(),
+        ),
+        Shape::Capsule {
+            half_height,
+            radius,
+            axis,
+        } => (
+            SharedShape::capsule_y(*half_height, *radius),
+            *rotation_from_y(axis).matrix(),
+        ),
+    }
+}
+
+/// parry's pose of the rotation `r` (a rotation matrix) and the translation `x`.
+fn pose(r: &Matrix3<f64>, x: &Vector3<f64>) -> Pose {
+    let m = parry3d_f64::math::Matrix::from_cols(
+        PVec::new(r[(0, 0)], r[(1, 0)], r[(2, 0)]),
+        PVec::new(r[(0, 1)], r[(1, 1)], r[(2, 1)]),
+        PVec::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]),
+    );
+    Pose::from_parts(
+        PVec::new(x.x, x.y, x.z),
+        parry3d_f64::math::Rotation::from_mat3(&m).normalize(),
+    )
+}
+
 /// A link's mass, centre and inertia about the centre in its own frame.
 fn link_mass(l: &crate::body::LinkSpec) -> Option<RigidMass> {
     if let Some(mp) = &l.mass_properties {
@@ -637,11 +694,29 @@ impl MultibodyGeometry {
             })
             .collect();
         let links = tree_links(spec)?;
+        let link_shapes = crate::body::link_order(&spec.link)
+            .iter()
+            .map(|&(i, _)| {
+                let l = &spec.link[i];
+                let shape = l.shape.as_ref().map(|sh| {
+                    let (shape, rot) = parry_shape(sh);
+                    (shape, pose(&rot, &Vector3::from(l.offset)))
+                });
+                (format!("link[{i}] '{}'", l.name), shape)
+            })
+            .collect();
+        let base_shape = spec
+            .base
+            .as_ref()
+            .and_then(|b| b.shape.as_ref())
+            .map(|sh| parry_shape(sh).0);
         let mut g = Self {
             base,
             points,
             rotors,
             links,
+            link_shapes,
+            base_shape,
             horizon: spec.experiment.horizon,
             grid_axes: Vec::new(),
         };
@@ -694,6 +769,7 @@ impl MultibodyGeometry {
     }
 
     fn check_overlaps(&self, tau: f64) -> Result<(), GeometryError> {
+        self.check_link_shapes(tau)?;
         let full: Vec<PointState> = self
             .points
             .iter()
@@ -805,6 +881,64 @@ impl MultibodyGeometry {
         inertia += t.inertia;
         d_inertia += t.d_inertia;
         (com, d_com, inertia, d_inertia, mass)
+    }
+
+    /// The links' shapes and the base's do not intersect at τ, but for a link and its parent:
+    /// a sweep over the x extents of their bounding boxes (sorted), then parry's intersection
+    /// test on the pairs whose boxes overlap.
+    fn check_link_shapes(&self, tau: f64) -> Result<(), GeometryError> {
+        if self.links.is_empty() {
+            return Ok(());
+        }
+        let st = crate::kinematics::states(&self.links, tau);
+        // (tree index or None for the base, shape, pose in base axes, its box).
+        let mut placed: Vec<(
+            Option<usize>,
+            &SharedShape,
+            Pose,
+            parry3d_f64::bounding_volume::Aabb,
+        )> = Vec::new();
+        if let Some(b) = &self.base_shape {
+            let p = Pose::IDENTITY;
+            placed.push((None, b, p, b.compute_aabb(&p)));
+        }
+        for (k, ((_, shape), s)) in self.link_shapes.iter().zip(&st).enumerate() {
+            if let Some((sh, local)) = shape {
+                let p = pose(&s.rotation, &s.origin) * *local;
+                placed.push((Some(k), sh, p, sh.compute_aabb(&p)));
+            }
+        }
+        placed.sort_by(|a, b| a.3.mins.x.total_cmp(&b.3.mins.x));
+        let parent = |k: Option<usize>| k.and_then(|k| self.links[k].parent);
+        let adjacent = |a: Option<usize>, b: Option<usize>| {
+            (a.is_some() && parent(a) == b) || (b.is_some() && parent(b) == a)
+        };
+        let name =
+            |k: Option<usize>| k.map_or("base".to_owned(), |k| self.link_shapes[k].0.clone());
+        for (i, a) in placed.iter().enumerate() {
+            for b in &placed[i + 1..] {
+                if b.3.mins.x > a.3.maxs.x {
+                    break;
+                }
+                let boxes_meet = (a.3.mins.y <= b.3.maxs.y && b.3.mins.y <= a.3.maxs.y)
+                    && (a.3.mins.z <= b.3.maxs.z && b.3.mins.z <= a.3.maxs.z);
+                if !boxes_meet || adjacent(a.0, b.0) {
+                    continue;
+                }
+                let hit =
+                    parry3d_f64::query::intersection_test(&a.2, a.1.as_ref(), &b.2, b.1.as_ref())
+                        .map(|r| r.intersecting)
+                        .unwrap_or(false);
+                if hit {
+                    return Err(GeometryError::ShapesIntersect {
+                        first: name(a.0),
+                        second: name(b.0),
+                        tau,
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// h = g/ε about the centre of mass, relative to the base, base axes.

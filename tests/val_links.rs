@@ -128,3 +128,59 @@ fn link_errors_name_the_field() {
         "{e}"
     );
 }
+
+/// Two panels hinged on the base, `a` swinging up by a quarter turn about z towards `b`: their
+/// boxes meet near 53° (a's far end crosses b's line y = `b_y`); with `b` further away they
+/// never do. A link touching its parent (here the base) is not an intersection.
+fn panels(b_y: f64) -> String {
+    format!(
+        r#"[base]
+shape = {{ kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }}
+density = 1.0
+
+[[link]]
+name = "a"
+shape = {{ kind = "cuboid", half_extents = [0.5, 0.02, 0.2] }}
+offset = [0.5, 0.0, 0.0]
+density = 1.0
+joint = {{ kind = "revolute", anchor = [0.5, 0.0, 0.0], axis = [0.0, 0.0, 1.0], angle = {{ kind = "smootherstep", from = 0.0, to = 1.5707963267948966, start = 0.0, end = 1.0 }} }}
+
+[[link]]
+name = "b"
+shape = {{ kind = "cuboid", half_extents = [0.5, 0.02, 0.2] }}
+offset = [0.5, 0.0, 0.0]
+density = 1.0
+joint = {{ kind = "fixed", anchor = [0.6, {b_y:?}, 0.0] }}
+
+[experiment]
+epsilon = 1e-3
+g_norm = 1.0
+horizon = 1.0
+initial = {{ l = 3.141592653589793, L = 0.2 }}
+"#
+    )
+}
+
+#[test]
+fn link_shapes_that_meet_are_named_with_the_time() {
+    let body = parse(&panels(0.8), Path::new("panels.toml")).unwrap();
+    let e = MassModel::new(&body).unwrap_err();
+    let text = e.to_string();
+    assert_eq!(e.kind(), "geometry.shapes_intersect", "{text}");
+    assert!(
+        text.contains("link[0] 'a'") && text.contains("link[1] 'b'"),
+        "{text}"
+    );
+    // The quarter turn reaches 53° (a's end at y = 0.8 − 0.02) at τ ≈ 0.5 of the smootherstep.
+    let tau: f64 = text
+        .split("τ = ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap();
+    assert!((0.3..0.7).contains(&tau), "{text}");
+    let apart = parse(&panels(1.2), Path::new("panels.toml")).unwrap();
+    if let Err(e) = MassModel::new(&apart) {
+        assert_ne!(e.kind(), "geometry.shapes_intersect", "{e}");
+    }
+}
