@@ -614,9 +614,9 @@ fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
             JointSpec::Fixed { anchor } => check_vector(&format!("{j}.anchor"), anchor)?,
         }
     }
-    let index = |name: &str| links.iter().position(|l| l.name == name);
+    let parents = parent_indices(links);
     for (i, l) in links.iter().enumerate() {
-        if l.parent != BASE_NAME && index(&l.parent).is_none() {
+        if parents[i].is_none() {
             let known: Vec<&str> = std::iter::once(BASE_NAME)
                 .chain(links.iter().map(|l| l.name.as_str()))
                 .collect();
@@ -632,11 +632,10 @@ fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
     for (i, l) in links.iter().enumerate() {
         // Walk up the parents: a tree reaches the base in at most links.len() steps.
         let mut path = vec![l.name.as_str()];
-        let mut at = l;
-        while at.parent != BASE_NAME {
-            let p = &links[index(&at.parent).unwrap_or(0)];
-            path.push(p.name.as_str());
-            if p.name == l.name || path.len() > links.len() + 1 {
+        let mut at = i;
+        while let Some(Some(p)) = parents[at] {
+            path.push(links[p].name.as_str());
+            if p == i || path.len() > links.len() + 1 {
                 return Err(SpecError::new(
                     format!("link[{i}].parent"),
                     format!("{:?}", l.parent),
@@ -651,25 +650,43 @@ fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
     Ok(())
 }
 
+/// Each link's parent as an index into `links`: `Some(None)` for the base, `None` for a name
+/// that is no link's (names are unique in a valid file).
+fn parent_indices(links: &[LinkSpec]) -> Vec<Option<Option<usize>>> {
+    let by_name: std::collections::HashMap<&str, usize> = links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.name.as_str(), i))
+        .collect();
+    links
+        .iter()
+        .map(|l| {
+            if l.parent == BASE_NAME {
+                Some(None)
+            } else {
+                by_name.get(l.parent.as_str()).map(|&p| Some(p))
+            }
+        })
+        .collect()
+}
+
 /// The links in an order with every parent before its children (the file's order where it
 /// already is), as indices into `links`; `None` for a link whose parent is the base. Valid
 /// links only ([`BodySpec::validate`]).
 pub fn link_order(links: &[LinkSpec]) -> Vec<(usize, Option<usize>)> {
+    let parents = parent_indices(links);
     let mut placed: Vec<Option<usize>> = vec![None; links.len()];
     let mut order: Vec<(usize, Option<usize>)> = Vec::with_capacity(links.len());
     while order.len() < links.len() {
         let before = order.len();
-        for (i, l) in links.iter().enumerate() {
+        for i in 0..links.len() {
             if placed[i].is_some() {
                 continue;
             }
-            let parent = if l.parent == BASE_NAME {
-                Some(None)
-            } else {
-                links
-                    .iter()
-                    .position(|o| o.name == l.parent)
-                    .and_then(|p| placed[p].map(Some))
+            let parent = match parents[i] {
+                Some(None) => Some(None),
+                Some(Some(p)) => placed[p].map(Some),
+                None => None,
             };
             if let Some(parent) = parent {
                 placed[i] = Some(order.len());

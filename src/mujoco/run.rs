@@ -135,7 +135,7 @@ impl MujocoModel {
         };
         progress(0, n_steps as u64);
         let (mut g_prev, mut t_prev) = (g0a, 0.0);
-        let mut dg_prev = g_rate(&fr0, &g0a, self.eps);
+        let mut dg_prev = fr0.rate(&g0a, self.eps);
         let mut step = 0;
         let geometry = &self.geometry;
         let frozen = |tau: f64| {
@@ -169,7 +169,7 @@ impl MujocoModel {
             run.max_track_position = run.max_track_position.max(o.track_position);
             run.max_track_spin = run.max_track_spin.max(o.track_spin);
             let ga = [o.g.x, o.g.y, o.g.z];
-            let dg = g_rate(&frozen(self.eps * t1), &ga, self.eps);
+            let dg = frozen(self.eps * t1).rate(&ga, self.eps);
             let (gp0, gp1, dg0, dg1) = (g_prev, ga, dg_prev, dg);
             let t0 = t_prev;
             // G between the observations: the cubic Hermite interpolant with the rates of the
@@ -326,14 +326,4 @@ impl<'a> Feedforward<'a> {
         let u = m_jb * acc_b + m_jj * &a + c.rows(6, nj);
         s.ctrl.copy_from_slice(u.as_slice());
     }
-}
-
-/// dG/dt of the Liouville equation, G × ω with ω = I⁻¹G − εf, at the slow parameters `fr`.
-fn g_rate(fr: &Frozen, g: &[f64; 3], eps: f64) -> [f64; 3] {
-    let w = fr.omega(g, eps);
-    [
-        g[1] * w[2] - g[2] * w[1],
-        g[2] * w[0] - g[0] * w[2],
-        g[0] * w[1] - g[1] * w[0],
-    ]
 }

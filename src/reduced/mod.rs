@@ -64,12 +64,7 @@ impl Liouville {
 
     /// dG/dt at time t.
     pub fn rhs(&self, t: f64, g: &[f64; 3]) -> [f64; 3] {
-        let w = self.frozen(self.eps * t).omega(g, self.eps);
-        [
-            g[1] * w[2] - g[2] * w[1],
-            g[2] * w[0] - g[0] * w[2],
-            g[0] * w[1] - g[1] * w[0],
-        ]
+        self.frozen(self.eps * t).rate(g, self.eps)
     }
 }
 

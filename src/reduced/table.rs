@@ -46,6 +46,16 @@ impl Frozen {
             g[2] * self.inv[2] - eps * self.f[2],
         ]
     }
+
+    /// dG/dt of the Liouville equation at these slow parameters: G × ω, ω = I⁻¹G − εf.
+    pub fn rate(&self, g: &[f64; 3], eps: f64) -> [f64; 3] {
+        let w = self.omega(g, eps);
+        [
+            g[1] * w[2] - g[2] * w[1],
+            g[2] * w[0] - g[0] * w[2],
+            g[0] * w[1] - g[1] * w[0],
+        ]
+    }
 }
 
 /// Smallest number of intervals of a segment (a cubic needs 4 nodes).
