@@ -384,6 +384,8 @@ pub struct MultibodyGeometry {
     /// Per link (tree order): its field (`link[i] 'name'`) and its shape with the shape's pose
     /// in the link frame, if it has one (explicit mass properties have none).
     link_shapes: Vec<(String, Option<(SharedShape, Pose)>)>,
+    /// Per link (tree order): its name in the file.
+    link_names: Vec<String>,
     /// The base's shape, if it has one.
     base_shape: Option<SharedShape>,
     horizon: f64,
@@ -705,6 +707,10 @@ impl MultibodyGeometry {
                 (format!("link[{i}] '{}'", l.name), shape)
             })
             .collect();
+        let link_names = crate::body::link_order(&spec.link)
+            .iter()
+            .map(|&(i, _)| spec.link[i].name.clone())
+            .collect();
         let base_shape = spec
             .base
             .as_ref()
@@ -716,6 +722,7 @@ impl MultibodyGeometry {
             rotors,
             links,
             link_shapes,
+            link_names,
             base_shape,
             horizon: spec.experiment.horizon,
             grid_axes: Vec::new(),
@@ -727,6 +734,21 @@ impl MultibodyGeometry {
     /// Slow-time horizon K.
     pub fn horizon(&self) -> f64 {
         self.horizon
+    }
+
+    /// The links in tree order (a parent before its children), as the kinematics walks them.
+    pub fn links(&self) -> &[crate::kinematics::Link] {
+        &self.links
+    }
+
+    /// The name of link `i` (tree order).
+    pub fn link_name(&self, i: usize) -> &str {
+        self.link_names.get(i).map_or("link", |n| n.as_str())
+    }
+
+    /// How the file names link `i` (tree order): `link[k] 'name'`.
+    pub fn link_label(&self, i: usize) -> &str {
+        self.link_shapes.get(i).map_or("link", |(l, _)| l.as_str())
     }
 
     fn grid_tau(&self, n: usize) -> f64 {

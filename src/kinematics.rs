@@ -62,6 +62,18 @@ pub enum Motion {
     Fixed,
 }
 
+impl Motion {
+    /// The joint's kind as the body file names it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Motion::Revolute { .. } => "revolute",
+            Motion::Prismatic { .. } => "prismatic",
+            Motion::Spherical { .. } => "spherical",
+            Motion::Fixed => "fixed",
+        }
+    }
+}
+
 /// A rigid link of the tree.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Link {
@@ -117,6 +129,20 @@ impl LinkState {
             self.dd_origin + self.d_omega.cross(&r) + w.cross(&w.cross(&r)),
         ]
     }
+}
+
+/// The angle of the rotation matrix `r`, from its sine (the skew part) and cosine (the trace):
+/// accurate near 0 and π and defined for a matrix a rounding away from orthogonal, where the
+/// arccosine of the trace alone would be NaN.
+pub fn rotation_angle(r: &Matrix3<f64>) -> f64 {
+    let s = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    )
+    .norm();
+    let c = r.trace() - 1.0;
+    s.atan2(c)
 }
 
 /// [v]×, the matrix of v × ·.
@@ -209,6 +235,35 @@ fn joint_state(motion: &Motion, tau: f64) -> JointState {
             omega: zero,
             d_omega: zero,
         },
+    }
+}
+
+/// A joint's own motion at τ, parent axes: the rotation J (link axes at the joint → parent axes),
+/// the offset from the anchor and its τ-derivative, and the joint's angular velocity per unit τ
+/// (revolute: q′·axis; spherical: J_l(θ) θ′). What an engine's drive must impose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointMotion {
+    /// J.
+    pub rotation: Matrix3<f64>,
+    /// The offset from the anchor (prismatic: q·axis, else zero).
+    pub offset: Vector3<f64>,
+    /// Its τ-derivative.
+    pub d_offset: Vector3<f64>,
+    /// Angular velocity per unit τ, parent axes.
+    pub omega: Vector3<f64>,
+    /// Its τ-derivative.
+    pub d_omega: Vector3<f64>,
+}
+
+/// The [`JointMotion`] of `motion` at τ.
+pub fn joint_motion(motion: &Motion, tau: f64) -> JointMotion {
+    let j = joint_state(motion, tau);
+    JointMotion {
+        rotation: j.rotation,
+        offset: j.offset[0],
+        d_offset: j.offset[1],
+        omega: j.omega,
+        d_omega: j.d_omega,
     }
 }
 
@@ -603,5 +658,29 @@ mod tests {
         let mut links = chain();
         links[1].parent = Some(2);
         assert_eq!(check_order(&links), Err(1));
+    }
+}
+
+#[cfg(test)]
+mod angle_tests {
+    use super::*;
+
+    /// The angle of a rotation built from a known angle: a few roundings of O(1) numbers.
+    const ANGLE_TOL: f64 = 1e-14;
+
+    #[test]
+    fn rotation_angle_is_the_angle_near_zero_and_pi() {
+        let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
+        for a in [0.0, 1e-9, 1e-4, 0.7, 2.0, 3.1, std::f64::consts::PI] {
+            let r = *Rotation3::from_scaled_axis(axis * a).matrix();
+            assert!(
+                (rotation_angle(&r) - a).abs() <= ANGLE_TOL,
+                "{a}: {}",
+                rotation_angle(&r)
+            );
+        }
+        // A rounding away from orthogonal: the arccosine of the trace would be NaN here.
+        let r = Matrix3::identity() * (1.0 + 1e-15);
+        assert!(rotation_angle(&r).abs() <= ANGLE_TOL);
     }
 }

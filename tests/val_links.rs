@@ -1,6 +1,7 @@
-//! Links on joints in the mass geometry: a body whose balls ride prismatic joints and whose
-//! wheel turns on a revolute joint is the same mass geometry as the same body written with
-//! point masses and a rotor; the link checks name the file's field.
+//! Links on joints in the mass geometry and in rapier: a body whose balls ride prismatic joints
+//! and whose wheel turns on a revolute joint is the same mass geometry, and moves the same in
+//! rapier, as the same body written with point masses and a rotor; the link checks name the
+//! file's field.
 
 use overturn::body::parse;
 use overturn::geometry::MassModel;
@@ -183,4 +184,63 @@ fn link_shapes_that_meet_are_named_with_the_time() {
     if let Err(e) = MassModel::new(&apart) {
         assert_ne!(e.kind(), "geometry.shapes_intersect", "{e}");
     }
+}
+
+/// rapier's G on rotor_case1 written with links against rapier's G on rotor_case1 itself over
+/// [`RAPIER_T`]: the same bodies, masses and joints but the wheel's drive (a position motor on
+/// its angle instead of a velocity motor on its rate, which lags 1.4e-3 of the rate). Measured
+/// 2.4e-8 of |G| at T = 20 and 2.8e-7 at T = 50; a wrong link pose, velocity or inertia at the
+/// start would be O(1e-2). 1e-5 leaves a factor 400 (what grows after T = 20 is the phase).
+const SAME_IN_RAPIER: f64 = 1e-5;
+/// The length of the rapier comparisons (8·10⁴ steps at the default dt: about a second).
+const RAPIER_T: f64 = 20.0;
+
+/// The links' tracking in rapier: position motors on every joint coordinate with rapier's
+/// defaults (stiffness 1e6, damping 1e3 per unit inertia) hold the link frames within
+/// 3.8e-7 (the balls, measured) and 3.8e-6 rad (the wheel, 15 rad per unit τ) of their
+/// prescribed poses relative to their parents; a link on the wrong side of its joint, or
+/// turned about the wrong axis, would be off by O(0.1). 1e-5 and 1e-4 leave factors 26.
+const TRACK_POSITION: f64 = 1e-5;
+const TRACK_ANGLE: f64 = 1e-4;
+
+#[test]
+fn rapier_moves_links_as_the_parts_they_replace() {
+    use overturn::rapier::{RapierModel, RapierOptions};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies");
+    let parts = overturn::body::load(&dir.join("rotor_case1.toml")).unwrap();
+    let links = parse(&as_links(), Path::new("rotor_case1_links.toml")).unwrap();
+    let eps = parts.spec.experiment.epsilon;
+    let g0 = parts.initial_g();
+    let run = |b: &overturn::body::Body| {
+        RapierModel::new(b, eps, &g0, RapierOptions::default())
+            .unwrap()
+            .run(RAPIER_T, 40)
+            .unwrap()
+    };
+    let (a, b) = (run(&parts), run(&links));
+    let worst = a
+        .rows
+        .iter()
+        .zip(&b.rows)
+        .map(|(x, y)| {
+            ((x.g1 - y.g1).powi(2) + (x.g2 - y.g2).powi(2) + (x.g3 - y.g3).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max)
+        / g0.norm();
+    eprintln!(
+        "rapier, T = {RAPIER_T}: links vs parts max |ΔG|/|G| = {worst:.2e}; link tracking {:.2e} (length), {:.2e} rad",
+        b.max_track_position, b.max_track_angle
+    );
+    assert!(worst <= SAME_IN_RAPIER, "{worst:e}");
+    // Every link at every sample in the joint rows, each within the motors' lag.
+    assert_eq!(b.joint_rows.len(), 3 * b.rows.len());
+    assert!(a.joint_rows.is_empty());
+    for r in &b.joint_rows {
+        assert!(
+            r.position_error <= TRACK_POSITION && r.angle_error <= TRACK_ANGLE,
+            "{r:?}"
+        );
+    }
+    let kinds: Vec<&str> = b.joint_rows[..3].iter().map(|r| r.joint).collect();
+    assert_eq!(kinds, ["prismatic", "prismatic", "revolute"]);
 }

@@ -38,6 +38,8 @@ pub struct FullSummary {
     pub max_track_position: f64,
     /// Largest relative spin-rate error of the rotors.
     pub max_track_spin: f64,
+    /// Largest angle error of a link's rotation relative to its parent (0 without links).
+    pub max_track_angle: f64,
     /// Steps.
     pub steps: usize,
     /// Wall time in seconds.
@@ -151,6 +153,7 @@ fn summarize(
         max_lw_drift: run.max_lw_drift,
         max_track_position: run.max_track_position,
         max_track_spin: run.max_track_spin,
+        max_track_angle: run.max_track_angle,
         steps: run.steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
         rapier_seconds: run.rapier_seconds,
@@ -158,9 +161,10 @@ fn summarize(
 }
 
 impl FullBodyRun {
-    /// Writes `<body>_<stem>.csv` (the trajectory), `<body>_<stem>_transitions.csv` and
-    /// `<body>_<stem>_summary.csv` into `out` (stem `full` for rapier, `mujoco`).
-    pub fn write_tables(&self, out: &Path, prov: &Provenance) -> Result<[PathBuf; 3], OutputError> {
+    /// Writes `<body>_<stem>.csv` (the trajectory), `<body>_<stem>_transitions.csv`,
+    /// `<body>_<stem>_summary.csv` and, for a body with links, `<body>_<stem>_joints.csv` (every
+    /// link joint's tracking at every sample time) into `out` (stem `full` for rapier, `mujoco`).
+    pub fn write_tables(&self, out: &Path, prov: &Provenance) -> Result<Vec<PathBuf>, OutputError> {
         let (name, stem) = (&self.summary.body, self.stem);
         let p1 = out.join(format!("{name}_{stem}.csv"));
         let p2 = out.join(format!("{name}_{stem}_transitions.csv"));
@@ -168,7 +172,13 @@ impl FullBodyRun {
         prov.write_table(&p1, &self.run.rows)?;
         prov.write_table(&p2, &self.run.transitions)?;
         prov.write_table(&p3, std::slice::from_ref(&self.summary))?;
-        Ok([p1, p2, p3])
+        let mut files = vec![p1, p2, p3];
+        if !self.run.joint_rows.is_empty() {
+            let p4 = out.join(format!("{name}_{stem}_joints.csv"));
+            prov.write_table(&p4, &self.run.joint_rows)?;
+            files.push(p4);
+        }
+        Ok(files)
     }
 }
 
@@ -193,6 +203,7 @@ mod columns {
             ("max_lw_drift", RELATIVE),
             ("max_track_position", LENGTH),
             ("max_track_spin", RELATIVE),
+            ("max_track_angle", ANGLE),
             ("steps", COUNT),
             ("wall_seconds", WALL_CLOCK),
             ("rapier_seconds", WALL_CLOCK),
@@ -225,10 +236,15 @@ impl std::fmt::Display for FullBodyRun {
             )?,
             _ => writeln!(f, "start in {}; no crossing in the run", s.start_domain)?,
         }
-        writeln!(
+        write!(
             f,
             "final domain {}; max world L drift {:.2e}; tracking: position {:.2e}, spin rate {:.2e} (relative)",
             s.final_domain, s.max_lw_drift, s.max_track_position, s.max_track_spin
-        )
+        )?;
+        if self.run.joint_rows.is_empty() {
+            writeln!(f)
+        } else {
+            writeln!(f, ", link angles {:.2e} rad", s.max_track_angle)
+        }
     }
 }

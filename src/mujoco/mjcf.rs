@@ -8,6 +8,7 @@
 use super::MujocoError;
 use crate::body::{Body, Kind, PathSpec, Profile};
 use crate::geometry::{base_mass, rotor_inertia, MultibodyGeometry, WorldStart};
+use crate::kinematics::{joint_motion, Motion};
 use crate::output::units::{Row, SLOW_TIME, TIME};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde::Serialize;
@@ -34,6 +35,10 @@ pub enum JointKind {
     Slide,
     /// A hinge: its coordinate is an angle in radians.
     Hinge,
+    /// A ball joint: four coordinates (a unit quaternion w, x, y, z) and three velocities (the
+    /// angular velocity in the child's frame, as MuJoCo integrates them); the body file's and the
+    /// trajectory table's coordinates are the rotation vector θ with exp([θ]×) the rotation.
+    Ball,
 }
 
 /// Which prescribed coordinate a part joint carries.
@@ -45,25 +50,26 @@ enum Drive {
     Curve(Profile),
     /// The spin angle φ(τ) of a rotor.
     Spin(Profile),
+    /// A link's hinge angle or slide displacement.
+    Link(Profile),
+    /// A link's ball joint (a spherical motion of the kinematics).
+    Ball(Motion),
 }
 
-impl Drive {
-    /// The profile of the prescribed coordinate.
-    fn profile(&self) -> &Profile {
-        match self {
-            Drive::Line(p) | Drive::Curve(p) | Drive::Spin(p) => p,
-        }
-    }
-}
-
-/// A part joint of the model, in MuJoCo's order of its coordinates (qpos index 7 + its index).
+/// A part joint of the model, in MuJoCo's order of its coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MjcfJoint {
-    /// Its name in the file (also its motor's).
+    /// Its name in the file (also its motor's, with `_x`, `_y`, `_z` for a ball's three).
     pub name: String,
-    /// Slide or hinge.
+    /// Slide, hinge or ball.
     pub kind: JointKind,
     drive: Drive,
+    /// The link it moves (tree order), `None` for a point mass's or a rotor's.
+    pub link: Option<usize>,
+    /// Its first coordinate in qpos.
+    pub qpos_adr: usize,
+    /// Its first velocity in qvel.
+    pub dof_adr: usize,
 }
 
 /// The prescribed state of one joint at one time.
@@ -78,13 +84,77 @@ pub struct JointState {
 }
 
 impl MjcfJoint {
-    /// The prescribed coordinate and its time derivatives at t = τ/ε.
+    /// The prescribed coordinates and their time derivatives at t = τ/ε: one for a slide or a
+    /// hinge, the rotation vector's three for a ball.
+    pub fn components(&self, tau: f64, eps: f64) -> Vec<JointState> {
+        let of = |p: &Profile| {
+            let s = p.sample(tau);
+            JointState {
+                q: s.value,
+                qdot: eps * s.d1,
+                qddot: eps * eps * s.d2,
+            }
+        };
+        match &self.drive {
+            Drive::Line(p) | Drive::Curve(p) | Drive::Spin(p) | Drive::Link(p) => vec![of(p)],
+            Drive::Ball(Motion::Spherical { rotation }) => rotation.iter().map(of).collect(),
+            Drive::Ball(_) => Vec::new(),
+        }
+    }
+
+    /// The prescribed coordinate of a slide or hinge and its time derivatives at t = τ/ε (a
+    /// ball's first rotation-vector component).
     pub fn state(&self, tau: f64, eps: f64) -> JointState {
-        let s = self.drive.profile().sample(tau);
-        JointState {
-            q: s.value,
-            qdot: eps * s.d1,
-            qddot: eps * eps * s.d2,
+        self.components(tau, eps)
+            .first()
+            .copied()
+            .unwrap_or(JointState {
+                q: 0.0,
+                qdot: 0.0,
+                qddot: 0.0,
+            })
+    }
+
+    /// Its number of coordinates in qpos (4 for a ball) and of velocities in qvel (3).
+    pub fn sizes(&self) -> (usize, usize) {
+        match self.kind {
+            JointKind::Ball => (4, 3),
+            _ => (1, 1),
+        }
+    }
+
+    /// Whether it drives a rotor (its error is a rate, not a coordinate).
+    pub fn is_rotor(&self) -> bool {
+        matches!(self.drive, Drive::Spin(_))
+    }
+
+    /// MuJoCo's prescribed qpos of the joint at τ: the coordinate, or a ball's quaternion
+    /// (w, x, y, z) of exp([θ]×).
+    pub fn qpos(&self, tau: f64) -> Vec<f64> {
+        match &self.drive {
+            Drive::Ball(m) => {
+                let q = UnitQuaternion::from_matrix(&joint_motion(m, tau).rotation);
+                vec![q.w, q.i, q.j, q.k]
+            }
+            _ => vec![self.state(tau, 1.0).q],
+        }
+    }
+
+    /// MuJoCo's prescribed qvel and qacc of the joint at t = τ/ε: the coordinate's rates, or a
+    /// ball's angular velocity in the child's frame Jᵀ ω_j and its rate Jᵀ ω_j′ (the term
+    /// J′ᵀ ω_j = −Jᵀ [ω_j]× ω_j vanishes), each ε·d/dτ.
+    pub fn rates(&self, tau: f64, eps: f64) -> (Vec<f64>, Vec<f64>) {
+        match &self.drive {
+            Drive::Ball(m) => {
+                let j = joint_motion(m, tau);
+                let w = j.rotation.transpose() * j.omega * eps;
+                let dw = j.rotation.transpose() * j.d_omega * (eps * eps);
+                (vec![w.x, w.y, w.z], vec![dw.x, dw.y, dw.z])
+            }
+            _ => {
+                let s = self.state(tau, eps);
+                (vec![s.qdot], vec![s.qddot])
+            }
         }
     }
 }
@@ -96,11 +166,12 @@ pub struct TrajectoryRow {
     pub t: f64,
     /// Slow time τ = εt.
     pub tau: f64,
-    /// The joint's name in the MJCF file.
+    /// The joint's name in the MJCF file (a ball's with `[x]`, `[y]`, `[z]` for the components
+    /// of its rotation vector).
     pub joint: String,
-    /// Slide or hinge.
+    /// Slide, hinge or ball.
     pub kind: JointKind,
-    /// Its qpos index in MuJoCo (7 + its place among the part joints).
+    /// Its (first) qpos index in MuJoCo.
     pub qpos_index: usize,
     /// q.
     pub q: f64,
@@ -117,9 +188,12 @@ impl Row for TrajectoryRow {
         ("joint", "-"),
         ("kind", "-"),
         ("qpos_index", "-"),
-        ("q", "L for a slide, rad for a hinge"),
-        ("qdot", "L/T for a slide, rad/T for a hinge"),
-        ("qddot", "L/T² for a slide, rad/T² for a hinge"),
+        (
+            "q",
+            "L for a slide, rad for a hinge or a ball's rotation-vector component",
+        ),
+        ("qdot", "L/T for a slide, rad/T for a hinge or a ball"),
+        ("qddot", "L/T² for a slide, rad/T² for a hinge or a ball"),
     ];
 }
 
@@ -235,6 +309,83 @@ struct MjcfWriter {
 
 // Writing to a String cannot fail: the `writeln!` results below are ignored.
 impl MjcfWriter {
+    /// Appends a joint after the ones written so far (its coordinates follow theirs).
+    fn push_joint(&mut self, name: String, kind: JointKind, drive: Drive, link: Option<usize>) {
+        let (qpos_adr, dof_adr) = self.joints.last().map_or((7, 6), |j| {
+            let (nq, nv) = j.sizes();
+            (j.qpos_adr + nq, j.dof_adr + nv)
+        });
+        self.joints.push(MjcfJoint {
+            name,
+            kind,
+            drive,
+            link,
+            qpos_adr,
+            dof_adr,
+        });
+    }
+
+    /// Link `i` of `geometry` (tree order) as a body nested in its parent's, at its anchor with
+    /// the parent's axes (the link frame at zero coordinates), its joint (none for a fixed
+    /// one), its mass properties, its shape if it has one, then its children (`children[i]`),
+    /// indented `depth` levels.
+    fn link(
+        &mut self,
+        geometry: &MultibodyGeometry,
+        specs: &[&crate::body::LinkSpec],
+        children: &[Vec<usize>],
+        taken: &mut std::collections::BTreeSet<String>,
+        i: usize,
+        depth: usize,
+    ) {
+        let tl = &geometry.links()[i];
+        let part = unique(taken, "l", Some(geometry.link_name(i)), i);
+        let pad = "  ".repeat(depth);
+        let _ = writeln!(
+            self.x,
+            r#"{pad}<body name="{part}" pos="{}">"#,
+            vec3(&tl.anchor)
+        );
+        let joint = match &tl.motion {
+            Motion::Revolute { axis, angle } => Some((
+                format!(r#"type="hinge" axis="{}""#, vec3(axis)),
+                JointKind::Hinge,
+                Drive::Link(angle.clone()),
+            )),
+            Motion::Prismatic { axis, displacement } => Some((
+                format!(r#"type="slide" axis="{}""#, vec3(axis)),
+                JointKind::Slide,
+                Drive::Link(displacement.clone()),
+            )),
+            Motion::Spherical { .. } => Some((
+                r#"type="ball""#.to_owned(),
+                JointKind::Ball,
+                Drive::Ball(tl.motion.clone()),
+            )),
+            Motion::Fixed => None,
+        };
+        if let Some((attrs, kind, drive)) = joint {
+            let _ = writeln!(self.x, r#"{pad}  <joint name="{part}" {attrs}/>"#);
+            self.push_joint(part.clone(), kind, drive, Some(i));
+        }
+        let _ = writeln!(
+            self.x,
+            "{pad}  {}",
+            base_inertial(&tl.center, tl.mass, &tl.inertia)
+        );
+        if let Some(shape) = &specs[i].shape {
+            let _ = writeln!(
+                self.x,
+                "{pad}  {}",
+                shape_geom_at(shape, &Vector3::from(specs[i].offset))
+            );
+        }
+        for &c in &children[i] {
+            self.link(geometry, specs, children, taken, c, depth + 1);
+        }
+        let _ = writeln!(self.x, "{pad}</body>");
+    }
+
     /// The opening of the file: the model, the comment saying where it comes from, the
     /// compiler and the options (RK4 at `timestep`, no gravity, contacts or limits).
     fn header(body: &Body, eps: f64, g0: &Vector3<f64>, timestep: f64) -> Self {
@@ -308,7 +459,6 @@ impl MjcfWriter {
             num(own)
         );
         let geom = format!(r#"<geom type="sphere" size="{}" {VISUAL}/>"#, num(p.radius));
-        let x = &mut self.x;
         match &p.path {
             PathSpec::Line {
                 offset,
@@ -317,41 +467,44 @@ impl MjcfWriter {
             } => {
                 let d = crate::body::unit_vector(direction).unwrap_or_else(Vector3::x);
                 let _ = writeln!(
-                    x,
+                    self.x,
                     r#"      <body name="{part}" pos="{}">"#,
                     vec3(&Vector3::from(*offset))
                 );
                 let _ = writeln!(
-                    x,
+                    self.x,
                     r#"        <joint name="{part}" type="slide" axis="{}"/>"#,
                     vec3(&d)
                 );
-                self.joints.push(MjcfJoint {
-                    name: part.to_owned(),
-                    kind: JointKind::Slide,
-                    drive: Drive::Line(s.clone()),
-                });
+                self.push_joint(
+                    part.to_owned(),
+                    JointKind::Slide,
+                    Drive::Line(s.clone()),
+                    None,
+                );
             }
             PathSpec::Curve {
                 x: px,
                 y: py,
                 z: pz,
             } => {
-                let _ = writeln!(x, r#"      <body name="{part}" pos="0 0 0">"#);
+                let _ = writeln!(self.x, r#"      <body name="{part}" pos="0 0 0">"#);
                 for (c, axis, prof) in [("x", "1 0 0", px), ("y", "0 1 0", py), ("z", "0 0 1", pz)]
                 {
                     let _ = writeln!(
-                        x,
+                        self.x,
                         r#"        <joint name="{part}_{c}" type="slide" axis="{axis}"/>"#
                     );
-                    self.joints.push(MjcfJoint {
-                        name: format!("{part}_{c}"),
-                        kind: JointKind::Slide,
-                        drive: Drive::Curve(prof.clone()),
-                    });
+                    self.push_joint(
+                        format!("{part}_{c}"),
+                        JointKind::Slide,
+                        Drive::Curve(prof.clone()),
+                        None,
+                    );
                 }
             }
         }
+        let x = &mut self.x;
         let _ = writeln!(x, "        {inertial}");
         let _ = writeln!(x, "        {geom}");
         let _ = writeln!(x, "      </body>");
@@ -388,11 +541,7 @@ impl MjcfWriter {
             num(r.half_length)
         );
         let _ = writeln!(x, "      </body>");
-        self.joints.push(MjcfJoint {
-            name: part,
-            kind: JointKind::Hinge,
-            drive: Drive::Spin(r.spin.clone()),
-        });
+        self.push_joint(part, JointKind::Hinge, Drive::Spin(r.spin.clone()), None);
     }
 
     /// Closes the base and the world, writes a motor for every part joint and appends each
@@ -403,14 +552,24 @@ impl MjcfWriter {
         let _ = writeln!(x, "  </worldbody>");
         let _ = writeln!(x, "  <actuator>");
         for j in &self.joints {
-            let _ = writeln!(
-                x,
-                r#"    <motor name="{}" joint="{}" gear="1"/>"#,
-                j.name, j.name
-            );
-            let s = j.state(0.0, eps);
-            qpos.push(s.q);
-            qvel.push(s.qdot);
+            if j.kind == JointKind::Ball {
+                // One motor per velocity, about the child frame's axes: ctrl is in qvel order.
+                for (c, gear) in [("x", "1 0 0"), ("y", "0 1 0"), ("z", "0 0 1")] {
+                    let _ = writeln!(
+                        x,
+                        r#"    <motor name="{}_{c}" joint="{}" gear="{gear}"/>"#,
+                        j.name, j.name
+                    );
+                }
+            } else {
+                let _ = writeln!(
+                    x,
+                    r#"    <motor name="{}" joint="{}" gear="1"/>"#,
+                    j.name, j.name
+                );
+            }
+            qpos.extend(j.qpos(0.0));
+            qvel.extend(j.rates(0.0, eps).0);
         }
         let _ = writeln!(x, "  </actuator>");
     }
@@ -468,9 +627,6 @@ impl Mjcf {
         if body.kind == Kind::Abstract {
             return Err(MujocoError::AbstractBody);
         }
-        if !body.spec.link.is_empty() {
-            return Err(MujocoError::Links(body.spec.link.len()));
-        }
         check_step_and_eps(eps, timestep)?;
         let spec = &body.spec;
         let geometry = MultibodyGeometry::new(body)?;
@@ -494,6 +650,20 @@ impl Mjcf {
         for (i, r) in spec.rotor.iter().enumerate() {
             let part = unique(&mut taken, "r", r.name.as_deref(), i);
             w.rotor(part, r);
+        }
+        let order = crate::body::link_order(&spec.link);
+        let specs: Vec<&crate::body::LinkSpec> =
+            order.iter().map(|&(i, _)| &spec.link[i]).collect();
+        let mut children = vec![Vec::new(); order.len()];
+        for (i, tl) in geometry.links().iter().enumerate() {
+            if let Some(p) = tl.parent {
+                children[p].push(i);
+            }
+        }
+        for (i, tl) in geometry.links().iter().enumerate() {
+            if tl.parent.is_none() {
+                w.link(&geometry, &specs, &children, &mut taken, i, 3);
+            }
         }
         w.close_base_and_motors(eps, &mut qpos, &mut qvel);
         w.keyframe_and_end(&qpos, &qvel);
@@ -522,18 +692,25 @@ impl Mjcf {
         for n in 0..rows {
             let t = t_end * n as f64 / (rows - 1) as f64;
             let tau = self.eps * t;
-            for (i, j) in self.joints.iter().enumerate() {
-                let s = j.state(tau, self.eps);
-                out.push(TrajectoryRow {
-                    t,
-                    tau,
-                    joint: j.name.clone(),
-                    kind: j.kind,
-                    qpos_index: 7 + i,
-                    q: s.q,
-                    qdot: s.qdot,
-                    qddot: s.qddot,
-                });
+            for j in &self.joints {
+                let parts = j.components(tau, self.eps);
+                let ball = parts.len() > 1;
+                for (c, s) in ["[x]", "[y]", "[z]"].iter().zip(parts) {
+                    out.push(TrajectoryRow {
+                        t,
+                        tau,
+                        joint: if ball {
+                            format!("{}{c}", j.name)
+                        } else {
+                            j.name.clone()
+                        },
+                        kind: j.kind,
+                        qpos_index: j.qpos_adr,
+                        q: s.q,
+                        qdot: s.qdot,
+                        qddot: s.qddot,
+                    });
+                }
             }
         }
         Ok(out)
@@ -555,6 +732,11 @@ pub fn write(
     let csv = out.join(format!("{name}_trajectory.csv"));
     prov.write_table(&csv, &table)?;
     Ok(vec![xml, csv])
+}
+
+/// The MJCF geom of a link's shape with its centre at `offset` in the link frame.
+fn shape_geom_at(shape: &crate::body::Shape, offset: &Vector3<f64>) -> String {
+    shape_geom(shape).replacen("<geom ", &format!(r#"<geom pos="{}" "#, vec3(offset)), 1)
 }
 
 /// The MJCF geom of a base shape (MuJoCo's cylinders and capsules lie along their local z).

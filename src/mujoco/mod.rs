@@ -39,9 +39,6 @@ pub enum MujocoError {
     /// An abstract body (moments given directly) has no parts to model.
     #[error("an abstract body (A, B, C, f given directly) has no parts to write as MJCF")]
     AbstractBody,
-    /// Links on joints: not yet written as MJCF.
-    #[error("the body has {0} link(s) on joints: the MJCF export does not write links yet")]
-    Links(usize),
     /// The body's mass geometry failed.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
@@ -82,7 +79,6 @@ impl MujocoError {
     pub fn kind(&self) -> &'static str {
         match self {
             MujocoError::AbstractBody => "mujoco.abstract_body",
-            MujocoError::Links(_) => "mujoco.links",
             MujocoError::Geometry(g) => g.kind(),
             MujocoError::Output(o) => o.kind(),
             MujocoError::OutOfRange { .. } => "mujoco.out_of_range",

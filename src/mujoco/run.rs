@@ -16,7 +16,7 @@ use super::mjcf::{JointKind, Mjcf};
 use super::MujocoError;
 use crate::body::Body;
 use crate::geometry::{GeometryError, MultibodyGeometry};
-use crate::rapier::{FullRow, FullRun, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
+use crate::rapier::{FullRow, FullRun, JointRow, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
 use crate::reduced::{Frozen, Recorder, TrajectoryRow};
 use crate::rigid::classify;
 use nalgebra::{DMatrix, DVector, Matrix3, Quaternion, UnitQuaternion, Vector3};
@@ -129,6 +129,8 @@ impl MujocoModel {
             max_kinetic_drift: 0.0,
             max_track_position: obs0.track_position,
             max_track_spin: obs0.track_spin,
+            max_track_angle: 0.0,
+            joint_rows: self.joint_rows(&obs0),
             steps: 0,
             dt_used,
             rapier_seconds: 0.0,
@@ -168,6 +170,11 @@ impl MujocoModel {
                 .max((o.kinetic - obs0.kinetic).abs() / obs0.kinetic);
             run.max_track_position = run.max_track_position.max(o.track_position);
             run.max_track_spin = run.max_track_spin.max(o.track_spin);
+            run.max_track_angle = o
+                .links
+                .iter()
+                .map(|l| l.2)
+                .fold(run.max_track_angle, f64::max);
             let ga = [o.g.x, o.g.y, o.g.z];
             let dg = frozen(self.eps * t1).rate(&ga, self.eps);
             let (gp0, gp1, dg0, dg1) = (g_prev, ga, dg_prev, dg);
@@ -197,6 +204,7 @@ impl MujocoModel {
             if step % every == 0 {
                 let fr = self.frozen(self.eps * t1)?;
                 run.rows.push(self.row(&o, &obs0, &fr));
+                run.joint_rows.extend(self.joint_rows(&o));
             }
         }
         run.transitions = rec.transitions;
@@ -234,16 +242,34 @@ impl MujocoModel {
             .map_or_else(Matrix3::identity, |f| f.axes);
         let g = (qb * axes).transpose() * lw;
         let (mut track_position, mut track_spin) = (0.0_f64, 0.0_f64);
+        let mut links = Vec::new();
         for (i, j) in self.mjcf.joints.iter().enumerate() {
             let want = j.state(tau, self.eps);
-            match j.kind {
-                JointKind::Slide => {
-                    track_position = track_position.max((qpos[7 + i] - want.q).abs());
+            let (qa, va) = (j.qpos_adr, j.dof_adr);
+            if j.is_rotor() {
+                track_spin = track_spin.max((qvel[va] - want.qdot).abs() / self.rate_scale[i]);
+                continue;
+            }
+            // (position error, angle error) of the joint's coordinate.
+            let err = match j.kind {
+                JointKind::Slide => ((qpos[qa] - want.q).abs(), 0.0),
+                JointKind::Hinge => (0.0, wrapped(qpos[qa] - want.q).abs()),
+                JointKind::Ball => {
+                    let got = UnitQuaternion::from_quaternion(Quaternion::new(
+                        qpos[qa],
+                        qpos[qa + 1],
+                        qpos[qa + 2],
+                        qpos[qa + 3],
+                    ));
+                    let w = j.qpos(tau);
+                    let want =
+                        UnitQuaternion::from_quaternion(Quaternion::new(w[0], w[1], w[2], w[3]));
+                    (0.0, want.angle_to(&got))
                 }
-                JointKind::Hinge => {
-                    track_spin =
-                        track_spin.max((qvel[6 + i] - want.qdot).abs() / self.rate_scale[i]);
-                }
+            };
+            track_position = track_position.max(err.0);
+            if let Some(l) = j.link {
+                links.push((l, err.0, err.1));
             }
         }
         Ok(Observation {
@@ -253,7 +279,23 @@ impl MujocoModel {
             kinetic,
             track_position,
             track_spin,
+            links,
         })
+    }
+
+    /// The joint rows of the link joints in the observation `o`.
+    fn joint_rows(&self, o: &Observation) -> Vec<JointRow> {
+        o.links
+            .iter()
+            .map(|&(l, p, a)| JointRow {
+                t: o.t,
+                tau: self.eps * o.t,
+                link: self.geometry.link_name(l).to_owned(),
+                joint: self.geometry.links()[l].motion.kind(),
+                position_error: p,
+                angle_error: a,
+            })
+            .collect()
     }
 
     fn row(&self, o: &Observation, o0: &Observation, fr: &Frozen) -> FullRow {
@@ -277,6 +319,14 @@ struct Observation {
     kinetic: f64,
     track_position: f64,
     track_spin: f64,
+    /// Per link joint: (link, position error, angle error) of its coordinate.
+    links: Vec<(usize, f64, f64)>,
+}
+
+/// An angle difference taken into (−π, π].
+fn wrapped(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    a - two_pi * (a / two_pi).round()
 }
 
 /// The feed-forward of the prescribed motions at each stage (module docs).
@@ -296,16 +346,16 @@ impl<'a> Feedforward<'a> {
     }
 
     fn control(&mut self, s: Stage<'_>) {
-        let nj = self.mjcf.joints.len();
-        let nv = 6 + nj;
         let tau = self.eps * s.time;
-        let a = DVector::from_iterator(
-            nj,
+        let a = DVector::from_vec(
             self.mjcf
                 .joints
                 .iter()
-                .map(|j| j.state(tau, self.eps).qddot),
+                .flat_map(|j| j.rates(tau, self.eps).1)
+                .collect(),
         );
+        let nj = a.len();
+        let nv = 6 + nj;
         let m = DMatrix::from_row_slice(nv, nv, s.mass);
         let c = DVector::from_column_slice(s.bias);
         let m_bb = m.view((0, 0), (6, 6)).into_owned();

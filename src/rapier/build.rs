@@ -7,6 +7,7 @@ use crate::body::{Body, Kind, PathSpec, PointMass, Profile, Rotor};
 use crate::geometry::{
     base_mass, path_state, rotor_inertia, Frame, MultibodyGeometry, PointState, WorldStart,
 };
+use crate::kinematics::{joint_motion, states, LinkState, Motion};
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::*;
@@ -44,21 +45,37 @@ pub(super) struct RotorPart {
     pub(super) rate_scale: f64,
 }
 
+/// A link of the tree: its rapier body (whose frame is the link frame, at the joint), its joint
+/// to its parent's body and its index in the geometry's links (tree order).
+pub(super) struct LinkPart {
+    pub(super) body: RigidBodyHandle,
+    pub(super) joint: Link,
+    pub(super) index: usize,
+}
+
 /// One copy of the body in the world: its base and parts, started from its own G.
 pub(super) struct System {
     pub(super) base: RigidBodyHandle,
     pub(super) points: Vec<PointPart>,
     pub(super) rotors: Vec<RotorPart>,
+    /// The links, in the geometry's tree order (a parent before its children).
+    pub(super) links: Vec<LinkPart>,
     /// The fastest rotation time C/|G| at τ = 0.
     pub(super) rotation_time: f64,
 }
 
 impl System {
-    /// Its bodies, base first, then the points and the rotors.
+    /// Its bodies, base first, then the points, the rotors and the links.
     pub(super) fn handles(&self) -> impl Iterator<Item = RigidBodyHandle> + '_ {
         std::iter::once(self.base)
             .chain(self.points.iter().map(|p| p.body))
             .chain(self.rotors.iter().map(|r| r.body))
+            .chain(self.links.iter().map(|l| l.body))
+    }
+
+    /// The body of link `i`'s parent: the base or an earlier link.
+    pub(super) fn parent_body(&self, parent: Option<usize>) -> RigidBodyHandle {
+        parent.map_or(self.base, |p| self.links[p].body)
     }
 }
 
@@ -274,6 +291,129 @@ impl World {
     }
 }
 
+impl World {
+    /// Adds link `i` of `geometry` (tree order) in its state at τ = 0 (`states`, base axes),
+    /// joined to `parent`, its body frame the link frame.
+    #[allow(clippy::too_many_arguments)]
+    fn add_link(
+        &mut self,
+        geometry: &MultibodyGeometry,
+        i: usize,
+        states: &[LinkState],
+        parent: RigidBodyHandle,
+        start: &Start,
+        eps: f64,
+        opts: &RapierOptions,
+    ) -> Result<LinkPart, RapierError> {
+        let tl = &geometry.links()[i];
+        let st = &states[i];
+        let x = start.x_base + start.q * st.origin;
+        let [c, dc, _] = st.point(&tl.center);
+        let v = start.velocity(&(start.x_base + start.q * c)) + start.q * dc * eps;
+        let w = start.omega + start.q * st.omega * eps;
+        let rot = start.rot * Rotation::from_mat3(&to_rapier_matrix(&st.rotation)).normalize();
+        let h = self.insert(free_body(
+            mass_props(&tl.center, tl.mass, &tl.inertia),
+            Pose::from_parts(to_rapier_vector(&x), rot),
+            to_rapier_vector(&v),
+            to_rapier_vector(&w),
+            opts.gyro == Gyro::Rapier,
+        ));
+        let mut joint = link_joint(&tl.motion, &tl.anchor);
+        for (axis, target, rate) in link_targets(&tl.motion, 0.0, 0.0, eps) {
+            joint.set_motor(axis, target, rate, opts.motor_stiffness, opts.motor_damping);
+        }
+        let jh = self.attach(opts.joints, parent, h, joint, geometry.link_label(i))?;
+        Ok(LinkPart {
+            body: h,
+            joint: jh,
+            index: i,
+        })
+    }
+}
+
+/// The rapier joint of a link moving by `motion` from the anchor `anchor` of its parent's frame:
+/// the joint frames are the parent's axes at the anchor and the link frame (revolute and
+/// prismatic: rapier turns both so that its X is the axis, the same way), and the free
+/// coordinates are driven by position motors ([`link_targets`]).
+fn link_joint(motion: &Motion, anchor: &Vector3<f64>) -> GenericJoint {
+    let a1 = to_rapier_vector(anchor);
+    match motion {
+        Motion::Revolute { axis, .. } => RevoluteJointBuilder::new(to_rapier_vector(axis))
+            .local_anchor1(a1)
+            .local_anchor2(Vector::ZERO)
+            .contacts_enabled(false)
+            .build()
+            .into(),
+        Motion::Prismatic { axis, .. } => PrismaticJointBuilder::new(to_rapier_vector(axis))
+            .local_anchor1(a1)
+            .local_anchor2(Vector::ZERO)
+            .contacts_enabled(false)
+            .build()
+            .into(),
+        Motion::Spherical { .. } => SphericalJointBuilder::new()
+            .local_anchor1(a1)
+            .local_anchor2(Vector::ZERO)
+            .contacts_enabled(false)
+            .build()
+            .into(),
+        Motion::Fixed => FixedJointBuilder::new()
+            .local_anchor1(a1)
+            .local_anchor2(Vector::ZERO)
+            .contacts_enabled(false)
+            .build()
+            .into(),
+    }
+}
+
+/// The motor commands of a link's joint for a step ending at τ1 whose midpoint is τ_mid:
+/// (axis, position target at τ1, rate target at τ_mid per unit t). Revolute: the angle on
+/// rapier's AngX (rapier measures it as 2 asin of the relative rotation's quaternion component
+/// and takes the difference to the target modulo 2π, so angles past ±π are tracked);
+/// prismatic: the displacement on LinX; spherical: on AngX, AngY, AngZ the targets
+/// 2 asin(q_k) of the prescribed rotation's quaternion (w ≥ 0, as rapier measures it), which
+/// determine the rotation while its angle is below π, and the relative angular velocity
+/// J_l(θ) θ′ ε in parent axes, which is what rapier's angular motor rows constrain.
+pub(super) fn link_targets(
+    motion: &Motion,
+    tau1: f64,
+    tau_mid: f64,
+    eps: f64,
+) -> Vec<(JointAxis, f64, f64)> {
+    match motion {
+        Motion::Revolute { angle, .. } => {
+            vec![(
+                JointAxis::AngX,
+                angle.value(tau1),
+                angle.sample(tau_mid).d1 * eps,
+            )]
+        }
+        Motion::Prismatic { displacement, .. } => vec![(
+            JointAxis::LinX,
+            displacement.value(tau1),
+            displacement.sample(tau_mid).d1 * eps,
+        )],
+        Motion::Spherical { .. } => {
+            let q = spherical_targets(&joint_motion(motion, tau1).rotation);
+            let w = joint_motion(motion, tau_mid).omega * eps;
+            [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ]
+                .into_iter()
+                .enumerate()
+                .map(|(k, axis)| (axis, q[k], w[k]))
+                .collect()
+        }
+        Motion::Fixed => Vec::new(),
+    }
+}
+
+/// The angles 2 asin(q_k) of the rotation `r`'s unit quaternion taken with w ≥ 0: what rapier's
+/// angular motors measure on the three axes of a spherical joint.
+pub(super) fn spherical_targets(r: &Matrix3<f64>) -> [f64; 3] {
+    let q = nalgebra::UnitQuaternion::from_matrix(r);
+    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+    [q.i, q.j, q.k].map(|c| 2.0 * (s * c).clamp(-1.0, 1.0).asin())
+}
+
 /// The joint of a point mass on `path` (`st` its state at τ = 0), with its motors (unless the
 /// links are kinematic) on the path's position and rate at τ = 0.
 fn point_joint(
@@ -359,7 +499,7 @@ impl RapierModel {
         if body.kind == Kind::Abstract {
             return Err(RapierError::AbstractBody);
         }
-        if !body.spec.link.is_empty() {
+        if !body.spec.link.is_empty() && opts.joints != Joints::Impulse {
             return Err(RapierError::Links(body.spec.link.len()));
         }
         if g0s.is_empty() || g0s.len() > MAX_BATCH {
@@ -390,6 +530,7 @@ impl RapierModel {
         let mut world = World::default();
         let bm = base_mass(&body.spec).ok_or(RapierError::AbstractBody)?;
         let horizon = body.spec.experiment.horizon;
+        let link_states = states(geometry.links(), 0.0);
         let mut systems = Vec::with_capacity(g0s.len());
         let mut first_start = None;
         for g0 in g0s {
@@ -411,10 +552,24 @@ impl RapierModel {
             for r in &body.spec.rotor {
                 rotors.push(world.add_rotor(r, base, &start, eps, &opts, horizon)?);
             }
+            let mut links: Vec<LinkPart> = Vec::with_capacity(link_states.len());
+            for (i, tl) in geometry.links().iter().enumerate() {
+                let parent = tl.parent.map_or(base, |p| links[p].body);
+                links.push(world.add_link(
+                    &geometry,
+                    i,
+                    &link_states,
+                    parent,
+                    &start,
+                    eps,
+                    &opts,
+                )?);
+            }
             systems.push(System {
                 base,
                 points,
                 rotors,
+                links,
                 rotation_time: s0.moments.c / g0.norm(),
             });
             first_start.get_or_insert((start.omega, base_velocity));

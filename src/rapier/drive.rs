@@ -1,7 +1,7 @@
 //! Driving the joints: each step's motor targets or, with kinematic links, the prescribed link
 //! rates with their reaction on the root, and access to the multibody.
 
-use super::build::{Link, PointJoint};
+use super::build::{link_targets, Link, PointJoint};
 use super::convert::from_rapier_vector;
 use super::observe::Sums;
 use super::{Joints, RapierError, RapierModel};
@@ -78,6 +78,11 @@ impl RapierModel {
             .map(|r| r.spin.sample(tau_mid).d1 * eps)
             .collect();
         let gain = self.opts.rotor_gain;
+        let links: Vec<Vec<(JointAxis, f64, f64)>> = self.systems[0]
+            .links
+            .iter()
+            .map(|l| link_targets(&self.geometry.links()[l.index].motion, tau1, tau_mid, eps))
+            .collect();
         for s in 0..self.systems.len() {
             for (i, (end, mid, line)) in points.iter().enumerate() {
                 let link = self.systems[s].points[i].joint;
@@ -99,6 +104,14 @@ impl RapierModel {
                 let link = self.systems[s].rotors[i].joint;
                 if let Some(j) = self.joint_data(link) {
                     j.set_motor_velocity(JointAxis::AngX, *rate, gain);
+                }
+            }
+            for (i, commands) in links.iter().enumerate() {
+                let link = self.systems[s].links[i].joint;
+                if let Some(j) = self.joint_data(link) {
+                    for (axis, target, rate) in commands {
+                        j.set_motor(*axis, *target, *rate, k, c);
+                    }
                 }
             }
         }

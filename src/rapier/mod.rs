@@ -66,7 +66,7 @@ mod options;
 mod run;
 
 pub use build::RapierModel;
-pub use observe::{FullRow, FullRun};
+pub use observe::{FullRow, FullRun, JointRow};
 pub use options::{
     Gyro, Joints, RapierOptions, DEFAULT_DT, DEFAULT_SUBSTEPS, ENSEMBLE_DT, MAX_DT_FRACTION,
     MAX_STABILIZATION, MAX_SUBSTEPS,
@@ -81,8 +81,8 @@ pub enum RapierError {
     /// The abstract kind has no parts to simulate.
     #[error("the full (rapier) model needs a base and parts: an abstract body gives A(τ), B(τ), C(τ), f(τ) only (use the reduced model)")]
     AbstractBody,
-    /// Links on joints: in the mass geometry (theory, reduced model), not yet in this model.
-    #[error("the body has {0} link(s) on joints: the rapier model does not build links yet (predict, reduced and the batched or DOP853 capture take them)")]
+    /// Links on joints with multibody joints asked for: links are built with impulse joints only.
+    #[error("the body has {0} link(s) on joints: the rapier model builds links with impulse joints only (the default `--joints impulse`), not as a multibody")]
     Links(usize),
     /// Mass geometry.
     #[error(transparent)]

@@ -80,6 +80,24 @@ impl FullRow {
     }
 }
 
+/// One link joint's tracking at a sample time: how far the link's pose relative to its parent
+/// is from the prescribed one.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct JointRow {
+    /// Time.
+    pub t: f64,
+    /// Slow time.
+    pub tau: f64,
+    /// The link's name.
+    pub link: String,
+    /// Its joint's kind.
+    pub joint: &'static str,
+    /// |x − x_prescribed| of the link frame's origin in the parent's frame.
+    pub position_error: f64,
+    /// The angle of R_prescribedᵀ R of the link's rotation relative to its parent.
+    pub angle_error: f64,
+}
+
 /// The result of a rapier run.
 #[derive(Debug, Clone)]
 pub struct FullRun {
@@ -99,6 +117,11 @@ pub struct FullRun {
     pub max_track_position: f64,
     /// Largest relative spin-rate tracking error over all steps.
     pub max_track_spin: f64,
+    /// Largest angle error of a link's rotation relative to its parent over all observations
+    /// (radians; 0 without links).
+    pub max_track_angle: f64,
+    /// The tracking of every link joint at every sample time (empty without links).
+    pub joint_rows: Vec<JointRow>,
     /// Steps taken.
     pub steps: usize,
     /// The step actually used: t_end/steps (≤ the dt asked for, so that samples fall on steps).
@@ -207,9 +230,54 @@ impl RapierModel {
         (t.l, t.e, qb)
     }
 
-    /// Tracking errors of system `sys` now: (largest position error of the balls, largest
-    /// relative spin-rate error of the rotors).
-    pub(super) fn tracking(&self, sys: usize) -> (f64, f64) {
+    /// The pose error of every link of system `sys` relative to its parent now (tree order):
+    /// (position error, angle error), see [`JointRow`].
+    pub(super) fn link_errors(&self, sys: usize) -> Vec<(f64, f64)> {
+        let system = &self.systems[sys];
+        let tau = self.eps * self.t;
+        let pose = |h: RigidBodyHandle| {
+            let rb = &self.bodies[h];
+            (
+                from_rapier_matrix(&Matrix::from_quat(*rb.rotation())),
+                from_rapier_vector(rb.translation()),
+            )
+        };
+        system
+            .links
+            .iter()
+            .map(|l| {
+                let tl = &self.geometry.links()[l.index];
+                let (rp, xp) = pose(system.parent_body(tl.parent));
+                let (rc, xc) = pose(l.body);
+                let jm = crate::kinematics::joint_motion(&tl.motion, tau);
+                let dx = rp.transpose() * (xc - xp) - (tl.anchor + jm.offset);
+                let dr = jm.rotation.transpose() * rp.transpose() * rc;
+                (dx.norm(), crate::kinematics::rotation_angle(&dr))
+            })
+            .collect()
+    }
+
+    /// The joint rows of system `sys` now, one per link (`errors` from [`link_errors`]).
+    pub(super) fn joint_rows(&self, errors: &[(f64, f64)], sys: usize) -> Vec<JointRow> {
+        self.systems[sys]
+            .links
+            .iter()
+            .zip(errors)
+            .map(|(l, &(p, a))| JointRow {
+                t: self.t,
+                tau: self.eps * self.t,
+                link: self.geometry.link_name(l.index).to_owned(),
+                joint: self.geometry.links()[l.index].motion.kind(),
+                position_error: p,
+                angle_error: a,
+            })
+            .collect()
+    }
+
+    /// Tracking errors of system `sys` now: (largest position error of the balls and the link
+    /// joints, largest relative spin-rate error of the rotors), with the links' errors `links`
+    /// ([`link_errors`](Self::link_errors)).
+    pub(super) fn tracking(&self, sys: usize, links: &[(f64, f64)]) -> (f64, f64) {
         let system = &self.systems[sys];
         let base = &self.bodies[system.base];
         let qb = from_rapier_matrix(&Matrix::from_quat(*base.rotation()));
@@ -222,7 +290,8 @@ impl RapierModel {
                 let x = from_rapier_vector(self.bodies[p.body].translation());
                 (qb.transpose() * (x - xb) - path_state(&p.path, tau).r).norm()
             })
-            .fold(0.0, f64::max);
+            .fold(0.0, f64::max)
+            .max(links.iter().map(|e| e.0).fold(0.0, f64::max));
         let vel = self.velocities(sys);
         let wb = vel[0].2;
         let spin = system
@@ -255,11 +324,12 @@ impl RapierModel {
         Ok(Frozen::new(s.moments, [s.f.x, s.f.y, s.f.z]))
     }
 
-    /// The row of an observation of system `sys` now: L_world `lw` (`lw0` at t = 0), kinetic
-    /// energy `e`, G in principal axes `gp` and the slow parameters `fr` at the current τ.
+    /// The row of an observation now: L_world `lw` (`lw0` at t = 0), kinetic energy `e`, G in
+    /// principal axes `gp`, the slow parameters `fr` at the current τ and the tracking errors
+    /// `track` ([`tracking`](Self::tracking)).
     pub(super) fn row(
         &self,
-        sys: usize,
+        track: (f64, f64),
         lw: &Vector3<f64>,
         lw0: &Vector3<f64>,
         e: f64,
@@ -267,15 +337,25 @@ impl RapierModel {
         fr: &Frozen,
     ) -> FullRow {
         let tr = TrajectoryRow::new(self.t, self.eps * self.t, &[gp.x, gp.y, gp.z], fr);
-        let (tp, ts) = self.tracking(sys);
-        FullRow::observed(&tr, lw, lw0, e, tp, ts)
+        FullRow::observed(&tr, lw, lw0, e, track.0, track.1)
     }
 }
 
-/// The unit of every column of the rapier model's trajectory table.
+/// The unit of every column of the rapier model's trajectory and joint tables.
 mod columns {
-    use super::FullRow;
+    use super::{FullRow, JointRow};
     use crate::output::units::*;
+
+    impl crate::output::Row for JointRow {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("t", TIME),
+            ("tau", SLOW_TIME),
+            ("link", LABEL),
+            ("joint", LABEL),
+            ("position_error", LENGTH),
+            ("angle_error", ANGLE),
+        ];
+    }
 
     impl crate::output::Row for FullRow {
         const UNITS: &'static [(&'static str, &'static str)] = &[

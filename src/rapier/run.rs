@@ -244,7 +244,10 @@ impl Observer {
         let start = classify(&fr0.moments, &g0).ok_or(RapierError::OnSeparatrix)?;
         let g0a = [g0.x, g0.y, g0.z];
         let rec = Recorder::new(m.eps, &g0a, &fr0, start, None, false);
-        let rows = vec![m.row(sys, &lw0, &lw0, e0, &g0, &fr0)];
+        let links = m.link_errors(sys);
+        let track = m.tracking(sys, &links);
+        let rows = vec![m.row(track, &lw0, &lw0, e0, &g0, &fr0)];
+        let joint_rows = m.joint_rows(&links, sys);
         Ok(Observer {
             rec,
             rows,
@@ -257,6 +260,8 @@ impl Observer {
                 max_kinetic_drift: 0.0,
                 max_track_position: 0.0,
                 max_track_spin: 0.0,
+                max_track_angle: 0.0,
+                joint_rows,
                 steps: 0,
                 dt_used,
                 rapier_seconds: 0.0,
@@ -286,9 +291,14 @@ impl Observer {
             .max_lw_drift
             .max((lw - self.lw0).norm() / self.lw0.norm());
         run.max_kinetic_drift = run.max_kinetic_drift.max((e - self.e0).abs() / self.e0);
-        let (tp, ts) = m.tracking(sys);
+        let links = m.link_errors(sys);
+        let (tp, ts) = m.tracking(sys, &links);
         run.max_track_position = run.max_track_position.max(tp);
         run.max_track_spin = run.max_track_spin.max(ts);
+        run.max_track_angle = links
+            .iter()
+            .map(|e| e.1)
+            .fold(run.max_track_angle, f64::max);
         // Transitions: E located on the straight line between observations (≪ a period).
         let geometry = &m.geometry;
         let fr0 = self.fr0;
@@ -312,7 +322,8 @@ impl Observer {
         self.t_obs = t1;
         if sample {
             let fr = m.frozen(m.eps * t1)?;
-            self.rows.push(m.row(sys, &lw, &self.lw0, e, &gp, &fr));
+            self.rows.push(m.row((tp, ts), &lw, &self.lw0, e, &gp, &fr));
+            self.run.joint_rows.extend(m.joint_rows(&links, sys));
         }
         Ok(())
     }

@@ -204,7 +204,7 @@ impl Full {
             )
             .map_err(|e| at(e.into()))?,
         };
-        let files = r.write_tables(&self.out, prov)?.to_vec();
+        let files = r.write_tables(&self.out, prov)?;
         Ok(FullOutcome::Run {
             run: Box::new(r),
             files,
