@@ -73,17 +73,18 @@ fn mujoco_compiles_our_masses_centres_and_inertias() {
         let m = Mjcf::new(&body, eps, &body.initial_g(), DEFAULT_TIMESTEP).unwrap();
         let model = Model::from_xml(&m.xml).unwrap_or_else(|e| panic!("{}: {e}", body.name));
         let spec = &body.spec;
-        let joints = m.joints.len();
+        let (nq, nv) = m
+            .joints
+            .iter()
+            .map(|j| j.sizes())
+            .fold((0, 0), |(a, b), (c, d)| (a + c, b + d));
         assert_eq!(
             model.nbody(),
-            2 + spec.point_mass.len() + spec.rotor.len(),
+            2 + spec.point_mass.len() + spec.rotor.len() + spec.link.len(),
             "{}",
             body.name
         );
-        assert_eq!(
-            (model.nq(), model.nv(), model.nu()),
-            (7 + joints, 6 + joints, joints)
-        );
+        assert_eq!((model.nq(), model.nv(), model.nu()), (7 + nq, 6 + nv, nv));
         assert!(model.is_rk4() && model.timestep() == DEFAULT_TIMESTEP);
         // Body 1 is the base, then the points, then the rotors, in the file's order.
         let bm = base_mass(spec).unwrap();
@@ -116,6 +117,109 @@ fn mujoco_compiles_our_masses_centres_and_inertias() {
                 "{}: rotor",
                 body.name
             );
+        }
+        // The links, found by name (MuJoCo numbers bodies depth first), in their link frames.
+        let geometry = overturn::geometry::MultibodyGeometry::new(&body).unwrap();
+        for (i, tl) in geometry.links().iter().enumerate() {
+            let name = format!("l_{}", geometry.link_name(i));
+            let k = (0..model.nbody())
+                .find(|&k| model.body_name(k).unwrap() == name)
+                .unwrap_or_else(|| panic!("{}: no body {name}", body.name));
+            let got = model.inertial(k).unwrap();
+            assert!((got.mass - tl.mass).abs() <= COMPILED_TOL * tl.mass);
+            assert!((got.center - tl.center).norm() <= COMPILED_TOL * (1.0 + tl.center.norm()));
+            assert!(
+                rel(&got.inertia, &tl.inertia) <= COMPILED_TOL,
+                "{}: {name}",
+                body.name
+            );
+        }
+    }
+}
+
+/// The body of a tree with every joint kind at once: a hinge, a slide on it, a ball beyond the
+/// slide and a fixed link beyond the ball, with products of inertia.
+const TREE: &str = r#"
+name = "mjcf_tree"
+[base]
+shape = { kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }
+density = 1.0
+
+[[link]]
+name = "arm"
+shape = { kind = "cuboid", half_extents = [0.3, 0.05, 0.05] }
+offset = [0.3, 0.0, 0.0]
+density = 20.0
+joint = { kind = "revolute", anchor = [0.55, 0.0, 0.6], axis = [0.0, 1.0, 0.2], angle = { kind = "sine", amplitude = 0.8, period = 0.7 } }
+
+[[link]]
+name = "slider"
+parent = "arm"
+mass_properties = { mass = 0.2, center = [0.0, 0.05, 0.0], inertia = [0.01, 0.012, 0.008, 0.001, -0.0005, 0.0002] }
+joint = { kind = "prismatic", anchor = [0.6, 0.0, 0.0], axis = [1.0, 0.0, 0.0], displacement = { kind = "sine", amplitude = 0.1, period = 0.5, mean = 0.1 } }
+
+[[link]]
+name = "bob"
+parent = "slider"
+shape = { kind = "cylinder", half_height = 0.2, radius = 0.04, axis = [1.0, 0.0, 0.0] }
+offset = [0.25, 0.0, 0.0]
+density = 20.0
+joint = { kind = "spherical", anchor = [0.05, 0.0, 0.0], rotation = [ { kind = "sine", amplitude = 0.5, period = 0.6 }, { kind = "sine", amplitude = 0.3, period = 0.9, phase = 1.0 }, { kind = "linear", value = 0.2, rate = 0.5 } ] }
+
+[[link]]
+name = "tip"
+parent = "bob"
+shape = { kind = "ball", radius = 0.05 }
+density = 20.0
+joint = { kind = "fixed", anchor = [0.5, 0.0, 0.0] }
+
+[experiment]
+epsilon = 1e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { l = 2.0, L = 0.3 }
+"#;
+
+/// MuJoCo's whole-body inertia of the exported tree, with the prescribed joint coordinates at τ
+/// written into qpos (the base where it starts), has our principal moments A(τ), B(τ), C(τ):
+/// the nesting, the joint axes and kinds, the ball's quaternion of exp([θ]×) and every link's
+/// mass properties, at several τ (the joint coordinates change by O(1) over them).
+#[test]
+fn mujoco_compiles_the_tree_into_our_moments_at_several_tau() {
+    let mut bodies: Vec<Body> = ["panels.toml", "arm.toml", "wobble.toml"]
+        .iter()
+        .map(|n| common::shipped(n))
+        .collect();
+    bodies.push(parse(TREE, Path::new("mjcf_tree.toml")).expect("the tree body"));
+    for body in bodies {
+        let eps = body.spec.experiment.epsilon;
+        let m = Mjcf::new(&body, eps, &body.initial_g(), DEFAULT_TIMESTEP).unwrap();
+        let model = Model::from_xml(&m.xml).unwrap();
+        let geometry = MassModel::new(&body).unwrap();
+        let mut d = Data::new(&model).unwrap();
+        d.reset_to_key(0).unwrap();
+        for tau in [0.0, 0.21, 0.5, 0.77, 1.0] {
+            for j in &m.joints {
+                let q = j.qpos(tau);
+                d.qpos()[j.qpos_adr..j.qpos_adr + q.len()].copy_from_slice(&q);
+            }
+            let sys = d.system_inertial().unwrap();
+            let mut got: Vec<f64> = sys
+                .inertia
+                .symmetric_eigenvalues()
+                .iter()
+                .copied()
+                .collect();
+            got.sort_by(|a, b| b.total_cmp(a));
+            let s = geometry.sample(tau).unwrap();
+            let want = [s.moments.a, s.moments.b, s.moments.c];
+            for (g, w) in got.iter().zip(want) {
+                assert!(
+                    (g - w).abs() <= COMPILED_TOL * want[0],
+                    "{} at τ = {tau}: MuJoCo {got:?}, ours {want:?}",
+                    body.name
+                );
+            }
         }
     }
 }
@@ -189,7 +293,13 @@ const AGAINST_REDUCED_T: f64 = 300.0;
 fn mujoco_follows_the_reduced_model_over_300_time_units() {
     use overturn::mujoco::run::MujocoModel;
     use overturn::reduced::{run, Integrator, Liouville, RunOptions};
-    for name in ["symmetric.toml", "rotor_case1.toml"] {
+    for name in [
+        "symmetric.toml",
+        "rotor_case1.toml",
+        "panels.toml",
+        "arm.toml",
+        "wobble.toml",
+    ] {
         let body = common::shipped(name);
         let eps = body.spec.experiment.epsilon;
         let g0 = body.initial_g();

@@ -14,11 +14,13 @@ use std::path::Path;
 mod common;
 use common::shipped_bodies;
 
-/// Step of the central difference of S(τ): balances h² S‴/6 (S‴ = O(1) on the shipped bodies,
-/// so ~2e-9) against round-off ε_mach·S/h (~4e-12).
-const FD_STEP: f64 = 1e-4;
+/// Step of the central difference of S(τ): balances h² S‴/6 (S‴ = O(1) on most shipped bodies,
+/// 3e2 on the wobble, whose S oscillates with period 0.25: ~5e-8 at most) against round-off
+/// ε_mach·S/h (~4e-11).
+const FD_STEP: f64 = 1e-5;
 
-/// Relative tolerance for Θ against the finite difference: 100× the truncation estimate above.
+/// Relative tolerance for Θ against the finite difference, of Θ's scale on the body: 7× the
+/// largest truncation above (the wobble's, relative to its Θ scale 0.34), 10³× the others'.
 const FD_REL_TOL: f64 = 1e-6;
 
 /// The paper's formula and ours are algebraically equal; in f64 they differ by round-off of
@@ -55,7 +57,9 @@ fn val_theta_against_finite_difference_of_s_and_paper_formula() {
             })
             .fold(0.0, f64::max);
         for i in 1..10 {
-            let tau = k * i as f64 / 10.0;
+            // Off the round τ at which profiles start and end (a C² ramp's third derivative
+            // jumps there, and the central difference's truncation with it).
+            let tau = k * (i as f64 + 0.037) / 10.0;
             let s = model.sample(tau).unwrap();
             let th = theta(&s.moments, &s.d_moments, g);
             let sp = model.sample(tau + FD_STEP).unwrap().moments.area_s(g);
@@ -151,7 +155,7 @@ fn val_shipped_bodies_land_in_their_design_regime() {
 }
 
 /// The shipped bodies are designed with dS/dτ > 0 on all of [0, K] (the paper's assumption),
-/// but for out_and_back, whose S rises until τ = 1/2 and falls after (docs/crossings.md, C15),
+/// but for the link bodies (S grows at their crossing), out_and_back, whose S rises until τ = 1/2 and falls after (docs/crossings.md, C15),
 /// its lopsided variant (the same, turning earlier), and inward and inward_case2, whose S falls
 /// throughout.
 #[test]
@@ -181,6 +185,21 @@ fn shipped_bodies_have_growing_s_throughout_but_out_and_back_and_inward() {
                 .map(|r| r.theta)
                 .fold(f64::NEG_INFINITY, f64::max);
             assert!(max < 0.0, "{}: Θ ≤ {max} on [0, K]", body.name);
+            continue;
+        }
+        if ["panels", "arm", "wobble"].contains(&body.name.as_str()) {
+            // Links that rest before τ = 0.1 (Θ = 0 there) and then move: the panels' S dips
+            // while they pass the base's corners, the wobble's oscillates with the wobble, the
+            // arm's never falls. What the theory needs is S growing at the crossing.
+            let p = overturn::theory::adiabatic::predict(&model, &body.initial_g()).unwrap();
+            let c = p.crossing.expect("a crossing inside the horizon");
+            assert!(c.theta > 0.0, "{}: Θ* = {}", body.name, c.theta);
+            if body.name != "wobble" {
+                assert!(rows.iter().take_while(|r| r.tau < 0.1).all(|r| r.theta == 0.0));
+            }
+            if body.name == "arm" {
+                assert!(rows.iter().all(|r| r.theta >= 0.0));
+            }
             continue;
         }
         let min = rows.iter().map(|r| r.theta).fold(f64::INFINITY, f64::min);
