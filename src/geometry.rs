@@ -378,6 +378,8 @@ pub struct GeometrySample {
 pub struct MultibodyGeometry {
     base: RigidMass,
     points: Vec<(f64, f64, PathSpec)>,
+    /// Each ball's own (isotropic) moment of inertia, parry's for a solid ball.
+    point_own: Vec<f64>,
     rotors: Vec<RotorPart>,
     /// The links in tree order (a parent before its children).
     links: Vec<crate::kinematics::Link>,
@@ -652,6 +654,28 @@ fn link_mass(l: &crate::body::LinkSpec) -> Option<RigidMass> {
     })
 }
 
+/// A hasher for the balls' cell indices: a multiply–rotate mix of each coordinate (SipHash,
+/// the default, cost a third of `predict` on a thousand balls; no key here comes from outside).
+#[derive(Default)]
+struct CellHasher(u64);
+
+impl std::hash::Hasher for CellHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.write_u64(u64::from(*b));
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(23) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+    fn write_i64(&mut self, x: i64) {
+        self.write_u64(x as u64);
+    }
+}
+
 impl MultibodyGeometry {
     /// Builds the geometry of a validated multibody body and checks it over [0, K].
     pub fn new(body: &Body) -> Result<Self, GeometryError> {
@@ -695,6 +719,18 @@ impl MultibodyGeometry {
                 }
             })
             .collect();
+        let point_own = spec
+            .point_mass
+            .iter()
+            .map(|p| {
+                MassProperties::from_ball(
+                    p.mass / (4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3)),
+                    p.radius,
+                )
+                .principal_inertia()
+                .x
+            })
+            .collect();
         let links = tree_links(spec)?;
         let link_shapes = crate::body::link_order(&spec.link)
             .iter()
@@ -719,6 +755,7 @@ impl MultibodyGeometry {
         let mut g = Self {
             base,
             points,
+            point_own,
             rotors,
             links,
             link_shapes,
@@ -815,21 +852,62 @@ impl MultibodyGeometry {
             }
         }
         let states: Vec<Vector3<f64>> = full.iter().map(|s| s.r).collect();
-        for (i, ri) in states.iter().enumerate() {
-            let rad_i = self.points[i].1;
-            for (j, rj) in states.iter().enumerate().skip(i + 1) {
-                let needed = rad_i + self.points[j].1;
-                let distance = (ri - rj).norm();
-                if distance < needed {
-                    return Err(GeometryError::Overlap {
-                        first: format!("point_mass[{i}]"),
-                        second: format!("point_mass[{j}]"),
-                        tau,
-                        distance,
-                        needed,
-                    });
+        // Ball pairs: balls hashed into cubic cells as wide as the largest ball's diameter, so
+        // that only balls in neighbouring cells are compared (a thousand balls cost a thousand
+        // lookups per node, not 5·10⁵ distances). Cell indices saturate far out (the positions
+        // are finite, checked above, but may be huge): saturated balls share a cell and are
+        // compared by distance like any others.
+        let radius = |i: usize| self.points[i].1;
+        let cell = 2.0 * (0..states.len()).map(radius).fold(0.0, f64::max);
+        if cell > 0.0 && states.len() > 1 {
+            let key = |r: &Vector3<f64>| {
+                let c = r.map(|x| (x / cell).floor() as i64);
+                (c.x, c.y, c.z)
+            };
+            let mut cells: std::collections::HashMap<
+                (i64, i64, i64),
+                Vec<usize>,
+                std::hash::BuildHasherDefault<CellHasher>,
+            > = std::collections::HashMap::with_capacity_and_hasher(
+                states.len(),
+                Default::default(),
+            );
+            for (i, r) in states.iter().enumerate() {
+                cells.entry(key(r)).or_default().push(i);
+            }
+            for (a, r) in states.iter().enumerate() {
+                let k = key(r);
+                for dx in -1..=1 {
+                    for dy in -1..=1 {
+                        for dz in -1..=1 {
+                            let near_cell = (
+                                k.0.saturating_add(dx),
+                                k.1.saturating_add(dy),
+                                k.2.saturating_add(dz),
+                            );
+                            let Some(near) = cells.get(&near_cell) else {
+                                continue;
+                            };
+                            for &b in near.iter().filter(|&&b| b > a) {
+                                let needed = radius(a) + radius(b);
+                                let distance = (states[a] - states[b]).norm();
+                                if distance < needed {
+                                    return Err(GeometryError::Overlap {
+                                        first: format!("point_mass[{a}]"),
+                                        second: format!("point_mass[{b}]"),
+                                        tau,
+                                        distance,
+                                        needed,
+                                    });
+                                }
+                            }
+                        }
+                    }
                 }
             }
+        }
+        for (i, ri) in states.iter().enumerate() {
+            let rad_i = self.points[i].1;
             for (j, rot) in self.rotors.iter().enumerate() {
                 // Distance from the ball's centre to the rotor's solid cylinder.
                 let d = ri - rot.position;
@@ -884,14 +962,10 @@ impl MultibodyGeometry {
         // d' = r' − c'.
         let mut inertia = b.inertia + point_inertia(&(b.center - com)) * b.mass;
         let mut d_inertia = point_inertia_rate(&(b.center - com), &(-d_com)) * b.mass;
-        for ((m, radius, _), s) in self.points.iter().zip(&states) {
+        for (((m, _, _), s), own) in self.points.iter().zip(&states).zip(&self.point_own) {
             let d = s.r - com;
-            // Own inertia of a solid ball from parry (isotropic; translating without turning).
-            let ball = MassProperties::from_ball(
-                *m / (4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)),
-                *radius,
-            );
-            inertia += Matrix3::identity() * ball.principal_inertia().x + point_inertia(&d) * *m;
+            // Own inertia of a solid ball (isotropic; translating without turning).
+            inertia += Matrix3::identity() * *own + point_inertia(&d) * *m;
             d_inertia += point_inertia_rate(&d, &(s.dr - d_com)) * *m;
         }
         for r in &self.rotors {

@@ -195,7 +195,10 @@ fn shipped_bodies_have_growing_s_throughout_but_out_and_back_and_inward() {
             let c = p.crossing.expect("a crossing inside the horizon");
             assert!(c.theta > 0.0, "{}: Θ* = {}", body.name, c.theta);
             if body.name != "wobble" {
-                assert!(rows.iter().take_while(|r| r.tau < 0.1).all(|r| r.theta == 0.0));
+                assert!(rows
+                    .iter()
+                    .take_while(|r| r.tau < 0.1)
+                    .all(|r| r.theta == 0.0));
             }
             if body.name == "arm" {
                 assert!(rows.iter().all(|r| r.theta >= 0.0));

@@ -31,9 +31,12 @@ pub(crate) struct RapierArgs {
     /// Stiffness of the point masses' position motors (per unit mass).
     #[arg(long, default_value_t = overturn::rapier::RapierOptions::default().motor_stiffness)]
     pub(crate) motor_stiffness: f64,
-    /// Damping of the point masses' position motors (per unit mass).
+    /// Damping of the point masses' and the links' position motors (per unit mass or inertia).
     #[arg(long, default_value_t = overturn::rapier::RapierOptions::default().motor_damping)]
     pub(crate) motor_damping: f64,
+    /// Stiffness of the links' position motors on their joint coordinates (per unit inertia).
+    #[arg(long, default_value_t = overturn::rapier::RapierOptions::default().link_motor_stiffness)]
+    pub(crate) link_motor_stiffness: f64,
     /// End time (default: K/ε, the whole horizon).
     #[arg(long)]
     pub(crate) t_end: Option<f64>,
@@ -54,6 +57,7 @@ impl RapierArgs {
             stabilization: self.stabilization,
             motor_stiffness: self.motor_stiffness,
             motor_damping: self.motor_damping,
+            link_motor_stiffness: self.link_motor_stiffness,
             t_end: self.t_end,
             rows: self.rows,
         }

@@ -173,6 +173,11 @@ fn rapier(w: &mut Words, s: &RapierSettings) {
     }
     w.num_unless("--motor-stiffness", s.motor_stiffness, d.motor_stiffness)
         .num_unless("--motor-damping", s.motor_damping, d.motor_damping)
+        .num_unless(
+            "--link-motor-stiffness",
+            s.link_motor_stiffness,
+            d.link_motor_stiffness,
+        )
         .some("--t-end", s.t_end.map(num));
     if s.rows != d.rows {
         w.opt("--rows", s.rows);

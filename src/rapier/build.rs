@@ -321,7 +321,13 @@ impl World {
         ));
         let mut joint = link_joint(&tl.motion, &tl.anchor);
         for (axis, target, rate) in link_targets(&tl.motion, 0.0, 0.0, eps) {
-            joint.set_motor(axis, target, rate, opts.motor_stiffness, opts.motor_damping);
+            joint.set_motor(
+                axis,
+                target,
+                rate,
+                opts.link_motor_stiffness,
+                opts.motor_damping,
+            );
         }
         let jh = self.attach(opts.joints, parent, h, joint, geometry.link_label(i))?;
         Ok(LinkPart {

@@ -55,6 +55,7 @@ impl RapierModel {
         let tau1 = eps * t1;
         let tau_mid = eps * (t1 - 0.5 * dt);
         let (k, c) = (self.opts.motor_stiffness, self.opts.motor_damping);
+        let k_link = self.opts.link_motor_stiffness;
         // The targets of the parts (the paths are those of every copy).
         let points: Vec<(Vector3<f64>, Vector3<f64>, bool)> = self.systems[0]
             .points
@@ -110,7 +111,7 @@ impl RapierModel {
                 let link = self.systems[s].links[i].joint;
                 if let Some(j) = self.joint_data(link) {
                     for (axis, target, rate) in commands {
-                        j.set_motor(*axis, *target, *rate, k, c);
+                        j.set_motor(*axis, *target, *rate, k_link, c);
                     }
                 }
             }

@@ -19,6 +19,9 @@ pub struct RapierOptions {
     pub motor_stiffness: f64,
     /// Damping of the linear position motors.
     pub motor_damping: f64,
+    /// Stiffness of the position motors on the links' joint coordinates (per unit inertia,
+    /// with `motor_damping`): [`LINK_MOTOR_STIFFNESS`].
+    pub link_motor_stiffness: f64,
     /// Gain of the rotors' velocity motors: at 1e3 the spin rate lagged its target by 1.1%
     /// (rotor_case1), which made G differ from the reduced model by 3e-4 over 50 time units; 1e5
     /// gave 1.1e-4 and 1e7 1.3e-6 of the rate.
@@ -83,6 +86,14 @@ pub const DEFAULT_DT: f64 = 2.5e-4;
 /// elsewhere than the reduced model, and 2e-3 stops 28 on the world-L guard.
 pub const ENSEMBLE_DT: f64 = 5e-4;
 
+/// The links' motor stiffness: a position motor lags its target by the load over the stiffness,
+/// a lag that no step size removes. On the arm body (two rods sweeping), the
+/// Richardson-extrapolated G (dt, dt/2, dt/4 from 2.5e-4) against the reduced model over 50
+/// time units is 1.6e-5 of |G| at the points' 1e6 (angle lag 8.6e-6 rad), the same at base step
+/// 1.25e-4, and 1.6e-7 at 1e8 (lag 4.8e-7 rad); 1e8 at dt = 2.5e-4 corrects 96% of an error per
+/// step (rapier's acceleration-based gain k/(dt·k + c)), stable at every step the options accept.
+pub const LINK_MOTOR_STIFFNESS: f64 = 1e8;
+
 /// Largest number of rapier stabilization passes accepted (2 measured no better than 1).
 pub const MAX_STABILIZATION: usize = 16;
 
@@ -104,6 +115,7 @@ impl Default for RapierOptions {
             substeps: DEFAULT_SUBSTEPS,
             motor_stiffness: 1e6,
             motor_damping: 1e3,
+            link_motor_stiffness: LINK_MOTOR_STIFFNESS,
             rotor_gain: 1e6,
             gyro: Gyro::Strang,
             joints: Joints::Impulse,
@@ -174,6 +186,7 @@ impl RapierOptions {
             ("dt", self.dt),
             ("motor_stiffness", self.motor_stiffness),
             ("motor_damping", self.motor_damping),
+            ("link_motor_stiffness", self.link_motor_stiffness),
             ("rotor_gain", self.rotor_gain),
             ("eps", eps),
         ] {
@@ -241,6 +254,15 @@ impl RapierOptions {
         })
     }
 
+    /// With the stiffness of the links' position motors (finite and positive).
+    pub fn with_link_motor_stiffness(self, link_motor_stiffness: f64) -> Result<Self, RapierError> {
+        positive("link_motor_stiffness", link_motor_stiffness)?;
+        Ok(Self {
+            link_motor_stiffness,
+            ..self
+        })
+    }
+
     /// With the gain of the rotors' velocity motors (finite and positive).
     pub fn with_rotor_gain(self, rotor_gain: f64) -> Result<Self, RapierError> {
         positive("rotor_gain", rotor_gain)?;
@@ -272,6 +294,7 @@ mod tests {
             .and_then(|o| o.with_joints(Joints::MultibodyKinematic))
             .and_then(|o| o.with_motor_stiffness(2e6))
             .and_then(|o| o.with_motor_damping(2e3))
+            .and_then(|o| o.with_link_motor_stiffness(3e7))
             .and_then(|o| o.with_rotor_gain(3e6))
             .and_then(|o| o.with_stabilization(1));
         let want = RapierOptions {
@@ -279,6 +302,7 @@ mod tests {
             substeps: 4,
             motor_stiffness: 2e6,
             motor_damping: 2e3,
+            link_motor_stiffness: 3e7,
             rotor_gain: 3e6,
             gyro: Gyro::Rapier,
             joints: Joints::MultibodyKinematic,

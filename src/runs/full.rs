@@ -25,8 +25,10 @@ pub struct RapierSettings {
     pub stabilization: usize,
     /// Stiffness of the point masses' position motors (per unit mass).
     pub motor_stiffness: f64,
-    /// Damping of the point masses' position motors (per unit mass).
+    /// Damping of the position motors (per unit mass or inertia).
     pub motor_damping: f64,
+    /// Stiffness of the links' position motors (per unit inertia).
+    pub link_motor_stiffness: f64,
     /// End time (none: K/ε).
     pub t_end: Option<f64>,
     /// Rows of the trajectory table.
@@ -45,6 +47,7 @@ impl Default for RapierSettings {
             stabilization: 0,
             motor_stiffness: o.motor_stiffness,
             motor_damping: o.motor_damping,
+            link_motor_stiffness: o.link_motor_stiffness,
             t_end: None,
             rows: crate::experiment::RAPIER_DEFAULT_ROWS,
         }
@@ -83,6 +86,7 @@ impl RapierSettings {
             motor_stiffness: self.motor_stiffness,
             stabilization: self.stabilization,
             motor_damping: self.motor_damping,
+            link_motor_stiffness: self.link_motor_stiffness,
             ..RapierOptions::default()
         };
         prov.resolve("gyro", format!("{:?}", opts.gyro).to_lowercase());

@@ -210,6 +210,7 @@ mod tests {
             stabilization: 1,
             motor_stiffness: 3.0,
             motor_damping: 0.5,
+            link_motor_stiffness: 7.0,
             t_end: Some(12.5),
             rows: 17,
         };
