@@ -935,24 +935,42 @@ impl MultibodyGeometry {
         &self,
         tau: f64,
     ) -> (Vector3<f64>, Vector3<f64>, Matrix3<f64>, Matrix3<f64>, f64) {
+        let (points, links) = self.part_states(tau);
+        self.inertia_of(&points, &links)
+    }
+
+    /// The point masses' and the links' states at τ.
+    fn part_states(&self, tau: f64) -> (Vec<PointState>, Vec<crate::kinematics::LinkState>) {
+        (
+            self.points
+                .iter()
+                .map(|(_, _, path)| path_state(path, tau))
+                .collect(),
+            crate::kinematics::states(&self.links, tau),
+        )
+    }
+
+    /// [`inertia_about_com`](Self::inertia_about_com) with the parts in the states `states`
+    /// (points) and `link_states`.
+    fn inertia_of(
+        &self,
+        states: &[PointState],
+        link_states: &[crate::kinematics::LinkState],
+    ) -> (Vector3<f64>, Vector3<f64>, Matrix3<f64>, Matrix3<f64>, f64) {
         let b = &self.base;
         let mut mass = b.mass;
         let mut first = b.center * b.mass;
         let mut d_first = Vector3::zeros();
-        let mut states = Vec::with_capacity(self.points.len());
-        for (m, _, path) in &self.points {
-            let s = path_state(path, tau);
+        for ((m, _, _), s) in self.points.iter().zip(states) {
             mass += m;
             first += s.r * *m;
             d_first += s.dr * *m;
-            states.push(s);
         }
         for r in &self.rotors {
             mass += r.mass;
             first += r.position * r.mass;
         }
-        let link_states = crate::kinematics::states(&self.links, tau);
-        let (lm, lx, ldx) = crate::kinematics::first_moments(&self.links, &link_states);
+        let (lm, lx, ldx) = crate::kinematics::first_moments(&self.links, link_states);
         mass += lm;
         first += lx;
         d_first += ldx;
@@ -962,7 +980,7 @@ impl MultibodyGeometry {
         // d' = r' − c'.
         let mut inertia = b.inertia + point_inertia(&(b.center - com)) * b.mass;
         let mut d_inertia = point_inertia_rate(&(b.center - com), &(-d_com)) * b.mass;
-        for (((m, _, _), s), own) in self.points.iter().zip(&states).zip(&self.point_own) {
+        for (((m, _, _), s), own) in self.points.iter().zip(states).zip(&self.point_own) {
             let d = s.r - com;
             // Own inertia of a solid ball (isotropic; translating without turning).
             inertia += Matrix3::identity() * *own + point_inertia(&d) * *m;
@@ -973,7 +991,7 @@ impl MultibodyGeometry {
             inertia += r.inertia + point_inertia(&d) * r.mass;
             d_inertia += point_inertia_rate(&d, &(-d_com)) * r.mass;
         }
-        let t = crate::kinematics::tree_mass(&self.links, &link_states, &com, &d_com);
+        let t = crate::kinematics::tree_mass(&self.links, link_states, &com, &d_com);
         inertia += t.inertia;
         d_inertia += t.d_inertia;
         (com, d_com, inertia, d_inertia, mass)
@@ -1038,10 +1056,15 @@ impl MultibodyGeometry {
     }
 
     /// h = g/ε about the centre of mass, relative to the base, base axes.
-    fn internal_momentum(&self, tau: f64, com: &Vector3<f64>) -> Vector3<f64> {
+    fn internal_momentum(
+        &self,
+        tau: f64,
+        com: &Vector3<f64>,
+        states: &[PointState],
+        link_states: &[crate::kinematics::LinkState],
+    ) -> Vector3<f64> {
         let mut h = Vector3::zeros();
-        for (m, _, path) in &self.points {
-            let s = path_state(path, tau);
+        for ((m, _, _), s) in self.points.iter().zip(states) {
             h += (s.r - com).cross(&s.dr) * *m;
         }
         for r in &self.rotors {
@@ -1050,8 +1073,7 @@ impl MultibodyGeometry {
         if !self.links.is_empty() {
             // About the centre of mass; its motion drops out of Σ m (x − c) × x′ with the
             // points' and the base's (Σ m (x − c) = 0 over the whole body).
-            let st = crate::kinematics::states(&self.links, tau);
-            h += crate::kinematics::tree_mass(&self.links, &st, com, &Vector3::zeros()).h;
+            h += crate::kinematics::tree_mass(&self.links, link_states, com, &Vector3::zeros()).h;
         }
         h
     }
@@ -1066,7 +1088,8 @@ impl MultibodyGeometry {
 
     /// The full sample at τ (τ outside [0, K] uses the nearest end's axes as sign reference).
     pub fn sample(&self, tau: f64) -> Result<GeometrySample, GeometryError> {
-        let (com, d_com, inertia, d_inertia, mass) = self.inertia_about_com(tau);
+        let (points, links) = self.part_states(tau);
+        let (com, d_com, inertia, d_inertia, mass) = self.inertia_of(&points, &links);
         let (vals, vecs) = sorted_eigen(&inertia);
         let moments = checked_moments(tau, vals)?;
         let node = ((tau / self.horizon) * GRID_INTERVALS as f64)
@@ -1082,7 +1105,7 @@ impl MultibodyGeometry {
             quad(0, 2) / (vals[2] - vals[0]),
             quad(1, 0) / (vals[0] - vals[1]),
         );
-        let h = self.internal_momentum(tau, &com);
+        let h = self.internal_momentum(tau, &com, &points, &links);
         if !(h.iter().chain(d_inertia.iter()).all(|x| x.is_finite())) {
             return Err(GeometryError::NotFinite {
                 what: "internal momentum g/ε or dI/dτ".to_owned(),

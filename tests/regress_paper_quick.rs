@@ -22,6 +22,7 @@ fn figure_size(stem: &str) -> (u32, u32) {
         "action" | "sawtooth" => (1000, 600),
         "compare" => (1100, 800),
         "drift" => (900, 600),
+        "body" => (1400, 760),
         other => panic!("unexpected figure {other}"),
     }
 }

@@ -244,3 +244,41 @@ fn rapier_moves_links_as_the_parts_they_replace() {
     let kinds: Vec<&str> = b.joint_rows[..3].iter().map(|r| r.joint).collect();
     assert_eq!(kinds, ["prismatic", "prismatic", "revolute"]);
 }
+
+/// rapier refuses a spherical joint that turns past 0.9π (its drive's measure of a rotation
+/// stops determining it near π), naming the link, τ and the angle; the geometry takes it.
+#[test]
+fn rapier_refuses_a_ball_joint_near_half_a_turn() {
+    use overturn::rapier::{RapierModel, RapierOptions};
+    let text = r#"
+name = "turning_mast"
+[base]
+shape = { kind = "cuboid", half_extents = [0.5, 0.8, 1.0] }
+density = 1.0
+
+[[link]]
+name = "mast"
+shape = { kind = "ball", radius = 0.1 }
+offset = [0.0, 0.0, 0.3]
+density = 10.0
+joint = { kind = "spherical", anchor = [0.0, 0.0, 1.1], rotation = [ { kind = "linear", value = 0.0, rate = 3.0 }, { kind = "constant", value = 0.0 }, { kind = "constant", value = 0.0 } ] }
+
+[experiment]
+epsilon = 1e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { l = 3.141592653589793, L = 0.2 }
+"#;
+    let body = parse(text, Path::new("turning_mast.toml")).unwrap();
+    assert!(MassModel::new(&body).is_ok());
+    let e = RapierModel::new(&body, 1e-3, &body.initial_g(), RapierOptions::default())
+        .err()
+        .expect("refused");
+    assert_eq!(e.kind(), "full.spherical_near_pi");
+    let msg = e.to_string();
+    // θx = 3τ passes 0.9π at τ = 0.3π = 0.942…; the first grid point beyond it is named.
+    assert!(
+        msg.starts_with("link[0] 'mast'") && msg.contains("τ = 0.94"),
+        "{msg}"
+    );
+}

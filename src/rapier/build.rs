@@ -412,6 +412,37 @@ pub(super) fn link_targets(
     }
 }
 
+/// The largest rotation angle of a spherical joint rapier's drive accepts: near π the
+/// quaternion's w, whose sign rapier fixes, passes through 0, and the measured and the target
+/// components may be taken with opposite signs.
+pub const MAX_SPHERICAL_ANGLE: f64 = 0.9 * std::f64::consts::PI;
+
+/// Points of [0, K] at which the spherical joints' angles are checked (the geometry's grid).
+const SPHERICAL_CHECK_POINTS: usize = 2048;
+
+/// Every spherical joint's rotation angle stays below [`MAX_SPHERICAL_ANGLE`] over [0, K].
+fn check_spherical_angles(geometry: &MultibodyGeometry) -> Result<(), RapierError> {
+    let k = geometry.horizon();
+    for (i, tl) in geometry.links().iter().enumerate() {
+        if !matches!(tl.motion, Motion::Spherical { .. }) {
+            continue;
+        }
+        for n in 0..=SPHERICAL_CHECK_POINTS {
+            let tau = k * n as f64 / SPHERICAL_CHECK_POINTS as f64;
+            let angle = crate::kinematics::rotation_angle(&joint_motion(&tl.motion, tau).rotation);
+            if angle > MAX_SPHERICAL_ANGLE {
+                return Err(RapierError::SphericalNearPi {
+                    link: geometry.link_label(i).to_owned(),
+                    tau,
+                    angle,
+                    max: MAX_SPHERICAL_ANGLE,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The angles 2 asin(q_k) of the rotation `r`'s unit quaternion taken with w ≥ 0: what rapier's
 /// angular motors measure on the three axes of a spherical joint.
 pub(super) fn spherical_targets(r: &Matrix3<f64>) -> [f64; 3] {
@@ -531,6 +562,7 @@ impl RapierModel {
             opts.validate(eps, rotation)?;
         }
         let (s0, geometry) = geometry?;
+        check_spherical_angles(&geometry)?;
         let fr = s0.frame.ok_or(RapierError::AbstractBody)?;
         let params = integration_parameters(&opts);
         let mut world = World::default();

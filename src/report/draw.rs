@@ -7,7 +7,7 @@ use super::figures::{
     PortraitPanel, Portraits, Sawtooth, Sphere,
 };
 use super::ReportError;
-use super::{FIGURE_BODY, RAPIER_BODIES};
+use super::{BODY_TAUS, FIGURE_BODY, LINK_BODIES, RAPIER_BODIES};
 use crate::body::Body;
 use crate::ensemble::CaptureSummary;
 use crate::experiment::{CompareRow, CompareSummary, DtStudyRow, ReducedSummary};
@@ -144,7 +144,144 @@ pub fn draw_all(
         files.put(&format!("compare_{b}"), &compare_figure(results, b)?)?;
         files.put(&format!("drift_{b}"), &drift_figure(results, b)?)?;
     }
+    // The link bodies as they move (from their files alone).
+    for b in LINK_BODIES {
+        let body = crate::body::load(&bodies.join(format!("{b}.toml")))?;
+        files.put(&format!("body_{b}"), &body_figure(&body, &BODY_TAUS)?)?;
+    }
     Ok(files.written)
+}
+
+/// Points on a shape's surface in its own frame (its centre at the origin; cylinders and
+/// capsules along their `axis`), enough for its projected outline: a box's corners, rings of 16
+/// points on balls, cylinders and capsules.
+fn shape_points(shape: &crate::body::Shape) -> Vec<nalgebra::Vector3<f64>> {
+    use crate::body::Shape;
+    use nalgebra::Vector3;
+    let ring = |centre: Vector3<f64>, axis: Vector3<f64>, r: f64| {
+        let a = axis.normalize();
+        let u = if a.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        let e1 = a.cross(&u).normalize();
+        let e2 = a.cross(&e1);
+        (0..16)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / 16.0;
+                centre + (e1 * t.cos() + e2 * t.sin()) * r
+            })
+            .collect::<Vec<_>>()
+    };
+    match shape {
+        Shape::Cuboid { half_extents: h } => (0..8)
+            .map(|k| {
+                let s = |b: usize| if k & (1 << b) == 0 { -1.0 } else { 1.0 };
+                Vector3::new(s(0) * h[0], s(1) * h[1], s(2) * h[2])
+            })
+            .collect(),
+        Shape::Ball { radius } => [Vector3::x(), Vector3::y(), Vector3::z()]
+            .into_iter()
+            .flat_map(|a| ring(Vector3::zeros(), a, *radius))
+            .collect(),
+        Shape::Cylinder {
+            half_height,
+            radius,
+            axis,
+        }
+        | Shape::Capsule {
+            half_height,
+            radius,
+            axis,
+        } => {
+            let a = crate::body::unit_vector(axis).unwrap_or_else(Vector3::y);
+            let mut p = ring(a * *half_height, a, *radius);
+            p.extend(ring(-a * *half_height, a, *radius));
+            if matches!(shape, Shape::Capsule { .. }) {
+                // The caps: a ring at 45° and the tip, each end.
+                let c = std::f64::consts::FRAC_1_SQRT_2 * *radius;
+                for sign in [1.0, -1.0] {
+                    p.extend(ring(a * sign * (*half_height + c), a, c));
+                    p.push(a * sign * (*half_height + *radius));
+                }
+            }
+            p
+        }
+    }
+}
+
+/// A body's parts at each τ of `taus` projected on the base frame's x–y and x–z planes: the
+/// base's shape, every link's shape in its pose, the balls and the rotors.
+pub fn body_figure(
+    body: &Body,
+    taus: &[f64],
+) -> Result<crate::report::figures::BodyFigure, ReportError> {
+    use crate::report::figures::{convex_hull, BodyFigure, PartOutline};
+    use nalgebra::Vector3;
+    let geometry = crate::geometry::MultibodyGeometry::new(body)?;
+    let spec = &body.spec;
+    let order = crate::body::link_order(&spec.link);
+    let outline = |kind: &'static str, pts: Vec<Vector3<f64>>| PartOutline {
+        kind,
+        polygons: [
+            convex_hull(pts.iter().map(|p| (p.x, p.y)).collect()),
+            convex_hull(pts.iter().map(|p| (p.x, p.z)).collect()),
+        ],
+    };
+    let columns = taus
+        .iter()
+        .map(|&tau| {
+            let mut parts = Vec::new();
+            if let Some(shape) = spec.base.as_ref().and_then(|b| b.shape.as_ref()) {
+                parts.push(outline("base", shape_points(shape)));
+            }
+            let st = crate::kinematics::states(geometry.links(), tau);
+            for (k, &(i, _)) in order.iter().enumerate() {
+                let l = &spec.link[i];
+                let Some(shape) = &l.shape else { continue };
+                let off = Vector3::from(l.offset);
+                let pts = shape_points(shape)
+                    .into_iter()
+                    .map(|p| st[k].origin + st[k].rotation * (off + p))
+                    .collect();
+                parts.push(outline("link", pts));
+            }
+            for (p, s) in spec.point_mass.iter().zip(geometry.point_states(tau)) {
+                let ball = crate::body::Shape::Ball { radius: p.radius };
+                parts.push(outline(
+                    "ball",
+                    shape_points(&ball).into_iter().map(|q| s.r + q).collect(),
+                ));
+            }
+            for r in &spec.rotor {
+                let cyl = crate::body::Shape::Cylinder {
+                    half_height: r.half_length,
+                    radius: r.radius,
+                    axis: r.axis,
+                };
+                let at = Vector3::from(r.position);
+                parts.push(outline(
+                    "rotor",
+                    shape_points(&cyl).into_iter().map(|q| at + q).collect(),
+                ));
+            }
+            (tau, parts)
+        })
+        .collect();
+    Ok(BodyFigure {
+        title: format!(
+            "{}: the body in its base frame at τ = {} (base grey, links blue)",
+            body.name,
+            taus.iter()
+                .map(|t| t.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        planes: [("x", "y"), ("x", "z")],
+        columns,
+        size: (1400, 760),
+    })
 }
 
 /// The reduced trajectory of [`FIGURE_BODY`] that the portrait, sphere and action figures

@@ -423,6 +423,9 @@ fn figures_step(p: &Plan, d: &Dirs<'_>) -> Vec<Step> {
         figs.push((format!("figures/compare_{b}"), format!("rapier against the reduced model for {b}: G components around the crossing, |ΔG|/|G| over the run (from `compare/{b}_compare.csv`)")));
         figs.push((format!("figures/drift_{b}"), format!("conservation and convergence against the rapier step for {b} (from `full/{b}_dt_study.csv`)")));
     }
+    for b in crate::report::LINK_BODIES {
+        figs.push((format!("figures/body_{b}"), format!("the body {b} in its base frame at τ = 0, 0.4, 0.6, 1, projected on the x–y and x–z planes (from `bodies/{b}.toml`)")));
+    }
     let mut files = Vec::new();
     for (stem, what) in figs {
         files.push((format!("{stem}.png"), what.clone()));

@@ -12,6 +12,7 @@
 //! - [`Sawtooth`]: P₁,₂ against 2ρ*/Θ* with Monte Carlo points and intervals;
 //! - [`CompareFigure`]: rapier against the reduced model;
 //! - [`DriftFigure`]: conservation and convergence against the rapier step;
+//! - [`BodyFigure`]: a body's parts projected on two planes at a few τ;
 //! - the studies' own figures (the gain of Sobol starts, the rapier evidence, the finite-ε
 //!   law) live with their studies (`studies`).
 //!
@@ -21,6 +22,7 @@
 mod action;
 mod compare;
 mod drift;
+mod outline;
 mod portrait;
 mod sawtooth;
 mod sphere;
@@ -28,6 +30,7 @@ mod sphere;
 pub use action::ActionFigure;
 pub use compare::CompareFigure;
 pub use drift::DriftFigure;
+pub use outline::{convex_hull, BodyFigure, PartOutline};
 pub use portrait::{DepritPoint, PortraitPanel, Portraits};
 pub use sawtooth::{CapturePoint, Sawtooth};
 pub use sphere::{separatrix_circle, view_basis, Sphere};
@@ -210,7 +213,7 @@ pub(crate) const BEFORE: RGBColor = RGBColor(31, 119, 180);
 pub(crate) const AFTER: RGBColor = RGBColor(230, 110, 0);
 pub(crate) const GREY: RGBColor = RGBColor(150, 150, 150);
 /// The three components G1, G2, G3.
-const COMPONENT: [RGBColor; 3] = [
+pub(crate) const COMPONENT: [RGBColor; 3] = [
     RGBColor(31, 119, 180),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
