@@ -88,11 +88,13 @@ pub const ENSEMBLE_DT: f64 = 5e-4;
 
 /// The links' motor stiffness: a position motor lags its target by the load over the stiffness,
 /// a lag that no step size removes. On the arm body (two rods sweeping), the
-/// Richardson-extrapolated G (dt, dt/2, dt/4 from 2.5e-4) against the reduced model over 50
-/// time units is 1.6e-5 of |G| at the points' 1e6 (angle lag 8.6e-6 rad), the same at base step
-/// 1.25e-4, and 1.6e-7 at 1e8 (lag 4.8e-7 rad); 1e8 at dt = 2.5e-4 corrects 96% of an error per
-/// step (rapier's acceleration-based gain k/(dt·k + c)), stable at every step the options accept.
-pub const LINK_MOTOR_STIFFNESS: f64 = 1e8;
+/// Richardson-extrapolated G (dt, dt/2, dt/4 from 2.5e-4) against the reduced model over 300
+/// time units is 1.1e-4 of |G| at the points' 1e6 (angle lag 8.6e-6 rad; the same from base step
+/// 1.25e-4), 1.1e-5 at 1e7 and 1.1e-6 at 1e8. 1e8 is unstable at the ensemble step 5e-4 on the
+/// wobble's ball joint (rapier's acceleration-based gain k/(dt·k + c) then corrects 98% of an
+/// error per step, and the three coupled angle rows overshoot: its world L blew up at τ ≈ 0.83);
+/// 1e7 corrects 83% there and 71% at 2.5e-4, stable on every link body at both steps.
+pub const LINK_MOTOR_STIFFNESS: f64 = 1e7;
 
 /// Largest number of rapier stabilization passes accepted (2 measured no better than 1).
 pub const MAX_STABILIZATION: usize = 16;
