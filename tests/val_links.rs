@@ -282,3 +282,36 @@ initial = { l = 3.141592653589793, L = 0.2 }
         "{msg}"
     );
 }
+
+/// The ensemble's guard on the world angular momentum (capture stops a sample beyond it).
+const ENSEMBLE_DRIFT_GUARD: f64 = 1e-3;
+
+/// At the ensemble step 5e-4 and ε = 2e-3 the wobble's ball joint stays driven over the whole
+/// horizon: world-L drift 1.9e-4 measured with the links' stiffness 1e7. At 1e8 the three
+/// coupled angle motors overshot (98% of an error corrected per step) and the drift reached
+/// 3.8e2 at τ ≈ 0.85, on every start of a 256-start ensemble (docs/full-model.md).
+#[test]
+fn the_ball_joint_stays_driven_at_the_ensemble_step() {
+    use overturn::rapier::{RapierModel, RapierOptions, ENSEMBLE_DT};
+    let body =
+        overturn::body::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/wobble.toml"))
+            .unwrap();
+    let eps = 2e-3;
+    let opts = RapierOptions {
+        dt: ENSEMBLE_DT,
+        ..RapierOptions::default()
+    };
+    let run = RapierModel::new(&body, eps, &body.initial_g(), opts)
+        .unwrap()
+        .run(body.spec.experiment.horizon / eps, 10)
+        .unwrap();
+    eprintln!(
+        "wobble at ε = {eps}, dt = {ENSEMBLE_DT}: world-L drift {:.2e}, link angles {:.2e} rad",
+        run.max_lw_drift, run.max_track_angle
+    );
+    assert!(
+        run.max_lw_drift <= ENSEMBLE_DRIFT_GUARD,
+        "{:e}",
+        run.max_lw_drift
+    );
+}
