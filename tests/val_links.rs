@@ -189,17 +189,17 @@ fn link_shapes_that_meet_are_named_with_the_time() {
 /// rapier's G on rotor_case1 written with links against rapier's G on rotor_case1 itself over
 /// [`RAPIER_T`]: the same bodies, masses and joints but the wheel's drive (a position motor on
 /// its angle instead of a velocity motor on its rate, which lags 1.4e-3 of the rate). Measured
-/// 2.4e-8 of |G| at T = 20 and 2.8e-7 at T = 50; a wrong link pose, velocity or inertia at the
-/// start would be O(1e-2). 1e-5 leaves a factor 400 (what grows after T = 20 is the phase).
+/// 3.8e-8 of |G| at T = 20 (the links' stiffness 1e7; 2.4e-8 at 1e6) and 2.8e-7 at T = 50; a
+/// wrong link pose, velocity or inertia at the start would be O(1e-2). 1e-5 leaves a factor 260
+/// (what grows after T = 20 is the phase).
 const SAME_IN_RAPIER: f64 = 1e-5;
 /// The length of the rapier comparisons (8·10⁴ steps at the default dt: about a second).
 const RAPIER_T: f64 = 20.0;
 
-/// The links' tracking in rapier: position motors on every joint coordinate with rapier's
-/// defaults (stiffness 1e6, damping 1e3 per unit inertia) hold the link frames within
-/// 3.8e-7 (the balls, measured) and 3.8e-6 rad (the wheel, 15 rad per unit τ) of their
-/// prescribed poses relative to their parents; a link on the wrong side of its joint, or
-/// turned about the wrong axis, would be off by O(0.1). 1e-5 and 1e-4 leave factors 26.
+/// The links' tracking in rapier: position motors on every joint coordinate (stiffness 1e7,
+/// damping 1e3 per unit inertia) hold the link frames within 1.8e-7 (the balls, measured) and
+/// 3.8e-6 rad (the wheel, 15 rad per unit τ) of their prescribed poses relative to their parents; a link on the wrong side of its joint, or
+/// turned about the wrong axis, would be off by O(0.1). 1e-5 and 1e-4 leave factors 55 and 26.
 const TRACK_POSITION: f64 = 1e-5;
 const TRACK_ANGLE: f64 = 1e-4;
 
