@@ -104,3 +104,55 @@ fn full_csvs_are_identical_across_runs() {
     };
     assert!(run() == run(), "rapier runs differ");
 }
+
+/// The largest tracking a link may show over two time units at the default step (the arm
+/// measured 5e-8 in position and 1e-6 rad over 300 time units): a link on the wrong side of its
+/// joint or turned the wrong way would be off by O(0.1).
+const LINK_TRACK: f64 = 1e-4;
+
+/// A body with links: the joints table beside the others, a row per link and sample with its
+/// joint's kind, both errors small, and no joints table for a body without links.
+#[test]
+fn full_writes_the_links_joint_tracking() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies");
+    let o = bin()
+        .args(["full", "--t-end", "2", "--rows", "4"])
+        .arg(dir.join("arm.toml"))
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("link angles"), "{stdout}");
+    let text = std::fs::read_to_string(out.path().join("arm_full_joints.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(text.as_bytes());
+    assert_eq!(
+        rdr.headers().unwrap().iter().collect::<Vec<_>>(),
+        ["t", "tau", "link", "joint", "position_error", "angle_error"]
+    );
+    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 2 * 5);
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(&r[2], ["upper_arm", "forearm"][i % 2]);
+        assert_eq!(&r[3], "revolute");
+        for k in [4, 5] {
+            let e: f64 = r[k].parse().unwrap();
+            assert!((0.0..=LINK_TRACK).contains(&e), "{r:?}");
+        }
+    }
+    assert!(out
+        .path()
+        .join("arm_full_joints.csv.provenance.toml")
+        .exists());
+    let o = bin()
+        .args(["full", "--t-end", "1", "--rows", "2", "-q"])
+        .arg(dir.join("symmetric.toml"))
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(!out.path().join("symmetric_full_joints.csv").exists());
+}
