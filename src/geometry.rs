@@ -997,38 +997,83 @@ impl MultibodyGeometry {
         (com, d_com, inertia, d_inertia, mass)
     }
 
-    /// The links' shapes and the base's do not intersect at τ, but for a link and its parent:
-    /// a sweep over the x extents of their bounding boxes (sorted), then parry's intersection
-    /// test on the pairs whose boxes overlap.
+    /// The links' shapes do not intersect at τ the base's, each other's, the balls' or the
+    /// rotors' (solid cylinders), but for a link and its parent: a sweep over the x extents of
+    /// their bounding boxes (sorted), then parry's intersection test on the pairs whose boxes
+    /// overlap and of which one is a link. (Balls may move inside the base, as the shipped ones
+    /// do; balls against balls and rotors are checked by [`check_overlaps`](Self::check_overlaps).)
     fn check_link_shapes(&self, tau: f64) -> Result<(), GeometryError> {
         if self.links.is_empty() {
             return Ok(());
         }
+        /// What a placed shape is.
+        #[derive(Clone, Copy, PartialEq)]
+        enum Part {
+            Base,
+            Link(usize),
+            Ball(usize),
+            Rotor(usize),
+        }
         let st = crate::kinematics::states(&self.links, tau);
-        // (tree index or None for the base, shape, pose in base axes, its box).
-        let mut placed: Vec<(
-            Option<usize>,
-            &SharedShape,
-            Pose,
-            parry3d_f64::bounding_volume::Aabb,
-        )> = Vec::new();
+        let balls: Vec<(SharedShape, Pose)> = self
+            .points
+            .iter()
+            .map(|(_, radius, path)| {
+                let r = path_state(path, tau).r;
+                (SharedShape::ball(*radius), pose(&Matrix3::identity(), &r))
+            })
+            .collect();
+        let rotors: Vec<(SharedShape, Pose)> = self
+            .rotors
+            .iter()
+            .map(|r| {
+                let a = [r.axis.x, r.axis.y, r.axis.z];
+                (
+                    SharedShape::cylinder(r.half_length, r.radius),
+                    pose(rotation_from_y(&a).matrix(), &r.position),
+                )
+            })
+            .collect();
+        // (what it is, shape, pose in base axes, its box).
+        let mut parts: Vec<(Part, &SharedShape, Pose)> = Vec::new();
         if let Some(b) = &self.base_shape {
-            let p = Pose::IDENTITY;
-            placed.push((None, b, p, b.compute_aabb(&p)));
+            parts.push((Part::Base, b, Pose::IDENTITY));
         }
         for (k, ((_, shape), s)) in self.link_shapes.iter().zip(&st).enumerate() {
             if let Some((sh, local)) = shape {
-                let p = pose(&s.rotation, &s.origin) * *local;
-                placed.push((Some(k), sh, p, sh.compute_aabb(&p)));
+                parts.push((Part::Link(k), sh, pose(&s.rotation, &s.origin) * *local));
             }
         }
+        parts.extend(
+            balls
+                .iter()
+                .enumerate()
+                .map(|(i, (sh, p))| (Part::Ball(i), sh, *p)),
+        );
+        parts.extend(
+            rotors
+                .iter()
+                .enumerate()
+                .map(|(i, (sh, p))| (Part::Rotor(i), sh, *p)),
+        );
+        let mut placed: Vec<(Part, &SharedShape, Pose, parry3d_f64::bounding_volume::Aabb)> = parts
+            .into_iter()
+            .map(|(part, sh, p)| (part, sh, p, sh.compute_aabb(&p)))
+            .collect();
         placed.sort_by(|a, b| a.3.mins.x.total_cmp(&b.3.mins.x));
-        let parent = |k: Option<usize>| k.and_then(|k| self.links[k].parent);
-        let adjacent = |a: Option<usize>, b: Option<usize>| {
-            (a.is_some() && parent(a) == b) || (b.is_some() && parent(b) == a)
+        let parent = |k: usize| self.links[k].parent;
+        let checked = |a: Part, b: Part| match (a, b) {
+            (Part::Link(i), Part::Link(j)) => parent(i) != Some(j) && parent(j) != Some(i),
+            (Part::Link(i), Part::Base) | (Part::Base, Part::Link(i)) => parent(i).is_some(),
+            (Part::Link(_), _) | (_, Part::Link(_)) => true,
+            _ => false,
         };
-        let name =
-            |k: Option<usize>| k.map_or("base".to_owned(), |k| self.link_shapes[k].0.clone());
+        let name = |k: Part| match k {
+            Part::Base => "base".to_owned(),
+            Part::Link(k) => self.link_shapes[k].0.clone(),
+            Part::Ball(i) => format!("point_mass[{i}]"),
+            Part::Rotor(i) => format!("rotor[{i}]"),
+        };
         for (i, a) in placed.iter().enumerate() {
             for b in &placed[i + 1..] {
                 if b.3.mins.x > a.3.maxs.x {
@@ -1036,7 +1081,7 @@ impl MultibodyGeometry {
                 }
                 let boxes_meet = (a.3.mins.y <= b.3.maxs.y && b.3.mins.y <= a.3.maxs.y)
                     && (a.3.mins.z <= b.3.maxs.z && b.3.mins.z <= a.3.maxs.z);
-                if !boxes_meet || adjacent(a.0, b.0) {
+                if !boxes_meet || !checked(a.0, b.0) {
                     continue;
                 }
                 let hit =

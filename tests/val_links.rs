@@ -315,3 +315,34 @@ fn the_ball_joint_stays_driven_at_the_ensemble_step() {
         run.max_lw_drift
     );
 }
+
+/// A ball in the way of a panel is named with the panel and the time they meet; the same
+/// ball inside the base (where balls may move) is no intersection.
+#[test]
+fn a_ball_in_a_links_way_is_named() {
+    let panels =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/panels.toml"))
+            .unwrap();
+    let with_ball = |at: &str| {
+        panels.replace(
+            "[experiment]",
+            &format!(
+                "[[point_mass]]\nmass = 0.01\nradius = 0.05\npath = {{ kind = \"line\", offset = {at}, direction = [1.0, 0.0, 0.0], s = {{ kind = \"constant\", value = 0.0 }} }}\n\n[experiment]"
+            ),
+        )
+    };
+    let body = parse(
+        &with_ball("[0.9, 0.28, 0.0]"),
+        Path::new("panels_ball.toml"),
+    )
+    .unwrap();
+    let e = MassModel::new(&body).expect_err("the ball is in the way");
+    assert_eq!(e.kind(), "geometry.shapes_intersect", "{e}");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("point_mass[0]") && msg.contains("'right_panel'"),
+        "{msg}"
+    );
+    let inside = parse(&with_ball("[0.0, 0.0, 0.0]"), Path::new("panels_ball.toml")).unwrap();
+    assert!(MassModel::new(&inside).is_ok());
+}
