@@ -208,33 +208,42 @@ fn joint_state(motion: &Motion, tau: f64) -> JointState {
                 d_omega: zero,
             }
         }
-        Motion::Spherical { rotation } => {
-            let s = rotation.each_ref().map(|p| p.sample(tau));
-            let th = Vector3::new(s[0].value, s[1].value, s[2].value);
-            let dth = Vector3::new(s[0].d1, s[1].d1, s[2].d1);
-            let ddth = Vector3::new(s[0].d2, s[1].d2, s[2].d2);
-            let t = th.norm();
-            let (a, b, da_t, db_t) = jacobian_coefficients(t);
-            let (k, dk) = (skew(&th), skew(&dth));
-            let k2 = k * k;
-            let jl = Matrix3::identity() + k * a + k2 * b;
-            // d/dτ J_l = a′ K + a K′ + b′ K² + b (K′K + KK′), with a′ = (da/dt)(θ·θ′)/t.
-            let tdot_over = th.dot(&dth);
-            let djl =
-                k * (da_t * tdot_over) + dk * a + k2 * (db_t * tdot_over) + (dk * k + k * dk) * b;
-            JointState {
-                rotation: *Rotation3::from_scaled_axis(th).matrix(),
-                offset: [zero; 3],
-                omega: jl * dth,
-                d_omega: jl * ddth + djl * dth,
-            }
-        }
+        Motion::Spherical { rotation } => spherical_state(rotation, tau),
         Motion::Fixed => JointState {
             rotation: Matrix3::identity(),
             offset: [zero; 3],
             omega: zero,
             d_omega: zero,
         },
+    }
+}
+
+/// The [`JointMotion`] of a spherical joint turning by the rotation vector `rotation`(τ) (what
+/// [`joint_motion`] gives for [`Motion::Spherical`], without building one).
+pub fn spherical_motion(rotation: &[Profile; 3], tau: f64) -> JointMotion {
+    spherical_state(rotation, tau).into()
+}
+
+/// The joint state of exp([θ]×), θ = `rotation`(τ): ω = J_l(θ) θ′ and its τ-derivative.
+fn spherical_state(rotation: &[Profile; 3], tau: f64) -> JointState {
+    let zero = Vector3::zeros();
+    let s = rotation.each_ref().map(|p| p.sample(tau));
+    let th = Vector3::new(s[0].value, s[1].value, s[2].value);
+    let dth = Vector3::new(s[0].d1, s[1].d1, s[2].d1);
+    let ddth = Vector3::new(s[0].d2, s[1].d2, s[2].d2);
+    let t = th.norm();
+    let (a, b, da_t, db_t) = jacobian_coefficients(t);
+    let (k, dk) = (skew(&th), skew(&dth));
+    let k2 = k * k;
+    let jl = Matrix3::identity() + k * a + k2 * b;
+    // d/dτ J_l = a′ K + a K′ + b′ K² + b (K′K + KK′), with a′ = (da/dt)(θ·θ′)/t.
+    let tdot_over = th.dot(&dth);
+    let djl = k * (da_t * tdot_over) + dk * a + k2 * (db_t * tdot_over) + (dk * k + k * dk) * b;
+    JointState {
+        rotation: *Rotation3::from_scaled_axis(th).matrix(),
+        offset: [zero; 3],
+        omega: jl * dth,
+        d_omega: jl * ddth + djl * dth,
     }
 }
 
@@ -257,13 +266,18 @@ pub struct JointMotion {
 
 /// The [`JointMotion`] of `motion` at τ.
 pub fn joint_motion(motion: &Motion, tau: f64) -> JointMotion {
-    let j = joint_state(motion, tau);
-    JointMotion {
-        rotation: j.rotation,
-        offset: j.offset[0],
-        d_offset: j.offset[1],
-        omega: j.omega,
-        d_omega: j.d_omega,
+    joint_state(motion, tau).into()
+}
+
+impl From<JointState> for JointMotion {
+    fn from(j: JointState) -> Self {
+        JointMotion {
+            rotation: j.rotation,
+            offset: j.offset[0],
+            d_offset: j.offset[1],
+            omega: j.omega,
+            d_omega: j.d_omega,
+        }
     }
 }
 

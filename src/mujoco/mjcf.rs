@@ -8,7 +8,7 @@
 use super::MujocoError;
 use crate::body::{Body, Kind, PathSpec, Profile};
 use crate::geometry::{base_mass, rotor_inertia, MultibodyGeometry, WorldStart};
-use crate::kinematics::{joint_motion, Motion};
+use crate::kinematics::{spherical_motion, Motion};
 use crate::output::units::{Row, SLOW_TIME, TIME};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde::Serialize;
@@ -52,8 +52,8 @@ enum Drive {
     Spin(Profile),
     /// A link's hinge angle or slide displacement.
     Link(Profile),
-    /// A link's ball joint (a spherical motion of the kinematics).
-    Ball(Motion),
+    /// A link's ball joint: its rotation vector θ(τ).
+    Ball([Profile; 3]),
 }
 
 /// A part joint of the model, in MuJoCo's order of its coordinates.
@@ -83,36 +83,38 @@ pub struct JointState {
     pub qddot: f64,
 }
 
+/// A profile's value and its time derivatives at t = τ/ε.
+fn component(p: &Profile, tau: f64, eps: f64) -> JointState {
+    let s = p.sample(tau);
+    JointState {
+        q: s.value,
+        qdot: eps * s.d1,
+        qddot: eps * eps * s.d2,
+    }
+}
+
 impl MjcfJoint {
-    /// The prescribed coordinates and their time derivatives at t = τ/ε: one for a slide or a
-    /// hinge, the rotation vector's three for a ball.
-    pub fn components(&self, tau: f64, eps: f64) -> Vec<JointState> {
-        let of = |p: &Profile| {
-            let s = p.sample(tau);
-            JointState {
-                q: s.value,
-                qdot: eps * s.d1,
-                qddot: eps * eps * s.d2,
-            }
-        };
+    /// The profile of the prescribed coordinate (a ball's first rotation-vector component).
+    fn profile(&self) -> &Profile {
         match &self.drive {
-            Drive::Line(p) | Drive::Curve(p) | Drive::Spin(p) | Drive::Link(p) => vec![of(p)],
-            Drive::Ball(Motion::Spherical { rotation }) => rotation.iter().map(of).collect(),
-            Drive::Ball(_) => Vec::new(),
+            Drive::Line(p) | Drive::Curve(p) | Drive::Spin(p) | Drive::Link(p) => p,
+            Drive::Ball(r) => &r[0],
         }
     }
 
     /// The prescribed coordinate of a slide or hinge and its time derivatives at t = τ/ε (a
     /// ball's first rotation-vector component).
     pub fn state(&self, tau: f64, eps: f64) -> JointState {
-        self.components(tau, eps)
-            .first()
-            .copied()
-            .unwrap_or(JointState {
-                q: 0.0,
-                qdot: 0.0,
-                qddot: 0.0,
-            })
+        component(self.profile(), tau, eps)
+    }
+
+    /// The prescribed coordinates and their time derivatives at t = τ/ε: one for a slide or a
+    /// hinge, the rotation vector's three for a ball.
+    pub fn components(&self, tau: f64, eps: f64) -> Vec<JointState> {
+        match &self.drive {
+            Drive::Ball(r) => r.iter().map(|p| component(p, tau, eps)).collect(),
+            _ => vec![self.state(tau, eps)],
+        }
     }
 
     /// Its number of coordinates in qpos (4 for a ball) and of velocities in qvel (3).
@@ -132,8 +134,8 @@ impl MjcfJoint {
     /// (w, x, y, z) of exp([θ]×).
     pub fn qpos(&self, tau: f64) -> Vec<f64> {
         match &self.drive {
-            Drive::Ball(m) => {
-                let q = UnitQuaternion::from_matrix(&joint_motion(m, tau).rotation);
+            Drive::Ball(r) => {
+                let q = UnitQuaternion::from_matrix(&spherical_motion(r, tau).rotation);
                 vec![q.w, q.i, q.j, q.k]
             }
             _ => vec![self.state(tau, 1.0).q],
@@ -145,8 +147,8 @@ impl MjcfJoint {
     /// J′ᵀ ω_j = −Jᵀ [ω_j]× ω_j vanishes), each ε·d/dτ.
     pub fn rates(&self, tau: f64, eps: f64) -> (Vec<f64>, Vec<f64>) {
         match &self.drive {
-            Drive::Ball(m) => {
-                let j = joint_motion(m, tau);
+            Drive::Ball(r) => {
+                let j = spherical_motion(r, tau);
                 let w = j.rotation.transpose() * j.omega * eps;
                 let dw = j.rotation.transpose() * j.d_omega * (eps * eps);
                 (vec![w.x, w.y, w.z], vec![dw.x, dw.y, dw.z])
@@ -357,10 +359,10 @@ impl MjcfWriter {
                 JointKind::Slide,
                 Drive::Link(displacement.clone()),
             )),
-            Motion::Spherical { .. } => Some((
+            Motion::Spherical { rotation } => Some((
                 r#"type="ball""#.to_owned(),
                 JointKind::Ball,
-                Drive::Ball(tl.motion.clone()),
+                Drive::Ball(rotation.clone()),
             )),
             Motion::Fixed => None,
         };
