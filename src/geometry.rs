@@ -36,7 +36,7 @@
 //! - E. J. Routh, *Advanced dynamics of a system of rigid bodies*, Ch. 1.
 //! - T. Kato, *Perturbation theory for linear operators*, II §1 (eigenvector derivatives).
 
-use crate::body::{Body, BodySpec, Kind, PathSpec, Shape, GRID_INTERVALS};
+use crate::body::{AbstractSource, Body, BodySpec, Kind, PathSpec, Shape, GRID_INTERVALS};
 use crate::rigid::{inertia_from_six, Moments};
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Vector3};
 use parry3d_f64::mass_properties::MassProperties;
@@ -407,11 +407,13 @@ struct RotorPart {
     spin: crate::body::Profile,
 }
 
-/// The abstract kind: moments and f given directly.
+/// The abstract kind: moments and f given directly, or an inertia history from a table.
 #[derive(Debug, Clone)]
 pub struct AbstractGeometry {
     spec: crate::body::AbstractBody,
     horizon: f64,
+    /// For a table: principal axes at the grid nodes, followed by continuity from τ = 0.
+    grid_axes: Vec<Matrix3<f64>>,
 }
 
 /// The mass geometry of either kind of body.
@@ -788,42 +790,23 @@ impl MultibodyGeometry {
         self.link_shapes.get(i).map_or("link", |(l, _)| l.as_str())
     }
 
-    fn grid_tau(&self, n: usize) -> f64 {
-        self.horizon * n as f64 / GRID_INTERVALS as f64
-    }
-
     /// Walks the grid: checks finite values, distinct moments, no axis exchange, no overlap;
     /// records the principal axes at every node.
     fn follow_axes(&mut self) -> Result<(), GeometryError> {
-        let mut axes: Vec<Matrix3<f64>> = Vec::with_capacity(GRID_INTERVALS + 1);
-        for n in 0..=GRID_INTERVALS {
-            let tau = self.grid_tau(n);
-            self.check_overlaps(tau)?;
-            let (com, _, inertia, _, _) = self.inertia_about_com(tau);
-            if !(inertia.iter().all(|x| x.is_finite()) && com.iter().all(|x| x.is_finite())) {
-                return Err(GeometryError::NotFinite {
-                    what: "inertia tensor".to_owned(),
-                    tau,
-                });
-            }
-            let (vals, vecs) = sorted_eigen(&inertia);
-            checked_moments(tau, vals)?;
-            let r = match axes.last() {
-                None => canonical_axes(&vecs),
-                Some(prev) => {
-                    let (r, worst) = aligned_axes(&vecs, prev);
-                    if worst < MIN_AXIS_CONTINUITY {
-                        return Err(GeometryError::MomentsCross {
-                            tau0: self.grid_tau(n - 1),
-                            tau1: tau,
-                        });
-                    }
-                    r
+        self.grid_axes = follow_principal_axes(
+            |tau| {
+                self.check_overlaps(tau)?;
+                let (com, _, inertia, _, _) = self.inertia_about_com(tau);
+                if !com.iter().all(|x| x.is_finite()) {
+                    return Err(GeometryError::NotFinite {
+                        what: "inertia tensor".to_owned(),
+                        tau,
+                    });
                 }
-            };
-            axes.push(r);
-        }
-        self.grid_axes = axes;
+                Ok(inertia)
+            },
+            self.horizon,
+        )?;
         check_gap_minima(|tau| self.sample(tau), self.horizon)
     }
 
@@ -1135,30 +1118,14 @@ impl MultibodyGeometry {
     pub fn sample(&self, tau: f64) -> Result<GeometrySample, GeometryError> {
         let (points, links) = self.part_states(tau);
         let (com, d_com, inertia, d_inertia, mass) = self.inertia_of(&points, &links);
-        let (vals, vecs) = sorted_eigen(&inertia);
-        let moments = checked_moments(tau, vals)?;
-        let node = ((tau / self.horizon) * GRID_INTERVALS as f64)
-            .round()
-            .clamp(0.0, GRID_INTERVALS as f64) as usize;
-        let (axes, _) = aligned_axes(&vecs, &self.grid_axes[node]);
-        let v = |i: usize| axes.column(i).into_owned();
-        let quad = |i: usize, j: usize| v(i).dot(&(d_inertia * v(j)));
-        let d_moments = Vector3::new(quad(0, 0), quad(1, 1), quad(2, 2));
-        // w = vee(RᵀR'), (RᵀR')_{ji} = v_jᵀ I' v_i / (λ_i − λ_j).
-        let axes_rate = Vector3::new(
-            quad(2, 1) / (vals[1] - vals[2]),
-            quad(0, 2) / (vals[2] - vals[0]),
-            quad(1, 0) / (vals[0] - vals[1]),
-        );
         let h = self.internal_momentum(tau, &com, &points, &links);
-        if !(h.iter().chain(d_inertia.iter()).all(|x| x.is_finite())) {
-            return Err(GeometryError::NotFinite {
-                what: "internal momentum g/ε or dI/dτ".to_owned(),
-                tau,
-            });
-        }
-        let h_p = axes.transpose() * h;
-        let f = Vector3::new(h_p.x / vals[0], h_p.y / vals[1], h_p.z / vals[2]) - axes_rate;
+        let Principal {
+            moments,
+            d_moments,
+            axes,
+            axes_rate,
+            f,
+        } = principal_sample(tau, &inertia, &d_inertia, &h, &self.grid_axes, self.horizon)?;
         Ok(GeometrySample {
             tau,
             moments,
@@ -1179,7 +1146,8 @@ impl MultibodyGeometry {
 }
 
 impl AbstractGeometry {
-    /// Builds and checks (A > B > C > 0, finite f) over the grid on [0, K].
+    /// Builds and checks (A > B > C > 0, finite f) over the grid on [0, K]; a table's axes are
+    /// followed over the grid as a multibody's.
     pub fn new(body: &Body) -> Result<Self, GeometryError> {
         let spec = body
             .spec
@@ -1189,10 +1157,14 @@ impl AbstractGeometry {
                 what: "abstract section".to_owned(),
                 tau: 0.0,
             })?;
-        let g = Self {
+        let mut g = Self {
             spec,
             horizon: body.spec.experiment.horizon,
+            grid_axes: Vec::new(),
         };
+        if let Some(AbstractSource::Table(t)) = g.spec.source() {
+            g.grid_axes = follow_principal_axes(|tau| Ok(t.sample(tau).inertia), g.horizon)?;
+        }
         // Order A > B > C is required at every node (a crossing shows there as AbstractOrder);
         // gaps are checked at the nodes and at their minima in between.
         for n in 0..=GRID_INTERVALS {
@@ -1202,13 +1174,44 @@ impl AbstractGeometry {
         Ok(g)
     }
 
+    /// The table, for a body given by one.
+    pub fn table(&self) -> Option<&crate::body::table::InertiaTable> {
+        match self.spec.source() {
+            Some(AbstractSource::Table(t)) => Some(t),
+            _ => None,
+        }
+    }
+
     /// The sample at τ.
     pub fn sample(&self, tau: f64) -> Result<GeometrySample, GeometryError> {
-        let (a, b, c) = (
-            self.spec.a.sample(tau),
-            self.spec.b.sample(tau),
-            self.spec.c.sample(tau),
-        );
+        let (a, b, c, f) = match self.spec.source() {
+            Some(AbstractSource::Moments { a, b, c, f }) => (a, b, c, f),
+            Some(AbstractSource::Table(t)) => {
+                let s = t.sample(tau);
+                let p = principal_sample(
+                    tau,
+                    &s.inertia,
+                    &s.d_inertia,
+                    &s.h,
+                    &self.grid_axes,
+                    self.horizon,
+                )?;
+                return Ok(GeometrySample {
+                    tau,
+                    moments: p.moments,
+                    d_moments: p.d_moments,
+                    f: p.f,
+                    frame: None,
+                });
+            }
+            None => {
+                return Err(GeometryError::NotFinite {
+                    what: "abstract section (moments or table)".to_owned(),
+                    tau,
+                })
+            }
+        };
+        let (a, b, c) = (a.sample(tau), b.sample(tau), c.sample(tau));
         let moments =
             Moments::new(a.value, b.value, c.value).map_err(|_| GeometryError::AbstractOrder {
                 tau,
@@ -1217,11 +1220,7 @@ impl AbstractGeometry {
                 c: c.value,
             })?;
         checked_moments(tau, [a.value, b.value, c.value])?;
-        let f = Vector3::new(
-            self.spec.f[0].value(tau),
-            self.spec.f[1].value(tau),
-            self.spec.f[2].value(tau),
-        );
+        let f = Vector3::new(f[0].value(tau), f[1].value(tau), f[2].value(tau));
         if !f.iter().all(|x| x.is_finite()) {
             return Err(GeometryError::NotFinite {
                 what: "abstract.f".to_owned(),
@@ -1236,6 +1235,94 @@ impl AbstractGeometry {
             frame: None,
         })
     }
+}
+
+/// The principal quantities of a tensor history at τ: moments, their rates, the axes (signs
+/// continued from the grid's), the axes' rate and f = I_p⁻¹h_p − w.
+struct Principal {
+    moments: Moments,
+    d_moments: Vector3<f64>,
+    axes: Matrix3<f64>,
+    axes_rate: Vector3<f64>,
+    f: Vector3<f64>,
+}
+
+/// See [`Principal`]: `grid_axes` are the axes followed over the grid of [0, `horizon`].
+fn principal_sample(
+    tau: f64,
+    inertia: &Matrix3<f64>,
+    d_inertia: &Matrix3<f64>,
+    h: &Vector3<f64>,
+    grid_axes: &[Matrix3<f64>],
+    horizon: f64,
+) -> Result<Principal, GeometryError> {
+    let (vals, vecs) = sorted_eigen(inertia);
+    let moments = checked_moments(tau, vals)?;
+    let node = ((tau / horizon) * GRID_INTERVALS as f64)
+        .round()
+        .clamp(0.0, GRID_INTERVALS as f64) as usize;
+    let (axes, _) = aligned_axes(&vecs, &grid_axes[node]);
+    let v = |i: usize| axes.column(i).into_owned();
+    let quad = |i: usize, j: usize| v(i).dot(&(d_inertia * v(j)));
+    let d_moments = Vector3::new(quad(0, 0), quad(1, 1), quad(2, 2));
+    // w = vee(RᵀR'), (RᵀR')_{ji} = v_jᵀ I' v_i / (λ_i − λ_j).
+    let axes_rate = Vector3::new(
+        quad(2, 1) / (vals[1] - vals[2]),
+        quad(0, 2) / (vals[2] - vals[0]),
+        quad(1, 0) / (vals[0] - vals[1]),
+    );
+    if !(h.iter().chain(d_inertia.iter()).all(|x| x.is_finite())) {
+        return Err(GeometryError::NotFinite {
+            what: "internal momentum g/ε or dI/dτ".to_owned(),
+            tau,
+        });
+    }
+    let h_p = axes.transpose() * h;
+    let f = Vector3::new(h_p.x / vals[0], h_p.y / vals[1], h_p.z / vals[2]) - axes_rate;
+    Ok(Principal {
+        moments,
+        d_moments,
+        axes,
+        axes_rate,
+        f,
+    })
+}
+
+/// The principal axes of `inertia_at` at the grid nodes of [0, `horizon`], signs continued
+/// from τ = 0; an error where the moments come too close or the axes jump between nodes.
+fn follow_principal_axes(
+    mut inertia_at: impl FnMut(f64) -> Result<Matrix3<f64>, GeometryError>,
+    horizon: f64,
+) -> Result<Vec<Matrix3<f64>>, GeometryError> {
+    let grid_tau = |n: usize| horizon * n as f64 / GRID_INTERVALS as f64;
+    let mut axes: Vec<Matrix3<f64>> = Vec::with_capacity(GRID_INTERVALS + 1);
+    for n in 0..=GRID_INTERVALS {
+        let tau = grid_tau(n);
+        let inertia = inertia_at(tau)?;
+        if !inertia.iter().all(|x| x.is_finite()) {
+            return Err(GeometryError::NotFinite {
+                what: "inertia tensor".to_owned(),
+                tau,
+            });
+        }
+        let (vals, vecs) = sorted_eigen(&inertia);
+        checked_moments(tau, vals)?;
+        let r = match axes.last() {
+            None => canonical_axes(&vecs),
+            Some(prev) => {
+                let (r, worst) = aligned_axes(&vecs, prev);
+                if worst < MIN_AXIS_CONTINUITY {
+                    return Err(GeometryError::MomentsCross {
+                        tau0: grid_tau(n - 1),
+                        tau1: tau,
+                    });
+                }
+                r
+            }
+        };
+        axes.push(r);
+    }
+    Ok(axes)
 }
 
 impl MassModel {
@@ -1276,11 +1363,21 @@ impl MassModel {
                     PathSpec::Curve { x, y, z } => vec![x, y, z],
                 })
                 .chain(g.rotors.iter().map(|r| &r.spin))
+                .chain(g.links.iter().flat_map(|l| l.motion.profiles()))
                 .collect(),
-            MassModel::Abstract(g) => {
-                let a = &g.spec;
-                [&a.a, &a.b, &a.c].into_iter().chain(a.f.iter()).collect()
-            }
+            MassModel::Abstract(g) => match g.spec.source() {
+                Some(AbstractSource::Moments { a, b, c, f }) => {
+                    [a, b, c].into_iter().chain(f.iter()).collect()
+                }
+                Some(AbstractSource::Table(t)) => {
+                    return t
+                        .breaks()
+                        .into_iter()
+                        .filter(|t| *t > 0.0 && *t < k)
+                        .collect()
+                }
+                None => Vec::new(),
+            },
         };
         let mut v: Vec<f64> = profiles
             .iter()

@@ -72,6 +72,16 @@ impl Motion {
             Motion::Fixed => "fixed",
         }
     }
+
+    /// The joint's prescribed profiles.
+    pub fn profiles(&self) -> Vec<&Profile> {
+        match self {
+            Motion::Revolute { angle, .. } => vec![angle],
+            Motion::Prismatic { displacement, .. } => vec![displacement],
+            Motion::Spherical { rotation } => rotation.iter().collect(),
+            Motion::Fixed => Vec::new(),
+        }
+    }
 }
 
 /// A rigid link of the tree.

@@ -439,6 +439,68 @@ fn clamped_spline_reproduces_cubic() {
 }
 
 #[test]
+fn not_a_knot_spline_reproduces_cubics_and_parabolas() {
+    let f = |t: f64| 1.0 - 2.0 * t + 0.5 * t * t + 0.3 * t * t * t;
+    let df = |t: f64| -2.0 + t + 0.9 * t * t;
+    let d2f = |t: f64| 1.0 + 1.8 * t;
+    // Uneven pieces (the reduced system's end rows differ from the interior ones), 4 to 6 knots.
+    for tau in [
+        &[-0.3, 0.4, 0.5, 1.7, 2.0, 3.1][..],
+        &[0.0, 0.2, 1.1, 1.3, 2.9][..],
+        &[0.0, 1.0, 1.5, 3.0][..],
+    ] {
+        let value: Vec<f64> = tau.iter().map(|&t| f(t)).collect();
+        let p = spline(tau, &value, SplineBoundary::NotAKnot);
+        for k in 0..=100 {
+            let t = -1.0 + 5.0 * k as f64 / 100.0;
+            let s = p.sample(t);
+            assert_relative_eq!(s.value, f(t), epsilon = SOLVE_REL, max_relative = SOLVE_REL);
+            assert_relative_eq!(s.d1, df(t), epsilon = SOLVE_REL, max_relative = SOLVE_REL);
+            assert_relative_eq!(s.d2, d2f(t), epsilon = SOLVE_REL, max_relative = SOLVE_REL);
+        }
+    }
+    // Three knots: the parabola through them.
+    let g = |t: f64| 0.7 - t + 2.0 * t * t;
+    let p = spline(
+        &[0.0, 0.3, 1.0],
+        &[g(0.0), g(0.3), g(1.0)],
+        SplineBoundary::NotAKnot,
+    );
+    for t in [-0.5, 0.1, 0.65, 1.4] {
+        let s = p.sample(t);
+        assert_relative_eq!(s.value, g(t), epsilon = SOLVE_REL, max_relative = SOLVE_REL);
+        assert_relative_eq!(s.d1, -1.0 + 4.0 * t, epsilon = SOLVE_REL);
+        assert_relative_eq!(s.d2, 4.0, epsilon = SOLVE_REL, max_relative = SOLVE_REL);
+    }
+}
+
+/// Interpolating sin on n equal pieces of [0, 1]: the not-a-knot error at the ends falls as
+/// h⁴ (ratio 16 per halving), the natural spline's as h² there (its p'' = 0 is wrong where
+/// sin'' is not).
+#[test]
+fn not_a_knot_spline_is_fourth_order_up_to_the_ends() {
+    let err = |n: usize, boundary: SplineBoundary| {
+        let tau: Vec<f64> = (0..=n).map(|i| 1.0 + i as f64 / n as f64).collect();
+        let value: Vec<f64> = tau.iter().map(|t| t.sin()).collect();
+        let p = spline(&tau, &value, boundary);
+        (0..=400)
+            .map(|k| 1.0 + k as f64 / 400.0)
+            .map(|t| (p.sample(t).value - t.sin()).abs())
+            .fold(0.0, f64::max)
+    };
+    let ratio = |b: SplineBoundary| err(16, b) / err(32, b);
+    let (nak, nat) = (
+        ratio(SplineBoundary::NotAKnot),
+        ratio(SplineBoundary::Natural),
+    );
+    // h⁴: 16 per halving (asymptotically; 13 leaves room for the pre-asymptotic constant).
+    assert!(nak > 13.0 && nak < 19.0, "not-a-knot ratio {nak}");
+    // h²: 4 per halving.
+    assert!(nat > 3.0 && nat < 5.5, "natural ratio {nat}");
+    assert!(err(32, SplineBoundary::NotAKnot) < 1e-7);
+}
+
+#[test]
 fn natural_spline_reproduces_linear_and_has_zero_end_curvature() {
     let tau = [0.0, 0.5, 0.6, 2.0, 3.5];
     let value: Vec<f64> = tau.iter().map(|&t| 0.25 - 1.5 * t).collect();

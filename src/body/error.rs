@@ -66,6 +66,12 @@ pub enum Problem {
         /// The loop, `a → b → a`.
         cycle: String,
     },
+    /// An abstract body with a table and moments too.
+    #[error("give either `table` or `a`, `b`, `c`, `f`, not both")]
+    TableAndMoments,
+    /// An abstract body without its moments (and without a table).
+    #[error("an abstract body needs `a`, `b`, `c` and `f`, or a `table`")]
+    NoMoments,
     /// A profile's own problem.
     #[error("{0}")]
     Profile(ProfileError),
@@ -144,6 +150,21 @@ pub enum BodyError {
         /// The field and its problem.
         error: Box<SpecError>,
     },
+    /// A file the body file names (an inertia table, a URDF or MJCF model) with a bad element,
+    /// row or value: the file, the line, the element and what is wrong.
+    #[error("{}{}: {element}: {message}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+    External {
+        /// The file named by the body file.
+        path: PathBuf,
+        /// The line in it (1-based), where known.
+        line: Option<u64>,
+        /// The element, column or joint at fault.
+        element: String,
+        /// What is wrong.
+        message: String,
+        /// A stable identifier (`body.table.unsorted`, `body.model.unknown_joint`, …).
+        kind: String,
+    },
 }
 
 impl Problem {
@@ -165,6 +186,8 @@ impl Problem {
             Problem::DuplicateName => "duplicate_name",
             Problem::UnknownParent { .. } => "unknown_parent",
             Problem::Cycle { .. } => "cycle",
+            Problem::TableAndMoments => "table_and_moments",
+            Problem::NoMoments => "no_moments",
             Problem::Profile(_) => "profile",
         }
     }
@@ -178,6 +201,7 @@ impl BodyError {
             BodyError::Read { .. } => "body.read".to_owned(),
             BodyError::Syntax { .. } => "body.syntax".to_owned(),
             BodyError::Invalid { error, .. } => format!("body.invalid.{}", error.problem.kind()),
+            BodyError::External { kind, .. } => kind.clone(),
         }
     }
 }

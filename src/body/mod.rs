@@ -13,6 +13,7 @@
 
 mod error;
 pub mod profile;
+pub mod table;
 
 pub use error::{BodyError, Problem, SpecError};
 pub use profile::{Profile, Sample};
@@ -259,18 +260,61 @@ pub enum JointSpec {
     },
 }
 
-/// The abstract kind: A(τ) > B(τ) > C(τ) and f(τ) (principal axes) given directly.
+/// The abstract kind: A(τ) > B(τ) > C(τ) and f(τ) (principal axes) given directly, or an
+/// inertia history read from a table (`table`, a CSV path relative to the body file: τ, the
+/// tensor in a body-fixed frame, h; [`table`]).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AbstractBody {
     /// Major moment A(τ).
-    pub a: Profile,
+    #[serde(default)]
+    pub a: Option<Profile>,
     /// Intermediate moment B(τ).
-    pub b: Profile,
+    #[serde(default)]
+    pub b: Option<Profile>,
     /// Minor moment C(τ).
-    pub c: Profile,
+    #[serde(default)]
+    pub c: Option<Profile>,
     /// f(τ) in principal axes (the paper's f; the equation uses εf).
-    pub f: [Profile; 3],
+    #[serde(default)]
+    pub f: Option<[Profile; 3]>,
+    /// An inertia-history table instead of `a`, `b`, `c`, `f`.
+    #[serde(default)]
+    pub table: Option<std::path::PathBuf>,
+    /// The table, read by [`parse`] (relative to the body file's folder).
+    #[serde(skip)]
+    pub history: Option<std::sync::Arc<table::InertiaTable>>,
+}
+
+/// What an abstract body gives: its moments and f as profiles, or a table.
+#[derive(Debug, Clone, Copy)]
+pub enum AbstractSource<'a> {
+    /// A, B, C and f.
+    Moments {
+        /// A(τ).
+        a: &'a Profile,
+        /// B(τ).
+        b: &'a Profile,
+        /// C(τ).
+        c: &'a Profile,
+        /// f(τ).
+        f: &'a [Profile; 3],
+    },
+    /// The inertia history.
+    Table(&'a table::InertiaTable),
+}
+
+impl AbstractBody {
+    /// The moments and f, or the table, of a validated body (`None` for a table not yet read).
+    pub fn source(&self) -> Option<AbstractSource<'_>> {
+        match (&self.a, &self.b, &self.c, &self.f, &self.history) {
+            (Some(a), Some(b), Some(c), Some(f), None) => {
+                Some(AbstractSource::Moments { a, b, c, f })
+            }
+            (None, None, None, None, Some(t)) => Some(AbstractSource::Table(t)),
+            _ => None,
+        }
+    }
 }
 
 /// The initial point at τ = 0, in the principal axes of the body at τ = 0. In the file:
@@ -554,11 +598,39 @@ impl BodySpec {
         }
         validate_links(&self.link, horizon)?;
         if let Some(ab) = &self.abstract_body {
-            check_profile("abstract.a", &ab.a, horizon)?;
-            check_profile("abstract.b", &ab.b, horizon)?;
-            check_profile("abstract.c", &ab.c, horizon)?;
-            for (i, p) in ab.f.iter().enumerate() {
-                check_profile(&format!("abstract.f[{i}]"), p, horizon)?;
+            match (&ab.a, &ab.b, &ab.c, &ab.f, &ab.table) {
+                (Some(a), Some(b), Some(c), Some(f), None) => {
+                    check_profile("abstract.a", a, horizon)?;
+                    check_profile("abstract.b", b, horizon)?;
+                    check_profile("abstract.c", c, horizon)?;
+                    for (i, p) in f.iter().enumerate() {
+                        check_profile(&format!("abstract.f[{i}]"), p, horizon)?;
+                    }
+                }
+                (None, None, None, None, Some(_)) => {}
+                (_, _, _, _, Some(_)) => {
+                    return Err(SpecError::new(
+                        "abstract.table",
+                        "given with a, b, c or f",
+                        Problem::TableAndMoments,
+                    ))
+                }
+                _ => {
+                    let missing = [
+                        ("a", ab.a.is_none()),
+                        ("b", ab.b.is_none()),
+                        ("c", ab.c.is_none()),
+                        ("f", ab.f.is_none()),
+                    ]
+                    .iter()
+                    .find(|m| m.1)
+                    .map_or("a", |m| m.0);
+                    return Err(SpecError::new(
+                        format!("abstract.{missing}"),
+                        "missing",
+                        Problem::NoMoments,
+                    ));
+                }
             }
         }
         Ok(kind)
@@ -797,7 +869,7 @@ pub struct Body {
     pub kind: Kind,
     /// Name for outputs (the file's `name` or its stem).
     pub name: String,
-    /// FNV-1a 64-bit hash of the file's bytes, for provenance.
+    /// FNV-1a 64-bit hash of the file's bytes (and of the files it names), for provenance.
     pub hash: u64,
     /// The factor applied to every rotor's spin (or to f of the abstract kind) by
     /// [`Body::with_spin_scale`]; 1 for the body as its file gives it.
@@ -813,8 +885,14 @@ impl Body {
             r.spin = r.spin.scaled(k);
         }
         if let Some(a) = &mut b.spec.abstract_body {
-            for f in &mut a.f {
-                *f = f.scaled(k);
+            if let Some(fs) = &mut a.f {
+                for f in fs {
+                    *f = f.scaled(k);
+                }
+            }
+            // A table's h is f's source (f = I⁻¹h in fixed principal axes).
+            if let Some(t) = &a.history {
+                a.history = Some(std::sync::Arc::new(t.scaled_h(k)));
             }
         }
         b.name = format!("{}_spin{}", self.name, k);
@@ -849,7 +927,7 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 
 /// Parses and validates body text; `origin` names it in errors and gives the default name.
 pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
-    let spec = BodySpec::from_toml(text).map_err(|e| BodyError::Syntax {
+    let mut spec = BodySpec::from_toml(text).map_err(|e| BodyError::Syntax {
         path: origin.to_path_buf(),
         message: e.to_string(),
     })?;
@@ -857,6 +935,17 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
         path: origin.to_path_buf(),
         error: Box::new(error),
     })?;
+    // Files the body names: their bytes join the fingerprint (a changed table is another body).
+    let mut fingerprint = text.as_bytes().to_vec();
+    let folder = origin.parent().unwrap_or_else(|| Path::new(""));
+    let horizon = spec.experiment.horizon;
+    if let Some(ab) = &mut spec.abstract_body {
+        if let Some(rel) = &ab.table {
+            let (table, bytes) = table::InertiaTable::read(&folder.join(rel), horizon)?;
+            ab.history = Some(std::sync::Arc::new(table));
+            fingerprint.extend_from_slice(&bytes);
+        }
+    }
     let name = spec.name.clone().unwrap_or_else(|| {
         let stem: String = origin
             .file_stem()
@@ -875,7 +964,7 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
         spec,
         kind,
         name,
-        hash: fnv1a64(text.as_bytes()),
+        hash: fnv1a64(&fingerprint),
         spin_scale: 1.0,
     })
 }

@@ -34,6 +34,8 @@ pub const ENERGY: &str = "M·L²/T²";
 pub const THETA_RHO: &str = "M·L²/T² (Θ = ½ dS/dτ, ρ = f₂G)";
 /// Moments of inertia.
 pub const MOMENT_OF_INERTIA: &str = "M·L²";
+/// The internal angular momentum of the moving parts over ε (their momentum per unit rate of τ).
+pub const INTERNAL_MOMENTUM: &str = "M·L²/T (internal angular momentum over ε)";
 /// A rate (the components of f).
 pub const RATE: &str = "1/T";
 /// An angle.

@@ -97,3 +97,144 @@ impl ExportTable {
         .map_err(|e| RunError::at(&self.body, e))
     }
 }
+
+/// The body's inertia history as a table, and a body file that reads it back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportInertia {
+    /// The body file.
+    pub body: PathBuf,
+    /// Intervals over [0, K] (at most [`MAX_TABLE_INTERVALS`]); the profiles' breakpoints are
+    /// knots too, written twice (a break).
+    pub intervals: usize,
+    /// The output folder.
+    pub out: PathBuf,
+}
+
+/// The most intervals an exported table has over [0, K]: its rows may not be closer than one
+/// interval of the geometry grid.
+pub const MAX_TABLE_INTERVALS: usize = crate::body::GRID_INTERVALS;
+
+/// What `export inertia-table` wrote.
+#[derive(Debug)]
+pub struct InertiaOutcome {
+    /// Body name.
+    pub body: String,
+    /// Rows of the table.
+    pub rows: usize,
+    /// Breaks (a τ written twice).
+    pub breaks: usize,
+    /// The files.
+    pub files: Vec<PathBuf>,
+}
+
+impl ExportInertia {
+    /// Writes `<body>_inertia.csv` (τ, I in the base frame, or diag(A, B, C) for the abstract
+    /// kind, and h; f = I⁻¹h there) and `<body>_inertia.toml` (the same experiment, the table).
+    pub fn execute(&self, prov: &mut Provenance) -> Result<InertiaOutcome, RunError> {
+        use crate::body::table::{knots, TableRow};
+        let b = load_body(&self.body, prov)?;
+        if self.intervals == 0 || self.intervals > MAX_TABLE_INTERVALS {
+            return Err(super::bad(
+                "intervals",
+                self.intervals,
+                &format!("must lie in [1, {MAX_TABLE_INTERVALS}] (rows closer than the geometry grid's interval K/2048 are refused on reading)"),
+            ));
+        }
+        let model = crate::geometry::MassModel::new(&b).map_err(|e| RunError::at(&self.body, e))?;
+        let k = model.horizon();
+        let taus = knots(k, self.intervals, &model.breakpoints());
+        let table = match &model {
+            crate::geometry::MassModel::Abstract(g) => g.table(),
+            crate::geometry::MassModel::Multibody(_) => None,
+        };
+        let mut rows = Vec::with_capacity(taus.len());
+        for (i, &tau) in taus.iter().enumerate() {
+            // The second row of a break is sampled from the right, the first from the left.
+            let at = if i + 1 < taus.len() && taus[i + 1] == tau {
+                left_of(tau)
+            } else {
+                tau
+            };
+            let s = model.sample(at).map_err(|e| RunError::at(&self.body, e))?;
+            let (inertia, h) = if let Some(fr) = s.frame {
+                (fr.inertia, fr.h)
+            } else if let Some(t) = table {
+                let t = t.sample(at);
+                (t.inertia, t.h)
+            } else {
+                // Principal axes fixed: I = diag(A, B, C), and h = I f gives back f = I⁻¹h.
+                let m = s.moments;
+                let d = nalgebra::Vector3::new(m.a, m.b, m.c);
+                (nalgebra::Matrix3::from_diagonal(&d), d.component_mul(&s.f))
+            };
+            rows.push(TableRow::new(tau, &inertia, &h));
+        }
+        std::fs::create_dir_all(&self.out).map_err(|error| crate::output::OutputError::Io {
+            path: self.out.clone(),
+            error,
+        })?;
+        let csv = self.out.join(format!("{}_inertia.csv", b.name));
+        prov.write_table(&csv, &rows)?;
+        let toml_path = self.out.join(format!("{}_inertia.toml", b.name));
+        let ex = &b.spec.experiment;
+        let initial = match ex.initial {
+            crate::body::InitialPoint::Deprit { l, big_l } => {
+                format!("{{ l = {l:?}, L = {big_l:?} }}")
+            }
+            crate::body::InitialPoint::Unit { unit } => {
+                format!("{{ unit = [{:?}, {:?}, {:?}] }}", unit[0], unit[1], unit[2])
+            }
+        };
+        let text = format!(
+            "# The inertia history of {name}, written by\n\
+             #   {cmd}\n\
+             # The same experiment, the mass geometry read back from the table (theory and\n\
+             # reduced model only).\n\
+             name = \"{name}_inertia\"\n\
+             description = \"{name} read back from its inertia table\"\n\n\
+             [abstract]\n\
+             table = \"{table}\"\n\n\
+             [experiment]\n\
+             epsilon = {eps:?}\n\
+             g_norm = {g:?}\n\
+             horizon = {k:?}\n\
+             initial = {initial}\n",
+            name = b.name,
+            cmd = prov.command_line,
+            table = csv.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned()),
+            eps = ex.epsilon,
+            g = ex.g_norm,
+            k = ex.horizon,
+        );
+        crate::output::write_atomic(&toml_path, text.as_bytes())?;
+        let breaks = taus.windows(2).filter(|w| w[0] == w[1]).count();
+        Ok(InertiaOutcome {
+            body: b.name.clone(),
+            rows: rows.len(),
+            breaks,
+            files: vec![csv, toml_path],
+        })
+    }
+}
+
+/// The largest f64 below `tau`: a break's left row is the limit from the left.
+fn left_of(tau: f64) -> f64 {
+    if tau > 0.0 {
+        f64::from_bits(tau.to_bits() - 1)
+    } else if tau == 0.0 {
+        -f64::from_bits(1)
+    } else {
+        f64::from_bits(tau.to_bits() + 1)
+    }
+}
+
+impl std::fmt::Display for InertiaOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "{}: inertia history, {} rows ({} breaks)",
+            self.body, self.rows, self.breaks
+        )?;
+        writeln!(f, "{}", wrote(&self.files))
+    }
+}

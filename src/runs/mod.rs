@@ -25,7 +25,7 @@ pub mod reduced;
 
 pub use capture::{Capture, CaptureOutcome, Split, Sweep};
 pub use compare::{Compare, CompareOutcome};
-pub use export::{ExportMjcf, ExportTable};
+pub use export::{ExportInertia, ExportMjcf, ExportTable, MAX_TABLE_INTERVALS};
 pub use figures::Figures;
 pub use full::{Full, FullEngine, FullOutcome, RapierSettings};
 pub use itinerary::Itinerary;

@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 /// End conditions of a cubic [`Spline`].
 ///
 /// In TOML: `boundary = { kind = "natural" }` (the default when `boundary` is omitted) or
-/// `boundary = { kind = "clamped", start_slope = 0.0, end_slope = 1.0 }`.
+/// `boundary = { kind = "clamped", start_slope = 0.0, end_slope = 1.0 }` or
+/// `boundary = { kind = "not_a_knot" }`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize, Serialize)]
 #[serde(from = "BoundarySpec", into = "BoundarySpec")]
 pub enum SplineBoundary {
@@ -21,6 +22,12 @@ pub enum SplineBoundary {
         /// dp/dτ at the last knot.
         end_slope: f64,
     },
+    /// p''' continuous at the second and the second-to-last knot (the first two and the last
+    /// two pieces are one cubic each): needs no end data and reproduces any cubic exactly, so
+    /// the interpolation error stays O(h⁴) up to the ends (natural ends force p'' = 0 there,
+    /// an O(h²) error wherever the data's p'' is not 0). With 3 knots it is the parabola
+    /// through them, with 2 the line.
+    NotAKnot,
 }
 
 /// Serde mirror of [`SplineBoundary`]: `Natural {}` is a struct variant so that
@@ -30,6 +37,7 @@ pub enum SplineBoundary {
 enum BoundarySpec {
     Natural {},
     Clamped { start_slope: f64, end_slope: f64 },
+    NotAKnot {},
 }
 
 impl From<BoundarySpec> for SplineBoundary {
@@ -43,6 +51,7 @@ impl From<BoundarySpec> for SplineBoundary {
                 start_slope,
                 end_slope,
             },
+            BoundarySpec::NotAKnot {} => SplineBoundary::NotAKnot,
         }
     }
 }
@@ -58,6 +67,7 @@ impl From<SplineBoundary> for BoundarySpec {
                 start_slope,
                 end_slope,
             },
+            SplineBoundary::NotAKnot => BoundarySpec::NotAKnot {},
         }
     }
 }
@@ -121,6 +131,7 @@ impl Spline {
                     start_slope: k * start_slope,
                     end_slope: k * end_slope,
                 },
+                SplineBoundary::NotAKnot => SplineBoundary::NotAKnot,
             },
             moments: self.moments.iter().map(|m| k * m).collect(),
         }
@@ -235,6 +246,9 @@ fn solve_moments(tau: &[f64], value: &[f64], boundary: SplineBoundary) -> Vec<f6
     let n = tau.len() - 1;
     let h: Vec<f64> = tau.windows(2).map(|w| w[1] - w[0]).collect();
     let slope: Vec<f64> = (0..n).map(|i| (value[i + 1] - value[i]) / h[i]).collect();
+    if boundary == SplineBoundary::NotAKnot {
+        return not_a_knot_moments(&h, &slope);
+    }
     let mut sub = vec![0.0; n + 1];
     let mut diag = vec![0.0; n + 1];
     let mut sup = vec![0.0; n + 1];
@@ -250,6 +264,8 @@ fn solve_moments(tau: &[f64], value: &[f64], boundary: SplineBoundary) -> Vec<f6
             diag[0] = 1.0;
             diag[n] = 1.0;
         }
+        // Solved by `not_a_knot_moments` above.
+        SplineBoundary::NotAKnot => {}
         SplineBoundary::Clamped {
             start_slope,
             end_slope,
@@ -262,6 +278,13 @@ fn solve_moments(tau: &[f64], value: &[f64], boundary: SplineBoundary) -> Vec<f6
             rhs[n] = 6.0 * (end_slope - slope[n - 1]);
         }
     }
+    thomas(&sub, diag, &sup, rhs)
+}
+
+/// Solves a tridiagonal system (sub-, main and super-diagonal, right-hand side) by the Thomas
+/// algorithm; the callers' systems are strictly diagonally dominant.
+fn thomas(sub: &[f64], mut diag: Vec<f64>, sup: &[f64], mut rhs: Vec<f64>) -> Vec<f64> {
+    let n = diag.len() - 1;
     // Forward elimination.
     for i in 1..=n {
         let w = sub[i] / diag[i - 1];
@@ -275,6 +298,49 @@ fn solve_moments(tau: &[f64], value: &[f64], boundary: SplineBoundary) -> Vec<f6
         m[i] = (rhs[i] - sup[i] * m[i + 1]) / diag[i];
     }
     m
+}
+
+/// The moments of the not-a-knot spline (pieces of widths `h`, chord slopes `slope`).
+///
+/// Not-a-knot at τ₁: (M₁ − M₀)/h₀ = (M₂ − M₁)/h₁, so M₀ = ((h₀ + h₁)M₁ − h₀M₂)/h₁; put into
+/// the interior row of τ₁ it leaves M₁(h₀ + h₁)(h₀ + 2h₁)/h₁ + M₂(h₁² − h₀²)/h₁ = 6(δ₁ − δ₀),
+/// and the same at the other end. The reduced system for M₁ … M_{n−1} is strictly diagonally
+/// dominant ((h₀ + h₁)(h₀ + 2h₁) > |h₁² − h₀²|). Three knots: the parabola (one M for all);
+/// two: the line (M = 0).
+fn not_a_knot_moments(h: &[f64], slope: &[f64]) -> Vec<f64> {
+    let n = h.len();
+    match n {
+        1 => return vec![0.0; 2],
+        2 => return vec![2.0 * (slope[1] - slope[0]) / (h[0] + h[1]); 3],
+        _ => {}
+    }
+    // Unknowns M_1 … M_{n-1}, row k for knot k + 1.
+    let m = n - 1;
+    let mut sub = vec![0.0; m];
+    let mut diag = vec![0.0; m];
+    let mut sup = vec![0.0; m];
+    let mut rhs = vec![0.0; m];
+    for k in 0..m {
+        let i = k + 1;
+        sub[k] = h[i - 1];
+        diag[k] = 2.0 * (h[i - 1] + h[i]);
+        sup[k] = h[i];
+        rhs[k] = 6.0 * (slope[i] - slope[i - 1]);
+    }
+    let (h0, h1) = (h[0], h[1]);
+    diag[0] = (h0 + h1) * (h0 + 2.0 * h1) / h1;
+    let (a, b) = (h[n - 1], h[n - 2]);
+    // Last interior row: b M_{n−2} + 2(b + a) M_{n−1} + a M_n, M_n = ((a + b)M_{n−1} − aM_{n−2})/b.
+    sup[0] = (h1 * h1 - h0 * h0) / h1;
+    diag[m - 1] = (a + b) * (a + 2.0 * b) / b;
+    sub[m - 1] = (b * b - a * a) / b;
+    let inner = thomas(&sub, diag, &sup, rhs);
+    let mut out = Vec::with_capacity(n + 1);
+    // n ≥ 3, so there are at least two unknowns.
+    out.push(((h0 + h1) * inner[0] - h0 * inner[1]) / h1);
+    out.extend_from_slice(&inner);
+    out.push(((a + b) * inner[m - 1] - a * inner[m - 2]) / b);
+    out
 }
 
 /// A spline that cannot be built (reported at deserialisation, or by [`Spline::new`]).
