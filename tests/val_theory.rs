@@ -187,7 +187,28 @@ fn shipped_bodies_have_growing_s_throughout_but_out_and_back_and_inward() {
             assert!(max < 0.0, "{}: Θ ≤ {max} on [0, K]", body.name);
             continue;
         }
-        if ["panels", "arm", "wobble"].contains(&body.name.as_str()) {
+        if body.name == "planet" {
+            // The load rests until τ = 0.05 (Θ = 0), then B grows towards A and the domain
+            // about the largest axis shrinks: Θ ≤ 0 throughout, < 0 at the crossing.
+            // A table's spline at a piece's first row errs by O(h³·I‴) in I′ (the ramp's
+            // third derivative jumps at its start, a break): Θ = 2.2e-8 there, measured, against
+            // |Θ| up to 2.55; 1e-7 of the largest |Θ| bounds that interpolation error.
+            const TABLE_THETA_NOISE: f64 = 1e-7;
+            let big = rows.iter().map(|r| r.theta.abs()).fold(0.0, f64::max);
+            let top = rows
+                .iter()
+                .map(|r| r.theta)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                top <= TABLE_THETA_NOISE * big,
+                "planet: Θ up to {top} against |Θ| ≤ {big}"
+            );
+            let p = overturn::theory::adiabatic::predict(&model, &body.initial_g()).unwrap();
+            assert!(p.crossing.expect("a crossing inside the horizon").theta < 0.0);
+            continue;
+        }
+        // The links in TOML and the same bodies from their URDF and MJCF models.
+        if ["panels", "arm", "wobble", "satellite_urdf", "arm_mjcf"].contains(&body.name.as_str()) {
             // Links that rest before τ = 0.1 (Θ = 0 there) and then move: the panels' S dips
             // while they pass the base's corners, the wobble's oscillates with the wobble, the
             // arm's never falls. What the theory needs is S growing at the crossing.
@@ -200,7 +221,7 @@ fn shipped_bodies_have_growing_s_throughout_but_out_and_back_and_inward() {
                     .take_while(|r| r.tau < 0.1)
                     .all(|r| r.theta == 0.0));
             }
-            if body.name == "arm" {
+            if body.name.starts_with("arm") {
                 assert!(rows.iter().all(|r| r.theta >= 0.0));
             }
             continue;

@@ -66,6 +66,9 @@ pub enum Problem {
         /// The loop, `a → b → a`.
         cycle: String,
     },
+    /// A model file and a base or abstract section.
+    #[error("the [model] gives the base (its root): remove this section")]
+    ModelAndBase,
     /// An abstract body with a table and moments too.
     #[error("give either `table` or `a`, `b`, `c`, `f`, not both")]
     TableAndMoments,
@@ -186,6 +189,7 @@ impl Problem {
             Problem::DuplicateName => "duplicate_name",
             Problem::UnknownParent { .. } => "unknown_parent",
             Problem::Cycle { .. } => "cycle",
+            Problem::ModelAndBase => "model_and_base",
             Problem::TableAndMoments => "table_and_moments",
             Problem::NoMoments => "no_moments",
             Problem::Profile(_) => "profile",

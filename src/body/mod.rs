@@ -12,6 +12,7 @@
 //! τ, so relative velocities are ε·d/dτ.
 
 mod error;
+pub mod import;
 pub mod profile;
 pub mod table;
 
@@ -46,6 +47,10 @@ pub struct BodySpec {
     /// The abstract kind: principal moments and f given directly (the paper's own setting).
     #[serde(default, rename = "abstract")]
     pub abstract_body: Option<AbstractBody>,
+    /// A URDF or MJCF model giving the base (its root) and links, with a motion schedule;
+    /// [`parse`] reads it into `base` and `link` (before the file's own links).
+    #[serde(default)]
+    pub model: Option<import::ModelSpec>,
     /// Experiment defaults.
     pub experiment: Experiment,
 }
@@ -470,7 +475,7 @@ fn check_profile(field: &str, p: &Profile, horizon: f64) -> Result<(), SpecError
 
 /// Names become parts of output file names: letters, digits, `_`, `-`, `.`, not starting
 /// with `.`.
-fn valid_name(name: &str) -> bool {
+pub(crate) fn valid_name(name: &str) -> bool {
     !name.is_empty()
         && !name.starts_with('.')
         && name
@@ -874,6 +879,8 @@ pub struct Body {
     /// The factor applied to every rotor's spin (or to f of the abstract kind) by
     /// [`Body::with_spin_scale`]; 1 for the body as its file gives it.
     pub spin_scale: f64,
+    /// The elements of its model file skipped as not changing the mass geometry (with counts).
+    pub skipped: Vec<String>,
 }
 
 impl Body {
@@ -931,13 +938,34 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
         path: origin.to_path_buf(),
         message: e.to_string(),
     })?;
+    // Files the body names: their bytes join the fingerprint (a changed table is another body).
+    let mut fingerprint = text.as_bytes().to_vec();
+    let folder = origin.parent().unwrap_or_else(|| Path::new(""));
+    let mut skipped = Vec::new();
+    if let Some(model) = spec.model.clone() {
+        for (given, field) in [
+            (spec.base.is_some(), "base"),
+            (spec.abstract_body.is_some(), "abstract"),
+        ] {
+            if given {
+                return Err(BodyError::Invalid {
+                    path: origin.to_path_buf(),
+                    error: Box::new(SpecError::new(field, "given", Problem::ModelAndBase)),
+                });
+            }
+        }
+        let (imported, bytes) = import::import(&model, folder)?;
+        spec.base = Some(imported.base);
+        let own = std::mem::take(&mut spec.link);
+        spec.link = imported.links;
+        spec.link.extend(own);
+        skipped = imported.skipped;
+        fingerprint.extend_from_slice(&bytes);
+    }
     let kind = spec.validate().map_err(|error| BodyError::Invalid {
         path: origin.to_path_buf(),
         error: Box::new(error),
     })?;
-    // Files the body names: their bytes join the fingerprint (a changed table is another body).
-    let mut fingerprint = text.as_bytes().to_vec();
-    let folder = origin.parent().unwrap_or_else(|| Path::new(""));
     let horizon = spec.experiment.horizon;
     if let Some(ab) = &mut spec.abstract_body {
         if let Some(rel) = &ab.table {
@@ -966,6 +994,7 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
         name,
         hash: fnv1a64(&fingerprint),
         spin_scale: 1.0,
+        skipped,
     })
 }
 

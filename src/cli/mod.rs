@@ -51,7 +51,16 @@ pub fn main() -> ExitCode {
         Err(e) => e.exit(),
     };
     let mut prov = Provenance::new(args.join(" "), settings);
-    match commands::exec(&cli, &mut prov) {
+    let result = commands::exec(&cli, &mut prov);
+    if !cli.quiet {
+        // What a model file held that does not change the mass geometry: said once per body.
+        for (key, value) in &prov.resolved.0 {
+            if let Some(body) = key.strip_suffix(".model_skipped") {
+                eprintln!("note: {body}: model elements skipped (no effect on the mass geometry): {value}");
+            }
+        }
+    }
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", errors::message(&e));

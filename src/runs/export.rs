@@ -201,7 +201,9 @@ impl ExportInertia {
              initial = {initial}\n",
             name = b.name,
             cmd = prov.command_line,
-            table = csv.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned()),
+            table = csv
+                .file_name()
+                .map_or(String::new(), |f| f.to_string_lossy().into_owned()),
             eps = ex.epsilon,
             g = ex.g_norm,
             k = ex.horizon,

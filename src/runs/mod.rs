@@ -325,6 +325,10 @@ pub(crate) fn excludes(setting: &'static str, other: &'static str, why: &'static
 pub fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body, RunError> {
     let b = crate::body::load(path)?;
     prov.record_body(path, &b.name, b.hash);
+    if !b.skipped.is_empty() {
+        // Model elements that do not change the mass geometry, listed once in the sidecars.
+        prov.resolve(&format!("{}.model_skipped", b.name), b.skipped.join(", "));
+    }
     Ok(b)
 }
 

@@ -1,0 +1,208 @@
+//! Bodies from URDF and MJCF models (`[model]` in a body file): the shipped satellite (URDF)
+//! and arm (MJCF) against the same bodies written as links in TOML, the elements skipped, and
+//! every bad model refused with its file, element and line.
+
+mod common;
+
+use overturn::body::{load, Body};
+use overturn::experiment::predict::predict_body;
+use overturn::geometry::MassModel;
+use std::path::Path;
+
+/// The model's numbers are the TOML body's own (written from the same f64 with `repr`), and
+/// the frames' turns by 90° are rounded products of cos and sin: the tensors and h agree to
+/// a few ulps of their size, 1e-12 relative leaves a margin of 1000 (the issue's bound).
+const IMPORT_SAME: f64 = 1e-12;
+
+fn close(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= IMPORT_SAME * scale.max(1.0)
+}
+
+/// Same I, I′, h, principal moments and f at several τ, and the same prediction.
+fn same_body(toml: &Body, model: &Body) {
+    let (g, h) = (
+        MassModel::new(toml).unwrap(),
+        MassModel::new(model).unwrap(),
+    );
+    for tau in [0.0, 0.13, 0.4, 0.5, 0.61, 0.9, 1.0] {
+        let (s, t) = (g.sample(tau).unwrap(), h.sample(tau).unwrap());
+        let (fs, ft) = (s.frame.unwrap(), t.frame.unwrap());
+        let scale = fs.inertia.amax();
+        for (what, a, b) in [
+            (
+                "inertia",
+                fs.inertia.as_slice().to_vec(),
+                ft.inertia.as_slice().to_vec(),
+            ),
+            (
+                "d_inertia",
+                fs.d_inertia.as_slice().to_vec(),
+                ft.d_inertia.as_slice().to_vec(),
+            ),
+            ("h", fs.h.as_slice().to_vec(), ft.h.as_slice().to_vec()),
+            ("f", s.f.as_slice().to_vec(), t.f.as_slice().to_vec()),
+            (
+                "com",
+                fs.com.as_slice().to_vec(),
+                ft.com.as_slice().to_vec(),
+            ),
+        ] {
+            for (x, y) in a.iter().zip(&b) {
+                assert!(
+                    close(*x, *y, scale),
+                    "{} τ = {tau} {what}: {a:?} vs {b:?}",
+                    model.name
+                );
+            }
+        }
+        assert!(close(s.moments.a, t.moments.a, scale) && close(s.moments.c, t.moments.c, scale));
+    }
+    let (p, q) = (
+        predict_body(toml).unwrap().summary,
+        predict_body(model).unwrap().summary,
+    );
+    for (x, y) in [
+        (p.tau_star, q.tau_star),
+        (p.theta_star, q.theta_star),
+        (p.rho_star, q.rho_star),
+        (p.p_into_d2, q.p_into_d2),
+    ] {
+        let (x, y) = (x.unwrap(), y.unwrap());
+        assert!(close(x, y, x.abs()), "{}: {x} vs {y}", model.name);
+    }
+}
+
+#[test]
+fn the_urdf_satellite_is_the_panels_body() {
+    let model = common::shipped("satellite_urdf.toml");
+    same_body(&common::shipped("panels.toml"), &model);
+    // Visuals, collisions, the material, the limit, the transmission and the massless sun
+    // sensor: listed, once each with a count.
+    for s in [
+        "visual ×2",
+        "collision",
+        "material",
+        "joint limit",
+        "transmission",
+        "massless leaf",
+    ] {
+        assert!(
+            model.skipped.iter().any(|x| x == s),
+            "{s} not in {:?}",
+            model.skipped
+        );
+    }
+}
+
+#[test]
+fn the_mjcf_arm_is_the_arm_body() {
+    let model = common::shipped("arm_mjcf.toml");
+    same_body(&common::shipped("arm.toml"), &model);
+    for s in ["option", "light", "site", "actuator"] {
+        assert!(
+            model.skipped.iter().any(|x| x == s),
+            "{s} not in {:?}",
+            model.skipped
+        );
+    }
+}
+
+const URDF_OK: &str = r#"<robot name="r">
+  <link name="base"><inertial><mass value="2"/><inertia ixx="1" iyy="0.8" izz="0.5" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="arm"><inertial><origin xyz="0.2 0 0"/><mass value="0.3"/><inertia ixx="0.01" iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0.5 0 0"/><axis xyz="0 0 1"/></joint>
+</robot>
+"#;
+
+const MJCF_OK: &str = r#"<mujoco>
+  <worldbody>
+    <body name="b"><freejoint/><geom type="box" size="0.5 0.4 0.3"/>
+      <body name="arm" pos="0.5 0 0"><joint name="j"/><geom type="capsule" fromto="0 0 0 0.4 0 0" size="0.05"/></body>
+    </body>
+  </worldbody>
+</mujoco>
+"#;
+
+const SCHEDULE: &str =
+    "j = { kind = \"smootherstep\", from = 0.0, to = 1.0, start = 0.1, end = 0.9 }";
+
+/// Writes the model and a body file naming it with `schedule`; loads the body.
+fn model_body(
+    dir: &Path,
+    name: &str,
+    ext: &str,
+    model: &str,
+    schedule: &str,
+) -> Result<Body, overturn::body::BodyError> {
+    std::fs::write(dir.join(format!("{name}.{ext}")), model).unwrap();
+    let text = format!(
+        "[model]\nfile = \"{name}.{ext}\"\n\n[model.schedule]\n{schedule}\n\n[experiment]\nepsilon = 1e-3\ng_norm = 1.0\nhorizon = 1.0\ninitial = {{ l = 3.141592653589793, L = 0.2 }}\n"
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    load(&path)
+}
+
+/// Each bad model: its kind, and the file, element and line in the message; the binary exits 1
+/// with it.
+#[test]
+fn bad_models_are_refused_with_file_element_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    // The good ones load.
+    model_body(dir.path(), "urdf_ok", "urdf", URDF_OK, SCHEDULE).unwrap();
+    model_body(dir.path(), "mjcf_ok", "xml", MJCF_OK, SCHEDULE).unwrap();
+    let no_inertial = URDF_OK.replace(
+        r#"<link name="arm"><inertial><origin xyz="0.2 0 0"/><mass value="0.3"/><inertia ixx="0.01" iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>"#,
+        r#"<link name="arm"/>
+  <link name="hand"><inertial><mass value="0.1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="wrist" type="fixed"><parent link="arm"/><child link="hand"/></joint>"#,
+    );
+    let cases: Vec<(&str, &str, String, &str, &str, &str)> = vec![
+        ("missing_inertial", "urdf", no_inertial, SCHEDULE, "body.model.missing_inertial", ":3: \"arm\""),
+        ("negative_mass", "urdf", URDF_OK.replace("value=\"0.3\"", "value=\"-0.3\""), SCHEDULE, "body.model.negative_mass", ":3: <mass>"),
+        ("tensor", "urdf", URDF_OK.replace("izz=\"0.02\"", "izz=\"0.5\""), SCHEDULE, "body.model.not_an_inertia", ":3: <inertia>"),
+        ("unknown_joint", "urdf", URDF_OK.to_owned(), "k = 0.5", "body.model.unknown_joint", "model.schedule.k: names no movable joint of the model (known: j)"),
+        ("unscheduled", "urdf", URDF_OK.to_owned(), "", "body.model.unscheduled_joint", ":4: joint \"j\""),
+        ("cycle", "urdf", URDF_OK.replace("</robot>", "  <joint name=\"back\" type=\"fixed\"><parent link=\"arm\"/><child link=\"base\"/></joint>\n</robot>"), SCHEDULE, "body.model.cycle", ":1: <robot name=\"r\">"),
+        ("floating", "urdf", URDF_OK.replace("type=\"revolute\"", "type=\"floating\""), SCHEDULE, "body.model.unsupported_joint", ":4: <joint name=\"j\">"),
+        ("unsupported", "xml", MJCF_OK.replace("</mujoco>", "  <equality><weld body1=\"arm\"/></equality>\n</mujoco>"), SCHEDULE, "body.model.unsupported", ":7: <equality>"),
+        ("malformed", "xml", MJCF_OK.replace("</worldbody>", "</world>"), SCHEDULE, "body.model.malformed_xml", ":6: XML"),
+        ("two_joints", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<joint name=\"j\"/><joint name=\"j2\"/>"), SCHEDULE, "body.model.two_joints", ":4: <joint name=\"j2\">"),
+        ("class", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<joint name=\"j\" class=\"nope\"/>"), SCHEDULE, "body.model.unknown_class", ":4: <joint name=\"j\">"),
+        ("free_below", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<freejoint/>"), SCHEDULE, "body.model.unsupported_joint", ":4: <freejoint>"),
+    ];
+    for (name, ext, model, schedule, kind, where_) in cases {
+        let err = model_body(dir.path(), name, ext, &model, schedule).unwrap_err();
+        let msg = err.to_string();
+        assert_eq!(err.kind(), kind, "{name}: {msg}");
+        assert!(msg.contains(&format!("{name}.{ext}")), "{name}: {msg}");
+        assert!(msg.contains(where_), "{name}: {msg} lacks {where_:?}");
+        let out = common::bin()
+            .args(["predict", "-q", "--out"])
+            .arg(dir.path().join("out"))
+            .arg(dir.path().join(format!("{name}.toml")))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1), "{name}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(where_),
+            "{name}"
+        );
+    }
+}
+
+/// The model's bytes are part of the body's fingerprint: an altered inertial is another body.
+#[test]
+fn the_fingerprint_covers_the_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = model_body(dir.path(), "m", "urdf", URDF_OK, SCHEDULE).unwrap();
+    let two = model_body(
+        dir.path(),
+        "m",
+        "urdf",
+        &URDF_OK.replace("value=\"0.3\"", "value=\"0.31\""),
+        SCHEDULE,
+    )
+    .unwrap();
+    assert_ne!(one.hash, two.hash);
+}
