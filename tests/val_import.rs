@@ -177,16 +177,10 @@ fn bad_models_are_refused_with_file_element_and_line() {
         assert_eq!(err.kind(), kind, "{name}: {msg}");
         assert!(msg.contains(&format!("{name}.{ext}")), "{name}: {msg}");
         assert!(msg.contains(where_), "{name}: {msg} lacks {where_:?}");
-        let out = common::bin()
-            .args(["predict", "-q", "--out"])
-            .arg(dir.path().join("out"))
-            .arg(dir.path().join(format!("{name}.toml")))
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(1), "{name}");
-        assert!(
-            String::from_utf8_lossy(&out.stderr).contains(where_),
-            "{name}"
+        common::predict_refuses(
+            &dir.path().join(format!("{name}.toml")),
+            &dir.path().join("out"),
+            where_,
         );
     }
 }

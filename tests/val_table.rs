@@ -232,17 +232,10 @@ fn bad_tables_are_refused_with_line_and_column() {
         assert_eq!(err.kind(), kind, "{name}: {msg}");
         assert!(msg.contains(&format!("{name}.csv")), "{name}: {msg}");
         assert!(msg.contains(where_), "{name}: {msg} lacks {where_:?}");
-        // The binary: the message and exit 1.
-        let out = common::bin()
-            .args(["predict", "-q", "--out"])
-            .arg(dir.path().join("out"))
-            .arg(dir.path().join(format!("{name}.toml")))
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(1), "{name}");
-        assert!(
-            String::from_utf8_lossy(&out.stderr).contains(where_),
-            "{name}"
+        common::predict_refuses(
+            &dir.path().join(format!("{name}.toml")),
+            &dir.path().join("out"),
+            where_,
         );
     }
     // The good one loads, and a body without its table names the file.

@@ -83,3 +83,21 @@ pub fn files_under(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
         }
     }
 }
+
+/// `overturn predict -q` on the body file `body` (outputs under `out`) exits 1 and its standard
+/// error contains `expected`: the binary's side of a bad-input case.
+pub fn predict_refuses(body: &Path, out: &Path, expected: &str) {
+    let run = bin()
+        .args(["predict", "-q", "--out"])
+        .arg(out)
+        .arg(body)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{}: {err}", body.display());
+    assert!(
+        err.contains(expected),
+        "{}: {err} lacks {expected:?}",
+        body.display()
+    );
+}

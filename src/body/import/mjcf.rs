@@ -18,21 +18,11 @@
 //! cameras, lights and world geoms are skipped.
 
 use super::{
-    check_inertial, describe, line_of, numbers, ImportError, ModelBody, ModelInertial, ModelJoint,
-    ModelJointKind, Skipped,
+    check_inertial, children, err, line_of, numbers, ImportError, ModelBody, ModelInertial,
+    ModelJoint, ModelJointKind, Skipped,
 };
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
-
-fn err(node: &roxmltree::Node, kind: &'static str, message: impl Into<String>) -> ImportError {
-    ImportError::new(Some(line_of(node)), describe(node), kind, message)
-}
-
-fn children<'a, 'i>(
-    node: &roxmltree::Node<'a, 'i>,
-) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> {
-    node.children().filter(|c| c.is_element())
-}
 
 /// The compiler's settings that change what the numbers mean.
 #[derive(Debug, Clone)]

@@ -229,6 +229,22 @@ pub fn import(spec: &ModelSpec, folder: &Path) -> Result<(Imported, Vec<u8>), su
     Ok((imported, bytes))
 }
 
+/// An error at `node`: its line and its tag (with its name).
+pub(crate) fn err(
+    node: &roxmltree::Node,
+    kind: &'static str,
+    message: impl Into<String>,
+) -> ImportError {
+    ImportError::new(Some(line_of(node)), describe(node), kind, message)
+}
+
+/// An element's child elements.
+pub(crate) fn children<'a, 'i>(
+    node: &roxmltree::Node<'a, 'i>,
+) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> {
+    node.children().filter(|c| c.is_element())
+}
+
 /// A node's line.
 pub(crate) fn line_of(node: &roxmltree::Node) -> u64 {
     u64::from(node.document().text_pos_at(node.range().start).row)

@@ -14,22 +14,11 @@
 //! line, drops unknown elements silently and gives a link without `<inertial>` mass 0.
 
 use super::{
-    check_inertial, describe, line_of, numbers, ImportError, ModelBody, ModelInertial, ModelJoint,
-    ModelJointKind, Skipped,
+    check_inertial, children, err, line_of, numbers, ImportError, ModelBody, ModelInertial,
+    ModelJoint, ModelJointKind, Skipped,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::collections::HashMap;
-
-fn err(node: &roxmltree::Node, kind: &'static str, message: impl Into<String>) -> ImportError {
-    ImportError::new(Some(line_of(node)), describe(node), kind, message)
-}
-
-/// An element's child elements.
-fn children<'a, 'i>(
-    node: &roxmltree::Node<'a, 'i>,
-) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> {
-    node.children().filter(|c| c.is_element())
-}
 
 fn required<'a>(node: &roxmltree::Node<'a, '_>, attr: &str) -> Result<&'a str, ImportError> {
     node.attribute(attr).ok_or_else(|| {
