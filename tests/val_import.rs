@@ -170,6 +170,25 @@ fn bad_models_are_refused_with_file_element_and_line() {
         ("two_joints", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<joint name=\"j\"/><joint name=\"j2\"/>"), SCHEDULE, "body.model.two_joints", ":4: <joint name=\"j2\">"),
         ("class", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<joint name=\"j\" class=\"nope\"/>"), SCHEDULE, "body.model.unknown_class", ":4: <joint name=\"j\">"),
         ("free_below", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<freejoint/>"), SCHEDULE, "body.model.unsupported_joint", ":4: <freejoint>"),
+        (
+            "duplicate",
+            "urdf",
+            URDF_OK.replace(
+                "</robot>",
+                "  <link name=\"arm2\"><inertial><mass value=\"0.1\"/><inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n  <joint name=\"j\" type=\"revolute\"><parent link=\"arm\"/><child link=\"arm2\"/><origin xyz=\"0.4 0 0\"/></joint>\n</robot>",
+            ),
+            SCHEDULE,
+            "body.model.duplicate_name",
+            ":6: joint \"j\"",
+        ),
+        (
+            "zero_fromto",
+            "xml",
+            MJCF_OK.replace("fromto=\"0 0 0 0.4 0 0\"", "fromto=\"0.1 0 0 0.1 0 0\""),
+            SCHEDULE,
+            "body.model.bad_value",
+            ":4: <geom>",
+        ),
     ];
     for (name, ext, model, schedule, kind, where_) in cases {
         let err = model_body(dir.path(), name, ext, &model, schedule).unwrap_err();

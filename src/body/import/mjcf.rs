@@ -184,6 +184,20 @@ impl Reader<'_, '_> {
                     }
                     self.compiler.inertia_from_geom = v.to_owned();
                 }
+                "coordinate" if a.value() != "local" => {
+                    return Err(err(
+                        c,
+                        "unsupported",
+                        "coordinate=\"global\": only local coordinates are read",
+                    ))
+                }
+                "inertiagrouprange" => {
+                    return Err(err(
+                        c,
+                        "unsupported",
+                        "inertiagrouprange= leaves geoms out of the inertia: not read",
+                    ))
+                }
                 "settotalmass" | "boundmass" | "boundinertia" | "balanceinertia"
                 | "exactmeshinertia" | "fitaabb" | "fusestatic" | "alignfree" => {
                     return Err(err(
@@ -619,6 +633,9 @@ impl Reader<'_, '_> {
                         Vector3::new(ft[3], ft[4], ft[5]),
                     );
                     let axis = c - a;
+                    if axis.norm() <= 1e-12 * (a.norm() + c.norm()).max(1.0) {
+                        return Err(err(g, "bad_value", "fromto of zero length"));
+                    }
                     pos = 0.5 * (a + c);
                     rot = Rotation3::rotation_between(&Vector3::z(), &axis).unwrap_or_else(|| {
                         Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)

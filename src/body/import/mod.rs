@@ -357,6 +357,16 @@ pub fn build(
             names.join(", ")
         }
     };
+    for (k, j) in movable.iter().enumerate() {
+        if movable[..k].iter().any(|o| o.name == j.name) {
+            return Err(ImportError::new(
+                Some(j.line),
+                format!("joint {:?}", j.name),
+                "duplicate_name",
+                "a second movable joint of this name: one schedule entry cannot tell them apart",
+            ));
+        }
+    }
     for name in schedule.keys() {
         if !movable.iter().any(|j| &j.name == name) {
             return Err(ImportError::new(
