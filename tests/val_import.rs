@@ -84,7 +84,7 @@ fn the_urdf_satellite_is_the_panels_body() {
         "material",
         "joint limit",
         "transmission",
-        "massless leaf",
+        "massless frame",
     ] {
         assert!(
             model.skipped.iter().any(|x| x == s),
@@ -201,6 +201,75 @@ fn bad_models_are_refused_with_file_element_and_line() {
             &dir.path().join("out"),
             where_,
         );
+    }
+}
+
+/// Robot models' massless frames: a `world` root fixed to the real base gives way to it, a
+/// massless mount on a fixed joint is folded into the link it carries, a massless tool frame is
+/// dropped: the same geometry as the model written without them.
+#[test]
+fn massless_frames_are_folded_away() {
+    let dir = tempfile::tempdir().unwrap();
+    let inertial = |m: &str| {
+        format!(
+            r#"<inertial><origin xyz="0.1 0.05 0"/><mass value="{m}"/><inertia ixx="0.02" iyy="0.03" izz="0.04" ixy="0.001" ixz="0" iyz="0"/></inertial>"#
+        )
+    };
+    let base = r#"<inertial><mass value="2"/><inertia ixx="1" iyy="0.8" izz="0.5" ixy="0" ixz="0" iyz="0"/></inertial>"#;
+    let framed = format!(
+        r#"<robot name="r">
+  <link name="world"/>
+  <link name="base">{base}</link>
+  <link name="mount"/>
+  <link name="arm">{}</link>
+  <link name="tool0"/>
+  <joint name="fix" type="fixed"><parent link="world"/><child link="base"/><origin xyz="1 2 3" rpy="0.1 0.2 0.3"/></joint>
+  <joint name="m" type="fixed"><parent link="base"/><child link="mount"/><origin xyz="0.2 0 0" rpy="0 0 0.3"/></joint>
+  <joint name="j" type="revolute"><parent link="mount"/><child link="arm"/><origin xyz="0.3 0 0" rpy="0.2 0 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="t" type="fixed"><parent link="arm"/><child link="tool0"/><origin xyz="0.5 0 0"/></joint>
+</robot>
+"#,
+        inertial("0.3")
+    );
+    // The mount folded: the joint's origin composed with the mount's.
+    let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+    let direct = format!(
+        r#"<robot name="r">
+  <link name="base">{base}</link>
+  <link name="arm">{}</link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="{:?} {:?} 0" rpy="0.2 0 0.3"/><axis xyz="0 0 1"/></joint>
+</robot>
+"#,
+        inertial("0.3"),
+        0.2 + 0.3 * c,
+        0.3 * s
+    );
+    let a = model_body(dir.path(), "framed", "urdf", &framed, SCHEDULE).unwrap();
+    let b = model_body(dir.path(), "direct", "urdf", &direct, SCHEDULE).unwrap();
+    for x in [
+        "massless root",
+        "massless fixed frame (folded)",
+        "massless frame",
+    ] {
+        assert!(
+            a.skipped.iter().any(|s| s == x),
+            "{x} not in {:?}",
+            a.skipped
+        );
+    }
+    let (g, h) = (MassModel::new(&a).unwrap(), MassModel::new(&b).unwrap());
+    for tau in [0.0, 0.3, 0.7, 1.0] {
+        let (s, t) = (
+            g.sample(tau).unwrap().frame.unwrap(),
+            h.sample(tau).unwrap().frame.unwrap(),
+        );
+        assert!(
+            (s.inertia - t.inertia).amax() < IMPORT_SAME,
+            "τ = {tau}: {} vs {}",
+            s.inertia,
+            t.inertia
+        );
+        assert!((s.h - t.h).amax() < IMPORT_SAME, "τ = {tau}");
     }
 }
 

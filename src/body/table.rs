@@ -220,9 +220,11 @@ impl InertiaTable {
         }
         pieces_rows.push(&rows[start..]);
         let (first, last) = (rows[0].1[0], rows[rows.len() - 1].1[0]);
-        if first > 0.0 || last < horizon {
+        // Coverage with the spacing's slack: a τ printed to 10 digits may end a hair short.
+        let slack = SPACING_SLACK * horizon;
+        if first > slack || last < horizon - slack {
             return Err(fail(
-                if first > 0.0 { rows[0].0 } else { last_line },
+                if first > slack { rows[0].0 } else { last_line },
                 Some("tau"),
                 "coverage",
                 format!("the knots cover [{first}, {last}], not the horizon [0, {horizon}]"),

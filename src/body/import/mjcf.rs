@@ -332,10 +332,21 @@ impl Reader<'_, '_> {
             None => numbers(node, a, n),
         };
         let pos = get("pos", Some(3))?.map_or(Vector3::zeros(), |p| Vector3::new(p[0], p[1], p[2]));
-        let given: Vec<&str> = ["quat", "axisangle", "euler", "xyaxes", "zaxis"]
+        const TURNS: [&str; 5] = ["quat", "axisangle", "euler", "xyaxes", "zaxis"];
+        // The element's own orientation wins over its class's (MuJoCo's rule); only one may be
+        // given at either level.
+        let own: Vec<&str> = TURNS
             .into_iter()
-            .filter(|a| get(a, None).ok().flatten().is_some())
+            .filter(|a| node.attribute(*a).is_some())
             .collect();
+        let given: Vec<&str> = if own.is_empty() {
+            TURNS
+                .into_iter()
+                .filter(|a| get(a, None).ok().flatten().is_some())
+                .collect()
+        } else {
+            own
+        };
         if given.len() > 1 {
             return Err(err(
                 node,
@@ -606,6 +617,25 @@ impl Reader<'_, '_> {
                     "shellinertia: only solid geoms are read",
                 ));
             }
+            // A geom of mass 0 (given, or density 0) carries nothing, whatever its type (a
+            // visual mesh): skipped before its shape is read.
+            let given_mass = self
+                .class_numbers(g, class, "mass", Some(1), false)?
+                .map(|m| m[0]);
+            let density = self
+                .class_numbers(g, class, "density", Some(1), false)?
+                .map_or(1000.0, |d| d[0]);
+            if given_mass.map_or(density, |m| m) < 0.0 {
+                return Err(err(
+                    g,
+                    "negative_mass",
+                    format!("mass {given_mass:?} or density {density} is negative"),
+                ));
+            }
+            if given_mass == Some(0.0) || (given_mass.is_none() && density == 0.0) {
+                self.skipped.add("massless geom");
+                continue;
+            }
             let kind = self
                 .attr(g, class, "type", false)?
                 .unwrap_or_else(|| "sphere".to_owned());
@@ -691,20 +721,7 @@ impl Reader<'_, '_> {
                     return Err(err(g, "unsupported", format!("a {t} geom carries mass here (the body has no <inertial>): give the body an <inertial>")))
                 }
             };
-            let mass = match self.class_numbers(g, class, "mass", Some(1), false)? {
-                Some(m) => m[0],
-                None => {
-                    self.class_numbers(g, class, "density", Some(1), false)?
-                        .map_or(1000.0, |d| d[0])
-                        * volume
-                }
-            };
-            if mass < 0.0 {
-                return Err(err(g, "negative_mass", format!("mass {mass} is negative")));
-            }
-            if mass == 0.0 {
-                continue;
-            }
+            let mass = given_mass.unwrap_or(density * volume);
             let t = rot.matrix()
                 * Matrix3::from_diagonal(&(per_mass * mass))
                 * rot.matrix().transpose();

@@ -333,6 +333,8 @@ pub fn build(
     skipped: Skipped,
 ) -> Result<Imported, ImportError> {
     let mut skipped = skipped;
+    let folded = fold_massless(bodies, &mut skipped)?;
+    let bodies = folded.as_slice();
     let root = bodies
         .first()
         .ok_or_else(|| ImportError::new(None, "model", "no_bodies", "the model has no body"))?;
@@ -344,9 +346,6 @@ pub fn build(
             "the root (the base) has no inertial: the base needs a mass",
         ));
     };
-    let has_children: Vec<bool> = (0..bodies.len())
-        .map(|i| bodies.iter().any(|b| b.parent == Some(i)))
-        .collect();
     // Every movable joint, for the schedule.
     let movable: Vec<&ModelJoint> = bodies.iter().filter_map(|b| b.joint.as_ref()).collect();
     let known = || {
@@ -383,7 +382,7 @@ pub fn build(
     let mut d: Vec<Vector3<f64>> = Vec::with_capacity(bodies.len());
     let mut links = Vec::new();
     let mut names: Vec<Option<String>> = Vec::with_capacity(bodies.len());
-    for (i, b) in bodies.iter().enumerate() {
+    for b in bodies {
         let Some(p) = b.parent else {
             q.push(Matrix3::identity());
             d.push(Vector3::zeros());
@@ -402,30 +401,17 @@ pub fn build(
         let dc = b.joint.as_ref().map_or(Vector3::zeros(), |j| j.point);
         q.push(qc);
         d.push(dc);
+        // Massless subtrees and fixed frames are gone (`fold_massless`): what is left without
+        // a mass sits on a movable joint and carries massive bodies.
         let Some(inertial) = b.inertial else {
-            if has_children[i] {
-                return Err(ImportError::new(
-                    Some(b.line),
-                    format!("{:?}", b.name),
-                    "missing_inertial",
-                    "has no inertial but carries other bodies: give it a mass (a massless frame between joints is not modelled)",
-                ));
-            }
-            if let Some(j) = &b.joint {
-                if schedule.contains_key(&j.name) {
-                    return Err(ImportError::new(
-                        Some(b.line),
-                        format!("{:?}", b.name),
-                        "missing_inertial",
-                        format!("has no inertial, so its joint {:?} moves nothing: remove it from the schedule", j.name),
-                    ));
-                }
-            }
-            skipped.add("massless leaf");
-            names.push(None);
-            continue;
+            return Err(ImportError::new(
+                Some(b.line),
+                format!("{:?}", b.name),
+                "missing_inertial",
+                "has no inertial but carries other bodies on a movable joint: give it a mass (a massless frame between joints is not modelled)",
+            ));
         };
-        // A massless body has no children (refused above), so the parent has a name.
+        // Every kept body has a mass, so the parent has a name.
         let parent_name = names[p].clone().ok_or_else(|| {
             ImportError::new(
                 Some(b.line),
@@ -516,6 +502,102 @@ pub fn build(
         links,
         skipped: skipped.list(),
     })
+}
+
+/// Massless bodies, as robot models have them (a `world` or footprint root, sensor and tool
+/// frames): a subtree without any mass is dropped; a massless body on a fixed joint (or no
+/// joint) is folded into its children, whose frames then hang from its parent; a massless root
+/// whose one massive child is fixed to it gives way to that child (the base). A massless body
+/// on a movable joint that carries mass is refused by [`build`] (it would need a massless frame
+/// between joints), as a massless root with several children.
+fn fold_massless(
+    bodies: &[ModelBody],
+    skipped: &mut Skipped,
+) -> Result<Vec<ModelBody>, ImportError> {
+    let n = bodies.len();
+    // Whether a body or one below it has mass (children come after their parents).
+    let mut massive = vec![false; n];
+    for i in (0..n).rev() {
+        if bodies[i].inertial.is_some() {
+            massive[i] = true;
+        }
+        if let (true, Some(p)) = (massive[i], bodies[i].parent) {
+            massive[p] = true;
+        }
+    }
+    // The root: a massless root with one massive child fixed to it gives way to that child.
+    let mut root = 0;
+    while bodies.get(root).is_some_and(|b| b.inertial.is_none()) {
+        let kids: Vec<usize> = (0..n)
+            .filter(|&k| bodies[k].parent == Some(root) && massive[k])
+            .collect();
+        match kids.as_slice() {
+            [k] if bodies[*k].joint.is_none() => {
+                skipped.add("massless root");
+                root = *k;
+            }
+            _ => break,
+        }
+    }
+    // New index of every kept body, or for a folded one: (its new parent, its frame in it).
+    enum Place {
+        Kept(usize),
+        Folded(Option<usize>, Vector3<f64>, Rotation3<f64>),
+        Dropped,
+    }
+    let mut place: Vec<Place> = (0..n).map(|_| Place::Dropped).collect();
+    let mut out: Vec<ModelBody> = Vec::with_capacity(n);
+    for i in 0..n {
+        let b = &bodies[i];
+        let under_root = {
+            let mut at = Some(i);
+            while let Some(k) = at {
+                if k == root {
+                    break;
+                }
+                at = bodies[k].parent;
+            }
+            at == Some(root)
+        };
+        if !under_root {
+            // Above the new root: the massless roots given way (their other children carry
+            // no mass).
+            continue;
+        }
+        if i == root {
+            place[i] = Place::Kept(out.len());
+            out.push(ModelBody {
+                parent: None,
+                position: Vector3::zeros(),
+                rotation: Rotation3::identity(),
+                ..b.clone()
+            });
+            continue;
+        }
+        if !massive[i] {
+            skipped.add("massless frame");
+            continue;
+        }
+        // The parent's place: a kept body, or a folded one whose frame composes with ours.
+        let (parent, position, rotation) = match b.parent.map(|p| &place[p]) {
+            Some(Place::Kept(k)) => (Some(*k), b.position, b.rotation),
+            Some(Place::Folded(k, p, r)) => (*k, p + r * b.position, r * b.rotation),
+            _ => continue,
+        };
+        if b.inertial.is_none() && b.joint.is_none() {
+            place[i] = Place::Folded(parent, position, rotation);
+            skipped.add("massless fixed frame (folded)");
+            continue;
+        }
+        place[i] = Place::Kept(out.len());
+        out.push(ModelBody {
+            parent,
+            position,
+            rotation,
+            ..b.clone()
+        });
+    }
+    Ok(out)
 }
 
 /// [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] of a tensor (its symmetric part).

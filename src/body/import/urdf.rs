@@ -32,9 +32,13 @@ fn required<'a>(node: &roxmltree::Node<'a, '_>, attr: &str) -> Result<&'a str, I
 
 /// `<origin xyz rpy>` (absent: the identity).
 fn origin(node: &roxmltree::Node) -> Result<(Vector3<f64>, Rotation3<f64>), ImportError> {
-    let Some(o) = children(node).find(|c| c.has_tag_name("origin")) else {
+    let mut found = children(node).filter(|c| c.has_tag_name("origin"));
+    let Some(o) = found.next() else {
         return Ok((Vector3::zeros(), Rotation3::identity()));
     };
+    if let Some(second) = found.next() {
+        return Err(err(&second, "duplicate_element", "a second <origin>"));
+    }
     let xyz = numbers(&o, "xyz", Some(3))?.unwrap_or_else(|| vec![0.0; 3]);
     let rpy = numbers(&o, "rpy", Some(3))?.unwrap_or_else(|| vec![0.0; 3]);
     Ok((
@@ -44,9 +48,17 @@ fn origin(node: &roxmltree::Node) -> Result<(Vector3<f64>, Rotation3<f64>), Impo
 }
 
 fn inertial(link: &roxmltree::Node) -> Result<Option<ModelInertial>, ImportError> {
-    let Some(node) = children(link).find(|c| c.has_tag_name("inertial")) else {
+    let mut found = children(link).filter(|c| c.has_tag_name("inertial"));
+    let Some(node) = found.next() else {
         return Ok(None);
     };
+    if let Some(second) = found.next() {
+        return Err(err(
+            &second,
+            "duplicate_element",
+            "a second <inertial> in one link",
+        ));
+    }
     let (center, turn) = origin(&node)?;
     let mass_node = children(&node)
         .find(|c| c.has_tag_name("mass"))
@@ -68,6 +80,11 @@ fn inertial(link: &roxmltree::Node) -> Result<Option<ModelInertial>, ImportError
                 format!("needs the attribute {name}"),
             )
         })?[0];
+    }
+    if mass == 0.0 && v.iter().all(|x| *x == 0.0) {
+        // Mass and tensor 0: a massless link, as one without <inertial> (URDF exporters write
+        // frames so).
+        return Ok(None);
     }
     let local: Matrix3<f64> = crate::rigid::inertia_from_six(&v);
     let tensor = turn.matrix() * local * turn.matrix().transpose();
