@@ -67,8 +67,12 @@ fn same_body(toml: &Body, model: &Body) {
         (p.rho_star, q.rho_star),
         (p.p_into_d2, q.p_into_d2),
     ] {
-        let (x, y) = (x.unwrap(), y.unwrap());
-        assert!(close(x, y, x.abs()), "{}: {x} vs {y}", model.name);
+        match (x, y) {
+            (Some(x), Some(y)) => assert!(close(x, y, x.abs()), "{}: {x} vs {y}", model.name),
+            // No crossing (or no formula) for both.
+            (None, None) => {}
+            _ => panic!("{}: {x:?} vs {y:?}", model.name),
+        }
     }
 }
 
@@ -287,4 +291,32 @@ fn the_fingerprint_covers_the_model() {
     )
     .unwrap();
     assert_ne!(one.hash, two.hash);
+}
+
+/// `export mjcf` of every shipped body with parts, read back through the `<body>_model.toml`
+/// it writes, is the body's mass geometry (I, I′, h, f, centre of mass at seven τ) and
+/// prediction to 1e-12: balls come back as links on slides, rotors as links on hinges.
+#[test]
+fn every_exported_mjcf_reads_back_as_its_body() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut checked = 0;
+    for path in common::shipped_bodies() {
+        let body = load(&path).unwrap();
+        if body.kind != overturn::body::Kind::Multibody {
+            continue;
+        }
+        overturn::runs::ExportMjcf {
+            body: path.clone(),
+            eps: None,
+            dt: overturn::mujoco::mjcf::DEFAULT_TIMESTEP,
+            rows: 3,
+            out: dir.path().to_path_buf(),
+        }
+        .execute(&mut overturn::output::Provenance::default())
+        .unwrap();
+        let back = load(&dir.path().join(format!("{}_model.toml", body.name))).unwrap();
+        same_body(&body, &back);
+        checked += 1;
+    }
+    assert!(checked >= 10, "{checked} bodies");
 }

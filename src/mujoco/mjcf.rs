@@ -216,6 +216,31 @@ pub struct Mjcf {
     pub horizon: f64,
 }
 
+impl Mjcf {
+    /// The motion schedule of the part joints as body-file TOML (`name = {profile}` lines, a
+    /// ball's three in an array): with `[model] file = "<body>.xml"` it reads the body back
+    /// (`export mjcf` writes `<body>_model.toml` so; docs/body-files.md § Models).
+    pub fn schedule_toml(&self) -> String {
+        let inline = |p: &Profile| {
+            toml::Value::try_from(p).map_or_else(|e| format!("\"{e}\""), |v| v.to_string())
+        };
+        let mut out = String::new();
+        for j in &self.joints {
+            let value = match &j.drive {
+                Drive::Line(p) | Drive::Curve(p) | Drive::Spin(p) | Drive::Link(p) => inline(p),
+                Drive::Ball(ps) => format!(
+                    "[{}, {}, {}]",
+                    inline(&ps[0]),
+                    inline(&ps[1]),
+                    inline(&ps[2])
+                ),
+            };
+            let _ = writeln!(out, "{} = {value}", j.name);
+        }
+        out
+    }
+}
+
 /// A double as MuJoCo reads it back exactly (shortest round-trip digits).
 fn num(x: f64) -> String {
     // `{:?}` is the shortest representation that parses back to the same double, in exponent

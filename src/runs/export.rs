@@ -43,7 +43,26 @@ impl ExportMjcf {
         prov.resolve("epsilon", eps);
         let m = crate::mujoco::mjcf::Mjcf::new(&b, eps, &b.initial_g(), self.dt)
             .map_err(|e| RunError::at(&self.body, e))?;
-        let files = crate::mujoco::mjcf::write(&m, &b.name, self.rows, &self.out, prov)?;
+        let mut files = crate::mujoco::mjcf::write(&m, &b.name, self.rows, &self.out, prov)?;
+        // The body read back from its MJCF: the model, the schedule, the same experiment.
+        let model = self.out.join(format!("{}_model.toml", b.name));
+        let text = format!(
+            "# {name} read back from its MJCF (the mass geometry of the model, the motions of\n\
+             # the schedule), written by\n\
+             #   {cmd}\n\
+             name = \"{name}_mjcf\"\n\n\
+             [model]\n\
+             file = \"{name}.xml\"\n\n\
+             [model.schedule]\n\
+             {schedule}\n\
+             {experiment}",
+            name = b.name,
+            cmd = prov.command_line,
+            schedule = m.schedule_toml(),
+            experiment = experiment_toml(&b.spec.experiment, eps),
+        );
+        crate::output::write_atomic(&model, text.as_bytes())?;
+        files.push(model);
         Ok(MjcfOutcome {
             body: b.name.clone(),
             joints: m.joints.len(),
@@ -176,15 +195,6 @@ impl ExportInertia {
         let csv = self.out.join(format!("{}_inertia.csv", b.name));
         prov.write_table(&csv, &rows)?;
         let toml_path = self.out.join(format!("{}_inertia.toml", b.name));
-        let ex = &b.spec.experiment;
-        let initial = match ex.initial {
-            crate::body::InitialPoint::Deprit { l, big_l } => {
-                format!("{{ l = {l:?}, L = {big_l:?} }}")
-            }
-            crate::body::InitialPoint::Unit { unit } => {
-                format!("{{ unit = [{:?}, {:?}, {:?}] }}", unit[0], unit[1], unit[2])
-            }
-        };
         let text = format!(
             "# The inertia history of {name}, written by\n\
              #   {cmd}\n\
@@ -194,19 +204,13 @@ impl ExportInertia {
              description = \"{name} read back from its inertia table\"\n\n\
              [abstract]\n\
              table = \"{table}\"\n\n\
-             [experiment]\n\
-             epsilon = {eps:?}\n\
-             g_norm = {g:?}\n\
-             horizon = {k:?}\n\
-             initial = {initial}\n",
+             {experiment}",
             name = b.name,
             cmd = prov.command_line,
             table = csv
                 .file_name()
                 .map_or(String::new(), |f| f.to_string_lossy().into_owned()),
-            eps = ex.epsilon,
-            g = ex.g_norm,
-            k = ex.horizon,
+            experiment = experiment_toml(&b.spec.experiment, b.spec.experiment.epsilon),
         );
         crate::output::write_atomic(&toml_path, text.as_bytes())?;
         let breaks = taus.windows(2).filter(|w| w[0] == w[1]).count();
@@ -217,6 +221,20 @@ impl ExportInertia {
             files: vec![csv, toml_path],
         })
     }
+}
+
+/// The `[experiment]` section of a body file written back, with ε = `eps`.
+fn experiment_toml(ex: &crate::body::Experiment, eps: f64) -> String {
+    let initial = match ex.initial {
+        crate::body::InitialPoint::Deprit { l, big_l } => format!("{{ l = {l:?}, L = {big_l:?} }}"),
+        crate::body::InitialPoint::Unit { unit } => {
+            format!("{{ unit = [{:?}, {:?}, {:?}] }}", unit[0], unit[1], unit[2])
+        }
+    };
+    format!(
+        "[experiment]\nepsilon = {eps:?}\ng_norm = {:?}\nhorizon = {:?}\ninitial = {initial}\n",
+        ex.g_norm, ex.horizon
+    )
 }
 
 /// The largest f64 below `tau`: a break's left row is the limit from the left.
