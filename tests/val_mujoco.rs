@@ -526,3 +526,63 @@ fn a_mujoco_ensemble_ends_every_start_where_the_reduced_model_does() {
         "MuJoCo ensemble at ε = 2e-2: largest |Δτ| of the first crossings {worst_dtau:.2e} ε"
     );
 }
+
+/// MuJoCo's own compile of the shipped model files (its MJCF reader for `arm.xml`, its URDF
+/// reader for `satellite.urdf`), with the schedule's joint coordinates at τ written into qpos,
+/// has the principal moments our import gives: the readers agree on frames, orientations,
+/// inertials, masses from geoms, default classes and massless frames.
+#[test]
+fn mujoco_compiles_the_shipped_models_into_our_moments() {
+    for (model_file, body_file) in [
+        ("models/arm.xml", "arm_mjcf.toml"),
+        ("models/satellite.urdf", "satellite_urdf.toml"),
+    ] {
+        let body = common::shipped(body_file);
+        let mut text = std::fs::read_to_string(common::bodies_dir().join(model_file)).unwrap();
+        if model_file.ends_with(".urdf") {
+            // MuJoCo welds a URDF's root to the world and fuses it in (and with it the base's
+            // mass) unless told not to; our reader refuses this MuJoCo extension, so it is added
+            // here only.
+            text = text.replacen(
+                "<robot name=\"satellite\">",
+                "<robot name=\"satellite\"><mujoco><compiler fusestatic=\"false\"/></mujoco>",
+                1,
+            );
+        }
+        let model = Model::from_xml(&text).unwrap();
+        let geometry = MassModel::new(&body).unwrap();
+        let schedule = &body.spec.model.as_ref().unwrap().schedule;
+        let mut d = Data::new(&model).unwrap();
+        let joints = model.joints();
+        for name in schedule.keys() {
+            assert!(
+                joints.iter().any(|(n, _)| n == name),
+                "{model_file}: MuJoCo has no {name}"
+            );
+        }
+        for tau in [0.0, 0.21, 0.5, 0.77, 1.0] {
+            for (name, adr) in &joints {
+                if let Some(v) = schedule.get(name) {
+                    let p: overturn::body::Profile = v.clone().try_into().unwrap();
+                    d.qpos()[*adr] = p.value(tau);
+                }
+            }
+            let sys = d.system_inertial().unwrap();
+            let mut got: Vec<f64> = sys
+                .inertia
+                .symmetric_eigenvalues()
+                .iter()
+                .copied()
+                .collect();
+            got.sort_by(|a, b| b.total_cmp(a));
+            let s = geometry.sample(tau).unwrap();
+            let want = [s.moments.a, s.moments.b, s.moments.c];
+            for (g, w) in got.iter().zip(want) {
+                assert!(
+                    (g - w).abs() <= COMPILED_TOL * want[0],
+                    "{model_file} at τ = {tau}: MuJoCo {got:?}, ours {want:?}"
+                );
+            }
+        }
+    }
+}

@@ -43,6 +43,9 @@ mod ffi {
         pub fn ot_set_timestep(m: *mut MjModel, dt: f64);
         pub fn ot_integrator(m: *const MjModel) -> c_int;
         pub fn ot_body_name(m: *const MjModel, i: c_int) -> *const c_char;
+        pub fn ot_njnt(m: *const MjModel) -> c_int;
+        pub fn ot_joint_name(m: *const MjModel, i: c_int) -> *const c_char;
+        pub fn ot_joint_qposadr(m: *const MjModel, i: c_int) -> c_int;
         pub fn ot_body_parent(m: *const MjModel, i: c_int) -> c_int;
         pub fn ot_body_mass(m: *const MjModel, i: c_int) -> f64;
         pub fn ot_body_inertial(
@@ -309,6 +312,28 @@ impl Model {
                 expected: "below the model's number of bodies",
             })
         }
+    }
+
+    /// The joints' names (empty for an unnamed one) and their first coordinates in qpos.
+    pub fn joints(&self) -> Vec<(String, usize)> {
+        // SAFETY: plain reads of the model's sizes.
+        let n = count(unsafe { ffi::ot_njnt(self.raw()) });
+        (0..n)
+            .map(|i| {
+                let i = i as c_int;
+                // SAFETY: a valid joint index; MuJoCo returns NULL or a NUL-terminated name it
+                // owns, alive as long as the model.
+                let p = unsafe { ffi::ot_joint_name(self.raw(), i) };
+                let name = if p.is_null() {
+                    String::new()
+                } else {
+                    // SAFETY: non-null and NUL-terminated.
+                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                };
+                // SAFETY: a valid joint index.
+                (name, count(unsafe { ffi::ot_joint_qposadr(self.raw(), i) }))
+            })
+            .collect()
     }
 
     /// The name of body `i` (empty if it has none).
