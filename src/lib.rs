@@ -22,7 +22,8 @@
 //! - [`output`]: CSV tables written atomically ([`output::write_csv`]), their provenance
 //!   sidecars ([`output::Provenance`]) and the unit of every column ([`output::Row`]).
 //! - [`body`]: a TOML body file → a validated [`body::Body`] with the experiment's defaults
-//!   ([`body::load`]).
+//!   ([`body::load`]); the URDF and MJCF models it may name ([`body::import`]) and the inertia
+//!   histories of the abstract kind ([`body::table`]).
 //! - [`geometry`]: the mass geometry over slow time τ: principal moments A > B > C and axes,
 //!   f = I⁻¹g/ε in principal axes ([`geometry::MassModel::new`]).
 //! - [`theory`]: the action, S, Θ, ρ, the predicted crossing τ* and the capture probabilities

@@ -325,6 +325,13 @@ pub(crate) fn excludes(setting: &'static str, other: &'static str, why: &'static
 pub fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body, RunError> {
     let b = crate::body::load(path)?;
     prov.record_body(path, &b.name, b.hash);
+    // The files the body file names (their bytes are in its hash).
+    if let Some(m) = &b.spec.model {
+        prov.resolve(&format!("{}.model_file", b.name), m.file.display());
+    }
+    if let Some(t) = b.spec.abstract_body.as_ref().and_then(|a| a.table.as_ref()) {
+        prov.resolve(&format!("{}.table_file", b.name), t.display());
+    }
     if !b.skipped.is_empty() {
         // Model elements that do not change the mass geometry, listed once in the sidecars.
         prov.resolve(&format!("{}.model_skipped", b.name), b.skipped.join(", "));
