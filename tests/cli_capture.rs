@@ -223,6 +223,18 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
     let o = args(cut.path()).output().unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    // Resumed with another setting: refused, naming that setting by its flag and nothing else.
+    let o = args(cut.path())
+        .args(["--resume", "--delta", "0.03"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("rotor_case1_capture.run: belongs to another run: --delta: 0.03 in the run, 0.05 in this interrupted run")
+            && !err.contains(';'),
+        "{err}"
+    );
     let o = args(cut.path()).arg("--resume").output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in ["rotor_case1_capture_samples.csv", "rotor_case1_capture.csv"] {

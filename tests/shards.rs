@@ -199,7 +199,12 @@ fn incomplete_duplicated_foreign_and_corrupt_shards_are_refused() {
     files.push(other.path().join("rotor_case1_capture.shard-3-of-5.csv"));
     let (code, err) = merge(&files, out.path());
     assert_eq!(code, Some(1));
-    assert!(err.contains("belongs to another run"), "{err}");
+    // Only the setting that differs, by its flag (no dump of the run's options).
+    assert!(
+        err.contains("belongs to another run: --seed: ") && err.contains(", 9 in this shard"),
+        "{err}"
+    );
+    assert!(!err.contains("Options") && !err.contains(';'), "{err}");
     nothing_written(out.path());
     // A shard that lost rows.
     let f = dir.path().join("rotor_case1_capture.shard-1-of-5.csv");
@@ -271,7 +276,11 @@ fn a_shard_started_again_continues_its_partial_file() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("belongs to another run"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("belongs to another run: --seed: 5 in the run, "),
+        "{err}"
+    );
 }
 
 #[test]

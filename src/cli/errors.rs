@@ -80,8 +80,38 @@ fn run_text(r: &RunError) -> String {
             shard.display(),
             run_text(source)
         ),
+        RunError::Stage(Error::Ensemble(e)) => ensemble_text(e).unwrap_or_else(|| r.to_string()),
         _ => r.to_string(),
     }
+}
+
+/// The message of an ensemble's error whose settings need naming as flags (a file of another
+/// run: the settings that differ), `None` for the others.
+fn ensemble_text(e: &EnsembleError) -> Option<String> {
+    match e {
+        EnsembleError::OtherRun {
+            path,
+            file,
+            differences,
+        } => Some(format!(
+            "{}: belongs to another run: {}",
+            path.display(),
+            overturn::ensemble::identity::describe(differences, file, setting_name)
+        )),
+        _ => None,
+    }
+}
+
+/// A run's setting as the user knows it: its flag where a command defines one, else its name
+/// in words (the crate's version, the body, the reduced model's fixed step).
+fn setting_name(id: &str) -> String {
+    fn find(cmd: &clap::Command, id: &str) -> Option<String> {
+        cmd.get_arguments()
+            .find(|a| a.get_id() == id)
+            .and_then(|a| a.get_long().map(|l| format!("--{l}")))
+            .or_else(|| cmd.get_subcommands().find_map(|c| find(c, id)))
+    }
+    find(&Cli::command(), id).unwrap_or_else(|| id.replace('_', " "))
 }
 
 /// What the user can do about `e`, in flags.
@@ -154,5 +184,22 @@ mod tests {
             values: Some("eps or rho"),
         });
         assert_eq!(message(&e), "--values needs --sweep eps or rho");
+    }
+
+    /// A shard of another run: only the settings that differ, by their flags.
+    #[test]
+    fn another_runs_file_names_the_flags_that_differ() {
+        let run =
+            "version = overturn 0.1.0\nseed = 1\nsamples = 64\nengine = batch\ndt = default\n";
+        let shard = "version = overturn 0.1.0\nseed = 2\nsamples = 64\nengine = batch\ndt = 0.01\n";
+        let e = Failure::from(RunError::Stage(Error::Ensemble(EnsembleError::OtherRun {
+            path: "s.csv".into(),
+            file: "shard",
+            differences: overturn::ensemble::identity::differences(run, shard),
+        })));
+        assert_eq!(
+            message(&e),
+            "s.csv: belongs to another run: --seed: 1 in the run, 2 in this shard; --dt: default in the run, 0.01 in this shard"
+        );
     }
 }

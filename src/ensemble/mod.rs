@@ -28,6 +28,7 @@ pub mod agreement;
 pub mod distribute;
 pub mod durable;
 pub mod engines;
+pub mod identity;
 pub mod kinds;
 pub mod rows;
 pub mod starts;
@@ -363,6 +364,16 @@ pub enum EnsembleError {
         /// What is wrong.
         why: String,
     },
+    /// A file (a shard, an interrupted run) of another run: the settings that differ.
+    #[error("{}: belongs to another run: {}", path.display(), identity::describe(differences, file, |s| s.to_owned()))]
+    OtherRun {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What it is: `shard`, `interrupted run`.
+        file: &'static str,
+        /// The settings that differ.
+        differences: Vec<identity::Difference>,
+    },
     /// A shard file of another run.
     #[error("{}: {why}", path.display())]
     ForeignShard {
@@ -436,6 +447,7 @@ impl EnsembleError {
             EnsembleError::BadShard(_) => "ensemble.bad_shard",
             EnsembleError::CorruptShard { .. } => "ensemble.corrupt_shard",
             EnsembleError::ForeignShard { .. } => "ensemble.foreign_shard",
+            EnsembleError::OtherRun { .. } => "ensemble.other_run",
             EnsembleError::DuplicateShard { .. } => "ensemble.duplicate_shard",
             EnsembleError::MissingShards { .. } => "ensemble.missing_shards",
             EnsembleError::Geometry(e) => e.kind(),

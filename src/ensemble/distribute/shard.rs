@@ -336,21 +336,45 @@ fn run_job<J: ShardJob>(
         command,
         body_file: body_file.display().to_string(),
     };
-    let foreign = |found: &Path| EnsembleError::ForeignShard {
-        path: found.to_path_buf(),
-        why: "it belongs to another run (other settings, body or shard count)".to_owned(),
+    // A file here of another run: the settings that differ, or the shard it is.
+    let foreign = |found: &Path, h: Option<&ShardHeader>| match h {
+        Some(h) if h.identity != header.identity => EnsembleError::OtherRun {
+            path: found.to_path_buf(),
+            file: "shard",
+            differences: crate::ensemble::identity::differences(&header.identity, &h.identity),
+        },
+        Some(h) => EnsembleError::ForeignShard {
+            path: found.to_path_buf(),
+            why: format!(
+                "it is shard {}/{} of the run (rows {}..{}), this is shard {}/{} (rows {}..{})",
+                h.shard,
+                h.shards,
+                h.first,
+                h.end,
+                header.shard,
+                header.shards,
+                header.first,
+                header.end
+            ),
+        },
+        None => EnsembleError::ForeignShard {
+            path: found.to_path_buf(),
+            why: "its header cannot be read: not a shard of this run".to_owned(),
+        },
     };
     if path.exists() {
-        if ShardHeader::read(&path)?.same_shard(&header) {
+        let h = ShardHeader::read(&path)?;
+        if h.same_shard(&header) {
             return Ok(path); // already complete
         }
-        return Err(foreign(&path));
+        return Err(foreign(&path, Some(&h)));
     }
     let partial = SamplesFile::at(&path).path().to_path_buf();
     let mut done: Vec<J::Row> = Vec::new();
     if partial.exists() {
-        if !ShardHeader::read(&partial).is_ok_and(|h| h.same_shard(&header)) {
-            return Err(foreign(&partial));
+        let h = ShardHeader::read(&partial).ok();
+        if !h.as_ref().is_some_and(|h| h.same_shard(&header)) {
+            return Err(foreign(&partial, h.as_ref()));
         }
         done = read_whole_rows(&partial)?;
     }
@@ -661,12 +685,10 @@ fn read_shards<J: ShardJob>(
             });
         }
         if h.identity != identity {
-            return Err(EnsembleError::ForeignShard {
+            return Err(EnsembleError::OtherRun {
                 path: p.clone(),
-                why: format!(
-                    "it belongs to another run:\n{}\nthe run merged:\n{identity}",
-                    h.identity
-                ),
+                file: "shard",
+                differences: crate::ensemble::identity::differences(&identity, &h.identity),
             });
         }
         headers.push((p.clone(), h));

@@ -213,11 +213,11 @@ impl RunIdentity {
         if found == self.text {
             Ok(())
         } else {
-            Err(EnsembleError::BadResume(format!(
-                "{} was started with other arguments:\n{found}now:\n{}",
-                self.path.display(),
-                self.text
-            )))
+            Err(EnsembleError::OtherRun {
+                path: self.path.clone(),
+                file: "interrupted run",
+                differences: crate::ensemble::identity::differences(&self.text, &found),
+            })
         }
     }
 

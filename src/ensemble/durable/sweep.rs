@@ -95,24 +95,72 @@ pub struct SweepFiles {
 }
 
 impl SweepOptions {
-    /// The text that identifies the run for `resume` and for the shards of one run.
+    /// The text that identifies the run for `resume`, the shards of one run and MPI ranks:
+    /// every setting that changes its rows, by the names the run gives them
+    /// ([`crate::ensemble::identity`]); an engine's settings only for that engine.
     pub(crate) fn identity(&self, body: &Body) -> String {
+        use crate::ensemble::{Engine, Sampling};
         let e = &self.ensemble;
-        format!(
-            "overturn {}\nbody {} fnv1a64 {:016x}\nsamples {} seed {} delta {:e} sampling {:?} engine {} reduced {:?} batch_dt {:?} full {:?}\npoints {:?}\n",
-            env!("CARGO_PKG_VERSION"),
-            body.name,
-            body.hash,
-            e.samples,
-            e.seed,
-            e.delta,
-            e.sampling,
-            e.engine,
-            self.reduced,
-            e.batch_dt,
-            e.full,
+        let mut id = crate::ensemble::identity::Identity::new(body);
+        id.set("samples", e.samples)
+            .set("seed", e.seed)
+            .set("delta", e.delta);
+        match e.sampling {
+            Sampling::Random => id.set("sampling", "random"),
+            Sampling::Sobol { replicas } => id.set("sampling", "sobol").set("replicas", replicas),
+        };
+        id.set("engine", e.engine);
+        let reduced = |id: &mut crate::ensemble::identity::Identity| match self.reduced {
+            ReducedChoice::Dop853 { rtol } => {
+                id.set("integrator", "dop853").set("rtol", rtol);
+            }
+            ReducedChoice::Fixed { dt } => {
+                id.set("integrator", "fixed").set(
+                    "reduced_dt",
+                    dt.map_or("default".to_owned(), |d| format!("{d:?}")),
+                );
+            }
+        };
+        match e.engine {
+            Engine::Batch => {
+                id.set(
+                    "dt",
+                    e.batch_dt
+                        .map_or("default".to_owned(), |d| format!("{d:?}")),
+                );
+            }
+            Engine::Reduced => reduced(&mut id),
+            Engine::Rapier => {
+                reduced(&mut id);
+                let f = &e.full;
+                id.set("full_dt", format!("{:?}", f.dt))
+                    .set("substeps", f.substeps)
+                    .set("motor_stiffness", format!("{:?}", f.motor_stiffness))
+                    .set("motor_damping", format!("{:?}", f.motor_damping))
+                    .set(
+                        "link_motor_stiffness",
+                        format!("{:?}", f.link_motor_stiffness),
+                    )
+                    .set("rotor_gain", format!("{:?}", f.rotor_gain))
+                    .set("gyro", format!("{:?}", f.gyro))
+                    .set("joints", format!("{:?}", f.joints))
+                    .set("stabilization", f.stabilization);
+            }
+            Engine::Mujoco => {
+                reduced(&mut id);
+                id.set("mujoco_dt", format!("{:?}", e.mujoco_dt));
+            }
+        }
+        let list = |f: &dyn Fn(&Point) -> f64| {
             self.points
-        )
+                .iter()
+                .map(|p| format!("{:?}", f(p)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        id.set("eps", list(&|p| p.eps));
+        id.set("spin_scale", list(&|p| p.spin_scale));
+        id.text()
     }
 
     /// Every point with its body and its ensemble options, checked before any file is written.

@@ -236,19 +236,24 @@ pub struct OverturnOptions {
 }
 
 impl OverturnOptions {
-    /// The text that identifies the run for the shards of one run.
+    /// The text that identifies the run for the shards of one run, by the names the run gives
+    /// its settings ([`crate::ensemble::identity`]).
     pub(crate) fn identity(&self, body: &Body) -> String {
-        format!(
-            "overturn {}\nbody {} fnv1a64 {:016x}\noverturn-times samples {} seed {} delta {:e} integrator {:?}\neps {:?}\n",
-            env!("CARGO_PKG_VERSION"),
-            body.name,
-            body.hash,
-            self.samples,
-            self.seed,
-            self.delta,
-            self.integrator,
-            self.eps
-        )
+        let mut id = crate::ensemble::identity::Identity::new(body);
+        id.set("command", "overturn-times")
+            .set("samples", self.samples)
+            .set("seed", self.seed)
+            .set("delta", self.delta)
+            .set("integrator", format!("{:?}", self.integrator))
+            .set(
+                "eps",
+                self.eps
+                    .iter()
+                    .map(|e| format!("{e:?}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            );
+        id.text()
     }
 
     /// The set-up of every ε, checked (values of ε in (0, 1), none twice; at least two
