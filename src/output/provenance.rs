@@ -2,8 +2,14 @@
 //! command worked out itself, the body files with their hashes), written next to each table as
 //! `<file>.provenance.toml` ([`Sidecar`], serialised with serde and `toml`).
 //!
-//! No time stamp: the same run gives the same sidecar. The git commit is the only line that
-//! depends on where the run was made.
+//! No time stamp: the same run gives the same sidecar. The sidecar names the commit of the
+//! crate's source and the source paths that differed from it when the table was written (the
+//! code, `Cargo.toml`, `Cargo.lock`, and the body, model and table files the run read), not
+//! whether the working tree differed (a run writing into the repository makes it differ
+//! itself). It also holds the FNV-1a digest of its table: a table rewritten with the same
+//! bytes by the same settings keeps the sidecar it had when that one came from unchanged
+//! source (the older record is as true of the same bytes), so rerunning a committed result
+//! leaves the tracked files as they were.
 
 use super::{write_atomic, OutputError, Row};
 use serde::{Deserialize, Serialize};
@@ -80,6 +86,8 @@ pub struct Provenance {
     pub resolved: Entries,
     /// The body files read.
     pub bodies: Vec<BodyRecord>,
+    /// Other files the run read that made its tables (a body's model or inertia table).
+    pub sources: Vec<PathBuf>,
 }
 
 impl Provenance {
@@ -106,6 +114,11 @@ impl Provenance {
         });
     }
 
+    /// Records another file the run read (a body's model or table).
+    pub fn record_source(&mut self, file: &Path) {
+        self.sources.push(file.to_path_buf());
+    }
+
     /// Writes `rows` as the CSV table `path` and its sidecar.
     pub fn write_table<R: Row>(&self, path: &Path, rows: &[R]) -> Result<(), OutputError> {
         super::write_csv(path, rows)?;
@@ -125,13 +138,25 @@ impl Provenance {
         for col in &header {
             units.set(col, R::unit(col).unwrap_or("unknown"));
         }
+        let digest = std::fs::read(path)
+            .map(|b| format!("{:016x}", crate::body::fnv1a64(&b)))
+            .unwrap_or_default();
+        let read: Vec<PathBuf> = self
+            .bodies
+            .iter()
+            .map(|b| PathBuf::from(&b.file))
+            .chain(self.sources.iter().cloned())
+            .collect();
+        let (commit, changes) = source_state(&read);
         let sidecar = Sidecar {
             file: path
                 .file_name()
                 .map_or(String::new(), |f| f.to_string_lossy().into_owned()),
             rows,
             crate_version: concat!("overturn ", env!("CARGO_PKG_VERSION")).to_owned(),
-            git_commit: git_commit().to_owned(),
+            git_commit: commit,
+            source_changes: changes,
+            table_fnv1a64: digest,
             command_line: self.command_line.clone(),
             settings: self.settings.clone(),
             resolved: self.resolved.clone(),
@@ -139,6 +164,17 @@ impl Provenance {
             bodies: self.bodies.clone(),
         };
         let side = Sidecar::path_of(path);
+        // The same bytes by the same settings, recorded from unchanged source: that record
+        // stays (it is as true of these bytes, and the tracked files do not change).
+        if let Ok(old) = Sidecar::read(path) {
+            if old.source_changes.is_empty()
+                && !old.git_commit.is_empty()
+                && old.git_commit != "unknown"
+                && old.same_result(&sidecar)
+            {
+                return Ok(());
+            }
+        }
         let text = toml::to_string(&sidecar).map_err(|e| OutputError::Sidecar {
             path: side.clone(),
             message: e.to_string(),
@@ -157,8 +193,15 @@ pub struct Sidecar {
     /// The crate and its version.
     #[serde(rename = "crate")]
     pub crate_version: String,
-    /// The git commit of the working directory (`-dirty` with local changes), or "unknown".
+    /// The git commit of the crate's source, or "unknown" (no repository, no git).
     pub git_commit: String,
+    /// The source paths (code, `Cargo.toml`, `Cargo.lock`, the files the run read) that differed
+    /// from that commit when the table was written; empty when none did.
+    #[serde(default)]
+    pub source_changes: Vec<String>,
+    /// FNV-1a 64 of the table's bytes, as 16 hex digits.
+    #[serde(default)]
+    pub table_fnv1a64: String,
     /// The command line.
     pub command_line: String,
     /// Every setting of the command.
@@ -173,6 +216,23 @@ pub struct Sidecar {
 }
 
 impl Sidecar {
+    /// The same table (bytes, rows) by the same settings, values, units and bodies: everything
+    /// but where and by which build it was made.
+    pub fn same_result(&self, other: &Sidecar) -> bool {
+        // A sidecar read back has its tables' keys in TOML's sorted order: compared as sets.
+        let set = |e: &Entries| {
+            let mut v = e.0.clone();
+            v.sort();
+            v
+        };
+        !self.table_fnv1a64.is_empty()
+            && (&self.file, self.rows, &self.table_fnv1a64, &self.bodies)
+                == (&other.file, other.rows, &other.table_fnv1a64, &other.bodies)
+            && set(&self.settings) == set(&other.settings)
+            && set(&self.resolved) == set(&other.resolved)
+            && set(&self.units) == set(&other.units)
+    }
+
     /// The sidecar's path for the table `table`.
     pub fn path_of(table: &Path) -> PathBuf {
         let mut side = table.as_os_str().to_owned();
@@ -194,30 +254,78 @@ impl Sidecar {
     }
 }
 
-/// The git commit of the working directory's repository (with `-dirty` for local changes), or
-/// "unknown" where git or the repository is missing; asked once per process.
-fn git_commit() -> &'static str {
-    static COMMIT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    COMMIT.get_or_init(|| {
-        let run = |args: &[&str]| {
-            std::process::Command::new("git")
-                .args(args)
-                .output()
-                .ok()
-                .filter(|o| o.status.success())
-                .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-        };
-        match run(&["rev-parse", "HEAD"]) {
-            Some(c) if !c.is_empty() => {
-                let dirty = run(&["status", "--porcelain", "--untracked-files=no"])
-                    .is_some_and(|s| !s.is_empty());
-                if dirty {
-                    format!("{c}-dirty")
-                } else {
-                    c
-                }
+/// The paths of the crate's own source, relative to its root: what a change of would make
+/// another program.
+const SOURCE_PATHS: [&str; 4] = ["src", "Cargo.toml", "Cargo.lock", "build.rs"];
+
+/// The commit of the crate's source (the repository at the crate's root, where it was built)
+/// and the source paths that differ from it: the code ([`SOURCE_PATHS`]) and those of `read`
+/// inside the repository (files outside it are not versioned here and are named by their hash
+/// in the sidecar). "unknown" and nothing where git or the repository is missing. The commit is
+/// asked once per process, the changes once per set of files read.
+fn source_state(read: &[PathBuf]) -> (String, Vec<String>) {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static COMMIT: OnceLock<Option<(PathBuf, String)>> = OnceLock::new();
+    static CHANGES: OnceLock<Mutex<HashMap<Vec<PathBuf>, Vec<String>>>> = OnceLock::new();
+    let git = |dir: &Path, args: &[&str]| {
+        std::process::Command::new("git")
+            .arg("-C")
+            .arg(dir)
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+    };
+    let Some((root, commit)) = COMMIT
+        .get_or_init(|| {
+            let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+            let root = git(crate_dir, &["rev-parse", "--show-toplevel"])?;
+            let commit = git(crate_dir, &["rev-parse", "HEAD"])?;
+            Some((PathBuf::from(root.trim()), commit.trim().to_owned()))
+        })
+        .clone()
+    else {
+        return ("unknown".to_owned(), Vec::new());
+    };
+    let cache = CHANGES.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(c) = cache.lock().ok().and_then(|m| m.get(read).cloned()) {
+        return (commit, c);
+    }
+    let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut paths: Vec<PathBuf> = SOURCE_PATHS.iter().map(|p| crate_dir.join(p)).collect();
+    for f in read {
+        if let Ok(abs) = f.canonicalize() {
+            if abs.starts_with(&root) {
+                paths.push(abs);
             }
-            _ => "unknown".to_owned(),
         }
-    })
+    }
+    let mut args: Vec<String> = vec![
+        "status".into(),
+        "--porcelain".into(),
+        "--untracked-files=all".into(),
+        "--".into(),
+    ];
+    args.extend(
+        paths
+            .iter()
+            .filter(|p| p.exists())
+            .map(|p| p.display().to_string()),
+    );
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let changes: Vec<String> = match git(&root, &refs) {
+        Some(out) => out
+            .lines()
+            .filter(|l| l.len() > 3)
+            .map(|l| l[3..].trim().to_owned())
+            .collect(),
+        // git could not tell: say so rather than claim a clean source.
+        None => vec!["(git status failed)".to_owned()],
+    };
+    if let Ok(mut m) = cache.lock() {
+        m.insert(read.to_vec(), changes.clone());
+    }
+    (commit, changes)
 }

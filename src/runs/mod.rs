@@ -326,11 +326,14 @@ pub fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body, RunError> {
     let b = crate::body::load(path)?;
     prov.record_body(path, &b.name, b.hash);
     // The files the body file names (their bytes are in its hash).
+    let folder = path.parent().unwrap_or_else(|| Path::new(""));
     if let Some(m) = &b.spec.model {
         prov.resolve(&format!("{}.model_file", b.name), m.file.display());
+        prov.record_source(&folder.join(&m.file));
     }
     if let Some(t) = b.spec.abstract_body.as_ref().and_then(|a| a.table.as_ref()) {
         prov.resolve(&format!("{}.table_file", b.name), t.display());
+        prov.record_source(&folder.join(t));
     }
     if !b.skipped.is_empty() {
         // Model elements that do not change the mass geometry, listed once in the sidecars.
