@@ -161,6 +161,102 @@ fn an_mpi_run_killed_mid_way_resumes_to_the_same_tables() {
     );
 }
 
+/// The pid of the rank `rank` of a running job whose command line contains `tag`, by its
+/// environment (Open MPI gives every rank `OMPI_COMM_WORLD_RANK`).
+fn rank_pid(tag: &str, rank: usize) -> Option<u32> {
+    let want = format!("OMPI_COMM_WORLD_RANK={rank}");
+    std::fs::read_dir("/proc").ok()?.flatten().find_map(|e| {
+        let pid: u32 = e.file_name().to_str()?.parse().ok()?;
+        let cmd = std::fs::read(e.path().join("cmdline")).ok()?;
+        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+        if !cmd.contains(tag) || cmd.starts_with("mpirun") {
+            return None;
+        }
+        let env = std::fs::read(e.path().join("environ")).ok()?;
+        env.split(|b| *b == 0)
+            .any(|v| v == want.as_bytes())
+            .then_some(pid)
+    })
+}
+
+/// A rank killed with SIGKILL in the middle of a run (not the launcher: a worker, whose
+/// partner waits for its chunks) ends the whole job within seconds, and `--resume` finishes it
+/// to the bytes of the run on one machine.
+#[test]
+fn a_rank_killed_with_sigkill_ends_the_job_and_resume_finishes_it() {
+    let b = body("rotor_case1.toml");
+    let args = [
+        "--engine",
+        "batch",
+        "--samples",
+        "40000",
+        "--eps",
+        "1e-3",
+        "--seed",
+        "5",
+    ];
+    let one = tempfile::tempdir().unwrap();
+    serial(&b, &args, one.path());
+    let dir = tempfile::tempdir().unwrap();
+    let partial = dir.path().join("rotor_case1_capture_samples.csv.partial");
+    let mut a = args.to_vec();
+    a.extend(["--mpi-chunk", "503"]);
+    let mut child = mpirun(2, &b, &a, dir.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(&partial).map_or(0, |s| s.lines().count()) < 2000 {
+        assert!(start.elapsed().as_secs() < 120, "no rows in 2 minutes");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let pid = rank_pid("--mpi-chunk 503", 1).expect("rank 1 of the job");
+    assert!(Command::new("kill")
+        .args(["-9", &pid.to_string()])
+        .status()
+        .unwrap()
+        .success());
+    // The job ends: no rank waits forever for the dead one.
+    let killed = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if killed.elapsed().as_secs() > 60 {
+            let _ = child.kill();
+            let _ = Command::new("pkill")
+                .args(["-9", "-f", "mpi-chunk 503"])
+                .status();
+            panic!("the job still runs 60 s after a rank was killed");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert!(
+        !status.success(),
+        "a job with a killed rank reported success"
+    );
+    eprintln!(
+        "the job ended {:.1} s after the kill",
+        killed.elapsed().as_secs_f64()
+    );
+    let _ = Command::new("pkill")
+        .args(["-9", "-f", "mpi-chunk 503"])
+        .status();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert!(!dir.path().join("rotor_case1_capture.csv").exists());
+    let mut a = a.clone();
+    a.push("--resume");
+    let o = mpirun(2, &b, &a, dir.path()).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_same(
+        "rotor_case1",
+        one.path(),
+        dir.path(),
+        "a rank killed, resumed, R = 2",
+    );
+}
+
 #[test]
 fn a_bad_chunk_is_refused_with_every_rank_stopped() {
     let b = body("rotor_case1.toml");
