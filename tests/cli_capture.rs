@@ -235,6 +235,33 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
             && !err.contains(';'),
         "{err}"
     );
+    // A kept row whose start is not its index's (an edited row, a row of another run):
+    // refused, naming the file and the row; the file is left as it was.
+    let kept = std::fs::read_to_string(&partial).unwrap();
+    let edited: String = kept
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 5 {
+                let mut f: Vec<String> = l.split(',').map(str::to_owned).collect();
+                let l0: f64 = f[4].parse().unwrap();
+                f[4] = format!("{:?}", l0 + 1e-9);
+                f.join(",") + "\n"
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(&partial, &edited).unwrap();
+    let o = args(cut.path()).arg("--resume").output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("rotor_case1_capture_samples.csv.partial: row 5 ")
+            && err.contains("starts at"),
+        "{err}"
+    );
+    std::fs::write(&partial, &kept).unwrap();
     let o = args(cut.path()).arg("--resume").output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in ["rotor_case1_capture_samples.csv", "rotor_case1_capture.csv"] {

@@ -206,8 +206,43 @@ fn incomplete_duplicated_foreign_and_corrupt_shards_are_refused() {
     );
     assert!(!err.contains("Options") && !err.contains(';'), "{err}");
     nothing_written(out.path());
-    // A shard that lost rows.
+    // A row whose start is not its index's (a row of another run put in its place, an edited
+    // start): refused, naming the file and the row.
     let f = dir.path().join("rotor_case1_capture.shard-1-of-5.csv");
+    let good = std::fs::read_to_string(&f).unwrap();
+    let data: Vec<usize> = good
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.starts_with('#') && !l.starts_with("epsilon"))
+        .map(|(i, _)| i)
+        .collect();
+    let target = data[10];
+    let altered: String = good
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == target {
+                let mut f: Vec<String> = l.split(',').map(str::to_owned).collect();
+                let l0: f64 = f[4].parse().unwrap();
+                f[4] = format!("{:?}", l0 + 1e-9);
+                f.join(",") + "\n"
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(&f, altered).unwrap();
+    let (code, err) = merge(&[dir.path().to_path_buf()], out.path());
+    assert_eq!(code, Some(1));
+    assert!(
+        err.contains("rotor_case1_capture.shard-1-of-5.csv")
+            && err.contains("its row 11")
+            && err.contains("starts at"),
+        "{err}"
+    );
+    nothing_written(out.path());
+    std::fs::write(&f, &good).unwrap();
+    // A shard that lost rows.
     let text = std::fs::read_to_string(&f).unwrap();
     let cut: String = text
         .lines()

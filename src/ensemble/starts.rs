@@ -61,6 +61,25 @@ pub fn in_disc(seed: u64, index: u64, x0: f64, y0: f64, radius: f64) -> (f64, f6
 
 /// The area-preserving map of the unit square onto the disc of radius `radius` around
 /// (x0, y0): r = radius·√u, φ = 2πv.
+/// The start (l₀, L₀) of sample `index` of a disc of radius `delta` around the initial point of
+/// `body` filled by `sampling` under `seed`: what a row of a run must carry (a pure function of
+/// the seed and the index, recomputed to check the rows a merge or a resume keeps).
+pub fn disc_start(
+    body: &Body,
+    sampling: Sampling,
+    seed: u64,
+    delta: f64,
+    index: u64,
+) -> Result<(f64, f64), EnsembleError> {
+    let c = Deprit::from_components(&body.initial_g());
+    Ok(polar(
+        sampling.unit_square(seed, index)?,
+        c.l,
+        c.big_l,
+        delta,
+    ))
+}
+
 fn polar((u, v): (f64, f64), x0: f64, y0: f64, radius: f64) -> (f64, f64) {
     let r = radius * u.sqrt();
     let phi = 2.0 * std::f64::consts::PI * v;

@@ -278,6 +278,11 @@ trait ShardJob {
     fn points(&self) -> Vec<Vec<f64>>;
     /// The point values (as bits) and the index of a row.
     fn key(row: &Self::Row) -> (Vec<u64>, u64);
+    /// Why a row cannot be this run's, from what the run recomputes cheaply (its start, a pure
+    /// function of the seed and the index); `None` for a row that could be.
+    fn foreign_row(&self, _row: &Self::Row) -> Option<String> {
+        None
+    }
     /// Computes point `p` on `range`, the part of the shard's `len` indices not done yet
     /// (`before` of them were), handing rows to `sink` in index order.
     fn compute(
@@ -480,6 +485,20 @@ impl ShardJob for CaptureJob<'_> {
             .iter()
             .map(|p| vec![p.eps, p.spin_scale])
             .collect()
+    }
+
+    fn foreign_row(&self, s: &CaptureSample) -> Option<String> {
+        let e = &self.opts.ensemble;
+        let want =
+            crate::ensemble::starts::disc_start(self.body, e.sampling, e.seed, e.delta, s.index);
+        match want {
+            Ok((l0, big_l0)) if l0 == s.l0 && big_l0 == s.big_l0 => None,
+            Ok((l0, big_l0)) => Some(format!(
+                "sample {} starts at (l0, L0) = ({}, {}), where this run's sample {} starts at ({l0}, {big_l0})",
+                s.index, s.l0, s.big_l0, s.index
+            )),
+            Err(e) => Some(e.to_string()),
+        }
     }
 
     fn key(s: &CaptureSample) -> (Vec<u64>, u64) {
@@ -747,6 +766,17 @@ fn read_shards<J: ShardJob>(
                     range.start,
                     range.end
                 ),
+            });
+        }
+        // Every row's start is its index's (a row of another run, or an altered start).
+        if let Some((k, why)) = rows
+            .iter()
+            .enumerate()
+            .find_map(|(k, r)| job.foreign_row(r).map(|w| (k, w)))
+        {
+            return Err(EnsembleError::CorruptShard {
+                path: path.clone(),
+                why: format!("its row {} (after the header): {why}", k + 1),
             });
         }
         let len = range.end - range.start;

@@ -293,7 +293,7 @@ pub fn write_sweep(
         &format!("capture {}", body.name),
     )?;
     let mut partial = SamplesFile::at(&samples_path);
-    let earlier = earlier_samples(opts, &mut source, &identity, &mut partial)?;
+    let earlier = earlier_samples(body, opts, &mut source, &identity, &mut partial)?;
     let mut tables = SweepTables::default();
     for (place, (point, bk, eo)) in points.into_iter().enumerate() {
         let before = samples_at(&earlier, point);
@@ -351,6 +351,7 @@ pub fn write_sweep(
 /// file), or with `resume` the whole rows of the interrupted run's file; none for a new run,
 /// whose durable file is started here (with `keep_samples`).
 fn earlier_samples(
+    body: &Body,
     opts: &SweepOptions,
     source: &mut Source<'_>,
     identity: &RunIdentity,
@@ -369,6 +370,25 @@ fn earlier_samples(
             let points: Vec<(f64, f64)> =
                 opts.points.iter().map(|p| (p.eps, p.spin_scale)).collect();
             earlier = partial.read_complete(opts.ensemble.samples, &points)?;
+            // Every kept row's start is its index's: a row of another run or an altered start
+            // is refused, naming the file and the row.
+            let e = &opts.ensemble;
+            for (k, s) in earlier.iter().enumerate() {
+                let (l0, big_l0) = crate::ensemble::starts::disc_start(
+                    body, e.sampling, e.seed, e.delta, s.index,
+                )?;
+                if l0 != s.l0 || big_l0 != s.big_l0 {
+                    return Err(EnsembleError::BadResume(format!(
+                        "{}: row {} (after the header): sample {} starts at (l0, L0) = ({}, {}), where this run's sample {} starts at ({l0}, {big_l0})",
+                        partial.path().display(),
+                        k + 1,
+                        s.index,
+                        s.l0,
+                        s.big_l0,
+                        s.index
+                    )));
+                }
+            }
         } else {
             identity.start(partial)?;
         }
