@@ -192,8 +192,12 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
     // Kill once at least one chunk is on disk.
     let start = std::time::Instant::now();
     loop {
+        // A chunk and its digests (written after it: a kill between them leaves rows that a
+        // resume does not trust, and recomputes).
         let lines = std::fs::read_to_string(&partial).map_or(0, |s| s.lines().count());
-        if lines > overturn::ensemble::CHUNK {
+        let digests = overturn::ensemble::resume::digests_of(&partial);
+        let checked = std::fs::read_to_string(&digests).map_or(0, |s| s.lines().count());
+        if lines > overturn::ensemble::CHUNK && checked >= overturn::ensemble::CHUNK {
             break;
         }
         assert!(
@@ -235,8 +239,8 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
             && !err.contains(';'),
         "{err}"
     );
-    // A kept row whose start is not its index's (an edited row, a row of another run):
-    // refused, naming the file and the row; the file is left as it was.
+    // A kept row changed (its start here; a flipped domain below): refused by its digest,
+    // naming the file, the line and the row.
     let kept = std::fs::read_to_string(&partial).unwrap();
     let edited: String = kept
         .lines()
@@ -254,11 +258,40 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
         .collect();
     std::fs::write(&partial, &edited).unwrap();
     let o = args(cut.path()).arg("--resume").output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "an edited row resumed");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(
+            "rotor_case1_capture_samples.csv.partial: line 6 (row 5) is not the row written there"
+        ),
+        "{err}"
+    );
+    // The case: one row's first domain changed from D2 to D3.
+    let at = kept
+        .lines()
+        .position(|l| l.contains(",D2,"))
+        .expect("a row into D2");
+    let flipped: String = kept
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == at {
+                l.replacen(",D2,", ",D3,", 1) + "\n"
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(&partial, &flipped).unwrap();
+    let o = args(cut.path()).arg("--resume").output().unwrap();
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("rotor_case1_capture_samples.csv.partial: row 5 ")
-            && err.contains("starts at"),
+        err.contains(&format!(
+            "line {} (row {}) is not the row written there",
+            at + 1,
+            at
+        )),
         "{err}"
     );
     std::fs::write(&partial, &kept).unwrap();

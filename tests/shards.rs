@@ -206,8 +206,8 @@ fn incomplete_duplicated_foreign_and_corrupt_shards_are_refused() {
     );
     assert!(!err.contains("Options") && !err.contains(';'), "{err}");
     nothing_written(out.path());
-    // A row whose start is not its index's (a row of another run put in its place, an edited
-    // start): refused, naming the file and the row.
+    // A changed row (an edited start; a flipped domain is refused the same way): refused by its
+    // digest, naming the file, the line and the row.
     let f = dir.path().join("rotor_case1_capture.shard-1-of-5.csv");
     let good = std::fs::read_to_string(&f).unwrap();
     let data: Vec<usize> = good
@@ -236,8 +236,10 @@ fn incomplete_duplicated_foreign_and_corrupt_shards_are_refused() {
     assert_eq!(code, Some(1));
     assert!(
         err.contains("rotor_case1_capture.shard-1-of-5.csv")
-            && err.contains("its row 11")
-            && err.contains("starts at"),
+            && err.contains(&format!(
+                "line {} (row 11) is not the row written there",
+                target + 1
+            )),
         "{err}"
     );
     nothing_written(out.path());
@@ -281,6 +283,15 @@ fn a_shard_started_again_continues_its_partial_file() {
         .collect();
     cut.push_str(&lines[lines.len() - 3000][..20]);
     std::fs::remove_file(&f).unwrap();
+    // Its digests go with it (a killed shard's partial file has them for every whole row).
+    std::fs::rename(
+        overturn::ensemble::resume::digests_of(&f),
+        overturn::ensemble::resume::digests_of(
+            &dir.path()
+                .join("rotor_case1_capture.shard-1-of-2.csv.partial"),
+        ),
+    )
+    .unwrap();
     std::fs::write(
         dir.path()
             .join("rotor_case1_capture.shard-1-of-2.csv.partial"),
@@ -384,8 +395,8 @@ fn shards_come_from_the_schedulers_variables() {
 }
 
 /// Shards of a summaries-only run keep their rows, and the merge folds those rows (it computes
-/// nothing): the same summary as the run on one machine, and a row changed in a shard changes
-/// it.
+/// nothing): the same summary as the run on one machine; a row changed in a shard (a final
+/// domain D2 → D3) is refused by its digest.
 #[test]
 fn a_summaries_only_merge_folds_the_shards_rows() {
     let b = body("rotor_case1.toml");
@@ -432,13 +443,17 @@ fn a_summaries_only_merge_folds_the_shards_rows() {
         .collect();
     assert!(done);
     std::fs::write(&f, changed).unwrap();
+    // The merge refuses it, naming the file and the row (it used to fold the changed row into
+    // the summary), and writes nothing.
     let out2 = tempfile::tempdir().unwrap();
     let (code, err) = merge(&[dir.path().to_path_buf()], out2.path());
-    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(code, Some(1), "{err}");
     assert!(
-        summary(serial.path()) != summary(out2.path()),
-        "the merge did not use the rows"
+        err.contains("rotor_case1_capture.shard-1-of-2.csv: line ")
+            && err.contains("is not the row written there"),
+        "{err}"
     );
+    assert!(std::fs::read_dir(out2.path()).unwrap().next().is_none());
 }
 
 /// `overturn overturn-times BODY ARGS… --out OUT [EXTRA…]`, asserted to succeed.
@@ -522,6 +537,14 @@ fn merged_overturn_time_shards_are_the_run_on_one_machine() {
                 .collect();
             cut.push_str(&lines[lines.len() - 150][..15]);
             std::fs::remove_file(&f).unwrap();
+            std::fs::rename(
+                overturn::ensemble::resume::digests_of(&f),
+                overturn::ensemble::resume::digests_of(
+                    &dir.path()
+                        .join("rotor_case1_overturn.shard-1-of-3.csv.partial"),
+                ),
+            )
+            .unwrap();
             std::fs::write(
                 dir.path()
                     .join("rotor_case1_overturn.shard-1-of-3.csv.partial"),

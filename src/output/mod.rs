@@ -43,6 +43,25 @@ pub enum OutputError {
         /// Who holds it, as the holder wrote it.
         holder: String,
     },
+    /// A row of a run's file that is not the row written there (its digest differs): a file
+    /// changed by hand or damaged.
+    #[error("{}: line {line} (row {row}) is not the row written there (its digest differs: changed or damaged); restore the file, or start the run again", path.display())]
+    AlteredRow {
+        /// The file.
+        path: PathBuf,
+        /// Its line (1-based).
+        line: u64,
+        /// The row (1-based, after the header).
+        row: u64,
+    },
+    /// A run's file whose rows cannot be checked: its digests are missing or short.
+    #[error("{}: {why}: its rows cannot be checked; start the run again", path.display())]
+    Unchecked {
+        /// The file.
+        path: PathBuf,
+        /// What is missing.
+        why: String,
+    },
     /// A provenance sidecar that cannot be written or read.
     #[error("{}: {message}", path.display())]
     Sidecar {
@@ -61,6 +80,8 @@ impl OutputError {
             OutputError::Csv { .. } => "output.csv",
             OutputError::Locked { .. } => "output.locked",
             OutputError::Sidecar { .. } => "output.sidecar",
+            OutputError::AlteredRow { .. } => "output.altered_row",
+            OutputError::Unchecked { .. } => "output.unchecked",
         }
     }
 }

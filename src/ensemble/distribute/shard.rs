@@ -22,7 +22,7 @@ use crate::body::Body;
 use crate::ensemble::overturn::{
     fold, write_tables, OverturnOptions, OverturnOutcome, OverturnSetup,
 };
-use crate::ensemble::resume::{encode, read_whole_rows, SamplesFile};
+use crate::ensemble::resume::{encode, read_checked_rows, write_with_digests, SamplesFile};
 use crate::ensemble::sweep::{write_sweep, Point, Source, SweepFiles, SweepObserver, SweepOptions};
 use crate::ensemble::{measure_range, CaptureSample, EnsembleError, EnsembleOptions};
 use crate::output::{OutputError, Provenance, WriterLock};
@@ -381,7 +381,7 @@ fn run_job<J: ShardJob>(
         if !h.as_ref().is_some_and(|h| h.same_shard(&header)) {
             return Err(foreign(&partial, h.as_ref()));
         }
-        done = read_whole_rows(&partial)?;
+        done = read_checked_rows(&partial, false)?;
     }
     // The rows on disk that continue the shard in order; the file is cut back to them.
     let expected = expected_keys(&points, &range);
@@ -402,7 +402,7 @@ fn run_job<J: ShardJob>(
         if !done.is_empty() {
             bytes.push_str(&String::from_utf8_lossy(&encode(&partial, &done, true)?));
         }
-        crate::output::write_atomic(&partial, bytes.as_bytes())?;
+        write_with_digests(&partial, bytes.as_bytes())?;
     }
     let mut file = SamplesFile::continuing(&path, !done.is_empty());
     let len = (range.end - range.start) as usize;
@@ -746,7 +746,7 @@ fn read_shards<J: ShardJob>(
         let (path, h) = entry;
         let shard = Shard::new(h.shard, count)?;
         let range = shard.range(n);
-        let rows: Vec<J::Row> = read_whole_rows(path)?;
+        let rows: Vec<J::Row> = read_checked_rows(path, true)?;
         let expected = expected_keys(&points, &range);
         if rows.len() != expected.len() || rows.iter().zip(&expected).any(|(s, k)| J::key(s) != *k)
         {

@@ -54,24 +54,19 @@ impl SamplesFile {
     /// Appends rows (with the header first if the file has none yet), flushed and synced.
     pub fn append<T: serde::Serialize>(&mut self, rows: &[T]) -> Result<(), OutputError> {
         let bytes = encode(&self.path, rows, !self.header)?;
-        let io = |error| OutputError::Io {
-            path: self.path.clone(),
-            error,
-        };
-        let mut f = std::fs::OpenOptions::new()
-            .append(true)
-            .create(true)
-            .open(&self.path)
-            .map_err(io)?;
-        f.write_all(&bytes).map_err(io)?;
-        f.sync_data().map_err(io)?;
+        // The rows first, then their digests: a crash between leaves rows without digests,
+        // which a resume treats as not written.
+        append_synced(&self.path, &bytes)?;
+        let digests = line_digests(&bytes, !self.header);
+        append_synced(&digests_of(&self.path), digests.as_bytes())?;
         self.header = self.header || !rows.is_empty();
         Ok(())
     }
 
     /// Replaces the file by `rows` (atomically).
     pub fn rewrite(&mut self, rows: &[CaptureSample]) -> Result<(), OutputError> {
-        crate::output::write_csv(&self.path, rows)?;
+        let bytes = encode(&self.path, rows, true)?;
+        write_with_digests(&self.path, &bytes)?;
         self.header = !rows.is_empty();
         Ok(())
     }
@@ -85,7 +80,7 @@ impl SamplesFile {
         points: &[(f64, f64)],
     ) -> Result<Vec<CaptureSample>, OutputError> {
         let rows: Vec<CaptureSample> = if self.path.exists() {
-            read_whole_rows(&self.path)?
+            read_checked_rows(&self.path, false)?
         } else {
             Vec::new()
         };
@@ -114,23 +109,163 @@ impl SamplesFile {
     }
 
     /// Moves the finished file into place as `samples`.
+    /// Moves the finished file into place as `samples`, its digests beside it
+    /// (`<samples>.digests`).
     pub fn finish(self, samples: &Path) -> Result<(), OutputError> {
-        std::fs::rename(&self.path, samples).map_err(|error| OutputError::Io {
+        let io = |error| OutputError::Io {
             path: samples.to_path_buf(),
             error,
-        })
+        };
+        let digests = digests_of(&self.path);
+        if digests.exists() {
+            std::fs::rename(&digests, digests_of(samples)).map_err(io)?;
+        }
+        std::fs::rename(&self.path, samples).map_err(io)
     }
 
-    /// Removes the file (a run that failed before computing anything).
+    /// Removes the file and its digests (a run that failed before computing anything).
     pub fn discard(self) {
+        let _ = std::fs::remove_file(digests_of(&self.path));
         let _ = std::fs::remove_file(&self.path);
     }
+}
+
+/// The digests of a run's data file: one line per row, FNV-1a 64 of the row's bytes (its line
+/// without the newline) as 16 hex digits, in the order of the rows.
+pub fn digests_of(path: &Path) -> PathBuf {
+    let mut p = path.as_os_str().to_owned();
+    p.push(".digests");
+    PathBuf::from(p)
+}
+
+/// Appends `bytes` to `path`, flushed and synced.
+fn append_synced(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let io = |error| OutputError::Io {
+        path: path.to_path_buf(),
+        error,
+    };
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(io)?;
+    f.write_all(bytes).map_err(io)?;
+    f.sync_data().map_err(io)
+}
+
+/// The data lines of `bytes` (whole lines; `#` comments skipped, and the first other line, the
+/// CSV header, when `header`) with their 1-based line numbers and byte ranges.
+fn data_lines(bytes: &[u8], header: bool) -> Vec<(u64, std::ops::Range<usize>)> {
+    let mut out = Vec::new();
+    let mut skip_header = header;
+    let mut start = 0;
+    let mut line = 0u64;
+    while let Some(n) = bytes[start..].iter().position(|&b| b == b'\n') {
+        line += 1;
+        let end = start + n;
+        let text = &bytes[start..end];
+        if !text.starts_with(b"#") {
+            if skip_header {
+                skip_header = false;
+            } else {
+                out.push((line, start..end));
+            }
+        }
+        start = end + 1;
+    }
+    out
+}
+
+/// The digest lines of the data lines of `bytes` (see [`data_lines`]).
+fn line_digests(bytes: &[u8], header: bool) -> String {
+    data_lines(bytes, header)
+        .into_iter()
+        .map(|(_, r)| format!("{:016x}\n", crate::body::fnv1a64(&bytes[r])))
+        .collect()
+}
+
+/// Writes `bytes` (`#` comments, a CSV header, rows) as `path` atomically, and its digests.
+pub(crate) fn write_with_digests(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    crate::output::write_atomic(&digests_of(path), line_digests(bytes, true).as_bytes())?;
+    crate::output::write_atomic(path, bytes)
+}
+
+/// The whole rows of a run's file that are the rows written there: each row's bytes against its
+/// digest ([`digests_of`]). A row that differs is an error naming the file, its line and row; rows
+/// past the last digest were not finished (a crash between a chunk and its digests) and are left
+/// out, unless `complete` (a finished shard), where every row must have its digest.
+pub(crate) fn read_checked_rows<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    complete: bool,
+) -> Result<Vec<T>, OutputError> {
+    let bytes = std::fs::read(path).map_err(|error| OutputError::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    let lines = data_lines(&bytes, true);
+    let digests: Vec<String> = match std::fs::read(digests_of(path)) {
+        Ok(d) => {
+            let whole = d.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            String::from_utf8_lossy(&d[..whole])
+                .lines()
+                .map(str::to_owned)
+                .collect()
+        }
+        Err(_) if lines.is_empty() => Vec::new(),
+        Err(_) => {
+            return Err(OutputError::Unchecked {
+                path: path.to_path_buf(),
+                why: format!("its digests ({}) are missing", digests_of(path).display()),
+            })
+        }
+    };
+    // Without data lines: the header and comments, never a torn row after them.
+    let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let mut end = lines.first().map_or(whole, |(_, r)| r.start);
+    for (row, (line, r)) in lines.iter().enumerate() {
+        match digests.get(row) {
+            Some(d) if *d == format!("{:016x}", crate::body::fnv1a64(&bytes[r.clone()])) => {
+                end = r.end + 1;
+            }
+            Some(_) => {
+                return Err(OutputError::AlteredRow {
+                    path: path.to_path_buf(),
+                    line: *line,
+                    row: row as u64 + 1,
+                })
+            }
+            None if complete => {
+                return Err(OutputError::Unchecked {
+                    path: path.to_path_buf(),
+                    why: format!("row {} (line {line}) has no digest", row + 1),
+                })
+            }
+            None => break,
+        }
+    }
+    rows_of(&bytes[..end.min(bytes.len())])
+}
+
+/// The rows of CSV bytes (`#` comments allowed), up to the first that does not parse.
+fn rows_of<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<Vec<T>, OutputError> {
+    let mut r = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .from_reader(bytes);
+    let mut rows = Vec::new();
+    for rec in r.deserialize::<T>() {
+        match rec {
+            Ok(s) => rows.push(s),
+            Err(_) => break,
+        }
+    }
+    Ok(rows)
 }
 
 /// The rows of a file appended row by row, up to the first that is not whole: the bytes after
 /// the last newline are dropped first (a row cut by an interruption has lost its newline, and
 /// a row cut inside its last field would otherwise still parse), then rows are read until one
 /// does not parse. Lines starting with `#` are comments.
+#[cfg(test)]
 pub(crate) fn read_whole_rows<T: serde::de::DeserializeOwned>(
     path: &Path,
 ) -> Result<Vec<T>, OutputError> {

@@ -334,6 +334,9 @@ pub fn write_sweep(
     let samples = if opts.keep_samples {
         // The samples file appears, complete, only after the summary.
         partial.finish(&samples_path)?;
+        // The finished samples table is written whole, as a merge writes it: its digests were
+        // for the resume only.
+        let _ = std::fs::remove_file(crate::ensemble::resume::digests_of(&samples_path));
         prov.write_sidecar::<CaptureSample>(&samples_path, tables.rows_written)?;
         identity.remove();
         Some(samples_path)
