@@ -242,20 +242,9 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
     // A kept row changed (its start here; a flipped domain below): refused by its digest,
     // naming the file, the line and the row.
     let kept = std::fs::read_to_string(&partial).unwrap();
-    let edited: String = kept
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            if i == 5 {
-                let mut f: Vec<String> = l.split(',').map(str::to_owned).collect();
-                let l0: f64 = f[4].parse().unwrap();
-                f[4] = format!("{:?}", l0 + 1e-9);
-                f.join(",") + "\n"
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
+    let edited = common::with_field_changed(&kept, 5, 4, |l0| {
+        format!("{:?}", l0.parse::<f64>().unwrap() + 1e-9)
+    });
     std::fs::write(&partial, &edited).unwrap();
     let o = args(cut.path()).arg("--resume").output().unwrap();
     assert_eq!(o.status.code(), Some(1), "an edited row resumed");

@@ -36,6 +36,15 @@ fn mpirun(ranks: usize, body: &Path, args: &[&str], out: &Path) -> Command {
     c
 }
 
+/// Waits until the durable file `partial` holds `rows` lines (two minutes at most).
+fn wait_for_rows(partial: &Path, rows: usize) {
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(partial).map_or(0, |s| s.lines().count()) < rows {
+        assert!(start.elapsed().as_secs() < 120, "no rows in 2 minutes");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
 fn serial(body: &Path, args: &[&str], out: &Path) {
     let o = Command::new(bin())
         .arg("capture")
@@ -136,11 +145,7 @@ fn an_mpi_run_killed_mid_way_resumes_to_the_same_tables() {
     let mut a = args.to_vec();
     a.extend(["--mpi-chunk", "500"]);
     let mut child = mpirun(2, &b, &a, dir.path()).spawn().unwrap();
-    let start = std::time::Instant::now();
-    while std::fs::read_to_string(&partial).map_or(0, |s| s.lines().count()) < 2000 {
-        assert!(start.elapsed().as_secs() < 120, "no rows in 2 minutes");
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    wait_for_rows(&partial, 2000);
     // The whole job goes down (mpirun kills its ranks with it).
     child.kill().unwrap();
     child.wait().unwrap();
@@ -206,11 +211,7 @@ fn a_rank_killed_with_sigkill_ends_the_job_and_resume_finishes_it() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let start = std::time::Instant::now();
-    while std::fs::read_to_string(&partial).map_or(0, |s| s.lines().count()) < 2000 {
-        assert!(start.elapsed().as_secs() < 120, "no rows in 2 minutes");
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    wait_for_rows(&partial, 2000);
     let pid = rank_pid("--mpi-chunk 503", 1).expect("rank 1 of the job");
     assert!(Command::new("kill")
         .args(["-9", &pid.to_string()])

@@ -4,6 +4,7 @@
 //! a shard started again continues its partial file; the shard taken from the scheduler's
 //! variables.
 
+mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -217,20 +218,9 @@ fn incomplete_duplicated_foreign_and_corrupt_shards_are_refused() {
         .map(|(i, _)| i)
         .collect();
     let target = data[10];
-    let altered: String = good
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            if i == target {
-                let mut f: Vec<String> = l.split(',').map(str::to_owned).collect();
-                let l0: f64 = f[4].parse().unwrap();
-                f[4] = format!("{:?}", l0 + 1e-9);
-                f.join(",") + "\n"
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
+    let altered = common::with_field_changed(&good, target, 4, |l0| {
+        format!("{:?}", l0.parse::<f64>().unwrap() + 1e-9)
+    });
     std::fs::write(&f, altered).unwrap();
     let (code, err) = merge(&[dir.path().to_path_buf()], out.path());
     assert_eq!(code, Some(1));

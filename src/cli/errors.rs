@@ -105,13 +105,18 @@ fn ensemble_text(e: &EnsembleError) -> Option<String> {
 /// A run's setting as the user knows it: its flag where a command defines one, else its name
 /// in words (the crate's version, the body, the reduced model's fixed step).
 fn setting_name(id: &str) -> String {
+    long_flag(id).unwrap_or_else(|| id.replace('_', " "))
+}
+
+/// The long flag of the argument `id` as some subcommand defines it.
+fn long_flag(id: &str) -> Option<String> {
     fn find(cmd: &clap::Command, id: &str) -> Option<String> {
         cmd.get_arguments()
             .find(|a| a.get_id() == id)
             .and_then(|a| a.get_long().map(|l| format!("--{l}")))
             .or_else(|| cmd.get_subcommands().find_map(|c| find(c, id)))
     }
-    find(&Cli::command(), id).unwrap_or_else(|| id.replace('_', " "))
+    find(&Cli::command(), id)
 }
 
 /// What the user can do about `e`, in flags.
@@ -160,13 +165,7 @@ fn ensemble_hint(e: &EnsembleError) -> Option<&'static str> {
 /// The flag of the setting `id` (a field of a run, the id of a command's argument): its long
 /// name as some subcommand defines it, else the id with dashes.
 pub(crate) fn flag(id: &str) -> String {
-    fn find(cmd: &clap::Command, id: &str) -> Option<String> {
-        cmd.get_arguments()
-            .find(|a| a.get_id() == id)
-            .and_then(|a| a.get_long().map(|l| format!("--{l}")))
-            .or_else(|| cmd.get_subcommands().find_map(|c| find(c, id)))
-    }
-    find(&Cli::command(), id).unwrap_or_else(|| format!("--{}", id.replace('_', "-")))
+    long_flag(id).unwrap_or_else(|| format!("--{}", id.replace('_', "-")))
 }
 
 #[cfg(test)]

@@ -101,3 +101,25 @@ pub fn predict_refuses(body: &Path, out: &Path, expected: &str) {
         body.display()
     );
 }
+
+/// `text` with field `col` (comma-separated) of line `line` (0-based) replaced by
+/// `change(field)`, every line ending in a newline: an edited row of a run's file.
+pub fn with_field_changed(
+    text: &str,
+    line: usize,
+    col: usize,
+    change: impl Fn(&str) -> String,
+) -> String {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == line {
+                let mut f: Vec<String> = l.split(',').map(str::to_owned).collect();
+                f[col] = change(&f[col]);
+                f.join(",") + "\n"
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect()
+}

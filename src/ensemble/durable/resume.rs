@@ -269,23 +269,12 @@ fn rows_of<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<Vec<T>, Outpu
 pub(crate) fn read_whole_rows<T: serde::de::DeserializeOwned>(
     path: &Path,
 ) -> Result<Vec<T>, OutputError> {
-    let mut bytes = std::fs::read(path).map_err(|error| OutputError::Io {
+    let bytes = std::fs::read(path).map_err(|error| OutputError::Io {
         path: path.to_path_buf(),
         error,
     })?;
     let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    bytes.truncate(whole);
-    let mut r = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
-        .from_reader(bytes.as_slice());
-    let mut rows = Vec::new();
-    for rec in r.deserialize::<T>() {
-        match rec {
-            Ok(s) => rows.push(s),
-            Err(_) => break,
-        }
-    }
-    Ok(rows)
+    rows_of(&bytes[..whole])
 }
 
 /// CSV bytes of `rows`, with or without the header.
