@@ -180,6 +180,26 @@ horizon = 1.0
 initial = { l = 2.0, L = 0.3 }
 "#;
 
+/// MuJoCo's whole-body principal moments (with the qpos set in `d`) are ours at τ.
+fn same_moments(d: &mut Data, geometry: &MassModel, tau: f64, what: &str) {
+    let sys = d.system_inertial().unwrap();
+    let mut got: Vec<f64> = sys
+        .inertia
+        .symmetric_eigenvalues()
+        .iter()
+        .copied()
+        .collect();
+    got.sort_by(|a, b| b.total_cmp(a));
+    let s = geometry.sample(tau).unwrap();
+    let want = [s.moments.a, s.moments.b, s.moments.c];
+    for (g, w) in got.iter().zip(want) {
+        assert!(
+            (g - w).abs() <= COMPILED_TOL * want[0],
+            "{what} at τ = {tau}: MuJoCo {got:?}, ours {want:?}"
+        );
+    }
+}
+
 /// MuJoCo's whole-body inertia of the exported tree, with the prescribed joint coordinates at τ
 /// written into qpos (the base where it starts), has our principal moments A(τ), B(τ), C(τ):
 /// the nesting, the joint axes and kinds, the ball's quaternion of exp([θ]×) and every link's
@@ -203,23 +223,7 @@ fn mujoco_compiles_the_tree_into_our_moments_at_several_tau() {
                 let q = j.qpos(tau);
                 d.qpos()[j.qpos_adr..j.qpos_adr + q.len()].copy_from_slice(&q);
             }
-            let sys = d.system_inertial().unwrap();
-            let mut got: Vec<f64> = sys
-                .inertia
-                .symmetric_eigenvalues()
-                .iter()
-                .copied()
-                .collect();
-            got.sort_by(|a, b| b.total_cmp(a));
-            let s = geometry.sample(tau).unwrap();
-            let want = [s.moments.a, s.moments.b, s.moments.c];
-            for (g, w) in got.iter().zip(want) {
-                assert!(
-                    (g - w).abs() <= COMPILED_TOL * want[0],
-                    "{} at τ = {tau}: MuJoCo {got:?}, ours {want:?}",
-                    body.name
-                );
-            }
+            same_moments(&mut d, &geometry, tau, &body.name);
         }
     }
 }
@@ -567,22 +571,7 @@ fn mujoco_compiles_the_shipped_models_into_our_moments() {
                     d.qpos()[*adr] = p.value(tau);
                 }
             }
-            let sys = d.system_inertial().unwrap();
-            let mut got: Vec<f64> = sys
-                .inertia
-                .symmetric_eigenvalues()
-                .iter()
-                .copied()
-                .collect();
-            got.sort_by(|a, b| b.total_cmp(a));
-            let s = geometry.sample(tau).unwrap();
-            let want = [s.moments.a, s.moments.b, s.moments.c];
-            for (g, w) in got.iter().zip(want) {
-                assert!(
-                    (g - w).abs() <= COMPILED_TOL * want[0],
-                    "{model_file} at τ = {tau}: MuJoCo {got:?}, ours {want:?}"
-                );
-            }
+            same_moments(&mut d, &geometry, tau, model_file);
         }
     }
 }
