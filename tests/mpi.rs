@@ -334,15 +334,16 @@ fn a_rank_that_cannot_join_ends_the_run_naming_it() {
             "{expect}: {err}"
         );
         // Nothing that looks complete, and no lock left; rows rank 0 computed before the
-        // error arrived may stay in the partial file, for --resume.
+        // error arrived may stay in the partial file (with their digests), for --resume.
         let left: Vec<String> = std::fs::read_dir(&out).map_or(Vec::new(), |d| {
             d.filter_map(|e| e.ok())
                 .map(|e| e.file_name().to_string_lossy().into_owned())
                 .collect()
         });
         assert!(
-            left.iter()
-                .all(|f| f.ends_with(".partial") || f.ends_with(".run")),
+            left.iter().all(|f| f.ends_with(".partial")
+                || f.ends_with(".partial.digests")
+                || f.ends_with(".run")),
             "{expect}: {left:?} left in the output directory"
         );
         let _ = std::fs::remove_dir_all(&out);
