@@ -30,6 +30,24 @@ pub fn inertia_from_six(i: &[f64; 6]) -> Matrix3<f64> {
     Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2])
 }
 
+/// Relative slack of the triangle inequality of an inertia tensor (each principal moment at most
+/// the sum of the others) against round-off in its eigenvalues.
+pub const INERTIA_TRIANGLE_SLACK: f64 = 1e-12;
+
+/// The principal moments of `t`, ascending, when it is a body's inertia tensor: positive
+/// definite, each moment at most the sum of the others (up to [`INERTIA_TRIANGLE_SLACK`]);
+/// `Err` with the moments otherwise (NaN entries included).
+pub fn physical_moments(t: &Matrix3<f64>) -> Result<[f64; 3], [f64; 3]> {
+    let v = t.symmetric_eigenvalues();
+    let mut e = [v[0], v[1], v[2]];
+    e.sort_by(f64::total_cmp);
+    if e[0] > 0.0 && e[2] <= e[0] + e[1] + INERTIA_TRIANGLE_SLACK * e[2].abs() {
+        Ok(e)
+    } else {
+        Err(e)
+    }
+}
+
 /// Principal moments of inertia A > B > C > 0 (kg·m² in SI, or any consistent unit).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Moments {

@@ -824,21 +824,7 @@ fn validate_mass(
             }
             // Positive definiteness and the triangle inequalities are checked on the tensor.
             let t = crate::rigid::inertia_from_six(&mp.inertia);
-            let eig = t.symmetric_eigenvalues();
-            let (mut e0, mut e1, mut e2) = (eig[0], eig[1], eig[2]);
-            if e0 > e1 {
-                std::mem::swap(&mut e0, &mut e1);
-            }
-            if e1 > e2 {
-                std::mem::swap(&mut e1, &mut e2);
-            }
-            if e0 > e1 {
-                std::mem::swap(&mut e0, &mut e1);
-            }
-            // A physical tensor: positive, and each principal moment ≤ the sum of the others
-            // (with a relative slack for round-off in the eigenvalues).
-            let slack = 1e-12 * e2.abs();
-            if !(e0 > 0.0 && e2 <= e0 + e1 + slack) {
+            if crate::rigid::physical_moments(&t).is_err() {
                 return Err(SpecError::new(
                     format!("{at}.mass_properties.inertia"),
                     format!("{:?}", mp.inertia),

@@ -347,17 +347,11 @@ impl InertiaTable {
     }
 }
 
-/// Relative slack of the triangle inequality against round-off in the eigenvalues.
-const TRIANGLE_SLACK: f64 = 1e-12;
-
-/// The row's tensor is a body's: positive definite, each principal moment ≤ the sum of the
-/// others.
+/// The row's tensor is a body's ([`crate::rigid::physical_moments`]).
 fn check_tensor(line: u64, row: &[f64; 10]) -> Result<(), TableError> {
     let t = crate::rigid::inertia_from_six(&[row[1], row[2], row[3], row[4], row[5], row[6]]);
-    let mut e: Vec<f64> = t.symmetric_eigenvalues().iter().copied().collect();
-    e.sort_by(f64::total_cmp);
-    if !(e[0] > 0.0 && e[2] <= e[0] + e[1] + TRIANGLE_SLACK * e[2].abs()) {
-        return Err(fail(
+    crate::rigid::physical_moments(&t).map(|_| ()).map_err(|e| {
+        fail(
             line,
             Some("ixx"),
             "not_an_inertia",
@@ -367,9 +361,8 @@ fn check_tensor(line: u64, row: &[f64; 10]) -> Result<(), TableError> {
                  the others)",
                 row[1], row[2], row[3], row[4], row[5], row[6], e[0], e[1], e[2]
             ),
-        ));
-    }
-    Ok(())
+        )
+    })
 }
 
 /// The rows of a table sampled from I(τ), I′… of any body: the knots `taus` (a break where a

@@ -170,7 +170,7 @@ impl ExportInertia {
         for (i, &tau) in taus.iter().enumerate() {
             // The second row of a break is sampled from the right, the first from the left.
             let at = if i + 1 < taus.len() && taus[i + 1] == tau {
-                left_of(tau)
+                tau.next_down()
             } else {
                 tau
             };
@@ -235,17 +235,6 @@ fn experiment_toml(ex: &crate::body::Experiment, eps: f64) -> String {
         "[experiment]\nepsilon = {eps:?}\ng_norm = {:?}\nhorizon = {:?}\ninitial = {initial}\n",
         ex.g_norm, ex.horizon
     )
-}
-
-/// The largest f64 below `tau`: a break's left row is the limit from the left.
-fn left_of(tau: f64) -> f64 {
-    if tau > 0.0 {
-        f64::from_bits(tau.to_bits() - 1)
-    } else if tau == 0.0 {
-        -f64::from_bits(1)
-    } else {
-        f64::from_bits(tau.to_bits() + 1)
-    }
 }
 
 impl std::fmt::Display for InertiaOutcome {

@@ -18,8 +18,8 @@
 //! cameras, lights and world geoms are skipped.
 
 use super::{
-    check_inertial, children, err, line_of, numbers, ImportError, ModelBody, ModelInertial,
-    ModelJoint, ModelJointKind, Skipped,
+    check_inertial, children, err, line_of, numbers, parse_numbers, ImportError, ModelBody,
+    ModelInertial, ModelJoint, ModelJointKind, Skipped,
 };
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
@@ -43,11 +43,10 @@ struct Class {
     geom: HashMap<String, String>,
 }
 
-struct Reader<'a, 'i> {
+struct Reader<'a> {
     compiler: Compiler,
     classes: HashMap<String, Class>,
     skipped: &'a mut Skipped,
-    _doc: std::marker::PhantomData<&'i ()>,
 }
 
 /// The top class of the defaults.
@@ -90,7 +89,6 @@ pub fn read(
         },
         classes: HashMap::new(),
         skipped,
-        _doc: std::marker::PhantomData,
     };
     r.classes.insert(MAIN.to_owned(), Class::default());
     let mut world = None;
@@ -145,7 +143,7 @@ pub fn read(
     Ok(out)
 }
 
-impl Reader<'_, '_> {
+impl Reader<'_> {
     fn compiler(&mut self, c: &roxmltree::Node) -> Result<(), ImportError> {
         for a in c.attributes() {
             match a.name() {
@@ -295,30 +293,9 @@ impl Reader<'_, '_> {
         n: Option<usize>,
         joint: bool,
     ) -> Result<Option<Vec<f64>>, ImportError> {
-        let Some(text) = self.attr(node, class, attr, joint)? else {
-            return Ok(None);
-        };
-        let v = text
-            .split_whitespace()
-            .map(|t| t.parse::<f64>().ok().filter(|x| x.is_finite()))
-            .collect::<Option<Vec<f64>>>()
-            .ok_or_else(|| {
-                err(
-                    node,
-                    "bad_number",
-                    format!("{attr}=\"{text}\": not finite numbers"),
-                )
-            })?;
-        if let Some(n) = n {
-            if v.len() != n {
-                return Err(err(
-                    node,
-                    "bad_number",
-                    format!("{attr}=\"{text}\": needs {n} numbers"),
-                ));
-            }
-        }
-        Ok(Some(v))
+        self.attr(node, class, attr, joint)?
+            .map(|text| parse_numbers(node, attr, &text, n))
+            .transpose()
     }
 
     /// The frame an element's pos and orientation attributes give, in its parent's.
@@ -426,14 +403,12 @@ impl Reader<'_, '_> {
                 format!("childclass {class:?} is not defined"),
             ));
         }
-        for a in ["mocap"] {
-            if b.attribute(a) == Some("true") {
-                return Err(err(
-                    b,
-                    "unsupported",
-                    "a mocap body is moved by the user, not by the dynamics",
-                ));
-            }
+        if b.attribute("mocap") == Some("true") {
+            return Err(err(
+                b,
+                "unsupported",
+                "a mocap body is moved by the user, not by the dynamics",
+            ));
         }
         let (position, rotation) = self.frame(b, None)?;
         let line = line_of(b);
@@ -471,8 +446,7 @@ impl Reader<'_, '_> {
             }
         }
         let mut joint = None;
-        let movable: Vec<&roxmltree::Node> = joints.iter().collect();
-        for j in &movable {
+        for j in &joints {
             let kind = self
                 .attr(j, &class, "type", true)?
                 .unwrap_or_else(|| "hinge".to_owned());

@@ -264,9 +264,19 @@ pub(crate) fn numbers(
     attr: &str,
     n: Option<usize>,
 ) -> Result<Option<Vec<f64>>, ImportError> {
-    let Some(text) = node.attribute(attr) else {
-        return Ok(None);
-    };
+    node.attribute(attr)
+        .map(|text| parse_numbers(node, attr, text, n))
+        .transpose()
+}
+
+/// The numbers of `text`, the value of `node`'s attribute `attr` (its own or its class's), `n`
+/// of them (`None` for any count).
+pub(crate) fn parse_numbers(
+    node: &roxmltree::Node,
+    attr: &str,
+    text: &str,
+    n: Option<usize>,
+) -> Result<Vec<f64>, ImportError> {
     let bad = |why: String| {
         ImportError::new(
             Some(line_of(node)),
@@ -289,11 +299,11 @@ pub(crate) fn numbers(
             return Err(bad(format!("needs {n} numbers, has {}", v.len())));
         }
     }
-    Ok(Some(v))
+    Ok(v)
 }
 
 /// A tensor is a body's: positive definite, each principal moment ≤ the sum of the others
-/// (with the same relative slack as the body file's `mass_properties`).
+/// ([`crate::rigid::physical_moments`], as the body file's `mass_properties`).
 pub(crate) fn check_inertial(node: &roxmltree::Node, i: &ModelInertial) -> Result<(), ImportError> {
     let here = || (Some(line_of(node)), describe(node));
     if i.mass.is_nan() || i.mass <= 0.0 {
@@ -305,11 +315,9 @@ pub(crate) fn check_inertial(node: &roxmltree::Node, i: &ModelInertial) -> Resul
             format!("mass {} must be positive", i.mass),
         ));
     }
-    let mut e: Vec<f64> = i.tensor.symmetric_eigenvalues().iter().copied().collect();
-    e.sort_by(f64::total_cmp);
-    if !(e[0] > 0.0 && e[2] <= e[0] + e[1] + 1e-12 * e[2].abs()) {
+    crate::rigid::physical_moments(&i.tensor).map(|_| ()).map_err(|e| {
         let (l, el) = here();
-        return Err(ImportError::new(
+        ImportError::new(
             l,
             el,
             "not_an_inertia",
@@ -317,9 +325,8 @@ pub(crate) fn check_inertial(node: &roxmltree::Node, i: &ModelInertial) -> Resul
                 "principal moments {:.6e}, {:.6e}, {:.6e}: not a body's inertia (positive, each at most the sum of the others)",
                 e[0], e[1], e[2]
             ),
-        ));
-    }
-    Ok(())
+        )
+    })
 }
 
 /// Smallest deviation from the identity, per entry, of a turn treated as none (a ball joint's
@@ -381,12 +388,12 @@ pub fn build(
     let mut q: Vec<Matrix3<f64>> = Vec::with_capacity(bodies.len());
     let mut d: Vec<Vector3<f64>> = Vec::with_capacity(bodies.len());
     let mut links = Vec::new();
-    let mut names: Vec<Option<String>> = Vec::with_capacity(bodies.len());
+    let mut names: Vec<String> = Vec::with_capacity(bodies.len());
     for b in bodies {
         let Some(p) = b.parent else {
             q.push(Matrix3::identity());
             d.push(Vector3::zeros());
-            names.push(Some(super::BASE_NAME.to_owned()));
+            names.push(super::BASE_NAME.to_owned());
             if let Some(j) = &b.joint {
                 return Err(ImportError::new(
                     Some(j.line),
@@ -411,15 +418,8 @@ pub fn build(
                 "has no inertial but carries other bodies on a movable joint: give it a mass (a massless frame between joints is not modelled)",
             ));
         };
-        // Every kept body has a mass, so the parent has a name.
-        let parent_name = names[p].clone().ok_or_else(|| {
-            ImportError::new(
-                Some(b.line),
-                format!("{:?}", b.name),
-                "missing_inertial",
-                "hangs from a body without an inertial",
-            )
-        })?;
+        let parent_name = names[p].clone();
+
         if !super::valid_name(&b.name) {
             return Err(ImportError::new(
                 Some(b.line),
@@ -487,7 +487,7 @@ pub fn build(
                 inertia: six(&t),
             }),
         });
-        names.push(Some(b.name.clone()));
+        names.push(b.name.clone());
     }
     Ok(Imported {
         base: Base {
