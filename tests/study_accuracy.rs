@@ -143,3 +143,67 @@ fn dop853_dense_output_is_as_accurate_as_its_step_ends() {
         }
     }
 }
+
+/// The batched RK4's |G| drift falls at least this fast with the step (as h^order): RK4 is
+/// fourth order and its drift of the quadratic invariant |G|² is measured one order higher,
+/// 4.85–4.98 between the steps of this study; 4.5 leaves room for the smallest step's
+/// round-off.
+const RK4_DRIFT_ORDER_MIN: f64 = 4.5;
+
+/// The batched RK4's relative |G| drift over 1000 time units on the frozen body, at steps from
+/// the old default 2e-2·C/|G| to the largest accepted 0.5·C/|G|: fourth order, and far below the
+/// engine's guard `NORM_DRIFT_MAX` even over the 32-times longer run at ε = 3.125e-5 at the
+/// steps the step study accepts (docs/capture.md, § the step).
+#[test]
+#[ignore = "accuracy study: cargo test --test study_accuracy -- --ignored --nocapture"]
+fn batched_rk4_drift_is_fourth_order_in_the_step() {
+    use overturn::reduced::batch;
+    let (lv, _) = frozen();
+    let rot = overturn::reduced::rotation_time(&lv.table, 1.0);
+    let starts: Vec<[f64; 3]> = (0..8)
+        .map(|i| {
+            let g = Deprit {
+                l: 3.0 + 0.2 * i as f64,
+                big_l: 0.3,
+            }
+            .to_components(1.0);
+            [g[0], g[1], g[2]]
+        })
+        .collect();
+    let fractions = [0.02, 0.05, 0.1, 0.2, 0.5];
+    let mut drifts = Vec::new();
+    for f in fractions {
+        let end = batch::integrate_states(&lv, &starts, 1000.0, f * rot).unwrap();
+        let drift = end
+            .iter()
+            .map(|g| ((g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt() - 1.0).abs())
+            .fold(0.0, f64::max);
+        println!("step {f}·C/|G|: largest |G| drift over 1000 time units {drift:.2e}");
+        drifts.push(drift);
+    }
+    for i in 1..fractions.len() {
+        let order = (drifts[i] / drifts[i - 1]).ln() / (fractions[i] / fractions[i - 1]).ln();
+        println!(
+            "order between {} and {}: {order:.2}",
+            fractions[i - 1],
+            fractions[i]
+        );
+        // The smallest step's drift may sit near round-off; the order is read above it.
+        if drifts[i - 1] > 1e-13 {
+            assert!(order >= RK4_DRIFT_ORDER_MIN, "order {order}");
+        }
+    }
+    let default = batch::DEFAULT_DT_FRACTION;
+    // From the nearest measured step at or above the default, scaled down as h⁴ (conservative:
+    // the measured order is 5).
+    let i = fractions
+        .iter()
+        .position(|f| *f >= default)
+        .unwrap_or(fractions.len() - 1);
+    let at_default = drifts[i] * (default / fractions[i]).powi(4);
+    println!(
+        "at the default {default}·C/|G|, 32 × 1000 time units: ~{:.1e}",
+        32.0 * at_default
+    );
+    assert!(32.0 * at_default < batch::NORM_DRIFT_MAX);
+}

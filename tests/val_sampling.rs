@@ -232,13 +232,13 @@ struct Counting {
     kept: std::sync::atomic::AtomicUsize,
 }
 
-impl overturn::studies::sampling::StudyObserver for Counting {
-    fn start(&self, _: &str, _: f64, _: Sampling, _: usize) {
+impl overturn::studies::CellObserver for Counting {
+    fn start(&self, _: &str, _: usize) {
         self.started
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }
     fn progress(&self, _: usize) {}
-    fn kept(&self, _: &str, _: f64) {
+    fn kept(&self, _: &str) {
         self.kept.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }
 }

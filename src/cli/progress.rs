@@ -300,15 +300,10 @@ impl StudyDisplay {
     }
 }
 
-impl overturn::studies::sampling::StudyObserver for StudyDisplay {
-    fn start(&self, body: &str, eps: f64, sampling: overturn::ensemble::Sampling, samples: usize) {
+impl overturn::studies::CellObserver for StudyDisplay {
+    fn start(&self, cell: &str, samples: usize) {
         self.finish();
-        let bar = Progress::new(
-            samples as u64,
-            self.quiet,
-            "samples",
-            &format!("{body}, ε = {eps:e}, {}", sampling.label()),
-        );
+        let bar = Progress::new(samples as u64, self.quiet, "samples", cell);
         *self.bar.lock().unwrap_or_else(|e| e.into_inner()) = Some(bar);
     }
 
@@ -318,9 +313,9 @@ impl overturn::studies::sampling::StudyObserver for StudyDisplay {
         }
     }
 
-    fn kept(&self, body: &str, eps: f64) {
+    fn kept(&self, cell: &str) {
         if !self.quiet {
-            println!("{body}, ε = {eps:e}: kept from the table");
+            println!("{cell}: kept from the table");
         }
     }
 }

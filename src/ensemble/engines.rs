@@ -344,7 +344,7 @@ impl<'a> Setup<'a> {
     /// The step of the batched RK4.
     fn batch_dt(&self, opts: &EnsembleOptions) -> f64 {
         opts.batch_dt
-            .unwrap_or_else(|| crate::reduced::default_fixed_dt(&self.liouville.table, self.g_norm))
+            .unwrap_or_else(|| batch::default_dt(&self.liouville.table, self.g_norm))
     }
 
     /// The integrator's description and its step, for the summary.

@@ -5,7 +5,7 @@
 //! evaluated once per step for the whole batch (at t, t + h/2 and t + h: the classical RK4
 //! stages), and the arithmetic runs over structure-of-arrays lanes (G1, G2, G3 of [`LANES`]
 //! trajectories side by side), which the compiler turns into vector instructions. Outcomes are
-//! classified on the fly every [`CHECK_EVERY`] steps (the domain from the sign of E and of G1 or
+//! classified on the fly every [`CHECK_INTERVAL`] of the fastest rotation time (the domain from the sign of E and of G1 or
 //! G3, a transition's time from E interpolated linearly between checks); nothing is allocated
 //! per step and no trajectory is stored.
 //!
@@ -21,6 +21,14 @@
 use crate::reduced::{Liouville, ReducedError};
 use crate::rigid::Domain;
 
+/// The default step in units of the fastest rotation time C/|G| ([`default_dt`]).
+pub const DEFAULT_DT_FRACTION: f64 = 2e-2;
+
+/// The default step for a body's slow table at |G| = `g_norm`: [`DEFAULT_DT_FRACTION`]·C/|G|.
+pub fn default_dt(table: &crate::reduced::SlowTable, g_norm: f64) -> f64 {
+    DEFAULT_DT_FRACTION * crate::reduced::rotation_time(table, g_norm)
+}
+
 /// Trajectories per vector block.
 pub const LANES: usize = 8;
 
@@ -29,9 +37,23 @@ pub const LANES: usize = 8;
 /// state (3 × 8 bytes each) stays in the L1 cache.
 pub const BATCH: usize = 256;
 
-/// Steps between two classifications of the domains. At the default step (2e-2·C/|G|) eight
-/// steps are 1/40 of the fastest rotation time, far below the time between two transitions.
-pub const CHECK_EVERY: usize = 8;
+/// Time between two classifications of the domains, in units of the fastest rotation time
+/// C/|G| (at most: the checks fall on step ends, every ⌊0.16·(C/|G|)/h⌋ steps, at least every
+/// step): eight steps at the old default step 2e-2·C/|G|, ~1/40 of a turn about the minor axis,
+/// far below the time between two transitions; a transition's time is E interpolated linearly
+/// between two checks.
+pub const CHECK_INTERVAL: f64 = 0.16;
+
+/// Steps between two checks for the step `h` when the fastest rotation time is `rot`.
+pub fn check_every(h: f64, rot: f64) -> usize {
+    // The relative 1e-9 keeps an exact ratio (8 at h = 0.02·rot) from rounding down.
+    let r = CHECK_INTERVAL * rot / h * (1.0 + 1e-9);
+    if r.is_finite() && r >= 1.0 {
+        r.floor().min(1e9) as usize
+    } else {
+        1
+    }
+}
 
 /// The outcome of one trajectory.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,10 +74,13 @@ pub struct Outcome {
     pub failure: Option<&'static str>,
 }
 
-/// A trajectory whose |G| drifts by more than this (relative) is stopped: RK4 at the default
-/// step drifts by ~1e-9 over 10³ time units (measured), so 1e-6 means the step is far too large
-/// or the state went wrong.
-pub const NORM_DRIFT_MAX: f64 = 1e-6;
+/// A trajectory whose |G| drifts by more than this (relative) is stopped. RK4's drift grows
+/// as h⁵ and with the length of the run: over 10³ time units 2.4e-12 at 2e-2·C/|G|, 2.0e-7 at
+/// 0.2·C/|G|, 1.9e-5 at 0.5·C/|G| (the largest step accepted; `tests/study_accuracy.rs`), 32
+/// times that over the 3.2·10⁴ time units of a run at ε = 3.125e-5. 1e-3 therefore stops only
+/// a state gone wrong (or a step beyond those accepted); a stopped run is counted as failed,
+/// never as an outcome.
+pub const NORM_DRIFT_MAX: f64 = 1e-3;
 
 /// The stage parameters of one RK4 step: (1/A, 1/B, 1/C) and εf at t, t + h/2, t + h.
 #[derive(Debug, Clone, Copy)]
@@ -193,9 +218,12 @@ pub fn integrate(
         .iter()
         .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
         .fold(0.0, f64::max);
+    let rot = crate::reduced::rotation_time(&lv.table, g_max);
     if g_max > 0.0 {
-        let max = crate::reduced::MAX_DT_FRACTION * crate::reduced::rotation_time(&lv.table, g_max);
-        if dt > max {
+        let max = crate::reduced::MAX_DT_FRACTION * rot;
+        // The relative 1e-12: a step given as 0.5·C/|G| from the body's |G| (not the starts'
+        // recomputed norms) is the largest step, not beyond it.
+        if dt > max * (1.0 + 1e-12) {
             return Err(ReducedError::StepTooLarge { dt, max });
         }
     }
@@ -214,6 +242,7 @@ pub fn integrate(
             chunk,
             t_end,
             n_steps as usize,
+            check_every(t_end / n_steps, rot),
             &mut blocks,
         ));
     }
@@ -233,7 +262,7 @@ pub fn integrate_states(
     let mut out = Vec::with_capacity(g0.len());
     let mut blocks = Vec::with_capacity(BATCH / LANES);
     for chunk in g0.chunks(BATCH) {
-        integrate_batch(lv, chunk, t_end, n_steps, &mut blocks);
+        integrate_batch(lv, chunk, t_end, n_steps, usize::MAX, &mut blocks);
         for j in 0..chunk.len() {
             let b = &blocks[j / LANES];
             out.push([b[0][j % LANES], b[1][j % LANES], b[2][j % LANES]]);
@@ -248,6 +277,7 @@ fn integrate_batch(
     g0: &[[f64; 3]],
     t_end: f64,
     n_steps: usize,
+    check_every: usize,
     blocks: &mut Vec<[[f64; LANES]; 3]>,
 ) -> Vec<Outcome> {
     let n = g0.len();
@@ -297,7 +327,7 @@ fn integrate_batch(
         let s1 = stage(lv, t1);
         step_dispatch(blocks, t1 - t0, &s0, &sm, &s1);
         s0 = s1;
-        if (k + 1) % CHECK_EVERY == 0 || k + 1 == n_steps {
+        if (k + 1) % check_every == 0 || k + 1 == n_steps {
             for (j, o) in outcomes.iter_mut().enumerate() {
                 if o.failure.is_some() {
                     continue;

@@ -4,7 +4,8 @@
 //! - [`evidence`]: the rapier model's evidence for the capture statistics (paired rapier and
 //!   reduced ensembles, the control variate, McNemar's test);
 //! - [`convergence`]: the finite-ε law of the capture probability;
-//! - [`sampling`]: the measured gain of Sobol starts over random ones.
+//! - [`sampling`]: the measured gain of Sobol starts over random ones;
+//! - [`steps`]: the batched engine's step against DOP853, start by start.
 //!
 //! A study's steps are typed runs ([`crate::runs::Run`]) executed directly; a study started
 //! again skips the runs whose tables are there, made by the same run (read back from their
@@ -14,8 +15,20 @@ pub mod convergence;
 pub mod evidence;
 pub mod paper;
 pub mod sampling;
+pub mod steps;
 
 use crate::output::Sidecar;
+
+/// Reports the cells of an in-process study (sampling, steps) as they run.
+pub trait CellObserver: Sync {
+    /// A cell's ensemble starts (`cell` names it, e.g. "rotor_case1, ε = 1e-3, sobol"):
+    /// `samples` to run.
+    fn start(&self, cell: &str, samples: usize);
+    /// `done` samples of it are finished.
+    fn progress(&self, done: usize);
+    /// A cell was kept from the table (resume).
+    fn kept(&self, cell: &str);
+}
 use crate::runs::{CommandLine, Run};
 use std::path::{Path, PathBuf};
 

@@ -16,6 +16,7 @@ pub(crate) mod paper;
 pub(crate) mod predict;
 pub(crate) mod reduced;
 pub(crate) mod sampling_study;
+pub(crate) mod step_study;
 
 use super::progress::Display;
 use super::render::Lines;
@@ -35,6 +36,7 @@ pub(crate) enum Command {
     Capture(capture::Args),
     Merge(merge::Args),
     SamplingStudy(sampling_study::Args),
+    StepStudy(step_study::Args),
     Export(export::Args),
     ExportTable(export_table::Args),
     Paper(paper::Args),
@@ -56,6 +58,7 @@ pub(crate) fn exec(cli: &Cli, prov: &mut Provenance) -> Result<(), Failure> {
         Command::Capture(a) => capture::exec(a, quiet, prov),
         Command::Merge(a) => merge::exec(a, quiet),
         Command::SamplingStudy(a) => sampling_study::exec(a, quiet, prov),
+        Command::StepStudy(a) => step_study::exec(a, quiet, prov),
         Command::Export(a) => export::exec(a, quiet, prov),
         Command::ExportTable(a) => export_table::exec(a, quiet, prov),
         Command::Paper(a) => paper::exec(a, quiet, prov),

@@ -20,7 +20,7 @@
 
 pub mod figure;
 
-use super::StudyError;
+use super::{CellObserver, StudyError};
 use crate::body::Body;
 use crate::ensemble::engines::{measure_streaming, CaptureSample};
 use crate::ensemble::starts::Sampling;
@@ -138,16 +138,6 @@ pub struct StudyRow {
     pub failed: usize,
 }
 
-/// Reports the cells as they run.
-pub trait StudyObserver: Sync {
-    /// A cell's ensemble starts: `samples` to run.
-    fn start(&self, body: &str, eps: f64, sampling: Sampling, samples: usize);
-    /// `done` samples of it are finished.
-    fn progress(&self, done: usize);
-    /// A cell was kept from the table (resume).
-    fn kept(&self, body: &str, eps: f64);
-}
-
 /// Runs the study on `bodies` and writes `out/sampling_study.csv` after each cell; returns
 /// its path and rows.
 pub fn measure_gain(
@@ -155,7 +145,7 @@ pub fn measure_gain(
     opts: &StudyOptions,
     out: &Path,
     prov: &Provenance,
-    observer: &dyn StudyObserver,
+    observer: &dyn CellObserver,
 ) -> Result<(PathBuf, Vec<StudyRow>), EnsembleError> {
     opts.check()?;
     let _lock =
@@ -176,7 +166,7 @@ pub fn measure_gain(
                 .collect();
             let wanted = (opts.log2_n.1 - opts.log2_n.0 + 1) as usize;
             if mine.len() == wanted {
-                observer.kept(&body.name, eps);
+                observer.kept(&format!("{}, ε = {eps:e}", body.name));
                 done.extend(mine);
                 continue;
             }
@@ -202,7 +192,7 @@ pub fn run(
     threads: Option<usize>,
     out: &Path,
     prov: &mut Provenance,
-    observer: &dyn StudyObserver,
+    observer: &dyn CellObserver,
 ) -> Result<(PathBuf, PathBuf, Vec<StudyRow>), StudyError> {
     crate::runs::checked_threads(threads)?;
     for e in &opts.eps {
@@ -263,7 +253,7 @@ fn outcomes(
     sampling: Sampling,
     samples: usize,
     opts: &StudyOptions,
-    observer: &dyn StudyObserver,
+    observer: &dyn CellObserver,
 ) -> Result<Vec<Option<bool>>, EnsembleError> {
     let ens = EnsembleOptions::default()
         .with_samples(samples)?
@@ -272,7 +262,10 @@ fn outcomes(
         .with_eps(eps)?
         .with_engine(Engine::Batch)
         .with_sampling(sampling);
-    observer.start(&body.name, eps, sampling, samples);
+    observer.start(
+        &format!("{}, ε = {eps:e}, {}", body.name, sampling.label()),
+        samples,
+    );
     let mut out = Vec::with_capacity(samples);
     measure_streaming(body, &ens, &[], &|k| observer.progress(k), &mut |chunk| {
         out.extend(chunk.iter().map(ended_in_d2))
@@ -324,7 +317,7 @@ fn run_cell(
     body: &Body,
     eps: f64,
     opts: &StudyOptions,
-    observer: &dyn StudyObserver,
+    observer: &dyn CellObserver,
 ) -> Result<Vec<StudyRow>, EnsembleError> {
     let n_max = 1usize << opts.log2_n.1;
     let (rs, rr) = (opts.sobol_replicas as usize, opts.random_replicas as usize);

@@ -1,0 +1,231 @@
+//! The step study's figure ([`StepFigure`]): against the batched RK4's step (in units of
+//! C/|G|, log axis), per ε the worst cell over the bodies: the fraction of starts whose final
+//! domain differs from DOP853's (left; a cell without any change is drawn on the floor, half a
+//! start, and the criterion 1 − [`super::AGREEMENT_MIN`] is dashed) and the mean error of the
+//! first crossing's time in slow time (right).
+
+use crate::report::figures::{bounds, key, legend, titled_halves, DrawResult, Figure, GREY};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// One ε: per step, the worst cell's (step fraction, changed fraction, mean |Δτ|).
+#[derive(Debug, Clone)]
+pub struct StepSeries {
+    /// Legend label, e.g. "ε = 1e-3".
+    pub label: String,
+    /// (step fraction, fraction of changed final domains, mean |Δτ| of the first crossing).
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+/// The figure of `overturn step-study`.
+#[derive(Debug, Clone)]
+pub struct StepFigure {
+    /// Figure title.
+    pub title: String,
+    /// One series per ε.
+    pub series: Vec<StepSeries>,
+    /// The floor of the left panel: half a start of a cell.
+    pub floor: f64,
+    /// The chosen default step (a vertical line), if any.
+    pub default_step: Option<f64>,
+    /// Size in pixels.
+    pub size: (u32, u32),
+}
+
+/// Seven distinguishable colours, one per ε.
+const EPS_COLOURS: [RGBColor; 7] = [
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(230, 110, 0),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+];
+
+impl StepFigure {
+    /// The x range: log₁₀ of the steps, padded.
+    fn x_range(&self) -> (f64, f64) {
+        let (lo, hi) = bounds(
+            self.series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.0.log10()))
+                .chain(self.default_step.map(f64::log10)),
+        );
+        (lo - 0.05, hi + 0.05)
+    }
+
+    /// One panel: `value` of every point against the step, log–log; `floor` replaces values
+    /// below it; `line` is a dashed horizontal criterion.
+    #[allow(clippy::too_many_arguments)]
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        y_desc: &str,
+        value: fn(&(f64, f64, f64)) -> f64,
+        floor: f64,
+        line: Option<(f64, &str)>,
+    ) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let (x0, x1) = self.x_range();
+        let ys = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| value(p).max(floor)))
+            .chain(line.map(|l| l.0))
+            .map(f64::log10);
+        let (ylo, yhi) = bounds(ys);
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(65)
+            .build_cartesian_2d(
+                x0..x1,
+                (10f64.powf(ylo.floor())..10f64.powf(yhi.ceil())).log_scale(),
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc("batched RK4 step h, in units of C/|G|")
+            .y_desc(y_desc)
+            .x_label_formatter(&|v| format!("{:.2}", 10f64.powf(*v)))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()?;
+        if let Some((y, label)) = line {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(x0, y), (x1, y)],
+                    6,
+                    4,
+                    GREY.stroke_width(1),
+                ))?
+                .label(label.to_owned())
+                .legend(key(GREY));
+        }
+        if let Some(d) = self.default_step {
+            let (lo, hi) = (10f64.powf(ylo.floor()), 10f64.powf(yhi.ceil()));
+            chart
+                .draw_series(LineSeries::new(
+                    vec![(d.log10(), lo), (d.log10(), hi)],
+                    BLACK.stroke_width(1),
+                ))?
+                .label(format!("the default step, {d}·C/|G|"))
+                .legend(key(BLACK));
+        }
+        for (k, s) in self.series.iter().enumerate() {
+            let c = EPS_COLOURS[k % EPS_COLOURS.len()];
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .map(|p| (p.0.log10(), value(p).max(floor)))
+                .collect();
+            chart.draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?;
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
+        Ok(())
+    }
+}
+
+impl Figure for StepFigure {
+    crate::report::figures::size_in_field!();
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let (left, right) = titled_halves(root, &self.title, self.size.0)?;
+        let criterion = 1.0 - super::AGREEMENT_MIN;
+        self.draw_panel(
+            &left,
+            "fraction of starts with another final domain (worst body)",
+            |p| p.1,
+            self.floor,
+            Some((
+                criterion,
+                "criterion: 1 in 1000 (none: drawn at half a start)",
+            )),
+        )?;
+        self.draw_panel(
+            &right,
+            "mean |Δτ| of the first crossing (worst body)",
+            |p| p.2,
+            1e-12,
+            None,
+        )?;
+        Ok(())
+    }
+}
+
+/// Draws the figure of `overturn step-study` from its rows into `out/step_study.png` (and
+/// `.svg`): per ε, in the rows' order of first appearance, the worst body at every step; the
+/// engine's default step as a vertical line, the largest step passing every cell
+/// ([`super::largest_passing`]) in the title.
+pub fn draw_step_study(
+    rows: &[super::StepRow],
+    out: &Path,
+) -> Result<PathBuf, crate::report::ReportError> {
+    let mut eps: Vec<f64> = Vec::new();
+    for r in rows {
+        if !eps.contains(&r.epsilon) {
+            eps.push(r.epsilon);
+        }
+    }
+    let series = eps
+        .iter()
+        .map(|&e| {
+            let mut steps: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.epsilon == e)
+                .map(|r| r.step_fraction)
+                .collect();
+            steps.sort_by(f64::total_cmp);
+            steps.dedup();
+            let points = steps
+                .iter()
+                .map(|&s| {
+                    let cell = rows
+                        .iter()
+                        .filter(|r| r.epsilon == e && r.step_fraction == s);
+                    let (changed, dtau) = cell.fold((0.0f64, 0.0f64), |(c, d), r| {
+                        (
+                            c.max(1.0 - r.same_final_fraction),
+                            d.max(r.mean_abs_dtau_first),
+                        )
+                    });
+                    (s, changed, dtau)
+                })
+                .collect();
+            StepSeries {
+                label: format!("ε = {e:e}"),
+                points,
+            }
+        })
+        .collect();
+    let n = rows.first().map_or(1, |r| r.samples.max(1));
+    let bodies = {
+        let mut b: Vec<&str> = rows.iter().map(|r| r.body.as_str()).collect();
+        b.sort_unstable();
+        b.dedup();
+        b.len()
+    };
+    let fig = StepFigure {
+        title: format!(
+            "Batched RK4 against DOP853 (rtol {:e}) on the same {n} Sobol starts, {bodies} {}, worst body per ε and step; largest step passing every cell: {}",
+            rows.first().map_or(1e-12, |r| r.rtol),
+            if bodies == 1 { "body" } else { "bodies" },
+            super::largest_passing(rows).map_or("none".to_owned(), |s| format!("{s}·C/|G|"))
+        ),
+        series,
+        floor: 0.5 / n as f64,
+        default_step: Some(crate::reduced::batch::DEFAULT_DT_FRACTION),
+        size: (1400, 640),
+    };
+    crate::report::draw::render_into(&fig, out, "step_study")
+}
