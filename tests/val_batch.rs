@@ -114,9 +114,10 @@ fn cross_batched_rk4_outcomes_match_dop853() {
     assert!(worst <= TAU_FIRST_TOL, "{worst:e}");
 }
 
-/// The guard: at a step near the accepted limit (0.45·C/|G|) RK4 drifts |G| far beyond
-/// NORM_DRIFT_MAX over T = 1000, and every trajectory is stopped with its reason instead of
-/// giving a silent outcome; at the default step none is.
+/// The guard: at the largest accepted step (0.5·C/|G|) RK4 drifts |G| by ~1.9e-5 per 1000 time
+/// units (tests/study_accuracy.rs), so over T = 2·10⁵ beyond NORM_DRIFT_MAX = 1e-3, and every
+/// trajectory is stopped with its reason instead of giving a silent outcome; at the default
+/// step over T = 1000 none is.
 #[test]
 fn batched_rk4_stops_trajectories_that_drift() {
     let lv = Liouville {
@@ -127,7 +128,7 @@ fn batched_rk4_stops_trajectories_that_drift() {
         let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         [v[0] / n, v[1] / n, v[2] / n]
     });
-    let bad = integrate(&lv, &g0, 1000.0, 0.45 * M.c).unwrap();
+    let bad = integrate(&lv, &g0, 2e5, 0.5 * M.c).unwrap();
     assert!(bad.iter().all(|o| o.failure.is_some()), "{bad:?}");
     let good = integrate(&lv, &g0, 1000.0, 2e-2 * M.c).unwrap();
     assert!(good.iter().all(|o| o.failure.is_none()), "{good:?}");

@@ -296,24 +296,35 @@ fn integrate_batch(
     }
     let h = t_end / n_steps as f64;
     let mut s0 = stage(lv, 0.0);
-    let mut e_prev = vec![0.0; n];
     let mut t_prev = 0.0;
+    // Per block and lane: E at the last check, the code of the domain the trajectory is in, and
+    // |G0|² (padding lanes repeat the last trajectory and are never read out).
+    let mut e_prev = vec![[0.0; LANES]; nb];
+    let mut e_now = vec![[0.0; LANES]; nb];
+    let mut flags = vec![0u32; nb];
+    let mut codes = vec![[0u8; LANES]; nb];
+    let mut norm0_sq = vec![[0.0; LANES]; nb];
     let norm0: Vec<f64> = g0
         .iter()
         .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
         .collect();
+    for (b, blk) in blocks.iter().enumerate() {
+        for i in 0..LANES {
+            let (g1, g2, g3) = (blk[0][i], blk[1][i], blk[2][i]);
+            let (e, d) = classify(g1, g3, &s0);
+            e_prev[b][i] = e;
+            codes[b][i] = code_of(d);
+            norm0_sq[b][i] = g1 * g1 + g2 * g2 + g3 * g3;
+        }
+    }
     let mut outcomes: Vec<Outcome> = (0..n)
-        .map(|j| {
-            let (e, d) = classify(g0[j][0], g0[j][2], &s0);
-            e_prev[j] = e;
-            Outcome {
-                final_domain: d,
-                first_t: None,
-                first_into: None,
-                last_t: None,
-                transitions: 0,
-                failure: None,
-            }
+        .map(|j| Outcome {
+            final_domain: domain_of(codes[j / LANES][j % LANES]),
+            first_t: None,
+            first_into: None,
+            last_t: None,
+            transitions: 0,
+            failure: None,
         })
         .collect();
     for k in 0..n_steps {
@@ -328,39 +339,148 @@ fn integrate_batch(
         step_dispatch(blocks, t1 - t0, &s0, &sm, &s1);
         s0 = s1;
         if (k + 1) % check_every == 0 || k + 1 == n_steps {
-            for (j, o) in outcomes.iter_mut().enumerate() {
-                if o.failure.is_some() {
-                    continue;
-                }
-                let blk = &blocks[j / LANES];
-                let (g1, g2, g3) = (blk[0][j % LANES], blk[1][j % LANES], blk[2][j % LANES]);
-                let norm = (g1 * g1 + g2 * g2 + g3 * g3).sqrt();
-                if !norm.is_finite() {
-                    o.failure = Some("non-finite state");
-                    continue;
-                }
-                if (norm - norm0[j]).abs() > NORM_DRIFT_MAX * norm0[j] {
-                    o.failure = Some("|G| drifted beyond NORM_DRIFT_MAX");
-                    continue;
-                }
-                let (e, d) = classify(g1, g3, &s1);
-                if d != o.final_domain && d.is_some() {
-                    let (ea, eb) = (e_prev[j], e);
-                    let frac = if ea != eb { ea / (ea - eb) } else { 1.0 };
-                    o.last_t = Some(t_prev + frac.clamp(0.0, 1.0) * (t1 - t_prev));
-                    if o.transitions == 0 {
-                        o.first_t = o.last_t;
-                        o.first_into = d;
+            check_dispatch(blocks, &s1, &codes, &norm0_sq, &mut e_now, &mut flags);
+            for (b, &flagged) in flags.iter().enumerate().filter(|(_, f)| **f != 0) {
+                let blk = &blocks[b];
+                for i in (0..LANES).filter(|i| flagged & (1 << i) != 0) {
+                    let j = b * LANES + i;
+                    let Some(o) = outcomes.get_mut(j) else {
+                        continue;
+                    };
+                    if o.failure.is_some() {
+                        continue;
                     }
-                    o.transitions += 1;
-                    o.final_domain = d;
+                    let (g1, g2, g3) = (blk[0][i], blk[1][i], blk[2][i]);
+                    let norm = (g1 * g1 + g2 * g2 + g3 * g3).sqrt();
+                    if !norm.is_finite() {
+                        o.failure = Some("non-finite state");
+                        continue;
+                    }
+                    if (norm - norm0[j]).abs() > NORM_DRIFT_MAX * norm0[j] {
+                        o.failure = Some("|G| drifted beyond NORM_DRIFT_MAX");
+                        continue;
+                    }
+                    let e = e_now[b][i];
+                    let d = domain_of(lane_code(e, g1, g3));
+                    if d != o.final_domain && d.is_some() {
+                        let ea = e_prev[b][i];
+                        let frac = if ea != e { ea / (ea - e) } else { 1.0 };
+                        o.last_t = Some(t_prev + frac.clamp(0.0, 1.0) * (t1 - t_prev));
+                        if o.transitions == 0 {
+                            o.first_t = o.last_t;
+                            o.first_into = d;
+                        }
+                        o.transitions += 1;
+                        o.final_domain = d;
+                        codes[b][i] = code_of(d);
+                    }
                 }
-                e_prev[j] = e;
             }
+            std::mem::swap(&mut e_prev, &mut e_now);
             t_prev = t1;
         }
     }
     outcomes
+}
+
+/// The domain's code in a lane: 0 on a separatrix (E = 0), else 1 … 4 for D1 … D4.
+fn code_of(d: Option<Domain>) -> u8 {
+    match d {
+        None => 0,
+        Some(Domain::D1) => 1,
+        Some(Domain::D2) => 2,
+        Some(Domain::D3) => 3,
+        Some(Domain::D4) => 4,
+    }
+}
+
+/// The domain of a code of [`code_of`].
+fn domain_of(code: u8) -> Option<Domain> {
+    match code {
+        1 => Some(Domain::D1),
+        2 => Some(Domain::D2),
+        3 => Some(Domain::D3),
+        4 => Some(Domain::D4),
+        _ => None,
+    }
+}
+
+/// The code of the domain [`classify`] gives for E = `e` and the signs of G1, G3, without a
+/// branch (the check's lanes run side by side).
+#[inline(always)]
+fn lane_code(e: f64, g1: f64, g3: f64) -> u8 {
+    let (pos, neg) = (u8::from(e > 0.0), u8::from(e < 0.0));
+    pos * (1 + 3 * u8::from(g3 <= 0.0)) + neg * (2 + u8::from(g1 <= 0.0))
+}
+
+/// The cheap part of a check, over every block: E of every lane into `e` (as [`classify`]
+/// computes it) and per block the bit mask of the lanes that need the exact look: a domain
+/// other than `codes` (a separatrix, E = 0, is none), or |G|² moved from |G0|² by more than
+/// [`NORM_DRIFT_MAX`]·|G0|² (a superset of the guard's own test, |ΔG| > NORM_DRIFT_MAX·|G0|,
+/// which the exact look makes), or a state that is not finite. Most lanes at most checks need
+/// nothing more, so a check costs little beside a step.
+#[inline(always)]
+fn check_blocks(
+    blocks: &[[[f64; LANES]; 3]],
+    s: &Stage,
+    codes: &[[u8; LANES]],
+    norm0_sq: &[[f64; LANES]],
+    e: &mut [[f64; LANES]],
+    flags: &mut [u32],
+) {
+    let (ca, cc) = (s.inv[0] - s.inv[1], s.inv[2] - s.inv[1]);
+    for (b, g) in blocks.iter().enumerate() {
+        let mut flagged = 0u32;
+        for i in 0..LANES {
+            let (g1, g2, g3) = (g[0][i], g[1][i], g[2][i]);
+            let ei = g1 * g1 * ca + g3 * g3 * cc;
+            e[b][i] = ei;
+            let code = lane_code(ei, g1, g3);
+            let n2 = g1 * g1 + g2 * g2 + g3 * g3;
+            // Written so that a NaN fails the comparison and is flagged.
+            let kept = (n2 - norm0_sq[b][i]).abs() <= NORM_DRIFT_MAX * norm0_sq[b][i];
+            let moved = code != 0 && code != codes[b][i];
+            flagged |= u32::from(moved || !kept) << i;
+        }
+        flags[b] = flagged;
+    }
+}
+
+/// [`check_blocks`] compiled for AVX2 (the same operations, no fused multiply-add: the same
+/// bits).
+///
+/// # Safety
+/// The CPU must support AVX2 (checked by the caller).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn check_blocks_avx2(
+    blocks: &[[[f64; LANES]; 3]],
+    s: &Stage,
+    codes: &[[u8; LANES]],
+    norm0_sq: &[[f64; LANES]],
+    e: &mut [[f64; LANES]],
+    flags: &mut [u32],
+) {
+    check_blocks(blocks, s, codes, norm0_sq, e, flags)
+}
+
+fn check_dispatch(
+    blocks: &[[[f64; LANES]; 3]],
+    s: &Stage,
+    codes: &[[u8; LANES]],
+    norm0_sq: &[[f64; LANES]],
+    e: &mut [[f64; LANES]],
+    flags: &mut [u32],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 was detected at run time.
+            unsafe { check_blocks_avx2(blocks, s, codes, norm0_sq, e, flags) };
+            return;
+        }
+    }
+    check_blocks(blocks, s, codes, norm0_sq, e, flags)
 }
 
 #[cfg(test)]
@@ -413,5 +533,20 @@ mod tests {
         step_blocks(&mut blk, 0.02, &s0, &sm, &s1);
         step_dispatch(&mut vec_blk, 0.02, &s0, &sm, &s1);
         assert_eq!(blk, vec_blk);
+        // The check: the portable and the dispatched path give the same E and flags, E is
+        // classify's, and a lane in another domain than its code is flagged.
+        let codes = [[code_of(Some(Domain::D1)); LANES]];
+        let norm0_sq = [[1.0; LANES]];
+        let (mut e1, mut f1) = ([[0.0; LANES]], [0u32]);
+        let (mut e2, mut f2) = ([[0.0; LANES]], [0u32]);
+        check_blocks(&blk, &s1, &codes, &norm0_sq, &mut e1, &mut f1);
+        check_dispatch(&blk, &s1, &codes, &norm0_sq, &mut e2, &mut f2);
+        assert_eq!((e1, f1), (e2, f2));
+        for i in 0..LANES {
+            let (e, d) = classify(blk[0][0][i], blk[0][2][i], &s1);
+            assert_eq!(e1[0][i], e);
+            assert_eq!(lane_code(e, blk[0][0][i], blk[0][2][i]), code_of(d));
+            assert_eq!(f1[0] & (1 << i) != 0, d.is_some() && d != Some(Domain::D1));
+        }
     }
 }
