@@ -37,11 +37,11 @@ fn main() {
     let table = SlowTable::new(&MassModel::new(&body).expect("model")).expect("table");
     let rot = rotation_time(&table, body.spec.experiment.g_norm);
     let old = 2e-2 * rot;
-    let new = batch::default_dt(&table, body.spec.experiment.g_norm);
+    let new = batch::default_dt(&table, body.spec.experiment.g_norm, eps);
     println!(
         "rotor_case1, ε = {eps:e}, {} threads: old step {old:.5} (2e-2·C/|G|), default {new:.5} ({}·C/|G|)",
         rayon::current_num_threads(),
-        batch::DEFAULT_DT_FRACTION
+        batch::default_dt_fraction(eps)
     );
     for n in [10_000usize, 1_000_000] {
         let base = EnsembleOptions::default()

@@ -185,7 +185,11 @@ const WALL_CLOCK_COLUMNS: [&str; 2] = ["wall_seconds", "rapier_seconds"];
 /// code before, identical. Blessed again when the capture summaries gained the overturn-time
 /// offset (tau_offset_mean, _se, _sd; replicate mean and error for Sobol starts): the tables
 /// with those columns dropped were compared with
-/// the code before, identical. When a change of a result is meant, bless again
+/// the code before, identical. Blessed again when the batched engine's default step became
+/// 0.2·C/|G| (from 2e-2; the step study): the quick capture samples of all four bodies keep
+/// every final domain and first transition of the code before (200 of 200 each), their
+/// crossing times moved by at most 8.7e-6 in τ, no fraction changed; the summaries differ in
+/// the step and the crossing-time columns only. When a change of a result is meant, bless again
 /// and say why in the commit.
 /// Tables are
 /// hashed without their wall-clock columns; sidecars (paths, commit) and the README are

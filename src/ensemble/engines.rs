@@ -343,8 +343,9 @@ impl<'a> Setup<'a> {
 
     /// The step of the batched RK4.
     fn batch_dt(&self, opts: &EnsembleOptions) -> f64 {
-        opts.batch_dt
-            .unwrap_or_else(|| batch::default_dt(&self.liouville.table, self.g_norm))
+        opts.batch_dt.unwrap_or_else(|| {
+            batch::default_dt(&self.liouville.table, self.g_norm, self.liouville.eps)
+        })
     }
 
     /// The integrator's description and its step, for the summary.

@@ -123,7 +123,8 @@ pub struct EnsembleOptions {
     /// Settings of the rapier model (default: [`RapierOptions::default`] at the ensemble step
     /// [`crate::rapier::ENSEMBLE_DT`]).
     pub full: RapierOptions,
-    /// Step of the batched RK4 (none: 2e-2·C/|G|).
+    /// Step of the batched RK4 (none: [`crate::reduced::batch::default_dt`], 0.2·C/|G|, less
+    /// below ε = 1.25e-4).
     pub batch_dt: Option<f64>,
     /// MuJoCo's RK4 step (engine mujoco).
     pub mujoco_dt: f64,

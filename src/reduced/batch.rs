@@ -21,12 +21,29 @@
 use crate::reduced::{Liouville, ReducedError};
 use crate::rigid::Domain;
 
-/// The default step in units of the fastest rotation time C/|G| ([`default_dt`]).
-pub const DEFAULT_DT_FRACTION: f64 = 2e-2;
+/// The default step in units of the fastest rotation time C/|G| at ε ≥ [`DEFAULT_DT_EPS`]
+/// ([`default_dt`]): from the step study (`overturn step-study`, docs/capture.md § The step the
+/// statistics need), one step of its list below the largest that keeps ≥ 99.9% of the final
+/// domains of DOP853 and moves no fraction by a tenth of its standard error on every shipped
+/// capture body; ten times the old default 2e-2·C/|G|, chosen for the accuracy of G.
+pub const DEFAULT_DT_FRACTION: f64 = 0.2;
 
-/// The default step for a body's slow table at |G| = `g_norm`: [`DEFAULT_DT_FRACTION`]·C/|G|.
-pub fn default_dt(table: &crate::reduced::SlowTable, g_norm: f64) -> f64 {
-    DEFAULT_DT_FRACTION * crate::reduced::rotation_time(table, g_norm)
+/// Below this ε the default step shrinks as √ε: the starts an RK4 step changes grow as about
+/// h⁴–h⁵/ε² (the run is 1/ε long and the outcome resolves E to O(ε); measured in the step study
+/// on rotor_case2_k3 at 0.3·C/|G|: 1, 14 and 46 of 4096 at ε = 1.25e-4, 6.25e-5, 3.125e-5), so
+/// h ∝ √ε keeps their share: 0.1·C/|G| at ε = 3.125e-5.
+pub const DEFAULT_DT_EPS: f64 = 1.25e-4;
+
+/// The default step in units of C/|G| at `eps`: [`DEFAULT_DT_FRACTION`], times √(ε/[`DEFAULT_DT_EPS`])
+/// below [`DEFAULT_DT_EPS`].
+pub fn default_dt_fraction(eps: f64) -> f64 {
+    DEFAULT_DT_FRACTION * (eps / DEFAULT_DT_EPS).sqrt().min(1.0)
+}
+
+/// The default step for a body's slow table at |G| = `g_norm` and `eps`:
+/// [`default_dt_fraction`]·C/|G|.
+pub fn default_dt(table: &crate::reduced::SlowTable, g_norm: f64, eps: f64) -> f64 {
+    default_dt_fraction(eps) * crate::reduced::rotation_time(table, g_norm)
 }
 
 /// Trajectories per vector block.

@@ -71,7 +71,8 @@ pub struct Capture {
     pub integrator: ReducedKind,
     /// DOP853's relative tolerance.
     pub rtol: f64,
-    /// The fixed step of the splitting or of the batched RK4 (none: 2e-2·C/|G|).
+    /// The fixed step of the splitting or of the batched RK4 (none: their defaults,
+    /// [`crate::reduced::default_fixed_dt`] and [`crate::reduced::batch::default_dt`]).
     pub dt: Option<f64>,
     /// rapier's step.
     pub full_dt: f64,

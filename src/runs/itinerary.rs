@@ -25,7 +25,7 @@ pub struct Itinerary {
     pub engine: Engine,
     /// How the starts fill the disc.
     pub starts: StartsChoice,
-    /// The batched RK4's step (none: 2e-2·C/|G|).
+    /// The batched RK4's step (none: [`crate::reduced::batch::default_dt`]).
     pub dt: Option<f64>,
     /// rapier's step.
     pub full_dt: f64,

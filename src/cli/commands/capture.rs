@@ -56,7 +56,8 @@ pub(crate) struct Args {
     /// DOP853 relative tolerance.
     #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
     pub(crate) rtol: f64,
-    /// Fixed step of the splitting, or of RK4 with --engine batch (default: 2e-2·C/|G|).
+    /// Fixed step of the splitting (default: 2e-2·C/|G|), or of RK4 with --engine batch
+    /// (default: 0.2·C/|G|, times √(ε/1.25e-4) below ε = 1.25e-4).
     #[arg(long)]
     pub(crate) dt: Option<f64>,
     /// rapier time step (engine rapier): the ensemble step, measured to be enough for the

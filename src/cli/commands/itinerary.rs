@@ -41,7 +41,8 @@ pub(crate) struct Args {
     /// With --sampling sobol: the number of replicas R (default 16).
     #[arg(long)]
     pub(crate) replicas: Option<u32>,
-    /// Fixed step of RK4 with --engine batch (default: 2e-2·C/|G|).
+    /// Fixed step of RK4 with --engine batch (default: 0.2·C/|G|, times √(ε/1.25e-4) below
+    /// ε = 1.25e-4).
     #[arg(long)]
     pub(crate) dt: Option<f64>,
     /// rapier time step (engine rapier).

@@ -112,7 +112,10 @@ impl StepFigure {
                     vec![(d.log10(), lo), (d.log10(), hi)],
                     BLACK.stroke_width(1),
                 ))?
-                .label(format!("the default step, {d}·C/|G|"))
+                .label(format!(
+                    "the default step, {d}·C/|G| (at ε ≥ {:e}; √ε less below)",
+                    crate::reduced::batch::DEFAULT_DT_EPS
+                ))
                 .legend(key(BLACK));
         }
         for (k, s) in self.series.iter().enumerate() {
