@@ -43,12 +43,16 @@ pub const BODIES: [&str; 4] = [
 /// P̄ − P, which shrinks with δ).
 pub const DELTAS: [&str; 2] = ["0.05", "0.025"];
 
-/// The values of ε, a factor 2 apart, from 4e-3 down to 1.25e-4.
-pub const EPS: [&str; 6] = ["4e-3", "2e-3", "1e-3", "5e-4", "2.5e-4", "1.25e-4"];
+/// The values of ε, a factor 2 apart, from 4e-3 down to 3.125e-5 (the two smallest opened by
+/// the batched engine's larger step: 0.14 and 0.1·C/|G| there, `batch::default_dt_fraction`).
+pub const EPS: [&str; 8] = [
+    "4e-3", "2e-3", "1e-3", "5e-4", "2.5e-4", "1.25e-4", "6.25e-5", "3.125e-5",
+];
 
 /// Starts per run: 2¹⁸ (se ≈ 0.0008 at P = 0.75; the Sobol gain is ≈ 1 at these n,
-/// docs/capture.md) down to ε = 5e-4, 2¹⁷ below, where a start costs 4–8 times as much; a run
-/// is at most ~8 minutes on 2 cores, the whole plan about 5 core-hours.
+/// docs/capture.md) down to ε = 5e-4, 2¹⁷ below, where a start costs 4–32 times as much; at the
+/// default step of the batched engine a run is at most ~15 minutes on 2 cores (ε = 3.125e-5),
+/// the whole plan about 5 core-hours.
 pub fn samples_at(eps: &str) -> usize {
     let e: f64 = eps.parse().unwrap_or(1.0);
     if e >= 5e-4 {
