@@ -33,8 +33,8 @@ pub struct StepFigure {
     pub size: (u32, u32),
 }
 
-/// Seven distinguishable colours, one per ε.
-const EPS_COLOURS: [RGBColor; 7] = [
+/// Ten distinguishable colours, one per ε.
+const EPS_COLOURS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
@@ -42,6 +42,9 @@ const EPS_COLOURS: [RGBColor; 7] = [
     RGBColor(230, 110, 0),
     RGBColor(23, 190, 207),
     RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(188, 189, 34),
+    RGBColor(80, 80, 80),
 ];
 
 impl StepFigure {
