@@ -3,7 +3,8 @@
 //! starts in 16 replicas, N = 10⁴ and 10⁶: the wall time of the capture estimate at the old
 //! default step 2e-2·C/|G| and at today's default (`batch::default_dt`), their ratio, and the
 //! starts of each whose final domain is DOP853's (rtol 1e-12) on the same starts. Run it on an
-//! otherwise idle machine: the ratios are of wall times.
+//! otherwise idle machine: the ratios are of wall times. `STEPS_REFERENCE_MAX=N` runs the DOP853
+//! reference only up to N starts (its 10⁶ take most of the 40 minutes).
 
 use overturn::body::load;
 use overturn::ensemble::engines::measure_streaming;
@@ -43,6 +44,10 @@ fn main() {
         rayon::current_num_threads(),
         batch::default_dt_fraction(eps)
     );
+    let reference_max: usize = std::env::var("STEPS_REFERENCE_MAX")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(usize::MAX);
     for n in [10_000usize, 1_000_000] {
         let base = EnsembleOptions::default()
             .with_samples(n)
@@ -68,6 +73,10 @@ fn main() {
             "N = {n}: old step {t_old:.2} s (P₁,₂ {p_old:.5}), default {t_new:.2} s (P₁,₂ {p_new:.5}): {:.2}× faster",
             t_old / t_new
         );
+        if n > reference_max {
+            println!("N = {n}: no DOP853 reference (STEPS_REFERENCE_MAX = {reference_max})");
+            continue;
+        }
         let (reference, t_ref, p_ref) = finals(&body, &base.with_engine(Engine::Reduced));
         let same = |x: &[Option<Domain>]| {
             x.iter()
