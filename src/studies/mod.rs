@@ -19,6 +19,43 @@ pub mod steps;
 
 use crate::output::Sidecar;
 
+/// The frame of an in-process study (sampling, steps) as the command line runs it: `threads`
+/// and every ε checked, the body files loaded (and recorded in `prov`), `out` made, and
+/// `measure` run on the loaded bodies in a pool of `threads` threads (none: all cores).
+pub(crate) fn in_process<T>(
+    bodies: &[PathBuf],
+    eps: &[f64],
+    threads: Option<usize>,
+    out: &Path,
+    prov: &mut crate::output::Provenance,
+    measure: impl FnOnce(
+            &[crate::body::Body],
+            &crate::output::Provenance,
+        ) -> Result<T, crate::ensemble::EnsembleError>
+        + Send,
+) -> Result<T, StudyError>
+where
+    T: Send,
+{
+    crate::runs::checked_threads(threads)?;
+    for e in eps {
+        crate::runs::checked_eps("eps", *e)?;
+    }
+    let loaded = bodies
+        .iter()
+        .map(|p| crate::runs::load_body(p, prov))
+        .collect::<Result<Vec<crate::body::Body>, _>>()?;
+    std::fs::create_dir_all(out).map_err(|error| crate::output::OutputError::Io {
+        path: out.to_path_buf(),
+        error,
+    })?;
+    let pool = crate::runs::pool(threads)?;
+    let prov: &crate::output::Provenance = prov;
+    Ok(pool
+        .install(|| measure(&loaded, prov))
+        .map_err(crate::runs::RunError::from)?)
+}
+
 /// Reports the cells of an in-process study (sampling, steps) as they run.
 pub trait CellObserver: Sync {
     /// A cell's ensemble starts (`cell` names it, e.g. "rotor_case1, ε = 1e-3, sobol"):

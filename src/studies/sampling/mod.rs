@@ -194,22 +194,10 @@ pub fn run(
     prov: &mut Provenance,
     observer: &dyn CellObserver,
 ) -> Result<(PathBuf, PathBuf, Vec<StudyRow>), StudyError> {
-    crate::runs::checked_threads(threads)?;
-    for e in &opts.eps {
-        crate::runs::checked_eps("eps", *e)?;
-    }
-    let loaded = bodies
-        .iter()
-        .map(|p| crate::runs::load_body(p, prov))
-        .collect::<Result<Vec<Body>, _>>()?;
-    std::fs::create_dir_all(out).map_err(|error| crate::output::OutputError::Io {
-        path: out.to_path_buf(),
-        error,
-    })?;
-    let pool = crate::runs::pool(threads)?;
-    let (table, rows) = pool
-        .install(|| measure_gain(&loaded, opts, out, prov, observer))
-        .map_err(crate::runs::RunError::from)?;
+    let (table, rows) =
+        super::in_process(bodies, &opts.eps, threads, out, prov, |loaded, prov| {
+            measure_gain(loaded, opts, out, prov, observer)
+        })?;
     let figure = figure::draw_sampling_gain(&rows, out)?;
     Ok((table, figure, rows))
 }
