@@ -114,10 +114,15 @@ pub fn default_fixed_dt(table: &SlowTable, g_norm: f64) -> f64 {
     FIXED_DEFAULT_DT_FRACTION * rotation_time(table, g_norm)
 }
 
+/// [`rotation_time`] for `body` at its |G|, building its mass geometry and slow table.
+pub fn rotation_time_of(body: &crate::body::Body) -> Result<f64, GeometryError> {
+    let table = SlowTable::new(&MassModel::new(body)?)?;
+    Ok(rotation_time(&table, body.spec.experiment.g_norm))
+}
+
 /// [`default_fixed_dt`] for `body` at its |G|, building its mass geometry and slow table.
 pub fn default_fixed_dt_of(body: &crate::body::Body) -> Result<f64, GeometryError> {
-    let table = SlowTable::new(&MassModel::new(body)?)?;
-    Ok(default_fixed_dt(&table, body.spec.experiment.g_norm))
+    Ok(FIXED_DEFAULT_DT_FRACTION * rotation_time_of(body)?)
 }
 
 /// Largest fixed step accepted, in units of C/|G|: beyond it a Cayley rotation turns G by more

@@ -61,7 +61,6 @@ impl StepFigure {
 
     /// One panel: `value` of every point against the step, log–log; `floor` replaces values
     /// below it; `line` is a dashed horizontal criterion.
-    #[allow(clippy::too_many_arguments)]
     fn draw_panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,

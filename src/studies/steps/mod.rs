@@ -324,9 +324,7 @@ fn run_cell(
         &format!("{cell}, DOP853"),
         observer,
     )?;
-    let model = crate::geometry::MassModel::new(body)?;
-    let table = crate::reduced::SlowTable::new(&model)?;
-    let rot = crate::reduced::rotation_time(&table, body.spec.experiment.g_norm);
+    let rot = crate::reduced::rotation_time_of(body)?;
     let mut rows = Vec::with_capacity(opts.steps.len());
     for &s in &opts.steps {
         let dt = s * rot;
