@@ -318,8 +318,9 @@ fn integrate_batch(
     // |G0|² (padding lanes repeat the last trajectory and are never read out).
     let mut e_prev = vec![[0.0; LANES]; nb];
     let mut e_now = vec![[0.0; LANES]; nb];
-    let mut flags = vec![0u32; nb];
+    let mut flags = vec![false; nb];
     let mut codes = vec![[0u8; LANES]; nb];
+    let mut signs = vec![[[0.0; LANES]; 3]; nb];
     let mut norm0_sq = vec![[0.0; LANES]; nb];
     let norm0: Vec<f64> = g0
         .iter()
@@ -331,6 +332,7 @@ fn integrate_batch(
             let (e, d) = classify(g1, g3, &s0);
             e_prev[b][i] = e;
             codes[b][i] = code_of(d);
+            set_signs(&mut signs[b], i, codes[b][i]);
             norm0_sq[b][i] = g1 * g1 + g2 * g2 + g3 * g3;
         }
     }
@@ -356,10 +358,10 @@ fn integrate_batch(
         step_dispatch(blocks, t1 - t0, &s0, &sm, &s1);
         s0 = s1;
         if (k + 1) % check_every == 0 || k + 1 == n_steps {
-            check_dispatch(blocks, &s1, &codes, &norm0_sq, &mut e_now, &mut flags);
-            for (b, &flagged) in flags.iter().enumerate().filter(|(_, f)| **f != 0) {
+            check_dispatch(blocks, &s1, &signs, &norm0_sq, &mut e_now, &mut flags);
+            for b in (0..nb).filter(|&b| flags[b]) {
                 let blk = &blocks[b];
-                for i in (0..LANES).filter(|i| flagged & (1 << i) != 0) {
+                for i in 0..LANES {
                     let j = b * LANES + i;
                     let Some(o) = outcomes.get_mut(j) else {
                         continue;
@@ -390,6 +392,7 @@ fn integrate_batch(
                         o.transitions += 1;
                         o.final_domain = d;
                         codes[b][i] = code_of(d);
+                        set_signs(&mut signs[b], i, codes[b][i]);
                     }
                 }
             }
@@ -430,36 +433,55 @@ fn lane_code(e: f64, g1: f64, g3: f64) -> u8 {
     pos * (1 + 3 * u8::from(g3 <= 0.0)) + neg * (2 + u8::from(g1 <= 0.0))
 }
 
+/// A lane's domain as the check tests it, branch-free: (s_E, w1, w3) such that the lane is
+/// still in domain `code` when s_E·E > 0 and w1·G1 + w3·G3 > 0 (D1: E > 0, G3 > 0; D4: E > 0,
+/// G3 < 0; D2: E < 0, G1 > 0; D3: E < 0, G1 < 0). On a separatrix (code 0) all three are 0, so
+/// the test fails and the lane gets the exact look at every check until it leaves.
+fn set_signs(signs: &mut [[f64; LANES]; 3], i: usize, code: u8) {
+    let (se, w1, w3) = match code {
+        1 => (1.0, 0.0, 1.0),
+        4 => (1.0, 0.0, -1.0),
+        2 => (-1.0, 1.0, 0.0),
+        3 => (-1.0, -1.0, 0.0),
+        _ => (0.0, 0.0, 0.0),
+    };
+    signs[0][i] = se;
+    signs[1][i] = w1;
+    signs[2][i] = w3;
+}
+
 /// The cheap part of a check, over every block: E of every lane into `e` (as [`classify`]
-/// computes it) and per block the bit mask of the lanes that need the exact look: a domain
-/// other than `codes` (a separatrix, E = 0, is none), or |G|² moved from |G0|² by more than
+/// computes it) and per block whether one of its lanes needs the exact look: a lane not
+/// strictly inside the domain its `signs` describe ([`set_signs`]; a superset of a change of
+/// domain, and E = 0 or G1, G3 = 0 are looked at too), or |G|² moved from |G0|² by more than
 /// [`NORM_DRIFT_MAX`]·|G0|² (a superset of the guard's own test, |ΔG| > NORM_DRIFT_MAX·|G0|,
-/// which the exact look makes), or a state that is not finite. Most lanes at most checks need
-/// nothing more, so a check costs little beside a step.
+/// which the exact look makes), or a state that is not finite (every comparison with a NaN
+/// fails). The exact look then decides every lane of a flagged block as before, so the
+/// outcomes are those of a look at every lane. No lane's test branches or packs bytes: the
+/// compiler keeps the block in vector registers and reduces one mask.
 #[inline(always)]
 fn check_blocks(
     blocks: &[[[f64; LANES]; 3]],
     s: &Stage,
-    codes: &[[u8; LANES]],
+    signs: &[[[f64; LANES]; 3]],
     norm0_sq: &[[f64; LANES]],
     e: &mut [[f64; LANES]],
-    flags: &mut [u32],
+    flags: &mut [bool],
 ) {
     let (ca, cc) = (s.inv[0] - s.inv[1], s.inv[2] - s.inv[1]);
     for (b, g) in blocks.iter().enumerate() {
-        let mut flagged = 0u32;
+        let sg = &signs[b];
+        let mut inside = true;
         for i in 0..LANES {
             let (g1, g2, g3) = (g[0][i], g[1][i], g[2][i]);
             let ei = g1 * g1 * ca + g3 * g3 * cc;
             e[b][i] = ei;
-            let code = lane_code(ei, g1, g3);
+            let x = g1 * sg[1][i] + g3 * sg[2][i];
             let n2 = g1 * g1 + g2 * g2 + g3 * g3;
-            // Written so that a NaN fails the comparison and is flagged.
             let kept = (n2 - norm0_sq[b][i]).abs() <= NORM_DRIFT_MAX * norm0_sq[b][i];
-            let moved = code != 0 && code != codes[b][i];
-            flagged |= u32::from(moved || !kept) << i;
+            inside &= (ei * sg[0][i] > 0.0) & (x > 0.0) & kept;
         }
-        flags[b] = flagged;
+        flags[b] = !inside;
     }
 }
 
@@ -473,31 +495,31 @@ fn check_blocks(
 unsafe fn check_blocks_avx2(
     blocks: &[[[f64; LANES]; 3]],
     s: &Stage,
-    codes: &[[u8; LANES]],
+    signs: &[[[f64; LANES]; 3]],
     norm0_sq: &[[f64; LANES]],
     e: &mut [[f64; LANES]],
-    flags: &mut [u32],
+    flags: &mut [bool],
 ) {
-    check_blocks(blocks, s, codes, norm0_sq, e, flags)
+    check_blocks(blocks, s, signs, norm0_sq, e, flags)
 }
 
 fn check_dispatch(
     blocks: &[[[f64; LANES]; 3]],
     s: &Stage,
-    codes: &[[u8; LANES]],
+    signs: &[[[f64; LANES]; 3]],
     norm0_sq: &[[f64; LANES]],
     e: &mut [[f64; LANES]],
-    flags: &mut [u32],
+    flags: &mut [bool],
 ) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: AVX2 was detected at run time.
-            unsafe { check_blocks_avx2(blocks, s, codes, norm0_sq, e, flags) };
+            unsafe { check_blocks_avx2(blocks, s, signs, norm0_sq, e, flags) };
             return;
         }
     }
-    check_blocks(blocks, s, codes, norm0_sq, e, flags)
+    check_blocks(blocks, s, signs, norm0_sq, e, flags)
 }
 
 #[cfg(test)]
@@ -551,19 +573,56 @@ mod tests {
         step_dispatch(&mut vec_blk, 0.02, &s0, &sm, &s1);
         assert_eq!(blk, vec_blk);
         // The check: the portable and the dispatched path give the same E and flags, E is
-        // classify's, and a lane in another domain than its code is flagged.
-        let codes = [[code_of(Some(Domain::D1)); LANES]];
-        let norm0_sq = [[1.0; LANES]];
-        let (mut e1, mut f1) = ([[0.0; LANES]], [0u32]);
-        let (mut e2, mut f2) = ([[0.0; LANES]], [0u32]);
-        check_blocks(&blk, &s1, &codes, &norm0_sq, &mut e1, &mut f1);
-        check_dispatch(&blk, &s1, &codes, &norm0_sq, &mut e2, &mut f2);
+        // classify's, and a block is flagged exactly when one of its lanes is outside the
+        // domain its signs describe (each lane's state copied into a block of its own, tested
+        // against each of the four domains; norms as at the start, so only the domain decides).
+        let mut norm0_sq = [[0.0; LANES]];
+        for i in 0..LANES {
+            norm0_sq[0][i] = (0..3).map(|a| blk[0][a][i] * blk[0][a][i]).sum();
+        }
+        let all_d1 = {
+            let mut sg = [[[0.0; LANES]; 3]];
+            for i in 0..LANES {
+                set_signs(&mut sg[0], i, code_of(Some(Domain::D1)));
+            }
+            sg
+        };
+        let (mut e1, mut f1) = ([[0.0; LANES]], [false]);
+        let (mut e2, mut f2) = ([[0.0; LANES]], [false]);
+        check_blocks(&blk, &s1, &all_d1, &norm0_sq, &mut e1, &mut f1);
+        check_dispatch(&blk, &s1, &all_d1, &norm0_sq, &mut e2, &mut f2);
         assert_eq!((e1, f1), (e2, f2));
+        let mut seen = [false; 5];
         for i in 0..LANES {
             let (e, d) = classify(blk[0][0][i], blk[0][2][i], &s1);
             assert_eq!(e1[0][i], e);
             assert_eq!(lane_code(e, blk[0][0][i], blk[0][2][i]), code_of(d));
-            assert_eq!(f1[0] & (1 << i) != 0, d.is_some() && d != Some(Domain::D1));
+            seen[usize::from(code_of(d))] = true;
+            let mut one = [[[0.0; LANES]; 3]];
+            for a in 0..3 {
+                one[0][a] = [blk[0][a][i]; LANES];
+            }
+            let n0 = [[norm0_sq[0][i]; LANES]];
+            for code in 1..=4u8 {
+                let mut sg = [[[0.0; LANES]; 3]];
+                for k in 0..LANES {
+                    set_signs(&mut sg[0], k, code);
+                }
+                let (mut e, mut f) = ([[0.0; LANES]], [false]);
+                check_dispatch(&one, &s1, &sg, &n0, &mut e, &mut f);
+                assert_eq!(f[0], code_of(d) != code, "lane {i}, domain code {code}");
+            }
+            // A drifted |G| is flagged in its own domain.
+            let drifted = [[norm0_sq[0][i] * (1.0 + 3.0 * NORM_DRIFT_MAX); LANES]];
+            let mut sg = [[[0.0; LANES]; 3]];
+            for k in 0..LANES {
+                set_signs(&mut sg[0], k, code_of(d));
+            }
+            let (mut e, mut f) = ([[0.0; LANES]], [false]);
+            check_dispatch(&one, &s1, &sg, &drifted, &mut e, &mut f);
+            assert!(f[0], "lane {i}: a drifted |G| is not flagged");
         }
+        // The starts cover more than one domain, so the test above saw both kinds of answer.
+        assert!(seen.iter().filter(|s| **s).count() >= 2, "{seen:?}");
     }
 }
