@@ -1,6 +1,7 @@
 //! Micro-benchmarks (divan, `cargo bench --bench micro`): one right-hand side of the Liouville
 //! equation, one RK4 step per trajectory scalar (slow parameters looked up per stage) and
-//! batched (lock step, per trajectory), the 10⁴-sample capture estimate at ε = 1e-3
+//! batched (lock step, per trajectory; without and with the domain checks), one step of the
+//! exact-flow splitting, the 10⁴-sample capture estimate at ε = 1e-3
 //! (τ ∈ [0, 1]), and one rapier step of each shipped multibody body.
 
 use divan::counter::ItemsCount;
@@ -66,6 +67,65 @@ fn step_batched_per_trajectory(bencher: Bencher) {
     bencher
         .counter(ItemsCount::new(100 * g0.len()))
         .bench_local(|| overturn::reduced::batch::integrate_states(&lv, black_box(&g0), 2.0, 0.02));
+}
+
+/// The batched engine as a capture run uses it: 2000 time units of 256 trajectories at the
+/// default step (`batch::default_dt`, ε = 5e-4) with the domain checks; the counter is
+/// trajectory-steps, so this against `step_batched_per_trajectory` is the cost of the checks.
+#[divan::bench]
+fn step_batched_with_checks_per_trajectory(bencher: Bencher) {
+    let lv = liouville();
+    let g0: Vec<[f64; 3]> = (0..overturn::reduced::batch::BATCH)
+        .map(|i| {
+            let a = 0.01 * i as f64;
+            let v = [0.3 * a.cos(), -0.9, 0.3 * a.sin() + 0.1];
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            [v[0] / n, v[1] / n, v[2] / n]
+        })
+        .collect();
+    let h = overturn::reduced::batch::default_dt(&lv.table, 1.0, 5e-4);
+    let t_end = 2000.0;
+    let steps = (t_end / h).ceil() as usize;
+    bencher
+        .counter(ItemsCount::new(steps * g0.len()))
+        .bench_local(|| overturn::reduced::batch::integrate(&lv, black_box(&g0), t_end, h));
+}
+
+/// One step of the Strang splitting with the exact frozen flow (the alternative to RK4 of
+/// docs/capture.md, § The step the statistics need): a half rotation about f by ε|f|h/2, the
+/// exact Euler–Poinsot flow of the moments at the middle of the step over h (Jacobi elliptic
+/// functions, `theory::euler_poinsot`), the other half rotation; one trajectory, scalar.
+#[divan::bench]
+fn step_exact_flow_splitting_one_trajectory(bencher: Bencher) {
+    use overturn::theory::euler_poinsot::EulerPoinsot;
+    let lv = liouville();
+    let rotate = |g: [f64; 3], f: [f64; 3], angle: f64| {
+        let n = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        if n == 0.0 {
+            return g;
+        }
+        let k = [f[0] / n, f[1] / n, f[2] / n];
+        let (s, c) = (angle * n).sin_cos();
+        let kg = k[0] * g[0] + k[1] * g[1] + k[2] * g[2];
+        let kx = [
+            k[1] * g[2] - k[2] * g[1],
+            k[2] * g[0] - k[0] * g[2],
+            k[0] * g[1] - k[1] * g[0],
+        ];
+        [0, 1, 2].map(|a| g[a] * c + kx[a] * s + k[a] * kg * (1.0 - c))
+    };
+    let step = |t: f64, g: [f64; 3], h: f64| {
+        let fr = lv.frozen(lv.eps * (t + 0.5 * h));
+        let m = fr.moments;
+        let half = 0.5 * h * lv.eps;
+        let g = rotate(g, fr.f, half);
+        let g = EulerPoinsot::new(m.a, m.b, m.c, g)
+            .map(|ep| ep.at(h))
+            .unwrap_or(g);
+        rotate(g, fr.f, half)
+    };
+    let g = [0.3, -0.9, 0.3];
+    bencher.bench_local(|| step(black_box(400.0), black_box(g), 1.0));
 }
 
 #[divan::bench(sample_count = 3, sample_size = 1)]

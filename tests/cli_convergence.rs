@@ -54,4 +54,27 @@ fn convergence_quick_writes_its_tables_and_skips_finished_runs() {
         std::fs::read_to_string(out.path().join("convergence.csv")).unwrap(),
         table
     );
+    // The sidecar names the batched engine's step, its default at that ε; a table made at
+    // another step (a default changed since) is not taken for this run's: it runs again.
+    let sidecar = out
+        .path()
+        .join("rotor_case2_even/delta_0.05/eps_8e-3/rotor_case2_even_capture.csv.provenance.toml");
+    let text = std::fs::read_to_string(&sidecar).unwrap();
+    let body = overturn::body::load(&root.join("bodies/rotor_case2_even.toml")).unwrap();
+    let rot = overturn::reduced::rotation_time_of(&body).unwrap();
+    let dt = overturn::reduced::batch::default_dt_fraction(8e-3) * rot;
+    let line = format!("batch_dt = \"{dt:e}\"");
+    assert!(text.contains(&line), "{line} not in\n{text}");
+    std::fs::write(
+        &sidecar,
+        text.replace(&line, &format!("batch_dt = \"{:e}\"", dt / 10.0)),
+    )
+    .unwrap();
+    let third = go();
+    assert_eq!(third.matches("done:").count(), 2, "{third}");
+    assert_eq!(third.matches("running:").count(), 1, "{third}");
+    assert_eq!(
+        std::fs::read_to_string(out.path().join("convergence.csv")).unwrap(),
+        table
+    );
 }

@@ -201,6 +201,10 @@ impl Capture {
         let scales: Vec<String> = points.iter().map(|p| format!("{}", p.spin_scale)).collect();
         prov.resolve("epsilon", eps_used.join(","));
         prov.resolve("spin_scale", scales.join(","));
+        if self.engine == Engine::Batch {
+            let eps: Vec<f64> = points.iter().map(|p| p.eps).collect();
+            super::resolve_batch_dt(prov, &b, &self.body, self.dt, &eps)?;
+        }
         if self.engine == Engine::Mujoco {
             super::record_mujoco(prov);
         }

@@ -64,6 +64,9 @@ impl Itinerary {
             self.dt,
         )?;
         prov.resolve("epsilon", eps_text(&eps));
+        if self.engine == crate::ensemble::Engine::Batch {
+            super::resolve_batch_dt(prov, &b, &self.body, self.dt, &eps)?;
+        }
         let pool = super::pool(self.threads)?;
         let _lock = crate::output::WriterLock::acquire(
             &self.out.join(format!("{}_itinerary.lock", b.name)),

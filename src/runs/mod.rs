@@ -444,6 +444,29 @@ pub(crate) fn ensemble_options(
     Ok(ensemble)
 }
 
+/// Records as `batch_dt` the step the batched engine takes at each of `eps` on `body` (read
+/// from `path`): `dt` when given, else its default at that ε. A default that changes between
+/// versions changes the tables, so the sidecar says which step made them, and a study does not
+/// take tables made at another step for its own (`studies::state`).
+pub(crate) fn resolve_batch_dt(
+    prov: &mut Provenance,
+    body: &crate::body::Body,
+    path: &Path,
+    dt: Option<f64>,
+    eps: &[f64],
+) -> Result<(), RunError> {
+    let rot = crate::reduced::rotation_time_of(body).map_err(|e| RunError::at(path, e))?;
+    let steps: Vec<String> = eps
+        .iter()
+        .map(|&e| {
+            let dt = dt.unwrap_or_else(|| crate::reduced::batch::default_dt_fraction(e) * rot);
+            format!("{dt:e}")
+        })
+        .collect();
+    prov.resolve("batch_dt", steps.join(","));
+    Ok(())
+}
+
 /// The body file `path` made absolute, as a shard's header records it.
 pub(crate) fn absolute(path: &Path) -> Result<PathBuf, RunError> {
     std::fs::canonicalize(path).map_err(|error| {

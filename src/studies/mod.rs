@@ -166,8 +166,28 @@ pub fn state(
 ) -> State {
     let summary = dir.join(format!("{body}_capture.csv"));
     let samples = dir.join(format!("{body}_capture_samples.csv"));
+    // What this build resolves for the run (ε, spin scales, the batched engine's step): a
+    // table whose sidecar resolved otherwise (a default changed since) is not this run's.
+    let resolved_now = match run {
+        Run::Capture(c) => {
+            let mut prov = crate::output::Provenance::new(String::new(), Default::default());
+            c.plan(&mut prov).ok().map(|_| prov.resolved)
+        }
+        _ => None,
+    };
+    let same_resolved = |p: &Sidecar| {
+        resolved_now.as_ref().is_none_or(|now| {
+            now.0
+                .iter()
+                .filter(|(k, _)| k == "batch_dt")
+                .all(|(k, v)| p.resolved.0.iter().any(|(k2, v2)| k2 == k && v2 == v))
+        })
+    };
     let made_by_it = |table: &Path| {
         Sidecar::read(table).is_ok_and(|p| {
+            if !same_resolved(&p) {
+                return false;
+            }
             let words: Vec<String> = p
                 .command_line
                 .split_whitespace()
