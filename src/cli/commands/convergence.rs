@@ -8,7 +8,7 @@ use overturn::studies::{shell_words, State, StudyError};
 use std::path::PathBuf;
 
 /// The finite-ε law of the capture probability: for Case I and Case II with k = 1, 2, 3,
-/// two disc radii and ε from 4e-3 down to 1.25e-4, a capture run each (batched engine,
+/// two disc radii and ε from 4e-3 down to 3.125e-5, a capture run each (batched engine,
 /// Sobol starts, summary only), then DIR/convergence.csv (the departures from the formula),
 /// DIR/convergence_fit.csv (their power of ε with 95% intervals, and of the overturn-time
 /// offset) and DIR/convergence.png. Hours: the tables are written again after every run,
