@@ -69,9 +69,34 @@ fn step_batched_per_trajectory(bencher: Bencher) {
         .bench_local(|| overturn::reduced::batch::integrate_states(&lv, black_box(&g0), 2.0, 0.02));
 }
 
-/// The batched engine as a capture run uses it: 2000 time units of 256 trajectories at the
-/// default step (`batch::default_dt`, ε = 5e-4) with the domain checks; the counter is
-/// trajectory-steps, so this against `step_batched_per_trajectory` is the cost of the checks.
+/// 256 unit starts around D1/D2 and the default step at ε = 5e-4 (`batch::default_dt`) over
+/// 2000 time units: the setting of the two benchmarks below.
+fn default_step_batch() -> (Liouville, Vec<[f64; 3]>, f64, f64) {
+    let lv = liouville();
+    let g0: Vec<[f64; 3]> = (0..overturn::reduced::batch::BATCH)
+        .map(|i| {
+            let a = 0.01 * i as f64;
+            let v = [0.3 * a.cos(), -0.9, 0.3 * a.sin() + 0.1];
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            [v[0] / n, v[1] / n, v[2] / n]
+        })
+        .collect();
+    let h = overturn::reduced::batch::default_dt(&lv.table, 1.0, 5e-4);
+    (lv, g0, 2000.0, h)
+}
+
+/// The batched engine at its default step without the domain checks (the final states only):
+/// against the next, the cost of the checks; the counter is trajectory-steps.
+#[divan::bench]
+fn step_batched_default_step_no_checks(bencher: Bencher) {
+    let (lv, g0, t_end, h) = default_step_batch();
+    let steps = (t_end / h).ceil() as usize;
+    bencher
+        .counter(ItemsCount::new(steps * g0.len()))
+        .bench_local(|| overturn::reduced::batch::integrate_states(&lv, black_box(&g0), t_end, h));
+}
+
+/// The batched engine as a capture run uses it: the same with the domain checks.
 #[divan::bench]
 fn step_batched_with_checks_per_trajectory(bencher: Bencher) {
     let lv = liouville();

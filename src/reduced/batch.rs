@@ -85,11 +85,17 @@ pub struct Outcome {
     pub last_t: Option<f64>,
     /// Transitions seen.
     pub transitions: u32,
-    /// Why the trajectory was stopped: a non-finite state, or |G| drifting beyond
-    /// [`NORM_DRIFT_MAX`] (checked with the domains); its other fields are then those of the
-    /// last good check.
+    /// Why the trajectory was stopped: a non-finite state (seen at the first check), or |G|
+    /// drifting beyond [`NORM_DRIFT_MAX`] (looked at every [`GUARD_EVERY`] checks and at the
+    /// end); its other fields are then those of the checks before.
     pub failure: Option<&'static str>,
 }
+
+/// The |G| guard ([`NORM_DRIFT_MAX`]) runs at every this many checks and at the last: |G|
+/// drifts slowly (as h⁵ per unit time) and a state gone wrong is not finite, which every
+/// check catches (its sign tests fail on a NaN), so the guard need not cost a third of every
+/// check (its sum of squares and comparison were that share of the check in `perf record`).
+pub const GUARD_EVERY: usize = 16;
 
 /// A trajectory whose |G| drifts by more than this (relative) is stopped. RK4's drift grows
 /// as h⁵ and with the length of the run: over 10³ time units 2.4e-12 at 2e-2·C/|G|, 2.0e-7 at
@@ -346,6 +352,7 @@ fn integrate_batch(
             failure: None,
         })
         .collect();
+    let mut checks = 0usize;
     for k in 0..n_steps {
         let t0 = h * k as f64;
         let t1 = if k + 1 == n_steps {
@@ -358,7 +365,13 @@ fn integrate_batch(
         step_dispatch(blocks, t1 - t0, &s0, &sm, &s1);
         s0 = s1;
         if (k + 1) % check_every == 0 || k + 1 == n_steps {
-            check_dispatch(blocks, &s1, &signs, &norm0_sq, &mut e_now, &mut flags);
+            checks += 1;
+            let guard = checks.is_multiple_of(GUARD_EVERY) || k + 1 == n_steps;
+            if guard {
+                check_dispatch::<true>(blocks, &s1, &signs, &norm0_sq, &mut e_now, &mut flags);
+            } else {
+                check_dispatch::<false>(blocks, &s1, &signs, &norm0_sq, &mut e_now, &mut flags);
+            }
             for b in (0..nb).filter(|&b| flags[b]) {
                 let blk = &blocks[b];
                 for i in 0..LANES {
@@ -375,7 +388,9 @@ fn integrate_batch(
                         o.failure = Some("non-finite state");
                         continue;
                     }
-                    if (norm - norm0[j]).abs() > NORM_DRIFT_MAX * norm0[j] {
+                    // Only at the guard's checks, so that a lane's outcome does not depend on
+                    // whether another lane of its block was looked at.
+                    if guard && (norm - norm0[j]).abs() > NORM_DRIFT_MAX * norm0[j] {
                         o.failure = Some("|G| drifted beyond NORM_DRIFT_MAX");
                         continue;
                     }
@@ -453,14 +468,15 @@ fn set_signs(signs: &mut [[f64; LANES]; 3], i: usize, code: u8) {
 /// The cheap part of a check, over every block: E of every lane into `e` (as [`classify`]
 /// computes it) and per block whether one of its lanes needs the exact look: a lane not
 /// strictly inside the domain its `signs` describe ([`set_signs`]; a superset of a change of
-/// domain, and E = 0 or G1, G3 = 0 are looked at too), or |G|² moved from |G0|² by more than
-/// [`NORM_DRIFT_MAX`]·|G0|² (a superset of the guard's own test, |ΔG| > NORM_DRIFT_MAX·|G0|,
-/// which the exact look makes), or a state that is not finite (every comparison with a NaN
+/// domain, and E = 0 or G1, G3 = 0 are looked at too), or, with `GUARD`, |G|² moved from |G0|²
+/// by more than [`NORM_DRIFT_MAX`]·|G0|² (a superset of the guard's own test,
+/// |ΔG| > NORM_DRIFT_MAX·|G0|, which the exact look makes at the same checks), or a state that
+/// is not finite (every comparison with a NaN
 /// fails). The exact look then decides every lane of a flagged block as before, so the
 /// outcomes are those of a look at every lane. No lane's test branches or packs bytes: the
 /// compiler keeps the block in vector registers and reduces one mask.
 #[inline(always)]
-fn check_blocks(
+fn check_blocks<const GUARD: bool>(
     blocks: &[[[f64; LANES]; 3]],
     s: &Stage,
     signs: &[[[f64; LANES]; 3]],
@@ -477,8 +493,14 @@ fn check_blocks(
             let ei = g1 * g1 * ca + g3 * g3 * cc;
             e[b][i] = ei;
             let x = g1 * sg[1][i] + g3 * sg[2][i];
-            let n2 = g1 * g1 + g2 * g2 + g3 * g3;
-            let kept = (n2 - norm0_sq[b][i]).abs() <= NORM_DRIFT_MAX * norm0_sq[b][i];
+            let kept = if GUARD {
+                let n2 = g1 * g1 + g2 * g2 + g3 * g3;
+                (n2 - norm0_sq[b][i]).abs() <= NORM_DRIFT_MAX * norm0_sq[b][i]
+            } else {
+                // Without the guard a NaN state still fails both sign tests.
+                let _ = g2;
+                true
+            };
             inside &= (ei * sg[0][i] > 0.0) & (x > 0.0) & kept;
         }
         flags[b] = !inside;
@@ -492,7 +514,7 @@ fn check_blocks(
 /// The CPU must support AVX2 (checked by the caller).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn check_blocks_avx2(
+unsafe fn check_blocks_avx2<const GUARD: bool>(
     blocks: &[[[f64; LANES]; 3]],
     s: &Stage,
     signs: &[[[f64; LANES]; 3]],
@@ -500,10 +522,10 @@ unsafe fn check_blocks_avx2(
     e: &mut [[f64; LANES]],
     flags: &mut [bool],
 ) {
-    check_blocks(blocks, s, signs, norm0_sq, e, flags)
+    check_blocks::<GUARD>(blocks, s, signs, norm0_sq, e, flags)
 }
 
-fn check_dispatch(
+fn check_dispatch<const GUARD: bool>(
     blocks: &[[[f64; LANES]; 3]],
     s: &Stage,
     signs: &[[[f64; LANES]; 3]],
@@ -515,11 +537,11 @@ fn check_dispatch(
     {
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: AVX2 was detected at run time.
-            unsafe { check_blocks_avx2(blocks, s, signs, norm0_sq, e, flags) };
+            unsafe { check_blocks_avx2::<GUARD>(blocks, s, signs, norm0_sq, e, flags) };
             return;
         }
     }
-    check_blocks(blocks, s, signs, norm0_sq, e, flags)
+    check_blocks::<GUARD>(blocks, s, signs, norm0_sq, e, flags)
 }
 
 #[cfg(test)]
@@ -589,8 +611,8 @@ mod tests {
         };
         let (mut e1, mut f1) = ([[0.0; LANES]], [false]);
         let (mut e2, mut f2) = ([[0.0; LANES]], [false]);
-        check_blocks(&blk, &s1, &all_d1, &norm0_sq, &mut e1, &mut f1);
-        check_dispatch(&blk, &s1, &all_d1, &norm0_sq, &mut e2, &mut f2);
+        check_blocks::<true>(&blk, &s1, &all_d1, &norm0_sq, &mut e1, &mut f1);
+        check_dispatch::<true>(&blk, &s1, &all_d1, &norm0_sq, &mut e2, &mut f2);
         assert_eq!((e1, f1), (e2, f2));
         let mut seen = [false; 5];
         for i in 0..LANES {
@@ -609,7 +631,7 @@ mod tests {
                     set_signs(&mut sg[0], k, code);
                 }
                 let (mut e, mut f) = ([[0.0; LANES]], [false]);
-                check_dispatch(&one, &s1, &sg, &n0, &mut e, &mut f);
+                check_dispatch::<true>(&one, &s1, &sg, &n0, &mut e, &mut f);
                 assert_eq!(f[0], code_of(d) != code, "lane {i}, domain code {code}");
             }
             // A drifted |G| is flagged in its own domain.
@@ -619,8 +641,17 @@ mod tests {
                 set_signs(&mut sg[0], k, code_of(d));
             }
             let (mut e, mut f) = ([[0.0; LANES]], [false]);
-            check_dispatch(&one, &s1, &sg, &drifted, &mut e, &mut f);
+            check_dispatch::<true>(&one, &s1, &sg, &drifted, &mut e, &mut f);
             assert!(f[0], "lane {i}: a drifted |G| is not flagged");
+            // Between guards the drift is not looked at, but a state that is not finite is.
+            check_dispatch::<false>(&one, &s1, &sg, &drifted, &mut e, &mut f);
+            assert!(!f[0], "lane {i}: flagged without the guard");
+            let mut nan = one;
+            nan[0][1][0] = f64::NAN;
+            nan[0][0][0] = f64::NAN;
+            nan[0][2][0] = f64::NAN;
+            check_dispatch::<false>(&nan, &s1, &sg, &n0, &mut e, &mut f);
+            assert!(f[0], "lane {i}: a NaN state is not flagged");
         }
         // The starts cover more than one domain, so the test above saw both kinds of answer.
         assert!(seen.iter().filter(|s| **s).count() >= 2, "{seen:?}");
