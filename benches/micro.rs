@@ -99,17 +99,7 @@ fn step_batched_default_step_no_checks(bencher: Bencher) {
 /// The batched engine as a capture run uses it: the same with the domain checks.
 #[divan::bench]
 fn step_batched_with_checks_per_trajectory(bencher: Bencher) {
-    let lv = liouville();
-    let g0: Vec<[f64; 3]> = (0..overturn::reduced::batch::BATCH)
-        .map(|i| {
-            let a = 0.01 * i as f64;
-            let v = [0.3 * a.cos(), -0.9, 0.3 * a.sin() + 0.1];
-            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            [v[0] / n, v[1] / n, v[2] / n]
-        })
-        .collect();
-    let h = overturn::reduced::batch::default_dt(&lv.table, 1.0, 5e-4);
-    let t_end = 2000.0;
+    let (lv, g0, t_end, h) = default_step_batch();
     let steps = (t_end / h).ceil() as usize;
     bencher
         .counter(ItemsCount::new(steps * g0.len()))
