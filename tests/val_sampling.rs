@@ -306,3 +306,63 @@ fn sampling_study_reads_every_n_off_the_runs_that_capture_makes() {
         overturn::output::read_csv(&path).unwrap();
     assert_eq!(read, rows);
 }
+
+/// The study's sidecar names the batched engine's step per body and ε, and a resume at another
+/// step (a default changed since the rows were made) is refused, naming the table and both.
+#[test]
+fn sampling_study_records_its_step_and_refuses_to_resume_at_another() {
+    use overturn::studies::sampling::{run, StudyOptions};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let body_path = root.join("bodies/rotor_case1.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let opts = StudyOptions {
+        eps: vec![4e-3],
+        log2_n: (4, 4),
+        sobol_replicas: 4,
+        random_replicas: 3,
+        seed: 5,
+        delta: 0.05,
+        resume: false,
+    };
+    let go = |opts: &StudyOptions| {
+        let mut prov = overturn::output::Provenance::new("test".into(), Default::default());
+        run(
+            std::slice::from_ref(&body_path),
+            opts,
+            Some(1),
+            dir.path(),
+            &mut prov,
+            &Counting::default(),
+        )
+    };
+    let (table, _, rows) = go(&opts).unwrap();
+    let sidecar = dir.path().join("sampling_study.csv.provenance.toml");
+    let text = std::fs::read_to_string(&sidecar).unwrap();
+    let body = overturn::body::load(&body_path).unwrap();
+    let dt = overturn::reduced::batch::default_dt_fraction(4e-3)
+        * overturn::reduced::rotation_time_of(&body).unwrap();
+    let line = format!("batch_dt_rotor_case1 = \"{dt:e}\"");
+    assert!(text.contains(&line), "{line} not in\n{text}");
+    // Resumed at the same step: kept.
+    let resumed = StudyOptions {
+        resume: true,
+        ..opts.clone()
+    };
+    assert_eq!(go(&resumed).unwrap().2, rows);
+    // The sidecar altered as if an older default had made the rows: refused.
+    std::fs::write(
+        &sidecar,
+        text.replace(
+            &line,
+            &format!("batch_dt_rotor_case1 = \"{:e}\"", dt / 10.0),
+        ),
+    )
+    .unwrap();
+    let err = go(&resumed).unwrap_err().to_string();
+    assert!(
+        err.contains(&table.display().to_string())
+            && err.contains(&format!("{:e}", dt / 10.0))
+            && err.contains(&format!("{dt:e}")),
+        "{err}"
+    );
+}

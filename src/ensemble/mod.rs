@@ -316,6 +316,19 @@ pub enum EnsembleError {
         /// Starts run.
         n: usize,
     },
+    /// A table resumed by a run at another step of the batched engine than the one that made
+    /// its rows (a default that changed between versions).
+    #[error("{}: its rows were made at {key} = {was}, this run takes {now}: start it again without --resume", table.display())]
+    ResumeAtOtherStep {
+        /// The table.
+        table: std::path::PathBuf,
+        /// The sidecar's key.
+        key: String,
+        /// The step(s) the sidecar names.
+        was: String,
+        /// This run's.
+        now: String,
+    },
     /// An option out of its range.
     #[error("{what} = {value}: out of range")]
     BadOption {
@@ -438,6 +451,7 @@ impl EnsembleError {
             EnsembleError::BadResume(_) => "ensemble.bad_resume",
             EnsembleError::TooFewCrossings { .. } => "ensemble.too_few_crossings",
             EnsembleError::BadOption { .. } => "ensemble.bad_option",
+            EnsembleError::ResumeAtOtherStep { .. } => "ensemble.resume_at_other_step",
             EnsembleError::Interrupted { cause, .. } | EnsembleError::AtPoint { cause, .. } => {
                 cause.kind()
             }

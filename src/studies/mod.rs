@@ -25,6 +25,7 @@ use crate::output::Sidecar;
 pub(crate) fn in_process<T>(
     bodies: &[PathBuf],
     eps: &[f64],
+    default_batch_step: bool,
     threads: Option<usize>,
     out: &Path,
     prov: &mut crate::output::Provenance,
@@ -45,6 +46,17 @@ where
         .iter()
         .map(|p| crate::runs::load_body(p, prov))
         .collect::<Result<Vec<crate::body::Body>, _>>()?;
+    if default_batch_step {
+        // The batched engine's step at every ε, per body (`batch_dt_<body>`), as a capture's
+        // sidecar records it: a default that changes between versions changes the rows.
+        for (b, path) in loaded.iter().zip(bodies) {
+            let mut one = crate::output::Provenance::new(String::new(), Default::default());
+            crate::runs::resolve_batch_dt(&mut one, b, path, None, eps)?;
+            for (_, v) in &one.resolved.0 {
+                prov.resolve(&format!("batch_dt_{}", b.name), v);
+            }
+        }
+    }
     std::fs::create_dir_all(out).map_err(|error| crate::output::OutputError::Io {
         path: out.to_path_buf(),
         error,

@@ -194,12 +194,53 @@ pub fn run(
     prov: &mut Provenance,
     observer: &dyn CellObserver,
 ) -> Result<(PathBuf, PathBuf, Vec<StudyRow>), StudyError> {
-    let (table, rows) =
-        super::in_process(bodies, &opts.eps, threads, out, prov, |loaded, prov| {
+    let (table, rows) = super::in_process(
+        bodies,
+        &opts.eps,
+        true,
+        threads,
+        out,
+        prov,
+        |loaded, prov| {
+            if opts.resume {
+                same_steps_as_table(&out.join("sampling_study.csv"), prov)?;
+            }
             measure_gain(loaded, opts, out, prov, observer)
-        })?;
+        },
+    )?;
     let figure = figure::draw_sampling_gain(&rows, out)?;
     Ok((table, figure, rows))
+}
+
+/// Refuses to resume a table whose sidecar names another step of the batched engine (a
+/// default changed since) than `prov`, which the rows would otherwise mix; a table without a
+/// sidecar, or none at all, has nothing to compare.
+fn same_steps_as_table(table: &Path, prov: &Provenance) -> Result<(), EnsembleError> {
+    let Ok(old) = crate::output::Sidecar::read(table) else {
+        return Ok(());
+    };
+    for (k, v) in prov
+        .resolved
+        .0
+        .iter()
+        .filter(|(k, _)| k.starts_with("batch_dt_"))
+    {
+        let was = old
+            .resolved
+            .0
+            .iter()
+            .find(|(k2, _)| k2 == k)
+            .map(|(_, v)| v.as_str());
+        if was != Some(v.as_str()) {
+            return Err(EnsembleError::ResumeAtOtherStep {
+                table: table.to_path_buf(),
+                key: k.clone(),
+                was: was.unwrap_or("(not recorded)").to_owned(),
+                now: v.clone(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The row as the command line prints it.

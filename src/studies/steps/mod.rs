@@ -244,10 +244,15 @@ pub fn run(
     prov: &mut Provenance,
     observer: &dyn CellObserver,
 ) -> Result<(PathBuf, PathBuf, Vec<StepRow>), StudyError> {
-    let (table, rows) =
-        super::in_process(bodies, &opts.eps, threads, out, prov, |loaded, prov| {
-            measure_steps(loaded, opts, out, prov, observer)
-        })?;
+    let (table, rows) = super::in_process(
+        bodies,
+        &opts.eps,
+        false,
+        threads,
+        out,
+        prov,
+        |loaded, prov| measure_steps(loaded, opts, out, prov, observer),
+    )?;
     let figure = figure::draw_step_study(&rows, out)?;
     Ok((table, figure, rows))
 }
