@@ -445,9 +445,9 @@ pub(crate) fn ensemble_options(
 }
 
 /// Records as `batch_dt` the step the batched engine takes at each of `eps` on `body` (read
-/// from `path`): `dt` when given, else its default at that ε. A default that changes between
-/// versions changes the tables, so the sidecar says which step made them, and a study does not
-/// take tables made at another step for its own (`studies::state`).
+/// from `path`): `dt` when given, else its default at that ε ([`batch_dt_text`]). A default
+/// that changes between versions changes the tables, so the sidecar says which step made them,
+/// and a study does not take tables made at another step for its own (`studies::state`).
 pub(crate) fn resolve_batch_dt(
     prov: &mut Provenance,
     body: &crate::body::Body,
@@ -455,6 +455,18 @@ pub(crate) fn resolve_batch_dt(
     dt: Option<f64>,
     eps: &[f64],
 ) -> Result<(), RunError> {
+    prov.resolve("batch_dt", batch_dt_text(body, path, dt, eps)?);
+    Ok(())
+}
+
+/// The batched engine's step at each of `eps` on `body` (`dt` when given, else its default),
+/// comma-separated as a sidecar records it.
+pub(crate) fn batch_dt_text(
+    body: &crate::body::Body,
+    path: &Path,
+    dt: Option<f64>,
+    eps: &[f64],
+) -> Result<String, RunError> {
     let rot = crate::reduced::rotation_time_of(body).map_err(|e| RunError::at(path, e))?;
     let steps: Vec<String> = eps
         .iter()
@@ -463,8 +475,7 @@ pub(crate) fn resolve_batch_dt(
             format!("{dt:e}")
         })
         .collect();
-    prov.resolve("batch_dt", steps.join(","));
-    Ok(())
+    Ok(steps.join(","))
 }
 
 /// The body file `path` made absolute, as a shard's header records it.

@@ -50,11 +50,8 @@ where
         // The batched engine's step at every ε, per body (`batch_dt_<body>`), as a capture's
         // sidecar records it: a default that changes between versions changes the rows.
         for (b, path) in loaded.iter().zip(bodies) {
-            let mut one = crate::output::Provenance::new(String::new(), Default::default());
-            crate::runs::resolve_batch_dt(&mut one, b, path, None, eps)?;
-            for (_, v) in &one.resolved.0 {
-                prov.resolve(&format!("batch_dt_{}", b.name), v);
-            }
+            let steps = crate::runs::batch_dt_text(b, path, None, eps)?;
+            prov.resolve(&format!("batch_dt_{}", b.name), steps);
         }
     }
     std::fs::create_dir_all(out).map_err(|error| crate::output::OutputError::Io {
@@ -178,26 +175,26 @@ pub fn state(
 ) -> State {
     let summary = dir.join(format!("{body}_capture.csv"));
     let samples = dir.join(format!("{body}_capture_samples.csv"));
-    // What this build resolves for the run (ε, spin scales, the batched engine's step): a
-    // table whose sidecar resolved otherwise (a default changed since) is not this run's.
-    let resolved_now = match run {
-        Run::Capture(c) => {
-            let mut prov = crate::output::Provenance::new(String::new(), Default::default());
-            c.plan(&mut prov).ok().map(|_| prov.resolved)
+    // The batched engine's step this build takes for the run, as its plan resolves it: a table
+    // whose sidecar names another (a default changed since) is not this run's. Planned only
+    // when a table is there to compare.
+    let same_step = |p: &Sidecar| {
+        let Run::Capture(c) = run else {
+            return true;
+        };
+        let mut prov = crate::output::Provenance::new(String::new(), Default::default());
+        if c.plan(&mut prov).is_err() {
+            return true;
         }
-        _ => None,
-    };
-    let same_resolved = |p: &Sidecar| {
-        resolved_now.as_ref().is_none_or(|now| {
-            now.0
-                .iter()
-                .filter(|(k, _)| k == "batch_dt")
-                .all(|(k, v)| p.resolved.0.iter().any(|(k2, v2)| k2 == k && v2 == v))
-        })
+        prov.resolved
+            .0
+            .iter()
+            .filter(|(k, _)| k == "batch_dt")
+            .all(|(k, v)| p.resolved.0.iter().any(|(k2, v2)| k2 == k && v2 == v))
     };
     let made_by_it = |table: &Path| {
         Sidecar::read(table).is_ok_and(|p| {
-            if !same_resolved(&p) {
+            if !same_step(&p) {
                 return false;
             }
             let words: Vec<String> = p
