@@ -16,6 +16,11 @@
 //! law) is fitted beside it, linear in a and b, with b's interval and its χ², so that the two
 //! can be compared.
 //!
+//! Where the departure curves on its way to the asymptotic law (Case II k = 3: its local
+//! exponents steepen from 0.8 to 1 between 5e-4 and 1e-4), a fit over every point of one sign
+//! is not the asymptotic exponent; the same fit restricted to ε ≤ [`SMALL_EPS_MAX`] is given
+//! beside it (`small_eps_*`), made by the same rules on those points alone.
+//!
 //! The selection biases the fit a little: the smallest-ε point enters only when it is measured
 //! at least 3 se from 0, so an entering point is more likely measured high than low, which
 //! flattens the slope. The bound at the first unresolved ε says how far below the law it may
@@ -25,6 +30,11 @@ use crate::ensemble::{CaptureSummary, Z95};
 
 /// A departure is resolved when it lies this many standard errors from 0.
 pub const RESOLVED_Z: f64 = 3.0;
+
+/// The largest ε of the small-ε fit: the plan's four smallest ε (2.5e-4 … 3.125e-5), a factor 8
+/// in ε, below the range where k = 3's departure still curves (its local exponent reaches 1 at
+/// 2.5e-4 in the study's tables).
+pub const SMALL_EPS_MAX: f64 = 2.5e-4;
 
 /// Passes of the fit with weights from the previous pass's fitted values: the slope settles to
 /// ~1e-10 after three on the test's data.
@@ -351,7 +361,22 @@ pub struct FitRow {
     pub bound: Option<f64>,
     /// The ε of that bound.
     pub bound_eps: Option<f64>,
+    /// The same power-law fit over the points with ε ≤ [`SMALL_EPS_MAX`] only: points fitted
+    /// (0: fewer than two resolved there, no fit).
+    pub small_eps_fitted: usize,
+    /// Its power of ε.
+    pub small_eps_exponent: Option<f64>,
+    /// Its 95% interval, lower end.
+    pub small_eps_exponent_lo: Option<f64>,
+    /// Its 95% interval, upper end.
+    pub small_eps_exponent_hi: Option<f64>,
+    /// Its χ²/ν.
+    pub small_eps_chi2_dof: Option<f64>,
 }
+
+/// Relative slack when ε is compared with [`SMALL_EPS_MAX`]: ε is read back from decimal text
+/// (2.5e-4 exactly as written, but a sum or product may be an ulp off).
+const EPS_MATCH: f64 = 1e-9;
 
 /// How a row gives one quantity's departure.
 type DepartureOf = fn(&ConvergenceRow) -> Departure;
@@ -378,6 +403,12 @@ pub fn fits(rows: &[ConvergenceRow]) -> Vec<FitRow> {
         .map(|(name, of)| {
             let pts: Vec<Departure> = rows.iter().map(of).collect();
             let fit = fit_power(&pts);
+            let small: Vec<Departure> = pts
+                .iter()
+                .copied()
+                .filter(|p| p.eps <= SMALL_EPS_MAX * (1.0 + EPS_MATCH))
+                .collect();
+            let small = fit_power(&small);
             // The unresolved points below the fit: a bound at the smallest ε.
             let below = fit.map_or(f64::INFINITY, |f| f.eps_min);
             let unresolved = pts
@@ -410,6 +441,11 @@ pub fn fits(rows: &[ConvergenceRow]) -> Vec<FitRow> {
                 eps_at_1e3: fit.map(|f| f.eps_at(1e-3)).filter(|e| e.is_finite()),
                 bound: unresolved.map(|p| p.d.abs() + 2.0 * p.se),
                 bound_eps: unresolved.map(|p| p.eps),
+                small_eps_fitted: small.map_or(0, |f| f.points),
+                small_eps_exponent: small.map(|f| f.exponent),
+                small_eps_exponent_lo: small.map(|f| f.exponent_lo).filter(|x| x.is_finite()),
+                small_eps_exponent_hi: small.map(|f| f.exponent_hi).filter(|x| x.is_finite()),
+                small_eps_chi2_dof: small.map(|f| f.chi2_dof).filter(|x| x.is_finite()),
             }
         })
         .collect()
@@ -470,6 +506,11 @@ mod columns {
             ("eps_at_1e3", DIMENSIONLESS),
             ("bound", "as the quantity"),
             ("bound_eps", DIMENSIONLESS),
+            ("small_eps_fitted", COUNT),
+            ("small_eps_exponent", DIMENSIONLESS),
+            ("small_eps_exponent_lo", DIMENSIONLESS),
+            ("small_eps_exponent_hi", DIMENSIONLESS),
+            ("small_eps_chi2_dof", DIMENSIONLESS),
         ];
     }
 }
@@ -481,7 +522,7 @@ impl std::fmt::Display for FitRow {
         let s = self;
         write!(
             f,
-            "{} (Case {}{}), δ = {}, {}: {} of {} points fitted, exponent {} [{}, {}], χ²/ν {}; ε·(a + b ln(1/ε)) law: b = {} [{}, {}], χ²/ν {}; |d| = 0.01 at ε = {}, 0.001 at {}{}",
+            "{} (Case {}{}), δ = {}, {}: {} of {} points fitted, exponent {} [{}, {}], χ²/ν {}{}; ε·(a + b ln(1/ε)) law: b = {} [{}, {}], χ²/ν {}; |d| = 0.01 at ε = {}, 0.001 at {}{}",
             s.body,
             s.case,
             if s.k > 0 { format!(", k = {}", s.k) } else { String::new() },
@@ -493,6 +534,18 @@ impl std::fmt::Display for FitRow {
             opt(s.exponent_lo),
             opt(s.exponent_hi),
             opt(s.chi2_dof),
+            if s.small_eps_fitted > 0 {
+                format!(
+                    " (over ε ≤ {SMALL_EPS_MAX:e}: {} points, {} [{}, {}], χ²/ν {})",
+                    s.small_eps_fitted,
+                    opt(s.small_eps_exponent),
+                    opt(s.small_eps_exponent_lo),
+                    opt(s.small_eps_exponent_hi),
+                    opt(s.small_eps_chi2_dof)
+                )
+            } else {
+                String::new()
+            },
             opt(s.log_law_b),
             opt(s.log_law_b_lo),
             opt(s.log_law_b_hi),
@@ -609,6 +662,43 @@ mod tests {
         // No offsets: no fit and no bound.
         assert_eq!((fits(&rows)[1].fitted, fits(&rows)[1].bound), (0, None));
         assert!(fit_power(&pts[..1]).is_none());
+    }
+
+    /// A departure that is O(ε) only below 2.5e-4 and steeper above (the shape of k = 3's): the
+    /// fit over every point mixes the two; the small-ε fit recovers the asymptotic power exactly.
+    #[test]
+    fn the_small_eps_fit_sees_only_the_asymptotic_points() {
+        let rows: Vec<ConvergenceRow> =
+            [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5, 3.125e-5]
+                .iter()
+                .map(|&e: &f64| {
+                    let d = 70.0 * e * (e / SMALL_EPS_MAX).max(1.0).sqrt();
+                    ConvergenceRow {
+                        body: "b".into(),
+                        case: "II".into(),
+                        k: 3,
+                        delta: 0.05,
+                        epsilon: e,
+                        n: 1000,
+                        p12_m: 0.5,
+                        p12_disc: 0.5,
+                        p12_measured: 0.5 + d,
+                        p12_se: 1e-7,
+                        departure_disc: d,
+                        departure_m: d,
+                        departure_m_limit: 0.0,
+                        tau_offset_eps: f64::NAN,
+                        tau_offset_se_eps: f64::NAN,
+                    }
+                })
+                .collect();
+        let f = &fits(&rows)[0];
+        assert_eq!((f.fitted, f.small_eps_fitted), (8, 4));
+        assert!(f.exponent.unwrap() > 1.2, "{f:?}");
+        let small = f.small_eps_exponent.unwrap();
+        assert!((small - 1.0).abs() < 1e-9, "{f:?}");
+        assert!(f.small_eps_chi2_dof.unwrap() < 1e-12, "{f:?}");
+        assert!(f.to_string().contains("over ε ≤ 2.5e-4: 4 points"), "{f}");
     }
 
     #[test]
