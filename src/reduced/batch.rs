@@ -473,8 +473,7 @@ fn set_signs(signs: &mut [[f64; LANES]; 3], i: usize, code: u8) {
 /// |ΔG| > NORM_DRIFT_MAX·|G0|, which the exact look makes at the same checks), or a state that
 /// is not finite (every comparison with a NaN
 /// fails). The exact look then decides every lane of a flagged block as before, so the
-/// outcomes are those of a look at every lane. No lane's test branches or packs bytes: the
-/// compiler keeps the block in vector registers and reduces one mask.
+/// outcomes are those of a look at every lane.
 #[inline(always)]
 fn check_blocks<const GUARD: bool>(
     blocks: &[[[f64; LANES]; 3]],
@@ -486,43 +485,57 @@ fn check_blocks<const GUARD: bool>(
 ) {
     let (ca, cc) = (s.inv[0] - s.inv[1], s.inv[2] - s.inv[1]);
     for (b, g) in blocks.iter().enumerate() {
-        let sg = &signs[b];
-        let mut inside = true;
-        for i in 0..LANES {
-            let (g1, g2, g3) = (g[0][i], g[1][i], g[2][i]);
-            let ei = g1 * g1 * ca + g3 * g3 * cc;
-            e[b][i] = ei;
-            let x = g1 * sg[1][i] + g3 * sg[2][i];
-            let kept = if GUARD {
-                let n2 = g1 * g1 + g2 * g2 + g3 * g3;
-                (n2 - norm0_sq[b][i]).abs() <= NORM_DRIFT_MAX * norm0_sq[b][i]
-            } else {
-                // Without the guard a NaN state still fails both sign tests.
-                let _ = g2;
-                true
-            };
-            inside &= (ei * sg[0][i] > 0.0) & (x > 0.0) & kept;
-        }
-        flags[b] = !inside;
+        flags[b] = !check_block::<GUARD>(g, ca, cc, &signs[b], &norm0_sq[b], &mut e[b]);
     }
 }
 
-/// [`check_blocks`] compiled for AVX2 (the same operations, no fused multiply-add: the same
-/// bits).
+/// One block of [`check_blocks`]: whether every lane is strictly inside its domain (and, with
+/// `GUARD`, within the |G| drift). No lane's test branches: the lanes' failures are collected
+/// as 0/1 bytes and reduced once, so the block stays in vector registers (a `bool` folded lane
+/// by lane made the compiler vectorise across blocks instead, with gathers).
+#[inline(always)]
+fn check_block<const GUARD: bool>(
+    g: &[[f64; LANES]; 3],
+    ca: f64,
+    cc: f64,
+    sg: &[[f64; LANES]; 3],
+    norm0_sq: &[f64; LANES],
+    e: &mut [f64; LANES],
+) -> bool {
+    let mut out = [0u8; LANES];
+    for i in 0..LANES {
+        let (g1, g3) = (g[0][i], g[2][i]);
+        let ei = g1 * g1 * ca + g3 * g3 * cc;
+        e[i] = ei;
+        let x = g1 * sg[1][i] + g3 * sg[2][i];
+        // Without the guard a NaN state still fails both sign tests.
+        let kept = !GUARD || {
+            let n2 = g1 * g1 + g[1][i] * g[1][i] + g3 * g3;
+            (n2 - norm0_sq[i]).abs() <= NORM_DRIFT_MAX * norm0_sq[i]
+        };
+        out[i] = u8::from(!((ei * sg[0][i] > 0.0) & (x > 0.0) & kept));
+    }
+    out.iter().fold(0, |a, &x| a | x) == 0
+}
+
+/// [`check_block`] compiled for AVX2 (the same operations, no fused multiply-add: the same
+/// bits), one block per call: inlined into a loop over blocks, the compiler vectorises across
+/// blocks with gathers, which costs more than the call.
 ///
 /// # Safety
 /// The CPU must support AVX2 (checked by the caller).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn check_blocks_avx2<const GUARD: bool>(
-    blocks: &[[[f64; LANES]; 3]],
-    s: &Stage,
-    signs: &[[[f64; LANES]; 3]],
-    norm0_sq: &[[f64; LANES]],
-    e: &mut [[f64; LANES]],
-    flags: &mut [bool],
-) {
-    check_blocks::<GUARD>(blocks, s, signs, norm0_sq, e, flags)
+#[inline(never)]
+unsafe fn check_block_avx2<const GUARD: bool>(
+    g: &[[f64; LANES]; 3],
+    ca: f64,
+    cc: f64,
+    sg: &[[f64; LANES]; 3],
+    norm0_sq: &[f64; LANES],
+    e: &mut [f64; LANES],
+) -> bool {
+    check_block::<GUARD>(g, ca, cc, sg, norm0_sq, e)
 }
 
 fn check_dispatch<const GUARD: bool>(
@@ -536,8 +549,14 @@ fn check_dispatch<const GUARD: bool>(
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: AVX2 was detected at run time.
-            unsafe { check_blocks_avx2::<GUARD>(blocks, s, signs, norm0_sq, e, flags) };
+            let (ca, cc) = (s.inv[0] - s.inv[1], s.inv[2] - s.inv[1]);
+            for (b, g) in blocks.iter().enumerate() {
+                // SAFETY: AVX2 was detected at run time.
+                let inside = unsafe {
+                    check_block_avx2::<GUARD>(g, ca, cc, &signs[b], &norm0_sq[b], &mut e[b])
+                };
+                flags[b] = !inside;
+            }
             return;
         }
     }

@@ -239,6 +239,10 @@ pub struct Predictor<'a> {
     model: &'a MassModel,
     g_norm: f64,
     s_nodes: Vec<f64>,
+    /// min and max of `s_nodes[..=i]`: the first node across a target is found by bisection
+    /// of these (monotone) instead of a scan of all nodes (`None` when a node is not finite,
+    /// where the scan's comparisons are not those of a min or max).
+    prefix: Option<(Vec<f64>, Vec<f64>)>,
     moments0: crate::rigid::Moments,
 }
 
@@ -249,10 +253,21 @@ impl<'a> Predictor<'a> {
         let s_nodes = (0..=SCAN_INTERVALS)
             .map(|i| Ok(model.sample(node(k, i))?.moments.area_s(g_norm)))
             .collect::<Result<Vec<f64>, GeometryError>>()?;
+        let prefix = s_nodes.iter().all(|x| x.is_finite()).then(|| {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            s_nodes
+                .iter()
+                .map(|&x| {
+                    (lo, hi) = (lo.min(x), hi.max(x));
+                    (lo, hi)
+                })
+                .unzip()
+        });
         Ok(Self {
             model,
             g_norm,
             s_nodes,
+            prefix,
             moments0: model.sample(0.0)?.moments,
         })
     }
@@ -286,6 +301,32 @@ impl<'a> Predictor<'a> {
         let k = self.model.horizon();
         let gap = gap_fn(self.model, self.g_norm, i0);
         let f_tol = 2.0 * f64::EPSILON * target.abs();
+        if let (true, Some((lo, hi))) = (first_only, &self.prefix) {
+            // The scan's first interval whose end gaps differ in sign (a gap of 0 counts as
+            // positive): the first node where min(s[..=i]) − target < 0 when the gap starts
+            // non-negative, where max(s[..=i]) − target ≥ 0 when it starts negative (x − target
+            // is monotone in x, so these are the scan's comparisons of the extreme node). The
+            // root is then the scan's own, bit for bit.
+            let g0 = self.s_nodes[0] - target;
+            let i = if g0 < 0.0 {
+                hi.partition_point(|&m| m - target < 0.0)
+            } else {
+                lo.partition_point(|&m| m - target >= 0.0)
+            };
+            if i > SCAN_INTERVALS {
+                return Ok(Vec::new());
+            }
+            let (g_lo, g_hi) = (self.s_nodes[i - 1] - target, self.s_nodes[i] - target);
+            let (a, b) = (node(k, i - 1), node(k, i));
+            let root = if g_hi == 0.0 {
+                b
+            } else if g_lo == 0.0 {
+                a
+            } else {
+                illinois(&gap, a, b, g_lo, g_hi, f_tol).map_err(TheoryError::from)?
+            };
+            return Ok(vec![root]);
+        }
         Ok(scan_roots(
             k,
             &|i| Ok(self.s_nodes[i] - target),
@@ -421,5 +462,74 @@ mod columns {
             ("f2", RATE),
             ("f3", RATE),
         ];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The predictor's first root (bisection of the prefix extrema) is the scan's, bit for bit:
+    /// at targets across S's range and beyond it, and at the nodes' own values (a gap of exactly
+    /// 0 on a node, where the scan's conventions decide).
+    #[test]
+    fn the_first_root_by_bisection_is_the_scans() {
+        for name in [
+            "rotor_case1.toml",
+            "rotor_case2_even.toml",
+            "symmetric.toml",
+        ] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("bodies")
+                .join(name);
+            let body = crate::body::load(&path).unwrap();
+            let model = MassModel::new(&body).unwrap();
+            let g_norm = body.initial_g().norm();
+            let p = Predictor::new(&model, g_norm).unwrap();
+            assert!(p.prefix.is_some());
+            let scan = |i0: f64| {
+                let target = 2.0 * PI * i0;
+                let gap = gap_fn(&model, g_norm, i0);
+                let f_tol = 2.0 * f64::EPSILON * target.abs();
+                scan_roots(
+                    model.horizon(),
+                    &|i| Ok(p.s_nodes[i] - target),
+                    &|lo, hi, g_lo, g_hi| illinois(&gap, lo, hi, g_lo, g_hi, f_tol),
+                    true,
+                )
+                .unwrap()
+            };
+            let (lo, hi) = p
+                .s_nodes
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            let mut i0s: Vec<f64> = (0..=200)
+                .map(|j| (lo + (hi - lo) * (f64::from(j) / 100.0 - 0.5)) / (2.0 * PI))
+                .collect();
+            // Targets on nodes: i0 from the node's value, and its neighbours in the last bit.
+            for j in (0..=SCAN_INTERVALS).step_by(97) {
+                let i0 = p.s_nodes[j] / (2.0 * PI);
+                i0s.extend([i0, i0.next_up(), i0.next_down()]);
+            }
+            let mut on_node = 0;
+            let mut found = 0;
+            for i0 in i0s {
+                if p.s_nodes.contains(&(2.0 * PI * i0)) {
+                    on_node += 1;
+                }
+                let (a, b) = (p.roots_of(i0, true).unwrap(), scan(i0));
+                assert_eq!(
+                    a.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    b.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    "{name}: I0 = {i0:e}"
+                );
+                found += usize::from(!a.is_empty());
+            }
+            // Both kinds of answer were compared, and some targets fell on a node exactly.
+            assert!(found > 0 && found < 201 + 3 * 43, "{name}: {found}");
+            assert!(on_node > 0, "{name}: no target on a node");
+        }
     }
 }
