@@ -1,4 +1,4 @@
-//! The batched engine's step (a plain timing harness, `cargo bench --bench steps`; about 40
+//! The batched engine's step (a plain timing harness, `cargo bench --bench steps`; about 20
 //! minutes on 2 cores, most of it the DOP853 reference): on rotor_case1 at ε = 5e-4, Sobol
 //! starts in 16 replicas, N = 10⁴ and 10⁶: the wall time of the capture estimate at the old
 //! default step 2e-2·C/|G| and at today's default (`batch::default_dt`), their ratio, and the
