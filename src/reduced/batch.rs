@@ -475,17 +475,25 @@ fn set_signs(signs: &mut [[f64; LANES]; 3], i: usize, code: u8) {
 /// fails). The exact look then decides every lane of a flagged block as before, so the
 /// outcomes are those of a look at every lane.
 #[inline(always)]
-fn check_blocks<const GUARD: bool>(
+fn check_blocks(
     blocks: &[[[f64; LANES]; 3]],
     s: &Stage,
     signs: &[[[f64; LANES]; 3]],
     norm0_sq: &[[f64; LANES]],
     e: &mut [[f64; LANES]],
     flags: &mut [bool],
+    block: impl Fn(
+        &[[f64; LANES]; 3],
+        f64,
+        f64,
+        &[[f64; LANES]; 3],
+        &[f64; LANES],
+        &mut [f64; LANES],
+    ) -> bool,
 ) {
     let (ca, cc) = (s.inv[0] - s.inv[1], s.inv[2] - s.inv[1]);
     for (b, g) in blocks.iter().enumerate() {
-        flags[b] = !check_block::<GUARD>(g, ca, cc, &signs[b], &norm0_sq[b], &mut e[b]);
+        flags[b] = !block(g, ca, cc, &signs[b], &norm0_sq[b], &mut e[b]);
     }
 }
 
@@ -549,18 +557,15 @@ fn check_dispatch<const GUARD: bool>(
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
-            let (ca, cc) = (s.inv[0] - s.inv[1], s.inv[2] - s.inv[1]);
-            for (b, g) in blocks.iter().enumerate() {
-                // SAFETY: AVX2 was detected at run time.
-                let inside = unsafe {
-                    check_block_avx2::<GUARD>(g, ca, cc, &signs[b], &norm0_sq[b], &mut e[b])
-                };
-                flags[b] = !inside;
-            }
+            // SAFETY: AVX2 was detected at run time.
+            let block = |g: &_, ca, cc, sg: &_, n: &_, e: &mut _| unsafe {
+                check_block_avx2::<GUARD>(g, ca, cc, sg, n, e)
+            };
+            check_blocks(blocks, s, signs, norm0_sq, e, flags, block);
             return;
         }
     }
-    check_blocks::<GUARD>(blocks, s, signs, norm0_sq, e, flags)
+    check_blocks(blocks, s, signs, norm0_sq, e, flags, check_block::<GUARD>)
 }
 
 #[cfg(test)]
@@ -630,7 +635,15 @@ mod tests {
         };
         let (mut e1, mut f1) = ([[0.0; LANES]], [false]);
         let (mut e2, mut f2) = ([[0.0; LANES]], [false]);
-        check_blocks::<true>(&blk, &s1, &all_d1, &norm0_sq, &mut e1, &mut f1);
+        check_blocks(
+            &blk,
+            &s1,
+            &all_d1,
+            &norm0_sq,
+            &mut e1,
+            &mut f1,
+            check_block::<true>,
+        );
         check_dispatch::<true>(&blk, &s1, &all_d1, &norm0_sq, &mut e2, &mut f2);
         assert_eq!((e1, f1), (e2, f2));
         let mut seen = [false; 5];
