@@ -176,12 +176,21 @@ fn data_lines(bytes: &[u8], header: bool) -> Vec<(u64, std::ops::Range<usize>)> 
     out
 }
 
-/// The digest lines of the data lines of `bytes` (see [`data_lines`]).
+/// The digest lines of the data lines of `bytes` (see [`data_lines`]). The rows are hashed in
+/// parallel: a run appends its chunks between computing them, so this is time the other
+/// threads wait (FNV-1a takes ~4 cycles a byte; a batched run of 10⁶ samples writes 169 MB).
 fn line_digests(bytes: &[u8], header: bool) -> String {
-    data_lines(bytes, header)
-        .into_iter()
-        .map(|(_, r)| format!("{:016x}\n", crate::body::fnv1a64(&bytes[r])))
-        .collect()
+    use rayon::prelude::*;
+    use std::fmt::Write as _;
+    let digests: Vec<u64> = data_lines(bytes, header)
+        .into_par_iter()
+        .map(|(_, r)| crate::body::fnv1a64(&bytes[r]))
+        .collect();
+    let mut out = String::with_capacity(17 * digests.len());
+    for d in digests {
+        let _ = writeln!(out, "{d:016x}");
+    }
+    out
 }
 
 /// Writes `bytes` (`#` comments, a CSV header, rows) as `path` atomically, and its digests.
