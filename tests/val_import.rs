@@ -86,7 +86,6 @@ fn the_urdf_satellite_is_the_panels_body() {
         "visual ×2",
         "collision",
         "material",
-        "joint limit",
         "transmission",
         "massless frame",
     ] {
@@ -155,23 +154,26 @@ fn bad_models_are_refused_with_file_element_and_line() {
     // The good ones load.
     model_body(dir.path(), "urdf_ok", "urdf", URDF_OK, SCHEDULE).unwrap();
     model_body(dir.path(), "mjcf_ok", "xml", MJCF_OK, SCHEDULE).unwrap();
+    // A massless link on a joint carrying a link on another joint: MuJoCo refuses it (a fixed
+    // child with a mass would make it legal, and is fused into it: see
+    // `a_massless_moving_link_takes_its_fixed_childs_mass`).
     let no_inertial = URDF_OK.replace(
         r#"<link name="arm"><inertial><origin xyz="0.2 0 0"/><mass value="0.3"/><inertia ixx="0.01" iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>"#,
         r#"<link name="arm"/>
   <link name="hand"><inertial><mass value="0.1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="wrist" type="fixed"><parent link="arm"/><child link="hand"/></joint>"#,
+  <joint name="wrist" type="revolute"><parent link="arm"/><child link="hand"/></joint>"#,
     );
     let cases: Vec<(&str, &str, String, &str, &str, &str)> = vec![
-        ("missing_inertial", "urdf", no_inertial, SCHEDULE, "body.model.missing_inertial", ":3: \"arm\""),
+        ("missing_inertial", "urdf", no_inertial, "j = 0.1\nwrist = 0.2", "body.model.massless_moving_body", ":3: body \"arm\""),
         ("negative_mass", "urdf", URDF_OK.replace("value=\"0.3\"", "value=\"-0.3\""), SCHEDULE, "body.model.negative_mass", ":3: <mass>"),
         ("tensor", "urdf", URDF_OK.replace("izz=\"0.02\"", "izz=\"0.5\""), SCHEDULE, "body.model.not_an_inertia", ":3: <inertia>"),
-        ("unknown_joint", "urdf", URDF_OK.to_owned(), "k = 0.5", "body.model.unknown_joint", "model.schedule.k: names no movable joint of the model (known: j)"),
+        ("unknown_joint", "urdf", URDF_OK.to_owned(), "k = 0.5", "body.model.unknown_joint", "[model.schedule] k: names no movable joint of the model (the independent ones: j)"),
         ("unscheduled", "urdf", URDF_OK.to_owned(), "", "body.model.unscheduled_joint", ":4: joint \"j\""),
         ("cycle", "urdf", URDF_OK.replace("</robot>", "  <joint name=\"back\" type=\"fixed\"><parent link=\"arm\"/><child link=\"base\"/></joint>\n</robot>"), SCHEDULE, "body.model.cycle", ":1: <robot name=\"r\">"),
         ("floating", "urdf", URDF_OK.replace("type=\"revolute\"", "type=\"floating\""), SCHEDULE, "body.model.unsupported_joint", ":4: <joint name=\"j\">"),
-        ("unsupported", "xml", MJCF_OK.replace("</mujoco>", "  <equality><weld body1=\"arm\"/></equality>\n</mujoco>"), SCHEDULE, "body.model.unsupported", ":7: <equality>"),
+        ("unsupported", "xml", MJCF_OK.replace("</mujoco>", "  <equality><weld body1=\"arm\"/></equality>\n</mujoco>"), SCHEDULE, "body.model.unsupported", ":7: <weld>"),
         ("malformed", "xml", MJCF_OK.replace("</worldbody>", "</world>"), SCHEDULE, "body.model.malformed_xml", ":6: XML"),
-        ("two_joints", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<joint name=\"j\"/><joint name=\"j2\"/>"), SCHEDULE, "body.model.two_joints", ":4: <joint name=\"j2\">"),
+        ("ball_then_hinge", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<joint name=\"b\" type=\"ball\"/><joint name=\"j\"/>"), "b = [0.0, 0.1, 0.0]\nj = 0.1", "body.model.ball_then_rotation", ":4: <body name=\"arm\">"),
         ("class", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<joint name=\"j\" class=\"nope\"/>"), SCHEDULE, "body.model.unknown_class", ":4: <joint name=\"j\">"),
         ("free_below", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<freejoint/>"), SCHEDULE, "body.model.unsupported_joint", ":4: <freejoint>"),
         (
@@ -198,7 +200,13 @@ fn bad_models_are_refused_with_file_element_and_line() {
         let err = model_body(dir.path(), name, ext, &model, schedule).unwrap_err();
         let msg = err.to_string();
         assert_eq!(err.kind(), kind, "{name}: {msg}");
-        assert!(msg.contains(&format!("{name}.{ext}")), "{name}: {msg}");
+        // The schedule's errors name the body file, the others the model.
+        let file = if where_.starts_with("[model.schedule]") {
+            "toml"
+        } else {
+            ext
+        };
+        assert!(msg.contains(&format!("{name}.{file}")), "{name}: {msg}");
         assert!(msg.contains(where_), "{name}: {msg} lacks {where_:?}");
         common::predict_refuses(
             &dir.path().join(format!("{name}.toml")),
@@ -250,11 +258,7 @@ fn massless_frames_are_folded_away() {
     );
     let a = model_body(dir.path(), "framed", "urdf", &framed, SCHEDULE).unwrap();
     let b = model_body(dir.path(), "direct", "urdf", &direct, SCHEDULE).unwrap();
-    for x in [
-        "massless root",
-        "massless fixed frame (folded)",
-        "massless frame",
-    ] {
+    for x in ["massless root", "massless frame ×2"] {
         assert!(
             a.skipped.iter().any(|s| s == x),
             "{x} not in {:?}",
@@ -319,4 +323,175 @@ fn every_exported_mjcf_reads_back_as_its_body() {
         checked += 1;
     }
     assert!(checked >= 10, "{checked} bodies");
+}
+
+/// The folder of the test models written for these tests.
+fn models() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/models")
+}
+
+/// A misspelt attribute or element where the mass geometry is decided is refused, naming the
+/// file, the line, the element and the closest known name; MJCF everywhere (MuJoCo's schema
+/// refuses them), URDF in the elements that decide the mass geometry.
+#[test]
+fn misspellings_are_refused_with_the_closest_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<(&str, &str, String, &str, &str)> = vec![
+        ("rpyy", "urdf", URDF_OK.replace("<origin xyz=\"0.5 0 0\"/>", "<origin xyz=\"0.5 0 0\" rpyy=\"0 0 1\"/>"), "body.model.unknown_attribute", ":4: <origin>: `rpyy` is not an attribute of <origin> in URDF (did you mean `rpy`?)"),
+        ("xyzz", "urdf", URDF_OK.replace("<axis xyz=\"0 0 1\"/>", "<axis xyzz=\"0 0 1\"/>"), "body.model.unknown_attribute", "(did you mean `xyz`?)"),
+        ("masss", "urdf", URDF_OK.replace("<mass value=\"0.3\"/>", "<mass value=\"0.3\"/><masss value=\"1\"/>"), "body.model.unknown_element", ":3: <masss>: <masss> is not an element of <inertial> in URDF (did you mean `mass`?)"),
+        ("inertal", "urdf", URDF_OK.replace("<link name=\"base\"><inertial>", "<link name=\"base\"><inertal/><inertial>"), "body.model.unknown_element", "(did you mean `inertial`?)"),
+        ("eulr", "xml", MJCF_OK.replace("<body name=\"arm\" pos=\"0.5 0 0\">", "<body name=\"arm\" pos=\"0.5 0 0\" eulr=\"0 0 1\">"), "body.model.unknown_attribute", ":4: <body name=\"arm\">: `eulr` is not an attribute of <body> in MuJoCo's schema, which refuses it (did you mean `euler`?)"),
+        ("poss", "xml", MJCF_OK.replace("<geom type=\"box\"", "<geom poss=\"0 0 1\" type=\"box\""), "body.model.unknown_attribute", "(did you mean `pos`?)"),
+        ("inertial_child", "xml", MJCF_OK.replace("<joint name=\"j\"/>", "<joint name=\"j\"/><inertial pos=\"0 0 0\" mass=\"1\" diaginertia=\"1 1 1\"><foo/></inertial>"), "body.model.unknown_element", ":4: <foo>: <foo> is not an element of <inertial>"),
+        ("frame_attr", "xml", MJCF_OK.replace("<body name=\"arm\" pos=\"0.5 0 0\">", "<frame poss=\"1 0 0\"><body name=\"arm\" pos=\"0.5 0 0\">").replace("</body>\n    </body>", "</body></frame>\n    </body>"), "body.model.unknown_attribute", "`poss` is not an attribute of <frame>"),
+        ("actuator_attr", "xml", MJCF_OK.replace("</mujoco>", "  <actuator><motor joint=\"j\" gearr=\"2\"/></actuator>\n</mujoco>"), "body.model.unknown_attribute", "(did you mean `gear`?)"),
+    ];
+    for (name, ext, model, kind, expected) in cases {
+        let err = model_body(dir.path(), name, ext, &model, SCHEDULE).unwrap_err();
+        let msg = err.to_string();
+        assert_eq!(err.kind(), kind, "{name}: {msg}");
+        assert!(msg.contains(&format!("{name}.{ext}")), "{name}: {msg}");
+        assert!(msg.contains(expected), "{name}: {msg} lacks {expected:?}");
+    }
+}
+
+/// What changes no mass is skipped and listed, never refused: the rover's URDF extensions
+/// (gazebo, transmission, pybullet's contact, Drake's elements and frame, joint_properties,
+/// self_collision_checking, MuJoCo's block) and its mass-0 placeholders; the MJCF figure's
+/// tendons, actuators, sensors, contacts and keyframe.
+#[test]
+fn what_changes_no_mass_is_listed_not_refused() {
+    let rover = load(&models().join("rover.toml")).unwrap();
+    for s in [
+        "gazebo (extension)",
+        "transmission",
+        "contact (extension)",
+        "drake:collision_filter_group (extension)",
+        "frame (extension)",
+        "joint_properties (extension)",
+        "self_collision_checking (extension)",
+        "mujoco (extension)",
+    ] {
+        assert!(
+            rover.skipped.iter().any(|x| x == s),
+            "{s} not in {:?}",
+            rover.skipped
+        );
+    }
+    assert!(
+        rover
+            .skipped
+            .iter()
+            .any(|x| x.starts_with("link \"imu_mount\": mass 0 with a non-zero tensor")),
+        "{:?}",
+        rover.skipped
+    );
+    let figure = load(&models().join("figure.toml")).unwrap();
+    for s in [
+        "tendon",
+        "actuator",
+        "sensor",
+        "contact",
+        "keyframe",
+        "geom outside inertiagrouprange",
+    ] {
+        assert!(
+            figure.skipped.iter().any(|x| x == s),
+            "{s} not in {:?}",
+            figure.skipped
+        );
+    }
+}
+
+/// A mass-0 placeholder with a tensor keeps its tensor (MuJoCo's reading): the rover differs
+/// from itself with the placeholder's tensor set to 0 by exactly that tensor, turned by the
+/// mount's rpy (0.2 about x) and moved by nothing (a tensor without mass has no parallel-axis
+/// term), in the chassis frame at every τ.
+#[test]
+fn a_mass_0_placeholder_keeps_its_tensor() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(models().join("rover.urdf")).unwrap();
+    let zeroed = text.replace(
+        r#"<inertia ixx="0.001" iyy="0.002" izz="0.0025" ixy="0" ixz="0" iyz="0"/>"#,
+        r#"<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/>"#,
+    );
+    assert_ne!(text, zeroed);
+    let schedule = "mast_tilt = { kind = \"smootherstep\", from = 0.0, to = 1.0, start = 0.1, end = 0.9 }\nsteer_l = { kind = \"sine\", amplitude = 0.5, period = 0.5 }";
+    let with = model_body(dir.path(), "with", "urdf", &text, schedule).unwrap();
+    let without = model_body(dir.path(), "without", "urdf", &zeroed, schedule).unwrap();
+    let r = nalgebra::Rotation3::from_euler_angles(0.2, 0.0, 0.0);
+    let own = r.matrix()
+        * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(0.001, 0.002, 0.0025))
+        * r.matrix().transpose();
+    let (g, h) = (
+        MassModel::new(&with).unwrap(),
+        MassModel::new(&without).unwrap(),
+    );
+    for tau in [0.0, 0.5, 1.0] {
+        let (a, b) = (
+            g.sample(tau).unwrap().frame.unwrap(),
+            h.sample(tau).unwrap().frame.unwrap(),
+        );
+        let d = a.inertia - b.inertia - own;
+        assert!(d.amax() < IMPORT_SAME, "τ = {tau}: {d}");
+    }
+}
+
+/// A coupled joint follows its master; a schedule that names it too is taken where it agrees
+/// with the coupling (the gripper's finger written out as the same polynomial of the wrist's
+/// ramp) and refused where it parts, naming the coupling and the first τ.
+#[test]
+fn a_coupled_joint_takes_only_an_agreeing_schedule() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = std::fs::read_to_string(models().join("gripper.xml")).unwrap();
+    let base = "boom = { kind = \"smootherstep\", from = 0.0, to = 1.0, start = 0.1, end = 0.9 }\nreach = { kind = \"sine\", amplitude = 0.05, period = 0.5 }\nwrist = { kind = \"smootherstep\", from = 0.1, to = 1.6, start = 0.2, end = 0.8 }";
+    let plain = model_body(dir.path(), "plain", "xml", &model, base).unwrap();
+    // finger_a = ref + poly(wrist − ref_wrist) = 0.005 + 0.002 + 0.03 x − 0.01 x², x the ramp
+    // from 0 to 1.5.
+    let agreeing = format!("{base}\nfinger_a = {{ kind = \"polynomial\", coefficients = [0.007, 0.03, -0.01], of = {{ kind = \"smootherstep\", from = 0.0, to = 1.5, start = 0.2, end = 0.8 }} }}");
+    let same = model_body(dir.path(), "agreeing", "xml", &model, &agreeing).unwrap();
+    let (g, h) = (
+        MassModel::new(&plain).unwrap(),
+        MassModel::new(&same).unwrap(),
+    );
+    for tau in [0.0, 0.3, 0.6, 1.0] {
+        let (a, b) = (
+            g.sample(tau).unwrap().frame.unwrap(),
+            h.sample(tau).unwrap().frame.unwrap(),
+        );
+        assert!((a.inertia - b.inertia).amax() < IMPORT_SAME, "τ = {tau}");
+        assert!((a.h - b.h).amax() < IMPORT_SAME, "τ = {tau}");
+    }
+    let parting = format!("{base}\nfinger_a = 0.0");
+    let err = model_body(dir.path(), "parting", "xml", &model, &parting).unwrap_err();
+    let msg = err.to_string();
+    assert_eq!(err.kind(), "body.model.coupled_schedule", "{msg}");
+    for part in [
+        "parting.toml",
+        "[model.schedule] finger_a",
+        "<equality><joint joint1=\"finger_a\">",
+        "at τ = 0:",
+        "0.007",
+    ] {
+        assert!(msg.contains(part), "{msg} lacks {part:?}");
+    }
+}
+
+/// The couplings' own faults: a coupling naming a joint the model lacks, a loop of couplings.
+#[test]
+fn broken_couplings_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = std::fs::read_to_string(models().join("gripper.xml")).unwrap();
+    let schedule = "boom = 0.1\nreach = 0.0\nwrist = 0.3";
+    let missing = model.replace("joint2=\"wrist\"", "joint2=\"wrsit\"");
+    let err = model_body(dir.path(), "missing", "xml", &missing, schedule).unwrap_err();
+    assert_eq!(err.kind(), "body.model.unknown_joint", "{err}");
+    assert!(err.to_string().contains("\"wrsit\""), "{err}");
+    let looped = model.replace(
+        "<joint name=\"open\" joint1=\"finger_a\" joint2=\"wrist\"",
+        "<joint name=\"open\" joint1=\"finger_a\" joint2=\"finger_b\"",
+    );
+    let err = model_body(dir.path(), "looped", "xml", &looped, schedule).unwrap_err();
+    assert_eq!(err.kind(), "body.model.coupling_loop", "{err}");
 }

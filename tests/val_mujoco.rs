@@ -575,3 +575,138 @@ fn mujoco_compiles_the_shipped_models_into_our_moments() {
         }
     }
 }
+
+/// A joint that follows another in a test model, as MuJoCo's equality states it: joint −
+/// its ref = Σ c_k (master − its ref)^k.
+struct Follows {
+    joint: &'static str,
+    master: &'static str,
+    coefficients: &'static [f64],
+    refs: (f64, f64),
+}
+
+/// MuJoCo's own compile of a model file of ours (`tests/data/models/`) and our import of it,
+/// with the schedule's coordinates (and the couplings' for the joints that follow others) in
+/// qpos, have the same principal moments at five τ: the model read as MuJoCo reads it.
+/// `urdf_fusestatic_off`: a URDF compiled with `<compiler fusestatic="false"/>` added (MuJoCo
+/// otherwise welds its root to the world and fuses the base's mass away).
+fn mujoco_reads_as_we_do(model_file: &str, body_file: &str, follows: &[Follows]) {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/models");
+    let body = overturn::body::load(&folder.join(body_file)).unwrap();
+    let path = folder.join(model_file);
+    let model = if model_file.ends_with(".urdf") {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let text = if text.contains("<compiler ") {
+            text.replacen("<compiler ", "<compiler fusestatic=\"false\" ", 1)
+        } else {
+            let at = text.find("<robot").unwrap();
+            let close = at + text[at..].find('>').unwrap() + 1;
+            format!(
+                "{}<mujoco><compiler fusestatic=\"false\"/></mujoco>{}",
+                &text[..close],
+                &text[close..]
+            )
+        };
+        Model::from_xml(&text).unwrap()
+    } else {
+        Model::from_file(&path).unwrap()
+    };
+    let geometry = MassModel::new(&body).unwrap();
+    let schedule = &body.spec.model.as_ref().unwrap().schedule;
+    let mut d = Data::new(&model).unwrap();
+    let joints = model.joints();
+    for tau in [0.0, 0.21, 0.5, 0.77, 1.0] {
+        let mut q = std::collections::HashMap::new();
+        for (name, adr) in &joints {
+            match schedule.get(name) {
+                Some(toml::Value::Array(items)) => {
+                    let th: Vec<f64> = items
+                        .iter()
+                        .map(|v| {
+                            let p: overturn::body::Profile = v.clone().try_into().unwrap();
+                            p.value(tau)
+                        })
+                        .collect();
+                    let r = nalgebra::UnitQuaternion::from_scaled_axis(Vector3::new(
+                        th[0], th[1], th[2],
+                    ));
+                    d.qpos()[*adr..*adr + 4].copy_from_slice(&[r.w, r.i, r.j, r.k]);
+                }
+                Some(v) => {
+                    let p: overturn::body::Profile = v.clone().try_into().unwrap();
+                    d.qpos()[*adr] = p.value(tau);
+                    q.insert(name.clone(), p.value(tau));
+                }
+                None => {}
+            }
+        }
+        for f in follows {
+            let x = q[f.master] - f.refs.1;
+            let y: f64 = f
+                .coefficients
+                .iter()
+                .enumerate()
+                .map(|(k, c)| c * x.powi(k as i32))
+                .sum();
+            let adr = joints.iter().find(|(n, _)| n == f.joint).unwrap().1;
+            d.qpos()[adr] = f.refs.0 + y;
+            q.insert(f.joint.to_owned(), f.refs.0 + y);
+        }
+        same_moments(&mut d, &geometry, tau, model_file);
+    }
+}
+
+/// A human-like figure: bodies of two and three hinges, a slide among them, a ref, classes
+/// from an included file, a frame, geoms by fromto (a box among them) and one outside the
+/// inertia group range.
+#[test]
+fn mujoco_reads_the_figure_as_we_do() {
+    mujoco_reads_as_we_do("figure.xml", "figure.toml", &[]);
+}
+
+/// Masses from meshes: an L-shaped OBJ (non-convex, MuJoCo's default `legacy` inertia), a binary
+/// STL (`exact`), a scaled OBJ with a given mass, a `shell` mesh, a visual mesh of mass 0.
+#[test]
+fn mujoco_reads_the_mesh_probe_as_we_do() {
+    mujoco_reads_as_we_do("probe.xml", "probe.toml", &[]);
+}
+
+/// Joint equalities: a finger follows the wrist by a quadratic with references, the other
+/// finger mirrors it; a tendon equality and an inactive one change nothing.
+#[test]
+fn mujoco_reads_the_gripper_as_we_do() {
+    mujoco_reads_as_we_do(
+        "gripper.xml",
+        "gripper.toml",
+        &[
+            Follows {
+                joint: "finger_a",
+                master: "wrist",
+                coefficients: &[0.002, 0.03, -0.01],
+                refs: (0.005, 0.1),
+            },
+            Follows {
+                joint: "finger_b",
+                master: "finger_a",
+                coefficients: &[0.0, -1.0],
+                refs: (0.0, 0.005),
+            },
+        ],
+    );
+}
+
+/// A URDF full of other readers' extensions, with mass-0 placeholders (one keeping its tensor,
+/// as MuJoCo keeps it) and a mimic joint.
+#[test]
+fn mujoco_reads_the_rover_as_we_do() {
+    mujoco_reads_as_we_do(
+        "rover.urdf",
+        "rover.toml",
+        &[Follows {
+            joint: "steer_r",
+            master: "steer_l",
+            coefficients: &[0.02, -0.9],
+            refs: (0.0, 0.0),
+        }],
+    );
+}

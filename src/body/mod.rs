@@ -660,7 +660,7 @@ fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
                 Problem::DuplicateName,
             ));
         }
-        validate_mass(&f, &l.shape, l.density, &l.mass_properties)?;
+        validate_mass(&f, &l.shape, l.density, &l.mass_properties, true)?;
         check_vector(&format!("{f}.offset"), &l.offset)?;
         let j = format!("{f}.joint");
         match &l.joint {
@@ -778,16 +778,24 @@ pub fn link_order(links: &[LinkSpec]) -> Vec<(usize, Option<usize>)> {
 }
 
 fn validate_base(base: &Base) -> Result<(), SpecError> {
-    validate_mass("base", &base.shape, base.density, &base.mass_properties)
+    validate_mass(
+        "base",
+        &base.shape,
+        base.density,
+        &base.mass_properties,
+        false,
+    )
 }
 
 /// The mass description at `at` (`base`, `link[i]`): a shape with a density, or explicit mass
-/// properties.
+/// properties; where `frame_ok` (a link), mass 0 with a tensor 0 is a massless frame between
+/// joints (as a model body with several joints is read).
 fn validate_mass(
     at: &str,
     shape: &Option<Shape>,
     density: Option<f64>,
     mass_properties: &Option<MassPropertiesSpec>,
+    frame_ok: bool,
 ) -> Result<(), SpecError> {
     match (shape, density, mass_properties) {
         (Some(shape), Some(density), None) => {
@@ -814,6 +822,11 @@ fn validate_mass(
                     check_direction(&format!("{at}.shape.axis"), axis)?;
                 }
             }
+            Ok(())
+        }
+        (None, None, Some(mp))
+            if frame_ok && mp.mass == 0.0 && mp.center == [0.0; 3] && mp.inertia == [0.0; 6] =>
+        {
             Ok(())
         }
         (None, None, Some(mp)) => {
@@ -940,7 +953,11 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
                 });
             }
         }
-        let (imported, bytes) = import::import(&model, folder)?;
+        let cx = import::Context {
+            body_file: origin,
+            horizon: spec.experiment.horizon,
+        };
+        let (imported, bytes) = import::import(&model, cx)?;
         spec.base = Some(imported.base);
         let own = std::mem::take(&mut spec.link);
         spec.link = imported.links;

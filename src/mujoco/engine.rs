@@ -31,6 +31,11 @@ mod ffi {
         pub fn ot_warning_count() -> c_int;
         pub fn ot_load_xml(xml: *const c_char, error: *mut c_char, error_sz: c_int)
             -> *mut MjModel;
+        pub fn ot_load_file(
+            path: *const c_char,
+            error: *mut c_char,
+            error_sz: c_int,
+        ) -> *mut MjModel;
         pub fn ot_delete_model(m: *mut MjModel);
         pub fn ot_make_data(m: *const MjModel) -> *mut MjData;
         pub fn ot_delete_data(d: *mut MjData);
@@ -237,6 +242,26 @@ impl Model {
         let mut error = vec![0 as c_char; 1024];
         // SAFETY: NUL-terminated input, an error buffer of the size passed.
         let ptr = unsafe { ffi::ot_load_xml(text.as_ptr(), error.as_mut_ptr(), 1024) };
+        Self::loaded(ptr, &error)
+    }
+
+    /// Compiles a model file (MJCF or URDF) as MuJoCo reads it from its path: its includes
+    /// and meshes found from its folder.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, MujocoError> {
+        check_version()?;
+        let text =
+            CString::new(path.to_string_lossy().as_bytes()).map_err(|_| MujocoError::Engine {
+                call: "load",
+                message: "the path holds a NUL byte".to_owned(),
+            })?;
+        let mut error = vec![0 as c_char; 1024];
+        // SAFETY: NUL-terminated input, an error buffer of the size passed.
+        let ptr = unsafe { ffi::ot_load_file(text.as_ptr(), error.as_mut_ptr(), 1024) };
+        Self::loaded(ptr, &error)
+    }
+
+    /// The model `ptr` points to, or the error MuJoCo wrote into `error`.
+    fn loaded(ptr: *mut ffi::MjModel, error: &[c_char]) -> Result<Self, MujocoError> {
         NonNull::new(ptr).map(|ptr| Self { ptr }).ok_or_else(|| {
             // SAFETY: MuJoCo writes a NUL-terminated message into the buffer.
             let message = unsafe { CStr::from_ptr(error.as_ptr()) }

@@ -355,7 +355,9 @@ impl MjcfWriter {
     /// Link `i` of `geometry` (tree order) as a body nested in its parent's, at its anchor with
     /// the parent's axes (the link frame at zero coordinates), its joint (none for a fixed
     /// one), its mass properties, its shape if it has one, then its children (`children[i]`),
-    /// indented `depth` levels.
+    /// indented `depth` levels. A massless link with one child (a frame between two joints, as
+    /// a model body with several joints is read) is written with it as one body holding both
+    /// joints, MuJoCo's way: the body at the last link's frame, each joint at its own point.
     fn link(
         &mut self,
         geometry: &MultibodyGeometry,
@@ -365,15 +367,56 @@ impl MjcfWriter {
         i: usize,
         depth: usize,
     ) {
-        let tl = &geometry.links()[i];
-        let part = unique(taken, "l", Some(geometry.link_name(i)), i);
+        let links = geometry.links();
+        let frame = |k: usize| {
+            links[k].mass == 0.0 && links[k].inertia == Matrix3::zeros() && specs[k].shape.is_none()
+        };
+        let mut chain = vec![i];
+        while let (true, [c]) = (
+            frame(chain[chain.len() - 1]),
+            children[chain[chain.len() - 1]].as_slice(),
+        ) {
+            chain.push(*c);
+        }
+        let m = chain[chain.len() - 1];
+        let parts: Vec<String> = chain
+            .iter()
+            .map(|&k| unique(taken, "l", Some(geometry.link_name(k)), k))
+            .collect();
         let pad = "  ".repeat(depth);
+        let at: Vector3<f64> = chain.iter().map(|&k| links[k].anchor).sum();
         let _ = writeln!(
             self.x,
-            r#"{pad}<body name="{part}" pos="{}">"#,
-            vec3(&tl.anchor)
+            r#"{pad}<body name="{}" pos="{}">"#,
+            parts[parts.len() - 1],
+            vec3(&at)
         );
-        let joint = match &tl.motion {
+        for (n, &k) in chain.iter().enumerate() {
+            let after: Vector3<f64> = chain[n + 1..].iter().map(|&c| links[c].anchor).sum();
+            self.joint(&pad, &parts[n], &links[k].motion, &(-after), k);
+        }
+        let tl = &links[m];
+        let _ = writeln!(
+            self.x,
+            "{pad}  {}",
+            base_inertial(&tl.center, tl.mass, &tl.inertia)
+        );
+        if let Some(shape) = &specs[m].shape {
+            let _ = writeln!(
+                self.x,
+                "{pad}  {}",
+                shape_geom_at(shape, &Vector3::from(specs[m].offset))
+            );
+        }
+        for &c in &children[m] {
+            self.link(geometry, specs, children, taken, c, depth + 1);
+        }
+        let _ = writeln!(self.x, "{pad}</body>");
+    }
+
+    /// The joint of link `k` moving by `motion`, named `part`, at `pos` in its body's frame.
+    fn joint(&mut self, pad: &str, part: &str, motion: &Motion, pos: &Vector3<f64>, k: usize) {
+        let joint = match motion {
             Motion::Revolute { axis, angle } => Some((
                 format!(r#"type="hinge" axis="{}""#, vec3(axis)),
                 JointKind::Hinge,
@@ -392,25 +435,14 @@ impl MjcfWriter {
             Motion::Fixed => None,
         };
         if let Some((attrs, kind, drive)) = joint {
-            let _ = writeln!(self.x, r#"{pad}  <joint name="{part}" {attrs}/>"#);
-            self.push_joint(part.clone(), kind, drive, Some(i));
+            let at = if *pos == Vector3::zeros() {
+                String::new()
+            } else {
+                format!(r#" pos="{}""#, vec3(pos))
+            };
+            let _ = writeln!(self.x, r#"{pad}  <joint name="{part}" {attrs}{at}/>"#);
+            self.push_joint(part.to_owned(), kind, drive, Some(k));
         }
-        let _ = writeln!(
-            self.x,
-            "{pad}  {}",
-            base_inertial(&tl.center, tl.mass, &tl.inertia)
-        );
-        if let Some(shape) = &specs[i].shape {
-            let _ = writeln!(
-                self.x,
-                "{pad}  {}",
-                shape_geom_at(shape, &Vector3::from(specs[i].offset))
-            );
-        }
-        for &c in &children[i] {
-            self.link(geometry, specs, children, taken, c, depth + 1);
-        }
-        let _ = writeln!(self.x, "{pad}</body>");
     }
 
     /// The opening of the file: the model, the comment saying where it comes from, the

@@ -68,6 +68,23 @@ mjModel *ot_load_xml(const char *xml, char *error, int error_sz) {
   return m;
 }
 
+/* A model file by its path: MuJoCo resolves its includes and meshes from the file's folder. */
+mjModel *ot_load_file(const char *path, char *error, int error_sz) {
+  ot_install();
+  mjModel *volatile m = NULL;
+  jmp_buf here;
+  jmp_buf *outer = ot_jump;
+  if (setjmp(here) == 0) {
+    ot_jump = &here;
+    m = mj_loadXML(path, NULL, error, error_sz);
+  } else {
+    snprintf(error, error_sz, "%s", ot_message);
+    m = NULL;
+  }
+  ot_jump = outer;
+  return m;
+}
+
 void ot_delete_model(mjModel *m) { mj_deleteModel(m); }
 mjData *ot_make_data(const mjModel *m) { return mj_makeData(m); }
 void ot_delete_data(mjData *d) { mj_deleteData(d); }

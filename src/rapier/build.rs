@@ -563,6 +563,11 @@ impl RapierModel {
         }
         let (s0, geometry) = geometry?;
         check_spherical_angles(&geometry)?;
+        if let Some(i) = geometry.links().iter().position(|l| l.mass == 0.0) {
+            return Err(RapierError::MasslessLink {
+                link: geometry.link_label(i).to_owned(),
+            });
+        }
         let fr = s0.frame.ok_or(RapierError::AbstractBody)?;
         let params = integration_parameters(&opts);
         let mut world = World::default();

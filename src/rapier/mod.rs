@@ -96,6 +96,12 @@ pub enum RapierError {
         /// The largest angle accepted.
         max: f64,
     },
+    /// A link without mass: a frame between joints (a model body with several joints).
+    #[error("{link}: a link without mass (a frame between two joints, as a model body with several joints is read): rapier needs a mass on every body it drives; run the body with the reduced, batched or MuJoCo engines")]
+    MasslessLink {
+        /// The link, as the file names it.
+        link: String,
+    },
     /// Mass geometry.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
@@ -142,6 +148,7 @@ impl RapierError {
             RapierError::AbstractBody => "full.abstract_body",
             RapierError::Links(_) => "full.links",
             RapierError::SphericalNearPi { .. } => "full.spherical_near_pi",
+            RapierError::MasslessLink { .. } => "full.massless_link",
             RapierError::Geometry(g) => g.kind(),
             RapierError::BadOption { .. } => "full.bad_option",
             RapierError::OutOfRange { .. } => "full.out_of_range",

@@ -16,13 +16,19 @@
 //! change the mass geometry (visuals, collisions, materials, sensors, actuators, …) are skipped
 //! and listed once ([`Imported::skipped`]). The format: docs/body-files.md § Models.
 
+mod build;
+pub mod mesh;
 pub mod mjcf;
+pub mod schema;
 pub mod urdf;
+pub mod xml;
 
-use super::{Base, JointSpec, LinkSpec, MassPropertiesSpec, Profile};
+use super::{Base, LinkSpec};
+pub use build::build;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use xml::Element;
 
 /// The `[model]` section of a body file.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
@@ -33,9 +39,10 @@ pub struct ModelSpec {
     /// `urdf` or `mjcf`; default from the extension (`.urdf`; `.xml`, `.mjcf`).
     #[serde(default)]
     pub format: Option<ModelFormat>,
-    /// Every movable joint by its name in the model: a profile of τ (`{ kind = .. }`), a
-    /// constant (a number), or for a ball joint three of them (its rotation vector in the
-    /// joint's body frame).
+    /// Every independent movable joint by its name in the model: a profile of τ
+    /// (`{ kind = .. }`), a constant (a number), or for a ball joint three of them (its rotation
+    /// vector in the joint's body frame). A coupled joint follows its master; it may be named
+    /// too where its schedule agrees with the coupling.
     #[serde(default)]
     pub schedule: BTreeMap<String, toml::Value>,
 }
@@ -53,9 +60,12 @@ pub enum ModelFormat {
 /// A model element that cannot be imported: where and why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImportError {
+    /// The file at fault, where it is not the model file itself (an included file, a mesh, the
+    /// body file for its schedule).
+    pub file: Option<PathBuf>,
     /// The line (1-based), where the problem has one.
     pub line: Option<u64>,
-    /// The element, e.g. `<joint name="hinge">`, or `model.schedule.hinge`.
+    /// The element, e.g. `<joint name="hinge">`, or `[model.schedule] hinge`.
     pub element: String,
     /// What is wrong.
     pub message: String,
@@ -71,6 +81,7 @@ impl ImportError {
         message: impl Into<String>,
     ) -> Self {
         ImportError {
+            file: None,
             line,
             element: element.into(),
             message: message.into(),
@@ -78,10 +89,18 @@ impl ImportError {
         }
     }
 
-    /// As a body error naming the model file.
-    pub fn at(self, path: &Path) -> super::BodyError {
+    /// The same error in `path`, unless it already names a file.
+    pub(crate) fn in_file(mut self, path: &Path) -> Self {
+        if self.file.is_none() {
+            self.file = Some(path.to_path_buf());
+        }
+        self
+    }
+
+    /// As a body error naming its file (`model`, the model file, unless it names another).
+    pub fn at(self, model: &Path) -> super::BodyError {
         super::BodyError::External {
-            path: path.to_path_buf(),
+            path: self.file.unwrap_or_else(|| model.to_path_buf()),
             line: self.line,
             element: self.element,
             message: self.message,
@@ -101,6 +120,17 @@ pub enum ModelJointKind {
     Ball,
 }
 
+impl ModelJointKind {
+    /// Its name in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelJointKind::Hinge => "hinge",
+            ModelJointKind::Slide => "slide",
+            ModelJointKind::Ball => "ball",
+        }
+    }
+}
+
 /// A movable joint of a model body: its name, kind, point and axis in the body's frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelJoint {
@@ -114,6 +144,29 @@ pub struct ModelJoint {
     pub point: Vector3<f64>,
     /// Its axis in the body's frame (unit; unused for a ball).
     pub axis: Vector3<f64>,
+    /// The coordinate at which the body is in its model frame (MJCF `ref`; 0 in URDF): the
+    /// joint turns or slides by q − ref.
+    pub reference: f64,
+    /// Its range (MJCF `range`, URDF `<limit lower upper>`), where given, in radians or
+    /// lengths: for the model's description and placeholder schedules.
+    pub range: Option<[f64; 2]>,
+}
+
+/// A joint that follows another: joint − its ref = Σ c_k (master − its ref)^k (MJCF
+/// `<equality><joint joint1 joint2 polycoef>`, joint1 following joint2; URDF `<mimic joint
+/// multiplier offset>`: c = [offset, multiplier]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coupling {
+    /// The dependent joint.
+    pub joint: String,
+    /// The joint it follows (`None`: held at c_0).
+    pub master: Option<String>,
+    /// c_0, c_1, ….
+    pub coefficients: Vec<f64>,
+    /// The element that states it, for messages.
+    pub element: String,
+    /// Its line.
+    pub line: u64,
 }
 
 /// Mass, centre and tensor about the centre in a body's frame.
@@ -140,10 +193,20 @@ pub struct ModelBody {
     pub position: Vector3<f64>,
     /// Its frame's turn relative to the parent's.
     pub rotation: Rotation3<f64>,
-    /// Its joint to the parent (`None`: fixed).
-    pub joint: Option<ModelJoint>,
+    /// Its joints to the parent, applied in this order, each in the frame the ones before it
+    /// moved (MJCF); none: fixed.
+    pub joints: Vec<ModelJoint>,
     /// Its mass (`None`: massless, allowed for a leaf only, which is then skipped).
     pub inertial: Option<ModelInertial>,
+}
+
+/// A model as its reader read it: the bodies in tree order and the couplings of its joints.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Model {
+    /// The bodies, the root first.
+    pub bodies: Vec<ModelBody>,
+    /// Joints that follow others.
+    pub couplings: Vec<Coupling>,
 }
 
 /// A model read into base + links.
@@ -181,90 +244,79 @@ impl Skipped {
     }
 }
 
-/// Reads the model `spec` names (relative to `folder`): the imported parts and the file's
-/// bytes (for the body's fingerprint).
-pub fn import(spec: &ModelSpec, folder: &Path) -> Result<(Imported, Vec<u8>), super::BodyError> {
+/// Where a model is read for: the body file naming it (its schedule's errors name it) and the
+/// body's horizon K (a coupled joint's own schedule is checked over [0, K]).
+#[derive(Debug, Clone, Copy)]
+pub struct Context<'a> {
+    /// The body file.
+    pub body_file: &'a Path,
+    /// K.
+    pub horizon: f64,
+}
+
+/// Reads the model `spec` names (relative to the body file's folder): the imported parts and
+/// the bytes of every file read (for the body's fingerprint).
+pub fn import(spec: &ModelSpec, cx: Context) -> Result<(Imported, Vec<u8>), super::BodyError> {
+    let folder = cx.body_file.parent().unwrap_or_else(|| Path::new(""));
     let path = folder.join(&spec.file);
-    let bytes = std::fs::read(&path).map_err(|error| super::BodyError::Read {
-        path: path.clone(),
-        error,
-    })?;
     let format = match spec.format {
         Some(f) => f,
-        None => match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase) {
+        None => match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+        {
             Some(e) if e == "urdf" => ModelFormat::Urdf,
             Some(e) if e == "xml" || e == "mjcf" => ModelFormat::Mjcf,
             other => {
+                let what = other.map_or_else(
+                    || "it has no extension".to_owned(),
+                    |e| {
+                        format!(
+                            "its extension .{} is neither .urdf nor .xml/.mjcf",
+                            xml::elide(&e)
+                        )
+                    },
+                );
                 return Err(ImportError::new(
                     None,
-                    "model.format",
+                    "[model] format",
                     "format",
                     format!(
-                        "cannot tell the format from the extension {other:?}: give model.format = \"urdf\" or \"mjcf\""
+                        "cannot tell the model's format: {what}; give format = \"urdf\" or \"mjcf\" in [model]"
                     ),
                 )
-                .at(&path))
+                .in_file(cx.body_file)
+                .at(&path));
             }
         },
     };
-    let text = std::str::from_utf8(&bytes).map_err(|e| {
-        ImportError::new(None, "file", "not_utf8", format!("not UTF-8 text: {e}")).at(&path)
-    })?;
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
-        ImportError::new(
-            Some(u64::from(e.pos().row)),
-            "XML",
-            "malformed_xml",
-            format!("malformed XML: {e}"),
-        )
-        .at(&path)
-    })?;
+    let mut sources = xml::Sources::default();
     let mut skipped = Skipped::default();
-    let bodies = match format {
-        ModelFormat::Urdf => urdf::read(&doc, &mut skipped),
-        ModelFormat::Mjcf => mjcf::read(&doc, &mut skipped),
-    }
+    let model = (|| {
+        let root = sources.parse(&path)?;
+        match format {
+            ModelFormat::Urdf => urdf::read(&root, &mut skipped),
+            ModelFormat::Mjcf => mjcf::read(root, &path, &mut sources, &mut skipped),
+        }
+    })()
     .map_err(|e| e.at(&path))?;
-    let imported = build(&bodies, &spec.schedule, skipped).map_err(|e| e.at(&path))?;
-    Ok((imported, bytes))
+    let imported = build(&model, &spec.schedule, skipped, cx).map_err(|e| e.at(&path))?;
+    Ok((imported, sources.bytes))
 }
 
-/// An error at `node`: its line and its tag (with its name).
-pub(crate) fn err(
-    node: &roxmltree::Node,
-    kind: &'static str,
-    message: impl Into<String>,
-) -> ImportError {
-    ImportError::new(Some(line_of(node)), describe(node), kind, message)
-}
-
-/// An element's child elements.
-pub(crate) fn children<'a, 'i>(
-    node: &roxmltree::Node<'a, 'i>,
-) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> {
-    node.children().filter(|c| c.is_element())
-}
-
-/// A node's line.
-pub(crate) fn line_of(node: &roxmltree::Node) -> u64 {
-    u64::from(node.document().text_pos_at(node.range().start).row)
-}
-
-/// `<tag name="…">` for messages.
-pub(crate) fn describe(node: &roxmltree::Node) -> String {
-    match node.attribute("name") {
-        Some(n) => format!("<{} name=\"{n}\">", node.tag_name().name()),
-        None => format!("<{}>", node.tag_name().name()),
-    }
+/// An error at `node`: its file, line and tag (with its name).
+pub(crate) fn err(node: &Element, kind: &'static str, message: impl Into<String>) -> ImportError {
+    node.err(kind, message)
 }
 
 /// The numbers of an attribute, `n` of them (`None` for any count).
 pub(crate) fn numbers(
-    node: &roxmltree::Node,
+    node: &Element,
     attr: &str,
     n: Option<usize>,
 ) -> Result<Option<Vec<f64>>, ImportError> {
-    node.attribute(attr)
+    node.attr(attr)
         .map(|text| parse_numbers(node, attr, text, n))
         .transpose()
 }
@@ -272,18 +324,19 @@ pub(crate) fn numbers(
 /// The numbers of `text`, the value of `node`'s attribute `attr` (its own or its class's), `n`
 /// of them (`None` for any count).
 pub(crate) fn parse_numbers(
-    node: &roxmltree::Node,
+    node: &Element,
     attr: &str,
     text: &str,
     n: Option<usize>,
 ) -> Result<Vec<f64>, ImportError> {
     let bad = |why: String| {
         ImportError::new(
-            Some(line_of(node)),
-            format!("{} {attr}=\"{text}\"", describe(node)),
+            Some(node.line),
+            format!("{} {attr}=\"{}\"", node.describe(), xml::elide(text)),
             "bad_number",
             why,
         )
+        .in_file(&node.file)
     };
     let v = text
         .split_whitespace()
@@ -291,7 +344,7 @@ pub(crate) fn parse_numbers(
             t.parse::<f64>()
                 .ok()
                 .filter(|x| x.is_finite())
-                .ok_or_else(|| bad(format!("{t:?} is not a finite number")))
+                .ok_or_else(|| bad(format!("{:?} is not a finite number", xml::elide(t))))
         })
         .collect::<Result<Vec<f64>, _>>()?;
     if let Some(n) = n {
@@ -302,24 +355,31 @@ pub(crate) fn parse_numbers(
     Ok(v)
 }
 
-/// A tensor is a body's: positive definite, each principal moment ≤ the sum of the others
-/// ([`crate::rigid::physical_moments`], as the body file's `mass_properties`).
-pub(crate) fn check_inertial(node: &roxmltree::Node, i: &ModelInertial) -> Result<(), ImportError> {
-    let here = || (Some(line_of(node)), describe(node));
-    if i.mass.is_nan() || i.mass <= 0.0 {
-        let (l, e) = here();
-        return Err(ImportError::new(
-            l,
-            e,
+/// An explicit inertial as MuJoCo checks one: a mass not negative, a tensor a body's
+/// (positive definite, each principal moment at most the sum of the others), or all zero where
+/// `zero_ok` (MJCF `diaginertia`; a mass without a tensor is left to [`build`], which takes it
+/// only on a fixed body). Moving bodies are checked again after their fixed bodies are fused.
+pub(crate) fn check_inertial(
+    node: &Element,
+    i: &ModelInertial,
+    zero_ok: bool,
+) -> Result<(), ImportError> {
+    if i.mass.is_nan() || i.mass < 0.0 {
+        return Err(node.err(
             "negative_mass",
-            format!("mass {} must be positive", i.mass),
+            format!("mass {} is negative", xml::short(i.mass)),
         ));
     }
-    crate::rigid::physical_moments(&i.tensor).map(|_| ()).map_err(|e| {
-        let (l, el) = here();
-        ImportError::new(
-            l,
-            el,
+    if zero_ok && i.tensor == Matrix3::zeros() {
+        return Ok(());
+    }
+    check_tensor(node, &i.tensor)
+}
+
+/// The tensor is a body's (positive definite, the triangle inequalities).
+pub(crate) fn check_tensor(node: &Element, t: &Matrix3<f64>) -> Result<(), ImportError> {
+    crate::rigid::physical_moments(t).map(|_| ()).map_err(|e| {
+        node.err(
             "not_an_inertia",
             format!(
                 "principal moments {:.6e}, {:.6e}, {:.6e}: not a body's inertia (positive, each at most the sum of the others)",
@@ -327,328 +387,4 @@ pub(crate) fn check_inertial(node: &roxmltree::Node, i: &ModelInertial) -> Resul
             ),
         )
     })
-}
-
-/// Smallest deviation from the identity, per entry, of a turn treated as none (a ball joint's
-/// body frame must keep the base's axes): rounding of a few products of f64 rotations.
-const NO_TURN: f64 = 1e-12;
-
-/// Base + links from the model's bodies and the schedule.
-pub fn build(
-    bodies: &[ModelBody],
-    schedule: &BTreeMap<String, toml::Value>,
-    skipped: Skipped,
-) -> Result<Imported, ImportError> {
-    let mut skipped = skipped;
-    let folded = fold_massless(bodies, &mut skipped)?;
-    let bodies = folded.as_slice();
-    let root = bodies
-        .first()
-        .ok_or_else(|| ImportError::new(None, "model", "no_bodies", "the model has no body"))?;
-    let Some(root_in) = root.inertial else {
-        return Err(ImportError::new(
-            Some(root.line),
-            format!("root {:?}", root.name),
-            "missing_inertial",
-            "the root (the base) has no inertial: the base needs a mass",
-        ));
-    };
-    // Every movable joint, for the schedule.
-    let movable: Vec<&ModelJoint> = bodies.iter().filter_map(|b| b.joint.as_ref()).collect();
-    let known = || {
-        let names: Vec<&str> = movable.iter().map(|j| j.name.as_str()).collect();
-        if names.is_empty() {
-            "none: the model has no movable joint".to_owned()
-        } else {
-            names.join(", ")
-        }
-    };
-    for (k, j) in movable.iter().enumerate() {
-        if movable[..k].iter().any(|o| o.name == j.name) {
-            return Err(ImportError::new(
-                Some(j.line),
-                format!("joint {:?}", j.name),
-                "duplicate_name",
-                "a second movable joint of this name: one schedule entry cannot tell them apart",
-            ));
-        }
-    }
-    for name in schedule.keys() {
-        if !movable.iter().any(|j| &j.name == name) {
-            return Err(ImportError::new(
-                None,
-                format!("model.schedule.{name}"),
-                "unknown_joint",
-                format!("names no movable joint of the model (known: {})", known()),
-            ));
-        }
-    }
-    // Q (our link frame's axes in the base's) and d (the joint's point in the body's frame)
-    // of every body.
-    let mut q: Vec<Matrix3<f64>> = Vec::with_capacity(bodies.len());
-    let mut d: Vec<Vector3<f64>> = Vec::with_capacity(bodies.len());
-    let mut links = Vec::new();
-    let mut names: Vec<String> = Vec::with_capacity(bodies.len());
-    for b in bodies {
-        let Some(p) = b.parent else {
-            q.push(Matrix3::identity());
-            d.push(Vector3::zeros());
-            names.push(super::BASE_NAME.to_owned());
-            if let Some(j) = &b.joint {
-                return Err(ImportError::new(
-                    Some(j.line),
-                    format!("joint {:?}", j.name),
-                    "root_joint",
-                    "the root is the free base: it cannot have a prescribed joint",
-                ));
-            }
-            continue;
-        };
-        let qc = q[p] * b.rotation.matrix();
-        let dc = b.joint.as_ref().map_or(Vector3::zeros(), |j| j.point);
-        q.push(qc);
-        d.push(dc);
-        // Massless subtrees and fixed frames are gone (`fold_massless`): what is left without
-        // a mass sits on a movable joint and carries massive bodies.
-        let Some(inertial) = b.inertial else {
-            return Err(ImportError::new(
-                Some(b.line),
-                format!("{:?}", b.name),
-                "missing_inertial",
-                "has no inertial but carries other bodies on a movable joint: give it a mass (a massless frame between joints is not modelled)",
-            ));
-        };
-        let parent_name = names[p].clone();
-
-        if !super::valid_name(&b.name) {
-            return Err(ImportError::new(
-                Some(b.line),
-                format!("{:?}", b.name),
-                "bad_name",
-                "a body's name becomes a link's and names output files: letters, digits, '_', '-', '.', not starting with '.'",
-            ));
-        }
-        let anchor = q[p] * (b.position + b.rotation * dc - d[p]);
-        let profile = |j: &ModelJoint| -> Result<&toml::Value, ImportError> {
-            schedule.get(&j.name).ok_or_else(|| {
-                ImportError::new(
-                    Some(j.line),
-                    format!("joint {:?}", j.name),
-                    "unscheduled_joint",
-                    format!(
-                        "has no schedule: give model.schedule.{} a profile of τ or a constant",
-                        j.name
-                    ),
-                )
-            })
-        };
-        let a = |v: Vector3<f64>| [v.x, v.y, v.z];
-        let joint = match &b.joint {
-            None => JointSpec::Fixed { anchor: a(anchor) },
-            Some(j) => match j.kind {
-                ModelJointKind::Hinge => JointSpec::Revolute {
-                    anchor: a(anchor),
-                    axis: a(qc * j.axis),
-                    angle: scalar(&j.name, profile(j)?)?,
-                },
-                ModelJointKind::Slide => JointSpec::Prismatic {
-                    anchor: a(anchor),
-                    axis: a(qc * j.axis),
-                    displacement: scalar(&j.name, profile(j)?)?,
-                },
-                ModelJointKind::Ball => {
-                    if (qc - Matrix3::identity()).amax() > NO_TURN {
-                        return Err(ImportError::new(
-                            Some(j.line),
-                            format!("joint {:?}", j.name),
-                            "turned_ball",
-                            "a ball joint in a body whose frame is turned relative to the root's: not supported (give the body and its ancestors no rotation)",
-                        ));
-                    }
-                    JointSpec::Spherical {
-                        anchor: a(anchor),
-                        rotation: vector(&j.name, profile(j)?)?,
-                    }
-                }
-            },
-        };
-        let center = qc * (inertial.center - dc);
-        let t = qc * inertial.tensor * qc.transpose();
-        links.push(LinkSpec {
-            name: b.name.clone(),
-            parent: parent_name,
-            joint,
-            shape: None,
-            offset: [0.0; 3],
-            density: None,
-            mass_properties: Some(MassPropertiesSpec {
-                mass: inertial.mass,
-                center: a(center),
-                inertia: six(&t),
-            }),
-        });
-        names.push(b.name.clone());
-    }
-    Ok(Imported {
-        base: Base {
-            shape: None,
-            density: None,
-            mass_properties: Some(MassPropertiesSpec {
-                mass: root_in.mass,
-                center: [root_in.center.x, root_in.center.y, root_in.center.z],
-                inertia: six(&root_in.tensor),
-            }),
-        },
-        links,
-        skipped: skipped.list(),
-    })
-}
-
-/// Massless bodies, as robot models have them (a `world` or footprint root, sensor and tool
-/// frames): a subtree without any mass is dropped; a massless body on a fixed joint (or no
-/// joint) is folded into its children, whose frames then hang from its parent; a massless root
-/// whose one massive child is fixed to it gives way to that child (the base). A massless body
-/// on a movable joint that carries mass is refused by [`build`] (it would need a massless frame
-/// between joints), as a massless root with several children.
-fn fold_massless(
-    bodies: &[ModelBody],
-    skipped: &mut Skipped,
-) -> Result<Vec<ModelBody>, ImportError> {
-    let n = bodies.len();
-    // Whether a body or one below it has mass (children come after their parents).
-    let mut massive = vec![false; n];
-    for i in (0..n).rev() {
-        if bodies[i].inertial.is_some() {
-            massive[i] = true;
-        }
-        if let (true, Some(p)) = (massive[i], bodies[i].parent) {
-            massive[p] = true;
-        }
-    }
-    // The root: a massless root with one massive child fixed to it gives way to that child.
-    let mut root = 0;
-    while bodies.get(root).is_some_and(|b| b.inertial.is_none()) {
-        let kids: Vec<usize> = (0..n)
-            .filter(|&k| bodies[k].parent == Some(root) && massive[k])
-            .collect();
-        match kids.as_slice() {
-            [k] if bodies[*k].joint.is_none() => {
-                skipped.add("massless root");
-                root = *k;
-            }
-            _ => break,
-        }
-    }
-    // New index of every kept body, or for a folded one: (its new parent, its frame in it).
-    enum Place {
-        Kept(usize),
-        Folded(Option<usize>, Vector3<f64>, Rotation3<f64>),
-        Dropped,
-    }
-    let mut place: Vec<Place> = (0..n).map(|_| Place::Dropped).collect();
-    let mut out: Vec<ModelBody> = Vec::with_capacity(n);
-    for i in 0..n {
-        let b = &bodies[i];
-        let under_root = {
-            let mut at = Some(i);
-            while let Some(k) = at {
-                if k == root {
-                    break;
-                }
-                at = bodies[k].parent;
-            }
-            at == Some(root)
-        };
-        if !under_root {
-            // Above the new root: the massless roots given way (their other children carry
-            // no mass).
-            continue;
-        }
-        if i == root {
-            place[i] = Place::Kept(out.len());
-            out.push(ModelBody {
-                parent: None,
-                position: Vector3::zeros(),
-                rotation: Rotation3::identity(),
-                ..b.clone()
-            });
-            continue;
-        }
-        if !massive[i] {
-            skipped.add("massless frame");
-            continue;
-        }
-        // The parent's place: a kept body, or a folded one whose frame composes with ours.
-        let (parent, position, rotation) = match b.parent.map(|p| &place[p]) {
-            Some(Place::Kept(k)) => (Some(*k), b.position, b.rotation),
-            Some(Place::Folded(k, p, r)) => (*k, p + r * b.position, r * b.rotation),
-            _ => continue,
-        };
-        if b.inertial.is_none() && b.joint.is_none() {
-            place[i] = Place::Folded(parent, position, rotation);
-            skipped.add("massless fixed frame (folded)");
-            continue;
-        }
-        place[i] = Place::Kept(out.len());
-        out.push(ModelBody {
-            parent,
-            position,
-            rotation,
-            ..b.clone()
-        });
-    }
-    Ok(out)
-}
-
-/// [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] of a tensor (its symmetric part).
-fn six(t: &Matrix3<f64>) -> [f64; 6] {
-    [
-        t[(0, 0)],
-        t[(1, 1)],
-        t[(2, 2)],
-        0.5 * (t[(0, 1)] + t[(1, 0)]),
-        0.5 * (t[(0, 2)] + t[(2, 0)]),
-        0.5 * (t[(1, 2)] + t[(2, 1)]),
-    ]
-}
-
-/// A hinge's or slide's schedule: a number (a constant) or a profile.
-fn scalar(joint: &str, v: &toml::Value) -> Result<Profile, ImportError> {
-    let field = format!("model.schedule.{joint}");
-    match v {
-        toml::Value::Float(x) => Ok(Profile::Constant { value: *x }),
-        toml::Value::Integer(x) => Ok(Profile::Constant { value: *x as f64 }),
-        toml::Value::Table(_) => v.clone().try_into::<Profile>().map_err(|e| {
-            ImportError::new(None, field, "bad_schedule", format!("not a profile: {e}"))
-        }),
-        other => Err(ImportError::new(
-            None,
-            field,
-            "bad_schedule",
-            format!(
-                "a hinge or slide takes a profile {{ kind = .. }} or a number, not {}",
-                other.type_str()
-            ),
-        )),
-    }
-}
-
-/// A ball's schedule: three profiles or numbers (the rotation vector).
-fn vector(joint: &str, v: &toml::Value) -> Result<[Profile; 3], ImportError> {
-    let field = format!("model.schedule.{joint}");
-    match v {
-        toml::Value::Array(items) if items.len() == 3 => {
-            let p: Vec<Profile> = items
-                .iter()
-                .map(|x| scalar(joint, x))
-                .collect::<Result<_, _>>()?;
-            Ok([p[0].clone(), p[1].clone(), p[2].clone()])
-        }
-        _ => Err(ImportError::new(
-            None,
-            field,
-            "bad_schedule",
-            "a ball joint takes three profiles or numbers: its rotation vector θx, θy, θz (radians, the joint's body frame)",
-        )),
-    }
 }

@@ -170,6 +170,15 @@ pub enum Profile {
     },
     /// Cubic interpolating spline through knots; see [`Spline`].
     Spline(Spline),
+    /// A polynomial of another profile: p = Σ c_k·q(τ)^k, k = 0, 1, …, with q = `of`. How a
+    /// coupled joint follows its master (an MJCF joint equality's `polycoef`, a URDF mimic's
+    /// offset and multiplier).
+    Polynomial {
+        /// c_0, c_1, … (at least one).
+        coefficients: Vec<f64>,
+        /// q(τ).
+        of: Box<Profile>,
+    },
 }
 
 /// Smoothness class returned by [`Profile::smoothness`] for analytic (C^∞) profiles.
@@ -243,6 +252,10 @@ impl Profile {
                 width: *width,
             },
             Profile::Spline(sp) => Profile::Spline(sp.scaled(k)),
+            Profile::Polynomial { coefficients, of } => Profile::Polynomial {
+                coefficients: coefficients.iter().map(|c| k * c).collect(),
+                of: of.clone(),
+            },
         }
     }
 
@@ -294,6 +307,10 @@ impl Profile {
                 width,
             } => tanh(from, to, center, width, tau),
             Profile::Spline(ref spline) => spline.sample(tau),
+            Profile::Polynomial {
+                ref coefficients,
+                ref of,
+            } => polynomial(coefficients, of.sample(tau)),
         }
     }
 
@@ -400,6 +417,20 @@ impl Profile {
                 finite("width", width)?;
                 positive("width", width)
             }
+            Profile::Polynomial {
+                ref coefficients,
+                ref of,
+            } => {
+                if coefficients.is_empty() {
+                    return Err(ProfileError::NoCoefficients {
+                        field: field.to_owned(),
+                    });
+                }
+                for c in coefficients {
+                    finite("coefficients", *c)?;
+                }
+                of.validate(&format!("{field}.of"), horizon)
+            }
             Profile::Spline(ref spline) => {
                 let first = spline.tau()[0];
                 let last = spline.tau()[spline.tau().len() - 1];
@@ -440,6 +471,7 @@ impl Profile {
                     C_INF
                 }
             }
+            Profile::Polynomial { of, .. } => of.smoothness(),
         }
     }
 
@@ -458,6 +490,7 @@ impl Profile {
                 .windows(2)
                 .map(|w| w[1] - w[0])
                 .reduce(f64::min),
+            Profile::Polynomial { of, .. } => of.time_scale(),
         }
     }
 
@@ -491,13 +524,36 @@ impl Profile {
                     .filter(inside)
                     .collect()
             }
+            Profile::Polynomial { of, .. } => of.breakpoints(horizon),
         }
+    }
+}
+
+/// Σ c_k q^k with its first two τ-derivatives, from q's sample (Horner's scheme on the
+/// polynomial and its first two derivatives in q; then the chain rule).
+fn polynomial(c: &[f64], q: Sample) -> Sample {
+    let (mut p, mut dp, mut ddp) = (0.0, 0.0, 0.0);
+    for &ck in c.iter().rev() {
+        ddp = ddp * q.value + 2.0 * dp;
+        dp = dp * q.value + p;
+        p = p * q.value + ck;
+    }
+    Sample {
+        value: p,
+        d1: dp * q.d1,
+        d2: ddp * q.d1 * q.d1 + dp * q.d2,
     }
 }
 
 /// A profile whose parameters are unusable, found by [`Profile::validate`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ProfileError {
+    /// A polynomial without coefficients.
+    #[error("{field}: a polynomial needs at least one coefficient")]
+    NoCoefficients {
+        /// Dotted path of the profile.
+        field: String,
+    },
     /// A parameter is NaN or infinite.
     #[error("{field}: {what} = {value} is not finite")]
     NonFinite {
@@ -569,7 +625,8 @@ impl ProfileError {
             | ProfileError::NonPositive { field, .. }
             | ProfileError::SplineNotCovering { field, .. }
             | ProfileError::Spline { field, .. }
-            | ProfileError::InvalidHorizon { field, .. } => field,
+            | ProfileError::InvalidHorizon { field, .. }
+            | ProfileError::NoCoefficients { field } => field,
         }
     }
 }

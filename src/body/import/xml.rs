@@ -1,0 +1,315 @@
+//! The model files as an owned tree of elements, each knowing its file and line: what both
+//! readers walk. MJCF's `<include file>` is expanded here (the included file's `<mujoco>`
+//! children take the include's place, as MuJoCo assembles its document before parsing), and
+//! the nesting is bounded as MuJoCo's XML reader bounds it, so that no file can exhaust the
+//! stack.
+
+use super::ImportError;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// An XML element: its tag, attributes in file order, child elements, and where it was read.
+#[derive(Debug, Clone)]
+pub struct Element {
+    /// The tag.
+    pub tag: String,
+    /// The attributes, in the order written.
+    pub attrs: Vec<(String, String)>,
+    /// The child elements (text and comments dropped).
+    pub children: Vec<Element>,
+    /// The 1-based line of its start tag.
+    pub line: u64,
+    /// The file it was read from.
+    pub file: Arc<Path>,
+}
+
+impl Element {
+    /// The value of attribute `name`.
+    pub fn attr(&self, name: &str) -> Option<&str> {
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    /// Whether its tag is `tag`.
+    pub fn is(&self, tag: &str) -> bool {
+        self.tag == tag
+    }
+
+    /// `<tag name="…">` for messages (a long name elided).
+    pub fn describe(&self) -> String {
+        match self.attr("name") {
+            Some(n) => format!("<{} name=\"{}\">", self.tag, elide(n)),
+            None => format!("<{}>", self.tag),
+        }
+    }
+
+    /// An error at this element: its file, line and tag.
+    pub fn err(&self, kind: &'static str, message: impl Into<String>) -> ImportError {
+        ImportError::new(Some(self.line), self.describe(), kind, message).in_file(&self.file)
+    }
+}
+
+/// The longest value quoted whole in a message; longer ones are cut with their length given.
+const QUOTE_MAX: usize = 60;
+
+/// `text` for a message: whole if short, else its start and its length.
+pub fn elide(text: &str) -> String {
+    if text.chars().count() <= QUOTE_MAX {
+        text.to_owned()
+    } else {
+        let head: String = text.chars().take(QUOTE_MAX).collect();
+        format!("{head}… ({} characters)", text.chars().count())
+    }
+}
+
+/// `x` to at most 7 significant digits, in exponent form when very large or small: how
+/// numbers appear in messages.
+pub fn short(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let rounded: f64 = format!("{x:.6e}").parse().unwrap_or(x);
+    if (1e-4..1e7).contains(&rounded.abs()) {
+        format!("{rounded}")
+    } else {
+        format!("{rounded:e}")
+    }
+}
+
+/// Depth (the root element 1) from which an element may not have children: MuJoCo's XML reader
+/// (tinyxml2, its `TINYXML2_MAX_ELEMENT_DEPTH`) refuses a document nested so deep with
+/// `XML_ELEMENT_DEPTH_EXCEEDED` (measured on MuJoCo 4.2: 496 nested bodies under `<worldbody>`
+/// load, 497 do not).
+pub const MAX_DEPTH: usize = 499;
+
+/// How many files one model may include in all (MuJoCo includes each file at most once, so a
+/// model of N files includes at most N − 1; the bound only stops a runaway).
+const MAX_FILES: usize = 10_000;
+
+/// Every file a model is read from, in the order read, with its bytes (they join the body's
+/// fingerprint).
+#[derive(Debug, Default)]
+pub struct Sources {
+    /// The files.
+    pub files: Vec<PathBuf>,
+    /// Their bytes, concatenated in that order.
+    pub bytes: Vec<u8>,
+}
+
+impl Sources {
+    /// The bytes of `path` (a mesh), recording the file.
+    pub fn read(&mut self, path: &Path) -> std::io::Result<Vec<u8>> {
+        let bytes = std::fs::read(path)?;
+        self.files.push(path.to_path_buf());
+        self.bytes.extend_from_slice(&bytes);
+        Ok(bytes)
+    }
+
+    /// Reads `path` as UTF-8 XML into its root element, recording the file.
+    pub fn parse(&mut self, path: &Path) -> Result<Element, ImportError> {
+        if self.files.len() >= MAX_FILES {
+            return Err(ImportError::new(
+                None,
+                "include",
+                "too_many_files",
+                format!("more than {MAX_FILES} files included"),
+            )
+            .in_file(path));
+        }
+        let bytes = std::fs::read(path).map_err(|e| {
+            ImportError::new(None, "file", "unreadable", format!("cannot read it: {e}"))
+                .in_file(path)
+        })?;
+        let text = std::str::from_utf8(&bytes).map_err(|e| {
+            let (line, column) = line_column(&bytes, e.valid_up_to());
+            ImportError::new(
+                Some(line),
+                "file",
+                "not_utf8",
+                format!("not UTF-8 text: the byte at line {line}, column {column} is not UTF-8"),
+            )
+            .in_file(path)
+        })?;
+        let doc = roxmltree::Document::parse(text).map_err(|e| {
+            ImportError::new(
+                Some(u64::from(e.pos().row)),
+                "XML",
+                "malformed_xml",
+                format!("malformed XML: {e}"),
+            )
+            .in_file(path)
+        })?;
+        let file: Arc<Path> = Arc::from(path);
+        let root = convert(&doc.root_element(), &file)?;
+        self.files.push(path.to_path_buf());
+        self.bytes.extend_from_slice(&bytes);
+        Ok(root)
+    }
+}
+
+/// The (line, column) of byte `at` of `bytes`, both 1-based.
+fn line_column(bytes: &[u8], at: usize) -> (u64, u64) {
+    let before = &bytes[..at.min(bytes.len())];
+    let line = before.iter().filter(|b| **b == b'\n').count() as u64 + 1;
+    let column = before.iter().rev().take_while(|b| **b != b'\n').count() as u64 + 1;
+    (line, column)
+}
+
+/// An element and its children, depth first without recursion (a file nested deeper than
+/// [`MAX_DEPTH`] is refused before anything is built from it).
+fn convert<'a, 'i>(
+    root: &roxmltree::Node<'a, 'i>,
+    file: &Arc<Path>,
+) -> Result<Element, ImportError> {
+    let doc = root.document();
+    // A name in a namespace keeps its prefix (`drake:joint`, `xacro:name`): a reader can tell
+    // a format's extensions by it.
+    let qualified = |n: &roxmltree::Node, uri: Option<&str>, local: &str| match uri
+        .and_then(|u| n.lookup_prefix(u))
+    {
+        Some(prefix) if !prefix.is_empty() => format!("{prefix}:{local}"),
+        _ => local.to_owned(),
+    };
+    let make = |n: &roxmltree::Node| Element {
+        tag: qualified(n, n.tag_name().namespace(), n.tag_name().name()),
+        attrs: n
+            .attributes()
+            .map(|a| (qualified(n, a.namespace(), a.name()), a.value().to_owned()))
+            .collect(),
+        children: Vec::new(),
+        line: u64::from(doc.text_pos_at(n.range().start).row),
+        file: file.clone(),
+    };
+    // A stack of (node, its element, its element children still to visit).
+    fn elements<'a, 'i>(n: &roxmltree::Node<'a, 'i>) -> Vec<roxmltree::Node<'a, 'i>> {
+        n.children().filter(|c| c.is_element()).collect()
+    }
+    let mut stack = vec![(make(root), {
+        let mut k = elements(root);
+        k.reverse();
+        k
+    })];
+    loop {
+        let depth = stack.len();
+        let Some((_, todo)) = stack.last_mut() else {
+            unreachable!("the root stays on the stack until it is returned")
+        };
+        match todo.pop() {
+            Some(child) => {
+                let kids = elements(&child);
+                if depth + 1 >= MAX_DEPTH && !kids.is_empty() {
+                    return Err(ImportError::new(
+                        Some(u64::from(doc.text_pos_at(child.range().start).row)),
+                        format!("<{}>", child.tag_name().name()),
+                        "too_deep",
+                        format!(
+                            "elements nested {} deep: MuJoCo's XML reader refuses more than {} levels (XML_ELEMENT_DEPTH_EXCEEDED), and so do we",
+                            depth + 2,
+                            MAX_DEPTH - 1
+                        ),
+                    )
+                    .in_file(file));
+                }
+                let mut kids = kids;
+                kids.reverse();
+                stack.push((make(&child), kids));
+            }
+            None => {
+                let (done, _) = stack.pop().expect("non-empty");
+                match stack.last_mut() {
+                    Some((parent, _)) => parent.children.push(done),
+                    None => return Ok(done),
+                }
+            }
+        }
+    }
+}
+
+/// The closest of `known` to `given` (Levenshtein distance at most a third of its length,
+/// rounded: none for a name of one character), for "did you mean".
+pub fn closest<'k>(given: &str, known: impl IntoIterator<Item = &'k str>) -> Option<&'k str> {
+    let limit = (given.chars().count() + 1) / 3;
+    known
+        .into_iter()
+        .map(|k| (distance(given, k), k))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, k)| (*d, *k))
+        .map(|(_, k)| k)
+}
+
+/// The Levenshtein distance of `a` and `b` (in characters).
+fn distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for j in 0..b.len() {
+            let cur = row[j + 1];
+            row[j + 1] = if ca == b[j] {
+                prev
+            } else {
+                1 + prev.min(cur).min(row[j])
+            };
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// " (did you mean `x`?)" or nothing.
+pub fn did_you_mean<'k>(given: &str, known: impl IntoIterator<Item = &'k str>) -> String {
+    closest(given, known).map_or_else(String::new, |k| format!(" (did you mean `{k}`?)"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distances_and_suggestions() {
+        assert_eq!(distance("rpyy", "rpy"), 1);
+        assert_eq!(distance("kitten", "sitting"), 3);
+        assert_eq!(distance("", "abc"), 3);
+        assert_eq!(closest("rpyy", ["xyz", "rpy"]), Some("rpy"));
+        assert_eq!(closest("eulr", ["euler", "quat", "pos"]), Some("euler"));
+        assert_eq!(closest("zzzzzz", ["euler", "quat", "pos"]), None);
+        assert_eq!(closest("k", ["j"]), None);
+    }
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(0.1 + 0.2), "0.3");
+        assert_eq!(short(1e300), "1e300");
+        assert_eq!(short(-1.0), "-1");
+        assert_eq!(short(1.0 / 3.0), "0.3333333");
+        assert_eq!(short(1.234_567_89e-9), "1.234568e-9");
+    }
+
+    #[test]
+    fn elided_values_keep_their_length() {
+        let long = "x".repeat(1000);
+        let e = elide(&long);
+        assert!(e.len() < 100 && e.contains("1000 characters"), "{e}");
+        assert_eq!(elide("short"), "short");
+    }
+
+    #[test]
+    fn deep_nesting_is_refused_without_recursion() {
+        let dir = std::env::temp_dir().join(format!("overturn-xml-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("deep.xml");
+        let n = 20_000;
+        let text = format!("<a>{}{}</a>", "<b>".repeat(n), "</b>".repeat(n));
+        std::fs::write(&path, text).unwrap();
+        let e = Sources::default().parse(&path).unwrap_err();
+        assert_eq!(e.kind, "too_deep");
+        // 496 levels below a root and a second level, as MuJoCo's reader takes them.
+        let ok = format!("<a><w>{}{}</w></a>", "<b>".repeat(496), "</b>".repeat(496));
+        std::fs::write(&path, ok).unwrap();
+        Sources::default().parse(&path).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
