@@ -304,7 +304,9 @@ fn the_fingerprint_covers_the_model() {
 fn every_exported_mjcf_reads_back_as_its_body() {
     let dir = tempfile::tempdir().unwrap();
     let mut checked = 0;
-    for path in common::shipped_bodies() {
+    // The shipped bodies and the test models (bodies of several joints, couplings, meshes).
+    let tests = ["figure", "probe", "gripper", "rover"].map(|n| models().join(format!("{n}.toml")));
+    for path in common::shipped_bodies().into_iter().chain(tests) {
         let body = load(&path).unwrap();
         if body.kind != overturn::body::Kind::Multibody {
             continue;
@@ -322,7 +324,7 @@ fn every_exported_mjcf_reads_back_as_its_body() {
         same_body(&body, &back);
         checked += 1;
     }
-    assert!(checked >= 10, "{checked} bodies");
+    assert!(checked >= 14, "{checked} bodies");
 }
 
 /// The folder of the test models written for these tests.

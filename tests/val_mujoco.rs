@@ -211,6 +211,12 @@ fn mujoco_compiles_the_tree_into_our_moments_at_several_tau() {
         .map(|n| common::shipped(n))
         .collect();
     bodies.push(parse(TREE, Path::new("mjcf_tree.toml")).expect("the tree body"));
+    // Our test models: bodies of several joints written back as MuJoCo bodies of several
+    // joints, couplings as prescribed joints, meshes as their inertials.
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/models");
+    for n in ["figure", "probe", "gripper", "rover"] {
+        bodies.push(overturn::body::load(&models.join(format!("{n}.toml"))).unwrap());
+    }
     for body in bodies {
         let eps = body.spec.experiment.epsilon;
         let m = Mjcf::new(&body, eps, &body.initial_g(), DEFAULT_TIMESTEP).unwrap();

@@ -20,6 +20,9 @@ pub enum Problem {
     /// A direction of (near) zero length.
     #[error("is a direction of zero length")]
     ZeroDirection,
+    /// No start on the line crosses at the τ asked for.
+    #[error("no start can be placed there: {0}")]
+    NoStart(String),
     /// Neither `base` nor `abstract` given.
     #[error("a body needs a [base] (with parts) or an [abstract] section")]
     NoBody,
@@ -177,6 +180,7 @@ impl Problem {
             Problem::NotFinite => "not_finite",
             Problem::NotPositive => "not_positive",
             Problem::OutOfRange(_) => "out_of_range",
+            Problem::NoStart(_) => "no_start",
             Problem::ZeroDirection => "zero_direction",
             Problem::NoBody => "no_body",
             Problem::TwoBodies => "two_bodies",

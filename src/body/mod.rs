@@ -339,6 +339,15 @@ pub enum InitialPoint {
         /// Direction of G.
         unit: [f64; 3],
     },
+    /// The start on the line `l` (in D1) whose predicted overturn time τ* is `tau`; placed by
+    /// the theory when the body is loaded ([`parse_with`]), which replaces it by the
+    /// Andoyer–Deprit point it finds.
+    CrossingAt {
+        /// Angle l (default π).
+        l: f64,
+        /// The τ* asked for, in (0, K].
+        tau: f64,
+    },
 }
 
 /// The file form of [`InitialPoint`]: one of the two forms, with a clear message otherwise.
@@ -349,15 +358,20 @@ struct InitialSpec {
     #[serde(rename = "L")]
     big_l: Option<f64>,
     unit: Option<[f64; 3]>,
+    crossing_at: Option<f64>,
 }
 
 impl TryFrom<InitialSpec> for InitialPoint {
     type Error = String;
     fn try_from(s: InitialSpec) -> Result<Self, String> {
-        match (s.l, s.big_l, s.unit) {
-            (Some(l), Some(big_l), None) => Ok(InitialPoint::Deprit { l, big_l }),
-            (None, None, Some(unit)) => Ok(InitialPoint::Unit { unit }),
-            _ => Err("experiment.initial: give either { l = .., L = .. } (Andoyer–Deprit) or { unit = [x, y, z] } (principal axes)".to_owned()),
+        match (s.l, s.big_l, s.unit, s.crossing_at) {
+            (Some(l), Some(big_l), None, None) => Ok(InitialPoint::Deprit { l, big_l }),
+            (None, None, Some(unit), None) => Ok(InitialPoint::Unit { unit }),
+            (l, None, None, Some(tau)) => Ok(InitialPoint::CrossingAt {
+                l: l.unwrap_or(std::f64::consts::PI),
+                tau,
+            }),
+            _ => Err("experiment.initial: give { l = .., L = .. } (Andoyer–Deprit), { unit = [x, y, z] } (principal axes) or { crossing_at = τ } (with l, default π: the start on that line whose τ* is τ)".to_owned()),
         }
     }
 }
@@ -557,6 +571,18 @@ impl BodySpec {
                 }
             }
             InitialPoint::Unit { unit } => check_direction("experiment.initial.unit", &unit)?,
+            InitialPoint::CrossingAt { l, tau } => {
+                check_finite("experiment.initial.l", l)?;
+                check_finite("experiment.initial.crossing_at", tau)?;
+                let inside = tau > 0.0 && tau <= ex.horizon;
+                if !inside {
+                    return Err(SpecError::new(
+                        "experiment.initial.crossing_at",
+                        tau,
+                        Problem::OutOfRange("(0, horizon]"),
+                    ));
+                }
+            }
         }
         let horizon = ex.horizon;
         let kind = self.kind()?;
@@ -880,6 +906,8 @@ pub struct Body {
     pub spin_scale: f64,
     /// The elements of its model file skipped as not changing the mass geometry (with counts).
     pub skipped: Vec<String>,
+    /// Where a `crossing_at` start was placed (`l = …, L = …, τ* = …`), for the notes.
+    pub placed_start: Option<String>,
 }
 
 impl Body {
@@ -917,6 +945,11 @@ impl Body {
             InitialPoint::Unit { unit } => {
                 unit_vector(&unit).unwrap_or_else(nalgebra::Vector3::z) * ex.g_norm
             }
+            // `parse_with` replaces it by the point it finds; a body built without it has the
+            // line's point on L = 0.
+            InitialPoint::CrossingAt { l, .. } => {
+                crate::rigid::Deprit { l, big_l: 0.0 }.to_components(ex.g_norm)
+            }
         }
     }
 }
@@ -931,8 +964,39 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
-/// Parses and validates body text; `origin` names it in errors and gives the default name.
+/// Places a `crossing_at` start: given the body, the line l and the τ* asked for, the L of the
+/// start in D1 on that line whose predicted τ* is that τ, or why there is none.
+pub type StartPlacer<'p> = &'p dyn Fn(&Body, f64, f64) -> Result<f64, String>;
+
+/// Parses and validates body text; `origin` names it in errors and gives the default name. A
+/// `crossing_at` start is refused here (placing it needs the theory): use [`parse_with`], as
+/// `overturn::runs::load_body` does.
 pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
+    parse_with(text, origin, &|_, _, _| {
+        Err("a crossing_at start is placed by the theory: load the body with overturn::runs::load_body".to_owned())
+    })
+}
+
+/// [`parse`], a `crossing_at` start placed by `place`.
+pub fn parse_with(text: &str, origin: &Path, place: StartPlacer) -> Result<Body, BodyError> {
+    let mut body = parse_unplaced(text, origin)?;
+    if let InitialPoint::CrossingAt { l, tau } = body.spec.experiment.initial {
+        let big_l = place(&body, l, tau).map_err(|why| BodyError::Invalid {
+            path: origin.to_path_buf(),
+            error: Box::new(SpecError::new(
+                "experiment.initial.crossing_at",
+                tau,
+                Problem::NoStart(why),
+            )),
+        })?;
+        body.spec.experiment.initial = InitialPoint::Deprit { l, big_l };
+        body.placed_start = Some(format!("l = {l:?}, L = {big_l:?} (τ* = {tau:?})"));
+    }
+    Ok(body)
+}
+
+/// [`parse`] without placing a `crossing_at` start.
+fn parse_unplaced(text: &str, origin: &Path) -> Result<Body, BodyError> {
     let mut spec = BodySpec::from_toml(text).map_err(|e| BodyError::Syntax {
         path: origin.to_path_buf(),
         message: e.to_string(),
@@ -998,7 +1062,17 @@ pub fn parse(text: &str, origin: &Path) -> Result<Body, BodyError> {
         hash: fnv1a64(&fingerprint),
         spin_scale: 1.0,
         skipped,
+        placed_start: None,
     })
+}
+
+/// Reads, parses and validates a body file, a `crossing_at` start placed by `place`.
+pub fn load_with(path: &Path, place: StartPlacer) -> Result<Body, BodyError> {
+    let text = std::fs::read_to_string(path).map_err(|error| BodyError::Read {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    parse_with(&text, path, place)
 }
 
 /// Reads, parses and validates a body file.

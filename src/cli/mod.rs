@@ -58,6 +58,9 @@ pub fn main() -> ExitCode {
             if let Some(body) = key.strip_suffix(".model_skipped") {
                 eprintln!("note: {body}: model elements skipped (no effect on the mass geometry): {value}");
             }
+            if let Some(body) = key.strip_suffix(".initial_placed") {
+                eprintln!("note: {body}: the crossing_at start placed at {value}");
+            }
         }
     }
     match result {

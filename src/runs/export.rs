@@ -230,6 +230,9 @@ fn experiment_toml(ex: &crate::body::Experiment, eps: f64) -> String {
         crate::body::InitialPoint::Unit { unit } => {
             format!("{{ unit = [{:?}, {:?}, {:?}] }}", unit[0], unit[1], unit[2])
         }
+        crate::body::InitialPoint::CrossingAt { l, tau } => {
+            format!("{{ l = {l:?}, crossing_at = {tau:?} }}")
+        }
     };
     format!(
         "[experiment]\nepsilon = {eps:?}\ng_norm = {:?}\nhorizon = {:?}\ninitial = {initial}\n",

@@ -19,6 +19,7 @@ pub mod figures;
 pub mod full;
 pub mod itinerary;
 pub mod merge;
+pub mod model;
 pub mod overturn_times;
 pub mod predict;
 pub mod reduced;
@@ -30,6 +31,7 @@ pub use figures::Figures;
 pub use full::{Full, FullEngine, FullOutcome, RapierSettings};
 pub use itinerary::Itinerary;
 pub use merge::Merge;
+pub use model::{ModelOutcome, ModelReport};
 pub use overturn_times::OverturnTimes;
 pub use predict::Predict;
 pub use reduced::{Reduced, ReducedIntegrator};
@@ -323,8 +325,11 @@ pub(crate) fn excludes(setting: &'static str, other: &'static str, why: &'static
 
 /// Loads a body file and records it for the provenance sidecars.
 pub fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body, RunError> {
-    let b = crate::body::load(path)?;
+    let b = crate::body::load_with(path, &place_start)?;
     prov.record_body(path, &b.name, b.hash);
+    if let Some(start) = &b.placed_start {
+        prov.resolve(&format!("{}.initial_placed", b.name), start);
+    }
     // The files the body file names (their bytes are in its hash).
     let folder = path.parent().unwrap_or_else(|| Path::new(""));
     if let Some(m) = &b.spec.model {
@@ -340,6 +345,12 @@ pub fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body, RunError> {
         prov.resolve(&format!("{}.model_skipped", b.name), b.skipped.join(", "));
     }
     Ok(b)
+}
+
+/// A body file's `crossing_at` start, placed by the theory ([`crate::theory::start`]).
+pub fn place_start(body: &Body, l: f64, tau: f64) -> Result<f64, String> {
+    let model = crate::geometry::MassModel::new(body).map_err(|e| e.to_string())?;
+    crate::theory::start::crossing_start(&model, body.spec.experiment.g_norm, l, tau)
 }
 
 /// ε given as the setting `setting`: in (0, 1).

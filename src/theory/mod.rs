@@ -18,6 +18,7 @@ pub mod capture;
 pub mod euler_poinsot;
 pub mod itinerary;
 pub mod passage;
+pub mod start;
 
 pub use action::{action_at, of_level as action_of_level};
 pub use adiabatic::{predict, Crossing, Prediction, SlowRow};

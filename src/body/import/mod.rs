@@ -17,6 +17,7 @@
 //! and listed once ([`Imported::skipped`]). The format: docs/body-files.md § Models.
 
 mod build;
+pub mod describe;
 pub mod mesh;
 pub mod mjcf;
 pub mod schema;
@@ -230,7 +231,8 @@ impl Skipped {
         *self.0.entry(what.into()).or_default() += 1;
     }
 
-    fn list(&self) -> Vec<String> {
+    /// What was skipped, each once with its count.
+    pub fn list(&self) -> Vec<String> {
         self.0
             .iter()
             .map(|(k, n)| {
@@ -261,48 +263,58 @@ pub fn import(spec: &ModelSpec, cx: Context) -> Result<(Imported, Vec<u8>), supe
     let path = folder.join(&spec.file);
     let format = match spec.format {
         Some(f) => f,
-        None => match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-        {
-            Some(e) if e == "urdf" => ModelFormat::Urdf,
-            Some(e) if e == "xml" || e == "mjcf" => ModelFormat::Mjcf,
-            other => {
-                let what = other.map_or_else(
-                    || "it has no extension".to_owned(),
-                    |e| {
-                        format!(
-                            "its extension .{} is neither .urdf nor .xml/.mjcf",
-                            xml::elide(&e)
-                        )
-                    },
-                );
-                return Err(ImportError::new(
-                    None,
-                    "[model] format",
-                    "format",
-                    format!(
-                        "cannot tell the model's format: {what}; give format = \"urdf\" or \"mjcf\" in [model]"
-                    ),
-                )
-                .in_file(cx.body_file)
-                .at(&path));
-            }
-        },
+        None => format_of(&path).map_err(|e| e.in_file(cx.body_file).at(&path))?,
     };
+    let (model, skipped, sources) = read_model(&path, format)?;
+    let imported = build(&model, &spec.schedule, skipped, cx).map_err(|e| e.at(&path))?;
+    Ok((imported, sources.bytes))
+}
+
+/// The format a model file's extension tells (`.urdf`; `.xml`, `.mjcf`).
+pub fn format_of(path: &Path) -> Result<ModelFormat, ImportError> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+    {
+        Some(e) if e == "urdf" => Ok(ModelFormat::Urdf),
+        Some(e) if e == "xml" || e == "mjcf" => Ok(ModelFormat::Mjcf),
+        other => {
+            let what = other.map_or_else(
+                || "it has no extension".to_owned(),
+                |e| {
+                    format!(
+                        "its extension .{} is neither .urdf nor .xml/.mjcf",
+                        xml::elide(&e)
+                    )
+                },
+            );
+            Err(ImportError::new(
+                None,
+                "[model] format",
+                "format",
+                format!("cannot tell the model's format: {what}; give format = \"urdf\" or \"mjcf\" in [model]"),
+            ))
+        }
+    }
+}
+
+/// The model at `path` as its reader reads it, what was skipped, and the files read.
+pub fn read_model(
+    path: &Path,
+    format: ModelFormat,
+) -> Result<(Model, Skipped, xml::Sources), super::BodyError> {
     let mut sources = xml::Sources::default();
     let mut skipped = Skipped::default();
     let model = (|| {
-        let root = sources.parse(&path)?;
+        let root = sources.parse(path)?;
         match format {
             ModelFormat::Urdf => urdf::read(&root, &mut skipped),
-            ModelFormat::Mjcf => mjcf::read(root, &path, &mut sources, &mut skipped),
+            ModelFormat::Mjcf => mjcf::read(root, path, &mut sources, &mut skipped),
         }
     })()
-    .map_err(|e| e.at(&path))?;
-    let imported = build(&model, &spec.schedule, skipped, cx).map_err(|e| e.at(&path))?;
-    Ok((imported, sources.bytes))
+    .map_err(|e| e.at(path))?;
+    Ok((model, skipped, sources))
 }
 
 /// An error at `node`: its file, line and tag (with its name).

@@ -11,6 +11,7 @@ pub(crate) mod figures;
 pub(crate) mod full;
 pub(crate) mod itinerary;
 pub(crate) mod merge;
+pub(crate) mod model;
 pub(crate) mod overturn_times;
 pub(crate) mod paper;
 pub(crate) mod predict;
@@ -35,6 +36,7 @@ pub(crate) enum Command {
     Compare(compare::Args),
     Capture(capture::Args),
     Merge(merge::Args),
+    Model(model::Args),
     SamplingStudy(sampling_study::Args),
     StepStudy(step_study::Args),
     Export(export::Args),
@@ -57,6 +59,7 @@ pub(crate) fn exec(cli: &Cli, prov: &mut Provenance) -> Result<(), Failure> {
         Command::Compare(a) => compare::exec(a, quiet, prov),
         Command::Capture(a) => capture::exec(a, quiet, prov),
         Command::Merge(a) => merge::exec(a, quiet),
+        Command::Model(a) => model::exec(a, quiet),
         Command::SamplingStudy(a) => sampling_study::exec(a, quiet, prov),
         Command::StepStudy(a) => step_study::exec(a, quiet, prov),
         Command::Export(a) => export::exec(a, quiet, prov),
