@@ -582,6 +582,18 @@ fn mujoco_compiles_the_shipped_models_into_our_moments() {
     }
 }
 
+/// A schedule entry's value at τ: a number (a constant) or a profile.
+fn value(v: &toml::Value, tau: f64) -> f64 {
+    match v {
+        toml::Value::Float(x) => *x,
+        toml::Value::Integer(x) => *x as f64,
+        other => {
+            let p: overturn::body::Profile = other.clone().try_into().unwrap();
+            p.value(tau)
+        }
+    }
+}
+
 /// A joint that follows another in a test model, as MuJoCo's equality states it: joint −
 /// its ref = Σ c_k (master − its ref)^k.
 struct Follows {
@@ -626,22 +638,15 @@ fn mujoco_reads_as_we_do(model_file: &str, body_file: &str, follows: &[Follows])
         for (name, adr) in &joints {
             match schedule.get(name) {
                 Some(toml::Value::Array(items)) => {
-                    let th: Vec<f64> = items
-                        .iter()
-                        .map(|v| {
-                            let p: overturn::body::Profile = v.clone().try_into().unwrap();
-                            p.value(tau)
-                        })
-                        .collect();
+                    let th: Vec<f64> = items.iter().map(|v| value(v, tau)).collect();
                     let r = nalgebra::UnitQuaternion::from_scaled_axis(Vector3::new(
                         th[0], th[1], th[2],
                     ));
                     d.qpos()[*adr..*adr + 4].copy_from_slice(&[r.w, r.i, r.j, r.k]);
                 }
                 Some(v) => {
-                    let p: overturn::body::Profile = v.clone().try_into().unwrap();
-                    d.qpos()[*adr] = p.value(tau);
-                    q.insert(name.clone(), p.value(tau));
+                    d.qpos()[*adr] = value(v, tau);
+                    q.insert(name.clone(), value(v, tau));
                 }
                 None => {}
             }

@@ -152,6 +152,18 @@ pub fn draw_all(
     Ok(files.written)
 }
 
+/// Draws `body` at τ = K·(0, 0.4, 0.6, 1) into `dir/body_<name>.png` (and `.svg`); returns the
+/// PNG's path.
+pub fn draw_body(body: &Body, dir: &Path) -> Result<PathBuf, ReportError> {
+    let k = body.spec.experiment.horizon;
+    let taus = BODY_TAUS.map(|t| t * k);
+    render_into(
+        &body_figure(body, &taus)?,
+        dir,
+        &format!("body_{}", body.name),
+    )
+}
+
 /// Points on a shape's surface in its own frame (its centre at the origin; cylinders and
 /// capsules along their `axis`), enough for its projected outline: a box's corners, rings of 16
 /// points on balls, cylinders and capsules.
@@ -211,8 +223,38 @@ fn shape_points(shape: &crate::body::Shape) -> Vec<nalgebra::Vector3<f64>> {
     }
 }
 
+/// The corners of the box with the mass and tensor of `mp` (a solid box of that mass whose
+/// principal moments are the tensor's: half sizes aₖ = √(3(Iᵢ + Iⱼ − Iₖ)/2m)), on its principal
+/// axes at its centre: how a part without a shape (a model's body, a mesh) is drawn. None for a
+/// massless part.
+fn equivalent_box(mp: &crate::body::MassPropertiesSpec) -> Option<Vec<nalgebra::Vector3<f64>>> {
+    use nalgebra::Vector3;
+    let massive = mp.mass > 0.0;
+    if !massive {
+        return None;
+    }
+    let eig = crate::rigid::inertia_from_six(&mp.inertia).symmetric_eigen();
+    let e = eig.eigenvalues;
+    let half = |k: usize, i: usize, j: usize| {
+        (3.0 * (e[i] + e[j] - e[k]) / (2.0 * mp.mass))
+            .max(0.0)
+            .sqrt()
+    };
+    let h = [half(0, 1, 2), half(1, 0, 2), half(2, 0, 1)];
+    let c = Vector3::from(mp.center);
+    Some(
+        (0..8)
+            .map(|k| {
+                let s = |b: usize| if k & (1 << b) == 0 { -1.0 } else { 1.0 };
+                c + eig.eigenvectors * Vector3::new(s(0) * h[0], s(1) * h[1], s(2) * h[2])
+            })
+            .collect(),
+    )
+}
+
 /// A body's parts at each τ of `taus` projected on the base frame's x–y and x–z planes: the
-/// base's shape, every link's shape in its pose, the balls and the rotors.
+/// base's shape, every link's shape in its pose (a part without a shape, as a model's bodies
+/// are, its inertia-equivalent box), the balls and the rotors.
 pub fn body_figure(
     body: &Body,
     taus: &[f64],
@@ -229,21 +271,38 @@ pub fn body_figure(
             convex_hull(pts.iter().map(|p| (p.x, p.z)).collect()),
         ],
     };
+    let shapeless = spec.base.as_ref().is_some_and(|b| b.shape.is_none())
+        || spec.link.iter().any(|l| l.shape.is_none());
     let columns = taus
         .iter()
         .map(|&tau| {
             let mut parts = Vec::new();
-            if let Some(shape) = spec.base.as_ref().and_then(|b| b.shape.as_ref()) {
-                parts.push(outline("base", shape_points(shape)));
+            if let Some(b) = spec.base.as_ref() {
+                match (&b.shape, &b.mass_properties) {
+                    (Some(shape), _) => parts.push(outline("base", shape_points(shape))),
+                    (None, Some(mp)) => {
+                        if let Some(pts) = equivalent_box(mp) {
+                            parts.push(outline("base", pts));
+                        }
+                    }
+                    (None, None) => {}
+                }
             }
             let st = crate::kinematics::states(geometry.links(), tau);
             for (k, &(i, _)) in order.iter().enumerate() {
                 let l = &spec.link[i];
-                let Some(shape) = &l.shape else { continue };
                 let off = Vector3::from(l.offset);
-                let pts = shape_points(shape)
+                let local = match (&l.shape, &l.mass_properties) {
+                    (Some(shape), _) => shape_points(shape).into_iter().map(|p| off + p).collect(),
+                    (None, Some(mp)) => match equivalent_box(mp) {
+                        Some(pts) => pts,
+                        None => continue,
+                    },
+                    (None, None) => continue,
+                };
+                let pts = local
                     .into_iter()
-                    .map(|p| st[k].origin + st[k].rotation * (off + p))
+                    .map(|p: Vector3<f64>| st[k].origin + st[k].rotation * p)
                     .collect();
                 parts.push(outline("link", pts));
             }
@@ -271,12 +330,17 @@ pub fn body_figure(
         .collect();
     Ok(BodyFigure {
         title: format!(
-            "{}: the body in its base frame at τ = {} (base grey, links blue)",
+            "{}: the body in its base frame at τ = {} (base grey, links blue{})",
             body.name,
             taus.iter()
                 .map(|t| t.to_string())
                 .collect::<Vec<_>>()
-                .join(", ")
+                .join(", "),
+            if shapeless {
+                "; a part without a shape as its inertia-equivalent box"
+            } else {
+                ""
+            }
         ),
         planes: [("x", "y"), ("x", "z")],
         columns,

@@ -15,7 +15,7 @@ pub const RAPIER_BODIES: [&str; 2] = ["symmetric", "rotor_case1"];
 pub const FIGURE_BODY: &str = "rotor_case1";
 
 /// The shipped bodies with links, drawn at a few τ (`figures/body_<name>.png`).
-pub const LINK_BODIES: [&str; 3] = ["panels", "arm", "wobble"];
+pub const LINK_BODIES: [&str; 5] = ["panels", "arm", "wobble", "satellite_urdf", "arm_mjcf"];
 
 /// The τ at which the link bodies are drawn.
 pub const BODY_TAUS: [f64; 4] = [0.0, 0.4, 0.6, 1.0];

@@ -27,6 +27,9 @@ pub struct ModelOutcome {
     pub description: Description,
     /// The body file written, with what its start is.
     pub body_file: Option<(PathBuf, String)>,
+    /// Its figure (`body_<name>.png` beside it: the parts at four τ, the model's bodies as
+    /// their inertia-equivalent boxes).
+    pub figure: Option<PathBuf>,
 }
 
 /// The slow time at which the written body's start is placed to cross (mid-horizon, K = 1).
@@ -41,13 +44,21 @@ impl ModelReport {
     /// Reads and describes the model; writes the body file if asked.
     pub fn execute(&self) -> Result<ModelOutcome, RunError> {
         let description = describe(&self.file, self.format).map_err(crate::error::Error::from)?;
-        let body_file = match &self.body_file {
-            None => None,
-            Some(out) => Some((out.clone(), self.write_body_file(&description, out)?)),
+        let (body_file, figure) = match &self.body_file {
+            None => (None, None),
+            Some(out) => {
+                let start = self.write_body_file(&description, out)?;
+                let body = super::load_body(out, &mut crate::output::Provenance::default())?;
+                let folder = out.parent().unwrap_or_else(|| Path::new(""));
+                let png = crate::report::draw::draw_body(&body, folder)
+                    .map_err(crate::error::Error::from)?;
+                (Some((out.clone(), start)), Some(png))
+            }
         };
         Ok(ModelOutcome {
             description,
             body_file,
+            figure,
         })
     }
 

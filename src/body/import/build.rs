@@ -23,8 +23,8 @@ use crate::body::{Base, JointSpec, LinkSpec, MassPropertiesSpec, Profile, BASE_N
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::collections::{BTreeMap, HashMap};
 
-/// Smallest deviation from the identity, per entry, of a turn treated as none (a ball joint's
-/// body frame must keep the base's axes): rounding of a few products of f64 rotations.
+/// Largest deviation from the identity, per entry, of a turn treated as none (a ball joint's
+/// rotation vector is then taken as given): rounding of a few products of f64 rotations.
 const NO_TURN: f64 = 1e-12;
 
 /// Points of [0, K] at which a coupled joint's own schedule is compared with its coupling (the
@@ -212,20 +212,10 @@ fn body_links(
                 axis: arr(qc * j.axis),
                 displacement: displacement.clone(),
             },
-            (Effective::Vector(rotation), ModelJointKind::Ball) => {
-                if (qc - Matrix3::identity()).amax() > NO_TURN {
-                    return Err(ImportError::new(
-                        Some(j.line),
-                        format!("joint {:?}", j.name),
-                        "turned_ball",
-                        "a ball joint in a body whose frame is turned relative to the root's: not supported (give the body and its ancestors no rotation)",
-                    ));
-                }
-                JointSpec::Spherical {
-                    anchor: arr(anchor),
-                    rotation: rotation.clone(),
-                }
-            }
+            (Effective::Vector(rotation), ModelJointKind::Ball) => JointSpec::Spherical {
+                anchor: arr(anchor),
+                rotation: turned(rotation, &qc),
+            },
             _ => unreachable!("`resolve` gives a ball a vector and the others a scalar"),
         };
         let name = if k + 1 == b.joints.len() {
@@ -241,6 +231,24 @@ fn body_links(
         parent = name;
     }
     Ok(b.joints.last().map_or(Vector3::zeros(), |j| j.point))
+}
+
+/// A ball's rotation vector given in its body's frame (θ, as MuJoCo's ball turns the body by
+/// exp([θ]×) on the right), in the link's axes: Q·exp([θ]×) = exp([Qθ]×)·Q, so the link turns by
+/// Qθ, each component a weighted sum of the schedule's three (unchanged for a body not turned).
+fn turned(rotation: &[Profile; 3], q: &Matrix3<f64>) -> [Profile; 3] {
+    if (q - Matrix3::identity()).amax() <= NO_TURN {
+        return rotation.clone();
+    }
+    std::array::from_fn(|i| Profile::Sum {
+        terms: (0..3)
+            .filter(|&j| q[(i, j)] != 0.0)
+            .map(|j| crate::body::profile::Term {
+                weight: q[(i, j)],
+                profile: rotation[j].clone(),
+            })
+            .collect(),
+    })
 }
 
 fn link(name: &str, parent: &str, joint: JointSpec) -> LinkSpec {

@@ -147,7 +147,12 @@ impl std::fmt::Display for Description {
     /// line below it; then the couplings and what was skipped.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         use super::xml::short;
-        let v = |x: &Vector3<f64>| format!("({}, {}, {})", short(x.x), short(x.y), short(x.z));
+        // Components below 1e-12 of the vector's largest are rounding (cos 90° = 6e-17): 0.
+        let v = |x: &Vector3<f64>| {
+            let floor = 1e-12 * x.amax();
+            let c = |y: f64| if y.abs() < floor { 0.0 } else { y };
+            format!("({}, {}, {})", short(c(x.x)), short(c(x.y)), short(c(x.z)))
+        };
         let joints: usize = self.bodies.iter().map(|b| b.body.joints.len()).sum();
         writeln!(
             f,

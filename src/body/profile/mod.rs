@@ -179,6 +179,22 @@ pub enum Profile {
         /// q(τ).
         of: Box<Profile>,
     },
+    /// A weighted sum of profiles: p = Σ wₖ·pₖ(τ). How a ball joint's rotation vector, given in
+    /// a turned body's frame, reads in the link's axes.
+    Sum {
+        /// The terms (at least one).
+        terms: Vec<Term>,
+    },
+}
+
+/// A term of a [`Profile::Sum`].
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Term {
+    /// wₖ.
+    pub weight: f64,
+    /// pₖ.
+    pub profile: Profile,
 }
 
 /// Smoothness class returned by [`Profile::smoothness`] for analytic (C^∞) profiles.
@@ -256,6 +272,15 @@ impl Profile {
                 coefficients: coefficients.iter().map(|c| k * c).collect(),
                 of: of.clone(),
             },
+            Profile::Sum { terms } => Profile::Sum {
+                terms: terms
+                    .iter()
+                    .map(|t| Term {
+                        weight: k * t.weight,
+                        profile: t.profile.clone(),
+                    })
+                    .collect(),
+            },
         }
     }
 
@@ -311,6 +336,21 @@ impl Profile {
                 ref coefficients,
                 ref of,
             } => polynomial(coefficients, of.sample(tau)),
+            Profile::Sum { ref terms } => terms.iter().fold(
+                Sample {
+                    value: 0.0,
+                    d1: 0.0,
+                    d2: 0.0,
+                },
+                |acc, t| {
+                    let s = t.profile.sample(tau);
+                    Sample {
+                        value: acc.value + t.weight * s.value,
+                        d1: acc.d1 + t.weight * s.d1,
+                        d2: acc.d2 + t.weight * s.d2,
+                    }
+                },
+            ),
         }
     }
 
@@ -431,6 +471,19 @@ impl Profile {
                 }
                 of.validate(&format!("{field}.of"), horizon)
             }
+            Profile::Sum { ref terms } => {
+                if terms.is_empty() {
+                    return Err(ProfileError::NoCoefficients {
+                        field: field.to_owned(),
+                    });
+                }
+                for (k, t) in terms.iter().enumerate() {
+                    finite("weight", t.weight)?;
+                    t.profile
+                        .validate(&format!("{field}.terms[{k}]"), horizon)?;
+                }
+                Ok(())
+            }
             Profile::Spline(ref spline) => {
                 let first = spline.tau()[0];
                 let last = spline.tau()[spline.tau().len() - 1];
@@ -472,6 +525,11 @@ impl Profile {
                 }
             }
             Profile::Polynomial { of, .. } => of.smoothness(),
+            Profile::Sum { terms } => terms
+                .iter()
+                .map(|t| t.profile.smoothness())
+                .min()
+                .unwrap_or(C_INF),
         }
     }
 
@@ -491,6 +549,10 @@ impl Profile {
                 .map(|w| w[1] - w[0])
                 .reduce(f64::min),
             Profile::Polynomial { of, .. } => of.time_scale(),
+            Profile::Sum { terms } => terms
+                .iter()
+                .filter_map(|t| t.profile.time_scale())
+                .reduce(f64::min),
         }
     }
 
@@ -525,6 +587,15 @@ impl Profile {
                     .collect()
             }
             Profile::Polynomial { of, .. } => of.breakpoints(horizon),
+            Profile::Sum { terms } => {
+                let mut points: Vec<f64> = terms
+                    .iter()
+                    .flat_map(|t| t.profile.breakpoints(horizon))
+                    .collect();
+                points.sort_by(f64::total_cmp);
+                points.dedup();
+                points
+            }
         }
     }
 }
@@ -548,8 +619,8 @@ fn polynomial(c: &[f64], q: Sample) -> Sample {
 /// A profile whose parameters are unusable, found by [`Profile::validate`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ProfileError {
-    /// A polynomial without coefficients.
-    #[error("{field}: a polynomial needs at least one coefficient")]
+    /// A polynomial without coefficients, a sum without terms.
+    #[error("{field}: a polynomial needs at least one coefficient, a sum one term")]
     NoCoefficients {
         /// Dotted path of the profile.
         field: String,

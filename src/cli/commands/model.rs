@@ -52,6 +52,9 @@ pub(crate) fn exec(a: &Args, quiet: bool) -> Result<(), Failure> {
             path.display()
         ));
     }
+    if let Some(png) = &outcome.figure {
+        text.push_str(&format!("drew {} (and its .svg)\n", png.display()));
+    }
     super::show(quiet, &text);
     Ok(())
 }

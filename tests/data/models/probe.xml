@@ -1,6 +1,6 @@
 <!-- A probe whose masses come from meshes (written for overturn's tests): the base a box with
      an L-shaped OBJ mesh bolted on, an arm carrying a binary STL octahedron on a hinge, a
-     turned OBJ box on a slide scaled by its mesh asset, and a visual mesh of mass 0. Meshes are
+     turned OBJ box on a slide scaled by its mesh asset, and a visual mesh of mass 0, and a box on a ball joint in a turned body. Meshes are
      found through the compiler's meshdir. -->
 <mujoco model="probe">
   <compiler meshdir="meshes" angle="radian"/>
@@ -32,6 +32,10 @@
           <joint name="push" type="slide" axis="1 0 0"/>
           <geom type="mesh" mesh="brick" mass="0.4"/>
         </body>
+      </body>
+      <body name="gimbal" pos="0 0.5 0" euler="0.5 0.3 0.2">
+        <joint name="gimbal" type="ball" pos="0 0 0.05"/>
+        <geom type="box" size="0.05 0.1 0.2" pos="0.02 0 0.1" density="600"/>
       </body>
       <body name="flap" pos="-0.6 0 0">
         <joint name="flap" axis="0 1 0" pos="0 0 0.1"/>
