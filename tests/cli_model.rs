@@ -156,3 +156,33 @@ fn a_crossing_at_start_crosses_when_asked() {
         assert!(err.contains(expected), "{name}: {err}");
     }
 }
+
+/// A model the import refuses is refused by `model` too, with the same message: a moving body
+/// without mass (MuJoCo's "mass and inertia of moving bodies must be larger than mjMINVAL"), a
+/// coupling of a joint the model lacks.
+#[test]
+fn a_refused_model_is_refused_by_model_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let massless = r#"<mujoco><worldbody><body name="b"><freejoint/><geom size="0.1"/>
+  <body name="empty" pos="0.2 0 0"><joint name="h1"/>
+    <body name="leaf" pos="0.2 0 0"><joint name="h2"/><geom size="0.05"/></body>
+  </body>
+</body></worldbody></mujoco>
+"#;
+    let coupled = r#"<mujoco><worldbody><body name="b"><freejoint/><geom size="0.1"/>
+  <body name="arm" pos="0.2 0 0"><joint name="h1"/><geom size="0.05"/></body>
+</body></worldbody>
+<equality><joint joint1="h1" joint2="h9"/></equality></mujoco>
+"#;
+    for (name, text, expected) in [
+        ("massless", massless, "massless.xml:2: body \"empty\": moves on a joint and has no mass"),
+        ("coupled", coupled, "couples \"h9\", which is no movable joint of the model"),
+    ] {
+        let path = dir.path().join(format!("{name}.xml"));
+        std::fs::write(&path, text).unwrap();
+        let o = bin().arg("model").arg(&path).output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{name}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(expected), "{name}: {err}");
+    }
+}

@@ -85,6 +85,24 @@ pub fn describe(path: &Path, format: Option<ModelFormat>) -> Result<Description,
         None => super::format_of(path).map_err(|e| e.at(path))?,
     };
     let (model, skipped, sources) = read_model(path, format)?;
+    // The model as a body would take it, every independent joint at its ref: what the
+    // import refuses (a moving body without mass, a broken coupling) is refused here too.
+    let mut schedule = std::collections::BTreeMap::new();
+    for j in model.bodies.iter().flat_map(|b| b.joints.iter()) {
+        if model.couplings.iter().any(|c| c.joint == j.name) {
+            continue;
+        }
+        let v = match j.kind {
+            ModelJointKind::Ball => toml::Value::Array(vec![toml::Value::Float(0.0); 3]),
+            _ => toml::Value::Float(j.reference),
+        };
+        schedule.insert(j.name.clone(), v);
+    }
+    let cx = super::Context {
+        body_file: path,
+        horizon: 1.0,
+    };
+    super::build(&model, &schedule, super::Skipped::default(), cx).map_err(|e| e.at(path))?;
     let mut bodies: Vec<BodyLine> = Vec::with_capacity(model.bodies.len());
     for b in &model.bodies {
         let (depth, origin, rotation) = match b.parent {

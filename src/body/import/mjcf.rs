@@ -796,7 +796,7 @@ impl<'a> Reader<'a> {
             let class = b.el.attr("childclass").unwrap_or(&b.class).to_owned();
             self.known_class(b.el, &class)?;
             let parts = self.parts(b.el, &class)?;
-            let body = self.body(&b, parent, &class, &parts)?;
+            let body = self.body(&b, parent, &parts)?;
             let index = out.len();
             out.push(body);
             for k in parts.bodies.into_iter().rev() {
@@ -905,7 +905,6 @@ impl<'a> Reader<'a> {
         &mut self,
         b: &Placed,
         parent: Option<usize>,
-        class: &str,
         parts: &Parts,
     ) -> Result<ModelBody, ImportError> {
         let el = b.el;
@@ -944,7 +943,6 @@ impl<'a> Reader<'a> {
                 self.skipped.add("geom");
             }
         }
-        let _ = class;
         Ok(ModelBody {
             name,
             line: el.line,
