@@ -175,8 +175,16 @@ fn a_refused_model_is_refused_by_model_too() {
 <equality><joint joint1="h1" joint2="h9"/></equality></mujoco>
 "#;
     for (name, text, expected) in [
-        ("massless", massless, "massless.xml:2: body \"empty\": moves on a joint and has no mass"),
-        ("coupled", coupled, "couples \"h9\", which is no movable joint of the model"),
+        (
+            "massless",
+            massless,
+            "massless.xml:2: body \"empty\": moves on a joint and has no mass",
+        ),
+        (
+            "coupled",
+            coupled,
+            "couples \"h9\", which is no movable joint of the model",
+        ),
     ] {
         let path = dir.path().join(format!("{name}.xml"));
         std::fs::write(&path, text).unwrap();
