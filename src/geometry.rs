@@ -109,6 +109,21 @@ pub enum GeometryError {
         /// Slow time.
         tau: f64,
     },
+    /// A model's loop closure that the schedule breaks.
+    #[error("{element} does not hold under the schedule: at τ = {} its two points are {} apart{} (more than {}); schedule the loop's joints so that it closes", short(*tau), short(*gap), if *turned { " or its bodies turned relative to each other" } else { "" }, short(*tol))]
+    ClosureBroken {
+        /// The equality, with its file and line.
+        element: String,
+        /// Slow time of the first grid node where it does not hold.
+        tau: f64,
+        /// The distance of its two points there (a weld: the larger of it and the turn in
+        /// rad times the model's size).
+        gap: f64,
+        /// The largest accepted.
+        tol: f64,
+        /// A weld whose bodies turned.
+        turned: bool,
+    },
     /// Two parts overlap.
     #[error("{first} and {second} overlap at τ = {tau} (distance {distance} < {needed})")]
     Overlap {
@@ -135,9 +150,12 @@ impl GeometryError {
             GeometryError::NotFinite { .. } => "geometry.not_finite",
             GeometryError::Overlap { .. } => "geometry.overlap",
             GeometryError::ShapesIntersect { .. } => "geometry.shapes_intersect",
+            GeometryError::ClosureBroken { .. } => "geometry.closure_broken",
         }
     }
 }
+
+use crate::body::import::xml::short;
 
 /// |r|² E − r rᵀ: the inertia of a unit point mass at r about the origin.
 fn point_inertia(r: &Vector3<f64>) -> Matrix3<f64> {
@@ -393,6 +411,11 @@ pub struct MultibodyGeometry {
     horizon: f64,
     /// Principal axes at the grid nodes, followed by continuity from τ = 0.
     grid_axes: Vec<Matrix3<f64>>,
+    /// The model's loop closures with their links' indices (tree order; `None`: the base).
+    closures: Vec<(crate::body::import::Closure, Option<usize>, Option<usize>)>,
+    /// The model's size at zero coordinates (the farthest link frame, or closure point, from
+    /// the base's origin): the scale of a closure's tolerance.
+    extent: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -600,6 +623,35 @@ fn tree_links(spec: &BodySpec) -> Result<Vec<crate::kinematics::Link>, GeometryE
         .collect()
 }
 
+/// Largest distance, relative to the model's size, between the two points of a loop closure
+/// still taken as closed: a schedule that closes the loop exactly (coupled joints, a
+/// parallelogram) leaves rounding (~1e-15); 1e-9 leaves room for angles computed by a solver
+/// and written to ten digits.
+pub const CLOSURE_TOL: f64 = 1e-9;
+
+/// The model's size at zero coordinates: the farthest link frame or closure point from the
+/// base's origin (at least the smallest positive number, so that a tolerance scaled by it is
+/// positive).
+fn closure_extent(
+    links: &[crate::kinematics::Link],
+    closures: &[(crate::body::import::Closure, Option<usize>, Option<usize>)],
+) -> f64 {
+    let mut origin: Vec<Vector3<f64>> = Vec::with_capacity(links.len());
+    for l in links {
+        let up = l.parent.map_or(Vector3::zeros(), |p| origin[p]);
+        origin.push(up + l.anchor);
+    }
+    let at = |k: Option<usize>| k.map_or(Vector3::zeros(), |i| origin[i]);
+    let far = origin.iter().map(|o| o.norm());
+    let points = closures.iter().flat_map(|(c, k1, k2)| {
+        [
+            (at(*k1) + Vector3::from(c.point1)).norm(),
+            (at(*k2) + Vector3::from(c.point2)).norm(),
+        ]
+    });
+    far.chain(points).fold(f64::MIN_POSITIVE, f64::max)
+}
+
 /// A body shape as parry's, with the rotation of its own frame (cylinder and capsule along
 /// parry's y, turned to their `axis`).
 fn parry_shape(shape: &Shape) -> (SharedShape, Matrix3<f64>) {
@@ -688,8 +740,15 @@ impl MultibodyGeometry {
         })?;
         // density × volume and the inertia must be representable (parry stores an infinite mass
         // as a zero inverse mass, which would silently remove the base).
-        if !(base.mass.is_finite() && base.mass > 0.0 && base.inertia.iter().all(|x| x.is_finite()))
-        {
+        // A base given mass 0 keeps a tensor (a model's placeholder, as MuJoCo reads it); a
+        // shape's mass must be positive (parry gives an infinite mass as 0).
+        let placeholder = spec
+            .base
+            .as_ref()
+            .and_then(|b| b.mass_properties.as_ref())
+            .is_some_and(|mp| mp.mass == 0.0);
+        let massive = base.mass > 0.0 || (placeholder && base.mass == 0.0);
+        if !(base.mass.is_finite() && massive && base.inertia.iter().all(|x| x.is_finite())) {
             return Err(GeometryError::NotFinite {
                 what: format!("base mass ({}) or inertia (density × volume)", base.mass),
                 tau: 0.0,
@@ -754,6 +813,16 @@ impl MultibodyGeometry {
             .as_ref()
             .and_then(|b| b.shape.as_ref())
             .map(|sh| parry_shape(sh).0);
+        let index = |name: &str| {
+            let names: &Vec<String> = &link_names;
+            names.iter().position(|n| n == name)
+        };
+        let closures: Vec<_> = spec
+            .closures
+            .iter()
+            .map(|c| (c.clone(), index(&c.link1), index(&c.link2)))
+            .collect();
+        let extent = closure_extent(&links, &closures);
         let mut g = Self {
             base,
             points,
@@ -765,6 +834,8 @@ impl MultibodyGeometry {
             base_shape,
             horizon: spec.experiment.horizon,
             grid_axes: Vec::new(),
+            closures,
+            extent,
         };
         g.follow_axes()?;
         Ok(g)
@@ -796,6 +867,7 @@ impl MultibodyGeometry {
         self.grid_axes = follow_principal_axes(
             |tau| {
                 self.check_overlaps(tau)?;
+                self.check_closures(tau)?;
                 let (com, _, inertia, _, _) = self.inertia_about_com(tau);
                 if !com.iter().all(|x| x.is_finite()) {
                     return Err(GeometryError::NotFinite {
@@ -808,6 +880,43 @@ impl MultibodyGeometry {
             self.horizon,
         )?;
         check_gap_minima(|tau| self.sample(tau), self.horizon)
+    }
+
+    /// Every loop closure holds at τ: its two points within [`CLOSURE_TOL`] of the model's
+    /// size of each other, a weld's links without a relative turn.
+    fn check_closures(&self, tau: f64) -> Result<(), GeometryError> {
+        if self.closures.is_empty() {
+            return Ok(());
+        }
+        let st = crate::kinematics::states(&self.links, tau);
+        let frame = |k: Option<usize>| {
+            k.map_or((Matrix3::identity(), Vector3::zeros()), |i| {
+                (st[i].rotation, st[i].origin)
+            })
+        };
+        let tol = CLOSURE_TOL * self.extent;
+        for (c, k1, k2) in &self.closures {
+            let ((r1, o1), (r2, o2)) = (frame(*k1), frame(*k2));
+            let gap =
+                (o1 + r1 * Vector3::from(c.point1) - o2 - r2 * Vector3::from(c.point2)).norm();
+            let turn = if c.weld {
+                crate::kinematics::rotation_angle(&(r1.transpose() * r2)) * self.extent
+            } else {
+                0.0
+            };
+            let worst = gap.max(turn);
+            let holds = worst <= tol;
+            if !holds {
+                return Err(GeometryError::ClosureBroken {
+                    element: c.element.clone(),
+                    tau,
+                    gap: worst,
+                    tol,
+                    turned: turn > gap,
+                });
+            }
+        }
+        Ok(())
     }
 
     fn check_overlaps(&self, tau: f64) -> Result<(), GeometryError> {

@@ -305,7 +305,8 @@ fn every_exported_mjcf_reads_back_as_its_body() {
     let dir = tempfile::tempdir().unwrap();
     let mut checked = 0;
     // The shipped bodies and the test models (bodies of several joints, couplings, meshes).
-    let tests = ["figure", "probe", "gripper", "rover"].map(|n| models().join(format!("{n}.toml")));
+    let tests = ["figure", "probe", "gripper", "rover", "linkage"]
+        .map(|n| models().join(format!("{n}.toml")));
     for path in common::shipped_bodies().into_iter().chain(tests) {
         let body = load(&path).unwrap();
         if body.kind != overturn::body::Kind::Multibody {
@@ -324,7 +325,7 @@ fn every_exported_mjcf_reads_back_as_its_body() {
         same_body(&body, &back);
         checked += 1;
     }
-    assert!(checked >= 14, "{checked} bodies");
+    assert!(checked >= 15, "{checked} bodies");
 }
 
 /// The folder of the test models written for these tests.
@@ -496,4 +497,87 @@ fn broken_couplings_are_refused() {
     );
     let err = model_body(dir.path(), "looped", "xml", &looped, schedule).unwrap_err();
     assert_eq!(err.kind(), "body.model.coupling_loop", "{err}");
+}
+
+/// Loop closures: the linkage's connect and weld hold under its schedule (the couplings keep
+/// the parallelogram closed); a coupler turned back by 0.9 of the crank instead of all of it
+/// opens the loop, refused naming the connect, its line and the first τ.
+#[test]
+fn loop_closures_hold_or_the_body_is_refused() {
+    let ok = load(&models().join("linkage.toml")).unwrap();
+    assert_eq!(ok.spec.closures.len(), 2);
+    MassModel::new(&ok).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let model = std::fs::read_to_string(models().join("linkage.xml")).unwrap();
+    let broken = model.replace("polycoef=\"0 -1 0 0 0\"", "polycoef=\"0 -0.9 0 0 0\"");
+    assert_ne!(broken, model);
+    let body = model_body(
+        dir.path(),
+        "broken",
+        "xml",
+        &broken,
+        "crank_a = { kind = \"smootherstep\", from = 0.0, to = 1.2, start = 0.1, end = 0.9 }",
+    )
+    .unwrap();
+    let err = MassModel::new(&body).unwrap_err();
+    let msg = err.to_string();
+    assert_eq!(err.kind(), "geometry.closure_broken", "{msg}");
+    for part in [
+        "broken.xml:33: <connect body1=\"coupler\" body2=\"crank_b\">",
+        "at τ = 0.1",
+        "apart",
+    ] {
+        assert!(msg.contains(part), "{msg} lacks {part:?}");
+    }
+    // To the world: a free body cannot be pinned.
+    let pinned = model.replace(
+        "<connect body1=\"coupler\" body2=\"crank_b\"",
+        "<connect body1=\"coupler\"",
+    );
+    let err = model_body(dir.path(), "pinned", "xml", &pinned, "crank_a = 0.1").unwrap_err();
+    assert!(err.to_string().contains("pins the body in space"), "{err}");
+}
+
+/// What other readers take and MuJoCo takes too: a root of mass 0 with a tensor (pybullet's
+/// kuka), a `spherical` URDF joint (a ball), pybullet's `concave` and `twist` attributes, a NUL
+/// byte ending the file and an XML declaration after a blank line (MuJoCo's tinyxml2 reads
+/// both).
+#[test]
+fn what_other_readers_take_is_taken() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "\n<?xml version=\"1.0\"?>\n{}\0garbage after the end",
+        URDF_OK
+            .replace(
+                "<link name=\"base\"><inertial><mass value=\"2\"/>",
+                "<link name=\"base\" concave=\"yes\"><inertial><mass value=\"0\"/>"
+            )
+            .replace(
+                "</robot>",
+                "  <link name=\"tip\"><inertial><mass value=\"0.1\"/><inertia ixx=\"0.001\" iyy=\"0.001\" izz=\"0.001\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n  <joint name=\"ball\" type=\"spherical\"><parent link=\"arm\"/><child link=\"tip\"/><origin xyz=\"0.4 0 0\"/><limit lower=\"0\" upper=\"1\" twist=\"0.5\" effort=\"1\" velocity=\"1\"/></joint>\n</robot>"
+            )
+    );
+    let schedule = format!(
+        "{SCHEDULE}\nball = [0.1, {{ kind = \"sine\", amplitude = 0.2, period = 0.5 }}, 0.0]"
+    );
+    let body = model_body(dir.path(), "others", "urdf", &text, &schedule).unwrap();
+    assert_eq!(
+        body.spec
+            .base
+            .as_ref()
+            .unwrap()
+            .mass_properties
+            .as_ref()
+            .unwrap()
+            .mass,
+        0.0
+    );
+    assert!(matches!(
+        body.spec.link.last().unwrap().joint,
+        overturn::body::JointSpec::Spherical { .. }
+    ));
+    let g = MassModel::new(&body).unwrap();
+    // The base's tensor without mass: the total mass is the links'.
+    let s = g.sample(0.0).unwrap();
+    assert!(s.moments.a > s.moments.b && s.moments.b > s.moments.c);
 }

@@ -214,7 +214,7 @@ fn mujoco_compiles_the_tree_into_our_moments_at_several_tau() {
     // Our test models: bodies of several joints written back as MuJoCo bodies of several
     // joints, couplings as prescribed joints, meshes as their inertials.
     let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/models");
-    for n in ["figure", "probe", "gripper", "rover"] {
+    for n in ["figure", "probe", "gripper", "rover", "linkage"] {
         bodies.push(overturn::body::load(&models.join(format!("{n}.toml"))).unwrap());
     }
     for body in bodies {
@@ -719,5 +719,34 @@ fn mujoco_reads_the_rover_as_we_do() {
             coefficients: &[0.02, -0.9],
             refs: (0.0, 0.0),
         }],
+    );
+}
+
+/// Loop closures: a parallelogram whose connect and weld the couplings keep closed.
+#[test]
+fn mujoco_reads_the_linkage_as_we_do() {
+    mujoco_reads_as_we_do(
+        "linkage.xml",
+        "linkage.toml",
+        &[
+            Follows {
+                joint: "crank_b",
+                master: "crank_a",
+                coefficients: &[0.0, 1.0],
+                refs: (0.0, 0.0),
+            },
+            Follows {
+                joint: "coupler",
+                master: "crank_a",
+                coefficients: &[0.0, -1.0],
+                refs: (0.0, 0.0),
+            },
+            Follows {
+                joint: "tab",
+                master: "crank_a",
+                coefficients: &[0.0],
+                refs: (0.0, 0.0),
+            },
+        ],
     );
 }

@@ -53,6 +53,10 @@ pub struct BodySpec {
     pub model: Option<import::ModelSpec>,
     /// Experiment defaults.
     pub experiment: Experiment,
+    /// The model's loop closures (MJCF `connect` and `weld` equalities), which the schedule
+    /// must keep: checked by the mass geometry over [0, K].
+    #[serde(skip)]
+    pub closures: Vec<import::Closure>,
 }
 
 /// The base rigid body: a shape with a density, or explicit mass properties.
@@ -855,6 +859,16 @@ fn validate_mass(
         {
             Ok(())
         }
+        // Mass 0 with a body's tensor (a model's placeholder, read as MuJoCo reads it): a
+        // rotational inertia without mass; the parts carry the mass.
+        (None, None, Some(mp))
+            if mp.mass == 0.0
+                && mp.center.iter().chain(&mp.inertia).all(|x| x.is_finite())
+                && crate::rigid::physical_moments(&crate::rigid::inertia_from_six(&mp.inertia))
+                    .is_ok() =>
+        {
+            Ok(())
+        }
         (None, None, Some(mp)) => {
             check_positive(&format!("{at}.mass_properties.mass"), mp.mass)?;
             check_vector(&format!("{at}.mass_properties.center"), &mp.center)?;
@@ -1027,6 +1041,7 @@ fn parse_unplaced(text: &str, origin: &Path) -> Result<Body, BodyError> {
         spec.link = imported.links;
         spec.link.extend(own);
         skipped = imported.skipped;
+        spec.closures = imported.closures;
         fingerprint.extend_from_slice(&bytes);
     }
     let kind = spec.validate().map_err(|error| BodyError::Invalid {

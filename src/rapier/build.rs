@@ -563,6 +563,11 @@ impl RapierModel {
         }
         let (s0, geometry) = geometry?;
         check_spherical_angles(&geometry)?;
+        if base_mass(&body.spec).is_some_and(|b| b.mass == 0.0) {
+            return Err(RapierError::MasslessLink {
+                link: "base".to_owned(),
+            });
+        }
         if let Some(i) = geometry.links().iter().position(|l| l.mass == 0.0) {
             return Err(RapierError::MasslessLink {
                 link: geometry.link_label(i).to_owned(),

@@ -201,20 +201,21 @@ fn body_text(
     t
 }
 
-/// A ramp from the model's pose `reference`: a quarter of the range (`scale` of it, the sign
-/// of `scale` turning it round) towards its farther end, kept in the range; or `default`
-/// (signed as given) without a range.
+/// A ramp from the model's pose `reference` (always: the body starts where the model is): a
+/// quarter of the range (`scale` of it, the sign of `scale` turning it round) towards its
+/// farther end, kept in the range when it starts there; or `default` (signed as given) without
+/// a range.
 fn placeholder(reference: f64, range: Option<[f64; 2]>, default: f64, scale: f64) -> (f64, f64) {
     match range {
         Some([lo, hi]) if hi > lo => {
-            let from = reference.clamp(lo, hi);
             let step = 0.25 * (hi - lo) * scale;
-            let to = if hi - from >= from - lo {
-                from + step
+            let to = if hi - reference >= reference - lo {
+                reference + step
             } else {
-                from - step
+                reference - step
             };
-            (from, to.clamp(lo, hi))
+            let inside = (lo..=hi).contains(&reference);
+            (reference, if inside { to.clamp(lo, hi) } else { to })
         }
         _ => (reference, reference + default),
     }
@@ -301,7 +302,8 @@ mod tests {
     fn placeholders_stay_in_range() {
         assert_eq!(placeholder(0.0, Some([-1.0, 1.0]), 0.5, 1.0), (0.0, 0.5));
         assert_eq!(placeholder(0.9, Some([-1.0, 1.0]), 0.5, 1.0), (0.9, 0.4));
-        assert_eq!(placeholder(2.0, Some([-1.0, 1.0]), 0.5, 0.5), (1.0, 0.75));
+        // A ref outside the range: the ramp still starts there, towards the range.
+        assert_eq!(placeholder(2.0, Some([-1.0, 1.0]), 0.5, 0.5), (2.0, 1.75));
         assert_eq!(placeholder(0.1, None, 0.5, 1.0), (0.1, 0.6));
         assert_eq!(placeholder(0.0, Some([-1.0, 1.0]), 0.5, -1.0), (0.0, -0.5));
     }

@@ -53,7 +53,7 @@ pub fn build(
     cx: Context,
 ) -> Result<Imported, ImportError> {
     let mut skipped = skipped;
-    let folded = fuse_static(&model.bodies, &mut skipped);
+    let (folded, placed) = fuse_static(&model.bodies, &mut skipped);
     let bodies = folded.as_slice();
     let root = bodies
         .first()
@@ -79,6 +79,8 @@ pub fn build(
     // frame) of every body, and its link's name.
     let mut q: Vec<Matrix3<f64>> = vec![Matrix3::identity()];
     let mut d: Vec<Vector3<f64>> = vec![Vector3::zeros()];
+    // Each kept body's frame origin in the base's frame at the model's pose.
+    let mut origin: Vec<Vector3<f64>> = vec![Vector3::zeros()];
     let mut names: Vec<String> = vec![BASE_NAME.to_owned()];
     let mut links = Vec::new();
     for b in &bodies[1..] {
@@ -105,10 +107,22 @@ pub fn build(
                 inertia: six(&t),
             });
         }
+        origin.push(origin[p] + q[p] * b.position);
         q.push(qc);
         d.push(last);
         names.push(b.name.clone());
     }
+    let at = Frames {
+        q: &q,
+        d: &d,
+        origin: &origin,
+        names: &names,
+    };
+    let closures = model
+        .closures
+        .iter()
+        .map(|c| closure(c, &model.bodies, &placed, &at))
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(Imported {
         base: Base {
             shape: None,
@@ -121,6 +135,56 @@ pub fn build(
         },
         links,
         skipped: skipped.list(),
+        closures,
+    })
+}
+
+/// The kept bodies' frames at the model's pose: their axes Q, the point d of their last joint
+/// (their link frame's origin) in their frame, their frame's origin in the base's, their
+/// links' names.
+struct Frames<'a> {
+    q: &'a [Matrix3<f64>],
+    d: &'a [Vector3<f64>],
+    origin: &'a [Vector3<f64>],
+    names: &'a [String],
+}
+
+/// A loop closure in our links: the anchor of body 1 in the base's frame at the model's pose,
+/// then in each body's link frame (whose axes are the base's at the model's pose).
+fn closure(
+    c: &super::ModelClosure,
+    bodies: &[ModelBody],
+    placed: &[Placement],
+    at: &Frames,
+) -> Result<super::Closure, ImportError> {
+    let find = |name: &str| -> Result<(usize, Frame), ImportError> {
+        let i = bodies.iter().position(|b| b.name == name).ok_or_else(|| {
+            ImportError::new(
+                Some(c.line),
+                c.element.clone(),
+                "unknown_body",
+                format!(
+                    "names the body \"{}\", which the model lacks",
+                    super::xml::elide(name)
+                ),
+            )
+        })?;
+        placed[i].ok_or_else(|| {
+            ImportError::new(Some(c.line), c.element.clone(), "unsupported", format!("the body \"{}\" carries no mass and was dropped: a closure on it holds nothing", super::xml::elide(name)))
+        })
+    };
+    let (k1, (p1, r1)) = find(&c.body1)?;
+    let (k2, _) = find(&c.body2)?;
+    // The anchor in the base's frame, then from each link frame's origin (base axes).
+    let point = at.origin[k1] + at.q[k1] * (p1 + r1 * c.anchor);
+    let from = |k: usize| point - (at.origin[k] + at.q[k] * at.d[k]);
+    Ok(super::Closure {
+        element: c.element.clone(),
+        link1: at.names[k1].clone(),
+        point1: arr(from(k1)),
+        link2: at.names[k2].clone(),
+        point2: arr(from(k2)),
+        weld: c.weld,
     })
 }
 
@@ -501,7 +565,14 @@ fn less(q: Profile, reference: f64) -> Profile {
 /// `fusestatic` reads a model; the root takes its fixed descendants. Then a subtree without
 /// any mass is dropped (sensor and tool frames). What is left without a mass sits on a joint
 /// and carries massive bodies: [`build`] refuses it, as MuJoCo does.
-fn fuse_static(bodies: &[ModelBody], skipped: &mut Skipped) -> Vec<ModelBody> {
+/// Where a body of the model went: the index of the kept body it is (or was fused into), and
+/// its frame's pose in that body's frame; `None` for a body dropped or above the root.
+type Placement = Option<(usize, Frame)>;
+
+/// A frame's origin and turn in another's.
+type Frame = (Vector3<f64>, Rotation3<f64>);
+
+fn fuse_static(bodies: &[ModelBody], skipped: &mut Skipped) -> (Vec<ModelBody>, Vec<Placement>) {
     let n = bodies.len();
     let root = new_root(bodies, skipped);
     // Each body's host (the nearest moving ancestor-or-self, or the root) and its pose there;
@@ -565,20 +636,34 @@ fn fuse_static(bodies: &[ModelBody], skipped: &mut Skipped) -> Vec<ModelBody> {
             ..b.clone()
         });
     }
-    drop_massless(out, skipped)
+    let (out, kept) = drop_massless(out, skipped);
+    let placed = (0..n)
+        .map(|i| {
+            let h = host[i];
+            (h != usize::MAX && index[h] != usize::MAX && kept[index[h]] != usize::MAX)
+                .then(|| (kept[index[h]], pose[i]))
+        })
+        .collect();
+    (out, placed)
+}
+
+/// Whether each body, or one below it, has mass (children after their parents).
+fn massive(bodies: &[ModelBody]) -> Vec<bool> {
+    let mut massive = vec![false; bodies.len()];
+    for i in (0..bodies.len()).rev() {
+        massive[i] |= bodies[i].inertial.is_some();
+        if let (true, Some(p)) = (massive[i], bodies[i].parent) {
+            massive[p] = true;
+        }
+    }
+    massive
 }
 
 /// The root: the model's, or where it is massless and carries mass on one fixed child only
 /// (a robot's `world` or footprint frame), that child (repeatedly).
 fn new_root(bodies: &[ModelBody], skipped: &mut Skipped) -> usize {
     let n = bodies.len();
-    let mut massive = vec![false; n];
-    for i in (0..n).rev() {
-        massive[i] |= bodies[i].inertial.is_some();
-        if let (true, Some(p)) = (massive[i], bodies[i].parent) {
-            massive[p] = true;
-        }
-    }
+    let massive = massive(bodies);
     let mut root = 0;
     while bodies.get(root).is_some_and(|b| b.inertial.is_none()) {
         let kids: Vec<usize> = (0..n)
@@ -595,16 +680,11 @@ fn new_root(bodies: &[ModelBody], skipped: &mut Skipped) -> usize {
     root
 }
 
-/// `bodies` without the subtrees that carry no mass (a parent before its children).
-fn drop_massless(bodies: Vec<ModelBody>, skipped: &mut Skipped) -> Vec<ModelBody> {
+/// `bodies` without the subtrees that carry no mass (a parent before its children), and the
+/// new index of each body (`usize::MAX`: dropped).
+fn drop_massless(bodies: Vec<ModelBody>, skipped: &mut Skipped) -> (Vec<ModelBody>, Vec<usize>) {
     let n = bodies.len();
-    let mut massive = vec![false; n];
-    for i in (0..n).rev() {
-        massive[i] |= bodies[i].inertial.is_some();
-        if let (true, Some(p)) = (massive[i], bodies[i].parent) {
-            massive[p] = true;
-        }
-    }
+    let massive = massive(&bodies);
     let mut index = vec![usize::MAX; n];
     let mut out = Vec::with_capacity(n);
     for (i, b) in bodies.into_iter().enumerate() {
@@ -618,7 +698,7 @@ fn drop_massless(bodies: Vec<ModelBody>, skipped: &mut Skipped) -> Vec<ModelBody
             ..b
         });
     }
-    out
+    (out, index)
 }
 
 /// One inertial of several in one frame (parallel axes); their tensors summed when they carry

@@ -188,7 +188,7 @@ impl std::fmt::Display for Description {
         )?;
         writeln!(
             f,
-            "at the model's pose (every joint at its ref): centre of mass {}, principal moments {}, {}, {}",
+            "at the model's pose (every joint at its ref; positions in the root body's frame): centre of mass {}, principal moments {}, {}, {}",
             v(&self.center),
             short(self.moments[0]),
             short(self.moments[1]),

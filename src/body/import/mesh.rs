@@ -227,6 +227,8 @@ pub enum MeshError {
     BadMass { message: &'static str },
     /// An ASCII STL where a model names a mesh: MuJoCo 4.2 reads `.stl` files as binary only.
     AsciiStlRefused,
+    /// A `.msh` file whose layout is not MuJoCo's.
+    MshLayout { why: String },
 }
 
 /// Where in the input an error is.
@@ -411,6 +413,7 @@ impl fmt::Display for MeshError {
             EigenvalueNotPositive => write!(f, "eigenvalue of mesh inertia must be positive"),
             TriangleInequality => write!(f, "eigenvalues of mesh inertia violate A + B >= C"),
             BadMass { message } => f.write_str(message),
+            MshLayout { why } => write!(f, "not a MuJoCo .msh mesh: {why}"),
             AsciiStlRefused => write!(
                 f,
                 "an ASCII STL: MuJoCo 4.2 reads .stl files as binary only and refuses it (\"perhaps this is an ASCII file?\"); convert it to binary STL"
@@ -431,6 +434,7 @@ impl MeshError {
             UnsupportedExtension { .. } => "no decoder found for mesh file".into(),
             StlEmpty => "is empty".into(),
             AsciiStlRefused => "perhaps this is an ASCII file?".into(),
+            MshLayout { .. } => return None,
             StlTooShort { .. } => "invalid header in STL file".into(),
             StlTriangleCount { .. } => "number of faces should be between 1 and 200000".into(),
             StlTruncated { .. } | StlTrailingBytes { .. } => {
@@ -515,6 +519,8 @@ pub enum MeshFileKind {
     Stl,
     /// `.obj` / `.OBJ`
     Obj,
+    /// `.msh` / `.MSH`: MuJoCo's own legacy binary mesh.
+    Msh,
 }
 
 /// The kind MuJoCo 4.2 picks for a file name: the extension must be exactly lower case or
@@ -525,6 +531,7 @@ pub fn mesh_file_kind(path: &Path) -> Option<MeshFileKind> {
     match &name[dot..] {
         ".stl" | ".STL" => Some(MeshFileKind::Stl),
         ".obj" | ".OBJ" => Some(MeshFileKind::Obj),
+        ".msh" | ".MSH" => Some(MeshFileKind::Msh),
         _ => None,
     }
 }
@@ -576,6 +583,7 @@ pub fn mesh_from_bytes(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
             Err(MeshError::AsciiStlRefused)
         }
         MeshFileKind::Stl => read_stl_binary(bytes),
+        MeshFileKind::Msh => read_msh(bytes),
         MeshFileKind::Obj => {
             let text = std::str::from_utf8(bytes).map_err(|e| MeshError::NotText {
                 format: Format::Obj,
@@ -611,6 +619,71 @@ fn looks_like_ascii_stl(bytes: &[u8]) -> bool {
         .position(|b| !b.is_ascii_whitespace())
         .unwrap_or(bytes.len());
     bytes[start..].starts_with(b"solid") && !bytes.contains(&0)
+}
+
+/// Read MuJoCo's legacy binary mesh (`.msh`): four little-endian `i32` counts (vertices,
+/// normals, texture coordinates, faces), then the vertices (3 `f32` each), the normals (3),
+/// the texture coordinates (2) and the faces (3 `i32` each, zero-based); the size exactly
+/// that. Without faces MuJoCo takes the convex hull, as for inline vertices.
+pub fn read_msh(bytes: &[u8]) -> Result<Mesh, MeshError> {
+    let bad = |why: String| MeshError::MshLayout { why };
+    let int = |k: usize| -> Result<i64, MeshError> {
+        bytes
+            .get(4 * k..4 * k + 4)
+            .map(|b| i64::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+            .ok_or_else(|| {
+                bad(format!(
+                    "{} bytes: shorter than its 16-byte header",
+                    bytes.len()
+                ))
+            })
+    };
+    let (nv, nn, nt, nf) = (int(0)?, int(1)?, int(2)?, int(3)?);
+    if nv < 4 || nn < 0 || nt < 0 || nf < 0 {
+        return Err(bad(format!(
+            "header counts {nv} vertices, {nn} normals, {nt} texture coordinates, {nf} faces: at least 4 vertices and no negative count"
+        )));
+    }
+    let words = |n: i64, k: i64| n.checked_mul(k);
+    let need = [words(nv, 3), words(nn, 3), words(nt, 2), words(nf, 3)]
+        .into_iter()
+        .try_fold(4i64, |acc, w| w.and_then(|w| acc.checked_add(w)))
+        .and_then(|w| w.checked_mul(4))
+        .ok_or_else(|| bad("counts too large".to_owned()))?;
+    if need != bytes.len() as i64 {
+        return Err(bad(format!(
+            "{} bytes, where its counts need {need}",
+            bytes.len()
+        )));
+    }
+    let f32_at = |k: usize| {
+        let b = &bytes[4 * k..4 * k + 4];
+        f32::from_le_bytes([b[0], b[1], b[2], b[3]])
+    };
+    let nv = nv as usize;
+    let vertices: Vec<[f32; 3]> = (0..nv)
+        .map(|i| [f32_at(4 + 3 * i), f32_at(5 + 3 * i), f32_at(6 + 3 * i)])
+        .collect();
+    if let Some(i) = vertices
+        .iter()
+        .position(|v| v.iter().any(|x| !x.is_finite()))
+    {
+        return Err(bad(format!("vertex {i} is not finite")));
+    }
+    let start = 4 + 3 * nv + 3 * nn as usize + 2 * nt as usize;
+    let mut faces = Vec::with_capacity(nf as usize);
+    for f in 0..nf as usize {
+        let mut tri = [0u32; 3];
+        for (c, t) in tri.iter_mut().enumerate() {
+            let v = int(start + 3 * f + c)?;
+            if v < 0 || v >= nv as i64 {
+                return Err(bad(format!("face {f} names vertex {v}, of {nv}")));
+            }
+            *t = v as u32;
+        }
+        faces.push(tri);
+    }
+    Ok(Mesh { vertices, faces })
 }
 
 /// Read an STL file. Binary when the bytes form a valid binary STL (MuJoCo's only rule; a

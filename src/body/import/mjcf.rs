@@ -184,11 +184,12 @@ fn read_checked<'a>(
     }
     let mut worlds = Vec::new();
     let mut couplings = Vec::new();
+    let mut closures = Vec::new();
     for c in &root.children {
         match c.tag.as_str() {
             "compiler" | "default" | "asset" => {}
             "worldbody" => worlds.push(c),
-            "equality" => r.equalities(c, &mut couplings)?,
+            "equality" => r.equalities(c, &mut couplings, &mut closures)?,
             t if SKIP_TOP.contains(&t) => r.skipped.add(t),
             t => {
                 return Err(err(
@@ -202,7 +203,11 @@ fn read_checked<'a>(
     let top = r.world(&worlds, root)?;
     let mut bodies = Vec::new();
     r.bodies(top, &mut bodies)?;
-    Ok(Model { bodies, couplings })
+    Ok(Model {
+        bodies,
+        couplings,
+        closures,
+    })
 }
 
 /// `root` with every `<include file>` replaced by the included `<mujoco>`'s children (paths
@@ -343,6 +348,20 @@ impl<'a> Reader<'a> {
                     ))
                 }
             };
+            // MuJoCo reads every mesh asset, a visual one of no mass too: a missing file is
+            // refused whether or not a geom gives it mass.
+            if let Some(f) = m.attr("file") {
+                let path = mesh::resolve_mesh_path(
+                    &self.folder,
+                    self.compiler.meshdir.as_deref(),
+                    self.compiler.assetdir.as_deref(),
+                    f,
+                    false,
+                );
+                if !path.is_file() {
+                    return Err(err(m, "unreadable", format!("the mesh file {} does not exist (MuJoCo refuses a model whose mesh asset is missing, whether or not it carries mass)", path.display())));
+                }
+            }
             if self.meshes.insert(name.clone(), m).is_some() {
                 return Err(err(
                     m,
@@ -1245,7 +1264,12 @@ impl<'a> Reader<'a> {
     }
 
     /// `<equality>`: joint couplings into `out`; the rest skipped or refused.
-    fn equalities(&mut self, e: &Element, out: &mut Vec<Coupling>) -> Result<(), ImportError> {
+    fn equalities(
+        &mut self,
+        e: &Element,
+        out: &mut Vec<Coupling>,
+        closures: &mut Vec<super::ModelClosure>,
+    ) -> Result<(), ImportError> {
         for c in &e.children {
             match c.tag.as_str() {
                 "joint" => {
@@ -1261,7 +1285,14 @@ impl<'a> Reader<'a> {
                     let mut coefficients = numbers(c, "polycoef", None)?
                         .unwrap_or_else(|| vec![0.0, 1.0, 0.0, 0.0, 0.0]);
                     if coefficients.is_empty() || coefficients.len() > 5 {
-                        return Err(err(c, "bad_number", format!("polycoef has {} numbers: MuJoCo takes up to 5", coefficients.len())));
+                        return Err(err(
+                            c,
+                            "bad_number",
+                            format!(
+                                "polycoef has {} numbers: MuJoCo takes up to 5",
+                                coefficients.len()
+                            ),
+                        ));
                     }
                     coefficients.resize(5, 0.0);
                     while coefficients.len() > 2 && coefficients.last() == Some(&0.0) {
@@ -1277,15 +1308,64 @@ impl<'a> Reader<'a> {
                 }
                 "tendon" | "flex" | "flexstrain" => self.skipped.add(format!("{} equality", c.tag)),
                 t => {
-                    return Err(err(
-                        c,
-                        "unsupported",
-                        format!("a <{t}> equality constrains bodies: not yet checked against the schedule, so not read"),
-                    ))
+                    if self.attr(c, MAIN, "active", Of::Equality)?.as_deref() == Some("false") {
+                        self.skipped.add(format!("inactive {t} equality"));
+                        continue;
+                    }
+                    closures.push(self.closure(c)?);
                 }
             }
         }
         Ok(())
+    }
+}
+
+impl Reader<'_> {
+    /// A `connect` or `weld` between two bodies of the model (by `body1`, `body2` and the
+    /// anchor in body1's frame; sites, the world and a `relpose` are not read).
+    fn closure(&self, c: &Element) -> Result<super::ModelClosure, ImportError> {
+        let weld = c.is("weld");
+        for a in ["site1", "site2", "relpose"] {
+            if c.attr(a).is_some() {
+                return Err(err(
+                    c,
+                    "unsupported",
+                    format!(
+                        "a <{}> by {a}: not read (give body1, body2 and anchor)",
+                        c.tag
+                    ),
+                ));
+            }
+        }
+        let body1 = c
+            .attr("body1")
+            .ok_or_else(|| err(c, "missing_attribute", format!("a <{}> needs body1", c.tag)))?;
+        let body2 = c.attr("body2").ok_or_else(|| {
+            err(
+                c,
+                "unsupported",
+                format!(
+                    "a <{}> to the world pins the body in space: not a free body",
+                    c.tag
+                ),
+            )
+        })?;
+        let anchor = numbers(c, "anchor", Some(3))?.unwrap_or_else(|| vec![0.0; 3]);
+        Ok(super::ModelClosure {
+            body1: body1.to_owned(),
+            body2: body2.to_owned(),
+            anchor: Vector3::new(anchor[0], anchor[1], anchor[2]),
+            weld,
+            element: format!(
+                "{}:{}: <{} body1=\"{}\" body2=\"{}\">",
+                c.file.display(),
+                c.line,
+                c.tag,
+                elide(body1),
+                elide(body2)
+            ),
+            line: c.line,
+        })
     }
 }
 

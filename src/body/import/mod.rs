@@ -170,6 +170,44 @@ pub struct Coupling {
     pub line: u64,
 }
 
+/// A loop closure of the model as read (MJCF `connect`: a point of body1 kept on body2;
+/// `weld`: body2's pose in body1's kept), by body names, the anchor in body1's frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelClosure {
+    /// Body 1.
+    pub body1: String,
+    /// Body 2.
+    pub body2: String,
+    /// The point, in body 1's frame (`connect`); its frame's origin for a `weld`.
+    pub anchor: Vector3<f64>,
+    /// A weld (the relative rotation kept too).
+    pub weld: bool,
+    /// The element, for messages.
+    pub element: String,
+    /// Its line.
+    pub line: u64,
+}
+
+/// A loop closure in our links: the point `point1` of `link1` (its frame) stays on the point
+/// `point2` of `link2` (`base` for the base); for a weld the two links' axes also keep their
+/// relative turn at the model's pose (none: at zero coordinates every link keeps the base's
+/// axes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Closure {
+    /// The element that states it, with its file and line, for messages.
+    pub element: String,
+    /// Link 1 (or `base`).
+    pub link1: String,
+    /// The point in link 1's frame.
+    pub point1: [f64; 3],
+    /// Link 2 (or `base`).
+    pub link2: String,
+    /// The same point in link 2's frame at the model's pose.
+    pub point2: [f64; 3],
+    /// A weld: the relative turn kept too.
+    pub weld: bool,
+}
+
 /// Mass, centre and tensor about the centre in a body's frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModelInertial {
@@ -208,6 +246,8 @@ pub struct Model {
     pub bodies: Vec<ModelBody>,
     /// Joints that follow others.
     pub couplings: Vec<Coupling>,
+    /// Loop closures between its bodies.
+    pub closures: Vec<ModelClosure>,
 }
 
 /// A model read into base + links.
@@ -219,6 +259,8 @@ pub struct Imported {
     pub links: Vec<LinkSpec>,
     /// What was skipped (element names with their counts, e.g. `visual ×3`), once each.
     pub skipped: Vec<String>,
+    /// The loop closures the schedule must keep.
+    pub closures: Vec<Closure>,
 }
 
 /// The elements skipped while reading, counted by name.

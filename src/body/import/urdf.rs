@@ -36,7 +36,8 @@ const SCHEMA: [(&str, &[&str], &[&str]); 12] = [
     ),
     (
         "link",
-        &["name", "type"],
+        // `concave` is pybullet's (its collision shapes are concave).
+        &["name", "type", "concave"],
         &["inertial", "visual", "collision"],
     ),
     ("inertial", &[], &["origin", "mass", "inertia"]),
@@ -62,7 +63,12 @@ const SCHEMA: [(&str, &[&str], &[&str]); 12] = [
     ("parent", &["link"], &[]),
     ("child", &["link"], &[]),
     ("mimic", &["joint", "multiplier", "offset"], &[]),
-    ("limit", &["lower", "upper", "effort", "velocity"], &[]),
+    // `twist` is pybullet's (a spherical joint's limit).
+    (
+        "limit",
+        &["lower", "upper", "effort", "velocity", "twist"],
+        &[],
+    ),
 ];
 
 /// Extension elements other URDF readers add, skipped wherever they appear (with any element
@@ -307,6 +313,7 @@ pub fn read(robot: &Element, skipped: &mut Skipped) -> Result<Model, ImportError
     Ok(Model {
         bodies: out,
         couplings,
+        closures: Vec::new(),
     })
 }
 
@@ -410,6 +417,8 @@ fn joint(j: &Element) -> Result<Option<ModelJoint>, ImportError> {
     let kind = match required(j, "type")? {
         "revolute" | "continuous" => ModelJointKind::Hinge,
         "prismatic" => ModelJointKind::Slide,
+        // Not in the URDF standard; MuJoCo's URDF reader and pybullet read it as a ball.
+        "spherical" => ModelJointKind::Ball,
         "fixed" => return Ok(None),
         t @ ("floating" | "planar") => {
             return Err(err(j, "unsupported_joint", format!("a {t} joint has no single coordinate to prescribe")))
@@ -418,7 +427,7 @@ fn joint(j: &Element) -> Result<Option<ModelJoint>, ImportError> {
             return Err(err(
                 j,
                 "unsupported_joint",
-                format!("unknown joint type \"{}\" (revolute, continuous, prismatic, fixed, floating, planar)", elide(t)),
+                format!("unknown joint type \"{}\" (revolute, continuous, prismatic, fixed, spherical, floating, planar)", elide(t)),
             ))
         }
     };

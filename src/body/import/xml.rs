@@ -132,7 +132,8 @@ impl Sources {
             )
             .in_file(path)
         })?;
-        let doc = roxmltree::Document::parse(text).map_err(|e| {
+        let text = as_tinyxml_reads(text);
+        let doc = roxmltree::Document::parse(&text).map_err(|e| {
             ImportError::new(
                 Some(u64::from(e.pos().row)),
                 "XML",
@@ -147,6 +148,24 @@ impl Sources {
         self.bytes.extend_from_slice(&bytes);
         Ok(root)
     }
+}
+
+/// The text as MuJoCo's XML reader (tinyxml2) takes it where the XML rules are stricter: it
+/// reads a C string, so a NUL byte ends the file; it takes an XML declaration after leading
+/// white space, which is blanked (line numbers kept).
+fn as_tinyxml_reads(text: &str) -> std::borrow::Cow<'_, str> {
+    let text = text.split('\0').next().unwrap_or_default();
+    let lead = text.len() - text.trim_start().len();
+    if lead > 0 && text[lead..].starts_with("<?xml") {
+        if let Some(end) = text[lead..].find("?>") {
+            let mut out = String::with_capacity(text.len());
+            out.push_str(&text[..lead]);
+            out.push_str(&" ".repeat(end + 2));
+            out.push_str(&text[lead + end + 2..]);
+            return std::borrow::Cow::Owned(out);
+        }
+    }
+    std::borrow::Cow::Borrowed(text)
 }
 
 /// The (line, column) of byte `at` of `bytes`, both 1-based.

@@ -123,8 +123,11 @@ where
 
 /// Prints `outcome` unless `quiet`.
 pub(crate) fn show(quiet: bool, outcome: &impl std::fmt::Display) {
+    use std::io::Write as _;
     if !quiet {
-        print!("{outcome}");
+        // A reader that stops early (`| head`) closes the pipe: what is left unprinted is
+        // dropped, not a panic.
+        let _ = write!(std::io::stdout().lock(), "{outcome}");
     }
 }
 
