@@ -161,6 +161,7 @@ fn exercise(seed: &Seed, text: &str, dir: &Path) -> Result<(), TestCaseError> {
     let report = overturn::runs::ModelReport {
         file: model.clone(),
         format: None,
+        root: None,
         body_file: None,
     };
     if report.execute().is_ok() {

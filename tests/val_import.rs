@@ -581,3 +581,59 @@ fn what_other_readers_take_is_taken() {
     let s = g.sample(0.0).unwrap();
     assert!(s.moments.a > s.moments.b && s.moments.b > s.moments.c);
 }
+
+/// A world of several bodies: the base named by `[model] root`, the others skipped; without it
+/// refused with the hint. A root tied to the world by joints (a planar walker's slides and
+/// hinge) is the free base, its joints skipped and listed.
+#[test]
+fn the_root_is_chosen_and_its_world_joints_skipped() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = MJCF_OK.replace(
+        "</worldbody>",
+        "  <body name=\"ball\" pos=\"3 0 0\"><freejoint/><geom size=\"0.1\"/></body>\n  </worldbody>",
+    );
+    let err = model_body(dir.path(), "scene", "xml", &scene, SCHEDULE).unwrap_err();
+    assert!(err.to_string().contains("root = \"…\" in [model]"), "{err}");
+    let chosen = scene.clone();
+    std::fs::write(dir.path().join("chosen.xml"), &chosen).unwrap();
+    let text = format!(
+        "[model]\nfile = \"chosen.xml\"\nroot = \"b\"\n\n[model.schedule]\n{SCHEDULE}\n\n[experiment]\nepsilon = 1e-3\ng_norm = 1.0\nhorizon = 1.0\ninitial = {{ l = 3.141592653589793, L = 0.2 }}\n"
+    );
+    std::fs::write(dir.path().join("chosen.toml"), text).unwrap();
+    let a = load(&dir.path().join("chosen.toml")).unwrap();
+    let b = model_body(dir.path(), "plain", "xml", MJCF_OK, SCHEDULE).unwrap();
+    assert!(
+        a.skipped
+            .iter()
+            .any(|s| s.starts_with("another world body")),
+        "{:?}",
+        a.skipped
+    );
+    let (g, h) = (MassModel::new(&a).unwrap(), MassModel::new(&b).unwrap());
+    for tau in [0.0, 0.5, 1.0] {
+        let (s, t) = (
+            g.sample(tau).unwrap().frame.unwrap(),
+            h.sample(tau).unwrap().frame.unwrap(),
+        );
+        assert!((s.inertia - t.inertia).amax() < IMPORT_SAME, "τ = {tau}");
+    }
+    // A planar root: the same body as with a free joint.
+    let planar = MJCF_OK.replace(
+        "<freejoint/>",
+        "<joint name=\"rootx\" type=\"slide\" axis=\"1 0 0\"/><joint name=\"rooty\" axis=\"0 1 0\"/>",
+    );
+    let p = model_body(dir.path(), "planar", "xml", &planar, SCHEDULE).unwrap();
+    assert!(
+        p.skipped
+            .iter()
+            .any(|s| s.starts_with("root joint to the world")),
+        "{:?}",
+        p.skipped
+    );
+    let g = MassModel::new(&p).unwrap();
+    let (s, t) = (
+        g.sample(0.5).unwrap().frame.unwrap(),
+        h.sample(0.5).unwrap().frame.unwrap(),
+    );
+    assert!((s.inertia - t.inertia).amax() < IMPORT_SAME);
+}

@@ -16,6 +16,8 @@ pub struct ModelReport {
     pub file: PathBuf,
     /// Its format (none: from the extension).
     pub format: Option<ModelFormat>,
+    /// MJCF: the world body that is the base, where the world holds several.
+    pub root: Option<String>,
     /// A body file to write (it must not exist).
     pub body_file: Option<PathBuf>,
 }
@@ -43,7 +45,8 @@ const HALVINGS: usize = 6;
 impl ModelReport {
     /// Reads and describes the model; writes the body file if asked.
     pub fn execute(&self) -> Result<ModelOutcome, RunError> {
-        let description = describe(&self.file, self.format).map_err(crate::error::Error::from)?;
+        let description = describe(&self.file, self.format, self.root.as_deref())
+            .map_err(crate::error::Error::from)?;
         let (body_file, figure) = match &self.body_file {
             None => (None, None),
             Some(out) => {
@@ -81,7 +84,7 @@ impl ModelReport {
             .unwrap_or_else(|| "model".to_owned());
         let mut scale = 1.0;
         for _ in 0..HALVINGS {
-            let plain = body_text(d, &name, &model, self.format, scale, false);
+            let plain = body_text(d, &name, &model, self, scale, false);
             let body = crate::body::parse(&plain, out).map_err(crate::error::Error::from)?;
             if crate::geometry::MassModel::new(&body).is_err() {
                 // Two principal moments meet on [0, K] (or change order): smaller motions.
@@ -92,7 +95,7 @@ impl ModelReport {
             // other): the first whose body has a start crossing at τ = 1/2.
             let mut why = String::new();
             for sign in [1.0, -1.0] {
-                let text = body_text(d, &name, &model, self.format, scale * sign, true);
+                let text = body_text(d, &name, &model, self, scale * sign, true);
                 match crate::body::parse_with(&text, out, &super::place_start) {
                     Ok(b) => {
                         write(out, &text)?;
@@ -112,7 +115,7 @@ impl ModelReport {
             return Ok(format!("l = π, L = 0.5, a placeholder: {why}"));
         }
         // The last halving's geometry error, as the body file would give it.
-        let plain = body_text(d, &name, &model, self.format, scale, false);
+        let plain = body_text(d, &name, &model, self, scale, false);
         let body = crate::body::parse(&plain, out).map_err(crate::error::Error::from)?;
         match crate::geometry::MassModel::new(&body) {
             Err(e) => Err(crate::error::Error::from(e).into()),
@@ -141,7 +144,7 @@ fn body_text(
     d: &Description,
     name: &str,
     model: &str,
-    format: Option<ModelFormat>,
+    run: &ModelReport,
     scale: f64,
     placed: bool,
 ) -> String {
@@ -155,7 +158,10 @@ fn body_text(
          name = \"{name}\"\n\n[model]\nfile = \"{model}\"",
         file = d.file.display()
     );
-    if let Some(f) = format {
+    if let Some(r) = &run.root {
+        let _ = writeln!(t, "root = {r:?}");
+    }
+    if let Some(f) = run.format {
         let _ = writeln!(
             t,
             "format = \"{}\"",

@@ -79,12 +79,16 @@ impl Description {
 }
 
 /// Reads the model at `path` (`format`, or from its extension) and describes it.
-pub fn describe(path: &Path, format: Option<ModelFormat>) -> Result<Description, BodyError> {
+pub fn describe(
+    path: &Path,
+    format: Option<ModelFormat>,
+    root: Option<&str>,
+) -> Result<Description, BodyError> {
     let format = match format {
         Some(f) => f,
         None => super::format_of(path).map_err(|e| e.at(path))?,
     };
-    let (model, skipped, sources) = read_model(path, format)?;
+    let (model, skipped, sources) = read_model(path, format, root)?;
     // The model as a body would take it, every independent joint at its ref: what the
     // import refuses (a moving body without mass, a broken coupling) is refused here too.
     let mut schedule = std::collections::BTreeMap::new();

@@ -131,6 +131,7 @@ const MAX_INCLUDES: usize = 1000;
 pub fn read(
     root: Element,
     path: &Path,
+    base: Option<&str>,
     sources: &mut Sources,
     skipped: &mut Skipped,
 ) -> Result<Model, ImportError> {
@@ -144,13 +145,14 @@ pub fn read(
     let folder = path.parent().unwrap_or_else(|| Path::new("")).to_path_buf();
     let root = expand_includes(root, &folder, sources)?;
     schema::check(&root)?;
-    read_checked(&root, folder, sources, skipped)
+    read_checked(&root, folder, base, sources, skipped)
 }
 
 /// [`read`] of a document whose includes are expanded and whose schema is checked.
 fn read_checked<'a>(
     root: &'a Element,
     folder: PathBuf,
+    base: Option<&str>,
     sources: &'a mut Sources,
     skipped: &'a mut Skipped,
 ) -> Result<Model, ImportError> {
@@ -200,7 +202,7 @@ fn read_checked<'a>(
             }
         }
     }
-    let top = r.world(&worlds, root)?;
+    let top = r.world(&worlds, root, base)?;
     let mut bodies = Vec::new();
     r.bodies(top, &mut bodies)?;
     Ok(Model {
@@ -766,8 +768,10 @@ impl<'a> Reader<'a> {
         &mut self,
         worlds: &[&'e Element],
         root: &Element,
+        base: Option<&str>,
     ) -> Result<Placed<'e>, ImportError> {
         let mut top: Option<Placed<'e>> = None;
+        let mut names: Vec<String> = Vec::new();
         for w in worlds {
             let parts = self.parts(w, MAIN)?;
             if let Some(j) = parts.joints.first() {
@@ -788,22 +792,42 @@ impl<'a> Reader<'a> {
                 self.skipped.add("world geom");
             }
             for b in parts.bodies {
+                let name = b.el.attr("name").unwrap_or_default().to_owned();
+                names.push(name.clone());
+                if let Some(chosen) = base {
+                    if name == chosen {
+                        top = Some(b);
+                    } else {
+                        self.skipped
+                            .add("another world body (not the [model] root)");
+                    }
+                    continue;
+                }
                 if top.is_some() {
                     return Err(err(
                         b.el,
                         "two_roots",
-                        "a second body in the world: the model is one body (its root the base)",
+                        "a second body in the world: the model is one body; name the one that is the base with root = \"…\" in [model] (or `overturn model --root`)",
                     ));
                 }
                 top = Some(b);
             }
         }
         top.ok_or_else(|| {
-            err(
-                worlds.first().copied().unwrap_or(root),
-                "no_bodies",
-                "has no <body> in <worldbody>",
-            )
+            let at = worlds.first().copied().unwrap_or(root);
+            match base {
+                Some(chosen) => err(
+                    at,
+                    "unknown_body",
+                    format!(
+                        "the [model] root \"{}\" is no body of the world{} (its bodies: {})",
+                        elide(chosen),
+                        super::xml::did_you_mean(chosen, names.iter().map(String::as_str)),
+                        elide(&names.join(", "))
+                    ),
+                ),
+                None => err(at, "no_bodies", "has no <body> in <worldbody>"),
+            }
         })
     }
 
@@ -940,8 +964,15 @@ impl<'a> Reader<'a> {
             .map_or_else(|| format!("body_line{}", el.line), str::to_owned);
         let mut joints = Vec::new();
         for j in &parts.joints {
-            if let Some(joint) = self.joint(j, parent.is_none())? {
-                joints.push(joint);
+            match self.joint(j, parent.is_none())? {
+                Some(joint) => joints.push(joint),
+                None if !j.el.is("freejoint")
+                    && self.attr(j.el, &j.class, "type", Of::Joint)?.as_deref() != Some("free") =>
+                {
+                    self.skipped
+                        .add("root joint to the world (the base is free)");
+                }
+                None => {}
             }
         }
         check_joints(el, &name, &joints)?;
@@ -1006,11 +1037,9 @@ impl<'a> Reader<'a> {
             }
         };
         if root {
-            return Err(err(
-                el,
-                "root_joint",
-                "the root is the free base: it cannot have a prescribed joint",
-            ));
+            // The root's joints tie it to the world (a planar walker's slides, a pendulum's
+            // hinge): the base is free instead, as with a free joint.
+            return Ok(None);
         }
         let name = el.attr("name").ok_or_else(|| {
             err(

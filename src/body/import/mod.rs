@@ -40,6 +40,10 @@ pub struct ModelSpec {
     /// `urdf` or `mjcf`; default from the extension (`.urdf`; `.xml`, `.mjcf`).
     #[serde(default)]
     pub format: Option<ModelFormat>,
+    /// MJCF: the world body that is the base, where the world holds several (a robot and the
+    /// objects of its scene); the others are skipped.
+    #[serde(default)]
+    pub root: Option<String>,
     /// Every independent movable joint by its name in the model: a profile of τ
     /// (`{ kind = .. }`), a constant (a number), or for a ball joint three of them (its rotation
     /// vector in the joint's body frame). A coupled joint follows its master; it may be named
@@ -307,7 +311,7 @@ pub fn import(spec: &ModelSpec, cx: Context) -> Result<(Imported, Vec<u8>), supe
         Some(f) => f,
         None => format_of(&path).map_err(|e| e.in_file(cx.body_file).at(&path))?,
     };
-    let (model, skipped, sources) = read_model(&path, format)?;
+    let (model, skipped, sources) = read_model(&path, format, spec.root.as_deref())?;
     let imported = build(&model, &spec.schedule, skipped, cx).map_err(|e| e.at(&path))?;
     Ok((imported, sources.bytes))
 }
@@ -345,14 +349,20 @@ pub fn format_of(path: &Path) -> Result<ModelFormat, ImportError> {
 pub fn read_model(
     path: &Path,
     format: ModelFormat,
+    root: Option<&str>,
 ) -> Result<(Model, Skipped, xml::Sources), super::BodyError> {
     let mut sources = xml::Sources::default();
     let mut skipped = Skipped::default();
     let model = (|| {
-        let root = sources.parse(path)?;
+        let top = sources.parse(path)?;
         match format {
-            ModelFormat::Urdf => urdf::read(&root, &mut skipped),
-            ModelFormat::Mjcf => mjcf::read(root, path, &mut sources, &mut skipped),
+            ModelFormat::Urdf => {
+                if let Some(r) = root {
+                    return Err(ImportError::new(None, "[model] root", "unsupported", format!("root = \"{}\": a URDF has one root; root chooses among an MJCF world's bodies", xml::elide(r))));
+                }
+                urdf::read(&top, &mut skipped)
+            }
+            ModelFormat::Mjcf => mjcf::read(top, path, root, &mut sources, &mut skipped),
         }
     })()
     .map_err(|e| e.at(path))?;

@@ -20,6 +20,10 @@ pub(crate) struct Args {
     /// Its format, where the extension does not tell.
     #[arg(long, value_enum)]
     pub(crate) format: Option<Format>,
+    /// MJCF: the world body that is the base, where the world holds several (a robot and its
+    /// scene's objects).
+    #[arg(long)]
+    pub(crate) root: Option<String>,
     /// Write a body file for the model here (it must not exist).
     #[arg(long, value_name = "OUT.toml")]
     pub(crate) body_file: Option<PathBuf>,
@@ -42,6 +46,7 @@ pub(crate) fn exec(a: &Args, quiet: bool) -> Result<(), Failure> {
             Format::Urdf => ModelFormat::Urdf,
             Format::Mjcf => ModelFormat::Mjcf,
         }),
+        root: a.root.clone(),
         body_file: a.body_file.clone(),
     };
     let outcome = run.execute()?;
