@@ -637,3 +637,39 @@ fn the_root_is_chosen_and_its_world_joints_skipped() {
     );
     assert!((s.inertia - t.inertia).amax() < IMPORT_SAME);
 }
+
+/// A URDF hung from a massless `world` link by a revolute joint: the hung link is the free
+/// base (its joint to the world skipped, a schedule entry for it passed over), the same body
+/// as the model without the world link.
+#[test]
+fn a_robot_hung_from_the_world_is_free() {
+    let dir = tempfile::tempdir().unwrap();
+    let hung = URDF_OK.replace(
+        "<robot name=\"r\">",
+        "<robot name=\"r\">\n  <link name=\"world\"/>\n  <joint name=\"pin\" type=\"revolute\"><parent link=\"world\"/><child link=\"base\"/><axis xyz=\"0 1 0\"/></joint>",
+    );
+    let a = model_body(
+        dir.path(),
+        "hung",
+        "urdf",
+        &hung,
+        &format!("{SCHEDULE}\npin = 0.3"),
+    )
+    .unwrap();
+    let b = model_body(dir.path(), "free", "urdf", URDF_OK, SCHEDULE).unwrap();
+    assert!(
+        a.skipped
+            .iter()
+            .any(|s| s.starts_with("joint to a massless root")),
+        "{:?}",
+        a.skipped
+    );
+    let (g, h) = (MassModel::new(&a).unwrap(), MassModel::new(&b).unwrap());
+    for tau in [0.0, 0.5, 1.0] {
+        let (s, t) = (
+            g.sample(tau).unwrap().frame.unwrap(),
+            h.sample(tau).unwrap().frame.unwrap(),
+        );
+        assert!((s.inertia - t.inertia).amax() < IMPORT_SAME, "τ = {tau}");
+    }
+}

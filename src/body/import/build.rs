@@ -74,7 +74,23 @@ pub fn build(
             "the root is the free base: it cannot have a prescribed joint",
         ));
     }
-    let coordinates = resolve(bodies, &model.couplings, schedule, cx)?;
+    // Joints of the file the body does not have (the root's, tying it to the world; those of
+    // bodies dropped as massless): a schedule entry for one is passed over, and listed.
+    let gone: Vec<&str> = model
+        .bodies
+        .iter()
+        .flat_map(|b| b.joints.iter().map(|j| j.name.as_str()))
+        .filter(|n| !bodies.iter().any(|b| b.joints.iter().any(|j| j.name == *n)))
+        .collect();
+    let mut kept = schedule.clone();
+    kept.retain(|name, _| {
+        let keep = !gone.contains(&name.as_str());
+        if !keep {
+            skipped.add("schedule entry of a joint the body does not have (the root's or a massless body's)");
+        }
+        keep
+    });
+    let coordinates = resolve(bodies, &model.couplings, &kept, cx)?;
     // Q (our link frame's axes in the base's) and d (the last joint's point in the body's
     // frame) of every body, and its link's name.
     let mut q: Vec<Matrix3<f64>> = vec![Matrix3::identity()];
@@ -633,6 +649,12 @@ fn fuse_static(bodies: &[ModelBody], skipped: &mut Skipped) -> (Vec<ModelBody>, 
             position,
             rotation,
             inertial: combine(&parts[i]),
+            // The root's joints tie it to what is not the body: the base is free.
+            joints: if i == root {
+                Vec::new()
+            } else {
+                b.joints.clone()
+            },
             ..b.clone()
         });
     }
@@ -659,8 +681,8 @@ fn massive(bodies: &[ModelBody]) -> Vec<bool> {
     massive
 }
 
-/// The root: the model's, or where it is massless and carries mass on one fixed child only
-/// (a robot's `world` or footprint frame), that child (repeatedly).
+/// The root: the model's, or where it is massless and carries mass on one child only (a
+/// robot's `world` or footprint frame), that child (repeatedly), fixed to it or not.
 fn new_root(bodies: &[ModelBody], skipped: &mut Skipped) -> usize {
     let n = bodies.len();
     let massive = massive(bodies);
@@ -670,8 +692,13 @@ fn new_root(bodies: &[ModelBody], skipped: &mut Skipped) -> usize {
             .filter(|&k| bodies[k].parent == Some(root) && massive[k])
             .collect();
         match kids.as_slice() {
-            [k] if bodies[*k].joints.is_empty() => {
+            [k] => {
                 skipped.add("massless root");
+                // Hung from a massless root by joints (a URDF's `world` link): the body is
+                // free instead, as a root's joints to the world are.
+                for _ in &bodies[*k].joints {
+                    skipped.add("joint to a massless root (the base is free)");
+                }
                 root = *k;
             }
             _ => break,
