@@ -265,8 +265,14 @@ fn massless_frames_are_folded_away() {
             a.skipped
         );
     }
-    let (g, h) = (MassModel::new(&a).unwrap(), MassModel::new(&b).unwrap());
-    for tau in [0.0, 0.3, 0.7, 1.0] {
+    same_tensor(&a, &b, &[0.0, 0.3, 0.7, 1.0], true);
+}
+
+/// Two bodies' inertia tensors about their centres of mass (and, with `with_h`, their parts'
+/// momenta h) agree at every τ of `taus` to [`IMPORT_SAME`].
+fn same_tensor(a: &Body, b: &Body, taus: &[f64], with_h: bool) {
+    let (g, h) = (MassModel::new(a).unwrap(), MassModel::new(b).unwrap());
+    for &tau in taus {
         let (s, t) = (
             g.sample(tau).unwrap().frame.unwrap(),
             h.sample(tau).unwrap().frame.unwrap(),
@@ -277,7 +283,9 @@ fn massless_frames_are_folded_away() {
             s.inertia,
             t.inertia
         );
-        assert!((s.h - t.h).amax() < IMPORT_SAME, "τ = {tau}");
+        if with_h {
+            assert!((s.h - t.h).amax() < IMPORT_SAME, "τ = {tau}");
+        }
     }
 }
 
@@ -454,18 +462,7 @@ fn a_coupled_joint_takes_only_an_agreeing_schedule() {
     // from 0 to 1.5.
     let agreeing = format!("{base}\nfinger_a = {{ kind = \"polynomial\", coefficients = [0.007, 0.03, -0.01], of = {{ kind = \"smootherstep\", from = 0.0, to = 1.5, start = 0.2, end = 0.8 }} }}");
     let same = model_body(dir.path(), "agreeing", "xml", &model, &agreeing).unwrap();
-    let (g, h) = (
-        MassModel::new(&plain).unwrap(),
-        MassModel::new(&same).unwrap(),
-    );
-    for tau in [0.0, 0.3, 0.6, 1.0] {
-        let (a, b) = (
-            g.sample(tau).unwrap().frame.unwrap(),
-            h.sample(tau).unwrap().frame.unwrap(),
-        );
-        assert!((a.inertia - b.inertia).amax() < IMPORT_SAME, "τ = {tau}");
-        assert!((a.h - b.h).amax() < IMPORT_SAME, "τ = {tau}");
-    }
+    same_tensor(&plain, &same, &[0.0, 0.3, 0.6, 1.0], true);
     let parting = format!("{base}\nfinger_a = 0.0");
     let err = model_body(dir.path(), "parting", "xml", &model, &parting).unwrap_err();
     let msg = err.to_string();
@@ -609,14 +606,7 @@ fn the_root_is_chosen_and_its_world_joints_skipped() {
         "{:?}",
         a.skipped
     );
-    let (g, h) = (MassModel::new(&a).unwrap(), MassModel::new(&b).unwrap());
-    for tau in [0.0, 0.5, 1.0] {
-        let (s, t) = (
-            g.sample(tau).unwrap().frame.unwrap(),
-            h.sample(tau).unwrap().frame.unwrap(),
-        );
-        assert!((s.inertia - t.inertia).amax() < IMPORT_SAME, "τ = {tau}");
-    }
+    same_tensor(&a, &b, &[0.0, 0.5, 1.0], false);
     // A planar root: the same body as with a free joint.
     let planar = MJCF_OK.replace(
         "<freejoint/>",
@@ -630,12 +620,7 @@ fn the_root_is_chosen_and_its_world_joints_skipped() {
         "{:?}",
         p.skipped
     );
-    let g = MassModel::new(&p).unwrap();
-    let (s, t) = (
-        g.sample(0.5).unwrap().frame.unwrap(),
-        h.sample(0.5).unwrap().frame.unwrap(),
-    );
-    assert!((s.inertia - t.inertia).amax() < IMPORT_SAME);
+    same_tensor(&p, &b, &[0.5], false);
 }
 
 /// A URDF hung from a massless `world` link by a revolute joint: the hung link is the free
@@ -664,12 +649,5 @@ fn a_robot_hung_from_the_world_is_free() {
         "{:?}",
         a.skipped
     );
-    let (g, h) = (MassModel::new(&a).unwrap(), MassModel::new(&b).unwrap());
-    for tau in [0.0, 0.5, 1.0] {
-        let (s, t) = (
-            g.sample(tau).unwrap().frame.unwrap(),
-            h.sample(tau).unwrap().frame.unwrap(),
-        );
-        assert!((s.inertia - t.inertia).amax() < IMPORT_SAME, "τ = {tau}");
-    }
+    same_tensor(&a, &b, &[0.0, 0.5, 1.0], false);
 }
