@@ -7,7 +7,7 @@
 //! reference only up to N starts (its 10⁶ take most of the 40 minutes).
 
 use overturn::body::load;
-use overturn::ensemble::engines::measure_streaming;
+use overturn::ensemble::capture::measure_streaming;
 use overturn::ensemble::{Engine, EnsembleOptions, Sampling};
 use overturn::geometry::MassModel;
 use overturn::reduced::{batch, rotation_time, SlowTable};

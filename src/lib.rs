@@ -37,10 +37,10 @@
 //!   [`experiment::compare_body`], [`experiment::dt_study()`]) and their Richardson extrapolation.
 //! - [`ensemble`]: starts in a disc around the initial point against the theory
 //!   ([`ensemble::measure`] with [`ensemble::EnsembleOptions::default`]), random or
-//!   scrambled-Sobol starts ([`ensemble::Sampling`]) on any engine ([`ensemble::engines`]);
+//!   scrambled-Sobol starts ([`ensemble::Sampling`]) on any engine ([`ensemble::capture`]);
 //!   capture runs written durably and resumable ([`ensemble::durable`]), split into shards or
 //!   run across MPI ranks ([`ensemble::distribute`]); overturn times, itineraries and exports
-//!   ([`ensemble::kinds`]); paired runs compared by one definition ([`ensemble::agreement`]).
+//!   ([`ensemble::per_start`]); paired runs compared by one definition ([`ensemble::agreement`]).
 //! - [`report`]: the figures drawn from the tables read back typed ([`report::draw::draw_all`],
 //!   [`report::figures`]).
 //! - [`Error`]: every stage's error, wrapped.

@@ -195,7 +195,7 @@ fn capture_killed_mid_run_resumes_to_the_same_tables() {
         // A chunk and its digests (written after it: a kill between them leaves rows that a
         // resume does not trust, and recomputes).
         let lines = std::fs::read_to_string(&partial).map_or(0, |s| s.lines().count());
-        let digests = overturn::ensemble::resume::digests_of(&partial);
+        let digests = overturn::ensemble::durable::resume::digests_of(&partial);
         let checked = std::fs::read_to_string(&digests).map_or(0, |s| s.lines().count());
         if lines > overturn::ensemble::CHUNK && checked >= overturn::ensemble::CHUNK {
             break;

@@ -202,7 +202,7 @@ fn every_fault_of_every_file_ends_in_the_serial_bytes_or_a_named_refusal() {
     let partial = killed
         .path()
         .join("rotor_case1_capture_samples.csv.partial");
-    let digests = overturn::ensemble::resume::digests_of(&partial);
+    let digests = overturn::ensemble::durable::resume::digests_of(&partial);
     let mut child = capture(killed.path(), "4", &[]).spawn().unwrap();
     let start = std::time::Instant::now();
     loop {

@@ -275,8 +275,8 @@ fn a_shard_started_again_continues_its_partial_file() {
     std::fs::remove_file(&f).unwrap();
     // Its digests go with it (a killed shard's partial file has them for every whole row).
     std::fs::rename(
-        overturn::ensemble::resume::digests_of(&f),
-        overturn::ensemble::resume::digests_of(
+        overturn::ensemble::durable::resume::digests_of(&f),
+        overturn::ensemble::durable::resume::digests_of(
             &dir.path()
                 .join("rotor_case1_capture.shard-1-of-2.csv.partial"),
         ),
@@ -528,8 +528,8 @@ fn merged_overturn_time_shards_are_the_run_on_one_machine() {
             cut.push_str(&lines[lines.len() - 150][..15]);
             std::fs::remove_file(&f).unwrap();
             std::fs::rename(
-                overturn::ensemble::resume::digests_of(&f),
-                overturn::ensemble::resume::digests_of(
+                overturn::ensemble::durable::resume::digests_of(&f),
+                overturn::ensemble::durable::resume::digests_of(
                     &dir.path()
                         .join("rotor_case1_overturn.shard-1-of-3.csv.partial"),
                 ),

@@ -17,7 +17,7 @@
 //! product of (C9) at any ε reached (docs/crossings.md, § Correlated crossings): only their
 //! marginals and their structure are tested here.
 
-use overturn::ensemble::itinerary::{find, itinerary_ensemble, ItineraryRun};
+use overturn::ensemble::per_start::itinerary::{find, itinerary_ensemble, ItineraryRun};
 use overturn::ensemble::{Engine, EnsembleOptions, Sampling};
 
 mod common;

@@ -1,7 +1,7 @@
 //! Progress of long runs on stderr: a bar with rate and ETA on a terminal, plain lines at
 //! every tenth otherwise, nothing with `--quiet`; and the display of a capture run as it goes.
 
-use overturn::ensemble::sweep::{Point, SweepObserver};
+use overturn::ensemble::durable::sweep::{Point, SweepObserver};
 use overturn::ensemble::{Agreement, CaptureSummary};
 
 /// Progress of a long run: a bar with rate and ETA when stderr is a terminal, a plain line at
@@ -230,8 +230,8 @@ impl SweepObserver for Display {
     fn itinerary_finished(
         &self,
         eps: f64,
-        rows: &[overturn::ensemble::itinerary::ItineraryRow],
-        offsets: &[overturn::ensemble::itinerary::OffsetRow],
+        rows: &[overturn::ensemble::per_start::itinerary::ItineraryRow],
+        offsets: &[overturn::ensemble::per_start::itinerary::OffsetRow],
     ) {
         let secs = self.end_bar();
         if self.quiet {

@@ -3,19 +3,19 @@
 //!
 //! An ensemble follows the paper's definition (Sect. 4.3): N initial points uniform in a disc
 //! of radius δ around the body's initial point M in the (l, L) plane ([`starts`]), each
-//! integrated to τ = K by the reduced, the batched or the rapier model ([`engines`]); the outcome
+//! integrated to τ = K by the reduced, the batched or the rapier model ([`capture`]); the outcome
 //! of a sample is its domain at τ = K. The summary ([`CaptureSummary`]) sets the fractions
 //! ending in D2 and D3, with 95% intervals (Wilson for random starts, Student-t over the
 //! replicas for Sobol starts) and z-scores ([`stats`]), against the
 //! probabilities P₁,₂, P₁,₃ predicted at M (eqs. (12)–(14)) and averaged over the disc.
-//! [`sweep`] runs one ensemble per point of an ε or spin sweep and writes their tables, with
-//! the durable samples file of [`resume`]; [`mod@agreement`] compares two ensembles on the same
-//! starts; [`overturn`] measures the overturn times against each start's τ*; [`itinerary`]
+//! [`durable::sweep`] runs one ensemble per point of an ε or spin sweep and writes their tables, with
+//! the durable samples file of [`durable::resume`]; [`mod@agreement`] compares two ensembles on the same
+//! starts; [`per_start::overturn_times`] measures the overturn times against each start's τ*; [`per_start::itinerary`]
 //! runs any start (any crossing direction, several crossings) against its predicted itinerary.
 //!
 //! Sample i is a pure function of (seed, i) (and of the replica i mod R for Sobol starts) and
 //! the samples are collected in index order, so the results do not depend on the number of
-//! threads. the sampling study (`studies::sampling`) measures what Sobol starts gain over random ones.
+//! threads. The sampling study (`studies::sampling`) measures what Sobol starts gain over random ones.
 //!
 //! ## References
 //! - J. Bao, A. Neishtadt, "Separatrix crossing in rotation of a body with changing geometry of
@@ -25,27 +25,20 @@
 //!   probability).
 
 pub mod agreement;
+pub mod capture;
 pub mod distribute;
 pub mod durable;
-pub mod engines;
 pub mod identity;
-pub mod kinds;
+pub mod per_start;
 pub mod rows;
 pub mod starts;
 pub mod stats;
 pub mod tally;
 
-#[cfg(feature = "mpi")]
-pub use distribute::mpi;
-pub use distribute::shard;
-pub use durable::{resume, sweep};
-pub use kinds::{export, itinerary, overturn};
-
 pub use agreement::{paired, Agreement, PairedOutcomes, Pairs};
-pub use engines::{
-    measure, measure_range, measure_streaming, CaptureSample, CaptureSummary, Ranges, CHUNK,
-};
-pub use overturn::{overturn_times, OverturnSample, OverturnStats};
+pub use capture::{measure, measure_range, measure_streaming, Ranges, CHUNK};
+pub use per_start::overturn_times::{overturn_times, OverturnSample, OverturnStats};
+pub use rows::{CaptureSample, CaptureSummary};
 pub use starts::{DiscStarts, Sampling, Start};
 pub use stats::{replicated, wilson, z_score, Fraction, MeanSpread, Replicated, Z95};
 

@@ -4,8 +4,8 @@
 
 use super::{checked_eps, checked_threads, excludes, load_body, positive, Context, Run, RunError};
 use crate::body::Body;
-use crate::ensemble::shard::Shard;
-use crate::ensemble::sweep::{run_sweep, Point, ReducedChoice, SweepFiles, SweepOptions};
+use crate::ensemble::distribute::shard::Shard;
+use crate::ensemble::durable::sweep::{run_sweep, Point, ReducedChoice, SweepFiles, SweepOptions};
 use crate::ensemble::{Engine, Sampling};
 use crate::output::Provenance;
 use std::path::PathBuf;
@@ -331,7 +331,7 @@ impl Capture {
             });
             let file = pool
                 .install(|| {
-                    crate::ensemble::shard::run_shard(
+                    crate::ensemble::distribute::shard::run_shard(
                         &plan.body,
                         &plan.opts,
                         shard,
@@ -362,7 +362,7 @@ impl Capture {
         cx: &Context<'_>,
         chunk: Option<usize>,
     ) -> Result<CaptureOutcome, RunError> {
-        use crate::ensemble::mpi::{default_chunk, give_up, run_sweep_mpi};
+        use crate::ensemble::distribute::mpi::{default_chunk, give_up, run_sweep_mpi};
         use mpi::topology::Communicator;
         let mpi_error = |m: String| RunError::Mpi(m);
         // Only the main thread calls MPI (rank 0 computes on a thread of its own, and every
@@ -400,7 +400,7 @@ impl Capture {
             format!("MPI, {size} ranks, chunks of {chunk} samples"),
         );
         let silent = super::Silent;
-        let observer: &dyn crate::ensemble::sweep::SweepObserver = if world.rank() == 0 {
+        let observer: &dyn crate::ensemble::durable::sweep::SweepObserver = if world.rank() == 0 {
             cx.observer
         } else {
             &silent

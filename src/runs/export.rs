@@ -104,7 +104,7 @@ impl ExportTable {
     pub fn execute(&self, prov: &mut Provenance) -> Result<Vec<PathBuf>, RunError> {
         let b = load_body(&self.body, prov)?;
         positive("delta", self.delta)?;
-        crate::ensemble::export::write_tables(
+        crate::ensemble::per_start::export::write_tables(
             &b,
             self.samples,
             self.seed,

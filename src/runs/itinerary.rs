@@ -3,7 +3,7 @@
 
 use super::capture::StartsChoice;
 use super::{checked_threads, eps_list, eps_text, load_body, wrote, Context, RunError};
-use crate::ensemble::sweep::Point;
+use crate::ensemble::durable::sweep::Point;
 use crate::ensemble::{Engine, EnsembleOptions};
 use crate::output::Provenance;
 use std::path::PathBuf;
@@ -86,7 +86,7 @@ impl Itinerary {
             };
             let run = pool
                 .install(|| {
-                    crate::ensemble::itinerary::itinerary_ensemble(&b, &opts, &|k| {
+                    crate::ensemble::per_start::itinerary::itinerary_ensemble(&b, &opts, &|k| {
                         cx.observer.samples_done(k)
                     })
                 })
@@ -106,7 +106,7 @@ impl Itinerary {
             }
             rows.extend(run.rows);
             offsets.extend(run.offsets);
-            files = crate::ensemble::itinerary::write_tables(
+            files = crate::ensemble::per_start::itinerary::write_tables(
                 &b.name,
                 self.keep_samples.then_some(&all[..]),
                 &rows,

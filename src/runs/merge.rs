@@ -4,8 +4,8 @@
 
 use super::capture::write_files;
 use super::{wrote, Context, Run, RunError};
-use crate::ensemble::shard::{ShardHeader, ShardKind};
-use crate::ensemble::sweep::SweepFiles;
+use crate::ensemble::distribute::shard::{ShardHeader, ShardKind};
+use crate::ensemble::durable::sweep::SweepFiles;
 use crate::ensemble::OverturnStats;
 use std::path::PathBuf;
 
@@ -37,7 +37,7 @@ pub enum MergeOutcome {
 impl Merge {
     /// Reads the shards' run from their header, sets it up as the run did, and merges.
     pub fn execute(&self, cx: &Context<'_>) -> Result<MergeOutcome, RunError> {
-        let files = crate::ensemble::shard::shard_files(&self.shards)?;
+        let files = crate::ensemble::distribute::shard::shard_files(&self.shards)?;
         let header = ShardHeader::read(&files[0])?;
         let not_mergeable = || RunError::NotMergeable {
             path: files[0].clone(),
@@ -56,7 +56,9 @@ impl Merge {
                 let (b, opts) = r.plan(&mut prov).map_err(again)?;
                 let out = self.out.clone().unwrap_or(r.out.clone());
                 let (written, stats) = super::pool(r.threads)?.install(|| {
-                    crate::ensemble::shard::merge_overturn(&b, &opts, &files, &out, &prov)
+                    crate::ensemble::distribute::shard::merge_overturn(
+                        &b, &opts, &files, &out, &prov,
+                    )
                 })?;
                 Ok(MergeOutcome::OverturnTimes {
                     files: written.to_vec(),
@@ -68,7 +70,7 @@ impl Merge {
                 let plan = r.plan(&mut prov).map_err(again)?;
                 let out = self.out.clone().unwrap_or(r.out.clone());
                 let written = super::pool(r.threads)?.install(|| {
-                    crate::ensemble::shard::merge(
+                    crate::ensemble::distribute::shard::merge(
                         &plan.body,
                         &plan.opts,
                         &files,

@@ -37,7 +37,7 @@ pub use predict::Predict;
 pub use reduced::{Reduced, ReducedIntegrator};
 
 use crate::body::Body;
-use crate::ensemble::sweep::SweepObserver;
+use crate::ensemble::durable::sweep::SweepObserver;
 use crate::output::Provenance;
 use std::path::{Path, PathBuf};
 

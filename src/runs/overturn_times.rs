@@ -7,8 +7,8 @@ use super::{
     RunError,
 };
 use crate::body::Body;
-use crate::ensemble::overturn::OverturnOptions;
-use crate::ensemble::shard::Shard;
+use crate::ensemble::distribute::shard::Shard;
+use crate::ensemble::per_start::overturn_times::OverturnOptions;
 use crate::ensemble::OverturnStats;
 use crate::output::Provenance;
 use crate::reduced::Integrator;
@@ -117,7 +117,7 @@ impl OverturnTimes {
             });
             let file = pool
                 .install(|| {
-                    crate::ensemble::shard::run_overturn_shard(
+                    crate::ensemble::distribute::shard::run_overturn_shard(
                         &b,
                         &opts,
                         shard,
@@ -136,7 +136,7 @@ impl OverturnTimes {
         }
         let (files, stats) = pool
             .install(|| {
-                crate::ensemble::overturn::run_overturn_times(
+                crate::ensemble::per_start::overturn_times::run_overturn_times(
                     &b,
                     &opts,
                     &self.out,

@@ -17,8 +17,10 @@
 //! then the CSV) or FAILED (the error's text), and asks again.
 
 use crate::body::Body;
-use crate::ensemble::engines::Ranges;
-use crate::ensemble::sweep::{write_sweep, Source, SweepFiles, SweepObserver, SweepOptions};
+use crate::ensemble::capture::Ranges;
+use crate::ensemble::durable::sweep::{
+    write_sweep, Source, SweepFiles, SweepObserver, SweepOptions,
+};
 use crate::ensemble::{CaptureSample, EnsembleError, EnsembleOptions};
 use crate::geometry::MassModel;
 use crate::output::Provenance;
@@ -112,7 +114,7 @@ pub fn run_sweep_mpi(
     }
     if world.size() == 1 {
         return pool
-            .install(|| crate::ensemble::sweep::run_sweep(body, opts, out, prov, observer))
+            .install(|| crate::ensemble::durable::sweep::run_sweep(body, opts, out, prov, observer))
             .map(Some);
     }
     std::thread::scope(|scope| {
@@ -230,7 +232,11 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, EnsembleError> {
 
 /// The mass model of every point, built once per rank.
 fn models(
-    points: &[(crate::ensemble::sweep::Point, Body, EnsembleOptions)],
+    points: &[(
+        crate::ensemble::durable::sweep::Point,
+        Body,
+        EnsembleOptions,
+    )],
 ) -> Result<Vec<MassModel>, EnsembleError> {
     points
         .iter()
@@ -240,7 +246,11 @@ fn models(
 
 /// Every point's set-up, made once per rank: a chunk then costs its samples only.
 fn runners<'a>(
-    points: &'a [(crate::ensemble::sweep::Point, Body, EnsembleOptions)],
+    points: &'a [(
+        crate::ensemble::durable::sweep::Point,
+        Body,
+        EnsembleOptions,
+    )],
     models: &'a [MassModel],
 ) -> Result<Vec<Ranges<'a>>, EnsembleError> {
     points
@@ -291,7 +301,7 @@ fn encode(p: usize, start: u64, rows: &[CaptureSample]) -> Result<Vec<u8>, Ensem
     let mut bytes = Vec::with_capacity(16 + 200 * rows.len());
     bytes.extend_from_slice(&(p as u64).to_le_bytes());
     bytes.extend_from_slice(&start.to_le_bytes());
-    bytes.extend(crate::ensemble::resume::encode(
+    bytes.extend(crate::ensemble::durable::resume::encode(
         Path::new("(MPI message)"),
         rows,
         true,

@@ -19,11 +19,15 @@
 //! its rows; only then does it write the tables.
 
 use crate::body::Body;
-use crate::ensemble::overturn::{
+use crate::ensemble::durable::resume::{
+    encode, read_checked_rows, write_with_digests, SamplesFile,
+};
+use crate::ensemble::durable::sweep::{
+    write_sweep, Point, Source, SweepFiles, SweepObserver, SweepOptions,
+};
+use crate::ensemble::per_start::overturn_times::{
     fold, write_tables, OverturnOptions, OverturnOutcome, OverturnSetup,
 };
-use crate::ensemble::resume::{encode, read_checked_rows, write_with_digests, SamplesFile};
-use crate::ensemble::sweep::{write_sweep, Point, Source, SweepFiles, SweepObserver, SweepOptions};
 use crate::ensemble::{measure_range, CaptureSample, EnsembleError, EnsembleOptions};
 use crate::output::{OutputError, Provenance, WriterLock};
 use std::ops::Range;

@@ -1,5 +1,5 @@
 //! A capture run: one ensemble per point of an ε or spin sweep, written as tables with their
-//! provenance. The samples stream to a durable file ([`crate::ensemble::resume`]) so an interrupted run
+//! provenance. The samples stream to a durable file ([`crate::ensemble::durable::resume`]) so an interrupted run
 //! continues with `resume`; with `paired`, the reduced model runs on the same starts too and
 //! the sample-by-sample agreement is written.
 //!
@@ -9,7 +9,7 @@
 //! lives, `<body>_capture.lock` ([`WriterLock`]: a second writer of the same run is refused).
 
 use crate::body::Body;
-use crate::ensemble::resume::{RunIdentity, SamplesFile};
+use crate::ensemble::durable::resume::{RunIdentity, SamplesFile};
 use crate::ensemble::{
     measure, measure_streaming, paired, Agreement, CaptureSample, CaptureSummary, Engine,
     EnsembleError, EnsembleOptions,
@@ -77,8 +77,8 @@ pub trait SweepObserver: Sync {
     fn itinerary_finished(
         &self,
         _eps: f64,
-        _rows: &[crate::ensemble::itinerary::ItineraryRow],
-        _offsets: &[crate::ensemble::itinerary::OffsetRow],
+        _rows: &[crate::ensemble::per_start::itinerary::ItineraryRow],
+        _offsets: &[crate::ensemble::per_start::itinerary::OffsetRow],
     ) {
     }
 }
@@ -336,7 +336,7 @@ pub fn write_sweep(
         partial.finish(&samples_path)?;
         // The finished samples table is written whole, as a merge writes it: its digests were
         // for the resume only.
-        let _ = std::fs::remove_file(crate::ensemble::resume::digests_of(&samples_path));
+        let _ = std::fs::remove_file(crate::ensemble::durable::resume::digests_of(&samples_path));
         prov.write_sidecar::<CaptureSample>(&samples_path, tables.rows_written)?;
         identity.remove();
         Some(samples_path)

@@ -22,7 +22,8 @@ pub mod figure;
 
 use super::{CellObserver, StudyError};
 use crate::body::Body;
-use crate::ensemble::engines::{measure_streaming, CaptureSample};
+use crate::ensemble::capture::measure_streaming;
+use crate::ensemble::rows::CaptureSample;
 use crate::ensemble::starts::Sampling;
 use crate::ensemble::stats::{chi_square_quantile, MeanSpread};
 use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};

@@ -368,9 +368,9 @@ pub fn run_overturn_times(
     opts: &OverturnOptions,
     out: &Path,
     prov: &Provenance,
-    observer: &dyn crate::ensemble::sweep::SweepObserver,
+    observer: &dyn crate::ensemble::durable::sweep::SweepObserver,
 ) -> Result<([PathBuf; 2], Vec<OverturnStats>), EnsembleError> {
-    use crate::ensemble::sweep::Point;
+    use crate::ensemble::durable::sweep::Point;
     let _lock = crate::output::WriterLock::acquire(
         &out.join(format!("{}_overturn.lock", body.name)),
         &format!("overturn-times {}", body.name),
@@ -444,9 +444,10 @@ mod tests {
         let rows = [missed, crossed(9, 0.5), unpredicted, crossed(11, 0.2)];
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("rows.csv");
-        let bytes = crate::ensemble::resume::encode(&path, &rows, true).unwrap();
+        let bytes = crate::ensemble::durable::resume::encode(&path, &rows, true).unwrap();
         std::fs::write(&path, bytes).unwrap();
-        let back: Vec<OverturnOutcome> = crate::ensemble::resume::read_whole_rows(&path).unwrap();
+        let back: Vec<OverturnOutcome> =
+            crate::ensemble::durable::resume::read_whole_rows(&path).unwrap();
         assert_eq!(back, rows);
         let (table, stats) = fold(1e-3, 4, &back).unwrap();
         assert_eq!(

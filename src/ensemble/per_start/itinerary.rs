@@ -3,7 +3,7 @@
 //! domains, domain changes and crossing times against the itinerary the theory predicts
 //! (docs/crossings.md, (C9), (C14), (C15)): at M and averaged over the starts' own itineraries.
 //!
-//! Where the paper's capture run ([`crate::ensemble::engines`]) covers one crossing out of D1 or D4, this
+//! Where the paper's capture run ([`crate::ensemble::capture`]) covers one crossing out of D1 or D4, this
 //! covers every start: a start in D2 or D3 that must leave, several crossings when S(τ) is not
 //! monotone. The samples are the capture run's rows ([`CaptureSample`], the same code), so a
 //! sample is a pure function of (seed, index) and the tables do not depend on the threads.
@@ -13,7 +13,8 @@
 //!   (C15) (the itinerary tree).
 
 use crate::body::Body;
-use crate::ensemble::engines::{CaptureSample, Measured, Setup};
+use crate::ensemble::capture::{Measured, Setup};
+use crate::ensemble::rows::CaptureSample;
 use crate::ensemble::stats::{replicate_mean, MeanSpread};
 use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};
 use crate::geometry::MassModel;

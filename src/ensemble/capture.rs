@@ -24,7 +24,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 pub const CHUNK: usize = 16 * batch::BATCH;
 
 use super::rows::Accuracy;
-pub use super::rows::{CaptureSample, CaptureSummary};
+use super::rows::{CaptureSample, CaptureSummary};
 pub(crate) use super::tally::Measured;
 use super::tally::{Passes, Tally};
 
