@@ -17,6 +17,8 @@
 //! ## The pipeline
 //! Stages hand plain data to each other; each module uses only those above it in this list
 //! (the crate's [`Error`] wraps every stage's error; a run's error wraps it, a study's a run's).
+//! - [`digest`]: the FNV-1a fingerprint that the body files, the sidecars and the samples files
+//!   share ([`digest::fnv1a64`]).
 //! - [`rigid`]: the shared rigid-body vocabulary: [`rigid::Moments`], the Andoyer–Deprit
 //!   variables [`rigid::Deprit`], energy levels and the domains D1–D4 ([`rigid::classify`]).
 //! - [`output`]: CSV tables written atomically ([`output::write_csv`]), their provenance
@@ -90,6 +92,7 @@
 #![warn(missing_docs)]
 
 pub mod body;
+pub mod digest;
 pub mod ensemble;
 pub mod error;
 pub mod experiment;

@@ -2,8 +2,8 @@
 //! rerun of the same result leaving its sidecar as it was.
 
 use nalgebra::{Matrix3, Vector3};
-use overturn::body::table::TableRow;
 use overturn::output::{Entries, Provenance, Sidecar};
+use overturn::runs::export::TableRow;
 
 fn rows(h: f64) -> Vec<TableRow> {
     (0..3)
@@ -29,7 +29,7 @@ fn a_rerun_of_the_same_result_keeps_its_sidecar() {
         first.table_fnv1a64,
         format!(
             "{:016x}",
-            overturn::body::fnv1a64(&std::fs::read(&table).unwrap())
+            overturn::digest::fnv1a64(&std::fs::read(&table).unwrap())
         )
     );
     assert!(!first.git_commit.contains("dirty"), "{}", first.git_commit);

@@ -968,16 +968,6 @@ impl Body {
     }
 }
 
-/// FNV-1a 64-bit: a stable, dependency-free fingerprint of the body file's text.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 /// Places a `crossing_at` start: given the body, the line l and the τ* asked for, the L of the
 /// start in D1 on that line whose predicted τ* is that τ, or why there is none.
 pub type StartPlacer<'p> = &'p dyn Fn(&Body, f64, f64) -> Result<f64, String>;
@@ -1074,7 +1064,7 @@ fn parse_unplaced(text: &str, origin: &Path) -> Result<Body, BodyError> {
         spec,
         kind,
         name,
-        hash: fnv1a64(&fingerprint),
+        hash: crate::digest::fnv1a64(&fingerprint),
         spin_scale: 1.0,
         skipped,
         placed_start: None,

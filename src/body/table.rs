@@ -365,65 +365,6 @@ fn check_tensor(line: u64, row: &[f64; 10]) -> Result<(), TableError> {
     })
 }
 
-/// The rows of a table sampled from I(τ), I′… of any body: the knots `taus` (a break where a
-/// τ repeats) and the tensor and h at each.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct TableRow {
-    /// Slow time.
-    pub tau: f64,
-    /// Ixx.
-    pub ixx: f64,
-    /// Iyy.
-    pub iyy: f64,
-    /// Izz.
-    pub izz: f64,
-    /// Ixy (tensor sign).
-    pub ixy: f64,
-    /// Ixz (tensor sign).
-    pub ixz: f64,
-    /// Iyz (tensor sign).
-    pub iyz: f64,
-    /// hx.
-    pub hx: f64,
-    /// hy.
-    pub hy: f64,
-    /// hz.
-    pub hz: f64,
-}
-
-impl TableRow {
-    /// The row at τ of the tensor `i` and the momentum `h`.
-    pub fn new(tau: f64, i: &Matrix3<f64>, h: &Vector3<f64>) -> Self {
-        TableRow {
-            tau,
-            ixx: i[(0, 0)],
-            iyy: i[(1, 1)],
-            izz: i[(2, 2)],
-            ixy: i[(0, 1)],
-            ixz: i[(0, 2)],
-            iyz: i[(1, 2)],
-            hx: h.x,
-            hy: h.y,
-            hz: h.z,
-        }
-    }
-}
-
-impl crate::output::Row for TableRow {
-    const UNITS: &'static [(&'static str, &'static str)] = &[
-        ("tau", crate::output::units::SLOW_TIME),
-        ("ixx", crate::output::units::MOMENT_OF_INERTIA),
-        ("iyy", crate::output::units::MOMENT_OF_INERTIA),
-        ("izz", crate::output::units::MOMENT_OF_INERTIA),
-        ("ixy", crate::output::units::MOMENT_OF_INERTIA),
-        ("ixz", crate::output::units::MOMENT_OF_INERTIA),
-        ("iyz", crate::output::units::MOMENT_OF_INERTIA),
-        ("hx", crate::output::units::INTERNAL_MOMENTUM),
-        ("hy", crate::output::units::INTERNAL_MOMENTUM),
-        ("hz", crate::output::units::INTERNAL_MOMENTUM),
-    ];
-}
-
 /// The knots of an exported table over [0, K]: pieces between the `breaks` (sorted, inside
 /// (0, K); those closer than the smallest accepted piece to the previous knot are dropped),
 /// each cut into equal intervals no longer than K/`intervals`, a break written twice.

@@ -139,7 +139,7 @@ impl Provenance {
             units.set(col, R::unit(col).unwrap_or("unknown"));
         }
         let digest = std::fs::read(path)
-            .map(|b| format!("{:016x}", crate::body::fnv1a64(&b)))
+            .map(|b| format!("{:016x}", crate::digest::fnv1a64(&b)))
             .unwrap_or_default();
         let read: Vec<PathBuf> = self
             .bodies

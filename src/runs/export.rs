@@ -2,7 +2,8 @@
 //! `export-table` (the reduced model's slow table and an ensemble's starts, for other tools).
 
 use super::{checked_eps, load_body, positive, wrote, RunError};
-use crate::output::Provenance;
+use crate::output::{units, Provenance, Row};
+use nalgebra::{Matrix3, Vector3};
 use std::path::PathBuf;
 
 /// The body as MuJoCo XML.
@@ -150,7 +151,7 @@ impl ExportInertia {
     /// Writes `<body>_inertia.csv` (τ, I in the base frame, or diag(A, B, C) for the abstract
     /// kind, and h; f = I⁻¹h there) and `<body>_inertia.toml` (the same experiment, the table).
     pub fn execute(&self, prov: &mut Provenance) -> Result<InertiaOutcome, RunError> {
-        use crate::body::table::{knots, TableRow};
+        use crate::body::table::knots;
         let b = load_body(&self.body, prov)?;
         if self.intervals == 0 || self.intervals > MAX_TABLE_INTERVALS {
             return Err(super::bad(
@@ -249,4 +250,63 @@ impl std::fmt::Display for InertiaOutcome {
         )?;
         writeln!(f, "{}", wrote(&self.files))
     }
+}
+
+/// The rows of a table sampled from I(τ), I′… of any body: the knots `taus` (a break where a
+/// τ repeats) and the tensor and h at each.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TableRow {
+    /// Slow time.
+    pub tau: f64,
+    /// Ixx.
+    pub ixx: f64,
+    /// Iyy.
+    pub iyy: f64,
+    /// Izz.
+    pub izz: f64,
+    /// Ixy (tensor sign).
+    pub ixy: f64,
+    /// Ixz (tensor sign).
+    pub ixz: f64,
+    /// Iyz (tensor sign).
+    pub iyz: f64,
+    /// hx.
+    pub hx: f64,
+    /// hy.
+    pub hy: f64,
+    /// hz.
+    pub hz: f64,
+}
+
+impl TableRow {
+    /// The row at τ of the tensor `i` and the momentum `h`.
+    pub fn new(tau: f64, i: &Matrix3<f64>, h: &Vector3<f64>) -> Self {
+        TableRow {
+            tau,
+            ixx: i[(0, 0)],
+            iyy: i[(1, 1)],
+            izz: i[(2, 2)],
+            ixy: i[(0, 1)],
+            ixz: i[(0, 2)],
+            iyz: i[(1, 2)],
+            hx: h.x,
+            hy: h.y,
+            hz: h.z,
+        }
+    }
+}
+
+impl Row for TableRow {
+    const UNITS: &'static [(&'static str, &'static str)] = &[
+        ("tau", units::SLOW_TIME),
+        ("ixx", units::MOMENT_OF_INERTIA),
+        ("iyy", units::MOMENT_OF_INERTIA),
+        ("izz", units::MOMENT_OF_INERTIA),
+        ("ixy", units::MOMENT_OF_INERTIA),
+        ("ixz", units::MOMENT_OF_INERTIA),
+        ("iyz", units::MOMENT_OF_INERTIA),
+        ("hx", units::INTERNAL_MOMENTUM),
+        ("hy", units::INTERNAL_MOMENTUM),
+        ("hz", units::INTERNAL_MOMENTUM),
+    ];
 }

@@ -65,7 +65,7 @@ initial = { l = 2.0, L = 0.6 }
 pub const CSV_G_DRIFT: f64 = 1e-9;
 
 /// FNV-1a 64 of bytes (the hash the sidecars give for body files); kept apart from
-/// `overturn::body::fnv1a64`, so the sidecars' hashes are checked against a second implementation.
+/// `overturn::digest::fnv1a64`, so the sidecars' hashes are checked against a second implementation.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
         (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)

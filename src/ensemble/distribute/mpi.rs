@@ -61,7 +61,7 @@ pub fn run_sweep_mpi(
 ) -> Result<Option<SweepFiles>, EnsembleError> {
     // Every rank runs the same thing: the run's identity (crate version, body hash, every
     // setting, the points) hashed and compared with rank 0's before anything is computed.
-    let mine = crate::body::fnv1a64(opts.identity(body).as_bytes());
+    let mine = crate::digest::fnv1a64(opts.identity(body).as_bytes());
     let mut root_id = mine;
     world.process_at_rank(0).broadcast_into(&mut root_id);
     if root_id == GAVE_UP {

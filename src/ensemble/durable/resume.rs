@@ -184,7 +184,7 @@ fn line_digests(bytes: &[u8], header: bool) -> String {
     use std::fmt::Write as _;
     let digests: Vec<u64> = data_lines(bytes, header)
         .into_par_iter()
-        .map(|(_, r)| crate::body::fnv1a64(&bytes[r]))
+        .map(|(_, r)| crate::digest::fnv1a64(&bytes[r]))
         .collect();
     let mut out = String::with_capacity(17 * digests.len());
     for d in digests {
@@ -233,7 +233,7 @@ pub(crate) fn read_checked_rows<T: serde::de::DeserializeOwned>(
     let mut end = lines.first().map_or(whole, |(_, r)| r.start);
     for (row, (line, r)) in lines.iter().enumerate() {
         match digests.get(row) {
-            Some(d) if *d == format!("{:016x}", crate::body::fnv1a64(&bytes[r.clone()])) => {
+            Some(d) if *d == format!("{:016x}", crate::digest::fnv1a64(&bytes[r.clone()])) => {
                 end = r.end + 1;
             }
             Some(_) => {
