@@ -32,6 +32,8 @@
 //!   ([`theory::adiabatic::predict`]); the exact frozen solution the integrators are tested on.
 //! - [`reduced`]: the Liouville equation ([`reduced::Liouville::new`]) integrated by DOP853 or a
 //!   Lie–Poisson splitting ([`reduced::run`]), or in lock step for ensembles ([`reduced::batch`]).
+//! - [`full`]: what both full-dynamics engines share: the rows and result of a run
+//!   ([`full::FullRow`], [`full::FullRun`]), its progress and step guards.
 //! - [`rapier`]: the rapier model ([`rapier::RapierModel::new`] with [`rapier::RapierOptions::default`]).
 //! - [`experiment`]: single runs from the body's initial point with their tables: the prediction
 //!   ([`experiment::predict_body`]), a reduced run ([`experiment::reduced_body`]), rapier runs
@@ -96,6 +98,7 @@ pub mod digest;
 pub mod ensemble;
 pub mod error;
 pub mod experiment;
+pub mod full;
 pub mod geometry;
 pub mod kinematics;
 pub mod mujoco;

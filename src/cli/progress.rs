@@ -59,7 +59,7 @@ impl Progress {
         self.plain_line(done);
     }
 
-    /// Adds `k` done and `more` to the total (see [`overturn::rapier::StepProgress`]).
+    /// Adds `k` done and `more` to the total (see [`overturn::full::StepProgress`]).
     pub(crate) fn add(&self, k: u64, more: u64) {
         if more > 0 {
             // A later run announcing its steps: count tenths of the new total from here.

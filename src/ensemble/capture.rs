@@ -471,7 +471,7 @@ impl<'a> Setup<'a> {
         &self,
         engine: Engine,
         start: &(Start, Option<Crossing>),
-        run: Result<&crate::rapier::FullRun, String>,
+        run: Result<&crate::full::FullRun, String>,
     ) -> CaptureSample {
         let accuracy = run
             .as_ref()

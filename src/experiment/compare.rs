@@ -99,7 +99,7 @@ pub fn compare_body_observed(
     body: &Body,
     run: &RapierRun,
     richardson: bool,
-    progress: crate::rapier::StepProgress<'_>,
+    progress: crate::full::StepProgress<'_>,
 ) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
     let eps = run.eps_for(body);
     compare(
@@ -115,7 +115,7 @@ fn compare(
     t_end: Option<f64>,
     samples: usize,
     richardson: bool,
-    progress: crate::rapier::StepProgress<'_>,
+    progress: crate::full::StepProgress<'_>,
 ) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
     use crate::reduced::{run, Integrator, Liouville, RunOptions};
     let model = MassModel::new(body)?;
@@ -230,10 +230,10 @@ pub(super) fn rapier_runs(
     t_end: f64,
     samples: usize,
     richardson: bool,
-    progress: crate::rapier::StepProgress<'_>,
+    progress: crate::full::StepProgress<'_>,
 ) -> Result<Vec<super::full::FullBodyRun>, ExperimentError> {
     // The step actually used, so that the finer runs take exactly 2 and 4 times its steps.
-    let every = crate::rapier::steps_per_sample(t_end, samples, opts.dt);
+    let every = crate::full::steps_per_sample(t_end, samples, opts.dt);
     let dt_used = t_end / (every * samples.max(1)) as f64;
     let levels: &[f64] = if richardson { &[1.0, 2.0, 4.0] } else { &[1.0] };
     std::thread::scope(|scope| {

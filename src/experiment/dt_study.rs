@@ -42,7 +42,7 @@ pub fn dt_study(body: &Body, run: &RapierRun) -> Result<Vec<DtStudyRow>, Experim
 pub fn dt_study_observed(
     body: &Body,
     run: &RapierRun,
-    progress: crate::rapier::StepProgress<'_>,
+    progress: crate::full::StepProgress<'_>,
 ) -> Result<Vec<DtStudyRow>, ExperimentError> {
     let eps = run.eps_for(body);
     let t_end = run.t_end.unwrap_or(body.spec.experiment.horizon / eps);
@@ -55,12 +55,12 @@ fn study(
     eps: f64,
     opts: crate::rapier::RapierOptions,
     t_end: f64,
-    progress: crate::rapier::StepProgress<'_>,
+    progress: crate::full::StepProgress<'_>,
 ) -> Result<Vec<DtStudyRow>, ExperimentError> {
     let mut finals = Vec::with_capacity(3);
     // All three runs' steps announced up front, so that the progress is of the whole study.
     let total: usize = (0..3)
-        .map(|k| crate::rapier::steps_per_sample(t_end, 1, opts.dt / f64::from(1u32 << k)))
+        .map(|k| crate::full::steps_per_sample(t_end, 1, opts.dt / f64::from(1u32 << k)))
         .sum();
     progress(0, total as u64);
     let steps_only = |k: u64, _: u64| progress(k, 0);
@@ -87,7 +87,7 @@ fn study(
         observed_order: observed_order(v),
         richardson: extrapolate(v, Orders::Observed),
     };
-    let pick = |f: &dyn Fn(&crate::rapier::FullRow) -> f64| {
+    let pick = |f: &dyn Fn(&crate::full::FullRow) -> f64| {
         [f(&finals[0].1), f(&finals[1].1), f(&finals[2].1)]
     };
     let d = [finals[0].0, finals[1].0, finals[2].0];

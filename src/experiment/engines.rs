@@ -93,7 +93,7 @@ pub fn compare_engines(
     run: &super::RapierRun,
     mujoco_dt: f64,
     richardson: bool,
-    progress: crate::rapier::StepProgress<'_>,
+    progress: crate::full::StepProgress<'_>,
 ) -> Result<(Vec<EnginesRow>, Vec<EngineSummary>), ExperimentError> {
     use crate::geometry::MassModel;
     let eps = run.eps_for(body);

@@ -52,7 +52,7 @@ pub struct FullSummary {
 #[derive(Debug, Clone)]
 pub struct FullBodyRun {
     /// The run.
-    pub run: crate::rapier::FullRun,
+    pub run: crate::full::FullRun,
     /// Its summary.
     pub summary: FullSummary,
     /// The engine's word in the file names: `full` (rapier) or `mujoco`.
@@ -65,11 +65,11 @@ pub fn full_body(body: &Body, run: &RapierRun) -> Result<FullBodyRun, Experiment
     full_body_observed(body, run, &|_, _| {})
 }
 
-/// [`full_body`] reporting its progress (see [`crate::rapier::StepProgress`]).
+/// [`full_body`] reporting its progress (see [`crate::full::StepProgress`]).
 pub fn full_body_observed(
     body: &Body,
     run: &RapierRun,
-    progress: crate::rapier::StepProgress<'_>,
+    progress: crate::full::StepProgress<'_>,
 ) -> Result<FullBodyRun, ExperimentError> {
     let eps = run.eps_for(body);
     full_run(body, eps, run.full, run.t_end, run.rows, progress)
@@ -82,7 +82,7 @@ pub(super) fn full_run(
     opts: crate::rapier::RapierOptions,
     t_end: Option<f64>,
     samples: usize,
-    progress: crate::rapier::StepProgress<'_>,
+    progress: crate::full::StepProgress<'_>,
 ) -> Result<FullBodyRun, ExperimentError> {
     let model = MassModel::new(body)?;
     let g0 = body.initial_g();
@@ -109,7 +109,7 @@ pub fn mujoco_body_observed(
     dt: f64,
     t_end: Option<f64>,
     samples: usize,
-    progress: crate::rapier::StepProgress<'_>,
+    progress: crate::full::StepProgress<'_>,
 ) -> Result<FullBodyRun, ExperimentError> {
     let eps = eps.unwrap_or(body.spec.experiment.epsilon);
     let model = MassModel::new(body)?;
@@ -134,7 +134,7 @@ fn summarize(
     substeps: usize,
     t_end: f64,
     prediction: &crate::theory::adiabatic::Prediction,
-    run: &crate::rapier::FullRun,
+    run: &crate::full::FullRun,
     clock: std::time::Instant,
 ) -> FullSummary {
     let first = run.transitions.first();

@@ -15,8 +15,8 @@ use super::engine::{Data, Model, Stage};
 use super::mjcf::{JointKind, Mjcf};
 use super::MujocoError;
 use crate::body::Body;
+use crate::full::{FullRow, FullRun, JointRow, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
 use crate::geometry::{GeometryError, MultibodyGeometry};
-use crate::rapier::{FullRow, FullRun, JointRow, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
 use crate::reduced::{Frozen, Recorder, TrajectoryRow};
 use crate::rigid::classify;
 use nalgebra::{DMatrix, DVector, Matrix3, Quaternion, UnitQuaternion, Vector3};
@@ -98,7 +98,7 @@ impl MujocoModel {
             });
         }
         let samples = samples.max(1);
-        let every = crate::rapier::steps_per_sample(t_end, samples, self.dt);
+        let every = crate::full::steps_per_sample(t_end, samples, self.dt);
         let n_steps = every * samples;
         if n_steps as f64 > MAX_STEPS {
             return Err(MujocoError::OutOfRange {

@@ -66,12 +66,10 @@ mod options;
 mod run;
 
 pub use build::RapierModel;
-pub use observe::{FullRow, FullRun, JointRow};
 pub use options::{
     Gyro, Joints, RapierOptions, DEFAULT_DT, DEFAULT_SUBSTEPS, ENSEMBLE_DT, LINK_MOTOR_STIFFNESS,
     MAX_DT_FRACTION, MAX_STABILIZATION, MAX_SUBSTEPS,
 };
-pub use run::{steps_per_sample, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
 
 use crate::geometry::GeometryError;
 

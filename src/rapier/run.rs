@@ -1,33 +1,11 @@
 //! The run loop of the rapier model: rapier's step with the joints driven and the gyroscopic
 //! kicks around it, observed at a fixed fraction of the fastest rotation time.
 
-use super::{FullRun, Gyro, RapierError, RapierModel};
+use super::{Gyro, RapierError, RapierModel};
+use crate::full::{steps_per_sample, FullRow, FullRun, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
 use crate::reduced::{Frozen, Recorder};
 use crate::rigid::classify;
 use rapier3d_f64::math::Vector;
-
-/// A progress report of rapier runs: (steps just taken, steps announced). Each run announces its
-/// total once with (0, n), then reports (k, 0) as it goes; several runs may share one.
-pub type StepProgress<'a> = &'a (dyn Fn(u64, u64) + Sync);
-
-/// Largest number of rapier substeps of one run (steps × substeps; 10¹⁰ take ~3 hours here): a
-/// guard against a run that would not end.
-pub const MAX_STEPS: f64 = 1e10;
-
-/// Interval between observations (L_world, G, energy, tracking, domain events), in units of the
-/// fastest rotation time C/|G|: 1e-2 keeps our observation cost ≤ 10% of rapier's step at the
-/// default dt (every step cost 36%, `cargo bench --bench full`), and the maxima of the drifts
-/// and tracking errors are taken over these observations.
-pub const OBSERVE_FRACTION: f64 = 1e-2;
-
-/// Whole steps per sample interval for a step of at most `dt` (the step is shortened to fit).
-/// The relative 1e-12 keeps dt/2 at exactly twice the steps of dt despite rounding, so that the
-/// dt study and the Richardson extrapolation see step sizes in the exact ratio 2.
-pub fn steps_per_sample(t_end: f64, samples: usize, dt: f64) -> usize {
-    (t_end / (samples.max(1) as f64 * dt) * (1.0 - 1e-12))
-        .ceil()
-        .max(1.0) as usize
-}
 
 impl RapierModel {
     /// One rapier step of `params.dt`, its wall time added to `rapier_seconds`.
@@ -220,7 +198,7 @@ impl RapierModel {
 /// What a run keeps of one copy of the body between its observations.
 struct Observer {
     rec: Recorder,
-    rows: Vec<super::FullRow>,
+    rows: Vec<FullRow>,
     run: FullRun,
     lw0: nalgebra::Vector3<f64>,
     e0: f64,

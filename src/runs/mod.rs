@@ -162,7 +162,7 @@ pub(crate) fn counting_steps<T>(
     observer: &dyn Observer,
     unit: &'static str,
     message: &str,
-    f: impl FnOnce(crate::rapier::StepProgress<'_>) -> T,
+    f: impl FnOnce(crate::full::StepProgress<'_>) -> T,
 ) -> T {
     observer.steps_started(unit, message);
     let out = f(&|k, n| observer.steps(k, n));
