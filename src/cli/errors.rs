@@ -5,7 +5,9 @@
 use super::Cli;
 use clap::CommandFactory;
 use overturn::ensemble::EnsembleError;
+use overturn::experiment::ExperimentError;
 use overturn::output::OutputError;
+use overturn::rapier::RapierError;
 use overturn::runs::RunError;
 use overturn::studies::StudyError;
 use overturn::Error;
@@ -143,6 +145,10 @@ fn run_hint(e: &RunError) -> Option<&'static str> {
 fn stage_hint(e: &Error) -> Option<&'static str> {
     match e {
         Error::Ensemble(x) => ensemble_hint(x),
+        Error::Rapier(RapierError::Links(_))
+        | Error::Experiment(ExperimentError::Rapier(RapierError::Links(_))) => {
+            Some("build the links with --joints impulse")
+        }
         Error::Output(OutputError::Locked { .. }) => Some(LOCKED),
         _ => None,
     }
@@ -158,6 +164,10 @@ fn ensemble_hint(e: &EnsembleError) -> Option<&'static str> {
         EnsembleError::RunInProgress { .. } => Some("continue it with --resume, or remove it"),
         EnsembleError::Output(OutputError::Locked { .. }) => Some(LOCKED),
         EnsembleError::AtPoint { cause, .. } => ensemble_hint(cause),
+        EnsembleError::ResumeAtOtherStep { .. } => Some("run it again without --resume"),
+        EnsembleError::Rapier(RapierError::Links(_)) => {
+            Some("build the links with --joints impulse")
+        }
         _ => None,
     }
 }

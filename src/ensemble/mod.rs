@@ -311,7 +311,7 @@ pub enum EnsembleError {
     },
     /// A table resumed by a run at another step of the batched engine than the one that made
     /// its rows (a default that changed between versions).
-    #[error("{}: its rows were made at {key} = {was}, this run takes {now}: start it again without --resume", table.display())]
+    #[error("{}: its rows were made at {key} = {was}, this run takes {now}: start it again rather than resume it", table.display())]
     ResumeAtOtherStep {
         /// The table.
         table: std::path::PathBuf,

@@ -80,7 +80,7 @@ pub enum RapierError {
     #[error("the full (rapier) model needs a base and parts: an abstract body gives A(τ), B(τ), C(τ), f(τ) only (use the reduced model)")]
     AbstractBody,
     /// Links on joints with multibody joints asked for: links are built with impulse joints only.
-    #[error("the body has {0} link(s) on joints: the rapier model builds links with impulse joints only (the default `--joints impulse`), not as a multibody")]
+    #[error("the body has {0} link(s) on joints: the rapier model builds links with impulse joints only (the default setting joints = impulse), not as a multibody")]
     Links(usize),
     /// A spherical joint turns too close to half a turn for rapier's drive.
     #[error("{link}: the spherical joint turns by {angle} rad at τ = {tau}; rapier's drive measures a rotation by the components of its quaternion, which stop determining it near π: keep the angle below {max} rad for rapier (MuJoCo takes any)")]

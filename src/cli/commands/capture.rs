@@ -7,6 +7,8 @@ use overturn::runs::capture::ReducedKind;
 use overturn::runs::{Capture, RunError, Split, Sweep};
 use std::path::PathBuf;
 
+/// Capture statistics of an ensemble: the fractions ending in D2 and D3 against P₁,₂, P₁,₃.
+///
 /// Capture statistics: N starts uniform in a disc around the body's initial point, each
 /// integrated to τ = K; the fractions ending in D2 and D3 (95% intervals: Wilson for random
 /// starts, Student-t over the replicas for --sampling sobol) against

@@ -6,6 +6,8 @@ use overturn::output::Provenance;
 use overturn::runs::Compare;
 use std::path::PathBuf;
 
+/// Run rapier and the reduced model from the same state and compare them.
+///
 /// Run the rapier and the reduced model from the same state and compare them: writes
 /// DIR/<body>_compare.csv (both G(t) in principal axes, their difference, both domains) and
 /// DIR/<body>_compare_summary.csv (both crossings, both final domains, a verdict).

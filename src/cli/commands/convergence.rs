@@ -7,6 +7,8 @@ use overturn::studies::convergence as cv;
 use overturn::studies::{shell_words, State, StudyError};
 use std::path::PathBuf;
 
+/// The finite-ε law of the capture probability (hours; resumable).
+///
 /// The finite-ε law of the capture probability: for Case I and Case II with k = 1, 2, 3,
 /// two disc radii and ε from 4e-3 down to 3.125e-5, a capture run each (batched engine,
 /// Sobol starts, summary only), then DIR/convergence.csv (the departures from the formula),

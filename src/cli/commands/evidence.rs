@@ -9,6 +9,8 @@ use overturn::studies::evidence::{self as ev, Sizes};
 use overturn::studies::{shell_words, State};
 use std::path::PathBuf;
 
+/// A full engine's ensembles paired with the reduced model (hours; resumable).
+///
 /// A full engine's evidence for the capture statistics: for each body and ε of the plan
 /// (the four capture bodies at ε = 1e-3, rotor_case1 also at 5e-4), a rapier (or MuJoCo) ensemble, the
 /// reduced model (batched) on the same Sobol starts and on many more, then DIR/evidence.csv

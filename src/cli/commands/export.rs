@@ -5,6 +5,8 @@ use overturn::output::Provenance;
 use overturn::runs::{ExportInertia, ExportMjcf, MAX_TABLE_INTERVALS};
 use std::path::PathBuf;
 
+/// Write the body for another tool: MJCF with its joint trajectories, or its inertia table.
+///
 /// Write the body for another tool: `export mjcf BODY` (MuJoCo XML and the prescribed joint
 /// trajectories), `export inertia-table BODY` (its inertia history as a table).
 #[derive(Debug, clap::Args)]

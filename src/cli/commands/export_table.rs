@@ -5,6 +5,8 @@ use overturn::output::Provenance;
 use overturn::runs::ExportTable;
 use std::path::PathBuf;
 
+/// Write the reduced model's slow table and an ensemble's starts for other tools.
+///
 /// Write the reduced model's slow table (the nodes of A, B, C, f1, f2, f3 over τ ∈ [0, K])
 /// and an ensemble's initial points, for running the same ensemble elsewhere (the Python
 /// baselines of benches/baselines).

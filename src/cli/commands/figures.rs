@@ -4,6 +4,8 @@ use crate::cli::Failure;
 use overturn::runs::Figures;
 use std::path::PathBuf;
 
+/// Draw the figures (PNG and SVG) from the tables of a results directory.
+///
 /// Draw the figures (PNG and SVG) from the tables of a results directory into DIR/figures:
 /// the phase portrait at two τ, the trajectory on the sphere, the action against τ, the
 /// capture sawtooth, rapier against the reduced model, and the drift against dt.

@@ -6,6 +6,8 @@ use overturn::output::Provenance;
 use overturn::runs::Itinerary;
 use std::path::PathBuf;
 
+/// Starts of any domain against their predicted itinerary (several crossings).
+///
 /// Itineraries: starts of the disc integrated over [0, K] for any start domain and any
 /// S(τ) (a start in D2 or D3 that must leave, several crossings), their final domains,
 /// domain changes and crossing times against the predicted itinerary (docs/crossings.md),

@@ -4,6 +4,8 @@ use crate::cli::Failure;
 use overturn::runs::Merge;
 use std::path::PathBuf;
 
+/// Merge the shards of a capture or overturn-time run into its tables.
+///
 /// Merge the shards of a capture run (`capture … --shard I/N`) or of an overturn-time run
 /// (`overturn-times … --shard I/N`) into its tables, the same bytes as the run on one
 /// machine: refuses shards of another run, duplicates and an incomplete set (naming the

@@ -5,6 +5,8 @@ use overturn::output::Provenance;
 use overturn::runs::OverturnTimes;
 use std::path::PathBuf;
 
+/// First crossings of the starts of a disc against each start's τ*.
+///
 /// Overturn times: starts uniform in a disc around the body's initial point, each integrated
 /// (reduced model) to its first transition, against each start's predicted τ*.
 ///

@@ -5,6 +5,8 @@ use crate::cli::Progress;
 use overturn::output::Provenance;
 use std::path::PathBuf;
 
+/// Regenerate every table and figure of results/ from the shipped bodies.
+///
 /// Regenerate every table and figure of results/ from the shipped bodies, and
 /// results/README.md listing each file, what it shows and the command that made it.
 ///

@@ -6,6 +6,8 @@ use overturn::output::Provenance;
 use overturn::studies::sampling::StudyOptions;
 use std::path::PathBuf;
 
+/// The measured gain of Sobol starts over random ones (about 45 minutes).
+///
 /// The measured gain of Sobol starts: for each body and ε, the variance of the fraction
 /// P₁,₂ over replicas of random and of scrambled-Sobol starts at n = 2^m points per replica
 /// (batched reduced model), their ratio, and a log–log figure.

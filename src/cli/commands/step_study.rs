@@ -6,6 +6,8 @@ use overturn::output::Provenance;
 use overturn::studies::steps::{largest_passing, StepStudyOptions};
 use std::path::PathBuf;
 
+/// The step the batched engine needs, against DOP853 start by start (about an hour).
+///
 /// The step the batched engine's capture statistics need: for each body and ε, DOP853 (the
 /// reference) and the batched RK4 at every step of the list on the same Sobol starts, compared
 /// start by start: the starts keeping their final domain and first transition, the change of
