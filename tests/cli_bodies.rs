@@ -2,7 +2,7 @@
 //! field and the value, exit code 1, no panic and nothing written; a missing file is an error,
 //! not a panic; a start direction with huge components is scaled, not overflowed (through the
 //! library's loader and prediction, as `predict` runs them). The typed error of every bad input
-//! is checked in `tests/bad_inputs.rs`.
+//! is checked in `tests/fault_inputs.rs`.
 
 mod common;
 use common::bin;

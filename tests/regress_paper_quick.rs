@@ -29,7 +29,7 @@ fn figure_size(stem: &str) -> (u32, u32) {
 
 /// A figure is not blank: the grey level varies (at least 1% of the largest variance) and some
 /// pixels are coloured (the data: axes, text and curves of the portrait are black or grey), as
-/// in tests/figures_render.rs.
+/// in tests/render_figures.rs.
 const MIN_VARIANCE: f64 = 0.01 * 127.5 * 127.5;
 const MIN_COLOURED: f64 = 0.002;
 
