@@ -185,6 +185,27 @@ fn outcome(
     }
 }
 
+/// A capture run into `dir` killed once a chunk and its digests are on disk: its samples
+/// `.partial` and `.digests` files.
+fn interrupted_run(dir: &Path) -> (PathBuf, PathBuf) {
+    let partial = dir.join("rotor_case1_capture_samples.csv.partial");
+    let digests = overturn::ensemble::durable::resume::digests_of(&partial);
+    let mut child = capture(dir, "4", &[]).spawn().unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        let n = |p: &Path| std::fs::read_to_string(p).map_or(0, |s| s.lines().count());
+        if n(&digests) >= overturn::ensemble::CHUNK {
+            break;
+        }
+        assert!(start.elapsed().as_secs() < 60, "no chunk in a minute");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(partial.exists(), "the run finished before it was killed");
+    (partial, digests)
+}
+
 #[test]
 fn every_fault_of_every_file_ends_in_the_serial_bytes_or_a_named_refusal() {
     let mut pos = Positions(FAULT_SEED);
@@ -199,23 +220,7 @@ fn every_fault_of_every_file_ends_in_the_serial_bytes_or_a_named_refusal() {
 
     // An interrupted run: killed once a chunk and its digests are on disk.
     let killed = tempfile::tempdir().unwrap();
-    let partial = killed
-        .path()
-        .join("rotor_case1_capture_samples.csv.partial");
-    let digests = overturn::ensemble::durable::resume::digests_of(&partial);
-    let mut child = capture(killed.path(), "4", &[]).spawn().unwrap();
-    let start = std::time::Instant::now();
-    loop {
-        let n = |p: &Path| std::fs::read_to_string(p).map_or(0, |s| s.lines().count());
-        if n(&digests) >= overturn::ensemble::CHUNK {
-            break;
-        }
-        assert!(start.elapsed().as_secs() < 60, "no chunk in a minute");
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    assert!(partial.exists(), "the run finished before it was killed");
+    let (partial, digests) = interrupted_run(killed.path());
 
     let mut table: Vec<(String, &str, &str)> = Vec::new();
     let files = [

@@ -73,94 +73,111 @@ fn paper_quick_writes_every_listed_file_with_sidecars_and_figures() {
     for f in &listed {
         let path = out.path().join(f);
         if f.ends_with(".csv") {
-            let mut r = csv::Reader::from_path(&path).unwrap();
-            let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
-            let rows = r.records().count();
-            let side = std::fs::read_to_string(format!("{}.provenance.toml", path.display()))
-                .unwrap_or_else(|e| panic!("{f}: no sidecar: {e}"));
-            let v: toml::Table = side.parse().unwrap();
-            assert_eq!(
-                v["file"].as_str(),
-                path.file_name().unwrap().to_str(),
-                "{f}"
-            );
-            assert_eq!(v["rows"].as_integer(), Some(rows as i64), "{f}");
-            assert!(v["crate"].as_str().unwrap().starts_with("overturn "), "{f}");
-            assert!(!v["git_commit"].as_str().unwrap().is_empty(), "{f}");
-            let line = v["command_line"].as_str().unwrap();
-            assert!(
-                line.starts_with("overturn ") && !line.contains("paper"),
-                "{f}: {line}"
-            );
-            let settings = v["settings"].as_table().unwrap();
-            assert!(
-                settings.contains_key("command") && settings.contains_key("out"),
-                "{f}"
-            );
-            // ε is resolved from the body file when not given: the sidecar says which was used.
-            let eps = v["resolved"]["epsilon"]
-                .as_str()
-                .unwrap_or_else(|| panic!("{f}: no ε"));
-            assert!(
-                eps.split(',')
-                    .all(|e| e.parse::<f64>().is_ok_and(|e| e > 0.0 && e < 1.0)),
-                "{f}: ε {eps}"
-            );
-            let units = v["units"].as_table().unwrap();
-            for col in &header {
-                let u = units
-                    .get(col)
-                    .and_then(|u| u.as_str())
-                    .unwrap_or_else(|| panic!("{f}: no unit for {col}"));
-                assert_ne!(u, "unknown", "{f}: column {col} has no unit");
-            }
-            let bodies = v["body"].as_array().unwrap();
-            assert!(!bodies.is_empty(), "{f}: no body");
-            for b in bodies {
-                let file = root.join(b["file"].as_str().unwrap());
-                let want = format!("{:016x}", fnv1a64(&std::fs::read(&file).unwrap()));
-                assert_eq!(b["fnv1a64"].as_str(), Some(want.as_str()), "{f}");
-            }
+            check_table(root, f, &path);
         } else if f.ends_with(".png") {
-            let stem = path.file_stem().unwrap().to_str().unwrap();
-            let decoder = png::Decoder::new(std::fs::File::open(&path).unwrap());
-            let mut reader = decoder.read_info().unwrap();
-            let mut buf = vec![0; reader.output_buffer_size()];
-            let info = reader.next_frame(&mut buf).unwrap();
-            assert_eq!((info.width, info.height), figure_size(stem), "{f}");
-            let ch = info.color_type.samples();
-            let px: Vec<&[u8]> = buf[..info.buffer_size()].chunks(ch).collect();
-            let n = px.len() as f64;
-            let grey: Vec<f64> = px
-                .iter()
-                .map(|p| p[..3].iter().map(|&c| f64::from(c)).sum::<f64>() / 3.0)
-                .collect();
-            let mean = grey.iter().sum::<f64>() / n;
-            let var = grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / n;
-            let coloured = px
-                .iter()
-                .filter(|p| {
-                    let (lo, hi) = (p[..3].iter().min().unwrap(), p[..3].iter().max().unwrap());
-                    hi - lo > 60
-                })
-                .count() as f64
-                / n;
-            assert!(var >= MIN_VARIANCE, "{f}: variance {var}");
-            assert!(coloured >= MIN_COLOURED, "{f}: coloured {coloured}");
+            check_png(f, &path);
         } else if f.ends_with(".svg") {
-            let s = std::fs::read_to_string(&path).unwrap();
-            let (w, _) = figure_size(path.file_stem().unwrap().to_str().unwrap());
-            assert!(
-                s.starts_with("<svg")
-                    && s.trim_end().ends_with("</svg>")
-                    && s.contains(&format!("width=\"{w}\"")),
-                "{f}"
-            );
+            check_svg(f, &path);
         } else {
             panic!("unexpected file {f}");
         }
     }
     regress_paper_quick(out.path(), &listed);
+}
+
+/// A table of the run: its sidecar names it, counts its rows, records the command line (a step,
+/// not the pipeline), the settings, the ε used, a unit for every column and the body files
+/// with their hashes.
+fn check_table(root: &Path, f: &str, path: &Path) {
+    let mut r = csv::Reader::from_path(&path).unwrap();
+    let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
+    let rows = r.records().count();
+    let side = std::fs::read_to_string(format!("{}.provenance.toml", path.display()))
+        .unwrap_or_else(|e| panic!("{f}: no sidecar: {e}"));
+    let v: toml::Table = side.parse().unwrap();
+    assert_eq!(
+        v["file"].as_str(),
+        path.file_name().unwrap().to_str(),
+        "{f}"
+    );
+    assert_eq!(v["rows"].as_integer(), Some(rows as i64), "{f}");
+    assert!(v["crate"].as_str().unwrap().starts_with("overturn "), "{f}");
+    assert!(!v["git_commit"].as_str().unwrap().is_empty(), "{f}");
+    let line = v["command_line"].as_str().unwrap();
+    assert!(
+        line.starts_with("overturn ") && !line.contains("paper"),
+        "{f}: {line}"
+    );
+    let settings = v["settings"].as_table().unwrap();
+    assert!(
+        settings.contains_key("command") && settings.contains_key("out"),
+        "{f}"
+    );
+    // ε is resolved from the body file when not given: the sidecar says which was used.
+    let eps = v["resolved"]["epsilon"]
+        .as_str()
+        .unwrap_or_else(|| panic!("{f}: no ε"));
+    assert!(
+        eps.split(',')
+            .all(|e| e.parse::<f64>().is_ok_and(|e| e > 0.0 && e < 1.0)),
+        "{f}: ε {eps}"
+    );
+    let units = v["units"].as_table().unwrap();
+    for col in &header {
+        let u = units
+            .get(col)
+            .and_then(|u| u.as_str())
+            .unwrap_or_else(|| panic!("{f}: no unit for {col}"));
+        assert_ne!(u, "unknown", "{f}: column {col} has no unit");
+    }
+    let bodies = v["body"].as_array().unwrap();
+    assert!(!bodies.is_empty(), "{f}: no body");
+    for b in bodies {
+        let file = root.join(b["file"].as_str().unwrap());
+        let want = format!("{:016x}", fnv1a64(&std::fs::read(&file).unwrap()));
+        assert_eq!(b["fnv1a64"].as_str(), Some(want.as_str()), "{f}");
+    }
+}
+
+/// A figure's PNG: its size, and data drawn (grey-level variance and coloured pixels).
+fn check_png(f: &str, path: &Path) {
+    let stem = path.file_stem().unwrap().to_str().unwrap();
+    let decoder = png::Decoder::new(std::fs::File::open(&path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), figure_size(stem), "{f}");
+    let ch = info.color_type.samples();
+    let px: Vec<&[u8]> = buf[..info.buffer_size()].chunks(ch).collect();
+    let n = px.len() as f64;
+    let grey: Vec<f64> = px
+        .iter()
+        .map(|p| p[..3].iter().map(|&c| f64::from(c)).sum::<f64>() / 3.0)
+        .collect();
+    let mean = grey.iter().sum::<f64>() / n;
+    let var = grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / n;
+    let coloured = px
+        .iter()
+        .filter(|p| {
+            let (lo, hi) = (p[..3].iter().min().unwrap(), p[..3].iter().max().unwrap());
+            hi - lo > 60
+        })
+        .count() as f64
+        / n;
+    assert!(var >= MIN_VARIANCE, "{f}: variance {var}");
+    assert!(coloured >= MIN_COLOURED, "{f}: coloured {coloured}");
+}
+
+/// A figure's SVG: whole, and of its width.
+fn check_svg(f: &str, path: &Path) {
+    let s = std::fs::read_to_string(&path).unwrap();
+    let (w, _) = figure_size(path.file_stem().unwrap().to_str().unwrap());
+    assert!(
+        s.starts_with("<svg")
+            && s.trim_end().ends_with("</svg>")
+            && s.contains(&format!("width=\"{w}\"")),
+        "{f}"
+    );
 }
 
 /// The reference of [`regress_paper_quick`]: one line per table and figure of

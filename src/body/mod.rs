@@ -544,132 +544,155 @@ impl BodySpec {
                 ));
             }
         }
-        let ex = &self.experiment;
-        check_finite("experiment.epsilon", ex.epsilon)?;
-        if !valid_epsilon(ex.epsilon) {
-            return Err(SpecError::new(
-                "experiment.epsilon",
-                ex.epsilon,
-                Problem::OutOfRange("(0, 1)"),
-            ));
-        }
-        check_positive("experiment.g_norm", ex.g_norm)?;
-        if !(G_NORM_RANGE.0..=G_NORM_RANGE.1).contains(&ex.g_norm) {
-            return Err(SpecError::new(
-                "experiment.g_norm",
-                ex.g_norm,
-                Problem::OutOfRange("[1e-100, 1e100]"),
-            ));
-        }
-        check_positive("experiment.horizon", ex.horizon)?;
-        match ex.initial {
-            InitialPoint::Deprit { l, big_l } => {
-                check_finite("experiment.initial.l", l)?;
-                check_finite("experiment.initial.L", big_l)?;
-                if big_l.abs() >= ex.g_norm {
-                    return Err(SpecError::new(
-                        "experiment.initial.L",
-                        big_l,
-                        Problem::OutOfRange("(−g_norm, g_norm)"),
-                    ));
-                }
-            }
-            InitialPoint::Unit { unit } => check_direction("experiment.initial.unit", &unit)?,
-            InitialPoint::CrossingAt { l, tau } => {
-                check_finite("experiment.initial.l", l)?;
-                check_finite("experiment.initial.crossing_at", tau)?;
-                let inside = tau > 0.0 && tau <= ex.horizon;
-                if !inside {
-                    return Err(SpecError::new(
-                        "experiment.initial.crossing_at",
-                        tau,
-                        Problem::OutOfRange("(0, horizon]"),
-                    ));
-                }
-            }
-        }
-        let horizon = ex.horizon;
+        validate_experiment(&self.experiment)?;
+        let horizon = self.experiment.horizon;
         let kind = self.kind()?;
         if let Some(base) = &self.base {
             validate_base(base)?;
         }
-        for (i, pm) in self.point_mass.iter().enumerate() {
-            let f = format!("point_mass[{i}]");
-            check_positive(&format!("{f}.mass"), pm.mass)?;
-            check_positive(&format!("{f}.radius"), pm.radius)?;
-            match &pm.path {
-                PathSpec::Line {
-                    offset,
-                    direction,
-                    s,
-                } => {
-                    check_vector(&format!("{f}.path.offset"), offset)?;
-                    check_direction(&format!("{f}.path.direction"), direction)?;
-                    check_profile(&format!("{f}.path.s"), s, horizon)?;
-                }
-                PathSpec::Curve { x, y, z } => {
-                    check_profile(&format!("{f}.path.x"), x, horizon)?;
-                    check_profile(&format!("{f}.path.y"), y, horizon)?;
-                    check_profile(&format!("{f}.path.z"), z, horizon)?;
-                }
-            }
-        }
-        for (i, r) in self.rotor.iter().enumerate() {
-            let f = format!("rotor[{i}]");
-            check_positive(&format!("{f}.mass"), r.mass)?;
-            check_positive(&format!("{f}.radius"), r.radius)?;
-            check_finite(&format!("{f}.inner_radius"), r.inner_radius)?;
-            if !(r.inner_radius >= 0.0 && r.inner_radius < r.radius) {
-                return Err(SpecError::new(
-                    format!("{f}.inner_radius"),
-                    r.inner_radius,
-                    Problem::OutOfRange("[0, radius)"),
-                ));
-            }
-            check_positive(&format!("{f}.half_length"), r.half_length)?;
-            check_direction(&format!("{f}.axis"), &r.axis)?;
-            check_vector(&format!("{f}.position"), &r.position)?;
-            check_profile(&format!("{f}.spin"), &r.spin, horizon)?;
-        }
+        validate_point_masses(&self.point_mass, horizon)?;
+        validate_rotors(&self.rotor, horizon)?;
         validate_links(&self.link, horizon)?;
         if let Some(ab) = &self.abstract_body {
-            match (&ab.a, &ab.b, &ab.c, &ab.f, &ab.table) {
-                (Some(a), Some(b), Some(c), Some(f), None) => {
-                    check_profile("abstract.a", a, horizon)?;
-                    check_profile("abstract.b", b, horizon)?;
-                    check_profile("abstract.c", c, horizon)?;
-                    for (i, p) in f.iter().enumerate() {
-                        check_profile(&format!("abstract.f[{i}]"), p, horizon)?;
-                    }
-                }
-                (None, None, None, None, Some(_)) => {}
-                (_, _, _, _, Some(_)) => {
-                    return Err(SpecError::new(
-                        "abstract.table",
-                        "given with a, b, c or f",
-                        Problem::TableAndMoments,
-                    ))
-                }
-                _ => {
-                    let missing = [
-                        ("a", ab.a.is_none()),
-                        ("b", ab.b.is_none()),
-                        ("c", ab.c.is_none()),
-                        ("f", ab.f.is_none()),
-                    ]
-                    .iter()
-                    .find(|m| m.1)
-                    .map_or("a", |m| m.0);
-                    return Err(SpecError::new(
-                        format!("abstract.{missing}"),
-                        "missing",
-                        Problem::NoMoments,
-                    ));
-                }
-            }
+            validate_abstract(ab, horizon)?;
         }
         Ok(kind)
     }
+}
+
+/// The experiment's numbers: ε, |G|, the horizon and the initial point.
+fn validate_experiment(ex: &Experiment) -> Result<(), SpecError> {
+    check_finite("experiment.epsilon", ex.epsilon)?;
+    if !valid_epsilon(ex.epsilon) {
+        return Err(SpecError::new(
+            "experiment.epsilon",
+            ex.epsilon,
+            Problem::OutOfRange("(0, 1)"),
+        ));
+    }
+    check_positive("experiment.g_norm", ex.g_norm)?;
+    if !(G_NORM_RANGE.0..=G_NORM_RANGE.1).contains(&ex.g_norm) {
+        return Err(SpecError::new(
+            "experiment.g_norm",
+            ex.g_norm,
+            Problem::OutOfRange("[1e-100, 1e100]"),
+        ));
+    }
+    check_positive("experiment.horizon", ex.horizon)?;
+    match ex.initial {
+        InitialPoint::Deprit { l, big_l } => {
+            check_finite("experiment.initial.l", l)?;
+            check_finite("experiment.initial.L", big_l)?;
+            if big_l.abs() >= ex.g_norm {
+                return Err(SpecError::new(
+                    "experiment.initial.L",
+                    big_l,
+                    Problem::OutOfRange("(−g_norm, g_norm)"),
+                ));
+            }
+        }
+        InitialPoint::Unit { unit } => check_direction("experiment.initial.unit", &unit)?,
+        InitialPoint::CrossingAt { l, tau } => {
+            check_finite("experiment.initial.l", l)?;
+            check_finite("experiment.initial.crossing_at", tau)?;
+            let inside = tau > 0.0 && tau <= ex.horizon;
+            if !inside {
+                return Err(SpecError::new(
+                    "experiment.initial.crossing_at",
+                    tau,
+                    Problem::OutOfRange("(0, horizon]"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every point mass's mass, radius and path.
+fn validate_point_masses(point_masses: &[PointMass], horizon: f64) -> Result<(), SpecError> {
+    for (i, pm) in point_masses.iter().enumerate() {
+        let f = format!("point_mass[{i}]");
+        check_positive(&format!("{f}.mass"), pm.mass)?;
+        check_positive(&format!("{f}.radius"), pm.radius)?;
+        match &pm.path {
+            PathSpec::Line {
+                offset,
+                direction,
+                s,
+            } => {
+                check_vector(&format!("{f}.path.offset"), offset)?;
+                check_direction(&format!("{f}.path.direction"), direction)?;
+                check_profile(&format!("{f}.path.s"), s, horizon)?;
+            }
+            PathSpec::Curve { x, y, z } => {
+                check_profile(&format!("{f}.path.x"), x, horizon)?;
+                check_profile(&format!("{f}.path.y"), y, horizon)?;
+                check_profile(&format!("{f}.path.z"), z, horizon)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every rotor's mass, radii, axis, position and spin.
+fn validate_rotors(rotors: &[Rotor], horizon: f64) -> Result<(), SpecError> {
+    for (i, r) in rotors.iter().enumerate() {
+        let f = format!("rotor[{i}]");
+        check_positive(&format!("{f}.mass"), r.mass)?;
+        check_positive(&format!("{f}.radius"), r.radius)?;
+        check_finite(&format!("{f}.inner_radius"), r.inner_radius)?;
+        if !(r.inner_radius >= 0.0 && r.inner_radius < r.radius) {
+            return Err(SpecError::new(
+                format!("{f}.inner_radius"),
+                r.inner_radius,
+                Problem::OutOfRange("[0, radius)"),
+            ));
+        }
+        check_positive(&format!("{f}.half_length"), r.half_length)?;
+        check_direction(&format!("{f}.axis"), &r.axis)?;
+        check_vector(&format!("{f}.position"), &r.position)?;
+        check_profile(&format!("{f}.spin"), &r.spin, horizon)?;
+    }
+    Ok(())
+}
+
+/// The abstract kind: A, B, C and f as profiles, or a table, never both.
+fn validate_abstract(ab: &AbstractBody, horizon: f64) -> Result<(), SpecError> {
+    match (&ab.a, &ab.b, &ab.c, &ab.f, &ab.table) {
+        (Some(a), Some(b), Some(c), Some(f), None) => {
+            check_profile("abstract.a", a, horizon)?;
+            check_profile("abstract.b", b, horizon)?;
+            check_profile("abstract.c", c, horizon)?;
+            for (i, p) in f.iter().enumerate() {
+                check_profile(&format!("abstract.f[{i}]"), p, horizon)?;
+            }
+        }
+        (None, None, None, None, Some(_)) => {}
+        (_, _, _, _, Some(_)) => {
+            return Err(SpecError::new(
+                "abstract.table",
+                "given with a, b, c or f",
+                Problem::TableAndMoments,
+            ))
+        }
+        _ => {
+            let missing = [
+                ("a", ab.a.is_none()),
+                ("b", ab.b.is_none()),
+                ("c", ab.c.is_none()),
+                ("f", ab.f.is_none()),
+            ]
+            .iter()
+            .find(|m| m.1)
+            .map_or("a", |m| m.0);
+            return Err(SpecError::new(
+                format!("abstract.{missing}"),
+                "missing",
+                Problem::NoMoments,
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Every link's fields, unique names, parents that exist and no loop of parents.

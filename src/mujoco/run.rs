@@ -162,19 +162,7 @@ impl MujocoModel {
             }
             let t1 = d.time();
             let o = self.observe(&mut d, t1)?;
-            run.max_lw_drift = run
-                .max_lw_drift
-                .max((o.lw - obs0.lw).norm() / obs0.lw.norm());
-            run.max_kinetic_drift = run
-                .max_kinetic_drift
-                .max((o.kinetic - obs0.kinetic).abs() / obs0.kinetic);
-            run.max_track_position = run.max_track_position.max(o.track_position);
-            run.max_track_spin = run.max_track_spin.max(o.track_spin);
-            run.max_track_angle = o
-                .links
-                .iter()
-                .map(|l| l.2)
-                .fold(run.max_track_angle, f64::max);
+            fold_maxima(&mut run, &o, &obs0);
             let ga = [o.g.x, o.g.y, o.g.z];
             let dg = frozen(self.eps * t1).rate(&ga, self.eps);
             let (gp0, gp1, dg0, dg1) = (g_prev, ga, dg_prev, dg);
@@ -183,20 +171,7 @@ impl MujocoModel {
             // Liouville equation at both ends (an error ∝ h⁴ between observations h apart: at
             // the ensemble step MuJoCo observes every step, and a linear interpolant put the
             // crossings 1.6e-4 time units off at dt = 0.1).
-            let mut interp = |t: f64| {
-                let h = t1 - t0;
-                let a = (t - t0) / h;
-                let (a2, a3) = (a * a, a * a * a);
-                let (h00, h10, h01, h11) = (
-                    2.0 * a3 - 3.0 * a2 + 1.0,
-                    a3 - 2.0 * a2 + a,
-                    -2.0 * a3 + 3.0 * a2,
-                    a3 - a2,
-                );
-                std::array::from_fn(|k| {
-                    h00 * gp0[k] + h10 * h * dg0[k] + h01 * gp1[k] + h11 * h * dg1[k]
-                })
-            };
+            let mut interp = |t: f64| hermite(t, (t0, t1), (&gp0, &gp1), (&dg0, &dg1));
             rec.end_step(t0, t1, &ga, &frozen, &mut interp);
             g_prev = ga;
             dg_prev = dg;
@@ -376,4 +351,42 @@ impl<'a> Feedforward<'a> {
         let u = m_jb * acc_b + m_jj * &a + c.rows(6, nj);
         s.ctrl.copy_from_slice(u.as_slice());
     }
+}
+
+/// The maxima of a run's drifts and tracking errors with the observation `o` folded in
+/// (`obs0` the observation at t = 0).
+fn fold_maxima(run: &mut FullRun, o: &Observation, obs0: &Observation) {
+    run.max_lw_drift = run
+        .max_lw_drift
+        .max((o.lw - obs0.lw).norm() / obs0.lw.norm());
+    run.max_kinetic_drift = run
+        .max_kinetic_drift
+        .max((o.kinetic - obs0.kinetic).abs() / obs0.kinetic);
+    run.max_track_position = run.max_track_position.max(o.track_position);
+    run.max_track_spin = run.max_track_spin.max(o.track_spin);
+    run.max_track_angle = o
+        .links
+        .iter()
+        .map(|l| l.2)
+        .fold(run.max_track_angle, f64::max);
+}
+
+/// G at `t` in [t0, t1] by the cubic Hermite interpolant through the values `g` and the rates
+/// `dg` at both ends.
+fn hermite(
+    t: f64,
+    (t0, t1): (f64, f64),
+    (gp0, gp1): (&[f64; 3], &[f64; 3]),
+    (dg0, dg1): (&[f64; 3], &[f64; 3]),
+) -> [f64; 3] {
+    let h = t1 - t0;
+    let a = (t - t0) / h;
+    let (a2, a3) = (a * a, a * a * a);
+    let (h00, h10, h01, h11) = (
+        2.0 * a3 - 3.0 * a2 + 1.0,
+        a3 - 2.0 * a2 + a,
+        -2.0 * a3 + 3.0 * a2,
+        a3 - a2,
+    );
+    std::array::from_fn(|k| h00 * gp0[k] + h10 * h * dg0[k] + h01 * gp1[k] + h11 * h * dg1[k])
 }

@@ -373,17 +373,15 @@ impl Profile {
                 horizon,
             });
         }
-        let finite = |what: &'static str, value: f64| {
-            if value.is_finite() {
-                Ok(())
-            } else {
-                Err(ProfileError::NonFinite {
+        for (what, value) in self.scalar_parameters() {
+            if !value.is_finite() {
+                return Err(ProfileError::NonFinite {
                     field: field.to_owned(),
                     what,
                     value,
-                })
+                });
             }
-        };
+        }
         let positive = |what: &'static str, value: f64| {
             if value > 0.0 {
                 Ok(())
@@ -396,33 +394,10 @@ impl Profile {
             }
         };
         match *self {
-            Profile::Constant { value } => finite("value", value),
-            Profile::Linear { value, rate } => {
-                finite("value", value)?;
-                finite("rate", rate)
-            }
-            Profile::Smoothstep {
-                from,
-                to,
-                start,
-                end,
-            }
-            | Profile::Smootherstep {
-                from,
-                to,
-                start,
-                end,
-            }
-            | Profile::CosineRamp {
-                from,
-                to,
-                start,
-                end,
-            } => {
-                finite("from", from)?;
-                finite("to", to)?;
-                finite("start", start)?;
-                finite("end", end)?;
+            Profile::Constant { .. } | Profile::Linear { .. } => Ok(()),
+            Profile::Smoothstep { start, end, .. }
+            | Profile::Smootherstep { start, end, .. }
+            | Profile::CosineRamp { start, end, .. } => {
                 if end > start {
                     Ok(())
                 } else {
@@ -433,30 +408,8 @@ impl Profile {
                     })
                 }
             }
-            Profile::Sine {
-                mean,
-                amplitude,
-                period,
-                phase,
-            } => {
-                finite("mean", mean)?;
-                finite("amplitude", amplitude)?;
-                finite("period", period)?;
-                finite("phase", phase)?;
-                positive("period", period)
-            }
-            Profile::Tanh {
-                from,
-                to,
-                center,
-                width,
-            } => {
-                finite("from", from)?;
-                finite("to", to)?;
-                finite("center", center)?;
-                finite("width", width)?;
-                positive("width", width)
-            }
+            Profile::Sine { period, .. } => positive("period", period),
+            Profile::Tanh { width, .. } => positive("width", width),
             Profile::Polynomial {
                 ref coefficients,
                 ref of,
@@ -465,9 +418,6 @@ impl Profile {
                     return Err(ProfileError::NoCoefficients {
                         field: field.to_owned(),
                     });
-                }
-                for c in coefficients {
-                    finite("coefficients", *c)?;
                 }
                 of.validate(&format!("{field}.of"), horizon)
             }
@@ -478,7 +428,13 @@ impl Profile {
                     });
                 }
                 for (k, t) in terms.iter().enumerate() {
-                    finite("weight", t.weight)?;
+                    if !t.weight.is_finite() {
+                        return Err(ProfileError::NonFinite {
+                            field: field.to_owned(),
+                            what: "weight",
+                            value: t.weight,
+                        });
+                    }
                     t.profile
                         .validate(&format!("{field}.terms[{k}]"), horizon)?;
                 }
@@ -498,6 +454,59 @@ impl Profile {
                     })
                 }
             }
+        }
+    }
+
+    /// The profile's own numbers by name, in the order [`Profile::validate`] checks them
+    /// (none for a sum, whose terms are checked one by one, or a spline, checked when built).
+    fn scalar_parameters(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            Profile::Constant { value } => vec![("value", value)],
+            Profile::Linear { value, rate } => vec![("value", value), ("rate", rate)],
+            Profile::Smoothstep {
+                from,
+                to,
+                start,
+                end,
+            }
+            | Profile::Smootherstep {
+                from,
+                to,
+                start,
+                end,
+            }
+            | Profile::CosineRamp {
+                from,
+                to,
+                start,
+                end,
+            } => vec![("from", from), ("to", to), ("start", start), ("end", end)],
+            Profile::Sine {
+                mean,
+                amplitude,
+                period,
+                phase,
+            } => vec![
+                ("mean", mean),
+                ("amplitude", amplitude),
+                ("period", period),
+                ("phase", phase),
+            ],
+            Profile::Tanh {
+                from,
+                to,
+                center,
+                width,
+            } => vec![
+                ("from", from),
+                ("to", to),
+                ("center", center),
+                ("width", width),
+            ],
+            Profile::Polynomial {
+                ref coefficients, ..
+            } => coefficients.iter().map(|&c| ("coefficients", c)).collect(),
+            Profile::Sum { .. } | Profile::Spline(_) => Vec::new(),
         }
     }
 

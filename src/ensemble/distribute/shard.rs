@@ -310,6 +310,37 @@ fn expected_keys(points: &[Vec<f64>], range: &Range<u64>) -> Vec<(Vec<u64>, u64)
         .collect()
 }
 
+/// The error for a file at `found` that is not this shard (`header`) of this run: the settings
+/// that differ for another run's file, the shard it is for another shard's, or an unreadable
+/// header (`h` none).
+fn foreign_file(header: &ShardHeader, found: &Path, h: Option<&ShardHeader>) -> EnsembleError {
+    match h {
+        Some(h) if h.identity != header.identity => EnsembleError::OtherRun {
+            path: found.to_path_buf(),
+            file: "shard",
+            differences: crate::ensemble::identity::differences(&header.identity, &h.identity),
+        },
+        Some(h) => EnsembleError::ForeignShard {
+            path: found.to_path_buf(),
+            why: format!(
+                "it is shard {}/{} of the run (rows {}..{}), this is shard {}/{} (rows {}..{})",
+                h.shard,
+                h.shards,
+                h.first,
+                h.end,
+                header.shard,
+                header.shards,
+                header.first,
+                header.end
+            ),
+        },
+        None => EnsembleError::ForeignShard {
+            path: found.to_path_buf(),
+            why: "its header cannot be read: not a shard of this run".to_owned(),
+        },
+    }
+}
+
 /// Runs shard `shard` of `job` and writes its file into `out`; `command` is the command line of
 /// the run without its `--shard` (recorded for the merge), `body_file` the body file's absolute
 /// path. A complete shard file of the same run is left as it is; a partial one is continued.
@@ -345,32 +376,7 @@ fn run_job<J: ShardJob>(
         command,
         body_file: body_file.display().to_string(),
     };
-    // A file here of another run: the settings that differ, or the shard it is.
-    let foreign = |found: &Path, h: Option<&ShardHeader>| match h {
-        Some(h) if h.identity != header.identity => EnsembleError::OtherRun {
-            path: found.to_path_buf(),
-            file: "shard",
-            differences: crate::ensemble::identity::differences(&header.identity, &h.identity),
-        },
-        Some(h) => EnsembleError::ForeignShard {
-            path: found.to_path_buf(),
-            why: format!(
-                "it is shard {}/{} of the run (rows {}..{}), this is shard {}/{} (rows {}..{})",
-                h.shard,
-                h.shards,
-                h.first,
-                h.end,
-                header.shard,
-                header.shards,
-                header.first,
-                header.end
-            ),
-        },
-        None => EnsembleError::ForeignShard {
-            path: found.to_path_buf(),
-            why: "its header cannot be read: not a shard of this run".to_owned(),
-        },
-    };
+    let foreign = |found: &Path, h: Option<&ShardHeader>| foreign_file(&header, found, h);
     if path.exists() {
         let h = ShardHeader::read(&path)?;
         if h.same_shard(&header) {
