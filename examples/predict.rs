@@ -4,7 +4,7 @@
 //!
 //! Run from the repository root (the body path is relative to it):
 //! `cargo run --example predict`
-use overturn::experiment::predict_body;
+use overturn::runs::predict::predict_body;
 use std::path::Path;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

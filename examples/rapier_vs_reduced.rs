@@ -4,7 +4,8 @@
 //!
 //! Run from the repository root (the body path is relative to it):
 //! `cargo run --example rapier_vs_reduced`
-use overturn::experiment::{compare_body, RapierRun};
+use overturn::runs::compare::compare_body;
+use overturn::runs::RapierRun;
 use std::path::Path;
 
 /// End time of both runs: 2% of the body's horizon K/ε = 1000 (0.3 s here; the whole horizon

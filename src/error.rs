@@ -27,7 +27,7 @@ pub enum Error {
     Output(#[from] OutputError),
     /// Single runs.
     #[error(transparent)]
-    Experiment(#[from] crate::experiment::ExperimentError),
+    Experiment(#[from] crate::runs::ExperimentError),
     /// Ensembles.
     #[error(transparent)]
     Ensemble(#[from] crate::ensemble::EnsembleError),

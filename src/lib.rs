@@ -35,23 +35,24 @@
 //! - [`full`]: what both full-dynamics engines share: the rows and result of a run
 //!   ([`full::FullRow`], [`full::FullRun`]), its progress and step guards.
 //! - [`rapier`]: the rapier model ([`rapier::RapierModel::new`] with [`rapier::RapierOptions::default`]).
-//! - [`experiment`]: single runs from the body's initial point with their tables: the prediction
-//!   ([`experiment::predict_body`]), a reduced run ([`experiment::reduced_body`]), rapier runs
-//!   with [`experiment::RapierRun::default`] ([`experiment::full_body`],
-//!   [`experiment::compare_body`], [`experiment::dt_study()`]) and their Richardson extrapolation.
 //! - [`ensemble`]: starts in a disc around the initial point against the theory
 //!   ([`ensemble::measure`] with [`ensemble::EnsembleOptions::default`]), random or
 //!   scrambled-Sobol starts ([`ensemble::Sampling`]) on any engine ([`ensemble::capture`]);
 //!   capture runs written durably and resumable ([`ensemble::durable`]), split into shards or
 //!   run across MPI ranks ([`ensemble::distribute`]); overturn times, itineraries and exports
 //!   ([`ensemble::per_start`]); paired runs compared by one definition ([`ensemble::agreement`]).
+//! - [`tables`]: the tables of single runs as plain rows (a comparison, the dt study, the
+//!   engines, a reduced run's summary), which the runs write and the report reads back.
 //! - [`report`]: the figures drawn from the tables read back typed ([`report::draw::draw_all`],
 //!   [`report::figures`]).
 //! - [`Error`]: every stage's error, wrapped.
 //! - [`runs`]: every command of the tool as a typed run that checks its settings and executes
-//!   ([`runs::Run`], [`runs::Capture`], …); its error names settings by field
-//!   ([`runs::RunError`]), and it never spells a flag: runs are written as command lines by the
-//!   [`runs::CommandLine`] the caller gives.
+//!   ([`runs::Run`], [`runs::Capture`], …), with the single runs it is made of: the prediction
+//!   ([`runs::predict::predict_body`]), a reduced run ([`runs::reduced::reduced_body`]), rapier
+//!   runs with [`runs::RapierRun::default`] ([`runs::full::full_body`],
+//!   [`runs::compare::compare_body`], [`runs::dt_study::dt_study()`]) and their Richardson
+//!   extrapolation; its error names settings by field ([`runs::RunError`]), and it never spells
+//!   a flag: runs are written as command lines by the [`runs::CommandLine`] the caller gives.
 //! - [`studies`]: the pipelines of runs, each with its plan, rows and figure: the paper
 //!   ([`studies::paper::steps`]), the rapier evidence, the finite-ε law, the gain of Sobol
 //!   starts.
@@ -71,7 +72,7 @@
 //! use overturn::ensemble::{measure, Engine, EnsembleOptions};
 //!
 //! let body = overturn::body::load("bodies/rotor_case1.toml".as_ref())?;
-//! let run = overturn::experiment::predict_body(&body)?;
+//! let run = overturn::runs::predict::predict_body(&body)?;
 //! println!("τ* = {:?}", run.summary.tau_star);
 //! let opts = EnsembleOptions::default().with_samples(1000)?.with_engine(Engine::Batch);
 //! let (_samples, summary) = measure(&body, &opts, &|_done| {})?;
@@ -97,7 +98,6 @@ pub mod body;
 pub mod digest;
 pub mod ensemble;
 pub mod error;
-pub mod experiment;
 pub mod full;
 pub mod geometry;
 pub mod kinematics;
@@ -109,6 +109,7 @@ pub mod report;
 pub mod rigid;
 pub mod runs;
 pub mod studies;
+pub mod tables;
 pub mod theory;
 
 pub use error::Error;

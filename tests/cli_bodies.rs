@@ -112,8 +112,8 @@ fn huge_direction_components_are_scaled_not_overflowed() {
     let b = dir.path().join("b.toml");
     std::fs::write(&a, text("[1e308, 1e308, 0.0]")).unwrap();
     std::fs::write(&b, text("[1.0, 1.0, 0.0]")).unwrap();
-    let pa = overturn::experiment::predict_body(&overturn::body::load(&a).unwrap()).unwrap();
-    let pb = overturn::experiment::predict_body(&overturn::body::load(&b).unwrap()).unwrap();
+    let pa = overturn::runs::predict::predict_body(&overturn::body::load(&a).unwrap()).unwrap();
+    let pb = overturn::runs::predict::predict_body(&overturn::body::load(&b).unwrap()).unwrap();
     assert_eq!(pa.prediction.start, pb.prediction.start);
     assert!((pa.prediction.i0 - pb.prediction.i0).abs() <= 4.0 * f64::EPSILON * pb.prediction.i0);
 }

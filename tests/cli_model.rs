@@ -129,7 +129,7 @@ fn a_crossing_at_start_crosses_when_asked() {
     ] {
         let b = overturn::runs::load_body(&body(name, initial), &mut Default::default()).unwrap();
         assert!(b.placed_start.is_some());
-        let p = overturn::experiment::predict_body(&b).unwrap().summary;
+        let p = overturn::runs::predict::predict_body(&b).unwrap().summary;
         let t = p.tau_star.unwrap();
         assert!((t - tau).abs() < 1e-9, "{name}: τ* = {t}, asked {tau}");
     }

@@ -26,7 +26,7 @@ fn every_shipped_body_predicts_and_writes_its_tables() {
         );
         assert!(stdout.contains("τ* = "), "{}: {stdout}", path.display());
         let body = overturn::body::load(&path).unwrap();
-        let run = overturn::experiment::predict_body(&body).unwrap();
+        let run = overturn::runs::predict::predict_body(&body).unwrap();
         // The summary file holds the library's prediction.
         let summary =
             std::fs::read_to_string(out.path().join(format!("{}_predict.csv", body.name))).unwrap();
@@ -103,7 +103,10 @@ fn every_shipped_body_predicts_and_writes_its_tables() {
             .records()
             .map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect())
             .collect();
-        assert_eq!(recs.len(), overturn::experiment::SLOW_TABLE_INTERVALS + 1);
+        assert_eq!(
+            recs.len(),
+            overturn::runs::predict::SLOW_TABLE_INTERVALS + 1
+        );
         assert_eq!(recs[0][0], 0.0);
         assert_eq!(recs.last().unwrap()[0], body.spec.experiment.horizon);
         for r in &recs {

@@ -3,10 +3,10 @@
 //! the symmetric body against the reduced model from the same state.
 
 use overturn::body::parse;
-use overturn::experiment::RapierRun;
 use overturn::geometry::MassModel;
 use overturn::rapier::{Gyro, RapierModel, RapierOptions};
 use overturn::reduced::{run, Integrator, Liouville, RunOptions};
+use overturn::runs::full::RapierRun;
 use overturn::theory::euler_poinsot::EulerPoinsot;
 use std::path::Path;
 
@@ -174,7 +174,7 @@ fn long_full_vs_reduced_on_the_symmetric_body_over_1000_time_units() {
         .unwrap()
         .tau_star;
     let run = RapierRun::default().with_t_end(1000.0).unwrap();
-    let (rows, summary) = overturn::experiment::compare_body(&body, &run, true).unwrap();
+    let (rows, summary) = overturn::runs::compare::compare_body(&body, &run, true).unwrap();
     let before = |tau: f64| tau < tau_star - 0.05;
     let single = rows
         .iter()
@@ -222,7 +222,7 @@ fn cross_richardson_extrapolated_rapier_matches_the_reduced_model() {
     let eps = body.spec.experiment.epsilon;
     let t_end = 20.0;
     let study = RapierRun::default().with_t_end(t_end).unwrap();
-    let rows = overturn::experiment::dt_study(&body, &study).unwrap();
+    let rows = overturn::runs::dt_study::dt_study(&body, &study).unwrap();
     let get = |q: &str| rows.iter().find(|r| r.quantity == q).unwrap().clone();
     let drift = get("max_world_L_drift");
     assert!(
@@ -287,7 +287,8 @@ fn cross_multibody_joint_variants_against_the_reduced_model() {
                 full: opts,
                 ..RapierRun::default()
             };
-            let (rows, summary) = overturn::experiment::compare_body(&body, &run, false).unwrap();
+            let (rows, summary) =
+                overturn::runs::compare::compare_body(&body, &run, false).unwrap();
             let worst = rows.iter().map(|r| r.diff).fold(0.0, f64::max);
             eprintln!(
                 "{name} {joints:?}: T = 20: max |ΔG|/|G| {worst:.2e}, world drift {:.2e}",

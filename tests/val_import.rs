@@ -5,8 +5,8 @@
 mod common;
 
 use overturn::body::{load, Body};
-use overturn::experiment::predict::predict_body;
 use overturn::geometry::MassModel;
+use overturn::runs::predict::predict_body;
 use std::path::Path;
 
 /// The model's numbers are the TOML body's own (written from the same f64 with `repr`), and

@@ -6,9 +6,9 @@ mod common;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use overturn::body::{load, parse, BodyError};
-use overturn::experiment::predict::predict_body;
 use overturn::geometry::MassModel;
 use overturn::output::Provenance;
+use overturn::runs::predict::predict_body;
 use overturn::runs::ExportInertia;
 use std::path::Path;
 

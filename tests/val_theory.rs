@@ -3,9 +3,9 @@
 //! S(τ*) = 2πI₀; the shipped bodies against the regime each was designed for.
 
 use overturn::body::{load, parse};
-use overturn::experiment::predict_body;
 use overturn::geometry::MassModel;
 use overturn::rigid::Domain;
+use overturn::runs::predict::predict_body;
 use overturn::theory::adiabatic::{predict, theta};
 use overturn::theory::capture::Case;
 use std::f64::consts::PI;

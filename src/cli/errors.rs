@@ -5,9 +5,9 @@
 use super::Cli;
 use clap::CommandFactory;
 use overturn::ensemble::EnsembleError;
-use overturn::experiment::ExperimentError;
 use overturn::output::OutputError;
 use overturn::rapier::RapierError;
+use overturn::runs::ExperimentError;
 use overturn::runs::RunError;
 use overturn::studies::StudyError;
 use overturn::Error;

@@ -145,7 +145,7 @@ fn reduced(w: &mut Words, r: &Reduced) {
             }
         }
     }
-    if r.rows != overturn::experiment::REDUCED_DEFAULT_SAMPLES {
+    if r.rows != overturn::runs::reduced::REDUCED_DEFAULT_SAMPLES {
         w.opt("--rows", r.rows);
     }
     w.opt("--out", r.out.display());

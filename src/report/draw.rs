@@ -10,11 +10,11 @@ use super::ReportError;
 use super::{BODY_TAUS, FIGURE_BODY, LINK_BODIES, RAPIER_BODIES};
 use crate::body::Body;
 use crate::ensemble::CaptureSummary;
-use crate::experiment::{CompareRow, CompareSummary, DtStudyRow, ReducedSummary};
 use crate::geometry::MassModel;
 use crate::output::{read_csv, Sidecar};
 use crate::reduced::TrajectoryRow;
 use crate::rigid::Moments;
+use crate::tables::{CompareRow, CompareSummary, DtStudyRow, ReducedSummary};
 use crate::theory::SlowRow;
 use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};
@@ -707,8 +707,8 @@ fn g_halving_series(gi: [&DtStudyRow; 3]) -> DriftSeries {
 /// engine's |ΔG|/|G| against the reduced model over the run).
 pub fn draw_engines(
     body: &str,
-    rows: &[crate::experiment::engines::EnginesRow],
-    summary: &[crate::experiment::engines::EngineSummary],
+    rows: &[crate::tables::EnginesRow],
+    summary: &[crate::tables::EngineSummary],
     out: &Path,
 ) -> Result<PathBuf, ReportError> {
     let line = |engine: &str| summary.iter().find(|s| s.engine == engine);

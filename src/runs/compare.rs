@@ -1,12 +1,19 @@
 //! `compare`: rapier and the reduced model from the same state (with Richardson's
 //! extrapolation), or the three-way comparison with MuJoCo.
+//!
+//! The rapier and the reduced model from the same state, compared sample by sample (and,
+//! with Richardson extrapolation over dt, dt/2, dt/4, without rapier's first-order error).
 
+use super::full::full_run;
+use super::richardson::Orders;
 use super::{counting_steps, wrote, Observer, RapierSettings, RunError};
+use super::{ExperimentError, RapierRun};
 use crate::body::Body;
-use crate::experiment::engines::EngineSummary;
-use crate::experiment::RapierRun;
-use crate::output::Provenance;
-use std::path::PathBuf;
+use crate::geometry::MassModel;
+use crate::output::{OutputError, Provenance};
+use crate::tables::EngineSummary;
+use crate::tables::{CompareRow, CompareSummary};
+use std::path::{Path, PathBuf};
 
 /// rapier against the reduced model on a body file.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,7 +60,7 @@ impl Compare {
     ) -> Result<CompareOutcome, RunError> {
         let (b, run) = self.rapier.resolve(&self.body, prov)?;
         if let Some(engines) = &self.engines {
-            crate::experiment::engines::check_engines(engines).map_err(|_| {
+            super::engines::check_engines(engines).map_err(|_| {
                 super::bad(
                     "engines",
                     engines.join(","),
@@ -70,10 +77,10 @@ impl Compare {
             if self.richardson { " ×3" } else { "" }
         );
         let (rows, summary) = counting_steps(observer, "rapier steps", &message, |p| {
-            crate::experiment::compare_body_observed(&b, &run, self.richardson, p)
+            crate::runs::compare::compare_body_observed(&b, &run, self.richardson, p)
         })
         .map_err(|e| RunError::at(&self.body, e))?;
-        let files = crate::experiment::compare::write_tables(&rows, &summary, &self.out, prov)?;
+        let files = crate::runs::compare::write_tables(&rows, &summary, &self.out, prov)?;
         Ok(CompareOutcome::Pair {
             verdict: summary.verdict,
             files: files.to_vec(),
@@ -96,11 +103,10 @@ impl Compare {
             if self.richardson { " ×3" } else { "" }
         );
         let (rows, summary) = counting_steps(observer, "rapier steps", &message, |p| {
-            crate::experiment::engines::compare_engines(b, run, self.mujoco_dt, self.richardson, p)
+            super::engines::compare_engines(b, run, self.mujoco_dt, self.richardson, p)
         })?;
         let out = &self.out;
-        let mut files =
-            crate::experiment::engines::write_tables(&b.name, &rows, &summary, out, prov)?.to_vec();
+        let mut files = super::engines::write_tables(&b.name, &rows, &summary, out, prov)?.to_vec();
         files.push(crate::report::draw::draw_engines(
             &b.name, &rows, &summary, out,
         )?);
@@ -135,4 +141,214 @@ impl std::fmt::Display for CompareOutcome {
             }
         }
     }
+}
+
+/// Runs the rapier and the reduced (DOP853 at rtol 1e-12) models from the same state for
+/// `t_end` (default K/ε) and compares them sample by sample. With `richardson`, rapier also runs
+/// at dt/2 and dt/4 (in parallel) and the extrapolated G is compared too; the crossings and
+/// domains reported are those of the run at dt.
+pub fn compare_body(
+    body: &Body,
+    run: &RapierRun,
+    richardson: bool,
+) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
+    compare_body_observed(body, run, richardson, &|_, _| {})
+}
+
+/// [`compare_body`] reporting the progress of its rapier runs together.
+pub fn compare_body_observed(
+    body: &Body,
+    run: &RapierRun,
+    richardson: bool,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
+    let eps = run.eps_for(body);
+    compare(
+        body, eps, run.full, run.t_end, run.rows, richardson, progress,
+    )
+}
+
+/// The comparison at ε.
+fn compare(
+    body: &Body,
+    eps: f64,
+    opts: crate::rapier::RapierOptions,
+    t_end: Option<f64>,
+    samples: usize,
+    richardson: bool,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
+    use crate::reduced::{run, Integrator, Liouville, RunOptions};
+    let model = MassModel::new(body)?;
+    let t_end = t_end.unwrap_or(model.horizon() / eps);
+    let mut runs = rapier_runs(body, eps, opts, t_end, samples, richardson, progress)?;
+    let rich = richardson_g(&runs);
+    let full = runs.swap_remove(0);
+    let liouville = Liouville::new(&model, eps)?;
+    let red = run(
+        &liouville,
+        &body.initial_g(),
+        &RunOptions {
+            t_end,
+            rows: Some(samples),
+            stop_at_first_crossing: false,
+            integrator: Integrator::Dop853 {
+                rtol: crate::reduced::DOP853_DEFAULT_RTOL,
+                atol: crate::reduced::DOP853_DEFAULT_ATOL,
+            },
+        },
+    )?;
+    let rows: Vec<CompareRow> = full
+        .run
+        .rows
+        .iter()
+        .zip(&red.rows)
+        .enumerate()
+        .map(|(i, (a, b))| {
+            let d = ((a.g1 - b.g1).powi(2) + (a.g2 - b.g2).powi(2) + (a.g3 - b.g3).powi(2)).sqrt();
+            let rg = rich.as_ref().map(|r| r[i]);
+            CompareRow {
+                richardson_g1: rg.map(|g| g[0]),
+                richardson_g2: rg.map(|g| g[1]),
+                richardson_g3: rg.map(|g| g[2]),
+                richardson_diff: rg.map(|g| {
+                    ((g[0] - b.g1).powi(2) + (g[1] - b.g2).powi(2) + (g[2] - b.g3).powi(2)).sqrt()
+                        / b.g_norm
+                }),
+                t: b.t,
+                tau: b.tau,
+                full_g1: a.g1,
+                full_g2: a.g2,
+                full_g3: a.g3,
+                reduced_g1: b.g1,
+                reduced_g2: b.g2,
+                reduced_g3: b.g3,
+                diff: d / b.g_norm,
+                full_domain: a.domain,
+                reduced_domain: b.domain,
+            }
+        })
+        .collect();
+    let (ff, rf) = (full.run.transitions.first(), red.first_crossing());
+    let t_cross = [ff.map(|x| x.t), rf.map(|x| x.t)]
+        .into_iter()
+        .flatten()
+        .fold(f64::INFINITY, f64::min);
+    let max_before = rows
+        .iter()
+        .filter(|r| r.t < t_cross)
+        .map(|r| r.diff)
+        .fold(0.0, f64::max);
+    let max_diff = rows.iter().map(|r| r.diff).fold(0.0, f64::max);
+    let rich_before = rich.as_ref().map(|_| {
+        rows.iter()
+            .filter(|r| r.t < t_cross)
+            .filter_map(|r| r.richardson_diff)
+            .fold(0.0, f64::max)
+    });
+    let same_first = ff.map(|x| x.to) == rf.map(|x| x.to);
+    let same_final = full.run.end_domain == red.end_domain;
+    let verdict = format!(
+        "{}: first crossing {} ({} / {}), final domain {} ({} / {}), max |ΔG|/|G| before the crossing {:.2e}{}, world drift {:.2e}",
+        if same_first && same_final { "SAME OUTCOME" } else { "DIFFERENT OUTCOME" },
+        if same_first { "same" } else { "differs" },
+        ff.map_or("none".to_owned(), |x| format!("τ = {:.6} → {}", x.tau, x.to)),
+        rf.map_or("none".to_owned(), |x| format!("τ = {:.6} → {}", x.tau, x.to)),
+        if same_final { "same" } else { "differs" },
+        full.run.end_domain,
+        red.end_domain,
+        max_before,
+        rich_before.map_or(String::new(), |r| format!(" (Richardson from dt, dt/2, dt/4: {r:.2e})")),
+        full.summary.max_lw_drift
+    );
+    let summary = CompareSummary {
+        body: body.name.clone(),
+        epsilon: eps,
+        dt: full.summary.dt,
+        t_end,
+        tau_star_predicted: full.summary.tau_star_predicted,
+        full_tau_first_crossing: ff.map(|x| x.tau),
+        full_first_into: ff.map(|x| x.to.to_string()),
+        reduced_tau_first_crossing: rf.map(|x| x.tau),
+        reduced_first_into: rf.map(|x| x.to.to_string()),
+        full_final_domain: full.run.end_domain.to_string(),
+        reduced_final_domain: red.end_domain.to_string(),
+        max_diff_before_crossing: max_before,
+        max_diff,
+        full_max_lw_drift: full.summary.max_lw_drift,
+        richardson_max_diff_before_crossing: rich_before,
+        verdict,
+    };
+    Ok((rows, summary))
+}
+
+/// rapier at dt (shortened to a whole number of steps per sample) and, with `richardson`, at
+/// dt/2 and dt/4 too, in parallel.
+pub(super) fn rapier_runs(
+    body: &Body,
+    eps: f64,
+    opts: crate::rapier::RapierOptions,
+    t_end: f64,
+    samples: usize,
+    richardson: bool,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<Vec<super::full::FullBodyRun>, ExperimentError> {
+    // The step actually used, so that the finer runs take exactly 2 and 4 times its steps.
+    let every = crate::full::steps_per_sample(t_end, samples, opts.dt);
+    let dt_used = t_end / (every * samples.max(1)) as f64;
+    let levels: &[f64] = if richardson { &[1.0, 2.0, 4.0] } else { &[1.0] };
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = levels
+            .iter()
+            .map(|k| {
+                let o = crate::rapier::RapierOptions {
+                    dt: dt_used / k,
+                    ..opts
+                };
+                scope.spawn(move || full_run(body, eps, o, Some(t_end), samples, progress))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or(Err(ExperimentError::RunPanicked)))
+            .collect::<Result<Vec<_>, ExperimentError>>()
+    })
+}
+
+/// The Richardson-extrapolated G of three runs at dt, dt/2, dt/4 (none unless three), for a
+/// first-order error G(h) = G* + a h + b h² + ….
+pub(super) fn richardson_g(runs: &[super::full::FullBodyRun]) -> Option<Vec<[f64; 3]>> {
+    (runs.len() == 3).then(|| {
+        (0..runs[0].run.rows.len())
+            .map(|i| {
+                let (a, b, c) = (
+                    &runs[0].run.rows[i],
+                    &runs[1].run.rows[i],
+                    &runs[2].run.rows[i],
+                );
+                let r = |x: f64, y: f64, z: f64| {
+                    super::richardson::extrapolate([x, y, z], Orders::FirstAndSecond)
+                };
+                [
+                    r(a.g1, b.g1, c.g1),
+                    r(a.g2, b.g2, c.g2),
+                    r(a.g3, b.g3, c.g3),
+                ]
+            })
+            .collect()
+    })
+}
+
+/// Writes `<body>_compare.csv` (the rows) and `<body>_compare_summary.csv` into `out`.
+pub fn write_tables(
+    rows: &[CompareRow],
+    summary: &CompareSummary,
+    out: &Path,
+    prov: &Provenance,
+) -> Result<[PathBuf; 2], OutputError> {
+    let p1 = out.join(format!("{}_compare.csv", summary.body));
+    let p2 = out.join(format!("{}_compare_summary.csv", summary.body));
+    prov.write_table(&p1, rows)?;
+    prov.write_table(&p2, std::slice::from_ref(summary))?;
+    Ok([p1, p2])
 }

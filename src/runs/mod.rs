@@ -6,6 +6,11 @@
 //! line, the examples and the pipelines print the same. The studies (the paper, evidence and
 //! convergence pipelines) make their steps as such values and execute them directly.
 //!
+//! A command is two files: its arguments and printing in the binary's `cli/commands/`, and
+//! here its typed run with the work it does: [`predict`], [`reduced`], [`full`] (with the
+//! [`dt_study`]), [`compare`] (with the three-way [`engines`] comparison and the
+//! [`richardson`] extrapolation), and the ensemble commands, which call [`crate::ensemble`].
+//!
 //! The library never spells a command-line flag. Where a run must be written as a command
 //! line (the provenance sidecars, the READMEs of the studies, the header of a shard that
 //! `merge` reads back), it asks the [`CommandLine`] it is given: the binary's rendering, the
@@ -14,6 +19,8 @@
 
 pub mod capture;
 pub mod compare;
+pub mod dt_study;
+pub mod engines;
 pub mod export;
 pub mod figures;
 pub mod full;
@@ -23,12 +30,13 @@ pub mod model;
 pub mod overturn_times;
 pub mod predict;
 pub mod reduced;
+pub mod richardson;
 
 pub use capture::{Capture, CaptureOutcome, Split, Sweep};
 pub use compare::{Compare, CompareOutcome};
 pub use export::{ExportInertia, ExportMjcf, ExportTable, MAX_TABLE_INTERVALS};
 pub use figures::Figures;
-pub use full::{Full, FullEngine, FullOutcome, RapierSettings};
+pub use full::{Full, FullEngine, FullOutcome, RapierRun, RapierSettings};
 pub use itinerary::Itinerary;
 pub use merge::Merge;
 pub use model::{ModelOutcome, ModelReport};
@@ -297,7 +305,7 @@ from_stage!(
     crate::geometry::GeometryError,
     crate::theory::TheoryError,
     crate::output::OutputError,
-    crate::experiment::ExperimentError,
+    crate::runs::ExperimentError,
     crate::ensemble::EnsembleError,
     crate::report::ReportError,
     crate::rapier::RapierError,
@@ -515,5 +523,51 @@ pub fn wrote(files: &[PathBuf]) -> String {
         None => "wrote nothing".to_owned(),
         Some((last, [])) => format!("wrote {last}"),
         Some((last, rest)) => format!("wrote {} and {last}", rest.join(", ")),
+    }
+}
+
+/// Single runs (a prediction, a reduced or full-model run, a comparison) that cannot be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// Mass geometry.
+    #[error(transparent)]
+    Geometry(#[from] crate::geometry::GeometryError),
+    /// Theory.
+    #[error(transparent)]
+    Theory(#[from] crate::theory::TheoryError),
+    /// Reduced model.
+    #[error(transparent)]
+    Reduced(#[from] crate::reduced::ReducedError),
+    /// Rapier model.
+    #[error(transparent)]
+    Rapier(#[from] crate::rapier::RapierError),
+    /// MuJoCo model.
+    #[error(transparent)]
+    Mujoco(#[from] crate::mujoco::MujocoError),
+    /// One of several parallel rapier runs panicked.
+    #[error("a rapier run panicked")]
+    RunPanicked,
+    /// An option out of its range.
+    #[error("{what} = {value}: out of range")]
+    BadOption {
+        /// The option.
+        what: &'static str,
+        /// The option's value, as given.
+        value: String,
+    },
+}
+
+impl ExperimentError {
+    /// A stable identifier: the wrapped stage's kind, or `experiment.run_panicked`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ExperimentError::Geometry(e) => e.kind(),
+            ExperimentError::Theory(e) => e.kind(),
+            ExperimentError::Reduced(e) => e.kind(),
+            ExperimentError::Rapier(e) => e.kind(),
+            ExperimentError::Mujoco(e) => e.kind(),
+            ExperimentError::RunPanicked => "experiment.run_panicked",
+            ExperimentError::BadOption { .. } => "experiment.bad_option",
+        }
     }
 }

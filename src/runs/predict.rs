@@ -1,9 +1,16 @@
 //! `predict`: the adiabatic prediction for the body's initial point and its tables.
+//!
+//! The adiabatic prediction of a body's initial point, with the table of its slow parameters
+//! over [0, K].
 
+use super::ExperimentError;
 use super::{load_body, wrote, RunError};
-use crate::experiment::{predict_body, PredictRun};
-use crate::output::Provenance;
-use std::path::PathBuf;
+use crate::body::Body;
+use crate::geometry::MassModel;
+use crate::output::{OutputError, Provenance};
+use crate::rigid::Deprit;
+use crate::theory::adiabatic::{predict, slow_table, Prediction, SlowRow};
+use std::path::{Path, PathBuf};
 
 /// The prediction of a body file, written into `out`.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,4 +47,358 @@ impl std::fmt::Display for PredictOutcome {
         write!(f, "{}", self.run)?;
         writeln!(f, "{}", wrote(&self.files))
     }
+}
+
+/// Rows of the slow-parameter table written by `predict` (τ ∈ [0, K] in this many intervals).
+pub const SLOW_TABLE_INTERVALS: usize = 200;
+
+/// One-row summary of a prediction (empty fields where there is no crossing or no formula).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct PredictSummary {
+    /// Body name.
+    pub body: String,
+    /// ε.
+    pub epsilon: f64,
+    /// |G|.
+    pub g_norm: f64,
+    /// Horizon K.
+    pub horizon: f64,
+    /// Initial l.
+    pub l0: f64,
+    /// Initial L.
+    #[serde(rename = "L0")]
+    pub big_l0: f64,
+    /// Start domain.
+    pub start_domain: String,
+    /// Initial action I₀.
+    pub i0: f64,
+    /// S(0).
+    pub s0: f64,
+    /// τ*.
+    pub tau_star: Option<f64>,
+    /// Θ*.
+    pub theta_star: Option<f64>,
+    /// ρ*.
+    pub rho_star: Option<f64>,
+    /// 2ρ*/Θ*.
+    pub two_rho_over_theta: Option<f64>,
+    /// "I" or "II".
+    pub case: Option<&'static str>,
+    /// k (0 in Case I).
+    pub k: Option<u32>,
+    /// Probability of capture into D2.
+    pub p_into_d2: Option<f64>,
+    /// Probability of capture into D3.
+    pub p_into_d3: Option<f64>,
+}
+
+/// One row of the itinerary table of a prediction (docs/crossings.md, C9, C14, C15): a root of
+/// S(τ) = 2πI₀, a leaf of the tree, or the probability of a final domain or of a number of
+/// domain changes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ItineraryEntry {
+    /// Body name.
+    pub body: String,
+    /// `root`, `branch`, `final` or `transitions`.
+    pub quantity: &'static str,
+    /// The root's number (from 1), or the branch's rank (most probable first).
+    pub index: Option<usize>,
+    /// The domain left at a root, the domains after each crossing of a branch (`D2>D4`), the
+    /// final domain, or the number of domain changes.
+    pub outcome: String,
+    /// τ of the root.
+    pub tau: Option<f64>,
+    /// Θ at the root (its sign: S grows or falls).
+    pub theta: Option<f64>,
+    /// ρ at the root.
+    pub rho: Option<f64>,
+    /// 2ρ/|Θ| at the root (the argument of (C9)).
+    pub two_rho_over_abs_theta: Option<f64>,
+    /// Probability (of reaching the root in that domain, of the branch, of the final domain,
+    /// of the number of changes).
+    pub probability: f64,
+}
+
+/// The itinerary table of a prediction: its roots, with the probability that a point meets
+/// each in each domain; its branches; its final domains; its numbers of domain changes.
+pub fn itinerary_table(
+    body: &str,
+    it: &crate::theory::itinerary::Itinerary,
+) -> Vec<ItineraryEntry> {
+    use crate::rigid::Domain;
+    let row = |quantity, index, outcome: String, probability| ItineraryEntry {
+        body: body.to_owned(),
+        quantity,
+        index,
+        outcome,
+        tau: None,
+        theta: None,
+        rho: None,
+        two_rho_over_abs_theta: None,
+        probability,
+    };
+    let mut out = Vec::new();
+    for (j, r) in it.roots.iter().enumerate() {
+        // The domain each branch is in when it reaches root j.
+        for d in [Domain::D1, Domain::D2, Domain::D3, Domain::D4] {
+            let p: f64 = it
+                .branches
+                .iter()
+                .filter(|b| {
+                    let at = if j == 0 {
+                        it.start
+                    } else {
+                        b.domains.get(j - 1).copied().unwrap_or(it.start)
+                    };
+                    at == d
+                })
+                .map(|b| b.probability)
+                .sum();
+            if p > 0.0 {
+                out.push(ItineraryEntry {
+                    tau: Some(r.tau),
+                    theta: Some(r.theta),
+                    rho: Some(r.rho),
+                    two_rho_over_abs_theta: Some(2.0 * r.rho / r.theta.abs()),
+                    ..row("root", Some(j + 1), d.to_string(), p)
+                });
+            }
+        }
+    }
+    for (j, b) in it.branches.iter().enumerate() {
+        let path: Vec<String> = b.domains.iter().map(|d| d.to_string()).collect();
+        out.push(row("branch", Some(j + 1), path.join(">"), b.probability));
+    }
+    for d in [Domain::D1, Domain::D2, Domain::D3, Domain::D4] {
+        let p = it.final_probability(d);
+        if p > 0.0 {
+            out.push(row("final", None, d.to_string(), p));
+        }
+    }
+    let mut counts: Vec<u32> = it.branches.iter().map(|b| b.transitions).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    for n in counts {
+        out.push(row(
+            "transitions",
+            None,
+            n.to_string(),
+            it.transitions_probability(n),
+        ));
+    }
+    out
+}
+
+/// A prediction with its tables.
+#[derive(Debug, Clone)]
+pub struct PredictRun {
+    /// The prediction.
+    pub prediction: Prediction,
+    /// Its one-row summary.
+    pub summary: PredictSummary,
+    /// The slow parameters over [0, K].
+    pub slow: Vec<SlowRow>,
+    /// Every crossing in [0, K] and its branches (docs/crossings.md, C15).
+    pub itinerary: crate::theory::itinerary::Itinerary,
+}
+
+/// Builds the mass geometry of `body`, predicts the crossing from its initial point and
+/// tabulates the slow parameters.
+pub fn predict_body(body: &Body) -> Result<PredictRun, ExperimentError> {
+    let model = MassModel::new(body)?;
+    let g0 = body.initial_g();
+    let prediction = predict(&model, &g0)?;
+    let itinerary = crate::theory::itinerary::predict(&model, &g0)?;
+    let slow = slow_table(&model, g0.norm(), SLOW_TABLE_INTERVALS)?;
+    let d = Deprit::from_components(&g0);
+    let c = prediction.crossing;
+    let cap = c.and_then(|c| c.capture);
+    let summary = PredictSummary {
+        body: body.name.clone(),
+        epsilon: body.spec.experiment.epsilon,
+        g_norm: prediction.g_norm,
+        horizon: prediction.horizon,
+        l0: d.l,
+        big_l0: d.big_l,
+        start_domain: prediction.start.to_string(),
+        i0: prediction.i0,
+        s0: prediction.s0,
+        tau_star: c.map(|c| c.tau_star),
+        theta_star: c.map(|c| c.theta),
+        rho_star: c.map(|c| c.rho),
+        two_rho_over_theta: c.map(|c| 2.0 * c.rho / c.theta),
+        case: cap.map(|p| p.case.label()),
+        k: cap.map(|p| p.case.k()),
+        p_into_d2: cap.map(|p| p.into_d2),
+        p_into_d3: cap.map(|p| p.into_d3),
+    };
+    Ok(PredictRun {
+        prediction,
+        summary,
+        slow,
+        itinerary,
+    })
+}
+
+impl PredictRun {
+    /// Writes `<body>_predict.csv` (the summary row), `<body>_slow.csv` and
+    /// `<body>_predict_itinerary.csv` ([`itinerary_table`]) into `out`.
+    pub fn write_tables(&self, out: &Path, prov: &Provenance) -> Result<[PathBuf; 3], OutputError> {
+        let body = &self.summary.body;
+        let summary = out.join(format!("{body}_predict.csv"));
+        let slow = out.join(format!("{body}_slow.csv"));
+        let itinerary = out.join(format!("{body}_predict_itinerary.csv"));
+        prov.write_table(&summary, std::slice::from_ref(&self.summary))?;
+        prov.write_table(&slow, &self.slow)?;
+        prov.write_table(&itinerary, &itinerary_table(body, &self.itinerary))?;
+        Ok([summary, slow, itinerary])
+    }
+}
+
+/// The unit of every column of this module's tables.
+mod columns {
+    use super::{ItineraryEntry, PredictSummary};
+    use crate::output::units::*;
+
+    impl crate::output::Row for ItineraryEntry {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("quantity", LABEL),
+            ("index", COUNT),
+            ("outcome", LABEL),
+            ("tau", SLOW_TIME),
+            ("theta", THETA_RHO),
+            ("rho", THETA_RHO),
+            ("two_rho_over_abs_theta", DIMENSIONLESS),
+            ("probability", PROBABILITY),
+        ];
+    }
+
+    impl crate::output::Row for PredictSummary {
+        const UNITS: &'static [(&'static str, &'static str)] = &[
+            ("body", LABEL),
+            ("epsilon", DIMENSIONLESS),
+            ("g_norm", ANGULAR_MOMENTUM),
+            ("horizon", SLOW_TIME),
+            ("l0", ANGLE),
+            ("L0", ANGULAR_MOMENTUM),
+            ("start_domain", LABEL),
+            ("i0", ANGULAR_MOMENTUM),
+            ("s0", ANGULAR_MOMENTUM),
+            ("tau_star", SLOW_TIME),
+            ("theta_star", THETA_RHO),
+            ("rho_star", THETA_RHO),
+            ("two_rho_over_theta", DIMENSIONLESS),
+            ("case", LABEL),
+            ("k", COUNT),
+            ("p_into_d2", PROBABILITY),
+            ("p_into_d3", PROBABILITY),
+        ];
+    }
+}
+
+/// The prediction as the command line prints it: the body, the start, τ* with Θ*, ρ* and the
+/// capture probabilities, and the itinerary where it says more than the paper's one crossing.
+impl std::fmt::Display for PredictRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = &self.summary;
+        writeln!(
+            f,
+            "body {}: ε = {}, |G| = {}, K = {}",
+            s.body, s.epsilon, s.g_norm, s.horizon
+        )?;
+        writeln!(
+            f,
+            "start (l, L) = ({:.6}, {:.6}) in {}, I0 = {:.12}, S(0)/2π = {:.12}",
+            s.l0,
+            s.big_l0,
+            s.start_domain,
+            s.i0,
+            s.s0 / (2.0 * std::f64::consts::PI)
+        )?;
+        match self.prediction.crossing {
+            None => writeln!(f, "no crossing in [0, K]: S(τ) = 2πI0 has no root there")?,
+            Some(c) => {
+                writeln!(
+                    f,
+                    "τ* = {:.12}   Θ* = {:.9}   ρ* = {:.9}   2ρ*/Θ* = {:.6}",
+                    c.tau_star,
+                    c.theta,
+                    c.rho,
+                    2.0 * c.rho / c.theta
+                )?;
+                match c.capture {
+                    Some(p) => writeln!(
+                        f,
+                        "Case {}{}: P(into D2) = {:.6}   P(into D3) = {:.6}",
+                        p.case.label(),
+                        if p.case.k() > 0 {
+                            format!(
+                                " (k = {}, {})",
+                                p.case.k(),
+                                if p.case.k() % 2 == 1 { "odd" } else { "even" }
+                            )
+                        } else {
+                            String::new()
+                        },
+                        p.into_d2,
+                        p.into_d3
+                    )?,
+                    None => writeln!(f, "no capture formula of the paper (it covers starts in D1/D4 with Θ* > 0): see the itinerary")?,
+                }
+            }
+        }
+        let paper_covers = self.prediction.crossing.and_then(|c| c.capture).is_some();
+        write_itinerary(f, &self.itinerary, paper_covers)
+    }
+}
+
+/// The itinerary (docs/crossings.md, C9 and C15), when it says more than the paper's single
+/// crossing: several crossings, or a crossing in a direction the paper does not treat.
+fn write_itinerary(
+    f: &mut std::fmt::Formatter<'_>,
+    it: &crate::theory::itinerary::Itinerary,
+    paper_covers: bool,
+) -> std::fmt::Result {
+    use crate::rigid::Domain;
+    if it.roots.is_empty() || (it.roots.len() == 1 && paper_covers) {
+        return Ok(());
+    }
+    for (i, r) in it.roots.iter().enumerate() {
+        writeln!(
+            f,
+            "crossing {} of {} at τ = {:.9}: Θ = {:.9} ({}), ρ = {:.9}, 2ρ/|Θ| = {:.6}",
+            i + 1,
+            it.roots.len(),
+            r.tau,
+            r.theta,
+            if r.theta > 0.0 {
+                "D2, D3 grow: D1, D4 leave"
+            } else {
+                "D2, D3 shrink: D2, D3 leave"
+            },
+            r.rho,
+            2.0 * r.rho / r.theta.abs()
+        )?;
+    }
+    let finals: Vec<String> = [Domain::D1, Domain::D2, Domain::D3, Domain::D4]
+        .into_iter()
+        .map(|d| (d, it.final_probability(d)))
+        .filter(|(_, p)| *p > 0.0)
+        .map(|(d, p)| format!("{d} {p:.6}"))
+        .collect();
+    let mut counts: Vec<u32> = it.branches.iter().map(|b| b.transitions).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    let transitions: Vec<String> = counts
+        .iter()
+        .map(|n| format!("{n}: {:.6}", it.transitions_probability(*n)))
+        .collect();
+    writeln!(
+        f,
+        "itinerary from {}: final domain {}; domain changes {}",
+        it.start,
+        finals.join(", "),
+        transitions.join(", ")
+    )
 }

@@ -228,7 +228,7 @@ fn single_steps(p: &Plan, d: &Dirs<'_>) -> Vec<Step> {
                 integrator: ReducedIntegrator::Dop853 {
                     rtol: crate::reduced::DOP853_DEFAULT_RTOL,
                 },
-                rows: crate::experiment::REDUCED_DEFAULT_SAMPLES,
+                rows: crate::runs::reduced::REDUCED_DEFAULT_SAMPLES,
                 out: d.o("reduced"),
             }),
             files: vec![

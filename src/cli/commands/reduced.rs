@@ -32,7 +32,7 @@ pub(crate) struct Args {
     #[arg(long, value_enum, default_value_t = SchemeArg::from(overturn::reduced::FIXED_DEFAULT_SCHEME))]
     pub(crate) scheme: SchemeArg,
     /// Number of output rows of the trajectory over [0, K] (0: none).
-    #[arg(long, default_value_t = overturn::experiment::REDUCED_DEFAULT_SAMPLES)]
+    #[arg(long, default_value_t = overturn::runs::reduced::REDUCED_DEFAULT_SAMPLES)]
     pub(crate) rows: usize,
     /// Output directory.
     #[arg(long, default_value = "results/reduced")]

@@ -1,0 +1,13 @@
+//! The tables of single runs as plain rows: what the runs write and the report reads back
+//! typed to draw its figures, below both. Each row declares the unit of every column
+//! ([`crate::output::Row`]) and prints itself where the command line shows it.
+
+pub mod compare;
+pub mod dt_study;
+pub mod engines;
+pub mod reduced;
+
+pub use compare::{CompareRow, CompareSummary};
+pub use dt_study::DtStudyRow;
+pub use engines::{EngineSummary, EnginesRow};
+pub use reduced::ReducedSummary;
