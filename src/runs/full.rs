@@ -531,7 +531,7 @@ impl std::fmt::Display for FullBodyRun {
 /// Default number of rows of a rapier run's trajectory table.
 pub const RAPIER_DEFAULT_ROWS: usize = 2000;
 
-/// How a rapier run ([`full_body`], [`compare_body`], [`dt_study()`]) is made. [`Default`]: the
+/// How a rapier run ([`full_body`], [`super::compare::compare_body`], [`super::dt_study::dt_study()`]) is made. [`Default`]: the
 /// body file's ε, the whole horizon K/ε, [`RAPIER_DEFAULT_ROWS`] rows, the rapier model's
 /// defaults; the `with_*` setters check their value.
 #[derive(Debug, Clone, Copy, PartialEq)]
