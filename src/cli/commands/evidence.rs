@@ -107,7 +107,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
     let steps = crate::cli::progress::StepLines::new(quiet);
     let rows = evidence.run(&super::LINES, &steps)?;
     let table = overturn::studies::evidence::rows::write_table(&rows, &out, prov)?;
-    let figure = overturn::studies::evidence::figure::draw_evidence(&rows, &out)?;
+    let figure = overturn::studies::evidence::draw_evidence(&rows, &out)?;
     ev::write_readme(&evidence, &prov.command_line, &super::LINES)?;
     if !quiet {
         for r in &rows {

@@ -21,11 +21,15 @@
 
 mod action;
 mod compare;
+pub mod convergence;
 mod drift;
+pub mod evidence;
 mod outline;
 mod portrait;
+pub mod sampling;
 mod sawtooth;
 mod sphere;
+pub mod steps;
 
 pub use action::ActionFigure;
 pub use compare::CompareFigure;

@@ -7,12 +7,12 @@
 //! again after every run from the runs finished so far, and the pipeline started again skips
 //! the runs whose tables are there (made by the same run, here or merged from shards).
 
-pub mod figure;
 pub mod fit;
 
 use super::{check_bodies, execute_all, shell_words, state, State, StepObserver, StudyError};
 use crate::ensemble::{CaptureSummary, Engine};
 use crate::output::Provenance;
+use crate::report::figures::convergence::{ConvergenceFigure, ConvergenceSeries};
 use crate::runs::capture::StartsChoice;
 use crate::runs::{Capture, CommandLine, Run};
 use crate::studies::convergence::fit::{fits, ConvergenceRow, FitRow};
@@ -203,7 +203,7 @@ pub fn write(
     let (a, b) = (out.join("convergence.csv"), out.join("convergence_fit.csv"));
     prov.write_table(&a, &t.rows)?;
     prov.write_table(&b, &t.fits)?;
-    let fig = figure::draw_convergence(&t.rows, &t.fits, out)?;
+    let fig = draw_convergence(&t.rows, &t.fits, out)?;
     let readme = write_readme(plan, out, bodies, &prov.command_line, t.rows.len(), lines)?;
     Ok(vec![a, b, fig, readme])
 }
@@ -237,4 +237,86 @@ fn write_readme(
     let path = out.join("README.md");
     crate::output::write_atomic(&path, t.as_bytes())?;
     Ok(path)
+}
+
+/// Draws the finite-ε law ([`ConvergenceFigure`]) into `out/convergence.png`
+/// (and `.svg`).
+pub fn draw_convergence(
+    rows: &[crate::studies::convergence::fit::ConvergenceRow],
+    fits: &[crate::studies::convergence::fit::FitRow],
+    out: &Path,
+) -> Result<PathBuf, crate::report::ReportError> {
+    use crate::studies::convergence::fit::Departure;
+    let mut groups: Vec<(String, f64)> = Vec::new();
+    for r in rows {
+        if !groups.contains(&(r.body.clone(), r.delta)) {
+            groups.push((r.body.clone(), r.delta));
+        }
+    }
+    let mut bodies: Vec<String> = Vec::new();
+    let deltas: Vec<f64> = {
+        let mut d: Vec<f64> = groups.iter().map(|g| g.1).collect();
+        d.sort_by(f64::total_cmp);
+        d.dedup();
+        d
+    };
+    let series = groups
+        .iter()
+        .map(|(body, delta)| {
+            if !bodies.contains(body) {
+                bodies.push(body.clone());
+            }
+            let mine: Vec<_> = rows
+                .iter()
+                .filter(|r| &r.body == body && r.delta == *delta)
+                .collect();
+            let pt = |d: f64, se: f64, eps: f64| {
+                let resolved = Departure { eps, d, se }.resolved();
+                (eps, d.abs(), se, resolved)
+            };
+            let fit = |q: &str| {
+                fits.iter()
+                    .find(|f| &f.body == body && f.delta == *delta && f.quantity == q)
+                    .and_then(|f| Some((f.coefficient?, f.exponent?, f.eps_min?, f.eps_max?)))
+            };
+            let first = mine.first();
+            ConvergenceSeries {
+                label: format!(
+                    "{} (Case {}{}), δ = {delta}",
+                    body,
+                    first.map_or("?", |r| r.case.as_str()),
+                    first.map_or(String::new(), |r| if r.k > 0 {
+                        format!(", k = {}", r.k)
+                    } else {
+                        String::new()
+                    })
+                ),
+                small_delta: deltas.len() > 1 && *delta == deltas[0],
+                colour: bodies.iter().position(|b| b == body).unwrap_or(0),
+                capture: mine
+                    .iter()
+                    .map(|r| pt(r.departure_disc, r.p12_se, r.epsilon))
+                    .collect(),
+                capture_fit: fit("p12_disc"),
+                offset: mine
+                    .iter()
+                    .filter(|r| r.tau_offset_eps.is_finite())
+                    .map(|r| {
+                        pt(
+                            r.tau_offset_eps * r.epsilon,
+                            r.tau_offset_se_eps * r.epsilon,
+                            r.epsilon,
+                        )
+                    })
+                    .collect(),
+                offset_fit: fit("tau_offset"),
+            }
+        })
+        .collect();
+    let fig = ConvergenceFigure {
+        title: "The finite-ε law: batched reduced model against the formula (circles δ = 0.05, triangles the smaller δ; open: not resolved, at |d| + 2σ)".to_owned(),
+        series,
+        size: (1500, 700),
+    };
+    crate::report::draw::render_into(&fig, out, "convergence")
 }

@@ -7,11 +7,11 @@
 //! whose tables are there (made by the same run, here or merged from shards on a cluster: the
 //! command lines can be printed to shard them) and continues an interrupted one, resuming it.
 
-pub mod figure;
 pub mod rows;
 
 use super::{check_bodies, execute_all, shell_words, state, State, StepObserver, StudyError};
 use crate::ensemble::Engine;
+use crate::report::figures::evidence::{EvidenceEntry, EvidenceFigure, Interval};
 use crate::runs::capture::StartsChoice;
 use crate::runs::full::FullEngine;
 use crate::runs::{Capture, CommandLine, Run};
@@ -374,4 +374,64 @@ pub fn write_readme(
     let path = out.join("README.md");
     crate::output::write_atomic(&path, t.as_bytes())?;
     Ok(path)
+}
+
+/// Draws `out/evidence.png` (and `.svg`) from the rows of the evidence table.
+pub fn draw_evidence(
+    rows: &[crate::studies::evidence::rows::EvidenceRow],
+    out: &Path,
+) -> Result<PathBuf, crate::report::ReportError> {
+    let entries = rows
+        .iter()
+        .map(|r| EvidenceEntry {
+            label: format!(
+                "{} (Case {}{}) ε = {:e}, dt = {:e}",
+                r.body,
+                r.case,
+                if r.k > 0 {
+                    format!(", k={}", r.k)
+                } else {
+                    String::new()
+                },
+                r.epsilon,
+                r.full_dt
+            ),
+            theory: r.p12_theory,
+            theory_disc: r.p12_theory_disc,
+            full: Interval {
+                p: r.p12_full,
+                lo: r.p12_full_lo,
+                hi: r.p12_full_hi,
+            },
+            full_cv: Interval {
+                p: r.p12_full_cv,
+                lo: r.p12_full_cv_lo,
+                hi: r.p12_full_cv_hi,
+            },
+            reduced: Interval {
+                p: r.p12_reduced_large,
+                lo: r.p12_reduced_large_lo,
+                hi: r.p12_reduced_large_hi,
+            },
+        })
+        .collect();
+    let engine = match rows.first().map(|r| r.engine.as_str()) {
+        Some(e) if rows.iter().all(|r| r.engine == e) => {
+            if e == "mujoco" {
+                "MuJoCo".to_owned()
+            } else {
+                e.to_owned()
+            }
+        }
+        _ => "full engines".to_owned(),
+    };
+    let fig = EvidenceFigure {
+        title: format!(
+            "Capture into D2: the {engine} model (dt its step), the reduced model and the formula"
+        ),
+        engine,
+        entries,
+        size: (1400, 640),
+    };
+    crate::report::draw::render_into(&fig, out, "evidence")
 }

@@ -18,8 +18,6 @@
 //! The table is rewritten after each cell; with `resume` the cells already in it (same seed,
 //! disc, replicas and n range) are kept and not run again.
 
-pub mod figure;
-
 use super::{CellObserver, StudyError};
 use crate::body::Body;
 use crate::ensemble::capture::measure_streaming;
@@ -28,6 +26,7 @@ use crate::ensemble::starts::Sampling;
 use crate::ensemble::stats::{chi_square_quantile, MeanSpread};
 use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};
 use crate::output::Provenance;
+use crate::report::figures::sampling::{GainSeries, SamplingGain};
 use crate::rigid::Domain;
 use std::path::{Path, PathBuf};
 
@@ -209,7 +208,7 @@ pub fn run(
             measure_gain(loaded, opts, out, prov, observer)
         },
     )?;
-    let figure = figure::draw_sampling_gain(&rows, out)?;
+    let figure = draw_sampling_gain(&rows, out)?;
     Ok((table, figure, rows))
 }
 
@@ -443,4 +442,54 @@ mod columns {
             ("failed", COUNT),
         ];
     }
+}
+
+/// Draws the figure of `overturn sampling-study` from its rows into `out/sampling_gain.png`
+/// (and `.svg`), one series per (body, ε) in the rows' order; returns the PNG's path.
+pub fn draw_sampling_gain(
+    rows: &[StudyRow],
+    out: &Path,
+) -> Result<PathBuf, crate::report::ReportError> {
+    let mut series: Vec<GainSeries> = Vec::new();
+    for r in rows {
+        let label = format!(
+            "{} (Case {}{}), ε = {:e}",
+            r.body,
+            r.case,
+            if r.k > 0 {
+                format!(", k = {}", r.k)
+            } else {
+                String::new()
+            },
+            r.epsilon
+        );
+        if series.last().is_none_or(|s| s.label != label) {
+            series.push(GainSeries {
+                label,
+                eps_over_delta: r.epsilon / r.delta,
+                points: Vec::new(),
+            });
+        }
+        if let Some(s) = series.last_mut() {
+            s.points.push((
+                r.n as f64,
+                r.var_sobol,
+                r.var_sobol_lo,
+                r.var_sobol_hi,
+                r.var_binomial,
+                r.var_random,
+            ));
+        }
+    }
+    let (rs, rr) = rows
+        .first()
+        .map_or((0, 0), |r| (r.sobol_replicas, r.random_replicas));
+    let fig = SamplingGain {
+        title: format!(
+            "Capture fraction P₁,₂: variance over {rs} scrambled-Sobol replicas (dots, 95% χ² bars) against random starts ({rr} replicas and the binomial p(1 − p)/n)"
+        ),
+        series,
+        size: (1400, 640),
+    };
+    crate::report::draw::render_into(&fig, out, "sampling_gain")
 }

@@ -17,8 +17,6 @@
 //! every body. The table is rewritten after each cell; with `resume` the cells already in it
 //! (same starts, settings and steps) are kept and not run again.
 
-pub mod figure;
-
 use super::{CellObserver, StudyError};
 use crate::body::Body;
 use crate::ensemble::agreement::Pairs;
@@ -28,6 +26,7 @@ use crate::ensemble::starts::Sampling;
 use crate::ensemble::stats::wilson;
 use crate::ensemble::{CaptureSummary, Engine, EnsembleError, EnsembleOptions};
 use crate::output::Provenance;
+use crate::report::figures::steps::{StepFigure, StepSeries};
 use std::path::{Path, PathBuf};
 
 /// The fraction of starts that must keep the reference's final domain (the criterion:
@@ -254,7 +253,7 @@ pub fn run(
         prov,
         |loaded, prov| measure_steps(loaded, opts, out, prov, observer),
     )?;
-    let figure = figure::draw_step_study(&rows, out)?;
+    let figure = draw_step_study(&rows, out)?;
     Ok((table, figure, rows))
 }
 
@@ -456,4 +455,72 @@ mod columns {
             ("passes", LABEL),
         ];
     }
+}
+
+/// Draws the figure of `overturn step-study` from its rows into `out/step_study.png` (and
+/// `.svg`): per ε, in the rows' order of first appearance, the worst body at every step; the
+/// engine's default step as a vertical line, the largest step passing every cell
+/// ([`largest_passing`]) in the title.
+pub fn draw_step_study(
+    rows: &[StepRow],
+    out: &Path,
+) -> Result<PathBuf, crate::report::ReportError> {
+    let mut eps: Vec<f64> = Vec::new();
+    for r in rows {
+        if !eps.contains(&r.epsilon) {
+            eps.push(r.epsilon);
+        }
+    }
+    let series = eps
+        .iter()
+        .map(|&e| {
+            let mut steps: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.epsilon == e)
+                .map(|r| r.step_fraction)
+                .collect();
+            steps.sort_by(f64::total_cmp);
+            steps.dedup();
+            let points = steps
+                .iter()
+                .map(|&s| {
+                    let cell = rows
+                        .iter()
+                        .filter(|r| r.epsilon == e && r.step_fraction == s);
+                    let (changed, dtau) = cell.fold((0.0f64, 0.0f64), |(c, d), r| {
+                        (
+                            c.max(1.0 - r.same_final_fraction),
+                            d.max(r.mean_abs_dtau_first),
+                        )
+                    });
+                    (s, changed, dtau)
+                })
+                .collect();
+            StepSeries {
+                label: format!("ε = {e:e}"),
+                points,
+            }
+        })
+        .collect();
+    let n = rows.first().map_or(1, |r| r.samples.max(1));
+    let bodies = {
+        let mut b: Vec<&str> = rows.iter().map(|r| r.body.as_str()).collect();
+        b.sort_unstable();
+        b.dedup();
+        b.len()
+    };
+    let fig = StepFigure {
+        title: format!(
+            "Batched RK4 against DOP853 (rtol {:e}) on the same {n} Sobol starts, {bodies} {}, worst body per ε and step; largest step passing every cell: {}",
+            rows.first().map_or(1e-12, |r| r.rtol),
+            if bodies == 1 { "body" } else { "bodies" },
+            largest_passing(rows).map_or("none".to_owned(), |s| format!("{s}·C/|G|"))
+        ),
+        series,
+        criterion: 1.0 - AGREEMENT_MIN,
+        floor: 0.5 / n as f64,
+        default_step: Some(crate::reduced::batch::DEFAULT_DT_FRACTION),
+        size: (1400, 640),
+    };
+    crate::report::draw::render_into(&fig, out, "step_study")
 }

@@ -3,10 +3,9 @@
 //! their ratio against ε√n/δ (right): the capture stripes' width O(ε) over the points' spacing
 //! δ/√n in the disc.
 
-use crate::report::figures::{bounds, key, legend, titled_halves, DrawResult, Figure, GREY};
+use super::{bounds, key, legend, titled_halves, DrawResult, Figure, GREY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::{Path, PathBuf};
 
 /// One cell (body, ε) of the study.
 #[derive(Debug, Clone)]
@@ -205,7 +204,7 @@ impl SamplingGain {
 }
 
 impl Figure for SamplingGain {
-    crate::report::figures::size_in_field!();
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
@@ -218,54 +217,4 @@ impl Figure for SamplingGain {
         self.draw_gains(&right)?;
         Ok(())
     }
-}
-
-/// Draws the figure of `overturn sampling-study` from its rows into `out/sampling_gain.png`
-/// (and `.svg`), one series per (body, ε) in the rows' order; returns the PNG's path.
-pub fn draw_sampling_gain(
-    rows: &[super::StudyRow],
-    out: &Path,
-) -> Result<PathBuf, crate::report::ReportError> {
-    let mut series: Vec<GainSeries> = Vec::new();
-    for r in rows {
-        let label = format!(
-            "{} (Case {}{}), ε = {:e}",
-            r.body,
-            r.case,
-            if r.k > 0 {
-                format!(", k = {}", r.k)
-            } else {
-                String::new()
-            },
-            r.epsilon
-        );
-        if series.last().is_none_or(|s| s.label != label) {
-            series.push(GainSeries {
-                label,
-                eps_over_delta: r.epsilon / r.delta,
-                points: Vec::new(),
-            });
-        }
-        if let Some(s) = series.last_mut() {
-            s.points.push((
-                r.n as f64,
-                r.var_sobol,
-                r.var_sobol_lo,
-                r.var_sobol_hi,
-                r.var_binomial,
-                r.var_random,
-            ));
-        }
-    }
-    let (rs, rr) = rows
-        .first()
-        .map_or((0, 0), |r| (r.sobol_replicas, r.random_replicas));
-    let fig = SamplingGain {
-        title: format!(
-            "Capture fraction P₁,₂: variance over {rs} scrambled-Sobol replicas (dots, 95% χ² bars) against random starts ({rr} replicas and the binomial p(1 − p)/n)"
-        ),
-        series,
-        size: (1400, 640),
-    };
-    crate::report::draw::render_into(&fig, out, "sampling_gain")
 }

@@ -3,10 +3,9 @@
 //! (right), per body and δ, with 2σ error bars, open markers where the departure is not
 //! resolved (drawn at |d| + 2σ, a bound), and the fitted power laws as lines.
 
-use crate::report::figures::{bounds, legend, titled_halves, DrawResult, Figure};
+use super::{bounds, legend, titled_halves, DrawResult, Figure};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::{Path, PathBuf};
 
 /// One body and δ.
 #[derive(Debug, Clone)]
@@ -140,7 +139,7 @@ where
 }
 
 impl Figure for ConvergenceFigure {
-    crate::report::figures::size_in_field!();
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
@@ -161,86 +160,4 @@ impl Figure for ConvergenceFigure {
         )?;
         Ok(())
     }
-}
-
-/// Draws the finite-ε law ([`ConvergenceFigure`]) into `out/convergence.png`
-/// (and `.svg`).
-pub fn draw_convergence(
-    rows: &[crate::studies::convergence::fit::ConvergenceRow],
-    fits: &[crate::studies::convergence::fit::FitRow],
-    out: &Path,
-) -> Result<PathBuf, crate::report::ReportError> {
-    use crate::studies::convergence::fit::Departure;
-    let mut groups: Vec<(String, f64)> = Vec::new();
-    for r in rows {
-        if !groups.contains(&(r.body.clone(), r.delta)) {
-            groups.push((r.body.clone(), r.delta));
-        }
-    }
-    let mut bodies: Vec<String> = Vec::new();
-    let deltas: Vec<f64> = {
-        let mut d: Vec<f64> = groups.iter().map(|g| g.1).collect();
-        d.sort_by(f64::total_cmp);
-        d.dedup();
-        d
-    };
-    let series = groups
-        .iter()
-        .map(|(body, delta)| {
-            if !bodies.contains(body) {
-                bodies.push(body.clone());
-            }
-            let mine: Vec<_> = rows
-                .iter()
-                .filter(|r| &r.body == body && r.delta == *delta)
-                .collect();
-            let pt = |d: f64, se: f64, eps: f64| {
-                let resolved = Departure { eps, d, se }.resolved();
-                (eps, d.abs(), se, resolved)
-            };
-            let fit = |q: &str| {
-                fits.iter()
-                    .find(|f| &f.body == body && f.delta == *delta && f.quantity == q)
-                    .and_then(|f| Some((f.coefficient?, f.exponent?, f.eps_min?, f.eps_max?)))
-            };
-            let first = mine.first();
-            ConvergenceSeries {
-                label: format!(
-                    "{} (Case {}{}), δ = {delta}",
-                    body,
-                    first.map_or("?", |r| r.case.as_str()),
-                    first.map_or(String::new(), |r| if r.k > 0 {
-                        format!(", k = {}", r.k)
-                    } else {
-                        String::new()
-                    })
-                ),
-                small_delta: deltas.len() > 1 && *delta == deltas[0],
-                colour: bodies.iter().position(|b| b == body).unwrap_or(0),
-                capture: mine
-                    .iter()
-                    .map(|r| pt(r.departure_disc, r.p12_se, r.epsilon))
-                    .collect(),
-                capture_fit: fit("p12_disc"),
-                offset: mine
-                    .iter()
-                    .filter(|r| r.tau_offset_eps.is_finite())
-                    .map(|r| {
-                        pt(
-                            r.tau_offset_eps * r.epsilon,
-                            r.tau_offset_se_eps * r.epsilon,
-                            r.epsilon,
-                        )
-                    })
-                    .collect(),
-                offset_fit: fit("tau_offset"),
-            }
-        })
-        .collect();
-    let fig = ConvergenceFigure {
-        title: "The finite-ε law: batched reduced model against the formula (circles δ = 0.05, triangles the smaller δ; open: not resolved, at |d| + 2σ)".to_owned(),
-        series,
-        size: (1500, 700),
-    };
-    crate::report::draw::render_into(&fig, out, "convergence")
 }

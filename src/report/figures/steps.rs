@@ -1,13 +1,12 @@
 //! The step study's figure ([`StepFigure`]): against the batched RK4's step (in units of
 //! C/|G|, log axis), per ε the worst cell over the bodies: the fraction of starts whose final
 //! domain differs from DOP853's (left; a cell without any change is drawn on the floor, half a
-//! start, and the criterion 1 − [`super::AGREEMENT_MIN`] is dashed) and the mean error of the
+//! start, and the criterion, the largest fraction of changed domains accepted, is dashed) and the mean error of the
 //! first crossing's time in slow time (right).
 
-use crate::report::figures::{bounds, key, legend, titled_halves, DrawResult, Figure, GREY};
+use super::{bounds, key, legend, titled_halves, DrawResult, Figure, GREY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::{Path, PathBuf};
 
 /// One ε: per step, the worst cell's (step fraction, changed fraction, mean |Δτ|).
 #[derive(Debug, Clone)]
@@ -25,6 +24,8 @@ pub struct StepFigure {
     pub title: String,
     /// One series per ε.
     pub series: Vec<StepSeries>,
+    /// The largest fraction of changed final domains the study accepts (a dashed line).
+    pub criterion: f64,
     /// The floor of the left panel: half a start of a cell.
     pub floor: f64,
     /// The chosen default step (a vertical line), if any.
@@ -139,14 +140,14 @@ impl StepFigure {
 }
 
 impl Figure for StepFigure {
-    crate::report::figures::size_in_field!();
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
         DB::ErrorType: 'static,
     {
         let (left, right) = titled_halves(root, &self.title, self.size.0)?;
-        let criterion = 1.0 - super::AGREEMENT_MIN;
+        let criterion = self.criterion;
         self.draw_panel(
             &left,
             "fraction of starts with another final domain (worst body)",
@@ -166,71 +167,4 @@ impl Figure for StepFigure {
         )?;
         Ok(())
     }
-}
-
-/// Draws the figure of `overturn step-study` from its rows into `out/step_study.png` (and
-/// `.svg`): per ε, in the rows' order of first appearance, the worst body at every step; the
-/// engine's default step as a vertical line, the largest step passing every cell
-/// ([`super::largest_passing`]) in the title.
-pub fn draw_step_study(
-    rows: &[super::StepRow],
-    out: &Path,
-) -> Result<PathBuf, crate::report::ReportError> {
-    let mut eps: Vec<f64> = Vec::new();
-    for r in rows {
-        if !eps.contains(&r.epsilon) {
-            eps.push(r.epsilon);
-        }
-    }
-    let series = eps
-        .iter()
-        .map(|&e| {
-            let mut steps: Vec<f64> = rows
-                .iter()
-                .filter(|r| r.epsilon == e)
-                .map(|r| r.step_fraction)
-                .collect();
-            steps.sort_by(f64::total_cmp);
-            steps.dedup();
-            let points = steps
-                .iter()
-                .map(|&s| {
-                    let cell = rows
-                        .iter()
-                        .filter(|r| r.epsilon == e && r.step_fraction == s);
-                    let (changed, dtau) = cell.fold((0.0f64, 0.0f64), |(c, d), r| {
-                        (
-                            c.max(1.0 - r.same_final_fraction),
-                            d.max(r.mean_abs_dtau_first),
-                        )
-                    });
-                    (s, changed, dtau)
-                })
-                .collect();
-            StepSeries {
-                label: format!("ε = {e:e}"),
-                points,
-            }
-        })
-        .collect();
-    let n = rows.first().map_or(1, |r| r.samples.max(1));
-    let bodies = {
-        let mut b: Vec<&str> = rows.iter().map(|r| r.body.as_str()).collect();
-        b.sort_unstable();
-        b.dedup();
-        b.len()
-    };
-    let fig = StepFigure {
-        title: format!(
-            "Batched RK4 against DOP853 (rtol {:e}) on the same {n} Sobol starts, {bodies} {}, worst body per ε and step; largest step passing every cell: {}",
-            rows.first().map_or(1e-12, |r| r.rtol),
-            if bodies == 1 { "body" } else { "bodies" },
-            super::largest_passing(rows).map_or("none".to_owned(), |s| format!("{s}·C/|G|"))
-        ),
-        series,
-        floor: 0.5 / n as f64,
-        default_step: Some(crate::reduced::batch::DEFAULT_DT_FRACTION),
-        size: (1400, 640),
-    };
-    crate::report::draw::render_into(&fig, out, "step_study")
 }

@@ -2,10 +2,9 @@
 //! of the full ensemble (rapier or MuJoCo) and of the reduced model on the same starts, with their intervals, beside
 //! the formula at the disc's centre and averaged over the disc.
 
-use crate::report::figures::{bounds, key, legend, DrawResult, Figure, AFTER, BEFORE, GREY};
+use super::{bounds, key, legend, DrawResult, Figure, AFTER, BEFORE, GREY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::{Path, PathBuf};
 
 /// A fraction with its 95% interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,7 +48,7 @@ pub struct EvidenceFigure {
 }
 
 impl Figure for EvidenceFigure {
-    crate::report::figures::size_in_field!();
+    super::size_in_field!();
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
@@ -154,64 +153,4 @@ impl Figure for EvidenceFigure {
         legend(&mut chart, SeriesLabelPosition::UpperMiddle, 14)?;
         Ok(())
     }
-}
-
-/// Draws `out/evidence.png` (and `.svg`) from the rows of the evidence table.
-pub fn draw_evidence(
-    rows: &[crate::studies::evidence::rows::EvidenceRow],
-    out: &Path,
-) -> Result<PathBuf, crate::report::ReportError> {
-    let entries = rows
-        .iter()
-        .map(|r| EvidenceEntry {
-            label: format!(
-                "{} (Case {}{}) ε = {:e}, dt = {:e}",
-                r.body,
-                r.case,
-                if r.k > 0 {
-                    format!(", k={}", r.k)
-                } else {
-                    String::new()
-                },
-                r.epsilon,
-                r.full_dt
-            ),
-            theory: r.p12_theory,
-            theory_disc: r.p12_theory_disc,
-            full: Interval {
-                p: r.p12_full,
-                lo: r.p12_full_lo,
-                hi: r.p12_full_hi,
-            },
-            full_cv: Interval {
-                p: r.p12_full_cv,
-                lo: r.p12_full_cv_lo,
-                hi: r.p12_full_cv_hi,
-            },
-            reduced: Interval {
-                p: r.p12_reduced_large,
-                lo: r.p12_reduced_large_lo,
-                hi: r.p12_reduced_large_hi,
-            },
-        })
-        .collect();
-    let engine = match rows.first().map(|r| r.engine.as_str()) {
-        Some(e) if rows.iter().all(|r| r.engine == e) => {
-            if e == "mujoco" {
-                "MuJoCo".to_owned()
-            } else {
-                e.to_owned()
-            }
-        }
-        _ => "full engines".to_owned(),
-    };
-    let fig = EvidenceFigure {
-        title: format!(
-            "Capture into D2: the {engine} model (dt its step), the reduced model and the formula"
-        ),
-        engine,
-        entries,
-        size: (1400, 640),
-    };
-    crate::report::draw::render_into(&fig, out, "evidence")
 }
