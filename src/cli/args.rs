@@ -64,6 +64,21 @@ impl RapierArgs {
     }
 }
 
+/// The disc of starts of an ensemble command (capture, overturn-times, itinerary) and its
+/// threads; the number of starts is each command's own (its default differs).
+#[derive(Debug, clap::Args)]
+pub(crate) struct EnsembleArgs {
+    /// Seed (start i uses (seed, i), whatever the thread count or the order of the runs).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    /// Radius δ of the disc in the (l, L) plane.
+    #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
+    pub(crate) delta: f64,
+    /// Worker threads (default: all cores); the results do not depend on it.
+    #[arg(long)]
+    pub(crate) threads: Option<usize>,
+}
+
 /// The engine of `full`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum FullEngineArg {

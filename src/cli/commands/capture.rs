@@ -1,6 +1,6 @@
 //! `overturn capture`.
 
-use crate::cli::args::{EngineArg, IntegratorKind, SamplingArg, SweepKind};
+use crate::cli::args::{EngineArg, EnsembleArgs, IntegratorKind, SamplingArg, SweepKind};
 use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::capture::ReducedKind;
@@ -24,12 +24,9 @@ pub(crate) struct Args {
     /// Number of starts N.
     #[arg(long, default_value_t = overturn::ensemble::DEFAULT_SAMPLES)]
     pub(crate) samples: usize,
-    /// Seed (start i uses (seed, i), whatever the thread count).
-    #[arg(long, default_value_t = 1)]
-    pub(crate) seed: u64,
-    /// Radius δ of the disc in the (l, L) plane.
-    #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
-    pub(crate) delta: f64,
+    /// The disc of starts and the threads.
+    #[command(flatten)]
+    pub(crate) ensemble: EnsembleArgs,
     /// Model: reduced (Liouville, one trajectory at a time), batch (the reduced model,
     /// many trajectories in lock step with RK4: the fast one), rapier (`full` is its old name)
     /// or mujoco (a build with `--features mujoco`).
@@ -69,9 +66,6 @@ pub(crate) struct Args {
     /// MuJoCo's RK4 step (engine mujoco; default: the ensemble step 0.1, docs/mujoco.md).
     #[arg(long)]
     pub(crate) mujoco_dt: Option<f64>,
-    /// Worker threads (default: all cores); the results do not depend on it.
-    #[arg(long)]
-    pub(crate) threads: Option<usize>,
     /// Keep no per-sample rows (memory O(chunk) instead of O(N); no samples CSV; such a run
     /// cannot be resumed).
     #[arg(long)]
@@ -138,8 +132,8 @@ impl Args {
         Ok(Capture {
             body: self.body.clone(),
             samples: self.samples,
-            seed: self.seed,
-            delta: self.delta,
+            seed: self.ensemble.seed,
+            delta: self.ensemble.delta,
             engine: self.engine.into(),
             starts: self.sampling.starts(self.replicas)?,
             eps: self.eps,
@@ -152,7 +146,7 @@ impl Args {
             dt: self.dt,
             full_dt: self.full_dt,
             mujoco_dt: self.mujoco_dt,
-            threads: self.threads,
+            threads: self.ensemble.threads,
             keep_samples: !self.no_samples,
             resume: self.resume,
             paired: self.paired,

@@ -1,6 +1,6 @@
 //! `overturn itinerary`.
 
-use crate::cli::args::{EngineArg, SamplingArg};
+use crate::cli::args::{EngineArg, EnsembleArgs, SamplingArg};
 use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::Itinerary;
@@ -28,12 +28,9 @@ pub(crate) struct Args {
     /// Number of starts N per ε.
     #[arg(long, default_value_t = 4096)]
     pub(crate) samples: usize,
-    /// Seed (start i uses (seed, i), whatever the thread count).
-    #[arg(long, default_value_t = 1)]
-    pub(crate) seed: u64,
-    /// Radius δ of the disc in the (l, L) plane.
-    #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
-    pub(crate) delta: f64,
+    /// The disc of starts and the threads.
+    #[command(flatten)]
+    pub(crate) ensemble: EnsembleArgs,
     /// Model: batch (the fast one), reduced (DOP853) or rapier (`full` is its old name).
     #[arg(long, value_enum, default_value_t = EngineArg::Batch)]
     pub(crate) engine: EngineArg,
@@ -50,9 +47,6 @@ pub(crate) struct Args {
     /// rapier time step (engine rapier).
     #[arg(long, default_value_t = overturn::rapier::ENSEMBLE_DT)]
     pub(crate) full_dt: f64,
-    /// Worker threads (default: all cores); the results do not depend on it.
-    #[arg(long)]
-    pub(crate) threads: Option<usize>,
     /// Write no samples table (it is 170 bytes per start and ε).
     #[arg(long)]
     pub(crate) no_samples: bool,
@@ -67,13 +61,13 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         body: a.body.clone(),
         eps: a.eps.clone(),
         samples: a.samples,
-        seed: a.seed,
-        delta: a.delta,
+        seed: a.ensemble.seed,
+        delta: a.ensemble.delta,
         engine: a.engine.into(),
         starts: a.sampling.starts(a.replicas)?,
         dt: a.dt,
         full_dt: a.full_dt,
-        threads: a.threads,
+        threads: a.ensemble.threads,
         keep_samples: !a.no_samples,
         out: a.out.clone(),
     };

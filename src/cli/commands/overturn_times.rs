@@ -1,5 +1,6 @@
 //! `overturn overturn-times`.
 
+use crate::cli::args::EnsembleArgs;
 use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::OverturnTimes;
@@ -23,18 +24,12 @@ pub(crate) struct Args {
     /// Number of starts.
     #[arg(long, default_value_t = 400)]
     pub(crate) samples: usize,
-    /// Radius δ of the disc in the (l, L) plane.
-    #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
-    pub(crate) delta: f64,
-    /// Seed of the starts (sample i uses (seed, i), whatever the order of the runs).
-    #[arg(long, default_value_t = 1)]
-    pub(crate) seed: u64,
+    /// The disc of starts and the threads.
+    #[command(flatten)]
+    pub(crate) ensemble: EnsembleArgs,
     /// Fixed step in t of the splitting used (default: 2e-2·C/|G|).
     #[arg(long)]
     pub(crate) dt: Option<f64>,
-    /// Worker threads (default: all cores); the results do not depend on it.
-    #[arg(long)]
-    pub(crate) threads: Option<usize>,
     /// Run one shard of the run: `I/N`, `slurm` or `k8s/N` as for `capture --shard`;
     /// computes starts ⌊I·n/N⌋ … ⌊(I+1)·n/N⌋ − 1 of every ε (crossed or not) into
     /// DIR/<body>_overturn.shard-I-of-N.csv; `overturn merge` makes the tables.
@@ -52,10 +47,10 @@ impl Args {
             body: self.body.clone(),
             eps: self.eps.clone(),
             samples: self.samples,
-            delta: self.delta,
-            seed: self.seed,
+            delta: self.ensemble.delta,
+            seed: self.ensemble.seed,
             dt: self.dt,
-            threads: self.threads,
+            threads: self.ensemble.threads,
             shard: self.shard.clone(),
             out: self.out.clone(),
         }
