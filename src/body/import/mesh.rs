@@ -262,6 +262,48 @@ impl fmt::Display for MeshError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         use MeshError::*;
         match self {
+            Io { .. }
+            | UnsupportedExtension { .. }
+            | NotText { .. }
+            | StlEmpty
+            | StlTooShort { .. }
+            | StlTriangleCount { .. }
+            | StlTruncated { .. }
+            | StlTrailingBytes { .. }
+            | StlVertexOutOfBounds { .. }
+            | MshLayout { .. }
+            | AsciiStlRefused => self.fmt_file(f),
+            NonFiniteVertex { .. }
+            | BadNumber { .. }
+            | MissingCoordinate { .. }
+            | ZeroIndex { .. }
+            | IndexOutOfRange { .. }
+            | FaceTooFewVertices { .. }
+            | PolygonNotTriangulated { .. }
+            | AsciiStlSyntax { .. }
+            | InlineNotMultipleOf3 { .. }
+            | NoFaces { .. } => self.fmt_content(f),
+            TooFewVertices { .. }
+            | InconsistentOrientation { .. }
+            | SurfaceAreaTooSmall
+            | NegativeVolume { .. }
+            | VolumeTooSmall { .. }
+            | ColocatedVertices
+            | CollinearVertices
+            | CoplanarVertices
+            | HullFailed { .. }
+            | EigenvalueNotPositive
+            | TriangleInequality
+            | BadMass { .. } => self.fmt_processing(f),
+        }
+    }
+}
+
+impl MeshError {
+    /// The message of an error about the file as a whole: reading it, its kind, size, layout.
+    fn fmt_file(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use MeshError::*;
+        match self {
             Io { path, message } => write!(f, "could not read '{}': {message}", path.display()),
             UnsupportedExtension { path } => {
                 write!(f, "no decoder found for mesh file '{}'", path.display())
@@ -319,6 +361,20 @@ impl fmt::Display for MeshError {
                 "vertex in STL file exceeds maximum bounds: {value} at triangle {triangle}, \
                  corner {corner} (byte offset {byte_offset})"
             ),
+            MshLayout { why } => write!(f, "not a MuJoCo .msh mesh: {why}"),
+            AsciiStlRefused => write!(
+                f,
+                "an ASCII STL: MuJoCo 4.2 reads .stl files as binary only and refuses it (\"perhaps this is an ASCII file?\"); convert it to binary STL"
+            ),
+
+            _ => unreachable!("`fmt` sends the file's errors only"),
+        }
+    }
+
+    /// The message of an error in the file's content: a number, a vertex, a face, a line.
+    fn fmt_content(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use MeshError::*;
+        match self {
             NonFiniteVertex { format, location } => {
                 write!(f, "{format}: vertex coordinate is not finite at {location}")
             }
@@ -375,6 +431,14 @@ impl fmt::Display for MeshError {
                 write!(f, "{what} data must be a multiple of 3 (has {len} numbers)")
             }
             NoFaces { format } => write!(f, "{format}: no faces"),
+            _ => unreachable!("`fmt` sends the content's errors only"),
+        }
+    }
+
+    /// The message of an error of MuJoCo's mesh processing, in MuJoCo's words.
+    fn fmt_processing(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use MeshError::*;
+        match self {
             TooFewVertices { count } => write!(f, "at least 4 vertices required (have {count})"),
             InconsistentOrientation { vertex_a, vertex_b } => write!(
                 f,
@@ -413,11 +477,7 @@ impl fmt::Display for MeshError {
             EigenvalueNotPositive => write!(f, "eigenvalue of mesh inertia must be positive"),
             TriangleInequality => write!(f, "eigenvalues of mesh inertia violate A + B >= C"),
             BadMass { message } => f.write_str(message),
-            MshLayout { why } => write!(f, "not a MuJoCo .msh mesh: {why}"),
-            AsciiStlRefused => write!(
-                f,
-                "an ASCII STL: MuJoCo 4.2 reads .stl files as binary only and refuses it (\"perhaps this is an ASCII file?\"); convert it to binary STL"
-            ),
+            _ => unreachable!("`fmt` sends the processing's errors only"),
         }
     }
 }
