@@ -869,29 +869,52 @@ fn parse_f32(tok: &str, format: Format, location: Location) -> Result<f32, MeshE
 /// `endfacet` / `endsolid`). Several `solid` blocks are read in sequence. Vertices are
 /// de-duplicated like binary STL.
 pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
-    let mut corners: Vec<[f32; 3]> = Vec::new();
-    // state machine over non-empty lines
-    #[derive(PartialEq)]
-    enum St {
-        Solid,
-        Facet,
-        Outer,
-        Vertex(usize),
-        EndLoop,
-        EndFacet,
-    }
-    let mut st = St::Solid;
-    let mut saw_solid = false;
+    let mut reader = AsciiStl {
+        st: StlState::Solid,
+        saw_solid: false,
+        corners: Vec::new(),
+    };
     for (ln, raw) in text.lines().enumerate() {
-        let line = ln + 1;
         let mut tok = raw.split_ascii_whitespace();
         let Some(first) = tok.next() else { continue };
+        reader.line(ln + 1, raw, first, tok)?;
+    }
+    reader.finish(text.lines().count())
+}
+
+/// Where the ASCII STL reader is in the `solid` / `facet` structure (over non-empty lines).
+#[derive(PartialEq)]
+enum StlState {
+    Solid,
+    Facet,
+    Outer,
+    Vertex(usize),
+    EndLoop,
+    EndFacet,
+}
+
+/// The ASCII STL reader's state: where it is, whether a `solid` was seen, the corners read.
+struct AsciiStl {
+    st: StlState,
+    saw_solid: bool,
+    corners: Vec<[f32; 3]>,
+}
+
+impl AsciiStl {
+    /// Reads the non-empty line `line` (`raw`, its first token `first`, the others `tok`).
+    fn line(
+        &mut self,
+        line: usize,
+        raw: &str,
+        first: &str,
+        mut tok: std::str::SplitAsciiWhitespace<'_>,
+    ) -> Result<(), MeshError> {
         let found = || raw.trim().to_string();
-        match st {
-            St::Solid => {
+        match self.st {
+            StlState::Solid => {
                 if first == "solid" {
-                    saw_solid = true;
-                    st = St::Facet;
+                    self.saw_solid = true;
+                    self.st = StlState::Facet;
                 } else {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -900,31 +923,12 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                     });
                 }
             }
-            St::Facet => match first {
+            StlState::Facet => match first {
                 "facet" => {
-                    // normal is ignored (MuJoCo computes its own), but must be well-formed
-                    if tok.next() != Some("normal") {
-                        return Err(MeshError::AsciiStlSyntax {
-                            line,
-                            expected: "facet normal nx ny nz",
-                            found: found(),
-                        });
-                    }
-                    for _ in 0..3 {
-                        let t = tok.next().ok_or(MeshError::AsciiStlSyntax {
-                            line,
-                            expected: "facet normal nx ny nz",
-                            found: found(),
-                        })?;
-                        t.parse::<f32>().map_err(|_| MeshError::BadNumber {
-                            format: Format::AsciiStl,
-                            location: Location::Line(line),
-                            token: t.to_string(),
-                        })?;
-                    }
-                    st = St::Outer;
+                    facet_normal(line, raw, tok)?;
+                    self.st = StlState::Outer;
                 }
-                "endsolid" => st = St::Solid,
+                "endsolid" => self.st = StlState::Solid,
                 _ => {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -933,9 +937,9 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                     })
                 }
             },
-            St::Outer => {
+            StlState::Outer => {
                 if first == "outer" && tok.next() == Some("loop") {
-                    st = St::Vertex(0);
+                    self.st = StlState::Vertex(0);
                 } else {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -944,7 +948,7 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                     });
                 }
             }
-            St::Vertex(k) => {
+            StlState::Vertex(k) => {
                 if first != "vertex" {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -952,24 +956,16 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                         found: found(),
                     });
                 }
-                let mut v = [0f32; 3];
-                for c in v.iter_mut() {
-                    let t = tok.next().ok_or(MeshError::MissingCoordinate {
-                        format: Format::AsciiStl,
-                        line,
-                    })?;
-                    *c = parse_f32(t, Format::AsciiStl, Location::Line(line))?;
-                }
-                corners.push(v);
-                st = if k == 2 {
-                    St::EndLoop
+                self.corners.push(stl_vertex(line, tok)?);
+                self.st = if k == 2 {
+                    StlState::EndLoop
                 } else {
-                    St::Vertex(k + 1)
+                    StlState::Vertex(k + 1)
                 };
             }
-            St::EndLoop => {
+            StlState::EndLoop => {
                 if first == "endloop" {
-                    st = St::EndFacet;
+                    self.st = StlState::EndFacet;
                 } else {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -978,9 +974,9 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                     });
                 }
             }
-            St::EndFacet => {
+            StlState::EndFacet => {
                 if first == "endfacet" {
-                    st = St::Facet;
+                    self.st = StlState::Facet;
                 } else {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -990,31 +986,80 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                 }
             }
         }
+        Ok(())
     }
-    let last = text.lines().count();
-    match st {
-        St::Solid | St::Facet if saw_solid => {}
-        St::Solid => {
-            return Err(MeshError::AsciiStlSyntax {
-                line: last.max(1),
-                expected: "solid",
-                found: String::new(),
-            })
+
+    /// The mesh once the `last` lines are read: the file must end between facets.
+    fn finish(self, last: usize) -> Result<Mesh, MeshError> {
+        match self.st {
+            StlState::Solid | StlState::Facet if self.saw_solid => {}
+            StlState::Solid => {
+                return Err(MeshError::AsciiStlSyntax {
+                    line: last.max(1),
+                    expected: "solid",
+                    found: String::new(),
+                })
+            }
+            _ => {
+                return Err(MeshError::AsciiStlSyntax {
+                    line: last,
+                    expected: "end of facet",
+                    found: "end of file".into(),
+                })
+            }
         }
-        _ => {
-            return Err(MeshError::AsciiStlSyntax {
-                line: last,
-                expected: "end of facet",
-                found: "end of file".into(),
-            })
+        if self.corners.is_empty() {
+            return Err(MeshError::NoFaces {
+                format: Format::AsciiStl,
+            });
         }
+        Ok(dedup_triangle_soup(&self.corners))
     }
-    if corners.is_empty() {
-        return Err(MeshError::NoFaces {
-            format: Format::AsciiStl,
+}
+
+/// The rest of a `facet` line, `normal nx ny nz`: ignored (MuJoCo computes its own), checked.
+fn facet_normal(
+    line: usize,
+    raw: &str,
+    mut tok: std::str::SplitAsciiWhitespace<'_>,
+) -> Result<(), MeshError> {
+    let found = || raw.trim().to_string();
+    if tok.next() != Some("normal") {
+        return Err(MeshError::AsciiStlSyntax {
+            line,
+            expected: "facet normal nx ny nz",
+            found: found(),
         });
     }
-    Ok(dedup_triangle_soup(&corners))
+    for _ in 0..3 {
+        let t = tok.next().ok_or(MeshError::AsciiStlSyntax {
+            line,
+            expected: "facet normal nx ny nz",
+            found: found(),
+        })?;
+        t.parse::<f32>().map_err(|_| MeshError::BadNumber {
+            format: Format::AsciiStl,
+            location: Location::Line(line),
+            token: t.to_string(),
+        })?;
+    }
+    Ok(())
+}
+
+/// The three coordinates of a `vertex` line (its tokens after `vertex`).
+fn stl_vertex(
+    line: usize,
+    mut tok: std::str::SplitAsciiWhitespace<'_>,
+) -> Result<[f32; 3], MeshError> {
+    let mut v = [0f32; 3];
+    for c in v.iter_mut() {
+        let t = tok.next().ok_or(MeshError::MissingCoordinate {
+            format: Format::AsciiStl,
+            line,
+        })?;
+        *c = parse_f32(t, Format::AsciiStl, Location::Line(line))?;
+    }
+    Ok(v)
 }
 
 /// Write a binary STL (80-byte header, count, 50-byte records with zero normals).
