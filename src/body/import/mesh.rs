@@ -1130,11 +1130,6 @@ struct ObjFace {
 /// * `o`/`g` start a new group; `vt`, `vn`, `vp`, `s`, `usemtl`, `mtllib`, `l`, `p`, and any
 ///   other keyword are ignored; `#` starts a comment.
 pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
-    let mut vertices: Vec<[f32; 3]> = Vec::new();
-    let mut faces: Vec<ObjFace> = Vec::new();
-    let mut group = 0usize;
-    let mut group_has_faces = false;
-
     // tinyobjloader's line splitting: \n, \r\n and lone \r all end a line
     let normalized;
     let text = if text.contains('\r') {
@@ -1143,7 +1138,21 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
     } else {
         text
     };
+    let (vertices, faces) = obj_lines(text)?;
+    obj_range_check(&faces, vertices.len())?;
+    let tris = obj_triangles(&vertices, &faces, opts)?;
+    Ok(Mesh {
+        vertices,
+        faces: tris,
+    })
+}
 
+/// The vertices and the faces (with their groups) of an OBJ's lines.
+fn obj_lines(text: &str) -> Result<(Vec<[f32; 3]>, Vec<ObjFace>), MeshError> {
+    let mut vertices: Vec<[f32; 3]> = Vec::new();
+    let mut faces: Vec<ObjFace> = Vec::new();
+    let mut group = 0usize;
+    let mut group_has_faces = false;
     for (ln, raw) in text.split('\n').enumerate() {
         let line = ln + 1;
         let content = match raw.find('#') {
@@ -1167,46 +1176,7 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
             "f" => {
                 let mut corners = Vec::new();
                 for (k, t) in tok.enumerate() {
-                    let vtxt = t.split('/').next().unwrap_or("");
-                    // the vt / vn parts must be integers or empty
-                    for part in t.split('/').skip(1) {
-                        if !part.is_empty() && part.parse::<i64>().is_err() {
-                            return Err(MeshError::BadNumber {
-                                format: Format::Obj,
-                                location: Location::Line(line),
-                                token: t.to_string(),
-                            });
-                        }
-                    }
-                    if t.split('/').count() > 3 {
-                        return Err(MeshError::BadNumber {
-                            format: Format::Obj,
-                            location: Location::Line(line),
-                            token: t.to_string(),
-                        });
-                    }
-                    let i: i64 = vtxt.parse().map_err(|_| MeshError::BadNumber {
-                        format: Format::Obj,
-                        location: Location::Line(line),
-                        token: t.to_string(),
-                    })?;
-                    let zero_based = match i.cmp(&0) {
-                        std::cmp::Ordering::Greater => i - 1,
-                        std::cmp::Ordering::Equal => return Err(MeshError::ZeroIndex { line }),
-                        std::cmp::Ordering::Less => {
-                            let r = vertices.len() as i64 + i;
-                            if r < 0 {
-                                return Err(MeshError::IndexOutOfRange {
-                                    format: Format::Obj,
-                                    location: Location::Line(line),
-                                    index: i,
-                                    vertex_count: vertices.len(),
-                                });
-                            }
-                            r
-                        }
-                    };
-                    corners.push((zero_based, k));
+                    corners.push((obj_corner(t, line, vertices.len())?, k));
                 }
                 if corners.len() < 3 {
                     return Err(MeshError::FaceTooFewVertices {
@@ -1229,10 +1199,55 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
             _ => {}
         }
     }
+    Ok((vertices, faces))
+}
 
-    // range check (positive indices may be forward references)
-    let nv = vertices.len();
-    for f in &faces {
+/// The zero-based vertex of corner `t` (`i`, `i/t`, `i//n`, `i/t/n`) after `known` vertices.
+fn obj_corner(t: &str, line: usize, known: usize) -> Result<i64, MeshError> {
+    let vtxt = t.split('/').next().unwrap_or("");
+    // the vt / vn parts must be integers or empty
+    for part in t.split('/').skip(1) {
+        if !part.is_empty() && part.parse::<i64>().is_err() {
+            return Err(MeshError::BadNumber {
+                format: Format::Obj,
+                location: Location::Line(line),
+                token: t.to_string(),
+            });
+        }
+    }
+    if t.split('/').count() > 3 {
+        return Err(MeshError::BadNumber {
+            format: Format::Obj,
+            location: Location::Line(line),
+            token: t.to_string(),
+        });
+    }
+    let i: i64 = vtxt.parse().map_err(|_| MeshError::BadNumber {
+        format: Format::Obj,
+        location: Location::Line(line),
+        token: t.to_string(),
+    })?;
+    match i.cmp(&0) {
+        std::cmp::Ordering::Greater => Ok(i - 1),
+        std::cmp::Ordering::Equal => Err(MeshError::ZeroIndex { line }),
+        std::cmp::Ordering::Less => {
+            let r = known as i64 + i;
+            if r < 0 {
+                return Err(MeshError::IndexOutOfRange {
+                    format: Format::Obj,
+                    location: Location::Line(line),
+                    index: i,
+                    vertex_count: known,
+                });
+            }
+            Ok(r)
+        }
+    }
+}
+
+/// Every face corner names one of the `nv` vertices (checked last: forward references).
+fn obj_range_check(faces: &[ObjFace], nv: usize) -> Result<(), MeshError> {
+    for f in faces {
         for &(i, _) in &f.corners {
             if i as usize >= nv {
                 return Err(MeshError::IndexOutOfRange {
@@ -1244,7 +1259,15 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
             }
         }
     }
+    Ok(())
+}
 
+/// The triangles of the faces `opts` keeps, as tinyobjloader triangulates them.
+fn obj_triangles(
+    vertices: &[[f32; 3]],
+    faces: &[ObjFace],
+    opts: &ObjOptions,
+) -> Result<Vec<[u32; 3]>, MeshError> {
     let mut tris: Vec<[u32; 3]> = Vec::new();
     for f in faces
         .iter()
@@ -1252,7 +1275,7 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
     {
         let idx: Vec<u32> = f.corners.iter().map(|&(i, _)| i as u32).collect();
         let before = tris.len();
-        let complete = triangulate_polygon(&vertices, &idx, &mut tris);
+        let complete = triangulate_polygon(vertices, &idx, &mut tris);
         if !complete && opts.strict_polygons {
             return Err(MeshError::PolygonNotTriangulated {
                 line: f.line,
@@ -1261,10 +1284,7 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
             });
         }
     }
-    Ok(Mesh {
-        vertices,
-        faces: tris,
-    })
+    Ok(tris)
 }
 
 /// tinyobjloader's triangulation: triangles as is, quads split along the shorter diagonal
