@@ -1772,8 +1772,40 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
         }
     }
     let tol = maxabs * f64::powi(2.0, -46);
+    let (corners, simplex) = initial_simplex(pts, tol)?;
+    let mut hull = Quickhull {
+        pts,
+        tol,
+        faces: simplex.iter().map(|v| HullFace::new(pts, *v)).collect(),
+        edges: HashMap::new(),
+    };
+    for (fi, f) in hull.faces.iter().enumerate() {
+        for k in 0..3 {
+            hull.edges.insert((f.v[k], f.v[(k + 1) % 3]), fi);
+        }
+    }
+    let all: Vec<usize> = (0..pts.len()).filter(|i| !corners.contains(i)).collect();
+    hull.assign(&[0, 1, 2, 3], &all);
 
-    // initial simplex from the axis extremes
+    let mut stack: Vec<usize> = (0..4).collect();
+    let mut guard = 0usize;
+    while let Some(fi) = stack.pop() {
+        if !hull.faces[fi].alive || hull.faces[fi].outside.is_empty() {
+            continue;
+        }
+        guard += 1;
+        if guard > 16 * pts.len() + 64 {
+            return Err(MeshError::HullFailed {
+                reason: "no progress",
+            });
+        }
+        stack.extend(hull.grow(fi)?);
+    }
+    Ok(hull.faces.iter().filter(|f| f.alive).map(|f| f.v).collect())
+}
+
+/// The initial simplex from the axis extremes: its corners and its four faces, outward.
+fn initial_simplex(pts: &[V3], tol: f64) -> Result<([usize; 4], [[usize; 3]; 4]), MeshError> {
     let mut ext = [0usize; 6];
     for (i, p) in pts.iter().enumerate() {
         for k in 0..3 {
@@ -1840,60 +1872,89 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
     } else {
         [[i0, i1, i2], [i0, i3, i1], [i1, i3, i2], [i2, i3, i0]]
     };
-    let mut faces: Vec<HullFace> = simplex.iter().map(|v| HullFace::new(pts, *v)).collect();
-    let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
-    for (fi, f) in faces.iter().enumerate() {
-        for k in 0..3 {
-            edges.insert((f.v[k], f.v[(k + 1) % 3]), fi);
-        }
-    }
-    let in_simplex = |i: usize| i == i0 || i == i1 || i == i2 || i == i3;
-    let assign = |faces: &mut Vec<HullFace>, cand: &[usize], ids: &[usize], pts: &[V3]| {
+    Ok(([i0, i1, i2, i3], simplex))
+}
+
+/// The hull being built: its faces (dead ones kept, by index), each directed edge's face.
+struct Quickhull<'a> {
+    pts: &'a [V3],
+    tol: f64,
+    faces: Vec<HullFace>,
+    edges: HashMap<(usize, usize), usize>,
+}
+
+impl Quickhull<'_> {
+    /// Gives each point of `ids` to the face of `cand` it is farthest outside of, if any.
+    fn assign(&mut self, cand: &[usize], ids: &[usize]) {
         for &p in ids {
             let mut bestf = None;
-            let mut bestd = tol;
+            let mut bestd = self.tol;
             for &fi in cand {
-                let d = faces[fi].dist(&pts[p]);
+                let d = self.faces[fi].dist(&self.pts[p]);
                 if d > bestd {
                     bestd = d;
                     bestf = Some(fi);
                 }
             }
             if let Some(fi) = bestf {
-                faces[fi].outside.push(p);
+                self.faces[fi].outside.push(p);
             }
         }
-    };
-    let all: Vec<usize> = (0..pts.len()).filter(|&i| !in_simplex(i)).collect();
-    assign(&mut faces, &[0, 1, 2, 3], &all, pts);
+    }
 
-    let mut stack: Vec<usize> = (0..4).collect();
-    let mut guard = 0usize;
-    while let Some(fi) = stack.pop() {
-        if !faces[fi].alive || faces[fi].outside.is_empty() {
-            continue;
+    /// Adds face `fi`'s farthest outside point, a cone to the horizon; returns the new faces.
+    fn grow(&mut self, fi: usize) -> Result<Vec<usize>, MeshError> {
+        let eye = self.eye(fi);
+        let (visible, is_vis) = self.visible(fi, eye)?;
+        let horizon = self.horizon(&visible, &is_vis)?;
+        let mut orphans = Vec::new();
+        for &f in &visible {
+            self.faces[f].alive = false;
+            let v = self.faces[f].v;
+            for e in 0..3 {
+                self.edges.remove(&(v[e], v[(e + 1) % 3]));
+            }
+            orphans.append(&mut self.faces[f].outside);
         }
-        guard += 1;
-        if guard > 16 * pts.len() + 64 {
-            return Err(MeshError::HullFailed {
-                reason: "no progress",
-            });
-        }
-        // furthest outside point
-        let eye = {
-            let f = &faces[fi];
-            let mut e = f.outside[0];
-            let mut d = f.dist(&pts[e]);
-            for &p in &f.outside[1..] {
-                let dp = f.dist(&pts[p]);
-                if dp > d {
-                    d = dp;
-                    e = p;
+        let mut newf = Vec::with_capacity(horizon.len());
+        for (a, b) in horizon {
+            let id = self.faces.len();
+            self.faces.push(HullFace::new(self.pts, [a, b, eye]));
+            for key in [(a, b), (b, eye), (eye, a)] {
+                if self.edges.insert(key, id).is_some() {
+                    return Err(MeshError::HullFailed {
+                        reason: "non-manifold horizon",
+                    });
                 }
             }
-            e
-        };
-        // visible region by flood fill
+            newf.push(id);
+        }
+        orphans.retain(|&p| p != eye);
+        self.assign(&newf, &orphans);
+        Ok(newf)
+    }
+
+    /// The point farthest outside face `fi` (the first of equals).
+    fn eye(&self, fi: usize) -> usize {
+        let f = &self.faces[fi];
+        let mut e = f.outside[0];
+        let mut d = f.dist(&self.pts[e]);
+        for &p in &f.outside[1..] {
+            let dp = f.dist(&self.pts[p]);
+            if dp > d {
+                d = dp;
+                e = p;
+            }
+        }
+        e
+    }
+
+    /// The faces `eye` sees (flood fill from `fi`), and whether each face looked at is seen.
+    fn visible(
+        &self,
+        fi: usize,
+        eye: usize,
+    ) -> Result<(Vec<usize>, HashMap<usize, bool>), MeshError> {
         let mut visible = vec![fi];
         let mut is_vis: HashMap<usize, bool> = HashMap::new();
         is_vis.insert(fi, true);
@@ -1901,9 +1962,9 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
         while k < visible.len() {
             let f = visible[k];
             k += 1;
-            let v = faces[f].v;
+            let v = self.faces[f].v;
             for e in 0..3 {
-                let Some(&g) = edges.get(&(v[(e + 1) % 3], v[e])) else {
+                let Some(&g) = self.edges.get(&(v[(e + 1) % 3], v[e])) else {
                     return Err(MeshError::HullFailed {
                         reason: "open hull",
                     });
@@ -1911,20 +1972,28 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
                 if is_vis.contains_key(&g) {
                     continue;
                 }
-                let vis = faces[g].dist(&pts[eye]) > tol;
+                let vis = self.faces[g].dist(&self.pts[eye]) > self.tol;
                 is_vis.insert(g, vis);
                 if vis {
                     visible.push(g);
                 }
             }
         }
-        // horizon edges
+        Ok((visible, is_vis))
+    }
+
+    /// The horizon: the visible faces' edges whose other face is not visible, as they run.
+    fn horizon(
+        &self,
+        visible: &[usize],
+        is_vis: &HashMap<usize, bool>,
+    ) -> Result<Vec<(usize, usize)>, MeshError> {
         let mut horizon = Vec::new();
-        for &f in &visible {
-            let v = faces[f].v;
+        for &f in visible {
+            let v = self.faces[f].v;
             for e in 0..3 {
                 let (a, b) = (v[e], v[(e + 1) % 3]);
-                let Some(&g) = edges.get(&(b, a)) else {
+                let Some(&g) = self.edges.get(&(b, a)) else {
                     return Err(MeshError::HullFailed {
                         reason: "open hull",
                     });
@@ -1934,33 +2003,8 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
                 }
             }
         }
-        let mut orphans = Vec::new();
-        for &f in &visible {
-            faces[f].alive = false;
-            let v = faces[f].v;
-            for e in 0..3 {
-                edges.remove(&(v[e], v[(e + 1) % 3]));
-            }
-            orphans.append(&mut faces[f].outside);
-        }
-        let mut newf = Vec::with_capacity(horizon.len());
-        for (a, b) in horizon {
-            let id = faces.len();
-            faces.push(HullFace::new(pts, [a, b, eye]));
-            for key in [(a, b), (b, eye), (eye, a)] {
-                if edges.insert(key, id).is_some() {
-                    return Err(MeshError::HullFailed {
-                        reason: "non-manifold horizon",
-                    });
-                }
-            }
-            newf.push(id);
-        }
-        orphans.retain(|&p| p != eye);
-        assign(&mut faces, &newf, &orphans, pts);
-        stack.extend(newf.iter().copied());
+        Ok(horizon)
     }
-    Ok(faces.iter().filter(|f| f.alive).map(|f| f.v).collect())
 }
 
 // ------------------------------------------------------------------------------------------------
