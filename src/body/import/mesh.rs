@@ -2140,21 +2140,7 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
 
     // half-edge orientation check (on untransformed vertices; only exact refuses)
     if mode == InertiaMode::Exact {
-        let mut he: Vec<(usize, usize)> = Vec::new();
-        for f in &faces {
-            if triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false).0 > MJMINVAL.sqrt() {
-                he.push((f[0], f[1]));
-                he.push((f[1], f[2]));
-                he.push((f[2], f[0]));
-            }
-        }
-        he.sort();
-        if let Some(w) = he.windows(2).find(|w| w[0] == w[1]) {
-            return Err(MeshError::InconsistentOrientation {
-                vertex_a: w[0].0 + 1,
-                vertex_b: w[0].1 + 1,
-            });
-        }
+        check_orientation(&dv, &faces)?;
     }
 
     // convex hull
@@ -2175,8 +2161,59 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
             f.swap(1, 2);
         }
     }
+    user_transform(&mut dv, asset);
 
-    // user transformations
+    let facecen = face_centroid(&dv, &faces)?;
+    let vol_faces: &[[usize; 3]] = if mode == InertiaMode::Convex {
+        &hull
+    } else {
+        &faces
+    };
+    let com = if mode == InertiaMode::Shell {
+        shell_com(&dv, &faces, &facecen)?
+    } else {
+        solid_com(&dv, vol_faces, &facecen, mode)?
+    };
+    let inertia_faces: &[[usize; 3]] = if mode == InertiaMode::Convex {
+        &hull
+    } else {
+        &faces
+    };
+    let (full, volume) = second_moments(&dv, inertia_faces, &com, mode);
+    let (eigval, quat, boxsz) = principal(&full, volume)?;
+    Ok(MeshInertia {
+        volume,
+        com: Vector3::new(com[0], com[1], com[2]),
+        inertia: Matrix3::from_row_slice(&full),
+        principal: Vector3::new(eigval[0], eigval[1], eigval[2]),
+        quat,
+        boxsz,
+        faces_used: inertia_faces.len(),
+    })
+}
+
+/// MuJoCo's half-edge check (`inertia="exact"`): no directed edge twice among non-tiny faces.
+fn check_orientation(dv: &[V3], faces: &[[usize; 3]]) -> Result<(), MeshError> {
+    let mut he: Vec<(usize, usize)> = Vec::new();
+    for f in faces {
+        if triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false).0 > MJMINVAL.sqrt() {
+            he.push((f[0], f[1]));
+            he.push((f[1], f[2]));
+            he.push((f[2], f[0]));
+        }
+    }
+    he.sort();
+    if let Some(w) = he.windows(2).find(|w| w[0] == w[1]) {
+        return Err(MeshError::InconsistentOrientation {
+            vertex_a: w[0].0 + 1,
+            vertex_b: w[0].1 + 1,
+        });
+    }
+    Ok(())
+}
+
+/// The asset's `refpos`, `refquat` and `scale` applied to the vertices, in MuJoCo's order.
+fn user_transform(dv: &mut [V3], asset: &MeshAsset) {
     let rp = asset.refpos;
     if rp != [0.0; 3] {
         for v in dv.iter_mut() {
@@ -2202,11 +2239,13 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
             v[2] *= sc[2];
         }
     }
+}
 
-    // centroid of faces
+/// `facecen`: the area-weighted centroid of the faces (MuJoCo's `ComputeFaceCentroid`).
+fn face_centroid(dv: &[V3], faces: &[[usize; 3]]) -> Result<V3, MeshError> {
     let mut facecen = [0.0; 3];
     let mut total_area = 0.0;
-    for f in &faces {
+    for f in faces {
         let (area, _, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false);
         facecen[0] += area * c[0];
         facecen[1] += area * c[1];
@@ -2223,57 +2262,65 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
     if total_area < MJMINVAL {
         return Err(MeshError::SurfaceAreaTooSmall);
     }
+    Ok(facecen)
+}
 
-    let vol_faces: &[[usize; 3]] = if mode == InertiaMode::Convex {
-        &hull
-    } else {
-        &faces
-    };
-
-    // centre of mass and volume / area
+/// The centre of mass of the surface ([`InertiaMode::Shell`]): the faces weighted by area.
+fn shell_com(dv: &[V3], faces: &[[usize; 3]], facecen: &V3) -> Result<V3, MeshError> {
     let mut com = [0.0; 3];
-    if mode == InertiaMode::Shell {
-        let mut surface = 0.0;
-        for f in &faces {
-            let (area, _, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false);
-            surface += area;
-            for k in 0..3 {
-                com[k] += area * (c[k] * 3.0 / 4.0 + facecen[k] / 4.0);
-            }
-        }
-        if surface >= MJMINVAL {
-            com = [com[0] / surface, com[1] / surface, com[2] / surface];
-        }
-        if surface < MJMINVAL {
-            return Err(MeshError::SurfaceAreaTooSmall);
-        }
-    } else {
-        let mut total = 0.0;
-        for f in vol_faces {
-            let (area, n, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], true);
-            let vec = [c[0] - facecen[0], c[1] - facecen[1], c[2] - facecen[2]];
-            let mut volume = dot3(&vec, &n) * area / 3.0;
-            if mode == InertiaMode::Legacy {
-                volume = volume.abs();
-            }
-            total += volume;
-            for k in 0..3 {
-                com[k] += volume * (c[k] * 3.0 / 4.0 + facecen[k] / 4.0);
-            }
-        }
-        if total >= MJMINVAL {
-            com = [com[0] / total, com[1] / total, com[2] / total];
-        }
-        if total < MJMINVAL {
-            return Err(if total < 0.0 {
-                MeshError::NegativeVolume { volume: total }
-            } else {
-                MeshError::VolumeTooSmall { volume: total }
-            });
+    let mut surface = 0.0;
+    for f in faces {
+        let (area, _, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false);
+        surface += area;
+        for k in 0..3 {
+            com[k] += area * (c[k] * 3.0 / 4.0 + facecen[k] / 4.0);
         }
     }
+    if surface >= MJMINVAL {
+        com = [com[0] / surface, com[1] / surface, com[2] / surface];
+    }
+    if surface < MJMINVAL {
+        return Err(MeshError::SurfaceAreaTooSmall);
+    }
+    Ok(com)
+}
 
-    // second moments about the centre of mass
+/// The solid's centre of mass: pyramids from `facecen`, signed (absolute for `Legacy`).
+fn solid_com(
+    dv: &[V3],
+    faces: &[[usize; 3]],
+    facecen: &V3,
+    mode: InertiaMode,
+) -> Result<V3, MeshError> {
+    let mut com = [0.0; 3];
+    let mut total = 0.0;
+    for f in faces {
+        let (area, n, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], true);
+        let vec = [c[0] - facecen[0], c[1] - facecen[1], c[2] - facecen[2]];
+        let mut volume = dot3(&vec, &n) * area / 3.0;
+        if mode == InertiaMode::Legacy {
+            volume = volume.abs();
+        }
+        total += volume;
+        for k in 0..3 {
+            com[k] += volume * (c[k] * 3.0 / 4.0 + facecen[k] / 4.0);
+        }
+    }
+    if total >= MJMINVAL {
+        com = [com[0] / total, com[1] / total, com[2] / total];
+    }
+    if total < MJMINVAL {
+        return Err(if total < 0.0 {
+            MeshError::NegativeVolume { volume: total }
+        } else {
+            MeshError::VolumeTooSmall { volume: total }
+        });
+    }
+    Ok(com)
+}
+
+/// The tensor about `com` (row-major) from pyramids `(com, face)`, and their volume (area).
+fn second_moments(dv: &[V3], faces: &[[usize; 3]], com: &V3, mode: InertiaMode) -> (M9, f64) {
     let vc: Vec<V3> = dv
         .iter()
         .map(|v| [v[0] - com[0], v[1] - com[1], v[2] - com[2]])
@@ -2281,17 +2328,12 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
     const K: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
     let mut p = [0.0f64; 6];
     let mut total_volume = 0.0;
-    let inertia_faces: &[[usize; 3]] = if mode == InertiaMode::Convex {
-        &hull
-    } else {
-        &faces
-    };
     let cdiv = if mode == InertiaMode::Shell {
         12.0
     } else {
         20.0
     };
-    for f in inertia_faces {
+    for f in faces {
         let (d, e, ff) = (&vc[f[0]], &vc[f[1]], &vc[f[2]]);
         let (area, n, c) = triangle(d, e, ff, true);
         let mut volume = if mode == InertiaMode::Shell {
@@ -2318,7 +2360,12 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
     let full: M9 = [
         inert[0], inert[3], inert[4], inert[3], inert[1], inert[5], inert[4], inert[5], inert[2],
     ];
-    let (eigval, quat) = eig3(&full, 1e-7);
+    (full, total_volume)
+}
+
+/// The principal moments and frame (`mjuu_eig3` at `1e-7`), checked, and the inertia box.
+fn principal(full: &M9, volume: f64) -> Result<(V3, Q4, V3), MeshError> {
+    let (eigval, quat) = eig3(full, 1e-7);
     if eigval[2] <= 0.0 {
         return Err(MeshError::EigenvalueNotPositive);
     }
@@ -2329,21 +2376,12 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
     {
         return Err(MeshError::TriangleInequality);
     }
-    let volume = total_volume;
     let boxsz = [
         0.5 * (6.0 * (eigval[1] + eigval[2] - eigval[0]) / volume).sqrt(),
         0.5 * (6.0 * (eigval[0] + eigval[2] - eigval[1]) / volume).sqrt(),
         0.5 * (6.0 * (eigval[0] + eigval[1] - eigval[2]) / volume).sqrt(),
     ];
-    Ok(MeshInertia {
-        volume,
-        com: Vector3::new(com[0], com[1], com[2]),
-        inertia: Matrix3::from_row_slice(&full),
-        principal: Vector3::new(eigval[0], eigval[1], eigval[2]),
-        quat,
-        boxsz,
-        faces_used: inertia_faces.len(),
-    })
+    Ok((eigval, quat, boxsz))
 }
 
 /// How the geom's mass is given.
