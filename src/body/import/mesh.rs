@@ -262,6 +262,48 @@ impl fmt::Display for MeshError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         use MeshError::*;
         match self {
+            Io { .. }
+            | UnsupportedExtension { .. }
+            | NotText { .. }
+            | StlEmpty
+            | StlTooShort { .. }
+            | StlTriangleCount { .. }
+            | StlTruncated { .. }
+            | StlTrailingBytes { .. }
+            | StlVertexOutOfBounds { .. }
+            | MshLayout { .. }
+            | AsciiStlRefused => self.fmt_file(f),
+            NonFiniteVertex { .. }
+            | BadNumber { .. }
+            | MissingCoordinate { .. }
+            | ZeroIndex { .. }
+            | IndexOutOfRange { .. }
+            | FaceTooFewVertices { .. }
+            | PolygonNotTriangulated { .. }
+            | AsciiStlSyntax { .. }
+            | InlineNotMultipleOf3 { .. }
+            | NoFaces { .. } => self.fmt_content(f),
+            TooFewVertices { .. }
+            | InconsistentOrientation { .. }
+            | SurfaceAreaTooSmall
+            | NegativeVolume { .. }
+            | VolumeTooSmall { .. }
+            | ColocatedVertices
+            | CollinearVertices
+            | CoplanarVertices
+            | HullFailed { .. }
+            | EigenvalueNotPositive
+            | TriangleInequality
+            | BadMass { .. } => self.fmt_processing(f),
+        }
+    }
+}
+
+impl MeshError {
+    /// The message of an error about the file as a whole: reading it, its kind, size, layout.
+    fn fmt_file(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use MeshError::*;
+        match self {
             Io { path, message } => write!(f, "could not read '{}': {message}", path.display()),
             UnsupportedExtension { path } => {
                 write!(f, "no decoder found for mesh file '{}'", path.display())
@@ -319,6 +361,20 @@ impl fmt::Display for MeshError {
                 "vertex in STL file exceeds maximum bounds: {value} at triangle {triangle}, \
                  corner {corner} (byte offset {byte_offset})"
             ),
+            MshLayout { why } => write!(f, "not a MuJoCo .msh mesh: {why}"),
+            AsciiStlRefused => write!(
+                f,
+                "an ASCII STL: MuJoCo 4.2 reads .stl files as binary only and refuses it (\"perhaps this is an ASCII file?\"); convert it to binary STL"
+            ),
+
+            _ => unreachable!("`fmt` sends the file's errors only"),
+        }
+    }
+
+    /// The message of an error in the file's content: a number, a vertex, a face, a line.
+    fn fmt_content(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use MeshError::*;
+        match self {
             NonFiniteVertex { format, location } => {
                 write!(f, "{format}: vertex coordinate is not finite at {location}")
             }
@@ -375,6 +431,14 @@ impl fmt::Display for MeshError {
                 write!(f, "{what} data must be a multiple of 3 (has {len} numbers)")
             }
             NoFaces { format } => write!(f, "{format}: no faces"),
+            _ => unreachable!("`fmt` sends the content's errors only"),
+        }
+    }
+
+    /// The message of an error of MuJoCo's mesh processing, in MuJoCo's words.
+    fn fmt_processing(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use MeshError::*;
+        match self {
             TooFewVertices { count } => write!(f, "at least 4 vertices required (have {count})"),
             InconsistentOrientation { vertex_a, vertex_b } => write!(
                 f,
@@ -413,11 +477,7 @@ impl fmt::Display for MeshError {
             EigenvalueNotPositive => write!(f, "eigenvalue of mesh inertia must be positive"),
             TriangleInequality => write!(f, "eigenvalues of mesh inertia violate A + B >= C"),
             BadMass { message } => f.write_str(message),
-            MshLayout { why } => write!(f, "not a MuJoCo .msh mesh: {why}"),
-            AsciiStlRefused => write!(
-                f,
-                "an ASCII STL: MuJoCo 4.2 reads .stl files as binary only and refuses it (\"perhaps this is an ASCII file?\"); convert it to binary STL"
-            ),
+            _ => unreachable!("`fmt` sends the processing's errors only"),
         }
     }
 }
@@ -809,29 +869,52 @@ fn parse_f32(tok: &str, format: Format, location: Location) -> Result<f32, MeshE
 /// `endfacet` / `endsolid`). Several `solid` blocks are read in sequence. Vertices are
 /// de-duplicated like binary STL.
 pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
-    let mut corners: Vec<[f32; 3]> = Vec::new();
-    // state machine over non-empty lines
-    #[derive(PartialEq)]
-    enum St {
-        Solid,
-        Facet,
-        Outer,
-        Vertex(usize),
-        EndLoop,
-        EndFacet,
-    }
-    let mut st = St::Solid;
-    let mut saw_solid = false;
+    let mut reader = AsciiStl {
+        st: StlState::Solid,
+        saw_solid: false,
+        corners: Vec::new(),
+    };
     for (ln, raw) in text.lines().enumerate() {
-        let line = ln + 1;
         let mut tok = raw.split_ascii_whitespace();
         let Some(first) = tok.next() else { continue };
+        reader.line(ln + 1, raw, first, tok)?;
+    }
+    reader.finish(text.lines().count())
+}
+
+/// Where the ASCII STL reader is in the `solid` / `facet` structure (over non-empty lines).
+#[derive(PartialEq)]
+enum StlState {
+    Solid,
+    Facet,
+    Outer,
+    Vertex(usize),
+    EndLoop,
+    EndFacet,
+}
+
+/// The ASCII STL reader's state: where it is, whether a `solid` was seen, the corners read.
+struct AsciiStl {
+    st: StlState,
+    saw_solid: bool,
+    corners: Vec<[f32; 3]>,
+}
+
+impl AsciiStl {
+    /// Reads the non-empty line `line` (`raw`, its first token `first`, the others `tok`).
+    fn line(
+        &mut self,
+        line: usize,
+        raw: &str,
+        first: &str,
+        mut tok: std::str::SplitAsciiWhitespace<'_>,
+    ) -> Result<(), MeshError> {
         let found = || raw.trim().to_string();
-        match st {
-            St::Solid => {
+        match self.st {
+            StlState::Solid => {
                 if first == "solid" {
-                    saw_solid = true;
-                    st = St::Facet;
+                    self.saw_solid = true;
+                    self.st = StlState::Facet;
                 } else {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -840,31 +923,12 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                     });
                 }
             }
-            St::Facet => match first {
+            StlState::Facet => match first {
                 "facet" => {
-                    // normal is ignored (MuJoCo computes its own), but must be well-formed
-                    if tok.next() != Some("normal") {
-                        return Err(MeshError::AsciiStlSyntax {
-                            line,
-                            expected: "facet normal nx ny nz",
-                            found: found(),
-                        });
-                    }
-                    for _ in 0..3 {
-                        let t = tok.next().ok_or(MeshError::AsciiStlSyntax {
-                            line,
-                            expected: "facet normal nx ny nz",
-                            found: found(),
-                        })?;
-                        t.parse::<f32>().map_err(|_| MeshError::BadNumber {
-                            format: Format::AsciiStl,
-                            location: Location::Line(line),
-                            token: t.to_string(),
-                        })?;
-                    }
-                    st = St::Outer;
+                    facet_normal(line, raw, tok)?;
+                    self.st = StlState::Outer;
                 }
-                "endsolid" => st = St::Solid,
+                "endsolid" => self.st = StlState::Solid,
                 _ => {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -873,9 +937,9 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                     })
                 }
             },
-            St::Outer => {
+            StlState::Outer => {
                 if first == "outer" && tok.next() == Some("loop") {
-                    st = St::Vertex(0);
+                    self.st = StlState::Vertex(0);
                 } else {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -884,7 +948,7 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                     });
                 }
             }
-            St::Vertex(k) => {
+            StlState::Vertex(k) => {
                 if first != "vertex" {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -892,24 +956,16 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                         found: found(),
                     });
                 }
-                let mut v = [0f32; 3];
-                for c in v.iter_mut() {
-                    let t = tok.next().ok_or(MeshError::MissingCoordinate {
-                        format: Format::AsciiStl,
-                        line,
-                    })?;
-                    *c = parse_f32(t, Format::AsciiStl, Location::Line(line))?;
-                }
-                corners.push(v);
-                st = if k == 2 {
-                    St::EndLoop
+                self.corners.push(stl_vertex(line, tok)?);
+                self.st = if k == 2 {
+                    StlState::EndLoop
                 } else {
-                    St::Vertex(k + 1)
+                    StlState::Vertex(k + 1)
                 };
             }
-            St::EndLoop => {
+            StlState::EndLoop => {
                 if first == "endloop" {
-                    st = St::EndFacet;
+                    self.st = StlState::EndFacet;
                 } else {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -918,9 +974,9 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                     });
                 }
             }
-            St::EndFacet => {
+            StlState::EndFacet => {
                 if first == "endfacet" {
-                    st = St::Facet;
+                    self.st = StlState::Facet;
                 } else {
                     return Err(MeshError::AsciiStlSyntax {
                         line,
@@ -930,31 +986,80 @@ pub fn read_stl_ascii(text: &str) -> Result<Mesh, MeshError> {
                 }
             }
         }
+        Ok(())
     }
-    let last = text.lines().count();
-    match st {
-        St::Solid | St::Facet if saw_solid => {}
-        St::Solid => {
-            return Err(MeshError::AsciiStlSyntax {
-                line: last.max(1),
-                expected: "solid",
-                found: String::new(),
-            })
+
+    /// The mesh once the `last` lines are read: the file must end between facets.
+    fn finish(self, last: usize) -> Result<Mesh, MeshError> {
+        match self.st {
+            StlState::Solid | StlState::Facet if self.saw_solid => {}
+            StlState::Solid => {
+                return Err(MeshError::AsciiStlSyntax {
+                    line: last.max(1),
+                    expected: "solid",
+                    found: String::new(),
+                })
+            }
+            _ => {
+                return Err(MeshError::AsciiStlSyntax {
+                    line: last,
+                    expected: "end of facet",
+                    found: "end of file".into(),
+                })
+            }
         }
-        _ => {
-            return Err(MeshError::AsciiStlSyntax {
-                line: last,
-                expected: "end of facet",
-                found: "end of file".into(),
-            })
+        if self.corners.is_empty() {
+            return Err(MeshError::NoFaces {
+                format: Format::AsciiStl,
+            });
         }
+        Ok(dedup_triangle_soup(&self.corners))
     }
-    if corners.is_empty() {
-        return Err(MeshError::NoFaces {
-            format: Format::AsciiStl,
+}
+
+/// The rest of a `facet` line, `normal nx ny nz`: ignored (MuJoCo computes its own), checked.
+fn facet_normal(
+    line: usize,
+    raw: &str,
+    mut tok: std::str::SplitAsciiWhitespace<'_>,
+) -> Result<(), MeshError> {
+    let found = || raw.trim().to_string();
+    if tok.next() != Some("normal") {
+        return Err(MeshError::AsciiStlSyntax {
+            line,
+            expected: "facet normal nx ny nz",
+            found: found(),
         });
     }
-    Ok(dedup_triangle_soup(&corners))
+    for _ in 0..3 {
+        let t = tok.next().ok_or(MeshError::AsciiStlSyntax {
+            line,
+            expected: "facet normal nx ny nz",
+            found: found(),
+        })?;
+        t.parse::<f32>().map_err(|_| MeshError::BadNumber {
+            format: Format::AsciiStl,
+            location: Location::Line(line),
+            token: t.to_string(),
+        })?;
+    }
+    Ok(())
+}
+
+/// The three coordinates of a `vertex` line (its tokens after `vertex`).
+fn stl_vertex(
+    line: usize,
+    mut tok: std::str::SplitAsciiWhitespace<'_>,
+) -> Result<[f32; 3], MeshError> {
+    let mut v = [0f32; 3];
+    for c in v.iter_mut() {
+        let t = tok.next().ok_or(MeshError::MissingCoordinate {
+            format: Format::AsciiStl,
+            line,
+        })?;
+        *c = parse_f32(t, Format::AsciiStl, Location::Line(line))?;
+    }
+    Ok(v)
 }
 
 /// Write a binary STL (80-byte header, count, 50-byte records with zero normals).
@@ -1025,11 +1130,6 @@ struct ObjFace {
 /// * `o`/`g` start a new group; `vt`, `vn`, `vp`, `s`, `usemtl`, `mtllib`, `l`, `p`, and any
 ///   other keyword are ignored; `#` starts a comment.
 pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
-    let mut vertices: Vec<[f32; 3]> = Vec::new();
-    let mut faces: Vec<ObjFace> = Vec::new();
-    let mut group = 0usize;
-    let mut group_has_faces = false;
-
     // tinyobjloader's line splitting: \n, \r\n and lone \r all end a line
     let normalized;
     let text = if text.contains('\r') {
@@ -1038,7 +1138,21 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
     } else {
         text
     };
+    let (vertices, faces) = obj_lines(text)?;
+    obj_range_check(&faces, vertices.len())?;
+    let tris = obj_triangles(&vertices, &faces, opts)?;
+    Ok(Mesh {
+        vertices,
+        faces: tris,
+    })
+}
 
+/// The vertices and the faces (with their groups) of an OBJ's lines.
+fn obj_lines(text: &str) -> Result<(Vec<[f32; 3]>, Vec<ObjFace>), MeshError> {
+    let mut vertices: Vec<[f32; 3]> = Vec::new();
+    let mut faces: Vec<ObjFace> = Vec::new();
+    let mut group = 0usize;
+    let mut group_has_faces = false;
     for (ln, raw) in text.split('\n').enumerate() {
         let line = ln + 1;
         let content = match raw.find('#') {
@@ -1062,46 +1176,7 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
             "f" => {
                 let mut corners = Vec::new();
                 for (k, t) in tok.enumerate() {
-                    let vtxt = t.split('/').next().unwrap_or("");
-                    // the vt / vn parts must be integers or empty
-                    for part in t.split('/').skip(1) {
-                        if !part.is_empty() && part.parse::<i64>().is_err() {
-                            return Err(MeshError::BadNumber {
-                                format: Format::Obj,
-                                location: Location::Line(line),
-                                token: t.to_string(),
-                            });
-                        }
-                    }
-                    if t.split('/').count() > 3 {
-                        return Err(MeshError::BadNumber {
-                            format: Format::Obj,
-                            location: Location::Line(line),
-                            token: t.to_string(),
-                        });
-                    }
-                    let i: i64 = vtxt.parse().map_err(|_| MeshError::BadNumber {
-                        format: Format::Obj,
-                        location: Location::Line(line),
-                        token: t.to_string(),
-                    })?;
-                    let zero_based = match i.cmp(&0) {
-                        std::cmp::Ordering::Greater => i - 1,
-                        std::cmp::Ordering::Equal => return Err(MeshError::ZeroIndex { line }),
-                        std::cmp::Ordering::Less => {
-                            let r = vertices.len() as i64 + i;
-                            if r < 0 {
-                                return Err(MeshError::IndexOutOfRange {
-                                    format: Format::Obj,
-                                    location: Location::Line(line),
-                                    index: i,
-                                    vertex_count: vertices.len(),
-                                });
-                            }
-                            r
-                        }
-                    };
-                    corners.push((zero_based, k));
+                    corners.push((obj_corner(t, line, vertices.len())?, k));
                 }
                 if corners.len() < 3 {
                     return Err(MeshError::FaceTooFewVertices {
@@ -1124,10 +1199,55 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
             _ => {}
         }
     }
+    Ok((vertices, faces))
+}
 
-    // range check (positive indices may be forward references)
-    let nv = vertices.len();
-    for f in &faces {
+/// The zero-based vertex of corner `t` (`i`, `i/t`, `i//n`, `i/t/n`) after `known` vertices.
+fn obj_corner(t: &str, line: usize, known: usize) -> Result<i64, MeshError> {
+    let vtxt = t.split('/').next().unwrap_or("");
+    // the vt / vn parts must be integers or empty
+    for part in t.split('/').skip(1) {
+        if !part.is_empty() && part.parse::<i64>().is_err() {
+            return Err(MeshError::BadNumber {
+                format: Format::Obj,
+                location: Location::Line(line),
+                token: t.to_string(),
+            });
+        }
+    }
+    if t.split('/').count() > 3 {
+        return Err(MeshError::BadNumber {
+            format: Format::Obj,
+            location: Location::Line(line),
+            token: t.to_string(),
+        });
+    }
+    let i: i64 = vtxt.parse().map_err(|_| MeshError::BadNumber {
+        format: Format::Obj,
+        location: Location::Line(line),
+        token: t.to_string(),
+    })?;
+    match i.cmp(&0) {
+        std::cmp::Ordering::Greater => Ok(i - 1),
+        std::cmp::Ordering::Equal => Err(MeshError::ZeroIndex { line }),
+        std::cmp::Ordering::Less => {
+            let r = known as i64 + i;
+            if r < 0 {
+                return Err(MeshError::IndexOutOfRange {
+                    format: Format::Obj,
+                    location: Location::Line(line),
+                    index: i,
+                    vertex_count: known,
+                });
+            }
+            Ok(r)
+        }
+    }
+}
+
+/// Every face corner names one of the `nv` vertices (checked last: forward references).
+fn obj_range_check(faces: &[ObjFace], nv: usize) -> Result<(), MeshError> {
+    for f in faces {
         for &(i, _) in &f.corners {
             if i as usize >= nv {
                 return Err(MeshError::IndexOutOfRange {
@@ -1139,7 +1259,15 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
             }
         }
     }
+    Ok(())
+}
 
+/// The triangles of the faces `opts` keeps, as tinyobjloader triangulates them.
+fn obj_triangles(
+    vertices: &[[f32; 3]],
+    faces: &[ObjFace],
+    opts: &ObjOptions,
+) -> Result<Vec<[u32; 3]>, MeshError> {
     let mut tris: Vec<[u32; 3]> = Vec::new();
     for f in faces
         .iter()
@@ -1147,7 +1275,7 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
     {
         let idx: Vec<u32> = f.corners.iter().map(|&(i, _)| i as u32).collect();
         let before = tris.len();
-        let complete = triangulate_polygon(&vertices, &idx, &mut tris);
+        let complete = triangulate_polygon(vertices, &idx, &mut tris);
         if !complete && opts.strict_polygons {
             return Err(MeshError::PolygonNotTriangulated {
                 line: f.line,
@@ -1156,10 +1284,7 @@ pub fn read_obj_with(text: &str, opts: &ObjOptions) -> Result<Mesh, MeshError> {
             });
         }
     }
-    Ok(Mesh {
-        vertices,
-        faces: tris,
-    })
+    Ok(tris)
 }
 
 /// tinyobjloader's triangulation: triangles as is, quads split along the shorter diagonal
@@ -1647,8 +1772,40 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
         }
     }
     let tol = maxabs * f64::powi(2.0, -46);
+    let (corners, simplex) = initial_simplex(pts, tol)?;
+    let mut hull = Quickhull {
+        pts,
+        tol,
+        faces: simplex.iter().map(|v| HullFace::new(pts, *v)).collect(),
+        edges: HashMap::new(),
+    };
+    for (fi, f) in hull.faces.iter().enumerate() {
+        for k in 0..3 {
+            hull.edges.insert((f.v[k], f.v[(k + 1) % 3]), fi);
+        }
+    }
+    let all: Vec<usize> = (0..pts.len()).filter(|i| !corners.contains(i)).collect();
+    hull.assign(&[0, 1, 2, 3], &all);
 
-    // initial simplex from the axis extremes
+    let mut stack: Vec<usize> = (0..4).collect();
+    let mut guard = 0usize;
+    while let Some(fi) = stack.pop() {
+        if !hull.faces[fi].alive || hull.faces[fi].outside.is_empty() {
+            continue;
+        }
+        guard += 1;
+        if guard > 16 * pts.len() + 64 {
+            return Err(MeshError::HullFailed {
+                reason: "no progress",
+            });
+        }
+        stack.extend(hull.grow(fi)?);
+    }
+    Ok(hull.faces.iter().filter(|f| f.alive).map(|f| f.v).collect())
+}
+
+/// The initial simplex from the axis extremes: its corners and its four faces, outward.
+fn initial_simplex(pts: &[V3], tol: f64) -> Result<([usize; 4], [[usize; 3]; 4]), MeshError> {
     let mut ext = [0usize; 6];
     for (i, p) in pts.iter().enumerate() {
         for k in 0..3 {
@@ -1715,60 +1872,89 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
     } else {
         [[i0, i1, i2], [i0, i3, i1], [i1, i3, i2], [i2, i3, i0]]
     };
-    let mut faces: Vec<HullFace> = simplex.iter().map(|v| HullFace::new(pts, *v)).collect();
-    let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
-    for (fi, f) in faces.iter().enumerate() {
-        for k in 0..3 {
-            edges.insert((f.v[k], f.v[(k + 1) % 3]), fi);
-        }
-    }
-    let in_simplex = |i: usize| i == i0 || i == i1 || i == i2 || i == i3;
-    let assign = |faces: &mut Vec<HullFace>, cand: &[usize], ids: &[usize], pts: &[V3]| {
+    Ok(([i0, i1, i2, i3], simplex))
+}
+
+/// The hull being built: its faces (dead ones kept, by index), each directed edge's face.
+struct Quickhull<'a> {
+    pts: &'a [V3],
+    tol: f64,
+    faces: Vec<HullFace>,
+    edges: HashMap<(usize, usize), usize>,
+}
+
+impl Quickhull<'_> {
+    /// Gives each point of `ids` to the face of `cand` it is farthest outside of, if any.
+    fn assign(&mut self, cand: &[usize], ids: &[usize]) {
         for &p in ids {
             let mut bestf = None;
-            let mut bestd = tol;
+            let mut bestd = self.tol;
             for &fi in cand {
-                let d = faces[fi].dist(&pts[p]);
+                let d = self.faces[fi].dist(&self.pts[p]);
                 if d > bestd {
                     bestd = d;
                     bestf = Some(fi);
                 }
             }
             if let Some(fi) = bestf {
-                faces[fi].outside.push(p);
+                self.faces[fi].outside.push(p);
             }
         }
-    };
-    let all: Vec<usize> = (0..pts.len()).filter(|&i| !in_simplex(i)).collect();
-    assign(&mut faces, &[0, 1, 2, 3], &all, pts);
+    }
 
-    let mut stack: Vec<usize> = (0..4).collect();
-    let mut guard = 0usize;
-    while let Some(fi) = stack.pop() {
-        if !faces[fi].alive || faces[fi].outside.is_empty() {
-            continue;
+    /// Adds face `fi`'s farthest outside point, a cone to the horizon; returns the new faces.
+    fn grow(&mut self, fi: usize) -> Result<Vec<usize>, MeshError> {
+        let eye = self.eye(fi);
+        let (visible, is_vis) = self.visible(fi, eye)?;
+        let horizon = self.horizon(&visible, &is_vis)?;
+        let mut orphans = Vec::new();
+        for &f in &visible {
+            self.faces[f].alive = false;
+            let v = self.faces[f].v;
+            for e in 0..3 {
+                self.edges.remove(&(v[e], v[(e + 1) % 3]));
+            }
+            orphans.append(&mut self.faces[f].outside);
         }
-        guard += 1;
-        if guard > 16 * pts.len() + 64 {
-            return Err(MeshError::HullFailed {
-                reason: "no progress",
-            });
-        }
-        // furthest outside point
-        let eye = {
-            let f = &faces[fi];
-            let mut e = f.outside[0];
-            let mut d = f.dist(&pts[e]);
-            for &p in &f.outside[1..] {
-                let dp = f.dist(&pts[p]);
-                if dp > d {
-                    d = dp;
-                    e = p;
+        let mut newf = Vec::with_capacity(horizon.len());
+        for (a, b) in horizon {
+            let id = self.faces.len();
+            self.faces.push(HullFace::new(self.pts, [a, b, eye]));
+            for key in [(a, b), (b, eye), (eye, a)] {
+                if self.edges.insert(key, id).is_some() {
+                    return Err(MeshError::HullFailed {
+                        reason: "non-manifold horizon",
+                    });
                 }
             }
-            e
-        };
-        // visible region by flood fill
+            newf.push(id);
+        }
+        orphans.retain(|&p| p != eye);
+        self.assign(&newf, &orphans);
+        Ok(newf)
+    }
+
+    /// The point farthest outside face `fi` (the first of equals).
+    fn eye(&self, fi: usize) -> usize {
+        let f = &self.faces[fi];
+        let mut e = f.outside[0];
+        let mut d = f.dist(&self.pts[e]);
+        for &p in &f.outside[1..] {
+            let dp = f.dist(&self.pts[p]);
+            if dp > d {
+                d = dp;
+                e = p;
+            }
+        }
+        e
+    }
+
+    /// The faces `eye` sees (flood fill from `fi`), and whether each face looked at is seen.
+    fn visible(
+        &self,
+        fi: usize,
+        eye: usize,
+    ) -> Result<(Vec<usize>, HashMap<usize, bool>), MeshError> {
         let mut visible = vec![fi];
         let mut is_vis: HashMap<usize, bool> = HashMap::new();
         is_vis.insert(fi, true);
@@ -1776,9 +1962,9 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
         while k < visible.len() {
             let f = visible[k];
             k += 1;
-            let v = faces[f].v;
+            let v = self.faces[f].v;
             for e in 0..3 {
-                let Some(&g) = edges.get(&(v[(e + 1) % 3], v[e])) else {
+                let Some(&g) = self.edges.get(&(v[(e + 1) % 3], v[e])) else {
                     return Err(MeshError::HullFailed {
                         reason: "open hull",
                     });
@@ -1786,20 +1972,28 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
                 if is_vis.contains_key(&g) {
                     continue;
                 }
-                let vis = faces[g].dist(&pts[eye]) > tol;
+                let vis = self.faces[g].dist(&self.pts[eye]) > self.tol;
                 is_vis.insert(g, vis);
                 if vis {
                     visible.push(g);
                 }
             }
         }
-        // horizon edges
+        Ok((visible, is_vis))
+    }
+
+    /// The horizon: the visible faces' edges whose other face is not visible, as they run.
+    fn horizon(
+        &self,
+        visible: &[usize],
+        is_vis: &HashMap<usize, bool>,
+    ) -> Result<Vec<(usize, usize)>, MeshError> {
         let mut horizon = Vec::new();
-        for &f in &visible {
-            let v = faces[f].v;
+        for &f in visible {
+            let v = self.faces[f].v;
             for e in 0..3 {
                 let (a, b) = (v[e], v[(e + 1) % 3]);
-                let Some(&g) = edges.get(&(b, a)) else {
+                let Some(&g) = self.edges.get(&(b, a)) else {
                     return Err(MeshError::HullFailed {
                         reason: "open hull",
                     });
@@ -1809,33 +2003,8 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Result<Vec<[usize; 3]>, MeshError> {
                 }
             }
         }
-        let mut orphans = Vec::new();
-        for &f in &visible {
-            faces[f].alive = false;
-            let v = faces[f].v;
-            for e in 0..3 {
-                edges.remove(&(v[e], v[(e + 1) % 3]));
-            }
-            orphans.append(&mut faces[f].outside);
-        }
-        let mut newf = Vec::with_capacity(horizon.len());
-        for (a, b) in horizon {
-            let id = faces.len();
-            faces.push(HullFace::new(pts, [a, b, eye]));
-            for key in [(a, b), (b, eye), (eye, a)] {
-                if edges.insert(key, id).is_some() {
-                    return Err(MeshError::HullFailed {
-                        reason: "non-manifold horizon",
-                    });
-                }
-            }
-            newf.push(id);
-        }
-        orphans.retain(|&p| p != eye);
-        assign(&mut faces, &newf, &orphans, pts);
-        stack.extend(newf.iter().copied());
+        Ok(horizon)
     }
-    Ok(faces.iter().filter(|f| f.alive).map(|f| f.v).collect())
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -1971,21 +2140,7 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
 
     // half-edge orientation check (on untransformed vertices; only exact refuses)
     if mode == InertiaMode::Exact {
-        let mut he: Vec<(usize, usize)> = Vec::new();
-        for f in &faces {
-            if triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false).0 > MJMINVAL.sqrt() {
-                he.push((f[0], f[1]));
-                he.push((f[1], f[2]));
-                he.push((f[2], f[0]));
-            }
-        }
-        he.sort();
-        if let Some(w) = he.windows(2).find(|w| w[0] == w[1]) {
-            return Err(MeshError::InconsistentOrientation {
-                vertex_a: w[0].0 + 1,
-                vertex_b: w[0].1 + 1,
-            });
-        }
+        check_orientation(&dv, &faces)?;
     }
 
     // convex hull
@@ -2006,8 +2161,59 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
             f.swap(1, 2);
         }
     }
+    user_transform(&mut dv, asset);
 
-    // user transformations
+    let facecen = face_centroid(&dv, &faces)?;
+    let vol_faces: &[[usize; 3]] = if mode == InertiaMode::Convex {
+        &hull
+    } else {
+        &faces
+    };
+    let com = if mode == InertiaMode::Shell {
+        shell_com(&dv, &faces, &facecen)?
+    } else {
+        solid_com(&dv, vol_faces, &facecen, mode)?
+    };
+    let inertia_faces: &[[usize; 3]] = if mode == InertiaMode::Convex {
+        &hull
+    } else {
+        &faces
+    };
+    let (full, volume) = second_moments(&dv, inertia_faces, &com, mode);
+    let (eigval, quat, boxsz) = principal(&full, volume)?;
+    Ok(MeshInertia {
+        volume,
+        com: Vector3::new(com[0], com[1], com[2]),
+        inertia: Matrix3::from_row_slice(&full),
+        principal: Vector3::new(eigval[0], eigval[1], eigval[2]),
+        quat,
+        boxsz,
+        faces_used: inertia_faces.len(),
+    })
+}
+
+/// MuJoCo's half-edge check (`inertia="exact"`): no directed edge twice among non-tiny faces.
+fn check_orientation(dv: &[V3], faces: &[[usize; 3]]) -> Result<(), MeshError> {
+    let mut he: Vec<(usize, usize)> = Vec::new();
+    for f in faces {
+        if triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false).0 > MJMINVAL.sqrt() {
+            he.push((f[0], f[1]));
+            he.push((f[1], f[2]));
+            he.push((f[2], f[0]));
+        }
+    }
+    he.sort();
+    if let Some(w) = he.windows(2).find(|w| w[0] == w[1]) {
+        return Err(MeshError::InconsistentOrientation {
+            vertex_a: w[0].0 + 1,
+            vertex_b: w[0].1 + 1,
+        });
+    }
+    Ok(())
+}
+
+/// The asset's `refpos`, `refquat` and `scale` applied to the vertices, in MuJoCo's order.
+fn user_transform(dv: &mut [V3], asset: &MeshAsset) {
     let rp = asset.refpos;
     if rp != [0.0; 3] {
         for v in dv.iter_mut() {
@@ -2033,11 +2239,13 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
             v[2] *= sc[2];
         }
     }
+}
 
-    // centroid of faces
+/// `facecen`: the area-weighted centroid of the faces (MuJoCo's `ComputeFaceCentroid`).
+fn face_centroid(dv: &[V3], faces: &[[usize; 3]]) -> Result<V3, MeshError> {
     let mut facecen = [0.0; 3];
     let mut total_area = 0.0;
-    for f in &faces {
+    for f in faces {
         let (area, _, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false);
         facecen[0] += area * c[0];
         facecen[1] += area * c[1];
@@ -2054,57 +2262,65 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
     if total_area < MJMINVAL {
         return Err(MeshError::SurfaceAreaTooSmall);
     }
+    Ok(facecen)
+}
 
-    let vol_faces: &[[usize; 3]] = if mode == InertiaMode::Convex {
-        &hull
-    } else {
-        &faces
-    };
-
-    // centre of mass and volume / area
+/// The centre of mass of the surface ([`InertiaMode::Shell`]): the faces weighted by area.
+fn shell_com(dv: &[V3], faces: &[[usize; 3]], facecen: &V3) -> Result<V3, MeshError> {
     let mut com = [0.0; 3];
-    if mode == InertiaMode::Shell {
-        let mut surface = 0.0;
-        for f in &faces {
-            let (area, _, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false);
-            surface += area;
-            for k in 0..3 {
-                com[k] += area * (c[k] * 3.0 / 4.0 + facecen[k] / 4.0);
-            }
-        }
-        if surface >= MJMINVAL {
-            com = [com[0] / surface, com[1] / surface, com[2] / surface];
-        }
-        if surface < MJMINVAL {
-            return Err(MeshError::SurfaceAreaTooSmall);
-        }
-    } else {
-        let mut total = 0.0;
-        for f in vol_faces {
-            let (area, n, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], true);
-            let vec = [c[0] - facecen[0], c[1] - facecen[1], c[2] - facecen[2]];
-            let mut volume = dot3(&vec, &n) * area / 3.0;
-            if mode == InertiaMode::Legacy {
-                volume = volume.abs();
-            }
-            total += volume;
-            for k in 0..3 {
-                com[k] += volume * (c[k] * 3.0 / 4.0 + facecen[k] / 4.0);
-            }
-        }
-        if total >= MJMINVAL {
-            com = [com[0] / total, com[1] / total, com[2] / total];
-        }
-        if total < MJMINVAL {
-            return Err(if total < 0.0 {
-                MeshError::NegativeVolume { volume: total }
-            } else {
-                MeshError::VolumeTooSmall { volume: total }
-            });
+    let mut surface = 0.0;
+    for f in faces {
+        let (area, _, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], false);
+        surface += area;
+        for k in 0..3 {
+            com[k] += area * (c[k] * 3.0 / 4.0 + facecen[k] / 4.0);
         }
     }
+    if surface >= MJMINVAL {
+        com = [com[0] / surface, com[1] / surface, com[2] / surface];
+    }
+    if surface < MJMINVAL {
+        return Err(MeshError::SurfaceAreaTooSmall);
+    }
+    Ok(com)
+}
 
-    // second moments about the centre of mass
+/// The solid's centre of mass: pyramids from `facecen`, signed (absolute for `Legacy`).
+fn solid_com(
+    dv: &[V3],
+    faces: &[[usize; 3]],
+    facecen: &V3,
+    mode: InertiaMode,
+) -> Result<V3, MeshError> {
+    let mut com = [0.0; 3];
+    let mut total = 0.0;
+    for f in faces {
+        let (area, n, c) = triangle(&dv[f[0]], &dv[f[1]], &dv[f[2]], true);
+        let vec = [c[0] - facecen[0], c[1] - facecen[1], c[2] - facecen[2]];
+        let mut volume = dot3(&vec, &n) * area / 3.0;
+        if mode == InertiaMode::Legacy {
+            volume = volume.abs();
+        }
+        total += volume;
+        for k in 0..3 {
+            com[k] += volume * (c[k] * 3.0 / 4.0 + facecen[k] / 4.0);
+        }
+    }
+    if total >= MJMINVAL {
+        com = [com[0] / total, com[1] / total, com[2] / total];
+    }
+    if total < MJMINVAL {
+        return Err(if total < 0.0 {
+            MeshError::NegativeVolume { volume: total }
+        } else {
+            MeshError::VolumeTooSmall { volume: total }
+        });
+    }
+    Ok(com)
+}
+
+/// The tensor about `com` (row-major) from pyramids `(com, face)`, and their volume (area).
+fn second_moments(dv: &[V3], faces: &[[usize; 3]], com: &V3, mode: InertiaMode) -> (M9, f64) {
     let vc: Vec<V3> = dv
         .iter()
         .map(|v| [v[0] - com[0], v[1] - com[1], v[2] - com[2]])
@@ -2112,17 +2328,12 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
     const K: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
     let mut p = [0.0f64; 6];
     let mut total_volume = 0.0;
-    let inertia_faces: &[[usize; 3]] = if mode == InertiaMode::Convex {
-        &hull
-    } else {
-        &faces
-    };
     let cdiv = if mode == InertiaMode::Shell {
         12.0
     } else {
         20.0
     };
-    for f in inertia_faces {
+    for f in faces {
         let (d, e, ff) = (&vc[f[0]], &vc[f[1]], &vc[f[2]]);
         let (area, n, c) = triangle(d, e, ff, true);
         let mut volume = if mode == InertiaMode::Shell {
@@ -2149,7 +2360,12 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
     let full: M9 = [
         inert[0], inert[3], inert[4], inert[3], inert[1], inert[5], inert[4], inert[5], inert[2],
     ];
-    let (eigval, quat) = eig3(&full, 1e-7);
+    (full, total_volume)
+}
+
+/// The principal moments and frame (`mjuu_eig3` at `1e-7`), checked, and the inertia box.
+fn principal(full: &M9, volume: f64) -> Result<(V3, Q4, V3), MeshError> {
+    let (eigval, quat) = eig3(full, 1e-7);
     if eigval[2] <= 0.0 {
         return Err(MeshError::EigenvalueNotPositive);
     }
@@ -2160,21 +2376,12 @@ pub fn mesh_inertia(asset: &MeshAsset, collision: bool) -> Result<MeshInertia, M
     {
         return Err(MeshError::TriangleInequality);
     }
-    let volume = total_volume;
     let boxsz = [
         0.5 * (6.0 * (eigval[1] + eigval[2] - eigval[0]) / volume).sqrt(),
         0.5 * (6.0 * (eigval[0] + eigval[2] - eigval[1]) / volume).sqrt(),
         0.5 * (6.0 * (eigval[0] + eigval[1] - eigval[2]) / volume).sqrt(),
     ];
-    Ok(MeshInertia {
-        volume,
-        com: Vector3::new(com[0], com[1], com[2]),
-        inertia: Matrix3::from_row_slice(&full),
-        principal: Vector3::new(eigval[0], eigval[1], eigval[2]),
-        quat,
-        boxsz,
-        faces_used: inertia_faces.len(),
-    })
+    Ok((eigval, quat, boxsz))
 }
 
 /// How the geom's mass is given.
