@@ -60,16 +60,24 @@ fn main() {
         "rust_ms_per_trajectory_one_core {:.4}",
         1e3 * wall / g0.len() as f64
     );
+    accuracy(&lv, &g0, t_end, dt);
+    capture_estimates(&body, eps, dt);
+    one_at_a_time(&lv, &g0[0], t_end, dt);
+}
+
+/// The batched RK4's final G against DOP853 at rtol 1e-12 on 4 trajectories, at `dt` and
+/// coarser.
+fn accuracy(lv: &Liouville, g0: &[[f64; 3]], t_end: f64, dt: f64) {
     // Accuracy: final G against DOP853 at rtol 1e-12, 4 trajectories, at dt and coarser.
     for k in [1.0, 2.0, 3.0] {
-        let finals = overturn::reduced::batch::integrate_states(&lv, &g0[..4], t_end, k * dt)
+        let finals = overturn::reduced::batch::integrate_states(lv, &g0[..4], t_end, k * dt)
             .expect("states");
         let err = g0[..4]
             .iter()
             .zip(&finals)
             .map(|(g, f)| {
                 let r = run(
-                    &lv,
+                    lv,
                     &nalgebra::Vector3::from(*g),
                     &RunOptions {
                         t_end,
@@ -88,7 +96,10 @@ fn main() {
             .fold(0.0, f64::max);
         println!("rust_rk4_final_g_error_at_{k}dt {err:.3e}");
     }
+}
 
+/// The 10⁴-sample capture estimate on all cores, at `dt` and at dt/2.
+fn capture_estimates(body: &overturn::body::Body, eps: f64, dt: f64) {
     // The 10⁴-sample capture estimate on all cores, and at dt/2.
     for (label, batch_dt) in [("dt", None), ("dt/2", Some(0.5 * dt))] {
         let opts = EnsembleOptions {
@@ -101,7 +112,7 @@ fn main() {
         };
         let clock = Instant::now();
         let (_, s) = measure(
-            &body,
+            body,
             &EnsembleOptions {
                 eps: Some(eps),
                 ..opts
@@ -125,9 +136,12 @@ fn main() {
             s.p12_predicted
         );
     }
+}
 
+/// One trajectory at a time by DOP853 and the splitting, for scale.
+fn one_at_a_time(lv: &Liouville, g0: &[f64; 3], t_end: f64, dt: f64) {
     // One trajectory at a time, for scale.
-    let g = nalgebra::Vector3::from(g0[0]);
+    let g = nalgebra::Vector3::from(*g0);
     for (label, integ) in [
         (
             "DOP853 rtol 1e-12",
@@ -155,7 +169,7 @@ fn main() {
         let clock = Instant::now();
         for _ in 0..reps {
             run(
-                &lv,
+                lv,
                 &g,
                 &RunOptions {
                     t_end,

@@ -80,6 +80,60 @@ fn sidecar(table: &Path) -> toml::Table {
         .unwrap()
 }
 
+/// The starts table of `body` (50 starts, seed 7): G on the sphere |G| = 1, (l, L) in the
+/// disc of radius 0.05 around M = (π, 0.2), and the very starts of `capture --sampling random`
+/// with the same seed (run into `out`).
+fn check_starts(starts: &Path, body: &Path, out: &Path) {
+    // The starts: 50 rows, G on the sphere |G| = 1, (l, L) in the disc of radius 0.05 around
+    // M = (π, 0.2), and the very starts of `capture --sampling random` with the same seed.
+    let (sh, srows) = read_csv(starts);
+    assert_eq!(sh, ["index", "g1", "g2", "g3"]);
+    assert_eq!(srows.len(), 50);
+    let index = column(&sh, &srows, "index");
+    assert!(index.iter().enumerate().all(|(i, x)| *x == i as f64));
+    let g = ["g1", "g2", "g3"].map(|n| column(&sh, &srows, n));
+    let lls: Vec<(f64, f64)> = (0..50)
+        .map(|i| {
+            let (g1, g2, g3) = (g[0][i], g[1][i], g[2][i]);
+            let norm = (g1 * g1 + g2 * g2 + g3 * g3).sqrt();
+            assert!(close(norm, 1.0, 1e-14), "start {i}: |G| = {norm}");
+            (g1.atan2(g2).rem_euclid(2.0 * PI), g3)
+        })
+        .collect();
+    for (i, (l, big_l)) in lls.iter().enumerate() {
+        let r = ((l - PI).powi(2) + (big_l - 0.2).powi(2)).sqrt();
+        assert!(r <= 0.05 + START_TOL, "start {i} at distance {r} from M");
+    }
+    let cap = out.join("capture");
+    let o = bin()
+        .args(["capture", "-q"])
+        .arg(body)
+        .args([
+            "--engine",
+            "batch",
+            "--sampling",
+            "random",
+            "--samples",
+            "50",
+        ])
+        .args(["--seed", "7", "--eps", "4e-3", "--out"])
+        .arg(&cap)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ch, crows) = read_csv(&cap.join("rotor_case1_capture_samples.csv"));
+    let (l0, big_l0) = (column(&ch, &crows, "l0"), column(&ch, &crows, "L0"));
+    assert_eq!(l0.len(), 50);
+    for (i, (l, big_l)) in lls.iter().enumerate() {
+        assert!(
+            close(*l, l0[i], START_TOL) && close(*big_l, big_l0[i], START_TOL),
+            "start {i}: export-table ({l}, {big_l}), capture ({}, {})",
+            l0[i],
+            big_l0[i]
+        );
+    }
+}
+
 #[test]
 fn export_table_writes_the_slow_table_and_capture_disc_starts() {
     let out = tempfile::tempdir().unwrap();
@@ -157,54 +211,7 @@ fn export_table_writes_the_slow_table_and_capture_disc_starts() {
     }
     assert_eq!(shared, 9, "τ = 0, 1/8, …, 1 in both tables");
 
-    // The starts: 50 rows, G on the sphere |G| = 1, (l, L) in the disc of radius 0.05 around
-    // M = (π, 0.2), and the very starts of `capture --sampling random` with the same seed.
-    let (sh, srows) = read_csv(&starts);
-    assert_eq!(sh, ["index", "g1", "g2", "g3"]);
-    assert_eq!(srows.len(), 50);
-    let index = column(&sh, &srows, "index");
-    assert!(index.iter().enumerate().all(|(i, x)| *x == i as f64));
-    let g = ["g1", "g2", "g3"].map(|n| column(&sh, &srows, n));
-    let lls: Vec<(f64, f64)> = (0..50)
-        .map(|i| {
-            let (g1, g2, g3) = (g[0][i], g[1][i], g[2][i]);
-            let norm = (g1 * g1 + g2 * g2 + g3 * g3).sqrt();
-            assert!(close(norm, 1.0, 1e-14), "start {i}: |G| = {norm}");
-            (g1.atan2(g2).rem_euclid(2.0 * PI), g3)
-        })
-        .collect();
-    for (i, (l, big_l)) in lls.iter().enumerate() {
-        let r = ((l - PI).powi(2) + (big_l - 0.2).powi(2)).sqrt();
-        assert!(r <= 0.05 + START_TOL, "start {i} at distance {r} from M");
-    }
-    let cap = out.path().join("capture");
-    let o = bin()
-        .args(["capture", "-q"])
-        .arg(&body)
-        .args([
-            "--engine",
-            "batch",
-            "--sampling",
-            "random",
-            "--samples",
-            "50",
-        ])
-        .args(["--seed", "7", "--eps", "4e-3", "--out"])
-        .arg(&cap)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (ch, crows) = read_csv(&cap.join("rotor_case1_capture_samples.csv"));
-    let (l0, big_l0) = (column(&ch, &crows, "l0"), column(&ch, &crows, "L0"));
-    assert_eq!(l0.len(), 50);
-    for (i, (l, big_l)) in lls.iter().enumerate() {
-        assert!(
-            close(*l, l0[i], START_TOL) && close(*big_l, big_l0[i], START_TOL),
-            "start {i}: export-table ({l}, {big_l}), capture ({}, {})",
-            l0[i],
-            big_l0[i]
-        );
-    }
+    check_starts(&starts, &body, out.path());
 
     // Each table's sidecar names the command, its settings, its rows and the body's hash.
     let hash = format!("{:016x}", common::fnv1a64(&std::fs::read(&body).unwrap()));

@@ -160,6 +160,66 @@ fn capture(body: &Path, eps: &str, args: &[&str], out: &Path) -> (f64, f64, f64)
     )
 }
 
+/// One row of the table: its settings, the step against C/|G|, the counts and the Wilson
+/// interval, the change in standard errors and the verdict as defined, and the reference the
+/// same on every row of its cell (`cell0` the cell's first row).
+fn check_row(
+    h: &[String],
+    r: &csv::StringRecord,
+    cell0: &csv::StringRecord,
+    name: &str,
+    eps: f64,
+    step: f64,
+) {
+    let at = |c: &str| num(h, r, c);
+    let what = format!("{name} ε = {eps} step {step}");
+    assert_eq!(field(h, r, "body"), name);
+    assert_eq!((field(h, r, "case"), at("k")), ("I", 0.0), "{what}");
+    assert_eq!((at("epsilon"), at("step_fraction")), (eps, step));
+    // The step in time units: the fraction of the fastest rotation time C/|G|.
+    assert!(
+        same(at("dt"), step * c_min(name), ROTATION_TOL),
+        "{what}: dt {} against {}",
+        at("dt"),
+        step * c_min(name)
+    );
+    for (col, want) in [
+        ("samples", 64.0),
+        ("seed", 1.0),
+        ("delta", 0.05),
+        ("replicas", 4.0),
+        ("rtol", 1e-12),
+    ] {
+        assert_eq!(at(col), want, "{what}: {col}");
+    }
+    // The counts and the Wilson interval of the agreement.
+    let (compared, same_final) = (at("compared"), at("same_final"));
+    assert_eq!(compared + at("left_out"), 64.0, "{what}");
+    assert!(same_final <= compared && at("same_first") <= compared);
+    let frac = at("same_final_fraction");
+    assert!(same(frac, same_final / compared, FORMULA_TOL), "{what}");
+    assert!(at("same_final_lo") <= frac && frac <= at("same_final_hi"));
+    assert!(at("same_final_lo") >= 0.0 && at("same_final_hi") <= 1.0);
+    for p in ["p12_reference", "p12_batch", "p13_reference", "p13_batch"] {
+        assert!((0.0..=1.0).contains(&at(p)), "{what}: {p}");
+    }
+    assert!(at("p12_reference") + at("p13_reference") <= 1.0 + FORMULA_TOL);
+    // The change in standard errors, the crossing-time errors and the verdict.
+    let change = change_over(at("p12_batch") - at("p12_reference"), at("p12_se")).max(change_over(
+        at("p13_batch") - at("p13_reference"),
+        at("p13_se"),
+    ));
+    assert!(same(at("change_over_se"), change, FORMULA_TOL), "{what}");
+    let (mean, max) = (at("mean_abs_dtau_first"), at("max_abs_dtau_first"));
+    assert!(0.0 <= mean && mean <= max, "{what}: |Δτ| {mean} {max}");
+    let passes = at("left_out") == 0.0 && frac >= AGREEMENT_MIN && change <= CHANGE_MAX_SE;
+    assert_eq!(field(h, r, "passes"), passes.to_string(), "{what}");
+    // The reference is one ensemble per cell, the same on every row of it.
+    for c in ["p12_reference", "p12_se", "p13_reference", "p13_se"] {
+        assert_eq!(field(h, r, c), field(h, cell0, c), "{what}: {c}");
+    }
+}
+
 #[test]
 fn step_study_compares_each_step_with_dop853_start_by_start() {
     let out = tempfile::tempdir().unwrap();
@@ -180,53 +240,7 @@ fn step_study_compares_each_step_with_dop853_start_by_start() {
         for eps in [4e-3, 2e-3] {
             let cell = &rows[i..i + 3];
             for (r, step) in cell.iter().zip([0.05, 0.2, 0.5]) {
-                let at = |c: &str| num(&h, r, c);
-                let what = format!("{name} ε = {eps} step {step}");
-                assert_eq!(field(&h, r, "body"), name);
-                assert_eq!((field(&h, r, "case"), at("k")), ("I", 0.0), "{what}");
-                assert_eq!((at("epsilon"), at("step_fraction")), (eps, step));
-                // The step in time units: the fraction of the fastest rotation time C/|G|.
-                assert!(
-                    same(at("dt"), step * c_min(name), ROTATION_TOL),
-                    "{what}: dt {} against {}",
-                    at("dt"),
-                    step * c_min(name)
-                );
-                for (col, want) in [
-                    ("samples", 64.0),
-                    ("seed", 1.0),
-                    ("delta", 0.05),
-                    ("replicas", 4.0),
-                    ("rtol", 1e-12),
-                ] {
-                    assert_eq!(at(col), want, "{what}: {col}");
-                }
-                // The counts and the Wilson interval of the agreement.
-                let (compared, same_final) = (at("compared"), at("same_final"));
-                assert_eq!(compared + at("left_out"), 64.0, "{what}");
-                assert!(same_final <= compared && at("same_first") <= compared);
-                let frac = at("same_final_fraction");
-                assert!(same(frac, same_final / compared, FORMULA_TOL), "{what}");
-                assert!(at("same_final_lo") <= frac && frac <= at("same_final_hi"));
-                assert!(at("same_final_lo") >= 0.0 && at("same_final_hi") <= 1.0);
-                for p in ["p12_reference", "p12_batch", "p13_reference", "p13_batch"] {
-                    assert!((0.0..=1.0).contains(&at(p)), "{what}: {p}");
-                }
-                assert!(at("p12_reference") + at("p13_reference") <= 1.0 + FORMULA_TOL);
-                // The change in standard errors, the crossing-time errors and the verdict.
-                let change = change_over(at("p12_batch") - at("p12_reference"), at("p12_se")).max(
-                    change_over(at("p13_batch") - at("p13_reference"), at("p13_se")),
-                );
-                assert!(same(at("change_over_se"), change, FORMULA_TOL), "{what}");
-                let (mean, max) = (at("mean_abs_dtau_first"), at("max_abs_dtau_first"));
-                assert!(0.0 <= mean && mean <= max, "{what}: |Δτ| {mean} {max}");
-                let passes =
-                    at("left_out") == 0.0 && frac >= AGREEMENT_MIN && change <= CHANGE_MAX_SE;
-                assert_eq!(field(&h, r, "passes"), passes.to_string(), "{what}");
-                // The reference is one ensemble per cell, the same on every row of it.
-                for c in ["p12_reference", "p12_se", "p13_reference", "p13_se"] {
-                    assert_eq!(field(&h, r, c), field(&h, &cell[0], c), "{what}: {c}");
-                }
+                check_row(&h, r, &cell[0], name, eps, step);
             }
             i += 3;
         }

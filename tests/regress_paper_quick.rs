@@ -89,7 +89,7 @@ fn paper_quick_writes_every_listed_file_with_sidecars_and_figures() {
 /// not the pipeline), the settings, the ε used, a unit for every column and the body files
 /// with their hashes.
 fn check_table(root: &Path, f: &str, path: &Path) {
-    let mut r = csv::Reader::from_path(&path).unwrap();
+    let mut r = csv::Reader::from_path(path).unwrap();
     let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
     let rows = r.records().count();
     let side = std::fs::read_to_string(format!("{}.provenance.toml", path.display()))
@@ -142,7 +142,7 @@ fn check_table(root: &Path, f: &str, path: &Path) {
 /// A figure's PNG: its size, and data drawn (grey-level variance and coloured pixels).
 fn check_png(f: &str, path: &Path) {
     let stem = path.file_stem().unwrap().to_str().unwrap();
-    let decoder = png::Decoder::new(std::fs::File::open(&path).unwrap());
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).unwrap();
@@ -170,7 +170,7 @@ fn check_png(f: &str, path: &Path) {
 
 /// A figure's SVG: whole, and of its width.
 fn check_svg(f: &str, path: &Path) {
-    let s = std::fs::read_to_string(&path).unwrap();
+    let s = std::fs::read_to_string(path).unwrap();
     let (w, _) = figure_size(path.file_stem().unwrap().to_str().unwrap());
     assert!(
         s.starts_with("<svg")

@@ -128,64 +128,150 @@ fn vee_skew(m: &Matrix3<f64>) -> Vector3<f64> {
 // 1. Hand formulas
 // ------------------------------------------------------------------------------------------
 
+/// The body of [`val_inertia_base_plus_symmetric_pairs_and_rotor`]: a box base, two pairs of
+/// point masses symmetric about the origin (along x, linear; along z, a smootherstep) and two
+/// rotors, one solid on the y axis and one hollow at the centre.
+#[derive(Clone, Copy)]
+struct PairsAndRotors {
+    ha: f64,
+    hb: f64,
+    hc: f64,
+    density: f64,
+    m_x: f64,
+    r_x: f64,
+    s1_0: f64,
+    s1_rate: f64,
+    m_z: f64,
+    r_z: f64,
+    m1: f64,
+    rad1: f64,
+    half1: f64,
+    y0: f64,
+    rate1: f64,
+    m2: f64,
+    rad2: f64,
+    inner2: f64,
+    half2: f64,
+}
+
+/// Its numbers: half extents a < b < c (so Ixx > Iyy > Izz), s1(τ) = 0.3 + 0.6τ, the solid
+/// rotor at (0, y0, 0) spinning at φ1' = 15 about y.
+const PAIRS_AND_ROTORS: PairsAndRotors = PairsAndRotors {
+    ha: 0.5,
+    hb: 0.8,
+    hc: 1.0,
+    density: 1.25,
+    m_x: 0.1,
+    r_x: 0.05,
+    s1_0: 0.3,
+    s1_rate: 0.6,
+    m_z: 0.15,
+    r_z: 0.04,
+    m1: 0.2,
+    rad1: 0.1,
+    half1: 0.05,
+    y0: 0.25,
+    rate1: 15.0,
+    m2: 0.3,
+    rad2: 0.12,
+    inner2: 0.08,
+    half2: 0.04,
+};
+
+impl PairsAndRotors {
+    /// The body file.
+    fn text(&self) -> String {
+        let PairsAndRotors {
+            ha,
+            hb,
+            hc,
+            density,
+            m_x,
+            r_x,
+            s1_0,
+            s1_rate,
+            m_z,
+            r_z,
+            m1,
+            rad1,
+            half1,
+            y0,
+            rate1,
+            m2,
+            rad2,
+            inner2,
+            half2,
+        } = *self;
+        // A point mass on a line through the origin along `dir` at the profile `s`.
+        let pm = |m: f64, r: f64, dir: &str, s: &str| {
+            format!(
+                "[[point_mass]]\nmass = {m:?}\nradius = {r:?}\npath = {{ kind = \"line\", offset = [0.0, 0.0, 0.0], direction = [{dir}], s = {s} }}\n\n"
+            )
+        };
+        let s1_text = format!("{{ kind = \"linear\", value = {s1_0:?}, rate = {s1_rate:?} }}");
+        let s2_text = "{ kind = \"smootherstep\", from = 0.3, to = 0.7, start = 0.2, end = 0.8 }";
+        let points = [
+            pm(m_x, r_x, "1.0, 0.0, 0.0", &s1_text),
+            pm(m_x, r_x, "-1.0, 0.0, 0.0", &s1_text),
+            pm(m_z, r_z, "0.0, 0.0, 1.0", s2_text),
+            pm(m_z, r_z, "0.0, 0.0, -1.0", s2_text),
+        ]
+        .concat();
+        let text = format!(
+            r#"
+    [base]
+    shape = {{ kind = "cuboid", half_extents = [{ha:?}, {hb:?}, {hc:?}] }}
+    density = {density:?}
+
+    {points}[[rotor]]
+    mass = {m1:?}
+    radius = {rad1:?}
+    half_length = {half1:?}
+    axis = [0.0, 1.0, 0.0]
+    position = [0.0, {y0:?}, 0.0]
+    spin = {{ kind = "linear", value = 0.0, rate = {rate1:?} }}
+
+    [[rotor]]
+    mass = {m2:?}
+    radius = {rad2:?}
+    inner_radius = {inner2:?}
+    half_length = {half2:?}
+    axis = [0.0, 0.0, 1.0]
+    spin = {{ kind = "smootherstep", from = 0.0, to = 20.0, start = 0.0, end = 1.0 }}
+    {EXPERIMENT}"#
+        );
+        text
+    }
+}
+
 #[test]
 fn val_inertia_base_plus_symmetric_pairs_and_rotor() {
-    // Base: uniform box, half extents a < b < c, so Ixx > Iyy > Izz.
-    let (ha, hb, hc, density) = (0.5, 0.8, 1.0, 1.25);
-    // Pair along ±x at s1(τ) = 0.3 + 0.6τ.
-    let (m_x, r_x, s1_0, s1_rate) = (0.1, 0.05, 0.3, 0.6);
-    // Pair along ±z at a smootherstep s2(τ) from 0.3 to 0.7 over [0.2, 0.8].
-    let (m_z, r_z) = (0.15, 0.04);
+    let PairsAndRotors {
+        ha,
+        hb,
+        hc,
+        density,
+        m_x,
+        r_x,
+        s1_0,
+        s1_rate,
+        m_z,
+        r_z,
+        m1,
+        rad1,
+        half1,
+        y0,
+        rate1,
+        m2,
+        rad2,
+        inner2,
+        half2,
+    } = PAIRS_AND_ROTORS;
+    // The pair along ±z at a smootherstep s2(τ) from 0.3 to 0.7 over [0.2, 0.8]; the hollow
+    // rotor's spin φ2 a smootherstep from 0 to 20 over [0, 1].
     let s2 = |tau: f64| smootherstep(0.3, 0.7, 0.2, 0.8, tau);
-    // Solid rotor on the y axis at (0, y0, 0), spinning at φ1' = 15 about y.
-    let (m1, rad1, half1, y0, rate1) = (0.2, 0.1, 0.05, 0.25, 15.0);
-    // Hollow rotor at the centre, about z, spin φ2 a smootherstep from 0 to 20 over [0, 1].
-    let (m2, rad2, inner2, half2) = (0.3, 0.12, 0.08, 0.04);
     let phi2 = |tau: f64| smootherstep(0.0, 20.0, 0.0, 1.0, tau);
-    let text = format!(
-        r#"
-[base]
-shape = {{ kind = "cuboid", half_extents = [{ha:?}, {hb:?}, {hc:?}] }}
-density = {density:?}
-
-[[point_mass]]
-mass = {m_x:?}
-radius = {r_x:?}
-path = {{ kind = "line", offset = [0.0, 0.0, 0.0], direction = [1.0, 0.0, 0.0], s = {{ kind = "linear", value = {s1_0:?}, rate = {s1_rate:?} }} }}
-
-[[point_mass]]
-mass = {m_x:?}
-radius = {r_x:?}
-path = {{ kind = "line", offset = [0.0, 0.0, 0.0], direction = [-1.0, 0.0, 0.0], s = {{ kind = "linear", value = {s1_0:?}, rate = {s1_rate:?} }} }}
-
-[[point_mass]]
-mass = {m_z:?}
-radius = {r_z:?}
-path = {{ kind = "line", offset = [0.0, 0.0, 0.0], direction = [0.0, 0.0, 1.0], s = {{ kind = "smootherstep", from = 0.3, to = 0.7, start = 0.2, end = 0.8 }} }}
-
-[[point_mass]]
-mass = {m_z:?}
-radius = {r_z:?}
-path = {{ kind = "line", offset = [0.0, 0.0, 0.0], direction = [0.0, 0.0, -1.0], s = {{ kind = "smootherstep", from = 0.3, to = 0.7, start = 0.2, end = 0.8 }} }}
-
-[[rotor]]
-mass = {m1:?}
-radius = {rad1:?}
-half_length = {half1:?}
-axis = [0.0, 1.0, 0.0]
-position = [0.0, {y0:?}, 0.0]
-spin = {{ kind = "linear", value = 0.0, rate = {rate1:?} }}
-
-[[rotor]]
-mass = {m2:?}
-radius = {rad2:?}
-inner_radius = {inner2:?}
-half_length = {half2:?}
-axis = [0.0, 0.0, 1.0]
-spin = {{ kind = "smootherstep", from = 0.0, to = 20.0, start = 0.0, end = 1.0 }}
-{EXPERIMENT}"#
-    );
-    let g = geometry(&text);
+    let g = geometry(&PAIRS_AND_ROTORS.text());
 
     // Hand values. Box: I = M/3 (b² + c²), … with half extents.
     let m_base = 8.0 * ha * hb * hc * density;

@@ -864,7 +864,7 @@ fn validate_accepts_good_profiles() {
 }
 
 #[test]
-fn validate_rejects_each_bad_case() {
+fn validate_rejects_non_finite_parameters() {
     const F: &str = "point_mass[0].path.s";
     let nan = f64::NAN;
     let ramp = |from, to, start, end| Profile::CosineRamp {
@@ -923,7 +923,18 @@ fn validate_rejects_each_bad_case() {
         },
         "width",
     );
+}
 
+/// A ramp that does not rise in τ, and a period or width that is not positive.
+#[test]
+fn validate_rejects_empty_ramps_and_non_positive_scales() {
+    const F: &str = "point_mass[0].path.s";
+    let ramp = |from, to, start, end| Profile::CosineRamp {
+        from,
+        to,
+        start,
+        end,
+    };
     for p in [
         ramp(0.0, 1.0, 2.0, 2.0),
         Profile::Smootherstep {
@@ -981,7 +992,13 @@ fn validate_rejects_each_bad_case() {
             value: -0.1
         }
     );
+}
 
+/// A spline that does not cover [0, horizon], and a horizon that is not a length of time.
+#[test]
+fn validate_rejects_uncovered_splines_and_bad_horizons() {
+    const F: &str = "point_mass[0].path.s";
+    let nan = f64::NAN;
     let s = spline(&[0.1, 1.0, 2.0], &[0.0; 3], SplineBoundary::Natural);
     assert_eq!(
         s.validate(F, 2.0),
