@@ -65,4 +65,25 @@ impl Error {
             Error::Reduced(e) => e.kind().to_owned(),
         }
     }
+
+    /// The setting out of its range that this error is, at any depth of the stages (a run's
+    /// rapier model, an ensemble's reduced model, …): what the caller set, to be named as the
+    /// caller knows it (the command line, by its flag).
+    pub fn setting(&self) -> Option<&crate::setting::SettingError> {
+        use crate::ensemble::EnsembleError as En;
+        use crate::runs::ExperimentError as Ex;
+        match self {
+            Error::Rapier(RapierError::Setting(e))
+            | Error::Reduced(ReducedError::Setting(e))
+            | Error::Mujoco(crate::mujoco::MujocoError::Setting(e))
+            | Error::Experiment(Ex::Setting(e))
+            | Error::Ensemble(En::Setting(e))
+            | Error::Experiment(Ex::Rapier(RapierError::Setting(e)))
+            | Error::Experiment(Ex::Reduced(ReducedError::Setting(e)))
+            | Error::Experiment(Ex::Mujoco(crate::mujoco::MujocoError::Setting(e)))
+            | Error::Ensemble(En::Rapier(RapierError::Setting(e)))
+            | Error::Ensemble(En::Reduced(ReducedError::Setting(e))) => Some(e),
+            _ => None,
+        }
+    }
 }

@@ -108,6 +108,7 @@ pub mod reduced;
 pub mod report;
 pub mod rigid;
 pub mod runs;
+pub mod setting;
 pub mod studies;
 pub mod tables;
 pub mod theory;

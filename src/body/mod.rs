@@ -466,12 +466,6 @@ pub const MIN_PROFILE_TIME_SCALE: f64 = 4.0 / GRID_INTERVALS as f64;
 /// [`MIN_PROFILE_TIME_SCALE`] so that this grid resolves them.
 pub const GRID_INTERVALS: usize = 2048;
 
-/// Whether ε lies in (0, 1), the range of the slow-motion parameter everywhere (body files,
-/// run options, the command line).
-pub fn valid_epsilon(eps: f64) -> bool {
-    eps.is_finite() && eps > 0.0 && eps < 1.0
-}
-
 /// Accepted range of |G|: its square must neither overflow nor underflow in f64.
 pub const G_NORM_RANGE: (f64, f64) = (1e-100, 1e100);
 
@@ -563,7 +557,7 @@ impl BodySpec {
 /// The experiment's numbers: ε, |G|, the horizon and the initial point.
 fn validate_experiment(ex: &Experiment) -> Result<(), SpecError> {
     check_finite("experiment.epsilon", ex.epsilon)?;
-    if !valid_epsilon(ex.epsilon) {
+    if !crate::setting::valid_epsilon(ex.epsilon) {
         return Err(SpecError::new(
             "experiment.epsilon",
             ex.epsilon,
@@ -948,6 +942,11 @@ pub struct Body {
 }
 
 impl Body {
+    /// ε: the one `given`, or the body file's.
+    pub fn epsilon_or(&self, given: Option<f64>) -> f64 {
+        given.unwrap_or(self.spec.experiment.epsilon)
+    }
+
     /// The body with every rotor's spin angle φ(τ) multiplied by `k` (so its rate, and ρ, scale
     /// by `k`); for the abstract kind, f(τ) is multiplied instead. The name gains `_spin<k>`.
     pub fn with_spin_scale(&self, k: f64) -> Body {

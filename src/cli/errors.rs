@@ -9,6 +9,7 @@ use overturn::output::OutputError;
 use overturn::rapier::RapierError;
 use overturn::runs::ExperimentError;
 use overturn::runs::RunError;
+use overturn::setting::SettingError;
 use overturn::studies::StudyError;
 use overturn::Error;
 
@@ -39,11 +40,7 @@ fn text(e: &Failure) -> String {
 /// The message of a run's error with its settings named as flags.
 fn run_text(r: &RunError) -> String {
     match r {
-        RunError::Setting {
-            setting,
-            value,
-            why,
-        } => format!("{} {value}: {why}", flag(setting)),
+        RunError::Setting(e) => setting_text(e),
         RunError::Needs {
             setting,
             needs,
@@ -82,9 +79,15 @@ fn run_text(r: &RunError) -> String {
             shard.display(),
             run_text(source)
         ),
+        RunError::Stage(s) if s.setting().is_some() => s.setting().map_or_else(String::new, setting_text),
         RunError::Stage(Error::Ensemble(e)) => ensemble_text(e).unwrap_or_else(|| r.to_string()),
         _ => r.to_string(),
     }
+}
+
+/// A setting out of its range, named by its flag.
+fn setting_text(e: &SettingError) -> String {
+    format!("{} {}: {}", flag(e.setting), e.value, e.why)
 }
 
 /// The message of an ensemble's error whose settings need naming as flags (a file of another

@@ -15,6 +15,7 @@ use crate::body::Body;
 use crate::geometry::MassModel;
 use crate::reduced::{batch, Integrator, Liouville, RunOptions};
 use crate::rigid::Domain;
+use crate::setting::SettingError;
 use crate::theory::adiabatic::{predict, Crossing, Predictor};
 use crate::theory::capture::Capture;
 use rayon::prelude::*;
@@ -55,15 +56,8 @@ pub fn measure_streaming(
     progress: &(dyn Fn(usize) + Sync),
     sink: &mut dyn FnMut(&[CaptureSample]),
 ) -> Result<CaptureSummary, EnsembleError> {
-    let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
+    let eps = opts.checked(body)?;
     check_resumable(body, eps, opts, done_before)?;
-    if opts.samples == 0 || opts.samples > super::MAX_SAMPLES {
-        return Err(EnsembleError::BadOption {
-            what: "samples",
-            value: opts.samples.to_string(),
-        });
-    }
-    opts.sampling.check(opts.samples)?;
     let model = MassModel::new(body)?;
     let setup = Setup::new(body, &model, eps, opts)?;
     let capture = setup.paper_capture()?;
@@ -107,16 +101,18 @@ pub fn measure_range(
     sink: &mut dyn FnMut(&[CaptureSample]),
 ) -> Result<(), EnsembleError> {
     if opts.samples == 0 || opts.samples > super::MAX_SAMPLES {
-        return Err(EnsembleError::BadOption {
-            what: "samples",
-            value: opts.samples.to_string(),
-        });
+        return Err(EnsembleError::from(SettingError::new(
+            "samples",
+            opts.samples.to_string(),
+            "out of range",
+        )));
     }
     if range.start > range.end || range.end > opts.samples as u64 {
-        return Err(EnsembleError::BadOption {
-            what: "range",
-            value: format!("{range:?} of {} samples", opts.samples),
-        });
+        return Err(EnsembleError::from(SettingError::new(
+            "range",
+            format!("{range:?} of {} samples", opts.samples),
+            "out of range",
+        )));
     }
     opts.sampling.check(opts.samples)?;
     let model = MassModel::new(body)?;
@@ -138,8 +134,7 @@ impl<'a> Ranges<'a> {
         model: &'a MassModel,
         opts: &EnsembleOptions,
     ) -> Result<Self, EnsembleError> {
-        let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
-        opts.sampling.check(opts.samples)?;
+        let eps = opts.checked(body)?;
         let setup = Setup::new(body, model, eps, opts)?;
         setup.paper_capture()?;
         Ok(Ranges { setup, opts: *opts })
@@ -153,10 +148,11 @@ impl<'a> Ranges<'a> {
         sink: &mut dyn FnMut(&[CaptureSample]),
     ) -> Result<(), EnsembleError> {
         if range.start > range.end || range.end > self.opts.samples as u64 {
-            return Err(EnsembleError::BadOption {
-                what: "range",
-                value: format!("{range:?} of {} samples", self.opts.samples),
-            });
+            return Err(EnsembleError::from(SettingError::new(
+                "range",
+                format!("{range:?} of {} samples", self.opts.samples),
+                "out of range",
+            )));
         }
         self.setup
             .compute(&self.opts, range, &AtomicUsize::new(0), progress, sink)

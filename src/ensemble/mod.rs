@@ -148,28 +148,19 @@ impl Default for EnsembleOptions {
     }
 }
 
-/// A positive, finite value, or the error naming the option.
-fn positive(what: &'static str, value: f64) -> Result<f64, EnsembleError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(EnsembleError::BadOption {
-            what,
-            value: value.to_string(),
-        })
-    }
-}
-
 impl EnsembleOptions {
+    /// The settings checked once for a run of `body`, whoever set them (the setters or the
+    /// fields): N in [1, [`MAX_SAMPLES`]], the sampling for N, ε (the one set, or the body
+    /// file's) in (0, 1). Returns ε.
+    pub fn checked(&self, body: &crate::body::Body) -> Result<f64, EnsembleError> {
+        crate::setting::count("samples", self.samples, 1, MAX_SAMPLES)?;
+        self.sampling.check(self.samples)?;
+        Ok(crate::setting::epsilon("eps", body.epsilon_or(self.eps))?)
+    }
+
     /// N samples, in [1, [`MAX_SAMPLES`]].
     pub fn with_samples(mut self, n: usize) -> Result<Self, EnsembleError> {
-        if n == 0 || n > MAX_SAMPLES {
-            return Err(EnsembleError::BadOption {
-                what: "samples",
-                value: n.to_string(),
-            });
-        }
-        self.samples = n;
+        self.samples = crate::setting::count("samples", n, 1, MAX_SAMPLES)?;
         Ok(self)
     }
 
@@ -182,19 +173,13 @@ impl EnsembleOptions {
     /// The disc radius δ (finite, positive; the disc must lie in the start domain, which the
     /// run checks start by start).
     pub fn with_delta(mut self, delta: f64) -> Result<Self, EnsembleError> {
-        self.delta = positive("delta", delta)?;
+        self.delta = crate::setting::positive("delta", delta)?;
         Ok(self)
     }
 
     /// ε, in (0, 1).
     pub fn with_eps(mut self, eps: f64) -> Result<Self, EnsembleError> {
-        if !crate::body::valid_epsilon(eps) {
-            return Err(EnsembleError::BadOption {
-                what: "eps",
-                value: eps.to_string(),
-            });
-        }
-        self.eps = Some(eps);
+        self.eps = Some(crate::setting::epsilon("eps", eps)?);
         Ok(self)
     }
 
@@ -206,7 +191,7 @@ impl EnsembleOptions {
 
     /// DOP853 for the reduced model at relative tolerance `rtol` (absolute: `rtol`·|G|).
     pub fn with_dop853(mut self, rtol: f64) -> Result<Self, EnsembleError> {
-        let rtol = positive("rtol", rtol)?;
+        let rtol = crate::setting::positive("rtol", rtol)?;
         self.reduced = Integrator::Dop853 { rtol, atol: rtol };
         Ok(self)
     }
@@ -225,7 +210,7 @@ impl EnsembleOptions {
 
     /// MuJoCo's RK4 step (engine mujoco).
     pub fn with_mujoco_dt(mut self, dt: f64) -> Result<Self, EnsembleError> {
-        self.mujoco_dt = positive("mujoco_dt", dt)?;
+        self.mujoco_dt = crate::setting::positive("mujoco_dt", dt)?;
         Ok(self)
     }
 
@@ -237,7 +222,7 @@ impl EnsembleOptions {
 
     /// The step of the batched RK4 (finite, positive).
     pub fn with_batch_dt(mut self, dt: f64) -> Result<Self, EnsembleError> {
-        self.batch_dt = Some(positive("batch_dt", dt)?);
+        self.batch_dt = Some(crate::setting::positive("batch_dt", dt)?);
         Ok(self)
     }
 }
@@ -245,6 +230,9 @@ impl EnsembleOptions {
 /// Ensembles that cannot be run as asked.
 #[derive(Debug, thiserror::Error)]
 pub enum EnsembleError {
+    /// A setting out of its range.
+    #[error(transparent)]
+    Setting(#[from] crate::setting::SettingError),
     /// A start of the disc lies beyond the poles L = ±|G|.
     #[error("start {index} of the disc has |L| = {big_l} ≥ |G| = {g_norm}: the disc radius is too large")]
     DiscOutsideSphere {
@@ -322,14 +310,6 @@ pub enum EnsembleError {
         /// This run's.
         now: String,
     },
-    /// An option out of its range.
-    #[error("{what} = {value}: out of range")]
-    BadOption {
-        /// The option.
-        what: &'static str,
-        /// Its value.
-        value: String,
-    },
     /// A run that failed after some of its samples were written: they stay for `resume`.
     #[error("{cause}; the finished chunks are in {}", partial.display())]
     Interrupted {
@@ -357,6 +337,9 @@ pub enum EnsembleError {
     /// Options that do not go together.
     #[error("{0}")]
     Incompatible(&'static str),
+    /// Two settings of a capture run that do not go together.
+    #[error("{0}")]
+    Conflict(durable::sweep::Conflict),
     /// An MPI rank failed (its message names it).
     #[error("{0}")]
     RankFailed(String),
@@ -443,13 +426,13 @@ impl EnsembleError {
             EnsembleError::AllSamplesFailed { .. } => "ensemble.all_samples_failed",
             EnsembleError::BadResume(_) => "ensemble.bad_resume",
             EnsembleError::TooFewCrossings { .. } => "ensemble.too_few_crossings",
-            EnsembleError::BadOption { .. } => "ensemble.bad_option",
+            EnsembleError::Setting(_) => "ensemble.setting",
             EnsembleError::ResumeAtOtherStep { .. } => "ensemble.resume_at_other_step",
             EnsembleError::Interrupted { cause, .. } | EnsembleError::AtPoint { cause, .. } => {
                 cause.kind()
             }
             EnsembleError::RunInProgress { .. } => "ensemble.run_in_progress",
-            EnsembleError::Incompatible(_) => "ensemble.incompatible",
+            EnsembleError::Incompatible(_) | EnsembleError::Conflict(_) => "ensemble.incompatible",
             EnsembleError::SamplingMismatch(_) => "ensemble.sampling_mismatch",
             EnsembleError::RankFailed(_) => "ensemble.rank_failed",
             EnsembleError::BadShard(_) => "ensemble.bad_shard",

@@ -4,6 +4,7 @@
 //! ending the process; its warnings are counted ([`warnings`]).
 
 use super::MujocoError;
+use crate::setting::SettingError;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::ptr::NonNull;
@@ -331,11 +332,11 @@ impl Model {
         if i < self.nbody() {
             Ok(i as c_int)
         } else {
-            Err(MujocoError::OutOfRange {
-                what: "body index",
-                value: i as f64,
-                expected: "below the model's number of bodies",
-            })
+            Err(MujocoError::from(SettingError::new(
+                "body index",
+                i as f64,
+                "below the model's number of bodies",
+            )))
         }
     }
 
@@ -439,11 +440,11 @@ impl<'m> Data<'m> {
     /// Sets the state to keyframe `key`.
     pub fn reset_to_key(&mut self, key: usize) -> Result<(), MujocoError> {
         if key >= self.model.nkey() {
-            return Err(MujocoError::OutOfRange {
-                what: "keyframe",
-                value: key as f64,
-                expected: "below the model's number of keyframes",
-            });
+            return Err(MujocoError::from(SettingError::new(
+                "keyframe",
+                key as f64,
+                "below the model's number of keyframes",
+            )));
         }
         // SAFETY: live model and data of that model, a valid key.
         unsafe { ffi::ot_reset_key(self.model.raw(), self.ptr.as_ptr(), key as c_int) };
@@ -545,10 +546,12 @@ impl<'m> Data<'m> {
         n: usize,
         f: &mut F,
     ) -> Result<(), MujocoError> {
-        let n = c_int::try_from(n).map_err(|_| MujocoError::OutOfRange {
-            what: "steps in one call",
-            value: n as f64,
-            expected: "at most 2^31 − 1",
+        let n = c_int::try_from(n).map_err(|_| {
+            MujocoError::from(SettingError::new(
+                "steps in one call",
+                n as f64,
+                "at most 2^31 − 1",
+            ))
         })?;
         let nv = self.model.nv();
         let mut drv = Driven {
@@ -585,10 +588,12 @@ impl<'m> Data<'m> {
 
     /// `n` steps of the model's integrator.
     pub fn step(&mut self, n: usize) -> Result<(), MujocoError> {
-        let n = c_int::try_from(n).map_err(|_| MujocoError::OutOfRange {
-            what: "steps in one call",
-            value: n as f64,
-            expected: "at most 2^31 − 1",
+        let n = c_int::try_from(n).map_err(|_| {
+            MujocoError::from(SettingError::new(
+                "steps in one call",
+                n as f64,
+                "at most 2^31 − 1",
+            ))
         })?;
         // SAFETY: live model and data of that model.
         if unsafe { ffi::ot_step(self.model.raw(), self.ptr.as_ptr(), n) } != 0 {

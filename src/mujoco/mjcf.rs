@@ -10,6 +10,7 @@ use crate::body::{Body, Kind, PathSpec, Profile};
 use crate::geometry::{base_mass, rotor_inertia, MultibodyGeometry, WorldStart};
 use crate::kinematics::{spherical_motion, Motion};
 use crate::output::units::{Row, SLOW_TIME, TIME};
+use crate::setting::SettingError;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::fmt::Write;
@@ -309,18 +310,18 @@ const VISUAL: &str = r#"contype="0" conaffinity="0""#;
 /// An error unless `timestep` is a positive step and `eps` lies in (0, 1).
 fn check_step_and_eps(eps: f64, timestep: f64) -> Result<(), MujocoError> {
     if !(timestep.is_finite() && timestep > 0.0) {
-        return Err(MujocoError::OutOfRange {
-            what: "timestep",
-            value: timestep,
-            expected: "a positive step",
-        });
+        return Err(MujocoError::from(SettingError::new(
+            "timestep",
+            timestep,
+            "a positive step",
+        )));
     }
     if !(eps.is_finite() && eps > 0.0 && eps < 1.0) {
-        return Err(MujocoError::OutOfRange {
-            what: "epsilon",
-            value: eps,
-            expected: "in (0, 1)",
-        });
+        return Err(MujocoError::from(SettingError::new(
+            "epsilon",
+            eps,
+            "in (0, 1)",
+        )));
     }
     Ok(())
 }
@@ -740,11 +741,11 @@ impl Mjcf {
     /// two), one row per joint and time.
     pub fn trajectory(&self, rows: usize) -> Result<Vec<TrajectoryRow>, MujocoError> {
         if rows < 2 {
-            return Err(MujocoError::OutOfRange {
-                what: "rows",
-                value: rows as f64,
-                expected: "at least 2 (the start and the end)",
-            });
+            return Err(MujocoError::from(SettingError::new(
+                "rows",
+                rows as f64,
+                "at least 2 (the start and the end)",
+            )));
         }
         let t_end = self.horizon / self.eps;
         let mut out = Vec::with_capacity(rows * self.joints.len());

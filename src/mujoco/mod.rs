@@ -36,6 +36,9 @@ pub fn version() -> Option<String> {
 /// Errors of the MuJoCo export and engine.
 #[derive(Debug, thiserror::Error)]
 pub enum MujocoError {
+    /// A setting out of its range.
+    #[error(transparent)]
+    Setting(#[from] crate::setting::SettingError),
     /// An abstract body (moments given directly) has no parts to model.
     #[error("an abstract body (A, B, C, f given directly) has no parts to write as MJCF")]
     AbstractBody,
@@ -62,16 +65,6 @@ pub enum MujocoError {
         /// Time.
         t: f64,
     },
-    /// An argument out of its range.
-    #[error("{what} = {value}: {expected}")]
-    OutOfRange {
-        /// The argument.
-        what: &'static str,
-        /// The argument's value.
-        value: f64,
-        /// What it must be.
-        expected: &'static str,
-    },
 }
 
 impl MujocoError {
@@ -81,7 +74,7 @@ impl MujocoError {
             MujocoError::AbstractBody => "mujoco.abstract_body",
             MujocoError::Geometry(g) => g.kind(),
             MujocoError::Output(o) => o.kind(),
-            MujocoError::OutOfRange { .. } => "mujoco.out_of_range",
+            MujocoError::Setting(_) => "mujoco.setting",
             MujocoError::Engine { .. } => "mujoco.engine",
             MujocoError::OnSeparatrix => "mujoco.on_separatrix",
             MujocoError::NotFinite { .. } => "mujoco.not_finite",

@@ -19,6 +19,7 @@ use crate::full::{FullRow, FullRun, JointRow, StepProgress, MAX_STEPS, OBSERVE_F
 use crate::geometry::{GeometryError, MultibodyGeometry};
 use crate::reduced::{Frozen, Recorder, TrajectoryRow};
 use crate::rigid::classify;
+use crate::setting::SettingError;
 use nalgebra::{DMatrix, DVector, Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 /// A body's MuJoCo model, ready to run from its start.
@@ -91,21 +92,21 @@ impl MujocoModel {
     ) -> Result<FullRun, MujocoError> {
         let t_max = self.geometry.horizon() / self.eps;
         if !(t_end.is_finite() && t_end > 0.0 && t_end <= t_max * (1.0 + 1e-12)) {
-            return Err(MujocoError::OutOfRange {
-                what: "t_end",
-                value: t_end,
-                expected: "positive and within the body's horizon K/ε",
-            });
+            return Err(MujocoError::from(SettingError::new(
+                "t_end",
+                t_end,
+                "positive and within the body's horizon K/ε",
+            )));
         }
         let samples = samples.max(1);
         let every = crate::full::steps_per_sample(t_end, samples, self.dt);
         let n_steps = every * samples;
         if n_steps as f64 > MAX_STEPS {
-            return Err(MujocoError::OutOfRange {
-                what: "MuJoCo steps (t_end/dt)",
-                value: n_steps as f64,
-                expected: "at most 1e10",
-            });
+            return Err(MujocoError::from(SettingError::new(
+                "MuJoCo steps (t_end/dt)",
+                n_steps as f64,
+                "at most 1e10",
+            )));
         }
         let dt_used = t_end / n_steps as f64;
         self.model.set_timestep(dt_used);

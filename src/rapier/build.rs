@@ -8,6 +8,7 @@ use crate::geometry::{
     base_mass, path_state, rotor_inertia, Frame, MultibodyGeometry, PointState, WorldStart,
 };
 use crate::kinematics::{joint_motion, states, LinkState, Motion};
+use crate::setting::SettingError;
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::*;
@@ -540,11 +541,11 @@ impl RapierModel {
             return Err(RapierError::Links(body.spec.link.len()));
         }
         if g0s.is_empty() || g0s.len() > MAX_BATCH {
-            return Err(RapierError::OutOfRange {
-                what: "copies of the body in one world",
-                value: g0s.len() as f64,
-                max: MAX_BATCH as f64,
-            });
+            return Err(RapierError::from(SettingError::new(
+                "copies of the body in one world",
+                format!("{:e}", g0s.len() as f64),
+                format!("exceeds its limit {:e}", MAX_BATCH as f64),
+            )));
         }
         if g0s.len() > 1 && opts.joints != Joints::Impulse {
             return Err(RapierError::Incompatible(

@@ -76,6 +76,9 @@ use crate::geometry::GeometryError;
 /// Failures of the full model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RapierError {
+    /// A setting out of its range.
+    #[error(transparent)]
+    Setting(#[from] crate::setting::SettingError),
     /// The abstract kind has no parts to simulate.
     #[error("the full (rapier) model needs a base and parts: an abstract body gives A(τ), B(τ), C(τ), f(τ) only (use the reduced model)")]
     AbstractBody,
@@ -103,24 +106,6 @@ pub enum RapierError {
     /// Mass geometry.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
-    /// An option out of range.
-    #[error("{what} = {value} must be finite and positive")]
-    BadOption {
-        /// Option name.
-        what: &'static str,
-        /// The option's value.
-        value: f64,
-    },
-    /// An option above its limit.
-    #[error("{what} = {value:e} exceeds its limit {max:e}")]
-    OutOfRange {
-        /// Option name.
-        what: &'static str,
-        /// The option's value.
-        value: f64,
-        /// The limit.
-        max: f64,
-    },
     /// Options that do not go together.
     #[error("{0}")]
     Incompatible(&'static str),
@@ -148,8 +133,7 @@ impl RapierError {
             RapierError::SphericalNearPi { .. } => "full.spherical_near_pi",
             RapierError::MasslessLink { .. } => "full.massless_link",
             RapierError::Geometry(g) => g.kind(),
-            RapierError::BadOption { .. } => "full.bad_option",
-            RapierError::OutOfRange { .. } => "full.out_of_range",
+            RapierError::Setting(_) => "full.setting",
             RapierError::Incompatible(_) => "full.incompatible",
             RapierError::MultibodyRefused(_) => "full.multibody_refused",
             RapierError::OnSeparatrix => "full.on_separatrix",

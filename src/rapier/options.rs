@@ -2,6 +2,7 @@
 //! defaults and limits, and their checks ([`RapierOptions::validate`] and the `with_*` setters).
 
 use super::RapierError;
+use crate::setting::SettingError;
 
 /// Settings of the rapier model.
 ///
@@ -126,29 +127,21 @@ impl Default for RapierOptions {
     }
 }
 
-/// `value` (named `what`) must be finite and positive.
-fn positive(what: &'static str, value: f64) -> Result<(), RapierError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(RapierError::BadOption { what, value })
-    }
-}
-
 /// At least one substep and at most [`MAX_SUBSTEPS`].
 fn check_substeps(substeps: usize) -> Result<(), RapierError> {
     if substeps == 0 {
-        return Err(RapierError::BadOption {
-            what: "substeps",
-            value: 0.0,
-        });
+        return Err(RapierError::from(SettingError::new(
+            "substeps",
+            0.0,
+            "must be finite and positive",
+        )));
     }
     if substeps > MAX_SUBSTEPS {
-        return Err(RapierError::OutOfRange {
-            what: "substeps",
-            value: substeps as f64,
-            max: MAX_SUBSTEPS as f64,
-        });
+        return Err(RapierError::from(SettingError::new(
+            "substeps",
+            format!("{:e}", substeps as f64),
+            format!("exceeds its limit {:e}", MAX_SUBSTEPS as f64),
+        )));
     }
     Ok(())
 }
@@ -156,11 +149,11 @@ fn check_substeps(substeps: usize) -> Result<(), RapierError> {
 /// At most [`MAX_STABILIZATION`] stabilization passes.
 fn check_stabilization(stabilization: usize) -> Result<(), RapierError> {
     if stabilization > MAX_STABILIZATION {
-        return Err(RapierError::OutOfRange {
-            what: "stabilization",
-            value: stabilization as f64,
-            max: MAX_STABILIZATION as f64,
-        });
+        return Err(RapierError::from(SettingError::new(
+            "stabilization",
+            format!("{:e}", stabilization as f64),
+            format!("exceeds its limit {:e}", MAX_STABILIZATION as f64),
+        )));
     }
     Ok(())
 }
@@ -192,7 +185,7 @@ impl RapierOptions {
             ("rotor_gain", self.rotor_gain),
             ("eps", eps),
         ] {
-            positive(what, value)?;
+            crate::setting::positive(what, value)?;
         }
         check_substeps(self.substeps)?;
         check_stabilization(self.stabilization)?;
@@ -200,11 +193,11 @@ impl RapierOptions {
         if let Some((c, g_norm)) = rotation {
             let max_dt = MAX_DT_FRACTION * c / g_norm;
             if self.dt > max_dt {
-                return Err(RapierError::OutOfRange {
-                    what: "dt",
-                    value: self.dt,
-                    max: max_dt,
-                });
+                return Err(RapierError::from(SettingError::new(
+                    "dt",
+                    format!("{:e}", self.dt),
+                    format!("exceeds its limit {:e}", max_dt),
+                )));
             }
         }
         Ok(())
@@ -213,7 +206,7 @@ impl RapierOptions {
     /// With the time step `dt` (finite and positive; its limit, a fraction of the body's
     /// fastest rotation time, is checked by [`validate`](Self::validate)).
     pub fn with_dt(self, dt: f64) -> Result<Self, RapierError> {
-        positive("dt", dt)?;
+        crate::setting::positive("dt", dt)?;
         Ok(Self { dt, ..self })
     }
 
@@ -240,7 +233,7 @@ impl RapierOptions {
 
     /// With the stiffness of the linear position motors (finite and positive).
     pub fn with_motor_stiffness(self, motor_stiffness: f64) -> Result<Self, RapierError> {
-        positive("motor_stiffness", motor_stiffness)?;
+        crate::setting::positive("motor_stiffness", motor_stiffness)?;
         Ok(Self {
             motor_stiffness,
             ..self
@@ -249,7 +242,7 @@ impl RapierOptions {
 
     /// With the damping of the linear position motors (finite and positive).
     pub fn with_motor_damping(self, motor_damping: f64) -> Result<Self, RapierError> {
-        positive("motor_damping", motor_damping)?;
+        crate::setting::positive("motor_damping", motor_damping)?;
         Ok(Self {
             motor_damping,
             ..self
@@ -258,7 +251,7 @@ impl RapierOptions {
 
     /// With the stiffness of the links' position motors (finite and positive).
     pub fn with_link_motor_stiffness(self, link_motor_stiffness: f64) -> Result<Self, RapierError> {
-        positive("link_motor_stiffness", link_motor_stiffness)?;
+        crate::setting::positive("link_motor_stiffness", link_motor_stiffness)?;
         Ok(Self {
             link_motor_stiffness,
             ..self
@@ -267,7 +260,7 @@ impl RapierOptions {
 
     /// With the gain of the rotors' velocity motors (finite and positive).
     pub fn with_rotor_gain(self, rotor_gain: f64) -> Result<Self, RapierError> {
-        positive("rotor_gain", rotor_gain)?;
+        crate::setting::positive("rotor_gain", rotor_gain)?;
         Ok(Self { rotor_gain, ..self })
     }
 
@@ -316,10 +309,7 @@ mod tests {
     #[test]
     fn the_setters_refuse_what_validate_refuses() {
         let d = RapierOptions::default();
-        let bad = RapierError::BadOption {
-            what: "dt",
-            value: -1.0,
-        };
+        let bad = RapierError::from(SettingError::new("dt", -1.0, "must be finite and positive"));
         assert_eq!(d.with_dt(-1.0), Err(bad.clone()));
         assert_eq!(
             RapierOptions { dt: -1.0, ..d }.validate(1e-3, None),
@@ -327,22 +317,22 @@ mod tests {
         );
         assert!(matches!(
             d.with_motor_damping(f64::NAN),
-            Err(RapierError::BadOption {
-                what: "motor_damping",
+            Err(RapierError::Setting(SettingError {
+                setting: "motor_damping",
                 ..
-            })
+            }))
         ));
         assert!(matches!(
             d.with_substeps(0),
-            Err(RapierError::BadOption {
-                what: "substeps",
+            Err(RapierError::Setting(SettingError {
+                setting: "substeps",
                 ..
-            })
+            }))
         ));
         let too_many = d.with_substeps(MAX_SUBSTEPS + 1).unwrap_err();
         assert_eq!(
             too_many.to_string(),
-            "substeps = 1.025e3 exceeds its limit 1.024e3"
+            "substeps = 1.025e3: exceeds its limit 1.024e3"
         );
         assert!(d.with_stabilization(MAX_STABILIZATION + 1).is_err());
         // Multibody joints need rapier's gyroscopic term, whichever is set first.
@@ -366,16 +356,16 @@ mod tests {
         let d = RapierOptions::default();
         assert!(matches!(
             d.validate(0.0, None),
-            Err(RapierError::BadOption { what: "eps", .. })
+            Err(RapierError::Setting(SettingError { setting: "eps", .. }))
         ));
         // C/|G| = 1e-3: the largest step is 5e-5 < the default 2.5e-4.
         assert_eq!(
             d.validate(1e-3, Some((1e-3, 1.0))),
-            Err(RapierError::OutOfRange {
-                what: "dt",
-                value: DEFAULT_DT,
-                max: MAX_DT_FRACTION * 1e-3 / 1.0,
-            })
+            Err(RapierError::from(SettingError::new(
+                "dt",
+                format!("{:e}", DEFAULT_DT),
+                format!("exceeds its limit {:e}", MAX_DT_FRACTION * 1e-3 / 1.0)
+            )))
         );
         // Without the body the limit is not checked.
         assert_eq!(d.validate(1e-3, None), Ok(()));

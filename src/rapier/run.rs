@@ -5,6 +5,7 @@ use super::{Gyro, RapierError, RapierModel};
 use crate::full::{steps_per_sample, FullRow, FullRun, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
 use crate::reduced::{Frozen, Recorder};
 use crate::rigid::classify;
+use crate::setting::SettingError;
 use rapier3d_f64::math::Vector;
 
 impl RapierModel {
@@ -72,28 +73,29 @@ impl RapierModel {
     /// total of rapier substeps (at most [`MAX_STEPS`]).
     fn steps_per_sample_checked(&self, t_end: f64, samples: usize) -> Result<usize, RapierError> {
         if !(t_end.is_finite() && t_end > 0.0) {
-            return Err(RapierError::BadOption {
-                what: "t_end",
-                value: t_end,
-            });
+            return Err(RapierError::from(SettingError::new(
+                "t_end",
+                t_end,
+                "must be finite and positive",
+            )));
         }
         let every = steps_per_sample(t_end, samples, self.opts.dt) as f64;
         let substeps = every * samples as f64 * self.opts.substeps as f64;
         if substeps > MAX_STEPS {
-            return Err(RapierError::OutOfRange {
-                what: "rapier substeps (t_end/dt × substeps)",
-                value: substeps,
-                max: MAX_STEPS,
-            });
+            return Err(RapierError::from(SettingError::new(
+                "rapier substeps (t_end/dt × substeps)",
+                format!("{:e}", substeps),
+                format!("exceeds its limit {:e}", MAX_STEPS),
+            )));
         }
         // The geometry is validated on [0, K] only.
         let t_max = self.geometry.horizon() / self.eps;
         if t_end > t_max * (1.0 + 1e-12) {
-            return Err(RapierError::OutOfRange {
-                what: "t_end",
-                value: t_end,
-                max: t_max,
-            });
+            return Err(RapierError::from(SettingError::new(
+                "t_end",
+                format!("{:e}", t_end),
+                format!("exceeds its limit {:e}", t_max),
+            )));
         }
         Ok(every as usize)
     }

@@ -20,6 +20,7 @@
 
 use crate::reduced::{Liouville, ReducedError};
 use crate::rigid::Domain;
+use crate::setting::SettingError;
 
 /// The default step in units of the fastest rotation time C/|G| at ε ≥ [`DEFAULT_DT_EPS`]
 /// ([`default_dt`]): from the step study (`overturn step-study`, docs/capture.md § The step the
@@ -224,18 +225,18 @@ pub fn integrate(
     dt: f64,
 ) -> Result<Vec<Outcome>, ReducedError> {
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(ReducedError::OutOfRange {
-            what: "dt",
-            value: dt,
-            range: "(0, 0.5·C/|G|]",
-        });
+        return Err(ReducedError::from(SettingError::new(
+            "dt",
+            format!("{:e}", dt),
+            format!("must lie in {}", "(0, 0.5·C/|G|]"),
+        )));
     }
     if !(t_end.is_finite() && t_end > 0.0) {
-        return Err(ReducedError::OutOfRange {
-            what: "t_end",
-            value: t_end,
-            range: "(0, ∞)",
-        });
+        return Err(ReducedError::from(SettingError::new(
+            "t_end",
+            format!("{:e}", t_end),
+            format!("must lie in {}", "(0, ∞)"),
+        )));
     }
     let g_max = g0
         .iter()

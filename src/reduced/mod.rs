@@ -33,6 +33,7 @@ pub mod table;
 use crate::geometry::GeometryError;
 use crate::geometry::MassModel;
 use crate::rigid::{classify, Domain};
+use crate::setting::SettingError;
 pub use record::{Recorder, TrajectoryRow, Transition};
 pub use splitting::Composition;
 pub use table::{Frozen, SlowTable};
@@ -158,6 +159,9 @@ pub struct RunOptions {
 /// Failures of an integration.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ReducedError {
+    /// A setting out of its range.
+    #[error(transparent)]
+    Setting(#[from] crate::setting::SettingError),
     /// The initial point lies exactly on a separatrix.
     #[error("initial point G = {g:?} lies on a separatrix")]
     OnSeparatrix {
@@ -192,39 +196,11 @@ pub enum ReducedError {
         /// The limit.
         max: f64,
     },
-    /// An option outside its range.
-    #[error("{what} = {value:e} must lie in {range}")]
-    OutOfRange {
-        /// Option name.
-        what: &'static str,
-        /// The option's value.
-        value: f64,
-        /// The range.
-        range: &'static str,
-    },
-    /// A count outside its range.
-    #[error("{what} = {value} must lie in [1, {max}]")]
-    BadCount {
-        /// Option name.
-        what: &'static str,
-        /// The option's value (a count).
-        value: usize,
-        /// The largest accepted.
-        max: usize,
-    },
     /// The state stopped being finite.
     #[error("state not finite at t = {t}")]
     NotFinite {
         /// Time.
         t: f64,
-    },
-    /// Bad run options.
-    #[error("{what} = {value} must be finite and positive")]
-    BadOption {
-        /// Option name.
-        what: &'static str,
-        /// The option's value.
-        value: f64,
     },
     /// The mass geometry at some τ of the run.
     #[error(transparent)]
@@ -240,10 +216,8 @@ impl ReducedError {
             ReducedError::StepBudget { .. } => "reduced.step_budget",
             ReducedError::StepTooLarge { .. } => "reduced.step_too_large",
             ReducedError::TooManySteps { .. } => "reduced.too_many_steps",
-            ReducedError::OutOfRange { .. } => "reduced.out_of_range",
-            ReducedError::BadCount { .. } => "reduced.bad_count",
             ReducedError::NotFinite { .. } => "reduced.not_finite",
-            ReducedError::BadOption { .. } => "reduced.bad_option",
+            ReducedError::Setting(_) => "reduced.setting",
             ReducedError::Geometry(e) => e.kind(),
         }
     }
@@ -281,24 +255,16 @@ impl Run {
     }
 }
 
-fn check_positive(what: &'static str, value: f64) -> Result<(), ReducedError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(ReducedError::BadOption { what, value })
-    }
-}
-
 /// Integrates the Liouville equation from `g0` (principal axes, t = 0).
 pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Run, ReducedError> {
-    check_positive("t_end", opts.t_end)?;
+    crate::setting::positive("t_end", opts.t_end)?;
     if let Some(n) = opts.rows {
         if n == 0 || n > MAX_ROWS {
-            return Err(ReducedError::BadCount {
-                what: "rows",
-                value: n,
-                max: MAX_ROWS,
-            });
+            return Err(ReducedError::from(SettingError::new(
+                "rows",
+                n,
+                format!("must lie in [1, {}]", MAX_ROWS),
+            )));
         }
     }
     let g = [g0.x, g0.y, g0.z];
@@ -314,7 +280,7 @@ pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Ru
     );
     let (t_final, g_final, steps, evaluations) = match opts.integrator {
         Integrator::Fixed { dt, scheme } => {
-            check_positive("dt", dt)?;
+            crate::setting::positive("dt", dt)?;
             let max = MAX_DT_FRACTION * rotation_time(&model.table, g0.norm());
             if dt > max {
                 return Err(ReducedError::StepTooLarge { dt, max });
@@ -323,13 +289,13 @@ pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Ru
         }
         Integrator::Dop853 { rtol, atol } => {
             if !(RTOL_RANGE.0..=RTOL_RANGE.1).contains(&rtol) {
-                return Err(ReducedError::OutOfRange {
-                    what: "rtol",
-                    value: rtol,
-                    range: "[2.2e-15, 1e-2]",
-                });
+                return Err(ReducedError::from(SettingError::new(
+                    "rtol",
+                    format!("{:e}", rtol),
+                    format!("must lie in {}", "[2.2e-15, 1e-2]"),
+                )));
             }
-            check_positive("atol", atol)?;
+            crate::setting::positive("atol", atol)?;
             run_dop853(model, g, opts, rtol, atol * g0.norm(), &mut rec)?
         }
     };

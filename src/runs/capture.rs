@@ -226,54 +226,22 @@ impl Capture {
     /// The settings that do not go together.
     fn check_combinations(&self) -> Result<(), RunError> {
         let sharded = matches!(self.split, Split::Shard(_));
-        if self.resume && !self.keep_samples {
-            return Err(excludes(
-                "resume",
-                "no_samples",
-                "a resumed run continues its samples file",
-            ));
+        match crate::ensemble::durable::sweep::conflict(
+            self.resume,
+            self.keep_samples,
+            self.paired,
+            self.engine,
+            sharded,
+        ) {
+            Some(c) if c.other == "engine" => Err(super::bad(c.other, self.engine, c.why)),
+            Some(c) => Err(excludes(c.setting, c.other, c.why)),
+            None => Ok(()),
         }
-        if self.resume && self.paired {
-            return Err(excludes(
-                "resume",
-                "paired",
-                "a resumed run continues its samples file",
-            ));
-        }
-        if self.paired && !self.keep_samples {
-            return Err(excludes(
-                "paired",
-                "no_samples",
-                "a paired run compares samples",
-            ));
-        }
-        if self.paired && !matches!(self.engine, Engine::Rapier | Engine::Mujoco) {
-            return Err(super::bad(
-                "engine",
-                self.engine,
-                "a paired run compares a full engine (rapier or mujoco) with the reduced model",
-            ));
-        }
-        if sharded && self.paired {
-            return Err(excludes(
-                "shard",
-                "paired",
-                "run the rapier and the reduced ensembles as two runs",
-            ));
-        }
-        if sharded && self.resume {
-            return Err(excludes(
-                "shard",
-                "resume",
-                "a shard continues its own partial file when started again",
-            ));
-        }
-        Ok(())
     }
 
     /// The points of the run.
     fn points(&self, b: &Body) -> Result<Vec<Point>, RunError> {
-        let eps0 = checked_eps("eps", self.eps.unwrap_or(b.spec.experiment.epsilon))?;
+        let eps0 = checked_eps("eps", b.epsilon_or(self.eps))?;
         let at = |eps, spin_scale| Point { eps, spin_scale };
         Ok(match &self.sweep {
             None => vec![at(eps0, 1.0)],

@@ -5,6 +5,7 @@
 
 use super::ExperimentError;
 use crate::output::{OutputError, Provenance};
+use crate::setting::SettingError;
 use crate::tables::{EngineSummary, EnginesRow};
 use std::path::{Path, PathBuf};
 
@@ -255,10 +256,11 @@ pub fn check_engines(engines: &[String]) -> Result<(), ExperimentError> {
     let mut sorted: Vec<&str> = engines.iter().map(String::as_str).collect();
     sorted.sort_unstable();
     if sorted != ["mujoco", "rapier"] {
-        return Err(ExperimentError::BadOption {
-            what: "engines",
-            value: engines.join(","),
-        });
+        return Err(ExperimentError::from(SettingError::new(
+            "engines",
+            engines.join(","),
+            "out of range",
+        )));
     }
     Ok(())
 }

@@ -40,7 +40,7 @@ impl ExportMjcf {
     /// Writes `<body>.xml` and `<body>_trajectory.csv`.
     pub fn execute(&self, prov: &mut Provenance) -> Result<MjcfOutcome, RunError> {
         let b = load_body(&self.body, prov)?;
-        let eps = checked_eps("eps", self.eps.unwrap_or(b.spec.experiment.epsilon))?;
+        let eps = checked_eps("eps", b.epsilon_or(self.eps))?;
         prov.resolve("epsilon", eps);
         let m = crate::mujoco::mjcf::Mjcf::new(&b, eps, &b.initial_g(), self.dt)
             .map_err(|e| RunError::at(&self.body, e))?;

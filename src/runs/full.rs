@@ -67,7 +67,7 @@ impl RapierSettings {
         prov: &mut Provenance,
     ) -> Result<(Body, RapierRun), RunError> {
         let b = load_body(path, prov)?;
-        let eps = checked_eps("eps", self.eps.unwrap_or(b.spec.experiment.epsilon))?;
+        let eps = checked_eps("eps", b.epsilon_or(self.eps))?;
         prov.resolve("epsilon", eps);
         prov.resolve(
             "t_end",
@@ -390,7 +390,7 @@ pub fn mujoco_body_observed(
     samples: usize,
     progress: crate::full::StepProgress<'_>,
 ) -> Result<FullBodyRun, ExperimentError> {
-    let eps = eps.unwrap_or(body.spec.experiment.epsilon);
+    let eps = body.epsilon_or(eps);
     let model = MassModel::new(body)?;
     let g0 = body.initial_g();
     let prediction = predict(&model, &g0)?;
@@ -560,37 +560,19 @@ impl Default for RapierRun {
 impl RapierRun {
     /// ε, in (0, 1).
     pub fn with_eps(mut self, eps: f64) -> Result<Self, ExperimentError> {
-        if !crate::body::valid_epsilon(eps) {
-            return Err(ExperimentError::BadOption {
-                what: "eps",
-                value: eps.to_string(),
-            });
-        }
-        self.eps = Some(eps);
+        self.eps = Some(crate::setting::epsilon("eps", eps)?);
         Ok(self)
     }
 
     /// The end time (finite, positive).
     pub fn with_t_end(mut self, t_end: f64) -> Result<Self, ExperimentError> {
-        if !(t_end.is_finite() && t_end > 0.0) {
-            return Err(ExperimentError::BadOption {
-                what: "t_end",
-                value: t_end.to_string(),
-            });
-        }
-        self.t_end = Some(t_end);
+        self.t_end = Some(crate::setting::positive("t_end", t_end)?);
         Ok(self)
     }
 
     /// Rows of the trajectory table, in [1, [`crate::reduced::MAX_ROWS`]].
     pub fn with_rows(mut self, rows: usize) -> Result<Self, ExperimentError> {
-        if rows == 0 || rows > crate::reduced::MAX_ROWS {
-            return Err(ExperimentError::BadOption {
-                what: "rows",
-                value: rows.to_string(),
-            });
-        }
-        self.rows = rows;
+        self.rows = crate::setting::count("rows", rows, 1, crate::reduced::MAX_ROWS)?;
         Ok(self)
     }
 
@@ -602,6 +584,6 @@ impl RapierRun {
 
     /// ε for `body`: the one set, or the body file's.
     pub fn eps_for(&self, body: &Body) -> f64 {
-        self.eps.unwrap_or(body.spec.experiment.epsilon)
+        body.epsilon_or(self.eps)
     }
 }

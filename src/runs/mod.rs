@@ -183,15 +183,8 @@ pub(crate) fn counting_steps<T>(
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// A setting's value out of its range.
-    #[error("{setting} = {value}: {why}")]
-    Setting {
-        /// The setting (the run's field).
-        setting: &'static str,
-        /// Its value, as given.
-        value: String,
-        /// What it must be.
-        why: String,
-    },
+    #[error(transparent)]
+    Setting(#[from] crate::setting::SettingError),
     /// A setting given without one it needs.
     #[error("{setting} needs {needs}{}", values.map_or(String::new(), |v| format!(" ({v})")))]
     Needs {
@@ -269,7 +262,7 @@ impl RunError {
     /// A stable identifier of the kind of error: `run.<what>`.
     pub fn kind(&self) -> String {
         match self {
-            RunError::Setting { .. } => "run.setting".into(),
+            RunError::Setting(_) => "run.setting".into(),
             RunError::Needs { .. } => "run.needs".into(),
             RunError::Excludes { .. } => "run.excludes".into(),
             RunError::NotBuilt { .. } => "run.not_built".into(),
@@ -315,11 +308,7 @@ from_stage!(
 
 /// A setting's value out of range, as the run's error.
 pub fn bad(setting: &'static str, value: impl std::fmt::Display, why: &str) -> RunError {
-    RunError::Setting {
-        setting,
-        value: value.to_string(),
-        why: why.to_owned(),
-    }
+    RunError::Setting(crate::setting::SettingError::new(setting, value, why))
 }
 
 /// Two settings that do not go together, as the run's error.
@@ -363,11 +352,7 @@ pub fn place_start(body: &Body, l: f64, tau: f64) -> Result<f64, String> {
 
 /// ε given as the setting `setting`: in (0, 1).
 pub fn checked_eps(setting: &'static str, eps: f64) -> Result<f64, RunError> {
-    if crate::body::valid_epsilon(eps) {
-        Ok(eps)
-    } else {
-        Err(bad(setting, eps, "ε must lie in (0, 1)"))
-    }
+    Ok(crate::setting::epsilon(setting, eps)?)
 }
 
 /// A list of ε (empty: the body file's), each in (0, 1) and none twice.
@@ -410,24 +395,17 @@ pub fn checked_threads(threads: Option<usize>) -> Result<Option<usize>, RunError
 
 /// A count of starts in [`min`, [`crate::ensemble::MAX_SAMPLES`]].
 pub(crate) fn checked_samples(samples: usize, min: usize) -> Result<usize, RunError> {
-    if samples < min || samples > crate::ensemble::MAX_SAMPLES {
-        Err(bad(
-            "samples",
-            samples,
-            &format!("must lie in [{min}, {}]", crate::ensemble::MAX_SAMPLES),
-        ))
-    } else {
-        Ok(samples)
-    }
+    Ok(crate::setting::count(
+        "samples",
+        samples,
+        min,
+        crate::ensemble::MAX_SAMPLES,
+    )?)
 }
 
 /// A positive, finite value of the setting `setting`.
 pub(crate) fn positive(setting: &'static str, value: f64) -> Result<f64, RunError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(bad(setting, value, "must be finite and positive"))
-    }
+    Ok(crate::setting::positive(setting, value)?)
 }
 
 /// The ensemble options every ensemble run shares, checked: `samples` starts of the disc of
@@ -443,8 +421,7 @@ pub(crate) fn ensemble_options(
     full_dt: f64,
     dt: Option<f64>,
 ) -> Result<crate::ensemble::EnsembleOptions, RunError> {
-    checked_samples(samples, 1)?;
-    positive("delta", delta)?;
+    // The samples and δ are checked by the ensemble's setters, once.
     let full = crate::rapier::RapierOptions::default()
         .with_dt(full_dt)
         .map_err(|e| bad("full_dt", full_dt, &e.to_string()))?;
@@ -529,6 +506,9 @@ pub fn wrote(files: &[PathBuf]) -> String {
 /// Single runs (a prediction, a reduced or full-model run, a comparison) that cannot be made.
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
+    /// A setting out of its range.
+    #[error(transparent)]
+    Setting(#[from] crate::setting::SettingError),
     /// Mass geometry.
     #[error(transparent)]
     Geometry(#[from] crate::geometry::GeometryError),
@@ -547,14 +527,6 @@ pub enum ExperimentError {
     /// One of several parallel rapier runs panicked.
     #[error("a rapier run panicked")]
     RunPanicked,
-    /// An option out of its range.
-    #[error("{what} = {value}: out of range")]
-    BadOption {
-        /// The option.
-        what: &'static str,
-        /// The option's value, as given.
-        value: String,
-    },
 }
 
 impl ExperimentError {
@@ -567,7 +539,7 @@ impl ExperimentError {
             ExperimentError::Rapier(e) => e.kind(),
             ExperimentError::Mujoco(e) => e.kind(),
             ExperimentError::RunPanicked => "experiment.run_panicked",
-            ExperimentError::BadOption { .. } => "experiment.bad_option",
+            ExperimentError::Setting(_) => "experiment.setting",
         }
     }
 }

@@ -59,7 +59,7 @@ impl Reduced {
     /// Integrates and writes the trajectory, its transitions and its summary.
     pub fn execute(&self, prov: &mut Provenance) -> Result<ReducedOutcome, RunError> {
         let b = load_body(&self.body, prov)?;
-        let eps = checked_eps("eps", self.eps.unwrap_or(b.spec.experiment.epsilon))?;
+        let eps = checked_eps("eps", b.epsilon_or(self.eps))?;
         prov.resolve("epsilon", eps);
         let integ = match self.integrator {
             ReducedIntegrator::Dop853 { rtol } => Integrator::Dop853 { rtol, atol: rtol },

@@ -24,6 +24,7 @@ use crate::ensemble::durable::sweep::{
 use crate::ensemble::{CaptureSample, EnsembleError, EnsembleOptions};
 use crate::geometry::MassModel;
 use crate::output::Provenance;
+use crate::setting::SettingError;
 use mpi::collective::Root;
 use mpi::point_to_point::{Destination, MatchedReceiveVec, Source as _};
 use mpi::topology::{Communicator, SimpleCommunicator};
@@ -80,10 +81,11 @@ pub fn run_sweep_mpi(
     }
     let setup = || -> Result<_, EnsembleError> {
         if chunk == 0 {
-            return Err(EnsembleError::BadOption {
-                what: "mpi_chunk",
-                value: "0".to_owned(),
-            });
+            return Err(EnsembleError::from(SettingError::new(
+                "mpi_chunk",
+                0,
+                "must be at least 1",
+            )));
         }
         if opts.paired {
             return Err(EnsembleError::Incompatible(
@@ -224,9 +226,12 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, EnsembleError> {
     if let Some(t) = threads {
         b = b.num_threads(t);
     }
-    b.build().map_err(|e| EnsembleError::BadOption {
-        what: "threads",
-        value: e.to_string(),
+    b.build().map_err(|e| {
+        EnsembleError::from(SettingError::new(
+            "threads",
+            threads.map_or("default".to_owned(), |t| t.to_string()),
+            format!("no thread pool: {e}"),
+        ))
     })
 }
 

@@ -184,23 +184,14 @@ impl SweepOptions {
 
     /// Options that do not go together, and points given twice.
     pub(crate) fn check(&self) -> Result<(), EnsembleError> {
-        if self.resume && !self.keep_samples {
-            return Err(EnsembleError::Incompatible(
-                "resume continues a run's samples file: it needs keep_samples",
-            ));
-        }
-        if self.paired
-            && (!self.keep_samples
-                || !matches!(self.ensemble.engine, Engine::Rapier | Engine::Mujoco))
-        {
-            return Err(EnsembleError::Incompatible(
-                "paired compares a full engine's samples with the reduced model's: it needs keep_samples and a full engine (rapier or mujoco)",
-            ));
-        }
-        if self.resume && self.paired {
-            return Err(EnsembleError::Incompatible(
-                "a paired run is not resumable: run it again without resume",
-            ));
+        if let Some(c) = conflict(
+            self.resume,
+            self.keep_samples,
+            self.paired,
+            self.ensemble.engine,
+            false,
+        ) {
+            return Err(EnsembleError::Conflict(c));
         }
         self.ensemble.sampling.check(self.ensemble.samples)?;
         for (i, p) in self.points.iter().enumerate() {
@@ -265,6 +256,82 @@ pub enum Source<'a> {
     Given(Vec<Vec<CaptureSample>>),
     /// Computed elsewhere (MPI ranks), streamed in index order.
     Elsewhere(&'a mut Remote<'a>),
+}
+
+/// Two settings of a capture run that do not go together, and why.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Conflict {
+    /// The one.
+    pub setting: &'static str,
+    /// The other (`no_samples` for `keep_samples` off, `engine` for an engine that does not
+    /// go with the first).
+    pub other: &'static str,
+    /// Why.
+    pub why: &'static str,
+}
+
+impl std::fmt::Display for Conflict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} cannot go with {}: {}",
+            self.setting, self.other, self.why
+        )
+    }
+}
+
+/// The rules of a capture run's settings, in the one place both the run (which names them as
+/// the user set them) and the sweep (for callers of the library) check them: resume, paired,
+/// the samples kept, the engine and a shard.
+pub fn conflict(
+    resume: bool,
+    keep_samples: bool,
+    paired: bool,
+    engine: Engine,
+    sharded: bool,
+) -> Option<Conflict> {
+    let c = |setting, other, why| {
+        Some(Conflict {
+            setting,
+            other,
+            why,
+        })
+    };
+    if resume && !keep_samples {
+        c(
+            "resume",
+            "no_samples",
+            "a resumed run continues its samples file",
+        )
+    } else if resume && paired {
+        c(
+            "resume",
+            "paired",
+            "a resumed run continues its samples file",
+        )
+    } else if paired && !keep_samples {
+        c("paired", "no_samples", "a paired run compares samples")
+    } else if paired && !matches!(engine, Engine::Rapier | Engine::Mujoco) {
+        c(
+            "paired",
+            "engine",
+            "a paired run compares a full engine (rapier or mujoco) with the reduced model",
+        )
+    } else if sharded && paired {
+        c(
+            "shard",
+            "paired",
+            "run the rapier and the reduced ensembles as two runs",
+        )
+    } else if sharded && resume {
+        c(
+            "shard",
+            "resume",
+            "a shard continues its own partial file when started again",
+        )
+    } else {
+        None
+    }
 }
 
 /// The tables of a capture run, its samples from `source`: every source writes the same bytes.

@@ -176,14 +176,7 @@ pub fn itinerary_ensemble(
     opts: &EnsembleOptions,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<ItineraryRun, EnsembleError> {
-    let eps = opts.eps.unwrap_or(body.spec.experiment.epsilon);
-    if opts.samples == 0 || opts.samples > crate::ensemble::MAX_SAMPLES {
-        return Err(EnsembleError::BadOption {
-            what: "samples",
-            value: opts.samples.to_string(),
-        });
-    }
-    opts.sampling.check(opts.samples)?;
+    let eps = opts.checked(body)?;
     let model = MassModel::new(body)?;
     let setup = Setup::new(body, &model, eps, opts)?;
     let mut samples = Vec::with_capacity(opts.samples);

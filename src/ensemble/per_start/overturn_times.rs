@@ -9,6 +9,7 @@ use crate::geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::reduced::{run, Integrator, Liouville, RunOptions};
 use crate::rigid::Domain;
+use crate::setting::SettingError;
 use crate::theory::adiabatic::predict;
 use std::path::{Path, PathBuf};
 
@@ -259,7 +260,9 @@ impl OverturnOptions {
     /// The set-up of every ε, checked (values of ε in (0, 1), none twice; at least two
     /// starts; δ finite and positive) before anything runs.
     pub fn setups(&self, body: &Body) -> Result<Vec<OverturnSetup>, EnsembleError> {
-        let bad = |what: &'static str, value: String| EnsembleError::BadOption { what, value };
+        let bad = |what: &'static str, value: String| {
+            EnsembleError::from(SettingError::new(what, value, "out of range"))
+        };
         if self.samples < 2 || self.samples > crate::ensemble::MAX_SAMPLES {
             return Err(bad("samples", self.samples.to_string()));
         }
@@ -270,9 +273,7 @@ impl OverturnOptions {
             return Err(bad("epsilon", "no value".to_owned()));
         }
         for (k, e) in self.eps.iter().enumerate() {
-            if !crate::body::valid_epsilon(*e) {
-                return Err(bad("epsilon", e.to_string()));
-            }
+            crate::setting::epsilon("epsilon", *e)?;
             if self.eps[..k].contains(e) {
                 return Err(bad("epsilon", format!("{e} given twice")));
             }

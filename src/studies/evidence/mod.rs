@@ -95,7 +95,7 @@ pub fn entries(
                 let e: f64 = eps
                     .parse()
                     .map_err(|_| crate::runs::bad("entries", &spec, "its ε is not a number"))?;
-                if !crate::body::valid_epsilon(e) {
+                if !crate::setting::valid_epsilon(e) {
                     return Err(StudyError::from(crate::runs::bad(
                         "entries",
                         &spec,

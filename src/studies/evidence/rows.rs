@@ -20,6 +20,7 @@ use crate::ensemble::agreement::Pairs;
 use crate::ensemble::stats::{mcnemar_exact, replicated, student_t_quantile, MeanSpread};
 use crate::ensemble::{CaptureSample, CaptureSummary, EnsembleError};
 use crate::output::{read_csv, OutputError, Provenance};
+use crate::setting::SettingError;
 use std::path::{Path, PathBuf};
 
 /// One body and ε: the full engine's ensemble against the reduced one on the same starts and
@@ -158,14 +159,15 @@ fn summary(dir: &Path, body: &str) -> Result<(PathBuf, CaptureSummary), Ensemble
     let path = dir.join(format!("{body}_capture.csv"));
     let mut rows: Vec<CaptureSummary> = read_csv(&path)?;
     if rows.len() != 1 {
-        return Err(EnsembleError::BadOption {
-            what: "evidence summary",
-            value: format!(
+        return Err(EnsembleError::from(SettingError::new(
+            "evidence summary",
+            format!(
                 "{}: {} rows, where a run of one ε has one",
                 path.display(),
                 rows.len()
             ),
-        });
+            "out of range",
+        )));
     }
     Ok((path, rows.remove(0)))
 }

@@ -28,6 +28,7 @@ use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};
 use crate::output::Provenance;
 use crate::report::figures::sampling::{GainSeries, SamplingGain};
 use crate::rigid::Domain;
+use crate::setting::SettingError;
 use std::path::{Path, PathBuf};
 
 /// The settings of the study.
@@ -68,18 +69,27 @@ impl Default for StudyOptions {
 impl StudyOptions {
     /// Values out of range.
     fn check(&self) -> Result<(), EnsembleError> {
-        let bad = |what, value: String| Err(EnsembleError::BadOption { what, value });
+        let bad = |what, value: String| {
+            Err(EnsembleError::from(SettingError::new(
+                what,
+                value,
+                "out of range",
+            )))
+        };
         let (lo, hi) = self.log2_n;
         if lo > hi || hi > 16 {
             return bad("log2_n", format!("{lo}..{hi} (need lo ≤ hi ≤ 16)"));
         }
-        if self.eps.is_empty() || !self.eps.iter().all(|e| crate::body::valid_epsilon(*e)) {
+        if self.eps.is_empty() || !self.eps.iter().all(|e| crate::setting::valid_epsilon(*e)) {
             return bad("eps", format!("{:?}", self.eps));
         }
         Sampling::sobol(self.sobol_replicas)?;
-        Sampling::sobol(self.random_replicas).map_err(|_| EnsembleError::BadOption {
-            what: "random_replicas",
-            value: self.random_replicas.to_string(),
+        Sampling::sobol(self.random_replicas).map_err(|_| {
+            EnsembleError::from(SettingError::new(
+                "random_replicas",
+                self.random_replicas.to_string(),
+                "out of range",
+            ))
         })?;
         if !(self.delta.is_finite() && self.delta > 0.0) {
             return bad("delta", self.delta.to_string());

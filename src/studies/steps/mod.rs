@@ -27,6 +27,7 @@ use crate::ensemble::stats::wilson;
 use crate::ensemble::{CaptureSummary, Engine, EnsembleError, EnsembleOptions};
 use crate::output::Provenance;
 use crate::report::figures::steps::{StepFigure, StepSeries};
+use crate::setting::SettingError;
 use std::path::{Path, PathBuf};
 
 /// The fraction of starts that must keep the reference's final domain (the criterion:
@@ -78,8 +79,14 @@ impl Default for StepStudyOptions {
 impl StepStudyOptions {
     /// Values out of range.
     fn check(&self) -> Result<(), EnsembleError> {
-        let bad = |what, value: String| Err(EnsembleError::BadOption { what, value });
-        if self.eps.is_empty() || !self.eps.iter().all(|e| crate::body::valid_epsilon(*e)) {
+        let bad = |what, value: String| {
+            Err(EnsembleError::from(SettingError::new(
+                what,
+                value,
+                "out of range",
+            )))
+        };
+        if self.eps.is_empty() || !self.eps.iter().all(|e| crate::setting::valid_epsilon(*e)) {
             return bad("eps", format!("{:?}", self.eps));
         }
         let max = crate::reduced::MAX_DT_FRACTION;
