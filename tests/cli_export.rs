@@ -45,7 +45,7 @@ fn export_mjcf_writes_the_model_and_its_trajectories_and_refuses_bad_input() {
     assert!((num(&last_ball[5]) - 0.9).abs() < 1e-12);
     for (args, fragment) in [
         (vec![dir.join("abstract_linear.toml")], "abstract body"),
-        (vec![dir.join("symmetric.toml")], "rows = 1"),
+        (vec![dir.join("symmetric.toml")], "--rows 1: at least 2"),
     ] {
         let o = bin()
             .args(["export", "mjcf"])
