@@ -69,11 +69,17 @@ fn full_rejects_bad_flags() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml");
     for (args, fragment) in [
         (vec!["--dt", "1e-300"], "rapier substeps"),
-        (vec!["--t-end", "2000"], "t_end = 2e3 exceeds"),
-        (vec!["--substeps", "0"], "substeps = 0 must be"),
-        (vec!["--dt", "1"], "dt = 1e0 exceeds"),
-        (vec!["--substeps", "100000"], "substeps = 1e5 exceeds"),
-        (vec!["--t-end=-1"], "t_end = -1"),
+        (vec!["--t-end", "2000"], "--t-end 2e3: exceeds"),
+        (
+            vec!["--substeps", "0"],
+            "--substeps 0: must lie in [1, 1024]",
+        ),
+        (vec!["--dt", "1"], "--dt 1e0: exceeds"),
+        (
+            vec!["--substeps", "100000"],
+            "--substeps 100000: must lie in [1, 1024]",
+        ),
+        (vec!["--t-end=-1"], "--t-end -1"),
         (vec!["--eps", "3"], "--eps 3"),
     ] {
         let o = bin().arg("full").arg(&path).args(&args).output().unwrap();

@@ -91,10 +91,10 @@ fn reduced_rejects_bad_flags() {
     for (args, fragment) in [
         (vec!["--eps", "2"], "--eps 2"),
         (vec!["--eps=-1e-3"], "--eps -0.001"),
-        (vec!["--integrator", "fixed", "--dt", "0"], "dt = 0"),
+        (vec!["--integrator", "fixed", "--dt", "0"], "--dt 0"),
         (
             vec!["--integrator", "dop853", "--rtol", "nan"],
-            "rtol = NaN",
+            "--rtol NaN",
         ),
         (vec!["--integrator", "euler"], "euler"),
         (
@@ -102,8 +102,8 @@ fn reduced_rejects_bad_flags() {
             "dt is too small",
         ),
         (vec!["--integrator", "fixed", "--dt", "1e6"], "exceeds"),
-        (vec!["--rtol", "1e-20"], "rtol = 1e-20 must lie in"),
-        (vec!["--rows", "100000000"], "rows = 100000000"),
+        (vec!["--rtol", "1e-20"], "--rtol 1e-20: must lie in"),
+        (vec!["--rows", "100000000"], "--rows 100000000"),
     ] {
         let o = bin()
             .arg("reduced")

@@ -85,9 +85,18 @@ fn run_text(r: &RunError) -> String {
     }
 }
 
-/// A setting out of its range, named by its flag.
+/// A setting out of its range, named by its flag (a quantity the run works out, named in
+/// words, as it is: "rapier substeps (t_end/dt × substeps)").
 fn setting_text(e: &SettingError) -> String {
-    format!("{} {}: {}", flag(e.setting), e.value, e.why)
+    let id = e
+        .setting
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if id {
+        format!("{} {}: {}", flag(e.setting), e.value, e.why)
+    } else {
+        format!("{} = {}: {}", e.setting, e.value, e.why)
+    }
 }
 
 /// The message of an ensemble's error whose settings need naming as flags (a file of another

@@ -129,32 +129,13 @@ impl Default for RapierOptions {
 
 /// At least one substep and at most [`MAX_SUBSTEPS`].
 fn check_substeps(substeps: usize) -> Result<(), RapierError> {
-    if substeps == 0 {
-        return Err(RapierError::from(SettingError::new(
-            "substeps",
-            0.0,
-            "must be finite and positive",
-        )));
-    }
-    if substeps > MAX_SUBSTEPS {
-        return Err(RapierError::from(SettingError::new(
-            "substeps",
-            format!("{:e}", substeps as f64),
-            format!("exceeds its limit {:e}", MAX_SUBSTEPS as f64),
-        )));
-    }
+    crate::setting::count("substeps", substeps, 1, MAX_SUBSTEPS)?;
     Ok(())
 }
 
 /// At most [`MAX_STABILIZATION`] stabilization passes.
 fn check_stabilization(stabilization: usize) -> Result<(), RapierError> {
-    if stabilization > MAX_STABILIZATION {
-        return Err(RapierError::from(SettingError::new(
-            "stabilization",
-            format!("{:e}", stabilization as f64),
-            format!("exceeds its limit {:e}", MAX_STABILIZATION as f64),
-        )));
-    }
+    crate::setting::count("stabilization", stabilization, 0, MAX_STABILIZATION)?;
     Ok(())
 }
 
@@ -332,7 +313,7 @@ mod tests {
         let too_many = d.with_substeps(MAX_SUBSTEPS + 1).unwrap_err();
         assert_eq!(
             too_many.to_string(),
-            "substeps = 1.025e3: exceeds its limit 1.024e3"
+            "substeps = 1025: must lie in [1, 1024]"
         );
         assert!(d.with_stabilization(MAX_STABILIZATION + 1).is_err());
         // Multibody joints need rapier's gyroscopic term, whichever is set first.
