@@ -9,7 +9,7 @@
 
 use overturn::body::load;
 use overturn::rapier::{Gyro, Joints, RapierModel, RapierOptions};
-use overturn::runs::full::{full_body, RapierRun};
+use overturn::runs::rapier_run::{full_body, RapierRun};
 use std::path::Path;
 
 /// Simulated time per measurement (4·10⁵ steps at the default dt = 2.5e-4).

@@ -25,9 +25,12 @@ pub enum Error {
     /// Output.
     #[error(transparent)]
     Output(#[from] OutputError),
-    /// Single runs.
+    /// A setting out of its range (a single run's).
     #[error(transparent)]
-    Experiment(#[from] crate::runs::ExperimentError),
+    Setting(#[from] crate::setting::SettingError),
+    /// One of several parallel runs panicked.
+    #[error("a run panicked")]
+    RunPanicked,
     /// Ensembles.
     #[error(transparent)]
     Ensemble(#[from] crate::ensemble::EnsembleError),
@@ -49,7 +52,7 @@ impl Error {
     /// A stable identifier of the kind of error, for scripts and tests: `body.read`,
     /// `body.syntax` (TOML syntax, unknown or missing fields, wrong types),
     /// `body.invalid.<problem>` (with the field in the message), `geometry.<what>`,
-    /// `theory.<what>`, `experiment.<what>`, `ensemble.<what>`, `full.<what>`, `reduced.<what>`, `output.<what>`.
+    /// `theory.<what>`, `run.<what>`, `ensemble.<what>`, `full.<what>`, `reduced.<what>`, `output.<what>`; a setting out of its range `<stage>.setting`.
     /// An error that wraps a mass-geometry failure has the geometry's kind.
     pub fn kind(&self) -> String {
         match self {
@@ -57,7 +60,8 @@ impl Error {
             Error::Geometry(e) => e.kind().to_owned(),
             Error::Theory(e) => e.kind().to_owned(),
             Error::Output(e) => e.kind().to_owned(),
-            Error::Experiment(e) => e.kind().to_owned(),
+            Error::Setting(_) => "run.setting".to_owned(),
+            Error::RunPanicked => "run.panicked".to_owned(),
             Error::Ensemble(e) => e.kind().to_owned(),
             Error::Report(e) => e.kind(),
             Error::Rapier(e) => e.kind().to_owned(),
@@ -71,16 +75,12 @@ impl Error {
     /// caller knows it (the command line, by its flag).
     pub fn setting(&self) -> Option<&crate::setting::SettingError> {
         use crate::ensemble::EnsembleError as En;
-        use crate::runs::ExperimentError as Ex;
         match self {
             Error::Rapier(RapierError::Setting(e))
             | Error::Reduced(ReducedError::Setting(e))
             | Error::Mujoco(crate::mujoco::MujocoError::Setting(e))
-            | Error::Experiment(Ex::Setting(e))
+            | Error::Setting(e)
             | Error::Ensemble(En::Setting(e))
-            | Error::Experiment(Ex::Rapier(RapierError::Setting(e)))
-            | Error::Experiment(Ex::Reduced(ReducedError::Setting(e)))
-            | Error::Experiment(Ex::Mujoco(crate::mujoco::MujocoError::Setting(e)))
             | Error::Ensemble(En::Rapier(RapierError::Setting(e)))
             | Error::Ensemble(En::Reduced(ReducedError::Setting(e))) => Some(e),
             _ => None,

@@ -49,7 +49,7 @@
 //! - [`runs`]: every command of the tool as a typed run that checks its settings and executes
 //!   ([`runs::Run`], [`runs::Capture`], …), with the single runs it is made of: the prediction
 //!   ([`runs::predict::predict_body`]), a reduced run ([`runs::reduced::reduced_body`]), rapier
-//!   runs with [`runs::RapierRun::default`] ([`runs::full::full_body`],
+//!   runs with [`runs::RapierRun::default`] ([`runs::rapier_run::full_body`],
 //!   [`runs::compare::compare_body`], [`runs::dt_study::dt_study()`]) and their Richardson
 //!   extrapolation; its error names settings by field ([`runs::RunError`]), and it never spells
 //!   a flag: runs are written as command lines by the [`runs::CommandLine`] the caller gives.

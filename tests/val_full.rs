@@ -6,7 +6,7 @@ use overturn::body::parse;
 use overturn::geometry::MassModel;
 use overturn::rapier::{Gyro, RapierModel, RapierOptions};
 use overturn::reduced::{run, Integrator, Liouville, RunOptions};
-use overturn::runs::full::RapierRun;
+use overturn::runs::rapier_run::RapierRun;
 use overturn::theory::euler_poinsot::EulerPoinsot;
 use std::path::Path;
 

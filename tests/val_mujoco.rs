@@ -468,7 +468,7 @@ fn mujoco_crosses_when_and_where_the_reduced_model_does_over_the_whole_run() {
 #[test]
 fn the_three_way_comparison_puts_each_engine_against_the_reduced_model() {
     use overturn::runs::engines::compare_engines;
-    use overturn::runs::full::RapierRun;
+    use overturn::runs::rapier_run::RapierRun;
     let body = common::shipped("rotor_case1.toml");
     let run = RapierRun {
         t_end: Some(20.0),

@@ -41,7 +41,7 @@ pub(crate) struct RapierArgs {
     #[arg(long)]
     pub(crate) t_end: Option<f64>,
     /// Number of output rows of the trajectory.
-    #[arg(long, default_value_t = overturn::runs::full::RAPIER_DEFAULT_ROWS)]
+    #[arg(long, default_value_t = overturn::runs::rapier_run::RAPIER_DEFAULT_ROWS)]
     pub(crate) rows: usize,
 }
 

@@ -7,7 +7,6 @@ use clap::CommandFactory;
 use overturn::ensemble::EnsembleError;
 use overturn::output::OutputError;
 use overturn::rapier::RapierError;
-use overturn::runs::ExperimentError;
 use overturn::runs::RunError;
 use overturn::setting::SettingError;
 use overturn::studies::StudyError;
@@ -157,10 +156,7 @@ fn run_hint(e: &RunError) -> Option<&'static str> {
 fn stage_hint(e: &Error) -> Option<&'static str> {
     match e {
         Error::Ensemble(x) => ensemble_hint(x),
-        Error::Rapier(RapierError::Links(_))
-        | Error::Experiment(ExperimentError::Rapier(RapierError::Links(_))) => {
-            Some("build the links with --joints impulse")
-        }
+        Error::Rapier(RapierError::Links(_)) => Some("build the links with --joints impulse"),
         Error::Output(OutputError::Locked { .. }) => Some(LOCKED),
         _ => None,
     }

@@ -4,15 +4,15 @@
 //! The rapier and the reduced model from the same state, compared sample by sample (and,
 //! with Richardson extrapolation over dt, dt/2, dt/4, without rapier's first-order error).
 
-use super::full::full_run;
-use super::richardson::Orders;
+use super::rapier_run::{rapier_runs, richardson_g};
+use super::RapierRun;
 use super::{counting_steps, wrote, Observer, RapierSettings, RunError};
-use super::{ExperimentError, RapierRun};
 use crate::body::Body;
 use crate::geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::tables::EngineSummary;
 use crate::tables::{CompareRow, CompareSummary};
+use crate::Error;
 use std::path::{Path, PathBuf};
 
 /// rapier against the reduced model on a body file.
@@ -151,7 +151,7 @@ pub fn compare_body(
     body: &Body,
     run: &RapierRun,
     richardson: bool,
-) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
+) -> Result<(Vec<CompareRow>, CompareSummary), Error> {
     compare_body_observed(body, run, richardson, &|_, _| {})
 }
 
@@ -161,7 +161,7 @@ pub fn compare_body_observed(
     run: &RapierRun,
     richardson: bool,
     progress: crate::full::StepProgress<'_>,
-) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
+) -> Result<(Vec<CompareRow>, CompareSummary), Error> {
     let eps = run.eps_for(body);
     compare(
         body, eps, run.full, run.t_end, run.rows, richardson, progress,
@@ -177,7 +177,7 @@ fn compare(
     samples: usize,
     richardson: bool,
     progress: crate::full::StepProgress<'_>,
-) -> Result<(Vec<CompareRow>, CompareSummary), ExperimentError> {
+) -> Result<(Vec<CompareRow>, CompareSummary), Error> {
     use crate::reduced::{run, Integrator, Liouville, RunOptions};
     let model = MassModel::new(body)?;
     let t_end = t_end.unwrap_or(model.horizon() / eps);
@@ -280,63 +280,6 @@ fn compare(
         verdict,
     };
     Ok((rows, summary))
-}
-
-/// rapier at dt (shortened to a whole number of steps per sample) and, with `richardson`, at
-/// dt/2 and dt/4 too, in parallel.
-pub(super) fn rapier_runs(
-    body: &Body,
-    eps: f64,
-    opts: crate::rapier::RapierOptions,
-    t_end: f64,
-    samples: usize,
-    richardson: bool,
-    progress: crate::full::StepProgress<'_>,
-) -> Result<Vec<super::full::FullBodyRun>, ExperimentError> {
-    // The step actually used, so that the finer runs take exactly 2 and 4 times its steps.
-    let every = crate::full::steps_per_sample(t_end, samples, opts.dt);
-    let dt_used = t_end / (every * samples.max(1)) as f64;
-    let levels: &[f64] = if richardson { &[1.0, 2.0, 4.0] } else { &[1.0] };
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = levels
-            .iter()
-            .map(|k| {
-                let o = crate::rapier::RapierOptions {
-                    dt: dt_used / k,
-                    ..opts
-                };
-                scope.spawn(move || full_run(body, eps, o, Some(t_end), samples, progress))
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().unwrap_or(Err(ExperimentError::RunPanicked)))
-            .collect::<Result<Vec<_>, ExperimentError>>()
-    })
-}
-
-/// The Richardson-extrapolated G of three runs at dt, dt/2, dt/4 (none unless three), for a
-/// first-order error G(h) = G* + a h + b h² + ….
-pub(super) fn richardson_g(runs: &[super::full::FullBodyRun]) -> Option<Vec<[f64; 3]>> {
-    (runs.len() == 3).then(|| {
-        (0..runs[0].run.rows.len())
-            .map(|i| {
-                let (a, b, c) = (
-                    &runs[0].run.rows[i],
-                    &runs[1].run.rows[i],
-                    &runs[2].run.rows[i],
-                );
-                let r = |x: f64, y: f64, z: f64| {
-                    super::richardson::extrapolate([x, y, z], Orders::FirstAndSecond)
-                };
-                [
-                    r(a.g1, b.g1, c.g1),
-                    r(a.g2, b.g2, c.g2),
-                    r(a.g3, b.g3, c.g3),
-                ]
-            })
-            .collect()
-    })
 }
 
 /// Writes `<body>_compare.csv` (the rows) and `<body>_compare_summary.csv` into `out`.

@@ -1,19 +1,20 @@
 //! The rapier model at dt, dt/2, dt/4: the world angular momentum drift, and the observed
 //! order and Richardson value of the energy, the action and G at the end.
 
-use super::full::full_run;
+use super::rapier_run::full_run;
 use super::richardson::{extrapolate, observed_order, Orders};
-use super::{ExperimentError, RapierRun};
+use super::RapierRun;
 use crate::body::Body;
 use crate::output::{OutputError, Provenance};
 use crate::rapier::RapierError;
 use crate::tables::DtStudyRow;
+use crate::Error;
 use std::path::{Path, PathBuf};
 
 /// Runs the rapier model at dt, dt/2, dt/4 (`run.full.dt`) over `run.t_end` (default K/ε) and reports, for the world angular
 /// momentum drift, the kinetic energy, the action and G at t_end, the observed order and the
 /// Richardson-extrapolated value.
-pub fn dt_study(body: &Body, run: &RapierRun) -> Result<Vec<DtStudyRow>, ExperimentError> {
+pub fn dt_study(body: &Body, run: &RapierRun) -> Result<Vec<DtStudyRow>, Error> {
     dt_study_observed(body, run, &|_, _| {})
 }
 
@@ -22,7 +23,7 @@ pub fn dt_study_observed(
     body: &Body,
     run: &RapierRun,
     progress: crate::full::StepProgress<'_>,
-) -> Result<Vec<DtStudyRow>, ExperimentError> {
+) -> Result<Vec<DtStudyRow>, Error> {
     let eps = run.eps_for(body);
     let t_end = run.t_end.unwrap_or(body.spec.experiment.horizon / eps);
     study(body, eps, run.full, t_end, progress)
@@ -35,7 +36,7 @@ fn study(
     opts: crate::rapier::RapierOptions,
     t_end: f64,
     progress: crate::full::StepProgress<'_>,
-) -> Result<Vec<DtStudyRow>, ExperimentError> {
+) -> Result<Vec<DtStudyRow>, Error> {
     let mut finals = Vec::with_capacity(3);
     // All three runs' steps announced up front, so that the progress is of the whole study.
     let total: usize = (0..3)
@@ -53,7 +54,7 @@ fn study(
             .run
             .rows
             .last()
-            .ok_or(ExperimentError::Rapier(RapierError::NotFinite { t: t_end }))?;
+            .ok_or(Error::Rapier(RapierError::NotFinite { t: t_end }))?;
         finals.push((r.run.max_lw_drift, last));
     }
     let converging = |q: &'static str, v: [f64; 3]| DtStudyRow {

@@ -3,10 +3,10 @@
 //! G in principal axes, the first crossings and final domains, the drifts and the cost of each
 //! engine, and rapier's Richardson extrapolation with `--richardson`.
 
-use super::ExperimentError;
 use crate::output::{OutputError, Provenance};
 use crate::setting::SettingError;
 use crate::tables::{EngineSummary, EnginesRow};
+use crate::Error;
 use std::path::{Path, PathBuf};
 
 /// Runs the reduced model, rapier (and its Richardson extrapolation with `richardson`) and
@@ -19,16 +19,16 @@ pub fn compare_engines(
     mujoco_dt: f64,
     richardson: bool,
     progress: crate::full::StepProgress<'_>,
-) -> Result<(Vec<EnginesRow>, Vec<EngineSummary>), ExperimentError> {
+) -> Result<(Vec<EnginesRow>, Vec<EngineSummary>), Error> {
     use crate::geometry::MassModel;
     let eps = run.eps_for(body);
     let model = MassModel::new(body)?;
     let t_end = run.t_end.unwrap_or(model.horizon() / eps);
     let samples = run.rows.max(1);
     let rapier =
-        super::compare::rapier_runs(body, eps, run.full, t_end, samples, richardson, progress)?;
-    let rich = super::compare::richardson_g(&rapier);
-    let mujoco = super::full::mujoco_body_observed(
+        super::rapier_run::rapier_runs(body, eps, run.full, t_end, samples, richardson, progress)?;
+    let rich = super::rapier_run::richardson_g(&rapier);
+    let mujoco = super::rapier_run::mujoco_body_observed(
         body,
         Some(eps),
         mujoco_dt,
@@ -63,7 +63,7 @@ fn reduced_run(
     eps: f64,
     t_end: f64,
     samples: usize,
-) -> Result<crate::reduced::Run, ExperimentError> {
+) -> Result<crate::reduced::Run, Error> {
     use crate::reduced::{Integrator, Liouville, RunOptions};
     Ok(crate::reduced::run(
         &Liouville::new(model, eps)?,
@@ -100,11 +100,11 @@ struct EngineRuns<'a> {
     /// Wall seconds of the reduced model's run.
     reduced_seconds: f64,
     /// rapier at dt (and at dt/2, dt/4 with Richardson).
-    rapier: Vec<super::full::FullBodyRun>,
+    rapier: Vec<super::rapier_run::FullBodyRun>,
     /// rapier's Richardson-extrapolated G per sample (with Richardson).
     rich: Option<Vec<[f64; 3]>>,
     /// MuJoCo's run.
-    mujoco: super::full::FullBodyRun,
+    mujoco: super::rapier_run::FullBodyRun,
 }
 
 #[cfg(feature = "mujoco")]
@@ -212,7 +212,7 @@ impl EngineRuns<'_> {
     fn full_line(
         &self,
         engine: &str,
-        r: &super::full::FullBodyRun,
+        r: &super::rapier_run::FullBodyRun,
         (before, all): (f64, f64),
     ) -> EngineSummary {
         EngineSummary {
@@ -252,11 +252,11 @@ pub fn write_tables(
 }
 
 /// Why `compare --engines` may fail before it runs.
-pub fn check_engines(engines: &[String]) -> Result<(), ExperimentError> {
+pub fn check_engines(engines: &[String]) -> Result<(), Error> {
     let mut sorted: Vec<&str> = engines.iter().map(String::as_str).collect();
     sorted.sort_unstable();
     if sorted != ["mujoco", "rapier"] {
-        return Err(ExperimentError::from(SettingError::new(
+        return Err(Error::from(SettingError::new(
             "engines",
             engines.join(","),
             "out of range",

@@ -29,6 +29,7 @@ pub mod merge;
 pub mod model;
 pub mod overturn_times;
 pub mod predict;
+pub mod rapier_run;
 pub mod reduced;
 pub mod richardson;
 
@@ -36,12 +37,13 @@ pub use capture::{Capture, CaptureOutcome, Split, Sweep};
 pub use compare::{Compare, CompareOutcome};
 pub use export::{ExportInertia, ExportMjcf, ExportTable, MAX_TABLE_INTERVALS};
 pub use figures::Figures;
-pub use full::{Full, FullEngine, FullOutcome, RapierRun, RapierSettings};
+pub use full::{Full, FullEngine, FullOutcome, RapierSettings};
 pub use itinerary::Itinerary;
 pub use merge::Merge;
 pub use model::{ModelOutcome, ModelReport};
 pub use overturn_times::OverturnTimes;
 pub use predict::Predict;
+pub use rapier_run::RapierRun;
 pub use reduced::{Reduced, ReducedIntegrator};
 
 use crate::body::Body;
@@ -298,7 +300,6 @@ from_stage!(
     crate::geometry::GeometryError,
     crate::theory::TheoryError,
     crate::output::OutputError,
-    crate::runs::ExperimentError,
     crate::ensemble::EnsembleError,
     crate::report::ReportError,
     crate::rapier::RapierError,
@@ -500,46 +501,5 @@ pub fn wrote(files: &[PathBuf]) -> String {
         None => "wrote nothing".to_owned(),
         Some((last, [])) => format!("wrote {last}"),
         Some((last, rest)) => format!("wrote {} and {last}", rest.join(", ")),
-    }
-}
-
-/// Single runs (a prediction, a reduced or full-model run, a comparison) that cannot be made.
-#[derive(Debug, thiserror::Error)]
-pub enum ExperimentError {
-    /// A setting out of its range.
-    #[error(transparent)]
-    Setting(#[from] crate::setting::SettingError),
-    /// Mass geometry.
-    #[error(transparent)]
-    Geometry(#[from] crate::geometry::GeometryError),
-    /// Theory.
-    #[error(transparent)]
-    Theory(#[from] crate::theory::TheoryError),
-    /// Reduced model.
-    #[error(transparent)]
-    Reduced(#[from] crate::reduced::ReducedError),
-    /// Rapier model.
-    #[error(transparent)]
-    Rapier(#[from] crate::rapier::RapierError),
-    /// MuJoCo model.
-    #[error(transparent)]
-    Mujoco(#[from] crate::mujoco::MujocoError),
-    /// One of several parallel rapier runs panicked.
-    #[error("a rapier run panicked")]
-    RunPanicked,
-}
-
-impl ExperimentError {
-    /// A stable identifier: the wrapped stage's kind, or `experiment.run_panicked`.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            ExperimentError::Geometry(e) => e.kind(),
-            ExperimentError::Theory(e) => e.kind(),
-            ExperimentError::Reduced(e) => e.kind(),
-            ExperimentError::Rapier(e) => e.kind(),
-            ExperimentError::Mujoco(e) => e.kind(),
-            ExperimentError::RunPanicked => "experiment.run_panicked",
-            ExperimentError::Setting(_) => "experiment.setting",
-        }
     }
 }

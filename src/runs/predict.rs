@@ -3,13 +3,13 @@
 //! The adiabatic prediction of a body's initial point, with the table of its slow parameters
 //! over [0, K].
 
-use super::ExperimentError;
 use super::{load_body, wrote, RunError};
 use crate::body::Body;
 use crate::geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::rigid::Deprit;
 use crate::theory::adiabatic::{predict, slow_table, Prediction, SlowRow};
+use crate::Error;
 use std::path::{Path, PathBuf};
 
 /// The prediction of a body file, written into `out`.
@@ -204,7 +204,7 @@ pub struct PredictRun {
 
 /// Builds the mass geometry of `body`, predicts the crossing from its initial point and
 /// tabulates the slow parameters.
-pub fn predict_body(body: &Body) -> Result<PredictRun, ExperimentError> {
+pub fn predict_body(body: &Body) -> Result<PredictRun, Error> {
     let model = MassModel::new(body)?;
     let g0 = body.initial_g();
     let prediction = predict(&model, &g0)?;

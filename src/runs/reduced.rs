@@ -3,7 +3,6 @@
 //! One run of the reduced (Liouville) model from the body's initial point to τ = K, against
 //! the prediction.
 
-use super::ExperimentError;
 use super::{checked_eps, load_body, wrote, RunError};
 use crate::body::Body;
 use crate::geometry::MassModel;
@@ -11,6 +10,7 @@ use crate::output::{OutputError, Provenance};
 use crate::reduced::{Composition, Integrator};
 use crate::tables::ReducedSummary;
 use crate::theory::adiabatic::{predict, Prediction};
+use crate::Error;
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 
@@ -107,7 +107,7 @@ pub fn reduced_body(
     eps: f64,
     integrator: crate::reduced::Integrator,
     samples: usize,
-) -> Result<ReducedRun, ExperimentError> {
+) -> Result<ReducedRun, Error> {
     use crate::reduced::{run, Integrator, Liouville, RunOptions};
     let model = MassModel::new(body)?;
     let g0 = body.initial_g();
