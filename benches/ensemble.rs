@@ -6,7 +6,7 @@
 
 use overturn::body::load;
 use overturn::ensemble::{measure, Engine, EnsembleOptions};
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::reduced::batch::{integrate, BATCH};
 use overturn::reduced::{default_fixed_dt, run, Integrator, Liouville, RunOptions};
 use std::path::Path;
@@ -14,11 +14,11 @@ use std::time::Instant;
 
 fn starts(n: usize, body: &overturn::body::Body) -> Vec<[f64; 3]> {
     let g_m = body.initial_g();
-    let m = overturn::rigid::Deprit::from_components(&g_m);
+    let m = overturn::rigid_body::Deprit::from_components(&g_m);
     (0..n as u64)
         .map(|i| {
             let (l, big_l) = overturn::ensemble::starts::in_disc(1, i, m.l, m.big_l, 0.05);
-            let g = overturn::rigid::Deprit { l, big_l }.to_components(1.0);
+            let g = overturn::rigid_body::Deprit { l, big_l }.to_components(1.0);
             [g.x, g.y, g.z]
         })
         .collect()
@@ -41,7 +41,7 @@ fn main() {
     let rate = steps * g0.len() as f64 / wall;
     let d2 = out
         .iter()
-        .filter(|o| o.final_domain == Some(overturn::rigid::Domain::D2))
+        .filter(|o| o.final_domain == Some(overturn::rigid_body::Domain::D2))
         .count();
     println!(
         "batched RK4, one core: {} trajectories × {steps} steps (dt = {dt:.5}) in {wall:.3} s: {:.3e} trajectory-steps/s ({d2} in D2)",

@@ -5,7 +5,7 @@
 
 use divan::Bencher;
 use overturn::body::{parse, Body};
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::reduced::Liouville;
 use std::fmt::Write;
 use std::path::Path;

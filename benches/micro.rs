@@ -8,7 +8,7 @@ use divan::counter::ItemsCount;
 use divan::{black_box, Bencher};
 use overturn::body::{load, Body};
 use overturn::ensemble::{measure, Engine, EnsembleOptions};
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::reduced::Liouville;
 use std::path::Path;
 

@@ -6,7 +6,7 @@
 //! separatrix passage amplifies earlier errors), and the error of the first-crossing τ.
 
 use overturn::body::load;
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::reduced::{default_fixed_dt, run, Composition, Integrator, Liouville, RunOptions};
 use std::path::Path;
 use std::time::Instant;

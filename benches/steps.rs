@@ -9,9 +9,9 @@
 use overturn::body::load;
 use overturn::ensemble::capture::measure_streaming;
 use overturn::ensemble::{Engine, EnsembleOptions, Sampling};
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::reduced::{batch, rotation_time, SlowTable};
-use overturn::rigid::Domain;
+use overturn::rigid_body::Domain;
 use std::path::Path;
 use std::time::Instant;
 

@@ -4,7 +4,7 @@
 //! and the value found there. [`Error::kind`] gives a stable identifier for scripts and tests.
 
 use crate::body::BodyError;
-use crate::geometry::GeometryError;
+use crate::mass_geometry::GeometryError;
 use crate::output::OutputError;
 use crate::rapier::RapierError;
 use crate::reduced::ReducedError;

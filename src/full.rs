@@ -5,7 +5,7 @@
 //! [`steps_per_sample`]). Each engine's own model, options and traps stay in its module.
 
 use crate::reduced::{TrajectoryRow, Transition};
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 use nalgebra::Vector3;
 
 /// A progress report of full-dynamics runs: (steps just taken, steps announced). Each run announces its

@@ -19,15 +19,15 @@
 //! (the crate's [`Error`] wraps every stage's error; a run's error wraps it, a study's a run's).
 //! - [`digest`]: the FNV-1a fingerprint that the body files, the sidecars and the samples files
 //!   share ([`digest::fnv1a64`]).
-//! - [`rigid`]: the shared rigid-body vocabulary: [`rigid::Moments`], the Andoyer–Deprit
-//!   variables [`rigid::Deprit`], energy levels and the domains D1–D4 ([`rigid::classify`]).
+//! - [`rigid_body`]: the shared rigid-body vocabulary: [`rigid_body::Moments`], the Andoyer–Deprit
+//!   variables [`rigid_body::Deprit`], energy levels and the domains D1–D4 ([`rigid_body::classify`]).
 //! - [`output`]: CSV tables written atomically ([`output::write_csv`]), their provenance
 //!   sidecars ([`output::Provenance`]) and the unit of every column ([`output::Row`]).
 //! - [`body`]: a TOML body file → a validated [`body::Body`] with the experiment's defaults
 //!   ([`body::load`]); the URDF and MJCF models it may name ([`body::import`]) and the inertia
 //!   histories of the abstract kind ([`body::table`]).
-//! - [`geometry`]: the mass geometry over slow time τ: principal moments A > B > C and axes,
-//!   f = I⁻¹g/ε in principal axes ([`geometry::MassModel::new`]).
+//! - [`mass_geometry`]: the mass geometry over slow time τ: principal moments A > B > C and axes,
+//!   f = I⁻¹g/ε in principal axes ([`mass_geometry::MassModel::new`]).
 //! - [`theory`]: the action, S, Θ, ρ, the predicted crossing τ* and the capture probabilities
 //!   ([`theory::adiabatic::predict`]); the exact frozen solution the integrators are tested on.
 //! - [`reduced`]: the Liouville equation ([`reduced::Liouville::new`]) integrated by DOP853 or a
@@ -99,14 +99,14 @@ pub mod digest;
 pub mod ensemble;
 pub mod error;
 pub mod full;
-pub mod geometry;
 pub mod kinematics;
+pub mod mass_geometry;
 pub mod mujoco;
 pub mod output;
 pub mod rapier;
 pub mod reduced;
 pub mod report;
-pub mod rigid;
+pub mod rigid_body;
 pub mod runs;
 pub mod setting;
 pub mod studies;

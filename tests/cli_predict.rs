@@ -79,10 +79,10 @@ fn every_shipped_body_predicts_and_writes_its_tables() {
         );
         for (d, p) in &finals {
             let lib = [
-                overturn::rigid::Domain::D1,
-                overturn::rigid::Domain::D2,
-                overturn::rigid::Domain::D3,
-                overturn::rigid::Domain::D4,
+                overturn::rigid_body::Domain::D1,
+                overturn::rigid_body::Domain::D2,
+                overturn::rigid_body::Domain::D3,
+                overturn::rigid_body::Domain::D4,
             ]
             .into_iter()
             .find(|x| x.to_string() == *d)

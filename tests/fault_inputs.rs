@@ -33,7 +33,7 @@ fn library_kind(text: &str, stage: &Stage) -> Option<String> {
         Ok(b) => b,
         Err(e) => return Some(overturn::Error::from(e).kind()),
     };
-    let model = match overturn::geometry::MassModel::new(&body) {
+    let model = match overturn::mass_geometry::MassModel::new(&body) {
         Ok(m) => m,
         Err(e) => return Some(overturn::Error::from(e).kind()),
     };

@@ -30,7 +30,7 @@ fn exercise(text: &str) -> Result<(), TestCaseError> {
     let clock = Instant::now();
     if let Ok(body) = parse(text, Path::new("fuzz.toml")) {
         PARSED.fetch_add(1, Ordering::Relaxed);
-        if let Ok(model) = overturn::geometry::MassModel::new(&body) {
+        if let Ok(model) = overturn::mass_geometry::MassModel::new(&body) {
             MODELLED.fetch_add(1, Ordering::Relaxed);
             let g0 = body.initial_g();
             let _ = overturn::theory::adiabatic::predict(&model, &g0);

@@ -174,7 +174,7 @@ fn exercise(seed: &Seed, text: &str, dir: &Path) -> Result<(), TestCaseError> {
     );
     let body_path = dir.join("fuzz.toml");
     if let Ok(body) = overturn::body::parse(&body_text, &body_path) {
-        if overturn::geometry::MassModel::new(&body).is_ok() {
+        if overturn::mass_geometry::MassModel::new(&body).is_ok() {
             LOADED.fetch_add(1, Ordering::Relaxed);
         }
     }

@@ -4,13 +4,13 @@
 //! files `overturn paper --quick` writes are checked in `tests/regress_paper_quick.rs`.)
 
 use nalgebra::Vector3;
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::reduced::{run, Integrator, Liouville, Run, RunOptions};
 use overturn::report::figures::{
     pixels, render, ActionFigure, CapturePoint, CompareFigure, DepritPoint, DriftFigure, Figure,
     PortraitPanel, Portraits, Sawtooth, Sphere,
 };
-use overturn::rigid::Deprit;
+use overturn::rigid_body::Deprit;
 use std::path::Path;
 
 mod common;
@@ -216,7 +216,7 @@ fn sawtooth_compare_and_drift() {
                 let p = overturn::theory::capture::probabilities(
                     1.0,
                     x / 2.0,
-                    overturn::rigid::Domain::D1,
+                    overturn::rigid_body::Domain::D1,
                 )
                 .unwrap()
                 .into_d2

@@ -10,7 +10,7 @@
 
 use nalgebra::Vector3;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions, SlowTable};
-use overturn::rigid::{Deprit, Moments};
+use overturn::rigid_body::{Deprit, Moments};
 
 /// A frozen body (ε = 0) with the moments of `val_reduced`'s frozen checks, started in D1 at
 /// (l, L) = (3, 0.3) with |G| = 1.

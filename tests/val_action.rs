@@ -8,7 +8,7 @@
 //! - the limit S/2π at the separatrix, and S against the quadrature of the separatrix branch.
 
 use nalgebra::Vector3;
-use overturn::rigid::{classify, Deprit, Domain, Level, Moments};
+use overturn::rigid_body::{classify, Deprit, Domain, Level, Moments};
 use overturn::theory::action::of_level;
 use std::f64::consts::{FRAC_PI_2, PI};
 

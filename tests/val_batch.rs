@@ -2,10 +2,10 @@
 //! of a frozen body (accuracy and order), and DOP853 on a changing body (outcomes and
 //! transition times, start by start).
 
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::reduced::batch::integrate;
 use overturn::reduced::{run, Integrator, Liouville, RunOptions, SlowTable};
-use overturn::rigid::Moments;
+use overturn::rigid_body::Moments;
 use overturn::theory::euler_poinsot::EulerPoinsot;
 
 mod common;
@@ -77,11 +77,11 @@ fn cross_batched_rk4_outcomes_match_dop853() {
     let model = MassModel::new(&body).unwrap();
     let lv = Liouville::new(&model, eps).unwrap();
     let g_m = body.initial_g();
-    let m = overturn::rigid::Deprit::from_components(&g_m);
+    let m = overturn::rigid_body::Deprit::from_components(&g_m);
     let starts: Vec<[f64; 3]> = (0..64)
         .map(|i| {
             let (l, big_l) = overturn::ensemble::starts::in_disc(5, i, m.l, m.big_l, 0.05);
-            let g = overturn::rigid::Deprit { l, big_l }.to_components(1.0);
+            let g = overturn::rigid_body::Deprit { l, big_l }.to_components(1.0);
             [g.x, g.y, g.z]
         })
         .collect();

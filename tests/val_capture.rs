@@ -4,8 +4,8 @@
 //! count; the spin scaling used by the ρ sweep; streamed, resumed and batched ensembles.
 
 use overturn::ensemble::{measure, CaptureSummary, Engine, EnsembleOptions};
-use overturn::geometry::MassModel;
-use overturn::rigid::Domain;
+use overturn::mass_geometry::MassModel;
+use overturn::rigid_body::Domain;
 
 mod common;
 

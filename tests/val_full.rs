@@ -3,7 +3,7 @@
 //! the symmetric body against the reduced model from the same state.
 
 use overturn::body::parse;
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::rapier::{Gyro, RapierModel, RapierOptions};
 use overturn::reduced::{run, Integrator, Liouville, RunOptions};
 use overturn::runs::rapier_run::RapierRun;

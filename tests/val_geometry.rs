@@ -1,4 +1,4 @@
-//! The mass geometry of a multibody body (`overturn::geometry`) validated against independent
+//! The mass geometry of a multibody body (`overturn::mass_geometry`) validated against independent
 //! values:
 //! - hand formulas (uniform box, balls, solid and hollow cylinders, parallel axes) for the centre
 //!   of mass, I(τ), I'(τ), the principal moments A > B > C and their rates, h = g/ε and f, for a
@@ -14,7 +14,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use overturn::body::{parse, GRID_INTERVALS};
-use overturn::geometry::{
+use overturn::mass_geometry::{
     Frame, GeometryError, GeometrySample, MassModel, MultibodyGeometry, MIN_RELATIVE_GAP,
 };
 use overturn::theory::adiabatic::{rho, theta};

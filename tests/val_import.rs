@@ -5,7 +5,7 @@
 mod common;
 
 use overturn::body::{load, Body};
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::runs::predict::predict_body;
 use std::path::Path;
 

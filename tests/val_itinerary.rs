@@ -70,7 +70,7 @@ fn a_start_in_d2_that_must_leave_goes_to_d4_and_d1_as_c9_says() {
     let f = overturn::theory::capture::probabilities(
         -r.at_m.roots[0].theta,
         r.at_m.roots[0].rho,
-        overturn::rigid::Domain::D1,
+        overturn::rigid_body::Domain::D1,
     )
     .unwrap()
     .into_d2;
@@ -206,13 +206,13 @@ fn starts_in_d3_and_d4_go_where_c9_sends_them() {
         (
             "inward",
             "{ l = 4.71238898038469, L = 0.83 }",
-            overturn::rigid::Domain::D3,
+            overturn::rigid_body::Domain::D3,
             "D1",
         ),
         (
             "rotor_case1",
             "{ l = 3.141592653589793, L = -0.2 }",
-            overturn::rigid::Domain::D4,
+            overturn::rigid_body::Domain::D4,
             "D3",
         ),
     ] {
@@ -232,7 +232,7 @@ fn starts_in_d3_and_d4_go_where_c9_sends_them() {
         let f = overturn::theory::capture::probabilities(
             root.theta.abs(),
             root.rho,
-            overturn::rigid::Domain::D1,
+            overturn::rigid_body::Domain::D1,
         )
         .unwrap()
         .into_d2;
@@ -257,7 +257,7 @@ fn starts_in_d3_and_d4_go_where_c9_sends_them() {
 #[test]
 fn a_reverse_crossing_in_case_ii_changes_domain_one_or_three_times() {
     let r = run("inward_case2", 1e-3, 4096, 7);
-    assert_eq!(r.at_m.start, overturn::rigid::Domain::D2);
+    assert_eq!(r.at_m.start, overturn::rigid_body::Domain::D2);
     for (n, into) in [("1", "D4"), ("3", "D1")] {
         let row = find(&r.rows, "transitions", n).unwrap();
         let tol = Z * row.se + INWARD_DEPARTURE_1E3;

@@ -4,7 +4,7 @@
 //! file's field.
 
 use overturn::body::parse;
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use std::path::Path;
 
 /// rotor_case1 with its parts as links: the balls (mass 0.1, radius 0.05) on prismatic joints

@@ -7,7 +7,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 use overturn::body::{parse, Body, Kind};
-use overturn::geometry::{base_mass, rotor_inertia, MassModel};
+use overturn::mass_geometry::{base_mass, rotor_inertia, MassModel};
 use overturn::mujoco::engine::{Data, Model};
 use overturn::mujoco::mjcf::{Mjcf, DEFAULT_TIMESTEP};
 use std::path::Path;
@@ -119,7 +119,7 @@ fn mujoco_compiles_our_masses_centres_and_inertias() {
             );
         }
         // The links, found by name (MuJoCo numbers bodies depth first), in their link frames.
-        let geometry = overturn::geometry::MultibodyGeometry::new(&body).unwrap();
+        let geometry = overturn::mass_geometry::MultibodyGeometry::new(&body).unwrap();
         for (i, tl) in geometry.links().iter().enumerate() {
             let name = format!("l_{}", geometry.link_name(i));
             let k = (0..model.nbody())

@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 use overturn::body::parse;
 use overturn::ensemble::overturn_times;
-use overturn::geometry::{MassModel, MultibodyGeometry};
+use overturn::mass_geometry::{MassModel, MultibodyGeometry};
 use overturn::reduced::base_frame::principal_g_via_base_frame;
 use overturn::reduced::{
     default_fixed_dt, run, Composition, Integrator, Liouville, RunOptions, SlowTable,
@@ -352,7 +352,7 @@ const FROZEN_H0_DRIFT: f64 = 1e-8;
 
 #[test]
 fn val_frozen_body_against_exact_euler_poinsot() {
-    use overturn::rigid::{classify, Deprit, Domain, Moments};
+    use overturn::rigid_body::{classify, Deprit, Domain, Moments};
     use overturn::theory::euler_poinsot::EulerPoinsot;
     let (a, b, c) = (1.82, 1.3335, 1.02);
     let m = Moments::new(a, b, c).unwrap();

@@ -6,7 +6,7 @@ mod common;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use overturn::body::{load, parse, BodyError};
-use overturn::geometry::MassModel;
+use overturn::mass_geometry::MassModel;
 use overturn::output::Provenance;
 use overturn::runs::predict::predict_body;
 use overturn::runs::ExportInertia;

@@ -3,8 +3,8 @@
 //! S(τ*) = 2πI₀; the shipped bodies against the regime each was designed for.
 
 use overturn::body::{load, parse};
-use overturn::geometry::MassModel;
-use overturn::rigid::Domain;
+use overturn::mass_geometry::MassModel;
+use overturn::rigid_body::Domain;
 use overturn::runs::predict::predict_body;
 use overturn::theory::adiabatic::{predict, theta};
 use overturn::theory::capture::Case;
@@ -267,14 +267,14 @@ fn cross_ensemble_predictor_matches_predict() {
         "symmetric.toml",
     ] {
         let body = common::shipped(name);
-        let model = overturn::geometry::MassModel::new(&body).unwrap();
+        let model = overturn::mass_geometry::MassModel::new(&body).unwrap();
         let g_m = body.initial_g();
-        let m = overturn::rigid::Deprit::from_components(&g_m);
+        let m = overturn::rigid_body::Deprit::from_components(&g_m);
         let p = Predictor::new(&model, g_m.norm()).unwrap();
         let mut worst = 0.0f64;
         for i in 0..20 {
             let (l, big_l) = overturn::ensemble::starts::in_disc(3, i, m.l, m.big_l, 0.05);
-            let g0 = overturn::rigid::Deprit { l, big_l }.to_components(g_m.norm());
+            let g0 = overturn::rigid_body::Deprit { l, big_l }.to_components(g_m.norm());
             let (a, b) = (predict(&model, &g0).unwrap(), p.predict(&g0).unwrap());
             assert_eq!(a.start, b.start);
             let (ca, cb) = (a.crossing.unwrap(), b.crossing.unwrap());

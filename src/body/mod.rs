@@ -461,7 +461,7 @@ pub fn unit_vector(v: &[f64; 3]) -> Option<nalgebra::Vector3<f64>> {
 pub const MIN_PROFILE_TIME_SCALE: f64 = 4.0 / GRID_INTERVALS as f64;
 
 /// Intervals of the grid over [0, K] on which the mass geometry is validated and the principal
-/// axes followed ([`crate::geometry`]): fine enough that the axes turn by far less than 60°
+/// axes followed ([`crate::mass_geometry`]): fine enough that the axes turn by far less than 60°
 /// between nodes for any body whose moments keep a visible gap. Profiles must be slower than
 /// [`MIN_PROFILE_TIME_SCALE`] so that this grid resolves them.
 pub const GRID_INTERVALS: usize = 2048;
@@ -527,7 +527,7 @@ impl BodySpec {
     }
 
     /// Checks every number of the description. Geometric checks over τ (principal moments
-    /// ordered, parts not overlapping) are done by [`crate::geometry`].
+    /// ordered, parts not overlapping) are done by [`crate::mass_geometry`].
     pub fn validate(&self) -> Result<Kind, SpecError> {
         if let Some(name) = &self.name {
             if !valid_name(name) {
@@ -881,8 +881,10 @@ fn validate_mass(
         (None, None, Some(mp))
             if mp.mass == 0.0
                 && mp.center.iter().chain(&mp.inertia).all(|x| x.is_finite())
-                && crate::rigid::physical_moments(&crate::rigid::inertia_from_six(&mp.inertia))
-                    .is_ok() =>
+                && crate::rigid_body::physical_moments(&crate::rigid_body::inertia_from_six(
+                    &mp.inertia,
+                ))
+                .is_ok() =>
         {
             Ok(())
         }
@@ -893,8 +895,8 @@ fn validate_mass(
                 check_finite(&format!("{at}.mass_properties.inertia[{i}]"), *x)?;
             }
             // Positive definiteness and the triangle inequalities are checked on the tensor.
-            let t = crate::rigid::inertia_from_six(&mp.inertia);
-            if crate::rigid::physical_moments(&t).is_err() {
+            let t = crate::rigid_body::inertia_from_six(&mp.inertia);
+            if crate::rigid_body::physical_moments(&t).is_err() {
                 return Err(SpecError::new(
                     format!("{at}.mass_properties.inertia"),
                     format!("{:?}", mp.inertia),
@@ -975,7 +977,7 @@ impl Body {
         let ex = &self.spec.experiment;
         match ex.initial {
             InitialPoint::Deprit { l, big_l } => {
-                crate::rigid::Deprit { l, big_l }.to_components(ex.g_norm)
+                crate::rigid_body::Deprit { l, big_l }.to_components(ex.g_norm)
             }
             // Validated: a finite, non-zero direction.
             InitialPoint::Unit { unit } => {
@@ -984,7 +986,7 @@ impl Body {
             // `parse_with` replaces it by the point it finds; a body built without it has the
             // line's point on L = 0.
             InitialPoint::CrossingAt { l, .. } => {
-                crate::rigid::Deprit { l, big_l: 0.0 }.to_components(ex.g_norm)
+                crate::rigid_body::Deprit { l, big_l: 0.0 }.to_components(ex.g_norm)
             }
         }
     }

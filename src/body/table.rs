@@ -7,7 +7,7 @@
 //! **break**: the splines restart there (two pieces joined by value only), for a history whose
 //! second derivative jumps (a ramp's ends), which a C² spline through the kink would smear
 //! over O(h²). The principal axes may turn: the geometry follows them as for a body with
-//! parts ([`crate::geometry`]) and f comes from I, I′ and h the same way.
+//! parts ([`crate::mass_geometry`]) and f comes from I, I′ and h the same way.
 //!
 //! Checks, each naming the file, the line and the column: the header (the ten columns, in any
 //! order, nothing else), numbers finite, τ increasing (one repeat = a break, never two), the
@@ -336,7 +336,7 @@ impl InertiaTable {
             .iter()
             .map(|sp| sp.sample(tau))
             .collect();
-        let tensor = |v: [f64; 6]| crate::rigid::inertia_from_six(&v);
+        let tensor = |v: [f64; 6]| crate::rigid_body::inertia_from_six(&v);
         TableSample {
             inertia: tensor([
                 s[0].value, s[1].value, s[2].value, s[3].value, s[4].value, s[5].value,
@@ -347,10 +347,10 @@ impl InertiaTable {
     }
 }
 
-/// The row's tensor is a body's ([`crate::rigid::physical_moments`]).
+/// The row's tensor is a body's ([`crate::rigid_body::physical_moments`]).
 fn check_tensor(line: u64, row: &[f64; 10]) -> Result<(), TableError> {
-    let t = crate::rigid::inertia_from_six(&[row[1], row[2], row[3], row[4], row[5], row[6]]);
-    crate::rigid::physical_moments(&t).map(|_| ()).map_err(|e| {
+    let t = crate::rigid_body::inertia_from_six(&[row[1], row[2], row[3], row[4], row[5], row[6]]);
+    crate::rigid_body::physical_moments(&t).map(|_| ()).map_err(|e| {
         fail(
             line,
             Some("ixx"),

@@ -11,7 +11,7 @@
 
 use super::stats::{wilson, Fraction};
 use super::{CaptureSample, EnsembleError};
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 
 /// Two ensembles' samples on the same starts, pair by pair: the one definition of a compared
 /// pair.

@@ -12,9 +12,9 @@
 use super::starts::{DiscStarts, Start};
 use super::{Engine, EnsembleError, EnsembleOptions, FULL_LW_DRIFT_MAX, REDUCED_NORM_DRIFT_MAX};
 use crate::body::Body;
-use crate::geometry::MassModel;
+use crate::mass_geometry::MassModel;
 use crate::reduced::{batch, Integrator, Liouville, RunOptions};
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 use crate::setting::SettingError;
 use crate::theory::adiabatic::{predict, Crossing, Predictor};
 use crate::theory::capture::Capture;

@@ -42,11 +42,11 @@ pub use rows::{CaptureSample, CaptureSummary};
 pub use starts::{DiscStarts, Sampling, Start};
 pub use stats::{replicated, wilson, z_score, Fraction, MeanSpread, Replicated, Z95};
 
-use crate::geometry::GeometryError;
+use crate::mass_geometry::GeometryError;
 use crate::output::OutputError;
 use crate::rapier::{RapierError, RapierOptions};
 use crate::reduced::{Integrator, ReducedError, DOP853_DEFAULT_ATOL, DOP853_DEFAULT_RTOL};
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 use crate::theory::TheoryError;
 
 /// Guard on the reduced models: a sample whose |G| drifts by more than this (relative) is

@@ -2,7 +2,7 @@
 //! prediction at M ([`CaptureSummary`]), with the unit of every column and the summary's line.
 
 use super::Engine;
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 
 /// The outcome of one sample.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

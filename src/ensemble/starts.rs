@@ -26,7 +26,7 @@
 
 use super::EnsembleError;
 use crate::body::Body;
-use crate::rigid::{classify, Deprit, Domain, Moments};
+use crate::rigid_body::{classify, Deprit, Domain, Moments};
 use nalgebra::Vector3;
 
 /// SplitMix64 finaliser: a bijective mixing of 64 bits.

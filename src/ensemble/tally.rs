@@ -5,7 +5,7 @@
 use super::rows::CaptureSample;
 use super::starts::Sampling;
 use super::stats::{binomial_se, replicated, wilson, z_score, MeanSpread};
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 
 /// A sample's domain changes: the first (τ, domain entered), the last τ, how many.
 #[derive(Debug, Clone, Copy)]

@@ -7,8 +7,8 @@
 
 use super::MujocoError;
 use crate::body::{Body, Kind, PathSpec, Profile};
-use crate::geometry::{base_mass, rotor_inertia, MultibodyGeometry, WorldStart};
 use crate::kinematics::{spherical_motion, Motion};
+use crate::mass_geometry::{base_mass, rotor_inertia, MultibodyGeometry, WorldStart};
 use crate::output::units::{Row, SLOW_TIME, TIME};
 use crate::setting::SettingError;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
@@ -483,7 +483,7 @@ impl MjcfWriter {
         spec: &crate::body::BodySpec,
         start: &WorldStart,
         q: &nalgebra::Quaternion<f64>,
-        bm: &crate::geometry::RigidMass,
+        bm: &crate::mass_geometry::RigidMass,
     ) {
         let x = &mut self.x;
         let _ = writeln!(x, "  <worldbody>");

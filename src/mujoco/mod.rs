@@ -5,7 +5,7 @@
 //! a line path is a body on one slide joint along the line, on a 3-D curve a body on three
 //! slides along the base axes; a rotor is a body on a hinge about its axis. No gravity, no
 //! contacts, RK4. World = principal frame at t = 0 with the system centre of mass at rest at
-//! the origin, as in the rapier model ([`crate::geometry::WorldStart`]); the keyframe `start`
+//! the origin, as in the rapier model ([`crate::mass_geometry::WorldStart`]); the keyframe `start`
 //! holds that state. Every part joint has a motor (a generalised force, gear 1): what drives the
 //! prescribed motion is the engine's business, the file carries the prescribed joint
 //! trajectories beside it ([`mjcf::Mjcf::trajectory`]).
@@ -22,7 +22,7 @@ pub mod mjcf;
 #[cfg(feature = "mujoco")]
 pub mod run;
 
-use crate::geometry::GeometryError;
+use crate::mass_geometry::GeometryError;
 
 /// The version of the MuJoCo library this build runs (`4.2.0`), none in a build without the
 /// feature `mujoco`: what provenance records of a run by the MuJoCo engine.

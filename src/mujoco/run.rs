@@ -16,9 +16,9 @@ use super::mjcf::{JointKind, Mjcf};
 use super::MujocoError;
 use crate::body::Body;
 use crate::full::{FullRow, FullRun, JointRow, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
-use crate::geometry::{GeometryError, MultibodyGeometry};
+use crate::mass_geometry::{GeometryError, MultibodyGeometry};
 use crate::reduced::{Frozen, Recorder, TrajectoryRow};
-use crate::rigid::classify;
+use crate::rigid_body::classify;
 use crate::setting::SettingError;
 use nalgebra::{DMatrix, DVector, Matrix3, Quaternion, UnitQuaternion, Vector3};
 

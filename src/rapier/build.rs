@@ -4,10 +4,10 @@
 use super::convert::{mass_props, to_rapier_matrix, to_rapier_vector};
 use super::{Gyro, Joints, RapierError, RapierOptions};
 use crate::body::{Body, Kind, PathSpec, PointMass, Profile, Rotor};
-use crate::geometry::{
+use crate::kinematics::{joint_motion, states, LinkState, Motion};
+use crate::mass_geometry::{
     base_mass, path_state, rotor_inertia, Frame, MultibodyGeometry, PointState, WorldStart,
 };
-use crate::kinematics::{joint_motion, states, LinkState, Motion};
 use crate::setting::SettingError;
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};

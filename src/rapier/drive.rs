@@ -6,7 +6,7 @@ use super::convert::from_rapier_vector;
 use super::observe::Sums;
 use super::{Joints, RapierError, RapierModel};
 use crate::body::PathSpec;
-use crate::geometry::path_state;
+use crate::mass_geometry::path_state;
 use nalgebra::Vector3;
 use rapier3d_f64::prelude::*;
 

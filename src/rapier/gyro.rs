@@ -97,7 +97,7 @@ mod tests {
             let mut exact = l0;
             axisymmetric_flow(&mut exact, m, k, 2.0);
             let fr = Frozen {
-                moments: crate::rigid::Moments {
+                moments: crate::rigid_body::Moments {
                     a: m[0],
                     b: m[1],
                     c: m[2],

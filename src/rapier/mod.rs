@@ -71,7 +71,7 @@ pub use options::{
     MAX_DT_FRACTION, MAX_STABILIZATION, MAX_SUBSTEPS,
 };
 
-use crate::geometry::GeometryError;
+use crate::mass_geometry::GeometryError;
 
 /// Failures of the full model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -4,7 +4,7 @@
 use super::convert::{from_rapier_matrix, from_rapier_vector};
 use super::{RapierError, RapierModel};
 use crate::full::{FullRow, JointRow};
-use crate::geometry::path_state;
+use crate::mass_geometry::path_state;
 use crate::reduced::{Frozen, TrajectoryRow};
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::math::Matrix;

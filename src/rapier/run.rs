@@ -4,7 +4,7 @@
 use super::{Gyro, RapierError, RapierModel};
 use crate::full::{steps_per_sample, FullRow, FullRun, StepProgress, MAX_STEPS, OBSERVE_FRACTION};
 use crate::reduced::{Frozen, Recorder};
-use crate::rigid::classify;
+use crate::rigid_body::classify;
 use crate::setting::SettingError;
 use rapier3d_f64::math::Vector;
 

@@ -11,7 +11,7 @@
 //! that term.
 
 use super::dop853::{Dop853, Step};
-use crate::geometry::MultibodyGeometry;
+use crate::mass_geometry::MultibodyGeometry;
 use nalgebra::Vector3;
 
 /// dG_b/dt in base axes; NaN outside the validated geometry (it poisons the state, which the

@@ -19,7 +19,7 @@
 //! do any batch size and thread count: lanes never interact.
 
 use crate::reduced::{Liouville, ReducedError};
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 use crate::setting::SettingError;
 
 /// The default step in units of the fastest rotation time C/|G| at ε ≥ [`DEFAULT_DT_EPS`]
@@ -573,7 +573,7 @@ fn check_dispatch<const GUARD: bool>(
 mod tests {
     use super::*;
     use crate::reduced::SlowTable;
-    use crate::rigid::Moments;
+    use crate::rigid_body::Moments;
 
     fn rigid() -> Liouville {
         Liouville {

@@ -30,9 +30,9 @@ pub mod record;
 pub mod splitting;
 pub mod table;
 
-use crate::geometry::GeometryError;
-use crate::geometry::MassModel;
-use crate::rigid::{classify, Domain};
+use crate::mass_geometry::GeometryError;
+use crate::mass_geometry::MassModel;
+use crate::rigid_body::{classify, Domain};
 use crate::setting::SettingError;
 pub use record::{Recorder, TrajectoryRow, Transition};
 pub use splitting::Composition;

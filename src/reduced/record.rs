@@ -2,7 +2,7 @@
 //! conservation diagnostics, filled as an integrator steps.
 
 use super::table::Frozen;
-use crate::rigid::{classify, Deprit, Domain};
+use crate::rigid_body::{classify, Deprit, Domain};
 use crate::theory::action::action_at;
 use nalgebra::Vector3;
 

@@ -9,9 +9,9 @@
 //! Δτ⁴/24·|∂⁴/∂τ⁴| ≈ 1e-16·|∂⁴| for K = 1: below round-off for the shipped profiles, and
 //! checked against the exact geometry in the tests (also for a body with ramps inside [0, K]).
 
-use crate::geometry::GeometryError;
-use crate::geometry::MassModel;
-use crate::rigid::Moments;
+use crate::mass_geometry::GeometryError;
+use crate::mass_geometry::MassModel;
+use crate::rigid_body::Moments;
 use nalgebra::Vector3;
 
 /// Intervals of the table over [0, K].

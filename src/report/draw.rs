@@ -10,10 +10,10 @@ use super::ReportError;
 use super::{BODY_TAUS, FIGURE_BODY, LINK_BODIES, RAPIER_BODIES};
 use crate::body::Body;
 use crate::ensemble::CaptureSummary;
-use crate::geometry::MassModel;
+use crate::mass_geometry::MassModel;
 use crate::output::{read_csv, Sidecar};
 use crate::reduced::TrajectoryRow;
-use crate::rigid::Moments;
+use crate::rigid_body::Moments;
 use crate::tables::{CompareRow, CompareSummary, DtStudyRow, ReducedSummary};
 use crate::theory::SlowRow;
 use serde::de::DeserializeOwned;
@@ -233,7 +233,7 @@ fn equivalent_box(mp: &crate::body::MassPropertiesSpec) -> Option<Vec<nalgebra::
     if !massive {
         return None;
     }
-    let eig = crate::rigid::inertia_from_six(&mp.inertia).symmetric_eigen();
+    let eig = crate::rigid_body::inertia_from_six(&mp.inertia).symmetric_eigen();
     let e = eig.eigenvalues;
     let half = |k: usize, i: usize, j: usize| {
         (3.0 * (e[i] + e[j] - e[k]) / (2.0 * mp.mass))
@@ -261,7 +261,7 @@ pub fn body_figure(
 ) -> Result<crate::report::figures::BodyFigure, ReportError> {
     use crate::report::figures::{convex_hull, BodyFigure, PartOutline};
     use nalgebra::Vector3;
-    let geometry = crate::geometry::MultibodyGeometry::new(body)?;
+    let geometry = crate::mass_geometry::MultibodyGeometry::new(body)?;
     let spec = &body.spec;
     let order = crate::body::link_order(&spec.link);
     let outline = |kind: &'static str, pts: Vec<Vector3<f64>>| PartOutline {

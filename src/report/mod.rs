@@ -48,7 +48,7 @@ pub enum ReportError {
     Body(#[from] crate::body::BodyError),
     /// The body's mass geometry failed.
     #[error(transparent)]
-    Geometry(#[from] crate::geometry::GeometryError),
+    Geometry(#[from] crate::mass_geometry::GeometryError),
     /// Writing a file or reading a sidecar.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),

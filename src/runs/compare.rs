@@ -8,7 +8,7 @@ use super::rapier_run::{rapier_runs, richardson_g};
 use super::RapierRun;
 use super::{counting_steps, wrote, Observer, RapierSettings, RunError};
 use crate::body::Body;
-use crate::geometry::MassModel;
+use crate::mass_geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::tables::EngineSummary;
 use crate::tables::{CompareRow, CompareSummary};

@@ -20,7 +20,7 @@ pub fn compare_engines(
     richardson: bool,
     progress: crate::full::StepProgress<'_>,
 ) -> Result<(Vec<EnginesRow>, Vec<EngineSummary>), Error> {
-    use crate::geometry::MassModel;
+    use crate::mass_geometry::MassModel;
     let eps = run.eps_for(body);
     let model = MassModel::new(body)?;
     let t_end = run.t_end.unwrap_or(model.horizon() / eps);
@@ -59,7 +59,7 @@ pub fn compare_engines(
 #[cfg(feature = "mujoco")]
 fn reduced_run(
     body: &crate::body::Body,
-    model: &crate::geometry::MassModel,
+    model: &crate::mass_geometry::MassModel,
     eps: f64,
     t_end: f64,
     samples: usize,

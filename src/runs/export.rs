@@ -160,12 +160,13 @@ impl ExportInertia {
                 &format!("must lie in [1, {MAX_TABLE_INTERVALS}] (rows closer than the geometry grid's interval K/2048 are refused on reading)"),
             ));
         }
-        let model = crate::geometry::MassModel::new(&b).map_err(|e| RunError::at(&self.body, e))?;
+        let model =
+            crate::mass_geometry::MassModel::new(&b).map_err(|e| RunError::at(&self.body, e))?;
         let k = model.horizon();
         let taus = knots(k, self.intervals, &model.breakpoints());
         let table = match &model {
-            crate::geometry::MassModel::Abstract(g) => g.table(),
-            crate::geometry::MassModel::Multibody(_) => None,
+            crate::mass_geometry::MassModel::Abstract(g) => g.table(),
+            crate::mass_geometry::MassModel::Multibody(_) => None,
         };
         let mut rows = Vec::with_capacity(taus.len());
         for (i, &tau) in taus.iter().enumerate() {

@@ -297,7 +297,7 @@ macro_rules! from_stage {
 }
 from_stage!(
     crate::body::BodyError,
-    crate::geometry::GeometryError,
+    crate::mass_geometry::GeometryError,
     crate::theory::TheoryError,
     crate::output::OutputError,
     crate::ensemble::EnsembleError,
@@ -347,7 +347,7 @@ pub fn load_body(path: &Path, prov: &mut Provenance) -> Result<Body, RunError> {
 
 /// A body file's `crossing_at` start, placed by the theory ([`crate::theory::start`]).
 pub fn place_start(body: &Body, l: f64, tau: f64) -> Result<f64, String> {
-    let model = crate::geometry::MassModel::new(body).map_err(|e| e.to_string())?;
+    let model = crate::mass_geometry::MassModel::new(body).map_err(|e| e.to_string())?;
     crate::theory::start::crossing_start(&model, body.spec.experiment.g_norm, l, tau)
 }
 

@@ -86,7 +86,7 @@ impl ModelReport {
         for _ in 0..HALVINGS {
             let plain = body_text(d, &name, &model, self, scale, false);
             let body = crate::body::parse(&plain, out).map_err(crate::error::Error::from)?;
-            if crate::geometry::MassModel::new(&body).is_err() {
+            if crate::mass_geometry::MassModel::new(&body).is_err() {
                 // Two principal moments meet on [0, K] (or change order): smaller motions.
                 scale *= 0.5;
                 continue;
@@ -117,7 +117,7 @@ impl ModelReport {
         // The last halving's geometry error, as the body file would give it.
         let plain = body_text(d, &name, &model, self, scale, false);
         let body = crate::body::parse(&plain, out).map_err(crate::error::Error::from)?;
-        match crate::geometry::MassModel::new(&body) {
+        match crate::mass_geometry::MassModel::new(&body) {
             Err(e) => Err(crate::error::Error::from(e).into()),
             Ok(_) => {
                 write(out, &plain)?;

@@ -5,9 +5,9 @@
 
 use super::{load_body, wrote, RunError};
 use crate::body::Body;
-use crate::geometry::MassModel;
+use crate::mass_geometry::MassModel;
 use crate::output::{OutputError, Provenance};
-use crate::rigid::Deprit;
+use crate::rigid_body::Deprit;
 use crate::theory::adiabatic::{predict, slow_table, Prediction, SlowRow};
 use crate::Error;
 use std::path::{Path, PathBuf};
@@ -125,7 +125,7 @@ pub fn itinerary_table(
     body: &str,
     it: &crate::theory::itinerary::Itinerary,
 ) -> Vec<ItineraryEntry> {
-    use crate::rigid::Domain;
+    use crate::rigid_body::Domain;
     let row = |quantity, index, outcome: String, probability| ItineraryEntry {
         body: body.to_owned(),
         quantity,
@@ -360,7 +360,7 @@ fn write_itinerary(
     it: &crate::theory::itinerary::Itinerary,
     paper_covers: bool,
 ) -> std::fmt::Result {
-    use crate::rigid::Domain;
+    use crate::rigid_body::Domain;
     if it.roots.is_empty() || (it.roots.len() == 1 && paper_covers) {
         return Ok(());
     }

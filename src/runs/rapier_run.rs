@@ -5,7 +5,7 @@
 
 use super::richardson::Orders;
 use crate::body::Body;
-use crate::geometry::MassModel;
+use crate::mass_geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::rapier::RapierOptions;
 use crate::theory::adiabatic::predict;

@@ -5,7 +5,7 @@
 
 use super::{checked_eps, load_body, wrote, RunError};
 use crate::body::Body;
-use crate::geometry::MassModel;
+use crate::mass_geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::reduced::{Composition, Integrator};
 use crate::tables::ReducedSummary;

@@ -30,7 +30,7 @@
 //! - DLMF §19.16 (definitions), §19.18 (homogeneity R(λx) = λ^(−1/2) R_F, λ^(−3/2) R_J).
 //! - Yu. A. Sadov, "The action-angles variables in the Euler–Poinsot problem", PMM 34 (1970).
 
-use crate::rigid::{Level, Moments};
+use crate::rigid_body::{Level, Moments};
 use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;
 

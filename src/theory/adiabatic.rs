@@ -12,8 +12,8 @@
 use super::action::action_at;
 use super::capture::{probabilities, Capture};
 use super::TheoryError;
-use crate::geometry::{GeometryError, GeometrySample, MassModel};
-use crate::rigid::{classify, Domain, Moments};
+use crate::mass_geometry::{GeometryError, GeometrySample, MassModel};
+use crate::rigid_body::{classify, Domain, Moments};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -243,7 +243,7 @@ pub struct Predictor<'a> {
     /// of these (monotone) instead of a scan of all nodes (`None` when a node is not finite,
     /// where the scan's comparisons are not those of a min or max).
     prefix: Option<(Vec<f64>, Vec<f64>)>,
-    moments0: crate::rigid::Moments,
+    moments0: crate::rigid_body::Moments,
 }
 
 impl<'a> Predictor<'a> {

@@ -14,7 +14,7 @@
 //! ## References
 //! - Bao & Neishtadt, Sect. 4.3, eqs. (12)–(14).
 
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 
 /// The regime of the crossing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

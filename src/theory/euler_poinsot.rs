@@ -87,7 +87,7 @@
 //! - B. C. Carlson, "Numerical computation of real or complex elliptic integrals",
 //!   Numer. Algorithms 10 (1995) 13–26 (R_F, computed by the `ellip` crate).
 
-use crate::rigid::{BadMoments, Moments};
+use crate::rigid_body::{BadMoments, Moments};
 use std::f64::consts::FRAC_PI_2;
 
 /// Relative distance |E|/H_B below which a starting point counts as on the separatrix: E is a
@@ -419,7 +419,7 @@ impl EulerPoinsot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rigid::classify;
+    use crate::rigid_body::classify;
     use nalgebra::Vector3;
     use std::f64::consts::PI;
 

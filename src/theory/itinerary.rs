@@ -11,8 +11,8 @@
 use super::adiabatic::{bisect, gap_fn, node, rho, scan_roots, start_and_action, theta, Predictor};
 use super::passage::{must_leave, outcomes};
 use super::TheoryError;
-use crate::geometry::MassModel;
-use crate::rigid::Domain;
+use crate::mass_geometry::MassModel;
+use crate::rigid_body::Domain;
 use nalgebra::Vector3;
 
 /// One root of S(τ) = 2πI₀ in [0, K]: a crossing of every branch (C15).

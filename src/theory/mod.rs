@@ -1,5 +1,5 @@
 //! The adiabatic theory of Bao & Neishtadt: the Euler–Poinsot phase portrait in
-//! Andoyer–Deprit variables (on [`crate::rigid`]), the action in every domain ([`mod@action`]),
+//! Andoyer–Deprit variables (on [`crate::rigid_body`]), the action in every domain ([`mod@action`]),
 //! the slow parameters S, Θ, ρ and the predicted crossing τ* ([`adiabatic`]), the capture
 //! probabilities ([`capture`]) and the separatrix-passage map that gives them for every start
 //! domain and crossing direction ([`passage`], docs/crossings.md); the exact solution of the frozen problem ([`euler_poinsot`]), a
@@ -47,7 +47,7 @@ pub enum TheoryError {
     },
     /// Mass geometry failure while evaluating the theory.
     #[error(transparent)]
-    Geometry(#[from] crate::geometry::GeometryError),
+    Geometry(#[from] crate::mass_geometry::GeometryError),
     /// The capture formulas do not apply.
     #[error(transparent)]
     Capture(#[from] crate::theory::capture::CaptureError),

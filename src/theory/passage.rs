@@ -16,7 +16,7 @@
 //! - docs/crossings.md, (C1)–(C6), (C9), (C14).
 
 use super::capture::CaptureError;
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 
 /// A saddle of the frozen portrait: s₀ (l = 0, G2 = +G) or s_π (l = π, G2 = −G).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -11,8 +11,8 @@
 
 use super::action::action_at;
 use super::adiabatic::Predictor;
-use crate::geometry::MassModel;
-use crate::rigid::Deprit;
+use crate::mass_geometry::MassModel;
+use crate::rigid_body::Deprit;
 use std::f64::consts::PI;
 
 /// Largest |τ* − τ| accepted (relative to max(1, K)) for the start found: the bisection finds

@@ -225,7 +225,7 @@ fn moving_mass(b: &ModelBody) -> Result<ModelInertial, ImportError> {
             "moves on a joint and has no mass, nor a fixed body with one".to_owned(),
         ));
     };
-    let moments = crate::rigid::physical_moments(&i.tensor);
+    let moments = crate::rigid_body::physical_moments(&i.tensor);
     let smallest = match moments {
         Ok(m) | Err(m) => m.iter().copied().fold(f64::INFINITY, f64::min),
     };

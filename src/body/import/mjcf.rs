@@ -1089,7 +1089,7 @@ impl<'a> Reader<'a> {
         let local = match (diagonal, numbers(el, "fullinertia", Some(6))?) {
             (Some(d), None) => Matrix3::from_diagonal(&Vector3::new(d[0], d[1], d[2])),
             (None, Some(f)) => {
-                crate::rigid::inertia_from_six(&[f[0], f[1], f[2], f[3], f[4], f[5]])
+                crate::rigid_body::inertia_from_six(&[f[0], f[1], f[2], f[3], f[4], f[5]])
             }
             _ => {
                 return Err(err(

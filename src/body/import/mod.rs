@@ -442,7 +442,7 @@ pub(crate) fn check_inertial(
 
 /// The tensor is a body's (positive definite, the triangle inequalities).
 pub(crate) fn check_tensor(node: &Element, t: &Matrix3<f64>) -> Result<(), ImportError> {
-    crate::rigid::physical_moments(t).map(|_| ()).map_err(|e| {
+    crate::rigid_body::physical_moments(t).map(|_| ()).map_err(|e| {
         node.err(
             "not_an_inertia",
             format!(

@@ -215,7 +215,7 @@ fn inertial(link: &Element, skipped: &mut Skipped) -> Result<Option<ModelInertia
             elide(link.attr("name").unwrap_or_default())
         ));
     }
-    let local: Matrix3<f64> = crate::rigid::inertia_from_six(&v);
+    let local: Matrix3<f64> = crate::rigid_body::inertia_from_six(&v);
     let tensor = turn.matrix() * local * turn.matrix().transpose();
     let out = ModelInertial {
         mass,

@@ -22,7 +22,7 @@ use crate::ensemble::durable::sweep::{
     write_sweep, Source, SweepFiles, SweepObserver, SweepOptions,
 };
 use crate::ensemble::{CaptureSample, EnsembleError, EnsembleOptions};
-use crate::geometry::MassModel;
+use crate::mass_geometry::MassModel;
 use crate::output::Provenance;
 use crate::setting::SettingError;
 use mpi::collective::Root;

@@ -4,7 +4,7 @@
 use crate::body::Body;
 use crate::ensemble::starts::{DiscStarts, Sampling};
 use crate::ensemble::EnsembleError;
-use crate::geometry::MassModel;
+use crate::mass_geometry::MassModel;
 use crate::output::Provenance;
 use crate::reduced::SlowTable;
 use crate::theory::adiabatic::predict;

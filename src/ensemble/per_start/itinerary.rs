@@ -17,7 +17,7 @@ use crate::ensemble::capture::{Measured, Setup};
 use crate::ensemble::rows::CaptureSample;
 use crate::ensemble::stats::{replicate_mean, MeanSpread};
 use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};
-use crate::geometry::MassModel;
+use crate::mass_geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::theory::itinerary::{itinerary_with, Itinerary};
 use rayon::prelude::*;

@@ -3,7 +3,7 @@
 
 use super::{DrawResult, Figure, AFTER, BEFORE, GREY};
 use crate::report::contour::{polylines, trace};
-use crate::rigid::Moments;
+use crate::rigid_body::Moments;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

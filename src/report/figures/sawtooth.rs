@@ -86,9 +86,12 @@ impl Figure for Sawtooth {
         let theory: Vec<(f64, f64)> = (0..=1000)
             .map(|k| {
                 let x = x_max * f64::from(k) / 1000.0;
-                let p =
-                    crate::theory::capture::probabilities(1.0, x / 2.0, crate::rigid::Domain::D1)
-                        .map_or(f64::NAN, |c| c.into_d2);
+                let p = crate::theory::capture::probabilities(
+                    1.0,
+                    x / 2.0,
+                    crate::rigid_body::Domain::D1,
+                )
+                .map_or(f64::NAN, |c| c.into_d2);
                 (x, p)
             })
             .collect();

@@ -2,7 +2,7 @@
 //! and separatrix geometry it is drawn with ([`view_basis`], [`separatrix_circle`]).
 
 use super::{key, legend, DrawResult, Figure, AFTER, BEFORE, GREY};
-use crate::rigid::Moments;
+use crate::rigid_body::Moments;
 use nalgebra::Vector3;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;

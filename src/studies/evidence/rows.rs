@@ -475,7 +475,7 @@ mod tests {
     use crate::ensemble::agreement::paired;
     use crate::ensemble::{measure, Engine, EnsembleOptions, Sampling};
     use crate::output::write_csv;
-    use crate::rigid::Domain;
+    use crate::rigid_body::Domain;
 
     /// The evidence row's paired columns and the paired table's agreement are the same numbers
     /// for the same samples, failed runs included: 16 batched starts of the symmetric body as

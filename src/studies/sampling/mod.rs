@@ -27,7 +27,7 @@ use crate::ensemble::stats::{chi_square_quantile, MeanSpread};
 use crate::ensemble::{Engine, EnsembleError, EnsembleOptions};
 use crate::output::Provenance;
 use crate::report::figures::sampling::{GainSeries, SamplingGain};
-use crate::rigid::Domain;
+use crate::rigid_body::Domain;
 use crate::setting::SettingError;
 use std::path::{Path, PathBuf};
 
@@ -370,7 +370,7 @@ fn run_cell(
     )?;
     let random = outcomes(body, eps, Sampling::Random, rr * n_max, opts, observer)?;
     // The case of the body at this ε (the prediction at M does not depend on ε).
-    let model = crate::geometry::MassModel::new(body)?;
+    let model = crate::mass_geometry::MassModel::new(body)?;
     let capture = crate::theory::adiabatic::predict(&model, &body.initial_g())?
         .crossing
         .and_then(|c| c.capture)

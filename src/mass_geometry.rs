@@ -37,7 +37,7 @@
 //! - T. Kato, *Perturbation theory for linear operators*, II §1 (eigenvector derivatives).
 
 use crate::body::{AbstractSource, Body, BodySpec, Kind, PathSpec, Shape, GRID_INTERVALS};
-use crate::rigid::{inertia_from_six, Moments};
+use crate::rigid_body::{inertia_from_six, Moments};
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Vector3};
 use parry3d_f64::mass_properties::MassProperties;
 use parry3d_f64::math::{Pose, Vector as PVec};
