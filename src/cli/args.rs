@@ -79,6 +79,37 @@ pub(crate) struct EnsembleArgs {
     pub(crate) threads: Option<usize>,
 }
 
+/// How an ensemble's starts fill the disc (capture, itinerary).
+#[derive(Debug, clap::Args)]
+pub(crate) struct StartsArgs {
+    /// How the starts fill the disc: sobol (R scrambled Sobol replicas, replicate mean with
+    /// a Student-t interval) or random (plain Monte Carlo, Wilson intervals).
+    #[arg(long, value_enum, default_value_t = SamplingArg::Sobol)]
+    pub(crate) sampling: SamplingArg,
+    /// With --sampling sobol: the number of replicas R, 2 … 4096 (default 16, or more when
+    /// N > 16·65536: a replica holds at most 65536 points).
+    #[arg(long)]
+    pub(crate) replicas: Option<u32>,
+}
+
+impl StartsArgs {
+    /// The library's choice of starts.
+    pub(crate) fn starts(&self) -> Result<StartsChoice, Failure> {
+        self.sampling.starts(self.replicas)
+    }
+}
+
+/// The reduced model's integrator and tolerance (reduced, capture).
+#[derive(Debug, clap::Args)]
+pub(crate) struct ReducedArgs {
+    /// Integrator: dop853 (adaptive reference) or fixed (Lie–Poisson splitting).
+    #[arg(long, value_enum, default_value_t = IntegratorKind::Dop853)]
+    pub(crate) integrator: IntegratorKind,
+    /// DOP853 relative tolerance (absolute tolerance: the same times |G|).
+    #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
+    pub(crate) rtol: f64,
+}
+
 /// The engine of `full`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum FullEngineArg {

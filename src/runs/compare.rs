@@ -178,26 +178,12 @@ fn compare(
     richardson: bool,
     progress: crate::full::StepProgress<'_>,
 ) -> Result<(Vec<CompareRow>, CompareSummary), Error> {
-    use crate::reduced::{run, Integrator, Liouville, RunOptions};
     let model = MassModel::new(body)?;
     let t_end = t_end.unwrap_or(model.horizon() / eps);
     let mut runs = rapier_runs(body, eps, opts, t_end, samples, richardson, progress)?;
     let rich = richardson_g(&runs);
     let full = runs.swap_remove(0);
-    let liouville = Liouville::new(&model, eps)?;
-    let red = run(
-        &liouville,
-        &body.initial_g(),
-        &RunOptions {
-            t_end,
-            rows: Some(samples),
-            stop_at_first_crossing: false,
-            integrator: Integrator::Dop853 {
-                rtol: crate::reduced::DOP853_DEFAULT_RTOL,
-                atol: crate::reduced::DOP853_DEFAULT_ATOL,
-            },
-        },
-    )?;
+    let red = super::rapier_run::reduced_reference(body, &model, eps, t_end, samples)?;
     let rows: Vec<CompareRow> = full
         .run
         .rows

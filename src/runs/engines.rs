@@ -37,7 +37,7 @@ pub fn compare_engines(
         progress,
     )?;
     let clock = std::time::Instant::now();
-    let red = reduced_run(body, &model, eps, t_end, samples)?;
+    let red = super::rapier_run::reduced_reference(body, &model, eps, t_end, samples)?;
     let reduced_seconds = clock.elapsed().as_secs_f64();
     let runs = EngineRuns {
         body: &body.name,
@@ -52,32 +52,6 @@ pub fn compare_engines(
     let rows = runs.rows();
     let summary = runs.summaries(&rows);
     Ok((rows, summary))
-}
-
-/// The reduced model by DOP853 at its default tolerances from the body's initial G over
-/// [0, `t_end`], sampled at `samples` rows, every crossing kept.
-#[cfg(feature = "mujoco")]
-fn reduced_run(
-    body: &crate::body::Body,
-    model: &crate::mass_geometry::MassModel,
-    eps: f64,
-    t_end: f64,
-    samples: usize,
-) -> Result<crate::reduced::Run, Error> {
-    use crate::reduced::{Integrator, Liouville, RunOptions};
-    Ok(crate::reduced::run(
-        &Liouville::new(model, eps)?,
-        &body.initial_g(),
-        &RunOptions {
-            t_end,
-            rows: Some(samples),
-            stop_at_first_crossing: false,
-            integrator: Integrator::Dop853 {
-                rtol: crate::reduced::DOP853_DEFAULT_RTOL,
-                atol: crate::reduced::DOP853_DEFAULT_ATOL,
-            },
-        },
-    )?)
 }
 
 /// |a − b|/`n`.

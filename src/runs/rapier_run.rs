@@ -370,3 +370,29 @@ pub(crate) fn richardson_g(runs: &[FullBodyRun]) -> Option<Vec<[f64; 3]>> {
             .collect()
     })
 }
+
+/// The reference a full run is compared with: the reduced model by DOP853 at its default
+/// tolerances from the body's initial G over [0, `t_end`], sampled at `samples` rows, every
+/// crossing kept.
+pub(crate) fn reduced_reference(
+    body: &crate::body::Body,
+    model: &crate::mass_geometry::MassModel,
+    eps: f64,
+    t_end: f64,
+    samples: usize,
+) -> Result<crate::reduced::Run, Error> {
+    use crate::reduced::{Integrator, Liouville, RunOptions};
+    Ok(crate::reduced::run(
+        &Liouville::new(model, eps)?,
+        &body.initial_g(),
+        &RunOptions {
+            t_end,
+            rows: Some(samples),
+            stop_at_first_crossing: false,
+            integrator: Integrator::Dop853 {
+                rtol: crate::reduced::DOP853_DEFAULT_RTOL,
+                atol: crate::reduced::DOP853_DEFAULT_ATOL,
+            },
+        },
+    )?)
+}

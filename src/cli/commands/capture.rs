@@ -1,6 +1,8 @@
 //! `overturn capture`.
 
-use crate::cli::args::{EngineArg, EnsembleArgs, IntegratorKind, SamplingArg, SweepKind};
+use crate::cli::args::{
+    EngineArg, EnsembleArgs, IntegratorKind, ReducedArgs, StartsArgs, SweepKind,
+};
 use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::capture::ReducedKind;
@@ -32,14 +34,9 @@ pub(crate) struct Args {
     /// or mujoco (a build with `--features mujoco`).
     #[arg(long, value_enum, default_value_t = EngineArg::Reduced)]
     pub(crate) engine: EngineArg,
-    /// How the starts fill the disc: sobol (R scrambled Sobol replicas, replicate mean with
-    /// a Student-t interval) or random (plain Monte Carlo, Wilson intervals).
-    #[arg(long, value_enum, default_value_t = SamplingArg::Sobol)]
-    pub(crate) sampling: SamplingArg,
-    /// With --sampling sobol: the number of replicas R, 2 … 4096 (default 16, or more when
-    /// N > 16·65536: a replica holds at most 65536 points).
-    #[arg(long)]
-    pub(crate) replicas: Option<u32>,
+    /// How the starts fill the disc.
+    #[command(flatten)]
+    pub(crate) starts: StartsArgs,
     /// ε (default: the body file's); with --sweep eps, the list of ε.
     #[arg(long)]
     pub(crate) eps: Option<f64>,
@@ -49,12 +46,9 @@ pub(crate) struct Args {
     /// Values of the sweep.
     #[arg(long, num_args = 1.., value_delimiter = ',')]
     pub(crate) values: Vec<f64>,
-    /// Reduced model: dop853 or fixed (Lie–Poisson splitting).
-    #[arg(long, value_enum, default_value_t = IntegratorKind::Dop853)]
-    pub(crate) integrator: IntegratorKind,
-    /// DOP853 relative tolerance.
-    #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
-    pub(crate) rtol: f64,
+    /// The reduced model's integrator.
+    #[command(flatten)]
+    pub(crate) reduced: ReducedArgs,
     /// Fixed step of the splitting (default: 2e-2·C/|G|), or of RK4 with --engine batch
     /// (default: 0.2·C/|G|, times √(ε/1.25e-4) below ε = 1.25e-4).
     #[arg(long)]
@@ -135,14 +129,14 @@ impl Args {
             seed: self.ensemble.seed,
             delta: self.ensemble.delta,
             engine: self.engine.into(),
-            starts: self.sampling.starts(self.replicas)?,
+            starts: self.starts.starts()?,
             eps: self.eps,
             sweep,
-            integrator: match self.integrator {
+            integrator: match self.reduced.integrator {
                 IntegratorKind::Dop853 => ReducedKind::Dop853,
                 IntegratorKind::Fixed => ReducedKind::Fixed,
             },
-            rtol: self.rtol,
+            rtol: self.reduced.rtol,
             dt: self.dt,
             full_dt: self.full_dt,
             mujoco_dt: self.mujoco_dt,

@@ -1,6 +1,6 @@
 //! `overturn itinerary`.
 
-use crate::cli::args::{EngineArg, EnsembleArgs, SamplingArg};
+use crate::cli::args::{EngineArg, EnsembleArgs, StartsArgs};
 use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::Itinerary;
@@ -34,12 +34,9 @@ pub(crate) struct Args {
     /// Model: batch (the fast one), reduced (DOP853) or rapier (`full` is its old name).
     #[arg(long, value_enum, default_value_t = EngineArg::Batch)]
     pub(crate) engine: EngineArg,
-    /// How the starts fill the disc (as for capture).
-    #[arg(long, value_enum, default_value_t = SamplingArg::Sobol)]
-    pub(crate) sampling: SamplingArg,
-    /// With --sampling sobol: the number of replicas R (default 16).
-    #[arg(long)]
-    pub(crate) replicas: Option<u32>,
+    /// How the starts fill the disc.
+    #[command(flatten)]
+    pub(crate) starts: StartsArgs,
     /// Fixed step of RK4 with --engine batch (default: 0.2·C/|G|, times √(ε/1.25e-4) below
     /// ε = 1.25e-4).
     #[arg(long)]
@@ -64,7 +61,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         seed: a.ensemble.seed,
         delta: a.ensemble.delta,
         engine: a.engine.into(),
-        starts: a.sampling.starts(a.replicas)?,
+        starts: a.starts.starts()?,
         dt: a.dt,
         full_dt: a.full_dt,
         threads: a.ensemble.threads,

@@ -1,6 +1,6 @@
 //! `overturn reduced`.
 
-use crate::cli::args::{IntegratorKind, SchemeArg};
+use crate::cli::args::{IntegratorKind, ReducedArgs, SchemeArg};
 use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::{Reduced, ReducedIntegrator};
@@ -19,12 +19,9 @@ pub(crate) struct Args {
     /// ε (default: the body file's experiment.epsilon).
     #[arg(long)]
     pub(crate) eps: Option<f64>,
-    /// Integrator: dop853 (adaptive reference) or fixed (Lie–Poisson splitting).
-    #[arg(long, value_enum, default_value_t = IntegratorKind::Dop853)]
-    pub(crate) integrator: IntegratorKind,
-    /// DOP853 relative tolerance (absolute tolerance: the same times |G|).
-    #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
-    pub(crate) rtol: f64,
+    /// The reduced model's integrator.
+    #[command(flatten)]
+    pub(crate) reduced: ReducedArgs,
     /// Fixed step in t (default: 2e-2·C/|G|).
     #[arg(long)]
     pub(crate) dt: Option<f64>,
@@ -45,8 +42,10 @@ impl Args {
         Reduced {
             body: self.body.clone(),
             eps: self.eps,
-            integrator: match self.integrator {
-                IntegratorKind::Dop853 => ReducedIntegrator::Dop853 { rtol: self.rtol },
+            integrator: match self.reduced.integrator {
+                IntegratorKind::Dop853 => ReducedIntegrator::Dop853 {
+                    rtol: self.reduced.rtol,
+                },
                 IntegratorKind::Fixed => ReducedIntegrator::Fixed {
                     dt: self.dt,
                     scheme: self.scheme.into(),

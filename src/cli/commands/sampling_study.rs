@@ -1,5 +1,6 @@
 //! `overturn sampling-study`.
 
+use crate::cli::args::EnsembleArgs;
 use crate::cli::progress::StudyDisplay;
 use crate::cli::Failure;
 use overturn::output::Provenance;
@@ -34,15 +35,9 @@ pub(crate) struct Args {
     /// Random replicas (the measured check of the binomial variance).
     #[arg(long, default_value_t = 8)]
     pub(crate) random_replicas: u32,
-    /// Seed of both samplings.
-    #[arg(long, default_value_t = 1)]
-    pub(crate) seed: u64,
-    /// Radius δ of the disc.
-    #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
-    pub(crate) delta: f64,
-    /// Worker threads (default: all cores); the results do not depend on it.
-    #[arg(long)]
-    pub(crate) threads: Option<usize>,
+    /// The disc of starts and the threads.
+    #[command(flatten)]
+    pub(crate) ensemble: EnsembleArgs,
     /// Keep the (body, ε) cells already in DIR/sampling_study.csv with these settings.
     #[arg(long)]
     pub(crate) resume: bool,
@@ -58,13 +53,19 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         log2_n: (a.min_log2, a.max_log2),
         sobol_replicas: a.replicas,
         random_replicas: a.random_replicas,
-        seed: a.seed,
-        delta: a.delta,
+        seed: a.ensemble.seed,
+        delta: a.ensemble.delta,
         resume: a.resume,
     };
     let display = StudyDisplay::new(quiet);
-    let result =
-        overturn::studies::sampling::run(&a.bodies, &opts, a.threads, &a.out, prov, &display);
+    let result = overturn::studies::sampling::run(
+        &a.bodies,
+        &opts,
+        a.ensemble.threads,
+        &a.out,
+        prov,
+        &display,
+    );
     display.finish();
     let (table, figure, rows) = result?;
     if !quiet {

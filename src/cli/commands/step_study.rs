@@ -1,5 +1,6 @@
 //! `overturn step-study`.
 
+use crate::cli::args::EnsembleArgs;
 use crate::cli::progress::StudyDisplay;
 use crate::cli::Failure;
 use overturn::output::Provenance;
@@ -35,18 +36,12 @@ pub(crate) struct Args {
     /// Sobol replicas.
     #[arg(long, default_value_t = overturn::ensemble::starts::DEFAULT_REPLICAS)]
     pub(crate) replicas: u32,
-    /// Seed of the starts.
-    #[arg(long, default_value_t = 1)]
-    pub(crate) seed: u64,
-    /// Radius δ of the disc.
-    #[arg(long, default_value_t = overturn::ensemble::DEFAULT_DELTA)]
-    pub(crate) delta: f64,
+    /// The disc of starts and the threads.
+    #[command(flatten)]
+    pub(crate) ensemble: EnsembleArgs,
     /// DOP853's relative tolerance for the reference.
     #[arg(long, default_value_t = overturn::reduced::DOP853_DEFAULT_RTOL)]
     pub(crate) rtol: f64,
-    /// Worker threads (default: all cores); the results do not depend on it.
-    #[arg(long)]
-    pub(crate) threads: Option<usize>,
     /// Keep the (body, ε) cells already in DIR/step_study.csv with these settings.
     #[arg(long)]
     pub(crate) resume: bool,
@@ -62,13 +57,14 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         steps: a.steps.clone(),
         samples: a.samples,
         replicas: a.replicas,
-        seed: a.seed,
-        delta: a.delta,
+        seed: a.ensemble.seed,
+        delta: a.ensemble.delta,
         rtol: a.rtol,
         resume: a.resume,
     };
     let display = StudyDisplay::new(quiet);
-    let result = overturn::studies::steps::run(&a.bodies, &opts, a.threads, &a.out, prov, &display);
+    let result =
+        overturn::studies::steps::run(&a.bodies, &opts, a.ensemble.threads, &a.out, prov, &display);
     display.finish();
     let (table, figure, rows) = result?;
     if !quiet {
