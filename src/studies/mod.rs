@@ -17,6 +17,7 @@ pub mod paper;
 pub mod sampling;
 pub mod steps;
 
+use crate::ensemble::EnsembleError;
 use crate::output::Sidecar;
 
 /// The frame of an in-process study (sampling, steps) as the command line runs it: `threads`
@@ -295,4 +296,65 @@ pub fn shell_words(line: &[String]) -> String {
         })
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// The table of a study over cells (each body at each ε), `out/<name>.csv`, written again
+/// after every cell under the study's lock, so that `resume` keeps the finished cells.
+pub(crate) struct CellTable<'a> {
+    /// The table's stem, e.g. `sampling_study`.
+    pub(crate) name: &'static str,
+    /// The command that holds its lock, e.g. `sampling-study`.
+    pub(crate) command: &'static str,
+    /// Keep the cells of the table already on disk whose rows are whole.
+    pub(crate) resume: bool,
+    /// The output folder.
+    pub(crate) out: &'a Path,
+}
+
+impl CellTable<'_> {
+    /// Every cell of `bodies` × `eps` in order: its rows in the table on disk when `kept` finds
+    /// them whole there (told to `observer`), else those `cell` computes (given the cell's
+    /// label); returns the table's path and its rows.
+    pub(crate) fn fill<R>(
+        &self,
+        bodies: &[crate::body::Body],
+        eps: &[f64],
+        prov: &crate::output::Provenance,
+        observer: &dyn CellObserver,
+        kept: impl Fn(&[R], &crate::body::Body, f64) -> Option<Vec<R>>,
+        mut cell: impl FnMut(&crate::body::Body, f64, &str) -> Result<Vec<R>, EnsembleError>,
+    ) -> Result<(PathBuf, Vec<R>), EnsembleError>
+    where
+        R: crate::output::Row + serde::de::DeserializeOwned,
+    {
+        let _lock = crate::output::WriterLock::acquire(
+            &self.out.join(format!("{}.lock", self.name)),
+            self.command,
+        )?;
+        let path = self.out.join(format!("{}.csv", self.name));
+        let rows: Vec<R> = if self.resume && path.exists() {
+            crate::output::read_csv(&path)?
+        } else {
+            Vec::new()
+        };
+        let mut done: Vec<R> = Vec::new();
+        for body in bodies {
+            for &e in eps {
+                let label = format!("{}, ε = {e:e}", body.name);
+                if let Some(mine) = kept(&rows, body, e) {
+                    observer.kept(&label);
+                    done.extend(mine);
+                    continue;
+                }
+                let computed = cell(body, e, &label).map_err(|cause| EnsembleError::AtPoint {
+                    eps: e,
+                    spin_scale: body.spin_scale,
+                    cause: Box::new(cause),
+                })?;
+                done.extend(computed);
+                prov.write_table(&path, &done)?;
+            }
+        }
+        Ok((path, done))
+    }
 }

@@ -158,39 +158,28 @@ pub fn measure_gain(
     observer: &dyn CellObserver,
 ) -> Result<(PathBuf, Vec<StudyRow>), EnsembleError> {
     opts.check()?;
-    let _lock =
-        crate::output::WriterLock::acquire(&out.join("sampling_study.lock"), "sampling-study")?;
-    let path = out.join("sampling_study.csv");
-    let rows: Vec<StudyRow> = if opts.resume && path.exists() {
-        crate::output::read_csv(&path)?
-    } else {
-        Vec::new()
+    let table = super::CellTable {
+        name: "sampling_study",
+        command: "sampling-study",
+        resume: opts.resume,
+        out,
     };
-    let mut done: Vec<StudyRow> = Vec::new();
-    for body in bodies {
-        for &eps in &opts.eps {
+    let wanted = (opts.log2_n.1 - opts.log2_n.0 + 1) as usize;
+    table.fill(
+        bodies,
+        &opts.eps,
+        prov,
+        observer,
+        |rows: &[StudyRow], body, eps| {
             let mine: Vec<StudyRow> = rows
                 .iter()
                 .filter(|r| r.body == body.name && r.epsilon == eps && same_settings(r, opts))
                 .cloned()
                 .collect();
-            let wanted = (opts.log2_n.1 - opts.log2_n.0 + 1) as usize;
-            if mine.len() == wanted {
-                observer.kept(&format!("{}, ε = {eps:e}", body.name));
-                done.extend(mine);
-                continue;
-            }
-            let cell =
-                run_cell(body, eps, opts, observer).map_err(|cause| EnsembleError::AtPoint {
-                    eps,
-                    spin_scale: body.spin_scale,
-                    cause: Box::new(cause),
-                })?;
-            done.extend(cell);
-            prov.write_table(&path, &done)?;
-        }
-    }
-    Ok((path, done))
+            (mine.len() == wanted).then_some(mine)
+        },
+        |body, eps, _| run_cell(body, eps, opts, observer),
+    )
 }
 
 /// The study as the command line runs it: the body files `bodies` loaded (and recorded in

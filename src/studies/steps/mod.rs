@@ -196,17 +196,18 @@ pub fn measure_steps(
     observer: &dyn CellObserver,
 ) -> Result<(PathBuf, Vec<StepRow>), EnsembleError> {
     opts.check()?;
-    let _lock = crate::output::WriterLock::acquire(&out.join("step_study.lock"), "step-study")?;
-    let path = out.join("step_study.csv");
-    let rows: Vec<StepRow> = if opts.resume && path.exists() {
-        crate::output::read_csv(&path)?
-    } else {
-        Vec::new()
+    let table = super::CellTable {
+        name: "step_study",
+        command: "step-study",
+        resume: opts.resume,
+        out,
     };
-    let mut done: Vec<StepRow> = Vec::new();
-    for body in bodies {
-        for &eps in &opts.eps {
-            let cell = format!("{}, ε = {eps:e}", body.name);
+    table.fill(
+        bodies,
+        &opts.eps,
+        prov,
+        observer,
+        |rows: &[StepRow], body, eps| {
             let mine: Vec<StepRow> = opts
                 .steps
                 .iter()
@@ -221,23 +222,10 @@ pub fn measure_steps(
                         .cloned()
                 })
                 .collect();
-            if mine.len() == opts.steps.len() {
-                observer.kept(&cell);
-                done.extend(mine);
-                continue;
-            }
-            let cell_rows = run_cell(body, eps, opts, &cell, observer).map_err(|cause| {
-                EnsembleError::AtPoint {
-                    eps,
-                    spin_scale: body.spin_scale,
-                    cause: Box::new(cause),
-                }
-            })?;
-            done.extend(cell_rows);
-            prov.write_table(&path, &done)?;
-        }
-    }
-    Ok((path, done))
+            (mine.len() == opts.steps.len()).then_some(mine)
+        },
+        |body, eps, cell| run_cell(body, eps, opts, cell, observer),
+    )
 }
 
 /// The study as the command line runs it: the body files loaded (and recorded in `prov`), the
