@@ -55,6 +55,19 @@ pub fn epsilon(setting: &'static str, eps: f64) -> Result<f64, SettingError> {
     }
 }
 
+/// `eps` if it is a list of ε, none missing: at least one, each in (0, 1).
+pub fn epsilons<'a>(setting: &'static str, eps: &'a [f64]) -> Result<&'a [f64], SettingError> {
+    if !eps.is_empty() && eps.iter().all(|e| valid_epsilon(*e)) {
+        Ok(eps)
+    } else {
+        Err(SettingError::new(
+            setting,
+            format!("{eps:?}"),
+            "must be one ε or more, each in (0, 1)",
+        ))
+    }
+}
+
 /// `n` if it lies in [`min`, `max`].
 pub fn count(
     setting: &'static str,
@@ -91,6 +104,10 @@ mod tests {
                 epsilon("eps", bad).unwrap_err().to_string(),
                 format!("eps = {bad}: must lie in (0, 1)")
             );
+        }
+        assert_eq!(epsilons("eps", &[1e-3, 0.5]), Ok(&[1e-3, 0.5][..]));
+        for bad in [&[][..], &[1e-3, 1.0][..], &[f64::NAN][..]] {
+            assert_eq!(epsilons("eps", bad).unwrap_err().setting, "eps");
         }
         assert_eq!(count("samples", 1, 1, 10), Ok(1));
         assert_eq!(count("samples", 10, 1, 10), Ok(10));

@@ -69,31 +69,22 @@ impl Default for StudyOptions {
 impl StudyOptions {
     /// Values out of range.
     fn check(&self) -> Result<(), EnsembleError> {
-        let bad = |what, value: String| {
-            Err(EnsembleError::from(SettingError::new(
-                what,
-                value,
-                "out of range",
-            )))
-        };
         let (lo, hi) = self.log2_n;
         if lo > hi || hi > 16 {
-            return bad("log2_n", format!("{lo}..{hi} (need lo ≤ hi ≤ 16)"));
+            return Err(
+                SettingError::new("log2_n", format!("{lo}..{hi}"), "need lo ≤ hi ≤ 16").into(),
+            );
         }
-        if self.eps.is_empty() || !self.eps.iter().all(|e| crate::setting::valid_epsilon(*e)) {
-            return bad("eps", format!("{:?}", self.eps));
-        }
+        crate::setting::epsilons("eps", &self.eps)?;
         Sampling::sobol(self.sobol_replicas)?;
         Sampling::sobol(self.random_replicas).map_err(|_| {
             EnsembleError::from(SettingError::new(
                 "random_replicas",
-                self.random_replicas.to_string(),
-                "out of range",
+                self.random_replicas,
+                format!("must lie in [2, {}]", crate::ensemble::starts::MAX_REPLICAS),
             ))
         })?;
-        if !(self.delta.is_finite() && self.delta > 0.0) {
-            return bad("delta", self.delta.to_string());
-        }
+        crate::setting::positive("delta", self.delta)?;
         Ok(())
     }
 }

@@ -79,16 +79,7 @@ impl Default for StepStudyOptions {
 impl StepStudyOptions {
     /// Values out of range.
     fn check(&self) -> Result<(), EnsembleError> {
-        let bad = |what, value: String| {
-            Err(EnsembleError::from(SettingError::new(
-                what,
-                value,
-                "out of range",
-            )))
-        };
-        if self.eps.is_empty() || !self.eps.iter().all(|e| crate::setting::valid_epsilon(*e)) {
-            return bad("eps", format!("{:?}", self.eps));
-        }
+        crate::setting::epsilons("eps", &self.eps)?;
         let max = crate::reduced::MAX_DT_FRACTION;
         if self.steps.is_empty()
             || !self
@@ -97,17 +88,15 @@ impl StepStudyOptions {
                 .all(|s| s.is_finite() && *s > 0.0 && *s <= max)
             || self.steps.windows(2).any(|w| w[0] >= w[1])
         {
-            return bad(
+            return Err(SettingError::new(
                 "steps",
-                format!("{:?} (need ascending values in (0, {max}])", self.steps),
-            );
+                format!("{:?}", self.steps),
+                format!("need ascending values in (0, {max}]"),
+            )
+            .into());
         }
-        if !(self.rtol.is_finite() && self.rtol > 0.0) {
-            return bad("rtol", self.rtol.to_string());
-        }
-        if !(self.delta.is_finite() && self.delta > 0.0) {
-            return bad("delta", self.delta.to_string());
-        }
+        crate::setting::positive("rtol", self.rtol)?;
+        crate::setting::positive("delta", self.delta)?;
         Sampling::sobol(self.replicas)?.check(self.samples)
     }
 
