@@ -272,12 +272,8 @@ trait ShardJob {
     type Row: serde::Serialize + serde::de::DeserializeOwned + Clone;
     /// Its kind.
     const KIND: ShardKind;
-    /// The body's name.
-    fn body_name(&self) -> &str;
-    /// The text that identifies the run (the same for every shard).
-    fn identity(&self) -> String;
-    /// Samples per point.
-    fn samples(&self) -> usize;
+    /// The run the shard is of.
+    fn run(&self) -> JobRun<'_>;
     /// The points, each as the values its rows carry.
     fn points(&self) -> Vec<Vec<f64>>;
     /// The point values (as bits) and the index of a row.
@@ -297,6 +293,16 @@ trait ShardJob {
         before: usize,
         sink: &mut dyn FnMut(&[Self::Row]),
     ) -> Result<(), EnsembleError>;
+}
+
+/// What a shard job says of its run.
+struct JobRun<'a> {
+    /// The body's name.
+    body_name: &'a str,
+    /// The text that identifies the run (the same for every shard).
+    identity: String,
+    /// Samples per point.
+    samples: usize,
 }
 
 /// The keys of a shard's rows in order: every point, every index of the range.
@@ -352,24 +358,25 @@ fn run_job<J: ShardJob>(
     out: &Path,
 ) -> Result<PathBuf, EnsembleError> {
     let points = job.points();
-    let path = shard.file(out, job.body_name(), J::KIND);
+    let run = job.run();
+    let path = shard.file(out, run.body_name, J::KIND);
     let _lock = WriterLock::acquire(
         &path.with_extension("lock"),
         &format!(
             "{} {} shard {} of {}",
             J::KIND.command(),
-            job.body_name(),
+            run.body_name,
             shard.index,
             shard.count
         ),
     )?;
-    let range = shard.range(job.samples());
+    let range = shard.range(run.samples);
     let header = ShardHeader {
         format: J::KIND.format().to_owned(),
-        identity: job.identity(),
+        identity: run.identity.clone(),
         shard: shard.index,
         shards: shard.count,
-        samples: job.samples(),
+        samples: run.samples,
         first: range.start,
         end: range.end,
         points: points.clone(),
@@ -477,16 +484,12 @@ impl ShardJob for CaptureJob<'_> {
     type Row = CaptureSample;
     const KIND: ShardKind = ShardKind::Capture;
 
-    fn body_name(&self) -> &str {
-        &self.body.name
-    }
-
-    fn identity(&self) -> String {
-        self.opts.identity(self.body)
-    }
-
-    fn samples(&self) -> usize {
-        self.opts.ensemble.samples
+    fn run(&self) -> JobRun<'_> {
+        JobRun {
+            body_name: &self.body.name,
+            identity: self.opts.identity(self.body),
+            samples: self.opts.ensemble.samples,
+        }
     }
 
     fn points(&self) -> Vec<Vec<f64>> {
@@ -581,16 +584,12 @@ impl ShardJob for OverturnJob<'_> {
     type Row = OverturnOutcome;
     const KIND: ShardKind = ShardKind::OverturnTimes;
 
-    fn body_name(&self) -> &str {
-        &self.body.name
-    }
-
-    fn identity(&self) -> String {
-        self.opts.identity(self.body)
-    }
-
-    fn samples(&self) -> usize {
-        self.opts.samples
+    fn run(&self) -> JobRun<'_> {
+        JobRun {
+            body_name: &self.body.name,
+            identity: self.opts.identity(self.body),
+            samples: self.opts.samples,
+        }
     }
 
     fn points(&self) -> Vec<Vec<f64>> {
@@ -690,7 +689,7 @@ fn read_shards<J: ShardJob>(
     job: &J,
     shards: &[PathBuf],
 ) -> Result<(usize, PerPoint<J::Row>), EnsembleError> {
-    let identity = job.identity();
+    let identity = job.run().identity;
     if shards.is_empty() {
         return Err(EnsembleError::BadShard(
             "no shard files to merge".to_owned(),
@@ -741,7 +740,7 @@ fn read_shards<J: ShardJob>(
         }
         by_index[i] = Some(entry);
     }
-    let n = job.samples();
+    let n = job.run().samples;
     let missing: Vec<usize> = (0..count).filter(|&i| by_index[i].is_none()).collect();
     if !missing.is_empty() {
         return Err(EnsembleError::MissingShards {
