@@ -3,7 +3,7 @@
 //! (right), per body and δ, with 2σ error bars, open markers where the departure is not
 //! resolved (drawn at |d| + 2σ, a bound), and the fitted power laws as lines.
 
-use super::{bounds, legend, titled_halves, DrawResult, Figure};
+use super::{bounds, legend, log_chart, titled_halves, DrawResult, Figure, LogAxes};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -70,24 +70,20 @@ where
             .filter(|v| *v > 0.0)
             .map(f64::log10),
     );
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(65)
-        .build_cartesian_2d(
-            (xlo - 0.1)..(xhi + 0.1),
-            (10f64.powf(ylo.floor())..10f64.powf(yhi.ceil())).log_scale(),
-        )?;
-    // x is log₁₀ ε on a linear axis, labelled with ε (a log axis labels only 10^k).
-    chart
-        .configure_mesh()
-        .x_desc("ε")
-        .y_desc(y_desc)
-        .x_labels(8)
-        .x_label_formatter(&|v| format!("{:.2e}", 10f64.powf(*v)))
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
+    // x is log₁₀ ε, labelled with ε.
+    let mut chart = log_chart(
+        area,
+        &LogAxes {
+            x: (xlo - 0.1)..(xhi + 0.1),
+            y_log10: (ylo, yhi),
+            x_desc: "ε",
+            y_desc,
+            x_labels: Some(8),
+            y_label_area: 65,
+            x_label: &|v| format!("{:.2e}", 10f64.powf(*v)),
+            y_label: &|v| format!("{v:.0e}"),
+        },
+    )?;
     for s in series {
         let c = BODY[s.colour % BODY.len()];
         let (pts, fit) = pick(s);

@@ -238,3 +238,57 @@ pub(crate) fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
         (0.0, 1.0)
     }
 }
+
+/// The axes of a chart whose x is the log of a quantity on a linear axis (labelled by the
+/// quantity itself: a log axis labels only 10^k) and whose y is a log axis over whole decades.
+pub(crate) struct LogAxes<'a> {
+    /// The x range (log of the quantity).
+    pub(crate) x: std::ops::Range<f64>,
+    /// log₁₀ of the y range's ends, widened to whole decades.
+    pub(crate) y_log10: (f64, f64),
+    /// The x axis's description.
+    pub(crate) x_desc: &'a str,
+    /// The y axis's description.
+    pub(crate) y_desc: &'a str,
+    /// How many x labels (none: plotters' default).
+    pub(crate) x_labels: Option<usize>,
+    /// The width of the y labels' area, pixels.
+    pub(crate) y_label_area: u32,
+    /// An x label from x.
+    pub(crate) x_label: &'a dyn Fn(&f64) -> String,
+    /// A y label from y.
+    pub(crate) y_label: &'a dyn Fn(&f64) -> String,
+}
+
+/// A chart on `area` with `axes`, its mesh drawn (no light lines): the one builder of the
+/// log-axis panels (convergence, sampling gain, step study).
+pub(crate) fn log_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    axes: &LogAxes<'_>,
+) -> Result<
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, LogCoord<f64>>>,
+    Box<dyn std::error::Error>,
+>
+where
+    DB::ErrorType: 'static,
+{
+    let (ylo, yhi) = axes.y_log10;
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(axes.y_label_area)
+        .build_cartesian_2d(
+            axes.x.clone(),
+            (10f64.powf(ylo.floor())..10f64.powf(yhi.ceil())).log_scale(),
+        )?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(axes.x_desc).y_desc(axes.y_desc);
+    if let Some(n) = axes.x_labels {
+        mesh.x_labels(n);
+    }
+    mesh.x_label_formatter(axes.x_label)
+        .y_label_formatter(axes.y_label)
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    Ok(chart)
+}

@@ -3,7 +3,7 @@
 //! their ratio against ε√n/δ (right): the capture stripes' width O(ε) over the points' spacing
 //! δ/√n in the disc.
 
-use super::{bounds, key, legend, titled_halves, DrawResult, Figure, GREY};
+use super::{bounds, key, legend, log_chart, titled_halves, DrawResult, Figure, LogAxes, GREY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -81,23 +81,19 @@ impl SamplingGain {
                 .map(f64::log10),
         );
         // x is log₂ n on a linear axis, labelled with n itself (a log axis labels only 10^k).
-        let mut chart = ChartBuilder::on(area)
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(65)
-            .build_cartesian_2d(
-                (nlo - 0.3)..(nhi + 0.3),
-                (10f64.powf(vlo.floor())..10f64.powf(vhi.ceil())).log_scale(),
-            )?;
-        chart
-            .configure_mesh()
-            .x_desc("points per replica n")
-            .y_desc("variance of the fraction ending in D2")
-            .x_labels(((nhi - nlo) as usize + 1).max(2))
-            .x_label_formatter(&|m| format!("{:.0}", 2f64.powf(m.round())))
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()?;
+        let mut chart = log_chart(
+            area,
+            &LogAxes {
+                x: (nlo - 0.3)..(nhi + 0.3),
+                y_log10: (vlo, vhi),
+                x_desc: "points per replica n",
+                y_desc: "variance of the fraction ending in D2",
+                x_labels: Some(((nhi - nlo) as usize + 1).max(2)),
+                y_label_area: 65,
+                x_label: &|m| format!("{:.0}", 2f64.powf(m.round())),
+                y_label: &|v| format!("{v:.0e}"),
+            },
+        )?;
         for (k, s) in self.series.iter().enumerate() {
             let c = CELLS[k % CELLS.len()];
             let bin: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0.log2(), p.4)).collect();
@@ -155,22 +151,19 @@ impl SamplingGain {
                 .map(f64::log10),
         );
         // x is log₁₀(ε√n/δ) on a linear axis, labelled with ε√n/δ.
-        let mut chart = ChartBuilder::on(area)
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(55)
-            .build_cartesian_2d(
-                (xlo - 0.1)..(xhi + 0.1),
-                (10f64.powf(glo.min(0.0).floor())..10f64.powf(ghi.ceil())).log_scale(),
-            )?;
-        chart
-            .configure_mesh()
-            .x_desc("ε√n/δ: stripe width ε over the points' spacing δ/√n")
-            .y_desc("gain: binomial variance / Sobol variance")
-            .x_label_formatter(&|v| two_digits(10f64.powf(*v)))
-            .y_label_formatter(&|v| format!("{v:.0}"))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()?;
+        let mut chart = log_chart(
+            area,
+            &LogAxes {
+                x: (xlo - 0.1)..(xhi + 0.1),
+                y_log10: (glo.min(0.0), ghi),
+                x_desc: "ε√n/δ: stripe width ε over the points' spacing δ/√n",
+                y_desc: "gain: binomial variance / Sobol variance",
+                x_labels: None,
+                y_label_area: 55,
+                x_label: &|v| two_digits(10f64.powf(*v)),
+                y_label: &|v| format!("{v:.0}"),
+            },
+        )?;
         let (x0, x1) = (xlo - 0.1, xhi + 0.1);
         chart
             .draw_series(DashedLineSeries::new(

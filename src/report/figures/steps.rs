@@ -4,7 +4,7 @@
 //! start, and the criterion, the largest fraction of changed domains accepted, is dashed) and the mean error of the
 //! first crossing's time in slow time (right).
 
-use super::{bounds, key, legend, titled_halves, DrawResult, Figure, GREY};
+use super::{bounds, key, legend, log_chart, titled_halves, DrawResult, Figure, LogAxes, GREY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -81,22 +81,19 @@ impl StepFigure {
             .chain(line.map(|l| l.0))
             .map(f64::log10);
         let (ylo, yhi) = bounds(ys);
-        let mut chart = ChartBuilder::on(area)
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(65)
-            .build_cartesian_2d(
-                x0..x1,
-                (10f64.powf(ylo.floor())..10f64.powf(yhi.ceil())).log_scale(),
-            )?;
-        chart
-            .configure_mesh()
-            .x_desc("batched RK4 step h, in units of C/|G|")
-            .y_desc(y_desc)
-            .x_label_formatter(&|v| format!("{:.2}", 10f64.powf(*v)))
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()?;
+        let mut chart = log_chart(
+            area,
+            &LogAxes {
+                x: x0..x1,
+                y_log10: (ylo, yhi),
+                x_desc: "batched RK4 step h, in units of C/|G|",
+                y_desc,
+                x_labels: None,
+                y_label_area: 65,
+                x_label: &|v| format!("{:.2}", 10f64.powf(*v)),
+                y_label: &|v| format!("{v:.0e}"),
+            },
+        )?;
         if let Some((y, label)) = line {
             chart
                 .draw_series(DashedLineSeries::new(
