@@ -260,15 +260,16 @@ pub(crate) struct LogAxes<'a> {
     pub(crate) y_label: &'a dyn Fn(&f64) -> String,
 }
 
+/// A chart of [`log_chart`]: x linear, y logarithmic.
+pub(crate) type LogChart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, LogCoord<f64>>>;
+
 /// A chart on `area` with `axes`, its mesh drawn (no light lines): the one builder of the
 /// log-axis panels (convergence, sampling gain, step study).
 pub(crate) fn log_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     axes: &LogAxes<'_>,
-) -> Result<
-    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, LogCoord<f64>>>,
-    Box<dyn std::error::Error>,
->
+) -> Result<LogChart<'a, DB>, Box<dyn std::error::Error>>
 where
     DB::ErrorType: 'static,
 {
