@@ -235,29 +235,34 @@ fn count(n: c_int) -> usize {
 impl Model {
     /// Compiles MJCF text.
     pub fn from_xml(xml: &str) -> Result<Self, MujocoError> {
-        check_version()?;
-        let text = CString::new(xml).map_err(|_| MujocoError::Engine {
-            call: "load",
-            message: "the MJCF text holds a NUL byte".to_owned(),
-        })?;
-        let mut error = vec![0 as c_char; 1024];
-        // SAFETY: NUL-terminated input, an error buffer of the size passed.
-        let ptr = unsafe { ffi::ot_load_xml(text.as_ptr(), error.as_mut_ptr(), 1024) };
-        Self::loaded(ptr, &error)
+        Self::load(xml.as_bytes(), "the MJCF text", ffi::ot_load_xml)
     }
 
     /// Compiles a model file (MJCF or URDF) as MuJoCo reads it from its path: its includes
     /// and meshes found from its folder.
     pub fn from_file(path: &std::path::Path) -> Result<Self, MujocoError> {
+        Self::load(
+            path.to_string_lossy().as_bytes(),
+            "the path",
+            ffi::ot_load_file,
+        )
+    }
+
+    /// Compiles `input` (`what`: MJCF text or a path) by the shim's `load`, with MuJoCo's
+    /// error message on failure.
+    fn load(
+        input: &[u8],
+        what: &str,
+        load: unsafe extern "C" fn(*const c_char, *mut c_char, c_int) -> *mut ffi::MjModel,
+    ) -> Result<Self, MujocoError> {
         check_version()?;
-        let text =
-            CString::new(path.to_string_lossy().as_bytes()).map_err(|_| MujocoError::Engine {
-                call: "load",
-                message: "the path holds a NUL byte".to_owned(),
-            })?;
+        let text = CString::new(input).map_err(|_| MujocoError::Engine {
+            call: "load",
+            message: format!("{what} holds a NUL byte"),
+        })?;
         let mut error = vec![0 as c_char; 1024];
         // SAFETY: NUL-terminated input, an error buffer of the size passed.
-        let ptr = unsafe { ffi::ot_load_file(text.as_ptr(), error.as_mut_ptr(), 1024) };
+        let ptr = unsafe { load(text.as_ptr(), error.as_mut_ptr(), 1024) };
         Self::loaded(ptr, &error)
     }
 

@@ -290,26 +290,29 @@ impl Capture {
         let at = |e: crate::ensemble::EnsembleError| RunError::at(&self.body, e);
         let pool = super::pool(self.threads)?;
         if let Split::Shard(spec) = &self.split {
-            let shard = parse_shard(spec)?;
-            let body_file = super::absolute(&self.body)?;
             let whole = Run::Capture(Capture {
                 split: Split::Whole,
                 resume: false,
                 ..self.clone()
             });
-            let file = pool
-                .install(|| {
+            let (shard, file) = super::one_shard(
+                spec,
+                &self.body,
+                &whole,
+                &pool,
+                cx,
+                |shard, line, body_file| {
                     crate::ensemble::distribute::shard::run_shard(
                         &plan.body,
                         &plan.opts,
                         shard,
-                        cx.lines.render(&whole),
-                        &body_file,
+                        line,
+                        body_file,
                         &self.out,
                         cx.observer,
                     )
-                })
-                .map_err(at)?;
+                },
+            )?;
             return Ok(CaptureOutcome::Shard {
                 file,
                 shard,

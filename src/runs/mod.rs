@@ -485,6 +485,32 @@ pub(crate) fn absolute(path: &Path) -> Result<PathBuf, RunError> {
     })
 }
 
+/// One shard of a run (`capture` or `overturn-times` with `--shard`): `spec` parsed, the body
+/// file made absolute and the whole run (`whole`, without its shard) written as the command
+/// line the merge reads back, then the shard computed by `go` in `pool`; returns the shard
+/// and its file. Failures name the body file.
+pub(crate) fn one_shard(
+    spec: &str,
+    body: &Path,
+    whole: &Run,
+    pool: &rayon::ThreadPool,
+    cx: &Context<'_>,
+    go: impl FnOnce(
+            crate::ensemble::distribute::shard::Shard,
+            Vec<String>,
+            &Path,
+        ) -> Result<PathBuf, crate::ensemble::EnsembleError>
+        + Send,
+) -> Result<(crate::ensemble::distribute::shard::Shard, PathBuf), RunError> {
+    let shard = capture::parse_shard(spec)?;
+    let body_file = absolute(body)?;
+    let line = cx.lines.render(whole);
+    let file = pool
+        .install(|| go(shard, line, &body_file))
+        .map_err(|e| RunError::at(body, e))?;
+    Ok((shard, file))
+}
+
 /// A thread pool of `threads` (all cores if none).
 pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {
     let mut pool = rayon::ThreadPoolBuilder::new();

@@ -1,7 +1,6 @@
 //! `overturn-times`: first crossings of starts in a disc around the body's initial point
 //! against each start's τ*, whole or as one shard.
 
-use super::capture::parse_shard;
 use super::{
     checked_samples, checked_threads, eps_list, eps_text, load_body, positive, wrote, Context, Run,
     RunError,
@@ -109,25 +108,28 @@ impl OverturnTimes {
         let pool = super::pool(self.threads)?;
         let at = |e: crate::ensemble::EnsembleError| RunError::at(&self.body, e);
         if let Some(spec) = &self.shard {
-            let shard = parse_shard(spec)?;
-            let body_file = super::absolute(&self.body)?;
             let whole = Run::OverturnTimes(OverturnTimes {
                 shard: None,
                 ..self.clone()
             });
-            let file = pool
-                .install(|| {
+            let (shard, file) = super::one_shard(
+                spec,
+                &self.body,
+                &whole,
+                &pool,
+                cx,
+                |shard, line, body_file| {
                     crate::ensemble::distribute::shard::run_overturn_shard(
                         &b,
                         &opts,
                         shard,
-                        cx.lines.render(&whole),
-                        &body_file,
+                        line,
+                        body_file,
                         &self.out,
                         cx.observer,
                     )
-                })
-                .map_err(at)?;
+                },
+            )?;
             return Ok(OverturnOutcome::Shard {
                 file,
                 shard,

@@ -326,28 +326,24 @@ mod columns {
     use super::{OverturnSample, OverturnStats};
     use crate::output::units::*;
 
+    /// The columns of a start's row: a sample that crossed, or the outcome of any start (a
+    /// shard's row), the same columns.
+    const START: &[(&str, &str)] = &[
+        ("epsilon", DIMENSIONLESS),
+        ("index", COUNT),
+        ("l0", ANGLE),
+        ("L0", ANGULAR_MOMENTUM),
+        ("tau_star", SLOW_TIME),
+        ("tau_measured", SLOW_TIME),
+        ("into", LABEL),
+    ];
+
     impl crate::output::Row for OverturnSample {
-        const UNITS: &'static [(&'static str, &'static str)] = &[
-            ("epsilon", DIMENSIONLESS),
-            ("index", COUNT),
-            ("l0", ANGLE),
-            ("L0", ANGULAR_MOMENTUM),
-            ("tau_star", SLOW_TIME),
-            ("tau_measured", SLOW_TIME),
-            ("into", LABEL),
-        ];
+        const UNITS: &'static [(&'static str, &'static str)] = START;
     }
 
     impl crate::output::Row for super::OverturnOutcome {
-        const UNITS: &'static [(&'static str, &'static str)] = &[
-            ("epsilon", DIMENSIONLESS),
-            ("index", COUNT),
-            ("l0", ANGLE),
-            ("L0", ANGULAR_MOMENTUM),
-            ("tau_star", SLOW_TIME),
-            ("tau_measured", SLOW_TIME),
-            ("into", LABEL),
-        ];
+        const UNITS: &'static [(&'static str, &'static str)] = START;
     }
 
     impl crate::output::Row for OverturnStats {
