@@ -5,9 +5,10 @@ use crate::cli::Failure;
 use overturn::runs::capture::StartsChoice;
 use overturn::runs::{RapierSettings, RunError};
 
-/// Options shared by the commands that run the rapier model.
+/// Options shared by the commands that run a full engine (`full`, `compare`): rapier's, and
+/// MuJoCo's step where MuJoCo runs instead of rapier or beside it.
 #[derive(Debug, clap::Args)]
-pub(crate) struct RapierArgs {
+pub(crate) struct FullArgs {
     /// ε (default: the body file's).
     #[arg(long)]
     pub(crate) eps: Option<f64>,
@@ -43,9 +44,12 @@ pub(crate) struct RapierArgs {
     /// Number of output rows of the trajectory.
     #[arg(long, default_value_t = overturn::runs::rapier_run::RAPIER_DEFAULT_ROWS)]
     pub(crate) rows: usize,
+    /// MuJoCo's RK4 step (with `full --engine mujoco`, `compare --engines rapier,mujoco`).
+    #[arg(long, default_value_t = overturn::mujoco::mjcf::DEFAULT_TIMESTEP)]
+    pub(crate) mujoco_dt: f64,
 }
 
-impl RapierArgs {
+impl FullArgs {
     /// The library's rapier settings.
     pub(crate) fn settings(&self) -> RapierSettings {
         RapierSettings {

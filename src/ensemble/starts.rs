@@ -254,6 +254,26 @@ pub struct DiscStarts {
 }
 
 impl DiscStarts {
+    /// The disc around the initial point of `body` with the mass geometry `model`: its moments
+    /// at τ = 0 and its start domain as predicted, filled by `sampling`.
+    pub fn of_model(
+        body: &Body,
+        model: &crate::mass_geometry::MassModel,
+        seed: u64,
+        delta: f64,
+        sampling: Sampling,
+    ) -> Result<Self, EnsembleError> {
+        let start = crate::theory::adiabatic::predict(model, &body.initial_g())?.start;
+        Ok(DiscStarts::new(
+            body,
+            model.sample(0.0)?.moments,
+            start,
+            seed,
+            delta,
+            sampling,
+        ))
+    }
+
     /// The disc around the initial point of `body`, whose principal moments at τ = 0 are
     /// `moments0` and whose start domain is `domain`, filled by `sampling`.
     pub fn new(

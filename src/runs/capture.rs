@@ -295,24 +295,10 @@ impl Capture {
                 resume: false,
                 ..self.clone()
             });
-            let (shard, file) = super::one_shard(
-                spec,
-                &self.body,
-                &whole,
-                &pool,
-                cx,
-                |shard, line, body_file| {
-                    crate::ensemble::distribute::shard::run_shard(
-                        &plan.body,
-                        &plan.opts,
-                        shard,
-                        line,
-                        body_file,
-                        &self.out,
-                        cx.observer,
-                    )
-                },
-            )?;
+            let (shard, file) =
+                super::one_shard((spec, &whole), (&self.body, &self.out), &pool, cx, |c| {
+                    crate::ensemble::distribute::shard::run_shard(&plan.body, &plan.opts, c)
+                })?;
             return Ok(CaptureOutcome::Shard {
                 file,
                 shard,

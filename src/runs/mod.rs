@@ -487,26 +487,29 @@ pub(crate) fn absolute(path: &Path) -> Result<PathBuf, RunError> {
 
 /// One shard of a run (`capture` or `overturn-times` with `--shard`): `spec` parsed, the body
 /// file made absolute and the whole run (`whole`, without its shard) written as the command
-/// line the merge reads back, then the shard computed by `go` in `pool`; returns the shard
-/// and its file. Failures name the body file.
+/// line the merge reads back, then the shard computed by `go` in `pool` into `out`; returns
+/// the shard and its file. Failures name the body file.
 pub(crate) fn one_shard(
-    spec: &str,
-    body: &Path,
-    whole: &Run,
+    (spec, whole): (&str, &Run),
+    (body, out): (&Path, &Path),
     pool: &rayon::ThreadPool,
     cx: &Context<'_>,
     go: impl FnOnce(
-            crate::ensemble::distribute::shard::Shard,
-            Vec<String>,
-            &Path,
+            crate::ensemble::distribute::shard::ShardCall<'_>,
         ) -> Result<PathBuf, crate::ensemble::EnsembleError>
         + Send,
 ) -> Result<(crate::ensemble::distribute::shard::Shard, PathBuf), RunError> {
     let shard = capture::parse_shard(spec)?;
     let body_file = absolute(body)?;
-    let line = cx.lines.render(whole);
+    let call = crate::ensemble::distribute::shard::ShardCall {
+        shard,
+        command: cx.lines.render(whole),
+        body_file: &body_file,
+        out,
+        observer: cx.observer,
+    };
     let file = pool
-        .install(|| go(shard, line, &body_file))
+        .install(|| go(call))
         .map_err(|e| RunError::at(body, e))?;
     Ok((shard, file))
 }

@@ -112,24 +112,10 @@ impl OverturnTimes {
                 shard: None,
                 ..self.clone()
             });
-            let (shard, file) = super::one_shard(
-                spec,
-                &self.body,
-                &whole,
-                &pool,
-                cx,
-                |shard, line, body_file| {
-                    crate::ensemble::distribute::shard::run_overturn_shard(
-                        &b,
-                        &opts,
-                        shard,
-                        line,
-                        body_file,
-                        &self.out,
-                        cx.observer,
-                    )
-                },
-            )?;
+            let (shard, file) =
+                super::one_shard((spec, &whole), (&self.body, &self.out), &pool, cx, |c| {
+                    crate::ensemble::distribute::shard::run_overturn_shard(&b, &opts, c)
+                })?;
             return Ok(OverturnOutcome::Shard {
                 file,
                 shard,

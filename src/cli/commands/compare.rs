@@ -1,6 +1,6 @@
 //! `overturn compare`.
 
-use crate::cli::args::RapierArgs;
+use crate::cli::args::FullArgs;
 use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::Compare;
@@ -16,7 +16,7 @@ pub(crate) struct Args {
     /// Body file (TOML; not the abstract kind).
     pub(crate) body: PathBuf,
     #[command(flatten)]
-    pub(crate) rapier: RapierArgs,
+    pub(crate) full: FullArgs,
     /// Also run rapier at dt/2 and dt/4 (in parallel) and compare the Richardson-extrapolated
     /// G, (8 G(dt/4) − 6 G(dt/2) + G(dt))/3, which removes rapier's first-order error.
     #[arg(long)]
@@ -28,9 +28,6 @@ pub(crate) struct Args {
     /// DIR/<body>_engines.png instead.
     #[arg(long, value_delimiter = ',')]
     pub(crate) engines: Option<Vec<String>>,
-    /// MuJoCo's RK4 step (with --engines).
-    #[arg(long, default_value_t = overturn::mujoco::mjcf::DEFAULT_TIMESTEP)]
-    pub(crate) mujoco_dt: f64,
     /// Output directory.
     #[arg(long, default_value = "results/compare")]
     pub(crate) out: PathBuf,
@@ -41,10 +38,10 @@ impl Args {
     pub(crate) fn run(&self) -> Compare {
         Compare {
             body: self.body.clone(),
-            rapier: self.rapier.settings(),
+            rapier: self.full.settings(),
             richardson: self.richardson,
             engines: self.engines.clone(),
-            mujoco_dt: self.mujoco_dt,
+            mujoco_dt: self.full.mujoco_dt,
             out: self.out.clone(),
         }
     }

@@ -1,6 +1,6 @@
 //! `overturn full`.
 
-use crate::cli::args::{FullEngineArg, RapierArgs};
+use crate::cli::args::{FullArgs, FullEngineArg};
 use crate::cli::Failure;
 use overturn::output::Provenance;
 use overturn::runs::{Full, FullEngine};
@@ -16,7 +16,7 @@ pub(crate) struct Args {
     /// Body file (TOML; not the abstract kind).
     pub(crate) body: PathBuf,
     #[command(flatten)]
-    pub(crate) rapier: RapierArgs,
+    pub(crate) full: FullArgs,
     /// Instead of one run: runs at dt, dt/2, dt/4 and writes DIR/<body>_dt_study.csv with the
     /// observed orders and Richardson-extrapolated values (world L drift, kinetic energy,
     /// action and G at t_end).
@@ -26,9 +26,6 @@ pub(crate) struct Args {
     /// the part joints driven by feed-forward; writes DIR/<body>_mujoco*.csv instead).
     #[arg(long, value_enum, default_value_t = FullEngineArg::Rapier)]
     pub(crate) engine: FullEngineArg,
-    /// MuJoCo's RK4 step (with --engine mujoco).
-    #[arg(long, default_value_t = overturn::mujoco::mjcf::DEFAULT_TIMESTEP)]
-    pub(crate) mujoco_dt: f64,
     /// Output directory.
     #[arg(long, default_value = "results/full")]
     pub(crate) out: PathBuf,
@@ -39,13 +36,13 @@ impl Args {
     pub(crate) fn run(&self) -> Full {
         Full {
             body: self.body.clone(),
-            rapier: self.rapier.settings(),
+            rapier: self.full.settings(),
             dt_study: self.dt_study,
             engine: match self.engine {
                 FullEngineArg::Rapier => FullEngine::Rapier,
                 FullEngineArg::Mujoco => FullEngine::Mujoco,
             },
-            mujoco_dt: self.mujoco_dt,
+            mujoco_dt: self.full.mujoco_dt,
             out: self.out.clone(),
         }
     }

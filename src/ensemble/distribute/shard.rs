@@ -540,21 +540,30 @@ impl ShardJob for CaptureJob<'_> {
     }
 }
 
-/// Runs shard `shard` of the capture run `opts` on `body` and writes its file into `out`;
-/// `command` is the command line of the run without its `--shard` (recorded for the merge),
-/// `body_file` the body file's absolute path. Returns the shard file. A complete shard file of
-/// the same run is left as it is; a partial one is continued.
+/// Where and as what a shard runs.
+pub struct ShardCall<'a> {
+    /// Which shard.
+    pub shard: Shard,
+    /// The command line of the whole run, without its `--shard` (recorded for the merge).
+    pub command: Vec<String>,
+    /// The body file's absolute path.
+    pub body_file: &'a Path,
+    /// The output folder.
+    pub out: &'a Path,
+    /// What is told as the shard runs.
+    pub observer: &'a dyn SweepObserver,
+}
+
+/// Runs the shard `call` of the capture run `opts` on `body` and writes its file into its
+/// folder; returns the shard file. A complete shard file of the same run is left as it is; a
+/// partial one is continued.
 pub fn run_shard(
     body: &Body,
     opts: &SweepOptions,
-    shard: Shard,
-    command: Vec<String>,
-    body_file: &Path,
-    out: &Path,
-    observer: &dyn SweepObserver,
+    call: ShardCall<'_>,
 ) -> Result<PathBuf, EnsembleError> {
-    let job = CaptureJob::new(body, opts, observer)?;
-    run_job(&job, shard, command, body_file, out)
+    let job = CaptureJob::new(body, opts, call.observer)?;
+    run_job(&job, call.shard, call.command, call.body_file, call.out)
 }
 
 /// An overturn-time run as a sharded job.
@@ -627,19 +636,15 @@ impl ShardJob for OverturnJob<'_> {
     }
 }
 
-/// Runs shard `shard` of the overturn-time run `opts` on `body` and writes its file into
-/// `out`, as [`run_shard`] does for a capture run.
+/// Runs the shard `call` of the overturn-time run `opts` on `body`, as [`run_shard`] does for
+/// a capture run.
 pub fn run_overturn_shard(
     body: &Body,
     opts: &OverturnOptions,
-    shard: Shard,
-    command: Vec<String>,
-    body_file: &Path,
-    out: &Path,
-    observer: &dyn SweepObserver,
+    call: ShardCall<'_>,
 ) -> Result<PathBuf, EnsembleError> {
-    let job = OverturnJob::new(body, opts, observer)?;
-    run_job(&job, shard, command, body_file, out)
+    let job = OverturnJob::new(body, opts, call.observer)?;
+    run_job(&job, call.shard, call.command, call.body_file, call.out)
 }
 
 /// The shard files among `paths`: files as given, and in directories every

@@ -7,7 +7,6 @@ use crate::ensemble::EnsembleError;
 use crate::mass_geometry::MassModel;
 use crate::output::Provenance;
 use crate::reduced::SlowTable;
-use crate::theory::adiabatic::predict;
 use std::path::{Path, PathBuf};
 
 /// One node of the slow table: within a segment the nodes are uniform and the table is the
@@ -71,15 +70,7 @@ pub fn write_tables(
             f3: r[5],
         })
         .collect();
-    let start = predict(&model, &body.initial_g())?.start;
-    let disc = DiscStarts::new(
-        body,
-        model.sample(0.0)?.moments,
-        start,
-        seed,
-        delta,
-        Sampling::Random,
-    );
+    let disc = DiscStarts::of_model(body, &model, seed, delta, Sampling::Random)?;
     let starts = (0..samples as u64)
         .map(|i| {
             disc.start(i).map(|s| StartRow {

@@ -113,15 +113,7 @@ impl OverturnSetup {
     ) -> Result<Self, EnsembleError> {
         let model = MassModel::new(body)?;
         let liouville = Liouville::new(&model, eps)?;
-        let start = predict(&model, &body.initial_g())?.start;
-        let starts = DiscStarts::new(
-            body,
-            model.sample(0.0)?.moments,
-            start,
-            seed,
-            delta,
-            Sampling::Random,
-        );
+        let starts = DiscStarts::of_model(body, &model, seed, delta, Sampling::Random)?;
         let opts = RunOptions {
             t_end: model.horizon() / eps,
             rows: None,
