@@ -4,11 +4,14 @@
 use crate::cli::Failure;
 use overturn::runs::capture::StartsChoice;
 use overturn::runs::{RapierSettings, RunError};
+use std::path::PathBuf;
 
 /// Options shared by the commands that run a full engine (`full`, `compare`): rapier's, and
 /// MuJoCo's step where MuJoCo runs instead of rapier or beside it.
 #[derive(Debug, clap::Args)]
 pub(crate) struct FullArgs {
+    /// Body file (TOML; not the abstract kind).
+    pub(crate) body: PathBuf,
     /// ε (default: the body file's).
     #[arg(long)]
     pub(crate) eps: Option<f64>,

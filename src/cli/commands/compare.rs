@@ -13,8 +13,7 @@ use std::path::PathBuf;
 /// DIR/<body>_compare_summary.csv (both crossings, both final domains, a verdict).
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
-    /// Body file (TOML; not the abstract kind).
-    pub(crate) body: PathBuf,
+    /// The body file and the full engines' settings.
     #[command(flatten)]
     pub(crate) full: FullArgs,
     /// Also run rapier at dt/2 and dt/4 (in parallel) and compare the Richardson-extrapolated
@@ -37,7 +36,7 @@ impl Args {
     /// The library's run.
     pub(crate) fn run(&self) -> Compare {
         Compare {
-            body: self.body.clone(),
+            body: self.full.body.clone(),
             rapier: self.full.settings(),
             richardson: self.richardson,
             engines: self.engines.clone(),

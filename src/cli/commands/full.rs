@@ -13,8 +13,7 @@ use std::path::PathBuf;
 /// and DIR/<body>_full_summary.csv.
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
-    /// Body file (TOML; not the abstract kind).
-    pub(crate) body: PathBuf,
+    /// The body file and the full engines' settings.
     #[command(flatten)]
     pub(crate) full: FullArgs,
     /// Instead of one run: runs at dt, dt/2, dt/4 and writes DIR/<body>_dt_study.csv with the
@@ -35,7 +34,7 @@ impl Args {
     /// The library's run.
     pub(crate) fn run(&self) -> Full {
         Full {
-            body: self.body.clone(),
+            body: self.full.body.clone(),
             rapier: self.full.settings(),
             dt_study: self.dt_study,
             engine: match self.engine {
