@@ -136,6 +136,18 @@ fn last_error() -> String {
         .into_owned()
 }
 
+/// The shim's return code `rc` of `call`: 0, or MuJoCo's last error.
+fn checked(rc: c_int, call: &'static str) -> Result<(), MujocoError> {
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(MujocoError::Engine {
+            call,
+            message: last_error(),
+        })
+    }
+}
+
 /// A body's mass properties as MuJoCo compiled them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertial {
@@ -491,12 +503,7 @@ impl<'m> Data<'m> {
                 l.as_mut_ptr(),
             )
         };
-        if rc != 0 {
-            return Err(MujocoError::Engine {
-                call: "forward",
-                message: last_error(),
-            });
-        }
+        checked(rc, "forward")?;
         Ok(Subtree {
             com: Vector3::from(com),
             com_velocity: Vector3::from(v),
@@ -531,12 +538,7 @@ impl<'m> Data<'m> {
                 &mut mass,
             )
         };
-        if rc != 0 {
-            return Err(MujocoError::Engine {
-                call: "forward",
-                message: last_error(),
-            });
-        }
+        checked(rc, "forward")?;
         Ok(Inertial {
             mass,
             center: Vector3::from(c),
@@ -582,12 +584,7 @@ impl<'m> Data<'m> {
                 message: "the callback panicked; the step went on without it".to_owned(),
             });
         }
-        if rc != 0 {
-            return Err(MujocoError::Engine {
-                call: "step",
-                message: last_error(),
-            });
-        }
+        checked(rc, "step")?;
         Ok(())
     }
 

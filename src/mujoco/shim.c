@@ -35,6 +35,23 @@ static void ot_install(void) {
   mju_user_warning = ot_warn;
 }
 
+// Calls `fn(arg)` with MuJoCo's errors caught (the error handler jumps back here): 0, or 1 with
+// ot_last_error().
+static int ot_guarded(void (*fn)(void *), void *arg) {
+  ot_install();
+  jmp_buf here;
+  jmp_buf *outer = ot_jump;
+  volatile int rc = 0;
+  if (setjmp(here) == 0) {
+    ot_jump = &here;
+    fn(arg);
+  } else {
+    rc = 1;
+  }
+  ot_jump = outer;
+  return rc;
+}
+
 const char *ot_last_error(void) { return ot_message; }
 int ot_warning_count(void) { return ot_warnings; }
 const char *ot_last_warning(void) { return ot_warning; }
@@ -128,81 +145,88 @@ double ot_time(const mjData *d) { return d->time; }
 
 // mj_forward then the subtree of body `i`: its centre of mass (3), the velocity of that centre
 // (3) and its angular momentum about it (3), world axes. 0, or 1 with ot_last_error().
-int ot_subtree(const mjModel *m, mjData *d, int i, double *com, double *linvel, double *angmom) {
-  ot_install();
-  jmp_buf here;
-  jmp_buf *outer = ot_jump;
-  volatile int rc = 0;
-  if (setjmp(here) == 0) {
-    ot_jump = &here;
-    mj_forward(m, d);
-    mj_subtreeVel(m, d);
-    for (int k = 0; k < 3; k++) {
-      com[k] = d->subtree_com[3 * i + k];
-      linvel[k] = d->subtree_linvel[3 * i + k];
-      angmom[k] = d->subtree_angmom[3 * i + k];
-    }
-  } else {
-    rc = 1;
+struct ot_subtree_args {
+  const mjModel *m;
+  mjData *d;
+  int i;
+  double *com, *linvel, *angmom;
+};
+
+static void ot_subtree_in(void *arg) {
+  struct ot_subtree_args *a = arg;
+  mj_forward(a->m, a->d);
+  mj_subtreeVel(a->m, a->d);
+  for (int k = 0; k < 3; k++) {
+    a->com[k] = a->d->subtree_com[3 * a->i + k];
+    a->linvel[k] = a->d->subtree_linvel[3 * a->i + k];
+    a->angmom[k] = a->d->subtree_angmom[3 * a->i + k];
   }
-  ot_jump = outer;
-  return rc;
+}
+
+int ot_subtree(const mjModel *m, mjData *d, int i, double *com, double *linvel, double *angmom) {
+  struct ot_subtree_args a = {m, d, i, com, linvel, angmom};
+  return ot_guarded(ot_subtree_in, &a);
 }
 
 // `n` steps of the model's integrator. 0, or 1 with ot_last_error().
+struct ot_step_args {
+  const mjModel *m;
+  mjData *d;
+  int n;
+};
+
+static void ot_step_in(void *arg) {
+  struct ot_step_args *a = arg;
+  for (int k = 0; k < a->n; k++) mj_step(a->m, a->d);
+}
+
 int ot_step(const mjModel *m, mjData *d, int n) {
-  ot_install();
-  jmp_buf here;
-  jmp_buf *outer = ot_jump;
-  volatile int rc = 0;
-  if (setjmp(here) == 0) {
-    ot_jump = &here;
-    for (int k = 0; k < n; k++) mj_step(m, d);
-  } else {
-    rc = 1;
-  }
-  ot_jump = outer;
-  return rc;
+  struct ot_step_args a = {m, d, n};
+  return ot_guarded(ot_step_in, &a);
 }
 
 // mj_forward, then the inertia tensor (row-major 3×3) of all bodies about their common centre
 // of mass, world axes, from each body's compiled mass, principal moments and world pose of its
 // principal frame (xipos, ximat). 0, or 1 with ot_last_error().
-int ot_system_inertia(const mjModel *m, mjData *d, double *tensor, double *com, double *mass) {
-  ot_install();
-  jmp_buf here;
-  jmp_buf *outer = ot_jump;
-  volatile int rc = 0;
-  if (setjmp(here) == 0) {
-    ot_jump = &here;
-    mj_forward(m, d);
-    double mt = 0, c[3] = {0, 0, 0};
-    for (int b = 1; b < m->nbody; b++) {
-      mt += m->body_mass[b];
-      for (int k = 0; k < 3; k++) c[k] += m->body_mass[b] * d->xipos[3 * b + k];
-    }
-    for (int k = 0; k < 3; k++) c[k] /= mt;
-    for (int k = 0; k < 9; k++) tensor[k] = 0;
-    for (int b = 1; b < m->nbody; b++) {
-      const double *R = d->ximat + 9 * b;
-      const double *I = m->body_inertia + 3 * b;
-      double r[3];
-      for (int k = 0; k < 3; k++) r[k] = d->xipos[3 * b + k] - c[k];
-      double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-      for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-          double own = 0;
-          for (int k = 0; k < 3; k++) own += R[3 * i + k] * I[k] * R[3 * j + k];
-          tensor[3 * i + j] += own + m->body_mass[b] * ((i == j ? r2 : 0) - r[i] * r[j]);
-        }
-    }
-    for (int k = 0; k < 3; k++) com[k] = c[k];
-    *mass = mt;
-  } else {
-    rc = 1;
+struct ot_system_inertia_args {
+  const mjModel *m;
+  mjData *d;
+  double *tensor, *com, *mass;
+};
+
+static void ot_system_inertia_in(void *arg) {
+  struct ot_system_inertia_args *a = arg;
+  const mjModel *m = a->m;
+  mjData *d = a->d;
+  double *tensor = a->tensor, *com = a->com, *mass = a->mass;
+  mj_forward(m, d);
+  double mt = 0, c[3] = {0, 0, 0};
+  for (int b = 1; b < m->nbody; b++) {
+    mt += m->body_mass[b];
+    for (int k = 0; k < 3; k++) c[k] += m->body_mass[b] * d->xipos[3 * b + k];
   }
-  ot_jump = outer;
-  return rc;
+  for (int k = 0; k < 3; k++) c[k] /= mt;
+  for (int k = 0; k < 9; k++) tensor[k] = 0;
+  for (int b = 1; b < m->nbody; b++) {
+    const double *R = d->ximat + 9 * b;
+    const double *I = m->body_inertia + 3 * b;
+    double r[3];
+    for (int k = 0; k < 3; k++) r[k] = d->xipos[3 * b + k] - c[k];
+    double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++) {
+        double own = 0;
+        for (int k = 0; k < 3; k++) own += R[3 * i + k] * I[k] * R[3 * j + k];
+        tensor[3 * i + j] += own + m->body_mass[b] * ((i == j ? r2 : 0) - r[i] * r[j]);
+      }
+  }
+  for (int k = 0; k < 3; k++) com[k] = c[k];
+  *mass = mt;
+}
+
+int ot_system_inertia(const mjModel *m, mjData *d, double *tensor, double *com, double *mass) {
+  struct ot_system_inertia_args a = {m, d, tensor, com, mass};
+  return ot_guarded(ot_system_inertia_in, &a);
 }
 
 // The prescribed motions: a control function called at every evaluation of the dynamics (each
@@ -219,22 +243,13 @@ static void ot_control(const mjModel *m, mjData *d) {
 
 // `n` steps with `fn(user, m, d)` as the control callback. 0, or 1 with ot_last_error().
 int ot_step_driven(const mjModel *m, mjData *d, int n, ot_control_fn fn, void *user) {
-  ot_install();
   mjcb_control = ot_control;
-  jmp_buf here;
-  jmp_buf *outer = ot_jump;
-  volatile int rc = 0;
   ot_fn = fn;
   ot_user = user;
-  if (setjmp(here) == 0) {
-    ot_jump = &here;
-    for (int k = 0; k < n; k++) mj_step(m, d);
-  } else {
-    rc = 1;
-  }
+  struct ot_step_args a = {m, d, n};
+  int rc = ot_guarded(ot_step_in, &a);
   ot_fn = NULL;
   ot_user = NULL;
-  ot_jump = outer;
   return rc;
 }
 
