@@ -19,6 +19,8 @@
 //! (the crate's [`Error`] wraps every stage's error; a run's error wraps it, a study's a run's).
 //! - [`digest`]: the FNV-1a fingerprint that the body files, the sidecars and the samples files
 //!   share ([`digest::fnv1a64`]).
+//! - [`setting`]: a setting out of its range, the one error every stage gives for it
+//!   ([`setting::SettingError`]), with the checks that make it.
 //! - [`rigid_body`]: the shared rigid-body vocabulary: [`rigid_body::Moments`], the Andoyer–Deprit
 //!   variables [`rigid_body::Deprit`], energy levels and the domains D1–D4 ([`rigid_body::classify`]).
 //! - [`output`]: CSV tables written atomically ([`output::write_csv`]), their provenance
@@ -26,6 +28,8 @@
 //! - [`body`]: a TOML body file → a validated [`body::Body`] with the experiment's defaults
 //!   ([`body::load`]); the URDF and MJCF models it may name ([`body::import`]) and the inertia
 //!   histories of the abstract kind ([`body::table`]).
+//! - [`kinematics`]: a tree of links on joints over τ: poses with exact first and second
+//!   derivatives, the links' inertia and angular momentum.
 //! - [`mass_geometry`]: the mass geometry over slow time τ: principal moments A > B > C and axes,
 //!   f = I⁻¹g/ε in principal axes ([`mass_geometry::MassModel::new`]).
 //! - [`theory`]: the action, S, Θ, ρ, the predicted crossing τ* and the capture probabilities
@@ -35,6 +39,8 @@
 //! - [`full`]: what both full-dynamics engines share: the rows and result of a run
 //!   ([`full::FullRow`], [`full::FullRun`]), its progress and step guards.
 //! - [`rapier`]: the rapier model ([`rapier::RapierModel::new`] with [`rapier::RapierOptions::default`]).
+//! - [`mujoco`]: the body as MuJoCo XML ([`mujoco::mjcf`]) and, behind the feature `mujoco`,
+//!   MuJoCo itself as the second full engine.
 //! - [`ensemble`]: starts in a disc around the initial point against the theory
 //!   ([`ensemble::measure`] with [`ensemble::EnsembleOptions::default`]), random or
 //!   scrambled-Sobol starts ([`ensemble::Sampling`]) on any engine ([`ensemble::capture`]);
@@ -43,8 +49,8 @@
 //!   ([`ensemble::per_start`]); paired runs compared by one definition ([`ensemble::agreement`]).
 //! - [`tables`]: the tables of single runs as plain rows (a comparison, the dt study, the
 //!   engines, a reduced run's summary), which the runs write and the report reads back.
-//! - [`report`]: the figures drawn from the tables read back typed ([`report::draw::draw_all`],
-//!   [`report::figures`]).
+//! - [`report`]: every figure, drawn from the tables read back typed ([`report::draw::draw_all`])
+//!   or from a study's rows ([`report::figures`]).
 //! - [`Error`]: every stage's error, wrapped.
 //! - [`runs`]: every command of the tool as a typed run that checks its settings and executes
 //!   ([`runs::Run`], [`runs::Capture`], …), with the single runs it is made of: the prediction
@@ -53,7 +59,7 @@
 //!   [`runs::compare::compare_body`], [`runs::dt_study::dt_study()`]) and their Richardson
 //!   extrapolation; its error names settings by field ([`runs::RunError`]), and it never spells
 //!   a flag: runs are written as command lines by the [`runs::CommandLine`] the caller gives.
-//! - [`studies`]: the pipelines of runs, each with its plan, rows and figure: the paper
+//! - [`studies`]: the pipelines of runs, each with its plan and rows: the paper
 //!   ([`studies::paper::steps`]), the rapier evidence, the finite-ε law, the gain of Sobol
 //!   starts.
 //! - `cli` (in the binary, `src/main.rs`): the command line, each subcommand a file whose exec
