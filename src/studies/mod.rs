@@ -11,7 +11,7 @@
 //! ([`crate::runs::Run`]) executed directly; a study started again skips the runs whose tables
 //! are there, made by the same run (read back from their provenance sidecars by the
 //! [`crate::runs::CommandLine`] given). The sampling and step studies are measured cell by cell
-//! on the ensemble engine instead ([`CellTable`]): a cell needs what no command's run gives (the
+//! on the ensemble engine instead (`CellTable`): a cell needs what no command's run gives (the
 //! fraction of every replica of both samplings; two engines start by start on the same starts),
 //! and a cell is resumed from the study's own table.
 
