@@ -5,11 +5,11 @@
 //! the command; bad values are refused naming the flag, and `--help` lists the flags.
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::{bin, bodies_dir};
+use common::{bin, bodies_dir, read_csv, sidecar};
 
 /// Moments and f at a node against their hand formulas: the geometry is a sum of a few exact
 /// terms, so they agree to round-off (~1e-16); the bound allows 1e4 times that.
@@ -29,15 +29,6 @@ fn export_table(args: &[&str], body: &Path, out: &Path) -> Output {
         .arg(out)
         .output()
         .unwrap()
-}
-
-/// A CSV file's header and rows.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<csv::StringRecord>) {
-    let mut rdr =
-        csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let header = rdr.headers().unwrap().iter().map(str::to_owned).collect();
-    let rows = rdr.records().map(|r| r.unwrap()).collect();
-    (header, rows)
 }
 
 /// The column `name` of `rows` (under `header`) as numbers.
@@ -69,15 +60,6 @@ fn rotor_case1_by_hand(tau: f64) -> [f64; 4] {
     let b = m * (hx * hx + hz * hz) / 3.0 + 2.0 * ball_own + wheel_axial;
     let c = m * (hx * hx + hy * hy) / 3.0 + balls_off_axis + wheel_across;
     [a, b, c, wheel_axial * 15.0 / b]
-}
-
-/// The sidecar of `table`, parsed.
-fn sidecar(table: &Path) -> toml::Table {
-    let path = PathBuf::from(format!("{}.provenance.toml", table.display()));
-    std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .parse()
-        .unwrap()
 }
 
 /// The starts table of `body` (50 starts, seed 7): G on the sphere |G| = 1, (l, L) in the

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod common;
-use common::{bin, bodies_dir};
+use common::{bin, bodies_dir, sidecar};
 
 /// The capture run split into shards: 40 batched Sobol starts in 4 replicas.
 const CAPTURE: [&str; 9] = [
@@ -41,15 +41,6 @@ fn capture(extra: &[&str], out: &Path) {
 /// `overturn merge ARGS…`.
 fn merge(args: &[&Path]) -> Output {
     bin().arg("merge").args(args).output().unwrap()
-}
-
-/// The sidecar of `table`, parsed.
-fn sidecar(table: &Path) -> toml::Table {
-    let path = PathBuf::from(format!("{}.provenance.toml", table.display()));
-    std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .parse()
-        .unwrap()
 }
 
 /// The CSV tables (not shards) in `dir`.

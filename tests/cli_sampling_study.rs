@@ -9,7 +9,9 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod common;
-use common::{bin, bodies_dir};
+use common::{
+    bin, bodies_dir, field, figure_is_whole, help_shows, num, read_csv, same, sidecar_names,
+};
 
 /// Two values the study computes by the same formula from the same numbers as the test does:
 /// equal to a few ulps.
@@ -72,39 +74,6 @@ fn study(bodies: &[PathBuf], args: &[&str], out: &Path) -> Output {
         .arg(out)
         .output()
         .unwrap()
-}
-
-/// A CSV file's header and rows.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<csv::StringRecord>) {
-    let mut rdr =
-        csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let header = rdr.headers().unwrap().iter().map(str::to_owned).collect();
-    let rows = rdr.records().map(|r| r.unwrap()).collect();
-    (header, rows)
-}
-
-/// Field `name` of `row` under `header`.
-fn field<'a>(header: &[String], row: &'a csv::StringRecord, name: &str) -> &'a str {
-    &row[header.iter().position(|h| h == name).unwrap()]
-}
-
-/// Field `name` of `row` as a number.
-fn num(header: &[String], row: &csv::StringRecord, name: &str) -> f64 {
-    field(header, row, name).parse().unwrap()
-}
-
-/// Equal, or within `tol` relative (both infinite counts as equal: a gain over a variance 0).
-fn same(a: f64, b: f64, tol: f64) -> bool {
-    a == b || (a - b).abs() <= tol * b.abs().max(f64::MIN_POSITIVE)
-}
-
-/// Width and height of a PNG, after checking its signature.
-fn png_size(path: &Path) -> (u32, u32) {
-    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
-    assert_eq!(&bytes[12..16], b"IHDR");
-    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
-    (be(&bytes[16..20]), be(&bytes[20..24]))
 }
 
 /// p12_measured of `capture BODY --engine batch --eps EPS --samples N ARGS…`.
@@ -219,32 +188,22 @@ fn sampling_study_writes_its_table_and_figure() {
         }
     }
 
-    assert_eq!(png_size(&figure), FIGURE_SIZE);
-    let svg = std::fs::read_to_string(dir.join("sampling_gain.svg")).unwrap();
-    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-
+    figure_is_whole(&figure, FIGURE_SIZE);
     // The sidecar: the command, its settings, the batched step of each body, both bodies.
-    let side: toml::Table = std::fs::read_to_string(dir.join("sampling_study.csv.provenance.toml"))
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert_eq!(side["rows"].as_integer(), Some(12));
-    assert!(side["command_line"]
-        .as_str()
-        .unwrap()
-        .starts_with("overturn sampling-study "));
-    let settings = side["settings"].as_table().unwrap();
-    for (k, v) in [
-        ("command", "sampling-study"),
-        ("min_log2", "4"),
-        ("max_log2", "6"),
-        ("replicas", "4"),
-        ("random_replicas", "4"),
-        ("seed", "3"),
-        ("eps", "4e-3,2e-3"),
-    ] {
-        assert_eq!(settings[k].as_str(), Some(v), "settings.{k}");
-    }
+    let side = sidecar_names(
+        &dir.join("sampling_study.csv"),
+        12,
+        "sampling-study",
+        &[
+            ("command", "sampling-study"),
+            ("min_log2", "4"),
+            ("max_log2", "6"),
+            ("replicas", "4"),
+            ("random_replicas", "4"),
+            ("seed", "3"),
+            ("eps", "4e-3,2e-3"),
+        ],
+    );
     let resolved = side["resolved"].as_table().unwrap();
     for b in ["rotor_case1", "rotor_case2"] {
         let steps = resolved[&format!("batch_dt_{b}")].as_str().unwrap();
@@ -391,52 +350,21 @@ fn sampling_study_refuses_bad_settings() {
     assert!(err.contains("<BODIES>"), "{err}");
 }
 
-/// The default shown after `flag` in `help` (the `[default: …]` before the next flag).
-fn default_of(help: &str, flag: &str) -> Option<String> {
-    let mut lines = help
-        .lines()
-        .skip_while(|l| !l.trim_start().starts_with(flag));
-    let first = lines.next()?;
-    std::iter::once(first)
-        .chain(lines.take_while(|l| !l.trim_start().starts_with('-')))
-        .find_map(|l| {
-            let (_, rest) = l.split_once("[default: ")?;
-            Some(rest.trim_end().trim_end_matches(']').to_owned())
-        })
-}
-
-/// Numbers of a default shown by clap (space-separated) or written in the docs (commas).
-fn numbers(s: &str) -> Vec<f64> {
-    s.split([' ', ','])
-        .filter(|x| !x.is_empty())
-        .map(|x| x.parse().unwrap())
-        .collect()
-}
-
 #[test]
 fn sampling_study_help_names_its_flags_and_the_documented_defaults() {
-    let o = bin().args(["sampling-study", "--help"]).output().unwrap();
-    assert!(o.status.success());
-    let help = String::from_utf8_lossy(&o.stdout);
-    for flag in ["<BODIES>...", "--threads <THREADS>", "--resume"] {
-        assert!(help.contains(flag), "{flag} not in\n{help}");
-    }
     // docs/commands.md, § sampling-study.
-    for (flag, documented) in [
-        ("--eps", "2e-3,1e-3,5e-4"),
-        ("--replicas", "16"),
-        ("--random-replicas", "8"),
-        ("--max-log2", "16"),
-        ("--min-log2", "8"),
-        ("--seed", "1"),
-        ("--delta", "0.05"),
-    ] {
-        let shown = default_of(&help, &format!("{flag} <"))
-            .unwrap_or_else(|| panic!("no default for {flag} in\n{help}"));
-        assert_eq!(numbers(&shown), numbers(documented), "{flag}");
-    }
-    assert_eq!(
-        default_of(&help, "--out <").as_deref(),
-        Some("results/sampling")
+    help_shows(
+        "sampling-study",
+        &["<BODIES>...", "--threads <THREADS>", "--resume"],
+        &[
+            ("--eps", "2e-3,1e-3,5e-4"),
+            ("--replicas", "16"),
+            ("--random-replicas", "8"),
+            ("--max-log2", "16"),
+            ("--min-log2", "8"),
+            ("--seed", "1"),
+            ("--delta", "0.05"),
+        ],
+        "results/sampling",
     );
 }

@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod common;
-use common::{bin, bodies_dir};
+use common::{
+    bin, bodies_dir, field, figure_is_whole, help_shows, num, read_csv, same, sidecar_names,
+};
 
 /// The step against C/|G| by hand: the rotation time is read off the slow table, which matches
 /// the exact geometry to 1e-13 (docs/commands.md, § reduced); the bound allows 10 times that.
@@ -91,30 +93,6 @@ fn study(bodies: &[PathBuf], args: &[&str], out: &Path) -> Output {
         .unwrap()
 }
 
-/// A CSV file's header and rows.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<csv::StringRecord>) {
-    let mut rdr =
-        csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let header = rdr.headers().unwrap().iter().map(str::to_owned).collect();
-    let rows = rdr.records().map(|r| r.unwrap()).collect();
-    (header, rows)
-}
-
-/// Field `name` of `row` under `header`.
-fn field<'a>(header: &[String], row: &'a csv::StringRecord, name: &str) -> &'a str {
-    &row[header.iter().position(|h| h == name).unwrap()]
-}
-
-/// Field `name` of `row` as a number.
-fn num(header: &[String], row: &csv::StringRecord, name: &str) -> f64 {
-    field(header, row, name).parse().unwrap()
-}
-
-/// Equal, or within `tol` relative.
-fn same(a: f64, b: f64, tol: f64) -> bool {
-    a == b || (a - b).abs() <= tol * b.abs().max(f64::MIN_POSITIVE)
-}
-
 /// |Δp|/se as the study defines it: 0 when nothing moved, infinite when a fraction without
 /// spread moved.
 fn change_over(delta: f64, se: f64) -> f64 {
@@ -125,15 +103,6 @@ fn change_over(delta: f64, se: f64) -> f64 {
     } else {
         f64::INFINITY
     }
-}
-
-/// Width and height of a PNG, after checking its signature.
-fn png_size(path: &Path) -> (u32, u32) {
-    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
-    assert_eq!(&bytes[12..16], b"IHDR");
-    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
-    (be(&bytes[16..20]), be(&bytes[20..24]))
 }
 
 /// (p12_measured, p12_se, p13_measured) of `capture BODY --samples 64 --replicas 4 --eps EPS
@@ -305,29 +274,19 @@ fn step_study_compares_each_step_with_dop853_start_by_start() {
         format!("wrote {} and {}", table.display(), figure.display())
     );
 
-    assert_eq!(png_size(&figure), FIGURE_SIZE);
-    let svg = std::fs::read_to_string(dir.join("step_study.svg")).unwrap();
-    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-
-    let side: toml::Table = std::fs::read_to_string(dir.join("step_study.csv.provenance.toml"))
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert_eq!(side["rows"].as_integer(), Some(12));
-    assert!(side["command_line"]
-        .as_str()
-        .unwrap()
-        .starts_with("overturn step-study "));
-    let settings = side["settings"].as_table().unwrap();
-    for (k, v) in [
-        ("command", "step-study"),
-        ("steps", "0.05,0.2,0.5"),
-        ("eps", "4e-3,2e-3"),
-        ("samples", "64"),
-        ("replicas", "4"),
-    ] {
-        assert_eq!(settings[k].as_str(), Some(v), "settings.{k}");
-    }
+    figure_is_whole(&figure, FIGURE_SIZE);
+    let side = sidecar_names(
+        &dir.join("step_study.csv"),
+        12,
+        "step-study",
+        &[
+            ("command", "step-study"),
+            ("steps", "0.05,0.2,0.5"),
+            ("eps", "4e-3,2e-3"),
+            ("samples", "64"),
+            ("replicas", "4"),
+        ],
+    );
     assert_eq!(side["body"].as_array().unwrap().len(), 2);
 }
 
@@ -426,52 +385,21 @@ fn step_study_refuses_bad_settings() {
     assert!(err.contains("<BODIES>"), "{err}");
 }
 
-/// The default shown after `flag` in `help` (the `[default: …]` before the next flag).
-fn default_of(help: &str, flag: &str) -> Option<String> {
-    let mut lines = help
-        .lines()
-        .skip_while(|l| !l.trim_start().starts_with(flag));
-    let first = lines.next()?;
-    std::iter::once(first)
-        .chain(lines.take_while(|l| !l.trim_start().starts_with('-')))
-        .find_map(|l| {
-            let (_, rest) = l.split_once("[default: ")?;
-            Some(rest.trim_end().trim_end_matches(']').to_owned())
-        })
-}
-
-/// Numbers of a default shown by clap (space-separated) or written in the docs (commas).
-fn numbers(s: &str) -> Vec<f64> {
-    s.split([' ', ','])
-        .filter(|x| !x.is_empty())
-        .map(|x| x.parse().unwrap())
-        .collect()
-}
-
 #[test]
 fn step_study_help_names_its_flags_and_the_documented_defaults() {
-    let o = bin().args(["step-study", "--help"]).output().unwrap();
-    assert!(o.status.success());
-    let help = String::from_utf8_lossy(&o.stdout);
-    for flag in ["<BODIES>...", "--threads <THREADS>", "--resume"] {
-        assert!(help.contains(flag), "{flag} not in\n{help}");
-    }
     // docs/commands.md, § step-study.
-    for (flag, documented) in [
-        ("--eps", "4e-3,2e-3,1e-3,5e-4,2.5e-4,1.25e-4"),
-        ("--steps", "0.02,0.05,0.1,0.15,0.2,0.25,0.3,0.4,0.5"),
-        ("--samples", "4096"),
-        ("--replicas", "16"),
-        ("--seed", "1"),
-        ("--delta", "0.05"),
-        ("--rtol", "1e-12"),
-    ] {
-        let shown = default_of(&help, &format!("{flag} <"))
-            .unwrap_or_else(|| panic!("no default for {flag} in\n{help}"));
-        assert_eq!(numbers(&shown), numbers(documented), "{flag}");
-    }
-    assert_eq!(
-        default_of(&help, "--out <").as_deref(),
-        Some("results/steps")
+    help_shows(
+        "step-study",
+        &["<BODIES>...", "--threads <THREADS>", "--resume"],
+        &[
+            ("--eps", "4e-3,2e-3,1e-3,5e-4,2.5e-4,1.25e-4"),
+            ("--steps", "0.02,0.05,0.1,0.15,0.2,0.25,0.3,0.4,0.5"),
+            ("--samples", "4096"),
+            ("--replicas", "16"),
+            ("--seed", "1"),
+            ("--delta", "0.05"),
+            ("--rtol", "1e-12"),
+        ],
+        "results/steps",
     );
 }

@@ -123,3 +123,112 @@ pub fn with_field_changed(
         })
         .collect()
 }
+
+/// A CSV file's header and rows.
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<csv::StringRecord>) {
+    let mut rdr =
+        csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let header = rdr.headers().unwrap().iter().map(str::to_owned).collect();
+    let rows = rdr.records().map(|r| r.unwrap()).collect();
+    (header, rows)
+}
+
+/// Field `name` of `row` under `header`.
+pub fn field<'a>(header: &[String], row: &'a csv::StringRecord, name: &str) -> &'a str {
+    &row[header.iter().position(|h| h == name).unwrap()]
+}
+
+/// Field `name` of `row` as a number.
+pub fn num(header: &[String], row: &csv::StringRecord, name: &str) -> f64 {
+    field(header, row, name).parse().unwrap()
+}
+
+/// Equal, or within `tol` relative (both infinite counts as equal: a gain over a variance 0).
+pub fn same(a: f64, b: f64, tol: f64) -> bool {
+    a == b || (a - b).abs() <= tol * b.abs().max(f64::MIN_POSITIVE)
+}
+
+/// Width and height of a PNG, after checking its signature.
+pub fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+    assert_eq!(&bytes[12..16], b"IHDR");
+    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    (be(&bytes[16..20]), be(&bytes[20..24]))
+}
+
+/// The default shown after `flag` in `help` (the `[default: …]` before the next flag).
+pub fn default_of(help: &str, flag: &str) -> Option<String> {
+    let mut lines = help
+        .lines()
+        .skip_while(|l| !l.trim_start().starts_with(flag));
+    let first = lines.next()?;
+    std::iter::once(first)
+        .chain(lines.take_while(|l| !l.trim_start().starts_with('-')))
+        .find_map(|l| {
+            let (_, rest) = l.split_once("[default: ")?;
+            Some(rest.trim_end().trim_end_matches(']').to_owned())
+        })
+}
+
+/// Numbers of a default shown by clap (space-separated) or written in the docs (commas).
+pub fn numbers(s: &str) -> Vec<f64> {
+    s.split([' ', ','])
+        .filter(|x| !x.is_empty())
+        .map(|x| x.parse().unwrap())
+        .collect()
+}
+
+/// The sidecar of `table`, parsed.
+pub fn sidecar(table: &Path) -> toml::Table {
+    let path = PathBuf::from(format!("{}.provenance.toml", table.display()));
+    std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .parse()
+        .unwrap()
+}
+
+/// `overturn <command> --help` names every one of `flags` and shows the `documented`
+/// (flag, default) pairs (numbers compared as numbers, lists as lists) and `--out`'s default.
+pub fn help_shows(command: &str, flags: &[&str], documented: &[(&str, &str)], out: &str) {
+    let o = bin().args([command, "--help"]).output().unwrap();
+    assert!(o.status.success());
+    let help = String::from_utf8_lossy(&o.stdout);
+    for flag in flags {
+        assert!(help.contains(flag), "{flag} not in\n{help}");
+    }
+    for (flag, want) in documented {
+        let shown = default_of(&help, &format!("{flag} <"))
+            .unwrap_or_else(|| panic!("no default for {flag} in\n{help}"));
+        assert_eq!(numbers(&shown), numbers(want), "{flag}");
+    }
+    assert_eq!(default_of(&help, "--out <").as_deref(), Some(out));
+}
+
+/// The figure `png` is a PNG of `size` and its `.svg` beside it a whole SVG.
+pub fn figure_is_whole(png: &Path, size: (u32, u32)) {
+    assert_eq!(png_size(png), size, "{}", png.display());
+    let svg = std::fs::read_to_string(png.with_extension("svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+}
+
+/// The sidecar of `table`: it counts `rows` rows, names the command line of `command` and
+/// holds every one of `settings`; returned for the checks of the caller.
+pub fn sidecar_names(
+    table: &Path,
+    rows: i64,
+    command: &str,
+    settings: &[(&str, &str)],
+) -> toml::Table {
+    let side = sidecar(table);
+    assert_eq!(side["rows"].as_integer(), Some(rows));
+    assert!(side["command_line"]
+        .as_str()
+        .unwrap()
+        .starts_with(&format!("overturn {command} ")));
+    let have = side["settings"].as_table().unwrap();
+    for (k, v) in settings {
+        assert_eq!(have[*k].as_str(), Some(*v), "settings.{k}");
+    }
+    side
+}
