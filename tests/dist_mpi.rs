@@ -272,7 +272,7 @@ fn a_bad_chunk_is_refused_with_every_rank_stopped() {
     .unwrap();
     assert!(!o.status.success());
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("mpi_chunk = 0"),
+        String::from_utf8_lossy(&o.stderr).contains("--mpi-chunk 0: must be at least 1"),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
