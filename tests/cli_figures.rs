@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod common;
-use common::{bin, bodies_dir};
+use common::{bin, bodies_dir, figure_size};
 
 /// The tables `figures` reads (each with its sidecar), relative to a results folder.
 const TABLES: [&str; 11] = [
@@ -41,19 +41,6 @@ const FIGURES: [&str; 13] = [
     "body_satellite_urdf",
     "body_arm_mjcf",
 ];
-
-/// Pixel size of each figure (as tests/regress_paper_quick.rs has them).
-fn figure_size(stem: &str) -> (u32, u32) {
-    match stem.split('_').next().unwrap() {
-        "portrait" => (1500, 600),
-        "sphere" => (800, 800),
-        "action" | "sawtooth" => (1000, 600),
-        "compare" => (1100, 800),
-        "drift" => (900, 600),
-        "body" => (1400, 760),
-        other => panic!("unexpected figure {other}"),
-    }
-}
 
 /// The repository's results folder.
 fn shipped_results() -> PathBuf {

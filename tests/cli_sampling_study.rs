@@ -10,7 +10,7 @@ use std::process::Output;
 
 mod common;
 use common::{
-    bin, bodies_dir, field, figure_is_whole, help_shows, num, read_csv, same, sidecar_names,
+    bin, body_file, field, figure_is_whole, help_shows, num, read_csv, same, sidecar_names,
 };
 
 /// Two values the study computes by the same formula from the same numbers as the test does:
@@ -60,20 +60,9 @@ const TINY: [&str; 8] = [
     "4",
 ];
 
-fn body(name: &str) -> PathBuf {
-    bodies_dir().join(format!("{name}.toml"))
-}
-
 /// `overturn sampling-study BODIES… ARGS… --out OUT`.
 fn study(bodies: &[PathBuf], args: &[&str], out: &Path) -> Output {
-    bin()
-        .arg("sampling-study")
-        .args(bodies)
-        .args(args)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap()
+    common::study("sampling-study", bodies, args, out)
 }
 
 /// p12_measured of `capture BODY --engine batch --eps EPS --samples N ARGS…`.
@@ -98,7 +87,7 @@ fn capture_p12(body: &Path, eps: &str, samples: usize, args: &[&str], out: &Path
 fn sampling_study_writes_its_table_and_figure() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("study");
-    let bodies = [body("rotor_case1"), body("rotor_case2")];
+    let bodies = [body_file("rotor_case1"), body_file("rotor_case2")];
     let mut args = TINY.to_vec();
     args.extend(["--eps", "4e-3,2e-3", "--seed", "3"]);
     let o = study(&bodies, &args, &dir);
@@ -166,7 +155,7 @@ fn sampling_study_writes_its_table_and_figure() {
             let cap = out.path().join(format!("capture_{name}_{eps}"));
             let eps_text = eps.to_string();
             let sobol = capture_p12(
-                &body(name),
+                &body_file(name),
                 &eps_text,
                 256,
                 &["--replicas", "4", "--seed", "3"],
@@ -174,7 +163,7 @@ fn sampling_study_writes_its_table_and_figure() {
             );
             assert_eq!(num(&h, r, "p12_sobol"), sobol, "{name} ε = {eps}");
             let random = capture_p12(
-                &body(name),
+                &body_file(name),
                 &eps_text,
                 256,
                 &["--sampling", "random", "--seed", "3"],
@@ -215,7 +204,7 @@ fn sampling_study_writes_its_table_and_figure() {
 #[test]
 fn sampling_study_resumes_finished_cells_and_refuses_another_step() {
     let out = tempfile::tempdir().unwrap();
-    let bodies = [body("rotor_case1")];
+    let bodies = [body_file("rotor_case1")];
     let run = |eps: &str, resume: bool| {
         let mut args = TINY.to_vec();
         args.extend(["--eps", eps]);
@@ -290,7 +279,7 @@ fn sampling_study_resumes_finished_cells_and_refuses_another_step() {
 fn sampling_study_refuses_bad_settings() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("x");
-    let good = body("rotor_case1");
+    let good = body_file("rotor_case1");
     let missing = out.path().join("no_such_body.toml");
     let missing_name = missing.display().to_string();
     // (arguments, exit code: 1 for a run's error, 2 for what the parser refuses; fragments of

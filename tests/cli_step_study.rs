@@ -11,7 +11,7 @@ use std::process::Output;
 
 mod common;
 use common::{
-    bin, bodies_dir, field, figure_is_whole, help_shows, num, read_csv, same, sidecar_names,
+    bin, body_file, field, figure_is_whole, help_shows, num, read_csv, same, sidecar_names,
 };
 
 /// The step against C/|G| by hand: the rotation time is read off the slow table, which matches
@@ -77,20 +77,9 @@ fn c_min(body: &str) -> f64 {
     }
 }
 
-fn body(name: &str) -> PathBuf {
-    bodies_dir().join(format!("{name}.toml"))
-}
-
 /// `overturn step-study BODIES… ARGS… --out OUT`.
 fn study(bodies: &[PathBuf], args: &[&str], out: &Path) -> Output {
-    bin()
-        .arg("step-study")
-        .args(bodies)
-        .args(args)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap()
+    common::study("step-study", bodies, args, out)
 }
 
 /// |Δp|/se as the study defines it: 0 when nothing moved, infinite when a fraction without
@@ -194,7 +183,7 @@ fn step_study_compares_each_step_with_dop853_start_by_start() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("study");
     let names = ["rotor_case1", "symmetric"];
-    let bodies = names.map(body);
+    let bodies = names.map(body_file);
     let mut args = TINY.to_vec();
     args.extend(["--eps", "4e-3,2e-3", "--steps", "0.05,0.2,0.5"]);
     let o = study(&bodies, &args, &dir);
@@ -295,7 +284,7 @@ fn step_study_compares_each_step_with_dop853_start_by_start() {
 #[test]
 fn step_study_resume_finishes_an_interrupted_table() {
     let out = tempfile::tempdir().unwrap();
-    let bodies = [body("rotor_case1")];
+    let bodies = [body_file("rotor_case1")];
     let run = |resume: bool| {
         let mut args = TINY.to_vec();
         args.extend(["--eps", "4e-3,2e-3", "--steps", "0.1,0.5"]);
@@ -327,7 +316,7 @@ fn step_study_resume_finishes_an_interrupted_table() {
 fn step_study_refuses_bad_settings() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("x");
-    let good = body("rotor_case1");
+    let good = body_file("rotor_case1");
     // (arguments, exit code: 1 for a run's error, 2 for what the parser refuses; fragments of
     // the message, which names the setting and the value).
     let cases: Vec<(Vec<&str>, i32, Vec<&str>)> = vec![

@@ -12,20 +12,7 @@
 use std::path::Path;
 
 mod common;
-use common::{bin, files_under, fnv1a64};
-
-/// Pixel size of each figure `overturn figures` draws.
-fn figure_size(stem: &str) -> (u32, u32) {
-    match stem.split('_').next().unwrap() {
-        "portrait" => (1500, 600),
-        "sphere" => (800, 800),
-        "action" | "sawtooth" => (1000, 600),
-        "compare" => (1100, 800),
-        "drift" => (900, 600),
-        "body" => (1400, 760),
-        other => panic!("unexpected figure {other}"),
-    }
-}
+use common::{bin, figure_size, files_under, fnv1a64};
 
 /// A figure is not blank: the grey level varies (at least 1% of the largest variance) and some
 /// pixels are coloured (the data: axes, text and curves of the portrait are black or grey), as

@@ -2,10 +2,10 @@
 //! typed to draw its figures, below both. Each row declares the unit of every column
 //! ([`crate::output::Row`]) and prints itself where the command line shows it.
 
-pub mod compare;
-pub mod dt_study;
-pub mod engines;
-pub mod reduced;
+mod compare;
+mod dt_study;
+mod engines;
+mod reduced;
 
 pub use compare::{CompareRow, CompareSummary};
 pub use dt_study::DtStudyRow;

@@ -232,3 +232,33 @@ pub fn sidecar_names(
     }
     side
 }
+
+/// Pixel size of each figure `overturn figures` draws.
+pub fn figure_size(stem: &str) -> (u32, u32) {
+    match stem.split('_').next().unwrap() {
+        "portrait" => (1500, 600),
+        "sphere" => (800, 800),
+        "action" | "sawtooth" => (1000, 600),
+        "compare" => (1100, 800),
+        "drift" => (900, 600),
+        "body" => (1400, 760),
+        other => panic!("unexpected figure {other}"),
+    }
+}
+
+/// The shipped body file `bodies/<name>.toml`.
+pub fn body_file(name: &str) -> PathBuf {
+    bodies_dir().join(format!("{name}.toml"))
+}
+
+/// `overturn <command> BODIES… ARGS… --out OUT` (a study over body files), its output.
+pub fn study(command: &str, bodies: &[PathBuf], args: &[&str], out: &Path) -> std::process::Output {
+    bin()
+        .arg(command)
+        .args(bodies)
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}

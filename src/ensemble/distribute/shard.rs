@@ -373,7 +373,7 @@ fn run_job<J: ShardJob>(
     let range = shard.range(run.samples);
     let header = ShardHeader {
         format: J::KIND.format().to_owned(),
-        identity: run.identity.clone(),
+        identity: run.identity,
         shard: shard.index,
         shards: shard.count,
         samples: run.samples,
