@@ -19,6 +19,8 @@
 //! (the crate's [`Error`] wraps every stage's error; a run's error wraps it, a study's a run's).
 //! - [`digest`]: the FNV-1a fingerprint that the body files, the sidecars and the samples files
 //!   share ([`digest::fnv1a64`]).
+//! - [`text`]: how values appear in messages: numbers to 7 significant digits
+//!   ([`text::short`]), long values cut ([`text::elide`]).
 //! - [`setting`]: a setting out of its range, the one error every stage gives for it
 //!   ([`setting::SettingError`]), with the checks that make it.
 //! - [`rigid_body`]: the shared rigid-body vocabulary: [`rigid_body::Moments`], the Andoyer–Deprit
@@ -117,6 +119,7 @@ pub mod runs;
 pub mod setting;
 pub mod studies;
 pub mod tables;
+pub mod text;
 pub mod theory;
 
 pub use error::Error;

@@ -155,7 +155,7 @@ impl GeometryError {
     }
 }
 
-use crate::body::import::xml::short;
+use crate::text::short;
 
 /// |r|² E − r rᵀ: the inertia of a unit point mass at r about the origin.
 fn point_inertia(r: &Vector3<f64>) -> Matrix3<f64> {

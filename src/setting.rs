@@ -22,9 +22,15 @@ impl SettingError {
     pub fn new(setting: &'static str, value: impl Display, why: impl Into<String>) -> Self {
         SettingError {
             setting,
-            value: value.to_string(),
+            value: crate::text::elide(&value.to_string()),
             why: why.into(),
         }
+    }
+
+    /// The number setting `setting` of value `value` (shown to 7 significant digits) and what
+    /// it must be.
+    pub fn number(setting: &'static str, value: f64, why: impl Into<String>) -> Self {
+        Self::new(setting, crate::text::short(value), why)
     }
 }
 
@@ -38,7 +44,7 @@ pub fn positive(setting: &'static str, value: f64) -> Result<f64, SettingError> 
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(SettingError::new(
+        Err(SettingError::number(
             setting,
             value,
             "must be finite and positive",
@@ -51,7 +57,7 @@ pub fn epsilon(setting: &'static str, eps: f64) -> Result<f64, SettingError> {
     if valid_epsilon(eps) {
         Ok(eps)
     } else {
-        Err(SettingError::new(setting, eps, "must lie in (0, 1)"))
+        Err(SettingError::number(setting, eps, "must lie in (0, 1)"))
     }
 }
 
@@ -62,7 +68,7 @@ pub fn epsilons<'a>(setting: &'static str, eps: &'a [f64]) -> Result<&'a [f64], 
     } else {
         Err(SettingError::new(
             setting,
-            format!("{eps:?}"),
+            crate::text::short_list(eps),
             "must be one ε or more, each in (0, 1)",
         ))
     }
@@ -96,7 +102,7 @@ mod tests {
         assert_eq!(positive("dt", 1e-300), Ok(1e-300));
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             let e = positive("dt", bad).unwrap_err();
-            assert_eq!((e.setting, e.value), ("dt", bad.to_string()));
+            assert_eq!((e.setting, e.value), ("dt", crate::text::short(bad)));
         }
         assert_eq!(epsilon("eps", 0.5), Ok(0.5));
         for bad in [0.0, 1.0, -0.1, f64::NAN] {
@@ -109,6 +115,7 @@ mod tests {
         for bad in [&[][..], &[1e-3, 1.0][..], &[f64::NAN][..]] {
             assert_eq!(epsilons("eps", bad).unwrap_err().setting, "eps");
         }
+        assert_eq!(positive("dt", -1e308).unwrap_err().value, "-1e308");
         assert_eq!(count("samples", 1, 1, 10), Ok(1));
         assert_eq!(count("samples", 10, 1, 10), Ok(10));
         assert_eq!(

@@ -25,7 +25,7 @@ const STEPS: usize = 200;
 
 /// The L of the start in D1 on the line `l` whose predicted τ* is `tau`, or why there is none.
 pub fn crossing_start(model: &MassModel, g_norm: f64, l: f64, tau: f64) -> Result<f64, String> {
-    let short = crate::body::import::xml::short;
+    let short = crate::text::short;
     let m0 = model.sample(0.0).map_err(|e| e.to_string())?.moments;
     let s0 = m0.area_s(g_norm);
     let target = model

@@ -51,32 +51,7 @@ impl Element {
     }
 }
 
-/// The longest value quoted whole in a message; longer ones are cut with their length given.
-const QUOTE_MAX: usize = 60;
-
-/// `text` for a message: whole if short, else its start and its length.
-pub fn elide(text: &str) -> String {
-    if text.chars().count() <= QUOTE_MAX {
-        text.to_owned()
-    } else {
-        let head: String = text.chars().take(QUOTE_MAX).collect();
-        format!("{head}… ({} characters)", text.chars().count())
-    }
-}
-
-/// `x` to at most 7 significant digits, in exponent form when very large or small: how
-/// numbers appear in messages.
-pub fn short(x: f64) -> String {
-    if !x.is_finite() || x == 0.0 {
-        return format!("{x}");
-    }
-    let rounded: f64 = format!("{x:.6e}").parse().unwrap_or(x);
-    if (1e-4..1e7).contains(&rounded.abs()) {
-        format!("{rounded}")
-    } else {
-        format!("{rounded:e}")
-    }
-}
+pub use crate::text::{elide, short};
 
 /// Depth (the root element 1) from which an element may not have children: MuJoCo's XML reader
 /// (tinyxml2, its `TINYXML2_MAX_ELEMENT_DEPTH`) refuses a document nested so deep with
@@ -296,23 +271,6 @@ mod tests {
         assert_eq!(closest("eulr", ["euler", "quat", "pos"]), Some("euler"));
         assert_eq!(closest("zzzzzz", ["euler", "quat", "pos"]), None);
         assert_eq!(closest("k", ["j"]), None);
-    }
-
-    #[test]
-    fn short_numbers() {
-        assert_eq!(short(0.1 + 0.2), "0.3");
-        assert_eq!(short(1e300), "1e300");
-        assert_eq!(short(-1.0), "-1");
-        assert_eq!(short(1.0 / 3.0), "0.3333333");
-        assert_eq!(short(1.234_567_89e-9), "1.234568e-9");
-    }
-
-    #[test]
-    fn elided_values_keep_their_length() {
-        let long = "x".repeat(1000);
-        let e = elide(&long);
-        assert!(e.len() < 100 && e.contains("1000 characters"), "{e}");
-        assert_eq!(elide("short"), "short");
     }
 
     #[test]
