@@ -670,7 +670,7 @@ fn dt_study_row<'a>(
         .find(|r| r.quantity == name)
         .ok_or_else(|| ReportError::Table {
             path: path.to_path_buf(),
-            message: format!("no row {name:?}"),
+            message: format!("no row for the quantity \"{name}\""),
         })
 }
 

@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod messages;
+
 use overturn::body::{load, Body};
 use std::path::{Path, PathBuf};
 use std::process::Command;
