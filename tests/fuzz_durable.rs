@@ -200,8 +200,8 @@ fn mutation() -> impl Strategy<Value = Mutation> {
     ]
 }
 
-/// What a case's run must be: refused with exit code 1 and a message without Rust's `Debug`
-/// formatting, or accepted with the untouched run's tables.
+/// What a case's run must be: refused with exit code 1 and a message a person can read
+/// (`common::messages`), or accepted with the untouched run's tables.
 fn judge(
     o: &std::process::Output,
     out: &Path,
@@ -222,8 +222,8 @@ fn judge(
         Some(1) => {
             REFUSED.fetch_add(1, Ordering::Relaxed);
             prop_assert!(!err.trim().is_empty(), "refused without a message");
-            for debug in ["Some(", "None", "{ "] {
-                prop_assert!(!err.contains(debug), "Debug formatting in: {err}");
+            if let Some(why) = common::messages::unreadable(&err) {
+                prop_assert!(false, "{why}");
             }
             prop_assert!(
                 !out.join(TABLES[1]).exists() || tables(out) == reference,
