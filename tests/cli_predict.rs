@@ -119,3 +119,65 @@ fn every_shipped_body_predicts_and_writes_its_tables() {
         }
     }
 }
+
+/// bodies/rotor_case2.toml with its wheel's rate set to `rate`, written into `dir`.
+fn fast_rotor(dir: &std::path::Path, rate: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(common::body_file("rotor_case2")).unwrap();
+    assert!(text.contains("rate = 46.0"));
+    let text = text
+        .replace("rate = 46.0", &format!("rate = {rate}"))
+        .replace("name = \"rotor_case2\"", "name = \"fast_rotor\"");
+    let path = dir.join(format!("fast_rotor_{rate}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_fast_rotor_gets_the_closed_form_at_large_k_and_the_itinerary_agrees() {
+    // Rate 1e9: 2ρ*/Θ* ≈ 3.3e7, k ≈ 1.6e7 (the passage map used to take ~1e8 passes).
+    let dir = tempfile::tempdir().unwrap();
+    let body = fast_rotor(dir.path(), "1e9");
+    let o = bin()
+        .args(["predict", "-q", "--out"])
+        .arg(dir.path())
+        .arg(&body)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (h, rows) = common::read_csv(&dir.path().join("fast_rotor_predict.csv"));
+    let x = common::num(&h, &rows[0], "two_rho_over_theta");
+    let k: f64 = common::num(&h, &rows[0], "k");
+    let p12 = common::num(&h, &rows[0], "p_into_d2");
+    assert!(x > 1e7, "x = {x}");
+    // The paper's k and its triangle wave: P₁,₂ = (1 + (−1)ᵏ (x − 2k))/2.
+    assert_eq!(k, (x / 2.0).round());
+    let sign = if k % 2.0 == 0.0 { 1.0 } else { -1.0 };
+    assert!(
+        (p12 - (1.0 + sign * (x - 2.0 * k)) / 2.0).abs() < 1e-8,
+        "{p12}"
+    );
+    // The itinerary (the reduced passage map) gives the same capture and 2k ± 1 changes.
+    let (h, rows) = common::read_csv(&dir.path().join("fast_rotor_predict_itinerary.csv"));
+    let of = |q: &str, o: &str| {
+        rows.iter()
+            .find(|r| common::field(&h, r, "quantity") == q && common::field(&h, r, "outcome") == o)
+            .map(|r| common::num(&h, r, "probability"))
+    };
+    assert!((of("final", "D2").unwrap() - p12).abs() < 1e-8);
+    let n = |d: f64| format!("{}", 2.0 * k + d);
+    let (lo, hi) = (of("transitions", &n(-1.0)), of("transitions", &n(1.0)));
+    assert!((lo.unwrap() + hi.unwrap() - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_rotor_too_fast_for_f64_to_resolve_its_capture_is_refused() {
+    // Rate 1e18: 2ρ*/Θ* ≈ 3.3e16; it used to print k = 4294967295 and P(into D2) = 0.
+    let dir = tempfile::tempdir().unwrap();
+    let body = fast_rotor(dir.path(), "1e18");
+    common::predict_refuses(
+        &body,
+        dir.path(),
+        "2|ρ*|/Θ* = 3.272439e16 is past 8.589935e9",
+    );
+    common::predict_refuses(&body, dir.path(), "not determined");
+}

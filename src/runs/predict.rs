@@ -175,7 +175,7 @@ pub fn itinerary_table(
             out.push(row("final", None, d.to_string(), p));
         }
     }
-    let mut counts: Vec<u32> = it.branches.iter().map(|b| b.transitions).collect();
+    let mut counts: Vec<u64> = it.branches.iter().map(|b| b.transitions).collect();
     counts.sort_unstable();
     counts.dedup();
     for n in counts {
@@ -387,7 +387,7 @@ fn write_itinerary(
         .filter(|(_, p)| *p > 0.0)
         .map(|(d, p)| format!("{d} {p:.6}"))
         .collect();
-    let mut counts: Vec<u32> = it.branches.iter().map(|b| b.transitions).collect();
+    let mut counts: Vec<u64> = it.branches.iter().map(|b| b.transitions).collect();
     counts.sort_unstable();
     counts.dedup();
     let transitions: Vec<String> = counts

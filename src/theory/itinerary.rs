@@ -34,7 +34,7 @@ pub struct Branch {
     /// branch does not cross: a tangency or a missed root; empty without roots).
     pub domains: Vec<Domain>,
     /// Domain changes along the way (the intermediate ones of Case II included, C14).
-    pub transitions: u32,
+    pub transitions: u64,
     /// Its probability.
     pub probability: f64,
 }
@@ -70,7 +70,7 @@ impl Itinerary {
     }
 
     /// The probability of `n` domain changes in [0, K].
-    pub fn transitions_probability(&self, n: u32) -> f64 {
+    pub fn transitions_probability(&self, n: u64) -> f64 {
         self.branches
             .iter()
             .filter(|b| b.transitions == n)

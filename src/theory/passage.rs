@@ -15,7 +15,7 @@
 //! - Bao & Neishtadt, Sect. 4.2, eq. (p_delta); Sect. 4.3 (the last round, Cases I and II).
 //! - docs/crossings.md, (C1)–(C6), (C9), (C14).
 
-use super::capture::CaptureError;
+use super::capture::{CaptureError, X_RESOLVED_MAX};
 use crate::rigid_body::Domain;
 
 /// A saddle of the frozen portrait: s₀ (l = 0, G2 = +G) or s_π (l = π, G2 = −G).
@@ -88,15 +88,21 @@ pub fn must_leave(d: Domain, theta: f64) -> bool {
 pub struct Outcome {
     /// The capturing domain.
     pub into: Domain,
-    /// Domain changes from the start domain to it.
-    pub transitions: u32,
+    /// Domain changes from the start domain to it (2k ± 1 reaches 2³³ at the largest k).
+    pub transitions: u64,
     /// Probability.
     pub probability: f64,
 }
 
+/// Above this 2|ρ*|/|Θ*| the map is run at x reduced by a multiple of 4 into [12, 16): the
+/// map costs O(x) passes, and x → x + 4 changes only the transitions, by 4 (capture's module
+/// doc). 16 keeps every shipped body (x < 7) on the unreduced map.
+const REDUCE_ABOVE: f64 = 16.0;
+
 /// The outcomes of the crossing of a start in `from` at Θ*, ρ*, by the map (C5), in order of
 /// their transitions (probabilities summing to 1); `None` when the start does not cross in
-/// this direction (C6).
+/// this direction (C6). The work is bounded at every x: past [`REDUCE_ABOVE`] the map runs at
+/// x − 4m and adds 4m domain changes; past [`X_RESOLVED_MAX`] the probabilities are refused.
 pub fn outcomes(from: Domain, theta: f64, rho: f64) -> Result<Option<Vec<Outcome>>, CaptureError> {
     if !(theta.is_finite() && theta != 0.0) {
         return Err(CaptureError::ThetaZero { theta });
@@ -107,6 +113,27 @@ pub fn outcomes(from: Domain, theta: f64, rho: f64) -> Result<Option<Vec<Outcome
     if !must_leave(from, theta) {
         return Ok(None);
     }
+    let x = 2.0 * rho.abs() / theta.abs();
+    if x > X_RESOLVED_MAX {
+        return Err(CaptureError::Unresolved { x });
+    }
+    if x <= REDUCE_ABOVE {
+        return map(from, theta, rho);
+    }
+    // x − 4m is exact: below 2⁵³ the integer 4m is a multiple of x's ulp.
+    let m = ((x - (REDUCE_ABOVE - 4.0)) / 4.0).floor();
+    let reduced = x - 4.0 * m;
+    let shift = 4 * m as u64;
+    let mut os = map(from, theta.signum(), rho.signum() * reduced / 2.0)?;
+    for o in os.iter_mut().flatten() {
+        o.transitions += shift;
+    }
+    Ok(os)
+}
+
+/// The map itself (C5), passes one by one: O(2|ρ*|/|Θ*|) of them. Its arguments are checked by
+/// [`outcomes`].
+fn map(from: Domain, theta: f64, rho: f64) -> Result<Option<Vec<Outcome>>, CaptureError> {
     let round = 2.0 * theta.abs();
     // The largest change of one pass bounds every partial sum of a round: a piece this far
     // from 0 in a domain it does not have to leave stays there.
@@ -121,7 +148,7 @@ pub fn outcomes(from: Domain, theta: f64, rho: f64) -> Result<Option<Vec<Outcome
         (-(far + 1.0) * round, -far * round)
     };
     // (lower end, upper end, domain, saddle, transitions)
-    let mut live = vec![(a0, b0, from, Saddle::Pi, 0u32)];
+    let mut live = vec![(a0, b0, from, Saddle::Pi, 0u64)];
     let mut done: Vec<Outcome> = Vec::new();
     // Every round moves a piece by 2|Θ|: it settles within (far + 2·reach/round + 2) rounds
     // of two passes, and Case II adds 2 passes per k (k < reach/round).
@@ -138,7 +165,7 @@ pub fn outcomes(from: Domain, theta: f64, rho: f64) -> Result<Option<Vec<Outcome
             let (up, down) = g.sides();
             let mut push = |lo: f64, hi: f64, to: Domain| {
                 if hi > lo {
-                    next.push((lo, hi, to, g.end(), n + u32::from(to != d)));
+                    next.push((lo, hi, to, g.end(), n + u64::from(to != d)));
                 }
             };
             if b <= 0.0 {
@@ -232,7 +259,7 @@ mod tests {
     #[test]
     fn transitions_are_one_in_case_i_and_2k_plus_minus_1_in_case_ii() {
         // (C14) at x = 0.4, 1.5 (k = 1) and 4.4 (k = 2), from D1 with Θ* > 0.
-        let t = |x: f64| -> Vec<(Domain, u32)> {
+        let t = |x: f64| -> Vec<(Domain, u64)> {
             outcomes(Domain::D1, 1.0, x / 2.0)
                 .unwrap()
                 .unwrap()
@@ -245,6 +272,57 @@ mod tests {
         assert_eq!(t(4.4), [(Domain::D3, 3), (Domain::D2, 5)]);
         let o = outcomes(Domain::D1, 1.0, 2.2).unwrap().unwrap();
         assert!((o[1].probability - (4.4 - 3.0) / 2.0).abs() < MAP_TOL);
+    }
+
+    #[test]
+    fn the_reduced_map_is_the_full_map_at_large_finite_k() {
+        // The full map at x up to ~2e4 (k ~ 1e4, some 1e5 passes) against the reduction by
+        // a multiple of 4: the same domains, the same 2k ± 1 changes, the same probabilities
+        // (to the rounding of x, which the full map carries through its passes).
+        for x in [
+            16.3, 17.9, 41.27, 402.6, 2001.37, 2002.81, 19999.13, 20000.5,
+        ] {
+            for (from, sign) in [
+                (Domain::D1, 1.0),
+                (Domain::D4, 1.0),
+                (Domain::D2, -1.0),
+                (Domain::D3, -1.0),
+            ] {
+                for rho_sign in [1.0, -1.0] {
+                    let (theta, rho) = (0.7 * sign, rho_sign * 0.35 * x);
+                    let full = map(from, theta, rho).unwrap().unwrap();
+                    let fast = outcomes(from, theta, rho).unwrap().unwrap();
+                    // ~6x passes, each rounding ends of size ~3x|Θ|: at worst 2e-15·x².
+                    let tol = MAP_TOL + 1e-14 * x * x;
+                    assert_eq!(full.len(), fast.len(), "x = {x}");
+                    for (a, b) in full.iter().zip(&fast) {
+                        assert_eq!((a.into, a.transitions), (b.into, b.transitions), "x = {x}");
+                        assert!((a.probability - b.probability).abs() < tol, "x = {x}");
+                    }
+                    // (C14): 2k ± 1 changes, k = round(x/2).
+                    let k = (x / 2.0).round() as u64;
+                    let mut n: Vec<u64> = fast.iter().map(|o| o.transitions).collect();
+                    n.sort_unstable();
+                    assert_eq!(n, [2 * k - 1, 2 * k + 1], "x = {x}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_map_at_the_largest_resolved_k_is_immediate_and_beyond_it_refused() {
+        let x = X_RESOLVED_MAX - 0.5;
+        let o = outcomes(Domain::D1, 1.0, x / 2.0).unwrap().unwrap();
+        let paper = probabilities(1.0, x / 2.0, Domain::D1).unwrap();
+        assert!((p(&o, Domain::D2) - paper.into_d2).abs() < 1e-5);
+        assert_eq!(
+            o.iter().map(|o| o.transitions).max(),
+            Some(2 * u64::from(u32::MAX) + 1)
+        );
+        assert!(matches!(
+            outcomes(Domain::D1, 1.0, 1e18),
+            Err(CaptureError::Unresolved { .. })
+        ));
     }
 
     #[test]
