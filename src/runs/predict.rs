@@ -8,6 +8,7 @@ use crate::body::Body;
 use crate::mass_geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::rigid_body::Deprit;
+use crate::text::short;
 use crate::theory::adiabatic::{predict, slow_table, Prediction, SlowRow};
 use crate::Error;
 use std::path::{Path, PathBuf};
@@ -305,7 +306,10 @@ impl std::fmt::Display for PredictRun {
         writeln!(
             f,
             "body {}: ε = {}, |G| = {}, K = {}",
-            s.body, s.epsilon, s.g_norm, s.horizon
+            s.body,
+            short(s.epsilon),
+            short(s.g_norm),
+            short(s.horizon)
         )?;
         writeln!(
             f,
@@ -321,11 +325,11 @@ impl std::fmt::Display for PredictRun {
             Some(c) => {
                 writeln!(
                     f,
-                    "τ* = {:.12}   Θ* = {:.9}   ρ* = {:.9}   2ρ*/Θ* = {:.6}",
+                    "τ* = {:.12}   Θ* = {}   ρ* = {}   2ρ*/Θ* = {}",
                     c.tau_star,
-                    c.theta,
-                    c.rho,
-                    2.0 * c.rho / c.theta
+                    short(c.theta),
+                    short(c.rho),
+                    short(2.0 * c.rho / c.theta)
                 )?;
                 match c.capture {
                     Some(p) => writeln!(
@@ -367,18 +371,18 @@ fn write_itinerary(
     for (i, r) in it.roots.iter().enumerate() {
         writeln!(
             f,
-            "crossing {} of {} at τ = {:.9}: Θ = {:.9} ({}), ρ = {:.9}, 2ρ/|Θ| = {:.6}",
+            "crossing {} of {} at τ = {:.9}: Θ = {} ({}), ρ = {}, 2ρ/|Θ| = {}",
             i + 1,
             it.roots.len(),
             r.tau,
-            r.theta,
+            short(r.theta),
             if r.theta > 0.0 {
                 "D2, D3 grow: D1, D4 leave"
             } else {
                 "D2, D3 shrink: D2, D3 leave"
             },
-            r.rho,
-            2.0 * r.rho / r.theta.abs()
+            short(r.rho),
+            short(2.0 * r.rho / r.theta.abs())
         )?;
     }
     let finals: Vec<String> = [Domain::D1, Domain::D2, Domain::D3, Domain::D4]

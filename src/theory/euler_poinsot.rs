@@ -255,7 +255,12 @@ pub enum EulerPoinsotError {
     #[error(transparent)]
     Moments(#[from] BadMoments),
     /// The initial angular momentum is zero or not finite.
-    #[error("initial angular momentum G = ({g1}, {g2}, {g3}) must be finite and non-zero")]
+    #[error(
+        "initial angular momentum G = ({}, {}, {}) must be finite and non-zero",
+        crate::text::short(*g1),
+        crate::text::short(*g2),
+        crate::text::short(*g3)
+    )]
     BadMomentum {
         /// G1 as given.
         g1: f64,
@@ -266,8 +271,13 @@ pub enum EulerPoinsotError {
     },
     /// The initial point lies on the separatrix, where the motion is not periodic.
     #[error(
-        "initial angular momentum G = ({g1}, {g2}, {g3}) lies on the separatrix: \
-         |E|/H_B = {rel_energy:e} ≤ {SEPARATRIX_REL_TOL:e}, the motion is not periodic"
+        "initial angular momentum G = ({}, {}, {}) lies on the separatrix: \
+         |E|/H_B = {} ≤ {}, the motion is not periodic",
+        crate::text::short(*g1),
+        crate::text::short(*g2),
+        crate::text::short(*g3),
+        crate::text::short(*rel_energy),
+        crate::text::short(SEPARATRIX_REL_TOL)
     )]
     OnSeparatrix {
         /// G1 as given.

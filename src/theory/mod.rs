@@ -28,7 +28,12 @@ pub use capture::{Capture, Case};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TheoryError {
     /// The initial point lies on a separatrix.
-    #[error("initial point G = ({g1}, {g2}, {g3}) lies on a separatrix")]
+    #[error(
+        "initial point G = ({}, {}, {}) lies on a separatrix",
+        crate::text::short(*g1),
+        crate::text::short(*g2),
+        crate::text::short(*g3)
+    )]
     OnSeparatrix {
         /// G1.
         g1: f64,
@@ -38,7 +43,7 @@ pub enum TheoryError {
         g3: f64,
     },
     /// A theory quantity that is not finite.
-    #[error("{what} = {value} is not finite")]
+    #[error("{what} = {} is not finite", crate::text::short(*value))]
     NotFinite {
         /// The quantity.
         what: &'static str,
