@@ -65,11 +65,17 @@ fn every_shipped_body_predicts_and_writes_its_tables() {
         )
         .unwrap();
         let mut rdr = csv::Reader::from_reader(it.as_bytes());
+        let h: Vec<String> = rdr.headers().unwrap().iter().map(str::to_owned).collect();
         let finals: Vec<(String, f64)> = rdr
             .records()
             .map(|r| r.unwrap())
-            .filter(|r| &r[1] == "final")
-            .map(|r| (r[3].to_owned(), r[8].parse().unwrap()))
+            .filter(|r| common::field(&h, r, "quantity") == "final")
+            .map(|r| {
+                (
+                    common::field(&h, &r, "outcome").to_owned(),
+                    common::num(&h, &r, "probability"),
+                )
+            })
             .collect();
         let total: f64 = finals.iter().map(|f| f.1).sum();
         assert!(
@@ -180,4 +186,75 @@ fn a_rotor_too_fast_for_f64_to_resolve_its_capture_is_refused() {
         "2|ρ*|/Θ* = 3.272439e16 is past 8.589935e9",
     );
     common::predict_refuses(&body, dir.path(), "not determined");
+}
+
+#[test]
+fn a_body_with_a_thousand_roots_predicts_one_table_row_per_root() {
+    // C(τ) = 1 + 0.1 sin(2πτ/0.002) over K = 1: 500 periods, S(τ) = 2πI₀ twice in each
+    // (the start placed to cross at 0.0485 of the first period). The tree of paths doubled at
+    // every root (14 roots took 2.8 s, 20 did not return).
+    let dir = tempfile::tempdir().unwrap();
+    let body = dir.path().join("many_roots.toml");
+    std::fs::write(
+        &body,
+        r#"name = "many_roots"
+
+[abstract]
+a = { kind = "constant", value = 3.0 }
+b = { kind = "constant", value = 2.0 }
+c = { kind = "sine", mean = 1.0, amplitude = 0.1, period = 0.002 }
+f = [
+  { kind = "constant", value = 0.0 },
+  { kind = "constant", value = 0.05 },
+  { kind = "constant", value = 0.0 },
+]
+
+[experiment]
+epsilon = 1e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { crossing_at = 0.000097 }
+"#,
+    )
+    .unwrap();
+    let o = bin()
+        .args(["predict", "--out"])
+        .arg(dir.path())
+        .arg(&body)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("crossing 1000 of 1000"), "{stdout}");
+    assert!(stdout.contains("992 crossings more"), "{stdout}");
+    assert!(stdout.lines().count() < 20, "{stdout}");
+    let (h, rows) = common::read_csv(&dir.path().join("many_roots_predict_itinerary.csv"));
+    let of = |q: &str| -> Vec<&csv::StringRecord> {
+        rows.iter()
+            .filter(|r| common::field(&h, r, "quantity") == q)
+            .collect()
+    };
+    let roots = of("root");
+    assert_eq!(roots.len(), 1000);
+    for (j, r) in roots.iter().enumerate() {
+        assert_eq!(common::num(&h, r, "index"), (j + 1) as f64);
+        // Every point crosses at every root, above the separatrix before the odd ones.
+        let p: f64 = ["p_d1", "p_d2", "p_d3", "p_d4"]
+            .iter()
+            .map(|c| common::num(&h, r, c))
+            .sum();
+        assert!((p - 1.0).abs() < 1e-12, "root {}: {p}", j + 1);
+        assert!((common::num(&h, r, "probability") - 1.0).abs() < 1e-12);
+        let above = common::num(&h, r, "p_d1") + common::num(&h, r, "p_d4");
+        assert_eq!(above > 0.5, j % 2 == 0, "root {}: {above}", j + 1);
+    }
+    let finals: f64 = of("final")
+        .iter()
+        .map(|r| common::num(&h, r, "probability"))
+        .sum();
+    assert!((finals - 1.0).abs() < 1e-12);
+    let changes = of("transitions");
+    assert_eq!(changes.len(), 1);
+    assert_eq!(common::field(&h, changes[0], "outcome"), "1000");
+    assert!(of("path").len() <= 16);
 }

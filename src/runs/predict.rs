@@ -94,18 +94,19 @@ pub struct PredictSummary {
 }
 
 /// One row of the itinerary table of a prediction (docs/crossings.md, C9, C14, C15): a root of
-/// S(τ) = 2πI₀, a leaf of the tree, or the probability of a final domain or of a number of
-/// domain changes.
+/// S(τ) = 2πI₀ (one row per root), a path (the domain entered at the first root and the final
+/// one), the probability of a final domain or of a number of domain changes.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ItineraryEntry {
     /// Body name.
     pub body: String,
-    /// `root`, `branch`, `final` or `transitions`.
+    /// `root`, `path`, `final` or `transitions`.
     pub quantity: &'static str,
-    /// The root's number (from 1), or the branch's rank (most probable first).
+    /// The root's number (from 1), or the path's rank (most probable first).
     pub index: Option<usize>,
-    /// The domain left at a root, the domains after each crossing of a branch (`D2>D4`), the
-    /// final domain, or the number of domain changes.
+    /// The domains that must leave at a root (`D1 D4` where S grows, `D2 D3` where it falls),
+    /// the first and the final domain of a path (`D2>D4`), the final domain, or the number of
+    /// domain changes.
     pub outcome: String,
     /// τ of the root.
     pub tau: Option<f64>,
@@ -115,18 +116,28 @@ pub struct ItineraryEntry {
     pub rho: Option<f64>,
     /// 2ρ/|Θ| at the root (the argument of (C9)).
     pub two_rho_over_abs_theta: Option<f64>,
-    /// Probability (of reaching the root in that domain, of the branch, of the final domain,
-    /// of the number of changes).
+    /// The probability of meeting the root in D1 (and D2, D3, D4 below).
+    pub p_d1: Option<f64>,
+    /// … in D2.
+    pub p_d2: Option<f64>,
+    /// … in D3.
+    pub p_d3: Option<f64>,
+    /// … in D4.
+    pub p_d4: Option<f64>,
+    /// Probability: of crossing at the root (of meeting it in a domain that must leave), of
+    /// the path, of the final domain, of the number of changes.
     pub probability: f64,
 }
 
-/// The itinerary table of a prediction: its roots, with the probability that a point meets
-/// each in each domain; its branches; its final domains; its numbers of domain changes.
+/// The itinerary table of a prediction: one row per root, with the probability that a point
+/// meets it in each domain; its paths (first, final domain); its final domains; its numbers of
+/// domain changes.
 pub fn itinerary_table(
     body: &str,
     it: &crate::theory::itinerary::Itinerary,
 ) -> Vec<ItineraryEntry> {
     use crate::rigid_body::Domain;
+    let domains = [Domain::D1, Domain::D2, Domain::D3, Domain::D4];
     let row = |quantity, index, outcome: String, probability| ItineraryEntry {
         body: body.to_owned(),
         quantity,
@@ -136,50 +147,53 @@ pub fn itinerary_table(
         theta: None,
         rho: None,
         two_rho_over_abs_theta: None,
+        p_d1: None,
+        p_d2: None,
+        p_d3: None,
+        p_d4: None,
         probability,
     };
     let mut out = Vec::new();
-    for (j, r) in it.roots.iter().enumerate() {
-        // The domain each branch is in when it reaches root j.
-        for d in [Domain::D1, Domain::D2, Domain::D3, Domain::D4] {
-            let p: f64 = it
-                .branches
-                .iter()
-                .filter(|b| {
-                    let at = if j == 0 {
-                        it.start
-                    } else {
-                        b.domains.get(j - 1).copied().unwrap_or(it.start)
-                    };
-                    at == d
-                })
-                .map(|b| b.probability)
-                .sum();
+    for (j, (r, here)) in it.roots.iter().zip(&it.at_roots).enumerate() {
+        let leaving = if r.theta > 0.0 { "D1 D4" } else { "D2 D3" };
+        let crossing: f64 = domains
+            .iter()
+            .zip(here)
+            .filter(|(d, _)| crate::theory::passage::must_leave(**d, r.theta))
+            .map(|(_, p)| p)
+            .sum();
+        out.push(ItineraryEntry {
+            tau: Some(r.tau),
+            theta: Some(r.theta),
+            rho: Some(r.rho),
+            two_rho_over_abs_theta: Some(2.0 * r.rho / r.theta.abs()),
+            p_d1: Some(here[0]),
+            p_d2: Some(here[1]),
+            p_d3: Some(here[2]),
+            p_d4: Some(here[3]),
+            ..row("root", Some(j + 1), leaving.to_owned(), crossing)
+        });
+    }
+    let mut paths: Vec<(Domain, Domain, f64)> = Vec::new();
+    for first in domains {
+        for last in domains {
+            let p = it.path_probability(first, last);
             if p > 0.0 {
-                out.push(ItineraryEntry {
-                    tau: Some(r.tau),
-                    theta: Some(r.theta),
-                    rho: Some(r.rho),
-                    two_rho_over_abs_theta: Some(2.0 * r.rho / r.theta.abs()),
-                    ..row("root", Some(j + 1), d.to_string(), p)
-                });
+                paths.push((first, last, p));
             }
         }
     }
-    for (j, b) in it.branches.iter().enumerate() {
-        let path: Vec<String> = b.domains.iter().map(|d| d.to_string()).collect();
-        out.push(row("branch", Some(j + 1), path.join(">"), b.probability));
+    paths.sort_by(|a, b| b.2.total_cmp(&a.2));
+    for (j, (first, last, p)) in paths.into_iter().enumerate() {
+        out.push(row("path", Some(j + 1), format!("{first}>{last}"), p));
     }
-    for d in [Domain::D1, Domain::D2, Domain::D3, Domain::D4] {
+    for d in domains {
         let p = it.final_probability(d);
         if p > 0.0 {
             out.push(row("final", None, d.to_string(), p));
         }
     }
-    let mut counts: Vec<u64> = it.branches.iter().map(|b| b.transitions).collect();
-    counts.sort_unstable();
-    counts.dedup();
-    for n in counts {
+    for n in it.transition_counts() {
         out.push(row(
             "transitions",
             None,
@@ -271,6 +285,10 @@ mod columns {
             ("theta", THETA_RHO),
             ("rho", THETA_RHO),
             ("two_rho_over_abs_theta", DIMENSIONLESS),
+            ("p_d1", PROBABILITY),
+            ("p_d2", PROBABILITY),
+            ("p_d3", PROBABILITY),
+            ("p_d4", PROBABILITY),
             ("probability", PROBABILITY),
         ];
     }
@@ -357,6 +375,9 @@ impl std::fmt::Display for PredictRun {
     }
 }
 
+/// Crossings printed in full by `predict` (the first ones and the last); the table has them all.
+const SHOWN_ROOTS: usize = 8;
+
 /// The itinerary (docs/crossings.md, C9 and C15), when it says more than the paper's single
 /// crossing: several crossings, or a crossing in a direction the paper does not treat.
 fn write_itinerary(
@@ -368,7 +389,18 @@ fn write_itinerary(
     if it.roots.is_empty() || (it.roots.len() == 1 && paper_covers) {
         return Ok(());
     }
+    let n = it.roots.len();
     for (i, r) in it.roots.iter().enumerate() {
+        if n > SHOWN_ROOTS && i == SHOWN_ROOTS - 1 {
+            writeln!(
+                f,
+                "… {} crossings more, every one a row of the itinerary table",
+                n - SHOWN_ROOTS
+            )?;
+        }
+        if n > SHOWN_ROOTS && (SHOWN_ROOTS - 1..n - 1).contains(&i) {
+            continue;
+        }
         writeln!(
             f,
             "crossing {} of {} at τ = {:.9}: Θ = {} ({}), ρ = {}, 2ρ/|Θ| = {}",
@@ -391,10 +423,8 @@ fn write_itinerary(
         .filter(|(_, p)| *p > 0.0)
         .map(|(d, p)| format!("{d} {p:.6}"))
         .collect();
-    let mut counts: Vec<u64> = it.branches.iter().map(|b| b.transitions).collect();
-    counts.sort_unstable();
-    counts.dedup();
-    let transitions: Vec<String> = counts
+    let transitions: Vec<String> = it
+        .transition_counts()
         .iter()
         .map(|n| format!("{n}: {:.6}", it.transitions_probability(*n)))
         .collect();
@@ -403,6 +433,6 @@ fn write_itinerary(
         "itinerary from {}: final domain {}; domain changes {}",
         it.start,
         finals.join(", "),
-        transitions.join(", ")
+        crate::text::elide(&transitions.join(", "))
     )
 }

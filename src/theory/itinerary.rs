@@ -1,8 +1,10 @@
 //! Itineraries of several crossings (docs/crossings.md, C15): when S(τ) is not monotone on
 //! [0, K] a point crosses at every root of S(τ) = 2πI₀, its action staying I₀ between them, and
 //! each crossing branches by the separatrix-passage map ([`super::passage`]) with Θ and ρ at
-//! that root. The tree of branches gives the distribution of the final domain and of the
-//! number of crossings and of domain changes.
+//! that root. The distribution over the four domains, the first domain entered and the number
+//! of domain changes is carried from root to root (the tree of paths, which doubles at every
+//! root, is kept only as the tests' oracle); it gives the distribution of the final domain, of
+//! the paths (first, final) and of the number of domain changes.
 //!
 //! ## References
 //! - Bao & Neishtadt, Sect. 3 and 4.1 (I = I₀ across a crossing).
@@ -26,12 +28,13 @@ pub struct Root {
     pub rho: f64,
 }
 
-/// One leaf of the itinerary tree: the domain after each crossing, the domain changes, and the
-/// probability.
+/// One class of the distribution at τ = K: the points that entered the same domain at the
+/// first root, end in the same domain and changed domain as many times.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Branch {
-    /// The domain after each root, in order (the same domain again at a root where the
-    /// branch does not cross: a tangency or a missed root; empty without roots).
+    /// The domain after the first root and the final domain (one domain with one root; none
+    /// without roots). The domains in between are summed over: the distribution is carried
+    /// root by root, not as a tree of paths.
     pub domains: Vec<Domain>,
     /// Domain changes along the way (the intermediate ones of Case II included, C14).
     pub transitions: u64,
@@ -44,9 +47,15 @@ impl Branch {
     pub fn final_domain(&self, start: Domain) -> Domain {
         self.domains.last().copied().unwrap_or(start)
     }
+
+    /// The domain entered at the first root (`None` without roots).
+    pub fn first_domain(&self) -> Option<Domain> {
+        self.domains.first().copied()
+    }
 }
 
-/// The itinerary of a start: its roots and the tree's leaves.
+/// The itinerary of a start: its roots, the distribution over the domains at each, and the
+/// distribution at τ = K.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Itinerary {
     /// The start domain.
@@ -55,7 +64,9 @@ pub struct Itinerary {
     pub i0: f64,
     /// The roots of S(τ) = 2πI₀ in [0, K], in order.
     pub roots: Vec<Root>,
-    /// The leaves, merged where they agree, most probable first.
+    /// The probability of meeting each root in D1, D2, D3, D4 (one entry per root).
+    pub at_roots: Vec<[f64; 4]>,
+    /// The classes at τ = K (first domain, final domain, changes), most probable first.
     pub branches: Vec<Branch>,
 }
 
@@ -76,6 +87,31 @@ impl Itinerary {
             .filter(|b| b.transitions == n)
             .map(|b| b.probability)
             .sum()
+    }
+
+    /// The probability of entering `first` at the first root and ending in `last`.
+    pub fn path_probability(&self, first: Domain, last: Domain) -> f64 {
+        self.branches
+            .iter()
+            .filter(|b| b.first_domain() == Some(first) && b.final_domain(self.start) == last)
+            .map(|b| b.probability)
+            .sum()
+    }
+
+    /// The numbers of domain changes that have a class, in increasing order.
+    pub fn transition_counts(&self) -> Vec<u64> {
+        let mut n: Vec<u64> = self.branches.iter().map(|b| b.transitions).collect();
+        n.sort_unstable();
+        n.dedup();
+        n
+    }
+
+    /// Whether every point changes domain exactly once at every root (every crossing in
+    /// Case I, none missed).
+    pub fn all_case_i(&self) -> bool {
+        self.branches
+            .iter()
+            .all(|b| b.transitions == self.roots.len() as u64)
     }
 }
 
@@ -109,7 +145,7 @@ pub fn roots(model: &MassModel, g_norm: f64, i0: f64) -> Result<Vec<Root>, Theor
 /// The itinerary of the start `g0` (principal axes at τ = 0) over [0, K].
 pub fn predict(model: &MassModel, g0: &Vector3<f64>) -> Result<Itinerary, TheoryError> {
     let (start, i0) = start_and_action(&model.sample(0.0)?.moments, g0)?;
-    tree(start, i0, roots(model, g0.norm(), i0)?)
+    propagate(start, i0, roots(model, g0.norm(), i0)?)
 }
 
 /// [`predict`] for one of many starts of the same |G|, from the predictor's table (its roots
@@ -121,65 +157,90 @@ pub fn itinerary_with(p: &Predictor, g0: &Vector3<f64>) -> Result<Itinerary, The
         .into_iter()
         .map(|tau| root_at(p.model(), tau, p.g_norm()))
         .collect::<Result<Vec<_>, _>>()?;
-    tree(start, i0, roots)
+    propagate(start, i0, roots)
 }
 
-/// The tree of branches of a start in `start` with action `i0` through `roots`.
-fn tree(start: Domain, i0: f64, roots: Vec<Root>) -> Result<Itinerary, TheoryError> {
-    let mut live = vec![Branch {
-        domains: Vec::new(),
-        transitions: 0,
-        probability: 1.0,
-    }];
+/// The index 0..4 of D1..D4.
+fn slot(d: Domain) -> usize {
+    match d {
+        Domain::D1 => 0,
+        Domain::D2 => 1,
+        Domain::D3 => 2,
+        Domain::D4 => 3,
+    }
+}
+
+/// D1..D4 by their index.
+const DOMAINS: [Domain; 4] = [Domain::D1, Domain::D2, Domain::D3, Domain::D4];
+
+/// The distribution of a start in `start` with action `i0` through `roots` (C15), carried root
+/// by root: at each root every class (first domain, current domain, changes) in a domain that
+/// must leave splits by the passage map, the others stay; classes that agree are one. The work
+/// is (roots) × (classes), the classes at most 16 × (the distinct numbers of changes), so
+/// linear in the roots where the crossings are of Case I and quadratic at worst, where the
+/// tree of paths doubled at every root.
+fn propagate(start: Domain, i0: f64, roots: Vec<Root>) -> Result<Itinerary, TheoryError> {
+    use std::collections::BTreeMap;
+    // (first domain's slot + 1 or 0 before the first root, current slot, changes) → probability.
+    let mut live: BTreeMap<(usize, usize, u64), f64> = BTreeMap::new();
+    live.insert((0, slot(start), 0), 1.0);
+    let mut at_roots = Vec::with_capacity(roots.len());
     for r in &roots {
-        let mut next: Vec<Branch> = Vec::new();
-        for b in live {
-            let d = b.final_domain(start);
-            // (C15): at every root the branch's domain is the one that must leave; a tangency
-            // or a missed root would break that, and the branch then stays where it is.
-            let outcomes = if must_leave(d, r.theta) {
+        let mut here = [0.0; 4];
+        for (&(_, d, _), p) in &live {
+            here[d] += p;
+        }
+        at_roots.push(here);
+        // The passage map of each domain at this root, once (None: it stays, C6).
+        let mut maps = Vec::with_capacity(4);
+        for d in DOMAINS {
+            maps.push(if must_leave(d, r.theta) {
                 outcomes(d, r.theta, r.rho)?
             } else {
                 None
-            };
-            match outcomes {
+            });
+        }
+        let mut next: BTreeMap<(usize, usize, u64), f64> = BTreeMap::new();
+        for ((first, d, n), p) in live {
+            match &maps[d] {
                 None => {
-                    let mut b = b;
-                    b.domains.push(d);
-                    next.push(b);
+                    let first = if first == 0 { d + 1 } else { first };
+                    *next.entry((first, d, n)).or_default() += p;
                 }
                 Some(os) => {
-                    for o in os.into_iter().filter(|o| o.probability > 0.0) {
-                        let mut domains = b.domains.clone();
-                        domains.push(o.into);
-                        next.push(Branch {
-                            domains,
-                            transitions: b.transitions + o.transitions,
-                            probability: b.probability * o.probability,
-                        });
+                    for o in os.iter().filter(|o| o.probability > 0.0) {
+                        let to = slot(o.into);
+                        let first = if first == 0 { to + 1 } else { first };
+                        *next.entry((first, to, n + o.transitions)).or_default() +=
+                            p * o.probability;
                     }
                 }
             }
         }
-        // Branches that agree on every domain and the number of changes are one.
-        let mut merged: Vec<Branch> = Vec::new();
-        for b in next {
-            match merged
-                .iter_mut()
-                .find(|m| m.domains == b.domains && m.transitions == b.transitions)
-            {
-                Some(m) => m.probability += b.probability,
-                None => merged.push(b),
-            }
-        }
-        live = merged;
+        live = next;
     }
-    live.sort_by(|a, b| b.probability.total_cmp(&a.probability));
+    let mut branches: Vec<Branch> = live
+        .into_iter()
+        .map(|((first, d, transitions), probability)| {
+            let domains = match (roots.len(), first) {
+                (0, _) | (_, 0) => Vec::new(),
+                (1, _) => vec![DOMAINS[d]],
+                _ => vec![DOMAINS[first - 1], DOMAINS[d]],
+            };
+            Branch {
+                domains,
+                transitions,
+                probability,
+            }
+        })
+        .collect();
+    branches.sort_by(|a, b| b.probability.total_cmp(&a.probability));
     Ok(Itinerary {
         start,
         i0,
         roots,
-        branches: live,
+        at_roots,
+        branches,
     })
 }
 
@@ -188,6 +249,7 @@ mod tests {
     use super::*;
     use crate::theory::adiabatic::predict;
     use crate::theory::capture::probabilities;
+    use crate::theory::passage::{must_leave, outcomes};
 
     /// Products and sums of O(1) probabilities: a few ulps.
     const PROB_TOL: f64 = 1e-12;
@@ -198,6 +260,175 @@ mod tests {
             .join(format!("{name}.toml"));
         let b = crate::body::load(&path).unwrap();
         (MassModel::new(&b).unwrap(), b.initial_g())
+    }
+
+    /// A leaf of the tree of paths: the domain after every root.
+    struct Path {
+        domains: Vec<Domain>,
+        transitions: u64,
+        probability: f64,
+    }
+
+    /// The tree of paths the propagation replaced (the code before it, as the oracle): one leaf
+    /// per path, merged only where the whole path and the changes agree.
+    fn tree(start: Domain, roots: &[Root]) -> Vec<Path> {
+        let mut live = vec![Path {
+            domains: Vec::new(),
+            transitions: 0,
+            probability: 1.0,
+        }];
+        for r in roots {
+            let mut next: Vec<Path> = Vec::new();
+            for b in live {
+                let d = b.domains.last().copied().unwrap_or(start);
+                let os = if must_leave(d, r.theta) {
+                    outcomes(d, r.theta, r.rho).unwrap()
+                } else {
+                    None
+                };
+                match os {
+                    None => {
+                        let mut b = b;
+                        b.domains.push(d);
+                        next.push(b);
+                    }
+                    Some(os) => {
+                        for o in os.into_iter().filter(|o| o.probability > 0.0) {
+                            let mut domains = b.domains.clone();
+                            domains.push(o.into);
+                            next.push(Path {
+                                domains,
+                                transitions: b.transitions + o.transitions,
+                                probability: b.probability * o.probability,
+                            });
+                        }
+                    }
+                }
+            }
+            let mut merged: Vec<Path> = Vec::new();
+            for b in next {
+                match merged
+                    .iter_mut()
+                    .find(|m| m.domains == b.domains && m.transitions == b.transitions)
+                {
+                    Some(m) => m.probability += b.probability,
+                    None => merged.push(b),
+                }
+            }
+            live = merged;
+        }
+        live
+    }
+
+    /// splitmix64: the random root sets of the oracle test, reproducible.
+    fn next_u64(state: &mut u64) -> u64 {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform on [0, 1).
+    fn uniform(state: &mut u64) -> f64 {
+        (next_u64(state) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn the_propagation_is_the_tree_of_paths_on_random_small_root_sets() {
+        let mut rng = 39u64;
+        for case in 0..400 {
+            let n = (next_u64(&mut rng) % 9) as usize;
+            // Θ of either sign (alternating as C15 has it in 3 cases of 4, else at random:
+            // tangencies and missed roots leave some classes where they are), 2ρ/|Θ| in
+            // (−7, 7): Case I and Case II with k up to 3.
+            let alternate = case % 4 != 0;
+            let mut sign = if uniform(&mut rng) < 0.5 { 1.0 } else { -1.0 };
+            let roots: Vec<Root> = (0..n)
+                .map(|j| {
+                    if !alternate && uniform(&mut rng) < 0.5 {
+                        sign = -sign;
+                    }
+                    let theta = sign * (0.3 + 1.2 * uniform(&mut rng));
+                    if alternate {
+                        sign = -sign;
+                    }
+                    let x = 14.0 * uniform(&mut rng) - 7.0;
+                    Root {
+                        tau: j as f64 + 0.5,
+                        theta,
+                        rho: x * theta.abs() / 2.0,
+                    }
+                })
+                .collect();
+            let start = DOMAINS[case % 4];
+            let it = propagate(start, 0.3, roots.clone()).unwrap();
+            let paths = tree(start, &roots);
+            let sum = |keep: &dyn Fn(&Path) -> bool| -> f64 {
+                paths
+                    .iter()
+                    .filter(|b| keep(b))
+                    .map(|b| b.probability)
+                    .sum()
+            };
+            let last = |b: &Path| b.domains.last().copied().unwrap_or(start);
+            for d in DOMAINS {
+                let want = sum(&|b| last(b) == d);
+                let got = it.final_probability(d);
+                assert!((got - want).abs() < PROB_TOL, "case {case}: final {d}");
+                for f in DOMAINS {
+                    let want = sum(&|b| b.domains.first() == Some(&f) && last(b) == d);
+                    let got = it.path_probability(f, d);
+                    assert!((got - want).abs() < PROB_TOL, "case {case}: {f}>{d}");
+                }
+                // The domain at root j: the start's at the first, the path's before it after.
+                for j in 0..n {
+                    let at = |b: &Path| if j == 0 { start } else { b.domains[j - 1] };
+                    let want = sum(&|b| at(b) == d);
+                    let got = it.at_roots[j][slot(d)];
+                    assert!((got - want).abs() < PROB_TOL, "case {case}: root {j} {d}");
+                }
+            }
+            let mut counts: Vec<u64> = paths.iter().map(|b| b.transitions).collect();
+            counts.sort_unstable();
+            counts.dedup();
+            assert_eq!(counts, it.transition_counts(), "case {case}");
+            for c in counts {
+                let want = sum(&|b| b.transitions == c);
+                let got = it.transitions_probability(c);
+                assert!((got - want).abs() < PROB_TOL, "case {case}: {c} changes");
+            }
+            let case_i = paths
+                .iter()
+                .all(|b| b.transitions as usize == b.domains.len());
+            assert_eq!(case_i, it.all_case_i(), "case {case}");
+        }
+    }
+
+    #[test]
+    fn a_thousand_roots_are_carried_in_few_classes() {
+        // Alternating Case I crossings: 2¹⁰⁰⁰ paths, 16 classes at most at every root.
+        let roots: Vec<Root> = (0..1000)
+            .map(|j| {
+                let theta = if j % 2 == 0 { 0.8 } else { -0.8 };
+                Root {
+                    tau: j as f64,
+                    theta,
+                    rho: 0.2 * (j as f64).sin(),
+                }
+            })
+            .collect();
+        let it = propagate(Domain::D1, 0.3, roots).unwrap();
+        assert!(it.branches.len() <= 16, "{}", it.branches.len());
+        assert!(it.all_case_i());
+        let total: f64 = DOMAINS.iter().map(|&d| it.final_probability(d)).sum();
+        assert!((total - 1.0).abs() < 1e-9);
+        assert_eq!(it.at_roots.len(), 1000);
+        // After an even number of crossings the points are above the separatrix again.
+        assert_eq!(
+            it.final_probability(Domain::D2) + it.final_probability(Domain::D3),
+            0.0
+        );
     }
 
     #[test]
