@@ -48,6 +48,11 @@ pub fn main() -> ExitCode {
         .collect();
     let (cli, settings) = match parse(&args) {
         Ok(x) => x,
+        Err(e) if e.use_stderr() => {
+            // clap quotes a bad value whole: a long one is cut, as every message cuts it.
+            eprint!("{}", elide_words(&e.render().to_string()));
+            return ExitCode::from(2);
+        }
         Err(e) => e.exit(),
     };
     let mut prov = Provenance::new(args.join(" "), settings);
@@ -70,6 +75,23 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// `text` with every word longer than [`overturn::text::QUOTE_MAX`] cut by
+/// [`overturn::text::elide`] (its spaces and line breaks kept).
+fn elide_words(text: &str) -> String {
+    text.split_inclusive([' ', '\n'])
+        .map(|w| {
+            let bare = w.trim_end_matches([' ', '\n']);
+            let inner = bare.trim_matches('\'');
+            if inner.chars().count() > overturn::text::QUOTE_MAX {
+                let q = if bare.starts_with('\'') { "'" } else { "" };
+                format!("{q}{}{q}{}", overturn::text::elide(inner), &w[bare.len()..])
+            } else {
+                w.to_owned()
+            }
+        })
+        .collect()
 }
 
 /// Parses a command line, and lists every argument of its subcommand with its value (given or
