@@ -104,15 +104,27 @@ fn reduced_rejects_bad_flags() {
         (vec!["--integrator", "fixed", "--dt", "1e6"], "exceeds"),
         (vec!["--rtol", "1e-20"], "--rtol 1e-20: must lie in"),
         (vec!["--rows", "100000000"], "--rows 100000000"),
+        (vec!["--rows", "0"], "--rows 0: must lie in [1, 10000000]"),
+        // An ε whose DOP853 run would take ~10⁹ steps or more: refused before it starts.
+        (
+            vec!["--eps", "1e-9"],
+            "DOP853 would take about 1.600692e9 steps",
+        ),
+        (vec!["--eps", "1e-300"], "over its limit 1e9"),
     ] {
+        let out = tempfile::tempdir().unwrap();
+        let dir = out.path().join("o");
         let o = bin()
             .arg("reduced")
             .arg(&path)
             .args(&args)
+            .arg("--out")
+            .arg(&dir)
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{args:?} accepted");
+        assert!(!dir.exists(), "{args:?}: a refused run created its folder");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert!(
             err.contains(fragment),

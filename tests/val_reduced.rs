@@ -424,3 +424,63 @@ fn val_frozen_body_against_exact_euler_poinsot() {
         }
     }
 }
+
+/// DOP853's work estimated from the horizon in fast time
+/// ([`overturn::reduced::dop853_steps_estimate`], what refuses an infeasible run before it
+/// starts) is within a factor 3 of the steps the shipped bodies take at every accepted
+/// tolerance: it refuses no run under a third of the limit and waves through none over three
+/// times it (the run stops at the limit anyway).
+#[test]
+fn dop853_work_estimate_is_within_a_factor_3_of_the_steps_taken() {
+    use overturn::reduced::dop853_steps_estimate;
+    for name in [
+        "rotor_case1.toml",
+        "symmetric.toml",
+        "wobble.toml",
+        "planet.toml",
+        "rotor_case2.toml",
+    ] {
+        let body = shipped(name);
+        let model = MassModel::new(&body).unwrap();
+        let eps = body.spec.experiment.epsilon;
+        let lv = Liouville::new(&model, eps).unwrap();
+        let g0 = body.initial_g();
+        let t_end = model.horizon() / eps;
+        for rtol in [1e-12, 1e-8, 1e-4, 1e-2] {
+            let opts = RunOptions {
+                t_end,
+                rows: None,
+                stop_at_first_crossing: false,
+                integrator: Integrator::Dop853 { rtol, atol: rtol },
+            };
+            let steps = run(&lv, &g0, &opts).unwrap().steps as f64;
+            let (estimate, _) = dop853_steps_estimate(&lv, &g0, t_end, (rtol, rtol)).unwrap();
+            assert!(
+                estimate <= 3.0 * steps && estimate >= steps / 3.0,
+                "{name} rtol {rtol:e}: estimate {estimate} against {steps} steps"
+            );
+        }
+    }
+}
+
+/// A run whose estimated work is over the limit is refused before its first step, naming the
+/// estimate and the limit.
+#[test]
+fn an_infeasible_dop853_run_is_refused_before_it_starts() {
+    let body = shipped("rotor_case1.toml");
+    let model = MassModel::new(&body).unwrap();
+    let lv = Liouville::new(&model, 1e-9).unwrap();
+    let opts = RunOptions {
+        t_end: model.horizon() / 1e-9,
+        rows: Some(10),
+        stop_at_first_crossing: false,
+        integrator: DOP,
+    };
+    let e = run(&lv, &body.initial_g(), &opts).unwrap_err();
+    assert_eq!(e.kind(), "reduced.infeasible");
+    let text = e.to_string();
+    assert!(
+        text.contains("over its limit 1e9") && text.contains("t_end = 1e9"),
+        "{text}"
+    );
+}

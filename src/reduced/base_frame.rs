@@ -82,6 +82,6 @@ pub fn principal_g_via_base_frame(
             }
             false
         })
-        .map_err(super::dop853_error)?;
+        .map_err(|e| super::dop853_error(e, t_end, solver.max_steps))?;
     Ok(out)
 }

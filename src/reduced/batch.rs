@@ -215,33 +215,24 @@ fn classify(g1: f64, g3: f64, s: &Stage) -> (f64, Option<Domain>) {
 /// Largest number of steps of one run accepted (a guard against a step that would not end).
 pub const MAX_STEPS: f64 = 1e10;
 
-/// Integrates every initial G of `g0` (principal axes at t = 0) from t = 0 to `t_end` with
-/// classical RK4 at a step of at most `dt`, in lock-step batches of [`BATCH`], and returns one
-/// outcome per trajectory, in order.
-pub fn integrate(
-    lv: &Liouville,
-    g0: &[[f64; 3]],
-    t_end: f64,
-    dt: f64,
-) -> Result<Vec<Outcome>, ReducedError> {
+/// Checks a batched run's settings before any step: the step `dt` in (0, 0.5·C/|G|] for
+/// the largest |G| `g_max`, `t_end` finite and positive, and the steps within [`MAX_STEPS`];
+/// returns the number of steps.
+pub fn check(lv: &Liouville, g_max: f64, t_end: f64, dt: f64) -> Result<f64, ReducedError> {
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(ReducedError::from(SettingError::new(
+        return Err(ReducedError::from(SettingError::number(
             "dt",
-            format!("{:e}", dt),
-            format!("must lie in {}", "(0, 0.5·C/|G|]"),
+            dt,
+            "must lie in (0, 0.5·C/|G|]",
         )));
     }
     if !(t_end.is_finite() && t_end > 0.0) {
-        return Err(ReducedError::from(SettingError::new(
+        return Err(ReducedError::from(SettingError::number(
             "t_end",
-            format!("{:e}", t_end),
-            format!("must lie in {}", "(0, ∞)"),
+            t_end,
+            "must lie in (0, ∞)",
         )));
     }
-    let g_max = g0
-        .iter()
-        .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
-        .fold(0.0, f64::max);
     let rot = crate::reduced::rotation_time(&lv.table, g_max);
     if g_max > 0.0 {
         let max = crate::reduced::MAX_DT_FRACTION * rot;
@@ -258,6 +249,24 @@ pub fn integrate(
             max: MAX_STEPS,
         });
     }
+    Ok(n_steps)
+}
+
+/// Integrates every initial G of `g0` (principal axes at t = 0) from t = 0 to `t_end` with
+/// classical RK4 at a step of at most `dt`, in lock-step batches of [`BATCH`], and returns one
+/// outcome per trajectory, in order.
+pub fn integrate(
+    lv: &Liouville,
+    g0: &[[f64; 3]],
+    t_end: f64,
+    dt: f64,
+) -> Result<Vec<Outcome>, ReducedError> {
+    let g_max = g0
+        .iter()
+        .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+        .fold(0.0, f64::max);
+    let n_steps = check(lv, g_max, t_end, dt)?;
+    let rot = crate::reduced::rotation_time(&lv.table, g_max);
     let mut out = Vec::with_capacity(g0.len());
     let mut blocks = Vec::with_capacity(BATCH / LANES);
     for chunk in g0.chunks(BATCH) {

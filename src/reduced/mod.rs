@@ -34,6 +34,7 @@ use crate::mass_geometry::GeometryError;
 use crate::mass_geometry::MassModel;
 use crate::rigid_body::{classify, Domain};
 use crate::setting::SettingError;
+use crate::text::short;
 pub use record::{Recorder, TrajectoryRow, Transition};
 pub use splitting::Composition;
 pub use table::{Frozen, SlowTable};
@@ -163,25 +164,41 @@ pub enum ReducedError {
     #[error(transparent)]
     Setting(#[from] crate::setting::SettingError),
     /// The initial point lies exactly on a separatrix.
-    #[error("initial point G = {g:?} lies on a separatrix")]
+    #[error("initial point G = ({}, {}, {}) lies on a separatrix", short(g[0]), short(g[1]), short(g[2]))]
     OnSeparatrix {
         /// The point.
         g: [f64; 3],
     },
     /// DOP853's step size fell below the round-off of t.
-    #[error("DOP853: step size underflow at t = {t}")]
+    #[error("DOP853: step size underflow at t = {}", short(*t))]
     StepSizeUnderflow {
         /// Time reached.
         t: f64,
     },
-    /// DOP853 exhausted its step budget.
-    #[error("DOP853: step budget exhausted at t = {t}")]
+    /// DOP853 took its limit of steps before the end.
+    #[error("DOP853: stopped at t = {} of {} after {} steps, its limit", short(*t), short(*t_end), short(*max as f64))]
     StepBudget {
         /// Time reached.
         t: f64,
+        /// The end time asked for.
+        t_end: f64,
+        /// The limit of steps.
+        max: usize,
+    },
+    /// A DOP853 run whose work is infeasible, refused before it starts.
+    #[error("DOP853 would take about {} steps to t_end = {} ({} steps per time unit over its first {} at rtol {}), over its limit {}: the run is too long for one adaptive trajectory (a larger ε shortens it)", short(*steps), short(*t_end), short(*per_time), DOP853_PROBE_STEPS, short(*rtol), short(DOP853_MAX_STEPS as f64))]
+    Infeasible {
+        /// The steps estimated ([`dop853_steps_estimate`]).
+        steps: f64,
+        /// The end time.
+        t_end: f64,
+        /// The steps per time unit measured.
+        per_time: f64,
+        /// The relative tolerance.
+        rtol: f64,
     },
     /// A fixed step too large for the body's rotation.
-    #[error("dt = {dt} exceeds {max} (0.5·C/|G|, the time scale of the fastest rotation)")]
+    #[error("dt = {}: exceeds {} (0.5·C/|G|, the time scale of the fastest rotation)", short(*dt), short(*max))]
     StepTooLarge {
         /// The step asked for.
         dt: f64,
@@ -189,7 +206,7 @@ pub enum ReducedError {
         max: f64,
     },
     /// A fixed step so small that the run would never end.
-    #[error("{steps:e} fixed steps exceed the limit {max:e}: dt is too small for t_end")]
+    #[error("{} fixed steps exceed the limit {}: dt is too small for t_end", short(*steps), short(*max))]
     TooManySteps {
         /// Steps needed.
         steps: f64,
@@ -197,7 +214,7 @@ pub enum ReducedError {
         max: f64,
     },
     /// The state stopped being finite.
-    #[error("state not finite at t = {t}")]
+    #[error("state not finite at t = {}", short(*t))]
     NotFinite {
         /// Time.
         t: f64,
@@ -214,6 +231,7 @@ impl ReducedError {
             ReducedError::OnSeparatrix { .. } => "reduced.on_separatrix",
             ReducedError::StepSizeUnderflow { .. } => "reduced.step_size_underflow",
             ReducedError::StepBudget { .. } => "reduced.step_budget",
+            ReducedError::Infeasible { .. } => "reduced.infeasible",
             ReducedError::StepTooLarge { .. } => "reduced.step_too_large",
             ReducedError::TooManySteps { .. } => "reduced.too_many_steps",
             ReducedError::NotFinite { .. } => "reduced.not_finite",
@@ -255,8 +273,60 @@ impl Run {
     }
 }
 
-/// Integrates the Liouville equation from `g0` (principal axes, t = 0).
-pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Run, ReducedError> {
+/// Largest number of DOP853 steps of one trajectory: 10⁹ steps take about half an hour here
+/// (7e5 steps/s on rotor_case1 at rtol 1e-12), the same order as the fixed-step engines'
+/// limits ([`MAX_STEPS`], [`batch::MAX_STEPS`], [`crate::full::MAX_STEPS`]); a run
+/// estimated beyond it is refused before it starts, and one that reaches it stops.
+pub const DOP853_MAX_STEPS: usize = 1_000_000_000;
+
+/// Steps of the probe that estimates a DOP853 run's work: the rate of its second half (past
+/// the initial step's growth, at most 6× per step) times the horizon. 200 steps cost ~0.3 ms.
+pub const DOP853_PROBE_STEPS: usize = 200;
+
+/// Estimated DOP853 steps of a run from `g0` to `t_end` at tolerances (rtol, atol·|G0|),
+/// from its horizon in fast time: the steps per time unit of a probe of
+/// [`DOP853_PROBE_STEPS`] steps (its second half) times t_end (exact when the probe
+/// reaches t_end). Returns the estimate and the rate; the probe's failure is the run's.
+pub fn dop853_steps_estimate(
+    model: &Liouville,
+    g0: &Vector3<f64>,
+    t_end: f64,
+    (rtol, atol): (f64, f64),
+) -> Result<(f64, f64), ReducedError> {
+    let solver = dop853::Dop853 {
+        rtol,
+        atol: atol * g0.norm(),
+        h_max: f64::INFINITY,
+        max_steps: 4 * DOP853_PROBE_STEPS,
+    };
+    let rhs = |t: f64, y: &[f64; 3]| model.rhs(t, y);
+    let (mut n, mut t_half, mut t_last) = (0, 0.0, 0.0);
+    let mut on_step = |st: &dop853::Step| {
+        n += 1;
+        t_last = st.t1;
+        if n == DOP853_PROBE_STEPS / 2 {
+            t_half = st.t1;
+        }
+        n >= DOP853_PROBE_STEPS
+    };
+    solver
+        .integrate(&rhs, 0.0, [g0.x, g0.y, g0.z], t_end, &mut on_step)
+        .map_err(|e| dop853_error(e, t_end, solver.max_steps))?;
+    if n < DOP853_PROBE_STEPS || t_last >= t_end {
+        return Ok((n as f64, n as f64 / t_end));
+    }
+    let rate = (DOP853_PROBE_STEPS / 2) as f64 / (t_last - t_half);
+    Ok((n as f64 + rate * (t_end - t_last), rate))
+}
+
+/// Estimated DOP853 steps above which a run shows its progress (about a second here).
+pub const DOP853_PROGRESS_FROM: f64 = 1e6;
+
+/// Checks every setting of a run from `g0` on `model` before any step: the end time, the
+/// rows, and the integrator's (the fixed step's size and count, DOP853's tolerances and its
+/// estimated work against [`DOP853_MAX_STEPS`]). [`run`] calls it; an ensemble calls it once
+/// before its first sample.
+pub fn check(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<(), ReducedError> {
     crate::setting::positive("t_end", opts.t_end)?;
     if let Some(n) = opts.rows {
         if n == 0 || n > MAX_ROWS {
@@ -267,6 +337,57 @@ pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Ru
             )));
         }
     }
+    match opts.integrator {
+        Integrator::Fixed { dt, .. } => {
+            crate::setting::positive("dt", dt)?;
+            let max = MAX_DT_FRACTION * rotation_time(&model.table, g0.norm());
+            if dt > max {
+                return Err(ReducedError::StepTooLarge { dt, max });
+            }
+            fixed_steps(opts, dt)?;
+        }
+        Integrator::Dop853 { rtol, atol } => {
+            if !(RTOL_RANGE.0..=RTOL_RANGE.1).contains(&rtol) {
+                return Err(ReducedError::from(SettingError::number(
+                    "rtol",
+                    rtol,
+                    format!(
+                        "must lie in [{}, {}]",
+                        short(RTOL_RANGE.0),
+                        short(RTOL_RANGE.1)
+                    ),
+                )));
+            }
+            crate::setting::positive("atol", atol)?;
+            let (steps, per_time) = dop853_steps_estimate(model, g0, opts.t_end, (rtol, atol))?;
+            if steps > DOP853_MAX_STEPS as f64 {
+                return Err(ReducedError::Infeasible {
+                    steps,
+                    t_end: opts.t_end,
+                    per_time,
+                    rtol,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Integrates the Liouville equation from `g0` (principal axes, t = 0).
+pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Run, ReducedError> {
+    run_observed(model, g0, opts, &|_, _| {})
+}
+
+/// [`run`], reporting its progress to `progress` in thousandths of [0, t_end] (announced as
+/// (0, 1000) once, then (k, 0) as they pass) when DOP853 is estimated to take more than
+/// [`DOP853_PROGRESS_FROM`] steps.
+pub fn run_observed(
+    model: &Liouville,
+    g0: &Vector3<f64>,
+    opts: &RunOptions,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<Run, ReducedError> {
+    check(model, g0, opts)?;
     let g = [g0.x, g0.y, g0.z];
     let fr0 = model.frozen(0.0);
     let start = classify(&fr0.moments, g0).ok_or(ReducedError::OnSeparatrix { g })?;
@@ -279,24 +400,12 @@ pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Ru
         opts.stop_at_first_crossing,
     );
     let (t_final, g_final, steps, evaluations) = match opts.integrator {
-        Integrator::Fixed { dt, scheme } => {
-            crate::setting::positive("dt", dt)?;
-            let max = MAX_DT_FRACTION * rotation_time(&model.table, g0.norm());
-            if dt > max {
-                return Err(ReducedError::StepTooLarge { dt, max });
-            }
-            run_fixed(model, g, opts, dt, scheme, &mut rec)?
-        }
+        Integrator::Fixed { dt, scheme } => run_fixed(model, g, opts, dt, scheme, &mut rec)?,
         Integrator::Dop853 { rtol, atol } => {
-            if !(RTOL_RANGE.0..=RTOL_RANGE.1).contains(&rtol) {
-                return Err(ReducedError::from(SettingError::new(
-                    "rtol",
-                    format!("{:e}", rtol),
-                    format!("must lie in {}", "[2.2e-15, 1e-2]"),
-                )));
-            }
-            crate::setting::positive("atol", atol)?;
-            run_dop853(model, g, opts, rtol, atol * g0.norm(), &mut rec)?
+            let (estimate, _) = dop853_steps_estimate(model, g0, opts.t_end, (rtol, atol))?;
+            let long = estimate > DOP853_PROGRESS_FROM;
+            let progress = long.then_some(progress);
+            run_dop853(model, g, opts, (rtol, atol * g0.norm()), &mut rec, progress)?
         }
     };
     Ok(Run {
@@ -311,6 +420,19 @@ pub fn run(model: &Liouville, g0: &Vector3<f64>, opts: &RunOptions) -> Result<Ru
         steps,
         evaluations,
     })
+}
+
+/// The fixed steps per sample interval of a run at step `dt`, within [`MAX_STEPS`].
+fn fixed_steps(opts: &RunOptions, dt: f64) -> Result<usize, ReducedError> {
+    let per_interval = opts.rows.unwrap_or(1);
+    let steps_per = (opts.t_end / (per_interval as f64 * dt)).ceil().max(1.0);
+    if steps_per * per_interval as f64 > MAX_STEPS {
+        return Err(ReducedError::TooManySteps {
+            steps: steps_per * per_interval as f64,
+            max: MAX_STEPS,
+        });
+    }
+    Ok(steps_per as usize)
 }
 
 /// Cubic Hermite interpolation on [t0, t1] from the end values and derivatives.
@@ -351,14 +473,7 @@ fn run_fixed(
     let weights = scheme.weights();
     // A whole number of steps per sample interval; the step shortened to fit.
     let per_interval = opts.rows.unwrap_or(1);
-    let steps_per = (opts.t_end / (per_interval as f64 * dt)).ceil().max(1.0);
-    if steps_per * per_interval as f64 > MAX_STEPS {
-        return Err(ReducedError::TooManySteps {
-            steps: steps_per * per_interval as f64,
-            max: MAX_STEPS,
-        });
-    }
-    let steps_per = steps_per as usize;
+    let steps_per = fixed_steps(opts, dt)?;
     let n_steps = steps_per * per_interval;
     let h = opts.t_end / n_steps as f64;
     let frozen = |tau: f64| model.frozen(tau);
@@ -394,38 +509,52 @@ fn run_fixed(
     Ok((t, g, n_steps, n_steps * weights.len()))
 }
 
-/// The solver's failure as ours.
-pub(crate) fn dop853_error(e: dop853::Failure) -> ReducedError {
+/// The solver's failure as ours (`t_end` and `max`: the run's end and step limit).
+pub(crate) fn dop853_error(e: dop853::Failure, t_end: f64, max: usize) -> ReducedError {
     match e {
         dop853::Failure::NotFinite { t } => ReducedError::NotFinite { t },
         dop853::Failure::StepSizeUnderflow { t } => ReducedError::StepSizeUnderflow { t },
-        dop853::Failure::TooManySteps { t } => ReducedError::StepBudget { t },
+        dop853::Failure::TooManySteps { t } => ReducedError::StepBudget { t, t_end, max },
     }
 }
 
-/// Step budget of DOP853: far above what any run of the shipped bodies needs (about 60 steps
-/// per rotation period at rtol 1e-12), so that hitting it signals a problem, not a long run.
+/// Step budget of DOP853 per time unit: far above what any run of the shipped bodies needs
+/// (about 1.4 steps per time unit at rtol 1e-12), so that hitting it signals a problem, not
+/// a long run; never above [`DOP853_MAX_STEPS`].
 const DOP853_STEPS_PER_TIME_UNIT: f64 = 1e4;
 
 fn run_dop853(
     model: &Liouville,
     g: [f64; 3],
     opts: &RunOptions,
-    rtol: f64,
-    atol: f64,
+    (rtol, atol): (f64, f64),
     rec: &mut Recorder,
+    progress: Option<crate::full::StepProgress<'_>>,
 ) -> Result<Outcome, ReducedError> {
+    let max_steps =
+        ((DOP853_STEPS_PER_TIME_UNIT * opts.t_end).max(1e5) as usize).min(DOP853_MAX_STEPS);
     let solver = dop853::Dop853 {
         rtol,
         atol,
         h_max: f64::INFINITY,
-        max_steps: (DOP853_STEPS_PER_TIME_UNIT * opts.t_end).max(1e5) as usize,
+        max_steps,
     };
     let rhs = |t: f64, y: &[f64; 3]| model.rhs(t, y);
     let frozen = |tau: f64| model.frozen(tau);
     let mut last = (0.0, g);
+    if let Some(p) = progress {
+        p(0, PROGRESS_PARTS);
+    }
+    let mut part = 0;
     let mut on_step = |st: &dop853::Step| {
         last = (st.t1, st.y1);
+        if let Some(p) = progress {
+            let now = ((st.t1 / opts.t_end) * PROGRESS_PARTS as f64) as u64;
+            if now > part {
+                p(now.min(PROGRESS_PARTS) - part.min(PROGRESS_PARTS), 0);
+                part = now;
+            }
+        }
         for ts in rec.sample_times(st.t0, st.t1) {
             let y = if ts == st.t1 { st.y1 } else { st.dense(ts) };
             rec.push_sample(ts, &y, &model.frozen(model.eps * ts));
@@ -435,7 +564,10 @@ fn run_dop853(
     };
     let stats = solver
         .integrate(&rhs, 0.0, g, opts.t_end, &mut on_step)
-        .map_err(dop853_error)?;
+        .map_err(|e| dop853_error(e, opts.t_end, max_steps))?;
     let (t_final, g_final) = last;
     Ok((t_final, g_final, stats.accepted, stats.evaluations))
 }
+
+/// The parts of [0, t_end] a long DOP853 run reports its progress in.
+const PROGRESS_PARTS: u64 = 1000;

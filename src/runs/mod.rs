@@ -75,7 +75,7 @@ impl Run {
     pub fn execute(&self, prov: &mut Provenance, cx: &Context<'_>) -> Result<Outcome, RunError> {
         Ok(match self {
             Run::Predict(r) => Outcome::Predict(r.execute(prov)?),
-            Run::Reduced(r) => Outcome::Reduced(r.execute(prov)?),
+            Run::Reduced(r) => Outcome::Reduced(r.execute(prov, cx.observer)?),
             Run::Full(r) => Outcome::Full(r.execute(prov, cx.observer)?),
             Run::Compare(r) => Outcome::Compare(r.execute(prov, cx.observer)?),
             Run::Capture(r) => Outcome::Capture(r.execute(prov, cx)?),

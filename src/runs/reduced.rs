@@ -3,7 +3,7 @@
 //! One run of the reduced (Liouville) model from the body's initial point to τ = K, against
 //! the prediction.
 
-use super::{checked_eps, load_body, wrote, RunError};
+use super::{checked_eps, load_body, wrote, Observer, RunError};
 use crate::body::Body;
 use crate::mass_geometry::MassModel;
 use crate::output::{OutputError, Provenance};
@@ -40,7 +40,7 @@ pub struct Reduced {
     pub eps: Option<f64>,
     /// The integrator.
     pub integrator: ReducedIntegrator,
-    /// Rows of the trajectory table over [0, K] (0: none).
+    /// Rows of the trajectory table over [0, K], in [1, [`crate::reduced::MAX_ROWS`]].
     pub rows: usize,
     /// The output folder.
     pub out: PathBuf,
@@ -56,8 +56,14 @@ pub struct ReducedOutcome {
 }
 
 impl Reduced {
-    /// Integrates and writes the trajectory, its transitions and its summary.
-    pub fn execute(&self, prov: &mut Provenance) -> Result<ReducedOutcome, RunError> {
+    /// Integrates and writes the trajectory, its transitions and its summary; a long run
+    /// shows its progress to `observer`.
+    pub fn execute(
+        &self,
+        prov: &mut Provenance,
+        observer: &dyn Observer,
+    ) -> Result<ReducedOutcome, RunError> {
+        crate::setting::count("rows", self.rows, 1, crate::reduced::MAX_ROWS)?;
         let b = load_body(&self.body, prov)?;
         let eps = checked_eps("eps", b.epsilon_or(self.eps))?;
         prov.resolve("epsilon", eps);
@@ -73,8 +79,11 @@ impl Reduced {
                 Integrator::Fixed { dt, scheme }
             }
         };
-        let run =
-            reduced_body(&b, eps, integ, self.rows).map_err(|e| RunError::at(&self.body, e))?;
+        let message = format!("{}: reduced model", b.name);
+        let run = super::counting_steps(observer, "thousandths of [0, K]", &message, |p| {
+            reduced_body_observed(&b, eps, integ, self.rows, p)
+        })
+        .map_err(|e| RunError::at(&self.body, e))?;
         let files = run.write_tables(&self.out, prov)?.to_vec();
         Ok(ReducedOutcome { run, files })
     }
@@ -108,7 +117,19 @@ pub fn reduced_body(
     integrator: crate::reduced::Integrator,
     samples: usize,
 ) -> Result<ReducedRun, Error> {
-    use crate::reduced::{run, Integrator, Liouville, RunOptions};
+    reduced_body_observed(body, eps, integrator, samples, &|_, _| {})
+}
+
+/// [`reduced_body`], a long DOP853 run reporting its progress to `progress`
+/// ([`crate::reduced::run_observed`]).
+pub fn reduced_body_observed(
+    body: &Body,
+    eps: f64,
+    integrator: crate::reduced::Integrator,
+    samples: usize,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<ReducedRun, Error> {
+    use crate::reduced::{run_observed, Integrator, Liouville, RunOptions};
     let model = MassModel::new(body)?;
     let g0 = body.initial_g();
     let prediction = predict(&model, &g0)?;
@@ -121,7 +142,7 @@ pub fn reduced_body(
         integrator,
     };
     let clock = std::time::Instant::now();
-    let r = run(&liouville, &g0, &opts)?;
+    let r = run_observed(&liouville, &g0, &opts, progress)?;
     let wall_seconds = clock.elapsed().as_secs_f64();
     let (name, step_or_rtol) = match integrator {
         Integrator::Dop853 { rtol, .. } => ("dop853", rtol),

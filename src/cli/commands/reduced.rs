@@ -28,7 +28,7 @@ pub(crate) struct Args {
     /// Composition of the fixed-step splitting.
     #[arg(long, value_enum, default_value_t = SchemeArg::from(overturn::reduced::FIXED_DEFAULT_SCHEME))]
     pub(crate) scheme: SchemeArg,
-    /// Number of output rows of the trajectory over [0, K] (0: none).
+    /// Number of output rows of the trajectory over [0, K] (at least 1).
     #[arg(long, default_value_t = overturn::runs::reduced::REDUCED_DEFAULT_SAMPLES)]
     pub(crate) rows: usize,
     /// Output directory.
@@ -59,7 +59,6 @@ impl Args {
 
 /// Integrates and prints the summary.
 pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
-    let outcome = a.run().execute(prov)?;
-    super::show(quiet, &outcome);
-    Ok(())
+    let run = a.run();
+    super::with_context(quiet, |cx| run.execute(prov, cx.observer))
 }
