@@ -58,6 +58,63 @@ fn capture_rejects_bad_arguments() {
     }
 }
 
+/// Settings that would stop every sample (checked once, before the first chunk): refused
+/// with their reason, no file left behind, and no advice to resume.
+#[test]
+fn settings_that_would_fail_every_sample_are_refused_before_any_file() {
+    for (body, args, fragment) in [
+        (
+            "rotor_case1",
+            &["--engine", "reduced", "--rtol", "10"][..],
+            "--rtol 10: must lie in",
+        ),
+        (
+            "rotor_case1",
+            &["--engine", "rapier", "--full-dt", "1e308"][..],
+            "--full-dt 1e308: exceeds its limit",
+        ),
+        (
+            "rotor_case1",
+            &["--engine", "rapier", "--full-dt", "1e-12"][..],
+            "--full-dt 1e-12: rapier would take 1e15 substeps",
+        ),
+        (
+            "abstract_linear",
+            &["--engine", "rapier"][..],
+            "an abstract body",
+        ),
+        (
+            "rotor_case1",
+            &["--engine", "reduced", "--eps", "1e-9"][..],
+            "DOP853 would take about",
+        ),
+        (
+            "rotor_case1",
+            &["--engine", "batch", "--dt", "1e-300"][..],
+            "fixed steps exceed the limit 1e10",
+        ),
+    ] {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("o");
+        let o = bin()
+            .arg("capture")
+            .arg(common::body_file(body))
+            .args(args)
+            .args(["--samples", "8", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(fragment),
+            "{args:?}: {fragment:?} not in {err}"
+        );
+        assert!(!err.contains("--resume"), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?}: a refused run left files");
+    }
+}
+
 #[test]
 fn capture_writes_samples_and_the_summary_table() {
     let out = tempfile::tempdir().unwrap();

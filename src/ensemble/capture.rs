@@ -60,6 +60,8 @@ pub fn measure_streaming(
     check_resumable(body, eps, opts, done_before)?;
     let model = MassModel::new(body)?;
     let setup = Setup::new(body, &model, eps, opts)?;
+    setup.check_engine(opts)?;
+    setup.check_engine(opts)?;
     let capture = setup.paper_capture()?;
     let done = AtomicUsize::new(0);
     let mut tally = Tally::new(opts.sampling);
@@ -119,6 +121,14 @@ pub fn measure_range(
     Ranges::new(body, &model, opts)?.compute(range, progress, sink)
 }
 
+/// Checks the ensemble `opts` on `body` before its first sample ([`Setup::check_engine`]):
+/// what would stop every sample refuses the run before any file is written.
+pub fn preflight(body: &Body, opts: &EnsembleOptions) -> Result<(), EnsembleError> {
+    let eps = opts.checked(body)?;
+    let model = MassModel::new(body)?;
+    Setup::new(body, &model, eps, opts)?.check_engine(opts)
+}
+
 /// Ranges of one ensemble computed one after another with its set-up made once (the mass
 /// model, the slow table, the prediction at M): what an MPI rank does with its chunks. Build
 /// the [`MassModel`] of `body` first; [`measure_range`] is one range of it.
@@ -137,6 +147,7 @@ impl<'a> Ranges<'a> {
         let eps = opts.checked(body)?;
         let setup = Setup::new(body, model, eps, opts)?;
         setup.paper_capture()?;
+        setup.check_engine(opts)?;
         Ok(Ranges { setup, opts: *opts })
     }
 
@@ -265,6 +276,60 @@ impl<'a> Setup<'a> {
             ),
             predictor: Predictor::new(model, g_norm)?,
         })
+    }
+
+    /// Every setting of the engine checked once, on the disc's centre, before the first
+    /// sample: a setting that would stop every sample (a tolerance out of range, a step too
+    /// large or too small, DOP853's work over its limit, a body the rapier model cannot
+    /// build, rapier's substeps over their limit) refuses the run with its reason, before any
+    /// file is written.
+    pub(crate) fn check_engine(&self, opts: &EnsembleOptions) -> Result<(), EnsembleError> {
+        let g0 = self.body.initial_g();
+        match opts.engine {
+            Engine::Reduced => crate::reduced::check(
+                &self.liouville,
+                &g0,
+                &RunOptions {
+                    t_end: self.t_end,
+                    rows: None,
+                    stop_at_first_crossing: false,
+                    integrator: opts.reduced,
+                },
+            )?,
+            Engine::Rapier => {
+                // rapier's step is the ensemble's `full_dt`.
+                let named = |e: crate::rapier::RapierError| match e {
+                    crate::rapier::RapierError::Setting(s) if s.setting == "dt" => {
+                        EnsembleError::from(SettingError {
+                            setting: "full_dt",
+                            ..s
+                        })
+                    }
+                    e => EnsembleError::from(e),
+                };
+                crate::rapier::RapierModel::batch(self.body, self.eps, &[g0], opts.full)
+                    .map_err(named)?;
+                let substeps = crate::full::steps_per_sample(self.t_end, 1, opts.full.dt) as f64
+                    * opts.full.substeps as f64;
+                if substeps > crate::full::MAX_STEPS {
+                    return Err(EnsembleError::from(SettingError::number(
+                        "full_dt",
+                        opts.full.dt,
+                        format!(
+                            "rapier would take {} substeps to t_end = {}, over its limit {}",
+                            crate::text::short(substeps),
+                            crate::text::short(self.t_end),
+                            crate::text::short(crate::full::MAX_STEPS)
+                        ),
+                    )));
+                }
+            }
+            Engine::Batch => {
+                batch::check(&self.liouville, g0.norm(), self.t_end, self.batch_dt(opts))?;
+            }
+            Engine::Mujoco => {}
+        }
+        Ok(())
     }
 
     /// The paper's probabilities at M, which a capture run compares with.

@@ -177,6 +177,8 @@ impl SweepOptions {
                     body.with_spin_scale(point.spin_scale)
                 };
                 let eo = self.at(point, &bk)?;
+                // What would stop every sample, refused before any file is written.
+                crate::ensemble::capture::preflight(&bk, &eo)?;
                 Ok((point, bk, eo))
             })
             .collect()

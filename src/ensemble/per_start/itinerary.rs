@@ -179,6 +179,7 @@ pub fn itinerary_ensemble(
     let eps = opts.checked(body)?;
     let model = MassModel::new(body)?;
     let setup = Setup::new(body, &model, eps, opts)?;
+    setup.check_engine(opts)?;
     let mut samples = Vec::with_capacity(opts.samples);
     setup.compute(
         opts,

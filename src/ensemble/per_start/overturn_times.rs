@@ -120,6 +120,8 @@ impl OverturnSetup {
             stop_at_first_crossing: true,
             integrator,
         };
+        // What would stop every start, refused before the first.
+        crate::reduced::check(&liouville, &body.initial_g(), &opts)?;
         Ok(OverturnSetup {
             eps,
             model,
