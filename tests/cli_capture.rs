@@ -27,6 +27,16 @@ fn capture_rejects_bad_arguments() {
             "--sweep needs --values",
         ),
         (vec!["--threads", "0"], "rotor_case1.toml", "--threads 0"),
+        (
+            vec!["--threads", "4294967296"],
+            "rotor_case1.toml",
+            "--threads 4294967296: must lie in [1, 1024]",
+        ),
+        (
+            vec!["--threads", "1025", "--shard", "1/3"],
+            "rotor_case1.toml",
+            "--threads 1025: must lie in [1, 1024]",
+        ),
         (vec!["--samples", "0"], "rotor_case1.toml", "--samples 0"),
         (
             vec!["--sweep", "eps", "--values", "0.5,2"],

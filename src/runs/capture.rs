@@ -2,7 +2,7 @@
 //! one point or over an ε or spin sweep; whole, as one shard of a cluster run, or across MPI
 //! ranks.
 
-use super::{checked_eps, checked_threads, excludes, load_body, positive, Context, Run, RunError};
+use super::{checked_eps, excludes, load_body, positive, Context, Run, RunError};
 use crate::body::Body;
 use crate::ensemble::distribute::shard::Shard;
 use crate::ensemble::durable::sweep::{run_sweep, Point, ReducedChoice, SweepFiles, SweepOptions};
@@ -179,7 +179,6 @@ impl Capture {
         if self.engine == Engine::Mujoco && !cfg!(feature = "mujoco") {
             return Err(super::full::mujoco_not_built("engine"));
         }
-        checked_threads(self.threads)?;
         self.check_combinations()?;
         let mut ensemble = super::ensemble_options(
             self.samples,
@@ -344,7 +343,7 @@ impl Capture {
                 }
             }
         }
-        let plan = match self.plan(prov) {
+        let plan = match super::checked_threads(self.threads).and_then(|_| self.plan(prov)) {
             Ok(p) => p,
             Err(e) => {
                 give_up(&world, &e.to_string());

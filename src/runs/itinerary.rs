@@ -2,7 +2,7 @@
 //! against the predicted itinerary; the tables are written again after each ε.
 
 use super::capture::StartsChoice;
-use super::{checked_threads, eps_list, eps_text, load_body, wrote, Context, RunError};
+use super::{eps_list, eps_text, load_body, wrote, Context, RunError};
 use crate::ensemble::durable::sweep::Point;
 use crate::ensemble::{Engine, EnsembleOptions};
 use crate::output::Provenance;
@@ -53,7 +53,6 @@ impl Itinerary {
     ) -> Result<ItineraryOutcome, RunError> {
         let b = load_body(&self.body, prov)?;
         let eps = eps_list(&self.eps, &b)?;
-        checked_threads(self.threads)?;
         let ensemble = super::ensemble_options(
             self.samples,
             self.delta,

@@ -386,10 +386,23 @@ pub(crate) fn record_mujoco(prov: &mut Provenance) {
     }
 }
 
-/// Worker threads: none (all cores) or at least one.
+/// Most worker threads of one process: 4× the 256 hardware threads of the largest common
+/// nodes (2 × 128-core CPUs), where more threads only add their stacks (2 MiB of address space
+/// each: 2 GiB at the limit) and their scheduling. A fixed number, not a multiple of this
+/// machine's cores, so that a command line checked on one machine is valid on every other
+/// (a shard's header is set up again where it is merged).
+pub const MAX_THREADS: usize = 1024;
+
+/// Worker threads: none (all cores) or in [1, [`MAX_THREADS`]]. The one check of a thread
+/// count: [`pool`] makes it where the threads are made; the MPI path, which makes its pools
+/// per rank, makes it before it starts.
 pub fn checked_threads(threads: Option<usize>) -> Result<Option<usize>, RunError> {
     match threads {
-        Some(0) => Err(bad("threads", 0, "need at least one thread")),
+        Some(t) if !(1..=MAX_THREADS).contains(&t) => Err(bad(
+            "threads",
+            t,
+            &format!("must lie in [1, {MAX_THREADS}] (more threads than that only cost memory)"),
+        )),
         t => Ok(t),
     }
 }

@@ -2,8 +2,7 @@
 //! against each start's τ*, whole or as one shard.
 
 use super::{
-    checked_samples, checked_threads, eps_list, eps_text, load_body, positive, wrote, Context, Run,
-    RunError,
+    checked_samples, eps_list, eps_text, load_body, positive, wrote, Context, Run, RunError,
 };
 use crate::body::Body;
 use crate::ensemble::distribute::shard::Shard;
@@ -76,7 +75,6 @@ impl OverturnTimes {
         let eps = eps_list(&self.eps, &b)?;
         checked_samples(self.samples, 2)?;
         positive("delta", self.delta)?;
-        checked_threads(self.threads)?;
         let dt = match self.dt {
             Some(dt) => dt,
             None => {

@@ -43,7 +43,8 @@ pub(crate) fn in_process<T>(
 where
     T: Send,
 {
-    crate::runs::checked_threads(threads)?;
+    // The threads checked where they are made, before any file.
+    let pool = crate::runs::pool(threads)?;
     for e in eps {
         crate::runs::checked_eps("eps", *e)?;
     }
@@ -63,7 +64,6 @@ where
         path: out.to_path_buf(),
         error,
     })?;
-    let pool = crate::runs::pool(threads)?;
     let prov: &crate::output::Provenance = prov;
     Ok(pool
         .install(|| measure(&loaded, prov))
