@@ -132,3 +132,62 @@ fn reduced_rejects_bad_flags() {
         );
     }
 }
+
+/// One writer per run for every command: a second `reduced` into the folder of one that holds
+/// its lock is refused naming the holder, and writes nothing; the first's lock gone, it runs.
+#[test]
+fn a_second_writer_into_one_folder_is_refused_naming_the_holder() {
+    let out = tempfile::tempdir().unwrap();
+    let lock = out.path().join("symmetric_reduced.lock");
+    let held = overturn::output::WriterLock::acquire(&lock, "reduced symmetric").unwrap();
+    let run = || {
+        bin()
+            .args(["reduced", "--eps", "4e-3", "--rows", "5"])
+            .arg(common::body_file("symmetric"))
+            .arg("--out")
+            .arg(out.path())
+            .output()
+            .unwrap()
+    };
+    let o = run();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("is held by another run (reduced symmetric: host ")
+            && err.contains(&format!("pid {}", std::process::id())),
+        "{err}"
+    );
+    let files: Vec<_> = std::fs::read_dir(out.path()).unwrap().collect();
+    assert_eq!(files.len(), 1, "the refused run wrote beside the lock");
+    drop(held);
+    let o = run();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!lock.exists(), "the lock file stays after the run");
+}
+
+/// `--out` naming a regular file: said so, naming it (not `File exists (os error 17)`).
+#[test]
+fn an_output_path_that_is_a_file_is_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("plain");
+    std::fs::write(&file, "x").unwrap();
+    for out in [file.clone(), file.join("below")] {
+        let o = bin()
+            .args(["reduced", "--eps", "4e-3", "--rows", "5"])
+            .arg(common::body_file("symmetric"))
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(&format!(
+                "{}: the output path is a file, not a folder",
+                file.display()
+            )),
+            "{err}"
+        );
+        assert!(!err.contains("os error"), "{err}");
+    }
+}

@@ -163,7 +163,8 @@ fn stage_hint(e: &Error) -> Option<&'static str> {
 }
 
 /// The hint of a run that another process holds.
-const LOCKED: &str = "wait for it, or stop it and continue with --resume";
+const LOCKED: &str =
+    "wait for it to finish, or stop it (a capture or a study then continues with --resume)";
 
 /// What the user can do about an ensemble's error.
 fn ensemble_hint(e: &EnsembleError) -> Option<&'static str> {

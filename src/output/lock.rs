@@ -22,6 +22,9 @@ const ATTEMPTS: usize = 8;
 pub struct WriterLock {
     file: File,
     path: PathBuf,
+    /// The outermost folder the lock created (none: its folder was there): removed with the
+    /// lock when empty, so that a run refused after taking its lock leaves nothing behind.
+    created: Option<PathBuf>,
 }
 
 /// This host's name, for the lock file.
@@ -59,8 +62,15 @@ impl WriterLock {
             path: path.to_path_buf(),
             error,
         };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(io)?;
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+        let created = dir.and_then(|d| {
+            d.ancestors()
+                .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+                .last()
+                .map(Path::to_path_buf)
+        });
+        if let Some(dir) = dir {
+            super::create_folder(dir)?;
         }
         for _ in 0..ATTEMPTS {
             let mut file = OpenOptions::new()
@@ -92,6 +102,7 @@ impl WriterLock {
             return Ok(WriterLock {
                 file,
                 path: path.to_path_buf(),
+                created,
             });
         }
         Err(OutputError::Locked {
@@ -112,6 +123,14 @@ impl Drop for WriterLock {
         // replaced once it gets the lock, and starts again.
         let _ = std::fs::remove_file(&self.path);
         let _ = self.file.unlock();
+        // The folders the lock made, innermost first, while empty (a run's files keep them).
+        if let Some(top) = &self.created {
+            for dir in self.path.ancestors().skip(1) {
+                if std::fs::remove_dir(dir).is_err() || dir == top.as_path() {
+                    break;
+                }
+            }
+        }
     }
 }
 

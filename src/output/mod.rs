@@ -14,7 +14,23 @@ pub use provenance::{BodyRecord, Entries, Provenance, Sidecar};
 pub use table::{read_csv, write_atomic, write_csv};
 pub use units::Row;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// Creates the output folder `dir` and its parents; a path (or a parent) that is a file is
+/// [`OutputError::NotAFolder`], naming it.
+pub fn create_folder(dir: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(|error| {
+        match dir.ancestors().find(|a| a.exists() && !a.is_dir()) {
+            Some(file) => OutputError::NotAFolder {
+                path: file.to_path_buf(),
+            },
+            None => OutputError::Io {
+                path: dir.to_path_buf(),
+                error,
+            },
+        }
+    })
+}
 
 /// Writing outputs.
 #[derive(Debug, thiserror::Error)]
@@ -62,6 +78,12 @@ pub enum OutputError {
         /// What is missing.
         why: String,
     },
+    /// An output folder whose path names a file that is not a folder.
+    #[error("{}: the output path is a file, not a folder (give --out a folder)", path.display())]
+    NotAFolder {
+        /// The path (the output folder, or the part of it that is a file).
+        path: PathBuf,
+    },
     /// A provenance sidecar that cannot be written or read.
     #[error("{}: {message}", path.display())]
     Sidecar {
@@ -82,6 +104,7 @@ impl OutputError {
             OutputError::Sidecar { .. } => "output.sidecar",
             OutputError::AlteredRow { .. } => "output.altered_row",
             OutputError::Unchecked { .. } => "output.unchecked",
+            OutputError::NotAFolder { .. } => "output.not_a_folder",
         }
     }
 }

@@ -66,6 +66,18 @@ fn body_at_eps(spec: &str) -> Result<(String, String), String> {
         .ok_or_else(|| format!("{spec}: give BODY@EPS"))
 }
 
+impl Args {
+    /// The output folder: --out, or its default for the engine.
+    pub(crate) fn out_dir(&self) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| {
+            PathBuf::from(match self.full_engine {
+                FullEngineArg::Rapier => "results/evidence",
+                FullEngineArg::Mujoco => "results/evidence_mujoco",
+            })
+        })
+    }
+}
+
 /// Runs (or lists) the plan's capture runs, then writes and prints the evidence.
 pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
     let engine = match a.full_engine {
@@ -73,12 +85,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         FullEngineArg::Mujoco => FullEngine::Mujoco,
     };
     let full_dt = ev::checked_full_dt(engine, a.full_dt)?;
-    let out = a.out.clone().unwrap_or_else(|| {
-        PathBuf::from(match engine {
-            FullEngine::Rapier => "results/evidence",
-            FullEngine::Mujoco => "results/evidence_mujoco",
-        })
-    });
+    let out = a.out_dir();
     overturn::runs::checked_threads(a.threads)?;
     let sizes = Sizes {
         samples: a.samples,

@@ -49,8 +49,47 @@ pub(crate) enum Command {
     OverturnTimes(overturn_times::Args),
 }
 
-/// Runs the parsed command line `cli` with the provenance `prov`.
+/// The writer's lock of a command that writes and takes none of its own: the lock file in its
+/// output folder, `<body>_<command>.lock` (the body by its file's stem) or `<command>.lock`,
+/// and what it guards. None for the commands whose runs hold their own
+/// ([`overturn::output::WriterLock`] in `capture`, `overturn-times`, `itinerary`, `merge`,
+/// their shards, `sampling-study` and `step-study`) and for those that write nothing.
+fn writer_lock(command: &Command) -> Option<(std::path::PathBuf, String)> {
+    use std::path::Path;
+    let of = |name: &str, body: &Path, out: &Path| {
+        let stem = body
+            .file_stem()
+            .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+        let what = format!("{name} {stem}");
+        (out.join(format!("{stem}_{name}.lock")), what)
+    };
+    let plain = |name: &str, out: &Path| (out.join(format!("{name}.lock")), name.to_owned());
+    Some(match command {
+        Command::Predict(a) => of("predict", &a.body, &a.out),
+        Command::Reduced(a) => of("reduced", &a.body, &a.out),
+        Command::Full(a) => of("full", &a.full.body, &a.out),
+        Command::Compare(a) => of("compare", &a.full.body, &a.out),
+        Command::ExportTable(a) => of("export-table", &a.body, &a.out),
+        Command::Export(a) => match &a.what {
+            export::What::Mjcf { body, out, .. } => of("export-mjcf", body, out),
+            export::What::InertiaTable { body, out, .. } => of("export-inertia", body, out),
+        },
+        Command::Figures(a) => plain("figures", &a.results),
+        Command::Paper(a) => plain("paper", &a.out_dir()),
+        Command::Evidence(a) if !a.commands => plain("evidence", &a.out_dir()),
+        Command::Convergence(a) if !a.commands => plain("convergence", &a.out),
+        _ => return None,
+    })
+}
+
+/// Runs the parsed command line `cli` with the provenance `prov`: every command that writes
+/// holds its run's writer lock for its whole life (one place for all: [`writer_lock`]), so
+/// a second writer of the same run into the same folder is refused naming the holder.
 pub(crate) fn exec(cli: &Cli, prov: &mut Provenance) -> Result<(), Failure> {
+    let _lock = match writer_lock(&cli.command) {
+        Some((path, what)) => Some(overturn::output::WriterLock::acquire(&path, &what)?),
+        None => None,
+    };
     let quiet = cli.quiet;
     match &cli.command {
         Command::Predict(a) => predict::exec(a, quiet, prov),

@@ -25,15 +25,22 @@ pub(crate) struct Args {
     pub(crate) bodies: PathBuf,
 }
 
+impl Args {
+    /// The output folder: --out, or its default.
+    pub(crate) fn out_dir(&self) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| {
+            PathBuf::from(if self.quick {
+                "target/paper-quick"
+            } else {
+                "results"
+            })
+        })
+    }
+}
+
 /// Runs every step of the paper pipeline in this process, then writes `OUT/README.md`.
 pub(crate) fn exec(a: &Args, quiet: bool, prov: &Provenance) -> Result<(), Failure> {
-    let out = a.out.clone().unwrap_or_else(|| {
-        PathBuf::from(if a.quick {
-            "target/paper-quick"
-        } else {
-            "results"
-        })
-    });
+    let out = a.out_dir();
     let n = overturn::studies::paper::steps(a.quick, &out, &a.bodies).len();
     let bar = Progress::new(n as u64, quiet, "steps", "paper").without_tenths();
     let clock = std::time::Instant::now();
