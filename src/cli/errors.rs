@@ -55,6 +55,16 @@ fn run_text(r: &RunError) -> String {
             other,
             why,
         } => format!("{} cannot go with {}: {why}", flag(setting), flag(other)),
+        RunError::NotApplicable {
+            setting,
+            to,
+            value,
+            why,
+        } => format!(
+            "{} does not apply to {} {value}: {why}",
+            flag(setting),
+            flag(to)
+        ),
         RunError::NotBuilt {
             setting,
             value,

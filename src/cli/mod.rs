@@ -4,6 +4,7 @@
 //! argument groups shared by several commands in [`args`]; runs written as command lines and
 //! read back in [`render`]; progress bars in [`progress`].
 
+mod applies;
 mod args;
 mod commands;
 mod errors;
@@ -29,6 +30,9 @@ pub(crate) struct Cli {
     /// Print nothing but errors.
     #[arg(long, short, global = true)]
     pub(crate) quiet: bool,
+    /// The arguments of the subcommand given on the command line (not defaults), by id.
+    #[arg(skip)]
+    pub(crate) given: Vec<String>,
 }
 
 /// Runs the command line of this process.
@@ -76,7 +80,7 @@ pub fn main() -> ExitCode {
 /// default) for the provenance sidecars.
 pub(crate) fn parse(args: &[String]) -> Result<(Cli, Entries), clap::Error> {
     let m = Cli::command().try_get_matches_from(args)?;
-    let cli = Cli::from_arg_matches(&m)?;
+    let mut cli = Cli::from_arg_matches(&m)?;
     let mut settings = Vec::new();
     if let Some((name, mut sub)) = m.subcommand() {
         // A command with subcommands of its own (`export mjcf`): its name is the path of names,
@@ -96,6 +100,9 @@ pub(crate) fn parse(args: &[String]) -> Result<(Cli, Entries), clap::Error> {
             // Argument groups (the derived structs) have ids too: only arguments are settings.
             if !args.iter().any(|a| a == id.as_str()) {
                 continue;
+            }
+            if sub.value_source(id.as_str()) == Some(clap::parser::ValueSource::CommandLine) {
+                cli.given.push(id.to_string());
             }
             if let Ok(Some(v)) = sub.try_get_raw(id.as_str()) {
                 let v: Vec<String> = v.map(|x| x.to_string_lossy().into_owned()).collect();

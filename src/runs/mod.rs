@@ -207,6 +207,18 @@ pub enum RunError {
         /// Why.
         why: &'static str,
     },
+    /// A setting given where it does not apply: to the engine or integrator `to` chose.
+    #[error("{setting} does not apply to {to} {value}: {why}")]
+    NotApplicable {
+        /// The setting given.
+        setting: &'static str,
+        /// The setting that makes it inapplicable (the engine, the integrator).
+        to: &'static str,
+        /// Its value.
+        value: &'static str,
+        /// What the setting is for.
+        why: &'static str,
+    },
     /// A setting whose value needs a cargo feature this build does not have.
     #[error("{setting}{}: this build has no {what}; build with the feature `{feature}` ({needs})", value.map_or(String::new(), |v| format!(" = {v}")))]
     NotBuilt {
@@ -267,6 +279,7 @@ impl RunError {
             RunError::Setting(_) => "run.setting".into(),
             RunError::Needs { .. } => "run.needs".into(),
             RunError::Excludes { .. } => "run.excludes".into(),
+            RunError::NotApplicable { .. } => "run.not_applicable".into(),
             RunError::NotBuilt { .. } => "run.not_built".into(),
             RunError::At { source, .. } | RunError::SetUpAgain { source, .. } => source.kind(),
             RunError::Stage(e) => e.kind(),
