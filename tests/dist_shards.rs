@@ -319,6 +319,51 @@ fn a_shard_started_again_continues_its_partial_file() {
     );
 }
 
+/// A complete shard cut short (a copy stopped half way, a full disk) is found out when the
+/// shard is started again, by the merge's check of its rows, and finished from its last whole
+/// row to the bytes of a shard never cut; a complete shard with a row changed is refused,
+/// naming it.
+#[test]
+fn a_complete_shard_cut_short_is_repaired_when_started_again() {
+    let b = body("rotor_case1.toml");
+    let args = ["--engine", "batch", "--samples", "9000", "--eps", "4e-3"];
+    let dir = tempfile::tempdir().unwrap();
+    capture(&b, &args, dir.path(), &["--shard", "1/3"]);
+    let f = dir.path().join("rotor_case1_capture.shard-1-of-3.csv");
+    let whole = std::fs::read(&f).unwrap();
+    std::fs::write(&f, &whole[..whole.len() * 2 / 3 + 7]).unwrap();
+    capture(&b, &args, dir.path(), &["--shard", "1/3"]);
+    assert!(
+        std::fs::read(&f).unwrap() == whole,
+        "the repaired shard differs"
+    );
+    assert!(!dir
+        .path()
+        .join("rotor_case1_capture.shard-1-of-3.csv.partial")
+        .exists());
+    // One row's first domain changed: refused, naming the file and the row.
+    let text = String::from_utf8(whole.clone()).unwrap();
+    let at = text.rfind(",D2,").expect("a row ending in D2");
+    let mut changed = text.clone();
+    changed.replace_range(at..at + 4, ",D3,");
+    std::fs::write(&f, changed).unwrap();
+    let o = bin()
+        .arg("capture")
+        .arg(&b)
+        .args(args)
+        .args(["--shard", "1/3", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("rotor_case1_capture.shard-1-of-3.csv: line ")
+            && err.contains("digest differs"),
+        "{err}"
+    );
+}
+
 #[test]
 fn shards_come_from_the_schedulers_variables() {
     let b = body("rotor_case1.toml");

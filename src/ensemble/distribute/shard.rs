@@ -384,14 +384,25 @@ fn run_job<J: ShardJob>(
         body_file: body_file.display().to_string(),
     };
     let foreign = |found: &Path, h: Option<&ShardHeader>| foreign_file(&header, found, h);
+    let partial = SamplesFile::at(&path).path().to_path_buf();
     if path.exists() {
         let h = ShardHeader::read(&path)?;
-        if h.same_shard(&header) {
-            return Ok(path); // already complete
+        if !h.same_shard(&header) {
+            return Err(foreign(&path, Some(&h)));
         }
-        return Err(foreign(&path, Some(&h)));
+        if whole_shard(job, &path, &points, &range)? {
+            return Ok(path); // already complete, every row checked as the merge checks it
+        }
+        // Cut short (its rows checked so far, the rest missing): continued as a partial
+        // file from its last whole row, so the same bytes as a run not cut.
+        let digests = crate::ensemble::durable::resume::digests_of;
+        let io = |error| OutputError::Io {
+            path: path.clone(),
+            error,
+        };
+        std::fs::rename(digests(&path), digests(&partial)).map_err(io)?;
+        std::fs::rename(&path, &partial).map_err(io)?;
     }
-    let partial = SamplesFile::at(&path).path().to_path_buf();
     let mut done: Vec<J::Row> = Vec::new();
     if partial.exists() {
         let h = ShardHeader::read(&partial).ok();
@@ -449,6 +460,46 @@ fn run_job<J: ShardJob>(
     }
     file.finish(&path)?;
     Ok(path)
+}
+
+/// Whether the complete shard file `path` holds exactly its rows (the merge's check: every
+/// row's digest, the rows' keys in order, every row's start): true if so, false if it holds
+/// only the first of them (cut short: continued); an altered, foreign or disordered row is
+/// refused naming the file.
+fn whole_shard<J: ShardJob>(
+    job: &J,
+    path: &Path,
+    points: &[Vec<f64>],
+    range: &Range<u64>,
+) -> Result<bool, EnsembleError> {
+    let rows: Vec<J::Row> = read_checked_rows(path, false)?;
+    let expected = expected_keys(points, range);
+    let in_order = rows
+        .iter()
+        .zip(&expected)
+        .take_while(|(s, k)| J::key(s) == **k)
+        .count();
+    if in_order < rows.len() || rows.len() > expected.len() {
+        return Err(EnsembleError::CorruptShard {
+            path: path.to_path_buf(),
+            why: format!(
+                "it holds {} rows, of which the first {in_order} are in order, where it must hold {}",
+                rows.len(),
+                expected.len()
+            ),
+        });
+    }
+    if let Some((k, why)) = rows
+        .iter()
+        .enumerate()
+        .find_map(|(k, r)| job.foreign_row(r).map(|w| (k, w)))
+    {
+        return Err(EnsembleError::CorruptShard {
+            path: path.to_path_buf(),
+            why: format!("its row {} (after the header): {why}", k + 1),
+        });
+    }
+    Ok(rows.len() == expected.len())
 }
 
 /// A capture run as a sharded job.
