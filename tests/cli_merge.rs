@@ -203,7 +203,7 @@ fn merge_refuses_bad_input_naming_it_and_writes_nothing() {
         (
             vec![&s0],
             vec![
-                "1 of 2 shards are missing (shards [1])".into(),
+                "1 of 2 shards are missing (shards 1)".into(),
                 "sample indices 20..40".into(),
                 "nothing was written".into(),
             ],

@@ -297,7 +297,7 @@ fn every_fault_of_every_file_ends_in_the_serial_bytes_or_a_named_refusal() {
             &err,
             out.path(),
             serial.path(),
-            &[shard, "shards [1]"],
+            &[shard, "(shards 1)"],
             &cell,
         );
         table.push(("shard file".to_owned(), f, r));

@@ -112,7 +112,7 @@ pub fn measure_range(
     if range.start > range.end || range.end > opts.samples as u64 {
         return Err(EnsembleError::from(SettingError::new(
             "range",
-            format!("{range:?} of {} samples", opts.samples),
+            format!("{}..{} of {} samples", range.start, range.end, opts.samples),
             "out of range",
         )));
     }
@@ -161,7 +161,10 @@ impl<'a> Ranges<'a> {
         if range.start > range.end || range.end > self.opts.samples as u64 {
             return Err(EnsembleError::from(SettingError::new(
                 "range",
-                format!("{range:?} of {} samples", self.opts.samples),
+                format!(
+                    "{}..{} of {} samples",
+                    range.start, range.end, self.opts.samples
+                ),
                 "out of range",
             )));
         }
@@ -188,8 +191,10 @@ fn check_resumable(
         Ok(())
     } else {
         Err(EnsembleError::BadResume(format!(
-            "{} earlier samples of ε = {eps}, spin scale {spin_scale} are not the first samples of this ensemble of {}, in order",
+            "{} earlier samples of ε = {}, spin scale {} are not the first samples of this ensemble of {}, in order",
             done_before.len(),
+            crate::text::short(eps),
+            crate::text::short(spin_scale),
             opts.samples
         )))
     }

@@ -244,7 +244,7 @@ pub enum EnsembleError {
         g_norm: f64,
     },
     /// A start of the disc lies in another domain than its centre M.
-    #[error("start {index} of the disc, (l, L) = ({l}, {big_l}), lies in {domain}, not in {start} with M: the disc must lie inside the start domain (reduce the radius)")]
+    #[error("start {index} of the disc, (l, L) = ({}, {}), lies in {domain}, not in {start} with M: the disc must lie inside the start domain (reduce the radius)", crate::text::short(*l), crate::text::short(*big_l))]
     DiscLeavesDomain {
         /// Sample index.
         index: u64,
@@ -319,7 +319,7 @@ pub enum EnsembleError {
         partial: std::path::PathBuf,
     },
     /// A failure at one point of a sweep.
-    #[error("ε = {eps}, spin scale {spin_scale}: {cause}")]
+    #[error("ε = {}, spin scale {}: {cause}", crate::text::short(*eps), crate::text::short(*spin_scale))]
     AtPoint {
         /// ε of the point.
         eps: f64,
@@ -383,7 +383,7 @@ pub enum EnsembleError {
         second: std::path::PathBuf,
     },
     /// Shards missing from a merge.
-    #[error("{} of {count} shards are missing (shards {missing:?}): sample indices {ranges} of every point; nothing was written", missing.len())]
+    #[error("{} of {count} shards are missing (shards {}): sample indices {ranges} of every point; nothing was written", missing.len(), crate::text::elide(&missing.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")))]
     MissingShards {
         /// N.
         count: usize,

@@ -327,7 +327,7 @@ impl Capture {
             .ok_or_else(|| mpi_error("MPI is already initialised".into()))?;
         if level < mpi::Threading::Funneled {
             return Err(mpi_error(format!(
-                "this MPI gives thread level {level:?}; overturn needs Funneled"
+                "this MPI gives a thread level below Funneled, which overturn needs"
             )));
         }
         let world = universe.world();
@@ -403,11 +403,12 @@ impl std::fmt::Display for CaptureOutcome {
                 samples,
             } => writeln!(
                 f,
-                "wrote {} (shard {} of {}: samples {:?} of every point)",
+                "wrote {} (shard {} of {}: samples {}..{} of every point)",
                 file.display(),
                 shard.index,
                 shard.count,
-                shard.range(*samples)
+                shard.range(*samples).start,
+                shard.range(*samples).end
             ),
             CaptureOutcome::Rank => Ok(()),
         }

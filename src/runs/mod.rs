@@ -261,7 +261,7 @@ pub enum RunError {
         source: Box<RunError>,
     },
     /// A shard file whose command line is not a run that can be merged.
-    #[error("{}: its command line is not that of a {format} run: {line}", path.display())]
+    #[error("{}: its command line is not that of a {} run: {}", path.display(), crate::text::elide(format), crate::text::elide(line))]
     NotMergeable {
         /// The shard file.
         path: PathBuf,

@@ -149,11 +149,12 @@ impl std::fmt::Display for OverturnOutcome {
                 samples,
             } => writeln!(
                 f,
-                "wrote {} (shard {} of {}: starts {:?} of every ε)",
+                "wrote {} (shard {} of {}: starts {}..{} of every ε)",
                 file.display(),
                 shard.index,
                 shard.count,
-                shard.range(*samples)
+                shard.range(*samples).start,
+                shard.range(*samples).end
             ),
         }
     }

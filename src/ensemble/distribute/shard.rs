@@ -109,13 +109,19 @@ impl Shard {
         let var = |name: &str| -> Result<usize, EnsembleError> {
             let v =
                 env(name).ok_or_else(|| EnsembleError::BadShard(format!("{name} is not set")))?;
-            v.trim()
-                .parse()
-                .map_err(|_| EnsembleError::BadShard(format!("{name} = {v:?} is not a count")))
+            v.trim().parse().map_err(|_| {
+                EnsembleError::BadShard(format!(
+                    "{name} = \"{}\" is not a count",
+                    crate::text::elide(&v)
+                ))
+            })
         };
         let number = |s: &str| -> Result<usize, EnsembleError> {
             s.trim().parse().map_err(|_| {
-                EnsembleError::BadShard(format!("{s:?} is not a count (give I/N, slurm or k8s/N)"))
+                EnsembleError::BadShard(format!(
+                    "\"{}\" is not a count (give I/N, slurm or k8s/N)",
+                    crate::text::elide(s)
+                ))
             })
         };
         match spec.split_once('/') {
@@ -256,9 +262,9 @@ impl ShardHeader {
             toml::from_str(&toml).map_err(|e| corrupt(format!("its header: {e}")))?;
         if h.kind() != Some(kind) {
             return Err(corrupt(format!(
-                "its first line says \"{}\" and its header format = {:?}",
+                "its first line says \"{}\" and its header format = \"{}\"",
                 kind.format(),
-                h.format
+                crate::text::elide(&h.format)
             )));
         }
         Ok(h)
@@ -762,8 +768,8 @@ fn read_shards<J: ShardJob>(
             return Err(EnsembleError::ForeignShard {
                 path: p.clone(),
                 why: format!(
-                    "it is a shard of another command ({:?}), the run merged is `{}`",
-                    h.format,
+                    "it is a shard of another command (\"{}\"), the run merged is `{}`",
+                    crate::text::elide(&h.format),
                     J::KIND.command()
                 ),
             });

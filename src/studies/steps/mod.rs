@@ -90,8 +90,8 @@ impl StepStudyOptions {
         {
             return Err(SettingError::new(
                 "steps",
-                format!("{:?}", self.steps),
-                format!("need ascending values in (0, {max}]"),
+                crate::text::short_list(&self.steps),
+                format!("need ascending values in (0, {}]", crate::text::short(max)),
             )
             .into());
         }
