@@ -78,12 +78,18 @@ fn paper_names_the_step_that_fails_and_writes_nothing() {
     );
     assert!(!out.join("README.md").exists() && !out.join("predict").exists());
 
-    // An output path that is a file: refused naming the path under it.
+    // An output path that is a file: refused, saying so and naming it.
     let file = tmp.path().join("a_file");
     std::fs::write(&file, "").unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let o = paper(root, &[], &file);
-    refused(&o, &[file.join("predict").display().to_string()]);
+    refused(
+        &o,
+        &[format!(
+            "{}: the output path is a file, not a folder",
+            file.display()
+        )],
+    );
 }
 
 #[test]
