@@ -273,8 +273,8 @@ impl Run {
     }
 }
 
-/// Largest number of DOP853 steps of one trajectory: 10⁹ steps take about half an hour here
-/// (7e5 steps/s on rotor_case1 at rtol 1e-12), the same order as the fixed-step engines'
+/// Largest number of DOP853 steps of one trajectory: 10⁹ steps take about 40 minutes here
+/// (4.1e5 steps/s: rotor_case1 at ε = 1e-7, rtol 1e-12, 1.41e7 steps in 34 s), the same order as the fixed-step engines'
 /// limits ([`MAX_STEPS`], [`batch::MAX_STEPS`], [`crate::full::MAX_STEPS`]); a run
 /// estimated beyond it is refused before it starts, and one that reaches it stops.
 pub const DOP853_MAX_STEPS: usize = 1_000_000_000;
@@ -319,7 +319,7 @@ pub fn dop853_steps_estimate(
     Ok((n as f64 + rate * (t_end - t_last), rate))
 }
 
-/// Estimated DOP853 steps above which a run shows its progress (about a second here).
+/// Estimated DOP853 steps above which a run shows its progress (about 2.5 s here).
 pub const DOP853_PROGRESS_FROM: f64 = 1e6;
 
 /// Checks every setting of a run from `g0` on `model` before any step: the end time, the
