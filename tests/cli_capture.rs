@@ -27,6 +27,16 @@ fn capture_rejects_bad_arguments() {
             "--sweep needs --values",
         ),
         (vec!["--threads", "0"], "rotor_case1.toml", "--threads 0"),
+        (
+            vec!["--threads", "4294967296"],
+            "rotor_case1.toml",
+            "--threads 4294967296: must lie in [1, 1024]",
+        ),
+        (
+            vec!["--threads", "1025", "--shard", "1/3"],
+            "rotor_case1.toml",
+            "--threads 1025: must lie in [1, 1024]",
+        ),
         (vec!["--samples", "0"], "rotor_case1.toml", "--samples 0"),
         (
             vec!["--sweep", "eps", "--values", "0.5,2"],
@@ -55,6 +65,63 @@ fn capture_rejects_bad_arguments() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
         assert!(err.contains(fragment), "{args:?}: {err}");
+    }
+}
+
+/// Settings that would stop every sample (checked once, before the first chunk): refused
+/// with their reason, no file left behind, and no advice to resume.
+#[test]
+fn settings_that_would_fail_every_sample_are_refused_before_any_file() {
+    for (body, args, fragment) in [
+        (
+            "rotor_case1",
+            &["--engine", "reduced", "--rtol", "10"][..],
+            "--rtol 10: must lie in",
+        ),
+        (
+            "rotor_case1",
+            &["--engine", "rapier", "--full-dt", "1e308"][..],
+            "--full-dt 1e308: exceeds its limit",
+        ),
+        (
+            "rotor_case1",
+            &["--engine", "rapier", "--full-dt", "1e-12"][..],
+            "--full-dt 1e-12: rapier would take 1e15 substeps",
+        ),
+        (
+            "abstract_linear",
+            &["--engine", "rapier"][..],
+            "an abstract body",
+        ),
+        (
+            "rotor_case1",
+            &["--engine", "reduced", "--eps", "1e-9"][..],
+            "DOP853 would take about",
+        ),
+        (
+            "rotor_case1",
+            &["--engine", "batch", "--dt", "1e-300"][..],
+            "fixed steps exceed the limit 1e10",
+        ),
+    ] {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("o");
+        let o = bin()
+            .arg("capture")
+            .arg(common::body_file(body))
+            .args(args)
+            .args(["--samples", "8", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(fragment),
+            "{args:?}: {fragment:?} not in {err}"
+        );
+        assert!(!err.contains("--resume"), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?}: a refused run left files");
     }
 }
 

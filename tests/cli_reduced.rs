@@ -104,19 +104,90 @@ fn reduced_rejects_bad_flags() {
         (vec!["--integrator", "fixed", "--dt", "1e6"], "exceeds"),
         (vec!["--rtol", "1e-20"], "--rtol 1e-20: must lie in"),
         (vec!["--rows", "100000000"], "--rows 100000000"),
+        (vec!["--rows", "0"], "--rows 0: must lie in [1, 10000000]"),
+        // An ε whose DOP853 run would take ~10⁹ steps or more: refused before it starts.
+        (
+            vec!["--eps", "1e-9"],
+            "DOP853 would take about 1.600692e9 steps",
+        ),
+        (vec!["--eps", "1e-300"], "over its limit 1e9"),
     ] {
+        let out = tempfile::tempdir().unwrap();
+        let dir = out.path().join("o");
         let o = bin()
             .arg("reduced")
             .arg(&path)
             .args(&args)
+            .arg("--out")
+            .arg(&dir)
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{args:?} accepted");
+        assert!(!dir.exists(), "{args:?}: a refused run created its folder");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert!(
             err.contains(fragment),
             "{args:?}: {fragment:?} not in {err}"
         );
+    }
+}
+
+/// One writer per run for every command: a second `reduced` into the folder of one that holds
+/// its lock is refused naming the holder, and writes nothing; the first's lock gone, it runs.
+#[test]
+fn a_second_writer_into_one_folder_is_refused_naming_the_holder() {
+    let out = tempfile::tempdir().unwrap();
+    let lock = out.path().join("symmetric_reduced.lock");
+    let held = overturn::output::WriterLock::acquire(&lock, "reduced symmetric").unwrap();
+    let run = || {
+        bin()
+            .args(["reduced", "--eps", "4e-3", "--rows", "5"])
+            .arg(common::body_file("symmetric"))
+            .arg("--out")
+            .arg(out.path())
+            .output()
+            .unwrap()
+    };
+    let o = run();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("is held by another run (reduced symmetric: host ")
+            && err.contains(&format!("pid {}", std::process::id())),
+        "{err}"
+    );
+    let files: Vec<_> = std::fs::read_dir(out.path()).unwrap().collect();
+    assert_eq!(files.len(), 1, "the refused run wrote beside the lock");
+    drop(held);
+    let o = run();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!lock.exists(), "the lock file stays after the run");
+}
+
+/// `--out` naming a regular file: said so, naming it (not `File exists (os error 17)`).
+#[test]
+fn an_output_path_that_is_a_file_is_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("plain");
+    std::fs::write(&file, "x").unwrap();
+    for out in [file.clone(), file.join("below")] {
+        let o = bin()
+            .args(["reduced", "--eps", "4e-3", "--rows", "5"])
+            .arg(common::body_file("symmetric"))
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(&format!(
+                "{}: the output path is a file, not a folder",
+                file.display()
+            )),
+            "{err}"
+        );
+        assert!(!err.contains("os error"), "{err}");
     }
 }

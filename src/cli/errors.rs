@@ -55,6 +55,16 @@ fn run_text(r: &RunError) -> String {
             other,
             why,
         } => format!("{} cannot go with {}: {why}", flag(setting), flag(other)),
+        RunError::NotApplicable {
+            setting,
+            to,
+            value,
+            why,
+        } => format!(
+            "{} does not apply to {} {value}: {why}",
+            flag(setting),
+            flag(to)
+        ),
         RunError::NotBuilt {
             setting,
             value,
@@ -163,7 +173,8 @@ fn stage_hint(e: &Error) -> Option<&'static str> {
 }
 
 /// The hint of a run that another process holds.
-const LOCKED: &str = "wait for it, or stop it and continue with --resume";
+const LOCKED: &str =
+    "wait for it to finish, or stop it (a capture or a study then continues with --resume)";
 
 /// What the user can do about an ensemble's error.
 fn ensemble_hint(e: &EnsembleError) -> Option<&'static str> {

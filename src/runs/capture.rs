@@ -2,7 +2,7 @@
 //! one point or over an ε or spin sweep; whole, as one shard of a cluster run, or across MPI
 //! ranks.
 
-use super::{checked_eps, checked_threads, excludes, load_body, positive, Context, Run, RunError};
+use super::{checked_eps, excludes, load_body, positive, Context, Run, RunError};
 use crate::body::Body;
 use crate::ensemble::distribute::shard::Shard;
 use crate::ensemble::durable::sweep::{run_sweep, Point, ReducedChoice, SweepFiles, SweepOptions};
@@ -179,7 +179,6 @@ impl Capture {
         if self.engine == Engine::Mujoco && !cfg!(feature = "mujoco") {
             return Err(super::full::mujoco_not_built("engine"));
         }
-        checked_threads(self.threads)?;
         self.check_combinations()?;
         let mut ensemble = super::ensemble_options(
             self.samples,
@@ -328,7 +327,7 @@ impl Capture {
             .ok_or_else(|| mpi_error("MPI is already initialised".into()))?;
         if level < mpi::Threading::Funneled {
             return Err(mpi_error(format!(
-                "this MPI gives thread level {level:?}; overturn needs Funneled"
+                "this MPI gives a thread level below Funneled, which overturn needs"
             )));
         }
         let world = universe.world();
@@ -344,7 +343,7 @@ impl Capture {
                 }
             }
         }
-        let plan = match self.plan(prov) {
+        let plan = match super::checked_threads(self.threads).and_then(|_| self.plan(prov)) {
             Ok(p) => p,
             Err(e) => {
                 give_up(&world, &e.to_string());
@@ -404,11 +403,12 @@ impl std::fmt::Display for CaptureOutcome {
                 samples,
             } => writeln!(
                 f,
-                "wrote {} (shard {} of {}: samples {:?} of every point)",
+                "wrote {} (shard {} of {}: samples {}..{} of every point)",
                 file.display(),
                 shard.index,
                 shard.count,
-                shard.range(*samples)
+                shard.range(*samples).start,
+                shard.range(*samples).end
             ),
             CaptureOutcome::Rank => Ok(()),
         }

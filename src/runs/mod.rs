@@ -75,7 +75,7 @@ impl Run {
     pub fn execute(&self, prov: &mut Provenance, cx: &Context<'_>) -> Result<Outcome, RunError> {
         Ok(match self {
             Run::Predict(r) => Outcome::Predict(r.execute(prov)?),
-            Run::Reduced(r) => Outcome::Reduced(r.execute(prov)?),
+            Run::Reduced(r) => Outcome::Reduced(r.execute(prov, cx.observer)?),
             Run::Full(r) => Outcome::Full(r.execute(prov, cx.observer)?),
             Run::Compare(r) => Outcome::Compare(r.execute(prov, cx.observer)?),
             Run::Capture(r) => Outcome::Capture(r.execute(prov, cx)?),
@@ -207,6 +207,18 @@ pub enum RunError {
         /// Why.
         why: &'static str,
     },
+    /// A setting given where it does not apply: to the engine or integrator `to` chose.
+    #[error("{setting} does not apply to {to} {value}: {why}")]
+    NotApplicable {
+        /// The setting given.
+        setting: &'static str,
+        /// The setting that makes it inapplicable (the engine, the integrator).
+        to: &'static str,
+        /// Its value.
+        value: &'static str,
+        /// What the setting is for.
+        why: &'static str,
+    },
     /// A setting whose value needs a cargo feature this build does not have.
     #[error("{setting}{}: this build has no {what}; build with the feature `{feature}` ({needs})", value.map_or(String::new(), |v| format!(" = {v}")))]
     NotBuilt {
@@ -249,7 +261,7 @@ pub enum RunError {
         source: Box<RunError>,
     },
     /// A shard file whose command line is not a run that can be merged.
-    #[error("{}: its command line is not that of a {format} run: {line}", path.display())]
+    #[error("{}: its command line is not that of a {} run: {}", path.display(), crate::text::elide(format), crate::text::elide(line))]
     NotMergeable {
         /// The shard file.
         path: PathBuf,
@@ -267,6 +279,7 @@ impl RunError {
             RunError::Setting(_) => "run.setting".into(),
             RunError::Needs { .. } => "run.needs".into(),
             RunError::Excludes { .. } => "run.excludes".into(),
+            RunError::NotApplicable { .. } => "run.not_applicable".into(),
             RunError::NotBuilt { .. } => "run.not_built".into(),
             RunError::At { source, .. } | RunError::SetUpAgain { source, .. } => source.kind(),
             RunError::Stage(e) => e.kind(),
@@ -386,10 +399,23 @@ pub(crate) fn record_mujoco(prov: &mut Provenance) {
     }
 }
 
-/// Worker threads: none (all cores) or at least one.
+/// Most worker threads of one process: 4× the 256 hardware threads of the largest common
+/// nodes (2 × 128-core CPUs), where more threads only add their stacks (2 MiB of address space
+/// each: 2 GiB at the limit) and their scheduling. A fixed number, not a multiple of this
+/// machine's cores, so that a command line checked on one machine is valid on every other
+/// (a shard's header is set up again where it is merged).
+pub const MAX_THREADS: usize = 1024;
+
+/// Worker threads: none (all cores) or in [1, [`MAX_THREADS`]]. The one check of a thread
+/// count: [`pool`] makes it where the threads are made; the MPI path, which makes its pools
+/// per rank, makes it before it starts.
 pub fn checked_threads(threads: Option<usize>) -> Result<Option<usize>, RunError> {
     match threads {
-        Some(0) => Err(bad("threads", 0, "need at least one thread")),
+        Some(t) if !(1..=MAX_THREADS).contains(&t) => Err(bad(
+            "threads",
+            t,
+            &format!("must lie in [1, {MAX_THREADS}] (more threads than that only cost memory)"),
+        )),
         t => Ok(t),
     }
 }
