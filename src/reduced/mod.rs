@@ -131,9 +131,11 @@ pub fn default_fixed_dt_of(body: &crate::body::Body) -> Result<f64, GeometryErro
 /// than ~0.5 rad per step and the splitting no longer approximates the motion.
 pub const MAX_DT_FRACTION: f64 = 0.5;
 
-/// Largest number of fixed steps of one run (10¹¹ steps take days): a guard against a step
-/// so small that the count would overflow.
-pub const MAX_STEPS: f64 = 1e11;
+/// Largest number of fixed steps of one run, the limit of the batched engine and rapier
+/// ([`crate::full::MAX_STEPS`]): 10¹⁰ splitting steps take hours for one trajectory, so a
+/// setting asking for more (a tiny step, or ε = 1e-9 over the horizon K/ε) is refused as
+/// infeasible rather than started.
+pub const MAX_STEPS: f64 = 1e10;
 
 /// Accepted DOP853 relative tolerances: from 10 ulps (below, the error control chases
 /// round-off) to 1e-2 (above, the steps are too coarse for event location).
