@@ -170,57 +170,81 @@ fn slot(d: Domain) -> usize {
     }
 }
 
+/// The classes of a distribution: by first domain (0 before the first root, else the slot
+/// + 1) and current domain, the (changes, probability) pairs in increasing changes.
+type Classes = [[Vec<(u64, f64)>; 4]; 5];
+
 /// D1..D4 by their index.
 const DOMAINS: [Domain; 4] = [Domain::D1, Domain::D2, Domain::D3, Domain::D4];
 
 /// The distribution of a start in `start` with action `i0` through `roots` (C15), carried root
 /// by root: at each root every class (first domain, current domain, changes) in a domain that
 /// must leave splits by the passage map, the others stay; classes that agree are one. The work
-/// is (roots) × (classes), the classes at most 16 × (the distinct numbers of changes), so
-/// linear in the roots where the crossings are of Case I and quadratic at worst, where the
-/// tree of paths doubled at every root.
+/// is (roots) × (classes), the classes at most 20 × (the distinct numbers of changes): linear
+/// in the roots where the crossings are of Case I, quadratic where every one is of Case II
+/// (the changes then spread by 2 per root), where the tree of paths doubled at every root.
 fn propagate(start: Domain, i0: f64, roots: Vec<Root>) -> Result<Itinerary, TheoryError> {
-    use std::collections::BTreeMap;
-    // (first domain's slot + 1 or 0 before the first root, current slot, changes) → probability.
-    let mut live: BTreeMap<(usize, usize, u64), f64> = BTreeMap::new();
-    live.insert((0, slot(start), 0), 1.0);
+    // live[first][d]: the classes of first domain `first` (its slot + 1, 0 before the first
+    // root) now in domain d, as (changes, probability) in increasing changes.
+    let mut live: Classes = Default::default();
+    live[0][slot(start)].push((0, 1.0));
     let mut at_roots = Vec::with_capacity(roots.len());
     for r in &roots {
         let mut here = [0.0; 4];
-        for (&(_, d, _), p) in &live {
-            here[d] += p;
+        for by_domain in &live {
+            for (d, list) in by_domain.iter().enumerate() {
+                here[d] += list.iter().map(|c| c.1).sum::<f64>();
+            }
         }
         at_roots.push(here);
-        // The passage map of each domain at this root, once (None: it stays, C6).
-        let mut maps = Vec::with_capacity(4);
-        for d in DOMAINS {
-            maps.push(if must_leave(d, r.theta) {
-                outcomes(d, r.theta, r.rho)?
-            } else {
-                None
-            });
-        }
-        let mut next: BTreeMap<(usize, usize, u64), f64> = BTreeMap::new();
-        for ((first, d, n), p) in live {
-            match &maps[d] {
-                None => {
-                    let first = if first == 0 { d + 1 } else { first };
-                    *next.entry((first, d, n)).or_default() += p;
+        let mut next: Classes = Default::default();
+        for (first, by_domain) in live.iter().enumerate() {
+            for (d, list) in by_domain.iter().enumerate() {
+                if list.is_empty() {
+                    continue;
                 }
-                Some(os) => {
-                    for o in os.iter().filter(|o| o.probability > 0.0) {
-                        let to = slot(o.into);
-                        let first = if first == 0 { to + 1 } else { first };
-                        *next.entry((first, to, n + o.transitions)).or_default() +=
-                            p * o.probability;
-                    }
+                // The passage map of this domain at this root (None: it stays, C6).
+                let map = if must_leave(DOMAINS[d], r.theta) {
+                    outcomes(DOMAINS[d], r.theta, r.rho)?
+                } else {
+                    None
+                };
+                let Some(os) = map else {
+                    let first = if first == 0 { d + 1 } else { first };
+                    next[first][d].extend_from_slice(list);
+                    continue;
+                };
+                for o in os.iter().filter(|o| o.probability > 0.0) {
+                    let to = slot(o.into);
+                    let first = if first == 0 { to + 1 } else { first };
+                    next[first][to].extend(
+                        list.iter()
+                            .map(|&(n, p)| (n + o.transitions, p * o.probability)),
+                    );
                 }
             }
         }
+        // Each list is a few sorted runs (one per source and outcome, all shifted by one
+        // number of changes): the stable sort merges them, then equal changes are one class.
+        for list in next.iter_mut().flatten() {
+            list.sort_by_key(|c| c.0);
+            list.dedup_by(|later, kept| {
+                let same = later.0 == kept.0;
+                if same {
+                    kept.1 += later.1;
+                }
+                same
+            });
+        }
         live = next;
     }
+    let live = live.iter().enumerate().flat_map(|(first, by_domain)| {
+        by_domain
+            .iter()
+            .enumerate()
+            .flat_map(move |(d, list)| list.iter().map(move |&(n, p)| ((first, d, n), p)))
+    });
     let mut branches: Vec<Branch> = live
-        .into_iter()
         .map(|((first, d, transitions), probability)| {
             let domains = match (roots.len(), first) {
                 (0, _) | (_, 0) => Vec::new(),

@@ -7,8 +7,10 @@ use std::path::PathBuf;
 
 /// Adiabatic prediction for the body's initial point: I0, τ*, Θ*, ρ*, case, k, P₁,₂, P₁,₃.
 ///
-/// Writes DIR/<body>_predict.csv (one summary row) and DIR/<body>_slow.csv (A, B, C, S, S̃,
-/// Θ, ρ, f over τ ∈ [0, K]).
+/// Writes DIR/<body>_predict.csv (one summary row), DIR/<body>_slow.csv (A, B, C, S, S̃,
+/// Θ, ρ, f over τ ∈ [0, K]) and DIR/<body>_predict_itinerary.csv (one row per root of
+/// S(τ) = 2πI0 with the probability of meeting it in each domain, then the paths, the final
+/// domains and the numbers of domain changes).
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
     /// Body file (TOML), e.g. bodies/symmetric.toml.
