@@ -234,7 +234,11 @@ pub enum EnsembleError {
     #[error(transparent)]
     Setting(#[from] crate::setting::SettingError),
     /// A start of the disc lies beyond the poles L = ±|G|.
-    #[error("start {index} of the disc has |L| = {big_l} ≥ |G| = {g_norm}: the disc radius is too large")]
+    #[error(
+        "start {index} of the disc has |L| = {} ≥ |G| = {}: the disc radius is too large",
+        crate::text::short(big_l.abs()),
+        crate::text::short(*g_norm)
+    )]
     DiscOutsideSphere {
         /// Sample index.
         index: u64,

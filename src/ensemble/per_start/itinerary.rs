@@ -163,9 +163,7 @@ fn predicted(it: &Itinerary, with_paths: bool) -> BTreeMap<(String, String), f64
 
 /// Whether every crossing of `it` is of Case I (one domain change each).
 fn all_case_i(it: &Itinerary) -> bool {
-    it.branches
-        .iter()
-        .all(|b| b.transitions as usize == b.domains.len())
+    it.all_case_i()
 }
 
 /// The itinerary ensemble of `opts` on `body`: its samples (index order) and its tables. The
