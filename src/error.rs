@@ -46,6 +46,9 @@ pub enum Error {
     /// MuJoCo: the MJCF export and the engine.
     #[error(transparent)]
     Mujoco(#[from] crate::mujoco::MujocoError),
+    /// A full-dynamics run past one of its health guards (its tables written).
+    #[error(transparent)]
+    FullGuard(#[from] crate::full::GuardFailure),
 }
 
 impl Error {
@@ -67,6 +70,7 @@ impl Error {
             Error::Rapier(e) => e.kind().to_owned(),
             Error::Mujoco(e) => e.kind().to_owned(),
             Error::Reduced(e) => e.kind().to_owned(),
+            Error::FullGuard(e) => e.kind().to_owned(),
         }
     }
 

@@ -1,8 +1,11 @@
 //! What the two full-dynamics engines (rapier, and MuJoCo behind its feature) share: the row of
 //! an observation ([`FullRow`]) and of a link joint's tracking ([`JointRow`]), a run's result
 //! ([`FullRun`]), the progress callback ([`StepProgress`]), the guard on a run's length
-//! ([`MAX_STEPS`]) and the interval between observations ([`OBSERVE_FRACTION`],
-//! [`steps_per_sample`]). Each engine's own model, options and traps stay in its module.
+//! ([`MAX_STEPS`]), the interval between observations ([`OBSERVE_FRACTION`],
+//! [`steps_per_sample`]) and a run's health: the guards every full run is checked against
+//! ([`FULL_LW_DRIFT_MAX`], [`FULL_G_DRIFT_MAX`], [`FULL_KINETIC_EXCESS_MAX`]), what a run
+//! measured of them ([`Health`]) and the error of a run past one ([`GuardFailure`]). Each
+//! engine's own model, options and traps stay in its module.
 
 use crate::reduced::{TrajectoryRow, Transition};
 use crate::rigid_body::Domain;
@@ -149,6 +152,8 @@ pub struct FullRun {
     pub dt_used: f64,
     /// Wall time spent inside rapier's step, seconds.
     pub rapier_seconds: f64,
+    /// The run's health against its guards (see [`Health`]).
+    pub health: Health,
 }
 
 /// The unit of every column of the full models' trajectory and joint tables.
@@ -187,4 +192,216 @@ mod columns {
             ("track_spin", RELATIVE),
         ];
     }
+}
+
+/// Guard on a full run's world angular momentum about the system's centre of mass:
+/// |L_world − L_world(0)|/|L_world(0)| beyond this fails the run. No torque acts, so the drift
+/// is the engine's error alone: 9e-5 over 1000 time units at the default dt on the shipped
+/// bodies, 36 to 1e113 on the runs that blew up (issue 43).
+pub const FULL_LW_DRIFT_MAX: f64 = 1e-3;
+
+/// Guard on |G| against its start, relative: |G| is the norm of the conserved world angular
+/// momentum seen in the principal frame, so it moves only by the engine's error (as
+/// [`FULL_LW_DRIFT_MAX`]); a blown-up run's |G| went from 1 to 50.
+pub const FULL_G_DRIFT_MAX: f64 = 1e-3;
+
+/// Guard on the kinetic energy T against the reduced model's ½ G·I(τ)⁻¹G of the same G at
+/// the same τ, relative: with L = Iω + g, T − ½ G·I⁻¹G = T_int − ½ g·I⁻¹g (Routh), the parts'
+/// kinetic energy relative to the base less that of their internal angular momentum g = O(ε),
+/// O(ε²) on slow parts and at most 2.5e-3 on the shipped and stress bodies (a fast-spinning
+/// link carries its own spin energy); the blown-up runs reached 4e2.
+pub const FULL_KINETIC_EXCESS_MAX: f64 = 5e-2;
+
+/// One of the guards a full run is checked against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Guard {
+    /// The world angular momentum's drift ([`FULL_LW_DRIFT_MAX`]).
+    WorldL,
+    /// |G| against its start ([`FULL_G_DRIFT_MAX`]).
+    GNorm,
+    /// The kinetic energy against the reduced model's ([`FULL_KINETIC_EXCESS_MAX`]).
+    Kinetic,
+}
+
+impl Guard {
+    /// Every guard, in the order they are reported.
+    pub const ALL: [Guard; 3] = [Guard::WorldL, Guard::GNorm, Guard::Kinetic];
+
+    /// The guard's stable name (the summary tables' `failed_guard` column).
+    pub fn name(self) -> &'static str {
+        match self {
+            Guard::WorldL => "world_l_drift",
+            Guard::GNorm => "g_norm_drift",
+            Guard::Kinetic => "kinetic_excess",
+        }
+    }
+
+    /// What it measures, in words.
+    pub fn what(self) -> &'static str {
+        match self {
+            Guard::WorldL => "world angular momentum drift |ΔL|/|L|",
+            Guard::GNorm => "|G| drift against its start",
+            Guard::Kinetic => "kinetic energy against the reduced model's ½G·I⁻¹G",
+        }
+    }
+
+    /// Its bound and the bound's name.
+    pub fn limit(self) -> (f64, &'static str) {
+        match self {
+            Guard::WorldL => (FULL_LW_DRIFT_MAX, "FULL_LW_DRIFT_MAX"),
+            Guard::GNorm => (FULL_G_DRIFT_MAX, "FULL_G_DRIFT_MAX"),
+            Guard::Kinetic => (FULL_KINETIC_EXCESS_MAX, "FULL_KINETIC_EXCESS_MAX"),
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// A guard a run went past: the largest value it reached and where it first went past.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Violation {
+    /// The guard.
+    pub guard: Guard,
+    /// The largest value over the run.
+    pub max: f64,
+    /// The time of the first observation past the guard.
+    pub t: f64,
+    /// Its slow time.
+    pub tau: f64,
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use crate::text::short;
+        let (limit, name) = self.guard.limit();
+        write!(
+            f,
+            "{} reached {} (guard {name} = {}), first past it at τ = {} (t = {})",
+            self.guard.what(),
+            short(self.max),
+            short(limit),
+            short(self.tau),
+            short(self.t)
+        )
+    }
+}
+
+/// A run's health: the largest value of every guarded quantity over its observations, and
+/// the first observation past each guard. A value that is not finite counts as past.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Health {
+    /// Largest value of each guarded quantity (in [`Guard::ALL`]'s order).
+    pub max: [f64; 3],
+    /// The first observation (t, τ) past each guard.
+    pub first_past: [Option<(f64, f64)>; 3],
+}
+
+impl Health {
+    /// Folds in an observation at (`t`, `tau`): world-L drift `lw_drift`, |G| `g_norm` against
+    /// `g_norm0`, kinetic energy `kinetic` against the reduced model's `reduced_kinetic`.
+    pub fn observe(
+        &mut self,
+        (t, tau): (f64, f64),
+        lw_drift: f64,
+        (g_norm, g_norm0): (f64, f64),
+        (kinetic, reduced_kinetic): (f64, f64),
+    ) {
+        let values = [
+            lw_drift,
+            (g_norm - g_norm0).abs() / g_norm0,
+            (kinetic - reduced_kinetic).abs() / reduced_kinetic,
+        ];
+        for g in Guard::ALL {
+            let (v, i) = (values[g.index()], g.index());
+            let v = if v.is_nan() { f64::INFINITY } else { v };
+            self.max[i] = self.max[i].max(v);
+            if v > g.limit().0 && self.first_past[i].is_none() {
+                self.first_past[i] = Some((t, tau));
+            }
+        }
+    }
+
+    /// The largest value over the run of `guard`'s quantity.
+    pub fn max_of(&self, guard: Guard) -> f64 {
+        self.max[guard.index()]
+    }
+
+    /// The guards the run went past, the first in time first.
+    pub fn violations(&self) -> Vec<Violation> {
+        let mut v: Vec<Violation> = Guard::ALL
+            .into_iter()
+            .filter_map(|g| {
+                self.first_past[g.index()].map(|(t, tau)| Violation {
+                    guard: g,
+                    max: self.max[g.index()],
+                    t,
+                    tau,
+                })
+            })
+            .collect();
+        v.sort_by(|a, b| a.t.total_cmp(&b.t));
+        v
+    }
+
+    /// The run's failure, if it went past a guard (`engine`: its name in the message).
+    pub fn failure(&self, engine: &'static str, report: String) -> Option<GuardFailure> {
+        let violations = self.violations();
+        (!violations.is_empty()).then_some(GuardFailure {
+            engine,
+            violations,
+            report,
+        })
+    }
+
+    /// The health line a run's summary prints.
+    pub fn line(&self) -> String {
+        use crate::text::short;
+        let v = self.violations();
+        if v.is_empty() {
+            let parts: Vec<String> = Guard::ALL
+                .into_iter()
+                .map(|g| {
+                    let (limit, _) = g.limit();
+                    format!("{} {} ≤ {}", g.name(), short(self.max_of(g)), short(limit))
+                })
+                .collect();
+            format!("health: within its guards ({})", parts.join(", "))
+        } else {
+            let parts: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+            format!("FAILED: {}", parts.join("; "))
+        }
+    }
+}
+
+/// A full run past one of its guards: it did not model the body (it blew up or drifted), and
+/// its outcome is not a result. Its tables are written all the same.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("the {engine} run failed its health check: {}; its tables are written, its outcome is not a result", violations.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("; "))]
+pub struct GuardFailure {
+    /// The engine (rapier, MuJoCo).
+    pub engine: &'static str,
+    /// The guards it went past, the first in time first.
+    pub violations: Vec<Violation>,
+    /// What the run printed (its summary and the files written), for the command line to
+    /// show before the error.
+    pub report: String,
+}
+
+impl GuardFailure {
+    /// The stable kind of the error: `full.guard.<the first guard's name>`.
+    pub fn kind(&self) -> &'static str {
+        match self.violations.first().map(|v| v.guard) {
+            Some(Guard::GNorm) => "full.guard.g_norm_drift",
+            Some(Guard::Kinetic) => "full.guard.kinetic_excess",
+            _ => "full.guard.world_l_drift",
+        }
+    }
+}
+
+/// The reduced model's kinetic energy ½ G·I(τ)⁻¹G of G (principal axes) with the slow
+/// parameters `fr` at τ: what [`FULL_KINETIC_EXCESS_MAX`] compares a full run's with.
+pub fn reduced_kinetic(fr: &crate::reduced::Frozen, g: &[f64; 3]) -> f64 {
+    0.5 * (0..3).map(|i| g[i] * g[i] * fr.inv[i]).sum::<f64>()
 }

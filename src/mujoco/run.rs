@@ -135,6 +135,7 @@ impl MujocoModel {
             steps: 0,
             dt_used,
             rapier_seconds: 0.0,
+            health: crate::full::Health::default(),
         };
         progress(0, n_steps as u64);
         let (mut g_prev, mut t_prev) = (g0a, 0.0);
@@ -165,6 +166,15 @@ impl MujocoModel {
             let o = self.observe(&mut d, t1)?;
             fold_maxima(&mut run, &o, &obs0);
             let ga = [o.g.x, o.g.y, o.g.z];
+            run.health.observe(
+                (t1, self.eps * t1),
+                (o.lw - obs0.lw).norm() / obs0.lw.norm(),
+                (o.g.norm(), obs0.g.norm()),
+                (
+                    o.kinetic,
+                    crate::full::reduced_kinetic(&frozen(self.eps * t1), &ga),
+                ),
+            );
             let dg = frozen(self.eps * t1).rate(&ga, self.eps);
             let (gp0, gp1, dg0, dg1) = (g_prev, ga, dg_prev, dg);
             let t0 = t_prev;

@@ -203,6 +203,8 @@ struct Observer {
     rows: Vec<FullRow>,
     run: FullRun,
     lw0: nalgebra::Vector3<f64>,
+    /// |G| at t = 0.
+    g_norm0: f64,
     e0: f64,
     fr0: crate::reduced::Frozen,
     g_prev: [f64; 3],
@@ -245,8 +247,10 @@ impl Observer {
                 steps: 0,
                 dt_used,
                 rapier_seconds: 0.0,
+                health: crate::full::Health::default(),
             },
             lw0,
+            g_norm0: g0.norm(),
             e0,
             fr0,
             g_prev: g0a,
@@ -288,6 +292,13 @@ impl Observer {
                 .map(|s| Frozen::new(s.moments, [s.f.x, s.f.y, s.f.z]))
                 .unwrap_or(fr0)
         };
+        let tau1 = m.eps * t1;
+        run.health.observe(
+            (t1, tau1),
+            (lw - self.lw0).norm() / self.lw0.norm(),
+            (gp.norm(), self.g_norm0),
+            (e, crate::full::reduced_kinetic(&frozen(tau1), &ga)),
+        );
         let (gp0, gp1, t_prev) = (self.g_prev, ga, self.t_obs);
         let mut interp = |t: f64| {
             let a = (t - t_prev) / (t1 - t_prev);

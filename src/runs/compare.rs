@@ -8,6 +8,7 @@ use super::rapier_run::{rapier_runs, richardson_g};
 use super::RapierRun;
 use super::{counting_steps, wrote, Observer, RapierSettings, RunError};
 use crate::body::Body;
+use crate::full::GuardFailure;
 use crate::mass_geometry::MassModel;
 use crate::output::{OutputError, Provenance};
 use crate::tables::EngineSummary;
@@ -76,15 +77,24 @@ impl Compare {
             b.name,
             if self.richardson { " ×3" } else { "" }
         );
-        let (rows, summary) = counting_steps(observer, "rapier steps", &message, |p| {
-            crate::runs::compare::compare_body_observed(&b, &run, self.richardson, p)
+        let eps = run.eps_for(&b);
+        let (rows, summary, failure) = counting_steps(observer, "rapier steps", &message, |p| {
+            compare(&b, eps, run.full, run.t_end, run.rows, self.richardson, p)
         })
         .map_err(|e| RunError::at(&self.body, e))?;
         let files = crate::runs::compare::write_tables(&rows, &summary, &self.out, prov)?;
-        Ok(CompareOutcome::Pair {
+        let outcome = CompareOutcome::Pair {
             verdict: summary.verdict,
             files: files.to_vec(),
-        })
+        };
+        // A rapier run past a guard: the tables written, the verdict FAILED, the error.
+        match failure {
+            Some(mut f) => {
+                f.report = outcome.to_string();
+                Err(RunError::at(&self.body, Error::from(f)))
+            }
+            None => Ok(outcome),
+        }
     }
 
     /// The three-way comparison, its tables and figure.
@@ -102,15 +112,23 @@ impl Compare {
             b.name,
             if self.richardson { " ×3" } else { "" }
         );
-        let (rows, summary) = counting_steps(observer, "rapier steps", &message, |p| {
-            super::engines::compare_engines(b, run, self.mujoco_dt, self.richardson, p)
+        let (rows, summary, failure) = counting_steps(observer, "rapier steps", &message, |p| {
+            super::engines::compare_engines_checked(b, run, self.mujoco_dt, self.richardson, p)
         })?;
         let out = &self.out;
         let mut files = super::engines::write_tables(&b.name, &rows, &summary, out, prov)?.to_vec();
         files.push(crate::report::draw::draw_engines(
             &b.name, &rows, &summary, out,
         )?);
-        Ok(CompareOutcome::Engines { summary, files })
+        let outcome = CompareOutcome::Engines { summary, files };
+        // An engine past a guard: the tables and figure written, then the error.
+        match failure {
+            Some(mut f) => {
+                f.report = outcome.to_string();
+                Err(RunError::from(Error::from(f)))
+            }
+            None => Ok(outcome),
+        }
     }
 
     /// The three-way comparison in a build without MuJoCo: says how to get it.
@@ -155,7 +173,9 @@ pub fn compare_body(
     compare_body_observed(body, run, richardson, &|_, _| {})
 }
 
-/// [`compare_body`] reporting the progress of its rapier runs together.
+/// [`compare_body`] reporting the progress of its rapier runs together. A rapier run past one
+/// of its health guards ([`crate::full::Health`]) makes the verdict `FAILED`, never an
+/// outcome (`Compare` returns its error too).
 pub fn compare_body_observed(
     body: &Body,
     run: &RapierRun,
@@ -166,9 +186,10 @@ pub fn compare_body_observed(
     compare(
         body, eps, run.full, run.t_end, run.rows, richardson, progress,
     )
+    .map(|(rows, summary, _)| (rows, summary))
 }
 
-/// The comparison at ε.
+/// The comparison at ε, with the failure of the first rapier run past a guard.
 fn compare(
     body: &Body,
     eps: f64,
@@ -177,10 +198,11 @@ fn compare(
     samples: usize,
     richardson: bool,
     progress: crate::full::StepProgress<'_>,
-) -> Result<(Vec<CompareRow>, CompareSummary), Error> {
+) -> Result<(Vec<CompareRow>, CompareSummary, Option<GuardFailure>), Error> {
     let model = MassModel::new(body)?;
     let t_end = t_end.unwrap_or(model.horizon() / eps);
     let mut runs = rapier_runs(body, eps, opts, t_end, samples, richardson, progress)?;
+    let failure = runs.iter().find_map(|r| r.guard_failure(String::new()));
     let rich = richardson_g(&runs);
     let full = runs.swap_remove(0);
     let red = super::rapier_run::reduced_reference(body, &model, eps, t_end, samples)?;
@@ -234,9 +256,21 @@ fn compare(
     });
     let same_first = ff.map(|x| x.to) == rf.map(|x| x.to);
     let same_final = full.run.end_domain == red.end_domain;
+    let head = match &failure {
+        Some(f) => format!(
+            "FAILED (the {} run went past its health guards: {}; no outcome compared)",
+            f.engine,
+            f.violations
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
+        None if same_first && same_final => "SAME OUTCOME".to_owned(),
+        None => "DIFFERENT OUTCOME".to_owned(),
+    };
     let verdict = format!(
-        "{}: first crossing {} ({} / {}), final domain {} ({} / {}), max |ΔG|/|G| before the crossing {:.2e}{}, world drift {:.2e}",
-        if same_first && same_final { "SAME OUTCOME" } else { "DIFFERENT OUTCOME" },
+        "{head}: first crossing {} ({} / {}), final domain {} ({} / {}), max |ΔG|/|G| before the crossing {:.2e}{}, world drift {:.2e}",
         if same_first { "same" } else { "differs" },
         ff.map_or("none".to_owned(), |x| format!("τ = {:.6} → {}", x.tau, x.to)),
         rf.map_or("none".to_owned(), |x| format!("τ = {:.6} → {}", x.tau, x.to)),
@@ -265,7 +299,7 @@ fn compare(
         richardson_max_diff_before_crossing: rich_before,
         verdict,
     };
-    Ok((rows, summary))
+    Ok((rows, summary, failure))
 }
 
 /// Writes `<body>_compare.csv` (the rows) and `<body>_compare_summary.csv` into `out`.

@@ -20,6 +20,26 @@ pub fn compare_engines(
     richardson: bool,
     progress: crate::full::StepProgress<'_>,
 ) -> Result<(Vec<EnginesRow>, Vec<EngineSummary>), Error> {
+    compare_engines_checked(body, run, mujoco_dt, richardson, progress).map(|(r, s, _)| (r, s))
+}
+
+/// [`compare_engines`] with the failure of the first full run (rapier's, then MuJoCo's) past
+/// one of its health guards ([`crate::full::Health`]).
+#[cfg(feature = "mujoco")]
+pub(crate) fn compare_engines_checked(
+    body: &crate::body::Body,
+    run: &super::RapierRun,
+    mujoco_dt: f64,
+    richardson: bool,
+    progress: crate::full::StepProgress<'_>,
+) -> Result<
+    (
+        Vec<EnginesRow>,
+        Vec<EngineSummary>,
+        Option<crate::full::GuardFailure>,
+    ),
+    Error,
+> {
     use crate::mass_geometry::MassModel;
     let eps = run.eps_for(body);
     let model = MassModel::new(body)?;
@@ -36,6 +56,10 @@ pub fn compare_engines(
         samples,
         progress,
     )?;
+    let failure = rapier
+        .iter()
+        .chain(std::iter::once(&mujoco))
+        .find_map(|r| r.guard_failure(String::new()));
     let clock = std::time::Instant::now();
     let red = super::rapier_run::reduced_reference(body, &model, eps, t_end, samples)?;
     let reduced_seconds = clock.elapsed().as_secs_f64();
@@ -51,7 +75,7 @@ pub fn compare_engines(
     };
     let rows = runs.rows();
     let summary = runs.summaries(&rows);
-    Ok((rows, summary))
+    Ok((rows, summary, failure))
 }
 
 /// |a − b|/`n`.

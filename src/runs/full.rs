@@ -211,10 +211,27 @@ impl Full {
             .map_err(|e| at(e.into()))?,
         };
         let files = r.write_tables(&self.out, prov)?;
-        Ok(FullOutcome::Run {
+        let outcome = FullOutcome::Run {
             run: Box::new(r),
             files,
-        })
+        };
+        // A run past a guard is a failure, its tables written all the same.
+        if let FullOutcome::Run { run, .. } = &outcome {
+            if let Some(failure) = run.guard_failure(outcome.to_string()) {
+                return Err(at(RunError::Stage(failure.into())));
+            }
+        }
+        Ok(outcome)
+    }
+}
+
+/// The guard failure inside `e` (a full run past one of its health guards), if it is one: its
+/// report is what the run would have printed.
+pub fn guard_failure(e: &RunError) -> Option<&crate::full::GuardFailure> {
+    match e {
+        RunError::At { source, .. } => guard_failure(source),
+        RunError::Stage(crate::Error::FullGuard(g)) => Some(g),
+        _ => None,
     }
 }
 

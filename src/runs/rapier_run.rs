@@ -45,6 +45,18 @@ pub struct FullSummary {
     pub max_track_spin: f64,
     /// Largest angle error of a link's rotation relative to its parent (0 without links).
     pub max_track_angle: f64,
+    /// max ||G| − |G(0)||/|G(0)| (guard [`crate::full::FULL_G_DRIFT_MAX`]).
+    pub max_g_drift: f64,
+    /// max |T − ½G·I⁻¹G|/(½G·I⁻¹G) (guard [`crate::full::FULL_KINETIC_EXCESS_MAX`]).
+    pub max_kinetic_excess: f64,
+    /// `ok`, or `failed`: the run went past a guard and its outcome is not a result.
+    pub health: String,
+    /// The first guard it went past (`world_l_drift`, `g_norm_drift`, `kinetic_excess`).
+    pub failed_guard: Option<String>,
+    /// That guard's quantity: its largest value over the run.
+    pub failed_guard_max: Option<f64>,
+    /// τ of the first observation past that guard.
+    pub failed_guard_tau: Option<f64>,
     /// Steps.
     pub steps: usize,
     /// Wall time in seconds.
@@ -143,6 +155,7 @@ fn summarize(
     clock: std::time::Instant,
 ) -> FullSummary {
     let first = run.transitions.first();
+    let failed = run.health.violations().first().copied();
     FullSummary {
         body: body.name.clone(),
         epsilon: eps,
@@ -159,6 +172,12 @@ fn summarize(
         max_track_position: run.max_track_position,
         max_track_spin: run.max_track_spin,
         max_track_angle: run.max_track_angle,
+        max_g_drift: run.health.max_of(crate::full::Guard::GNorm),
+        max_kinetic_excess: run.health.max_of(crate::full::Guard::Kinetic),
+        health: if failed.is_some() { "failed" } else { "ok" }.to_owned(),
+        failed_guard: failed.map(|v| v.guard.name().to_owned()),
+        failed_guard_max: failed.map(|v| v.max),
+        failed_guard_tau: failed.map(|v| v.tau),
         steps: run.steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
         rapier_seconds: run.rapier_seconds,
@@ -209,6 +228,12 @@ mod columns {
             ("max_track_position", LENGTH),
             ("max_track_spin", RELATIVE),
             ("max_track_angle", ANGLE),
+            ("max_g_drift", RELATIVE),
+            ("max_kinetic_excess", RELATIVE),
+            ("health", LABEL),
+            ("failed_guard", LABEL),
+            ("failed_guard_max", RELATIVE),
+            ("failed_guard_tau", SLOW_TIME),
             ("steps", COUNT),
             ("wall_seconds", WALL_CLOCK),
             ("rapier_seconds", WALL_CLOCK),
@@ -247,10 +272,27 @@ impl std::fmt::Display for FullBodyRun {
             s.final_domain, s.max_lw_drift, s.max_track_position, s.max_track_spin
         )?;
         if self.run.joint_rows.is_empty() {
-            writeln!(f)
+            writeln!(f)?;
         } else {
-            writeln!(f, ", link angles {:.2e} rad", s.max_track_angle)
+            writeln!(f, ", link angles {:.2e} rad", s.max_track_angle)?;
         }
+        writeln!(f, "{}", self.run.health.line())
+    }
+}
+
+impl FullBodyRun {
+    /// The engine's name in messages: `rapier` or `MuJoCo`.
+    pub fn engine(&self) -> &'static str {
+        if self.stem == "mujoco" {
+            "MuJoCo"
+        } else {
+            "rapier"
+        }
+    }
+
+    /// The run's failure if it went past one of its guards, `report` what it printed.
+    pub fn guard_failure(&self, report: String) -> Option<crate::full::GuardFailure> {
+        self.run.health.failure(self.engine(), report)
     }
 }
 

@@ -48,5 +48,12 @@ impl Args {
 
 /// Compares and prints the verdict (or a line per engine).
 pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
-    super::with_context(quiet, |cx| a.run().execute(prov, cx.observer))
+    super::with_context(quiet, |cx| {
+        a.run().execute(prov, cx.observer).inspect_err(|e| {
+            // A run past a health guard: what it would have printed, then the error.
+            if let Some(g) = overturn::runs::full::guard_failure(e) {
+                super::show(quiet, &g.report);
+            }
+        })
+    })
 }

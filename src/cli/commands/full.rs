@@ -49,5 +49,12 @@ impl Args {
 
 /// Runs and prints the summary.
 pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), Failure> {
-    super::with_context(quiet, |cx| a.run().execute(prov, cx.observer))
+    super::with_context(quiet, |cx| {
+        a.run().execute(prov, cx.observer).inspect_err(|e| {
+            // A run past a health guard: what it would have printed, then the error.
+            if let Some(g) = overturn::runs::full::guard_failure(e) {
+                super::show(quiet, &g.report);
+            }
+        })
+    })
 }
