@@ -245,10 +245,12 @@ fn rapier_moves_links_as_the_parts_they_replace() {
     assert_eq!(kinds, ["prismatic", "prismatic", "revolute"]);
 }
 
-/// rapier refuses a spherical joint that turns past 0.9π (its drive's measure of a rotation
-/// stops determining it near π), naming the link, τ and the angle; the geometry takes it.
+/// rapier takes a spherical joint that turns past half a turn (its drive re-anchors the joint's
+/// frame to the prescribed rotation every step: the shipped refusal past 0.9π is lifted), and
+/// tracks it: θx = 3τ passes π at τ = 1.05 and reaches 3.3 rad at τ = 1.1 (ε = 2e-2, 55 time
+/// units).
 #[test]
-fn rapier_refuses_a_ball_joint_near_half_a_turn() {
+fn rapier_takes_a_ball_joint_past_half_a_turn() {
     use overturn::rapier::{RapierModel, RapierOptions};
     let text = r#"
 name = "turning_mast"
@@ -264,23 +266,22 @@ density = 10.0
 joint = { kind = "spherical", anchor = [0.0, 0.0, 1.1], rotation = [ { kind = "linear", value = 0.0, rate = 3.0 }, { kind = "constant", value = 0.0 }, { kind = "constant", value = 0.0 } ] }
 
 [experiment]
-epsilon = 1e-3
+epsilon = 2e-2
 g_norm = 1.0
-horizon = 1.0
+horizon = 1.1
 initial = { l = 3.141592653589793, L = 0.2 }
 "#;
     let body = parse(text, Path::new("turning_mast.toml")).unwrap();
-    assert!(MassModel::new(&body).is_ok());
-    let e = RapierModel::new(&body, 1e-3, &body.initial_g(), RapierOptions::default())
-        .err()
-        .expect("refused");
-    assert_eq!(e.kind(), "full.spherical_near_pi");
-    let msg = e.to_string();
-    // θx = 3τ passes 0.9π at τ = 0.3π = 0.942…; the first grid point beyond it is named.
+    let run = RapierModel::new(&body, 2e-2, &body.initial_g(), RapierOptions::default())
+        .unwrap()
+        .run(1.1 / 2e-2, 100)
+        .unwrap();
     assert!(
-        msg.starts_with("link[0] 'mast'") && msg.contains("τ = 0.94"),
-        "{msg}"
+        run.max_track_angle <= TRACK_ANGLE,
+        "{}",
+        run.max_track_angle
     );
+    assert!(run.health.violations().is_empty(), "{}", run.health.line());
 }
 
 /// The ensemble's guard on the world angular momentum (capture stops a sample beyond it).

@@ -321,6 +321,9 @@ impl World {
             opts.gyro == Gyro::Rapier,
         ));
         let mut joint = link_joint(&tl.motion, &tl.anchor);
+        if let Some(frame2) = spherical_frame2(&tl.motion, 0.0) {
+            joint.set_local_frame2(frame2);
+        }
         for (axis, target, rate) in link_targets(&tl.motion, 0.0, 0.0, eps) {
             joint.set_motor(
                 axis,
@@ -374,13 +377,19 @@ fn link_joint(motion: &Motion, anchor: &Vector3<f64>) -> GenericJoint {
 }
 
 /// The motor commands of a link's joint for a step ending at τ1 whose midpoint is τ_mid:
-/// (axis, position target at τ1, rate target at τ_mid per unit t). Revolute: the angle on
-/// rapier's AngX (rapier measures it as 2 asin of the relative rotation's quaternion component
-/// and takes the difference to the target modulo 2π, so angles past ±π are tracked);
-/// prismatic: the displacement on LinX; spherical: on AngX, AngY, AngZ the targets
-/// 2 asin(q_k) of the prescribed rotation's quaternion (w ≥ 0, as rapier measures it), which
-/// determine the rotation while its angle is below π, and the relative angular velocity
-/// J_l(θ) θ′ ε in parent axes, which is what rapier's angular motor rows constrain.
+/// (axis, position target at τ1, rate target at τ_mid per unit t).
+///
+/// Revolute: the angle on rapier's AngX, wrapped into [−π, π): rapier measures the joint's
+/// angle as 2 asin of the relative rotation's quaternion component (w ≥ 0), in [−π, π], and
+/// takes one 2π off the difference to the target at most (`smallest_abs_diff_between_angles`),
+/// so an unwrapped target past 3π left an error of 2π and whipped the link round (issue 43);
+/// the rate target is the angle's rate, continuous through the wrap. Prismatic: the
+/// displacement on LinX. Spherical: the joint's second frame is re-anchored every step to
+/// the prescribed rotation ([`spherical_frame2`]), so that the motors on AngX, AngY, AngZ
+/// see the error rotation R R(τ1)ᵀ (parent axes) and drive its components to 0, with the
+/// relative angular velocity J_l(θ) θ′ ε in parent axes as their rate targets (what rapier's
+/// angular motor rows constrain): right at any rotation, where the three angles 2 asin(q_k)
+/// of the rotation itself are coordinates of the rotation only near the identity.
 pub(super) fn link_targets(
     motion: &Motion,
     tau1: f64,
@@ -391,7 +400,7 @@ pub(super) fn link_targets(
         Motion::Revolute { angle, .. } => {
             vec![(
                 JointAxis::AngX,
-                angle.value(tau1),
+                wrapped_angle(angle.value(tau1)),
                 angle.sample(tau_mid).d1 * eps,
             )]
         }
@@ -401,55 +410,40 @@ pub(super) fn link_targets(
             displacement.sample(tau_mid).d1 * eps,
         )],
         Motion::Spherical { .. } => {
-            let q = spherical_targets(&joint_motion(motion, tau1).rotation);
             let w = joint_motion(motion, tau_mid).omega * eps;
             [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ]
                 .into_iter()
                 .enumerate()
-                .map(|(k, axis)| (axis, q[k], w[k]))
+                .map(|(k, axis)| (axis, 0.0, w[k]))
                 .collect()
         }
         Motion::Fixed => Vec::new(),
     }
 }
 
-/// The largest rotation angle of a spherical joint rapier's drive accepts: near π the
-/// quaternion's w, whose sign rapier fixes, passes through 0, and the measured and the target
-/// components may be taken with opposite signs.
-pub const MAX_SPHERICAL_ANGLE: f64 = 0.9 * std::f64::consts::PI;
-
-/// Points of [0, K] at which the spherical joints' angles are checked (the geometry's grid).
-const SPHERICAL_CHECK_POINTS: usize = 2048;
-
-/// Every spherical joint's rotation angle stays below [`MAX_SPHERICAL_ANGLE`] over [0, K].
-fn check_spherical_angles(geometry: &MultibodyGeometry) -> Result<(), RapierError> {
-    let k = geometry.horizon();
-    for (i, tl) in geometry.links().iter().enumerate() {
-        if !matches!(tl.motion, Motion::Spherical { .. }) {
-            continue;
-        }
-        for n in 0..=SPHERICAL_CHECK_POINTS {
-            let tau = k * n as f64 / SPHERICAL_CHECK_POINTS as f64;
-            let angle = crate::kinematics::rotation_angle(&joint_motion(&tl.motion, tau).rotation);
-            if angle > MAX_SPHERICAL_ANGLE {
-                return Err(RapierError::SphericalNearPi {
-                    link: geometry.link_label(i).to_owned(),
-                    tau,
-                    angle,
-                    max: MAX_SPHERICAL_ANGLE,
-                });
-            }
-        }
+/// `angle` in [−π, π), the range in which rapier measures a revolute joint's angle.
+pub(super) fn wrapped_angle(angle: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let a = (angle + PI).rem_euclid(TAU) - PI;
+    // rem_euclid may round up to TAU itself.
+    if a >= PI {
+        a - TAU
+    } else {
+        a
     }
-    Ok(())
 }
 
-/// The angles 2 asin(q_k) of the rotation `r`'s unit quaternion taken with w ≥ 0: what rapier's
-/// angular motors measure on the three axes of a spherical joint.
-pub(super) fn spherical_targets(r: &Matrix3<f64>) -> [f64; 3] {
-    let q = nalgebra::UnitQuaternion::from_matrix(r);
-    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
-    [q.i, q.j, q.k].map(|c| 2.0 * (s * c).clamp(-1.0, 1.0).asin())
+/// The second frame of a spherical joint moving by `motion`, re-anchored at τ1 (the link's
+/// origin, turned by the prescribed rotation's inverse R(τ1)ᵀ): the joint's relative rotation
+/// is then the identity when the link is where it should be, whatever the prescribed angle.
+pub(super) fn spherical_frame2(motion: &Motion, tau1: f64) -> Option<Pose> {
+    matches!(motion, Motion::Spherical { .. }).then(|| {
+        let r = joint_motion(motion, tau1).rotation;
+        Pose::from_parts(
+            Vector::ZERO,
+            Rotation::from_mat3(&to_rapier_matrix(&r.transpose())).normalize(),
+        )
+    })
 }
 
 /// The joint of a point mass on `path` (`st` its state at τ = 0), with its motors (unless the
@@ -563,7 +557,6 @@ impl RapierModel {
             opts.validate(eps, rotation)?;
         }
         let (s0, geometry) = geometry?;
-        check_spherical_angles(&geometry)?;
         if base_mass(&body.spec).is_some_and(|b| b.mass == 0.0) {
             return Err(RapierError::MasslessLink {
                 link: "base".to_owned(),

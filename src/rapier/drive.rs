@@ -1,7 +1,7 @@
 //! Driving the joints: each step's motor targets or, with kinematic links, the prescribed link
 //! rates with their reaction on the root, and access to the multibody.
 
-use super::build::{link_targets, Link, PointJoint};
+use super::build::{link_targets, spherical_frame2, Link, PointJoint};
 use super::convert::from_rapier_vector;
 use super::observe::Sums;
 use super::{Joints, RapierError, RapierModel};
@@ -79,10 +79,17 @@ impl RapierModel {
             .map(|r| r.spin.sample(tau_mid).d1 * eps)
             .collect();
         let gain = self.opts.rotor_gain;
-        let links: Vec<Vec<(JointAxis, f64, f64)>> = self.systems[0]
+        type Commands = (Vec<(JointAxis, f64, f64)>, Option<Pose>);
+        let links: Vec<Commands> = self.systems[0]
             .links
             .iter()
-            .map(|l| link_targets(&self.geometry.links()[l.index].motion, tau1, tau_mid, eps))
+            .map(|l| {
+                let motion = &self.geometry.links()[l.index].motion;
+                (
+                    link_targets(motion, tau1, tau_mid, eps),
+                    spherical_frame2(motion, tau1),
+                )
+            })
             .collect();
         for s in 0..self.systems.len() {
             for (i, (end, mid, line)) in points.iter().enumerate() {
@@ -107,9 +114,12 @@ impl RapierModel {
                     j.set_motor_velocity(JointAxis::AngX, *rate, gain);
                 }
             }
-            for (i, commands) in links.iter().enumerate() {
+            for (i, (commands, frame2)) in links.iter().enumerate() {
                 let link = self.systems[s].links[i].joint;
                 if let Some(j) = self.joint_data(link) {
+                    if let Some(f) = frame2 {
+                        j.set_local_frame2(*f);
+                    }
                     for (axis, target, rate) in commands {
                         j.set_motor(*axis, *target, *rate, k_link, c);
                     }

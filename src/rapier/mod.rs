@@ -85,18 +85,6 @@ pub enum RapierError {
     /// Links on joints with multibody joints asked for: links are built with impulse joints only.
     #[error("the body has {0} link(s) on joints: the rapier model builds links with impulse joints only (the default setting joints = impulse), not as a multibody")]
     Links(usize),
-    /// A spherical joint turns too close to half a turn for rapier's drive.
-    #[error("{link}: the spherical joint turns by {angle} rad at τ = {tau}; rapier's drive measures a rotation by the components of its quaternion, which stop determining it near π: keep the angle below {max} rad for rapier (MuJoCo takes any)")]
-    SphericalNearPi {
-        /// The link, as the file names it.
-        link: String,
-        /// Where.
-        tau: f64,
-        /// The rotation's angle there.
-        angle: f64,
-        /// The largest angle accepted.
-        max: f64,
-    },
     /// A link without mass: a frame between joints (a model body with several joints).
     #[error("{link}: a link without mass (a frame between two joints, as a model body with several joints is read): rapier needs a mass on every body it drives; run the body with the reduced, batched or MuJoCo engines")]
     MasslessLink {
@@ -130,7 +118,6 @@ impl RapierError {
         match self {
             RapierError::AbstractBody => "full.abstract_body",
             RapierError::Links(_) => "full.links",
-            RapierError::SphericalNearPi { .. } => "full.spherical_near_pi",
             RapierError::MasslessLink { .. } => "full.massless_link",
             RapierError::Geometry(g) => g.kind(),
             RapierError::Setting(_) => "full.setting",
