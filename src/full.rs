@@ -405,3 +405,48 @@ impl GuardFailure {
 pub fn reduced_kinetic(fr: &crate::reduced::Frozen, g: &[f64; 3]) -> f64 {
     0.5 * (0..3).map(|i| g[i] * g[i] * fr.inv[i]).sum::<f64>()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run that drifts past the world-L guard at t = 2 and whose kinetic energy runs away at
+    /// t = 3: both named, in time order, with their largest values and where they began.
+    #[test]
+    fn a_run_past_its_guards_is_a_failure_naming_them() {
+        let mut h = Health::default();
+        h.observe((1.0, 0.001), 1e-5, (1.0, 1.0), (0.5, 0.5));
+        assert!(h.violations().is_empty());
+        assert!(
+            h.line().starts_with("health: within its guards"),
+            "{}",
+            h.line()
+        );
+        assert!(h.failure("rapier", String::new()).is_none());
+        h.observe((2.0, 0.002), 2e-3, (1.0002, 1.0), (0.5, 0.5));
+        h.observe((3.0, 0.003), 49.0, (50.0, 1.0), (90.0, 0.5));
+        let v = h.violations();
+        let guards: Vec<Guard> = v.iter().map(|x| x.guard).collect();
+        assert_eq!(guards, [Guard::WorldL, Guard::GNorm, Guard::Kinetic]);
+        assert_eq!((v[0].t, v[0].tau, v[0].max), (2.0, 0.002, 49.0));
+        assert_eq!((v[1].t, v[1].max), (3.0, 49.0));
+        let f = h.failure("rapier", "report".to_owned()).unwrap();
+        assert_eq!(f.kind(), "full.guard.world_l_drift");
+        let msg = f.to_string();
+        assert!(
+            msg.starts_with("the rapier run failed its health check: world angular momentum drift |ΔL|/|L| reached 49 (guard FULL_LW_DRIFT_MAX = 0.001), first past it at τ = 0.002 (t = 2)"),
+            "{msg}"
+        );
+        assert!(!msg.contains("Some(") && !msg.contains("None") && !msg.contains("{ "));
+        assert!(h.line().starts_with("FAILED: world angular momentum"));
+    }
+
+    /// A value that is not a number counts as past its guard.
+    #[test]
+    fn a_nan_is_past_the_guard() {
+        let mut h = Health::default();
+        h.observe((1.0, 0.5), f64::NAN, (1.0, 1.0), (0.5, 0.5));
+        assert_eq!(h.violations()[0].guard, Guard::WorldL);
+        assert_eq!(h.max_of(Guard::WorldL), f64::INFINITY);
+    }
+}

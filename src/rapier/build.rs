@@ -376,8 +376,9 @@ fn link_joint(motion: &Motion, anchor: &Vector3<f64>) -> GenericJoint {
     }
 }
 
-/// The motor commands of a link's joint for a step ending at τ1 whose midpoint is τ_mid:
-/// (axis, position target at τ1, rate target at τ_mid per unit t).
+/// The motor commands of a link's joint for a step whose midpoint is τ_mid: (axis, position
+/// target at `tau1`, rate target at τ_mid per unit t). The drive gives the position targets
+/// at the step's start, where rapier measures the joint's error.
 ///
 /// Revolute: the angle on rapier's AngX, wrapped into [−π, π): rapier measures the joint's
 /// angle as 2 asin of the relative rotation's quaternion component (w ≥ 0), in [−π, π], and
@@ -568,6 +569,15 @@ impl RapierModel {
             });
         }
         let fr = s0.frame.ok_or(RapierError::AbstractBody)?;
+        // The links' motors within the drive criterion for this step.
+        let opts = RapierOptions {
+            link_motor_stiffness: super::options::link_stiffness(
+                opts.link_motor_stiffness,
+                opts.dt,
+                opts.substeps,
+            ),
+            ..opts
+        };
         let params = integration_parameters(&opts);
         let mut world = World::default();
         let bm = base_mass(&body.spec).ok_or(RapierError::AbstractBody)?;

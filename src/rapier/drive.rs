@@ -53,6 +53,11 @@ impl RapierModel {
         }
         let (eps, dt) = (self.eps, self.opts.dt);
         let tau1 = eps * t1;
+        // The links' position targets at the step's start: rapier measures a joint's error on
+        // the positions the step starts from and moves the link at the rate target over the
+        // step, so a target at its end made the link lead by one step's motion (ω·dt: 7.5e-4
+        // rad on a link spinning at 3 rad per time unit).
+        let tau0 = eps * (t1 - dt);
         let tau_mid = eps * (t1 - 0.5 * dt);
         let (k, c) = (self.opts.motor_stiffness, self.opts.motor_damping);
         let k_link = self.opts.link_motor_stiffness;
@@ -86,8 +91,8 @@ impl RapierModel {
             .map(|l| {
                 let motion = &self.geometry.links()[l.index].motion;
                 (
-                    link_targets(motion, tau1, tau_mid, eps),
-                    spherical_frame2(motion, tau1),
+                    link_targets(motion, tau0, tau_mid, eps),
+                    spherical_frame2(motion, tau0),
                 )
             })
             .collect();

@@ -97,6 +97,26 @@ pub const ENSEMBLE_DT: f64 = 5e-4;
 /// 1e7 corrects 83% there and 71% at 2.5e-4, stable on every link body at both steps.
 pub const LINK_MOTOR_STIFFNESS: f64 = 1e7;
 
+/// The links' drive criterion: a link motor's natural frequency √k times rapier's substep
+/// h = dt/substeps at most this. rapier's motors are acceleration-based: the stiffness k is per
+/// unit of each joint row's effective inertia (rapier scales the row by it), so every joint's
+/// motor has the natural frequency √k whatever the inertia it carries, and only √k·h decides
+/// how the soft rows of joints that share a link interact in rapier's one solver pass.
+/// Measured on two ball joints in series (`bodies/stress/two_balls_in_series.toml`, the
+/// whole horizon of 1000 time units): √k·h = 0.79 (k = 1e7 at the default dt) blew up at
+/// τ = 0.076 whatever the damping (1e3, 3e3, 6.3e3); 0.40 (k = 1e7 at dt/2, or in two
+/// substeps) at τ = 0.817; 0.25 (k = 1e6) and 0.16 (4e5) held (world-L drift 1.4e-4).
+pub const LINK_DRIVE_KAPPA: f64 = 0.25;
+
+/// The stiffness the links' motors get when `asked` at step `dt` with `substeps` substeps:
+/// `asked`, capped at (κ/h)² ([`LINK_DRIVE_KAPPA`], h = dt/substeps): 1e6 at the default dt,
+/// 2.5e5 at the ensemble step. A motor's lag is its load over k, so the cap costs tracking
+/// (two ball joints in series: 1.8e-4 rad at 1e6, 4.4e-4 at 4e5): the price of a stable drive.
+pub fn link_stiffness(asked: f64, dt: f64, substeps: usize) -> f64 {
+    let h = dt / substeps.max(1) as f64;
+    asked.min((LINK_DRIVE_KAPPA / h).powi(2))
+}
+
 /// Largest number of rapier stabilization passes accepted (2 measured no better than 1).
 pub const MAX_STABILIZATION: usize = 16;
 

@@ -30,6 +30,17 @@ impl RapierModel {
         self.rapier_seconds += clock.elapsed().as_secs_f64();
     }
 
+    /// rapier's substeps per step.
+    pub fn substeps(&self) -> usize {
+        self.opts.substeps
+    }
+
+    /// The stiffness of the links' motors: the one asked, capped by the drive criterion
+    /// ([`super::link_stiffness`]).
+    pub fn link_motor_stiffness(&self) -> f64 {
+        self.opts.link_motor_stiffness
+    }
+
     /// Wall time spent inside rapier's step so far, seconds (the rest of a run's time is our
     /// driving and observation).
     pub fn rapier_seconds(&self) -> f64 {

@@ -45,6 +45,9 @@ pub struct FullSummary {
     pub max_track_spin: f64,
     /// Largest angle error of a link's rotation relative to its parent (0 without links).
     pub max_track_angle: f64,
+    /// The stiffness of the links' motors (rapier, a body with links): the one asked, capped by
+    /// the drive criterion ([`crate::rapier::link_stiffness`]).
+    pub link_motor_stiffness: Option<f64>,
     /// max ||G| − |G(0)||/|G(0)| (guard [`crate::full::FULL_G_DRIFT_MAX`]).
     pub max_g_drift: f64,
     /// max |T − ½G·I⁻¹G|/(½G·I⁻¹G) (guard [`crate::full::FULL_KINETIC_EXCESS_MAX`]).
@@ -107,8 +110,10 @@ pub(super) fn full_run(
     let t_end = t_end.unwrap_or(model.horizon() / eps);
     let clock = std::time::Instant::now();
     let full = crate::rapier::RapierModel::new(body, eps, &g0, opts)?;
+    let (substeps, k_link) = (full.substeps(), full.link_motor_stiffness());
     let run = full.run_observed(t_end, samples, progress)?;
-    let summary = summarize(body, eps, opts.substeps, t_end, &prediction, &run, clock);
+    let mut summary = summarize(body, eps, substeps, t_end, &prediction, &run, clock);
+    summary.link_motor_stiffness = (!body.spec.link.is_empty()).then_some(k_link);
     Ok(FullBodyRun {
         run,
         summary,
@@ -172,6 +177,7 @@ fn summarize(
         max_track_position: run.max_track_position,
         max_track_spin: run.max_track_spin,
         max_track_angle: run.max_track_angle,
+        link_motor_stiffness: None,
         max_g_drift: run.health.max_of(crate::full::Guard::GNorm),
         max_kinetic_excess: run.health.max_of(crate::full::Guard::Kinetic),
         health: if failed.is_some() { "failed" } else { "ok" }.to_owned(),
@@ -228,6 +234,7 @@ mod columns {
             ("max_track_position", LENGTH),
             ("max_track_spin", RELATIVE),
             ("max_track_angle", ANGLE),
+            ("link_motor_stiffness", "1/T² (per unit inertia)"),
             ("max_g_drift", RELATIVE),
             ("max_kinetic_excess", RELATIVE),
             ("health", LABEL),
@@ -274,7 +281,11 @@ impl std::fmt::Display for FullBodyRun {
         if self.run.joint_rows.is_empty() {
             writeln!(f)?;
         } else {
-            writeln!(f, ", link angles {:.2e} rad", s.max_track_angle)?;
+            write!(f, ", link angles {:.2e} rad", s.max_track_angle)?;
+            match s.link_motor_stiffness {
+                Some(k) => writeln!(f, " (link motors' stiffness {})", crate::text::short(k))?,
+                None => writeln!(f)?,
+            }
         }
         writeln!(f, "{}", self.run.health.line())
     }
