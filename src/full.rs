@@ -208,8 +208,8 @@ pub const FULL_G_DRIFT_MAX: f64 = 1e-3;
 /// Guard on the kinetic energy T against the reduced model's ½ G·I(τ)⁻¹G of the same G at
 /// the same τ, relative: with L = Iω + g, T − ½ G·I⁻¹G = T_int − ½ g·I⁻¹g (Routh), the parts'
 /// kinetic energy relative to the base less that of their internal angular momentum g = O(ε),
-/// O(ε²) on slow parts and at most 2.5e-3 on the shipped and stress bodies (a fast-spinning
-/// link carries its own spin energy); the blown-up runs reached 4e2.
+/// O(ε²) on slow parts: at most 4.5e-5 on the shipped link bodies and the stress set (a
+/// fast-spinning link's own spin energy the largest); the blown-up runs reached 20 to 9e4.
 pub const FULL_KINETIC_EXCESS_MAX: f64 = 5e-2;
 
 /// One of the guards a full run is checked against.
