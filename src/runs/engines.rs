@@ -23,6 +23,14 @@ pub fn compare_engines(
     compare_engines_checked(body, run, mujoco_dt, richardson, progress).map(|(r, s, _)| (r, s))
 }
 
+/// The three-way comparison's rows, its lines and the failure of a full run past its guards.
+#[cfg(feature = "mujoco")]
+pub(crate) type Checked = (
+    Vec<EnginesRow>,
+    Vec<EngineSummary>,
+    Option<crate::full::GuardFailure>,
+);
+
 /// [`compare_engines`] with the failure of the first full run (rapier's, then MuJoCo's) past
 /// one of its health guards ([`crate::full::Health`]).
 #[cfg(feature = "mujoco")]
@@ -32,14 +40,7 @@ pub(crate) fn compare_engines_checked(
     mujoco_dt: f64,
     richardson: bool,
     progress: crate::full::StepProgress<'_>,
-) -> Result<
-    (
-        Vec<EnginesRow>,
-        Vec<EngineSummary>,
-        Option<crate::full::GuardFailure>,
-    ),
-    Error,
-> {
+) -> Result<Checked, Error> {
     use crate::mass_geometry::MassModel;
     let eps = run.eps_for(body);
     let model = MassModel::new(body)?;
