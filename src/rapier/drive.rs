@@ -1,7 +1,7 @@
 //! Driving the joints: each step's motor targets or, with kinematic links, the prescribed link
 //! rates with their reaction on the root, and access to the multibody.
 
-use super::build::{link_targets, Link, PointJoint};
+use super::build::{link_targets, spherical_frame2, Link, PointJoint};
 use super::convert::from_rapier_vector;
 use super::observe::Sums;
 use super::{Joints, RapierError, RapierModel};
@@ -53,6 +53,11 @@ impl RapierModel {
         }
         let (eps, dt) = (self.eps, self.opts.dt);
         let tau1 = eps * t1;
+        // The links' position targets at the step's start: rapier measures a joint's error on
+        // the positions the step starts from and moves the link at the rate target over the
+        // step, so a target at its end made the link lead by one step's motion (ω·dt: 7.5e-4
+        // rad on a link spinning at 3 rad per time unit).
+        let tau0 = eps * (t1 - dt);
         let tau_mid = eps * (t1 - 0.5 * dt);
         let (k, c) = (self.opts.motor_stiffness, self.opts.motor_damping);
         let k_link = self.opts.link_motor_stiffness;
@@ -79,10 +84,17 @@ impl RapierModel {
             .map(|r| r.spin.sample(tau_mid).d1 * eps)
             .collect();
         let gain = self.opts.rotor_gain;
-        let links: Vec<Vec<(JointAxis, f64, f64)>> = self.systems[0]
+        type Commands = (Vec<(JointAxis, f64, f64)>, Option<Pose>);
+        let links: Vec<Commands> = self.systems[0]
             .links
             .iter()
-            .map(|l| link_targets(&self.geometry.links()[l.index].motion, tau1, tau_mid, eps))
+            .map(|l| {
+                let motion = &self.geometry.links()[l.index].motion;
+                (
+                    link_targets(motion, tau0, tau_mid, eps),
+                    spherical_frame2(motion, tau0),
+                )
+            })
             .collect();
         for s in 0..self.systems.len() {
             for (i, (end, mid, line)) in points.iter().enumerate() {
@@ -107,9 +119,12 @@ impl RapierModel {
                     j.set_motor_velocity(JointAxis::AngX, *rate, gain);
                 }
             }
-            for (i, commands) in links.iter().enumerate() {
+            for (i, (commands, frame2)) in links.iter().enumerate() {
                 let link = self.systems[s].links[i].joint;
                 if let Some(j) = self.joint_data(link) {
+                    if let Some(f) = frame2 {
+                        j.set_local_frame2(*f);
+                    }
                     for (axis, target, rate) in commands {
                         j.set_motor(*axis, *target, *rate, k_link, c);
                     }
