@@ -538,8 +538,8 @@ impl RapierModel {
         if g0s.is_empty() || g0s.len() > MAX_BATCH {
             return Err(RapierError::from(SettingError::new(
                 "copies of the body in one world",
-                format!("{:e}", g0s.len() as f64),
-                format!("exceeds its limit {:e}", MAX_BATCH as f64),
+                crate::text::short(g0s.len() as f64),
+                format!("exceeds its limit {}", crate::text::short(MAX_BATCH as f64)),
             )));
         }
         if g0s.len() > 1 && opts.joints != Joints::Impulse {

@@ -196,8 +196,8 @@ impl RapierOptions {
             if self.dt > max_dt {
                 return Err(RapierError::from(SettingError::new(
                     "dt",
-                    format!("{:e}", self.dt),
-                    format!("exceeds its limit {:e}", max_dt),
+                    crate::text::short(self.dt),
+                    format!("exceeds its limit {}", crate::text::short(max_dt)),
                 )));
             }
         }
@@ -364,8 +364,11 @@ mod tests {
             d.validate(1e-3, Some((1e-3, 1.0))),
             Err(RapierError::from(SettingError::new(
                 "dt",
-                format!("{:e}", DEFAULT_DT),
-                format!("exceeds its limit {:e}", MAX_DT_FRACTION * 1e-3 / 1.0)
+                crate::text::short(DEFAULT_DT),
+                format!(
+                    "exceeds its limit {}",
+                    crate::text::short(MAX_DT_FRACTION * 1e-3 / 1.0)
+                )
             )))
         );
         // Without the body the limit is not checked.

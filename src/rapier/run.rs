@@ -95,8 +95,8 @@ impl RapierModel {
         if substeps > MAX_STEPS {
             return Err(RapierError::from(SettingError::new(
                 "rapier substeps (t_end/dt × substeps)",
-                format!("{:e}", substeps),
-                format!("exceeds its limit {:e}", MAX_STEPS),
+                crate::text::short(substeps),
+                format!("exceeds its limit {}", crate::text::short(MAX_STEPS)),
             )));
         }
         // The geometry is validated on [0, K] only.
@@ -104,8 +104,8 @@ impl RapierModel {
         if t_end > t_max * (1.0 + 1e-12) {
             return Err(RapierError::from(SettingError::new(
                 "t_end",
-                format!("{:e}", t_end),
-                format!("exceeds its limit {:e}", t_max),
+                crate::text::short(t_end),
+                format!("exceeds its limit {}", crate::text::short(t_max)),
             )));
         }
         Ok(every as usize)

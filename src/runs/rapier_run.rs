@@ -378,9 +378,27 @@ pub(crate) fn rapier_runs(
     richardson: bool,
     progress: crate::full::StepProgress<'_>,
 ) -> Result<Vec<FullBodyRun>, Error> {
+    // The step and the end are checked before the step is shortened from them, so that a bad
+    // one is named as given.
+    crate::setting::positive("dt", opts.dt).map_err(crate::rapier::RapierError::from)?;
+    crate::setting::positive("t_end", t_end).map_err(crate::rapier::RapierError::from)?;
+    let t_max = body.spec.experiment.horizon / eps;
+    if t_end > t_max * (1.0 + 1e-12) {
+        return Err(
+            crate::rapier::RapierError::from(crate::setting::SettingError::new(
+                "t_end",
+                crate::text::short(t_end),
+                format!(
+                    "exceeds its limit {} (the horizon K/ε)",
+                    crate::text::short(t_max)
+                ),
+            ))
+            .into(),
+        );
+    }
     // The step actually used, so that the finer runs take exactly 2 and 4 times its steps.
     let every = crate::full::steps_per_sample(t_end, samples, opts.dt);
-    let dt_used = t_end / (every * samples.max(1)) as f64;
+    let dt_used = t_end / (every as f64 * samples.max(1) as f64);
     let levels: &[f64] = if richardson { &[1.0, 2.0, 4.0] } else { &[1.0] };
     std::thread::scope(|scope| {
         let handles: Vec<_> = levels
