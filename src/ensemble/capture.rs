@@ -10,7 +10,7 @@
 //! them, since the points of a net are not independent.
 
 use super::starts::{DiscStarts, Start};
-use super::{Engine, EnsembleError, EnsembleOptions, FULL_LW_DRIFT_MAX, REDUCED_NORM_DRIFT_MAX};
+use super::{Engine, EnsembleError, EnsembleOptions, REDUCED_NORM_DRIFT_MAX};
 use crate::body::Body;
 use crate::mass_geometry::MassModel;
 use crate::reduced::{batch, Integrator, Liouville, RunOptions};
@@ -543,15 +543,11 @@ impl<'a> Setup<'a> {
             .as_ref()
             .ok()
             .map(|f| (f.max_lw_drift, f.max_track_position, f.max_track_spin));
-        let end = run.and_then(|f| {
-            if f.max_lw_drift <= FULL_LW_DRIFT_MAX {
-                Ok((f.transitions.as_slice(), f.end_domain))
-            } else {
-                Err(format!(
-                    "world angular momentum drifted by {:.3e} (guard {FULL_LW_DRIFT_MAX:e})",
-                    f.max_lw_drift
-                ))
-            }
+        // The guards every full run checks itself against (crate::full): world-L drift,
+        // |G| against its start, the kinetic energy against ½G·I⁻¹G.
+        let end = run.and_then(|f| match f.health.violations().first() {
+            None => Ok((f.transitions.as_slice(), f.end_domain)),
+            Some(past) => Err(past.to_string()),
         });
         let (transitions, end) = match end {
             Ok((tr, d)) => (tr, Ok(d)),

@@ -54,9 +54,10 @@ use crate::theory::TheoryError;
 /// ~1e-9 over 10³ (measured), so 1e-6 means the integration went wrong.
 pub const REDUCED_NORM_DRIFT_MAX: f64 = crate::reduced::batch::NORM_DRIFT_MAX;
 
-/// Guard on the rapier model: world angular momentum drift beyond this stops the sample
-/// (measured 9e-5 over 1000 time units at the default dt).
-pub const FULL_LW_DRIFT_MAX: f64 = 1e-3;
+/// Guard on the full models: world angular momentum drift beyond this stops the sample, the
+/// guard every full run checks itself against ([`crate::full::FULL_LW_DRIFT_MAX`], with the
+/// |G| and kinetic-energy guards beside it).
+pub const FULL_LW_DRIFT_MAX: f64 = crate::full::FULL_LW_DRIFT_MAX;
 
 /// Default disc radius δ in the (l, L) plane.
 pub const DEFAULT_DELTA: f64 = 0.05;
