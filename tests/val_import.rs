@@ -651,3 +651,139 @@ fn a_robot_hung_from_the_world_is_free() {
     );
     same_tensor(&a, &b, &[0.0, 0.5, 1.0], false);
 }
+
+/// A body file naming `model` (in `dir`) with the schedule `schedule`.
+fn body_naming(dir: &Path, model: &str, schedule: &str) -> std::path::PathBuf {
+    let path = dir.join(format!("{model}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "[model]\nfile = \"{model}\"\n\n[model.schedule]\n{schedule}\n[experiment]\nepsilon = 1e-3\ng_norm = 1.0\nhorizon = 1.0\ninitial = {{ l = 3.141592653589793, L = 0.2 }}\n"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+/// An MJCF whose base holds `n` bodies nested in each other (each with a small ball): the
+/// deepest ball's element is `n + 4` levels deep (mujoco, worldbody, base, n bodies, geom).
+fn nested_mjcf(n: usize) -> String {
+    let mut s = String::from("<mujoco model=\"deep\"><worldbody><body name=\"base\"><freejoint/><geom type=\"box\" size=\"0.5 0.8 1.0\" density=\"1\"/>");
+    for i in 0..n {
+        s.push_str(&format!(
+            "<body name=\"b{i}\" pos=\"0 0 0.01\"><geom type=\"sphere\" size=\"0.01\" density=\"1\"/>"
+        ));
+    }
+    s.push_str(&"</body>".repeat(n));
+    s.push_str("</body></worldbody></mujoco>");
+    s
+}
+
+/// A URDF chain of `n` links on `kind` joints (`j1` … `j{n-1}`); where `mimic`, each joint
+/// but the last follows the next one (a chain of couplings n − 2 long, resolved from its end).
+fn chain_urdf(n: usize, kind: &str, mimic: bool) -> String {
+    let mut s = String::from("<robot name=\"chain\"><link name=\"l0\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"2\" izz=\"2.5\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n");
+    for i in 1..n {
+        let m = if mimic && i + 1 < n {
+            format!("<mimic joint=\"j{}\" multiplier=\"1.0001\"/>", i + 1)
+        } else {
+            String::new()
+        };
+        s.push_str(&format!("<link name=\"l{i}\"><inertial><mass value=\"0.001\"/><inertia ixx=\"1e-6\" iyy=\"1e-6\" izz=\"1e-6\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n<joint name=\"j{i}\" type=\"{kind}\"><parent link=\"l{}\"/><child link=\"l{i}\"/><origin xyz=\"0 0 0.001\"/><axis xyz=\"0 0 1\"/>{m}</joint>\n", i - 1));
+    }
+    s.push_str("</robot>");
+    s
+}
+
+/// MJCF nesting: 499 levels are read (MuJoCo's XML reader takes them), 500 and 8,000 are
+/// refused by one depth check before anything recurses on the tree, with the depth and the
+/// limit in the message (8,000 overflowed the stack before the bound).
+#[test]
+fn mjcf_nesting_is_bounded_by_one_depth_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    for (n, ok) in [(495usize, true), (496, false), (8000, false)] {
+        let model = format!("deep{n}.xml");
+        std::fs::write(dir.path().join(&model), nested_mjcf(n)).unwrap();
+        let body = body_naming(dir.path(), &model, "");
+        let deepest = n + 4;
+        match load(&body) {
+            Ok(b) => {
+                assert!(ok, "{deepest} levels read");
+                assert_eq!(deepest, overturn::body::import::xml::MAX_DEPTH);
+                let model = MassModel::new(&b).unwrap();
+                let _ = overturn::theory::adiabatic::predict(&model, &b.initial_g());
+            }
+            Err(e) => {
+                let m = e.to_string();
+                assert!(!ok, "{deepest} levels refused: {m}");
+                assert!(
+                    m.contains("elements nested 500 deep")
+                        && m.contains("more than 499 levels")
+                        && m.contains(&model),
+                    "{m}"
+                );
+            }
+        }
+    }
+}
+
+/// A URDF chain of 100,000 links (its links flat in the file, the tree built by the reader)
+/// on fixed joints (fused into one base) and on revolute joints (100,000 links validated):
+/// read in time proportional to its size (no overflow, no quadratic search; reading took
+/// minutes at 10,000 links when each line number was counted from the file's start), and
+/// described in 100,000 lines (the indentation capped).
+#[test]
+fn a_urdf_chain_of_100000_links_is_read_without_recursion() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 100_000;
+    std::fs::write(dir.path().join("fixed.urdf"), chain_urdf(n, "fixed", false)).unwrap();
+    let b = load(&body_naming(dir.path(), "fixed.urdf", "")).unwrap();
+    assert!(b.spec.link.is_empty());
+    let model = MassModel::new(&b).unwrap();
+    let _ = overturn::theory::adiabatic::predict(&model, &b.initial_g());
+    std::fs::write(
+        dir.path().join("hinged.urdf"),
+        chain_urdf(n, "revolute", false),
+    )
+    .unwrap();
+    let schedule: String = (1..n).map(|i| format!("j{i} = 0.0\n")).collect();
+    let b = load(&body_naming(dir.path(), "hinged.urdf", &schedule)).unwrap();
+    assert_eq!(b.spec.link.len(), n - 1);
+    let order = overturn::body::link_order(&b.spec.link);
+    assert!(order
+        .iter()
+        .enumerate()
+        .all(|(k, (_, p))| p.is_none_or(|p| p < k)));
+    let d = overturn::body::import::describe::describe(&dir.path().join("hinged.urdf"), None, None)
+        .unwrap();
+    let text = d.to_string();
+    assert!(
+        text.lines().count() > 2 * (n - 1),
+        "one line a body and a joint"
+    );
+    // About 230 bytes a link (its body line and its joint line); indented by depth, 10¹⁰.
+    assert!(text.len() < 1000 * n, "{} bytes", text.len());
+}
+
+/// A chain of couplings (each joint following the next) is bounded before it is resolved by
+/// recursion: 64 couplings are read, 65 and 99,998 refused naming the limit (a reversed mimic
+/// chain of 100,000 links overflowed the stack).
+#[test]
+fn a_chain_of_couplings_is_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    for (n, ok) in [(66usize, true), (67, false), (100_000, false)] {
+        let model = format!("mimic{n}.urdf");
+        std::fs::write(dir.path().join(&model), chain_urdf(n, "revolute", true)).unwrap();
+        let last = format!("j{} = 0.001\n", n - 1);
+        match load(&body_naming(dir.path(), &model, &last)) {
+            Ok(b) => {
+                assert!(ok, "{n} links read");
+                MassModel::new(&b).unwrap();
+            }
+            Err(e) => {
+                let m = e.to_string();
+                assert!(!ok && m.contains("more than 64 couplings"), "{n}: {m}");
+            }
+        }
+    }
+}

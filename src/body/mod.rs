@@ -691,19 +691,20 @@ fn validate_abstract(ab: &AbstractBody, horizon: f64) -> Result<(), SpecError> {
 
 /// Every link's fields, unique names, parents that exist and no loop of parents.
 fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
+    let mut names = std::collections::HashSet::with_capacity(links.len());
     for (i, l) in links.iter().enumerate() {
         let f = format!("link[{i}]");
         if !valid_name(&l.name) {
             return Err(SpecError::new(
                 format!("{f}.name"),
-                format!("{:?}", l.name),
+                quoted(&l.name),
                 Problem::BadName,
             ));
         }
-        if l.name == BASE_NAME || links[..i].iter().any(|o| o.name == l.name) {
+        if l.name == BASE_NAME || !names.insert(l.name.as_str()) {
             return Err(SpecError::new(
                 format!("{f}.name"),
-                format!("{:?}", l.name),
+                quoted(&l.name),
                 Problem::DuplicateName,
             ));
         }
@@ -746,32 +747,69 @@ fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
                 .collect();
             return Err(SpecError::new(
                 format!("link[{i}].parent"),
-                format!("{:?}", l.parent),
+                quoted(&l.parent),
                 Problem::UnknownParent {
-                    known: known.join(", "),
+                    known: crate::text::elide(&known.join(", ")),
                 },
             ));
         }
     }
-    for (i, l) in links.iter().enumerate() {
-        // Walk up the parents: a tree reaches the base in at most links.len() steps.
-        let mut path = vec![l.name.as_str()];
-        let mut at = i;
-        while let Some(Some(p)) = parents[at] {
-            path.push(links[p].name.as_str());
-            if p == i || path.len() > links.len() + 1 {
-                return Err(SpecError::new(
-                    format!("link[{i}].parent"),
-                    format!("{:?}", l.parent),
-                    Problem::Cycle {
-                        cycle: path.join(" → "),
-                    },
-                ));
-            }
-            at = p;
-        }
+    if let Some(cycle) = first_cycle(&parents) {
+        let c = cycle[0];
+        let names: Vec<&str> = cycle
+            .iter()
+            .chain(std::iter::once(&c))
+            .map(|&k| links[k].name.as_str())
+            .collect();
+        return Err(SpecError::new(
+            format!("link[{c}].parent"),
+            quoted(&links[c].parent),
+            Problem::Cycle {
+                cycle: crate::text::elide(&names.join(" → ")),
+            },
+        ));
     }
     Ok(())
+}
+
+/// A user's string in a message: quoted, elided when long.
+fn quoted(text: &str) -> String {
+    format!("\"{}\"", crate::text::elide(text))
+}
+
+/// A loop of parents, if any: its links from the one of lowest index, each followed by its
+/// parent. Each link is visited once (no walk repeated per link: a chain of n links costs n).
+fn first_cycle(parents: &[Option<Option<usize>>]) -> Option<Vec<usize>> {
+    // 0: not visited, 1: on the walk in progress, 2: known to reach the base (or an unknown
+    // parent, refused before).
+    let mut state = vec![0u8; parents.len()];
+    let mut found: Option<Vec<usize>> = None;
+    for start in 0..parents.len() {
+        let mut walk = Vec::new();
+        let mut at = start;
+        while state[at] == 0 {
+            state[at] = 1;
+            walk.push(at);
+            match parents[at] {
+                Some(Some(p)) => at = p,
+                _ => break,
+            }
+        }
+        if state[at] == 1 && matches!(parents[at], Some(Some(_))) {
+            // `at` is on this walk and its parents lead back to it.
+            let from = walk.iter().position(|&k| k == at).unwrap_or(0);
+            let mut cycle = walk[from..].to_vec();
+            let low = (0..cycle.len()).min_by_key(|&k| cycle[k]).unwrap_or(0);
+            cycle.rotate_left(low);
+            if found.as_ref().is_none_or(|f| cycle[0] < f[0]) {
+                found = Some(cycle);
+            }
+        }
+        for k in walk {
+            state[k] = 2;
+        }
+    }
+    found
 }
 
 /// Each link's parent as an index into `links`: `Some(None)` for the base, `None` for a name
@@ -798,30 +836,53 @@ fn parent_indices(links: &[LinkSpec]) -> Vec<Option<Option<usize>>> {
 /// already is), as indices into `links`; `None` for a link whose parent is the base. Valid
 /// links only ([`BodySpec::validate`]).
 pub fn link_order(links: &[LinkSpec]) -> Vec<(usize, Option<usize>)> {
+    // The order of repeated sweeps over the file, each placing every link whose parent is
+    // placed (earlier in the sweep or before it), computed in one pass: a link is placed in its
+    // parent's sweep if it comes after the parent in the file, else in the next one.
     let parents = parent_indices(links);
-    let mut placed: Vec<Option<usize>> = vec![None; links.len()];
-    let mut order: Vec<(usize, Option<usize>)> = Vec::with_capacity(links.len());
-    while order.len() < links.len() {
-        let before = order.len();
-        for i in 0..links.len() {
-            if placed[i].is_some() {
-                continue;
+    let n = links.len();
+    let mut sweep: Vec<Option<usize>> = vec![None; n];
+    let mut seen = vec![false; n];
+    for start in 0..n {
+        let mut walk = Vec::new();
+        let mut at = Some(start);
+        while let Some(i) = at {
+            if sweep[i].is_some() || seen[i] {
+                break;
             }
-            let parent = match parents[i] {
-                Some(None) => Some(None),
-                Some(Some(p)) => placed[p].map(Some),
+            seen[i] = true;
+            walk.push(i);
+            at = match parents[i] {
+                Some(Some(p)) => Some(p),
+                _ => None,
+            };
+        }
+        // Unwind from the top of the walk; a link on a loop or under an unknown name stays
+        // unplaced (refused by validation).
+        for &i in walk.iter().rev() {
+            sweep[i] = match parents[i] {
+                Some(None) => Some(0),
+                Some(Some(p)) => sweep[p].map(|s| s + usize::from(p > i)),
                 None => None,
             };
-            if let Some(parent) = parent {
-                placed[i] = Some(order.len());
-                order.push((i, parent));
-            }
-        }
-        if order.len() == before {
-            break; // a loop: refused by validation
         }
     }
-    order
+    let mut placed: Vec<usize> = (0..n).filter(|&i| sweep[i].is_some()).collect();
+    placed.sort_by_key(|&i| (sweep[i], i));
+    let mut position = vec![usize::MAX; n];
+    for (k, &i) in placed.iter().enumerate() {
+        position[i] = k;
+    }
+    placed
+        .iter()
+        .map(|&i| {
+            let parent = match parents[i] {
+                Some(Some(p)) => Some(position[p]),
+                _ => None,
+            };
+            (i, parent)
+        })
+        .collect()
 }
 
 fn validate_base(base: &Base) -> Result<(), SpecError> {

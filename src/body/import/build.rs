@@ -76,11 +76,15 @@ pub fn build(
     }
     // Joints of the file the body does not have (the root's, tying it to the world; those of
     // bodies dropped as massless): a schedule entry for one is passed over, and listed.
-    let gone: Vec<&str> = model
+    let present: std::collections::HashSet<&str> = bodies
+        .iter()
+        .flat_map(|b| b.joints.iter().map(|j| j.name.as_str()))
+        .collect();
+    let gone: std::collections::HashSet<&str> = model
         .bodies
         .iter()
         .flat_map(|b| b.joints.iter().map(|j| j.name.as_str()))
-        .filter(|n| !bodies.iter().any(|b| b.joints.iter().any(|j| j.name == *n)))
+        .filter(|n| !present.contains(n))
         .collect();
     let mut kept = schedule.clone();
     kept.retain(|name, _| {
@@ -377,11 +381,12 @@ fn resolve(
     let movable: Vec<&ModelJoint> = bodies.iter().flat_map(|b| b.joints.iter()).collect();
     let by_name: HashMap<&str, &ModelJoint> =
         movable.iter().map(|j| (j.name.as_str(), *j)).collect();
-    for (k, j) in movable.iter().enumerate() {
-        if movable[..k].iter().any(|o| o.name == j.name) {
+    let mut names = std::collections::HashSet::with_capacity(movable.len());
+    for j in &movable {
+        if !names.insert(j.name.as_str()) {
             return Err(ImportError::new(
                 Some(j.line),
-                format!("joint {:?}", j.name),
+                format!("joint \"{}\"", super::xml::elide(&j.name)),
                 "duplicate_name",
                 "a second movable joint of this name: one schedule entry cannot tell them apart",
             ));
@@ -429,11 +434,71 @@ fn resolve(
             .in_file(body_file));
         }
     }
+    check_chains(&movable, &coupled)?;
     let mut out: HashMap<String, Effective> = HashMap::new();
     for j in &movable {
         effective(j, &by_name, &coupled, schedule, cx, &mut out, 0)?;
     }
     Ok(out)
+}
+
+/// The longest chain of couplings accepted (a joint following one that follows another …):
+/// each link of a chain nests the coupled joint's profile one level deeper in its master's
+/// (evaluated by recursion, as the resolution is), so the chain is bounded before anything
+/// recurses on it. A mimic chain in a robot is a few joints long (a gripper's fingers).
+pub const MAX_COUPLING_CHAIN: usize = 64;
+
+/// Every chain of couplings ends at an independent joint (no loop) within
+/// [`MAX_COUPLING_CHAIN`] links; checked without recursion, each joint's length once.
+fn check_chains(
+    movable: &[&ModelJoint],
+    coupled: &HashMap<&str, &Coupling>,
+) -> Result<(), ImportError> {
+    let mut length: HashMap<&str, usize> = HashMap::new();
+    for j in movable {
+        let mut walk: Vec<&str> = Vec::new();
+        let mut at = j.name.as_str();
+        let base = loop {
+            if let Some(&n) = length.get(at) {
+                break n;
+            }
+            let Some(c) = coupled.get(at) else {
+                break 0;
+            };
+            if walk.contains(&at) || walk.len() > MAX_COUPLING_CHAIN {
+                let (kind, why) = if walk.contains(&at) {
+                    (
+                        "coupling_loop",
+                        "the couplings close a loop: no joint of it is independent".to_owned(),
+                    )
+                } else {
+                    (
+                        "coupling_chain",
+                        format!("a chain of more than {MAX_COUPLING_CHAIN} couplings (each joint following the next) starts at joint \"{}\": refused (each link of a chain nests a profile one level deeper)", super::xml::elide(&j.name)),
+                    )
+                };
+                return Err(ImportError::new(Some(c.line), c.element.clone(), kind, why));
+            }
+            walk.push(at);
+            match &c.master {
+                Some(m) => at = m.as_str(),
+                None => break 0,
+            }
+        };
+        if base + walk.len() > MAX_COUPLING_CHAIN {
+            let c = coupled[j.name.as_str()];
+            return Err(ImportError::new(
+                Some(c.line),
+                c.element.clone(),
+                "coupling_chain",
+                format!("a chain of more than {MAX_COUPLING_CHAIN} couplings (each joint following the next) starts at joint \"{}\": refused (each link of a chain nests a profile one level deeper)", super::xml::elide(&j.name)),
+            ));
+        }
+        for (k, name) in walk.iter().rev().enumerate() {
+            length.insert(name, base + k + 1);
+        }
+    }
+    Ok(())
 }
 
 /// The coupling's joints exist and are hinges or slides.

@@ -39,6 +39,11 @@ impl BodyLine {
     }
 }
 
+/// The deepest level of the tree drawn by indentation in [`Description`]'s text (deeper
+/// bodies are marked with their depth): enough for any robot, and a chain of 100,000 bodies
+/// prints 100,000 lines, not 10¹⁰ spaces.
+pub const MAX_INDENT: usize = 32;
+
 /// What a model file holds, for a person reading it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Description {
@@ -65,10 +70,12 @@ pub struct Description {
 impl Description {
     /// The movable joints no coupling sets: those a schedule gives.
     pub fn independent(&self) -> Vec<(&BodyLine, &ModelJoint)> {
+        let coupled: std::collections::HashSet<&str> =
+            self.couplings.iter().map(|c| c.joint.as_str()).collect();
         self.bodies
             .iter()
             .flat_map(|b| b.body.joints.iter().map(move |j| (b, j)))
-            .filter(|(_, j)| !self.couplings.iter().any(|c| c.joint == j.name))
+            .filter(|(_, j)| !coupled.contains(j.name.as_str()))
             .collect()
     }
 
@@ -92,8 +99,10 @@ pub fn describe(
     // The model as a body would take it, every independent joint at its ref: what the
     // import refuses (a moving body without mass, a broken coupling) is refused here too.
     let mut schedule = std::collections::BTreeMap::new();
+    let coupled: std::collections::HashSet<&str> =
+        model.couplings.iter().map(|c| c.joint.as_str()).collect();
     for j in model.bodies.iter().flat_map(|b| b.joints.iter()) {
-        if model.couplings.iter().any(|c| c.joint == j.name) {
+        if coupled.contains(j.name.as_str()) {
             continue;
         }
         let v = match j.kind {
@@ -198,8 +207,20 @@ impl std::fmt::Display for Description {
             short(self.moments[1]),
             short(self.moments[2])
         )?;
+        let by_joint: std::collections::HashMap<&str, &Coupling> = self
+            .couplings
+            .iter()
+            .map(|c| (c.joint.as_str(), c))
+            .collect();
         for b in &self.bodies {
-            let pad = "  ".repeat(b.depth + 1);
+            // Indented by depth up to MAX_INDENT levels, deeper bodies with their depth: the
+            // text of a chain of n bodies stays proportional to n.
+            let pad = "  ".repeat(b.depth.min(MAX_INDENT) + 1);
+            let pad = if b.depth > MAX_INDENT {
+                format!("{pad}[depth {}] ", b.depth)
+            } else {
+                pad
+            };
             let mass = match b.center() {
                 Some(c) => format!("mass {}, centre {}", short(b.mass()), v(&c)),
                 None => "no mass".to_owned(),
@@ -223,7 +244,7 @@ impl std::fmt::Display for Description {
                 } else {
                     format!(", ref {}", short(j.reference))
                 };
-                let follows = self.coupling(&j.name).map_or(String::new(), |c| {
+                let follows = by_joint.get(j.name.as_str()).map_or(String::new(), |c| {
                     format!(
                         ", follows {}",
                         c.master.as_deref().unwrap_or("nothing (held)")

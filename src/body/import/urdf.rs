@@ -252,11 +252,12 @@ pub fn read(robot: &Element, skipped: &mut Skipped) -> Result<Model, ImportError
     check(robot, skipped)?;
     let mut links: Vec<(String, &Element, Option<ModelInertial>)> = Vec::new();
     let mut joints: Vec<Joint> = Vec::new();
+    let mut names = std::collections::HashSet::new();
     for c in &robot.children {
         match c.tag.as_str() {
             "link" => {
                 let name = required(c, "name")?.to_owned();
-                if links.iter().any(|(n, _, _)| *n == name) {
+                if !names.insert(name.clone()) {
                     return Err(err(c, "duplicate_name", "a second link of this name"));
                 }
                 links.push((name, c, inertial(c, skipped)?));

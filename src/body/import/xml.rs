@@ -118,7 +118,7 @@ impl Sources {
             .in_file(path)
         })?;
         let file: Arc<Path> = Arc::from(path);
-        let root = convert(&doc.root_element(), &file)?;
+        let root = convert(&doc.root_element(), &text, &file)?;
         self.files.push(path.to_path_buf());
         self.bytes.extend_from_slice(&bytes);
         Ok(root)
@@ -151,13 +151,29 @@ fn line_column(bytes: &[u8], at: usize) -> (u64, u64) {
     (line, column)
 }
 
+/// The 1-based line of each byte offset, by a binary search in the offsets of the line starts
+/// (roxmltree's `text_pos_at` scans from the start of the text each time, which made reading
+/// a file of n elements take time in n²).
+struct Lines(Vec<usize>);
+
+impl Lines {
+    fn of(text: &str) -> Self {
+        Self(text.match_indices('\n').map(|(i, _)| i).collect())
+    }
+
+    fn at(&self, offset: usize) -> u64 {
+        self.0.partition_point(|&nl| nl < offset) as u64 + 1
+    }
+}
+
 /// An element and its children, depth first without recursion (a file nested deeper than
 /// [`MAX_DEPTH`] is refused before anything is built from it).
 fn convert<'a, 'i>(
     root: &roxmltree::Node<'a, 'i>,
+    text: &str,
     file: &Arc<Path>,
 ) -> Result<Element, ImportError> {
-    let doc = root.document();
+    let lines = Lines::of(text);
     // A name in a namespace keeps its prefix (`drake:joint`, `xacro:name`): a reader can tell
     // a format's extensions by it.
     let qualified = |n: &roxmltree::Node, uri: Option<&str>, local: &str| match uri
@@ -173,7 +189,7 @@ fn convert<'a, 'i>(
             .map(|a| (qualified(n, a.namespace(), a.name()), a.value().to_owned()))
             .collect(),
         children: Vec::new(),
-        line: u64::from(doc.text_pos_at(n.range().start).row),
+        line: lines.at(n.range().start),
         file: file.clone(),
     };
     // A stack of (node, its element, its element children still to visit).
@@ -195,13 +211,12 @@ fn convert<'a, 'i>(
                 let kids = elements(&child);
                 if depth + 1 >= MAX_DEPTH && !kids.is_empty() {
                     return Err(ImportError::new(
-                        Some(u64::from(doc.text_pos_at(child.range().start).row)),
+                        Some(lines.at(child.range().start)),
                         format!("<{}>", child.tag_name().name()),
                         "too_deep",
                         format!(
-                            "elements nested {} deep: MuJoCo's XML reader refuses more than {} levels (XML_ELEMENT_DEPTH_EXCEEDED), and so do we",
+                            "elements nested {} deep: MuJoCo's XML reader refuses more than {MAX_DEPTH} levels (XML_ELEMENT_DEPTH_EXCEEDED), and so do we",
                             depth + 2,
-                            MAX_DEPTH - 1
                         ),
                     )
                     .in_file(file));
