@@ -173,6 +173,17 @@ pub fn describe(
     })
 }
 
+/// A body's indentation: by depth up to [`MAX_INDENT`] levels, deeper bodies marked with their
+/// depth, so that the text of a chain of n bodies stays proportional to n.
+fn indent(depth: usize) -> String {
+    let pad = "  ".repeat(depth.min(MAX_INDENT) + 1);
+    if depth > MAX_INDENT {
+        format!("{pad}[depth {depth}] ")
+    } else {
+        pad
+    }
+}
+
 impl std::fmt::Display for Description {
     /// The tree, one body a line (indented by depth, with its mass and centre) and one joint a
     /// line below it; then the couplings and what was skipped.
@@ -213,14 +224,7 @@ impl std::fmt::Display for Description {
             .map(|c| (c.joint.as_str(), c))
             .collect();
         for b in &self.bodies {
-            // Indented by depth up to MAX_INDENT levels, deeper bodies with their depth: the
-            // text of a chain of n bodies stays proportional to n.
-            let pad = "  ".repeat(b.depth.min(MAX_INDENT) + 1);
-            let pad = if b.depth > MAX_INDENT {
-                format!("{pad}[depth {}] ", b.depth)
-            } else {
-                pad
-            };
+            let pad = indent(b.depth);
             let mass = match b.center() {
                 Some(c) => format!("mass {}, centre {}", short(b.mass()), v(&c)),
                 None => "no mass".to_owned(),
