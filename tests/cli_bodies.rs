@@ -131,3 +131,290 @@ fn missing_file_is_an_error_not_a_panic() {
         "{err}"
     );
 }
+
+/// Links of every joint kind and mass description, appended to `GOOD` (their geometry is not
+/// checked here: the vectors are refused by the reader, before it).
+const LINKS: &str = r#"
+[[link]]
+name = "hinged"
+shape = { kind = "cylinder", half_height = 0.1, radius = 0.02, axis = [0.0, 0.0, 1.0] }
+offset = [0.1, 0.0, 0.0]
+density = 10.0
+joint = { kind = "revolute", anchor = [0.6, 0.0, 0.0], axis = [0.0, 1.0, 0.0], angle = { kind = "constant", value = 0.0 } }
+
+[[link]]
+name = "slid"
+parent = "hinged"
+mass_properties = { mass = 0.01, center = [0.0, 0.0, 0.0], inertia = [1e-4, 1e-4, 1e-4, 0.0, 0.0, 0.0] }
+joint = { kind = "prismatic", anchor = [0.2, 0.0, 0.0], axis = [1.0, 0.0, 0.0], displacement = { kind = "constant", value = 0.0 } }
+
+[[link]]
+name = "balled"
+parent = "slid"
+shape = { kind = "capsule", half_height = 0.05, radius = 0.01, axis = [1.0, 0.0, 0.0] }
+density = 10.0
+joint = { kind = "spherical", anchor = [0.1, 0.0, 0.0], rotation = [{ kind = "constant", value = 0.0 }, { kind = "constant", value = 0.0 }, { kind = "constant", value = 0.0 }] }
+
+[[link]]
+name = "fixed"
+parent = "balled"
+shape = { kind = "ball", radius = 0.01 }
+density = 10.0
+joint = { kind = "fixed", anchor = [0.1, 0.0, 0.0] }
+"#;
+
+/// The abstract body of `bodies/abstract_linear.toml`, with a unit start.
+const ABSTRACT: &str = r#"
+[abstract]
+a = { kind = "linear", value = 3.0, rate = 0.2 }
+b = { kind = "constant", value = 2.0 }
+c = { kind = "linear", value = 1.0, rate = 0.3 }
+f = [{ kind = "constant", value = 0.0 }, { kind = "constant", value = 0.05 }, { kind = "constant", value = 0.0 }]
+
+[experiment]
+epsilon = 1e-3
+g_norm = 1.0
+horizon = 1.0
+initial = { unit = [0.0, 0.2, 1.0] }
+"#;
+
+/// Every vector field of every body kind takes its length exactly: a longer array (whose
+/// rest the reader dropped before) and a shorter one are refused naming the file, the field
+/// and the length found (toml adds the line and column).
+#[test]
+fn every_vector_field_takes_its_length() {
+    let links = format!("{GOOD}{LINKS}");
+    let mp_base = GOOD.replace(
+        "shape = { kind = \"cuboid\", half_extents = [0.5, 0.8, 1.0] }\ndensity = 1.0",
+        "mass_properties = { mass = 1.0, center = [0.0, 0.0, 0.0], inertia = [1.0, 2.0, 2.5, 0.0, 0.0, 0.0] }",
+    );
+    let with_rotor_position = GOOD.replace(
+        "axis = [0.0, 1.0, 0.0]\nspin",
+        "axis = [0.0, 1.0, 0.0]\nposition = [0.0, 0.0, 0.0]\nspin",
+    );
+    // (field, body, the vector as written, its items, the length it takes)
+    let cases: Vec<(&str, &str, &str, &str, usize)> = vec![
+        (
+            "half_extents",
+            GOOD,
+            "half_extents = [0.5, 0.8, 1.0]",
+            "0.5, 0.8, 1.0",
+            3,
+        ),
+        (
+            "offset",
+            GOOD,
+            "offset = [0.0, 0.0, 0.0]",
+            "0.0, 0.0, 0.0",
+            3,
+        ),
+        (
+            "direction",
+            GOOD,
+            "direction = [0.0, 1.0, 0.0]",
+            "0.0, 1.0, 0.0",
+            3,
+        ),
+        (
+            "axis",
+            GOOD,
+            "axis = [0.0, 1.0, 0.0]\nspin",
+            "0.0, 1.0, 0.0",
+            3,
+        ),
+        (
+            "position",
+            &with_rotor_position,
+            "position = [0.0, 0.0, 0.0]",
+            "0.0, 0.0, 0.0",
+            3,
+        ),
+        (
+            "center",
+            &mp_base,
+            "center = [0.0, 0.0, 0.0]",
+            "0.0, 0.0, 0.0",
+            3,
+        ),
+        (
+            "inertia",
+            &mp_base,
+            "inertia = [1.0, 2.0, 2.5, 0.0, 0.0, 0.0]",
+            "1.0, 2.0, 2.5, 0.0, 0.0, 0.0",
+            6,
+        ),
+        ("axis", &links, "axis = [0.0, 0.0, 1.0]", "0.0, 0.0, 1.0", 3),
+        (
+            "offset",
+            &links,
+            "offset = [0.1, 0.0, 0.0]",
+            "0.1, 0.0, 0.0",
+            3,
+        ),
+        (
+            "anchor",
+            &links,
+            "anchor = [0.6, 0.0, 0.0]",
+            "0.6, 0.0, 0.0",
+            3,
+        ),
+        (
+            "axis",
+            &links,
+            "axis = [0.0, 1.0, 0.0], angle",
+            "0.0, 1.0, 0.0",
+            3,
+        ),
+        (
+            "center",
+            &links,
+            "center = [0.0, 0.0, 0.0], inertia",
+            "0.0, 0.0, 0.0",
+            3,
+        ),
+        (
+            "inertia",
+            &links,
+            "inertia = [1e-4, 1e-4, 1e-4, 0.0, 0.0, 0.0]",
+            "1e-4, 1e-4, 1e-4, 0.0, 0.0, 0.0",
+            6,
+        ),
+        (
+            "anchor",
+            &links,
+            "anchor = [0.2, 0.0, 0.0]",
+            "0.2, 0.0, 0.0",
+            3,
+        ),
+        (
+            "axis",
+            &links,
+            "axis = [1.0, 0.0, 0.0], displacement",
+            "1.0, 0.0, 0.0",
+            3,
+        ),
+        (
+            "axis",
+            &links,
+            "axis = [1.0, 0.0, 0.0] }",
+            "1.0, 0.0, 0.0",
+            3,
+        ),
+        (
+            "anchor",
+            &links,
+            "anchor = [0.1, 0.0, 0.0], rotation",
+            "0.1, 0.0, 0.0",
+            3,
+        ),
+        (
+            "rotation",
+            &links,
+            "{ kind = \"constant\", value = 0.0 }] }",
+            "{ kind = \"constant\", value = 0.0 }",
+            3,
+        ),
+        (
+            "anchor",
+            &links,
+            "anchor = [0.1, 0.0, 0.0] }",
+            "0.1, 0.0, 0.0",
+            3,
+        ),
+        (
+            "f",
+            ABSTRACT,
+            "{ kind = \"constant\", value = 0.0 }]",
+            "{ kind = \"constant\", value = 0.0 }",
+            3,
+        ),
+        (
+            "unit",
+            ABSTRACT,
+            "unit = [0.0, 0.2, 1.0]",
+            "0.0, 0.2, 1.0",
+            3,
+        ),
+    ];
+    let origin = std::path::Path::new("bodies/vectors.toml");
+    for (field, body, written, items, n) in cases {
+        assert!(body.contains(written), "{field}: {written} not in its body");
+        // The array's items, then one more or one fewer.
+        let (head, _) = written.rsplit_once(items).unwrap();
+        let longer = written.replacen(items, &format!("{items}, 7"), 1);
+        let shorter_items: Vec<&str> = if items.starts_with('{') {
+            vec![]
+        } else {
+            items.split(", ").take(n - 1).collect()
+        };
+        let mut variants = vec![(longer, n + 1)];
+        if !shorter_items.is_empty() {
+            variants.push((
+                format!(
+                    "{head}{}{}",
+                    shorter_items.join(", "),
+                    &written[head.len() + items.len()..]
+                ),
+                n - 1,
+            ));
+        }
+        if field == "axis" && written.ends_with("spin") {
+            // The issue's own: `axis = [0, 1, 0, 7, "junk"]`.
+            variants.push(("axis = [0, 1, 0, 7, \"junk\"]\nspin".to_owned(), 5));
+        }
+        if field == "f" {
+            // A fourth component of f (the rest of the array kept).
+            variants[0] = (
+                "{ kind = \"constant\", value = 0.0 }, { kind = \"constant\", value = 9.0 }]"
+                    .to_owned(),
+                4,
+            );
+        }
+        for (mutated, found) in variants {
+            let text = body.replacen(written, &mutated, 1);
+            let e = match overturn::body::parse(&text, origin) {
+                Ok(_) => panic!("{field} of length {found} accepted: {mutated}"),
+                Err(e) => e.to_string(),
+            };
+            assert!(
+                e.contains("bodies/vectors.toml")
+                    && e.contains(&format!("`{field}` takes {n}"))
+                    && e.contains(&format!("not {found}")),
+                "{field} of length {found}: {e}"
+            );
+        }
+        // The body as written is read.
+        if let Err(e) = overturn::body::BodySpec::from_toml(body) {
+            panic!("{field}: the unmutated body is refused: {e}");
+        }
+    }
+}
+
+/// The issue's case through the binary: exit 1, the file, the field and the length.
+#[test]
+fn a_rotor_axis_of_five_items_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("axis.toml");
+    std::fs::write(
+        &file,
+        GOOD.replace(
+            "axis = [0.0, 1.0, 0.0]\nspin",
+            "axis = [0, 1, 0, 7, \"junk\"]\nspin",
+        ),
+    )
+    .unwrap();
+    let o = bin()
+        .arg("predict")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("axis.toml") && err.contains("`axis` takes 3 numbers [x, y, z], not 5"),
+        "{err}"
+    );
+    assert!(!dir.path().join("out").exists());
+}

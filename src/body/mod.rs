@@ -12,6 +12,7 @@
 //! τ, so relative velocities are ε·d/dτ.
 
 mod error;
+mod exact;
 pub mod import;
 pub mod profile;
 pub mod table;
@@ -81,6 +82,7 @@ pub enum Shape {
     /// Box with the given half extents along base x, y, z.
     Cuboid {
         /// Half extents.
+        #[serde(deserialize_with = "exact::half_extents")]
         half_extents: [f64; 3],
     },
     /// Solid ball.
@@ -95,7 +97,7 @@ pub enum Shape {
         /// Radius.
         radius: f64,
         /// Axis direction in base axes (normalised), default +y.
-        #[serde(default = "default_axis")]
+        #[serde(default = "default_axis", deserialize_with = "exact::axis")]
         axis: [f64; 3],
     },
     /// Capsule: a cylinder of half length `half_height` capped by two half balls.
@@ -105,7 +107,7 @@ pub enum Shape {
         /// Radius.
         radius: f64,
         /// Axis direction in base axes (normalised), default +y.
-        #[serde(default = "default_axis")]
+        #[serde(default = "default_axis", deserialize_with = "exact::axis")]
         axis: [f64; 3],
     },
 }
@@ -121,11 +123,12 @@ pub struct MassPropertiesSpec {
     /// Mass.
     pub mass: f64,
     /// Centre of mass in base axes.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::center")]
     pub center: [f64; 3],
     /// Inertia tensor about the centre of mass in base axes, as
     /// [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (products of inertia with the tensor's sign, i.e.
     /// Ixy = −Σ m x y).
+    #[serde(deserialize_with = "exact::inertia")]
     pub inertia: [f64; 6],
 }
 
@@ -151,8 +154,10 @@ pub enum PathSpec {
     /// Along a line: r(τ) = offset + direction·s(τ), `direction` normalised.
     Line {
         /// A point of the line.
+        #[serde(deserialize_with = "exact::offset")]
         offset: [f64; 3],
         /// Direction of the line (normalised on use).
+        #[serde(deserialize_with = "exact::direction")]
         direction: [f64; 3],
         /// Signed distance along the line.
         s: Profile,
@@ -186,9 +191,10 @@ pub struct Rotor {
     /// Half of the length along the axis.
     pub half_length: f64,
     /// Spin axis in base axes (normalised on use).
+    #[serde(deserialize_with = "exact::axis")]
     pub axis: [f64; 3],
     /// Centre in base axes.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::position")]
     pub position: [f64; 3],
     /// Spin angle φ(τ) in radians; the spin rate in physical time is ε·φ'(τ).
     pub spin: Profile,
@@ -212,7 +218,7 @@ pub struct LinkSpec {
     #[serde(default)]
     pub shape: Option<Shape>,
     /// The shape's centre in the link frame.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::offset")]
     pub offset: [f64; 3],
     /// Density of the shape.
     #[serde(default)]
@@ -236,9 +242,10 @@ pub enum JointSpec {
     /// A hinge: the link turns by `angle`(τ) (radians) about `axis` through `anchor`.
     Revolute {
         /// The joint frame's origin.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exact::anchor")]
         anchor: [f64; 3],
         /// The hinge axis (normalised on use).
+        #[serde(deserialize_with = "exact::axis")]
         axis: [f64; 3],
         /// The angle.
         angle: Profile,
@@ -246,9 +253,10 @@ pub enum JointSpec {
     /// A slide: the link moves by `displacement`(τ) along `axis`.
     Prismatic {
         /// The joint frame's origin.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exact::anchor")]
         anchor: [f64; 3],
         /// The slide's direction (normalised on use).
+        #[serde(deserialize_with = "exact::axis")]
         axis: [f64; 3],
         /// The displacement.
         displacement: Profile,
@@ -256,15 +264,16 @@ pub enum JointSpec {
     /// A ball joint: the link turns by exp([θ]×), θ(τ) = `rotation` the rotation vector.
     Spherical {
         /// The joint frame's origin (the ball's centre).
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exact::anchor")]
         anchor: [f64; 3],
         /// θx, θy, θz (radians), parent axes.
+        #[serde(deserialize_with = "exact::rotation")]
         rotation: [Profile; 3],
     },
     /// Rigidly attached.
     Fixed {
         /// The link frame's origin.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exact::anchor")]
         anchor: [f64; 3],
     },
 }
@@ -285,7 +294,7 @@ pub struct AbstractBody {
     #[serde(default)]
     pub c: Option<Profile>,
     /// f(τ) in principal axes (the paper's f; the equation uses εf).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::f")]
     pub f: Option<[Profile; 3]>,
     /// An inertia-history table instead of `a`, `b`, `c`, `f`.
     #[serde(default)]
@@ -361,6 +370,7 @@ struct InitialSpec {
     l: Option<f64>,
     #[serde(rename = "L")]
     big_l: Option<f64>,
+    #[serde(default, deserialize_with = "exact::unit")]
     unit: Option<[f64; 3]>,
     crossing_at: Option<f64>,
 }

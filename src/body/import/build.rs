@@ -870,7 +870,13 @@ fn vector(joint: &str, v: &toml::Value, cx: Context) -> Result<[Profile; 3], Imp
             None,
             entry(joint),
             "bad_schedule",
-            "a ball joint takes three profiles or numbers: its rotation vector θx, θy, θz (radians, the joint's body frame)",
+            format!(
+                "a ball joint takes three profiles or numbers: its rotation vector θx, θy, θz (radians, the joint's body frame), not {}",
+                match v {
+                    toml::Value::Array(items) => format!("an array of length {}", items.len()),
+                    other => format!("a {}", other.type_str()),
+                }
+            ),
         )
         .in_file(cx.body_file)),
     }
