@@ -181,163 +181,46 @@ initial = { unit = [0.0, 0.2, 1.0] }
 /// Every vector field of every body kind takes its length exactly: a longer array (whose
 /// rest the reader dropped before) and a shorter one are refused naming the file, the field
 /// and the length found (toml adds the line and column).
+/// (field, body, the vector as written, its items, the length it takes) for every vector
+/// field of every body kind.
+type VectorCase = (&'static str, String, &'static str, &'static str, usize);
+
+#[rustfmt::skip]
+fn vector_cases() -> Vec<VectorCase> {
+    let links = format!("{GOOD}{LINKS}");
+    let mp_base = GOOD.replace("shape = { kind = \"cuboid\", half_extents = [0.5, 0.8, 1.0] }\ndensity = 1.0", "mass_properties = { mass = 1.0, center = [0.0, 0.0, 0.0], inertia = [1.0, 2.0, 2.5, 0.0, 0.0, 0.0] }");
+    let with_rotor_position = GOOD.replace("axis = [0.0, 1.0, 0.0]\nspin", "axis = [0.0, 1.0, 0.0]\nposition = [0.0, 0.0, 0.0]\nspin");
+    vec![
+        ("half_extents", GOOD.to_string(), "half_extents = [0.5, 0.8, 1.0]", "0.5, 0.8, 1.0", 3),
+        ("offset", GOOD.to_string(), "offset = [0.0, 0.0, 0.0]", "0.0, 0.0, 0.0", 3),
+        ("direction", GOOD.to_string(), "direction = [0.0, 1.0, 0.0]", "0.0, 1.0, 0.0", 3),
+        ("axis", GOOD.to_string(), "axis = [0.0, 1.0, 0.0]\nspin", "0.0, 1.0, 0.0", 3),
+        ("position", with_rotor_position.to_string(), "position = [0.0, 0.0, 0.0]", "0.0, 0.0, 0.0", 3),
+        ("center", mp_base.to_string(), "center = [0.0, 0.0, 0.0]", "0.0, 0.0, 0.0", 3),
+        ("inertia", mp_base.to_string(), "inertia = [1.0, 2.0, 2.5, 0.0, 0.0, 0.0]", "1.0, 2.0, 2.5, 0.0, 0.0, 0.0", 6),
+        ("axis", links.to_string(), "axis = [0.0, 0.0, 1.0]", "0.0, 0.0, 1.0", 3),
+        ("offset", links.to_string(), "offset = [0.1, 0.0, 0.0]", "0.1, 0.0, 0.0", 3),
+        ("anchor", links.to_string(), "anchor = [0.6, 0.0, 0.0]", "0.6, 0.0, 0.0", 3),
+        ("axis", links.to_string(), "axis = [0.0, 1.0, 0.0], angle", "0.0, 1.0, 0.0", 3),
+        ("center", links.to_string(), "center = [0.0, 0.0, 0.0], inertia", "0.0, 0.0, 0.0", 3),
+        ("inertia", links.to_string(), "inertia = [1e-4, 1e-4, 1e-4, 0.0, 0.0, 0.0]", "1e-4, 1e-4, 1e-4, 0.0, 0.0, 0.0", 6),
+        ("anchor", links.to_string(), "anchor = [0.2, 0.0, 0.0]", "0.2, 0.0, 0.0", 3),
+        ("axis", links.to_string(), "axis = [1.0, 0.0, 0.0], displacement", "1.0, 0.0, 0.0", 3),
+        ("axis", links.to_string(), "axis = [1.0, 0.0, 0.0] }", "1.0, 0.0, 0.0", 3),
+        ("anchor", links.to_string(), "anchor = [0.1, 0.0, 0.0], rotation", "0.1, 0.0, 0.0", 3),
+        ("rotation", links.to_string(), "{ kind = \"constant\", value = 0.0 }] }", "{ kind = \"constant\", value = 0.0 }", 3),
+        ("anchor", links.to_string(), "anchor = [0.1, 0.0, 0.0] }", "0.1, 0.0, 0.0", 3),
+        ("f", ABSTRACT.to_string(), "{ kind = \"constant\", value = 0.0 }]", "{ kind = \"constant\", value = 0.0 }", 3),
+        ("unit", ABSTRACT.to_string(), "unit = [0.0, 0.2, 1.0]", "0.0, 0.2, 1.0", 3),
+    ]
+}
+
 #[test]
 fn every_vector_field_takes_its_length() {
-    let links = format!("{GOOD}{LINKS}");
-    let mp_base = GOOD.replace(
-        "shape = { kind = \"cuboid\", half_extents = [0.5, 0.8, 1.0] }\ndensity = 1.0",
-        "mass_properties = { mass = 1.0, center = [0.0, 0.0, 0.0], inertia = [1.0, 2.0, 2.5, 0.0, 0.0, 0.0] }",
-    );
-    let with_rotor_position = GOOD.replace(
-        "axis = [0.0, 1.0, 0.0]\nspin",
-        "axis = [0.0, 1.0, 0.0]\nposition = [0.0, 0.0, 0.0]\nspin",
-    );
-    // (field, body, the vector as written, its items, the length it takes)
-    let cases: Vec<(&str, &str, &str, &str, usize)> = vec![
-        (
-            "half_extents",
-            GOOD,
-            "half_extents = [0.5, 0.8, 1.0]",
-            "0.5, 0.8, 1.0",
-            3,
-        ),
-        (
-            "offset",
-            GOOD,
-            "offset = [0.0, 0.0, 0.0]",
-            "0.0, 0.0, 0.0",
-            3,
-        ),
-        (
-            "direction",
-            GOOD,
-            "direction = [0.0, 1.0, 0.0]",
-            "0.0, 1.0, 0.0",
-            3,
-        ),
-        (
-            "axis",
-            GOOD,
-            "axis = [0.0, 1.0, 0.0]\nspin",
-            "0.0, 1.0, 0.0",
-            3,
-        ),
-        (
-            "position",
-            &with_rotor_position,
-            "position = [0.0, 0.0, 0.0]",
-            "0.0, 0.0, 0.0",
-            3,
-        ),
-        (
-            "center",
-            &mp_base,
-            "center = [0.0, 0.0, 0.0]",
-            "0.0, 0.0, 0.0",
-            3,
-        ),
-        (
-            "inertia",
-            &mp_base,
-            "inertia = [1.0, 2.0, 2.5, 0.0, 0.0, 0.0]",
-            "1.0, 2.0, 2.5, 0.0, 0.0, 0.0",
-            6,
-        ),
-        ("axis", &links, "axis = [0.0, 0.0, 1.0]", "0.0, 0.0, 1.0", 3),
-        (
-            "offset",
-            &links,
-            "offset = [0.1, 0.0, 0.0]",
-            "0.1, 0.0, 0.0",
-            3,
-        ),
-        (
-            "anchor",
-            &links,
-            "anchor = [0.6, 0.0, 0.0]",
-            "0.6, 0.0, 0.0",
-            3,
-        ),
-        (
-            "axis",
-            &links,
-            "axis = [0.0, 1.0, 0.0], angle",
-            "0.0, 1.0, 0.0",
-            3,
-        ),
-        (
-            "center",
-            &links,
-            "center = [0.0, 0.0, 0.0], inertia",
-            "0.0, 0.0, 0.0",
-            3,
-        ),
-        (
-            "inertia",
-            &links,
-            "inertia = [1e-4, 1e-4, 1e-4, 0.0, 0.0, 0.0]",
-            "1e-4, 1e-4, 1e-4, 0.0, 0.0, 0.0",
-            6,
-        ),
-        (
-            "anchor",
-            &links,
-            "anchor = [0.2, 0.0, 0.0]",
-            "0.2, 0.0, 0.0",
-            3,
-        ),
-        (
-            "axis",
-            &links,
-            "axis = [1.0, 0.0, 0.0], displacement",
-            "1.0, 0.0, 0.0",
-            3,
-        ),
-        (
-            "axis",
-            &links,
-            "axis = [1.0, 0.0, 0.0] }",
-            "1.0, 0.0, 0.0",
-            3,
-        ),
-        (
-            "anchor",
-            &links,
-            "anchor = [0.1, 0.0, 0.0], rotation",
-            "0.1, 0.0, 0.0",
-            3,
-        ),
-        (
-            "rotation",
-            &links,
-            "{ kind = \"constant\", value = 0.0 }] }",
-            "{ kind = \"constant\", value = 0.0 }",
-            3,
-        ),
-        (
-            "anchor",
-            &links,
-            "anchor = [0.1, 0.0, 0.0] }",
-            "0.1, 0.0, 0.0",
-            3,
-        ),
-        (
-            "f",
-            ABSTRACT,
-            "{ kind = \"constant\", value = 0.0 }]",
-            "{ kind = \"constant\", value = 0.0 }",
-            3,
-        ),
-        (
-            "unit",
-            ABSTRACT,
-            "unit = [0.0, 0.2, 1.0]",
-            "0.0, 0.2, 1.0",
-            3,
-        ),
-    ];
+    let cases = vector_cases();
     let origin = std::path::Path::new("bodies/vectors.toml");
     for (field, body, written, items, n) in cases {
+        let body = body.as_str();
         assert!(body.contains(written), "{field}: {written} not in its body");
         // The array's items, then one more or one fewer.
         let (head, _) = written.rsplit_once(items).unwrap();
