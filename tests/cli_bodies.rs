@@ -301,3 +301,28 @@ fn a_rotor_axis_of_five_items_is_refused() {
     );
     assert!(!dir.path().join("out").exists());
 }
+
+/// `offset` places a link's shape; a link given `mass_properties` places its centre by their
+/// `center`, so an offset beside them (ignored before: the same prediction with it) is refused
+/// naming both; a zero offset (the default) changes nothing and is read.
+#[test]
+fn an_offset_beside_mass_properties_is_refused() {
+    let links = format!("{GOOD}{LINKS}");
+    let anchor = "mass_properties = { mass = 0.01";
+    assert!(links.contains(anchor));
+    let origin = std::path::Path::new("bodies/offset.toml");
+    let text = links.replacen(anchor, &format!("offset = [5.0, 0.0, 0.0]\n{anchor}"), 1);
+    let e = overturn::body::parse(&text, origin).unwrap_err();
+    assert_eq!(e.kind(), "body.invalid.not_applicable");
+    let m = e.to_string();
+    assert!(
+        m.contains("bodies/offset.toml: link[1].offset = [5, 0, 0]")
+            && m.contains("mass_properties")
+            && m.contains("center"),
+        "{m}"
+    );
+    let zero = links.replacen(anchor, &format!("offset = [0.0, 0.0, 0.0]\n{anchor}"), 1);
+    if let Err(e) = overturn::body::parse(&zero, origin) {
+        assert!(!e.to_string().contains("offset"), "{e}");
+    }
+}

@@ -78,6 +78,9 @@ pub enum Problem {
     /// An abstract body without its moments (and without a table).
     #[error("an abstract body needs `a`, `b`, `c` and `f`, or a `table`")]
     NoMoments,
+    /// A field that does not apply beside another one given.
+    #[error("{0}")]
+    NotApplicable(&'static str),
     /// A profile's own problem.
     #[error("{0}")]
     Profile(ProfileError),
@@ -196,6 +199,7 @@ impl Problem {
             Problem::ModelAndBase => "model_and_base",
             Problem::TableAndMoments => "table_and_moments",
             Problem::NoMoments => "no_moments",
+            Problem::NotApplicable(_) => "not_applicable",
             Problem::Profile(_) => "profile",
         }
     }

@@ -217,7 +217,9 @@ pub struct LinkSpec {
     /// A parry shape (cylinder and capsule along their `axis`, default +y, link frame).
     #[serde(default)]
     pub shape: Option<Shape>,
-    /// The shape's centre in the link frame.
+    /// The shape's centre in the link frame. Only with a shape: explicit mass properties place
+    /// their centre by their own `center`, and an offset beside them is refused (it was
+    /// silently ignored).
     #[serde(default, deserialize_with = "exact::offset")]
     pub offset: [f64; 3],
     /// Density of the shape.
@@ -720,6 +722,17 @@ fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
         }
         validate_mass(&f, &l.shape, l.density, &l.mass_properties, true)?;
         check_vector(&format!("{f}.offset"), &l.offset)?;
+        // `offset` places the shape's centre in the link frame; explicit mass properties
+        // place theirs by `center` (link frame), so an offset beside them would be ignored.
+        if l.mass_properties.is_some() && l.offset != [0.0; 3] {
+            return Err(SpecError::new(
+                format!("{f}.offset"),
+                crate::text::short_list(&l.offset),
+                Problem::NotApplicable(
+                    "places a shape's centre, and this link gives mass_properties instead: their `center` is the centre of mass in the link frame (move the offset there, or remove it)",
+                ),
+            ));
+        }
         let j = format!("{f}.joint");
         match &l.joint {
             JointSpec::Revolute {
