@@ -56,7 +56,7 @@ const MIN_AXIS_CONTINUITY: f64 = 0.5;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GeometryError {
     /// Principal moments coincide (closer than the named relative gap) at τ.
-    #[error("principal moments (A, B, C) = ({a}, {b}, {c}) at τ = {tau} are not distinct (relative gap {gap:e} < {min_gap:e}); the theory needs A > B > C throughout [0, K]")]
+    #[error("principal moments (A, B, C) = ({}, {}, {}) at τ = {} are not distinct (relative gap {} < {}); the theory needs A > B > C throughout [0, K]", short(*a), short(*b), short(*c), short(*tau), short(*gap), short(*min_gap))]
     MomentsCoincide {
         /// Slow time.
         tau: f64,
@@ -80,7 +80,7 @@ pub enum GeometryError {
         tau1: f64,
     },
     /// Abstract moments not ordered A > B > C > 0.
-    #[error("abstract moments (A, B, C) = ({a}, {b}, {c}) at τ = {tau} must be positive and ordered A > B > C")]
+    #[error("abstract moments (A, B, C) = ({}, {}, {}) at τ = {} must be positive and ordered A > B > C", short(*a), short(*b), short(*c), short(*tau))]
     AbstractOrder {
         /// Slow time.
         tau: f64,
@@ -91,8 +91,15 @@ pub enum GeometryError {
         /// C.
         c: f64,
     },
+    /// A base whose mass (density × volume) is zero: the density too small for the shape's
+    /// volume in f64 (a base needs a mass).
+    #[error("the base's mass (density × volume) is zero in f64: density {} is too small for the shape's volume (a mass below about 1e-308 is read as none)", short(*density))]
+    ZeroBaseMass {
+        /// The density given.
+        density: f64,
+    },
     /// A value that is not finite.
-    #[error("{what} is not finite at τ = {tau}")]
+    #[error("{what} is not finite at τ = {}", short(*tau))]
     NotFinite {
         /// The quantity.
         what: String,
@@ -100,7 +107,7 @@ pub enum GeometryError {
         tau: f64,
     },
     /// Two shapes of the links (or a link's and the base's) intersect.
-    #[error("{first} and {second} intersect at τ = {tau} (their shapes, checked by parry; a link and its parent may touch)")]
+    #[error("{first} and {second} intersect at τ = {} (their shapes, checked by parry; a link and its parent may touch)", short(*tau))]
     ShapesIntersect {
         /// The first link (or `base`).
         first: String,
@@ -125,7 +132,7 @@ pub enum GeometryError {
         turned: bool,
     },
     /// Two parts overlap.
-    #[error("{first} and {second} overlap at τ = {tau} (distance {distance} < {needed})")]
+    #[error("{first} and {second} overlap at τ = {} (distance {} < {})", short(*tau), short(*distance), short(*needed))]
     Overlap {
         /// Field of the first part.
         first: String,
@@ -148,6 +155,7 @@ impl GeometryError {
             GeometryError::MomentsCross { .. } => "geometry.moments_cross",
             GeometryError::AbstractOrder { .. } => "geometry.abstract_order",
             GeometryError::NotFinite { .. } => "geometry.not_finite",
+            GeometryError::ZeroBaseMass { .. } => "geometry.zero_base_mass",
             GeometryError::Overlap { .. } => "geometry.overlap",
             GeometryError::ShapesIntersect { .. } => "geometry.shapes_intersect",
             GeometryError::ClosureBroken { .. } => "geometry.closure_broken",
@@ -747,10 +755,25 @@ impl MultibodyGeometry {
             .as_ref()
             .and_then(|b| b.mass_properties.as_ref())
             .is_some_and(|mp| mp.mass == 0.0);
+        if base.mass == 0.0 && !placeholder {
+            // parry stores an infinite mass as 0 too: only a product that is 0 is "zero".
+            let shape = spec
+                .base
+                .as_ref()
+                .and_then(|b| b.shape.as_ref().zip(b.density));
+            if let Some((shape, density)) = shape {
+                if (density * shape_mass(shape, 1.0).mass).is_finite() {
+                    return Err(GeometryError::ZeroBaseMass { density });
+                }
+            }
+        }
         let massive = base.mass > 0.0 || (placeholder && base.mass == 0.0);
         if !(base.mass.is_finite() && massive && base.inertia.iter().all(|x| x.is_finite())) {
             return Err(GeometryError::NotFinite {
-                what: format!("base mass ({}) or inertia (density × volume)", base.mass),
+                what: format!(
+                    "base mass ({}) or inertia (density × volume)",
+                    short(base.mass)
+                ),
                 tau: 0.0,
             });
         }

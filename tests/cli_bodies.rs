@@ -326,3 +326,43 @@ fn an_offset_beside_mass_properties_is_refused() {
         assert!(!e.to_string().contains("offset"), "{e}");
     }
 }
+
+/// Messages a person can read: numbers to 7 significant digits (1e300 was written with 301
+/// digits), a base of zero mass called zero, bytes that are not UTF-8 placed by line and
+/// column, a 1 MB line of TOML cut.
+#[test]
+fn messages_are_short_and_say_what_is_wrong() {
+    let origin = std::path::Path::new("bodies/m.toml");
+    let msg = |text: &str| match overturn::body::parse(text, origin) {
+        Ok(b) => overturn::mass_geometry::MassModel::new(&b)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default(),
+        Err(e) => e.to_string(),
+    };
+    let m = msg(&GOOD.replace("epsilon = 1e-3", "epsilon = 1e300"));
+    assert!(m.contains("experiment.epsilon = 1e300:"), "{m}");
+    let m = msg(&GOOD.replace("density = 1.0", "density = 1e-320"));
+    assert!(m.contains("is zero") && !m.contains("not finite"), "{m}");
+    let long = GOOD.replace(
+        "[base]",
+        &format!("name = \"{}\" junk\n[base]", "x".repeat(1_000_000)),
+    );
+    let m = msg(&long);
+    assert!(m.len() < 2000, "{} bytes", m.len());
+    for m in [msg(&GOOD.replace(
+        "[base]",
+        &format!("name = \"{}\"\n[base]", "é".repeat(100_000)),
+    ))] {
+        assert!(
+            m.len() < 2000 && m.contains("name"),
+            "{}",
+            &m[..200.min(m.len())]
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bytes.toml");
+    std::fs::write(&file, b"name = \"a\"\n[base]\nx = \"\xff\"\n").unwrap();
+    let m = overturn::body::load(&file).unwrap_err().to_string();
+    assert!(m.contains("line 3, column 6"), "{m}");
+}

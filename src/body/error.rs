@@ -100,9 +100,16 @@ pub struct SpecError {
 impl SpecError {
     /// A new error for `field` holding `value`.
     pub fn new(field: impl Into<String>, value: impl fmt::Display, problem: Problem) -> Self {
+        // A number to at most 7 significant digits (f64's Display writes 1e300 with 301
+        // digits), any other value elided when long.
+        let text = value.to_string();
+        let value = match text.parse::<f64>() {
+            Ok(x) => crate::text::short(x),
+            Err(_) => crate::text::elide(&text),
+        };
         Self {
             field: field.into(),
-            value: value.to_string(),
+            value,
             problem,
         }
     }

@@ -449,7 +449,7 @@ fn check_direction(field: &str, v: &[f64; 3]) -> Result<(), SpecError> {
     } else {
         Err(SpecError::new(
             field,
-            format!("{v:?}"),
+            crate::text::short_list(v),
             Problem::ZeroDirection,
         ))
     }
@@ -487,7 +487,7 @@ fn check_profile(field: &str, p: &Profile, horizon: f64) -> Result<(), SpecError
         if scale.is_nan() || scale < MIN_PROFILE_TIME_SCALE * horizon {
             return Err(SpecError::new(
                 field,
-                format!("time scale {scale}"),
+                format!("time scale {}", crate::text::short(scale)),
                 Problem::TooFast {
                     min: MIN_PROFILE_TIME_SCALE * horizon,
                 },
@@ -543,11 +543,7 @@ impl BodySpec {
     pub fn validate(&self) -> Result<Kind, SpecError> {
         if let Some(name) = &self.name {
             if !valid_name(name) {
-                return Err(SpecError::new(
-                    "name",
-                    format!("{name:?}"),
-                    Problem::BadName,
-                ));
+                return Err(SpecError::new("name", quoted(name), Problem::BadName));
             }
         }
         validate_experiment(&self.experiment)?;
@@ -983,7 +979,7 @@ fn validate_mass(
             if crate::rigid_body::physical_moments(&t).is_err() {
                 return Err(SpecError::new(
                     format!("{at}.mass_properties.inertia"),
-                    format!("{:?}", mp.inertia),
+                    crate::text::short_list(&mp.inertia),
                     Problem::NotAnInertia,
                 ));
             }
@@ -1102,7 +1098,12 @@ pub fn parse_with(text: &str, origin: &Path, place: StartPlacer) -> Result<Body,
             )),
         })?;
         body.spec.experiment.initial = InitialPoint::Deprit { l, big_l };
-        body.placed_start = Some(format!("l = {l:?}, L = {big_l:?} (τ* = {tau:?})"));
+        body.placed_start = Some(format!(
+            "l = {}, L = {} (τ* = {})",
+            crate::text::short(l),
+            crate::text::short(big_l),
+            crate::text::short(tau)
+        ));
     }
     Ok(body)
 }
@@ -1111,7 +1112,7 @@ pub fn parse_with(text: &str, origin: &Path, place: StartPlacer) -> Result<Body,
 fn parse_unplaced(text: &str, origin: &Path) -> Result<Body, BodyError> {
     let mut spec = BodySpec::from_toml(text).map_err(|e| BodyError::Syntax {
         path: origin.to_path_buf(),
-        message: e.to_string(),
+        message: syntax_message(&e),
     })?;
     // Files the body names: their bytes join the fingerprint (a changed table is another body).
     let mut fingerprint = text.as_bytes().to_vec();
@@ -1181,18 +1182,50 @@ fn parse_unplaced(text: &str, origin: &Path) -> Result<Body, BodyError> {
 
 /// Reads, parses and validates a body file, a `crossing_at` start placed by `place`.
 pub fn load_with(path: &Path, place: StartPlacer) -> Result<Body, BodyError> {
-    let text = std::fs::read_to_string(path).map_err(|error| BodyError::Read {
-        path: path.to_path_buf(),
-        error,
-    })?;
-    parse_with(&text, path, place)
+    parse_with(&read_text(path)?, path, place)
 }
 
 /// Reads, parses and validates a body file.
 pub fn load(path: &Path) -> Result<Body, BodyError> {
-    let text = std::fs::read_to_string(path).map_err(|error| BodyError::Read {
+    parse(&read_text(path)?, path)
+}
+
+/// The file's text; bytes that are not UTF-8 refused with their line and column.
+fn read_text(path: &Path) -> Result<String, BodyError> {
+    let bytes = std::fs::read(path).map_err(|error| BodyError::Read {
         path: path.to_path_buf(),
         error,
     })?;
-    parse(&text, path)
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let before = &e.as_bytes()[..at];
+        let line = before.iter().filter(|b| **b == b'\n').count() + 1;
+        let column = before.iter().rev().take_while(|b| **b != b'\n').count() + 1;
+        BodyError::Syntax {
+            path: path.to_path_buf(),
+            message: format!(
+                "not UTF-8 text: the byte at line {line}, column {column} (byte offset {at}) is not UTF-8"
+            ),
+        }
+    })
 }
+
+/// The TOML reader's message with every line cut to a readable length (it quotes the line at
+/// fault whole: a 1 MB line gave a 1 MB message).
+fn syntax_message(e: &toml::de::Error) -> String {
+    e.to_string()
+        .lines()
+        .map(|line| {
+            if line.chars().count() <= SYNTAX_LINE_MAX {
+                line.to_owned()
+            } else {
+                crate::text::elide(line)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The longest line of the TOML reader's message kept whole: its own explanations (a line or
+/// two of text) fit; a quoted line of the file longer than this is cut.
+const SYNTAX_LINE_MAX: usize = 200;

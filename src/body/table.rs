@@ -121,7 +121,8 @@ impl InertiaTable {
                     Some(name),
                     "header",
                     format!(
-                        "unknown column {name:?} (the columns are {})",
+                        "unknown column \"{}\" (the columns are {})",
+                        crate::text::elide(name),
                         COLUMNS.join(", ")
                     ),
                 ));
@@ -131,7 +132,7 @@ impl InertiaTable {
                     header_line,
                     Some(name),
                     "header",
-                    format!("column {name:?} given twice"),
+                    format!("column \"{}\" given twice", crate::text::elide(name)),
                 ));
             }
             index.push(k);
@@ -141,7 +142,7 @@ impl InertiaTable {
                 header_line,
                 Some(COLUMNS[missing]),
                 "header",
-                format!("column {:?} missing", COLUMNS[missing]),
+                format!("column \"{}\" missing", COLUMNS[missing]),
             ));
         }
         // Rows: (line, [τ, six components, three of h]).
@@ -160,7 +161,7 @@ impl InertiaTable {
                         line,
                         Some(col),
                         "not_a_number",
-                        format!("{field:?} is not a number"),
+                        format!("\"{}\" is not a number", crate::text::elide(field)),
                     )
                 })?;
                 if !v.is_finite() {

@@ -61,7 +61,7 @@ pub fn build(
     let Some(root_in) = root.inertial else {
         return Err(ImportError::new(
             Some(root.line),
-            format!("root {:?}", root.name),
+            format!("root \"{}\"", super::xml::elide(&root.name)),
             "missing_inertial",
             "the root (the base) has no inertial: the base needs a mass",
         ));
@@ -69,7 +69,7 @@ pub fn build(
     if let Some(j) = root.joints.first() {
         return Err(ImportError::new(
             Some(j.line),
-            format!("joint {:?}", j.name),
+            format!("joint \"{}\"", super::xml::elide(&j.name)),
             "root_joint",
             "the root is the free base: it cannot have a prescribed joint",
         ));
@@ -112,7 +112,7 @@ pub fn build(
         if !crate::body::valid_name(&b.name) {
             return Err(ImportError::new(
                 Some(b.line),
-                format!("{:?}", super::xml::elide(&b.name)),
+                format!("\"{}\"", super::xml::elide(&b.name)),
                 "bad_name",
                 "a body's name becomes a link's and names output files: letters, digits, '_', '-', '.', not starting with '.'",
             ));
@@ -401,8 +401,8 @@ fn resolve(
                 c.element.clone(),
                 "coupled_twice",
                 format!(
-                    "joint {:?} follows a second coupling: one may set it",
-                    c.joint
+                    "joint \"{}\" follows a second coupling: one may set it",
+                    super::xml::elide(&c.joint)
                 ),
             ));
         }
@@ -510,7 +510,7 @@ fn check_coupling(c: &Coupling, by_name: &HashMap<&str, &ModelJoint>) -> Result<
                     Some(c.line),
                     c.element.clone(),
                     "unknown_joint",
-                    format!("couples {name:?}, which is no movable joint of the model"),
+                    format!("couples \"{}\", which is no movable joint of the model", super::xml::elide(name)),
                 ))
             }
             Some(j) if j.kind == ModelJointKind::Ball => {
@@ -518,7 +518,7 @@ fn check_coupling(c: &Coupling, by_name: &HashMap<&str, &ModelJoint>) -> Result<
                     Some(c.line),
                     c.element.clone(),
                     "coupled_ball",
-                    format!("couples the ball joint {name:?}: a coupling relates two scalar coordinates (MuJoCo's joint equality takes hinges and slides)"),
+                    format!("couples the ball joint \"{}\": a coupling relates two scalar coordinates (MuJoCo's joint equality takes hinges and slides)", super::xml::elide(name)),
                 ))
             }
             Some(_) => {}
@@ -545,7 +545,7 @@ fn effective(
         let v = given.ok_or_else(|| {
             ImportError::new(
                 Some(j.line),
-                format!("joint {:?}", j.name),
+                format!("joint \"{}\"", super::xml::elide(&j.name)),
                 "unscheduled_joint",
                 format!(
                     "has no schedule: give it a profile of τ or a constant in the body file's [model.schedule] ({} = …)",

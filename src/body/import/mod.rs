@@ -408,7 +408,7 @@ pub(crate) fn parse_numbers(
             t.parse::<f64>()
                 .ok()
                 .filter(|x| x.is_finite())
-                .ok_or_else(|| bad(format!("{:?} is not a finite number", xml::elide(t))))
+                .ok_or_else(|| bad(format!("\"{}\" is not a finite number", xml::elide(t))))
         })
         .collect::<Result<Vec<f64>, _>>()?;
     if let Some(n) = n {
