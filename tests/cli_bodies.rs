@@ -350,16 +350,11 @@ fn messages_are_short_and_say_what_is_wrong() {
     );
     let m = msg(&long);
     assert!(m.len() < 2000, "{} bytes", m.len());
-    for m in [msg(&GOOD.replace(
+    let m = msg(&GOOD.replace(
         "[base]",
         &format!("name = \"{}\"\n[base]", "é".repeat(100_000)),
-    ))] {
-        assert!(
-            m.len() < 2000 && m.contains("name"),
-            "{}",
-            &m[..200.min(m.len())]
-        );
-    }
+    ));
+    assert!(m.len() < 2000 && m.contains("name"), "{}", m.len());
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("bytes.toml");
     std::fs::write(&file, b"name = \"a\"\n[base]\nx = \"\xff\"\n").unwrap();
