@@ -78,6 +78,9 @@ pub enum Problem {
     /// An abstract body without its moments (and without a table).
     #[error("an abstract body needs `a`, `b`, `c` and `f`, or a `table`")]
     NoMoments,
+    /// A field that does not apply beside another one given.
+    #[error("{0}")]
+    NotApplicable(&'static str),
     /// A profile's own problem.
     #[error("{0}")]
     Profile(ProfileError),
@@ -97,9 +100,16 @@ pub struct SpecError {
 impl SpecError {
     /// A new error for `field` holding `value`.
     pub fn new(field: impl Into<String>, value: impl fmt::Display, problem: Problem) -> Self {
+        // A number to at most 7 significant digits (f64's Display writes 1e300 with 301
+        // digits), any other value elided when long.
+        let text = value.to_string();
+        let value = match text.parse::<f64>() {
+            Ok(x) => crate::text::short(x),
+            Err(_) => crate::text::elide(&text),
+        };
         Self {
             field: field.into(),
-            value: value.to_string(),
+            value,
             problem,
         }
     }
@@ -196,6 +206,7 @@ impl Problem {
             Problem::ModelAndBase => "model_and_base",
             Problem::TableAndMoments => "table_and_moments",
             Problem::NoMoments => "no_moments",
+            Problem::NotApplicable(_) => "not_applicable",
             Problem::Profile(_) => "profile",
         }
     }

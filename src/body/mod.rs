@@ -12,6 +12,7 @@
 //! τ, so relative velocities are ε·d/dτ.
 
 mod error;
+mod exact;
 pub mod import;
 pub mod profile;
 pub mod table;
@@ -81,6 +82,7 @@ pub enum Shape {
     /// Box with the given half extents along base x, y, z.
     Cuboid {
         /// Half extents.
+        #[serde(deserialize_with = "exact::half_extents")]
         half_extents: [f64; 3],
     },
     /// Solid ball.
@@ -95,7 +97,7 @@ pub enum Shape {
         /// Radius.
         radius: f64,
         /// Axis direction in base axes (normalised), default +y.
-        #[serde(default = "default_axis")]
+        #[serde(default = "default_axis", deserialize_with = "exact::axis")]
         axis: [f64; 3],
     },
     /// Capsule: a cylinder of half length `half_height` capped by two half balls.
@@ -105,7 +107,7 @@ pub enum Shape {
         /// Radius.
         radius: f64,
         /// Axis direction in base axes (normalised), default +y.
-        #[serde(default = "default_axis")]
+        #[serde(default = "default_axis", deserialize_with = "exact::axis")]
         axis: [f64; 3],
     },
 }
@@ -121,11 +123,12 @@ pub struct MassPropertiesSpec {
     /// Mass.
     pub mass: f64,
     /// Centre of mass in base axes.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::center")]
     pub center: [f64; 3],
     /// Inertia tensor about the centre of mass in base axes, as
     /// [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (products of inertia with the tensor's sign, i.e.
     /// Ixy = −Σ m x y).
+    #[serde(deserialize_with = "exact::inertia")]
     pub inertia: [f64; 6],
 }
 
@@ -151,8 +154,10 @@ pub enum PathSpec {
     /// Along a line: r(τ) = offset + direction·s(τ), `direction` normalised.
     Line {
         /// A point of the line.
+        #[serde(deserialize_with = "exact::offset")]
         offset: [f64; 3],
         /// Direction of the line (normalised on use).
+        #[serde(deserialize_with = "exact::direction")]
         direction: [f64; 3],
         /// Signed distance along the line.
         s: Profile,
@@ -186,9 +191,10 @@ pub struct Rotor {
     /// Half of the length along the axis.
     pub half_length: f64,
     /// Spin axis in base axes (normalised on use).
+    #[serde(deserialize_with = "exact::axis")]
     pub axis: [f64; 3],
     /// Centre in base axes.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::position")]
     pub position: [f64; 3],
     /// Spin angle φ(τ) in radians; the spin rate in physical time is ε·φ'(τ).
     pub spin: Profile,
@@ -211,8 +217,10 @@ pub struct LinkSpec {
     /// A parry shape (cylinder and capsule along their `axis`, default +y, link frame).
     #[serde(default)]
     pub shape: Option<Shape>,
-    /// The shape's centre in the link frame.
-    #[serde(default)]
+    /// The shape's centre in the link frame. Only with a shape: explicit mass properties place
+    /// their centre by their own `center`, and an offset beside them is refused (it was
+    /// silently ignored).
+    #[serde(default, deserialize_with = "exact::offset")]
     pub offset: [f64; 3],
     /// Density of the shape.
     #[serde(default)]
@@ -236,9 +244,10 @@ pub enum JointSpec {
     /// A hinge: the link turns by `angle`(τ) (radians) about `axis` through `anchor`.
     Revolute {
         /// The joint frame's origin.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exact::anchor")]
         anchor: [f64; 3],
         /// The hinge axis (normalised on use).
+        #[serde(deserialize_with = "exact::axis")]
         axis: [f64; 3],
         /// The angle.
         angle: Profile,
@@ -246,9 +255,10 @@ pub enum JointSpec {
     /// A slide: the link moves by `displacement`(τ) along `axis`.
     Prismatic {
         /// The joint frame's origin.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exact::anchor")]
         anchor: [f64; 3],
         /// The slide's direction (normalised on use).
+        #[serde(deserialize_with = "exact::axis")]
         axis: [f64; 3],
         /// The displacement.
         displacement: Profile,
@@ -256,15 +266,16 @@ pub enum JointSpec {
     /// A ball joint: the link turns by exp([θ]×), θ(τ) = `rotation` the rotation vector.
     Spherical {
         /// The joint frame's origin (the ball's centre).
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exact::anchor")]
         anchor: [f64; 3],
         /// θx, θy, θz (radians), parent axes.
+        #[serde(deserialize_with = "exact::rotation")]
         rotation: [Profile; 3],
     },
     /// Rigidly attached.
     Fixed {
         /// The link frame's origin.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exact::anchor")]
         anchor: [f64; 3],
     },
 }
@@ -285,7 +296,7 @@ pub struct AbstractBody {
     #[serde(default)]
     pub c: Option<Profile>,
     /// f(τ) in principal axes (the paper's f; the equation uses εf).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::f")]
     pub f: Option<[Profile; 3]>,
     /// An inertia-history table instead of `a`, `b`, `c`, `f`.
     #[serde(default)]
@@ -361,6 +372,7 @@ struct InitialSpec {
     l: Option<f64>,
     #[serde(rename = "L")]
     big_l: Option<f64>,
+    #[serde(default, deserialize_with = "exact::unit")]
     unit: Option<[f64; 3]>,
     crossing_at: Option<f64>,
 }
@@ -437,7 +449,7 @@ fn check_direction(field: &str, v: &[f64; 3]) -> Result<(), SpecError> {
     } else {
         Err(SpecError::new(
             field,
-            format!("{v:?}"),
+            crate::text::short_list(v),
             Problem::ZeroDirection,
         ))
     }
@@ -475,7 +487,7 @@ fn check_profile(field: &str, p: &Profile, horizon: f64) -> Result<(), SpecError
         if scale.is_nan() || scale < MIN_PROFILE_TIME_SCALE * horizon {
             return Err(SpecError::new(
                 field,
-                format!("time scale {scale}"),
+                format!("time scale {}", crate::text::short(scale)),
                 Problem::TooFast {
                     min: MIN_PROFILE_TIME_SCALE * horizon,
                 },
@@ -531,11 +543,7 @@ impl BodySpec {
     pub fn validate(&self) -> Result<Kind, SpecError> {
         if let Some(name) = &self.name {
             if !valid_name(name) {
-                return Err(SpecError::new(
-                    "name",
-                    format!("{name:?}"),
-                    Problem::BadName,
-                ));
+                return Err(SpecError::new("name", quoted(name), Problem::BadName));
             }
         }
         validate_experiment(&self.experiment)?;
@@ -691,24 +699,36 @@ fn validate_abstract(ab: &AbstractBody, horizon: f64) -> Result<(), SpecError> {
 
 /// Every link's fields, unique names, parents that exist and no loop of parents.
 fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
+    let mut names = std::collections::HashSet::with_capacity(links.len());
     for (i, l) in links.iter().enumerate() {
         let f = format!("link[{i}]");
         if !valid_name(&l.name) {
             return Err(SpecError::new(
                 format!("{f}.name"),
-                format!("{:?}", l.name),
+                quoted(&l.name),
                 Problem::BadName,
             ));
         }
-        if l.name == BASE_NAME || links[..i].iter().any(|o| o.name == l.name) {
+        if l.name == BASE_NAME || !names.insert(l.name.as_str()) {
             return Err(SpecError::new(
                 format!("{f}.name"),
-                format!("{:?}", l.name),
+                quoted(&l.name),
                 Problem::DuplicateName,
             ));
         }
         validate_mass(&f, &l.shape, l.density, &l.mass_properties, true)?;
         check_vector(&format!("{f}.offset"), &l.offset)?;
+        // `offset` places the shape's centre in the link frame; explicit mass properties
+        // place theirs by `center` (link frame), so an offset beside them would be ignored.
+        if l.mass_properties.is_some() && l.offset != [0.0; 3] {
+            return Err(SpecError::new(
+                format!("{f}.offset"),
+                crate::text::short_list(&l.offset),
+                Problem::NotApplicable(
+                    "places a shape's centre, and this link gives mass_properties instead: their `center` is the centre of mass in the link frame (move the offset there, or remove it)",
+                ),
+            ));
+        }
         let j = format!("{f}.joint");
         match &l.joint {
             JointSpec::Revolute {
@@ -746,32 +766,69 @@ fn validate_links(links: &[LinkSpec], horizon: f64) -> Result<(), SpecError> {
                 .collect();
             return Err(SpecError::new(
                 format!("link[{i}].parent"),
-                format!("{:?}", l.parent),
+                quoted(&l.parent),
                 Problem::UnknownParent {
-                    known: known.join(", "),
+                    known: crate::text::elide(&known.join(", ")),
                 },
             ));
         }
     }
-    for (i, l) in links.iter().enumerate() {
-        // Walk up the parents: a tree reaches the base in at most links.len() steps.
-        let mut path = vec![l.name.as_str()];
-        let mut at = i;
-        while let Some(Some(p)) = parents[at] {
-            path.push(links[p].name.as_str());
-            if p == i || path.len() > links.len() + 1 {
-                return Err(SpecError::new(
-                    format!("link[{i}].parent"),
-                    format!("{:?}", l.parent),
-                    Problem::Cycle {
-                        cycle: path.join(" → "),
-                    },
-                ));
-            }
-            at = p;
-        }
+    if let Some(cycle) = first_cycle(&parents) {
+        let c = cycle[0];
+        let names: Vec<&str> = cycle
+            .iter()
+            .chain(std::iter::once(&c))
+            .map(|&k| links[k].name.as_str())
+            .collect();
+        return Err(SpecError::new(
+            format!("link[{c}].parent"),
+            quoted(&links[c].parent),
+            Problem::Cycle {
+                cycle: crate::text::elide(&names.join(" → ")),
+            },
+        ));
     }
     Ok(())
+}
+
+/// A user's string in a message: quoted, elided when long.
+fn quoted(text: &str) -> String {
+    format!("\"{}\"", crate::text::elide(text))
+}
+
+/// A loop of parents, if any: its links from the one of lowest index, each followed by its
+/// parent. Each link is visited once (no walk repeated per link: a chain of n links costs n).
+fn first_cycle(parents: &[Option<Option<usize>>]) -> Option<Vec<usize>> {
+    // 0: not visited, 1: on the walk in progress, 2: known to reach the base (or an unknown
+    // parent, refused before).
+    let mut state = vec![0u8; parents.len()];
+    let mut found: Option<Vec<usize>> = None;
+    for start in 0..parents.len() {
+        let mut walk = Vec::new();
+        let mut at = start;
+        while state[at] == 0 {
+            state[at] = 1;
+            walk.push(at);
+            match parents[at] {
+                Some(Some(p)) => at = p,
+                _ => break,
+            }
+        }
+        if state[at] == 1 && matches!(parents[at], Some(Some(_))) {
+            // `at` is on this walk and its parents lead back to it.
+            let from = walk.iter().position(|&k| k == at).unwrap_or(0);
+            let mut cycle = walk[from..].to_vec();
+            let low = (0..cycle.len()).min_by_key(|&k| cycle[k]).unwrap_or(0);
+            cycle.rotate_left(low);
+            if found.as_ref().is_none_or(|f| cycle[0] < f[0]) {
+                found = Some(cycle);
+            }
+        }
+        for k in walk {
+            state[k] = 2;
+        }
+    }
+    found
 }
 
 /// Each link's parent as an index into `links`: `Some(None)` for the base, `None` for a name
@@ -798,30 +855,53 @@ fn parent_indices(links: &[LinkSpec]) -> Vec<Option<Option<usize>>> {
 /// already is), as indices into `links`; `None` for a link whose parent is the base. Valid
 /// links only ([`BodySpec::validate`]).
 pub fn link_order(links: &[LinkSpec]) -> Vec<(usize, Option<usize>)> {
+    // The order of repeated sweeps over the file, each placing every link whose parent is
+    // placed (earlier in the sweep or before it), computed in one pass: a link is placed in its
+    // parent's sweep if it comes after the parent in the file, else in the next one.
     let parents = parent_indices(links);
-    let mut placed: Vec<Option<usize>> = vec![None; links.len()];
-    let mut order: Vec<(usize, Option<usize>)> = Vec::with_capacity(links.len());
-    while order.len() < links.len() {
-        let before = order.len();
-        for i in 0..links.len() {
-            if placed[i].is_some() {
-                continue;
+    let n = links.len();
+    let mut sweep: Vec<Option<usize>> = vec![None; n];
+    let mut seen = vec![false; n];
+    for start in 0..n {
+        let mut walk = Vec::new();
+        let mut at = Some(start);
+        while let Some(i) = at {
+            if sweep[i].is_some() || seen[i] {
+                break;
             }
-            let parent = match parents[i] {
-                Some(None) => Some(None),
-                Some(Some(p)) => placed[p].map(Some),
+            seen[i] = true;
+            walk.push(i);
+            at = match parents[i] {
+                Some(Some(p)) => Some(p),
+                _ => None,
+            };
+        }
+        // Unwind from the top of the walk; a link on a loop or under an unknown name stays
+        // unplaced (refused by validation).
+        for &i in walk.iter().rev() {
+            sweep[i] = match parents[i] {
+                Some(None) => Some(0),
+                Some(Some(p)) => sweep[p].map(|s| s + usize::from(p > i)),
                 None => None,
             };
-            if let Some(parent) = parent {
-                placed[i] = Some(order.len());
-                order.push((i, parent));
-            }
-        }
-        if order.len() == before {
-            break; // a loop: refused by validation
         }
     }
-    order
+    let mut placed: Vec<usize> = (0..n).filter(|&i| sweep[i].is_some()).collect();
+    placed.sort_by_key(|&i| (sweep[i], i));
+    let mut position = vec![usize::MAX; n];
+    for (k, &i) in placed.iter().enumerate() {
+        position[i] = k;
+    }
+    placed
+        .iter()
+        .map(|&i| {
+            let parent = match parents[i] {
+                Some(Some(p)) => Some(position[p]),
+                _ => None,
+            };
+            (i, parent)
+        })
+        .collect()
 }
 
 fn validate_base(base: &Base) -> Result<(), SpecError> {
@@ -899,7 +979,7 @@ fn validate_mass(
             if crate::rigid_body::physical_moments(&t).is_err() {
                 return Err(SpecError::new(
                     format!("{at}.mass_properties.inertia"),
-                    format!("{:?}", mp.inertia),
+                    crate::text::short_list(&mp.inertia),
                     Problem::NotAnInertia,
                 ));
             }
@@ -1018,7 +1098,12 @@ pub fn parse_with(text: &str, origin: &Path, place: StartPlacer) -> Result<Body,
             )),
         })?;
         body.spec.experiment.initial = InitialPoint::Deprit { l, big_l };
-        body.placed_start = Some(format!("l = {l:?}, L = {big_l:?} (τ* = {tau:?})"));
+        body.placed_start = Some(format!(
+            "l = {}, L = {} (τ* = {})",
+            crate::text::short(l),
+            crate::text::short(big_l),
+            crate::text::short(tau)
+        ));
     }
     Ok(body)
 }
@@ -1027,7 +1112,7 @@ pub fn parse_with(text: &str, origin: &Path, place: StartPlacer) -> Result<Body,
 fn parse_unplaced(text: &str, origin: &Path) -> Result<Body, BodyError> {
     let mut spec = BodySpec::from_toml(text).map_err(|e| BodyError::Syntax {
         path: origin.to_path_buf(),
-        message: e.to_string(),
+        message: syntax_message(&e),
     })?;
     // Files the body names: their bytes join the fingerprint (a changed table is another body).
     let mut fingerprint = text.as_bytes().to_vec();
@@ -1097,18 +1182,50 @@ fn parse_unplaced(text: &str, origin: &Path) -> Result<Body, BodyError> {
 
 /// Reads, parses and validates a body file, a `crossing_at` start placed by `place`.
 pub fn load_with(path: &Path, place: StartPlacer) -> Result<Body, BodyError> {
-    let text = std::fs::read_to_string(path).map_err(|error| BodyError::Read {
-        path: path.to_path_buf(),
-        error,
-    })?;
-    parse_with(&text, path, place)
+    parse_with(&read_text(path)?, path, place)
 }
 
 /// Reads, parses and validates a body file.
 pub fn load(path: &Path) -> Result<Body, BodyError> {
-    let text = std::fs::read_to_string(path).map_err(|error| BodyError::Read {
+    parse(&read_text(path)?, path)
+}
+
+/// The file's text; bytes that are not UTF-8 refused with their line and column.
+fn read_text(path: &Path) -> Result<String, BodyError> {
+    let bytes = std::fs::read(path).map_err(|error| BodyError::Read {
         path: path.to_path_buf(),
         error,
     })?;
-    parse(&text, path)
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let before = &e.as_bytes()[..at];
+        let line = before.iter().filter(|b| **b == b'\n').count() + 1;
+        let column = before.iter().rev().take_while(|b| **b != b'\n').count() + 1;
+        BodyError::Syntax {
+            path: path.to_path_buf(),
+            message: format!(
+                "not UTF-8 text: the byte at line {line}, column {column} (byte offset {at}) is not UTF-8"
+            ),
+        }
+    })
 }
+
+/// The TOML reader's message with every line cut to a readable length (it quotes the line at
+/// fault whole: a 1 MB line gave a 1 MB message).
+fn syntax_message(e: &toml::de::Error) -> String {
+    e.to_string()
+        .lines()
+        .map(|line| {
+            if line.chars().count() <= SYNTAX_LINE_MAX {
+                line.to_owned()
+            } else {
+                crate::text::elide(line)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The longest line of the TOML reader's message kept whole: its own explanations (a line or
+/// two of text) fit; a quoted line of the file longer than this is cut.
+const SYNTAX_LINE_MAX: usize = 200;
