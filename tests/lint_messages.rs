@@ -2,7 +2,7 @@
 //! string outside the tests shows a value through Rust's `Debug` (`{x:?}`), which prints
 //! `Some(…)`, `None`, `{ … }`, escaped strings and every digit of a float. A `Debug` format
 //! that writes an exact value into a file (an identity, a provenance field, a model written for
-//! MuJoCo) rather than a message carries the comment `exact:` on its line or the line before.
+//! MuJoCo) rather than a message carries the comment `exact:` on its line or at most `MARK_REACH` lines above it.
 //! The messages themselves are checked by `common::messages::unreadable` in the fuzz and fault
 //! tests.
 
@@ -13,6 +13,9 @@ use std::path::{Path, PathBuf};
 
 /// The marker of a `Debug` format that writes an exact value, not a message.
 const EXACT: &str = "exact:";
+
+/// How many lines above a `Debug` format its `exact:` comment may stand.
+const MARK_REACH: usize = 3;
 
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
@@ -68,8 +71,11 @@ fn no_message_is_formatted_through_debug() {
         let text = std::fs::read_to_string(f).unwrap();
         let all: Vec<&str> = text.lines().collect();
         for (n, line) in code_lines(&text) {
-            let before = if n >= 2 { all[n - 2] } else { "" };
-            let marked = line.contains(EXACT) || before.contains(EXACT);
+            // The marker on the line or on one of the `MARK_REACH` lines before it (a format
+            // string rustfmt puts a line or two below its comment).
+            let marked = all[n.saturating_sub(1 + MARK_REACH)..n]
+                .iter()
+                .any(|l| l.contains(EXACT));
             if debug_format(line) && !marked && !invariant(line) {
                 found.push(format!(
                     "{}:{n}: {}",

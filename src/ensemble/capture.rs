@@ -423,6 +423,8 @@ impl<'a> Setup<'a> {
             }
             Engine::Rapier => (
                 format!(
+                    // exact: the summary table's integrator column (its bytes are the
+                    // regression hashes'); the options' names as written.
                     "rapier, dt = {:e}, {} substep(s), gyro {:?}, joints {:?}",
                     opts.full.dt, opts.full.substeps, opts.full.gyro, opts.full.joints
                 ),
@@ -442,6 +444,7 @@ impl<'a> Setup<'a> {
                     None,
                 ),
                 Integrator::Fixed { dt, scheme } => {
+                    // exact: the integrator column, as above.
                     (format!("splitting {scheme:?}, dt = {dt:e}"), Some(dt))
                 }
             },

@@ -101,3 +101,10 @@ pub fn describe(differences: &[Difference], file: &str, name: impl Fn(&str) -> S
         .collect::<Vec<_>>()
         .join("; ")
 }
+
+/// `x` exactly as an identity records it: Rust's `Debug`, the shortest text that reads back as
+/// the same value (a float's every digit, an enum's name). Identities are compared as text, so
+/// this must not change; it is not a message.
+pub fn exact(x: impl std::fmt::Debug) -> String {
+    format!("{x:?}") // exact: the identity's text, compared by resume and merge
+}

@@ -249,7 +249,7 @@ fn num(x: f64) -> String {
     if x == 0.0 {
         "0".to_owned()
     } else {
-        format!("{x:?}")
+        format!("{x:?}") // exact: a number of the model MuJoCo reads back
     }
 }
 

@@ -227,15 +227,19 @@ impl ExportInertia {
 
 /// The `[experiment]` section of a body file written back, with ε = `eps`.
 fn experiment_toml(ex: &crate::body::Experiment, eps: f64) -> String {
+    // exact: every number below is written to the body file to read back as the same value.
     let initial = match ex.initial {
         crate::body::InitialPoint::Deprit { l, big_l } => format!("{{ l = {l:?}, L = {big_l:?} }}"),
         crate::body::InitialPoint::Unit { unit } => {
+            // exact: as above.
             format!("{{ unit = [{:?}, {:?}, {:?}] }}", unit[0], unit[1], unit[2])
         }
         crate::body::InitialPoint::CrossingAt { l, tau } => {
+            // exact: as above.
             format!("{{ l = {l:?}, crossing_at = {tau:?} }}")
         }
     };
+    // exact: as above.
     format!(
         "[experiment]\nepsilon = {eps:?}\ng_norm = {:?}\nhorizon = {:?}\ninitial = {initial}\n",
         ex.g_norm, ex.horizon

@@ -92,6 +92,7 @@ impl RapierSettings {
             link_motor_stiffness: self.link_motor_stiffness,
             ..RapierOptions::default()
         };
+        // exact: the option's name, as the sidecar records it.
         prov.resolve("gyro", format!("{:?}", opts.gyro).to_lowercase());
         let run = RapierRun {
             eps: Some(eps),

@@ -159,7 +159,7 @@ fn body_text(
         file = d.file.display()
     );
     if let Some(r) = &run.root {
-        let _ = writeln!(t, "root = {r:?}");
+        let _ = writeln!(t, "root = {r:?}"); // exact: a TOML string of the body file
     }
     if let Some(f) = run.format {
         let _ = writeln!(
@@ -177,6 +177,7 @@ fn body_text(
     for (k, (_, j)) in d.independent().into_iter().enumerate() {
         let (start, end) = (0.1 + 0.05 * (k % 4) as f64, 0.9 - 0.05 * (k % 3) as f64);
         let ramp = |from: f64, to: f64| {
+            // exact: the body file's numbers, read back as the same values.
             format!("{{ kind = \"smootherstep\", from = {from:?}, to = {to:?}, start = {start:?}, end = {end:?} }}")
         };
         let key = toml_key(&j.name);
@@ -195,7 +196,7 @@ fn body_text(
         let _ = writeln!(t, "{line}   # placeholder");
     }
     let initial = if placed {
-        format!("{{ l = 3.141592653589793, crossing_at = {CROSSING_AT:?} }}")
+        format!("{{ l = 3.141592653589793, crossing_at = {CROSSING_AT:?} }}") // exact: the file's number
     } else {
         "{ l = 3.141592653589793, L = 0.5 }   # placeholder: no start on l = π crosses at τ = 0.5"
             .to_owned()
@@ -236,7 +237,7 @@ fn toml_key(name: &str) -> String {
     {
         name.to_owned()
     } else {
-        format!("{:?}", name)
+        format!("{:?}", name) // exact: a quoted TOML key
     }
 }
 

@@ -117,7 +117,7 @@ impl SweepOptions {
             ReducedChoice::Fixed { dt } => {
                 id.set("integrator", "fixed").set(
                     "reduced_dt",
-                    dt.map_or("default".to_owned(), |d| format!("{d:?}")),
+                    dt.map_or("default".to_owned(), crate::ensemble::identity::exact),
                 );
             }
         };
@@ -126,35 +126,41 @@ impl SweepOptions {
                 id.set(
                     "dt",
                     e.batch_dt
-                        .map_or("default".to_owned(), |d| format!("{d:?}")),
+                        .map_or("default".to_owned(), crate::ensemble::identity::exact),
                 );
             }
             Engine::Reduced => reduced(&mut id),
             Engine::Rapier => {
                 reduced(&mut id);
                 let f = &e.full;
-                id.set("full_dt", format!("{:?}", f.dt))
+                id.set("full_dt", crate::ensemble::identity::exact(f.dt))
                     .set("substeps", f.substeps)
-                    .set("motor_stiffness", format!("{:?}", f.motor_stiffness))
-                    .set("motor_damping", format!("{:?}", f.motor_damping))
+                    .set(
+                        "motor_stiffness",
+                        crate::ensemble::identity::exact(f.motor_stiffness),
+                    )
+                    .set(
+                        "motor_damping",
+                        crate::ensemble::identity::exact(f.motor_damping),
+                    )
                     .set(
                         "link_motor_stiffness",
-                        format!("{:?}", f.link_motor_stiffness),
+                        crate::ensemble::identity::exact(f.link_motor_stiffness),
                     )
-                    .set("rotor_gain", format!("{:?}", f.rotor_gain))
-                    .set("gyro", format!("{:?}", f.gyro))
-                    .set("joints", format!("{:?}", f.joints))
+                    .set("rotor_gain", crate::ensemble::identity::exact(f.rotor_gain))
+                    .set("gyro", crate::ensemble::identity::exact(f.gyro))
+                    .set("joints", crate::ensemble::identity::exact(f.joints))
                     .set("stabilization", f.stabilization);
             }
             Engine::Mujoco => {
                 reduced(&mut id);
-                id.set("mujoco_dt", format!("{:?}", e.mujoco_dt));
+                id.set("mujoco_dt", crate::ensemble::identity::exact(e.mujoco_dt));
             }
         }
         let list = |f: &dyn Fn(&Point) -> f64| {
             self.points
                 .iter()
-                .map(|p| format!("{:?}", f(p)))
+                .map(|p| crate::ensemble::identity::exact(f(p)))
                 .collect::<Vec<_>>()
                 .join(", ")
         };

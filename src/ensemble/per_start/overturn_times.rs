@@ -239,12 +239,15 @@ impl OverturnOptions {
             .set("samples", self.samples)
             .set("seed", self.seed)
             .set("delta", self.delta)
-            .set("integrator", format!("{:?}", self.integrator))
+            .set(
+                "integrator",
+                crate::ensemble::identity::exact(self.integrator),
+            )
             .set(
                 "eps",
                 self.eps
                     .iter()
-                    .map(|e| format!("{e:?}"))
+                    .map(crate::ensemble::identity::exact)
                     .collect::<Vec<_>>()
                     .join(", "),
             );
