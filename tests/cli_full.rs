@@ -69,12 +69,12 @@ fn full_rejects_bad_flags() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml");
     for (args, fragment) in [
         (vec!["--dt", "1e-300"], "rapier substeps"),
-        (vec!["--t-end", "2000"], "--t-end 2e3: exceeds"),
+        (vec!["--t-end", "2000"], "--t-end 2000: exceeds its limit 1000"),
         (
             vec!["--substeps", "0"],
             "--substeps 0: must lie in [1, 1024]",
         ),
-        (vec!["--dt", "1"], "--dt 1e0: exceeds"),
+        (vec!["--dt", "1"], "--dt 1: exceeds its limit "),
         (
             vec!["--substeps", "100000"],
             "--substeps 100000: must lie in [1, 1024]",
