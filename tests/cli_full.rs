@@ -69,7 +69,10 @@ fn full_rejects_bad_flags() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("bodies/symmetric.toml");
     for (args, fragment) in [
         (vec!["--dt", "1e-300"], "rapier substeps"),
-        (vec!["--t-end", "2000"], "--t-end 2000: exceeds its limit 1000"),
+        (
+            vec!["--t-end", "2000"],
+            "--t-end 2000: exceeds its limit 1000",
+        ),
         (
             vec!["--substeps", "0"],
             "--substeps 0: must lie in [1, 1024]",

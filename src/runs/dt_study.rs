@@ -50,6 +50,11 @@ fn study(
             ..opts
         };
         let r = full_run(body, eps, o, Some(t_end), 1, &steps_only)?;
+        // A run past its guards blew up or drifted: its end says nothing of the step's
+        // convergence, so the study stops with that run's failure.
+        if let Some(failure) = r.guard_failure(String::new()) {
+            return Err(Error::FullGuard(failure));
+        }
         let last = *r
             .run
             .rows
