@@ -263,7 +263,7 @@ fn export_table_refuses_bad_input_naming_it() {
     let body_name = body.display().to_string();
     // (body, arguments, exit code, fragments of the message): 1 for a run's error, 2 for a
     // value the argument parser refuses.
-    let cases: [(&Path, &[&str], i32, Vec<&str>); 5] = [
+    let cases: [(&Path, &[&str], i32, Vec<&str>); 7] = [
         (&missing, &[], 1, vec![&missing_name, "cannot read"]),
         (
             &body,
@@ -289,6 +289,19 @@ fn export_table_refuses_bad_input_naming_it() {
             ],
         ),
         (&body, &["--samples", "abc"], 2, vec!["--samples", "'abc'"]),
+        // No starts (a header-only table), or more than an ensemble may have.
+        (
+            &body,
+            &["--samples", "0"],
+            1,
+            vec!["--samples 0: must lie in [1, 10000000]"],
+        ),
+        (
+            &body,
+            &["--samples", "4294967296"],
+            1,
+            vec!["--samples 4294967296: must lie in [1, 10000000]"],
+        ),
     ];
     for (b, args, code, fragments) in cases {
         let o = export_table(args, b, &dest);

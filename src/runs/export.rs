@@ -103,8 +103,9 @@ pub struct ExportTable {
 impl ExportTable {
     /// Writes `<body>_table.csv` and `<body>_starts.csv`; the files written.
     pub fn execute(&self, prov: &mut Provenance) -> Result<Vec<PathBuf>, RunError> {
-        let b = load_body(&self.body, prov)?;
+        super::checked_samples(self.samples, 1)?;
         positive("delta", self.delta)?;
+        let b = load_body(&self.body, prov)?;
         crate::ensemble::per_start::export::write_tables(
             &b,
             self.samples,
