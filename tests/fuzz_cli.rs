@@ -19,6 +19,11 @@ use std::time::{Duration, Instant};
 /// two time units of the shipped Case I body); 60 s means it hangs.
 const CASE_SECONDS: f64 = 60.0;
 
+/// Cases that ask for hours of work within the engines' step limits, so that running past
+/// `CASE_SECONDS` is what was asked, not a hang: rapier at dt = 1e-9 over the two time units of
+/// the valid command line is 2e9 steps, under its limit of 1e10 (`overturn::full::MAX_STEPS`).
+const LONG_BY_REQUEST: &[(&str, &str, &str)] = &[("full", "dt", "1e-9"), ("compare", "dt", "1e-9")];
+
 /// Cases in the default run: about a minute in the debug profile.
 const SHORT_CASES: usize = 60;
 
@@ -151,10 +156,11 @@ fn run(case: &Case) -> Option<String> {
         if clock.elapsed().as_secs_f64() > CASE_SECONDS {
             let _ = child.kill();
             let _ = child.wait();
-            return Some(format!(
-                "{}: still running after {CASE_SECONDS} s",
-                case.label()
-            ));
+            let asked = LONG_BY_REQUEST
+                .iter()
+                .any(|(c, f, v)| *c == case.command && *f == case.flag && *v == case.value);
+            return (!asked)
+                .then(|| format!("{}: still running after {CASE_SECONDS} s", case.label()));
         }
         std::thread::sleep(Duration::from_millis(10));
     };
