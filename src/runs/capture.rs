@@ -326,9 +326,9 @@ impl Capture {
         let (universe, level) = mpi::initialize_with_threading(mpi::Threading::Funneled)
             .ok_or_else(|| mpi_error("MPI is already initialised".into()))?;
         if level < mpi::Threading::Funneled {
-            return Err(mpi_error(format!(
-                "this MPI gives a thread level below Funneled, which overturn needs"
-            )));
+            return Err(mpi_error(
+                "this MPI gives a thread level below Funneled, which overturn needs".to_owned(),
+            ));
         }
         let world = universe.world();
         let size = world.size() as usize;
