@@ -60,7 +60,9 @@ pub fn main() -> ExitCode {
         Err(e) => e.exit(),
     };
     let mut prov = Provenance::new(args.join(" "), settings);
-    let result = commands::exec(&cli, &mut prov);
+    // A setting given where it does not apply is refused before the command runs.
+    let result =
+        applies::check(&cli.command, &cli.given).and_then(|()| commands::exec(&cli, &mut prov));
     if !cli.quiet {
         // What a model file held that does not change the mass geometry: said once per body.
         for (key, value) in &prov.resolved.0 {

@@ -132,7 +132,7 @@ pub fn default_fixed_dt_of(body: &crate::body::Body) -> Result<f64, GeometryErro
 pub const MAX_DT_FRACTION: f64 = 0.5;
 
 /// Largest number of fixed steps of one run, the limit of the batched engine and rapier
-/// ([`crate::full::MAX_STEPS`]): 10¹⁰ splitting steps take hours for one trajectory, so a
+/// (`full::MAX_STEPS`): 10¹⁰ splitting steps take hours for one trajectory, so a
 /// setting asking for more (a tiny step, or ε = 1e-9 over the horizon K/ε) is refused as
 /// infeasible rather than started.
 pub const MAX_STEPS: f64 = 1e10;
@@ -277,7 +277,7 @@ impl Run {
 
 /// Largest number of DOP853 steps of one trajectory: 10⁹ steps take about 40 minutes here
 /// (4.1e5 steps/s: rotor_case1 at ε = 1e-7, rtol 1e-12, 1.41e7 steps in 34 s), the same order as the fixed-step engines'
-/// limits ([`MAX_STEPS`], [`batch::MAX_STEPS`], [`crate::full::MAX_STEPS`]); a run
+/// limits ([`MAX_STEPS`], [`batch::MAX_STEPS`], `full::MAX_STEPS`); a run
 /// estimated beyond it is refused before it starts, and one that reaches it stops.
 pub const DOP853_MAX_STEPS: usize = 1_000_000_000;
 
@@ -387,7 +387,7 @@ pub fn run_observed(
     model: &Liouville,
     g0: &Vector3<f64>,
     opts: &RunOptions,
-    progress: crate::full::StepProgress<'_>,
+    progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<Run, ReducedError> {
     check(model, g0, opts)?;
     let g = [g0.x, g0.y, g0.z];
@@ -531,7 +531,7 @@ fn run_dop853(
     opts: &RunOptions,
     (rtol, atol): (f64, f64),
     rec: &mut Recorder,
-    progress: Option<crate::full::StepProgress<'_>>,
+    progress: Option<&(dyn Fn(u64, u64) + Sync)>,
 ) -> Result<Outcome, ReducedError> {
     let max_steps =
         ((DOP853_STEPS_PER_TIME_UNIT * opts.t_end).max(1e5) as usize).min(DOP853_MAX_STEPS);

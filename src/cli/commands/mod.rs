@@ -86,7 +86,6 @@ fn writer_lock(command: &Command) -> Option<(std::path::PathBuf, String)> {
 /// holds its run's writer lock for its whole life (one place for all: [`writer_lock`]), so
 /// a second writer of the same run into the same folder is refused naming the holder.
 pub(crate) fn exec(cli: &Cli, prov: &mut Provenance) -> Result<(), Failure> {
-    super::applies::check(&cli.command, &cli.given)?;
     let _lock = match writer_lock(&cli.command) {
         Some((path, what)) => Some(overturn::output::WriterLock::acquire(&path, &what)?),
         None => None,
