@@ -17,6 +17,9 @@ use std::path::Path;
 use std::process::ExitCode;
 
 pub(crate) use progress::Progress;
+#[allow(unused_imports)]
+// the Python module's (it builds this module too): the binary sets no front
+pub(crate) use progress::{set_front, Front, Stopped};
 
 /// What a command can fail with: a study's error, which holds a run's and a stage's.
 pub(crate) type Failure = overturn::studies::StudyError;
@@ -60,9 +63,7 @@ pub fn main() -> ExitCode {
         Err(e) => e.exit(),
     };
     let mut prov = Provenance::new(args.join(" "), settings);
-    // A setting given where it does not apply is refused before the command runs.
-    let result =
-        applies::check(&cli.command, &cli.given).and_then(|()| commands::exec(&cli, &mut prov));
+    let result = run_parsed(&cli, &mut prov);
     if !cli.quiet {
         // What a model file held that does not change the mass geometry: said once per body.
         for (key, value) in &prov.resolved.0 {
@@ -81,6 +82,18 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// Runs the parsed command line `cli` with the provenance `prov`: a setting given where it
+/// does not apply is refused before the command runs.
+pub(crate) fn run_parsed(cli: &Cli, prov: &mut Provenance) -> Result<(), Failure> {
+    applies::check(&cli.command, &cli.given).and_then(|()| commands::exec(cli, prov))
+}
+
+/// The message of `e` as the command line gives it (settings named by their flags).
+#[allow(dead_code)] // the Python module's: the binary prints it through `main`
+pub(crate) fn failure_message(e: &Failure) -> String {
+    errors::message(e)
 }
 
 /// `text` with every word longer than [`overturn::text::QUOTE_MAX`] cut by

@@ -3,6 +3,50 @@
 
 use overturn::ensemble::durable::sweep::{Point, SweepObserver};
 use overturn::ensemble::{Agreement, CaptureSummary};
+use std::sync::{Arc, RwLock};
+
+/// A program that runs the commands inside itself (the Python module, which builds this
+/// module too): it receives every bar's progress and the text a command prints, and can stop
+/// a run. The binary sets none.
+pub(crate) trait Front: Send + Sync {
+    /// `done` of `total` (the bar of the moment; `total` 0 while an engine has not yet said).
+    fn progress(&self, done: u64, total: u64);
+    /// Whether the run is to stop (a Ctrl-C in the front's program).
+    fn stopping(&self) -> bool;
+    /// Text the command prints.
+    fn print(&self, text: &str);
+}
+
+/// The payload of the unwinding that stops a run for its front: every progress update is a
+/// place where the run may stop, and its files are left as a killed process leaves them
+/// (durable files resumable, no lock held).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Stopped;
+
+/// The front of this process (none in the binary).
+static FRONT: RwLock<Option<Arc<dyn Front>>> = RwLock::new(None);
+
+/// Sets (or, with none, removes) the front that receives progress and printed text.
+#[allow(dead_code)] // the Python module's: the binary sets no front
+pub(crate) fn set_front(front: Option<Arc<dyn Front>>) {
+    *FRONT.write().unwrap_or_else(|e| e.into_inner()) = front;
+}
+
+/// The front of this process.
+pub(crate) fn front() -> Option<Arc<dyn Front>> {
+    FRONT.read().unwrap_or_else(|e| e.into_inner()).clone()
+}
+
+/// Tells the front (if any) the bar's position, and unwinds with [`Stopped`] if it stops
+/// the run.
+fn tell_front(done: u64, total: u64) {
+    if let Some(f) = front() {
+        if f.stopping() {
+            std::panic::panic_any(Stopped);
+        }
+        f.progress(done, total);
+    }
+}
 
 /// Progress of a long run: a bar with rate and ETA when stderr is a terminal, a plain line at
 /// every tenth when it is not (logs, CI), nothing with `--quiet`. Usable from several threads.
@@ -57,6 +101,7 @@ impl Progress {
     pub(crate) fn set(&self, done: u64) {
         self.bar.set_position(done);
         self.plain_line(done);
+        tell_front(done, self.bar.length().unwrap_or(0));
     }
 
     /// Adds `k` done and `more` to the total (see [`overturn::full::StepProgress`]).
@@ -74,6 +119,7 @@ impl Progress {
             self.bar.inc(k);
             self.plain_line(self.bar.position());
         }
+        tell_front(self.bar.position(), self.bar.length().unwrap_or(0));
     }
 
     fn plain_line(&self, done: u64) {

@@ -160,10 +160,12 @@ where
     Ok(())
 }
 
-/// Prints `outcome` unless `quiet`.
+/// Prints `outcome` unless `quiet`; to the front instead, if one is set ([`super::progress::Front`]).
 pub(crate) fn show(quiet: bool, outcome: &impl std::fmt::Display) {
     use std::io::Write as _;
-    if !quiet {
+    if let Some(front) = super::progress::front() {
+        front.print(&outcome.to_string());
+    } else if !quiet {
         // A reader that stops early (`| head`) closes the pipe: what is left unprinted is
         // dropped, not a panic.
         let _ = write!(std::io::stdout().lock(), "{outcome}");

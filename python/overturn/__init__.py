@@ -1,0 +1,470 @@
+"""overturn: free rotation of a body with slowly moving parts, against the Bao–Neishtadt theory.
+
+Every command of the ``overturn`` command line is a function of the same name (dashes as
+underscores: ``predict``, ``capture``, ``overturn_times``, ``export_mjcf``, …) taking a
+:class:`Body` (or the path of a body file) and the command's flags as keyword arguments of
+the same names, with the same defaults and checks::
+
+    import overturn
+    body = overturn.load("bodies/rotor_case1.toml")
+    p = overturn.predict(body)
+    p.tau_star, p.case, p.p_into_d2
+    c = overturn.capture(body, samples=4096, engine="batch", seed=3)
+    c.tables["capture"]["frac_d2"]
+
+A function returns a :class:`Result`, whose ``tables`` map each table's name (its file name
+less ``<body>_`` and ``.csv``) to a :class:`Table` of numpy columns. Nothing is written unless
+``out=`` names a folder; then exactly the command line's files are written there. The run
+goes with the interpreter's lock released; Ctrl-C stops it; ``progress=True`` shows a bar.
+Errors raise :class:`Error` (:class:`BodyError`, :class:`SettingsError`,
+:class:`EngineError`) with the command line's message, naming keywords instead of flags.
+See docs/python.md.
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+import shutil
+import sys
+import tempfile
+import weakref
+from collections.abc import Mapping
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _native
+from ._native import BodyError, EngineError, Error, SettingsError
+
+__version__ = _native.__version__
+
+__all__ = [
+    "Body",
+    "BodyError",
+    "EngineError",
+    "Error",
+    "Prediction",
+    "Result",
+    "SettingsError",
+    "Table",
+    "commands",
+    "load",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _refuse(message: str) -> SettingsError:
+    """A keyword refused before the command runs (kind `python.keyword`)."""
+    e = SettingsError(message)
+    e.kind = "python.keyword"
+    return e
+
+
+class Table(Mapping):
+    """A table of a run: a mapping from each column name (the CSV's) to a numpy array
+    (float64, int64, bool, or str for text columns). ``len(table)`` is its number of rows;
+    ``columns`` its column names in order; ``provenance`` its sidecar's fields."""
+
+    def __init__(self, name: str, columns: List[str], data: Dict[str, np.ndarray],
+                 provenance: Dict[str, Any], path: Optional[str] = None) -> None:
+        self.name = name
+        self.columns = list(columns)
+        self._data = data
+        self.provenance = provenance
+        self.path = path
+        first = next(iter(data.values()), None)
+        self._rows = 0 if first is None else len(first)
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        try:
+            return self._data[column]
+        except KeyError:
+            raise KeyError(f"table {self.name!r} has no column {column!r}; its columns: "
+                           f"{', '.join(self.columns)}") from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.columns)
+
+    def __len__(self) -> int:
+        return self._rows
+
+    def __contains__(self, column: object) -> bool:
+        return column in self._data
+
+    def row(self, i: int) -> Dict[str, Any]:
+        """Row ``i`` as a dict of Python values."""
+        return {c: self._data[c][i].item() if hasattr(self._data[c][i], "item")
+                else self._data[c][i] for c in self.columns}
+
+    def to_pandas(self):
+        """The table as a pandas DataFrame (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Table.to_pandas() needs pandas: pip install pandas") from e
+        return pd.DataFrame({c: self._data[c] for c in self.columns}, columns=self.columns)
+
+    def __repr__(self) -> str:
+        rows = f"{self._rows} row" + ("" if self._rows == 1 else "s")
+        return f"<Table {self.name!r}: {rows} × {len(self.columns)} columns>"
+
+
+class Result:
+    """What a command made: ``tables`` (name → :class:`Table`), ``text`` (what the command
+    line prints), ``notes`` (what it says on stderr), ``files`` (the files written with
+    ``out=``, else empty) and ``command_line`` (the equivalent command line)."""
+
+    def __init__(self, tables: Dict[str, Table], text: str, notes: List[str],
+                 files: List[str], command_line: List[str]) -> None:
+        self.tables = tables
+        self.text = text
+        self.notes = notes
+        self.files = files
+        self.command_line = command_line
+
+    def __getitem__(self, name: str) -> Table:
+        try:
+            return self.tables[name]
+        except KeyError:
+            raise KeyError(f"no table {name!r}; the tables: {', '.join(self.tables)}") from None
+
+    def __str__(self) -> str:
+        return self.text
+
+    def __repr__(self) -> str:
+        names = ", ".join(self.tables) or "no tables"
+        return f"<{type(self).__name__} of `{' '.join(self.command_line)}`: {names}>"
+
+
+class Prediction(Result):
+    """The result of :func:`predict`, with the prediction's numbers as attributes (from its
+    ``predict`` table): ``tau_star``, ``theta_star``, ``rho_star``, ``case`` ('I' or 'II'),
+    ``k``, ``p_into_d2``, ``p_into_d3`` (None where the start does not cross)."""
+
+    def _get(self, column: str):
+        t = self.tables.get("predict")
+        if t is None or len(t) == 0 or column not in t:
+            return None
+        v = t[column][0]
+        if isinstance(v, (float, np.floating)) and np.isnan(v):
+            return None
+        return v.item() if hasattr(v, "item") else v
+
+    tau_star = property(lambda self: self._get("tau_star"), doc="Overturn time τ*.")
+    theta_star = property(lambda self: self._get("theta_star"), doc="Θ* at τ*.")
+    rho_star = property(lambda self: self._get("rho_star"), doc="ρ* at τ*.")
+    case = property(lambda self: self._get("case"), doc="Case 'I' or 'II'.")
+    k = property(lambda self: self._get("k"), doc="Case II's k (0 in Case I).")
+    p_into_d2 = property(lambda self: self._get("p_into_d2"), doc="P₁,₂.")
+    p_into_d3 = property(lambda self: self._get("p_into_d3"), doc="P₁,₃.")
+
+
+class Body:
+    """A body file read and checked: ``name``, ``eps`` (ε), ``g_norm`` (|G|), ``horizon``
+    (K), ``l0`` and ``L0`` (the initial point in Andoyer–Deprit variables), ``g0`` (G₀ in
+    principal axes) and ``path``. Give it to any command in place of a path."""
+
+    def __init__(self, path: PathLike, _keep: Any = None) -> None:
+        self.path = os.fspath(path)
+        info = _native.body_info(self.path)
+        self.name: str = info["name"]
+        self.eps: float = info["eps"]
+        self.g_norm: float = info["g_norm"]
+        self.horizon: float = info["horizon"]
+        self.l0: float = info["l0"]
+        self.L0: float = info["L0"]
+        self.g0: Tuple[float, float, float] = tuple(info["g0"])
+        self.fnv1a64: str = info["fnv1a64"]
+        self.skipped: List[str] = list(info["skipped"])
+        self._keep = _keep
+
+    @property
+    def initial(self) -> Tuple[float, float]:
+        """The initial point (l, L)."""
+        return (self.l0, self.L0)
+
+    @classmethod
+    def from_toml(cls, text: str, base_dir: PathLike = ".", name: str = "body") -> "Body":
+        """A body from the text of a body file (written in a cell, say). The model file and
+        inertia table it names are found from ``base_dir``; ``name`` is its file's stem
+        (the body's name unless the text gives one). The text lives in a private temporary
+        file for as long as the Body does."""
+        folder = tempfile.mkdtemp(prefix="overturn-body-")
+        keep = weakref.finalize(object(), shutil.rmtree, folder, True)
+        path = os.path.join(folder, f"{name}.toml")
+        _native.write_body(text, os.fspath(base_dir), path)
+        try:
+            body = cls(path, _keep=None)
+        except BaseException:
+            keep()
+            raise
+        body._keep = weakref.finalize(body, shutil.rmtree, folder, True)
+        keep.detach()
+        return body
+
+    def __repr__(self) -> str:
+        return (f"<Body {self.name!r}: ε = {self.eps:g}, |G| = {self.g_norm:g}, "
+                f"K = {self.horizon:g}, (l, L) = ({self.l0:.6g}, {self.L0:.6g})>")
+
+
+def load(path: PathLike) -> Body:
+    """The body file ``path`` read and checked (raises :class:`BodyError`)."""
+    return Body(path)
+
+
+# ---- the commands -------------------------------------------------------------------------
+
+_SPECS: List[Dict[str, Any]] = _native.commands()
+_PROGRAM = "overturn"
+
+
+def commands() -> List[str]:
+    """The names of the command functions."""
+    return [s["name"] for s in _SPECS]
+
+
+def _value_text(arg: Dict[str, Any], value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    if isinstance(value, Body):
+        return value.path
+    return str(value)
+
+
+def _words(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[str]) -> List[str]:
+    """The command line of a call: positionals, then one `--flag=value` per keyword given."""
+    argv = [_PROGRAM, *spec["words"]]
+    name = spec["name"]
+    flags: List[str] = []
+    for arg in spec["args"]:
+        key = arg["id"]
+        if key not in bound:
+            continue
+        value = bound[key]
+        if arg["positional"]:
+            values = value if isinstance(value, (list, tuple)) else [value]
+            argv.extend(_value_text(arg, v) for v in values)
+            continue
+        if value is None:
+            continue
+        flag = "--" + arg["flag"]
+        if arg["switch"]:
+            if not isinstance(value, (bool, np.bool_)):
+                raise _refuse(f"{name}(): {key} takes True or False, not {value!r}")
+            if value:
+                flags.append(flag)
+            continue
+        if isinstance(value, (list, tuple, np.ndarray)) and not isinstance(value, str):
+            items = [_value_text(arg, v) for v in value]
+            if arg["delimiter"]:
+                flags.append(f"{flag}={arg['delimiter'].join(items)}")
+            else:
+                flags.extend(f"{flag}={v}" for v in items)
+        else:
+            flags.append(f"{flag}={_value_text(arg, value)}")
+    if out is not None:
+        flags.append(f"--out={out}")
+    return argv + flags
+
+
+def _has_out(spec: Dict[str, Any]) -> bool:
+    return any(a["id"] == "out" for a in spec["args"])
+
+
+def _snapshot(folder: str) -> Dict[str, Tuple[int, int]]:
+    seen = {}
+    for root, _dirs, files in os.walk(folder):
+        for f in files:
+            p = os.path.join(root, f)
+            try:
+                st = os.stat(p)
+            except OSError:
+                continue
+            seen[p] = (st.st_mtime_ns, st.st_size)
+    return seen
+
+
+def _table_name(folder: str, path: str, provenance: Dict[str, Any]) -> str:
+    rel = os.path.relpath(path, folder)
+    stem = rel[:-4] if rel.endswith(".csv") else rel
+    head, base = os.path.split(stem)
+    bodies = provenance.get("body") or []
+    if len(bodies) == 1:
+        prefix = bodies[0].get("name", "") + "_"
+        if base.startswith(prefix) and len(base) > len(prefix):
+            base = base[len(prefix):]
+    return os.path.join(head, base) if head else base
+
+
+def _tables(folder: str, paths: Sequence[str]) -> Dict[str, Table]:
+    tables: Dict[str, Table] = {}
+    for path in sorted(paths):
+        if not path.endswith(".csv"):
+            continue
+        sidecar = path + ".provenance.toml"
+        prov = _native.read_sidecar(sidecar) if os.path.exists(sidecar) else {}
+        columns, data = _native.read_table(path)
+        for c, v in data.items():
+            if isinstance(v, list):
+                data[c] = np.array(v, dtype=str)
+        name = _table_name(folder, path, prov)
+        if name in tables:
+            name = os.path.relpath(path, folder)[:-4]
+        tables[name] = Table(name, columns, data, prov, path)
+    return tables
+
+
+class _PlainLine:
+    """A progress line on stderr, for where tqdm is not installed."""
+
+    def __init__(self, label: str) -> None:
+        self.label = label
+        self.last = -1
+
+    def __call__(self, done: int, total: int) -> None:
+        pct = int(100 * done / total) if total else -1
+        if pct != self.last:
+            self.last = pct
+            shown = f"{pct:3d}%" if total else "…"
+            sys.stderr.write(f"\r{self.label}: {done}/{total or '?'} {shown}")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.last >= 0:
+            sys.stderr.write("\n")
+
+
+class _Tqdm:
+    """A tqdm bar fed (done, total); a new bar when the total changes (a sweep's next point)."""
+
+    def __init__(self, label: str, tqdm: Any) -> None:
+        self.label, self.tqdm, self.bar, self.total = label, tqdm, None, None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is None or total != self.total or done < self.bar.n:
+            if self.bar is not None:
+                self.bar.close()
+            self.bar = self.tqdm(total=total or None, desc=self.label)
+            self.total = total
+        self.bar.update(done - self.bar.n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _progress(progress: Any, label: str):
+    if progress is None or progress is False:
+        return None
+    if progress is True:
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:
+            return _PlainLine(label)
+        return _Tqdm(label, tqdm)
+    if callable(progress):
+        return progress
+    raise _refuse(f"progress takes True, False or a callable (done, total), not {progress!r}")
+
+
+def _call(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[PathLike],
+          progress: Any) -> Result:
+    name = spec["name"]
+    keep_out = out is not None
+    folder = os.fspath(out) if keep_out else None
+    temp = None
+    if not keep_out and _has_out(spec):
+        temp = tempfile.mkdtemp(prefix=f"overturn-{name}-")
+        folder = temp
+    try:
+        argv = _words(spec, bound, folder if _has_out(spec) else None)
+        before = _snapshot(folder) if folder and keep_out else {}
+        bar = _progress(progress, name)
+        try:
+            done = _native.run(argv, bar)
+        finally:
+            if bar is not None and hasattr(bar, "close"):
+                bar.close()
+        if folder is None:
+            tables: Dict[str, Table] = {}
+            files: List[str] = []
+        else:
+            after = _snapshot(folder)
+            written = [p for p, s in after.items() if before.get(p) != s]
+            tables = _tables(folder, written)
+            files = sorted(written) if keep_out else []
+        if temp is not None:
+            for t in tables.values():
+                t.path = None
+        text = done["text"]
+        if temp is not None:
+            # The private folder is gone when this returns: no line names it.
+            text = "".join(l for l in text.splitlines(True) if temp not in l)
+        shown = argv if keep_out or temp is None else [w for w in argv if not w.startswith("--out=")]
+        cls = Prediction if name == "predict" else Result
+        return cls(tables, text, list(done["notes"]), files, shown)
+    finally:
+        if temp is not None:
+            shutil.rmtree(temp, ignore_errors=True)
+
+
+def _doc(spec: Dict[str, Any]) -> str:
+    lines = [spec.get("long_about") or spec.get("about") or "", ""]
+    lines.append("Keyword arguments (the command line's flags, dashes as underscores):")
+    for a in spec["args"]:
+        help_text = " ".join((a.get("help") or "").split())
+        default = f" (default {a['default']})" if a.get("default") is not None else ""
+        values = f" [{', '.join(a['values'])}]" if a.get("values") else ""
+        lines.append(f"    {a['id']}: {help_text}{values}{default}")
+    lines.append("    progress: True (a bar), False, or a callable receiving (done, total).")
+    lines.append("Returns a Result (tables, text, notes, files).")
+    return "\n".join(lines)
+
+
+def _make(spec: Dict[str, Any]) -> Callable[..., Result]:
+    params = []
+    for a in spec["args"]:
+        kind = (inspect.Parameter.POSITIONAL_OR_KEYWORD if a["positional"]
+                else inspect.Parameter.KEYWORD_ONLY)
+        default = inspect.Parameter.empty if (a["positional"] and a["required"]) else None
+        if a["switch"]:
+            default = False
+        params.append(inspect.Parameter(a["id"], kind, default=default))
+    params.append(inspect.Parameter("progress", inspect.Parameter.KEYWORD_ONLY, default=False))
+    signature = inspect.Signature(params)
+    name = spec["name"]
+    keys = [p.name for p in params]
+
+    def command(*args: Any, **kwargs: Any) -> Result:
+        unknown = [k for k in kwargs if k not in keys]
+        if unknown:
+            raise _refuse(f"{name}(): no keyword {unknown[0]!r}; its keywords: "
+                                f"{', '.join(k for k in keys)}")
+        try:
+            bound = signature.bind(*args, **kwargs)
+        except TypeError as e:
+            raise _refuse(f"{name}(): {e}") from None
+        given = dict(bound.arguments)
+        progress = given.pop("progress", False)
+        out = given.pop("out", None)
+        return _call(spec, given, out, progress)
+
+    command.__name__ = command.__qualname__ = name
+    command.__doc__ = _doc(spec)
+    command.__signature__ = signature  # type: ignore[attr-defined]
+    command.__module__ = __name__
+    return command
+
+
+for _spec in _SPECS:
+    globals()[_spec["name"]] = _make(_spec)
+    __all__.append(_spec["name"])
+del _spec
