@@ -192,16 +192,15 @@ class Body:
         (the body's name unless the text gives one). The text lives in a private temporary
         file for as long as the Body does."""
         folder = tempfile.mkdtemp(prefix="overturn-body-")
-        keep = weakref.finalize(object(), shutil.rmtree, folder, True)
         path = os.path.join(folder, f"{name}.toml")
-        _native.write_body(text, os.fspath(base_dir), path)
         try:
-            body = cls(path, _keep=None)
+            _native.write_body(text, os.fspath(base_dir), path)
+            body = cls(path)
         except BaseException:
-            keep()
+            shutil.rmtree(folder, ignore_errors=True)
             raise
+        # The folder goes with the Body.
         body._keep = weakref.finalize(body, shutil.rmtree, folder, True)
-        keep.detach()
         return body
 
     def __repr__(self) -> str:
@@ -217,6 +216,10 @@ def load(path: PathLike) -> Body:
 # ---- the commands -------------------------------------------------------------------------
 
 _SPECS: List[Dict[str, Any]] = _native.commands()
+for _spec in _SPECS:
+    for _arg in _spec["args"]:
+        # The keyword is the flag's name (dashes as underscores), the positional its id.
+        _arg["key"] = _arg["id"] if _arg["positional"] else _arg["flag"].replace("-", "_")
 _PROGRAM = "overturn"
 
 
@@ -245,7 +248,7 @@ def _words(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[str]) -> L
     name = spec["name"]
     flags: List[str] = []
     for arg in spec["args"]:
-        key = arg["id"]
+        key = arg["key"]
         if key not in bound:
             continue
         value = bound[key]
@@ -423,7 +426,7 @@ def _doc(spec: Dict[str, Any]) -> str:
         help_text = " ".join((a.get("help") or "").split())
         default = f" (default {a['default']})" if a.get("default") is not None else ""
         values = f" [{', '.join(a['values'])}]" if a.get("values") else ""
-        lines.append(f"    {a['id']}: {help_text}{values}{default}")
+        lines.append(f"    {a['key']}: {help_text}{values}{default}")
     lines.append("    progress: True (a bar), False, or a callable receiving (done, total).")
     lines.append("Returns a Result (tables, text, notes, files).")
     return "\n".join(lines)
@@ -437,7 +440,7 @@ def _make(spec: Dict[str, Any]) -> Callable[..., Result]:
         default = inspect.Parameter.empty if (a["positional"] and a["required"]) else None
         if a["switch"]:
             default = False
-        params.append(inspect.Parameter(a["id"], kind, default=default))
+        params.append(inspect.Parameter(a["key"], kind, default=default))
     params.append(inspect.Parameter("progress", inspect.Parameter.KEYWORD_ONLY, default=False))
     signature = inspect.Signature(params)
     name = spec["name"]

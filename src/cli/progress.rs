@@ -65,7 +65,10 @@ pub(crate) struct Progress {
 impl Progress {
     pub(crate) fn new(n: u64, quiet: bool, unit: &'static str, message: &str) -> Self {
         let bar = if quiet {
-            indicatif::ProgressBar::hidden()
+            // Hidden, but counting to `n`: a front is told the total.
+            let bar = indicatif::ProgressBar::hidden();
+            bar.set_length(n);
+            bar
         } else {
             indicatif::ProgressBar::new(n)
         };

@@ -383,6 +383,9 @@ impl<'a> Setup<'a> {
                     (c0..c1)
                         .into_par_iter()
                         .map(|index| {
+                            // Told before the sample too: a front that stops the run (the
+                            // Python module's Ctrl-C) stops it here, before the next sample.
+                            progress(done.load(Ordering::Relaxed));
                             let s = self.mujoco_one(index, opts);
                             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
                             s
@@ -394,6 +397,9 @@ impl<'a> Setup<'a> {
                     (c0..c1)
                         .into_par_iter()
                         .map(|index| {
+                            // Told before the sample too: a front that stops the run (the
+                            // Python module's Ctrl-C) stops it here, before the next sample.
+                            progress(done.load(Ordering::Relaxed));
                             let s = self.one(index, opts);
                             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
                             s
