@@ -7,31 +7,6 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
 
-/// What a column holds, found in a first pass over the cells.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Kind {
-    Int,
-    Bool,
-    Float,
-    Text,
-}
-
-impl Kind {
-    /// The kind of a column that held `self` so far and then the cell `cell`.
-    fn with(self, cell: &[u8]) -> Kind {
-        let text = std::str::from_utf8(cell).ok();
-        let is_int = || text.is_some_and(|t| t.parse::<i64>().is_ok());
-        let is_bool = || matches!(cell, b"true" | b"false");
-        let is_float = || cell.is_empty() || text.is_some_and(|t| t.parse::<f64>().is_ok());
-        match self {
-            Kind::Int if is_int() => Kind::Int,
-            Kind::Bool if is_bool() => Kind::Bool,
-            Kind::Int | Kind::Float if is_float() => Kind::Float,
-            _ => Kind::Text,
-        }
-    }
-}
-
 /// A column being filled.
 enum Column {
     Int(Vec<i64>),
@@ -59,47 +34,104 @@ pub(crate) fn read_table(py: Python<'_>, path: PathBuf) -> PyResult<(Vec<String>
     Ok((names, d.unbind()))
 }
 
-/// The columns of the CSV table `path`, read in two passes (the kinds, then the values).
+/// The columns of the CSV table `path`, in one pass: each column is filled as the kind its
+/// cells so far allow (int64, then float64 when a cell is a float or empty, bool while every
+/// cell is `true` or `false`). A column that meets text after numbers or bools is read again
+/// as text in a second pass, the only case that needs one.
 fn columns_of(path: &std::path::Path) -> Result<(Vec<String>, Vec<Column>), csv::Error> {
     let bytes = std::fs::read(path).map_err(csv::Error::from)?;
     let mut r = csv::ReaderBuilder::new().from_reader(bytes.as_slice());
     let names: Vec<String> = r.headers()?.iter().map(str::to_owned).collect();
-    let mut kinds: Vec<Option<Kind>> = vec![None; names.len()];
-    let mut rows = 0usize;
+    let mut columns: Vec<Option<Column>> = (0..names.len()).map(|_| None).collect();
+    let mut again = vec![false; names.len()];
     let mut rec = csv::ByteRecord::new();
     while r.read_byte_record(&mut rec)? {
-        rows += 1;
-        for (k, cell) in kinds.iter_mut().zip(rec.iter()) {
-            *k = Some(match *k {
-                None if cell.is_empty() => Kind::Float,
-                None if matches!(cell, b"true" | b"false") => Kind::Bool,
-                None => Kind::Int.with(cell),
-                Some(kind) => kind.with(cell),
-            });
+        for (k, cell) in rec.iter().enumerate().take(names.len()) {
+            if again[k] {
+                continue;
+            }
+            let col = columns[k].get_or_insert_with(|| Column::first(cell));
+            if !col.push(cell) {
+                again[k] = true;
+            }
         }
     }
-    let mut columns: Vec<Column> = kinds
-        .iter()
-        .map(|k| match k.unwrap_or(Kind::Float) {
-            Kind::Int => Column::Int(Vec::with_capacity(rows)),
-            Kind::Bool => Column::Bool(Vec::with_capacity(rows)),
-            Kind::Float => Column::Float(Vec::with_capacity(rows)),
-            Kind::Text => Column::Text(Vec::with_capacity(rows)),
-        })
+    let mut columns: Vec<Column> = columns
+        .into_iter()
+        .map(|c| c.unwrap_or(Column::Float(Vec::new())))
         .collect();
-    let mut r = csv::ReaderBuilder::new().from_reader(bytes.as_slice());
-    while r.read_byte_record(&mut rec)? {
-        for (col, cell) in columns.iter_mut().zip(rec.iter()) {
-            let text = String::from_utf8_lossy(cell);
-            match col {
-                Column::Int(v) => v.push(text.parse().unwrap_or_default()),
-                Column::Bool(v) => v.push(cell == b"true"),
-                Column::Float(v) => v.push(text.parse().unwrap_or(f64::NAN)),
-                Column::Text(v) => v.push(text.into_owned()),
+    if again.iter().any(|&a| a) {
+        for (k, a) in again.iter().enumerate() {
+            if *a {
+                columns[k] = Column::Text(Vec::new());
+            }
+        }
+        let mut r = csv::ReaderBuilder::new().from_reader(bytes.as_slice());
+        while r.read_byte_record(&mut rec)? {
+            for (k, cell) in rec.iter().enumerate().take(names.len()) {
+                if let (true, Column::Text(v)) = (again[k], &mut columns[k]) {
+                    v.push(String::from_utf8_lossy(cell).into_owned());
+                }
             }
         }
     }
     Ok((names, columns))
+}
+
+impl Column {
+    /// An empty column of the kind its first cell `cell` has.
+    fn first(cell: &[u8]) -> Column {
+        let text = std::str::from_utf8(cell).unwrap_or("");
+        if matches!(cell, b"true" | b"false") {
+            Column::Bool(Vec::new())
+        } else if text.parse::<i64>().is_ok() {
+            Column::Int(Vec::new())
+        } else if cell.is_empty() || text.parse::<f64>().is_ok() {
+            Column::Float(Vec::new())
+        } else {
+            Column::Text(Vec::new())
+        }
+    }
+
+    /// Adds `cell`, widening int64 to float64 where it must; false if the cell is text in a
+    /// column of numbers or bools (which is then read again as text).
+    fn push(&mut self, cell: &[u8]) -> bool {
+        let text = std::str::from_utf8(cell).unwrap_or("\u{0}");
+        match self {
+            Column::Text(v) => v.push(String::from_utf8_lossy(cell).into_owned()),
+            Column::Bool(v) => match cell {
+                b"true" => v.push(true),
+                b"false" => v.push(false),
+                _ => return false,
+            },
+            Column::Int(v) => {
+                if let Ok(i) = text.parse::<i64>() {
+                    v.push(i);
+                } else if let Some(x) = float(cell, text) {
+                    // Integers are exact in f64 to 2^53, beyond any count our tables hold.
+                    let mut f: Vec<f64> = v.iter().map(|&i| i as f64).collect();
+                    f.push(x);
+                    *self = Column::Float(f);
+                } else {
+                    return false;
+                }
+            }
+            Column::Float(v) => match float(cell, text) {
+                Some(x) => v.push(x),
+                None => return false,
+            },
+        }
+        true
+    }
+}
+
+/// A float cell: a number, or NaN for an empty cell; none for text.
+fn float(cell: &[u8], text: &str) -> Option<f64> {
+    if cell.is_empty() {
+        Some(f64::NAN)
+    } else {
+        text.parse().ok()
+    }
 }
 
 /// The provenance sidecar `path` (TOML) as a dict.

@@ -370,7 +370,10 @@ impl<'a> Setup<'a> {
                 starts
                     .par_chunks(group)
                     .map(|g| {
-                        let s = self.full_group(g, opts);
+                        // Told at every thousandth of the group's steps as well (the count
+                        // unchanged): a front that stops the run stops it there.
+                        let s =
+                            self.full_group(g, opts, &|| progress(done.load(Ordering::Relaxed)));
                         progress(done.fetch_add(g.len(), Ordering::Relaxed) + g.len());
                         s
                     })
@@ -522,10 +525,11 @@ impl<'a> Setup<'a> {
         &self,
         starts: &[(Start, Option<Crossing>)],
         opts: &EnsembleOptions,
+        tick: &(dyn Fn() + Sync),
     ) -> Vec<CaptureSample> {
         let g0s: Vec<nalgebra::Vector3<f64>> = starts.iter().map(|(s, _)| s.g0).collect();
         let runs = crate::rapier::RapierModel::batch(self.body, self.eps, &g0s, opts.full)
-            .and_then(|m| m.run_batch(self.t_end, 1, &|_, _| {}));
+            .and_then(|m| m.run_batch(self.t_end, 1, &|_, _| tick()));
         starts
             .iter()
             .enumerate()
