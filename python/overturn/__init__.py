@@ -331,9 +331,14 @@ class _PlainLine:
     def __init__(self, label: str) -> None:
         self.label = label
         self.last = -1
+        self.done = 0
 
     def __call__(self, done: int, total: int) -> None:
         pct = int(100 * done / total) if total else -1
+        if done < self.done and self.last >= 0:
+            # A sweep's next point: a line of its own.
+            sys.stderr.write("\n")
+        self.done = done
         if pct != self.last:
             self.last = pct
             shown = f"{pct:3d}%" if total else "…"
