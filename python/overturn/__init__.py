@@ -65,21 +65,41 @@ def _refuse(message: str) -> SettingsError:
 class Table(Mapping):
     """A table of a run: a mapping from each column name (the CSV's) to a numpy array
     (float64, int64, bool, or str for text columns). ``len(table)`` is its number of rows;
-    ``columns`` its column names in order; ``provenance`` its sidecar's fields."""
+    ``columns`` its column names in order; ``provenance`` its sidecar's fields. The columns
+    are made when first asked for (a run's tables cost nothing until then)."""
 
-    def __init__(self, name: str, columns: List[str], data: Dict[str, np.ndarray],
-                 provenance: Dict[str, Any], path: Optional[str] = None) -> None:
+    def __init__(self, name: str, data: bytes, provenance: Dict[str, Any],
+                 path: Optional[str] = None) -> None:
         self.name = name
-        self.columns = list(columns)
-        self._data = data
         self.provenance = provenance
         self.path = path
-        first = next(iter(data.values()), None)
-        self._rows = 0 if first is None else len(first)
+        self._bytes: Optional[bytes] = data
+        self._columns: Optional[List[str]] = None
+        self._data: Optional[Dict[str, np.ndarray]] = None
+        self._rows: Optional[int] = None
+
+    def _load(self) -> Dict[str, np.ndarray]:
+        if self._data is None:
+            columns, data = _native.parse_table(self.path or self.name, self._bytes or b"")
+            for c, v in data.items():
+                if isinstance(v, list):
+                    data[c] = np.array(v, dtype=str)
+            self._columns, self._data, self._bytes = columns, data, None
+            first = next(iter(data.values()), None)
+            self._rows = 0 if first is None else len(first)
+        return self._data
+
+    @property
+    def columns(self) -> List[str]:
+        """The column names, in the CSV's order."""
+        if self._columns is None:
+            self._load()
+        return list(self._columns or [])
 
     def __getitem__(self, column: str) -> np.ndarray:
+        data = self._load()
         try:
-            return self._data[column]
+            return data[column]
         except KeyError:
             raise KeyError(f"table {self.name!r} has no column {column!r}; its columns: "
                            f"{', '.join(self.columns)}") from None
@@ -88,15 +108,18 @@ class Table(Mapping):
         return iter(self.columns)
 
     def __len__(self) -> int:
-        return self._rows
+        if self._rows is None:
+            self._load()
+        return self._rows or 0
 
     def __contains__(self, column: object) -> bool:
-        return column in self._data
+        return column in self._load()
 
     def row(self, i: int) -> Dict[str, Any]:
         """Row ``i`` as a dict of Python values."""
-        return {c: self._data[c][i].item() if hasattr(self._data[c][i], "item")
-                else self._data[c][i] for c in self.columns}
+        data = self._load()
+        return {c: data[c][i].item() if hasattr(data[c][i], "item") else data[c][i]
+                for c in self.columns}
 
     def to_pandas(self):
         """The table as a pandas DataFrame (needs pandas)."""
@@ -104,10 +127,11 @@ class Table(Mapping):
             import pandas as pd
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise ImportError("Table.to_pandas() needs pandas: pip install pandas") from e
-        return pd.DataFrame({c: self._data[c] for c in self.columns}, columns=self.columns)
+        data = self._load()
+        return pd.DataFrame({c: data[c] for c in self.columns}, columns=self.columns)
 
     def __repr__(self) -> str:
-        rows = f"{self._rows} row" + ("" if self._rows == 1 else "s")
+        rows = f"{len(self)} row" + ("" if len(self) == 1 else "s")
         return f"<Table {self.name!r}: {rows} × {len(self.columns)} columns>"
 
 
@@ -314,14 +338,12 @@ def _tables(folder: str, paths: Sequence[str]) -> Dict[str, Table]:
             continue
         sidecar = path + ".provenance.toml"
         prov = _native.read_sidecar(sidecar) if os.path.exists(sidecar) else {}
-        columns, data = _native.read_table(path)
-        for c, v in data.items():
-            if isinstance(v, list):
-                data[c] = np.array(v, dtype=str)
+        with open(path, "rb") as f:
+            data = f.read()
         name = _table_name(folder, path, prov)
         if name in tables:
             name = os.path.relpath(path, folder)[:-4]
-        tables[name] = Table(name, columns, data, prov, path)
+        tables[name] = Table(name, data, prov, path)
     return tables
 
 

@@ -318,6 +318,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(body_info, m)?)?;
     m.add_function(wrap_pyfunction!(write_body, m)?)?;
     m.add_function(wrap_pyfunction!(tables::read_table, m)?)?;
+    m.add_function(wrap_pyfunction!(tables::parse_table, m)?)?;
     m.add_function(wrap_pyfunction!(tables::read_sidecar, m)?)?;
     errors::add(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -19,9 +19,21 @@ enum Column {
 /// (text columns as lists of str, made arrays by the Python side).
 #[pyfunction]
 pub(crate) fn read_table(py: Python<'_>, path: PathBuf) -> PyResult<(Vec<String>, Py<PyDict>)> {
+    let bytes = std::fs::read(&path)
+        .map_err(|e| crate::errors::raise("output.io", format!("{}: {e}", path.display())))?;
+    parse_table(py, path.display().to_string(), bytes)
+}
+
+/// The CSV table held in `data` (read from `label`), as [`read_table`] gives it.
+#[pyfunction]
+pub(crate) fn parse_table(
+    py: Python<'_>,
+    label: String,
+    data: Vec<u8>,
+) -> PyResult<(Vec<String>, Py<PyDict>)> {
     let (names, columns) = py
-        .detach(|| columns_of(&path))
-        .map_err(|e| crate::errors::raise("output.csv", format!("{}: {e}", path.display())))?;
+        .detach(|| columns_of(&data))
+        .map_err(|e| crate::errors::raise("output.csv", format!("{label}: {e}")))?;
     let d = PyDict::new(py);
     for (name, col) in names.iter().zip(columns) {
         match col {
@@ -34,13 +46,12 @@ pub(crate) fn read_table(py: Python<'_>, path: PathBuf) -> PyResult<(Vec<String>
     Ok((names, d.unbind()))
 }
 
-/// The columns of the CSV table `path`, in one pass: each column is filled as the kind its
+/// The columns of the CSV table `bytes`, in one pass: each column is filled as the kind its
 /// cells so far allow (int64, then float64 when a cell is a float or empty, bool while every
 /// cell is `true` or `false`). A column that meets text after numbers or bools is read again
 /// as text in a second pass, the only case that needs one.
-fn columns_of(path: &std::path::Path) -> Result<(Vec<String>, Vec<Column>), csv::Error> {
-    let bytes = std::fs::read(path).map_err(csv::Error::from)?;
-    let mut r = csv::ReaderBuilder::new().from_reader(bytes.as_slice());
+fn columns_of(bytes: &[u8]) -> Result<(Vec<String>, Vec<Column>), csv::Error> {
+    let mut r = csv::ReaderBuilder::new().from_reader(bytes);
     let names: Vec<String> = r.headers()?.iter().map(str::to_owned).collect();
     let mut columns: Vec<Option<Column>> = (0..names.len()).map(|_| None).collect();
     let mut again = vec![false; names.len()];
@@ -66,7 +77,7 @@ fn columns_of(path: &std::path::Path) -> Result<(Vec<String>, Vec<Column>), csv:
                 columns[k] = Column::Text(Vec::new());
             }
         }
-        let mut r = csv::ReaderBuilder::new().from_reader(bytes.as_slice());
+        let mut r = csv::ReaderBuilder::new().from_reader(bytes);
         while r.read_byte_record(&mut rec)? {
             for (k, cell) in rec.iter().enumerate().take(names.len()) {
                 if let (true, Column::Text(v)) = (again[k], &mut columns[k]) {

@@ -21,6 +21,9 @@ const OLDEST: (u32, u32) = (4, 0);
 fn main() {
     println!("cargo:rerun-if-changed=src/mujoco/shim.c");
     println!("cargo:rerun-if-changed=src/mujoco/build.rs");
+    // Where MuJoCo is found matters to the `mujoco` build alone: without it, a change of the
+    // active virtual environment (`pip install .` sets one) rebuilds nothing.
+    #[cfg(feature = "mujoco")]
     for var in ["MUJOCO_DIR", "MUJOCO_PYTHON", "VIRTUAL_ENV"] {
         println!("cargo:rerun-if-env-changed={var}");
     }
