@@ -38,6 +38,7 @@ class Table(Mapping[str, np.ndarray]):
 
 class Result:
     tables: Dict[str, Table]
+    documents: Dict[str, bytes]
     text: str
     notes: List[str]
     files: List[str]

@@ -136,13 +136,17 @@ class Table(Mapping):
 
 
 class Result:
-    """What a command made: ``tables`` (name → :class:`Table`), ``text`` (what the command
-    line prints), ``notes`` (what it says on stderr), ``files`` (the files written with
-    ``out=``, else empty) and ``command_line`` (the equivalent command line)."""
+    """What a command made: ``tables`` (name → :class:`Table`), ``documents`` (the other
+    files it made, by their path in the output folder: an MJCF model, a README, a figure, as
+    bytes), ``text`` (what the command line prints), ``notes`` (what it says on stderr),
+    ``files`` (the files written with ``out=``, else empty) and ``command_line`` (the
+    equivalent command line)."""
 
     def __init__(self, tables: Dict[str, Table], text: str, notes: List[str],
-                 files: List[str], command_line: List[str]) -> None:
+                 files: List[str], command_line: List[str],
+                 documents: Optional[Dict[str, bytes]] = None) -> None:
         self.tables = tables
+        self.documents = documents or {}
         self.text = text
         self.notes = notes
         self.files = files
@@ -347,6 +351,21 @@ def _tables(folder: str, paths: Sequence[str]) -> Dict[str, Table]:
     return tables
 
 
+# What a run writes beside its tables that is its own bookkeeping, not a result.
+_BOOKKEEPING = (".csv", ".provenance.toml", ".partial", ".digests", ".run", ".lock")
+
+
+def _documents(folder: str, paths: Sequence[str]) -> Dict[str, bytes]:
+    """The files a run made beside its tables and their sidecars, by their path in `folder`."""
+    docs = {}
+    for path in sorted(paths):
+        if path.endswith(_BOOKKEEPING) or ".tmp" in os.path.basename(path):
+            continue
+        with open(path, "rb") as f:
+            docs[os.path.relpath(path, folder)] = f.read()
+    return docs
+
+
 class _PlainLine:
     """A progress line on stderr, for where tqdm is not installed."""
 
@@ -426,11 +445,13 @@ def _call(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[PathLike],
         if folder is None:
             tables: Dict[str, Table] = {}
             files: List[str] = []
+            documents: Dict[str, bytes] = {}
         else:
             after = _snapshot(folder)
             written = [p for p, s in after.items() if before.get(p) != s]
             tables = _tables(folder, written)
             files = sorted(written) if keep_out else []
+            documents = _documents(folder, written)
         if temp is not None:
             for t in tables.values():
                 t.path = None
@@ -440,7 +461,7 @@ def _call(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[PathLike],
             text = "".join(l for l in text.splitlines(True) if temp not in l)
         shown = argv if keep_out or temp is None else [w for w in argv if not w.startswith("--out=")]
         cls = Prediction if name == "predict" else Result
-        return cls(tables, text, list(done["notes"]), files, shown)
+        return cls(tables, text, list(done["notes"]), files, shown, documents)
     finally:
         if temp is not None:
             shutil.rmtree(temp, ignore_errors=True)

@@ -239,6 +239,17 @@ def test_ctrl_c_stops_a_capture_which_resumes_to_the_bytes_of_one_never_stopped(
         assert read(whole / f) == read(cut / f), f
 
 
+def test_what_a_run_makes_beside_its_tables_comes_back_as_its_bytes(tmp_path):
+    arm = os.path.join(ROOT, "bodies", "arm.toml")
+    cli("export", "mjcf", arm, "--out", str(tmp_path))
+    r = overturn.export_mjcf(arm)
+    xml = [f for f in os.listdir(tmp_path) if f.endswith(".xml")]
+    assert xml and sorted(r.documents) == sorted(xml)
+    for f in xml:
+        assert r.documents[f] == read(tmp_path / f)
+    assert len(r["trajectory"]) > 0
+
+
 def test_tables_are_typed_columns():
     p = overturn.predict(BODY)
     t = p["predict"]
