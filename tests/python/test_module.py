@@ -243,10 +243,14 @@ def test_what_a_run_makes_beside_its_tables_comes_back_as_its_bytes(tmp_path):
     arm = os.path.join(ROOT, "bodies", "arm.toml")
     cli("export", "mjcf", arm, "--out", str(tmp_path))
     r = overturn.export_mjcf(arm)
-    xml = [f for f in os.listdir(tmp_path) if f.endswith(".xml")]
-    assert xml and sorted(r.documents) == sorted(xml)
-    for f in xml:
-        assert r.documents[f] == read(tmp_path / f)
+    made = [f for f in os.listdir(tmp_path) if not f.endswith((".csv", ".provenance.toml"))]
+    assert any(f.endswith(".xml") for f in made) and sorted(r.documents) == sorted(made)
+    for f in made:
+        # The body file written back names the command line that wrote it: its own words
+        # (a private folder, `--out=`), the one line that differs.
+        same = [l for l in r.documents[f].splitlines() if not l.startswith(b"#   overturn ")]
+        want = [l for l in read(tmp_path / f).splitlines() if not l.startswith(b"#   overturn ")]
+        assert same == want, f
     assert len(r["trajectory"]) > 0
 
 
