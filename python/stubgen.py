@@ -90,11 +90,16 @@ def kind(arg):
         return f"Sequence[{base}]" if arg["many"] else base
     if arg["values"]:
         base = "str"
-    elif arg["id"] in ("out", "results"):
+    elif arg["id"] in PATHS:
         base = "PathLike"
     else:
         base = "Union[float, int, str]"
-    return f"Union[{base}, Sequence[{base}]]" if arg["many"] else base
+    many = arg["many"] or arg["delimiter"]
+    return f"Union[{base}, Sequence[{base}]]" if many else base
+
+
+# The keywords that name files or folders.
+PATHS = ("out", "results", "bodies", "body_file", "file", "shards")
 
 
 def stubs(specs):

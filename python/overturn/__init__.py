@@ -224,6 +224,11 @@ class Body:
         try:
             _native.write_body(text, os.fspath(base_dir), path)
             body = cls(path)
+        except Error as e:
+            shutil.rmtree(folder, ignore_errors=True)
+            shown = type(e)(str(e).replace(path, f"<Body.from_toml text {name}.toml>"))
+            shown.kind = getattr(e, "kind", "body")
+            raise shown from None
         except BaseException:
             shutil.rmtree(folder, ignore_errors=True)
             raise
@@ -281,7 +286,12 @@ def _words(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[str]) -> L
             continue
         value = bound[key]
         if arg["positional"]:
-            values = value if isinstance(value, (list, tuple)) else [value]
+            many = arg["many"]
+            values = list(value) if many and isinstance(value, (list, tuple)) else [value]
+            for v in values:
+                if not isinstance(v, (str, os.PathLike, Body)):
+                    what = "a Body or a path" if key == "body" else "a path"
+                    raise _refuse(f"{name}(): {key} takes {what}, not {v!r}")
             argv.extend(_value_text(arg, v) for v in values)
             continue
         if value is None:
@@ -304,6 +314,14 @@ def _words(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[str]) -> L
     if out is not None:
         flags.append(f"--out={out}")
     return argv + flags
+
+
+def _folder(name: str, out: Any) -> Optional[str]:
+    if out is None:
+        return None
+    if not isinstance(out, (str, os.PathLike)):
+        raise _refuse(f"{name}(): out takes a folder's path, not {out!r}")
+    return os.fspath(out)
 
 
 def _has_out(spec: Dict[str, Any]) -> bool:
@@ -335,13 +353,26 @@ def _table_name(folder: str, path: str, provenance: Dict[str, Any]) -> str:
     return os.path.join(head, base) if head else base
 
 
-def _tables(folder: str, paths: Sequence[str]) -> Dict[str, Table]:
+def _tables(folder: str, paths: Sequence[str], body: Any = None) -> Dict[str, Table]:
     tables: Dict[str, Table] = {}
     for path in sorted(paths):
         if not path.endswith(".csv"):
             continue
         sidecar = path + ".provenance.toml"
         prov = _native.read_sidecar(sidecar) if os.path.exists(sidecar) else {}
+        if not prov.get("body") and body is not None:
+            # A table without a sidecar (a shard): the body's name from the body itself.
+            try:
+                body_name = body.name if isinstance(body, Body) else _native.body_info(
+                    os.fspath(body))["name"]
+            except Error:
+                body_name = None
+            if body_name:
+                prov_name = {"body": [{"name": body_name}]}
+                name = _table_name(folder, path, prov_name)
+                with open(path, "rb") as f:
+                    tables[name] = Table(name, f.read(), prov, path)
+                continue
         with open(path, "rb") as f:
             data = f.read()
         name = _table_name(folder, path, prov)
@@ -375,15 +406,16 @@ class _PlainLine:
         self.done = 0
 
     def __call__(self, done: int, total: int) -> None:
-        pct = int(100 * done / total) if total else -1
+        if total == 0:
+            return
+        pct = int(100 * done / total)
         if done < self.done and self.last >= 0:
             # A sweep's next point: a line of its own.
             sys.stderr.write("\n")
         self.done = done
         if pct != self.last:
             self.last = pct
-            shown = f"{pct:3d}%" if total else "…"
-            sys.stderr.write(f"\r{self.label}: {done}/{total or '?'} {shown}")
+            sys.stderr.write(f"\r{self.label}: {done}/{total} {pct:3d}%")
             sys.stderr.flush()
 
     def close(self) -> None:
@@ -398,8 +430,12 @@ class _Tqdm:
         self.label, self.tqdm, self.bar, self.total = label, tqdm, None, None
 
     def __call__(self, done: int, total: int) -> None:
+        if total == 0:
+            return
         if self.bar is None or total != self.total or done < self.bar.n:
             if self.bar is not None:
+                # The point before ended (a new one starts): its bar full, not at its last look.
+                self.bar.update(self.bar.total - self.bar.n)
                 self.bar.close()
             self.bar = self.tqdm(total=total or None, desc=self.label)
             self.total = total
@@ -420,7 +456,11 @@ def _progress(progress: Any, label: str):
             return _PlainLine(label)
         return _Tqdm(label, tqdm)
     if callable(progress):
-        return progress
+        def told(done: int, total: int) -> None:
+            # Not before the run knows its total (an engine announcing its steps).
+            if total > 0:
+                progress(done, total)
+        return told
     raise _refuse(f"progress takes True, False or a callable (done, total), not {progress!r}")
 
 
@@ -428,7 +468,7 @@ def _call(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[PathLike],
           progress: Any) -> Result:
     name = spec["name"]
     keep_out = out is not None
-    folder = os.fspath(out) if keep_out else None
+    folder = _folder(name, out)
     temp = None
     if not keep_out and _has_out(spec):
         temp = tempfile.mkdtemp(prefix=f"overturn-{name}-")
@@ -439,6 +479,14 @@ def _call(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[PathLike],
         bar = _progress(progress, name)
         try:
             done = _native.run(argv, bar)
+        except Error as e:
+            if temp is not None and temp in str(e):
+                # The private folder is gone when this returns: the message does not name it.
+                shown_e = type(e)(str(e).replace(temp, "<the run's private folder: give out= "
+                                  "to keep its files>"))
+                shown_e.kind = getattr(e, "kind", "python")
+                raise shown_e from None
+            raise
         finally:
             if bar is not None and hasattr(bar, "close"):
                 bar.close()
@@ -449,7 +497,7 @@ def _call(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[PathLike],
         else:
             after = _snapshot(folder)
             written = [p for p, s in after.items() if before.get(p) != s]
-            tables = _tables(folder, written)
+            tables = _tables(folder, written, bound.get("body"))
             files = sorted(written) if keep_out else []
             documents = _documents(folder, written)
         if temp is not None:
@@ -467,13 +515,22 @@ def _call(spec: Dict[str, Any], bound: Dict[str, Any], out: Optional[PathLike],
             shutil.rmtree(temp, ignore_errors=True)
 
 
+def _keywords(text: str) -> str:
+    """`text` with the command line's flags (`--full-dt`) written as keywords (`full_dt=`)."""
+    import re
+    known = {a["flag"] for s in _SPECS for a in s["args"] if a["flag"]}
+    return re.sub(r"--([a-z0-9][a-z0-9-]*)",
+                  lambda m: m[1].replace("-", "_") + "=" if m[1] in known else m[0], text)
+
+
 def _doc(spec: Dict[str, Any]) -> str:
-    lines = [spec.get("long_about") or spec.get("about") or "", ""]
+    lines = [_keywords(spec.get("long_about") or spec.get("about") or ""), ""]
     lines.append("Keyword arguments (the command line's flags, dashes as underscores):")
     for a in spec["args"]:
-        help_text = " ".join((a.get("help") or "").split())
-        default = f" (default {a['default']})" if a.get("default") is not None else ""
-        values = f" [{', '.join(a['values'])}]" if a.get("values") else ""
+        help_text = _keywords(" ".join((a.get("help") or "").split()))
+        default = (f" (default {a['default']})"
+                   if a.get("default") is not None and not a["switch"] else "")
+        values = f" [{', '.join(a['values'])}]" if a.get("values") and not a["switch"] else ""
         lines.append(f"    {a['key']}: {help_text}{values}{default}")
     lines.append("    progress: True (a bar), False, or a callable receiving (done, total).")
     lines.append("Returns a Result (tables, text, notes, files).")

@@ -86,8 +86,29 @@ pub(crate) fn from_clap(e: clap::Error) -> PyErr {
     raise(&kind, keywords(first))
 }
 
-/// `text` with every flag (`--full-dt`, and clap's `--full-dt <FULL_DT>`) written as the
-/// keyword that sets it (`full_dt`).
+/// Every flag of every command (`full-dt`, `no-samples`, …), read from the parser.
+fn flags() -> &'static std::collections::HashSet<String> {
+    static FLAGS: std::sync::OnceLock<std::collections::HashSet<String>> =
+        std::sync::OnceLock::new();
+    FLAGS.get_or_init(|| {
+        use clap::CommandFactory;
+        fn walk(c: &clap::Command, out: &mut std::collections::HashSet<String>) {
+            out.extend(
+                c.get_arguments()
+                    .filter_map(|a| a.get_long().map(String::from)),
+            );
+            for s in c.get_subcommands() {
+                walk(s, out);
+            }
+        }
+        let mut out = std::collections::HashSet::new();
+        walk(&cli::Cli::command(), &mut out);
+        out
+    })
+}
+
+/// `text` with every flag of the commands (`--full-dt`, and clap's `--full-dt <FULL_DT>`)
+/// written as the keyword that sets it (`full_dt`); other words (cargo's `--features`) kept.
 pub(crate) fn keywords(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     let mut rest = text;
@@ -97,7 +118,7 @@ pub(crate) fn keywords(text: &str) -> String {
         let n = after
             .find(|c: char| !(c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-'))
             .unwrap_or(after.len());
-        if n == 0 {
+        if n == 0 || !flags().contains(&after[..n]) {
             out.push_str("--");
             rest = after;
             continue;

@@ -278,29 +278,50 @@ fn body_info(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Py<PyDict>> {
 }
 
 /// Writes the body file text `text` to `dest`, its model file and inertia table (if named by
-/// a relative path) made relative to `base_dir` instead of `dest`'s folder. A text that is not
-/// TOML is written as it is (reading it gives the loader's message, with its line).
+/// a relative path) found from `base_dir` instead of `dest`'s folder: each such path is
+/// replaced in the text where it stands, so that every other byte and every line number stay
+/// the user's. A text that is not TOML is written as it is (reading it gives the loader's
+/// message, with its line).
 #[pyfunction]
 fn write_body(text: &str, base_dir: std::path::PathBuf, dest: std::path::PathBuf) -> PyResult<()> {
     let base = std::path::absolute(&base_dir)
         .map_err(|e| errors::error(format!("{}: {e}", base_dir.display())))?;
-    let out = match text.parse::<toml::Table>() {
-        Ok(mut t) => {
-            for (section, key) in [("model", "file"), ("abstract", "table")] {
-                let Some(toml::Value::Table(s)) = t.get_mut(section) else {
-                    continue;
-                };
-                if let Some(toml::Value::String(f)) = s.get_mut(key) {
-                    if std::path::Path::new(f.as_str()).is_relative() {
-                        *f = base.join(f.as_str()).to_string_lossy().into_owned();
-                    }
+    let mut out = text.to_owned();
+    if let Ok(t) = text.parse::<toml::Table>() {
+        for (section, key) in [("model", "file"), ("abstract", "table")] {
+            let Some(toml::Value::String(f)) = t.get(section).and_then(|s| s.get(key)) else {
+                continue;
+            };
+            if !std::path::Path::new(f.as_str()).is_relative() {
+                continue;
+            }
+            let to = toml::Value::String(base.join(f.as_str()).to_string_lossy().into_owned());
+            // The value as it is written: a basic or a literal string.
+            for quoted in [format!("\"{f}\""), format!("'{f}'")] {
+                if let Some(at) = find_value(&out, key, &quoted) {
+                    out.replace_range(at..at + quoted.len(), &to.to_string());
+                    break;
                 }
             }
-            toml::to_string(&t).unwrap_or_else(|_| text.to_owned())
         }
-        Err(_) => text.to_owned(),
-    };
+    }
     std::fs::write(&dest, out).map_err(|e| errors::error(format!("{}: {e}", dest.display())))
+}
+
+/// Where the value `quoted` of the key `key` starts in `text` (`key = quoted`, any spaces).
+fn find_value(text: &str, key: &str, quoted: &str) -> Option<usize> {
+    let mut from = 0;
+    while let Some(i) = text[from..].find(quoted) {
+        let at = from + i;
+        let before = text[..at].trim_end();
+        if let Some(b) = before.strip_suffix('=') {
+            if b.trim_end().ends_with(key) {
+                return Some(at);
+            }
+        }
+        from = at + quoted.len();
+    }
+    None
 }
 
 /// The module.

@@ -4,6 +4,14 @@
 //! argument groups shared by several commands in [`args`]; runs written as command lines and
 //! read back in [`render`]; progress bars in [`progress`].
 
+/// A line of what a command made (its results, not its progress): to the front if one is
+/// set ([`progress::Front`]), else to stdout.
+macro_rules! outln {
+    ($($t:tt)*) => {
+        $crate::cli::out_line(&format!($($t)*))
+    };
+}
+
 mod applies;
 mod args;
 mod commands;
@@ -88,6 +96,26 @@ pub fn main() -> ExitCode {
 /// does not apply is refused before the command runs.
 pub(crate) fn run_parsed(cli: &Cli, prov: &mut Provenance) -> Result<(), Failure> {
     applies::check(&cli.command, &cli.given).and_then(|()| commands::exec(cli, prov))
+}
+
+/// Prints `line` and a line break: to the front if one is set, else to stdout (a reader that
+/// stops early, `| head`, drops the rest: not a panic).
+pub(crate) fn out_line(line: &str) {
+    use std::io::Write as _;
+    match progress::front() {
+        Some(front) => {
+            front.print(line);
+            front.print("\n");
+        }
+        None => {
+            let _ = writeln!(std::io::stdout().lock(), "{line}");
+        }
+    }
+}
+
+/// Whether a command prints what it made: not `quiet`, or to a front.
+pub(crate) fn speaks(quiet: bool) -> bool {
+    !quiet || progress::front().is_some()
 }
 
 /// The message of `e` as the command line gives it (settings named by their flags).

@@ -250,12 +250,12 @@ impl SweepObserver for Display {
 
     fn point_finished(&self, _point: Point, summary: &CaptureSummary) {
         let secs = self.end_bar();
-        if self.quiet {
+        if !crate::cli::speaks(self.quiet) {
             return;
         }
-        println!("{summary}; {secs:.1} s");
+        outln!("{summary}; {secs:.1} s");
         if summary.n_failed > 0 {
-            println!(
+            outln!(
                 "  {} samples stopped by a guard (see the failure column)",
                 summary.n_failed
             );
@@ -263,16 +263,16 @@ impl SweepObserver for Display {
     }
 
     fn paired(&self, ag: &Agreement, red: &CaptureSummary) {
-        if self.quiet {
+        if !crate::cli::speaks(self.quiet) {
             return;
         }
-        println!("{}", ag.describe(red));
+        outln!("{}", ag.describe(red));
     }
 
     fn overturn_finished(&self, stats: &overturn::ensemble::OverturnStats, samples: usize) {
         let secs = self.end_bar();
-        if !self.quiet {
-            println!("{}; {secs:.1} s", stats.describe(samples));
+        if crate::cli::speaks(self.quiet) {
+            outln!("{}; {secs:.1} s", stats.describe(samples));
         }
     }
 
@@ -283,16 +283,16 @@ impl SweepObserver for Display {
         offsets: &[overturn::ensemble::per_start::itinerary::OffsetRow],
     ) {
         let secs = self.end_bar();
-        if self.quiet {
+        if !crate::cli::speaks(self.quiet) {
             return;
         }
         let n = rows.first().map_or(0, |r| r.n);
-        println!("ε = {eps:e}: {n} starts counted; {secs:.1} s");
+        outln!("ε = {eps:e}: {n} starts counted; {secs:.1} s");
         for r in rows {
-            println!("{r}");
+            outln!("{r}");
         }
         for o in offsets {
-            println!("{o}");
+            outln!("{o}");
         }
     }
 }
@@ -363,8 +363,8 @@ impl overturn::studies::CellObserver for StudyDisplay {
     }
 
     fn kept(&self, cell: &str) {
-        if !self.quiet {
-            println!("{cell}: kept from the table");
+        if crate::cli::speaks(self.quiet) {
+            outln!("{cell}: kept from the table");
         }
     }
 }
@@ -389,7 +389,7 @@ impl StepLines {
 impl overturn::studies::StepObserver for StepLines {
     fn step(&self, i: usize, n: usize, line: &str, st: overturn::studies::State) {
         use overturn::studies::State;
-        if !self.quiet {
+        if crate::cli::speaks(self.quiet) {
             eprintln!(
                 "[{}/{n}, {:.0} s] {}: {line}",
                 i + 1,

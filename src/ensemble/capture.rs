@@ -640,7 +640,10 @@ impl<'a> Setup<'a> {
         let outcomes: Vec<batch::Outcome> = g0s
             .par_chunks(batch::BATCH)
             .map(|c| {
-                let o = batch::integrate(&self.liouville, c, self.t_end, dt);
+                // Told at every tick too (the count unchanged): a front that stops the run
+                // stops it there, within a batch at any ε.
+                let o =
+                    batch::integrate_ticking(&self.liouville, c, self.t_end, dt, &|| progress(0));
                 progress(c.len());
                 o
             })

@@ -261,6 +261,23 @@ pub fn integrate(
     t_end: f64,
     dt: f64,
 ) -> Result<Vec<Outcome>, ReducedError> {
+    integrate_ticking(lv, g0, t_end, dt, &|| {})
+}
+
+/// Steps of a batch between two calls of the `tick` of [`integrate_ticking`]: 4096 steps of
+/// 256 trajectories are about 20 ms here, so a run that stops at a tick stops at once, and
+/// the calls cost nothing beside the steps.
+pub const TICK_STEPS: usize = 4096;
+
+/// As [`integrate`], calling `tick` every [`TICK_STEPS`] steps (where a run's progress can
+/// stop it: the Python module's Ctrl-C).
+pub fn integrate_ticking(
+    lv: &Liouville,
+    g0: &[[f64; 3]],
+    t_end: f64,
+    dt: f64,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<Outcome>, ReducedError> {
     let g_max = g0
         .iter()
         .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
@@ -277,6 +294,7 @@ pub fn integrate(
             n_steps as usize,
             check_every(t_end / n_steps, rot),
             &mut blocks,
+            tick,
         ));
     }
     Ok(out)
@@ -295,7 +313,7 @@ pub fn integrate_states(
     let mut out = Vec::with_capacity(g0.len());
     let mut blocks = Vec::with_capacity(BATCH / LANES);
     for chunk in g0.chunks(BATCH) {
-        integrate_batch(lv, chunk, t_end, n_steps, usize::MAX, &mut blocks);
+        integrate_batch(lv, chunk, t_end, n_steps, usize::MAX, &mut blocks, &|| {});
         for j in 0..chunk.len() {
             let b = &blocks[j / LANES];
             out.push([b[0][j % LANES], b[1][j % LANES], b[2][j % LANES]]);
@@ -312,6 +330,7 @@ fn integrate_batch(
     n_steps: usize,
     check_every: usize,
     blocks: &mut Vec<[[f64; LANES]; 3]>,
+    tick: &(dyn Fn() + Sync),
 ) -> Vec<Outcome> {
     let n = g0.len();
     let nb = n.div_ceil(LANES);
@@ -374,6 +393,9 @@ fn integrate_batch(
         let s1 = stage(lv, t1);
         step_dispatch(blocks, t1 - t0, &s0, &sm, &s1);
         s0 = s1;
+        if (k + 1) % TICK_STEPS == 0 {
+            tick();
+        }
         if (k + 1) % check_every == 0 || k + 1 == n_steps {
             checks += 1;
             let guard = checks.is_multiple_of(GUARD_EVERY) || k + 1 == n_steps;

@@ -254,6 +254,46 @@ def test_what_a_run_makes_beside_its_tables_comes_back_as_its_bytes(tmp_path):
     assert len(r["trajectory"]) > 0
 
 
+def test_a_capture_returns_the_lines_the_command_line_prints(tmp_path):
+    printed = cli("capture", BODY, "--out", str(tmp_path), *flags(CAPTURE))
+    c = overturn.capture(BODY, **CAPTURE)
+    # The point's line but for its seconds at the end.
+    strip = lambda t: [l.rsplit(";", 1)[0] for l in t.splitlines() if l.startswith("ε =")]
+    assert strip(c.text) and strip(c.text) == strip(printed)
+
+
+def test_a_progress_callable_is_told_only_once_the_total_is_known():
+    seen = []
+    overturn.reduced(BODY, progress=lambda d, t: seen.append((d, t)))
+    overturn.overturn_times(BODY, samples=64, threads=2, progress=lambda d, t: seen.append((d, t)))
+    assert seen and all(t > 0 for _, t in seen)
+
+
+def test_a_body_in_a_cell_is_refused_at_the_line_of_its_text(tmp_path):
+    text = open(BODY).read().replace("epsilon = 1e-3", "epsilonn = 1e-3")
+    f = tmp_path / "typo.toml"
+    f.write_text(text)
+    with pytest.raises(overturn.BodyError) as from_file:
+        overturn.load(f)
+    with pytest.raises(overturn.BodyError) as from_text:
+        overturn.Body.from_toml(text, name="typo")
+    assert str(from_text.value).replace("<Body.from_toml text typo.toml>", str(f)) == str(
+        from_file.value)
+
+
+def test_wrong_types_and_words_that_are_not_flags():
+    with pytest.raises(overturn.SettingsError, match="body takes a Body or a path"):
+        overturn.predict(None)
+    with pytest.raises(overturn.SettingsError, match="out takes a folder"):
+        overturn.predict(BODY, out=False)
+    mujoco = os.environ.get("OVERTURN_FEATURES", "")
+    if "mujoco" not in mujoco:
+        with pytest.raises(overturn.SettingsError) as e:
+            overturn.capture(BODY, engine="mujoco", samples=16)
+        # cargo's flag is not a keyword: it stays as the command line gives it.
+        assert "--features mujoco" in str(e.value) and e.value.kind == "run.not_built"
+
+
 def test_tables_are_typed_columns():
     p = overturn.predict(BODY)
     t = p["predict"]

@@ -50,7 +50,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
                 State::Done => "done",
                 State::Interrupted | State::Fresh => "to run",
             };
-            println!("# {label}\n{}", shell_words(&super::LINES.render(&run)));
+            outln!("# {label}\n{}", shell_words(&super::LINES.render(&run)));
         }
         return Ok(());
     }
@@ -73,11 +73,11 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
             &steps,
         )?
     };
-    if !quiet {
+    if crate::cli::speaks(quiet) {
         for f in &t.fits {
-            println!("{f}");
+            outln!("{f}");
         }
-        println!(
+        outln!(
             "wrote {} rows to {}",
             t.rows.len(),
             out.join("convergence.csv").display()

@@ -107,7 +107,7 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
                 State::Interrupted => "interrupted: continues with --resume".to_owned(),
                 State::Fresh => "to run".to_owned(),
             };
-            println!("# {label}\n{}", shell_words(&super::LINES.render(&run)));
+            outln!("# {label}\n{}", shell_words(&super::LINES.render(&run)));
         }
         return Ok(());
     }
@@ -116,11 +116,11 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
     let table = overturn::studies::evidence::rows::write_table(&rows, &out, prov)?;
     let figure = overturn::studies::evidence::draw_evidence(&rows, &out)?;
     ev::write_readme(&evidence, &prov.command_line, &super::LINES)?;
-    if !quiet {
+    if crate::cli::speaks(quiet) {
         for r in &rows {
-            println!("{r}");
+            outln!("{r}");
         }
-        println!("wrote {} and {}", table.display(), figure.display());
+        outln!("wrote {} and {}", table.display(), figure.display());
     }
     Ok(())
 }

@@ -53,8 +53,8 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &Provenance) -> Result<(), Failu
         &bar,
     )?;
     bar.finish();
-    if !quiet {
-        println!(
+    if crate::cli::speaks(quiet) {
+        outln!(
             "wrote {} steps' files and {} in {:.1} s",
             steps.len(),
             out.join("README.md").display(),

@@ -68,11 +68,11 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
     );
     display.finish();
     let (table, figure, rows) = result?;
-    if !quiet {
+    if crate::cli::speaks(quiet) {
         for r in rows.iter().filter(|r| r.n == 4096) {
-            println!("{r}");
+            outln!("{r}");
         }
-        println!("wrote {} and {}", table.display(), figure.display());
+        outln!("wrote {} and {}", table.display(), figure.display());
     }
     Ok(())
 }

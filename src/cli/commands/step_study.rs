@@ -67,15 +67,15 @@ pub(crate) fn exec(a: &Args, quiet: bool, prov: &mut Provenance) -> Result<(), F
         overturn::studies::steps::run(&a.bodies, &opts, a.ensemble.threads, &a.out, prov, &display);
     display.finish();
     let (table, figure, rows) = result?;
-    if !quiet {
+    if crate::cli::speaks(quiet) {
         for r in &rows {
-            println!("{r}");
+            outln!("{r}");
         }
         match largest_passing(&rows) {
-            Some(s) => println!("largest step passing every cell: {s}·C/|G|"),
-            None => println!("no step of the list passes every cell"),
+            Some(s) => outln!("largest step passing every cell: {s}·C/|G|"),
+            None => outln!("no step of the list passes every cell"),
         }
-        println!("wrote {} and {}", table.display(), figure.display());
+        outln!("wrote {} and {}", table.display(), figure.display());
     }
     Ok(())
 }

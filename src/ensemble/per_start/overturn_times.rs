@@ -169,10 +169,16 @@ impl OverturnSetup {
         let mut first = range.start;
         while first < range.end {
             let end = (first + block).min(range.end);
+            let before = done;
             let rows = (0..(end - first) as usize)
                 .into_par_iter()
                 .with_min_len(CHUNK)
-                .map(|k| self.outcome(first + k as u64))
+                .map(|k| {
+                    // Told before each start too (the count unchanged): a front that stops
+                    // the run (the Python module's Ctrl-C) stops it there.
+                    progress(before);
+                    self.outcome(first + k as u64)
+                })
                 .collect::<Vec<_>>()
                 .into_iter()
                 .collect::<Result<Vec<_>, _>>()?; // the lowest index's error
