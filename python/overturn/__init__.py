@@ -360,22 +360,18 @@ def _tables(folder: str, paths: Sequence[str], body: Any = None) -> Dict[str, Ta
             continue
         sidecar = path + ".provenance.toml"
         prov = _native.read_sidecar(sidecar) if os.path.exists(sidecar) else {}
+        named = prov
         if not prov.get("body") and body is not None:
             # A table without a sidecar (a shard): the body's name from the body itself.
             try:
                 body_name = body.name if isinstance(body, Body) else _native.body_info(
                     os.fspath(body))["name"]
+                named = {"body": [{"name": body_name}]}
             except Error:
-                body_name = None
-            if body_name:
-                prov_name = {"body": [{"name": body_name}]}
-                name = _table_name(folder, path, prov_name)
-                with open(path, "rb") as f:
-                    tables[name] = Table(name, f.read(), prov, path)
-                continue
+                pass
         with open(path, "rb") as f:
             data = f.read()
-        name = _table_name(folder, path, prov)
+        name = _table_name(folder, path, named)
         if name in tables:
             name = os.path.relpath(path, folder)[:-4]
         tables[name] = Table(name, data, prov, path)

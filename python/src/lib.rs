@@ -77,26 +77,15 @@ fn run(py: Python<'_>, argv: Vec<String>, progress: Option<Py<PyAny>>) -> PyResu
     cli::set_front(Some(front.clone()));
     let finished = wait(py, &front, progress.as_ref(), move || {
         let mut prov = prov;
-        cli::run_parsed(&parsed, &mut prov).map(|()| prov.resolved.0.clone())
+        cli::run_parsed(&parsed, &mut prov).map(|()| prov)
     });
     cli::set_front(None);
-    let resolved = finished?;
+    let prov = finished?;
     let text = std::mem::take(&mut *front.text.lock().unwrap_or_else(|e| e.into_inner()));
     let d = PyDict::new(py);
     d.set_item("text", text)?;
-    let notes = PyList::empty(py);
-    for (key, value) in &resolved {
-        if let Some(body) = key.strip_suffix(".model_skipped") {
-            notes.append(format!(
-                "{body}: model elements skipped (no effect on the mass geometry): {value}"
-            ))?;
-        }
-        if let Some(body) = key.strip_suffix(".initial_placed") {
-            notes.append(format!("{body}: the crossing_at start placed at {value}"))?;
-        }
-    }
-    d.set_item("notes", notes)?;
-    d.set_item("resolved", resolved)?;
+    d.set_item("notes", cli::notes(&prov))?;
+    d.set_item("resolved", prov.resolved.0)?;
     Ok(d.unbind())
 }
 

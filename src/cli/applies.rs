@@ -36,17 +36,24 @@ const RAPIER_FLAGS: [&str; 8] = [
     "link_motor_stiffness",
 ];
 
+/// The refusal of `setting`, which does not apply to `to` = `value` (`why`: what it is for).
+fn refuse(
+    setting: &'static str,
+    to: &'static str,
+    value: &'static str,
+    why: &'static str,
+) -> Result<(), Failure> {
+    Err(Failure::from(RunError::NotApplicable {
+        setting,
+        to,
+        value,
+        why,
+    }))
+}
+
 /// The first setting of `given` that does not apply to `command`, as its error.
 pub(crate) fn check(command: &Command, given: &[String]) -> Result<(), Failure> {
     let has = |id: &str| given.iter().any(|g| g == id);
-    let refuse = |setting, to, value, why| {
-        Err(Failure::from(RunError::NotApplicable {
-            setting,
-            to,
-            value,
-            why,
-        }))
-    };
     match command {
         Command::Reduced(a) => match a.reduced.integrator {
             IntegratorKind::Dop853 if has("dt") => refuse("dt", "integrator", "dop853", FIXED_DT),
@@ -110,14 +117,6 @@ fn capture(
     has: &dyn Fn(&str) -> bool,
 ) -> Result<(), Failure> {
     let name = engine_name(engine);
-    let refuse = |setting, to, value, why| {
-        Err(Failure::from(RunError::NotApplicable {
-            setting,
-            to,
-            value,
-            why,
-        }))
-    };
     let reduced_runs = engine == EngineArg::Reduced || paired;
     if !reduced_runs {
         for id in ["integrator", "rtol"] {

@@ -73,14 +73,8 @@ pub fn main() -> ExitCode {
     let mut prov = Provenance::new(args.join(" "), settings);
     let result = run_parsed(&cli, &mut prov);
     if !cli.quiet {
-        // What a model file held that does not change the mass geometry: said once per body.
-        for (key, value) in &prov.resolved.0 {
-            if let Some(body) = key.strip_suffix(".model_skipped") {
-                eprintln!("note: {body}: model elements skipped (no effect on the mass geometry): {value}");
-            }
-            if let Some(body) = key.strip_suffix(".initial_placed") {
-                eprintln!("note: {body}: the crossing_at start placed at {value}");
-            }
+        for note in notes(&prov) {
+            eprintln!("note: {note}");
         }
     }
     match result {
@@ -90,6 +84,23 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// What a run says beside its results, from its provenance: the model elements that do not
+/// change the mass geometry and a placed `crossing_at` start, once per body.
+pub(crate) fn notes(prov: &Provenance) -> Vec<String> {
+    let mut out = Vec::new();
+    for (key, value) in &prov.resolved.0 {
+        if let Some(body) = key.strip_suffix(".model_skipped") {
+            out.push(format!(
+                "{body}: model elements skipped (no effect on the mass geometry): {value}"
+            ));
+        }
+        if let Some(body) = key.strip_suffix(".initial_placed") {
+            out.push(format!("{body}: the crossing_at start placed at {value}"));
+        }
+    }
+    out
 }
 
 /// Runs the parsed command line `cli` with the provenance `prov`: a setting given where it
